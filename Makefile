@@ -1,0 +1,50 @@
+# Two commands do everything on a fresh machine: `make demo` (the main job) and `make test`.
+# Every target keeps DDS discovery on this machine; export ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET
+# (and a ROS_DOMAIN_ID of your choice) yourself to opt into a network deployment.
+SHELL := /bin/bash
+export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
+export PYTHONDONTWRITEBYTECODE := 1
+
+PYTHON ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+PACKAGES := $(sort $(wildcard ros2_ws/src/*/package.xml))
+PKG_DIRS := $(patsubst %/package.xml,%,$(PACKAGES))
+SOURCES := $(shell find ros2_ws/src -type f \( -name '*.py' -o -name '*.xml' -o -name '*.cfg' -o -name '*.yaml' -o -name '*.launch.py' \) -not -path '*/__pycache__/*' 2>/dev/null)
+PYTEST_ARGS ?=
+OUT ?=
+
+.PHONY: setup demo test bench clean help
+
+help:
+	@echo "make setup  - create .venv, install pinned dependencies, build the workspace with colcon"
+	@echo "make demo   - the main job: run the pick-and-place task and write the results"
+	@echo "make test   - setup, then the whole test suite"
+	@echo "make bench  - setup, then the benchmarks (bench/results.json, bench/results.md)"
+
+setup: $(VENV)/.built
+
+$(BIN)/python:
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/pip install --quiet --upgrade pip
+
+$(VENV)/.installed: $(BIN)/python requirements.txt requirements-dev.txt $(PACKAGES) $(wildcard ros2_ws/src/*/setup.py)
+	$(BIN)/pip install --quiet -r requirements-dev.txt
+	$(BIN)/pip install --quiet --no-deps $(addprefix -e ,$(PKG_DIRS))
+	touch $@
+
+# colcon builds the same packages into ros2_ws/install/<pkg>/lib/<pkg>/<exe>, the layout
+# `ros2 run` and the launcher's ament-index lookup use.
+$(VENV)/.built: $(VENV)/.installed $(SOURCES)
+	cd ros2_ws && ../$(BIN)/colcon --log-base log build --symlink-install --base-paths src \
+		--event-handlers console_cohesion- summary- status- >/dev/null
+	touch $@
+
+demo: setup
+	$(BIN)/youbot-sim $(if $(OUT),--out $(OUT))
+
+test: setup
+	$(BIN)/python -m pytest $(PYTEST_ARGS)
+
+clean:
+	rm -rf ros2_ws/build ros2_ws/install ros2_ws/log $(VENV)

@@ -1,0 +1,28 @@
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = "youbot_core"
+
+setup(
+    name=package_name,
+    version="0.1.0",
+    packages=find_packages(exclude=["test"]),
+    data_files=[
+        ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
+        ("share/" + package_name, ["package.xml"]),
+        ("share/" + package_name + "/config", glob("youbot_core/config/*.yaml")),
+    ],
+    install_requires=["setuptools"],
+    package_data={package_name: ["config/*.yaml"]},
+    zip_safe=False,
+    maintainer="youBot product team",
+    maintainer_email="dev@example.com",
+    description="Pure-Python youBot mobile manipulation core and batch simulator",
+    license="Apache-2.0",
+    entry_points={
+        "console_scripts": [
+            "youbot-sim = youbot_core.cli_sim:main",
+        ],
+    },
+)

@@ -1,0 +1,107 @@
+"""youbot-sim: run the pick-and-place task in closed loop without ROS and write the capstone files.
+
+Exit codes: 0 the cube was grasped and placed; 1 the task failed; 2 bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as _dt
+import sys
+from pathlib import Path
+from typing import Sequence
+
+from youbot_core.config import SimConfig, shipped_config
+from youbot_core.errors import YoubotError
+
+EXIT_OK, EXIT_TASK_FAILED, EXIT_BAD_INPUT = 0, 1, 2
+
+
+def floats(text: str, n: int, name: str) -> list[float]:
+    """'1,2,3' -> [1.0, 2.0, 3.0], exactly n values."""
+    try:
+        values = [float(v) for v in text.split(",")]
+    except ValueError:
+        raise YoubotError(f"{name} must be {n} comma-separated numbers, got {text!r}") from None
+    if len(values) != n:
+        raise YoubotError(f"{name} must be {n} comma-separated numbers, got {len(values)} in {text!r}")
+    return values
+
+
+def default_out_dir() -> Path:
+    """runs/<UTC timestamp>/ under the current directory."""
+    return Path("runs") / _dt.datetime.now(_dt.timezone.utc).strftime("%Y%m%d-%H%M%S")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="youbot-sim", description=__doc__.splitlines()[0])
+    p.add_argument("--config", type=Path, default=None, help="ROS 2 params YAML (default: the shipped default.yaml)")
+    p.add_argument("--kp", type=float, help="proportional gain (1/s)")
+    p.add_argument("--ki", type=float, help="integral gain (1/s^2)")
+    p.add_argument("--k", type=int, help="servo ticks per 0.01 s")
+    p.add_argument("--cube-initial", metavar="X,Y,THETA", help="cube start on the floor (m, m, rad)")
+    p.add_argument("--cube-goal", metavar="X,Y,THETA", help="cube goal on the floor (m, m, rad)")
+    p.add_argument("--initial-config", metavar="PHI,X,Y,T1,T2,T3,T4,T5", help="robot start configuration")
+    p.add_argument("--out", type=Path, default=None, help="output directory (default: runs/<timestamp>/)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    return p
+
+
+def config_from_args(args: argparse.Namespace) -> SimConfig:
+    """The config file overlaid by the command-line flags, all validated."""
+    cfg = SimConfig.from_file(args.config if args.config is not None else shipped_config("default"))
+    control = {k: v for k, v in (("kp", args.kp), ("ki", args.ki), ("k", args.k)) if v is not None}
+    if control:
+        cfg = cfg.override("control", **control)
+    task = {}
+    if args.cube_initial:
+        task["cube_initial"] = floats(args.cube_initial, 3, "--cube-initial")
+    if args.cube_goal:
+        task["cube_goal"] = floats(args.cube_goal, 3, "--cube-goal")
+    if args.initial_config:
+        task["initial_config"] = floats(args.initial_config, 8, "--initial-config")
+    return cfg.override("task", **task) if task else cfg
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    from youbot_core.outputs import write_deliverables
+    from youbot_core.simulate import simulate
+
+    args = build_parser().parse_args(argv)
+    try:
+        cfg = config_from_args(args)
+        out = args.out if args.out is not None else default_out_dir()
+        if out.exists() and not out.is_dir():
+            raise YoubotError(f"--out {str(out)!r} exists and is not a directory")
+        bar = None
+        if not args.quiet:
+            from tqdm import tqdm
+
+            bar = tqdm(unit="tick", desc="youbot-sim", file=sys.stderr, leave=False)
+        try:
+            result = simulate(cfg, progress=bar.update if bar is not None else None)
+        finally:
+            if bar is not None:
+                bar.close()
+    except YoubotError as exc:
+        print(f"youbot-sim: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    summary = result.summary()
+    try:
+        paths = write_deliverables(out, result.scene6_rows, result.plan.rows, result.plan.dt, result.xerr,
+                                   result.plan.segment_starts_s, summary)
+    except OSError as exc:
+        print(f"youbot-sim: error: cannot write results to {str(out)!r}: {exc.strerror}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    verdict = "SUCCESS" if summary["success"] else "FAILED"
+    print(f"youbot-sim: {verdict}: grasped={summary['grasped']} placed={summary['placed']} "
+          f"cube error {summary['cube_goal_position_error_m'] * 1000:.2f} mm / "
+          f"{summary['cube_goal_yaw_error_rad']:.4f} rad, settling time {summary['settling_time_s']} s, "
+          f"{summary['steps']} steps ({summary['duration_s']:.2f} s)")
+    print(f"youbot-sim: results in {paths['summary.json'].parent}/ "
+          f"({', '.join(sorted(p.name for p in paths.values()))})")
+    return EXIT_OK if summary["success"] else EXIT_TASK_FAILED
+
+
+if __name__ == "__main__":
+    sys.exit(main())

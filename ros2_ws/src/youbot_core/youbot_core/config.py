@@ -1,0 +1,63 @@
+"""The product configuration: one ROS 2 params YAML feeds the batch simulator and every node.
+
+The ``/**`` section (parameters every node receives) holds the groups ``task.*``,
+``trajectory.*``, ``control.*`` and ``plant.*``; node-specific sections (for example
+``lift_node``) hold what only that node uses.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from importlib import resources
+from pathlib import Path
+from typing import Any, Mapping
+
+from youbot_core.control import ControlConfig
+from youbot_core.params import ALL_NODES, from_mapping, read_params_file, split_groups, to_mapping
+from youbot_core.plant import PlantConfig
+from youbot_core.task import Task
+from youbot_core.trajectory import TrajectoryOptions
+
+GROUPS = {"task": Task, "trajectory": TrajectoryOptions, "control": ControlConfig, "plant": PlantConfig}
+SHIPPED_CONFIGS = ("default", "overshoot", "newtask")
+
+
+@dataclass(frozen=True)
+class SimConfig:
+    """Everything the closed loop needs: task, reference, controller and plant."""
+
+    task: Task = field(default_factory=Task)
+    trajectory: TrajectoryOptions = field(default_factory=TrajectoryOptions)
+    control: ControlConfig = field(default_factory=ControlConfig)
+    plant: PlantConfig = field(default_factory=PlantConfig)
+
+    @classmethod
+    def from_flat(cls, flat: Mapping[str, Any]) -> "SimConfig":
+        """From ``{"control.kp": 2.0, ...}``: unknown names, wrong types and bad ranges raise ConfigError."""
+        grouped = split_groups(flat, tuple(GROUPS))
+        return cls(**{g: from_mapping(GROUPS[g], grouped[g], prefix=g + ".") for g in GROUPS})
+
+    @classmethod
+    def from_file(cls, path: str | Path) -> "SimConfig":
+        """From the ``/**`` section of a ROS 2 params file."""
+        return cls.from_flat(read_params_file(path).get(ALL_NODES, {}))
+
+    def to_flat(self) -> dict[str, Any]:
+        """The inverse of :meth:`from_flat`."""
+        return {f"{g}.{k}": v for g in GROUPS for k, v in to_mapping(getattr(self, g)).items()}
+
+    def override(self, group: str, **values: Any) -> "SimConfig":
+        """A copy with some values of one group replaced, validated like a file."""
+        merged = {**to_mapping(getattr(self, group)), **values}
+        return replace(self, **{group: from_mapping(GROUPS[group], merged, prefix=group + ".")})
+
+    @property
+    def dt(self) -> float:
+        """Servo period (s)."""
+        return 0.01 / self.control.k
+
+
+def shipped_config(name: str = "default") -> Path:
+    """Path of a config shipped with the package: 'default', 'overshoot' or 'newtask'."""
+    path = Path(str(resources.files("youbot_core") / "config" / f"{name}.yaml"))
+    return path

@@ -1,0 +1,152 @@
+"""FeedbackControl: feedforward + PI task-space control of the mobile manipulator.
+
+    V = [Ad_{X⁻¹X_d}] V_d + K_p X_err + K_i ∫X_err dt
+    (u, θ̇) = J_e⁺ V,   J_e = [J_base  J_arm],   J_base = [Ad_{T_0e⁻¹ T_b0⁻¹}] F6
+
+with [V_d] = log(X_d⁻¹ X_d,next)/Δt and [X_err] = log(X⁻¹ X_d). Joint-limit avoidance
+(as in the design thesis): when the step would carry an arm joint past a limit, that
+joint's column of J_e is zeroed and the step is recomputed, so the joint stays put
+and the rest of the robot takes over its share of the twist.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from youbot_core.errors import InputError
+from youbot_core.mecanum import f6_matrix
+from youbot_core.model import (
+    DEFAULT_JOINT_LIMITS,
+    N_ARM,
+    N_WHEELS,
+    T_B0,
+    ChassisGeometry,
+    arm_fk,
+    arm_jacobian,
+    chassis_pose,
+)
+from youbot_core.params import param
+from youbot_core.se3 import adjoint, as_se3, log6, trans_inv
+from youbot_core.validate import finite_vector, gain_matrix, positive
+
+
+@dataclass(frozen=True)
+class ControlConfig:
+    """Gains, servo rate and limits of the task-space controller."""
+
+    kp: float = param(2.0, "proportional gain on X_err, 1/s", ge=0.0)
+    ki: float = param(0.0, "integral gain on ∫X_err, 1/s²", ge=0.0)
+    k: int = param(1, "servo ticks (and reference rows) per 0.01 s: the loop runs at 100·k Hz", ge=1, le=100)
+    pinv_tol: float = param(1e-3, "singular values of J_e below this are treated as zero", gt=0.0, lt=1.0)
+    joint_limit_avoidance: bool = param(True, "zero a joint's J_e column when its next step would pass a limit")
+    joint_lower: tuple = param(DEFAULT_JOINT_LIMITS[:, 0].tolist(), "arm joint lower limits θ1..θ5, rad", length=N_ARM)
+    joint_upper: tuple = param(DEFAULT_JOINT_LIMITS[:, 1].tolist(), "arm joint upper limits θ1..θ5, rad", length=N_ARM)
+
+    def __post_init__(self) -> None:
+        for i, (lo, hi) in enumerate(zip(self.joint_lower, self.joint_upper)):
+            if not lo < hi:
+                raise InputError(
+                    f"parameter 'control.joint_lower[{i}]' = {lo} must be below 'control.joint_upper[{i}]' = {hi}"
+                )
+
+    @property
+    def joint_limits(self) -> NDArray[np.float64]:
+        """(5, 2) array of (lower, upper) per arm joint, rad."""
+        return np.column_stack([self.joint_lower, self.joint_upper])
+
+
+@dataclass(frozen=True)
+class FeedbackResult:
+    """One FeedbackControl step.
+
+    ``controls`` (9): θ̇1..θ̇5, u1..u4 (rad/s), NextState's order. ``xerr``, ``vd``, ``v``
+    (6): twists (ω, v) in {e}. ``je`` (6×9): columns u1..u4 then θ1..θ5, as in the
+    capstone (zeroed columns included). ``integral`` (6): ∫X_err dt after this step.
+    ``limited_joints``: indices of arm joints held at their limits this step.
+    """
+
+    controls: NDArray[np.float64]
+    xerr: NDArray[np.float64]
+    vd: NDArray[np.float64]
+    v: NDArray[np.float64]
+    je: NDArray[np.float64]
+    integral: NDArray[np.float64]
+    limited_joints: tuple[int, ...] = ()
+
+
+def _limits_array(joint_limits: ArrayLike | None) -> NDArray[np.float64] | None:
+    if joint_limits is None:
+        return None
+    lim = np.asarray(joint_limits, dtype=float)
+    if lim.shape != (N_ARM, 2) or not np.all(np.isfinite(lim)) or np.any(lim[:, 0] >= lim[:, 1]):
+        raise InputError(f"joint_limits must be a finite 5x2 array of (lower, upper) with lower < upper, got {lim.tolist()}")
+    return lim
+
+
+def feedback_control(
+    config: ArrayLike,
+    xd: ArrayLike,
+    xd_next: ArrayLike,
+    kp: ArrayLike,
+    ki: ArrayLike,
+    dt: float,
+    integral: ArrayLike | None = None,
+    *,
+    joint_limits: ArrayLike | None = None,
+    pinv_tol: float = 1e-3,
+    geom: ChassisGeometry = ChassisGeometry(),
+) -> FeedbackResult:
+    """The capstone's FeedbackControl. ``config`` starts (φ, x, y, θ1..θ5); extra entries are ignored.
+
+    ``kp``/``ki``: scalar or 6×6. ``dt``: servo period (s). ``integral``: ∫X_err so far
+    (zeros if None). ``joint_limits``: (5, 2) lower/upper (rad) to avoid, or None.
+
+    The capstone's published test (Kp = Ki = 0):
+
+    >>> Xd = [[0, 0, 1, 0.5], [0, 1, 0, 0], [-1, 0, 0, 0.5], [0, 0, 0, 1]]
+    >>> Xn = [[0, 0, 1, 0.6], [0, 1, 0, 0], [-1, 0, 0, 0.3], [0, 0, 0, 1]]
+    >>> r = feedback_control([0, 0, 0, 0, 0, 0.2, -1.6, 0], Xd, Xn, 0, 0, 0.01)
+    >>> np.round(r.v, 3)
+    array([ 0.   ,  0.   ,  0.   , 21.409,  0.   ,  6.455])
+    """
+    q = finite_vector(config, 3 + N_ARM, "config", at_least=True)
+    Xd = as_se3(xd, "xd")
+    Xd_next = as_se3(xd_next, "xd_next")
+    Kp = gain_matrix(kp, "kp")
+    Ki = gain_matrix(ki, "ki")
+    dt = positive(dt, "dt")
+    acc = np.zeros(6) if integral is None else finite_vector(integral, 6, "integral")
+    limits = _limits_array(joint_limits)
+    tol = positive(pinv_tol, "pinv_tol")
+
+    thetas = q[3 : 3 + N_ARM]
+    T0e = arm_fk(thetas)
+    X = chassis_pose(q[0], q[1], q[2]) @ T_B0 @ T0e
+    X_inv_Xd = trans_inv(X) @ Xd
+    xerr = log6(X_inv_Xd)
+    vd = log6(trans_inv(Xd) @ Xd_next) / dt
+    acc = acc + xerr * dt
+    v = adjoint(X_inv_Xd) @ vd + Kp @ xerr + Ki @ acc
+
+    je = np.empty((6, N_WHEELS + N_ARM))
+    je[:, :N_WHEELS] = adjoint(trans_inv(T0e) @ trans_inv(T_B0)) @ f6_matrix(geom)
+    je[:, N_WHEELS:] = arm_jacobian(thetas)
+    speeds = np.linalg.pinv(je, rcond=tol) @ v
+
+    held: list[int] = []
+    if limits is not None:
+        # A zeroed column can only free others, but a changed solution may push another
+        # joint out: repeat until the step respects every limit (at most N_ARM rounds).
+        for _ in range(N_ARM):
+            nxt = thetas + speeds[N_WHEELS:] * dt
+            out = [j for j in range(N_ARM) if j not in held and not limits[j, 0] <= nxt[j] <= limits[j, 1]]
+            if not out:
+                break
+            held.extend(out)
+            je[:, [N_WHEELS + j for j in out]] = 0.0
+            speeds = np.linalg.pinv(je, rcond=tol) @ v
+    controls = np.concatenate([speeds[N_WHEELS:], speeds[:N_WHEELS]])
+    return FeedbackResult(controls, xerr, vd, v, je, acc, tuple(sorted(held)))

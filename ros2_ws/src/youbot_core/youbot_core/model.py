@@ -1,0 +1,153 @@
+"""The KUKA youBot model: every robot constant is defined here, once.
+
+Frames (Modern Robotics capstone): {s} the floor frame, {b} the chassis frame
+0.0963 m above the floor, {0} the arm base, {e} the end-effector. The robot
+configuration is the 12-vector (φ, x, y, θ1..θ5, w1..w4); wheels are numbered
+1 front-left, 2 front-right, 3 rear-right, 4 rear-left.
+
+>>> T = end_effector_pose(np.zeros(8))
+>>> np.round(T[:3, 3], 4)  # arm straight up at the home pose
+array([0.1992, 0.    , 0.7535])
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from youbot_core.se3 import SE3, adjoint, exp6, planar_pose, trans_inv
+
+#: Half of the front-back wheel separation (m): 2l = 0.47 m.
+HALF_LENGTH_L = 0.235
+#: Half of the side-to-side wheel separation (m): 2w = 0.30 m.
+HALF_WIDTH_W = 0.15
+#: Mecanum wheel radius (m).
+WHEEL_RADIUS_R = 0.0475
+#: Height of the chassis frame {b} above the floor (m).
+CHASSIS_HEIGHT = 0.0963
+
+#: {0}, the arm base, in the chassis frame {b}. (The thesis text swaps this with M0e.)
+T_B0: SE3 = np.array(
+    [[1.0, 0.0, 0.0, 0.1662], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0026], [0.0, 0.0, 0.0, 1.0]]
+)
+#: {e} in {0} at the arm's home configuration θ = 0.
+M_0E: SE3 = np.array(
+    [[1.0, 0.0, 0.0, 0.033], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.6546], [0.0, 0.0, 0.0, 1.0]]
+)
+#: Body-frame screw axes B1..B5 as columns (6×5), expressed in {e} at home.
+B_LIST = np.array(
+    [
+        [0.0, 0.0, 1.0, 0.0, 0.033, 0.0],
+        [0.0, -1.0, 0.0, -0.5076, 0.0, 0.0],
+        [0.0, -1.0, 0.0, -0.3526, 0.0, 0.0],
+        [0.0, -1.0, 0.0, -0.2176, 0.0, 0.0],
+        [0.0, 0.0, 1.0, 0.0, 0.0, 0.0],
+    ]
+).T
+
+N_ARM = 5
+N_WHEELS = 4
+#: Length of a robot configuration (φ, x, y, θ1..θ5, w1..w4).
+CONFIG_LEN = 3 + N_ARM + N_WHEELS
+#: Length of a control vector (θ̇1..θ̇5, u1..u4).
+CONTROLS_LEN = N_ARM + N_WHEELS
+
+ARM_JOINT_NAMES = tuple(f"arm_joint_{i}" for i in range(1, N_ARM + 1))
+#: ROS joint names of wheels 1..4 (front-left, front-right, rear-right, rear-left).
+WHEEL_JOINT_NAMES = ("wheel_fl", "wheel_fr", "wheel_rr", "wheel_rl")
+GRIPPER_JOINT_NAME = "gripper"
+
+#: Arm joint limits (rad), (lower, upper) per joint. Why each is what it is:
+#: θ1, θ5: the youBot's mechanical stops are ±169° and ±165°; kept 0.05 rad inside.
+#: θ2 ∈ [−1.9, 1.5]: forward (negative) the upper arm may lean to about 20° below
+#:   horizontal — the shoulder axis is 0.246 m up and the upper arm 0.155 m long, so the
+#:   elbow stays 0.09 m above the floor; backward it stops short of lying on the chassis.
+#: θ3, θ4 ≤ −0.2: at θ3 = 0 the elbow is straight (a singular, fully stretched arm) and
+#:   θ4 ≈ 0 folds the wrist back over the elbow; staying below −0.2 keeps the arm bent
+#:   one way, away from both the singularity and self-collision (the capstone's advice).
+#:   Their lower bounds are the youBot's stops, −2.6 and −1.78.
+DEFAULT_JOINT_LIMITS = np.array(
+    [
+        [-2.9, 2.9],
+        [-1.9, 1.5],
+        [-2.6, -0.2],
+        [-1.78, -0.2],
+        [-2.85, 2.85],
+    ]
+)
+
+
+@dataclass(frozen=True)
+class ChassisGeometry:
+    """The mecanum base: half-length l, half-width w and wheel radius r (m)."""
+
+    l: float = HALF_LENGTH_L  # noqa: E741 - the book's name
+    w: float = HALF_WIDTH_W
+    r: float = WHEEL_RADIUS_R
+
+
+def chassis_pose(phi: float, x: float, y: float) -> SE3:
+    """T_sb: the chassis frame {b} in {s} for chassis configuration (φ, x, y) (rad, m, m)."""
+    return planar_pose(x, y, phi, CHASSIS_HEIGHT)
+
+
+def arm_fk(thetas: NDArray[np.float64]) -> SE3:
+    """T_0e(θ) = M e^[B1]θ1 ··· e^[B5]θ5, the product of exponentials in the body frame."""
+    T = M_0E.copy()
+    for i in range(N_ARM):
+        T = T @ exp6(B_LIST[:, i] * thetas[i])
+    return T
+
+
+def arm_jacobian(thetas: NDArray[np.float64]) -> NDArray[np.float64]:
+    """J_arm(θ), the 6×5 body Jacobian: column i is Ad(e^−[B_{i+1}]θ_{i+1} ··· e^−[B5]θ5) B_i."""
+    J = B_LIST.copy()
+    T = np.eye(4)
+    for i in range(N_ARM - 2, -1, -1):
+        T = T @ exp6(-B_LIST[:, i + 1] * thetas[i + 1])
+        J[:, i] = adjoint(T) @ B_LIST[:, i]
+    return J
+
+
+def end_effector_pose(config: NDArray[np.float64]) -> SE3:
+    """X = T_se = T_sb(q) T_b0 T_0e(θ) for a configuration starting (φ, x, y, θ1..θ5)."""
+    phi, x, y = config[0], config[1], config[2]
+    return chassis_pose(phi, x, y) @ T_B0 @ arm_fk(config[3:8])
+
+
+def base_jacobian(thetas: NDArray[np.float64], F6: NDArray[np.float64]) -> NDArray[np.float64]:
+    """J_base(θ) = [Ad_{T_0e⁻¹ T_b0⁻¹}] F6: wheel speeds to the end-effector twist in {e}."""
+    return adjoint(trans_inv(arm_fk(thetas)) @ trans_inv(T_B0)) @ F6
+
+
+def wrap_angle(a: float) -> float:
+    """An angle (rad) wrapped to (−π, π]."""
+    return math.atan2(math.sin(a), math.cos(a))
+
+
+#: Height of the joint-2 (shoulder) axis above the floor (m): chassis + T_b0 + (M_0e − |B2 v|).
+SHOULDER_HEIGHT = CHASSIS_HEIGHT + T_B0[2, 3] + (M_0E[2, 3] - 0.5076)
+#: Joint 4 (wrist) axis sits this far behind {e} along −z_e (m), from B4.
+WRIST_OFFSET = 0.2176
+#: Shoulder-to-wrist reach (m): upper arm 0.155 plus forearm 0.135, from B2..B4.
+ARM_REACH = 0.5076 - WRIST_OFFSET
+
+
+def reach_error(T_se: SE3) -> str | None:
+    """Why the arm cannot reach end-effector pose T_se, or None if it may.
+
+    The base moves freely on the floor, so only height limits reach: the wrist point
+    (WRIST_OFFSET behind {e} along its approach axis z_e) must lie within ARM_REACH of the
+    shoulder axis height. This is necessary, not sufficient (joint limits may still bind).
+
+    >>> reach_error(np.array([[1, 0, 0, 1], [0, 1, 0, 0], [0, 0, 1, 1.5], [0, 0, 0, 1.0]]))
+    'the wrist would be at z = 1.282 m, the arm reaches z in [-0.044, 0.536] m'
+    """
+    wrist_z = float(T_se[2, 3] - WRIST_OFFSET * T_se[2, 2])
+    low, high = SHOULDER_HEIGHT - ARM_REACH, SHOULDER_HEIGHT + ARM_REACH
+    if low <= wrist_z <= high:
+        return None
+    return f"the wrist would be at z = {wrist_z:.3f} m, the arm reaches z in [{low:.3f}, {high:.3f}] m"

@@ -1,0 +1,209 @@
+"""Declared parameters: one frozen dataclass per parameter group, filled from a ROS 2 params YAML.
+
+Every parameter is declared once, as a dataclass field made with :func:`param`, with
+its default, a description and its validation (``gt``, ``ge``, ``le``, ``lt``,
+``choices``, ``length``). The batch simulator and the ROS nodes both build their
+configuration through :func:`from_mapping`, so a bad value gets the same message
+everywhere::
+
+    >>> from dataclasses import dataclass
+    >>> @dataclass(frozen=True)
+    ... class Gains:
+    ...     kp: float = param(2.0, "proportional gain, 1/s", ge=0.0)
+    >>> from_mapping(Gains, {"kp": 3.0})
+    Gains(kp=3.0)
+    >>> from_mapping(Gains, {"kp": -1.0})
+    Traceback (most recent call last):
+    ...
+    youbot_core.errors.ConfigError: parameter 'kp' = -1.0 is out of range: must be >= 0.0
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any, TypeVar, get_type_hints
+
+import yaml
+
+from youbot_core.errors import ConfigError
+
+T = TypeVar("T")
+
+#: The section of a ROS 2 params file that applies to every node.
+ALL_NODES = "/**"
+
+
+def param(
+    default: Any,
+    doc: str,
+    *,
+    gt: float | None = None,
+    ge: float | None = None,
+    lt: float | None = None,
+    le: float | None = None,
+    choices: Sequence[Any] | None = None,
+    length: int | None = None,
+) -> Any:
+    """Declare one parameter: its default, what it means (with unit) and its allowed range."""
+    meta = {"doc": doc, "gt": gt, "ge": ge, "lt": lt, "le": le, "choices": choices, "length": length}
+    if isinstance(default, list):
+        return dataclasses.field(default_factory=lambda: tuple(default), metadata=meta)
+    return dataclasses.field(default=default, metadata=meta)
+
+
+def _range_text(meta: Mapping[str, Any]) -> str:
+    parts = []
+    for key, op in (("gt", ">"), ("ge", ">="), ("lt", "<"), ("le", "<=")):
+        if meta.get(key) is not None:
+            parts.append(f"{op} {meta[key]}")
+    return " and ".join(parts)
+
+
+def _check_number(name: str, value: Any, want_int: bool, meta: Mapping[str, Any]) -> float | int:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        kind = "an integer" if want_int else "a number"
+        raise ConfigError(f"parameter '{name}' = {value!r} has the wrong type: must be {kind}")
+    if want_int and not isinstance(value, int):
+        raise ConfigError(f"parameter '{name}' = {value!r} has the wrong type: must be an integer")
+    if not math.isfinite(value):
+        raise ConfigError(f"parameter '{name}' = {value!r} must be finite")
+    bounds = (
+        ("gt", lambda v, b: v > b),
+        ("ge", lambda v, b: v >= b),
+        ("lt", lambda v, b: v < b),
+        ("le", lambda v, b: v <= b),
+    )
+    for key, ok in bounds:
+        bound = meta.get(key)
+        if bound is not None and not ok(value, bound):
+            raise ConfigError(f"parameter '{name}' = {value!r} is out of range: must be {_range_text(meta)}")
+    return int(value) if want_int else float(value)
+
+
+def coerce(name: str, value: Any, annotation: Any, meta: Mapping[str, Any]) -> Any:
+    """Check one value against its declared type and range; return it in canonical form."""
+    text = str(annotation)
+    if text in ("bool", "<class 'bool'>"):
+        if not isinstance(value, bool):
+            raise ConfigError(f"parameter '{name}' = {value!r} has the wrong type: must be true or false")
+        return value
+    if text in ("str", "<class 'str'>"):
+        if not isinstance(value, str):
+            raise ConfigError(f"parameter '{name}' = {value!r} has the wrong type: must be a string")
+        if meta.get("choices") is not None and value not in meta["choices"]:
+            raise ConfigError(f"parameter '{name}' = {value!r} is not allowed: must be one of {list(meta['choices'])}")
+        return value
+    if text in ("int", "<class 'int'>"):
+        return _check_number(name, value, True, meta)
+    if text in ("float", "<class 'float'>"):
+        return _check_number(name, value, False, meta)
+    if text.startswith("tuple") or text == "<class 'tuple'>":
+        if isinstance(value, (str, bytes)) or not isinstance(value, Sequence):
+            raise ConfigError(f"parameter '{name}' = {value!r} has the wrong type: must be a list of numbers")
+        length = meta.get("length")
+        if length is not None and len(value) != length:
+            raise ConfigError(
+                f"parameter '{name}' has {len(value)} values: must have exactly {length}"
+            )
+        return tuple(_check_number(f"{name}[{i}]", v, False, meta) for i, v in enumerate(value))
+    raise TypeError(f"parameter '{name}': unsupported declared type {annotation!r}")  # programming error
+
+
+def fields_of(cls: type) -> dict[str, tuple[Any, dataclasses.Field]]:
+    """Name -> (type, field) of a parameter dataclass."""
+    hints = get_type_hints(cls)
+    return {f.name: (hints[f.name], f) for f in dataclasses.fields(cls)}
+
+
+def from_mapping(cls: type[T], values: Mapping[str, Any], *, prefix: str = "") -> T:
+    """Build and validate a parameter dataclass from ``{name: value}``; unknown names are an error."""
+    declared = fields_of(cls)
+    unknown = sorted(set(values) - set(declared))
+    if unknown:
+        raise ConfigError(
+            f"unknown parameter '{prefix}{unknown[0]}': known parameters are "
+            + ", ".join(prefix + n for n in sorted(declared))
+        )
+    kwargs = {}
+    for name, (annotation, fld) in declared.items():
+        if name in values:
+            kwargs[name] = coerce(prefix + name, values[name], annotation, fld.metadata)
+    try:
+        return cls(**kwargs)
+    except ConfigError:
+        raise
+    except (TypeError, ValueError) as exc:  # __post_init__ cross-checks
+        raise ConfigError(str(exc)) from None
+
+
+def to_mapping(obj: Any) -> dict[str, Any]:
+    """The inverse of :func:`from_mapping`: ``{name: value}`` with tuples as lists (YAML/ROS friendly)."""
+    out = {}
+    for f in dataclasses.fields(obj):
+        value = getattr(obj, f.name)
+        out[f.name] = list(value) if isinstance(value, tuple) else value
+    return out
+
+
+def flatten(tree: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
+    """ROS 2 nested parameter namespaces ``{a: {b: 1}}`` -> ``{"a.b": 1}``."""
+    flat: dict[str, Any] = {}
+    for key, value in tree.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, Mapping):
+            flat.update(flatten(value, name + "."))
+        else:
+            flat[name] = value
+    return flat
+
+
+def split_groups(flat: Mapping[str, Any], groups: Sequence[str]) -> dict[str, dict[str, Any]]:
+    """``{"control.kp": 1}`` -> ``{"control": {"kp": 1}}``; a name outside ``groups`` is an error."""
+    out: dict[str, dict[str, Any]] = {g: {} for g in groups}
+    for name, value in flat.items():
+        group, _, leaf = name.partition(".")
+        if group not in out or not leaf:
+            raise ConfigError(
+                f"unknown parameter '{name}': parameters are grouped as " + ", ".join(f"{g}.*" for g in groups)
+            )
+        out[group][leaf] = value
+    return out
+
+
+def read_params_file(path: str | Path) -> dict[str, dict[str, Any]]:
+    """Read a ROS 2 params YAML: ``{node_name: {flat_param: value}}``, validated for shape."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ConfigError(f"cannot read parameter file {str(path)!r}: {exc.strerror}") from None
+    try:
+        doc = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        where = getattr(exc, "problem_mark", None)
+        line = f" at line {where.line + 1}" if where is not None else ""
+        raise ConfigError(f"parameter file {str(path)!r} is not valid YAML{line}: {getattr(exc, 'problem', exc)}") from None
+    if not isinstance(doc, Mapping):
+        raise ConfigError(f"parameter file {str(path)!r} must map node names to 'ros__parameters'")
+    nodes: dict[str, dict[str, Any]] = {}
+    for node, body in doc.items():
+        if not isinstance(body, Mapping) or set(body) != {"ros__parameters"}:
+            raise ConfigError(
+                f"parameter file {str(path)!r}: section {node!r} must contain exactly one key 'ros__parameters'"
+            )
+        params = body["ros__parameters"]
+        if not isinstance(params, Mapping):
+            raise ConfigError(f"parameter file {str(path)!r}: {node}.ros__parameters must be a mapping")
+        nodes[str(node)] = flatten(params)
+    return nodes
+
+
+def node_params(nodes: Mapping[str, Mapping[str, Any]], node_name: str) -> dict[str, Any]:
+    """The parameters one node receives: the ``/**`` section overlaid by its own section."""
+    merged = dict(nodes.get(ALL_NODES, {}))
+    for key in (node_name, "/" + node_name):
+        merged.update(nodes.get(key, {}))
+    return merged

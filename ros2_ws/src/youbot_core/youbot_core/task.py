@@ -1,0 +1,74 @@
+"""The pick-and-place task: where the cube starts and goes, how it is grasped, where the robot starts."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from youbot_core.errors import InputError
+from youbot_core.params import param
+from youbot_core.se3 import SE3, as_se3, planar_pose, rot_y, rp_to_trans, row_to_se3
+
+#: Edge of the cube (m); its frame {c} is at its centre.
+CUBE_SIZE = 0.05
+
+
+@dataclass(frozen=True)
+class Task:
+    """A pick-and-place task on the floor.
+
+    Cube poses are (x m, y m, yaw rad) on the floor; the cube's centre is CUBE_SIZE/2 up.
+    The grasp and standoff are the end-effector in the cube frame: rotated by
+    ``grasp_pitch`` about the cube's y axis (3π/4: fingers tilted 45° from vertical,
+    approaching along +x_c), the standoff ``standoff_height`` above the grasp.
+    """
+
+    cube_initial: tuple = param([1.0, 0.0, 0.0], "cube start on the floor: x (m), y (m), yaw (rad)", length=3)
+    cube_goal: tuple = param([0.0, -1.0, -math.pi / 2], "cube goal on the floor: x (m), y (m), yaw (rad)", length=3)
+    initial_config: tuple = param(
+        [0.3, -0.3, 0.2, 0.0, -0.2, -0.6, -1.4, 0.0], "robot start: phi (rad), x, y (m), theta1..theta5 (rad)", length=8
+    )
+    reference_initial: tuple = param(
+        [0.0, 0.0, 1.0, 0.0, 1.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.5],
+        "T_se at the start of the reference: r11..r33, px, py, pz (m)",
+        length=12,
+    )
+    grasp_pitch: float = param(3 * math.pi / 4, "end-effector pitch about the cube's y axis at grasp, rad", ge=0.0, le=math.pi)
+    grasp_depth: float = param(0.0, "grasp point below the cube centre along z_c, m", ge=-0.025, le=0.025)
+    standoff_height: float = param(0.1, "standoff above the grasp point, m", gt=0.0, le=0.5)
+    place_tolerance_m: float = param(0.01, "success: cube within this distance of its goal, m", gt=0.0)
+    place_tolerance_rad: float = param(0.0349, "success: cube yaw within this of its goal, rad (2 degrees)", gt=0.0)
+
+    def __post_init__(self) -> None:
+        as_se3(row_to_se3(np.asarray(self.reference_initial)), "task.reference_initial")
+        for name in ("cube_initial", "cube_goal"):
+            if len(getattr(self, name)) != 3:
+                raise InputError(f"parameter 'task.{name}' must have exactly 3 values (x, y, yaw)")
+
+    def tsc_initial(self) -> SE3:
+        """T_sc,initial."""
+        x, y, yaw = self.cube_initial
+        return planar_pose(x, y, yaw, CUBE_SIZE / 2)
+
+    def tsc_final(self) -> SE3:
+        """T_sc,final."""
+        x, y, yaw = self.cube_goal
+        return planar_pose(x, y, yaw, CUBE_SIZE / 2)
+
+    def tce_grasp(self) -> SE3:
+        """T_ce,grasp."""
+        return rp_to_trans(rot_y(self.grasp_pitch), np.array([0.0, 0.0, -self.grasp_depth]))
+
+    def tce_standoff(self) -> SE3:
+        """T_ce,standoff: the grasp lifted by standoff_height along z_c."""
+        return rp_to_trans(rot_y(self.grasp_pitch), np.array([0.0, 0.0, self.standoff_height - self.grasp_depth]))
+
+    def tse_initial(self) -> SE3:
+        """T_se at the start of the reference."""
+        return row_to_se3(np.asarray(self.reference_initial))
+
+    def initial_robot_config(self) -> np.ndarray:
+        """The 12-vector (φ, x, y, θ1..θ5, w1..w4) the robot starts at, wheels at zero."""
+        return np.concatenate([np.asarray(self.initial_config, dtype=float), np.zeros(4)])

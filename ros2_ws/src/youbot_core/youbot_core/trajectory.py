@@ -1,0 +1,218 @@
+"""TrajectoryGenerator: the eight-segment pick-and-place reference for the end-effector.
+
+Segments: 1 to the standoff above the cube, 2 down to the grasp, 3 close the gripper,
+4 back up to the standoff, 5 to the standoff above the goal, 6 down, 7 open, 8 up.
+
+Each segment's duration comes from its distance and rotation at a peak linear and
+angular speed, rounded *up* to a whole 0.01 s so segment boundaries fall on the
+animation frames for every k. The servo period is 0.01/k s, and the plan has exactly
+one row per servo tick from t = 0 to t = T inclusive::
+
+    N = round(T · k / 0.01) + 1
+
+(modern_robotics' ScrewTrajectory spaces N points over T, so its spacing is T/(N−1),
+not 0.01/k, and it truncates N with int(); this module does neither).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from youbot_core.errors import InputError, UnreachableError
+from youbot_core.model import reach_error
+from youbot_core.params import from_mapping, param
+from youbot_core.se3 import SE3, as_se3, exp3, exp6, log3, log6, rotation_angle, se3_to_row, trans_inv
+
+#: The animation frame (s): CoppeliaSim plays one CSV row per 0.01 s.
+FRAME_S = 0.01
+#: Peak of ds/dt·T for each time scaling: 3/2 (cubic), 15/8 (quintic).
+PEAK_RATE = {"cubic": 1.5, "quintic": 1.875}
+SEGMENT_NAMES = (
+    "standoff",
+    "grasp",
+    "close",
+    "lift",
+    "carry",
+    "place",
+    "open",
+    "retreat",
+)
+#: Gripper state (0 open, 1 closed) held during each segment.
+SEGMENT_GRIPPER = (0, 0, 1, 1, 1, 1, 0, 0)
+#: Shortest gripper segment (s): the youBot gripper needs 0.625 s to open or close.
+MIN_GRIPPER_TIME = 0.625
+
+
+@dataclass(frozen=True)
+class TrajectoryOptions:
+    """How the reference moves between its key poses."""
+
+    max_linear_speed: float = param(0.3, "peak end-effector linear speed along a segment, m/s", gt=0.0)
+    max_angular_speed: float = param(0.8, "peak end-effector angular speed along a segment, rad/s", gt=0.0)
+    gripper_time: float = param(1.0, "duration of the close and open segments, s", ge=MIN_GRIPPER_TIME)
+    min_segment_time: float = param(0.5, "shortest motion segment, s", gt=0.0)
+    path: str = param("screw", "path shape: constant screw, or straight-line cartesian", choices=("screw", "cartesian"))
+    scaling: str = param("quintic", "time scaling polynomial", choices=("cubic", "quintic"))
+
+
+def time_scaling(tau: NDArray[np.float64] | float, scaling: str) -> NDArray[np.float64]:
+    """s(τ) for normalised time τ = t/T in [0, 1]: 3τ²−2τ³ or 10τ³−15τ⁴+6τ⁵.
+
+    Both start and end at rest (ṡ = 0); the quintic also has s̈ = 0 at both ends.
+
+    >>> time_scaling(np.array([0.0, 0.5, 1.0]), "quintic")
+    array([0. , 0.5, 1. ])
+    """
+    t = np.asarray(tau, dtype=float)
+    if scaling == "cubic":
+        return 3.0 * t**2 - 2.0 * t**3
+    if scaling == "quintic":
+        return 10.0 * t**3 - 15.0 * t**4 + 6.0 * t**5
+    raise InputError(f"time scaling must be 'cubic' or 'quintic', got {scaling!r}")
+
+
+def segment_duration(start: SE3, end: SE3, opts: TrajectoryOptions) -> float:
+    """The shortest whole-frame duration (s) keeping the peak speeds within the limits.
+
+    The linear distance is the chord between the origins; the rotation is the angle of
+    R_startᵀ R_end. A time scaling's peak speed is PEAK_RATE·distance/T.
+    """
+    distance = float(np.linalg.norm(end[:3, 3] - start[:3, 3]))
+    angle = rotation_angle(start[:3, :3].T @ end[:3, :3])
+    peak = PEAK_RATE[opts.scaling]
+    needed = max(peak * distance / opts.max_linear_speed, peak * angle / opts.max_angular_speed, opts.min_segment_time)
+    # Round up to whole frames; the 1e-9 keeps an exact multiple from rounding up once more.
+    return math.ceil(needed / FRAME_S - 1e-9) * FRAME_S
+
+
+def interpolate(start: SE3, end: SE3, s: NDArray[np.float64], path: str) -> NDArray[np.float64]:
+    """Poses along a path at path parameters s (shape (n,)) -> (n, 4, 4).
+
+    screw: X(s) = X_start exp(log(X_start⁻¹ X_end) s); cartesian: p linear, R(s) = R_start exp(log(R_startᵀR_end) s).
+    """
+    out = np.empty((len(s), 4, 4))
+    if path == "screw":
+        twist = log6(trans_inv(start) @ end)
+        for i, si in enumerate(s):
+            out[i] = start @ exp6(twist * si)
+        return out
+    if path == "cartesian":
+        w = log3(start[:3, :3].T @ end[:3, :3])
+        for i, si in enumerate(s):
+            out[i] = np.eye(4)
+            out[i, :3, :3] = start[:3, :3] @ exp3(w * si)
+            out[i, :3, 3] = start[:3, 3] + si * (end[:3, 3] - start[:3, 3])
+        return out
+    raise InputError(f"path must be 'screw' or 'cartesian', got {path!r}")
+
+
+@dataclass(frozen=True)
+class TrajectoryPlan:
+    """A reference trajectory and its timing.
+
+    ``rows`` is (N, 13): r11..r33, px, py, pz, gripper. ``segment_starts_s`` (8) are
+    the segment start times; ``duration_s`` the total, so N = round(T·k/0.01) + 1.
+    """
+
+    rows: NDArray[np.float64]
+    k: int
+    segment_starts_s: tuple[float, ...]
+    segment_durations_s: tuple[float, ...]
+    key_poses: tuple[SE3, ...]
+
+    @property
+    def dt(self) -> float:
+        """Servo period (s)."""
+        return FRAME_S / self.k
+
+    @property
+    def duration_s(self) -> float:
+        """Total duration (s)."""
+        return float(sum(self.segment_durations_s))
+
+    def segment_of_tick(self, tick: int) -> int:
+        """Index 0..7 of the segment that row ``tick`` belongs to."""
+        t = tick * self.dt
+        idx = int(np.searchsorted(np.asarray(self.segment_starts_s) - 1e-9 * self.dt, t, side="right")) - 1
+        return min(max(idx, 0), len(SEGMENT_NAMES) - 1)
+
+
+def key_poses(
+    tse_initial: SE3, tsc_initial: SE3, tsc_final: SE3, tce_grasp: SE3, tce_standoff: SE3
+) -> tuple[SE3, ...]:
+    """The nine poses the segments run between: initial, standoff, grasp, grasp, standoff, ..."""
+    standoff_a = tsc_initial @ tce_standoff
+    grasp_a = tsc_initial @ tce_grasp
+    standoff_b = tsc_final @ tce_standoff
+    grasp_b = tsc_final @ tce_grasp
+    return (tse_initial, standoff_a, grasp_a, grasp_a, standoff_a, standoff_b, grasp_b, grasp_b, standoff_b)
+
+
+def plan_trajectory(
+    tse_initial: SE3,
+    tsc_initial: SE3,
+    tsc_final: SE3,
+    tce_grasp: SE3,
+    tce_standoff: SE3,
+    k: int = 1,
+    options: TrajectoryOptions = TrajectoryOptions(),
+) -> TrajectoryPlan:
+    """Plan the eight segments; see :func:`trajectory_generator` for the arguments."""
+    if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 1:
+        raise InputError(f"k must be an integer >= 1 (reference rows per 0.01 s), got {k!r}")
+    k = int(k)
+    names = ("tse_initial", "tsc_initial", "tsc_final", "tce_grasp", "tce_standoff")
+    poses_in = [as_se3(T, n) for T, n in zip((tse_initial, tsc_initial, tsc_final, tce_grasp, tce_standoff), names)]
+    poses = key_poses(*poses_in)
+    for label, pose in (("grasp at the cube's start", poses[2]), ("standoff at the cube's start", poses[1]),
+                        ("grasp at the cube's goal", poses[6]), ("standoff at the cube's goal", poses[5])):
+        problem = reach_error(pose)
+        if problem:
+            raise UnreachableError(f"{label} is unreachable: {problem}")
+    durations = []
+    for seg in range(len(SEGMENT_NAMES)):
+        if SEGMENT_NAMES[seg] in ("close", "open"):
+            durations.append(math.ceil(options.gripper_time / FRAME_S - 1e-9) * FRAME_S)
+        else:
+            durations.append(segment_duration(poses[seg], poses[seg + 1], options))
+    ticks = [round(d * k / FRAME_S) for d in durations]
+    rows = np.empty((sum(ticks) + 1, 13))
+    at = 0
+    for seg, n in enumerate(ticks):
+        s = time_scaling(np.arange(n) / n, options.scaling)
+        X = interpolate(poses[seg], poses[seg + 1], s, options.path)
+        rows[at : at + n, :12] = X[:, :3, :].reshape(n, 12)[:, [0, 1, 2, 4, 5, 6, 8, 9, 10, 3, 7, 11]]
+        rows[at : at + n, 12] = SEGMENT_GRIPPER[seg]
+        at += n
+    rows[at, :12] = se3_to_row(poses[-1])
+    rows[at, 12] = SEGMENT_GRIPPER[-1]
+    starts = tuple(float(x) for x in np.concatenate([[0.0], np.cumsum(ticks)[:-1]]) * (FRAME_S / k))
+    return TrajectoryPlan(rows, k, starts, tuple(durations), poses)
+
+
+def trajectory_generator(
+    tse_initial: SE3,
+    tsc_initial: SE3,
+    tsc_final: SE3,
+    tce_grasp: SE3,
+    tce_standoff: SE3,
+    k: int = 1,
+    **options: object,
+) -> NDArray[np.float64]:
+    """The capstone's TrajectoryGenerator: an (N, 13) reference, one row per 0.01/k s.
+
+    ``options`` are the fields of :class:`TrajectoryOptions` (peak speeds, gripper_time,
+    path 'screw'|'cartesian', scaling 'cubic'|'quintic').
+
+    >>> from youbot_core.task import Task
+    >>> t = Task()
+    >>> rows = trajectory_generator(t.tse_initial(), t.tsc_initial(), t.tsc_final(), t.tce_grasp(), t.tce_standoff(), k=1)
+    >>> rows.shape[1], rows[0, 12], rows[-1, 12]
+    (13, 0.0, 0.0)
+    """
+    opts = from_mapping(TrajectoryOptions, options)
+    return plan_trajectory(tse_initial, tsc_initial, tsc_final, tce_grasp, tce_standoff, k, opts).rows
