@@ -360,6 +360,8 @@ def step(state: InterlockState, inputs: Inputs, dt: float, config: InterlockConf
     # A command that ended a motion (or was present when it ended) is not also executed.
     if mode not in MOTION and event not in (Event.HOLD_RELEASED, Event.AT_HOME, Event.END_OF_STROKE):
         refused = refusal(mode, inputs.command, replace(state, fault=fault), inputs, sig)
+        if refused is None and event is Event.FAULT and inputs.command is Command.RESET:
+            refused = "reset refused: fault latched in this scan; reset again"  # a reset acknowledges a seen fault
         command_event = None if refused else _command_event(mode, state, inputs)
         if command_event is not None:
             target = TRANSITIONS.get((mode, command_event))
@@ -394,3 +396,11 @@ def step(state: InterlockState, inputs: Inputs, dt: float, config: InterlockConf
     new_state = replace(state, mode=mode, clamp_request=clamp_request, motion_s=motion_s, height_s=height_s,
                         fault=fault)
     return new_state, out
+
+
+def check_command(state: InterlockState, command: Command, inputs: Inputs, config: InterlockConfig) -> str | None:
+    """Why ``command`` would be refused now (None if it would be accepted), for answering a service call
+    before the next scan. Uses the same :func:`refusal` as :func:`step`."""
+    if state.mode is Mode.POWER_OFF or not inputs.powered:
+        return f"{command.value} refused: no control power"
+    return refusal(state.mode, command, state, replace(inputs, command=command), _signals(state, inputs, config))
