@@ -8,10 +8,10 @@ and those branches are tested.
 >>> import numpy as np
 >>> T = exp6(np.array([0, 0, np.pi / 2, 1.0, 0, 0]))
 >>> np.round(T, 6)
-array([[ 0.      , -1.      ,  0.      ,  0.63662 ],
-       [ 1.      ,  0.      ,  0.      ,  0.63662 ],
-       [ 0.      ,  0.      ,  1.      ,  0.      ],
-       [ 0.      ,  0.      ,  0.      ,  1.      ]])
+array([[ 0.     , -1.     ,  0.     ,  0.63662],
+       [ 1.     ,  0.     ,  0.     ,  0.63662],
+       [ 0.     ,  0.     ,  1.     ,  0.     ],
+       [ 0.     ,  0.     ,  0.     ,  1.     ]])
 >>> np.allclose(log6(T), [0, 0, np.pi / 2, 1.0, 0, 0])
 True
 """
@@ -87,7 +87,7 @@ def log3(R: SO3) -> Vec3:
     """The exponential coordinates ω̂θ (θ in [0, π]) of a rotation matrix.
 
     Three branches: θ ≈ 0 (first-order, ω ≈ vee(R − Rᵀ)/2), θ ≈ π (axis from the
-    largest column of (R + I)/2, where the generic formula divides 0 by 0), and the
+    largest column of the symmetric part's ω̂ω̂ᵀ, where the generic formula divides 0 by 0), and the
     generic arccos form. The angle comes from atan2(‖vee(R−Rᵀ)‖/2, (tr R − 1)/2),
     which keeps full precision near both 0 and π, unlike arccos alone.
 
@@ -102,9 +102,11 @@ def log3(R: SO3) -> Vec3:
     if theta < SMALL_ANGLE:
         return vee  # sin θ ≈ θ
     if math.pi - theta < NEAR_PI:
-        # R + I = 2 ω̂ω̂ᵀ + O(π−θ): pick the best-conditioned column for the axis, then
-        # fix its sign from the (small but exact) antisymmetric part.
-        B = (R + np.eye(3)) / 2.0
+        # The symmetric part is exact: (R + Rᵀ)/2 = cos θ I + (1 − cos θ) ω̂ω̂ᵀ, so B = ω̂ω̂ᵀ
+        # (R + I alone keeps sin θ [ω̂], an O(π−θ) error in the axis). Pick the
+        # best-conditioned column for the axis, then fix its sign from the (small but
+        # exact) antisymmetric part.
+        B = ((R + R.T) / 2.0 - cos_theta * np.eye(3)) / (1.0 - cos_theta)
         col = int(np.argmax(np.diag(B)))
         axis = B[:, col] / math.sqrt(max(B[col, col], 1e-300))
         axis /= np.linalg.norm(axis)
@@ -249,3 +251,44 @@ def row_to_se3(row: NDArray[np.float64]) -> SE3:
 def se3_to_row(T: SE3) -> NDArray[np.float64]:
     """The 12 numbers r11..r33, px, py, pz of a transform."""
     return np.concatenate([T[:3, :3].reshape(9), T[:3, 3]])
+
+
+def rotation_to_quaternion(R: SO3) -> NDArray[np.float64]:
+    """The unit quaternion (x, y, z, w), w ≥ 0, of a rotation matrix (ROS order).
+
+    Shepperd's method: build from the largest of w², x², y², z² so no branch divides by
+    a small number (the naive w-first form fails near θ = π).
+
+    >>> np.round(rotation_to_quaternion(rot_z(np.pi / 2)), 6)
+    array([0.      , 0.      , 0.707107, 0.707107])
+    """
+    m = np.asarray(R, dtype=float)
+    tr = m[0, 0] + m[1, 1] + m[2, 2]
+    candidates = (tr, m[0, 0], m[1, 1], m[2, 2])
+    i = int(np.argmax(candidates))
+    if i == 0:
+        s = 2.0 * math.sqrt(1.0 + tr)
+        q = np.array([(m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s, 0.25 * s])
+    elif i == 1:
+        s = 2.0 * math.sqrt(1.0 + m[0, 0] - m[1, 1] - m[2, 2])
+        q = np.array([0.25 * s, (m[0, 1] + m[1, 0]) / s, (m[0, 2] + m[2, 0]) / s, (m[2, 1] - m[1, 2]) / s])
+    elif i == 2:
+        s = 2.0 * math.sqrt(1.0 - m[0, 0] + m[1, 1] - m[2, 2])
+        q = np.array([(m[0, 1] + m[1, 0]) / s, 0.25 * s, (m[1, 2] + m[2, 1]) / s, (m[0, 2] - m[2, 0]) / s])
+    else:
+        s = 2.0 * math.sqrt(1.0 - m[0, 0] - m[1, 1] + m[2, 2])
+        q = np.array([(m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, 0.25 * s, (m[1, 0] - m[0, 1]) / s])
+    q /= np.linalg.norm(q)
+    return -q if q[3] < 0.0 else q
+
+
+def quaternion_to_rotation(q: NDArray[np.float64]) -> SO3:
+    """The rotation matrix of a quaternion (x, y, z, w); the quaternion is normalised first."""
+    x, y, z, w = np.asarray(q, dtype=float) / np.linalg.norm(q)
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ]
+    )

@@ -1,0 +1,185 @@
+"""controller_node: feedforward + PI task-space control, through youbot_core.feedback_control.
+
+Inputs (all stamped t_k): ``joint_states`` (arm angles), ``odom`` (chassis pose) and
+``reference/current`` (X_d, X_d,next and the gripper). When all three carry the same
+stamp the node runs one control step and publishes, stamped t_k:
+
+- ``arm/command``: arm joint velocities (JointState, velocity only);
+- ``cmd_vel``: the chassis body twist F·u (Twist);
+- ``gripper/command``: the gripper state 0/1 (JointState, position only);
+- ``ee_error``: X_err (TwistStamped: angular = ω, linear = v).
+
+Safety: a malformed or non-finite input is dropped with a diagnostic, and the
+controller commands zero. If its newest state or reference is more than
+``watchdog_ticks`` ticks older than the newest input it has, it commands zero (hold)
+until fresh, consistent data returns.
+"""
+
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticStatus
+from geometry_msgs.msg import Twist, TwistStamped
+from nav_msgs.msg import Odometry
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+from trajectory_msgs.msg import JointTrajectory
+
+from youbot_core.control import ControlConfig, feedback_control
+from youbot_core.errors import InputError
+from youbot_core.mecanum import body_twist
+from youbot_core.model import ARM_JOINT_NAMES, GRIPPER_JOINT_NAME, N_ARM, reach_error
+from youbot_core.params import param
+from youbot_core.se3 import as_se3, row_to_se3
+from youbot_ros import qos, topics
+from youbot_ros.convert import (
+    command_joint_state,
+    ns_to_time,
+    parse_odometry,
+    parse_robot_joint_state,
+    planar_twist_msg,
+    time_to_ns,
+    trajectory_to_rows,
+    twist_stamped,
+)
+from youbot_ros.diagnostics import DiagnosticCounter
+from youbot_ros.main import run_node
+from youbot_ros.params import declare_groups, install_validator
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class ControllerNodeConfig:
+    """Parameters only the controller node has."""
+
+    watchdog_ticks: int = param(2, "command zero when the newest state or reference is this many ticks old", ge=1)
+
+
+GROUPS = {"control": ControlConfig, "controller": ControllerNodeConfig}
+TUNABLE = {"control.kp", "control.ki"}
+
+
+class ControllerNode(Node):
+    """Message -> arrays -> feedback_control -> arrays -> messages."""
+
+    def __init__(self, **node_kwargs) -> None:
+        super().__init__("controller_node", **node_kwargs)
+        cfg = declare_groups(self, GROUPS)
+        self.control: ControlConfig = cfg["control"]
+        self.watchdog_ticks = cfg["controller"].watchdog_ticks
+        self.dt = 0.01 / self.control.k
+        self.integral = np.zeros(6)
+        self.state: tuple[int, np.ndarray] | None = None  # (stamp ns, θ1..θ5)
+        self.odom: tuple[int, np.ndarray] | None = None  # (stamp ns, φ, x, y)
+        self.ref: tuple[int, np.ndarray] | None = None  # (stamp ns, rows k and k+1)
+        self.done_ns = -1
+        self.held_ns = -1
+        self.diag = DiagnosticCounter(self, "controller")
+        self.arm_pub = self.create_publisher(JointState, topics.ARM_COMMAND, qos.STREAM)
+        self.gripper_pub = self.create_publisher(JointState, topics.GRIPPER_COMMAND, qos.STREAM)
+        self.twist_pub = self.create_publisher(Twist, topics.CMD_VEL, qos.STREAM)
+        self.err_pub = self.create_publisher(TwistStamped, topics.EE_ERROR, qos.STREAM)
+        self.create_subscription(JointState, topics.JOINT_STATES, self.on_joint_states, qos.STREAM)
+        self.create_subscription(Odometry, topics.ODOM, self.on_odom, qos.STREAM)
+        self.create_subscription(JointTrajectory, topics.REFERENCE, self.on_reference, qos.STREAM)
+        install_validator(self, GROUPS, TUNABLE, self._apply)
+
+    def _apply(self, group: str, cfg: object) -> None:
+        if group == "control":
+            self.control = cfg  # gains take effect from the next tick
+
+    # --- inputs: validate, store, try a step ---------------------------------------------
+    def on_joint_states(self, msg: JointState) -> None:
+        try:
+            thetas, _, _ = parse_robot_joint_state(msg)
+        except InputError as exc:
+            return self._drop(msg.header.stamp, f"joint state dropped: {exc}")
+        self.state = (time_to_ns(msg.header.stamp), thetas)
+        self.step()
+
+    def on_odom(self, msg: Odometry) -> None:
+        try:
+            q = parse_odometry(msg)
+        except InputError as exc:
+            return self._drop(msg.header.stamp, f"odometry dropped: {exc}")
+        self.odom = (time_to_ns(msg.header.stamp), q)
+        self.step()
+
+    def on_reference(self, msg: JointTrajectory) -> None:
+        try:
+            rows = trajectory_to_rows(msg)
+            if len(rows) != 2:
+                raise InputError(f"the current reference must have 2 points (X_d, X_d,next), got {len(rows)}")
+            for i, row in enumerate(rows):
+                T = as_se3(row_to_se3(row), f"reference point {i}")
+                problem = reach_error(T)
+                if problem:
+                    raise InputError(f"reference point {i} is unreachable: {problem}")
+        except InputError as exc:
+            return self._drop(msg.header.stamp, f"reference refused: {exc}")
+        self.ref = (time_to_ns(msg.header.stamp), rows)
+        self.step()
+
+    def _drop(self, stamp: Time, reason: str) -> None:
+        self.diag.reject(stamp, reason)
+        self._hold(time_to_ns(stamp))
+
+    # --- the control step ------------------------------------------------------------------
+    def step(self) -> None:
+        if self.state is None or self.odom is None or self.ref is None:
+            return
+        stamps = (self.state[0], self.odom[0], self.ref[0])
+        newest = max(stamps)
+        if stamps[0] == stamps[1] == stamps[2]:
+            if newest > self.done_ns:
+                self._control(newest)
+            return
+        if newest - min(stamps) > self.watchdog_ticks * self.dt * 1e9 + 1:
+            self._hold(newest, "watchdog: state or reference is stale")
+
+    def _control(self, stamp_ns: int) -> None:
+        rows = self.ref[1]
+        config = np.concatenate([self.odom[1], self.state[1]])
+        limits = self.control.joint_limits if self.control.joint_limit_avoidance else None
+        try:
+            fb = feedback_control(config, row_to_se3(rows[0]), row_to_se3(rows[1]), self.control.kp,
+                                  self.control.ki, self.dt, self.integral, joint_limits=limits,
+                                  pinv_tol=self.control.pinv_tol)
+        except InputError as exc:
+            return self._hold(stamp_ns, f"control step refused: {exc}")
+        self.integral = fb.integral
+        self.done_ns = stamp_ns
+        stamp = ns_to_time(stamp_ns)
+        self._publish(stamp, fb.controls[:N_ARM], body_twist(fb.controls[N_ARM:]), float(rows[1, 12]))
+        self.err_pub.publish(twist_stamped(stamp, fb.xerr))
+        if fb.limited_joints:
+            self.diag.publish(stamp, DiagnosticStatus.OK, "joint limit avoidance",
+                              kind="joint_limit", joints=list(fb.limited_joints))
+
+    def _hold(self, stamp_ns: int, reason: str | None = None) -> None:
+        """Command zero velocities once per stamp (the robot holds still)."""
+        if stamp_ns <= self.held_ns:
+            return
+        self.held_ns = stamp_ns
+        stamp = ns_to_time(stamp_ns)
+        gripper = float(self.ref[1][0, 12]) if self.ref is not None else 0.0
+        self._publish(stamp, np.zeros(N_ARM), np.zeros(3), gripper)
+        if reason:
+            self.diag.reject(stamp, reason, kind="hold")
+
+    def _publish(self, stamp: Time, arm_speeds: np.ndarray, chassis_twist: np.ndarray, gripper: float) -> None:
+        # The twist first: the plant pairs each arm command with the next twist in order.
+        self.twist_pub.publish(planar_twist_msg(chassis_twist))
+        self.gripper_pub.publish(command_joint_state(stamp, [GRIPPER_JOINT_NAME], positions=[gripper]))
+        self.arm_pub.publish(command_joint_state(stamp, ARM_JOINT_NAMES, velocities=arm_speeds))
+
+
+def main(args: list[str] | None = None) -> int:
+    return run_node(ControllerNode, args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,1 @@
+"""Odometry node: mecanum wheel odometry from joint states to nav_msgs/Odometry."""

@@ -1,0 +1,61 @@
+"""odometry_node: mecanum wheel odometry, /joint_states -> /odom.
+
+Each joint state's wheel-angle increments go through youbot_core's exact odometry
+(MR eq. 13.35); the body twist comes from the wheel velocities (V_b = F u). The first
+message sets the wheel reference; the pose starts at ``task.initial_config``.
+"""
+
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+from nav_msgs.msg import Odometry
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+
+from youbot_core.errors import InputError
+from youbot_core.mecanum import body_twist, odometry_step
+from youbot_core.model import N_ARM, WHEEL_JOINT_NAMES
+from youbot_core.task import Task
+from youbot_ros import qos, topics
+from youbot_ros.convert import odometry_msg, parse_robot_joint_state
+from youbot_ros.diagnostics import DiagnosticCounter
+from youbot_ros.main import run_node
+from youbot_ros.params import declare_groups
+
+
+class OdometryNode(Node):
+    """Integrates wheel increments into the chassis pose (φ, x, y) in the odom frame."""
+
+    def __init__(self, **node_kwargs) -> None:
+        super().__init__("odometry_node", **node_kwargs)
+        task: Task = declare_groups(self, {"task": Task})["task"]
+        self.q = np.asarray(task.initial_config[:3], dtype=float)
+        self.wheels: np.ndarray | None = None
+        self.pub = self.create_publisher(Odometry, topics.ODOM, qos.STREAM)
+        self.diag = DiagnosticCounter(self, "odometry")
+        self.create_subscription(JointState, topics.JOINT_STATES, self.on_joint_states, qos.STREAM)
+
+    def on_joint_states(self, msg: JointState) -> None:
+        try:
+            _, wheels, _ = parse_robot_joint_state(msg)
+        except InputError as exc:
+            self.diag.reject(msg.header.stamp, f"joint state dropped: {exc}")
+            return
+        if self.wheels is not None:
+            self.q = odometry_step(self.q, wheels - self.wheels)
+        self.wheels = wheels
+        names = list(msg.name)
+        speeds = np.array([msg.velocity[names.index(n)] if len(msg.velocity) == len(names) else 0.0
+                           for n in WHEEL_JOINT_NAMES])
+        twist = body_twist(speeds) if np.all(np.isfinite(speeds)) else np.zeros(3)
+        self.pub.publish(odometry_msg(msg.header.stamp, self.q, twist))
+
+
+def main(args: list[str] | None = None) -> int:
+    return run_node(OdometryNode, args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,222 @@
+"""Message <-> array conversions. No kinematics here: only packing and unpacking, plus
+validation of what arrives (names, lengths, finite values), which raises InputError.
+
+Time: tick k of a run at k_servo ticks per 0.01 s is stamped t_k = k·(0.01/k_servo) s,
+as integer nanoseconds rounded once, the same way everywhere.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from builtin_interfaces.msg import Duration, Time
+from geometry_msgs.msg import Pose, PoseStamped, Twist, TwistStamped
+from nav_msgs.msg import Odometry, Path
+from numpy.typing import NDArray
+from sensor_msgs.msg import JointState
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+
+from youbot_core.errors import InputError
+from youbot_core.model import ARM_JOINT_NAMES, GRIPPER_JOINT_NAME, N_ARM, WHEEL_JOINT_NAMES
+from youbot_core.se3 import SE3, planar_pose, quaternion_to_rotation, rotation_to_quaternion, rp_to_trans, yaw_of
+from youbot_ros.topics import BASE_FRAME, ODOM_FRAME
+
+NS_PER_FRAME = 10_000_000  #: 0.01 s, one animation frame
+#: Names of the 13 reference coordinates carried as "joints" of a JointTrajectory.
+REFERENCE_NAMES = ("r11", "r12", "r13", "r21", "r22", "r23", "r31", "r32", "r33", "px", "py", "pz", "gripper")
+ROBOT_JOINT_NAMES = (*ARM_JOINT_NAMES, *WHEEL_JOINT_NAMES, GRIPPER_JOINT_NAME)
+#: Odometry covariance (diagonal, x y z roll pitch yaw): planar pose from wheel
+#: integration; z, roll and pitch are fixed by the floor, so they get a tiny variance.
+ODOM_POSE_VARIANCE = (1e-4, 1e-4, 1e-9, 1e-9, 1e-9, 1e-3)
+ODOM_TWIST_VARIANCE = (1e-4, 1e-4, 1e-9, 1e-9, 1e-9, 1e-3)
+
+
+def tick_to_ns(tick: int, k: int) -> int:
+    """t_k in integer nanoseconds."""
+    return (tick * NS_PER_FRAME) // k if (tick * NS_PER_FRAME) % k == 0 else round(tick * NS_PER_FRAME / k)
+
+
+def ns_to_tick(ns: int, k: int) -> int:
+    """The tick a stamp belongs to."""
+    return round(ns * k / NS_PER_FRAME)
+
+
+def ns_to_time(ns: int) -> Time:
+    """builtin_interfaces/Time of integer nanoseconds."""
+    return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+
+
+def time_to_ns(t: Time) -> int:
+    """Integer nanoseconds of a builtin_interfaces/Time."""
+    return int(t.sec) * 1_000_000_000 + int(t.nanosec)
+
+
+def _finite(values: Sequence[float], what: str) -> NDArray[np.float64]:
+    arr = np.asarray(values, dtype=float)
+    if not np.all(np.isfinite(arr)):
+        raise InputError(f"{what} contains NaN or inf")
+    return arr
+
+
+# --- joint states -----------------------------------------------------------------------
+
+def robot_joint_state(stamp: Time, config: NDArray[np.float64], speeds: NDArray[np.float64], gripper: float) -> JointState:
+    """/joint_states: arm joints, wheels (positions rad, velocities rad/s) and the gripper (0/1)."""
+    msg = JointState()
+    msg.header.stamp = stamp
+    msg.name = list(ROBOT_JOINT_NAMES)
+    msg.position = [*map(float, config[3:12]), float(gripper)]
+    msg.velocity = [*map(float, speeds), 0.0]
+    return msg
+
+
+def parse_robot_joint_state(msg: JointState) -> tuple[NDArray[np.float64], NDArray[np.float64], float]:
+    """(θ1..θ5, w1..w4, gripper) from /joint_states, in any joint order; InputError if malformed."""
+    names = list(msg.name)
+    if len(msg.position) != len(names):
+        raise InputError(f"joint state has {len(names)} names but {len(msg.position)} positions")
+    missing = [n for n in ROBOT_JOINT_NAMES[:-1] if n not in names]
+    if missing:
+        raise InputError(f"joint state is missing joints {missing}")
+    unknown = [n for n in names if n not in ROBOT_JOINT_NAMES]
+    if unknown:
+        raise InputError(f"joint state has unknown joints {unknown}")
+    index = {n: i for i, n in enumerate(names)}
+    pos = _finite([msg.position[index[n]] for n in ROBOT_JOINT_NAMES[:-1]], "joint state position")
+    gripper = float(msg.position[index[GRIPPER_JOINT_NAME]]) if GRIPPER_JOINT_NAME in index else 0.0
+    return pos[:N_ARM], pos[N_ARM:], gripper
+
+
+def command_joint_state(stamp: Time, names: Sequence[str], velocities: Sequence[float] = (),
+                        positions: Sequence[float] = ()) -> JointState:
+    """A JointState command: velocity field only (arm) or position only (gripper)."""
+    msg = JointState()
+    msg.header.stamp = stamp
+    msg.name = list(names)
+    msg.velocity = [float(v) for v in velocities]
+    msg.position = [float(p) for p in positions]
+    return msg
+
+
+def parse_command(msg: JointState, names: Sequence[str], field: str) -> NDArray[np.float64]:
+    """The ``field`` ('velocity' or 'position') values of ``names`` from a command; InputError if malformed."""
+    values = list(getattr(msg, field))
+    if list(msg.name) != list(names) or len(values) != len(names):
+        raise InputError(f"command must name {list(names)} with one {field} each, got {list(msg.name)} / {len(values)} values")
+    return _finite(values, f"command {field}")
+
+
+# --- poses, odometry, twists ---------------------------------------------------------------
+
+def pose_msg(T: SE3) -> Pose:
+    """geometry_msgs/Pose of a transform."""
+    p = Pose()
+    p.position.x, p.position.y, p.position.z = (float(v) for v in T[:3, 3])
+    q = rotation_to_quaternion(T[:3, :3])
+    p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w = (float(v) for v in q)
+    return p
+
+
+def pose_to_se3(p: Pose) -> SE3:
+    """The transform of a geometry_msgs/Pose; InputError if non-finite or a zero quaternion."""
+    q = _finite([p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w], "pose orientation")
+    if np.linalg.norm(q) < 1e-9:
+        raise InputError("pose orientation is a zero quaternion")
+    xyz = _finite([p.position.x, p.position.y, p.position.z], "pose position")
+    return rp_to_trans(quaternion_to_rotation(q), xyz)
+
+
+def pose_stamped(stamp: Time, T: SE3, frame: str = ODOM_FRAME) -> PoseStamped:
+    """geometry_msgs/PoseStamped."""
+    msg = PoseStamped()
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame
+    msg.pose = pose_msg(T)
+    return msg
+
+
+def odometry_msg(stamp: Time, q: NDArray[np.float64], planar_twist: NDArray[np.float64]) -> Odometry:
+    """nav_msgs/Odometry in odom -> base_footprint for chassis (φ, x, y) and body twist (ω, vx, vy)."""
+    msg = Odometry()
+    msg.header.stamp = stamp
+    msg.header.frame_id = ODOM_FRAME
+    msg.child_frame_id = BASE_FRAME
+    msg.pose.pose = pose_msg(planar_pose(float(q[1]), float(q[2]), float(q[0])))
+    msg.twist.twist = planar_twist_msg(planar_twist)
+    msg.pose.covariance = list(np.diag(ODOM_POSE_VARIANCE).reshape(36))
+    msg.twist.covariance = list(np.diag(ODOM_TWIST_VARIANCE).reshape(36))
+    return msg
+
+
+def parse_odometry(msg: Odometry) -> NDArray[np.float64]:
+    """Chassis (φ, x, y) from nav_msgs/Odometry."""
+    T = pose_to_se3(msg.pose.pose)
+    return np.array([yaw_of(T), T[0, 3], T[1, 3]])
+
+
+def planar_twist_msg(planar: NDArray[np.float64]) -> Twist:
+    """geometry_msgs/Twist of a planar body twist (ω_z rad/s, v_x, v_y m/s)."""
+    t = Twist()
+    t.angular.z = float(planar[0])
+    t.linear.x = float(planar[1])
+    t.linear.y = float(planar[2])
+    return t
+
+
+def parse_planar_twist(t: Twist) -> NDArray[np.float64]:
+    """(ω_z, v_x, v_y) of a Twist; InputError if non-finite or not planar."""
+    values = _finite([t.angular.z, t.linear.x, t.linear.y, t.linear.z, t.angular.x, t.angular.y], "twist")
+    if np.any(np.abs(values[3:]) > 1e-9):
+        raise InputError(f"the chassis moves in the plane: twist linear.z, angular.x, angular.y must be 0, got {values[3:].tolist()}")
+    return values[:3]
+
+
+def twist_stamped(stamp: Time, twist6: NDArray[np.float64]) -> TwistStamped:
+    """TwistStamped of a 6-vector (ω, v), e.g. X_err."""
+    msg = TwistStamped()
+    msg.header.stamp = stamp
+    msg.header.frame_id = "end_effector"
+    msg.twist.angular.x, msg.twist.angular.y, msg.twist.angular.z = (float(v) for v in twist6[:3])
+    msg.twist.linear.x, msg.twist.linear.y, msg.twist.linear.z = (float(v) for v in twist6[3:])
+    return msg
+
+
+# --- reference trajectories ------------------------------------------------------------------
+
+def rows_to_trajectory(stamp: Time, rows: NDArray[np.float64], dt: float) -> JointTrajectory:
+    """JointTrajectory of reference rows (r11..pz, gripper): point i at time_from_start i·dt."""
+    msg = JointTrajectory()
+    msg.header.stamp = stamp
+    msg.header.frame_id = ODOM_FRAME
+    msg.joint_names = list(REFERENCE_NAMES)
+    points = []
+    for i, row in enumerate(rows):
+        pt = JointTrajectoryPoint()
+        pt.positions = [float(v) for v in row]
+        ns = round(i * dt * 1e9)
+        pt.time_from_start = Duration(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+        points.append(pt)
+    msg.points = points
+    return msg
+
+
+def trajectory_to_rows(msg: JointTrajectory) -> NDArray[np.float64]:
+    """(n, 13) reference rows from a JointTrajectory; InputError if malformed."""
+    if list(msg.joint_names) != list(REFERENCE_NAMES):
+        raise InputError(f"reference must name {list(REFERENCE_NAMES)}, got {list(msg.joint_names)}")
+    rows = np.array([list(p.positions) for p in msg.points], dtype=float)
+    if rows.ndim != 2 or rows.shape[1] != len(REFERENCE_NAMES):
+        raise InputError(f"reference points must have {len(REFERENCE_NAMES)} positions each")
+    return _finite(rows, "reference")
+
+
+def path_msg(stamp: Time, rows: NDArray[np.float64], dt: float, every: int = 1) -> Path:
+    """nav_msgs/Path of reference rows, every ``every``-th row (for visualisation)."""
+    from youbot_core.se3 import row_to_se3
+
+    msg = Path()
+    msg.header.stamp = stamp
+    msg.header.frame_id = ODOM_FRAME
+    msg.poses = [pose_stamped(ns_to_time(round(i * dt * 1e9)), row_to_se3(rows[i])) for i in range(0, len(rows), every)]
+    return msg

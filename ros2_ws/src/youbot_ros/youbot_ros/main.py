@@ -1,0 +1,60 @@
+"""The entry point every node's ``main()`` uses: init, spin, clean shutdown, clear errors.
+
+Exit codes: 0 after SIGINT/SIGTERM or a normal finish; 2 when the node refuses to
+start because of a bad parameter (the message names it).
+"""
+
+from __future__ import annotations
+
+import signal
+import sys
+from collections.abc import Callable, Sequence
+
+import rclpy
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+
+from youbot_core.errors import YoubotError
+
+EXIT_OK, EXIT_BAD_CONFIG = 0, 2
+
+
+def flush(node: Node, timeout_s: float = 2.0) -> None:
+    """Wait until reliable subscribers acknowledged everything ``node`` published (before exit)."""
+    from rclpy.duration import Duration
+
+    for pub in list(node.publishers):
+        try:
+            pub.wait_for_all_acked(Duration(seconds=timeout_s))
+        except Exception:  # noqa: BLE001 - best effort on the way out; never mask the exit code
+            pass
+
+
+def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> int:
+    """Create the node with ``factory`` and spin it until shutdown or until it asks to stop.
+
+    A node may set ``node.finished = True`` to end the spin (for example the plant when
+    the task is done). SIGTERM is treated like SIGINT so supervisors can stop us cleanly.
+    """
+    rclpy.init(args=list(args) if args is not None else sys.argv)
+    signal.signal(signal.SIGTERM, lambda *_: rclpy.try_shutdown())
+    node = None
+    try:
+        try:
+            node = factory()
+        except YoubotError as exc:
+            print(f"[{getattr(factory, '__name__', 'node')}] refusing to start: {exc}", file=sys.stderr, flush=True)
+            return EXIT_BAD_CONFIG
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        while rclpy.ok() and not getattr(node, "finished", False):
+            executor.spin_once(timeout_sec=0.1)
+        if rclpy.ok():
+            flush(node)
+        return EXIT_OK
+    except (KeyboardInterrupt, ExternalShutdownException):
+        return EXIT_OK
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()

@@ -1,0 +1,80 @@
+"""Declare a node's parameters from youbot_core's parameter dataclasses, and validate them.
+
+Each dataclass field becomes one ROS parameter (``group.field``) with its description.
+Values are validated by :func:`youbot_core.params.from_mapping`, the same check the
+batch simulator applies, so a bad params file gives the same message everywhere. A
+runtime ``set_parameters`` is accepted only for parameters the node lists as tunable,
+and only if the new value passes the same validation.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from typing import Any
+
+from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+
+from youbot_core.errors import ConfigError
+from youbot_core.params import fields_of, from_mapping, to_mapping
+
+
+def _ros_value(value: Any) -> Any:
+    return list(value) if isinstance(value, tuple) else value
+
+
+def declare_groups(node: Node, groups: Mapping[str, type]) -> dict[str, Any]:
+    """Declare every field of every group; return the validated dataclass per group.
+
+    Unknown parameters under a declared group (a typo in the params file) are an error.
+    """
+    configs: dict[str, Any] = {}
+    overrides = getattr(node, "_parameter_overrides", {})
+    for group, cls in groups.items():
+        names = fields_of(cls)
+        unknown = sorted(k for k in overrides if k.startswith(group + ".") and k[len(group) + 1 :] not in names)
+        if unknown:
+            raise ConfigError(
+                f"unknown parameter '{unknown[0]}': known parameters are "
+                + ", ".join(f"{group}.{n}" for n in sorted(names))
+            )
+        defaults = to_mapping(cls())
+        values = {}
+        for name, (_, fld) in names.items():
+            desc = ParameterDescriptor(description=fld.metadata.get("doc", ""), dynamic_typing=True)
+            param = node.declare_parameter(f"{group}.{name}", _ros_value(defaults[name]), desc)
+            values[name] = param.value
+        configs[group] = from_mapping(cls, values, prefix=group + ".")
+    return configs
+
+
+def install_validator(
+    node: Node,
+    groups: Mapping[str, type],
+    tunable: set[str],
+    apply: Callable[[str, Any], None],
+) -> None:
+    """Reject runtime changes outside ``tunable`` or out of range; ``apply(group, config)`` takes the rest."""
+
+    def on_set(params: list[Parameter]) -> SetParametersResult:
+        pending: dict[str, dict[str, Any]] = {}
+        for p in params:
+            group, _, leaf = p.name.partition(".")
+            if group not in groups:
+                continue  # not ours (use_sim_time and friends)
+            if p.name not in tunable:
+                return SetParametersResult(successful=False, reason=f"parameter '{p.name}' is read-only at runtime")
+            pending.setdefault(group, {})[leaf] = p.value
+        built = {}
+        for group, changes in pending.items():
+            current = {n: node.get_parameter(f"{group}.{n}").value for n in fields_of(groups[group])}
+            try:
+                built[group] = from_mapping(groups[group], {**current, **changes}, prefix=group + ".")
+            except ConfigError as exc:
+                return SetParametersResult(successful=False, reason=str(exc))
+        for group, cfg in built.items():
+            apply(group, cfg)
+        return SetParametersResult(successful=True)
+
+    node.add_on_set_parameters_callback(on_set)

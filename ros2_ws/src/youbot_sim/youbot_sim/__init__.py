@@ -1,0 +1,1 @@
+"""Kinematic plant simulator node: arm, wheels, gripper and cube; owns simulated time."""

@@ -1,0 +1,257 @@
+"""plant_node: the kinematic plant (arm, wheels, gripper, cube). It owns simulated time.
+
+Each tick it publishes, stamped t_k: ``/clock``, ``joint_states``, ``ground_truth/odom``
+and ``cube/pose``. Commands arrive as ``arm/command`` (stamped), ``gripper/command``
+(stamped) and ``cmd_vel`` (a Twist, turned back into wheel speeds by the mecanum
+inverse kinematics u = H(0)·V_b); commands are paired in arrival order, one of each per
+controller step. The world advances through youbot_core.plant.plant_step, the same
+function the batch simulator uses.
+
+Modes:
+- lockstep (default): no wall-clock timer. The plant advances to t_{k+1} only when the
+  command stamped t_k has arrived, so the run is deterministic by construction.
+- realtime: a steady wall timer ticks at 100·k Hz and holds the latest command
+  (zero-order hold); a command older than ``command_timeout_s`` is replaced by zero.
+
+Start: once the plan has arrived (it fixes the task length) and at least
+``min_subscribers`` subscribers listen on joint_states — or on a ``plant/start`` call
+when ``autostart`` is false. At the end it publishes ``plant/result`` (JSON), writes it
+to ``result_file`` if set, and stops.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+from collections import deque
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from diagnostic_msgs.msg import DiagnosticStatus
+from geometry_msgs.msg import PoseStamped, Twist
+from nav_msgs.msg import Odometry
+from rclpy.clock import Clock as RclClock
+from rclpy.clock import ClockType
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from std_msgs.msg import String
+from std_srvs.srv import Trigger
+from trajectory_msgs.msg import JointTrajectory
+
+from youbot_core.control import ControlConfig
+from youbot_core.errors import InputError
+from youbot_core.mecanum import wheel_speeds
+from youbot_core.model import ARM_JOINT_NAMES, GRIPPER_JOINT_NAME, N_ARM, wrap_angle
+from youbot_core.params import param
+from youbot_core.plant import PlantConfig, initial_plant_state, plant_step
+from youbot_core.se3 import yaw_of
+from youbot_core.task import Task
+from youbot_ros import qos, topics
+from youbot_ros.convert import (
+    ns_to_time,
+    odometry_msg,
+    parse_command,
+    parse_planar_twist,
+    pose_stamped,
+    robot_joint_state,
+    tick_to_ns,
+    time_to_ns,
+)
+from youbot_ros.diagnostics import DiagnosticCounter
+from youbot_ros.main import run_node
+from youbot_ros.params import declare_groups
+
+
+@dataclass(frozen=True)
+class PlantNodeConfig:
+    """Parameters only the plant node has."""
+
+    realtime: bool = param(False, "tick on a wall timer at 100*k Hz (zero-order hold) instead of lockstep")
+    autostart: bool = param(True, "start once the plan and min_subscribers are there; else wait for plant/start")
+    min_subscribers: int = param(0, "joint_states subscribers to wait for before the first tick", ge=0)
+    command_timeout_s: float = param(0.05, "realtime: hold (zero speeds) when the newest command is older, s", gt=0.0)
+    absurd_factor: float = param(10.0, "a command beyond this multiple of its speed limit is ignored", gt=1.0)
+    result_file: str = param("", "write the final result JSON here when the task ends (empty: don't)")
+
+
+GROUPS = {"task": Task, "plant": PlantConfig, "control": ControlConfig, "plant_node": PlantNodeConfig}
+
+
+class PlantNode(Node):
+    """Messages -> plant_step -> messages; owns /clock."""
+
+    def __init__(self, **node_kwargs) -> None:
+        super().__init__("plant_node", **node_kwargs)
+        cfg = declare_groups(self, GROUPS)
+        self.task: Task = cfg["task"]
+        self.plant: PlantConfig = cfg["plant"]
+        self.opts: PlantNodeConfig = cfg["plant_node"]
+        self.k = cfg["control"].k
+        self.dt = 0.01 / self.k
+        self.tce_grasp = self.task.tce_grasp()
+        self.world = initial_plant_state(self.task.initial_robot_config(), 0.0, self.task.tsc_initial())
+        self.speeds = np.zeros(N_ARM + 4)
+        self.tick = -1  # not started
+        self.n_ticks: int | None = None
+        self.finished = False
+        self.result: dict | None = None
+        self.arm_q: deque = deque()
+        self.gripper_q: deque = deque()
+        self.twist_q: deque = deque()
+        self.latest: tuple[int, np.ndarray, float] | None = None  # realtime: (receipt tick, controls, gripper)
+        self.diag = DiagnosticCounter(self, "plant")
+        self.saturations = 0
+        self.clock_pub = self.create_publisher(Clock, topics.CLOCK, qos.STREAM)
+        self.js_pub = self.create_publisher(JointState, topics.JOINT_STATES, qos.STREAM)
+        self.truth_pub = self.create_publisher(Odometry, topics.GROUND_TRUTH, qos.STREAM)
+        self.cube_pub = self.create_publisher(PoseStamped, topics.CUBE_POSE, qos.STREAM)
+        self.result_pub = self.create_publisher(String, topics.PLANT_RESULT, qos.LATCHED)
+        self.create_subscription(JointTrajectory, topics.PLAN, self.on_plan, qos.LATCHED)
+        self.create_subscription(JointState, topics.ARM_COMMAND, self.on_arm, qos.STREAM)
+        self.create_subscription(JointState, topics.GRIPPER_COMMAND, self.on_gripper, qos.STREAM)
+        self.create_subscription(Twist, topics.CMD_VEL, self.on_twist, qos.STREAM)
+        self.create_service(Trigger, topics.PLANT_START, self.on_start)
+        self.wait_timer = self.create_timer(0.02, self.maybe_autostart, clock=RclClock(clock_type=ClockType.STEADY_TIME))
+        self.rt_timer = None
+
+    # --- start ----------------------------------------------------------------------------
+    def on_plan(self, msg: JointTrajectory) -> None:
+        self.n_ticks = len(msg.points)
+
+    def ready(self) -> str | None:
+        """Why the plant cannot start yet, or None."""
+        if self.n_ticks is None:
+            return "no plan received yet"
+        if self.count_subscribers(self.js_pub.topic_name) < self.opts.min_subscribers:
+            return f"waiting for {self.opts.min_subscribers} joint_states subscribers"
+        return None
+
+    def maybe_autostart(self) -> None:
+        if self.tick < 0 and self.opts.autostart and self.ready() is None:
+            self.begin()
+
+    def on_start(self, _req: Trigger.Request, resp: Trigger.Response) -> Trigger.Response:
+        reason = "already running" if self.tick >= 0 else self.ready()
+        resp.success = reason is None
+        resp.message = reason or "started"
+        if reason is None:
+            self.begin()
+        return resp
+
+    def begin(self) -> None:
+        self.wait_timer.cancel()
+        self.tick = 0
+        self.publish_state()
+        if self.opts.realtime:
+            self.rt_timer = self.create_timer(self.dt, self.on_realtime_tick,
+                                              clock=RclClock(clock_type=ClockType.STEADY_TIME))
+
+    # --- commands ------------------------------------------------------------------------
+    def on_arm(self, msg: JointState) -> None:
+        self.arm_q.append(msg)
+        self.consume()
+
+    def on_gripper(self, msg: JointState) -> None:
+        self.gripper_q.append(msg)
+        self.consume()
+
+    def on_twist(self, msg: Twist) -> None:
+        self.twist_q.append(msg)
+        self.consume()
+
+    def decode(self, arm: JointState, grip: JointState, twist: Twist) -> tuple[np.ndarray, float]:
+        """(controls in NextState order, gripper) from one command set; zeros if it is bad."""
+        try:
+            arm_speeds = parse_command(arm, ARM_JOINT_NAMES, "velocity")
+            gripper = float(parse_command(grip, [GRIPPER_JOINT_NAME], "position")[0])
+            wheels = wheel_speeds(parse_planar_twist(twist))
+            controls = np.concatenate([arm_speeds, wheels])
+            if np.any(np.abs(controls) > self.opts.absurd_factor * self.plant.max_speed):
+                raise InputError(f"command beyond {self.opts.absurd_factor}x the speed limits: {controls.round(3).tolist()}")
+        except InputError as exc:
+            self.diag.reject(arm.header.stamp, f"command ignored, holding: {exc}", kind="bad_command")
+            return np.zeros(N_ARM + 4), self.world.gripper
+        return controls, gripper
+
+    def consume(self) -> None:
+        """Pair the queued commands in order; in lockstep, step on the one stamped t_k."""
+        while self.arm_q and self.gripper_q and self.twist_q:
+            arm, grip, twist = self.arm_q.popleft(), self.gripper_q.popleft(), self.twist_q.popleft()
+            controls, gripper = self.decode(arm, grip, twist)
+            if self.opts.realtime:
+                self.latest = (self.tick, controls, gripper)
+            elif self.tick >= 0 and not self.finished and time_to_ns(arm.header.stamp) == tick_to_ns(self.tick, self.k):
+                self.advance(controls, gripper)
+
+    def on_realtime_tick(self) -> None:
+        if self.finished:
+            return
+        fresh = self.latest is not None and (self.tick - self.latest[0]) * self.dt <= self.opts.command_timeout_s
+        if fresh:
+            controls, gripper = self.latest[1], self.latest[2]
+        else:
+            controls, gripper = np.zeros(N_ARM + 4), self.world.gripper
+            if self.latest is not None:
+                self.diag.reject(ns_to_time(tick_to_ns(self.tick, self.k)), "command timeout: holding", kind="timeout")
+        self.advance(controls, gripper)
+
+    # --- the world ------------------------------------------------------------------------
+    def advance(self, controls: np.ndarray, gripper: float) -> None:
+        self.world = plant_step(self.world, controls, gripper, self.dt, self.plant, self.tce_grasp)
+        self.speeds = np.clip(controls, -self.plant.max_speed, self.plant.max_speed)
+        self.tick += 1
+        if self.world.speed_saturated:
+            self.saturations += 1
+            self.diag.publish(ns_to_time(tick_to_ns(self.tick, self.k)), DiagnosticStatus.OK, "speed saturation",
+                              kind="speed_saturation", count=self.saturations)
+        self.publish_state()
+        if self.n_ticks is not None and self.tick >= self.n_ticks - 1:
+            self.finish()
+
+    def publish_state(self) -> None:
+        stamp = ns_to_time(tick_to_ns(self.tick, self.k))
+        q = self.world.config
+        self.js_pub.publish(robot_joint_state(stamp, q, self.speeds, self.world.gripper))
+        chassis_twist = np.zeros(3)  # ground truth carries the pose; odometry computes twists
+        self.truth_pub.publish(odometry_msg(stamp, q[:3], chassis_twist))
+        self.cube_pub.publish(pose_stamped(stamp, self.world.cube.pose))
+        self.clock_pub.publish(Clock(clock=stamp))
+
+    def finish(self) -> None:
+        cube = self.world.cube
+        goal = self.task.tsc_final()
+        pos_err = math.hypot(cube.pose[0, 3] - goal[0, 3], cube.pose[1, 3] - goal[1, 3])
+        yaw_err = abs(wrap_angle(yaw_of(cube.pose) - yaw_of(goal)))
+        placed = cube.released and not cube.attached
+        self.result = {
+            "ticks": self.tick + 1,
+            "sim_time_s": round(self.tick * self.dt, 9),
+            "grasped": bool(cube.grasped_ever),
+            "placed": bool(placed),
+            "cube_final": [float(cube.pose[0, 3]), float(cube.pose[1, 3]), float(yaw_of(cube.pose))],
+            "cube_goal_position_error_m": float(pos_err),
+            "cube_goal_yaw_error_rad": float(yaw_err),
+            "success": bool(cube.grasped_ever and placed and pos_err <= self.task.place_tolerance_m
+                            and yaw_err <= self.task.place_tolerance_rad),
+            "speed_saturations": self.saturations,
+            "rejected_inputs": dict(self.diag.counts),
+        }
+        text = json.dumps(self.result)
+        self.result_pub.publish(String(data=text))
+        if self.opts.result_file:
+            Path(self.opts.result_file).write_text(text + "\n", encoding="utf-8")
+        if self.rt_timer is not None:
+            self.rt_timer.cancel()
+        self.get_logger().info(f"task done: {text}")
+        self.finished = True
+
+
+def main(args: list[str] | None = None) -> int:
+    return run_node(PlantNode, args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
