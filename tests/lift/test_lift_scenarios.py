@@ -201,9 +201,9 @@ def test_missing_scenario_file_exits_2(tmp_path: Path, capsys) -> None:
 
 
 def test_parse_rejects_a_non_boolean_fault_state() -> None:
-    with pytest.raises(ScenarioError, match=r"line 2: event field 'active' = 'yes please': must be true or false"):
-        parse_scenario("duration: 5\nevents:\n- {t: 1, fault: overload, active: yes please}\n".replace(
-            "events:\n- ", "events: [").replace("please}\n", "please}]\n"))
+    text = "duration: 5\nevents:\n  - {t: 1, fault: overload, active: maybe}\n"
+    with pytest.raises(ScenarioError, match=r"line 3: event field 'active' = 'maybe': must be true or false"):
+        parse_scenario(text)
 
 
 def test_design_report_prints_every_figure(capsys) -> None:
