@@ -8,6 +8,7 @@
 | /ground_truth/odom | nav_msgs/Odometry | plant | (recorder) |
 | /cube/pose | geometry_msgs/PoseStamped | plant | (recorder) |
 | /plant/result | std_msgs/String (JSON) | plant | launcher |
+| /task/config | std_msgs/String (JSON) | plant | (recorder, analysis) |
 | /odom | nav_msgs/Odometry | odometry | controller |
 | /reference/plan | trajectory_msgs/JointTrajectory | trajectory | plant |
 | /reference/path | nav_msgs/Path | trajectory | (visualisation) |
@@ -25,6 +26,7 @@ GROUND_TRUTH = "ground_truth/odom"
 CUBE_POSE = "cube/pose"
 PLANT_RESULT = "plant/result"
 PLANT_START = "plant/start"
+TASK_CONFIG = "task/config"
 ODOM = "odom"
 PLAN = "reference/plan"
 PATH = "reference/path"

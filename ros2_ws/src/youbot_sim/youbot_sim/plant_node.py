@@ -48,7 +48,9 @@ from youbot_core.model import ARM_JOINT_NAMES, GRIPPER_JOINT_NAME, N_ARM, wrap_a
 from youbot_core.params import param
 from youbot_core.plant import PlantConfig, initial_plant_state, plant_step
 from youbot_core.se3 import yaw_of
+from youbot_core.config import SimConfig
 from youbot_core.task import Task
+from youbot_core.trajectory import TrajectoryOptions
 from youbot_ros import qos, topics
 from youbot_ros.convert import (
     ns_to_time,
@@ -77,7 +79,8 @@ class PlantNodeConfig:
     result_file: str = param("", "write the final result JSON here when the task ends (empty: don't)")
 
 
-GROUPS = {"task": Task, "plant": PlantConfig, "control": ControlConfig, "plant_node": PlantNodeConfig}
+GROUPS = {"task": Task, "trajectory": TrajectoryOptions, "control": ControlConfig, "plant": PlantConfig,
+          "plant_node": PlantNodeConfig}
 
 
 class PlantNode(Node):
@@ -109,6 +112,9 @@ class PlantNode(Node):
         self.truth_pub = self.create_publisher(Odometry, topics.GROUND_TRUTH, qos.STREAM)
         self.cube_pub = self.create_publisher(PoseStamped, topics.CUBE_POSE, qos.STREAM)
         self.result_pub = self.create_publisher(String, topics.PLANT_RESULT, qos.LATCHED)
+        self.config_pub = self.create_publisher(String, topics.TASK_CONFIG, qos.LATCHED)
+        sim = SimConfig(task=self.task, trajectory=cfg["trajectory"], control=cfg["control"], plant=self.plant)
+        self.config_pub.publish(String(data=json.dumps(sim.to_flat())))
         self.create_subscription(JointTrajectory, topics.PLAN, self.on_plan, qos.LATCHED)
         self.create_subscription(JointState, topics.ARM_COMMAND, self.on_arm, qos.STREAM)
         self.create_subscription(JointState, topics.GRIPPER_COMMAND, self.on_gripper, qos.STREAM)

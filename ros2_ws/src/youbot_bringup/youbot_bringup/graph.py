@@ -1,0 +1,81 @@
+"""The graph, described once: nodes, executables, parameters, remappings, what is required,
+and the topics the recorder records. ``youbot-launch`` (processes or in-process) and
+``launch/pick_and_place.launch.py`` (``ros2 launch``) both build the graph from here.
+"""
+
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass, field
+
+#: Node-specific parameters each launch mode adds on top of the params file.
+LOCKSTEP = "lockstep"
+REALTIME = "realtime"
+
+
+@dataclass(frozen=True)
+class NodeSpec:
+    """One node of the graph."""
+
+    name: str
+    package: str
+    executable: str
+    node_class: str  #: "module:Class", for in-process runs
+    required: bool = True  #: the launch fails if this node dies
+    use_sim_time: bool = True
+    remappings: tuple[tuple[str, str], ...] = ()
+    extra_parameters: dict = field(default_factory=dict)
+
+    def load_class(self) -> type:
+        """The Node subclass (imported on demand)."""
+        module, _, cls = self.node_class.partition(":")
+        return getattr(importlib.import_module(module), cls)
+
+
+#: Start order; they stop in reverse order, the recorder last of all.
+NODES: tuple[NodeSpec, ...] = (
+    NodeSpec("trajectory_node", "youbot_traj", "trajectory_node", "youbot_traj.trajectory_node:TrajectoryNode"),
+    NodeSpec("odometry_node", "youbot_odom", "odometry_node", "youbot_odom.odometry_node:OdometryNode"),
+    NodeSpec("controller_node", "youbot_control", "controller_node", "youbot_control.controller_node:ControllerNode"),
+    NodeSpec("lift_node", "lift_hydraulics", "lift_node", "lift_hydraulics.node:LiftNode", required=False),
+    # The plant owns time: it must not follow /clock itself.
+    NodeSpec("plant_node", "youbot_sim", "plant_node", "youbot_sim.plant_node:PlantNode", use_sim_time=False),
+)
+RECORDER = NodeSpec("recorder", "youbot_bringup", "recorder", "youbot_bringup.recorder:Recorder")
+
+#: Subscribers the plant waits for on joint_states before the first tick: odometry,
+#: controller and the recorder.
+JOINT_STATE_SUBSCRIBERS = 3
+
+#: (topic, type) of everything recorded.
+ROBOT_TOPICS: tuple[tuple[str, str], ...] = (
+    ("/clock", "rosgraph_msgs/msg/Clock"),
+    ("/joint_states", "sensor_msgs/msg/JointState"),
+    ("/ground_truth/odom", "nav_msgs/msg/Odometry"),
+    ("/cube/pose", "geometry_msgs/msg/PoseStamped"),
+    ("/plant/result", "std_msgs/msg/String"),
+    ("/task/config", "std_msgs/msg/String"),
+    ("/odom", "nav_msgs/msg/Odometry"),
+    ("/reference/plan", "trajectory_msgs/msg/JointTrajectory"),
+    ("/reference/path", "nav_msgs/msg/Path"),
+    ("/reference/current", "trajectory_msgs/msg/JointTrajectory"),
+    ("/arm/command", "sensor_msgs/msg/JointState"),
+    ("/gripper/command", "sensor_msgs/msg/JointState"),
+    ("/cmd_vel", "geometry_msgs/msg/Twist"),
+    ("/ee_error", "geometry_msgs/msg/TwistStamped"),
+    ("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray"),
+)
+LIFT_TOPICS: tuple[tuple[str, str], ...] = ()
+RECORDED_TOPICS = ROBOT_TOPICS + LIFT_TOPICS
+
+
+def node_parameters(spec: NodeSpec, *, mode: str, result_file: str = "") -> dict:
+    """The parameters a launch adds for ``spec`` (beyond the params file)."""
+    params = {"use_sim_time": spec.use_sim_time, **spec.extra_parameters}
+    if spec.name == "plant_node":
+        params.update({
+            "plant_node.realtime": mode == REALTIME,
+            "plant_node.min_subscribers": JOINT_STATE_SUBSCRIBERS,
+            "plant_node.result_file": result_file,
+        })
+    return params

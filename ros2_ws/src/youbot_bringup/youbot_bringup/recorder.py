@@ -1,0 +1,158 @@
+"""recorder: records the graph's topics into a rosbag2 directory with MCAP storage.
+
+Subscriptions take the raw CDR bytes (``raw=True``) and the rosbags Writer stores
+them as they are: no deserialise/serialise round trip. The log time of a message is
+its header stamp (sim time in lockstep mode) when the type starts with a Header or a
+Time, read from the first 8 bytes of the CDR payload; otherwise the recorder's own
+clock (sim time when ``use_sim_time`` is set).
+
+Crash safety: after every ``/clock`` tick the pending MCAP chunk is closed and the file
+flushed, so a SIGKILL loses at most the tick in flight; ``youbot-bag-recover`` rebuilds
+the index. SIGINT/SIGTERM close a complete bag (summary, footer, metadata.yaml).
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import signal
+import struct
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+
+import rclpy
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
+from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.typesys import Stores, get_typestore
+
+from youbot_bringup.graph import RECORDED_TOPICS
+from youbot_ros import qos
+
+#: Types whose CDR payload begins with a builtin_interfaces/Time (a Header or the Clock).
+STAMPED_TYPES = {
+    "rosgraph_msgs/msg/Clock",
+    "sensor_msgs/msg/JointState",
+    "nav_msgs/msg/Odometry",
+    "nav_msgs/msg/Path",
+    "geometry_msgs/msg/PoseStamped",
+    "geometry_msgs/msg/TwistStamped",
+    "trajectory_msgs/msg/JointTrajectory",
+    "diagnostic_msgs/msg/DiagnosticArray",
+}
+BAG_VERSION = 9  # rosbag2 metadata version of Jazzy
+
+
+def message_class(msgtype: str) -> type:
+    """'sensor_msgs/msg/JointState' -> the rclpy message class."""
+    pkg, _, name = msgtype.split("/")
+    return getattr(importlib.import_module(f"{pkg}.msg"), name)
+
+
+def header_stamp_ns(raw: bytes) -> int:
+    """The stamp at the start of a CDR payload: 4-byte encapsulation, int32 sec, uint32 nanosec."""
+    endian = "<" if raw[1] == 1 else ">"
+    sec, nanosec = struct.unpack_from(endian + "iI", raw, 4)
+    return sec * 1_000_000_000 + nanosec
+
+
+class Recorder(Node):
+    """Subscribes to every recorded topic and writes what arrives."""
+
+    def __init__(self, bag_dir: Path, topics: Sequence[tuple[str, str]] = RECORDED_TOPICS, **node_kwargs) -> None:
+        super().__init__("recorder", **node_kwargs)
+        self.bag_dir = Path(bag_dir)
+        self.writer = Writer(self.bag_dir, version=BAG_VERSION, storage_plugin=StoragePlugin.MCAP)
+        self.writer.open()
+        typestore = get_typestore(Stores.ROS2_JAZZY)
+        self.counts: dict[str, int] = {}
+        self.last_message = time.monotonic()
+        for topic, msgtype in topics:
+            conn = self.writer.add_connection(topic, msgtype, typestore=typestore)
+            self.counts[topic] = 0
+            profile = qos.LATCHED if topic.endswith(("/plan", "/path", "/result", "/config")) else qos.STREAM
+            self.create_subscription(message_class(msgtype), topic, self._callback(topic, msgtype, conn),
+                                     profile, raw=True)
+        self.closed = False
+
+    def _callback(self, topic: str, msgtype: str, conn: object):
+        stamped = msgtype in STAMPED_TYPES
+        is_clock = msgtype == "rosgraph_msgs/msg/Clock"
+
+        def on_message(raw: bytes) -> None:
+            ts = header_stamp_ns(raw) if stamped else self.get_clock().now().nanoseconds
+            self.writer.write(conn, ts, raw)
+            self.counts[topic] += 1
+            self.last_message = time.monotonic()
+            if is_clock:
+                self.flush_chunk()
+
+        return on_message
+
+    def flush_chunk(self) -> None:
+        """Close the pending MCAP chunk and flush it to disk (bounded loss on a crash)."""
+        storage = self.writer.storage
+        if storage is not None and storage.chunk.bio.tell():
+            storage.close_chunk()
+            storage.bio.flush()
+
+    def close(self) -> None:
+        """Write the summary, footer and metadata.yaml."""
+        if not self.closed:
+            self.writer.close()
+            self.closed = True
+
+
+def drain(executor: SingleThreadedExecutor, recorder: Recorder, quiet_s: float = 0.3, limit_s: float = 5.0) -> None:
+    """Keep receiving until nothing has arrived for ``quiet_s`` (or ``limit_s`` passed)."""
+    end = time.monotonic() + limit_s
+    while time.monotonic() < end and time.monotonic() - recorder.last_message < quiet_s:
+        executor.spin_once(timeout_sec=0.05)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    ros_args = argv[argv.index("--ros-args"):] if "--ros-args" in argv else []
+    own = argv[: argv.index("--ros-args")] if "--ros-args" in argv else argv
+    parser = argparse.ArgumentParser(prog="recorder", description="Record the youBot graph to an MCAP rosbag2 directory.")
+    parser.add_argument("--out", type=Path, required=True, help="bag directory to create (must not exist)")
+    args = parser.parse_args(own)
+    if args.out.exists():
+        print(f"recorder: error: {str(args.out)!r} already exists; choose a new bag directory", file=sys.stderr)
+        return 2
+    if not args.out.parent.is_dir():
+        print(f"recorder: error: parent directory {str(args.out.parent)!r} does not exist", file=sys.stderr)
+        return 2
+    # Our own handlers: on SIGINT/SIGTERM the context must stay up so the recorder can drain.
+    rclpy.init(args=["recorder", *ros_args], signal_handler_options=SignalHandlerOptions.NO)
+    stop = {"now": False}
+
+    def request_stop(*_: object) -> None:
+        stop["now"] = True
+
+    signal.signal(signal.SIGINT, request_stop)
+    signal.signal(signal.SIGTERM, request_stop)
+    recorder = Recorder(args.out)
+    executor = SingleThreadedExecutor()
+    executor.add_node(recorder)
+    print("recorder: ready", flush=True)
+    try:
+        while not stop["now"] and rclpy.ok():
+            executor.spin_once(timeout_sec=0.1)
+        drain(executor, recorder)
+    except ExternalShutdownException:
+        pass
+    finally:
+        recorder.close()
+        counts = ", ".join(f"{t}={n}" for t, n in recorder.counts.items())
+        print(f"recorder: closed {args.out} ({counts})", flush=True)
+        recorder.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
