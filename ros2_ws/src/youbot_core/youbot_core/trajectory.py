@@ -211,7 +211,7 @@ def trajectory_generator(
     >>> from youbot_core.task import Task
     >>> t = Task()
     >>> rows = trajectory_generator(t.tse_initial(), t.tsc_initial(), t.tsc_final(), t.tce_grasp(), t.tce_standoff(), k=1)
-    >>> rows.shape[1], rows[0, 12], rows[-1, 12]
+    >>> rows.shape[1], float(rows[0, 12]), float(rows[-1, 12])
     (13, 0.0, 0.0)
     """
     opts = from_mapping(TrajectoryOptions, options)
