@@ -39,6 +39,7 @@ from std_msgs.msg import Bool, Float64MultiArray, MultiArrayDimension, String
 from std_srvs.srv import SetBool, Trigger
 from youbot_core.errors import ConfigError
 from youbot_core.params import fields_of, from_mapping, to_mapping
+from youbot_ros.qos import STREAM  # same QoS as the rest of the graph, so the recorder matches
 
 from lift_hydraulics import interlock
 from lift_hydraulics.emulator import EmulatorState, ScanRecord, scan
@@ -74,11 +75,11 @@ class LiftNode(Node):
         self._prev_clock: float | None = None
         self._last_refusal = ""
 
-        self._bool_pubs = {name: self.create_publisher(Bool, f"lift/{name}", 10) for name in _BOOL_TOPICS}
-        self._state_pub = self.create_publisher(String, "lift/state", 10)
-        self._joint_pub = self.create_publisher(JointState, "lift/joint_states", 10)
-        self._pressure_pub = self.create_publisher(Float64MultiArray, "lift/pressures", 10)
-        self._diag_pub = self.create_publisher(DiagnosticArray, "diagnostics", 10)
+        self._bool_pubs = {name: self.create_publisher(Bool, f"lift/{name}", STREAM) for name in _BOOL_TOPICS}
+        self._state_pub = self.create_publisher(String, "lift/state", STREAM)
+        self._joint_pub = self.create_publisher(JointState, "lift/joint_states", STREAM)
+        self._pressure_pub = self.create_publisher(Float64MultiArray, "lift/pressures", STREAM)
+        self._diag_pub = self.create_publisher(DiagnosticArray, "diagnostics", STREAM)
 
         self.create_service(SetBool, "lift/clamp", self._on_clamp)
         self.create_service(Trigger, "lift/raise", lambda req, res: self._on_trigger(Command.RAISE, res))

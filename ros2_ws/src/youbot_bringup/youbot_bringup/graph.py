@@ -65,7 +65,12 @@ ROBOT_TOPICS: tuple[tuple[str, str], ...] = (
     ("/ee_error", "geometry_msgs/msg/TwistStamped"),
     ("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray"),
 )
-LIFT_TOPICS: tuple[tuple[str, str], ...] = ()
+LIFT_TOPICS: tuple[tuple[str, str], ...] = (
+    *((f"/lift/{v}", "std_msgs/msg/Bool") for v in ("y1", "yn1", "y2", "b2", "a1")),
+    ("/lift/state", "std_msgs/msg/String"),
+    ("/lift/joint_states", "sensor_msgs/msg/JointState"),
+    ("/lift/pressures", "std_msgs/msg/Float64MultiArray"),
+)
 RECORDED_TOPICS = ROBOT_TOPICS + LIFT_TOPICS
 
 

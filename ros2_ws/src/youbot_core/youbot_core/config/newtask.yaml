@@ -36,3 +36,13 @@
       grasp_across_m: 0.015
       grasp_approach_m: 0.015
       grasp_angle_rad: 0.1745
+
+# The hydraulic lift (lift_hydraulics/lift_node). Its automatic sequence is the operator in the
+# demo: clamp at 0.5 s, raise to 0.3 m, hold 4 s while the robot works, lower, release — about
+# 16 s, inside the robot task's 20 s.
+lift_node:
+  ros__parameters:
+    auto_sequence: true
+    seq_start_s: 0.5
+    working_height_m: 0.3
+    seq_hold_s: 4.0
