@@ -1,0 +1,104 @@
+"""youbot-analyze: turn a recorded run (rosbag2 directory or .mcap) into the capstone files, plots and a report.
+
+  youbot-analyze BAG [--out DIR]                   capstone files, joints.png, lift.png, report.md
+  youbot-analyze --compare BAG_A BAG_B [--tol T]   per topic and signal: max |a-b|, first divergence, verdict
+
+Exit codes: analysis 0 (the report is written, whatever the task outcome); compare 0 when
+every signal is within --tol, 1 otherwise; 2 bad input (missing path, empty, corrupt,
+a required topic missing).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import Sequence
+
+from youbot_core.errors import YoubotError
+
+EXIT_OK, EXIT_DIFFERENT, EXIT_BAD_INPUT = 0, 1, 2
+PROG = "youbot-analyze"
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog=PROG, description=__doc__.splitlines()[0],
+                                formatter_class=argparse.RawDescriptionHelpFormatter,
+                                epilog="\n".join(__doc__.splitlines()[1:]))
+    p.add_argument("bag", type=Path, nargs="?", help="rosbag2 directory or .mcap file")
+    p.add_argument("--out", type=Path, default=None, help="output directory (default: <BAG>_analysis/)")
+    p.add_argument("--compare", type=Path, nargs=2, metavar=("BAG_A", "BAG_B"), help="compare two runs")
+    p.add_argument("--tol", type=float, default=1e-9, help="--compare: absolute tolerance (default 1e-9)")
+    p.add_argument("--verbose", action="store_true", help="--compare: list identical signals too")
+    return p
+
+
+def default_out(bag: Path) -> Path:
+    """<bag>_analysis next to the bag (the .mcap suffix dropped)."""
+    base = bag.resolve()
+    return base.with_name((base.stem if base.is_file() else base.name) + "_analysis")
+
+
+def analyze(bag_path: Path, out: Path) -> tuple[dict, dict[str, Path]]:
+    """Read, extract, write everything; returns (summary, name -> path)."""
+    from youbot_core.outputs import write_deliverables
+
+    from youbot_bringup.analysis.bag import read_bag
+    from youbot_bringup.analysis.plots import plot_joints, plot_lift
+    from youbot_bringup.analysis.report import render_report, run_summary
+    from youbot_bringup.analysis.signals import extract
+
+    bag = read_bag(bag_path)
+    sig = extract(bag)
+    summary = run_summary(sig)
+    if out.exists() and not out.is_dir():
+        raise YoubotError(f"--out {str(out)!r} exists and is not a directory")
+    paths = write_deliverables(out, sig.scene6, sig.reference, sig.dt, sig.xerr, sig.plan.segment_starts_s, summary)
+    paths["joints.png"] = plot_joints(out / "joints.png", sig)
+    if sig.lift is not None:
+        paths["lift.png"] = plot_lift(out / "lift.png", sig.lift, summary["lift"]["events"])
+    paths["report.md"] = out / "report.md"
+    paths["report.md"].write_text(render_report(bag, sig, summary), encoding="utf-8")
+    return {**summary, "_truncated": bag.truncated}, paths
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        if args.compare is not None:
+            from youbot_bringup.analysis.bag import read_bag
+            from youbot_bringup.analysis.compare import DIFFERENT, compare_bags, render
+
+            if args.bag is not None:
+                raise YoubotError("give either BAG or --compare BAG_A BAG_B, not both")
+            if not args.tol >= 0:
+                raise YoubotError(f"--tol must be >= 0, got {args.tol}")
+            a, b = (read_bag(p) for p in args.compare)
+            diffs = compare_bags(a, b, args.tol)
+            print(render(diffs, args.tol, verbose=args.verbose))
+            return EXIT_DIFFERENT if any(d.verdict == DIFFERENT for d in diffs) else EXIT_OK
+        if args.bag is None:
+            raise YoubotError("give a BAG to analyse, or --compare BAG_A BAG_B")
+        out = args.out if args.out is not None else default_out(args.bag)
+        summary, paths = analyze(args.bag, out)
+    except YoubotError as exc:
+        print(f"{PROG}: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except OSError as exc:
+        print(f"{PROG}: error: {exc.filename or ''}: {exc.strerror}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    verdict = "SUCCESS" if summary["success"] else "FAILED"
+    trunc = " (bag TRUNCATED: analysed as far as readable)" if summary["_truncated"] else ""
+    print(f"{PROG}: {verdict}{trunc}: grasped={summary['grasped']} placed={summary['placed']} "
+          f"cube error {summary['cube_goal_position_error_m'] * 1000:.2f} mm / "
+          f"{summary['cube_goal_yaw_error_rad']:.4f} rad, settling time {summary['settling_time_s']} s")
+    if "lift" in summary:
+        cyc = ", ".join(f"{k} {'–' if v is None else f'{v:.2f}'} s" for k, v in summary["lift"]["cycle_s"].items())
+        print(f"{PROG}: lift cycle: {cyc}")
+    print(f"{PROG}: report {paths['report.md']}")
+    print(f"{PROG}: plots {', '.join(str(p) for n, p in sorted(paths.items()) if n.endswith('.png'))}")
+    return EXIT_OK
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,121 @@
+"""Comparing two recorded runs topic by topic and signal by signal.
+
+Every numeric field of every message is a signal (``/joint_states.position[3]``,
+``/ee_error.twist.linear.x``, ...). Messages are paired in order per topic; a signal's
+time is the header stamp if the message has one, else its log time.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from youbot_bringup.analysis.bag import Bag
+
+IDENTICAL, WITHIN, DIFFERENT = "identical", "within tolerance", "different"
+
+
+@dataclass(frozen=True)
+class SignalDiff:
+    """One signal of one topic in both runs."""
+
+    topic: str
+    signal: str
+    max_abs_diff: float  # inf when the signal is missing in one run or the counts differ
+    first_divergence_s: float | None  # first time |a − b| > tol
+    verdict: str
+    note: str = ""
+
+
+def flatten(msg: Any, prefix: str = "") -> dict[str, Any]:
+    """Numeric, boolean and string leaves of a message by dotted path; arrays indexed ``[i]``."""
+    out: dict[str, Any] = {}
+    if hasattr(msg, "__dataclass_fields__"):
+        for name in msg.__dataclass_fields__:
+            if name != "__msgtype__":
+                out.update(flatten(getattr(msg, name), f"{prefix}.{name}" if prefix else name))
+    elif isinstance(msg, (list, tuple, np.ndarray)):
+        for i, v in enumerate(msg):
+            out.update(flatten(v, f"{prefix}[{i}]"))
+    else:
+        out[prefix] = msg
+    return out
+
+
+def _time(log_ns: int, msg: Any) -> float:
+    h = getattr(msg, "header", None)
+    if h is not None:
+        return int(h.stamp.sec) + int(h.stamp.nanosec) * 1e-9
+    return log_ns * 1e-9
+
+
+def compare_topic(topic: str, a: list[tuple[int, Any]], b: list[tuple[int, Any]], tol: float) -> list[SignalDiff]:
+    """Diffs of every signal of one topic."""
+    n = min(len(a), len(b))
+    rows_a = [flatten(m) for _, m in a[:n]]
+    rows_b = [flatten(m) for _, m in b[:n]]
+    times = [_time(t, m) for t, m in a[:n]]
+    keys = sorted({k for r in rows_a + rows_b for k in r})
+    out = []
+    count_note = "" if len(a) == len(b) else f"message counts differ: {len(a)} vs {len(b)}"
+    for key in keys:
+        worst, first, mismatch = 0.0, None, False
+        for t, ra, rb in zip(times, rows_a, rows_b):
+            va, vb = ra.get(key), rb.get(key)
+            if isinstance(va, (bool, np.bool_, int, float, np.integer, np.floating)) and \
+                    isinstance(vb, (bool, np.bool_, int, float, np.integer, np.floating)):
+                d = abs(float(va) - float(vb))
+                if np.isnan(d):
+                    d = 0.0 if (np.isnan(float(va)) and np.isnan(float(vb))) else np.inf
+            else:
+                d = 0.0 if va == vb else np.inf  # strings, or missing in one run
+            if d > worst:
+                worst = d
+            if d > tol and first is None:
+                first = t
+            mismatch |= d > 0
+        if count_note:
+            worst, first = np.inf, first if first is not None else (times[-1] if times else 0.0)
+        verdict = DIFFERENT if worst > tol else (WITHIN if mismatch else IDENTICAL)
+        out.append(SignalDiff(topic, key, worst, first, verdict, count_note))
+    if not keys:
+        out.append(SignalDiff(topic, "(messages)", 0.0 if not count_note else np.inf, None,
+                              IDENTICAL if not count_note else DIFFERENT, count_note))
+    return out
+
+
+def compare_bags(a: Bag, b: Bag, tol: float = 1e-9) -> list[SignalDiff]:
+    """Diffs of every signal of every topic in either bag."""
+    out = []
+    for topic in sorted(set(a.topics) | set(b.topics)):
+        if topic not in a.topics or topic not in b.topics:
+            only = "A" if topic in a.topics else "B"
+            out.append(SignalDiff(topic, "(topic)", np.inf, None, DIFFERENT, f"only in bag {only}"))
+            continue
+        out.extend(compare_topic(topic, a.topics[topic], b.topics[topic], tol))
+    return out
+
+
+def render(diffs: list[SignalDiff], tol: float, *, verbose: bool = False) -> str:
+    """A table per topic: the worst signal of each topic, plus every signal that is not identical."""
+    lines = [f"{'topic':<24} {'signal':<42} {'max |a-b|':>11} {'diverges at':>12}  verdict"]
+    by_topic: dict[str, list[SignalDiff]] = {}
+    for d in diffs:
+        by_topic.setdefault(d.topic, []).append(d)
+    for topic, ds in by_topic.items():
+        show = ds if verbose else [d for d in ds if d.verdict != IDENTICAL]
+        if not show:
+            lines.append(f"{topic:<24} {f'all {len(ds)} signals':<42} {0.0:>11.3g} {'-':>12}  {IDENTICAL}")
+            continue
+        for d in show[:20]:
+            at = "-" if d.first_divergence_s is None else f"{d.first_divergence_s:.4f} s"
+            note = f"  ({d.note})" if d.note else ""
+            lines.append(f"{topic:<24} {d.signal:<42} {d.max_abs_diff:>11.3g} {at:>12}  {d.verdict}{note}")
+        if len(show) > 20:
+            lines.append(f"{topic:<24} ... {len(show) - 20} more signals not identical")
+    n_diff = sum(d.verdict == DIFFERENT for d in diffs)
+    overall = DIFFERENT if n_diff else (WITHIN if any(d.verdict == WITHIN for d in diffs) else IDENTICAL)
+    lines.append(f"overall: {overall} (tol {tol:g}; {n_diff} of {len(diffs)} signals beyond it)")
+    return "\n".join(lines)

@@ -1,0 +1,324 @@
+"""Messages -> arrays: the run's signals per tick, aligned by header stamp.
+
+Tick k of a run is stamped t_k = k·dt with dt = 0.01/K s (K = ``control.k``); a message
+belongs to tick round(stamp/dt). Nothing here computes kinematics: poses go through
+youbot_core.se3, the plan through youbot_core.trajectory.
+"""
+
+from __future__ import annotations
+
+import ast
+import json
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from youbot_core.config import SimConfig
+from youbot_core.errors import YoubotError
+from youbot_core.model import ARM_JOINT_NAMES, GRIPPER_JOINT_NAME, N_ARM, WHEEL_JOINT_NAMES
+from youbot_core.se3 import SE3, quaternion_to_rotation, rp_to_trans, yaw_of
+from youbot_core.task import CUBE_SIZE
+from youbot_core.trajectory import FRAME_S, SEGMENT_NAMES, TrajectoryPlan, plan_trajectory
+
+from youbot_bringup.analysis.bag import Bag, BagError
+
+PLAN = "/reference/plan"
+JOINT_STATES = "/joint_states"
+GROUND_TRUTH = "/ground_truth/odom"
+CUBE_POSE = "/cube/pose"
+EE_ERROR = "/ee_error"
+DIAGNOSTICS = "/diagnostics"
+PLANT_RESULT = "/plant/result"
+TASK_CONFIG = "/task/config"
+CLOCK = "/clock"
+#: Topics without which there is no run to analyse.
+REQUIRED = (PLAN, JOINT_STATES, GROUND_TRUTH, EE_ERROR, CUBE_POSE)
+#: Kinds of /diagnostics events that mean an input was refused.
+REJECT_KINDS = ("bad_command", "hold", "timeout", "rejected")
+#: Pose changes below this (m, or rad through the rotation matrix) are "not moving".
+STILL_TOL = 1e-12
+LIFT_BOOLS = ("y1", "yn1", "y2", "b2", "a1")
+
+
+def stamp_ns(msg: Any) -> int:
+    """Integer nanoseconds of a message's header stamp."""
+    return int(msg.header.stamp.sec) * 1_000_000_000 + int(msg.header.stamp.nanosec)
+
+
+def pose_se3(p: Any) -> SE3:
+    """T of a geometry_msgs/Pose."""
+    q = np.array([p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w], dtype=float)
+    return rp_to_trans(quaternion_to_rotation(q), np.array([p.position.x, p.position.y, p.position.z], dtype=float))
+
+
+@dataclass
+class LiftSignals:
+    """The lift node's topics, each as (times s, values)."""
+
+    bools: dict[str, tuple[NDArray[np.float64], NDArray[np.bool_]]]
+    states: tuple[NDArray[np.float64], list[str]]
+    position: tuple[NDArray[np.float64], NDArray[np.float64]] | None
+    pressures: tuple[NDArray[np.float64], NDArray[np.float64]] | None  # (n, 2): lift, clamp (Pa)
+    diagnostics: list[tuple[float, dict[str, str], int]]  # (t, key-values, level)
+
+
+@dataclass
+class RunSignals:
+    """Everything the analysis needs, as arrays. Tick arrays are indexed by tick from 0."""
+
+    cfg: SimConfig
+    config_source: str  # "/task/config" or a sentence saying what was assumed instead
+    plan: TrajectoryPlan
+    plan_note: str
+    reference: NDArray[np.float64]  # (N, 13) rows of /reference/plan
+    times: NDArray[np.float64]  # (M,) s of the recorded states
+    scene6: NDArray[np.float64]  # (M, 13) φ, x, y, J1..J5, W1..W4, gripper
+    speeds: NDArray[np.float64]  # (M, 9) applied arm and wheel speeds, rad/s
+    xerr: NDArray[np.float64]  # (M−1, 6)
+    limited: NDArray[np.bool_]  # (M−1, 5)
+    saturated: NDArray[np.bool_]  # (M−1,)
+    cube: list[SE3]  # per recorded state tick
+    grasped: bool
+    placed: bool
+    rejected: dict[str, int]
+    plant_result: dict | None
+    lift: LiftSignals | None
+    latency_ns: dict[str, NDArray[np.int64]] = field(default_factory=dict)
+    clock_log_ns: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+
+    @property
+    def dt(self) -> float:
+        """Servo period (s)."""
+        return self.plan.dt
+
+
+def load_config(bag: Bag) -> tuple[SimConfig, str, bool]:
+    """(config, where it came from, exact?) from /task/config, else youbot_core's defaults."""
+    msgs = bag.messages(TASK_CONFIG)
+    if msgs:
+        try:
+            return SimConfig.from_flat(json.loads(msgs[0].data)), TASK_CONFIG, True
+        except (ValueError, YoubotError) as exc:
+            return SimConfig(), f"{TASK_CONFIG} is unusable ({exc}); youbot_core SimConfig defaults assumed", False
+    return SimConfig(), f"no {TASK_CONFIG} in the bag: youbot_core SimConfig defaults assumed", False
+
+
+def plan_of(cfg: SimConfig) -> TrajectoryPlan:
+    """The plan the trajectory node computes from a config."""
+    t = cfg.task
+    return plan_trajectory(t.tse_initial(), t.tsc_initial(), t.tsc_final(), t.tce_grasp(), t.tce_standoff(),
+                           cfg.control.k, cfg.trajectory)
+
+
+def segment_starts_from_rows(rows: NDArray[np.float64], dt: float) -> list[float]:
+    """Segment start times (s) from the reference alone, for a bag without its config.
+
+    The gripper column gives the close (3) and open (7) segments; a motion segment
+    starts and ends at rest (both time scalings have ṡ = 0 there), so the other
+    boundaries are the interior local minima of the row-to-row step in each motion
+    stretch: one in segments 1–2, two in 4–6. The retreat (8) starts where the rows
+    start moving again after the open segment, the lift (4) likewise after close.
+    """
+    step = np.linalg.norm(np.diff(rows[:, :12], axis=0), axis=1)
+    grip = rows[:, 12] >= 0.5
+    edges = np.nonzero(np.diff(grip.astype(int)))[0] + 1
+    if len(edges) < 2:
+        return [0.0]
+    close, open_ = int(edges[0]), int(edges[-1])
+
+    def moving_again(start: int) -> int:
+        nz = np.nonzero(step[start:] > STILL_TOL)[0]
+        return start + int(nz[0]) if len(nz) else start
+
+    def interior_minima(a: int, b: int, count: int) -> list[int]:
+        m = step[a:b - 1] + step[a + 1:b]  # m[i] ~ the speed through row a+i+1
+        idx = [i for i in range(1, len(m) - 1) if m[i] < m[i - 1] and m[i] <= m[i + 1]]
+        best = sorted(sorted(idx, key=lambda i: m[i])[:count])
+        return [a + i + 1 for i in best]
+
+    lift, retreat = moving_again(close), moving_again(open_)
+    ticks = [0, *interior_minima(0, close, 1), close, lift, *interior_minima(lift, open_, 2), open_, retreat]
+    return [round(t * dt, 12) for t in ticks]
+
+
+def reference_plan(bag: Bag, cfg: SimConfig, exact_cfg: bool) -> tuple[TrajectoryPlan, NDArray[np.float64], str]:
+    """(plan, recorded rows, note): the config's plan if it reproduces the recorded rows, else one from the rows."""
+    msg = bag.messages(PLAN)[0]
+    rows = np.array([list(p.positions) for p in msg.points], dtype=float)
+    if rows.ndim != 2 or rows.shape[1] != 13:
+        raise BagError(f"{PLAN} must have 13 positions per point, got shape {rows.shape}")
+    if len(msg.points) > 1:
+        t1 = msg.points[1].time_from_start
+        dt = int(t1.sec) + int(t1.nanosec) * 1e-9
+        k = max(1, round(FRAME_S / dt))
+        if k != cfg.control.k:
+            cfg = cfg.override("control", k=k)
+    try:
+        plan = plan_of(cfg)
+    except YoubotError as exc:
+        plan, why = None, f"the config's plan fails ({exc})"
+    else:
+        same = plan.rows.shape == rows.shape and float(np.max(np.abs(plan.rows - rows))) <= 1e-9
+        why = "" if same else "the config's plan differs from the recorded one"
+    if plan is not None and not why:
+        note = "segment starts from plan_trajectory on " + ("the recorded config" if exact_cfg else "the defaults")
+        return plan, rows, note
+    starts = segment_starts_from_rows(rows, cfg.dt)
+    ends = [*starts[1:], (len(rows) - 1) * cfg.dt]
+    durations = tuple(round(b - a, 12) for a, b in zip(starts, ends))
+    plan = TrajectoryPlan(rows, cfg.control.k, tuple(starts), durations, ())
+    return plan, rows, f"{why}: segment starts estimated from the recorded reference (gripper column, rest points)"
+
+
+def _joint_arrays(msgs: list[Any]) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """(M, 9) positions of arm+wheels, (M, 9) velocities, (M,) gripper, by joint name."""
+    names = (*ARM_JOINT_NAMES, *WHEEL_JOINT_NAMES)
+    pos, vel, grip = [], [], []
+    for m in msgs:
+        index = {n: i for i, n in enumerate(m.name)}
+        missing = [n for n in names if n not in index]
+        if missing:
+            raise BagError(f"{JOINT_STATES} is missing joints {missing}")
+        pos.append([m.position[index[n]] for n in names])
+        vel.append([m.velocity[index[n]] for n in names] if len(m.velocity) == len(m.name) else [np.nan] * 9)
+        grip.append(m.position[index[GRIPPER_JOINT_NAME]] if GRIPPER_JOINT_NAME in index else 0.0)
+    return np.array(pos, dtype=float), np.array(vel, dtype=float), np.array(grip, dtype=float)
+
+
+def by_tick(msgs: list[Any], dt: float) -> dict[int, Any]:
+    """Messages keyed by the tick of their header stamp (a later duplicate wins)."""
+    return {round(stamp_ns(m) * 1e-9 / dt): m for m in msgs}
+
+
+def _diag_values(status: Any) -> dict[str, str]:
+    return {kv.key: kv.value for kv in status.values}
+
+
+def _events(bag: Bag, dt: float, n_steps: int) -> tuple[NDArray[np.bool_], NDArray[np.bool_], dict[str, int]]:
+    """Per-step joint-limit holds (controller, stamped t_k) and speed saturations (plant, stamped t_{k+1})."""
+    limited = np.zeros((n_steps, N_ARM), dtype=bool)
+    saturated = np.zeros(n_steps, dtype=bool)
+    rejected: dict[str, int] = {}
+    for msg in bag.messages(DIAGNOSTICS):
+        tick = round(stamp_ns(msg) * 1e-9 / dt)
+        for st in msg.status:
+            values = _diag_values(st)
+            kind = values.get("kind", "")
+            if kind == "joint_limit" and 0 <= tick < n_steps:
+                try:
+                    joints = [int(j) for j in ast.literal_eval(values.get("joints", "[]"))]
+                except (ValueError, SyntaxError):
+                    joints = list(range(N_ARM))  # unreadable list: still one hit at this tick
+                limited[tick, [j for j in joints if 0 <= j < N_ARM]] = True
+            elif kind == "speed_saturation" and 0 <= tick - 1 < n_steps:
+                saturated[tick - 1] = True
+            elif kind in REJECT_KINDS:
+                rejected[kind] = rejected.get(kind, 0) + 1
+    return limited, saturated, rejected
+
+
+def grasp_and_place(cube: list[SE3], gripper: NDArray[np.float64]) -> tuple[bool, bool]:
+    """From the cube track: grasped = it moved while the gripper was closed; placed = after the
+    gripper last opened it lies still on the floor (centre CUBE_SIZE/2 up) to the end."""
+    if len(cube) < 2:
+        return False, False
+    poses = np.array(cube)
+    moved = np.max(np.abs(np.diff(poses[:, :3, :], axis=0)), axis=(1, 2)) > STILL_TOL
+    closed = gripper[1:] >= 0.5
+    carried = np.nonzero(moved & closed)[0]
+    if len(carried) == 0:
+        return False, False
+    openings = np.nonzero((gripper[:-1] >= 0.5) & (gripper[1:] < 0.5))[0] + 1
+    openings = openings[openings > carried[0]]
+    if len(openings) == 0:
+        return True, False
+    j = int(openings[-1])
+    still_after = not np.any(moved[j:])
+    on_floor = abs(poses[-1, 2, 3] - CUBE_SIZE / 2) <= 1e-9 and abs(poses[-1, 2, 2] - 1.0) <= 1e-9
+    return True, bool(still_after and on_floor)
+
+
+def _lift(bag: Bag) -> LiftSignals | None:
+    topics = [t for t in bag.topics if t.startswith("/lift/") and bag.topics[t]]
+    if not topics:
+        return None
+
+    def series(topic: str) -> tuple[NDArray[np.float64], list[Any]]:
+        items = bag.topics.get(topic, [])
+        return np.array([t for t, _ in items], dtype=float) * 1e-9, [m for _, m in items]
+
+    bools = {}
+    for name in LIFT_BOOLS:
+        t, ms = series(f"/lift/{name}")
+        if ms:
+            bools[name] = (t, np.array([bool(m.data) for m in ms]))
+    t, ms = series("/lift/state")
+    states = (t, [str(m.data) for m in ms])
+    t, ms = series("/lift/joint_states")
+    position = (np.array([stamp_ns(m) for m in ms]) * 1e-9, np.array([m.position[0] for m in ms])) if ms else None
+    t, ms = series("/lift/pressures")
+    pressures = (t, np.array([list(m.data)[:2] for m in ms], dtype=float)) if ms else None
+    diags = []
+    for _, msg in bag.topics.get(DIAGNOSTICS, []):
+        for st in msg.status:
+            if st.name.startswith("lift_node"):
+                level = st.level if isinstance(st.level, int) else int.from_bytes(bytes(st.level), "little")
+                diags.append((stamp_ns(msg) * 1e-9, _diag_values(st), level))
+    return LiftSignals(bools, states, position, pressures, diags)
+
+
+def extract(bag: Bag) -> RunSignals:
+    """The run's signals; BagError if a required topic is missing."""
+    bag.require(*REQUIRED)
+    cfg, source, exact = load_config(bag)
+    plan, reference, plan_note = reference_plan(bag, cfg, exact)
+    if cfg.control.k != plan.k:
+        cfg = cfg.override("control", k=plan.k)
+    dt = plan.dt
+    js, gt, cubes = (by_tick(bag.messages(t), dt) for t in (JOINT_STATES, GROUND_TRUTH, CUBE_POSE))
+    ticks = sorted(set(js) & set(gt) & set(cubes))
+    # A truncated bag or a late start can leave holes; keep the leading run of consecutive ticks.
+    ticks = [t for i, t in enumerate(ticks) if t == ticks[0] + i]
+    if not ticks:
+        raise BagError(f"{bag.path}: no tick has all of {JOINT_STATES}, {GROUND_TRUTH} and {CUBE_POSE}")
+    pos, vel, grip = _joint_arrays([js[t] for t in ticks])
+    chassis = []
+    for t in ticks:
+        T = pose_se3(gt[t].pose.pose)
+        chassis.append([yaw_of(T), T[0, 3], T[1, 3]])
+    scene6 = np.column_stack([np.array(chassis), pos, grip])
+    cube = [pose_se3(cubes[t].pose) for t in ticks]
+    err = by_tick(bag.messages(EE_ERROR), dt)
+    steps = [t for t in ticks[:-1] if t in err]
+    steps = [t for i, t in enumerate(steps) if t == ticks[0] + i]
+    xerr = np.array([[m.twist.angular.x, m.twist.angular.y, m.twist.angular.z,
+                      m.twist.linear.x, m.twist.linear.y, m.twist.linear.z] for m in (err[t] for t in steps)],
+                    dtype=float).reshape(-1, 6)
+    if len(xerr) == 0:
+        raise BagError(f"{EE_ERROR} has no message at the recorded state ticks")
+    limited, saturated, rejected = _events(bag, dt, len(xerr))
+    grasped, placed = grasp_and_place(cube, grip)
+    results = bag.messages(PLANT_RESULT)
+    plant_result = None
+    if results:
+        try:
+            plant_result = json.loads(results[-1].data)
+        except ValueError:
+            plant_result = {"unparsable": results[-1].data[:200]}
+    latency = {}
+    for topic, items in bag.topics.items():
+        if items and hasattr(items[0][1], "header"):
+            latency[topic] = np.array([log - stamp_ns(m) for log, m in items], dtype=np.int64)
+    clock_log = np.array([t for t, _ in bag.topics.get(CLOCK, [])], dtype=np.int64)
+    return RunSignals(cfg, source, plan, plan_note, reference, np.array(ticks) * dt, scene6, vel, xerr, limited,
+                      saturated, cube, grasped, placed, rejected, plant_result, _lift(bag), latency, clock_log)
+
+
+def segment_labels(starts: tuple[float, ...] | list[float]) -> list[str]:
+    """'1 standoff', ... for the segment starts that are known."""
+    names = SEGMENT_NAMES if len(starts) == len(SEGMENT_NAMES) else [""] * len(starts)
+    return [f"{i + 1} {n}".strip() for i, n in enumerate(names)]
+
+
