@@ -40,8 +40,12 @@ $(VENV)/.built: $(VENV)/.installed $(SOURCES)
 		--event-handlers console_cohesion- summary- status- >/dev/null
 	touch $@
 
+DEMO_OUT := $(if $(OUT),$(OUT),runs/$(shell date -u +%Y%m%d-%H%M%S))
+
+# The main job: the whole graph in separate processes, recorded to MCAP, then analysed from the bag.
 demo: setup
-	$(BIN)/youbot-sim $(if $(OUT),--out $(OUT))
+	$(BIN)/youbot-launch --out $(DEMO_OUT)
+	$(BIN)/youbot-analyze $(DEMO_OUT)/bag --out $(DEMO_OUT)/analysis
 
 test: setup
 	$(BIN)/python -m pytest $(PYTEST_ARGS)
