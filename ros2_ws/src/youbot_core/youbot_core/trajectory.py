@@ -78,15 +78,20 @@ def time_scaling(tau: NDArray[np.float64] | float, scaling: str) -> NDArray[np.f
 def segment_duration(start: SE3, end: SE3, opts: TrajectoryOptions) -> float:
     """The shortest whole-frame duration (s) keeping the peak speeds within the limits.
 
-    The linear distance is the chord between the origins; the rotation is the angle of
-    R_startᵀ R_end. A time scaling's peak speed is PEAK_RATE·distance/T.
+    The rotation is the angle of R_startᵀ R_end. The distance is what the frame origin
+    travels: the chord on a cartesian path; on a screw path the origin moves at the constant
+    speed |v| of log(X_start⁻¹ X_end), so its path length is |v| (≥ the chord). A time
+    scaling's peak speed is PEAK_RATE·distance/T.
     """
-    distance = float(np.linalg.norm(end[:3, 3] - start[:3, 3]))
+    if opts.path == "screw":
+        distance = float(np.linalg.norm(log6(trans_inv(start) @ end)[3:]))
+    else:
+        distance = float(np.linalg.norm(end[:3, 3] - start[:3, 3]))
     angle = rotation_angle(start[:3, :3].T @ end[:3, :3])
     peak = PEAK_RATE[opts.scaling]
     needed = max(peak * distance / opts.max_linear_speed, peak * angle / opts.max_angular_speed, opts.min_segment_time)
     # Round up to whole frames; the 1e-9 keeps an exact multiple from rounding up once more.
-    return math.ceil(needed / FRAME_S - 1e-9) * FRAME_S
+    return round(math.ceil(needed / FRAME_S - 1e-9) * FRAME_S, 9)
 
 
 def interpolate(start: SE3, end: SE3, s: NDArray[np.float64], path: str) -> NDArray[np.float64]:
@@ -176,7 +181,7 @@ def plan_trajectory(
     durations = []
     for seg in range(len(SEGMENT_NAMES)):
         if SEGMENT_NAMES[seg] in ("close", "open"):
-            durations.append(math.ceil(options.gripper_time / FRAME_S - 1e-9) * FRAME_S)
+            durations.append(round(math.ceil(options.gripper_time / FRAME_S - 1e-9) * FRAME_S, 9))
         else:
             durations.append(segment_duration(poses[seg], poses[seg + 1], options))
     ticks = [round(d * k / FRAME_S) for d in durations]
@@ -190,7 +195,7 @@ def plan_trajectory(
         at += n
     rows[at, :12] = se3_to_row(poses[-1])
     rows[at, 12] = SEGMENT_GRIPPER[-1]
-    starts = tuple(float(x) for x in np.concatenate([[0.0], np.cumsum(ticks)[:-1]]) * (FRAME_S / k))
+    starts = tuple(round(float(x) * FRAME_S / k, 9) for x in np.concatenate([[0], np.cumsum(ticks)[:-1]]))
     return TrajectoryPlan(rows, k, starts, tuple(durations), poses)
 
 
