@@ -33,6 +33,23 @@ def _segments(ax, starts: Sequence[float], label: bool) -> None:
 
 
 def plot_joints(path: Path, sig: RunSignals) -> Path:
+    """joints.png."""
+    return _save(joints_figure(sig), path)
+
+
+def plot_lift(path: Path, lift: LiftSignals, events: Sequence[dict]) -> Path:
+    """lift.png."""
+    return _save(lift_figure(lift, events), path)
+
+
+def _save(fig, path: Path) -> Path:
+    plt = _pyplot()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
+def joints_figure(sig: RunSignals):
     """Arm joint angles against their limits (one axes per joint) and wheel speeds against the speed limit."""
     plt = _pyplot()
     fig, axes = plt.subplots(3, 2, figsize=(11, 8.5), sharex=True)
@@ -67,12 +84,10 @@ def plot_joints(path: Path, sig: RunSignals) -> Path:
         ax.set_xlabel("time (s)")
     fig.suptitle("Arm joints against their limits, wheel speeds against the speed limit")
     fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
+    return fig
 
 
-def plot_lift(path: Path, lift: LiftSignals, events: Sequence[dict]) -> Path:
+def lift_figure(lift: LiftSignals, events: Sequence[dict]):
     """Cylinder position, clamp and lift pressure, the coil/switch timeline; faults and E-stops marked."""
     plt = _pyplot()
     fig, axes = plt.subplots(LIFT_AXES, 1, figsize=(10, 8), sharex=True)
@@ -104,6 +119,4 @@ def plot_lift(path: Path, lift: LiftSignals, events: Sequence[dict]) -> Path:
             ax.legend(loc="upper right", fontsize=8)
     axes[0].set_title("Hydraulic lift: cylinder, pressures and the Y1/YN1/Y2/B2/A1 timeline")
     fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
+    return fig

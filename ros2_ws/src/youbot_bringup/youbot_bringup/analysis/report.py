@@ -187,7 +187,7 @@ def render_report(bag: Bag, sig: RunSignals, summary: dict) -> str:
         ts = settling_time(sig.xerr[:, j:j + 1], sig.dt)
         ov = overshoot(e)
         pct = f"{100 * ov / abs(e[0]):.1f}" if e[0] != 0 else "–"
-        lines.append(f"| {name} | {e[0]:+.4f} {unit} | {'never' if ts is None else ts} | {ov:.4f} {unit} | {pct} |")
+        lines.append(f"| {name} | {e[0]:+.4f} {unit} | {'never' if ts is None else ts} | {ov:.3g} {unit} | {pct} |")
     rejected = ", ".join(f"{k} {v}" for k, v in sorted(sig.rejected.items())) or "none"
     lines += ["", "## Limits", "",
               f"- joint-limit hits (ticks with a joint held at its limit): {s['joint_limit_hits']}",

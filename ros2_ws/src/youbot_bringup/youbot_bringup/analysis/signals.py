@@ -7,7 +7,7 @@ youbot_core.se3, the plan through youbot_core.trajectory.
 
 from __future__ import annotations
 
-import ast
+import re
 import json
 from dataclasses import dataclass, field
 from typing import Any
@@ -132,11 +132,21 @@ def segment_starts_from_rows(rows: NDArray[np.float64], dt: float) -> list[float
         nz = np.nonzero(step[start:] > STILL_TOL)[0]
         return start + int(nz[0]) if len(nz) else start
 
+    def start_shape(b: int) -> float:
+        # Near a boundary row b the steps grow/shrink by a fixed ratio: s(2/n)/s(1/n) − 1 → 7
+        # (quintic) or 3 (cubic) on both sides, which tells row b from its neighbours.
+        if b < 2 or b + 1 >= len(step):
+            return np.inf
+        tiny = 1e-300
+        up = np.log(max(step[b + 1], tiny) / max(step[b], tiny))
+        down = np.log(max(step[b - 2], tiny) / max(step[b - 1], tiny))
+        return min(abs(up - np.log(r)) + abs(down - np.log(r)) for r in (7.0, 3.0))
+
     def interior_minima(a: int, b: int, count: int) -> list[int]:
         m = step[a:b - 1] + step[a + 1:b]  # m[i] ~ the speed through row a+i+1
         idx = [i for i in range(1, len(m) - 1) if m[i] < m[i - 1] and m[i] <= m[i + 1]]
         best = sorted(sorted(idx, key=lambda i: m[i])[:count])
-        return [a + i + 1 for i in best]
+        return [min(range(a + i - 1, a + i + 4), key=start_shape) for i in best]
 
     lift, retreat = moving_again(close), moving_again(open_)
     ticks = [0, *interior_minima(0, close, 1), close, lift, *interior_minima(lift, open_, 2), open_, retreat]
@@ -196,6 +206,15 @@ def _diag_values(status: Any) -> dict[str, str]:
     return {kv.key: kv.value for kv in status.values}
 
 
+def parse_joint_list(text: str) -> list[int]:
+    """Joint indices from a KeyValue value: "[2, 3]", also as numpy prints them ("[np.int64(2)]").
+
+    >>> parse_joint_list("[np.int64(2), 3]")
+    [2, 3]
+    """
+    return [int(j) for j in re.findall(r"-?\d+", re.sub(r"np\.\w+\(", "", text))]
+
+
 def _events(bag: Bag, dt: float, n_steps: int) -> tuple[NDArray[np.bool_], NDArray[np.bool_], dict[str, int]]:
     """Per-step joint-limit holds (controller, stamped t_k) and speed saturations (plant, stamped t_{k+1})."""
     limited = np.zeros((n_steps, N_ARM), dtype=bool)
@@ -207,10 +226,7 @@ def _events(bag: Bag, dt: float, n_steps: int) -> tuple[NDArray[np.bool_], NDArr
             values = _diag_values(st)
             kind = values.get("kind", "")
             if kind == "joint_limit" and 0 <= tick < n_steps:
-                try:
-                    joints = [int(j) for j in ast.literal_eval(values.get("joints", "[]"))]
-                except (ValueError, SyntaxError):
-                    joints = list(range(N_ARM))  # unreadable list: still one hit at this tick
+                joints = parse_joint_list(values.get("joints", ""))
                 limited[tick, [j for j in joints if 0 <= j < N_ARM]] = True
             elif kind == "speed_saturation" and 0 <= tick - 1 < n_steps:
                 saturated[tick - 1] = True

@@ -1,0 +1,181 @@
+"""youbot-analyze on bags recorded from real simulate runs: the capstone files equal youbot-sim's."""
+
+from __future__ import annotations
+
+import doctest
+import json
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from youbot_core.config import SimConfig, shipped_config
+from youbot_core.simulate import simulate
+from youbot_core.trajectory import SEGMENT_NAMES
+
+from bagfixture import cube_track, write_sim_bag
+from youbot_bringup.analysis import report, signals
+from youbot_bringup.analysis.bag import read_bag
+from youbot_bringup.analysis.cli import main as analyze_main
+from youbot_bringup.analysis.plots import JOINTS_AXES, LIFT_AXES, joints_figure, lift_figure
+
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+
+
+def run_cli(*args: str) -> subprocess.CompletedProcess:
+    """youbot-analyze as a real subprocess."""
+    env = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
+    return subprocess.run([sys.executable, "-m", "youbot_bringup.analysis.cli", *args], capture_output=True,
+                          text=True, env=env, timeout=300, check=False)
+
+
+def assert_same_summary(got: dict, want: dict) -> None:
+    assert got.keys() == want.keys()
+    for key, w in want.items():
+        g = got[key]
+        if isinstance(w, float) or (isinstance(w, list) and w and isinstance(w[0], float)):
+            assert np.allclose(g, w, rtol=0, atol=1e-9), key
+        else:
+            assert g == w, key
+
+
+@pytest.fixture(scope="module")
+def analysed(default_bag, tmp_path_factory) -> tuple[subprocess.CompletedProcess, Path]:
+    out = tmp_path_factory.mktemp("analysis")
+    return run_cli(str(default_bag), "--out", str(out)), out
+
+
+def test_summary_equals_youbot_sim(analysed, sim_out):
+    proc, out = analysed
+    assert proc.returncode == 0, proc.stderr
+    got = json.loads((out / "summary.json").read_text())
+    want = json.loads((sim_out / "summary.json").read_text())
+    assert_same_summary(got, want)
+    assert got["success"] and got["grasped"] and got["placed"]
+    assert "SUCCESS" in proc.stdout and "report.md" in proc.stdout
+
+
+@pytest.mark.parametrize("name", ["youbot_scene6.csv", "reference_scene8.csv", "xerr.csv"])
+def test_csvs_equal_youbot_sim(analysed, sim_out, name):
+    _, out = analysed
+    skip = 1 if name == "xerr.csv" else 0
+    got = np.loadtxt(out / name, delimiter=",", skiprows=skip)
+    want = np.loadtxt(sim_out / name, delimiter=",", skiprows=skip)
+    assert got.shape == want.shape
+    assert np.max(np.abs(got - want)) <= 1e-9
+    if skip:
+        assert (out / name).read_text().splitlines()[0] == (sim_out / name).read_text().splitlines()[0]
+
+
+def test_report_contents(analysed, sim_out):
+    _, out = analysed
+    want = json.loads((sim_out / "summary.json").read_text())
+    hits, ticks = want["joint_limit_hits"], want["steps"] + 1
+    text = (out / "report.md").read_text()
+    assert "**SUCCESS**" in text and "placement error" in text
+    assert "settling time" in text and "| vz |" in text and "overshoot" in text
+    assert f"joint-limit hits (ticks with a joint held at its limit): {hits}" in text
+    assert "No lift topics in this bag." in text
+    assert f"| /joint_states | sensor_msgs/msg/JointState | {ticks} |" in text
+    assert "Lockstep recording" in text
+    assert "truncated" not in text
+
+
+def test_pngs_are_valid(analysed):
+    import matplotlib.image as mpimg
+
+    _, out = analysed
+    for name in ("xerr.png", "joints.png"):
+        data = (out / name).read_bytes()
+        assert data[:8] == PNG_MAGIC and len(data) > 10_000
+        img = mpimg.imread(out / name)
+        assert img.shape[0] > 300 and img.shape[1] > 500 and np.std(img) > 0.01  # not blank
+    assert not (out / "lift.png").exists()
+
+
+def test_joints_figure_axes_and_labels(default_bag):
+    sig = signals.extract(read_bag(default_bag))
+    fig = joints_figure(sig)
+    assert len(fig.axes) == JOINTS_AXES == 6
+    for ax in fig.axes:
+        assert "(rad" in ax.get_ylabel() and ax.get_legend() is not None
+        # the eight segment boundaries are marked
+        assert sum(1 for line in ax.get_lines() if line.get_linestyle() == "--") == len(SEGMENT_NAMES)
+    assert fig.axes[-1].get_xlabel() == "time (s)"
+
+
+def test_lift_bag(lift_bag, tmp_path, sim_out):
+    out = tmp_path / "out"
+    assert analyze_main([str(lift_bag), "--out", str(out)]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    lift = summary.pop("lift")
+    assert_same_summary(summary, json.loads((sim_out / "summary.json").read_text()))
+    cycle = lift["cycle_s"]
+    assert all(cycle[p] is not None and cycle[p] > 0 for p in ("clamp", "raise", "hold", "lower", "release"))
+    assert cycle["hold"] == pytest.approx(2.0, abs=0.02)  # seq_hold_s
+    commands = [e["detail"] for e in lift["events"] if e["kind"] == "command"]
+    assert commands == ["clamp", "raise", "stop", "lower", "release"]
+    assert lift["final_state"] == "UNCLAMPED"
+    assert (out / "lift.png").read_bytes()[:8] == PNG_MAGIC
+    text = (out / "report.md").read_text()
+    assert "| raise |" in text and "No lift topics" not in text
+    sig = signals.extract(read_bag(lift_bag))
+    fig = lift_figure(sig.lift, lift["events"])
+    assert len(fig.axes) == LIFT_AXES
+    assert [ax.get_ylabel() for ax in fig.axes] == ["position (m)", "pressure (MPa)", "coil / switch (on = high)"]
+
+
+def test_bag_without_config_falls_back_to_defaults(tmp_path, default_cfg, default_run, sim_out):
+    bag = write_sim_bag(tmp_path / "noconfig", default_cfg, default_run, with_config=False, with_result=False)
+    out = tmp_path / "out"
+    assert analyze_main([str(bag), "--out", str(out)]) == 0
+    assert_same_summary(json.loads((out / "summary.json").read_text()),
+                        json.loads((sim_out / "summary.json").read_text()))
+    text = (out / "report.md").read_text()
+    assert "no /task/config in the bag: youbot_core SimConfig defaults assumed" in text
+    assert "no /plant/result" in text
+
+
+@pytest.mark.parametrize("name,k", [("default", 1), ("newtask", 2), ("overshoot", 1)])
+def test_segment_starts_from_rows_match_the_plan(name, k):
+    cfg = SimConfig.from_file(shipped_config(name)).override("control", k=k)
+    plan = signals.plan_of(cfg)
+    got = signals.segment_starts_from_rows(plan.rows, plan.dt)
+    assert got == pytest.approx(list(plan.segment_starts_s), abs=1e-12)
+
+
+def test_grasp_and_place_from_the_cube_track(default_cfg, default_run):
+    track = cube_track(default_cfg, default_run)
+    assert signals.grasp_and_place(track, default_run.gripper) == (True, True)
+    # the gripper never closes: the cube never moves
+    assert signals.grasp_and_place([track[0]] * len(track), np.zeros(len(track))) == (False, False)
+    # the recording stops while the cube is carried: grasped, not placed
+    mid = int(np.argmax(default_run.gripper)) + 300
+    assert signals.grasp_and_place(track[:mid], default_run.gripper[:mid]) == (True, False)
+
+
+def test_realtime_bag_reports_latency(tmp_path, default_cfg, default_run):
+    bag = write_sim_bag(tmp_path / "rt", default_cfg, default_run, realtime_jitter_ns=2_000_000)
+    out = tmp_path / "out"
+    assert analyze_main([str(bag), "--out", str(out)]) == 0
+    text = (out / "report.md").read_text()
+    assert "latency header stamp -> log time" in text and "| /joint_states | mean" in text
+    sig = signals.extract(read_bag(bag))
+    lat = sig.latency_ns["/joint_states"]
+    assert 0 <= lat.min() and lat.max() < 2_000_000 and lat.mean() > 0
+
+
+def test_doctests():
+    for module in (report, signals):
+        assert doctest.testmod(module).failed == 0
+
+
+def test_overshoot_of_an_underdamped_error():
+    t = np.arange(0, 10, 0.01)
+    e = np.exp(-0.5 * t) * np.cos(2 * t)  # first minimum at tan(2t) = -1/4 -> t ≈ 1.4474 s
+    t_min = (math.pi - math.atan(0.25)) / 2
+    assert report.overshoot(e) == pytest.approx(-np.exp(-0.5 * t_min) * np.cos(2 * t_min), abs=1e-4)
