@@ -107,6 +107,11 @@ def lift_figure(lift: LiftSignals, events: Sequence[dict]):
     axes[2].set_xlabel("time (s)")
     marked: set[str] = set()
     for e in events:
+        if e["kind"] == "command":  # the cycle's phases, labelled along the top
+            for ax in axes:
+                ax.axvline(e["t"], color="0.6", linestyle="--", linewidth=0.8)
+            axes[0].text(e["t"], 1.0, f" {e['detail']}", transform=axes[0].get_xaxis_transform(), fontsize=7,
+                         va="bottom", rotation=30)
         if e["kind"] in ("fault", "estop"):
             style = {"fault": ("r", "fault"), "estop": ("m", "E-stop")}[e["kind"]]
             for ax in axes:
@@ -115,8 +120,8 @@ def lift_figure(lift: LiftSignals, events: Sequence[dict]):
             marked.add(style[1])
     for ax in axes:
         ax.grid(True, alpha=0.3)
-        if ax.get_legend_handles_labels()[0]:
+        if ax is not axes[2] and ax.get_legend_handles_labels()[0]:  # the timeline is labelled by its ticks
             ax.legend(loc="upper right", fontsize=8)
-    axes[0].set_title("Hydraulic lift: cylinder, pressures and the Y1/YN1/Y2/B2/A1 timeline")
+    axes[0].set_title("Hydraulic lift: cylinder, pressures and the Y1/YN1/Y2/B2/A1 timeline", pad=22)
     fig.tight_layout()
     return fig
