@@ -9,7 +9,6 @@
 
   <exec_depend>rclpy</exec_depend>
   <exec_depend>std_msgs</exec_depend>
-  <exec_depend>std_srvs</exec_depend>
   <exec_depend>youbot_core</exec_depend>
   <exec_depend>youbot_ros</exec_depend>
   <exec_depend>youbot_traj</exec_depend>
@@ -17,6 +16,21 @@
   <exec_depend>youbot_odom</exec_depend>
   <exec_depend>youbot_sim</exec_depend>
   <exec_depend>lift_hydraulics</exec_depend>
+  <exec_depend>ament_index_python</exec_depend>
+  <exec_depend>launch</exec_depend>
+  <exec_depend>launch_ros</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>nav_msgs</exec_depend>
+  <exec_depend>trajectory_msgs</exec_depend>
+  <exec_depend>diagnostic_msgs</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+  <!-- No rosdep keys, installed with pip at the versions pinned in requirements.txt (the docker
+       image does this): rosbags (the rosbag2/MCAP writer of the recorder and the reader of
+       youbot-analyze) and mcap (youbot-analyze's fallback reader). -->
 
   <test_depend>python3-pytest</test_depend>
 

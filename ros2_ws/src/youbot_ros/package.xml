@@ -3,13 +3,12 @@
 <package format="3">
   <name>youbot_ros</name>
   <version>0.1.0</version>
-  <description>ROS glue shared by the youBot nodes: QoS profiles, topic names, message <-> array conversions, declared parameters and the node entry-point wrapper.</description>
+  <description>ROS glue shared by the youBot nodes: QoS profiles, topic names, message &lt;-&gt; array conversions, declared parameters and the node entry-point wrapper.</description>
   <maintainer email="dev@example.com">youBot product team</maintainer>
   <license>Apache-2.0</license>
 
   <exec_depend>rclpy</exec_depend>
   <exec_depend>builtin_interfaces</exec_depend>
-  <exec_depend>std_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
@@ -17,6 +16,7 @@
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>youbot_core</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

@@ -1,0 +1,86 @@
+"""``ros2 launch youbot_bringup pick_and_place.launch.py``: the youBot pick-and-place graph.
+
+The nodes, executables, remappings, launch parameters and which nodes are required all come
+from ``youbot_bringup.graph``, the description ``youbot-launch`` uses too; nothing is
+repeated here. Launch arguments:
+
+- ``params_file``: ROS 2 params YAML (default: youbot_core's ``config/default.yaml``);
+- ``realtime``: ``true`` makes the plant tick on a wall timer instead of in lockstep;
+- ``out``: run directory; the recorder writes ``OUT/bag`` (it must not exist yet) and the
+  plant ``OUT/result.json``.
+
+When a required node exits (the plant, when the task is done) the whole launch shuts down,
+which closes the bag. DDS discovery follows ``ROS_AUTOMATIC_DISCOVERY_RANGE`` of the shell.
+
+The launch modules are imported inside the functions, so this file can be imported (and
+tested) where ``launch``/``launch_ros`` are not installed.
+"""
+
+from __future__ import annotations
+
+import os
+
+PARAMS_FILE = "params_file"
+REALTIME = "realtime"
+OUT = "out"
+#: youbot_core/config/default.yaml, installed to share/youbot_core/config/.
+DEFAULT_CONFIG = ("youbot_core", "config", "default.yaml")
+
+
+def _truthy(text: str) -> bool:
+    value = text.strip().lower()
+    if value not in ("true", "false", "1", "0"):
+        raise ValueError(f"launch argument {REALTIME}:={text!r} must be true or false")
+    return value in ("true", "1")
+
+
+def _nodes(context) -> list:
+    """The Node actions, built once the launch arguments are known."""
+    from launch.actions import Shutdown
+    from launch.substitutions import LaunchConfiguration
+    from launch_ros.actions import Node
+
+    from youbot_bringup.graph import LOCKSTEP, NODES, RECORDER
+    from youbot_bringup.graph import REALTIME as REALTIME_MODE
+    from youbot_bringup.graph import node_parameters
+
+    mode = REALTIME_MODE if _truthy(LaunchConfiguration(REALTIME).perform(context)) else LOCKSTEP
+    out = os.path.abspath(LaunchConfiguration(OUT).perform(context))
+    os.makedirs(out, exist_ok=True)  # the recorder needs the bag's parent directory
+    params_file = LaunchConfiguration(PARAMS_FILE)
+    result_file = os.path.join(out, "result.json")
+
+    def node(spec, arguments=()):
+        return Node(
+            package=spec.package,
+            executable=spec.executable,
+            name=spec.name,
+            arguments=list(arguments),
+            parameters=[params_file, node_parameters(spec, mode=mode, result_file=result_file)],
+            remappings=[tuple(r) for r in spec.remappings],
+            output="screen",
+            # A required node ending (the plant reporting the task done, or a crash) ends the launch.
+            on_exit=[Shutdown(reason=f"{spec.name} exited")] if spec.required else None,
+        )
+
+    # Recorder first, as youbot-launch starts it: it must see the plant's first messages.
+    return [node(RECORDER, ["--out", os.path.join(out, "bag")]), *(node(spec) for spec in NODES)]
+
+
+def generate_launch_description():
+    """The launch description: three arguments and the graph of youbot_bringup.graph."""
+    from ament_index_python.packages import get_package_share_directory
+    from launch import LaunchDescription
+    from launch.actions import DeclareLaunchArgument, OpaqueFunction
+
+    package, *rest = DEFAULT_CONFIG
+    default_params = os.path.join(get_package_share_directory(package), *rest)
+    return LaunchDescription([
+        DeclareLaunchArgument(PARAMS_FILE, default_value=default_params,
+                              description="ROS 2 params YAML for every node"),
+        DeclareLaunchArgument(REALTIME, default_value="false",
+                              description="true: the plant ticks on a wall timer (zero-order hold); false: lockstep"),
+        DeclareLaunchArgument(OUT, default_value="youbot_run",
+                              description="run directory: OUT/bag (must not exist) and OUT/result.json"),
+        OpaqueFunction(function=_nodes),
+    ])

@@ -1,0 +1,170 @@
+"""colcon builds the workspace into the layout ROS tools expect, and every node runs from it.
+
+One ``colcon build`` (not --symlink-install, as a user or the docker image builds) into a
+temporary directory per session. Then: every console script is at
+``install/<pkg>/lib/<pkg>/<exe>`` (what ``ros2 run`` executes), config and launch files are in
+``install/<pkg>/share/<pkg>/``, and each node executable of the graph, started from the
+install tree with the environment ``source install/setup.bash`` gives, joins the graph (a
+test node sees it by name) and exits 0 on SIGINT.
+"""
+
+from __future__ import annotations
+
+import ast
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from youbot_bringup.graph import NODES, RECORDER
+
+ROOT = Path(__file__).resolve().parents[2]
+SRC = ROOT / "ros2_ws" / "src"
+PACKAGES = sorted(p.parent.name for p in SRC.glob("*/package.xml"))
+COLCON = Path(sys.executable).parent / "colcon"
+PY = f"python{sys.version_info.major}.{sys.version_info.minor}"
+#: Generous bounds so a broken node fails the test instead of hanging it (not timing asserts).
+JOIN_DEADLINE_S = 60.0
+# Under pytest-xdist --dist loadgroup these stay on one worker: one colcon build, not one per worker.
+pytestmark = pytest.mark.xdist_group("colcon_install")
+EXIT_DEADLINE_S = 30.0
+
+
+def console_scripts(package: str) -> list[str]:
+    """Executable names from the ``console_scripts`` entry points of ``package``'s setup.py."""
+    tree = ast.parse((SRC / package / "setup.py").read_text(encoding="utf-8"))
+    for call in ast.walk(tree):
+        if isinstance(call, ast.Call) and getattr(call.func, "id", None) == "setup":
+            for kw in call.keywords:
+                if kw.arg == "entry_points":
+                    scripts = ast.literal_eval(kw.value).get("console_scripts", [])
+                    return [s.partition("=")[0].strip() for s in scripts]
+    return []
+
+
+@pytest.fixture(scope="module")
+def install(tmp_path_factory) -> Path:
+    """The install base of one colcon build of the whole workspace."""
+    base = tmp_path_factory.mktemp("colcon")
+    result = subprocess.run(
+        [str(COLCON), "--log-base", str(base / "log"), "build", "--base-paths", str(SRC),
+         "--build-base", str(base / "build"), "--install-base", str(base / "install"),
+         "--event-handlers", "console_direct-", "console_cohesion-", "status-", "summary-"],
+        cwd=ROOT, capture_output=True, text=True, timeout=600, check=False,
+    )
+    assert result.returncode == 0, f"colcon build failed:\n{result.stdout[-4000:]}\n{result.stderr[-4000:]}"
+    return base / "install"
+
+
+@pytest.fixture(scope="module")
+def install_env(install) -> dict[str, str]:
+    """The environment of a shell that sourced install/setup.bash (loopback DDS, our test domain)."""
+    env = {k: v for k, v in os.environ.items() if k not in ("AMENT_PREFIX_PATH", "PYTHONPATH", "COLCON_PREFIX_PATH")}
+    prefixes = [install / pkg for pkg in PACKAGES]
+    env["AMENT_PREFIX_PATH"] = os.pathsep.join(map(str, prefixes))
+    env["COLCON_PREFIX_PATH"] = str(install)
+    env["PYTHONPATH"] = os.pathsep.join(str(p / "lib" / PY / "site-packages") for p in prefixes)
+    env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    env["ROS_DOMAIN_ID"] = os.environ["ROS_DOMAIN_ID"]  # set per xdist worker by tests/conftest.py
+    env["ROS_LOG_DIR"] = str(install.parent / "ros_log")
+    env["PYTHONUNBUFFERED"] = "1"
+    return env
+
+
+def test_all_packages_are_installed(install):
+    assert sorted(p.name for p in install.iterdir() if p.is_dir()) == PACKAGES
+    for pkg in PACKAGES:
+        assert (install / pkg / "share" / "ament_index" / "resource_index" / "packages" / pkg).is_file()
+        assert (install / pkg / "share" / pkg / "package.xml").is_file()
+
+
+@pytest.mark.parametrize("package", PACKAGES)
+def test_console_scripts_are_where_ros2_run_looks(install, package):
+    for exe in console_scripts(package):
+        path = install / package / "lib" / package / exe
+        assert path.is_file() and os.access(path, os.X_OK), f"{path} missing or not executable"
+
+
+def test_every_graph_node_has_an_installed_executable():
+    for spec in (*NODES, RECORDER):
+        assert spec.executable in console_scripts(spec.package), spec
+
+
+@pytest.mark.parametrize("package, subdir, pattern", [
+    ("youbot_core", "config", "*.yaml"),
+    ("lift_hydraulics", "config", "*.yaml"),
+    ("lift_hydraulics", "scenarios", "*.yaml"),
+    ("youbot_bringup", "launch", "*.launch.py"),
+])
+def test_data_files_are_in_share(install, package, subdir, pattern):
+    source_dir = SRC / package / subdir if (SRC / package / subdir).is_dir() else SRC / package / package / subdir
+    expected = sorted(p.name for p in source_dir.glob(pattern))
+    assert expected, f"no {pattern} under {source_dir}"
+    assert sorted(p.name for p in (install / package / "share" / package / subdir).glob(pattern)) == expected
+
+
+def test_launch_file_and_default_config_are_installed(install):
+    assert (install / "youbot_bringup" / "share" / "youbot_bringup" / "launch" / "pick_and_place.launch.py").is_file()
+    assert (install / "youbot_core" / "share" / "youbot_core" / "config" / "default.yaml").is_file()
+
+
+def test_install_tree_shadows_the_source_checkout(install, install_env):
+    # The nodes below must run the installed copy, not the editable install in the venv.
+    probe = "import youbot_traj, youbot_core.config as c; print(youbot_traj.__file__); print(c.shipped_config())"
+    out = subprocess.run([sys.executable, "-c", probe], env=install_env, capture_output=True, text=True,
+                         timeout=60, check=True).stdout.split()
+    assert all(Path(p).is_relative_to(install) for p in out), out
+
+
+@pytest.mark.parametrize("spec", [*NODES, RECORDER], ids=lambda s: s.name)
+def test_node_starts_joins_the_graph_and_exits_0_on_sigint(install, install_env, ros_context, tmp_path, spec):
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+
+    exe = install / spec.package / "lib" / spec.package / spec.executable
+    params = install / "youbot_core" / "share" / "youbot_core" / "config" / "default.yaml"
+    own_args = ["--out", str(tmp_path / "bag")] if spec is RECORDER else []
+    log = (tmp_path / f"{spec.name}.log").open("w+", encoding="utf-8")
+    proc = subprocess.Popen([str(exe), *own_args, "--ros-args", "--params-file", str(params)],
+                            env=install_env, stdout=log, stderr=subprocess.STDOUT)
+    probe = rclpy.create_node("deploy_probe", context=ros_context)
+    executor = SingleThreadedExecutor(context=ros_context)
+    executor.add_node(probe)
+    try:
+        deadline = time.monotonic() + JOIN_DEADLINE_S
+        seen = False
+        while not seen and proc.poll() is None and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.05)
+            seen = spec.name in probe.get_node_names()
+        log.seek(0)
+        assert seen, f"{spec.name} never joined the graph (exit {proc.poll()}):\n{log.read()[-3000:]}"
+        proc.send_signal(signal.SIGINT)
+        code = proc.wait(EXIT_DEADLINE_S)
+        log.seek(0)
+        assert code == 0, f"{spec.name} exited {code} on SIGINT:\n{log.read()[-3000:]}"
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+        log.close()
+        executor.remove_node(probe)
+        probe.destroy_node()
+        executor.shutdown()
+    if spec is RECORDER:  # SIGINT closed a complete bag
+        assert (tmp_path / "bag" / "metadata.yaml").is_file()
+        assert list((tmp_path / "bag").glob("*.mcap"))
+
+
+@pytest.mark.parametrize("package, exe", [
+    (pkg, exe) for pkg in PACKAGES for exe in console_scripts(pkg)
+    if exe not in {s.executable for s in (*NODES, RECORDER) if s.package == pkg}
+])
+def test_cli_runs_from_the_install_tree(install, install_env, package, exe):
+    result = subprocess.run([str(install / package / "lib" / package / exe), "--help"], env=install_env,
+                            capture_output=True, text=True, timeout=120, check=False)
+    assert result.returncode == 0, result.stderr
+    assert "usage:" in result.stdout
