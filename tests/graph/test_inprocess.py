@@ -1,0 +1,109 @@
+"""The whole graph in one process, on a short task, recorded to MCAP and compared with the batch run.
+
+The task is the default one with the cube close to the robot and a faster reference
+(about 5 s of sim time, 512 ticks), so the run takes a few seconds of wall time. The
+params file goes through the launcher's own ``write_params``, so the nodes get exactly
+what ``youbot-launch --in-process`` would give them.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+pytest.importorskip("rclpy")
+
+from youbot_bringup.graph import LOCKSTEP, NODES, ROBOT_TOPICS  # noqa: E402
+from youbot_bringup.inprocess import EXIT_OK, run_graph  # noqa: E402
+from youbot_bringup.launcher import write_params  # noqa: E402
+from youbot_core.config import SimConfig, shipped_config  # noqa: E402
+from youbot_core.simulate import simulate  # noqa: E402
+from youbot_ros.convert import tick_to_ns  # noqa: E402
+
+from .bags import READERS, recorded_trajectory, recorded_xerr, stamp_ns  # noqa: E402
+
+ROBOT_NODES = [n for n in NODES if n.name != "lift_node"]
+STATE_TOPICS = ("/clock", "/joint_states", "/ground_truth/odom", "/cube/pose", "/odom")
+COMMAND_TOPICS = ("/reference/current", "/arm/command", "/gripper/command", "/cmd_vel", "/ee_error")
+ONCE_TOPICS = ("/reference/plan", "/reference/path", "/plant/result", "/task/config")
+TOL = 1e-9
+
+
+def short_task_config(path: Path) -> Path:
+    """default.yaml with the cube 0.6 m ahead, a 0.25 m move and a faster reference; no lift section."""
+    doc = yaml.safe_load(shipped_config("default").read_text(encoding="utf-8"))
+    doc.pop("lift_node")
+    p = doc["/**"]["ros__parameters"]
+    p["task"].update(cube_initial=[0.6, 0.0, 0.0], cube_goal=[0.6, -0.25, 0.0])
+    p["trajectory"].update(max_linear_speed=0.8, max_angular_speed=2.5, gripper_time=0.625, min_segment_time=0.4)
+    p["control"]["kp"] = 5.0  # converges inside the shorter first segment
+    path.write_text(yaml.safe_dump(doc, sort_keys=False), encoding="utf-8")
+    return path
+
+
+@pytest.fixture(scope="module")
+def graph_run(tmp_path_factory) -> dict:
+    out = tmp_path_factory.mktemp("inprocess")
+    config = short_task_config(out / "short.yaml")
+    result_file = out / "result.json"
+    params = write_params(config, out, k=None, mode=LOCKSTEP, result_file=result_file, nodes=ROBOT_NODES)
+    code = run_graph(params, out / "bag", ROBOT_NODES, timeout_s=120.0, domain_id=int(os.environ["ROS_DOMAIN_ID"]))
+    batch = simulate(SimConfig.from_file(config))
+    return {"code": code, "bag": out / "bag", "batch": batch,
+            "result": json.loads(result_file.read_text(encoding="utf-8")) if result_file.is_file() else None}
+
+
+@pytest.fixture(scope="module", params=sorted(READERS))
+def bag(request, graph_run) -> tuple:
+    """(messages per topic, counts from the bag's own index), by each reader."""
+    return READERS[request.param](graph_run["bag"])
+
+
+def test_the_short_task_is_short_and_the_run_finishes_with_the_cube_placed(graph_run) -> None:
+    assert graph_run["code"] == EXIT_OK
+    n = len(graph_run["batch"].plan.rows)
+    assert 300 < n < 800
+    result = graph_run["result"]
+    assert result["ticks"] == n and result["placed"] and result["success"]
+    assert result["success"] == graph_run["batch"].summary()["success"]
+    assert (graph_run["bag"] / "metadata.yaml").is_file()
+
+
+def test_message_counts_are_n_per_state_topic_n_minus_1_per_command_topic_and_1_plan(graph_run, bag) -> None:
+    msgs, counts = bag
+    n = len(graph_run["batch"].plan.rows)
+    expected = {**{t: n for t in STATE_TOPICS}, **{t: n - 1 for t in COMMAND_TOPICS}, **{t: 1 for t in ONCE_TOPICS}}
+    got = {t: len(msgs.get(t, [])) for t in expected}
+    assert got == expected
+    assert {t: counts.get(t, 0) for t in expected} == expected  # the index agrees with the data
+    assert set(msgs) <= {t for t, _ in ROBOT_TOPICS}
+
+
+def test_state_messages_are_stamped_t_k_and_logged_at_their_stamp(graph_run, bag) -> None:
+    msgs, _ = bag
+    k = graph_run["batch"].plan.k
+    n = len(graph_run["batch"].plan.rows)
+    for topic in STATE_TOPICS:
+        assert [stamp_ns(m) for _, m in msgs[topic]] == [tick_to_ns(i, k) for i in range(n)], topic
+        assert [t for t, _ in msgs[topic]] == [stamp_ns(m) for _, m in msgs[topic]], topic
+    for topic in ("/reference/current", "/arm/command", "/ee_error"):
+        assert [stamp_ns(m) for _, m in msgs[topic]] == [tick_to_ns(i, k) for i in range(n - 1)], topic
+
+
+def test_joint_and_chassis_trajectory_equals_the_batch_simulation(graph_run, bag) -> None:
+    msgs, _ = bag
+    batch = graph_run["batch"]
+    np.testing.assert_allclose(recorded_trajectory(msgs), batch.scene6_rows, rtol=0, atol=TOL)
+    np.testing.assert_allclose(recorded_xerr(msgs), batch.xerr, rtol=0, atol=TOL)
+
+
+def test_the_recorded_plan_is_the_batch_reference(graph_run, bag) -> None:
+    msgs, _ = bag
+    ((_, plan),) = msgs["/reference/plan"]
+    rows = np.array([list(p.positions) for p in plan.points])
+    np.testing.assert_array_equal(rows, graph_run["batch"].plan.rows)

@@ -1,0 +1,442 @@
+"""Each graph node alone on an in-process executor: a probe node feeds it messages built
+with youbot_ros.convert and the test checks what it publishes against youbot_core.
+
+Real rclpy nodes on the test's own Context (tests/conftest.py); no mocks of ROS. Every
+node gets its parameters from the shipped default.yaml, exactly as ``--params-file``
+would give them, plus the named per-test overrides.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import defaultdict
+
+import numpy as np
+import pytest
+
+rclpy = pytest.importorskip("rclpy")
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus  # noqa: E402
+from geometry_msgs.msg import PoseStamped, Twist, TwistStamped  # noqa: E402
+from nav_msgs.msg import Odometry  # noqa: E402
+from rclpy.parameter import Parameter  # noqa: E402
+from rosgraph_msgs.msg import Clock  # noqa: E402
+from sensor_msgs.msg import JointState  # noqa: E402
+from trajectory_msgs.msg import JointTrajectory  # noqa: E402
+
+from youbot_control.controller_node import ControllerNode  # noqa: E402
+from youbot_core.config import SimConfig, shipped_config  # noqa: E402
+from youbot_core.control import feedback_control  # noqa: E402
+from youbot_core.mecanum import body_twist, h0_matrix, wheel_speeds  # noqa: E402
+from youbot_core.model import ARM_JOINT_NAMES, GRIPPER_JOINT_NAME, N_ARM, WHEEL_RADIUS_R  # noqa: E402
+from youbot_core.plant import initial_plant_state, plant_step  # noqa: E402
+from youbot_core.se3 import row_to_se3  # noqa: E402
+from youbot_core.simulate import simulate  # noqa: E402
+from youbot_core.trajectory import plan_trajectory  # noqa: E402
+from youbot_odom.odometry_node import OdometryNode  # noqa: E402
+from youbot_ros import qos, topics  # noqa: E402
+from youbot_ros.convert import (  # noqa: E402
+    ODOM_POSE_VARIANCE,
+    ODOM_TWIST_VARIANCE,
+    ROBOT_JOINT_NAMES,
+    command_joint_state,
+    ns_to_time,
+    odometry_msg,
+    parse_odometry,
+    planar_twist_msg,
+    robot_joint_state,
+    rows_to_trajectory,
+    tick_to_ns,
+    time_to_ns,
+    trajectory_to_rows,
+)
+from youbot_ros.overrides import overrides_for  # noqa: E402
+from youbot_sim.plant_node import PlantNode  # noqa: E402
+from youbot_traj.trajectory_node import TrajectoryNode  # noqa: E402
+
+CONFIG = shipped_config("default")
+SIM = SimConfig.from_file(CONFIG)
+TOL = 1e-9
+#: Spin this long to show that something does NOT happen (never a timing assertion).
+QUIET_S = 0.3
+
+
+def default_plan(sim: SimConfig = SIM):
+    task = sim.task
+    return plan_trajectory(task.tse_initial(), task.tsc_initial(), task.tsc_final(), task.tce_grasp(),
+                           task.tce_standoff(), sim.control.k, sim.trajectory)
+
+
+PLAN = default_plan()
+DT = PLAN.dt
+
+
+def stamp(tick: int, k: int = 1):
+    return ns_to_time(tick_to_ns(tick, k))
+
+
+class Probe:
+    """The test's own node: publishes inputs and records every message on the topics it listens to."""
+
+    def __init__(self, ros_context, executor, spin_until) -> None:
+        self.node = rclpy.create_node("graph_test_probe", context=ros_context)
+        executor.add_node(self.node)
+        self.spin_until = spin_until
+        self.got: dict[str, list] = defaultdict(list)
+        self.pubs: dict[str, object] = {}
+
+    def listen(self, msg_type: type, topic: str, profile=qos.STREAM) -> list:
+        self.node.create_subscription(msg_type, topic, self.got[topic].append, profile)
+        return self.got[topic]
+
+    def publish(self, topic: str, msg: object, profile=qos.STREAM) -> None:
+        if topic not in self.pubs:
+            self.pubs[topic] = self.node.create_publisher(type(msg), topic, profile)
+        self.pubs[topic].publish(msg)
+
+    def wait_for(self, topic: str, n: int = 1) -> list:
+        assert self.spin_until(lambda: len(self.got[topic]) >= n), f"{topic}: {len(self.got[topic])} < {n} messages"
+        return self.got[topic]
+
+    def quiet(self) -> None:
+        self.spin_until(lambda: False, timeout_s=QUIET_S)
+
+
+def make_node(cls: type, name: str, ros_context, executor, **extra):
+    node = cls(context=ros_context, parameter_overrides=overrides_for(CONFIG, name, extra or None))
+    executor.add_node(node)
+    return node
+
+
+@pytest.fixture
+def probe(ros_context, executor, spin_until) -> Probe:
+    return Probe(ros_context, executor, spin_until)
+
+
+def warnings(diags: list[DiagnosticArray]) -> list[DiagnosticStatus]:
+    return [s for d in diags for s in d.status if s.level == DiagnosticStatus.WARN]
+
+
+# --- controller --------------------------------------------------------------------------
+
+class ControllerRig:
+    """The controller plus a probe that publishes its three inputs and records its four outputs."""
+
+    def __init__(self, probe: Probe, ros_context, executor, **extra) -> None:
+        self.node = make_node(ControllerNode, "controller_node", ros_context, executor, **extra)
+        self.probe = probe
+        self.arm = probe.listen(JointState, topics.ARM_COMMAND)
+        self.twist = probe.listen(Twist, topics.CMD_VEL)
+        self.gripper = probe.listen(JointState, topics.GRIPPER_COMMAND)
+        self.err = probe.listen(TwistStamped, topics.EE_ERROR)
+        self.diag = probe.listen(DiagnosticArray, topics.DIAGNOSTICS)
+
+    def feed(self, tick: int, config: np.ndarray, *, joint_state: JointState | None = None,
+             rows: np.ndarray | None = None) -> None:
+        t = stamp(tick)
+        self.probe.publish(topics.JOINT_STATES, joint_state or robot_joint_state(t, config, np.zeros(9), 0.0))
+        self.probe.publish(topics.ODOM, odometry_msg(t, config[:3], np.zeros(3)))
+        ref = PLAN.rows[tick : tick + 2] if rows is None else rows
+        self.probe.publish(topics.REFERENCE, rows_to_trajectory(t, ref, DT))
+
+    def assert_one_zero_command(self, tick: int) -> None:
+        self.probe.wait_for(topics.ARM_COMMAND)
+        self.probe.wait_for(topics.CMD_VEL)
+        self.probe.quiet()  # nothing but the hold may follow
+        assert len(self.arm) == len(self.twist) == 1
+        assert time_to_ns(self.arm[0].header.stamp) == tick_to_ns(tick, 1)
+        assert list(self.arm[0].velocity) == [0.0] * N_ARM
+        t = self.twist[0]
+        assert [t.linear.x, t.linear.y, t.linear.z, t.angular.x, t.angular.y, t.angular.z] == [0.0] * 6
+        assert self.err == []  # no control step ran
+
+
+def test_controller_steps_equal_feedback_control_with_xerr_and_cmd_vel_f_u(probe, ros_context, executor) -> None:
+    # ki > 0 so the second step also checks that the node carries ∫X_err like the batch loop.
+    rig = ControllerRig(probe, ros_context, executor, **{"control.ki": 0.5})
+    ctl = SIM.control
+    configs = [SIM.task.initial_robot_config(), SIM.task.initial_robot_config() + 0.01 * np.arange(12)]
+    integral = np.zeros(6)
+    for tick, config in enumerate(configs):
+        rig.feed(tick, config)
+        for topic in (topics.ARM_COMMAND, topics.CMD_VEL, topics.GRIPPER_COMMAND, topics.EE_ERROR):
+            probe.wait_for(topic, tick + 1)
+        fb = feedback_control(config, row_to_se3(PLAN.rows[tick]), row_to_se3(PLAN.rows[tick + 1]), ctl.kp, 0.5, DT,
+                              integral, joint_limits=ctl.joint_limits, pinv_tol=ctl.pinv_tol)
+        integral = fb.integral
+        arm, twist, grip, err = rig.arm[tick], rig.twist[tick], rig.gripper[tick], rig.err[tick]
+        for msg in (arm, grip, err):
+            assert time_to_ns(msg.header.stamp) == tick_to_ns(tick, 1)
+        assert list(arm.name) == list(ARM_JOINT_NAMES) and list(arm.position) == []
+        np.testing.assert_allclose(arm.velocity, fb.controls[:N_ARM], rtol=0, atol=TOL)
+        np.testing.assert_allclose([twist.angular.z, twist.linear.x, twist.linear.y],
+                                   body_twist(fb.controls[N_ARM:]), rtol=0, atol=TOL)
+        assert [twist.linear.z, twist.angular.x, twist.angular.y] == [0.0, 0.0, 0.0]
+        assert err.header.frame_id == "end_effector"
+        np.testing.assert_allclose([err.twist.angular.x, err.twist.angular.y, err.twist.angular.z,
+                                    err.twist.linear.x, err.twist.linear.y, err.twist.linear.z],
+                                   fb.xerr, rtol=0, atol=TOL)
+        assert list(grip.name) == [GRIPPER_JOINT_NAME] and list(grip.position) == [PLAN.rows[tick + 1, 12]]
+    assert np.linalg.norm(integral) > 0.0
+
+
+def _nan_joint_state(t):
+    config = SIM.task.initial_robot_config().copy()
+    config[4] = math.nan
+    return robot_joint_state(t, config, np.zeros(9), 0.0)
+
+
+def _unknown_joint_state(t):
+    msg = robot_joint_state(t, SIM.task.initial_robot_config(), np.zeros(9), 0.0)
+    msg.name = [*msg.name, "arm_joint_6"]
+    msg.position = [*msg.position, 0.0]
+    msg.velocity = [*msg.velocity, 0.0]
+    return msg
+
+
+def _missing_joint_state(t):
+    msg = robot_joint_state(t, SIM.task.initial_robot_config(), np.zeros(9), 0.0)
+    keep = [i for i, n in enumerate(msg.name) if n != "wheel_rl"]
+    msg.name = [msg.name[i] for i in keep]
+    msg.position = [msg.position[i] for i in keep]
+    msg.velocity = [msg.velocity[i] for i in keep]
+    return msg
+
+
+@pytest.mark.parametrize(("make_bad", "why"), [
+    (_nan_joint_state, "NaN or inf"),
+    (_unknown_joint_state, "unknown joints ['arm_joint_6']"),
+    (_missing_joint_state, "missing joints ['wheel_rl']"),
+], ids=["nan", "unknown_name", "missing_joint"])
+def test_controller_drops_a_bad_joint_state_commands_zero_and_warns(probe, ros_context, executor,
+                                                                    make_bad, why) -> None:
+    rig = ControllerRig(probe, ros_context, executor)
+    rig.feed(0, SIM.task.initial_robot_config(), joint_state=make_bad(stamp(0)))
+    rig.assert_one_zero_command(0)
+    (status,) = warnings(probe.wait_for(topics.DIAGNOSTICS))
+    assert status.name == "controller_node: controller"
+    assert status.message.startswith("joint state dropped:") and why in status.message
+    assert {kv.key: kv.value for kv in status.values} == {"kind": "rejected", "count": "1"}
+
+
+def test_controller_refuses_a_reference_with_a_non_orthonormal_rotation(probe, ros_context, executor) -> None:
+    rig = ControllerRig(probe, ros_context, executor)
+    rows = PLAN.rows[0:2].copy()
+    rows[1, 0:3] *= 1.5  # first row of R no longer a unit vector
+    rig.feed(0, SIM.task.initial_robot_config(), rows=rows)
+    rig.assert_one_zero_command(0)
+    (status,) = warnings(probe.wait_for(topics.DIAGNOSTICS))
+    assert status.message.startswith("reference refused: reference point 1 is not in SE(3)")
+    assert "not orthonormal" in status.message
+
+
+def test_controller_runtime_gain_change_rejects_negative_kp_with_a_reason_and_accepts_3(ros_context, executor) -> None:
+    node = make_node(ControllerNode, "controller_node", ros_context, executor)
+    (bad,) = node.set_parameters([Parameter("control.kp", value=-1)])
+    assert not bad.successful
+    assert "control.kp" in bad.reason and ">= 0" in bad.reason
+    assert node.get_parameter("control.kp").value == SIM.control.kp and node.control.kp == SIM.control.kp
+    (good,) = node.set_parameters([Parameter("control.kp", value=3)])
+    assert good.successful, good.reason
+    assert node.get_parameter("control.kp").value == 3 and node.control.kp == 3.0
+    (fixed,) = node.set_parameters([Parameter("control.k", value=2)])
+    assert not fixed.successful and "read-only" in fixed.reason
+
+
+# --- odometry ----------------------------------------------------------------------------
+
+ZERO_POSE = {"task.initial_config": [0.0, 0.0, 0.0, 0.0, -0.2, -0.6, -1.4, 0.0]}
+
+
+def _wheels_state(tick: int, wheel_angles: float, wheel_speed: float) -> JointState:
+    config = np.concatenate([np.zeros(8), np.full(4, wheel_angles)])
+    speeds = np.concatenate([np.zeros(N_ARM), np.full(4, wheel_speed)])
+    return robot_joint_state(stamp(tick), config, speeds, 0.0)
+
+
+def test_odometry_straight_drive_gives_x_equal_r_delta_with_frames_and_covariance(probe, ros_context, executor) -> None:
+    make_node(OdometryNode, "odometry_node", ros_context, executor, **ZERO_POSE)
+    odom = probe.listen(Odometry, topics.ODOM)
+    delta, speed = 2.0, 5.0  # rad turned by every wheel, rad/s reported
+    probe.publish(topics.JOINT_STATES, _wheels_state(0, 0.7, 0.0))
+    probe.publish(topics.JOINT_STATES, _wheels_state(1, 0.7 + delta, speed))
+    probe.wait_for(topics.ODOM, 2)
+    # All four wheels alike: F·Δ = (0, r·Δ, 0), a straight line (ω = 0 branch): x = r·Δ.
+    np.testing.assert_allclose(parse_odometry(odom[1]), [0.0, WHEEL_RADIUS_R * delta, 0.0], rtol=0, atol=1e-12)
+    # The body twist is V_b = F·u = (0, r·u, 0).
+    tw = odom[1].twist.twist
+    np.testing.assert_allclose([tw.angular.z, tw.linear.x, tw.linear.y], [0.0, WHEEL_RADIUS_R * speed, 0.0],
+                               rtol=0, atol=1e-12)
+    for tick, msg in enumerate(odom):
+        assert time_to_ns(msg.header.stamp) == tick_to_ns(tick, 1)
+        assert (msg.header.frame_id, msg.child_frame_id) == ("odom", "base_footprint")
+        np.testing.assert_array_equal(np.reshape(msg.pose.covariance, (6, 6)), np.diag(ODOM_POSE_VARIANCE))
+        np.testing.assert_array_equal(np.reshape(msg.twist.covariance, (6, 6)), np.diag(ODOM_TWIST_VARIANCE))
+        assert all(v > 0 for v in ODOM_POSE_VARIANCE + ODOM_TWIST_VARIANCE)
+
+
+def test_odometry_first_message_sets_the_pose_to_task_initial_config(probe, ros_context, executor) -> None:
+    make_node(OdometryNode, "odometry_node", ros_context, executor)
+    odom = probe.listen(Odometry, topics.ODOM)
+    # Wheels already far from zero: the first message only sets the wheel reference.
+    probe.publish(topics.JOINT_STATES, _wheels_state(0, 12.3, 0.0))
+    (first,) = probe.wait_for(topics.ODOM)
+    np.testing.assert_allclose(parse_odometry(first), SIM.task.initial_config[:3], rtol=0, atol=1e-12)
+    assert first.pose.pose.position.z == 0.0
+
+
+# --- trajectory ----------------------------------------------------------------------------
+
+@pytest.mark.parametrize("k", [1, 2])
+def test_trajectory_plan_is_latched_for_a_late_subscriber_and_equals_plan_trajectory(probe, ros_context, executor,
+                                                                                    k) -> None:
+    make_node(TrajectoryNode, "trajectory_node", ros_context, executor, **{"control.k": k})
+    # The node published the plan in its constructor; this subscription comes later.
+    plans = probe.listen(JointTrajectory, topics.PLAN, qos.LATCHED)
+    (plan_msg,) = probe.wait_for(topics.PLAN)
+    expected = default_plan(SIM.override("control", k=k))
+    n = round(expected.duration_s * k / 0.01) + 1
+    assert len(plan_msg.points) == n == len(expected.rows)
+    np.testing.assert_array_equal(trajectory_to_rows(plan_msg), expected.rows)
+    last = plan_msg.points[-1].time_from_start
+    assert last.sec * 1_000_000_000 + last.nanosec == round((n - 1) * expected.dt * 1e9)
+    assert len(plans) == 1
+
+
+def test_trajectory_publishes_rows_k_and_k_plus_1_stamped_t_k_for_each_clock_tick(probe, ros_context, executor) -> None:
+    make_node(TrajectoryNode, "trajectory_node", ros_context, executor)
+    refs = probe.listen(JointTrajectory, topics.REFERENCE)
+    last = len(PLAN.rows) - 2  # the last tick that has a next row
+    for tick in (0, 7, 7, 8, last, last + 1):
+        probe.publish(topics.CLOCK, Clock(clock=stamp(tick)))
+    probe.wait_for(topics.REFERENCE, 4)
+    probe.quiet()
+    assert [time_to_ns(r.header.stamp) for r in refs] == [tick_to_ns(t, 1) for t in (0, 7, 8, last)]
+    for tick, ref in zip((0, 7, 8, last), refs):
+        np.testing.assert_array_equal(trajectory_to_rows(ref), PLAN.rows[tick : tick + 2])
+
+
+# --- plant ----------------------------------------------------------------------------------
+
+class PlantRig:
+    """The plant, given the default plan, plus a probe that plays the controller."""
+
+    def __init__(self, probe: Probe, ros_context, executor) -> None:
+        self.node = make_node(PlantNode, "plant_node", ros_context, executor)
+        self.probe = probe
+        self.js = probe.listen(JointState, topics.JOINT_STATES)
+        self.clock = probe.listen(Clock, topics.CLOCK)
+        self.truth = probe.listen(Odometry, topics.GROUND_TRUTH)
+        self.cube = probe.listen(PoseStamped, topics.CUBE_POSE)
+        self.diag = probe.listen(DiagnosticArray, topics.DIAGNOSTICS)
+        probe.publish(topics.PLAN, rows_to_trajectory(stamp(0), PLAN.rows, DT), qos.LATCHED)
+        probe.wait_for(topics.JOINT_STATES)  # tick 0: the plant started
+
+    def command(self, tick: int, arm: np.ndarray, twist: Twist, gripper: float = 0.0) -> None:
+        t = stamp(tick)
+        self.probe.publish(topics.CMD_VEL, twist)
+        self.probe.publish(topics.GRIPPER_COMMAND, command_joint_state(t, [GRIPPER_JOINT_NAME], positions=[gripper]))
+        self.probe.publish(topics.ARM_COMMAND, command_joint_state(t, ARM_JOINT_NAMES, velocities=arm))
+
+
+def positions(js: JointState) -> np.ndarray:
+    return np.array([js.position[list(js.name).index(n)] for n in ROBOT_JOINT_NAMES])
+
+
+def velocities(js: JointState) -> np.ndarray:
+    return np.array([js.velocity[list(js.name).index(n)] for n in ROBOT_JOINT_NAMES])
+
+
+def first_controls() -> np.ndarray:
+    ctl = SIM.control
+    return feedback_control(SIM.task.initial_robot_config(), row_to_se3(PLAN.rows[0]), row_to_se3(PLAN.rows[1]),
+                            ctl.kp, ctl.ki, DT, joint_limits=ctl.joint_limits, pinv_tol=ctl.pinv_tol).controls
+
+
+def test_plant_does_not_advance_without_the_command_stamped_t_k(probe, ros_context, executor) -> None:
+    rig = PlantRig(probe, ros_context, executor)
+    probe.quiet()
+    assert len(rig.js) == len(rig.clock) == 1 and rig.node.tick == 0
+    assert time_to_ns(rig.clock[0].clock) == 0
+    # A command for another tick is not the one the plant waits for.
+    controls = first_controls()
+    rig.command(3, controls[:N_ARM], planar_twist_msg(body_twist(controls[N_ARM:])))
+    probe.quiet()
+    assert len(rig.js) == 1 and rig.node.tick == 0
+
+
+def test_plant_step_on_the_command_stamped_t_k_equals_plant_step(probe, ros_context, executor) -> None:
+    rig = PlantRig(probe, ros_context, executor)
+    controls = first_controls()
+    rig.command(0, controls[:N_ARM], planar_twist_msg(body_twist(controls[N_ARM:])), gripper=PLAN.rows[1, 12])
+    probe.wait_for(topics.JOINT_STATES, 2)
+    probe.wait_for(topics.GROUND_TRUTH, 2)
+    world0 = initial_plant_state(SIM.task.initial_robot_config(), 0.0, SIM.task.tsc_initial())
+    world1 = plant_step(world0, controls, PLAN.rows[1, 12], DT, SIM.plant, SIM.task.tce_grasp())
+    js1 = rig.js[1]
+    assert time_to_ns(js1.header.stamp) == tick_to_ns(1, 1)
+    assert time_to_ns(rig.clock[1].clock) == tick_to_ns(1, 1)
+    np.testing.assert_allclose(positions(js1)[:-1], world1.config[3:], rtol=0, atol=1e-12)
+    assert positions(js1)[-1] == world1.gripper
+    np.testing.assert_allclose(parse_odometry(rig.truth[1]), world1.config[:3], rtol=0, atol=1e-12)
+    # The Twist round trip: the wheel speeds the plant applied (H(0)·F·u) are u itself.
+    clipped = np.clip(controls, -SIM.plant.max_speed, SIM.plant.max_speed)
+    np.testing.assert_allclose(velocities(js1)[:-1], clipped, rtol=0, atol=1e-12)
+
+
+def test_pinv_je_wheel_speeds_lie_in_the_range_of_h0_so_the_twist_round_trip_is_lossless() -> None:
+    # J_e's wheel block is Ad·F6, so null(F) (wheels fighting: u ∝ (1, 1, -1, -1), front pair
+    # against rear pair) lies in null(J_e). pinv(J_e) returns the minimum-norm solution,
+    # orthogonal to null(J_e), hence u ⊥ null(F): u ∈ range(Fᵀ) = range(H(0)), and H(0)·F·u = u.
+    run = simulate(SIM)
+    ctl = SIM.control
+    checked = 0
+    for i in range(0, len(run.configs) - 1, 50):
+        fb = feedback_control(run.configs[i], row_to_se3(run.plan.rows[i]), row_to_se3(run.plan.rows[i + 1]),
+                              ctl.kp, ctl.ki, DT, joint_limits=ctl.joint_limits, pinv_tol=ctl.pinv_tol)
+        u = fb.controls[N_ARM:]
+        np.testing.assert_allclose(wheel_speeds(body_twist(u)), u, rtol=1e-12, atol=1e-12)
+        checked += 1
+    assert checked >= 40
+    # The check can fail: wheel speeds with a component along null(F) do not survive the trip.
+    fighting = np.array([1.0, 0.0, 0.0, 0.0])
+    assert not np.allclose(wheel_speeds(body_twist(fighting)), fighting)
+    assert np.allclose(body_twist(np.array([1.0, 1.0, -1.0, -1.0])), 0.0)
+    assert np.linalg.matrix_rank(h0_matrix()) == 3
+
+
+def _arm_nan():
+    arm = first_controls()[:N_ARM].copy()
+    arm[2] = math.nan
+    return arm, planar_twist_msg(np.zeros(3))
+
+
+def _twist_nan():
+    return np.zeros(N_ARM), planar_twist_msg(np.array([0.0, math.nan, 0.0]))
+
+
+def _arm_absurd():
+    return np.array([0.0, 100.0, 0.0, 0.0, 0.0]), planar_twist_msg(np.zeros(3))  # > 10 x 4 rad/s
+
+
+def _twist_absurd():
+    return np.zeros(N_ARM), planar_twist_msg(np.array([0.0, 50.0, 0.0]))  # 50 m/s: wheels > 10 x 20 rad/s
+
+
+@pytest.mark.parametrize(("make_cmd", "why"), [
+    (_arm_nan, "NaN or inf"), (_twist_nan, "NaN or inf"),
+    (_arm_absurd, "beyond 10.0x the speed limits"), (_twist_absurd, "beyond 10.0x the speed limits"),
+], ids=["arm_nan", "twist_nan", "arm_absurd", "twist_absurd"])
+def test_plant_ignores_nan_or_absurd_commands_holds_and_counts_a_diagnostic(probe, ros_context, executor,
+                                                                            make_cmd, why) -> None:
+    rig = PlantRig(probe, ros_context, executor)
+    arm, twist = make_cmd()
+    rig.command(0, arm, twist)
+    probe.wait_for(topics.JOINT_STATES, 2)
+    (status,) = warnings(probe.wait_for(topics.DIAGNOSTICS))
+    assert status.message.startswith("command ignored, holding:") and why in status.message
+    assert {kv.key: kv.value for kv in status.values} == {"kind": "bad_command", "count": "1"}
+    assert rig.node.diag.counts == {"bad_command": 1}
+    # The tick still passes (lockstep goes on), but the robot holds still.
+    np.testing.assert_array_equal(positions(rig.js[1]), positions(rig.js[0]))
+    assert np.all(velocities(rig.js[1]) == 0.0)
