@@ -11,7 +11,7 @@ BIN := $(VENV)/bin
 PACKAGES := $(sort $(wildcard ros2_ws/src/*/package.xml))
 PKG_DIRS := $(patsubst %/package.xml,%,$(PACKAGES))
 SOURCES := $(shell find ros2_ws/src -type f \( -name '*.py' -o -name '*.xml' -o -name '*.cfg' -o -name '*.yaml' -o -name '*.launch.py' \) -not -path '*/__pycache__/*' 2>/dev/null)
-PYTEST_ARGS ?=
+PYTEST_ARGS ?= -n 2 --dist loadfile
 OUT ?=
 
 .PHONY: setup demo test bench clean help
