@@ -107,3 +107,27 @@ def test_the_recorded_plan_is_the_batch_reference(graph_run, bag) -> None:
     ((_, plan),) = msgs["/reference/plan"]
     rows = np.array([list(p.positions) for p in plan.points])
     np.testing.assert_array_equal(rows, graph_run["batch"].plan.rows)
+
+
+def test_analysis_of_the_recorded_bag_equals_the_batch_run(graph_run, tmp_path) -> None:
+    """youbot-analyze on the real recorded bag gives youbot-sim's summary.json and CSVs (1e-9)."""
+    from youbot_bringup.analysis.cli import analyze
+    from youbot_core.outputs import write_deliverables
+
+    batch = graph_run["batch"]
+    summary, paths = analyze(graph_run["bag"], tmp_path / "analysis")
+    expected = batch.summary()
+    sim_paths = write_deliverables(tmp_path / "sim", batch.scene6_rows, batch.plan.rows, batch.plan.dt, batch.xerr,
+                                   batch.plan.segment_starts_s, expected)
+    for key, value in expected.items():
+        got = summary[key]
+        if isinstance(value, float) or (isinstance(value, list) and value and isinstance(value[0], float)):
+            np.testing.assert_allclose(got, value, rtol=0, atol=TOL, err_msg=key)
+        else:
+            assert got == value, key
+    for name in ("youbot_scene6.csv", "reference_scene8.csv", "xerr.csv"):
+        skip = 1 if name == "xerr.csv" else 0
+        got = np.loadtxt(paths[name], delimiter=",", skiprows=skip)
+        want = np.loadtxt(sim_paths[name], delimiter=",", skiprows=skip)
+        assert got.shape == want.shape, name
+        np.testing.assert_allclose(got, want, rtol=0, atol=TOL, err_msg=name)
