@@ -16,7 +16,7 @@ from youbot_core.control import ControlConfig
 from youbot_core.params import ALL_NODES, from_mapping, read_params_file, split_groups, to_mapping
 from youbot_core.plant import PlantConfig
 from youbot_core.task import Task
-from youbot_core.trajectory import TrajectoryOptions
+from youbot_core.trajectory import TrajectoryOptions, TrajectoryPlan, plan_trajectory
 
 GROUPS = {"task": Task, "trajectory": TrajectoryOptions, "control": ControlConfig, "plant": PlantConfig}
 SHIPPED_CONFIGS = ("default", "overshoot", "newtask")
@@ -50,6 +50,12 @@ class SimConfig:
         """A copy with some values of one group replaced, validated like a file."""
         merged = {**to_mapping(getattr(self, group)), **values}
         return replace(self, **{group: from_mapping(GROUPS[group], merged, prefix=group + ".")})
+
+    def plan(self) -> TrajectoryPlan:
+        """The reference for this task: the one plan the batch run, the trajectory node and the analysis share."""
+        t = self.task
+        return plan_trajectory(t.tse_initial(), t.tsc_initial(), t.tsc_final(), t.tce_grasp(), t.tce_standoff(),
+                               self.control.k, self.trajectory)
 
     @property
     def dt(self) -> float:

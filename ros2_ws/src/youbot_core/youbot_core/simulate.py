@@ -13,7 +13,7 @@ from youbot_core.config import SimConfig
 from youbot_core.control import feedback_control
 from youbot_core.plant import PlantState, initial_plant_state, plant_step
 from youbot_core.se3 import row_to_se3, yaw_of
-from youbot_core.trajectory import TrajectoryPlan, plan_trajectory
+from youbot_core.trajectory import TrajectoryPlan
 from youbot_core.model import wrap_angle
 
 #: ‖X_err‖ (mixed rad and m: 0.01 is about 1 cm or 0.6°) below which the loop counts as settled.
@@ -96,10 +96,7 @@ def summarize(cfg: SimConfig, plan: TrajectoryPlan, xerr, limited, saturated, fi
 def simulate(cfg: SimConfig, progress: Callable[[int], None] | None = None) -> SimResult:
     """Run the whole task in closed loop; ``progress(n)`` is called every 100 ticks."""
     task, ctl = cfg.task, cfg.control
-    plan = plan_trajectory(
-        task.tse_initial(), task.tsc_initial(), task.tsc_final(), task.tce_grasp(), task.tce_standoff(),
-        ctl.k, cfg.trajectory,
-    )
+    plan = cfg.plan()
     rows, dt = plan.rows, plan.dt
     n = len(rows)
     tce_grasp = task.tce_grasp()

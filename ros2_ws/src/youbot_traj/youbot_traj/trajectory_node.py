@@ -16,9 +16,10 @@ from rosgraph_msgs.msg import Clock
 from trajectory_msgs.msg import JointTrajectory
 from nav_msgs.msg import Path
 
+from youbot_core.config import SimConfig
 from youbot_core.control import ControlConfig
 from youbot_core.task import Task
-from youbot_core.trajectory import TrajectoryOptions, plan_trajectory
+from youbot_core.trajectory import TrajectoryOptions
 from youbot_ros import qos, topics
 from youbot_ros.convert import ns_to_tick, ns_to_time, path_msg, rows_to_trajectory, tick_to_ns, time_to_ns
 from youbot_ros.main import run_node
@@ -28,15 +29,14 @@ GROUPS = {"task": Task, "trajectory": TrajectoryOptions, "control": ControlConfi
 
 
 class TrajectoryNode(Node):
-    """Plans with youbot_core.plan_trajectory and publishes the plan and the per-tick reference."""
+    """Plans with SimConfig.plan (youbot_core.plan_trajectory) and publishes the plan and the per-tick reference."""
 
     def __init__(self, **node_kwargs) -> None:
         super().__init__("trajectory_node", **node_kwargs)
         cfg = declare_groups(self, GROUPS)
         task: Task = cfg["task"]
         self.k = cfg["control"].k
-        self.plan = plan_trajectory(task.tse_initial(), task.tsc_initial(), task.tsc_final(), task.tce_grasp(),
-                                    task.tce_standoff(), self.k, cfg["trajectory"])
+        self.plan = SimConfig(task=task, trajectory=cfg["trajectory"], control=cfg["control"]).plan()
         self.last_tick = len(self.plan.rows) - 2  # the last tick that has a "next" row
         self.published_tick = -1
         self.plan_pub = self.create_publisher(JointTrajectory, topics.PLAN, qos.LATCHED)

@@ -20,7 +20,7 @@ from youbot_core.errors import YoubotError
 from youbot_core.model import ARM_JOINT_NAMES, GRIPPER_JOINT_NAME, N_ARM, WHEEL_JOINT_NAMES
 from youbot_core.se3 import SE3, quaternion_to_rotation, rp_to_trans, yaw_of
 from youbot_core.task import CUBE_SIZE
-from youbot_core.trajectory import FRAME_S, SEGMENT_NAMES, TrajectoryPlan, plan_trajectory
+from youbot_core.trajectory import FRAME_S, SEGMENT_NAMES, TrajectoryPlan
 
 from youbot_bringup.analysis.bag import Bag, BagError
 
@@ -107,9 +107,7 @@ def load_config(bag: Bag) -> tuple[SimConfig, str, bool]:
 
 def plan_of(cfg: SimConfig) -> TrajectoryPlan:
     """The plan the trajectory node computes from a config."""
-    t = cfg.task
-    return plan_trajectory(t.tse_initial(), t.tsc_initial(), t.tsc_final(), t.tce_grasp(), t.tce_standoff(),
-                           cfg.control.k, cfg.trajectory)
+    return cfg.plan()
 
 
 def segment_starts_from_rows(rows: NDArray[np.float64], dt: float) -> list[float]:
