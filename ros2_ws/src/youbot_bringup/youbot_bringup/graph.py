@@ -76,7 +76,10 @@ RECORDED_TOPICS = ROBOT_TOPICS + LIFT_TOPICS
 
 def node_parameters(spec: NodeSpec, *, mode: str, result_file: str = "") -> dict:
     """The parameters a launch adds for ``spec`` (beyond the params file)."""
-    params = {"use_sim_time": spec.use_sim_time, **spec.extra_parameters}
+    # Realtime runs on wall time throughout: the plant stamps t_0 + k·dt on its wall timer.
+    params = {"use_sim_time": spec.use_sim_time and mode == LOCKSTEP, **spec.extra_parameters}
+    if spec.name == RECORDER.name:
+        params["log_receive_time"] = mode == REALTIME
     if spec.name == "plant_node":
         params.update({
             "plant_node.realtime": mode == REALTIME,

@@ -39,8 +39,7 @@ def run_graph(params: Path, bag_dir: Path | None, nodes: Sequence[NodeSpec], *, 
     recorder = None
     try:
         if bag_dir is not None:
-            recorder = Recorder(bag_dir, context=context, parameter_overrides=overrides_for(params, "recorder",
-                                                                                            {"use_sim_time": True}))
+            recorder = Recorder(bag_dir, context=context, parameter_overrides=overrides_for(params, "recorder"))
             executor.add_node(recorder)
         built = build_nodes(params, nodes, context)
         for node in built:

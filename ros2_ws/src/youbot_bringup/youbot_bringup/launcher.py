@@ -84,11 +84,11 @@ def child_environment(network: bool) -> dict[str, str]:
 
 
 def write_params(config: Path, out: Path, *, k: int | None, mode: str, result_file: Path, nodes: Sequence[NodeSpec]) -> Path:
-    """DIR/params.yaml: the user's config with --k applied and each node's launch parameters."""
+    """DIR/params.yaml: the user's config with --k applied and each node's (and the recorder's) launch parameters."""
     doc = yaml.safe_load(config.read_text(encoding="utf-8"))
     if k is not None:
         doc.setdefault(ALL_NODES, {}).setdefault("ros__parameters", {}).setdefault("control", {})["k"] = k
-    for spec in nodes:
+    for spec in (*nodes, RECORDER):
         section = doc.setdefault(spec.name, {"ros__parameters": {}})["ros__parameters"]
         for name, value in node_parameters(spec, mode=mode, result_file=str(result_file)).items():
             node = section
@@ -192,8 +192,7 @@ def run_processes(args: argparse.Namespace, params: Path, out: Path, nodes: list
     logs.mkdir(exist_ok=True)
     exes = {spec.name: find_executable(spec.package, spec.executable) for spec in (RECORDER, *nodes)}
     ros_args = ["--ros-args", "--params-file", str(params)]
-    recorder = start(RECORDER, [str(exes["recorder"]), "--out", str(out / "bag"), *ros_args, "-p", "use_sim_time:=true"],
-                     env, logs)
+    recorder = start(RECORDER, [str(exes["recorder"]), "--out", str(out / "bag"), *ros_args], env, logs)
     running = [start(spec, [str(exes[spec.name]), *ros_args], env, logs) for spec in nodes]
     plant = next(r for r in running if r.spec.name == "plant_node")
     deadline = time.monotonic() + args.timeout

@@ -1,10 +1,11 @@
 """recorder: records the graph's topics into a rosbag2 directory with MCAP storage.
 
 Subscriptions take the raw CDR bytes (``raw=True``) and the rosbags Writer stores
-them as they are: no deserialise/serialise round trip. The log time of a message is
-its header stamp (sim time in lockstep mode) when the type starts with a Header or a
+them as they are: no deserialise/serialise round trip. In lockstep mode the log time
+of a message is its header stamp (sim time) when the type starts with a Header or a
 Time, read from the first 8 bytes of the CDR payload; otherwise the recorder's own
-clock (sim time when ``use_sim_time`` is set).
+clock (sim time with ``use_sim_time``). With ``log_receive_time`` (realtime mode) every
+message is logged at its receive time, so stamp -> log time is the latency of each hop.
 
 Crash safety: after every ``/clock`` tick the pending MCAP chunk is closed and the file
 flushed, so a SIGKILL loses at most the tick in flight; ``youbot-bag-recover`` rebuilds
@@ -70,6 +71,7 @@ class Recorder(Node):
         typestore = get_typestore(Stores.ROS2_JAZZY)
         self.counts: dict[str, int] = {}
         self.last_message = time.monotonic()
+        self.log_receive_time = bool(self.declare_parameter("log_receive_time", False).value)
         for topic, msgtype in topics:
             conn = self.writer.add_connection(topic, msgtype, typestore=typestore)
             self.counts[topic] = 0
@@ -79,7 +81,7 @@ class Recorder(Node):
         self.closed = False
 
     def _callback(self, topic: str, msgtype: str, conn: object):
-        stamped = msgtype in STAMPED_TYPES
+        stamped = msgtype in STAMPED_TYPES and not self.log_receive_time
         is_clock = msgtype == "rosgraph_msgs/msg/Clock"
 
         def on_message(raw: bytes) -> None:

@@ -12,6 +12,8 @@ Modes:
   command stamped t_k has arrived, so the run is deterministic by construction.
 - realtime: a steady wall timer ticks at 100·k Hz and holds the latest command
   (zero-order hold); a command older than ``command_timeout_s`` is replaced by zero.
+  Stamps are then wall time on the nominal schedule, t_k = t_0 + k·dt, so the
+  recorder's receive times show each hop's latency and every deadline miss.
 
 Start: once the plan has arrived (it fixes the task length) and at least
 ``min_subscribers`` subscribers listen on joint_states — or on a ``plant/start`` call
@@ -29,6 +31,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import PoseStamped, Twist
 from nav_msgs.msg import Odometry
@@ -98,6 +101,7 @@ class PlantNode(Node):
         self.world = initial_plant_state(self.task.initial_robot_config(), 0.0, self.task.tsc_initial())
         self.speeds = np.zeros(N_ARM + 4)
         self.tick = -1  # not started
+        self.t0_ns = 0  # stamp of tick 0: 0 in lockstep, the wall time of the start in realtime
         self.n_ticks: int | None = None
         self.finished = False
         self.result: dict | None = None
@@ -149,6 +153,8 @@ class PlantNode(Node):
 
     def begin(self) -> None:
         self.wait_timer.cancel()
+        if self.opts.realtime:
+            self.t0_ns = self.get_clock().now().nanoseconds
         self.tick = 0
         self.publish_state()
         if self.opts.realtime:
@@ -189,7 +195,7 @@ class PlantNode(Node):
             controls, gripper = self.decode(arm, grip, twist)
             if self.opts.realtime:
                 self.latest = (self.tick, controls, gripper)
-            elif self.tick >= 0 and not self.finished and time_to_ns(arm.header.stamp) == tick_to_ns(self.tick, self.k):
+            elif self.tick >= 0 and not self.finished and time_to_ns(arm.header.stamp) == self.stamp_ns():
                 self.advance(controls, gripper)
 
     def on_realtime_tick(self) -> None:
@@ -201,7 +207,7 @@ class PlantNode(Node):
         else:
             controls, gripper = np.zeros(N_ARM + 4), self.world.gripper
             if self.latest is not None:
-                self.diag.reject(ns_to_time(tick_to_ns(self.tick, self.k)), "command timeout: holding", kind="timeout")
+                self.diag.reject(self.stamp(), "command timeout: holding", kind="timeout")
         self.advance(controls, gripper)
 
     # --- the world ------------------------------------------------------------------------
@@ -211,14 +217,22 @@ class PlantNode(Node):
         self.tick += 1
         if self.world.speed_saturated:
             self.saturations += 1
-            self.diag.publish(ns_to_time(tick_to_ns(self.tick, self.k)), DiagnosticStatus.OK, "speed saturation",
+            self.diag.publish(self.stamp(), DiagnosticStatus.OK, "speed saturation",
                               kind="speed_saturation", count=self.saturations)
         self.publish_state()
         if self.n_ticks is not None and self.tick >= self.n_ticks - 1:
             self.finish()
 
+    def stamp_ns(self) -> int:
+        """The stamp of the current tick, ns."""
+        return self.t0_ns + tick_to_ns(self.tick, self.k)
+
+    def stamp(self) -> Time:
+        """The stamp of the current tick."""
+        return ns_to_time(self.stamp_ns())
+
     def publish_state(self) -> None:
-        stamp = ns_to_time(tick_to_ns(self.tick, self.k))
+        stamp = self.stamp()
         q = self.world.config
         self.js_pub.publish(robot_joint_state(stamp, q, self.speeds, self.world.gripper))
         chassis_twist = np.zeros(3)  # ground truth carries the pose; odometry computes twists

@@ -195,9 +195,9 @@ def _joint_arrays(msgs: list[Any]) -> tuple[NDArray[np.float64], NDArray[np.floa
     return np.array(pos, dtype=float), np.array(vel, dtype=float), np.array(grip, dtype=float)
 
 
-def by_tick(msgs: list[Any], dt: float) -> dict[int, Any]:
-    """Messages keyed by the tick of their header stamp (a later duplicate wins)."""
-    return {round(stamp_ns(m) * 1e-9 / dt): m for m in msgs}
+def by_tick(msgs: list[Any], dt: float, origin_ns: int = 0) -> dict[int, Any]:
+    """Messages keyed by the tick of their header stamp since ``origin_ns`` (a later duplicate wins)."""
+    return {round((stamp_ns(m) - origin_ns) * 1e-9 / dt): m for m in msgs}
 
 
 def _diag_values(status: Any) -> dict[str, str]:
@@ -213,13 +213,13 @@ def parse_joint_list(text: str) -> list[int]:
     return [int(j) for j in re.findall(r"-?\d+", re.sub(r"np\.\w+\(", "", text))]
 
 
-def _events(bag: Bag, dt: float, n_steps: int) -> tuple[NDArray[np.bool_], NDArray[np.bool_], dict[str, int]]:
+def _events(bag: Bag, dt: float, n_steps: int, origin_ns: int = 0) -> tuple[NDArray[np.bool_], NDArray[np.bool_], dict[str, int]]:
     """Per-step joint-limit holds (controller, stamped t_k) and speed saturations (plant, stamped t_{k+1})."""
     limited = np.zeros((n_steps, N_ARM), dtype=bool)
     saturated = np.zeros(n_steps, dtype=bool)
     rejected: dict[str, int] = {}
     for msg in bag.messages(DIAGNOSTICS):
-        tick = round(stamp_ns(msg) * 1e-9 / dt)
+        tick = round((stamp_ns(msg) - origin_ns) * 1e-9 / dt)
         for st in msg.status:
             values = _diag_values(st)
             kind = values.get("kind", "")
@@ -254,14 +254,14 @@ def grasp_and_place(cube: list[SE3], gripper: NDArray[np.float64]) -> tuple[bool
     return True, bool(still_after and on_floor)
 
 
-def _lift(bag: Bag) -> LiftSignals | None:
+def _lift(bag: Bag, origin_ns: int = 0) -> LiftSignals | None:
     topics = [t for t in bag.topics if t.startswith("/lift/") and bag.topics[t]]
     if not topics:
         return None
 
     def series(topic: str) -> tuple[NDArray[np.float64], list[Any]]:
         items = bag.topics.get(topic, [])
-        return np.array([t for t, _ in items], dtype=float) * 1e-9, [m for _, m in items]
+        return (np.array([t for t, _ in items], dtype=np.int64) - origin_ns) * 1e-9, [m for _, m in items]
 
     bools = {}
     for name in LIFT_BOOLS:
@@ -271,7 +271,8 @@ def _lift(bag: Bag) -> LiftSignals | None:
     t, ms = series("/lift/state")
     states = (t, [str(m.data) for m in ms])
     t, ms = series("/lift/joint_states")
-    position = (np.array([stamp_ns(m) for m in ms]) * 1e-9, np.array([m.position[0] for m in ms])) if ms else None
+    position = ((np.array([stamp_ns(m) for m in ms], dtype=np.int64) - origin_ns) * 1e-9,
+                np.array([m.position[0] for m in ms])) if ms else None
     t, ms = series("/lift/pressures")
     pressures = (t, np.array([list(m.data)[:2] for m in ms], dtype=float)) if ms else None
     diags = []
@@ -279,7 +280,7 @@ def _lift(bag: Bag) -> LiftSignals | None:
         for st in msg.status:
             if st.name.startswith("lift_node"):
                 level = st.level if isinstance(st.level, int) else int.from_bytes(bytes(st.level), "little")
-                diags.append((stamp_ns(msg) * 1e-9, _diag_values(st), level))
+                diags.append(((stamp_ns(msg) - origin_ns) * 1e-9, _diag_values(st), level))
     return LiftSignals(bools, states, position, pressures, diags)
 
 
@@ -291,7 +292,9 @@ def extract(bag: Bag) -> RunSignals:
     if cfg.control.k != plan.k:
         cfg = cfg.override("control", k=plan.k)
     dt = plan.dt
-    js, gt, cubes = (by_tick(bag.messages(t), dt) for t in (JOINT_STATES, GROUND_TRUTH, CUBE_POSE))
+    # Lockstep stamps start at 0; a realtime run stamps wall time, so ticks count from the first state.
+    origin = min((stamp_ns(m) for m in bag.messages(JOINT_STATES)), default=0)
+    js, gt, cubes = (by_tick(bag.messages(t), dt, origin) for t in (JOINT_STATES, GROUND_TRUTH, CUBE_POSE))
     ticks = sorted(set(js) & set(gt) & set(cubes))
     # A truncated bag or a late start can leave holes; keep the leading run of consecutive ticks.
     ticks = [t for i, t in enumerate(ticks) if t == ticks[0] + i]
@@ -304,7 +307,7 @@ def extract(bag: Bag) -> RunSignals:
         chassis.append([yaw_of(T), T[0, 3], T[1, 3]])
     scene6 = np.column_stack([np.array(chassis), pos, grip])
     cube = [pose_se3(cubes[t].pose) for t in ticks]
-    err = by_tick(bag.messages(EE_ERROR), dt)
+    err = by_tick(bag.messages(EE_ERROR), dt, origin)
     steps = [t for t in ticks[:-1] if t in err]
     steps = [t for i, t in enumerate(steps) if t == ticks[0] + i]
     xerr = np.array([[m.twist.angular.x, m.twist.angular.y, m.twist.angular.z,
@@ -312,7 +315,7 @@ def extract(bag: Bag) -> RunSignals:
                     dtype=float).reshape(-1, 6)
     if len(xerr) == 0:
         raise BagError(f"{EE_ERROR} has no message at the recorded state ticks")
-    limited, saturated, rejected = _events(bag, dt, len(xerr))
+    limited, saturated, rejected = _events(bag, dt, len(xerr), origin)
     grasped, placed = grasp_and_place(cube, grip)
     results = bag.messages(PLANT_RESULT)
     plant_result = None
@@ -327,7 +330,7 @@ def extract(bag: Bag) -> RunSignals:
             latency[topic] = np.array([log - stamp_ns(m) for log, m in items], dtype=np.int64)
     clock_log = np.array([t for t, _ in bag.topics.get(CLOCK, [])], dtype=np.int64)
     return RunSignals(cfg, source, plan, plan_note, reference, np.array(ticks) * dt, scene6, vel, xerr, limited,
-                      saturated, cube, grasped, placed, rejected, plant_result, _lift(bag), latency, clock_log)
+                      saturated, cube, grasped, placed, rejected, plant_result, _lift(bag, origin), latency, clock_log)
 
 
 def segment_labels(starts: tuple[float, ...] | list[float]) -> list[str]:

@@ -1,0 +1,48 @@
+"""--realtime: the plant ticks on a wall timer, stamps wall time t_0 + k·dt, the recorder logs receive
+times, and the analysis reports the tick period and each topic's latency from the recorded bag."""
+
+from __future__ import annotations
+
+import os
+
+import pytest
+
+pytest.importorskip("rclpy")
+
+from youbot_bringup.analysis.cli import analyze  # noqa: E402
+from youbot_bringup.graph import REALTIME, NODES  # noqa: E402
+from youbot_bringup.inprocess import EXIT_OK, run_graph  # noqa: E402
+from youbot_bringup.launcher import write_params  # noqa: E402
+from youbot_core.config import SimConfig  # noqa: E402
+
+from .bags import read_anyreader, stamp_ns  # noqa: E402
+from .test_inprocess import short_task_config  # noqa: E402
+
+ROBOT_NODES = [n for n in NODES if n.name != "lift_node"]
+
+
+@pytest.fixture(scope="module")
+def realtime_run(tmp_path_factory) -> dict:
+    out = tmp_path_factory.mktemp("realtime")
+    config = short_task_config(out / "short.yaml")
+    params = write_params(config, out, k=None, mode=REALTIME, result_file=out / "result.json", nodes=ROBOT_NODES)
+    code = run_graph(params, out / "bag", ROBOT_NODES, timeout_s=120.0, domain_id=int(os.environ["ROS_DOMAIN_ID"]))
+    return {"code": code, "out": out, "bag": out / "bag", "cfg": SimConfig.from_file(config)}
+
+
+def test_a_realtime_run_finishes_and_stamps_wall_time_on_the_nominal_schedule(realtime_run) -> None:
+    assert realtime_run["code"] == EXIT_OK
+    msgs, _ = read_anyreader(realtime_run["bag"])
+    stamps = [stamp_ns(m) for _, m in msgs["/joint_states"]]
+    dt_ns = round(realtime_run["cfg"].dt * 1e9)
+    assert stamps[0] > 10**18  # wall time (ns since 1970), not sim time from zero
+    assert all(b - a == dt_ns for a, b in zip(stamps, stamps[1:]))  # t_0 + k·dt exactly
+
+
+def test_the_analysis_of_a_realtime_bag_reports_tick_period_and_latency(realtime_run, tmp_path) -> None:
+    summary, paths = analyze(realtime_run["bag"], tmp_path / "analysis")
+    report = paths["report.md"].read_text(encoding="utf-8")
+    assert "tick period (/clock receive times)" in report
+    latency_rows = [line for line in report.splitlines() if line.startswith("| /joint_states | mean")]
+    assert latency_rows, report
+    assert summary["steps"] == len(realtime_run["cfg"].plan().rows) - 1
