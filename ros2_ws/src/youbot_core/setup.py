@@ -23,6 +23,7 @@ setup(
     entry_points={
         "console_scripts": [
             "youbot-sim = youbot_core.cli_sim:main",
+            "youbot-tune = youbot_core.cli_tune:main",
         ],
     },
 )

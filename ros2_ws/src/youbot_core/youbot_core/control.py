@@ -12,6 +12,7 @@ and the rest of the robot takes over its share of the twist.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -24,13 +25,19 @@ from youbot_core.model import (
     N_WHEELS,
     T_B0,
     ChassisGeometry,
-    arm_fk,
-    arm_jacobian,
+    arm_fk_and_jacobian,
     chassis_pose,
 )
 from youbot_core.params import param
-from youbot_core.se3 import adjoint, as_se3, log6, trans_inv
+from youbot_core.fast import pinv_solve
+from youbot_core.se3 import SE3, adjoint, as_se3, log6, trans_inv
 from youbot_core.validate import finite_vector, gain_matrix, positive
+
+
+#: T_b0⁻¹, constant.
+_T_0B = trans_inv(T_B0)
+#: F6 per chassis geometry (a frozen, hashable dataclass); callers never write to it.
+_f6 = lru_cache(maxsize=8)(f6_matrix)
 
 
 @dataclass(frozen=True)
@@ -122,31 +129,52 @@ def feedback_control(
     limits = _limits_array(joint_limits)
     tol = positive(pinv_tol, "pinv_tol")
 
+    return feedback_step(q, Xd, Xd_next, Kp, Ki, dt, acc, limits, tol, geom)
+
+
+def feedback_step(
+    q: NDArray[np.float64],
+    Xd: SE3,
+    Xd_next: SE3,
+    Kp: NDArray[np.float64],
+    Ki: NDArray[np.float64],
+    dt: float,
+    integral: NDArray[np.float64],
+    limits: NDArray[np.float64] | None,
+    pinv_tol: float,
+    geom: ChassisGeometry = ChassisGeometry(),
+) -> FeedbackResult:
+    """:func:`feedback_control` on inputs already validated (6×6 gains, (5, 2) limits or None).
+
+    The servo loop's inner step: callers that build their inputs from a validated plan skip
+    the checks, which cost about as much as the step itself.
+    """
     thetas = q[3 : 3 + N_ARM]
-    T0e = arm_fk(thetas)
+    T0e, j_arm = arm_fk_and_jacobian(thetas)
     X = chassis_pose(q[0], q[1], q[2]) @ T_B0 @ T0e
     X_inv_Xd = trans_inv(X) @ Xd
     xerr = log6(X_inv_Xd)
     vd = log6(trans_inv(Xd) @ Xd_next) / dt
-    acc = acc + xerr * dt
+    acc = integral + xerr * dt
     v = adjoint(X_inv_Xd) @ vd + Kp @ xerr + Ki @ acc
 
     je = np.empty((6, N_WHEELS + N_ARM))
-    je[:, :N_WHEELS] = adjoint(trans_inv(T0e) @ trans_inv(T_B0)) @ f6_matrix(geom)
-    je[:, N_WHEELS:] = arm_jacobian(thetas)
-    speeds = np.linalg.pinv(je, rcond=tol) @ v
+    je[:, :N_WHEELS] = adjoint(trans_inv(T0e) @ _T_0B) @ _f6(geom)
+    je[:, N_WHEELS:] = j_arm
+    speeds = pinv_solve(je, v, pinv_tol)
 
     held: list[int] = []
     if limits is not None:
         # A zeroed column can only free others, but a changed solution may push another
         # joint out: repeat until the step respects every limit (at most N_ARM rounds).
+        bounds = limits.tolist()  # Python floats: the check below runs on scalars
         for _ in range(N_ARM):
-            nxt = thetas + speeds[N_WHEELS:] * dt
-            out = [j for j in range(N_ARM) if j not in held and not limits[j, 0] <= nxt[j] <= limits[j, 1]]
+            nxt = (thetas + speeds[N_WHEELS:] * dt).tolist()
+            out = [j for j in range(N_ARM) if j not in held and not bounds[j][0] <= nxt[j] <= bounds[j][1]]
             if not out:
                 break
             held.extend(out)
             je[:, [N_WHEELS + j for j in out]] = 0.0
-            speeds = np.linalg.pinv(je, rcond=tol) @ v
+            speeds = pinv_solve(je, v, pinv_tol)
     controls = np.concatenate([speeds[N_WHEELS:], speeds[:N_WHEELS]])
     return FeedbackResult(controls, xerr, vd, v, je, acc, tuple(sorted(held)))

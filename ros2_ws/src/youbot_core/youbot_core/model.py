@@ -14,11 +14,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Sequence
 
 import numpy as np
 from numpy.typing import NDArray
 
-from youbot_core.se3 import SE3, adjoint, exp6, planar_pose, trans_inv
+from youbot_core.se3 import SE3, adjoint, planar_pose, trans_inv
 
 #: Half of the front-back wheel separation (m): 2l = 0.47 m.
 HALF_LENGTH_L = 0.235
@@ -94,22 +95,86 @@ def chassis_pose(phi: float, x: float, y: float) -> SE3:
     return planar_pose(x, y, phi, CHASSIS_HEIGHT)
 
 
+#: Arm geometry read off B_LIST and M_0E (m). Joint 1 turns about z_0 through the origin of {0};
+#: joints 2..4 about parallel axes −y (a planar pitch chain); joint 5 about the approach axis z_e.
+#: Joint 2 sits ARM_X_OFFSET ahead of joint 1 and SHOULDER_Z_0 above {0}; links follow along z.
+ARM_X_OFFSET = float(B_LIST[4, 0])
+SHOULDER_Z_0 = float(M_0E[2, 3] + B_LIST[3, 1])
+UPPER_ARM = float(B_LIST[3, 2] - B_LIST[3, 1])
+FOREARM = float(B_LIST[3, 3] - B_LIST[3, 2])
+HAND = float(-B_LIST[3, 3])
+
+
+def arm_kinematics(cos: Sequence, sin: Sequence) -> tuple[tuple, tuple]:
+    """T_0e and the body Jacobian J_arm in closed form, from cos θi and sin θi (i = 1..5).
+
+    Returns (rows, cols): the top three rows of T_0e (4 entries each; m for the last) and the
+    five columns of J_arm (6 entries each, (ω, v) in {e}). Only + − × are used, so the entries
+    are floats for float inputs and arrays (one per batch member) for array inputs.
+
+    The chain is Rz(θ1)·Trans(a, 0, z2)·Ry(−θ2)·Trans(0, 0, L2)·Ry(−θ3)·Trans(0, 0, L3)·Ry(−θ4)·
+    Trans(0, 0, L4)·Rz(θ5), the product of exponentials M e^[B1]θ1···e^[B5]θ5 multiplied out. A
+    revolute column is (ω̂, q × ω̂) for axis ω̂ through the point q, both in {e}.
+
+    >>> c, s = [1.0] * 5, [0.0] * 5
+    >>> rows, cols = arm_kinematics(c, s)
+    >>> [round(r[3], 4) for r in rows]  # at home, as M_0e
+    [0.033, 0.0, 0.6546]
+    >>> np.allclose(np.array(cols).T, B_LIST)
+    True
+    """
+    c1, c2, c3, c4, c5 = cos
+    s1, s2, s3, s4, s5 = sin
+    c23, s23 = c2 * c3 - s2 * s3, s2 * c3 + c2 * s3
+    c34, s34 = c3 * c4 - s3 * s4, s3 * c4 + c3 * s4
+    c234, s234 = c23 * c4 - s23 * s4, s23 * c4 + c23 * s4
+    # Wrist point in the arm's vertical plane (x forward of joint 1's axis, z up in {0}).
+    x_e = ARM_X_OFFSET - UPPER_ARM * s2 - FOREARM * s23 - HAND * s234
+    z_e = SHOULDER_Z_0 + UPPER_ARM * c2 + FOREARM * c23 + HAND * c234
+    # Ry(−θ234)·Rz(θ5), then Rz(θ1) in front.
+    r0 = (c234 * c5, -c234 * s5, -s234)
+    r1 = (s5, c5, 0.0 * c5)
+    r2 = (s234 * c5, -s234 * s5, c234)
+    rows = (
+        (c1 * r0[0] - s1 * r1[0], c1 * r0[1] - s1 * r1[1], c1 * r0[2] - s1 * r1[2], c1 * x_e),
+        (s1 * r0[0] + c1 * r1[0], s1 * r0[1] + c1 * r1[1], s1 * r0[2] + c1 * r1[2], s1 * x_e),
+        (r2[0], r2[1], r2[2], z_e),
+    )
+    # Joints 2..4: ω̂ = (−s5, −c5, 0) in {e}; each axis at (c5·X, −s5·X, Z), so q × ω̂ = (Z c5, −Z s5, −X).
+    x4, z4 = 0.0 * c5, -HAND + 0.0 * c5
+    x3, z3 = -FOREARM * s4, -HAND - FOREARM * c4
+    x2, z2 = x3 - UPPER_ARM * s34, z3 - UPPER_ARM * c34
+    zero, one = 0.0 * c5, 1.0 + 0.0 * c5
+    cols = (
+        (c5 * s234, -s5 * s234, c234, x_e * s5, x_e * c5, zero),
+        (-s5, -c5, zero, z2 * c5, -z2 * s5, -x2),
+        (-s5, -c5, zero, z3 * c5, -z3 * s5, -x3),
+        (-s5, -c5, zero, z4 * c5, -z4 * s5, -x4),
+        (zero, zero, one, zero, zero, zero),
+    )
+    return rows, cols
+
+
+def _trig(thetas: NDArray[np.float64]) -> tuple[list[float], list[float]]:
+    return [math.cos(t) for t in thetas[:N_ARM]], [math.sin(t) for t in thetas[:N_ARM]]
+
+
 def arm_fk(thetas: NDArray[np.float64]) -> SE3:
-    """T_0e(θ) = M e^[B1]θ1 ··· e^[B5]θ5, the product of exponentials in the body frame."""
-    T = M_0E.copy()
-    for i in range(N_ARM):
-        T = T @ exp6(B_LIST[:, i] * thetas[i])
-    return T
+    """T_0e(θ) = M e^[B1]θ1 ··· e^[B5]θ5 (θ in rad), from :func:`arm_kinematics`."""
+    rows, _ = arm_kinematics(*_trig(thetas))
+    return np.array([*rows, (0.0, 0.0, 0.0, 1.0)])
 
 
 def arm_jacobian(thetas: NDArray[np.float64]) -> NDArray[np.float64]:
     """J_arm(θ), the 6×5 body Jacobian: column i is Ad(e^−[B_{i+1}]θ_{i+1} ··· e^−[B5]θ5) B_i."""
-    J = B_LIST.copy()
-    T = np.eye(4)
-    for i in range(N_ARM - 2, -1, -1):
-        T = T @ exp6(-B_LIST[:, i + 1] * thetas[i + 1])
-        J[:, i] = adjoint(T) @ B_LIST[:, i]
-    return J
+    _, cols = arm_kinematics(*_trig(thetas))
+    return np.array(cols).T
+
+
+def arm_fk_and_jacobian(thetas: NDArray[np.float64]) -> tuple[SE3, NDArray[np.float64]]:
+    """(T_0e, J_arm) with one evaluation of the trigonometry, for the servo loop."""
+    rows, cols = arm_kinematics(*_trig(thetas))
+    return np.array([*rows, (0.0, 0.0, 0.0, 1.0)]), np.array(cols).T
 
 
 def end_effector_pose(config: NDArray[np.float64]) -> SE3:

@@ -1,0 +1,97 @@
+"""Run every registered benchmark; write bench/results.json and bench/results.md.
+
+    python bench/run.py [--quick] [--only B1,B2] [--out DIR]
+
+A benchmark is a function ``run(quick: bool) -> dict`` that returns at least ``id``, ``what``,
+``measured``, ``target`` and ``met`` (it does its own repeats and reports median and
+min–max). Register one by adding a "module:function" line to BENCHMARKS (modules are
+files in this directory). Targets are ratios or rates measured in this process, because
+absolute times on a shared machine drift.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import json
+import platform
+import sys
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+
+#: One line per benchmark, run in this order.
+BENCHMARKS = [
+    "b1_control_step:run",
+    "b2_sweep:run",
+]
+
+REQUIRED = ("id", "what", "measured", "target", "met")
+
+
+def load(spec: str):
+    module, _, func = spec.partition(":")
+    if str(HERE) not in sys.path:
+        sys.path.insert(0, str(HERE))
+    return getattr(importlib.import_module(module), func or "run")
+
+
+def run_all(quick: bool = False, only: set[str] | None = None, specs=None) -> list[dict]:
+    """Each benchmark's dict, plus its wall time; a benchmark that raises is reported as not met."""
+    results = []
+    for spec in specs if specs is not None else BENCHMARKS:
+        t0 = time.perf_counter()
+        try:
+            r = load(spec)(quick=quick)
+            missing = [k for k in REQUIRED if k not in r]
+            if missing:
+                raise KeyError(f"{spec} returned no {', '.join(missing)}")
+        except Exception as exc:  # noqa: BLE001 - one failing benchmark must not hide the others
+            r = {"id": spec, "what": spec, "measured": f"failed: {type(exc).__name__}: {exc}", "target": "-",
+                 "met": False, "error": repr(exc)}
+        if only and r["id"] not in only:
+            continue
+        r["bench_wall_s"] = round(time.perf_counter() - t0, 3)
+        results.append(r)
+        print(f"{r['id']}: {r['measured']} (target {r['target']}: {'met' if r['met'] else 'NOT met'})", flush=True)
+    return results
+
+
+def markdown(results: list[dict], quick: bool) -> str:
+    lines = [
+        "| id | what | measured | target | met? |",
+        "|---|---|---|---|---|",
+    ]
+    for r in results:
+        cells = [str(r[k]).replace("|", "\\|") for k in ("id", "what", "measured", "target")]
+        lines.append("| " + " | ".join(cells) + f" | {'yes' if r['met'] else 'no'} |")
+    lines += ["", f"Command: `make bench` (= `.venv/bin/python bench/run.py{' --quick' if quick else ''}`); "
+              f"{platform.python_implementation()} {platform.python_version()}, {platform.machine()}."]
+    for r in results:
+        if r.get("profile_top"):
+            lines += ["", f"### {r['id']}: where the time goes (cProfile, own time)", "",
+                      "| function | calls | share of own time |", "|---|---|---|"]
+            lines += [f"| `{p['function']}` | {p['calls']} | {p['own_share'] * 100:.1f}% |" for p in r["profile_top"]]
+        if r.get("notes"):
+            lines += ["", f"{r['id']}: {r['notes']}"]
+    return "\n".join(lines) + "\n"
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(prog="bench/run.py", description=__doc__.splitlines()[0])
+    p.add_argument("--quick", action="store_true", help="tiny sizes, one repeat: checks the harness, not speed")
+    p.add_argument("--only", default="", help="comma-separated ids to keep, e.g. B1,B2")
+    p.add_argument("--out", type=Path, default=HERE, help="directory for results.json and results.md")
+    args = p.parse_args(argv)
+    only = {s.strip() for s in args.only.split(",") if s.strip()} or None
+    results = run_all(quick=args.quick, only=only)
+    args.out.mkdir(parents=True, exist_ok=True)
+    (args.out / "results.json").write_text(json.dumps({"quick": args.quick, "results": results}, indent=2) + "\n")
+    (args.out / "results.md").write_text(markdown(results, args.quick))
+    print(f"bench: wrote {args.out / 'results.json'} and {args.out / 'results.md'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
