@@ -11,20 +11,25 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import rclpy
-from rclpy.executors import SingleThreadedExecutor
 
-from youbot_bringup.graph import NodeSpec
+from youbot_bringup.graph import JOINT_STATE_SUBSCRIBERS, NodeSpec
 from youbot_bringup.recorder import Recorder, drain
+from youbot_ros.main import make_executor
 from youbot_ros.overrides import overrides_for
 
 EXIT_OK, EXIT_FAILED = 0, 1
 
 
-def build_nodes(params: Path, nodes: Sequence[NodeSpec], context: rclpy.context.Context) -> list:
-    """Instantiate every node of ``nodes`` with its parameters from ``params``."""
+def build_nodes(params: Path, nodes: Sequence[NodeSpec], context: rclpy.context.Context, *,
+                recording: bool = True) -> list:
+    """Instantiate every node of ``nodes`` with its parameters from ``params``.
+
+    Without a recorder the plant must not wait for the recorder's joint_states subscription.
+    """
     built = []
     for spec in nodes:
-        overrides = overrides_for(params, spec.name)
+        extra = {} if recording or spec.name != "plant_node" else {"plant_node.min_subscribers": JOINT_STATE_SUBSCRIBERS - 1}
+        overrides = overrides_for(params, spec.name, extra)
         built.append(spec.load_class()(context=context, parameter_overrides=overrides))
     return built
 
@@ -34,14 +39,14 @@ def run_graph(params: Path, bag_dir: Path | None, nodes: Sequence[NodeSpec], *, 
     """Run until the plant finishes; record into ``bag_dir`` (None: no recording). Returns an exit code."""
     context = rclpy.context.Context()
     rclpy.init(context=context, domain_id=domain_id)
-    executor = SingleThreadedExecutor(context=context)
+    executor = make_executor(context)
     built: list = []
     recorder = None
     try:
         if bag_dir is not None:
             recorder = Recorder(bag_dir, context=context, parameter_overrides=overrides_for(params, "recorder"))
             executor.add_node(recorder)
-        built = build_nodes(params, nodes, context)
+        built = build_nodes(params, nodes, context, recording=bag_dir is not None)
         for node in built:
             executor.add_node(node)
         plant = next(n for n in built if n.get_name() == "plant_node")

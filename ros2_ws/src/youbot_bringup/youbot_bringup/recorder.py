@@ -24,7 +24,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import rclpy
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import Executor, ExternalShutdownException
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 from rosbags.rosbag2 import StoragePlugin, Writer
@@ -32,6 +32,7 @@ from rosbags.typesys import Stores, get_typestore
 
 from youbot_bringup.graph import RECORDED_TOPICS
 from youbot_ros import qos
+from youbot_ros.main import make_executor
 
 #: Types whose CDR payload begins with a builtin_interfaces/Time (a Header or the Clock).
 STAMPED_TYPES = {
@@ -108,7 +109,7 @@ class Recorder(Node):
             self.closed = True
 
 
-def drain(executor: SingleThreadedExecutor, recorder: Recorder, quiet_s: float = 0.3, limit_s: float = 5.0) -> None:
+def drain(executor: Executor, recorder: Recorder, quiet_s: float = 0.3, limit_s: float = 5.0) -> None:
     """Keep receiving until nothing has arrived for ``quiet_s`` (or ``limit_s`` passed)."""
     end = time.monotonic() + limit_s
     while time.monotonic() < end and time.monotonic() - recorder.last_message < quiet_s:
@@ -138,7 +139,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     signal.signal(signal.SIGINT, request_stop)
     signal.signal(signal.SIGTERM, request_stop)
     recorder = Recorder(args.out)
-    executor = SingleThreadedExecutor()
+    executor = make_executor()
     executor.add_node(recorder)
     print("recorder: ready", flush=True)
     try:

@@ -6,6 +6,7 @@ start because of a bad parameter (the message names it).
 
 from __future__ import annotations
 
+import os
 import signal
 import sys
 from collections.abc import Callable, Sequence
@@ -17,6 +18,23 @@ from rclpy.node import Node
 from youbot_core.errors import YoubotError
 
 EXIT_OK, EXIT_BAD_CONFIG = 0, 2
+
+
+def make_executor(context: "rclpy.context.Context | None" = None):
+    """The executor every node spins on: ``YOUBOT_EXECUTOR`` = ``events`` (default) or ``single``.
+
+    rclpy's EventsExecutor cuts the per-message cost several-fold (see the README's benchmark
+    table). Its ``spin()`` was seen busy-looping and ignoring SIGINT, so we never call it:
+    callers loop on ``spin_once(timeout)`` and check ``rclpy.ok()``, which SIGINT clears.
+    """
+    kind = os.environ.get("YOUBOT_EXECUTOR", "events")
+    if kind == "single":
+        return SingleThreadedExecutor(context=context)
+    if kind == "events":
+        from rclpy.experimental import EventsExecutor
+
+        return EventsExecutor(context=context)
+    raise YoubotError(f"YOUBOT_EXECUTOR must be 'events' or 'single', got {kind!r}")
 
 
 def flush(node: Node, timeout_s: float = 2.0) -> None:
@@ -45,7 +63,7 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
         except YoubotError as exc:
             print(f"[{getattr(factory, '__name__', 'node')}] refusing to start: {exc}", file=sys.stderr, flush=True)
             return EXIT_BAD_CONFIG
-        executor = SingleThreadedExecutor()
+        executor = make_executor()
         executor.add_node(node)
         while rclpy.ok() and not getattr(node, "finished", False):
             executor.spin_once(timeout_sec=0.1)
