@@ -74,7 +74,7 @@ LIFT_TOPICS: tuple[tuple[str, str], ...] = (
 RECORDED_TOPICS = ROBOT_TOPICS + LIFT_TOPICS
 
 
-def node_parameters(spec: NodeSpec, *, mode: str, result_file: str = "") -> dict:
+def node_parameters(spec: NodeSpec, *, mode: str, result_file: str = "", recording: bool = True) -> dict:
     """The parameters a launch adds for ``spec`` (beyond the params file)."""
     # Realtime runs on wall time throughout: the plant stamps t_0 + k·dt on its wall timer.
     params = {"use_sim_time": spec.use_sim_time and mode == LOCKSTEP, **spec.extra_parameters}
@@ -83,7 +83,7 @@ def node_parameters(spec: NodeSpec, *, mode: str, result_file: str = "") -> dict
     if spec.name == "plant_node":
         params.update({
             "plant_node.realtime": mode == REALTIME,
-            "plant_node.min_subscribers": JOINT_STATE_SUBSCRIBERS,
+            "plant_node.min_subscribers": JOINT_STATE_SUBSCRIBERS - (0 if recording else 1),
             "plant_node.result_file": result_file,
         })
     return params

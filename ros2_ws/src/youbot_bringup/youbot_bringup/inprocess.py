@@ -12,7 +12,7 @@ from pathlib import Path
 
 import rclpy
 
-from youbot_bringup.graph import JOINT_STATE_SUBSCRIBERS, NodeSpec
+from youbot_bringup.graph import NodeSpec
 from youbot_bringup.recorder import Recorder, drain
 from youbot_ros.main import make_executor
 from youbot_ros.overrides import overrides_for
@@ -20,23 +20,19 @@ from youbot_ros.overrides import overrides_for
 EXIT_OK, EXIT_FAILED = 0, 1
 
 
-def build_nodes(params: Path, nodes: Sequence[NodeSpec], context: rclpy.context.Context, *,
-                recording: bool = True) -> list:
-    """Instantiate every node of ``nodes`` with its parameters from ``params``.
-
-    Without a recorder the plant must not wait for the recorder's joint_states subscription.
-    """
+def build_nodes(params: Path, nodes: Sequence[NodeSpec], context: rclpy.context.Context) -> list:
+    """Instantiate every node of ``nodes`` with its parameters from ``params``."""
     built = []
     for spec in nodes:
-        extra = {} if recording or spec.name != "plant_node" else {"plant_node.min_subscribers": JOINT_STATE_SUBSCRIBERS - 1}
-        overrides = overrides_for(params, spec.name, extra)
+        overrides = overrides_for(params, spec.name)
         built.append(spec.load_class()(context=context, parameter_overrides=overrides))
     return built
 
 
 def run_graph(params: Path, bag_dir: Path | None, nodes: Sequence[NodeSpec], *, timeout_s: float = 600.0,
               domain_id: int | None = None) -> int:
-    """Run until the plant finishes; record into ``bag_dir`` (None: no recording). Returns an exit code."""
+    """Run until the plant finishes; record into ``bag_dir`` (None: no recording, and ``params`` must
+    have been written with ``recording=False`` so the plant does not wait for a recorder). Returns an exit code."""
     context = rclpy.context.Context()
     rclpy.init(context=context, domain_id=domain_id)
     executor = make_executor(context)
@@ -46,7 +42,7 @@ def run_graph(params: Path, bag_dir: Path | None, nodes: Sequence[NodeSpec], *, 
         if bag_dir is not None:
             recorder = Recorder(bag_dir, context=context, parameter_overrides=overrides_for(params, "recorder"))
             executor.add_node(recorder)
-        built = build_nodes(params, nodes, context, recording=bag_dir is not None)
+        built = build_nodes(params, nodes, context)
         for node in built:
             executor.add_node(node)
         plant = next(n for n in built if n.get_name() == "plant_node")

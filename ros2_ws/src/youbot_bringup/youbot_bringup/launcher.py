@@ -83,14 +83,15 @@ def child_environment(network: bool) -> dict[str, str]:
     return env
 
 
-def write_params(config: Path, out: Path, *, k: int | None, mode: str, result_file: Path, nodes: Sequence[NodeSpec]) -> Path:
+def write_params(config: Path, out: Path, *, k: int | None, mode: str, result_file: Path, nodes: Sequence[NodeSpec],
+                 recording: bool = True) -> Path:
     """DIR/params.yaml: the user's config with --k applied and each node's (and the recorder's) launch parameters."""
     doc = yaml.safe_load(config.read_text(encoding="utf-8"))
     if k is not None:
         doc.setdefault(ALL_NODES, {}).setdefault("ros__parameters", {}).setdefault("control", {})["k"] = k
     for spec in (*nodes, RECORDER):
         section = doc.setdefault(spec.name, {"ros__parameters": {}})["ros__parameters"]
-        for name, value in node_parameters(spec, mode=mode, result_file=str(result_file)).items():
+        for name, value in node_parameters(spec, mode=mode, result_file=str(result_file), recording=recording).items():
             node = section
             *groups, leaf = name.split(".")
             for g in groups:
@@ -150,6 +151,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--in-process", action="store_true", help="all nodes in one process, on one executor")
     p.add_argument("--k", type=int, default=None, help="servo ticks per 0.01 s (overrides control.k)")
     p.add_argument("--no-lift", action="store_true", help="do not start the lift node")
+    p.add_argument("--no-record", action="store_true", help="do not record a bag (for benchmarks)")
     p.add_argument("--network", action="store_true",
                    help="allow DDS discovery beyond this machine (default: ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST)")
     p.add_argument("--timeout", type=float, default=600.0, help="give up after this many seconds of wall time")
@@ -172,12 +174,13 @@ def prepare(args: argparse.Namespace) -> tuple[Path, Path, list[NodeSpec]]:
     return config, out, nodes
 
 
-def supervise(plant: Running, recorder: Running, running: list[Running], deadline: float, timeout: float) -> Running | None:
+def supervise(plant: Running, recorder: Running | None, running: list[Running], deadline: float,
+              timeout: float) -> Running | None:
     """Wait until the plant finishes; return the process that failed, if any."""
     while True:
         if plant.proc.poll() is not None:
             return plant if plant.proc.returncode != 0 else None
-        for r in [recorder, *running]:
+        for r in [*([recorder] if recorder else []), *running]:
             if r is not plant and r.proc.poll() is not None and (r.spec.required or r.proc.returncode != 0):
                 return r
         if time.monotonic() > deadline:
@@ -192,7 +195,8 @@ def run_processes(args: argparse.Namespace, params: Path, out: Path, nodes: list
     logs.mkdir(exist_ok=True)
     exes = {spec.name: find_executable(spec.package, spec.executable) for spec in (RECORDER, *nodes)}
     ros_args = ["--ros-args", "--params-file", str(params)]
-    recorder = start(RECORDER, [str(exes["recorder"]), "--out", str(out / "bag"), *ros_args], env, logs)
+    recorder = None if args.no_record else start(
+        RECORDER, [str(exes["recorder"]), "--out", str(out / "bag"), *ros_args], env, logs)
     running = [start(spec, [str(exes[spec.name]), *ros_args], env, logs) for spec in nodes]
     plant = next(r for r in running if r.spec.name == "plant_node")
     deadline = time.monotonic() + args.timeout
@@ -201,7 +205,7 @@ def run_processes(args: argparse.Namespace, params: Path, out: Path, nodes: list
         failure = supervise(plant, recorder, running, deadline, args.timeout)
     finally:  # also on Ctrl-C: never leave orphans, always close the bag
         codes = {r.spec.name: stop(r) for r in reversed(running)}
-        codes["recorder"] = stop(recorder, timeout_s=15.0)
+        codes["recorder"] = stop(recorder, timeout_s=15.0) if recorder else 0
     if failure is not None:
         code = failure.proc.returncode
         phase = "failed to start" if failure.proc.returncode is not None and time.monotonic() - failure.started < STARTUP_S else "died"
@@ -217,7 +221,7 @@ def run_processes(args: argparse.Namespace, params: Path, out: Path, nodes: list
 def run_in_process(args: argparse.Namespace, params: Path, out: Path, nodes: list[NodeSpec]) -> int:
     from youbot_bringup.inprocess import run_graph
 
-    return run_graph(params, out / "bag", nodes, timeout_s=args.timeout)
+    return run_graph(params, None if args.no_record else out / "bag", nodes, timeout_s=args.timeout)
 
 
 def _raise_interrupt(*_: object) -> None:
@@ -233,7 +237,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         config, out, nodes = prepare(args)
         result_file = (out / "result.json").resolve()
         mode = REALTIME if args.realtime else LOCKSTEP
-        params = write_params(config, out, k=args.k, mode=mode, result_file=result_file, nodes=nodes)
+        params = write_params(config, out, k=args.k, mode=mode, result_file=result_file, nodes=nodes,
+                              recording=not args.no_record)
         t0 = time.monotonic()
         runner = run_in_process if args.in_process else run_processes
         code = runner(args, params, out, nodes)
@@ -244,7 +249,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         print("youbot-launch: interrupted; the graph was stopped and the bag closed", file=sys.stderr)
         return 130
     wall = time.monotonic() - t0
-    print(f"youbot-launch: bag: {out / 'bag'}")
+    if not args.no_record:
+        print(f"youbot-launch: bag: {out / 'bag'}")
     if code != EXIT_OK:
         return code
     if not result_file.is_file():
@@ -252,7 +258,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_FAILED
     result = json.loads(result_file.read_text(encoding="utf-8"))
     sim = result["sim_time_s"]
-    print(f"youbot-launch: wall time {wall:.2f} s, sim time {sim:.2f} s (real-time factor {sim / wall:.1f}x)")
+    ticking = result.get("wall_time_s")
+    loop = f"; the loop itself {ticking:.2f} s, {sim / ticking:.1f}x real time" if ticking else ""
+    print(f"youbot-launch: wall time {wall:.2f} s with start-up, sim time {sim:.2f} s{loop}")
     print(f"youbot-launch: cube {'PLACED' if result['success'] else 'NOT placed'}: grasped={result['grasped']}, "
           f"error {result['cube_goal_position_error_m'] * 1000:.2f} mm / {result['cube_goal_yaw_error_rad']:.4f} rad")
     return EXIT_OK if result["success"] else EXIT_FAILED

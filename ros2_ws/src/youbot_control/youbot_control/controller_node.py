@@ -28,12 +28,13 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory
 
-from youbot_core.control import ControlConfig, feedback_control
+from youbot_core.control import ControlConfig, feedback_step
 from youbot_core.errors import InputError
 from youbot_core.mecanum import body_twist
 from youbot_core.model import ARM_JOINT_NAMES, GRIPPER_JOINT_NAME, N_ARM, reach_error
 from youbot_core.params import param
 from youbot_core.se3 import as_se3, row_to_se3
+from youbot_core.validate import gain_matrix
 from youbot_ros import qos, topics
 from youbot_ros.convert import (
     command_joint_state,
@@ -68,13 +69,13 @@ class ControllerNode(Node):
     def __init__(self, **node_kwargs) -> None:
         super().__init__("controller_node", **node_kwargs)
         cfg = declare_groups(self, GROUPS)
-        self.control: ControlConfig = cfg["control"]
+        self._apply("control", cfg["control"])
         self.watchdog_ticks = cfg["controller"].watchdog_ticks
         self.dt = 0.01 / self.control.k
         self.integral = np.zeros(6)
         self.state: tuple[int, np.ndarray] | None = None  # (stamp ns, θ1..θ5)
         self.odom: tuple[int, np.ndarray] | None = None  # (stamp ns, φ, x, y)
-        self.ref: tuple[int, np.ndarray] | None = None  # (stamp ns, rows k and k+1)
+        self.ref: tuple | None = None  # (stamp ns, rows k and k+1, their poses X_d and X_d,next)
         self.done_ns = -1
         self.held_ns = -1
         self.diag = DiagnosticCounter(self, "controller")
@@ -88,8 +89,10 @@ class ControllerNode(Node):
         install_validator(self, GROUPS, TUNABLE, self._apply)
 
     def _apply(self, group: str, cfg: object) -> None:
-        if group == "control":
-            self.control = cfg  # gains take effect from the next tick
+        if group == "control":  # gains take effect from the next tick
+            self.control = cfg
+            self.kp, self.ki = gain_matrix(cfg.kp, "control.kp"), gain_matrix(cfg.ki, "control.ki")
+            self.limits = cfg.joint_limits if cfg.joint_limit_avoidance else None
 
     # --- inputs: validate, store, try a step ---------------------------------------------
     def on_joint_states(self, msg: JointState) -> None:
@@ -113,14 +116,14 @@ class ControllerNode(Node):
             rows = trajectory_to_rows(msg)
             if len(rows) != 2:
                 raise InputError(f"the current reference must have 2 points (X_d, X_d,next), got {len(rows)}")
-            for i, row in enumerate(rows):
-                T = as_se3(row_to_se3(row), f"reference point {i}")
+            poses = [as_se3(row_to_se3(row), f"reference point {i}") for i, row in enumerate(rows)]
+            for i, T in enumerate(poses):
                 problem = reach_error(T)
                 if problem:
                     raise InputError(f"reference point {i} is unreachable: {problem}")
         except InputError as exc:
             return self._drop(msg.header.stamp, f"reference refused: {exc}")
-        self.ref = (time_to_ns(msg.header.stamp), rows)
+        self.ref = (time_to_ns(msg.header.stamp), rows, poses)
         self.step()
 
     def _drop(self, stamp: Time, reason: str) -> None:
@@ -141,15 +144,11 @@ class ControllerNode(Node):
             self._hold(newest, "watchdog: state or reference is stale")
 
     def _control(self, stamp_ns: int) -> None:
-        rows = self.ref[1]
+        _, rows, (xd, xd_next) = self.ref
         config = np.concatenate([self.odom[1], self.state[1]])
-        limits = self.control.joint_limits if self.control.joint_limit_avoidance else None
-        try:
-            fb = feedback_control(config, row_to_se3(rows[0]), row_to_se3(rows[1]), self.control.kp,
-                                  self.control.ki, self.dt, self.integral, joint_limits=limits,
-                                  pinv_tol=self.control.pinv_tol)
-        except InputError as exc:
-            return self._hold(stamp_ns, f"control step refused: {exc}")
+        # Every input was validated on arrival, so the step skips feedback_control's checks.
+        fb = feedback_step(config, xd, xd_next, self.kp, self.ki, self.dt, self.integral, self.limits,
+                           self.control.pinv_tol)
         self.integral = fb.integral
         self.done_ns = stamp_ns
         stamp = ns_to_time(stamp_ns)

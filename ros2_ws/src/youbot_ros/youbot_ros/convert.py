@@ -30,6 +30,8 @@ ROBOT_JOINT_NAMES = (*ARM_JOINT_NAMES, *WHEEL_JOINT_NAMES, GRIPPER_JOINT_NAME)
 #: integration; z, roll and pitch are fixed by the floor, so they get a tiny variance.
 ODOM_POSE_VARIANCE = (1e-4, 1e-4, 1e-9, 1e-9, 1e-9, 1e-3)
 ODOM_TWIST_VARIANCE = (1e-4, 1e-4, 1e-9, 1e-9, 1e-9, 1e-3)
+_POSE_COVARIANCE = [float(v) for v in np.diag(ODOM_POSE_VARIANCE).reshape(36)]
+_TWIST_COVARIANCE = [float(v) for v in np.diag(ODOM_TWIST_VARIANCE).reshape(36)]
 
 
 def tick_to_ns(tick: int, k: int) -> int:
@@ -144,8 +146,8 @@ def odometry_msg(stamp: Time, q: NDArray[np.float64], planar_twist: NDArray[np.f
     msg.child_frame_id = BASE_FRAME
     msg.pose.pose = pose_msg(planar_pose(float(q[1]), float(q[2]), float(q[0])))
     msg.twist.twist = planar_twist_msg(planar_twist)
-    msg.pose.covariance = list(np.diag(ODOM_POSE_VARIANCE).reshape(36))
-    msg.twist.covariance = list(np.diag(ODOM_TWIST_VARIANCE).reshape(36))
+    msg.pose.covariance = _POSE_COVARIANCE
+    msg.twist.covariance = _TWIST_COVARIANCE
     return msg
 
 
