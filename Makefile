@@ -50,5 +50,9 @@ demo: setup
 test: setup
 	$(BIN)/python -m pytest $(PYTEST_ARGS)
 
+# Not part of `make test`: timings belong here. Writes bench/results.json and bench/results.md.
+bench: setup
+	$(BIN)/python bench/run.py $(BENCH_ARGS)
+
 clean:
 	rm -rf ros2_ws/build ros2_ws/install ros2_ws/log $(VENV)

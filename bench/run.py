@@ -25,6 +25,9 @@ HERE = Path(__file__).resolve().parent
 BENCHMARKS = [
     "b1_control_step:run",
     "b2_sweep:run",
+    "b3_graph:run",
+    "b4_recorder:run",
+    "b5_realtime:run",
 ]
 
 REQUIRED = ("id", "what", "measured", "target", "met")
@@ -41,6 +44,8 @@ def run_all(quick: bool = False, only: set[str] | None = None, specs=None) -> li
     """Each benchmark's dict, plus its wall time; a benchmark that raises is reported as not met."""
     results = []
     for spec in specs if specs is not None else BENCHMARKS:
+        if only and spec.split("_")[0].upper() not in only:
+            continue  # "b3_graph:run" is B3: skip it without running it
         t0 = time.perf_counter()
         try:
             r = load(spec)(quick=quick)

@@ -17,7 +17,9 @@ import run as bench_run  # noqa: E402
 
 
 def test_quick_run_writes_json_and_markdown_for_every_benchmark(tmp_path) -> None:
-    proc = subprocess.run([sys.executable, str(ROOT / "bench" / "run.py"), "--quick", "--out", str(tmp_path)],
+    # B3-B5 start the whole graph several times; test_graph_benchmarks_at_tiny_size covers one of them.
+    proc = subprocess.run([sys.executable, str(ROOT / "bench" / "run.py"), "--quick", "--only", "B1,B2",
+                           "--out", str(tmp_path)],
                           capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr[-3000:]
     data = json.loads((tmp_path / "results.json").read_text())
@@ -52,3 +54,11 @@ def test_mr_step_equals_ours_on_a_plain_state() -> None:
     theirs, controls = b1_control_step.mr_step(q, xd, xn, 2.0, 1.0, 0.01, acc, DEFAULT_JOINT_LIMITS, max_speed)
     np.testing.assert_allclose(fb.controls, controls, atol=1e-9, rtol=0)
     np.testing.assert_allclose(ours, theirs, atol=1e-9, rtol=0)
+
+
+def test_graph_benchmark_b4_at_tiny_size_counts_every_message() -> None:
+    import b4_recorder
+
+    r = b4_recorder.run(quick=True)
+    assert r["id"] == "B4" and r["lost"] == {}, r
+    assert "overhead" in r

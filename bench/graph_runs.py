@@ -1,0 +1,72 @@
+"""Shared by B3–B5: run ``youbot-launch`` as a user would and read what it leaves behind."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+from collections import Counter
+from pathlib import Path
+
+import yaml
+
+from youbot_core.config import shipped_config
+
+BIN = Path(sys.executable).parent
+
+
+def launch(*args: str, config: Path | None = None, timeout_s: float = 900.0) -> dict:
+    """One ``youbot-launch`` run in a fresh directory; its result.json plus the run directory."""
+    out = Path(tempfile.mkdtemp(prefix="youbot-bench-"))
+    argv = [str(BIN / "youbot-launch"), "--out", str(out / "run"), *args]
+    if config is not None:
+        argv += ["--config", str(config)]
+    env = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
+    proc = subprocess.run(argv, capture_output=True, text=True, timeout=timeout_s, env=env, check=False)
+    result_file = out / "run" / "result.json"
+    # Exit 1 with a result is a run whose task failed (B5 at 1 kHz): still a measurement.
+    if proc.returncode not in (0, 1) or not result_file.is_file():
+        raise RuntimeError(f"youbot-launch {' '.join(args)} failed ({proc.returncode}): {proc.stderr[-500:]}")
+    result = json.loads(result_file.read_text(encoding="utf-8"))
+    result["dir"] = out / "run"
+    return result
+
+
+def real_time_factor(result: dict) -> float:
+    """Simulated seconds per wall second of the loop itself (start-up excluded)."""
+    return result["sim_time_s"] / result["wall_time_s"]
+
+
+def short_config(directory: Path, *, slower: float = 1.0, faster: float = 1.0) -> Path:
+    """The default config with the reference speeds scaled (slower > 1 lengthens the task)."""
+    doc = yaml.safe_load(shipped_config("default").read_text(encoding="utf-8"))
+    traj = doc["/**"]["ros__parameters"]["trajectory"]
+    traj["max_linear_speed"] *= faster / slower
+    traj["max_angular_speed"] *= faster / slower
+    path = directory / f"config-{slower}-{faster}.yaml"
+    path.write_text(yaml.safe_dump(doc, sort_keys=False), encoding="utf-8")
+    return path
+
+
+def bag_counts(bag: Path) -> Counter:
+    """Messages per topic, read back with rosbags' AnyReader."""
+    from rosbags.highlevel import AnyReader
+
+    with AnyReader([bag]) as reader:
+        return Counter({c.topic: c.msgcount for c in reader.connections})
+
+
+def bag_log_times(bag: Path, topic: str) -> list[int]:
+    """Log times (ns) of one topic, in order."""
+    from rosbags.highlevel import AnyReader
+
+    with AnyReader([bag]) as reader:
+        conns = [c for c in reader.connections if c.topic == topic]
+        return [t for _, t, _ in reader.messages(connections=conns)]
+
+
+def cleanup(result: dict) -> None:
+    shutil.rmtree(Path(result["dir"]).parent, ignore_errors=True)
