@@ -218,6 +218,10 @@ def rotation_angle(R: SO3) -> float:
     return float(np.linalg.norm(log3(R)))
 
 
+_BOTTOM_ROW = np.array([0.0, 0.0, 0.0, 1.0])
+_I3 = np.eye(3)
+
+
 def as_se3(T: object, name: str = "transform") -> SE3:
     """Validate that T is a 4×4 finite homogeneous transform with an orthonormal, right-handed R.
 
@@ -229,16 +233,19 @@ def as_se3(T: object, name: str = "transform") -> SE3:
         raise InputError(f"{name} must be a 4x4 numeric matrix, got {T!r}") from None
     if M.shape != (4, 4):
         raise InputError(f"{name} must be a 4x4 matrix, got shape {M.shape}")
-    if not np.all(np.isfinite(M)):
+    if not np.isfinite(M).all():
         raise InputError(f"{name} contains NaN or inf")
-    if not np.allclose(M[3], [0.0, 0.0, 0.0, 1.0], atol=SE3_TOL):
+    # Plain comparisons, not np.allclose/np.linalg.det: this check runs on every servo tick.
+    if float(np.abs(M[3] - _BOTTOM_ROW).max()) > SE3_TOL:
         raise InputError(f"{name} is not in SE(3): its bottom row is {M[3].tolist()}, must be [0, 0, 0, 1]")
     R = M[:3, :3]
-    residual = float(np.max(np.abs(R.T @ R - np.eye(3))))
-    if residual > SE3_TOL or np.linalg.det(R) <= 0.0:
+    residual = float(np.abs(R.T @ R - _I3).max())
+    (a, b, c), (d, e, f), (g, h, i) = R.tolist()
+    det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
+    if residual > SE3_TOL or det <= 0.0:
         raise InputError(
             f"{name} is not in SE(3): its rotation is not orthonormal and right-handed "
-            f"(max |RᵀR − I| = {residual:.3g}, det = {np.linalg.det(R):.3g}; tolerance {SE3_TOL})"
+            f"(max |RᵀR − I| = {residual:.3g}, det = {det:.3g}; tolerance {SE3_TOL})"
         )
     return M
 
