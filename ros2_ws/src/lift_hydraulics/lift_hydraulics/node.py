@@ -20,14 +20,12 @@ from __future__ import annotations
 import math
 import sys
 from collections import deque
-from collections.abc import Sequence
 from dataclasses import replace
 from typing import Any
 
 import rclpy
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
@@ -38,7 +36,8 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool, Float64MultiArray, MultiArrayDimension, String
 from std_srvs.srv import SetBool, Trigger
 from youbot_core.errors import ConfigError
-from youbot_core.params import fields_of, from_mapping, to_mapping
+from youbot_core.params import fields_of
+from youbot_ros.params import declare_groups, install_validator
 from youbot_ros.qos import STREAM  # same QoS as the rest of the graph, so the recorder matches
 
 from lift_hydraulics import interlock
@@ -63,7 +62,7 @@ class LiftNode(Node):
 
     def __init__(self, **node_kwargs: Any) -> None:
         super().__init__("lift_node", **node_kwargs)
-        self._params = self._declare_params()
+        self._params: LiftParams = declare_groups(self, {"": LiftParams})[""]  # flat names, e.g. load_kg
         self._config = InterlockConfig.from_params(self._params)
         self._faults: frozenset[Fault] = parse_fault_list(self._params.inject_faults)
         self._emu = EmulatorState()
@@ -88,7 +87,8 @@ class LiftNode(Node):
         self.create_service(Trigger, "lift/reset", lambda req, res: self._on_trigger(Command.RESET, res))
         self.create_service(SetBool, "lift/estop", self._on_estop)
         self.create_service(SetBool, "lift/fault", self._on_fault)
-        self.add_on_set_parameters_callback(self._on_set_parameters)
+        # scan_source picks a subscription or a timer in __init__, so it is fixed at start-up.
+        install_validator(self, {"": LiftParams}, set(fields_of(LiftParams)) - {"scan_source"}, self._apply)
 
         if self._params.scan_source == "clock":
             qos = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE)
@@ -97,29 +97,11 @@ class LiftNode(Node):
             self.create_timer(self._params.scan_dt_s, self._on_timer, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     # --- parameters -----------------------------------------------------------------------------
-    def _declare_params(self) -> LiftParams:
-        defaults = to_mapping(LiftParams())
-        values = {}
-        for name, (_, fld) in fields_of(LiftParams).items():
-            descriptor = ParameterDescriptor(description=fld.metadata["doc"], dynamic_typing=True)
-            values[name] = self.declare_parameter(name, defaults[name], descriptor).value
-        return from_mapping(LiftParams, values)  # ConfigError names the bad parameter and its range
-
-    def _on_set_parameters(self, changes: Sequence[Parameter]) -> SetParametersResult:
-        values = to_mapping(self._params)
-        for p in changes:
-            if p.name in values:
-                if p.name == "scan_source" and p.value != self._params.scan_source:
-                    return SetParametersResult(successful=False, reason="parameter 'scan_source' is read at startup only")
-                values[p.name] = p.value
-        try:
-            params = from_mapping(LiftParams, values)
-        except ConfigError as exc:
-            return SetParametersResult(successful=False, reason=str(exc))
+    def _apply(self, _group: str, params: LiftParams) -> None:
+        """A validated runtime parameter change: takes effect from the next scan."""
         self._params = params
         self._config = InterlockConfig.from_params(params)
         self._faults = parse_fault_list(params.inject_faults)
-        return SetParametersResult(successful=True)
 
     # --- operator services ----------------------------------------------------------------------
     def _check(self, command: Command) -> str | None:

@@ -24,6 +24,21 @@ def _ros_value(value: Any) -> Any:
     return list(value) if isinstance(value, tuple) else value
 
 
+#: Parameters rclpy itself declares on every node; never "unknown".
+ROS_BUILTIN_PARAMETERS = {"use_sim_time", "start_type_description_service"}
+
+
+def _prefix(group: str) -> str:
+    """The name prefix of a group; the group "" holds un-prefixed (flat) parameters."""
+    return f"{group}." if group else ""
+
+
+def _split(name: str) -> tuple[str, str]:
+    """'control.kp' -> ('control', 'kp'); a flat 'load_kg' -> ('', 'load_kg')."""
+    group, dot, leaf = name.partition(".")
+    return (group, leaf) if dot else ("", name)
+
+
 def declare_groups(node: Node, groups: Mapping[str, type]) -> dict[str, Any]:
     """Declare every field of every group; return the validated dataclass per group.
 
@@ -33,19 +48,21 @@ def declare_groups(node: Node, groups: Mapping[str, type]) -> dict[str, Any]:
     overrides = getattr(node, "_parameter_overrides", {})
     for group, cls in groups.items():
         names = fields_of(cls)
-        unknown = sorted(k for k in overrides if k.startswith(group + ".") and k[len(group) + 1 :] not in names)
+        prefix = _prefix(group)
+        unknown = sorted(k for k in overrides if _split(k)[0] == group and _split(k)[1] not in names
+                         and k not in ROS_BUILTIN_PARAMETERS)
         if unknown:
             raise ConfigError(
                 f"unknown parameter '{unknown[0]}': known parameters are "
-                + ", ".join(f"{group}.{n}" for n in sorted(names))
+                + ", ".join(f"{prefix}{n}" for n in sorted(names))
             )
         defaults = to_mapping(cls())
         values = {}
         for name, (_, fld) in names.items():
             desc = ParameterDescriptor(description=fld.metadata.get("doc", ""), dynamic_typing=True)
-            param = node.declare_parameter(f"{group}.{name}", _ros_value(defaults[name]), desc)
+            param = node.declare_parameter(prefix + name, _ros_value(defaults[name]), desc)
             values[name] = param.value
-        configs[group] = from_mapping(cls, values, prefix=group + ".")
+        configs[group] = from_mapping(cls, values, prefix=prefix)
     return configs
 
 
@@ -60,17 +77,17 @@ def install_validator(
     def on_set(params: list[Parameter]) -> SetParametersResult:
         pending: dict[str, dict[str, Any]] = {}
         for p in params:
-            group, _, leaf = p.name.partition(".")
-            if group not in groups:
+            group, leaf = _split(p.name)
+            if group not in groups or p.name in ROS_BUILTIN_PARAMETERS:
                 continue  # not ours (use_sim_time and friends)
             if p.name not in tunable:
                 return SetParametersResult(successful=False, reason=f"parameter '{p.name}' is read-only at runtime")
             pending.setdefault(group, {})[leaf] = p.value
         built = {}
         for group, changes in pending.items():
-            current = {n: node.get_parameter(f"{group}.{n}").value for n in fields_of(groups[group])}
+            current = {n: node.get_parameter(_prefix(group) + n).value for n in fields_of(groups[group])}
             try:
-                built[group] = from_mapping(groups[group], {**current, **changes}, prefix=group + ".")
+                built[group] = from_mapping(groups[group], {**current, **changes}, prefix=_prefix(group))
             except ConfigError as exc:
                 return SetParametersResult(successful=False, reason=str(exc))
         for group, cfg in built.items():
