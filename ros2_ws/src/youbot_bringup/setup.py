@@ -25,6 +25,7 @@ setup(
             "youbot-record = youbot_bringup.recorder:main",
             "recorder = youbot_bringup.recorder:main",
             "youbot-analyze = youbot_bringup.analysis.cli:main",
+            "youbot-bag-recover = youbot_bringup.recover:main",
         ],
     },
 )

@@ -117,10 +117,23 @@ def start(spec: NodeSpec, argv: list[str], env: dict[str, str], logs: Path) -> R
     return Running(spec, proc, log, time.monotonic())
 
 
-def stop(run: Running, timeout_s: float = STOP_TIMEOUT_S) -> int:
-    """SIGINT, then SIGKILL after ``timeout_s``; returns the exit code."""
+def stop_all(runs: Sequence[Running], timeout_s: float = STOP_TIMEOUT_S) -> dict[str, int]:
+    """SIGINT to each of ``runs`` in order, then wait for each (SIGKILL after ``timeout_s``); exit codes by name.
+
+    The signals go out in order back to back and the processes exit concurrently: stopping them
+    one after the other took longer than the 5 s a Ctrl-C may take on a loaded machine.
+    """
+    for run in runs:
+        if run.proc.poll() is None:
+            run.proc.send_signal(signal.SIGINT)
+    return {run.spec.name: stop(run, timeout_s, signalled=True) for run in runs}
+
+
+def stop(run: Running, timeout_s: float = STOP_TIMEOUT_S, *, signalled: bool = False) -> int:
+    """SIGINT (unless ``signalled`` already), then SIGKILL after ``timeout_s``; returns the exit code."""
     if run.proc.poll() is None:
-        run.proc.send_signal(signal.SIGINT)
+        if not signalled:
+            run.proc.send_signal(signal.SIGINT)
         try:
             run.proc.wait(timeout_s)
         except subprocess.TimeoutExpired:
@@ -204,11 +217,14 @@ def run_processes(args: argparse.Namespace, params: Path, out: Path, nodes: list
     try:
         failure = supervise(plant, recorder, running, deadline, args.timeout)
     finally:  # also on Ctrl-C: never leave orphans, always close the bag
-        codes = {r.spec.name: stop(r) for r in reversed(running)}
+        codes = stop_all(list(reversed(running)))
         codes["recorder"] = stop(recorder, timeout_s=15.0) if recorder else 0
     if failure is not None:
         code = failure.proc.returncode
-        phase = "failed to start" if failure.proc.returncode is not None and time.monotonic() - failure.started < STARTUP_S else "died"
+        # Exit 2 is a node's "refusing to start" (bad parameter); anything else, a signal above all, is a death.
+        # (Wall time since the start cannot tell: a short run is over before STARTUP_S.)
+        refused = code == EXIT_BAD_INPUT and time.monotonic() - failure.started < STARTUP_S + 2 * STOP_TIMEOUT_S * len(running)
+        phase = "failed to start" if refused else "died"
         print(f"youbot-launch: node {failure.spec.name!r} {phase} ({describe_exit(code) if code is not None else 'timeout'}); "
               f"its log ({logs / (failure.spec.name + '.log')}):\n{log_tail(failure)}", file=sys.stderr)
         return EXIT_FAILED

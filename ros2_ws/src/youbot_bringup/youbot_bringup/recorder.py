@@ -7,8 +7,8 @@ Time, read from the first 8 bytes of the CDR payload; otherwise the recorder's o
 clock (sim time with ``use_sim_time``). With ``log_receive_time`` (realtime mode) every
 message is logged at its receive time, so stamp -> log time is the latency of each hop.
 
-Crash safety: after every ``/clock`` tick the pending MCAP chunk is closed and the file
-flushed, so a SIGKILL loses at most the tick in flight; ``youbot-bag-recover`` rebuilds
+Crash safety: after every message the pending MCAP chunk is closed and the file
+flushed, so a SIGKILL loses only what was still in flight (measured: at most one tick); ``youbot-bag-recover`` rebuilds
 the index. SIGINT/SIGTERM close a complete bag (summary, footer, metadata.yaml).
 """
 
@@ -83,15 +83,15 @@ class Recorder(Node):
 
     def _callback(self, topic: str, msgtype: str, conn: object):
         stamped = msgtype in STAMPED_TYPES and not self.log_receive_time
-        is_clock = msgtype == "rosgraph_msgs/msg/Clock"
 
         def on_message(raw: bytes) -> None:
             ts = header_stamp_ns(raw) if stamped else self.get_clock().now().nanoseconds
             self.writer.write(conn, ts, raw)
             self.counts[topic] += 1
             self.last_message = time.monotonic()
-            if is_clock:
-                self.flush_chunk()
+            # Every message closes its own chunk: what was taken is on disk. (A chunk per /clock tick
+            # lost two ticks of /reference/current on SIGKILL: the executor may take /clock k+1 first.)
+            self.flush_chunk()
 
         return on_message
 

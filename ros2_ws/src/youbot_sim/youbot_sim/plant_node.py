@@ -15,6 +15,21 @@ Modes:
   Stamps are then wall time on the nominal schedule, t_k = t_0 + k·dt, so the
   recorder's receive times show each hop's latency and every deadline miss.
 
+Fault injection (``plant_faults.*``, all off by default; see youbot_core.faults): wheel
+slip (the encoders report the commanded wheel turning, the chassis moves less, so
+odometry drifts from ``ground_truth/odom``), Gaussian joint-velocity noise, and dropped
+joint states. Drops are realtime-only: lockstep waits for the state of every tick, so
+the plant refuses to start with ``state_drop_rate > 0`` in lockstep. A dropped state is
+lost at the source (never published), as on a best-effort link, and counted in
+``/diagnostics`` (kind ``state_dropped``) and in the result. Every draw comes from one
+generator seeded by ``plant_faults.seed``, so a faulty lockstep run repeats exactly.
+
+Safe stop: after ``safe_stop_bad_commands`` ignored commands, or when the gripper closes
+on nothing (a missed grasp: the cube is not where the robot thinks), the plant latches a
+safe stop: it holds (zero speeds, brakes on, no noise) for the rest of the run and says
+why in an ERROR diagnostic (kind ``safe_stop``). A task that ends unsuccessful gets an
+ERROR diagnostic too (kind ``task_failed``).
+
 Start: once the plan has arrived (it fixes the task length) and at least
 ``min_subscribers`` subscribers listen on joint_states — or on a ``plant/start`` call
 when ``autostart`` is false. At the end it publishes ``plant/result`` (JSON), writes it
@@ -26,6 +41,7 @@ from __future__ import annotations
 import json
 import math
 import sys
+import time
 from collections import deque
 from dataclasses import dataclass
 from pathlib import Path
@@ -45,10 +61,11 @@ from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
 
 from youbot_core.control import ControlConfig
-from youbot_core.errors import InputError
+from youbot_core.errors import ConfigError, InputError
+from youbot_core.faults import PlantFaults, apply_faults, drop_state, fault_generator
 from youbot_core.mecanum import wheel_speeds
 from youbot_core.model import ARM_JOINT_NAMES, GRIPPER_JOINT_NAME, N_ARM, wrap_angle
-from youbot_core.params import param
+from youbot_core.params import param, to_mapping
 from youbot_core.plant import PlantConfig, initial_plant_state, plant_step
 from youbot_core.se3 import yaw_of
 from youbot_core.config import SimConfig
@@ -79,11 +96,12 @@ class PlantNodeConfig:
     min_subscribers: int = param(0, "joint_states subscribers to wait for before the first tick", ge=0)
     command_timeout_s: float = param(0.05, "realtime: hold (zero speeds) when the newest command is older, s", gt=0.0)
     absurd_factor: float = param(10.0, "a command beyond this multiple of its speed limit is ignored", gt=1.0)
+    safe_stop_bad_commands: int = param(10, "latch a safe stop (hold for good) after this many ignored commands", ge=1)
     result_file: str = param("", "write the final result JSON here when the task ends (empty: don't)")
 
 
 GROUPS = {"task": Task, "trajectory": TrajectoryOptions, "control": ControlConfig, "plant": PlantConfig,
-          "plant_node": PlantNodeConfig}
+          "plant_node": PlantNodeConfig, "plant_faults": PlantFaults}
 
 
 class PlantNode(Node):
@@ -95,6 +113,13 @@ class PlantNode(Node):
         self.task: Task = cfg["task"]
         self.plant: PlantConfig = cfg["plant"]
         self.opts: PlantNodeConfig = cfg["plant_node"]
+        self.faults: PlantFaults = cfg["plant_faults"]
+        if self.faults.state_drop_rate > 0.0 and not self.opts.realtime:
+            raise ConfigError(
+                f"parameter 'plant_faults.state_drop_rate' = {self.faults.state_drop_rate!r} needs "
+                "plant_node.realtime: true (lockstep waits for every state; it must be 0 in lockstep)")
+        self.rng = fault_generator(self.faults)
+        self.encoder_offset = np.zeros(4)  # wheel turning lost to slip: the encoders saw it, the chassis did not
         self.k = cfg["control"].k
         self.dt = 0.01 / self.k
         self.tce_grasp = self.task.tce_grasp()
@@ -111,6 +136,7 @@ class PlantNode(Node):
         self.latest: tuple[int, np.ndarray, float] | None = None  # realtime: (receipt tick, controls, gripper)
         self.diag = DiagnosticCounter(self, "plant")
         self.saturations = 0
+        self.safe_stop: str | None = None  # why the plant latched a safe stop
         self.clock_pub = self.create_publisher(Clock, topics.CLOCK, qos.STREAM)
         self.js_pub = self.create_publisher(JointState, topics.JOINT_STATES, qos.STREAM)
         self.truth_pub = self.create_publisher(Odometry, topics.GROUND_TRUTH, qos.STREAM)
@@ -155,6 +181,7 @@ class PlantNode(Node):
         self.wait_timer.cancel()
         if self.opts.realtime:
             self.t0_ns = self.get_clock().now().nanoseconds
+        self.wall_start = time.monotonic()
         self.tick = 0
         self.publish_state()
         if self.opts.realtime:
@@ -185,8 +212,19 @@ class PlantNode(Node):
                 raise InputError(f"command beyond {self.opts.absurd_factor}x the speed limits: {controls.round(3).tolist()}")
         except InputError as exc:
             self.diag.reject(arm.header.stamp, f"command ignored, holding: {exc}", kind="bad_command")
+            if self.diag.counts["bad_command"] >= self.opts.safe_stop_bad_commands:
+                self.latch_safe_stop(f"{self.diag.counts['bad_command']} commands ignored")
+            return np.zeros(N_ARM + 4), self.world.gripper
+        if self.safe_stop is not None:
             return np.zeros(N_ARM + 4), self.world.gripper
         return controls, gripper
+
+    def latch_safe_stop(self, why: str) -> None:
+        """Hold for the rest of the run (zero speeds, the gripper as it is), once, with an ERROR diagnostic."""
+        if self.safe_stop is None:
+            self.safe_stop = why
+            self.get_logger().error(f"safe stop: {why}; holding until the end of the run")
+            self.diag.publish(self.stamp(), DiagnosticStatus.ERROR, f"safe stop: {why}; holding", kind="safe_stop")
 
     def consume(self) -> None:
         """Pair the queued commands in order; in lockstep, step on the one stamped t_k."""
@@ -212,8 +250,22 @@ class PlantNode(Node):
 
     # --- the world ------------------------------------------------------------------------
     def advance(self, controls: np.ndarray, gripper: float) -> None:
-        self.world = plant_step(self.world, controls, gripper, self.dt, self.plant, self.tce_grasp)
-        self.speeds = np.clip(controls, -self.plant.max_speed, self.plant.max_speed)
+        applied = controls
+        turning = controls
+        if self.faults.active:
+            faulty = apply_faults(controls, self.faults, self.rng, self.plant.max_speed)
+            applied = faulty.applied
+            turning = applied.copy()
+            turning[N_ARM:] += faulty.encoder_extra
+            self.encoder_offset = self.encoder_offset + faulty.encoder_extra * self.dt
+        if self.safe_stop is not None:
+            applied = turning = np.zeros(N_ARM + 4)
+            gripper = self.world.gripper
+        closing = self.world.gripper < 0.5 <= gripper
+        self.world = plant_step(self.world, applied, gripper, self.dt, self.plant, self.tce_grasp)
+        if closing and not self.world.cube.attached:
+            self.latch_safe_stop("grasp missed: the gripper closed on nothing")
+        self.speeds = np.clip(turning, -self.plant.max_speed, self.plant.max_speed)
         self.tick += 1
         if self.world.speed_saturated:
             self.saturations += 1
@@ -234,7 +286,12 @@ class PlantNode(Node):
     def publish_state(self) -> None:
         stamp = self.stamp()
         q = self.world.config
-        self.js_pub.publish(robot_joint_state(stamp, q, self.speeds, self.world.gripper))
+        if self.tick > 0 and drop_state(self.faults, self.rng):
+            self.diag.reject(stamp, "fault injection: joint state dropped", kind="state_dropped")
+        else:
+            encoders = q.copy()
+            encoders[8:12] += self.encoder_offset
+            self.js_pub.publish(robot_joint_state(stamp, encoders, self.speeds, self.world.gripper))
         chassis_twist = np.zeros(3)  # ground truth carries the pose; odometry computes twists
         self.truth_pub.publish(odometry_msg(stamp, q[:3], chassis_twist))
         self.cube_pub.publish(pose_stamped(stamp, self.world.cube.pose))
@@ -259,10 +316,20 @@ class PlantNode(Node):
             "speed_saturations": self.saturations,
             "rejected_inputs": dict(self.diag.counts),
         }
+        if self.faults.active:
+            self.result["injected_faults"] = to_mapping(self.faults)
+        if self.safe_stop is not None:
+            self.result["safe_stop"] = self.safe_stop
+        if not self.result["success"]:
+            self.diag.publish(self.stamp(), DiagnosticStatus.ERROR,
+                              f"task failed: cube {pos_err * 1000:.1f} mm / {yaw_err:.3f} rad from its goal, "
+                              f"grasped={self.result['grasped']}", kind="task_failed")
         text = json.dumps(self.result)
         self.result_pub.publish(String(data=text))
         if self.opts.result_file:
-            Path(self.opts.result_file).write_text(text + "\n", encoding="utf-8")
+            # Wall time stays out of the published result, which must be identical run to run.
+            timed = {**self.result, "wall_time_s": round(time.monotonic() - self.wall_start, 6)}
+            Path(self.opts.result_file).write_text(json.dumps(timed) + "\n", encoding="utf-8")
         if self.rt_timer is not None:
             self.rt_timer.cancel()
         self.get_logger().info(f"task done: {text}")

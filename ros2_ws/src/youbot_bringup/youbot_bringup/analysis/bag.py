@@ -32,6 +32,8 @@ class Bag:
     msgtypes: dict[str, str] = field(default_factory=dict)
     truncated: bool = False
     truncation_reason: str = ""
+    #: Non-empty when the bag was rebuilt by youbot-bag-recover: what was recovered from where.
+    recovered: str = ""
 
     def count(self, topic: str) -> int:
         """Messages recorded on ``topic`` (0 if absent)."""
@@ -79,29 +81,32 @@ def _read_anyreader(path: Path, bag: Bag) -> None:
 
 def _read_stream(path: Path, bag: Bag) -> str:
     """Messages of a footerless MCAP up to the first unreadable record; returns why it stopped."""
-    from mcap.records import Channel, Message, Schema
-    from mcap.stream_reader import StreamReader
+    from youbot_bringup.recover import read_surviving
 
     store = _typestore()
-    schemas: dict[int, str] = {}
-    channels: dict[int, tuple[str, str]] = {}
-    reason = "the file ends without an MCAP footer"
-    with path.open("rb") as fh:
-        try:
-            for record in StreamReader(fh, skip_magic=False).records:
-                if isinstance(record, Schema):
-                    schemas[record.id] = record.name
-                elif isinstance(record, Channel):
-                    msgtype = schemas.get(record.schema_id, "")
-                    channels[record.id] = (record.topic, msgtype)
-                    bag.msgtypes[record.topic] = msgtype
-                    bag.topics.setdefault(record.topic, [])
-                elif isinstance(record, Message) and record.channel_id in channels:
-                    topic, msgtype = channels[record.channel_id]
-                    bag.topics[topic].append((int(record.log_time), store.deserialize_cdr(record.data, msgtype)))
-        except Exception as exc:  # noqa: BLE001 - any decoding error marks the break
-            reason = f"unreadable after {sum(map(len, bag.topics.values()))} messages ({type(exc).__name__}{': ' + str(exc) if str(exc) else ''})"
-    return reason
+    rec = read_surviving(path)
+    for topic, msgtype in rec.connections.values():
+        bag.msgtypes[topic] = msgtype
+        bag.topics.setdefault(topic, [])
+    for cid, t_ns, raw in rec.messages:
+        topic, msgtype = rec.connections[cid]
+        bag.topics[topic].append((t_ns, store.deserialize_cdr(raw, msgtype)))
+    return rec.reason
+
+
+def _recovered_marker(path: Path) -> str:
+    """The youbot-bag-recover note in a bag directory's metadata.yaml custom_data ('' if none)."""
+    import yaml
+
+    from youbot_bringup.recover import RECOVERED_KEY
+
+    meta = path / "metadata.yaml" if path.is_dir() else path.with_name("metadata.yaml")
+    try:
+        doc = yaml.safe_load(meta.read_text(encoding="utf-8"))
+    except (OSError, yaml.YAMLError):
+        return ""
+    custom = ((doc or {}).get("rosbag2_bagfile_information") or {}).get("custom_data") or {}
+    return str(custom.get(RECOVERED_KEY, ""))
 
 
 def read_bag(path: str | Path) -> Bag:
@@ -109,7 +114,7 @@ def read_bag(path: str | Path) -> Bag:
     path = Path(path)
     if not path.exists():
         raise BagError(f"{path}: no such file or directory")
-    bag = Bag(path)
+    bag = Bag(path, recovered=_recovered_marker(path))
     from rosbags.highlevel import AnyReaderError
 
     for file in _mcap_files(path):

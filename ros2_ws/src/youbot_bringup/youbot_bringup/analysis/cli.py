@@ -59,7 +59,7 @@ def analyze(bag_path: Path, out: Path) -> tuple[dict, dict[str, Path]]:
         paths["lift.png"] = plot_lift(out / "lift.png", sig.lift, summary["lift"]["events"])
     paths["report.md"] = out / "report.md"
     paths["report.md"].write_text(render_report(bag, sig, summary), encoding="utf-8")
-    return {**summary, "_truncated": bag.truncated}, paths
+    return {**summary, "_truncated": bag.truncated, "_recovered": bag.recovered}, paths
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -89,6 +89,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_BAD_INPUT
     verdict = "SUCCESS" if summary["success"] else "FAILED"
     trunc = " (bag TRUNCATED: analysed as far as readable)" if summary["_truncated"] else ""
+    if summary["_recovered"]:
+        trunc += " (RECOVERED data: rebuilt by youbot-bag-recover after a crash)"
     print(f"{PROG}: {verdict}{trunc}: grasped={summary['grasped']} placed={summary['placed']} "
           f"cube error {summary['cube_goal_position_error_m'] * 1000:.2f} mm / "
           f"{summary['cube_goal_yaw_error_rad']:.4f} rad, settling time {summary['settling_time_s']} s")

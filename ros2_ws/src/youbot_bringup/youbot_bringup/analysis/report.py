@@ -152,6 +152,8 @@ def render_report(bag: Bag, sig: RunSignals, summary: dict) -> str:
     """report.md."""
     s = summary
     lines = [f"# Run analysis: `{bag.path}`", ""]
+    if bag.recovered:
+        lines += [f"**Recovered data**: this bag was rebuilt by youbot-bag-recover after a crash: {bag.recovered}.", ""]
     if bag.truncated:
         lines += [f"**The bag is truncated** (recorder killed?): {bag.truncation_reason}. "
                   f"Analysed as far as it is readable: {len(sig.scene6)} of {len(sig.reference)} ticks.", ""]

@@ -1,0 +1,42 @@
+"""Shared helpers of the reliability tests: short in-process runs with parameter edits, process tables."""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import yaml
+
+from youbot_bringup.graph import LOCKSTEP, NODES
+from youbot_bringup.inprocess import run_graph
+from youbot_bringup.launcher import write_params
+
+from ..graph.test_inprocess import short_task_config
+
+ROBOT_NODES = [n for n in NODES if n.name != "lift_node"]
+
+
+def with_node_params(config: Path, node: str, params: dict) -> Path:
+    """``config`` with ``params`` (nested groups) added to ``node``'s own section, rewritten in place."""
+    doc = yaml.safe_load(config.read_text(encoding="utf-8"))
+    section = doc.setdefault(node, {"ros__parameters": {}})["ros__parameters"]
+    for group, values in params.items():
+        section.setdefault(group, {}).update(values)
+    config.write_text(yaml.safe_dump(doc, sort_keys=False), encoding="utf-8")
+    return config
+
+
+def short_run(out: Path, *, plant_faults: dict | None = None, nodes=ROBOT_NODES, mode: str = LOCKSTEP,
+              record: bool = True, timeout_s: float = 120.0) -> dict:
+    """One in-process run of the short task; returns exit code, bag path and the plant's result."""
+    out.mkdir(parents=True, exist_ok=True)
+    config = short_task_config(out / "short.yaml")
+    if plant_faults:
+        with_node_params(config, "plant_node", {"plant_faults": plant_faults})
+    result_file = out / "result.json"
+    params = write_params(config, out, k=None, mode=mode, result_file=result_file, nodes=nodes)
+    code = run_graph(params, out / "bag" if record else None, nodes, timeout_s=timeout_s,
+                     domain_id=int(os.environ["ROS_DOMAIN_ID"]))
+    result = json.loads(result_file.read_text(encoding="utf-8")) if result_file.is_file() else None
+    return {"code": code, "bag": out / "bag", "result": result, "config": config, "params": params}

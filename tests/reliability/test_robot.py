@@ -1,0 +1,162 @@
+"""Watchdogs, determinism, fault injection and source hygiene: real nodes on in-process executors.
+
+Every figure is a count of ticks or messages, never a wall-clock time.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("rclpy")
+
+from youbot_bringup.analysis.bag import read_bag  # noqa: E402
+from youbot_bringup.analysis.cli import main as analyze_main  # noqa: E402
+from youbot_bringup.graph import NODES  # noqa: E402
+from youbot_core.errors import ConfigError  # noqa: E402
+from youbot_ros import qos, topics  # noqa: E402
+from youbot_ros.overrides import overrides_for  # noqa: E402
+from youbot_ros.convert import ns_to_time, parse_odometry, robot_joint_state, rows_to_trajectory, tick_to_ns, time_to_ns  # noqa: E402
+from youbot_sim.plant_node import PlantNode  # noqa: E402
+from ..graph.test_nodes import CONFIG as SIM_CONFIG  # noqa: E402
+from ..graph.test_nodes import DT, PLAN, SIM, ControllerRig, Probe, make_node  # noqa: E402
+from .runs import short_run  # noqa: E402
+
+SRC = Path(__file__).resolve().parents[2] / "ros2_ws" / "src"
+
+
+@pytest.fixture
+def probe(ros_context, executor, spin_until) -> Probe:
+    return Probe(ros_context, executor, spin_until)
+
+
+# --- watchdog -------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("watchdog_ticks", [2, 4])
+def test_controller_watchdog_zeroes_within_n_plus_1_ticks_of_stale_odometry_and_resumes(
+        probe, ros_context, executor, watchdog_ticks) -> None:
+    rig = ControllerRig(probe, ros_context, executor, **{"controller.watchdog_ticks": watchdog_ticks})
+    q = SIM.task.initial_robot_config()
+    for tick in range(5):
+        rig.feed(tick, q)
+    probe.wait_for(topics.EE_ERROR, 5)
+    last_fresh = 4
+    # The odometry publisher stops: only joint states and references keep coming.
+    for tick in range(5, 5 + watchdog_ticks + 3):
+        t, stamp = rig.probe, ns_to_time(tick_to_ns(tick, 1))
+        t.publish(topics.JOINT_STATES, robot_joint_state(stamp, q, np.zeros(9), 0.0))
+        t.publish(topics.REFERENCE, rows_to_trajectory(stamp, PLAN.rows[tick:tick + 2], DT))
+    probe.wait_for(topics.ARM_COMMAND, 6)
+    probe.quiet()
+    after = [m for m in rig.arm if time_to_ns(m.header.stamp) > tick_to_ns(last_fresh, 1)]
+    first_zero = min(round(time_to_ns(m.header.stamp) / 1e7) for m in after if not any(m.velocity))
+    ticks_to_zero = first_zero - last_fresh
+    print(f"\nwatchdog_ticks={watchdog_ticks}: zero command {ticks_to_zero} ticks after the last fresh odometry")
+    assert ticks_to_zero <= watchdog_ticks + 1
+    assert all(not any(m.velocity) for m in after)  # nothing but holds while stale
+    assert len(rig.err) == 5  # no control step on stale data
+    # Fresh, consistent data returns: control resumes on the next tick.
+    resume = 5 + watchdog_ticks + 3
+    rig.feed(resume, q)
+    probe.wait_for(topics.EE_ERROR, 6)
+    assert time_to_ns(rig.err[-1].header.stamp) == tick_to_ns(resume, 1)
+
+
+def test_realtime_plant_holds_after_command_timeout_counted_in_ticks(probe, ros_context, executor) -> None:
+    from sensor_msgs.msg import JointState
+
+    node = make_node(PlantNode, "plant_node", ros_context, executor, **{"plant_node.realtime": True})
+    js = probe.listen(JointState, topics.JOINT_STATES)
+    probe.publish(topics.PLAN, rows_to_trajectory(_zero(), PLAN.rows, DT), qos.LATCHED)
+    probe.wait_for(topics.JOINT_STATES)
+    from youbot_ros.convert import command_joint_state, planar_twist_msg
+    from youbot_core.model import ARM_JOINT_NAMES, GRIPPER_JOINT_NAME
+
+    for _ in range(3):  # a few commands, then the controller goes silent
+        probe.publish(topics.CMD_VEL, planar_twist_msg(np.zeros(3)))
+        probe.publish(topics.GRIPPER_COMMAND, command_joint_state(_zero(), [GRIPPER_JOINT_NAME], positions=[0.0]))
+        probe.publish(topics.ARM_COMMAND, command_joint_state(_zero(), ARM_JOINT_NAMES, velocities=[0.5, 0, 0, 0, 0]))
+    assert probe.spin_until(lambda: node.latest is not None)
+    received_at = node.latest[0]
+    limit = int(np.ceil(node.opts.command_timeout_s / node.dt)) + 1
+    assert probe.spin_until(lambda: node.tick > received_at + limit + 3)
+    moving = [k for k, m in enumerate(js) if m.velocity[0] != 0.0]
+    held_after = max(moving) - received_at if moving else 0
+    print(f"\nrealtime plant: moved {len(moving)} ticks on the last command, held {held_after} ticks after its receipt")
+    assert 0 < held_after <= limit
+    assert all(m.velocity[0] == 0.0 for m in js[max(moving) + 1:])
+    assert node.diag.counts.get("timeout", 0) >= 1
+
+
+def _zero():
+    from builtin_interfaces.msg import Time
+
+    return Time()
+
+
+# --- fault injection, determinism ----------------------------------------------------------------
+
+def test_state_drops_are_refused_in_lockstep_naming_the_parameter(ros_context) -> None:
+    with pytest.raises(ConfigError, match=r"plant_faults.state_drop_rate.*realtime"):
+        PlantNode(context=ros_context, parameter_overrides=overrides_for(
+            SIM_CONFIG, "plant_node", {"plant_faults.state_drop_rate": 0.1}))
+    with pytest.raises(ConfigError, match=r"plant_faults.wheel_slip' = 1.5 is out of range: must be >= 0.0 and < 1"):
+        PlantNode(context=ros_context, parameter_overrides=overrides_for(
+            SIM_CONFIG, "plant_node", {"plant_faults.wheel_slip": 1.5}))
+
+
+@pytest.mark.parametrize(("slip", "succeeds"), [(0.02, True), (0.05, False)])
+def test_wheel_slip_below_the_level_places_the_cube_beyond_it_stops_safely(tmp_path, slip, succeeds) -> None:
+    run = short_run(tmp_path / "run", plant_faults={"wheel_slip": slip, "seed": 1})
+    res = run["result"]
+    assert run["code"] == 0 and res["injected_faults"]["wheel_slip"] == slip
+    bag = read_bag(run["bag"])
+    truth = np.array([parse_odometry(m) for m in bag.messages("/ground_truth/odom")])
+    odom = np.array([parse_odometry(m) for m in bag.messages("/odom")])
+    drift = float(np.max(np.hypot(*(truth[:, 1:] - odom[:, 1:]).T)))
+    print(f"\nslip {slip}: cube {res['cube_goal_position_error_m'] * 1000:.1f} mm, odometry drift {drift * 1000:.1f} mm, "
+          f"safe stop: {res.get('safe_stop')}")
+    assert drift > 0.0  # odometry drifts from the truth
+    errors = [s for d in bag.messages("/diagnostics") for s in d.status if s.level in (2, b"\x02")]  # ERROR (an int once read from the bag)
+    if succeeds:
+        assert res["success"] and res["cube_goal_position_error_m"] <= 0.01 and "safe_stop" not in res
+        assert errors == []
+    else:
+        assert not res["success"] and res["safe_stop"] == "grasp missed: the gripper closed on nothing"
+        assert any(s.message.startswith("safe stop: grasp missed") for s in errors)
+        # Stopped safely: from the stop on, the chassis and the arm do not move at all.
+        stop = next(i for i, d in enumerate(bag.messages("/diagnostics"))
+                    if any(s.message.startswith("safe stop") for s in d.status))
+        stop_tick = round(time_to_ns(bag.messages("/diagnostics")[stop].header.stamp) / 1e7)
+        assert np.ptp(truth[stop_tick + 1:], axis=0).max() == 0.0
+        joints = np.array([m.position[:9] for m in bag.messages("/joint_states")])
+        assert np.ptp(joints[stop_tick + 1:], axis=0).max() == 0.0
+
+
+def test_two_lockstep_runs_with_the_lift_are_identical(tmp_path) -> None:
+    a = short_run(tmp_path / "a", nodes=list(NODES))
+    b = short_run(tmp_path / "b", nodes=list(NODES))
+    assert a["code"] == b["code"] == 0
+    assert read_bag(a["bag"]).count("/lift/state") > 0
+    assert analyze_main(["--compare", str(a["bag"]), str(b["bag"])]) == 0
+
+
+def test_noisy_lockstep_runs_with_one_seed_are_identical(tmp_path) -> None:
+    faults = {"joint_velocity_noise": 0.1, "seed": 3}
+    a = short_run(tmp_path / "a", plant_faults=faults)
+    b = short_run(tmp_path / "b", plant_faults=faults)
+    assert a["result"]["success"] and a["result"]["cube_goal_position_error_m"] <= 0.01
+    assert analyze_main(["--compare", str(a["bag"]), str(b["bag"])]) == 0
+
+
+# --- source hygiene ---------------------------------------------------------------------------------
+
+def test_no_process_is_started_through_a_shell_anywhere_in_the_sources() -> None:
+    pattern = re.compile(r"shell\s*=\s*True|os\.system\(|os\.popen\(")
+    hits = [f"{p}:{i}" for p in SRC.rglob("*.py") if "/build/" not in str(p)
+            for i, line in enumerate(p.read_text(encoding="utf-8").splitlines(), 1) if pattern.search(line)]
+    assert sum(1 for _ in SRC.rglob("*.py")) > 30
+    assert hits == []
