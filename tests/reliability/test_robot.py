@@ -136,6 +136,32 @@ def test_wheel_slip_below_the_level_places_the_cube_beyond_it_stops_safely(tmp_p
         assert np.ptp(joints[stop_tick + 1:], axis=0).max() == 0.0
 
 
+@pytest.mark.parametrize(("rate", "succeeds"), [(0.2, True), (0.9, False)])
+def test_dropped_states_in_realtime_below_the_level_place_the_cube_beyond_it_stop_safely(tmp_path, rate,
+                                                                                         succeeds) -> None:
+    """Realtime, the plant holds the last command (zero-order hold) across a dropped state and
+    odometry integrates the wheel angles it does get, so 20 % drops still place the cube; at 90 %
+    the controller starves, the command timeout holds the robot and the missed grasp latches a
+    safe stop. Drops are counted (kind ``state_dropped``) in /diagnostics and the result."""
+    from youbot_bringup.graph import REALTIME
+
+    run = short_run(tmp_path / "run", plant_faults={"state_drop_rate": rate, "seed": 1}, mode=REALTIME)
+    res = run["result"]
+    assert run["code"] == 0
+    bag = read_bag(run["bag"])
+    published = len(bag.messages("/joint_states"))
+    assert res["rejected_inputs"]["state_dropped"] == res["ticks"] - published > 0
+    if succeeds:
+        assert res["success"] and res["cube_goal_position_error_m"] <= 0.01
+    else:
+        assert not res["success"] and res["safe_stop"] == "grasp missed: the gripper closed on nothing"
+        truth = np.array([parse_odometry(m) for m in bag.messages("/ground_truth/odom")])
+        stop = next(d for d in bag.messages("/diagnostics") if any(s.message.startswith("safe stop") for s in d.status))
+        after = [i for i, m in enumerate(bag.messages("/ground_truth/odom"))
+                 if time_to_ns(m.header.stamp) > time_to_ns(stop.header.stamp)]
+        assert after and np.ptp(truth[after], axis=0).max() == 0.0  # never drives off after the stop
+
+
 def test_two_lockstep_runs_with_the_lift_are_identical(tmp_path) -> None:
     a = short_run(tmp_path / "a", nodes=list(NODES))
     b = short_run(tmp_path / "b", nodes=list(NODES))
