@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 
 pytest.importorskip("rclpy")
 
@@ -148,6 +149,9 @@ def test_dropped_states_in_realtime_below_the_level_place_the_cube_beyond_it_sto
     run = short_run(tmp_path / "run", plant_faults={"state_drop_rate": rate, "seed": 1}, mode=REALTIME)
     res = run["result"]
     assert run["code"] == 0
+    params = yaml.safe_load(run["params"].read_text(encoding="utf-8"))
+    for node in ("plant_node", "odometry_node", "controller_node", "recorder"):  # one lossy link, all agree
+        assert params[node]["ros__parameters"]["link"]["joint_states_best_effort"] is True, node
     bag = read_bag(run["bag"])
     published = len(bag.messages("/joint_states"))
     assert res["rejected_inputs"]["state_dropped"] == res["ticks"] - published > 0
@@ -186,3 +190,18 @@ def test_no_process_is_started_through_a_shell_anywhere_in_the_sources() -> None
             for i, line in enumerate(p.read_text(encoding="utf-8").splitlines(), 1) if pattern.search(line)]
     assert sum(1 for _ in SRC.rglob("*.py")) > 30
     assert hits == []
+
+
+def test_a_lossy_state_link_is_best_effort_and_refused_in_lockstep(ros_context) -> None:
+    from rclpy.qos import ReliabilityPolicy
+
+    lossy = {"link.joint_states_best_effort": True}
+    node = PlantNode(context=ros_context, parameter_overrides=overrides_for(
+        SIM_CONFIG, "plant_node", {**lossy, "plant_node.realtime": True}))
+    try:
+        (info,) = node.get_publishers_info_by_topic("/joint_states")
+        assert info.qos_profile.reliability == ReliabilityPolicy.BEST_EFFORT
+    finally:
+        node.destroy_node()
+    with pytest.raises(ConfigError, match="link.joint_states_best_effort"):
+        PlantNode(context=ros_context, parameter_overrides=overrides_for(SIM_CONFIG, "plant_node", lossy))

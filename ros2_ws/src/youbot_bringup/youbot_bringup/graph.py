@@ -74,12 +74,19 @@ LIFT_TOPICS: tuple[tuple[str, str], ...] = (
 RECORDED_TOPICS = ROBOT_TOPICS + LIFT_TOPICS
 
 
-def node_parameters(spec: NodeSpec, *, mode: str, result_file: str = "", recording: bool = True) -> dict:
+#: Nodes on the /joint_states link: they must agree on its QoS.
+JOINT_STATE_NODES = ("plant_node", "odometry_node", "controller_node", "recorder")
+
+
+def node_parameters(spec: NodeSpec, *, mode: str, result_file: str = "", recording: bool = True,
+                    lossy_states: bool = False) -> dict:
     """The parameters a launch adds for ``spec`` (beyond the params file)."""
     # Realtime runs on wall time throughout: the plant stamps t_0 + k·dt on its wall timer.
     params = {"use_sim_time": spec.use_sim_time and mode == LOCKSTEP, **spec.extra_parameters}
     if spec.name == RECORDER.name:
         params["log_receive_time"] = mode == REALTIME
+    if lossy_states and spec.name in JOINT_STATE_NODES:
+        params["link.joint_states_best_effort"] = True
     if spec.name == "plant_node":
         params.update({
             "plant_node.realtime": mode == REALTIME,

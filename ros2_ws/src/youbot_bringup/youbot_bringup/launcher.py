@@ -89,9 +89,17 @@ def write_params(config: Path, out: Path, *, k: int | None, mode: str, result_fi
     doc = yaml.safe_load(config.read_text(encoding="utf-8"))
     if k is not None:
         doc.setdefault(ALL_NODES, {}).setdefault("ros__parameters", {}).setdefault("control", {})["k"] = k
+    # Injected state drops model a lossy link: every node on it switches to best effort together.
+    faults = (doc.get("plant_node") or {}).get("ros__parameters", {}).get("plant_faults", {})
+    section = (doc.get("plant_node") or {}).get("ros__parameters", {})
+    rate = section.get("plant_faults.state_drop_rate", 0.0)
+    if isinstance(faults, dict):
+        rate = faults.get("state_drop_rate", rate)
+    lossy = mode == REALTIME and float(rate or 0.0) > 0.0
     for spec in (*nodes, RECORDER):
         section = doc.setdefault(spec.name, {"ros__parameters": {}})["ros__parameters"]
-        for name, value in node_parameters(spec, mode=mode, result_file=str(result_file), recording=recording).items():
+        for name, value in node_parameters(spec, mode=mode, result_file=str(result_file), recording=recording,
+                                           lossy_states=lossy).items():
             node = section
             *groups, leaf = name.split(".")
             for g in groups:

@@ -73,10 +73,13 @@ class Recorder(Node):
         self.counts: dict[str, int] = {}
         self.last_message = time.monotonic()
         self.log_receive_time = bool(self.declare_parameter("log_receive_time", False).value)
+        lossy = bool(self.declare_parameter("link.joint_states_best_effort", False).value)
         for topic, msgtype in topics:
             conn = self.writer.add_connection(topic, msgtype, typestore=typestore)
             self.counts[topic] = 0
             profile = qos.LATCHED if topic.endswith(("/plan", "/path", "/result", "/config")) else qos.STREAM
+            if topic == "/joint_states":
+                profile = qos.joint_states_qos(qos.LinkConfig(joint_states_best_effort=lossy))
             self.create_subscription(message_class(msgtype), topic, self._callback(topic, msgtype, conn),
                                      profile, raw=True)
         self.closed = False

@@ -59,7 +59,7 @@ class ControllerNodeConfig:
     watchdog_ticks: int = param(2, "command zero when the newest state or reference is this many ticks old", ge=1)
 
 
-GROUPS = {"control": ControlConfig, "controller": ControllerNodeConfig}
+GROUPS = {"control": ControlConfig, "controller": ControllerNodeConfig, "link": qos.LinkConfig}
 TUNABLE = {"control.kp", "control.ki"}
 
 
@@ -83,7 +83,7 @@ class ControllerNode(Node):
         self.gripper_pub = self.create_publisher(JointState, topics.GRIPPER_COMMAND, qos.STREAM)
         self.twist_pub = self.create_publisher(Twist, topics.CMD_VEL, qos.STREAM)
         self.err_pub = self.create_publisher(TwistStamped, topics.EE_ERROR, qos.STREAM)
-        self.create_subscription(JointState, topics.JOINT_STATES, self.on_joint_states, qos.STREAM)
+        self.create_subscription(JointState, topics.JOINT_STATES, self.on_joint_states, qos.joint_states_qos(cfg["link"]))
         self.create_subscription(Odometry, topics.ODOM, self.on_odom, qos.STREAM)
         self.create_subscription(JointTrajectory, topics.REFERENCE, self.on_reference, qos.STREAM)
         install_validator(self, GROUPS, TUNABLE, self._apply)

@@ -30,12 +30,13 @@ class OdometryNode(Node):
 
     def __init__(self, **node_kwargs) -> None:
         super().__init__("odometry_node", **node_kwargs)
-        task: Task = declare_groups(self, {"task": Task})["task"]
+        cfg = declare_groups(self, {"task": Task, "link": qos.LinkConfig})
+        task: Task = cfg["task"]
         self.q = np.asarray(task.initial_config[:3], dtype=float)
         self.wheels: np.ndarray | None = None
         self.pub = self.create_publisher(Odometry, topics.ODOM, qos.STREAM)
         self.diag = DiagnosticCounter(self, "odometry")
-        self.create_subscription(JointState, topics.JOINT_STATES, self.on_joint_states, qos.STREAM)
+        self.create_subscription(JointState, topics.JOINT_STATES, self.on_joint_states, qos.joint_states_qos(cfg["link"]))
 
     def on_joint_states(self, msg: JointState) -> None:
         try:

@@ -8,7 +8,11 @@ stall the loop, and the recorder must count exactly what was published.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from youbot_core.params import param
 
 #: Messages kept for late joiners (start-up discovery takes well under this many ticks).
 STARTUP_HISTORY = 1000
@@ -36,3 +40,19 @@ BEST_EFFORT = QoSProfile(
     reliability=ReliabilityPolicy.BEST_EFFORT,
     durability=DurabilityPolicy.VOLATILE,
 )
+
+
+@dataclass(frozen=True)
+class LinkConfig:
+    """How /joint_states travels. Best effort models a lossy sensor link (dropped states are not
+    retransmitted); it is realtime-only, because lockstep waits for the state of every tick.
+    The launcher sets it on the plant, odometry, controller and recorder together when
+    ``plant_faults.state_drop_rate`` > 0, since a reliable subscriber never matches a
+    best-effort publisher."""
+
+    joint_states_best_effort: bool = param(False, "publish/subscribe joint_states best effort (lossy link)")
+
+
+def joint_states_qos(link: LinkConfig) -> QoSProfile:
+    """STREAM, or BEST_EFFORT for a lossy link."""
+    return BEST_EFFORT if link.joint_states_best_effort else STREAM

@@ -20,7 +20,8 @@ slip (the encoders report the commanded wheel turning, the chassis moves less, s
 odometry drifts from ``ground_truth/odom``), Gaussian joint-velocity noise, and dropped
 joint states. Drops are realtime-only: lockstep waits for the state of every tick, so
 the plant refuses to start with ``state_drop_rate > 0`` in lockstep. A dropped state is
-lost at the source (never published), as on a best-effort link, and counted in
+lost at the source (never published) on a best-effort link (``link.joint_states_best_effort``,
+set by the launcher on every node of the link), and counted in
 ``/diagnostics`` (kind ``state_dropped``) and in the result. Every draw comes from one
 generator seeded by ``plant_faults.seed``, so a faulty lockstep run repeats exactly.
 
@@ -101,7 +102,7 @@ class PlantNodeConfig:
 
 
 GROUPS = {"task": Task, "trajectory": TrajectoryOptions, "control": ControlConfig, "plant": PlantConfig,
-          "plant_node": PlantNodeConfig, "plant_faults": PlantFaults}
+          "plant_node": PlantNodeConfig, "plant_faults": PlantFaults, "link": qos.LinkConfig}
 
 
 class PlantNode(Node):
@@ -138,7 +139,11 @@ class PlantNode(Node):
         self.saturations = 0
         self.safe_stop: str | None = None  # why the plant latched a safe stop
         self.clock_pub = self.create_publisher(Clock, topics.CLOCK, qos.STREAM)
-        self.js_pub = self.create_publisher(JointState, topics.JOINT_STATES, qos.STREAM)
+        link: qos.LinkConfig = cfg["link"]
+        if link.joint_states_best_effort and not self.opts.realtime:
+            raise ConfigError("parameter 'link.joint_states_best_effort' = True needs plant_node.realtime: true "
+                              "(lockstep waits for every state; a lossy link would stall it)")
+        self.js_pub = self.create_publisher(JointState, topics.JOINT_STATES, qos.joint_states_qos(link))
         self.truth_pub = self.create_publisher(Odometry, topics.GROUND_TRUTH, qos.STREAM)
         self.cube_pub = self.create_publisher(PoseStamped, topics.CUBE_POSE, qos.STREAM)
         self.result_pub = self.create_publisher(String, topics.PLANT_RESULT, qos.LATCHED)
