@@ -33,10 +33,14 @@ def run(*args: str | Path, timeout: float = 120) -> subprocess.CompletedProcess:
 
 @pytest.fixture(scope="module")
 def fast_config(tmp_path_factory) -> Path:
-    """The default task with a brisk reference (about 7 s instead of 20 s) so flag runs stay short."""
+    """The default task with a brisk reference (about 8.5 s instead of 21 s) so flag runs stay short.
+
+    0.8 m/s, not faster: the first segment (2.6 s) must leave the controller time to converge
+    from the default start (0.42 m, 40° off) before the grasp; at 1 m/s it is 2.1 s, too short.
+    """
     doc = yaml.safe_load(shipped_config("default").read_text(encoding="utf-8"))
     doc["/**"]["ros__parameters"]["trajectory"].update(
-        max_linear_speed=1.0, max_angular_speed=3.0, gripper_time=0.625, min_segment_time=0.2
+        max_linear_speed=0.8, max_angular_speed=2.5, gripper_time=0.625, min_segment_time=0.2
     )
     path = tmp_path_factory.mktemp("cfg") / "fast.yaml"
     path.write_text(yaml.safe_dump(doc), encoding="utf-8")

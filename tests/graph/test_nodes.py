@@ -162,7 +162,9 @@ def test_controller_steps_equal_feedback_control_with_xerr_and_cmd_vel_f_u(probe
         for topic in (topics.ARM_COMMAND, topics.CMD_VEL, topics.GRIPPER_COMMAND, topics.EE_ERROR):
             probe.wait_for(topic, tick + 1)
         fb = feedback_control(config, row_to_se3(PLAN.rows[tick]), row_to_se3(PLAN.rows[tick + 1]), ctl.kp, 0.5, DT,
-                              integral, joint_limits=ctl.joint_limits, pinv_tol=ctl.pinv_tol)
+                              integral, joint_limits=ctl.joint_limits, pinv_tol=ctl.pinv_tol,
+                              wheel_weight=ctl.wheel_weight, posture_gain=ctl.posture_gain,
+                              max_speed=SIM.plant.max_speed)
         integral = fb.integral
         arm, twist, grip, err = rig.arm[tick], rig.twist[tick], rig.gripper[tick], rig.err[tick]
         for msg in (arm, grip, err):

@@ -28,7 +28,8 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory
 
-from youbot_core.control import ControlConfig, feedback_step
+from youbot_core.control import ControlConfig, feedback_step, to_column_order
+from youbot_core.plant import PlantConfig
 from youbot_core.errors import InputError
 from youbot_core.mecanum import body_twist
 from youbot_core.model import ARM_JOINT_NAMES, GRIPPER_JOINT_NAME, N_ARM, reach_error
@@ -59,7 +60,7 @@ class ControllerNodeConfig:
     watchdog_ticks: int = param(2, "command zero when the newest state or reference is this many ticks old", ge=1)
 
 
-GROUPS = {"control": ControlConfig, "controller": ControllerNodeConfig, "link": qos.LinkConfig}
+GROUPS = {"control": ControlConfig, "controller": ControllerNodeConfig, "plant": PlantConfig, "link": qos.LinkConfig}
 TUNABLE = {"control.kp", "control.ki"}
 
 
@@ -71,6 +72,8 @@ class ControllerNode(Node):
         cfg = declare_groups(self, GROUPS)
         self._apply("control", cfg["control"])
         self.watchdog_ticks = cfg["controller"].watchdog_ticks
+        # The posture motion leaves room under the plant's speed limits (the plant clips).
+        self.speed_limits = to_column_order(cfg["plant"].max_speed)
         self.dt = 0.01 / self.control.k
         self.integral = np.zeros(6)
         self.state: tuple[int, np.ndarray] | None = None  # (stamp ns, θ1..θ5)
@@ -148,7 +151,8 @@ class ControllerNode(Node):
         config = np.concatenate([self.odom[1], self.state[1]])
         # Every input was validated on arrival, so the step skips feedback_control's checks.
         fb = feedback_step(config, xd, xd_next, self.kp, self.ki, self.dt, self.integral, self.limits,
-                           self.control.pinv_tol)
+                           self.control.pinv_tol, wheel_weight=self.control.wheel_weight,
+                           posture_gain=self.control.posture_gain, speed_limits=self.speed_limits)
         self.integral = fb.integral
         self.done_ns = stamp_ns
         stamp = ns_to_time(stamp_ns)

@@ -19,6 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from youbot_core.config import SimConfig
+from youbot_core.control import column_scale, posture_rates, range_excess, redundancy_solve, to_column_order
 from youbot_core.cube import cube_step
 from youbot_core.errors import InputError
 from youbot_core.fast import pinv_solve_stacked
@@ -193,7 +194,9 @@ def simulate_batch(cfg: SimConfig, kp, ki, *, keep_configs: bool = False, max_ti
     n, B = len(rows), len(kp)
     tce_grasp, tol = task.tce_grasp(), plant.grasp_tolerance
     limits = ctl.joint_limits if ctl.joint_limit_avoidance else None
+    scale = column_scale(ctl.wheel_weight)  # the weighted pseudoinverse, as feedback_step
     max_speed = plant.max_speed
+    column_limits = to_column_order(max_speed)
     F6, F = f6_matrix(), f_matrix()
     T_0B = trans_inv(T_B0)
 
@@ -231,15 +234,17 @@ def simulate_batch(cfg: SimConfig, kp, ki, *, keep_configs: bool = False, max_ti
         je = np.empty((B, 6, N_WHEELS + N_ARM))
         je[:, :, :N_WHEELS] = adjoint_stacked(trans_inv_stacked(T0e) @ T_0B) @ F6
         je[:, :, N_WHEELS:] = np.moveaxis(np.array(cols), 2, 0).transpose(0, 2, 1)
-        speeds = pinv_solve_stacked(je, v, ctl.pinv_tol)
+        preferred = posture_rates(thetas, limits, ctl.posture_gain)
+        speeds = redundancy_solve(je, v, scale, preferred, ctl.pinv_tol, pinv_solve_stacked, column_limits)
         held = np.zeros((B, N_ARM), dtype=bool)
         if limits is not None:
             # The single loop's rule, member by member: hold the joints a step would carry past a
             # limit, zero their columns, re-solve; repeat while some member has a new joint out.
             active = np.arange(B)
+            excess_now = range_excess(thetas, limits)
             for _ in range(N_ARM):
                 nxt = thetas[active] + speeds[active, N_WHEELS:] * dt
-                out = ~held[active] & ~((limits[:, 0] <= nxt) & (nxt <= limits[:, 1]))
+                out = ~held[active] & (range_excess(nxt, limits) > excess_now[active])
                 moved = np.any(out, axis=1)
                 if not np.any(moved):
                     break
@@ -248,7 +253,11 @@ def simulate_batch(cfg: SimConfig, kp, ki, *, keep_configs: bool = False, max_ti
                 sub = je[active]
                 sub[:, :, N_WHEELS:][np.repeat(out[:, None, :], 6, axis=1)] = 0.0
                 je[active] = sub
-                speeds[active] = pinv_solve_stacked(sub, v[active], ctl.pinv_tol)
+                pref = preferred[active]
+                pref[:, N_WHEELS:][out] = 0.0  # a held joint stays put
+                preferred[active] = pref
+                speeds[active] = redundancy_solve(sub, v[active], scale, pref, ctl.pinv_tol, pinv_solve_stacked,
+                                                  column_limits)
         controls = np.concatenate([speeds[:, N_WHEELS:], speeds[:, :N_WHEELS]], axis=1)
 
         # NextState, then the cube (only where the gripper command changes, as plant_step).

@@ -112,7 +112,8 @@ def simulate(cfg: SimConfig, progress: Callable[[int], None] | None = None) -> S
     for i in range(n - 1):
         fb = feedback_control(
             state.config, row_to_se3(rows[i]), row_to_se3(rows[i + 1]), ctl.kp, ctl.ki, dt, integral,
-            joint_limits=limits, pinv_tol=ctl.pinv_tol,
+            joint_limits=limits, pinv_tol=ctl.pinv_tol, wheel_weight=ctl.wheel_weight, posture_gain=ctl.posture_gain,
+            max_speed=cfg.plant.max_speed,
         )
         integral = fb.integral
         state = plant_step(state, fb.controls, rows[i + 1, 12], dt, cfg.plant, tce_grasp)

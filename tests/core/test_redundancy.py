@@ -1,0 +1,91 @@
+"""The redundancy resolution the product runs with: a weighted pseudoinverse (the base carries the
+arm), a null-space posture task (the arm unfolds toward mid-range), and joint-limit holds that let
+a joint outside its range come back. The capstone's plain law is the special case w = 1, k = 0."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from youbot_core.config import SimConfig, shipped_config
+from youbot_core.control import feedback_control, range_excess
+from youbot_core.mecanum import f_matrix, h0_matrix
+from youbot_core.model import DEFAULT_JOINT_LIMITS, end_effector_pose
+from youbot_core.se3 import exp6
+from youbot_core.simulate import simulate
+
+Q = np.array([0.3, -0.3, 0.2, 0.1, -0.2, -0.6, -1.4, 0.2, 0.0, 0.0, 0.0, 0.0])
+XD = end_effector_pose(Q) @ exp6(np.array([0.05, -0.02, 0.03, 0.01, 0.02, -0.03]))
+WIDE = np.array([[-10.0, 10.0]] * 5)  # no joint is ever held; the posture target is θ = 0
+XN = XD @ exp6(np.array([0.001, 0.0, -0.002, 0.003, 0.0, 0.001]))
+
+
+def je_times(fb) -> np.ndarray:
+    """The twist J_e·(u, θ̇) that a FeedbackResult's speeds produce (J_e columns: u then θ̇)."""
+    return fb.je @ np.concatenate([fb.controls[5:], fb.controls[:5]])
+
+
+def test_the_null_space_posture_task_adds_no_end_effector_twist() -> None:
+    plain = feedback_control(Q, XD, XN, 2.0, 0.0, 0.01, wheel_weight=30.0, joint_limits=None)
+    posture = feedback_control(Q, XD, XN, 2.0, 0.0, 0.01, wheel_weight=30.0, posture_gain=3.0,
+                               joint_limits=WIDE)  # wide: no hold; mid-range 0
+    assert not np.allclose(plain.controls, posture.controls)  # the arm moves differently...
+    np.testing.assert_allclose(je_times(posture), je_times(plain), atol=1e-9)  # ...for the same twist
+    np.testing.assert_allclose(je_times(plain), plain.v, atol=1e-9)  # which is V (J_e full rank here)
+
+
+def test_posture_motion_is_scaled_so_no_speed_passes_its_limit() -> None:
+    limits = np.array([4.0] * 5 + [20.0] * 4)
+    plain = feedback_control(Q, XD, XN, 2.0, 0.0, 0.01, wheel_weight=30.0)
+    assert np.all(np.abs(plain.controls) <= limits)
+    for gain in (3.0, 300.0):  # 300/s would ask for far more than 4 rad/s of posture motion
+        fb = feedback_control(Q, XD, XN, 2.0, 0.0, 0.01, wheel_weight=30.0, posture_gain=gain,
+                              joint_limits=WIDE, max_speed=limits)
+        assert np.all(np.abs(fb.controls) <= limits + 1e-12)
+        np.testing.assert_allclose(je_times(fb), je_times(plain), atol=1e-9)
+
+
+def test_weighted_wheel_speeds_stay_in_the_range_of_h0_so_the_twist_round_trip_is_exact() -> None:
+    fb = feedback_control(Q, XD, XN, 2.0, 0.0, 0.01, wheel_weight=30.0, posture_gain=3.0,
+                          joint_limits=DEFAULT_JOINT_LIMITS)
+    u = fb.controls[5:]
+    np.testing.assert_allclose(h0_matrix() @ (f_matrix() @ u), u, atol=1e-9)
+
+
+def test_a_heavier_wheel_weight_moves_the_base_more_and_the_arm_less() -> None:
+    light = feedback_control(Q, XD, XN, 2.0, 0.0, 0.01, wheel_weight=1.0)
+    heavy = feedback_control(Q, XD, XN, 2.0, 0.0, 0.01, wheel_weight=30.0)
+    assert np.linalg.norm(heavy.controls[:5]) < np.linalg.norm(light.controls[:5])
+    assert np.linalg.norm(heavy.controls[5:]) > np.linalg.norm(light.controls[5:])
+
+
+def test_a_joint_outside_its_range_may_move_back_but_not_further_out() -> None:
+    # θ3 = θ4 = 0 lies above the −0.2 upper limit (a straight elbow): range_excess is 0.2 each.
+    np.testing.assert_allclose(range_excess(np.array([0.0, 0.0, 0.0, 0.0, 0.0]), DEFAULT_JOINT_LIMITS),
+                               [0, 0, 0.2, 0.2, 0])
+    start = SimConfig.from_file(shipped_config("default")).override("task", initial_config=[0.0] * 8)
+    result = simulate(start)
+    assert result.summary()["success"]
+    thetas = result.configs[:, 3:8]
+    excess = range_excess(thetas, DEFAULT_JOINT_LIMITS)
+    assert np.all(np.diff(excess, axis=0) <= 1e-12)  # never further out...
+    assert excess[-1].max() == 0.0  # ...and back inside by the end
+
+
+@pytest.mark.parametrize("seed", [11, 12, 13])
+def test_random_tasks_from_random_starts_succeed(seed) -> None:
+    """Tasks nobody tuned for: cube start and goal anywhere in a 4 m square, any yaw, and a random
+    robot start (heading over the whole circle). The plain capstone law fails about a quarter of
+    these by folding the arm into its limits; the product's redundancy resolution places them all."""
+    rng = np.random.default_rng(seed)
+    cube_initial = [float(rng.uniform(-2, 2)), float(rng.uniform(-2, 2)), float(rng.uniform(-math.pi, math.pi))]
+    cube_goal = [float(rng.uniform(-2, 2)), float(rng.uniform(-2, 2)), float(rng.uniform(-math.pi, math.pi))]
+    start = [float(rng.uniform(-math.pi, math.pi)), float(rng.uniform(-0.5, 0.5)), float(rng.uniform(-0.5, 0.5)), 0.0,
+             float(rng.uniform(-0.5, 0.3)), float(rng.uniform(-1.2, -0.3)), float(rng.uniform(-1.5, -0.5)), 0.0]
+    cfg = SimConfig.from_file(shipped_config("default")).override(
+        "task", cube_initial=cube_initial, cube_goal=cube_goal, initial_config=start)
+    s = simulate(cfg).summary()
+    assert s["success"], s
+    assert s["cube_goal_position_error_m"] <= 0.01 and s["cube_goal_yaw_error_rad"] <= 0.0349
