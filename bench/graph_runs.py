@@ -13,7 +13,7 @@ from pathlib import Path
 
 import yaml
 
-from youbot_core.config import shipped_config
+from youbot_core.sim_config import shipped_config
 
 BIN = Path(sys.executable).parent
 

@@ -24,7 +24,7 @@ os.environ["ROS_DOMAIN_ID"] = str(_worker_domain_id())
 @pytest.fixture
 def ros_context() -> Iterator["object"]:
     """An isolated, initialised rclpy Context, shut down after the test."""
-    rclpy = pytest.importorskip("rclpy")
+    import rclpy
     context = rclpy.context.Context()
     rclpy.init(context=context, domain_id=_worker_domain_id())
     try:

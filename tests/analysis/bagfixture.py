@@ -16,7 +16,7 @@ import numpy as np
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
-from youbot_core.config import SimConfig
+from youbot_core.sim_config import SimConfig
 from youbot_core.cube import CubeState, cube_step
 from youbot_core.model import ARM_JOINT_NAMES, GRIPPER_JOINT_NAME, WHEEL_JOINT_NAMES, end_effector_pose, wrap_angle
 from youbot_core.se3 import rotation_to_quaternion, planar_pose, yaw_of
@@ -103,9 +103,9 @@ def lift_records(n_ticks: int, dt: float, **overrides):
     """The lift node's scan per /clock tick (auto sequence), as the node runs it."""
     from lift_hydraulics.emulator import EmulatorState, scan
     from lift_hydraulics.interlock import Command, InterlockConfig
-    from lift_hydraulics.params import LiftParams
+    from lift_hydraulics.lift_params import LiftParams
     from lift_hydraulics.sequence import SequenceState, next_command
-    from youbot_core.params import from_mapping, to_mapping
+    from youbot_core.declared_params import from_mapping, to_mapping
 
     params = from_mapping(LiftParams, {**to_mapping(LiftParams()), **overrides})
     config = InterlockConfig.from_params(params)

@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from youbot_core.cli_sim import main as youbot_sim
-from youbot_core.config import SimConfig, shipped_config
+from youbot_core.sim_config import SimConfig, shipped_config
 from youbot_core.simulate import simulate
 
 from bagfixture import write_sim_bag

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from youbot_core.config import SimConfig, shipped_config
+from youbot_core.sim_config import SimConfig, shipped_config
 from youbot_core.simulate import simulate
 from youbot_core.trajectory import SEGMENT_NAMES
 

@@ -5,7 +5,6 @@ from __future__ import annotations
 import json
 import math
 import os
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -16,14 +15,13 @@ import yaml
 
 from youbot_core import shipped_config
 
-EXE = shutil.which("youbot-sim", path=str(Path(sys.executable).parent))
+# tests.required has checked that make setup installed it next to this interpreter.
+EXE = str(Path(sys.executable).parent / "youbot-sim")
 OUTPUTS = ("youbot_scene6.csv", "reference_scene8.csv", "xerr.csv", "xerr.png", "summary.json")
 SUMMARY_KEYS = {
     "steps", "duration_s", "xerr_final_norm", "grasped", "cube_final", "cube_goal_position_error_m",
     "cube_goal_yaw_error_rad", "joint_limit_hits", "speed_saturations", "settling_time_s",
 }
-
-pytestmark = pytest.mark.skipif(EXE is None, reason="youbot-sim is not installed next to this Python (make setup)")
 
 
 def run(*args: str | Path, timeout: float = 120) -> subprocess.CompletedProcess:

@@ -8,9 +8,9 @@ from pathlib import Path
 import pytest
 
 from youbot_core import ConfigError, SimConfig, shipped_config
-from youbot_core.config import SHIPPED_CONFIGS
+from youbot_core.sim_config import SHIPPED_CONFIGS
 from youbot_core.control import ControlConfig
-from youbot_core.params import from_mapping, node_params, read_params_file, to_mapping
+from youbot_core.declared_params import from_mapping, node_params, read_params_file, to_mapping
 from youbot_core.trajectory import TrajectoryOptions
 
 

@@ -9,7 +9,7 @@ import math
 import numpy as np
 import pytest
 
-from youbot_core.config import SimConfig, shipped_config
+from youbot_core.sim_config import SimConfig, shipped_config
 from youbot_core.control import feedback_control, range_excess
 from youbot_core.mecanum import f_matrix, h0_matrix
 from youbot_core.model import DEFAULT_JOINT_LIMITS, end_effector_pose

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from youbot_core import SimConfig, shipped_config, simulate
-from youbot_core.config import SHIPPED_CONFIGS
+from youbot_core.sim_config import SHIPPED_CONFIGS
 from youbot_core.simulate import SETTLE_THRESHOLD
 
 

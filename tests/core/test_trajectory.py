@@ -130,7 +130,7 @@ def test_gripper_segments_hold_still_for_at_least_0_625_s(gripper_time: float) -
 
 def test_gripper_time_below_0_625_s_is_rejected() -> None:
     from youbot_core.errors import ConfigError
-    from youbot_core.params import from_mapping
+    from youbot_core.declared_params import from_mapping
 
     with pytest.raises(ConfigError, match=r"trajectory.gripper_time' = 0.5 is out of range: must be >= 0.625"):
         from_mapping(TrajectoryOptions, {"gripper_time": 0.5}, prefix="trajectory.")

@@ -114,7 +114,7 @@ def test_launch_file_and_default_config_are_installed(install):
 
 def test_install_tree_shadows_the_source_checkout(install, install_env):
     # The nodes below must run the installed copy, not the editable install in the venv.
-    probe = "import youbot_traj, youbot_core.config as c; print(youbot_traj.__file__); print(c.shipped_config())"
+    probe = "import youbot_traj, youbot_core.sim_config as c; print(youbot_traj.__file__); print(c.shipped_config())"
     out = subprocess.run([sys.executable, "-c", probe], env=install_env, capture_output=True, text=True,
                          timeout=60, check=True).stdout.split()
     assert all(Path(p).is_relative_to(install) for p in out), out

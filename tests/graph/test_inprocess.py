@@ -16,12 +16,12 @@ import numpy as np
 import pytest
 import yaml
 
-pytest.importorskip("rclpy")
+import rclpy  # noqa: E402,F401 - tests.required checks it imports
 
 from youbot_bringup.graph import LOCKSTEP, NODES, ROBOT_TOPICS  # noqa: E402
 from youbot_bringup.inprocess import EXIT_OK, run_graph  # noqa: E402
 from youbot_bringup.launcher import write_params  # noqa: E402
-from youbot_core.config import SimConfig, shipped_config  # noqa: E402
+from youbot_core.sim_config import SimConfig, shipped_config  # noqa: E402
 from youbot_core.simulate import simulate  # noqa: E402
 from youbot_ros.convert import tick_to_ns  # noqa: E402
 

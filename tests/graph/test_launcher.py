@@ -16,10 +16,10 @@ import numpy as np
 import pytest
 import yaml
 
-pytest.importorskip("rclpy")
+import rclpy  # noqa: E402,F401 - tests.required checks it imports
 
 from youbot_bringup.graph import LIFT_TOPICS, RECORDED_TOPICS  # noqa: E402
-from youbot_core.config import SimConfig, shipped_config  # noqa: E402
+from youbot_core.sim_config import SimConfig, shipped_config  # noqa: E402
 from youbot_core.simulate import simulate  # noqa: E402
 
 from .bags import READERS, read_anyreader, recorded_trajectory  # noqa: E402

@@ -14,7 +14,7 @@ from collections import defaultdict
 import numpy as np
 import pytest
 
-rclpy = pytest.importorskip("rclpy")
+import rclpy  # noqa: E402
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus  # noqa: E402
 from geometry_msgs.msg import PoseStamped, Twist, TwistStamped  # noqa: E402
@@ -25,11 +25,11 @@ from sensor_msgs.msg import JointState  # noqa: E402
 from trajectory_msgs.msg import JointTrajectory  # noqa: E402
 
 from youbot_control.controller_node import ControllerNode  # noqa: E402
-from youbot_core.config import SimConfig, shipped_config  # noqa: E402
+from youbot_core.sim_config import SimConfig, shipped_config  # noqa: E402
 from youbot_core.control import feedback_control  # noqa: E402
 from youbot_core.mecanum import body_twist, h0_matrix, wheel_speeds  # noqa: E402
 from youbot_core.model import ARM_JOINT_NAMES, GRIPPER_JOINT_NAME, N_ARM, WHEEL_RADIUS_R  # noqa: E402
-from youbot_core.plant import initial_plant_state, plant_step  # noqa: E402
+from youbot_core.robot_plant import initial_plant_state, plant_step  # noqa: E402
 from youbot_core.se3 import row_to_se3  # noqa: E402
 from youbot_core.simulate import simulate  # noqa: E402
 from youbot_core.trajectory import plan_trajectory  # noqa: E402

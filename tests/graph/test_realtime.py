@@ -7,13 +7,13 @@ import os
 
 import pytest
 
-pytest.importorskip("rclpy")
+import rclpy  # noqa: E402,F401 - tests.required checks it imports
 
 from youbot_bringup.analysis.cli import analyze  # noqa: E402
 from youbot_bringup.graph import REALTIME, NODES  # noqa: E402
 from youbot_bringup.inprocess import EXIT_OK, run_graph  # noqa: E402
 from youbot_bringup.launcher import write_params  # noqa: E402
-from youbot_core.config import SimConfig  # noqa: E402
+from youbot_core.sim_config import SimConfig  # noqa: E402
 
 from .bags import read_anyreader, stamp_ns  # noqa: E402
 from .test_inprocess import short_task_config  # noqa: E402

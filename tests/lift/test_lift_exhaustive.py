@@ -35,7 +35,7 @@ from dataclasses import dataclass
 import pytest
 
 from lift_hydraulics import interlock
-from lift_hydraulics.faults import Fault
+from lift_hydraulics.lift_faults import Fault
 from lift_hydraulics.interlock import LATCHED, Command, Inputs, InterlockConfig, InterlockState, Mode
 
 N = 3

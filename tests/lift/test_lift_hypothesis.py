@@ -7,11 +7,11 @@ from dataclasses import replace
 from hypothesis import settings, strategies as st
 from hypothesis.stateful import RuleBasedStateMachine, initialize, invariant, rule
 
-from lift_hydraulics import plant
+from lift_hydraulics import hydraulics
 from lift_hydraulics.emulator import EmulatorState, ScanRecord, scan
-from lift_hydraulics.faults import Fault
+from lift_hydraulics.lift_faults import Fault
 from lift_hydraulics.interlock import LATCHED, Command, InterlockConfig, Mode
-from lift_hydraulics.params import LiftParams
+from lift_hydraulics.lift_params import LiftParams
 
 # A coarser scan keeps each example short; the rules hold for any dt.
 PARAMS = replace(LiftParams(), scan_dt_s=0.05)
@@ -37,7 +37,7 @@ class LiftMachine(RuleBasedStateMachine):
         assert not (rec.y1 and rec.yn1), "1"
         if motion:
             assert rec.b2_debounced and rec.fault is None and not estop, "2"
-        if plant.clamped(before.plant, PARAMS) and not plant.clamped(self.emu.plant, PARAMS):
+        if hydraulics.clamped(before.plant, PARAMS) and not hydraulics.clamped(self.emu.plant, PARAMS):
             assert before.plant.position_m <= HOME_M, "3"
         latched = estop or rec.state == Mode.FAULT.value or Fault.POWER_LOSS in self.faults
         assert not (estop and motion), "4"

@@ -9,7 +9,7 @@ import pytest
 from lift_hydraulics import interlock
 from lift_hydraulics.interlock import (TRANSITIONS, Command, Event, Inputs, InterlockConfig, InterlockState, Mode,
                                        TransitionTableError, validate_table)
-from lift_hydraulics.params import LiftParams
+from lift_hydraulics.lift_params import LiftParams
 
 CFG = InterlockConfig.from_params(LiftParams())
 DT = 0.01

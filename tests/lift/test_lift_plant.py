@@ -7,10 +7,10 @@ from dataclasses import replace
 
 import pytest
 
-from lift_hydraulics import plant
-from lift_hydraulics.faults import Fault
-from lift_hydraulics.params import LiftParams
-from lift_hydraulics.plant import PlantState, Valves
+from lift_hydraulics import hydraulics
+from lift_hydraulics.lift_faults import Fault
+from lift_hydraulics.lift_params import LiftParams
+from lift_hydraulics.hydraulics import PlantState, Valves
 
 P = LiftParams()
 DT = P.scan_dt_s
@@ -19,14 +19,14 @@ NONE: frozenset[Fault] = frozenset()
 
 def _run(state: PlantState, valves: Valves, seconds: float, faults=NONE, params: LiftParams = P) -> PlantState:
     for _ in range(int(round(seconds / params.scan_dt_s))):
-        state = plant.step(state, valves, faults, params, params.scan_dt_s)
+        state = hydraulics.step(state, valves, faults, params, params.scan_dt_s)
     return state
 
 
 def _time_to(state: PlantState, valves: Valves, done, limit_s: float = 30.0) -> float:
     t = 0.0
     while not done(state):
-        state = plant.step(state, valves, NONE, P, DT)
+        state = hydraulics.step(state, valves, NONE, P, DT)
         t += DT
         assert t < limit_s
     return t
@@ -92,7 +92,7 @@ def test_clamp_strokes_then_pressure_builds_as_first_order_lag() -> None:
     s = _run(s, Valves(y2=True), P.clamp_tau_s)
     expected = P.clamp_supply_pressure_pa + (start - P.clamp_supply_pressure_pa) * math.exp(-1.0)
     assert s.clamp_pressure_pa == pytest.approx(expected, rel=1e-6)
-    assert plant.clamped(s, P)
+    assert hydraulics.clamped(s, P)
 
 
 @pytest.mark.parametrize("faults", [frozenset({Fault.SUPPLY_PRESSURE_LOSS}), frozenset({Fault.POWER_LOSS})],
@@ -101,13 +101,13 @@ def test_clamps_stay_locked_without_supply_even_with_y2_off(faults) -> None:
     held = PlantState(clamp_travel=1.0, clamp_pressure_pa=3.5e6, b2_contact=True)
     s = _run(held, Valves(y2=False), 5.0, faults=faults)
     assert s.clamp_pressure_pa == 3.5e6
-    assert plant.clamped(s, P)
+    assert hydraulics.clamped(s, P)
 
 
 def test_y2_off_with_supply_releases() -> None:
     held = PlantState(clamp_travel=1.0, clamp_pressure_pa=3.5e6, b2_contact=True)
     s = _run(held, Valves(), 1.0)
-    assert not plant.clamped(s, P)
+    assert not hydraulics.clamped(s, P)
 
 
 def test_clamp_leak_settles_below_b2_reset_but_still_holds() -> None:
@@ -115,23 +115,23 @@ def test_clamp_leak_settles_below_b2_reset_but_still_holds() -> None:
              faults=frozenset({Fault.CLAMP_LEAK}))
     assert s.clamp_pressure_pa == pytest.approx(0.5 * 3.5e6, rel=1e-3)
     assert not s.b2_contact
-    assert plant.clamped(s, P)
+    assert hydraulics.clamped(s, P)
 
 
 def test_b2_hysteresis_between_reset_and_set_points() -> None:
     between = (P.b2_reset_pa + P.b2_set_pa) / 2
-    made = plant.step(PlantState(clamp_travel=1.0, clamp_pressure_pa=P.b2_set_pa, b2_contact=False),
+    made = hydraulics.step(PlantState(clamp_travel=1.0, clamp_pressure_pa=P.b2_set_pa, b2_contact=False),
                       Valves(y2=True), NONE, P, DT)
     assert made.b2_contact
     for contact in (True, False):  # between the points the switch keeps its state
         s = PlantState(clamp_travel=1.0, clamp_pressure_pa=between, b2_contact=contact)
-        locked = plant.step(s, Valves(y2=True), frozenset({Fault.SUPPLY_PRESSURE_LOSS}), P, DT)
+        locked = hydraulics.step(s, Valves(y2=True), frozenset({Fault.SUPPLY_PRESSURE_LOSS}), P, DT)
         assert locked.b2_contact is contact
 
 
 def test_a1_is_made_at_or_below_1_mm() -> None:
-    assert plant.sensors(PlantState(position_m=0.001), NONE, P).a1
-    assert not plant.sensors(PlantState(position_m=0.0011), NONE, P).a1
+    assert hydraulics.sensors(PlantState(position_m=0.001), NONE, P).a1
+    assert not hydraulics.sensors(PlantState(position_m=0.0011), NONE, P).a1
 
 
 @pytest.mark.parametrize(
@@ -141,7 +141,7 @@ def test_a1_is_made_at_or_below_1_mm() -> None:
 )
 def test_stuck_sensor_faults(fault: Fault, b2: bool | None, a1: bool) -> None:
     for state in (PlantState(), PlantState(position_m=0.2, clamp_pressure_pa=3.5e6, b2_contact=True)):
-        read = plant.sensors(state, frozenset({fault}), P)
+        read = hydraulics.sensors(state, frozenset({fault}), P)
         assert read.a1 is (a1 if fault.value.startswith("a1") else (state.position_m <= 0.001))
         if b2 is not None:
             assert read.b2 is b2
@@ -151,6 +151,6 @@ def test_b2_chatter_toggles_every_scan() -> None:
     s = PlantState(clamp_travel=1.0, clamp_pressure_pa=3.5e6, b2_contact=True)
     readings = []
     for _ in range(4):
-        readings.append(plant.sensors(s, frozenset({Fault.B2_CHATTER}), P).b2)
-        s = plant.step(s, Valves(y2=True), frozenset({Fault.B2_CHATTER}), P, DT)
+        readings.append(hydraulics.sensors(s, frozenset({Fault.B2_CHATTER}), P).b2)
+        s = hydraulics.step(s, Valves(y2=True), frozenset({Fault.B2_CHATTER}), P, DT)
     assert readings == [False, True, False, True]

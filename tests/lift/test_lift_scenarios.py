@@ -13,7 +13,7 @@ import lift_hydraulics
 from lift_hydraulics import cli_design, cli_scenario
 from lift_hydraulics.emulator import ScanRecord
 from lift_hydraulics.errors import ScenarioError
-from lift_hydraulics.params import LiftParams
+from lift_hydraulics.lift_params import LiftParams
 from lift_hydraulics.scenario import load_scenario, parse_scenario, run
 
 SCENARIOS = Path(lift_hydraulics.__file__).parent / "scenarios"

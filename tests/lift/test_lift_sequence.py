@@ -5,9 +5,9 @@ from __future__ import annotations
 import pytest
 
 from lift_hydraulics.emulator import EmulatorState, scan
-from lift_hydraulics.faults import Fault
+from lift_hydraulics.lift_faults import Fault
 from lift_hydraulics.interlock import InterlockConfig
-from lift_hydraulics.params import LiftParams
+from lift_hydraulics.lift_params import LiftParams
 from lift_hydraulics.sequence import Phase, SequenceState, next_command
 
 P = LiftParams()

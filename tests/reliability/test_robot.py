@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 import yaml
 
-pytest.importorskip("rclpy")
+import rclpy  # noqa: E402,F401 - tests.required checks it imports
 
 from youbot_bringup.analysis.bag import read_bag  # noqa: E402
 from youbot_bringup.analysis.cli import main as analyze_main  # noqa: E402

@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-pytest.importorskip("rclpy")
+import rclpy  # noqa: E402,F401 - tests.required checks it imports
 
 from youbot_bringup.analysis.bag import read_bag  # noqa: E402
 from youbot_bringup.analysis.cli import main as analyze_main  # noqa: E402
@@ -169,7 +169,7 @@ def test_sigint_or_sigterm_gives_the_recorder_a_complete_bag(tmp_path, sig) -> N
 
 
 def test_recovery_rebuilds_an_indexed_bag_and_loses_at_most_one_tick(recorder_killed, recovered) -> None:
-    from youbot_core.config import SimConfig
+    from youbot_core.sim_config import SimConfig
     from youbot_core.simulate import simulate
 
     from ..graph.bags import read_anyreader, recorded_trajectory

@@ -7,9 +7,9 @@ import json
 import sys
 
 from youbot_core.errors import YoubotError
-from youbot_core.params import from_mapping, node_params, read_params_file
+from youbot_core.declared_params import from_mapping, node_params, read_params_file
 
-from lift_hydraulics.params import LiftParams
+from lift_hydraulics.lift_params import LiftParams
 from lift_hydraulics.scenario import load_scenario, run
 
 PROG = "lift-scenario"

@@ -9,16 +9,16 @@ from collections.abc import Set
 from dataclasses import dataclass, field
 from typing import Any
 
-from lift_hydraulics import interlock, plant
-from lift_hydraulics.faults import Fault, fault_names
+from lift_hydraulics import hydraulics, interlock
+from lift_hydraulics.lift_faults import Fault, fault_names
 from lift_hydraulics.interlock import Command, InterlockConfig, InterlockState
-from lift_hydraulics.params import LiftParams
+from lift_hydraulics.lift_params import LiftParams
 
 
 @dataclass(frozen=True)
 class EmulatorState:
     t: float = 0.0
-    plant: plant.PlantState = field(default_factory=plant.PlantState)
+    plant: hydraulics.PlantState = field(default_factory=hydraulics.PlantState)
     logic: InterlockState = field(default_factory=InterlockState)
 
 
@@ -57,7 +57,7 @@ class ScanRecord:
 def scan(state: EmulatorState, command: Command, estop: bool, faults: Set[Fault], params: LiftParams,
          config: InterlockConfig, dt: float) -> tuple[EmulatorState, ScanRecord]:
     """One PLC scan at ``state.t`` followed by ``dt`` s of plant motion under the decided coils."""
-    switches = plant.sensors(state.plant, faults, params)
+    switches = hydraulics.sensors(state.plant, faults, params)
     inputs = interlock.Inputs(command=command, estop=estop, b2=switches.b2, a1=switches.a1,
                               powered=Fault.POWER_LOSS not in faults)
     logic, out = interlock.step(state.logic, inputs, dt, config)
@@ -69,7 +69,7 @@ def scan(state: EmulatorState, command: Command, estop: bool, faults: Set[Fault]
         y2=out.y2,
         b2=switches.b2,
         a1=switches.a1,
-        clamped=plant.clamped(state.plant, params),
+        clamped=hydraulics.clamped(state.plant, params),
         position_m=state.plant.position_m,
         velocity_m_s=state.plant.velocity_m_s,
         clamp_pressure_pa=state.plant.clamp_pressure_pa,
@@ -81,6 +81,6 @@ def scan(state: EmulatorState, command: Command, estop: bool, faults: Set[Fault]
         b2_debounced=out.b2_debounced,
         home=out.home,
     )
-    valves = plant.Valves(y1=out.y1, yn1=out.yn1, y2=out.y2)
-    new_plant = plant.step(state.plant, valves, faults, params, dt)
+    valves = hydraulics.Valves(y1=out.y1, yn1=out.yn1, y2=out.y2)
+    new_plant = hydraulics.step(state.plant, valves, faults, params, dt)
     return EmulatorState(t=state.t + dt, plant=new_plant, logic=logic), record

@@ -31,7 +31,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from enum import Enum
 
-from lift_hydraulics.params import LiftParams
+from lift_hydraulics.lift_params import LiftParams
 
 _EPS = 1e-9  # timers accumulate float dt; compare with this slack so 10 x 0.01 s reaches 0.1 s
 

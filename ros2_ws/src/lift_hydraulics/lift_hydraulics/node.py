@@ -36,15 +36,15 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool, Float64MultiArray, MultiArrayDimension, String
 from std_srvs.srv import SetBool, Trigger
 from youbot_core.errors import ConfigError
-from youbot_core.params import fields_of
-from youbot_ros.params import declare_groups, install_validator
+from youbot_core.declared_params import fields_of
+from youbot_ros.node_params import declare_groups, install_validator
 from youbot_ros.qos import STREAM  # same QoS as the rest of the graph, so the recorder matches
 
 from lift_hydraulics import interlock
 from lift_hydraulics.emulator import EmulatorState, ScanRecord, scan
-from lift_hydraulics.faults import Fault, fault_names, parse_fault_list
+from lift_hydraulics.lift_faults import Fault, fault_names, parse_fault_list
 from lift_hydraulics.interlock import Command, InterlockConfig, Mode
-from lift_hydraulics.params import LiftParams
+from lift_hydraulics.lift_params import LiftParams
 from lift_hydraulics.sequence import Phase, SequenceState, next_command
 
 JOINT_NAME = "lift_cylinder"

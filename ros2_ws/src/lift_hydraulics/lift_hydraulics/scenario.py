@@ -27,13 +27,13 @@ from typing import Any
 
 import yaml
 from youbot_core.errors import ConfigError
-from youbot_core.params import from_mapping, to_mapping
+from youbot_core.declared_params import from_mapping, to_mapping
 
 from lift_hydraulics.emulator import EmulatorState, ScanRecord, scan
 from lift_hydraulics.errors import ScenarioError
-from lift_hydraulics.faults import Fault, parse_fault
+from lift_hydraulics.lift_faults import Fault, parse_fault
 from lift_hydraulics.interlock import Command, InterlockConfig
-from lift_hydraulics.params import LiftParams
+from lift_hydraulics.lift_params import LiftParams
 
 _TOP_KEYS = ("duration", "dt", "load_kg", "params", "events")
 _HELD = (Command.RAISE, Command.LOWER)

@@ -12,7 +12,7 @@ from enum import Enum
 
 from lift_hydraulics.emulator import ScanRecord
 from lift_hydraulics.interlock import Command, Mode
-from lift_hydraulics.params import LiftParams
+from lift_hydraulics.lift_params import LiftParams
 
 
 class Phase(str, Enum):

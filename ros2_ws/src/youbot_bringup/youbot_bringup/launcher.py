@@ -27,9 +27,9 @@ from typing import IO, Sequence
 import yaml
 
 from youbot_bringup.graph import NODES, RECORDER, LOCKSTEP, REALTIME, NodeSpec, node_parameters
-from youbot_core.config import SimConfig, shipped_config
+from youbot_core.sim_config import SimConfig, shipped_config
 from youbot_core.errors import YoubotError
-from youbot_core.params import ALL_NODES, read_params_file
+from youbot_core.declared_params import ALL_NODES, read_params_file
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
 STOP_TIMEOUT_S = 5.0

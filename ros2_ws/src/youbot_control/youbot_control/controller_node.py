@@ -29,11 +29,11 @@ from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory
 
 from youbot_core.control import ControlConfig, feedback_step, to_column_order
-from youbot_core.plant import PlantConfig
+from youbot_core.robot_plant import PlantConfig
 from youbot_core.errors import InputError
 from youbot_core.mecanum import body_twist
 from youbot_core.model import ARM_JOINT_NAMES, GRIPPER_JOINT_NAME, N_ARM, reach_error
-from youbot_core.params import param
+from youbot_core.declared_params import param
 from youbot_core.se3 import as_se3, row_to_se3
 from youbot_core.validate import gain_matrix
 from youbot_ros import qos, topics
@@ -49,7 +49,7 @@ from youbot_ros.convert import (
 )
 from youbot_ros.diagnostics import DiagnosticCounter
 from youbot_ros.main import run_node
-from youbot_ros.params import declare_groups, install_validator
+from youbot_ros.node_params import declare_groups, install_validator
 from dataclasses import dataclass
 
 

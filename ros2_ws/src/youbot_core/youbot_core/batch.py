@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from youbot_core.config import SimConfig
+from youbot_core.sim_config import SimConfig
 from youbot_core.control import column_scale, posture_rates, range_excess, redundancy_solve, to_column_order
 from youbot_core.cube import cube_step
 from youbot_core.errors import InputError
@@ -32,7 +32,7 @@ from youbot_core.model import (
     arm_kinematics,
     end_effector_pose,
 )
-from youbot_core.plant import PlantState, initial_plant_state
+from youbot_core.robot_plant import PlantState, initial_plant_state
 from youbot_core.se3 import NEAR_PI, SMALL_ANGLE, log6, row_to_se3, trans_inv
 from youbot_core.simulate import settling_time, summarize
 from youbot_core.trajectory import TrajectoryPlan

@@ -11,7 +11,7 @@ import sys
 from pathlib import Path
 from typing import Sequence
 
-from youbot_core.config import SimConfig, shipped_config
+from youbot_core.sim_config import SimConfig, shipped_config
 from youbot_core.errors import YoubotError
 
 EXIT_OK, EXIT_TASK_FAILED, EXIT_BAD_INPUT = 0, 1, 2

@@ -13,7 +13,7 @@ from typing import Sequence
 
 import numpy as np
 
-from youbot_core.config import SimConfig, shipped_config
+from youbot_core.sim_config import SimConfig, shipped_config
 from youbot_core.errors import YoubotError
 
 EXIT_OK, EXIT_BAD_INPUT = 0, 2

@@ -28,7 +28,7 @@ from youbot_core.model import (
     arm_fk_and_jacobian,
     chassis_pose,
 )
-from youbot_core.params import param
+from youbot_core.declared_params import param
 from youbot_core.fast import pinv_solve
 from youbot_core.se3 import SE3, adjoint, as_se3, log6, trans_inv
 from youbot_core.validate import finite_vector, gain_matrix, positive

@@ -22,7 +22,7 @@ from youbot_core.task import CUBE_SIZE
 class GraspTolerance:
     """How far from the nominal grasp the cube may be and still be caught (m, m, m, rad).
 
-    Declared as parameters in :class:`youbot_core.plant.PlantConfig`.
+    Declared as parameters in :class:`youbot_core.robot_plant.PlantConfig`.
     """
 
     closing_axis_m: float = 0.01

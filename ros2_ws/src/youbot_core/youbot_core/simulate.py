@@ -9,9 +9,9 @@ from typing import Callable
 import numpy as np
 from numpy.typing import NDArray
 
-from youbot_core.config import SimConfig
+from youbot_core.sim_config import SimConfig
 from youbot_core.control import feedback_control
-from youbot_core.plant import PlantState, initial_plant_state, plant_step
+from youbot_core.robot_plant import PlantState, initial_plant_state, plant_step
 from youbot_core.se3 import row_to_se3, yaw_of
 from youbot_core.trajectory import TrajectoryPlan
 from youbot_core.model import wrap_angle

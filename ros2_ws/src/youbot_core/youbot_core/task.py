@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from youbot_core.errors import InputError
-from youbot_core.params import param
+from youbot_core.declared_params import param
 from youbot_core.se3 import SE3, as_se3, planar_pose, rot_y, rp_to_trans, row_to_se3
 
 #: Edge of the cube (m); its frame {c} is at its centre.

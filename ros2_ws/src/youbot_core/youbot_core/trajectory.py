@@ -24,7 +24,7 @@ from numpy.typing import NDArray
 
 from youbot_core.errors import InputError, UnreachableError
 from youbot_core.model import reach_error
-from youbot_core.params import from_mapping, param
+from youbot_core.declared_params import from_mapping, param
 from youbot_core.se3 import SE3, as_se3, exp3, exp6, log3, log6, rotation_angle, se3_to_row, trans_inv
 
 #: The animation frame (s): CoppeliaSim plays one CSV row per 0.01 s.

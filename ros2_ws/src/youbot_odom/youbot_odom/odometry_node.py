@@ -22,7 +22,7 @@ from youbot_ros import qos, topics
 from youbot_ros.convert import odometry_msg, parse_robot_joint_state
 from youbot_ros.diagnostics import DiagnosticCounter
 from youbot_ros.main import run_node
-from youbot_ros.params import declare_groups
+from youbot_ros.node_params import declare_groups
 
 
 class OdometryNode(Node):

@@ -6,7 +6,7 @@ from pathlib import Path
 
 from rclpy.parameter import Parameter
 
-from youbot_core.params import node_params, read_params_file
+from youbot_core.declared_params import node_params, read_params_file
 
 
 def _ros_value(value: object) -> object:

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from youbot_core.params import param
+from youbot_core.declared_params import param
 
 #: Messages kept for late joiners (start-up discovery takes well under this many ticks).
 STARTUP_HISTORY = 1000

@@ -4,7 +4,7 @@ Each tick it publishes, stamped t_k: ``/clock``, ``joint_states``, ``ground_trut
 and ``cube/pose``. Commands arrive as ``arm/command`` (stamped), ``gripper/command``
 (stamped) and ``cmd_vel`` (a Twist, turned back into wheel speeds by the mecanum
 inverse kinematics u = H(0)·V_b); commands are paired in arrival order, one of each per
-controller step. The world advances through youbot_core.plant.plant_step, the same
+controller step. The world advances through youbot_core.robot_plant.plant_step, the same
 function the batch simulator uses.
 
 Modes:
@@ -15,7 +15,7 @@ Modes:
   Stamps are then wall time on the nominal schedule, t_k = t_0 + k·dt, so the
   recorder's receive times show each hop's latency and every deadline miss.
 
-Fault injection (``plant_faults.*``, all off by default; see youbot_core.faults): wheel
+Fault injection (``plant_faults.*``, all off by default; see youbot_core.plant_faults): wheel
 slip (the encoders report the commanded wheel turning, the chassis moves less, so
 odometry drifts from ``ground_truth/odom``), Gaussian joint-velocity noise, and dropped
 joint states. Drops are realtime-only: lockstep waits for the state of every tick, so
@@ -63,13 +63,13 @@ from trajectory_msgs.msg import JointTrajectory
 
 from youbot_core.control import ControlConfig
 from youbot_core.errors import ConfigError, InputError
-from youbot_core.faults import PlantFaults, apply_faults, drop_state, fault_generator
+from youbot_core.plant_faults import PlantFaults, apply_faults, drop_state, fault_generator
 from youbot_core.mecanum import wheel_speeds
 from youbot_core.model import ARM_JOINT_NAMES, GRIPPER_JOINT_NAME, N_ARM, wrap_angle
-from youbot_core.params import param, to_mapping
-from youbot_core.plant import PlantConfig, initial_plant_state, plant_step
+from youbot_core.declared_params import param, to_mapping
+from youbot_core.robot_plant import PlantConfig, initial_plant_state, plant_step
 from youbot_core.se3 import yaw_of
-from youbot_core.config import SimConfig
+from youbot_core.sim_config import SimConfig
 from youbot_core.task import Task
 from youbot_core.trajectory import TrajectoryOptions
 from youbot_ros import qos, topics
@@ -85,7 +85,7 @@ from youbot_ros.convert import (
 )
 from youbot_ros.diagnostics import DiagnosticCounter
 from youbot_ros.main import run_node
-from youbot_ros.params import declare_groups
+from youbot_ros.node_params import declare_groups
 
 
 @dataclass(frozen=True)

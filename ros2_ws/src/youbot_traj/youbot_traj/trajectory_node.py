@@ -17,14 +17,14 @@ from rosgraph_msgs.msg import Clock
 from trajectory_msgs.msg import JointTrajectory
 from nav_msgs.msg import Path
 
-from youbot_core.config import SimConfig
+from youbot_core.sim_config import SimConfig
 from youbot_core.control import ControlConfig
 from youbot_core.task import Task
 from youbot_core.trajectory import TrajectoryOptions
 from youbot_ros import qos, topics
 from youbot_ros.convert import ns_to_tick, ns_to_time, path_msg, rows_to_trajectory, tick_to_ns, time_to_ns
 from youbot_ros.main import run_node
-from youbot_ros.params import declare_groups
+from youbot_ros.node_params import declare_groups
 
 GROUPS = {"task": Task, "trajectory": TrajectoryOptions, "control": ControlConfig}
 

@@ -12,7 +12,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from youbot_core.cube import CubeState
-from youbot_core.plant import PlantState
+from youbot_core.robot_plant import PlantState
 from youbot_core.simulate import SETTLE_THRESHOLD, settling_time, summarize
 
 from youbot_bringup.analysis.bag import Bag

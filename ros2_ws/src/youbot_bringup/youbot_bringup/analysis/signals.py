@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from youbot_core.config import SimConfig
+from youbot_core.sim_config import SimConfig
 from youbot_core.errors import YoubotError
 from youbot_core.model import ARM_JOINT_NAMES, GRIPPER_JOINT_NAME, N_ARM, WHEEL_JOINT_NAMES
 from youbot_core.se3 import SE3, quaternion_to_rotation, rp_to_trans, yaw_of

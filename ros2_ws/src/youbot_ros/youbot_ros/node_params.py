@@ -1,7 +1,7 @@
 """Declare a node's parameters from youbot_core's parameter dataclasses, and validate them.
 
 Each dataclass field becomes one ROS parameter (``group.field``) with its description.
-Values are validated by :func:`youbot_core.params.from_mapping`, the same check the
+Values are validated by :func:`youbot_core.declared_params.from_mapping`, the same check the
 batch simulator applies, so a bad params file gives the same message everywhere. A
 runtime ``set_parameters`` is accepted only for parameters the node lists as tunable,
 and only if the new value passes the same validation.
@@ -17,7 +17,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from youbot_core.errors import ConfigError
-from youbot_core.params import fields_of, from_mapping, to_mapping
+from youbot_core.declared_params import fields_of, from_mapping, to_mapping
 
 
 def _ros_value(value: Any) -> Any:

@@ -18,7 +18,7 @@ clamping"). Clamp motion is a constant-speed travel to contact, then pressure bu
 first-order lag with ``clamp_tau_s``.
 
 Sensors: B2 is a pressure switch with set point and lower reset point (hysteresis); A1 is
-made at or below ``a1_made_below_m``. Injected faults (:mod:`lift_hydraulics.faults`) act here.
+made at or below ``a1_made_below_m``. Injected faults (:mod:`lift_hydraulics.lift_faults`) act here.
 """
 
 from __future__ import annotations
@@ -28,8 +28,8 @@ from collections.abc import Set
 from dataclasses import dataclass, replace
 
 from lift_hydraulics import design
-from lift_hydraulics.faults import Fault
-from lift_hydraulics.params import LiftParams
+from lift_hydraulics.lift_faults import Fault
+from lift_hydraulics.lift_params import LiftParams
 
 
 @dataclass(frozen=True)

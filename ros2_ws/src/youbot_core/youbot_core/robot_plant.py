@@ -14,7 +14,7 @@ from numpy.typing import NDArray
 from youbot_core.cube import CubeState, GraspTolerance, cube_step
 from youbot_core.model import N_ARM, N_WHEELS, end_effector_pose
 from youbot_core.next_state import next_state
-from youbot_core.params import param
+from youbot_core.declared_params import param
 from youbot_core.se3 import SE3
 
 

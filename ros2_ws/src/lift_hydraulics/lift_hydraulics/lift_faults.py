@@ -1,7 +1,7 @@
 """The faults that can be injected into the lift emulator, and what each does to the plant.
 
 =====================  ==========================================================================
-fault                  effect in :mod:`lift_hydraulics.plant`
+fault                  effect in :mod:`lift_hydraulics.hydraulics`
 =====================  ==========================================================================
 supply_pressure_loss   the pump delivers no flow: no cylinder moves, the check valves lock
 b2_chatter             the B2 contact bounces: its signal toggles every scan

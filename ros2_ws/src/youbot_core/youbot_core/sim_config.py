@@ -13,8 +13,8 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from youbot_core.control import ControlConfig
-from youbot_core.params import ALL_NODES, from_mapping, read_params_file, split_groups, to_mapping
-from youbot_core.plant import PlantConfig
+from youbot_core.declared_params import ALL_NODES, from_mapping, read_params_file, split_groups, to_mapping
+from youbot_core.robot_plant import PlantConfig
 from youbot_core.task import Task
 from youbot_core.trajectory import TrajectoryOptions, TrajectoryPlan, plan_trajectory
 

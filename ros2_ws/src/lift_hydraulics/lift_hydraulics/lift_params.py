@@ -1,9 +1,9 @@
 """The lift's declared parameters: one frozen dataclass, filled from the ``lift_node`` section of a params YAML.
 
 The emulator, the scenario runner and the ROS node all build :class:`LiftParams` through
-:func:`youbot_core.params.from_mapping`, so a bad value is reported the same way everywhere::
+:func:`youbot_core.declared_params.from_mapping`, so a bad value is reported the same way everywhere::
 
-    >>> from youbot_core.params import from_mapping
+    >>> from youbot_core.declared_params import from_mapping
     >>> from_mapping(LiftParams, {"b2_on_delay_s": -0.1})
     Traceback (most recent call last):
     ...
@@ -14,10 +14,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from youbot_core.params import param
+from youbot_core.declared_params import param
 
 from lift_hydraulics import design
-from lift_hydraulics.faults import FAULT_NAMES, parse_fault_list
+from lift_hydraulics.lift_faults import FAULT_NAMES, parse_fault_list
 
 
 @dataclass(frozen=True)

@@ -1,7 +1,7 @@
 """Fault injection on the robot plant: wheel slip, joint-velocity noise, dropped state messages.
 
 Pure numpy, no ROS: the plant node applies these to the controls it receives before
-:func:`youbot_core.plant.plant_step`, and to the states it publishes. Every fault is
+:func:`youbot_core.robot_plant.plant_step`, and to the states it publishes. Every fault is
 off by default (all levels 0), and every random draw comes from one seeded generator,
 so a faulty lockstep run is as repeatable as a clean one.
 
@@ -24,7 +24,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from youbot_core.model import N_ARM
-from youbot_core.params import param
+from youbot_core.declared_params import param
 
 
 @dataclass(frozen=True)
