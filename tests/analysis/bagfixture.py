@@ -1,8 +1,10 @@
 """Write a bag the way the graph records one, from a real youbot_core.simulate run.
 
 Uses the real rosbags Writer (rosbag2 v9, MCAP storage) and real Jazzy message types
-serialised with typestore.serialize_cdr. This stands in for a recorded graph run until the
-graph recorder lands: the topics, types, stamps and diagnostics follow the graph's interface.
+serialised with typestore.serialize_cdr. It gives the analysis tests bags in seconds, with
+holes, truncations and odd configs a real run would take minutes to produce; the topics, types,
+stamps and diagnostics follow the graph's interface (tests/graph checks the analysis of a real
+recorded run against youbot-sim).
 """
 
 from __future__ import annotations
@@ -21,10 +23,11 @@ from youbot_core.cube import CubeState, cube_step
 from youbot_core.model import ARM_JOINT_NAMES, GRIPPER_JOINT_NAME, WHEEL_JOINT_NAMES, end_effector_pose, wrap_angle
 from youbot_core.se3 import rotation_to_quaternion, planar_pose, yaw_of
 from youbot_core.simulate import SimResult
+from youbot_control.controller_node import HELD
+from youbot_ros.convert import REFERENCE_NAMES
 
 TS = get_typestore(Stores.ROS2_JAZZY)
 T = TS.types
-REFERENCE_NAMES = ("r11", "r12", "r13", "r21", "r22", "r23", "r31", "r32", "r33", "px", "py", "pz", "gripper")
 JOINTS = (*ARM_JOINT_NAMES, *WHEEL_JOINT_NAMES, GRIPPER_JOINT_NAME)
 
 
@@ -159,8 +162,9 @@ def write_sim_bag(path: Path, cfg: SimConfig, result: SimResult, *, with_config:
             add("/gripper/command", log, joint_state(ns, [GRIPPER_JOINT_NAME], [rows[i + 1, 12]]))
             add("/cmd_vel", log, twist((0, 0, 0), (0, 0, 0)))
             if result.limited[i].any():
+                held = {ARM_JOINT_NAMES[j]: HELD for j in np.nonzero(result.limited[i])[0]}
                 add("/diagnostics", log, diag(ns, "controller_node: controller", 0, "joint limit avoidance",
-                                              kind="joint_limit", joints=[int(j) for j in np.nonzero(result.limited[i])[0]]))
+                                              kind="joint_limit", **held))
             if result.saturated[i]:
                 ns1 = tick_ns(i + 1, k)
                 add("/diagnostics", ns1, diag(ns1, "plant_node: plant", 0, "speed saturation",

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import doctest
 import json
 import math
 import os
@@ -169,13 +168,8 @@ def test_realtime_bag_reports_latency(tmp_path, default_cfg, default_run):
     assert 0 <= lat.min() and lat.max() < 2_000_000 and lat.mean() > 0
 
 
-def test_doctests():
-    for module in (report, signals):
-        assert doctest.testmod(module).failed == 0
-
-
 def test_overshoot_of_an_underdamped_error():
     t = np.arange(0, 10, 0.01)
     e = np.exp(-0.5 * t) * np.cos(2 * t)  # first minimum at tan(2t) = -1/4 -> t ≈ 1.4474 s
     t_min = (math.pi - math.atan(0.25)) / 2
-    assert report.overshoot(e) == pytest.approx(-np.exp(-0.5 * t_min) * np.cos(2 * t_min), abs=1e-4)
+    assert float(report.overshoot(e)) == pytest.approx(-np.exp(-0.5 * t_min) * np.cos(2 * t_min), abs=1e-4)

@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 from youbot_core import InputError, SimConfig, shipped_config, simulate
-from youbot_core.batch import log6_stacked, odometry_stacked, overshoot, simulate_batch, sweep_rows
+from youbot_core.batch import log6_stacked, odometry_stacked, simulate_batch, sweep_rows
+from youbot_core.metrics import overshoot_fraction
 from youbot_core.fast import pinv_solve, pinv_solve_stacked
 from youbot_core.mecanum import f_matrix, odometry_step
 from youbot_core.se3 import exp6, log6
@@ -65,10 +66,12 @@ def test_overshoot_is_large_for_ki_6_and_zero_for_the_default(batch) -> None:
 
 def test_overshoot_definition() -> None:
     # Component 0 starts +1 and dips to −0.3 (30%); component 1 starts −2, peaks at +0.5 (25%);
-    # component 2 starts at 0: no initial sign, 0 by definition.
+    # component 2 starts at 0: no initial sign, 0 by definition; component 3 starts below the
+    # floor (1e-3): its ratio would be noise over noise, 0 by definition.
     e = np.zeros((3, 6))
-    e[:, 0], e[:, 1], e[:, 2] = [1.0, -0.3, 0.1], [-2.0, 0.5, 0.0], [0.0, 1.0, -1.0]
-    np.testing.assert_allclose(overshoot(e, 3), [0.3, 0.25, 0, 0, 0, 0])
+    e[:, 0], e[:, 1], e[:, 2], e[:, 3] = [1.0, -0.3, 0.1], [-2.0, 0.5, 0.0], [0.0, 1.0, -1.0], [1e-4, -1e-3, 0.0]
+    np.testing.assert_allclose(overshoot_fraction(e, 3), [0.3, 0.25, 0, 0, 0, 0])
+    np.testing.assert_allclose(overshoot_fraction(e, 1), 0.0)  # a window of one tick cannot cross
 
 
 def test_sweep_rows_have_settling_overshoot_and_final_error(batch) -> None:

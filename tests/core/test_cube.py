@@ -7,14 +7,15 @@ import math
 import numpy as np
 import pytest
 
-from youbot_core.cube import CubeState, GraspTolerance, cube_step, grasp_offsets, settle_on_floor, within_grasp
+from youbot_core.robot_plant import PlantConfig
+from youbot_core.cube import CubeState, cube_step, grasp_offsets, settle_on_floor, within_grasp
 from youbot_core.se3 import exp3, planar_pose, rp_to_trans, trans_inv, yaw_of
 from youbot_core.task import CUBE_SIZE, Task
 
 TASK = Task()
 TSC = TASK.tsc_initial()
 TCE = TASK.tce_grasp()
-TOL = GraspTolerance()
+TOL = PlantConfig().grasp_tolerance
 #: The end-effector exactly at the nominal grasp.
 TSE = TSC @ TCE
 

@@ -9,7 +9,7 @@ import pytest
 
 from youbot_core import SimConfig, shipped_config, simulate
 from youbot_core.sim_config import SHIPPED_CONFIGS
-from youbot_core.simulate import SETTLE_THRESHOLD
+from youbot_core.metrics import SETTLE_THRESHOLD, overshoot_fraction
 
 
 @pytest.fixture(scope="module")
@@ -65,28 +65,16 @@ def test_no_arm_joint_ever_leaves_its_limits(runs, name: str) -> None:
     assert np.all(thetas >= lower) and np.all(thetas <= upper)
 
 
-def overshoot_fraction(xerr: np.ndarray, ticks: int) -> float:
-    """The largest crossing past zero within ``ticks``, as a fraction of each component's initial value."""
-    x0 = xerr[0]
-    worst = 0.0
-    for j in range(6):
-        if abs(x0[j]) < 1e-3:
-            continue
-        beyond = -np.min(np.sign(x0[j]) * xerr[:ticks, j])  # > 0 once the component crosses zero
-        worst = max(worst, beyond / abs(x0[j]))
-    return worst
-
-
 def test_overshoot_config_overshoots(runs) -> None:
     # Ki = 6 with Kp = 2: damping Kp/(2√Ki) ≈ 0.41, an overshoot of exp(−πζ/√(1−ζ²)) ≈ 24% or more.
     r = runs["overshoot"]
-    assert overshoot_fraction(r.xerr, len(r.xerr)) > 0.10
+    assert overshoot_fraction(r.xerr).max() > 0.10
 
 
 def test_default_config_does_not_overshoot(runs) -> None:
     # Ki = 0: each error component decays like exp(−Kp t) and never crosses zero by more than 10%.
     r = runs["default"]
-    assert overshoot_fraction(r.xerr, len(r.xerr)) < 0.10
+    assert overshoot_fraction(r.xerr).max() < 0.10
 
 
 def test_summary_counts_are_consistent_with_the_arrays(runs) -> None:

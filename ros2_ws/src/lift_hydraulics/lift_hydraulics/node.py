@@ -38,7 +38,7 @@ from std_srvs.srv import SetBool, Trigger
 from youbot_core.errors import ConfigError
 from youbot_core.declared_params import fields_of
 from youbot_ros.node_params import declare_groups, install_validator
-from youbot_ros.qos import STREAM  # same QoS as the rest of the graph, so the recorder matches
+from youbot_ros import qos, topics
 
 from lift_hydraulics import interlock
 from lift_hydraulics.emulator import EmulatorState, ScanRecord, scan
@@ -49,7 +49,6 @@ from lift_hydraulics.sequence import Phase, SequenceState, next_command
 
 JOINT_NAME = "lift_cylinder"
 _ERROR_MODES = (Mode.FAULT.value, Mode.ESTOP.value, Mode.POWER_OFF.value, Mode.POWER_RESTORED.value)
-_BOOL_TOPICS = ("y1", "yn1", "y2", "b2", "a1")
 
 
 def _stamp(t: float) -> Time:
@@ -74,25 +73,30 @@ class LiftNode(Node):
         self._prev_clock: float | None = None
         self._last_refusal = ""
 
-        self._bool_pubs = {name: self.create_publisher(Bool, f"lift/{name}", STREAM) for name in _BOOL_TOPICS}
-        self._state_pub = self.create_publisher(String, "lift/state", STREAM)
-        self._joint_pub = self.create_publisher(JointState, "lift/joint_states", STREAM)
-        self._pressure_pub = self.create_publisher(Float64MultiArray, "lift/pressures", STREAM)
-        self._diag_pub = self.create_publisher(DiagnosticArray, "diagnostics", STREAM)
+        def qos_of(name: str) -> QoSProfile:
+            return qos.profile(topics.spec(name).qos)
 
-        self.create_service(SetBool, "lift/clamp", self._on_clamp)
-        self.create_service(Trigger, "lift/raise", lambda req, res: self._on_trigger(Command.RAISE, res))
-        self.create_service(Trigger, "lift/lower", lambda req, res: self._on_trigger(Command.LOWER, res))
-        self.create_service(Trigger, "lift/stop", lambda req, res: self._on_trigger(Command.STOP, res))
-        self.create_service(Trigger, "lift/reset", lambda req, res: self._on_trigger(Command.RESET, res))
-        self.create_service(SetBool, "lift/estop", self._on_estop)
-        self.create_service(SetBool, "lift/fault", self._on_fault)
+        self._bool_pubs = {name: self.create_publisher(Bool, topic, qos_of(topic))
+                           for name, topic in topics.LIFT_SIGNAL_TOPICS.items()}
+        self._state_pub = self.create_publisher(String, topics.LIFT_STATE, qos_of(topics.LIFT_STATE))
+        self._joint_pub = self.create_publisher(JointState, topics.LIFT_JOINT_STATES, qos_of(topics.LIFT_JOINT_STATES))
+        self._pressure_pub = self.create_publisher(Float64MultiArray, topics.LIFT_PRESSURES,
+                                                   qos_of(topics.LIFT_PRESSURES))
+        self._diag_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos_of(topics.DIAGNOSTICS))
+
+        self.create_service(SetBool, topics.LIFT_CLAMP, self._on_clamp)
+        self.create_service(Trigger, topics.LIFT_RAISE, lambda req, res: self._on_trigger(Command.RAISE, res))
+        self.create_service(Trigger, topics.LIFT_LOWER, lambda req, res: self._on_trigger(Command.LOWER, res))
+        self.create_service(Trigger, topics.LIFT_STOP, lambda req, res: self._on_trigger(Command.STOP, res))
+        self.create_service(Trigger, topics.LIFT_RESET, lambda req, res: self._on_trigger(Command.RESET, res))
+        self.create_service(SetBool, topics.LIFT_ESTOP, self._on_estop)
+        self.create_service(SetBool, topics.LIFT_FAULT, self._on_fault)
         # scan_source picks a subscription or a timer in __init__, so it is fixed at start-up.
         install_validator(self, {"": LiftParams}, set(fields_of(LiftParams)) - {"scan_source"}, self._apply)
 
         if self._params.scan_source == "clock":
-            qos = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE)
-            self.create_subscription(ClockMsg, "/clock", self._on_clock, qos)
+            keep_all = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE)
+            self.create_subscription(ClockMsg, topics.CLOCK, self._on_clock, keep_all)
         else:
             self.create_timer(self._params.scan_dt_s, self._on_timer, clock=Clock(clock_type=ClockType.STEADY_TIME))
 

@@ -8,6 +8,8 @@ from __future__ import annotations
 import importlib
 from dataclasses import dataclass, field
 
+from youbot_ros import topics
+
 #: Node-specific parameters each launch mode adds on top of the params file.
 LOCKSTEP = "lockstep"
 REALTIME = "realtime"
@@ -47,30 +49,9 @@ RECORDER = NodeSpec("recorder", "youbot_bringup", "recorder", "youbot_bringup.re
 #: controller and the recorder.
 JOINT_STATE_SUBSCRIBERS = 3
 
-#: (topic, type) of everything recorded.
-ROBOT_TOPICS: tuple[tuple[str, str], ...] = (
-    ("/clock", "rosgraph_msgs/msg/Clock"),
-    ("/joint_states", "sensor_msgs/msg/JointState"),
-    ("/ground_truth/odom", "nav_msgs/msg/Odometry"),
-    ("/cube/pose", "geometry_msgs/msg/PoseStamped"),
-    ("/plant/result", "std_msgs/msg/String"),
-    ("/task/config", "std_msgs/msg/String"),
-    ("/odom", "nav_msgs/msg/Odometry"),
-    ("/reference/plan", "trajectory_msgs/msg/JointTrajectory"),
-    ("/reference/path", "nav_msgs/msg/Path"),
-    ("/reference/current", "trajectory_msgs/msg/JointTrajectory"),
-    ("/arm/command", "sensor_msgs/msg/JointState"),
-    ("/gripper/command", "sensor_msgs/msg/JointState"),
-    ("/cmd_vel", "geometry_msgs/msg/Twist"),
-    ("/ee_error", "geometry_msgs/msg/TwistStamped"),
-    ("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray"),
-)
-LIFT_TOPICS: tuple[tuple[str, str], ...] = (
-    *((f"/lift/{v}", "std_msgs/msg/Bool") for v in ("y1", "yn1", "y2", "b2", "a1")),
-    ("/lift/state", "std_msgs/msg/String"),
-    ("/lift/joint_states", "sensor_msgs/msg/JointState"),
-    ("/lift/pressures", "std_msgs/msg/Float64MultiArray"),
-)
+#: (topic, type) of everything recorded, from the one registry in youbot_ros.topics.
+ROBOT_TOPICS: tuple[tuple[str, str], ...] = tuple((t.path, t.msgtype) for t in topics.ROBOT_TOPICS)
+LIFT_TOPICS: tuple[tuple[str, str], ...] = tuple((t.path, t.msgtype) for t in topics.LIFT_TOPICS)
 RECORDED_TOPICS = ROBOT_TOPICS + LIFT_TOPICS
 
 

@@ -31,7 +31,7 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
 from youbot_bringup.graph import RECORDED_TOPICS
-from youbot_ros import qos
+from youbot_ros import qos, topics
 from youbot_ros.main import make_executor
 
 #: Types whose CDR payload begins with a builtin_interfaces/Time (a Header or the Clock).
@@ -46,6 +46,8 @@ STAMPED_TYPES = {
     "diagnostic_msgs/msg/DiagnosticArray",
 }
 BAG_VERSION = 9  # rosbag2 metadata version of Jazzy
+_REGISTERED = {t.path for t in topics.TOPICS}
+_JOINT_STATES_PATH = topics.spec(topics.JOINT_STATES).path
 
 
 def message_class(msgtype: str) -> type:
@@ -64,7 +66,7 @@ def header_stamp_ns(raw: bytes) -> int:
 class Recorder(Node):
     """Subscribes to every recorded topic and writes what arrives."""
 
-    def __init__(self, bag_dir: Path, topics: Sequence[tuple[str, str]] = RECORDED_TOPICS, **node_kwargs) -> None:
+    def __init__(self, bag_dir: Path, recorded: Sequence[tuple[str, str]] = RECORDED_TOPICS, **node_kwargs) -> None:
         super().__init__("recorder", **node_kwargs)
         self.bag_dir = Path(bag_dir)
         self.writer = Writer(self.bag_dir, version=BAG_VERSION, storage_plugin=StoragePlugin.MCAP)
@@ -74,11 +76,11 @@ class Recorder(Node):
         self.last_message = time.monotonic()
         self.log_receive_time = bool(self.declare_parameter("log_receive_time", False).value)
         lossy = bool(self.declare_parameter("link.joint_states_best_effort", False).value)
-        for topic, msgtype in topics:
+        for topic, msgtype in recorded:
             conn = self.writer.add_connection(topic, msgtype, typestore=typestore)
             self.counts[topic] = 0
-            profile = qos.LATCHED if topic.endswith(("/plan", "/path", "/result", "/config")) else qos.STREAM
-            if topic == "/joint_states":
+            profile = qos.profile(topics.spec(topic).qos) if topic in _REGISTERED else qos.STREAM
+            if topic == _JOINT_STATES_PATH:
                 profile = qos.joint_states_qos(qos.LinkConfig(joint_states_best_effort=lossy))
             self.create_subscription(message_class(msgtype), topic, self._callback(topic, msgtype, conn),
                                      profile, raw=True)

@@ -35,6 +35,7 @@ from youbot_core.mecanum import body_twist
 from youbot_core.model import ARM_JOINT_NAMES, GRIPPER_JOINT_NAME, N_ARM, reach_error
 from youbot_core.declared_params import param
 from youbot_core.se3 import as_se3, row_to_se3
+from youbot_core.trajectory import servo_period
 from youbot_core.validate import gain_matrix
 from youbot_ros import qos, topics
 from youbot_ros.convert import (
@@ -60,6 +61,8 @@ class ControllerNodeConfig:
     watchdog_ticks: int = param(2, "command zero when the newest state or reference is this many ticks old", ge=1)
 
 
+#: The value of a joint's key in a ``joint_limit`` diagnostic: that joint is held at its limit this tick.
+HELD = "held"
 GROUPS = {"control": ControlConfig, "controller": ControllerNodeConfig, "plant": PlantConfig, "link": qos.LinkConfig}
 TUNABLE = {"control.kp", "control.ki"}
 
@@ -74,7 +77,7 @@ class ControllerNode(Node):
         self.watchdog_ticks = cfg["controller"].watchdog_ticks
         # The posture motion leaves room under the plant's speed limits (the plant clips).
         self.speed_limits = to_column_order(cfg["plant"].max_speed)
-        self.dt = 0.01 / self.control.k
+        self.dt = servo_period(self.control.k)
         self.integral = np.zeros(6)
         self.state: tuple[int, np.ndarray] | None = None  # (stamp ns, θ1..θ5)
         self.odom: tuple[int, np.ndarray] | None = None  # (stamp ns, φ, x, y)
@@ -159,8 +162,8 @@ class ControllerNode(Node):
         self._publish(stamp, fb.controls[:N_ARM], body_twist(fb.controls[N_ARM:]), float(rows[1, 12]))
         self.err_pub.publish(twist_stamped(stamp, fb.xerr))
         if fb.limited_joints:
-            self.diag.publish(stamp, DiagnosticStatus.OK, "joint limit avoidance",
-                              kind="joint_limit", joints=list(fb.limited_joints))
+            self.diag.publish(stamp, DiagnosticStatus.OK, "joint limit avoidance", kind="joint_limit",
+                              **{ARM_JOINT_NAMES[j]: HELD for j in fb.limited_joints})
 
     def _hold(self, stamp_ns: int, reason: str | None = None) -> None:
         """Command zero velocities once per stamp (the robot holds still)."""

@@ -34,7 +34,8 @@ from youbot_core.model import (
 )
 from youbot_core.robot_plant import PlantState, initial_plant_state
 from youbot_core.se3 import NEAR_PI, SMALL_ANGLE, log6, row_to_se3, trans_inv
-from youbot_core.simulate import settling_time, summarize
+from youbot_core.metrics import overshoot_fraction, settling_time
+from youbot_core.simulate import summarize
 from youbot_core.trajectory import TrajectoryPlan
 
 Stack = NDArray[np.float64]
@@ -151,24 +152,8 @@ class BatchResult:
         cfg = self.config.override("control", kp=float(self.kp[b]), ki=float(self.ki[b]))
         plan = self.plan
         out = summarize(cfg, plan, self.xerr[b], self.limited[b], self.saturated[b], self.finals[b])
-        out["overshoot"] = overshoot(self.xerr[b], round(plan.segment_durations_s[0] / plan.dt)).tolist()
+        out["overshoot"] = overshoot_fraction(self.xerr[b], round(plan.segment_durations_s[0] / plan.dt)).tolist()
         return out
-
-
-def overshoot(xerr: NDArray[np.float64], window: int) -> NDArray[np.float64]:
-    """Per component of X_err (6): the largest excursion past zero opposite to the initial error's
-    sign within the first ``window`` ticks, relative to |initial error|; 0 for a zero initial error.
-
-    >>> overshoot(np.array([[1.0, -2.0, 0, 0, 0, 0], [-0.3, 0.5, 0, 0, 0, 0], [0.1, 0.0, 0, 0, 0, 0]]), 3)
-    array([0.3 , 0.25, 0.  , 0.  , 0.  , 0.  ])
-    """
-    e = xerr[:window]
-    e0 = e[0]
-    sign = np.sign(e0)
-    past = np.max(-sign * e, axis=0)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        rel = np.where(e0 != 0.0, np.maximum(past, 0.0) / np.abs(e0), 0.0)
-    return rel
 
 
 def simulate_batch(cfg: SimConfig, kp, ki, *, keep_configs: bool = False, max_ticks: int | None = None) -> BatchResult:

@@ -22,13 +22,14 @@ from youbot_core.task import CUBE_SIZE
 class GraspTolerance:
     """How far from the nominal grasp the cube may be and still be caught (m, m, m, rad).
 
-    Declared as parameters in :class:`youbot_core.robot_plant.PlantConfig`.
+    Declared, with their defaults, as parameters of :class:`youbot_core.robot_plant.PlantConfig`
+    (``PlantConfig().grasp_tolerance``).
     """
 
-    closing_axis_m: float = 0.01
-    across_m: float = 0.015
-    approach_m: float = 0.015
-    angle_rad: float = 0.1745
+    closing_axis_m: float
+    across_m: float
+    approach_m: float
+    angle_rad: float
 
 
 @dataclass(frozen=True)

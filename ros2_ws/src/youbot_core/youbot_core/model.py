@@ -193,12 +193,12 @@ def wrap_angle(a: float) -> float:
     return math.atan2(math.sin(a), math.cos(a))
 
 
-#: Height of the joint-2 (shoulder) axis above the floor (m): chassis + T_b0 + (M_0e − |B2 v|).
-SHOULDER_HEIGHT = CHASSIS_HEIGHT + T_B0[2, 3] + (M_0E[2, 3] - 0.5076)
-#: Joint 4 (wrist) axis sits this far behind {e} along −z_e (m), from B4.
-WRIST_OFFSET = 0.2176
-#: Shoulder-to-wrist reach (m): upper arm 0.155 plus forearm 0.135, from B2..B4.
-ARM_REACH = 0.5076 - WRIST_OFFSET
+#: Height of the joint-2 (shoulder) axis above the floor (m): chassis + T_b0 + shoulder in {0}.
+SHOULDER_HEIGHT = CHASSIS_HEIGHT + T_B0[2, 3] + SHOULDER_Z_0
+#: Joint 4 (wrist) axis sits this far behind {e} along −z_e (m): the hand, from B4.
+WRIST_OFFSET = HAND
+#: Shoulder-to-wrist reach (m): upper arm plus forearm, from B2..B4.
+ARM_REACH = UPPER_ARM + FOREARM
 
 
 def reach_error(T_se: SE3) -> str | None:

@@ -16,7 +16,7 @@ from youbot_core.control import ControlConfig
 from youbot_core.declared_params import ALL_NODES, from_mapping, read_params_file, split_groups, to_mapping
 from youbot_core.robot_plant import PlantConfig
 from youbot_core.task import Task
-from youbot_core.trajectory import TrajectoryOptions, TrajectoryPlan, plan_trajectory
+from youbot_core.trajectory import TrajectoryOptions, TrajectoryPlan, plan_trajectory, servo_period
 
 GROUPS = {"task": Task, "trajectory": TrajectoryOptions, "control": ControlConfig, "plant": PlantConfig}
 SHIPPED_CONFIGS = ("default", "overshoot", "newtask")
@@ -60,7 +60,7 @@ class SimConfig:
     @property
     def dt(self) -> float:
         """Servo period (s)."""
-        return 0.01 / self.control.k
+        return servo_period(self.control.k)
 
 
 def shipped_config(name: str = "default") -> Path:

@@ -11,14 +11,11 @@ from numpy.typing import NDArray
 
 from youbot_core.sim_config import SimConfig
 from youbot_core.control import feedback_control
+from youbot_core.metrics import SETTLE_THRESHOLD, settling_time
 from youbot_core.robot_plant import PlantState, initial_plant_state, plant_step
 from youbot_core.se3 import row_to_se3, yaw_of
 from youbot_core.trajectory import TrajectoryPlan
 from youbot_core.model import wrap_angle
-
-#: ‖X_err‖ (mixed rad and m: 0.01 is about 1 cm or 0.6°) below which the loop counts as settled.
-SETTLE_THRESHOLD = 0.01
-
 
 @dataclass(frozen=True)
 class SimResult:
@@ -41,21 +38,6 @@ class SimResult:
     def summary(self) -> dict:
         """The run's headline numbers (written as summary.json)."""
         return summarize(self.config, self.plan, self.xerr, self.limited, self.saturated, self.final)
-
-
-def settling_time(xerr: NDArray[np.float64], dt: float, threshold: float = SETTLE_THRESHOLD) -> float | None:
-    """The time (s) after which ‖X_err‖ stays below ``threshold``; None if it never settles.
-
-    >>> settling_time(np.array([[1.0] * 6, [0.001] * 6, [0.0] * 6]), 0.01)
-    0.01
-    """
-    norms = np.linalg.norm(xerr, axis=1)
-    above = np.nonzero(norms >= threshold)[0]
-    if len(above) == 0:
-        return 0.0
-    if above[-1] == len(norms) - 1:
-        return None
-    return round(float(above[-1] + 1) * dt, 12)
 
 
 def summarize(cfg: SimConfig, plan: TrajectoryPlan, xerr, limited, saturated, final: PlantState) -> dict:

@@ -29,6 +29,16 @@ from youbot_core.se3 import SE3, as_se3, exp3, exp6, log3, log6, rotation_angle,
 
 #: The animation frame (s): CoppeliaSim plays one CSV row per 0.01 s.
 FRAME_S = 0.01
+
+
+def servo_period(k: int) -> float:
+    """The servo period (s) at ``k`` servo ticks (and reference rows) per frame.
+
+    >>> servo_period(10)
+    0.001
+    """
+    return FRAME_S / k
+
 #: Peak of ds/dt·T for each time scaling: 3/2 (cubic), 15/8 (quintic).
 PEAK_RATE = {"cubic": 1.5, "quintic": 1.875}
 SEGMENT_NAMES = (
@@ -132,7 +142,7 @@ class TrajectoryPlan:
     @property
     def dt(self) -> float:
         """Servo period (s)."""
-        return FRAME_S / self.k
+        return servo_period(self.k)
 
     @property
     def duration_s(self) -> float:

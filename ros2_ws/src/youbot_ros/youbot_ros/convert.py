@@ -1,7 +1,7 @@
 """Message <-> array conversions. No kinematics here: only packing and unpacking, plus
 validation of what arrives (names, lengths, finite values), which raises InputError.
 
-Time: tick k of a run at k_servo ticks per 0.01 s is stamped t_k = k·(0.01/k_servo) s,
+Time: tick k of a run at k_servo ticks per frame is stamped t_k = k·servo_period(k_servo) s,
 as integer nanoseconds rounded once, the same way everywhere.
 """
 
@@ -20,9 +20,10 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 from youbot_core.errors import InputError
 from youbot_core.model import ARM_JOINT_NAMES, GRIPPER_JOINT_NAME, N_ARM, WHEEL_JOINT_NAMES
 from youbot_core.se3 import SE3, planar_pose, quaternion_to_rotation, rotation_to_quaternion, rp_to_trans, yaw_of
+from youbot_core.trajectory import FRAME_S
 from youbot_ros.topics import BASE_FRAME, ODOM_FRAME
 
-NS_PER_FRAME = 10_000_000  #: 0.01 s, one animation frame
+NS_PER_FRAME = round(FRAME_S * 1_000_000_000)  #: one animation frame (0.01 s), ns
 #: Names of the 13 reference coordinates carried as "joints" of a JointTrajectory.
 REFERENCE_NAMES = ("r11", "r12", "r13", "r21", "r22", "r23", "r31", "r32", "r33", "px", "py", "pz", "gripper")
 ROBOT_JOINT_NAMES = (*ARM_JOINT_NAMES, *WHEEL_JOINT_NAMES, GRIPPER_JOINT_NAME)

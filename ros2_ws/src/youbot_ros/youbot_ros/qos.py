@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from youbot_core.declared_params import param
+from youbot_ros import topics
 
 #: Messages kept for late joiners (start-up discovery takes well under this many ticks).
 STARTUP_HISTORY = 1000
@@ -40,6 +41,11 @@ BEST_EFFORT = QoSProfile(
     reliability=ReliabilityPolicy.BEST_EFFORT,
     durability=DurabilityPolicy.VOLATILE,
 )
+
+
+def profile(kind: str) -> QoSProfile:
+    """The profile of a QoS kind of the topic registry (:data:`youbot_ros.topics.STREAM` or ``LATCHED``)."""
+    return {topics.STREAM: STREAM, topics.LATCHED: LATCHED}[kind]
 
 
 @dataclass(frozen=True)

@@ -1,31 +1,26 @@
-"""Default topic and service names of the graph. Nodes use these relative names, so
-``--ros-args -r old:=new`` or a namespace remaps them.
+"""Every topic and service name of the graph, defined once, with its type, QoS and who uses it.
 
-| topic | type | publisher | subscribers |
-|---|---|---|---|
-| /clock | rosgraph_msgs/Clock | plant | every node (use_sim_time), trajectory |
-| /joint_states | sensor_msgs/JointState | plant | odometry, controller |
-| /ground_truth/odom | nav_msgs/Odometry | plant | (recorder) |
-| /cube/pose | geometry_msgs/PoseStamped | plant | (recorder) |
-| /plant/result | std_msgs/String (JSON) | plant | launcher |
-| /task/config | std_msgs/String (JSON) | plant | (recorder, analysis) |
-| /odom | nav_msgs/Odometry | odometry | controller |
-| /reference/plan | trajectory_msgs/JointTrajectory | trajectory | plant |
-| /reference/path | nav_msgs/Path | trajectory | (visualisation) |
-| /reference/current | trajectory_msgs/JointTrajectory | trajectory | controller |
-| /arm/command | sensor_msgs/JointState (velocity) | controller | plant |
-| /gripper/command | sensor_msgs/JointState (position 0/1) | controller | plant |
-| /cmd_vel | geometry_msgs/Twist | controller | plant |
-| /ee_error | geometry_msgs/TwistStamped | controller | (recorder) |
-| /diagnostics | diagnostic_msgs/DiagnosticArray | controller, plant, lift | (recorder) |
+Nodes create their handles with the relative names below, so ``--ros-args -r old:=new`` or a
+namespace remaps them; the recorder, the analysis and the docs take the registry
+(:data:`ROBOT_TOPICS`, :data:`LIFT_TOPICS`, :data:`SERVICES`). The README's topic table is
+generated from it (:func:`markdown_table`) and a test keeps the two equal.
+
+>>> JOINT_STATES, spec(JOINT_STATES).path, spec(JOINT_STATES).msgtype
+('joint_states', '/joint_states', 'sensor_msgs/msg/JointState')
+>>> spec("/task/config").qos
+'latched'
 """
 
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+# --- robot -------------------------------------------------------------------------------------
 CLOCK = "/clock"
 JOINT_STATES = "joint_states"
 GROUND_TRUTH = "ground_truth/odom"
 CUBE_POSE = "cube/pose"
 PLANT_RESULT = "plant/result"
-PLANT_START = "plant/start"
 TASK_CONFIG = "task/config"
 ODOM = "odom"
 PLAN = "reference/plan"
@@ -37,6 +32,113 @@ CMD_VEL = "cmd_vel"
 EE_ERROR = "ee_error"
 DIAGNOSTICS = "/diagnostics"
 
+# --- lift ---------------------------------------------------------------------------------------
+#: The lift's coil and switch signals, each a std_msgs/Bool on ``lift/<name>``.
+LIFT_SIGNALS = ("y1", "yn1", "y2", "b2", "a1")
+_LIFT_SIGNAL_MEANING = {"y1": "coil Y1: raise", "yn1": "coil YN1: lower", "y2": "coil Y2: clamp",
+                        "b2": "pressure switch B2: clamps confirmed", "a1": "limit switch A1: at home"}
+LIFT_SIGNAL_TOPICS = {name: f"lift/{name}" for name in LIFT_SIGNALS}
+LIFT_STATE = "lift/state"
+LIFT_JOINT_STATES = "lift/joint_states"
+LIFT_PRESSURES = "lift/pressures"
+
+# --- services ---------------------------------------------------------------------------------
+PLANT_START = "plant/start"
+LIFT_CLAMP = "lift/clamp"
+LIFT_RAISE = "lift/raise"
+LIFT_LOWER = "lift/lower"
+LIFT_STOP = "lift/stop"
+LIFT_RESET = "lift/reset"
+LIFT_ESTOP = "lift/estop"
+LIFT_FAULT = "lift/fault"
+
 #: Frames (REP-105).
 ODOM_FRAME = "odom"
 BASE_FRAME = "base_footprint"
+
+#: QoS kinds, profiles in :mod:`youbot_ros.qos`: per-tick streams, and latched (published once
+#: or on change, kept for every later subscriber).
+STREAM, LATCHED = "stream", "latched"
+
+
+@dataclass(frozen=True)
+class Topic:
+    """One topic of the graph: its default (relative) name, type, QoS kind and users."""
+
+    name: str
+    msgtype: str  #: 'pkg/msg/Type'
+    qos: str  #: STREAM or LATCHED
+    publisher: str
+    subscribers: str
+    what: str = ""
+
+    @property
+    def path(self) -> str:
+        """The absolute name without remapping or namespace, as recorded: '/joint_states'."""
+        return self.name if self.name.startswith("/") else "/" + self.name
+
+    @property
+    def type_name(self) -> str:
+        """'sensor_msgs/JointState', as written in docs."""
+        pkg, _, name = self.msgtype.split("/")
+        return f"{pkg}/{name}"
+
+
+ROBOT_TOPICS: tuple[Topic, ...] = (
+    Topic(CLOCK, "rosgraph_msgs/msg/Clock", STREAM, "plant", "all nodes (use_sim_time), trajectory, lift"),
+    Topic(JOINT_STATES, "sensor_msgs/msg/JointState", STREAM, "plant", "odometry, controller"),
+    Topic(GROUND_TRUTH, "nav_msgs/msg/Odometry", STREAM, "plant", "recorder", "the true chassis pose"),
+    Topic(CUBE_POSE, "geometry_msgs/msg/PoseStamped", STREAM, "plant", "recorder"),
+    Topic(PLANT_RESULT, "std_msgs/msg/String", LATCHED, "plant", "launcher, recorder", "JSON verdict"),
+    Topic(TASK_CONFIG, "std_msgs/msg/String", LATCHED, "plant", "recorder, analysis", "JSON of the parameters"),
+    Topic(ODOM, "nav_msgs/msg/Odometry", STREAM, "odometry", "controller",
+          "odom -> base_footprint, body twist, covariance"),
+    Topic(PLAN, "trajectory_msgs/msg/JointTrajectory", LATCHED, "trajectory", "plant", "N rows r11..pz, gripper"),
+    Topic(PATH, "nav_msgs/msg/Path", LATCHED, "trajectory", "visualisation"),
+    Topic(REFERENCE, "trajectory_msgs/msg/JointTrajectory", STREAM, "trajectory", "controller", "rows k, k+1"),
+    Topic(ARM_COMMAND, "sensor_msgs/msg/JointState", STREAM, "controller", "plant", "velocity only"),
+    Topic(GRIPPER_COMMAND, "sensor_msgs/msg/JointState", STREAM, "controller", "plant", "position 0/1"),
+    Topic(CMD_VEL, "geometry_msgs/msg/Twist", STREAM, "controller", "plant", "F·u, body frame"),
+    Topic(EE_ERROR, "geometry_msgs/msg/TwistStamped", STREAM, "controller", "recorder", "X_err"),
+    Topic(DIAGNOSTICS, "diagnostic_msgs/msg/DiagnosticArray", STREAM, "controller, plant, odometry, lift",
+          "recorder"),
+)
+LIFT_TOPICS: tuple[Topic, ...] = (
+    *(Topic(t, "std_msgs/msg/Bool", STREAM, "lift", "recorder", _LIFT_SIGNAL_MEANING[n])
+      for n, t in LIFT_SIGNAL_TOPICS.items()),
+    Topic(LIFT_STATE, "std_msgs/msg/String", STREAM, "lift", "recorder", "interlock mode"),
+    Topic(LIFT_JOINT_STATES, "sensor_msgs/msg/JointState", STREAM, "lift", "recorder",
+          "lift_cylinder: m, m/s, N"),
+    Topic(LIFT_PRESSURES, "std_msgs/msg/Float64MultiArray", STREAM, "lift", "recorder", "lift, clamp Pa"),
+)
+TOPICS: tuple[Topic, ...] = ROBOT_TOPICS + LIFT_TOPICS
+
+#: (name, type) of every service.
+SERVICES: tuple[tuple[str, str], ...] = (
+    (PLANT_START, "std_srvs/srv/Trigger"),
+    (LIFT_CLAMP, "std_srvs/srv/SetBool"),
+    (LIFT_RAISE, "std_srvs/srv/Trigger"),
+    (LIFT_LOWER, "std_srvs/srv/Trigger"),
+    (LIFT_STOP, "std_srvs/srv/Trigger"),
+    (LIFT_RESET, "std_srvs/srv/Trigger"),
+    (LIFT_ESTOP, "std_srvs/srv/SetBool"),
+    (LIFT_FAULT, "std_srvs/srv/SetBool"),
+)
+
+
+def spec(name: str) -> Topic:
+    """The registry entry of a topic, by relative or absolute name."""
+    path = name if name.startswith("/") else "/" + name
+    for topic in TOPICS:
+        if topic.path == path:
+            return topic
+    raise KeyError(f"no topic {name!r} in the graph's registry")
+
+
+def markdown_table(topics: tuple[Topic, ...] = TOPICS) -> str:
+    """The README's topic table, generated from the registry."""
+    lines = ["| topic | type | QoS | publisher | subscribers |", "|---|---|---|---|---|"]
+    for t in topics:
+        what = f" ({t.what})" if t.what else ""
+        lines.append(f"| `{t.path}` | {t.type_name}{what} | {t.qos} | {t.publisher} | {t.subscribers} |")
+    return "\n".join(lines)

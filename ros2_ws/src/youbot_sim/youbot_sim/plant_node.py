@@ -71,7 +71,7 @@ from youbot_core.robot_plant import PlantConfig, initial_plant_state, plant_step
 from youbot_core.se3 import yaw_of
 from youbot_core.sim_config import SimConfig
 from youbot_core.task import Task
-from youbot_core.trajectory import TrajectoryOptions
+from youbot_core.trajectory import TrajectoryOptions, servo_period
 from youbot_ros import qos, topics
 from youbot_ros.convert import (
     ns_to_time,
@@ -122,7 +122,7 @@ class PlantNode(Node):
         self.rng = fault_generator(self.faults)
         self.encoder_offset = np.zeros(4)  # wheel turning lost to slip: the encoders saw it, the chassis did not
         self.k = cfg["control"].k
-        self.dt = 0.01 / self.k
+        self.dt = servo_period(self.k)
         self.tce_grasp = self.task.tce_grasp()
         self.world = initial_plant_state(self.task.initial_robot_config(), 0.0, self.task.tsc_initial())
         self.speeds = np.zeros(N_ARM + 4)

@@ -13,7 +13,8 @@ from numpy.typing import NDArray
 
 from youbot_core.cube import CubeState
 from youbot_core.robot_plant import PlantState
-from youbot_core.simulate import SETTLE_THRESHOLD, settling_time, summarize
+from youbot_core.metrics import SETTLE_THRESHOLD, overshoot, settling_time
+from youbot_core.simulate import summarize
 
 from youbot_bringup.analysis.bag import Bag
 from youbot_bringup.analysis.signals import LiftSignals, RunSignals
@@ -33,23 +34,6 @@ def run_summary(sig: RunSignals) -> dict:
     if sig.lift is not None:
         summary["lift"] = lift_summary(sig.lift)
     return summary
-
-
-def overshoot(e: NDArray[np.float64]) -> float:
-    """Largest excursion past zero on the side opposite to the initial error, after the first crossing (same unit as e).
-
-    >>> overshoot(np.array([1.0, 0.5, -0.2, -0.1, 0.0]))
-    0.2
-    >>> overshoot(np.array([1.0, 0.5, 0.1]))
-    0.0
-    """
-    if len(e) == 0 or e[0] == 0.0:
-        return 0.0
-    sign = np.sign(e[0])
-    crossed = np.nonzero(sign * e < 0)[0]
-    if len(crossed) == 0:
-        return 0.0
-    return float(np.max(-sign * e[crossed[0]:]))
 
 
 # --- lift ---------------------------------------------------------------------------------------
@@ -187,7 +171,7 @@ def render_report(bag: Bag, sig: RunSignals, summary: dict) -> str:
     for j, (name, unit) in enumerate(zip(COMPONENTS, UNITS)):
         e = sig.xerr[:, j]
         ts = settling_time(sig.xerr[:, j:j + 1], sig.dt)
-        ov = overshoot(e)
+        ov = float(overshoot(e))
         pct = f"{100 * ov / abs(e[0]):.1f}" if e[0] != 0 else "–"
         lines.append(f"| {name} | {e[0]:+.4f} {unit} | {'never' if ts is None else ts} | {ov:.3g} {unit} | {pct} |")
     rejected = ", ".join(f"{k} {v}" for k, v in sorted(sig.rejected.items())) or "none"

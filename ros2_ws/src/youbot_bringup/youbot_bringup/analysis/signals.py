@@ -7,7 +7,6 @@ youbot_core.se3, the plan through youbot_core.trajectory.
 
 from __future__ import annotations
 
-import re
 import json
 from dataclasses import dataclass, field
 from typing import Any
@@ -22,24 +21,23 @@ from youbot_core.se3 import SE3, quaternion_to_rotation, rp_to_trans, yaw_of
 from youbot_core.task import CUBE_SIZE
 from youbot_core.trajectory import FRAME_S, SEGMENT_NAMES, TrajectoryPlan
 
+from youbot_ros import topics
+
 from youbot_bringup.analysis.bag import Bag, BagError
 
-PLAN = "/reference/plan"
-JOINT_STATES = "/joint_states"
-GROUND_TRUTH = "/ground_truth/odom"
-CUBE_POSE = "/cube/pose"
-EE_ERROR = "/ee_error"
-DIAGNOSTICS = "/diagnostics"
-PLANT_RESULT = "/plant/result"
-TASK_CONFIG = "/task/config"
-CLOCK = "/clock"
+# Recorded (absolute) names, from the graph's one registry.
+PLAN, JOINT_STATES, GROUND_TRUTH, CUBE_POSE, EE_ERROR, DIAGNOSTICS, PLANT_RESULT, TASK_CONFIG, CLOCK = (
+    topics.spec(name).path for name in (topics.PLAN, topics.JOINT_STATES, topics.GROUND_TRUTH, topics.CUBE_POSE,
+                                        topics.EE_ERROR, topics.DIAGNOSTICS, topics.PLANT_RESULT, topics.TASK_CONFIG,
+                                        topics.CLOCK))
+LIFT_PATHS = {t.name: t.path for t in topics.LIFT_TOPICS}
 #: Topics without which there is no run to analyse.
 REQUIRED = (PLAN, JOINT_STATES, GROUND_TRUTH, EE_ERROR, CUBE_POSE)
 #: Kinds of /diagnostics events that mean an input was refused.
 REJECT_KINDS = ("bad_command", "hold", "timeout", "rejected")
 #: Pose changes below this (m, or rad through the rotation matrix) are "not moving".
 STILL_TOL = 1e-12
-LIFT_BOOLS = ("y1", "yn1", "y2", "b2", "a1")
+LIFT_BOOLS = topics.LIFT_SIGNALS
 
 
 def stamp_ns(msg: Any) -> int:
@@ -204,13 +202,13 @@ def _diag_values(status: Any) -> dict[str, str]:
     return {kv.key: kv.value for kv in status.values}
 
 
-def parse_joint_list(text: str) -> list[int]:
-    """Joint indices from a KeyValue value: "[2, 3]", also as numpy prints them ("[np.int64(2)]").
+def held_joints(values: dict[str, str]) -> list[int]:
+    """Indices of the arm joints a ``joint_limit`` diagnostic marks as held (one key per joint).
 
-    >>> parse_joint_list("[np.int64(2), 3]")
+    >>> held_joints({"kind": "joint_limit", "arm_joint_3": "held", "arm_joint_4": "held"})
     [2, 3]
     """
-    return [int(j) for j in re.findall(r"-?\d+", re.sub(r"np\.\w+\(", "", text))]
+    return [i for i, name in enumerate(ARM_JOINT_NAMES) if values.get(name) == "held"]
 
 
 def _events(bag: Bag, dt: float, n_steps: int, origin_ns: int = 0) -> tuple[NDArray[np.bool_], NDArray[np.bool_], dict[str, int]]:
@@ -224,8 +222,7 @@ def _events(bag: Bag, dt: float, n_steps: int, origin_ns: int = 0) -> tuple[NDAr
             values = _diag_values(st)
             kind = values.get("kind", "")
             if kind == "joint_limit" and 0 <= tick < n_steps:
-                joints = parse_joint_list(values.get("joints", ""))
-                limited[tick, [j for j in joints if 0 <= j < N_ARM]] = True
+                limited[tick, held_joints(values)] = True
             elif kind == "speed_saturation" and 0 <= tick - 1 < n_steps:
                 saturated[tick - 1] = True
             elif kind in REJECT_KINDS:
@@ -255,8 +252,7 @@ def grasp_and_place(cube: list[SE3], gripper: NDArray[np.float64]) -> tuple[bool
 
 
 def _lift(bag: Bag, origin_ns: int = 0) -> LiftSignals | None:
-    topics = [t for t in bag.topics if t.startswith("/lift/") and bag.topics[t]]
-    if not topics:
+    if not any(bag.topics.get(path) for path in LIFT_PATHS.values()):
         return None
 
     def series(topic: str) -> tuple[NDArray[np.float64], list[Any]]:
@@ -265,15 +261,15 @@ def _lift(bag: Bag, origin_ns: int = 0) -> LiftSignals | None:
 
     bools = {}
     for name in LIFT_BOOLS:
-        t, ms = series(f"/lift/{name}")
+        t, ms = series(LIFT_PATHS[topics.LIFT_SIGNAL_TOPICS[name]])
         if ms:
             bools[name] = (t, np.array([bool(m.data) for m in ms]))
-    t, ms = series("/lift/state")
+    t, ms = series(LIFT_PATHS[topics.LIFT_STATE])
     states = (t, [str(m.data) for m in ms])
-    t, ms = series("/lift/joint_states")
+    t, ms = series(LIFT_PATHS[topics.LIFT_JOINT_STATES])
     position = ((np.array([stamp_ns(m) for m in ms], dtype=np.int64) - origin_ns) * 1e-9,
                 np.array([m.position[0] for m in ms])) if ms else None
-    t, ms = series("/lift/pressures")
+    t, ms = series(LIFT_PATHS[topics.LIFT_PRESSURES])
     pressures = (t, np.array([list(m.data)[:2] for m in ms], dtype=float)) if ms else None
     diags = []
     for _, msg in bag.topics.get(DIAGNOSTICS, []):

@@ -1,0 +1,21 @@
+"""Facts the README states that have one source in the code: the docs are checked against it."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from youbot_ros import topics
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def test_the_readme_topic_table_is_the_registry() -> None:
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    assert topics.markdown_table() in readme, "regenerate the table with youbot_ros.topics.markdown_table()"
+
+
+def test_every_recorded_topic_is_in_the_registry() -> None:
+    from youbot_bringup.graph import RECORDED_TOPICS
+
+    assert {t for t, _ in RECORDED_TOPICS} == {t.path for t in topics.TOPICS}
+    assert len({t.path for t in topics.TOPICS}) == len(topics.TOPICS), "a topic registered twice"
