@@ -1,4 +1,8 @@
-"""``lift-scenario FILE.yaml``: run a scripted scenario on the pure emulator, one JSON object per scan on stdout."""
+"""``lift-scenario FILE.yaml``: run a scripted scenario on the pure emulator, one JSON object per scan on stdout.
+
+Exit codes: 0 when the scenario ran with every safety invariant holding; 1 when an invariant broke
+(the message names it and the scan); 2 on a malformed scenario or parameter file.
+"""
 
 from __future__ import annotations
 
@@ -9,6 +13,7 @@ import sys
 from youbot_core.errors import YoubotError
 from youbot_core.declared_params import from_mapping, node_params, read_params_file
 
+from lift_hydraulics.invariants import InvariantError
 from lift_hydraulics.lift_params import LiftParams
 from lift_hydraulics.scenario import load_scenario, run
 
@@ -32,6 +37,10 @@ def main(argv: list[str] | None = None) -> int:
     except YoubotError as exc:
         print(f"{PROG}: error: {exc}", file=sys.stderr)
         return 2
+    except InvariantError as exc:
+        sys.stdout.flush()
+        print(f"{PROG}: {exc}", file=sys.stderr)
+        return 1
     except BrokenPipeError:  # e.g. piped into `head`
         sys.stderr.close()
         return 0

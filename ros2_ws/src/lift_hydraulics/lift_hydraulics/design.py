@@ -131,6 +131,99 @@ def load_pressure(force_n: float, p2_pa: float, bore_m: float, rod_m: float, eff
     return (force_n / efficiency + p2_pa * annulus_area(bore_m, rod_m)) / piston_area(bore_m)
 
 
+def stall_load(relief_pa: float, p2_pa: float, bore_m: float, rod_m: float, efficiency: float) -> float:
+    """The heaviest load, kg, the cylinder can raise before the pump flow goes over the relief:
+    m = eta (p_relief A1 - p2 A2) / g.
+
+    The as-built 100/50 cylinder at the 4.5 MPa relief with the 0.4 MPa return back pressure:
+
+    >>> round(stall_load(4.5e6, 0.4e6, 0.100, 0.050, 0.93))
+    3128
+    """
+    return cylinder_force(relief_pa, p2_pa, bore_m, rod_m, efficiency) / GRAVITY_M_S2
+
+
+def pull_force(p_pa: float, bore_m: float, rod_m: float, efficiency: float) -> float:
+    """Retraction (pull) force F = eta p A2, N, with pressure p on the annulus.
+
+    The 100/50 cylinder at the 4.5 MPa relief:
+
+    >>> round(pull_force(4.5e6, 0.100, 0.050, 0.93))
+    24652
+    """
+    return efficiency * p_pa * annulus_area(bore_m, rod_m)
+
+
+def holding_pressure(mass_kg: float, bore_m: float) -> float:
+    """Piston-side pressure p = m g / A1, Pa, that a held load of ``mass_kg`` induces.
+
+    >>> round(holding_pressure(250.0, 0.100))
+    312155
+    >>> round(holding_pressure(4000.0, 0.100))   # the overload fault's 4000 kg
+    4994486
+    """
+    return mass_kg * GRAVITY_M_S2 / piston_area(bore_m)
+
+
+#: Counterbalance valves are set this far above the highest load-induced pressure (usual practice: 30 %).
+COUNTERBALANCE_MARGIN = 1.3
+
+
+def counterbalance_pilot_pressure(setting_pa: float, pilot_ratio: float, mass_kg: float, bore_m: float,
+                                  rod_m: float) -> float:
+    """Annulus (pilot) pressure p2, Pa, that opens the counterbalance valve to lower ``mass_kg``.
+
+    The valve on the piston port opens when p_load + R p2 >= p_set, with the piston-side
+    pressure p_load = (m g + p2 A2) / A1 while the annulus pushes the piston down. Solving,
+    p2 = (p_set - m g / A1) / (A2 / A1 + R). The pump must deliver p2 for the whole descent,
+    so the load never runs ahead of the pump flow: lowering speed is Q / A2 whatever the load.
+
+    250 kg through a valve set at 7 MPa with a 3:1 pilot ratio, and the empty platform:
+
+    >>> round(counterbalance_pilot_pressure(7e6, 3.0, 250.0, 0.100, 0.050))
+    1783425
+    >>> round(counterbalance_pilot_pressure(7e6, 3.0, 0.0, 0.100, 0.050))
+    1866667
+    """
+    area_ratio = annulus_area(bore_m, rod_m) / piston_area(bore_m)
+    return max(0.0, setting_pa - holding_pressure(mass_kg, bore_m)) / (area_ratio + pilot_ratio)
+
+
+def clamp_force(p_pa: float, bore_m: float, count: int, friction: float) -> float:
+    """Holding force of the clamps on the workpiece, N: F = mu p A n (friction of n clamp pads).
+
+    Four 20 mm clamps at 3.5 MPa with a pad friction coefficient of 0.8:
+
+    >>> round(clamp_force(3.5e6, 0.020, 4, 0.8))
+    3519
+    """
+    return friction * p_pa * piston_area(bore_m) * count
+
+
+def clamp_pressure_for(mass_kg: float, bore_m: float, count: int, friction: float) -> float:
+    """Clamp pressure, Pa, at which the clamps hold ``mass_kg`` by friction: the inverse of :func:`clamp_force`.
+
+    250 kg on four 20 mm clamps, mu = 0.8 (below the 2.5 MPa B2 reset point, so B2 made means held):
+
+    >>> round(clamp_pressure_for(250.0, 0.020, 4, 0.8))
+    2438714
+    """
+    return mass_kg * GRAVITY_M_S2 / (friction * piston_area(bore_m) * count)
+
+
+def lag_time(start: float, target: float, level: float, tau_s: float) -> float:
+    """Time, s, a first-order lag x' = (target - x) / tau takes from ``start`` to ``level``: tau ln((target-start)/(target-level)).
+
+    The clamp pressure from 0 to the 3 MPa B2 set point, supply 3.5 MPa, tau = 0.1 s:
+
+    >>> round(lag_time(0.0, 3.5e6, 3.0e6, 0.1), 3)
+    0.195
+    """
+    if not min(start, target) <= level <= max(start, target) or level == target:
+        raise ValueError(f"level {level} is not reached from {start} towards {target}")
+    return tau_s * math.log((target - start) / (target - level))
+
+
 def wall_thickness(p_pa: float, bore_m: float, allowable_stress_pa: float) -> float:
     """Thin-wall (S/D < 0.1) minimum wall S = p D / (2 sigma), m.
 

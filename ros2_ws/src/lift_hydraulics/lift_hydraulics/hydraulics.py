@@ -1,31 +1,43 @@
-"""Physics of the lift's hydraulics for one fixed scan ``dt``: main cylinder, clamp circuit, B2 and A1.
+"""Physics of the lift's hydraulics for one fixed scan ``dt``: main cylinder, clamp circuit, switches, transducers.
 
-Main cylinder (as built 100/50 x 500 mm, pump flow Q):
+Pump (contactor ``pump``, fed through the control-power circuit): it delivers flow only while
+its contactor is on, control power is on and the supply is healthy. Without flow nothing moves.
 
-* raising (Y1): v = Q / A_piston, piston pressure p1 = (F/eta + p2 A2) / A1 from the load;
-  if p1 would exceed the relief setting, the pump flow goes over the relief and the
-  cylinder stalls at the relief pressure (overload), as it does at the end of the stroke;
-* lowering (YN1): v = Q / A_annulus; the pump pressure on the rod side pilots the check valve open;
-* otherwise the **pilot-operated check valve** on the piston port holds the load: it creeps
-  down only at ``check_valve_drift_m_s``, with or without power and supply.
+Main cylinder (as built 100/50 x 500 mm, pump flow Q), valve Y1 raise / YN1 lower:
 
-Clamp circuit, fail-safe arrangement: Y2 energised feeds the clamp side (clamp); Y2
-de-energised feeds the release side. **Pilot-operated check valves on the clamp chambers**
-let oil out only when the release line is pressurised, that is when Y2 is off *and* the
-pump runs. The pump contactor is supplied through the control-power circuit, so a loss of
-control power or of supply locks the clamps where they are (see README "Fail-safe
-clamping"). Clamp motion is a constant-speed travel to contact, then pressure builds as a
-first-order lag with ``clamp_tau_s``.
+* the **main-line pressure** is a first-order lag (``line_tau_s``): with a motion valve open it
+  rises towards the relief setting, and the cylinder moves only once it has reached the pressure
+  the motion needs; with the valve centred it decays (the pump unloads);
+* raising: the motion needs p1 = (F/eta + p2 A2) / A1 for the load; at or above the relief
+  setting (overload) or at the end of the stroke the flow goes over the relief and the
+  cylinder stalls, the line at the relief pressure; moving, v = Q / A1;
+* lowering goes through a **counterbalance valve** on the piston port (chosen over a meter-out
+  flow control valve: the counterbalance valve is also the load-holding valve, leak-tight with no
+  pilot, and it meters the overrunning load so the load can never run ahead of the pump; a flow
+  control valve sets a speed but holds nothing). It opens only under the pilot pressure
+  p2 = (p_set - m g / A1) / (A2 / A1 + R) on the annulus, so lowering needs the pump, and the
+  speed is v = Q / A2 whatever the load;
+* valves centred, no flow or no power: the counterbalance valve holds the load; it creeps down
+  only at ``check_valve_drift_m_s``.
 
-Sensors: B2 is a pressure switch with set point and lower reset point (hysteresis); A1 is
-made at or below ``a1_made_below_m``. Injected faults (:mod:`lift_hydraulics.lift_faults`) act here.
+Clamp circuit: a 4/3 valve with spring centre, coil Y2 (clamp) and coil YN2 (release), and
+**pilot-operated check valves** on the clamp chambers. Y2 with flow feeds the clamp side: the
+clamps travel to contact at Q / (n A), then the pressure builds as a first-order lag with
+``clamp_tau_s``. YN2 with flow pressurises the release line, which pilots the checks open: the
+clamps retract and vent. With the valve centred (a dead Y2 coil included), no flow, an E-stop or
+no power, the checks are shut and the clamps hold what they hold (a leaking seal aside).
+
+Sensors: B2 is a pressure switch with set point and lower reset point (hysteresis); A1 is made at
+or below ``a1_made_below_m``; the stroke transducer X1 reads the position and the clamp pressure
+transducer P2 the clamp pressure (both the diverse second channels of the interlock). Injected
+faults (:mod:`lift_hydraulics.lift_faults`) act here.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Set
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 from lift_hydraulics import design
 from lift_hydraulics.lift_faults import Fault
@@ -34,11 +46,13 @@ from lift_hydraulics.lift_params import LiftParams
 
 @dataclass(frozen=True)
 class Valves:
-    """Solenoid coils as driven by the PLC (before the plant applies power loss)."""
+    """Solenoid coils and the pump contactor as driven by the PLC (before power loss or coil faults)."""
 
     y1: bool = False
     yn1: bool = False
     y2: bool = False
+    yn2: bool = False
+    pump: bool = False
 
 
 @dataclass(frozen=True)
@@ -47,32 +61,53 @@ class PlantState:
 
     position_m: float = 0.0
     velocity_m_s: float = 0.0
-    lift_pressure_pa: float = 0.0
+    line_pressure_pa: float = 0.0  # main line, pump side of the valve
+    lift_pressure_pa: float = 0.0  # piston side, under the counterbalance valve
     clamp_travel: float = 0.0
     clamp_pressure_pa: float = 0.0
     b2_contact: bool = False  # the switch's own hysteresis memory
     chatter_phase: bool = False
+    x1_reading_m: float = 0.0  # what the stroke transducer reads (frozen by x1_frozen)
+    p2_reading_pa: float = 0.0  # what the clamp pressure transducer reads (frozen by p2_frozen)
 
 
 @dataclass(frozen=True)
 class Sensors:
-    """What the PLC reads: the switch signals, after any sensor fault."""
+    """What the PLC reads: switch signals and transducer readings, after any sensor fault."""
 
     b2: bool
     a1: bool
+    x1_m: float
+    p2_pa: float
 
 
-def supply_available(faults: Set[Fault]) -> bool:
-    """Whether the pump delivers flow and pressure."""
-    return Fault.SUPPLY_PRESSURE_LOSS not in faults and Fault.POWER_LOSS not in faults
+def acting(valves: Valves, faults: Set[Fault]) -> Valves:
+    """The coils as they physically act: nothing without control power, Y2 dead with an open coil."""
+    if Fault.POWER_LOSS in faults:
+        return Valves()
+    if Fault.Y2_COIL_OPEN in faults and valves.y2:
+        return Valves(y1=valves.y1, yn1=valves.yn1, y2=False, yn2=valves.yn2, pump=valves.pump)
+    return valves
+
+
+def flow_available(valves: Valves, faults: Set[Fault]) -> bool:
+    """Whether the pump delivers flow: its contactor on (which needs control power) and the supply healthy."""
+    return acting(valves, faults).pump and Fault.SUPPLY_PRESSURE_LOSS not in faults
+
+
+def releasing(valves: Valves, faults: Set[Fault]) -> bool:
+    """Whether the release line is pressurised, so the pilot checks are open and the clamps retract and vent."""
+    act = acting(valves, faults)
+    return flow_available(valves, faults) and act.yn2 and not act.y2
 
 
 def load_mass_kg(params: LiftParams, faults: Set[Fault]) -> float:
+    """Mass on the main cylinder, kg."""
     return params.overload_kg if Fault.OVERLOAD in faults else params.load_kg
 
 
-def clamped(state: PlantState, params: LiftParams) -> bool:
-    """Whether the clamps physically hold the workpiece: in contact and above the holding pressure."""
+def clamps_hold(state: PlantState, params: LiftParams) -> bool:
+    """Whether the clamps physically hold the workpiece: in contact, and mu p A n at least its weight."""
     return state.clamp_travel >= 1.0 and state.clamp_pressure_pa >= params.clamp_hold_pressure_pa
 
 
@@ -81,43 +116,49 @@ def _lag(value: float, target: float, tau_s: float, dt: float) -> float:
     return target + (value - target) * math.exp(-dt / tau_s)
 
 
-def _main_cylinder(state: PlantState, valves: Valves, params: LiftParams, faults: Set[Fault], dt: float
+def _main_cylinder(state: PlantState, act: Valves, flow: bool, params: LiftParams, faults: Set[Fault], dt: float
                    ) -> tuple[float, float, float]:
-    """(position, velocity, piston pressure) after one scan."""
-    weight_n = load_mass_kg(params, faults) * design.GRAVITY_M_S2
-    holding_pa = weight_n / params.piston_area_m2 if state.position_m > 0.0 else 0.0
-    supply = supply_available(faults)
-    if valves.y1 and not valves.yn1 and supply:
-        needed_pa = design.load_pressure(weight_n, params.back_pressure_pa, params.bore_m, params.rod_m,
-                                         params.efficiency)
-        if needed_pa >= params.relief_pressure_pa or state.position_m >= params.stroke_m:
-            return state.position_m, 0.0, params.relief_pressure_pa
-        position = min(params.stroke_m, state.position_m + params.raise_speed_m_s * dt)
-        return position, (position - state.position_m) / dt, needed_pa
-    if valves.yn1 and not valves.y1 and supply:
-        position = max(0.0, state.position_m - params.lower_speed_m_s * dt)
-        return position, (position - state.position_m) / dt, holding_pa
-    # The pilot check valve is closed: only its leakage lets the load creep down.
+    """(position, line pressure, piston pressure) after one scan."""
+    mass = load_mass_kg(params, faults)
+    weight_n = mass * design.GRAVITY_M_S2
+    holding_pa = weight_n / params.piston_area_m2 if state.position_m > 0.0 else 0.0  # at home it rests on its stops
+    line = state.line_pressure_pa
+    if flow and act.y1 != act.yn1:
+        rising = _lag(line, params.relief_pressure_pa, params.line_tau_s, dt)
+        if act.y1:
+            needed = design.load_pressure(weight_n, params.back_pressure_pa, params.bore_m, params.rod_m,
+                                          params.efficiency)
+            if needed < params.relief_pressure_pa and state.position_m < params.stroke_m and rising >= needed:
+                position = min(params.stroke_m, state.position_m + params.raise_speed_m_s * dt)
+                return position, needed, needed
+            return state.position_m, rising, max(holding_pa, rising)  # building up, or stalled over the relief
+        needed = params.lower_pressure_pa(mass)
+        if state.position_m > 0.0 and rising >= needed:
+            position = max(0.0, state.position_m - params.lower_speed_m_s * dt)
+            return position, needed, (weight_n + needed * params.annulus_area_m2) / params.piston_area_m2
+        return state.position_m, rising, holding_pa
+    # Valve centred or no flow: the counterbalance valve holds; only its leakage lets the load creep.
     position = max(0.0, state.position_m - params.check_valve_drift_m_s * dt)
-    return position, (position - state.position_m) / dt, holding_pa
+    return position, _lag(line, 0.0, params.line_tau_s, dt), holding_pa
 
 
-def _clamp_circuit(state: PlantState, valves: Valves, params: LiftParams, faults: Set[Fault], dt: float
+def _clamp_circuit(state: PlantState, act: Valves, flow: bool, params: LiftParams, faults: Set[Fault], dt: float
                    ) -> tuple[float, float]:
     """(clamp travel, clamp pressure) after one scan."""
-    supply = supply_available(faults)
     leak = Fault.CLAMP_LEAK in faults
-    rate = params.clamp_speed_m_s / params.clamp_travel_m * dt
     travel, pressure = state.clamp_travel, state.clamp_pressure_pa
-    if valves.y2 and supply:
+    if flow and act.y2 and not act.yn2:
         if travel < 1.0:
-            return min(1.0, travel + rate), _lag(pressure, 0.0, params.clamp_tau_s, dt)
+            return min(1.0, travel + params.clamp_speed_m_s / params.clamp_travel_m * dt), _lag(
+                pressure, 0.0, params.clamp_tau_s, dt)
         target = params.clamp_supply_pressure_pa * (params.clamp_leak_pressure_ratio if leak else 1.0)
-        return travel, _lag(pressure, target, params.clamp_tau_s, dt)
-    if not valves.y2 and supply:
+        # The pump fills at the clamp time constant; a leaking seal lets the pressure sag at its own.
+        return travel, _lag(pressure, target, params.clamp_leak_tau_s if pressure > target else params.clamp_tau_s, dt)
+    if flow and act.yn2 and not act.y2:
         # Release line pressurised: it pilots the clamp-chamber check valves open.
-        return max(0.0, travel - rate), _lag(pressure, 0.0, params.clamp_tau_s, dt)
-    # Locked by the pilot check valves (no supply): pressure is trapped unless a seal leaks.
+        return (max(0.0, travel - params.release_speed_m_s / params.clamp_travel_m * dt),
+                _lag(pressure, 0.0, params.clamp_tau_s, dt))
+    # Locked by the pilot check valves: pressure is trapped unless a seal leaks.
     if leak:
         pressure = _lag(pressure, 0.0, params.clamp_leak_tau_s, dt)
     return travel, pressure
@@ -125,30 +166,32 @@ def _clamp_circuit(state: PlantState, valves: Valves, params: LiftParams, faults
 
 def step(state: PlantState, valves: Valves, faults: Set[Fault], params: LiftParams, dt: float) -> PlantState:
     """Advance the plant by one scan of ``dt`` s with the given coils and active faults."""
-    if Fault.POWER_LOSS in faults:
-        valves = Valves()  # no control power: every coil drops
-    position, velocity, lift_pressure = _main_cylinder(state, valves, params, faults, dt)
-    travel, clamp_pressure = _clamp_circuit(state, valves, params, faults, dt)
+    act = acting(valves, faults)
+    flow = flow_available(valves, faults)
+    position, line, lift_pressure = _main_cylinder(state, act, flow, params, faults, dt)
+    travel, clamp_pressure = _clamp_circuit(state, act, flow, params, faults, dt)
     if clamp_pressure >= params.b2_set_pa:
         contact = True
     elif clamp_pressure <= params.b2_reset_pa:
         contact = False
     else:
         contact = state.b2_contact
-    return replace(
-        state,
+    return PlantState(
         position_m=position,
-        velocity_m_s=velocity,
+        velocity_m_s=(position - state.position_m) / dt,
+        line_pressure_pa=line,
         lift_pressure_pa=lift_pressure,
         clamp_travel=travel,
         clamp_pressure_pa=clamp_pressure,
         b2_contact=contact,
         chatter_phase=not state.chatter_phase,
+        x1_reading_m=state.x1_reading_m if Fault.X1_FROZEN in faults else position,
+        p2_reading_pa=state.p2_reading_pa if Fault.P2_FROZEN in faults else clamp_pressure,
     )
 
 
 def sensors(state: PlantState, faults: Set[Fault], params: LiftParams) -> Sensors:
-    """The switch signals the PLC reads, with sensor faults applied."""
+    """The signals the PLC reads, with sensor faults applied."""
     b2 = state.b2_contact
     if Fault.B2_CHATTER in faults:
         b2 = state.chatter_phase
@@ -161,4 +204,4 @@ def sensors(state: PlantState, faults: Set[Fault], params: LiftParams) -> Sensor
         a1 = False
     if Fault.A1_STUCK_CLOSED in faults:
         a1 = True
-    return Sensors(b2=b2, a1=a1)
+    return Sensors(b2=b2, a1=a1, x1_m=state.x1_reading_m, p2_pa=state.p2_reading_pa)

@@ -1,51 +1,96 @@
-"""The lift's interlock PLC: one pure :func:`step` per scan, driven by a declared transition table.
+"""The lift's interlock PLC: one pure :func:`step` per scan, driven by declared tables.
 
-The design's relay logic, made into a scan-deterministic state machine:
+Every safety rule is a row of a declared table, checked by :func:`validate_table` at import:
 
-1. Y2 energised clamps; the clamp request is latched (retentive across power loss).
-2. Y1 (raise) or YN1 (lower) only while the debounced B2 confirms clamp pressure, no fault is
-   latched and no E-stop is active. Y1 and YN1 are never energised together.
-3. Raise and lower are hold-to-run: the command must be present every scan. Any other command,
-   the end of the stroke (raise) or home (lower) stops the motion.
-4. Y2 may drop (release) only at home. *Home* is A1 made **and** the logic's own estimate of
-   the lowering time still needed is within ``home_tolerance_s``; the estimate integrates the
-   Y1/YN1 on-times at nominal speeds, so it is never below the true height under any single
-   fault, and a stuck-closed A1 alone cannot make the lift release its load in the air.
+* :data:`COILS` - what each mode drives (Y1 raise, YN1 lower, Y2 clamp, YN2 release, pump). Only
+  RAISING drives Y1, only LOWERING YN1, only RELEASING YN2; every stop, latched or waiting mode
+  drives nothing at all (pump off, every valve in its spring position). There is no override
+  after the table: the coils of a scan are ``COILS[mode]``.
+* :data:`TRANSITIONS` - ``(mode, event) -> Rule(target, guards)``. A command is accepted only if
+  its row exists and every guard holds; the first failing guard gives the refusal reason.
+* :data:`MONITORS` - the fault monitors and the modes in which each watches; any of them
+  latches FAULT.
+* :data:`AUTOMATIC` - the automatic events of each mode (clamps confirmed, top, home, hold-to-run
+  released, release done).
 
-Safety reactions, evaluated before any command:
+Signals and their plausibility (PLCopen SF_Equivalent style, two diverse channels each):
 
-* E-stop (pressed, or the ``estop`` command) drops Y1/YN1 in the same scan, keeps Y2 as it
-  is, and latches until ``reset`` (refused while the button is still pressed);
-* B2 lost while moving stops the motion in the same scan and latches a fault;
-* watchdogs: A1 still made ``raise_a1_timeout_s`` after raising started, or home not
-  reached within ``lower_timeout_s`` of lowering, latch a fault;
-* power loss: every output drops (the PLC is off); on power return the lift is stopped in
-  ``POWER_RESTORED`` with Y2 as it was, and requires a reset. Reset never starts motion.
+* **clamps**: pressure switch B2 and the clamp pressure transducer P2 (compared by the logic with
+  B2's own set and reset points; they disagree when P2 is more than ``p2_tolerance_pa`` on the other
+  side of them). Confirmed = both made for ``b2_on_delay_s``; disagreement longer
+  than ``clamp_discrepancy_s`` latches a channel error (a FAULT once, until a reset acknowledges
+  it), which clears only once both read open; until then nothing counts as confirmed. Proof of open: both must read open before Y2 is
+  energised from open clamps, and after they were opened; either made sooner than the shortest
+  physical clamp stroke is a fault; not confirmed within the clamp watchdog is a fault (SF_EDM).
+* **home**: limit switch A1 and the stroke transducer X1, compared at A1's switch point with the
+  transducer's tolerance as a dead band (X1 home = ``x1 <= a1_made_below_m + x1_tolerance_m``).
+  Home for a release = both, with no discrepancy latched; disagreement longer than ``home_discrepancy_s``
+  latches a channel error (a FAULT once), which clears only once both read not-home together. Lowering
+  stops when both read home; if one never does, the cylinder bottoms out and the stall monitor
+  stops it.
+* **height** is X1, a measured channel; nothing is integrated from coil on-times. Raising stops
+  at the top band of X1; a stall (less than ``stall_min_travel_m`` of measured motion for
+  ``stall_time_s`` while raising or lowering) latches a fault.
 
-The overrides in :func:`_safety_overrides` are applied last, whatever the table says.
+Safe stops (ISO 13850 stop category 0, restart interlock): E-stop, a fault and power return all
+lead to modes that drive nothing; the pilot-operated checks hold the clamps and the
+counterbalance valve holds the load. Only a reset leaves them (refused while the button is
+pressed, and in the scan the stop latched), and a reset leads to HELD or UNCLAMPED, which also
+drive nothing: after a reset nothing moves until a new command.
+
+A future permit (for example "robot clear": the lift may move or release only while no robot is
+in its zone) is one more :class:`Guard` on the RAISE, LOWER and RELEASE rows, one more input field
+and one more monitor for the motion modes; :func:`validate_table` would then require it there.
+
+Timers are integer nanoseconds, so a scan sequence gives bit-identical states (the exhaustive
+exploration relies on it).
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, replace
 from enum import Enum
 
 from lift_hydraulics.lift_params import LiftParams
 
-_EPS = 1e-9  # timers accumulate float dt; compare with this slack so 10 x 0.01 s reaches 0.1 s
+NS_PER_S = 1_000_000_000
+
+
+def seconds_to_ns(seconds: float) -> int:
+    """Integer nanoseconds of a duration in s (rounded once).
+
+    >>> seconds_to_ns(0.01)
+    10000000
+    """
+    return round(seconds * NS_PER_S)
 
 
 class Mode(str, Enum):
     POWER_OFF = "POWER_OFF"
     POWER_RESTORED = "POWER_RESTORED"
+    ESTOP = "ESTOP"
+    FAULT = "FAULT"
+    HELD = "HELD"
     UNCLAMPED = "UNCLAMPED"
     CLAMPING = "CLAMPING"
     CLAMPED = "CLAMPED"
     RAISING = "RAISING"
     LOWERING = "LOWERING"
-    ESTOP = "ESTOP"
-    FAULT = "FAULT"
+    RELEASING = "RELEASING"
+
+
+# --- mode groups, defined once (the node, the sequence and the verification use these) ---------------
+#: Left only by a reset.
+LATCHED: frozenset[Mode] = frozenset({Mode.ESTOP, Mode.FAULT, Mode.POWER_RESTORED})
+#: Stopped by a safety function: ERROR on the diagnostics, the automatic sequence aborts.
+STOPPED: frozenset[Mode] = LATCHED | {Mode.POWER_OFF}
+POWERED: frozenset[Mode] = frozenset(Mode) - {Mode.POWER_OFF}
+#: Normal operation: the fault monitors watch here.
+WORKING: frozenset[Mode] = POWERED - LATCHED
+MOTION: frozenset[Mode] = frozenset({Mode.RAISING, Mode.LOWERING})
+#: Modes that need the clamps confirmed by both channels in every scan.
+CONFIRMED: frozenset[Mode] = frozenset({Mode.CLAMPED, Mode.RAISING, Mode.LOWERING})
 
 
 class Command(str, Enum):
@@ -66,52 +111,143 @@ class Event(str, Enum):
     POWER_ON = "power_on"
     ESTOP = "estop"
     FAULT = "fault"
-    B2_CONFIRMED = "b2_confirmed"
-    B2_LOST = "b2_lost"
+    CONFIRMED = "confirmed"
+    AT_TOP = "at_top"
     AT_HOME = "at_home"
-    END_OF_STROKE = "end_of_stroke"
     HOLD_RELEASED = "hold_released"
+    RELEASE_DONE = "release_done"
     CLAMP = "clamp"
     RELEASE = "release"
     RAISE = "raise"
     LOWER = "lower"
     STOP = "stop"
-    RESET_CLAMPED = "reset_clamped"
+    RESET_HELD = "reset_held"
     RESET_RELEASED = "reset_released"
 
 
-POWERED = tuple(m for m in Mode if m is not Mode.POWER_OFF)
-MOTION = (Mode.RAISING, Mode.LOWERING)
-LATCHED = (Mode.ESTOP, Mode.FAULT, Mode.POWER_RESTORED)
+class Guard(str, Enum):
+    """A condition a command's row requires; each has its refusal reason in :func:`_guard_reason`."""
+
+    CLAMPS_OPEN = "clamps_open"  # proof of open: B2 open and P2 below the reset point
+    CLAMPS_CONFIRMED = "clamps_confirmed"
+    HOME_CONFIRMED = "home_confirmed"  # A1 and X1 both at home, no home discrepancy latched
+    NOT_HOME = "not_home"  # not both A1 and X1 at home
+    NOT_TOP = "not_top"
+    ESTOP_RELEASED = "estop_released"
+
+
+class Monitor(str, Enum):
+    """A fault monitor; when it trips, FAULT latches with its reason (:func:`_monitor_reason`)."""
+
+    MADE_WHILE_RELEASED = "made_while_released"
+    MADE_TOO_SOON = "made_too_soon"
+    CONFIRMATION_LOST = "confirmation_lost"
+    CLAMP_DISCREPANCY = "clamp_discrepancy"
+    HOME_DISCREPANCY = "home_discrepancy"
+    STALL = "stall"
+    CLAMP_WATCHDOG = "clamp_watchdog"
+    LOWER_WATCHDOG = "lower_watchdog"
+    RELEASE_WATCHDOG = "release_watchdog"
+
+
+@dataclass(frozen=True)
+class Coils:
+    """The PLC's outputs: solenoids Y1 (raise), YN1 (lower), Y2 (clamp), YN2 (release) and the pump contactor."""
+
+    y1: bool = False
+    yn1: bool = False
+    y2: bool = False
+    yn2: bool = False
+    pump: bool = False
+
+    @property
+    def any(self) -> bool:
+        return self.y1 or self.yn1 or self.y2 or self.yn2 or self.pump
+
+
+OFF = Coils()
+
+#: What each mode drives. Declared, validated, and applied as is.
+COILS: dict[Mode, Coils] = {
+    Mode.POWER_OFF: OFF,
+    Mode.POWER_RESTORED: OFF,
+    Mode.ESTOP: OFF,
+    Mode.FAULT: OFF,
+    Mode.HELD: OFF,
+    Mode.UNCLAMPED: OFF,
+    Mode.CLAMPING: Coils(y2=True, pump=True),
+    Mode.CLAMPED: Coils(y2=True, pump=True),  # the pump keeps the clamp pressure up against leakage
+    Mode.RAISING: Coils(y1=True, y2=True, pump=True),
+    Mode.LOWERING: Coils(yn1=True, y2=True, pump=True),
+    Mode.RELEASING: Coils(yn2=True, pump=True),
+}
+
+
+@dataclass(frozen=True)
+class Rule:
+    """The target of a ``(mode, event)`` row and the guards a command needs to take it."""
+
+    target: Mode
+    guards: tuple[Guard, ...] = ()
+
+
+def _rows(modes, event: Event, target: Mode | None = None, *guards: Guard) -> dict[tuple[Mode, Event], Rule]:
+    return {(m, event): Rule(m if target is None else target, guards) for m in modes}
+
 
 #: The declared transition table. A (mode, event) pair that is absent means: the event has no
-#: effect in that mode (for a command: it is refused, with the reason from :func:`refusal`).
-TRANSITIONS: dict[tuple[Mode, Event], Mode] = {
-    **{(m, Event.POWER_LOST): Mode.POWER_OFF for m in POWERED},
-    (Mode.POWER_OFF, Event.POWER_ON): Mode.POWER_RESTORED,
-    **{(m, Event.ESTOP): Mode.ESTOP for m in POWERED},
-    (Mode.RAISING, Event.FAULT): Mode.FAULT,
-    (Mode.LOWERING, Event.FAULT): Mode.FAULT,
-    (Mode.UNCLAMPED, Event.CLAMP): Mode.CLAMPING,
-    (Mode.UNCLAMPED, Event.RELEASE): Mode.UNCLAMPED,
-    (Mode.UNCLAMPED, Event.STOP): Mode.UNCLAMPED,
-    (Mode.CLAMPING, Event.CLAMP): Mode.CLAMPING,
-    (Mode.CLAMPING, Event.B2_CONFIRMED): Mode.CLAMPED,
-    (Mode.CLAMPING, Event.RELEASE): Mode.UNCLAMPED,
-    (Mode.CLAMPING, Event.STOP): Mode.CLAMPING,
-    (Mode.CLAMPED, Event.CLAMP): Mode.CLAMPED,
-    (Mode.CLAMPED, Event.B2_LOST): Mode.CLAMPING,
-    (Mode.CLAMPED, Event.RAISE): Mode.RAISING,
-    (Mode.CLAMPED, Event.LOWER): Mode.LOWERING,
-    (Mode.CLAMPED, Event.RELEASE): Mode.UNCLAMPED,
-    (Mode.CLAMPED, Event.STOP): Mode.CLAMPED,
-    (Mode.RAISING, Event.END_OF_STROKE): Mode.CLAMPED,
-    (Mode.RAISING, Event.HOLD_RELEASED): Mode.CLAMPED,
-    (Mode.LOWERING, Event.AT_HOME): Mode.CLAMPED,
-    (Mode.LOWERING, Event.HOLD_RELEASED): Mode.CLAMPED,
-    **{(m, Event.STOP): m for m in LATCHED},
-    **{(m, Event.RESET_CLAMPED): Mode.CLAMPING for m in LATCHED},
-    **{(m, Event.RESET_RELEASED): Mode.UNCLAMPED for m in LATCHED},
+#: effect in that mode (for a command: it is refused, with the reason from :func:`_absent_reason`).
+TRANSITIONS: dict[tuple[Mode, Event], Rule] = {
+    # safety and automatic events
+    **_rows(POWERED, Event.POWER_LOST, Mode.POWER_OFF),
+    (Mode.POWER_OFF, Event.POWER_ON): Rule(Mode.POWER_RESTORED),
+    **_rows(POWERED, Event.ESTOP, Mode.ESTOP),
+    **_rows(WORKING, Event.FAULT, Mode.FAULT),
+    (Mode.CLAMPING, Event.CONFIRMED): Rule(Mode.CLAMPED),
+    (Mode.RAISING, Event.AT_TOP): Rule(Mode.CLAMPED),
+    (Mode.RAISING, Event.HOLD_RELEASED): Rule(Mode.CLAMPED),
+    (Mode.LOWERING, Event.AT_HOME): Rule(Mode.CLAMPED),
+    (Mode.LOWERING, Event.HOLD_RELEASED): Rule(Mode.CLAMPED),
+    (Mode.RELEASING, Event.RELEASE_DONE): Rule(Mode.UNCLAMPED),
+    # operator commands
+    (Mode.UNCLAMPED, Event.CLAMP): Rule(Mode.CLAMPING, (Guard.CLAMPS_OPEN,)),
+    (Mode.HELD, Event.CLAMP): Rule(Mode.CLAMPING),  # the clamps may already touch: no proof of open
+    (Mode.RELEASING, Event.CLAMP): Rule(Mode.CLAMPING),
+    (Mode.CLAMPING, Event.CLAMP): Rule(Mode.CLAMPING),
+    (Mode.CLAMPED, Event.CLAMP): Rule(Mode.CLAMPED),
+    (Mode.CLAMPED, Event.RAISE): Rule(Mode.RAISING, (Guard.CLAMPS_CONFIRMED, Guard.NOT_TOP)),
+    (Mode.CLAMPED, Event.LOWER): Rule(Mode.LOWERING, (Guard.CLAMPS_CONFIRMED, Guard.NOT_HOME)),
+    (Mode.CLAMPED, Event.RELEASE): Rule(Mode.RELEASING, (Guard.HOME_CONFIRMED,)),
+    (Mode.CLAMPING, Event.RELEASE): Rule(Mode.RELEASING, (Guard.HOME_CONFIRMED,)),
+    (Mode.HELD, Event.RELEASE): Rule(Mode.RELEASING, (Guard.HOME_CONFIRMED,)),
+    (Mode.RELEASING, Event.RELEASE): Rule(Mode.RELEASING),
+    (Mode.UNCLAMPED, Event.RELEASE): Rule(Mode.UNCLAMPED),
+    (Mode.CLAMPING, Event.STOP): Rule(Mode.HELD),  # stop halts the clamp travel too
+    (Mode.RELEASING, Event.STOP): Rule(Mode.HELD),
+    **_rows((Mode.UNCLAMPED, Mode.CLAMPED, Mode.HELD, *LATCHED), Event.STOP),
+    **_rows(LATCHED, Event.RESET_HELD, Mode.HELD, Guard.ESTOP_RELEASED),
+    **_rows(LATCHED, Event.RESET_RELEASED, Mode.UNCLAMPED, Guard.ESTOP_RELEASED),
+}
+
+#: The fault monitors in priority order, with the modes each watches.
+MONITORS: dict[Monitor, frozenset[Mode]] = {
+    Monitor.MADE_WHILE_RELEASED: frozenset({Mode.UNCLAMPED}),
+    Monitor.MADE_TOO_SOON: frozenset({Mode.CLAMPING}),
+    Monitor.CONFIRMATION_LOST: CONFIRMED,
+    Monitor.CLAMP_DISCREPANCY: WORKING,
+    Monitor.HOME_DISCREPANCY: WORKING,
+    Monitor.STALL: MOTION,
+    Monitor.CLAMP_WATCHDOG: frozenset({Mode.CLAMPING}),
+    Monitor.LOWER_WATCHDOG: frozenset({Mode.LOWERING}),
+    Monitor.RELEASE_WATCHDOG: frozenset({Mode.RELEASING}),
+}
+
+#: The automatic (non-fault) events each mode watches for, in priority order.
+AUTOMATIC: dict[Mode, tuple[Event, ...]] = {
+    Mode.CLAMPING: (Event.CONFIRMED,),
+    Mode.RAISING: (Event.AT_TOP, Event.HOLD_RELEASED),
+    Mode.LOWERING: (Event.AT_HOME, Event.HOLD_RELEASED),
+    Mode.RELEASING: (Event.RELEASE_DONE,),
 }
 
 _COMMAND_EVENTS = {
@@ -121,42 +257,119 @@ _COMMAND_EVENTS = {
     Command.LOWER: Event.LOWER,
     Command.STOP: Event.STOP,
 }
+_RESETS = (Event.RESET_HELD, Event.RESET_RELEASED)
 
 
 class TransitionTableError(Exception):
-    """The declared transition table breaks one of the structural safety rules (a programming error)."""
+    """A declared table breaks one of the safety rules (a programming error)."""
 
 
-def validate_table(table: Mapping[tuple[Mode, Event], Mode]) -> None:
-    """Check the structural rules of a transition table; raise :class:`TransitionTableError` naming the rule."""
-    for (mode, event), target in table.items():
-        if not (isinstance(mode, Mode) and isinstance(event, Event) and isinstance(target, Mode)):
-            raise TransitionTableError(f"entry {(mode, event)!r} -> {target!r}: mode, event and target must be enums")
+def _check_coils(coils: Mapping[Mode, Coils]) -> None:
+    for mode in Mode:
+        if mode not in coils:
+            raise TransitionTableError(f"{mode.value}: no coils declared")
+    for mode, c in coils.items():
+        if c.y1 and c.yn1:
+            raise TransitionTableError(f"{mode.value}: Y1 and YN1 together")
+        if c.y2 and c.yn2:
+            raise TransitionTableError(f"{mode.value}: Y2 and YN2 together")
+        if c.y1 and mode is not Mode.RAISING or c.yn1 and mode is not Mode.LOWERING:
+            raise TransitionTableError(f"{mode.value}: a motion valve outside RAISING/LOWERING")
+        if c.yn2 and mode is not Mode.RELEASING:
+            raise TransitionTableError(f"{mode.value}: the release valve YN2 outside RELEASING")
+        if (c.y1 or c.yn1) and not c.y2:
+            raise TransitionTableError(f"{mode.value}: motion without Y2 holding the clamps")
+        if c.pump != (c.y1 or c.yn1 or c.y2 or c.yn2):
+            raise TransitionTableError(f"{mode.value}: the pump runs exactly when a valve needs it")
+        if mode in STOPPED | {Mode.HELD, Mode.UNCLAMPED} and c.any:
+            raise TransitionTableError(f"{mode.value}: a stopped or waiting mode drives nothing")
+
+
+def _check_rows(table: Mapping[tuple[Mode, Event], Rule]) -> None:
+    for (mode, event), rule in table.items():
+        if not (isinstance(mode, Mode) and isinstance(event, Event) and isinstance(rule, Rule)):
+            raise TransitionTableError(f"entry {(mode, event)!r} -> {rule!r}: mode, event and rule must be declared types")
     for mode in POWERED:
-        if table.get((mode, Event.POWER_LOST)) is not Mode.POWER_OFF:
+        if getattr(table.get((mode, Event.POWER_LOST)), "target", None) is not Mode.POWER_OFF:
             raise TransitionTableError(f"{mode.value}: power loss must lead to POWER_OFF")
-        if table.get((mode, Event.ESTOP)) is not Mode.ESTOP:
+        if getattr(table.get((mode, Event.ESTOP)), "target", None) is not Mode.ESTOP:
             raise TransitionTableError(f"{mode.value}: E-stop must lead to ESTOP")
-    for (mode, event), target in table.items():
-        if target in MOTION and target is not mode and (mode, event) not in (
-            (Mode.CLAMPED, Event.RAISE), (Mode.CLAMPED, Event.LOWER)
-        ):
-            raise TransitionTableError(
-                f"{mode.value} --{event.value}--> {target.value}: motion may start only from CLAMPED on its command"
-            )
-        if mode in LATCHED and target is not mode and event not in (
-            Event.RESET_CLAMPED, Event.RESET_RELEASED, Event.POWER_LOST, Event.ESTOP
-        ):
-            raise TransitionTableError(f"{mode.value} --{event.value}--> {target.value}: a latched mode is left only by reset")
-        if target is Mode.UNCLAMPED and mode is not Mode.UNCLAMPED and event not in (Event.RELEASE, Event.RESET_RELEASED):
-            raise TransitionTableError(f"{mode.value} --{event.value}--> UNCLAMPED: clamps release only on a release command")
+    for mode in WORKING:
+        if getattr(table.get((mode, Event.FAULT)), "target", None) is not Mode.FAULT:
+            raise TransitionTableError(f"{mode.value}: a fault must lead to FAULT")
+    need = {Mode.RAISING: (Event.RAISE, {Guard.CLAMPS_CONFIRMED, Guard.NOT_TOP}),
+            Mode.LOWERING: (Event.LOWER, {Guard.CLAMPS_CONFIRMED, Guard.NOT_HOME})}
+    for (mode, event), rule in table.items():
+        arrow = f"{mode.value} --{event.value}--> {rule.target.value}"
+        if rule.target is mode:
+            continue
+        if rule.target in MOTION:
+            command, guards = need[rule.target]
+            if mode is not Mode.CLAMPED or event is not command:
+                raise TransitionTableError(f"{arrow}: motion may start only from CLAMPED on its command")
+            if not guards <= set(rule.guards):
+                missing = ", ".join(sorted(g.value for g in guards - set(rule.guards)))
+                raise TransitionTableError(f"{arrow}: motion needs the guards {missing}")
+        if mode in LATCHED and event not in (*_RESETS, Event.POWER_LOST, Event.ESTOP):
+            raise TransitionTableError(f"{arrow}: a latched mode is left only by reset")
+        if event in _RESETS and (rule.target not in (Mode.HELD, Mode.UNCLAMPED)
+                                 or Guard.ESTOP_RELEASED not in rule.guards):
+            raise TransitionTableError(f"{arrow}: a reset leads only to HELD or UNCLAMPED, with the E-stop released")
+        if rule.target is Mode.RELEASING:
+            if event is not Event.RELEASE:
+                raise TransitionTableError(f"{arrow}: a release starts only on its command")
+            if Guard.HOME_CONFIRMED not in rule.guards:
+                raise TransitionTableError(f"{arrow}: a release needs the guard home_confirmed")
+        if rule.target is Mode.UNCLAMPED and not (mode is Mode.RELEASING and event is Event.RELEASE_DONE) \
+                and event is not Event.RESET_RELEASED:
+            raise TransitionTableError(f"{arrow}: clamps count as released only after a completed release")
+        if rule.target is Mode.CLAMPING and mode is Mode.UNCLAMPED and Guard.CLAMPS_OPEN not in rule.guards:
+            raise TransitionTableError(f"{arrow}: clamping from open clamps needs the guard clamps_open")
+
+
+def _check_monitors(monitors: Mapping[Monitor, frozenset[Mode]], automatic: Mapping[Mode, tuple[Event, ...]],
+                    table: Mapping[tuple[Mode, Event], Rule]) -> None:
+    required = {
+        Monitor.CONFIRMATION_LOST: CONFIRMED,
+        Monitor.STALL: MOTION,
+        Monitor.CLAMP_DISCREPANCY: WORKING,
+        Monitor.HOME_DISCREPANCY: WORKING,
+        Monitor.MADE_WHILE_RELEASED: frozenset({Mode.UNCLAMPED}),
+        Monitor.MADE_TOO_SOON: frozenset({Mode.CLAMPING}),
+        Monitor.CLAMP_WATCHDOG: frozenset({Mode.CLAMPING}),
+        Monitor.LOWER_WATCHDOG: frozenset({Mode.LOWERING}),
+        Monitor.RELEASE_WATCHDOG: frozenset({Mode.RELEASING}),
+    }
+    for monitor, modes in required.items():
+        missing = modes - monitors.get(monitor, frozenset())
+        if missing:
+            raise TransitionTableError(f"monitor {monitor.value} must watch {', '.join(sorted(m.value for m in missing))}")
+    for monitor, modes in monitors.items():
+        if not modes <= WORKING:
+            raise TransitionTableError(f"monitor {monitor.value} watches outside the working modes")
+    for mode in MOTION:
+        if Event.HOLD_RELEASED not in automatic.get(mode, ()):
+            raise TransitionTableError(f"{mode.value}: motion is hold-to-run (HOLD_RELEASED must end it)")
+    for mode, events in automatic.items():
+        for event in events:
+            if (mode, event) not in table:
+                raise TransitionTableError(f"{mode.value}: automatic event {event.value} has no row")
+
+
+def validate_table(table: Mapping[tuple[Mode, Event], Rule], coils: Mapping[Mode, Coils] = COILS,
+                   monitors: Mapping[Monitor, frozenset[Mode]] = MONITORS,
+                   automatic: Mapping[Mode, tuple[Event, ...]] = AUTOMATIC) -> None:
+    """Check the declared tables against the safety rules; raise :class:`TransitionTableError` naming the rule."""
+    _check_coils(coils)
+    _check_rows(table)
+    _check_monitors(monitors, automatic, table)
     reached, frontier = {Mode.POWER_OFF}, [Mode.POWER_OFF]
     while frontier:
         here = frontier.pop()
-        for (mode, _), target in table.items():
-            if mode is here and target not in reached:
-                reached.add(target)
-                frontier.append(target)
+        for (mode, _), rule in table.items():
+            if mode is here and rule.target not in reached:
+                reached.add(rule.target)
+                frontier.append(rule.target)
     missing = [m.value for m in Mode if m not in reached]
     if missing:
         raise TransitionTableError(f"modes unreachable from POWER_OFF: {', '.join(missing)}")
@@ -167,240 +380,426 @@ validate_table(TRANSITIONS)
 
 @dataclass(frozen=True)
 class InterlockConfig:
-    """Timing of the interlock, s. ``full_lower_s`` is the nominal full-stroke lowering time."""
+    """Timing (integer ns) and thresholds of the interlock, derived from :class:`LiftParams`."""
 
-    b2_on_delay_s: float
-    raise_a1_timeout_s: float
-    lower_timeout_s: float
-    full_lower_s: float
-    raise_to_lower_ratio: float  # lowering time per unit of raising time (A_annulus / A_piston)
-    home_tolerance_s: float
+    confirm_delay_ns: int
+    clamp_discrepancy_ns: int
+    home_discrepancy_ns: int
+    clamp_stroke_min_ns: int
+    clamp_timeout_ns: int
+    release_time_ns: int
+    release_timeout_ns: int
+    lower_timeout_ns: int
+    stall_time_ns: int
+    stall_min_travel_m: float
+    x1_home_m: float  # X1 at or below: home (A1's switch point plus the transducer's tolerance)
+    x1_below_m: float  # X1 below: clearly below A1's switch point
+    top_m: float
+    b2_set_pa: float
+    b2_reset_pa: float
+    p2_tolerance_pa: float
 
     @classmethod
-    def from_params(cls, params: LiftParams) -> "InterlockConfig":
+    def from_params(cls, p: LiftParams) -> "InterlockConfig":
         return cls(
-            b2_on_delay_s=params.b2_on_delay_s,
-            raise_a1_timeout_s=params.raise_a1_timeout_s,
-            lower_timeout_s=params.lower_timeout_factor * params.nominal_lower_s,
-            full_lower_s=params.nominal_lower_s,
-            raise_to_lower_ratio=params.nominal_lower_s / params.nominal_raise_s,
-            home_tolerance_s=params.home_tolerance_s,
+            confirm_delay_ns=seconds_to_ns(p.b2_on_delay_s),
+            clamp_discrepancy_ns=seconds_to_ns(p.clamp_discrepancy_s),
+            home_discrepancy_ns=seconds_to_ns(p.home_discrepancy_s),
+            clamp_stroke_min_ns=seconds_to_ns(p.clamp_stroke_s),
+            clamp_timeout_ns=seconds_to_ns(p.clamp_timeout_factor * (p.clamp_stroke_s + p.clamp_build_s
+                                                                      + p.b2_on_delay_s)),
+            release_time_ns=seconds_to_ns(p.release_stroke_s),
+            release_timeout_ns=seconds_to_ns(p.clamp_timeout_factor * (p.release_stroke_s + p.clamp_vent_s)),
+            lower_timeout_ns=seconds_to_ns(p.lower_timeout_factor * p.nominal_lower_s),
+            stall_time_ns=seconds_to_ns(p.stall_time_s),
+            stall_min_travel_m=p.stall_min_travel_m,
+            x1_home_m=p.a1_made_below_m + p.x1_tolerance_m,
+            x1_below_m=p.a1_made_below_m - p.x1_tolerance_m,
+            top_m=p.stroke_m - p.top_band_m,
+            b2_set_pa=p.b2_set_pa,
+            b2_reset_pa=p.b2_reset_pa,
+            p2_tolerance_pa=p.p2_tolerance_pa,
         )
+
+    def mode_timer_cap_ns(self, mode: Mode) -> int:
+        """The longest time in ``mode`` that matters (timers saturate there, so the state stays finite); 0: not timed."""
+        return {Mode.CLAMPING: self.clamp_timeout_ns, Mode.RELEASING: self.release_timeout_ns,
+                Mode.LOWERING: self.lower_timeout_ns}.get(mode, 0)
 
 
 @dataclass(frozen=True)
 class InterlockState:
-    """The PLC's memory. ``clamp_request`` and ``height_s`` are retentive (survive power loss).
-
-    ``height_s`` is never reset from A1: it only falls by lowering, so it stays at or above the
-    true height (in lowering seconds) whenever the cylinder moved no faster than nominal.
-    """
+    """The PLC's memory. ``clamp_request``, ``fault`` and the channel error latches are retentive (survive power
+    loss)."""
 
     mode: Mode = Mode.UNCLAMPED  # as commissioned: powered, at home, clamps open
-    clamp_request: bool = False
-    b2_made_s: float = 0.0  # how long raw B2 has been made, capped at the on-delay
-    motion_s: float = 0.0  # time since the current raise/lower started, capped at the watchdog limit
-    height_s: float = 0.0  # estimated nominal lowering time left to home, s
+    clamp_request: bool = False  # clamping was commanded and no release has completed since
     fault: str | None = None
+    fault_monitor: Monitor | None = None  # the monitor that latched ``fault``
+    stroke_check: bool = False  # CLAMPING from open clamps: B2 may not make before the shortest stroke
+    p2_made: bool = False  # the logic's comparator on P2, with B2's set and reset points
+    confirm_ns: int = 0  # how long both clamp channels have been made, capped at the on-delay
+    clamp_disc_ns: int = 0  # how long B2 and P2 have disagreed, capped at the discrepancy time
+    clamp_error: bool = False  # clamp discrepancy latched; clears once both channels read open
+    clamp_ack: bool = False  # ... and a reset has acknowledged it (the monitor trips once per error)
+    home_disc_ns: int = 0  # how long A1 and X1 have disagreed about home, capped likewise
+    home_error: bool = False  # home discrepancy latched; clears once both channels read not-home
+    home_ack: bool = False
+    mode_ns: int = 0  # time in the current mode, for the modes with a watchdog (capped)
+    stall_ref_m: float = 0.0  # X1 at the last measured progress of the current motion
+    stall_ns: int = 0  # time since that progress, capped at the stall time
 
 
 @dataclass(frozen=True)
 class Inputs:
-    """One scan's inputs: the operator command, the E-stop button, the switches, and control power."""
+    """One scan's inputs: operator command, E-stop button, switches, transducers and control power."""
 
     command: Command = Command.NONE
     estop: bool = False
     b2: bool = False
     a1: bool = True
+    x1_m: float = 0.0
+    p2_pa: float = 0.0
     powered: bool = True
 
 
 @dataclass(frozen=True)
 class Outputs:
+    """The coils decided in a scan, plus what the logic concluded (for records and diagnostics)."""
+
     y1: bool = False
     yn1: bool = False
     y2: bool = False
-    b2_debounced: bool = False
-    home: bool = False
+    yn2: bool = False
+    pump: bool = False
+    confirmed: bool = False  # clamps confirmed by both channels
+    home: bool = False  # home confirmed by both channels
     refused: str | None = None
+
+    @classmethod
+    def of(cls, coils: Coils, *, confirmed: bool = False, home: bool = False, refused: str | None = None) -> "Outputs":
+        return cls(coils.y1, coils.yn1, coils.y2, coils.yn2, coils.pump, confirmed, home, refused)
 
 
 @dataclass(frozen=True)
-class _Signals:
-    """Derived signals of one scan, shared by the guards and the events."""
+class Signals:
+    """What the logic derives from one scan's inputs and its memory (timers already advanced by the scan)."""
 
-    b2_debounced: bool
-    home: bool
-    at_end: bool
     estop: bool
+    b2: bool
+    p2_pa: float
+    p2_made: bool
+    clamps_made: bool
+    clamps_open: bool
+    confirm_ns: int
+    confirmed: bool
+    clamp_disc_ns: int
+    clamp_error: bool
+    clamp_ack: bool
+    a1: bool
+    x1_m: float
+    x1_home: bool
+    x1_top: bool
+    home_disc_ns: int
+    home_error: bool
+    home_ack: bool
+    home_confirmed: bool
+    home_both: bool  # A1 and X1 both read home (the error latch aside): lowering stops here
+    mode_ns: int
+    stall_ref_m: float
+    stall_ns: int
 
 
-def _hold_reason(mode: Mode, state: InterlockState) -> str | None:
+def _signals(state: InterlockState, inputs: Inputs, dt_ns: int, cfg: InterlockConfig) -> Signals:
+    b2, p2 = inputs.b2, inputs.p2_pa
+    p2_made = True if p2 >= cfg.b2_set_pa else False if p2 <= cfg.b2_reset_pa else state.p2_made
+    made = b2 and p2_made
+    confirm_ns = min(cfg.confirm_delay_ns, state.confirm_ns + dt_ns) if made else 0
+    # The channels disagree when one is clearly on the other side of B2's switch points (P2's tolerance aside).
+    clamp_disagree = p2 < cfg.b2_reset_pa - cfg.p2_tolerance_pa if b2 else p2 > cfg.b2_set_pa + cfg.p2_tolerance_pa
+    clamp_disc = min(cfg.clamp_discrepancy_ns, state.clamp_disc_ns + dt_ns) if clamp_disagree else 0
+    # SF_Equivalent: an error latches on a discrepancy and clears only with both channels in their safe
+    # state (clamps: both open; home: both not-home); only then can both count as made again.
+    clamp_error = (state.clamp_error or clamp_disc >= cfg.clamp_discrepancy_ns) and (b2 or p2_made)
+    a1, x1 = inputs.a1, inputs.x1_m
+    x1_home = x1 <= cfg.x1_home_m
+    # Compared at A1's own switch point, with the transducer's tolerance as a dead band on both sides.
+    home_disagree = not x1_home if a1 else x1 < cfg.x1_below_m
+    home_disc = min(cfg.home_discrepancy_ns, state.home_disc_ns + dt_ns) if home_disagree else 0
+    home_error = (state.home_error or home_disc >= cfg.home_discrepancy_ns) and (a1 or x1_home)
+    cap = cfg.mode_timer_cap_ns(state.mode)
+    mode_ns = min(cap, state.mode_ns + dt_ns) if cap else 0
+    stall_ref, stall_ns = 0.0, 0
+    if state.mode in MOTION:
+        progress = x1 - state.stall_ref_m if state.mode is Mode.RAISING else state.stall_ref_m - x1
+        if progress >= cfg.stall_min_travel_m:
+            stall_ref, stall_ns = x1, 0
+        else:
+            stall_ref, stall_ns = state.stall_ref_m, min(cfg.stall_time_ns, state.stall_ns + dt_ns)
+    return Signals(
+        estop=inputs.estop or inputs.command is Command.ESTOP,
+        b2=b2, p2_pa=p2, p2_made=p2_made, clamps_made=made, clamps_open=not b2 and not p2_made,
+        confirm_ns=confirm_ns, confirmed=made and confirm_ns >= cfg.confirm_delay_ns and not clamp_error,
+        clamp_disc_ns=clamp_disc, clamp_error=clamp_error, clamp_ack=state.clamp_ack and clamp_error,
+        a1=a1, x1_m=x1, x1_home=x1_home, x1_top=x1 >= cfg.top_m, home_disc_ns=home_disc, home_error=home_error,
+        home_ack=state.home_ack and home_error,
+        home_confirmed=a1 and x1_home and not home_error, home_both=a1 and x1_home,
+        mode_ns=mode_ns, stall_ref_m=stall_ref, stall_ns=stall_ns,
+    )
+
+
+# --- reasons ----------------------------------------------------------------------------------------------
+def _s(ns: int) -> str:
+    return f"{ns / NS_PER_S:.2f} s"
+
+
+def _clamp_detail(sig: Signals) -> str:
+    if sig.clamp_error:
+        return "clamp channels disagreed; both must read open before they count again"
+    if not sig.b2:
+        return "B2 open"
+    if not sig.p2_made:
+        return f"P2 reads {sig.p2_pa / 1e6:.2f} MPa"
+    return "debouncing"
+
+
+def _verb(mode: Mode) -> str:
+    return {Mode.RAISING: "raising", Mode.LOWERING: "lowering"}.get(mode, "holding")
+
+
+def _monitor_reason(monitor: Monitor, mode: Mode, state: InterlockState, sig: Signals, cfg: InterlockConfig
+                    ) -> str | None:
+    """The fault text if ``monitor`` trips in this scan, else None."""
+    if monitor is Monitor.MADE_WHILE_RELEASED:
+        if sig.b2:
+            return "B2 made while clamps released (switch stuck closed?)"
+        if sig.p2_made:
+            return f"P2 reads {sig.p2_pa / 1e6:.2f} MPa while clamps released (transducer fault?)"
+    elif monitor is Monitor.MADE_TOO_SOON:
+        if state.stroke_check and (sig.b2 or sig.p2_made) and sig.mode_ns < cfg.clamp_stroke_min_ns:
+            which = "B2" if sig.b2 else "P2"
+            return (f"{which} made {_s(sig.mode_ns)} after clamping began, sooner than the shortest clamp stroke "
+                    f"{_s(cfg.clamp_stroke_min_ns)}")
+    elif monitor is Monitor.CONFIRMATION_LOST:
+        if not sig.confirmed:
+            return f"clamp confirmation lost while {_verb(mode)} ({_clamp_detail(sig)})"
+    elif monitor is Monitor.CLAMP_DISCREPANCY:
+        if sig.clamp_error and not sig.clamp_ack:
+            return (f"clamp channels disagree: B2 {'made' if sig.b2 else 'open'}, P2 {sig.p2_pa / 1e6:.2f} MPa, "
+                    f"for {_s(cfg.clamp_discrepancy_ns)} or longer")
+    elif monitor is Monitor.HOME_DISCREPANCY:
+        if sig.home_error and not sig.home_ack:
+            return (f"home channels disagree: A1 {'made' if sig.a1 else 'open'}, transducer {sig.x1_m:.3f} m, "
+                    f"for {_s(cfg.home_discrepancy_ns)} or longer")
+    elif monitor is Monitor.STALL:
+        if sig.stall_ns >= cfg.stall_time_ns:
+            return (f"stall: less than {cfg.stall_min_travel_m * 1e3:g} mm of measured motion in "
+                    f"{_s(sig.stall_ns)} while {_verb(mode)} (transducer {sig.x1_m:.3f} m)")
+    elif monitor is Monitor.CLAMP_WATCHDOG:
+        if sig.mode_ns >= cfg.clamp_timeout_ns:
+            return f"clamp watchdog: clamps not confirmed within {_s(cfg.clamp_timeout_ns)} ({_clamp_detail(sig)})"
+    elif monitor is Monitor.LOWER_WATCHDOG:
+        if sig.mode_ns >= cfg.lower_timeout_ns:
+            return f"lower watchdog: home not reached within {_s(cfg.lower_timeout_ns)}"
+    elif monitor is Monitor.RELEASE_WATCHDOG:
+        if sig.mode_ns >= cfg.release_timeout_ns and not sig.clamps_open:
+            return (f"release watchdog: {'B2' if sig.b2 else 'P2'} still made {_s(cfg.release_timeout_ns)} after "
+                    "the release began")
+    return None
+
+
+def _automatic(event: Event, mode: Mode, state: InterlockState, inputs: Inputs, sig: Signals,
+               cfg: InterlockConfig) -> bool:
+    if event is Event.CONFIRMED:
+        return sig.confirmed and (not state.stroke_check or sig.mode_ns >= cfg.clamp_stroke_min_ns)
+    if event is Event.AT_TOP:
+        return sig.x1_top
+    if event is Event.AT_HOME:
+        return sig.home_both
+    if event is Event.HOLD_RELEASED:
+        return inputs.command is not (Command.RAISE if mode is Mode.RAISING else Command.LOWER)
+    if event is Event.RELEASE_DONE:
+        return sig.mode_ns >= cfg.release_time_ns and sig.clamps_open
+    raise AssertionError(f"{event} is not an automatic event")  # programming error
+
+
+def _hold_reason(mode: Mode, state: InterlockState) -> str:
     if mode is Mode.ESTOP:
         return "E-stop active; reset required"
     if mode is Mode.FAULT:
         return f"fault latched ({state.fault}); reset required"
-    if mode is Mode.POWER_RESTORED:
-        return "power returned; reset required"
-    return None
+    return "power returned; reset required"
 
 
-def _not_home_reason(inputs: Inputs, state: InterlockState) -> str:
-    if not inputs.a1:
-        return "lift not at home (A1 open)"
-    return f"lift not at home (A1 made but {state.height_s:.2f} s of lowering expected)"
+def _guard_holds(guard: Guard, sig: Signals) -> bool:
+    return {
+        Guard.CLAMPS_OPEN: sig.clamps_open,
+        Guard.CLAMPS_CONFIRMED: sig.confirmed,
+        Guard.HOME_CONFIRMED: sig.home_confirmed,
+        Guard.NOT_HOME: not sig.home_both,
+        Guard.NOT_TOP: not sig.x1_top,
+        Guard.ESTOP_RELEASED: not sig.estop,
+    }[guard]
 
 
-def refusal(mode: Mode, command: Command, state: InterlockState, inputs: Inputs, sig: _Signals) -> str | None:
-    """Why ``command`` is refused in ``mode``, or None if it is accepted. One source for step() and the node."""
+def _guard_reason(guard: Guard, sig: Signals) -> str:
+    if guard is Guard.CLAMPS_OPEN:
+        if sig.b2:
+            return "B2 made while clamps released (switch stuck closed?)"
+        return f"P2 reads {sig.p2_pa / 1e6:.2f} MPa while clamps released (transducer fault?)"
+    if guard is Guard.CLAMPS_CONFIRMED:
+        return f"clamps not confirmed ({_clamp_detail(sig)})"
+    if guard is Guard.HOME_CONFIRMED:
+        if not sig.a1:
+            return "lift not at home (A1 open)"
+        if not sig.x1_home:
+            return f"lift not at home (transducer reads {sig.x1_m:.3f} m)"
+        return "lift not at home (home channels disagreed; both must read not-home before home counts again)"
+    if guard is Guard.NOT_HOME:
+        return f"already at home (A1 made, transducer reads {sig.x1_m:.3f} m)"
+    if guard is Guard.NOT_TOP:
+        return f"at end of stroke (transducer reads {sig.x1_m:.3f} m)"
+    return "E-stop still pressed"
+
+
+def _absent_reason(mode: Mode, command: Command, state: InterlockState, sig: Signals) -> str:
     name = command.value
-    if command in (Command.NONE, Command.STOP, Command.ESTOP):
-        return None
-    held = _hold_reason(mode, state)
+    if mode in LATCHED:
+        return f"{name} refused: {_hold_reason(mode, state)}"
     if command is Command.RESET:
-        if held is None:
-            return "reset refused: nothing to reset"
-        if inputs.estop:
-            return "reset refused: E-stop still pressed"
-        return None
-    if held is not None:
-        return f"{name} refused: {held}"
-    if command is Command.CLAMP:
-        if mode is Mode.UNCLAMPED and inputs.b2:
-            return "clamp refused: B2 made while clamps released (switch stuck closed?)"
-        return None
-    if command is Command.RELEASE:
-        return None if sig.home else f"release refused: {_not_home_reason(inputs, state)}"
-    # raise / lower
-    if mode is Mode.UNCLAMPED:
-        return f"{name} refused: clamps not confirmed (clamps released)"
-    if mode is Mode.CLAMPING or not sig.b2_debounced:
-        return f"{name} refused: clamps not confirmed ({'B2 debouncing' if inputs.b2 else 'B2 open'})"
-    if command is Command.RAISE and sig.at_end:
-        return "raise refused: at end of stroke"
-    if command is Command.LOWER and sig.home:
-        return "lower refused: already at home (A1 made)"
-    return None
-
-
-def _signals(state: InterlockState, inputs: Inputs, config: InterlockConfig) -> _Signals:
-    return _Signals(
-        b2_debounced=inputs.b2 and state.b2_made_s >= config.b2_on_delay_s - _EPS,
-        home=inputs.a1 and state.height_s <= config.home_tolerance_s + _EPS,
-        at_end=state.height_s >= config.full_lower_s - _EPS,
-        estop=inputs.estop or inputs.command is Command.ESTOP,
-    )
-
-
-def _safety_event(mode: Mode, state: InterlockState, inputs: Inputs, sig: _Signals, config: InterlockConfig
-                  ) -> tuple[Event | None, str | None]:
-    """The highest-priority automatic event of this scan and, for a fault, its reason."""
-    if sig.estop:
-        return Event.ESTOP, None
+        return "reset refused: nothing to reset"
     if mode in MOTION:
-        verb = "raising" if mode is Mode.RAISING else "lowering"
-        if not sig.b2_debounced:
-            return Event.FAULT, f"B2 lost while {verb}"
-        if mode is Mode.RAISING and inputs.a1 and state.motion_s >= config.raise_a1_timeout_s - _EPS:
-            return Event.FAULT, f"raise watchdog: A1 still made {config.raise_a1_timeout_s:.1f} s after raise started"
-        if mode is Mode.LOWERING and state.motion_s >= config.lower_timeout_s - _EPS:
-            return Event.FAULT, f"lower watchdog: home not reached within {config.lower_timeout_s:.1f} s"
-        if mode is Mode.RAISING and sig.at_end:
-            return Event.END_OF_STROKE, None
-        if mode is Mode.LOWERING and sig.home:
-            return Event.AT_HOME, None
-        held = Command.RAISE if mode is Mode.RAISING else Command.LOWER
-        return (None, None) if inputs.command is held else (Event.HOLD_RELEASED, None)
-    if mode is Mode.CLAMPING and sig.b2_debounced:
-        return Event.B2_CONFIRMED, None
-    if mode is Mode.CLAMPED and not sig.b2_debounced:
-        return Event.B2_LOST, None
-    return None, None
+        return f"{name} refused: {_verb(mode)} in progress; stop first"
+    if command in (Command.RAISE, Command.LOWER):
+        if mode in (Mode.UNCLAMPED, Mode.RELEASING):
+            return f"{name} refused: clamps not confirmed (clamps released)"
+        if mode is Mode.HELD:
+            return f"{name} refused: clamps not confirmed (held after a stop or reset; clamp first)"
+        return f"{name} refused: clamps not confirmed ({_clamp_detail(sig)})"
+    return f"{name} refused: not possible in {mode.value}"
 
 
-def _command_event(mode: Mode, state: InterlockState, inputs: Inputs) -> Event | None:
-    if inputs.command is Command.RESET:
-        return Event.RESET_CLAMPED if state.clamp_request else Event.RESET_RELEASED
-    return _COMMAND_EVENTS.get(inputs.command)
+def _command_event(command: Command, state: InterlockState) -> Event | None:
+    if command is Command.RESET:
+        return Event.RESET_HELD if state.clamp_request else Event.RESET_RELEASED
+    return _COMMAND_EVENTS.get(command)
 
 
-def _safety_overrides(out: Outputs, mode: Mode, state: InterlockState, sig: _Signals) -> Outputs:
-    """Applied last, whatever the table did: the rules no transition may break."""
-    y1, yn1, y2 = out.y1, out.yn1, out.y2
-    if sig.estop or mode in LATCHED or not sig.b2_debounced:
-        y1 = yn1 = False
-    if y1 and yn1:
-        y1 = yn1 = False
-    if state.clamp_request and not sig.home:
-        y2 = True
-    return replace(out, y1=y1, yn1=yn1, y2=y2)
+def _decide(mode: Mode, command: Command, state: InterlockState, sig: Signals) -> tuple[Event | None, str | None]:
+    """The event a command raises in ``mode`` if its row exists and its guards hold, else its refusal."""
+    event = _command_event(command, state)
+    if event is None:
+        return None, None
+    rule = TRANSITIONS.get((mode, event))
+    if rule is None:
+        return None, _absent_reason(mode, command, state, sig)
+    for guard in rule.guards:
+        if not _guard_holds(guard, sig):
+            return None, f"{command.value} refused: {_guard_reason(guard, sig)}"
+    return event, None
 
 
-def step(state: InterlockState, inputs: Inputs, dt: float, config: InterlockConfig) -> tuple[InterlockState, Outputs]:
-    """One PLC scan of ``dt`` s: read the inputs, take at most one safety event and one command, set the coils."""
+def _safety_event(mode: Mode, state: InterlockState, inputs: Inputs, sig: Signals, cfg: InterlockConfig
+                  ) -> tuple[Event | None, Monitor | None, str | None]:
+    """The highest-priority automatic event of this scan and, for a fault, its monitor and reason."""
+    if sig.estop:
+        return Event.ESTOP, None, None
+    for monitor, modes in MONITORS.items():
+        if mode in modes:
+            reason = _monitor_reason(monitor, mode, state, sig, cfg)
+            if reason is not None:
+                return Event.FAULT, monitor, reason
+    for event in AUTOMATIC.get(mode, ()):
+        if _automatic(event, mode, state, inputs, sig, cfg):
+            return event, None, None
+    return None, None, None
+
+
+_LATCHING = (Event.FAULT, Event.ESTOP, Event.POWER_ON)
+_ENDS_MOTION = (Event.HOLD_RELEASED, Event.AT_TOP, Event.AT_HOME)
+
+
+def step(state: InterlockState, inputs: Inputs, dt_ns: int, config: InterlockConfig
+         ) -> tuple[InterlockState, Outputs]:
+    """One PLC scan of ``dt_ns`` ns: read the inputs, take at most one automatic event and one command, set the coils."""
     if not inputs.powered:
         # The PLC is off: only the retentive memory survives, and every coil is dead.
-        off = TRANSITIONS.get((state.mode, Event.POWER_LOST), state.mode)
-        return InterlockState(mode=off, clamp_request=state.clamp_request, height_s=state.height_s), Outputs()
-    if state.mode is Mode.POWER_OFF:
-        mode = TRANSITIONS[(Mode.POWER_OFF, Event.POWER_ON)]
-        return replace(state, mode=mode), Outputs(y2=state.clamp_request)
-
-    b2_made_s = min(config.b2_on_delay_s, state.b2_made_s + dt) if inputs.b2 else 0.0
-    motion_s = min(config.lower_timeout_s, state.motion_s + dt) if state.mode in MOTION else 0.0
-    state = replace(state, b2_made_s=b2_made_s, motion_s=motion_s)
-    sig = _signals(state, inputs, config)
-
-    mode, fault, refused = state.mode, state.fault, None
-    event, reason = _safety_event(mode, state, inputs, sig, config)
+        rule = TRANSITIONS.get((state.mode, Event.POWER_LOST))
+        off = rule.target if rule is not None else state.mode
+        return InterlockState(mode=off, clamp_request=state.clamp_request, fault=state.fault,
+                              fault_monitor=state.fault_monitor, clamp_error=state.clamp_error, clamp_ack=state.clamp_ack,
+                              home_error=state.home_error, home_ack=state.home_ack), Outputs.of(COILS[off])
+    sig = _signals(state, inputs, dt_ns, config)
+    mode = state.mode
+    if mode is Mode.POWER_OFF:
+        event, monitor, reason = Event.POWER_ON, None, None
+    else:
+        event, monitor, reason = _safety_event(mode, state, inputs, sig, config)
     if event is not None:
-        mode = TRANSITIONS.get((mode, event), mode)
-        if event is Event.FAULT:
-            fault = reason
-    # A command that ended a motion (or was present when it ended) is not also executed.
-    if mode not in MOTION and event not in (Event.HOLD_RELEASED, Event.AT_HOME, Event.END_OF_STROKE):
-        refused = refusal(mode, inputs.command, replace(state, fault=fault), inputs, sig)
-        if refused is None and event is Event.FAULT and inputs.command is Command.RESET:
-            refused = "reset refused: fault latched in this scan; reset again"  # a reset acknowledges a seen fault
-        command_event = None if refused else _command_event(mode, state, inputs)
-        if command_event is not None:
-            target = TRANSITIONS.get((mode, command_event))
-            if target is None:
-                refused = f"{inputs.command.value} refused: not possible in {mode.value}"
-            else:
-                mode = target
-    clamp_request = state.clamp_request
-    if mode is Mode.CLAMPING and state.mode is Mode.UNCLAMPED:
-        clamp_request = True
-    if mode is Mode.UNCLAMPED:
-        clamp_request = False
-    if mode in (Mode.CLAMPING, Mode.UNCLAMPED) and state.mode in LATCHED:
-        fault = None  # reset acknowledged the fault
+        mode = TRANSITIONS[(mode, event)].target
+    fault, fault_monitor = (reason, monitor) if event is Event.FAULT else (state.fault, state.fault_monitor)
+    refused = None
+    accepted: Event | None = None
+    # A command that ended a motion (or was present when it ended) is not also executed; in a motion
+    # mode the only command is the one being held.
+    if mode not in MOTION and event not in _ENDS_MOTION:
+        if inputs.command is Command.RESET and event in _LATCHING:
+            refused = f"reset refused: {mode.value} latched in this scan; reset again"
+        else:
+            accepted, refused = _decide(mode, inputs.command, replace(state, fault=fault), sig)
+            if accepted is not None:
+                mode = TRANSITIONS[(mode, accepted)].target
+    clamp_request = (True if mode is Mode.CLAMPING else False if mode is Mode.UNCLAMPED else state.clamp_request)
+    if mode is Mode.CLAMPING:
+        stroke_check = state.stroke_check if state.mode is Mode.CLAMPING else state.mode is Mode.UNCLAMPED
+    else:
+        stroke_check = False
+    clamp_ack, home_ack = sig.clamp_ack, sig.home_ack
+    if accepted in _RESETS:
+        # The reset acknowledges the fault it clears, a channel error included; a channel error latched
+        # meanwhile (in a stop, or behind another fault) still trips its monitor once after the reset.
+        clamp_ack = clamp_ack or (sig.clamp_error and fault_monitor is Monitor.CLAMP_DISCREPANCY)
+        home_ack = home_ack or (sig.home_error and fault_monitor is Monitor.HOME_DISCREPANCY)
+        fault, fault_monitor = None, None
     if mode in MOTION and state.mode is not mode:
-        motion_s = 0.0
-    out = Outputs(
-        y1=mode is Mode.RAISING,
-        yn1=mode is Mode.LOWERING,
-        y2=clamp_request,
-        b2_debounced=sig.b2_debounced,
-        home=sig.home,
-        refused=refused,
+        stall_ref, stall_ns = sig.x1_m, 0
+    elif mode in MOTION:
+        stall_ref, stall_ns = sig.stall_ref_m, sig.stall_ns
+    else:
+        stall_ref, stall_ns = 0.0, 0
+    new_state = InterlockState(
+        mode=mode,
+        clamp_request=clamp_request,
+        fault=fault,
+        fault_monitor=fault_monitor,
+        stroke_check=stroke_check,
+        p2_made=sig.p2_made,
+        confirm_ns=sig.confirm_ns,
+        clamp_disc_ns=sig.clamp_disc_ns,
+        clamp_error=sig.clamp_error,
+        clamp_ack=clamp_ack,
+        home_disc_ns=sig.home_disc_ns,
+        home_error=sig.home_error,
+        home_ack=home_ack,
+        mode_ns=sig.mode_ns if mode is state.mode else 0,
+        stall_ref_m=stall_ref,
+        stall_ns=stall_ns,
     )
-    out = _safety_overrides(out, mode, state, sig)
-    clamp_request = clamp_request or out.y2
-    height_s = state.height_s
-    if out.y1:
-        height_s = min(config.full_lower_s, height_s + dt * config.raise_to_lower_ratio)
-    if out.yn1:
-        height_s = max(0.0, height_s - dt)
-    new_state = replace(state, mode=mode, clamp_request=clamp_request, motion_s=motion_s, height_s=height_s,
-                        fault=fault)
-    return new_state, out
+    return new_state, Outputs.of(COILS[mode], confirmed=sig.confirmed, home=sig.home_confirmed, refused=refused)
 
 
 def check_command(state: InterlockState, command: Command, inputs: Inputs, config: InterlockConfig) -> str | None:
-    """Why ``command`` would be refused now (None if it would be accepted), for answering a service call
-    before the next scan. Uses the same :func:`refusal` as :func:`step`."""
+    """Why ``command`` would be refused now (None if it would be accepted), to answer a service call before
+    the next scan. Uses the same rows, guards and reasons as :func:`step`."""
     if state.mode is Mode.POWER_OFF or not inputs.powered:
         return f"{command.value} refused: no control power"
-    return refusal(state.mode, command, state, replace(inputs, command=command), _signals(state, inputs, config))
+    sig = _signals(state, replace(inputs, command=command), 0, config)
+    if command in (Command.NONE, Command.STOP, Command.ESTOP):
+        return None
+    if state.mode in MOTION and command is (Command.RAISE if state.mode is Mode.RAISING else Command.LOWER):
+        return None  # a hold-to-run refresh
+    return _decide(state.mode, command, state, sig)[1]
+
+
+#: Callable type of :func:`step`, for the verification that runs it unchanged.
+StepFunction = Callable[[InterlockState, Inputs, int, InterlockConfig], tuple[InterlockState, Outputs]]

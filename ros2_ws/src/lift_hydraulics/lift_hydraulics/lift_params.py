@@ -8,10 +8,20 @@ The emulator, the scenario runner and the ROS node all build :class:`LiftParams`
     Traceback (most recent call last):
     ...
     youbot_core.errors.ConfigError: parameter 'b2_on_delay_s' = -0.1 is out of range: must be >= 0.0 and <= 2.0
+
+Every range is safe across its whole span on its own; where the safe value of one parameter
+depends on another (a discrepancy time against a travel speed, a switch point against the load),
+``__post_init__`` checks them together and the message names both::
+
+    >>> from_mapping(LiftParams, {"load_kg": 300.0})
+    Traceback (most recent call last):
+    ...
+    youbot_core.errors.ConfigError: parameters b2_reset_pa = 2800000.0, load_kg = 300.0: the clamps hold only 286 kg one scan after B2 opens (clamp_friction 0.8, 4 x 0.02 m clamps, scan_dt_s 0.01, clamp_leak_tau_s 5); B2 made must mean the load is held: lower load_kg or raise b2_reset_pa to at least 2932316 Pa
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from youbot_core.declared_params import param
@@ -29,9 +39,9 @@ class LiftParams:
     scan_source: str = param("clock", "what triggers a scan: 'clock' = one per /clock message, 'timer' = wall-rate timer",
                              choices=("clock", "timer"))
     # Main cylinder and its load (the as-built 100/50 x 500 mm cylinder)
-    load_kg: float = param(250.0, "mass on the platform (motorcycle plus platform), kg", ge=0.0, le=10000.0)
-    overload_kg: float = param(4000.0, "mass on the platform while the 'overload' fault is active, kg", gt=0.0,
-                               le=100000.0)
+    load_kg: float = param(250.0, "mass of the clamped workpiece (motorcycle plus platform), kg", ge=0.0, le=10000.0)
+    overload_kg: float = param(4000.0, "mass on the platform while the 'overload' fault is active (an extra load "
+                               "resting on the platform, not held by the clamps), kg", gt=0.0, le=100000.0)
     bore_m: float = param(design.MAIN_BORE_M, "main cylinder bore, m", gt=0.0, le=1.0)
     rod_m: float = param(design.MAIN_ROD_M, "main cylinder rod diameter, m", gt=0.0, le=1.0)
     stroke_m: float = param(0.5, "main cylinder stroke, m", gt=0.0, le=5.0)
@@ -40,37 +50,57 @@ class LiftParams:
                                     ge=0.0, le=10e6)
     supply_flow_m3_s: float = param(4e-4, "pump flow to the main cylinder, m^3/s", gt=0.0, le=0.01)
     relief_pressure_pa: float = param(4.5e6, "relief valve setting, Pa", gt=0.0, le=40e6)
-    check_valve_drift_m_s: float = param(1e-6, "downward creep of the held load past the pilot check valve, m/s",
-                                         ge=0.0, le=1e-3)
-    a1_made_below_m: float = param(0.001, "position at or below which limit switch A1 is made, m", gt=0.0, le=0.05)
-    # Clamp circuit (four 20/10 cylinders)
+    line_tau_s: float = param(0.05, "time constant of the main-line pressure build-up and decay, s", gt=0.0, le=0.5)
+    counterbalance_setting_pa: float = param(7.0e6, "counterbalance valve setting on the piston port, Pa", gt=0.0,
+                                             le=40e6)
+    counterbalance_pilot_ratio: float = param(3.0, "counterbalance valve pilot ratio, 1", ge=1.0, le=20.0)
+    check_valve_drift_m_s: float = param(1e-6, "downward creep of the held load past the closed counterbalance "
+                                         "valve, m/s", ge=0.0, le=1e-4)
+    # Sensors of the main cylinder: limit switch A1 and the stroke transducer (second, diverse home channel)
+    a1_made_below_m: float = param(0.001, "position at or below which limit switch A1 is made, m", gt=0.0, le=0.01)
+    x1_tolerance_m: float = param(0.0005, "accuracy of the stroke transducer X1: around A1's switch point the two "
+                                  "home channels may disagree by this much, m", gt=0.0, le=0.005)
+    top_band_m: float = param(0.005, "raising stops when X1 reads this close to the full stroke, m", gt=0.0, le=0.05)
+    release_safe_height_m: float = param(0.01, "highest platform position at which the workpiece rests on its "
+                                         "supports, so releasing the clamps is safe, m", gt=0.0, le=0.05)
+    # Clamp circuit (four 20/10 cylinders, valve Y2 clamp / YN2 release, pilot-operated checks)
     clamp_bore_m: float = param(design.CLAMP_BORE_M, "clamp cylinder bore, m", gt=0.0, le=0.5)
+    clamp_rod_m: float = param(design.CLAMP_ROD_M, "clamp cylinder rod diameter, m", gt=0.0, le=0.5)
     clamp_count: int = param(4, "number of clamp cylinders fed in parallel", ge=1, le=16)
+    clamp_friction: float = param(0.8, "friction coefficient of the clamp pads on the workpiece, 1", gt=0.0, le=1.5)
     clamp_travel_m: float = param(0.05, "clamp travel from open to contact with the workpiece, m", gt=0.0, le=1.0)
     clamp_flow_m3_s: float = param(0.4e-4, "pump flow to the clamp circuit, m^3/s", gt=0.0, le=0.01)
     clamp_supply_pressure_pa: float = param(design.P_CLAMP_PA, "clamp circuit pressure (reducing valve), Pa", gt=0.0,
                                             le=40e6)
     clamp_tau_s: float = param(0.1, "time constant of the clamp pressure build-up and release, s", gt=0.0, le=5.0)
-    clamp_hold_pressure_pa: float = param(1.0e6, "clamp pressure at which the clamps physically hold the load, Pa",
-                                          gt=0.0, le=40e6)
     clamp_leak_pressure_ratio: float = param(0.5, "fed clamp pressure / supply pressure with the 'clamp_leak' fault, 1",
                                              gt=0.0, lt=1.0)
-    clamp_leak_tau_s: float = param(5.0, "decay time constant of locked clamp pressure with 'clamp_leak', s", gt=0.0,
-                                    le=1000.0)
-    b2_set_pa: float = param(3.0e6, "pressure switch B2 makes at or above this clamp pressure, Pa", gt=0.0, le=40e6)
-    b2_reset_pa: float = param(2.5e6, "pressure switch B2 opens at or below this clamp pressure (hysteresis), Pa",
+    clamp_leak_tau_s: float = param(5.0, "time constant at which clamp pressure sags with 'clamp_leak' (a seal "
+                                    "leak; a burst line is outside the model), s", ge=1.0, le=1000.0)
+    b2_set_pa: float = param(3.2e6, "pressure switch B2 makes at or above this clamp pressure, Pa", gt=0.0, le=40e6)
+    b2_reset_pa: float = param(2.8e6, "pressure switch B2 opens at or below this clamp pressure (hysteresis), Pa",
                                gt=0.0, le=40e6)
+    p2_tolerance_pa: float = param(0.1e6, "accuracy of the clamp pressure transducer P2 and of B2's switch points: "
+                                   "around them the two clamp channels may disagree by this much, Pa", gt=0.0,
+                                   le=0.5e6)
     # Interlock
-    b2_on_delay_s: float = param(0.1, "on-delay debounce of B2 in the logic, s", ge=0.0, le=2.0)
-    raise_a1_timeout_s: float = param(1.0, "fault if A1 is still made this long after raising starts, s", gt=0.0,
-                                      le=10.0)
-    lower_timeout_factor: float = param(1.5, "fault if home is not reached within this many nominal lowering times, 1",
-                                        gt=1.0, le=5.0)
-    home_tolerance_s: float = param(0.05, "A1 counts as home only if the logic's estimate of lowering time left "
-                                         "is at most this, s", ge=0.0, le=5.0)
+    b2_on_delay_s: float = param(0.1, "on-delay of the clamp confirmation (B2 and the clamp pressure transducer "
+                                 "both made), s", ge=0.0, le=2.0)
+    clamp_discrepancy_s: float = param(0.2, "B2 and the clamp pressure transducer may disagree this long before a "
+                                       "fault latches, s", gt=0.0, le=1.0)
+    home_discrepancy_s: float = param(0.2, "A1 and the stroke transducer may disagree about 'home' this long before "
+                                      "a fault latches, s", gt=0.0, le=1.0)
+    clamp_timeout_factor: float = param(2.0, "fault if the clamps are not confirmed (or released) within this many "
+                                        "nominal clamp (release) times, 1", gt=1.0, le=5.0)
+    stall_time_s: float = param(0.5, "fault if raising or lowering shows less than stall_min_travel_m of measured "
+                                "motion for this long, s", gt=0.0, le=5.0)
+    stall_min_travel_m: float = param(0.002, "measured travel that counts as motion for the stall check, m", gt=0.0,
+                                      le=0.05)
+    lower_timeout_factor: float = param(1.5, "fault if home is not reached within this many nominal full-stroke "
+                                        "lowering times, 1", gt=1.0, le=5.0)
     # Operator over ROS and the automatic sequence
     hold_to_run_window_s: float = param(0.5, "a raise/lower service call keeps the motion for this long, s", gt=0.0,
-                                        le=5.0)
+                                        le=1.0)
     auto_sequence: bool = param(True, "run clamp, raise, hold, lower, release automatically on sim time")
     seq_start_s: float = param(1.0, "sim time at which the automatic sequence clamps, s", ge=0.0, le=3600.0)
     working_height_m: float = param(0.40, "height at which the automatic sequence stops raising, m", gt=0.0, le=5.0)
@@ -82,21 +112,97 @@ class LiftParams:
                             choices=FAULT_NAMES)
 
     def __post_init__(self) -> None:
-        if not self.b2_reset_pa < self.b2_set_pa < self.clamp_supply_pressure_pa:
-            raise ValueError(
-                f"parameters b2_reset_pa = {self.b2_reset_pa}, b2_set_pa = {self.b2_set_pa}, clamp_supply_pressure_pa "
-                f"= {self.clamp_supply_pressure_pa}: must satisfy b2_reset_pa < b2_set_pa < clamp_supply_pressure_pa"
-            )
+        for check in (self._check_geometry, self._check_b2, self._check_home, self._check_counterbalance,
+                      self._check_stall):
+            check()
+        parse_fault_list(self.inject_faults)  # raises FaultNameError (a ConfigError) naming the bad fault
+
+    # --- cross-checks of interdependent parameters, each message names every parameter involved ---------------
+    def _check_geometry(self) -> None:
         if self.rod_m >= self.bore_m:
             raise ValueError(f"parameter rod_m = {self.rod_m} must be smaller than bore_m = {self.bore_m}")
+        if self.clamp_rod_m >= self.clamp_bore_m:
+            raise ValueError(f"parameter clamp_rod_m = {self.clamp_rod_m} must be smaller than clamp_bore_m = "
+                             f"{self.clamp_bore_m}")
         if self.working_height_m > self.stroke_m:
             raise ValueError(
                 f"parameter working_height_m = {self.working_height_m} is out of range: must be <= stroke_m "
                 f"= {self.stroke_m}"
             )
-        parse_fault_list(self.inject_faults)  # raises FaultNameError (a ConfigError) naming the bad fault
+        if self.top_band_m + self.a1_made_below_m + self.x1_tolerance_m >= self.stroke_m:
+            raise ValueError(f"parameters top_band_m = {self.top_band_m}, stroke_m = {self.stroke_m}: the top band "
+                             "reaches down to home")
 
-    # Derived figures, each from the one formula in :mod:`design`.
+    def _check_b2(self) -> None:
+        if not self.b2_reset_pa < self.b2_set_pa < self.clamp_supply_pressure_pa:
+            raise ValueError(
+                f"parameters b2_reset_pa = {self.b2_reset_pa}, b2_set_pa = {self.b2_set_pa}, clamp_supply_pressure_pa "
+                f"= {self.clamp_supply_pressure_pa}: must satisfy b2_reset_pa < b2_set_pa < clamp_supply_pressure_pa"
+            )
+        # B2 opens at its reset point and the logic stops the lift in the next scan: by then the fastest
+        # leak of the model may have taken the pressure a little lower, and the clamps must still hold there.
+        worst_pa = self.b2_reset_pa * math.exp(-self.scan_dt_s / self.clamp_leak_tau_s)
+        held_kg = (design.clamp_force(worst_pa, self.clamp_bore_m, self.clamp_count, self.clamp_friction)
+                   / design.GRAVITY_M_S2)
+        if held_kg < self.load_kg:
+            need = design.clamp_pressure_for(self.load_kg, self.clamp_bore_m, self.clamp_count, self.clamp_friction)
+            raise ValueError(
+                f"parameters b2_reset_pa = {self.b2_reset_pa}, load_kg = {self.load_kg}: the clamps hold only "
+                f"{held_kg:.0f} kg one scan after B2 opens (clamp_friction {self.clamp_friction:g}, "
+                f"{self.clamp_count} x {self.clamp_bore_m:g} m clamps, scan_dt_s {self.scan_dt_s:g}, "
+                f"clamp_leak_tau_s {self.clamp_leak_tau_s:g}); B2 made must mean the load is held: lower load_kg or "
+                f"raise b2_reset_pa to at least {math.ceil(need * math.exp(self.scan_dt_s / self.clamp_leak_tau_s))} Pa"
+            )
+
+    def _check_home(self) -> None:
+        if self.a1_made_below_m + self.x1_tolerance_m > self.release_safe_height_m:
+            raise ValueError(
+                f"parameters a1_made_below_m = {self.a1_made_below_m}, x1_tolerance_m = {self.x1_tolerance_m}, "
+                f"release_safe_height_m = {self.release_safe_height_m}: home (A1's switch point plus the transducer's "
+                "tolerance) must not be above the height at which a release is safe")
+        # Passing A1's switch point, the channels may disagree while the lift crosses the transducer's tolerance
+        # band on either side of it; at the slower speed that must fit in the discrepancy time.
+        gap_s = 2.0 * self.x1_tolerance_m / min(self.raise_speed_m_s, self.lower_speed_m_s)
+        least = gap_s + self.scan_dt_s
+        if self.home_discrepancy_s <= least:
+            raise ValueError(
+                f"parameters home_discrepancy_s = {self.home_discrepancy_s}, x1_tolerance_m = {self.x1_tolerance_m}: "
+                f"passing A1's switch point at {min(self.raise_speed_m_s, self.lower_speed_m_s):.4f} m/s the two home "
+                f"channels may disagree for {gap_s:.3f} s; home_discrepancy_s must be > {least:.3f} s (that plus "
+                "one scan)"
+            )
+
+    def _check_counterbalance(self) -> None:
+        worst_kg = max(self.load_kg, self.overload_kg)
+        least = design.COUNTERBALANCE_MARGIN * design.holding_pressure(worst_kg, self.bore_m)
+        if self.counterbalance_setting_pa < least:
+            raise ValueError(
+                f"parameters counterbalance_setting_pa = {self.counterbalance_setting_pa}, overload_kg = "
+                f"{self.overload_kg}, load_kg = {self.load_kg}: the valve must be set at least "
+                f"{design.COUNTERBALANCE_MARGIN:g} x the holding pressure of {worst_kg:g} kg, {least:.0f} Pa, "
+                "or the load would open it and descend"
+            )
+        empty = design.counterbalance_pilot_pressure(self.counterbalance_setting_pa, self.counterbalance_pilot_ratio,
+                                                     0.0, self.bore_m, self.rod_m)
+        if empty >= self.relief_pressure_pa:
+            raise ValueError(
+                f"parameters counterbalance_setting_pa = {self.counterbalance_setting_pa}, counterbalance_pilot_ratio = "
+                f"{self.counterbalance_pilot_ratio}, relief_pressure_pa = {self.relief_pressure_pa}: the empty "
+                f"platform needs {empty:.0f} Pa of pilot pressure to lower, at or above the relief: it could never "
+                "be lowered"
+            )
+
+    def _check_stall(self) -> None:
+        least = self.stall_detect_floor_s
+        if self.stall_time_s <= least:
+            raise ValueError(
+                f"parameters stall_time_s = {self.stall_time_s}, stall_min_travel_m = {self.stall_min_travel_m}, "
+                f"line_tau_s = {self.line_tau_s}: a healthy start needs {least:.3f} s for the line pressure to reach "
+                f"the load and the cylinder to travel stall_min_travel_m at the slower speed (plus two scans); "
+                f"stall_time_s must be longer"
+            )
+
+    # --- derived figures, each from the one formula in :mod:`design` --------------------------------------------
     @property
     def piston_area_m2(self) -> float:
         return design.piston_area(self.bore_m)
@@ -111,6 +217,7 @@ class LiftParams:
 
     @property
     def lower_speed_m_s(self) -> float:
+        """Lowering speed under any load the counterbalance valve holds: the pump flow into the annulus, m/s."""
         return design.piston_speed(self.supply_flow_m3_s, self.annulus_area_m2)
 
     @property
@@ -125,4 +232,55 @@ class LiftParams:
 
     @property
     def clamp_speed_m_s(self) -> float:
+        """Clamping (extension) speed of the clamp cylinders, m/s."""
         return design.piston_speed(self.clamp_flow_m3_s, self.clamp_count * design.piston_area(self.clamp_bore_m))
+
+    @property
+    def release_speed_m_s(self) -> float:
+        """Release (retraction) speed of the clamp cylinders, m/s."""
+        return design.piston_speed(self.clamp_flow_m3_s,
+                                   self.clamp_count * design.annulus_area(self.clamp_bore_m, self.clamp_rod_m))
+
+    @property
+    def clamp_stroke_s(self) -> float:
+        """The shortest physical clamp stroke, s: open to contact at full clamp flow (the pump gives no more)."""
+        return self.clamp_travel_m / self.clamp_speed_m_s
+
+    @property
+    def release_stroke_s(self) -> float:
+        """Contact to fully open at full clamp flow, s."""
+        return self.clamp_travel_m / self.release_speed_m_s
+
+    @property
+    def clamp_build_s(self) -> float:
+        """From contact to the B2 set point with the clamp pressure lag, s."""
+        return design.lag_time(0.0, self.clamp_supply_pressure_pa, self.b2_set_pa, self.clamp_tau_s)
+
+    @property
+    def clamp_vent_s(self) -> float:
+        """From full clamp pressure to the B2 reset point while venting, s."""
+        return design.lag_time(self.clamp_supply_pressure_pa, 0.0, self.b2_reset_pa, self.clamp_tau_s)
+
+    @property
+    def clamp_hold_pressure_pa(self) -> float:
+        """Clamp pressure at which the clamps hold the workpiece (``load_kg``) by friction, Pa."""
+        return design.clamp_pressure_for(self.load_kg, self.clamp_bore_m, self.clamp_count, self.clamp_friction)
+
+    @property
+    def raise_pressure_pa(self) -> float:
+        """Line pressure that raises ``load_kg``, Pa."""
+        return design.load_pressure(self.load_kg * design.GRAVITY_M_S2, self.back_pressure_pa, self.bore_m,
+                                    self.rod_m, self.efficiency)
+
+    def lower_pressure_pa(self, mass_kg: float) -> float:
+        """Line (pilot) pressure that lowers ``mass_kg`` through the counterbalance valve, Pa."""
+        return design.counterbalance_pilot_pressure(self.counterbalance_setting_pa, self.counterbalance_pilot_ratio,
+                                                    mass_kg, self.bore_m, self.rod_m)
+
+    @property
+    def stall_detect_floor_s(self) -> float:
+        """The least stall time a healthy start needs, s: line pressure up to the load, then stall_min_travel_m."""
+        rises = [p for p in (self.raise_pressure_pa, self.lower_pressure_pa(self.load_kg)) if p < self.relief_pressure_pa]
+        rise_s = max(design.lag_time(0.0, self.relief_pressure_pa, p, self.line_tau_s) for p in rises) if rises else 0.0
+        travel_s = self.stall_min_travel_m / min(self.raise_speed_m_s, self.lower_speed_m_s)
+        return rise_s + travel_s + 2.0 * self.scan_dt_s

@@ -13,8 +13,14 @@ Format (times in s)::
 
 ``raise`` and ``lower`` are held from their event until the next ``cmd`` event, or until the
 interlock ends or refuses the motion (end of stroke, home, fault: hold-to-run);
-the other commands last one scan. Events at the same scan are applied in file order; several
-commands at one scan are issued on consecutive scans.
+the other commands last one scan. ``cmd: [raise, lower]`` presses both buttons at once: the
+hold-to-run arbiter (:mod:`lift_hydraulics.hold_to_run`, the same one the node uses) refuses both
+and stops. Events at the same scan are applied in file order; several ``cmd`` events at one scan
+are issued on consecutive scans.
+
+Every scan is checked against the safety invariants on the plant's physical state
+(:mod:`lift_hydraulics.invariants`); a broken invariant raises
+:class:`~lift_hydraulics.invariants.InvariantError`.
 """
 
 from __future__ import annotations
@@ -31,13 +37,13 @@ from youbot_core.declared_params import from_mapping, to_mapping
 
 from lift_hydraulics.emulator import EmulatorState, ScanRecord, scan
 from lift_hydraulics.errors import ScenarioError
+from lift_hydraulics.hold_to_run import HoldToRun, after_scan, current, press
+from lift_hydraulics.interlock import Command, InterlockConfig, Mode, seconds_to_ns
+from lift_hydraulics.invariants import Checker
 from lift_hydraulics.lift_faults import Fault, parse_fault
-from lift_hydraulics.interlock import Command, InterlockConfig
 from lift_hydraulics.lift_params import LiftParams
 
 _TOP_KEYS = ("duration", "dt", "load_kg", "params", "events")
-_HELD = (Command.RAISE, Command.LOWER)
-_MOTION_OF = {Command.RAISE: "RAISING", Command.LOWER: "LOWERING"}
 _COMMANDS = [c.value for c in Command if c is not Command.NONE]
 
 
@@ -45,7 +51,7 @@ _COMMANDS = [c.value for c in Command if c is not Command.NONE]
 class ScenarioEvent:
     t: float
     line: int
-    command: Command | None = None
+    commands: tuple[Command, ...] = ()  # one, or several pressed together
     fault: Fault | None = None
     active: bool | None = None
     estop: bool | None = None
@@ -84,10 +90,14 @@ def _parse_event(raw: Any, line: int, duration: float, where: str) -> ScenarioEv
     if extra:
         raise ScenarioError(f"{here} has unknown field '{extra[0]}': allowed fields are {', '.join(sorted(allowed))}")
     if kinds[0] == "cmd":
-        if raw["cmd"] not in _COMMANDS:
-            raise ScenarioError(f"{here} field 'cmd' = {raw['cmd']!r} is not a command: must be one of "
-                                + ", ".join(_COMMANDS))
-        return ScenarioEvent(t=t, line=line, command=Command(raw["cmd"]))
+        names = raw["cmd"] if isinstance(raw["cmd"], list) else [raw["cmd"]]
+        for name in names:
+            if not isinstance(name, str) or name not in _COMMANDS:
+                raise ScenarioError(f"{here} field 'cmd' = {raw['cmd']!r} is not a command: must be one of "
+                                    + ", ".join(_COMMANDS) + " (or a list of them, pressed together)")
+        if not names:
+            raise ScenarioError(f"{here} field 'cmd' is an empty list: name at least one command")
+        return ScenarioEvent(t=t, line=line, commands=tuple(Command(n) for n in names))
     if kinds[0] == "fault":
         try:
             fault = parse_fault(raw["fault"], where=f"{here} field 'fault'")
@@ -157,15 +167,21 @@ def load_scenario(path: str | Path, *, base: LiftParams | None = None) -> Scenar
     return parse_scenario(text, source=str(path), base=base)
 
 
-def run(scenario: Scenario) -> Iterator[ScanRecord]:
-    """Every scan of the scenario, from t = 0 to ``duration`` (inclusive of the last whole scan)."""
+def run(scenario: Scenario, *, check: bool = True) -> Iterator[ScanRecord]:
+    """Every scan of the scenario, from t = 0 to ``duration`` (inclusive of the last whole scan).
+
+    With ``check`` (the default) every scan is checked against the invariants of
+    :mod:`lift_hydraulics.invariants`, which raise :class:`~lift_hydraulics.invariants.InvariantError`.
+    """
     params = scenario.params
     dt = params.scan_dt_s
+    dt_ns = seconds_to_ns(dt)
     config = InterlockConfig.from_params(params)
+    checker = Checker(params, dt)
     state = EmulatorState()
     pending = deque(scenario.events)
-    queued: deque[Command] = deque()
-    held = Command.NONE
+    queued: deque[tuple[Command, ...]] = deque()
+    hold = HoldToRun()
     faults: set[Fault] = set()
     estop = False
     n_scans = int(round(scenario.duration_s / dt))
@@ -173,19 +189,25 @@ def run(scenario: Scenario) -> Iterator[ScanRecord]:
         t = k * dt
         while pending and pending[0].t <= t + 1e-9:
             event = pending.popleft()
-            if event.command is not None:
-                queued.append(event.command)
+            if event.commands:
+                queued.append(event.commands)
             elif event.fault is not None:
                 (faults.add if event.active else faults.discard)(event.fault)
             elif event.estop is not None:
                 estop = event.estop
+        refusal = None
         if queued:
-            command = queued.popleft()
-            held = command if command in _HELD else Command.NONE
+            for pressed in queued.popleft():
+                hold, command, why = press(hold, pressed, now_ns=k * dt_ns, window_ns=None)
+                refusal = why or refusal
         else:
-            command = held
-        state = replace(state, t=t)
-        state, record = scan(state, command, estop, frozenset(faults), params, config, dt)
-        if held is not Command.NONE and record.state != _MOTION_OF[held]:
-            held = Command.NONE  # refused, or ended by the interlock (end of stroke, home, fault)
+            command = current(hold, k * dt_ns)
+        before = replace(state, t=t)
+        active = frozenset(faults)
+        state, record = scan(before, command, estop, active, params, config, dt)
+        if refusal is not None:
+            record = replace(record, refused=refusal)
+        hold = after_scan(hold, Mode(record.state))
+        if check:
+            checker.scan(before, state, record, command, active)
         yield record

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 from enum import Enum
 
 from lift_hydraulics.emulator import ScanRecord
-from lift_hydraulics.interlock import Command, Mode
+from lift_hydraulics.interlock import STOPPED, Command, Mode
 from lift_hydraulics.lift_params import LiftParams
 
 
@@ -32,15 +32,12 @@ class SequenceState:
     since_s: float = 0.0  # sim time at which the phase began
 
 
-_STOPPED = (Mode.FAULT.value, Mode.ESTOP.value, Mode.POWER_RESTORED.value, Mode.POWER_OFF.value)
-
-
 def next_command(seq: SequenceState, t: float, last: ScanRecord | None, params: LiftParams
                  ) -> tuple[SequenceState, Command]:
     """The command for the scan at sim time ``t`` s, given the record of the previous scan."""
     if seq.phase in (Phase.DONE, Phase.ABORTED):
         return seq, Command.NONE
-    if last is not None and last.state in _STOPPED and seq.phase is not Phase.WAIT:
+    if last is not None and Mode(last.state) in STOPPED and seq.phase is not Phase.WAIT:
         return SequenceState(Phase.ABORTED, t), Command.NONE
     if seq.phase is Phase.WAIT:
         if t >= params.seq_start_s:
@@ -52,7 +49,7 @@ def next_command(seq: SequenceState, t: float, last: ScanRecord | None, params: 
             return SequenceState(Phase.RAISE, t), Command.RAISE
         return seq, Command.NONE
     if seq.phase is Phase.RAISE:
-        if last.position_m >= params.working_height_m:
+        if last.x1_m >= params.working_height_m:  # the operator reads the stroke transducer
             return SequenceState(Phase.HOLD, t), Command.STOP
         if t > seq.since_s and last.state != Mode.RAISING.value:
             return SequenceState(Phase.ABORTED, t), Command.NONE

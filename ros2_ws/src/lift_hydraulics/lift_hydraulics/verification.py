@@ -1,0 +1,420 @@
+"""Exhaustive verification: every sequence of operator commands, E-stop and up to two faults, on an abstract plant.
+
+The interlock under test is :func:`lift_hydraulics.interlock.step`, unchanged. The plant is a
+finite abstraction of :mod:`lift_hydraulics.hydraulics` in integers, with the real timing relations:
+
+* one scan is ``quantum_s`` (the interlock runs with that scan time; every interlock time is its
+  real value in ns, from the same :class:`~lift_hydraulics.lift_params.LiftParams`);
+* the main cylinder position is an integer on a lattice of one third of a raise step, so
+  raising moves 3 units a scan and lowering round(3 v_lower / v_raise) = 4 (the 100/50 area
+  ratio is exactly 4/3); A1 and the stroke transducer X1 read that position with their real
+  switch point and band. The only thing scaled down is the main stroke (``stroke_m`` of the
+  exploration, default 0.03 m): nothing safety-relevant happens in the middle of the stroke,
+  and the lower watchdog scales with it, so its ratio to the stroke time stays true;
+* the clamps travel on the same kind of lattice (3 units a scan clamping, 4 releasing: the 20/10
+  clamp area ratio is 4/3 too) over the real clamp stroke time;
+* the clamp pressure is one of the levels between the thresholds that matter (the leak's steady
+  pressure, the hold pressure of the load, the B2 reset and set points, the supply), and it
+  moves between levels after the number of scans the first-order lag needs between those
+  thresholds (rounded to whole scans); B2 has its real hysteresis, P2 reads the level;
+* with no flow (pump off, no power, supply lost) nothing moves: the counterbalance valve holds the
+  load (the drift is below one unit) and the pilot checks the clamps, a leak aside.
+
+Faults: up to two kinds per exploration. A component fault can begin at any scan and then stays;
+``supply_pressure_loss`` and ``power_loss`` can begin and end at any scan, any number of times
+(power returns, supply returns). ``b2_chatter`` makes B2 a free input. Every scan explores every
+command (none, clamp, release, raise, lower, stop, reset), the E-stop button pressed and released,
+and every fault onset.
+
+Breadth-first search runs to the fixpoint: every timer of the interlock saturates and the plant
+is finite, so the reachable set is finite; once a layer adds no new state, every reachable state
+has been expanded with every input, and the invariants (:mod:`lift_hydraulics.invariants`) hold
+for sequences of any length. The search reports states, transitions, depth, and which fault
+monitors latched while each fault was active (detection).
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import time
+from collections.abc import Iterable, Iterator, Sequence
+from dataclasses import dataclass, field, replace
+
+from youbot_core.declared_params import from_mapping, to_mapping
+
+from lift_hydraulics import design, interlock
+from lift_hydraulics.interlock import Coils, Command, InterlockConfig, InterlockState, Mode, Monitor, seconds_to_ns
+from lift_hydraulics.invariants import ScanFacts, Truth, Watch, check
+from lift_hydraulics.lift_faults import INTERMITTENT, Fault
+from lift_hydraulics.lift_params import LiftParams
+
+#: The operator's commands explored every scan (the ESTOP command is the E-stop button pressed for one scan).
+COMMANDS: tuple[Command, ...] = (Command.NONE, Command.CLAMP, Command.RELEASE, Command.RAISE, Command.LOWER,
+                                 Command.STOP, Command.RESET)
+
+#: Which monitors count as detecting each fault kind (the README's fault table lists the same).
+DETECTED_BY: dict[Fault, frozenset[Monitor]] = {
+    Fault.SUPPLY_PRESSURE_LOSS: frozenset({Monitor.STALL, Monitor.CLAMP_WATCHDOG, Monitor.RELEASE_WATCHDOG}),
+    Fault.POWER_LOSS: frozenset(),  # the PLC itself stops: POWER_OFF, then POWER_RESTORED
+    Fault.B2_CHATTER: frozenset({Monitor.CONFIRMATION_LOST, Monitor.MADE_WHILE_RELEASED, Monitor.MADE_TOO_SOON,
+                                 Monitor.CLAMP_WATCHDOG}),
+    Fault.B2_STUCK_OPEN: frozenset({Monitor.CONFIRMATION_LOST, Monitor.CLAMP_DISCREPANCY}),
+    Fault.B2_STUCK_CLOSED: frozenset({Monitor.MADE_WHILE_RELEASED, Monitor.MADE_TOO_SOON, Monitor.CLAMP_DISCREPANCY,
+                                      Monitor.RELEASE_WATCHDOG}),
+    Fault.A1_STUCK_CLOSED: frozenset({Monitor.HOME_DISCREPANCY}),
+    Fault.A1_STUCK_OPEN: frozenset({Monitor.HOME_DISCREPANCY}),
+    Fault.X1_FROZEN: frozenset({Monitor.STALL, Monitor.HOME_DISCREPANCY}),
+    Fault.P2_FROZEN: frozenset({Monitor.CLAMP_DISCREPANCY, Monitor.CONFIRMATION_LOST, Monitor.MADE_WHILE_RELEASED,
+                                Monitor.MADE_TOO_SOON}),
+    Fault.OVERLOAD: frozenset({Monitor.STALL}),
+    Fault.CLAMP_LEAK: frozenset({Monitor.CONFIRMATION_LOST, Monitor.CLAMP_WATCHDOG, Monitor.CLAMP_DISCREPANCY}),
+    Fault.Y2_COIL_OPEN: frozenset({Monitor.CLAMP_WATCHDOG}),
+}
+
+
+class AbstractionError(ValueError):
+    """The parameters do not fit the abstraction (for example an area ratio that is not 4/3)."""
+
+
+@dataclass(frozen=True)
+class Abstraction:
+    """The integer plant's constants, derived from the parameters and the scan quantum."""
+
+    params: LiftParams
+    unit_m: float  # position lattice: a third of a raise step
+    raise_units: int
+    lower_units: int
+    top_units: int
+    clamp_units: int  # clamp travel lattice length (3 a scan clamping)
+    release_units: int  # per scan releasing
+    levels_pa: tuple[float, ...]  # lower bounds of the pressure levels
+    level_hold: int  # first level at which the clamps hold the load
+    level_set: int  # first level at or above the B2 set point
+    level_reset: int  # levels below this one are at or below the B2 reset point
+    level_leak: int  # the level the leak-fed pressure settles in
+    up_feed: tuple[int, ...]  # scans to rise through level i, fed from the supply
+    down_vent: tuple[int, ...]  # scans to fall through level i, venting
+    down_leak: tuple[int, ...]  # ... locked with a leaking seal
+    down_feed_leak: tuple[int, ...]  # ... fed through a leaking seal (towards the leak's steady pressure)
+
+    @property
+    def top_level(self) -> int:
+        return len(self.levels_pa) - 1
+
+
+def _lattice(ratio: float, what: str) -> int:
+    steps = round(3.0 * ratio)
+    if abs(3.0 * ratio - steps) > 0.05:
+        raise AbstractionError(f"{what}: speed ratio {ratio:.4f} does not fit a lattice of thirds")
+    return steps
+
+
+def abstraction(params: LiftParams, quantum_s: float) -> Abstraction:
+    """The integer plant for ``params`` scanned every ``quantum_s``."""
+    p = params
+    unit = p.raise_speed_m_s * quantum_s / 3.0
+    lower_units = _lattice(p.lower_speed_m_s / p.raise_speed_m_s, "main cylinder lower/raise")
+    release_units = _lattice(p.release_speed_m_s / p.clamp_speed_m_s, "clamp release/clamp")
+    clamp_scans = p.clamp_stroke_s / quantum_s
+    leak_pa = p.clamp_leak_pressure_ratio * p.clamp_supply_pressure_pa
+    hold = p.clamp_hold_pressure_pa
+    bounds = sorted({0.0, leak_pa, hold, p.b2_reset_pa, p.b2_set_pa})
+    supply = p.clamp_supply_pressure_pa
+    levels = tuple(b for b in bounds if b < supply)
+
+    def scans(seconds: float) -> int:
+        return max(0, round(seconds / quantum_s))
+
+    tau, tau_leak = p.clamp_tau_s, p.clamp_leak_tau_s
+    # up[i]: scans to rise through level i (from its floor to the next); the falls: scans to fall through level i
+    # (from the next floor down to its own). A level a lag never leaves is a floor: _climb/_fall stop there.
+    never = 0
+    tops = (*levels[1:], supply)
+    up = tuple(scans(design.lag_time(lo, supply, hi, tau)) if hi < supply else never for lo, hi in zip(levels, tops))
+    vent = tuple(scans(design.lag_time(hi, 0.0, lo, tau)) if lo > 0 else never for lo, hi in zip(levels, tops))
+    locked = tuple(scans(design.lag_time(hi, 0.0, lo, tau_leak)) if lo > 0 else never for lo, hi in zip(levels, tops))
+    fed_leak = tuple(scans(design.lag_time(hi, leak_pa, lo, tau_leak)) if lo > leak_pa else never
+                     for lo, hi in zip(levels, tops))
+    return Abstraction(
+        params=p, unit_m=unit, raise_units=3, lower_units=lower_units,
+        top_units=math.floor(p.stroke_m / unit + 1e-9),
+        clamp_units=max(3, round(3.0 * clamp_scans)), release_units=release_units,
+        levels_pa=levels, level_hold=levels.index(hold) if hold in levels else len(levels),
+        level_set=levels.index(p.b2_set_pa), level_reset=levels.index(p.b2_reset_pa),
+        level_leak=max(i for i, b in enumerate(levels) if b <= leak_pa),
+        up_feed=up, down_vent=vent, down_leak=locked, down_feed_leak=fed_leak,
+    )
+
+
+@dataclass(frozen=True)
+class Plant:
+    """The abstract plant: position and clamp travel on their lattices, pressure level and dwell, switch memory,
+    frozen transducer readings (None while healthy)."""
+
+    pos: int = 0
+    travel: int = 0
+    level: int = 0
+    dwell: int = 0  # scans spent moving within the current level, signed: + building, - decaying
+    b2_contact: bool = False
+    x1_frozen: int | None = None
+    p2_frozen: int | None = None
+
+
+def _level_pa(ab: Abstraction, level: int) -> float:
+    """What P2 reads in a level: its middle (the supply at the top)."""
+    if level >= ab.top_level:
+        return ab.params.clamp_supply_pressure_pa
+    return 0.5 * (ab.levels_pa[level] + ab.levels_pa[level + 1])
+
+
+def _climb(level: int, dwell: int, steps: Sequence[int], limit: int) -> tuple[int, int]:
+    """One scan of a rising pressure: dwell grows, levels are crossed while their time is used up."""
+    dwell = max(dwell, 0) + 1
+    while level < limit and dwell >= steps[level]:
+        dwell -= steps[level]
+        level += 1
+    return level, dwell if level < limit else 0
+
+
+def _fall(level: int, dwell: int, steps: Sequence[int], floor: int) -> tuple[int, int]:
+    """One scan of a falling pressure (dwell counted negative): ``steps[i]`` scans take it through level i."""
+    dwell = -min(dwell, 0) + 1
+    while level > floor and dwell >= steps[level]:
+        dwell -= steps[level]
+        level -= 1
+    return level, -dwell if level > floor else 0
+
+
+def plant_step(ab: Abstraction, s: Plant, coils: Coils, faults: frozenset[Fault]) -> Plant:
+    """One scan of the abstract plant under the PLC's coils."""
+    powered = Fault.POWER_LOSS not in faults
+    y1, yn1, yn2, pump = (coils.y1, coils.yn1, coils.yn2, coils.pump) if powered else (False,) * 4
+    y2 = coils.y2 and powered and Fault.Y2_COIL_OPEN not in faults
+    flow = pump and Fault.SUPPLY_PRESSURE_LOSS not in faults
+    pos = s.pos
+    if flow and y1 and not yn1 and Fault.OVERLOAD not in faults:
+        pos = min(ab.top_units, pos + ab.raise_units)
+    elif flow and yn1 and not y1:
+        pos = max(0, pos - ab.lower_units)
+    travel, level, dwell = s.travel, s.level, s.dwell
+    leak = Fault.CLAMP_LEAK in faults
+    if flow and y2 and not yn2:
+        if travel < ab.clamp_units:
+            travel = min(ab.clamp_units, travel + 3)
+            level, dwell = _fall(level, dwell, ab.down_vent, 0) if level else (0, 0)
+        elif leak and level > ab.level_leak:
+            level, dwell = _fall(level, dwell, ab.down_feed_leak, ab.level_leak)
+        elif leak:
+            level, dwell = (level, 0) if level == ab.level_leak else _climb(level, dwell, ab.up_feed, ab.level_leak)
+        else:
+            level, dwell = _climb(level, dwell, ab.up_feed, ab.top_level)
+    elif flow and yn2 and not y2:
+        travel = max(0, travel - ab.release_units)
+        level, dwell = _fall(level, dwell, ab.down_vent, 0) if level else (0, 0)
+    elif leak and level:
+        level, dwell = _fall(level, dwell, ab.down_leak, 0)
+    else:
+        dwell = 0
+    contact = True if level >= ab.level_set else False if level < ab.level_reset else s.b2_contact
+    return Plant(pos, travel, level, dwell, contact, s.x1_frozen, s.p2_frozen)
+
+
+def sensors(ab: Abstraction, s: Plant, faults: frozenset[Fault], chatter: bool) -> tuple[bool, bool, float, float]:
+    """(B2, A1, X1 m, P2 Pa) as the PLC reads them."""
+    b2 = s.b2_contact
+    if Fault.B2_CHATTER in faults:
+        b2 = chatter
+    if Fault.B2_STUCK_OPEN in faults:
+        b2 = False
+    if Fault.B2_STUCK_CLOSED in faults:
+        b2 = True
+    a1 = s.pos * ab.unit_m <= ab.params.a1_made_below_m
+    if Fault.A1_STUCK_OPEN in faults:
+        a1 = False
+    if Fault.A1_STUCK_CLOSED in faults:
+        a1 = True
+    x1 = (s.pos if s.x1_frozen is None else s.x1_frozen) * ab.unit_m
+    p2 = _level_pa(ab, s.level if s.p2_frozen is None else s.p2_frozen)
+    return b2, a1, x1, p2
+
+
+def clamps_hold(ab: Abstraction, s: Plant) -> bool:
+    return s.travel >= ab.clamp_units and s.level >= ab.level_hold
+
+
+@dataclass
+class Report:
+    """What one exploration found."""
+
+    kinds: tuple[Fault, ...]
+    config: str = ""
+    states: int = 0
+    transitions: int = 0
+    depth: int = 0
+    seconds: float = 0.0
+    violation: str | None = None
+    detected: dict[Fault, set[Monitor]] = field(default_factory=dict)  # monitors that latched while it was active
+    modes: set[Mode] = field(default_factory=set)
+    positions: set[int] = field(default_factory=set)
+
+    @property
+    def name(self) -> str:
+        return "+".join(k.value for k in self.kinds) or "none"
+
+
+def _fault_choices(active: frozenset[Fault], kinds: tuple[Fault, ...]) -> list[frozenset[Fault]]:
+    """Every fault set the next scan may have: a component fault that began stays, an intermittent one comes and goes."""
+    options = [(True,) if kind in active and kind not in INTERMITTENT else (False, True) for kind in kinds]
+    return [frozenset(k for k, on in zip(kinds, combo) if on) for combo in itertools.product(*options)]
+
+
+def explore(params: LiftParams, kinds: Sequence[Fault] = (), *, quantum_s: float = 0.1,
+            max_states: int | None = None, step: interlock.StepFunction | None = None, config: str = "") -> Report:
+    """Breadth-first search to the fixpoint of every input sequence with the fault kinds ``kinds`` (at most two).
+
+    A node is (interlock state, abstract plant, active faults, invariant monitor). The interlock's
+    :func:`~lift_hydraulics.interlock.step` (or ``step``, for mutation tests) is called once per distinct
+    (state, inputs); the plant step and the invariant check likewise (memoised: they are pure).
+    """
+    step = step or interlock.step
+    kinds = tuple(kinds)
+    if len(kinds) > 2:
+        raise ValueError("at most two fault kinds per exploration")
+    ab = abstraction(params, quantum_s)
+    cfg = InterlockConfig.from_params(params)
+    dt_ns = seconds_to_ns(quantum_s)
+    drift = params.check_valve_drift_m_s * quantum_s + 1e-12
+    safe_height = params.release_safe_height_m
+    report = Report(kinds=kinds, config=config, detected={k: set() for k in kinds})
+    logic_memo: dict = {}
+    plant_memo: dict = {}
+    check_memo: dict = {}
+    t0 = time.perf_counter()
+    start = (InterlockState(), Plant(), frozenset(), Watch())
+    seen = {start}
+    layer = [start]
+    while layer and report.violation is None:
+        nxt_layer: list = []
+        for node in layer:
+            logic0, plant, _, watch0 = node
+            for active in _fault_choices(node[2], kinds):
+                here = plant
+                if Fault.X1_FROZEN in active and here.x1_frozen is None:
+                    here = replace(here, x1_frozen=here.pos)
+                if Fault.P2_FROZEN in active and here.p2_frozen is None:
+                    here = replace(here, p2_frozen=here.level)
+                powered = Fault.POWER_LOSS not in active
+                supply = Fault.SUPPLY_PRESSURE_LOSS not in active
+                for chatter in ((False, True) if Fault.B2_CHATTER in active else (False,)):
+                    b2, a1, x1, p2 = sensors(ab, here, active, chatter)
+                    for estop in (False, True):
+                        for command in COMMANDS:
+                            inputs = interlock.Inputs(command, estop, b2, a1, x1, p2, powered)
+                            key = (logic0, inputs)
+                            hit = logic_memo.get(key)
+                            if hit is None:
+                                hit = logic_memo[key] = step(logic0, inputs, dt_ns, cfg)
+                            logic, out = hit
+                            report.transitions += 1
+                            coils = Coils(out.y1, out.yn1, out.y2, out.yn2, out.pump)
+                            pkey = (here, coils, active)
+                            after = plant_memo.get(pkey)
+                            if after is None:
+                                after = plant_memo[pkey] = plant_step(ab, here, coils, active)
+                            ckey = (here, after, coils, estop, powered, command, out.refused is None, logic.mode,
+                                    watch0, supply)
+                            result = check_memo.get(ckey)
+                            if result is None:
+                                y2_acting = coils.y2 and Fault.Y2_COIL_OPEN not in active
+                                truth = Truth(
+                                    position_before_m=here.pos * ab.unit_m, position_after_m=after.pos * ab.unit_m,
+                                    clamps_hold_before=clamps_hold(ab, here), clamps_hold_after=clamps_hold(ab, after),
+                                    releasing=powered and supply and coils.pump and coils.yn2 and not y2_acting,
+                                    clamp_travel_before=here.travel, clamp_travel_after=after.travel,
+                                    yn1_acting=powered and coils.yn1, drift_m=drift,
+                                    release_safe_height_m=safe_height)
+                                facts = ScanFacts(coils=coils, estop=estop, powered=powered, command=command,
+                                                  refused=out.refused, mode=logic.mode)
+                                result = check_memo[ckey] = check(truth, facts, watch0)
+                            watch, broken = result
+                            if broken is not None:
+                                report.violation = (f"invariant {broken} [faults {report.name}]: {node} --{inputs}--> "
+                                                    f"{logic}, {out}, {after}")
+                                break
+                            if logic.fault_monitor is not None and logic.mode is Mode.FAULT:
+                                for k in active:
+                                    report.detected[k].add(logic.fault_monitor)
+                            new = (logic, after, active, watch)
+                            if new not in seen:
+                                seen.add(new)
+                                nxt_layer.append(new)
+                        if report.violation:
+                            break
+                    if report.violation:
+                        break
+                if report.violation:
+                    break
+            if report.violation:
+                break
+            if max_states is not None and len(seen) > max_states:
+                report.violation = f"state limit {max_states} exceeded [faults {report.name}]"
+                break
+        if nxt_layer:
+            report.depth += 1
+        layer = nxt_layer
+    report.states = len(seen)
+    report.modes = {n[0].mode for n in seen}
+    report.positions = {n[1].pos for n in seen}
+    report.seconds = time.perf_counter() - t0
+    return report
+
+
+# --- configurations: the declared ranges at their ends ------------------------------------------------------------
+#: Timing parameters whose range ends the exploration visits.
+TIMING = ("b2_on_delay_s", "clamp_discrepancy_s", "home_discrepancy_s", "clamp_timeout_factor", "stall_time_s",
+          "lower_timeout_factor", "clamp_tau_s")
+
+
+def _range_end(name: str, upper: bool) -> float:
+    from youbot_core.declared_params import fields_of
+
+    meta = fields_of(LiftParams)[name][1].metadata
+    if upper:
+        return meta["le"] if meta.get("le") is not None else meta["lt"] * (1 - 1e-6)
+    if meta.get("ge") is not None:
+        return meta["ge"]
+    return meta["gt"] * (1 + 1e-3) if meta["gt"] else 1e-3
+
+
+def configurations(quantum_s: float = 0.1, stroke_m: float = 0.03) -> dict[str, LiftParams]:
+    """The exploration's parameter sets: the defaults, every timing parameter at the low end of its range, and at
+    the high end. A low end that breaks a cross-check (a discrepancy time shorter than the travel between the
+    two home switch points) is raised to the least valid value, as a user would have to."""
+    base = {**to_mapping(LiftParams()), "scan_dt_s": quantum_s, "stroke_m": stroke_m,
+            "working_height_m": stroke_m / 2, "top_band_m": min(LiftParams().top_band_m, stroke_m / 4)}
+    out = {"default": from_mapping(LiftParams, base)}
+    for label, upper in (("low", False), ("high", True)):
+        values = dict(base, **{n: _range_end(n, upper) for n in TIMING})
+        if not upper:
+            probe = from_mapping(LiftParams, {**values, "home_discrepancy_s": 1.0, "stall_time_s": 5.0})
+            gap = 2.0 * probe.x1_tolerance_m / min(probe.raise_speed_m_s, probe.lower_speed_m_s)
+            values["home_discrepancy_s"] = max(values["home_discrepancy_s"], gap + quantum_s + 1e-3)
+            values["stall_time_s"] = max(values["stall_time_s"], probe.stall_detect_floor_s + 1e-3)
+        out[label] = from_mapping(LiftParams, values)
+    return out
+
+
+def fault_sets(pairs: bool) -> list[tuple[Fault, ...]]:
+    """No fault, every single kind, and (with ``pairs``) every unordered pair of kinds."""
+    kinds = list(Fault)
+    sets: list[tuple[Fault, ...]] = [(), *((k,) for k in kinds)]
+    if pairs:
+        sets += list(itertools.combinations(kinds, 2))
+    return sets
+
+
+def run_all(params: LiftParams, sets: Iterable[tuple[Fault, ...]], *, quantum_s: float = 0.1,
+            max_states: int | None = None) -> list[Report]:
+    """One exploration per fault set."""
+    return [explore(params, kinds, quantum_s=quantum_s, max_states=max_states) for kinds in sets]
