@@ -1,7 +1,13 @@
-"""One test per shipped scenario, asserting the outcome its comment states; the lift-scenario and design-report CLIs."""
+"""One test per shipped scenario, asserting the outcome its comment states; the lift-scenario and design-report CLIs.
+
+Every scenario runs through :func:`lift_hydraulics.scenario.run`, which checks the invariants of
+:mod:`lift_hydraulics.invariants` on the plant's physical state in every scan: each test below
+is also the proof that they hold on that scenario.
+"""
 
 from __future__ import annotations
 
+import functools
 import json
 import subprocess
 import sys
@@ -10,152 +16,333 @@ from pathlib import Path
 import pytest
 
 import lift_hydraulics
-from lift_hydraulics import cli_design, cli_scenario
-from lift_hydraulics.emulator import ScanRecord
+from lift_hydraulics import cli_design, cli_scenario, interlock
+from lift_hydraulics.emulator import JSON_FIELDS, ScanRecord
 from lift_hydraulics.errors import ScenarioError
+from lift_hydraulics.interlock import Event, Mode, Rule
+from lift_hydraulics.invariants import InvariantError
 from lift_hydraulics.lift_params import LiftParams
 from lift_hydraulics.scenario import load_scenario, parse_scenario, run
 
 SCENARIOS = Path(lift_hydraulics.__file__).parent / "scenarios"
 P = LiftParams()
-HOME_M = P.a1_made_below_m + P.home_tolerance_s * P.lower_speed_m_s  # the worst "home" with A1 stuck closed
+OFF = dict(y1=False, yn1=False, y2=False, yn2=False, pump=False)
+HAZARDS = {"b2_stuck_closed_while_clamping", "release_in_air", "wide_home_band", "estop_while_clamping",
+           "power_return_while_clamping", "y2_coil_open", "stall_mid_stroke", "b2_lost_at_height"}
 
 
-def records(name: str) -> list[ScanRecord]:
-    return list(run(load_scenario(SCENARIOS / f"{name}.yaml")))
+@functools.lru_cache(maxsize=None)
+def records(name: str) -> tuple[ScanRecord, ...]:
+    return tuple(run(load_scenario(SCENARIOS / f"{name}.yaml")))
 
 
-def at(recs: list[ScanRecord], t: float) -> ScanRecord:
+def at(recs, t: float) -> ScanRecord:
     return min(recs, key=lambda r: abs(r.t - t))
 
 
-def refusals(recs: list[ScanRecord]) -> list[str]:
+def between(recs, t0: float, t1: float) -> list[ScanRecord]:
+    return [r for r in recs if t0 - 1e-9 <= r.t < t1 - 1e-9]
+
+
+def refusals(recs) -> list[str]:
     return [r.refused for r in recs if r.refused]
 
 
-def first(recs: list[ScanRecord], predicate) -> ScanRecord:
+def first(recs, predicate) -> ScanRecord:
     return next(r for r in recs if predicate(r))
 
 
-def assert_clamps_released_only_at_home(recs: list[ScanRecord]) -> None:
+def drives_nothing(r: ScanRecord) -> bool:
+    return not (r.y1 or r.yn1 or r.y2 or r.yn2 or r.pump)
+
+
+def assert_clamps_open_only_at_home(recs) -> None:
     for a, b in zip(recs, recs[1:]):
-        if a.clamped and not b.clamped:
-            assert b.position_m <= HOME_M, f"clamps released at {b.position_m} m, t={b.t}"
+        if b.clamp_travel < a.clamp_travel:
+            assert a.position_m <= P.release_safe_height_m, f"clamps opened at {a.position_m} m, t={a.t}"
 
 
-def test_every_shipped_scenario_has_a_test() -> None:
+def test_every_shipped_scenario_has_a_test_and_states_its_outcome() -> None:
     shipped = {p.stem for p in SCENARIOS.glob("*.yaml")}
     tested = {name.removeprefix("test_scenario_") for name in globals() if name.startswith("test_scenario_")}
     assert shipped == tested
     for path in SCENARIOS.glob("*.yaml"):
-        assert "Expected:" in path.read_text()
+        text = path.read_text()
+        assert "Expected:" in text
+        assert ("Hazard" in text) == (path.stem in HAZARDS), path.stem
 
 
 def test_scenario_normal_cycle() -> None:
     recs = records("normal_cycle")
-    assert first(recs, lambda r: r.state == "CLAMPED").t < 3.0
-    assert max(r.position_m for r in recs) == pytest.approx(0.36, abs=0.01)
-    assert recs[-1].state == "UNCLAMPED" and recs[-1].a1 and not recs[-1].clamped
+    confirmed = first(recs, lambda r: r.state == "CLAMPED")
+    # clamp at 0.5 s + 1.571 s stroke + 0.246 s to the 3.2 MPa set point + 0.1 s on-delay = 2.42 s
+    assert confirmed.t == pytest.approx(0.5 + P.clamp_stroke_s + P.clamp_build_s + P.b2_on_delay_s, abs=0.02)
+    assert all(r.clamped for r in recs if r.t >= confirmed.t and r.state != "UNCLAMPED" and r.state != "RELEASING")
+    assert max(r.position_m for r in recs) == pytest.approx(7.0 * P.raise_speed_m_s, abs=0.002)
+    home = first(recs, lambda r: r.t > 14.0 and r.state == "CLAMPED")
+    assert home.a1 and home.x1_m <= P.a1_made_below_m + P.x1_tolerance_m
+    assert recs[-1].state == "UNCLAMPED" and recs[-1].clamp_travel == 0.0 and not recs[-1].clamped
     assert refusals(recs) == [] and all(r.fault is None for r in recs)
-    assert_clamps_released_only_at_home(recs)
-
-
-def test_scenario_supply_pressure_loss() -> None:
-    recs = records("supply_pressure_loss")
-    held = [r for r in recs if 6.0 < r.t < 22.0]
-    assert max(r.position_m for r in held) - min(r.position_m for r in held) < 16.0 * P.check_valve_drift_m_s + 1e-9
-    assert all(r.clamped for r in held)
-    fault = first(recs, lambda r: r.state == "FAULT")
-    assert fault.fault == "lower watchdog: home not reached within 11.0 s"
-    assert fault.t == pytest.approx(9.0 + 1.5 * P.nominal_lower_s, abs=0.02)
-    assert recs[-1].state == "UNCLAMPED" and recs[-1].a1
-    assert_clamps_released_only_at_home(recs)
-
-
-def test_scenario_b2_chatter() -> None:
-    recs = records("b2_chatter")
-    fault = first(recs, lambda r: r.state == "FAULT")
-    assert fault.t == pytest.approx(4.0) and fault.fault == "B2 lost while raising" and not fault.y1
-    assert at(recs, 6.0).refused == "raise refused: clamps not confirmed (B2 open)"
-    assert not any(r.y1 or r.yn1 for r in recs if 4.0 <= r.t < 7.0)
-    assert recs[-1].state == "UNCLAMPED" and recs[-1].a1
-    assert_clamps_released_only_at_home(recs)
-
-
-def test_scenario_b2_stuck_open() -> None:
-    recs = records("b2_stuck_open")
-    assert at(recs, 3.0).refused == "raise refused: clamps not confirmed (B2 open)"
-    assert at(recs, 4.9).state == "CLAMPING" and at(recs, 4.9).clamped
-    assert max(r.position_m for r in recs) == 0.0
-    assert recs[-1].state == "UNCLAMPED"
+    assert_clamps_open_only_at_home(recs)
 
 
 def test_scenario_b2_stuck_closed() -> None:
     recs = records("b2_stuck_closed")
-    assert at(recs, 0.5).refused == "clamp refused: B2 made while clamps released (switch stuck closed?)"
-    assert not any(r.y1 or r.yn1 or r.y2 or r.clamped for r in recs)
-    assert at(recs, 3.0).refused == "raise refused: clamps not confirmed (clamps released)"
+    assert recs[0].state == "FAULT" and recs[0].fault == "B2 made while clamps released (switch stuck closed?)"
+    assert at(recs, 0.5).refused.startswith("clamp refused: fault latched (B2 made while clamps released")
+    assert at(recs, 3.0).refused.startswith("raise refused: fault latched")
+    assert all(drives_nothing(r) and r.position_m == 0.0 for r in recs)
 
 
-def test_scenario_a1_stuck_closed() -> None:
-    recs = records("a1_stuck_closed")
+def test_scenario_b2_stuck_closed_while_clamping() -> None:
+    recs = records("b2_stuck_closed_while_clamping")
+    hit = at(recs, 0.6)
+    assert hit.state == "FAULT" and drives_nothing(hit)
+    assert hit.fault == "B2 made 0.10 s after clamping began, sooner than the shortest clamp stroke 1.57 s"
+    stopped = at(recs, 0.61).clamp_travel
+    assert 0.0 < stopped < 0.1 and all(r.clamp_travel == stopped for r in between(recs, 0.61, 2.5))
+    assert at(recs, 0.7).refused.startswith("raise refused: fault latched")
+    assert not any(r.y1 for r in recs) and all(r.position_m == 0.0 and not r.clamped for r in recs)
+    assert at(recs, 2.01).fault.startswith("clamp channels disagree: B2 made, P2 0.00 MPa")
+    final = recs[-1]
+    assert final.state == "FAULT" and final.fault.startswith("release watchdog: B2 still made")
+    assert final.clamp_travel == 0.0
+
+
+def test_scenario_b2_stuck_closed_at_contact() -> None:
+    recs = records("b2_stuck_closed_at_contact")
+    healthy = records("normal_cycle")
+    confirmed = first(recs, lambda r: r.state == "CLAMPED")
+    assert confirmed.t == first(healthy, lambda r: r.state == "CLAMPED").t  # P2 decides, as with a healthy B2
+    assert at(recs, 2.1).b2 and not at(recs, 2.1).clamped  # B2 already made, the clamps not yet holding
+    assert confirmed.clamped and all(r.clamped for r in between(recs, confirmed.t, 16.0))
+    assert max(r.position_m for r in recs) > 0.2
     fault = first(recs, lambda r: r.state == "FAULT")
-    assert fault.t == pytest.approx(4.0) and fault.fault == "raise watchdog: A1 still made 1.0 s after raise started"
-    assert at(recs, 7.0).refused == "release refused: lift not at home (A1 made but 0.75 s of lowering expected)"
-    assert recs[-1].state == "UNCLAMPED" and recs[-1].position_m <= HOME_M
-    assert_clamps_released_only_at_home(recs)
+    assert 16.0 < fault.t < 16.5 and fault.fault.startswith("clamp channels disagree: B2 made")
+    assert fault.position_m <= P.release_safe_height_m
 
 
-def test_scenario_a1_stuck_open() -> None:
-    recs = records("a1_stuck_open")
+def test_scenario_release_in_air() -> None:
+    recs = records("release_in_air")
+    stall = first(recs, lambda r: r.state == "FAULT")
+    assert stall.t == pytest.approx(8.5, abs=0.011)
+    assert stall.fault == "stall: less than 2 mm of measured motion in 0.50 s while lowering (transducer 0.153 m)"
+    held = between(recs, 6.0, 20.0)
+    assert max(r.position_m for r in held) - min(r.position_m for r in held) < 14.0 * P.check_valve_drift_m_s + 1e-9
+    assert all(r.clamped and r.position_m > 0.15 for r in held)
+    assert at(recs, 14.01).fault == "home channels disagree: A1 made, transducer 0.153 m, for 0.20 s or longer"
+    assert at(recs, 17.0).refused == "release refused: lift not at home (transducer reads 0.153 m)"
+    assert not any(r.yn2 for r in recs)
+    assert_clamps_open_only_at_home(recs)
+
+
+def test_scenario_wide_home_band() -> None:
+    recs = records("wide_home_band")
+    params = load_scenario(SCENARIOS / "wide_home_band.yaml").params
+    assert params.x1_tolerance_m == 0.005 and params.home_discrepancy_s == 0.5  # both at the top of their ranges
     fault = first(recs, lambda r: r.state == "FAULT")
-    assert fault.fault == "lower watchdog: home not reached within 11.0 s"
-    assert fault.t == pytest.approx(7.0 + 1.5 * P.nominal_lower_s, abs=0.02)
-    assert at(recs, 21.0).refused == "release refused: lift not at home (A1 open)"
-    assert all(r.clamped for r in recs if r.t > 3.0)
-
-
-def test_scenario_power_loss() -> None:
-    recs = records("power_loss")
-    off = [r for r in recs if r.state == "POWER_OFF"]
-    assert off[0].t == pytest.approx(5.0) and all(not (r.y1 or r.yn1 or r.y2) for r in off)
-    assert all(r.clamped for r in off)
-    assert off[-1].position_m == pytest.approx(off[0].position_m, abs=3.0 * P.check_valve_drift_m_s + 1e-9)
-    back = at(recs, 8.0)
-    assert back.state == "POWER_RESTORED" and back.y2 and not back.y1
-    assert at(recs, 9.0).refused == "raise refused: power returned; reset required"
-    assert recs[-1].state == "UNCLAMPED" and recs[-1].a1
-    assert_clamps_released_only_at_home(recs)
-
-
-def test_scenario_overload() -> None:
-    recs = records("overload")
-    stalled = [r for r in recs if 3.05 < r.t < 4.0]
-    assert all(r.lift_pressure_pa == P.relief_pressure_pa and r.position_m == 0.0 for r in stalled)
-    fault = first(recs, lambda r: r.state == "FAULT")
-    assert fault.t == pytest.approx(4.0) and fault.fault.startswith("raise watchdog")
-    assert at(recs, 7.0).refused.startswith("release refused: lift not at home (A1 made but")
-    assert recs[-1].state == "UNCLAMPED"
-
-
-def test_scenario_clamp_leak() -> None:
-    recs = records("clamp_leak")
-    fault = first(recs, lambda r: r.state == "FAULT")
-    assert 5.0 < fault.t < 5.2 and fault.fault == "B2 lost while raising" and not fault.y1
-    assert at(recs, 7.0).refused == "lower refused: clamps not confirmed (B2 open)"
-    assert at(recs, 8.5).clamp_pressure_pa == pytest.approx(1.75e6, rel=0.01) and at(recs, 8.5).clamped
-    assert recs[-1].state == "UNCLAMPED" and recs[-1].a1
-    assert_clamps_released_only_at_home(recs)
+    left = first(recs, lambda r: r.x1_m > P.a1_made_below_m + 0.005)  # the transducer leaves A1 + tolerance
+    assert fault.t == pytest.approx(left.t + 0.5, abs=0.011) and fault.fault.startswith("home channels disagree")
+    assert at(recs, 6.0).refused.startswith("release refused: fault latched (home channels disagree")
+    stopped = first(recs, lambda r: r.t > 9.0 and r.state == "CLAMPED")
+    assert stopped.position_m <= P.a1_made_below_m + 0.005 + 1e-9
+    assert at(recs, 14.0).refused == ("release refused: lift not at home (home channels disagreed; both must read "
+                                      "not-home before home counts again)")
+    assert all(r.clamp_travel == 1.0 for r in recs if r.t >= 2.1)
 
 
 def test_scenario_estop() -> None:
     recs = records("estop")
     hit = at(recs, 5.0)
-    assert hit.state == "ESTOP" and not hit.y1 and hit.y2
+    assert hit.state == "ESTOP" and drives_nothing(hit)
+    assert hit.refused == "reset refused: ESTOP latched in this scan; reset again"
     assert at(recs, 6.0).refused == "reset refused: E-stop still pressed"
-    assert not any(r.y1 or r.yn1 for r in recs if 5.0 <= r.t < 10.0)
+    still = between(recs, 5.0, 10.0)
+    assert all(drives_nothing(r) and r.clamped for r in still)
+    assert max(r.position_m for r in still) - min(r.position_m for r in still) < 5.0 * P.check_valve_drift_m_s + 1e-9
+    assert at(recs, 8.0).state == "HELD"
     assert recs[-1].state == "UNCLAMPED" and recs[-1].a1
-    assert_clamps_released_only_at_home(recs)
+    assert_clamps_open_only_at_home(recs)
+
+
+def test_scenario_estop_while_clamping() -> None:
+    recs = records("estop_while_clamping")
+    hit = at(recs, 1.0)
+    assert hit.state == "ESTOP" and drives_nothing(hit)
+    travel = at(recs, 1.01).clamp_travel
+    # 0.5 s of stroke at 0.0318 m/s over 50 mm: 32 % closed, and not one scan more
+    assert travel == pytest.approx(0.5 / P.clamp_stroke_s, abs=0.01)
+    assert all(r.clamp_travel == travel and drives_nothing(r) for r in between(recs, 1.01, 5.0))
+    assert at(recs, 3.0).state == "HELD"
+    assert at(recs, 5.5).clamp_travel > travel  # the new clamp command, and only it, moves them
+    assert first(recs, lambda r: r.t > 5.0 and r.state == "CLAMPED").clamped
+    assert recs[-1].state == "UNCLAMPED"
+
+
+def test_scenario_power_loss() -> None:
+    recs = records("power_loss")
+    off = [r for r in recs if r.state == "POWER_OFF"]
+    assert off[0].t == pytest.approx(5.0) and all(drives_nothing(r) and r.clamped for r in off)
+    assert off[-1].position_m == pytest.approx(off[0].position_m, abs=3.0 * P.check_valve_drift_m_s + 1e-9)
+    back = between(recs, 8.0, 11.0)
+    assert at(recs, 8.0).state == "POWER_RESTORED" and all(drives_nothing(r) for r in back)
+    assert at(recs, 9.0).refused == "raise refused: power returned; reset required"
+    assert at(recs, 10.0).state == "HELD"
+    assert recs[-1].state == "UNCLAMPED" and recs[-1].a1
+    assert_clamps_open_only_at_home(recs)
+
+
+def test_scenario_power_return_while_clamping() -> None:
+    recs = records("power_return_while_clamping")
+    travel = at(recs, 1.01).clamp_travel
+    assert travel == pytest.approx(0.5 / P.clamp_stroke_s, abs=0.01)
+    assert at(recs, 2.0).state == "POWER_RESTORED" and at(recs, 4.0).state == "HELD"
+    assert all(r.clamp_travel == travel and drives_nothing(r) for r in between(recs, 1.01, 5.0))
+    assert recs[-1].state == "CLAMPED" and recs[-1].clamped
+
+
+def test_scenario_y2_coil_open() -> None:
+    recs = records("y2_coil_open")
+    assert all(r.clamped for r in between(recs, 3.0, 12.0))
+    assert at(recs, 6.0).y2 and at(recs, 6.0).clamp_pressure_pa == pytest.approx(P.clamp_supply_pressure_pa, rel=1e-3)
+    assert max(r.position_m for r in recs) > 0.2
+    released = first(recs, lambda r: r.t > 12.0 and r.state == "UNCLAMPED")
+    assert released.clamp_travel == 0.0 and released.position_m <= P.release_safe_height_m
+    fault = recs[-1]
+    assert fault.state == "FAULT" and fault.fault.startswith("clamp watchdog: clamps not confirmed within 3.83 s")
+    assert all(r.clamp_travel == 0.0 for r in recs if r.t > 13.5)  # the dead coil moves nothing
+
+
+def test_scenario_stall_mid_stroke() -> None:
+    recs = records("stall_mid_stroke")
+    fault = first(recs, lambda r: r.state == "FAULT")
+    assert fault.t == pytest.approx(5.5, abs=0.011) and fault.fault.startswith("stall: less than 2 mm")
+    assert drives_nothing(fault) and fault.position_m == pytest.approx(2.0 * P.raise_speed_m_s, abs=0.002)
+    at_relief = [r for r in recs if r.line_pressure_pa > 0.99 * P.relief_pressure_pa]
+    assert at_relief and max(r.t for r in at_relief) < 5.5 + 0.011  # Y1 against the relief for under 0.5 s
+    assert recs[-1].state == "UNCLAMPED" and recs[-1].a1
+
+
+def test_scenario_b2_lost_at_height() -> None:
+    recs = records("b2_lost_at_height")
+    hit = at(recs, 8.0)
+    assert hit.state == "FAULT" and hit.fault == "clamp confirmation lost while holding (B2 open)"
+    assert drives_nothing(hit)
+    assert at(recs, 9.0).refused.startswith("lower refused: fault latched (clamp confirmation lost")
+    assert at(recs, 10.01).fault.startswith("clamp channels disagree: B2 open, P2 3.50 MPa")
+    assert at(recs, 12.0).refused.startswith("lower refused: fault latched (clamp channels disagree")
+    assert all(r.clamped and r.position_m > 0.15 for r in recs if r.t >= 6.0)
+
+
+def test_scenario_raise_and_lower_together() -> None:
+    recs = records("raise_and_lower_together")
+    hit = at(recs, 5.0)
+    assert hit.refused == "lower refused: raise is held; raise and lower together are refused"
+    assert hit.state == "CLAMPED" and not hit.y1 and not hit.yn1
+    assert all(r.state == "CLAMPED" for r in between(recs, 5.0, 7.0))
+    assert at(recs, 7.0).state == "LOWERING" and recs[-1].state == "UNCLAMPED"
+
+
+def test_scenario_supply_pressure_loss() -> None:
+    recs = records("supply_pressure_loss")
+    held = between(recs, 6.0, 12.0)
+    assert max(r.position_m for r in held) - min(r.position_m for r in held) < 6.0 * P.check_valve_drift_m_s + 1e-9
+    assert all(r.clamped for r in held)
+    fault = first(recs, lambda r: r.state == "FAULT")
+    assert fault.t == pytest.approx(6.5, abs=0.011) and fault.fault.endswith("while raising (transducer 0.153 m)")
+    assert recs[-1].state == "UNCLAMPED" and recs[-1].a1
+    assert_clamps_open_only_at_home(recs)
+
+
+def test_scenario_b2_chatter() -> None:
+    recs = records("b2_chatter")
+    fault = first(recs, lambda r: r.state == "FAULT")
+    assert fault.t == pytest.approx(4.0) and fault.fault == "clamp confirmation lost while raising (B2 open)"
+    assert drives_nothing(fault)
+    assert at(recs, 6.5).refused == "lower refused: clamps not confirmed (B2 open)"
+    assert not any(r.y1 or r.yn1 for r in between(recs, 4.0, 7.0))
+    assert recs[-1].state == "UNCLAMPED" and recs[-1].a1
+    assert_clamps_open_only_at_home(recs)
+
+
+def test_scenario_b2_stuck_open() -> None:
+    recs = records("b2_stuck_open")
+    fault = first(recs, lambda r: r.state == "FAULT")
+    assert fault.fault.startswith("clamp channels disagree: B2 open, P2") and fault.clamped
+    assert at(recs, 3.0).refused.startswith("raise refused: fault latched (clamp channels disagree")
+    assert max(r.position_m for r in recs) == 0.0
+    assert recs[-1].state == "UNCLAMPED" and recs[-1].clamp_travel == 0.0
+
+
+def test_scenario_a1_stuck_closed() -> None:
+    recs = records("a1_stuck_closed")
+    fault = first(recs, lambda r: r.state == "FAULT")
+    assert fault.t == pytest.approx(3.22, abs=0.011)
+    assert fault.fault == "home channels disagree: A1 made, transducer 0.011 m, for 0.20 s or longer"
+    assert at(recs, 7.0).refused == "release refused: lift not at home (transducer reads 0.011 m)"
+    assert at(recs, 11.0).refused == ("release refused: lift not at home (home channels disagreed; both must read "
+                                      "not-home before home counts again)")
+    assert recs[-1].position_m <= P.a1_made_below_m + P.x1_tolerance_m
+    assert all(r.clamp_travel == 1.0 for r in recs if r.t >= 2.1)
+
+
+def test_scenario_a1_stuck_open() -> None:
+    recs = records("a1_stuck_open")
+    fault = first(recs, lambda r: r.state == "FAULT")
+    assert fault.fault == "home channels disagree: A1 open, transducer 0.000 m, for 0.20 s or longer"
+    assert fault.position_m == 0.0
+    assert at(recs, 12.0).refused == "release refused: lift not at home (A1 open)"
+    assert all(r.clamped for r in recs if r.t > 3.0)
+
+
+def test_scenario_overload() -> None:
+    recs = records("overload")
+    stalled = between(recs, 3.3, 3.5)  # after 6 line time constants
+    assert all(r.line_pressure_pa > 0.99 * P.relief_pressure_pa and r.position_m == 0.0 for r in stalled)
+    fault = first(recs, lambda r: r.state == "FAULT")
+    assert fault.t == pytest.approx(3.5, abs=0.011) and fault.fault.startswith("stall")
+    assert recs[-1].state == "UNCLAMPED" and recs[-1].clamp_travel == 0.0
+
+
+def test_scenario_clamp_leak() -> None:
+    recs = records("clamp_leak")
+    fault = first(recs, lambda r: r.state == "FAULT")
+    # fed pressure sags as 1.75 + 1.75 exp(-t / 5 s) MPa: B2 opens at 2.8 MPa, t = 5 ln(1.75 / 1.05) = 2.55 s
+    assert fault.t == pytest.approx(5.0 + 5.0 * __import__("math").log(1.75 / 1.05), abs=0.02)
+    assert fault.fault == "clamp confirmation lost while raising (B2 open)" and fault.clamped
+    assert at(recs, 8.0).refused.startswith("lower refused: fault latched")
+    assert recs[-1].state == "UNCLAMPED" and recs[-1].a1
+    assert_clamps_open_only_at_home(recs)
+
+
+def test_scenario_x1_frozen() -> None:
+    recs = records("x1_frozen")
+    fault = first(recs, lambda r: r.state == "FAULT")
+    assert fault.t == pytest.approx(5.5, abs=0.011) and fault.fault.endswith("while raising (transducer 0.102 m)")
+    assert fault.position_m > fault.x1_m  # the load rose on, clamped
+    second = first(recs, lambda r: r.t > 10.0 and r.state == "FAULT")
+    assert second.t == pytest.approx(10.5, abs=0.011) and "while lowering" in second.fault
+    assert all(r.clamped for r in recs if r.t > 3.0)
+    assert_clamps_open_only_at_home(recs)
+
+
+def test_scenario_p2_frozen() -> None:
+    recs = records("p2_frozen")
+    made = first(recs, lambda r: r.b2)
+    fault = first(recs, lambda r: r.state == "FAULT")
+    assert fault.t == pytest.approx(made.t + P.clamp_discrepancy_s, abs=0.011)
+    assert fault.fault == "clamp channels disagree: B2 made, P2 0.00 MPa, for 0.20 s or longer"
+    assert at(recs, 4.0).refused.startswith("raise refused: fault latched")
+    assert max(r.position_m for r in recs) == 0.0
+
+
+def test_the_scenario_runner_catches_a_broken_interlock(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Not vacuous: without its home guard a release at height breaks invariant 2 and the run stops."""
+    monkeypatch.setitem(interlock.TRANSITIONS, (Mode.CLAMPED, Event.RELEASE), Rule(Mode.RELEASING))
+    text = ("duration: 8\nevents:\n  - {t: 0.5, cmd: clamp}\n  - {t: 3.0, cmd: raise}\n  - {t: 4.0, cmd: stop}\n"
+            "  - {t: 5.0, cmd: release}\n")
+    with pytest.raises(InvariantError, match="invariant 2 release at home: the clamps opened 0.0509 m up at t = 5.000 s"):
+        list(run(parse_scenario(text)))
 
 
 def test_lift_scenario_cli_prints_one_json_object_per_scan() -> None:
@@ -163,9 +350,18 @@ def test_lift_scenario_cli_prints_one_json_object_per_scan() -> None:
                             capture_output=True, text=True, check=True)
     lines = [json.loads(line) for line in result.stdout.splitlines()]
     assert len(lines) == 2301  # 23 s at 10 ms, both ends included
-    assert set(lines[0]) == {"t", "state", "y1", "yn1", "y2", "b2", "a1", "clamped", "position_m", "clamp_pressure_pa",
-                             "lift_pressure_pa", "estop", "faults", "refused"}
+    assert list(lines[0]) == list(JSON_FIELDS)
     assert lines[-1]["state"] == "UNCLAMPED" and lines[-1]["t"] == 23.0
+
+
+def test_lift_scenario_cli_exits_1_on_a_broken_invariant(tmp_path: Path, capsys, monkeypatch) -> None:
+    monkeypatch.setitem(interlock.TRANSITIONS, (Mode.CLAMPED, Event.RELEASE), Rule(Mode.RELEASING))
+    path = tmp_path / "release_up.yaml"
+    path.write_text("duration: 8\nevents:\n  - {t: 0.5, cmd: clamp}\n  - {t: 3.0, cmd: raise}\n"
+                    "  - {t: 4.0, cmd: stop}\n  - {t: 5.0, cmd: release}\n")
+    assert cli_scenario.main([str(path)]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith("lift-scenario: invariant 2 release at home") and err.count("\n") == 1
 
 
 @pytest.mark.parametrize(
@@ -173,7 +369,8 @@ def test_lift_scenario_cli_prints_one_json_object_per_scan() -> None:
     [
         ("duration: 5\nevents:\n  - {t: 1.0, cmd: jump}\n",
          "line 3: event field 'cmd' = 'jump' is not a command: must be one of clamp, release, raise, lower, stop, "
-         "estop, reset"),
+         "estop, reset (or a list of them, pressed together)"),
+        ("duration: 5\nevents:\n  - {t: 1.0, cmd: []}\n", "line 3: event field 'cmd' is an empty list"),
         ("duration: 5\nevents:\n  - {t: 1.0, cmd: clamp}\n  - {t: 9.0, cmd: raise}\n",
          "line 4: event field 't' = 9.0 is out of range: must be within [0, duration=5.0]"),
         ("duration: 5\nevents:\n  - {t: 1.0, fault: flat_tyre}\n",
@@ -181,6 +378,8 @@ def test_lift_scenario_cli_prints_one_json_object_per_scan() -> None:
         ("duration: -1\n", "line 1: field 'duration' = -1 is out of range: must be > 0"),
         ("duration: 5\nspeed: 3\n", "line 2: unknown field 'speed': allowed fields are duration, dt, load_kg"),
         ("duration: 5\ndt: 0.5\n", "line 2: parameter 'scan_dt_s' = 0.5 is out of range: must be > 0.0 and <= 0.1"),
+        ("duration: 5\nparams: {home_discrepancy_s: 0.01}\n",
+         "line 2: parameters home_discrepancy_s = 0.01, x1_tolerance_m = 0.0005"),
         ("duration: 5\nevents:\n  - {t: 1.0}\n", "line 3: event must have exactly one of 'cmd', 'fault', 'estop'"),
         ("duration: 5\nevents: [\n", "line 3: not valid YAML"),
     ],
@@ -212,6 +411,12 @@ def test_design_report_prints_every_figure(capsys) -> None:
     for needle in ("main bore D", "0.09226", "standard 100 mm", "wall thickness S", "0.0007143", "0.0008",
                    "thread safety factor", "41.09", "2.083e+07", "4.265e+07", "1.563e+07", "3.199e+07",
                    "stepper Speed_max", "2.257", "0.0001108", "55.68", "built main push", "2.922e+04",
-                   "design input was 23 kN"):
+                   "design input was 23 kN",
+                   # the as-built figures the checks rest on
+                   "raise speed", "0.05093", "9.817", "lower speed (any load)", "0.06791", "7.363",
+                   "stall load", "3128", "pull force at relief", "2.465e+04", "counterbalance pilot, 250 kg",
+                   "1.783e+06", "clamp flow Q", "4e-05", "clamp pipe bore", "0.003192", "clamp stroke time", "1.571",
+                   "release stroke time", "1.178", "clamp force at supply", "3519", "clamp hold pressure, 250 kg",
+                   "2.439e+06"):
         assert needle in out, needle
     assert out.splitlines()[0].split()[:4] == ["quantity", "inputs", "formula", "result"]

@@ -25,6 +25,7 @@ setup(
         "console_scripts": [
             "lift-scenario = lift_hydraulics.cli_scenario:main",
             "design-report = lift_hydraulics.cli_design:main",
+            "lift-verify = lift_hydraulics.cli_verify:main",
             "lift_node = lift_hydraulics.node:main",
         ],
     },

@@ -372,6 +372,17 @@ THREAD_PITCH_M = 0.002
 THREAD_KT = 3.0
 THREAD_K1 = 0.12
 THREAD_Z = 2
+# As built (the emulator's defaults, :class:`~lift_hydraulics.lift_params.LiftParams`).
+STROKE_M = 0.5
+MAIN_FLOW_M3_S = 4e-4  # the design's 3.93e-4 m^3/s rounded up
+RELIEF_PA = 4.5e6
+LOAD_KG = 250.0
+CLAMP_COUNT = 4
+CLAMP_TRAVEL_M = 0.05
+CLAMP_FLOW_M3_S = 0.4e-4
+CLAMP_FRICTION = 0.8
+COUNTERBALANCE_PA = 7.0e6
+COUNTERBALANCE_RATIO = 3.0
 
 
 def design_rows() -> list[DesignRow]:
@@ -428,6 +439,48 @@ def design_rows() -> list[DesignRow]:
         DesignRow("built clamp push", "20/10 mm, p1=3.5 MPa, p2=0.4 MPa, eta=0.93", "eta(p1 A1 - p2 A2)",
                   cylinder_force(P_CLAMP_PA, P_BACK_PA, CLAMP_BORE_M, CLAMP_ROD_M, ETA_M), "N", None,
                   "below the 1.25 kN design input: 25 mm bore needed"),
+        *as_built_rows(),
+    ]
+
+
+def as_built_rows() -> list[DesignRow]:
+    """The figures the interlock and its checks rest on: speeds, times, forces, the clamp circuit."""
+    a1, a2 = piston_area(MAIN_BORE_M), annulus_area(MAIN_BORE_M, MAIN_ROD_M)
+    ac, ac2 = CLAMP_COUNT * piston_area(CLAMP_BORE_M), CLAMP_COUNT * annulus_area(CLAMP_BORE_M, CLAMP_ROD_M)
+    v_up, v_down = piston_speed(MAIN_FLOW_M3_S, a1), piston_speed(MAIN_FLOW_M3_S, a2)
+    v_clamp, v_release = piston_speed(CLAMP_FLOW_M3_S, ac), piston_speed(CLAMP_FLOW_M3_S, ac2)
+    pilot = counterbalance_pilot_pressure(COUNTERBALANCE_PA, COUNTERBALANCE_RATIO, LOAD_KG, MAIN_BORE_M, MAIN_ROD_M)
+    main = "100/50 mm, Q=4e-4 m^3/s"
+    clamp = "4 x 20/10 mm, Q=4e-5 m^3/s"
+    return [
+        DesignRow("raise speed", main, "Q/A1", v_up, "m/s"),
+        DesignRow("raise time, full stroke", main + ", 500 mm", "s/v", STROKE_M / v_up, "s"),
+        DesignRow("lower speed (any load)", main, "Q/A2 (counterbalance valve)", v_down, "m/s", None,
+                  "the valve meters the load to the pump flow"),
+        DesignRow("lower time, full stroke", main + ", 500 mm", "s/v", STROKE_M / v_down, "s"),
+        DesignRow("push force at relief", "p=4.5 MPa, p2=0.4 MPa, eta=0.93", "eta(p A1 - p2 A2)",
+                  cylinder_force(RELIEF_PA, P_BACK_PA, MAIN_BORE_M, MAIN_ROD_M, ETA_M), "N"),
+        DesignRow("stall load", "p=4.5 MPa, p2=0.4 MPa, eta=0.93", "eta(p A1 - p2 A2)/g",
+                  stall_load(RELIEF_PA, P_BACK_PA, MAIN_BORE_M, MAIN_ROD_M, ETA_M), "kg", None,
+                  "raising stalls at the relief above this"),
+        DesignRow("pull force at relief", "p=4.5 MPa on the annulus, eta=0.93", "eta p A2",
+                  pull_force(RELIEF_PA, MAIN_BORE_M, MAIN_ROD_M, ETA_M), "N"),
+        DesignRow("counterbalance pilot, 250 kg", "p_set=7 MPa, R=3", "(p_set - m g/A1)/(A2/A1 + R)", pilot, "Pa",
+                  None, "line pressure while lowering"),
+        DesignRow("counterbalance pull force", "pilot pressure on A2", "p2 A2", pilot * a2, "N", None,
+                  "below the pull force at relief"),
+        DesignRow("clamp flow Q", clamp, "given", CLAMP_FLOW_M3_S, "m^3/s"),
+        DesignRow("clamp pipe bore", "Q=4e-5 m^3/s, v=5 m/s", "sqrt(4Q/(pi v))", pipe_bore(CLAMP_FLOW_M3_S,
+                  PIPE_FLUID_SPEED_M_S), "m", None, "standard 4 mm or larger"),
+        DesignRow("clamp speed", clamp, "Q/(n A)", v_clamp, "m/s"),
+        DesignRow("clamp stroke time", clamp + ", 50 mm", "s/v", CLAMP_TRAVEL_M / v_clamp, "s", None,
+                  "the shortest physical clamp stroke"),
+        DesignRow("release stroke time", clamp + ", 50 mm", "s/(Q/(n A2))", CLAMP_TRAVEL_M / v_release, "s"),
+        DesignRow("clamp force at supply", "p=3.5 MPa, 4 x 20 mm, mu=0.8", "mu p A n",
+                  clamp_force(P_CLAMP_PA, CLAMP_BORE_M, CLAMP_COUNT, CLAMP_FRICTION), "N"),
+        DesignRow("clamp hold pressure, 250 kg", "4 x 20 mm, mu=0.8", "m g/(mu A n)",
+                  clamp_pressure_for(LOAD_KG, CLAMP_BORE_M, CLAMP_COUNT, CLAMP_FRICTION), "Pa", None,
+                  "B2 resets at 2.8 MPa, above it"),
     ]
 
 

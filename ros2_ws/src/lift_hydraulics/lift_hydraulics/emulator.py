@@ -23,8 +23,9 @@ class EmulatorState:
 
 
 #: The fields of a ``lift-scenario`` JSON line, in order.
-JSON_FIELDS = ("t", "state", "y1", "yn1", "y2", "yn2", "pump", "b2", "a1", "x1_m", "p2_pa", "clamped", "position_m",
-               "clamp_pressure_pa", "lift_pressure_pa", "line_pressure_pa", "estop", "faults", "fault", "refused")
+JSON_FIELDS = ("t", "state", "y1", "yn1", "y2", "yn2", "pump", "b2", "a1", "x1_m", "p2_pa", "clamped", "clamp_travel",
+               "position_m", "clamp_pressure_pa", "lift_pressure_pa", "line_pressure_pa", "estop", "faults", "fault",
+               "refused")
 
 
 @dataclass(frozen=True)
@@ -43,6 +44,7 @@ class ScanRecord:
     x1_m: float
     p2_pa: float
     clamped: bool  # the physical truth: the clamps hold the workpiece
+    clamp_travel: float  # 0 open .. 1 in contact
     position_m: float
     velocity_m_s: float
     clamp_pressure_pa: float
@@ -74,7 +76,7 @@ def scan(state: EmulatorState, command: Command, estop: bool, faults: Set[Fault]
         t=state.t, state=logic.mode.value,
         y1=out.y1, yn1=out.yn1, y2=out.y2, yn2=out.yn2, pump=out.pump,
         b2=read.b2, a1=read.a1, x1_m=read.x1_m, p2_pa=read.p2_pa,
-        clamped=hydraulics.clamps_hold(plant, params),
+        clamped=hydraulics.clamps_hold(plant, params), clamp_travel=plant.clamp_travel,
         position_m=plant.position_m, velocity_m_s=plant.velocity_m_s,
         clamp_pressure_pa=plant.clamp_pressure_pa, lift_pressure_pa=plant.lift_pressure_pa,
         line_pressure_pa=plant.line_pressure_pa,

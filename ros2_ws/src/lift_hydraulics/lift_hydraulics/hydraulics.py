@@ -22,9 +22,10 @@ Main cylinder (as built 100/50 x 500 mm, pump flow Q), valve Y1 raise / YN1 lowe
 
 Clamp circuit: a 4/3 valve with spring centre, coil Y2 (clamp) and coil YN2 (release), and
 **pilot-operated check valves** on the clamp chambers. Y2 with flow feeds the clamp side: the
-clamps travel to contact at Q / (n A), then the pressure builds as a first-order lag with
-``clamp_tau_s``. YN2 with flow pressurises the release line, which pilots the checks open: the
-clamps retract and vent. With the valve centred (a dead Y2 coil included), no flow, an E-stop or
+clamps travel to contact at Q / (n A) (a piston stroking freely has no pressure), then the
+pressure builds as a first-order lag with ``clamp_tau_s``. YN2 with flow pressurises the release
+line, which pilots the checks open: the chamber vents with the same lag, and once the release side
+out-pushes the clamp side (p below p_supply A_annulus / A_piston) the clamps retract. With the valve centred (a dead Y2 coil included), no flow, an E-stop or
 no power, the checks are shut and the clamps hold what they hold (a leaking seal aside).
 
 Sensors: B2 is a pressure switch with set point and lower reset point (hysteresis); A1 is made at
@@ -144,20 +145,22 @@ def _main_cylinder(state: PlantState, act: Valves, flow: bool, params: LiftParam
 
 def _clamp_circuit(state: PlantState, act: Valves, flow: bool, params: LiftParams, faults: Set[Fault], dt: float
                    ) -> tuple[float, float]:
-    """(clamp travel, clamp pressure) after one scan."""
+    """(clamp travel, clamp pressure) after one scan. A piston stroking freely has no pressure; pressure builds
+    only in contact, and on release the chamber vents before the piston can retract."""
     leak = Fault.CLAMP_LEAK in faults
     travel, pressure = state.clamp_travel, state.clamp_pressure_pa
     if flow and act.y2 and not act.yn2:
         if travel < 1.0:
-            return min(1.0, travel + params.clamp_speed_m_s / params.clamp_travel_m * dt), _lag(
-                pressure, 0.0, params.clamp_tau_s, dt)
+            return min(1.0, travel + params.clamp_speed_m_s / params.clamp_travel_m * dt), 0.0
         target = params.clamp_supply_pressure_pa * (params.clamp_leak_pressure_ratio if leak else 1.0)
         # The pump fills at the clamp time constant; a leaking seal lets the pressure sag at its own.
         return travel, _lag(pressure, target, params.clamp_leak_tau_s if pressure > target else params.clamp_tau_s, dt)
     if flow and act.yn2 and not act.y2:
-        # Release line pressurised: it pilots the clamp-chamber check valves open.
-        return (max(0.0, travel - params.release_speed_m_s / params.clamp_travel_m * dt),
-                _lag(pressure, 0.0, params.clamp_tau_s, dt))
+        # The release line pilots the clamp-chamber checks open: the chamber vents, and the piston retracts
+        # once the release side out-pushes the clamp side.
+        if travel >= 1.0 and pressure > params.clamp_retract_pressure_pa:
+            return travel, _lag(pressure, 0.0, params.clamp_tau_s, dt)
+        return max(0.0, travel - params.release_speed_m_s / params.clamp_travel_m * dt), 0.0
     # Locked by the pilot check valves: pressure is trapped unless a seal leaks.
     if leak:
         pressure = _lag(pressure, 0.0, params.clamp_leak_tau_s, dt)

@@ -408,8 +408,8 @@ class InterlockConfig:
             clamp_stroke_min_ns=seconds_to_ns(p.clamp_stroke_s),
             clamp_timeout_ns=seconds_to_ns(p.clamp_timeout_factor * (p.clamp_stroke_s + p.clamp_build_s
                                                                       + p.b2_on_delay_s)),
-            release_time_ns=seconds_to_ns(p.release_stroke_s),
-            release_timeout_ns=seconds_to_ns(p.clamp_timeout_factor * (p.release_stroke_s + p.clamp_vent_s)),
+            release_time_ns=seconds_to_ns(p.release_s),
+            release_timeout_ns=seconds_to_ns(p.clamp_timeout_factor * p.release_s),
             lower_timeout_ns=seconds_to_ns(p.lower_timeout_factor * p.nominal_lower_s),
             stall_time_ns=seconds_to_ns(p.stall_time_s),
             stall_min_travel_m=p.stall_min_travel_m,
@@ -743,7 +743,7 @@ def step(state: InterlockState, inputs: Inputs, dt_ns: int, config: InterlockCon
     # A command that ended a motion (or was present when it ended) is not also executed; in a motion
     # mode the only command is the one being held.
     if mode not in MOTION and event not in _ENDS_MOTION:
-        if inputs.command is Command.RESET and event in _LATCHING:
+        if inputs.command is Command.RESET and event in _LATCHING and mode is not state.mode:
             refused = f"reset refused: {mode.value} latched in this scan; reset again"
         else:
             accepted, refused = _decide(mode, inputs.command, replace(state, fault=fault), sig)

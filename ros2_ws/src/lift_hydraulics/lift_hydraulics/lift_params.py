@@ -7,7 +7,7 @@ The emulator, the scenario runner and the ROS node all build :class:`LiftParams`
     >>> from_mapping(LiftParams, {"b2_on_delay_s": -0.1})
     Traceback (most recent call last):
     ...
-    youbot_core.errors.ConfigError: parameter 'b2_on_delay_s' = -0.1 is out of range: must be >= 0.0 and <= 2.0
+    youbot_core.errors.ConfigError: parameter 'b2_on_delay_s' = -0.1 is out of range: must be >= 0.0 and <= 1.0
 
 Every range is safe across its whole span on its own; where the safe value of one parameter
 depends on another (a discrepancy time against a travel speed, a switch point against the load),
@@ -39,21 +39,21 @@ class LiftParams:
     scan_source: str = param("clock", "what triggers a scan: 'clock' = one per /clock message, 'timer' = wall-rate timer",
                              choices=("clock", "timer"))
     # Main cylinder and its load (the as-built 100/50 x 500 mm cylinder)
-    load_kg: float = param(250.0, "mass of the clamped workpiece (motorcycle plus platform), kg", ge=0.0, le=10000.0)
+    load_kg: float = param(design.LOAD_KG, "mass of the clamped workpiece (motorcycle plus platform), kg", ge=0.0, le=10000.0)
     overload_kg: float = param(4000.0, "mass on the platform while the 'overload' fault is active (an extra load "
                                "resting on the platform, not held by the clamps), kg", gt=0.0, le=100000.0)
     bore_m: float = param(design.MAIN_BORE_M, "main cylinder bore, m", gt=0.0, le=1.0)
     rod_m: float = param(design.MAIN_ROD_M, "main cylinder rod diameter, m", gt=0.0, le=1.0)
-    stroke_m: float = param(0.5, "main cylinder stroke, m", gt=0.0, le=5.0)
+    stroke_m: float = param(design.STROKE_M, "main cylinder stroke, m", gt=0.0, le=5.0)
     efficiency: float = param(design.ETA_M, "mechanical efficiency of the cylinders, 1", gt=0.0, le=1.0)
     back_pressure_pa: float = param(design.P_BACK_PA, "return-line back pressure in the annulus while raising, Pa",
                                     ge=0.0, le=10e6)
-    supply_flow_m3_s: float = param(4e-4, "pump flow to the main cylinder, m^3/s", gt=0.0, le=0.01)
-    relief_pressure_pa: float = param(4.5e6, "relief valve setting, Pa", gt=0.0, le=40e6)
+    supply_flow_m3_s: float = param(design.MAIN_FLOW_M3_S, "pump flow to the main cylinder, m^3/s", gt=0.0, le=0.01)
+    relief_pressure_pa: float = param(design.RELIEF_PA, "relief valve setting, Pa", gt=0.0, le=40e6)
     line_tau_s: float = param(0.05, "time constant of the main-line pressure build-up and decay, s", gt=0.0, le=0.5)
-    counterbalance_setting_pa: float = param(7.0e6, "counterbalance valve setting on the piston port, Pa", gt=0.0,
+    counterbalance_setting_pa: float = param(design.COUNTERBALANCE_PA, "counterbalance valve setting on the piston port, Pa", gt=0.0,
                                              le=40e6)
-    counterbalance_pilot_ratio: float = param(3.0, "counterbalance valve pilot ratio, 1", ge=1.0, le=20.0)
+    counterbalance_pilot_ratio: float = param(design.COUNTERBALANCE_RATIO, "counterbalance valve pilot ratio, 1", ge=1.0, le=20.0)
     check_valve_drift_m_s: float = param(1e-6, "downward creep of the held load past the closed counterbalance "
                                          "valve, m/s", ge=0.0, le=1e-4)
     # Sensors of the main cylinder: limit switch A1 and the stroke transducer (second, diverse home channel)
@@ -66,13 +66,13 @@ class LiftParams:
     # Clamp circuit (four 20/10 cylinders, valve Y2 clamp / YN2 release, pilot-operated checks)
     clamp_bore_m: float = param(design.CLAMP_BORE_M, "clamp cylinder bore, m", gt=0.0, le=0.5)
     clamp_rod_m: float = param(design.CLAMP_ROD_M, "clamp cylinder rod diameter, m", gt=0.0, le=0.5)
-    clamp_count: int = param(4, "number of clamp cylinders fed in parallel", ge=1, le=16)
-    clamp_friction: float = param(0.8, "friction coefficient of the clamp pads on the workpiece, 1", gt=0.0, le=1.5)
-    clamp_travel_m: float = param(0.05, "clamp travel from open to contact with the workpiece, m", gt=0.0, le=1.0)
-    clamp_flow_m3_s: float = param(0.4e-4, "pump flow to the clamp circuit, m^3/s", gt=0.0, le=0.01)
+    clamp_count: int = param(design.CLAMP_COUNT, "number of clamp cylinders fed in parallel", ge=1, le=16)
+    clamp_friction: float = param(design.CLAMP_FRICTION, "friction coefficient of the clamp pads on the workpiece, 1", gt=0.0, le=1.5)
+    clamp_travel_m: float = param(design.CLAMP_TRAVEL_M, "clamp travel from open to contact with the workpiece, m", gt=0.0, le=1.0)
+    clamp_flow_m3_s: float = param(design.CLAMP_FLOW_M3_S, "pump flow to the clamp circuit, m^3/s", gt=0.0, le=0.01)
     clamp_supply_pressure_pa: float = param(design.P_CLAMP_PA, "clamp circuit pressure (reducing valve), Pa", gt=0.0,
                                             le=40e6)
-    clamp_tau_s: float = param(0.1, "time constant of the clamp pressure build-up and release, s", gt=0.0, le=5.0)
+    clamp_tau_s: float = param(0.1, "time constant of the clamp pressure build-up and release, s", gt=0.0, le=1.0)
     clamp_leak_pressure_ratio: float = param(0.5, "fed clamp pressure / supply pressure with the 'clamp_leak' fault, 1",
                                              gt=0.0, lt=1.0)
     clamp_leak_tau_s: float = param(5.0, "time constant at which clamp pressure sags with 'clamp_leak' (a seal "
@@ -85,19 +85,19 @@ class LiftParams:
                                    le=0.5e6)
     # Interlock
     b2_on_delay_s: float = param(0.1, "on-delay of the clamp confirmation (B2 and the clamp pressure transducer "
-                                 "both made), s", ge=0.0, le=2.0)
+                                 "both made), s", ge=0.0, le=1.0)
     clamp_discrepancy_s: float = param(0.2, "B2 and the clamp pressure transducer may disagree this long before a "
-                                       "fault latches, s", gt=0.0, le=1.0)
+                                       "fault latches, s", gt=0.0, le=0.5)
     home_discrepancy_s: float = param(0.2, "A1 and the stroke transducer may disagree about 'home' this long before "
-                                      "a fault latches, s", gt=0.0, le=1.0)
+                                      "a fault latches, s", gt=0.0, le=0.5)
     clamp_timeout_factor: float = param(2.0, "fault if the clamps are not confirmed (or released) within this many "
-                                        "nominal clamp (release) times, 1", gt=1.0, le=5.0)
+                                        "nominal clamp (release) times, 1", ge=1.2, le=3.0)
     stall_time_s: float = param(0.5, "fault if raising or lowering shows less than stall_min_travel_m of measured "
-                                "motion for this long, s", gt=0.0, le=5.0)
+                                "motion for this long, s", gt=0.0, le=2.0)
     stall_min_travel_m: float = param(0.002, "measured travel that counts as motion for the stall check, m", gt=0.0,
                                       le=0.05)
     lower_timeout_factor: float = param(1.5, "fault if home is not reached within this many nominal full-stroke "
-                                        "lowering times, 1", gt=1.0, le=5.0)
+                                        "lowering times, 1", ge=1.2, le=3.0)
     # Operator over ROS and the automatic sequence
     hold_to_run_window_s: float = param(0.5, "a raise/lower service call keeps the motion for this long, s", gt=0.0,
                                         le=1.0)
@@ -260,6 +260,19 @@ class LiftParams:
     def clamp_vent_s(self) -> float:
         """From full clamp pressure to the B2 reset point while venting, s."""
         return design.lag_time(self.clamp_supply_pressure_pa, 0.0, self.b2_reset_pa, self.clamp_tau_s)
+
+    @property
+    def clamp_retract_pressure_pa(self) -> float:
+        """Clamp-side pressure below which the release side (at supply pressure on the annulus) retracts the
+        clamps, Pa: p_supply A_annulus / A_piston."""
+        return (self.clamp_supply_pressure_pa * design.annulus_area(self.clamp_bore_m, self.clamp_rod_m)
+                / design.piston_area(self.clamp_bore_m))
+
+    @property
+    def release_s(self) -> float:
+        """A full release, s: vent from full pressure to the retract point, then the release stroke."""
+        vent = design.lag_time(self.clamp_supply_pressure_pa, 0.0, self.clamp_retract_pressure_pa, self.clamp_tau_s)
+        return vent + self.release_stroke_s
 
     @property
     def clamp_hold_pressure_pa(self) -> float:

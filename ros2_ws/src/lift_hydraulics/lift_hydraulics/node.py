@@ -2,13 +2,31 @@
 
 Scan timing: with ``scan_source: clock`` (the lockstep graph, ``use_sim_time:=true``) the node
 runs exactly one PLC scan per received ``/clock`` message, with dt taken from consecutive clock
-values, so its output depends only on the clock sequence. ``scan_source: timer`` scans on a
-wall-rate (steady clock) timer of ``scan_dt_s``, for hardware or real-time runs.
+values in integer nanoseconds, so its output depends only on the clock sequence.
+``scan_source: timer`` scans on a wall-rate (steady clock) timer of ``scan_dt_s``, for hardware or
+real-time runs.
 
-Operator commands come from the services (hold-to-run: a raise/lower call keeps the motion
-for ``hold_to_run_window_s`` of scan time) and, if ``auto_sequence`` is true, from the automatic
-sequence of :mod:`lift_hydraulics.sequence`. A service command hands control to the operator:
-the automatic sequence stops for good.
+Operator commands come from the services (hold-to-run through :mod:`lift_hydraulics.hold_to_run`,
+the arbiter the scenario runner uses too: a raise/lower call holds for ``hold_to_run_window_s`` of
+scan time; raise while lower is held, or the reverse, is refused and stops the lift) and, if
+``auto_sequence`` is true, from the automatic sequence of :mod:`lift_hydraulics.sequence`. A
+service command hands control to the operator: the automatic sequence stops for good.
+
+Publishing (all stamps integer ns from the scan's clock):
+
+* ``lift/{y1,yn1,y2,yn2,pump,b2,a1}`` and ``lift/state`` on change only, with the registry's
+  latched QoS: a late subscriber gets the current value. They change a few times per cycle, and
+  the state and the coils are what an operator panel or the recorder needs; no heartbeat, because
+  a latched topic already tells a late joiner the current value and the diagnostics carry the
+  node's liveness at 1 Hz.
+* ``lift/joint_states`` and ``lift/pressures`` at most every ``STATE_PERIOD_NS`` (10 Hz of scan
+  time) while anything in them changes, at once when the motion starts or stops or the interlock
+  state changes, and once a second when nothing changes. Raising is a straight line at constant
+  speed, so 10 Hz draws it exactly; the edges put the start and stop of every motion on the
+  timeline; the 1 Hz sample keeps the plot running through idle spells.
+* ``diagnostics`` at 1 Hz of scan time, and at once when the level, the message, the latched
+  fault or the automatic sequence's phase changes (as diagnostic_updater does with level and
+  message). A refusal is a WARN message for one scan, so each refusal is published.
 
 Faults are injected through the ``inject_faults`` parameter (comma-separated names, settable
 at runtime) or the ``lift/fault`` SetBool service, which sets (true) or clears (false) the
@@ -17,17 +35,13 @@ fault named by the ``fault_name`` parameter and updates ``inject_faults`` to mat
 
 from __future__ import annotations
 
-import math
 import sys
 from collections import deque
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from typing import Any
 
-import rclpy
-from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.clock import Clock, ClockType
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -35,25 +49,34 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool, Float64MultiArray, MultiArrayDimension, String
 from std_srvs.srv import SetBool, Trigger
-from youbot_core.errors import ConfigError
 from youbot_core.declared_params import fields_of
-from youbot_ros.node_params import declare_groups, install_validator
 from youbot_ros import qos, topics
+from youbot_ros.convert import ns_to_time, time_to_ns
+from youbot_ros.main import run_node
+from youbot_ros.node_params import declare_groups, install_validator
 
-from lift_hydraulics import interlock
+from lift_hydraulics import hold_to_run, interlock
 from lift_hydraulics.emulator import EmulatorState, ScanRecord, scan
+from lift_hydraulics.interlock import STOPPED, Command, InterlockConfig, Mode, seconds_to_ns
 from lift_hydraulics.lift_faults import Fault, fault_names, parse_fault_list
-from lift_hydraulics.interlock import Command, InterlockConfig, Mode
 from lift_hydraulics.lift_params import LiftParams
 from lift_hydraulics.sequence import Phase, SequenceState, next_command
 
 JOINT_NAME = "lift_cylinder"
-_ERROR_MODES = (Mode.FAULT.value, Mode.ESTOP.value, Mode.POWER_OFF.value, Mode.POWER_RESTORED.value)
+STATE_PERIOD_NS = 100_000_000  #: joint states and pressures at most every 0.1 s of scan time while changing
+IDLE_PERIOD_NS = 1_000_000_000  #: ... and once a second when nothing changes; diagnostics likewise
 
 
-def _stamp(t: float) -> Time:
-    sec = math.floor(t)
-    return Time(sec=int(sec), nanosec=int(round((t - sec) * 1e9)) % 1_000_000_000)
+@dataclass
+class _Published:
+    """What was last published, to publish on change."""
+
+    signals: dict[str, bool | str]
+    state_ns: int | None = None  # last joint state / pressures
+    state_values: tuple[float, ...] = ()
+    moving: bool = False
+    diag_ns: int | None = None
+    diag_key: tuple = ()
 
 
 class LiftNode(Node):
@@ -67,28 +90,36 @@ class LiftNode(Node):
         self._emu = EmulatorState()
         self._seq = SequenceState() if self._params.auto_sequence else SequenceState(Phase.DONE)
         self._last: ScanRecord | None = None
-        self._queued: deque[Command] = deque()
-        self._held, self._held_until = Command.NONE, -math.inf
+        self._queued: deque[tuple[Command, str | None]] = deque()
+        self._hold = hold_to_run.HoldToRun()
         self._estop = False
-        self._prev_clock: float | None = None
+        self._prev_clock_ns: int | None = None
+        self._now_ns = 0
         self._last_refusal = ""
+        self.scans = 0  #: scans run so far
+        self._sent = _Published(signals={})
+        #: Messages published per lift topic, by registry path (the recorder must record as many).
+        self.published: dict[str, int] = {}
+        self._path_of: dict[int, str] = {}
 
-        def qos_of(name: str) -> QoSProfile:
-            return qos.profile(topics.spec(name).qos)
+        def pub(msg_type: type, name: str):
+            publisher = self.create_publisher(msg_type, name, qos.profile(topics.spec(name).qos))
+            self._path_of[id(publisher)] = topics.spec(name).path
+            self.published[topics.spec(name).path] = 0
+            return publisher
 
-        self._bool_pubs = {name: self.create_publisher(Bool, topic, qos_of(topic))
-                           for name, topic in topics.LIFT_SIGNAL_TOPICS.items()}
-        self._state_pub = self.create_publisher(String, topics.LIFT_STATE, qos_of(topics.LIFT_STATE))
-        self._joint_pub = self.create_publisher(JointState, topics.LIFT_JOINT_STATES, qos_of(topics.LIFT_JOINT_STATES))
-        self._pressure_pub = self.create_publisher(Float64MultiArray, topics.LIFT_PRESSURES,
-                                                   qos_of(topics.LIFT_PRESSURES))
-        self._diag_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos_of(topics.DIAGNOSTICS))
+        self._signal_pubs = {name: pub(Bool, topic) for name, topic in topics.LIFT_SIGNAL_TOPICS.items()}
+        self._state_pub = pub(String, topics.LIFT_STATE)
+        self._joint_pub = pub(JointState, topics.LIFT_JOINT_STATES)
+        self._pressure_pub = pub(Float64MultiArray, topics.LIFT_PRESSURES)
+        self._diag_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos.profile(
+            topics.spec(topics.DIAGNOSTICS).qos))
 
         self.create_service(SetBool, topics.LIFT_CLAMP, self._on_clamp)
-        self.create_service(Trigger, topics.LIFT_RAISE, lambda req, res: self._on_trigger(Command.RAISE, res))
-        self.create_service(Trigger, topics.LIFT_LOWER, lambda req, res: self._on_trigger(Command.LOWER, res))
-        self.create_service(Trigger, topics.LIFT_STOP, lambda req, res: self._on_trigger(Command.STOP, res))
-        self.create_service(Trigger, topics.LIFT_RESET, lambda req, res: self._on_trigger(Command.RESET, res))
+        self.create_service(Trigger, topics.LIFT_RAISE, lambda req, res: self._respond(Command.RAISE, res))
+        self.create_service(Trigger, topics.LIFT_LOWER, lambda req, res: self._respond(Command.LOWER, res))
+        self.create_service(Trigger, topics.LIFT_STOP, lambda req, res: self._respond(Command.STOP, res))
+        self.create_service(Trigger, topics.LIFT_RESET, lambda req, res: self._respond(Command.RESET, res))
         self.create_service(SetBool, topics.LIFT_ESTOP, self._on_estop)
         self.create_service(SetBool, topics.LIFT_FAULT, self._on_fault)
         # scan_source picks a subscription or a timer in __init__, so it is fixed at start-up.
@@ -108,41 +139,39 @@ class LiftNode(Node):
         self._faults = parse_fault_list(params.inject_faults)
 
     # --- operator services ----------------------------------------------------------------------
-    def _check(self, command: Command) -> str | None:
+    def _respond(self, command: Command, response: Any) -> Any:
         last = self._last
         inputs = interlock.Inputs(command=command, estop=self._estop, b2=last.b2 if last else False,
-                                  a1=last.a1 if last else True, powered=Fault.POWER_LOSS not in self._faults)
-        reason = interlock.check_command(self._emu.logic, command, inputs, self._config)
+                                  a1=last.a1 if last else True, x1_m=last.x1_m if last else 0.0,
+                                  p2_pa=last.p2_pa if last else 0.0, powered=Fault.POWER_LOSS not in self._faults)
+        window = seconds_to_ns(self._params.hold_to_run_window_s)
+        hold, issued, reason = hold_to_run.press(self._hold, command, now_ns=self._now_ns, window_ns=window)
+        if reason is None:
+            reason = interlock.check_command(self._emu.logic, command, inputs, self._config)
+        if reason is None or issued is Command.STOP:
+            if self._seq.phase not in (Phase.DONE, Phase.ABORTED):
+                self._seq = SequenceState(Phase.ABORTED, self._emu.t)  # the operator has taken over
+            self._hold = hold
+            if issued not in hold_to_run.HELD_COMMANDS:
+                self._queued.append((issued, reason))  # a raise/lower conflict queues STOP with its refusal
         if reason is not None:
             self._last_refusal = reason
-        return reason
-
-    def _accept(self, command: Command) -> str:
-        if self._seq.phase not in (Phase.DONE, Phase.ABORTED):
-            self._seq = SequenceState(Phase.ABORTED, self._emu.t)  # the operator has taken over
-        now = self._last.t if self._last else 0.0
-        if command in (Command.RAISE, Command.LOWER):
-            self._held, self._held_until = command, now + self._params.hold_to_run_window_s
-            return f"{command.value} accepted: held for {self._params.hold_to_run_window_s:g} s; call again to continue"
-        self._held = Command.NONE
-        self._queued.append(command)
-        return f"{command.value} accepted"
-
-    def _respond(self, command: Command, response: Any) -> Any:
-        reason = self._check(command)
         response.success = reason is None
-        response.message = reason if reason is not None else self._accept(command)
+        if reason is not None:
+            response.message = reason
+        elif command in hold_to_run.HELD_COMMANDS:
+            response.message = (f"{command.value} accepted: held for {self._params.hold_to_run_window_s:g} s; "
+                                "call again to continue")
+        else:
+            response.message = f"{command.value} accepted"
         return response
-
-    def _on_trigger(self, command: Command, response: Trigger.Response) -> Trigger.Response:
-        return self._respond(command, response)
 
     def _on_clamp(self, request: SetBool.Request, response: SetBool.Response) -> SetBool.Response:
         return self._respond(Command.CLAMP if request.data else Command.RELEASE, response)
 
     def _on_estop(self, request: SetBool.Request, response: SetBool.Response) -> SetBool.Response:
         self._estop = request.data
-        self._held = Command.NONE
+        self._hold = hold_to_run.HoldToRun()
         response.success = True
         response.message = "E-stop pressed" if request.data else "E-stop released; reset required"
         return response
@@ -158,46 +187,78 @@ class LiftNode(Node):
 
     # --- scans ----------------------------------------------------------------------------------
     def _on_clock(self, msg: ClockMsg) -> None:
-        t = msg.clock.sec + msg.clock.nanosec * 1e-9
-        dt = self._params.scan_dt_s if self._prev_clock is None else t - self._prev_clock
-        if dt <= 0.0:
-            self.get_logger().warning(f"/clock went from {self._prev_clock} s to {t} s; scan skipped")
+        t_ns = time_to_ns(msg.clock)
+        dt_ns = seconds_to_ns(self._params.scan_dt_s) if self._prev_clock_ns is None else t_ns - self._prev_clock_ns
+        if dt_ns <= 0:
+            self.get_logger().warning(f"/clock went from {self._prev_clock_ns} ns to {t_ns} ns; scan skipped")
             return
-        self._prev_clock = t
-        self._scan(t, dt)
+        self._prev_clock_ns = t_ns
+        self._scan(t_ns, dt_ns)
 
     def _on_timer(self) -> None:
-        self._scan(self.get_clock().now().nanoseconds * 1e-9, self._params.scan_dt_s)
+        self._scan(self.get_clock().now().nanoseconds, seconds_to_ns(self._params.scan_dt_s))
 
-    def _scan(self, t: float, dt: float) -> None:
-        if self._held is not Command.NONE and t > self._held_until + 1e-9:
-            self._held = Command.NONE  # hold-to-run: no refresh within the window
-        command = self._queued.popleft() if self._queued else self._held
+    def _scan(self, t_ns: int, dt_ns: int) -> None:
+        self._now_ns = t_ns
+        t = t_ns * 1e-9
+        refusal = None
+        if self._queued:
+            command, refusal = self._queued.popleft()
+        else:
+            command = hold_to_run.current(self._hold, t_ns)
         if command is Command.NONE:
             self._seq, command = next_command(self._seq, t, self._last, self._params)
         self._emu, record = scan(replace(self._emu, t=t), command, self._estop, self._faults, self._params,
-                                 self._config, dt)
+                                 self._config, dt_ns * 1e-9)
+        if refusal is not None:
+            record = replace(record, refused=refusal)
+        self._hold = hold_to_run.after_scan(self._hold, Mode(record.state))
         if record.refused:
             self._last_refusal = record.refused
         self._last = record
-        self._publish(record)
+        self._publish(record, t_ns)
+        self.scans += 1
 
-    def _publish(self, r: ScanRecord) -> None:
-        stamp = _stamp(r.t)
-        for name, pub in self._bool_pubs.items():
-            pub.publish(Bool(data=bool(getattr(r, name))))
-        self._state_pub.publish(String(data=r.state))
-        joint = JointState(name=[JOINT_NAME], position=[r.position_m], velocity=[r.velocity_m_s],
-                           effort=[r.lift_pressure_pa * self._params.piston_area_m2])
-        joint.header.stamp = stamp
-        self._joint_pub.publish(joint)
-        pressures = Float64MultiArray(data=[r.lift_pressure_pa, r.clamp_pressure_pa])
-        pressures.layout.dim = [MultiArrayDimension(label="lift_pa,clamp_pa", size=2, stride=2)]
-        self._pressure_pub.publish(pressures)
-        self._diag_pub.publish(self._diagnostics(r, stamp))
+    # --- publishing -----------------------------------------------------------------------------
+    def _send(self, publisher, msg) -> None:
+        publisher.publish(msg)
+        self.published[self._path_of[id(publisher)]] += 1
 
-    def _diagnostics(self, r: ScanRecord, stamp: Time) -> DiagnosticArray:
-        if r.state in _ERROR_MODES:
+    def _publish(self, r: ScanRecord, t_ns: int) -> None:
+        stamp = ns_to_time(t_ns)
+        sent = self._sent
+        for name, pub in self._signal_pubs.items():
+            value = bool(getattr(r, name))
+            if sent.signals.get(name) is not value:
+                self._send(pub, Bool(data=value))
+                sent.signals[name] = value
+        state_changed = sent.signals.get("state") != r.state
+        if state_changed:
+            self._send(self._state_pub, String(data=r.state))
+            sent.signals["state"] = r.state
+        values = (r.position_m, r.velocity_m_s, r.lift_pressure_pa, r.clamp_pressure_pa, r.line_pressure_pa)
+        moving = r.velocity_m_s != 0.0
+        since = None if sent.state_ns is None else t_ns - sent.state_ns
+        if (since is None or moving != sent.moving or state_changed or since >= IDLE_PERIOD_NS
+                or (since >= STATE_PERIOD_NS and values != sent.state_values)):
+            joint = JointState(name=[JOINT_NAME], position=[r.position_m], velocity=[r.velocity_m_s],
+                               effort=[r.lift_pressure_pa * self._params.piston_area_m2])
+            joint.header.stamp = stamp
+            self._send(self._joint_pub, joint)
+            pressures = Float64MultiArray(data=[r.lift_pressure_pa, r.clamp_pressure_pa, r.line_pressure_pa])
+            pressures.layout.dim = [MultiArrayDimension(label="lift_pa,clamp_pa,line_pa", size=3, stride=3)]
+            self._send(self._pressure_pub, pressures)
+            sent.state_ns, sent.state_values, sent.moving = t_ns, values, moving
+        status = self._diagnostics(r)
+        key = (status.level, status.message, r.fault, self._seq.phase)
+        if sent.diag_ns is None or key != sent.diag_key or t_ns - sent.diag_ns >= IDLE_PERIOD_NS:
+            array = DiagnosticArray(status=[status])
+            array.header.stamp = stamp
+            self._diag_pub.publish(array)
+            sent.diag_ns, sent.diag_key = t_ns, key
+
+    def _diagnostics(self, r: ScanRecord) -> DiagnosticStatus:
+        if Mode(r.state) in STOPPED:
             level, message = DiagnosticStatus.ERROR, f"{r.state}: {r.fault}" if r.fault else r.state
         elif r.faults or r.refused:
             level, message = DiagnosticStatus.WARN, r.refused or f"{r.state}; injected faults: {', '.join(r.faults)}"
@@ -210,33 +271,19 @@ class LiftNode(Node):
             "refused": r.refused or "",
             "last_refusal": self._last_refusal,
             "clamped": str(r.clamped),
+            "confirmed": str(r.confirmed),
             "home": str(r.home),
+            "x1_m": f"{r.x1_m:.4f}",
+            "p2_pa": f"{r.p2_pa:.0f}",
             "sequence": self._seq.phase.value,
         }
-        status = DiagnosticStatus(level=level, name="lift_node: interlock", message=message, hardware_id="lift",
-                                  values=[KeyValue(key=k, value=v) for k, v in values.items()])
-        array = DiagnosticArray(status=[status])
-        array.header.stamp = stamp
-        return array
+        return DiagnosticStatus(level=level, name="lift_node: interlock", message=message, hardware_id="lift",
+                                values=[KeyValue(key=k, value=v) for k, v in values.items()])
 
 
 def main(args: list[str] | None = None) -> int:
-    """Entry point of ``lift_node``: 0 on a normal or SIGINT shutdown, 2 on bad parameters."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = LiftNode()
-        rclpy.spin(node)
-    except ConfigError as exc:
-        print(f"lift_node: error: {exc}", file=sys.stderr)
-        return 2
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    """Entry point of ``lift_node``: 0 on a normal, SIGINT or SIGTERM shutdown, 2 on bad parameters."""
+    return run_node(LiftNode, args)
 
 
 if __name__ == "__main__":

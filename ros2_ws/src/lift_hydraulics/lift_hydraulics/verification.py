@@ -12,9 +12,11 @@ finite abstraction of :mod:`lift_hydraulics.hydraulics` in integers, with the re
   exploration, default 0.03 m): nothing safety-relevant happens in the middle of the stroke,
   and the lower watchdog scales with it, so its ratio to the stroke time stays true;
 * the clamps travel on the same kind of lattice (3 units a scan clamping, 4 releasing: the 20/10
-  clamp area ratio is 4/3 too) over the real clamp stroke time;
+  clamp area ratio is 4/3 too) over the real clamp stroke time, with no pressure while they
+  stroke freely; a release vents the chamber down to the retract point before they move;
 * the clamp pressure is one of the levels between the thresholds that matter (the leak's steady
-  pressure, the hold pressure of the load, the B2 reset and set points, the supply), and it
+  pressure, the hold pressure of the load, the retract point, the B2 reset and set points, the
+  supply), and it
   moves between levels after the number of scans the first-order lag needs between those
   thresholds (rounded to whole scans); B2 has its real hysteresis, P2 reads the level;
 * with no flow (pump off, no power, supply lost) nothing moves: the counterbalance valve holds the
@@ -93,6 +95,7 @@ class Abstraction:
     level_set: int  # first level at or above the B2 set point
     level_reset: int  # levels below this one are at or below the B2 reset point
     level_leak: int  # the level the leak-fed pressure settles in
+    level_retract: int  # levels below this one let the release side retract the clamps
     up_feed: tuple[int, ...]  # scans to rise through level i, fed from the supply
     down_vent: tuple[int, ...]  # scans to fall through level i, venting
     down_leak: tuple[int, ...]  # ... locked with a leaking seal
@@ -119,7 +122,8 @@ def abstraction(params: LiftParams, quantum_s: float) -> Abstraction:
     clamp_scans = p.clamp_stroke_s / quantum_s
     leak_pa = p.clamp_leak_pressure_ratio * p.clamp_supply_pressure_pa
     hold = p.clamp_hold_pressure_pa
-    bounds = sorted({0.0, leak_pa, hold, p.b2_reset_pa, p.b2_set_pa})
+    retract = p.clamp_retract_pressure_pa
+    bounds = sorted({0.0, leak_pa, hold, retract, p.b2_reset_pa, p.b2_set_pa})
     supply = p.clamp_supply_pressure_pa
     levels = tuple(b for b in bounds if b < supply)
 
@@ -143,6 +147,7 @@ def abstraction(params: LiftParams, quantum_s: float) -> Abstraction:
         levels_pa=levels, level_hold=levels.index(hold) if hold in levels else len(levels),
         level_set=levels.index(p.b2_set_pa), level_reset=levels.index(p.b2_reset_pa),
         level_leak=max(i for i, b in enumerate(levels) if b <= leak_pa),
+        level_retract=levels.index(retract) if retract in levels else len(levels),
         up_feed=up, down_vent=vent, down_leak=locked, down_feed_leak=fed_leak,
     )
 
@@ -200,9 +205,8 @@ def plant_step(ab: Abstraction, s: Plant, coils: Coils, faults: frozenset[Fault]
     travel, level, dwell = s.travel, s.level, s.dwell
     leak = Fault.CLAMP_LEAK in faults
     if flow and y2 and not yn2:
-        if travel < ab.clamp_units:
-            travel = min(ab.clamp_units, travel + 3)
-            level, dwell = _fall(level, dwell, ab.down_vent, 0) if level else (0, 0)
+        if travel < ab.clamp_units:  # a piston stroking freely has no pressure
+            travel, level, dwell = min(ab.clamp_units, travel + 3), 0, 0
         elif leak and level > ab.level_leak:
             level, dwell = _fall(level, dwell, ab.down_feed_leak, ab.level_leak)
         elif leak:
@@ -210,8 +214,10 @@ def plant_step(ab: Abstraction, s: Plant, coils: Coils, faults: frozenset[Fault]
         else:
             level, dwell = _climb(level, dwell, ab.up_feed, ab.top_level)
     elif flow and yn2 and not y2:
-        travel = max(0, travel - ab.release_units)
-        level, dwell = _fall(level, dwell, ab.down_vent, 0) if level else (0, 0)
+        if travel >= ab.clamp_units and level >= ab.level_retract:  # vent first, then retract
+            level, dwell = _fall(level, dwell, ab.down_vent, ab.level_retract - 1)
+        else:
+            travel, level, dwell = max(0, travel - ab.release_units), 0, 0
     elif leak and level:
         level, dwell = _fall(level, dwell, ab.down_leak, 0)
     else:
@@ -397,7 +403,8 @@ def configurations(quantum_s: float = 0.1, stroke_m: float = 0.03) -> dict[str, 
     for label, upper in (("low", False), ("high", True)):
         values = dict(base, **{n: _range_end(n, upper) for n in TIMING})
         if not upper:
-            probe = from_mapping(LiftParams, {**values, "home_discrepancy_s": 1.0, "stall_time_s": 5.0})
+            probe = from_mapping(LiftParams, {**values, "home_discrepancy_s": _range_end("home_discrepancy_s", True),
+                                              "stall_time_s": _range_end("stall_time_s", True)})
             gap = 2.0 * probe.x1_tolerance_m / min(probe.raise_speed_m_s, probe.lower_speed_m_s)
             values["home_discrepancy_s"] = max(values["home_discrepancy_s"], gap + quantum_s + 1e-3)
             values["stall_time_s"] = max(values["stall_time_s"], probe.stall_detect_floor_s + 1e-3)

@@ -33,10 +33,11 @@ EE_ERROR = "ee_error"
 DIAGNOSTICS = "/diagnostics"
 
 # --- lift ---------------------------------------------------------------------------------------
-#: The lift's coil and switch signals, each a std_msgs/Bool on ``lift/<name>``.
-LIFT_SIGNALS = ("y1", "yn1", "y2", "b2", "a1")
+#: The lift's coil, contactor and switch signals, each a std_msgs/Bool on ``lift/<name>``, published on change.
+LIFT_SIGNALS = ("y1", "yn1", "y2", "yn2", "pump", "b2", "a1")
 _LIFT_SIGNAL_MEANING = {"y1": "coil Y1: raise", "yn1": "coil YN1: lower", "y2": "coil Y2: clamp",
-                        "b2": "pressure switch B2: clamps confirmed", "a1": "limit switch A1: at home"}
+                        "yn2": "coil YN2: release", "pump": "pump contactor",
+                        "b2": "pressure switch B2: clamp pressure made", "a1": "limit switch A1: at home"}
 LIFT_SIGNAL_TOPICS = {name: f"lift/{name}" for name in LIFT_SIGNALS}
 LIFT_STATE = "lift/state"
 LIFT_JOINT_STATES = "lift/joint_states"
@@ -103,13 +104,17 @@ ROBOT_TOPICS: tuple[Topic, ...] = (
     Topic(DIAGNOSTICS, "diagnostic_msgs/msg/DiagnosticArray", STREAM, "controller, plant, odometry, lift",
           "recorder"),
 )
+#: The lift's signals and state are published on change. They use the stream kind, not latched: both are
+#: transient-local (a late subscriber gets the current value, the last of the history), but with depth 1 a
+#: reader that falls one message behind loses the older change, and the recorder must record every change.
 LIFT_TOPICS: tuple[Topic, ...] = (
-    *(Topic(t, "std_msgs/msg/Bool", STREAM, "lift", "recorder", _LIFT_SIGNAL_MEANING[n])
+    *(Topic(t, "std_msgs/msg/Bool", STREAM, "lift", "recorder", f"{_LIFT_SIGNAL_MEANING[n]}; on change")
       for n, t in LIFT_SIGNAL_TOPICS.items()),
-    Topic(LIFT_STATE, "std_msgs/msg/String", STREAM, "lift", "recorder", "interlock mode"),
+    Topic(LIFT_STATE, "std_msgs/msg/String", STREAM, "lift", "recorder", "interlock mode; on change"),
     Topic(LIFT_JOINT_STATES, "sensor_msgs/msg/JointState", STREAM, "lift", "recorder",
-          "lift_cylinder: m, m/s, N"),
-    Topic(LIFT_PRESSURES, "std_msgs/msg/Float64MultiArray", STREAM, "lift", "recorder", "lift, clamp Pa"),
+          "lift_cylinder: m, m/s, N; 10 Hz while changing, 1 Hz idle"),
+    Topic(LIFT_PRESSURES, "std_msgs/msg/Float64MultiArray", STREAM, "lift", "recorder",
+          "lift, clamp, line Pa; with joint_states"),
 )
 TOPICS: tuple[Topic, ...] = ROBOT_TOPICS + LIFT_TOPICS
 

@@ -1,8 +1,8 @@
-# Overload: 4000 kg on the platform.
-# Expected: raising stalls at the relief pressure 4.5 MPa with the load still at home, A1 stays
-# made and the raise watchdog latches a fault at 4 s; after the load is removed and a reset, the
-# release is refused until the logic's height estimate is lowered away (lower), then accepted.
-duration: 11.0
+# Overload: 4000 kg on the platform (above the 3128 kg stall load) before raising.
+# Expected: raising stalls at the 4.5 MPa relief pressure with the load still at home, and the
+# stall monitor latches a fault 0.5 s after raise; after the load is removed and a reset, the
+# release at home is accepted (both home channels agree) and the clamps open.
+duration: 9.0
 events:
   - {t: 0.0, fault: overload, active: true}
   - {t: 0.5, cmd: clamp}
@@ -10,5 +10,3 @@ events:
   - {t: 5.0, fault: overload, active: false}
   - {t: 6.0, cmd: reset}
   - {t: 7.0, cmd: release}
-  - {t: 8.0, cmd: lower}
-  - {t: 10.0, cmd: release}

@@ -1,0 +1,85 @@
+"""``lift-verify``: the lift's verification figures, from the shipped code.
+
+``lift-verify table`` prints the README's fault table, measured from the shipped scenarios.
+``lift-verify explore`` runs the exhaustive exploration of :mod:`lift_hydraulics.verification`:
+no fault, every single fault and (``--pairs``) every pair of fault kinds, for each parameter set
+of ``--configs`` (the defaults, and the timing parameters at the low and high ends of their
+declared ranges). It prints one line per exploration and the totals.
+
+Exit codes: 0 when every invariant held and every single fault was detected; 1 otherwise (the
+first violation or the undetected fault is printed); 2 on bad arguments.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+
+from lift_hydraulics import fault_table, verification
+from lift_hydraulics.lift_faults import Fault
+
+PROG = "lift-verify"
+
+
+def _explore(args: argparse.Namespace) -> int:
+    configs = verification.configurations(quantum_s=args.quantum)
+    names = args.configs.split(",")
+    unknown = [n for n in names if n not in configs]
+    if unknown:
+        print(f"{PROG}: error: --configs {unknown[0]!r} is not one of {', '.join(configs)}", file=sys.stderr)
+        return 2
+    sets = verification.fault_sets(args.pairs)
+    t0 = time.perf_counter()
+    failures: list[str] = []
+    rows = []
+    for name in names:
+        for kinds in sets:
+            r = verification.explore(configs[name], kinds, quantum_s=args.quantum, config=name)
+            found = sorted(m.value for monitors in r.detected.values() for m in monitors)
+            print(f"{name:8s} {r.name:40s} {r.states:8d} states {r.transitions:10d} transitions depth {r.depth:4d} "
+                  f"{r.seconds:7.1f} s  detected by: {', '.join(sorted(set(found))) or '-'}", flush=True)
+            if r.violation:
+                failures.append(f"{name}: {r.violation}")
+            if len(kinds) == 1 and kinds[0] is not Fault.POWER_LOSS \
+                    and not r.detected[kinds[0]] & verification.DETECTED_BY[kinds[0]]:
+                failures.append(f"{name}: single fault {kinds[0].value} was never detected by "
+                                + ", ".join(sorted(m.value for m in verification.DETECTED_BY[kinds[0]])))
+            rows.append({"config": name, "faults": [k.value for k in kinds], "states": r.states,
+                         "transitions": r.transitions, "depth": r.depth, "seconds": round(r.seconds, 2),
+                         "violation": r.violation, "detected_by": sorted(set(found))})
+    pairs = [r for r in rows if len(r["faults"]) == 2]
+    safe_pairs = [r for r in pairs if r["violation"] is None]
+    print(f"total: {len(rows)} explorations ({', '.join(names)}), {sum(r['states'] for r in rows)} states, "
+          f"{sum(r['transitions'] for r in rows)} transitions, {time.perf_counter() - t0:.0f} s; "
+          f"fault pairs with every invariant holding: {len(safe_pairs)} of {len(pairs)}")
+    if args.json:
+        with open(args.json, "w", encoding="utf-8") as fh:
+            json.dump(rows, fh, indent=1)
+    for failure in failures:
+        print(f"{PROG}: {failure}", file=sys.stderr)
+    return 1 if failures else 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog=PROG, description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = parser.add_subparsers(dest="what", required=True)
+    sub.add_parser("table", help="the fault table, measured from the shipped scenarios (markdown)")
+    ex = sub.add_parser("explore", help="exhaustive exploration over faults, commands and E-stop")
+    ex.add_argument("--pairs", action="store_true", help="every pair of fault kinds too (slow: see make verify)")
+    ex.add_argument("--configs", default="default", help="comma-separated: default, low, high (default: default)")
+    ex.add_argument("--quantum", type=float, default=0.1, help="scan time of the abstraction, s (default 0.1)")
+    ex.add_argument("--json", help="also write the results to this JSON file")
+    args = parser.parse_args(argv)
+    if args.what == "table":
+        print(fault_table.markdown())
+        return 0
+    if not 0.0 < args.quantum <= 0.1:
+        print(f"{PROG}: error: --quantum {args.quantum} is out of range: must be > 0 and <= 0.1", file=sys.stderr)
+        return 2
+    return _explore(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

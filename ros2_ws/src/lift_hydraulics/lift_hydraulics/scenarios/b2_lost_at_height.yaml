@@ -1,0 +1,16 @@
+# Hazard "B2 dropping while idling at height returns silently to CLAMPING": B2 sticks open while
+# the lift holds at height.
+# Expected: the fault "clamp confirmation lost while holding (B2 open)" latches in the scan B2
+# drops (state FAULT, reported as ERROR by lift_node); the load and the clamps hold; lowering is
+# refused; after the reset the open switch against P2's full pressure is a clamp channel
+# discrepancy, a fault of its own, so clamp and lower are refused and the lift stays held at height.
+duration: 14.0
+events:
+  - {t: 0.5, cmd: clamp}
+  - {t: 3.0, cmd: raise}
+  - {t: 6.0, cmd: stop}
+  - {t: 8.0, fault: b2_stuck_open, active: true}
+  - {t: 9.0, cmd: lower}
+  - {t: 10.0, cmd: reset}
+  - {t: 10.5, cmd: clamp}
+  - {t: 12.0, cmd: lower}
