@@ -14,13 +14,14 @@ SOURCES := $(shell find ros2_ws/src -type f \( -name '*.py' -o -name '*.xml' -o 
 PYTEST_ARGS ?= -n 2 --dist loadfile
 OUT ?=
 
-.PHONY: setup demo test bench clean help
+.PHONY: setup demo test bench verify clean help
 
 help:
 	@echo "make setup  - create .venv, install pinned dependencies, build the workspace with colcon"
 	@echo "make demo   - the main job: run the pick-and-place task and write the results"
 	@echo "make test   - setup, then the whole test suite"
 	@echo "make bench  - setup, then the benchmarks (bench/results.json, bench/results.md)"
+	@echo "make verify - setup, then the long lift verification: every fault pair, both ends of the timing ranges"
 
 setup: $(VENV)/.built
 
@@ -53,6 +54,14 @@ test: setup
 # Not part of `make test`: timings belong here. Writes bench/results.json and bench/results.md.
 bench: setup
 	$(BIN)/python bench/run.py $(BENCH_ARGS)
+
+# Not part of `make test` (which explores every single fault at the default timing and 500 Hypothesis
+# examples): every pair of lift fault kinds at the defaults and at both ends of the timing ranges, and
+# 5000 Hypothesis examples. It prints the figures the lift README gives (lift_hydraulics/README.md).
+VERIFY_CONFIGS ?= default,low,high
+verify: setup
+	$(BIN)/lift-verify explore --pairs --configs $(VERIFY_CONFIGS) --json lift-verify.json
+	LIFT_HYPOTHESIS_EXAMPLES=5000 $(BIN)/python -m pytest -q -s tests/lift/test_lift_hypothesis.py
 
 clean:
 	rm -rf ros2_ws/build ros2_ws/install ros2_ws/log $(VENV)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import pytest
 
 from lift_hydraulics import design
@@ -90,3 +92,40 @@ def test_built_main_cylinder_pushes_about_29_kN() -> None:
 def test_no_standard_bore_above_the_table() -> None:
     with pytest.raises(ValueError, match="above the largest standard bore"):
         design.next_standard_bore(0.5)
+
+
+def test_stall_load_push_and_pull_force_at_the_relief() -> None:
+    # push 0.93 (4.5e6 * 7.854e-3 - 0.4e6 * 5.8905e-3) = 30678 N, i.e. 3128 kg; pull 0.93 * 4.5e6 * 5.8905e-3 = 24652 N
+    assert design.cylinder_force(4.5e6, 0.4e6, 0.1, 0.05, 0.93) == pytest.approx(30678, abs=1)
+    assert design.stall_load(4.5e6, 0.4e6, 0.1, 0.05, 0.93) == pytest.approx(30678 / 9.80665, rel=1e-4)
+    assert design.pull_force(4.5e6, 0.1, 0.05, 0.93) == pytest.approx(24652, abs=1)
+
+
+def test_counterbalance_pilot_pressure_balances_the_valve() -> None:
+    # at the pilot pressure p2 the valve is just open: p_load + R p2 = p_set, with p_load = (m g + p2 A2) / A1
+    p2 = design.counterbalance_pilot_pressure(7e6, 3.0, 250.0, 0.1, 0.05)
+    p_load = (250.0 * design.GRAVITY_M_S2 + p2 * design.annulus_area(0.1, 0.05)) / design.piston_area(0.1)
+    assert p_load + 3.0 * p2 == pytest.approx(7e6)
+    assert design.counterbalance_pilot_pressure(7e6, 3.0, 1e6, 0.1, 0.05) == 0.0  # the load alone would open it
+
+
+def test_clamp_force_and_its_inverse() -> None:
+    # mu p A n = 0.8 * 3.5e6 * pi * 0.01^2 * 4 = 3518.6 N; the inverse gives back the pressure
+    assert design.clamp_force(3.5e6, 0.02, 4, 0.8) == pytest.approx(3518.6, abs=0.1)
+    assert design.clamp_pressure_for(3518.58 / design.GRAVITY_M_S2, 0.02, 4, 0.8) == pytest.approx(3.5e6, rel=1e-5)
+
+
+def test_lag_time_is_the_inverse_of_the_lag() -> None:
+    import math
+    t = design.lag_time(0.0, 3.5e6, 3.2e6, 0.1)
+    assert 3.5e6 * (1 - math.exp(-t / 0.1)) == pytest.approx(3.2e6)
+    with pytest.raises(ValueError, match="is not reached"):
+        design.lag_time(0.0, 3.5e6, 3.5e6, 0.1)
+
+
+def test_as_built_speeds_and_times() -> None:
+    rows = {r.quantity: r.value for r in design.as_built_rows()}
+    assert rows["raise time, full stroke"] == pytest.approx(0.5 / (4e-4 / design.piston_area(0.1)))
+    assert rows["lower time, full stroke"] == pytest.approx(0.5 / (4e-4 / design.annulus_area(0.1, 0.05)))
+    assert rows["clamp stroke time"] == pytest.approx(0.05 / (4e-5 / (4 * design.piston_area(0.02))))
+    assert rows["clamp pipe bore"] == pytest.approx(math.sqrt(4 * 4e-5 / (math.pi * 5.0)))

@@ -1,184 +1,217 @@
-"""Exhaustive verification of the interlock together with a discrete plant abstraction.
+"""Exhaustive exploration (lift_hydraulics.verification) and mutation tests that show it can fail.
 
-Abstraction (one scan = one time unit, dt = 1):
+``make test`` explores, at the default parameters, no fault, every single fault kind and one pair
+(the two clamp channels failing together), each to its fixpoint. ``make verify`` (``lift-verify
+explore --pairs --configs default,low,high``) runs every pair at both ends of the timing ranges.
 
-* main cylinder position ``pos`` in {0 .. N} levels, N = 3; Y1 with supply and no overload
-  moves one level up per scan, YN1 with supply one level down; otherwise it stays (the pilot
-  check valve: drift is below one level, so the drift spec is "never descends");
-* clamps in {0 open, 1 travelling, 2 holding below the B2 set point, 3 holding with B2 pressure};
-  Y2 with supply advances one stage per scan (a leak caps it at 2), Y2 off with supply releases
-  in one scan (pilot checks opened by the release line), no supply locks it;
-* B2 = (clamps == 3), A1 = (pos == 0), unless a sensor fault overrides them; ``b2_chatter``
-  makes B2 a free input (both values explored every scan).
+The mutation tests take every safety rule of the declared tables (each guard of each command row,
+each monitor, the coils of every stop mode, the E-stop and power-loss rows of every mode that drives
+something, hold-to-run), remove it in turn, and require it to be caught:
 
-The interlock runs unchanged, with timings in scans: B2 on-delay 2, raise watchdog 2, full
-stroke N, lower watchdog 1.5 N, raise/lower time ratio 1, home tolerance 0.
-
-Every scan explores every operator command (8), both E-stop button values and, for the fault
-kind under test, both "fault active" values: faults may appear and disappear at any scan
-(intermittent). One fault kind per exploration (the single-fault hypothesis); the fault-free
-system is explored too.
-
-Depth: breadth-first search to the fixpoint. All interlock timers saturate (B2 on-delay,
-watchdog, height estimate are capped) and the plant is finite, so the reachable product is
-finite, and when a BFS layer adds no new state every reachable state has been expanded with
-every input. The invariants are then proven for sequences of any length, not just up to the
-depth; the depth printed (the longest shortest path) exceeds the longest timer chain
-(raise N + lower watchdog 1.5 N + on-delay), which shows the timers were exercised to expiry.
+* ``explore``: the exploration finds a broken invariant, or a single fault no longer detected;
+* ``scenarios``: the shipped scenarios named latch a different sequence of monitors (their stated
+  outcomes change, which their tests assert);
+* ``validate``: the rule is not one of the physical invariants (or another rule already enforces it
+  first, said in the reason): :func:`~lift_hydraulics.interlock.validate_table` rejects the table.
 """
 
 from __future__ import annotations
 
-import time
-from dataclasses import dataclass
+from dataclasses import replace
 
 import pytest
 
-from lift_hydraulics import interlock
+from lift_hydraulics import interlock, verification
+from lift_hydraulics.interlock import (AUTOMATIC, COILS, MONITORS, POWERED, STOPPED, TRANSITIONS, Coils, Event,
+                                       Mode, Monitor, Rule, TransitionTableError, validate_table)
 from lift_hydraulics.lift_faults import Fault
-from lift_hydraulics.interlock import LATCHED, Command, Inputs, InterlockConfig, InterlockState, Mode
+from lift_hydraulics.scenario import load_scenario, run
+from lift_hydraulics.fault_table import SCENARIOS
 
-N = 3
-CONFIG = InterlockConfig(b2_on_delay_s=2.0, raise_a1_timeout_s=2.0, lower_timeout_s=1.5 * N, full_lower_s=float(N),
-                         raise_to_lower_ratio=1.0, home_tolerance_s=0.0)
-KINDS: list[Fault | None] = [None, *Fault]
-
-
-@dataclass(frozen=True)
-class Node:
-    logic: InterlockState
-    pos: int
-    clamps: int
-    needs_reset: bool  # verification monitor: an E-stop, fault or power loss seen and not reset since
+PARAMS = verification.configurations()["default"]
+AB = verification.abstraction(PARAMS, 0.1)
 
 
-def _sensors(pos: int, clamps: int, fault: Fault | None, chatter_b2: bool) -> tuple[bool, bool]:
-    b2, a1 = clamps == 3, pos == 0
-    if fault is Fault.B2_CHATTER:
-        b2 = chatter_b2
-    elif fault is Fault.B2_STUCK_OPEN:
-        b2 = False
-    elif fault is Fault.B2_STUCK_CLOSED:
-        b2 = True
-    elif fault is Fault.A1_STUCK_OPEN:
-        a1 = False
-    elif fault is Fault.A1_STUCK_CLOSED:
-        a1 = True
-    return b2, a1
+# --- the exploration itself ---------------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def singles() -> list[verification.Report]:
+    return [verification.explore(PARAMS, kinds, config="default") for kinds in verification.fault_sets(pairs=False)]
 
 
-def _plant(pos: int, clamps: int, out: interlock.Outputs, fault: Fault | None) -> tuple[int, int]:
-    powered = fault is not Fault.POWER_LOSS
-    supply = powered and fault is not Fault.SUPPLY_PRESSURE_LOSS
-    y1, yn1, y2 = (out.y1, out.yn1, out.y2) if powered else (False, False, False)
-    if y1 and not yn1 and supply and fault is not Fault.OVERLOAD:
-        pos = min(N, pos + 1)
-    elif yn1 and not y1 and supply:
-        pos = max(0, pos - 1)
-    if y2 and supply:
-        cap = 2 if fault is Fault.CLAMP_LEAK else 3
-        clamps = cap if clamps >= cap else clamps + 1
-    elif supply:
-        clamps = 0
-    return pos, clamps
+def test_every_single_fault_is_safe_and_detected(singles) -> None:
+    for r in singles:
+        print(f"{r.name:22s} {r.states:6d} states {r.transitions:8d} transitions depth {r.depth:3d} {r.seconds:5.1f} s")
+        assert r.violation is None, r.violation
+        for kind in r.kinds:
+            if kind is not Fault.POWER_LOSS:  # power loss stops the PLC itself
+                assert r.detected[kind] & verification.DETECTED_BY[kind], kind
+    print(f"total: {sum(r.states for r in singles)} states, {sum(r.transitions for r in singles)} transitions")
 
 
-def _successors(node: Node, kind: Fault | None):
-    for active in ((False, True) if kind is not None else (False,)):
-        fault = kind if active else None
-        for chatter_b2 in ((False, True) if fault is Fault.B2_CHATTER else (False,)):
-            b2, a1 = _sensors(node.pos, node.clamps, fault, chatter_b2)
-            for estop in (False, True):
-                for command in Command:
-                    inputs = Inputs(command=command, estop=estop, b2=b2, a1=a1, powered=fault is not Fault.POWER_LOSS)
-                    logic, out = interlock.step(node.logic, inputs, 1.0, CONFIG)
-                    pos, clamps = _plant(node.pos, node.clamps, out, fault)
-                    yield inputs, out, Node(logic, pos, clamps, _monitor(node, inputs, out, logic))
+def test_the_exploration_is_not_vacuous(singles) -> None:
+    modes = set().union(*(r.modes for r in singles))
+    assert modes == set(Mode)  # every mode, faults, E-stop and power return included, is reached
+    none = singles[0]
+    assert 0 in none.positions  # the lift travels from home to the top band of the abstract stroke
+    assert max(none.positions) * AB.unit_m >= PARAMS.stroke_m - PARAMS.top_band_m
+    # BFS ran past the longest timer chain: clamp watchdog plus lower watchdog, in scans
+    cfg = interlock.InterlockConfig.from_params(PARAMS)
+    assert max(r.depth for r in singles) * 100_000_000 > cfg.clamp_timeout_ns + cfg.lower_timeout_ns
 
 
-def _monitor(node: Node, inputs: Inputs, out: interlock.Outputs, logic: InterlockState) -> bool:
-    latched_now = (inputs.estop or inputs.command is Command.ESTOP or logic.mode is Mode.FAULT
-                   or not inputs.powered)
-    reset_accepted = inputs.command is Command.RESET and out.refused is None and inputs.powered
-    return (node.needs_reset or latched_now) and not (reset_accepted and not latched_now)
+def test_abstraction_keeps_the_real_timing_ratios() -> None:
+    # 3 units a scan up, 4 down: the 100/50 area ratio 4/3; 20/10 clamps alike; clamp stroke 1.571 s = 16 scans
+    assert (AB.raise_units, AB.lower_units, AB.release_units) == (3, 4, 4)
+    assert AB.clamp_units == round(3 * PARAMS.clamp_stroke_s / 0.1) == 47
+    assert AB.levels_pa == (0.0, 1.75e6, PARAMS.clamp_hold_pressure_pa, PARAMS.clamp_retract_pressure_pa, 2.8e6, 3.2e6)
+    # from contact to the 3.2 MPa B2 set point: 0.246 s, i.e. the rounded sum of the level crossing times
+    assert sum(AB.up_feed[:AB.level_set]) == pytest.approx(PARAMS.clamp_build_s / 0.1, abs=len(AB.levels_pa) / 2)
 
 
-def _check(node: Node, inputs: Inputs, out: interlock.Outputs, nxt: Node) -> str | None:
-    """The six invariants on one transition; the name of the first one broken, or None."""
-    motion = out.y1 or out.yn1
-    estop = inputs.estop or inputs.command is Command.ESTOP
-    if out.y1 and out.yn1:
-        return "1: Y1 and YN1 together"
-    if motion and not (out.b2_debounced and nxt.logic.mode is not Mode.FAULT and nxt.logic.fault is None and not estop):
-        return "2: motion without debounced B2, or with a fault or E-stop"
-    if node.clamps >= 2 and nxt.clamps < 2 and node.pos != 0:
-        return "3: clamps released away from home"
-    if inputs.powered and node.logic.mode is not Mode.POWER_OFF and node.logic.clamp_request and not out.y2 \
-            and not out.home:
-        return "3: Y2 dropped by the logic while not at home"
-    if estop and motion:
-        return "4: motion output with E-stop"
-    if motion and (node.needs_reset or nxt.logic.mode in LATCHED):
-        return "5: motion after a fault or E-stop before reset"
-    if nxt.pos < node.pos and not out.yn1:
-        return "6: load descended without YN1"
-    return None
+def test_a_pair_of_clamp_channel_faults_is_explored() -> None:
+    """B2 stuck closed and P2 frozen together: both clamp channels wrong at once, still no invariant broken."""
+    r = verification.explore(PARAMS, (Fault.B2_STUCK_CLOSED, Fault.P2_FROZEN))
+    assert r.violation is None, r.violation
+    assert r.states > 1000
 
 
-def explore(kind: Fault | None) -> tuple[set[Node], int, int]:
-    """BFS to the fixpoint; returns (states, transitions, depth). Fails on the first broken invariant."""
-    start = Node(InterlockState(), 0, 0, False)
-    seen = {start}
-    layer = [start]
-    transitions = depth = 0
-    while layer:
-        nxt_layer = []
-        for node in layer:
-            for inputs, out, nxt in _successors(node, kind):
-                transitions += 1
-                broken = _check(node, inputs, out, nxt)
-                if broken:
-                    pytest.fail(f"invariant {broken} [fault kind {kind}]: {node} --{inputs}--> {out}, {nxt}")
-                if nxt not in seen:
-                    seen.add(nxt)
-                    nxt_layer.append(nxt)
-        if nxt_layer:
-            depth += 1
-        layer = nxt_layer
-    return seen, transitions, depth
+# --- mutations ----------------------------------------------------------------------------------------------
+def _rows_with_guards() -> list[tuple[tuple[Mode, Event], interlock.Guard]]:
+    return [(key, g) for key, rule in TRANSITIONS.items() for g in rule.guards]
 
 
-def test_exhaustive_interlock_with_plant_abstraction() -> None:
-    t0 = time.perf_counter()
-    total_states = total_transitions = 0
-    modes_seen: set[Mode] = set()
-    for kind in KINDS:
-        seen, transitions, depth = explore(kind)
-        states = len(seen)
-        modes_seen |= {n.logic.mode for n in seen}
-        total_states += states
-        total_transitions += transitions
-        print(f"fault kind {kind.value if kind else 'none':22s}: {states:6d} states, {transitions:8d} transitions,"
-              f" BFS depth to fixpoint {depth}")
-        assert depth > N + 1.5 * N + CONFIG.b2_on_delay_s  # the timer chains were run to expiry
-        assert {n.pos for n in seen} == set(range(N + 1))  # not vacuous: the lift really travels
-    print(f"total: {total_states} states, {total_transitions} transitions checked in {time.perf_counter() - t0:.1f} s")
-    assert modes_seen == set(Mode)  # ... and every mode, fault and E-stop included, is reached
-    assert total_states > 1000
+def all_rules() -> set[str]:
+    """Every safety rule of the declared tables, by name."""
+    rules = {f"guard {m.value}/{e.value}/{g.value}" for (m, e), g in _rows_with_guards()}
+    rules |= {f"monitor {m.value}" for m in MONITORS}
+    rules |= {f"coils {m.value}" for m in (*STOPPED, Mode.HELD, Mode.UNCLAMPED)}
+    driving = [m for m in POWERED if COILS[m].pump]
+    rules |= {f"estop {m.value}" for m in POWERED} | {f"power_lost {m.value}" for m in driving}
+    rules |= {f"hold_to_run {m.value}" for m in (Mode.RAISING, Mode.LOWERING)}
+    return rules
 
 
-@pytest.mark.parametrize("mutation", ["release_anywhere", "home_from_a1_only"])
-def test_the_enumeration_catches_a_broken_interlock(monkeypatch: pytest.MonkeyPatch, mutation: str) -> None:
-    """Not vacuous: weakening one rule makes the exhaustive check fail on invariant 3."""
-    if mutation == "release_anywhere":
-        original = interlock.refusal
-        monkeypatch.setattr(interlock, "refusal", lambda mode, c, s, i, sig: None if c is Command.RELEASE
-                            else original(mode, c, s, i, sig))
-        monkeypatch.setattr(interlock, "_safety_overrides", lambda out, mode, state, sig: out)
+def _guard(mode: Mode, event: Event, guard: str) -> str:
+    return f"guard {mode.value}/{event.value}/{guard}"
+
+
+REDUNDANT_ESTOP = "the E-stop event comes before every command, so a reset is never decided with the button pressed"
+#: How each rule's removal is caught.
+CATCH: dict[str, tuple] = {
+    _guard(Mode.UNCLAMPED, Event.CLAMP, "clamps_open"):
+        ("validate", "defence in depth: the made-while-released monitor latches before a clamp is decided"),
+    _guard(Mode.CLAMPED, Event.RAISE, "clamps_confirmed"):
+        ("validate", "defence in depth: confirmation lost in CLAMPED latches a fault before a command is decided"),
+    _guard(Mode.CLAMPED, Event.LOWER, "clamps_confirmed"):
+        ("validate", "defence in depth: confirmation lost in CLAMPED latches a fault before a command is decided"),
+    _guard(Mode.CLAMPED, Event.RAISE, "not_top"):
+        ("validate", "usability: at the top the raise ends at once (AT_TOP); the refusal is pinned in the unit tests"),
+    _guard(Mode.CLAMPED, Event.LOWER, "not_home"):
+        ("validate", "usability: at home the lowering ends at once (AT_HOME); the refusal is pinned in the unit tests"),
+    _guard(Mode.CLAMPED, Event.RELEASE, "home_confirmed"): ("explore", [()]),
+    _guard(Mode.CLAMPING, Event.RELEASE, "home_confirmed"): ("explore", [()]),
+    _guard(Mode.HELD, Event.RELEASE, "home_confirmed"): ("explore", [()]),
+    _guard(Mode.HELD, Event.CLAMP, "open_since_release"): ("explore", [(Fault.B2_STUCK_CLOSED, Fault.P2_FROZEN)]),
+    _guard(Mode.RELEASING, Event.CLAMP, "open_since_release"):
+        ("explore", [(Fault.B2_STUCK_CLOSED, Fault.P2_FROZEN)]),
+    _guard(Mode.ESTOP, Event.RESET_HELD, "estop_released"): ("explore", [()]),
+    _guard(Mode.ESTOP, Event.RESET_RELEASED, "estop_released"): ("explore", [()]),
+    _guard(Mode.FAULT, Event.RESET_HELD, "estop_released"): ("validate", REDUNDANT_ESTOP),
+    _guard(Mode.FAULT, Event.RESET_RELEASED, "estop_released"): ("validate", REDUNDANT_ESTOP),
+    _guard(Mode.POWER_RESTORED, Event.RESET_HELD, "estop_released"): ("validate", REDUNDANT_ESTOP),
+    _guard(Mode.POWER_RESTORED, Event.RESET_RELEASED, "estop_released"): ("validate", REDUNDANT_ESTOP),
+    "monitor made_while_released": ("scenarios", ["b2_stuck_closed"]),
+    "monitor made_too_soon": ("scenarios", ["b2_stuck_closed_while_clamping"]),
+    "monitor confirmation_lost": ("explore", [(Fault.CLAMP_LEAK,)]),
+    "monitor clamp_discrepancy": ("scenarios", ["b2_stuck_open", "p2_frozen"]),
+    "monitor home_discrepancy": ("explore", [(Fault.A1_STUCK_CLOSED,)]),
+    "monitor stall": ("explore", [(Fault.OVERLOAD,)]),
+    "monitor clamp_watchdog": ("explore", [(Fault.Y2_COIL_OPEN,)]),
+    "monitor lower_watchdog":
+        ("validate", "defence in depth: a lowering that does not arrive stalls first; kept as the travel timer"),
+    "monitor release_watchdog": ("scenarios", ["b2_stuck_closed_while_clamping"]),
+    "coils ESTOP": ("explore", [()]),
+    "coils POWER_RESTORED": ("explore", [(Fault.POWER_LOSS,)]),
+    "coils HELD": ("explore", [()]),
+    "coils FAULT": ("validate", "a fault stop drives nothing by design; Y2 and the pump there would move no load"),
+    "coils UNCLAMPED": ("validate", "B2 made while released latches a fault at home; no load moves"),
+    "coils POWER_OFF": ("validate", "without control power no coil can act, whatever the PLC drives"),
+    "hold_to_run RAISING": ("validate", "hold-to-run is pinned by the unit tests; no invariant of item 1 covers it"),
+    "hold_to_run LOWERING": ("validate", "hold-to-run is pinned by the unit tests; no invariant of item 1 covers it"),
+    **{f"estop {m.value}": ("explore", [()]) for m in POWERED if COILS[m].pump},
+    **{f"estop {m.value}": ("validate", "the mode drives nothing already") for m in POWERED if not COILS[m].pump},
+    **{f"power_lost {m.value}": ("explore", [(Fault.POWER_LOSS,)]) for m in POWERED if COILS[m].pump},
+}
+
+
+def test_every_safety_rule_has_a_mutation() -> None:
+    assert set(CATCH) == all_rules()
+
+
+def _mutate(rule: str, monkeypatch: pytest.MonkeyPatch) -> dict:
+    """Remove ``rule`` from the live tables (without validation); return the mutated tables for validate_table."""
+    kind, _, what = rule.partition(" ")
+    table, coils, monitors, automatic = dict(TRANSITIONS), dict(COILS), dict(MONITORS), dict(AUTOMATIC)
+    if kind == "guard":
+        mode, event, guard = what.split("/")
+        key = (Mode(mode), Event(event))
+        table[key] = Rule(table[key].target, tuple(g for g in table[key].guards if g.value != guard))
+    elif kind == "monitor":
+        del monitors[Monitor(what)]
+    elif kind == "coils":
+        coils[Mode(what)] = Coils(y2=True, pump=True)
+    elif kind == "estop":
+        table[(Mode(what), Event.ESTOP)] = Rule(Mode(what))
+    elif kind == "power_lost":
+        del table[(Mode(what), Event.POWER_LOST)]
+    elif kind == "hold_to_run":
+        automatic[Mode(what)] = tuple(e for e in automatic[Mode(what)] if e is not Event.HOLD_RELEASED)
+    for live, new in ((interlock.TRANSITIONS, table), (interlock.COILS, coils), (interlock.MONITORS, monitors),
+                      (interlock.AUTOMATIC, automatic)):
+        for k in list(live):
+            if k not in new:
+                monkeypatch.delitem(live, k)
+        for k, v in new.items():
+            monkeypatch.setitem(live, k, v)
+    return {"table": table, "coils": coils, "monitors": monitors, "automatic": automatic}
+
+
+def _monitors_latched(name: str) -> list[str]:
+    latched = []
+    for rec in run(load_scenario(SCENARIOS / f"{name}.yaml"), check=False):
+        if rec.monitor and (not latched or latched[-1] != rec.monitor):
+            latched.append(rec.monitor)
+    return latched
+
+
+@pytest.mark.parametrize("rule", sorted(CATCH))
+def test_removing_a_safety_rule_is_caught(rule: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    how = CATCH[rule]
+    baseline = {name: _monitors_latched(name) for name in how[1]} if how[0] == "scenarios" else {}
+    mutated = _mutate(rule, monkeypatch)
+    with pytest.raises(TransitionTableError):  # every rule is also a checked rule of the declared tables
+        validate_table(mutated["table"], mutated["coils"], mutated["monitors"], mutated["automatic"])
+    if how[0] == "explore":
+        failures = []
+        for kinds in how[1]:
+            r = verification.explore(PARAMS, kinds)
+            if r.violation:
+                failures.append(r.violation)
+            failures += [k.value for k in kinds if k is not Fault.POWER_LOSS
+                         and not r.detected[k] & verification.DETECTED_BY[k]]
+        assert failures, f"{rule}: the exploration found nothing"
+    elif how[0] == "scenarios":
+        changed = [name for name in how[1] if _monitors_latched(name) != baseline[name]]
+        assert changed, f"{rule}: no scenario outcome changed"
     else:
-        original_signals = interlock._signals
-        monkeypatch.setattr(interlock, "_signals", lambda s, i, c: interlock._Signals(
-            **{**original_signals(s, i, c).__dict__, "home": i.a1}))
-    with pytest.raises(pytest.fail.Exception, match="invariant 3"):
-        for kind in KINDS:
-            explore(kind)
+        assert how[0] == "validate" and how[1]  # the reason is stated
+
+
+def test_the_memoised_step_is_the_real_step(monkeypatch: pytest.MonkeyPatch) -> None:
+    """explore() calls the step it is given: a step that never stops an E-stopped lift is caught."""
+    def no_estop(state, inputs, dt_ns, config):
+        return interlock.step(state, replace(inputs, estop=False) if state.mode in interlock.MOTION else inputs,
+                              dt_ns, config)
+
+    r = verification.explore(PARAMS, (), step=no_estop)
+    assert r.violation is not None and r.violation.startswith("invariant 4/5 restart")

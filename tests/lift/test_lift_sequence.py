@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import pytest
 
+from lift_hydraulics import design
 from lift_hydraulics.emulator import EmulatorState, scan
-from lift_hydraulics.lift_faults import Fault
 from lift_hydraulics.interlock import InterlockConfig
+from lift_hydraulics.lift_faults import Fault
 from lift_hydraulics.lift_params import LiftParams
 from lift_hydraulics.sequence import Phase, SequenceState, next_command
 
@@ -27,15 +28,21 @@ def run_sequence(seconds: float, faults: frozenset[Fault] = frozenset()) -> dict
 
 def test_default_timeline() -> None:
     started = run_sequence(30.0)
-    # clamp at 1.0 s; 1.57 s clamp travel + 0.2 s to the B2 set point + 0.1 s on-delay -> raise at 2.88 s;
-    # 0.40 m at 0.0509 m/s = 7.85 s -> hold at 10.75 s; 10 s hold -> lower at 20.75 s;
-    # 0.40 m at 0.0679 m/s = 5.9 s -> release at 26.65 s
+    # clamp at 1.0 s; 1.571 s clamp stroke + 0.246 s to the 3.2 MPa B2 set point + 0.1 s on-delay -> raise at 2.92 s;
+    # 0.40 m at 0.0509 m/s = 7.85 s -> hold at 10.78 s; 10 s hold -> lower at 20.78 s;
+    # 0.40 m at 0.0679 m/s = 5.89 s -> release at 26.72 s; vent 29 ms + 1.178 s release stroke -> done at 27.93 s
+    confirm = 1.0 + P.clamp_stroke_s + P.clamp_build_s + P.b2_on_delay_s
     assert started[Phase.CLAMP] == pytest.approx(1.0)
-    assert started[Phase.RAISE] == pytest.approx(2.88, abs=0.02)
-    assert started[Phase.HOLD] == pytest.approx(10.75, abs=0.02)
+    assert started[Phase.RAISE] == pytest.approx(confirm, abs=0.02)
+    hold = started[Phase.RAISE] + P.working_height_m / P.raise_speed_m_s
+    assert started[Phase.HOLD] == pytest.approx(hold, abs=0.02)
     assert started[Phase.LOWER] == pytest.approx(started[Phase.HOLD] + P.seq_hold_s, abs=1e-6)
-    assert started[Phase.RELEASE] == pytest.approx(26.65, abs=0.02)
-    assert started[Phase.DONE] == pytest.approx(26.66, abs=0.02)
+    # lowering starts once the line reaches the 1.78 MPa counterbalance pilot pressure (25 ms), stops the scan
+    # after A1 makes, and the sequence releases in the scan after that
+    rise = design.lag_time(0.0, P.relief_pressure_pa, P.lower_pressure_pa(P.load_kg), P.line_tau_s)
+    release = started[Phase.LOWER] + rise + (P.working_height_m - P.a1_made_below_m) / P.lower_speed_m_s
+    assert started[Phase.RELEASE] == pytest.approx(release + 2 * P.scan_dt_s, abs=0.015)
+    assert started[Phase.DONE] == pytest.approx(started[Phase.RELEASE] + P.release_s, abs=0.02)
 
 
 def test_sequence_aborts_on_a_fault_and_never_resumes() -> None:

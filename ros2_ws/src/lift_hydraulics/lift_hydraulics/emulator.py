@@ -25,7 +25,7 @@ class EmulatorState:
 #: The fields of a ``lift-scenario`` JSON line, in order.
 JSON_FIELDS = ("t", "state", "y1", "yn1", "y2", "yn2", "pump", "b2", "a1", "x1_m", "p2_pa", "clamped", "clamp_travel",
                "position_m", "clamp_pressure_pa", "lift_pressure_pa", "line_pressure_pa", "estop", "faults", "fault",
-               "refused")
+               "monitor", "refused")
 
 
 @dataclass(frozen=True)
@@ -54,6 +54,7 @@ class ScanRecord:
     faults: list[str]
     refused: str | None
     fault: str | None  # the interlock's latched fault reason
+    monitor: str | None  # ... and the monitor that latched it
     confirmed: bool  # the logic's clamp confirmation (both channels)
     home: bool  # the logic's home (both channels)
 
@@ -82,6 +83,7 @@ def scan(state: EmulatorState, command: Command, estop: bool, faults: Set[Fault]
         line_pressure_pa=plant.line_pressure_pa,
         estop=inputs.estop or command is Command.ESTOP,
         faults=fault_names(faults), refused=out.refused, fault=logic.fault,
+        monitor=logic.fault_monitor.value if logic.fault_monitor else None,
         confirmed=out.confirmed, home=out.home,
     )
     valves = hydraulics.Valves(y1=out.y1, yn1=out.yn1, y2=out.y2, yn2=out.yn2, pump=out.pump)

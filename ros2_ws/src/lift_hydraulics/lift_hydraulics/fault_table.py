@@ -11,7 +11,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from lift_hydraulics.emulator import ScanRecord
-from lift_hydraulics.interlock import STOPPED, Command, Mode
+from lift_hydraulics.interlock import STOPPED, Command, Mode, Monitor
 from lift_hydraulics.lift_faults import Fault
 from lift_hydraulics.scenario import Scenario, load_scenario, run
 
@@ -24,33 +24,39 @@ class FaultRow:
 
     fault: Fault
     scenario: str  # a shipped scenario's file stem
+    monitor: Monitor | None  # the monitor that latches (None: the PLC itself stops, power loss)
     detected_by: str
     since: Command | None = None  # None: from the fault's onset; else from this command (the next demand)
     since_nth: int = 1  # ... its n-th occurrence in the scenario
 
 
 ROWS: tuple[FaultRow, ...] = (
-    FaultRow(Fault.SUPPLY_PRESSURE_LOSS, "supply_pressure_loss", "stall: Y1 on, no motion on the stroke transducer X1"),
-    FaultRow(Fault.POWER_LOSS, "power_loss", "loss of control power itself (the PLC stops)"),
-    FaultRow(Fault.B2_CHATTER, "b2_chatter", "clamp confirmation lost: B2 open for one scan"),
-    FaultRow(Fault.B2_STUCK_OPEN, "b2_stuck_open", "clamp channels disagree: B2 open, P2 at full pressure",
-             Command.CLAMP),
-    FaultRow(Fault.B2_STUCK_CLOSED, "b2_stuck_closed", "proof of open: B2 made while the clamps are released"),
-    FaultRow(Fault.B2_STUCK_CLOSED, "b2_stuck_closed_while_clamping",
+    FaultRow(Fault.SUPPLY_PRESSURE_LOSS, "supply_pressure_loss", Monitor.STALL,
+             "stall: Y1 on, no motion on the stroke transducer X1"),
+    FaultRow(Fault.POWER_LOSS, "power_loss", None, "loss of control power itself (the PLC stops)"),
+    FaultRow(Fault.B2_CHATTER, "b2_chatter", Monitor.CONFIRMATION_LOST, "clamp confirmation lost: B2 open for one scan"),
+    FaultRow(Fault.B2_STUCK_OPEN, "b2_stuck_open", Monitor.CLAMP_DISCREPANCY,
+             "clamp channels disagree: B2 open, P2 at full pressure", Command.CLAMP),
+    FaultRow(Fault.B2_STUCK_CLOSED, "b2_stuck_closed", Monitor.MADE_WHILE_RELEASED,
+             "proof of open: B2 made while the clamps are released"),
+    FaultRow(Fault.B2_STUCK_CLOSED, "b2_stuck_closed_while_clamping", Monitor.MADE_TOO_SOON,
              "B2 made sooner than the shortest clamp stroke"),
-    FaultRow(Fault.B2_STUCK_CLOSED, "b2_stuck_closed_at_contact",
+    FaultRow(Fault.B2_STUCK_CLOSED, "b2_stuck_closed_at_contact", Monitor.CLAMP_DISCREPANCY,
              "clamp channels disagree at the next release: B2 made, P2 vented", Command.RELEASE),
-    FaultRow(Fault.A1_STUCK_CLOSED, "a1_stuck_closed", "home channels disagree: A1 made, X1 above A1's switch point",
+    FaultRow(Fault.A1_STUCK_CLOSED, "a1_stuck_closed", Monitor.HOME_DISCREPANCY,
+             "home channels disagree: A1 made, X1 above A1's switch point", Command.RAISE),
+    FaultRow(Fault.A1_STUCK_OPEN, "a1_stuck_open", Monitor.HOME_DISCREPANCY,
+             "home channels disagree: A1 open, X1 below A1's switch point", Command.LOWER),
+    FaultRow(Fault.X1_FROZEN, "x1_frozen", Monitor.STALL, "stall: Y1 on, no motion on X1"),
+    FaultRow(Fault.P2_FROZEN, "p2_frozen", Monitor.CLAMP_DISCREPANCY, "clamp channels disagree: B2 made, P2 at 0",
+             Command.CLAMP),
+    FaultRow(Fault.OVERLOAD, "overload", Monitor.STALL, "stall: Y1 on at the relief pressure, no motion on X1",
              Command.RAISE),
-    FaultRow(Fault.A1_STUCK_OPEN, "a1_stuck_open", "home channels disagree: A1 open, X1 below A1's switch point",
-             Command.LOWER),
-    FaultRow(Fault.X1_FROZEN, "x1_frozen", "stall: Y1 on, no motion on X1"),
-    FaultRow(Fault.P2_FROZEN, "p2_frozen", "clamp channels disagree: B2 made, P2 at 0", Command.CLAMP),
-    FaultRow(Fault.OVERLOAD, "overload", "stall: Y1 on at the relief pressure, no motion on X1", Command.RAISE),
-    FaultRow(Fault.OVERLOAD, "stall_mid_stroke", "stall mid-stroke: no motion on X1"),
-    FaultRow(Fault.CLAMP_LEAK, "clamp_leak", "clamp confirmation lost: B2 opens at its reset point"),
-    FaultRow(Fault.Y2_COIL_OPEN, "y2_coil_open", "clamp watchdog at the next clamp (the pilot checks hold meanwhile)",
-             Command.CLAMP, 2),
+    FaultRow(Fault.OVERLOAD, "stall_mid_stroke", Monitor.STALL, "stall mid-stroke: no motion on X1"),
+    FaultRow(Fault.CLAMP_LEAK, "clamp_leak", Monitor.CONFIRMATION_LOST,
+             "clamp confirmation lost: B2 opens at its reset point"),
+    FaultRow(Fault.Y2_COIL_OPEN, "y2_coil_open", Monitor.CLAMP_WATCHDOG,
+             "clamp watchdog at the next clamp (the pilot checks hold meanwhile)", Command.CLAMP, 2),
 )
 
 

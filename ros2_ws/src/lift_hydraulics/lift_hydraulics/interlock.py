@@ -51,6 +51,7 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, replace
 from enum import Enum
+from typing import NamedTuple
 
 from lift_hydraulics.lift_params import LiftParams
 
@@ -129,6 +130,7 @@ class Guard(str, Enum):
     """A condition a command's row requires; each has its refusal reason in :func:`_guard_reason`."""
 
     CLAMPS_OPEN = "clamps_open"  # proof of open: B2 open and P2 below the reset point
+    OPEN_SINCE_RELEASE = "open_since_release"  # ... required once a release has begun (the chambers vented)
     CLAMPS_CONFIRMED = "clamps_confirmed"
     HOME_CONFIRMED = "home_confirmed"  # A1 and X1 both at home, no home discrepancy latched
     NOT_HOME = "not_home"  # not both A1 and X1 at home
@@ -211,8 +213,9 @@ TRANSITIONS: dict[tuple[Mode, Event], Rule] = {
     (Mode.RELEASING, Event.RELEASE_DONE): Rule(Mode.UNCLAMPED),
     # operator commands
     (Mode.UNCLAMPED, Event.CLAMP): Rule(Mode.CLAMPING, (Guard.CLAMPS_OPEN,)),
-    (Mode.HELD, Event.CLAMP): Rule(Mode.CLAMPING),  # the clamps may already touch: no proof of open
-    (Mode.RELEASING, Event.CLAMP): Rule(Mode.CLAMPING),
+    # From HELD the clamps may still hold (a stop or an E-stop): no proof of open, unless a release had begun.
+    (Mode.HELD, Event.CLAMP): Rule(Mode.CLAMPING, (Guard.OPEN_SINCE_RELEASE,)),
+    (Mode.RELEASING, Event.CLAMP): Rule(Mode.CLAMPING, (Guard.OPEN_SINCE_RELEASE,)),
     (Mode.CLAMPING, Event.CLAMP): Rule(Mode.CLAMPING),
     (Mode.CLAMPED, Event.CLAMP): Rule(Mode.CLAMPED),
     (Mode.CLAMPED, Event.RAISE): Rule(Mode.RAISING, (Guard.CLAMPS_CONFIRMED, Guard.NOT_TOP)),
@@ -325,6 +328,9 @@ def _check_rows(table: Mapping[tuple[Mode, Event], Rule]) -> None:
             raise TransitionTableError(f"{arrow}: clamps count as released only after a completed release")
         if rule.target is Mode.CLAMPING and mode is Mode.UNCLAMPED and Guard.CLAMPS_OPEN not in rule.guards:
             raise TransitionTableError(f"{arrow}: clamping from open clamps needs the guard clamps_open")
+        if rule.target is Mode.CLAMPING and mode in (Mode.HELD, Mode.RELEASING) \
+                and Guard.OPEN_SINCE_RELEASE not in rule.guards:
+            raise TransitionTableError(f"{arrow}: clamping after a release began needs the guard open_since_release")
 
 
 def _check_monitors(monitors: Mapping[Monitor, frozenset[Mode]], automatic: Mapping[Mode, tuple[Event, ...]],
@@ -423,8 +429,11 @@ class InterlockConfig:
 
     def mode_timer_cap_ns(self, mode: Mode) -> int:
         """The longest time in ``mode`` that matters (timers saturate there, so the state stays finite); 0: not timed."""
-        return {Mode.CLAMPING: self.clamp_timeout_ns, Mode.RELEASING: self.release_timeout_ns,
-                Mode.LOWERING: self.lower_timeout_ns}.get(mode, 0)
+        if mode is Mode.CLAMPING:
+            return self.clamp_timeout_ns
+        if mode is Mode.RELEASING:
+            return self.release_timeout_ns
+        return self.lower_timeout_ns if mode is Mode.LOWERING else 0
 
 
 @dataclass(frozen=True)
@@ -434,6 +443,7 @@ class InterlockState:
 
     mode: Mode = Mode.UNCLAMPED  # as commissioned: powered, at home, clamps open
     clamp_request: bool = False  # clamping was commanded and no release has completed since
+    release_begun: bool = False  # a release began and the clamps were not confirmed again since
     fault: str | None = None
     fault_monitor: Monitor | None = None  # the monitor that latched ``fault``
     stroke_check: bool = False  # CLAMPING from open clamps: B2 may not make before the shortest stroke
@@ -481,11 +491,11 @@ class Outputs:
         return cls(coils.y1, coils.yn1, coils.y2, coils.yn2, coils.pump, confirmed, home, refused)
 
 
-@dataclass(frozen=True)
-class Signals:
+class Signals(NamedTuple):
     """What the logic derives from one scan's inputs and its memory (timers already advanced by the scan)."""
 
     estop: bool
+    release_begun: bool
     b2: bool
     p2_pa: float
     p2_made: bool
@@ -537,7 +547,7 @@ def _signals(state: InterlockState, inputs: Inputs, dt_ns: int, cfg: InterlockCo
         else:
             stall_ref, stall_ns = state.stall_ref_m, min(cfg.stall_time_ns, state.stall_ns + dt_ns)
     return Signals(
-        estop=inputs.estop or inputs.command is Command.ESTOP,
+        estop=inputs.estop or inputs.command is Command.ESTOP, release_begun=state.release_begun,
         b2=b2, p2_pa=p2, p2_made=p2_made, clamps_made=made, clamps_open=not b2 and not p2_made,
         confirm_ns=confirm_ns, confirmed=made and confirm_ns >= cfg.confirm_delay_ns and not clamp_error,
         clamp_disc_ns=clamp_disc, clamp_error=clamp_error, clamp_ack=state.clamp_ack and clamp_error,
@@ -623,17 +633,18 @@ def _automatic(event: Event, mode: Mode, state: InterlockState, inputs: Inputs, 
     raise AssertionError(f"{event} is not an automatic event")  # programming error
 
 
-def _hold_reason(mode: Mode, state: InterlockState) -> str:
+def _hold_reason(mode: Mode, fault: str | None) -> str:
     if mode is Mode.ESTOP:
         return "E-stop active; reset required"
     if mode is Mode.FAULT:
-        return f"fault latched ({state.fault}); reset required"
+        return f"fault latched ({fault}); reset required"
     return "power returned; reset required"
 
 
 def _guard_holds(guard: Guard, sig: Signals) -> bool:
     return {
         Guard.CLAMPS_OPEN: sig.clamps_open,
+        Guard.OPEN_SINCE_RELEASE: sig.clamps_open or not sig.release_begun,
         Guard.CLAMPS_CONFIRMED: sig.confirmed,
         Guard.HOME_CONFIRMED: sig.home_confirmed,
         Guard.NOT_HOME: not sig.home_both,
@@ -643,6 +654,8 @@ def _guard_holds(guard: Guard, sig: Signals) -> bool:
 
 
 def _guard_reason(guard: Guard, sig: Signals) -> str:
+    if guard is Guard.OPEN_SINCE_RELEASE:
+        return f"a release has begun: the clamp channels must read open first ({'B2' if sig.b2 else 'P2'} made)"
     if guard is Guard.CLAMPS_OPEN:
         if sig.b2:
             return "B2 made while clamps released (switch stuck closed?)"
@@ -662,10 +675,10 @@ def _guard_reason(guard: Guard, sig: Signals) -> str:
     return "E-stop still pressed"
 
 
-def _absent_reason(mode: Mode, command: Command, state: InterlockState, sig: Signals) -> str:
+def _absent_reason(mode: Mode, command: Command, fault: str | None, sig: Signals) -> str:
     name = command.value
     if mode in LATCHED:
-        return f"{name} refused: {_hold_reason(mode, state)}"
+        return f"{name} refused: {_hold_reason(mode, fault)}"
     if command is Command.RESET:
         return "reset refused: nothing to reset"
     if mode in MOTION:
@@ -685,14 +698,15 @@ def _command_event(command: Command, state: InterlockState) -> Event | None:
     return _COMMAND_EVENTS.get(command)
 
 
-def _decide(mode: Mode, command: Command, state: InterlockState, sig: Signals) -> tuple[Event | None, str | None]:
+def _decide(mode: Mode, command: Command, state: InterlockState, fault: str | None, sig: Signals
+            ) -> tuple[Event | None, str | None]:
     """The event a command raises in ``mode`` if its row exists and its guards hold, else its refusal."""
     event = _command_event(command, state)
     if event is None:
         return None, None
     rule = TRANSITIONS.get((mode, event))
     if rule is None:
-        return None, _absent_reason(mode, command, state, sig)
+        return None, _absent_reason(mode, command, fault, sig)
     for guard in rule.guards:
         if not _guard_holds(guard, sig):
             return None, f"{command.value} refused: {_guard_reason(guard, sig)}"
@@ -726,7 +740,8 @@ def step(state: InterlockState, inputs: Inputs, dt_ns: int, config: InterlockCon
         # The PLC is off: only the retentive memory survives, and every coil is dead.
         rule = TRANSITIONS.get((state.mode, Event.POWER_LOST))
         off = rule.target if rule is not None else state.mode
-        return InterlockState(mode=off, clamp_request=state.clamp_request, fault=state.fault,
+        return InterlockState(mode=off, clamp_request=state.clamp_request, release_begun=state.release_begun,
+                              fault=state.fault,
                               fault_monitor=state.fault_monitor, clamp_error=state.clamp_error, clamp_ack=state.clamp_ack,
                               home_error=state.home_error, home_ack=state.home_ack), Outputs.of(COILS[off])
     sig = _signals(state, inputs, dt_ns, config)
@@ -746,10 +761,12 @@ def step(state: InterlockState, inputs: Inputs, dt_ns: int, config: InterlockCon
         if inputs.command is Command.RESET and event in _LATCHING and mode is not state.mode:
             refused = f"reset refused: {mode.value} latched in this scan; reset again"
         else:
-            accepted, refused = _decide(mode, inputs.command, replace(state, fault=fault), sig)
+            accepted, refused = _decide(mode, inputs.command, state, fault, sig)
             if accepted is not None:
                 mode = TRANSITIONS[(mode, accepted)].target
     clamp_request = (True if mode is Mode.CLAMPING else False if mode is Mode.UNCLAMPED else state.clamp_request)
+    release_begun = (True if mode is Mode.RELEASING else False if mode in (Mode.CLAMPED, Mode.UNCLAMPED)
+                     else state.release_begun)
     if mode is Mode.CLAMPING:
         stroke_check = state.stroke_check if state.mode is Mode.CLAMPING else state.mode is Mode.UNCLAMPED
     else:
@@ -770,6 +787,7 @@ def step(state: InterlockState, inputs: Inputs, dt_ns: int, config: InterlockCon
     new_state = InterlockState(
         mode=mode,
         clamp_request=clamp_request,
+        release_begun=release_begun,
         fault=fault,
         fault_monitor=fault_monitor,
         stroke_check=stroke_check,
@@ -798,7 +816,7 @@ def check_command(state: InterlockState, command: Command, inputs: Inputs, confi
         return None
     if state.mode in MOTION and command is (Command.RAISE if state.mode is Mode.RAISING else Command.LOWER):
         return None  # a hold-to-run refresh
-    return _decide(state.mode, command, state, sig)[1]
+    return _decide(state.mode, command, state, state.fault, sig)[1]
 
 
 #: Callable type of :func:`step`, for the verification that runs it unchanged.

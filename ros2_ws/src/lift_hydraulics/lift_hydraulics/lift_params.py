@@ -16,7 +16,7 @@ depends on another (a discrepancy time against a travel speed, a switch point ag
     >>> from_mapping(LiftParams, {"load_kg": 300.0})
     Traceback (most recent call last):
     ...
-    youbot_core.errors.ConfigError: parameters b2_reset_pa = 2800000.0, load_kg = 300.0: the clamps hold only 286 kg one scan after B2 opens (clamp_friction 0.8, 4 x 0.02 m clamps, scan_dt_s 0.01, clamp_leak_tau_s 5); B2 made must mean the load is held: lower load_kg or raise b2_reset_pa to at least 2932316 Pa
+    youbot_core.errors.ConfigError: parameters b2_reset_pa = 2800000.0, load_kg = 300.0, clamp_friction = 0.8, clamp_count = 4, clamp_bore_m = 0.02, scan_dt_s = 0.01, clamp_leak_tau_s = 5.0: the clamps hold only 286 kg one scan after B2 opens; B2 made must mean the load is held: lower load_kg or raise b2_reset_pa to at least 2932316 Pa
 """
 
 from __future__ import annotations
@@ -118,6 +118,12 @@ class LiftParams:
         parse_fault_list(self.inject_faults)  # raises FaultNameError (a ConfigError) naming the bad fault
 
     # --- cross-checks of interdependent parameters, each message names every parameter involved ---------------
+    def _named(self, *names: str) -> str:
+        return "parameters " + ", ".join(f"{n} = {getattr(self, n)!r}" for n in names)
+
+    _SPEED = ("supply_flow_m3_s", "bore_m", "rod_m")  # the main cylinder's speeds come from these
+    _CLAMPS = ("clamp_friction", "clamp_count", "clamp_bore_m")  # the clamp force from these
+
     def _check_geometry(self) -> None:
         if self.rod_m >= self.bore_m:
             raise ValueError(f"parameter rod_m = {self.rod_m} must be smaller than bore_m = {self.bore_m}")
@@ -130,8 +136,8 @@ class LiftParams:
                 f"= {self.stroke_m}"
             )
         if self.top_band_m + self.a1_made_below_m + self.x1_tolerance_m >= self.stroke_m:
-            raise ValueError(f"parameters top_band_m = {self.top_band_m}, stroke_m = {self.stroke_m}: the top band "
-                             "reaches down to home")
+            raise ValueError(f"{self._named('top_band_m', 'a1_made_below_m', 'x1_tolerance_m', 'stroke_m')}: the top "
+                             "band reaches down to home")
 
     def _check_b2(self) -> None:
         if not self.b2_reset_pa < self.b2_set_pa < self.clamp_supply_pressure_pa:
@@ -147,29 +153,26 @@ class LiftParams:
         if held_kg < self.load_kg:
             need = design.clamp_pressure_for(self.load_kg, self.clamp_bore_m, self.clamp_count, self.clamp_friction)
             raise ValueError(
-                f"parameters b2_reset_pa = {self.b2_reset_pa}, load_kg = {self.load_kg}: the clamps hold only "
-                f"{held_kg:.0f} kg one scan after B2 opens (clamp_friction {self.clamp_friction:g}, "
-                f"{self.clamp_count} x {self.clamp_bore_m:g} m clamps, scan_dt_s {self.scan_dt_s:g}, "
-                f"clamp_leak_tau_s {self.clamp_leak_tau_s:g}); B2 made must mean the load is held: lower load_kg or "
-                f"raise b2_reset_pa to at least {math.ceil(need * math.exp(self.scan_dt_s / self.clamp_leak_tau_s))} Pa"
+                f"{self._named('b2_reset_pa', 'load_kg', *self._CLAMPS, 'scan_dt_s', 'clamp_leak_tau_s')}: the clamps "
+                f"hold only {held_kg:.0f} kg one scan after B2 opens; B2 made must mean the load is held: lower "
+                f"load_kg or raise b2_reset_pa to at least {math.ceil(need * math.exp(self.scan_dt_s / self.clamp_leak_tau_s))} Pa"
             )
 
     def _check_home(self) -> None:
         if self.a1_made_below_m + self.x1_tolerance_m > self.release_safe_height_m:
             raise ValueError(
-                f"parameters a1_made_below_m = {self.a1_made_below_m}, x1_tolerance_m = {self.x1_tolerance_m}, "
-                f"release_safe_height_m = {self.release_safe_height_m}: home (A1's switch point plus the transducer's "
-                "tolerance) must not be above the height at which a release is safe")
+                f"{self._named('a1_made_below_m', 'x1_tolerance_m', 'release_safe_height_m')}: home (A1's switch "
+                "point plus the transducer's tolerance) must not be above the height at which a release is safe")
         # Passing A1's switch point, the channels may disagree while the lift crosses the transducer's tolerance
         # band on either side of it; at the slower speed that must fit in the discrepancy time.
-        gap_s = 2.0 * self.x1_tolerance_m / min(self.raise_speed_m_s, self.lower_speed_m_s)
+        speed = min(self.raise_speed_m_s, self.lower_speed_m_s)
+        gap_s = 2.0 * self.x1_tolerance_m / speed
         least = gap_s + self.scan_dt_s
         if self.home_discrepancy_s <= least:
             raise ValueError(
-                f"parameters home_discrepancy_s = {self.home_discrepancy_s}, x1_tolerance_m = {self.x1_tolerance_m}: "
-                f"passing A1's switch point at {min(self.raise_speed_m_s, self.lower_speed_m_s):.4f} m/s the two home "
-                f"channels may disagree for {gap_s:.3f} s; home_discrepancy_s must be > {least:.3f} s (that plus "
-                "one scan)"
+                f"{self._named('home_discrepancy_s', 'x1_tolerance_m', *self._SPEED, 'scan_dt_s')}: passing A1's "
+                f"switch point at {speed:.4f} m/s the two home channels may disagree for {gap_s:.3f} s; "
+                f"home_discrepancy_s must be > {least:.3f} s (that plus one scan)"
             )
 
     def _check_counterbalance(self) -> None:
@@ -177,29 +180,29 @@ class LiftParams:
         least = design.COUNTERBALANCE_MARGIN * design.holding_pressure(worst_kg, self.bore_m)
         if self.counterbalance_setting_pa < least:
             raise ValueError(
-                f"parameters counterbalance_setting_pa = {self.counterbalance_setting_pa}, overload_kg = "
-                f"{self.overload_kg}, load_kg = {self.load_kg}: the valve must be set at least "
-                f"{design.COUNTERBALANCE_MARGIN:g} x the holding pressure of {worst_kg:g} kg, {least:.0f} Pa, "
-                "or the load would open it and descend"
+                f"{self._named('counterbalance_setting_pa', 'overload_kg', 'load_kg', 'bore_m')}: the valve must be "
+                f"set at least {design.COUNTERBALANCE_MARGIN:g} x the holding pressure of {worst_kg:g} kg, "
+                f"{least:.0f} Pa, or the load would open it and descend"
             )
         empty = design.counterbalance_pilot_pressure(self.counterbalance_setting_pa, self.counterbalance_pilot_ratio,
                                                      0.0, self.bore_m, self.rod_m)
         if empty >= self.relief_pressure_pa:
             raise ValueError(
-                f"parameters counterbalance_setting_pa = {self.counterbalance_setting_pa}, counterbalance_pilot_ratio = "
-                f"{self.counterbalance_pilot_ratio}, relief_pressure_pa = {self.relief_pressure_pa}: the empty "
-                f"platform needs {empty:.0f} Pa of pilot pressure to lower, at or above the relief: it could never "
-                "be lowered"
+                f"{self._named('counterbalance_setting_pa', 'counterbalance_pilot_ratio', 'relief_pressure_pa', 'bore_m', 'rod_m')}: "
+                f"the empty platform needs {empty:.0f} Pa of pilot pressure to lower, at or above the relief: it "
+                "could never be lowered"
             )
 
     def _check_stall(self) -> None:
         least = self.stall_detect_floor_s
         if self.stall_time_s <= least:
+            names = ("stall_time_s", "stall_min_travel_m", "line_tau_s", "relief_pressure_pa", *self._SPEED,
+                     "load_kg", "back_pressure_pa", "efficiency", "counterbalance_setting_pa",
+                     "counterbalance_pilot_ratio", "scan_dt_s")
             raise ValueError(
-                f"parameters stall_time_s = {self.stall_time_s}, stall_min_travel_m = {self.stall_min_travel_m}, "
-                f"line_tau_s = {self.line_tau_s}: a healthy start needs {least:.3f} s for the line pressure to reach "
-                f"the load and the cylinder to travel stall_min_travel_m at the slower speed (plus two scans); "
-                f"stall_time_s must be longer"
+                f"{self._named(*names)}: a healthy start needs {least:.3f} s for the line pressure to reach the load "
+                "and the cylinder to travel stall_min_travel_m at the slower speed (plus two scans); stall_time_s "
+                "must be longer"
             )
 
     # --- derived figures, each from the one formula in :mod:`design` --------------------------------------------
@@ -297,3 +300,21 @@ class LiftParams:
         rise_s = max(design.lag_time(0.0, self.relief_pressure_pa, p, self.line_tau_s) for p in rises) if rises else 0.0
         travel_s = self.stall_min_travel_m / min(self.raise_speed_m_s, self.lower_speed_m_s)
         return rise_s + travel_s + 2.0 * self.scan_dt_s
+
+
+def params_section(params: LiftParams | None = None, *, indent: str = "    ") -> str:
+    """The ``lift_node:`` section of a ROS 2 params file: every parameter with its value and description.
+
+    >>> print(params_section(indent="  ").splitlines()[3])
+      scan_source: "clock"  # what triggers a scan: 'clock' = one per /clock message, 'timer' = wall-rate timer
+    """
+    import yaml
+    from youbot_core.declared_params import fields_of, to_mapping
+
+    values = to_mapping(params or LiftParams())
+    lines = ["lift_node:", f"{indent[:len(indent) // 2]}ros__parameters:"]
+    for name, (_, fld) in fields_of(LiftParams).items():
+        value = values[name]
+        text = f'"{value}"' if isinstance(value, str) else yaml.safe_dump(value).removesuffix("\n...\n").strip()
+        lines.append(f"{indent}{name}: {text}  # {fld.metadata['doc']}")
+    return "\n".join(lines)

@@ -25,8 +25,8 @@ Publishing (all stamps integer ns from the scan's clock):
   speed, so 10 Hz draws it exactly; the edges put the start and stop of every motion on the
   timeline; the 1 Hz sample keeps the plot running through idle spells.
 * ``diagnostics`` at 1 Hz of scan time, and at once when the level, the message, the latched
-  fault or the automatic sequence's phase changes (as diagnostic_updater does with level and
-  message). A refusal is a WARN message for one scan, so each refusal is published.
+  fault, the last refusal or the automatic sequence's phase changes (as diagnostic_updater does
+  with level and message). A refusal is a WARN message for one scan, so each refusal is published.
 
 Faults are injected through the ``inject_faults`` parameter (comma-separated names, settable
 at runtime) or the ``lift/fault`` SetBool service, which sets (true) or clears (false) the
@@ -100,6 +100,7 @@ class LiftNode(Node):
         self._sent = _Published(signals={})
         #: Messages published per lift topic, by registry path (the recorder must record as many).
         self.published: dict[str, int] = {}
+        self.published_diagnostics = 0
         self._path_of: dict[int, str] = {}
 
         def pub(msg_type: type, name: str):
@@ -199,6 +200,8 @@ class LiftNode(Node):
         self._scan(self.get_clock().now().nanoseconds, seconds_to_ns(self._params.scan_dt_s))
 
     def _scan(self, t_ns: int, dt_ns: int) -> None:
+        if not self.context.ok():
+            return  # SIGTERM/SIGINT shut the context down; a timer or message still queued must not publish
         self._now_ns = t_ns
         t = t_ns * 1e-9
         refusal = None
@@ -216,7 +219,12 @@ class LiftNode(Node):
         if record.refused:
             self._last_refusal = record.refused
         self._last = record
-        self._publish(record, t_ns)
+        try:
+            self._publish(record, t_ns)
+        except Exception:  # noqa: BLE001 - only the shutdown race is tolerated: publishing into a closed context
+            if self.context.ok():
+                raise
+            return
         self.scans += 1
 
     # --- publishing -----------------------------------------------------------------------------
@@ -250,11 +258,12 @@ class LiftNode(Node):
             self._send(self._pressure_pub, pressures)
             sent.state_ns, sent.state_values, sent.moving = t_ns, values, moving
         status = self._diagnostics(r)
-        key = (status.level, status.message, r.fault, self._seq.phase)
+        key = (status.level, status.message, r.fault, self._seq.phase, self._last_refusal)
         if sent.diag_ns is None or key != sent.diag_key or t_ns - sent.diag_ns >= IDLE_PERIOD_NS:
             array = DiagnosticArray(status=[status])
             array.header.stamp = stamp
             self._diag_pub.publish(array)
+            self.published_diagnostics += 1
             sent.diag_ns, sent.diag_key = t_ns, key
 
     def _diagnostics(self, r: ScanRecord) -> DiagnosticStatus:

@@ -275,13 +275,29 @@ def _fault_choices(active: frozenset[Fault], kinds: tuple[Fault, ...]) -> list[f
     return [frozenset(k for k, on in zip(kinds, combo) if on) for combo in itertools.product(*options)]
 
 
+class _Interned:
+    """Distinct values to small ints and back, so search keys are tuples of ints (hashing a dataclass is slow)."""
+
+    def __init__(self) -> None:
+        self.ids: dict = {}
+        self.values: list = []
+
+    def __call__(self, value) -> int:
+        found = self.ids.get(value)
+        if found is None:
+            found = self.ids[value] = len(self.values)
+            self.values.append(value)
+        return found
+
+
 def explore(params: LiftParams, kinds: Sequence[Fault] = (), *, quantum_s: float = 0.1,
             max_states: int | None = None, step: interlock.StepFunction | None = None, config: str = "") -> Report:
     """Breadth-first search to the fixpoint of every input sequence with the fault kinds ``kinds`` (at most two).
 
-    A node is (interlock state, abstract plant, active faults, invariant monitor). The interlock's
-    :func:`~lift_hydraulics.interlock.step` (or ``step``, for mutation tests) is called once per distinct
-    (state, inputs); the plant step and the invariant check likewise (memoised: they are pure).
+    A node is (interlock state, abstract plant, active faults, invariant monitor), each interned to an int.
+    The interlock's :func:`~lift_hydraulics.interlock.step` (or ``step``, for mutation tests) is called once per
+    distinct (state, inputs); the plant step and the invariant check likewise: they are pure, so memoising them
+    changes nothing but the time.
     """
     step = step or interlock.step
     kinds = tuple(kinds)
@@ -293,65 +309,88 @@ def explore(params: LiftParams, kinds: Sequence[Fault] = (), *, quantum_s: float
     drift = params.check_valve_drift_m_s * quantum_s + 1e-12
     safe_height = params.release_safe_height_m
     report = Report(kinds=kinds, config=config, detected={k: set() for k in kinds})
-    logic_memo: dict = {}
-    plant_memo: dict = {}
-    check_memo: dict = {}
+    logics, plants, fault_sets, watches = _Interned(), _Interned(), _Interned(), _Interned()
+    logic_memo: dict = {}  # (logic id, inputs) -> (next logic id, coils, accepted, mode, fault monitor)
+    plant_memo: dict = {}  # (plant id, coils, faults id) -> next plant id
+    check_memo: dict = {}  # (plant ids, coils, facts, watch id, supply) -> (next watch id, broken)
+    frozen_memo: dict = {}  # (plant id, faults id) -> plant id with the transducer faults applied
+    sensor_memo: dict = {}  # (plant id, faults id, chatter) -> (b2, a1, x1, p2)
     t0 = time.perf_counter()
-    start = (InterlockState(), Plant(), frozenset(), Watch())
+    start = (logics(InterlockState()), plants(Plant()), fault_sets(frozenset()), watches(Watch()))
     seen = {start}
     layer = [start]
+    choices_memo: dict = {}
     while layer and report.violation is None:
         nxt_layer: list = []
         for node in layer:
-            logic0, plant, _, watch0 = node
-            for active in _fault_choices(node[2], kinds):
-                here = plant
-                if Fault.X1_FROZEN in active and here.x1_frozen is None:
-                    here = replace(here, x1_frozen=here.pos)
-                if Fault.P2_FROZEN in active and here.p2_frozen is None:
-                    here = replace(here, p2_frozen=here.level)
+            lid, pid, fid, wid = node
+            choices = choices_memo.get(fid)
+            if choices is None:
+                choices = choices_memo[fid] = [fault_sets(c) for c in _fault_choices(fault_sets.values[fid], kinds)]
+            for afid in choices:
+                active = fault_sets.values[afid]
+                here = frozen_memo.get((pid, afid))
+                if here is None:
+                    plant = plants.values[pid]
+                    if Fault.X1_FROZEN in active and plant.x1_frozen is None:
+                        plant = replace(plant, x1_frozen=plant.pos)
+                    if Fault.P2_FROZEN in active and plant.p2_frozen is None:
+                        plant = replace(plant, p2_frozen=plant.level)
+                    here = frozen_memo[(pid, afid)] = plants(plant)
                 powered = Fault.POWER_LOSS not in active
                 supply = Fault.SUPPLY_PRESSURE_LOSS not in active
                 for chatter in ((False, True) if Fault.B2_CHATTER in active else (False,)):
-                    b2, a1, x1, p2 = sensors(ab, here, active, chatter)
+                    skey = (here, afid, chatter)
+                    read = sensor_memo.get(skey)
+                    if read is None:
+                        read = sensor_memo[skey] = sensors(ab, plants.values[here], active, chatter)
                     for estop in (False, True):
                         for command in COMMANDS:
-                            inputs = interlock.Inputs(command, estop, b2, a1, x1, p2, powered)
-                            key = (logic0, inputs)
+                            key = (lid, command, estop, read, powered)
                             hit = logic_memo.get(key)
                             if hit is None:
-                                hit = logic_memo[key] = step(logic0, inputs, dt_ns, cfg)
-                            logic, out = hit
+                                b2, a1, x1, p2 = read
+                                inputs = interlock.Inputs(command, estop, b2, a1, x1, p2, powered)
+                                logic, out = step(logics.values[lid], inputs, dt_ns, cfg)
+                                hit = logic_memo[key] = (logics(logic), Coils(out.y1, out.yn1, out.y2, out.yn2,
+                                                                              out.pump),
+                                                         out.refused is None, logic.mode, logic.fault_monitor)
+                            nlid, coils, accepted, mode, monitor = hit
                             report.transitions += 1
-                            coils = Coils(out.y1, out.yn1, out.y2, out.yn2, out.pump)
-                            pkey = (here, coils, active)
+                            pkey = (here, coils, afid)
                             after = plant_memo.get(pkey)
                             if after is None:
-                                after = plant_memo[pkey] = plant_step(ab, here, coils, active)
-                            ckey = (here, after, coils, estop, powered, command, out.refused is None, logic.mode,
-                                    watch0, supply)
+                                after = plant_memo[pkey] = plants(plant_step(ab, plants.values[here], coils, active))
+                            ckey = (here, after, coils, estop, powered, command, accepted, mode, wid, supply, afid)
                             result = check_memo.get(ckey)
                             if result is None:
+                                before_p, after_p = plants.values[here], plants.values[after]
                                 y2_acting = coils.y2 and Fault.Y2_COIL_OPEN not in active
                                 truth = Truth(
-                                    position_before_m=here.pos * ab.unit_m, position_after_m=after.pos * ab.unit_m,
-                                    clamps_hold_before=clamps_hold(ab, here), clamps_hold_after=clamps_hold(ab, after),
+                                    position_before_m=before_p.pos * ab.unit_m,
+                                    position_after_m=after_p.pos * ab.unit_m,
+                                    clamps_hold_before=clamps_hold(ab, before_p),
+                                    clamps_hold_after=clamps_hold(ab, after_p),
                                     releasing=powered and supply and coils.pump and coils.yn2 and not y2_acting,
-                                    clamp_travel_before=here.travel, clamp_travel_after=after.travel,
+                                    clamp_travel_before=before_p.travel, clamp_travel_after=after_p.travel,
                                     yn1_acting=powered and coils.yn1, drift_m=drift,
                                     release_safe_height_m=safe_height)
                                 facts = ScanFacts(coils=coils, estop=estop, powered=powered, command=command,
-                                                  refused=out.refused, mode=logic.mode)
-                                result = check_memo[ckey] = check(truth, facts, watch0)
-                            watch, broken = result
+                                                  refused=None if accepted else "refused", mode=mode)
+                                watch, broken = check(truth, facts, watches.values[wid])
+                                result = check_memo[ckey] = (watches(watch), broken)
+                            nwid, broken = result
                             if broken is not None:
-                                report.violation = (f"invariant {broken} [faults {report.name}]: {node} --{inputs}--> "
-                                                    f"{logic}, {out}, {after}")
+                                report.violation = (
+                                    f"invariant {broken} [faults {report.name}]: {logics.values[lid]}, "
+                                    f"{plants.values[here]}, active {sorted(f.value for f in active)}, "
+                                    f"{watches.values[wid]} --{command.value}, estop={estop}, sensors {read}--> "
+                                    f"{logics.values[nlid]}, {coils}, {plants.values[after]}")
                                 break
-                            if logic.fault_monitor is not None and logic.mode is Mode.FAULT:
+                            if monitor is not None and mode is Mode.FAULT:
                                 for k in active:
-                                    report.detected[k].add(logic.fault_monitor)
-                            new = (logic, after, active, watch)
+                                    report.detected[k].add(monitor)
+                            new = (nlid, after, afid, nwid)
                             if new not in seen:
                                 seen.add(new)
                                 nxt_layer.append(new)
@@ -370,8 +409,8 @@ def explore(params: LiftParams, kinds: Sequence[Fault] = (), *, quantum_s: float
             report.depth += 1
         layer = nxt_layer
     report.states = len(seen)
-    report.modes = {n[0].mode for n in seen}
-    report.positions = {n[1].pos for n in seen}
+    report.modes = {logics.values[n[0]].mode for n in seen}
+    report.positions = {plants.values[n[1]].pos for n in seen}
     report.seconds = time.perf_counter() - t0
     return report
 

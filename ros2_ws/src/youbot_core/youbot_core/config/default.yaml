@@ -41,13 +41,13 @@
 
 # The hydraulic lift (lift_hydraulics/lift_node). Its automatic sequence is the operator in the
 # demo: clamp at 0.5 s, raise to 0.3 m, hold 4 s while the robot works, lower, release — about
-# 16 s, inside the robot task's 20 s.
+# 18 s, inside the robot task's 21 s. The section is lift_hydraulics.lift_params.params_section().
 lift_node:
   ros__parameters:
     scan_dt_s: 0.01  # PLC scan period of the emulator and of the timer scan source, s
     scan_source: "clock"  # what triggers a scan: 'clock' = one per /clock message, 'timer' = wall-rate timer
-    load_kg: 250.0  # mass on the platform (motorcycle plus platform), kg
-    overload_kg: 4000.0  # mass on the platform while the 'overload' fault is active, kg
+    load_kg: 250.0  # mass of the clamped workpiece (motorcycle plus platform), kg
+    overload_kg: 4000.0  # mass on the platform while the 'overload' fault is active (an extra load resting on the platform, not held by the clamps), kg
     bore_m: 0.1  # main cylinder bore, m
     rod_m: 0.05  # main cylinder rod diameter, m
     stroke_m: 0.5  # main cylinder stroke, m
@@ -55,27 +55,38 @@ lift_node:
     back_pressure_pa: 400000.0  # return-line back pressure in the annulus while raising, Pa
     supply_flow_m3_s: 0.0004  # pump flow to the main cylinder, m^3/s
     relief_pressure_pa: 4500000.0  # relief valve setting, Pa
-    check_valve_drift_m_s: 1.0e-06  # downward creep of the held load past the pilot check valve, m/s
+    line_tau_s: 0.05  # time constant of the main-line pressure build-up and decay, s
+    counterbalance_setting_pa: 7000000.0  # counterbalance valve setting on the piston port, Pa
+    counterbalance_pilot_ratio: 3.0  # counterbalance valve pilot ratio, 1
+    check_valve_drift_m_s: 1.0e-06  # downward creep of the held load past the closed counterbalance valve, m/s
     a1_made_below_m: 0.001  # position at or below which limit switch A1 is made, m
+    x1_tolerance_m: 0.0005  # accuracy of the stroke transducer X1: around A1's switch point the two home channels may disagree by this much, m
+    top_band_m: 0.005  # raising stops when X1 reads this close to the full stroke, m
+    release_safe_height_m: 0.01  # highest platform position at which the workpiece rests on its supports, so releasing the clamps is safe, m
     clamp_bore_m: 0.02  # clamp cylinder bore, m
+    clamp_rod_m: 0.01  # clamp cylinder rod diameter, m
     clamp_count: 4  # number of clamp cylinders fed in parallel
+    clamp_friction: 0.8  # friction coefficient of the clamp pads on the workpiece, 1
     clamp_travel_m: 0.05  # clamp travel from open to contact with the workpiece, m
     clamp_flow_m3_s: 4.0e-05  # pump flow to the clamp circuit, m^3/s
     clamp_supply_pressure_pa: 3500000.0  # clamp circuit pressure (reducing valve), Pa
     clamp_tau_s: 0.1  # time constant of the clamp pressure build-up and release, s
-    clamp_hold_pressure_pa: 1000000.0  # clamp pressure at which the clamps physically hold the load, Pa
     clamp_leak_pressure_ratio: 0.5  # fed clamp pressure / supply pressure with the 'clamp_leak' fault, 1
-    clamp_leak_tau_s: 5.0  # decay time constant of locked clamp pressure with 'clamp_leak', s
-    b2_set_pa: 3000000.0  # pressure switch B2 makes at or above this clamp pressure, Pa
-    b2_reset_pa: 2500000.0  # pressure switch B2 opens at or below this clamp pressure (hysteresis), Pa
-    b2_on_delay_s: 0.1  # on-delay debounce of B2 in the logic, s
-    raise_a1_timeout_s: 1.0  # fault if A1 is still made this long after raising starts, s
-    lower_timeout_factor: 1.5  # fault if home is not reached within this many nominal lowering times, 1
-    home_tolerance_s: 0.05  # A1 counts as home only if the logic's estimate of lowering time left is at most this, s
+    clamp_leak_tau_s: 5.0  # time constant at which clamp pressure sags with 'clamp_leak' (a seal leak; a burst line is outside the model), s
+    b2_set_pa: 3200000.0  # pressure switch B2 makes at or above this clamp pressure, Pa
+    b2_reset_pa: 2800000.0  # pressure switch B2 opens at or below this clamp pressure (hysteresis), Pa
+    p2_tolerance_pa: 100000.0  # accuracy of the clamp pressure transducer P2 and of B2's switch points: around them the two clamp channels may disagree by this much, Pa
+    b2_on_delay_s: 0.1  # on-delay of the clamp confirmation (B2 and the clamp pressure transducer both made), s
+    clamp_discrepancy_s: 0.2  # B2 and the clamp pressure transducer may disagree this long before a fault latches, s
+    home_discrepancy_s: 0.2  # A1 and the stroke transducer may disagree about 'home' this long before a fault latches, s
+    clamp_timeout_factor: 2.0  # fault if the clamps are not confirmed (or released) within this many nominal clamp (release) times, 1
+    stall_time_s: 0.5  # fault if raising or lowering shows less than stall_min_travel_m of measured motion for this long, s
+    stall_min_travel_m: 0.002  # measured travel that counts as motion for the stall check, m
+    lower_timeout_factor: 1.5  # fault if home is not reached within this many nominal full-stroke lowering times, 1
     hold_to_run_window_s: 0.5  # a raise/lower service call keeps the motion for this long, s
     auto_sequence: true  # run clamp, raise, hold, lower, release automatically on sim time
     seq_start_s: 0.5  # sim time at which the automatic sequence clamps, s
     working_height_m: 0.3  # height at which the automatic sequence stops raising, m
     seq_hold_s: 4.0  # time the automatic sequence holds at working height, s
-    inject_faults: ""  # comma-separated active faults, e.g. 'overload,clamp_leak'; known: supply_pressure_loss, b2_chatter, b2_stuck_open, b2_stuck_closed, a1_stuck_closed, a1_stuck_open, power_loss, overload, clamp_leak
+    inject_faults: ""  # comma-separated active faults, e.g. 'overload,clamp_leak'; known: supply_pressure_loss, power_loss, b2_chatter, b2_stuck_open, b2_stuck_closed, a1_stuck_closed, a1_stuck_open, x1_frozen, p2_frozen, overload, clamp_leak, y2_coil_open
     fault_name: "supply_pressure_loss"  # fault toggled by the lift/fault SetBool service

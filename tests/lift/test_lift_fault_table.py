@@ -1,0 +1,69 @@
+"""The README's fault table: one test per row (its scenario detects the fault with the named monitor, reaches the
+safe stop it names, in the time it states), and the README carries exactly the generated table."""
+
+from __future__ import annotations
+
+import functools
+from pathlib import Path
+
+import pytest
+
+import lift_hydraulics
+from lift_hydraulics import fault_table
+from lift_hydraulics.fault_table import ROWS, FaultRow, measure
+from lift_hydraulics.lift_faults import Fault
+from lift_hydraulics.lift_params import LiftParams
+
+README = Path(lift_hydraulics.__file__).parents[1] / "README.md"
+P = LiftParams()
+
+#: The longest time to detect the design allows for each row, from the parameters.
+LONGEST_S: dict[str, float] = {
+    "supply_pressure_loss": P.stall_time_s + 0.011,
+    "power_loss": 0.0,
+    "b2_chatter": 0.011,
+    "b2_stuck_open": P.clamp_stroke_s + P.clamp_build_s + P.clamp_discrepancy_s + 0.05,
+    "b2_stuck_closed": 0.0,
+    "b2_stuck_closed_while_clamping": 0.0,
+    "b2_stuck_closed_at_contact": P.release_s,
+    "a1_stuck_closed": 0.05 + P.home_discrepancy_s,
+    "a1_stuck_open": 0.102 / P.lower_speed_m_s + P.home_discrepancy_s + 0.05,
+    "x1_frozen": P.stall_time_s + 0.011,
+    "p2_frozen": P.clamp_stroke_s + P.clamp_build_s + P.clamp_discrepancy_s + 0.05,
+    "overload": P.stall_time_s + 0.011,
+    "stall_mid_stroke": P.stall_time_s + 0.011,
+    "clamp_leak": P.clamp_leak_tau_s * __import__("math").log(1.75 / 1.05) + 0.02,  # sag from 3.5 to 2.8 MPa
+    "y2_coil_open": 2.0 * (P.clamp_stroke_s + P.clamp_build_s + P.b2_on_delay_s) + 0.011,
+}
+
+
+@functools.lru_cache(maxsize=None)
+def measured(row: FaultRow) -> fault_table.Measured:
+    return measure(row)
+
+
+def test_every_fault_kind_has_a_row_and_every_row_an_expectation() -> None:
+    assert {row.fault for row in ROWS} == set(Fault)
+    assert {row.scenario for row in ROWS} == set(LONGEST_S)
+
+
+@pytest.mark.parametrize("row", ROWS, ids=[r.scenario for r in ROWS])
+def test_fault_table_row(row: FaultRow) -> None:
+    m = measured(row)
+    monitor, longest_s = row.monitor, LONGEST_S[row.scenario]
+    r = m.record
+    assert not (r.y1 or r.yn1 or r.y2 or r.yn2 or r.pump), "the safe stop drives nothing"
+    assert r.position_m <= P.release_safe_height_m or r.clamped, "above home the clamps hold"
+    assert 0.0 <= m.time_to_detect_s <= longest_s
+    if monitor is None:
+        assert r.state == "POWER_OFF"
+    else:
+        assert r.state == "FAULT"
+        scenario_monitor = r.monitor
+        assert scenario_monitor == monitor.value
+
+
+def test_readme_fault_table_is_the_measured_table() -> None:
+    text = README.read_text()
+    table = fault_table.markdown([measured(row) for row in ROWS])
+    assert table in text, "regenerate with: lift-verify table"

@@ -1,0 +1,96 @@
+"""The lift's declared parameters: every range end on its own, the cross-checks of interdependent parameters
+(each naming every parameter involved), and the params sections generated from the one declaration."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from youbot_core.declared_params import fields_of, from_mapping, node_params, read_params_file
+from youbot_core.errors import ConfigError
+
+from youbot_core.sim_config import shipped_config
+
+import lift_hydraulics
+from lift_hydraulics import design
+from lift_hydraulics.lift_params import LiftParams, params_section
+
+CONFIGS = Path(shipped_config("default")).parent
+
+
+def _ends(name: str) -> list[float]:
+    meta = fields_of(LiftParams)[name][1].metadata
+    ends = []
+    for key, nudge in (("ge", 0.0), ("gt", 1e-6), ("le", 0.0), ("lt", -1e-6)):
+        if meta.get(key) is not None:
+            ends.append(meta[key] + nudge * max(1.0, abs(meta[key])))
+    return ends
+
+
+NUMERIC = [n for n, (t, _) in fields_of(LiftParams).items() if str(t) in ("float", "int", "<class 'float'>",
+                                                                             "<class 'int'>")]
+
+
+@pytest.mark.parametrize("name", NUMERIC)
+def test_every_range_end_is_accepted_or_refused_by_a_named_cross_check(name: str) -> None:
+    """Alone at either end of its declared range a parameter builds, or a cross-check refuses it by name."""
+    for end in _ends(name):
+        value = int(round(end)) if name == "clamp_count" else end
+        try:
+            from_mapping(LiftParams, {name: value})
+        except ConfigError as exc:
+            assert str(exc).startswith("parameter") and name in str(exc), (name, value, str(exc))
+
+
+@pytest.mark.parametrize(("values", "message"), [
+    ({"home_discrepancy_s": 0.02},
+     "parameters home_discrepancy_s = 0.02, x1_tolerance_m = 0.0005, supply_flow_m3_s = 0.0004, bore_m = 0.1, "
+     "rod_m = 0.05, scan_dt_s = 0.01: passing A1's switch point at 0.0509 m/s the two home channels may disagree for "
+     "0.020 s; home_discrepancy_s must be > 0.030 s (that plus one scan)"),
+    ({"x1_tolerance_m": 0.005, "a1_made_below_m": 0.008},
+     "parameters a1_made_below_m = 0.008, x1_tolerance_m = 0.005, release_safe_height_m = 0.01: home (A1's switch "
+     "point plus the transducer's tolerance) must not be above the height at which a release is safe"),
+    ({"overload_kg": 6000.0},
+     "parameters counterbalance_setting_pa = 7000000.0, overload_kg = 6000.0, load_kg = 250.0, bore_m = 0.1: the "
+     "valve must be set at least 1.3 x the holding pressure of 6000 kg, 9739247 Pa, or the load would open it and "
+     "descend"),
+    ({"stall_time_s": 0.05},
+     "parameters stall_time_s = 0.05, stall_min_travel_m = 0.002, line_tau_s = 0.05, relief_pressure_pa = 4500000.0"),
+    ({"b2_reset_pa": 2.0e6},
+     "parameters b2_reset_pa = 2000000.0, load_kg = 250.0, clamp_friction = 0.8, clamp_count = 4"),
+    ({"b2_set_pa": 2.0e6}, "parameters b2_reset_pa = 2800000.0, b2_set_pa = 2000000.0, clamp_supply_pressure_pa"),
+    ({"rod_m": 0.1}, "parameter rod_m = 0.1 must be smaller than bore_m = 0.1"),
+])
+def test_interdependent_parameters_are_checked_together(values: dict, message: str) -> None:
+    with pytest.raises(ConfigError) as info:
+        from_mapping(LiftParams, values)
+    assert str(info.value).startswith(message)
+
+
+def test_the_b2_reset_point_holds_the_load_one_scan_into_the_fastest_leak() -> None:
+    # held = mu n A p_reset exp(-dt / tau_leak) / g = 0.8 * 4 * 3.1416e-4 * 2.8e6 * exp(-0.002) / 9.80665 = 286 kg
+    p = LiftParams()
+    held = design.clamp_force(p.b2_reset_pa * 0.998002, p.clamp_bore_m, p.clamp_count, p.clamp_friction) / design.GRAVITY_M_S2
+    assert held == pytest.approx(286.5, abs=0.5) and held >= p.load_kg
+    from_mapping(LiftParams, {"load_kg": 286.0})
+    with pytest.raises(ConfigError, match="the clamps hold only 286 kg"):
+        from_mapping(LiftParams, {"load_kg": 287.0})
+
+
+def test_lift_section_yaml_is_the_generated_section() -> None:
+    shipped = (Path(lift_hydraulics.__file__).parent / "config/lift_section.yaml").read_text()
+    assert shipped.split("\n", 2)[2] == params_section(indent="    ") + "\n"
+
+
+@pytest.mark.parametrize("config", sorted(p.name for p in CONFIGS.glob("*.yaml")))
+def test_shipped_params_files_build_the_lift_parameters(config: str) -> None:
+    section = node_params(read_params_file(CONFIGS / config), "lift_node")
+    params = from_mapping(LiftParams, {k: v for k, v in section.items() if "." not in k})
+    assert params.auto_sequence
+
+
+def test_default_params_file_lists_every_lift_parameter_as_generated() -> None:
+    section = node_params(read_params_file(CONFIGS / "default.yaml"), "lift_node")
+    assert {k for k in section if "." not in k} == set(fields_of(LiftParams))
+    params = from_mapping(LiftParams, {k: v for k, v in section.items() if "." not in k})
+    assert params_section(params) in (CONFIGS / "default.yaml").read_text()
