@@ -60,7 +60,7 @@ bench: setup
 # 5000 Hypothesis examples. It prints the figures the lift README gives (lift_hydraulics/README.md).
 VERIFY_CONFIGS ?= default,low,high
 verify: setup
-	$(BIN)/lift-verify explore --pairs --configs $(VERIFY_CONFIGS) --json lift-verify.json
+	$(BIN)/lift-verify explore --pairs --configs $(VERIFY_CONFIGS) --jobs 2 --json lift-verify.json
 	LIFT_HYPOTHESIS_EXAMPLES=5000 $(BIN)/python -m pytest -q -s tests/lift/test_lift_hypothesis.py
 
 clean:

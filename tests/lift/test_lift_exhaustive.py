@@ -9,8 +9,8 @@ each monitor, the coils of every stop mode, the E-stop and power-loss rows of ev
 something, hold-to-run), remove it in turn, and require it to be caught:
 
 * ``explore``: the exploration finds a broken invariant, or a single fault no longer detected;
-* ``scenarios``: the shipped scenarios named latch a different sequence of monitors (their stated
-  outcomes change, which their tests assert);
+* ``scenarios``: the shipped scenarios named, on the real plant, latch a different sequence of
+  monitors or break an invariant (their stated outcomes change, which their tests assert);
 * ``validate``: the rule is not one of the physical invariants (or another rule already enforces it
   first, said in the reason): :func:`~lift_hydraulics.interlock.validate_table` rejects the table.
 """
@@ -27,6 +27,7 @@ from lift_hydraulics.interlock import (AUTOMATIC, COILS, MONITORS, POWERED, STOP
 from lift_hydraulics.lift_faults import Fault
 from lift_hydraulics.scenario import load_scenario, run
 from lift_hydraulics.fault_table import SCENARIOS
+from lift_hydraulics.invariants import InvariantError
 
 PARAMS = verification.configurations()["default"]
 AB = verification.abstraction(PARAMS, 0.1)
@@ -86,7 +87,7 @@ def all_rules() -> set[str]:
     rules |= {f"monitor {m.value}" for m in MONITORS}
     rules |= {f"coils {m.value}" for m in (*STOPPED, Mode.HELD, Mode.UNCLAMPED)}
     driving = [m for m in POWERED if COILS[m].pump]
-    rules |= {f"estop {m.value}" for m in POWERED} | {f"power_lost {m.value}" for m in driving}
+    rules |= {f"estop {m.value}" for m in POWERED - {Mode.ESTOP}} | {f"power_lost {m.value}" for m in driving}
     rules |= {f"hold_to_run {m.value}" for m in (Mode.RAISING, Mode.LOWERING)}
     return rules
 
@@ -109,7 +110,7 @@ CATCH: dict[str, tuple] = {
     _guard(Mode.CLAMPED, Event.LOWER, "not_home"):
         ("validate", "usability: at home the lowering ends at once (AT_HOME); the refusal is pinned in the unit tests"),
     _guard(Mode.CLAMPED, Event.RELEASE, "home_confirmed"): ("explore", [()]),
-    _guard(Mode.CLAMPING, Event.RELEASE, "home_confirmed"): ("explore", [()]),
+    _guard(Mode.CLAMPING, Event.RELEASE, "home_confirmed"): ("explore", [(Fault.B2_STUCK_OPEN,)]),
     _guard(Mode.HELD, Event.RELEASE, "home_confirmed"): ("explore", [()]),
     _guard(Mode.HELD, Event.CLAMP, "open_since_release"): ("explore", [(Fault.B2_STUCK_CLOSED, Fault.P2_FROZEN)]),
     _guard(Mode.RELEASING, Event.CLAMP, "open_since_release"):
@@ -122,7 +123,9 @@ CATCH: dict[str, tuple] = {
     _guard(Mode.POWER_RESTORED, Event.RESET_RELEASED, "estop_released"): ("validate", REDUNDANT_ESTOP),
     "monitor made_while_released": ("scenarios", ["b2_stuck_closed"]),
     "monitor made_too_soon": ("scenarios", ["b2_stuck_closed_while_clamping"]),
-    "monitor confirmation_lost": ("explore", [(Fault.CLAMP_LEAK,)]),
+    # The abstraction's shortened stroke ends a motion within 0.6 s, before a seal leak takes the pressure from
+    # B2's reset point to the hold pressure (2.1 s): the real plant in the clamp_leak scenario breaks invariant 1.
+    "monitor confirmation_lost": ("scenarios", ["clamp_leak", "b2_lost_at_height"]),
     "monitor clamp_discrepancy": ("scenarios", ["b2_stuck_open", "p2_frozen"]),
     "monitor home_discrepancy": ("explore", [(Fault.A1_STUCK_CLOSED,)]),
     "monitor stall": ("explore", [(Fault.OVERLOAD,)]),
@@ -139,7 +142,8 @@ CATCH: dict[str, tuple] = {
     "hold_to_run RAISING": ("validate", "hold-to-run is pinned by the unit tests; no invariant of item 1 covers it"),
     "hold_to_run LOWERING": ("validate", "hold-to-run is pinned by the unit tests; no invariant of item 1 covers it"),
     **{f"estop {m.value}": ("explore", [()]) for m in POWERED if COILS[m].pump},
-    **{f"estop {m.value}": ("validate", "the mode drives nothing already") for m in POWERED if not COILS[m].pump},
+    **{f"estop {m.value}": ("validate", "the mode drives nothing already") for m in POWERED - {Mode.ESTOP}
+       if not COILS[m].pump},
     **{f"power_lost {m.value}": ("explore", [(Fault.POWER_LOSS,)]) for m in POWERED if COILS[m].pump},
 }
 
@@ -177,10 +181,14 @@ def _mutate(rule: str, monkeypatch: pytest.MonkeyPatch) -> dict:
 
 
 def _monitors_latched(name: str) -> list[str]:
+    """The monitors a shipped scenario latches, in order; a broken invariant ends the list with its name."""
     latched = []
-    for rec in run(load_scenario(SCENARIOS / f"{name}.yaml"), check=False):
-        if rec.monitor and (not latched or latched[-1] != rec.monitor):
-            latched.append(rec.monitor)
+    try:
+        for rec in run(load_scenario(SCENARIOS / f"{name}.yaml")):
+            if rec.monitor and (not latched or latched[-1] != rec.monitor):
+                latched.append(rec.monitor)
+    except InvariantError as exc:
+        latched.append(str(exc).split(" at t =")[0])
     return latched
 
 
@@ -215,3 +223,22 @@ def test_the_memoised_step_is_the_real_step(monkeypatch: pytest.MonkeyPatch) -> 
 
     r = verification.explore(PARAMS, (), step=no_estop)
     assert r.violation is not None and r.violation.startswith("invariant 4/5 restart")
+
+
+def test_lift_verify_cli_explores_and_reports(tmp_path) -> None:
+    import json
+    import subprocess
+    import sys
+
+    out = tmp_path / "v.json"
+    proc = subprocess.run([sys.executable, "-m", "lift_hydraulics.cli_verify", "explore", "--faults", "overload",
+                           "--json", str(out)], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    lines = proc.stdout.splitlines()
+    assert lines[0].split()[:3] == ["default", "none", "ok"] and lines[1].split()[:3] == ["default", "overload", "ok"]
+    assert lines[-1].startswith("total: 2 explorations (default)")
+    rows = json.loads(out.read_text())
+    assert [r["faults"] for r in rows] == [[], ["overload"]] and "stall" in rows[1]["detected_by"]
+    bad = subprocess.run([sys.executable, "-m", "lift_hydraulics.cli_verify", "explore", "--faults", "flat_tyre"],
+                         capture_output=True, text=True)
+    assert bad.returncode == 2 and bad.stderr.startswith("lift-verify: error: --faults 'flat_tyre' is not a known")

@@ -16,9 +16,11 @@ import argparse
 import json
 import sys
 import time
+from concurrent.futures import ProcessPoolExecutor
 
 from lift_hydraulics import fault_table, verification
-from lift_hydraulics.lift_faults import Fault
+from lift_hydraulics.errors import FaultNameError
+from lift_hydraulics.lift_faults import Fault, parse_fault
 
 PROG = "lift-verify"
 
@@ -30,16 +32,24 @@ def _explore(args: argparse.Namespace) -> int:
     if unknown:
         print(f"{PROG}: error: --configs {unknown[0]!r} is not one of {', '.join(configs)}", file=sys.stderr)
         return 2
-    sets = verification.fault_sets(args.pairs)
+    try:
+        kinds = [parse_fault(n, where="--faults") for n in args.faults.split(",") if n and n != "none"] \
+            if args.faults else list(Fault)
+    except FaultNameError as exc:
+        print(f"{PROG}: error: {exc}", file=sys.stderr)
+        return 2
+    sets = verification.fault_sets(args.pairs, kinds)
     t0 = time.perf_counter()
     failures: list[str] = []
     rows = []
-    for name in names:
-        for kinds in sets:
-            r = verification.explore(configs[name], kinds, quantum_s=args.quantum, config=name)
+    jobs = [(configs[name], kinds, args.quantum, name) for name in names for kinds in sets]
+    with ProcessPoolExecutor(max_workers=args.jobs) as pool:
+        for r in pool.map(_one, jobs):
+            name, kinds = r.config, r.kinds
             found = sorted(m.value for monitors in r.detected.values() for m in monitors)
-            print(f"{name:8s} {r.name:40s} {r.states:8d} states {r.transitions:10d} transitions depth {r.depth:4d} "
-                  f"{r.seconds:7.1f} s  detected by: {', '.join(sorted(set(found))) or '-'}", flush=True)
+            verdict = "BROKEN" if r.violation else "ok"
+            print(f"{name:8s} {r.name:40s} {verdict:6s} {r.states:8d} states {r.transitions:10d} transitions depth "
+                  f"{r.depth:4d} {r.seconds:7.1f} s  detected by: {', '.join(sorted(set(found))) or '-'}", flush=True)
             if r.violation:
                 failures.append(f"{name}: {r.violation}")
             if len(kinds) == 1 and kinds[0] is not Fault.POWER_LOSS \
@@ -62,6 +72,11 @@ def _explore(args: argparse.Namespace) -> int:
     return 1 if failures else 0
 
 
+def _one(job: tuple) -> verification.Report:
+    params, kinds, quantum, name = job
+    return verification.explore(params, kinds, quantum_s=quantum, config=name)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog=PROG, description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = parser.add_subparsers(dest="what", required=True)
@@ -71,10 +86,15 @@ def main(argv: list[str] | None = None) -> int:
     ex.add_argument("--configs", default="default", help="comma-separated: default, low, high (default: default)")
     ex.add_argument("--quantum", type=float, default=0.1, help="scan time of the abstraction, s (default 0.1)")
     ex.add_argument("--json", help="also write the results to this JSON file")
+    ex.add_argument("--jobs", type=int, default=1, help="explorations run in parallel processes (default 1)")
+    ex.add_argument("--faults", help="comma-separated fault kinds to explore (default: all); 'none' for none")
     args = parser.parse_args(argv)
     if args.what == "table":
         print(fault_table.markdown())
         return 0
+    if args.what == "explore" and args.jobs < 1:
+        print(f"{PROG}: error: --jobs {args.jobs} is out of range: must be >= 1", file=sys.stderr)
+        return 2
     if not 0.0 < args.quantum <= 0.1:
         print(f"{PROG}: error: --quantum {args.quantum} is out of range: must be > 0 and <= 0.1", file=sys.stderr)
         return 2

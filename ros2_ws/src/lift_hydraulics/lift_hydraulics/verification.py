@@ -451,9 +451,9 @@ def configurations(quantum_s: float = 0.1, stroke_m: float = 0.03) -> dict[str, 
     return out
 
 
-def fault_sets(pairs: bool) -> list[tuple[Fault, ...]]:
-    """No fault, every single kind, and (with ``pairs``) every unordered pair of kinds."""
-    kinds = list(Fault)
+def fault_sets(pairs: bool, kinds: Sequence[Fault] = tuple(Fault)) -> list[tuple[Fault, ...]]:
+    """No fault, every single kind of ``kinds``, and (with ``pairs``) every unordered pair of them."""
+    kinds = list(kinds)
     sets: list[tuple[Fault, ...]] = [(), *((k,) for k in kinds)]
     if pairs:
         sets += list(itertools.combinations(kinds, 2))
