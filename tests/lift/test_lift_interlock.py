@@ -36,7 +36,7 @@ def up(**inputs) -> dict:
 
 
 def coils(out: interlock.Outputs) -> Coils:
-    return Coils(out.y1, out.yn1, out.y2, out.yn2, out.pump)
+    return out.coils
 
 
 # --- the declared tables ----------------------------------------------------------------------------------
@@ -99,8 +99,10 @@ def test_coil_validation_rejects_unsafe_outputs(mode: Mode, bad: Coils, message:
 
 def test_monitor_validation_requires_coverage() -> None:
     without_stall = {m: modes for m, modes in MONITORS.items() if m is not Monitor.STALL}
-    with pytest.raises(TransitionTableError, match="monitor stall must watch LOWERING, RAISING"):
+    with pytest.raises(TransitionTableError, match="monitor stall is not declared"):
         validate_table(TRANSITIONS, COILS, without_stall)
+    with pytest.raises(TransitionTableError, match="monitor stall must watch LOWERING"):
+        validate_table(TRANSITIONS, COILS, {**MONITORS, Monitor.STALL: frozenset({Mode.RAISING})})
     narrow = {**MONITORS, Monitor.CONFIRMATION_LOST: frozenset({Mode.RAISING, Mode.LOWERING})}
     with pytest.raises(TransitionTableError, match="monitor confirmation_lost must watch CLAMPED"):
         validate_table(TRANSITIONS, COILS, narrow)

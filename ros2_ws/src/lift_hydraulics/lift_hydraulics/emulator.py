@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from lift_hydraulics import hydraulics, interlock
+from lift_hydraulics.coils import Coils
 from lift_hydraulics.interlock import Command, InterlockConfig, InterlockState, seconds_to_ns
 from lift_hydraulics.lift_faults import Fault, fault_names
 from lift_hydraulics.lift_params import LiftParams
@@ -86,11 +87,10 @@ def scan(state: EmulatorState, command: Command, estop: bool, faults: Set[Fault]
         monitor=logic.fault_monitor.value if logic.fault_monitor else None,
         confirmed=out.confirmed, home=out.home,
     )
-    valves = hydraulics.Valves(y1=out.y1, yn1=out.yn1, y2=out.y2, yn2=out.yn2, pump=out.pump)
-    new_plant = hydraulics.step(plant, valves, faults, params, dt)
+    new_plant = hydraulics.step(plant, out.coils, faults, params, dt)
     return EmulatorState(t=state.t + dt, plant=new_plant, logic=logic), record
 
 
-def valves_of(record: ScanRecord) -> hydraulics.Valves:
+def coils_of(record: ScanRecord) -> Coils:
     """The coils a record shows the PLC driving."""
-    return hydraulics.Valves(y1=record.y1, yn1=record.yn1, y2=record.y2, yn2=record.yn2, pump=record.pump)
+    return Coils(y1=record.y1, yn1=record.yn1, y2=record.y2, yn2=record.yn2, pump=record.pump)

@@ -41,19 +41,13 @@ from collections.abc import Set
 from dataclasses import dataclass
 
 from lift_hydraulics import design
+from lift_hydraulics.coils import Coils
 from lift_hydraulics.lift_faults import Fault
 from lift_hydraulics.lift_params import LiftParams
 
 
-@dataclass(frozen=True)
-class Valves:
-    """Solenoid coils and the pump contactor as driven by the PLC (before power loss or coil faults)."""
-
-    y1: bool = False
-    yn1: bool = False
-    y2: bool = False
-    yn2: bool = False
-    pump: bool = False
+#: What the plant receives is what the PLC drives (:class:`~lift_hydraulics.coils.Coils`).
+Valves = Coils
 
 
 @dataclass(frozen=True)

@@ -53,6 +53,7 @@ from dataclasses import dataclass, replace
 from enum import Enum
 from typing import NamedTuple
 
+from lift_hydraulics.coils import OFF, Coils
 from lift_hydraulics.lift_params import LiftParams
 
 NS_PER_S = 1_000_000_000
@@ -152,22 +153,6 @@ class Monitor(str, Enum):
     RELEASE_WATCHDOG = "release_watchdog"
 
 
-@dataclass(frozen=True)
-class Coils:
-    """The PLC's outputs: solenoids Y1 (raise), YN1 (lower), Y2 (clamp), YN2 (release) and the pump contactor."""
-
-    y1: bool = False
-    yn1: bool = False
-    y2: bool = False
-    yn2: bool = False
-    pump: bool = False
-
-    @property
-    def any(self) -> bool:
-        return self.y1 or self.yn1 or self.y2 or self.yn2 or self.pump
-
-
-OFF = Coils()
 
 #: What each mode drives. Declared, validated, and applied as is.
 COILS: dict[Mode, Coils] = {
@@ -335,19 +320,15 @@ def _check_rows(table: Mapping[tuple[Mode, Event], Rule]) -> None:
 
 def _check_monitors(monitors: Mapping[Monitor, frozenset[Mode]], automatic: Mapping[Mode, tuple[Event, ...]],
                     table: Mapping[tuple[Mode, Event], Rule]) -> None:
-    required = {
-        Monitor.CONFIRMATION_LOST: CONFIRMED,
-        Monitor.STALL: MOTION,
-        Monitor.CLAMP_DISCREPANCY: WORKING,
-        Monitor.HOME_DISCREPANCY: WORKING,
-        Monitor.MADE_WHILE_RELEASED: frozenset({Mode.UNCLAMPED}),
-        Monitor.MADE_TOO_SOON: frozenset({Mode.CLAMPING}),
-        Monitor.CLAMP_WATCHDOG: frozenset({Mode.CLAMPING}),
-        Monitor.LOWER_WATCHDOG: frozenset({Mode.LOWERING}),
-        Monitor.RELEASE_WATCHDOG: frozenset({Mode.RELEASING}),
-    }
+    for monitor in Monitor:
+        if not monitors.get(monitor):
+            raise TransitionTableError(f"monitor {monitor.value} is not declared")
+    # The monitors whose reach is a safety rule: confirmation wherever the clamps must be confirmed, stall
+    # wherever the lift moves, both plausibility checks in every working mode.
+    required = {Monitor.CONFIRMATION_LOST: CONFIRMED, Monitor.STALL: MOTION, Monitor.CLAMP_DISCREPANCY: WORKING,
+                Monitor.HOME_DISCREPANCY: WORKING}
     for monitor, modes in required.items():
-        missing = modes - monitors.get(monitor, frozenset())
+        missing = modes - monitors[monitor]
         if missing:
             raise TransitionTableError(f"monitor {monitor.value} must watch {', '.join(sorted(m.value for m in missing))}")
     for monitor, modes in monitors.items():
@@ -477,18 +458,16 @@ class Inputs:
 class Outputs:
     """The coils decided in a scan, plus what the logic concluded (for records and diagnostics)."""
 
-    y1: bool = False
-    yn1: bool = False
-    y2: bool = False
-    yn2: bool = False
-    pump: bool = False
+    coils: Coils = OFF
     confirmed: bool = False  # clamps confirmed by both channels
     home: bool = False  # home confirmed by both channels
     refused: str | None = None
 
-    @classmethod
-    def of(cls, coils: Coils, *, confirmed: bool = False, home: bool = False, refused: str | None = None) -> "Outputs":
-        return cls(coils.y1, coils.yn1, coils.y2, coils.yn2, coils.pump, confirmed, home, refused)
+    y1 = property(lambda self: self.coils.y1)
+    yn1 = property(lambda self: self.coils.yn1)
+    y2 = property(lambda self: self.coils.y2)
+    yn2 = property(lambda self: self.coils.yn2)
+    pump = property(lambda self: self.coils.pump)
 
 
 class Signals(NamedTuple):
@@ -743,7 +722,7 @@ def step(state: InterlockState, inputs: Inputs, dt_ns: int, config: InterlockCon
         return InterlockState(mode=off, clamp_request=state.clamp_request, release_begun=state.release_begun,
                               fault=state.fault,
                               fault_monitor=state.fault_monitor, clamp_error=state.clamp_error, clamp_ack=state.clamp_ack,
-                              home_error=state.home_error, home_ack=state.home_ack), Outputs.of(COILS[off])
+                              home_error=state.home_error, home_ack=state.home_ack), Outputs(COILS[off])
     sig = _signals(state, inputs, dt_ns, config)
     mode = state.mode
     if mode is Mode.POWER_OFF:
@@ -803,7 +782,7 @@ def step(state: InterlockState, inputs: Inputs, dt_ns: int, config: InterlockCon
         stall_ref_m=stall_ref,
         stall_ns=stall_ns,
     )
-    return new_state, Outputs.of(COILS[mode], confirmed=sig.confirmed, home=sig.home_confirmed, refused=refused)
+    return new_state, Outputs(COILS[mode], confirmed=sig.confirmed, home=sig.home_confirmed, refused=refused)
 
 
 def check_command(state: InterlockState, command: Command, inputs: Inputs, config: InterlockConfig) -> str | None:

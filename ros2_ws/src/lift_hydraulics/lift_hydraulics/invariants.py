@@ -21,8 +21,9 @@ from collections.abc import Set
 from dataclasses import dataclass
 
 from lift_hydraulics import hydraulics
-from lift_hydraulics.emulator import EmulatorState, ScanRecord, valves_of
-from lift_hydraulics.interlock import Coils, Command, Mode
+from lift_hydraulics.coils import Coils
+from lift_hydraulics.emulator import EmulatorState, ScanRecord, coils_of
+from lift_hydraulics.interlock import Command, Mode
 from lift_hydraulics.lift_faults import Fault
 from lift_hydraulics.lift_params import LiftParams
 
@@ -99,7 +100,7 @@ def check(truth: Truth, facts: ScanFacts, watch: Watch) -> tuple[Watch, str | No
 def truth_of_scan(before: EmulatorState, after: EmulatorState, record: ScanRecord, faults: Set[Fault],
                   params: LiftParams, dt: float) -> Truth:
     """The physical facts of one emulator scan."""
-    valves = valves_of(record)
+    valves = coils_of(record)
     return Truth(
         position_before_m=before.plant.position_m,
         position_after_m=after.plant.position_m,
@@ -116,8 +117,7 @@ def truth_of_scan(before: EmulatorState, after: EmulatorState, record: ScanRecor
 
 def facts_of_scan(record: ScanRecord, command: Command, powered: bool) -> ScanFacts:
     """The PLC's side of one emulator scan."""
-    coils = Coils(y1=record.y1, yn1=record.yn1, y2=record.y2, yn2=record.yn2, pump=record.pump)
-    return ScanFacts(coils=coils, estop=record.estop, powered=powered, command=command, refused=record.refused,
+    return ScanFacts(coils=coils_of(record), estop=record.estop, powered=powered, command=command, refused=record.refused,
                      mode=Mode(record.state))
 
 

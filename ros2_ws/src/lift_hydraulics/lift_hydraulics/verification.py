@@ -46,7 +46,8 @@ from dataclasses import dataclass, field, replace
 from youbot_core.declared_params import from_mapping, to_mapping
 
 from lift_hydraulics import design, interlock
-from lift_hydraulics.interlock import Coils, Command, InterlockConfig, InterlockState, Mode, Monitor, seconds_to_ns
+from lift_hydraulics.coils import Coils
+from lift_hydraulics.interlock import Command, InterlockConfig, InterlockState, Mode, Monitor, seconds_to_ns
 from lift_hydraulics.invariants import ScanFacts, Truth, Watch, check
 from lift_hydraulics.lift_faults import INTERMITTENT, Fault
 from lift_hydraulics.lift_params import LiftParams
@@ -352,9 +353,8 @@ def explore(params: LiftParams, kinds: Sequence[Fault] = (), *, quantum_s: float
                                 b2, a1, x1, p2 = read
                                 inputs = interlock.Inputs(command, estop, b2, a1, x1, p2, powered)
                                 logic, out = step(logics.values[lid], inputs, dt_ns, cfg)
-                                hit = logic_memo[key] = (logics(logic), Coils(out.y1, out.yn1, out.y2, out.yn2,
-                                                                              out.pump),
-                                                         out.refused is None, logic.mode, logic.fault_monitor)
+                                hit = logic_memo[key] = (logics(logic), out.coils, out.refused is None, logic.mode,
+                                                         logic.fault_monitor)
                             nlid, coils, accepted, mode, monitor = hit
                             report.transitions += 1
                             pkey = (here, coils, afid)
