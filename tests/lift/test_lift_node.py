@@ -27,7 +27,7 @@ from youbot_core.errors import ConfigError  # noqa: E402
 from youbot_ros import qos, topics  # noqa: E402
 
 from lift_hydraulics.emulator import EmulatorState, scan  # noqa: E402
-from lift_hydraulics.interlock import Command, InterlockConfig  # noqa: E402
+from lift_hydraulics.interlock import InterlockConfig  # noqa: E402
 from lift_hydraulics.lift_params import LiftParams  # noqa: E402
 from lift_hydraulics.node import IDLE_PERIOD_NS, STATE_PERIOD_NS, LiftNode  # noqa: E402
 

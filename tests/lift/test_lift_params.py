@@ -70,7 +70,8 @@ def test_interdependent_parameters_are_checked_together(values: dict, message: s
 def test_the_b2_reset_point_holds_the_load_one_scan_into_the_fastest_leak() -> None:
     # held = mu n A p_reset exp(-dt / tau_leak) / g = 0.8 * 4 * 3.1416e-4 * 2.8e6 * exp(-0.002) / 9.80665 = 286 kg
     p = LiftParams()
-    held = design.clamp_force(p.b2_reset_pa * 0.998002, p.clamp_bore_m, p.clamp_count, p.clamp_friction) / design.GRAVITY_M_S2
+    force = design.clamp_force(p.b2_reset_pa * 0.998002, p.clamp_bore_m, p.clamp_count, p.clamp_friction)
+    held = force / design.GRAVITY_M_S2
     assert held == pytest.approx(286.5, abs=0.5) and held >= p.load_kg
     from_mapping(LiftParams, {"load_kg": 286.0})
     with pytest.raises(ConfigError, match="the clamps hold only 286 kg"):

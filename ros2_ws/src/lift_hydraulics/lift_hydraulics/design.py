@@ -212,7 +212,8 @@ def clamp_pressure_for(mass_kg: float, bore_m: float, count: int, friction: floa
 
 
 def lag_time(start: float, target: float, level: float, tau_s: float) -> float:
-    """Time, s, a first-order lag x' = (target - x) / tau takes from ``start`` to ``level``: tau ln((target-start)/(target-level)).
+    """Time, s, a first-order lag x' = (target - x) / tau takes from ``start`` to ``level``:
+    t = tau ln((target - start) / (target - level)).
 
     The clamp pressure from 0 to the 3 MPa B2 set point, supply 3.5 MPa, tau = 0.1 s:
 

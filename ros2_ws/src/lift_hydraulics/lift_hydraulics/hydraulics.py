@@ -25,8 +25,9 @@ Clamp circuit: a 4/3 valve with spring centre, coil Y2 (clamp) and coil YN2 (rel
 clamps travel to contact at Q / (n A) (a piston stroking freely has no pressure), then the
 pressure builds as a first-order lag with ``clamp_tau_s``. YN2 with flow pressurises the release
 line, which pilots the checks open: the chamber vents with the same lag, and once the release side
-out-pushes the clamp side (p below p_supply A_annulus / A_piston) the clamps retract. With the valve centred (a dead Y2 coil included), no flow, an E-stop or
-no power, the checks are shut and the clamps hold what they hold (a leaking seal aside).
+out-pushes the clamp side (p below p_supply A_annulus / A_piston) the clamps retract. With the
+valve centred (a dead Y2 coil included), no flow, an E-stop or no power, the checks are shut and
+the clamps hold what they hold (a leaking seal aside).
 
 Sensors: B2 is a pressure switch with set point and lower reset point (hysteresis); A1 is made at
 or below ``a1_made_below_m``; the stroke transducer X1 reads the position and the clamp pressure

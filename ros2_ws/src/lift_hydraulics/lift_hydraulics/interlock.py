@@ -16,18 +16,19 @@ Every safety rule is a row of a declared table, checked by :func:`validate_table
 Signals and their plausibility (PLCopen SF_Equivalent style, two diverse channels each):
 
 * **clamps**: pressure switch B2 and the clamp pressure transducer P2 (compared by the logic with
-  B2's own set and reset points; they disagree when P2 is more than ``p2_tolerance_pa`` on the other
-  side of them). Confirmed = both made for ``b2_on_delay_s``; disagreement longer
-  than ``clamp_discrepancy_s`` latches a channel error (a FAULT once, until a reset acknowledges
-  it), which clears only once both read open; until then nothing counts as confirmed. Proof of open: both must read open before Y2 is
-  energised from open clamps, and after they were opened; either made sooner than the shortest
-  physical clamp stroke is a fault; not confirmed within the clamp watchdog is a fault (SF_EDM).
+  B2's own set and reset points; they disagree when P2 is more than ``p2_tolerance_pa`` on the
+  other side of them). Confirmed = both made for ``b2_on_delay_s``. Disagreement longer than
+  ``clamp_discrepancy_s`` latches a channel error (a FAULT once, until a reset acknowledges it),
+  which clears only once both read open; until then nothing counts as confirmed. Proof of open:
+  both must read open before Y2 is energised from open clamps, and before clamping again once a
+  release has begun; either made sooner than the shortest physical clamp stroke is a fault; not
+  confirmed within the clamp watchdog is a fault (SF_EDM).
 * **home**: limit switch A1 and the stroke transducer X1, compared at A1's switch point with the
   transducer's tolerance as a dead band (X1 home = ``x1 <= a1_made_below_m + x1_tolerance_m``).
-  Home for a release = both, with no discrepancy latched; disagreement longer than ``home_discrepancy_s``
-  latches a channel error (a FAULT once), which clears only once both read not-home together. Lowering
-  stops when both read home; if one never does, the cylinder bottoms out and the stall monitor
-  stops it.
+  Home for a release = both, with no discrepancy latched. Disagreement longer than
+  ``home_discrepancy_s`` latches a channel error (a FAULT once), which clears only once both read
+  not-home together. Lowering stops when both read home; if A1 never makes, the transducer
+  reading clearly below A1's point is the discrepancy that stops it.
 * **height** is X1, a measured channel; nothing is integrated from coil on-times. Raising stops
   at the top band of X1; a stall (less than ``stall_min_travel_m`` of measured motion for
   ``stall_time_s`` while raising or lowering) latches a fault.

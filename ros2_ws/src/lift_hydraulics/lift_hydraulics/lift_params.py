@@ -39,7 +39,8 @@ class LiftParams:
     scan_source: str = param("clock", "what triggers a scan: 'clock' = one per /clock message, 'timer' = wall-rate timer",
                              choices=("clock", "timer"))
     # Main cylinder and its load (the as-built 100/50 x 500 mm cylinder)
-    load_kg: float = param(design.LOAD_KG, "mass of the clamped workpiece (motorcycle plus platform), kg", ge=0.0, le=10000.0)
+    load_kg: float = param(design.LOAD_KG, "mass of the clamped workpiece (motorcycle plus platform), kg", ge=0.0,
+                           le=10000.0)
     overload_kg: float = param(4000.0, "mass on the platform while the 'overload' fault is active (an extra load "
                                "resting on the platform, not held by the clamps), kg", gt=0.0, le=100000.0)
     bore_m: float = param(design.MAIN_BORE_M, "main cylinder bore, m", gt=0.0, le=1.0)
@@ -51,9 +52,10 @@ class LiftParams:
     supply_flow_m3_s: float = param(design.MAIN_FLOW_M3_S, "pump flow to the main cylinder, m^3/s", gt=0.0, le=0.01)
     relief_pressure_pa: float = param(design.RELIEF_PA, "relief valve setting, Pa", gt=0.0, le=40e6)
     line_tau_s: float = param(0.05, "time constant of the main-line pressure build-up and decay, s", gt=0.0, le=0.5)
-    counterbalance_setting_pa: float = param(design.COUNTERBALANCE_PA, "counterbalance valve setting on the piston port, Pa", gt=0.0,
-                                             le=40e6)
-    counterbalance_pilot_ratio: float = param(design.COUNTERBALANCE_RATIO, "counterbalance valve pilot ratio, 1", ge=1.0, le=20.0)
+    counterbalance_setting_pa: float = param(design.COUNTERBALANCE_PA, "counterbalance valve setting on the piston "
+                                             "port, Pa", gt=0.0, le=40e6)
+    counterbalance_pilot_ratio: float = param(design.COUNTERBALANCE_RATIO, "counterbalance valve pilot ratio, 1",
+                                              ge=1.0, le=20.0)
     check_valve_drift_m_s: float = param(1e-6, "downward creep of the held load past the closed counterbalance "
                                          "valve, m/s", ge=0.0, le=1e-4)
     # Sensors of the main cylinder: limit switch A1 and the stroke transducer (second, diverse home channel)
@@ -67,8 +69,10 @@ class LiftParams:
     clamp_bore_m: float = param(design.CLAMP_BORE_M, "clamp cylinder bore, m", gt=0.0, le=0.5)
     clamp_rod_m: float = param(design.CLAMP_ROD_M, "clamp cylinder rod diameter, m", gt=0.0, le=0.5)
     clamp_count: int = param(design.CLAMP_COUNT, "number of clamp cylinders fed in parallel", ge=1, le=16)
-    clamp_friction: float = param(design.CLAMP_FRICTION, "friction coefficient of the clamp pads on the workpiece, 1", gt=0.0, le=1.5)
-    clamp_travel_m: float = param(design.CLAMP_TRAVEL_M, "clamp travel from open to contact with the workpiece, m", gt=0.0, le=1.0)
+    clamp_friction: float = param(design.CLAMP_FRICTION, "friction coefficient of the clamp pads on the workpiece, 1",
+                                  gt=0.0, le=1.5)
+    clamp_travel_m: float = param(design.CLAMP_TRAVEL_M, "clamp travel from open to contact with the workpiece, m",
+                                  gt=0.0, le=1.0)
     clamp_flow_m3_s: float = param(design.CLAMP_FLOW_M3_S, "pump flow to the clamp circuit, m^3/s", gt=0.0, le=0.01)
     clamp_supply_pressure_pa: float = param(design.P_CLAMP_PA, "clamp circuit pressure (reducing valve), Pa", gt=0.0,
                                             le=40e6)
@@ -152,10 +156,11 @@ class LiftParams:
                    / design.GRAVITY_M_S2)
         if held_kg < self.load_kg:
             need = design.clamp_pressure_for(self.load_kg, self.clamp_bore_m, self.clamp_count, self.clamp_friction)
+            least = math.ceil(need * math.exp(self.scan_dt_s / self.clamp_leak_tau_s))
             raise ValueError(
                 f"{self._named('b2_reset_pa', 'load_kg', *self._CLAMPS, 'scan_dt_s', 'clamp_leak_tau_s')}: the clamps "
                 f"hold only {held_kg:.0f} kg one scan after B2 opens; B2 made must mean the load is held: lower "
-                f"load_kg or raise b2_reset_pa to at least {math.ceil(need * math.exp(self.scan_dt_s / self.clamp_leak_tau_s))} Pa"
+                f"load_kg or raise b2_reset_pa to at least {least} Pa"
             )
 
     def _check_home(self) -> None:
@@ -187,10 +192,10 @@ class LiftParams:
         empty = design.counterbalance_pilot_pressure(self.counterbalance_setting_pa, self.counterbalance_pilot_ratio,
                                                      0.0, self.bore_m, self.rod_m)
         if empty >= self.relief_pressure_pa:
+            names = ("counterbalance_setting_pa", "counterbalance_pilot_ratio", "relief_pressure_pa", "bore_m", "rod_m")
             raise ValueError(
-                f"{self._named('counterbalance_setting_pa', 'counterbalance_pilot_ratio', 'relief_pressure_pa', 'bore_m', 'rod_m')}: "
-                f"the empty platform needs {empty:.0f} Pa of pilot pressure to lower, at or above the relief: it "
-                "could never be lowered"
+                f"{self._named(*names)}: the empty platform needs {empty:.0f} Pa of pilot pressure to lower, at or "
+                "above the relief: it could never be lowered"
             )
 
     def _check_stall(self) -> None:

@@ -183,7 +183,8 @@ class LiftNode(Node):
         (faults.add if request.data else faults.discard)(Fault(name))
         result = self.set_parameters([Parameter("inject_faults", value=",".join(fault_names(faults)))])[0]
         response.success = result.successful
-        response.message = f"fault {name} {'injected' if request.data else 'cleared'}" if result.successful else result.reason
+        done = f"fault {name} {'injected' if request.data else 'cleared'}"
+        response.message = done if result.successful else result.reason
         return response
 
     # --- scans ----------------------------------------------------------------------------------
