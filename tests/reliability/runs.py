@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 from pathlib import Path
 
 import yaml
@@ -28,10 +29,13 @@ def with_node_params(config: Path, node: str, params: dict) -> Path:
 
 
 def short_run(out: Path, *, plant_faults: dict | None = None, nodes=ROBOT_NODES, mode: str = LOCKSTEP,
-              record: bool = True, timeout_s: float = 120.0) -> dict:
-    """One in-process run of the short task; returns exit code, bag path and the plant's result."""
+              record: bool = True, timeout_s: float = 120.0, config: Path | None = None) -> dict:
+    """One in-process run of the short task (or of ``config``, copied); returns exit code, bag path and result."""
     out.mkdir(parents=True, exist_ok=True)
-    config = short_task_config(out / "short.yaml")
+    if config is None:
+        config = short_task_config(out / "short.yaml")
+    else:
+        config = Path(shutil.copy(config, out / "config.yaml"))
     if plant_faults:
         with_node_params(config, "plant_node", {"plant_faults": plant_faults})
     result_file = out / "result.json"

@@ -6,6 +6,8 @@ Every figure is a count of ticks or messages, never a wall-clock time.
 from __future__ import annotations
 
 import re
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -18,6 +20,7 @@ from youbot_bringup.analysis.bag import read_bag  # noqa: E402
 from youbot_bringup.analysis.cli import main as analyze_main  # noqa: E402
 from youbot_bringup.graph import NODES  # noqa: E402
 from youbot_core.errors import ConfigError  # noqa: E402
+from youbot_core.sim_config import shipped_config  # noqa: E402
 from youbot_ros import qos, topics  # noqa: E402
 from youbot_ros.overrides import overrides_for  # noqa: E402
 from youbot_ros.convert import ns_to_time, parse_odometry, robot_joint_state, rows_to_trajectory, tick_to_ns, time_to_ns  # noqa: E402
@@ -166,12 +169,21 @@ def test_dropped_states_in_realtime_below_the_level_place_the_cube_beyond_it_sto
         assert after and np.ptp(truth[after], axis=0).max() == 0.0  # never drives off after the stop
 
 
-def test_two_lockstep_runs_with_the_lift_are_identical(tmp_path) -> None:
-    a = short_run(tmp_path / "a", nodes=list(NODES))
-    b = short_run(tmp_path / "b", nodes=list(NODES))
-    assert a["code"] == b["code"] == 0
-    assert read_bag(a["bag"]).count("/lift/state") > 0
-    assert analyze_main(["--compare", str(a["bag"]), str(b["bag"])]) == 0
+def test_two_default_lockstep_runs_with_the_lift_are_identical(tmp_path) -> None:
+    """The default task (2,120 ticks, the lift's whole cycle inside it), twice: every topic and signal
+    identical, /diagnostics included, whose plant and controller messages share stamps."""
+    a = short_run(tmp_path / "a", nodes=list(NODES), config=shipped_config("default"), timeout_s=300.0)
+    b = short_run(tmp_path / "b", nodes=list(NODES), config=shipped_config("default"), timeout_s=300.0)
+    assert a["code"] == b["code"] == 0 and a["result"]["success"]
+    bag = read_bag(a["bag"])
+    assert bag.count("/lift/state") > 0 and bag.count("/diagnostics") > 0
+    stamps = [time_to_ns(m.header.stamp) for m in bag.messages("/diagnostics")]
+    assert len(stamps) > len(set(stamps)), "the default run should have diagnostics that share a stamp"
+    cli = Path(sys.executable).parent / "youbot-analyze"
+    proc = subprocess.run([str(cli), "--compare", str(a["bag"]), str(b["bag"])], capture_output=True, text=True,
+                          timeout=300)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "overall: identical" in proc.stdout
 
 
 def test_noisy_lockstep_runs_with_one_seed_are_identical(tmp_path) -> None:

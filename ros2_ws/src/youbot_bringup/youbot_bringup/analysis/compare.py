@@ -3,6 +3,11 @@
 Every numeric field of every message is a signal (``/joint_states.position[3]``,
 ``/ee_error.twist.linear.x``, ...). Messages are paired in order per topic; a signal's
 time is the header stamp if the message has one, else its log time.
+
+Messages of one topic that share a stamp come from different publishers (``/diagnostics``:
+the plant and the controller both report at t_k) and reach the recorder in either order, so
+they are compared in a deterministic order: by stamp, then by the publisher's identity the
+message carries (a diagnostic status's ``name``), then by content (:func:`canonical_order`).
 """
 
 from __future__ import annotations
@@ -51,8 +56,43 @@ def _time(log_ns: int, msg: Any) -> float:
     return log_ns * 1e-9
 
 
+def _identity(msg: Any) -> tuple:
+    """Who published a message, where the message says so: the status names of a DiagnosticArray."""
+    status = getattr(msg, "status", None)
+    if isinstance(status, (list, tuple)):
+        return tuple(str(getattr(s, "name", "")) for s in status)
+    return ()
+
+
+def canonical_order(items: list[tuple[int, Any]]) -> list[tuple[int, Any]]:
+    """``items`` (log time, message) with each run of equal stamps sorted by publisher identity, then content.
+
+    Runs of distinct stamps keep their recorded order, so a topic with one publisher is unchanged.
+
+    >>> from types import SimpleNamespace as M
+    >>> stamp = M(sec=1, nanosec=0)
+    >>> a, b = M(header=M(stamp=stamp), status=[M(name="plant")]), M(header=M(stamp=stamp), status=[M(name="ctrl")])
+    >>> [m.status[0].name for _, m in canonical_order([(5, a), (6, b)])]
+    ['ctrl', 'plant']
+    """
+    out: list[tuple[int, Any]] = []
+    i = 0
+    while i < len(items):
+        j = i + 1
+        t = _time(*items[i])
+        while j < len(items) and _time(*items[j]) == t:
+            j += 1
+        group = items[i:j]
+        if len(group) > 1:
+            group = sorted(group, key=lambda item: (_identity(item[1]), repr(sorted(flatten(item[1]).items()))))
+        out.extend(group)
+        i = j
+    return out
+
+
 def compare_topic(topic: str, a: list[tuple[int, Any]], b: list[tuple[int, Any]], tol: float) -> list[SignalDiff]:
-    """Diffs of every signal of one topic."""
+    """Diffs of every signal of one topic, messages paired in :func:`canonical_order`."""
+    a, b = canonical_order(a), canonical_order(b)
     n = min(len(a), len(b))
     rows_a = [flatten(m) for _, m in a[:n]]
     rows_b = [flatten(m) for _, m in b[:n]]
