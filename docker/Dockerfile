@@ -19,6 +19,10 @@ ENV ROS_DISTRO=jazzy \
     # Ubuntu 24.04 marks the system Python as externally managed; rosbags and mcap have no
     # apt/rosdep packages, so they go next to the apt-installed ROS Python packages.
     PIP_BREAK_SYSTEM_PACKAGES=1
+# The entrypoint's paths (docker/entrypoint.sh): the ROS underlay it sources and where the demo
+# writes (`-e DEMO_OUT=/out/other` for another run).
+ENV ROS_SETUP=/opt/ros/${ROS_DISTRO}/setup.bash \
+    DEMO_OUT=/out/run
 
 WORKDIR ${WS}
 
@@ -42,7 +46,7 @@ RUN grep -E '^(rosbags|mcap|mcap-ros2-support)==' /tmp/requirements.txt > /tmp/p
     && rm /tmp/requirements.txt /tmp/pip-only.txt
 
 COPY ros2_ws/src ${WS}/src
-RUN . "/opt/ros/${ROS_DISTRO}/setup.bash" \
+RUN . "${ROS_SETUP}" \
     && colcon build --base-paths src --event-handlers console_direct- \
     && rm -rf build log
 

@@ -11,6 +11,7 @@ setup(
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
         ("share/" + package_name, ["package.xml", "README.md"]),
+        ("share/" + package_name + "/hook", ["hook/executables_on_path.dsv"]),  # colcon.pkg
         ("share/" + package_name + "/scenarios", glob("lift_hydraulics/scenarios/*.yaml")),
         ("share/" + package_name + "/config", glob("lift_hydraulics/config/*.yaml")),
     ],
