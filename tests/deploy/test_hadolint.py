@@ -2,7 +2,7 @@
 
 There is no container engine here, so the image itself is built and run outside CI
 (docker/README.md); what can be checked here is checked: the lint, the ignores, the
-entrypoint's shell syntax, and that the pip pins come from requirements.txt.
+entrypoint's shell syntax (the pip pins: test_package_xml.py).
 """
 
 from __future__ import annotations
@@ -90,17 +90,10 @@ def test_dockerfile_uses_the_ros_jazzy_base_and_the_entrypoint():
     assert re.search(r"^\s*ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST", text, re.M)
 
 
-def test_pip_packages_are_the_requirements_pins():
-    text = DOCKERFILE.read_text(encoding="utf-8")
-    m = re.search(r"grep -E '\^\(([^)]*)\)==' /tmp/requirements\.txt", text)
-    assert m, "the Dockerfile takes its pip pins from requirements.txt"
-    requirements = (ROOT / "requirements.txt").read_text(encoding="utf-8")
-    for name in m.group(1).split("|"):
-        assert re.search(rf"^{re.escape(name)}==\S+$", requirements, re.M), f"{name} is not pinned in requirements.txt"
-
-
 def test_entrypoint_is_valid_bash_and_executable():
     subprocess.run(["bash", "-n", str(ENTRYPOINT)], check=True, timeout=30)
     assert ENTRYPOINT.stat().st_mode & 0o111
+    # It sources the underlay and the workspace the image's ENV names (test_docker_image.py runs it).
     text = ENTRYPOINT.read_text(encoding="utf-8")
-    assert "/opt/ros/" in text and "/install/setup.bash" in text
+    assert 'source "${ROS_SETUP}"' in text and 'source "${WS}/install/setup.bash"' in text
+    assert re.search(r"^ENV ROS_SETUP=/opt/ros/\$\{ROS_DISTRO\}/setup\.bash", DOCKERFILE.read_text(encoding="utf-8"), re.M)

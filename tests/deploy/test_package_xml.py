@@ -1,11 +1,20 @@
-"""Every package.xml is valid format 3 and declares exactly the dependencies its code imports.
+"""Every package.xml is valid format 3, and the docker image gets every dependency the code imports.
 
 Imports are read with ``ast`` (top-level module roots of every ``import``/``from`` in the
-package's Python package and its launch files, wherever they sit in the file), mapped to
-rosdep keys, and compared with the declared exec dependencies: nothing missing, nothing
-unused. Two kinds of use are not ``import`` statements and are added explicitly:
-youbot_bringup starts the nodes of ``graph.NODES`` (by executable) and the recorder imports
-the message packages of ``graph.RECORDED_TOPICS`` by name.
+package's Python package and its launch files, wherever they sit in the file). Each root that
+is neither the standard library nor one of our packages is either
+
+- mapped to a rosdep key (``PYTHON_KEYS``, ``ROS_KEYS``), which the package's ``package.xml``
+  declares as an exec dependency (the image's ``rosdep install`` installs it), or
+- pip-installed by docker/Dockerfile, from a line pinned in requirements.txt (the root's
+  distribution, found with ``importlib.metadata``, is in the Dockerfile's pip list).
+
+Anything else fails, naming the import. Declared keys must be used (nothing unused), and the
+Dockerfile pip-installs exactly the imported pip-only distributions. Two kinds of use are not
+``import`` statements and are added explicitly: youbot_bringup starts the nodes of
+``graph.NODES`` (by executable) and the recorder imports the message packages of
+``graph.RECORDED_TOPICS`` by name. Everything is derived from the tree, so new packages, imports
+and requirements are covered as they land.
 """
 
 from __future__ import annotations
@@ -13,6 +22,7 @@ from __future__ import annotations
 import ast
 import re
 import sys
+from importlib.metadata import packages_distributions
 from pathlib import Path
 
 import pytest
@@ -25,24 +35,62 @@ SRC = ROOT / "ros2_ws" / "src"
 PACKAGE_DIRS = sorted(p.parent for p in SRC.glob("*/package.xml"))
 OURS = {p.name for p in PACKAGE_DIRS}
 
-#: Python import root -> rosdep key, for the third-party libraries we use (rosdep's python.yaml).
+DOCKERFILE = ROOT / "docker" / "Dockerfile"
+REQUIREMENTS = ROOT / "requirements.txt"
+
+#: Python import root -> rosdep key, for third-party libraries with a key in rosdistro's
+#: rosdep/python.yaml that resolves on Ubuntu (checked at ros/rosdistro 8468e88, 2026-08-22).
+#: numba and scipy (the kernel), PIL (matplotlib's images) are here before their first import.
 PYTHON_KEYS = {
     "numpy": "python3-numpy",
     "yaml": "python3-yaml",
     "matplotlib": "python3-matplotlib",
     "tqdm": "python3-tqdm",
+    "numba": "python3-numba",
+    "scipy": "python3-scipy",
+    "PIL": "python3-pil",
 }
-#: ROS packages we may use; their Python module has the package's name, which is also its rosdep key.
-ROS_KEYS = {
-    "rclpy", "std_msgs", "geometry_msgs", "sensor_msgs", "nav_msgs", "std_srvs", "diagnostic_msgs",
-    "rosgraph_msgs", "trajectory_msgs", "builtin_interfaces", "rcl_interfaces", "ament_index_python",
-    "launch", "launch_ros",
-}
+
+
+def ament_packages(prefix: Path = Path(sys.prefix)) -> set[str]:
+    """The ROS packages installed under ``prefix`` (its ament index): the ROS 2 wheels of this venv."""
+    index = prefix / "share" / "ament_index" / "resource_index" / "packages"
+    return {p.name for p in index.iterdir()} if index.is_dir() else set()
+
+
+#: ROS packages: their Python module has the package's name, which is also its rosdep key. Those of
+#: the ROS 2 installation here (the wheels' ament index), and launch/launch_ros, which come with a
+#: ROS 2 installation and are not on PyPI.
+ROS_KEYS = ament_packages() | {"launch", "launch_ros"}
 TEST_KEYS = {"python3-pytest", "python3-hypothesis"}
 ALLOWED = set(PYTHON_KEYS.values()) | ROS_KEYS | TEST_KEYS | OURS
-#: Imported, but with no rosdep key: pip-installed (pinned in requirements.txt, installed by the
-#: Dockerfile) and named in a comment of the package.xml.
-PIP_ONLY = {"rosbags", "mcap"}
+
+
+def canonical(name: str) -> str:
+    """A distribution name as pip compares them (PEP 503).
+
+    >>> canonical("PyYAML"), canonical("mcap_ros2.support")
+    ('pyyaml', 'mcap-ros2-support')
+    """
+    return re.sub(r"[-_.]+", "-", name).lower()
+
+
+def dockerfile_pip_names() -> list[str]:
+    """The distributions the Dockerfile pip-installs: its ``grep -E '^(a|b)=='`` of requirements.txt."""
+    m = re.search(r"grep -E '\^\(([^)]*)\)==' /tmp/requirements\.txt", DOCKERFILE.read_text(encoding="utf-8"))
+    assert m, "docker/Dockerfile takes its pip pins from requirements.txt with grep -E '^(name|name)=='"
+    return m.group(1).split("|")
+
+
+def pip_installed_roots() -> set[str]:
+    """Import roots whose distribution the Dockerfile pip-installs."""
+    names = {canonical(n) for n in dockerfile_pip_names()}
+    return {root for root, dists in packages_distributions().items() if names & {canonical(d) for d in dists}}
+
+
+#: Imported, with no rosdep key: pip-installed by the Dockerfile (pinned in requirements.txt) and
+#: named in a comment of the package.xml.
+PIP_ONLY = pip_installed_roots() - set(PYTHON_KEYS) - ROS_KEYS
 
 
 def sources(pkg_dir: Path) -> list[Path]:
@@ -115,19 +163,37 @@ def test_declared_exec_dependencies_equal_imports(pkg_dir):
     package = parse_package(str(pkg_dir / "package.xml"))
     declared = {d.name for d in package.exec_depends}
     used, unknown = used_keys(pkg_dir)
-    assert unknown == set(), f"imports with no rosdep key in this test's map: {sorted(unknown)}"
+    assert unknown == set(), (
+        f"{pkg_dir.name} imports {sorted(unknown)}: no rosdep key in PYTHON_KEYS/ROS_KEYS (rosdistro's "
+        "rosdep/python.yaml) and not pip-installed by docker/Dockerfile from a pinned requirements.txt line")
     assert {"missing": sorted(used - declared), "unused": sorted(declared - used)} == {"missing": [], "unused": []}
 
 
 def test_pip_only_dependencies_are_documented_and_pinned(pkg_dir):
     imports = pip_only_imports(pkg_dir)
     comments = " ".join(re.findall(r"<!--(.*?)-->", (pkg_dir / "package.xml").read_text(encoding="utf-8"), re.S))
-    requirements = (ROOT / "requirements.txt").read_text(encoding="utf-8")
-    dockerfile = (ROOT / "docker" / "Dockerfile").read_text(encoding="utf-8")
+    requirements = REQUIREMENTS.read_text(encoding="utf-8")
     for name in sorted(imports):
         assert re.search(rf"\b{name}\b", comments), f"{pkg_dir.name}/package.xml: document pip dependency {name!r}"
         assert re.search(rf"^{name}==\S+", requirements, re.M), f"requirements.txt must pin {name}"
-        assert re.search(rf"\b{name}\b", dockerfile), f"docker/Dockerfile must pip install {name}"
+
+
+def test_the_dockerfile_pip_installs_exactly_the_imports_without_a_rosdep_key():
+    imported = set().union(*(pip_only_imports(d) for d in PACKAGE_DIRS))
+    dists = packages_distributions()
+    needed = {canonical(d) for root in imported for d in dists[root]}
+    assert {canonical(n) for n in dockerfile_pip_names()} == needed
+
+
+def test_every_pip_line_of_the_dockerfile_is_a_requirements_pin():
+    requirements = REQUIREMENTS.read_text(encoding="utf-8")
+    for name in dockerfile_pip_names():
+        assert re.search(rf"^{re.escape(name)}==\S+$", requirements, re.M), f"{name} is not pinned in requirements.txt"
+
+
+def test_a_keyed_import_is_not_pip_only_whatever_its_distribution_is_called():
+    # yaml is PyYAML's import: keyed (python3-yaml), so never in the pip list's imports.
+    assert "yaml" not in PIP_ONLY and packages_distributions()["yaml"] == ["PyYAML"]
 
 
 def test_import_scan_sees_nested_and_dotted_imports(tmp_path):
