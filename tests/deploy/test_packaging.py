@@ -2,7 +2,8 @@
 
 One ``colcon build`` (not --symlink-install, as a user or the docker image builds) into a
 temporary directory per session. Then: every console script is at
-``install/<pkg>/lib/<pkg>/<exe>`` (what ``ros2 run`` executes), config and launch files are in
+``install/<pkg>/lib/<pkg>/<exe>`` (what ``ros2 run`` executes) and, once ``setup.bash`` is
+sourced in a clean shell, on PATH by name; config and launch files are in
 ``install/<pkg>/share/<pkg>/``, and each node executable of the graph, started from the
 install tree with the environment ``source install/setup.bash`` gives, joins the graph (a
 test node sees it by name) and exits 0 on SIGINT.
@@ -118,6 +119,21 @@ def test_install_tree_shadows_the_source_checkout(install, install_env):
     out = subprocess.run([sys.executable, "-c", probe], env=install_env, capture_output=True, text=True,
                          timeout=60, check=True).stdout.split()
     assert all(Path(p).is_relative_to(install) for p in out), out
+
+
+@pytest.mark.parametrize("tree", ["tmp", "workspace"])
+def test_sourcing_the_install_tree_in_a_clean_shell_puts_every_console_script_on_path(install, tree):
+    # Issue 17's check, as a new user would try it: env -i, HOME and a minimal PATH, source
+    # install/setup.bash, then each command by name. Both this module's build and `make setup`'s
+    # (--symlink-install) tree; each command must be the install tree's lib/<pkg>/<exe>.
+    base = install if tree == "tmp" else ROOT / "ros2_ws" / "install"
+    scripts = sorted((exe, pkg) for pkg in PACKAGES for exe in console_scripts(pkg))
+    probe = f"source {base}/setup.bash && " + " && ".join(f"command -v {exe}" for exe, _ in scripts)
+    result = subprocess.run(["bash", "-c", probe], env={"HOME": os.environ["HOME"], "PATH": "/usr/bin:/bin"},
+                            capture_output=True, text=True, timeout=60, check=False)
+    assert result.returncode == 0, f"not on PATH after sourcing {base}/setup.bash (rebuilt since the colcon.pkg " \
+        f"hooks? make setup):\n{result.stdout}{result.stderr}"
+    assert result.stdout.split() == [str(base / pkg / "lib" / pkg / exe) for exe, pkg in scripts]
 
 
 @pytest.mark.parametrize("spec", [*NODES, RECORDER], ids=lambda s: s.name)
