@@ -53,7 +53,7 @@ import sys
 import sysconfig
 import tempfile
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -388,9 +388,11 @@ def build(dockerfile: Path, context: Path, image: Path, log: Callable[[str], Non
 
 @dataclass
 class RunOptions:
+    """The ``docker run`` options the stand-in emulates (``volumes``: container path -> host path)."""
+
     interactive: bool = False
-    volumes: dict[str, str] | None = None
-    env: list[str] | None = None
+    volumes: dict[str, str] = field(default_factory=dict)
+    env: list[str] = field(default_factory=list)
     user: str | None = None
 
 
@@ -401,7 +403,7 @@ def parse_run(args: list[str]) -> tuple[RunOptions, str, list[str]]:
     >>> (o.interactive, o.volumes, o.env, image, cmd)
     (True, {'/out': '/h'}, ['A=1'], 'img', ['bash'])
     """
-    options = RunOptions(volumes={}, env=[])
+    options = RunOptions()
     with_value = {"-v", "--volume", "-e", "--env", "-u", "--user", "--network", "--net", "--name"}
     i = 0
     while i < len(args) and args[i].startswith("-"):
@@ -440,7 +442,7 @@ def container(image: Path, options: RunOptions, command: list[str], host_env: Ma
     for path in config.volumes:  # anonymous volumes unless -v binds them
         mounts[path] = layer / "volumes" / path.strip("/")
         mounts[path].mkdir(parents=True)
-    for path, host in (options.volumes or {}).items():
+    for path, host in options.volumes.items():
         if not os.path.isabs(host):
             raise StandInError(f"-v {host}:{path}: only bind mounts of absolute host paths are emulated")
         mounts[path] = Path(host)
@@ -448,7 +450,7 @@ def container(image: Path, options: RunOptions, command: list[str], host_env: Ma
     paths = PathMap(image / "rootfs", mounts)
     env = dict(config.env)
     env["HOME"] = "/root"
-    for item in options.env or []:
+    for item in options.env:
         name, sep, value = item.partition("=")
         if sep:
             env[name] = value
