@@ -17,7 +17,7 @@ ENV ROS_DISTRO=jazzy \
     PYTHONUNBUFFERED=1 \
     PIP_NO_CACHE_DIR=1 \
     # Ubuntu 24.04 marks the system Python as externally managed; rosbags and mcap have no
-    # apt/rosdep packages, so they go next to the apt-installed ROS Python packages.
+    # apt packages, so pip puts them next to the apt-installed ROS Python packages.
     PIP_BREAK_SYSTEM_PACKAGES=1
 # The entrypoint's paths (docker/entrypoint.sh): the ROS underlay it sources and where the demo
 # writes (`-e DEMO_OUT=/out/other` for another run).
@@ -39,9 +39,10 @@ RUN --mount=type=bind,source=ros2_ws/src,target=/tmp/src \
     && rosdep install --from-paths /tmp/src --ignore-src --rosdistro "${ROS_DISTRO}" -y \
     && rm -rf /var/lib/apt/lists/*
 
-# The pip-only dependencies, at the versions pinned in requirements.txt (the single place they are pinned).
+# The pip-only dependencies (imported, no rosdep key: tests/deploy/test_package_xml.py keeps this list
+# equal to the imports), at the versions pinned in requirements.txt (the single place they are pinned).
 COPY requirements.txt /tmp/requirements.txt
-RUN grep -E '^(rosbags|mcap|mcap-ros2-support)==' /tmp/requirements.txt > /tmp/pip-only.txt \
+RUN grep -E '^(rosbags|mcap)==' /tmp/requirements.txt > /tmp/pip-only.txt \
     && python3 -m pip install --no-cache-dir -r /tmp/pip-only.txt \
     && rm /tmp/requirements.txt /tmp/pip-only.txt
 
