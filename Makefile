@@ -35,9 +35,12 @@ $(VENV)/.installed: $(BIN)/python requirements.txt requirements-dev.txt $(PACKAG
 
 # colcon builds the same packages into ros2_ws/install/<pkg>/lib/<pkg>/<exe>, the layout
 # `ros2 run` and the launcher's ament-index lookup use.
+# Then the servo kernel is compiled once into numba's cache (about a minute), so that the demo and
+# every test process load it warm (youbot_core/warm.py).
 $(VENV)/.built: $(VENV)/.installed $(SOURCES)
 	cd ros2_ws && ../$(BIN)/colcon --log-base log build --symlink-install --base-paths src \
 		--event-handlers console_cohesion- summary- status- >/dev/null
+	$(BIN)/python -m youbot_core.warm
 	touch $@
 
 DEMO_OUT := $(if $(OUT),$(OUT),runs/$(shell date -u +%Y%m%d-%H%M%S))

@@ -37,7 +37,7 @@ RUN --mount=type=bind,source=ros2_ws/src,target=/tmp/src \
 
 # The pip-only dependencies, at the versions pinned in requirements.txt (the single place they are pinned).
 COPY requirements.txt /tmp/requirements.txt
-RUN grep -E '^(rosbags|mcap|mcap-ros2-support)==' /tmp/requirements.txt > /tmp/pip-only.txt \
+RUN grep -E '^(rosbags|mcap|mcap-ros2-support|numba|llvmlite)==' /tmp/requirements.txt > /tmp/pip-only.txt \
     && python3 -m pip install --no-cache-dir -r /tmp/pip-only.txt \
     && rm /tmp/requirements.txt /tmp/pip-only.txt
 

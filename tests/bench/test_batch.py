@@ -1,8 +1,10 @@
-"""youbot_core.batch equals simulate() member by member; the stacked helpers equal their scalar originals."""
+"""youbot_core.batch equals simulate() member by member, on the default task and on a task that takes
+the rare branches (θ ≈ π in log6, a dropped singular value, a posture scale-down); youbot-tune."""
 
 from __future__ import annotations
 
 import csv
+import math
 import subprocess
 import sys
 
@@ -10,15 +12,18 @@ import numpy as np
 import pytest
 
 from youbot_core import InputError, SimConfig, shipped_config, simulate
-from youbot_core.batch import log6_stacked, odometry_stacked, simulate_batch, sweep_rows
+from youbot_core.batch import simulate_batch, sweep_rows
 from youbot_core.metrics import overshoot_fraction
-from youbot_core.fast import pinv_solve, pinv_solve_stacked
-from youbot_core.mecanum import f_matrix, odometry_step
-from youbot_core.se3 import exp6, log6
+from youbot_core.se3 import NEAR_PI
 
 CFG = SimConfig.from_file(shipped_config("default"))
 #: The default gains; Ki = 6 (the shipped 'overshoot' config, ~36% overshoot); a stiff Kp = 8.
 PAIRS = [(2.0, 0.0), (2.0, 6.0), (8.0, 1.0)]
+#: The robot turned by π − 5e-4 from the reference with its elbow straight (θ3 = 0, outside its range):
+#: X_err starts 5e-4 rad short of a half turn, the wheels saturate, the stretched arm is singular.
+RARE = CFG.override("task", initial_config=[math.pi - 5e-4, 0.0, 0.0, 0.0, 0.2, 0.0, -math.pi / 2 - 0.2, 0.0])
+RARE_PAIRS = [(2.0, 0.0), (8.0, 1.0), (5.0, 6.0)]
+RARE_TICKS = 300
 
 
 @pytest.fixture(scope="module")
@@ -32,12 +37,23 @@ def singles():
     return [simulate(CFG.override("control", kp=p, ki=i)) for p, i in PAIRS]
 
 
+@pytest.fixture(scope="module")
+def rare():
+    kp, ki = zip(*RARE_PAIRS)
+    return simulate_batch(RARE, kp, ki, keep_configs=True, max_ticks=RARE_TICKS)
+
+
+def assert_member_equals(result, b: int, single) -> None:
+    n = result.xerr.shape[1]
+    np.testing.assert_allclose(result.configs[b], single.configs[: n + 1], atol=1e-9, rtol=0)
+    np.testing.assert_allclose(result.xerr[b], single.xerr[:n], atol=1e-9, rtol=0)
+    np.testing.assert_array_equal(result.limited[b], single.limited[:n])
+    np.testing.assert_array_equal(result.saturated[b], single.saturated[:n])
+
+
 def test_every_member_equals_its_single_run_to_1e_9(batch, singles) -> None:
     for b, r in enumerate(singles):
-        np.testing.assert_allclose(batch.configs[b], r.configs, atol=1e-9, rtol=0)
-        np.testing.assert_allclose(batch.xerr[b], r.xerr, atol=1e-9, rtol=0)
-        np.testing.assert_array_equal(batch.limited[b], r.limited)
-        np.testing.assert_array_equal(batch.saturated[b], r.saturated)
+        assert_member_equals(batch, b, r)
 
 
 def test_joint_limits_bind_in_the_compared_runs(batch, singles) -> None:
@@ -46,9 +62,29 @@ def test_joint_limits_bind_in_the_compared_runs(batch, singles) -> None:
     assert batch.limited.any(axis=(1, 2)).all()
 
 
+def test_the_rare_branches_are_taken_in_the_rare_batch(rare) -> None:
+    theta = np.linalg.norm(rare.xerr[:, :, :3], axis=2)
+    assert np.any(math.pi - theta < NEAR_PI)  # log6's θ ≈ π branch
+    assert np.any(rare.dropped > 0)  # a singular value of J_e S dropped
+    assert np.any(rare.posture_scaled)  # the null-space motion scaled under the speed limits
+    assert np.any(rare.limited) and np.any(rare.saturated)
+
+
+def test_every_rare_member_equals_its_single_run_to_1e_9(rare) -> None:
+    from youbot_core.simulate import run_closed_loop
+
+    for b, (p, i) in enumerate(RARE_PAIRS):
+        single = run_closed_loop(RARE.override("control", kp=p, ki=i), [p], [i], max_ticks=RARE_TICKS)
+        np.testing.assert_allclose(rare.configs[b], single.run.configs[0], atol=1e-9, rtol=0)
+        np.testing.assert_allclose(rare.xerr[b], single.run.xerr[0], atol=1e-9, rtol=0)
+        np.testing.assert_array_equal(rare.dropped[b], single.run.dropped[0])
+        np.testing.assert_array_equal(rare.posture_scaled[b], single.run.posture_scaled[0])
+
+
 def test_summaries_equal_the_single_runs(batch, singles) -> None:
     for b, r in enumerate(singles):
         ours, theirs = batch.summary(b), r.summary()
+        assert set(ours) - set(theirs) == {"overshoot"}
         for key, value in theirs.items():
             if isinstance(value, float):
                 assert ours[key] == pytest.approx(value, abs=1e-9), key
@@ -56,6 +92,7 @@ def test_summaries_equal_the_single_runs(batch, singles) -> None:
                 np.testing.assert_allclose(ours[key], value, atol=1e-9)
             else:
                 assert ours[key] == value, key
+        assert batch.plant_results[b]["success"] == r.plant_result["success"]
 
 
 def test_overshoot_is_large_for_ki_6_and_zero_for_the_default(batch) -> None:
@@ -86,46 +123,8 @@ def test_bad_gain_lists_raise_input_error() -> None:
         simulate_batch(CFG, [1.0, 2.0], [0.0])
     with pytest.raises(InputError, match=">= 0"):
         simulate_batch(CFG, [-1.0], [0.0])
-
-
-# --- stacked helpers against the scalar functions, every branch ------------------------------------------
-
-
-def test_log6_stacked_equals_log6_on_every_branch() -> None:
-    twists = [
-        [0.3, -0.2, 0.5, 0.1, 0.2, -0.3],  # generic
-        [1e-8, 0, 2e-8, 0.1, 0, 0],  # θ ≈ 0
-        [0, 0, 0, 1, 2, 3],  # pure translation
-        [0, np.pi - 1e-5, 0, 0.1, 0, 0.2],  # θ ≈ π
-    ]
-    T = np.array([exp6(np.array(t)) for t in twists])
-    np.testing.assert_allclose(log6_stacked(T), [log6(t) for t in T], atol=1e-12, rtol=0)
-
-
-def test_odometry_stacked_equals_odometry_step_straight_and_arc() -> None:
-    q = np.array([[0.3, 1.0, -2.0], [0.0, 0.0, 0.0], [-1.0, 0.5, 0.5]])
-    dw = np.array([[0.1, 0.1, 0.1, 0.1], [-0.2, 0.2, 0.2, -0.2], [0.3, -0.1, 0.2, 0.05]])
-    expect = [odometry_step(a, b) for a, b in zip(q, dw)]
-    np.testing.assert_allclose(odometry_stacked(q, dw, f_matrix()), expect, atol=1e-15)
-
-
-def test_pinv_solve_equals_numpy_pinv_full_rank_rank_deficient_and_near_cutoff() -> None:
-    rng = np.random.default_rng(3)
-    J_full = rng.normal(size=(6, 9))
-    J_rank5 = J_full.copy()
-    J_rank5[5] = J_rank5[4]  # two equal rows: rank 5, J Jᵀ singular
-    U, _, Vt = np.linalg.svd(J_full, full_matrices=False)
-    J_cut = U @ np.diag([1, 1, 1, 1, 1, 0.999e-3]) @ Vt  # a singular value just under rcond·σ_max
-    J_zero_cols = J_full.copy()
-    J_zero_cols[:, 4:8] = 0.0  # four held joints: rank 5
-    v = rng.normal(size=6)
-    for J in (J_full, J_rank5, J_cut, J_zero_cols):
-        expect = np.linalg.pinv(J, rcond=1e-3) @ v
-        np.testing.assert_allclose(pinv_solve(J, v, 1e-3), expect, atol=1e-9, rtol=0)
-    stack = np.array([J_full, J_rank5, J_cut, J_zero_cols])
-    vs = np.tile(v, (4, 1))
-    np.testing.assert_allclose(pinv_solve_stacked(stack, vs, 1e-3),
-                               [np.linalg.pinv(J, rcond=1e-3) @ v for J in stack], atol=1e-9, rtol=0)
+    with pytest.raises(InputError, match="max_ticks must be >= 1, got 0"):
+        simulate_batch(CFG, [1.0], [0.0], max_ticks=0)
 
 
 # --- youbot-tune -------------------------------------------------------------------------------------------

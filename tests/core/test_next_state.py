@@ -107,9 +107,11 @@ def test_wheel_speeds_invert_body_twist() -> None:
     np.testing.assert_allclose(body_twist(wheel_speeds(twist)), twist, atol=1e-14)
 
 
-def test_straight_branch_below_threshold_is_a_straight_line() -> None:
-    # |ω| < SMALL_ROTATION: Δq_b = (0, vx, vy) exactly.
-    np.testing.assert_array_equal(body_displacement([0.5 * SMALL_ROTATION, 0.2, -0.1]), [0.0, 0.2, -0.1])
+def test_small_rotation_branch_is_the_first_order_arc() -> None:
+    # |ω| < SMALL_ROTATION: Δq_b = (ω, vx − vy·ω/2, vy + vx·ω/2); at ω = 0 a straight line.
+    w = 0.5 * SMALL_ROTATION
+    np.testing.assert_array_equal(body_displacement([w, 0.2, -0.1]), [w, 0.2 + 0.05 * w, -0.1 + 0.1 * w])
+    np.testing.assert_array_equal(body_displacement([0.0, 0.2, -0.1]), [0.0, 0.2, -0.1])
 
 
 def test_arc_branch_matches_the_closed_form() -> None:
@@ -127,11 +129,13 @@ def test_pure_spin_does_not_translate() -> None:
 
 
 def test_odometry_is_continuous_across_the_small_rotation_threshold() -> None:
-    # Just above the threshold the arc gives Δx = vx sin ω/ω ≈ vx, Δy ≈ vx ω/2 ≈ 5e-10·vx: the
-    # branches must agree to that order.
-    below = body_displacement([0.999 * SMALL_ROTATION, 1.0, 0.5])
-    above = body_displacement([1.001 * SMALL_ROTATION, 1.0, 0.5])
-    np.testing.assert_allclose(below[1:], above[1:], atol=1e-9)
+    # Either side of the threshold (a few ulp apart) the two branches differ by O(ω²·v) ≈ 1e-18:
+    # nothing but rounding. Δy ≈ vx·ω/2 = 5e-10 is kept on both sides.
+    eps = np.finfo(float).eps
+    below = body_displacement([SMALL_ROTATION * (1 - 4 * eps), 1.0, 0.5])
+    above = body_displacement([SMALL_ROTATION * (1 + 4 * eps), 1.0, 0.5])
+    np.testing.assert_allclose(below, above, rtol=0, atol=1e-15)
+    assert above[2] - 0.5 == pytest.approx(0.5e-9, rel=1e-6)
 
 
 def test_odometry_step_rotates_the_body_displacement_into_the_floor_frame() -> None:

@@ -31,6 +31,7 @@ PYTHON_KEYS = {
     "yaml": "python3-yaml",
     "matplotlib": "python3-matplotlib",
     "tqdm": "python3-tqdm",
+    "scipy": "python3-scipy",
 }
 #: ROS packages we may use; their Python module has the package's name, which is also its rosdep key.
 ROS_KEYS = {
@@ -42,7 +43,7 @@ TEST_KEYS = {"python3-pytest", "python3-hypothesis"}
 ALLOWED = set(PYTHON_KEYS.values()) | ROS_KEYS | TEST_KEYS | OURS
 #: Imported, but with no rosdep key: pip-installed (pinned in requirements.txt, installed by the
 #: Dockerfile) and named in a comment of the package.xml.
-PIP_ONLY = {"rosbags", "mcap"}
+PIP_ONLY = {"rosbags", "mcap", "numba"}
 
 
 def sources(pkg_dir: Path) -> list[Path]:

@@ -29,7 +29,7 @@ from youbot_core.sim_config import SimConfig, shipped_config  # noqa: E402
 from youbot_core.control import feedback_control  # noqa: E402
 from youbot_core.mecanum import body_twist, h0_matrix, wheel_speeds  # noqa: E402
 from youbot_core.model import ARM_JOINT_NAMES, GRIPPER_JOINT_NAME, N_ARM, WHEEL_RADIUS_R  # noqa: E402
-from youbot_core.robot_plant import initial_plant_state, plant_step  # noqa: E402
+from youbot_core.next_state import next_state  # noqa: E402
 from youbot_core.se3 import row_to_se3  # noqa: E402
 from youbot_core.simulate import simulate  # noqa: E402
 from youbot_core.trajectory import plan_trajectory  # noqa: E402
@@ -367,20 +367,20 @@ def test_plant_does_not_advance_without_the_command_stamped_t_k(probe, ros_conte
     assert len(rig.js) == 1 and rig.node.tick == 0
 
 
-def test_plant_step_on_the_command_stamped_t_k_equals_plant_step(probe, ros_context, executor) -> None:
+def test_plant_step_on_the_command_stamped_t_k_equals_next_state(probe, ros_context, executor) -> None:
     rig = PlantRig(probe, ros_context, executor)
     controls = first_controls()
     rig.command(0, controls[:N_ARM], planar_twist_msg(body_twist(controls[N_ARM:])), gripper=PLAN.rows[1, 12])
     probe.wait_for(topics.JOINT_STATES, 2)
     probe.wait_for(topics.GROUND_TRUTH, 2)
-    world0 = initial_plant_state(SIM.task.initial_robot_config(), 0.0, SIM.task.tsc_initial())
-    world1 = plant_step(world0, controls, PLAN.rows[1, 12], DT, SIM.plant, SIM.task.tce_grasp())
+    # The reference NextState (the plant runs the compiled kernel, held to it in tests/core).
+    config1 = next_state(SIM.task.initial_robot_config(), controls, DT, SIM.plant.max_speed)
     js1 = rig.js[1]
     assert time_to_ns(js1.header.stamp) == tick_to_ns(1, 1)
     assert time_to_ns(rig.clock[1].clock) == tick_to_ns(1, 1)
-    np.testing.assert_allclose(positions(js1)[:-1], world1.config[3:], rtol=0, atol=1e-12)
-    assert positions(js1)[-1] == world1.gripper
-    np.testing.assert_allclose(parse_odometry(rig.truth[1]), world1.config[:3], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(positions(js1)[:-1], config1[3:], rtol=0, atol=1e-12)
+    assert positions(js1)[-1] == PLAN.rows[1, 12]
+    np.testing.assert_allclose(parse_odometry(rig.truth[1]), config1[:3], rtol=0, atol=1e-12)
     # The Twist round trip: the wheel speeds the plant applied (H(0)·F·u) are u itself.
     clipped = np.clip(controls, -SIM.plant.max_speed, SIM.plant.max_speed)
     np.testing.assert_allclose(velocities(js1)[:-1], clipped, rtol=0, atol=1e-12)

@@ -16,7 +16,7 @@ setup(
     zip_safe=False,
     maintainer="youBot product team",
     maintainer_email="dev@example.com",
-    description="Controller node: feedforward + PI task-space control through youbot_core.feedback_control.",
+    description="Controller node: feedforward + PI task-space control through youbot_core.servo (the compiled control step).",
     license="Apache-2.0",
     entry_points={
         "console_scripts": [

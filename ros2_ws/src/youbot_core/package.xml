@@ -8,6 +8,10 @@
   <license>Apache-2.0</license>
 
   <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
+  <!-- No rosdep key at the version the kernel needs: numba (the compiled servo kernel,
+       youbot_core/kernel.py) is installed with pip at the version pinned in requirements.txt
+       (the docker image does this). Without it youbot_core falls back to its numpy reference. -->
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-tqdm</exec_depend>

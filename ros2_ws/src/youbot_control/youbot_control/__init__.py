@@ -1,1 +1,1 @@
-"""Controller node: feedforward + PI task-space control through youbot_core.feedback_control."""
+"""Controller node: feedforward + PI task-space control through youbot_core.servo (the compiled control step)."""

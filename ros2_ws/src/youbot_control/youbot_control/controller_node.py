@@ -1,4 +1,8 @@
-"""controller_node: feedforward + PI task-space control, through youbot_core.feedback_control.
+"""controller_node: feedforward + PI task-space control, the control half of youbot_core.servo.
+
+Each step is ``youbot_core.servo.control_step`` with the law ``ControlLaw.from_config(control,
+plant)``: the compiled kernel (or its numpy reference), the same step ``youbot-sim`` and the batch
+sweep run.
 
 Inputs (all stamped t_k): ``joint_states`` (arm angles), ``odom`` (chassis pose) and
 ``reference/current`` (X_d, X_d,next and the gripper). When all three carry the same
@@ -28,15 +32,14 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory
 
-from youbot_core.control import ControlConfig, feedback_step, to_column_order
+from youbot_core import servo
+from youbot_core.control import ControlConfig, ControlLaw
 from youbot_core.robot_plant import PlantConfig
 from youbot_core.errors import InputError
 from youbot_core.mecanum import body_twist
 from youbot_core.model import ARM_JOINT_NAMES, GRIPPER_JOINT_NAME, N_ARM, reach_error
 from youbot_core.declared_params import param
 from youbot_core.se3 import as_se3, row_to_se3
-from youbot_core.trajectory import servo_period
-from youbot_core.validate import gain_matrix
 from youbot_ros import qos, topics
 from youbot_ros.convert import (
     command_joint_state,
@@ -68,16 +71,16 @@ TUNABLE = {"control.kp", "control.ki"}
 
 
 class ControllerNode(Node):
-    """Message -> arrays -> feedback_control -> arrays -> messages."""
+    """Message -> arrays -> servo.control_step -> arrays -> messages."""
 
     def __init__(self, **node_kwargs) -> None:
         super().__init__("controller_node", **node_kwargs)
         cfg = declare_groups(self, GROUPS)
+        self.plant_cfg: PlantConfig = cfg["plant"]
         self._apply("control", cfg["control"])
         self.watchdog_ticks = cfg["controller"].watchdog_ticks
-        # The posture motion leaves room under the plant's speed limits (the plant clips).
-        self.speed_limits = to_column_order(cfg["plant"].max_speed)
-        self.dt = servo_period(self.control.k)
+        self.dt = self.law.dt
+        servo.backend()  # load the compiled kernel now, not on the first tick
         self.integral = np.zeros(6)
         self.state: tuple[int, np.ndarray] | None = None  # (stamp ns, θ1..θ5)
         self.odom: tuple[int, np.ndarray] | None = None  # (stamp ns, φ, x, y)
@@ -97,8 +100,7 @@ class ControllerNode(Node):
     def _apply(self, group: str, cfg: object) -> None:
         if group == "control":  # gains take effect from the next tick
             self.control = cfg
-            self.kp, self.ki = gain_matrix(cfg.kp, "control.kp"), gain_matrix(cfg.ki, "control.ki")
-            self.limits = cfg.joint_limits if cfg.joint_limit_avoidance else None
+            self.law = ControlLaw.from_config(cfg, self.plant_cfg)
 
     # --- inputs: validate, store, try a step ---------------------------------------------
     def on_joint_states(self, msg: JointState) -> None:
@@ -152,10 +154,8 @@ class ControllerNode(Node):
     def _control(self, stamp_ns: int) -> None:
         _, rows, (xd, xd_next) = self.ref
         config = np.concatenate([self.odom[1], self.state[1]])
-        # Every input was validated on arrival, so the step skips feedback_control's checks.
-        fb = feedback_step(config, xd, xd_next, self.kp, self.ki, self.dt, self.integral, self.limits,
-                           self.control.pinv_tol, wheel_weight=self.control.wheel_weight,
-                           posture_gain=self.control.posture_gain, speed_limits=self.speed_limits)
+        # Every input was validated on arrival, and the law when it was built.
+        fb = servo.control_step(self.law, config, xd, xd_next, self.integral)
         self.integral = fb.integral
         self.done_ns = stamp_ns
         stamp = ns_to_time(stamp_ns)

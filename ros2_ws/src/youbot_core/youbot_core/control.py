@@ -1,22 +1,34 @@
-"""FeedbackControl: feedforward + PI task-space control of the mobile manipulator.
+"""FeedbackControl: feedforward + PI task-space control of the mobile manipulator (the readable reference).
 
     V = [Ad_{X⁻¹X_d}] V_d + K_p X_err + K_i ∫X_err dt
-    (u, θ̇) = J_e⁺ V,   J_e = [J_base  J_arm],   J_base = [Ad_{T_0e⁻¹ T_b0⁻¹}] F6
+    (u, θ̇) = S·pinv(J_e S)·V + (null-space posture motion),   J_e = [J_base  J_arm]
 
-with [V_d] = log(X_d⁻¹ X_d,next)/Δt and [X_err] = log(X⁻¹ X_d). Joint-limit avoidance
-(as in the design thesis): when the step would carry an arm joint past a limit, that
-joint's column of J_e is zeroed and the step is recomputed, so the joint stays put
-and the rest of the robot takes over its share of the twist.
+with [V_d] = log(X_d⁻¹ X_d,next)/Δt, [X_err] = log(X⁻¹ X_d), J_base = [Ad_{T_0e⁻¹ T_b0⁻¹}] F6 and
+S = diag(w, w, w, w, 1, …, 1). Joint-limit avoidance (as in the design thesis): when the step would
+carry an arm joint further outside its range, that joint's column of J_e is zeroed and the step is
+recomputed, so the joint stays put and the rest of the robot takes over its share of the twist.
+
+This module is the specification: plain numpy, one formula per function. Every entry point of
+the product (``youbot-sim``, the batch sweep, the controller and plant nodes) steps through
+:mod:`youbot_core.servo`, which runs the compiled kernel (:mod:`youbot_core.kernel`) and falls
+back to :func:`feedback_step` here; the tests hold the kernel to this code.
+
+**Two sets of defaults, each defined once.** :func:`feedback_control`'s keyword defaults are the
+capstone's textbook law (``TEXTBOOK_*``: plain pinv with rcond 1e-3, no weighting, no posture task),
+so the published capstone test values hold; :class:`ControlConfig`'s defaults, which the params
+files, ``youbot-sim`` and the nodes use, are the product's (``PRODUCT_*``: 5e-3, 30, 3; the README
+section "The controller" says why).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from functools import lru_cache
+from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from youbot_core.declared_params import param
 from youbot_core.errors import InputError
 from youbot_core.mecanum import f6_matrix
 from youbot_core.model import (
@@ -28,33 +40,43 @@ from youbot_core.model import (
     arm_fk_and_jacobian,
     chassis_pose,
 )
-from youbot_core.declared_params import param
-from youbot_core.fast import pinv_solve
 from youbot_core.se3 import SE3, adjoint, as_se3, log6, trans_inv
+from youbot_core.trajectory import servo_period
 from youbot_core.validate import finite_vector, gain_matrix, positive
 
+if TYPE_CHECKING:  # only for the annotation: robot_plant does not import this module either
+    from youbot_core.robot_plant import PlantConfig
+
+#: The capstone's textbook law: pinv(J_e)·V with rcond 1e-3, no wheel weighting, no posture task.
+TEXTBOOK_PINV_TOL = 1e-3
+TEXTBOOK_WHEEL_WEIGHT = 1.0
+TEXTBOOK_POSTURE_GAIN = 0.0
+#: The product's law (ControlConfig's defaults). pinv_tol 5e-3, not 1e-3: with the wheel columns
+#: weighted, a held elbow near its stretched limit leaves a singular value of ~0.003·σ_max, which
+#: 1e-3 keeps and turns into ±10 rad/s chatter; 5e-3 drops it (bench B7 compares the two laws).
+PRODUCT_PINV_TOL = 5e-3
+PRODUCT_WHEEL_WEIGHT = 30.0
+PRODUCT_POSTURE_GAIN = 3.0
 
 #: T_b0⁻¹, constant.
-_T_0B = trans_inv(T_B0)
-#: F6 per chassis geometry (a frozen, hashable dataclass); callers never write to it.
-_f6 = lru_cache(maxsize=8)(f6_matrix)
+T_0B = trans_inv(T_B0)
 
 
 @dataclass(frozen=True)
 class ControlConfig:
-    """Gains, servo rate and limits of the task-space controller."""
+    """Gains, servo rate and limits of the task-space controller (the product's defaults)."""
 
     kp: float = param(2.0, "proportional gain on X_err, 1/s", ge=0.0)
     ki: float = param(0.0, "integral gain on ∫X_err, 1/s²", ge=0.0)
     k: int = param(1, "servo ticks (and reference rows) per 0.01 s: the loop runs at 100·k Hz", ge=1, le=100)
-    # 5e-3, not the capstone's 1e-3: with the wheel columns weighted, a held elbow near its
-    # stretched limit leaves a singular value of ~0.003·σ_max, which 1e-3 keeps and turns into
-    # ±10 rad/s chatter; 5e-3 drops it (newtask and 36 of 36 random tasks succeed, against 34).
-    pinv_tol: float = param(5e-3, "singular values of J_e below this times the largest are dropped", gt=0.0, lt=1.0)
+    pinv_tol: float = param(PRODUCT_PINV_TOL, "singular values of J_e below this times the largest are dropped",
+                            gt=0.0, lt=1.0)
     wheel_weight: float = param(
-        30.0, "weighted pseudoinverse: wheel columns of J_e scaled by this (1 = the capstone's plain pinv)", gt=0.0)
+        PRODUCT_WHEEL_WEIGHT,
+        "weighted pseudoinverse: wheel columns of J_e scaled by this (1 = the capstone's plain pinv)", gt=0.0)
     posture_gain: float = param(
-        3.0, "null-space pull of the arm joints toward the middle of their limits, 1/s (0 = off)", ge=0.0)
+        PRODUCT_POSTURE_GAIN, "null-space pull of the arm joints toward the middle of their limits, 1/s (0 = off)",
+        ge=0.0)
     joint_limit_avoidance: bool = param(True, "zero a joint's J_e column when its next step would pass a limit")
     joint_lower: tuple = param(DEFAULT_JOINT_LIMITS[:, 0].tolist(), "arm joint lower limits θ1..θ5, rad", length=N_ARM)
     joint_upper: tuple = param(DEFAULT_JOINT_LIMITS[:, 1].tolist(), "arm joint upper limits θ1..θ5, rad", length=N_ARM)
@@ -72,6 +94,76 @@ class ControlConfig:
         return np.column_stack([self.joint_lower, self.joint_upper])
 
 
+@dataclass(frozen=True, eq=False)
+class ControlLaw:
+    """Everything one control step needs besides the state, built once and never changed.
+
+    ``kp``, ``ki``: 6×6 gains (1/s, 1/s²). ``dt``: servo period (s). ``joint_limits``: (5, 2)
+    lower/upper (rad) to avoid, or None. ``pinv_tol``: singular values of J_e S below this times
+    the largest are dropped. ``wheel_weight``: w of S. ``posture_gain``: k of the null-space task
+    θ̇_0 = k (θ_mid − θ) (needs ``joint_limits``). ``speed_limits``: (9,) rad/s in J_e's column
+    order (u1..u4, θ̇1..θ̇5), which the posture motion never pushes a speed past; None = no
+    scaling. ``geom``: the chassis.
+
+    Build it with :meth:`from_config` (the product) or :meth:`textbook`; a new setting of the law
+    is one more field here and one more slot in :func:`youbot_core.kernel.pack_law`.
+    """
+
+    kp: NDArray[np.float64]
+    ki: NDArray[np.float64]
+    dt: float
+    joint_limits: NDArray[np.float64] | None = None
+    pinv_tol: float = TEXTBOOK_PINV_TOL
+    wheel_weight: float = TEXTBOOK_WHEEL_WEIGHT
+    posture_gain: float = TEXTBOOK_POSTURE_GAIN
+    speed_limits: NDArray[np.float64] | None = None
+    geom: ChassisGeometry = field(default_factory=ChassisGeometry)
+
+    def __post_init__(self) -> None:
+        # Validated once here, so the servo loop's steps skip the checks.
+        object.__setattr__(self, "kp", gain_matrix(self.kp, "kp"))
+        object.__setattr__(self, "ki", gain_matrix(self.ki, "ki"))
+        object.__setattr__(self, "dt", positive(self.dt, "dt"))
+        object.__setattr__(self, "joint_limits", _limits_array(self.joint_limits))
+        object.__setattr__(self, "pinv_tol", positive(self.pinv_tol, "pinv_tol"))
+        object.__setattr__(self, "wheel_weight", positive(self.wheel_weight, "wheel_weight"))
+        gain = self.posture_gain
+        if not (isinstance(gain, (int, float)) and np.isfinite(gain) and gain >= 0.0):
+            raise InputError(f"posture_gain must be a finite number >= 0, got {gain!r}")
+        object.__setattr__(self, "posture_gain", float(gain))
+        if self.speed_limits is not None:
+            limits = finite_vector(self.speed_limits, N_WHEELS + N_ARM, "speed_limits")
+            if np.any(limits <= 0.0):
+                raise InputError(f"speed_limits must be > 0 rad/s, got {limits.tolist()}")
+            object.__setattr__(self, "speed_limits", limits)
+
+    @classmethod
+    def from_config(cls, control: ControlConfig, plant: "PlantConfig") -> "ControlLaw":
+        """The product's law: gains, limits and settings from ``control.*``, speed limits from ``plant.*``.
+
+        The one way every entry point (``youbot-sim``, the batch, the controller node) builds it.
+        """
+        return cls(
+            kp=control.kp, ki=control.ki, dt=servo_period(control.k),
+            joint_limits=control.joint_limits if control.joint_limit_avoidance else None,
+            pinv_tol=control.pinv_tol, wheel_weight=control.wheel_weight, posture_gain=control.posture_gain,
+            speed_limits=to_column_order(plant.max_speed),
+        )
+
+    def with_gains(self, kp: ArrayLike, ki: ArrayLike) -> "ControlLaw":
+        """The same law with other gains (a member of a gain sweep)."""
+        return replace(self, kp=kp, ki=ki)
+
+    @property
+    def column_scale(self) -> NDArray[np.float64]:
+        """S as a vector, J_e's column order."""
+        return column_scale(self.wheel_weight)
+
+    def integrate(self, integral: NDArray[np.float64], xerr: NDArray[np.float64]) -> NDArray[np.float64]:
+        """∫X_err dt after this step: the one place the integral is updated (anti-windup would go here)."""
+        return integral + xerr * self.dt
+
+
 @dataclass(frozen=True)
 class FeedbackResult:
     """One FeedbackControl step.
@@ -79,7 +171,10 @@ class FeedbackResult:
     ``controls`` (9): θ̇1..θ̇5, u1..u4 (rad/s), NextState's order. ``xerr``, ``vd``, ``v``
     (6): twists (ω, v) in {e}. ``je`` (6×9): columns u1..u4 then θ1..θ5, as in the
     capstone (zeroed columns included). ``integral`` (6): ∫X_err dt after this step.
-    ``limited_joints``: indices of arm joints held at their limits this step.
+    ``limited_joints``: indices of arm joints held at their limits this step. ``dropped``: singular
+    values of J_e S the last solve dropped (below ``pinv_tol`` times the largest). ``posture_scale``:
+    the factor α ∈ [0, 1] the null-space motion was scaled by to respect the speed limits (1 when
+    it fits, or when there is none).
     """
 
     controls: NDArray[np.float64]
@@ -89,6 +184,8 @@ class FeedbackResult:
     je: NDArray[np.float64]
     integral: NDArray[np.float64]
     limited_joints: tuple[int, ...] = ()
+    dropped: int = 0
+    posture_scale: float = 1.0
 
 
 def _limits_array(joint_limits: ArrayLike | None) -> NDArray[np.float64] | None:
@@ -110,30 +207,28 @@ def feedback_control(
     integral: ArrayLike | None = None,
     *,
     joint_limits: ArrayLike | None = None,
-    pinv_tol: float = 1e-3,
-    wheel_weight: float = 1.0,
-    posture_gain: float = 0.0,
+    pinv_tol: float = TEXTBOOK_PINV_TOL,
+    wheel_weight: float = TEXTBOOK_WHEEL_WEIGHT,
+    posture_gain: float = TEXTBOOK_POSTURE_GAIN,
     max_speed: ArrayLike | None = None,
     geom: ChassisGeometry = ChassisGeometry(),
 ) -> FeedbackResult:
-    """The capstone's FeedbackControl. ``config`` starts (φ, x, y, θ1..θ5); extra entries are ignored.
+    """The capstone's FeedbackControl, validated. ``config`` starts (φ, x, y, θ1..θ5); extra entries are ignored.
 
     ``kp``/``ki``: scalar or 6×6. ``dt``: servo period (s). ``integral``: ∫X_err so far
     (zeros if None). ``joint_limits``: (5, 2) lower/upper (rad) to avoid, or None.
     ``wheel_weight`` w: (u, θ̇) = S·pinv(J_e S)·V with S = diag(w, w, w, w, 1, …, 1), a weighted
-    pseudoinverse that makes wheel motion 1/w² as costly. w = 1 (the default here) is the
-    capstone's plain pinv(J_e)·V; the product runs with ControlConfig.wheel_weight = 30, which
-    lets the base carry the arm to the work instead of stretching or folding the arm into its
-    limits (on random tasks: 9 of 18 succeed at w = 1, 18 of 18 at w = 30).
-    ``posture_gain`` k (needs ``joint_limits``): a secondary task in the null space of J_e,
+    pseudoinverse that makes wheel motion 1/w² as costly; w = 1 is the capstone's plain pinv(J_e)·V.
+    ``posture_gain`` k (needs ``joint_limits``): a secondary task in the null space of J_e S,
     θ̇_0 = k (θ_mid − θ) toward the middle of each joint's range, so the redundant degrees of
-    freedom unfold the arm instead of letting it drift into a folded or stretched trap; it
-    does not change the end-effector twist. 0 (the default here) is the capstone's law; the
-    product runs with ControlConfig.posture_gain = 3 (36 of 36 random tasks with random
-    starts succeed, against 28 of 36 without; the price: a reference much faster than the
-    default, 1 m/s, leaves too little time to converge before the grasp). ``max_speed`` (NextState's 9 limits, rad/s):
-    the posture motion is scaled down so it never pushes a speed past its limit, where
-    clipping would break the null-space property.
+    freedom unfold the arm instead of letting it drift into a folded or stretched trap.
+    ``max_speed`` (NextState's 9 limits, rad/s): the posture motion is scaled down so it never
+    pushes a speed past its limit. The keyword defaults are the textbook law (see the module
+    docstring); the product's settings and why: the README, section "The controller".
+
+    The null-space motion adds no end-effector twist as long as J_e S keeps full row rank (no
+    singular value dropped) and the plant clips no speed: a dropped direction is not tracked, and a
+    clipped speed changes the twist.
 
     The capstone's published test (Kp = Ki = 0):
 
@@ -146,18 +241,12 @@ def feedback_control(
     q = finite_vector(config, 3 + N_ARM, "config", at_least=True)
     Xd = as_se3(xd, "xd")
     Xd_next = as_se3(xd_next, "xd_next")
-    Kp = gain_matrix(kp, "kp")
-    Ki = gain_matrix(ki, "ki")
-    dt = positive(dt, "dt")
     acc = np.zeros(6) if integral is None else finite_vector(integral, 6, "integral")
-    limits = _limits_array(joint_limits)
-    tol = positive(pinv_tol, "pinv_tol")
-    weight = positive(wheel_weight, "wheel_weight")
-    if not (posture_gain >= 0.0 and np.isfinite(posture_gain)):
-        raise InputError(f"posture_gain must be a finite number >= 0, got {posture_gain!r}")
     speed_limits = None if max_speed is None else to_column_order(np.broadcast_to(
         np.asarray(max_speed, dtype=float), (N_ARM + N_WHEELS,)))
-    return feedback_step(q, Xd, Xd_next, Kp, Ki, dt, acc, limits, tol, geom, weight, float(posture_gain), speed_limits)
+    law = ControlLaw(kp=kp, ki=ki, dt=dt, joint_limits=joint_limits, pinv_tol=pinv_tol, wheel_weight=wheel_weight,
+                     posture_gain=posture_gain, speed_limits=speed_limits, geom=geom)
+    return feedback_step(law, q, Xd, Xd_next, acc)
 
 
 def column_scale(wheel_weight: float) -> NDArray[np.float64]:
@@ -169,41 +258,75 @@ def column_scale(wheel_weight: float) -> NDArray[np.float64]:
 
 def posture_rates(thetas: NDArray[np.float64], limits: NDArray[np.float64] | None,
                   gain: float) -> NDArray[np.float64]:
-    """The preferred speeds (…, 9) for the null space: 0 for the wheels, k (θ_mid − θ) for the arm.
+    """The preferred speeds (9) for the null space: 0 for the wheels, k (θ_mid − θ) for the arm.
 
     >>> posture_rates(np.array([0.0, 0.0, -0.2, -0.2, 0.0]), DEFAULT_JOINT_LIMITS, 1.0)[4:].round(3)
     array([ 0.  , -0.2 , -1.2 , -0.79,  0.  ])
     """
-    out = np.zeros(thetas.shape[:-1] + (N_WHEELS + N_ARM,))
+    out = np.zeros(N_WHEELS + N_ARM)
     if limits is not None and gain > 0.0:
-        out[..., N_WHEELS:] = gain * (limits.mean(axis=-1) - thetas)
+        out[N_WHEELS:] = gain * (0.5 * (limits[:, 0] + limits[:, 1]) - thetas)
     return out
 
 
-def redundancy_solve(je: NDArray[np.float64], v: NDArray[np.float64], scale: NDArray[np.float64],
-                     preferred: NDArray[np.float64], tol: float, solve,
-                     limits: NDArray[np.float64] | None = None) -> NDArray[np.float64]:
-    """(u, θ̇) in J_e's column order: S·pinv(J S)·V, plus as much of the preferred speeds θ̇_0
-    projected on the null space (in the weighted metric S) as ``limits`` leave room for. Works on stacks.
+def pseudoinverse(js: NDArray[np.float64], tol: float) -> tuple[NDArray[np.float64], int]:
+    """(pinv(J), how many singular values were dropped): σ ≤ tol·σ_max counts as zero.
 
-    The null-space part S (z0 − pinv(J S) J S z0), z0 = S⁻¹ θ̇_0, adds no end-effector twist, so
-    it may be scaled by any α ∈ [0, 1]: α is the largest that keeps every speed within ``limits``
-    (J_e column order, rad/s) where the plain solution is within them; None means α = 1. With
+    Exactly ``np.linalg.pinv(js, rcond=tol)``'s arithmetic (J = U Σ Vᵀ, pinv = V Σ⁺ Uᵀ), with
+    the count of dropped singular values, which numpy does not report.
+
+    >>> P, dropped = pseudoinverse(np.array([[1.0, 0.0, 0.0], [0.0, 1e-4, 0.0]]), 1e-3)
+    >>> P.round(3).tolist(), dropped
+    ([[1.0, 0.0], [0.0, 0.0], [0.0, 0.0]], 1)
+    """
+    u, s, vt = np.linalg.svd(js, full_matrices=False)
+    keep = s > tol * s[0]
+    s_inv = np.divide(1.0, s, out=np.zeros_like(s), where=keep)
+    return vt.T @ (s_inv[:, None] * u.T), int(len(s) - np.count_nonzero(keep))
+
+
+def posture_scale(speeds: NDArray[np.float64], delta: NDArray[np.float64],
+                  limits: NDArray[np.float64] | None) -> float:
+    """The largest α ∈ [0, 1] that keeps |speeds + α·delta| ≤ limits for every speed within its limit.
+
+    A speed inside its limit that the full motion would carry past it binds at the α where it
+    reaches the limit. A speed the plain solution already has past its limit does not bind: the
+    plant clips it whatever α is, and letting it bind would make α hang on the sign of a
+    rounding-level delta (a joint with no null-space motion has |delta| ≈ 1e-15).
+
+    >>> posture_scale(np.array([3.0, 0.0]), np.array([2.0, 1.0]), np.array([4.0, 4.0]))
+    0.5
+    >>> posture_scale(np.array([5.0, 0.0]), np.array([1e-15, 1.0]), np.array([4.0, 4.0]))  # 5 > 4 already
+    1.0
+    """
+    if limits is None:
+        return 1.0
+    alpha = 1.0
+    for s, d, lim in zip(speeds, delta, limits):
+        if abs(s) <= lim < abs(s + d):
+            alpha = min(alpha, ((lim if d > 0.0 else -lim) - s) / d)
+    return alpha
+
+
+def redundancy_solve(je: NDArray[np.float64], v: NDArray[np.float64], law: ControlLaw,
+                     preferred: NDArray[np.float64]) -> tuple[NDArray[np.float64], int, float]:
+    """(speeds in J_e's column order, singular values dropped, posture scale α).
+
+    speeds = S·pinv(J S)·V plus α times the preferred speeds θ̇_0 projected on the null space in the
+    weighted metric, S (z0 − pinv(J S) J S z0) with z0 = S⁻¹ θ̇_0: it adds no end-effector twist while
+    J S keeps full row rank, so it may be scaled by any α ∈ [0, 1] (:func:`posture_scale`). With
     θ̇_0 = 0 and S = I this is the capstone's pinv(J_e)·V.
     """
+    scale = law.column_scale
     js = je * scale
-    speeds = scale * solve(js, v, tol)
+    pinv, dropped = pseudoinverse(js, law.pinv_tol)
+    speeds = scale * (pinv @ v)
     if not np.any(preferred):
-        return speeds
+        return speeds, dropped, 1.0
     z0 = preferred / scale
-    delta = scale * (z0 - solve(js, (js @ z0[..., None])[..., 0], tol))
-    if limits is None:
-        return speeds + delta
-    with np.errstate(divide="ignore", invalid="ignore"):
-        room = np.where(delta > 0, limits - speeds, -limits - speeds) / delta
-    binding = (np.abs(speeds + delta) > limits) & (delta != 0)
-    alpha = np.clip(np.min(np.where(binding, room, 1.0), axis=-1), 0.0, 1.0)
-    return speeds + alpha[..., None] * delta
+    delta = scale * (z0 - pinv @ (js @ z0))
+    alpha = posture_scale(speeds, delta, law.speed_limits)
+    return speeds + alpha * delta, dropped, alpha
 
 
 def to_column_order(max_speed: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -223,55 +346,49 @@ def range_excess(thetas: NDArray[np.float64], limits: NDArray[np.float64]) -> ND
     return np.maximum(np.maximum(limits[..., 0] - thetas, thetas - limits[..., 1]), 0.0)
 
 
-def feedback_step(
-    q: NDArray[np.float64],
-    Xd: SE3,
-    Xd_next: SE3,
-    Kp: NDArray[np.float64],
-    Ki: NDArray[np.float64],
-    dt: float,
-    integral: NDArray[np.float64],
-    limits: NDArray[np.float64] | None,
-    pinv_tol: float,
-    geom: ChassisGeometry = ChassisGeometry(),
-    wheel_weight: float = 1.0,
-    posture_gain: float = 0.0,
-    speed_limits: NDArray[np.float64] | None = None,
-) -> FeedbackResult:
-    """:func:`feedback_control` on inputs already validated (6×6 gains, (5, 2) limits or None).
-
-    The servo loop's inner step: callers that build their inputs from a validated plan skip
-    the checks, which cost about as much as the step itself.
-    """
+def end_effector_twists(q: NDArray[np.float64], Xd: SE3, Xd_next: SE3, dt: float):
+    """(X_err, V_d, X⁻¹X_d, T_0e, J_arm) at configuration q for the reference pair (X_d, X_d,next)."""
     thetas = q[3 : 3 + N_ARM]
     T0e, j_arm = arm_fk_and_jacobian(thetas)
     X = chassis_pose(q[0], q[1], q[2]) @ T_B0 @ T0e
     X_inv_Xd = trans_inv(X) @ Xd
-    xerr = log6(X_inv_Xd)
-    vd = log6(trans_inv(Xd) @ Xd_next) / dt
-    acc = integral + xerr * dt
-    v = adjoint(X_inv_Xd) @ vd + Kp @ xerr + Ki @ acc
+    return log6(X_inv_Xd), log6(trans_inv(Xd) @ Xd_next) / dt, X_inv_Xd, T0e, j_arm
+
+
+def feedback_step(law: ControlLaw, q: NDArray[np.float64], Xd: SE3, Xd_next: SE3,
+                  integral: NDArray[np.float64]) -> FeedbackResult:
+    """One control step of ``law`` on inputs already validated: the reference the kernel is tested against.
+
+    ``q`` starts (φ, x, y, θ1..θ5); ``integral`` is ∫X_err dt before this step.
+    """
+    thetas = q[3 : 3 + N_ARM]
+    xerr, vd, X_inv_Xd, T0e, j_arm = end_effector_twists(q, Xd, Xd_next, law.dt)
+    acc = law.integrate(integral, xerr)
+    v = adjoint(X_inv_Xd) @ vd + law.kp @ xerr + law.ki @ acc
 
     je = np.empty((6, N_WHEELS + N_ARM))
-    je[:, :N_WHEELS] = adjoint(trans_inv(T0e) @ _T_0B) @ _f6(geom)
+    je[:, :N_WHEELS] = adjoint(trans_inv(T0e) @ T_0B) @ f6_matrix(law.geom)
     je[:, N_WHEELS:] = j_arm
-    scale = column_scale(wheel_weight)
-    preferred = posture_rates(thetas, limits, posture_gain)
-    speeds = redundancy_solve(je, v, scale, preferred, pinv_tol, pinv_solve, speed_limits)
+    preferred = posture_rates(thetas, law.joint_limits, law.posture_gain)
+    speeds, dropped, alpha = redundancy_solve(je, v, law, preferred)
 
     held: list[int] = []
+    limits = law.joint_limits
     if limits is not None:
         # A zeroed column can only free others, but a changed solution may push another
         # joint out: repeat until the step respects every limit (at most N_ARM rounds).
         excess_now = range_excess(thetas, limits)
         for _ in range(N_ARM):
-            leaving = range_excess(thetas + speeds[N_WHEELS:] * dt, limits) > excess_now
+            leaving = range_excess(thetas + speeds[N_WHEELS:] * law.dt, limits) > excess_now
             out = [j for j in np.flatnonzero(leaving).tolist() if j not in held]
             if not out:
                 break
             held.extend(out)
-            je[:, [N_WHEELS + j for j in out]] = 0.0
-            preferred[[N_WHEELS + j for j in out]] = 0.0  # a held joint stays put
-            speeds = redundancy_solve(je, v, scale, preferred, pinv_tol, pinv_solve, speed_limits)
+            columns = [N_WHEELS + j for j in out]
+            je[:, columns] = 0.0
+            preferred[columns] = 0.0  # a held joint stays put
+            speeds, dropped, alpha = redundancy_solve(je, v, law, preferred)
+        # A zero column gets a zero speed from pinv up to rounding; make "stays put" exact.
+        speeds[[N_WHEELS + j for j in held]] = 0.0
     controls = np.concatenate([speeds[N_WHEELS:], speeds[:N_WHEELS]])
-    return FeedbackResult(controls, xerr, vd, v, je, acc, tuple(sorted(held)))
+    return FeedbackResult(controls, xerr, vd, v, je, acc, tuple(sorted(held)), dropped, alpha)

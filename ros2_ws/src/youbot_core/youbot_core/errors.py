@@ -15,3 +15,7 @@ class InputError(YoubotError):
 
 class UnreachableError(YoubotError):
     """A task asks for a pose the robot cannot reach (for example a cube in mid-air)."""
+
+
+class KernelError(YoubotError):
+    """YOUBOT_KERNEL=compiled was asked for, and the compiled kernel cannot load."""

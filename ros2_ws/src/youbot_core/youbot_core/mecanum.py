@@ -19,8 +19,8 @@ from numpy.typing import NDArray
 
 from youbot_core.model import ChassisGeometry
 
-#: Below this |Δφ_b| (rad) per step, odometry uses the straight-line branch. The exact
-#: arc's error terms are O(Δφ·v) and vanish well below double precision here.
+#: Below this |Δφ_b| (rad) per step, odometry uses the first-order branch, where the exact arc
+#: divides by Δφ_b ≈ 0. The terms it leaves out are O(Δφ_b²·v) ≤ 1e-18·v: below double precision.
 SMALL_ROTATION = 1e-9
 
 
@@ -58,7 +58,11 @@ def wheel_speeds(twist: NDArray[np.float64], geom: ChassisGeometry = ChassisGeom
 def body_displacement(dq_twist: NDArray[np.float64]) -> NDArray[np.float64]:
     """Δq_b = (Δφ_b, Δx_b, Δy_b) in {b} after following V_b·Δt = (ω, vx, vy) for unit time.
 
-    Exact arc (MR eq. 13.35) with an explicit ω ≈ 0 branch, where it is a straight line.
+    Exact arc (MR eq. 13.35), Δx_b = (vx sin ω − vy (1 − cos ω))/ω, Δy_b = (vy sin ω + vx (1 − cos ω))/ω,
+    with 1 − cos ω written 2 sin²(ω/2): the textbook form cancels to 0 for small ω (1 − cos 1e-9 is
+    0 in double precision) and loses the vx·ω/2 term. Below SMALL_ROTATION an explicit branch,
+    the first-order expansion (ω, vx − vy·ω/2, vy + vx·ω/2), avoids dividing by ω ≈ 0; at ω = 0
+    it is a straight line.
 
     >>> body_displacement(np.array([0.0, 0.1, 0.0]))
     array([0. , 0.1, 0. ])
@@ -67,9 +71,10 @@ def body_displacement(dq_twist: NDArray[np.float64]) -> NDArray[np.float64]:
     """
     w, vx, vy = (float(v) for v in dq_twist)
     if abs(w) < SMALL_ROTATION:
-        return np.array([0.0, vx, vy])
-    s, c = math.sin(w), math.cos(w)
-    return np.array([w, (vx * s + vy * (c - 1.0)) / w, (vy * s + vx * (1.0 - c)) / w])
+        return np.array([w, vx - 0.5 * vy * w, vy + 0.5 * vx * w])
+    s, h = math.sin(w), math.sin(0.5 * w)
+    versine = 2.0 * h * h  # 1 − cos ω
+    return np.array([w, (vx * s - vy * versine) / w, (vy * s + vx * versine) / w])
 
 
 def odometry_step(

@@ -1,7 +1,7 @@
 """Fault injection on the robot plant: wheel slip, joint-velocity noise, dropped state messages.
 
-Pure numpy, no ROS: the plant node applies these to the controls it receives before
-:func:`youbot_core.robot_plant.plant_step`, and to the states it publishes. Every fault is
+Pure numpy, no ROS: :class:`youbot_core.plant_session.PlantSession` applies these to the controls
+it receives before NextState, and to the states the plant node publishes. Every fault is
 off by default (all levels 0), and every random draw comes from one seeded generator,
 so a faulty lockstep run is as repeatable as a clean one.
 

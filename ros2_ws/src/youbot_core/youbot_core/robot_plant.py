@@ -1,20 +1,20 @@
-"""The kinematic plant: NextState for the robot, plus the gripper and the cube.
+"""The kinematic plant's settings and state: speed limits, grasp tolerances, the world at one tick.
 
-The batch simulator and the ROS plant node both advance the world through
-:func:`plant_step`, so the two cannot disagree.
+The world advances in :class:`youbot_core.plant_session.PlantSession` (the plant node, ``simulate``
+and ``simulate_batch`` alike): NextState through :func:`youbot_core.servo.next_state`, then the
+gripper and the cube (:func:`youbot_core.cube.cube_step`).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 
-from youbot_core.cube import CubeState, GraspTolerance, cube_step
-from youbot_core.model import N_ARM, N_WHEELS, end_effector_pose
-from youbot_core.next_state import next_state
+from youbot_core.cube import CubeState, GraspTolerance
 from youbot_core.declared_params import param
+from youbot_core.model import N_ARM, N_WHEELS
 from youbot_core.se3 import SE3
 
 
@@ -42,7 +42,10 @@ class PlantConfig:
 
 @dataclass(frozen=True)
 class PlantState:
-    """The world at one tick: robot configuration (12), gripper (0 open, 1 closed) and cube."""
+    """The world at one tick: robot configuration (12), gripper (0 open, 1 closed) and cube.
+
+    ``speed_saturated``: the step that led here clipped a speed.
+    """
 
     config: NDArray[np.float64]
     gripper: float
@@ -53,19 +56,3 @@ class PlantState:
 def initial_plant_state(config: NDArray[np.float64], gripper: float, tsc_initial: SE3) -> PlantState:
     """The world before the first tick."""
     return PlantState(np.asarray(config, dtype=float).copy(), float(gripper), CubeState(tsc_initial.copy()))
-
-
-def plant_step(
-    state: PlantState,
-    controls: NDArray[np.float64],
-    gripper_cmd: float,
-    dt: float,
-    cfg: PlantConfig,
-    tce_grasp: SE3,
-) -> PlantState:
-    """Advance the world by dt: NextState with speed limits, then the gripper and the cube."""
-    limits = cfg.max_speed
-    saturated = bool(np.any(np.abs(controls) > limits))
-    config = next_state(state.config, controls, dt, limits)
-    cube = cube_step(state.cube, end_effector_pose(config), state.gripper, gripper_cmd, tce_grasp, cfg.grasp_tolerance)
-    return replace(state, config=config, gripper=float(gripper_cmd), cube=cube, speed_saturated=saturated)

@@ -1,21 +1,31 @@
-"""The capstone's final program: reference, FF+PI control and the plant in closed loop, without ROS."""
+"""The capstone's final program: reference, FF+PI control and the plant in closed loop, without ROS.
+
+:func:`run_closed_loop` is the one closed loop: B members of one task (gains per member) run
+through :class:`youbot_core.servo.Run` (control, joint-limit holds and NextState, compiled), and
+each member's :class:`youbot_core.plant_session.PlantSession` takes the gripper events between the
+compiled stretches. :func:`simulate` is B = 1; :func:`youbot_core.batch.simulate_batch` any B.
+"""
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
-from typing import Callable
+from typing import Callable, Sequence
 
 import numpy as np
 from numpy.typing import NDArray
 
-from youbot_core.sim_config import SimConfig
-from youbot_core.control import feedback_control
+from youbot_core.control import ControlLaw
+from youbot_core.errors import InputError
 from youbot_core.metrics import SETTLE_THRESHOLD, settling_time
-from youbot_core.robot_plant import PlantState, initial_plant_state, plant_step
-from youbot_core.se3 import row_to_se3, yaw_of
+from youbot_core.plant_session import PlantSession, verdict
+from youbot_core.robot_plant import PlantState
+from youbot_core.servo import PlantStep, Run
+from youbot_core.sim_config import SimConfig
 from youbot_core.trajectory import TrajectoryPlan
-from youbot_core.model import wrap_angle
+
+#: Ticks between progress callbacks.
+PROGRESS_EVERY = 100
+
 
 @dataclass(frozen=True)
 class SimResult:
@@ -29,6 +39,7 @@ class SimResult:
     limited: NDArray[np.bool_]  #: (N−1, 5): joint held at its limit at that tick
     saturated: NDArray[np.bool_]  #: (N−1,): some speed was clipped at that tick
     final: PlantState
+    plant_result: dict  #: the plant's result, as plant_node publishes it on /plant/result
 
     @property
     def scene6_rows(self) -> NDArray[np.float64]:
@@ -37,22 +48,18 @@ class SimResult:
 
     def summary(self) -> dict:
         """The run's headline numbers (written as summary.json)."""
-        return summarize(self.config, self.plan, self.xerr, self.limited, self.saturated, self.final)
+        return summarize(self.config, self.plan, self.xerr, self.limited, self.saturated, self.final,
+                         self.plant_result.get("safe_stop"))
 
 
-def summarize(cfg: SimConfig, plan: TrajectoryPlan, xerr, limited, saturated, final: PlantState) -> dict:
-    """summary.json: see the README for each key's meaning."""
-    goal = cfg.task.tsc_final()
-    cube = final.cube.pose
-    pos_err = float(math.hypot(cube[0, 3] - goal[0, 3], cube[1, 3] - goal[1, 3]))
-    yaw_err = abs(wrap_angle(yaw_of(cube) - yaw_of(goal)))
-    grasped = bool(final.cube.grasped_ever)
-    placed = bool(final.cube.released and not final.cube.attached)
+def summarize(cfg: SimConfig, plan: TrajectoryPlan, xerr, limited, saturated, final: PlantState,
+              safe_stop: str | None = None) -> dict:
+    """summary.json: see the README for each key's meaning. The outcome keys come from
+    :func:`youbot_core.plant_session.verdict`, the same function as the plant node's result."""
     settle = settling_time(xerr, plan.dt)
-    success = (
-        grasped and placed and pos_err <= cfg.task.place_tolerance_m and yaw_err <= cfg.task.place_tolerance_rad
-    )
-    return {
+    outcome = verdict(cfg.task, final.cube)
+    success = outcome.pop("success")
+    out = {
         "steps": int(len(xerr)),
         "duration_s": round(len(xerr) * plan.dt, 12),
         "k": plan.k,
@@ -63,46 +70,85 @@ def summarize(cfg: SimConfig, plan: TrajectoryPlan, xerr, limited, saturated, fi
         "settling_time_s": settle,
         "settled_in_segment_1": settle is not None and settle <= plan.segment_durations_s[0],
         "segment_starts_s": list(plan.segment_starts_s),
-        "grasped": grasped,
-        "placed": placed,
-        "cube_final": [float(cube[0, 3]), float(cube[1, 3]), float(yaw_of(cube))],
-        "cube_goal": [float(goal[0, 3]), float(goal[1, 3]), float(yaw_of(goal))],
-        "cube_goal_position_error_m": pos_err,
-        "cube_goal_yaw_error_rad": float(yaw_err),
+        **outcome,
         "joint_limit_hits": int(np.count_nonzero(np.any(limited, axis=1))),
         "speed_saturations": int(np.count_nonzero(saturated)),
-        "success": bool(success),
+        "success": success,
     }
+    if safe_stop is not None:
+        out["safe_stop"] = safe_stop
+    return out
+
+
+@dataclass(frozen=True)
+class ClosedLoop:
+    """B closed-loop runs of one task: the servo arrays, the gripper per tick (B, N), each member's plant."""
+
+    plan: TrajectoryPlan
+    run: Run
+    gripper: NDArray[np.float64]
+    sessions: tuple[PlantSession, ...]
+
+
+def segment_ends(gripper: NDArray[np.float64], chunk: int | None = None) -> list[int]:
+    """Where the compiled stretches stop: after each step whose gripper command changes, and at the end.
+
+    Step i takes tick i to i+1 with the command ``gripper[i+1]``; it is an event when that differs
+    from ``gripper[i]``. ``chunk`` adds a stop every that many steps (for progress reports).
+
+    >>> segment_ends(np.array([0, 0, 1, 1, 1, 0.0]))
+    [2, 5]
+    """
+    n = len(gripper) - 1
+    ends = set((np.flatnonzero(gripper[1:] != gripper[:-1]) + 1).tolist()) | {n}
+    if chunk:
+        ends |= set(range(chunk, n, chunk))
+    return sorted(ends)
+
+
+def run_closed_loop(cfg: SimConfig, kp: Sequence[float], ki: Sequence[float], *, keep_configs: bool = True,
+                    max_ticks: int | None = None, progress: Callable[[int], None] | None = None) -> ClosedLoop:
+    """``cfg``'s task for every (kp[b], ki[b]) (1/s, 1/s²); everything else comes from ``cfg``.
+
+    ``max_ticks`` stops after that many servo ticks (smoke runs). ``progress(n)`` is told every
+    :data:`PROGRESS_EVERY` steps how many steps were done.
+    """
+    kp = np.atleast_1d(np.asarray(kp, dtype=float))
+    ki = np.atleast_1d(np.asarray(ki, dtype=float))
+    if kp.ndim != 1 or kp.shape != ki.shape or len(kp) == 0:
+        raise InputError(f"kp and ki must be equal-length non-empty 1-D gain lists, got shapes {kp.shape} and {ki.shape}")
+    if not (np.all(np.isfinite(kp)) and np.all(np.isfinite(ki)) and np.all(kp >= 0) and np.all(ki >= 0)):
+        raise InputError("kp and ki must be finite and >= 0")
+    plan = cfg.plan()
+    rows = plan.rows
+    if max_ticks is not None:
+        if max_ticks < 1:
+            raise InputError(f"max_ticks must be >= 1, got {max_ticks}")
+        rows = rows[: max_ticks + 1]
+    commands = rows[:, 12]
+    sessions = tuple(PlantSession(cfg.task, cfg.plant, plan.dt, gripper=float(commands[0])) for _ in kp)
+    law = ControlLaw.from_config(cfg.control, cfg.plant)
+    run = Run(rows, law, PlantStep(plan.dt, cfg.plant.max_speed), kp, ki, sessions[0].state.config,
+              keep_configs=keep_configs)
+    gripper = np.empty((len(kp), len(rows)))
+    gripper[:, 0] = commands[0]
+    s0 = 0
+    for s1 in segment_ends(commands, PROGRESS_EVERY if progress is not None else None):
+        run.steps(s0, s1, np.array([s.holding for s in sessions]))
+        for b, session in enumerate(sessions):
+            gripper[b, s0 + 1 : s1] = session.state.gripper
+            session.moved(run.q[b].copy(), s1 - s0, int(np.count_nonzero(run.saturated[b, s0:s1])),
+                          bool(run.saturated[b, s1 - 1]), float(commands[s1]))
+            gripper[b, s1] = session.state.gripper
+        if progress is not None:
+            progress(s1 - s0)
+        s0 = s1
+    return ClosedLoop(plan, run, gripper, sessions)
 
 
 def simulate(cfg: SimConfig, progress: Callable[[int], None] | None = None) -> SimResult:
-    """Run the whole task in closed loop; ``progress(n)`` is called every 100 ticks."""
-    task, ctl = cfg.task, cfg.control
-    plan = cfg.plan()
-    rows, dt = plan.rows, plan.dt
-    n = len(rows)
-    tce_grasp = task.tce_grasp()
-    limits = ctl.joint_limits if ctl.joint_limit_avoidance else None
-    state = initial_plant_state(task.initial_robot_config(), rows[0, 12], task.tsc_initial())
-    configs = np.empty((n, 12))
-    gripper = np.empty(n)
-    xerr = np.empty((n - 1, 6))
-    limited = np.zeros((n - 1, 5), dtype=bool)
-    saturated = np.zeros(n - 1, dtype=bool)
-    configs[0], gripper[0] = state.config, state.gripper
-    integral = np.zeros(6)
-    for i in range(n - 1):
-        fb = feedback_control(
-            state.config, row_to_se3(rows[i]), row_to_se3(rows[i + 1]), ctl.kp, ctl.ki, dt, integral,
-            joint_limits=limits, pinv_tol=ctl.pinv_tol, wheel_weight=ctl.wheel_weight, posture_gain=ctl.posture_gain,
-            max_speed=cfg.plant.max_speed,
-        )
-        integral = fb.integral
-        state = plant_step(state, fb.controls, rows[i + 1, 12], dt, cfg.plant, tce_grasp)
-        configs[i + 1], gripper[i + 1] = state.config, state.gripper
-        xerr[i] = fb.xerr
-        limited[i, list(fb.limited_joints)] = True
-        saturated[i] = state.speed_saturated
-        if progress is not None and (i + 1) % 100 == 0:
-            progress(100)
-    return SimResult(cfg, plan, configs, gripper, xerr, limited, saturated, state)
+    """Run the whole task in closed loop; ``progress(n)`` is called every 100 ticks with n = 100."""
+    loop = run_closed_loop(cfg, [cfg.control.kp], [cfg.control.ki], progress=progress)
+    run, session = loop.run, loop.sessions[0]
+    return SimResult(cfg, loop.plan, run.configs[0], loop.gripper[0], run.xerr[0], run.held[0], run.saturated[0],
+                     session.state, session.result())

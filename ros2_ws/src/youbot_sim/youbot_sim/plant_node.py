@@ -4,8 +4,10 @@ Each tick it publishes, stamped t_k: ``/clock``, ``joint_states``, ``ground_trut
 and ``cube/pose``. Commands arrive as ``arm/command`` (stamped), ``gripper/command``
 (stamped) and ``cmd_vel`` (a Twist, turned back into wheel speeds by the mecanum
 inverse kinematics u = H(0)·V_b); commands are paired in arrival order, one of each per
-controller step. The world advances through youbot_core.robot_plant.plant_step, the same
-function the batch simulator uses.
+controller step. The node is a message shell around a youbot_core.plant_session.PlantSession:
+the world advances by PlantSession.advance (NextState through youbot_core.servo, then the gripper
+and the cube), and /plant/result is PlantSession.result, the code ``youbot-sim`` and the batch
+sweep run too.
 
 Modes:
 - lockstep (default): no wall-clock timer. The plant advances to t_{k+1} only when the
@@ -25,11 +27,11 @@ set by the launcher on every node of the link), and counted in
 ``/diagnostics`` (kind ``state_dropped``) and in the result. Every draw comes from one
 generator seeded by ``plant_faults.seed``, so a faulty lockstep run repeats exactly.
 
-Safe stop: after ``safe_stop_bad_commands`` ignored commands, or when the gripper closes
-on nothing (a missed grasp: the cube is not where the robot thinks), the plant latches a
-safe stop: it holds (zero speeds, brakes on, no noise) for the rest of the run and says
-why in an ERROR diagnostic (kind ``safe_stop``). A task that ends unsuccessful gets an
-ERROR diagnostic too (kind ``task_failed``).
+Safe stop (the session's latch): after ``safe_stop_bad_commands`` ignored commands, or when the
+gripper closes on nothing (a missed grasp: the cube is not where the robot thinks), the plant
+holds (zero speeds, brakes on, no noise) for the rest of the run and says why in an ERROR
+diagnostic (kind ``safe_stop``). A task that ends unsuccessful gets an ERROR diagnostic too
+(kind ``task_failed``).
 
 Start: once the plan has arrived (it fixes the task length) and at least
 ``min_subscribers`` subscribers listen on joint_states — or on a ``plant/start`` call
@@ -40,7 +42,6 @@ to ``result_file`` if set, and stops.
 from __future__ import annotations
 
 import json
-import math
 import sys
 import time
 from collections import deque
@@ -61,14 +62,15 @@ from std_msgs.msg import String
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
 
+from youbot_core import servo
 from youbot_core.control import ControlConfig
+from youbot_core.declared_params import param
 from youbot_core.errors import ConfigError, InputError
-from youbot_core.plant_faults import PlantFaults, apply_faults, drop_state, fault_generator
 from youbot_core.mecanum import wheel_speeds
-from youbot_core.model import ARM_JOINT_NAMES, GRIPPER_JOINT_NAME, N_ARM, wrap_angle
-from youbot_core.declared_params import param, to_mapping
-from youbot_core.robot_plant import PlantConfig, initial_plant_state, plant_step
-from youbot_core.se3 import yaw_of
+from youbot_core.model import ARM_JOINT_NAMES, CONTROLS_LEN, GRIPPER_JOINT_NAME
+from youbot_core.plant_faults import PlantFaults
+from youbot_core.plant_session import PlantSession
+from youbot_core.robot_plant import PlantConfig
 from youbot_core.sim_config import SimConfig
 from youbot_core.task import Task
 from youbot_core.trajectory import TrajectoryOptions, servo_period
@@ -106,7 +108,7 @@ GROUPS = {"task": Task, "trajectory": TrajectoryOptions, "control": ControlConfi
 
 
 class PlantNode(Node):
-    """Messages -> plant_step -> messages; owns /clock."""
+    """Messages -> PlantSession -> messages; owns /clock."""
 
     def __init__(self, **node_kwargs) -> None:
         super().__init__("plant_node", **node_kwargs)
@@ -119,13 +121,11 @@ class PlantNode(Node):
             raise ConfigError(
                 f"parameter 'plant_faults.state_drop_rate' = {self.faults.state_drop_rate!r} needs "
                 "plant_node.realtime: true (lockstep waits for every state; it must be 0 in lockstep)")
-        self.rng = fault_generator(self.faults)
-        self.encoder_offset = np.zeros(4)  # wheel turning lost to slip: the encoders saw it, the chassis did not
         self.k = cfg["control"].k
         self.dt = servo_period(self.k)
-        self.tce_grasp = self.task.tce_grasp()
-        self.world = initial_plant_state(self.task.initial_robot_config(), 0.0, self.task.tsc_initial())
-        self.speeds = np.zeros(N_ARM + 4)
+        self.session = PlantSession(self.task, self.plant, self.dt, faults=self.faults,
+                                    safe_stop_bad_commands=self.opts.safe_stop_bad_commands)
+        servo.backend()  # load the compiled kernel now, not on the first tick
         self.tick = -1  # not started
         self.t0_ns = 0  # stamp of tick 0: 0 in lockstep, the wall time of the start in realtime
         self.n_ticks: int | None = None
@@ -136,8 +136,6 @@ class PlantNode(Node):
         self.twist_q: deque = deque()
         self.latest: tuple[int, np.ndarray, float] | None = None  # realtime: (receipt tick, controls, gripper)
         self.diag = DiagnosticCounter(self, "plant")
-        self.saturations = 0
-        self.safe_stop: str | None = None  # why the plant latched a safe stop
         self.clock_pub = self.create_publisher(Clock, topics.CLOCK, qos.STREAM)
         link: qos.LinkConfig = cfg["link"]
         if link.joint_states_best_effort and not self.opts.realtime:
@@ -217,17 +215,15 @@ class PlantNode(Node):
                 raise InputError(f"command beyond {self.opts.absurd_factor}x the speed limits: {controls.round(3).tolist()}")
         except InputError as exc:
             self.diag.reject(arm.header.stamp, f"command ignored, holding: {exc}", kind="bad_command")
-            if self.diag.counts["bad_command"] >= self.opts.safe_stop_bad_commands:
-                self.latch_safe_stop(f"{self.diag.counts['bad_command']} commands ignored")
-            return np.zeros(N_ARM + 4), self.world.gripper
-        if self.safe_stop is not None:
-            return np.zeros(N_ARM + 4), self.world.gripper
+            self.report_safe_stop(self.session.bad_command())
+            return np.zeros(CONTROLS_LEN), self.session.state.gripper
+        if self.session.holding:
+            return np.zeros(CONTROLS_LEN), self.session.state.gripper
         return controls, gripper
 
-    def latch_safe_stop(self, why: str) -> None:
-        """Hold for the rest of the run (zero speeds, the gripper as it is), once, with an ERROR diagnostic."""
-        if self.safe_stop is None:
-            self.safe_stop = why
+    def report_safe_stop(self, why: str | None) -> None:
+        """Say once, in the log and an ERROR diagnostic, that the session latched a safe stop (``why``)."""
+        if why is not None:
             self.get_logger().error(f"safe stop: {why}; holding until the end of the run")
             self.diag.publish(self.stamp(), DiagnosticStatus.ERROR, f"safe stop: {why}; holding", kind="safe_stop")
 
@@ -248,34 +244,19 @@ class PlantNode(Node):
         if fresh:
             controls, gripper = self.latest[1], self.latest[2]
         else:
-            controls, gripper = np.zeros(N_ARM + 4), self.world.gripper
+            controls, gripper = np.zeros(CONTROLS_LEN), self.session.state.gripper
             if self.latest is not None:
                 self.diag.reject(self.stamp(), "command timeout: holding", kind="timeout")
         self.advance(controls, gripper)
 
     # --- the world ------------------------------------------------------------------------
     def advance(self, controls: np.ndarray, gripper: float) -> None:
-        applied = controls
-        turning = controls
-        if self.faults.active:
-            faulty = apply_faults(controls, self.faults, self.rng, self.plant.max_speed)
-            applied = faulty.applied
-            turning = applied.copy()
-            turning[N_ARM:] += faulty.encoder_extra
-            self.encoder_offset = self.encoder_offset + faulty.encoder_extra * self.dt
-        if self.safe_stop is not None:
-            applied = turning = np.zeros(N_ARM + 4)
-            gripper = self.world.gripper
-        closing = self.world.gripper < 0.5 <= gripper
-        self.world = plant_step(self.world, applied, gripper, self.dt, self.plant, self.tce_grasp)
-        if closing and not self.world.cube.attached:
-            self.latch_safe_stop("grasp missed: the gripper closed on nothing")
-        self.speeds = np.clip(turning, -self.plant.max_speed, self.plant.max_speed)
+        tick = self.session.advance(controls, gripper)
         self.tick += 1
-        if self.world.speed_saturated:
-            self.saturations += 1
+        self.report_safe_stop(tick.safe_stop)
+        if tick.saturated:
             self.diag.publish(self.stamp(), DiagnosticStatus.OK, "speed saturation",
-                              kind="speed_saturation", count=self.saturations)
+                              kind="speed_saturation", count=self.session.saturations)
         self.publish_state()
         if self.n_ticks is not None and self.tick >= self.n_ticks - 1:
             self.finish()
@@ -290,44 +271,23 @@ class PlantNode(Node):
 
     def publish_state(self) -> None:
         stamp = self.stamp()
-        q = self.world.config
-        if self.tick > 0 and drop_state(self.faults, self.rng):
+        world = self.session.state
+        if self.tick > 0 and self.session.state_dropped():
             self.diag.reject(stamp, "fault injection: joint state dropped", kind="state_dropped")
         else:
-            encoders = q.copy()
-            encoders[8:12] += self.encoder_offset
-            self.js_pub.publish(robot_joint_state(stamp, encoders, self.speeds, self.world.gripper))
+            self.js_pub.publish(robot_joint_state(stamp, self.session.encoders, self.session.joint_speeds,
+                                                  world.gripper))
         chassis_twist = np.zeros(3)  # ground truth carries the pose; odometry computes twists
-        self.truth_pub.publish(odometry_msg(stamp, q[:3], chassis_twist))
-        self.cube_pub.publish(pose_stamped(stamp, self.world.cube.pose))
+        self.truth_pub.publish(odometry_msg(stamp, world.config[:3], chassis_twist))
+        self.cube_pub.publish(pose_stamped(stamp, world.cube.pose))
         self.clock_pub.publish(Clock(clock=stamp))
 
     def finish(self) -> None:
-        cube = self.world.cube
-        goal = self.task.tsc_final()
-        pos_err = math.hypot(cube.pose[0, 3] - goal[0, 3], cube.pose[1, 3] - goal[1, 3])
-        yaw_err = abs(wrap_angle(yaw_of(cube.pose) - yaw_of(goal)))
-        placed = cube.released and not cube.attached
-        self.result = {
-            "ticks": self.tick + 1,
-            "sim_time_s": round(self.tick * self.dt, 9),
-            "grasped": bool(cube.grasped_ever),
-            "placed": bool(placed),
-            "cube_final": [float(cube.pose[0, 3]), float(cube.pose[1, 3]), float(yaw_of(cube.pose))],
-            "cube_goal_position_error_m": float(pos_err),
-            "cube_goal_yaw_error_rad": float(yaw_err),
-            "success": bool(cube.grasped_ever and placed and pos_err <= self.task.place_tolerance_m
-                            and yaw_err <= self.task.place_tolerance_rad),
-            "speed_saturations": self.saturations,
-            "rejected_inputs": dict(self.diag.counts),
-        }
-        if self.faults.active:
-            self.result["injected_faults"] = to_mapping(self.faults)
-        if self.safe_stop is not None:
-            self.result["safe_stop"] = self.safe_stop
+        self.result = self.session.result(rejected_inputs=self.diag.counts)
         if not self.result["success"]:
             self.diag.publish(self.stamp(), DiagnosticStatus.ERROR,
-                              f"task failed: cube {pos_err * 1000:.1f} mm / {yaw_err:.3f} rad from its goal, "
+                              f"task failed: cube {self.result['cube_goal_position_error_m'] * 1000:.1f} mm / "
+                              f"{self.result['cube_goal_yaw_error_rad']:.3f} rad from its goal, "
                               f"grasped={self.result['grasped']}", kind="task_failed")
         text = json.dumps(self.result)
         self.result_pub.publish(String(data=text))
