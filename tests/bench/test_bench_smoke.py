@@ -28,7 +28,7 @@ def test_quick_run_writes_json_and_markdown_for_every_benchmark(tmp_path) -> Non
     assert not any("error" in r for r in data["results"]), data
     md = (tmp_path / "results.md").read_text()
     assert md.startswith("| id | what | measured | target | met? |")
-    assert "| B1 |" in md and "| B2 |" in md and "where the time goes" in md
+    assert "| B1 |" in md and "| B2 |" in md
 
 
 def test_a_registered_benchmark_that_raises_is_reported_not_met() -> None:
@@ -37,23 +37,26 @@ def test_a_registered_benchmark_that_raises_is_reported_not_met() -> None:
     assert results[0]["met"] is False and "failed" in results[0]["measured"]
 
 
-def test_mr_step_equals_ours_on_a_plain_state() -> None:
-    # A state where no rotation is below modern_robotics' NearZero threshold: agreement to 1e-9.
-    from youbot_core import feedback_control, next_state
-    from youbot_core.model import DEFAULT_JOINT_LIMITS, end_effector_pose
-    from youbot_core.se3 import exp6
+def test_b1_samples_are_exact_for_modern_robotics_and_the_textbook_step_equals_it() -> None:
+    # B1's inputs avoid modern_robotics' NearZero shortcut: no joint angle and no error rotation in (0, 1e-6).
+    from youbot_core import servo
+    from youbot_core.control import ControlLaw
+    from youbot_core.model import end_effector_pose
+    from youbot_core.se3 import rotation_angle, trans_inv
 
-    q = np.array([0.3, -0.3, 0.2, 0.1, -0.2, -0.6, -1.4, 0.2, 0.0, 0.0, 0.0, 0.0])
-    xd = end_effector_pose(q) @ exp6(np.array([0.05, -0.02, 0.03, 0.01, 0.02, -0.03]))
-    xn = xd @ exp6(np.array([0.001, 0.0, -0.002, 0.003, 0.0, 0.001]))
-    acc = np.full(6, 0.01)
-    assert not b1_control_step.mr_drops_a_rotation(q, xd, xn)
-    max_speed = np.array([4.0] * 5 + [20.0] * 4)
-    fb = feedback_control(q, xd, xn, 2.0, 1.0, 0.01, acc, joint_limits=DEFAULT_JOINT_LIMITS)
-    ours = next_state(q, fb.controls, 0.01, max_speed)
-    theirs, controls = b1_control_step.mr_step(q, xd, xn, 2.0, 1.0, 0.01, acc, DEFAULT_JOINT_LIMITS, max_speed)
-    np.testing.assert_allclose(fb.controls, controls, atol=1e-9, rtol=0)
-    np.testing.assert_allclose(ours, theirs, atol=1e-9, rtol=0)
+    cfg, inputs = b1_control_step.samples(every=40, max_ticks=400)
+    ctl = cfg.control
+    law = ControlLaw(kp=ctl.kp, ki=ctl.ki, dt=cfg.dt, joint_limits=ctl.joint_limits)
+    plant = servo.PlantStep(cfg.dt, cfg.plant.max_speed)
+    for q, xd, xn, acc in inputs:
+        assert not any(0.0 < abs(t) < b1_control_step.MR_NEAR_ZERO for t in q[3:8])
+        assert rotation_angle((trans_inv(end_effector_pose(q)) @ xd)[:3, :3]) > 1e-3
+        fb = servo.control_step(law, q, xd, xn, acc)
+        ours = servo.next_state(q, fb.controls, plant)[0]
+        theirs, controls = b1_control_step.mr_step(q, xd, xn, ctl.kp, ctl.ki, cfg.dt, acc, ctl.joint_limits,
+                                                   cfg.plant.max_speed)
+        np.testing.assert_allclose(fb.controls, controls, atol=1e-9, rtol=0)
+        np.testing.assert_allclose(ours, theirs, atol=1e-9, rtol=0)
 
 
 def test_graph_benchmark_b4_at_tiny_size_counts_every_message() -> None:

@@ -59,6 +59,14 @@ def test_this_machine_runs_the_compiled_kernel() -> None:
     assert servo.backend().name == "compiled", servo.backend().reason
 
 
+def test_this_process_loaded_the_kernel_from_the_cache_make_setup_filled() -> None:
+    # A compile here would cost every test process a minute: make setup compiles once per machine.
+    report = K.cache_report()
+    assert sum(report["cache_misses"].values()) == 0, (
+        f"the kernel was compiled in this test process, not loaded from {report['cache_dir']}: "
+        "run `make setup` (python -m youbot_core.warm) after changing youbot_core/kernel.py")
+
+
 # --- randomized steps ----------------------------------------------------------------------------------
 
 

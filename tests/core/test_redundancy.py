@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from youbot_core.sim_config import SimConfig, shipped_config
-from youbot_core.control import feedback_control, range_excess
+from youbot_core.control import column_scale, feedback_control, range_excess
 from youbot_core.mecanum import f_matrix, h0_matrix
 from youbot_core.model import DEFAULT_JOINT_LIMITS, end_effector_pose
 from youbot_core.se3 import exp6
@@ -89,3 +89,64 @@ def test_random_tasks_from_random_starts_succeed(seed) -> None:
     s = simulate(cfg).summary()
     assert s["success"], s
     assert s["cube_goal_position_error_m"] <= 0.01 and s["cube_goal_yaw_error_rad"] <= 0.0349
+
+
+# --- optimality: the weighted solve is the minimum of its weighted norm, not just a solution ---------------
+
+
+def _speeds(fb) -> np.ndarray:
+    """A FeedbackResult's speeds in J_e's column order (u1..u4, θ̇1..θ̇5)."""
+    return np.concatenate([fb.controls[5:], fb.controls[:5]])
+
+
+def _null_space(je: np.ndarray) -> np.ndarray:
+    """(9, 3): an orthonormal basis of J_e's null space (J_e has full row rank here)."""
+    _, s, vt = np.linalg.svd(je)
+    assert s[-1] > 1e-3 * s[0]
+    return vt[6:].T
+
+
+@pytest.mark.parametrize("w", [1.0, 30.0])
+def test_the_weighted_solution_is_the_closed_form_weighted_least_norm_solution(w: float) -> None:
+    # min ‖S⁻¹x‖ subject to J x = V has the closed form x* = S² Jᵀ (J S² Jᵀ)⁻¹ V (Lagrange multipliers).
+    fb = feedback_control(Q, XD, XN, 2.0, 0.0, 0.01, wheel_weight=w)
+    S2 = np.diag(column_scale(w) ** 2)
+    expected = S2 @ fb.je.T @ np.linalg.solve(fb.je @ S2 @ fb.je.T, fb.v)
+    np.testing.assert_allclose(_speeds(fb), expected, atol=1e-9, rtol=0)
+
+
+def test_no_other_solution_has_a_smaller_weighted_norm() -> None:
+    # Every other solution is x + N c (N spans null(J_e)); its weighted norm ‖S⁻¹(x + N c)‖ is larger.
+    w = 30.0
+    fb = feedback_control(Q, XD, XN, 2.0, 0.0, 0.01, wheel_weight=w)
+    x, N, s_inv = _speeds(fb), _null_space(fb.je), 1.0 / column_scale(w)
+    best = np.linalg.norm(s_inv * x)
+    rng = np.random.default_rng(4)
+    for _ in range(200):
+        other = x + N @ rng.normal(scale=10.0 ** rng.uniform(-4, 0), size=3)
+        np.testing.assert_allclose(fb.je @ other, fb.v, atol=1e-9)  # also a solution...
+        assert np.linalg.norm(s_inv * other) > best  # ...with a larger weighted norm
+    # The plain pinv's solution is one of them: smaller in the plain norm, larger in the weighted one.
+    plain = _speeds(feedback_control(Q, XD, XN, 2.0, 0.0, 0.01, wheel_weight=1.0))
+    assert np.linalg.norm(plain) < np.linalg.norm(x) and np.linalg.norm(s_inv * plain) > best
+
+
+def test_the_posture_solution_is_the_solution_closest_to_the_preferred_speeds() -> None:
+    # With no speed limit in the way (α = 1), x = argmin ‖S⁻¹(x − θ̇₀)‖ subject to J x = V:
+    # x = θ̇₀ + S² Jᵀ (J S² Jᵀ)⁻¹ (V − J θ̇₀).
+    from youbot_core.control import posture_rates
+
+    w, k = 30.0, 3.0
+    fb = feedback_control(Q, XD, XN, 2.0, 0.0, 0.01, wheel_weight=w, posture_gain=k, joint_limits=WIDE)
+    assert fb.posture_scale == 1.0 and fb.limited_joints == ()
+    preferred = posture_rates(Q[3:8], WIDE, k)
+    S2 = np.diag(column_scale(w) ** 2)
+    expected = preferred + S2 @ fb.je.T @ np.linalg.solve(fb.je @ S2 @ fb.je.T, fb.v - fb.je @ preferred)
+    x = _speeds(fb)
+    np.testing.assert_allclose(x, expected, atol=1e-9, rtol=0)
+    N, s_inv = _null_space(fb.je), 1.0 / column_scale(w)
+    rng = np.random.default_rng(5)
+    best = np.linalg.norm(s_inv * (x - preferred))
+    for _ in range(100):
+        other = x + N @ rng.normal(scale=0.1, size=3)
+        assert np.linalg.norm(s_inv * (other - preferred)) > best

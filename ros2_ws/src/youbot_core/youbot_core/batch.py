@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from youbot_core.metrics import overshoot_fraction, settling_time
+from youbot_core.metrics import overshoot_fraction
 from youbot_core.robot_plant import PlantState
 from youbot_core.sim_config import SimConfig
 from youbot_core.simulate import run_closed_loop, summarize
@@ -37,10 +37,12 @@ class BatchResult:
     plant_results: tuple[dict, ...]  #: each member's /plant/result
 
     def summary(self, b: int) -> dict:
-        """Member b's summary, exactly :meth:`SimResult.summary` of the single run, plus overshoot."""
-        cfg = self.config.override("control", kp=float(self.kp[b]), ki=float(self.ki[b]))
+        """Member b's summary, exactly :meth:`SimResult.summary` of the single run, plus overshoot.
+
+        (The summary reads the task and the plan from the config, never the gains.)
+        """
         plan = self.plan
-        out = summarize(cfg, plan, self.xerr[b], self.limited[b], self.saturated[b], self.finals[b],
+        out = summarize(self.config, plan, self.xerr[b], self.limited[b], self.saturated[b], self.finals[b],
                         self.plant_results[b].get("safe_stop"))
         out["overshoot"] = overshoot_fraction(self.xerr[b], round(plan.segment_durations_s[0] / plan.dt)).tolist()
         return out
@@ -60,12 +62,10 @@ def simulate_batch(cfg: SimConfig, kp, ki, *, keep_configs: bool = False, max_ti
 
 def sweep_rows(result: BatchResult) -> list[dict]:
     """One CSV row per pair: gains, settling time, overshoot per component, final error, success."""
-    plan_dt = result.config.dt
     out = []
     for b in range(len(result.kp)):
         s = result.summary(b)
-        row = {"kp": float(result.kp[b]), "ki": float(result.ki[b]),
-               "settling_time_s": settling_time(result.xerr[b], plan_dt)}
+        row = {"kp": float(result.kp[b]), "ki": float(result.ki[b]), "settling_time_s": s["settling_time_s"]}
         row.update({f"overshoot_{c}": o for c, o in zip(("wx", "wy", "wz", "vx", "vy", "vz"), s["overshoot"])})
         row.update({"overshoot_max": max(s["overshoot"]), "xerr_final_norm": s["xerr_final_norm"],
                     "cube_goal_position_error_m": s["cube_goal_position_error_m"],

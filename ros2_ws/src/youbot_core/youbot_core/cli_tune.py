@@ -1,4 +1,4 @@
-"""youbot-tune: sweep (Kp, Ki) over the full default task in one vectorised batch; write sweep.csv and heatmap.png.
+"""youbot-tune: sweep (Kp, Ki) over the full default task in one compiled batch; write sweep.csv and heatmap.png.
 
 Exit codes: 0 written; 2 bad input.
 """

@@ -53,7 +53,7 @@ TEXTBOOK_WHEEL_WEIGHT = 1.0
 TEXTBOOK_POSTURE_GAIN = 0.0
 #: The product's law (ControlConfig's defaults). pinv_tol 5e-3, not 1e-3: with the wheel columns
 #: weighted, a held elbow near its stretched limit leaves a singular value of ~0.003·σ_max, which
-#: 1e-3 keeps and turns into ±10 rad/s chatter; 5e-3 drops it (bench B7 compares the two laws).
+#: 1e-3 keeps and turns into ±10 rad/s chatter; 5e-3 drops it.
 PRODUCT_PINV_TOL = 5e-3
 PRODUCT_WHEEL_WEIGHT = 30.0
 PRODUCT_POSTURE_GAIN = 3.0
