@@ -76,12 +76,16 @@ def test_realtime_plant_holds_after_command_timeout_counted_in_ticks(probe, ros_
     from youbot_ros.convert import command_joint_state, planar_twist_msg
     from youbot_core.model import ARM_JOINT_NAMES, GRIPPER_JOINT_NAME
 
+    receipts: list[int] = []  # the tick each command set is received at (they may spread over ticks)
+    decode = node.decode
+    node.decode = lambda *msgs: (receipts.append(node.tick), decode(*msgs))[1]
     for _ in range(3):  # a few commands, then the controller goes silent
         probe.publish(topics.CMD_VEL, planar_twist_msg(np.zeros(3)))
         probe.publish(topics.GRIPPER_COMMAND, command_joint_state(_zero(), [GRIPPER_JOINT_NAME], positions=[0.0]))
         probe.publish(topics.ARM_COMMAND, command_joint_state(_zero(), ARM_JOINT_NAMES, velocities=[0.5, 0, 0, 0, 0]))
-    assert probe.spin_until(lambda: node.latest is not None)
-    received_at = node.latest[0]
+    assert probe.spin_until(lambda: len(receipts) == 3)
+    received_at = receipts[-1]  # the hold counts from the last command
+    assert node.latest[0] == received_at
     limit = int(np.ceil(node.opts.command_timeout_s / node.dt)) + 1
     assert probe.spin_until(lambda: node.tick > received_at + limit + 3)
     moving = [k for k, m in enumerate(js) if m.velocity[0] != 0.0]

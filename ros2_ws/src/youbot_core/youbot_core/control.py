@@ -305,7 +305,7 @@ def posture_scale(speeds: NDArray[np.float64], delta: NDArray[np.float64],
     for s, d, lim in zip(speeds, delta, limits):
         if abs(s) <= lim < abs(s + d):
             alpha = min(alpha, ((lim if d > 0.0 else -lim) - s) / d)
-    return alpha
+    return float(alpha)
 
 
 def redundancy_solve(je: NDArray[np.float64], v: NDArray[np.float64], law: ControlLaw,
