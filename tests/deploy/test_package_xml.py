@@ -22,6 +22,7 @@ from __future__ import annotations
 import ast
 import re
 import sys
+from importlib import metadata
 from importlib.metadata import packages_distributions
 from pathlib import Path
 
@@ -46,7 +47,6 @@ PYTHON_KEYS = {
     "yaml": "python3-yaml",
     "matplotlib": "python3-matplotlib",
     "tqdm": "python3-tqdm",
-    "numba": "python3-numba",
     "scipy": "python3-scipy",
     "PIL": "python3-pil",
 }
@@ -178,11 +178,25 @@ def test_pip_only_dependencies_are_documented_and_pinned(pkg_dir):
         assert re.search(rf"^{name}==\S+", requirements, re.M), f"requirements.txt must pin {name}"
 
 
+def _requires(dist: str) -> set[str]:
+    """The distributions ``dist`` requires (unconditional requirements only), canonical names."""
+    out = set()
+    for req in metadata.requires(dist) or []:
+        if ";" not in req:
+            out.add(canonical(re.split(r"[\s<>=!~\[(]", req, maxsplit=1)[0]))
+    return out
+
+
 def test_the_dockerfile_pip_installs_exactly_the_imports_without_a_rosdep_key():
     imported = set().union(*(pip_only_imports(d) for d in PACKAGE_DIRS))
     dists = packages_distributions()
     needed = {canonical(d) for root in imported for d in dists[root]}
-    assert {canonical(n) for n in dockerfile_pip_names()} == needed
+    listed = {canonical(n) for n in dockerfile_pip_names()}
+    assert needed <= listed, f"docker/Dockerfile must pip-install {sorted(needed - listed)}"
+    # Beyond the imports, only pins of what those distributions require (numba's llvmlite, whose
+    # version must match numba's), never an unused package.
+    allowed = needed | set().union(*(_requires(d) for d in needed))
+    assert listed <= allowed, f"docker/Dockerfile pip-installs {sorted(listed - allowed)}, which nothing needs"
 
 
 def test_every_pip_line_of_the_dockerfile_is_a_requirements_pin():
