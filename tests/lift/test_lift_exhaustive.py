@@ -17,6 +17,7 @@ something, hold-to-run), remove it in turn, and require it to be caught:
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import replace
 
 import pytest
@@ -71,9 +72,18 @@ def test_abstraction_keeps_the_real_timing_ratios() -> None:
 
 def test_a_pair_of_clamp_channel_faults_is_explored() -> None:
     """B2 stuck closed and P2 frozen together: both clamp channels wrong at once, still no invariant broken."""
-    r = verification.explore(PARAMS, (Fault.B2_STUCK_CLOSED, Fault.P2_FROZEN))
+    r = verification.explore(PARAMS, (Fault.B2_STUCK_CLOSED, Fault.P2_FROZEN), config="default")
     assert r.violation is None, r.violation
     assert r.states > 1000
+    # the figures name exactly the pairs explored, and the ones not
+    text = verification.figures_markdown([verification.result_row(r)])
+    missing = [p for p in itertools.combinations([k.value for k in Fault], 2) if p != ("b2_stuck_closed", "p2_frozen")]
+    assert len(missing) == 65
+    assert ("* `default`: 1 pairs; not explored: " + ", ".join(f"`{a}`+`{b}`" for a, b in missing)
+            + "; every invariant held in 1 of 1.") in text
+    broken = verification.result_row(replace(r, violation="invariant 1 clamped motion [faults x]: details"))
+    assert "broken: `b2_stuck_closed`+`p2_frozen` (invariant 1 clamped motion [faults x])" in \
+        verification.figures_markdown([broken])
 
 
 # --- mutations ----------------------------------------------------------------------------------------------
@@ -242,3 +252,17 @@ def test_lift_verify_cli_explores_and_reports(tmp_path) -> None:
     bad = subprocess.run([sys.executable, "-m", "lift_hydraulics.cli_verify", "explore", "--faults", "flat_tyre"],
                          capture_output=True, text=True)
     assert bad.returncode == 2 and bad.stderr.startswith("lift-verify: error: --faults 'flat_tyre' is not a known")
+    # the README's figures come from this JSON: the summary row is the sums of the rows written
+    fig = subprocess.run([sys.executable, "-m", "lift_hydraulics.cli_verify", "figures", str(out)],
+                         capture_output=True, text=True)
+    assert fig.returncode == 0, fig.stderr
+    states, transitions = sum(r["states"] for r in rows), sum(r["transitions"] for r in rows)
+    depth = max(r["depth"] for r in rows)
+    assert f"| `default` | 2 | {states} | {transitions} | {depth} | 1 of {len(Fault)} | 0 of 66 | 0 |" in fig.stdout
+    assert f"| `overload` | {rows[1]['states']} | {rows[1]['transitions']} | {rows[1]['depth']} | yes | `stall` |" \
+        in fig.stdout
+    assert "* `default`: no pairs explored." in fig.stdout
+    (tmp_path / "bad.json").write_text('{"not": "rows"}')
+    bad = subprocess.run([sys.executable, "-m", "lift_hydraulics.cli_verify", "figures", str(tmp_path / "bad.json")],
+                         capture_output=True, text=True)
+    assert bad.returncode == 2 and bad.stderr.strip().endswith("not the JSON of lift-verify explore --json")

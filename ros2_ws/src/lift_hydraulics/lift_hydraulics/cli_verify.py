@@ -1,10 +1,13 @@
 """``lift-verify``: the lift's verification figures, from the shipped code.
 
 ``lift-verify table`` prints the README's fault table, measured from the shipped scenarios.
+``lift-verify figures FILE.json ...`` prints the README's exploration figures from explore's ``--json`` files.
 ``lift-verify explore`` runs the exhaustive exploration of :mod:`lift_hydraulics.verification`:
 no fault, every single fault and (``--pairs``) every pair of fault kinds, for each parameter set
 of ``--configs`` (the defaults, and the timing parameters at the low and high ends of their
-declared ranges). It prints one line per exploration and the totals.
+declared ranges). It prints one line per exploration as each finishes, and the totals; ``--json`` is
+rewritten after each exploration, in the order of the runs, so a long run stopped part-way keeps what
+it found.
 
 Exit codes: 0 when every invariant held and every single fault was detected; 1 otherwise (the
 first violation or the undetected fault is printed); 2 on bad arguments.
@@ -16,7 +19,7 @@ import argparse
 import json
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, as_completed
 
 from lift_hydraulics import fault_table, verification
 from lift_hydraulics.errors import FaultNameError
@@ -43,33 +46,51 @@ def _explore(args: argparse.Namespace) -> int:
     failures: list[str] = []
     rows = []
     jobs = [(configs[name], kinds, args.quantum, name) for name in names for kinds in sets]
+    order = {(job[3], job[1]): i for i, job in enumerate(jobs)}
     with ProcessPoolExecutor(max_workers=args.jobs) as pool:
-        for r in pool.map(_one, jobs):
-            name, kinds = r.config, r.kinds
-            found = sorted(m.value for monitors in r.detected.values() for m in monitors)
+        for done in as_completed([pool.submit(_one, job) for job in jobs]):
+            r = done.result()
+            row = verification.result_row(r)
             verdict = "BROKEN" if r.violation else "ok"
-            print(f"{name:8s} {r.name:40s} {verdict:6s} {r.states:8d} states {r.transitions:10d} transitions depth "
-                  f"{r.depth:4d} {r.seconds:7.1f} s  detected by: {', '.join(sorted(set(found))) or '-'}", flush=True)
+            print(f"{r.config:8s} {r.name:40s} {verdict:6s} {r.states:8d} states {r.transitions:10d} transitions "
+                  f"depth {r.depth:4d} {r.seconds:7.1f} s  detected by: {', '.join(row['detected_by']) or '-'}",
+                  flush=True)
             if r.violation:
-                failures.append(f"{name}: {r.violation}")
-            if len(kinds) == 1 and kinds[0] is not Fault.POWER_LOSS \
-                    and not r.detected[kinds[0]] & verification.DETECTED_BY[kinds[0]]:
-                failures.append(f"{name}: single fault {kinds[0].value} was never detected by "
-                                + ", ".join(sorted(m.value for m in verification.DETECTED_BY[kinds[0]])))
-            rows.append({"config": name, "faults": [k.value for k in kinds], "states": r.states,
-                         "transitions": r.transitions, "depth": r.depth, "seconds": round(r.seconds, 2),
-                         "violation": r.violation, "detected_by": sorted(set(found))})
+                failures.append(f"{r.config}: {r.violation}")
+            if len(r.kinds) == 1 and not verification.single_detected(row):
+                failures.append(f"{r.config}: single fault {r.kinds[0].value} was never detected by "
+                                + ", ".join(sorted(m.value for m in verification.DETECTED_BY[r.kinds[0]])))
+            rows.append(row)
+            rows.sort(key=lambda x: order[(x["config"], tuple(Fault(k) for k in x["faults"]))])
+            if args.json:  # after every exploration: a long run stopped part-way keeps what it found
+                with open(args.json, "w", encoding="utf-8") as fh:
+                    json.dump(rows, fh, indent=1)
     pairs = [r for r in rows if len(r["faults"]) == 2]
     safe_pairs = [r for r in pairs if r["violation"] is None]
     print(f"total: {len(rows)} explorations ({', '.join(names)}), {sum(r['states'] for r in rows)} states, "
           f"{sum(r['transitions'] for r in rows)} transitions, {time.perf_counter() - t0:.0f} s; "
           f"fault pairs with every invariant holding: {len(safe_pairs)} of {len(pairs)}")
-    if args.json:
-        with open(args.json, "w", encoding="utf-8") as fh:
-            json.dump(rows, fh, indent=1)
     for failure in failures:
         print(f"{PROG}: {failure}", file=sys.stderr)
     return 1 if failures else 0
+
+
+def _figures(paths: list[str]) -> int:
+    rows: list[dict] = []
+    for path in paths:
+        try:
+            with open(path, encoding="utf-8") as fh:
+                loaded = json.load(fh)
+        except (OSError, ValueError) as exc:
+            print(f"{PROG}: error: {path}: {exc}", file=sys.stderr)
+            return 2
+        if not isinstance(loaded, list) or not all(isinstance(r, dict) and {"config", "faults"} <= r.keys()
+                                                   for r in loaded):
+            print(f"{PROG}: error: {path}: not the JSON of lift-verify explore --json", file=sys.stderr)
+            return 2
+        rows += loaded
+    print(verification.figures_markdown(rows, command=f"{PROG} figures {' '.join(paths)}"))
+    return 0
 
 
 def _one(job: tuple) -> verification.Report:
@@ -78,7 +99,8 @@ def _one(job: tuple) -> verification.Report:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog=PROG, description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(prog=PROG, description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = parser.add_subparsers(dest="what", required=True)
     sub.add_parser("table", help="the fault table, measured from the shipped scenarios (markdown)")
     ex = sub.add_parser("explore", help="exhaustive exploration over faults, commands and E-stop")
@@ -88,10 +110,15 @@ def main(argv: list[str] | None = None) -> int:
     ex.add_argument("--json", help="also write the results to this JSON file")
     ex.add_argument("--jobs", type=int, default=1, help="explorations run in parallel processes (default 1)")
     ex.add_argument("--faults", help="comma-separated fault kinds to explore (default: all); 'none' for none")
+    fig = sub.add_parser("figures", help="the README's exploration figures (markdown) from explore's --json files")
+    fig.add_argument("results", nargs="+", help="JSON files of lift-verify explore --json (a later file's row for "
+                                               "the same configuration and faults wins)")
     args = parser.parse_args(argv)
     if args.what == "table":
         print(fault_table.markdown())
         return 0
+    if args.what == "figures":
+        return _figures(args.results)
     if args.what == "explore" and args.jobs < 1:
         print(f"{PROG}: error: --jobs {args.jobs} is out of range: must be >= 1", file=sys.stderr)
         return 2

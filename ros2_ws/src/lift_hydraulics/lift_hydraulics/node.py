@@ -245,16 +245,19 @@ class LiftNode(Node):
         if state_changed:
             self._send(self._state_pub, String(data=r.state))
             sent.signals["state"] = r.state
-        values = (r.position_m, r.velocity_m_s, r.lift_pressure_pa, r.clamp_pressure_pa, r.line_pressure_pa)
-        moving = r.velocity_m_s != 0.0
+        joints = self._joints(r)
+        pressures_pa = [r.lift_pressure_pa, r.clamp_pressure_pa, r.line_pressure_pa]
+        values = (*(v for joint in joints for v in joint[1:]), *pressures_pa)
+        moving = any(joint[2] != 0.0 for joint in joints)
         since = None if sent.state_ns is None else t_ns - sent.state_ns
         if (since is None or moving != sent.moving or state_changed or since >= IDLE_PERIOD_NS
                 or (since >= STATE_PERIOD_NS and values != sent.state_values)):
-            joint = JointState(name=[JOINT_NAME], position=[r.position_m], velocity=[r.velocity_m_s],
-                               effort=[r.lift_pressure_pa * self._params.piston_area_m2])
+            names, positions, velocities, efforts = zip(*joints)
+            joint = JointState(name=list(names), position=list(positions), velocity=list(velocities),
+                               effort=list(efforts))
             joint.header.stamp = stamp
             self._send(self._joint_pub, joint)
-            pressures = Float64MultiArray(data=[r.lift_pressure_pa, r.clamp_pressure_pa, r.line_pressure_pa])
+            pressures = Float64MultiArray(data=pressures_pa)
             pressures.layout.dim = [MultiArrayDimension(label="lift_pa,clamp_pa,line_pa", size=3, stride=3)]
             self._send(self._pressure_pub, pressures)
             sent.state_ns, sent.state_values, sent.moving = t_ns, values, moving
@@ -266,6 +269,10 @@ class LiftNode(Node):
             self._diag_pub.publish(array)
             self.published_diagnostics += 1
             sent.diag_ns, sent.diag_key = t_ns, key
+
+    def _joints(self, r: ScanRecord) -> list[tuple[str, float, float, float]]:
+        """``lift/joint_states``, one (name, position, velocity, effort) per joint: a new joint is one more entry."""
+        return [(JOINT_NAME, r.position_m, r.velocity_m_s, r.lift_pressure_pa * self._params.piston_area_m2)]
 
     def _diagnostics(self, r: ScanRecord) -> DiagnosticStatus:
         if Mode(r.state) in STOPPED:
