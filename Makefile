@@ -64,6 +64,7 @@ bench: setup
 VERIFY_CONFIGS ?= default,low,high
 verify: setup
 	$(BIN)/lift-verify explore --pairs --configs $(VERIFY_CONFIGS) --jobs 2 --json lift-verify.json
+	$(BIN)/lift-verify figures lift-verify.json
 	LIFT_HYPOTHESIS_EXAMPLES=5000 $(BIN)/python -m pytest -q -s tests/lift/test_lift_hypothesis.py
 
 clean:

@@ -5,9 +5,9 @@
 ``lift-verify explore`` runs the exhaustive exploration of :mod:`lift_hydraulics.verification`:
 no fault, every single fault and (``--pairs``) every pair of fault kinds, for each parameter set
 of ``--configs`` (the defaults, and the timing parameters at the low and high ends of their
-declared ranges). It prints one line per exploration as each finishes, and the totals; ``--json`` is
-rewritten after each exploration, in the order of the runs, so a long run stopped part-way keeps what
-it found.
+declared ranges). No fault and the single faults run first, then the pairs, cheapest first. It
+prints one line per exploration as each finishes, and the totals; ``--json`` is rewritten after each
+exploration, so a long run stopped part-way keeps what it found.
 
 Exit codes: 0 when every invariant held and every single fault was detected; 1 otherwise (the
 first violation or the undetected fault is printed); 2 on bad arguments.
@@ -46,25 +46,37 @@ def _explore(args: argparse.Namespace) -> int:
     failures: list[str] = []
     rows = []
     jobs = [(configs[name], kinds, args.quantum, name) for name in names for kinds in sets]
-    order = {(job[3], job[1]): i for i, job in enumerate(jobs)}
-    with ProcessPoolExecutor(max_workers=args.jobs) as pool:
-        for done in as_completed([pool.submit(_one, job) for job in jobs]):
-            r = done.result()
-            row = verification.result_row(r)
-            verdict = "BROKEN" if r.violation else "ok"
-            print(f"{r.config:8s} {r.name:40s} {verdict:6s} {r.states:8d} states {r.transitions:10d} transitions "
-                  f"depth {r.depth:4d} {r.seconds:7.1f} s  detected by: {', '.join(row['detected_by']) or '-'}",
-                  flush=True)
-            if r.violation:
-                failures.append(f"{r.config}: {r.violation}")
-            if len(r.kinds) == 1 and not verification.single_detected(row):
-                failures.append(f"{r.config}: single fault {r.kinds[0].value} was never detected by "
-                                + ", ".join(sorted(m.value for m in verification.DETECTED_BY[r.kinds[0]])))
-            rows.append(row)
-            rows.sort(key=lambda x: order[(x["config"], tuple(Fault(k) for k in x["faults"]))])
-            if args.json:  # after every exploration: a long run stopped part-way keeps what it found
-                with open(args.json, "w", encoding="utf-8") as fh:
-                    json.dump(rows, fh, indent=1)
+    order: dict[tuple[str, tuple[Fault, ...]], int] = {}
+
+    def record(r: verification.Report) -> None:
+        row = verification.result_row(r)
+        verdict = "BROKEN" if r.violation else "ok"
+        print(f"{r.config:8s} {r.name:40s} {verdict:6s} {r.states:8d} states {r.transitions:10d} transitions "
+              f"depth {r.depth:4d} {r.seconds:7.1f} s  detected by: {', '.join(row['detected_by']) or '-'}",
+              flush=True)
+        if r.violation:
+            failures.append(f"{r.config}: {r.violation}")
+        if len(r.kinds) == 1 and not verification.single_detected(row):
+            failures.append(f"{r.config}: single fault {r.kinds[0].value} was never detected by "
+                            + ", ".join(sorted(m.value for m in verification.DETECTED_BY[r.kinds[0]])))
+        rows.append(row)
+        rows.sort(key=lambda x: order[(x["config"], tuple(Fault(k) for k in x["faults"]))])
+        if args.json:  # after every exploration: a long run stopped part-way keeps what it found
+            with open(args.json, "w", encoding="utf-8") as fh:
+                json.dump(rows, fh, indent=1)
+
+    def run(batch: list[tuple]) -> None:
+        order.update({(job[3], job[1]): len(order) + i for i, job in enumerate(batch)})
+        with ProcessPoolExecutor(max_workers=args.jobs) as pool:
+            for done in as_completed([pool.submit(_one, job) for job in batch]):
+                record(done.result())
+
+    # No fault and the single faults first; then the pairs, cheapest first (the product of their two single
+    # faults' transition counts), so that a run stopped part-way has explored the most pairs.
+    run([job for job in jobs if len(job[1]) < 2])
+    cost = {(row["config"], row["faults"][0]): row["transitions"] for row in rows if len(row["faults"]) == 1}
+    run(sorted((job for job in jobs if len(job[1]) == 2),
+               key=lambda job: cost[(job[3], job[1][0].value)] * cost[(job[3], job[1][1].value)]))
     pairs = [r for r in rows if len(r["faults"]) == 2]
     safe_pairs = [r for r in pairs if r["violation"] is None]
     print(f"total: {len(rows)} explorations ({', '.join(names)}), {sum(r['states'] for r in rows)} states, "
