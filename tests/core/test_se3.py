@@ -7,21 +7,27 @@ import math
 import modern_robotics as mr
 import numpy as np
 import pytest
+import scipy.linalg
 
 from youbot_core.errors import InputError
 from youbot_core.se3 import (
     NEAR_PI,
+    SERIES_ANGLE,
     SMALL_ANGLE,
     adjoint,
     as_se3,
     exp3,
+    exp3_along,
     exp6,
+    exp6_along,
     log3,
     log6,
+    one_minus_cos,
     rp_to_trans,
     skew,
     trans_inv,
     twist_matrix,
+    x_minus_sin,
 )
 
 RNG_SEED = 20240611
@@ -194,6 +200,71 @@ def test_twist_matrix_agrees_with_modern_robotics() -> None:
 
 def random_transform(rng: np.random.Generator) -> np.ndarray:
     return rp_to_trans(exp3(random_rotations(1, rng)[0]), rng.uniform(-2, 2, size=3))
+
+
+# --- the whole path at once (exp3_along, exp6_along) -------------------------------------------
+
+#: Path parameters as the trajectory uses them: 0, interior values, and 1.
+PATH_S = np.concatenate([[0.0, 1e-9], np.linspace(0.0, 1.0, 37)[1:-1], [1.0 - 1e-12, 1.0]])
+
+
+@pytest.mark.parametrize("theta", [0.0, 0.5 * SMALL_ANGLE, 2.0 * SMALL_ANGLE, 1.0, math.pi - 1e-7, math.pi])
+def test_exp6_along_equals_exp6_of_each_scaled_twist(theta: float) -> None:
+    """One exp6 per path parameter is the specification; both branches (‖ω‖ below and above the
+    small-angle threshold) and a twist just short of π are covered."""
+    twist = np.concatenate([AXIS * theta, [0.3, -1.2, 0.7]])
+    along = exp6_along(twist, PATH_S)
+    assert along.shape == (len(PATH_S), 4, 4)
+    # exp6's own Taylor branch (θ s < SMALL_ANGLE) drops O(θ²) terms: ~1e-13 here.
+    assert np.max(np.abs(along - np.array([exp6(twist * s) for s in PATH_S]))) < 1e-12
+    # An independent oracle: scipy's Padé matrix exponential of [S]θ s.
+    oracle = np.array([scipy.linalg.expm(twist_matrix(twist * s)) for s in PATH_S])
+    assert np.max(np.abs(along - oracle)) < 1e-14
+
+
+@pytest.mark.parametrize("theta", [2.0 * SMALL_ANGLE, 1e-5, 1e-3, SERIES_ANGLE * (1 - 1e-12), SERIES_ANGLE * (1 + 1e-12)])
+def test_exp6_keeps_full_precision_for_a_small_rotation_with_a_long_translation(theta: float) -> None:
+    """v/θ is large here, so 1 − cos θ and θ − sin θ must not cancel (the naive form is off by
+    ~4e-11 at θ = 2e-6); both sides of the series threshold."""
+    twist = np.concatenate([AXIS * theta, [0.3, -1.2, 0.7]])
+    assert np.max(np.abs(exp6(twist) - scipy.linalg.expm(twist_matrix(twist)))) < 1e-15
+
+
+@pytest.mark.parametrize("x", [0.0, 1e-8, 1e-3, SERIES_ANGLE * (1 - 1e-12), SERIES_ANGLE * (1 + 1e-12), 1.0, math.pi])
+def test_x_minus_sin_and_one_minus_cos_agree_with_their_series(x: float) -> None:
+    """Closed-form expectations: the series to 15 terms, summed smallest first. Below the
+    threshold x − sin x keeps ~1e-15; just above it the direct difference loses log10(6/x²) ≈ 2.8
+    digits to cancellation, which is why the threshold is where it is."""
+    x_minus_sin_series = sum((-1) ** (k + 1) * x ** (2 * k + 1) / math.factorial(2 * k + 1) for k in range(15, 0, -1))
+    one_minus_cos_series = sum((-1) ** (k + 1) * x ** (2 * k) / math.factorial(2 * k) for k in range(15, 0, -1))
+    rel = 4e-15 if x < SERIES_ANGLE or x > 0.5 else 2e-13
+    assert x_minus_sin(x) == pytest.approx(x_minus_sin_series, rel=rel, abs=1e-300)
+    assert one_minus_cos(x) == pytest.approx(one_minus_cos_series, rel=4e-15, abs=1e-300)
+    assert np.allclose(x_minus_sin(np.array([x, x])), x_minus_sin(x), rtol=0, atol=0)
+
+
+@pytest.mark.parametrize("theta", [0.0, 0.5 * SMALL_ANGLE, 2.0 * SMALL_ANGLE, 2.0, math.pi])
+def test_exp3_along_equals_exp3_of_each_scaled_rotation(theta: float) -> None:
+    along = exp3_along(AXIS * theta, PATH_S)
+    expected = np.array([exp3(AXIS * theta * s) for s in PATH_S])
+    assert np.max(np.abs(along - expected)) < 1e-14
+
+
+def test_exp6_along_ends_at_the_identity_and_the_full_twist() -> None:
+    rng = np.random.default_rng(RNG_SEED)
+    for w in random_rotations(20, rng):
+        twist = np.concatenate([w, rng.normal(size=3)])
+        ends = exp6_along(twist, np.array([0.0, 1.0]))
+        assert np.allclose(ends[0], np.eye(4), atol=1e-15)
+        assert np.allclose(ends[1], mr.MatrixExp6(mr.VecTose3(twist)), atol=1e-12)
+
+
+@pytest.mark.parametrize("s", [np.array([0.0, 1.5]), np.array([-0.1]), np.array([[0.5]]), np.array([np.nan])])
+def test_exp_along_refuses_path_parameters_outside_0_1(s: np.ndarray) -> None:
+    with pytest.raises(InputError, match=r"path parameters .* \[0, 1\]"):
+        exp6_along(np.ones(6), s)
+    with pytest.raises(InputError, match=r"path parameters .* \[0, 1\]"):
+        exp3_along(np.ones(3), s)
 
 
 def test_trans_inv_is_the_inverse_and_matches_modern_robotics() -> None:

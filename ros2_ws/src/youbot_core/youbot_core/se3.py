@@ -123,10 +123,38 @@ def _g_inverse(W: SO3, theta: float) -> NDArray[np.float64]:
     return np.eye(3) / theta - W / 2.0 + (1.0 / theta - cot_half / 2.0) * (W @ W)
 
 
+#: Below this angle (rad) x − sin x comes from its Taylor series: the difference itself loses
+#: about log10(6/x²) digits to cancellation, the four-term series drops < 2e-15 of it at 0.1.
+SERIES_ANGLE = 0.1
+
+
+def one_minus_cos(x: float | NDArray[np.float64]) -> float | NDArray[np.float64]:
+    """1 − cos x as 2 sin²(x/2), which keeps full relative precision as x → 0.
+
+    >>> 1 - math.cos(1e-8), round(one_minus_cos(1e-8) / 5e-17, 12)  # the exact value is 5e-17
+    (0.0, 1.0)
+    """
+    return 2.0 * np.sin(0.5 * np.asarray(x, dtype=float)) ** 2 if np.ndim(x) else 2.0 * math.sin(0.5 * x) ** 2
+
+
+def x_minus_sin(x: float | NDArray[np.float64]) -> float | NDArray[np.float64]:
+    """x − sin x, from the series x³/6 − x⁵/120 + x⁷/5040 − x⁹/362880 below :data:`SERIES_ANGLE`.
+
+    >>> round(x_minus_sin(1e-3) / (1e-3 ** 3 / 6), 12)  # the leading term, less x²/20
+    0.99999995
+    """
+    a = np.asarray(x, dtype=float)
+    a2 = a * a
+    series = a * a2 * (1.0 / 6.0 - a2 * (1.0 / 120.0 - a2 * (1.0 / 5040.0 - a2 / 362880.0)))
+    out = np.where(np.abs(a) < SERIES_ANGLE, series, a - np.sin(a))
+    return out if np.ndim(x) else float(out)
+
+
 def exp6(twist_theta: Vec6) -> SE3:
     """exp([S]θ) of an exponential-coordinate 6-vector (ω̂θ, vθ).
 
-    Pure translation (‖ω‖ ≈ 0) has its own branch: exp = (I, v).
+    Pure translation (‖ω‖ ≈ 0) has its own branch: exp = (I, v), to second order in ω:
+    R = I + [ω] + [ω]²/2, p = v + [ω]v/2 + [ω]²v/6 (what is dropped is O(‖ω‖³)).
     """
     s = np.asarray(twist_theta, dtype=float)
     w, v = s[:3], s[3:]
@@ -135,13 +163,72 @@ def exp6(twist_theta: Vec6) -> SE3:
     if theta < SMALL_ANGLE:
         W = skew(w)
         T[:3, :3] = np.eye(3) + W + 0.5 * (W @ W)
-        T[:3, 3] = v + 0.5 * (W @ v)
+        T[:3, 3] = v + 0.5 * (W @ v) + (W @ W @ v) / 6.0
         return T
     W = skew(w / theta)
     T[:3, :3] = exp3(w)
-    G = np.eye(3) * theta + (1.0 - math.cos(theta)) * W + (theta - math.sin(theta)) * (W @ W)
+    G = np.eye(3) * theta + one_minus_cos(theta) * W + x_minus_sin(theta) * (W @ W)
     T[:3, 3] = G @ (v / theta)
     return T
+
+
+def _path_parameters(s: NDArray[np.float64]) -> NDArray[np.float64]:
+    s = np.asarray(s, dtype=float)
+    if s.ndim != 1 or not np.all((s >= 0.0) & (s <= 1.0)):
+        raise InputError("path parameters must be a 1-D array of values in [0, 1]")
+    return s
+
+
+def exp3_along(omega_theta: Vec3, s: NDArray[np.float64]) -> NDArray[np.float64]:
+    """exp([ω̂θ] s_i) for every path parameter s_i in [0, 1] at once -> (n, 3, 3).
+
+    The same Rodrigues formula as :func:`exp3`, on the unit axis ω̂ with the angles θ s_i, so the
+    whole path costs a few array operations instead of n calls. θ ≈ 0 keeps exp3's Taylor branch.
+
+    >>> R = exp3_along([0, 0, np.pi], np.array([0.0, 0.5, 1.0]))
+    >>> np.round(R[1], 12)
+    array([[ 0., -1.,  0.],
+           [ 1.,  0.,  0.],
+           [ 0.,  0.,  1.]])
+    """
+    w = np.asarray(omega_theta, dtype=float)
+    s = _path_parameters(s)
+    theta = float(np.linalg.norm(w))
+    if theta < SMALL_ANGLE:
+        W = skew(w)
+        return np.eye(3) + s[:, None, None] * W + (0.5 * s**2)[:, None, None] * (W @ W)
+    W = skew(w / theta)
+    angle = theta * s
+    return np.eye(3) + np.sin(angle)[:, None, None] * W + one_minus_cos(angle)[:, None, None] * (W @ W)
+
+
+def exp6_along(twist_theta: Vec6, s: NDArray[np.float64]) -> NDArray[np.float64]:
+    """exp([S]θ s_i) for every path parameter s_i in [0, 1] at once -> (n, 4, 4).
+
+    :func:`exp6` on the unit screw axis with the angles θ s_i: R_i = exp3(ω̂θ s_i),
+    p_i = (θ s_i I + (1 − cos θ s_i)[ω̂] + (θ s_i − sin θ s_i)[ω̂]²) v/θ. Pure translation
+    (‖ω‖ ≈ 0) keeps exp6's branch: p_i = s_i v + s_i² [ω]v / 2 + s_i³ [ω]²v / 6.
+
+    >>> T = exp6_along(np.array([0, 0, np.pi / 2, 1.0, 0, 0]), np.array([0.0, 1.0]))
+    >>> bool(np.allclose(T[0], np.eye(4))), bool(np.allclose(T[1], exp6([0, 0, np.pi / 2, 1.0, 0, 0])))
+    (True, True)
+    """
+    twist = np.asarray(twist_theta, dtype=float)
+    s = _path_parameters(s)
+    w, v = twist[:3], twist[3:]
+    theta = float(np.linalg.norm(w))
+    out = np.zeros((len(s), 4, 4))
+    out[:, 3, 3] = 1.0
+    out[:, :3, :3] = exp3_along(w, s)
+    if theta < SMALL_ANGLE:
+        W = skew(w)
+        out[:, :3, 3] = s[:, None] * v + (0.5 * s**2)[:, None] * (W @ v) + (s**3 / 6.0)[:, None] * (W @ W @ v)
+        return out
+    W = skew(w / theta)
+    u = v / theta
+    angle = theta * s
+    out[:, :3, 3] = angle[:, None] * u + one_minus_cos(angle)[:, None] * (W @ u) + x_minus_sin(angle)[:, None] * (W @ W @ u)
+    return out
 
 
 def log6(T: SE3) -> Vec6:

@@ -25,7 +25,7 @@ from numpy.typing import NDArray
 from youbot_core.errors import InputError, UnreachableError
 from youbot_core.model import reach_error
 from youbot_core.declared_params import from_mapping, param
-from youbot_core.se3 import SE3, as_se3, exp3, exp6, log3, log6, rotation_angle, se3_to_row, trans_inv
+from youbot_core.se3 import SE3, as_se3, exp3_along, exp6_along, log3, log6, rotation_angle, se3_to_row, trans_inv
 
 #: The animation frame (s): CoppeliaSim plays one CSV row per 0.01 s.
 FRAME_S = 0.01
@@ -109,18 +109,13 @@ def interpolate(start: SE3, end: SE3, s: NDArray[np.float64], path: str) -> NDAr
 
     screw: X(s) = X_start exp(log(X_start⁻¹ X_end) s); cartesian: p linear, R(s) = R_start exp(log(R_startᵀR_end) s).
     """
-    out = np.empty((len(s), 4, 4))
     if path == "screw":
-        twist = log6(trans_inv(start) @ end)
-        for i, si in enumerate(s):
-            out[i] = start @ exp6(twist * si)
-        return out
+        return start @ exp6_along(log6(trans_inv(start) @ end), s)
     if path == "cartesian":
-        w = log3(start[:3, :3].T @ end[:3, :3])
-        for i, si in enumerate(s):
-            out[i] = np.eye(4)
-            out[i, :3, :3] = start[:3, :3] @ exp3(w * si)
-            out[i, :3, 3] = start[:3, 3] + si * (end[:3, 3] - start[:3, 3])
+        out = np.zeros((len(s), 4, 4))
+        out[:, 3, 3] = 1.0
+        out[:, :3, :3] = start[:3, :3] @ exp3_along(log3(start[:3, :3].T @ end[:3, :3]), s)
+        out[:, :3, 3] = start[:3, 3] + s[:, None] * (end[:3, 3] - start[:3, 3])
         return out
     raise InputError(f"path must be 'screw' or 'cartesian', got {path!r}")
 
