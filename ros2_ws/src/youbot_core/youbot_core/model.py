@@ -29,6 +29,10 @@ HALF_WIDTH_W = 0.15
 WHEEL_RADIUS_R = 0.0475
 #: Height of the chassis frame {b} above the floor (m).
 CHASSIS_HEIGHT = 0.0963
+#: The base's outline on the floor, centred on {b} (m): the real youBot's 0.58 m × 0.38 m, wheels
+#: included (KUKA's data sheet). What a keep-out zone must keep out, not a kinematic constant.
+FOOTPRINT_LENGTH = 0.58
+FOOTPRINT_WIDTH = 0.38
 
 #: {0}, the arm base, in the chassis frame {b}. (The thesis text swaps this with M0e.)
 T_B0: SE3 = np.array(
@@ -153,6 +157,34 @@ def arm_kinematics(cos: Sequence, sin: Sequence) -> tuple[tuple, tuple]:
         (zero, zero, one, zero, zero, zero),
     )
     return rows, cols
+
+
+#: The points :func:`arm_joint_points` returns, base to tip.
+ARM_POINT_NAMES = ("arm_base", "shoulder", "elbow", "wrist", "end_effector")
+
+
+def arm_joint_points(thetas: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The arm's skeleton in {0} (m), shape (5, 3): the origin of {0} on joint 1's axis, the
+    shoulder (joint 2), elbow (joint 3) and wrist (joint 4) axes in the arm's plane, and {e}.
+
+    Consecutive points are the links: ARM_X_OFFSET and SHOULDER_Z_0 up to the shoulder, then
+    UPPER_ARM, FOREARM and HAND along the pitch chain of :func:`arm_kinematics`.
+
+    >>> np.round(arm_joint_points(np.zeros(5)), 4)  # straight up at home; the last row is M_0e's p
+    array([[0.    , 0.    , 0.    ],
+           [0.033 , 0.    , 0.147 ],
+           [0.033 , 0.    , 0.302 ],
+           [0.033 , 0.    , 0.437 ],
+           [0.033 , 0.    , 0.6546]])
+    """
+    c, s = _trig(np.asarray(thetas, dtype=float))
+    s23, c23 = s[1] * c[2] + c[1] * s[2], c[1] * c[2] - s[1] * s[2]
+    s234, c234 = s23 * c[3] + c23 * s[3], c23 * c[3] - s23 * s[3]
+    reach, height = [0.0, ARM_X_OFFSET], [0.0, SHOULDER_Z_0]  # in the arm's plane: x forward, z up
+    for length, sin_pitch, cos_pitch in ((UPPER_ARM, s[1], c[1]), (FOREARM, s23, c23), (HAND, s234, c234)):
+        reach.append(reach[-1] - length * sin_pitch)
+        height.append(height[-1] + length * cos_pitch)
+    return np.array([[c[0] * r, s[0] * r, z] for r, z in zip(reach, height)])
 
 
 def _trig(thetas: NDArray[np.float64]) -> tuple[list[float], list[float]]:
