@@ -262,7 +262,34 @@ def test_lift_verify_cli_explores_and_reports(tmp_path) -> None:
     assert f"| `overload` | {rows[1]['states']} | {rows[1]['transitions']} | {rows[1]['depth']} | yes | `stall` |" \
         in fig.stdout
     assert "* `default`: no pairs explored." in fig.stdout
+    assert "* `default`, single faults not explored: `supply_pressure_loss`, `power_loss`, " in fig.stdout
     (tmp_path / "bad.json").write_text('{"not": "rows"}')
     bad = subprocess.run([sys.executable, "-m", "lift_hydraulics.cli_verify", "figures", str(tmp_path / "bad.json")],
                          capture_output=True, text=True)
     assert bad.returncode == 2 and bad.stderr.strip().endswith("not the JSON of lift-verify explore --json")
+
+
+def test_readme_figures_are_the_recorded_results() -> None:
+    """The README's exploration figures are ``lift-verify figures`` of the JSON results kept in the package."""
+    import json
+    from pathlib import Path
+
+    import lift_hydraulics
+
+    package = Path(lift_hydraulics.__file__).parents[1]
+    paths = sorted(str(p.relative_to(package)) for p in (package / "results").glob("*.json"))
+    rows = [row for path in paths for row in json.loads((package / path).read_text())]
+    text = verification.figures_markdown(rows, command="lift-verify figures " + " ".join(paths))
+    assert text in (package / "README.md").read_text(), "regenerate with: lift-verify figures " + " ".join(paths)
+    # what the README claims of them: no exploration broke an invariant; every single fault explored and detected
+    assert {row["config"] for row in rows} >= {"default", "low"}
+    assert all(row["violation"] is None for row in rows if len(row["faults"]) < 2)
+    # a pair that broke an invariant is named, with its analysis, in the README's residual risks
+    risks = (package / "README.md").read_text().split("## Residual risks and limits")[1].split("\n## ")[0]
+    for row in rows:
+        if row["violation"] is not None:
+            assert "+".join(f"`{k}`" for k in row["faults"]) in risks, row["faults"]
+    for config in ("default", "low"):
+        singles = [row for row in rows if row["config"] == config and len(row["faults"]) == 1]
+        assert sorted(row["faults"][0] for row in singles) == sorted(k.value for k in Fault), config
+    assert all(verification.single_detected(row) for row in rows if len(row["faults"]) == 1)

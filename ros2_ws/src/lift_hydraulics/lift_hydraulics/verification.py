@@ -519,6 +519,10 @@ def figures_markdown(rows: Sequence[dict], command: str = "lift-verify figures l
                    f"| {sum(r['transitions'] for r in mine.values())} | {max(r['depth'] for r in mine.values())} "
                    f"| {len(good_singles)} of {len(kinds)} | {len(pairs)} of {len(all_pairs)} | {len(broken)} |")
         missing = [p for p in all_pairs if p not in pairs]
+        unexplored = [k for k in kinds if (k,) not in mine]
+        if unexplored:
+            coverage.append(f"* `{config}`, single faults not explored: " + ", ".join(f"`{k}`" for k in unexplored)
+                            + ".")
         if not pairs:
             text = "no pairs explored"
         elif not missing:
