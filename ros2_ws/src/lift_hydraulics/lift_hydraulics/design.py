@@ -131,6 +131,100 @@ def load_pressure(force_n: float, p2_pa: float, bore_m: float, rod_m: float, eff
     return (force_n / efficiency + p2_pa * annulus_area(bore_m, rod_m)) / piston_area(bore_m)
 
 
+def stall_load(relief_pa: float, p2_pa: float, bore_m: float, rod_m: float, efficiency: float) -> float:
+    """The heaviest load, kg, the cylinder can raise before the pump flow goes over the relief:
+    m = eta (p_relief A1 - p2 A2) / g.
+
+    The as-built 100/50 cylinder at the 4.5 MPa relief with the 0.4 MPa return back pressure:
+
+    >>> round(stall_load(4.5e6, 0.4e6, 0.100, 0.050, 0.93))
+    3128
+    """
+    return cylinder_force(relief_pa, p2_pa, bore_m, rod_m, efficiency) / GRAVITY_M_S2
+
+
+def pull_force(p_pa: float, bore_m: float, rod_m: float, efficiency: float) -> float:
+    """Retraction (pull) force F = eta p A2, N, with pressure p on the annulus.
+
+    The 100/50 cylinder at the 4.5 MPa relief:
+
+    >>> round(pull_force(4.5e6, 0.100, 0.050, 0.93))
+    24652
+    """
+    return efficiency * p_pa * annulus_area(bore_m, rod_m)
+
+
+def holding_pressure(mass_kg: float, bore_m: float) -> float:
+    """Piston-side pressure p = m g / A1, Pa, that a held load of ``mass_kg`` induces.
+
+    >>> round(holding_pressure(250.0, 0.100))
+    312155
+    >>> round(holding_pressure(4000.0, 0.100))   # the overload fault's 4000 kg
+    4994486
+    """
+    return mass_kg * GRAVITY_M_S2 / piston_area(bore_m)
+
+
+#: Counterbalance valves are set this far above the highest load-induced pressure (usual practice: 30 %).
+COUNTERBALANCE_MARGIN = 1.3
+
+
+def counterbalance_pilot_pressure(setting_pa: float, pilot_ratio: float, mass_kg: float, bore_m: float,
+                                  rod_m: float) -> float:
+    """Annulus (pilot) pressure p2, Pa, that opens the counterbalance valve to lower ``mass_kg``.
+
+    The valve on the piston port opens when p_load + R p2 >= p_set, with the piston-side
+    pressure p_load = (m g + p2 A2) / A1 while the annulus pushes the piston down. Solving,
+    p2 = (p_set - m g / A1) / (A2 / A1 + R). The pump must deliver p2 for the whole descent,
+    so the load never runs ahead of the pump flow: lowering speed is Q / A2 whatever the load.
+
+    250 kg through a valve set at 7 MPa with a 3:1 pilot ratio, and the empty platform:
+
+    >>> round(counterbalance_pilot_pressure(7e6, 3.0, 250.0, 0.100, 0.050))
+    1783425
+    >>> round(counterbalance_pilot_pressure(7e6, 3.0, 0.0, 0.100, 0.050))
+    1866667
+    """
+    area_ratio = annulus_area(bore_m, rod_m) / piston_area(bore_m)
+    return max(0.0, setting_pa - holding_pressure(mass_kg, bore_m)) / (area_ratio + pilot_ratio)
+
+
+def clamp_force(p_pa: float, bore_m: float, count: int, friction: float) -> float:
+    """Holding force of the clamps on the workpiece, N: F = mu p A n (friction of n clamp pads).
+
+    Four 20 mm clamps at 3.5 MPa with a pad friction coefficient of 0.8:
+
+    >>> round(clamp_force(3.5e6, 0.020, 4, 0.8))
+    3519
+    """
+    return friction * p_pa * piston_area(bore_m) * count
+
+
+def clamp_pressure_for(mass_kg: float, bore_m: float, count: int, friction: float) -> float:
+    """Clamp pressure, Pa, at which the clamps hold ``mass_kg`` by friction: the inverse of :func:`clamp_force`.
+
+    250 kg on four 20 mm clamps, mu = 0.8 (below the 2.5 MPa B2 reset point, so B2 made means held):
+
+    >>> round(clamp_pressure_for(250.0, 0.020, 4, 0.8))
+    2438714
+    """
+    return mass_kg * GRAVITY_M_S2 / (friction * piston_area(bore_m) * count)
+
+
+def lag_time(start: float, target: float, level: float, tau_s: float) -> float:
+    """Time, s, a first-order lag x' = (target - x) / tau takes from ``start`` to ``level``:
+    t = tau ln((target - start) / (target - level)).
+
+    The clamp pressure from 0 to the 3 MPa B2 set point, supply 3.5 MPa, tau = 0.1 s:
+
+    >>> round(lag_time(0.0, 3.5e6, 3.0e6, 0.1), 3)
+    0.195
+    """
+    if not min(start, target) <= level <= max(start, target) or level == target:
+        raise ValueError(f"level {level} is not reached from {start} towards {target}")
+    return tau_s * math.log((target - start) / (target - level))
+
+
 def wall_thickness(p_pa: float, bore_m: float, allowable_stress_pa: float) -> float:
     """Thin-wall (S/D < 0.1) minimum wall S = p D / (2 sigma), m.
 
@@ -279,6 +373,17 @@ THREAD_PITCH_M = 0.002
 THREAD_KT = 3.0
 THREAD_K1 = 0.12
 THREAD_Z = 2
+# As built (the emulator's defaults, :class:`~lift_hydraulics.lift_params.LiftParams`).
+STROKE_M = 0.5
+MAIN_FLOW_M3_S = 4e-4  # the design's 3.93e-4 m^3/s rounded up
+RELIEF_PA = 4.5e6
+LOAD_KG = 250.0
+CLAMP_COUNT = 4
+CLAMP_TRAVEL_M = 0.05
+CLAMP_FLOW_M3_S = 0.4e-4
+CLAMP_FRICTION = 0.8
+COUNTERBALANCE_PA = 7.0e6
+COUNTERBALANCE_RATIO = 3.0
 
 
 def design_rows() -> list[DesignRow]:
@@ -335,6 +440,48 @@ def design_rows() -> list[DesignRow]:
         DesignRow("built clamp push", "20/10 mm, p1=3.5 MPa, p2=0.4 MPa, eta=0.93", "eta(p1 A1 - p2 A2)",
                   cylinder_force(P_CLAMP_PA, P_BACK_PA, CLAMP_BORE_M, CLAMP_ROD_M, ETA_M), "N", None,
                   "below the 1.25 kN design input: 25 mm bore needed"),
+        *as_built_rows(),
+    ]
+
+
+def as_built_rows() -> list[DesignRow]:
+    """The figures the interlock and its checks rest on: speeds, times, forces, the clamp circuit."""
+    a1, a2 = piston_area(MAIN_BORE_M), annulus_area(MAIN_BORE_M, MAIN_ROD_M)
+    ac, ac2 = CLAMP_COUNT * piston_area(CLAMP_BORE_M), CLAMP_COUNT * annulus_area(CLAMP_BORE_M, CLAMP_ROD_M)
+    v_up, v_down = piston_speed(MAIN_FLOW_M3_S, a1), piston_speed(MAIN_FLOW_M3_S, a2)
+    v_clamp, v_release = piston_speed(CLAMP_FLOW_M3_S, ac), piston_speed(CLAMP_FLOW_M3_S, ac2)
+    pilot = counterbalance_pilot_pressure(COUNTERBALANCE_PA, COUNTERBALANCE_RATIO, LOAD_KG, MAIN_BORE_M, MAIN_ROD_M)
+    main = "100/50 mm, Q=4e-4 m^3/s"
+    clamp = "4 x 20/10 mm, Q=4e-5 m^3/s"
+    return [
+        DesignRow("raise speed", main, "Q/A1", v_up, "m/s"),
+        DesignRow("raise time, full stroke", main + ", 500 mm", "s/v", STROKE_M / v_up, "s"),
+        DesignRow("lower speed (any load)", main, "Q/A2 (counterbalance valve)", v_down, "m/s", None,
+                  "the valve meters the load to the pump flow"),
+        DesignRow("lower time, full stroke", main + ", 500 mm", "s/v", STROKE_M / v_down, "s"),
+        DesignRow("push force at relief", "p=4.5 MPa, p2=0.4 MPa, eta=0.93", "eta(p A1 - p2 A2)",
+                  cylinder_force(RELIEF_PA, P_BACK_PA, MAIN_BORE_M, MAIN_ROD_M, ETA_M), "N"),
+        DesignRow("stall load", "p=4.5 MPa, p2=0.4 MPa, eta=0.93", "eta(p A1 - p2 A2)/g",
+                  stall_load(RELIEF_PA, P_BACK_PA, MAIN_BORE_M, MAIN_ROD_M, ETA_M), "kg", None,
+                  "raising stalls at the relief above this"),
+        DesignRow("pull force at relief", "p=4.5 MPa on the annulus, eta=0.93", "eta p A2",
+                  pull_force(RELIEF_PA, MAIN_BORE_M, MAIN_ROD_M, ETA_M), "N"),
+        DesignRow("counterbalance pilot, 250 kg", "p_set=7 MPa, R=3", "(p_set - m g/A1)/(A2/A1 + R)", pilot, "Pa",
+                  None, "line pressure while lowering"),
+        DesignRow("counterbalance pull force", "pilot pressure on A2", "p2 A2", pilot * a2, "N", None,
+                  "below the pull force at relief"),
+        DesignRow("clamp flow Q", clamp, "given", CLAMP_FLOW_M3_S, "m^3/s"),
+        DesignRow("clamp pipe bore", "Q=4e-5 m^3/s, v=5 m/s", "sqrt(4Q/(pi v))", pipe_bore(CLAMP_FLOW_M3_S,
+                  PIPE_FLUID_SPEED_M_S), "m", None, "standard 4 mm or larger"),
+        DesignRow("clamp speed", clamp, "Q/(n A)", v_clamp, "m/s"),
+        DesignRow("clamp stroke time", clamp + ", 50 mm", "s/v", CLAMP_TRAVEL_M / v_clamp, "s", None,
+                  "the shortest physical clamp stroke"),
+        DesignRow("release stroke time", clamp + ", 50 mm", "s/(Q/(n A2))", CLAMP_TRAVEL_M / v_release, "s"),
+        DesignRow("clamp force at supply", "p=3.5 MPa, 4 x 20 mm, mu=0.8", "mu p A n",
+                  clamp_force(P_CLAMP_PA, CLAMP_BORE_M, CLAMP_COUNT, CLAMP_FRICTION), "N"),
+        DesignRow("clamp hold pressure, 250 kg", "4 x 20 mm, mu=0.8", "m g/(mu A n)",
+                  clamp_pressure_for(LOAD_KG, CLAMP_BORE_M, CLAMP_COUNT, CLAMP_FRICTION), "Pa", None,
+                  "B2 resets at 2.8 MPa, above it"),
     ]
 
 
