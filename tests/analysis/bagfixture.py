@@ -171,11 +171,17 @@ def write_sim_bag(path: Path, cfg: SimConfig, result: SimResult, *, with_config:
                                               kind="speed_saturation", count=int(result.saturated[: i + 1].sum())))
     if lift is not None:
         recs, _ = lift_records(n, dt, **lift)
+        last: dict[str, object] = {}
         for i, (r, phase) in enumerate(recs):
             ns = tick_ns(i, k)
-            for name in ("y1", "yn1", "y2", "b2", "a1"):
-                add(f"/lift/{name}", ns, T["std_msgs/msg/Bool"](data=bool(getattr(r, name))))
-            add("/lift/state", ns, T["std_msgs/msg/String"](data=r.state))
+            # Signals and the state on change, as lift_node publishes them.
+            for name, value in ((n, bool(getattr(r, n))) for n in ("y1", "yn1", "y2", "b2", "a1")):
+                if last.get(name) != value:
+                    add(f"/lift/{name}", ns, T["std_msgs/msg/Bool"](data=value))
+                    last[name] = value
+            if last.get("state") != r.state:
+                add("/lift/state", ns, T["std_msgs/msg/String"](data=r.state))
+                last["state"] = r.state
             add("/lift/joint_states", ns, joint_state(ns, ["lift_cylinder"], [r.position_m], [r.velocity_m_s]))
             add("/lift/pressures", ns, T["std_msgs/msg/Float64MultiArray"](
                 layout=T["std_msgs/msg/MultiArrayLayout"](dim=[], data_offset=0),

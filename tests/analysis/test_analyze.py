@@ -126,6 +126,12 @@ def test_lift_bag(lift_bag, tmp_path, sim_out):
     fig = lift_figure(sig.lift, lift["events"])
     assert len(fig.axes) == LIFT_AXES
     assert [ax.get_ylabel() for ax in fig.axes] == ["position (m)", "pressure (MPa)", "coil / switch (on = high)"]
+    # Signals and states are published on change: each holds until the run's end, the last state tick.
+    assert sig.lift.end_s >= sig.times[-1]
+    final = report.state_spans(*sig.lift.states, end_s=sig.lift.end_s)[-1]
+    assert final.state == "UNCLAMPED" and final.end_s == sig.lift.end_s > final.start_s
+    coils = [line for line in fig.axes[2].get_lines() if line.get_label() in {n.upper() for n in signals.LIFT_BOOLS}]
+    assert coils and all(line.get_xdata()[-1] == sig.lift.end_s for line in coils)
 
 
 def test_bag_without_config_falls_back_to_defaults(tmp_path, default_cfg, default_run, sim_out):

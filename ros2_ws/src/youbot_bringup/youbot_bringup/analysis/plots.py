@@ -100,7 +100,7 @@ def lift_figure(lift: LiftSignals, events: Sequence[dict]):
     axes[1].set_ylabel("pressure (MPa)")
     names = [n for n in LIFT_BOOLS if n in lift.bools]
     for i, name in enumerate(names):
-        t, v = lift.bools[name]
+        t, v = lift.held_to_end(*lift.bools[name])
         axes[2].step(t, 1.2 * i + 0.9 * v.astype(float), where="post", label=name.upper())
     axes[2].set_yticks([1.2 * i + 0.45 for i in range(len(names))], [n.upper() for n in names])
     axes[2].set_ylabel("coil / switch (on = high)")

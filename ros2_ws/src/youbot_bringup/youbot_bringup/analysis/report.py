@@ -45,8 +45,13 @@ class StateSpan:
     end_s: float
 
 
-def state_spans(times: NDArray[np.float64], states: list[str]) -> list[StateSpan]:
-    """Consecutive runs of one lift state."""
+def state_spans(times: NDArray[np.float64], states: list[str], end_s: float | None = None) -> list[StateSpan]:
+    """Consecutive runs of one lift state (published on change); the last one lasts until
+    ``end_s`` (s), the run's end, if that is later than its message.
+
+    >>> [(s.state, s.end_s) for s in state_spans(np.array([0.0, 1.0, 2.0]), ["A", "A", "B"], end_s=4.0)]
+    [('A', 2.0), ('B', 4.0)]
+    """
     spans: list[StateSpan] = []
     for t, s in zip(times, states):
         if spans and spans[-1].state == s:
@@ -55,7 +60,8 @@ def state_spans(times: NDArray[np.float64], states: list[str]) -> list[StateSpan
             spans[-1] = StateSpan(spans[-1].state, spans[-1].start_s, float(t))
         spans.append(StateSpan(s, float(t), float(t)))
     if spans and len(times):
-        spans[-1] = StateSpan(spans[-1].state, spans[-1].start_s, float(times[-1]))
+        end = float(times[-1]) if end_s is None else max(float(times[-1]), end_s)
+        spans[-1] = StateSpan(spans[-1].state, spans[-1].start_s, end)
     return spans
 
 
@@ -66,7 +72,7 @@ def lift_cycle(lift: LiftSignals) -> dict[str, float | None]:
     between the end of raising and the start of lowering; release: from the end of lowering
     (clamped at home) until UNCLAMPED.
     """
-    spans = state_spans(*lift.states)
+    spans = state_spans(*lift.states, end_s=lift.end_s)
     out: dict[str, float | None] = {p: None for p in LIFT_PHASE_COMMAND}
 
     def first(state: str, after: float = -np.inf) -> StateSpan | None:

@@ -53,13 +53,30 @@ def pose_se3(p: Any) -> SE3:
 
 @dataclass
 class LiftSignals:
-    """The lift node's topics, each as (times s, values)."""
+    """The lift node's topics, each as (times s, values).
+
+    The lift publishes its signals and state on change, so a value holds from its message until
+    the next one, or until ``end_s``, the run's last instant (s): the last robot state or lift
+    message, whichever is later.
+    """
 
     bools: dict[str, tuple[NDArray[np.float64], NDArray[np.bool_]]]
     states: tuple[NDArray[np.float64], list[str]]
     position: tuple[NDArray[np.float64], NDArray[np.float64]] | None
     pressures: tuple[NDArray[np.float64], NDArray[np.float64]] | None  # (n, 2): lift, clamp (Pa)
     diagnostics: list[tuple[float, dict[str, str], int]]  # (t, key-values, level)
+    end_s: float
+
+    def held_to_end(self, times: NDArray[np.float64], values: NDArray) -> tuple[NDArray[np.float64], NDArray]:
+        """An on-change series with its last value repeated at ``end_s``, for a step plot.
+
+        >>> lift = LiftSignals({}, (np.zeros(0), []), None, None, [], end_s=5.0)
+        >>> lift.held_to_end(np.array([0.0, 2.0]), np.array([False, True]))
+        (array([0., 2., 5.]), array([False,  True,  True]))
+        """
+        if len(times) == 0 or times[-1] >= self.end_s:
+            return times, values
+        return np.append(times, self.end_s), np.append(values, values[-1:], axis=0)
 
 
 @dataclass
@@ -251,7 +268,7 @@ def grasp_and_place(cube: list[SE3], gripper: NDArray[np.float64]) -> tuple[bool
     return True, bool(still_after and on_floor)
 
 
-def _lift(bag: Bag, origin_ns: int = 0) -> LiftSignals | None:
+def _lift(bag: Bag, origin_ns: int = 0, robot_end_s: float = 0.0) -> LiftSignals | None:
     if not any(bag.topics.get(path) for path in LIFT_PATHS.values()):
         return None
 
@@ -277,7 +294,8 @@ def _lift(bag: Bag, origin_ns: int = 0) -> LiftSignals | None:
             if st.name.startswith("lift_node"):
                 level = st.level if isinstance(st.level, int) else int.from_bytes(bytes(st.level), "little")
                 diags.append(((stamp_ns(msg) - origin_ns) * 1e-9, _diag_values(st), level))
-    return LiftSignals(bools, states, position, pressures, diags)
+    last = [(bag.topics[path][-1][0] - origin_ns) * 1e-9 for path in LIFT_PATHS.values() if bag.topics.get(path)]
+    return LiftSignals(bools, states, position, pressures, diags, max([robot_end_s, *last]))
 
 
 def extract(bag: Bag) -> RunSignals:
@@ -326,7 +344,8 @@ def extract(bag: Bag) -> RunSignals:
             latency[topic] = np.array([log - stamp_ns(m) for log, m in items], dtype=np.int64)
     clock_log = np.array([t for t, _ in bag.topics.get(CLOCK, [])], dtype=np.int64)
     return RunSignals(cfg, source, plan, plan_note, reference, np.array(ticks) * dt, scene6, vel, xerr, limited,
-                      saturated, cube, grasped, placed, rejected, plant_result, _lift(bag, origin), latency, clock_log)
+                      saturated, cube, grasped, placed, rejected, plant_result, _lift(bag, origin, ticks[-1] * dt), latency,
+                      clock_log)
 
 
 def segment_labels(starts: tuple[float, ...] | list[float]) -> list[str]:
