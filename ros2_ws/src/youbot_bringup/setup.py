@@ -26,6 +26,8 @@ setup(
             "recorder = youbot_bringup.recorder:main",
             "youbot-analyze = youbot_bringup.analysis.cli:main",
             "youbot-bag-recover = youbot_bringup.recover:main",
+            "youbot-bag-play = youbot_bringup.bag_play:main",
+            "youbot-replay = youbot_bringup.replay:main",
         ],
     },
 )

@@ -20,7 +20,7 @@ import signal
 import struct
 import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import rclpy
@@ -30,6 +30,7 @@ from rclpy.signals import SignalHandlerOptions
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
+from youbot_bringup.bag_qos import graph_profile, to_bag_qos
 from youbot_bringup.graph import RECORDED_TOPICS
 from youbot_ros import qos, topics
 from youbot_ros.main import make_executor
@@ -46,7 +47,6 @@ STAMPED_TYPES = {
     "diagnostic_msgs/msg/DiagnosticArray",
 }
 BAG_VERSION = 9  # rosbag2 metadata version of Jazzy
-_REGISTERED = {t.path for t in topics.TOPICS}
 _JOINT_STATES_PATH = topics.spec(topics.JOINT_STATES).path
 
 
@@ -66,8 +66,11 @@ def header_stamp_ns(raw: bytes) -> int:
 class Recorder(Node):
     """Subscribes to every recorded topic and writes what arrives."""
 
-    def __init__(self, bag_dir: Path, recorded: Sequence[tuple[str, str]] = RECORDED_TOPICS, **node_kwargs) -> None:
+    def __init__(self, bag_dir: Path, recorded: Sequence[tuple[str, str]] = RECORDED_TOPICS, *,
+                 unstamped_time: Callable[[], int] | None = None, **node_kwargs) -> None:
+        """``unstamped_time`` (ns) logs a message without a stamp instead of the node's clock (youbot-replay: the tick it feeds)."""
         super().__init__("recorder", **node_kwargs)
+        self.unstamped_time = unstamped_time or (lambda: self.get_clock().now().nanoseconds)
         self.bag_dir = Path(bag_dir)
         self.writer = Writer(self.bag_dir, version=BAG_VERSION, storage_plugin=StoragePlugin.MCAP)
         self.writer.open()
@@ -77,11 +80,13 @@ class Recorder(Node):
         self.log_receive_time = bool(self.declare_parameter("log_receive_time", False).value)
         lossy = bool(self.declare_parameter("link.joint_states_best_effort", False).value)
         for topic, msgtype in recorded:
-            conn = self.writer.add_connection(topic, msgtype, typestore=typestore)
-            self.counts[topic] = 0
-            profile = qos.profile(topics.spec(topic).qos) if topic in _REGISTERED else qos.STREAM
+            profile = graph_profile(topic)
             if topic == _JOINT_STATES_PATH:
                 profile = qos.joint_states_qos(qos.LinkConfig(joint_states_best_effort=lossy))
+            # The QoS goes into the bag too, as rosbag2 stores it: players publish latched topics latched again.
+            conn = self.writer.add_connection(topic, msgtype, typestore=typestore,
+                                              offered_qos_profiles=[to_bag_qos(profile)])
+            self.counts[topic] = 0
             self.create_subscription(message_class(msgtype), topic, self._callback(topic, msgtype, conn),
                                      profile, raw=True)
         self.closed = False
@@ -90,7 +95,7 @@ class Recorder(Node):
         stamped = msgtype in STAMPED_TYPES and not self.log_receive_time
 
         def on_message(raw: bytes) -> None:
-            ts = header_stamp_ns(raw) if stamped else self.get_clock().now().nanoseconds
+            ts = header_stamp_ns(raw) if stamped else self.unstamped_time()
             self.writer.write(conn, ts, raw)
             self.counts[topic] += 1
             self.last_message = time.monotonic()

@@ -42,6 +42,7 @@ class Recovered:
 
     source: Path
     connections: dict[int, tuple[str, str]] = field(default_factory=dict)  #: channel id -> (topic, type)
+    channel_metadata: dict[int, dict[str, str]] = field(default_factory=dict)  #: channel id -> its metadata (QoS)
     messages: list[tuple[int, int, bytes]] = field(default_factory=list)  #: (channel id, log time ns, CDR)
     reason: str = "the file ends without an MCAP footer"
     complete: bool = False  #: the stream reached the footer (the bag was not truncated)
@@ -83,6 +84,7 @@ def read_surviving(path: Path) -> Recovered:
                     schemas[record.id] = record.name
                 elif isinstance(record, Channel):
                     rec.connections[record.id] = (record.topic, schemas.get(record.schema_id, ""))
+                    rec.channel_metadata[record.id] = dict(record.metadata)
                 elif isinstance(record, Message) and record.channel_id in rec.connections:
                     rec.messages.append((record.channel_id, int(record.log_time), bytes(record.data)))
                 elif isinstance(record, Footer):
@@ -97,13 +99,15 @@ def write_bag(rec: Recovered, out: Path) -> None:
     from rosbags.rosbag2 import StoragePlugin, Writer
     from rosbags.typesys import Stores, get_typestore
 
+    from youbot_bringup.bag_qos import offered_qos
     from youbot_bringup.recorder import BAG_VERSION
 
     typestore = get_typestore(Stores.ROS2_JAZZY)
     writer = Writer(out, version=BAG_VERSION, storage_plugin=StoragePlugin.MCAP)
     writer.open()
     try:
-        conns = {cid: writer.add_connection(topic, msgtype, typestore=typestore)
+        conns = {cid: writer.add_connection(topic, msgtype, typestore=typestore,
+                                            offered_qos_profiles=offered_qos(rec.channel_metadata.get(cid, {})))
                  for cid, (topic, msgtype) in sorted(rec.connections.items())}
         for cid, t_ns, raw in sorted(rec.messages, key=lambda m: m[1]):
             writer.write(conns[cid], t_ns, raw)

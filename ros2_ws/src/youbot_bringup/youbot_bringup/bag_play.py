@@ -1,0 +1,368 @@
+"""youbot-bag-play: publish a recorded bag again, with its QoS, its timing and /clock.
+
+  youbot-bag-play BAG [--topics T ...] [--rate R] [--clock [HZ]] [--start S] [--duration D] [--loop]
+                      [--network] [--ros-args -r old:=new ...]
+
+The job of ``ros2 bag play`` for the graph's bags (rosbag2 is not on pip). Each message is
+published as the raw CDR bytes the recorder stored, never deserialised, with the QoS the
+bag records for its topic (reliable, transient-local; depth 1 for latched topics), or the
+graph's QoS for that topic when the bag carries none. Messages go out in log-time order at
+their recorded spacing divided by ``--rate``; messages with the same log time (a lockstep
+tick stamps several topics alike) go out in the order they were recorded.
+
+- ``--clock`` publishes ``/clock`` from the recorded timeline: before a message whose log
+  time is later than the last clock sent, the clock is set to that log time (on a lockstep
+  bag: exactly the plant's clock, one per tick). ``--clock HZ`` sends it at most HZ times per
+  second of recorded time. The bag's own ``/clock`` is then not played (one time source).
+- ``--start S`` / ``--duration D`` play the window [S, S + D) s from the bag's first message.
+  A latched topic's newest message before the window is published first, as a late joiner
+  to the live graph would have received it.
+- ``--loop`` starts again at the beginning of the window, until Ctrl-C.
+
+Like ``ros2 bag play`` it keeps the recorded pace, not the subscribers': a subscriber that
+takes messages more slowly than they are played (the recorder at a high ``--rate``) falls
+behind, and once it is a whole history (1000 messages of a stream topic) behind it loses the
+oldest. At the end the player waits up to 5 s for every subscriber to acknowledge what it sent.
+
+DDS stays on loopback (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST) unless ``--network``.
+Exit codes: 0 played to the end; 130 stopped by Ctrl-C (SIGINT) or SIGTERM; 2 bad input (an
+unreadable bag, a topic not in the bag, a rate <= 0, an empty window).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import signal
+import sys
+import threading
+import time
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import NamedTuple
+
+from youbot_core.errors import InputError
+
+PROG = "youbot-bag-play"
+EXIT_OK, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 2, 130
+CLOCK_TOPIC = "/clock"
+#: After the last message, how long the player waits for subscribers to acknowledge everything (s).
+FLUSH_S = 5.0
+
+
+class PlayError(InputError):
+    """The bag cannot be played as asked: unreadable, a topic it lacks, a bad rate or window."""
+
+
+class RawMessage(NamedTuple):
+    """One recorded message: log time (ns), topic, and its serialized CDR bytes."""
+
+    time_ns: int
+    topic: str
+    data: bytes
+
+
+@dataclass(frozen=True)
+class Channel:
+    """A topic of the bag and how to publish it."""
+
+    topic: str
+    msgtype: str  #: 'pkg/msg/Type'
+    profile: "object"  #: rclpy QoSProfile
+    qos_source: str  #: 'bag' (offered_qos_profiles) or 'graph' (youbot_ros.topics)
+
+
+@dataclass(frozen=True)
+class RawBag:
+    """Every message of a bag as bytes, in log-time order (recorded order within one log time)."""
+
+    path: Path
+    channels: dict[str, Channel]
+    messages: list[RawMessage]
+    recorded_order: list[RawMessage]  #: as the recorder wrote them (file order)
+    complete: bool  #: False: the file was cut short (a crash); these are the messages before the break
+    reason: str
+
+    @property
+    def start_ns(self) -> int:
+        return self.messages[0].time_ns
+
+    @property
+    def duration_s(self) -> float:
+        return (self.messages[-1].time_ns - self.messages[0].time_ns) * 1e-9
+
+
+def read_raw(path: str | Path) -> RawBag:
+    """The messages of a bag directory (one ``.mcap``) or an ``.mcap`` file; PlayError if it cannot be read."""
+    from youbot_bringup.bag_qos import from_bag_qos, graph_profile, offered_qos
+    from youbot_bringup.mcap_scan import scan_mcap
+    from youbot_bringup.recover import read_surviving, source_mcap
+
+    path = Path(path)
+    mcap = source_mcap(path)
+    try:
+        rec = scan_mcap(mcap) or read_surviving(mcap)
+    except OSError as exc:
+        raise PlayError(f"{str(path)!r}: cannot read: {exc.strerror}") from None
+    if not rec.messages:
+        raise PlayError(f"{str(path)!r}: not a readable bag: no message ({rec.reason})")
+    channels: dict[str, Channel] = {}
+    topic_of: dict[int, str] = {}
+    for cid, (topic, msgtype) in rec.connections.items():
+        if not msgtype:
+            raise PlayError(f"{str(path)!r}: topic {topic} has no message type")
+        known = channels.get(topic)
+        if known is not None and known.msgtype != msgtype:
+            raise PlayError(f"{str(path)!r}: topic {topic} is recorded with two types, {known.msgtype} and {msgtype}")
+        offered = offered_qos(rec.channel_metadata.get(cid, {}))
+        profile, source = (from_bag_qos(offered[0]), "bag") if offered else (graph_profile(topic), "graph")
+        channels.setdefault(topic, Channel(topic, msgtype, profile, source))
+        topic_of[cid] = topic
+    recorded = [RawMessage(t, topic_of[cid], raw) for cid, t, raw in rec.messages]
+    messages = sorted(recorded, key=lambda m: m.time_ns)  # stable: recorded order within a log time
+    return RawBag(path, channels, messages, recorded, rec.complete, rec.reason)
+
+
+def normalise_topics(names: Iterable[str]) -> list[str]:
+    """'odom' -> '/odom' (names on the command line may be relative, as in the graph)."""
+    return [n if n.startswith("/") else "/" + n for n in names]
+
+
+def select_topics(bag: RawBag, topics: Sequence[str] | None, *, clock: bool) -> list[str]:
+    """The topics to play: all by default; each asked-for one must be in the bag. ``--clock`` replaces /clock."""
+    if topics is None:
+        chosen = sorted(bag.channels)
+    else:
+        chosen = normalise_topics(topics)
+        missing = [t for t in chosen if t not in bag.channels]
+        if missing:
+            raise PlayError(f"topic {missing[0]} is not in the bag {str(bag.path)!r} "
+                            f"(its topics: {', '.join(sorted(bag.channels))})")
+    return [t for t in chosen if not (clock and t == CLOCK_TOPIC)]
+
+
+def window(bag: RawBag, topics: Sequence[str], *, start_s: float = 0.0, duration_s: float | None = None,
+           latched: Callable[[str], bool] = lambda _t: False) -> list[RawMessage]:
+    """The messages of ``topics`` in [start, start + duration) s from the bag's first message.
+
+    A latched topic's newest message before the window comes first, at the window's start time.
+
+    >>> bag = RawBag(Path("b"), {}, [RawMessage(t, "/a" if t else "/plan", b"") for t in (0, 10, 20, 30)], [], True, "")
+    >>> [(m.time_ns, m.topic) for m in window(bag, ["/a", "/plan"], start_s=15e-9, duration_s=10e-9,
+    ...                                        latched=lambda t: t == "/plan")]
+    [(15, '/plan'), (20, '/a')]
+    """
+    if not (math.isfinite(start_s) and start_s >= 0.0):
+        raise PlayError(f"--start must be a finite number of seconds >= 0, got {start_s}")
+    if duration_s is not None and not (math.isfinite(duration_s) and duration_s > 0.0):
+        raise PlayError(f"--duration must be a finite number of seconds > 0, got {duration_s}")
+    wanted = set(topics)
+    begin = bag.start_ns + round(start_s * 1e9)
+    end = math.inf if duration_s is None else begin + round(duration_s * 1e9)
+    before: dict[str, tuple[int, RawMessage]] = {}  # topic -> (position in the bag, its newest message)
+    inside: list[RawMessage] = []
+    for i, m in enumerate(bag.messages):
+        if m.topic not in wanted:
+            continue
+        if m.time_ns < begin:
+            if latched(m.topic):
+                before[m.topic] = (i, m)
+        elif m.time_ns < end:
+            inside.append(m)
+    if not inside:
+        raise PlayError(f"no message of the selected topics in the window [{start_s:g}, "
+                        f"{'end' if duration_s is None else f'{start_s + duration_s:g}'}) s "
+                        f"(the bag spans 0 to {bag.duration_s:.3f} s)")
+    head = [RawMessage(begin, m.topic, m.data) for _, m in sorted(before.values(), key=lambda im: im[0])]
+    return head + inside
+
+
+def due_s(time_ns: int, first_ns: int, rate: float) -> float:
+    """Wall-clock offset (s) at which a message recorded at ``time_ns`` is published.
+
+    >>> due_s(2_500_000_000, 500_000_000, 2.0)
+    1.0
+    """
+    return (time_ns - first_ns) * 1e-9 / rate
+
+
+def clock_due(time_ns: int, last_clock_ns: int | None, step_ns: int) -> bool:
+    """Whether /clock is sent before a message at ``time_ns``: the clock must move on by ``step_ns`` (>= 1).
+
+    >>> [clock_due(t, last, 1) for t, last in ((0, None), (0, 0), (10, 0))]
+    [True, False, True]
+    """
+    return last_clock_ns is None or time_ns - last_clock_ns >= step_ns
+
+
+class Player:
+    """Publishers for the chosen topics (and /clock), and one pass over a list of messages."""
+
+    def __init__(self, node, channels: Sequence[Channel], *, clock_step_ns: int | None, rate: float,
+                 stop: threading.Event) -> None:
+        from rosgraph_msgs.msg import Clock
+
+        from youbot_bringup.recorder import message_class
+        from youbot_ros import qos
+
+        self.node, self.rate, self.stop = node, rate, stop
+        self.pubs = {c.topic: node.create_publisher(message_class(c.msgtype), c.topic, c.profile) for c in channels}
+        self.clock_step_ns = clock_step_ns
+        self.clock_pub = node.create_publisher(Clock, CLOCK_TOPIC, qos.STREAM) if clock_step_ns else None
+        self._clock_msg = Clock
+        self.published = 0
+
+    def _publish_clock(self, time_ns: int) -> None:
+        msg = self._clock_msg()
+        msg.clock.sec, msg.clock.nanosec = divmod(time_ns, 1_000_000_000)
+        self.clock_pub.publish(msg)
+
+    def play(self, messages: Sequence[RawMessage]) -> bool:
+        """One pass; False when stopped before the end."""
+        first = messages[0].time_ns
+        wall0 = time.monotonic()
+        last_clock: int | None = None
+        for m in messages:
+            delay = wall0 + due_s(m.time_ns, first, self.rate) - time.monotonic()
+            if (delay > 0 and self.stop.wait(delay)) or self.stop.is_set():
+                return False
+            if self.clock_pub is not None and clock_due(m.time_ns, last_clock, self.clock_step_ns):
+                self._publish_clock(m.time_ns)
+                last_clock = m.time_ns
+            self.pubs[m.topic].publish(m.data)
+            self.published += 1
+        return True
+
+    def flush(self, budget_s: float) -> None:
+        """Wait (at most ``budget_s`` in all) until every subscriber acknowledged everything published."""
+        from rclpy.duration import Duration
+
+        deadline = time.monotonic() + budget_s
+        for pub in [*self.pubs.values(), *([self.clock_pub] if self.clock_pub else [])]:
+            left = deadline - time.monotonic()
+            if left <= 0:
+                return
+            pub.wait_for_all_acked(Duration(seconds=left))
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog=PROG, description=__doc__.splitlines()[0],
+                                formatter_class=argparse.RawDescriptionHelpFormatter,
+                                epilog="\n".join(__doc__.splitlines()[1:]))
+    p.add_argument("bag", type=Path, help="rosbag2 directory (one .mcap) or .mcap file")
+    p.add_argument("--topics", nargs="+", metavar="TOPIC", default=None, help="topics to play (default: all)")
+    p.add_argument("--rate", type=float, default=1.0, help="playback speed factor, > 0 (default 1)")
+    p.add_argument("--clock", type=float, nargs="?", const=0.0, default=None, metavar="HZ",
+                   help="publish /clock from the recorded timeline (at most HZ per recorded second if given)")
+    p.add_argument("--start", type=float, default=0.0, metavar="S", help="start S seconds after the bag's first message")
+    p.add_argument("--duration", type=float, default=None, metavar="D", help="play D seconds of the bag")
+    p.add_argument("--loop", action="store_true", help="play the window again and again until Ctrl-C")
+    p.add_argument("--network", action="store_true",
+                   help="allow DDS discovery beyond this machine (default: ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST)")
+    return p
+
+
+def split_ros_args(argv: Sequence[str]) -> tuple[list[str], list[str]]:
+    """(our arguments, ['--ros-args', ...])."""
+    argv = list(argv)
+    if "--ros-args" not in argv:
+        return argv, []
+    i = argv.index("--ros-args")
+    return argv[:i], argv[i:]
+
+
+def check_rate(rate: float) -> None:
+    if not (math.isfinite(rate) and rate > 0.0):
+        raise PlayError(f"--rate must be a finite number > 0, got {rate}")
+
+
+def clock_step(hz: float | None) -> int | None:
+    """None without --clock; 1 ns (every new log time) for a bare --clock; 1/HZ s of recorded time."""
+    if hz is None:
+        return None
+    if not math.isfinite(hz) or hz < 0.0:
+        raise PlayError(f"--clock HZ must be a finite number > 0, got {hz}")
+    return 1 if hz == 0.0 else max(1, round(1e9 / hz))
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    own, ros_args = split_ros_args(sys.argv[1:] if argv is None else argv)
+    args = build_parser().parse_args(own)
+    if not args.network:
+        os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    try:
+        check_rate(args.rate)
+        step = clock_step(args.clock)
+        bag = read_raw(args.bag)
+        topics = select_topics(bag, args.topics, clock=step is not None)
+        if not topics:
+            raise PlayError("nothing to play: --clock replaces the bag's /clock, and no other topic is selected")
+        channels = [bag.channels[t] for t in topics]
+        from youbot_bringup.bag_qos import is_latched
+
+        messages = window(bag, topics, start_s=args.start, duration_s=args.duration,
+                          latched=lambda t: is_latched(bag.channels[t].profile))
+    except InputError as exc:
+        print(f"{PROG}: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except OSError as exc:
+        print(f"{PROG}: error: {exc.filename or args.bag}: {exc.strerror}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    if not bag.complete:
+        print(f"{PROG}: warning: the bag is truncated ({bag.reason}); playing what precedes the break "
+              "(youbot-bag-recover rebuilds it)", file=sys.stderr)
+    return play(bag, channels, messages, rate=args.rate, clock_step_ns=step, loop=args.loop, ros_args=ros_args)
+
+
+def play(bag: RawBag, channels: Sequence[Channel], messages: Sequence[RawMessage], *, rate: float,
+         clock_step_ns: int | None, loop: bool, ros_args: Sequence[str] = ()) -> int:
+    """Publish ``messages`` (once, or until stopped with ``loop``); returns the exit code."""
+    import rclpy
+    from rclpy.signals import SignalHandlerOptions
+
+    stop = threading.Event()
+    received: list[str] = []
+
+    def request_stop(signum: int, _frame: object) -> None:
+        received.append(signal.Signals(signum).name)
+        stop.set()
+
+    # Our own handlers: a signal sets `stop`, and the player still flushes and shuts down in order.
+    rclpy.init(args=[PROG, *ros_args], signal_handler_options=SignalHandlerOptions.NO)
+    previous = {s: signal.signal(s, request_stop) for s in (signal.SIGINT, signal.SIGTERM)}
+    node = None
+    try:
+        node = rclpy.create_node("bag_player")
+        player = Player(node, channels, clock_step_ns=clock_step_ns, rate=rate, stop=stop)
+        sources = sorted({c.qos_source for c in channels})
+        span = (messages[-1].time_ns - messages[0].time_ns) * 1e-9
+        print(f"{PROG}: playing {len(messages)} messages on {len(channels)} topics, {span:.2f} s of the bag at rate "
+              f"{rate:g}{', with /clock' if clock_step_ns else ''}{', looping' if loop else ''} "
+              f"(QoS from the {' and the '.join(sources)})", flush=True)
+        t0 = time.monotonic()
+        passes = 0
+        while True:
+            finished = player.play(messages)
+            passes += finished
+            if not finished or not loop:
+                break
+        player.flush(1.0 if stop.is_set() else FLUSH_S)
+        wall = time.monotonic() - t0
+        if received:
+            print(f"{PROG}: stopped by {received[0]} after {player.published} messages ({wall:.2f} s)", flush=True)
+            return EXIT_INTERRUPTED
+        print(f"{PROG}: played {player.published} messages in {wall:.2f} s"
+              f"{f' ({passes} passes)' if passes > 1 else ''}", flush=True)
+        return EXIT_OK
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

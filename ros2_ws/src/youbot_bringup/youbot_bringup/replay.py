@@ -1,0 +1,575 @@
+"""youbot-replay: re-run one node on the inputs it saw in a recorded run, and diff its outputs.
+
+  youbot-replay BAG --node NODE [--as NAME] [--params FILE] [--tol T] --out DIR
+
+Regression by replay. NODE is a node of the graph (``odometry_node``, ``controller_node``,
+``trajectory_node``, ...), started from the colcon install tree as ``ros2 run`` finds it, or
+the path of your own executable with ``--as NAME``, the graph node it stands in for (it is
+started as that node: ``-r __node:=NAME``; a ``.py`` file runs with this Python). Then:
+
+1. Parameters (DIR/params.yaml): what the recorded run published on ``/task/config``
+   (``task.*``, ``trajectory.*``, ``control.*``, ``plant.*``) and ``use_sim_time: true``.
+   ``--params FILE`` is passed after it, so every parameter FILE sets wins over the recording
+   (ROS 2 applies ``--params-file`` arguments in order, the later wins); the others keep their
+   recorded values, and a node's own parameters outside those groups take its defaults.
+2. The node starts (its output in DIR/logs/NAME.log) and the ROS graph tells which topics it
+   subscribes to and publishes. Its inputs are the bag's topics it subscribes to (``/clock``
+   too, through ``use_sim_time``); its outputs, the bag's topics it publishes or the topic
+   registry names it the publisher of.
+3. The recorded inputs are published, raw CDR unchanged with the recorded QoS, tick by tick: a
+   tick is every input message with one stamp (the header stamp, else the log time), in recorded
+   order. After each tick the replay waits until the node has published, on each of its stamped
+   output topics, as many messages stamped up to that tick as the recorded node did: the node is
+   never fed a tick ahead, as in the lockstep graph. An output the node stops producing is waited
+   for once (10 s for a silent tick, 0.5 s after its other outputs of the tick), then no more.
+4. The outputs are recorded to DIR/bag (logged at their stamps; an unstamped message at the tick
+   being fed), the node is stopped, and DIR/bag is compared with the recorded outputs signal by
+   signal with the ``youbot-analyze --compare`` machinery; of ``/diagnostics`` only the node's own
+   statuses count (their names begin ``NAME:``). The table goes to stdout and DIR/compare.txt.
+
+Exit codes: 0 every output signal within --tol of the recording; 1 they differ (the first
+diverging signal and its time are named) or the node died; 2 bad input (bag, node, parameters,
+--out), or the node refused to start (its message is shown). DDS stays on loopback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import bisect
+import functools
+import json
+import math
+import os
+import re
+import signal
+import sys
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from youbot_bringup.bag_play import RawBag, RawMessage, read_raw
+from youbot_core.errors import InputError, YoubotError
+
+PROG = "youbot-replay"
+EXIT_OK, EXIT_DIFFERENT, EXIT_BAD_INPUT = 0, 1, 2
+#: The node must appear in the ROS graph within this long of its start (s).
+DISCOVERY_S = 30.0
+#: Its list of topics unchanged this long means it has created them all (s).
+SETTLE_S = 1.0
+#: How long a tick may go without any output the recording says is due (s).
+SILENT_TICK_S = 10.0
+#: How long the rest of a tick's outputs may lag behind its first one (s).
+GRACE_S = 0.5
+TASK_CONFIG = "/task/config"
+DIAGNOSTICS = "/diagnostics"
+NODE_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
+
+
+class ReplayError(InputError):
+    """The replay cannot start as asked: bad bag, node, parameters or output directory."""
+
+
+class NodeFailed(Exception):
+    """The node under test exited; ``code`` is its exit code."""
+
+    def __init__(self, code: int, phase: str) -> None:
+        super().__init__(f"{phase} (exit code {code})")
+        self.code, self.phase = code, phase
+
+
+@dataclass(frozen=True)
+class Tick:
+    """The input messages of one stamp, in recorded order."""
+
+    stamp_ns: int
+    messages: tuple[RawMessage, ...]
+
+
+def tick_stamp_ns(msg: RawMessage, msgtype: str) -> int:
+    """The tick a message belongs to: its header stamp (the recorder's rule), else its log time."""
+    from youbot_bringup.recorder import STAMPED_TYPES, header_stamp_ns
+
+    return header_stamp_ns(msg.data) if msgtype in STAMPED_TYPES else msg.time_ns
+
+
+def group_ticks(bag: RawBag, topics: Sequence[str]) -> list[Tick]:
+    """The messages of ``topics`` grouped by tick, ticks in time order, recorded order within one."""
+    wanted = set(topics)
+    by_stamp: dict[int, list[RawMessage]] = {}
+    for m in bag.recorded_order:
+        if m.topic in wanted:
+            by_stamp.setdefault(tick_stamp_ns(m, bag.channels[m.topic].msgtype), []).append(m)
+    return [Tick(t, tuple(by_stamp[t])) for t in sorted(by_stamp)]
+
+
+def graph_outputs(name: str) -> set[str]:
+    """Topics the registry says ``name`` publishes ('controller_node' -> the topics of 'controller')."""
+    from youbot_ros import topics
+
+    role = name.removesuffix("_node")
+    return {t.path for t in topics.TOPICS if role in (p.strip() for p in t.publisher.split(","))}
+
+
+def own_status(msg: Any, name: str) -> bool:
+    """Whether a DiagnosticArray carries a status of node ``name`` ('controller_node: controller')."""
+    return any(s.name.startswith(name + ":") for s in msg.status)
+
+
+# --- preparation: everything that can be checked before a process starts -----------------------
+@dataclass
+class Plan:
+    """A checked replay: what to start, with which parameters, on which bag."""
+
+    bag: RawBag
+    name: str
+    argv: list[str]
+    out: Path
+    params: Path
+    overrides: dict[str, tuple[Any, Any]]  #: parameter -> (recorded, --params) where --params changes it
+    user_params: Path | None
+    tol: float
+    timeout_s: float
+
+
+def resolve_node(node: str, as_name: str | None) -> tuple[str, list[str]]:
+    """(node name, command) for a graph node name or an executable path."""
+    from youbot_bringup.graph import NODES
+    from youbot_bringup.launcher import find_executable
+
+    names = ", ".join(n.name for n in NODES)
+    spec = next((n for n in NODES if n.name == node), None)
+    if spec is not None:
+        if as_name not in (None, node):
+            raise ReplayError(f"--as is for an executable path; {node!r} is a node of the graph already")
+        return spec.name, [str(find_executable(spec.package, spec.executable))]
+    path = Path(node)
+    if os.sep not in node and not path.exists():
+        raise ReplayError(f"--node {node!r} is neither a node of the graph ({names}) nor an executable path")
+    if not path.is_file():
+        raise ReplayError(f"--node {node!r}: no such file")
+    if as_name is None:
+        raise ReplayError(f"--node {node!r} is an executable: give --as NAME, the graph node it stands in for "
+                          f"(one of {names})")
+    if not NODE_NAME.match(as_name):
+        raise ReplayError(f"--as {as_name!r} is not a valid ROS node name (letters, digits, '_')")
+    if path.suffix == ".py":
+        command = [sys.executable, str(path.resolve())]
+    elif os.access(path, os.X_OK):
+        command = [str(path.resolve())]
+    else:
+        raise ReplayError(f"--node {node!r} is not executable (chmod +x it, or give a .py file)")
+    return as_name, [*command, "--ros-args", "-r", f"__node:={as_name}"]
+
+
+def recorded_parameters(bag: RawBag) -> dict[str, Any]:
+    """The flat parameters the recorded run published on /task/config ({} if the bag has none)."""
+    from youbot_core.sim_config import SimConfig
+
+    msgs = [m for m in bag.messages if m.topic == TASK_CONFIG]
+    if not msgs:
+        return {}
+    text = deserialize(msgs[-1].data, bag.channels[TASK_CONFIG].msgtype).data
+    try:
+        flat = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise ReplayError(f"the bag's {TASK_CONFIG} is not JSON ({exc.msg} at {exc.pos})") from None
+    SimConfig.from_flat(flat)  # ConfigError naming the parameter if the recording is not a valid config
+    return flat
+
+
+def nest(flat: dict[str, Any]) -> dict[str, Any]:
+    """{'control.kp': 2} -> {'control': {'kp': 2}} (the shape of a ROS 2 params file).
+
+    >>> nest({"control.kp": 2.0, "task.cube_goal": [0, -1, 0], "use_sim_time": True})
+    {'control': {'kp': 2.0}, 'task': {'cube_goal': [0, -1, 0]}, 'use_sim_time': True}
+    """
+    out: dict[str, Any] = {}
+    for name, value in flat.items():
+        *groups, leaf = name.split(".")
+        node = out
+        for g in groups:
+            node = node.setdefault(g, {})
+        node[leaf] = value
+    return out
+
+
+def overrides(recorded: dict[str, Any], user: Path | None, name: str) -> dict[str, tuple[Any, Any]]:
+    """Parameters --params sets to another value than the recording: name -> (recorded, given)."""
+    from youbot_core.declared_params import node_params, read_params_file
+
+    if user is None:
+        return {}
+    given = node_params(read_params_file(user), name)
+    return {k: (recorded.get(k), v) for k, v in sorted(given.items()) if recorded.get(k) != v}
+
+
+def prepare(args: argparse.Namespace) -> Plan:
+    """Check every argument and write DIR/params.yaml; ReplayError (or ConfigError) on bad input."""
+    if not (math.isfinite(args.tol) and args.tol >= 0.0):
+        raise ReplayError(f"--tol must be a finite number >= 0, got {args.tol}")
+    if not (math.isfinite(args.timeout) and args.timeout > 0.0):
+        raise ReplayError(f"--timeout must be a finite number of seconds > 0, got {args.timeout}")
+    if args.params is not None and not args.params.is_file():
+        raise ReplayError(f"--params {str(args.params)!r} does not exist or is not a file")
+    name, argv = resolve_node(args.node, args.as_name)
+    bag = read_raw(args.bag)
+    if not bag.complete:
+        print(f"{PROG}: warning: the bag is truncated ({bag.reason}); replaying what precedes the break",
+              file=sys.stderr)
+    recorded = recorded_parameters(bag)
+    if not recorded and args.params is None:
+        raise ReplayError(f"the bag has no {TASK_CONFIG} to take the node's parameters from: give --params FILE")
+    changed = overrides(recorded, args.params, name)  # also checks FILE's shape (ConfigError)
+    out: Path = args.out
+    if out.exists() and not out.is_dir():
+        raise ReplayError(f"--out {str(out)!r} exists and is not a directory")
+    if (out / "bag").exists():
+        raise ReplayError(f"{str(out / 'bag')!r} already exists; choose another --out")
+    out.mkdir(parents=True, exist_ok=True)
+    params = out / "params.yaml"
+    doc = {"/**": {"ros__parameters": nest({**recorded, "use_sim_time": True})}}
+    params.write_text(yaml.safe_dump(doc, sort_keys=False), encoding="utf-8")
+    argv = [*argv, *([] if "--ros-args" in argv else ["--ros-args"]), "--params-file", str(params)]
+    if args.params is not None:
+        argv += ["--params-file", str(args.params.resolve())]
+    return Plan(bag, name, argv, out, params, changed, args.params, args.tol, args.timeout)
+
+
+@functools.cache
+def _typestore():
+    from youbot_bringup.analysis.bag import _typestore as analysis_typestore
+
+    return analysis_typestore()  # the analysis' store: both sides of the comparison decode alike
+
+
+def deserialize(raw: bytes, msgtype: str) -> Any:
+    return _typestore().deserialize_cdr(raw, msgtype)
+
+
+# --- the run: the node under test, its inputs and its recorded outputs -------------------------
+@dataclass
+class Fed:
+    """What the replay did."""
+
+    inputs: list[str]
+    outputs: list[str]
+    ticks: int = 0
+    messages: int = 0
+    wall_s: float = 0.0
+    notes: list[str] = field(default_factory=list)
+
+
+class Feeder:
+    """The replay's side of the graph: input publishers, a recorder of the outputs, the lockstep wait."""
+
+    def __init__(self, plan: Plan, proc, context) -> None:
+        from youbot_bringup.recorder import Recorder
+        from youbot_ros.main import make_executor
+
+        self.plan, self.proc, self.context = plan, proc, context
+        self.node = __import__("rclpy").create_node("youbot_replay", context=context)
+        self.executor = make_executor(context)
+        self.executor.add_node(self.node)
+        self.recorder: Recorder | None = None
+        self.Recorder = Recorder
+        self.now_ns = 0  # the tick being fed: the log time of an unstamped output
+
+    # The node under test: wait for it in the graph, with every topic it will create.
+    def discover(self) -> tuple[dict[str, list[str]], dict[str, list[str]]]:
+        deadline = time.monotonic() + DISCOVERY_S
+        seen, since = None, time.monotonic()
+        while time.monotonic() < deadline:
+            self.check_alive("failed to start")
+            if (self.plan.name, "/") in self.node.get_node_names_and_namespaces():
+                try:
+                    subs = dict(self.node.get_subscriber_names_and_types_by_node(self.plan.name, "/"))
+                    pubs = dict(self.node.get_publisher_names_and_types_by_node(self.plan.name, "/"))
+                except Exception:  # noqa: BLE001 - the node vanished between two graph queries: ask again
+                    subs = pubs = None
+                snapshot = None if subs is None else (sorted(subs.items()), sorted(pubs.items()))
+                if snapshot != seen:
+                    seen, since = snapshot, time.monotonic()
+                elif snapshot is not None and time.monotonic() - since >= SETTLE_S:
+                    return subs, pubs
+            time.sleep(0.05)
+        raise ReplayError(f"node {self.plan.name!r} did not appear in the ROS graph within {DISCOVERY_S:g} s "
+                          f"(is it named {self.plan.name!r}? its log: {self.log_path()})")
+
+    def log_path(self) -> Path:
+        return self.plan.out / "logs" / f"{self.plan.name}.log"
+
+    def check_alive(self, phase: str) -> None:
+        code = self.proc.poll()
+        if code is not None:
+            raise NodeFailed(code, phase)
+
+    def connect(self, subs: dict[str, list[str]], pubs: dict[str, list[str]]) -> Fed:
+        """Input publishers and the output recorder, matched with the node before anything is fed."""
+        bag, name = self.plan.bag, self.plan.name
+        inputs = sorted(t for t in subs if t in bag.channels)
+        if not inputs:
+            raise ReplayError(f"node {name!r} subscribes to none of the bag's topics (it subscribes to "
+                              f"{', '.join(sorted(subs)) or 'nothing'})")
+        for topic in inputs:
+            if bag.channels[topic].msgtype not in subs[topic]:
+                raise ReplayError(f"node {name!r} subscribes to {topic} as {', '.join(subs[topic])}; "
+                                  f"the bag has {bag.channels[topic].msgtype}")
+        outputs = sorted((set(pubs) | graph_outputs(name)) & set(bag.channels) - set(inputs))
+        from youbot_bringup.recorder import message_class
+
+        self.pubs = {t: self.node.create_publisher(message_class(bag.channels[t].msgtype), t,
+                                                   bag.channels[t].profile) for t in inputs}
+        self.recorder = self.Recorder(self.plan.out / "bag", [(t, bag.channels[t].msgtype) for t in outputs],
+                                      unstamped_time=lambda: self.now_ns, context=self.context)
+        self.executor.add_node(self.recorder)
+        published = [t for t in outputs if t in pubs]
+        self._wait_matched(inputs, published)
+        from youbot_bringup.recorder import STAMPED_TYPES
+
+        stamped = [t for t in published if bag.channels[t].msgtype in STAMPED_TYPES]
+        self.gated = stamped or published
+        return Fed(inputs, outputs)
+
+    def _wait_matched(self, inputs: Sequence[str], outputs: Sequence[str]) -> None:
+        name = self.plan.name
+        need = {t: max(1, sum(i.node_name == name for i in self.node.get_subscriptions_info_by_topic(t)))
+                for t in inputs}
+        subs = {s.topic_name: s for s in self.recorder.subscriptions}
+        deadline = time.monotonic() + DISCOVERY_S
+        while True:
+            waiting = [t for t in inputs if self.pubs[t].get_subscription_count() < need[t]]
+            waiting += [t for t in outputs if subs[t].get_publisher_count() < 1]
+            if not waiting:
+                return
+            self.check_alive("died before the replay began")
+            if time.monotonic() > deadline:
+                raise ReplayError(f"node {name!r} did not connect on {', '.join(waiting)} within {DISCOVERY_S:g} s")
+            self.executor.spin_once(timeout_sec=0.05)
+
+    def expected(self, fed: Fed) -> dict[str, list[int]]:
+        """Per gated output topic: the sorted stamps of what the recorded node published on it."""
+        bag, name = self.plan.bag, self.plan.name
+        stamps: dict[str, list[int]] = {t: [] for t in self.gated}
+        for m in bag.messages:
+            if m.topic in stamps:
+                msgtype = bag.channels[m.topic].msgtype
+                if m.topic == DIAGNOSTICS and not own_status(deserialize(m.data, msgtype), name):
+                    continue
+                stamps[m.topic].append(tick_stamp_ns(m, msgtype))
+        return {t: sorted(s) for t, s in stamps.items()}
+
+    def feed(self, fed: Fed, deadline: float) -> None:
+        """Every tick of inputs, each after the node's outputs of the previous one."""
+        bag = self.plan.bag
+        ticks = group_ticks(bag, fed.inputs)
+        due = self.expected(fed)
+        t0 = time.monotonic()
+        for tick in ticks:
+            self.now_ns = tick.stamp_ns
+            for m in tick.messages:
+                self.pubs[m.topic].publish(m.data)
+            fed.messages += len(tick.messages)
+            fed.ticks += 1
+            want = {t: bisect.bisect_right(s, tick.stamp_ns) for t, s in due.items() if t in self.gated}
+            self._wait_outputs(want, tick.stamp_ns, fed)
+            if time.monotonic() > deadline:
+                raise TimeoutError(f"the replay took longer than --timeout {self.plan.timeout_s:g} s")
+        fed.wall_s = time.monotonic() - t0
+
+    def _wait_outputs(self, want: dict[str, int], stamp_ns: int, fed: Fed) -> None:
+        counts = self.recorder.counts
+        short = [t for t, n in want.items() if counts[t] < n]
+        if not short:
+            return
+        last = time.monotonic()
+        total = sum(counts[t] for t in self.gated)
+        progressed = False
+        while short:
+            self.executor.spin_once(timeout_sec=0.05)
+            now_total = sum(counts[t] for t in self.gated)
+            now = time.monotonic()
+            if now_total != total:
+                total, last, progressed = now_total, now, True
+            short = [t for t, n in want.items() if counts[t] < n]
+            if short and now - last > (GRACE_S if progressed else SILENT_TICK_S):
+                for t in short:
+                    self.gated.remove(t)
+                    fed.notes.append(f"{t}: by t = {stamp_ns * 1e-9:.4f} s the node published {counts[t]} messages, "
+                                     f"the recording has {want[t]}; no longer waiting for it")
+                return
+            if short:
+                self.check_alive("died during the replay")
+
+    def finish(self) -> None:
+        from youbot_bringup.recorder import drain
+
+        if self.recorder is not None:
+            drain(self.executor, self.recorder)
+
+    def close(self) -> None:
+        for node in [self.node, *([self.recorder] if self.recorder else [])]:
+            self.executor.remove_node(node)
+            if node is self.recorder:
+                node.close()
+            node.destroy_node()
+        self.executor.shutdown()
+
+
+# --- the comparison ---------------------------------------------------------------------------
+def recorded_outputs(bag: RawBag, outputs: Sequence[str], name: str):
+    """The recording's messages on ``outputs`` as an analysis Bag; /diagnostics: ``name``'s own only."""
+    from youbot_bringup.analysis.bag import Bag
+
+    out = Bag(bag.path, topics={t: [] for t in outputs}, msgtypes={t: bag.channels[t].msgtype for t in outputs})
+    for m in bag.messages:
+        if m.topic in out.topics:
+            msg = deserialize(m.data, bag.channels[m.topic].msgtype)
+            if m.topic != DIAGNOSTICS or own_status(msg, name):
+                out.topics[m.topic].append((m.time_ns, msg))
+    return out
+
+
+def first_divergence(diffs) -> "Any | None":
+    """The diverging signal that diverges first (by time, then topic and signal), or None."""
+    from youbot_bringup.analysis.compare import DIFFERENT
+
+    bad = [d for d in diffs if d.verdict == DIFFERENT]
+    key = lambda d: (math.inf if d.first_divergence_s is None else d.first_divergence_s, d.topic, d.signal)  # noqa: E731
+    return min(bad, key=key) if bad else None
+
+
+def compare(plan: Plan, fed: Fed) -> tuple[int, str]:
+    """(exit code, the report) of DIR/bag against the recording."""
+    from youbot_bringup.analysis.bag import read_bag
+    from youbot_bringup.analysis.compare import compare_bags, render
+
+    ours = read_bag(plan.out / "bag") if any(plan.out.joinpath("bag").glob("*.mcap")) else None
+    recorded = recorded_outputs(plan.bag, fed.outputs, plan.name)
+    if ours is None:
+        raise ReplayError(f"no output bag was written in {plan.out / 'bag'}")
+    for t in fed.outputs:  # a topic the node never published is an empty one, not a missing one
+        ours.topics.setdefault(t, [])
+        ours.msgtypes.setdefault(t, recorded.msgtypes[t])
+    diffs = compare_bags(recorded, ours, plan.tol)
+    table = render(diffs, plan.tol)
+    first = first_divergence(diffs)
+    if first is None:
+        verdict = f"IDENTICAL to the recording within --tol {plan.tol:g} on {', '.join(fed.outputs)}"
+    else:
+        at = "-" if first.first_divergence_s is None else f"{first.first_divergence_s:.4f} s"
+        n = sum(d.verdict == first.verdict for d in diffs)
+        topics = sorted({d.topic for d in diffs if d.verdict == first.verdict})
+        verdict = (f"DIFFERENT: first divergence {first.topic} {first.signal} at {at} (max |a-b| "
+                   f"{first.max_abs_diff:.3g}{'; ' + first.note if first.note else ''}); "
+                   f"{n} signals beyond --tol {plan.tol:g} on {', '.join(topics)}")
+    report = f"{table}\n{PROG}: {verdict}"
+    (plan.out / "compare.txt").write_text(report + "\n", encoding="utf-8")
+    return (EXIT_OK if first is None else EXIT_DIFFERENT), report
+
+
+# --- the command ------------------------------------------------------------------------------
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog=PROG, description=__doc__.splitlines()[0],
+                                formatter_class=argparse.RawDescriptionHelpFormatter,
+                                epilog="\n".join(__doc__.splitlines()[1:]))
+    p.add_argument("bag", type=Path, help="the recorded run: rosbag2 directory (one .mcap) or .mcap file")
+    p.add_argument("--node", required=True, help="a node of the graph (controller_node, ...) or an executable path")
+    p.add_argument("--as", dest="as_name", default=None, metavar="NAME",
+                   help="with an executable path: the graph node it stands in for")
+    p.add_argument("--params", type=Path, default=None, metavar="FILE",
+                   help="ROS 2 params YAML; every parameter it sets wins over the recorded /task/config")
+    p.add_argument("--tol", type=float, default=1e-9, help="absolute tolerance per signal (default 1e-9)")
+    p.add_argument("--out", type=Path, required=True, help="output directory: DIR/bag, DIR/params.yaml, DIR/logs/")
+    p.add_argument("--timeout", type=float, default=600.0, help="give up after this many seconds of wall time")
+    return p
+
+
+def _raise_interrupt(*_: object) -> None:
+    raise KeyboardInterrupt
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    try:
+        plan = prepare(args)
+    except YoubotError as exc:
+        print(f"{PROG}: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except OSError as exc:
+        print(f"{PROG}: error: {exc.filename or ''}: {exc.strerror}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    signal.signal(signal.SIGTERM, _raise_interrupt)
+    try:
+        return run(plan)
+    except KeyboardInterrupt:
+        print(f"{PROG}: interrupted; the node was stopped and {plan.out / 'bag'} closed", file=sys.stderr)
+        return 130
+
+
+def run(plan: Plan) -> int:
+    """Start the node, feed it, stop it, compare; returns the exit code."""
+    import rclpy
+    from rclpy.signals import SignalHandlerOptions
+
+    from youbot_bringup.graph import NodeSpec
+    from youbot_bringup.launcher import child_environment, describe_exit, log_tail, start, stop
+
+    source = "the recording's /task/config" if not plan.user_params else (
+        f"the recording's /task/config, then {plan.user_params}" + (
+            " (it changes " + ", ".join(f"{k} {a!r} -> {b!r}" for k, (a, b) in plan.overrides.items()) + ")"
+            if plan.overrides else " (it changes nothing the recording set)"))
+    exe = plan.argv[1] if plan.argv[0] == sys.executable else plan.argv[0]
+    print(f"{PROG}: {plan.name}: {exe}; parameters from {source}", flush=True)
+    logs = plan.out / "logs"
+    logs.mkdir(exist_ok=True)
+    running = start(NodeSpec(plan.name, "", plan.argv[0], ""), plan.argv, child_environment(False), logs)
+    context = rclpy.context.Context()
+    rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
+    feeder = None
+    fed = None
+    code: int | None = None
+    try:
+        feeder = Feeder(plan, running.proc, context)
+        deadline = time.monotonic() + plan.timeout_s
+        fed = feeder.connect(*feeder.discover())
+        print(f"{PROG}: inputs {', '.join(fed.inputs)}; outputs {', '.join(fed.outputs)}", flush=True)
+        feeder.feed(fed, deadline)
+        feeder.finish()
+    except NodeFailed as exc:
+        if exc.phase == "failed to start" and exc.code == EXIT_BAD_INPUT:
+            print(f"{PROG}: error: node {plan.name!r} refused to start (exit code 2): "
+                  f"{log_tail(running, 1).strip()}", file=sys.stderr)
+            code = EXIT_BAD_INPUT
+        else:
+            print(f"{PROG}: node {plan.name!r} {exc.phase} ({describe_exit(exc.code)}); its log "
+                  f"({logs / (plan.name + '.log')}):\n{log_tail(running)}", file=sys.stderr)
+            code = EXIT_DIFFERENT
+    except ReplayError as exc:
+        print(f"{PROG}: error: {exc}", file=sys.stderr)
+        code = EXIT_BAD_INPUT
+    except TimeoutError as exc:
+        print(f"{PROG}: {exc}", file=sys.stderr)
+        code = EXIT_DIFFERENT
+    finally:
+        stop(running)
+        if feeder is not None:
+            feeder.close()
+        rclpy.try_shutdown(context=context)
+    if code is not None:
+        return code
+    print(f"{PROG}: fed {fed.ticks} ticks ({fed.messages} messages) in {fed.wall_s:.2f} s; "
+          f"outputs recorded to {plan.out / 'bag'}", flush=True)
+    for note in fed.notes:
+        print(f"{PROG}: note: {note}", flush=True)
+    code, report = compare(plan, fed)
+    print(report, flush=True)
+    return code
+
+
+if __name__ == "__main__":
+    sys.exit(main())
