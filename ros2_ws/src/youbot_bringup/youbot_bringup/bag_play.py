@@ -1,7 +1,7 @@
 """youbot-bag-play: publish a recorded bag again, with its QoS, its timing and /clock.
 
   youbot-bag-play BAG [--topics T ...] [--rate R] [--clock [HZ]] [--start S] [--duration D] [--loop]
-                      [--network] [--ros-args -r old:=new ...]
+                      [--wait-for-subscribers] [--network] [--ros-args -r old:=new ...]
 
 The job of ``ros2 bag play`` for the graph's bags (rosbag2 is not on pip). Each message is
 published as the raw CDR bytes the recorder stored, never deserialised, with the QoS the
@@ -18,6 +18,8 @@ tick stamps several topics alike) go out in the order they were recorded.
   A latched topic's newest message before the window is published first, as a late joiner
   to the live graph would have received it.
 - ``--loop`` starts again at the beginning of the window, until Ctrl-C.
+- ``--wait-for-subscribers`` holds playback until every played topic has a subscriber
+  matched (scripts and tests: nothing is played before the listener is there).
 
 Like ``ros2 bag play`` it keeps the recorded pace, not the subscribers': a subscriber that
 takes messages more slowly than they are played (the recorder at a high ``--rate``) falls
@@ -50,6 +52,7 @@ EXIT_OK, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 2, 130
 CLOCK_TOPIC = "/clock"
 #: After the last message, how long the player waits for subscribers to acknowledge everything (s).
 FLUSH_S = 5.0
+QOS_SOURCES = {"bag": "the bag", "graph": "the graph's topic registry"}
 
 
 class PlayError(InputError):
@@ -219,6 +222,20 @@ class Player:
         msg.clock.sec, msg.clock.nanosec = divmod(time_ns, 1_000_000_000)
         self.clock_pub.publish(msg)
 
+    def wait_for_subscribers(self) -> bool:
+        """Block until every publisher has a matched subscriber; False when stopped first."""
+        pubs = [*self.pubs.values(), *([self.clock_pub] if self.clock_pub else [])]
+        told = False
+        while not self.stop.is_set():
+            missing = [p.topic_name for p in pubs if p.get_subscription_count() < 1]
+            if not missing:
+                return True
+            if not told:
+                print(f"{PROG}: waiting for subscribers on {', '.join(missing)}", flush=True)
+                told = True
+            self.stop.wait(0.05)
+        return False
+
     def play(self, messages: Sequence[RawMessage]) -> bool:
         """One pass; False when stopped before the end."""
         first = messages[0].time_ns
@@ -259,6 +276,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--start", type=float, default=0.0, metavar="S", help="start S seconds after the bag's first message")
     p.add_argument("--duration", type=float, default=None, metavar="D", help="play D seconds of the bag")
     p.add_argument("--loop", action="store_true", help="play the window again and again until Ctrl-C")
+    p.add_argument("--wait-for-subscribers", action="store_true",
+                   help="start playing once every played topic has a subscriber")
     p.add_argument("--network", action="store_true",
                    help="allow DDS discovery beyond this machine (default: ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST)")
     return p
@@ -313,11 +332,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not bag.complete:
         print(f"{PROG}: warning: the bag is truncated ({bag.reason}); playing what precedes the break "
               "(youbot-bag-recover rebuilds it)", file=sys.stderr)
-    return play(bag, channels, messages, rate=args.rate, clock_step_ns=step, loop=args.loop, ros_args=ros_args)
+    return play(channels, messages, rate=args.rate, clock_step_ns=step, loop=args.loop,
+                wait_for_subscribers=args.wait_for_subscribers, ros_args=ros_args)
 
 
-def play(bag: RawBag, channels: Sequence[Channel], messages: Sequence[RawMessage], *, rate: float,
-         clock_step_ns: int | None, loop: bool, ros_args: Sequence[str] = ()) -> int:
+def play(channels: Sequence[Channel], messages: Sequence[RawMessage], *, rate: float, clock_step_ns: int | None,
+         loop: bool, wait_for_subscribers: bool = False, ros_args: Sequence[str] = ()) -> int:
     """Publish ``messages`` (once, or until stopped with ``loop``); returns the exit code."""
     import rclpy
     from rclpy.signals import SignalHandlerOptions
@@ -336,14 +356,16 @@ def play(bag: RawBag, channels: Sequence[Channel], messages: Sequence[RawMessage
     try:
         node = rclpy.create_node("bag_player")
         player = Player(node, channels, clock_step_ns=clock_step_ns, rate=rate, stop=stop)
-        sources = sorted({c.qos_source for c in channels})
+        sources = sorted({QOS_SOURCES[c.qos_source] for c in channels})
         span = (messages[-1].time_ns - messages[0].time_ns) * 1e-9
         print(f"{PROG}: playing {len(messages)} messages on {len(channels)} topics, {span:.2f} s of the bag at rate "
               f"{rate:g}{', with /clock' if clock_step_ns else ''}{', looping' if loop else ''} "
-              f"(QoS from the {' and the '.join(sources)})", flush=True)
+              f"(QoS from {' and '.join(sources)})", flush=True)
+        if wait_for_subscribers:
+            player.wait_for_subscribers()
         t0 = time.monotonic()
         passes = 0
-        while True:
+        while not stop.is_set():
             finished = player.play(messages)
             passes += finished
             if not finished or not loop:

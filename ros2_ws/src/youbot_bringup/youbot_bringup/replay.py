@@ -67,6 +67,12 @@ GRACE_S = 0.5
 TASK_CONFIG = "/task/config"
 DIAGNOSTICS = "/diagnostics"
 NODE_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
+#: Nodes the replay refuses, and why.
+UNREPLAYABLE = {
+    "plant_node": "plant_node cannot be replayed: it owns simulated time, and its inputs (the controller's commands) "
+                  "answer its own outputs; replay the nodes it drives (odometry_node, controller_node, "
+                  "trajectory_node, lift_node)",
+}
 
 
 class ReplayError(InputError):
@@ -140,12 +146,14 @@ def resolve_node(node: str, as_name: str | None) -> tuple[str, list[str]]:
     from youbot_bringup.graph import NODES
     from youbot_bringup.launcher import find_executable
 
-    names = ", ".join(n.name for n in NODES)
-    spec = next((n for n in NODES if n.name == node), None)
+    names = ", ".join(n.name for n in NODES if n.name not in UNREPLAYABLE)
+    spec = next((n for n in NODES if n.name == node and node not in UNREPLAYABLE), None)
     if spec is not None:
         if as_name not in (None, node):
             raise ReplayError(f"--as is for an executable path; {node!r} is a node of the graph already")
         return spec.name, [str(find_executable(spec.package, spec.executable))]
+    if node in UNREPLAYABLE:
+        raise ReplayError(UNREPLAYABLE[node])
     path = Path(node)
     if os.sep not in node and not path.exists():
         raise ReplayError(f"--node {node!r} is neither a node of the graph ({names}) nor an executable path")
@@ -156,6 +164,8 @@ def resolve_node(node: str, as_name: str | None) -> tuple[str, list[str]]:
                           f"(one of {names})")
     if not NODE_NAME.match(as_name):
         raise ReplayError(f"--as {as_name!r} is not a valid ROS node name (letters, digits, '_')")
+    if as_name in UNREPLAYABLE:
+        raise ReplayError(UNREPLAYABLE[as_name])
     if path.suffix == ".py":
         command = [sys.executable, str(path.resolve())]
     elif os.access(path, os.X_OK):
@@ -231,7 +241,7 @@ def prepare(args: argparse.Namespace) -> Plan:
         raise ReplayError(f"{str(out / 'bag')!r} already exists; choose another --out")
     out.mkdir(parents=True, exist_ok=True)
     params = out / "params.yaml"
-    doc = {"/**": {"ros__parameters": nest({**recorded, "use_sim_time": True})}}
+    doc = {"/**": {"ros__parameters": nest({**recorded, "use_sim_time": True})}}  # every replayable node follows /clock
     params.write_text(yaml.safe_dump(doc, sort_keys=False), encoding="utf-8")
     argv = [*argv, *([] if "--ros-args" in argv else ["--ros-args"]), "--params-file", str(params)]
     if args.params is not None:
@@ -454,7 +464,9 @@ def compare(plan: Plan, fed: Fed) -> tuple[int, str]:
     for t in fed.outputs:  # a topic the node never published is an empty one, not a missing one
         ours.topics.setdefault(t, [])
         ours.msgtypes.setdefault(t, recorded.msgtypes[t])
-    diffs = compare_bags(recorded, ours, plan.tol)
+    # The replay first: a signal's time is its stamp, else the tick that was fed when it came (the
+    # recording logged an unstamped message at the recorder's clock, which lags at start-up).
+    diffs = compare_bags(ours, recorded, plan.tol)
     table = render(diffs, plan.tol)
     first = first_divergence(diffs)
     if first is None:
@@ -519,10 +531,13 @@ def run(plan: Plan) -> int:
     from youbot_bringup.graph import NodeSpec
     from youbot_bringup.launcher import child_environment, describe_exit, log_tail, start, stop
 
-    source = "the recording's /task/config" if not plan.user_params else (
-        f"the recording's /task/config, then {plan.user_params}" + (
-            " (it changes " + ", ".join(f"{k} {a!r} -> {b!r}" for k, (a, b) in plan.overrides.items()) + ")"
-            if plan.overrides else " (it changes nothing the recording set)"))
+    source = "the recording's /task/config"
+    if plan.user_params:
+        changed = [f"{k} {a!r} -> {b!r}" for k, (a, b) in plan.overrides.items() if a is not None]
+        added = sum(a is None for a, _ in plan.overrides.values())
+        what = [f"changes {', '.join(changed)}" if changed else "changes nothing the recording set"]
+        what += [f"sets {added} parameters the recording does not have"] if added else []
+        source += f", then {plan.user_params} (it {'; '.join(what)})"
     exe = plan.argv[1] if plan.argv[0] == sys.executable else plan.argv[0]
     print(f"{PROG}: {plan.name}: {exe}; parameters from {source}", flush=True)
     logs = plan.out / "logs"

@@ -1,0 +1,123 @@
+"""Shared by the replay tests: the CLIs as subprocesses, a recorder process, small bags written in tmp_path."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.typesys import Stores, get_typestore
+
+from youbot_bringup.bag_qos import graph_profile, to_bag_qos
+from youbot_bringup.recorder import BAG_VERSION
+from youbot_core.sim_config import SimConfig, shipped_config
+
+BIN = Path(sys.executable).parent
+#: Guards against a hung process, not performance assertions.
+GUARD_S = 300
+TS = get_typestore(Stores.ROS2_JAZZY)
+
+
+def ros_env() -> dict[str, str]:
+    return dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST", ROS_DOMAIN_ID=os.environ["ROS_DOMAIN_ID"])
+
+
+def cli(name: str, *args: object, timeout: float = GUARD_S) -> subprocess.CompletedProcess:
+    """Run ``.venv/bin/<name> args`` to the end."""
+    return subprocess.run([str(BIN / name), *map(str, args)], env=ros_env(), capture_output=True, text=True,
+                          timeout=timeout, check=False)
+
+
+def start(name: str, *args: object) -> subprocess.Popen:
+    return subprocess.Popen([str(BIN / name), *map(str, args)], env=ros_env(), stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+
+
+def wait_for_line(proc: subprocess.Popen, text: str) -> str:
+    """Read ``proc``'s stdout until a line contains ``text`` (the process must print it)."""
+    for line in proc.stdout:
+        if text in line:
+            return line
+    raise AssertionError(f"{proc.args[0]} ended without printing {text!r}: {proc.stderr.read()}")
+
+
+def interrupt(proc: subprocess.Popen, sig: int = signal.SIGINT) -> tuple[int, str, str]:
+    proc.send_signal(sig)
+    out, err = proc.communicate(timeout=60)
+    return proc.returncode, out, err
+
+
+def record_with_sim_time(out: Path) -> subprocess.Popen:
+    """The graph's recorder as a process on sim time (its clock follows /clock), once it is ready."""
+    proc = start("recorder", "--out", out, "--ros-args", "-p", "use_sim_time:=true")
+    wait_for_line(proc, "recorder: ready")
+    return proc
+
+
+def one_line_error(proc: subprocess.CompletedProcess, prog: str) -> str:
+    """The single stderr line of a bad-input exit (asserted: exit 2, one line, no traceback)."""
+    assert proc.returncode == 2, (proc.returncode, proc.stdout, proc.stderr)
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"{prog}: error: "), proc.stderr
+    return lines[0]
+
+
+def serialize(msgtype: str, **fields):
+    return TS.serialize_cdr(TS.types[msgtype](**fields), msgtype)
+
+
+def stamp(ns: int):
+    return TS.types["builtin_interfaces/msg/Time"](sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+
+
+def write_tiny_bag(path: Path, *, ticks: int = 20, task_config: bool = True, qos: bool = True,
+                   chunk_per_message: bool = True) -> Path:
+    """A bag shaped like the recorder's: /clock and /odom-free /cube/pose ticks, a latched /task/config.
+
+    /clock k and /cube/pose k at t_k = k·10 ms; /task/config (the default config's JSON) at 0.
+    """
+    writer = Writer(path, version=BAG_VERSION, storage_plugin=StoragePlugin.MCAP)
+    writer.open()
+    conns = {}
+    for topic, msgtype in (("/clock", "rosgraph_msgs/msg/Clock"), ("/cube/pose", "geometry_msgs/msg/PoseStamped"),
+                           ("/task/config", "std_msgs/msg/String")):
+        offered = [to_bag_qos(graph_profile(topic))] if qos else []
+        conns[topic] = writer.add_connection(topic, msgtype, typestore=TS, offered_qos_profiles=offered)
+
+    def write(topic: str, t: int, raw: bytes) -> None:
+        writer.write(conns[topic], t, raw)
+        if chunk_per_message:
+            writer.storage.close_chunk()
+
+    if task_config:
+        flat = SimConfig.from_file(shipped_config("default")).to_flat()
+        write("/task/config", 0, serialize("std_msgs/msg/String", data=json.dumps(flat)))
+    for k in range(ticks):
+        t = k * 10_000_000
+        write("/clock", t, serialize("rosgraph_msgs/msg/Clock", clock=stamp(t)))
+        pose = TS.types["geometry_msgs/msg/Pose"](
+            position=TS.types["geometry_msgs/msg/Point"](x=0.01 * k, y=0.0, z=0.025),
+            orientation=TS.types["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0))
+        header = TS.types["std_msgs/msg/Header"](stamp=stamp(t), frame_id="odom")
+        write("/cube/pose", t, serialize("geometry_msgs/msg/PoseStamped", header=header, pose=pose))
+    writer.close()
+    return path
+
+
+def stamps_ns(msgs) -> list[int]:
+    """Header stamps (or Clock values) of decoded messages, ns."""
+    out = []
+    for _, m in msgs:
+        t = m.clock if hasattr(m, "clock") else m.header.stamp
+        out.append(int(t.sec) * 1_000_000_000 + int(t.nanosec))
+    return out
+
+
+def column(msgs, get) -> np.ndarray:
+    """An array of ``get(msg)`` over decoded messages."""
+    return np.array([np.asarray(get(m), dtype=float) for _, m in msgs])

@@ -1,0 +1,104 @@
+"""Regression by replay on the default run: what ``make demo`` records, replayed into fresh nodes.
+
+One multi-process ``youbot-launch`` of the default config (the lift running) is recorded; a
+fresh ``odometry_node`` and a fresh ``controller_node`` are then replayed with ``youbot-replay``
+against it. Each must reproduce the recorded outputs to 1e-9: the tool's own verdict, and an
+independent check here that reads both bags with rosbags and compares the arrays.
+"""
+
+from __future__ import annotations
+
+import subprocess
+
+import numpy as np
+import pytest
+import yaml
+
+import rclpy  # noqa: F401 - tests.required checks it imports
+
+from youbot_core.sim_config import SimConfig, shipped_config
+
+from ..graph.bags import read_anyreader
+from .helpers import GUARD_S, cli, column, stamps_ns
+
+TOL = 1e-9
+
+
+@pytest.fixture(scope="module")
+def default_run(tmp_path_factory) -> dict:
+    base = tmp_path_factory.mktemp("default")
+    proc = cli("youbot-launch", "--out", base / "run", timeout=GUARD_S)
+    assert proc.returncode == 0, proc.stderr
+    bag = base / "run" / "bag"
+    msgs, _ = read_anyreader(bag)
+    return {"bag": bag, "base": base, "msgs": msgs}
+
+
+def replay(default_run, node: str, name: str, *extra: object) -> tuple[subprocess.CompletedProcess, dict]:
+    out = default_run["base"] / name
+    proc = cli("youbot-replay", default_run["bag"], "--node", node, "--out", out, "--tol", TOL, *extra)
+    msgs, _ = read_anyreader(out / "bag") if (out / "bag" / "metadata.yaml").is_file() else ({}, {})
+    return proc, {"out": out, "msgs": msgs}
+
+
+@pytest.fixture(scope="module")
+def odometry(default_run):
+    return replay(default_run, "odometry_node", "odometry")
+
+
+@pytest.fixture(scope="module")
+def controller(default_run):
+    return replay(default_run, "controller_node", "controller")
+
+
+def test_odometry_replay_of_the_default_run_reproduces_the_recorded_odom_to_1e9(default_run, odometry) -> None:
+    proc, replayed = odometry
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "inputs /clock, /joint_states; outputs /diagnostics, /odom" in proc.stdout
+    assert "youbot-replay: IDENTICAL to the recording within --tol 1e-09 on /diagnostics, /odom" in proc.stdout
+    recorded, ours = default_run["msgs"]["/odom"], replayed["msgs"]["/odom"]
+    n_ticks = len(default_run["msgs"]["/joint_states"])
+    assert len(ours) == len(recorded) == n_ticks  # one /odom per joint state, the default task's 2120
+    assert stamps_ns(ours) == stamps_ns(recorded)
+    for get in (lambda m: [m.pose.pose.position.x, m.pose.pose.position.y, m.pose.pose.orientation.z,
+                           m.pose.pose.orientation.w],
+                lambda m: [m.twist.twist.linear.x, m.twist.twist.linear.y, m.twist.twist.angular.z],
+                lambda m: m.pose.covariance):
+        assert np.max(np.abs(column(ours, get) - column(recorded, get))) <= TOL
+
+
+def test_the_replayed_node_got_the_recorded_task_config_as_its_parameters(default_run, odometry) -> None:
+    proc, replayed = odometry
+    assert "parameters from the recording's /task/config" in proc.stdout
+    doc = yaml.safe_load((replayed["out"] / "params.yaml").read_text(encoding="utf-8"))["/**"]["ros__parameters"]
+    default = SimConfig.from_file(shipped_config("default"))
+    assert doc["task"]["initial_config"] == list(default.task.initial_config)
+    assert doc["control"]["kp"] == default.control.kp and doc["use_sim_time"] is True
+
+
+def test_controller_replay_of_the_default_run_reproduces_the_recorded_commands_to_1e9(default_run, controller) -> None:
+    proc, replayed = controller
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "inputs /clock, /joint_states, /odom, /reference/current;" in proc.stdout
+    assert "IDENTICAL to the recording within --tol 1e-09 on /arm/command, /cmd_vel, /diagnostics, " \
+           "/ee_error, /gripper/command" in proc.stdout
+    rec, ours = default_run["msgs"], replayed["msgs"]
+    n_commands = len(rec["/reference/current"])  # one command per reference tick: 2119
+    for topic, get in (("/arm/command", lambda m: m.velocity), ("/gripper/command", lambda m: m.position),
+                       ("/cmd_vel", lambda m: [m.linear.x, m.linear.y, m.angular.z]),
+                       ("/ee_error", lambda m: [m.twist.angular.x, m.twist.angular.y, m.twist.angular.z,
+                                                m.twist.linear.x, m.twist.linear.y, m.twist.linear.z])):
+        assert len(ours[topic]) == len(rec[topic]) == n_commands, topic
+        assert np.max(np.abs(column(ours[topic], get) - column(rec[topic], get))) <= TOL, topic
+    assert stamps_ns(ours["/arm/command"]) == stamps_ns(rec["/arm/command"])
+
+
+def test_controller_diagnostics_are_compared_per_node_the_lifts_are_left_out(default_run, controller) -> None:
+    """The recorded /diagnostics also hold the lift's statuses (same stamps): only the controller's count."""
+    _, replayed = controller
+    names = {s.name for _, m in default_run["msgs"]["/diagnostics"] for s in m.status}
+    assert {"lift_node: interlock", "controller_node: controller"} <= names
+    ours = replayed["msgs"]["/diagnostics"]
+    own = [m for _, m in default_run["msgs"]["/diagnostics"] if m.status[0].name.startswith("controller_node:")]
+    assert len(ours) == len(own) > 0  # joint-limit avoidance events of the default run
+    assert {s.name for _, m in ours for s in m.status} == {"controller_node: controller"}

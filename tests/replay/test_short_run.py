@@ -1,0 +1,187 @@
+"""Replay and playback on one recorded run of the short task (512 ticks, the graph in one process).
+
+- ``youbot-replay`` with another K_p reports the difference and names the first diverging
+  signal and its time; the trajectory node and a user's own executable standing in for the
+  controller replay identically.
+- ``youbot-bag-play --clock`` into the recorder gives a bag that ``youbot-analyze --compare``
+  calls identical to the original; a window, a topic selection, the latched head of a window,
+  the recorded QoS, ``--loop`` and Ctrl-C / SIGTERM are checked with a subscriber in this process.
+"""
+
+from __future__ import annotations
+
+import re
+import signal
+import textwrap
+
+import pytest
+from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
+
+from youbot_bringup.bag_play import read_raw
+from youbot_bringup.recorder import header_stamp_ns
+from youbot_ros import qos
+
+from ..graph.bags import read_anyreader
+from ..reliability.runs import short_run
+from .helpers import cli, interrupt, one_line_error, record_with_sim_time, start, wait_for_line
+
+TOL = 1e-9
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory) -> dict:
+    base = tmp_path_factory.mktemp("short")
+    result = short_run(base / "run")
+    assert result["code"] == 0 and result["result"]["success"]
+    return {**result, "base": base, "raw": read_raw(result["bag"])}
+
+
+# --- youbot-replay ------------------------------------------------------------------------------
+def test_a_changed_kp_is_reported_naming_the_first_diverging_signal_and_its_time(run, tmp_path) -> None:
+    """K_p 5 (the short task's) -> 8 on the recorded inputs: the commands differ from tick 0 on.
+
+    At t = 0 the robot is off the reference (X_err != 0), so V = [Ad]V_d + K_p X_err changes with
+    K_p at once. The replay is open loop (the node sees the recorded states, not its own effect),
+    so X_err, /ee_error, does not change at all.
+    """
+    params = tmp_path / "kp.yaml"
+    params.write_text("/**:\n  ros__parameters:\n    control:\n      kp: 8.0\n", encoding="utf-8")
+    proc = cli("youbot-replay", run["bag"], "--node", "controller_node", "--params", params,
+               "--out", tmp_path / "kp8", "--tol", TOL)
+    assert proc.returncode == 1, proc.stdout + proc.stderr
+    assert f"then {params} (it changes control.kp 5.0 -> 8.0)" in proc.stdout
+    first = re.search(r"youbot-replay: DIFFERENT: first divergence (\S+) (\S+) at (\S+) s", proc.stdout)
+    assert first is not None, proc.stdout
+    topic, signal_name, at = first.groups()
+    assert topic in ("/arm/command", "/cmd_vel") and float(at) == 0.0
+    assert re.search(rf"^{re.escape(topic)}\s+{re.escape(signal_name)}\s.*0\.0000 s\s+different$", proc.stdout, re.M)
+    assert re.search(r"^/ee_error\s+all \d+ signals .* identical$", proc.stdout, re.M)
+    assert (tmp_path / "kp8" / "compare.txt").read_text(encoding="utf-8").strip().endswith(
+        proc.stdout.strip().splitlines()[-1])
+
+
+def test_trajectory_node_replay_is_identical_plan_path_and_every_reference(run, tmp_path) -> None:
+    proc = cli("youbot-replay", run["bag"], "--node", "trajectory_node", "--out", tmp_path / "traj")
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "inputs /clock; outputs /reference/current, /reference/path, /reference/plan" in proc.stdout
+    ours, _ = read_anyreader(tmp_path / "traj" / "bag")
+    recorded, _ = read_anyreader(run["bag"])
+    ticks = len(recorded["/clock"])
+    assert len(ours["/reference/current"]) == len(recorded["/reference/current"]) == ticks - 1  # none for the last
+    assert len(ours["/reference/plan"]) == len(ours["/reference/path"]) == 1
+
+
+def test_your_own_controller_executable_replays_as_controller_node(run, tmp_path) -> None:
+    """The README's workflow: a .py file of your own, standing in for controller_node (--as)."""
+    mine = tmp_path / "my_controller.py"
+    mine.write_text(textwrap.dedent("""\
+        import sys
+        from youbot_control.controller_node import ControllerNode
+        from youbot_ros.main import run_node
+
+        sys.exit(run_node(ControllerNode))
+        """), encoding="utf-8")
+    proc = cli("youbot-replay", run["bag"], "--node", mine, "--as", "controller_node", "--out", tmp_path / "mine")
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert f"youbot-replay: controller_node: {mine.resolve()};" in proc.stdout
+    assert "IDENTICAL to the recording" in proc.stdout
+
+
+def test_a_node_refusing_its_parameters_makes_the_replay_exit_2_with_its_message(run, tmp_path) -> None:
+    params = tmp_path / "bad.yaml"
+    params.write_text("/**:\n  ros__parameters:\n    control:\n      kp: -1.0\n", encoding="utf-8")
+    proc = cli("youbot-replay", run["bag"], "--node", "controller_node", "--params", params, "--out", tmp_path / "bad")
+    line = one_line_error(proc, "youbot-replay")
+    assert "refused to start" in line and "control.kp" in line and ">= 0" in line
+
+
+# --- youbot-bag-play --------------------------------------------------------------------------
+def test_bag_play_with_clock_into_the_recorder_gives_a_bag_compare_calls_identical(run, tmp_path) -> None:
+    recorder = record_with_sim_time(tmp_path / "again")
+    try:
+        proc = cli("youbot-bag-play", run["bag"], "--clock", "--rate", 2, "--wait-for-subscribers")
+    finally:
+        code, out, err = interrupt(recorder)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert code == 0, err
+    assert "(QoS from the bag)" in proc.stdout
+    compare = cli("youbot-analyze", "--compare", run["bag"], tmp_path / "again")
+    assert compare.returncode == 0, compare.stdout
+    assert "overall: identical" in compare.stdout
+    # Every message went out, /clock from the player (the bag's own /clock was not played).
+    assert f"played {len(run['raw'].messages) - len([m for m in run['raw'].messages if m.topic == '/clock'])} " \
+           "messages" in proc.stdout
+
+
+@pytest.fixture
+def listener(ros_context, executor, spin_until):
+    """A node in this process with raw subscriptions: topic -> the CDR it received, in order."""
+    import rclpy
+    from youbot_bringup.recorder import message_class
+
+    node = rclpy.create_node("listener", context=ros_context)
+    executor.add_node(node)
+    got: dict[str, list[bytes]] = {}
+
+    def subscribe(topic: str, msgtype: str, profile=qos.STREAM) -> None:
+        got.setdefault(topic, [])
+        node.create_subscription(message_class(msgtype), topic, got[topic].append, profile, raw=True)
+
+    return {"node": node, "got": got, "subscribe": subscribe, "spin_until": spin_until}
+
+
+def test_a_window_of_two_topics_plays_its_messages_unchanged_with_the_latched_plan_first(run, listener) -> None:
+    raw = run["raw"]
+    listener["subscribe"]("/odom", "nav_msgs/msg/Odometry")
+    listener["subscribe"]("/reference/plan", "trajectory_msgs/msg/JointTrajectory", qos.LATCHED)
+    proc = start("youbot-bag-play", run["bag"], "--topics", "odom", "/reference/plan", "--start", 1.0,
+                 "--duration", 0.5, "--rate", 5, "--wait-for-subscribers")
+    begin, end = raw.start_ns + 1_000_000_000, raw.start_ns + 1_500_000_000
+    want = [m.data for m in raw.messages if m.topic == "/odom" and begin <= m.time_ns < end]
+    assert len(want) == 50  # ticks of 10 ms in half a second
+    got = listener["got"]
+    assert listener["spin_until"](lambda: len(got["/odom"]) >= 50 and got["/reference/plan"], timeout_s=60)
+    out, err = proc.communicate(timeout=60)
+    assert proc.returncode == 0, err
+    assert got["/odom"] == want  # the recorded CDR, byte for byte, in order
+    # The plan was recorded at t = 0, before the window: a late joiner of the live graph had it.
+    assert got["/reference/plan"] == [m.data for m in raw.messages if m.topic == "/reference/plan"]
+    assert "playing 51 messages on 2 topics" in out
+
+
+def test_the_recorded_qos_is_restored_a_late_subscriber_gets_the_latched_config_and_ctrl_c_stops(
+        run, listener) -> None:
+    listener["subscribe"]("/odom", "nav_msgs/msg/Odometry")
+    proc = start("youbot-bag-play", run["bag"], "--topics", "/task/config", "/odom")
+    wait_for_line(proc, "playing")
+    got, node = listener["got"], listener["node"]
+    try:
+        assert listener["spin_until"](lambda: len(got["/odom"]) >= 20, timeout_s=60)
+        for topic in ("/task/config", "/odom"):
+            (player,) = [i for i in node.get_publishers_info_by_topic(topic) if i.node_name == "bag_player"]
+            assert player.qos_profile.reliability == ReliabilityPolicy.RELIABLE
+            assert player.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL
+        # Subscribed only now, long after the config went out: transient-local keeps it for us.
+        listener["subscribe"]("/task/config", "std_msgs/msg/String", qos.LATCHED)
+        assert listener["spin_until"](lambda: got["/task/config"], timeout_s=30)
+        assert got["/task/config"] == [m.data for m in run["raw"].messages if m.topic == "/task/config"]
+    finally:
+        code, out, err = interrupt(proc, signal.SIGINT)
+    assert code == 130 and "Traceback" not in err, err
+    assert "youbot-bag-play: stopped by SIGINT after" in out
+
+
+def test_loop_plays_the_window_again_until_sigterm(run, listener) -> None:
+    listener["subscribe"]("/odom", "nav_msgs/msg/Odometry")
+    proc = start("youbot-bag-play", run["bag"], "--topics", "/odom", "--duration", 0.1, "--loop", "--rate", 2,
+                 "--wait-for-subscribers")
+    got = listener["got"]
+    first = [m.data for m in run["raw"].messages if m.topic == "/odom"][:10]  # ticks 0..9
+    try:
+        assert listener["spin_until"](lambda: len(got["/odom"]) >= 30, timeout_s=60)
+    finally:
+        code, out, err = interrupt(proc, signal.SIGTERM)
+    assert code == 130 and "Traceback" not in err, err
+    assert "stopped by SIGTERM" in out
+    assert got["/odom"][:30] == first * 3
+    assert [header_stamp_ns(r) for r in got["/odom"][9:11]] == [90_000_000, 0]  # the clock of the bag goes back
