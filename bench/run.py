@@ -28,6 +28,7 @@ BENCHMARKS = [
     "b3_graph:run",
     "b4_recorder:run",
     "b5_realtime:run",
+    "b6_replay:run",
 ]
 
 REQUIRED = ("id", "what", "measured", "target", "met")

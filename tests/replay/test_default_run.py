@@ -102,3 +102,14 @@ def test_controller_diagnostics_are_compared_per_node_the_lifts_are_left_out(def
     own = [m for _, m in default_run["msgs"]["/diagnostics"] if m.status[0].name.startswith("controller_node:")]
     assert len(ours) == len(own) > 0  # joint-limit avoidance events of the default run
     assert {s.name for _, m in ours for s in m.status} == {"controller_node: controller"}
+
+
+def test_lift_node_replays_identically_with_the_runs_own_params_file(default_run) -> None:
+    """The lift's sequence lives in its own params section, not in /task/config: --params supplies it."""
+    proc, replayed = replay(default_run, "lift_node", "lift", "--params", default_run["bag"].parent / "params.yaml")
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "sets " in proc.stdout and "parameters the recording does not have" in proc.stdout
+    assert "IDENTICAL to the recording" in proc.stdout
+    rec, ours = default_run["msgs"], replayed["msgs"]
+    assert len(ours["/lift/state"]) == len(rec["/lift/state"]) == len(rec["/clock"])
+    assert [m.data for _, m in ours["/lift/state"]] == [m.data for _, m in rec["/lift/state"]]

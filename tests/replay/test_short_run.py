@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import re
 import signal
-import textwrap
+from pathlib import Path
 
 import pytest
 from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
@@ -60,27 +60,18 @@ def test_a_changed_kp_is_reported_naming_the_first_diverging_signal_and_its_time
         proc.stdout.strip().splitlines()[-1])
 
 
-def test_trajectory_node_replay_is_identical_plan_path_and_every_reference(run, tmp_path) -> None:
-    proc = cli("youbot-replay", run["bag"], "--node", "trajectory_node", "--out", tmp_path / "traj")
-    assert proc.returncode == 0, proc.stdout + proc.stderr
-    assert "inputs /clock; outputs /reference/current, /reference/path, /reference/plan" in proc.stdout
-    ours, _ = read_anyreader(tmp_path / "traj" / "bag")
-    recorded, _ = read_anyreader(run["bag"])
-    ticks = len(recorded["/clock"])
-    assert len(ours["/reference/current"]) == len(recorded["/reference/current"]) == ticks - 1  # none for the last
-    assert len(ours["/reference/plan"]) == len(ours["/reference/path"]) == 1
+def test_your_own_copy_of_the_controller_replays_as_controller_node(run, tmp_path) -> None:
+    """The README's workflow: copy controller_node.py, change its law, replay it with --as controller_node.
 
+    The copy here is unchanged, so it must be identical; the README's instruction (change the
+    ``feedback_step(...)`` call) must still point at a line of the file.
+    """
+    import youbot_control.controller_node as shipped
 
-def test_your_own_controller_executable_replays_as_controller_node(run, tmp_path) -> None:
-    """The README's workflow: a .py file of your own, standing in for controller_node (--as)."""
+    source = Path(shipped.__file__).read_text(encoding="utf-8")
+    assert source.count("fb = feedback_step(") == 1 and 'if __name__ == "__main__":' in source
     mine = tmp_path / "my_controller.py"
-    mine.write_text(textwrap.dedent("""\
-        import sys
-        from youbot_control.controller_node import ControllerNode
-        from youbot_ros.main import run_node
-
-        sys.exit(run_node(ControllerNode))
-        """), encoding="utf-8")
+    mine.write_text(source, encoding="utf-8")
     proc = cli("youbot-replay", run["bag"], "--node", mine, "--as", "controller_node", "--out", tmp_path / "mine")
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert f"youbot-replay: controller_node: {mine.resolve()};" in proc.stdout
@@ -185,3 +176,24 @@ def test_loop_plays_the_window_again_until_sigterm(run, listener) -> None:
     assert "stopped by SIGTERM" in out
     assert got["/odom"][:30] == first * 3
     assert [header_stamp_ns(r) for r in got["/odom"][9:11]] == [90_000_000, 0]  # the clock of the bag goes back
+
+
+def test_trajectory_node_replay_is_identical_plan_path_and_every_reference(run, tmp_path) -> None:
+    """Replayed through bench/b6_replay.py's measurement, so the benchmark cannot rot (no timing asserted)."""
+    import sys
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "bench"))
+    import b6_replay
+
+    m = b6_replay.measure(run["bag"], run_wall_s=1.0, nodes=("trajectory_node",), rates=(20.0,), out=tmp_path)
+    assert not m["problems"], m["problems"]
+    replayed = m["replays"]["trajectory_node"]
+    assert "inputs /clock; outputs /reference/current, /reference/path, /reference/plan" in replayed["stdout"]
+    assert "IDENTICAL to the recording" in replayed["stdout"]
+    ours, _ = read_anyreader(tmp_path / "trajectory_node" / "bag")
+    recorded, _ = read_anyreader(run["bag"])
+    ticks = len(recorded["/clock"])
+    assert replayed["ticks"] == ticks
+    assert len(ours["/reference/current"]) == len(recorded["/reference/current"]) == ticks - 1  # none for the last
+    assert len(ours["/reference/plan"]) == len(ours["/reference/path"]) == 1
+    assert m["plays"][20.0]["messages"] == len(run["raw"].messages)

@@ -45,7 +45,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import NamedTuple
 
-from youbot_core.errors import InputError
+from youbot_core.errors import InputError, YoubotError
 
 PROG = "youbot-bag-play"
 EXIT_OK, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 2, 130
@@ -306,6 +306,13 @@ def clock_step(hz: float | None) -> int | None:
     return 1 if hz == 0.0 else max(1, round(1e9 / hz))
 
 
+def refuse(prog: str, exc: Exception) -> int:
+    """Print the one line of a bad-input error (ours, or an OSError on a user's path); the exit code 2."""
+    detail = f"{exc.filename or ''}: {exc.strerror}" if isinstance(exc, OSError) else str(exc)
+    print(f"{prog}: error: {detail}", file=sys.stderr)
+    return EXIT_BAD_INPUT
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     own, ros_args = split_ros_args(sys.argv[1:] if argv is None else argv)
     args = build_parser().parse_args(own)
@@ -323,12 +330,8 @@ def main(argv: Sequence[str] | None = None) -> int:
 
         messages = window(bag, topics, start_s=args.start, duration_s=args.duration,
                           latched=lambda t: is_latched(bag.channels[t].profile))
-    except InputError as exc:
-        print(f"{PROG}: error: {exc}", file=sys.stderr)
-        return EXIT_BAD_INPUT
-    except OSError as exc:
-        print(f"{PROG}: error: {exc.filename or args.bag}: {exc.strerror}", file=sys.stderr)
-        return EXIT_BAD_INPUT
+    except (YoubotError, OSError) as exc:
+        return refuse(PROG, exc)
     if not bag.complete:
         print(f"{PROG}: warning: the bag is truncated ({bag.reason}); playing what precedes the break "
               "(youbot-bag-recover rebuilds it)", file=sys.stderr)

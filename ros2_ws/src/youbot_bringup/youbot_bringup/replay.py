@@ -51,7 +51,7 @@ from typing import Any
 
 import yaml
 
-from youbot_bringup.bag_play import RawBag, RawMessage, read_raw
+from youbot_bringup.bag_play import RawBag, RawMessage, read_raw, refuse
 from youbot_core.errors import InputError, YoubotError
 
 PROG = "youbot-replay"
@@ -509,12 +509,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     try:
         plan = prepare(args)
-    except YoubotError as exc:
-        print(f"{PROG}: error: {exc}", file=sys.stderr)
-        return EXIT_BAD_INPUT
-    except OSError as exc:
-        print(f"{PROG}: error: {exc.filename or ''}: {exc.strerror}", file=sys.stderr)
-        return EXIT_BAD_INPUT
+    except (YoubotError, OSError) as exc:
+        return refuse(PROG, exc)
     signal.signal(signal.SIGTERM, _raise_interrupt)
     try:
         return run(plan)
