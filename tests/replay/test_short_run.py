@@ -197,3 +197,27 @@ def test_trajectory_node_replay_is_identical_plan_path_and_every_reference(run, 
     assert len(ours["/reference/current"]) == len(recorded["/reference/current"]) == ticks - 1  # none for the last
     assert len(ours["/reference/plan"]) == len(ours["/reference/path"]) == 1
     assert m["plays"][20.0]["messages"] == len(run["raw"].messages)
+
+
+def _children(pid: int) -> list[int]:
+    out = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid:
+            out.append(int(stat.parent.name))
+    return out
+
+
+def test_ctrl_c_stops_a_replay_with_its_node_and_closes_the_bag(run, tmp_path) -> None:
+    proc = start("youbot-replay", run["bag"], "--node", "controller_node", "--out", tmp_path / "r")
+    wait_for_line(proc, "inputs /clock")  # the node is up and being fed
+    nodes = _children(proc.pid)
+    assert nodes
+    code, _, err = interrupt(proc, signal.SIGINT)
+    assert code == 130 and "Traceback" not in err, err
+    assert "interrupted; the node was stopped" in err
+    assert not [p for p in nodes if Path(f"/proc/{p}").exists()]
+    assert (tmp_path / "r" / "bag" / "metadata.yaml").is_file()

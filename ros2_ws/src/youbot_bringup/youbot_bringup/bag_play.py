@@ -43,9 +43,12 @@ import time
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 from youbot_core.errors import InputError, YoubotError
+
+if TYPE_CHECKING:
+    from rclpy.qos import QoSProfile
 
 PROG = "youbot-bag-play"
 EXIT_OK, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 2, 130
@@ -73,7 +76,7 @@ class Channel:
 
     topic: str
     msgtype: str  #: 'pkg/msg/Type'
-    profile: "object"  #: rclpy QoSProfile
+    profile: QoSProfile
     qos_source: str  #: 'bag' (offered_qos_profiles) or 'graph' (youbot_ros.topics)
 
 

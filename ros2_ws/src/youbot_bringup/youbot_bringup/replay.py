@@ -280,8 +280,10 @@ class Feeder:
         from youbot_bringup.recorder import Recorder
         from youbot_ros.main import make_executor
 
+        import rclpy
+
         self.plan, self.proc, self.context = plan, proc, context
-        self.node = __import__("rclpy").create_node("youbot_replay", context=context)
+        self.node = rclpy.create_node("youbot_replay", context=context)
         self.executor = make_executor(context)
         self.executor.add_node(self.node)
         self.recorder: Recorder | None = None
@@ -360,7 +362,7 @@ class Feeder:
                 raise ReplayError(f"node {name!r} did not connect on {', '.join(waiting)} within {DISCOVERY_S:g} s")
             self.executor.spin_once(timeout_sec=0.05)
 
-    def expected(self, fed: Fed) -> dict[str, list[int]]:
+    def expected(self) -> dict[str, list[int]]:
         """Per gated output topic: the sorted stamps of what the recorded node published on it."""
         bag, name = self.plan.bag, self.plan.name
         stamps: dict[str, list[int]] = {t: [] for t in self.gated}
@@ -376,7 +378,7 @@ class Feeder:
         """Every tick of inputs, each after the node's outputs of the previous one."""
         bag = self.plan.bag
         ticks = group_ticks(bag, fed.inputs)
-        due = self.expected(fed)
+        due = self.expected()
         t0 = time.monotonic()
         for tick in ticks:
             self.now_ns = tick.stamp_ns
@@ -454,13 +456,14 @@ def first_divergence(diffs) -> "Any | None":
 
 def compare(plan: Plan, fed: Fed) -> tuple[int, str]:
     """(exit code, the report) of DIR/bag against the recording."""
-    from youbot_bringup.analysis.bag import read_bag
+    from youbot_bringup.analysis.bag import Bag, BagError, read_bag
     from youbot_bringup.analysis.compare import compare_bags, render
 
-    ours = read_bag(plan.out / "bag") if any(plan.out.joinpath("bag").glob("*.mcap")) else None
+    try:
+        ours = read_bag(plan.out / "bag")
+    except BagError:  # our recorder wrote it: empty, the node published nothing at all
+        ours = Bag(plan.out / "bag")
     recorded = recorded_outputs(plan.bag, fed.outputs, plan.name)
-    if ours is None:
-        raise ReplayError(f"no output bag was written in {plan.out / 'bag'}")
     for t in fed.outputs:  # a topic the node never published is an empty one, not a missing one
         ours.topics.setdefault(t, [])
         ours.msgtypes.setdefault(t, recorded.msgtypes[t])
