@@ -277,17 +277,15 @@ class Feeder:
     """The replay's side of the graph: input publishers, a recorder of the outputs, the lockstep wait."""
 
     def __init__(self, plan: Plan, proc, context) -> None:
-        from youbot_bringup.recorder import Recorder
-        from youbot_ros.main import make_executor
-
         import rclpy
+
+        from youbot_ros.main import make_executor
 
         self.plan, self.proc, self.context = plan, proc, context
         self.node = rclpy.create_node("youbot_replay", context=context)
         self.executor = make_executor(context)
         self.executor.add_node(self.node)
-        self.recorder: Recorder | None = None
-        self.Recorder = Recorder
+        self.recorder = None  # youbot_bringup.recorder.Recorder of the outputs, once they are known
         self.now_ns = 0  # the tick being fed: the log time of an unstamped output
 
     # The node under test: wait for it in the graph, with every topic it will create.
@@ -331,17 +329,15 @@ class Feeder:
                 raise ReplayError(f"node {name!r} subscribes to {topic} as {', '.join(subs[topic])}; "
                                   f"the bag has {bag.channels[topic].msgtype}")
         outputs = sorted((set(pubs) | graph_outputs(name)) & set(bag.channels) - set(inputs))
-        from youbot_bringup.recorder import message_class
+        from youbot_bringup.recorder import STAMPED_TYPES, Recorder, message_class
 
         self.pubs = {t: self.node.create_publisher(message_class(bag.channels[t].msgtype), t,
                                                    bag.channels[t].profile) for t in inputs}
-        self.recorder = self.Recorder(self.plan.out / "bag", [(t, bag.channels[t].msgtype) for t in outputs],
-                                      unstamped_time=lambda: self.now_ns, context=self.context)
+        self.recorder = Recorder(self.plan.out / "bag", [(t, bag.channels[t].msgtype) for t in outputs],
+                                 unstamped_time=lambda: self.now_ns, context=self.context)
         self.executor.add_node(self.recorder)
         published = [t for t in outputs if t in pubs]
         self._wait_matched(inputs, published)
-        from youbot_bringup.recorder import STAMPED_TYPES
-
         stamped = [t for t in published if bag.channels[t].msgtype in STAMPED_TYPES]
         self.gated = stamped or published
         return Fed(inputs, outputs)
