@@ -8,6 +8,8 @@ Messages of one topic that share a stamp come from different publishers (``/diag
 the plant and the controller both report at t_k) and reach the recorder in either order, so
 they are compared in a deterministic order: by stamp, then by the publisher's identity the
 message carries (a diagnostic status's ``name``), then by content (:func:`canonical_order`).
+Messages without a stamp keep their recorded order: their log time is the recorder's clock when
+they arrived, which several of one publisher's messages can share (at start-up, or on replay).
 """
 
 from __future__ import annotations
@@ -67,13 +69,16 @@ def _identity(msg: Any) -> tuple:
 def canonical_order(items: list[tuple[int, Any]]) -> list[tuple[int, Any]]:
     """``items`` (log time, message) with each run of equal stamps sorted by publisher identity, then content.
 
-    Runs of distinct stamps keep their recorded order, so a topic with one publisher is unchanged.
+    Runs of distinct stamps keep their recorded order, so a topic with one publisher is unchanged;
+    so do messages without a header (the order of an unstamped stream is the only order it has).
 
     >>> from types import SimpleNamespace as M
     >>> stamp = M(sec=1, nanosec=0)
     >>> a, b = M(header=M(stamp=stamp), status=[M(name="plant")]), M(header=M(stamp=stamp), status=[M(name="ctrl")])
     >>> [m.status[0].name for _, m in canonical_order([(5, a), (6, b)])]
     ['ctrl', 'plant']
+    >>> [m.x for _, m in canonical_order([(80, M(x=2.0)), (80, M(x=1.0))])]  # unstamped, one log time
+    [2.0, 1.0]
     """
     out: list[tuple[int, Any]] = []
     i = 0
@@ -83,7 +88,7 @@ def canonical_order(items: list[tuple[int, Any]]) -> list[tuple[int, Any]]:
         while j < len(items) and _time(*items[j]) == t:
             j += 1
         group = items[i:j]
-        if len(group) > 1:
+        if len(group) > 1 and getattr(items[i][1], "header", None) is not None:
             group = sorted(group, key=lambda item: (_identity(item[1]), repr(sorted(flatten(item[1]).items()))))
         out.extend(group)
         i = j
