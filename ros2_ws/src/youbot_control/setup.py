@@ -11,12 +11,13 @@ setup(
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
         ("share/" + package_name, ["package.xml"]),
+        ("share/" + package_name + "/hook", ["hook/executables_on_path.dsv"]),  # colcon.pkg
     ],
     install_requires=["setuptools"],
     zip_safe=False,
     maintainer="youBot product team",
     maintainer_email="dev@example.com",
-    description="Controller node: feedforward + PI task-space control through youbot_core.feedback_control.",
+    description="Controller node: feedforward + PI task-space control through youbot_core.servo (the compiled control step).",
     license="Apache-2.0",
     entry_points={
         "console_scripts": [
