@@ -13,9 +13,10 @@ started as that node: ``-r __node:=NAME``; a ``.py`` file runs with this Python)
    (ROS 2 applies ``--params-file`` arguments in order, the later wins); the others keep their
    recorded values, and a node's own parameters outside those groups take its defaults.
 2. The node starts (its output in DIR/logs/NAME.log) and the ROS graph tells which topics it
-   subscribes to and publishes. Its inputs are the bag's topics it subscribes to (``/clock``
-   too, through ``use_sim_time``); its outputs, the bag's topics it publishes or the topic
-   registry names it the publisher of.
+   subscribes to and publishes, once it has created every topic the registry names for NAME
+   (or, if it never creates one, once its topics have not changed for 20 s). Its inputs are the
+   bag's topics it subscribes to (``/clock`` too, through ``use_sim_time``); its outputs, the
+   bag's topics it publishes or the topic registry names it the publisher of.
 3. The recorded inputs are published, raw CDR unchanged with the recorded QoS, tick by tick: a
    tick is every input message with one stamp (the header stamp, else the log time), in recorded
    order. After each tick the replay waits until the node has published, on each of its stamped
@@ -58,8 +59,10 @@ PROG = "youbot-replay"
 EXIT_OK, EXIT_DIFFERENT, EXIT_BAD_INPUT = 0, 1, 2
 #: The node must appear in the ROS graph within this long of its start (s).
 DISCOVERY_S = 30.0
-#: Its list of topics unchanged this long means it has created them all (s).
+#: With every topic the registry names for it, its list of topics unchanged this long means it has created them all (s).
 SETTLE_S = 1.0
+#: Without one of them, it has created all it will once its list is unchanged this long (s).
+INCOMPLETE_S = 20.0
 #: How long a tick may go without any output the recording says is due (s).
 SILENT_TICK_S = 10.0
 #: How long the rest of a tick's outputs may lag behind its first one (s).
@@ -112,12 +115,29 @@ def group_ticks(bag: RawBag, topics: Sequence[str]) -> list[Tick]:
     return [Tick(t, tuple(by_stamp[t])) for t in sorted(by_stamp)]
 
 
+def _users(text: str) -> list[str]:
+    """'all nodes (use_sim_time), trajectory, lift' -> ['all nodes', 'trajectory', 'lift']."""
+    return [u.split("(")[0].strip() for u in text.split(",")]
+
+
 def graph_outputs(name: str) -> set[str]:
     """Topics the registry says ``name`` publishes ('controller_node' -> the topics of 'controller')."""
     from youbot_ros import topics
 
     role = name.removesuffix("_node")
-    return {t.path for t in topics.TOPICS if role in (p.strip() for p in t.publisher.split(","))}
+    return {t.path for t in topics.TOPICS if role in _users(t.publisher)}
+
+
+def graph_inputs(name: str) -> set[str]:
+    """Topics the registry says ``name`` subscribes to ('all nodes' on /clock: through use_sim_time).
+
+    >>> sorted(graph_inputs("controller_node")), sorted(graph_inputs("trajectory_node"))
+    (['/clock', '/joint_states', '/odom', '/reference/current'], ['/clock'])
+    """
+    from youbot_ros import topics
+
+    role = name.removesuffix("_node")
+    return {t.path for t in topics.TOPICS if {role, "all nodes"} & set(_users(t.subscribers))}
 
 
 def own_status(msg: Any, name: str) -> bool:
@@ -286,28 +306,48 @@ class Feeder:
         self.executor = make_executor(context)
         self.executor.add_node(self.node)
         self.recorder = None  # youbot_bringup.recorder.Recorder of the outputs, once they are known
+        self.notes: list[str] = []  # said before the replay's other notes
         self.now_ns = 0  # the tick being fed: the log time of an unstamped output
 
     # The node under test: wait for it in the graph, with every topic it will create.
     def discover(self) -> tuple[dict[str, list[str]], dict[str, list[str]]]:
-        deadline = time.monotonic() + DISCOVERY_S
-        seen, since = None, time.monotonic()
-        while time.monotonic() < deadline:
+        """The node's subscriptions and publications, once it has created them all.
+
+        A node can appear in the graph long before its last topic (the controller loads the servo
+        kernel between its /clock and its inputs), so "all" means: every bag topic the registry
+        names for this node, its topics then unchanged for SETTLE_S; or, for a node that never
+        creates one of those (your own executable may not), its topics unchanged for INCOMPLETE_S.
+        """
+        bag, name = self.plan.bag, self.plan.name
+        want_subs = graph_inputs(name) & set(bag.channels)
+        want_pubs = (graph_outputs(name) & set(bag.channels)) - want_subs
+        t0 = time.monotonic()
+        seen, since, appeared = None, t0, False
+        while time.monotonic() < t0 + (self.plan.timeout_s if appeared else DISCOVERY_S):
             self.check_alive("failed to start")
-            if (self.plan.name, "/") in self.node.get_node_names_and_namespaces():
+            if (name, "/") in self.node.get_node_names_and_namespaces():
+                appeared = True
                 try:
-                    subs = dict(self.node.get_subscriber_names_and_types_by_node(self.plan.name, "/"))
-                    pubs = dict(self.node.get_publisher_names_and_types_by_node(self.plan.name, "/"))
+                    subs = dict(self.node.get_subscriber_names_and_types_by_node(name, "/"))
+                    pubs = dict(self.node.get_publisher_names_and_types_by_node(name, "/"))
                 except Exception:  # noqa: BLE001 - the node vanished between two graph queries: ask again
                     subs = pubs = None
                 snapshot = None if subs is None else (sorted(subs.items()), sorted(pubs.items()))
                 if snapshot != seen:
                     seen, since = snapshot, time.monotonic()
-                elif snapshot is not None and time.monotonic() - since >= SETTLE_S:
-                    return subs, pubs
+                elif snapshot is not None:
+                    complete = want_subs <= set(subs) and want_pubs <= set(pubs)
+                    if time.monotonic() - since >= (SETTLE_S if complete else INCOMPLETE_S):
+                        if not complete:
+                            missing = sorted((want_subs - set(subs)) | (want_pubs - set(pubs)))
+                            self.notes.append(f"{name} never created {', '.join(missing)} (the graph's "
+                                              f"{name} has them); replaying with the topics it has")
+                        return subs, pubs
             time.sleep(0.05)
-        raise ReplayError(f"node {self.plan.name!r} did not appear in the ROS graph within {DISCOVERY_S:g} s "
-                          f"(is it named {self.plan.name!r}? its log: {self.log_path()})")
+        if appeared:
+            raise TimeoutError(f"node {name!r} was still creating topics after --timeout {self.plan.timeout_s:g} s")
+        raise ReplayError(f"node {name!r} did not appear in the ROS graph within {DISCOVERY_S:g} s "
+                          f"(is it named {name!r}? its log: {self.log_path()})")
 
     def log_path(self) -> Path:
         return self.plan.out / "logs" / f"{self.plan.name}.log"
@@ -340,7 +380,7 @@ class Feeder:
         self._wait_matched(inputs, published)
         stamped = [t for t in published if bag.channels[t].msgtype in STAMPED_TYPES]
         self.gated = stamped or published
-        return Fed(inputs, outputs)
+        return Fed(inputs, outputs, notes=list(self.notes))
 
     def _wait_matched(self, inputs: Sequence[str], outputs: Sequence[str]) -> None:
         name = self.plan.name
