@@ -8,7 +8,9 @@ independent check here that reads both bags with rosbags and compares the arrays
 
 from __future__ import annotations
 
+import re
 import subprocess
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -102,6 +104,44 @@ def test_controller_diagnostics_are_compared_per_node_the_lifts_are_left_out(def
     own = [m for _, m in default_run["msgs"]["/diagnostics"] if m.status[0].name.startswith("controller_node:")]
     assert len(ours) == len(own) > 0  # joint-limit avoidance events of the default run
     assert {s.name for _, m in ours for s in m.status} == {"controller_node: controller"}
+
+
+README = Path(__file__).resolve().parents[2] / "README.md"
+KP_EXAMPLE = "With K_p = 5 instead of the recorded 2 on the default run:"
+
+
+def readme_kp_example() -> list[str]:
+    """The lines of the README's changed-gain example (its code block after KP_EXAMPLE), '...' left out."""
+    text = README.read_text(encoding="utf-8")
+    block = text[text.index(KP_EXAMPLE):].split("```")[1]
+    return [line for line in block.strip().splitlines() if line != "..."]
+
+
+def test_a_changed_kp_is_reported_naming_the_first_diverging_signal_and_its_time(default_run, tmp_path) -> None:
+    """K_p 2 (recorded) -> 5: the commands differ from tick 0 on; the README shows exactly this output.
+
+    At t = 0 the robot starts off the reference (X_err != 0), so V = [Ad]V_d + K_p X_err changes
+    with K_p at once. The replay is open loop (the node sees the recorded states, not the effect of
+    its own commands), so X_err, /ee_error, does not change at all.
+    """
+    params = tmp_path / "kp5.yaml"
+    params.write_text("/**:\n  ros__parameters:\n    control:\n      kp: 5.0\n", encoding="utf-8")
+    proc, _ = replay(default_run, "controller_node", "kp5", "--params", params)
+    assert proc.returncode == 1, proc.stdout + proc.stderr
+    assert f"then {params} (it changes control.kp 2.0 -> 5.0)" in proc.stdout
+    first = re.search(r"youbot-replay: DIFFERENT: first divergence (\S+) (\S+) at (\S+) s", proc.stdout)
+    assert first is not None, proc.stdout
+    topic, signal_name, at = first.groups()
+    assert topic in ("/arm/command", "/cmd_vel") and float(at) == 0.0
+    assert re.search(rf"^{re.escape(topic)}\s+{re.escape(signal_name)}\s.*0\.0000 s\s+different$", proc.stdout, re.M)
+    assert re.search(r"^/ee_error\s+all \d+ signals .* identical$", proc.stdout, re.M)
+    assert (default_run["base"] / "kp5" / "compare.txt").read_text(encoding="utf-8").strip().endswith(
+        proc.stdout.strip().splitlines()[-1])
+    # The README's example is this run's output (paths aside).
+    lines = proc.stdout.splitlines()
+    for line in readme_kp_example():
+        pattern = re.escape(line).replace(r"\.\.\./", r".*/").replace(re.escape("kp5.yaml"), r"\S*kp5\.yaml")
+        assert any(re.fullmatch(pattern, got) for got in lines), (line, proc.stdout)
 
 
 def test_lift_node_replays_identically_with_the_runs_own_params_file(default_run) -> None:

@@ -1,8 +1,8 @@
 """Replay and playback on one recorded run of the short task (512 ticks, the graph in one process).
 
-- ``youbot-replay`` with another K_p reports the difference and names the first diverging
-  signal and its time; the trajectory node and a user's own executable standing in for the
-  controller replay identically.
+- ``youbot-replay``: the trajectory node and a user's own executable standing in for the
+  controller replay identically; a node refusing its parameters exits 2 (a changed K_p is
+  tested on the default run, test_default_run.py, where the README shows it).
 - ``youbot-bag-play --clock`` into the recorder gives a bag that ``youbot-analyze --compare``
   calls identical to the original; a window, a topic selection, the latched head of a window,
   the recorded QoS, ``--loop`` and Ctrl-C / SIGTERM are checked with a subscriber in this process.
@@ -37,29 +37,6 @@ def run(tmp_path_factory) -> dict:
 
 
 # --- youbot-replay ------------------------------------------------------------------------------
-def test_a_changed_kp_is_reported_naming_the_first_diverging_signal_and_its_time(run, tmp_path) -> None:
-    """K_p 5 (the short task's) -> 8 on the recorded inputs: the commands differ from tick 0 on.
-
-    At t = 0 the robot is off the reference (X_err != 0), so V = [Ad]V_d + K_p X_err changes with
-    K_p at once. The replay is open loop (the node sees the recorded states, not its own effect),
-    so X_err, /ee_error, does not change at all.
-    """
-    params = tmp_path / "kp.yaml"
-    params.write_text("/**:\n  ros__parameters:\n    control:\n      kp: 8.0\n", encoding="utf-8")
-    proc = cli("youbot-replay", run["bag"], "--node", "controller_node", "--params", params,
-               "--out", tmp_path / "kp8", "--tol", TOL)
-    assert proc.returncode == 1, proc.stdout + proc.stderr
-    assert f"then {params} (it changes control.kp 5.0 -> 8.0)" in proc.stdout
-    first = re.search(r"youbot-replay: DIFFERENT: first divergence (\S+) (\S+) at (\S+) s", proc.stdout)
-    assert first is not None, proc.stdout
-    topic, signal_name, at = first.groups()
-    assert topic in ("/arm/command", "/cmd_vel") and float(at) == 0.0
-    assert re.search(rf"^{re.escape(topic)}\s+{re.escape(signal_name)}\s.*0\.0000 s\s+different$", proc.stdout, re.M)
-    assert re.search(r"^/ee_error\s+all \d+ signals .* identical$", proc.stdout, re.M)
-    assert (tmp_path / "kp8" / "compare.txt").read_text(encoding="utf-8").strip().endswith(
-        proc.stdout.strip().splitlines()[-1])
-
-
 def test_your_own_copy_of_the_controller_replays_as_controller_node(run, tmp_path) -> None:
     """The README's workflow: copy controller_node.py, change its law, replay it with --as controller_node.
 
@@ -84,6 +61,41 @@ def test_a_node_refusing_its_parameters_makes_the_replay_exit_2_with_its_message
     proc = cli("youbot-replay", run["bag"], "--node", "controller_node", "--params", params, "--out", tmp_path / "bad")
     line = one_line_error(proc, "youbot-replay")
     assert "refused to start" in line and "control.kp" in line and ">= 0" in line
+
+
+SILENT_NODE = """\
+import sys
+
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+
+rclpy.init(args=sys.argv)
+node = Node("silent")  # subscribes to /clock only (use_sim_time), publishes nothing
+try:
+    rclpy.spin(node)
+except (KeyboardInterrupt, ExternalShutdownException):
+    pass
+"""
+
+
+def test_a_node_without_the_graph_nodes_topics_is_replayed_with_what_it_has_and_reported_different(
+        run, tmp_path) -> None:
+    """A stand-in that never creates the controller's inputs and outputs: the replay waits
+    (replay.INCOMPLETE_S of no change), says which topics are missing, feeds /clock, and calls
+    every output different (recorded messages, none replayed)."""
+    from youbot_bringup.replay import graph_outputs
+
+    node = tmp_path / "silent.py"
+    node.write_text(SILENT_NODE, encoding="utf-8")
+    proc = cli("youbot-replay", run["bag"], "--node", node, "--as", "controller_node", "--out", tmp_path / "silent")
+    assert proc.returncode == 1, proc.stdout + proc.stderr
+    assert "youbot-replay: note: controller_node never created /arm/command, /cmd_vel, /diagnostics, /ee_error, " \
+           "/gripper/command, /joint_states, /odom, /reference/current" in proc.stdout
+    assert "inputs /clock; outputs /arm/command, /cmd_vel, /diagnostics, /ee_error, /gripper/command" in proc.stdout
+    for topic in sorted(graph_outputs("controller_node")):
+        assert re.search(rf"^{re.escape(topic)}\s+\(messages\).*different\s+\(message counts differ: 0 vs \d+\)$",
+                         proc.stdout, re.M), (topic, proc.stdout)
 
 
 # --- youbot-bag-play --------------------------------------------------------------------------
