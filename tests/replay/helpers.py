@@ -33,9 +33,9 @@ def cli(name: str, *args: object, timeout: float = GUARD_S) -> subprocess.Comple
                           timeout=timeout, check=False)
 
 
-def start(name: str, *args: object) -> subprocess.Popen:
-    return subprocess.Popen([str(BIN / name), *map(str, args)], env=ros_env(), stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+def start(name: str, *args: object, env: dict[str, str] | None = None) -> subprocess.Popen:
+    return subprocess.Popen([str(BIN / name), *map(str, args)], env=ros_env() if env is None else env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
 
 def wait_for_line(proc: subprocess.Popen, text: str) -> str:

@@ -153,15 +153,3 @@ def test_lift_node_replays_identically_with_the_runs_own_params_file(default_run
     rec, ours = default_run["msgs"], replayed["msgs"]
     assert len(ours["/lift/state"]) == len(rec["/lift/state"]) == len(rec["/clock"])
     assert [m.data for _, m in ours["/lift/state"]] == [m.data for _, m in rec["/lift/state"]]
-
-
-def test_the_recorded_bag_carries_each_topics_qos_as_rosbag2_stores_it(default_run) -> None:
-    """metadata.yaml's offered_qos_profiles (what ros2 bag play reads): latched depth 1, streams depth 1000."""
-    meta = yaml.safe_load((default_run["bag"] / "metadata.yaml").read_text(encoding="utf-8"))
-    topics = {t["topic_metadata"]["name"]: t["topic_metadata"]["offered_qos_profiles"]
-              for t in meta["rosbag2_bagfile_information"]["topics_with_message_count"]}
-    for topic, depth in (("/task/config", 1), ("/reference/plan", 1), ("/plant/result", 1), ("/odom", 1000),
-                         ("/joint_states", 1000), ("/lift/state", 1000)):
-        (profile,) = topics[topic]
-        assert (profile["reliability"], profile["durability"], profile["history"], profile["depth"]) == \
-            ("reliable", "transient_local", "keep_last", depth), topic

@@ -107,7 +107,7 @@ def test_bag_play_with_clock_into_the_recorder_gives_a_bag_compare_calls_identic
         code, out, err = interrupt(recorder)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert code == 0, err
-    assert "(QoS from the bag)" in proc.stdout
+    assert "(QoS from the graph's topic registry)" in proc.stdout
     compare = cli("youbot-analyze", "--compare", run["bag"], tmp_path / "again")
     assert compare.returncode == 0, compare.stdout
     assert "overall: identical" in compare.stdout
@@ -224,10 +224,17 @@ def _children(pid: int) -> list[int]:
 
 
 def test_ctrl_c_stops_a_replay_with_its_node_and_closes_the_bag(run, tmp_path) -> None:
-    proc = start("youbot-replay", run["bag"], "--node", "controller_node", "--out", tmp_path / "r")
+    """Started without the loopback setting: the replay puts it in the node's environment."""
+    from .helpers import ros_env
+
+    env = ros_env()
+    env.pop("ROS_AUTOMATIC_DISCOVERY_RANGE")
+    proc = start("youbot-replay", run["bag"], "--node", "controller_node", "--out", tmp_path / "r", env=env)
     wait_for_line(proc, "inputs /clock")  # the node is up and being fed
     nodes = _children(proc.pid)
     assert nodes
+    for pid in nodes:
+        assert b"ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST" in Path(f"/proc/{pid}/environ").read_bytes().split(b"\0")
     code, _, err = interrupt(proc, signal.SIGINT)
     assert code == 130 and "Traceback" not in err, err
     assert "interrupted; the node was stopped" in err

@@ -134,3 +134,17 @@ def test_qos_policies_share_rmw_values_with_the_bag_enums() -> None:
     assert QosDurability(int(DurabilityPolicy.TRANSIENT_LOCAL)).name == "TRANSIENT_LOCAL"
     assert QosDurability(int(DurabilityPolicy.VOLATILE)).name == "VOLATILE"
     assert QosHistory(int(HistoryPolicy.KEEP_LAST)).name == "KEEP_LAST"
+
+
+@pytest.mark.parametrize("module, argv, network", [
+    (bag_play, ["some.mcap", "--rate", "0"], False),
+    (bag_play, ["some.mcap", "--rate", "0", "--network"], True),
+    (replay, ["some.mcap", "--node", "no_such_node", "--out", "unused"], False),
+], ids=["bag-play", "bag-play-network", "replay"])
+def test_dds_discovery_is_loopback_before_anything_else_unless_network(monkeypatch, module, argv, network) -> None:
+    """Both commands set ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST first (here they then refuse the input)."""
+    import os
+
+    monkeypatch.delenv("ROS_AUTOMATIC_DISCOVERY_RANGE", raising=False)
+    assert module.main(argv) == 2
+    assert os.environ.get("ROS_AUTOMATIC_DISCOVERY_RANGE") == (None if network else "LOCALHOST")

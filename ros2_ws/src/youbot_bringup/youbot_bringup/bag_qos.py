@@ -2,10 +2,10 @@
 
 rosbag2 keeps the publishers' QoS per topic (``offered_qos_profiles``, in ``metadata.yaml``
 and in each MCAP channel's metadata), so ``ros2 bag play`` can publish a latched topic
-transient-local again. The recorder writes the profile it subscribed with there, which is
-the graph's profile for that topic (:func:`graph_profile`); ``youbot-bag-play`` and
-``youbot-replay`` read it back, and fall back to :func:`graph_profile` for a bag that has none
-(a recovered bag, or one from an older recorder).
+transient-local again. ``youbot-bag-play`` and ``youbot-replay`` read it back (a bag from
+``ros2 bag record``), and take :func:`graph_profile` for a bag that has none: our recorder's
+(it does not store it: rosbags' YAML dump of the profiles made closing a bag take seconds on a
+loaded machine), which subscribed with exactly that profile.
 
 >>> from youbot_ros import qos
 >>> from_bag_qos(to_bag_qos(qos.LATCHED)) == qos.LATCHED

@@ -30,7 +30,7 @@ from rclpy.signals import SignalHandlerOptions
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
-from youbot_bringup.bag_qos import graph_profile, to_bag_qos
+from youbot_bringup.bag_qos import graph_profile
 from youbot_bringup.graph import RECORDED_TOPICS
 from youbot_ros import qos, topics
 from youbot_ros.main import make_executor
@@ -83,9 +83,10 @@ class Recorder(Node):
             profile = graph_profile(topic)
             if topic == _JOINT_STATES_PATH:
                 profile = qos.joint_states_qos(qos.LinkConfig(joint_states_best_effort=lossy))
-            # The QoS goes into the bag too, as rosbag2 stores it: players publish latched topics latched again.
-            conn = self.writer.add_connection(topic, msgtype, typestore=typestore,
-                                              offered_qos_profiles=[to_bag_qos(profile)])
+            # Not stored in the bag (offered_qos_profiles): rosbags' YAML dump of it made closing the bag
+            # take seconds on a loaded machine, past the launcher's shutdown budget. Players take the
+            # registry's QoS for our topics (youbot_bringup.bag_qos.graph_profile), the same profile.
+            conn = self.writer.add_connection(topic, msgtype, typestore=typestore)
             self.counts[topic] = 0
             self.create_subscription(message_class(msgtype), topic, self._callback(topic, msgtype, conn),
                                      profile, raw=True)
