@@ -151,5 +151,5 @@ def test_lift_node_replays_identically_with_the_runs_own_params_file(default_run
     assert "sets " in proc.stdout and "parameters the recording does not have" in proc.stdout
     assert "IDENTICAL to the recording" in proc.stdout
     rec, ours = default_run["msgs"], replayed["msgs"]
-    assert len(ours["/lift/state"]) == len(rec["/lift/state"]) == len(rec["/clock"])
+    assert len(ours["/lift/state"]) == len(rec["/lift/state"]) > 1  # published on change: each mode of the cycle
     assert [m.data for _, m in ours["/lift/state"]] == [m.data for _, m in rec["/lift/state"]]
