@@ -1,0 +1,242 @@
+"""Replay and playback on one recorded run of the short task (512 ticks, the graph in one process).
+
+- ``youbot-replay``: the trajectory node and a user's own executable standing in for the
+  controller replay identically; a node refusing its parameters exits 2 (a changed K_p is
+  tested on the default run, test_default_run.py, where the README shows it).
+- ``youbot-bag-play --clock`` into the recorder gives a bag that ``youbot-analyze --compare``
+  calls identical to the original; a window, a topic selection, the latched head of a window,
+  the recorded QoS, ``--loop`` and Ctrl-C / SIGTERM are checked with a subscriber in this process.
+"""
+
+from __future__ import annotations
+
+import re
+import signal
+from pathlib import Path
+
+import pytest
+from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
+
+from youbot_bringup.bag_play import read_raw
+from youbot_bringup.recorder import header_stamp_ns
+from youbot_ros import qos
+
+from ..graph.bags import read_anyreader
+from ..reliability.runs import short_run
+from .helpers import cli, interrupt, one_line_error, record_with_sim_time, start, wait_for_line
+
+TOL = 1e-9
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory) -> dict:
+    base = tmp_path_factory.mktemp("short")
+    result = short_run(base / "run")
+    assert result["code"] == 0 and result["result"]["success"]
+    return {**result, "base": base, "raw": read_raw(result["bag"])}
+
+
+# --- youbot-replay ------------------------------------------------------------------------------
+def test_your_own_copy_of_the_controller_replays_as_controller_node(run, tmp_path) -> None:
+    """The README's workflow: copy controller_node.py, change its law, replay it with --as controller_node.
+
+    The copy here is unchanged, so it must be identical; the README's instruction (change the
+    ``servo.control_step(...)`` call) must still point at a line of the file.
+    """
+    import youbot_control.controller_node as shipped
+
+    source = Path(shipped.__file__).read_text(encoding="utf-8")
+    assert source.count("fb = servo.control_step(") == 1 and 'if __name__ == "__main__":' in source
+    mine = tmp_path / "my_controller.py"
+    mine.write_text(source, encoding="utf-8")
+    proc = cli("youbot-replay", run["bag"], "--node", mine, "--as", "controller_node", "--out", tmp_path / "mine")
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert f"youbot-replay: controller_node: {mine.resolve()};" in proc.stdout
+    assert "IDENTICAL to the recording" in proc.stdout
+
+
+def test_a_node_refusing_its_parameters_makes_the_replay_exit_2_with_its_message(run, tmp_path) -> None:
+    params = tmp_path / "bad.yaml"
+    params.write_text("/**:\n  ros__parameters:\n    control:\n      kp: -1.0\n", encoding="utf-8")
+    proc = cli("youbot-replay", run["bag"], "--node", "controller_node", "--params", params, "--out", tmp_path / "bad")
+    line = one_line_error(proc, "youbot-replay")
+    assert "refused to start" in line and "control.kp" in line and ">= 0" in line
+
+
+SILENT_NODE = """\
+import sys
+
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+
+rclpy.init(args=sys.argv)
+node = Node("silent")  # subscribes to /clock only (use_sim_time), publishes nothing
+try:
+    rclpy.spin(node)
+except (KeyboardInterrupt, ExternalShutdownException):
+    pass
+"""
+
+
+def test_a_node_without_the_graph_nodes_topics_is_replayed_with_what_it_has_and_reported_different(
+        run, tmp_path) -> None:
+    """A stand-in that never creates the controller's inputs and outputs: the replay waits
+    (replay.INCOMPLETE_S of no change), says which topics are missing, feeds /clock, and calls
+    every output different (recorded messages, none replayed)."""
+    from youbot_bringup.replay import graph_outputs
+
+    node = tmp_path / "silent.py"
+    node.write_text(SILENT_NODE, encoding="utf-8")
+    proc = cli("youbot-replay", run["bag"], "--node", node, "--as", "controller_node", "--out", tmp_path / "silent")
+    assert proc.returncode == 1, proc.stdout + proc.stderr
+    assert "youbot-replay: note: controller_node never created /arm/command, /cmd_vel, /diagnostics, /ee_error, " \
+           "/gripper/command, /joint_states, /odom, /reference/current" in proc.stdout
+    assert "inputs /clock; outputs /arm/command, /cmd_vel, /diagnostics, /ee_error, /gripper/command" in proc.stdout
+    for topic in sorted(graph_outputs("controller_node")):
+        assert re.search(rf"^{re.escape(topic)}\s+\(messages\).*different\s+\(message counts differ: 0 vs \d+\)$",
+                         proc.stdout, re.M), (topic, proc.stdout)
+
+
+# --- youbot-bag-play --------------------------------------------------------------------------
+def test_bag_play_with_clock_into_the_recorder_gives_a_bag_compare_calls_identical(run, tmp_path) -> None:
+    recorder = record_with_sim_time(tmp_path / "again")
+    try:
+        proc = cli("youbot-bag-play", run["bag"], "--clock", "--rate", 2, "--wait-for-subscribers")
+    finally:
+        code, out, err = interrupt(recorder)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert code == 0, err
+    assert "(QoS from the graph's topic registry)" in proc.stdout
+    compare = cli("youbot-analyze", "--compare", run["bag"], tmp_path / "again")
+    assert compare.returncode == 0, compare.stdout
+    assert "overall: identical" in compare.stdout
+    # Every message went out, /clock from the player (the bag's own /clock was not played).
+    assert f"played {len(run['raw'].messages) - len([m for m in run['raw'].messages if m.topic == '/clock'])} " \
+           "messages" in proc.stdout
+
+
+@pytest.fixture
+def listener(ros_context, executor, spin_until):
+    """A node in this process with raw subscriptions: topic -> the CDR it received, in order."""
+    import rclpy
+    from youbot_bringup.recorder import message_class
+
+    node = rclpy.create_node("listener", context=ros_context)
+    executor.add_node(node)
+    got: dict[str, list[bytes]] = {}
+
+    def subscribe(topic: str, msgtype: str, profile=qos.STREAM) -> None:
+        got.setdefault(topic, [])
+        node.create_subscription(message_class(msgtype), topic, got[topic].append, profile, raw=True)
+
+    return {"node": node, "got": got, "subscribe": subscribe, "spin_until": spin_until}
+
+
+def test_a_window_of_two_topics_plays_its_messages_unchanged_with_the_latched_plan_first(run, listener) -> None:
+    raw = run["raw"]
+    listener["subscribe"]("/odom", "nav_msgs/msg/Odometry")
+    listener["subscribe"]("/reference/plan", "trajectory_msgs/msg/JointTrajectory", qos.LATCHED)
+    proc = start("youbot-bag-play", run["bag"], "--topics", "odom", "/reference/plan", "--start", 1.0,
+                 "--duration", 0.5, "--rate", 5, "--wait-for-subscribers")
+    begin, end = raw.start_ns + 1_000_000_000, raw.start_ns + 1_500_000_000
+    want = [m.data for m in raw.messages if m.topic == "/odom" and begin <= m.time_ns < end]
+    assert len(want) == 50  # ticks of 10 ms in half a second
+    got = listener["got"]
+    assert listener["spin_until"](lambda: len(got["/odom"]) >= 50 and got["/reference/plan"], timeout_s=60)
+    out, err = proc.communicate(timeout=60)
+    assert proc.returncode == 0, err
+    assert got["/odom"] == want  # the recorded CDR, byte for byte, in order
+    # The plan was recorded at t = 0, before the window: a late joiner of the live graph had it.
+    assert got["/reference/plan"] == [m.data for m in raw.messages if m.topic == "/reference/plan"]
+    assert "playing 51 messages on 2 topics" in out
+
+
+def test_the_recorded_qos_is_restored_a_late_subscriber_gets_the_latched_config_and_ctrl_c_stops(
+        run, listener) -> None:
+    listener["subscribe"]("/odom", "nav_msgs/msg/Odometry")
+    proc = start("youbot-bag-play", run["bag"], "--topics", "/task/config", "/odom")
+    wait_for_line(proc, "playing")
+    got, node = listener["got"], listener["node"]
+    try:
+        assert listener["spin_until"](lambda: len(got["/odom"]) >= 20, timeout_s=60)
+        for topic in ("/task/config", "/odom"):
+            (player,) = [i for i in node.get_publishers_info_by_topic(topic) if i.node_name == "bag_player"]
+            assert player.qos_profile.reliability == ReliabilityPolicy.RELIABLE
+            assert player.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL
+        # Subscribed only now, long after the config went out: transient-local keeps it for us.
+        listener["subscribe"]("/task/config", "std_msgs/msg/String", qos.LATCHED)
+        assert listener["spin_until"](lambda: got["/task/config"], timeout_s=30)
+        assert got["/task/config"] == [m.data for m in run["raw"].messages if m.topic == "/task/config"]
+    finally:
+        code, out, err = interrupt(proc, signal.SIGINT)
+    assert code == 130 and "Traceback" not in err, err
+    assert "youbot-bag-play: stopped by SIGINT after" in out
+
+
+def test_loop_plays_the_window_again_until_sigterm(run, listener) -> None:
+    listener["subscribe"]("/odom", "nav_msgs/msg/Odometry")
+    proc = start("youbot-bag-play", run["bag"], "--topics", "/odom", "--duration", 0.1, "--loop", "--rate", 2,
+                 "--wait-for-subscribers")
+    got = listener["got"]
+    first = [m.data for m in run["raw"].messages if m.topic == "/odom"][:10]  # ticks 0..9
+    try:
+        assert listener["spin_until"](lambda: len(got["/odom"]) >= 30, timeout_s=60)
+    finally:
+        code, out, err = interrupt(proc, signal.SIGTERM)
+    assert code == 130 and "Traceback" not in err, err
+    assert "stopped by SIGTERM" in out
+    assert got["/odom"][:30] == first * 3
+    assert [header_stamp_ns(r) for r in got["/odom"][9:11]] == [90_000_000, 0]  # the clock of the bag goes back
+
+
+def test_trajectory_node_replay_is_identical_plan_path_and_every_reference(run, tmp_path) -> None:
+    """Replayed through bench/b6_replay.py's measurement, so the benchmark cannot rot (no timing asserted)."""
+    import sys
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "bench"))
+    import b6_replay
+
+    m = b6_replay.measure(run["bag"], run_wall_s=1.0, nodes=("trajectory_node",), rates=(20.0,), out=tmp_path)
+    assert not m["problems"], m["problems"]
+    replayed = m["replays"]["trajectory_node"]
+    assert "inputs /clock; outputs /reference/current, /reference/path, /reference/plan" in replayed["stdout"]
+    assert "IDENTICAL to the recording" in replayed["stdout"]
+    ours, _ = read_anyreader(tmp_path / "trajectory_node" / "bag")
+    recorded, _ = read_anyreader(run["bag"])
+    ticks = len(recorded["/clock"])
+    assert replayed["ticks"] == ticks
+    assert len(ours["/reference/current"]) == len(recorded["/reference/current"]) == ticks - 1  # none for the last
+    assert len(ours["/reference/plan"]) == len(ours["/reference/path"]) == 1
+    assert m["plays"][20.0]["messages"] == len(run["raw"].messages)
+
+
+def _children(pid: int) -> list[int]:
+    out = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid:
+            out.append(int(stat.parent.name))
+    return out
+
+
+def test_ctrl_c_stops_a_replay_with_its_node_and_closes_the_bag(run, tmp_path) -> None:
+    """Started without the loopback setting: the replay puts it in the node's environment."""
+    from .helpers import ros_env
+
+    env = ros_env()
+    env.pop("ROS_AUTOMATIC_DISCOVERY_RANGE")
+    proc = start("youbot-replay", run["bag"], "--node", "controller_node", "--out", tmp_path / "r", env=env)
+    wait_for_line(proc, "inputs /clock")  # the node is up and being fed
+    nodes = _children(proc.pid)
+    assert nodes
+    for pid in nodes:
+        assert b"ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST" in Path(f"/proc/{pid}/environ").read_bytes().split(b"\0")
+    code, _, err = interrupt(proc, signal.SIGINT)
+    assert code == 130 and "Traceback" not in err, err
+    assert "interrupted; the node was stopped" in err
+    assert not [p for p in nodes if Path(f"/proc/{p}").exists()]
+    assert (tmp_path / "r" / "bag" / "metadata.yaml").is_file()
