@@ -6,8 +6,10 @@ and the topics the recorder records. ``youbot-launch`` (processes or in-process)
 from __future__ import annotations
 
 import importlib
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
+from youbot_core.errors import YoubotError
 from youbot_ros import topics
 
 #: Node-specific parameters each launch mode adds on top of the params file.
@@ -27,6 +29,10 @@ class NodeSpec:
     use_sim_time: bool = True
     remappings: tuple[tuple[str, str], ...] = ()
     extra_parameters: dict = field(default_factory=dict)
+    #: Topics it takes from other nodes of the graph (besides the /clock of use_sim_time, see inputs()).
+    inputs: tuple[str, ...] = ()
+    #: A topic it publishes every tick: when that goes quiet, the node is silent.
+    heartbeat: str | None = None
 
     def load_class(self) -> type:
         """The Node subclass (imported on demand)."""
@@ -36,12 +42,17 @@ class NodeSpec:
 
 #: Start order; they stop in reverse order, the recorder last of all.
 NODES: tuple[NodeSpec, ...] = (
-    NodeSpec("trajectory_node", "youbot_traj", "trajectory_node", "youbot_traj.trajectory_node:TrajectoryNode"),
-    NodeSpec("odometry_node", "youbot_odom", "odometry_node", "youbot_odom.odometry_node:OdometryNode"),
-    NodeSpec("controller_node", "youbot_control", "controller_node", "youbot_control.controller_node:ControllerNode"),
-    NodeSpec("lift_node", "lift_hydraulics", "lift_node", "lift_hydraulics.node:LiftNode", required=False),
+    NodeSpec("trajectory_node", "youbot_traj", "trajectory_node", "youbot_traj.trajectory_node:TrajectoryNode",
+             inputs=("/clock",), heartbeat="/reference/current"),
+    NodeSpec("odometry_node", "youbot_odom", "odometry_node", "youbot_odom.odometry_node:OdometryNode",
+             inputs=("/joint_states",), heartbeat="/odom"),
+    NodeSpec("controller_node", "youbot_control", "controller_node", "youbot_control.controller_node:ControllerNode",
+             inputs=("/joint_states", "/odom", "/reference/current"), heartbeat="/arm/command"),
+    NodeSpec("lift_node", "lift_hydraulics", "lift_node", "lift_hydraulics.node:LiftNode", required=False,
+             inputs=("/clock",), heartbeat="/lift/state"),
     # The plant owns time: it must not follow /clock itself.
-    NodeSpec("plant_node", "youbot_sim", "plant_node", "youbot_sim.plant_node:PlantNode", use_sim_time=False),
+    NodeSpec("plant_node", "youbot_sim", "plant_node", "youbot_sim.plant_node:PlantNode", use_sim_time=False,
+             inputs=("/reference/plan", "/arm/command", "/gripper/command", "/cmd_vel"), heartbeat="/clock"),
 )
 RECORDER = NodeSpec("recorder", "youbot_bringup", "recorder", "youbot_bringup.recorder:Recorder")
 
@@ -75,3 +86,95 @@ def node_parameters(spec: NodeSpec, *, mode: str, result_file: str = "", recordi
             "plant_node.result_file": result_file,
         })
     return params
+
+
+# --- a graph split across hosts ---------------------------------------------------------------
+
+class NodeSelectionError(YoubotError):
+    """A node list names a node the graph does not have (or has left out)."""
+
+
+def graph_specs(*, lift: bool = True, record: bool = True) -> tuple[NodeSpec, ...]:
+    """Every process of the graph in start order, the recorder first: what a whole launch starts."""
+    return (*((RECORDER,) if record else ()), *(n for n in NODES if lift or n.name != "lift_node"))
+
+
+def select_nodes(names: str, graph: Sequence[NodeSpec]) -> list[NodeSpec]:
+    """The nodes of ``graph`` named in the comma-separated ``names``, in the graph's start order.
+
+    >>> [s.name for s in select_nodes("plant_node, lift_node", graph_specs())]
+    ['lift_node', 'plant_node']
+    >>> select_nodes("plant,lift_node", graph_specs())
+    Traceback (most recent call last):
+    ...
+    youbot_bringup.graph.NodeSelectionError: unknown node 'plant'; the graph's nodes are recorder, trajectory_node, odometry_node, controller_node, lift_node, plant_node
+    """
+    wanted = [n.strip() for n in names.split(",") if n.strip()]
+    known = [s.name for s in graph]
+    everything = [s.name for s in graph_specs()]
+    for name in wanted:
+        if name not in known:
+            why = ("unknown node" if name not in everything else "this launch leaves out node")
+            raise NodeSelectionError(f"{why} {name!r}; the graph's nodes are {', '.join(known)}")
+    if not wanted:
+        raise NodeSelectionError(f"no node named in {names!r}; the graph's nodes are {', '.join(known)}")
+    return [s for s in graph if s.name in wanted]
+
+
+def inputs(spec: NodeSpec, mode: str) -> tuple[str, ...]:
+    """The topics ``spec`` takes from other nodes in ``mode``: in lockstep a use_sim_time node follows /clock.
+
+    The recorder takes every recorded topic.
+
+    >>> inputs(NODES[1], LOCKSTEP), inputs(NODES[1], REALTIME)
+    (('/clock', '/joint_states'), ('/joint_states',))
+    """
+    if spec.name == RECORDER.name:
+        return tuple(t for t, _ in RECORDED_TOPICS)
+    sim_clock = ("/clock",) if spec.use_sim_time and mode == LOCKSTEP and "/clock" not in spec.inputs else ()
+    return (*sim_clock, *spec.inputs)
+
+
+def publishers_of(topic: str) -> tuple[str, ...]:
+    """The graph nodes that publish ``topic``, from the registry's publisher column.
+
+    >>> publishers_of("/arm/command"), publishers_of("/diagnostics")
+    (('controller_node',), ('controller_node', 'plant_node', 'odometry_node', 'lift_node'))
+    """
+    return tuple(f"{name.strip()}_node" for name in topics.spec(topic).publisher.split(","))
+
+
+PUBLISHER, SUBSCRIPTION = "publisher", "subscription"
+
+
+@dataclass(frozen=True)
+class Endpoint:
+    """A publisher or a subscription of one node on one topic."""
+
+    node: str
+    topic: str
+    kind: str  #: PUBLISHER or SUBSCRIPTION
+
+    def __str__(self) -> str:
+        return f"{self.node}'s {self.topic} {self.kind}"
+
+
+def crossing_endpoints(local: Sequence[NodeSpec], remote: Sequence[NodeSpec], mode: str) -> tuple[Endpoint, ...]:
+    """What this side of a split needs from the other before the run can work: the remote publishers of
+    every topic a local node takes, and the remote subscriptions to every topic a local node publishes.
+
+    >>> robot = select_nodes("plant_node,lift_node", graph_specs())
+    >>> workstation = [s for s in graph_specs() if s not in robot]
+    >>> [str(e) for e in crossing_endpoints(robot, workstation, REALTIME)][:4]
+    ["recorder's /clock subscription", "recorder's /joint_states subscription", "recorder's /ground_truth/odom subscription", "recorder's /cube/pose subscription"]
+    >>> [str(e) for e in crossing_endpoints(robot, workstation, REALTIME) if e.kind == PUBLISHER]
+    ["trajectory_node's /reference/plan publisher", "controller_node's /arm/command publisher", "controller_node's /gripper/command publisher", "controller_node's /cmd_vel publisher"]
+    """
+    here = {s.name for s in local}
+    there = {s.name for s in remote}
+    found: list[Endpoint] = []
+    for spec in remote:
+        found += [Endpoint(spec.name, t, SUBSCRIPTION) for t in inputs(spec, mode) if here & set(publishers_of(t))]
+    for spec in local:
+        found += [Endpoint(p, t, PUBLISHER) for t in inputs(spec, mode) for p in publishers_of(t) if p in there]
+    return tuple(dict.fromkeys(found))

@@ -26,7 +26,7 @@ from typing import IO, Sequence
 
 import yaml
 
-from youbot_bringup.graph import NODES, RECORDER, LOCKSTEP, REALTIME, NodeSpec, node_parameters
+from youbot_bringup.graph import NODES, RECORDER, LOCKSTEP, REALTIME, NodeSpec, graph_specs, node_parameters, select_nodes
 from youbot_core.sim_config import SimConfig, shipped_config
 from youbot_core.errors import YoubotError
 from youbot_core.declared_params import ALL_NODES, read_params_file
@@ -176,6 +176,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--network", action="store_true",
                    help="allow DDS discovery beyond this machine (default: ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST)")
     p.add_argument("--timeout", type=float, default=600.0, help="give up after this many seconds of wall time")
+    add_split_arguments(p)
     return p
 
 
@@ -210,15 +211,34 @@ def supervise(plant: Running, recorder: Running | None, running: list[Running], 
         time.sleep(0.05)
 
 
-def run_processes(args: argparse.Namespace, params: Path, out: Path, nodes: list[NodeSpec]) -> int:
+def start_graph(args: argparse.Namespace, params: Path, out: Path, nodes: list[NodeSpec], *,
+                record: bool) -> tuple[Running | None, list[Running]]:
+    """Start the recorder (when ``record``), then ``nodes``, each its own process logging to DIR/logs/."""
     env = child_environment(args.network)
     logs = out / "logs"
     logs.mkdir(exist_ok=True)
     exes = {spec.name: find_executable(spec.package, spec.executable) for spec in (RECORDER, *nodes)}
     ros_args = ["--ros-args", "--params-file", str(params)]
-    recorder = None if args.no_record else start(
+    recorder = None if not record else start(
         RECORDER, [str(exes["recorder"]), "--out", str(out / "bag"), *ros_args], env, logs)
     running = [start(spec, [str(exes[spec.name]), *ros_args], env, logs) for spec in nodes]
+    return recorder, running
+
+
+def report_failure(failure: Running, running: Sequence[Running]) -> int:
+    """Say which process failed, how, and the end of its log; EXIT_FAILED."""
+    code = failure.proc.returncode
+    # Exit 2 is a node's "refusing to start" (bad parameter); anything else, a signal above all, is a death.
+    # (Wall time since the start cannot tell: a short run is over before STARTUP_S.)
+    refused = code == EXIT_BAD_INPUT and time.monotonic() - failure.started < STARTUP_S + 2 * STOP_TIMEOUT_S * len(running)
+    phase = "failed to start" if refused else "died"
+    print(f"youbot-launch: node {failure.spec.name!r} {phase} ({describe_exit(code) if code is not None else 'timeout'}); "
+          f"its log ({failure.log.name}):\n{log_tail(failure)}", file=sys.stderr)
+    return EXIT_FAILED
+
+
+def run_processes(args: argparse.Namespace, params: Path, out: Path, nodes: list[NodeSpec]) -> int:
+    recorder, running = start_graph(args, params, out, nodes, record=not args.no_record)
     plant = next(r for r in running if r.spec.name == "plant_node")
     deadline = time.monotonic() + args.timeout
     failure = None
@@ -228,14 +248,7 @@ def run_processes(args: argparse.Namespace, params: Path, out: Path, nodes: list
         codes = stop_all(list(reversed(running)))
         codes["recorder"] = stop(recorder, timeout_s=15.0) if recorder else 0
     if failure is not None:
-        code = failure.proc.returncode
-        # Exit 2 is a node's "refusing to start" (bad parameter); anything else, a signal above all, is a death.
-        # (Wall time since the start cannot tell: a short run is over before STARTUP_S.)
-        refused = code == EXIT_BAD_INPUT and time.monotonic() - failure.started < STARTUP_S + 2 * STOP_TIMEOUT_S * len(running)
-        phase = "failed to start" if refused else "died"
-        print(f"youbot-launch: node {failure.spec.name!r} {phase} ({describe_exit(code) if code is not None else 'timeout'}); "
-              f"its log ({logs / (failure.spec.name + '.log')}):\n{log_tail(failure)}", file=sys.stderr)
-        return EXIT_FAILED
+        return report_failure(failure, running)
     if codes["recorder"] != 0:
         print(f"youbot-launch: recorder exited with {describe_exit(codes['recorder'])}", file=sys.stderr)
         return EXIT_FAILED
@@ -246,6 +259,170 @@ def run_in_process(args: argparse.Namespace, params: Path, out: Path, nodes: lis
     from youbot_bringup.inprocess import run_graph
 
     return run_graph(params, None if args.no_record else out / "bag", nodes, timeout_s=args.timeout)
+
+# --- a split launch: part of the graph here, the rest elsewhere (--nodes) ------------------------
+
+#: Default waits of a split launch, s (see --startup-timeout and --stall-timeout).
+STARTUP_TIMEOUT_S = 60.0
+STALL_TIMEOUT_S = 10.0
+#: How often a split launch repeats what it still waits for, s.
+WAIT_REPORT_S = 5.0
+
+
+def add_split_arguments(p: argparse.ArgumentParser) -> None:
+    names = ",".join(s.name for s in graph_specs())
+    p.add_argument("--nodes", default=None, metavar="NAMES",
+                   help=f"start only these of the graph's processes (comma-separated, of {names}); another launch "
+                        "starts the rest, usually on another host. Both sides take the same --config and flags")
+    p.add_argument("--startup-timeout", type=float, default=STARTUP_TIMEOUT_S, metavar="S",
+                   help="with --nodes: fail when the other side is not up after this many seconds "
+                        f"(default {STARTUP_TIMEOUT_S:g})")
+    p.add_argument("--stall-timeout", type=float, default=STALL_TIMEOUT_S, metavar="S",
+                   help="with --nodes: stop the run when the other side has been silent this many seconds "
+                        f"(default {STALL_TIMEOUT_S:g})")
+
+
+@dataclass(frozen=True)
+class Split:
+    """This side of a graph split across launches."""
+
+    local: list[NodeSpec]  #: graph nodes started here (the recorder not among them)
+    record_here: bool  #: the recorder runs on this side
+    remote: list[NodeSpec]  #: what the other side runs, the recorder included when it records there
+
+    @property
+    def here(self) -> list[NodeSpec]:
+        return [*([RECORDER] if self.record_here else []), *self.local]
+
+
+def split_of(args: argparse.Namespace, nodes: list[NodeSpec]) -> Split | None:
+    """The split ``--nodes`` asks for, or None when this launch runs the whole graph."""
+    if args.nodes is None:
+        return None
+    graph = [*([] if args.no_record else [RECORDER]), *nodes]
+    chosen = select_nodes(args.nodes, graph)
+    if len(chosen) == len(graph):
+        return None
+    if args.in_process:
+        raise LaunchError("--nodes starts part of the graph as separate processes; it cannot be combined with --in-process")
+    for name in ("startup_timeout", "stall_timeout"):
+        if not getattr(args, name) > 0:
+            raise LaunchError(f"--{name.replace('_', '-')} must be a number of seconds > 0, got {getattr(args, name)}")
+    return Split(local=[s for s in chosen if s != RECORDER], record_here=RECORDER in chosen,
+                 remote=[s for s in graph if s not in chosen])
+
+
+def wait_for_task_config(watch, params: Path, deadline: float) -> str | None:
+    """Before starting a node, when the plant is remote: its /task/config must equal our params file.
+
+    Returns a failure message when it does not come in time; raises LaunchError when it differs.
+    """
+    from youbot_bringup.peers import config_differences
+
+    next_report = time.monotonic() + 1.0
+    while watch.task_config is None:
+        now = time.monotonic()
+        if now > deadline:
+            return ("start-up timed out: still waiting for plant_node's /task/config (is the other side started, "
+                    "on this ROS_DOMAIN_ID, and reachable: ROS_AUTOMATIC_DISCOVERY_RANGE, ROS_STATIC_PEERS?)")
+        if now >= next_report:
+            print("youbot-launch: waiting for plant_node's /task/config", file=sys.stderr, flush=True)
+            next_report = now + WAIT_REPORT_S
+        watch.spin(0.05)
+    differences = config_differences(SimConfig.from_file(params).to_flat(), watch.task_config)
+    if differences:
+        raise LaunchError(f"the plant on the other side runs other parameters ({'; '.join(differences)}); "
+                          "both sides must take the same params file")
+    return None
+
+
+def supervise_split(watch, split: Split, plant: Running | None, recorder: Running | None, running: list[Running],
+                    args: argparse.Namespace, started: float) -> Running | str | None:
+    """Like :func:`supervise`, and watching the other side: the start-up wait, its silence, its plant's end.
+
+    Returns the local process that failed, a message when the other side failed us, or None when the
+    task ended (the local plant exited 0, or the remote plant published its result).
+    """
+    from youbot_bringup.peers import SILENCE_REPORT_S, describe_endpoints, describe_silence, describe_unheard
+
+    deadline = started + args.timeout
+    up: float | None = None  # when the other side was matched and every remote node had spoken
+    next_report = time.monotonic() + 1.0
+    quiet_before: set[str] = set()
+    while True:
+        if plant is not None and plant.proc.poll() is not None:
+            return plant if plant.proc.returncode != 0 else None
+        for r in [*([recorder] if recorder else []), *running]:
+            if r is not plant and r.proc.poll() is not None and (r.spec.required or r.proc.returncode != 0):
+                return r
+        if plant is None and watch.result is not None:
+            return None
+        now = time.monotonic()
+        if now > deadline:
+            return f"timed out after {args.timeout:.0f} s"
+        if up is None:
+            # Start-up: the other side's endpoints, then the first message of each of its nodes (the
+            # plant only ticks once every subscriber is there, so the first /clock can take a while).
+            waiting = describe_endpoints(watch.missing()) or describe_unheard(watch.unheard())
+            if not waiting:
+                up = now
+                print(f"youbot-launch: the other side is up and running ({len(watch.needed)} endpoints matched, "
+                      f"{now - started:.1f} s after the start)", file=sys.stderr, flush=True)
+            elif now - started > args.startup_timeout:
+                return f"start-up timed out after {args.startup_timeout:g} s: still waiting for {waiting}"
+            elif now >= next_report:
+                print(f"youbot-launch: waiting for {waiting}", file=sys.stderr, flush=True)
+                next_report = now + WAIT_REPORT_S
+        elif watch.result is None:  # after the verdict the other side stops talking: that is no silence
+            quiet = [(b, q) for b, q in watch.silent(now) if q >= SILENCE_REPORT_S]
+            names = {b.node for b, _ in quiet}
+            if names - quiet_before:
+                print(f"youbot-launch: the other side is silent: {describe_silence(quiet)}", file=sys.stderr, flush=True)
+            for name in sorted(quiet_before - names):
+                print(f"youbot-launch: {name} speaks again", file=sys.stderr, flush=True)
+            quiet_before = names
+            if any(q >= args.stall_timeout for _, q in quiet):
+                return (f"the other side has been silent for {args.stall_timeout:g} s (--stall-timeout): "
+                        f"{describe_silence(quiet)}; stopping this side")
+        watch.spin(0.05)
+
+
+def run_split(args: argparse.Namespace, params: Path, out: Path, split: Split, result_file: Path) -> int:
+    """Run this side of a split launch; the other side is watched through a :class:`PeerWatch`."""
+    from youbot_bringup.peers import PeerWatch, side_names
+
+    mode = REALTIME if args.realtime else LOCKSTEP
+    print(f"youbot-launch: this side runs {side_names(split.here)}; the other side {side_names(split.remote)}",
+          file=sys.stderr, flush=True)
+    started = time.monotonic()
+    watch = PeerWatch(split.here, split.remote, mode)
+    try:
+        remote_plant = all(s.name != "plant_node" for s in split.local)
+        problem = wait_for_task_config(watch, params, started + args.startup_timeout) if remote_plant else None
+        if problem is not None:
+            print(f"youbot-launch: {problem}", file=sys.stderr)
+            return EXIT_FAILED
+        recorder, running = start_graph(args, params, out, split.local, record=split.record_here)
+        plant = next((r for r in running if r.spec.name == "plant_node"), None)
+        failure = None
+        try:
+            failure = supervise_split(watch, split, plant, recorder, running, args, started)
+        finally:  # also on Ctrl-C: never leave orphans, always close the bag
+            codes = stop_all(list(reversed(running)))
+            codes["recorder"] = stop(recorder, timeout_s=15.0) if recorder else 0
+        if isinstance(failure, str):
+            print(f"youbot-launch: {failure}", file=sys.stderr)
+            return EXIT_FAILED
+        if failure is not None:
+            return report_failure(failure, running)
+        if codes["recorder"] != 0:
+            print(f"youbot-launch: recorder exited with {describe_exit(codes['recorder'])}", file=sys.stderr)
+            return EXIT_FAILED
+        if remote_plant:  # the verdict came over the network: keep it with this side's run too
+            result_file.write_text(json.dumps(watch.result) + "\n", encoding="utf-8")
+        return EXIT_OK
+    finally:
+        watch.close()
 
 
 def _raise_interrupt(*_: object) -> None:
@@ -259,13 +436,17 @@ def main(argv: Sequence[str] | None = None) -> int:
         os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     try:
         config, out, nodes = prepare(args)
+        split = split_of(args, nodes)
         result_file = (out / "result.json").resolve()
         mode = REALTIME if args.realtime else LOCKSTEP
-        params = write_params(config, out, k=args.k, mode=mode, result_file=result_file, nodes=nodes,
-                              recording=not args.no_record)
+        params = write_params(config, out, k=args.k, mode=mode, result_file=result_file,
+                              nodes=nodes if split is None else split.local, recording=not args.no_record)
         t0 = time.monotonic()
-        runner = run_in_process if args.in_process else run_processes
-        code = runner(args, params, out, nodes)
+        if split is not None:
+            code = run_split(args, params, out, split, result_file)
+        else:
+            runner = run_in_process if args.in_process else run_processes
+            code = runner(args, params, out, nodes)
     except YoubotError as exc:
         print(f"youbot-launch: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
@@ -273,7 +454,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print("youbot-launch: interrupted; the graph was stopped and the bag closed", file=sys.stderr)
         return 130
     wall = time.monotonic() - t0
-    if not args.no_record:
+    if not args.no_record and (split is None or split.record_here):
         print(f"youbot-launch: bag: {out / 'bag'}")
     if code != EXIT_OK:
         return code

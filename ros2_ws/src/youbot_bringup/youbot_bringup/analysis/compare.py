@@ -64,23 +64,34 @@ def _identity(msg: Any) -> tuple:
     return ()
 
 
+def _stamp(msg: Any) -> float | None:
+    """The header stamp of a message, s; None when it has no header."""
+    h = getattr(msg, "header", None)
+    return None if h is None else int(h.stamp.sec) + int(h.stamp.nanosec) * 1e-9
+
+
 def canonical_order(items: list[tuple[int, Any]]) -> list[tuple[int, Any]]:
     """``items`` (log time, message) with each run of equal stamps sorted by publisher identity, then content.
 
     Runs of distinct stamps keep their recorded order, so a topic with one publisher is unchanged.
+    Unstamped messages (a Twist, a Bool) keep their recorded order too: their log time is the
+    recorder's clock when it took them, which two runs across processes need not share, and two
+    of them at one log time are two messages of one publisher, in the order it sent them.
 
     >>> from types import SimpleNamespace as M
     >>> stamp = M(sec=1, nanosec=0)
     >>> a, b = M(header=M(stamp=stamp), status=[M(name="plant")]), M(header=M(stamp=stamp), status=[M(name="ctrl")])
     >>> [m.status[0].name for _, m in canonical_order([(5, a), (6, b)])]
     ['ctrl', 'plant']
+    >>> [m.data for _, m in canonical_order([(7, M(data=True)), (7, M(data=False))])]
+    [True, False]
     """
     out: list[tuple[int, Any]] = []
     i = 0
     while i < len(items):
         j = i + 1
-        t = _time(*items[i])
-        while j < len(items) and _time(*items[j]) == t:
+        t = _stamp(items[i][1])
+        while t is not None and j < len(items) and _stamp(items[j][1]) == t:
             j += 1
         group = items[i:j]
         if len(group) > 1:
