@@ -7,7 +7,11 @@ repeated here. Launch arguments:
 - ``params_file``: ROS 2 params YAML (default: youbot_core's ``config/default.yaml``);
 - ``realtime``: ``true`` makes the plant tick on a wall timer instead of in lockstep;
 - ``out``: run directory; the recorder writes ``OUT/bag`` (it must not exist yet) and the
-  plant ``OUT/result.json``.
+  plant ``OUT/result.json``;
+- ``nodes``: start only these processes (comma-separated names of youbot_bringup.graph, the
+  recorder included; default: all), for a graph split across machines as
+  ``youbot-launch --nodes`` does: ``nodes:=plant_node,lift_node`` on the robot, the rest on
+  the workstation. An unknown name fails the launch naming the known ones.
 
 When a required node exits (the plant, when the task is done) the whole launch shuts down,
 which closes the bag. DDS discovery follows ``ROS_AUTOMATIC_DISCOVERY_RANGE`` of the shell.
@@ -23,6 +27,7 @@ import os
 PARAMS_FILE = "params_file"
 REALTIME = "realtime"
 OUT = "out"
+NODES_ARG = "nodes"
 #: youbot_core/config/default.yaml, installed to share/youbot_core/config/.
 DEFAULT_CONFIG = ("youbot_core", "config", "default.yaml")
 
@@ -40,9 +45,8 @@ def _nodes(context) -> list:
     from launch.substitutions import LaunchConfiguration
     from launch_ros.actions import Node
 
-    from youbot_bringup.graph import LOCKSTEP, NODES, RECORDER
+    from youbot_bringup.graph import LOCKSTEP, RECORDER, graph_specs, node_parameters, select_nodes
     from youbot_bringup.graph import REALTIME as REALTIME_MODE
-    from youbot_bringup.graph import node_parameters
 
     mode = REALTIME_MODE if _truthy(LaunchConfiguration(REALTIME).perform(context)) else LOCKSTEP
     out = os.path.abspath(LaunchConfiguration(OUT).perform(context))
@@ -64,11 +68,13 @@ def _nodes(context) -> list:
         )
 
     # Recorder first, as youbot-launch starts it: it must see the plant's first messages.
-    return [node(RECORDER, ["--out", os.path.join(out, "bag")]), *(node(spec) for spec in NODES)]
+    names = LaunchConfiguration(NODES_ARG).perform(context)
+    chosen = select_nodes(names, graph_specs()) if names.strip() else list(graph_specs())
+    return [node(spec, ["--out", os.path.join(out, "bag")] if spec == RECORDER else ()) for spec in chosen]
 
 
 def generate_launch_description():
-    """The launch description: three arguments and the graph of youbot_bringup.graph."""
+    """The launch description: four arguments and the graph of youbot_bringup.graph."""
     from ament_index_python.packages import get_package_share_directory
     from launch import LaunchDescription
     from launch.actions import DeclareLaunchArgument, OpaqueFunction
@@ -82,5 +88,8 @@ def generate_launch_description():
                               description="true: the plant ticks on a wall timer (zero-order hold); false: lockstep"),
         DeclareLaunchArgument(OUT, default_value="youbot_run",
                               description="run directory: OUT/bag (must not exist) and OUT/result.json"),
+        DeclareLaunchArgument(NODES_ARG, default_value="",
+                              description="comma-separated processes to start (default all): a graph split "
+                                          "across machines, e.g. plant_node,lift_node on the robot"),
         OpaqueFunction(function=_nodes),
     ])

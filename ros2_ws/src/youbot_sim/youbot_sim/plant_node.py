@@ -13,7 +13,8 @@ Modes:
 - lockstep (default): no wall-clock timer. The plant advances to t_{k+1} only when the
   command stamped t_k has arrived, so the run is deterministic by construction.
 - realtime: a steady wall timer ticks at 100·k Hz and holds the latest command
-  (zero-order hold); a command older than ``command_timeout_s`` is replaced by zero.
+  (zero-order hold); a command older than ``command_timeout_s`` is replaced by zero, and one
+  older than ``command_loss_safe_stop_s`` (a lost link) latches a safe stop.
   Stamps are then wall time on the nominal schedule, t_k = t_0 + k·dt, so the
   recorder's receive times show each hop's latency and every deadline miss.
 
@@ -27,8 +28,8 @@ set by the launcher on every node of the link), and counted in
 ``/diagnostics`` (kind ``state_dropped``) and in the result. Every draw comes from one
 generator seeded by ``plant_faults.seed``, so a faulty lockstep run repeats exactly.
 
-Safe stop (the session's latch): after ``safe_stop_bad_commands`` ignored commands, or when the
-gripper closes on nothing (a missed grasp: the cube is not where the robot thinks), the plant
+Safe stop (the session's latch): after ``safe_stop_bad_commands`` ignored commands, after
+``command_loss_safe_stop_s`` without a command (realtime: a lost link), or when the gripper closes on nothing (a missed grasp: the cube is not where the robot thinks), the plant
 holds (zero speeds, brakes on, no noise) for the rest of the run and says why in an ERROR
 diagnostic (kind ``safe_stop``). A task that ends unsuccessful gets an ERROR diagnostic too
 (kind ``task_failed``).
@@ -98,6 +99,9 @@ class PlantNodeConfig:
     autostart: bool = param(True, "start once the plan and min_subscribers are there; else wait for plant/start")
     min_subscribers: int = param(0, "joint_states subscribers to wait for before the first tick", ge=0)
     command_timeout_s: float = param(0.05, "realtime: hold (zero speeds) when the newest command is older, s", gt=0.0)
+    command_loss_safe_stop_s: float = param(
+        1.0, "realtime: latch a safe stop when the newest command is older (a link lost, not a late command), s",
+        gt=0.0)
     absurd_factor: float = param(10.0, "a command beyond this multiple of its speed limit is ignored", gt=1.0)
     safe_stop_bad_commands: int = param(10, "latch a safe stop (hold for good) after this many ignored commands", ge=1)
     result_file: str = param("", "write the final result JSON here when the task ends (empty: don't)")
@@ -247,7 +251,19 @@ class PlantNode(Node):
             controls, gripper = np.zeros(CONTROLS_LEN), self.session.state.gripper
             if self.latest is not None:
                 self.diag.reject(self.stamp(), "command timeout: holding", kind="timeout")
+                self.check_command_loss(self.tick - self.latest[0])
         self.advance(controls, gripper)
+
+    def check_command_loss(self, ticks: int) -> None:
+        """Latch a safe stop once no command came for more than ``command_loss_safe_stop_s``.
+
+        Resuming would chase a reference that ran on without the robot, at the speed limits and
+        towards a grasp the catch-up may miss, so a loss this long ends the run's motion.
+        """
+        if ticks * self.dt > self.opts.command_loss_safe_stop_s:
+            self.report_safe_stop(self.session.latch_safe_stop(
+                f"commands lost: none for {ticks} ticks ({ticks * self.dt:.2f} s, more than "
+                f"plant_node.command_loss_safe_stop_s = {self.opts.command_loss_safe_stop_s:g} s)"))
 
     # --- the world ------------------------------------------------------------------------
     def advance(self, controls: np.ndarray, gripper: float) -> None:

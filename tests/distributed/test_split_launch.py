@@ -1,0 +1,117 @@
+"""A split launch on one host: node selection, the start-up wait and its message, the launch file's ``nodes``.
+
+These need no namespaces: the selection and the waits are the launcher's own, and a side whose
+other side never comes shows the start-up timeout on loopback (this worker's DDS domain).
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from youbot_bringup.graph import LOCKSTEP, REALTIME, RECORDED_TOPICS, RECORDER, crossing_endpoints, graph_specs, select_nodes
+from tests.deploy.test_launch_file import ament_index, launch  # noqa: F401 - ament_index is a fixture
+
+LAUNCH = Path(sys.executable).with_name("youbot-launch")
+
+
+def run(*args: str, cwd: Path, timeout: float = 120) -> subprocess.CompletedProcess:
+    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+    return subprocess.run([str(LAUNCH), *args], cwd=cwd, env=env, capture_output=True, text=True,
+                          timeout=timeout, check=False)
+
+
+@pytest.mark.parametrize("names, message", [
+    ("plant,lift_node", "unknown node 'plant'; the graph's nodes are recorder, trajectory_node, odometry_node, "
+                        "controller_node, lift_node, plant_node"),
+    (" , ", "no node named in ' , '"),
+])
+def test_unknown_node_names_exit_2_naming_the_known_ones(tmp_path, names, message) -> None:
+    proc = run("--nodes", names, "--out", str(tmp_path / "run"), cwd=tmp_path)
+    assert proc.returncode == 2, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("youbot-launch: error: ") and message in lines[0], proc.stderr
+
+
+def test_a_node_the_launch_leaves_out_is_refused(tmp_path) -> None:
+    proc = run("--no-lift", "--nodes", "plant_node,lift_node", "--out", str(tmp_path / "run"), cwd=tmp_path)
+    assert proc.returncode == 2
+    assert "this launch leaves out node 'lift_node'" in proc.stderr
+
+
+def test_split_and_in_process_exclude_each_other(tmp_path) -> None:
+    proc = run("--in-process", "--nodes", "plant_node", "--out", str(tmp_path / "run"), cwd=tmp_path)
+    assert proc.returncode == 2 and "cannot be combined with --in-process" in proc.stderr
+
+
+def test_robot_side_alone_times_out_naming_what_it_waits_for(tmp_path) -> None:
+    """Only the robot side starts: it says what it waits for, then fails after --startup-timeout, no orphans."""
+    proc = run("--nodes", "plant_node,lift_node", "--startup-timeout", "4", "--out", str(tmp_path / "run"),
+               cwd=tmp_path)
+    assert proc.returncode == 1, proc.stderr
+    assert "this side runs lift_node, plant_node; the other side recorder, trajectory_node, odometry_node, " \
+           "controller_node" in proc.stderr
+    assert "start-up timed out after 4 s: still waiting for" in proc.stderr
+    last = proc.stderr.strip().splitlines()[-1]
+    # What is missing first: the recorder's subscriptions to what the plant publishes.
+    assert "recorder's /clock subscription" in last, proc.stderr
+    assert (tmp_path / "run" / "logs" / "plant_node.log").is_file()
+
+
+def test_workstation_side_alone_times_out_waiting_for_the_plants_config(tmp_path) -> None:
+    """The workstation with no robot: it waits for the plant's /task/config before starting anything."""
+    proc = run("--nodes", "recorder,trajectory_node,odometry_node,controller_node", "--startup-timeout", "3",
+               "--out", str(tmp_path / "run"), cwd=tmp_path)
+    assert proc.returncode == 1, proc.stderr
+    assert "still waiting for plant_node's /task/config" in proc.stderr
+    assert not (tmp_path / "run" / "logs").exists()  # nothing was started
+
+
+def test_crossing_endpoints_of_the_two_sides_are_each_others_mirror() -> None:
+    """What the robot waits for from the workstation is what the workstation serves, and back."""
+    robot = select_nodes("plant_node,lift_node", graph_specs())
+    ws = [s for s in graph_specs() if s not in robot]
+    for mode in (LOCKSTEP, REALTIME):
+        mine = crossing_endpoints(robot, ws, mode)
+        theirs = crossing_endpoints(ws, robot, mode)
+        assert {e.node for e in mine} <= {s.name for s in ws}
+        assert {e.node for e in theirs} <= {s.name for s in robot}
+        # The controller's commands cross to the plant; the plant's states cross to the controller.
+        assert any(e.node == "controller_node" and e.topic == "/arm/command" and e.kind == "publisher" for e in mine)
+        assert any(e.node == "plant_node" and e.topic == "/joint_states" and e.kind == "publisher" for e in theirs)
+        # Mirror: a topic crosses in one direction iff the other side sees it cross the same way.
+        assert {e.topic for e in mine if e.kind == "publisher"} == {e.topic for e in theirs if e.kind == "subscription"}
+        assert {e.topic for e in mine if e.kind == "subscription"} == {e.topic for e in theirs if e.kind == "publisher"}
+    # The trajectory follows the plant's /clock in both modes; the lift, on the robot with the plant,
+    # sends the workstation only what the recorder takes.
+    for mode in (LOCKSTEP, REALTIME):
+        crossing = crossing_endpoints(ws, robot, mode)
+        assert any(e.node == "plant_node" and e.topic == "/clock" for e in crossing)
+        assert {e.topic for e in crossing if e.node == "lift_node"} <= {t for t, _ in RECORDED_TOPICS}
+
+
+# --- the ros2 launch file ----------------------------------------------------------------------
+
+@pytest.mark.parametrize("names", ["plant_node,lift_node", "recorder,trajectory_node,odometry_node,controller_node"])
+def test_launch_file_nodes_argument_starts_the_same_subset(tmp_path, monkeypatch, ament_index, names) -> None:
+    out = tmp_path / "run"
+    _, configs, actions = launch(monkeypatch, {"out": str(out), "nodes": names})
+    assert configs["nodes"] == names
+    assert [a.name for a in actions] == [s.name for s in select_nodes(names, graph_specs())]
+    for action in actions:
+        assert action.arguments == (["--out", str(out / "bag")] if action.name == RECORDER.name else [])
+
+
+def test_launch_file_nodes_default_is_the_whole_graph(tmp_path, monkeypatch, ament_index) -> None:
+    _, configs, actions = launch(monkeypatch, {"out": str(tmp_path / "run")})
+    assert configs["nodes"] == ""
+    assert [a.name for a in actions] == [s.name for s in graph_specs()]
+
+
+def test_launch_file_refuses_an_unknown_node(tmp_path, monkeypatch, ament_index) -> None:
+    with pytest.raises(Exception, match=r"unknown node 'plant'; the graph's nodes are recorder, "):
+        launch(monkeypatch, {"out": str(tmp_path / "run"), "nodes": "plant"})

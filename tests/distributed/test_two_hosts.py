@@ -1,0 +1,284 @@
+"""Two hosts over DDS: the robot side in one network namespace, the workstation side in another.
+
+The hosts (tests/distributed/hosts.py) are joined by one veth pair on a private test subnet,
+10.200.0.1/30 <-> 10.200.0.2/30; DDS discovers over multicast on that segment
+(``ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET``) and carries everything over UDP (no shared memory,
+which the namespaces would share and real hosts cannot). Each side is a real ``youbot-launch
+--network --nodes ...`` (tests/distributed/sides.py).
+
+- **lockstep**: the robot runs plant_node and lift_node, the workstation the recorder,
+  trajectory_node, odometry_node and controller_node. The recorded run equals ``youbot-sim`` to
+  1e-9 and two such runs compare identical (``youbot-analyze --compare``).
+- **a cable pull, realtime**: the recorder on the robot (it records the plant's own truth, which
+  the pull cannot cut), the robot's interface down for :data:`PULL_S` mid-task. The plant holds
+  within its command timeout, counted; no command for ``command_loss_safe_stop_s`` latches a safe
+  stop (ERROR diagnostic), so nothing moves from the hold to the end, and after the link returns
+  the run ends unplaced on both sides, as the README documents.
+- **a cable pull, lockstep**: the link goes down for good; each side reports the other side's
+  silence, naming the node and topic, and ends after ``--stall-timeout``: exit 1, the bag closed,
+  no process left in either namespace.
+- **no leaks**: a tcpdump on the machine's real interfaces (tests/distributed/leaks.py) sees no
+  DDS/RTPS packet and nothing of the test subnet during any of these runs.
+
+Wall times go to the terminal (``-s``) for the README; nothing asserts on them.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from youbot_core.sim_config import SimConfig
+from youbot_core.simulate import simulate
+from youbot_core.trajectory import servo_period
+
+from tests.graph.bags import read_anyreader, recorded_trajectory, stamp_ns
+from tests.graph.test_inprocess import short_task_config
+
+from . import hosts, leaks
+from .sides import Side, run_pair, start_side
+
+pytestmark = pytest.mark.machine("needs root and iproute2 for network namespaces (two emulated hosts)")
+
+ANALYZE = Path(sys.executable).with_name("youbot-analyze")
+LAUNCH = Path(sys.executable).with_name("youbot-launch")
+#: How long the realtime cable pull keeps the link down, s (longer than command_loss_safe_stop_s).
+PULL_S = 2.5
+#: diagnostic_msgs/DiagnosticStatus.ERROR
+ERROR = 2
+#: The lockstep pull's --stall-timeout, s.
+STALL_S = 4.0
+
+
+def needs_namespaces() -> None:
+    reason = hosts.why_not()
+    if reason is not None:
+        pytest.skip(reason)
+
+
+def plant_opts(config: Path) -> dict:
+    doc = yaml.safe_load(config.read_text(encoding="utf-8"))
+    return ((doc.get("plant_node") or {}).get("ros__parameters") or {}).get("plant_node") or {}
+
+
+# --- lockstep across the link ------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def lockstep(tmp_path_factory) -> dict:
+    needs_namespaces()
+    base = tmp_path_factory.mktemp("two_hosts")
+    config = short_task_config(base / "short.yaml")
+    runs, captures = [], []
+    for i in range(2):
+        with leaks.capture(base) if leaks.why_not() is None else _no_capture() as seen, hosts.network() as net:
+            robot, ws, wall = run_pair(net, base / f"run{i}", config)
+            left = {h.netns: h.pids() for h in (net.robot, net.workstation)}
+        runs.append({"robot": robot, "ws": ws, "wall_s": wall, "left": left})
+        captures.append(seen)
+    one_host = base / "one_host"
+    t0 = time.monotonic()
+    single = subprocess.run([str(LAUNCH), "--config", str(config), "--out", str(one_host)], cwd=base,
+                            capture_output=True, text=True, timeout=300, check=False,
+                            env=dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST"))
+    return {"runs": runs, "captures": captures, "config": config, "batch": simulate(SimConfig.from_file(config)),
+            "one_host": {"proc": single, "out": one_host, "wall_s": time.monotonic() - t0}}
+
+
+class _no_capture:
+    def __enter__(self):
+        return None
+
+    def __exit__(self, *exc):
+        return False
+
+
+def test_both_sides_exit_0_and_the_cube_is_placed(lockstep) -> None:
+    for run in lockstep["runs"]:
+        robot, ws = run["robot"], run["ws"]
+        assert robot.proc.returncode == 0, robot.stderr
+        assert ws.proc.returncode == 0, ws.stderr
+        for side in (robot, ws):
+            assert "the other side is up and running" in side.stderr
+            assert "cube PLACED" in side.stdout, side.stdout
+        assert robot.result == {**ws.result, "wall_time_s": robot.result["wall_time_s"]}  # the verdict crossed
+        assert run["left"] == {n: [] for n in run["left"]}  # no process left in either host
+
+
+def test_recorded_run_across_the_link_equals_youbot_sim(lockstep) -> None:
+    for run in lockstep["runs"]:
+        msgs, _ = read_anyreader(run["ws"].out / "bag")
+        np.testing.assert_allclose(recorded_trajectory(msgs), lockstep["batch"].scene6_rows, rtol=0, atol=1e-9)
+
+
+def test_two_runs_across_the_link_compare_identical(lockstep) -> None:
+    a, b = (run["ws"].out / "bag" for run in lockstep["runs"])
+    proc = subprocess.run([str(ANALYZE), "--compare", str(a), str(b)], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "DIFFERENT" not in proc.stdout
+
+
+def test_wall_time_across_the_link_against_one_host(lockstep) -> None:
+    """The figures for the README (printed with -s); the one-host run must be the same run."""
+    single = lockstep["one_host"]
+    assert single["proc"].returncode == 0, single["proc"].stderr
+    msgs, _ = read_anyreader(single["out"] / "bag")
+    np.testing.assert_allclose(recorded_trajectory(msgs), lockstep["batch"].scene6_rows, rtol=0, atol=1e-9)
+    walls = ", ".join(f"{r['wall_s']:.1f} s" for r in lockstep["runs"])
+    print(f"\nshort task, lockstep: two hosts {walls} (both launchers, start to exit); "
+          f"one host {single['wall_s']:.1f} s")
+
+
+# --- a cable pull in realtime ------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def realtime_pull(tmp_path_factory) -> dict:
+    needs_namespaces()
+    base = tmp_path_factory.mktemp("pull_realtime")
+    config = short_task_config(base / "short.yaml")
+    extra = ["--realtime", "--stall-timeout", "60"]
+    with leaks.capture(base) if leaks.why_not() is None else _no_capture() as seen, hosts.network() as net:
+        robot = start_side("robot", net, net.robot, "recorder,plant_node,lift_node", base / "robot", config, extra)
+        ws = start_side("workstation", net, net.workstation, "trajectory_node,odometry_node,controller_node",
+                        base / "workstation", config, extra)
+        robot.wait_for("the other side is up and running", 120)
+        time.sleep(1.0)  # mid-task: the robot is moving
+        down = time.time()
+        net.link(up=False)
+        time.sleep(PULL_S)
+        net.link(up=True)
+        back = time.time()
+        robot.finish()
+        ws.finish()
+        left = {h.netns: h.pids() for h in (net.robot, net.workstation)}
+    msgs, _ = read_anyreader(robot.out / "bag")
+    return {"robot": robot, "ws": ws, "down_ns": int(down * 1e9), "back_ns": int(back * 1e9), "msgs": msgs,
+            "config": config, "capture": seen, "left": left}
+
+
+def _states(msgs) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per /joint_states message: (stamps ns, receive (log) times ns, positions)."""
+    js = msgs["/joint_states"]
+    return (np.array([stamp_ns(m) for _, m in js]), np.array([t for t, _ in js]),
+            np.array([list(m.position) for _, m in js]))
+
+
+def test_realtime_pull_the_plant_holds_within_its_command_timeout(realtime_pull) -> None:
+    msgs, dt = realtime_pull["msgs"], servo_period(1)
+    stamps, _, positions = _states(msgs)
+    commands = [(t, stamp_ns(m)) for t, m in msgs["/arm/command"]]
+    last_before = max(s for t, s in commands if t < realtime_pull["down_ns"])
+    # The hold: the first state from which nothing moves again (to the end of the run).
+    moving = np.flatnonzero(np.any(positions[1:] != positions[:-1], axis=1))
+    hold = stamps[moving[-1] + 1]
+    ticks_to_hold = round((hold - last_before) / (dt * 1e9))
+    timeout_ticks = round(0.05 / dt)  # plant_node.command_timeout_s (the default) in ticks
+    print(f"\nrealtime cable pull: the plant held {ticks_to_hold} ticks after the last command's stamp "
+          f"(command timeout {timeout_ticks} ticks)")
+    # The command stamped t_k arrives during tick k or k+1; the plant holds once it is timeout_ticks old.
+    assert timeout_ticks < ticks_to_hold <= timeout_ticks + 3
+    assert hold <= realtime_pull["down_ns"] + int(0.5e9)  # long before the link came back
+
+
+def test_realtime_pull_nothing_moves_from_the_hold_to_the_end(realtime_pull) -> None:
+    stamps, received, positions = _states(realtime_pull["msgs"])
+    during = (received > realtime_pull["down_ns"] + int(0.2e9)) & (received < realtime_pull["back_ns"])
+    assert during.sum() > 50  # the plant kept ticking, and the robot's recorder kept recording
+    after = received >= realtime_pull["back_ns"]
+    assert after.sum() > 0  # and after the link came back
+    held = positions[np.argmax(during)]
+    assert np.array_equal(positions[during], np.broadcast_to(held, positions[during].shape))
+    assert np.array_equal(positions[after], np.broadcast_to(held, positions[after].shape))
+    truth = realtime_pull["msgs"]["/ground_truth/odom"]
+    poses = np.array([[m.pose.pose.position.x, m.pose.pose.position.y, m.pose.pose.orientation.z]
+                      for t, m in truth if t > realtime_pull["down_ns"] + int(0.2e9)])
+    assert np.array_equal(poses, np.broadcast_to(poses[0], poses.shape))
+
+
+def _level(status) -> int:
+    """A DiagnosticStatus level as an int (a byte field: bytes from rclpy, int from rosbags)."""
+    return int.from_bytes(status.level, "little") if isinstance(status.level, bytes) else int(status.level)
+
+
+def test_realtime_pull_counted_then_safe_stop_and_the_documented_outcome(realtime_pull) -> None:
+    robot, ws = realtime_pull["robot"], realtime_pull["ws"]
+    result = robot.result
+    timeouts = result["rejected_inputs"].get("timeout", 0)
+    print(f"\nrealtime cable pull: {timeouts} ticks held on the command timeout; safe stop: {result.get('safe_stop')}")
+    assert timeouts >= round(1.0 / servo_period(1))  # every tick of the loss until the safe stop, counted
+    assert result["safe_stop"].startswith("commands lost: none for ")
+    assert "plant_node.command_loss_safe_stop_s = 1 s" in result["safe_stop"]
+    errors = [s for _, m in realtime_pull["msgs"]["/diagnostics"] for s in m.status if _level(s) == ERROR]
+    assert any("safe stop: commands lost" in s.message for s in errors)
+    assert any("command timeout" in s.message for _, m in realtime_pull["msgs"]["/diagnostics"] for s in m.status)
+    # The documented outcome: the run ends in the safe stop, the cube not placed, on both sides.
+    assert not result["success"]
+    for side in (robot, ws):
+        assert side.proc.returncode == 1, side.stderr
+        assert "cube NOT placed" in side.stdout
+    assert ws.result["safe_stop"] == result["safe_stop"]  # the workstation got the verdict after the link came back
+    # Each side saw the other go silent, and speak again.
+    assert "the other side is silent: controller_node" in robot.stderr
+    assert "the other side is silent: " in ws.stderr and "plant_node" in ws.stderr
+    assert "controller_node speaks again" in robot.stderr
+    assert realtime_pull["left"] == {n: [] for n in realtime_pull["left"]}
+
+
+# --- a cable pull in lockstep ------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def lockstep_pull(tmp_path_factory) -> dict:
+    needs_namespaces()
+    base = tmp_path_factory.mktemp("pull_lockstep")
+    config = short_task_config(base / "short.yaml")
+    extra = ["--stall-timeout", str(STALL_S)]
+    with leaks.capture(base) if leaks.why_not() is None else _no_capture() as seen, hosts.network() as net:
+        robot = start_side("robot", net, net.robot, "plant_node,lift_node", base / "robot", config, extra)
+        ws = start_side("workstation", net, net.workstation, "recorder,trajectory_node,odometry_node,controller_node",
+                        base / "workstation", config, extra)
+        robot.wait_for("the other side is up and running", 120)
+        net.link(up=False)
+        pulled = time.monotonic()
+        codes = robot.finish(), ws.finish()
+        ended = time.monotonic() - pulled
+        left = {h.netns: h.pids() for h in (net.robot, net.workstation)}
+    return {"robot": robot, "ws": ws, "codes": codes, "ended_s": ended, "left": left, "capture": seen}
+
+
+def test_lockstep_pull_each_side_names_the_silent_one_and_ends_after_the_stall_timeout(lockstep_pull) -> None:
+    robot, ws = lockstep_pull["robot"], lockstep_pull["ws"]
+    assert lockstep_pull["codes"] == (1, 1), robot.stderr + "\n---\n" + ws.stderr
+    stop = f"the other side has been silent for {STALL_S:g} s (--stall-timeout): "
+    assert stop in robot.stderr and "controller_node (no /arm/command for " in robot.stderr, robot.stderr
+    assert stop in ws.stderr and "plant_node (no /clock for " in ws.stderr, ws.stderr
+    assert "cube PLACED" not in robot.stdout + ws.stdout
+    print(f"\nlockstep cable pull: both sides ended {lockstep_pull['ended_s']:.1f} s after the pull "
+          f"(--stall-timeout {STALL_S:g} s)")
+
+
+def test_lockstep_pull_closes_the_bag_and_leaves_no_process(lockstep_pull) -> None:
+    bag = lockstep_pull["ws"].out / "bag"
+    assert (bag / "metadata.yaml").is_file()
+    msgs, counts = read_anyreader(bag)
+    assert 0 < len(msgs["/joint_states"]) == counts["/joint_states"]
+    assert lockstep_pull["left"] == {n: [] for n in lockstep_pull["left"]}
+
+
+# --- no leaks ----------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("scenario", ["lockstep", "realtime_pull", "lockstep_pull"])
+@pytest.mark.machine("needs tcpdump for the leak check, and root and iproute2 for network namespaces")
+def test_nothing_reaches_the_real_interface(request, scenario) -> None:
+    reason = leaks.why_not()
+    if reason is not None:
+        pytest.skip(reason)
+    run = request.getfixturevalue(scenario)
+    seen = run["captures"] if scenario == "lockstep" else [run["capture"]]
+    for capture in seen:
+        assert capture.packets and capture.total == 0, capture.sample
