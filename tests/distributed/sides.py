@@ -75,6 +75,7 @@ class Side:
 def start_side(name: str, net: Network, host: Host, nodes: str, out: Path, config: Path,
                extra: Sequence[str] = ()) -> Side:
     """``youbot-launch --network --nodes NODES --config CONFIG --out OUT EXTRA...`` inside ``host``."""
+    out.parent.mkdir(parents=True, exist_ok=True)
     argv = [str(LAUNCH), "--network", "--nodes", nodes, "--config", str(config), "--out", str(out), *extra]
     env = net.env(host, dict(os.environ, PYTHONUNBUFFERED="1"))
     proc = subprocess.Popen(host.argv(argv), env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,

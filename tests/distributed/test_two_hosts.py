@@ -169,35 +169,51 @@ def _states(msgs) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
             np.array([list(m.position) for _, m in js]))
 
 
-def test_realtime_pull_the_plant_holds_within_its_command_timeout(realtime_pull) -> None:
-    msgs, dt = realtime_pull["msgs"], servo_period(1)
-    stamps, _, positions = _states(msgs)
-    commands = [(t, stamp_ns(m)) for t, m in msgs["/arm/command"]]
-    last_before = max(s for t, s in commands if t < realtime_pull["down_ns"])
-    # The hold: the first state from which nothing moves again (to the end of the run).
+def _hold(pull: dict) -> dict:
+    """The hold in the robot's record, in the plant's ticks.
+
+    The robot's recorder runs on the plant's host and takes the plant's states and the commands as
+    they arrive there, so its receive order places the last command before the pull among the
+    plant's ticks. Its receive times lag (it can be busy), but never lead: a command it logged
+    before the link came back arrived before the pull, since none crosses while the link is down.
+    Stamps are nominal (t_0 + k dt) and never later than the tick itself.
+    """
+    msgs = pull["msgs"]
+    stamps, received, positions = _states(msgs)
+    arrived = [(t, stamp_ns(m)) for t, m in msgs["/arm/command"]]
+    last_cmd = max(c for c in arrived if c[0] < pull["back_ns"])
+    receipt_tick = int(np.searchsorted(received, last_cmd[0])) - 1  # the last state taken before it
     moving = np.flatnonzero(np.any(positions[1:] != positions[:-1], axis=1))
-    hold = stamps[moving[-1] + 1]
-    ticks_to_hold = round((hold - last_before) / (dt * 1e9))
-    timeout_ticks = round(0.05 / dt)  # plant_node.command_timeout_s (the default) in ticks
-    print(f"\nrealtime cable pull: the plant held {ticks_to_hold} ticks after the last command's stamp "
-          f"(command timeout {timeout_ticks} ticks)")
-    # The command stamped t_k arrives during tick k or k+1; the plant holds once it is timeout_ticks old.
-    assert timeout_ticks < ticks_to_hold <= timeout_ticks + 3
-    assert hold <= realtime_pull["down_ns"] + int(0.5e9)  # long before the link came back
+    hold_tick = int(moving[-1]) + 1  # the first state from which nothing moves again, to the end
+    return {"stamps": stamps, "received": received, "positions": positions, "receipt_tick": receipt_tick,
+            "hold_tick": hold_tick, "latency_ticks": receipt_tick - int(np.searchsorted(stamps, last_cmd[1]))}
+
+
+def test_realtime_pull_the_plant_holds_within_its_command_timeout(realtime_pull) -> None:
+    h, dt_ns = _hold(realtime_pull), round(servo_period(1) * 1e9)
+    ticks_to_hold = h["hold_tick"] - h["receipt_tick"]
+    timeout_ticks = round(0.05 / servo_period(1))  # plant_node.command_timeout_s (the default) in ticks
+    print(f"\nrealtime cable pull: the plant held {ticks_to_hold} ticks after the last command arrived "
+          f"(command timeout {timeout_ticks} ticks); that command arrived {h['latency_ticks']} ticks after its stamp")
+    # Stale once older than timeout_ticks: the first held state is timeout_ticks + 1 after the receipt
+    # (one more when the recorder took the command just before the state of its receipt tick).
+    assert timeout_ticks + 1 <= ticks_to_hold <= timeout_ticks + 2
+    # The last command came before the pull, so the hold's nominal time is at most that much after it.
+    assert h["stamps"][h["hold_tick"]] <= realtime_pull["down_ns"] + (timeout_ticks + 2) * dt_ns
+    assert h["received"][h["hold_tick"]] < realtime_pull["back_ns"]  # held before the link came back
 
 
 def test_realtime_pull_nothing_moves_from_the_hold_to_the_end(realtime_pull) -> None:
-    stamps, received, positions = _states(realtime_pull["msgs"])
-    during = (received > realtime_pull["down_ns"] + int(0.2e9)) & (received < realtime_pull["back_ns"])
-    assert during.sum() > 50  # the plant kept ticking, and the robot's recorder kept recording
-    after = received >= realtime_pull["back_ns"]
-    assert after.sum() > 0  # and after the link came back
-    held = positions[np.argmax(during)]
-    assert np.array_equal(positions[during], np.broadcast_to(held, positions[during].shape))
-    assert np.array_equal(positions[after], np.broadcast_to(held, positions[after].shape))
-    truth = realtime_pull["msgs"]["/ground_truth/odom"]
-    poses = np.array([[m.pose.pose.position.x, m.pose.pose.position.y, m.pose.pose.orientation.z]
-                      for t, m in truth if t > realtime_pull["down_ns"] + int(0.2e9)])
+    h = _hold(realtime_pull)
+    stamps, positions, hold = h["stamps"], h["positions"], h["hold_tick"]
+    down = (stamps >= realtime_pull["down_ns"]) & (stamps < realtime_pull["back_ns"])
+    assert down.sum() > 50  # the plant kept ticking (and its recorder recording) while the link was down
+    assert (h["received"] >= realtime_pull["back_ns"]).sum() > 0  # and after it came back
+    assert np.array_equal(positions[hold:], np.broadcast_to(positions[hold], positions[hold:].shape))
+    # The chassis' true pose too (the plant's ground truth, one per state).
+    truth = {stamp_ns(m): (m.pose.pose.position.x, m.pose.pose.position.y, m.pose.pose.orientation.z,
+                           m.pose.pose.orientation.w) for _, m in realtime_pull["msgs"]["/ground_truth/odom"]}
+    poses = np.array([truth[s] for s in stamps[hold:]])
     assert np.array_equal(poses, np.broadcast_to(poses[0], poses.shape))
 
 
@@ -224,8 +240,10 @@ def test_realtime_pull_counted_then_safe_stop_and_the_documented_outcome(realtim
         assert "cube NOT placed" in side.stdout
     assert ws.result["safe_stop"] == result["safe_stop"]  # the workstation got the verdict after the link came back
     # Each side saw the other go silent, and speak again.
-    assert "the other side is silent: controller_node" in robot.stderr
-    assert "the other side is silent: " in ws.stderr and "plant_node" in ws.stderr
+    assert any("the other side is silent: " in line and "controller_node (no /arm/command for " in line
+               for line in robot.stderr.splitlines()), robot.stderr
+    assert any("the other side is silent: " in line and "plant_node (no /clock for " in line
+               for line in ws.stderr.splitlines()), ws.stderr
     assert "controller_node speaks again" in robot.stderr
     assert realtime_pull["left"] == {n: [] for n in realtime_pull["left"]}
 
