@@ -7,12 +7,15 @@ other side never comes shows the start-up timeout on loopback (this worker's DDS
 from __future__ import annotations
 
 import os
+import signal
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
+import yaml
 
+from youbot_core.sim_config import shipped_config
 from youbot_bringup.graph import LOCKSTEP, REALTIME, RECORDED_TOPICS, RECORDER, crossing_endpoints, graph_specs, select_nodes
 from tests.deploy.test_launch_file import ament_index, launch  # noqa: F401 - ament_index is a fixture
 
@@ -115,3 +118,25 @@ def test_launch_file_nodes_default_is_the_whole_graph(tmp_path, monkeypatch, ame
 def test_launch_file_refuses_an_unknown_node(tmp_path, monkeypatch, ament_index) -> None:
     with pytest.raises(Exception, match=r"unknown node 'plant'; the graph's nodes are recorder, "):
         launch(monkeypatch, {"out": str(tmp_path / "run"), "nodes": "plant"})
+
+
+def test_workstation_refuses_a_plant_with_other_parameters(tmp_path) -> None:
+    """Both sides on loopback, different params files: the workstation names the difference and exits 2."""
+    doc = yaml.safe_load(shipped_config("default").read_text(encoding="utf-8"))
+    doc["/**"]["ros__parameters"]["control"]["kp"] = 3.5
+    other = tmp_path / "other.yaml"
+    other.write_text(yaml.safe_dump(doc, sort_keys=False), encoding="utf-8")
+    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+    robot = subprocess.Popen([str(LAUNCH), "--nodes", "plant_node,lift_node", "--startup-timeout", "60",
+                              "--out", str(tmp_path / "robot")], cwd=tmp_path, env=env,
+                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        ws = run("--config", str(other), "--nodes", "recorder,trajectory_node,odometry_node,controller_node",
+                 "--out", str(tmp_path / "ws"), cwd=tmp_path)
+    finally:
+        robot.send_signal(signal.SIGINT)
+        robot.wait(60)
+    assert ws.returncode == 2, ws.stderr
+    assert "the plant on the other side runs other parameters (control.kp = 3.5 here, " in ws.stderr
+    assert "both sides must take the same params file" in ws.stderr
+    assert not (tmp_path / "ws" / "logs").exists()  # nothing was started

@@ -349,15 +349,19 @@ def supervise_split(watch, split: Split, plant: Running | None, recorder: Runnin
     up: float | None = None  # when the other side was matched and every remote node had spoken
     next_report = time.monotonic() + 1.0
     quiet_before: set[str] = set()
+    verdict_at: float | None = None  # when the remote plant's verdict arrived
     while True:
         if plant is not None and plant.proc.poll() is not None:
             return plant if plant.proc.returncode != 0 else None
         for r in [*([recorder] if recorder else []), *running]:
             if r is not plant and r.proc.poll() is not None and (r.spec.required or r.proc.returncode != 0):
                 return r
-        if plant is None and watch.result is not None:
-            return None
         now = time.monotonic()
+        if plant is None and watch.result is not None:
+            # Our nodes may still be taking the plant's last state: stop them once they have settled.
+            verdict_at = now if verdict_at is None else verdict_at
+            if watch.settled(now, verdict_at) or now - verdict_at > STOP_TIMEOUT_S:
+                return None
         if now > deadline:
             return f"timed out after {args.timeout:.0f} s"
         if up is None:

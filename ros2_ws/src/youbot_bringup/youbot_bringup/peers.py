@@ -13,7 +13,9 @@ the launcher what process supervision gives it on one host:
   starts (:func:`config_differences`);
 - **running**: whether each remote node's heartbeat topic (:attr:`NodeSpec.heartbeat`, one
   message per tick) has spoken yet; then how long since it last spoke, and the stamp it carried;
-- **the end**: the plant's ``/plant/result``.
+- **the end**: the plant's ``/plant/result``; when the plant runs over there, this side stops
+  once its own nodes have settled (their heartbeats quiet for :data:`SETTLE_S`): the plant's
+  last state is still on its way through them when its verdict arrives.
 
 The heartbeat subscriptions are best effort with a history of one and take raw CDR bytes:
 they add no acknowledgements to the graph's reliable links and decode nothing. The watch
@@ -34,6 +36,8 @@ from youbot_ros import topics
 
 #: A remote node quiet for this long is reported (and again when it speaks), s.
 SILENCE_REPORT_S = 1.0
+#: After a remote plant's verdict, our nodes have settled once each heartbeat is this quiet, s.
+SETTLE_S = 0.5
 
 
 def describe_endpoints(missing: Sequence[Endpoint], shown: int = 3) -> str:
@@ -98,11 +102,13 @@ class PeerWatch:
                          start_parameter_services=False)
         self.executor = make_executor(self.context)
         self.executor.add_node(self.node)
-        self.heartbeats: dict[str, Heartbeat] = {}
-        for spec in remote:
+        self.heartbeats: dict[str, Heartbeat] = {}  #: the other side's nodes
+        self.local_beats: dict[str, Heartbeat] = {}  #: ours, to tell when they have settled
+        for spec in (*remote, *local):
             if spec.heartbeat is None:
                 continue
-            beat = self.heartbeats[spec.name] = Heartbeat(spec.name, spec.heartbeat)
+            beats = self.heartbeats if spec in remote else self.local_beats
+            beat = beats[spec.name] = Heartbeat(spec.name, spec.heartbeat)
             msgtype = topics.spec(spec.heartbeat).msgtype
 
             def on_beat(raw: bytes, beat: Heartbeat = beat, stamped: bool = msgtype in STAMPED_TYPES) -> None:
@@ -150,6 +156,10 @@ class PeerWatch:
         """Each remote heartbeat heard so far and how long it has been quiet since, s."""
         now = time.monotonic() if now is None else now
         return [(b, now - b.heard) for b in self.heartbeats.values() if b.heard is not None]
+
+    def settled(self, now: float, since: float) -> bool:
+        """Whether each of our nodes has been quiet for :data:`SETTLE_S` (counting from ``since`` for one not heard)."""
+        return all(now - max(b.heard or since, since) >= SETTLE_S for b in self.local_beats.values())
 
     def close(self) -> None:
         import rclpy
