@@ -38,6 +38,7 @@ import pytest
 from youbot_core.sim_config import SimConfig
 from youbot_core.simulate import simulate
 from youbot_core.trajectory import servo_period
+from youbot_sim.plant_node import PlantNodeConfig
 
 from tests.graph.bags import read_anyreader, recorded_trajectory, stamp_ns
 from tests.graph.test_inprocess import short_task_config
@@ -53,6 +54,9 @@ LAUNCH = Path(sys.executable).with_name("youbot-launch")
 PULL_S = 2.5
 #: diagnostic_msgs/DiagnosticStatus.ERROR
 ERROR = 2
+#: The plant's defaults (the short task's config leaves them): command timeout and the loss's safe stop.
+PLANT = PlantNodeConfig()
+assert PULL_S > PLANT.command_loss_safe_stop_s
 #: The lockstep pull's --stall-timeout, s.
 STALL_S = 4.0
 
@@ -203,7 +207,7 @@ def _hold(pull: dict) -> dict:
 def test_realtime_pull_the_plant_holds_within_its_command_timeout(realtime_pull) -> None:
     h, dt_ns = _hold(realtime_pull), round(servo_period(1) * 1e9)
     ticks_to_hold = h["hold_tick"] - h["receipt_tick"]
-    timeout_ticks = round(0.05 / servo_period(1))  # plant_node.command_timeout_s (the default) in ticks
+    timeout_ticks = round(PLANT.command_timeout_s / servo_period(1))  # the default timeout, in ticks
     print(f"\nrealtime cable pull: the plant held {ticks_to_hold} ticks after the last command arrived "
           f"(command timeout {timeout_ticks} ticks); that command arrived {h['latency_ticks']} ticks after its stamp")
     # Stale once older than timeout_ticks: the first held state is timeout_ticks + 1 after the receipt
@@ -238,9 +242,9 @@ def test_realtime_pull_counted_then_safe_stop_and_the_documented_outcome(realtim
     result = robot.result
     timeouts = result["rejected_inputs"].get("timeout", 0)
     print(f"\nrealtime cable pull: {timeouts} ticks held on the command timeout; safe stop: {result.get('safe_stop')}")
-    assert timeouts >= round(1.0 / servo_period(1))  # every tick of the loss until the safe stop, counted
+    assert timeouts >= round(PLANT.command_loss_safe_stop_s / servo_period(1))  # every tick of the loss, counted
     assert result["safe_stop"].startswith("commands lost: none for ")
-    assert "plant_node.command_loss_safe_stop_s = 1 s" in result["safe_stop"]
+    assert f"plant_node.command_loss_safe_stop_s = {PLANT.command_loss_safe_stop_s:g} s" in result["safe_stop"]
     errors = [s for _, m in realtime_pull["msgs"]["/diagnostics"] for s in m.status if _level(s) == ERROR]
     assert any("safe stop: commands lost" in s.message for s in errors)
     assert any("command timeout" in s.message for _, m in realtime_pull["msgs"]["/diagnostics"] for s in m.status)
