@@ -6,6 +6,10 @@ finds it (``install/<pkg>/lib/<pkg>/<exe>``) and started with ``--ros-args
 plant reports the task done, the nodes are stopped in reverse order with SIGINT. If a
 required node dies, the launch stops the rest, closes the bag and exits 1 naming it.
 
+``--nodes NAMES`` starts part of the graph (one side of a graph split across machines); the
+other side is watched over DDS (youbot_bringup.peers): the start-up wait, its silence, its plant's
+verdict (README "Two machines").
+
 Exit codes: 0 the cube was placed; 1 the task failed or a node failed; 2 bad input.
 DDS stays on loopback (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST) unless ``--network``.
 """
