@@ -66,6 +66,12 @@ def _identity(msg: Any) -> tuple:
     return ()
 
 
+def _stamp(msg: Any) -> float | None:
+    """The header stamp of a message, s; None when it has no header."""
+    h = getattr(msg, "header", None)
+    return None if h is None else int(h.stamp.sec) + int(h.stamp.nanosec) * 1e-9
+
+
 def canonical_order(items: list[tuple[int, Any]]) -> list[tuple[int, Any]]:
     """``items`` (log time, message) with each run of equal stamps sorted by publisher identity, then content.
 
@@ -84,8 +90,8 @@ def canonical_order(items: list[tuple[int, Any]]) -> list[tuple[int, Any]]:
     i = 0
     while i < len(items):
         j = i + 1
-        t = _time(*items[i])
-        while j < len(items) and _time(*items[j]) == t:
+        t = _stamp(items[i][1])
+        while t is not None and j < len(items) and _stamp(items[j][1]) == t:
             j += 1
         group = items[i:j]
         if len(group) > 1 and getattr(items[i][1], "header", None) is not None:

@@ -1,0 +1,317 @@
+"""Two hosts over DDS: the robot side in one network namespace, the workstation side in another.
+
+The hosts (tests/distributed/hosts.py) are joined by one veth pair on a private test subnet,
+10.200.0.1/30 <-> 10.200.0.2/30; DDS discovers over multicast on that segment
+(``ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET``) and carries everything over UDP (no shared memory,
+which the namespaces would share and real hosts cannot). Each side is a real ``youbot-launch
+--network --nodes ...`` (tests/distributed/sides.py).
+
+- **lockstep**: the robot runs plant_node and lift_node, the workstation the recorder,
+  trajectory_node, odometry_node and controller_node. The recorded run equals ``youbot-sim`` to
+  1e-9 and two such runs compare identical (``youbot-analyze --compare``).
+- **a cable pull, realtime**: the recorder on the robot (it records the plant's own truth, which
+  the pull cannot cut), the robot's interface down for :data:`PULL_S` mid-task. The plant holds
+  within its command timeout, counted; no command for ``command_loss_safe_stop_s`` latches a safe
+  stop (ERROR diagnostic), so nothing moves from the hold to the end, and after the link returns
+  the run ends unplaced on both sides, as the README documents.
+- **a cable pull, lockstep**: the link goes down for good; each side reports the other side's
+  silence, naming the node and topic, and ends after ``--stall-timeout``: exit 1, the bag closed,
+  no process left in either namespace.
+- **no leaks**: a tcpdump on the machine's real interfaces (tests/distributed/leaks.py) sees no
+  DDS/RTPS packet and nothing of the test subnet during any of these runs.
+
+Wall times go to the terminal (``-s``) for the README; nothing asserts on them.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from youbot_core.sim_config import SimConfig
+from youbot_core.simulate import simulate
+from youbot_core.trajectory import servo_period
+from youbot_sim.plant_node import PlantNodeConfig
+
+from tests.graph.bags import read_anyreader, recorded_trajectory, stamp_ns
+from tests.graph.test_inprocess import short_task_config
+
+from . import hosts, leaks
+from .sides import Side, run_pair, start_side
+
+pytestmark = pytest.mark.machine("needs root and iproute2 for network namespaces (two emulated hosts)")
+
+ANALYZE = Path(sys.executable).with_name("youbot-analyze")
+LAUNCH = Path(sys.executable).with_name("youbot-launch")
+#: How long the realtime cable pull keeps the link down, s (longer than command_loss_safe_stop_s).
+PULL_S = 2.5
+#: diagnostic_msgs/DiagnosticStatus.ERROR
+ERROR = 2
+#: The plant's defaults (the short task's config leaves them): command timeout and the loss's safe stop.
+PLANT = PlantNodeConfig()
+assert PULL_S > PLANT.command_loss_safe_stop_s
+#: The lockstep pull's --stall-timeout, s.
+STALL_S = 4.0
+
+
+def needs_namespaces() -> None:
+    reason = hosts.why_not()
+    if reason is not None:
+        pytest.skip(reason)
+
+
+def either_up(*sides: Side, timeout_s: float = 120.0) -> None:
+    """Until one side says the other is up and running (each side's watch discovers at its own pace)."""
+    deadline = time.monotonic() + timeout_s
+    while not any("the other side is up and running" in s.stderr for s in sides):
+        if time.monotonic() > deadline or any(s.proc.poll() is not None for s in sides):
+            raise AssertionError("neither side came up:\n" + "\n---\n".join(s.stderr for s in sides))
+        time.sleep(0.02)
+
+
+# --- lockstep across the link ------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def lockstep(tmp_path_factory) -> dict:
+    needs_namespaces()
+    base = tmp_path_factory.mktemp("two_hosts")
+    config = short_task_config(base / "short.yaml")
+    runs, captures = [], []
+    for i in range(2):
+        with leaks.capture(base) if leaks.why_not() is None else _no_capture() as seen, hosts.network() as net:
+            robot, ws, wall = run_pair(net, base / f"run{i}", config)
+            left = {h.netns: h.pids() for h in (net.robot, net.workstation)}
+        runs.append({"robot": robot, "ws": ws, "wall_s": wall, "left": left})
+        captures.append(seen)
+    one_host = base / "one_host"
+    t0 = time.monotonic()
+    single = subprocess.run([str(LAUNCH), "--config", str(config), "--out", str(one_host)], cwd=base,
+                            capture_output=True, text=True, timeout=300, check=False,
+                            env=dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST"))
+    return {"runs": runs, "captures": captures, "config": config, "batch": simulate(SimConfig.from_file(config)),
+            "one_host": {"proc": single, "out": one_host, "wall_s": time.monotonic() - t0}}
+
+
+class _no_capture:
+    def __enter__(self):
+        return None
+
+    def __exit__(self, *exc):
+        return False
+
+
+def test_both_sides_exit_0_and_the_cube_is_placed(lockstep) -> None:
+    for run in lockstep["runs"]:
+        robot, ws = run["robot"], run["ws"]
+        assert robot.proc.returncode == 0, robot.stderr
+        assert ws.proc.returncode == 0, ws.stderr
+        for side in (robot, ws):
+            assert "cube PLACED" in side.stdout, side.stdout
+        assert robot.result == {**ws.result, "wall_time_s": robot.result["wall_time_s"]}  # the verdict crossed
+        assert run["left"] == {n: [] for n in run["left"]}  # no process left in either host
+
+
+def test_recorded_run_across_the_link_equals_youbot_sim(lockstep) -> None:
+    for run in lockstep["runs"]:
+        msgs, _ = read_anyreader(run["ws"].out / "bag")
+        np.testing.assert_allclose(recorded_trajectory(msgs), lockstep["batch"].scene6_rows, rtol=0, atol=1e-9)
+
+
+def test_two_runs_across_the_link_compare_identical(lockstep) -> None:
+    a, b = (run["ws"].out / "bag" for run in lockstep["runs"])
+    proc = subprocess.run([str(ANALYZE), "--compare", str(a), str(b)], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "DIFFERENT" not in proc.stdout
+
+
+def test_wall_time_across_the_link_against_one_host(lockstep) -> None:
+    """The figures for the README (printed with -s); the one-host run must be the same run."""
+    single = lockstep["one_host"]
+    assert single["proc"].returncode == 0, single["proc"].stderr
+    msgs, _ = read_anyreader(single["out"] / "bag")
+    np.testing.assert_allclose(recorded_trajectory(msgs), lockstep["batch"].scene6_rows, rtol=0, atol=1e-9)
+    walls = ", ".join(f"{r['wall_s']:.1f} s" for r in lockstep["runs"])
+    loops = ", ".join(f"{r['robot'].result['wall_time_s']:.1f} s" for r in lockstep["runs"])
+    one_loop = json.loads((single["out"] / "result.json").read_text(encoding="utf-8"))["wall_time_s"]
+    print(f"\nshort task ({lockstep['batch'].summary()['duration_s']:.2f} s simulated), lockstep: the loop (the "
+          f"plant's first to last tick) {loops} across the link, {one_loop:.1f} s on one host; start to exit "
+          f"{walls} across the link (both launchers), {single['wall_s']:.1f} s on one host")
+
+
+# --- a cable pull in realtime ------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def realtime_pull(tmp_path_factory) -> dict:
+    needs_namespaces()
+    base = tmp_path_factory.mktemp("pull_realtime")
+    config = short_task_config(base / "short.yaml")
+    extra = ["--realtime", "--stall-timeout", "60", "--no-lift"]  # the lift takes CPU the loop needs
+    with leaks.capture(base) if leaks.why_not() is None else _no_capture() as seen, hosts.network() as net:
+        robot = start_side("robot", net, net.robot, "recorder,plant_node", base / "robot", config, extra)
+        ws = start_side("workstation", net, net.workstation, "trajectory_node,odometry_node,controller_node",
+                        base / "workstation", config, extra)
+        either_up(robot, ws)
+        time.sleep(1.5)  # mid-task: the robot is moving (the first of the 5 s task)
+        down = time.time()
+        net.link(up=False)
+        time.sleep(PULL_S)
+        net.link(up=True)
+        back = time.time()
+        robot.finish()
+        ws.finish()
+        left = {h.netns: h.pids() for h in (net.robot, net.workstation)}
+    msgs, _ = read_anyreader(robot.out / "bag")
+    return {"robot": robot, "ws": ws, "down_ns": int(down * 1e9), "back_ns": int(back * 1e9), "msgs": msgs,
+            "config": config, "capture": seen, "left": left}
+
+
+def _states(msgs) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per /joint_states message: (stamps ns, receive (log) times ns, positions)."""
+    js = msgs["/joint_states"]
+    return (np.array([stamp_ns(m) for _, m in js]), np.array([t for t, _ in js]),
+            np.array([list(m.position) for _, m in js]))
+
+
+def _hold(pull: dict) -> dict:
+    """The hold in the robot's record, in the plant's ticks.
+
+    The robot's recorder runs on the plant's host and takes the plant's states and the commands as
+    they arrive there, so its receive order places the last command before the pull among the
+    plant's ticks. Its receive times lag (it can be busy), but never lead: a command it logged
+    before the link came back arrived before the pull, since none crosses while the link is down.
+    Stamps are nominal (t_0 + k dt) and never later than the tick itself.
+    """
+    msgs = pull["msgs"]
+    stamps, received, positions = _states(msgs)
+    arrived = [(t, stamp_ns(m)) for t, m in msgs["/arm/command"]]
+    last_cmd = max(c for c in arrived if c[0] < pull["back_ns"])
+    receipt_tick = int(np.searchsorted(received, last_cmd[0])) - 1  # the last state taken before it
+    moving = np.flatnonzero(np.any(positions[1:] != positions[:-1], axis=1))
+    # The pull must catch the robot moving under fresh commands, or there is no hold to see.
+    latency_ticks = receipt_tick - int(np.searchsorted(stamps, last_cmd[1]))
+    assert np.any((moving >= receipt_tick - 3) & (moving <= receipt_tick)), (
+        f"the robot was not moving when the link went down (the last command before it arrived "
+        f"{latency_ticks} ticks after its stamp): the realtime loop did not keep up on this machine")
+    hold_tick = int(moving[-1]) + 1  # the first state from which nothing moves again, to the end
+    return {"stamps": stamps, "received": received, "positions": positions, "receipt_tick": receipt_tick,
+            "hold_tick": hold_tick, "latency_ticks": latency_ticks}
+
+
+def test_realtime_pull_the_plant_holds_within_its_command_timeout(realtime_pull) -> None:
+    h, dt_ns = _hold(realtime_pull), round(servo_period(1) * 1e9)
+    ticks_to_hold = h["hold_tick"] - h["receipt_tick"]
+    timeout_ticks = round(PLANT.command_timeout_s / servo_period(1))  # the default timeout, in ticks
+    print(f"\nrealtime cable pull: the plant held {ticks_to_hold} ticks after the last command arrived "
+          f"(command timeout {timeout_ticks} ticks); that command arrived {h['latency_ticks']} ticks after its stamp")
+    # Stale once older than timeout_ticks: the first held state is timeout_ticks + 1 after the receipt
+    # (one more when the recorder took the command just before the state of its receipt tick).
+    assert timeout_ticks + 1 <= ticks_to_hold <= timeout_ticks + 2
+    # The last command came before the pull, so the hold's nominal time is at most that much after it.
+    assert h["stamps"][h["hold_tick"]] <= realtime_pull["down_ns"] + (timeout_ticks + 2) * dt_ns
+    assert h["received"][h["hold_tick"]] < realtime_pull["back_ns"]  # held before the link came back
+
+
+def test_realtime_pull_nothing_moves_from_the_hold_to_the_end(realtime_pull) -> None:
+    h = _hold(realtime_pull)
+    stamps, positions, hold = h["stamps"], h["positions"], h["hold_tick"]
+    down = (stamps >= realtime_pull["down_ns"]) & (stamps < realtime_pull["back_ns"])
+    assert down.sum() > 50  # the plant kept ticking (and its recorder recording) while the link was down
+    assert (h["received"] >= realtime_pull["back_ns"]).sum() > 0  # and after it came back
+    assert np.array_equal(positions[hold:], np.broadcast_to(positions[hold], positions[hold:].shape))
+    # The chassis' true pose too (the plant's ground truth, one per state).
+    truth = {stamp_ns(m): (m.pose.pose.position.x, m.pose.pose.position.y, m.pose.pose.orientation.z,
+                           m.pose.pose.orientation.w) for _, m in realtime_pull["msgs"]["/ground_truth/odom"]}
+    poses = np.array([truth[s] for s in stamps[hold:]])
+    assert np.array_equal(poses, np.broadcast_to(poses[0], poses.shape))
+
+
+def _level(status) -> int:
+    """A DiagnosticStatus level as an int (a byte field: bytes from rclpy, int from rosbags)."""
+    return int.from_bytes(status.level, "little") if isinstance(status.level, bytes) else int(status.level)
+
+
+def test_realtime_pull_counted_then_safe_stop_and_the_documented_outcome(realtime_pull) -> None:
+    robot, ws = realtime_pull["robot"], realtime_pull["ws"]
+    result = robot.result
+    timeouts = result["rejected_inputs"].get("timeout", 0)
+    print(f"\nrealtime cable pull: {timeouts} ticks held on the command timeout; safe stop: {result.get('safe_stop')}")
+    assert timeouts >= round(PLANT.command_loss_safe_stop_s / servo_period(1))  # every tick of the loss, counted
+    assert result["safe_stop"].startswith("commands lost: none for ")
+    assert f"plant_node.command_loss_safe_stop_s = {PLANT.command_loss_safe_stop_s:g} s" in result["safe_stop"]
+    errors = [s for _, m in realtime_pull["msgs"]["/diagnostics"] for s in m.status if _level(s) == ERROR]
+    assert any("safe stop: commands lost" in s.message for s in errors)
+    assert any("command timeout" in s.message for _, m in realtime_pull["msgs"]["/diagnostics"] for s in m.status)
+    # The documented outcome: the run ends in the safe stop, the cube not placed, on both sides.
+    assert not result["success"]
+    for side in (robot, ws):
+        assert side.proc.returncode == 1, side.stderr
+        assert "cube NOT placed" in side.stdout
+    assert ws.result["safe_stop"] == result["safe_stop"]  # the workstation got the verdict after the link came back
+    # Each side saw the other go silent, and speak again.
+    assert any("the other side is silent: " in line and "controller_node (no /arm/command for " in line
+               for line in robot.stderr.splitlines()), robot.stderr
+    assert any("the other side is silent: " in line and "plant_node (no /clock for " in line
+               for line in ws.stderr.splitlines()), ws.stderr
+    assert "controller_node speaks again" in robot.stderr
+    assert realtime_pull["left"] == {n: [] for n in realtime_pull["left"]}
+
+
+# --- a cable pull in lockstep ------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def lockstep_pull(tmp_path_factory) -> dict:
+    needs_namespaces()
+    base = tmp_path_factory.mktemp("pull_lockstep")
+    config = short_task_config(base / "short.yaml")
+    extra = ["--stall-timeout", str(STALL_S)]
+    with leaks.capture(base) if leaks.why_not() is None else _no_capture() as seen, hosts.network() as net:
+        robot = start_side("robot", net, net.robot, "plant_node,lift_node", base / "robot", config, extra)
+        ws = start_side("workstation", net, net.workstation, "recorder,trajectory_node,odometry_node,controller_node",
+                        base / "workstation", config, extra)
+        either_up(robot, ws)
+        net.link(up=False)
+        pulled = time.monotonic()
+        codes = robot.finish(), ws.finish()
+        ended = time.monotonic() - pulled
+        left = {h.netns: h.pids() for h in (net.robot, net.workstation)}
+    return {"robot": robot, "ws": ws, "codes": codes, "ended_s": ended, "left": left, "capture": seen}
+
+
+def test_lockstep_pull_each_side_names_the_silent_one_and_ends_after_the_stall_timeout(lockstep_pull) -> None:
+    robot, ws = lockstep_pull["robot"], lockstep_pull["ws"]
+    assert lockstep_pull["codes"] == (1, 1), robot.stderr + "\n---\n" + ws.stderr
+    stop = f"the other side has been silent for {STALL_S:g} s (--stall-timeout): "
+    assert stop in robot.stderr and "controller_node (no /arm/command for " in robot.stderr, robot.stderr
+    assert stop in ws.stderr and "plant_node (no /clock for " in ws.stderr, ws.stderr
+    assert "cube PLACED" not in robot.stdout + ws.stdout
+    print(f"\nlockstep cable pull: both sides ended {lockstep_pull['ended_s']:.1f} s after the pull "
+          f"(--stall-timeout {STALL_S:g} s)")
+
+
+def test_lockstep_pull_closes_the_bag_and_leaves_no_process(lockstep_pull) -> None:
+    bag = lockstep_pull["ws"].out / "bag"
+    assert (bag / "metadata.yaml").is_file()
+    msgs, counts = read_anyreader(bag)
+    assert 0 < len(msgs["/joint_states"]) == counts["/joint_states"]
+    assert lockstep_pull["left"] == {n: [] for n in lockstep_pull["left"]}
+
+
+# --- no leaks ----------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("scenario", ["lockstep", "realtime_pull", "lockstep_pull"])
+@pytest.mark.machine("needs tcpdump for the leak check, and root and iproute2 for network namespaces")
+def test_nothing_reaches_the_real_interface(request, scenario) -> None:
+    reason = leaks.why_not()
+    if reason is not None:
+        pytest.skip(reason)
+    run = request.getfixturevalue(scenario)
+    seen = run["captures"] if scenario == "lockstep" else [run["capture"]]
+    for capture in seen:
+        assert capture.packets and capture.total == 0, capture.sample
