@@ -28,6 +28,8 @@ BENCHMARKS = [
     "b3_graph:run",
     "b4_recorder:run",
     "b5_realtime:run",
+    "b7_random_tasks:run",
+    "b8_windup_grid:run",
 ]
 
 REQUIRED = ("id", "what", "measured", "target", "met")

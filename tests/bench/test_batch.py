@@ -10,6 +10,8 @@ import sys
 
 import numpy as np
 import pytest
+import yaml
+from PIL import Image
 
 from youbot_core import InputError, SimConfig, shipped_config, simulate
 from youbot_core.batch import simulate_batch, sweep_rows
@@ -95,10 +97,14 @@ def test_summaries_equal_the_single_runs(batch, singles) -> None:
         assert batch.plant_results[b]["success"] == r.plant_result["success"]
 
 
-def test_overshoot_is_large_for_ki_6_and_zero_for_the_default(batch) -> None:
-    default, ringing = batch.summary(0)["overshoot"], batch.summary(1)["overshoot"]
+def test_overshoot_is_large_for_ki_6_with_the_textbook_integral_and_zero_for_the_default(batch) -> None:
+    # The shipped 'overshoot' config keeps the textbook integral (anti_windup: none) for this.
+    textbook = simulate_batch(CFG.override("control", anti_windup="none"), [2.0], [6.0])
+    default, ringing = batch.summary(0)["overshoot"], textbook.summary(0)["overshoot"]
     assert max(default) < 0.01
     assert min(ringing) > 0.3  # the shipped config says "about 36% per component"
+    # Conditional integration (the default) holds the integral through the start error: far less.
+    assert max(batch.summary(1)["overshoot"]) < 0.5 * min(ringing)
 
 
 def test_overshoot_definition() -> None:
@@ -139,6 +145,30 @@ def test_youbot_tune_writes_csv_and_heatmap(tmp_path) -> None:
         rows = list(csv.DictReader(f))
     assert [(float(r["kp"]), float(r["ki"])) for r in rows] == [(1.0, 0.0), (3.0, 0.0)]
     assert (out / "heatmap.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_youbot_tune_says_why_pairs_failed_and_crosses_them_on_the_heatmap(tmp_path) -> None:
+    # The textbook integral at Kp = 1, Ki = 0.2 misses the grasp on the default task; Kp = 2, Ki = 0 places it.
+    doc = yaml.safe_load(shipped_config("default").read_text(encoding="utf-8"))
+    doc["/**"]["ros__parameters"]["control"]["anti_windup"] = "none"
+    config = tmp_path / "textbook.yaml"
+    config.write_text(yaml.safe_dump(doc), encoding="utf-8")
+    pngs = {}
+    for name, kp_range, ki_range in (("fail", "1:2:2", "0.2:0.2:1"), ("ok", "2:2:1", "0:0:1")):
+        proc = subprocess.run([sys.executable, "-m", "youbot_core.cli_tune", "--config", str(config),
+                               "--kp-range", kp_range, "--ki-range", ki_range, "--out", str(tmp_path / name)],
+                              capture_output=True, text=True, timeout=300)
+        assert proc.returncode == 0, proc.stderr
+        pngs[name] = np.asarray(Image.open(tmp_path / name / "heatmap.png").convert("RGB")).astype(int)
+    with (tmp_path / "fail" / "sweep.csv").open() as f:
+        rows = {(float(r["kp"]), float(r["ki"])): r for r in csv.DictReader(f)}
+    assert rows[(1.0, 0.2)]["success"] == "False" and rows[(1.0, 0.2)]["failure"].startswith("grasp missed")
+    assert rows[(2.0, 0.2)]["success"] == "True" and rows[(2.0, 0.2)]["failure"] == ""
+
+    def red(img):  # the crosses are pure red; viridis, the white curve and the axes have none
+        return int(np.count_nonzero((img[..., 0] > 200) & (img[..., 1] < 60) & (img[..., 2] < 60)))
+
+    assert red(pngs["fail"]) > 50 and red(pngs["ok"]) == 0
 
 
 @pytest.mark.parametrize("args, message", [

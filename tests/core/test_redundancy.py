@@ -4,7 +4,6 @@ a joint outside its range come back. The capstone's plain law is the special cas
 
 from __future__ import annotations
 
-import math
 
 import numpy as np
 import pytest
@@ -15,6 +14,7 @@ from youbot_core.mecanum import f_matrix, h0_matrix
 from youbot_core.model import DEFAULT_JOINT_LIMITS, end_effector_pose
 from youbot_core.se3 import exp6
 from youbot_core.simulate import simulate
+from youbot_core.task import random_task
 
 Q = np.array([0.3, -0.3, 0.2, 0.1, -0.2, -0.6, -1.4, 0.2, 0.0, 0.0, 0.0, 0.0])
 XD = end_effector_pose(Q) @ exp6(np.array([0.05, -0.02, 0.03, 0.01, 0.02, -0.03]))
@@ -76,16 +76,10 @@ def test_a_joint_outside_its_range_may_move_back_but_not_further_out() -> None:
 
 @pytest.mark.parametrize("seed", [11, 12, 13])
 def test_random_tasks_from_random_starts_succeed(seed) -> None:
-    """Tasks nobody tuned for: cube start and goal anywhere in a 4 m square, any yaw, and a random
-    robot start (heading over the whole circle). The plain capstone law fails about a quarter of
-    these by folding the arm into its limits; the product's redundancy resolution places them all."""
-    rng = np.random.default_rng(seed)
-    cube_initial = [float(rng.uniform(-2, 2)), float(rng.uniform(-2, 2)), float(rng.uniform(-math.pi, math.pi))]
-    cube_goal = [float(rng.uniform(-2, 2)), float(rng.uniform(-2, 2)), float(rng.uniform(-math.pi, math.pi))]
-    start = [float(rng.uniform(-math.pi, math.pi)), float(rng.uniform(-0.5, 0.5)), float(rng.uniform(-0.5, 0.5)), 0.0,
-             float(rng.uniform(-0.5, 0.3)), float(rng.uniform(-1.2, -0.3)), float(rng.uniform(-1.5, -0.5)), 0.0]
-    cfg = SimConfig.from_file(shipped_config("default")).override(
-        "task", cube_initial=cube_initial, cube_goal=cube_goal, initial_config=start)
+    """Tasks nobody tuned for (youbot_core.task.random_task: cube start and goal anywhere in a 4 m
+    square, any yaw, a random robot start). Benchmark B7 runs many more of them, with the product's
+    law against the textbook's; these three are placed by the product's."""
+    cfg = SimConfig.from_file(shipped_config("default")).override("task", **random_task(np.random.default_rng(seed)))
     s = simulate(cfg).summary()
     assert s["success"], s
     assert s["cube_goal_position_error_m"] <= 0.01 and s["cube_goal_yaw_error_rad"] <= 0.0349

@@ -186,7 +186,8 @@ def prepare(args: argparse.Namespace) -> tuple[Path, Path, list[NodeSpec]]:
     if args.k is not None and args.k < 1:
         raise LaunchError(f"--k must be an integer >= 1, got {args.k}")
     read_params_file(config)
-    SimConfig.from_file(config)
+    if (warning := SimConfig.from_file(config).gain_warning()) is not None:
+        print(f"youbot-launch: {warning}", file=sys.stderr)
     out = args.out if args.out is not None else default_out_dir()
     if (out / "bag").exists():
         raise LaunchError(f"{str(out / 'bag')!r} already exists; choose another --out")

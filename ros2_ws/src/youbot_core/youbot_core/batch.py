@@ -60,8 +60,33 @@ def simulate_batch(cfg: SimConfig, kp, ki, *, keep_configs: bool = False, max_ti
                        tuple(s.result() for s in loop.sessions))
 
 
+def failure_reason(summary: dict, task) -> str:
+    """Why a run did not place the cube ('' when it did): grasp missed, not released, placement error
+    (with the error), and 'never settled' when ‖X_err‖ never stayed below the settling threshold.
+
+    >>> from youbot_core.task import Task
+    >>> failure_reason({"success": False, "grasped": True, "placed": True, "settling_time_s": None,
+    ...                 "cube_goal_position_error_m": 0.0112, "cube_goal_yaw_error_rad": 0.001}, Task())
+    'placement error 11.2 mm / 0.0010 rad; never settled'
+    """
+    if summary["success"]:
+        return ""
+    reasons = []
+    if not summary["grasped"]:
+        reasons.append("grasp missed")
+    elif not summary["placed"]:
+        reasons.append("not released")
+    else:
+        reasons.append(f"placement error {summary['cube_goal_position_error_m'] * 1000:.1f} mm / "
+                       f"{summary['cube_goal_yaw_error_rad']:.4f} rad")
+    if summary["settling_time_s"] is None:
+        reasons.append("never settled")
+    return "; ".join(reasons)
+
+
 def sweep_rows(result: BatchResult) -> list[dict]:
-    """One CSV row per pair: gains, settling time, overshoot per component, final error, success."""
+    """One CSV row per pair: gains, settling time, overshoot per component, final error, success, and
+    ``failure``: why the cube was not placed (:func:`failure_reason`; empty on success)."""
     out = []
     for b in range(len(result.kp)):
         s = result.summary(b)
@@ -70,6 +95,6 @@ def sweep_rows(result: BatchResult) -> list[dict]:
         row.update({"overshoot_max": max(s["overshoot"]), "xerr_final_norm": s["xerr_final_norm"],
                     "cube_goal_position_error_m": s["cube_goal_position_error_m"],
                     "joint_limit_hits": s["joint_limit_hits"], "speed_saturations": s["speed_saturations"],
-                    "success": s["success"]})
+                    "success": s["success"], "failure": failure_reason(s, result.config.task)})
         out.append(row)
     return out

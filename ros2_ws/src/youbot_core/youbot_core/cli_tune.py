@@ -56,7 +56,8 @@ def write_csv(path: Path, rows: list[dict]) -> None:
 
 
 def write_heatmap(path: Path, kps: np.ndarray, kis: np.ndarray, rows: list[dict]) -> None:
-    """Settling time and largest overshoot over Kp × Ki, with the critical-damping curve Ki = Kp²/4."""
+    """Settling time and largest overshoot over Kp × Ki, with the critical-damping curve Ki = Kp²/4 and a
+    red cross on every pair that did not place the cube (sweep.csv's ``failure`` says why)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -73,6 +74,10 @@ def write_heatmap(path: Path, kps: np.ndarray, kis: np.ndarray, rows: list[dict]
         fig.colorbar(im, ax=ax, label=unit)
         k = np.linspace(kps[0], kps[-1], 200)
         ax.plot(k, k**2 / 4.0, "w--", lw=1.5, label="critical damping Ki = Kp²/4")
+        failed = [(r["kp"], r["ki"]) for r in rows if not r["success"]]
+        if failed:
+            ax.scatter(*zip(*failed), marker="x", s=60, c="red", linewidths=2,
+                       label=f"cube not placed ({len(failed)} of {len(rows)})")
         ax.set_xlim(extent[0], extent[1])
         ax.set_ylim(extent[2], extent[3])
         ax.set_xlabel("Kp (1/s)")
@@ -81,6 +86,15 @@ def write_heatmap(path: Path, kps: np.ndarray, kis: np.ndarray, rows: list[dict]
         ax.legend(loc="upper left", fontsize=8)
     fig.savefig(path, dpi=100)
     plt.close(fig)
+
+
+def slow_pairs_warning(cfg: SimConfig, kps: np.ndarray, kis: np.ndarray) -> str | None:
+    """The start-up gain check over the grid: one pair's warning, or one line counting the slow pairs."""
+    warnings = [w for p, i in zip(kps.tolist(), kis.tolist()) if (w := cfg.gain_warning(p, i)) is not None]
+    if len(warnings) <= 1:
+        return warnings[0] if warnings else None
+    return (f"warning: {len(warnings)} of {len(kps)} pairs give a slow closed-loop pole; the first: "
+            f"{warnings[0].removeprefix('warning: ')}")
 
 
 def _extent(kps: np.ndarray, kis: np.ndarray) -> list[float]:
@@ -102,6 +116,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         if args.out.exists() and not args.out.is_dir():
             raise YoubotError(f"--out {str(args.out)!r} exists and is not a directory")
         KP, KI = np.meshgrid(kps, kis)  # row-major: Ki rows, Kp columns
+        if (warning := slow_pairs_warning(cfg, KP.ravel(), KI.ravel())) is not None:
+            print(f"youbot-tune: {warning}", file=sys.stderr)
         result = simulate_batch(cfg, KP.ravel(), KI.ravel())
     except YoubotError as exc:
         print(f"youbot-tune: error: {exc}", file=sys.stderr)

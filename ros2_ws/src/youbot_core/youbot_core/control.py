@@ -22,6 +22,7 @@ section "The controller" says why).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING
 
@@ -58,6 +59,26 @@ PRODUCT_PINV_TOL = 5e-3
 PRODUCT_WHEEL_WEIGHT = 30.0
 PRODUCT_POSTURE_GAIN = 3.0
 
+#: Anti-windup methods of the integral term (``control.anti_windup``): ``none`` is the textbook
+#: ∫X_err dt; ``conditional`` integrates only on ticks where ‖X_err‖ ≤ ``integral_window``;
+#: ``clamp`` integrates and then clips each component of ∫X_err to ±``integral_limit``.
+ANTI_WINDUP = ("none", "conditional", "clamp")
+TEXTBOOK_ANTI_WINDUP = "none"
+PRODUCT_ANTI_WINDUP = "conditional"
+#: ‖X_err‖ (mixed rad and m, like metrics.SETTLE_THRESHOLD) above which ``conditional`` holds the integral.
+PRODUCT_INTEGRAL_WINDOW = 0.02
+#: |∫X_err dt| per component (rad·s, m·s) that ``clamp`` allows.
+PRODUCT_INTEGRAL_LIMIT = 0.01
+
+
+
+def textbook_overrides() -> dict:
+    """``control.*`` values that turn the product's controller into the capstone's textbook law
+    (plain pinv, rcond 1e-3, no posture task, the textbook integral): ``cfg.override("control", **...)``."""
+    return {"pinv_tol": TEXTBOOK_PINV_TOL, "wheel_weight": TEXTBOOK_WHEEL_WEIGHT,
+            "posture_gain": TEXTBOOK_POSTURE_GAIN, "anti_windup": TEXTBOOK_ANTI_WINDUP}
+
+
 #: T_b0⁻¹, constant.
 T_0B = trans_inv(T_B0)
 
@@ -77,6 +98,13 @@ class ControlConfig:
     posture_gain: float = param(
         PRODUCT_POSTURE_GAIN, "null-space pull of the arm joints toward the middle of their limits, 1/s (0 = off)",
         ge=0.0)
+    anti_windup: str = param(
+        PRODUCT_ANTI_WINDUP, "integral anti-windup: none (the textbook law), conditional (integrate only while "
+        "‖X_err‖ <= integral_window) or clamp (|∫X_err| <= integral_limit per component)", choices=ANTI_WINDUP)
+    integral_window: float = param(PRODUCT_INTEGRAL_WINDOW,
+                                   "conditional: ‖X_err‖ (rad and m mixed) at or below which ∫X_err integrates", gt=0.0)
+    integral_limit: float = param(PRODUCT_INTEGRAL_LIMIT, "clamp: bound on each component of ∫X_err dt, rad·s or m·s",
+                                  gt=0.0)
     joint_limit_avoidance: bool = param(True, "zero a joint's J_e column when its next step would pass a limit")
     joint_lower: tuple = param(DEFAULT_JOINT_LIMITS[:, 0].tolist(), "arm joint lower limits θ1..θ5, rad", length=N_ARM)
     joint_upper: tuple = param(DEFAULT_JOINT_LIMITS[:, 1].tolist(), "arm joint upper limits θ1..θ5, rad", length=N_ARM)
@@ -118,6 +146,9 @@ class ControlLaw:
     posture_gain: float = TEXTBOOK_POSTURE_GAIN
     speed_limits: NDArray[np.float64] | None = None
     geom: ChassisGeometry = field(default_factory=ChassisGeometry)
+    anti_windup: str = TEXTBOOK_ANTI_WINDUP
+    integral_window: float = PRODUCT_INTEGRAL_WINDOW
+    integral_limit: float = PRODUCT_INTEGRAL_LIMIT
 
     def __post_init__(self) -> None:
         # Validated once here, so the servo loop's steps skip the checks.
@@ -136,6 +167,10 @@ class ControlLaw:
             if np.any(limits <= 0.0):
                 raise InputError(f"speed_limits must be > 0 rad/s, got {limits.tolist()}")
             object.__setattr__(self, "speed_limits", limits)
+        if self.anti_windup not in ANTI_WINDUP:
+            raise InputError(f"anti_windup must be one of {', '.join(ANTI_WINDUP)}, got {self.anti_windup!r}")
+        object.__setattr__(self, "integral_window", positive(self.integral_window, "integral_window"))
+        object.__setattr__(self, "integral_limit", positive(self.integral_limit, "integral_limit"))
 
     @classmethod
     def from_config(cls, control: ControlConfig, plant: "PlantConfig") -> "ControlLaw":
@@ -147,7 +182,8 @@ class ControlLaw:
             kp=control.kp, ki=control.ki, dt=servo_period(control.k),
             joint_limits=control.joint_limits if control.joint_limit_avoidance else None,
             pinv_tol=control.pinv_tol, wheel_weight=control.wheel_weight, posture_gain=control.posture_gain,
-            speed_limits=to_column_order(plant.max_speed),
+            speed_limits=to_column_order(plant.max_speed), anti_windup=control.anti_windup,
+            integral_window=control.integral_window, integral_limit=control.integral_limit,
         )
 
     def with_gains(self, kp: ArrayLike, ki: ArrayLike) -> "ControlLaw":
@@ -160,8 +196,28 @@ class ControlLaw:
         return column_scale(self.wheel_weight)
 
     def integrate(self, integral: NDArray[np.float64], xerr: NDArray[np.float64]) -> NDArray[np.float64]:
-        """∫X_err dt after this step: the one place the integral is updated (anti-windup would go here)."""
-        return integral + xerr * self.dt
+        """∫X_err dt after this step: the one place the integral is updated, with the law's anti-windup.
+
+        ``none``: ∫ + X_err·dt. ``conditional``: unchanged while ‖X_err‖ > ``integral_window``, so the
+        large error of the start (or of a grasp) never charges the integral. ``clamp``: ∫ + X_err·dt,
+        each component clipped to ±``integral_limit``.
+
+        >>> law = ControlLaw(kp=1.0, ki=1.0, dt=0.01, anti_windup="conditional", integral_window=0.02)
+        >>> law.integrate(np.zeros(6), np.full(6, 0.1)).tolist()  # ‖X_err‖ = 0.245 > 0.02: held
+        [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+        >>> law.integrate(np.zeros(6), np.full(6, 0.005)).round(6).tolist()  # 0.012 <= 0.02: integrates
+        [5e-05, 5e-05, 5e-05, 5e-05, 5e-05, 5e-05]
+        """
+        if self.anti_windup == "conditional":
+            sq = 0.0
+            for e in xerr.tolist():  # the kernel's summation order, so both take the same branch
+                sq += e * e
+            if math.sqrt(sq) > self.integral_window:
+                return integral.copy()
+        acc = integral + xerr * self.dt
+        if self.anti_windup == "clamp":
+            acc = np.clip(acc, -self.integral_limit, self.integral_limit)
+        return acc
 
 
 @dataclass(frozen=True)
@@ -212,6 +268,9 @@ def feedback_control(
     posture_gain: float = TEXTBOOK_POSTURE_GAIN,
     max_speed: ArrayLike | None = None,
     geom: ChassisGeometry = ChassisGeometry(),
+    anti_windup: str = TEXTBOOK_ANTI_WINDUP,
+    integral_window: float = PRODUCT_INTEGRAL_WINDOW,
+    integral_limit: float = PRODUCT_INTEGRAL_LIMIT,
 ) -> FeedbackResult:
     """The capstone's FeedbackControl, validated. ``config`` starts (φ, x, y, θ1..θ5); extra entries are ignored.
 
@@ -223,7 +282,8 @@ def feedback_control(
     θ̇_0 = k (θ_mid − θ) toward the middle of each joint's range, so the redundant degrees of
     freedom unfold the arm instead of letting it drift into a folded or stretched trap.
     ``max_speed`` (NextState's 9 limits, rad/s): the posture motion is scaled down so it never
-    pushes a speed past its limit. The keyword defaults are the textbook law (see the module
+    pushes a speed past its limit. ``anti_windup`` (with ``integral_window``, ``integral_limit``):
+    how the integral is updated, :meth:`ControlLaw.integrate`. The keyword defaults are the textbook law (see the module
     docstring); the product's settings and why: the README, section "The controller".
 
     The null-space motion adds no end-effector twist as long as J_e S keeps full row rank (no
@@ -245,7 +305,8 @@ def feedback_control(
     speed_limits = None if max_speed is None else to_column_order(np.broadcast_to(
         np.asarray(max_speed, dtype=float), (N_ARM + N_WHEELS,)))
     law = ControlLaw(kp=kp, ki=ki, dt=dt, joint_limits=joint_limits, pinv_tol=pinv_tol, wheel_weight=wheel_weight,
-                     posture_gain=posture_gain, speed_limits=speed_limits, geom=geom)
+                     posture_gain=posture_gain, speed_limits=speed_limits, geom=geom, anti_windup=anti_windup,
+                     integral_window=integral_window, integral_limit=integral_limit)
     return feedback_step(law, q, Xd, Xd_next, acc)
 
 

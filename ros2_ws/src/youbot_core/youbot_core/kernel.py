@@ -54,7 +54,11 @@ L_DT, L_PINV_TOL, L_WHEEL_WEIGHT, L_POSTURE_GAIN, L_HAS_LIMITS, L_HAS_SPEED_LIMI
 L_LIMITS = 6  # 10 entries: (lower, upper) of θ1..θ5
 L_SPEED_LIMITS = 16  # 9 entries, J_e column order
 L_F6 = 25  # 24 entries: F6 (6×4) of the law's chassis geometry, row-major
-LAW_LEN = 49
+L_ANTI_WINDUP, L_INTEGRAL_WINDOW, L_INTEGRAL_LIMIT = 49, 50, 51  # method code (ANTI_WINDUP_CODES), its settings
+LAW_LEN = 52
+
+#: control.ANTI_WINDUP's methods as the law layout's codes.
+ANTI_WINDUP_CODES = {"none": 0.0, "conditional": 1.0, "clamp": 2.0}
 
 #: plant: NextState's settings.
 P_DT = 0
@@ -96,6 +100,8 @@ def pack_law(law) -> NDArray[np.float64]:
         out[L_HAS_SPEED_LIMITS] = 1.0
         out[L_SPEED_LIMITS : L_SPEED_LIMITS + 9] = law.speed_limits
     out[L_F6 : L_F6 + 24] = mecanum.f6_matrix(law.geom).reshape(24)
+    out[L_ANTI_WINDUP] = ANTI_WINDUP_CODES[law.anti_windup]
+    out[L_INTEGRAL_WINDOW], out[L_INTEGRAL_LIMIT] = law.integral_window, law.integral_limit
     return out
 
 
@@ -434,10 +440,30 @@ def _new_control_work():
 
 
 @njit(cache=True)
-def _integrate(integral, xerr, dt):
-    """control.ControlLaw.integrate: the one place ∫X_err dt is updated."""
+def _integrate(integral, xerr, law):
+    """control.ControlLaw.integrate: the one place ∫X_err dt is updated, with the law's anti-windup.
+
+    Returns the branch taken: 0 integrated, 1 held (conditional, ‖X_err‖ above the window),
+    2 integrated and clamped (some component reached ±integral_limit)."""
+    method, dt = law[L_ANTI_WINDUP], law[L_DT]
+    if method == 1.0:
+        sq = 0.0
+        for i in range(6):
+            sq += xerr[i] * xerr[i]
+        if math.sqrt(sq) > law[L_INTEGRAL_WINDOW]:
+            return 1
     for i in range(6):
         integral[i] = integral[i] + xerr[i] * dt
+    if method != 2.0:
+        return 0
+    lim = law[L_INTEGRAL_LIMIT]
+    clamped = 0
+    for i in range(6):
+        if integral[i] > lim:
+            integral[i], clamped = lim, 2
+        elif integral[i] < -lim:
+            integral[i], clamped = -lim, 2
+    return clamped
 
 
 @njit(cache=True)
@@ -456,7 +482,7 @@ def _control(q, xd, vd, integral, kp, ki, law, robot, controls, xerr, v, je, hel
     _trans_inv(T1, X)
     _matmul4(X, xd, XiXd)  # X⁻¹ X_d
     branch = _log6(XiXd, robot, xerr)
-    _integrate(integral, xerr, dt)
+    _integrate(integral, xerr, law)
     _adjoint(XiXd, Ad)
     for i in range(6):
         a = 0.0
@@ -606,6 +632,13 @@ def next_state_step(q, controls, plant, robot, out):
 def log6_into(T, robot, out):
     """se3.log6 of T into ``out`` (tests of the branches). Returns the branch: 0 generic, 1 θ ≈ 0, 2 θ ≈ π."""
     return _log6(T, robot, out)
+
+
+@njit(f"i8({_F1}, {_F1}, {_F1})", cache=True)
+def integrate_into(integral, xerr, law):
+    """∫X_err dt updated in place with the law's anti-windup (tests of its branches). Returns the
+    branch: 0 integrated, 1 held (outside the conditional window), 2 clamped."""
+    return _integrate(integral, xerr, law)
 
 
 @njit(f"Tuple((i8, b1))({_F2}, f8, {_F1}, {_F1}, {_F1}, {_F1})", cache=True)

@@ -16,7 +16,8 @@ from youbot_core.control import ControlConfig
 from youbot_core.declared_params import ALL_NODES, from_mapping, read_params_file, split_groups, to_mapping
 from youbot_core.robot_plant import PlantConfig
 from youbot_core.task import Task
-from youbot_core.trajectory import TrajectoryOptions, TrajectoryPlan, plan_trajectory, servo_period
+from youbot_core.gain_check import gain_warning
+from youbot_core.trajectory import TrajectoryOptions, TrajectoryPlan, plan_trajectory, segment_duration, servo_period
 
 GROUPS = {"task": Task, "trajectory": TrajectoryOptions, "control": ControlConfig, "plant": PlantConfig}
 SHIPPED_CONFIGS = ("default", "overshoot", "newtask")
@@ -56,6 +57,18 @@ class SimConfig:
         t = self.task
         return plan_trajectory(t.tse_initial(), t.tsc_initial(), t.tsc_final(), t.tce_grasp(), t.tce_standoff(),
                                self.control.k, self.trajectory)
+
+    @property
+    def segment_1_s(self) -> float:
+        """Duration (s) of segment 1 (the start to the first standoff), without planning the rows."""
+        t = self.task
+        return segment_duration(t.tse_initial(), t.tsc_initial() @ t.tce_standoff(), self.trajectory)
+
+    def gain_warning(self, kp: float | None = None, ki: float | None = None) -> str | None:
+        """The start-up gain check (:func:`youbot_core.gain_check.gain_warning`) for this config's gains
+        (or ``kp``, ``ki``) against its segment 1: one line, or None when the gains are fast enough."""
+        c = self.control
+        return gain_warning(c.kp if kp is None else kp, c.ki if ki is None else ki, self.segment_1_s)
 
     @property
     def dt(self) -> float:

@@ -72,3 +72,28 @@ class Task:
     def initial_robot_config(self) -> np.ndarray:
         """The 12-vector (φ, x, y, θ1..θ5, w1..w4) the robot starts at, wheels at zero."""
         return np.concatenate([np.asarray(self.initial_config, dtype=float), np.zeros(4)])
+
+
+#: random_task's ranges: cube start and goal anywhere in a square of this half-width (m) about the
+#: origin, any yaw; the robot within ROBOT_START_M (m) of the origin, any heading, arm in a folded start.
+RANDOM_SQUARE_HALF_M = 2.0
+ROBOT_START_M = 0.5
+
+
+def random_task(rng: np.random.Generator) -> dict:
+    """``task.*`` overrides for one task nobody tuned for, drawn from ``rng`` (the one generator of
+    random tasks: ``tests/core/test_redundancy.py`` and benchmarks B7 and B8 use it).
+
+    Cube start and goal uniform in the 4 m square, yaw uniform in [−π, π); the robot's heading
+    uniform over the circle, its position within ±0.5 m, θ1 = θ5 = 0 and θ2..θ4 in a folded range.
+
+    >>> t = random_task(np.random.default_rng(0))
+    >>> sorted(t), len(t["initial_config"]), all(abs(v) <= 2.0 for v in t["cube_goal"][:2])
+    (['cube_goal', 'cube_initial', 'initial_config'], 8, True)
+    """
+    h, r = RANDOM_SQUARE_HALF_M, ROBOT_START_M
+    cube_initial = [float(rng.uniform(-h, h)), float(rng.uniform(-h, h)), float(rng.uniform(-math.pi, math.pi))]
+    cube_goal = [float(rng.uniform(-h, h)), float(rng.uniform(-h, h)), float(rng.uniform(-math.pi, math.pi))]
+    start = [float(rng.uniform(-math.pi, math.pi)), float(rng.uniform(-r, r)), float(rng.uniform(-r, r)), 0.0,
+             float(rng.uniform(-0.5, 0.3)), float(rng.uniform(-1.2, -0.3)), float(rng.uniform(-1.5, -0.5)), 0.0]
+    return {"cube_initial": cube_initial, "cube_goal": cube_goal, "initial_config": start}

@@ -166,6 +166,7 @@ def render_report(bag: Bag, sig: RunSignals, summary: dict) -> str:
               f"‖X_err‖ settling time (threshold {SETTLE_THRESHOLD}): "
               f"{'never settles' if settle is None else f'{settle} s'}; settled in segment 1: "
               f"{s['settled_in_segment_1']}; max ‖X_err‖ {s['xerr_max_norm']:.4f}, final {s['xerr_final_norm']:.2e}.",
+              *(["", f"**Gain check** {w}."] if (w := sig.cfg.gain_warning()) else []),
               "", "| component | initial | settling time (s) | overshoot | overshoot (% of initial) |",
               "|---|---|---|---|---|"]
     for j, (name, unit) in enumerate(zip(COMPONENTS, UNITS)):
