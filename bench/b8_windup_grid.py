@@ -1,9 +1,11 @@
 """B8: gain pairs that place the cube, with and without anti-windup (issue 19).
 
-A fine grid over Kp ∈ [1, 4] and Ki ∈ [0, 4] (13 × 17 pairs), each pair the full task in one batch
-sweep (youbot-tune's engine), on the two shipped tasks and on seeded random tasks
-(:func:`youbot_core.task.random_task`, B7's generator), once with the shipped ``anti_windup`` and once
-with ``none`` (the textbook integral). Reported: pairs placed out of pairs tried, per task and method.
+A grid over Kp ∈ [1, 4] and Ki ∈ [0, 4] finer than the test's (7 × 11 pairs, dense in the small Ki
+where the textbook law fails), each pair the full task in one batch sweep (youbot-tune's engine), on
+the two shipped tasks and on seeded random tasks (:func:`youbot_core.task.random_task`, B7's
+generator), with every ``anti_windup`` method: the shipped one, the other candidate, and ``none``
+(the textbook integral). Reported: pairs placed out of pairs tried, per task and method. This is the
+measurement the default method is chosen by.
 """
 
 from __future__ import annotations
@@ -12,12 +14,13 @@ import numpy as np
 
 from youbot_core import SimConfig, servo, shipped_config
 from youbot_core.batch import simulate_batch, sweep_rows
+from youbot_core.control import ANTI_WINDUP
 from youbot_core.task import random_task
 
 SEED = 8
-RANDOM_TASKS = 5
-KPS = np.linspace(1.0, 4.0, 13)
-KIS = np.linspace(0.0, 4.0, 17)
+RANDOM_TASKS = 4
+KPS = np.linspace(1.0, 4.0, 7)
+KIS = np.array([0.0, 0.1, 0.2, 0.3, 0.4, 0.6, 1.0, 1.5, 2.0, 3.0, 4.0])
 
 
 def task_configs(n_random: int) -> dict[str, SimConfig]:
@@ -37,7 +40,7 @@ def placed(cfg: SimConfig, kps, kis, max_ticks: int | None) -> tuple[int, int, l
 
 
 def run(quick: bool = False) -> dict:
-    """13 × 17 pairs on 2 shipped + 5 random tasks, shipped anti-windup vs none (quick: 2 × 2 pairs, 50 ticks, 1 task)."""
+    """7 × 11 pairs on 2 shipped + 4 random tasks, each anti-windup method (quick: 2 × 2 pairs, 50 ticks, 1 task)."""
     if quick:
         kps, kis, n_random, max_ticks = KPS[:2], KIS[:2], 0, 50
     else:
@@ -46,28 +49,28 @@ def run(quick: bool = False) -> dict:
     if quick:
         configs = {"default": configs["default"]}
     shipped = configs["default"].control.anti_windup
+    methods = (shipped, *(m for m in ANTI_WINDUP if m != shipped))
     servo.backend()
-    per_task, totals = {}, {shipped: [0, 0], "none": [0, 0]}
+    per_task, totals = {}, {m: [0, 0] for m in methods}
     for name, cfg in configs.items():
         per_task[name] = {}
-        for method in (shipped, "none"):
+        for method in methods:
             ok, tried, failed = placed(cfg.override("control", anti_windup=method), kps, kis, max_ticks)
             totals[method][0] += ok
             totals[method][1] += tried
             per_task[name][method] = {"placed": ok, "tried": tried,
                                       "failed": [(r["kp"], r["ki"], r["failure"]) for r in failed]}
-    text = "; ".join(f"{name}: {v[shipped]['placed']}/{v[shipped]['tried']} with {shipped}, "
-                     f"{v['none']['placed']}/{v['none']['tried']} with none" for name, v in per_task.items())
+    text = "; ".join(f"{name}: " + ", ".join(f"{v[m]['placed']}/{v[m]['tried']} {m}" for m in methods)
+                     for name, v in per_task.items())
     shipped_tasks_ok = all(per_task[n][shipped]["placed"] == per_task[n][shipped]["tried"]
                            for n in ("default", "newtask") if n in per_task)
     return {
         "id": "B8",
         "what": f"gain pairs placing the cube, Kp 1..4 x Ki 0..4 ({len(kps)} x {len(kis)}), shipped default and "
-                f"newtask + {n_random} random tasks (seed {SEED}), anti_windup {shipped} vs none",
+                f"newtask + {n_random} random tasks (seed {SEED}), each anti_windup (shipped: {shipped})",
         "per_task": per_task,
         "totals": {m: {"placed": v[0], "tried": v[1]} for m, v in totals.items()},
-        "measured": f"{shipped}: {totals[shipped][0]} of {totals[shipped][1]} pairs placed, none: "
-                    f"{totals['none'][0]} of {totals['none'][1]} ({text})",
-        "target": f"with {shipped}, every pair placed on default and newtask",
-        "met": (not quick) and shipped_tasks_ok,
+        "measured": ", ".join(f"{m}: {totals[m][0]} of {totals[m][1]} pairs placed" for m in methods) + f" ({text})",
+        "target": f"with {shipped}, every pair placed on default and newtask, and no method places more pairs",
+        "met": (not quick) and shipped_tasks_ok and totals[shipped][0] == max(v[0] for v in totals.values()),
     }

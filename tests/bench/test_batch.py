@@ -103,7 +103,7 @@ def test_overshoot_is_large_for_ki_6_with_the_textbook_integral_and_zero_for_the
     default, ringing = batch.summary(0)["overshoot"], textbook.summary(0)["overshoot"]
     assert max(default) < 0.01
     assert min(ringing) > 0.3  # the shipped config says "about 36% per component"
-    # Conditional integration (the default) holds the integral through the start error: far less.
+    # The default anti-windup (a clamped integral) keeps the start error out of the integral: far less.
     assert max(batch.summary(1)["overshoot"]) < 0.5 * min(ringing)
 
 

@@ -91,6 +91,20 @@ def test_clamp_inside_and_at_its_bound(start: float, expect_branch: int) -> None
         assert 0.01 in np.abs(ref)
 
 
+@pytest.mark.parametrize("ulps", [-2, 0, 1, 3])
+def test_clamp_a_few_ulp_either_side_of_its_bound(ulps: int) -> None:
+    # X_err = 0, so the integral before clamping is exactly the start: lim itself stays, lim + 1 ulp is clamped.
+    lim = 0.01
+    x = lim
+    for _ in range(abs(ulps)):
+        x = math.nextafter(x, math.inf if ulps > 0 else -math.inf)
+    for sign in (1.0, -1.0):
+        ref, got, branch = integrate_both(law("clamp", integral_limit=lim), np.full(6, sign * x), np.zeros(6))
+        np.testing.assert_array_equal(got, ref)
+        assert branch == (2 if ulps > 0 else 0)
+        np.testing.assert_array_equal(ref, np.full(6, sign * min(x, lim)))
+
+
 @pytest.mark.parametrize("method", ANTI_WINDUP)
 def test_whole_control_steps_equal_the_reference_to_1e_12_with_each_method(method: str) -> None:
     rng = np.random.default_rng(19)
@@ -112,7 +126,7 @@ def test_whole_control_steps_equal_the_reference_to_1e_12_with_each_method(metho
 
 
 def test_a_closed_loop_run_with_an_integral_equals_the_numpy_backend_to_1e_10() -> None:
-    # Kp = 1, Ki = 0.3 on the default task: the integral is held for the start, then integrates.
+    # Kp = 1, Ki = 0.3 on the default task with its (clamped) integral, 600 ticks through both loops.
     cfg = SimConfig.from_file(shipped_config("default"))
     assert cfg.control.anti_windup == PRODUCT_ANTI_WINDUP
     plan = cfg.plan()
@@ -134,14 +148,18 @@ def test_a_closed_loop_run_with_an_integral_equals_the_numpy_backend_to_1e_10() 
 
 def test_the_textbook_law_is_feedback_controls_default_and_the_products_is_configs() -> None:
     assert TEXTBOOK_ANTI_WINDUP == "none" and ControlLaw(kp=1.0, ki=1.0, dt=0.01).anti_windup == "none"
-    assert ControlConfig().anti_windup == PRODUCT_ANTI_WINDUP == "conditional"
+    assert ControlConfig().anti_windup == PRODUCT_ANTI_WINDUP == "clamp"
     xd = [[0, 0, 1, 0.5], [0, 1, 0, 0], [-1, 0, 0, 0.5], [0, 0, 0, 1]]
     xn = [[0, 0, 1, 0.6], [0, 1, 0, 0], [-1, 0, 0, 0.3], [0, 0, 0, 1]]
     q = [0, 0, 0, 0, 0, 0.2, -1.6, 0]
-    # A large error with an integral gain: the textbook integrates it, conditional integration does not.
+    # A large error with an integral gain: the textbook integrates all of it, the anti-windup methods do not.
     textbook = feedback_control(q, xd, xn, 1.0, 1.0, 0.01)
     np.testing.assert_allclose(textbook.integral, textbook.xerr * 0.01)
+    assert np.max(np.abs(textbook.integral)) > 0.0015  # ‖X_err‖ ≈ 0.22: one tick adds up to 0.0017
     assert not feedback_control(q, xd, xn, 1.0, 1.0, 0.01, anti_windup="conditional").integral.any()
+    clamped = feedback_control(q, xd, xn, 1.0, 1.0, 0.01, anti_windup="clamp", integral_limit=0.001)
+    np.testing.assert_allclose(clamped.integral, np.clip(textbook.integral, -0.001, 0.001))
+    assert np.max(np.abs(clamped.integral)) == 0.001
 
 
 def test_the_overshoot_deliverable_keeps_the_textbook_integral() -> None:

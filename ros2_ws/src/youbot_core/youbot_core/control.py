@@ -64,7 +64,7 @@ PRODUCT_POSTURE_GAIN = 3.0
 #: ``clamp`` integrates and then clips each component of ∫X_err to ±``integral_limit``.
 ANTI_WINDUP = ("none", "conditional", "clamp")
 TEXTBOOK_ANTI_WINDUP = "none"
-PRODUCT_ANTI_WINDUP = "conditional"
+PRODUCT_ANTI_WINDUP = "clamp"
 #: ‖X_err‖ (mixed rad and m, like metrics.SETTLE_THRESHOLD) above which ``conditional`` holds the integral.
 PRODUCT_INTEGRAL_WINDOW = 0.02
 #: |∫X_err dt| per component (rad·s, m·s) that ``clamp`` allows.

@@ -28,7 +28,7 @@
       pinv_tol: 0.005                          # relative; see ControlConfig for why not 1e-3
       wheel_weight: 30.0                       # weighted pinv: wheels scaled by 30 (1 = plain capstone pinv)
       posture_gain: 3.0                        # 1/s, null-space pull toward mid-range joints (0 = off)
-      anti_windup: conditional                 # conditional integration; see ControlConfig and the README
+      anti_windup: clamp                       # integrator clamping; see ControlConfig and the README
       integral_window: 0.02                    # conditional: integrate only while |X_err| <= this
       integral_limit: 0.01                     # clamp: |integral of X_err| bound per component
       joint_limit_avoidance: true
