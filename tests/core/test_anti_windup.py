@@ -197,5 +197,5 @@ def test_without_anti_windup_the_textbook_band_fails_on_the_default_task() -> No
     # The band (Kp 1–1.5, Ki 0.1–0.4): the integral of the start error drags the gripper off the cube.
     rows = grid_rows("default", "none")
     failed = {(r["kp"], r["ki"]): r["failure"] for r in rows if not r["success"]}
-    assert (1.0, 0.2) in failed and "grasp missed" in failed[(1.0, 0.2)], failed
-    assert all(ki > 0.0 for _, ki in failed)  # Ki = 0 has no integral to wind up
+    assert set(failed) == {(1.0, 0.2), (1.5, 0.2), (1.0, 0.4), (1.5, 0.4)}, failed
+    assert failed[(1.0, 0.2)].startswith("grasp missed"), failed

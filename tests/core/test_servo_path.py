@@ -24,9 +24,11 @@ import pytest
 from youbot_core import ControlConfig, SimConfig, servo, shipped_config, simulate
 from youbot_core.batch import simulate_batch
 from youbot_core.control import (
+    PRODUCT_ANTI_WINDUP,
     PRODUCT_PINV_TOL,
     PRODUCT_POSTURE_GAIN,
     PRODUCT_WHEEL_WEIGHT,
+    TEXTBOOK_ANTI_WINDUP,
     TEXTBOOK_PINV_TOL,
     TEXTBOOK_POSTURE_GAIN,
     TEXTBOOK_WHEEL_WEIGHT,
@@ -197,9 +199,11 @@ def test_an_unknown_kernel_choice_warns_and_uses_auto() -> None:
 
 
 def test_control_law_from_config_carries_every_setting_of_both_groups() -> None:
-    control = ControlConfig(kp=3.0, ki=0.5, k=2, pinv_tol=0.01, wheel_weight=12.0, posture_gain=1.5)
+    control = ControlConfig(kp=3.0, ki=0.5, k=2, pinv_tol=0.01, wheel_weight=12.0, posture_gain=1.5,
+                            anti_windup="conditional", integral_window=0.03, integral_limit=0.07)
     plant = PlantConfig(max_arm_speed=3.0, max_wheel_speed=15.0)
     law = ControlLaw.from_config(control, plant)
+    assert (law.anti_windup, law.integral_window, law.integral_limit) == ("conditional", 0.03, 0.07)
     np.testing.assert_array_equal(law.kp, 3.0 * np.eye(6))
     np.testing.assert_array_equal(law.ki, 0.5 * np.eye(6))
     assert law.dt == 0.005 and law.pinv_tol == 0.01 and law.wheel_weight == 12.0 and law.posture_gain == 1.5
@@ -217,6 +221,7 @@ def test_the_two_sets_of_defaults_are_defined_once_each() -> None:
     assert (kw["pinv_tol"], kw["wheel_weight"], kw["posture_gain"]) == (
         TEXTBOOK_PINV_TOL, TEXTBOOK_WHEEL_WEIGHT, TEXTBOOK_POSTURE_GAIN)
     assert (TEXTBOOK_PINV_TOL, TEXTBOOK_WHEEL_WEIGHT, TEXTBOOK_POSTURE_GAIN) == (1e-3, 1.0, 0.0)
+    assert c.anti_windup == PRODUCT_ANTI_WINDUP and kw["anti_windup"] == TEXTBOOK_ANTI_WINDUP == "none"
 
 
 @pytest.mark.parametrize("kwargs, message", [

@@ -3,7 +3,9 @@
     V = [Ad_{X⁻¹X_d}] V_d + K_p X_err + K_i ∫X_err dt
     (u, θ̇) = S·pinv(J_e S)·V + (null-space posture motion),   J_e = [J_base  J_arm]
 
-with [V_d] = log(X_d⁻¹ X_d,next)/Δt, [X_err] = log(X⁻¹ X_d), J_base = [Ad_{T_0e⁻¹ T_b0⁻¹}] F6 and
+with ∫X_err dt updated by the law's anti-windup (:meth:`ControlLaw.integrate`: none, the textbook
+integral; a clamped integral, the product's default; or conditional integration),
+[V_d] = log(X_d⁻¹ X_d,next)/Δt, [X_err] = log(X⁻¹ X_d), J_base = [Ad_{T_0e⁻¹ T_b0⁻¹}] F6 and
 S = diag(w, w, w, w, 1, …, 1). Joint-limit avoidance (as in the design thesis): when the step would
 carry an arm joint further outside its range, that joint's column of J_e is zeroed and the step is
 recomputed, so the joint stays put and the rest of the robot takes over its share of the twist.
@@ -16,8 +18,9 @@ back to :func:`feedback_step` here; the tests hold the kernel to this code.
 **Two sets of defaults, each defined once.** :func:`feedback_control`'s keyword defaults are the
 capstone's textbook law (``TEXTBOOK_*``: plain pinv with rcond 1e-3, no weighting, no posture task),
 so the published capstone test values hold; :class:`ControlConfig`'s defaults, which the params
-files, ``youbot-sim`` and the nodes use, are the product's (``PRODUCT_*``: 5e-3, 30, 3; the README
-section "The controller" says why).
+files, ``youbot-sim`` and the nodes use, are the product's (``PRODUCT_*``: 5e-3, 30, 3, a clamped
+integral; the README sections "The controller" and "The integral, and anti-windup" say why, with the
+benchmarks B7 and B8 that measure it).
 """
 
 from __future__ import annotations
@@ -85,7 +88,11 @@ T_0B = trans_inv(T_B0)
 
 @dataclass(frozen=True)
 class ControlConfig:
-    """Gains, servo rate and limits of the task-space controller (the product's defaults)."""
+    """Gains, servo rate and limits of the task-space controller (the product's defaults).
+
+    ``anti_windup`` defaults to ``clamp``: of the methods, benchmark B8 measures which gain pairs each
+    places on the shipped and random tasks; ``none`` is the textbook integral (the overshoot config's).
+    """
 
     kp: float = param(2.0, "proportional gain on X_err, 1/s", ge=0.0)
     ki: float = param(0.0, "integral gain on ∫X_err, 1/s²", ge=0.0)
