@@ -173,3 +173,14 @@ def test_overshoot_of_an_underdamped_error():
     e = np.exp(-0.5 * t) * np.cos(2 * t)  # first minimum at tan(2t) = -1/4 -> t ≈ 1.4474 s
     t_min = (math.pi - math.atan(0.25)) / 2
     assert float(report.overshoot(e)) == pytest.approx(-np.exp(-0.5 * t_min) * np.cos(2 * t_min), abs=1e-4)
+
+
+def test_the_report_carries_the_gain_check_for_slow_gains_only(tmp_path, analysed) -> None:
+    # Kp = 2, Ki = 0.3: a 6.1 s slow pole against the default segment 1 (6.85 s); the default gains have none.
+    cfg = SimConfig.from_file(shipped_config("default")).override("control", ki=0.3)
+    bag = write_sim_bag(tmp_path / "slow", cfg, simulate(cfg))
+    out = tmp_path / "out"
+    assert analyze_main([str(bag), "--out", str(out)]) == 0
+    lines = [line for line in (out / "report.md").read_text().splitlines() if "Gain check" in line]
+    assert len(lines) == 1 and "warning: Kp = 2, Ki = 0.3 give a slow closed-loop pole" in lines[0]
+    assert "Gain check" not in (analysed[1] / "report.md").read_text()

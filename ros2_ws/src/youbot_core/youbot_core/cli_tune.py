@@ -131,7 +131,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"youbot-tune: error: cannot write results to {str(args.out)!r}: {exc.strerror}", file=sys.stderr)
         return EXIT_BAD_INPUT
     ok = sum(r["success"] for r in rows)
-    print(f"youbot-tune: {len(rows)} pairs, {ok} succeeded; results in {args.out}/ (sweep.csv, heatmap.png)")
+    print(f"youbot-tune: {len(rows)} pairs, {ok} placed the cube (anti_windup: {cfg.control.anti_windup}); "
+          f"results in {args.out}/ (sweep.csv, heatmap.png)")
     return EXIT_OK
 
 
