@@ -60,7 +60,7 @@ def test_the_threshold_is_the_stated_fraction_of_segment_1() -> None:
 
 def test_the_default_segment_1_puts_the_two_pairs_of_the_issue_either_side() -> None:
     cfg = SimConfig.from_file(shipped_config("default"))
-    assert cfg.segment_1_s == cfg.plan().segment_durations_s[0]
+    assert cfg.segment_1_s == cfg.plan().segment_durations_s[0] == 6.85  # the README's figure
     assert slow_time_constant(2.0, 1.0) <= SLOW_FRACTION * cfg.segment_1_s < slow_time_constant(2.0, 0.3)
     warning = cfg.gain_warning(2.0, 0.3)
     assert "Kp = 2, Ki = 0.3" in warning and "6.12 s" in warning and "Ki = Kp²/4 = 1" in warning
