@@ -1,7 +1,8 @@
 # The product configuration: one ROS 2 params file for the batch simulator (youbot-sim)
 # and for every node of the graph (--ros-args --params-file). Units are SI (REP-103).
-# "overshoot": the default task with Ki = 6 (damping ratio Kp/(2*sqrt(Ki)) = 0.41): the error
-# overshoots by about 36% per component and rings before it settles, yet the cube is placed.
+# "overshoot": the default task with Ki = 6 (damping ratio Kp/(2*sqrt(Ki)) = 0.41) and the
+# textbook integral (anti_windup: none, the capstone's law): the error overshoots by about 36% per
+# component and rings before it settles, yet the cube is placed.
 /**:
   ros__parameters:
     task:
