@@ -164,7 +164,8 @@ def test_controller_steps_equal_feedback_control_with_xerr_and_cmd_vel_f_u(probe
         fb = feedback_control(config, row_to_se3(PLAN.rows[tick]), row_to_se3(PLAN.rows[tick + 1]), ctl.kp, 0.5, DT,
                               integral, joint_limits=ctl.joint_limits, pinv_tol=ctl.pinv_tol,
                               wheel_weight=ctl.wheel_weight, posture_gain=ctl.posture_gain,
-                              max_speed=SIM.plant.max_speed)
+                              max_speed=SIM.plant.max_speed, anti_windup=ctl.anti_windup,
+                              integral_window=ctl.integral_window, integral_limit=ctl.integral_limit)
         integral = fb.integral
         arm, twist, grip, err = rig.arm[tick], rig.twist[tick], rig.gripper[tick], rig.err[tick]
         for msg in (arm, grip, err):
