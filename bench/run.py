@@ -29,6 +29,8 @@ BENCHMARKS = [
     "b4_recorder:run",
     "b5_realtime:run",
     "b6_replay:run",
+    "b7_random_tasks:run",
+    "b8_windup_grid:run",
 ]
 
 REQUIRED = ("id", "what", "measured", "target", "met")

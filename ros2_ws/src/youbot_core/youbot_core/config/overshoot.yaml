@@ -1,7 +1,8 @@
 # The product configuration: one ROS 2 params file for the batch simulator (youbot-sim)
 # and for every node of the graph (--ros-args --params-file). Units are SI (REP-103).
-# "overshoot": the default task with Ki = 6 (damping ratio Kp/(2*sqrt(Ki)) = 0.41): the error
-# overshoots by about 36% per component and rings before it settles, yet the cube is placed.
+# "overshoot": the default task with Ki = 6 (damping ratio Kp/(2*sqrt(Ki)) = 0.41) and the
+# textbook integral (anti_windup: none, the capstone's law): the error overshoots by about 36% per
+# component and rings before it settles, yet the cube is placed.
 /**:
   ros__parameters:
     task:
@@ -28,6 +29,9 @@
       pinv_tol: 0.005                          # relative; see ControlConfig for why not 1e-3
       wheel_weight: 30.0                       # weighted pinv: wheels scaled by 30 (1 = plain capstone pinv)
       posture_gain: 3.0                        # 1/s, null-space pull toward mid-range joints (0 = off)
+      anti_windup: none                        # the textbook integral: this deliverable shows its overshoot
+      integral_window: 0.02                    # conditional: integrate only while |X_err| <= this
+      integral_limit: 0.01                     # clamp: |integral of X_err| bound per component
       joint_limit_avoidance: true
       joint_lower: [-2.9, -1.9, -2.6, -1.78, -2.85]   # rad; see youbot_core/model.py for why
       joint_upper: [2.9, 1.5, -0.2, -0.2, 2.85]
