@@ -117,7 +117,7 @@ def test_hold_to_run_stops_motion_when_the_refresh_is_missing(rig: Rig) -> None:
     height = rig.joints[-1].position[0]
     rig.run(0.5)
     assert rig.joints[-1].position[0] == pytest.approx(height, abs=1e-5)  # held by the check valve
-    assert rig.joints[-1].name == ["lift_cylinder"]
+    assert rig.joints[-1].name == ["lift_cylinder", "lift_clamp"]
 
 
 def test_one_message_per_topic_per_scan_stamped_with_scan_time(rig: Rig) -> None:

@@ -16,6 +16,7 @@
   <exec_depend>youbot_odom</exec_depend>
   <exec_depend>youbot_sim</exec_depend>
   <exec_depend>lift_hydraulics</exec_depend>
+  <exec_depend>youbot_description</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>launch</exec_depend>
   <exec_depend>launch_ros</exec_depend>

@@ -40,7 +40,7 @@ from youbot_core.declared_params import fields_of
 from youbot_ros.node_params import declare_groups, install_validator
 from youbot_ros import qos, topics
 
-from lift_hydraulics import interlock
+from lift_hydraulics import design, interlock
 from lift_hydraulics.emulator import EmulatorState, ScanRecord, scan
 from lift_hydraulics.lift_faults import Fault, fault_names, parse_fault_list
 from lift_hydraulics.interlock import Command, InterlockConfig, Mode
@@ -48,6 +48,8 @@ from lift_hydraulics.lift_params import LiftParams
 from lift_hydraulics.sequence import Phase, SequenceState, next_command
 
 JOINT_NAME = "lift_cylinder"
+#: The four clamp jaws, moving together: travel from open toward the workpiece (m); youbot_description's lift URDF.
+CLAMP_JOINT_NAME = "lift_clamp"
 _ERROR_MODES = (Mode.FAULT.value, Mode.ESTOP.value, Mode.POWER_OFF.value, Mode.POWER_RESTORED.value)
 
 
@@ -175,20 +177,24 @@ class LiftNode(Node):
         command = self._queued.popleft() if self._queued else self._held
         if command is Command.NONE:
             self._seq, command = next_command(self._seq, t, self._last, self._params)
+        clamp_before = self._emu.plant.clamp_travel  # the record is the plant at t, before this scan's motion
         self._emu, record = scan(replace(self._emu, t=t), command, self._estop, self._faults, self._params,
                                  self._config, dt)
         if record.refused:
             self._last_refusal = record.refused
         self._last = record
-        self._publish(record)
+        travel_m = self._params.clamp_travel_m
+        self._publish(record, clamp_before * travel_m, (self._emu.plant.clamp_travel - clamp_before) * travel_m / dt)
 
-    def _publish(self, r: ScanRecord) -> None:
+    def _publish(self, r: ScanRecord, clamp_m: float = 0.0, clamp_m_s: float = 0.0) -> None:
         stamp = _stamp(r.t)
         for name, pub in self._bool_pubs.items():
             pub.publish(Bool(data=bool(getattr(r, name))))
         self._state_pub.publish(String(data=r.state))
-        joint = JointState(name=[JOINT_NAME], position=[r.position_m], velocity=[r.velocity_m_s],
-                           effort=[r.lift_pressure_pa * self._params.piston_area_m2])
+        joint = JointState(name=[JOINT_NAME, CLAMP_JOINT_NAME], position=[r.position_m, clamp_m],
+                           velocity=[r.velocity_m_s, clamp_m_s],
+                           effort=[r.lift_pressure_pa * self._params.piston_area_m2,
+                                   r.clamp_pressure_pa * design.piston_area(self._params.clamp_bore_m)])
         joint.header.stamp = stamp
         self._joint_pub.publish(joint)
         pressures = Float64MultiArray(data=[r.lift_pressure_pa, r.clamp_pressure_pa])

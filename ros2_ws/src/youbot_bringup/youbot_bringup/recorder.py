@@ -10,6 +10,10 @@ message is logged at its receive time, so stamp -> log time is the latency of ea
 Crash safety: after every message the pending MCAP chunk is closed and the file
 flushed, so a SIGKILL loses only what was still in flight (measured: at most one tick); ``youbot-bag-recover`` rebuilds
 the index. SIGINT/SIGTERM close a complete bag (summary, footer, metadata.yaml).
+
+The scene (``/robot_description``, ``/tf_static``, ``/tf``, ``/scene/markers``): the payloads of
+the few topics it is computed from are kept as they arrive; :mod:`youbot_bringup.scene` computes
+and writes it when the bag closes, before the summary, so ``metadata.yaml`` lists it.
 """
 
 from __future__ import annotations
@@ -31,6 +35,7 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
 from youbot_bringup.graph import RECORDED_TOPICS
+from youbot_bringup.scene import SceneInputs, write_scene
 from youbot_ros import qos, topics
 from youbot_ros.main import make_executor
 
@@ -71,7 +76,9 @@ class Recorder(Node):
         self.bag_dir = Path(bag_dir)
         self.writer = Writer(self.bag_dir, version=BAG_VERSION, storage_plugin=StoragePlugin.MCAP)
         self.writer.open()
-        typestore = get_typestore(Stores.ROS2_JAZZY)
+        typestore = self.typestore = get_typestore(Stores.ROS2_JAZZY)
+        self.scene = SceneInputs()
+        self.scene_counts: dict[str, int] = {}
         self.counts: dict[str, int] = {}
         self.last_message = time.monotonic()
         self.log_receive_time = bool(self.declare_parameter("log_receive_time", False).value)
@@ -88,10 +95,13 @@ class Recorder(Node):
 
     def _callback(self, topic: str, msgtype: str, conn: object):
         stamped = msgtype in STAMPED_TYPES and not self.log_receive_time
+        keep = self.scene.messages.get(topic)  # the scene's inputs: one list append, nothing decoded
 
         def on_message(raw: bytes) -> None:
             ts = header_stamp_ns(raw) if stamped else self.get_clock().now().nanoseconds
             self.writer.write(conn, ts, raw)
+            if keep is not None:
+                keep.append((ts, raw))
             self.counts[topic] += 1
             self.last_message = time.monotonic()
             # Every message closes its own chunk: what was taken is on disk. (A chunk per /clock tick
@@ -108,8 +118,13 @@ class Recorder(Node):
             storage.bio.flush()
 
     def close(self) -> None:
-        """Write the summary, footer and metadata.yaml."""
+        """Write the scene, then the summary, footer and metadata.yaml."""
         if not self.closed:
+            try:
+                self.scene_counts = write_scene(self.writer, self.scene, self.typestore)
+            except Exception as exc:  # noqa: BLE001 - the recorded data must be closed whatever the scene does
+                print(f"recorder: the scene (tf, descriptions) was not written: {type(exc).__name__}: {exc}",
+                      file=sys.stderr, flush=True)
             self.writer.close()
             self.closed = True
 
@@ -155,7 +170,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         pass
     finally:
         recorder.close()
-        counts = ", ".join(f"{t}={n}" for t, n in recorder.counts.items())
+        counts = ", ".join(f"{t}={n}" for t, n in {**recorder.counts, **recorder.scene_counts}.items())
         print(f"recorder: closed {args.out} ({counts})", flush=True)
         recorder.destroy_node()
         rclpy.try_shutdown()

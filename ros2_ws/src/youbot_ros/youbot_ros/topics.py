@@ -108,10 +108,32 @@ LIFT_TOPICS: tuple[Topic, ...] = (
       for n, t in LIFT_SIGNAL_TOPICS.items()),
     Topic(LIFT_STATE, "std_msgs/msg/String", STREAM, "lift", "recorder", "interlock mode"),
     Topic(LIFT_JOINT_STATES, "sensor_msgs/msg/JointState", STREAM, "lift", "recorder",
-          "lift_cylinder: m, m/s, N"),
+          "lift_cylinder, lift_clamp: m, m/s, N"),
     Topic(LIFT_PRESSURES, "std_msgs/msg/Float64MultiArray", STREAM, "lift", "recorder", "lift, clamp Pa"),
 )
 TOPICS: tuple[Topic, ...] = ROBOT_TOPICS + LIFT_TOPICS
+
+# --- the scene ----------------------------------------------------------------------------------
+#: Not subscribed by the recorder: it writes them into the bag when it closes, from the recorded
+#: joint states, odometry and cube pose (youbot_bringup.scene). On a Jazzy install the launch
+#: file's robot_state_publisher nodes publish the descriptions and the joints' transforms live.
+ROBOT_DESCRIPTION = "robot_description"
+LIFT_DESCRIPTION = "lift/robot_description"
+TF = "/tf"
+TF_STATIC = "/tf_static"
+SCENE_MARKERS = "scene/markers"
+SCENE_TOPICS: tuple[Topic, ...] = (
+    Topic(ROBOT_DESCRIPTION, "std_msgs/msg/String", LATCHED, "recorder at close; robot_state_publisher",
+          "Foxglove, RViz", "the youBot URDF"),
+    Topic(LIFT_DESCRIPTION, "std_msgs/msg/String", LATCHED, "recorder at close; robot_state_publisher (lift)",
+          "Foxglove, RViz", "the lift URDF"),
+    Topic(TF_STATIC, "tf2_msgs/msg/TFMessage", LATCHED, "recorder at close; robot_state_publisher",
+          "Foxglove, RViz", "fixed joints, odom -> lift_base; one message"),
+    Topic(TF, "tf2_msgs/msg/TFMessage", STREAM, "recorder at close; robot_state_publisher",
+          "Foxglove, RViz", "per tick: odom -> base_footprint, every moving joint, odom -> cube; the lift's joints"),
+    Topic(SCENE_MARKERS, "visualization_msgs/msg/MarkerArray", LATCHED, "recorder at close",
+          "Foxglove, RViz", "the cube, its start and goal, the lift's workpiece"),
+)
 
 #: (name, type) of every service.
 SERVICES: tuple[tuple[str, str], ...] = (
@@ -129,7 +151,7 @@ SERVICES: tuple[tuple[str, str], ...] = (
 def spec(name: str) -> Topic:
     """The registry entry of a topic, by relative or absolute name."""
     path = name if name.startswith("/") else "/" + name
-    for topic in TOPICS:
+    for topic in TOPICS + SCENE_TOPICS:
         if topic.path == path:
             return topic
     raise KeyError(f"no topic {name!r} in the graph's registry")

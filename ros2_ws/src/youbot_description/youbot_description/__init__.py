@@ -1,0 +1,1 @@
+"""youBot and lift URDFs, their kinematics, the scene and the Foxglove layout (pure Python, no rclpy)."""

@@ -1,0 +1,255 @@
+"""The shipped URDFs, generated from the one source of each number.
+
+Kinematics (joint origins, axes, limits) come from ``youbot_core.model`` for the robot and from
+``lift_hydraulics.lift_params.LiftParams`` defaults for the lift; only the primitive shapes drawn
+around them are chosen here (sizes after the real youBot: a 0.58 x 0.38 m base, 0.0475 m
+wheels). ``python -m youbot_description.generate`` rewrites ``urdf/youbot.urdf`` and
+``urdf/lift.urdf``; ``tests/description`` checks that the shipped files equal this output.
+
+The youBot tree (link names as on a real youBot, joint names as on ``/joint_states``)::
+
+    base_footprint -> base_link -> wheel_{fl,fr,rr,rl}_link (continuous)
+                                -> arm_link_0 -> arm_link_1 .. arm_link_5 (arm_joint_1..5)
+                                                 arm_link_5 -> end_effector ({e} of the capstone)
+                                                            -> gripper_finger_{l,r} (mimic gripper)
+                                                            -> gripper_state (joint ``gripper``)
+
+``gripper`` on ``/joint_states`` is the grasp state, 0 open and 1 closed, not a distance. It
+turns a massless, undrawn link (``gripper_state``) by 0..1 rad so that it is a joint the two
+finger joints can mimic, as robot_state_publisher does: each finger then sits
+``FINGER_TRAVEL * (1 - gripper)`` m outside the cube's faces.
+
+The lift (root ``lift_base``, on the floor at the station pose of :mod:`youbot_description.scene`):
+the platform rides the main cylinder (``lift_cylinder``, prismatic, 0..stroke); the four clamp
+jaws move in by the clamp travel (``lift_clamp`` and three mimics).
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+
+from lift_hydraulics import design
+from lift_hydraulics.lift_params import LiftParams
+from youbot_core import model
+from youbot_core.robot_plant import PlantConfig
+from youbot_core.task import CUBE_SIZE
+
+URDF_DIR = Path(__file__).resolve().parent / "urdf"
+
+# --- drawing choices (m); none of them moves a frame the kinematics use ----------------------------
+BODY_SIZE = (0.58, 0.22, 0.075)  #: chassis body between the wheels
+BODY_Z = -0.045  #: its centre below {b}
+PLATE_SIZE = (0.58, 0.38, 0.012)  #: top plate over the wheels
+PLATE_Z = -0.004
+WHEEL_WIDTH = 0.07
+#: Joint 5 turns about the approach axis z_e, so where along it the joint sits is a drawing choice.
+JOINT_5_AFTER_JOINT_4 = 0.10
+#: Each finger moves this far from its closed position (the real youBot's finger travel).
+FINGER_TRAVEL = 0.0115
+FINGER_SIZE = (0.02, 0.01, 0.055)  #: x, thickness (y), length (z)
+FINGER_TIP_PAST_E = 0.015  #: the finger tips reach this far past {e} along z_e
+PALM_BEHIND_E = 0.04  #: the palm's face is this far behind {e}
+#: Effort limits are not modelled (the plant is kinematic): a nominal figure for the URDF.
+NOMINAL_EFFORT = 10.0
+
+LIFT_PLATFORM_SIZE = (1.6, 0.6, 0.06)
+LIFT_FRAME_SIZE = (1.7, 0.7, 0.01)  #: the floor frame around the pit
+#: The workpiece the clamps hold (drawn as a marker); the jaws meet its sides.
+WORKPIECE_SIZE = (1.1, 0.30, 0.25)
+CLAMP_X = 0.5  #: the clamps sit at x = ±CLAMP_X on the platform
+LIFT_JOINT = "lift_cylinder"  #: the lift node's main-cylinder joint on /lift/joint_states
+LIFT_CLAMP_JOINT = "lift_clamp"  #: the lift node's clamp joint (travel from open, m)
+
+MATERIALS = {
+    "kuka_orange": (1.0, 0.45, 0.05, 1.0),
+    "dark_grey": (0.15, 0.15, 0.15, 1.0),
+    "grey": (0.55, 0.55, 0.58, 1.0),
+    "steel": (0.78, 0.78, 0.80, 1.0),
+    "lift_blue": (0.20, 0.35, 0.70, 1.0),
+    "clamp_red": (0.80, 0.15, 0.10, 1.0),
+}
+
+
+def _num(v: float) -> str:
+    text = format(float(v), ".12g")
+    return "0" if text == "-0" else text
+
+
+def _nums(values) -> str:
+    return " ".join(_num(v) for v in values)
+
+
+class _Urdf:
+    """A tiny builder: links, joints, materials, in the order they are added."""
+
+    def __init__(self, name: str, comment: str) -> None:
+        self.root = ET.Element("robot", name=name)
+        self.root.append(ET.Comment(comment))
+        for material, rgba in MATERIALS.items():
+            ET.SubElement(ET.SubElement(self.root, "material", name=material), "color", rgba=_nums(rgba))
+
+    def link(self, name: str, *visuals: tuple[str, tuple, tuple, str, tuple]) -> None:
+        """A link with visuals (shape, size, xyz, material, rpy); shape box (x y z) or cylinder (radius, length)."""
+        link = ET.SubElement(self.root, "link", name=name)
+        for shape, size, xyz, material, rpy in visuals:
+            visual = ET.SubElement(link, "visual")
+            ET.SubElement(visual, "origin", xyz=_nums(xyz), rpy=_nums(rpy))
+            geometry = ET.SubElement(visual, "geometry")
+            if shape == "box":
+                ET.SubElement(geometry, "box", size=_nums(size))
+            else:
+                ET.SubElement(geometry, "cylinder", radius=_num(size[0]), length=_num(size[1]))
+            ET.SubElement(visual, "material", name=material)
+
+    def joint(self, name: str, kind: str, parent: str, child: str, xyz, *, rpy=(0.0, 0.0, 0.0), axis=None,
+              limit: tuple[float, float, float, float] | None = None, mimic: tuple[str, float, float] | None = None) -> None:
+        """A joint; ``limit`` is (lower, upper, effort, velocity)."""
+        joint = ET.SubElement(self.root, "joint", name=name, type=kind)
+        ET.SubElement(joint, "parent", link=parent)
+        ET.SubElement(joint, "child", link=child)
+        ET.SubElement(joint, "origin", xyz=_nums(xyz), rpy=_nums(rpy))
+        if axis is not None:
+            ET.SubElement(joint, "axis", xyz=_nums(axis))
+        if limit is not None:
+            lower, upper, effort, velocity = limit
+            attrs = {"effort": _num(effort), "velocity": _num(velocity)}
+            if kind != "continuous":
+                attrs = {"lower": _num(lower), "upper": _num(upper), **attrs}
+            ET.SubElement(joint, "limit", **attrs)
+        if mimic is not None:
+            ET.SubElement(joint, "mimic", joint=mimic[0], multiplier=_num(mimic[1]), offset=_num(mimic[2]))
+
+    def text(self) -> str:
+        ET.indent(self.root, space="  ")
+        return '<?xml version="1.0"?>\n' + ET.tostring(self.root, encoding="unicode") + "\n"
+
+
+def box(size, xyz=(0.0, 0.0, 0.0), material="kuka_orange", rpy=(0.0, 0.0, 0.0)):
+    return ("box", tuple(size), tuple(xyz), material, tuple(rpy))
+
+
+def cylinder(radius, length, xyz=(0.0, 0.0, 0.0), material="kuka_orange", rpy=(0.0, 0.0, 0.0)):
+    return ("cylinder", (radius, length), tuple(xyz), material, tuple(rpy))
+
+
+def _rpy_of(R: np.ndarray) -> tuple[float, float, float]:
+    """URDF rpy (R = Rz(y) Ry(p) Rx(r)) of a rotation matrix away from pitch ±π/2."""
+    return (math.atan2(R[2, 1], R[2, 2]), -math.asin(max(-1.0, min(1.0, R[2, 0]))), math.atan2(R[1, 0], R[0, 0]))
+
+
+#: Wheel i's centre in {b} (m): (±l, ±w) as in the capstone's F matrix, on the floor at radius r.
+WHEEL_SIGNS = ((1, 1), (1, -1), (-1, -1), (-1, 1))
+
+
+def youbot_urdf() -> str:
+    """The youBot URDF."""
+    u = _Urdf("youbot", " Generated by youbot_description.generate from youbot_core.model: do not edit. ")
+    speed = PlantConfig()
+    u.link("base_footprint")
+    u.link("base_link", box(BODY_SIZE, (0, 0, BODY_Z), "dark_grey"), box(PLATE_SIZE, (0, 0, PLATE_Z), "kuka_orange"))
+    u.joint("base_footprint_joint", "fixed", "base_footprint", "base_link", (0, 0, model.CHASSIS_HEIGHT))
+    half_pi = math.pi / 2
+    for name, (sx, sy) in zip(model.WHEEL_JOINT_NAMES, WHEEL_SIGNS):
+        link = f"{name}_link"
+        u.link(link, cylinder(model.WHEEL_RADIUS_R, WHEEL_WIDTH, material="dark_grey", rpy=(half_pi, 0, 0)),
+               box((0.02, WHEEL_WIDTH + 0.002, 0.02), (model.WHEEL_RADIUS_R - 0.012, 0, 0), "grey"))
+        # Turning about +y rolls the wheel forward (+x), as positive wheel speeds do in F.
+        u.joint(name, "continuous", "base_link", link,
+                (sx * model.HALF_LENGTH_L, sy * model.HALF_WIDTH_W, model.WHEEL_RADIUS_R - model.CHASSIS_HEIGHT),
+                axis=(0, 1, 0), limit=(0, 0, NOMINAL_EFFORT, speed.max_wheel_speed))
+    # Arm base {0} in {b}: T_b0.
+    u.link("arm_link_0", cylinder(0.07, 0.06, (0, 0, 0.03), "dark_grey"))
+    u.joint("arm_base_joint", "fixed", "base_link", "arm_link_0", model.T_B0[:3, 3], rpy=_rpy_of(model.T_B0[:3, :3]))
+    # Joint 1 about z_0 through the origin of {0}; joints 2..4 about -y, stacked along z (model.arm_kinematics).
+    wrist_to_e = model.HAND - JOINT_5_AFTER_JOINT_4
+    chain = (
+        ("arm_link_1", (0, 0, 0), (0, 0, 1),
+         (box((0.12, 0.11, 0.12), (model.ARM_X_OFFSET / 2, 0, 0.12)),)),
+        ("arm_link_2", (model.ARM_X_OFFSET, 0, model.SHOULDER_Z_0), (0, -1, 0),
+         (box((0.06, 0.07, model.UPPER_ARM + 0.06), (0, 0, model.UPPER_ARM / 2)),)),
+        ("arm_link_3", (0, 0, model.UPPER_ARM), (0, -1, 0),
+         (box((0.05, 0.06, model.FOREARM + 0.05), (0, 0, model.FOREARM / 2)),)),
+        ("arm_link_4", (0, 0, model.FOREARM), (0, -1, 0),
+         (box((0.045, 0.055, JOINT_5_AFTER_JOINT_4 + 0.03), (0, 0, JOINT_5_AFTER_JOINT_4 / 2)),)),
+        ("arm_link_5", (0, 0, JOINT_5_AFTER_JOINT_4), (0, 0, 1),
+         (cylinder(0.025, wrist_to_e - PALM_BEHIND_E, (0, 0, (wrist_to_e - PALM_BEHIND_E) / 2), "dark_grey"),
+          box((0.05, 2 * (CUBE_SIZE / 2 + FINGER_TRAVEL) + 0.02, 0.012),
+              (0, 0, wrist_to_e - PALM_BEHIND_E - 0.006), "grey"))),
+    )
+    parent = "arm_link_0"
+    for i, (link, xyz, axis, visuals) in enumerate(chain):
+        lower, upper = model.DEFAULT_JOINT_LIMITS[i]
+        u.link(link, *visuals)
+        u.joint(model.ARM_JOINT_NAMES[i], "revolute", parent, link, xyz, axis=axis,
+                limit=(lower, upper, NOMINAL_EFFORT, speed.max_arm_speed))
+        parent = link
+    u.link("end_effector")
+    u.joint("end_effector_joint", "fixed", "arm_link_5", "end_effector", (0, 0, wrist_to_e))
+    u.link("gripper_state")
+    u.joint(model.GRIPPER_JOINT_NAME, "revolute", "arm_link_5", "gripper_state", (0, 0, wrist_to_e - PALM_BEHIND_E),
+            axis=(0, 0, 1), limit=(0.0, 1.0, NOMINAL_EFFORT, 1.0))
+    finger_z = (FINGER_TIP_PAST_E - FINGER_SIZE[2] / 2)
+    for side, sign in (("l", 1), ("r", -1)):
+        link = f"gripper_finger_{side}"
+        u.link(link, box(FINGER_SIZE, (0, sign * FINGER_SIZE[1] / 2, finger_z), "grey"))
+        u.joint(f"gripper_finger_joint_{side}", "prismatic", "arm_link_5", link,
+                (0, sign * CUBE_SIZE / 2, wrist_to_e), axis=(0, sign, 0),
+                limit=(0.0, FINGER_TRAVEL, NOMINAL_EFFORT, 0.1),
+                mimic=(model.GRIPPER_JOINT_NAME, -FINGER_TRAVEL, FINGER_TRAVEL))
+    return u.text()
+
+
+def lift_urdf(params: LiftParams | None = None) -> str:
+    """The lift URDF, sized from LiftParams (stroke, bores, clamp travel)."""
+    p = params or LiftParams()
+    u = _Urdf("lift", " Generated by youbot_description.generate from lift_hydraulics.LiftParams: do not edit. ")
+    length, width, thickness = LIFT_PLATFORM_SIZE
+    barrel = p.bore_m / 2 + 0.015
+    u.link("lift_base", box(LIFT_FRAME_SIZE, (0, 0, LIFT_FRAME_SIZE[2] / 2), "grey"),
+           cylinder(barrel, p.stroke_m + 0.05, (0, 0, -(p.stroke_m + 0.05) / 2), "dark_grey"))
+    u.link("lift_platform", box(LIFT_PLATFORM_SIZE, (0, 0, -thickness / 2), "lift_blue"),
+           cylinder(p.rod_m / 2, p.stroke_m, (0, 0, -thickness - p.stroke_m / 2), "steel"),
+           *(cylinder(design.CLAMP_BORE_M / 2 + 0.005, 0.08, (sx * CLAMP_X, sy * (width / 2 - 0.05), 0.04),
+                      "clamp_red", (math.pi / 2, 0, 0)) for sx, sy in WHEEL_SIGNS))
+    # The platform frame is its top face; at home that is the floor frame's top.
+    u.joint(LIFT_JOINT, "prismatic", "lift_base", "lift_platform", (0, 0, LIFT_FRAME_SIZE[2] + thickness),
+            axis=(0, 0, 1), limit=(0.0, p.stroke_m, p.relief_pressure_pa * p.piston_area_m2, p.raise_speed_m_s))
+    open_y = WORKPIECE_SIZE[1] / 2 + p.clamp_travel_m
+    for i, (sx, sy) in enumerate(WHEEL_SIGNS, start=1):
+        link = f"lift_clamp_{i}"
+        u.link(link, box((0.06, 0.02, 0.08), (0, sy * 0.01, 0.04), "clamp_red"),
+               cylinder(design.CLAMP_ROD_M / 2, 0.05, (0, sy * 0.045, 0.04), "steel", (math.pi / 2, 0, 0)))
+        name = LIFT_CLAMP_JOINT if i == 1 else f"{LIFT_CLAMP_JOINT}_{i}"
+        u.joint(name, "prismatic", "lift_platform", link, (sx * CLAMP_X, sy * open_y, 0), axis=(0, -sy, 0),
+                limit=(0.0, p.clamp_travel_m, NOMINAL_EFFORT, p.clamp_travel_m),
+                mimic=None if i == 1 else (LIFT_CLAMP_JOINT, 1.0, 0.0))
+    return u.text()
+
+
+#: Shipped file name -> its generator.
+GENERATED = {"youbot.urdf": youbot_urdf, "lift.urdf": lift_urdf}
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Rewrite the shipped URDFs (``--check``: exit 1 if one differs instead)."""
+    check = "--check" in (sys.argv[1:] if argv is None else argv)
+    stale = []
+    for name, make in GENERATED.items():
+        path, text = URDF_DIR / name, make()
+        if path.is_file() and path.read_text(encoding="utf-8") == text:
+            continue
+        stale.append(name)
+        if not check:
+            path.write_text(text, encoding="utf-8")
+    verb = "differ from the generator" if check else "rewritten"
+    print(f"youbot_description: {', '.join(stale) or 'nothing'} {verb}")
+    return 1 if check and stale else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
