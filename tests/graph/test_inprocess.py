@@ -23,6 +23,7 @@ from youbot_bringup.inprocess import EXIT_OK, run_graph  # noqa: E402
 from youbot_bringup.launcher import write_params  # noqa: E402
 from youbot_core.sim_config import SimConfig, shipped_config  # noqa: E402
 from youbot_core.simulate import simulate  # noqa: E402
+from youbot_ros import topics  # noqa: E402
 from youbot_ros.convert import tick_to_ns  # noqa: E402
 
 from .bags import READERS, recorded_trajectory, recorded_xerr, stamp_ns  # noqa: E402
@@ -81,7 +82,8 @@ def test_message_counts_are_n_per_state_topic_n_minus_1_per_command_topic_and_1_
     got = {t: len(msgs.get(t, [])) for t in expected}
     assert got == expected
     assert {t: counts.get(t, 0) for t in expected} == expected  # the index agrees with the data
-    assert set(msgs) <= {t for t, _ in ROBOT_TOPICS}
+    # Beyond the recorded topics, only the scene the recorder adds at close (tests/description checks it).
+    assert set(msgs) <= {t for t, _ in ROBOT_TOPICS} | {t.path for t in topics.SCENE_TOPICS}
 
 
 def test_state_messages_are_stamped_t_k_and_logged_at_their_stamp(graph_run, bag) -> None:

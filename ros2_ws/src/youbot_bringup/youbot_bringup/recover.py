@@ -10,6 +10,9 @@ message that survived is written, raw CDR bytes unchanged, with the rosbags Writ
 DIR (default ``<BAG>_recovered``): a complete MCAP with its index and ``metadata.yaml``.
 ``metadata.yaml`` carries ``custom_data: {youbot.recovered: ...}`` saying what was
 recovered from where, so ``youbot-analyze`` reports that it is looking at recovered data.
+The scene the recorder writes at close (``/tf``, the descriptions, markers) is computed afresh
+from the recovered joint states (:mod:`youbot_bringup.scene`); whatever part of it survived is
+dropped, so a crash during the close cannot leave half of it.
 
 The original is never modified. Exit codes: 0 recovered; 2 bad input (missing path,
 not an MCAP, DIR exists, nothing recoverable).
@@ -98,15 +101,19 @@ def write_bag(rec: Recovered, out: Path) -> None:
     from rosbags.typesys import Stores, get_typestore
 
     from youbot_bringup.recorder import BAG_VERSION
+    from youbot_bringup.scene import SCENE_PATHS, SceneInputs, write_scene
 
     typestore = get_typestore(Stores.ROS2_JAZZY)
     writer = Writer(out, version=BAG_VERSION, storage_plugin=StoragePlugin.MCAP)
     writer.open()
     try:
+        kept = {cid: c for cid, c in rec.connections.items() if c[0] not in SCENE_PATHS}
         conns = {cid: writer.add_connection(topic, msgtype, typestore=typestore)
-                 for cid, (topic, msgtype) in sorted(rec.connections.items())}
-        for cid, t_ns, raw in sorted(rec.messages, key=lambda m: m[1]):
+                 for cid, (topic, msgtype) in sorted(kept.items())}
+        messages = sorted((m for m in rec.messages if m[0] in kept), key=lambda m: m[1])
+        for cid, t_ns, raw in messages:
             writer.write(conns[cid], t_ns, raw)
+        write_scene(writer, SceneInputs.of((kept[cid][0], t_ns, raw) for cid, t_ns, raw in messages), typestore)
         writer.set_custom_data(RECOVERED_KEY, f"{len(rec.messages)} messages recovered from {rec.source}: {rec.reason}")
     finally:
         writer.close()

@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import json
 import struct
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -46,6 +46,8 @@ SCENE_INPUTS = (JOINT_STATES, GROUND_TRUTH, CUBE_POSE, LIFT_JOINT_STATES, TASK_C
 ROBOT_DESCRIPTION, LIFT_DESCRIPTION, TF, TF_STATIC, MARKERS = (
     topics.spec(name).path for name in (topics.ROBOT_DESCRIPTION, topics.LIFT_DESCRIPTION, topics.TF,
                                         topics.TF_STATIC, topics.SCENE_MARKERS))
+#: Every topic the scene writes.
+SCENE_PATHS = (ROBOT_DESCRIPTION, LIFT_DESCRIPTION, TF, TF_STATIC, MARKERS)
 TF_TYPE = "tf2_msgs/msg/TFMessage"
 #: robot_state_publisher's /tf depth (tf2's dynamic broadcaster QoS).
 TF_DEPTH = 100
@@ -114,52 +116,147 @@ class TFPacker:
         return self._struct.pack(*values)
 
 
-# --- decoding the inputs --------------------------------------------------------------------------
+# --- reading the inputs ---------------------------------------------------------------------------
 
-def _pose7(p) -> list[float]:
-    return [p.position.x, p.position.y, p.position.z, p.orientation.x, p.orientation.y, p.orientation.z,
-            p.orientation.w]
+class _Cdr:
+    """A reader of the few CDR fields the scene needs (rosbags' deserializer is the test oracle).
+
+    Alignment counts from after the 4-byte encapsulation header; byte 1 of it says the byte order.
+    """
+
+    def __init__(self, raw: bytes) -> None:
+        self.raw, self.pos = raw, 4
+        self.end = "<" if raw[1] == 1 else ">"
+
+    def _align(self, n: int) -> None:
+        self.pos += -(self.pos - 4) % n
+
+    def uint32(self) -> int:
+        self._align(4)
+        (value,) = struct.unpack_from(self.end + "I", self.raw, self.pos)
+        self.pos += 4
+        return value
+
+    def stamp_ns(self) -> int:
+        self._align(4)
+        sec, nanosec = struct.unpack_from(self.end + "iI", self.raw, self.pos)
+        self.pos += 8
+        return sec * 1_000_000_000 + nanosec
+
+    def string(self) -> str:
+        n = self.uint32()
+        text = self.raw[self.pos:self.pos + n - 1].decode()
+        self.pos += n
+        return text
+
+    def doubles(self, n: int) -> tuple[float, ...]:
+        self._align(8)
+        values = struct.unpack_from(f"{self.end}{n}d", self.raw, self.pos)
+        self.pos += 8 * n
+        return values
 
 
-def _stamp(msg) -> int:
-    return int(msg.header.stamp.sec) * 1_000_000_000 + int(msg.header.stamp.nanosec)
+def joint_state_fields(raw: bytes, previous: list | None = None) -> tuple[int, tuple[str, ...], tuple[float, ...]]:
+    """(header stamp ns, names, positions) of a sensor_msgs/JointState payload.
+
+    ``previous`` ([offset, names block bytes, names], updated here) skips decoding the names when
+    the block starts at the same offset with the same bytes as in the message before: the block
+    is self-delimiting, so equal bytes there mean equal names.
+    """
+    r = _Cdr(raw)
+    stamp = r.stamp_ns()
+    r.string()  # frame_id
+    start = r.pos
+    if previous and previous[0] == start and raw[start:start + len(previous[1])] == previous[1]:
+        names = previous[2]
+        r.pos += len(previous[1])
+    else:
+        names = tuple(r.string() for _ in range(r.uint32()))
+        if previous is not None:
+            previous[:] = [start, raw[start:r.pos], names]
+    return stamp, names, r.doubles(r.uint32())
 
 
-@dataclass
-class _Frames:
-    """Transforms of one robot over a run: per stamp, (parent, child) -> pose (x y z qx qy qz qw)."""
-
-    by_stamp: dict[int, dict[tuple[str, str], list[float]]] = field(default_factory=dict)
-    log_ns: dict[int, int] = field(default_factory=dict)
-
-    def put(self, stamp: int, log_ns: int, frames: tuple[str, str], pose: Sequence[float]) -> None:
-        self.by_stamp.setdefault(stamp, {})[frames] = list(pose)
-        self.log_ns[stamp] = min(log_ns, self.log_ns.get(stamp, log_ns))
+def pose_fields(raw: bytes, *, odometry: bool) -> tuple[int, str, str, tuple[float, ...]]:
+    """(stamp ns, frame_id, child_frame_id or '', x y z qx qy qz qw) of nav_msgs/Odometry or geometry_msgs/PoseStamped."""
+    r = _Cdr(raw)
+    stamp = r.stamp_ns()
+    frame = r.string()
+    child = r.string() if odometry else ""
+    return stamp, frame, child, r.doubles(7)
 
 
-def _joint_frames(robot: Robot, decoded: list[tuple[int, object]], out: _Frames) -> None:
-    """robot_state_publisher on a list of (log time, JointState): every moving joint that is given (or mimicked)."""
-    if not decoded:
-        return
-    stamps = [_stamp(m) or log for log, m in decoded]  # a zero stamp takes the log time, as the recipe says
-    names = sorted({n for _, m in decoded for n in m.name})
+class _Track:
+    """Poses of one (parent, child) transform over a run: stamps (n,) and rows x y z qx qy qz qw (n, 7)."""
+
+    def __init__(self, frames: tuple[str, str], stamps, poses, log_ns) -> None:
+        self.frames = frames
+        self.stamps = np.asarray(stamps, dtype=np.int64)
+        self.poses = np.asarray(poses, dtype=float).reshape(-1, 7)
+        self.log_ns = np.asarray(log_ns, dtype=np.int64)
+
+
+def _joint_tracks(robot: Robot, raws: list[Raw]) -> list[_Track]:
+    """robot_state_publisher on a run's JointStates: one track per moving joint given (or mimicked)."""
+    if not raws:
+        return []
+    previous: list = []
+    fields = [joint_state_fields(raw, previous) for _, raw in raws]
+    logs = np.array([log for log, _ in raws], dtype=np.int64)
+    stamps = np.array([stamp or log for (stamp, _, _), log in zip(fields, logs)], dtype=np.int64)  # 0: log time
     known = {j.name for j in robot.moving_joints}
-    positions = {}
-    for name in names:
-        if name in known:
-            positions[name] = np.array([m.position[list(m.name).index(name)] if name in m.name else np.nan
-                                        for _, m in decoded], dtype=float)
-    for joint_name, values in robot.with_mimics(positions).items():
-        joint = robot.joint(joint_name)
-        xyz, quat = joint_transform(joint, np.nan_to_num(values))
-        poses = np.column_stack([xyz, quat]).tolist()
-        for i, (log, _) in enumerate(decoded):
-            if not np.isnan(values[i]):
-                out.put(stamps[i], log, (joint.parent, joint.child), poses[i])
+    positions: dict[str, np.ndarray] = {}
+    for i, (_, names, values) in enumerate(fields):
+        for name, value in zip(names, values):
+            if name in known:
+                if name not in positions:
+                    positions[name] = np.full(len(fields), np.nan)
+                positions[name][i] = value
+    tracks = []
+    for name, values in robot.with_mimics(positions).items():
+        joint = robot.joint(name)
+        given = ~np.isnan(values)
+        xyz, quat = joint_transform(joint, values[given])
+        tracks.append(_Track((joint.parent, joint.child), stamps[given], np.column_stack([xyz, quat]), logs[given]))
+    return tracks
 
 
-def _decode(typestore, raws: list[Raw], msgtype: str) -> list[tuple[int, object]]:
-    return [(log, typestore.deserialize_cdr(raw, msgtype)) for log, raw in raws]
+def _pose_track(raws: list[Raw], *, odometry: bool, child: str | None = None) -> list[_Track]:
+    if not raws:
+        return []
+    fields = [pose_fields(raw, odometry=odometry) for _, raw in raws]
+    logs = [log for log, _ in raws]
+    _, frame, own_child, _ = fields[0]
+    return [_Track((frame, child or own_child), [s or log for (s, *_), log in zip(fields, logs)],
+                   [pose for *_, pose in fields], logs)]
+
+
+def _tf_messages(tracks: list[_Track]) -> list[Raw]:
+    """One TFMessage per stamp holding every track's transform at that stamp, logged at the earliest source."""
+    if not tracks:
+        return []
+    stamps = np.unique(np.concatenate([t.stamps for t in tracks]))
+    n, m = len(stamps), len(tracks)
+    poses = np.full((n, m, 7), np.nan)
+    log_ns = np.full(n, np.iinfo(np.int64).max, dtype=np.int64)
+    for j, track in enumerate(tracks):
+        index = np.searchsorted(stamps, track.stamps)
+        poses[index, j] = track.poses
+        np.minimum.at(log_ns, index, track.log_ns)
+    present = ~np.isnan(poses[:, :, 0])
+    if present.all():  # the usual case: every transform at every stamp, one layout
+        packer = TFPacker([t.frames for t in tracks])
+        return [(int(log), packer.pack(int(stamp), rows)) for log, stamp, rows in zip(log_ns, stamps, poses)]
+    packers: dict[bytes, tuple[TFPacker, np.ndarray]] = {}
+    out = []
+    for i in range(n):
+        key = present[i].tobytes()
+        if key not in packers:
+            columns = np.nonzero(present[i])[0]
+            packers[key] = (TFPacker([tracks[j].frames for j in columns]), columns)
+        packer, columns = packers[key]
+        out.append((int(log_ns[i]), packer.pack(int(stamps[i]), poses[i, columns])))
+    return out
 
 
 # --- the scene ------------------------------------------------------------------------------------
@@ -236,27 +333,12 @@ def scene_topics(inputs: SceneInputs, typestore) -> list[SceneTopic]:
     if not msgs[JOINT_STATES]:
         return []
     youbot, lift = description.robot("youbot"), description.robot("lift")
-    joints = _decode(typestore, msgs[JOINT_STATES], "sensor_msgs/msg/JointState")
     start = min(log for items in msgs.values() for log, _ in items[:1])
-    robot_frames = _Frames()
-    _joint_frames(youbot, joints, robot_frames)
-    for log, odom in _decode(typestore, msgs[GROUND_TRUTH], "nav_msgs/msg/Odometry"):
-        robot_frames.put(_stamp(odom) or log, log, (odom.header.frame_id, odom.child_frame_id), _pose7(odom.pose.pose))
-    cubes = _decode(typestore, msgs[CUBE_POSE], "geometry_msgs/msg/PoseStamped")
-    for log, pose in cubes:
-        robot_frames.put(_stamp(pose) or log, log, (pose.header.frame_id, description.CUBE_FRAME), _pose7(pose.pose))
-    lift_frames = _Frames()
-    _joint_frames(lift, _decode(typestore, msgs[LIFT_JOINT_STATES], "sensor_msgs/msg/JointState"), lift_frames)
+    cube = _pose_track(msgs[CUBE_POSE], odometry=False, child=description.CUBE_FRAME)
+    robot_tracks = [*_pose_track(msgs[GROUND_TRUTH], odometry=True), *_joint_tracks(youbot, msgs[JOINT_STATES]), *cube]
     has_lift = bool(msgs[LIFT_JOINT_STATES])
-
-    tf: list[Raw] = []
-    packers: dict[tuple, TFPacker] = {}
-    for frames in (robot_frames, lift_frames):
-        for stamp, poses in frames.by_stamp.items():
-            key = tuple(poses)
-            packer = packers.get(key) or packers.setdefault(key, TFPacker(key))
-            tf.append((frames.log_ns[stamp], packer.pack(stamp, np.array(list(poses.values())))))
-    tf.sort(key=lambda m: m[0])
+    tf = sorted(_tf_messages(robot_tracks) + _tf_messages(_joint_tracks(lift, msgs[LIFT_JOINT_STATES])),
+                key=lambda m: m[0])
 
     static = [(j.parent, j.child, [*j.xyz, *j.origin_quaternion]) for j in youbot.fixed_joints]
     if has_lift:
@@ -265,7 +347,7 @@ def scene_topics(inputs: SceneInputs, typestore) -> list[SceneTopic]:
         static += [(j.parent, j.child, [*j.xyz, *j.origin_quaternion]) for j in lift.fixed_joints]
     static_raw = TFPacker([(p, c) for p, c, _ in static]).pack(start, np.array([pose for *_, pose in static]))
 
-    cube_start = _pose7(cubes[0][1].pose) if cubes else None
+    cube_start = cube[0].poses[0].tolist() if cube else None
     out = [
         SceneTopic(ROBOT_DESCRIPTION, "std_msgs/msg/String", True,
                    [(start, _string_cdr(typestore, description.urdf_text("youbot")))]),
@@ -300,8 +382,3 @@ def write_scene(writer, inputs: SceneInputs, typestore) -> dict[str, int]:
             writer.write(conn, log_ns, raw)
         counts[item.topic] = len(item.messages)
     return counts
-
-
-def frames_of(by_topic: Mapping[str, Sequence]) -> set[str]:
-    """Every child frame in TFMessages (decoded objects) of several topics: a check for tests and tools."""
-    return {t.child_frame_id for msgs in by_topic.values() for m in msgs for t in m.transforms}
