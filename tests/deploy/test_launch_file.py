@@ -17,7 +17,7 @@ from pathlib import Path
 import pytest
 
 from youbot_bringup import launcher
-from youbot_bringup.graph import LOCKSTEP, NODES, RECORDER, REALTIME, node_parameters
+from youbot_bringup.graph import DESCRIPTION_NODES, LOCKSTEP, NODES, RECORDER, REALTIME, node_parameters
 
 ROOT = Path(__file__).resolve().parents[2]
 LAUNCH_FILE = ROOT / "ros2_ws" / "src" / "youbot_bringup" / "launch" / "pick_and_place.launch.py"
@@ -58,9 +58,9 @@ class StandIns:
                 return context.launch_configurations[self.name]
 
         class Node:
-            def __init__(self, *, package, executable, name, arguments=(), parameters=(), remappings=(),
-                         output="log", on_exit=None):
-                self.package, self.executable, self.name = package, executable, name
+            def __init__(self, *, package, executable, name, namespace="", arguments=(), parameters=(),
+                         remappings=(), output="log", on_exit=None):
+                self.package, self.executable, self.name, self.namespace = package, executable, name, namespace
                 self.arguments, self.parameters, self.remappings = list(arguments), list(parameters), list(remappings)
                 self.output, self.on_exit = output, on_exit
 
@@ -139,17 +139,22 @@ def test_launch_file_imports_without_launch_installed(monkeypatch):
     assert callable(module.generate_launch_description)
 
 
+def graph_actions(actions: list) -> list:
+    """The launch's own nodes, without the standard description nodes (tests/description checks those)."""
+    return actions[: len(NODES) + 1]
+
+
 def test_node_list_equals_the_launchers(tmp_path, monkeypatch, ament_index):
     _, _, actions = launch(monkeypatch, {"out": str(tmp_path / "run")})
     expected = [(s.package, s.executable, s.name) for s in launcher_nodes(tmp_path)]
-    assert [(a.package, a.executable, a.name) for a in actions] == expected
-    assert len(actions) == len(NODES) + 1
+    assert [(a.package, a.executable, a.name) for a in graph_actions(actions)] == expected
+    assert len(actions) == len(NODES) + 1 + len(DESCRIPTION_NODES)
 
 
 def test_default_params_file_comes_from_the_ament_index(tmp_path, monkeypatch, ament_index):
     stand_ins, configs, actions = launch(monkeypatch, {"out": str(tmp_path / "run")})
     assert configs["params_file"] == str(ament_index / "share" / "youbot_core" / "config" / "default.yaml")
-    for action in actions:
+    for action in graph_actions(actions):
         params_file = action.parameters[0]
         assert isinstance(params_file, stand_ins.classes["LaunchConfiguration"]), action.name
         assert params_file.name == "params_file"
@@ -173,14 +178,14 @@ def test_recorder_writes_the_bag_into_the_run_directory(tmp_path, monkeypatch, a
     recorder = next(a for a in actions if a.name == RECORDER.name)
     assert recorder.arguments == ["--out", str(out / "bag")]
     assert out.is_dir() and not (out / "bag").exists()  # the recorder itself refuses an existing bag
-    assert all(a.arguments == [] for a in actions if a is not recorder)
+    assert all(a.arguments == [] for a in graph_actions(actions) if a is not recorder)
 
 
 def test_required_nodes_end_the_launch_and_optional_ones_do_not(tmp_path, monkeypatch, ament_index):
     stand_ins, _, actions = launch(monkeypatch, {"out": str(tmp_path / "run")})
     required = {s.name: s.required for s in (RECORDER, *NODES)}
     assert not all(required.values())  # the lift is optional: both branches are exercised
-    for action in actions:
+    for action in graph_actions(actions):
         if required[action.name]:
             assert [type(a) for a in action.on_exit] == [stand_ins.classes["Shutdown"]], action.name
         else:

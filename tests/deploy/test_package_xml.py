@@ -4,7 +4,8 @@ Imports are read with ``ast`` (top-level module roots of every ``import``/``from
 package's Python package and its launch files, wherever they sit in the file), mapped to
 rosdep keys, and compared with the declared exec dependencies: nothing missing, nothing
 unused. Two kinds of use are not ``import`` statements and are added explicitly:
-youbot_bringup starts the nodes of ``graph.NODES`` (by executable) and the recorder imports
+youbot_bringup starts the nodes of ``graph.NODES`` and ``graph.DESCRIPTION_NODES`` (by
+executable) and the recorder imports
 the message packages of ``graph.RECORDED_TOPICS`` by name.
 """
 
@@ -36,7 +37,7 @@ PYTHON_KEYS = {
 ROS_KEYS = {
     "rclpy", "std_msgs", "geometry_msgs", "sensor_msgs", "nav_msgs", "std_srvs", "diagnostic_msgs",
     "rosgraph_msgs", "trajectory_msgs", "builtin_interfaces", "rcl_interfaces", "ament_index_python",
-    "launch", "launch_ros",
+    "launch", "launch_ros", "robot_state_publisher", "tf2_ros",
 }
 TEST_KEYS = {"python3-pytest", "python3-hypothesis"}
 ALLOWED = set(PYTHON_KEYS.values()) | ROS_KEYS | TEST_KEYS | OURS
@@ -63,7 +64,7 @@ def import_roots(path: Path) -> set[str]:
 def dynamic_uses(package: str) -> set[str]:
     if package != "youbot_bringup":
         return set()
-    launched = {spec.package for spec in graph.NODES}
+    launched = {spec.package for spec in (*graph.NODES, *graph.DESCRIPTION_NODES)}
     recorded = {msgtype.partition("/")[0] for _, msgtype in graph.RECORDED_TOPICS}
     return launched | recorded
 

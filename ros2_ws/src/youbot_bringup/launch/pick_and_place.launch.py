@@ -12,6 +12,11 @@ repeated here. Launch arguments:
 When a required node exits (the plant, when the task is done) the whole launch shuts down,
 which closes the bag. DDS discovery follows ``ROS_AUTOMATIC_DISCOVERY_RANGE`` of the shell.
 
+Beside the graph it starts ``youbot_bringup.graph.DESCRIPTION_NODES``: robot_state_publisher
+with the shipped youBot URDF (``/robot_description``, ``/tf_static``, ``/tf`` from
+``/joint_states``), a second one in namespace ``lift`` with the lift URDF, and a static
+transform placing the lift in ``odom``, so RViz or Foxglove show the robot live.
+
 The launch modules are imported inside the functions, so this file can be imported (and
 tested) where ``launch``/``launch_ros`` are not installed.
 """
@@ -40,7 +45,8 @@ def _nodes(context) -> list:
     from launch.substitutions import LaunchConfiguration
     from launch_ros.actions import Node
 
-    from youbot_bringup.graph import LOCKSTEP, NODES, RECORDER
+    from youbot_bringup.graph import DESCRIPTION_NODES, LOCKSTEP, NODES, RECORDER
+    from youbot_description.scene import urdf_text
     from youbot_bringup.graph import REALTIME as REALTIME_MODE
     from youbot_bringup.graph import node_parameters
 
@@ -63,8 +69,17 @@ def _nodes(context) -> list:
             on_exit=[Shutdown(reason=f"{spec.name} exited")] if spec.required else None,
         )
 
+    def description(spec):
+        parameters = [{"use_sim_time": mode == LOCKSTEP}]
+        if spec.urdf:
+            parameters[0]["robot_description"] = urdf_text(spec.urdf)
+        namespace = {"namespace": spec.namespace} if spec.namespace else {}
+        return Node(package=spec.package, executable=spec.executable, name=spec.name, **namespace,
+                    arguments=list(spec.arguments), parameters=parameters, output="screen")
+
     # Recorder first, as youbot-launch starts it: it must see the plant's first messages.
-    return [node(RECORDER, ["--out", os.path.join(out, "bag")]), *(node(spec) for spec in NODES)]
+    return [node(RECORDER, ["--out", os.path.join(out, "bag")]), *(node(spec) for spec in NODES),
+            *(description(spec) for spec in DESCRIPTION_NODES)]
 
 
 def generate_launch_description():

@@ -45,6 +45,41 @@ NODES: tuple[NodeSpec, ...] = (
 )
 RECORDER = NodeSpec("recorder", "youbot_bringup", "recorder", "youbot_bringup.recorder:Recorder")
 
+
+
+@dataclass(frozen=True)
+class DescriptionNode:
+    """A standard node the ``ros2 launch`` file starts beside the graph on a real ROS 2 install.
+
+    youbot-launch does not start these (robot_state_publisher and tf2_ros have no pip wheels);
+    there the recorder writes the same topics into the bag when it closes (youbot_bringup.scene).
+    """
+
+    name: str
+    package: str
+    executable: str
+    namespace: str = ""
+    urdf: str = ""  #: 'youbot' or 'lift': the robot_description parameter is that shipped URDF
+    arguments: tuple[str, ...] = ()
+
+
+def _station_arguments() -> tuple[str, ...]:
+    from youbot_description.scene import LIFT_ROOT, LIFT_STATION
+
+    x, y, yaw = LIFT_STATION
+    return ("--x", repr(x), "--y", repr(y), "--z", "0.0", "--yaw", repr(yaw),
+            "--frame-id", topics.ODOM_FRAME, "--child-frame-id", LIFT_ROOT)
+
+
+#: robot_state_publisher for the youBot (joint_states) and for the lift (lift/joint_states, in
+#: namespace lift), and the lift station's place in odom.
+DESCRIPTION_NODES: tuple[DescriptionNode, ...] = (
+    DescriptionNode("robot_state_publisher", "robot_state_publisher", "robot_state_publisher", urdf="youbot"),
+    DescriptionNode("robot_state_publisher", "robot_state_publisher", "robot_state_publisher", namespace="lift",
+                    urdf="lift"),
+    DescriptionNode("lift_station", "tf2_ros", "static_transform_publisher", arguments=_station_arguments()),
+)
+
 #: Subscribers the plant waits for on joint_states before the first tick: odometry,
 #: controller and the recorder.
 JOINT_STATE_SUBSCRIBERS = 3
