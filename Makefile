@@ -10,7 +10,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 PACKAGES := $(sort $(wildcard ros2_ws/src/*/package.xml))
 PKG_DIRS := $(patsubst %/package.xml,%,$(PACKAGES))
-SOURCES := $(shell find ros2_ws/src -type f \( -name '*.py' -o -name '*.xml' -o -name '*.cfg' -o -name '*.yaml' -o -name '*.launch.py' \) -not -path '*/__pycache__/*' 2>/dev/null)
+SOURCES := $(shell find ros2_ws/src -type f \( -name '*.py' -o -name '*.xml' -o -name '*.cfg' -o -name '*.yaml' -o -name '*.launch.py' -o -name '*.urdf' -o -name '*.json' \) -not -path '*/__pycache__/*' 2>/dev/null)
 PYTEST_ARGS ?= -n 2 --dist loadfile
 OUT ?=
 

@@ -9,6 +9,7 @@ checked against ``youbot_core``: composing the bag's /tf_static and /tf from ``o
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -310,3 +311,16 @@ def test_a_recovered_bag_gets_the_scene_of_the_ticks_that_survived(default_bag, 
 
 def scene_stamp(msg) -> int:
     return int(msg.header.stamp.sec) * 1_000_000_000 + int(msg.header.stamp.nanosec)
+
+
+def test_every_path_the_foxglove_layout_plots_resolves_on_a_recorded_message(default_bag):
+    from tests.description.test_layout import message_paths, resolve
+
+    layout = json.loads(description.layout_path().read_text(encoding="utf-8"))
+    msgs, _ = bag_messages(default_bag["bag"], "anyreader")
+    paths = message_paths(layout)
+    assert any("/ee_error" in p for p in paths) and any("/lift/state" in p for p in paths)
+    for path in paths:
+        topic = next(t for t in msgs if path.startswith(t + "."))
+        value = resolve(msgs[topic][-1][1], path[len(topic):])
+        assert isinstance(value, (bool, int, float, str)), path
