@@ -7,17 +7,21 @@ A benchmark is a function ``run(quick: bool) -> dict`` that returns at least ``i
 min–max). Register one by adding a "module:function" line to BENCHMARKS (modules are
 files in this directory). Targets are ratios or rates measured in this process, because
 absolute times on a shared machine drift.
+
+On a terminal a progress bar (stderr) names the benchmark running; piped, only the result lines.
 """
 
 from __future__ import annotations
 
-import argparse
 import importlib
 import json
 import platform
 import sys
 import time
 from pathlib import Path
+
+from youbot_core.cli_args import ArgumentParser
+from youbot_core.progress import progress_bar
 
 HERE = Path(__file__).resolve().parent
 
@@ -43,9 +47,11 @@ def load(spec: str):
 def run_all(quick: bool = False, only: set[str] | None = None, specs=None) -> list[dict]:
     """Each benchmark's dict, plus its wall time; a benchmark that raises is reported as not met."""
     results = []
-    for spec in specs if specs is not None else BENCHMARKS:
-        if only and spec.split("_")[0].upper() not in only:
-            continue  # "b3_graph:run" is B3: skip it without running it
+    # "b3_graph:run" is B3: skip it without running it
+    selected = [s for s in (specs if specs is not None else BENCHMARKS) if not only or s.split("_")[0].upper() in only]
+    bar = progress_bar(len(selected), "bench", "benchmark")
+    for spec in selected:
+        bar.set_description(f"bench: {spec.partition(':')[0]}")
         t0 = time.perf_counter()
         try:
             r = load(spec)(quick=quick)
@@ -55,11 +61,15 @@ def run_all(quick: bool = False, only: set[str] | None = None, specs=None) -> li
         except Exception as exc:  # noqa: BLE001 - one failing benchmark must not hide the others
             r = {"id": spec, "what": spec, "measured": f"failed: {type(exc).__name__}: {exc}", "target": "-",
                  "met": False, "error": repr(exc)}
+        bar.update(1)
         if only and r["id"] not in only:
             continue
         r["bench_wall_s"] = round(time.perf_counter() - t0, 3)
         results.append(r)
-        print(f"{r['id']}: {r['measured']} (target {r['target']}: {'met' if r['met'] else 'NOT met'})", flush=True)
+        bar.write(f"{r['id']}: {r['measured']} (target {r['target']}: {'met' if r['met'] else 'NOT met'})",
+                  file=sys.stdout)
+        sys.stdout.flush()
+    bar.close()
     return results
 
 
@@ -84,7 +94,7 @@ def markdown(results: list[dict], quick: bool) -> str:
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(prog="bench/run.py", description=__doc__.splitlines()[0])
+    p = ArgumentParser(prog="bench/run.py", description=__doc__.splitlines()[0])
     p.add_argument("--quick", action="store_true", help="tiny sizes, one repeat: checks the harness, not speed")
     p.add_argument("--only", default="", help="comma-separated ids to keep, e.g. B1,B2")
     p.add_argument("--out", type=Path, default=HERE, help="directory for results.json and results.md")

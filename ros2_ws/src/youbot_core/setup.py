@@ -24,6 +24,7 @@ setup(
         "console_scripts": [
             "youbot-sim = youbot_core.cli_sim:main",
             "youbot-tune = youbot_core.cli_tune:main",
+            "youbot-capstone = youbot_core.cli_capstone:main",
         ],
     },
 )

@@ -2,14 +2,15 @@
 
 from __future__ import annotations
 
-import argparse
 import sys
+
+from youbot_core.cli_args import ArgumentParser
 
 from lift_hydraulics.design import design_rows, format_report
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="design-report", description=__doc__)
+    parser = ArgumentParser(prog="design-report", description=__doc__)
     parser.parse_args(argv)
     print(format_report(design_rows()))
     return 0

@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 
+from youbot_core.cli_args import ArgumentParser
 from youbot_core.errors import YoubotError
 from youbot_core.declared_params import from_mapping, node_params, read_params_file
 
@@ -16,7 +16,7 @@ PROG = "lift-scenario"
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog=PROG, description=__doc__)
+    parser = ArgumentParser(prog=PROG, description=__doc__)
     parser.add_argument("scenario", help="scenario YAML file")
     parser.add_argument("--params-file", help="ROS 2 params YAML; its 'lift_node' section is the base configuration")
     args = parser.parse_args(argv)

@@ -8,6 +8,10 @@ required node dies, the launch stops the rest, closes the bag and exits 1 naming
 
 Exit codes: 0 the cube was placed; 1 the task failed or a node failed; 2 bad input.
 DDS stays on loopback (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST) unless ``--network``.
+
+On a terminal a progress bar shows the graph's sim time (from ``/clock``) against the task's
+length; piped or redirected, nothing but the result lines is printed (and no /clock subscriber
+joins the graph).
 """
 
 from __future__ import annotations
@@ -27,9 +31,11 @@ from typing import IO, Sequence
 import yaml
 
 from youbot_bringup.graph import NODES, RECORDER, LOCKSTEP, REALTIME, NodeSpec, node_parameters
-from youbot_core.sim_config import SimConfig, shipped_config
-from youbot_core.errors import YoubotError
+from youbot_core.cli_args import ArgumentParser
 from youbot_core.declared_params import ALL_NODES, read_params_file
+from youbot_core.errors import YoubotError
+from youbot_core.progress import on_terminal, progress_bar
+from youbot_core.sim_config import SimConfig, shipped_config
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
 STOP_TIMEOUT_S = 5.0
@@ -165,7 +171,7 @@ def default_out_dir() -> Path:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="youbot-launch", description="Run, record and stop the youBot pick-and-place graph.")
+    p = ArgumentParser(prog="youbot-launch", description="Run, record and stop the youBot pick-and-place graph.")
     p.add_argument("--config", type=Path, default=None, help="ROS 2 params YAML (default: the shipped default.yaml)")
     p.add_argument("--out", type=Path, default=None, help="output directory (default runs/<timestamp>/); the bag goes in DIR/bag/")
     p.add_argument("--realtime", action="store_true", help="plant ticks on a wall timer at 100*k Hz (zero-order hold)")
@@ -185,6 +191,8 @@ def prepare(args: argparse.Namespace) -> tuple[Path, Path, list[NodeSpec]]:
         raise LaunchError(f"--config {str(config)!r} does not exist or is not a file")
     if args.k is not None and args.k < 1:
         raise LaunchError(f"--k must be an integer >= 1, got {args.k}")
+    if not args.timeout > 0:
+        raise LaunchError(f"--timeout must be > 0 s, got {args.timeout}")
     read_params_file(config)
     SimConfig.from_file(config)
     out = args.out if args.out is not None else default_out_dir()
@@ -195,9 +203,60 @@ def prepare(args: argparse.Namespace) -> tuple[Path, Path, list[NodeSpec]]:
     return config, out, nodes
 
 
+class SimTimeProgress:
+    """A bar of the graph's sim time against the task length: a raw /clock subscriber of the launcher's own.
+
+    Only built on a terminal. It reads the stamp from the CDR bytes (no message is decoded) and
+    joins the graph as one more /clock subscriber, which the lockstep plant does not wait for.
+    """
+
+    def __init__(self, task_s: float) -> None:
+        import rclpy
+        from rosgraph_msgs.msg import Clock
+
+        from youbot_bringup.recorder import header_stamp_ns
+        from youbot_ros import qos, topics
+
+        self._rclpy = rclpy
+        self.context = rclpy.context.Context()
+        rclpy.init(context=self.context, signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
+        self.node = rclpy.create_node("launcher_progress", context=self.context)
+        self.bar = progress_bar(round(task_s, 2), "youbot-launch", "sim s",
+                                bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.2f}/{total:.2f} sim s [{elapsed}]")
+        self.first_ns: int | None = None
+
+        def on_clock(raw: bytes) -> None:
+            ns = header_stamp_ns(raw)
+            self.first_ns = ns if self.first_ns is None else self.first_ns
+            self.bar.n = min(self.bar.total, round((ns - self.first_ns) * 1e-9, 2))
+            self.bar.refresh()
+
+        self.node.create_subscription(Clock, topics.CLOCK, on_clock, qos.profile(topics.spec(topics.CLOCK).qos),
+                                      raw=True)
+        self.executor = rclpy.executors.SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+
+    def wait(self, seconds: float) -> None:
+        """Receive /clock for up to ``seconds`` (instead of sleeping)."""
+        self.executor.spin_once(timeout_sec=seconds)
+
+    def close(self) -> None:
+        self.bar.close()
+        self.executor.remove_node(self.node)
+        self.node.destroy_node()
+        self.executor.shutdown()
+        self._rclpy.try_shutdown(context=self.context)
+
+
+def task_length_s(params: Path) -> float:
+    """The plan's length (s) of the effective params file."""
+    plan = SimConfig.from_file(params).plan()
+    return (len(plan.rows) - 1) * plan.dt
+
+
 def supervise(plant: Running, recorder: Running | None, running: list[Running], deadline: float,
-              timeout: float) -> Running | None:
-    """Wait until the plant finishes; return the process that failed, if any."""
+              timeout: float, wait=time.sleep) -> Running | None:
+    """Wait until the plant finishes; return the process that failed, if any. ``wait(s)`` passes the time."""
     while True:
         if plant.proc.poll() is not None:
             return plant if plant.proc.returncode != 0 else None
@@ -207,7 +266,7 @@ def supervise(plant: Running, recorder: Running | None, running: list[Running], 
         if time.monotonic() > deadline:
             print(f"youbot-launch: timed out after {timeout:.0f} s", file=sys.stderr)
             return plant
-        time.sleep(0.05)
+        wait(0.05)
 
 
 def run_processes(args: argparse.Namespace, params: Path, out: Path, nodes: list[NodeSpec]) -> int:
@@ -222,9 +281,15 @@ def run_processes(args: argparse.Namespace, params: Path, out: Path, nodes: list
     plant = next(r for r in running if r.spec.name == "plant_node")
     deadline = time.monotonic() + args.timeout
     failure = None
+    progress = None
     try:
-        failure = supervise(plant, recorder, running, deadline, args.timeout)
+        if on_terminal():
+            progress = SimTimeProgress(task_length_s(params))
+        failure = supervise(plant, recorder, running, deadline, args.timeout,
+                            wait=progress.wait if progress is not None else time.sleep)
     finally:  # also on Ctrl-C: never leave orphans, always close the bag
+        if progress is not None:
+            progress.close()
         codes = stop_all(list(reversed(running)))
         codes["recorder"] = stop(recorder, timeout_s=15.0) if recorder else 0
     if failure is not None:

@@ -18,7 +18,6 @@ and writes it when the bag closes, before the summary, so ``metadata.yaml`` list
 
 from __future__ import annotations
 
-import argparse
 import importlib
 import signal
 import struct
@@ -36,6 +35,7 @@ from rosbags.typesys import Stores, get_typestore
 
 from youbot_bringup.graph import RECORDED_TOPICS
 from youbot_bringup.scene import SceneInputs, write_scene
+from youbot_core.cli_args import ArgumentParser
 from youbot_ros import qos, topics
 from youbot_ros.main import make_executor
 
@@ -140,7 +140,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     ros_args = argv[argv.index("--ros-args"):] if "--ros-args" in argv else []
     own = argv[: argv.index("--ros-args")] if "--ros-args" in argv else argv
-    parser = argparse.ArgumentParser(prog="recorder", description="Record the youBot graph to an MCAP rosbag2 directory.")
+    parser = ArgumentParser(prog="recorder", description="Record the youBot graph to an MCAP rosbag2 directory.")
     parser.add_argument("--out", type=Path, required=True, help="bag directory to create (must not exist)")
     args = parser.parse_args(own)
     if args.out.exists():

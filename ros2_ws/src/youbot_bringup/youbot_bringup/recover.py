@@ -20,12 +20,12 @@ not an MCAP, DIR exists, nothing recoverable).
 
 from __future__ import annotations
 
-import argparse
 import sys
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from youbot_core.cli_args import ArgumentParser
 from youbot_core.errors import InputError
 
 PROG = "youbot-bag-recover"
@@ -143,7 +143,7 @@ def default_out(bag: Path) -> Path:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    p = argparse.ArgumentParser(prog=PROG, description=__doc__.splitlines()[0])
+    p = ArgumentParser(prog=PROG, description=__doc__.splitlines()[0])
     p.add_argument("bag", type=Path, help="truncated rosbag2 directory or .mcap file")
     p.add_argument("--out", type=Path, default=None, help="new bag directory to write (default: <BAG>_recovered)")
     args = p.parse_args(argv)

@@ -13,6 +13,7 @@ ticks where the gripper command changes, through :func:`youbot_core.cube.cube_st
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -156,12 +157,14 @@ class BatchResult:
         return out
 
 
-def simulate_batch(cfg: SimConfig, kp, ki, *, keep_configs: bool = False, max_ticks: int | None = None) -> BatchResult:
+def simulate_batch(cfg: SimConfig, kp, ki, *, keep_configs: bool = False, max_ticks: int | None = None,
+                   progress: Callable[[int], None] | None = None) -> BatchResult:
     """Run ``cfg``'s task for every (kp[b], ki[b]) (scalars, 1/s and 1/s²) at once.
 
     Everything but the gains comes from ``cfg``; member b equals
     ``simulate(cfg.override("control", kp=kp[b], ki=ki[b]))`` to about 1e-12. ``max_ticks``
     stops after that many servo ticks (smoke runs); the summaries then describe the cut run.
+    ``progress(n)`` is called every 100 ticks, as by ``simulate``.
     """
     kp = np.atleast_1d(np.asarray(kp, dtype=float))
     ki = np.atleast_1d(np.asarray(ki, dtype=float))
@@ -198,6 +201,8 @@ def simulate_batch(cfg: SimConfig, kp, ki, *, keep_configs: bool = False, max_ti
     kp_col, ki_col = kp[:, None], ki[:, None]
     Xd_next = row_to_se3(rows[0])
     for i in range(n - 1):
+        if progress is not None and i % 100 == 99:
+            progress(100)
         Xd, Xd_next = Xd_next, row_to_se3(rows[i + 1])
         vd = log6(trans_inv(Xd) @ Xd_next) / dt
         thetas = q[:, 3 : 3 + N_ARM]

@@ -11,8 +11,10 @@ import sys
 from pathlib import Path
 from typing import Sequence
 
-from youbot_core.sim_config import SimConfig, shipped_config
+from youbot_core.cli_args import ArgumentParser
 from youbot_core.errors import YoubotError
+from youbot_core.progress import on_terminal, progress_bar
+from youbot_core.sim_config import SimConfig, shipped_config
 
 EXIT_OK, EXIT_TASK_FAILED, EXIT_BAD_INPUT = 0, 1, 2
 
@@ -34,7 +36,7 @@ def default_out_dir() -> Path:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="youbot-sim", description=__doc__.splitlines()[0])
+    p = ArgumentParser(prog="youbot-sim", description=__doc__.splitlines()[0])
     p.add_argument("--config", type=Path, default=None, help="ROS 2 params YAML (default: the shipped default.yaml)")
     p.add_argument("--kp", type=float, help="proportional gain (1/s)")
     p.add_argument("--ki", type=float, help="integral gain (1/s^2)")
@@ -43,7 +45,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--cube-goal", metavar="X,Y,THETA", help="cube goal on the floor (m, m, rad)")
     p.add_argument("--initial-config", metavar="PHI,X,Y,T1,T2,T3,T4,T5", help="robot start configuration")
     p.add_argument("--out", type=Path, default=None, help="output directory (default: runs/<timestamp>/)")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--quiet", action="store_true", help="no progress bar (there is none when stderr is not a terminal)")
     return p
 
 
@@ -73,16 +75,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         out = args.out if args.out is not None else default_out_dir()
         if out.exists() and not out.is_dir():
             raise YoubotError(f"--out {str(out)!r} exists and is not a directory")
-        bar = None
-        if not args.quiet:
-            from tqdm import tqdm
-
-            bar = tqdm(unit="tick", desc="youbot-sim", file=sys.stderr, leave=False)
-        try:
-            result = simulate(cfg, progress=bar.update if bar is not None else None)
-        finally:
-            if bar is not None:
-                bar.close()
+        shown = not args.quiet and on_terminal()
+        ticks = len(cfg.plan().rows) - 1 if shown else None  # the plan once more (0.25 s), only for a bar
+        with progress_bar(ticks, "youbot-sim", "tick", enabled=shown) as bar:
+            result = simulate(cfg, progress=bar.update)
     except YoubotError as exc:
         print(f"youbot-sim: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT

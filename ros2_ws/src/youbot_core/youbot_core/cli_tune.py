@@ -13,8 +13,10 @@ from typing import Sequence
 
 import numpy as np
 
-from youbot_core.sim_config import SimConfig, shipped_config
+from youbot_core.cli_args import ArgumentParser
 from youbot_core.errors import YoubotError
+from youbot_core.progress import on_terminal, progress_bar
+from youbot_core.sim_config import SimConfig, shipped_config
 
 EXIT_OK, EXIT_BAD_INPUT = 0, 2
 #: More grid points than this would need more memory than a laptop has ((B, N, 6) errors).
@@ -40,7 +42,7 @@ def grid(text: str, name: str) -> np.ndarray:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="youbot-tune", description=__doc__.splitlines()[0])
+    p = ArgumentParser(prog="youbot-tune", description=__doc__.splitlines()[0])
     p.add_argument("--config", type=Path, default=None, help="ROS 2 params YAML (default: the shipped default.yaml)")
     p.add_argument("--kp-range", default="0.5:8:20", metavar="A:B:N", help="Kp grid, 1/s (default 0.5:8:20)")
     p.add_argument("--ki-range", default="0:10:10", metavar="A:B:N", help="Ki grid, 1/s^2 (default 0:10:10)")
@@ -102,7 +104,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         if args.out.exists() and not args.out.is_dir():
             raise YoubotError(f"--out {str(args.out)!r} exists and is not a directory")
         KP, KI = np.meshgrid(kps, kis)  # row-major: Ki rows, Kp columns
-        result = simulate_batch(cfg, KP.ravel(), KI.ravel())
+        ticks = len(cfg.plan().rows) - 1 if on_terminal() else None  # the plan once more, only for a bar
+        with progress_bar(ticks, f"youbot-tune ({KP.size} pairs)", "tick") as bar:
+            result = simulate_batch(cfg, KP.ravel(), KI.ravel(), progress=bar.update)
     except YoubotError as exc:
         print(f"youbot-tune: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT

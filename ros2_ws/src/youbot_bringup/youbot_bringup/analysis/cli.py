@@ -1,11 +1,11 @@
 """youbot-analyze: turn a recorded run (rosbag2 directory or .mcap) into the capstone files, plots and a report.
 
-  youbot-analyze BAG [--out DIR]                   capstone files, joints.png, lift.png, report.md
+  youbot-analyze BAG [--out DIR] [--no-animation]  capstone files, joints.png, lift.png, animation.gif, report.md
   youbot-analyze --compare BAG_A BAG_B [--tol T]   per topic and signal: max |a-b|, first divergence, verdict
 
 Exit codes: analysis 0 (the report is written, whatever the task outcome); compare 0 when
 every signal is within --tol, 1 otherwise; 2 bad input (missing path, empty, corrupt,
-a required topic missing).
+a required topic missing). On a terminal a progress bar names the stage; piped, only the result lines.
 """
 
 from __future__ import annotations
@@ -15,6 +15,7 @@ import sys
 from pathlib import Path
 from typing import Sequence
 
+from youbot_core.cli_args import ArgumentParser
 from youbot_core.errors import YoubotError
 
 EXIT_OK, EXIT_DIFFERENT, EXIT_BAD_INPUT = 0, 1, 2
@@ -22,7 +23,7 @@ PROG = "youbot-analyze"
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog=PROG, description=__doc__.splitlines()[0],
+    p = ArgumentParser(prog=PROG, description=__doc__.splitlines()[0],
                                 formatter_class=argparse.RawDescriptionHelpFormatter,
                                 epilog="\n".join(__doc__.splitlines()[1:]))
     p.add_argument("bag", type=Path, nargs="?", help="rosbag2 directory or .mcap file")
@@ -30,6 +31,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--compare", type=Path, nargs=2, metavar=("BAG_A", "BAG_B"), help="compare two runs")
     p.add_argument("--tol", type=float, default=1e-9, help="--compare: absolute tolerance (default 1e-9)")
     p.add_argument("--verbose", action="store_true", help="--compare: list identical signals too")
+    p.add_argument("--no-animation", action="store_true", help="do not draw animation.gif (the slowest output)")
     return p
 
 
@@ -39,26 +41,44 @@ def default_out(bag: Path) -> Path:
     return base.with_name((base.stem if base.is_file() else base.name) + "_analysis")
 
 
-def analyze(bag_path: Path, out: Path) -> tuple[dict, dict[str, Path]]:
+def analyze(bag_path: Path, out: Path, *, animation: bool = True) -> tuple[dict, dict[str, Path]]:
     """Read, extract, write everything; returns (summary, name -> path)."""
     from youbot_core.outputs import write_deliverables
+    from youbot_core.progress import progress_bar
 
+    from youbot_bringup.analysis.animation import frame_indices, render_animation
     from youbot_bringup.analysis.bag import read_bag
     from youbot_bringup.analysis.plots import plot_joints, plot_lift
     from youbot_bringup.analysis.report import render_report, run_summary
     from youbot_bringup.analysis.signals import extract
 
-    bag = read_bag(bag_path)
-    sig = extract(bag)
-    summary = run_summary(sig)
-    if out.exists() and not out.is_dir():
-        raise YoubotError(f"--out {str(out)!r} exists and is not a directory")
-    paths = write_deliverables(out, sig.scene6, sig.reference, sig.dt, sig.xerr, sig.plan.segment_starts_s, summary)
-    paths["joints.png"] = plot_joints(out / "joints.png", sig)
-    if sig.lift is not None:
-        paths["lift.png"] = plot_lift(out / "lift.png", sig.lift, summary["lift"]["events"])
-    paths["report.md"] = out / "report.md"
-    paths["report.md"].write_text(render_report(bag, sig, summary), encoding="utf-8")
+    with progress_bar(5, PROG, "step") as bar:
+        bar.set_description(f"{PROG}: reading the bag")
+        bag = read_bag(bag_path)
+        bar.update(1)
+        bar.set_description(f"{PROG}: extracting the signals")
+        sig = extract(bag)
+        summary = run_summary(sig)
+        if out.exists() and not out.is_dir():
+            raise YoubotError(f"--out {str(out)!r} exists and is not a directory")
+        bar.update(1)
+        bar.set_description(f"{PROG}: writing the capstone files")
+        paths = write_deliverables(out, sig.scene6, sig.reference, sig.dt, sig.xerr, sig.plan.segment_starts_s,
+                                   summary)
+        bar.update(1)
+        bar.set_description(f"{PROG}: plotting")
+        paths["joints.png"] = plot_joints(out / "joints.png", sig)
+        if sig.lift is not None:
+            paths["lift.png"] = plot_lift(out / "lift.png", sig.lift, summary["lift"]["events"])
+        paths["report.md"] = out / "report.md"
+        paths["report.md"].write_text(render_report(bag, sig, summary), encoding="utf-8")
+        bar.update(1)
+        if animation:
+            bar.set_description(f"{PROG}: drawing animation.gif")
+            bar.total += len(frame_indices(sig.times)) - 1  # one step per frame
+            paths["animation.gif"] = render_animation(out / "animation.gif", sig, progress=bar.update)
+        else:
+            bar.update(1)
     return {**summary, "_truncated": bag.truncated, "_recovered": bag.recovered}, paths
 
 
@@ -80,7 +100,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         if args.bag is None:
             raise YoubotError("give a BAG to analyse, or --compare BAG_A BAG_B")
         out = args.out if args.out is not None else default_out(args.bag)
-        summary, paths = analyze(args.bag, out)
+        summary, paths = analyze(args.bag, out, animation=not args.no_animation)
     except YoubotError as exc:
         print(f"{PROG}: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
@@ -99,6 +119,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"{PROG}: lift cycle: {cyc}")
     print(f"{PROG}: report {paths['report.md']}")
     print(f"{PROG}: plots {', '.join(str(p) for n, p in sorted(paths.items()) if n.endswith('.png'))}")
+    if "animation.gif" in paths:
+        print(f"{PROG}: animation {paths['animation.gif']}")
     return EXIT_OK
 
 

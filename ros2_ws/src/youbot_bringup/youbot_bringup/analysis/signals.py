@@ -21,6 +21,7 @@ from youbot_core.se3 import SE3, quaternion_to_rotation, rp_to_trans, yaw_of
 from youbot_core.task import CUBE_SIZE
 from youbot_core.trajectory import FRAME_S, SEGMENT_NAMES, TrajectoryPlan
 
+from youbot_description.generate import LIFT_CLAMP_JOINT
 from youbot_ros import topics
 
 from youbot_bringup.analysis.bag import Bag, BagError
@@ -60,6 +61,7 @@ class LiftSignals:
     position: tuple[NDArray[np.float64], NDArray[np.float64]] | None
     pressures: tuple[NDArray[np.float64], NDArray[np.float64]] | None  # (n, 2): lift, clamp (Pa)
     diagnostics: list[tuple[float, dict[str, str], int]]  # (t, key-values, level)
+    clamp: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None  # jaw travel from open (m), if published
 
 
 @dataclass
@@ -269,6 +271,9 @@ def _lift(bag: Bag, origin_ns: int = 0) -> LiftSignals | None:
     t, ms = series(LIFT_PATHS[topics.LIFT_JOINT_STATES])
     position = ((np.array([stamp_ns(m) for m in ms], dtype=np.int64) - origin_ns) * 1e-9,
                 np.array([m.position[0] for m in ms])) if ms else None
+    with_clamp = [m for m in ms if LIFT_CLAMP_JOINT in m.name]
+    clamp = ((np.array([stamp_ns(m) for m in with_clamp], dtype=np.int64) - origin_ns) * 1e-9,
+             np.array([m.position[list(m.name).index(LIFT_CLAMP_JOINT)] for m in with_clamp])) if with_clamp else None
     t, ms = series(LIFT_PATHS[topics.LIFT_PRESSURES])
     pressures = (t, np.array([list(m.data)[:2] for m in ms], dtype=float)) if ms else None
     diags = []
@@ -277,7 +282,7 @@ def _lift(bag: Bag, origin_ns: int = 0) -> LiftSignals | None:
             if st.name.startswith("lift_node"):
                 level = st.level if isinstance(st.level, int) else int.from_bytes(bytes(st.level), "little")
                 diags.append(((stamp_ns(msg) - origin_ns) * 1e-9, _diag_values(st), level))
-    return LiftSignals(bools, states, position, pressures, diags)
+    return LiftSignals(bools, states, position, pressures, diags, clamp)
 
 
 def extract(bag: Bag) -> RunSignals:

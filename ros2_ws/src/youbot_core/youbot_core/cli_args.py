@@ -1,0 +1,32 @@
+"""The argument parser every command-line tool uses: a value may start with a minus sign.
+
+argparse in Python 3.11 and 3.12 takes an argument that starts with ``-`` for an option unless
+it is a plain negative number (``-1``, ``-.5``), so ``--cube-goal -0.3,-1.1,2.0``,
+``--kp-range -1:2:3`` or ``--tol -1e-9`` fail with "expected one argument". Python 3.13 reads
+anything that starts with ``-`` and a digit (or ``-.`` and a digit) as a value; :class:`ArgumentParser`
+gives every version that rule. None of our options is spelled like a number, so no option is
+lost.
+
+>>> p = ArgumentParser(prog="demo")
+>>> _ = p.add_argument("--cube-goal")
+>>> _ = p.add_argument("--tol", type=float)
+>>> p.parse_args(["--cube-goal", "-0.3,-1.1,2.0", "--tol", "-1e-9"])
+Namespace(cube_goal='-0.3,-1.1,2.0', tol=-1e-09)
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+
+#: What a value looks like (Python 3.13's rule): a minus, an optional point, a digit.
+NEGATIVE_VALUE = re.compile(r"^-\.?\d")
+
+
+class ArgumentParser(argparse.ArgumentParser):
+    """argparse.ArgumentParser reading ``-<digit>...`` and ``-.<digit>...`` as values, on every Python."""
+
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        # argparse consults this private matcher for exactly this decision (3.11 to 3.13); 3.13 ships this pattern.
+        self._negative_number_matcher = NEGATIVE_VALUE
