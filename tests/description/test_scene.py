@@ -324,3 +324,58 @@ def test_every_path_the_foxglove_layout_plots_resolves_on_a_recorded_message(def
         topic = next(t for t in msgs if path.startswith(t + "."))
         value = resolve(msgs[topic][-1][1], path[len(topic):])
         assert isinstance(value, (bool, int, float, str)), path
+
+
+# --- animation.gif from youbot-analyze on the same bag ----------------------------------------------
+
+@pytest.fixture(scope="module")
+def analysis(default_bag, tmp_path_factory):
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    out = tmp_path_factory.mktemp("analysis") / "analysis"
+    exe = Path(sys.executable).with_name("youbot-analyze")
+    proc = subprocess.run([str(exe), str(default_bag["bag"]), "--out", str(out)], capture_output=True, text=True,
+                          timeout=600, check=False)
+    assert proc.returncode == 0, proc.stderr
+    return out, proc
+
+
+def gold_centroid(frame) -> np.ndarray:
+    """(column, row) centre of the cube's gold pixels in the top view (the upper part of the frame)."""
+    rgb = np.asarray(frame.convert("RGB")).astype(int)
+    band = rgb[: int(0.7 * len(rgb))]
+    mask = (band[:, :, 0] > 200) & (band[:, :, 1] > 170) & (band[:, :, 1] < 235) & (band[:, :, 2] < 80)
+    rows, cols = np.nonzero(mask)
+    assert len(rows) > 0
+    return np.array([cols.mean(), rows.mean()])
+
+
+def test_youbot_analyze_writes_an_animation_of_at_least_10_frames_per_sim_second(default_bag, analysis):
+    from PIL import Image
+
+    out, proc = analysis
+    gif = out / "animation.gif"
+    assert f"animation {gif}" in proc.stdout
+    sim_s = default_bag["result"]["sim_time_s"]
+    with Image.open(gif) as im:
+        assert im.n_frames >= 10 * sim_s
+        assert im.info["duration"] == 100 and im.info["loop"] == 0  # plays at 10 frames per second: real time
+    assert gif.stat().st_size < 5_000_000
+
+
+def test_the_animation_moves_the_cube_from_its_start_to_its_goal(default_bag, analysis):
+    """On the top view (equal axes) the cube's pixels travel in the direction of goal - start."""
+    from PIL import Image
+
+    out, _ = analysis
+    with Image.open(out / "animation.gif") as im:
+        first = gold_centroid(im)
+        im.seek(im.n_frames - 1)
+        last = gold_centroid(im)
+    (x0, y0, _), (x1, y1, _) = default_bag["cfg"].task.cube_initial, default_bag["cfg"].task.cube_goal
+    moved = last - first
+    expected = np.array([x1 - x0, -(y1 - y0)])  # image rows grow downward
+    cos = moved @ expected / (np.linalg.norm(moved) * np.linalg.norm(expected))
+    assert cos > 0.99

@@ -48,8 +48,7 @@ ROBOT_DESCRIPTION, LIFT_DESCRIPTION, TF, TF_STATIC, MARKERS = (
                                         topics.TF_STATIC, topics.SCENE_MARKERS))
 #: Every topic the scene writes.
 SCENE_PATHS = (ROBOT_DESCRIPTION, LIFT_DESCRIPTION, TF, TF_STATIC, MARKERS)
-TF_TYPE = "tf2_msgs/msg/TFMessage"
-#: robot_state_publisher's /tf depth (tf2's dynamic broadcaster QoS).
+#: robot_state_publisher's /tf depth (tf2's dynamic broadcaster QoS: reliable, volatile).
 TF_DEPTH = 100
 
 Raw = tuple[int, bytes]  #: (log time ns, CDR payload)
@@ -263,12 +262,18 @@ def _tf_messages(tracks: list[_Track]) -> list[Raw]:
 
 @dataclass
 class SceneTopic:
-    """One topic the scene adds: its type, whether it is latched, and its (log time, CDR) messages."""
+    """One topic the scene adds and its (log time, CDR) messages; type and QoS are the registry's."""
 
     topic: str
-    msgtype: str
-    latched: bool
     messages: list[Raw]
+
+    @property
+    def msgtype(self) -> str:
+        return topics.spec(self.topic).msgtype
+
+    @property
+    def latched(self) -> bool:
+        return topics.spec(self.topic).qos == topics.LATCHED
 
 
 def _string_cdr(typestore, text: str) -> bytes:
@@ -349,21 +354,22 @@ def scene_topics(inputs: SceneInputs, typestore) -> list[SceneTopic]:
 
     cube_start = cube[0].poses[0].tolist() if cube else None
     out = [
-        SceneTopic(ROBOT_DESCRIPTION, "std_msgs/msg/String", True,
-                   [(start, _string_cdr(typestore, description.urdf_text("youbot")))]),
-        SceneTopic(TF_STATIC, TF_TYPE, True, [(start, static_raw)]),
-        SceneTopic(TF, TF_TYPE, False, tf),
-        SceneTopic(MARKERS, "visualization_msgs/msg/MarkerArray", True,
-                   [(start, _markers(typestore, start, cube_start, _cube_goal(typestore, msgs[TASK_CONFIG]), has_lift))]),
+        SceneTopic(ROBOT_DESCRIPTION, [(start, _string_cdr(typestore, description.urdf_text("youbot")))]),
+        SceneTopic(TF_STATIC, [(start, static_raw)]),
+        SceneTopic(TF, tf),
+        SceneTopic(MARKERS, [(start, _markers(typestore, start, cube_start, _cube_goal(typestore, msgs[TASK_CONFIG]),
+                                              has_lift))]),
     ]
     if has_lift:
-        out.insert(1, SceneTopic(LIFT_DESCRIPTION, "std_msgs/msg/String", True,
-                                 [(start, _string_cdr(typestore, description.urdf_text("lift")))]))
+        out.insert(1, SceneTopic(LIFT_DESCRIPTION, [(start, _string_cdr(typestore, description.urdf_text("lift")))]))
     return out
 
 
 def offered_qos(latched: bool) -> list:
-    """What robot_state_publisher offers: reliable, transient-local depth 1 (latched) or volatile depth 100 (/tf)."""
+    """What robot_state_publisher offers: reliable, transient-local depth 1 (latched) or volatile depth 100 (/tf).
+
+    ``latched``: the topic's registry kind is LATCHED (youbot_ros.topics), not VOLATILE.
+    """
     from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
 
     never = QosTime(sec=0, nsec=0)

@@ -57,8 +57,9 @@ ODOM_FRAME = "odom"
 BASE_FRAME = "base_footprint"
 
 #: QoS kinds, profiles in :mod:`youbot_ros.qos`: per-tick streams, and latched (published once
-#: or on change, kept for every later subscriber).
-STREAM, LATCHED = "stream", "latched"
+#: or on change, kept for every later subscriber). VOLATILE is /tf's, as tf2 broadcasts it
+#: (reliable, volatile, depth 100); only the scene uses it.
+STREAM, LATCHED, VOLATILE = "stream", "latched", "volatile"
 
 
 @dataclass(frozen=True)
@@ -129,7 +130,7 @@ SCENE_TOPICS: tuple[Topic, ...] = (
           "Foxglove, RViz", "the lift URDF"),
     Topic(TF_STATIC, "tf2_msgs/msg/TFMessage", LATCHED, "recorder at close; robot_state_publisher",
           "Foxglove, RViz", "fixed joints, odom -> lift_base; one message"),
-    Topic(TF, "tf2_msgs/msg/TFMessage", STREAM, "recorder at close; robot_state_publisher",
+    Topic(TF, "tf2_msgs/msg/TFMessage", VOLATILE, "recorder at close; robot_state_publisher",
           "Foxglove, RViz", "per tick: odom -> base_footprint, every moving joint, odom -> cube; the lift's joints"),
     Topic(SCENE_MARKERS, "visualization_msgs/msg/MarkerArray", LATCHED, "recorder at close",
           "Foxglove, RViz", "the cube, its start and goal, the lift's workpiece"),

@@ -1,0 +1,91 @@
+"""B6: what seeing the run costs: the scene the recorder writes at close, and youbot-analyze with animation.gif.
+
+The bags are written from a real ``simulate`` run of the default task (lift included) by the
+analysis tests' bag writer (``tests/analysis/bagfixture.py``), which records the graph's topics,
+types and stamps; the recorder's scene code and the analysis then run on them as they ship.
+"""
+
+from __future__ import annotations
+
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _bag(tmp: Path, k: int, quick: bool) -> tuple[Path, int]:
+    sys.path.insert(0, str(ROOT / "tests" / "analysis"))
+    from bagfixture import write_sim_bag
+
+    from youbot_core.sim_config import SimConfig, shipped_config
+    from youbot_core.simulate import simulate
+
+    cfg = SimConfig.from_file(shipped_config("default")).override("control", k=k)
+    if quick:
+        cfg = cfg.override("task", cube_initial=[0.6, 0.0, 0.0], cube_goal=[0.6, -0.25, 0.0])
+    result = simulate(cfg)
+    path = write_sim_bag(tmp / f"bag_k{k}", cfg, result, lift={"seq_hold_s": 2.0, "working_height_m": 0.2})
+    return path, len(result.configs)
+
+
+def _scene_inputs(bag: Path):
+    from rosbags.highlevel import AnyReader
+    from rosbags.typesys import Stores, get_typestore
+
+    from youbot_bringup.scene import SCENE_INPUTS, SceneInputs
+
+    store = get_typestore(Stores.ROS2_JAZZY)
+    with AnyReader([bag], default_typestore=store) as reader:
+        conns = [c for c in reader.connections if c.topic in SCENE_INPUTS]
+        items = [(c.topic, t, bytes(raw)) for c, t, raw in reader.messages(connections=conns)]
+    return SceneInputs.of(items), store
+
+
+def _median(fn, repeats: int) -> tuple[float, object]:
+    times, out = [], None
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        out = fn()
+        times.append(time.perf_counter() - t0)
+    return float(np.median(times)), out
+
+
+def run(quick: bool = False) -> dict:
+    from youbot_bringup.analysis.cli import analyze
+    from youbot_bringup.scene import TF, scene_topics
+
+    tmp = Path(tempfile.mkdtemp())
+    repeats = 1 if quick else 3
+    scene_s, ticks = {}, {}
+    for k in ((1,) if quick else (1, 10)):
+        bag, ticks[k] = _bag(tmp, k, quick)
+        inputs, store = _scene_inputs(bag)
+        scene_s[k], topics = _median(lambda: scene_topics(inputs, store), repeats)
+        tf = next(t for t in topics if t.topic == TF)
+        assert len(tf.messages) == 2 * ticks[k], "one /tf message per state tick and per lift scan"
+        if k == 1:
+            bag_k1 = bag
+    plain_s, _ = _median(lambda: analyze(bag_k1, tmp / "plain", animation=False), repeats)
+    full_s, (_, paths) = _median(lambda: analyze(bag_k1, tmp / "full", animation=True), repeats)
+    from PIL import Image
+
+    with Image.open(paths["animation.gif"]) as im:
+        frames = im.n_frames
+    size_mb = paths["animation.gif"].stat().st_size / 1e6
+    scene_text = "; ".join(f"k={k}: {scene_s[k]:.2f} s for {ticks[k]} ticks" for k in scene_s)
+    return {
+        "id": "B6",
+        "what": "seeing the run: scene at the recorder's close (tf, descriptions, markers), youbot-analyze of the "
+                "default bag with and without animation.gif",
+        "scene_s": scene_s,
+        "analysis_s": {"without_animation": plain_s, "with_animation": full_s},
+        "animation": {"frames": frames, "mb": size_mb},
+        "measured": (f"scene at close {scene_text}; analysis {plain_s:.2f} s without animation, {full_s:.2f} s with "
+                     f"({full_s - plain_s:.2f} s for {frames} frames, {size_mb:.2f} MB)"),
+        "target": "analysis of the default bag <= 2 s (with the animation)",
+        "met": (not quick) and full_s <= 2.0,
+    }

@@ -1,0 +1,20 @@
+"""The README's scene table is the registry's (youbot_ros.topics.SCENE_TOPICS)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from youbot_bringup.scene import SCENE_PATHS
+from youbot_ros import topics
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def test_the_readme_scene_table_is_the_registry() -> None:
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    assert topics.markdown_table(topics.SCENE_TOPICS) in readme, "regenerate: markdown_table(SCENE_TOPICS)"
+
+
+def test_the_scene_writes_exactly_the_registered_scene_topics() -> None:
+    assert set(SCENE_PATHS) == {t.path for t in topics.SCENE_TOPICS}
+    assert not set(SCENE_PATHS) & {t.path for t in topics.TOPICS}  # none of them is subscribed by the recorder
