@@ -99,6 +99,8 @@ def test_every_graph_node_has_an_installed_executable():
     ("lift_hydraulics", "config", "*.yaml"),
     ("lift_hydraulics", "scenarios", "*.yaml"),
     ("youbot_bringup", "launch", "*.launch.py"),
+    ("youbot_description", "urdf", "*.urdf"),
+    ("youbot_description", "foxglove", "*.json"),
 ])
 def test_data_files_are_in_share(install, package, subdir, pattern):
     source_dir = SRC / package / subdir if (SRC / package / subdir).is_dir() else SRC / package / package / subdir

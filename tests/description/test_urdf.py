@@ -40,9 +40,15 @@ def test_the_shipped_urdf_is_the_generators_output(name):
     assert shipped == generate.GENERATED[name](), f"run `python -m youbot_description.generate` ({name} is stale)"
 
 
-def test_the_installed_urdfs_are_the_shipped_ones():
+def test_the_workspace_install_has_the_shipped_urdfs_where_the_ament_index_points(monkeypatch):
+    """share/youbot_description/urdf/ of make setup's colcon install, found through the ament index."""
+    root = generate.URDF_DIR.parents[4]
+    prefix = root / "ros2_ws" / "install" / "youbot_description"
+    monkeypatch.setenv("AMENT_PREFIX_PATH", str(prefix))
+    assert scene.share_dir() == prefix / "share" / "youbot_description"
     for which, path in scene.urdf_paths().items():
         assert path.read_text(encoding="utf-8") == (generate.URDF_DIR / path.name).read_text(encoding="utf-8"), which
+    assert scene.layout_path().is_file()
 
 
 def random_configs(rng: np.random.Generator, n: int) -> np.ndarray:
