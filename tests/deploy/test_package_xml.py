@@ -32,6 +32,7 @@ PYTHON_KEYS = {
     "yaml": "python3-yaml",
     "matplotlib": "python3-matplotlib",
     "tqdm": "python3-tqdm",
+    "PIL": "python3-pil",
 }
 #: ROS packages we may use; their Python module has the package's name, which is also its rosdep key.
 ROS_KEYS = {

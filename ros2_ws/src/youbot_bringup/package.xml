@@ -31,6 +31,7 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-pil</exec_depend>
   <!-- No rosdep keys, installed with pip at the versions pinned in requirements.txt (the docker
        image does this): rosbags (the rosbag2/MCAP writer of the recorder and the reader of
        youbot-analyze) and mcap (youbot-analyze's fallback reader). -->

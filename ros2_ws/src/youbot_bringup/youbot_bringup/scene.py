@@ -1,7 +1,7 @@
 """The robot, the cube and the lift in every bag: descriptions, /tf_static, /tf and markers, written at close.
 
-While recording, the recorder only keeps the raw CDR payloads of four topics (a list append per
-message: nothing is decoded on the graph's time). When it closes, :func:`write_scene` decodes
+While recording, the recorder only keeps the raw CDR payloads of the topics in :data:`SCENE_INPUTS`
+(a list append per message: nothing is decoded on the graph's time). When it closes, :func:`write_scene` decodes
 them and adds to the same bag, before its summary and ``metadata.yaml`` are written:
 
 - ``/robot_description``, ``/lift/robot_description`` (std_msgs/String): the shipped URDFs;
@@ -15,9 +15,10 @@ them and adds to the same bag, before its summary and ``metadata.yaml`` are writ
 The latched topics are logged at the bag's start and offered transient-local (depth 1), as
 robot_state_publisher offers them; ``/tf`` is logged at the log time of the state it comes from,
 stamped with that state's header stamp. The transforms are robot_state_publisher's
-(:mod:`youbot_description.urdf`). TFMessage is packed directly (:class:`TFPacker`, equal byte
-for byte to rosbags' serializer, tested): building rosbags message objects took 0.5 ms per
-message, the packer about 10 us.
+(:mod:`youbot_description.urdf`). The inputs are read field by field (:func:`joint_state_fields`,
+:func:`pose_fields`) and TFMessage is packed directly (:class:`TFPacker`), both tested equal to
+rosbags' (de)serializer: building a rosbags message object per transform made the close slow
+(what the close costs now is benchmark B6).
 
 A SIGKILLed recorder writes no scene; ``youbot-bag-recover`` adds it to the rebuilt bag.
 """

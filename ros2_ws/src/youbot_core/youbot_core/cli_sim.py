@@ -76,7 +76,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         if out.exists() and not out.is_dir():
             raise YoubotError(f"--out {str(out)!r} exists and is not a directory")
         shown = not args.quiet and on_terminal()
-        ticks = len(cfg.plan().rows) - 1 if shown else None  # the plan once more (0.25 s), only for a bar
+        ticks = len(cfg.plan().rows) - 1 if shown else None  # the plan once more, only for a bar
         with progress_bar(ticks, "youbot-sim", "tick", enabled=shown) as bar:
             result = simulate(cfg, progress=bar.update)
     except YoubotError as exc:
