@@ -32,7 +32,7 @@ BENCHMARKS = [
     "b3_graph:run",
     "b4_recorder:run",
     "b5_realtime:run",
-    "b6_see:run",
+    "b9_scene:run",
 ]
 
 REQUIRED = ("id", "what", "measured", "target", "met")

@@ -26,6 +26,14 @@ def assert_quiet(piped, result_prefix: str) -> None:
     assert all(line.startswith(result_prefix) for line in piped.stdout.splitlines()), piped.stdout
 
 
+def test_youbot_sim_shows_ticks_on_a_terminal_and_is_quiet_piped(tmp_path):
+    config = short_task_config(tmp_path / "short.yaml")
+    tty, piped = both("youbot-sim", "--config", str(config), "--out", "s", cwd=tmp_path)
+    assert tty.code == piped.code == 0, piped.stderr
+    assert has_bar(tty.stderr) and "youbot-sim" in tty.stderr and "/516" in tty.stderr  # ticks of the task
+    assert_quiet(piped, "youbot-sim:")
+
+
 def test_youbot_tune_shows_ticks_on_a_terminal_and_is_quiet_piped(tmp_path):
     tty, piped = both("youbot-tune", "--kp-range", "1:2:2", "--ki-range", "0:0:1", "--out", "t", cwd=tmp_path)
     assert tty.code == piped.code == 0, piped.stderr

@@ -101,22 +101,31 @@ def write_bag(rec: Recovered, out: Path) -> None:
     from rosbags.typesys import Stores, get_typestore
 
     from youbot_bringup.recorder import BAG_VERSION
-    from youbot_bringup.scene import SCENE_PATHS, SceneInputs, write_scene
+    from youbot_bringup.scene import SceneInputs, write_scene
 
     typestore = get_typestore(Stores.ROS2_JAZZY)
+    rec = without_scene(rec)
     writer = Writer(out, version=BAG_VERSION, storage_plugin=StoragePlugin.MCAP)
     writer.open()
     try:
-        kept = {cid: c for cid, c in rec.connections.items() if c[0] not in SCENE_PATHS}
         conns = {cid: writer.add_connection(topic, msgtype, typestore=typestore)
-                 for cid, (topic, msgtype) in sorted(kept.items())}
-        messages = sorted((m for m in rec.messages if m[0] in kept), key=lambda m: m[1])
-        for cid, t_ns, raw in messages:
+                 for cid, (topic, msgtype) in sorted(rec.connections.items())}
+        for cid, t_ns, raw in sorted(rec.messages, key=lambda m: m[1]):
             writer.write(conns[cid], t_ns, raw)
-        write_scene(writer, SceneInputs.of((kept[cid][0], t_ns, raw) for cid, t_ns, raw in messages), typestore)
+        write_scene(writer, SceneInputs.of((rec.connections[cid][0], t_ns, raw) for cid, t_ns, raw in rec.messages),
+                    typestore)
         writer.set_custom_data(RECOVERED_KEY, f"{len(rec.messages)} messages recovered from {rec.source}: {rec.reason}")
     finally:
         writer.close()
+
+
+def without_scene(rec: Recovered) -> Recovered:
+    """``rec`` without the scene's topics (the recorder's close writes them; they are computed afresh), in log-time order."""
+    from youbot_bringup.scene import SCENE_PATHS
+
+    kept = {cid: c for cid, c in rec.connections.items() if c[0] not in SCENE_PATHS}
+    messages = sorted((m for m in rec.messages if m[0] in kept), key=lambda m: m[1])
+    return Recovered(rec.source, kept, messages, rec.reason, rec.complete)
 
 
 def recover(bag: Path, out: Path) -> Recovered:

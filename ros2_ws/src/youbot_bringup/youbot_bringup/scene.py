@@ -18,7 +18,7 @@ stamped with that state's header stamp. The transforms are robot_state_publisher
 (:mod:`youbot_description.urdf`). The inputs are read field by field (:func:`joint_state_fields`,
 :func:`pose_fields`) and TFMessage is packed directly (:class:`TFPacker`), both tested equal to
 rosbags' (de)serializer: building a rosbags message object per transform made the close slow
-(what the close costs now is benchmark B6).
+(what the close costs now is benchmark B9).
 
 A SIGKILLed recorder writes no scene; ``youbot-bag-recover`` adds it to the rebuilt bag.
 """

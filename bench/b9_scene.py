@@ -1,4 +1,4 @@
-"""B6: what seeing the run costs: the scene the recorder writes at close, and youbot-analyze with animation.gif.
+"""B9 scene: what seeing the run costs: the scene the recorder writes at close, and youbot-analyze with animation.gif.
 
 The bags are written from a real ``simulate`` run of the default task (lift included) by the
 analysis tests' bag writer (``tests/analysis/bagfixture.py``), which records the graph's topics,
@@ -78,7 +78,7 @@ def run(quick: bool = False) -> dict:
     size_mb = paths["animation.gif"].stat().st_size / 1e6
     scene_text = "; ".join(f"k={k}: {scene_s[k]:.2f} s for {ticks[k]} ticks" for k in scene_s)
     return {
-        "id": "B6",
+        "id": "B9",
         "what": "seeing the run: scene at the recorder's close (tf, descriptions, markers), youbot-analyze of the "
                 "default bag with and without animation.gif",
         "scene_s": scene_s,
