@@ -7,6 +7,7 @@ types and stamps; the recorder's scene code and the analysis then run on them as
 
 from __future__ import annotations
 
+import os
 import sys
 import tempfile
 import time
@@ -76,6 +77,7 @@ def run(quick: bool = False) -> dict:
     with Image.open(paths["animation.gif"]) as im:
         frames = im.n_frames
     size_mb = paths["animation.gif"].stat().st_size / 1e6
+    load = os.getloadavg()[0]
     scene_text = "; ".join(f"k={k}: {scene_s[k]:.2f} s for {ticks[k]} ticks" for k in scene_s)
     return {
         "id": "B9",
@@ -85,7 +87,9 @@ def run(quick: bool = False) -> dict:
         "analysis_s": {"without_animation": plain_s, "with_animation": full_s},
         "animation": {"frames": frames, "mb": size_mb},
         "measured": (f"scene at close {scene_text}; analysis {plain_s:.2f} s without animation, {full_s:.2f} s with "
-                     f"({full_s - plain_s:.2f} s for {frames} frames, {size_mb:.2f} MB)"),
+                     f"({full_s - plain_s:.2f} s for {frames} frames, {size_mb:.2f} MB); load average {load:.1f} on "
+                     f"{os.cpu_count()} cores"),
+        "load_average": load,
         "target": "analysis of the default bag <= 2 s (with the animation)",
         "met": (not quick) and full_s <= 2.0,
     }
