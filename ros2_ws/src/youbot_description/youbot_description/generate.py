@@ -42,9 +42,9 @@ from youbot_core.task import CUBE_SIZE
 URDF_DIR = Path(__file__).resolve().parent / "urdf"
 
 # --- drawing choices (m); none of them moves a frame the kinematics use ----------------------------
-BODY_SIZE = (0.58, 0.22, 0.075)  #: chassis body between the wheels
+BODY_SIZE = (model.FOOTPRINT_LENGTH, 0.22, 0.075)  #: chassis body between the wheels
 BODY_Z = -0.045  #: its centre below {b}
-PLATE_SIZE = (0.58, 0.38, 0.012)  #: top plate over the wheels
+PLATE_SIZE = (model.FOOTPRINT_LENGTH, model.FOOTPRINT_WIDTH, 0.012)  #: top plate over the wheels: the footprint
 PLATE_Z = -0.004
 WHEEL_WIDTH = 0.07
 #: Joint 5 turns about the approach axis z_e, so where along it the joint sits is a drawing choice.
