@@ -12,7 +12,7 @@ is neither the standard library nor one of our packages is either
 Anything else fails, naming the import. Declared keys must be used (nothing unused), and the
 Dockerfile pip-installs exactly the imported pip-only distributions. Two kinds of use are not
 ``import`` statements and are added explicitly: youbot_bringup starts the nodes of
-``graph.NODES`` (by executable) and the recorder imports the message packages of
+``graph.NODES`` and ``graph.DESCRIPTION_NODES`` (by executable) and the recorder imports the message packages of
 ``graph.RECORDED_TOPICS`` by name. Everything is derived from the tree, so new packages, imports
 and requirements are covered as they land.
 """
@@ -60,8 +60,9 @@ def ament_packages(prefix: Path = Path(sys.prefix)) -> set[str]:
 
 #: ROS packages: their Python module has the package's name, which is also its rosdep key. Those of
 #: the ROS 2 installation here (the wheels' ament index), and launch/launch_ros, which come with a
-#: ROS 2 installation and are not on PyPI.
-ROS_KEYS = ament_packages() | {"launch", "launch_ros"}
+#: ROS 2 installation and are not on PyPI, as are robot_state_publisher and tf2_ros (the launch file's
+#: description nodes).
+ROS_KEYS = ament_packages() | {"launch", "launch_ros", "robot_state_publisher", "tf2_ros"}
 TEST_KEYS = {"python3-pytest", "python3-hypothesis"}
 ALLOWED = set(PYTHON_KEYS.values()) | ROS_KEYS | TEST_KEYS | OURS
 
@@ -111,7 +112,7 @@ def import_roots(path: Path) -> set[str]:
 def dynamic_uses(package: str) -> set[str]:
     if package != "youbot_bringup":
         return set()
-    launched = {spec.package for spec in graph.NODES}
+    launched = {spec.package for spec in (*graph.NODES, *graph.DESCRIPTION_NODES)}
     recorded = {msgtype.partition("/")[0] for _, msgtype in graph.RECORDED_TOPICS}
     return launched | recorded
 

@@ -155,6 +155,7 @@ def test_hold_to_run_stops_motion_when_the_refresh_is_missing(rig: Rig) -> None:
     height = rig.lift._emu.plant.position_m
     rig.run(0.5)
     assert rig.lift._emu.plant.position_m == pytest.approx(height, abs=1e-5)  # held by the counterbalance valve
+    assert rig.joints[-1].name == ["lift_cylinder", "lift_clamp"]
 
 
 def test_raise_and_lower_together_are_refused_and_stop_the_lift(rig: Rig) -> None:

@@ -16,9 +16,12 @@
   <exec_depend>youbot_odom</exec_depend>
   <exec_depend>youbot_sim</exec_depend>
   <exec_depend>lift_hydraulics</exec_depend>
+  <exec_depend>youbot_description</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>launch</exec_depend>
   <exec_depend>launch_ros</exec_depend>
+  <exec_depend>robot_state_publisher</exec_depend>
+  <exec_depend>tf2_ros</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
@@ -28,6 +31,7 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-pil</exec_depend>
   <!-- No rosdep keys, installed with pip at the versions pinned in requirements.txt (the docker
        image does this): rosbags (the rosbag2/MCAP writer of the recorder and the reader of
        youbot-analyze) and mcap (youbot-analyze's fallback reader). -->

@@ -55,7 +55,7 @@ from youbot_ros.convert import ns_to_time, time_to_ns
 from youbot_ros.main import run_node
 from youbot_ros.node_params import declare_groups, install_validator
 
-from lift_hydraulics import hold_to_run, interlock
+from lift_hydraulics import design, hold_to_run, interlock
 from lift_hydraulics.emulator import EmulatorState, ScanRecord, scan
 from lift_hydraulics.interlock import STOPPED, Command, InterlockConfig, Mode, seconds_to_ns
 from lift_hydraulics.lift_faults import Fault, fault_names, parse_fault_list
@@ -65,6 +65,8 @@ from lift_hydraulics.sequence import Phase, SequenceState, next_command
 JOINT_NAME = "lift_cylinder"
 STATE_PERIOD_NS = 100_000_000  #: joint states and pressures at most every 0.1 s of scan time while changing
 IDLE_PERIOD_NS = 1_000_000_000  #: ... and once a second when nothing changes; diagnostics likewise
+#: The four clamp jaws, moving together: travel from open toward the workpiece (m); youbot_description's lift URDF.
+CLAMP_JOINT_NAME = "lift_clamp"
 
 
 @dataclass
@@ -90,6 +92,7 @@ class LiftNode(Node):
         self._emu = EmulatorState()
         self._seq = SequenceState() if self._params.auto_sequence else SequenceState(Phase.DONE)
         self._last: ScanRecord | None = None
+        self._clamp = (0.0, 0.0)  #: lift_clamp position (m) and speed (m/s) of the last scan
         self._queued: deque[tuple[Command, str | None]] = deque()
         self._hold = hold_to_run.HoldToRun()
         self._estop = False
@@ -212,6 +215,7 @@ class LiftNode(Node):
             command = hold_to_run.current(self._hold, t_ns)
         if command is Command.NONE:
             self._seq, command = next_command(self._seq, t, self._last, self._params)
+        clamp_before = self._emu.plant.clamp_travel  # the record is the plant at t, before this scan's motion
         self._emu, record = scan(replace(self._emu, t=t), command, self._estop, self._faults, self._params,
                                  self._config, dt_ns * 1e-9)
         if refusal is not None:
@@ -220,6 +224,9 @@ class LiftNode(Node):
         if record.refused:
             self._last_refusal = record.refused
         self._last = record
+        travel_m = self._params.clamp_travel_m
+        clamp_speed = (self._emu.plant.clamp_travel - clamp_before) * travel_m / (dt_ns * 1e-9) if dt_ns > 0 else 0.0
+        self._clamp = (clamp_before * travel_m, clamp_speed)  # lift_clamp: jaw travel from open (m, m/s)
         try:
             self._publish(record, t_ns)
         except Exception:  # noqa: BLE001 - only the shutdown race is tolerated: publishing into a closed context
@@ -272,7 +279,9 @@ class LiftNode(Node):
 
     def _joints(self, r: ScanRecord) -> list[tuple[str, float, float, float]]:
         """``lift/joint_states``, one (name, position, velocity, effort) per joint: a new joint is one more entry."""
-        return [(JOINT_NAME, r.position_m, r.velocity_m_s, r.lift_pressure_pa * self._params.piston_area_m2)]
+        clamp_m, clamp_m_s = self._clamp
+        return [(JOINT_NAME, r.position_m, r.velocity_m_s, r.lift_pressure_pa * self._params.piston_area_m2),
+                (CLAMP_JOINT_NAME, clamp_m, clamp_m_s, r.clamp_pressure_pa * design.piston_area(self._params.clamp_bore_m))]
 
     def _diagnostics(self, r: ScanRecord) -> DiagnosticStatus:
         if Mode(r.state) in STOPPED:

@@ -16,6 +16,11 @@ repeated here. Launch arguments:
 When a required node exits (the plant, when the task is done) the whole launch shuts down,
 which closes the bag. DDS discovery follows ``ROS_AUTOMATIC_DISCOVERY_RANGE`` of the shell.
 
+Beside the graph it starts ``youbot_bringup.graph.DESCRIPTION_NODES``: robot_state_publisher
+with the shipped youBot URDF (``/robot_description``, ``/tf_static``, ``/tf`` from
+``/joint_states``), a second one in namespace ``lift`` with the lift URDF, and a static
+transform placing the lift in ``odom``, so RViz or Foxglove show the robot live.
+
 The launch modules are imported inside the functions, so this file can be imported (and
 tested) where ``launch``/``launch_ros`` are not installed.
 """
@@ -45,7 +50,8 @@ def _nodes(context) -> list:
     from launch.substitutions import LaunchConfiguration
     from launch_ros.actions import Node
 
-    from youbot_bringup.graph import LOCKSTEP, RECORDER, graph_specs, node_parameters, select_nodes
+    from youbot_bringup.graph import DESCRIPTION_NODES, LOCKSTEP, RECORDER, graph_specs, node_parameters, select_nodes
+    from youbot_description.scene import urdf_text
     from youbot_bringup.graph import REALTIME as REALTIME_MODE
 
     mode = REALTIME_MODE if _truthy(LaunchConfiguration(REALTIME).perform(context)) else LOCKSTEP
@@ -67,10 +73,20 @@ def _nodes(context) -> list:
             on_exit=[Shutdown(reason=f"{spec.name} exited")] if spec.required else None,
         )
 
+    def description(spec):
+        parameters = [{"use_sim_time": mode == LOCKSTEP}]
+        if spec.urdf:
+            parameters[0]["robot_description"] = urdf_text(spec.urdf)
+        namespace = {"namespace": spec.namespace} if spec.namespace else {}
+        return Node(package=spec.package, executable=spec.executable, name=spec.name, **namespace,
+                    arguments=list(spec.arguments), parameters=parameters, output="screen")
+
     # Recorder first, as youbot-launch starts it: it must see the plant's first messages.
     names = LaunchConfiguration(NODES_ARG).perform(context)
     chosen = select_nodes(names, graph_specs()) if names.strip() else list(graph_specs())
-    return [node(spec, ["--out", os.path.join(out, "bag")] if spec == RECORDER else ()) for spec in chosen]
+    # robot_state_publisher runs beside the plant: on a split launch, on the robot's side.
+    descriptions = [description(spec) for spec in DESCRIPTION_NODES] if any(s.name == "plant_node" for s in chosen) else []
+    return [node(spec, ["--out", os.path.join(out, "bag")] if spec == RECORDER else ()) for spec in chosen] + descriptions
 
 
 def generate_launch_description():

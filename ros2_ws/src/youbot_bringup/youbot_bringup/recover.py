@@ -10,6 +10,9 @@ message that survived is written, raw CDR bytes unchanged, with the rosbags Writ
 DIR (default ``<BAG>_recovered``): a complete MCAP with its index and ``metadata.yaml``.
 ``metadata.yaml`` carries ``custom_data: {youbot.recovered: ...}`` saying what was
 recovered from where, so ``youbot-analyze`` reports that it is looking at recovered data.
+The scene the recorder writes at close (``/tf``, the descriptions, markers) is computed afresh
+from the recovered joint states (:mod:`youbot_bringup.scene`); whatever part of it survived is
+dropped, so a crash during the close cannot leave half of it.
 
 The original is never modified. Exit codes: 0 recovered; 2 bad input (missing path,
 not an MCAP, DIR exists, nothing recoverable).
@@ -17,12 +20,12 @@ not an MCAP, DIR exists, nothing recoverable).
 
 from __future__ import annotations
 
-import argparse
 import sys
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from youbot_core.cli_args import ArgumentParser
 from youbot_core.errors import InputError
 
 PROG = "youbot-bag-recover"
@@ -101,8 +104,10 @@ def write_bag(rec: Recovered, out: Path) -> None:
 
     from youbot_bringup.bag_qos import offered_qos
     from youbot_bringup.recorder import BAG_VERSION
+    from youbot_bringup.scene import SceneInputs, write_scene
 
     typestore = get_typestore(Stores.ROS2_JAZZY)
+    rec = without_scene(rec)
     writer = Writer(out, version=BAG_VERSION, storage_plugin=StoragePlugin.MCAP)
     writer.open()
     try:
@@ -111,9 +116,20 @@ def write_bag(rec: Recovered, out: Path) -> None:
                  for cid, (topic, msgtype) in sorted(rec.connections.items())}
         for cid, t_ns, raw in sorted(rec.messages, key=lambda m: m[1]):
             writer.write(conns[cid], t_ns, raw)
+        write_scene(writer, SceneInputs.of((rec.connections[cid][0], t_ns, raw) for cid, t_ns, raw in rec.messages),
+                    typestore)
         writer.set_custom_data(RECOVERED_KEY, f"{len(rec.messages)} messages recovered from {rec.source}: {rec.reason}")
     finally:
         writer.close()
+
+
+def without_scene(rec: Recovered) -> Recovered:
+    """``rec`` without the scene's topics (the recorder's close writes them; they are computed afresh), in log-time order."""
+    from youbot_bringup.scene import SCENE_PATHS
+
+    kept = {cid: c for cid, c in rec.connections.items() if c[0] not in SCENE_PATHS}
+    messages = sorted((m for m in rec.messages if m[0] in kept), key=lambda m: m[1])
+    return Recovered(rec.source, kept, messages, rec.reason, rec.complete)
 
 
 def recover(bag: Path, out: Path) -> Recovered:
@@ -140,7 +156,7 @@ def default_out(bag: Path) -> Path:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    p = argparse.ArgumentParser(prog=PROG, description=__doc__.splitlines()[0])
+    p = ArgumentParser(prog=PROG, description=__doc__.splitlines()[0])
     p.add_argument("bag", type=Path, help="truncated rosbag2 directory or .mcap file")
     p.add_argument("--out", type=Path, default=None, help="new bag directory to write (default: <BAG>_recovered)")
     args = p.parse_args(argv)

@@ -7,6 +7,7 @@ loop a single run uses, so member b equals ``simulate(cfg.override("control", kp
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -48,12 +49,14 @@ class BatchResult:
         return out
 
 
-def simulate_batch(cfg: SimConfig, kp, ki, *, keep_configs: bool = False, max_ticks: int | None = None) -> BatchResult:
+def simulate_batch(cfg: SimConfig, kp, ki, *, keep_configs: bool = False, max_ticks: int | None = None,
+                   progress: Callable[[int], None] | None = None) -> BatchResult:
     """Run ``cfg``'s task for every (kp[b], ki[b]) (scalars, 1/s and 1/s²) at once.
 
     ``max_ticks`` stops after that many servo ticks (smoke runs); the summaries then describe the cut run.
+    ``progress(n)`` is told how many ticks were done, as by ``simulate``.
     """
-    loop = run_closed_loop(cfg, kp, ki, keep_configs=keep_configs, max_ticks=max_ticks)
+    loop = run_closed_loop(cfg, kp, ki, keep_configs=keep_configs, max_ticks=max_ticks, progress=progress)
     run = loop.run
     return BatchResult(cfg, loop.plan, run.kp, run.ki, run.configs if keep_configs else None, run.xerr, run.held,
                        run.saturated, run.dropped, run.posture_scaled, tuple(s.state for s in loop.sessions),

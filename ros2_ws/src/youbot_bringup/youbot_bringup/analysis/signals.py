@@ -21,6 +21,7 @@ from youbot_core.se3 import SE3, quaternion_to_rotation, rp_to_trans, yaw_of
 from youbot_core.task import CUBE_SIZE
 from youbot_core.trajectory import FRAME_S, SEGMENT_NAMES, TrajectoryPlan
 
+from youbot_description.generate import LIFT_CLAMP_JOINT
 from youbot_ros import topics
 
 from youbot_bringup.analysis.bag import Bag, BagError
@@ -66,6 +67,7 @@ class LiftSignals:
     pressures: tuple[NDArray[np.float64], NDArray[np.float64]] | None  # (n, 2): lift, clamp (Pa)
     diagnostics: list[tuple[float, dict[str, str], int]]  # (t, key-values, level)
     end_s: float
+    clamp: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None  # jaw travel from open (m), if published
 
     def held_to_end(self, times: NDArray[np.float64], values: NDArray) -> tuple[NDArray[np.float64], NDArray]:
         """An on-change series with its last value repeated at ``end_s``, for a step plot.
@@ -286,6 +288,9 @@ def _lift(bag: Bag, origin_ns: int = 0, robot_end_s: float = 0.0) -> LiftSignals
     t, ms = series(LIFT_PATHS[topics.LIFT_JOINT_STATES])
     position = ((np.array([stamp_ns(m) for m in ms], dtype=np.int64) - origin_ns) * 1e-9,
                 np.array([m.position[0] for m in ms])) if ms else None
+    with_clamp = [m for m in ms if LIFT_CLAMP_JOINT in m.name]
+    clamp = ((np.array([stamp_ns(m) for m in with_clamp], dtype=np.int64) - origin_ns) * 1e-9,
+             np.array([m.position[list(m.name).index(LIFT_CLAMP_JOINT)] for m in with_clamp])) if with_clamp else None
     t, ms = series(LIFT_PATHS[topics.LIFT_PRESSURES])
     pressures = (t, np.array([list(m.data)[:2] for m in ms], dtype=float)) if ms else None
     diags = []
@@ -295,7 +300,7 @@ def _lift(bag: Bag, origin_ns: int = 0, robot_end_s: float = 0.0) -> LiftSignals
                 level = st.level if isinstance(st.level, int) else int.from_bytes(bytes(st.level), "little")
                 diags.append(((stamp_ns(msg) - origin_ns) * 1e-9, _diag_values(st), level))
     last = [(bag.topics[path][-1][0] - origin_ns) * 1e-9 for path in LIFT_PATHS.values() if bag.topics.get(path)]
-    return LiftSignals(bools, states, position, pressures, diags, max([robot_end_s, *last]))
+    return LiftSignals(bools, states, position, pressures, diags, max([robot_end_s, *last]), clamp)
 
 
 def extract(bag: Bag) -> RunSignals:
