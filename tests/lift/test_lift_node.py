@@ -155,7 +155,7 @@ def test_hold_to_run_stops_motion_when_the_refresh_is_missing(rig: Rig) -> None:
     height = rig.lift._emu.plant.position_m
     rig.run(0.5)
     assert rig.lift._emu.plant.position_m == pytest.approx(height, abs=1e-5)  # held by the counterbalance valve
-    assert rig.joints[-1].name == ["lift_cylinder", "lift_clamp"]
+    assert rig.got["joints"][-1].name == ["lift_cylinder", "lift_clamp"]
 
 
 def test_raise_and_lower_together_are_refused_and_stop_the_lift(rig: Rig) -> None:
@@ -210,8 +210,8 @@ def test_joint_states_at_10_hz_while_moving_and_1_hz_idle_with_integer_ns_stamps
     moving = rig.got["joints"][n0:]
     gaps = {(b.header.stamp.nanosec - a.header.stamp.nanosec) % 10**9 for a, b in zip(moving, moving[1:])}
     assert gaps <= {STATE_PERIOD_NS, DT_NS}  # 10 Hz while moving, plus the start edge
-    assert moving[0].velocity == [0.0] or moving[1].velocity[0] > 0.0  # the start is on the timeline
-    assert all(m.name == ["lift_cylinder"] for m in moving)
+    assert moving[0].velocity[0] == 0.0 or moving[1].velocity[0] > 0.0  # the start is on the timeline
+    assert all(m.name == ["lift_cylinder", "lift_clamp"] for m in moving)
     assert len(rig.got["pressures"]) == len(rig.got["joints"])
     assert list(rig.got["pressures"][-1].data)[2] == pytest.approx(rig.lift._last.line_pressure_pa)
 

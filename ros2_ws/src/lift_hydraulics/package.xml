@@ -16,7 +16,6 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>youbot_core</exec_depend>
   <exec_depend>youbot_ros</exec_depend>
-  <exec_depend>builtin_interfaces</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-hypothesis</test_depend>
