@@ -25,7 +25,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from youbot_core.cli_args import ArgumentParser
+from youbot_core.cli_args import USER_ERRORS, ArgumentParser, error_line
 from youbot_core.errors import InputError
 
 PROG = "youbot-bag-recover"
@@ -163,11 +163,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     out = args.out if args.out is not None else default_out(args.bag)
     try:
         rec = recover(args.bag, out)
-    except RecoverError as exc:
-        print(f"{PROG}: error: {exc}", file=sys.stderr)
-        return EXIT_BAD_INPUT
-    except OSError as exc:
-        print(f"{PROG}: error: {exc.filename or ''}: {exc.strerror}", file=sys.stderr)
+    except USER_ERRORS as exc:
+        print(error_line(PROG, exc), file=sys.stderr)
         return EXIT_BAD_INPUT
     counts = ", ".join(f"{t}={n}" for t, n in sorted(rec.counts().items()))
     print(f"{PROG}: {out}: {len(rec.messages)} messages ({rec.reason}); {counts}")

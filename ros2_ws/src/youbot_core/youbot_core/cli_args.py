@@ -19,6 +19,8 @@ from __future__ import annotations
 import argparse
 import re
 
+from youbot_core.errors import YoubotError
+
 #: What a value looks like (Python 3.13's rule): a minus, an optional point, a digit.
 NEGATIVE_VALUE = re.compile(r"^-\.?\d")
 
@@ -30,3 +32,22 @@ class ArgumentParser(argparse.ArgumentParser):
         super().__init__(*args, **kwargs)
         # argparse consults this private matcher for exactly this decision (3.11 to 3.13); 3.13 ships this pattern.
         self._negative_number_matcher = NEGATIVE_VALUE
+
+
+#: The errors a user causes at a command line: ours (a bad value, named with its range) and the
+#: operating system's (a file that is missing or cannot be written). A tool catches these, prints
+#: :func:`error_line` and exits 2; anything else is a bug and keeps its traceback.
+USER_ERRORS = (YoubotError, OSError)
+
+
+def error_line(prog: str, exc: BaseException) -> str:
+    """The one line a tool prints for an error in :data:`USER_ERRORS`.
+
+    >>> error_line("youbot-x", FileNotFoundError(2, "No such file or directory", "a.bag"))
+    'youbot-x: error: a.bag: No such file or directory'
+    >>> error_line("youbot-x", YoubotError("--tol must be >= 0, got -1"))
+    'youbot-x: error: --tol must be >= 0, got -1'
+    """
+    if isinstance(exc, OSError):
+        return f"{prog}: error: {exc.filename or ''}: {exc.strerror}"
+    return f"{prog}: error: {exc}"

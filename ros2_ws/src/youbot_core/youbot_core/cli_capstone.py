@@ -25,7 +25,7 @@ from typing import Sequence
 
 import numpy as np
 
-from youbot_core.cli_args import ArgumentParser
+from youbot_core.cli_args import USER_ERRORS, ArgumentParser, error_line
 from youbot_core.errors import YoubotError
 from youbot_core.metrics import SETTLE_THRESHOLD, overshoot_fraction
 from youbot_core.progress import progress_bar
@@ -174,11 +174,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                 code = max(code, EXIT_OK if sim_code == 0 else EXIT_TASK_FAILED)
                 bar.update(1)
         (out / "README.txt").write_text(top_readme(rows), encoding="utf-8")
-    except YoubotError as exc:
-        print(f"{PROG}: error: {exc}", file=sys.stderr)
-        return EXIT_BAD_INPUT
-    except OSError as exc:
-        print(f"{PROG}: error: cannot write {exc.filename or str(out)!r}: {exc.strerror}", file=sys.stderr)
+    except USER_ERRORS as exc:
+        print(error_line(PROG, exc), file=sys.stderr)
         return EXIT_BAD_INPUT
     for sub, summary in rows:
         print(f"{PROG}: {out / sub.folder}/: {'placed' if summary['placed'] else 'NOT placed'}, "

@@ -15,7 +15,7 @@ import sys
 from pathlib import Path
 from typing import Sequence
 
-from youbot_core.cli_args import ArgumentParser
+from youbot_core.cli_args import USER_ERRORS, ArgumentParser, error_line
 from youbot_core.errors import YoubotError
 
 EXIT_OK, EXIT_DIFFERENT, EXIT_BAD_INPUT = 0, 1, 2
@@ -101,11 +101,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             raise YoubotError("give a BAG to analyse, or --compare BAG_A BAG_B")
         out = args.out if args.out is not None else default_out(args.bag)
         summary, paths = analyze(args.bag, out, animation=not args.no_animation)
-    except YoubotError as exc:
-        print(f"{PROG}: error: {exc}", file=sys.stderr)
-        return EXIT_BAD_INPUT
-    except OSError as exc:
-        print(f"{PROG}: error: {exc.filename or ''}: {exc.strerror}", file=sys.stderr)
+    except USER_ERRORS as exc:
+        print(error_line(PROG, exc), file=sys.stderr)
         return EXIT_BAD_INPUT
     verdict = "SUCCESS" if summary["success"] else "FAILED"
     trunc = " (bag TRUNCATED: analysed as far as readable)" if summary["_truncated"] else ""
