@@ -9,8 +9,11 @@ from graph_runs import bag_counts, cleanup, launch, short_config
 
 from youbot_bringup.graph import LIFT_TOPICS
 
-#: Topics published once per tick (N), once per controller step (N - 1) and once per run.
-PER_TICK = ("/clock", "/joint_states", "/ground_truth/odom", "/cube/pose", "/odom", *(t for t, _ in LIFT_TOPICS))
+#: Topics published once per tick (N), once per controller step (N - 1) and once per run. The lift's
+#: topics are published on change (lift_node: signals and state on change, joint states at 10 Hz while
+#: changing), so their count is not a function of N: they must be in the bag (ON_CHANGE), not counted.
+PER_TICK = ("/clock", "/joint_states", "/ground_truth/odom", "/cube/pose", "/odom")
+ON_CHANGE = tuple(t for t, _ in LIFT_TOPICS)
 PER_STEP = ("/reference/current", "/arm/command", "/gripper/command", "/cmd_vel", "/ee_error")
 ONCE = ("/reference/plan", "/reference/path", "/plant/result", "/task/config")
 
@@ -24,6 +27,7 @@ def run(quick: bool = False) -> dict:
     counts = bag_counts(recorded["dir"] / "bag")
     expected = {**{t: n for t in PER_TICK}, **{t: n - 1 for t in PER_STEP}, **{t: 1 for t in ONCE}}
     lost = {t: want - counts.get(t, 0) for t, want in expected.items() if counts.get(t, 0) != want}
+    lost.update({t: "none recorded" for t in ON_CHANGE if not counts.get(t)})
     overhead = recorded["wall_time_s"] / bare["wall_time_s"] - 1.0
     cleanup(recorded)
     cleanup(bare)

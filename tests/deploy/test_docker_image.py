@@ -38,6 +38,7 @@ import pytest
 import yaml
 
 from youbot_bringup.graph import NODES, RECORDED_TOPICS, RECORDER
+from youbot_ros import topics
 
 from ..graph.test_inprocess import short_task_config
 from .emulated_image import Config, PathMap, netns_available, parse_run, workspace_packages
@@ -357,7 +358,8 @@ def test_the_bag_lists_every_recorded_topic_with_its_type_and_count(demo) -> Non
 
     with Reader(demo["out"] / "bag") as reader:
         listed = {c.topic: (c.msgtype, c.msgcount) for c in reader.connections}
-    assert {t: m for t, (m, _) in listed.items()} == dict(RECORDED_TOPICS)
+    scene = {t.path: t.msgtype for t in topics.SCENE_TOPICS}  # written by the recorder at close
+    assert {t: m for t, (m, _) in listed.items()} == {**dict(RECORDED_TOPICS), **scene}
     assert all(count > 0 for _, count in listed.values()), listed
 
 

@@ -73,6 +73,12 @@ def install_env(install) -> dict[str, str]:
     env["ROS_DOMAIN_ID"] = os.environ["ROS_DOMAIN_ID"]  # set per xdist worker by tests/conftest.py
     env["ROS_LOG_DIR"] = str(install.parent / "ros_log")
     env["PYTHONUNBUFFERED"] = "1"
+    # The servo kernel compiles once per install into numba's cache beside the installed kernel.py, as
+    # `make setup` does for the development tree: the documented step after a build, so the nodes below
+    # start warm (a cold compile takes a minute or two, and a Ctrl-C waits for it).
+    warm = subprocess.run([sys.executable, "-m", "youbot_core.warm"], env=env, capture_output=True, text=True,
+                          timeout=900, check=False)
+    assert warm.returncode == 0, warm.stdout[-2000:] + warm.stderr[-2000:]
     return env
 
 

@@ -159,8 +159,10 @@ def test_every_scene_topic_is_in_the_bag_with_its_count_in_the_index(default_bag
     for topic in LATCHED:
         assert len(msgs[topic]) == 1, topic
     ticks = default_bag["result"]["ticks"]
-    assert len(msgs["/joint_states"]) == len(msgs["/lift/joint_states"]) == ticks
-    assert len(msgs["/tf"]) == 2 * ticks  # one per state tick, one per lift scan
+    assert len(msgs["/joint_states"]) == ticks
+    # lift_node publishes its joint states at 10 Hz of scan time while anything moves, 1 Hz idle.
+    assert 1 <= len(msgs["/lift/joint_states"]) < ticks
+    assert len(msgs["/tf"]) == ticks + len(msgs["/lift/joint_states"])  # one per state tick, one per lift state
 
 
 def test_metadata_yaml_lists_the_scene_with_its_counts_and_robot_state_publishers_qos(default_bag, bag):
@@ -205,7 +207,7 @@ def test_tf_at_every_tick_composes_to_youbot_cores_end_effector_pose(default_bag
     static, stamped = tf_tables(msgs)
     robot = [(s, t) for s, t in stamped if "base_footprint" in t]
     lift = [(s, t) for s, t in stamped if "lift_platform" in t]
-    assert len(robot) == len(lift) == default_bag["result"]["ticks"]
+    assert len(robot) == default_bag["result"]["ticks"] and len(lift) == len(msgs["/lift/joint_states"])
     assert all(set(t) == ROBOT_CHILDREN for _, t in robot)
     assert all(set(t) == LIFT_CHILDREN for _, t in lift)
     rows = recorded_trajectory(msgs)  # (φ, x, y, θ1..5, w1..4, gripper) per tick, from /joint_states and truth

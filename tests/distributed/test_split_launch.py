@@ -16,7 +16,8 @@ import pytest
 import yaml
 
 from youbot_core.sim_config import shipped_config
-from youbot_bringup.graph import LOCKSTEP, REALTIME, RECORDED_TOPICS, RECORDER, crossing_endpoints, graph_specs, select_nodes
+from youbot_bringup.graph import (DESCRIPTION_NODES, LOCKSTEP, REALTIME, RECORDED_TOPICS, RECORDER, crossing_endpoints,
+                                  graph_specs, select_nodes)
 from tests.deploy.test_launch_file import ament_index, launch  # noqa: F401 - ament_index is a fixture
 
 LAUNCH = Path(sys.executable).with_name("youbot-launch")
@@ -104,15 +105,18 @@ def test_launch_file_nodes_argument_starts_the_same_subset(tmp_path, monkeypatch
     out = tmp_path / "run"
     _, configs, actions = launch(monkeypatch, {"out": str(out), "nodes": names})
     assert configs["nodes"] == names
-    assert [a.name for a in actions] == [s.name for s in select_nodes(names, graph_specs())]
-    for action in actions:
+    chosen = [s.name for s in select_nodes(names, graph_specs())]
+    # robot_state_publisher and the lift station's transform run beside the plant, on the robot's side.
+    descriptions = [d.name for d in DESCRIPTION_NODES] if "plant_node" in chosen else []
+    assert [a.name for a in actions] == chosen + descriptions
+    for action in actions[:len(chosen)]:
         assert action.arguments == (["--out", str(out / "bag")] if action.name == RECORDER.name else [])
 
 
 def test_launch_file_nodes_default_is_the_whole_graph(tmp_path, monkeypatch, ament_index) -> None:
     _, configs, actions = launch(monkeypatch, {"out": str(tmp_path / "run")})
     assert configs["nodes"] == ""
-    assert [a.name for a in actions] == [s.name for s in graph_specs()]
+    assert [a.name for a in actions] == [s.name for s in graph_specs()] + [d.name for d in DESCRIPTION_NODES]
 
 
 def test_launch_file_refuses_an_unknown_node(tmp_path, monkeypatch, ament_index) -> None:

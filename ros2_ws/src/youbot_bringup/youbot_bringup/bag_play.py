@@ -34,6 +34,7 @@ unreadable bag, a topic not in the bag, a rate <= 0, an empty window).
 from __future__ import annotations
 
 import argparse
+import importlib
 import math
 import os
 import signal
@@ -136,17 +137,42 @@ def normalise_topics(names: Iterable[str]) -> list[str]:
     return [n if n.startswith("/") else "/" + n for n in names]
 
 
+def type_installed(msgtype: str) -> bool:
+    """Can this Python publish ``msgtype`` ('tf2_msgs/msg/TFMessage')? A publisher needs the type's
+    package even for raw bytes; pip's ROS has no tf2_msgs, a Jazzy install has.
+
+    >>> type_installed("std_msgs/msg/String"), type_installed("no_such_msgs/msg/Thing")
+    (True, False)
+    """
+    pkg, _, name = msgtype.partition("/msg/")
+    try:
+        return hasattr(importlib.import_module(f"{pkg}.msg"), name)
+    except ImportError:
+        return False
+
+
 def select_topics(bag: RawBag, topics: Sequence[str] | None, *, clock: bool) -> list[str]:
-    """The topics to play: all by default; each asked-for one must be in the bag. ``--clock`` replaces /clock."""
+    """The topics to play: all by default (less those whose type is not installed here, which
+    :func:`unplayable` names); each asked-for one must be in the bag and installed. ``--clock``
+    replaces /clock."""
     if topics is None:
-        chosen = sorted(bag.channels)
+        chosen = [t for t in sorted(bag.channels) if type_installed(bag.channels[t].msgtype)]
     else:
         chosen = normalise_topics(topics)
         missing = [t for t in chosen if t not in bag.channels]
         if missing:
             raise PlayError(f"topic {missing[0]} is not in the bag {str(bag.path)!r} "
                             f"(its topics: {', '.join(sorted(bag.channels))})")
+        absent = [t for t in chosen if not type_installed(bag.channels[t].msgtype)]
+        if absent:
+            raise PlayError(f"topic {absent[0]} has the type {bag.channels[absent[0]].msgtype}, which is not "
+                            "installed here (source a ROS install that has it)")
     return [t for t in chosen if not (clock and t == CLOCK_TOPIC)]
+
+
+def unplayable(bag: RawBag) -> list[str]:
+    """The bag's topics whose message type this Python cannot publish."""
+    return [t for t in sorted(bag.channels) if not type_installed(bag.channels[t].msgtype)]
 
 
 def window(bag: RawBag, topics: Sequence[str], *, start_s: float = 0.0, duration_s: float | None = None,
@@ -335,6 +361,9 @@ def main(argv: Sequence[str] | None = None) -> int:
                           latched=lambda t: is_latched(bag.channels[t].profile))
     except (YoubotError, OSError) as exc:
         return refuse(PROG, exc)
+    if args.topics is None and (skipped := unplayable(bag)):
+        print(f"{PROG}: not playing {', '.join(skipped)}: "
+              f"{', '.join(sorted({bag.channels[t].msgtype for t in skipped}))} not installed here", file=sys.stderr)
     if not bag.complete:
         print(f"{PROG}: warning: the bag is truncated ({bag.reason}); playing what precedes the break "
               "(youbot-bag-recover rebuilds it)", file=sys.stderr)

@@ -129,7 +129,8 @@ def without_scene(rec: Recovered) -> Recovered:
 
     kept = {cid: c for cid, c in rec.connections.items() if c[0] not in SCENE_PATHS}
     messages = sorted((m for m in rec.messages if m[0] in kept), key=lambda m: m[1])
-    return Recovered(rec.source, kept, messages, rec.reason, rec.complete)
+    metadata = {cid: m for cid, m in rec.channel_metadata.items() if cid in kept}
+    return Recovered(rec.source, kept, metadata, messages, rec.reason, rec.complete)
 
 
 def recover(bag: Path, out: Path) -> Recovered:

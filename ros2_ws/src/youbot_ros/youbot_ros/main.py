@@ -52,10 +52,17 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
     """Create the node with ``factory`` and spin it until shutdown or until it asks to stop.
 
     A node may set ``node.finished = True`` to end the spin (for example the plant when
-    the task is done). SIGTERM is treated like SIGINT so supervisors can stop us cleanly.
+    the task is done). SIGINT and SIGTERM only ask the spin loop to stop (it looks every 0.1 s):
+    rclpy's own SIGINT handling raises KeyboardInterrupt wherever Python happens to be, and
+    inside a callback (the servo kernel's, most of a tick) the executor swallowed it and the node
+    spun on.
     """
-    rclpy.init(args=list(args) if args is not None else sys.argv)
-    signal.signal(signal.SIGTERM, lambda *_: rclpy.try_shutdown())
+    from rclpy.signals import SignalHandlerOptions
+
+    stop_requested: list[int] = []
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, lambda number, _frame: stop_requested.append(number))
+    rclpy.init(args=list(args) if args is not None else sys.argv, signal_handler_options=SignalHandlerOptions.NO)
     node = None
     try:
         try:
@@ -65,9 +72,9 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
             return EXIT_BAD_CONFIG
         executor = make_executor()
         executor.add_node(node)
-        while rclpy.ok() and not getattr(node, "finished", False):
+        while rclpy.ok() and not stop_requested and not getattr(node, "finished", False):
             executor.spin_once(timeout_sec=0.1)
-        if rclpy.ok():
+        if rclpy.ok() and not stop_requested:
             flush(node)
         return EXIT_OK
     except (KeyboardInterrupt, ExternalShutdownException):
