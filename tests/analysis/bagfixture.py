@@ -125,8 +125,12 @@ def lift_records(n_ticks: int, dt: float, **overrides):
 
 def write_sim_bag(path: Path, cfg: SimConfig, result: SimResult, *, with_config: bool = True,
                   with_result: bool = True, lift: dict | None = None, skip_topics: tuple[str, ...] = (),
-                  realtime_jitter_ns: int = 0) -> Path:
-    """A rosbag2 directory at ``path`` recording ``result`` as the graph would."""
+                  realtime_jitter_ns: int = 0, late_controller_ticks: int = 0) -> Path:
+    """A rosbag2 directory at ``path`` recording ``result`` as the graph would.
+
+    ``late_controller_ticks``: the controller's first step comes at that tick (a realtime
+    controller that missed the first states), so no /ee_error is recorded before it.
+    """
     k, dt = cfg.control.k, cfg.dt
     n = len(result.configs)
     rows = result.plan.rows
@@ -156,8 +160,9 @@ def write_sim_bag(path: Path, cfg: SimConfig, result: SimResult, *, with_config:
         if i < n - 1:
             add("/reference/current", log, trajectory(ns, rows[i:i + 2], dt))
             w, v = result.xerr[i, :3], result.xerr[i, 3:]
-            add("/ee_error", log, T["geometry_msgs/msg/TwistStamped"](header=header(ns, "end_effector"),
-                                                                       twist=twist(w, v)))
+            if i >= late_controller_ticks:
+                add("/ee_error", log, T["geometry_msgs/msg/TwistStamped"](header=header(ns, "end_effector"),
+                                                                           twist=twist(w, v)))
             add("/arm/command", log, joint_state(ns, ARM_JOINT_NAMES, (), speeds[i + 1, :5]))
             add("/gripper/command", log, joint_state(ns, [GRIPPER_JOINT_NAME], [rows[i + 1, 12]]))
             add("/cmd_vel", log, twist((0, 0, 0), (0, 0, 0)))

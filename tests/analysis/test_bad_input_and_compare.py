@@ -74,6 +74,21 @@ def test_truncated_bag_is_analysed_as_far_as_readable(tmp_path, default_bag, def
     assert (out / "youbot_scene6.csv").read_text().count("\n") == summary["steps"] + 1
 
 
+def test_a_controller_that_missed_the_first_states(tmp_path, default_cfg, default_run):
+    """A realtime controller can start a tick or two late (seen in a docker realtime demo): the
+    analysis starts the run at its first step instead of refusing the bag."""
+    late = 2
+    bag = write_sim_bag(tmp_path / "late", default_cfg, default_run, late_controller_ticks=late)
+    out = tmp_path / "o"
+    assert analyze_main([str(bag), "--out", str(out)]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["steps"] == len(default_run.xerr) - late
+    rows = (out / "xerr.csv").read_text().strip().splitlines()
+    assert rows[0].startswith("t,") and len(rows) == summary["steps"] + 1
+    first = [float(v) for v in rows[1].split(",")[1:]]
+    assert first == pytest.approx(list(default_run.xerr[late]), abs=1e-12)
+
+
 def test_truncated_rosbag2_directory_without_metadata(tmp_path, default_bag):
     """A killed recorder also never writes metadata.yaml."""
     bag = tmp_path / "killed"

@@ -315,10 +315,17 @@ def extract(bag: Bag) -> RunSignals:
     origin = min((stamp_ns(m) for m in bag.messages(JOINT_STATES)), default=0)
     js, gt, cubes = (by_tick(bag.messages(t), dt, origin) for t in (JOINT_STATES, GROUND_TRUTH, CUBE_POSE))
     ticks = sorted(set(js) & set(gt) & set(cubes))
-    # A truncated bag or a late start can leave holes; keep the leading run of consecutive ticks.
-    ticks = [t for i, t in enumerate(ticks) if t == ticks[0] + i]
     if not ticks:
         raise BagError(f"{bag.path}: no tick has all of {JOINT_STATES}, {GROUND_TRUTH} and {CUBE_POSE}")
+    err = by_tick(bag.messages(EE_ERROR), dt, origin)
+    # A realtime controller can miss the first states (its odometry or reference came later): the
+    # run starts at the first controlled tick. A truncated bag can leave holes: keep the leading
+    # run of consecutive ticks from there.
+    first = next((t for t in ticks if t in err), None)
+    if first is None:
+        raise BagError(f"{EE_ERROR} has no message at the recorded state ticks")
+    ticks = ticks[ticks.index(first):]
+    ticks = [t for i, t in enumerate(ticks) if t == ticks[0] + i]
     pos, vel, grip = _joint_arrays([js[t] for t in ticks])
     chassis = []
     for t in ticks:
@@ -326,7 +333,6 @@ def extract(bag: Bag) -> RunSignals:
         chassis.append([yaw_of(T), T[0, 3], T[1, 3]])
     scene6 = np.column_stack([np.array(chassis), pos, grip])
     cube = [pose_se3(cubes[t].pose) for t in ticks]
-    err = by_tick(bag.messages(EE_ERROR), dt, origin)
     steps = [t for t in ticks[:-1] if t in err]
     steps = [t for i, t in enumerate(steps) if t == ticks[0] + i]
     xerr = np.array([[m.twist.angular.x, m.twist.angular.y, m.twist.angular.z,
