@@ -19,6 +19,7 @@ from __future__ import annotations
 
 from collections.abc import Set
 from dataclasses import dataclass
+from typing import NamedTuple
 
 from lift_hydraulics import hydraulics
 from lift_hydraulics.coils import Coils
@@ -68,31 +69,52 @@ class Watch:
     reset_pending: bool = False
 
 
-def check(truth: Truth, facts: ScanFacts, watch: Watch) -> tuple[Watch, str | None]:
+class FactsKey(NamedTuple):
+    """All that :func:`check` uses of a scan's :class:`ScanFacts`: two scans with equal keys (and equal truth and
+    memory) are checked alike, so the exhaustive exploration checks one input of each class."""
+
+    y1: bool
+    yn1: bool
+    y2: bool
+    yn2: bool
+    pump: bool
+    estop: bool
+    powered: bool
+    new_command: bool  # a new command was accepted (it ends a pending reset)
+    reset: bool  # a reset was accepted into HELD or UNCLAMPED
+
+
+def facts_key(facts: ScanFacts) -> FactsKey:
+    """The class of ``facts`` for :func:`check`."""
+    accepted = facts.refused is None and facts.powered
+    c = facts.coils
+    return FactsKey(c.y1, c.yn1, c.y2, c.yn2, c.pump, facts.estop, facts.powered,
+                    accepted and facts.command in NEW_COMMANDS,
+                    accepted and facts.command is Command.RESET and facts.mode in (Mode.HELD, Mode.UNCLAMPED))
+
+
+def check(truth: Truth, facts: ScanFacts | FactsKey, watch: Watch) -> tuple[Watch, str | None]:
     """The monitor's next memory, and the first invariant the scan breaks (None if it breaks none)."""
+    f = facts if isinstance(facts, FactsKey) else facts_key(facts)
     moved = abs(truth.position_after_m - truth.position_before_m) > truth.drift_m
     descended = truth.position_before_m - truth.position_after_m > truth.drift_m
     travelled = truth.clamp_travel_after != truth.clamp_travel_before
-    stopped = watch.stopped or facts.estop or not facts.powered
-    accepted = facts.refused is None and facts.powered
-    new_command = accepted and facts.command in NEW_COMMANDS
-    pending = watch.reset_pending and not new_command
+    stopped = watch.stopped or f.estop or not f.powered
+    pending = watch.reset_pending and not f.new_command
     broken = None
     if moved and not (truth.clamps_hold_before and truth.clamps_hold_after):
         broken = "1 clamped motion: the main cylinder moved while the clamps did not hold"
     elif (truth.releasing or truth.clamp_travel_after < truth.clamp_travel_before) \
             and truth.position_before_m > truth.release_safe_height_m:
         broken = f"2 release at home: the clamps opened {truth.position_before_m:.4f} m up"
-    elif (facts.coils.y1 and facts.coils.yn1) or (facts.coils.y2 and facts.coils.yn2):
+    elif (f.y1 and f.yn1) or (f.y2 and f.yn2):
         broken = "3 exclusive valves: Y1 with YN1, or Y2 with YN2"
-    elif (stopped or pending) and (facts.coils.y1 or facts.coils.yn1 or facts.coils.y2 or facts.coils.yn2
-                                   or facts.coils.pump or travelled or moved):
+    elif (stopped or pending) and (f.y1 or f.yn1 or f.y2 or f.yn2 or f.pump or travelled or moved):
         what = "an E-stop or power loss" if stopped else "a reset, before a new command"
         broken = f"4/5 restart: a coil, the pump, the clamps or the load moved after {what}"
     elif descended and not truth.yn1_acting:
         broken = "6 no descent without YN1: the load went down with YN1 closed"
-    reset = accepted and facts.command is Command.RESET and facts.mode in (Mode.HELD, Mode.UNCLAMPED)
-    if stopped and reset and not facts.estop:
+    if stopped and f.reset and not f.estop:
         return Watch(stopped=False, reset_pending=True), broken
     return Watch(stopped=stopped, reset_pending=pending and not stopped), broken
 

@@ -48,7 +48,7 @@ from youbot_core.declared_params import from_mapping, to_mapping
 from lift_hydraulics import design, interlock
 from lift_hydraulics.coils import Coils
 from lift_hydraulics.interlock import Command, InterlockConfig, InterlockState, Mode, Monitor, seconds_to_ns
-from lift_hydraulics.invariants import ScanFacts, Truth, Watch, check
+from lift_hydraulics.invariants import ScanFacts, Truth, Watch, check, facts_key
 from lift_hydraulics.lift_faults import INTERMITTENT, Fault
 from lift_hydraulics.lift_params import LiftParams
 
@@ -310,10 +310,14 @@ def explore(params: LiftParams, kinds: Sequence[Fault] = (), *, quantum_s: float
     drift = params.check_valve_drift_m_s * quantum_s + 1e-12
     safe_height = params.release_safe_height_m
     report = Report(kinds=kinds, config=config, detected={k: set() for k in kinds})
-    logics, plants, fault_sets, watches = _Interned(), _Interned(), _Interned(), _Interned()
-    logic_memo: dict = {}  # (logic id, inputs) -> (next logic id, coils, accepted, mode, fault monitor)
-    plant_memo: dict = {}  # (plant id, coils, faults id) -> next plant id
-    check_memo: dict = {}  # (plant ids, coils, facts, watch id, supply) -> (next watch id, broken)
+    logics, plants, fault_sets, watches, coil_ids = _Interned(), _Interned(), _Interned(), _Interned(), _Interned()
+    inputs_per_read = 2 * len(COMMANDS)  # the E-stop button both ways, every command
+    # (logic id, sensors, powered) -> the distinct outcomes of every input: (next logic id, coils id, facts key,
+    # fault monitor if FAULT latched, a representative input). Inputs with equal outcomes are one class: the plant
+    # step sees only the coils, the invariants only the facts key (invariants.facts_key), so one member is checked.
+    logic_memo: dict = {}
+    plant_memo: dict = {}  # (plant id, coils id, faults id) -> next plant id
+    check_memo: dict = {}  # (plant ids, coils id, facts key, watch id, faults id) -> (next watch id, broken)
     frozen_memo: dict = {}  # (plant id, faults id) -> plant id with the transducer faults applied
     sensor_memo: dict = {}  # (plant id, faults id, chatter) -> (b2, a1, x1, p2)
     t0 = time.perf_counter()
@@ -321,6 +325,21 @@ def explore(params: LiftParams, kinds: Sequence[Fault] = (), *, quantum_s: float
     seen = {start}
     layer = [start]
     choices_memo: dict = {}
+
+    def outcomes(lid: int, read: tuple, powered: bool) -> list[tuple]:
+        found: dict = {}
+        b2, a1, x1, p2 = read
+        for estop in (False, True):
+            for command in COMMANDS:
+                inputs = interlock.Inputs(command, estop, b2, a1, x1, p2, powered)
+                logic, out = step(logics.values[lid], inputs, dt_ns, cfg)
+                key = facts_key(ScanFacts(coils=out.coils, estop=estop, powered=powered, command=command,
+                                          refused=out.refused, mode=logic.mode))
+                monitor = logic.fault_monitor if logic.mode is Mode.FAULT else None
+                outcome = (logics(logic), coil_ids(out.coils), key, monitor)
+                found.setdefault(outcome, (command, estop))
+        return [(*outcome, rep) for outcome, rep in found.items()]
+
     while layer and report.violation is None:
         nxt_layer: list = []
         for node in layer:
@@ -339,63 +358,56 @@ def explore(params: LiftParams, kinds: Sequence[Fault] = (), *, quantum_s: float
                         plant = replace(plant, p2_frozen=plant.level)
                     here = frozen_memo[(pid, afid)] = plants(plant)
                 powered = Fault.POWER_LOSS not in active
-                supply = Fault.SUPPLY_PRESSURE_LOSS not in active
                 for chatter in ((False, True) if Fault.B2_CHATTER in active else (False,)):
                     skey = (here, afid, chatter)
                     read = sensor_memo.get(skey)
                     if read is None:
                         read = sensor_memo[skey] = sensors(ab, plants.values[here], active, chatter)
-                    for estop in (False, True):
-                        for command in COMMANDS:
-                            key = (lid, command, estop, read, powered)
-                            hit = logic_memo.get(key)
-                            if hit is None:
-                                b2, a1, x1, p2 = read
-                                inputs = interlock.Inputs(command, estop, b2, a1, x1, p2, powered)
-                                logic, out = step(logics.values[lid], inputs, dt_ns, cfg)
-                                hit = logic_memo[key] = (logics(logic), out.coils, out.refused is None, logic.mode,
-                                                         logic.fault_monitor)
-                            nlid, coils, accepted, mode, monitor = hit
-                            report.transitions += 1
-                            pkey = (here, coils, afid)
-                            after = plant_memo.get(pkey)
-                            if after is None:
-                                after = plant_memo[pkey] = plants(plant_step(ab, plants.values[here], coils, active))
-                            ckey = (here, after, coils, estop, powered, command, accepted, mode, wid, supply, afid)
-                            result = check_memo.get(ckey)
-                            if result is None:
-                                before_p, after_p = plants.values[here], plants.values[after]
-                                y2_acting = coils.y2 and Fault.Y2_COIL_OPEN not in active
-                                truth = Truth(
-                                    position_before_m=before_p.pos * ab.unit_m,
-                                    position_after_m=after_p.pos * ab.unit_m,
-                                    clamps_hold_before=clamps_hold(ab, before_p),
-                                    clamps_hold_after=clamps_hold(ab, after_p),
-                                    releasing=powered and supply and coils.pump and coils.yn2 and not y2_acting,
-                                    clamp_travel_before=before_p.travel, clamp_travel_after=after_p.travel,
-                                    yn1_acting=powered and coils.yn1, drift_m=drift,
-                                    release_safe_height_m=safe_height)
-                                facts = ScanFacts(coils=coils, estop=estop, powered=powered, command=command,
-                                                  refused=None if accepted else "refused", mode=mode)
-                                watch, broken = check(truth, facts, watches.values[wid])
-                                result = check_memo[ckey] = (watches(watch), broken)
-                            nwid, broken = result
-                            if broken is not None:
-                                report.violation = (
-                                    f"invariant {broken} [faults {report.name}]: {logics.values[lid]}, "
-                                    f"{plants.values[here]}, active {sorted(f.value for f in active)}, "
-                                    f"{watches.values[wid]} --{command.value}, estop={estop}, sensors {read}--> "
-                                    f"{logics.values[nlid]}, {coils}, {plants.values[after]}")
-                                break
-                            if monitor is not None and mode is Mode.FAULT:
-                                for k in active:
-                                    report.detected[k].add(monitor)
-                            new = (nlid, after, afid, nwid)
-                            if new not in seen:
-                                seen.add(new)
-                                nxt_layer.append(new)
-                        if report.violation:
+                    lkey = (lid, read, powered)
+                    classes = logic_memo.get(lkey)
+                    if classes is None:
+                        classes = logic_memo[lkey] = outcomes(lid, read, powered)
+                    report.transitions += inputs_per_read
+                    for nlid, cid, fkey, monitor, rep in classes:
+                        pkey = (here, cid, afid)
+                        after = plant_memo.get(pkey)
+                        if after is None:
+                            after = plant_memo[pkey] = plants(plant_step(ab, plants.values[here],
+                                                                         coil_ids.values[cid], active))
+                        ckey = (here, after, cid, fkey, wid, afid)
+                        result = check_memo.get(ckey)
+                        if result is None:
+                            before_p, after_p = plants.values[here], plants.values[after]
+                            coils = coil_ids.values[cid]
+                            y2_acting = coils.y2 and Fault.Y2_COIL_OPEN not in active
+                            supply = Fault.SUPPLY_PRESSURE_LOSS not in active
+                            truth = Truth(
+                                position_before_m=before_p.pos * ab.unit_m,
+                                position_after_m=after_p.pos * ab.unit_m,
+                                clamps_hold_before=clamps_hold(ab, before_p),
+                                clamps_hold_after=clamps_hold(ab, after_p),
+                                releasing=powered and supply and coils.pump and coils.yn2 and not y2_acting,
+                                clamp_travel_before=before_p.travel, clamp_travel_after=after_p.travel,
+                                yn1_acting=powered and coils.yn1, drift_m=drift,
+                                release_safe_height_m=safe_height)
+                            watch, broken = check(truth, fkey, watches.values[wid])
+                            result = check_memo[ckey] = (watches(watch), broken)
+                        nwid, broken = result
+                        if broken is not None:
+                            command, estop = rep
+                            report.violation = (
+                                f"invariant {broken} [faults {report.name}]: {logics.values[lid]}, "
+                                f"{plants.values[here]}, active {sorted(f.value for f in active)}, "
+                                f"{watches.values[wid]} --{command.value}, estop={estop}, sensors {read}--> "
+                                f"{logics.values[nlid]}, {coil_ids.values[cid]}, {plants.values[after]}")
                             break
+                        if monitor is not None:
+                            for k in active:
+                                report.detected[k].add(monitor)
+                        new = (nlid, after, afid, nwid)
+                        if new not in seen:
+                            seen.add(new)
+                            nxt_layer.append(new)
                     if report.violation:
                         break
                 if report.violation:
