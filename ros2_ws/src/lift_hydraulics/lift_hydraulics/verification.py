@@ -42,6 +42,7 @@ import math
 import time
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field, replace
+from enum import IntEnum
 
 from youbot_core.declared_params import from_mapping, to_mapping
 
@@ -101,6 +102,9 @@ class Abstraction:
     down_vent: tuple[int, ...]  # scans to fall through level i, venting
     down_leak: tuple[int, ...]  # ... locked with a leaking seal
     down_feed_leak: tuple[int, ...]  # ... fed through a leaking seal (towards the leak's steady pressure)
+    quantum_s: float = 0.1
+    decays: tuple[tuple[float, float], ...] = ()  # (target Pa, time constant s) of each Decay, by its value
+
 
     @property
     def top_level(self) -> int:
@@ -149,8 +153,46 @@ def abstraction(params: LiftParams, quantum_s: float) -> Abstraction:
         level_set=levels.index(p.b2_set_pa), level_reset=levels.index(p.b2_reset_pa),
         level_leak=max(i for i, b in enumerate(levels) if b <= leak_pa),
         level_retract=levels.index(retract) if retract in levels else len(levels),
-        up_feed=up, down_vent=vent, down_leak=locked, down_feed_leak=fed_leak,
+        up_feed=up, down_vent=vent, down_leak=locked, down_feed_leak=fed_leak, quantum_s=quantum_s,
+        decays=((0.0, tau), (0.0, tau), (0.0, tau_leak), (leak_pa, tau_leak)),
     )
+
+
+class Decay(IntEnum):
+    """Which first-order decay a falling clamp pressure follows (the dwell counts scans of that one)."""
+
+    NONE = 0  # not falling
+    VENT = 1  # the release line vents the chamber, towards 0 at clamp_tau_s
+    LEAK = 2  # locked by the pilot checks, a leaking seal: towards 0 at clamp_leak_tau_s
+    FED_LEAK = 3  # fed by the pump through a leaking seal: towards the leak's steady pressure at clamp_leak_tau_s
+
+
+def decay_steps(ab: Abstraction, decay: Decay) -> tuple[int, ...]:
+    return {Decay.VENT: ab.down_vent, Decay.LEAK: ab.down_leak, Decay.FED_LEAK: ab.down_feed_leak}[decay]
+
+
+def rescale_dwell(ab: Abstraction, level: int, scans: int, old: Decay, new: Decay) -> int:
+    """The scans ``new`` takes from the top of ``level`` to the pressure that ``scans`` of ``old`` reached.
+
+    A decay's progress through a level is its dwell; when the decay changes (a Y2 coil opens, an E-stop or a power
+    loss locks the chamber while the seal leaks, a release starts venting it) the pressure is where the old decay
+    left it, and the new one goes on from there at its own rate. Carrying the dwell over unchanged would let a fast
+    decay cross several levels in one scan. Worked example at the fastest leak (``clamp_leak_tau_s`` = 1 s): in the
+    level [2.8, 3.2) MPa, 2 scans fed through the leak (towards 1.75 MPa) reach 1.75 + 1.45 e^-0.2 = 2.94 MPa;
+    locked (towards 0), the leak takes 1 s ln(3.2 / 2.94) = 0.086 s from 3.2 MPa to there, one scan:
+
+    >>> from dataclasses import replace
+    >>> ab = abstraction(replace(configurations()["default"], clamp_leak_tau_s=1.0), 0.1)
+    >>> level = ab.levels_pa.index(2.8e6)
+    >>> rescale_dwell(ab, level, 2, Decay.FED_LEAK, Decay.LEAK)
+    1
+    """
+    lo = ab.levels_pa[level]
+    hi = ab.levels_pa[level + 1] if level + 1 < len(ab.levels_pa) else ab.params.clamp_supply_pressure_pa
+    target, tau = ab.decays[old]
+    pressure = max(lo, target + (hi - target) * math.exp(-scans * ab.quantum_s / tau))
+    target, tau = ab.decays[new]
+    return round(design.lag_time(hi, target, pressure, tau) / ab.quantum_s)
 
 
 @dataclass(frozen=True)
@@ -162,6 +204,7 @@ class Plant:
     travel: int = 0
     level: int = 0
     dwell: int = 0  # scans spent moving within the current level, signed: + building, - decaying
+    decay: Decay = Decay.NONE  # what a negative dwell counts scans of
     b2_contact: bool = False
     x1_frozen: int | None = None
     p2_frozen: int | None = None
@@ -192,6 +235,15 @@ def _fall(level: int, dwell: int, steps: Sequence[int], floor: int) -> tuple[int
     return level, -dwell if level > floor else 0
 
 
+def _decay(ab: Abstraction, s: Plant, decay: Decay, floor: int) -> tuple[int, int, Decay]:
+    """One scan of ``decay`` from ``s``: its progress through the level rescaled first if the decay changed."""
+    dwell = s.dwell
+    if dwell < 0 and s.decay is not decay:
+        dwell = -rescale_dwell(ab, s.level, -dwell, s.decay, decay)
+    level, dwell = _fall(s.level, dwell, decay_steps(ab, decay), floor)
+    return level, dwell, decay if dwell else Decay.NONE
+
+
 def plant_step(ab: Abstraction, s: Plant, coils: Coils, faults: frozenset[Fault]) -> Plant:
     """One scan of the abstract plant under the PLC's coils."""
     powered = Fault.POWER_LOSS not in faults
@@ -203,28 +255,28 @@ def plant_step(ab: Abstraction, s: Plant, coils: Coils, faults: frozenset[Fault]
         pos = min(ab.top_units, pos + ab.raise_units)
     elif flow and yn1 and not y1:
         pos = max(0, pos - ab.lower_units)
-    travel, level, dwell = s.travel, s.level, s.dwell
+    travel, level, dwell, decay = s.travel, s.level, s.dwell, Decay.NONE
     leak = Fault.CLAMP_LEAK in faults
     if flow and y2 and not yn2:
         if travel < ab.clamp_units:  # a piston stroking freely has no pressure
             travel, level, dwell = min(ab.clamp_units, travel + 3), 0, 0
         elif leak and level > ab.level_leak:
-            level, dwell = _fall(level, dwell, ab.down_feed_leak, ab.level_leak)
+            level, dwell, decay = _decay(ab, s, Decay.FED_LEAK, ab.level_leak)
         elif leak:
             level, dwell = (level, 0) if level == ab.level_leak else _climb(level, dwell, ab.up_feed, ab.level_leak)
         else:
             level, dwell = _climb(level, dwell, ab.up_feed, ab.top_level)
     elif flow and yn2 and not y2:
         if travel >= ab.clamp_units and level >= ab.level_retract:  # vent first, then retract
-            level, dwell = _fall(level, dwell, ab.down_vent, ab.level_retract - 1)
+            level, dwell, decay = _decay(ab, s, Decay.VENT, ab.level_retract - 1)
         else:
             travel, level, dwell = max(0, travel - ab.release_units), 0, 0
     elif leak and level:
-        level, dwell = _fall(level, dwell, ab.down_leak, 0)
+        level, dwell, decay = _decay(ab, s, Decay.LEAK, 0)
     else:
         dwell = 0
     contact = True if level >= ab.level_set else False if level < ab.level_reset else s.b2_contact
-    return Plant(pos, travel, level, dwell, contact, s.x1_frozen, s.p2_frozen)
+    return Plant(pos, travel, level, dwell, decay, contact, s.x1_frozen, s.p2_frozen)
 
 
 def sensors(ab: Abstraction, s: Plant, faults: frozenset[Fault], chatter: bool) -> tuple[bool, bool, float, float]:
