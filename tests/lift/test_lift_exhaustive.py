@@ -122,6 +122,12 @@ CATCH: dict[str, tuple] = {
     _guard(Mode.CLAMPED, Event.RELEASE, "home_confirmed"): ("explore", [()]),
     _guard(Mode.CLAMPING, Event.RELEASE, "home_confirmed"): ("explore", [(Fault.B2_STUCK_OPEN,)]),
     _guard(Mode.HELD, Event.RELEASE, "home_confirmed"): ("explore", [()]),
+    _guard(Mode.CLAMPED, Event.RELEASE, "lowered_since_raise"): ("scenarios", ["a1_stuck_closed_x1_frozen"]),
+    _guard(Mode.HELD, Event.RELEASE, "lowered_since_raise"): ("scenarios", ["a1_stuck_closed_x1_frozen"]),
+    _guard(Mode.CLAMPING, Event.RELEASE, "lowered_since_raise"):
+        ("validate", "unreachable with two faults: after a raise CLAMPING starts from HELD with the clamp pressure "
+                     "trapped, so both channels confirm in its first scan; a third fault (power loss clears the "
+                     "on-delay) is needed to release from CLAMPING; kept so that every release row has both guards"),
     _guard(Mode.HELD, Event.CLAMP, "open_since_release"): ("explore", [(Fault.B2_STUCK_CLOSED, Fault.P2_FROZEN)]),
     _guard(Mode.RELEASING, Event.CLAMP, "open_since_release"):
         ("explore", [(Fault.B2_STUCK_CLOSED, Fault.P2_FROZEN)]),

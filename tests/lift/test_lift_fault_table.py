@@ -27,6 +27,7 @@ LONGEST_S: dict[str, float] = {
     "b2_stuck_closed_while_clamping": 0.0,
     "b2_stuck_closed_at_contact": P.release_s,
     "a1_stuck_closed": 0.05 + P.home_discrepancy_s,
+    "a1_stuck_closed_x1_frozen": P.stall_time_s - 0.4 + 0.011,  # the first raise ran 0.4 s unmeasured
     "a1_stuck_open": 0.102 / P.lower_speed_m_s + P.home_discrepancy_s + 0.05,
     "x1_frozen": P.stall_time_s + 0.011,
     "p2_frozen": P.clamp_stroke_s + P.clamp_build_s + P.clamp_discrepancy_s + 0.05,

@@ -286,6 +286,31 @@ def test_scenario_a1_stuck_closed() -> None:
     assert all(r.clamp_travel == 1.0 for r in recs if r.t >= 2.1)
 
 
+def test_scenario_a1_stuck_closed_x1_frozen() -> None:
+    recs = records("a1_stuck_closed_x1_frozen")
+    up = at(recs, 3.5)
+    # the short raise (0.4 s, under stall_time_s) lifts the load clamped above the release height, and both home
+    # channels still read home: no monitor can tell
+    assert P.release_safe_height_m < up.position_m <= 0.4 * P.raise_speed_m_s and up.clamped
+    assert all(r.a1 and r.x1_m == 0.0 and r.home for r in between(recs, 3.4, 4.0))
+    assert all(r.state != "FAULT" for r in between(recs, 0.0, 5.0))
+    refused = "release refused: Y1 ran 0.40 s with no measured motion on X1 since the last lowering; lower first"
+    assert at(recs, 3.6).refused == refused and at(recs, 3.6).state == "CLAMPED"
+    assert at(recs, 4.6).refused == refused and at(recs, 4.6).state == "HELD"
+    # the second raise adds to the first: 0.5 s of unmeasured Y1 in all is a stall
+    fault = first(recs, lambda r: r.state == "FAULT")
+    assert fault.t == pytest.approx(5.0 + P.stall_time_s - 0.4, abs=0.011) and fault.monitor == "stall"
+    assert at(recs, 7.0).refused == "raise refused: Y1 ran 0.50 s with no measured motion on X1 (stall); lower first"
+    # lowering undoes 0.5 s x (raise speed / lower speed) after the line lag, and ends at home
+    done = first(recs, lambda r: r.t > 7.5 and r.state == "CLAMPED")
+    assert done.t == pytest.approx(7.5 + P.lower_lag_s + P.stall_time_s * P.raise_speed_m_s / P.lower_speed_m_s,
+                                   abs=0.021)
+    assert done.position_m <= P.release_safe_height_m
+    assert at(recs, 9.0).state == "RELEASING" and recs[-1].state == "UNCLAMPED"
+    assert all(r.clamped for r in recs if 2.5 <= r.t < 9.0)
+    assert_clamps_open_only_at_home(recs)
+
+
 def test_scenario_a1_stuck_open() -> None:
     recs = records("a1_stuck_open")
     fault = first(recs, lambda r: r.state == "FAULT")
@@ -301,6 +326,13 @@ def test_scenario_overload() -> None:
     assert all(r.line_pressure_pa > 0.99 * P.relief_pressure_pa and r.position_m == 0.0 for r in stalled)
     fault = first(recs, lambda r: r.state == "FAULT")
     assert fault.t == pytest.approx(3.5, abs=0.011) and fault.fault.startswith("stall")
+    # both home channels failed together would read the same after a raise: the release waits for a lowering
+    assert at(recs, 7.0).refused == ("release refused: Y1 ran 0.50 s with no measured motion on X1 since the last "
+                                     "lowering; lower first")
+    done = first(recs, lambda r: r.t > 7.5 and r.state == "CLAMPED")
+    assert done.t == pytest.approx(7.5 + P.lower_lag_s + P.stall_time_s * P.raise_speed_m_s / P.lower_speed_m_s,
+                                   abs=0.021)
+    assert all(r.position_m == 0.0 for r in recs)
     assert recs[-1].state == "UNCLAMPED" and recs[-1].clamp_travel == 0.0
 
 

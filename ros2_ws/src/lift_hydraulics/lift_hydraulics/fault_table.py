@@ -28,6 +28,7 @@ class FaultRow:
     detected_by: str
     since: Command | None = None  # None: from the fault's onset; else from this command (the next demand)
     since_nth: int = 1  # ... its n-th occurrence in the scenario
+    also: Fault | None = None  # a second fault present with the first (a double fault's row)
 
 
 ROWS: tuple[FaultRow, ...] = (
@@ -45,6 +46,10 @@ ROWS: tuple[FaultRow, ...] = (
              "clamp channels disagree at the next release: B2 made, P2 vented", Command.RELEASE),
     FaultRow(Fault.A1_STUCK_CLOSED, "a1_stuck_closed", Monitor.HOME_DISCREPANCY,
              "home channels disagree: A1 made, X1 above A1's switch point", Command.RAISE),
+    FaultRow(Fault.A1_STUCK_CLOSED, "a1_stuck_closed_x1_frozen", Monitor.STALL,
+             "unmeasured raise: after a raise shorter than the stall time both home channels still read home, "
+             "and the release is refused (Y1 ran with no motion on X1); the next raise adds to it: stall",
+             Command.RAISE, 2, Fault.X1_FROZEN),
     FaultRow(Fault.A1_STUCK_OPEN, "a1_stuck_open", Monitor.HOME_DISCREPANCY,
              "home channels disagree: A1 open, X1 below A1's switch point", Command.LOWER),
     FaultRow(Fault.X1_FROZEN, "x1_frozen", Monitor.STALL, "stall: Y1 on, no motion on X1"),
@@ -102,6 +107,7 @@ def markdown(measured: list[Measured] | None = None) -> str:
     lines = ["| fault | scenario | detected by | safe state reached | time to detect |", "|---|---|---|---|---|"]
     for m in measured:
         since = "the fault" if m.row.since is None else f"the {m.row.since.value} command"
-        lines.append(f"| `{m.row.fault.value}` | `{m.row.scenario}` | {m.row.detected_by} | {_safe_state(m.record)} | "
+        faults = " + ".join(f"`{f.value}`" for f in (m.row.fault, m.row.also) if f is not None)
+        lines.append(f"| {faults} | `{m.row.scenario}` | {m.row.detected_by} | {_safe_state(m.record)} | "
                      f"{m.time_to_detect_s:.2f} s after {since} |")
     return "\n".join(lines)

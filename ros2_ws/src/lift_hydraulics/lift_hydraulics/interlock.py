@@ -32,6 +32,11 @@ Signals and their plausibility (PLCopen SF_Equivalent style, two diverse channel
 * **height** is X1, a measured channel; nothing is integrated from coil on-times. Raising stops
   at the top band of X1; a stall (less than ``stall_min_travel_m`` of measured motion for
   ``stall_time_s`` while raising or lowering) latches a fault.
+* **unmeasured raise** (motion plausibility): Y1's on-time since X1 last measured progress
+  accumulates across raises (retentive); one lowering undoes it once its YN1 time past the line
+  lag, at the speed ratio, covers it all (a lowering cut short undoes nothing). It is a bound, not a height: a release needs it at 0 (both home channels failed reading
+  home cannot tell a short raise from none), a raise needs it below the stall time (it is the
+  raise's stall timer), and a lowering at home is possible while it is above 0.
 
 Safe stops (ISO 13850 stop category 0, restart interlock): E-stop, a fault and power return all
 lead to modes that drive nothing; the pilot-operated checks hold the clamps and the
@@ -135,6 +140,8 @@ class Guard(str, Enum):
     OPEN_SINCE_RELEASE = "open_since_release"  # ... required once a release has begun (the chambers vented)
     CLAMPS_CONFIRMED = "clamps_confirmed"
     HOME_CONFIRMED = "home_confirmed"  # A1 and X1 both at home, no home discrepancy latched
+    RAISE_ACCOUNTED = "raise_accounted"  # no Y1 on-time left that measured motion did not confirm nor a lowering undo
+    RAISE_MEASURED = "raise_measured"  # the unmeasured Y1 on-time is below the stall time
     NOT_HOME = "not_home"  # not both A1 and X1 at home
     NOT_TOP = "not_top"
     ESTOP_RELEASED = "estop_released"
@@ -179,6 +186,10 @@ class Rule:
     guards: tuple[Guard, ...] = ()
 
 
+#: The guards of every row that starts a release.
+RELEASE_GUARDS: tuple[Guard, ...] = (Guard.HOME_CONFIRMED, Guard.RAISE_ACCOUNTED)
+
+
 def _rows(modes, event: Event, target: Mode | None = None, *guards: Guard) -> dict[tuple[Mode, Event], Rule]:
     return {(m, event): Rule(m if target is None else target, guards) for m in modes}
 
@@ -204,11 +215,11 @@ TRANSITIONS: dict[tuple[Mode, Event], Rule] = {
     (Mode.RELEASING, Event.CLAMP): Rule(Mode.CLAMPING, (Guard.OPEN_SINCE_RELEASE,)),
     (Mode.CLAMPING, Event.CLAMP): Rule(Mode.CLAMPING),
     (Mode.CLAMPED, Event.CLAMP): Rule(Mode.CLAMPED),
-    (Mode.CLAMPED, Event.RAISE): Rule(Mode.RAISING, (Guard.CLAMPS_CONFIRMED, Guard.NOT_TOP)),
+    (Mode.CLAMPED, Event.RAISE): Rule(Mode.RAISING, (Guard.CLAMPS_CONFIRMED, Guard.NOT_TOP, Guard.RAISE_MEASURED)),
     (Mode.CLAMPED, Event.LOWER): Rule(Mode.LOWERING, (Guard.CLAMPS_CONFIRMED, Guard.NOT_HOME)),
-    (Mode.CLAMPED, Event.RELEASE): Rule(Mode.RELEASING, (Guard.HOME_CONFIRMED,)),
-    (Mode.CLAMPING, Event.RELEASE): Rule(Mode.RELEASING, (Guard.HOME_CONFIRMED,)),
-    (Mode.HELD, Event.RELEASE): Rule(Mode.RELEASING, (Guard.HOME_CONFIRMED,)),
+    # A release needs both home channels, and no raise left unaccounted: a raise shorter than the stall time with
+    # both channels failed reading home (A1 stuck made, X1 frozen) lifts the load and leaves them reading home.
+    **_rows((Mode.CLAMPED, Mode.CLAMPING, Mode.HELD), Event.RELEASE, Mode.RELEASING, *RELEASE_GUARDS),
     (Mode.RELEASING, Event.RELEASE): Rule(Mode.RELEASING),
     (Mode.UNCLAMPED, Event.RELEASE): Rule(Mode.UNCLAMPED),
     (Mode.CLAMPING, Event.STOP): Rule(Mode.HELD),  # stop halts the clamp travel too
@@ -286,7 +297,7 @@ def _check_rows(table: Mapping[tuple[Mode, Event], Rule]) -> None:
     for mode in WORKING:
         if getattr(table.get((mode, Event.FAULT)), "target", None) is not Mode.FAULT:
             raise TransitionTableError(f"{mode.value}: a fault must lead to FAULT")
-    need = {Mode.RAISING: (Event.RAISE, {Guard.CLAMPS_CONFIRMED, Guard.NOT_TOP}),
+    need = {Mode.RAISING: (Event.RAISE, {Guard.CLAMPS_CONFIRMED, Guard.NOT_TOP, Guard.RAISE_MEASURED}),
             Mode.LOWERING: (Event.LOWER, {Guard.CLAMPS_CONFIRMED, Guard.NOT_HOME})}
     for (mode, event), rule in table.items():
         arrow = f"{mode.value} --{event.value}--> {rule.target.value}"
@@ -307,8 +318,9 @@ def _check_rows(table: Mapping[tuple[Mode, Event], Rule]) -> None:
         if rule.target is Mode.RELEASING:
             if event is not Event.RELEASE:
                 raise TransitionTableError(f"{arrow}: a release starts only on its command")
-            if Guard.HOME_CONFIRMED not in rule.guards:
-                raise TransitionTableError(f"{arrow}: a release needs the guard home_confirmed")
+            missing = [g.value for g in RELEASE_GUARDS if g not in rule.guards]
+            if missing:
+                raise TransitionTableError(f"{arrow}: a release needs the guards {', '.join(missing)}")
         if rule.target is Mode.UNCLAMPED and not (mode is Mode.RELEASING and event is Event.RELEASE_DONE) \
                 and event is not Event.RESET_RELEASED:
             raise TransitionTableError(f"{arrow}: clamps count as released only after a completed release")
@@ -386,6 +398,8 @@ class InterlockConfig:
     b2_set_pa: float
     b2_reset_pa: float
     p2_tolerance_pa: float
+    lower_lag_ns: int = 0  # the longest a lowering waits for the line to reach its pilot pressure (empty platform)
+    lower_raise_ratio: float = 1.0  # lowering speed / raising speed
 
     @classmethod
     def from_params(cls, p: LiftParams) -> "InterlockConfig":
@@ -407,6 +421,8 @@ class InterlockConfig:
             b2_set_pa=p.b2_set_pa,
             b2_reset_pa=p.b2_reset_pa,
             p2_tolerance_pa=p.p2_tolerance_pa,
+            lower_lag_ns=seconds_to_ns(p.lower_lag_s),
+            lower_raise_ratio=p.lower_speed_m_s / p.raise_speed_m_s,
         )
 
     def mode_timer_cap_ns(self, mode: Mode) -> int:
@@ -426,6 +442,7 @@ class InterlockState:
     mode: Mode = Mode.UNCLAMPED  # as commissioned: powered, at home, clamps open
     clamp_request: bool = False  # clamping was commanded and no release has completed since
     release_begun: bool = False  # a release began and the clamps were not confirmed again since
+    unmeasured_ns: int = 0  # Y1 on-time since X1 last measured progress, less what lowering has undone (capped)
     fault: str | None = None
     fault_monitor: Monitor | None = None  # the monitor that latched ``fault``
     stroke_check: bool = False  # CLAMPING from open clamps: B2 may not make before the shortest stroke
@@ -476,6 +493,8 @@ class Signals(NamedTuple):
 
     estop: bool
     release_begun: bool
+    unmeasured_ns: int
+    raise_stalled: bool  # unmeasured_ns has reached the stall time: no raise until a lowering undoes it
     b2: bool
     p2_pa: float
     p2_made: bool
@@ -526,9 +545,17 @@ def _signals(state: InterlockState, inputs: Inputs, dt_ns: int, cfg: InterlockCo
             stall_ref, stall_ns = x1, 0
         else:
             stall_ref, stall_ns = state.stall_ref_m, min(cfg.stall_time_ns, state.stall_ns + dt_ns)
+    # Motion plausibility across raises: Y1 on-time that X1 has not confirmed by measured progress accumulates
+    # (retentive, over stops, faults and power loss; it is the raise's stall timer). One lowering undoes it once
+    # its YN1 time past the line lag, at the speed ratio, covers it all; a lowering cut short undoes nothing.
+    unmeasured = state.unmeasured_ns
+    if state.mode is Mode.RAISING:
+        unmeasured = 0 if stall_ns == 0 else min(cfg.stall_time_ns, unmeasured + dt_ns)
+    elif state.mode is Mode.LOWERING and (mode_ns - cfg.lower_lag_ns) * cfg.lower_raise_ratio >= unmeasured:
+        unmeasured = 0
     return Signals(
         estop=inputs.estop or inputs.command is Command.ESTOP, release_begun=state.release_begun,
-        b2=b2, p2_pa=p2, p2_made=p2_made, clamps_made=made, clamps_open=not b2 and not p2_made,
+        unmeasured_ns=unmeasured, raise_stalled=unmeasured >= cfg.stall_time_ns, b2=b2, p2_pa=p2, p2_made=p2_made, clamps_made=made, clamps_open=not b2 and not p2_made,
         confirm_ns=confirm_ns, confirmed=made and confirm_ns >= cfg.confirm_delay_ns and not clamp_error,
         clamp_disc_ns=clamp_disc, clamp_error=clamp_error, clamp_ack=state.clamp_ack and clamp_error,
         a1=a1, x1_m=x1, x1_home=x1_home, x1_top=x1 >= cfg.top_m, home_disc_ns=home_disc, home_error=home_error,
@@ -582,9 +609,10 @@ def _monitor_reason(monitor: Monitor, mode: Mode, state: InterlockState, sig: Si
             return (f"home channels disagree: A1 {'made' if sig.a1 else 'open'}, transducer {sig.x1_m:.3f} m, "
                     f"for {_s(cfg.home_discrepancy_ns)} or longer")
     elif monitor is Monitor.STALL:
-        if sig.stall_ns >= cfg.stall_time_ns:
+        stalled_ns = sig.unmeasured_ns if mode is Mode.RAISING else sig.stall_ns
+        if stalled_ns >= cfg.stall_time_ns:
             return (f"stall: less than {cfg.stall_min_travel_m * 1e3:g} mm of measured motion in "
-                    f"{_s(sig.stall_ns)} while {_verb(mode)} (transducer {sig.x1_m:.3f} m)")
+                    f"{_s(stalled_ns)} while {_verb(mode)} (transducer {sig.x1_m:.3f} m)")
     elif monitor is Monitor.CLAMP_WATCHDOG:
         if sig.mode_ns >= cfg.clamp_timeout_ns:
             return f"clamp watchdog: clamps not confirmed within {_s(cfg.clamp_timeout_ns)} ({_clamp_detail(sig)})"
@@ -605,7 +633,7 @@ def _automatic(event: Event, mode: Mode, state: InterlockState, inputs: Inputs, 
     if event is Event.AT_TOP:
         return sig.x1_top
     if event is Event.AT_HOME:
-        return sig.home_both
+        return sig.home_both and not sig.unmeasured_ns
     if event is Event.HOLD_RELEASED:
         return inputs.command is not (Command.RAISE if mode is Mode.RAISING else Command.LOWER)
     if event is Event.RELEASE_DONE:
@@ -627,7 +655,9 @@ def _guard_holds(guard: Guard, sig: Signals) -> bool:
         Guard.OPEN_SINCE_RELEASE: sig.clamps_open or not sig.release_begun,
         Guard.CLAMPS_CONFIRMED: sig.confirmed,
         Guard.HOME_CONFIRMED: sig.home_confirmed,
-        Guard.NOT_HOME: not sig.home_both,
+        Guard.RAISE_ACCOUNTED: not sig.unmeasured_ns,
+        Guard.RAISE_MEASURED: not sig.raise_stalled,
+        Guard.NOT_HOME: not sig.home_both or sig.unmeasured_ns > 0,
         Guard.NOT_TOP: not sig.x1_top,
         Guard.ESTOP_RELEASED: not sig.estop,
     }[guard]
@@ -648,6 +678,11 @@ def _guard_reason(guard: Guard, sig: Signals) -> str:
         if not sig.x1_home:
             return f"lift not at home (transducer reads {sig.x1_m:.3f} m)"
         return "lift not at home (home channels disagreed; both must read not-home before home counts again)"
+    if guard is Guard.RAISE_ACCOUNTED:
+        return (f"Y1 ran {_s(sig.unmeasured_ns)} with no measured motion on X1 since the last lowering; "
+                "lower first")
+    if guard is Guard.RAISE_MEASURED:
+        return f"Y1 ran {_s(sig.unmeasured_ns)} with no measured motion on X1 (stall); lower first"
     if guard is Guard.NOT_HOME:
         return f"already at home (A1 made, transducer reads {sig.x1_m:.3f} m)"
     if guard is Guard.NOT_TOP:
@@ -721,7 +756,7 @@ def step(state: InterlockState, inputs: Inputs, dt_ns: int, config: InterlockCon
         rule = TRANSITIONS.get((state.mode, Event.POWER_LOST))
         off = rule.target if rule is not None else state.mode
         return InterlockState(mode=off, clamp_request=state.clamp_request, release_begun=state.release_begun,
-                              fault=state.fault,
+                              unmeasured_ns=state.unmeasured_ns, fault=state.fault,
                               fault_monitor=state.fault_monitor, clamp_error=state.clamp_error, clamp_ack=state.clamp_ack,
                               home_error=state.home_error, home_ack=state.home_ack), Outputs(COILS[off])
     sig = _signals(state, inputs, dt_ns, config)
@@ -768,6 +803,7 @@ def step(state: InterlockState, inputs: Inputs, dt_ns: int, config: InterlockCon
         mode=mode,
         clamp_request=clamp_request,
         release_begun=release_begun,
+        unmeasured_ns=sig.unmeasured_ns,
         fault=fault,
         fault_monitor=fault_monitor,
         stroke_check=stroke_check,

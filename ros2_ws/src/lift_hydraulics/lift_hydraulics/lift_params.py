@@ -304,7 +304,16 @@ class LiftParams:
         rises = [p for p in (self.raise_pressure_pa, self.lower_pressure_pa(self.load_kg)) if p < self.relief_pressure_pa]
         rise_s = max(design.lag_time(0.0, self.relief_pressure_pa, p, self.line_tau_s) for p in rises) if rises else 0.0
         travel_s = self.stall_min_travel_m / min(self.raise_speed_m_s, self.lower_speed_m_s)
-        return rise_s + travel_s + 2.0 * self.scan_dt_s
+        # A raise may start with up to one progress step of unmeasured Y1 time left over from the last one (the
+        # raise's stall timer runs across raises: interlock.InterlockState.unmeasured_ns).
+        carried_s = self.stall_min_travel_m / self.raise_speed_m_s
+        return rise_s + travel_s + carried_s + 2.0 * self.scan_dt_s
+
+    @property
+    def lower_lag_s(self) -> float:
+        """The longest a lowering waits before the load moves, s: the line rising to the pilot pressure the
+        counterbalance valve needs with the platform empty (the highest)."""
+        return design.lag_time(0.0, self.relief_pressure_pa, self.lower_pressure_pa(0.0), self.line_tau_s)
 
 
 def params_section(params: LiftParams | None = None, *, indent: str = "    ") -> str:

@@ -37,6 +37,9 @@ monitors latched while each fault was active (detection).
 
 from __future__ import annotations
 
+import ast
+import functools
+import hashlib
 import itertools
 import math
 import time
@@ -531,12 +534,49 @@ def run_all(params: LiftParams, sets: Iterable[tuple[Fault, ...]], *, quantum_s:
 
 
 # --- results and the README's figures -----------------------------------------------------------------------------
-def result_row(r: Report) -> dict:
-    """One exploration as a JSON-ready row (``lift-verify explore --json`` writes a list of them)."""
+#: The modules whose code decides what an exploration finds, and the parts of this one that do.
+_EXPLORED_MODULES = ("interlock", "invariants", "lift_params", "lift_faults", "coils", "design")
+_EXPLORED_HERE = {"COMMANDS", "DETECTED_BY", "AbstractionError", "Abstraction", "_lattice", "abstraction", "Decay",
+                  "decay_steps", "rescale_dwell", "Plant", "_level_pa", "_climb", "_fall", "_decay", "plant_step",
+                  "sensors", "clamps_hold", "_fault_choices", "_Interned", "explore", "TIMING", "_range_end",
+                  "configurations"}
+
+
+def _code_of(tree: ast.Module, names: set[str] | None = None) -> str:
+    """The module's code without docstrings (only the top-level definitions in ``names``, if given)."""
+    keep = []
+    for node in tree.body:
+        targets = ({node.name} if isinstance(node, (ast.FunctionDef, ast.ClassDef, ast.AsyncFunctionDef)) else
+                   {t.id for t in getattr(node, "targets", [getattr(node, "target", None)]) if isinstance(t, ast.Name)})
+        if names is None or targets & names:
+            keep.append(node)
+    for node in ast.walk(ast.Module(body=keep, type_ignores=[])):
+        body = getattr(node, "body", None)
+        if isinstance(body, list) and body and isinstance(body[0], ast.Expr) \
+                and isinstance(body[0].value, ast.Constant) and isinstance(body[0].value.value, str):
+            node.body = body[1:] or [ast.Pass()]
+    return "\n".join(ast.dump(n) for n in keep)
+
+
+@functools.lru_cache(maxsize=None)
+def fingerprint() -> str:
+    """A hash of the code an exploration runs (docstrings and comments aside): a recorded result is current while
+    its row carries this value (``tests/lift/test_lift_exhaustive.py`` checks it)."""
+    from pathlib import Path
+
+    here = Path(__file__).parent
+    parts = [_code_of(ast.parse((here / f"{m}.py").read_text(encoding="utf-8"))) for m in _EXPLORED_MODULES]
+    parts.append(_code_of(ast.parse(Path(__file__).read_text(encoding="utf-8")), _EXPLORED_HERE))
+    return hashlib.sha256("\n".join(parts).encode()).hexdigest()[:16]
+
+
+def result_row(r: Report, code: str | None = None) -> dict:
+    """One exploration as a JSON-ready row (``lift-verify explore --json`` writes a list of them); ``code`` is the
+    :func:`fingerprint` of the code that ran it."""
     found = sorted({m.value for monitors in r.detected.values() for m in monitors})
     return {"config": r.config, "faults": [k.value for k in r.kinds], "states": r.states,
             "transitions": r.transitions, "depth": r.depth, "seconds": round(r.seconds, 2),
-            "violation": r.violation, "detected_by": found}
+            "violation": r.violation, "detected_by": found, "code": code or fingerprint()}
 
 
 def single_detected(row: dict) -> bool:
