@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import itertools
 from dataclasses import replace
+from pathlib import Path
 
 import pytest
 
@@ -35,19 +36,48 @@ AB = verification.abstraction(PARAMS, 0.1)
 
 
 # --- the exploration itself ---------------------------------------------------------------------------------
+#: The bounded slice ``make test`` explores again (the full exploration is ``make verify``'s): no fault, and the
+#: single faults that reach every mode between them (FAULT by a stall, POWER_OFF and POWER_RESTORED by power loss).
+SLICE: tuple[tuple[Fault, ...], ...] = ((), (Fault.OVERLOAD,), (Fault.POWER_LOSS,))
+
+
 @pytest.fixture(scope="module")
 def singles() -> list[verification.Report]:
-    return [verification.explore(PARAMS, kinds, config="default") for kinds in verification.fault_sets(pairs=False)]
+    return [verification.explore(PARAMS, kinds, config="default") for kinds in SLICE]
 
 
-def test_every_single_fault_is_safe_and_detected(singles) -> None:
+def _recorded() -> list[dict]:
+    import json
+    from pathlib import Path
+
+    import lift_hydraulics
+
+    results = Path(lift_hydraulics.__file__).parents[1] / "results"
+    return [row for path in sorted(results.glob("*.json")) for row in json.loads(path.read_text())]
+
+
+def test_the_recorded_results_are_current(singles) -> None:
+    """Every recorded row was explored by the code that ships (its fingerprint), and the slice explored again here
+    finds exactly what was recorded for it."""
+    rows = _recorded()
+    stale = sorted({row.get("code", "none") for row in rows} - {verification.fingerprint()})
+    assert not stale, ("results/ were explored by other code; regenerate with the commands in the README "
+                       f"(fingerprint {verification.fingerprint()}, recorded {stale})")
+    recorded = {(row["config"], tuple(row["faults"])): row for row in rows}
+    for r in singles:
+        row = verification.result_row(r)
+        mine = recorded[("default", tuple(row["faults"]))]
+        for key in ("states", "transitions", "depth", "violation", "detected_by"):
+            assert row[key] == mine[key], (r.name, key)
+
+
+def test_the_slice_is_safe_and_detected(singles) -> None:
     for r in singles:
         print(f"{r.name:22s} {r.states:6d} states {r.transitions:8d} transitions depth {r.depth:3d} {r.seconds:5.1f} s")
         assert r.violation is None, r.violation
         for kind in r.kinds:
             if kind is not Fault.POWER_LOSS:  # power loss stops the PLC itself
                 assert r.detected[kind] & verification.DETECTED_BY[kind], kind
-    print(f"total: {sum(r.states for r in singles)} states, {sum(r.transitions for r in singles)} transitions")
 
 
 def test_the_exploration_is_not_vacuous(singles) -> None:
@@ -58,7 +88,20 @@ def test_the_exploration_is_not_vacuous(singles) -> None:
     assert max(none.positions) * AB.unit_m >= PARAMS.stroke_m - PARAMS.top_band_m
     # BFS ran past the longest timer chain: clamp watchdog plus lower watchdog, in scans
     cfg = interlock.InterlockConfig.from_params(PARAMS)
-    assert max(r.depth for r in singles) * 100_000_000 > cfg.clamp_timeout_ns + cfg.lower_timeout_ns
+    assert max(r["depth"] for r in _recorded() if r["config"] == "default") * 100_000_000 > \
+        cfg.clamp_timeout_ns + cfg.lower_timeout_ns
+
+
+def test_the_fingerprint_follows_the_code(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A change to the code an exploration runs changes the fingerprint; a docstring does not."""
+    import ast
+
+    source = (Path(verification.__file__).parent / "interlock.py").read_text()
+    tree = ast.parse(source)
+    base = verification._code_of(tree)
+    assert verification._code_of(ast.parse(source.replace('"""One PLC scan', '"""One scan', 1))) == base
+    assert verification._code_of(ast.parse(source.replace("Guard.NOT_TOP, Guard.RAISE_MEASURED",
+                                                          "Guard.NOT_TOP", 1))) != base
 
 
 def test_abstraction_keeps_the_real_timing_ratios() -> None:
@@ -73,6 +116,9 @@ def test_abstraction_keeps_the_real_timing_ratios() -> None:
 def test_a_pair_of_clamp_channel_faults_is_explored() -> None:
     """B2 stuck closed and P2 frozen together: both clamp channels wrong at once, still no invariant broken."""
     r = verification.explore(PARAMS, (Fault.B2_STUCK_CLOSED, Fault.P2_FROZEN), config="default")
+    recorded = {(row["config"], tuple(row["faults"])): row for row in _recorded()}
+    if ("default", ("b2_stuck_closed", "p2_frozen")) in recorded:  # the recorded result is this one
+        assert recorded[("default", ("b2_stuck_closed", "p2_frozen"))]["states"] == r.states
     assert r.violation is None, r.violation
     assert r.states > 1000
     # the figures name exactly the pairs explored, and the ones not
@@ -122,12 +168,16 @@ CATCH: dict[str, tuple] = {
     _guard(Mode.CLAMPED, Event.RELEASE, "home_confirmed"): ("explore", [()]),
     _guard(Mode.CLAMPING, Event.RELEASE, "home_confirmed"): ("explore", [(Fault.B2_STUCK_OPEN,)]),
     _guard(Mode.HELD, Event.RELEASE, "home_confirmed"): ("explore", [()]),
-    _guard(Mode.CLAMPED, Event.RELEASE, "lowered_since_raise"): ("scenarios", ["a1_stuck_closed_x1_frozen"]),
-    _guard(Mode.HELD, Event.RELEASE, "lowered_since_raise"): ("scenarios", ["a1_stuck_closed_x1_frozen"]),
-    _guard(Mode.CLAMPING, Event.RELEASE, "lowered_since_raise"):
+    _guard(Mode.CLAMPED, Event.RELEASE, "raise_accounted"): ("scenarios", ["a1_stuck_closed_x1_frozen"]),
+    _guard(Mode.HELD, Event.RELEASE, "raise_accounted"): ("scenarios", ["a1_stuck_closed_x1_frozen"]),
+    _guard(Mode.CLAMPING, Event.RELEASE, "raise_accounted"):
         ("validate", "unreachable with two faults: after a raise CLAMPING starts from HELD with the clamp pressure "
                      "trapped, so both channels confirm in its first scan; a third fault (power loss clears the "
                      "on-delay) is needed to release from CLAMPING; kept so that every release row has both guards"),
+    _guard(Mode.CLAMPED, Event.RAISE, "raise_measured"):
+        ("validate", "without it each reset, clamp and raise after a stall adds a scan of unmeasured Y1 that the "
+                     "saturated count no longer holds, so a lowering undoes less than was raised; the exploration's "
+                     "0.03 m stroke ends at the stop before that passes release_safe_height_m"),
     _guard(Mode.HELD, Event.CLAMP, "open_since_release"): ("explore", [(Fault.B2_STUCK_CLOSED, Fault.P2_FROZEN)]),
     _guard(Mode.RELEASING, Event.CLAMP, "open_since_release"):
         ("explore", [(Fault.B2_STUCK_CLOSED, Fault.P2_FROZEN)]),
