@@ -299,7 +299,6 @@ def interrupted(tmp_path_factory) -> dict:
     return {"in_time": in_time, "code": code, "stderr": err, "kids": kids, "left": left, "bag": base / "run" / "bag"}
 
 
-@pytest.mark.xfail(reason='KNOWN BROKEN (see the closing note): youbot-launch took longer than 5 s to stop after SIGINT in both CI runs of 2026-12-16 (a manual run stopped in 1.8 s); the cause is not found yet.', strict=False)
 def test_sigint_stops_everything_within_5_s_with_no_orphans_and_a_complete_bag(interrupted) -> None:
     assert interrupted["in_time"], interrupted["stderr"]
     assert interrupted["code"] == 130, interrupted["stderr"]

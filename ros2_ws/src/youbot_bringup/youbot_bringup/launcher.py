@@ -35,7 +35,7 @@ from typing import IO, Sequence
 import yaml
 
 from youbot_bringup.graph import NODES, RECORDER, LOCKSTEP, REALTIME, NodeSpec, graph_specs, node_parameters, select_nodes
-from youbot_core.cli_args import ArgumentParser
+from youbot_core.cli_args import ArgumentParser, raise_interrupt
 from youbot_core.declared_params import ALL_NODES, read_params_file
 from youbot_core.errors import YoubotError
 from youbot_core.progress import on_terminal, progress_bar
@@ -159,6 +159,24 @@ def stop(run: Running, timeout_s: float = STOP_TIMEOUT_S, *, signalled: bool = F
             run.proc.wait()
     run.log.close()
     return run.proc.returncode
+
+
+#: How long the recorder may take to drain and close the bag after SIGINT, s (then SIGKILL).
+RECORDER_STOP_S = 15.0
+
+
+def stop_graph(running: Sequence[Running], recorder: Running | None, *, interrupted: bool) -> dict[str, int]:
+    """Stop the nodes (in reverse start order), then the recorder; exit codes by name.
+
+    At the end of a run the recorder is signalled last, so it records what the nodes publish on
+    their way out. On Ctrl-C (``interrupted``) it is signalled with the nodes, so everything is down
+    within the 5 s a Ctrl-C may take on a loaded machine; it still drains what arrives before it closes.
+    """
+    if interrupted and recorder is not None and recorder.proc.poll() is None:
+        recorder.proc.send_signal(signal.SIGINT)
+    codes = stop_all(list(reversed(running)))
+    codes["recorder"] = stop(recorder, RECORDER_STOP_S, signalled=interrupted) if recorder else 0
+    return codes
 
 
 def describe_exit(code: int) -> str:
@@ -307,16 +325,19 @@ def run_processes(args: argparse.Namespace, params: Path, out: Path, nodes: list
     deadline = time.monotonic() + args.timeout
     failure = None
     progress = None
+    interrupted = False
     try:
         if on_terminal():
             progress = SimTimeProgress(task_length_s(params))
         failure = supervise(plant, recorder, running, deadline, args.timeout,
                             wait=progress.wait if progress is not None else time.sleep)
+    except KeyboardInterrupt:
+        interrupted = True
+        raise
     finally:  # also on Ctrl-C: never leave orphans, always close the bag
         if progress is not None:
             progress.close()
-        codes = stop_all(list(reversed(running)))
-        codes["recorder"] = stop(recorder, timeout_s=15.0) if recorder else 0
+        codes = stop_graph(running, recorder, interrupted=interrupted)
     if failure is not None:
         return report_failure(failure, running)
     if codes["recorder"] != 0:
@@ -479,11 +500,14 @@ def run_split(args: argparse.Namespace, params: Path, out: Path, split: Split, r
         recorder, running = start_graph(args, params, out, split.local, record=split.record_here)
         plant = next((r for r in running if r.spec.name == "plant_node"), None)
         failure = None
+        interrupted = False
         try:
             failure = supervise_split(watch, split, plant, recorder, running, args, started)
+        except KeyboardInterrupt:
+            interrupted = True
+            raise
         finally:  # also on Ctrl-C: never leave orphans, always close the bag
-            codes = stop_all(list(reversed(running)))
-            codes["recorder"] = stop(recorder, timeout_s=15.0) if recorder else 0
+            codes = stop_graph(running, recorder, interrupted=interrupted)
         if isinstance(failure, str):
             print(f"youbot-launch: {failure}", file=sys.stderr)
             return EXIT_FAILED
@@ -499,13 +523,9 @@ def run_split(args: argparse.Namespace, params: Path, out: Path, split: Split, r
         watch.close()
 
 
-def _raise_interrupt(*_: object) -> None:
-    raise KeyboardInterrupt
-
-
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    signal.signal(signal.SIGTERM, _raise_interrupt)
+    signal.signal(signal.SIGTERM, raise_interrupt)
     if not args.network:
         os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     try:

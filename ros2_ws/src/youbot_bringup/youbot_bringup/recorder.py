@@ -18,6 +18,7 @@ and writes it when the bag closes, before the summary, so ``metadata.yaml`` list
 
 from __future__ import annotations
 
+import gc
 import importlib
 import signal
 import struct
@@ -180,6 +181,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"recorder: closed {args.out} ({counts})", flush=True)
         recorder.destroy_node()
         rclpy.try_shutdown()
+        gc.freeze()  # skip the interpreter's last full collections: the process is ending (see youbot_ros.main)
     return 0
 
 

@@ -51,3 +51,8 @@ def error_line(prog: str, exc: BaseException) -> str:
     if isinstance(exc, OSError):
         return f"{prog}: error: {exc.filename or ''}: {exc.strerror}"
     return f"{prog}: error: {exc}"
+
+
+def raise_interrupt(*_: object) -> None:
+    """A signal handler that turns SIGTERM (or SIGINT) into KeyboardInterrupt, so one clean-up path serves both."""
+    raise KeyboardInterrupt

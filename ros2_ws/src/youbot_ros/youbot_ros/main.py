@@ -6,6 +6,7 @@ start because of a bad parameter (the message names it).
 
 from __future__ import annotations
 
+import gc
 import os
 import signal
 import sys
@@ -15,6 +16,7 @@ import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 
+from youbot_core.cli_args import raise_interrupt
 from youbot_core.errors import YoubotError
 
 EXIT_OK, EXIT_BAD_CONFIG = 0, 2
@@ -52,16 +54,17 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
     """Create the node with ``factory`` and spin it until shutdown or until it asks to stop.
 
     A node may set ``node.finished = True`` to end the spin (for example the plant when
-    the task is done). SIGINT and SIGTERM only ask the spin loop to stop (it looks every 0.1 s):
-    rclpy's own SIGINT handling raises KeyboardInterrupt wherever Python happens to be, and
-    inside a callback (the servo kernel's, most of a tick) the executor swallowed it and the node
-    spun on.
+    the task is done). While the node is being made (imports, loading the compiled kernel: seconds
+    on a loaded machine) SIGINT and SIGTERM abort at once. While it spins they only ask the spin
+    loop to stop (it looks every 0.1 s): rclpy's own SIGINT handling raises KeyboardInterrupt
+    wherever Python happens to be, and inside a callback (the servo kernel's, most of a tick) the
+    executor swallowed it and the node spun on.
     """
     from rclpy.signals import SignalHandlerOptions
 
     stop_requested: list[int] = []
     for signum in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(signum, lambda number, _frame: stop_requested.append(number))
+        signal.signal(signum, raise_interrupt)
     rclpy.init(args=list(args) if args is not None else sys.argv, signal_handler_options=SignalHandlerOptions.NO)
     node = None
     try:
@@ -70,6 +73,8 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
         except YoubotError as exc:
             print(f"[{getattr(factory, '__name__', 'node')}] refusing to start: {exc}", file=sys.stderr, flush=True)
             return EXIT_BAD_CONFIG
+        for signum in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(signum, lambda number, _frame: stop_requested.append(number))
         executor = make_executor()
         executor.add_node(node)
         while rclpy.ok() and not stop_requested and not getattr(node, "finished", False):
@@ -83,3 +88,6 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
+        # The interpreter's last garbage collections walk every object numba's import made: a
+        # second or two of a Ctrl-C on a loaded machine, for nothing (the process is ending).
+        gc.freeze()
