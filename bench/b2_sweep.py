@@ -22,8 +22,9 @@ def check_against_single(cfg: SimConfig, pairs) -> float:
     worst = 0.0
     for b, (p, i) in enumerate(pairs):
         r = simulate(cfg.override("control", kp=p, ki=i))
-        worst = max(worst, float(np.max(np.abs(r.configs - batch.configs[b]))),
-                    float(np.max(np.abs(r.xerr - batch.xerr[b]))))
+        member = batch.member(b)
+        worst = max(worst, float(np.max(np.abs(r.configs - member.configs))),
+                    float(np.max(np.abs(r.xerr - member.xerr))))
     return worst
 
 
@@ -52,7 +53,7 @@ def run(quick: bool = False) -> dict:
         "what": f"batch gain sweep, {n} (Kp, Ki) pairs of the full default task (simulate_batch + sweep_rows)",
         "backend": servo.backend().name,
         "pairs": n,
-        "ticks": int(result.xerr.shape[1]),
+        "ticks": int(result.run.xerr.shape[1]),
         "repeats": repeats,
         "wall_s": {"median": med, "min": float(min(times)), "max": float(max(times))},
         "cpu_s": {"median": float(np.median(cpu)), "min": float(min(cpu)), "max": float(max(cpu))},

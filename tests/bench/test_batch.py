@@ -49,11 +49,13 @@ def rare():
 
 
 def assert_member_equals(result, b: int, single) -> None:
-    n = result.xerr.shape[1]
-    np.testing.assert_allclose(result.configs[b], single.configs[: n + 1], atol=1e-9, rtol=0)
-    np.testing.assert_allclose(result.xerr[b], single.xerr[:n], atol=1e-9, rtol=0)
-    np.testing.assert_array_equal(result.limited[b], single.limited[:n])
-    np.testing.assert_array_equal(result.saturated[b], single.saturated[:n])
+    member = result.member(b)
+    n = member.xerr.shape[0]
+    np.testing.assert_allclose(member.configs, single.configs[: n + 1], atol=1e-9, rtol=0)
+    np.testing.assert_allclose(member.xerr, single.xerr[:n], atol=1e-9, rtol=0)
+    np.testing.assert_array_equal(member.limited, single.limited[:n])
+    np.testing.assert_array_equal(member.saturated, single.saturated[:n])
+    np.testing.assert_allclose(member.gripper, single.gripper[: n + 1], atol=0, rtol=0)
 
 
 def test_every_member_equals_its_single_run_to_1e_9(batch, singles) -> None:
@@ -64,15 +66,15 @@ def test_every_member_equals_its_single_run_to_1e_9(batch, singles) -> None:
 def test_joint_limits_bind_in_the_compared_runs(batch, singles) -> None:
     # Otherwise the equality above would not exercise the column-zeroing rounds.
     assert all(r.limited.any() for r in singles)
-    assert batch.limited.any(axis=(1, 2)).all()
+    assert batch.run.held.any(axis=(1, 2)).all()
 
 
 def test_the_rare_branches_are_taken_in_the_rare_batch(rare) -> None:
-    theta = np.linalg.norm(rare.xerr[:, :, :3], axis=2)
+    theta = np.linalg.norm(rare.run.xerr[:, :, :3], axis=2)
     assert np.any(math.pi - theta < NEAR_PI)  # log6's θ ≈ π branch
-    assert np.any(rare.dropped > 0)  # a singular value of J_e S dropped
-    assert np.any(rare.posture_scaled)  # the null-space motion scaled under the speed limits
-    assert np.any(rare.limited) and np.any(rare.saturated)
+    assert np.any(rare.run.dropped > 0)  # a singular value of J_e S dropped
+    assert np.any(rare.run.posture_scaled)  # the null-space motion scaled under the speed limits
+    assert np.any(rare.run.held) and np.any(rare.run.saturated)
 
 
 def test_every_rare_member_equals_its_single_run_to_1e_9(rare) -> None:
@@ -80,10 +82,10 @@ def test_every_rare_member_equals_its_single_run_to_1e_9(rare) -> None:
 
     for b, (p, i) in enumerate(RARE_PAIRS):
         single = run_closed_loop(RARE.override("control", kp=p, ki=i), [p], [i], max_ticks=RARE_TICKS)
-        np.testing.assert_allclose(rare.configs[b], single.run.configs[0], atol=1e-9, rtol=0)
-        np.testing.assert_allclose(rare.xerr[b], single.run.xerr[0], atol=1e-9, rtol=0)
-        np.testing.assert_array_equal(rare.dropped[b], single.run.dropped[0])
-        np.testing.assert_array_equal(rare.posture_scaled[b], single.run.posture_scaled[0])
+        np.testing.assert_allclose(rare.run.configs[b], single.run.configs[0], atol=1e-9, rtol=0)
+        np.testing.assert_allclose(rare.run.xerr[b], single.run.xerr[0], atol=1e-9, rtol=0)
+        np.testing.assert_array_equal(rare.run.dropped[b], single.run.dropped[0])
+        np.testing.assert_array_equal(rare.run.posture_scaled[b], single.run.posture_scaled[0])
 
 
 def test_summaries_equal_the_single_runs(batch, singles) -> None:
@@ -97,7 +99,7 @@ def test_summaries_equal_the_single_runs(batch, singles) -> None:
                 np.testing.assert_allclose(ours[key], value, atol=1e-9)
             else:
                 assert ours[key] == value, key
-        assert batch.plant_results[b]["success"] == r.plant_result["success"]
+        assert batch.member(b).plant_result == r.plant_result
 
 
 def test_overshoot_is_large_for_ki_6_with_the_textbook_integral_and_zero_for_the_default(batch) -> None:

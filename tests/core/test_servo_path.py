@@ -92,7 +92,7 @@ def test_simulate_batch_runs_the_same_loop(counted, tmp_path) -> None:
     result = simulate_batch(cfg, [2.0, 5.0], [0.0, 1.0], max_ticks=120)
     assert counted["run"] >= 1 and counted["gripper_event"] == 2 * counted["run"]
     assert set(counted) == {"run", "gripper_event"}
-    assert result.xerr.shape == (2, 120, 6)
+    assert result.run.xerr.shape == (2, 120, 6)
 
 
 def test_the_nodes_step_through_the_servo_and_the_session(counted, tmp_path) -> None:

@@ -8,59 +8,25 @@ loop a single run uses, so member b equals ``simulate(cfg.override("control", kp
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
 
-import numpy as np
-from numpy.typing import NDArray
-
-from youbot_core.metrics import overshoot_fraction
-from youbot_core.robot_plant import PlantState
 from youbot_core.sim_config import SimConfig
-from youbot_core.simulate import run_closed_loop, summarize
-from youbot_core.trajectory import TrajectoryPlan
+from youbot_core.simulate import ClosedLoop, run_closed_loop
 
 
-@dataclass(frozen=True)
-class BatchResult:
-    """B closed-loop runs of one task. Arrays lead with the batch axis: ``xerr`` (B, N−1, 6), ..."""
-
-    config: SimConfig
-    plan: TrajectoryPlan
-    kp: NDArray[np.float64]
-    ki: NDArray[np.float64]
-    configs: NDArray[np.float64] | None  #: (B, N, 12), or None when not kept
-    xerr: NDArray[np.float64]
-    limited: NDArray[np.bool_]  #: (B, N−1, 5)
-    saturated: NDArray[np.bool_]  #: (B, N−1)
-    dropped: NDArray[np.int8]  #: (B, N−1): singular values of J_e S the step's last solve dropped
-    posture_scaled: NDArray[np.bool_]  #: (B, N−1): the null-space motion was scaled down
-    finals: tuple[PlantState, ...]
-    plant_results: tuple[dict, ...]  #: each member's /plant/result
-
-    def summary(self, b: int) -> dict:
-        """Member b's summary, exactly :meth:`SimResult.summary` of the single run, plus overshoot.
-
-        (The summary reads the task and the plan from the config, never the gains.)
-        """
-        plan = self.plan
-        out = summarize(self.config, plan, self.xerr[b], self.limited[b], self.saturated[b], self.finals[b],
-                        self.plant_results[b].get("safe_stop"))
-        out["overshoot"] = overshoot_fraction(self.xerr[b], round(plan.segment_durations_s[0] / plan.dt)).tolist()
-        return out
+#: What :func:`simulate_batch` returns: member b's arrays are ``result.run.xerr[b]`` and so on, and
+#: ``result.member(b)`` is that member as the :class:`youbot_core.simulate.SimResult` of a single run.
+BatchResult = ClosedLoop
 
 
 def simulate_batch(cfg: SimConfig, kp, ki, *, keep_configs: bool = False, max_ticks: int | None = None,
                    progress: Callable[[int], None] | None = None) -> BatchResult:
     """Run ``cfg``'s task for every (kp[b], ki[b]) (scalars, 1/s and 1/s²) at once.
 
+    ``keep_configs`` keeps every tick's configuration (``run.configs`` (B, N, 12); else only the start).
     ``max_ticks`` stops after that many servo ticks (smoke runs); the summaries then describe the cut run.
     ``progress(n)`` is told how many ticks were done, as by ``simulate``.
     """
-    loop = run_closed_loop(cfg, kp, ki, keep_configs=keep_configs, max_ticks=max_ticks, progress=progress)
-    run = loop.run
-    return BatchResult(cfg, loop.plan, run.kp, run.ki, run.configs if keep_configs else None, run.xerr, run.held,
-                       run.saturated, run.dropped, run.posture_scaled, tuple(s.state for s in loop.sessions),
-                       tuple(s.result() for s in loop.sessions))
+    return run_closed_loop(cfg, kp, ki, keep_configs=keep_configs, max_ticks=max_ticks, progress=progress)
 
 
 def failure_reason(summary: dict, task) -> str:
@@ -91,9 +57,9 @@ def sweep_rows(result: BatchResult) -> list[dict]:
     """One CSV row per pair: gains, settling time, overshoot per component, final error, success, and
     ``failure``: why the cube was not placed (:func:`failure_reason`; empty on success)."""
     out = []
-    for b in range(len(result.kp)):
+    for b in range(len(result.run.kp)):
         s = result.summary(b)
-        row = {"kp": float(result.kp[b]), "ki": float(result.ki[b]), "settling_time_s": s["settling_time_s"]}
+        row = {"kp": float(result.run.kp[b]), "ki": float(result.run.ki[b]), "settling_time_s": s["settling_time_s"]}
         row.update({f"overshoot_{c}": o for c, o in zip(("wx", "wy", "wz", "vx", "vy", "vz"), s["overshoot"])})
         row.update({"overshoot_max": max(s["overshoot"]), "xerr_final_norm": s["xerr_final_norm"],
                     "cube_goal_position_error_m": s["cube_goal_position_error_m"],

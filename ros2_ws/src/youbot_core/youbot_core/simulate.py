@@ -16,7 +16,7 @@ from numpy.typing import NDArray
 
 from youbot_core.control import ControlLaw
 from youbot_core.errors import InputError
-from youbot_core.metrics import SETTLE_THRESHOLD, settling_time
+from youbot_core.metrics import SETTLE_THRESHOLD, overshoot_fraction, settling_time
 from youbot_core.plant_session import PlantSession, verdict
 from youbot_core.robot_plant import PlantState
 from youbot_core.servo import PlantStep, Run
@@ -82,12 +82,32 @@ def summarize(cfg: SimConfig, plan: TrajectoryPlan, xerr, limited, saturated, fi
 
 @dataclass(frozen=True)
 class ClosedLoop:
-    """B closed-loop runs of one task: the servo arrays, the gripper per tick (B, N), each member's plant."""
+    """B closed-loop runs of one task (gains per member), what ``simulate`` and ``simulate_batch`` run.
 
+    ``run`` holds the servo arrays, leading with the member axis (``run.xerr`` (B, N−1, 6),
+    ``run.held``, ``run.saturated``, ``run.dropped``, ``run.posture_scaled``, ``run.configs``;
+    see :class:`youbot_core.servo.Run`); ``gripper`` is (B, N); ``sessions`` each member's plant.
+    """
+
+    config: SimConfig
     plan: TrajectoryPlan
     run: Run
     gripper: NDArray[np.float64]
     sessions: tuple[PlantSession, ...]
+
+    def member(self, b: int) -> SimResult:
+        """Member b as a single run (its ``configs`` are only the start unless the loop kept every tick)."""
+        run, session = self.run, self.sessions[b]
+        return SimResult(self.config, self.plan, run.configs[b], self.gripper[b], run.xerr[b], run.held[b],
+                         run.saturated[b], session.state, session.result())
+
+    def summary(self, b: int) -> dict:
+        """Member b's summary, exactly :meth:`SimResult.summary` of the single run, plus ``overshoot``
+        (per X_err component, :func:`youbot_core.metrics.overshoot_fraction` after the first segment)."""
+        out = self.member(b).summary()
+        first = round(self.plan.segment_durations_s[0] / self.plan.dt)
+        out["overshoot"] = overshoot_fraction(self.run.xerr[b], first).tolist()
+        return out
 
 
 def segment_ends(gripper: NDArray[np.float64], chunk: int | None = None) -> list[int]:
@@ -143,12 +163,9 @@ def run_closed_loop(cfg: SimConfig, kp: Sequence[float], ki: Sequence[float], *,
         if progress is not None:
             progress(s1 - s0)
         s0 = s1
-    return ClosedLoop(plan, run, gripper, sessions)
+    return ClosedLoop(cfg, plan, run, gripper, sessions)
 
 
 def simulate(cfg: SimConfig, progress: Callable[[int], None] | None = None) -> SimResult:
     """Run the whole task in closed loop; ``progress(n)`` is called every 100 ticks with n = 100."""
-    loop = run_closed_loop(cfg, [cfg.control.kp], [cfg.control.ki], progress=progress)
-    run, session = loop.run, loop.sessions[0]
-    return SimResult(cfg, loop.plan, run.configs[0], loop.gripper[0], run.xerr[0], run.held[0], run.saturated[0],
-                     session.state, session.result())
+    return run_closed_loop(cfg, [cfg.control.kp], [cfg.control.ki], progress=progress).member(0)
