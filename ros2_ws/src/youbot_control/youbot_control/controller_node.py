@@ -22,6 +22,8 @@ until fresh, consistent data returns.
 from __future__ import annotations
 
 import sys
+from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 from builtin_interfaces.msg import Time
@@ -54,7 +56,19 @@ from youbot_ros.convert import (
 from youbot_ros.diagnostics import DiagnosticCounter
 from youbot_ros.main import run_node
 from youbot_ros.node_params import declare_groups, install_validator
-from dataclasses import dataclass
+
+
+def parse_reference(msg: JointTrajectory) -> tuple[np.ndarray, list[np.ndarray]]:
+    """The current reference: rows k and k+1 and their poses X_d and X_d,next (InputError if bad or unreachable)."""
+    rows = trajectory_to_rows(msg)
+    if len(rows) != 2:
+        raise InputError(f"the current reference must have 2 points (X_d, X_d,next), got {len(rows)}")
+    poses = [as_se3(row_to_se3(row), f"reference point {i}") for i, row in enumerate(rows)]
+    for i, T in enumerate(poses):
+        problem = reach_error(T)
+        if problem:
+            raise InputError(f"reference point {i} is unreachable: {problem}")
+    return rows, poses
 
 
 @dataclass(frozen=True)
@@ -84,7 +98,7 @@ class ControllerNode(Node):
         self.integral = np.zeros(6)
         self.state: tuple[int, np.ndarray] | None = None  # (stamp ns, θ1..θ5)
         self.odom: tuple[int, np.ndarray] | None = None  # (stamp ns, φ, x, y)
-        self.ref: tuple | None = None  # (stamp ns, rows k and k+1, their poses X_d and X_d,next)
+        self.ref: tuple | None = None  # (stamp ns, (rows k and k+1, their poses X_d and X_d,next))
         self.done_ns = -1
         self.held_ns = -1
         self.diag = DiagnosticCounter(self, "controller")
@@ -104,34 +118,21 @@ class ControllerNode(Node):
 
     # --- inputs: validate, store, try a step ---------------------------------------------
     def on_joint_states(self, msg: JointState) -> None:
-        try:
-            thetas, _, _ = parse_robot_joint_state(msg)
-        except InputError as exc:
-            return self._drop(msg.header.stamp, f"joint state dropped: {exc}")
-        self.state = (time_to_ns(msg.header.stamp), thetas)
-        self.step()
+        self._take("state", msg.header.stamp, lambda: parse_robot_joint_state(msg)[0], "joint state dropped")
 
     def on_odom(self, msg: Odometry) -> None:
-        try:
-            q = parse_odometry(msg)
-        except InputError as exc:
-            return self._drop(msg.header.stamp, f"odometry dropped: {exc}")
-        self.odom = (time_to_ns(msg.header.stamp), q)
-        self.step()
+        self._take("odom", msg.header.stamp, lambda: parse_odometry(msg), "odometry dropped")
 
     def on_reference(self, msg: JointTrajectory) -> None:
+        self._take("ref", msg.header.stamp, lambda: parse_reference(msg), "reference refused")
+
+    def _take(self, slot: str, stamp: Time, parse: Callable[[], object], refusal: str) -> None:
+        """Store ``parse()`` with its stamp in ``slot`` and try a step; on bad input, drop it and hold."""
         try:
-            rows = trajectory_to_rows(msg)
-            if len(rows) != 2:
-                raise InputError(f"the current reference must have 2 points (X_d, X_d,next), got {len(rows)}")
-            poses = [as_se3(row_to_se3(row), f"reference point {i}") for i, row in enumerate(rows)]
-            for i, T in enumerate(poses):
-                problem = reach_error(T)
-                if problem:
-                    raise InputError(f"reference point {i} is unreachable: {problem}")
+            value = parse()
         except InputError as exc:
-            return self._drop(msg.header.stamp, f"reference refused: {exc}")
-        self.ref = (time_to_ns(msg.header.stamp), rows, poses)
+            return self._drop(stamp, f"{refusal}: {exc}")
+        setattr(self, slot, (time_to_ns(stamp), value))
         self.step()
 
     def _drop(self, stamp: Time, reason: str) -> None:
@@ -152,7 +153,7 @@ class ControllerNode(Node):
             self._hold(newest, "watchdog: state or reference is stale")
 
     def _control(self, stamp_ns: int) -> None:
-        _, rows, (xd, xd_next) = self.ref
+        _, (rows, (xd, xd_next)) = self.ref
         config = np.concatenate([self.odom[1], self.state[1]])
         # Every input was validated on arrival, and the law when it was built.
         fb = servo.control_step(self.law, config, xd, xd_next, self.integral)
@@ -171,7 +172,7 @@ class ControllerNode(Node):
             return
         self.held_ns = stamp_ns
         stamp = ns_to_time(stamp_ns)
-        gripper = float(self.ref[1][0, 12]) if self.ref is not None else 0.0
+        gripper = float(self.ref[1][0][0, 12]) if self.ref is not None else 0.0
         self._publish(stamp, np.zeros(N_ARM), np.zeros(3), gripper)
         if reason:
             self.diag.reject(stamp, reason, kind="hold")
