@@ -12,11 +12,11 @@ from youbot_core.task import Task
 from youbot_core.trajectory import MIN_GRIPPER_TIME, PEAK_RATE, SEGMENT_GRIPPER, time_scaling
 
 TASK = Task()
-POSES = (TASK.tse_initial(), TASK.tsc_initial(), TASK.tsc_final(), TASK.tce_grasp(), TASK.tce_standoff())
+POSES = TASK.poses()
 
 
 def plan(k: int = 1, **options):
-    return plan_trajectory(*POSES, k, TrajectoryOptions(**options))
+    return plan_trajectory(*POSES, k=k, options=TrajectoryOptions(**options))
 
 
 def segment_ticks(p) -> list[tuple[int, int]]:
@@ -179,7 +179,12 @@ def test_quintic_takes_longer_than_cubic_for_the_same_peak_speed() -> None:
 @pytest.mark.parametrize("k", [0, -1, 1.5, True, "2"])
 def test_k_must_be_a_positive_integer(k: object) -> None:
     with pytest.raises(InputError, match=r"k must be an integer >= 1 .*got " + repr(k).replace(".", r"\.")):
-        plan_trajectory(*POSES, k)
+        plan_trajectory(*POSES, k=k)
+
+
+def test_a_plan_takes_five_poses() -> None:
+    with pytest.raises(InputError, match="a plan takes the 5 poses tse_initial, .*; got 4"):
+        plan_trajectory(*POSES[:4])
 
 
 def test_non_se3_input_is_rejected() -> None:

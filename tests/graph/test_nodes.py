@@ -62,9 +62,7 @@ QUIET_S = 0.3
 
 
 def default_plan(sim: SimConfig = SIM):
-    task = sim.task
-    return plan_trajectory(task.tse_initial(), task.tsc_initial(), task.tsc_final(), task.tce_grasp(),
-                           task.tce_standoff(), sim.control.k, sim.trajectory)
+    return plan_trajectory(*sim.task.poses(), k=sim.control.k, options=sim.trajectory)
 
 
 PLAN = default_plan()

@@ -54,9 +54,7 @@ class SimConfig:
 
     def plan(self) -> TrajectoryPlan:
         """The reference for this task: the one plan the batch run, the trajectory node and the analysis share."""
-        t = self.task
-        return plan_trajectory(t.tse_initial(), t.tsc_initial(), t.tsc_final(), t.tce_grasp(), t.tce_standoff(),
-                               self.control.k, self.trajectory)
+        return plan_trajectory(*self.task.poses(), k=self.control.k, options=self.trajectory)
 
     @property
     def segment_1_s(self) -> float:

@@ -69,6 +69,11 @@ class Task:
         """T_se at the start of the reference."""
         return row_to_se3(np.asarray(self.reference_initial))
 
+    def poses(self) -> tuple[SE3, SE3, SE3, SE3, SE3]:
+        """The five poses a reference is planned from, in TrajectoryGenerator's argument order:
+        T_se,initial, T_sc,initial, T_sc,final, T_ce,grasp, T_ce,standoff."""
+        return self.tse_initial(), self.tsc_initial(), self.tsc_final(), self.tce_grasp(), self.tce_standoff()
+
     def initial_robot_config(self) -> np.ndarray:
         """The 12-vector (φ, x, y, θ1..θ5, w1..w4) the robot starts at, wheels at zero."""
         return np.concatenate([np.asarray(self.initial_config, dtype=float), np.zeros(4)])

@@ -162,22 +162,18 @@ def key_poses(
     return (tse_initial, standoff_a, grasp_a, grasp_a, standoff_a, standoff_b, grasp_b, grasp_b, standoff_b)
 
 
-def plan_trajectory(
-    tse_initial: SE3,
-    tsc_initial: SE3,
-    tsc_final: SE3,
-    tce_grasp: SE3,
-    tce_standoff: SE3,
-    k: int = 1,
-    options: TrajectoryOptions = TrajectoryOptions(),
-) -> TrajectoryPlan:
-    """Plan the eight segments; see :func:`trajectory_generator` for the arguments."""
+#: The poses a plan is made from, in TrajectoryGenerator's argument order (see :meth:`Task.poses`).
+POSE_NAMES = ("tse_initial", "tsc_initial", "tsc_final", "tce_grasp", "tce_standoff")
+
+
+def plan_trajectory(*poses_in: SE3, k: int = 1, options: TrajectoryOptions = TrajectoryOptions()) -> TrajectoryPlan:
+    """Plan the eight segments from the five poses of :data:`POSE_NAMES`; see :func:`trajectory_generator`."""
+    if len(poses_in) != len(POSE_NAMES):
+        raise InputError(f"a plan takes the {len(POSE_NAMES)} poses {', '.join(POSE_NAMES)}; got {len(poses_in)}")
     if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 1:
         raise InputError(f"k must be an integer >= 1 (reference rows per 0.01 s), got {k!r}")
     k = int(k)
-    names = ("tse_initial", "tsc_initial", "tsc_final", "tce_grasp", "tce_standoff")
-    poses_in = [as_se3(T, n) for T, n in zip((tse_initial, tsc_initial, tsc_final, tce_grasp, tce_standoff), names)]
-    poses = key_poses(*poses_in)
+    poses = key_poses(*(as_se3(T, name) for T, name in zip(poses_in, POSE_NAMES)))
     for label, pose in (("grasp at the cube's start", poses[2]), ("standoff at the cube's start", poses[1]),
                         ("grasp at the cube's goal", poses[6]), ("standoff at the cube's goal", poses[5])):
         problem = reach_error(pose)
@@ -225,4 +221,4 @@ def trajectory_generator(
     (13, 0.0, 0.0)
     """
     opts = from_mapping(TrajectoryOptions, options)
-    return plan_trajectory(tse_initial, tsc_initial, tsc_final, tce_grasp, tce_standoff, k, opts).rows
+    return plan_trajectory(tse_initial, tsc_initial, tsc_final, tce_grasp, tce_standoff, k=k, options=opts).rows
