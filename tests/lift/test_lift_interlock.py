@@ -402,3 +402,64 @@ def test_check_command_answers_like_step() -> None:
 def test_mode_groups() -> None:
     assert STOPPED == {Mode.ESTOP, Mode.FAULT, Mode.POWER_RESTORED, Mode.POWER_OFF}
     assert all(COILS[m] == OFF for m in STOPPED)
+
+
+# --- the unmeasured raise (motion plausibility across raises) -------------------------------------------------------
+def test_an_unmeasured_raise_blocks_the_release_until_a_lowering_undoes_it() -> None:
+    """Y1 for 0.21 s with X1 and A1 reading home throughout (both failed, or nothing moved): the release is refused;
+    a lowering at home is accepted, and it ends only once its YN1 time past the line lag covers 0.2 s at the speed
+    ratio; then the release is accepted."""
+    s, _ = scan(CLAMPED_AT_HOME, command=Command.RAISE)
+    s, _ = scan(s, 20, command=Command.RAISE)
+    s, out = scan(s)  # hold released: Y1 was driven for 21 scans
+    assert s.mode is Mode.CLAMPED and s.unmeasured_ns == 21 * DT_NS
+    s, out = scan(s, command=Command.RELEASE)
+    assert out.refused == "release refused: Y1 ran 0.21 s with no measured motion on X1 since the last lowering; lower first"
+    s, out = scan(s, command=Command.LOWER)
+    assert s.mode is Mode.LOWERING and out.coils.yn1
+    need_ns = CFG.lower_lag_ns + 21 * DT_NS / CFG.lower_raise_ratio
+    scans = 0
+    while s.mode is Mode.LOWERING:
+        s, out = scan(s, command=Command.LOWER)
+        scans += 1
+    assert s.mode is Mode.CLAMPED and s.unmeasured_ns == 0
+    assert scans == math.ceil(need_ns / DT_NS)
+    s, out = scan(s, command=Command.RELEASE)
+    assert s.mode is Mode.RELEASING
+
+
+def test_a_lowering_cut_short_undoes_nothing_and_the_count_is_retentive() -> None:
+    s, _ = scan(CLAMPED_AT_HOME, command=Command.RAISE)
+    s, _ = scan(s, 20, command=Command.RAISE)
+    s, _ = scan(s)
+    s, _ = scan(s, command=Command.LOWER)
+    s, _ = scan(s, 5, command=Command.LOWER)
+    s, _ = scan(s)  # released after 60 ms: not enough
+    assert s.mode is Mode.CLAMPED and s.unmeasured_ns == 21 * DT_NS
+    s, _ = scan(s, powered=False)  # power loss, power return and a reset keep it
+    s, _ = scan(s, 2)
+    s, _ = scan(s, command=Command.RESET)
+    assert s.mode is Mode.HELD and s.unmeasured_ns == 21 * DT_NS
+
+
+def test_measured_progress_clears_the_count_and_repeated_raises_add_up_to_a_stall() -> None:
+    s, _ = scan(CLAMPED_AT_HOME, command=Command.RAISE)
+    s, _ = scan(s, 10, command=Command.RAISE)
+    s, _ = scan(s, command=Command.RAISE, a1=False, x1_m=P.stall_min_travel_m)  # X1 shows progress
+    assert s.unmeasured_ns == 0
+    s, _ = scan(s, a1=False, x1_m=P.stall_min_travel_m)
+    # X1 frozen from here: short raises, each under the stall time, add up
+    per = CFG.stall_time_ns // (3 * DT_NS)
+    for _ in range(3):
+        s, _ = scan(s, command=Command.RAISE, a1=False, x1_m=P.stall_min_travel_m)
+        s, _ = scan(s, per, command=Command.RAISE, a1=False, x1_m=P.stall_min_travel_m)
+        if s.mode is Mode.FAULT:
+            break
+        s, _ = scan(s, a1=False, x1_m=P.stall_min_travel_m)
+    assert s.mode is Mode.FAULT and s.fault_monitor is Monitor.STALL
+    s, _ = scan(s, command=Command.RESET, a1=False, x1_m=P.stall_min_travel_m)
+    s, _ = scan(s, command=Command.CLAMP, a1=False, x1_m=P.stall_min_travel_m)
+    s, _ = scan(s, a1=False, x1_m=P.stall_min_travel_m)
+    assert s.mode is Mode.CLAMPED
+    s, out = scan(s, command=Command.RAISE, a1=False, x1_m=P.stall_min_travel_m)
+    assert out.refused == "raise refused: Y1 ran 0.50 s with no measured motion on X1 (stall); lower first"
