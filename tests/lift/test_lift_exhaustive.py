@@ -117,16 +117,21 @@ def test_a_pair_of_clamp_channel_faults_is_explored() -> None:
     """B2 stuck closed and P2 frozen together: both clamp channels wrong at once, still no invariant broken."""
     r = verification.explore(PARAMS, (Fault.B2_STUCK_CLOSED, Fault.P2_FROZEN), config="default")
     recorded = {(row["config"], tuple(row["faults"])): row for row in _recorded()}
-    if ("default", ("b2_stuck_closed", "p2_frozen")) in recorded:  # the recorded result is this one
-        assert recorded[("default", ("b2_stuck_closed", "p2_frozen"))]["states"] == r.states
+    assert recorded[("default", ("b2_stuck_closed", "p2_frozen"))]["states"] == r.states  # the recorded one
     assert r.violation is None, r.violation
     assert r.states > 1000
     # the figures name exactly the pairs explored, and the ones not
     text = verification.figures_markdown([verification.result_row(r)])
-    missing = [p for p in itertools.combinations([k.value for k in Fault], 2) if p != ("b2_stuck_closed", "p2_frozen")]
-    assert len(missing) == 65
-    assert ("* `default`: 1 pairs; not explored: " + ", ".join(f"`{a}`+`{b}`" for a, b in missing)
-            + "; every invariant held in 1 of 1.") in text
+    assert ("* `default`: 1 pairs explored: `b2_stuck_closed`+`p2_frozen`; the other 65 not explored; every "
+            "invariant held in 1 of 1.") in text
+    # with more pairs explored than not, the ones not explored are named
+    others = [verification.result_row(replace(r, kinds=pair)) for pair in itertools.combinations(list(Fault), 2)
+              if {k.value for k in pair} != {"b2_stuck_closed", "p2_frozen"}][:40]
+    missing = [p for p in itertools.combinations([k.value for k in Fault], 2)
+               if p not in {tuple(row["faults"]) for row in others} and p != ("b2_stuck_closed", "p2_frozen")]
+    assert ("* `default`: 41 pairs; not explored: " + ", ".join(f"`{a}`+`{b}`" for a, b in missing)
+            + "; every invariant held in 41 of 41.") in \
+        verification.figures_markdown([verification.result_row(r), *others])
     broken = verification.result_row(replace(r, violation="invariant 1 clamped motion [faults x]: details"))
     assert "broken: `b2_stuck_closed`+`p2_frozen` (invariant 1 clamped motion [faults x])" in \
         verification.figures_markdown([broken])
@@ -345,7 +350,12 @@ def test_readme_figures_are_the_recorded_results() -> None:
     for row in rows:
         if row["violation"] is not None:
             assert "+".join(f"`{k}`" for k in row["faults"]) in risks, row["faults"]
-    for config in ("default", "low"):
-        singles = [row for row in rows if row["config"] == config and len(row["faults"]) == 1]
-        assert sorted(row["faults"][0] for row in singles) == sorted(k.value for k in Fault), config
+    latest = {(row["config"], tuple(row["faults"])): row for row in rows}  # a later file's row wins, as in figures
+    for config in ("default", "low", "high"):
+        singles = [faults for (c, faults) in latest if c == config and len(faults) == 1]
+        assert sorted(f[0] for f in singles) == sorted(k.value for k in Fault), config
     assert all(verification.single_detected(row) for row in rows if len(row["faults"]) == 1)
+    # the README says every pair is covered at the default timing, and held
+    pairs = {frozenset(faults) for (c, faults) in latest if c == "default" and len(faults) == 2}
+    assert pairs == {frozenset(p) for p in itertools.combinations([k.value for k in Fault], 2)}
+    assert "* `default`: every pair of the 12 fault kinds (66); every invariant held in 66 of 66." in text

@@ -631,6 +631,9 @@ def figures_markdown(rows: Sequence[dict], command: str = "lift-verify figures l
             text = "no pairs explored"
         elif not missing:
             text = f"every pair of the {len(kinds)} fault kinds ({len(all_pairs)})"
+        elif len(pairs) < len(missing):  # name the shorter list
+            text = (f"{len(pairs)} pairs explored: " + ", ".join(_pair_name(p) for p in all_pairs if p in pairs)
+                    + f"; the other {len(missing)} not explored")
         else:
             text = (f"{len(pairs)} pairs; not explored: " + ", ".join(_pair_name(p) for p in missing))
         held = len(pairs) - len(broken)
