@@ -97,18 +97,67 @@ def markdown(results: list[dict], quick: bool) -> str:
     return "\n".join(lines) + "\n"
 
 
+def merged(path: Path, fresh: list[dict], quick: bool) -> list[dict]:
+    """``fresh`` results in place of the same ids in the results file at ``path`` (of the same kind,
+    full or quick), the others kept: ``--only B7`` reruns one benchmark without dropping the rest."""
+    try:
+        kept = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return fresh
+    if kept.get("quick") != quick:
+        return fresh
+    by_id = {r["id"]: r for r in kept.get("results", [])}
+    by_id.update({r["id"]: r for r in fresh})
+    return sorted(by_id.values(), key=lambda r: (len(r["id"]), r["id"]))
+
+
+README = HERE.parent / "README.md"
+
+
+def table_of(markdown_text: str) -> str:
+    """The first benchmark table (header row to its last row) in ``markdown_text``, or ''."""
+    lines = markdown_text.splitlines()
+    try:
+        start = lines.index("| id | what | measured | target | met? |")
+    except ValueError:
+        return ""
+    end = start
+    while end < len(lines) and lines[end].startswith("|"):
+        end += 1
+    return "\n".join(lines[start:end])
+
+
+def sync_readme(results_md: Path = HERE / "results.md", readme: Path = README) -> bool:
+    """Put results.md's table in place of the README's; True when the README changed."""
+    fresh, text = table_of(results_md.read_text(encoding="utf-8")), readme.read_text(encoding="utf-8")
+    old = table_of(text)
+    if not fresh or not old or fresh == old:
+        return False
+    readme.write_text(text.replace(old, fresh), encoding="utf-8")
+    return True
+
+
 def main(argv=None) -> int:
     p = ArgumentParser(prog="bench/run.py", description=__doc__.splitlines()[0])
     p.add_argument("--quick", action="store_true", help="tiny sizes, one repeat: checks the harness, not speed")
     p.add_argument("--only", default="", help="comma-separated ids to keep, e.g. B1,B2")
     p.add_argument("--out", type=Path, default=HERE, help="directory for results.json and results.md")
+    p.add_argument("--readme", action="store_true",
+                   help="run nothing: copy bench/results.md's table into the README's Performance section")
     args = p.parse_args(argv)
+    if args.readme:
+        changed = sync_readme()
+        print(f"bench: README table {'updated from' if changed else 'already equals'} {HERE / 'results.md'}")
+        return 0
     only = {s.strip() for s in args.only.split(",") if s.strip()} or None
     results = run_all(quick=args.quick, only=only)
+    if only:
+        results = merged(args.out / "results.json", results, args.quick)
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "results.json").write_text(json.dumps({"quick": args.quick, "results": results}, indent=2) + "\n")
     (args.out / "results.md").write_text(markdown(results, args.quick))
-    print(f"bench: wrote {args.out / 'results.json'} and {args.out / 'results.md'}")
+    print(f"bench: wrote {args.out / 'results.json'} and {args.out / 'results.md'}; "
+          f"`python bench/run.py --readme` copies its table into the README")
     return 0
 
 

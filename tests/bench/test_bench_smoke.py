@@ -31,6 +31,22 @@ def test_quick_run_writes_json_and_markdown_for_every_benchmark(tmp_path) -> Non
     assert "| B1 |" in md and "| B2 |" in md
 
 
+def test_only_replaces_its_ids_in_an_existing_results_file(tmp_path) -> None:
+    old = [{"id": i, "what": i, "measured": "old", "target": "-", "met": False} for i in ("B1", "B2", "B10")]
+    (tmp_path / "results.json").write_text(json.dumps({"quick": False, "results": old}))
+    fresh = [{"id": "B2", "what": "B2", "measured": "new", "target": "-", "met": True}]
+    got = bench_run.merged(tmp_path / "results.json", fresh, quick=False)
+    assert [(r["id"], r["measured"]) for r in got] == [("B1", "old"), ("B2", "new"), ("B10", "old")]
+    # quick results never mix with full ones
+    assert bench_run.merged(tmp_path / "results.json", fresh, quick=True) == fresh
+
+
+def test_the_readme_bench_table_is_bench_results_md() -> None:
+    """Every figure in the README's bench table comes from `make bench` (fix: `python bench/run.py --readme`)."""
+    readme = bench_run.table_of((ROOT / "README.md").read_text(encoding="utf-8"))
+    assert readme and readme == bench_run.table_of((ROOT / "bench" / "results.md").read_text(encoding="utf-8"))
+
+
 def test_a_registered_benchmark_that_raises_is_reported_not_met() -> None:
     # A one-line registration of a module:function; a broken one must not hide the others.
     results = bench_run.run_all(quick=True, specs=["b1_control_step:no_such_function"])

@@ -35,6 +35,9 @@ PRODUCT = ControlLaw(kp=2.0, ki=0.5, dt=0.01, joint_limits=DEFAULT_JOINT_LIMITS,
 #: A posture gain far beyond the product's: the null-space motion is scaled down on most steps.
 STRONG_POSTURE = ControlLaw(kp=4.0, ki=1.0, dt=0.01, joint_limits=DEFAULT_JOINT_LIMITS, pinv_tol=5e-3,
                             wheel_weight=30.0, posture_gain=60.0, speed_limits=COLUMNS)
+#: The product's law with the whole command scaled within the limits (control.speed_limiting "scale").
+SCALED = ControlLaw(kp=2.0, ki=0.5, dt=0.01, joint_limits=DEFAULT_JOINT_LIMITS, pinv_tol=5e-3, wheel_weight=30.0,
+                    posture_gain=3.0, speed_limits=COLUMNS, speed_limiting="scale")
 COMPILED = servo.CompiledBackend(K)
 
 
@@ -50,7 +53,8 @@ def step_gap(law: ControlLaw, q, xd, xn, integral) -> tuple[float, FeedbackResul
     assert got.limited_joints == ref.limited_joints
     assert got.dropped == ref.dropped
     worst = max(gap(got.controls, ref.controls), gap(got.xerr, ref.xerr), gap(got.vd, ref.vd), gap(got.v, ref.v),
-                gap(got.je, ref.je), gap(got.integral, ref.integral), abs(got.posture_scale - ref.posture_scale))
+                gap(got.je, ref.je), gap(got.integral, ref.integral), abs(got.posture_scale - ref.posture_scale),
+                abs(got.speed_scale - ref.speed_scale))
     return worst, got, ref
 
 
@@ -82,20 +86,28 @@ def random_step(rng: np.random.Generator, spread: float):
     return q, xd, xn, rng.uniform(-0.05, 0.05, 6)
 
 
-@pytest.mark.parametrize("law", [TEXTBOOK, PRODUCT, STRONG_POSTURE], ids=["textbook", "product", "strong_posture"])
+@pytest.mark.parametrize("law", [TEXTBOOK, PRODUCT, STRONG_POSTURE, SCALED],
+                         ids=["textbook", "product", "strong_posture", "speed_scaled"])
 def test_random_steps_equal_the_reference_to_1e_12(law: ControlLaw) -> None:
     rng = np.random.default_rng(2024)
-    worst, held, scaled = 0.0, 0, 0
+    worst, held, scaled, speed_scaled = 0.0, 0, 0, 0
     for i in range(400):
         w, got, _ = step_gap(law, *random_step(rng, 0.6 if i % 2 else 0.05))
         worst = max(worst, w)
         held += bool(got.limited_joints)
         scaled += got.posture_scale < 1.0
+        speed_scaled += got.speed_scale < 1.0
+        if law is SCALED:  # never above a limit, so the plant never clips
+            assert np.all(np.abs(got.controls) <= MAX_SPEED)
     assert worst <= TOL
     if law.joint_limits is not None:
         assert held > 20  # the hold rounds ran, and were compared
     if law is STRONG_POSTURE:
         assert scaled > 20
+    if law is SCALED:
+        assert speed_scaled > 20  # the large references ask for more than the limits allow
+    else:
+        assert speed_scaled == 0
 
 
 def test_the_published_capstone_case_equals_the_reference() -> None:

@@ -47,6 +47,28 @@ def test_posture_motion_is_scaled_so_no_speed_passes_its_limit() -> None:
         np.testing.assert_allclose(je_times(fb), je_times(plain), atol=1e-9)
 
 
+def test_speed_scaling_keeps_the_twist_direction_where_clipping_bends_it() -> None:
+    """A reference far away asks for more than the limits: ``scale`` shortens the twist, ``clip`` bends it."""
+    limits = np.array([4.0] * 5 + [20.0] * 4)
+    far = end_effector_pose(Q) @ exp6(np.array([0.6, -0.4, 0.5, 0.5, 0.8, -0.6]))
+    free = feedback_control(Q, far, far, 40.0, 0.0, 0.01, wheel_weight=30.0, posture_gain=3.0, joint_limits=WIDE)
+    worst = float(np.max(np.abs(free.controls) / limits))
+    assert worst > 2.0  # the unscaled command is far above the limits
+    scaled = feedback_control(Q, far, far, 40.0, 0.0, 0.01, wheel_weight=30.0, posture_gain=3.0, joint_limits=WIDE,
+                              max_speed=limits, speed_limiting="scale")
+    # The posture motion alone never pushes a speed past a limit; what is left is the task motion.
+    assert scaled.speed_scale < 1.0 and np.max(np.abs(scaled.controls) / limits) == pytest.approx(1.0, abs=1e-12)
+    twist = je_times(scaled)
+    np.testing.assert_allclose(twist, scaled.speed_scale * scaled.v, rtol=0, atol=1e-9)  # V's direction, shorter
+    # Clipping each speed of the same command (as NextState does) turns the twist away from V.
+    unscaled = feedback_control(Q, far, far, 40.0, 0.0, 0.01, wheel_weight=30.0, posture_gain=3.0, joint_limits=WIDE,
+                                max_speed=limits)
+    clipped = unscaled.je @ np.concatenate([np.clip(unscaled.controls, -limits, limits)[5:],
+                                            np.clip(unscaled.controls, -limits, limits)[:5]])
+    cosine = clipped @ unscaled.v / (np.linalg.norm(clipped) * np.linalg.norm(unscaled.v))
+    assert cosine < 0.999
+
+
 def test_weighted_wheel_speeds_stay_in_the_range_of_h0_so_the_twist_round_trip_is_exact() -> None:
     fb = feedback_control(Q, XD, XN, 2.0, 0.0, 0.01, wheel_weight=30.0, posture_gain=3.0,
                           joint_limits=DEFAULT_JOINT_LIMITS)

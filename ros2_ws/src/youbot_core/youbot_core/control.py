@@ -73,13 +73,22 @@ PRODUCT_INTEGRAL_WINDOW = 0.02
 #: |∫X_err dt| per component (rad·s, m·s) that ``clamp`` allows.
 PRODUCT_INTEGRAL_LIMIT = 0.01
 
+#: How a command above NextState's speed limits is limited (``control.speed_limiting``): ``clip``
+#: leaves it to the plant, which clips each speed to its limit (the capstone's NextState; it bends
+#: the end-effector twist); ``scale`` scales the whole speed vector down by one factor first
+#: (:func:`uniform_speed_scale`), which keeps the twist's direction and the null-space property.
+SPEED_LIMITING = ("clip", "scale")
+TEXTBOOK_SPEED_LIMITING = "clip"
+PRODUCT_SPEED_LIMITING = "clip"
+
 
 
 def textbook_overrides() -> dict:
     """``control.*`` values that turn the product's controller into the capstone's textbook law
     (plain pinv, rcond 1e-3, no posture task, the textbook integral): ``cfg.override("control", **...)``."""
     return {"pinv_tol": TEXTBOOK_PINV_TOL, "wheel_weight": TEXTBOOK_WHEEL_WEIGHT,
-            "posture_gain": TEXTBOOK_POSTURE_GAIN, "anti_windup": TEXTBOOK_ANTI_WINDUP}
+            "posture_gain": TEXTBOOK_POSTURE_GAIN, "anti_windup": TEXTBOOK_ANTI_WINDUP,
+            "speed_limiting": TEXTBOOK_SPEED_LIMITING}
 
 
 #: T_b0⁻¹, constant.
@@ -112,6 +121,10 @@ class ControlConfig:
                                    "conditional: ‖X_err‖ (rad and m mixed) at or below which ∫X_err integrates", gt=0.0)
     integral_limit: float = param(PRODUCT_INTEGRAL_LIMIT, "clamp: bound on each component of ∫X_err dt, rad·s or m·s",
                                   gt=0.0)
+    speed_limiting: str = param(
+        PRODUCT_SPEED_LIMITING, "a command above the plant's speed limits: clip (each speed, in the plant, as "
+        "NextState does) or scale (every speed by one factor, keeping the end-effector twist's direction)",
+        choices=SPEED_LIMITING)
     joint_limit_avoidance: bool = param(True, "zero a joint's J_e column when its next step would pass a limit")
     joint_lower: tuple = param(DEFAULT_JOINT_LIMITS[:, 0].tolist(), "arm joint lower limits θ1..θ5, rad", length=N_ARM)
     joint_upper: tuple = param(DEFAULT_JOINT_LIMITS[:, 1].tolist(), "arm joint upper limits θ1..θ5, rad", length=N_ARM)
@@ -138,7 +151,8 @@ class ControlLaw:
     the largest are dropped. ``wheel_weight``: w of S. ``posture_gain``: k of the null-space task
     θ̇_0 = k (θ_mid − θ) (needs ``joint_limits``). ``speed_limits``: (9,) rad/s in J_e's column
     order (u1..u4, θ̇1..θ̇5), which the posture motion never pushes a speed past; None = no
-    scaling. ``geom``: the chassis.
+    scaling. ``speed_limiting``: ``clip`` (the plant clips) or ``scale`` (the law scales the whole
+    command within ``speed_limits``, :func:`uniform_speed_scale`). ``geom``: the chassis.
 
     Build it with :meth:`from_config` (the product) or :meth:`textbook`; a new setting of the law
     is one more field here and one more slot in :func:`youbot_core.kernel.pack_law`.
@@ -156,6 +170,7 @@ class ControlLaw:
     anti_windup: str = TEXTBOOK_ANTI_WINDUP
     integral_window: float = PRODUCT_INTEGRAL_WINDOW
     integral_limit: float = PRODUCT_INTEGRAL_LIMIT
+    speed_limiting: str = TEXTBOOK_SPEED_LIMITING
 
     def __post_init__(self) -> None:
         # Validated once here, so the servo loop's steps skip the checks.
@@ -178,6 +193,8 @@ class ControlLaw:
             raise InputError(f"anti_windup must be one of {', '.join(ANTI_WINDUP)}, got {self.anti_windup!r}")
         object.__setattr__(self, "integral_window", positive(self.integral_window, "integral_window"))
         object.__setattr__(self, "integral_limit", positive(self.integral_limit, "integral_limit"))
+        if self.speed_limiting not in SPEED_LIMITING:
+            raise InputError(f"speed_limiting must be one of {', '.join(SPEED_LIMITING)}, got {self.speed_limiting!r}")
 
     @classmethod
     def from_config(cls, control: ControlConfig, plant: "PlantConfig") -> "ControlLaw":
@@ -191,6 +208,7 @@ class ControlLaw:
             pinv_tol=control.pinv_tol, wheel_weight=control.wheel_weight, posture_gain=control.posture_gain,
             speed_limits=to_column_order(plant.max_speed), anti_windup=control.anti_windup,
             integral_window=control.integral_window, integral_limit=control.integral_limit,
+            speed_limiting=control.speed_limiting,
         )
 
     def with_gains(self, kp: ArrayLike, ki: ArrayLike) -> "ControlLaw":
@@ -237,7 +255,8 @@ class FeedbackResult:
     ``limited_joints``: indices of arm joints held at their limits this step. ``dropped``: singular
     values of J_e S the last solve dropped (below ``pinv_tol`` times the largest). ``posture_scale``:
     the factor α ∈ [0, 1] the null-space motion was scaled by to respect the speed limits (1 when
-    it fits, or when there is none).
+    it fits, or when there is none). ``speed_scale``: the factor ∈ (0, 1] the whole command was
+    scaled by (``speed_limiting`` ``scale``; 1 when it fits, or with ``clip``).
     """
 
     controls: NDArray[np.float64]
@@ -249,6 +268,7 @@ class FeedbackResult:
     limited_joints: tuple[int, ...] = ()
     dropped: int = 0
     posture_scale: float = 1.0
+    speed_scale: float = 1.0
 
 
 def _limits_array(joint_limits: ArrayLike | None) -> NDArray[np.float64] | None:
@@ -278,6 +298,7 @@ def feedback_control(
     anti_windup: str = TEXTBOOK_ANTI_WINDUP,
     integral_window: float = PRODUCT_INTEGRAL_WINDOW,
     integral_limit: float = PRODUCT_INTEGRAL_LIMIT,
+    speed_limiting: str = TEXTBOOK_SPEED_LIMITING,
 ) -> FeedbackResult:
     """The capstone's FeedbackControl, validated. ``config`` starts (φ, x, y, θ1..θ5); extra entries are ignored.
 
@@ -290,12 +311,14 @@ def feedback_control(
     freedom unfold the arm instead of letting it drift into a folded or stretched trap.
     ``max_speed`` (NextState's 9 limits, rad/s): the posture motion is scaled down so it never
     pushes a speed past its limit. ``anti_windup`` (with ``integral_window``, ``integral_limit``):
-    how the integral is updated, :meth:`ControlLaw.integrate`. The keyword defaults are the textbook law (see the module
+    how the integral is updated, :meth:`ControlLaw.integrate`. ``speed_limiting`` ``scale`` (needs
+    ``max_speed``): a command above the limits is scaled down as a whole, :func:`uniform_speed_scale`.
+    The keyword defaults are the textbook law (see the module
     docstring); the product's settings and why: the README, section "The controller".
 
     The null-space motion adds no end-effector twist as long as J_e S keeps full row rank (no
     singular value dropped) and the plant clips no speed: a dropped direction is not tracked, and a
-    clipped speed changes the twist.
+    clipped speed changes the twist (``scale`` only shortens it).
 
     The capstone's published test (Kp = Ki = 0):
 
@@ -313,7 +336,7 @@ def feedback_control(
         np.asarray(max_speed, dtype=float), (N_ARM + N_WHEELS,)))
     law = ControlLaw(kp=kp, ki=ki, dt=dt, joint_limits=joint_limits, pinv_tol=pinv_tol, wheel_weight=wheel_weight,
                      posture_gain=posture_gain, speed_limits=speed_limits, geom=geom, anti_windup=anti_windup,
-                     integral_window=integral_window, integral_limit=integral_limit)
+                     integral_window=integral_window, integral_limit=integral_limit, speed_limiting=speed_limiting)
     return feedback_step(law, q, Xd, Xd_next, acc)
 
 
@@ -397,6 +420,20 @@ def redundancy_solve(je: NDArray[np.float64], v: NDArray[np.float64], law: Contr
     return speeds + alpha * delta, dropped, alpha
 
 
+def uniform_speed_scale(speeds: NDArray[np.float64], limits: NDArray[np.float64]) -> float:
+    """The one factor ∈ (0, 1] that brings every |speed| within its limit: 1 / max |sᵢ|/limᵢ when that
+    exceeds 1, else 1. Scaling all speeds by it keeps J_e·speeds' direction (only its length shrinks)
+    and keeps a null-space motion in the null space, which clipping each speed does not.
+
+    >>> uniform_speed_scale(np.array([3.0, -8.0, 1.0]), np.array([4.0, 4.0, 4.0]))
+    0.5
+    >>> uniform_speed_scale(np.array([3.0, -4.0]), np.array([4.0, 4.0]))  # at the limit: untouched
+    1.0
+    """
+    worst = float(np.max(np.abs(speeds) / limits))
+    return 1.0 / worst if worst > 1.0 else 1.0
+
+
 def to_column_order(max_speed: NDArray[np.float64]) -> NDArray[np.float64]:
     """NextState's (θ̇1..θ̇5, u1..u4) limits in J_e's column order (u1..u4, θ̇1..θ̇5)."""
     return np.concatenate([max_speed[N_ARM:], max_speed[:N_ARM]])
@@ -458,5 +495,10 @@ def feedback_step(law: ControlLaw, q: NDArray[np.float64], Xd: SE3, Xd_next: SE3
             speeds, dropped, alpha = redundancy_solve(je, v, law, preferred)
         # A zero column gets a zero speed from pinv up to rounding; make "stays put" exact.
         speeds[[N_WHEELS + j for j in held]] = 0.0
+    speed_scale = 1.0
+    if law.speed_limiting == "scale" and law.speed_limits is not None:
+        speed_scale = uniform_speed_scale(speeds, law.speed_limits)
+        if speed_scale < 1.0:  # the clip only absorbs the last bit of rounding at the worst speed
+            speeds = np.clip(speeds * speed_scale, -law.speed_limits, law.speed_limits)
     controls = np.concatenate([speeds[N_WHEELS:], speeds[:N_WHEELS]])
-    return FeedbackResult(controls, xerr, vd, v, je, acc, tuple(sorted(held)), dropped, alpha)
+    return FeedbackResult(controls, xerr, vd, v, je, acc, tuple(sorted(held)), dropped, alpha, speed_scale)

@@ -1,4 +1,5 @@
-"""The compiled servo step (numba): the control law, the joint-limit holds and NextState in machine code.
+"""The compiled servo step (numba): the control law (with the integral's anti-windup and the uniform
+speed scaling), the joint-limit holds and NextState in machine code.
 
 This is the fast path of :mod:`youbot_core.servo`; :mod:`youbot_core.control`,
 :mod:`youbot_core.se3`, :mod:`youbot_core.mecanum` and :mod:`youbot_core.next_state` are its
@@ -55,7 +56,8 @@ L_LIMITS = 6  # 10 entries: (lower, upper) of θ1..θ5
 L_SPEED_LIMITS = 16  # 9 entries, J_e column order
 L_F6 = 25  # 24 entries: F6 (6×4) of the law's chassis geometry, row-major
 L_ANTI_WINDUP, L_INTEGRAL_WINDOW, L_INTEGRAL_LIMIT = 49, 50, 51  # method code (ANTI_WINDUP_CODES), its settings
-LAW_LEN = 52
+L_SPEED_SCALING = 52  # 1: control.speed_limiting "scale" (needs the speed limits), 0: "clip"
+LAW_LEN = 53
 
 #: control.ANTI_WINDUP's methods as the law layout's codes.
 ANTI_WINDUP_CODES = {"none": 0.0, "conditional": 1.0, "clamp": 2.0}
@@ -102,6 +104,7 @@ def pack_law(law) -> NDArray[np.float64]:
     out[L_F6 : L_F6 + 24] = mecanum.f6_matrix(law.geom).reshape(24)
     out[L_ANTI_WINDUP] = ANTI_WINDUP_CODES[law.anti_windup]
     out[L_INTEGRAL_WINDOW], out[L_INTEGRAL_LIMIT] = law.integral_window, law.integral_limit
+    out[L_SPEED_SCALING] = 1.0 if law.speed_limiting == "scale" else 0.0
     return out
 
 
@@ -469,7 +472,7 @@ def _integrate(integral, xerr, law):
 @njit(cache=True)
 def _control(q, xd, vd, integral, kp, ki, law, robot, controls, xerr, v, je, held, work):
     """control.feedback_step with V_d given: writes controls, X_err, V, J_e (holds zeroed), the held
-    joints, and updates ``integral`` in place. Returns (dropped, α, log branch of X_err)."""
+    joints, and updates ``integral`` in place. Returns (dropped, α, log branch of X_err, speed scale)."""
     (T0e, jarm, T1, T2, X, XiXd, Ad, t6), (js, speeds, preferred, z0, x, proj, excess_now, leaving), solve = work
     dt = law[L_DT]
     _arm_kinematics(q, robot, T0e, jarm)
@@ -548,11 +551,22 @@ def _control(q, xd, vd, integral, kp, ki, law, robot, controls, xerr, v, je, hel
         for j in range(N_ARM):
             if held[j]:
                 speeds[N_WHEELS + j] = 0.0
+    # control.uniform_speed_scale, then the clip that absorbs the rounding at the worst speed.
+    speed_scale = 1.0
+    if law[L_SPEED_SCALING] != 0.0 and law[L_HAS_SPEED_LIMITS] != 0.0:
+        worst = 0.0
+        for j in range(N_Q):
+            worst = max(worst, abs(speeds[j]) / law[L_SPEED_LIMITS + j])
+        if worst > 1.0:
+            speed_scale = 1.0 / worst
+            for j in range(N_Q):
+                lim = law[L_SPEED_LIMITS + j]
+                speeds[j] = min(max(speeds[j] * speed_scale, -lim), lim)
     for j in range(N_ARM):
         controls[j] = speeds[N_WHEELS + j]
     for j in range(N_WHEELS):
         controls[N_ARM + j] = speeds[j]
-    return dropped, alpha, branch
+    return dropped, alpha, branch, speed_scale
 
 
 # --- NextState (next_state.py, mecanum.odometry_step) ---------------------------------------------------
@@ -605,11 +619,11 @@ def _next_state(q, controls, plant, robot, out):
 _F1, _F2, _F3 = "f8[::1]", "f8[:, ::1]", "f8[:, :, ::1]"
 
 
-@njit(f"UniTuple(f8, 3)({_F1}, {_F2}, {_F2}, {_F1}, {_F2}, {_F2}, {_F1}, {_F1}, "
+@njit(f"UniTuple(f8, 4)({_F1}, {_F2}, {_F2}, {_F1}, {_F2}, {_F2}, {_F1}, {_F1}, "
       f"{_F1}, {_F1}, {_F1}, {_F1}, {_F2}, b1[::1])", cache=True)
 def control_step(q, xd, xd_next, integral, kp, ki, law, robot, controls, xerr, vd, v, je, held):
     """One control step (control.feedback_step). ``integral`` is updated in place; the rest are outputs.
-    Returns (singular values dropped, posture scale α, X_err's log6 branch) as floats."""
+    Returns (singular values dropped, posture scale α, X_err's log6 branch, speed scale) as floats."""
     work = _new_control_work()
     T1, T2 = work[0][2], work[0][3]
     _trans_inv(xd, T1)
@@ -618,8 +632,9 @@ def control_step(q, xd, xd_next, integral, kp, ki, law, robot, controls, xerr, v
     dt = law[L_DT]
     for i in range(6):
         vd[i] = vd[i] / dt
-    dropped, alpha, branch = _control(q, xd, vd, integral, kp, ki, law, robot, controls, xerr, v, je, held, work)
-    return float(dropped), alpha, float(branch)
+    dropped, alpha, branch, speed_scale = _control(q, xd, vd, integral, kp, ki, law, robot, controls, xerr, v, je,
+                                                   held, work)
+    return float(dropped), alpha, float(branch), speed_scale
 
 
 @njit(f"b1({_F1}, {_F1}, {_F1}, {_F1}, {_F1})", cache=True)
@@ -677,7 +692,7 @@ def _run_member(rows, vd, s0, s1, q, integral, kp, ki, law, robot, plant, hold, 
     v, je = np.empty(6), np.empty((6, N_Q))
     for i in range(s0, s1):
         _row_to_se3(rows[i], xd)
-        d, alpha, _ = _control(q, xd, vd[i], integral, kp, ki, law, robot, controls, xerr[i], v, je, held[i], work)
+        d, alpha, _, _ = _control(q, xd, vd[i], integral, kp, ki, law, robot, controls, xerr[i], v, je, held[i], work)
         dropped[i] = d
         scaled[i] = alpha < 1.0
         if hold:

@@ -168,12 +168,12 @@ class CompiledBackend:
         controls, xerr, vd, v = np.empty(9), np.empty(6), np.empty(6), np.empty(6)
         je, held = np.empty((6, 9)), np.empty(N_ARM, dtype=np.bool_)
         acc = np.array(integral, dtype=f8)  # a copy: the kernel updates it in place
-        dropped, alpha, _ = self.kernel.control_step(
+        dropped, alpha, _, speed_scale = self.kernel.control_step(
             np.ascontiguousarray(q, dtype=f8), np.ascontiguousarray(xd, dtype=f8),
             np.ascontiguousarray(xd_next, dtype=f8), acc, law.kp, law.ki, self._law(law), self.kernel.ROBOT,
             controls, xerr, vd, v, je, held)
         return FeedbackResult(controls, xerr, vd, v, je, acc, tuple(np.flatnonzero(held).tolist()), int(dropped),
-                              alpha)
+                              alpha, speed_scale)
 
     def next_state(self, config: NDArray[np.float64], controls: NDArray[np.float64],
                    plant: PlantStep) -> tuple[NDArray[np.float64], bool]:

@@ -32,6 +32,7 @@
       anti_windup: none                        # the textbook integral: this deliverable shows its overshoot
       integral_window: 0.02                    # conditional: integrate only while |X_err| <= this
       integral_limit: 0.01                     # clamp: |integral of X_err| bound per component
+      speed_limiting: clip                     # the plant clips a speed above its limit (scale: the law scales all; B7)
       joint_limit_avoidance: true
       joint_lower: [-2.9, -1.9, -2.6, -1.78, -2.85]   # rad; see youbot_core/model.py for why
       joint_upper: [2.9, 1.5, -0.2, -0.2, 2.85]
