@@ -63,8 +63,8 @@ def run_all(quick: bool = False, only: set[str] | None = None, specs=None) -> li
             if missing:
                 raise KeyError(f"{spec} returned no {', '.join(missing)}")
         except Exception as exc:  # noqa: BLE001 - one failing benchmark must not hide the others
-            r = {"id": spec, "what": spec, "measured": f"failed: {type(exc).__name__}: {exc}", "target": "-",
-                 "met": False, "error": repr(exc)}
+            r = {"id": spec.split("_")[0].upper(), "what": spec, "measured": f"failed: {type(exc).__name__}: {exc}",
+                 "target": "-", "met": False, "error": repr(exc)}
         bar.update(1)
         if only and r["id"] not in only:
             continue

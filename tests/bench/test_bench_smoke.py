@@ -51,6 +51,9 @@ def test_a_registered_benchmark_that_raises_is_reported_not_met() -> None:
     # A one-line registration of a module:function; a broken one must not hide the others.
     results = bench_run.run_all(quick=True, specs=["b1_control_step:no_such_function"])
     assert results[0]["met"] is False and "failed" in results[0]["measured"]
+    # also when it is picked with --only: its id is the benchmark's, so the failure is kept, not dropped
+    results = bench_run.run_all(quick=True, only={"B1"}, specs=["b1_control_step:no_such_function"])
+    assert [r["id"] for r in results] == ["B1"] and results[0]["met"] is False
 
 
 def test_b1_samples_are_exact_for_modern_robotics_and_the_textbook_step_equals_it() -> None:
