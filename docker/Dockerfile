@@ -47,9 +47,13 @@ RUN grep -E '^(rosbags|mcap|numba|llvmlite)==' /tmp/requirements.txt > /tmp/pip-
     && rm /tmp/requirements.txt /tmp/pip-only.txt
 
 COPY ros2_ws/src ${WS}/src
+# The compiled servo kernel (numba) is compiled here, once, into the install tree's cache, so a
+# container's nodes load it at start instead of each compiling it for a minute or two.
 RUN . "${ROS_SETUP}" \
     && colcon build --base-paths src --event-handlers console_direct- \
-    && rm -rf build log
+    && rm -rf build log \
+    && . install/setup.sh \
+    && python3 -m youbot_core.warm
 
 COPY --chmod=755 docker/entrypoint.sh /entrypoint.sh
 VOLUME ["/out"]
