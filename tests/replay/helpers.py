@@ -67,6 +67,19 @@ def one_line_error(proc: subprocess.CompletedProcess, prog: str) -> str:
     return lines[0]
 
 
+def aligned(raw: bytes) -> bytes:
+    """A CDR payload padded with zeros to a multiple of 4 bytes, as DDS sends it between processes.
+
+    A bag of the in-process graph stores the payload as serialized (a /task/config of 1185 bytes); a
+    subscriber in another process receives it padded (1188). "The recorded bytes, unchanged" is
+    equality of the two after this.
+
+    >>> aligned(b"abcde"), aligned(b"abcd")
+    (b'abcde\\x00\\x00\\x00', b'abcd')
+    """
+    return raw + b"\0" * (-len(raw) % 4)
+
+
 def serialize(msgtype: str, **fields):
     return TS.serialize_cdr(TS.types[msgtype](**fields), msgtype)
 

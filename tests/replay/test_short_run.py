@@ -17,13 +17,13 @@ from pathlib import Path
 import pytest
 from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
 
-from youbot_bringup.bag_play import read_raw
+from youbot_bringup.bag_play import read_raw, type_installed, unplayable
 from youbot_bringup.recorder import header_stamp_ns
-from youbot_ros import qos
+from youbot_ros import qos, topics
 
 from ..graph.bags import read_anyreader
 from ..reliability.runs import short_run
-from .helpers import cli, interrupt, one_line_error, record_with_sim_time, start, wait_for_line
+from .helpers import aligned, cli, interrupt, one_line_error, record_with_sim_time, start, wait_for_line
 
 TOL = 1e-9
 
@@ -99,7 +99,6 @@ def test_a_node_without_the_graph_nodes_topics_is_replayed_with_what_it_has_and_
 
 
 # --- youbot-bag-play --------------------------------------------------------------------------
-@pytest.mark.xfail(reason="KNOWN BROKEN since the scene merge (see the closing note): the bag now holds the scene topics the recorder writes at close; bag-play waits for subscribers the recorder never makes, and the replays' counts include them. To be fixed next session; xfail keeps the failure visible in the summary.", strict=False)
 def test_bag_play_with_clock_into_the_recorder_gives_a_bag_compare_calls_identical(run, tmp_path) -> None:
     recorder = record_with_sim_time(tmp_path / "again")
     try:
@@ -108,13 +107,24 @@ def test_bag_play_with_clock_into_the_recorder_gives_a_bag_compare_calls_identic
         code, out, err = interrupt(recorder)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert code == 0, err
-    assert "(QoS from the graph's topic registry)" in proc.stdout
+    # The recorder stores no QoS (the registry's is used); the scene it writes at close does (robot_state_publisher's).
+    assert "(QoS from the bag and the graph's topic registry)" in proc.stdout
+    raw = run["raw"]
+    skipped = set(unplayable(raw))
+    assert skipped == ({"/tf", "/tf_static"} if not type_installed("tf2_msgs/msg/TFMessage") else set())
+    # The recorder subscribes to the graph's topics, not to the scene's: the player waits for the former only.
+    scene = sorted({t.path for t in topics.SCENE_TOPICS} & set(raw.channels) - skipped)
+    assert {"/robot_description", "/scene/markers"} <= set(scene)
+    assert f"not waiting for subscribers on {', '.join(scene)}\n" in proc.stdout
     compare = cli("youbot-analyze", "--compare", run["bag"], tmp_path / "again")
     assert compare.returncode == 0, compare.stdout
     assert "overall: identical" in compare.stdout
-    # Every message went out, /clock from the player (the bag's own /clock was not played).
-    assert f"played {len(run['raw'].messages) - len([m for m in run['raw'].messages if m.topic == '/clock'])} " \
-           "messages" in proc.stdout
+    # Every message went out but those of the bag's own /clock (the player's replaces it) and of the types
+    # not installed here (tf2_msgs: /tf, /tf_static, named on stderr).
+    if skipped:  # pip's ROS; a Jazzy install has tf2_msgs and plays them
+        assert "not playing /tf, /tf_static: tf2_msgs/msg/TFMessage not installed here" in proc.stderr
+    played = [m for m in raw.messages if m.topic != "/clock" and m.topic not in skipped]
+    assert f"played {len(played)} messages" in proc.stdout
 
 
 @pytest.fixture
@@ -147,17 +157,19 @@ def test_a_window_of_two_topics_plays_its_messages_unchanged_with_the_latched_pl
     assert listener["spin_until"](lambda: len(got["/odom"]) >= 50 and got["/reference/plan"], timeout_s=60)
     out, err = proc.communicate(timeout=60)
     assert proc.returncode == 0, err
-    assert got["/odom"] == want  # the recorded CDR, byte for byte, in order
+    assert [aligned(r) for r in got["/odom"]] == [aligned(r) for r in want]  # the recorded CDR, byte for byte, in order
     # The plan was recorded at t = 0, before the window: a late joiner of the live graph had it.
-    assert got["/reference/plan"] == [m.data for m in raw.messages if m.topic == "/reference/plan"]
+    assert [aligned(r) for r in got["/reference/plan"]] == \
+        [aligned(m.data) for m in raw.messages if m.topic == "/reference/plan"]
     assert "playing 51 messages on 2 topics" in out
 
 
-@pytest.mark.xfail(reason="KNOWN BROKEN since the scene merge (see the closing note): the bag now holds the scene topics the recorder writes at close; bag-play waits for subscribers the recorder never makes, and the replays' counts include them. To be fixed next session; xfail keeps the failure visible in the summary.", strict=False)
 def test_the_recorded_qos_is_restored_a_late_subscriber_gets_the_latched_config_and_ctrl_c_stops(
         run, listener) -> None:
+    """``--loop``: the player is still playing when the late subscriber joins and when SIGINT comes, however
+    slow the machine (a single pass of the 5 s bag ended before the signal on a loaded CI run, exit 0)."""
     listener["subscribe"]("/odom", "nav_msgs/msg/Odometry")
-    proc = start("youbot-bag-play", run["bag"], "--topics", "/task/config", "/odom")
+    proc = start("youbot-bag-play", run["bag"], "--topics", "/task/config", "/odom", "--loop")
     wait_for_line(proc, "playing")
     got, node = listener["got"], listener["node"]
     try:
@@ -166,10 +178,13 @@ def test_the_recorded_qos_is_restored_a_late_subscriber_gets_the_latched_config_
             (player,) = [i for i in node.get_publishers_info_by_topic(topic) if i.node_name == "bag_player"]
             assert player.qos_profile.reliability == ReliabilityPolicy.RELIABLE
             assert player.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL
-        # Subscribed only now, long after the config went out: transient-local keeps it for us.
+        # Subscribed only now, after the config went out, as the graph's late joiners do: reliable and
+        # transient-local, which DDS matches only with a reliable, transient-local writer (a volatile one
+        # would never deliver to it), and which gets the writer's history, the config.
         listener["subscribe"]("/task/config", "std_msgs/msg/String", qos.LATCHED)
         assert listener["spin_until"](lambda: got["/task/config"], timeout_s=30)
-        assert got["/task/config"] == [m.data for m in run["raw"].messages if m.topic == "/task/config"]
+        (want,) = [m.data for m in run["raw"].messages if m.topic == "/task/config"]
+        assert {aligned(r) for r in got["/task/config"]} == {aligned(want)}  # each pass sends it again
     finally:
         code, out, err = interrupt(proc, signal.SIGINT)
     assert code == 130 and "Traceback" not in err, err
@@ -192,7 +207,6 @@ def test_loop_plays_the_window_again_until_sigterm(run, listener) -> None:
     assert [header_stamp_ns(r) for r in got["/odom"][9:11]] == [90_000_000, 0]  # the clock of the bag goes back
 
 
-@pytest.mark.xfail(reason="KNOWN BROKEN since the scene merge (see the closing note): the bag now holds the scene topics the recorder writes at close; bag-play waits for subscribers the recorder never makes, and the replays' counts include them. To be fixed next session; xfail keeps the failure visible in the summary.", strict=False)
 def test_trajectory_node_replay_is_identical_plan_path_and_every_reference(run, tmp_path) -> None:
     """Replayed through bench/b6_replay.py's measurement, so the benchmark cannot rot (no timing asserted)."""
     import sys
@@ -211,7 +225,9 @@ def test_trajectory_node_replay_is_identical_plan_path_and_every_reference(run, 
     assert replayed["ticks"] == ticks
     assert len(ours["/reference/current"]) == len(recorded["/reference/current"]) == ticks - 1  # none for the last
     assert len(ours["/reference/plan"]) == len(ours["/reference/path"]) == 1
-    assert m["plays"][20.0]["messages"] == len(run["raw"].messages)
+    # Every message of the bag but those of a type not installed here (bag-play names them; tf2_msgs on pip's ROS).
+    skipped = set(unplayable(run["raw"]))
+    assert m["plays"][20.0]["messages"] == len([m for m in run["raw"].messages if m.topic not in skipped])
 
 
 def _children(pid: int) -> list[int]:
@@ -226,7 +242,6 @@ def _children(pid: int) -> list[int]:
     return out
 
 
-@pytest.mark.xfail(reason="KNOWN BROKEN since the scene merge (see the closing note): the bag now holds the scene topics the recorder writes at close; bag-play waits for subscribers the recorder never makes, and the replays' counts include them. To be fixed next session; xfail keeps the failure visible in the summary.", strict=False)
 def test_ctrl_c_stops_a_replay_with_its_node_and_closes_the_bag(run, tmp_path) -> None:
     """Started without the loopback setting: the replay puts it in the node's environment."""
     from .helpers import ros_env

@@ -18,8 +18,14 @@ tick stamps several topics alike) go out in the order they were recorded.
   A latched topic's newest message before the window is published first, as a late joiner
   to the live graph would have received it.
 - ``--loop`` starts again at the beginning of the window, until Ctrl-C.
-- ``--wait-for-subscribers`` holds playback until every played topic has a subscriber
-  matched (scripts and tests: nothing is played before the listener is there).
+- ``--wait-for-subscribers [TOPIC ...]`` holds playback until each of those topics has a
+  subscriber matched (scripts and tests: nothing is played before the listener is there). A bag
+  may hold topics nobody subscribes to, so the bare flag waits only for the played topics a node
+  of the graph subscribes to: those of the topic registry (``youbot_ros.topics.TOPICS``, and
+  ``/clock`` with ``--clock``), not the scene topics (``/robot_description``, ``/tf``, ...: their
+  users, Foxglove and RViz, are optional viewers) nor topics the registry does not know (a
+  user's own). Name the topics to wait for others; with nothing to wait for it refuses (exit 2).
+  The flag takes names, so put it after BAG.
 
 Like ``ros2 bag play`` it keeps the recorded pace, not the subscribers': a subscriber that
 takes messages more slowly than they are played (the recorder at a high ``--rate``) falls
@@ -28,7 +34,7 @@ oldest. At the end the player waits up to 5 s for every subscriber to acknowledg
 
 DDS stays on loopback (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST) unless ``--network``.
 Exit codes: 0 played to the end; 130 stopped by Ctrl-C (SIGINT) or SIGTERM; 2 bad input (an
-unreadable bag, a topic not in the bag, a rate <= 0, an empty window).
+unreadable bag, a topic not in the bag, a rate <= 0, an empty window, nothing to wait for).
 """
 
 from __future__ import annotations
@@ -175,6 +181,45 @@ def unplayable(bag: RawBag) -> list[str]:
     return [t for t in sorted(bag.channels) if not type_installed(bag.channels[t].msgtype)]
 
 
+def graph_subscribed(topic: str) -> bool:
+    """Whether a node of the graph subscribes to ``topic``: it is in the topic registry and not a scene topic.
+
+    >>> [graph_subscribed(t) for t in ("/odom", "/clock", "/tf", "/robot_description", "/camera/image")]
+    [True, True, False, False, False]
+    """
+    from youbot_ros import topics
+
+    return topic in {t.path for t in topics.TOPICS}
+
+
+def wait_topics(played: Sequence[str], asked: Sequence[str] | None, *, clock: bool) -> tuple[list[str], list[str]]:
+    """(topics ``--wait-for-subscribers`` waits for, played topics it does not wait for).
+
+    ``asked``: None without the flag, [] for the bare flag (the graph's topics among the played,
+    :func:`graph_subscribed`), else the named topics, each of which must be played.
+
+    >>> wait_topics(["/odom", "/robot_description", "/camera/image"], [], clock=True)
+    (['/clock', '/odom'], ['/camera/image', '/robot_description'])
+    >>> wait_topics(["/odom", "/camera/image"], ["camera/image"], clock=False)
+    (['/camera/image'], ['/odom'])
+    """
+    sent = sorted({*played, *([CLOCK_TOPIC] if clock else [])})
+    if asked is None:
+        return [], []
+    if asked:
+        chosen = normalise_topics(asked)
+        if stray := [t for t in chosen if t not in sent]:
+            raise PlayError(f"--wait-for-subscribers {stray[0]}: that topic is not played "
+                            f"(played: {', '.join(sent)})")
+    else:
+        chosen = [t for t in sent if graph_subscribed(t)]
+        if not chosen:
+            raise PlayError("--wait-for-subscribers: none of the played topics is one the graph subscribes to "
+                            f"({', '.join(sent)}); name the topics to wait for: --wait-for-subscribers TOPIC ...")
+    wanted = set(chosen)
+    return sorted(wanted), [t for t in sent if t not in wanted]
+
+
 def window(bag: RawBag, topics: Sequence[str], *, start_s: float = 0.0, duration_s: float | None = None,
            latched: Callable[[str], bool] = lambda _t: False) -> list[RawMessage]:
     """The messages of ``topics`` in [start, start + duration) s from the bag's first message.
@@ -251,9 +296,10 @@ class Player:
         msg.clock.sec, msg.clock.nanosec = divmod(time_ns, 1_000_000_000)
         self.clock_pub.publish(msg)
 
-    def wait_for_subscribers(self) -> bool:
-        """Block until every publisher has a matched subscriber; False when stopped first."""
-        pubs = [*self.pubs.values(), *([self.clock_pub] if self.clock_pub else [])]
+    def wait_for_subscribers(self, topics: Sequence[str]) -> bool:
+        """Block until the publisher of each of ``topics`` has a matched subscriber; False when stopped first."""
+        every = {**self.pubs, **({CLOCK_TOPIC: self.clock_pub} if self.clock_pub else {})}
+        pubs = [every[t] for t in topics]
         told = False
         while not self.stop.is_set():
             missing = [p.topic_name for p in pubs if p.get_subscription_count() < 1]
@@ -305,8 +351,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--start", type=float, default=0.0, metavar="S", help="start S seconds after the bag's first message")
     p.add_argument("--duration", type=float, default=None, metavar="D", help="play D seconds of the bag")
     p.add_argument("--loop", action="store_true", help="play the window again and again until Ctrl-C")
-    p.add_argument("--wait-for-subscribers", action="store_true",
-                   help="start playing once every played topic has a subscriber")
+    p.add_argument("--wait-for-subscribers", nargs="*", default=None, metavar="TOPIC",
+                   help="start playing once each TOPIC has a subscriber; bare: each played topic of the graph's "
+                        "registry (not the scene topics, not topics the registry does not know)")
     p.add_argument("--network", action="store_true",
                    help="allow DDS discovery beyond this machine (default: ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST)")
     return p
@@ -359,6 +406,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
         messages = window(bag, topics, start_s=args.start, duration_s=args.duration,
                           latched=lambda t: is_latched(bag.channels[t].profile))
+        waited, unwaited = wait_topics(topics, args.wait_for_subscribers, clock=step is not None)
     except (YoubotError, OSError) as exc:
         return refuse(PROG, exc)
     if args.topics is None and (skipped := unplayable(bag)):
@@ -367,13 +415,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not bag.complete:
         print(f"{PROG}: warning: the bag is truncated ({bag.reason}); playing what precedes the break "
               "(youbot-bag-recover rebuilds it)", file=sys.stderr)
+    if waited and unwaited:
+        print(f"{PROG}: not waiting for subscribers on {', '.join(unwaited)}", flush=True)
     return play(channels, messages, rate=args.rate, clock_step_ns=step, loop=args.loop,
-                wait_for_subscribers=args.wait_for_subscribers, ros_args=ros_args)
+                wait_for=waited, ros_args=ros_args)
 
 
 def play(channels: Sequence[Channel], messages: Sequence[RawMessage], *, rate: float, clock_step_ns: int | None,
-         loop: bool, wait_for_subscribers: bool = False, ros_args: Sequence[str] = ()) -> int:
-    """Publish ``messages`` (once, or until stopped with ``loop``); returns the exit code."""
+         loop: bool, wait_for: Sequence[str] = (), ros_args: Sequence[str] = ()) -> int:
+    """Publish ``messages`` (once, or until stopped with ``loop``), once ``wait_for`` have subscribers; the exit code."""
     import rclpy
     from rclpy.signals import SignalHandlerOptions
 
@@ -396,8 +446,8 @@ def play(channels: Sequence[Channel], messages: Sequence[RawMessage], *, rate: f
         print(f"{PROG}: playing {len(messages)} messages on {len(channels)} topics, {span:.2f} s of the bag at rate "
               f"{rate:g}{', with /clock' if clock_step_ns else ''}{', looping' if loop else ''} "
               f"(QoS from {' and '.join(sources)})", flush=True)
-        if wait_for_subscribers:
-            player.wait_for_subscribers()
+        if wait_for:
+            player.wait_for_subscribers(wait_for)
         t0 = time.monotonic()
         passes = 0
         while not stop.is_set():

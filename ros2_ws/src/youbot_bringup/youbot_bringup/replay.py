@@ -30,7 +30,8 @@ started as that node: ``-r __node:=NAME``; a ``.py`` file runs with this Python)
 
 Exit codes: 0 every output signal within --tol of the recording; 1 they differ (the first
 diverging signal and its time are named) or the node died; 2 bad input (bag, node, parameters,
---out), or the node refused to start (its message is shown). DDS stays on loopback.
+--out), or the node refused to start (its message is shown); 130 on Ctrl-C (SIGINT) or SIGTERM:
+the node is stopped and DIR/bag closed first. DDS stays on loopback.
 """
 
 from __future__ import annotations
@@ -44,6 +45,7 @@ import os
 import re
 import signal
 import sys
+import threading
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -56,7 +58,7 @@ from youbot_bringup.bag_play import RawBag, RawMessage, read_raw, refuse
 from youbot_core.errors import InputError, YoubotError
 
 PROG = "youbot-replay"
-EXIT_OK, EXIT_DIFFERENT, EXIT_BAD_INPUT = 0, 1, 2
+EXIT_OK, EXIT_DIFFERENT, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 #: The node must appear in the ROS graph within this long of its start (s).
 DISCOVERY_S = 30.0
 #: With every topic the registry names for it, its list of topics unchanged this long means it has created them all (s).
@@ -80,6 +82,10 @@ UNREPLAYABLE = {
 
 class ReplayError(InputError):
     """The replay cannot start as asked: bad bag, node, parameters or output directory."""
+
+
+class Interrupted(Exception):
+    """SIGINT or SIGTERM arrived: the replay stops at its next safe point (never inside a callback)."""
 
 
 class NodeFailed(Exception):
@@ -296,12 +302,12 @@ class Fed:
 class Feeder:
     """The replay's side of the graph: input publishers, a recorder of the outputs, the lockstep wait."""
 
-    def __init__(self, plan: Plan, proc, context) -> None:
+    def __init__(self, plan: Plan, proc, context, stop: threading.Event) -> None:
         import rclpy
 
         from youbot_ros.main import make_executor
 
-        self.plan, self.proc, self.context = plan, proc, context
+        self.plan, self.proc, self.context, self.stop = plan, proc, context, stop
         self.node = rclpy.create_node("youbot_replay", context=context)
         self.executor = make_executor(context)
         self.executor.add_node(self.node)
@@ -353,6 +359,9 @@ class Feeder:
         return self.plan.out / "logs" / f"{self.plan.name}.log"
 
     def check_alive(self, phase: str) -> None:
+        """Called in every wait loop: Interrupted once a signal came, NodeFailed once the node exited."""
+        if self.stop.is_set():
+            raise Interrupted
         code = self.proc.poll()
         if code is not None:
             raise NodeFailed(code, phase)
@@ -417,6 +426,7 @@ class Feeder:
         due = self.expected()
         t0 = time.monotonic()
         for tick in ticks:
+            self.check_alive("died during the replay")
             self.now_ns = tick.stamp_ns
             for m in tick.messages:
                 self.pubs[m.topic].publish(m.data)
@@ -550,21 +560,26 @@ def main(argv: Sequence[str] | None = None) -> int:
         plan = prepare(args)
     except (YoubotError, OSError) as exc:
         return refuse(PROG, exc)
-    signal.signal(signal.SIGTERM, _raise_interrupt)
+    # While the node runs, a signal only sets `stop`: the wait loops raise Interrupted at their next pass,
+    # never inside a callback or the bag writer, and the node is stopped and the bag closed in order.
+    stop = threading.Event()
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: stop.set())
     try:
-        return run(plan)
-    except KeyboardInterrupt:
-        print(f"{PROG}: interrupted; the node was stopped and {plan.out / 'bag'} closed", file=sys.stderr)
-        return 130
+        return run(plan, stop)
+    except KeyboardInterrupt:  # during the comparison, after the node has stopped
+        print(f"{PROG}: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
 
 
-def run(plan: Plan) -> int:
-    """Start the node, feed it, stop it, compare; returns the exit code."""
+def run(plan: Plan, stop: threading.Event | None = None) -> int:
+    """Start the node, feed it, stop it, compare; returns the exit code (EXIT_INTERRUPTED once ``stop`` is set)."""
     import rclpy
     from rclpy.signals import SignalHandlerOptions
 
     from youbot_bringup.graph import NodeSpec
-    from youbot_bringup.launcher import child_environment, describe_exit, log_tail, start, stop
+    from youbot_bringup.launcher import child_environment, describe_exit, log_tail, start
+    from youbot_bringup.launcher import stop as stop_node
 
     source = "the recording's /task/config"
     if plan.user_params:
@@ -584,7 +599,7 @@ def run(plan: Plan) -> int:
     fed = None
     code: int | None = None
     try:
-        feeder = Feeder(plan, running.proc, context)
+        feeder = Feeder(plan, running.proc, context, threading.Event() if stop is None else stop)
         deadline = time.monotonic() + plan.timeout_s
         fed = feeder.connect(*feeder.discover())
         print(f"{PROG}: inputs {', '.join(fed.inputs)}; outputs {', '.join(fed.outputs)}", flush=True)
@@ -605,11 +620,20 @@ def run(plan: Plan) -> int:
     except TimeoutError as exc:
         print(f"{PROG}: {exc}", file=sys.stderr)
         code = EXIT_DIFFERENT
+    except Interrupted:
+        code = EXIT_INTERRUPTED
     finally:
-        stop(running)
+        stop_node(running)
         if feeder is not None:
             feeder.close()
         rclpy.try_shutdown(context=context)
+        if stop is not None:  # the node is stopped and DIR/bag closed: from here on a signal interrupts at once
+            signal.signal(signal.SIGINT, signal.default_int_handler)
+            signal.signal(signal.SIGTERM, _raise_interrupt)
+    if stop is not None and stop.is_set():
+        code = EXIT_INTERRUPTED
+    if code == EXIT_INTERRUPTED:
+        print(f"{PROG}: interrupted; the node was stopped and {plan.out / 'bag'} closed", file=sys.stderr)
     if code is not None:
         return code
     print(f"{PROG}: fed {fed.ticks} ticks ({fed.messages} messages) in {fed.wall_s:.2f} s; "
