@@ -88,17 +88,23 @@ def stamp(ns: int):
     return TS.types["builtin_interfaces/msg/Time"](sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
 
 
+#: A user's own topic in a bag: not in the graph's registry, nobody in the graph subscribes to it.
+USER_TOPIC = "/my/notes"
+
+
 def write_tiny_bag(path: Path, *, ticks: int = 20, task_config: bool = True, qos: bool = True,
-                   chunk_per_message: bool = True) -> Path:
+                   chunk_per_message: bool = True, user_topic: bool = False) -> Path:
     """A bag shaped like the recorder's: /clock and /odom-free /cube/pose ticks, a latched /task/config.
 
-    /clock k and /cube/pose k at t_k = k·10 ms; /task/config (the default config's JSON) at 0.
+    /clock k and /cube/pose k at t_k = k·10 ms; /task/config (the default config's JSON) at 0;
+    with ``user_topic``, :data:`USER_TOPIC` (std_msgs/String 'note k') at every tick too.
     """
     writer = Writer(path, version=BAG_VERSION, storage_plugin=StoragePlugin.MCAP)
     writer.open()
     conns = {}
     for topic, msgtype in (("/clock", "rosgraph_msgs/msg/Clock"), ("/cube/pose", "geometry_msgs/msg/PoseStamped"),
-                           ("/task/config", "std_msgs/msg/String")):
+                           ("/task/config", "std_msgs/msg/String"),
+                           *([(USER_TOPIC, "std_msgs/msg/String")] if user_topic else [])):
         offered = [to_bag_qos(graph_profile(topic))] if qos else []
         conns[topic] = writer.add_connection(topic, msgtype, typestore=TS, offered_qos_profiles=offered)
 
@@ -118,6 +124,8 @@ def write_tiny_bag(path: Path, *, ticks: int = 20, task_config: bool = True, qos
             orientation=TS.types["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0))
         header = TS.types["std_msgs/msg/Header"](stamp=stamp(t), frame_id="odom")
         write("/cube/pose", t, serialize("geometry_msgs/msg/PoseStamped", header=header, pose=pose))
+        if user_topic:
+            write(USER_TOPIC, t, serialize("std_msgs/msg/String", data=f"note {k}"))
     writer.close()
     return path
 

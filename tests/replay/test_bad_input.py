@@ -20,7 +20,8 @@ def bags(tmp_path_factory) -> dict:
     text = base / "notes.mcap"
     text.write_text("not a bag\n", encoding="utf-8")
     (base / "empty_dir").mkdir()
-    return {"tiny": write_tiny_bag(base / "tiny"), "no_config": write_tiny_bag(base / "no_config", task_config=False),
+    return {"tiny": write_tiny_bag(base / "tiny"), "user": write_tiny_bag(base / "user", user_topic=True),
+            "no_config": write_tiny_bag(base / "no_config", task_config=False),
             "text": text, "empty_dir": base / "empty_dir", "base": base}
 
 
@@ -37,8 +38,13 @@ def bags(tmp_path_factory) -> dict:
     (("{tiny}", "--duration", "0"), "--duration must be a finite number of seconds > 0"),
     (("{tiny}", "--start", "60"), "no message of the selected topics in the window [60, end) s (the bag spans 0 to 0.190 s)"),
     (("{tiny}", "--clock", "--topics", "/clock"), "nothing to play"),
+    (("{user}", "--topics", "/my/notes", "--wait-for-subscribers"),
+     "--wait-for-subscribers: none of the played topics is one the graph subscribes to (/my/notes); "
+     "name the topics to wait for: --wait-for-subscribers TOPIC ..."),
+    (("{tiny}", "--topics", "/cube/pose", "--wait-for-subscribers", "/odom"),
+     "--wait-for-subscribers /odom: that topic is not played (played: /cube/pose)"),
 ], ids=["missing", "not-mcap", "no-mcap-in-dir", "topic", "rate-0", "rate-negative", "rate-nan", "clock-hz",
-        "start-negative", "duration-0", "empty-window", "only-clock"])
+        "start-negative", "duration-0", "empty-window", "only-clock", "nothing-to-wait-for", "wait-for-unplayed"])
 def test_bag_play_refuses_bad_input_with_one_line_and_exit_2(bags, args, says) -> None:
     line = one_line_error(cli(PLAY, *(a.format(**bags) for a in args)), PLAY)
     assert says in line

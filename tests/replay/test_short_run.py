@@ -5,7 +5,8 @@
   tested on the default run, test_default_run.py, where the README shows it).
 - ``youbot-bag-play --clock`` into the recorder gives a bag that ``youbot-analyze --compare``
   calls identical to the original; a window, a topic selection, the latched head of a window,
-  the recorded QoS, ``--loop`` and Ctrl-C / SIGTERM are checked with a subscriber in this process.
+  the recorded QoS, ``--loop`` and Ctrl-C / SIGTERM are checked with a subscriber in this process;
+  ``--wait-for-subscribers`` bare and with a named topic on a tiny bag holding a user's own topic.
 """
 
 from __future__ import annotations
@@ -23,7 +24,8 @@ from youbot_ros import qos, topics
 
 from ..graph.bags import read_anyreader
 from ..reliability.runs import short_run
-from .helpers import aligned, cli, interrupt, one_line_error, record_with_sim_time, start, wait_for_line
+from .helpers import (GUARD_S, USER_TOPIC, aligned, cli, interrupt, one_line_error, record_with_sim_time, start,
+                      wait_for_line, write_tiny_bag)
 
 TOL = 1e-9
 
@@ -205,6 +207,36 @@ def test_loop_plays_the_window_again_until_sigterm(run, listener) -> None:
     assert "stopped by SIGTERM" in out
     assert got["/odom"][:30] == first * 3
     assert [header_stamp_ns(r) for r in got["/odom"][9:11]] == [90_000_000, 0]  # the clock of the bag goes back
+
+
+def test_wait_for_subscribers_does_not_wait_for_a_topic_nobody_in_the_graph_subscribes_to(listener, tmp_path) -> None:
+    """A user's bag with a topic of their own (not in the registry): the bare flag waits for the graph's
+    topics only, so a graph-side listener starts the playback (it waited forever on such a topic before)."""
+    bag = write_tiny_bag(tmp_path / "user", user_topic=True)
+    for topic, msgtype in (("/clock", "rosgraph_msgs/msg/Clock"), ("/cube/pose", "geometry_msgs/msg/PoseStamped")):
+        listener["subscribe"](topic, msgtype)
+    listener["subscribe"]("/task/config", "std_msgs/msg/String", qos.LATCHED)
+    proc = start("youbot-bag-play", bag, "--wait-for-subscribers")
+    got = listener["got"]
+    assert listener["spin_until"](lambda: len(got["/cube/pose"]) >= 20, timeout_s=60)
+    out, err = proc.communicate(timeout=GUARD_S)
+    assert proc.returncode == 0, err
+    assert f"not waiting for subscribers on {USER_TOPIC}\n" in out
+    assert "played 61 messages" in out  # 20 ticks of /clock, /cube/pose and the user's topic, and the config
+
+
+def test_wait_for_subscribers_on_a_named_topic_holds_playback_until_it_has_one(listener, tmp_path) -> None:
+    bag = write_tiny_bag(tmp_path / "user", user_topic=True)
+    proc = start("youbot-bag-play", bag, "--wait-for-subscribers", USER_TOPIC)
+    assert wait_for_line(proc, "not waiting for subscribers on").strip().endswith("/clock, /cube/pose, /task/config")
+    assert wait_for_line(proc, "waiting for subscribers on").strip().endswith(f"on {USER_TOPIC}")
+    assert proc.poll() is None  # held: nobody listens on the user's topic yet
+    listener["subscribe"](USER_TOPIC, "std_msgs/msg/String")
+    got = listener["got"][USER_TOPIC]
+    assert listener["spin_until"](lambda: len(got) >= 20, timeout_s=60)
+    out, err = proc.communicate(timeout=GUARD_S)
+    assert proc.returncode == 0, err
+    assert [aligned(r) for r in got] == [aligned(m.data) for m in read_raw(bag).messages if m.topic == USER_TOPIC]
 
 
 def test_trajectory_node_replay_is_identical_plan_path_and_every_reference(run, tmp_path) -> None:
