@@ -36,6 +36,7 @@ BENCHMARKS = [
     "b7_random_tasks:run",
     "b8_windup_grid:run",
     "b9_scene:run",
+    "b10_bag_qos:run",
 ]
 
 REQUIRED = ("id", "what", "measured", "target", "met")

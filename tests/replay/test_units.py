@@ -148,3 +148,32 @@ def test_dds_discovery_is_loopback_before_anything_else_unless_network(monkeypat
     monkeypatch.delenv("ROS_AUTOMATIC_DISCOVERY_RANGE", raising=False)
     assert module.main(argv) == 2
     assert os.environ.get("ROS_AUTOMATIC_DISCOVERY_RANGE") == (None if network else "LOCALHOST")
+
+
+def test_b10_stores_the_qos_as_it_says_and_runs_at_tiny_size(tmp_path) -> None:
+    """bench/b10_bag_qos.py (issue 16's open point): 'channel' puts the registry's profile into every MCAP
+    channel and none into metadata.yaml, 'full' into both, 'none' into neither (no timing asserted)."""
+    import sys
+    from pathlib import Path
+
+    import yaml
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "bench"))
+    import b10_bag_qos
+
+    from youbot_bringup.graph import RECORDED_TOPICS
+
+    for way, in_channel, in_yaml in (("none", False, False), ("full", True, True), ("channel", True, False)):
+        b10_bag_qos.write_bag(tmp_path / way, way)
+        scan = mcap_scan.scan_mcap(source_mcap(tmp_path / way))
+        offered = {topic: bag_qos.offered_qos(scan.channel_metadata.get(cid, {}))
+                   for cid, (topic, _) in scan.connections.items()}
+        assert len(offered) == len(RECORDED_TOPICS) and all(bool(q) == in_channel for q in offered.values()), way
+        if in_channel:
+            assert all(bag_qos.from_bag_qos(q[0]) == bag_qos.graph_profile(t) for t, q in offered.items()), way
+        meta = yaml.safe_load((tmp_path / way / "metadata.yaml").read_text(encoding="utf-8"))
+        stored = [t["topic_metadata"]["offered_qos_profiles"]
+                  for t in meta["rosbag2_bagfile_information"]["topics_with_message_count"]]
+        assert all(bool(q) == in_yaml for q in stored), way
+    result = b10_bag_qos.run(quick=True)
+    assert result["id"] == "B10" and set(result["seconds"]) == {"none", "full", "channel"}
