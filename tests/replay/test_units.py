@@ -177,3 +177,36 @@ def test_b10_stores_the_qos_as_it_says_and_runs_at_tiny_size(tmp_path) -> None:
         assert all(bool(q) == in_yaml for q in stored), way
     result = b10_bag_qos.run(quick=True)
     assert result["id"] == "B10" and set(result["seconds"]) == {"none", "full", "channel"}
+
+
+def test_drain_receives_what_is_queued_even_when_the_last_message_is_long_past(ros_context, executor, tmp_path) -> None:
+    """The end of a recording (recorder.drain, used by the in-process graph, the recorder process and the
+    replay): under load the plant's final tick came > 0.3 s after the recorder's previous message, drain
+    returned at once, and the final /clock, /plant/result and the controller's last /ee_error were lost
+    (a short-run bag lacked its last tick). What is queued when drain is called must be recorded."""
+    import time
+
+    import rclpy
+    from std_msgs.msg import String
+
+    from youbot_bringup.recorder import Recorder, drain
+
+    recorder = Recorder(tmp_path / "bag", [("/plant/result", "std_msgs/msg/String")], context=ros_context)
+    node = rclpy.create_node("finisher", context=ros_context)
+    pub = node.create_publisher(String, "/plant/result", qos.LATCHED)
+    for n in (recorder, node):
+        executor.add_node(n)
+    deadline = time.monotonic() + 30
+    while pub.get_subscription_count() < 1 and time.monotonic() < deadline:
+        executor.spin_once(timeout_sec=0.05)
+    assert pub.get_subscription_count() == 1
+    try:
+        recorder.last_message = time.monotonic() - 10.0  # the previous message, long ago
+        pub.publish(String(data='{"success": true}'))
+        drain(executor, recorder)
+        assert recorder.counts["/plant/result"] == 1
+    finally:
+        recorder.close()
+        for n in (recorder, node):
+            executor.remove_node(n)
+            n.destroy_node()

@@ -136,9 +136,15 @@ class Recorder(Node):
 
 
 def drain(executor: Executor, recorder: Recorder, quiet_s: float = 0.3, limit_s: float = 5.0) -> None:
-    """Keep receiving until nothing has arrived for ``quiet_s`` (or ``limit_s`` passed)."""
-    end = time.monotonic() + limit_s
-    while time.monotonic() < end and time.monotonic() - recorder.last_message < quiet_s:
+    """Keep receiving until nothing has arrived for ``quiet_s`` since this call at the earliest (or ``limit_s`` passed).
+
+    Quiet is counted from the call too: when the last message came more than ``quiet_s`` before it (the
+    plant's final tick took that long on a loaded machine), what is still queued (the final /clock,
+    /plant/result, a controller's last /ee_error) is received rather than lost at close.
+    """
+    start = time.monotonic()
+    end = start + limit_s
+    while time.monotonic() < end and time.monotonic() - max(start, recorder.last_message) < quiet_s:
         executor.spin_once(timeout_sec=0.05)
 
 
