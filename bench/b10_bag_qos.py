@@ -27,6 +27,7 @@ from pathlib import Path
 import numpy as np
 
 #: The cost added to the close, as a fraction of the launcher's shutdown budget, that storing the QoS may take.
+#: Judged on the 'full' way: ``ros2 bag play`` reads a bag's QoS from metadata.yaml when there is one.
 CLOSE_SHARE = 0.05
 
 
@@ -88,8 +89,8 @@ def run(quick: bool = False) -> dict:
         "seconds": {w: {"open": med[w][0], "close": med[w][1]} for w in ways},
         "extra_s": {w: {"open": extra[w][0], "close": extra[w][1]} for w in ways},
         "target": f"the stored QoS adds <= {CLOSE_SHARE * 100:.0f}% of the {STOP_TIMEOUT_S:g} s shutdown budget "
-                  "to the close (the 'channel' way)",
-        "met": extra["channel"][1] <= CLOSE_SHARE * STOP_TIMEOUT_S,
+                  "to the close (the 'full' way, the one ros2 bag play reads)",
+        "met": extra["full"][1] <= CLOSE_SHARE * STOP_TIMEOUT_S,
     }
 
 
