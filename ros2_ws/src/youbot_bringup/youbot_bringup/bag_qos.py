@@ -4,8 +4,8 @@ rosbag2 keeps the publishers' QoS per topic (``offered_qos_profiles``, in ``meta
 and in each MCAP channel's metadata), so ``ros2 bag play`` can publish a latched topic
 transient-local again. ``youbot-bag-play`` and ``youbot-replay`` read it back (a bag from
 ``ros2 bag record``), and take :func:`graph_profile` for a bag that has none: our recorder's
-(it does not store it: rosbags' YAML dump of the profiles made closing a bag take seconds on a
-loaded machine), which subscribed with exactly that profile.
+(it does not store it: rosbags' YAML dump of the profiles adds 0.27 s to the close, benchmark
+B10), which subscribed with exactly that profile.
 
 >>> from youbot_ros import qos
 >>> from_bag_qos(to_bag_qos(qos.LATCHED)) == qos.LATCHED

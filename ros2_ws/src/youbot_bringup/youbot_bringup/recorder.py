@@ -91,8 +91,8 @@ class Recorder(Node):
             profile = graph_profile(topic)
             if topic == _JOINT_STATES_PATH:
                 profile = qos.joint_states_qos(qos.LinkConfig(joint_states_best_effort=lossy))
-            # Not stored in the bag (offered_qos_profiles): rosbags' YAML dump of it made closing the bag
-            # take seconds on a loaded machine, past the launcher's shutdown budget. Players take the
+            # Not stored in the bag (offered_qos_profiles): rosbags' YAML dump of it adds 0.27 s to the close
+            # (B10), in the launcher's 5 s shutdown budget the scene shares. Players take the
             # registry's QoS for our topics (youbot_bringup.bag_qos.graph_profile), the same profile.
             conn = self.writer.add_connection(topic, msgtype, typestore=typestore)
             self.counts[topic] = 0
