@@ -55,6 +55,7 @@ from typing import Any
 import yaml
 
 from youbot_bringup.bag_play import RawBag, RawMessage, read_raw, refuse
+from youbot_core.cli_args import raise_interrupt
 from youbot_core.errors import InputError, YoubotError
 
 PROG = "youbot-replay"
@@ -549,10 +550,6 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
-def _raise_interrupt(*_: object) -> None:
-    raise KeyboardInterrupt
-
-
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
@@ -629,7 +626,7 @@ def run(plan: Plan, stop: threading.Event | None = None) -> int:
         rclpy.try_shutdown(context=context)
         if stop is not None:  # the node is stopped and DIR/bag closed: from here on a signal interrupts at once
             signal.signal(signal.SIGINT, signal.default_int_handler)
-            signal.signal(signal.SIGTERM, _raise_interrupt)
+            signal.signal(signal.SIGTERM, raise_interrupt)
     if stop is not None and stop.is_set():
         code = EXIT_INTERRUPTED
     if code == EXIT_INTERRUPTED:
