@@ -36,8 +36,9 @@ class Side:
     out: Path
     proc: subprocess.Popen
     lines: list[tuple[float, str]] = field(default_factory=list)  #: (time.monotonic(), stderr line)
-    stdout: str = ""
-    _reader: threading.Thread | None = None
+    stdout: str = ""  #: all of it, once :meth:`finish` returned
+    _readers: list[threading.Thread] = field(default_factory=list)
+    _stdout: list[str] = field(default_factory=list)
 
     def wait_for(self, text: str, timeout_s: float) -> float:
         """Block until a stderr line containing ``text`` arrives; its arrival time (time.monotonic())."""
@@ -46,22 +47,31 @@ class Side:
             for t, line in list(self.lines):
                 if text in line:
                     return t
-            if self.proc.poll() is not None and self._reader is not None and not self._reader.is_alive():
+            if self.proc.poll() is not None and not any(r.is_alive() for r in self._readers):
                 break
             time.sleep(0.02)
         raise AssertionError(f"{self.name} never said {text!r}; it said:\n{self.stderr}")
 
     def finish(self, timeout_s: float = RUN_GUARD_S) -> int:
-        """Wait for the launcher's exit; its exit code."""
+        """Wait for the launcher's exit; its exit code.
+
+        Only the reader threads read the pipes: ``communicate()`` would read stderr too, taking lines
+        from under the stderr reader (lost to :attr:`lines`) and closing the pipe it reads.
+        """
         try:
-            self.stdout = self.proc.communicate(timeout=timeout_s)[0] if self.proc.stdout else ""
+            self.proc.wait(timeout=timeout_s)
         except subprocess.TimeoutExpired:
             self.proc.kill()
-            self.stdout = self.proc.communicate()[0]
+            self.proc.wait()
+            self._join()
             raise AssertionError(f"{self.name} did not end within {timeout_s:g} s:\n{self.stderr}") from None
-        if self._reader is not None:
-            self._reader.join(10)
+        self._join()
         return self.proc.returncode
+
+    def _join(self) -> None:
+        for reader in self._readers:
+            reader.join(10)
+        self.stdout = "".join(self._stdout)
 
     @property
     def stderr(self) -> str:
@@ -82,12 +92,20 @@ def start_side(name: str, net: Network, host: Host, nodes: str, out: Path, confi
                             cwd=out.parent)
     side = Side(name, out, proc)
 
-    def read() -> None:
-        for line in proc.stderr:
-            side.lines.append((time.monotonic(), line.rstrip("\n")))
+    def read_stderr() -> None:  # kept beside the run too (OUT.stderr), to read after a failure
+        with out.with_suffix(".stderr").open("w", encoding="utf-8") as keep:
+            for line in proc.stderr:
+                side.lines.append((time.monotonic(), line.rstrip("\n")))
+                keep.write(f"{time.monotonic():.3f} {line}")
+                keep.flush()
 
-    side._reader = threading.Thread(target=read, daemon=True)
-    side._reader.start()
+    def read_stdout() -> None:
+        for line in proc.stdout:
+            side._stdout.append(line)
+
+    side._readers = [threading.Thread(target=f, daemon=True) for f in (read_stderr, read_stdout)]
+    for reader in side._readers:
+        reader.start()
     return side
 
 

@@ -7,14 +7,17 @@ which the namespaces would share and real hosts cannot). Each side is a real ``y
 --network --nodes ...`` (tests/distributed/sides.py).
 
 - **lockstep**: the robot runs plant_node and lift_node, the workstation the recorder,
-  trajectory_node, odometry_node and controller_node. The recorded run equals ``youbot-sim`` to
-  1e-9 and two such runs compare identical (``youbot-analyze --compare``).
-- **a cable pull, realtime**: the recorder on the robot (it records the plant's own truth, which
-  the pull cannot cut), the robot's interface down for :data:`PULL_S` mid-task. The plant holds
+  trajectory_node, odometry_node and controller_node, once on the one segment and once routed
+  (``hosts.network(routed=True)``: no multicast crosses the router, discovery goes by
+  ``ROS_STATIC_PEERS``). Each recorded run equals ``youbot-sim`` to 1e-9 and the two compare
+  identical (``youbot-analyze --compare``).
+- **a cable pull, realtime** (the default task): the recorder on the robot (it records the plant's
+  own truth, which the pull cannot cut), the robot's interface down for :data:`PULL_S` mid-task,
+  once both sides are up. The plant holds
   within its command timeout, counted; no command for ``command_loss_safe_stop_s`` latches a safe
   stop (ERROR diagnostic), so nothing moves from the hold to the end, and after the link returns
   the run ends unplaced on both sides, as the README documents.
-- **a cable pull, lockstep**: the link goes down for good; each side reports the other side's
+- **a cable pull, lockstep**: once both sides are up, the link goes down for good; each side reports the other side's
   silence, naming the node and topic, and ends after ``--stall-timeout``: exit 1, the bag closed,
   no process left in either namespace.
 - **no leaks**: a tcpdump on the machine's real interfaces (tests/distributed/leaks.py) sees no
@@ -35,7 +38,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from youbot_core.sim_config import SimConfig
+from youbot_core.sim_config import SimConfig, shipped_config
 from youbot_core.simulate import simulate
 from youbot_core.trajectory import servo_period
 from youbot_sim.plant_node import PlantNodeConfig
@@ -52,6 +55,8 @@ ANALYZE = Path(sys.executable).with_name("youbot-analyze")
 LAUNCH = Path(sys.executable).with_name("youbot-launch")
 #: How long the realtime cable pull keeps the link down, s (longer than command_loss_safe_stop_s).
 PULL_S = 2.5
+#: When the realtime pull comes, s after both sides are up (the task has begun: the robot moves).
+PULL_AFTER_S = 1.0
 #: diagnostic_msgs/DiagnosticStatus.ERROR
 ERROR = 2
 #: The plant's defaults (the short task's config leaves them): command timeout and the loss's safe stop.
@@ -67,13 +72,23 @@ def needs_namespaces() -> None:
         pytest.skip(reason)
 
 
-def either_up(*sides: Side, timeout_s: float = 120.0) -> None:
-    """Until one side says the other is up and running (each side's watch discovers at its own pace)."""
+def all_up(*sides: Side, timeout_s: float = 120.0) -> None:
+    """Until every side says the other is up and running: each side's watch discovers at its own pace.
+
+    A pull before both sides are up tests the start-up wait, not the supervision of a running graph:
+    a side still waiting for the other side's endpoints when the link goes would only see its start-up
+    timeout (the CI failure of 2026-12-16: the workstation was up, the robot not yet, the pull came).
+    """
     deadline = time.monotonic() + timeout_s
-    while not any("the other side is up and running" in s.stderr for s in sides):
+    while not all("the other side is up and running" in s.stderr for s in sides):
         if time.monotonic() > deadline or any(s.proc.poll() is not None for s in sides):
-            raise AssertionError("neither side came up:\n" + "\n---\n".join(s.stderr for s in sides))
+            raise AssertionError("not every side came up:\n" + both_stderr(*sides))
         time.sleep(0.02)
+
+
+def both_stderr(*sides: Side) -> str:
+    """Each side's stderr under its name, for a failure message."""
+    return "\n".join(f"--- {s.name} (exit {s.proc.poll()}):\n{s.stderr}" for s in sides)
 
 
 # --- lockstep across the link ------------------------------------------------------------------
@@ -84,11 +99,12 @@ def lockstep(tmp_path_factory) -> dict:
     base = tmp_path_factory.mktemp("two_hosts")
     config = short_task_config(base / "short.yaml")
     runs, captures = [], []
-    for i in range(2):
-        with leaks.capture(base) if leaks.why_not() is None else _no_capture() as seen, hosts.network() as net:
-            robot, ws, wall = run_pair(net, base / f"run{i}", config)
+    for routed in (False, True):  # one Ethernet segment (multicast discovery), then routed (ROS_STATIC_PEERS)
+        with leaks.capture(base) if leaks.why_not() is None else _no_capture() as seen, \
+                hosts.network(routed=routed) as net:
+            robot, ws, wall = run_pair(net, base / ("routed" if routed else "segment"), config)
             left = {h.netns: h.pids() for h in (net.robot, net.workstation)}
-        runs.append({"robot": robot, "ws": ws, "wall_s": wall, "left": left})
+        runs.append({"robot": robot, "ws": ws, "wall_s": wall, "left": left, "routed": routed})
         captures.append(seen)
     one_host = base / "one_host"
     t0 = time.monotonic()
@@ -110,8 +126,7 @@ class _no_capture:
 def test_both_sides_exit_0_and_the_cube_is_placed(lockstep) -> None:
     for run in lockstep["runs"]:
         robot, ws = run["robot"], run["ws"]
-        assert robot.proc.returncode == 0, robot.stderr
-        assert ws.proc.returncode == 0, ws.stderr
+        assert robot.proc.returncode == 0 and ws.proc.returncode == 0, both_stderr(robot, ws)
         for side in (robot, ws):
             assert "cube PLACED" in side.stdout, side.stdout
         assert robot.result == {**ws.result, "wall_time_s": robot.result["wall_time_s"]}  # the verdict crossed
@@ -151,14 +166,16 @@ def test_wall_time_across_the_link_against_one_host(lockstep) -> None:
 def realtime_pull(tmp_path_factory) -> dict:
     needs_namespaces()
     base = tmp_path_factory.mktemp("pull_realtime")
-    config = short_task_config(base / "short.yaml")
+    # The default task (21 s): after the link returns, the run goes on long enough for the controller to be
+    # heard again (a reliable link repairs its gap on the writer's next heartbeat, up to 3 s later).
+    config = shipped_config("default")
     extra = ["--realtime", "--stall-timeout", "60", "--no-lift"]  # the lift takes CPU the loop needs
     with leaks.capture(base) if leaks.why_not() is None else _no_capture() as seen, hosts.network() as net:
         robot = start_side("robot", net, net.robot, "recorder,plant_node", base / "robot", config, extra)
         ws = start_side("workstation", net, net.workstation, "trajectory_node,odometry_node,controller_node",
                         base / "workstation", config, extra)
-        either_up(robot, ws)
-        time.sleep(1.5)  # mid-task: the robot is moving (the first of the 5 s task)
+        all_up(robot, ws)
+        time.sleep(PULL_AFTER_S)  # mid-task: the robot is moving under fresh commands
         down = time.time()
         net.link(up=False)
         time.sleep(PULL_S)
@@ -204,7 +221,6 @@ def _hold(pull: dict) -> dict:
             "hold_tick": hold_tick, "latency_ticks": latency_ticks}
 
 
-@pytest.mark.xfail(reason="KNOWN BROKEN in the merged graph (see the closing note): the realtime cable-pull set-up reports 'neither side came up' in both CI runs of 2026-12-16; the lockstep pull and the two-host equality pass.", strict=False)
 def test_realtime_pull_the_plant_holds_within_its_command_timeout(realtime_pull) -> None:
     h, dt_ns = _hold(realtime_pull), round(servo_period(1) * 1e9)
     ticks_to_hold = h["hold_tick"] - h["receipt_tick"]
@@ -219,7 +235,6 @@ def test_realtime_pull_the_plant_holds_within_its_command_timeout(realtime_pull)
     assert h["received"][h["hold_tick"]] < realtime_pull["back_ns"]  # held before the link came back
 
 
-@pytest.mark.xfail(reason="KNOWN BROKEN in the merged graph (see the closing note): the realtime cable-pull set-up reports 'neither side came up' in both CI runs of 2026-12-16; the lockstep pull and the two-host equality pass.", strict=False)
 def test_realtime_pull_nothing_moves_from_the_hold_to_the_end(realtime_pull) -> None:
     h = _hold(realtime_pull)
     stamps, positions, hold = h["stamps"], h["positions"], h["hold_tick"]
@@ -239,7 +254,6 @@ def _level(status) -> int:
     return int.from_bytes(status.level, "little") if isinstance(status.level, bytes) else int(status.level)
 
 
-@pytest.mark.xfail(reason="KNOWN BROKEN in the merged graph (see the closing note): the realtime cable-pull set-up reports 'neither side came up' in both CI runs of 2026-12-16; the lockstep pull and the two-host equality pass.", strict=False)
 def test_realtime_pull_counted_then_safe_stop_and_the_documented_outcome(realtime_pull) -> None:
     robot, ws = realtime_pull["robot"], realtime_pull["ws"]
     result = robot.result
@@ -278,7 +292,7 @@ def lockstep_pull(tmp_path_factory) -> dict:
         robot = start_side("robot", net, net.robot, "plant_node,lift_node", base / "robot", config, extra)
         ws = start_side("workstation", net, net.workstation, "recorder,trajectory_node,odometry_node,controller_node",
                         base / "workstation", config, extra)
-        either_up(robot, ws)
+        all_up(robot, ws)
         net.link(up=False)
         pulled = time.monotonic()
         codes = robot.finish(), ws.finish()
@@ -289,10 +303,10 @@ def lockstep_pull(tmp_path_factory) -> dict:
 
 def test_lockstep_pull_each_side_names_the_silent_one_and_ends_after_the_stall_timeout(lockstep_pull) -> None:
     robot, ws = lockstep_pull["robot"], lockstep_pull["ws"]
-    assert lockstep_pull["codes"] == (1, 1), robot.stderr + "\n---\n" + ws.stderr
+    assert lockstep_pull["codes"] == (1, 1), both_stderr(robot, ws)
     stop = f"the other side has been silent for {STALL_S:g} s (--stall-timeout): "
-    assert stop in robot.stderr and "controller_node (no /arm/command for " in robot.stderr, robot.stderr
-    assert stop in ws.stderr and "plant_node (no /clock for " in ws.stderr, ws.stderr
+    assert stop in robot.stderr and "controller_node (no /arm/command for " in robot.stderr, both_stderr(robot, ws)
+    assert stop in ws.stderr and "plant_node (no /clock for " in ws.stderr, both_stderr(robot, ws)
     assert "cube PLACED" not in robot.stdout + ws.stdout
     print(f"\nlockstep cable pull: both sides ended {lockstep_pull['ended_s']:.1f} s after the pull "
           f"(--stall-timeout {STALL_S:g} s)")
@@ -308,8 +322,7 @@ def test_lockstep_pull_closes_the_bag_and_leaves_no_process(lockstep_pull) -> No
 
 # --- no leaks ----------------------------------------------------------------------------------
 
-@pytest.mark.parametrize("scenario", ["lockstep", pytest.param("realtime_pull", marks=pytest.mark.xfail(
-    reason="the realtime cable-pull set-up is KNOWN BROKEN (see test_realtime_pull_*)", strict=False)), "lockstep_pull"])
+@pytest.mark.parametrize("scenario", ["lockstep", "realtime_pull", "lockstep_pull"])
 @pytest.mark.machine("needs tcpdump for the leak check, and root and iproute2 for network namespaces")
 def test_nothing_reaches_the_real_interface(request, scenario) -> None:
     reason = leaks.why_not()

@@ -31,7 +31,7 @@ class NodeSpec:
     extra_parameters: dict = field(default_factory=dict)
     #: Topics it takes from other nodes of the graph (besides the /clock of use_sim_time, see inputs()).
     inputs: tuple[str, ...] = ()
-    #: A topic it publishes every tick: when that goes quiet, the node is silent.
+    #: A topic it publishes every tick: when that goes quiet, the node is silent (None: not watched).
     heartbeat: str | None = None
 
     def load_class(self) -> type:
@@ -48,8 +48,11 @@ NODES: tuple[NodeSpec, ...] = (
              inputs=("/joint_states",), heartbeat="/odom"),
     NodeSpec("controller_node", "youbot_control", "controller_node", "youbot_control.controller_node:ControllerNode",
              inputs=("/joint_states", "/odom", "/reference/current"), heartbeat="/arm/command"),
+    # No heartbeat: the lift publishes on change (its state, signals; joint states at 1 Hz when idle), so a
+    # quiet lift is no silence (as /lift/state it was reported silent every few seconds of a healthy
+    # split run, and would have stopped one after --stall-timeout). Its side's plant /clock speaks for it.
     NodeSpec("lift_node", "lift_hydraulics", "lift_node", "lift_hydraulics.node:LiftNode", required=False,
-             inputs=("/clock",), heartbeat="/lift/state"),
+             inputs=("/clock",)),
     # The plant owns time: it must not follow /clock itself.
     NodeSpec("plant_node", "youbot_sim", "plant_node", "youbot_sim.plant_node:PlantNode", use_sim_time=False,
              inputs=("/reference/plan", "/arm/command", "/gripper/command", "/cmd_vel"), heartbeat="/clock"),

@@ -11,7 +11,8 @@ other side is watched over DDS (youbot_bringup.peers): the start-up wait, its si
 verdict (README "Two machines").
 
 Exit codes: 0 the cube was placed; 1 the task failed or a node failed; 2 bad input.
-DDS stays on loopback (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST) unless ``--network``.
+DDS stays on loopback (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST) unless ``--network``; with it,
+every process takes the Fast DDS profile of youbot_bringup.dds (DIR/fastdds.xml) unless one is set.
 
 On a terminal a progress bar shows the graph's sim time (from ``/clock``) against the task's
 length; piped or redirected, nothing but the result lines is printed (and no /clock subscriber
@@ -34,6 +35,7 @@ from typing import IO, Sequence
 
 import yaml
 
+from youbot_bringup.dds import use_profile
 from youbot_bringup.graph import NODES, RECORDER, LOCKSTEP, REALTIME, NodeSpec, graph_specs, node_parameters, select_nodes
 from youbot_core.cli_args import ArgumentParser
 from youbot_core.declared_params import ALL_NODES, read_params_file
@@ -391,6 +393,7 @@ def wait_for_task_config(watch, params: Path, deadline: float) -> str | None:
 
     next_report = time.monotonic() + 1.0
     while watch.task_config is None:
+        check_launch_fits(watch)
         now = time.monotonic()
         if now > deadline:
             return ("start-up timed out: still waiting for plant_node's /task/config (is the other side started, "
@@ -399,11 +402,18 @@ def wait_for_task_config(watch, params: Path, deadline: float) -> str | None:
             print("youbot-launch: waiting for plant_node's /task/config", file=sys.stderr, flush=True)
             next_report = now + WAIT_REPORT_S
         watch.spin(0.05)
+    check_launch_fits(watch)
     differences = config_differences(SimConfig.from_file(params).to_flat(), watch.task_config)
     if differences:
         raise LaunchError(f"the plant on the other side runs other parameters ({'; '.join(differences)}); "
                           "both sides must take the same params file")
     return None
+
+
+def check_launch_fits(watch) -> None:
+    """Raise LaunchError (exit 2) once the other side's /launch/side shows the two launches do not fit."""
+    if (mismatch := watch.launch_mismatch()) is not None:
+        raise LaunchError(mismatch)
 
 
 def supervise_split(watch, split: Split, plant: Running | None, recorder: Running | None, running: list[Running],
@@ -426,6 +436,7 @@ def supervise_split(watch, split: Split, plant: Running | None, recorder: Runnin
         for r in [*([recorder] if recorder else []), *running]:
             if r is not plant and r.proc.poll() is not None and (r.spec.required or r.proc.returncode != 0):
                 return r
+        check_launch_fits(watch)
         now = time.monotonic()
         if plant is None and watch.result is not None:
             # Our nodes may still be taking the plant's last state: stop them once they have settled.
@@ -447,7 +458,10 @@ def supervise_split(watch, split: Split, plant: Running | None, recorder: Runnin
             elif now >= next_report:
                 print(f"youbot-launch: waiting for {waiting}", file=sys.stderr, flush=True)
                 next_report = now + WAIT_REPORT_S
-        elif watch.result is None:  # after the verdict the other side stops talking: that is no silence
+        # Silence, once every remote node has spoken (the graph runs), even while some of the other
+        # side's endpoints are still unnamed here: a link lost then would otherwise wait out the whole
+        # start-up timeout and blame start-up. Not after the verdict: then the other side stops talking.
+        if watch.result is None and (up is not None or not watch.unheard()):
             quiet = [(b, q) for b, q in watch.silent(now) if q >= SILENCE_REPORT_S]
             names = {b.node for b, _ in quiet}
             if names - quiet_before:
@@ -511,6 +525,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         config, out, nodes = prepare(args)
         split = split_of(args, nodes)
+        if args.network:  # over UDP: a lost datagram repaired in 0.1 s, not 3 s (youbot_bringup.dds)
+            use_profile(out)
         result_file = (out / "result.json").resolve()
         mode = REALTIME if args.realtime else LOCKSTEP
         params = write_params(config, out, k=args.k, mode=mode, result_file=result_file,
