@@ -167,7 +167,8 @@ def realtime_pull(tmp_path_factory) -> dict:
     needs_namespaces()
     base = tmp_path_factory.mktemp("pull_realtime")
     # The default task (21 s): after the link returns, the run goes on long enough for the controller to be
-    # heard again (a reliable link repairs its gap on the writer's next heartbeat, up to 3 s later).
+    # heard again (a reliable link repairs its gap on the writer's next heartbeat: 0.1 s with the
+    # launcher's Fast DDS profile, youbot_bringup.dds; 3 s by default, longer than the short task's rest).
     config = shipped_config("default")
     extra = ["--realtime", "--stall-timeout", "60", "--no-lift"]  # the lift takes CPU the loop needs
     with leaks.capture(base) if leaks.why_not() is None else _no_capture() as seen, hosts.network() as net:
@@ -180,12 +181,13 @@ def realtime_pull(tmp_path_factory) -> dict:
         net.link(up=False)
         time.sleep(PULL_S)
         net.link(up=True)
-        back = time.time()
+        back, back_monotonic = time.time(), time.monotonic()
         robot.finish()
         ws.finish()
         left = {h.netns: h.pids() for h in (net.robot, net.workstation)}
     msgs, _ = read_anyreader(robot.out / "bag")
     return {"robot": robot, "ws": ws, "down_ns": int(down * 1e9), "back_ns": int(back * 1e9), "msgs": msgs,
+            "back_monotonic": back_monotonic,
             "config": config, "capture": seen, "left": left}
 
 
@@ -277,6 +279,9 @@ def test_realtime_pull_counted_then_safe_stop_and_the_documented_outcome(realtim
     assert any("the other side is silent: " in line and "plant_node (no /clock for " in line
                for line in ws.stderr.splitlines()), ws.stderr
     assert "controller_node speaks again" in robot.stderr
+    back = realtime_pull["back_monotonic"]
+    heard = min(t for t, line in robot.lines if "controller_node speaks again" in line and t >= back) - back
+    print(f"\nrealtime cable pull: the robot heard the controller again {heard:.2f} s after the link came back")
     assert realtime_pull["left"] == {n: [] for n in realtime_pull["left"]}
 
 
