@@ -180,3 +180,25 @@ def test_sides_launched_with_other_flags_exit_2_naming_the_flag(tmp_path, robot_
     mirrored = why.replace("this side runs lockstep, the other side realtime", "this side runs realtime, the other "
                            "side lockstep").replace("in this side's graph only", "in the other side's graph only")
     assert mirrored in robot_err, robot_err
+
+
+@pytest.mark.parametrize("module", ["graph", "peers", "dds", "launcher"])
+def test_the_worked_examples_in_the_split_launch_docstrings_hold(module) -> None:
+    """The doctests of the split-launch modules (outside pytest's testpaths): launch_differences and the rest."""
+    import doctest
+    import importlib
+
+    result = doctest.testmod(importlib.import_module(f"youbot_bringup.{module}"))
+    assert result.failed == 0 and (result.attempted > 0 or module == "launcher")
+
+
+def test_a_networked_launch_writes_its_fast_dds_profile_and_leaves_the_users_alone(tmp_path) -> None:
+    from youbot_bringup.dds import HEARTBEAT_PERIOD_S, PROFILE_VARIABLES, use_profile
+
+    env: dict[str, str] = {}
+    path = use_profile(tmp_path, env)
+    assert path == (tmp_path / "fastdds.xml").resolve() and all(env[v] == str(path) for v in PROFILE_VARIABLES)
+    text = path.read_text(encoding="utf-8")
+    assert 'is_default_profile="true"' in text and f"<nanosec>{round(HEARTBEAT_PERIOD_S * 1e9)}</nanosec>" in text
+    mine = {"FASTRTPS_DEFAULT_PROFILES_FILE": "/etc/my_profile.xml"}
+    assert use_profile(tmp_path / "other", mine) is None and mine == {"FASTRTPS_DEFAULT_PROFILES_FILE": "/etc/my_profile.xml"}

@@ -17,9 +17,9 @@ which the namespaces would share and real hosts cannot). Each side is a real ``y
   within its command timeout, counted; no command for ``command_loss_safe_stop_s`` latches a safe
   stop (ERROR diagnostic), so nothing moves from the hold to the end, and after the link returns
   the run ends unplaced on both sides, as the README documents.
-- **a cable pull, lockstep**: once both sides are up, the link goes down for good; each side reports the other side's
-  silence, naming the node and topic, and ends after ``--stall-timeout``: exit 1, the bag closed,
-  no process left in either namespace.
+- **a cable pull, lockstep**: once both sides are up, the link goes down for good; each side
+  reports the other side's silence, naming the node and topic, and ends after ``--stall-timeout``:
+  exit 1, the bag closed, no process left in either namespace.
 - **no leaks**: a tcpdump on the machine's real interfaces (tests/distributed/leaks.py) sees no
   DDS/RTPS packet and nothing of the test subnet during any of these runs.
 
@@ -129,6 +129,7 @@ def test_both_sides_exit_0_and_the_cube_is_placed(lockstep) -> None:
         assert robot.proc.returncode == 0 and ws.proc.returncode == 0, both_stderr(robot, ws)
         for side in (robot, ws):
             assert "cube PLACED" in side.stdout, side.stdout
+            assert (side.out / "fastdds.xml").is_file()  # --network: the launch's Fast DDS profile (youbot_bringup.dds)
         assert robot.result == {**ws.result, "wall_time_s": robot.result["wall_time_s"]}  # the verdict crossed
         assert run["left"] == {n: [] for n in run["left"]}  # no process left in either host
 
