@@ -146,45 +146,9 @@ def test_workstation_refuses_a_plant_with_other_parameters(tmp_path) -> None:
     assert not (tmp_path / "ws" / "logs").exists()  # nothing was started
 
 
-@pytest.mark.parametrize("robot_flags, ws_flags, why", [
-    (["--realtime"], [], "this side runs lockstep, the other side realtime (--realtime on one side only)"),
-    (["--no-lift"], [], "lift_node is in this side's graph only (--no-lift on one side only)"),
-])
-def test_sides_launched_with_other_flags_exit_2_naming_the_flag(tmp_path, robot_flags, ws_flags, why) -> None:
-    """Both sides on loopback, one with --realtime (or --no-lift) the other without: a clear exit 2, not a wait.
-
-    Without the check the workstation waited out its start-up timeout for endpoints that never come
-    (the robot's lockstep /clock subscriptions, the lift's first state).
-    """
-    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
-    robot_nodes = "plant_node" if "--no-lift" in robot_flags else "plant_node,lift_node"
-    robot = subprocess.Popen([str(LAUNCH), "--nodes", robot_nodes, *robot_flags, "--startup-timeout", "100",
-                              "--out", str(tmp_path / "robot")], cwd=tmp_path, env=env,
-                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    try:
-        ws = run("--nodes", "recorder,trajectory_node,odometry_node,controller_node", *ws_flags,
-                 "--startup-timeout", "100", "--out", str(tmp_path / "ws"), cwd=tmp_path, timeout=150)
-        robot_err = robot.communicate(timeout=60)[1]
-    finally:
-        if robot.poll() is None:
-            robot.send_signal(signal.SIGINT)
-            robot.wait(60)
-    assert ws.returncode == 2, ws.stderr
-    last = ws.stderr.strip().splitlines()[-1]
-    assert last.startswith("youbot-launch: error: the other side's launch does not fit this one (") and why in last, \
-        ws.stderr
-    assert "both sides take the same --realtime, --no-lift and --no-record" in last
-    assert not (tmp_path / "ws" / "logs").exists()  # found before anything started
-    # The robot side finds it too (its nodes had started: they are stopped), from its own point of view.
-    assert robot.returncode == 2, robot_err
-    mirrored = why.replace("this side runs lockstep, the other side realtime", "this side runs realtime, the other "
-                           "side lockstep").replace("in this side's graph only", "in the other side's graph only")
-    assert mirrored in robot_err, robot_err
-
-
 @pytest.mark.parametrize("module", ["graph", "peers", "dds", "launcher"])
 def test_the_worked_examples_in_the_split_launch_docstrings_hold(module) -> None:
-    """The doctests of the split-launch modules (outside pytest's testpaths): launch_differences and the rest."""
+    """The doctests of the split-launch modules (outside pytest's testpaths)."""
     import doctest
     import importlib
 

@@ -414,7 +414,6 @@ def wait_for_task_config(watch, params: Path, deadline: float) -> str | None:
 
     next_report = time.monotonic() + 1.0
     while watch.task_config is None:
-        check_launch_fits(watch)
         now = time.monotonic()
         if now > deadline:
             return ("start-up timed out: still waiting for plant_node's /task/config (is the other side started, "
@@ -423,18 +422,11 @@ def wait_for_task_config(watch, params: Path, deadline: float) -> str | None:
             print("youbot-launch: waiting for plant_node's /task/config", file=sys.stderr, flush=True)
             next_report = now + WAIT_REPORT_S
         watch.spin(0.05)
-    check_launch_fits(watch)
     differences = config_differences(SimConfig.from_file(params).to_flat(), watch.task_config)
     if differences:
         raise LaunchError(f"the plant on the other side runs other parameters ({'; '.join(differences)}); "
                           "both sides must take the same params file")
     return None
-
-
-def check_launch_fits(watch) -> None:
-    """Raise LaunchError (exit 2) once the other side's /launch/side shows the two launches do not fit."""
-    if (mismatch := watch.launch_mismatch()) is not None:
-        raise LaunchError(mismatch)
 
 
 def supervise_split(watch, split: Split, plant: Running | None, recorder: Running | None, running: list[Running],
@@ -457,7 +449,6 @@ def supervise_split(watch, split: Split, plant: Running | None, recorder: Runnin
         for r in [*([recorder] if recorder else []), *running]:
             if r is not plant and r.proc.poll() is not None and (r.spec.required or r.proc.returncode != 0):
                 return r
-        check_launch_fits(watch)
         now = time.monotonic()
         if plant is None and watch.result is not None:
             # Our nodes may still be taking the plant's last state: stop them once they have settled.

@@ -10,10 +10,7 @@ the launcher what process supervision gives it on one host:
   the subscriptions to what our nodes publish), by node and topic;
 - **agreement**: when the plant runs over there, its ``/task/config`` (the task, trajectory,
   control and plant parameters it runs with) against our params file, before any node of ours
-  starts (:func:`config_differences`); and on both sides the other launcher's ``/launch/side``
-  (the nodes it runs, its graph, lockstep or realtime) against ours (:func:`launch_differences`):
-  a ``--realtime`` or ``--no-lift`` on one side only, or two ``--nodes`` that overlap or leave a
-  node out, would otherwise wait out the start-up timeout for endpoints that never come;
+  starts (:func:`config_differences`);
 - **running**: whether each remote node's heartbeat topic (:attr:`NodeSpec.heartbeat`, one
   message per tick) has spoken yet; then how long since it last spoke, and the stamp it carried;
 - **the end**: the plant's ``/plant/result``; when the plant runs over there, this side stops
@@ -30,12 +27,11 @@ from __future__ import annotations
 import json
 import os
 import time
-import uuid
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from youbot_bringup.graph import PUBLISHER, Endpoint, NodeSpec, crossing_endpoints, graph_specs
+from youbot_bringup.graph import PUBLISHER, Endpoint, NodeSpec, crossing_endpoints
 from youbot_ros import topics
 
 #: A remote node quiet for this long is reported (and again when it speaks), s.
@@ -73,43 +69,6 @@ def config_differences(ours: dict[str, Any], theirs: dict[str, Any]) -> list[str
     names = sorted(set(ours) | set(theirs))
     return [f"{n} = {ours.get(n, '(unset)')!r} here, {theirs.get(n, '(unset)')!r} on the other side"
             for n in names if norm(ours.get(n)) != norm(theirs.get(n))]
-
-
-#: The launch flags that leave a node out of the graph.
-_LEAVES_OUT = {"lift_node": "--no-lift", "recorder": "--no-record"}
-
-
-def launch_differences(ours: dict[str, Any], theirs: dict[str, Any]) -> list[str]:
-    """Where two sides' ``/launch/side`` descriptions do not make one graph between them.
-
-    Each is ``{"here": [nodes run on that side], "graph": [every node of its graph], "mode": ...}``.
-
-    >>> robot = {"here": ["lift_node", "plant_node"], "mode": "lockstep",
-    ...          "graph": ["recorder", "trajectory_node", "odometry_node", "controller_node", "lift_node", "plant_node"]}
-    >>> ws = {"here": ["recorder", "trajectory_node", "odometry_node", "controller_node"], "mode": "realtime",
-    ...       "graph": ["recorder", "trajectory_node", "odometry_node", "controller_node", "plant_node"]}
-    >>> launch_differences(robot, {**ws, "mode": "lockstep", "graph": robot["graph"]})
-    []
-    >>> for line in launch_differences(robot, ws): print(line)
-    this side runs lockstep, the other side realtime (--realtime on one side only)
-    lift_node is in this side's graph only (--no-lift on one side only)
-    >>> launch_differences(robot, {**robot, "here": ["plant_node", "controller_node"]})
-    ['both sides run plant_node', 'neither side runs recorder, trajectory_node, odometry_node']
-    """
-    found = []
-    if theirs.get("mode") != ours["mode"]:
-        found.append(f"this side runs {ours['mode']}, the other side {theirs.get('mode')} (--realtime on one side only)")
-    mine, other = list(ours["graph"]), list(theirs.get("graph", []))
-    for name in [*mine, *other]:
-        if (name in mine) != (name in other):
-            flag = f" ({_LEAVES_OUT[name]} on one side only)" if name in _LEAVES_OUT else ""
-            found.append(f"{name} is in {'this' if name in mine else 'the other'} side's graph only{flag}")
-    there = theirs.get("here", [])
-    if both := [n for n in ours["here"] if n in there]:
-        found.append(f"both sides run {', '.join(both)}")
-    if neither := [n for n in mine if n in other and n not in ours["here"] and n not in there]:
-        found.append(f"neither side runs {', '.join(neither)}")
-    return found
 
 
 @dataclass
@@ -162,14 +121,6 @@ class PeerWatch:
 
         self.result: dict | None = None  #: the plant's verdict, wherever the plant runs
         self.task_config: dict | None = None
-        #: This launch, for the other side: the token tells our own message from theirs.
-        self.side = {"token": uuid.uuid4().hex, "here": [s.name for s in local], "mode": mode,
-                     "graph": [s.name for s in graph_specs() if s in (*local, *remote)]}
-        self.other_side: dict | None = None
-        launch_side = topics.spec(topics.LAUNCH_SIDE).path
-        self.node.create_subscription(String, launch_side, self._on_side, qos.LATCHED)
-        self._side_pub = self.node.create_publisher(String, launch_side, qos.LATCHED)
-        self._side_pub.publish(String(data=json.dumps(self.side)))
         self.node.create_subscription(String, topics.spec(topics.PLANT_RESULT).path, self._on_result, qos.LATCHED)
         if any(s.name == "plant_node" for s in remote):
             self.node.create_subscription(String, topics.spec(topics.TASK_CONFIG).path, self._on_config, qos.LATCHED)
@@ -179,24 +130,6 @@ class PeerWatch:
 
     def _on_config(self, msg: Any) -> None:
         self.task_config = json.loads(msg.data)
-
-    def _on_side(self, msg: Any) -> None:
-        try:
-            side = json.loads(msg.data)
-        except ValueError:
-            return
-        if isinstance(side, dict) and side.get("token") != self.side["token"]:
-            self.other_side = side
-
-    def launch_mismatch(self) -> str | None:
-        """Why the other side's launch and ours do not make one graph, once its /launch/side arrived; else None."""
-        if self.other_side is None:
-            return None
-        differences = launch_differences(self.side, self.other_side)
-        if not differences:
-            return None
-        return (f"the other side's launch does not fit this one ({'; '.join(differences)}): both sides take the "
-                "same --realtime, --no-lift and --no-record, and --nodes that split the graph between them")
 
     def spin(self, timeout_s: float) -> None:
         """Take what arrived, waiting at most ``timeout_s``."""

@@ -141,15 +141,6 @@ SCENE_TOPICS: tuple[Topic, ...] = (
           "Foxglove, RViz", "the cube, its start and goal, the lift's workpiece"),
 )
 
-# --- between the launchers of a split launch ----------------------------------------------------
-#: What each ``youbot-launch --nodes`` side runs (JSON: its nodes, the whole graph, the mode), for the
-#: other side to check that the two halves fit (youbot_bringup.peers.launch_differences).
-LAUNCH_SIDE = "launch/side"
-LAUNCH_TOPICS: tuple[Topic, ...] = (
-    Topic(LAUNCH_SIDE, "std_msgs/msg/String", LATCHED, "launcher (--nodes)", "launcher (--nodes)",
-          "JSON: this side's nodes, the graph, the mode"),
-)
-
 #: (name, type) of every service.
 SERVICES: tuple[tuple[str, str], ...] = (
     (PLANT_START, "std_srvs/srv/Trigger"),
@@ -166,7 +157,7 @@ SERVICES: tuple[tuple[str, str], ...] = (
 def spec(name: str) -> Topic:
     """The registry entry of a topic, by relative or absolute name."""
     path = name if name.startswith("/") else "/" + name
-    for topic in TOPICS + SCENE_TOPICS + LAUNCH_TOPICS:
+    for topic in TOPICS + SCENE_TOPICS:
         if topic.path == path:
             return topic
     raise KeyError(f"no topic {name!r} in the graph's registry")
