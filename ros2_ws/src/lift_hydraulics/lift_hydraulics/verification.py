@@ -37,18 +37,22 @@ monitors latched while each fault was active (detection).
 
 from __future__ import annotations
 
+import ast
+import functools
+import hashlib
 import itertools
 import math
 import time
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field, replace
+from enum import IntEnum
 
 from youbot_core.declared_params import from_mapping, to_mapping
 
 from lift_hydraulics import design, interlock
 from lift_hydraulics.coils import Coils
 from lift_hydraulics.interlock import Command, InterlockConfig, InterlockState, Mode, Monitor, seconds_to_ns
-from lift_hydraulics.invariants import ScanFacts, Truth, Watch, check
+from lift_hydraulics.invariants import ScanFacts, Truth, Watch, check, facts_key
 from lift_hydraulics.lift_faults import INTERMITTENT, Fault
 from lift_hydraulics.lift_params import LiftParams
 
@@ -101,6 +105,9 @@ class Abstraction:
     down_vent: tuple[int, ...]  # scans to fall through level i, venting
     down_leak: tuple[int, ...]  # ... locked with a leaking seal
     down_feed_leak: tuple[int, ...]  # ... fed through a leaking seal (towards the leak's steady pressure)
+    quantum_s: float = 0.1
+    decays: tuple[tuple[float, float], ...] = ()  # (target Pa, time constant s) of each Decay, by its value
+
 
     @property
     def top_level(self) -> int:
@@ -149,8 +156,46 @@ def abstraction(params: LiftParams, quantum_s: float) -> Abstraction:
         level_set=levels.index(p.b2_set_pa), level_reset=levels.index(p.b2_reset_pa),
         level_leak=max(i for i, b in enumerate(levels) if b <= leak_pa),
         level_retract=levels.index(retract) if retract in levels else len(levels),
-        up_feed=up, down_vent=vent, down_leak=locked, down_feed_leak=fed_leak,
+        up_feed=up, down_vent=vent, down_leak=locked, down_feed_leak=fed_leak, quantum_s=quantum_s,
+        decays=((0.0, tau), (0.0, tau), (0.0, tau_leak), (leak_pa, tau_leak)),
     )
+
+
+class Decay(IntEnum):
+    """Which first-order decay a falling clamp pressure follows (the dwell counts scans of that one)."""
+
+    NONE = 0  # not falling
+    VENT = 1  # the release line vents the chamber, towards 0 at clamp_tau_s
+    LEAK = 2  # locked by the pilot checks, a leaking seal: towards 0 at clamp_leak_tau_s
+    FED_LEAK = 3  # fed by the pump through a leaking seal: towards the leak's steady pressure at clamp_leak_tau_s
+
+
+def decay_steps(ab: Abstraction, decay: Decay) -> tuple[int, ...]:
+    return {Decay.VENT: ab.down_vent, Decay.LEAK: ab.down_leak, Decay.FED_LEAK: ab.down_feed_leak}[decay]
+
+
+def rescale_dwell(ab: Abstraction, level: int, scans: int, old: Decay, new: Decay) -> int:
+    """The scans ``new`` takes from the top of ``level`` to the pressure that ``scans`` of ``old`` reached.
+
+    A decay's progress through a level is its dwell; when the decay changes (a Y2 coil opens, an E-stop or a power
+    loss locks the chamber while the seal leaks, a release starts venting it) the pressure is where the old decay
+    left it, and the new one goes on from there at its own rate. Carrying the dwell over unchanged would let a fast
+    decay cross several levels in one scan. Worked example at the fastest leak (``clamp_leak_tau_s`` = 1 s): in the
+    level [2.8, 3.2) MPa, 2 scans fed through the leak (towards 1.75 MPa) reach 1.75 + 1.45 e^-0.2 = 2.94 MPa;
+    locked (towards 0), the leak takes 1 s ln(3.2 / 2.94) = 0.086 s from 3.2 MPa to there, one scan:
+
+    >>> from dataclasses import replace
+    >>> ab = abstraction(replace(configurations()["default"], clamp_leak_tau_s=1.0), 0.1)
+    >>> level = ab.levels_pa.index(2.8e6)
+    >>> rescale_dwell(ab, level, 2, Decay.FED_LEAK, Decay.LEAK)
+    1
+    """
+    lo = ab.levels_pa[level]
+    hi = ab.levels_pa[level + 1] if level + 1 < len(ab.levels_pa) else ab.params.clamp_supply_pressure_pa
+    target, tau = ab.decays[old]
+    pressure = max(lo, target + (hi - target) * math.exp(-scans * ab.quantum_s / tau))
+    target, tau = ab.decays[new]
+    return round(design.lag_time(hi, target, pressure, tau) / ab.quantum_s)
 
 
 @dataclass(frozen=True)
@@ -162,6 +207,7 @@ class Plant:
     travel: int = 0
     level: int = 0
     dwell: int = 0  # scans spent moving within the current level, signed: + building, - decaying
+    decay: Decay = Decay.NONE  # what a negative dwell counts scans of
     b2_contact: bool = False
     x1_frozen: int | None = None
     p2_frozen: int | None = None
@@ -192,6 +238,15 @@ def _fall(level: int, dwell: int, steps: Sequence[int], floor: int) -> tuple[int
     return level, -dwell if level > floor else 0
 
 
+def _decay(ab: Abstraction, s: Plant, decay: Decay, floor: int) -> tuple[int, int, Decay]:
+    """One scan of ``decay`` from ``s``: its progress through the level rescaled first if the decay changed."""
+    dwell = s.dwell
+    if dwell < 0 and s.decay is not decay:
+        dwell = -rescale_dwell(ab, s.level, -dwell, s.decay, decay)
+    level, dwell = _fall(s.level, dwell, decay_steps(ab, decay), floor)
+    return level, dwell, decay if dwell else Decay.NONE
+
+
 def plant_step(ab: Abstraction, s: Plant, coils: Coils, faults: frozenset[Fault]) -> Plant:
     """One scan of the abstract plant under the PLC's coils."""
     powered = Fault.POWER_LOSS not in faults
@@ -203,28 +258,28 @@ def plant_step(ab: Abstraction, s: Plant, coils: Coils, faults: frozenset[Fault]
         pos = min(ab.top_units, pos + ab.raise_units)
     elif flow and yn1 and not y1:
         pos = max(0, pos - ab.lower_units)
-    travel, level, dwell = s.travel, s.level, s.dwell
+    travel, level, dwell, decay = s.travel, s.level, s.dwell, Decay.NONE
     leak = Fault.CLAMP_LEAK in faults
     if flow and y2 and not yn2:
         if travel < ab.clamp_units:  # a piston stroking freely has no pressure
             travel, level, dwell = min(ab.clamp_units, travel + 3), 0, 0
         elif leak and level > ab.level_leak:
-            level, dwell = _fall(level, dwell, ab.down_feed_leak, ab.level_leak)
+            level, dwell, decay = _decay(ab, s, Decay.FED_LEAK, ab.level_leak)
         elif leak:
             level, dwell = (level, 0) if level == ab.level_leak else _climb(level, dwell, ab.up_feed, ab.level_leak)
         else:
             level, dwell = _climb(level, dwell, ab.up_feed, ab.top_level)
     elif flow and yn2 and not y2:
         if travel >= ab.clamp_units and level >= ab.level_retract:  # vent first, then retract
-            level, dwell = _fall(level, dwell, ab.down_vent, ab.level_retract - 1)
+            level, dwell, decay = _decay(ab, s, Decay.VENT, ab.level_retract - 1)
         else:
             travel, level, dwell = max(0, travel - ab.release_units), 0, 0
     elif leak and level:
-        level, dwell = _fall(level, dwell, ab.down_leak, 0)
+        level, dwell, decay = _decay(ab, s, Decay.LEAK, 0)
     else:
         dwell = 0
     contact = True if level >= ab.level_set else False if level < ab.level_reset else s.b2_contact
-    return Plant(pos, travel, level, dwell, contact, s.x1_frozen, s.p2_frozen)
+    return Plant(pos, travel, level, dwell, decay, contact, s.x1_frozen, s.p2_frozen)
 
 
 def sensors(ab: Abstraction, s: Plant, faults: frozenset[Fault], chatter: bool) -> tuple[bool, bool, float, float]:
@@ -310,10 +365,14 @@ def explore(params: LiftParams, kinds: Sequence[Fault] = (), *, quantum_s: float
     drift = params.check_valve_drift_m_s * quantum_s + 1e-12
     safe_height = params.release_safe_height_m
     report = Report(kinds=kinds, config=config, detected={k: set() for k in kinds})
-    logics, plants, fault_sets, watches = _Interned(), _Interned(), _Interned(), _Interned()
-    logic_memo: dict = {}  # (logic id, inputs) -> (next logic id, coils, accepted, mode, fault monitor)
-    plant_memo: dict = {}  # (plant id, coils, faults id) -> next plant id
-    check_memo: dict = {}  # (plant ids, coils, facts, watch id, supply) -> (next watch id, broken)
+    logics, plants, fault_sets, watches, coil_ids = _Interned(), _Interned(), _Interned(), _Interned(), _Interned()
+    inputs_per_read = 2 * len(COMMANDS)  # the E-stop button both ways, every command
+    # (logic id, sensors, powered) -> the distinct outcomes of every input: (next logic id, coils id, facts key,
+    # fault monitor if FAULT latched, a representative input). Inputs with equal outcomes are one class: the plant
+    # step sees only the coils, the invariants only the facts key (invariants.facts_key), so one member is checked.
+    logic_memo: dict = {}
+    plant_memo: dict = {}  # (plant id, coils id, faults id) -> next plant id
+    check_memo: dict = {}  # (plant ids, coils id, facts key, watch id, faults id) -> (next watch id, broken)
     frozen_memo: dict = {}  # (plant id, faults id) -> plant id with the transducer faults applied
     sensor_memo: dict = {}  # (plant id, faults id, chatter) -> (b2, a1, x1, p2)
     t0 = time.perf_counter()
@@ -321,6 +380,21 @@ def explore(params: LiftParams, kinds: Sequence[Fault] = (), *, quantum_s: float
     seen = {start}
     layer = [start]
     choices_memo: dict = {}
+
+    def outcomes(lid: int, read: tuple, powered: bool) -> list[tuple]:
+        found: dict = {}
+        b2, a1, x1, p2 = read
+        for estop in (False, True):
+            for command in COMMANDS:
+                inputs = interlock.Inputs(command, estop, b2, a1, x1, p2, powered)
+                logic, out = step(logics.values[lid], inputs, dt_ns, cfg)
+                key = facts_key(ScanFacts(coils=out.coils, estop=estop, powered=powered, command=command,
+                                          refused=out.refused, mode=logic.mode))
+                monitor = logic.fault_monitor if logic.mode is Mode.FAULT else None
+                outcome = (logics(logic), coil_ids(out.coils), key, monitor)
+                found.setdefault(outcome, (command, estop))
+        return [(*outcome, rep) for outcome, rep in found.items()]
+
     while layer and report.violation is None:
         nxt_layer: list = []
         for node in layer:
@@ -339,63 +413,56 @@ def explore(params: LiftParams, kinds: Sequence[Fault] = (), *, quantum_s: float
                         plant = replace(plant, p2_frozen=plant.level)
                     here = frozen_memo[(pid, afid)] = plants(plant)
                 powered = Fault.POWER_LOSS not in active
-                supply = Fault.SUPPLY_PRESSURE_LOSS not in active
                 for chatter in ((False, True) if Fault.B2_CHATTER in active else (False,)):
                     skey = (here, afid, chatter)
                     read = sensor_memo.get(skey)
                     if read is None:
                         read = sensor_memo[skey] = sensors(ab, plants.values[here], active, chatter)
-                    for estop in (False, True):
-                        for command in COMMANDS:
-                            key = (lid, command, estop, read, powered)
-                            hit = logic_memo.get(key)
-                            if hit is None:
-                                b2, a1, x1, p2 = read
-                                inputs = interlock.Inputs(command, estop, b2, a1, x1, p2, powered)
-                                logic, out = step(logics.values[lid], inputs, dt_ns, cfg)
-                                hit = logic_memo[key] = (logics(logic), out.coils, out.refused is None, logic.mode,
-                                                         logic.fault_monitor)
-                            nlid, coils, accepted, mode, monitor = hit
-                            report.transitions += 1
-                            pkey = (here, coils, afid)
-                            after = plant_memo.get(pkey)
-                            if after is None:
-                                after = plant_memo[pkey] = plants(plant_step(ab, plants.values[here], coils, active))
-                            ckey = (here, after, coils, estop, powered, command, accepted, mode, wid, supply, afid)
-                            result = check_memo.get(ckey)
-                            if result is None:
-                                before_p, after_p = plants.values[here], plants.values[after]
-                                y2_acting = coils.y2 and Fault.Y2_COIL_OPEN not in active
-                                truth = Truth(
-                                    position_before_m=before_p.pos * ab.unit_m,
-                                    position_after_m=after_p.pos * ab.unit_m,
-                                    clamps_hold_before=clamps_hold(ab, before_p),
-                                    clamps_hold_after=clamps_hold(ab, after_p),
-                                    releasing=powered and supply and coils.pump and coils.yn2 and not y2_acting,
-                                    clamp_travel_before=before_p.travel, clamp_travel_after=after_p.travel,
-                                    yn1_acting=powered and coils.yn1, drift_m=drift,
-                                    release_safe_height_m=safe_height)
-                                facts = ScanFacts(coils=coils, estop=estop, powered=powered, command=command,
-                                                  refused=None if accepted else "refused", mode=mode)
-                                watch, broken = check(truth, facts, watches.values[wid])
-                                result = check_memo[ckey] = (watches(watch), broken)
-                            nwid, broken = result
-                            if broken is not None:
-                                report.violation = (
-                                    f"invariant {broken} [faults {report.name}]: {logics.values[lid]}, "
-                                    f"{plants.values[here]}, active {sorted(f.value for f in active)}, "
-                                    f"{watches.values[wid]} --{command.value}, estop={estop}, sensors {read}--> "
-                                    f"{logics.values[nlid]}, {coils}, {plants.values[after]}")
-                                break
-                            if monitor is not None and mode is Mode.FAULT:
-                                for k in active:
-                                    report.detected[k].add(monitor)
-                            new = (nlid, after, afid, nwid)
-                            if new not in seen:
-                                seen.add(new)
-                                nxt_layer.append(new)
-                        if report.violation:
+                    lkey = (lid, read, powered)
+                    classes = logic_memo.get(lkey)
+                    if classes is None:
+                        classes = logic_memo[lkey] = outcomes(lid, read, powered)
+                    report.transitions += inputs_per_read
+                    for nlid, cid, fkey, monitor, rep in classes:
+                        pkey = (here, cid, afid)
+                        after = plant_memo.get(pkey)
+                        if after is None:
+                            after = plant_memo[pkey] = plants(plant_step(ab, plants.values[here],
+                                                                         coil_ids.values[cid], active))
+                        ckey = (here, after, cid, fkey, wid, afid)
+                        result = check_memo.get(ckey)
+                        if result is None:
+                            before_p, after_p = plants.values[here], plants.values[after]
+                            coils = coil_ids.values[cid]
+                            y2_acting = coils.y2 and Fault.Y2_COIL_OPEN not in active
+                            supply = Fault.SUPPLY_PRESSURE_LOSS not in active
+                            truth = Truth(
+                                position_before_m=before_p.pos * ab.unit_m,
+                                position_after_m=after_p.pos * ab.unit_m,
+                                clamps_hold_before=clamps_hold(ab, before_p),
+                                clamps_hold_after=clamps_hold(ab, after_p),
+                                releasing=powered and supply and coils.pump and coils.yn2 and not y2_acting,
+                                clamp_travel_before=before_p.travel, clamp_travel_after=after_p.travel,
+                                yn1_acting=powered and coils.yn1, drift_m=drift,
+                                release_safe_height_m=safe_height)
+                            watch, broken = check(truth, fkey, watches.values[wid])
+                            result = check_memo[ckey] = (watches(watch), broken)
+                        nwid, broken = result
+                        if broken is not None:
+                            command, estop = rep
+                            report.violation = (
+                                f"invariant {broken} [faults {report.name}]: {logics.values[lid]}, "
+                                f"{plants.values[here]}, active {sorted(f.value for f in active)}, "
+                                f"{watches.values[wid]} --{command.value}, estop={estop}, sensors {read}--> "
+                                f"{logics.values[nlid]}, {coil_ids.values[cid]}, {plants.values[after]}")
                             break
+                        if monitor is not None:
+                            for k in active:
+                                report.detected[k].add(monitor)
+                        new = (nlid, after, afid, nwid)
+                        if new not in seen:
+                            seen.add(new)
+                            nxt_layer.append(new)
                     if report.violation:
                         break
                 if report.violation:
@@ -467,12 +534,49 @@ def run_all(params: LiftParams, sets: Iterable[tuple[Fault, ...]], *, quantum_s:
 
 
 # --- results and the README's figures -----------------------------------------------------------------------------
-def result_row(r: Report) -> dict:
-    """One exploration as a JSON-ready row (``lift-verify explore --json`` writes a list of them)."""
+#: The modules whose code decides what an exploration finds, and the parts of this one that do.
+_EXPLORED_MODULES = ("interlock", "invariants", "lift_params", "lift_faults", "coils", "design")
+_EXPLORED_HERE = {"COMMANDS", "DETECTED_BY", "AbstractionError", "Abstraction", "_lattice", "abstraction", "Decay",
+                  "decay_steps", "rescale_dwell", "Plant", "_level_pa", "_climb", "_fall", "_decay", "plant_step",
+                  "sensors", "clamps_hold", "_fault_choices", "_Interned", "explore", "TIMING", "_range_end",
+                  "configurations"}
+
+
+def _code_of(tree: ast.Module, names: set[str] | None = None) -> str:
+    """The module's code without docstrings (only the top-level definitions in ``names``, if given)."""
+    keep = []
+    for node in tree.body:
+        targets = ({node.name} if isinstance(node, (ast.FunctionDef, ast.ClassDef, ast.AsyncFunctionDef)) else
+                   {t.id for t in getattr(node, "targets", [getattr(node, "target", None)]) if isinstance(t, ast.Name)})
+        if names is None or targets & names:
+            keep.append(node)
+    for node in ast.walk(ast.Module(body=keep, type_ignores=[])):
+        body = getattr(node, "body", None)
+        if isinstance(body, list) and body and isinstance(body[0], ast.Expr) \
+                and isinstance(body[0].value, ast.Constant) and isinstance(body[0].value.value, str):
+            node.body = body[1:] or [ast.Pass()]
+    return "\n".join(ast.dump(n) for n in keep)
+
+
+@functools.lru_cache(maxsize=None)
+def fingerprint() -> str:
+    """A hash of the code an exploration runs (docstrings and comments aside): a recorded result is current while
+    its row carries this value (``tests/lift/test_lift_exhaustive.py`` checks it)."""
+    from pathlib import Path
+
+    here = Path(__file__).parent
+    parts = [_code_of(ast.parse((here / f"{m}.py").read_text(encoding="utf-8"))) for m in _EXPLORED_MODULES]
+    parts.append(_code_of(ast.parse(Path(__file__).read_text(encoding="utf-8")), _EXPLORED_HERE))
+    return hashlib.sha256("\n".join(parts).encode()).hexdigest()[:16]
+
+
+def result_row(r: Report, code: str | None = None) -> dict:
+    """One exploration as a JSON-ready row (``lift-verify explore --json`` writes a list of them); ``code`` is the
+    :func:`fingerprint` of the code that ran it."""
     found = sorted({m.value for monitors in r.detected.values() for m in monitors})
     return {"config": r.config, "faults": [k.value for k in r.kinds], "states": r.states,
             "transitions": r.transitions, "depth": r.depth, "seconds": round(r.seconds, 2),
-            "violation": r.violation, "detected_by": found}
+            "violation": r.violation, "detected_by": found, "code": code or fingerprint()}
 
 
 def single_detected(row: dict) -> bool:
@@ -527,6 +631,9 @@ def figures_markdown(rows: Sequence[dict], command: str = "lift-verify figures l
             text = "no pairs explored"
         elif not missing:
             text = f"every pair of the {len(kinds)} fault kinds ({len(all_pairs)})"
+        elif len(pairs) < len(missing):  # name the shorter list
+            text = (f"{len(pairs)} pairs explored: " + ", ".join(_pair_name(p) for p in all_pairs if p in pairs)
+                    + f"; the other {len(missing)} not explored")
         else:
             text = (f"{len(pairs)} pairs; not explored: " + ", ".join(_pair_name(p) for p in missing))
         held = len(pairs) - len(broken)
