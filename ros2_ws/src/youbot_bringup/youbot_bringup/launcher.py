@@ -11,7 +11,8 @@ other side is watched over DDS (youbot_bringup.peers): the start-up wait, its si
 verdict (README "Two machines").
 
 Exit codes: 0 the cube was placed; 1 the task failed or a node failed; 2 bad input.
-DDS stays on loopback (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST) unless ``--network``.
+DDS stays on loopback (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST) unless ``--network``; with it,
+every process takes the Fast DDS profile of youbot_bringup.dds (DIR/fastdds.xml) unless one is set.
 
 On a terminal a progress bar shows the graph's sim time (from ``/clock``) against the task's
 length; piped or redirected, nothing but the result lines is printed (and no /clock subscriber
@@ -34,6 +35,7 @@ from typing import IO, Sequence
 
 import yaml
 
+from youbot_bringup.dds import use_profile
 from youbot_bringup.graph import NODES, RECORDER, LOCKSTEP, REALTIME, NodeSpec, graph_specs, node_parameters, select_nodes
 from youbot_core.cli_args import ArgumentParser, raise_interrupt
 from youbot_core.declared_params import ALL_NODES, read_params_file
@@ -468,7 +470,10 @@ def supervise_split(watch, split: Split, plant: Running | None, recorder: Runnin
             elif now >= next_report:
                 print(f"youbot-launch: waiting for {waiting}", file=sys.stderr, flush=True)
                 next_report = now + WAIT_REPORT_S
-        elif watch.result is None:  # after the verdict the other side stops talking: that is no silence
+        # Silence, once every remote node has spoken (the graph runs), even while some of the other
+        # side's endpoints are still unnamed here: a link lost then would otherwise wait out the whole
+        # start-up timeout and blame start-up. Not after the verdict: then the other side stops talking.
+        if watch.result is None and (up is not None or not watch.unheard()):
             quiet = [(b, q) for b, q in watch.silent(now) if q >= SILENCE_REPORT_S]
             names = {b.node for b, _ in quiet}
             if names - quiet_before:
@@ -531,6 +536,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         config, out, nodes = prepare(args)
         split = split_of(args, nodes)
+        if args.network:  # over UDP: a lost datagram repaired in 0.1 s, not 3 s (youbot_bringup.dds)
+            use_profile(out)
         result_file = (out / "result.json").resolve()
         mode = REALTIME if args.realtime else LOCKSTEP
         params = write_params(config, out, k=args.k, mode=mode, result_file=result_file,
