@@ -224,15 +224,31 @@ def _hold(pull: dict) -> dict:
             "hold_tick": hold_tick, "latency_ticks": latency_ticks}
 
 
+def plant_holds(msgs) -> dict[int, int]:
+    """The plant's own "command timeout: holding" diagnostics: stamp (ns) -> ticks since the last
+    command arrived at the plant, by the plant's count (not the recorder's receive order, which lags
+    on a loaded machine)."""
+    out = {}
+    for _, m in msgs["/diagnostics"]:
+        for status in m.status:
+            values = {kv.key: kv.value for kv in status.values}
+            if status.name.startswith("plant_node") and values.get("kind") == "timeout":
+                out[stamp_ns(m)] = int(values["ticks_since_command"])
+    return out
+
+
 def test_realtime_pull_the_plant_holds_within_its_command_timeout(realtime_pull) -> None:
     h, dt_ns = _hold(realtime_pull), round(servo_period(1) * 1e9)
     ticks_to_hold = h["hold_tick"] - h["receipt_tick"]
     timeout_ticks = round(PLANT.command_timeout_s / servo_period(1))  # the default timeout, in ticks
-    print(f"\nrealtime cable pull: the plant held {ticks_to_hold} ticks after the last command arrived "
-          f"(command timeout {timeout_ticks} ticks); that command arrived {h['latency_ticks']} ticks after its stamp")
-    # Stale once older than timeout_ticks: the first held state is timeout_ticks + 1 after the receipt
-    # (one more when the recorder took the command just before the state of its receipt tick).
-    assert timeout_ticks + 1 <= ticks_to_hold <= timeout_ticks + 2
+    hold_stamp = h["stamps"][h["hold_tick"]]
+    age = plant_holds(realtime_pull["msgs"]).get(hold_stamp)
+    print(f"\nrealtime cable pull: the plant held {age} ticks after the last command arrived, by its own count "
+          f"(command timeout {timeout_ticks} ticks; {ticks_to_hold} by the recorder's receive order); that command "
+          f"arrived {h['latency_ticks']} ticks after its stamp")
+    # The first held state is the plant's first tick with its command older than the timeout: timeout_ticks + 1
+    # ticks after that command arrived, as the plant counts them.
+    assert age == timeout_ticks + 1, (age, timeout_ticks)
     # The last command came before the pull, so the hold's nominal time is at most that much after it.
     assert h["stamps"][h["hold_tick"]] <= realtime_pull["down_ns"] + (timeout_ticks + 2) * dt_ns
     assert h["received"][h["hold_tick"]] < realtime_pull["back_ns"]  # held before the link came back

@@ -27,9 +27,10 @@ class DiagnosticCounter:
         arr.status = [status]
         self.pub.publish(arr)
 
-    def reject(self, stamp: Time, reason: str, kind: str = "rejected") -> None:
-        """Count and publish a dropped input (WARN), and log it once per kind."""
+    def reject(self, stamp: Time, reason: str, kind: str = "rejected", **values: object) -> None:
+        """Count and publish a dropped input (WARN, with ``values`` as further key/value pairs), and log it
+        once per kind."""
         self.counts[kind] = self.counts.get(kind, 0) + 1
         if self.counts[kind] == 1:
             self.node.get_logger().warning(reason)
-        self.publish(stamp, DiagnosticStatus.WARN, reason, kind=kind, count=self.counts[kind])
+        self.publish(stamp, DiagnosticStatus.WARN, reason, kind=kind, count=self.counts[kind], **values)

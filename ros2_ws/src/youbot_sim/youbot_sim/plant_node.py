@@ -250,8 +250,9 @@ class PlantNode(Node):
         else:
             controls, gripper = np.zeros(CONTROLS_LEN), self.session.state.gripper
             if self.latest is not None:
-                self.diag.reject(self.stamp(), "command timeout: holding", kind="timeout")
-                self.check_command_loss(self.tick - self.latest[0])
+                age = self.tick - self.latest[0]
+                self.diag.reject(self.stamp(), "command timeout: holding", kind="timeout", ticks_since_command=age)
+                self.check_command_loss(age)
         self.advance(controls, gripper)
 
     def check_command_loss(self, ticks: int) -> None:
