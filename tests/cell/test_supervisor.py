@@ -221,3 +221,14 @@ def test_exploration_catches_each_cross_interlock_removed(monkeypatch, mutation)
     monkeypatch.setitem(sv.TRANSITIONS, key, target)
     _, _, violations = explore(delay=2, supervisor_delay=2)
     assert violations
+
+
+def test_a_cleared_lift_that_asks_to_move_is_not_locked_again_before_its_motion_shows() -> None:
+    """The lift is still ready (X1 still at working height) the tick after it was cleared to lower:
+    locking it then would withdraw the clearance as its valve opens, tick after tick."""
+    s = CellState(Mode.LIFT_BUSY)
+    for _ in range(5):
+        s, out = step(s, CellInputs(lift_ready=True, lift_wants_motion=True))
+        assert s.mode is Mode.LIFT_BUSY and out.robot_clear
+    s, out = step(s, CellInputs(lift_ready=True))  # at rest and no longer asking: lock it
+    assert s.mode is Mode.LOCKING and not out.robot_clear

@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from youbot_core import ConfigError, SimConfig, shipped_config
-from youbot_core.sim_config import SHIPPED_CONFIGS
+from youbot_core.sim_config import CELL_CONFIG, SHIPPED_CONFIGS
 from youbot_core.control import ControlConfig
 from youbot_core.declared_params import from_mapping, node_params, read_params_file, to_mapping
 from youbot_core.trajectory import TrajectoryOptions
@@ -142,15 +142,19 @@ def test_node_section_overlays_the_all_nodes_section() -> None:
 # --- SimConfig ----------------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("name", SHIPPED_CONFIGS)
+@pytest.mark.parametrize("name", (*SHIPPED_CONFIGS, CELL_CONFIG))
 def test_each_shipped_config_loads(name: str) -> None:
     path = shipped_config(name)
     assert path.is_file()
     cfg = SimConfig.from_file(path)
     assert isinstance(cfg, SimConfig)
+    assert cfg.cell.enabled is (name == CELL_CONFIG)
     # Every parameter is spelled out in the shipped files: the file and the declared defaults
-    # agree on which names exist.
-    assert set(read_params_file(path)["/**"]) == set(SimConfig().to_flat())
+    # agree on which names exist (a robot-only config leaves the cell group out: the cell is off).
+    names = set(SimConfig().to_flat())
+    if name != CELL_CONFIG:
+        names = {n for n in names if not n.startswith("cell.")}
+    assert set(read_params_file(path)["/**"]) == names
 
 
 def test_shipped_configs_differ_where_their_comments_say() -> None:

@@ -62,7 +62,7 @@ class Event(str, Enum):
     ROBOT_ENTERED = "robot_entered"  #: some part of the robot is measured inside the zone
     MOTION_REQUEST = "motion_request"  #: the lift wants to raise, lower or release
     SETTLED = "settled"  #: neither permit nor robot clear given, the robot outside, for the consumers' delay
-    LIFT_READY = "lift_ready"  #: clamped, still at working height, no fault, no E-stop
+    LIFT_READY = "lift_ready"  #: clamped, still at working height, no fault, no E-stop, and not asking to move
     LIFT_NOT_READY = "lift_not_ready"
 
 
@@ -151,7 +151,9 @@ def events(state: CellState, inputs: CellInputs, delay_ticks: int) -> list[Event
         Event.SETTLED: not inputs.robot_inside and state.quiet_ticks >= delay_ticks,
         Event.MOTION_REQUEST: inputs.lift_wants_motion,
         Event.LIFT_NOT_READY: not inputs.lift_ready,
-        Event.LIFT_READY: inputs.lift_ready,
+        # A lift that is cleared and asking to move is still "ready" until its motion shows: locking
+        # it then would take the clearance away the tick it starts (and it would never get going).
+        Event.LIFT_READY: inputs.lift_ready and not inputs.lift_wants_motion,
     }
     return [e for e in PRIORITY if raised[e]]
 

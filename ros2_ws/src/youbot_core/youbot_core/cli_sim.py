@@ -77,6 +77,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         out = args.out if args.out is not None else default_out_dir()
         if out.exists() and not out.is_dir():
             raise YoubotError(f"--out {str(out)!r} exists and is not a directory")
+        if cfg.cell.enabled:  # a workcell: robot, lift and supervisor (youbot_cell, which depends on this package)
+            from youbot_cell.cli_cell import run as run_cell
+
+            return run_cell(args.config, cfg, out)
         shown = not args.quiet and on_terminal()
         ticks = len(cfg.plan().rows) - 1 if shown else None  # the plan once more, only for a bar
         with progress_bar(ticks, "youbot-sim", "tick", enabled=shown) as bar:

@@ -1,4 +1,4 @@
-"""The cube in the kinematic plant: grasped when the gripper closes around it, released onto the floor.
+"""The cube in the kinematic plant: grasped when the gripper closes around it, released onto the surface under it.
 
 Grasp tolerances come from the gripper. Its fingers open to 7 cm and the cube is 5 cm,
 so the cube centre may sit ±1 cm off the fingers' midpoint along the closing axis y_e
@@ -11,6 +11,7 @@ than 10° relative to the fingers is pushed, not gripped, so orientation error �
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from typing import Callable
 
 import numpy as np
 
@@ -59,21 +60,32 @@ def within_grasp(t_se: SE3, t_sc: SE3, tce_grasp: SE3, tol: GraspTolerance) -> b
     return bool(np.all(np.abs(offset) <= limits) and angle <= tol.angle_rad)
 
 
-def settle_on_floor(t_sc: SE3) -> SE3:
-    """A released cube comes to rest on the floor: centre at z = CUBE_SIZE/2, keeping x, y and yaw."""
-    return planar_pose(float(t_sc[0, 3]), float(t_sc[1, 3]), yaw_of(t_sc), CUBE_SIZE / 2)
+def settle_on_floor(t_sc: SE3, surface_m: float = 0.0) -> SE3:
+    """A released cube comes to rest on the surface under it (the floor, or a platform ``surface_m``
+    high): centre at z = surface_m + CUBE_SIZE/2, keeping x, y and yaw.
+
+    >>> float(settle_on_floor(planar_pose(1.0, 2.0, 0.3, 0.4), 0.25)[2, 3])
+    0.275
+    """
+    return planar_pose(float(t_sc[0, 3]), float(t_sc[1, 3]), yaw_of(t_sc), surface_m + CUBE_SIZE / 2)
 
 
 def cube_step(
-    cube: CubeState, t_se: SE3, gripper_was: float, gripper_now: float, tce_grasp: SE3, tol: GraspTolerance
+    cube: CubeState, t_se: SE3, gripper_was: float, gripper_now: float, tce_grasp: SE3, tol: GraspTolerance,
+    support: Callable[[float, float], float] | None = None,
 ) -> CubeState:
-    """Advance the cube by one tick given the end-effector pose and the gripper command edge."""
+    """Advance the cube by one tick given the end-effector pose and the gripper command edge.
+
+    ``support(x, y)``: the height (m) of the surface under a point of the floor plane (None: the
+    floor everywhere); a released cube settles on it.
+    """
     closing = gripper_was < 0.5 <= gripper_now
     opening = gripper_was >= 0.5 > gripper_now
     if cube.attached:
         pose = t_se @ cube.t_ec
         if opening:
-            return replace(cube, pose=settle_on_floor(pose), attached=False, t_ec=None, released=True)
+            surface = 0.0 if support is None else support(float(pose[0, 3]), float(pose[1, 3]))
+            return replace(cube, pose=settle_on_floor(pose, surface), attached=False, t_ec=None, released=True)
         return replace(cube, pose=pose)
     if closing and within_grasp(t_se, cube.pose, tce_grasp, tol):
         return replace(cube, attached=True, t_ec=trans_inv(t_se) @ cube.pose, grasped_ever=True)

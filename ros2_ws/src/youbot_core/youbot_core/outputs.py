@@ -33,7 +33,7 @@ def write_xerr_csv(path: Path, times: NDArray[np.float64], xerr: NDArray[np.floa
 
 
 def plot_xerr(path: Path, times: NDArray[np.float64], xerr: NDArray[np.float64], segment_starts: Sequence[float],
-              title: str = "End-effector error X_err") -> None:
+              title: str = "End-effector error X_err", segment_names: Sequence[str] = SEGMENT_NAMES) -> None:
     """xerr.png: ω components (rad) on top, v components (m) below, segments shaded by name."""
     import matplotlib
 
@@ -47,7 +47,7 @@ def plot_xerr(path: Path, times: NDArray[np.float64], xerr: NDArray[np.float64],
         for i, start in enumerate(segment_starts):
             ax.axvline(start, color="0.6", linestyle="--", linewidth=0.8)
             if ax is axes[0]:
-                ax.text(start, 1.0, f" {i + 1} {SEGMENT_NAMES[i]}", transform=ax.get_xaxis_transform(),
+                ax.text(start, 1.0, f" {i + 1} {segment_names[i]}", transform=ax.get_xaxis_transform(),
                         fontsize=7, va="bottom", rotation=30)
         ax.set_ylabel(f"error ({unit})")
         ax.grid(True, alpha=0.3)
@@ -67,6 +67,7 @@ def write_deliverables(
     xerr: NDArray[np.float64],
     segment_starts: Sequence[float],
     summary: dict,
+    segment_names: Sequence[str] = SEGMENT_NAMES,
 ) -> dict[str, Path]:
     """Write all five files into ``out`` (created); returns name -> path."""
     out.mkdir(parents=True, exist_ok=True)
@@ -76,6 +77,6 @@ def write_deliverables(
     write_csv_rows(paths["youbot_scene6.csv"], scene6)
     write_csv_rows(paths["reference_scene8.csv"], reference)
     write_xerr_csv(paths["xerr.csv"], times, xerr)
-    plot_xerr(paths["xerr.png"], times, xerr, segment_starts)
+    plot_xerr(paths["xerr.png"], times, xerr, segment_starts, segment_names=segment_names)
     paths["summary.json"].write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
     return paths

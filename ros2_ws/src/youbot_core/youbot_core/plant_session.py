@@ -19,33 +19,40 @@ generator, in the node's order: the tick's noise when it advances, then the drop
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from typing import Callable
 
 import numpy as np
 from numpy.typing import NDArray
 
 from youbot_core import servo
-from youbot_core.cube import CubeState, cube_step
+from youbot_core.cube import CubeState, cube_step, settle_on_floor
 from youbot_core.declared_params import to_mapping
 from youbot_core.model import CONTROLS_LEN, N_ARM, N_WHEELS, end_effector_pose, wrap_angle
 from youbot_core.plant_faults import PlantFaults, apply_faults, drop_state, fault_generator
 from youbot_core.robot_plant import PlantConfig, PlantState, initial_plant_state
 from youbot_core.se3 import yaw_of
-from youbot_core.task import Task
+from youbot_core.task import CUBE_SIZE, Task
 
 #: The safe-stop reason of a missed grasp.
 GRASP_MISSED = "grasp missed: the gripper closed on nothing"
 
 
-def verdict(task: Task, cube: CubeState) -> dict:
+def verdict(task: Task, cube: CubeState, goal_surface_m: float | None = None) -> dict:
     """The task's outcome from the cube alone: grasped, placed, where, how far from the goal, success.
 
-    Success: grasped, released on the floor, within ``task.place_tolerance_m`` (m, in the floor
-    plane) and ``task.place_tolerance_rad`` (yaw) of the goal.
+    Success: grasped, released, within ``task.place_tolerance_m`` (m, in the floor plane, and
+    again in height: on its goal surface) and ``task.place_tolerance_rad`` (yaw) of the goal.
+    ``cube_final_height_m`` and ``cube_goal_height_m`` are the cube centre's heights (m).
+    ``goal_surface_m``: where the goal's surface is now (m; a lift platform that has moved since the
+    place), if not at ``task.goal_surface_height_m``.
     """
     goal = task.tsc_final()
+    if goal_surface_m is not None:
+        goal[2, 3] = goal_surface_m + CUBE_SIZE / 2
     pose = cube.pose
     pos_err = float(math.hypot(pose[0, 3] - goal[0, 3], pose[1, 3] - goal[1, 3]))
+    height_err = float(abs(pose[2, 3] - goal[2, 3]))
     yaw_err = float(abs(wrap_angle(yaw_of(pose) - yaw_of(goal))))
     grasped = bool(cube.grasped_ever)
     placed = bool(cube.released and not cube.attached)
@@ -54,10 +61,12 @@ def verdict(task: Task, cube: CubeState) -> dict:
         "placed": placed,
         "cube_final": [float(pose[0, 3]), float(pose[1, 3]), float(yaw_of(pose))],
         "cube_goal": [float(goal[0, 3]), float(goal[1, 3]), float(yaw_of(goal))],
+        "cube_final_height_m": float(pose[2, 3]),
+        "cube_goal_height_m": float(goal[2, 3]),
         "cube_goal_position_error_m": pos_err,
         "cube_goal_yaw_error_rad": yaw_err,
         "success": bool(grasped and placed and pos_err <= task.place_tolerance_m
-                        and yaw_err <= task.place_tolerance_rad),
+                        and height_err <= task.place_tolerance_m and yaw_err <= task.place_tolerance_rad),
     }
 
 
@@ -94,6 +103,9 @@ class PlantSession:
         self.encoder_offset = np.zeros(N_WHEELS)
         #: The joint speeds the robot turns at (rad/s, NextState order), clipped, as the encoders see them.
         self.joint_speeds = np.zeros(CONTROLS_LEN)
+        #: The height (m) of the surface under a floor point (x, y): None is the floor everywhere; a
+        #: cell puts its lift platform here (youbot_cell), and a released cube rests on it.
+        self.support: Callable[[float, float], float] | None = None
 
     # --- the robot's motion -------------------------------------------------------------------
     def advance(self, controls: NDArray[np.float64], gripper: float) -> Tick:
@@ -132,11 +144,20 @@ class PlantSession:
         now = was if self.safe_stop is not None else float(gripper)
         closing = was < 0.5 <= now
         cube = cube_step(self.state.cube, end_effector_pose(self.state.config), was, now, self.tce_grasp,
-                         self.plant.grasp_tolerance)
+                         self.plant.grasp_tolerance, self.support)
         self.state = PlantState(self.state.config, now, cube, self.state.speed_saturated)
         if closing and not cube.attached:
             return self.latch_safe_stop(GRASP_MISSED)
         return None
+
+    def support_moved(self) -> None:
+        """The surface under a resting cube has moved (a lift platform): the cube rides on it."""
+        cube = self.state.cube
+        if cube.released and not cube.attached and self.support is not None:
+            pose = cube.pose
+            settled = settle_on_floor(pose, self.support(float(pose[0, 3]), float(pose[1, 3])))
+            self.state = PlantState(self.state.config, self.state.gripper, replace(cube, pose=settled),
+                                    self.state.speed_saturated)
 
     # --- safety --------------------------------------------------------------------------------
     def latch_safe_stop(self, why: str) -> str | None:
@@ -173,8 +194,10 @@ class PlantSession:
     def result(self, rejected_inputs: dict | None = None) -> dict:
         """``/plant/result``: ticks, simulated time, :func:`verdict`, saturations, rejected inputs,
         injected faults (if any) and the safe stop (if one latched)."""
+        goal = self.task.cube_goal
+        surface = None if self.support is None else self.support(float(goal[0]), float(goal[1]))
         out = {"ticks": self.steps + 1, "sim_time_s": round(self.steps * self.dt, 9),
-               **verdict(self.task, self.state.cube),
+               **verdict(self.task, self.state.cube, surface),
                "speed_saturations": self.saturations, "rejected_inputs": dict(rejected_inputs or {})}
         if self.faults.active:
             out["injected_faults"] = to_mapping(self.faults)

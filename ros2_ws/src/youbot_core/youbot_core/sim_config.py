@@ -1,7 +1,8 @@
 """The product configuration: one ROS 2 params YAML feeds the batch simulator and every node.
 
 The ``/**`` section (parameters every node receives) holds the groups ``task.*``,
-``trajectory.*``, ``control.*`` and ``plant.*``; node-specific sections (for example
+``trajectory.*``, ``control.*``, ``plant.*`` and, in a workcell config, ``cell.*``
+(:mod:`youbot_core.cell_config`; left out, the cell is off); node-specific sections (for example
 ``lift_node``) hold what only that node uses.
 """
 
@@ -12,15 +13,20 @@ from importlib import resources
 from pathlib import Path
 from typing import Any, Mapping
 
+from youbot_core.cell_config import CellConfig
 from youbot_core.control import ControlConfig
+from youbot_core.errors import ConfigError
 from youbot_core.declared_params import ALL_NODES, from_mapping, read_params_file, split_groups, to_mapping
 from youbot_core.robot_plant import PlantConfig
 from youbot_core.task import Task
 from youbot_core.gain_check import gain_warning
 from youbot_core.trajectory import TrajectoryOptions, TrajectoryPlan, plan_trajectory, segment_duration, servo_period
 
-GROUPS = {"task": Task, "trajectory": TrajectoryOptions, "control": ControlConfig, "plant": PlantConfig}
+GROUPS = {"task": Task, "trajectory": TrajectoryOptions, "control": ControlConfig, "plant": PlantConfig,
+          "cell": CellConfig}
+#: The shipped robot-only configs; ``cell`` (:data:`CELL_CONFIG`) is the shipped workcell.
 SHIPPED_CONFIGS = ("default", "overshoot", "newtask")
+CELL_CONFIG = "cell"
 
 
 @dataclass(frozen=True)
@@ -31,6 +37,7 @@ class SimConfig:
     trajectory: TrajectoryOptions = field(default_factory=TrajectoryOptions)
     control: ControlConfig = field(default_factory=ControlConfig)
     plant: PlantConfig = field(default_factory=PlantConfig)
+    cell: CellConfig = field(default_factory=CellConfig)
 
     @classmethod
     def from_flat(cls, flat: Mapping[str, Any]) -> "SimConfig":
@@ -53,7 +60,14 @@ class SimConfig:
         return replace(self, **{group: from_mapping(GROUPS[group], merged, prefix=group + ".")})
 
     def plan(self) -> TrajectoryPlan:
-        """The reference for this task: the one plan the batch run, the trajectory node and the analysis share."""
+        """The reference for this task: the one plan the batch run, the trajectory node and the analysis share.
+
+        A workcell's reference is longer and gated (``youbot_cell.cell_plan``); asking a cell config
+        for the robot-only plan is an error rather than a plan the run does not follow.
+        """
+        if self.cell.enabled:
+            raise ConfigError("this config is a workcell (cell.enabled: true): its reference is "
+                              "youbot_cell.cell_plan.cell_plan, not the eight-segment plan")
         return plan_trajectory(*self.task.poses(), k=self.control.k, options=self.trajectory)
 
     @property
@@ -75,6 +89,6 @@ class SimConfig:
 
 
 def shipped_config(name: str = "default") -> Path:
-    """Path of a config shipped with the package: 'default', 'overshoot' or 'newtask'."""
+    """Path of a config shipped with the package: 'default', 'overshoot', 'newtask' or 'cell'."""
     path = Path(str(resources.files("youbot_core") / "config" / f"{name}.yaml"))
     return path

@@ -17,9 +17,10 @@ CUBE_SIZE = 0.05
 
 @dataclass(frozen=True)
 class Task:
-    """A pick-and-place task on the floor.
+    """A pick-and-place task: from the floor to the floor, or onto a raised surface (a cell's platform).
 
-    Cube poses are (x m, y m, yaw rad) on the floor; the cube's centre is CUBE_SIZE/2 up.
+    Cube poses are (x m, y m, yaw rad) on their surface; the cube's centre is CUBE_SIZE/2 above it
+    (the floor at the start; ``goal_surface_height_m`` at the goal).
     The grasp and standoff are the end-effector in the cube frame: rotated by
     ``grasp_pitch`` about the cube's y axis (3π/4: fingers tilted 45° from vertical,
     approaching along +x_c), the standoff ``standoff_height`` above the grasp.
@@ -35,6 +36,9 @@ class Task:
         "T_se at the start of the reference: r11..r33, px, py, pz (m)",
         length=12,
     )
+    goal_surface_height_m: float = param(
+        0.0, "height of the surface the cube is placed on at its goal, m (0: the floor; a cell task's is the "
+        "lift platform's top at working height, youbot_core.cell_config)", ge=0.0, le=2.0)
     grasp_pitch: float = param(3 * math.pi / 4, "end-effector pitch about the cube's y axis at grasp, rad", ge=0.0, le=math.pi)
     grasp_depth: float = param(0.0, "grasp point below the cube centre along z_c, m", ge=-0.025, le=0.025)
     standoff_height: float = param(0.1, "standoff above the grasp point, m", gt=0.0, le=0.5)
@@ -53,9 +57,9 @@ class Task:
         return planar_pose(x, y, yaw, CUBE_SIZE / 2)
 
     def tsc_final(self) -> SE3:
-        """T_sc,final."""
+        """T_sc,final: on the goal surface (the floor unless ``goal_surface_height_m`` says otherwise)."""
         x, y, yaw = self.cube_goal
-        return planar_pose(x, y, yaw, CUBE_SIZE / 2)
+        return planar_pose(x, y, yaw, self.goal_surface_height_m + CUBE_SIZE / 2)
 
     def tce_grasp(self) -> SE3:
         """T_ce,grasp."""

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Sequence
 
 import numpy as np
 from numpy.typing import NDArray
@@ -133,6 +134,8 @@ class TrajectoryPlan:
     segment_starts_s: tuple[float, ...]
     segment_durations_s: tuple[float, ...]
     key_poses: tuple[SE3, ...]
+    #: The segments' names (:data:`SEGMENT_NAMES`, or a cell's longer list).
+    segment_names: tuple[str, ...] = SEGMENT_NAMES
 
     @property
     def dt(self) -> float:
@@ -145,10 +148,14 @@ class TrajectoryPlan:
         return float(sum(self.segment_durations_s))
 
     def segment_of_tick(self, tick: int) -> int:
-        """Index 0..7 of the segment that row ``tick`` belongs to."""
+        """Index 0..7 (0.. the last segment) of the segment that row ``tick`` belongs to."""
         t = tick * self.dt
         idx = int(np.searchsorted(np.asarray(self.segment_starts_s) - 1e-9 * self.dt, t, side="right")) - 1
-        return min(max(idx, 0), len(SEGMENT_NAMES) - 1)
+        return min(max(idx, 0), len(self.segment_names) - 1)
+
+    def segment_start_tick(self, name: str) -> int:
+        """The row at which segment ``name`` begins."""
+        return round(self.segment_starts_s[self.segment_names.index(name)] / self.dt)
 
 
 def key_poses(
@@ -174,14 +181,31 @@ def plan_trajectory(*poses_in: SE3, k: int = 1, options: TrajectoryOptions = Tra
         raise InputError(f"k must be an integer >= 1 (reference rows per 0.01 s), got {k!r}")
     k = int(k)
     poses = key_poses(*(as_se3(T, name) for T, name in zip(poses_in, POSE_NAMES)))
+    check_reach(poses)
+    return plan_through(poses, SEGMENT_NAMES, SEGMENT_GRIPPER, k, options)
+
+
+def check_reach(poses: Sequence[SE3]) -> None:
+    """Raise UnreachableError if the arm cannot reach the grasps or standoffs of :func:`key_poses`."""
     for label, pose in (("grasp at the cube's start", poses[2]), ("standoff at the cube's start", poses[1]),
                         ("grasp at the cube's goal", poses[6]), ("standoff at the cube's goal", poses[5])):
         problem = reach_error(pose)
         if problem:
             raise UnreachableError(f"{label} is unreachable: {problem}")
+
+
+def plan_through(poses: Sequence[SE3], names: Sequence[str], gripper: Sequence[int], k: int,
+                 options: TrajectoryOptions) -> TrajectoryPlan:
+    """The reference through ``poses`` (one more than segments): segment i runs from pose i to
+    pose i+1 holding ``gripper[i]``; a segment named "close" or "open" lasts ``gripper_time``, every
+    other one :func:`segment_duration`. The eight-segment task and a cell's longer reference
+    (``youbot_cell.cell_plan``) are both planned here."""
+    if not (len(names) == len(gripper) == len(poses) - 1):
+        raise InputError(f"a plan through {len(poses)} poses has {len(poses) - 1} segments; got {len(names)} names "
+                         f"and {len(gripper)} gripper states")
     durations = []
-    for seg in range(len(SEGMENT_NAMES)):
-        if SEGMENT_NAMES[seg] in ("close", "open"):
+    for seg, name in enumerate(names):
+        if name in ("close", "open"):
             durations.append(round(math.ceil(options.gripper_time / FRAME_S - 1e-9) * FRAME_S, 9))
         else:
             durations.append(segment_duration(poses[seg], poses[seg + 1], options))
@@ -192,12 +216,12 @@ def plan_trajectory(*poses_in: SE3, k: int = 1, options: TrajectoryOptions = Tra
         s = time_scaling(np.arange(n) / n, options.scaling)
         X = interpolate(poses[seg], poses[seg + 1], s, options.path)
         rows[at : at + n, :12] = X[:, :3, :].reshape(n, 12)[:, [0, 1, 2, 4, 5, 6, 8, 9, 10, 3, 7, 11]]
-        rows[at : at + n, 12] = SEGMENT_GRIPPER[seg]
+        rows[at : at + n, 12] = gripper[seg]
         at += n
     rows[at, :12] = se3_to_row(poses[-1])
-    rows[at, 12] = SEGMENT_GRIPPER[-1]
+    rows[at, 12] = gripper[-1]
     starts = tuple(round(float(x) * FRAME_S / k, 9) for x in np.concatenate([[0], np.cumsum(ticks)[:-1]]))
-    return TrajectoryPlan(rows, k, starts, tuple(durations), poses)
+    return TrajectoryPlan(rows, k, starts, tuple(durations), tuple(poses), tuple(names))
 
 
 def trajectory_generator(

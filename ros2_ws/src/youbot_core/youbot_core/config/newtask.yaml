@@ -7,6 +7,7 @@
     task:
       cube_initial: [1.0, 1.0, 0.5]            # x (m), y (m), yaw (rad) on the floor
       cube_goal: [-0.5, 0.8, -0.7853981633974483]
+      goal_surface_height_m: 0.0               # m: the floor (a cell places on its platform)
       initial_config: [0.3, -0.3, 0.2, 0.0, -0.2, -0.6, -1.4, 0.0]   # phi, x, y, theta1..5
       reference_initial: [0.0, 0.0, 1.0, 0.0, 1.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.5]  # T_se row
       grasp_pitch: 2.356194490192345           # 3*pi/4: fingers 45 degrees from vertical

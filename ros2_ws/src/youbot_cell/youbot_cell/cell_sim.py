@@ -1,0 +1,314 @@
+"""The batch cell: robot, lift and supervisor together as pure functions, tick by tick, without ROS.
+
+``youbot-sim --config cell.yaml`` runs this (a params file with ``cell.enabled: true``). Each
+tick k, in the order the graph's nodes act (every consumer reads the supervisor's outputs of tick
+k−1, :data:`youbot_cell.cell_step.NOTHING_GIVEN` before the first):
+
+1. **lift** (``lift_node``): the automatic sequence (waiting for robot clear and work done) or an
+   operator command, through the cell guard (:func:`lift_hydraulics.cell_link.guard`), then one
+   scan of the emulator: the sensors at t_k, the coils, the cylinders to t_k+1;
+2. **cell** (``cell_node``): :func:`youbot_cell.cell_step.cell_tick` on the robot's measured
+   configuration (wheel odometry and joint encoders) and the lift's scan;
+3. **trajectory**: the gated reference row (:func:`youbot_cell.cell_plan.next_row`);
+4. **controller**: :func:`youbot_core.servo.control_step`, then the zone guard;
+5. **plant**: :class:`youbot_core.plant_session.PlantSession` (holding on robot hold), with the
+   cube resting on, and riding, the platform.
+
+The run ends once the reference has finished, the lift's sequence is over and the robot is out of
+the zone, or at ``cell.max_run_s``. Scenarios script operator actions by tick (:class:`Action`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+from numpy.typing import NDArray
+
+from lift_hydraulics.cell_link import CellLink
+from lift_hydraulics.emulator import EmulatorState, ScanRecord, scan
+from lift_hydraulics.interlock import STOPPED, Command, InterlockConfig, Mode as LiftMode
+from lift_hydraulics.lift_faults import Fault
+from lift_hydraulics.lift_params import LiftParams
+from lift_hydraulics.sequence import Phase, SequenceState, command_in_cell, wants_motion
+from youbot_core import servo
+from youbot_core.cell_config import CellConfig
+from youbot_core.control import ControlLaw
+from youbot_core.declared_params import from_mapping, read_params_file
+from youbot_core.errors import ConfigError
+from youbot_core.mecanum import odometry_step
+from youbot_core.model import CONTROLS_LEN, N_ARM
+from youbot_core.plant_session import PlantSession
+from youbot_core.se3 import row_to_se3
+from youbot_core.sim_config import SimConfig
+from youbot_cell.cell_plan import CellPlan, cell_plan, cell_task, next_row
+from youbot_cell.cell_inputs import lift_zone, robot_outline
+from youbot_cell.cell_invariants import CellSignals, cell_violations
+from youbot_cell.cell_step import NOTHING_GIVEN, CellMemory, CellStatus, LiftSample, cell_tick
+from youbot_cell.timeline import Timeline
+from youbot_cell.zone import clearance
+from youbot_cell.zone_guard import guard_command
+
+#: The node section of the lift's parameters in a params file.
+LIFT_SECTION = "lift_node"
+
+
+@dataclass(frozen=True)
+class CellSetup:
+    """Everything a cell run needs, from one params file: the robot's config with its ``cell`` group
+    (the task's goal on the platform) and the lift's parameters (its working height the cell's)."""
+
+    sim: SimConfig
+    lift: LiftParams
+
+    @property
+    def cell(self) -> CellConfig:
+        return self.sim.cell
+
+    @classmethod
+    def from_file(cls, path: str | Path, sim: SimConfig | None = None) -> "CellSetup":
+        """From a params file (``sim``: its ``/**`` part already read, with command-line overrides)."""
+        sim = SimConfig.from_file(path) if sim is None else sim
+        if not sim.cell.enabled:
+            raise ConfigError(f"{path}: cell.enabled is not true: not a workcell config")
+        return cls.of(sim, from_mapping(LiftParams, read_params_file(path).get(LIFT_SECTION, {})))
+
+    @classmethod
+    def of(cls, sim: SimConfig, lift: LiftParams) -> "CellSetup":
+        """Put the parts together: the task's goal onto the platform, the lift's working height the cell's."""
+        return cls(replace(sim, task=cell_task(sim.task, sim.cell)), lift_in_cell(lift, sim.cell))
+
+
+def lift_in_cell(lift: LiftParams, cell: CellConfig) -> LiftParams:
+    """The lift's parameters in a cell: its sequence raises to ``cell.working_height_m``."""
+    values = {f: getattr(lift, f) for f in lift.__dataclass_fields__}
+    return from_mapping(LiftParams, {**values, "working_height_m": cell.working_height_m})
+
+
+@dataclass(frozen=True)
+class Action:
+    """An operator action at a tick: ``cell_estop`` (press), ``cell_estop_release``, ``cell_reset``
+    (resets the cell and the lift), ``lift_lower`` / ``lift_raise`` / ``lift_release`` (an operator
+    request at the lift), ``lift_fault`` / ``lift_fault_clear`` (a fault named ``fault``)."""
+
+    tick: int
+    kind: str
+    fault: str = ""
+
+    KINDS = ("cell_estop", "cell_estop_release", "cell_reset", "lift_lower", "lift_raise", "lift_release",
+             "lift_fault", "lift_fault_clear")
+
+    def __post_init__(self) -> None:
+        if self.kind not in self.KINDS:
+            raise ConfigError(f"unknown cell action {self.kind!r}: one of {', '.join(self.KINDS)}")
+        if self.kind.startswith("lift_fault"):
+            Fault(self.fault)
+
+
+_OPERATOR_COMMAND = {"lift_lower": Command.LOWER, "lift_raise": Command.RAISE, "lift_release": Command.RELEASE}
+
+
+@dataclass
+class CellTrace:
+    """Per tick (N): the robot's true configuration (N, 12), the reference row, the supervisor's
+    status, the lift's scan records, the cube's pose (N, 4, 4) and the controller's guard reasons."""
+
+    configs: list[NDArray[np.float64]] = field(default_factory=list)
+    rows: list[int] = field(default_factory=list)
+    status: list[CellStatus] = field(default_factory=list)
+    lift: list[ScanRecord] = field(default_factory=list)
+    phases: list[str] = field(default_factory=list)
+    cube: list[NDArray[np.float64]] = field(default_factory=list)
+    guarded: list[str] = field(default_factory=list)
+    xerr: list[NDArray[np.float64]] = field(default_factory=list)
+    held: list[bool] = field(default_factory=list)  #: the cell held the robot over the tick
+    gripper: list[float] = field(default_factory=list)
+
+
+@dataclass(frozen=True)
+class CellRun:
+    """A finished cell run: its setup and plan, the trace, and the plant's result."""
+
+    setup: CellSetup
+    plan: CellPlan
+    trace: CellTrace
+    result: dict
+    ended: str  #: "done" or "max_run_s"
+
+    @property
+    def dt(self) -> float:
+        return self.plan.plan.dt
+
+    def signals(self) -> CellSignals:
+        """The run's physical truth, for :func:`youbot_cell.cell_invariants.cell_violations`."""
+        tr, cell = self.trace, self.setup.cell
+        zone, outline = lift_zone(cell), robot_outline(cell)
+        configs = np.asarray(tr.configs)
+        held = np.zeros(len(configs), dtype=bool)
+        held[: len(tr.held)] = tr.held
+        return CellSignals(
+            clearance_m=np.array([clearance(q, zone, outline).robot_m for q in configs]),
+            y1=np.array([r.y1 for r in tr.lift]), yn1=np.array([r.yn1 for r in tr.lift]),
+            y2=np.array([r.y2 for r in tr.lift]), yn2=np.array([r.yn2 for r in tr.lift]), clamped=np.array([r.clamped for r in tr.lift]),
+            position_m=np.array([r.position_m for r in tr.lift]),
+            velocity_m_s=np.array([r.velocity_m_s for r in tr.lift]),
+            hold=held, moved=np.any(configs[1:] != configs[:-1], axis=1))
+
+    def segment_starts_s(self) -> list[float]:
+        """When each segment of the cell's reference began in this run (s; the gate's wait included)."""
+        rows = np.asarray(self.trace.rows)
+        plan = self.plan.plan
+        starts = [plan.segment_start_tick(name) for name in plan.segment_names]
+        return [round(int(np.searchsorted(rows, start, side="left")) * self.dt, 9) for start in starts]
+
+    def scene6_rows(self) -> NDArray[np.float64]:
+        """(N, 13): φ, x, y, J1..J5, W1..W4, gripper per tick — CoppeliaSim scene 6's format."""
+        return np.column_stack([np.asarray(self.trace.configs), np.asarray(self.trace.gripper)])
+
+    def reference_rows(self) -> NDArray[np.float64]:
+        """(N, 13): the reference row each tick followed (the gate's wait repeats its row)."""
+        return self.plan.plan.rows[np.asarray(self.trace.rows)]
+
+    def timeline(self) -> Timeline:
+        """The per-tick arrays of the cell's timeline figure."""
+        tr, sig = self.trace, self.signals()
+        st = tr.status
+        return Timeline(t=np.arange(len(tr.rows)) * self.dt, clearance_m=sig.clearance_m,
+                        permit=np.array([s.permit for s in st]), robot_clear=np.array([s.robot_clear for s in st]),
+                        robot_hold=np.array([s.robot_hold for s in st]), position_m=sig.position_m,
+                        phase=tr.phases, y1=sig.y1, yn1=sig.yn1, y2=sig.y2,
+                        segment_names=self.plan.plan.segment_names, segment_starts_s=self.segment_starts_s())
+
+    def summary(self) -> dict:
+        """summary.json of a cell run: the plant's result, and the cell's timeline and verdict."""
+        tr, dt = self.trace, self.dt
+        status = tr.status
+        inside = [s.robot_inside for s in status]
+        gate_ticks = sum(1 for a, b in zip(tr.rows, tr.rows[1:]) if a == b == self.plan.gate)
+        entered = next((k for k, v in enumerate(inside) if v), None)
+        left = None if entered is None else next((k for k in range(entered, len(inside)) if not inside[k]), None)
+        violations = cell_violations(self.signals(), self.setup.cell)
+        last = tr.lift[-1]
+        return {
+            **self.result,
+            "cell": {
+                "ended": self.ended,
+                "duration_s": round((len(tr.rows) - 1) * dt, 9),
+                "segment_starts_s": self.segment_starts_s(),
+                "waited_at_gate_s": round(gate_ticks * dt, 9),
+                "entered_zone_s": None if entered is None else round(entered * dt, 9),
+                "left_zone_s": None if left is None else round(left * dt, 9),
+                "lift_sequence": tr.phases[-1],
+                "lift_state": last.state,
+                "lift_home": bool(last.a1),
+                "clamps_released": not last.clamped and not last.y2,
+                "modes": sorted({s.mode.value for s in status}),
+                "faults": sorted({s.fault for s in status if s.fault}),
+                "guarded_ticks": sum(1 for g in tr.guarded if g),
+                "refusals": sorted({r.refused for r in tr.lift if r.refused}),
+            },
+            "cell_violations": len(violations),
+        }
+
+
+def platform_support(cell: CellConfig, position_m: Callable[[], float]) -> Callable[[float, float], float]:
+    """The surface height under a floor point: the platform's top over the platform, else the floor."""
+    def support(x: float, y: float) -> float:
+        return cell.platform_height_m(position_m()) if cell.on_platform(x, y) else 0.0
+    return support
+
+
+def lift_sample(record: ScanRecord) -> LiftSample:
+    """What the lift publishes for the cell from one scan: X1, B2, a latched fault, its E-stop."""
+    mode = LiftMode(record.state)
+    return LiftSample(record.x1_m, record.b2, fault=mode in STOPPED and mode is not LiftMode.ESTOP,
+                      estop=record.estop or mode is LiftMode.ESTOP)
+
+
+def simulate_cell(setup: CellSetup, actions: tuple[Action, ...] = (), *, faults: frozenset[Fault] = frozenset()
+                  ) -> CellRun:
+    """Run the cell task; ``actions`` script the operator, ``faults`` are the lift's from the start."""
+    sim, cell, lift_params = setup.sim, setup.sim.cell, setup.lift
+    plan = cell_plan(sim.task, cell, sim.control.k, sim.trajectory)
+    rows, dt = plan.plan.rows, plan.plan.dt
+    law = ControlLaw.from_config(sim.control, sim.plant)
+    plant_step = servo.PlantStep(dt, sim.plant.max_speed)
+    session = PlantSession(sim.task, sim.plant, dt, gripper=float(rows[0, 12]))
+    lift_config = InterlockConfig.from_params(lift_params)
+    emu, seq, last = EmulatorState(), SequenceState(), None
+    session.support = platform_support(cell, lambda: emu.plant.position_m)
+    by_tick: dict[int, list[Action]] = {}
+    for a in actions:
+        by_tick.setdefault(a.tick, []).append(a)
+    lift_faults, estop = set(faults), False
+    mem, given = CellMemory(), NOTHING_GIVEN
+    odom = np.asarray(sim.task.initial_config[:3], dtype=float)
+    wheels_prev = session.encoders[3 + N_ARM:].copy()
+    row, integral = 0, np.zeros(6)
+    trace = CellTrace()
+    max_ticks = round(cell.max_run_s / dt)
+    ended = "max_run_s"
+    for tick in range(max_ticks + 1):
+        t = tick * dt
+        reset, operator = False, Command.NONE
+        for a in by_tick.get(tick, ()):
+            if a.kind == "cell_estop":
+                estop = True
+            elif a.kind == "cell_estop_release":
+                estop = False
+            elif a.kind == "cell_reset":
+                reset, operator = True, Command.RESET
+            elif a.kind == "lift_fault":
+                lift_faults.add(Fault(a.fault))
+            elif a.kind == "lift_fault_clear":
+                lift_faults.discard(Fault(a.fault))
+            else:
+                operator = _OPERATOR_COMMAND[a.kind]
+        # 1. the lift: an operator request passes the cell guard first; refused, the sequence goes on
+        link = CellLink(robot_clear=given.robot_clear, work_done=given.work_done)
+        seq, command, refusal = command_in_cell(operator, seq, t, last, lift_params, link)
+        emu, record = scan(replace(emu, t=t), command, estop, frozenset(lift_faults), lift_params, lift_config, dt)
+        if refusal is not None:
+            record = replace(record, refused=refusal)
+        last = record
+        # 2. the cell, on the robot's measured configuration
+        wheels = session.encoders[3 + N_ARM:]
+        odom = odometry_step(odom, wheels - wheels_prev)
+        wheels_prev = wheels.copy()
+        measured = np.concatenate([odom, session.encoders[3:]])
+        asked = any(a.kind in _OPERATOR_COMMAND for a in by_tick.get(tick, ()))
+        mem, status = cell_tick(mem, cell, measured, lift_sample(record), dt, wants_motion=wants_motion(seq) or asked,
+                                estop=estop, reset=reset)
+        trace.configs.append(session.state.config.copy())
+        trace.rows.append(row)
+        trace.status.append(status)
+        trace.lift.append(record)
+        trace.phases.append(seq.phase.value)
+        trace.cube.append(session.state.cube.pose.copy())
+        trace.gripper.append(session.state.gripper)
+        outside = not status.robot_inside
+        if row >= plan.last and seq.phase in (Phase.DONE, Phase.ABORTED) and outside:
+            ended = "done"
+            break
+        if tick == max_ticks:
+            break
+        # 3. the reference, 4. the controller, 5. the plant: on the previous tick's outputs
+        following = next_row(row, gate=plan.gate, last=plan.last, permit=given.permit, hold=given.robot_hold)
+        fb = servo.control_step(law, measured, row_to_se3(rows[row]), row_to_se3(rows[following]), integral)
+        guarded = guard_command(measured, fb.controls, cell, plant_step, permit=given.permit, hold=given.robot_hold)
+        if not guarded.reason:
+            integral = fb.integral  # a guarded tick does not integrate: the loop is open
+        trace.guarded.append(guarded.reason)
+        trace.held.append(given.robot_hold)
+        trace.xerr.append(fb.xerr)
+        if given.robot_hold:
+            session.advance(np.zeros(CONTROLS_LEN), session.state.gripper)
+        else:
+            session.advance(guarded.controls, float(rows[following, 12]))
+        session.support_moved()
+        row, given = following, status
+    session.support_moved()
+    return CellRun(setup, plan, trace, session.result(), ended)
+

@@ -1,0 +1,44 @@
+"""``youbot-sim`` on a workcell config: the batch cell, and its files.
+
+``youbot-sim --config cell.yaml`` comes here (``cell.enabled: true``). Besides the capstone
+files of a robot-only run (``youbot_scene6.csv``, ``reference_scene8.csv``, ``xerr.csv``,
+``xerr.png``, ``summary.json`` with a ``cell`` section and ``cell_violations``) it writes
+``result.json`` (the plant's result, as ``/plant/result``) and ``cell_timeline.png``.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from youbot_core.outputs import write_deliverables
+from youbot_core.sim_config import SimConfig
+from youbot_cell.cell_sim import CellSetup, simulate_cell
+from youbot_cell.timeline import plot_timeline
+
+
+def run(config_path: Path, sim: SimConfig, out: Path) -> int:
+    """Run the batch cell for ``sim`` (read from ``config_path``, overrides applied); 0 success, 1 failure."""
+    run_ = simulate_cell(CellSetup.from_file(config_path, sim))
+    summary = run_.summary()
+    xerr = np.asarray(run_.trace.xerr)
+    try:
+        paths = write_deliverables(out, run_.scene6_rows(), run_.reference_rows(), run_.dt, xerr,
+                                   run_.segment_starts_s(), summary, segment_names=run_.plan.plan.segment_names)
+        (out / "result.json").write_text(json.dumps(run_.result) + "\n", encoding="utf-8")
+        plot_timeline(out / "cell_timeline.png", run_.timeline())
+    except OSError as exc:
+        print(f"youbot-sim: error: cannot write results to {str(out)!r}: {exc.strerror}", file=sys.stderr)
+        return 2
+    cell = summary["cell"]
+    verdict = "SUCCESS" if summary["success"] else "FAILED"
+    print(f"youbot-sim: {verdict} (cell): placed={summary['placed']} on the platform, cube error "
+          f"{summary['cube_goal_position_error_m'] * 1000:.2f} mm, height {summary['cube_final_height_m']:.4f} m "
+          f"(goal {summary['cube_goal_height_m']:.4f} m); robot in the zone {cell['entered_zone_s']} s to "
+          f"{cell['left_zone_s']} s, waited {cell['waited_at_gate_s']} s at the gate; lift {cell['lift_sequence']} "
+          f"({cell['lift_state']}); {summary['cell_violations']} cell violations; {cell['duration_s']:.2f} s")
+    print(f"youbot-sim: results in {paths['summary.json'].parent}/")
+    return 0 if summary["success"] and summary["cell_violations"] == 0 and cell["ended"] == "done" else 1

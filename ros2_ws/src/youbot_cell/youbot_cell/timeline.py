@@ -1,0 +1,95 @@
+"""The cell's timeline: robot segments, zone entries, the permit, the lift's phases and valves on one time axis.
+
+:func:`plot_timeline` draws it from per-tick arrays (:class:`Timeline`), so the batch cell
+(``youbot-sim --config cell.yaml``) and a recorded run draw the same figure. matplotlib is
+imported only here, when a figure is drawn.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+
+
+@dataclass(frozen=True)
+class Timeline:
+    """Per tick (N): time (s), the robot's clearance from the zone (m), the supervisor's permit,
+    robot clear and robot hold, the lift's platform position (m of stroke), its sequence phase,
+    and its coils Y1, YN1, Y2; the segments' names and start times (s)."""
+
+    t: NDArray[np.float64]
+    clearance_m: NDArray[np.float64]
+    permit: NDArray[np.bool_]
+    robot_clear: NDArray[np.bool_]
+    robot_hold: NDArray[np.bool_]
+    position_m: NDArray[np.float64]
+    phase: Sequence[str]
+    y1: NDArray[np.bool_]
+    yn1: NDArray[np.bool_]
+    y2: NDArray[np.bool_]
+    segment_names: Sequence[str]
+    segment_starts_s: Sequence[float]
+
+
+def spans(values: Sequence[str]) -> list[tuple[int, int, str]]:
+    """Runs of equal values as (first, last + 1, value).
+
+    >>> spans(["a", "a", "b", "a"])
+    [(0, 2, 'a'), (2, 3, 'b'), (3, 4, 'a')]
+    """
+    out: list[tuple[int, int, str]] = []
+    for i, v in enumerate(values):
+        if out and out[-1][2] == v:
+            out[-1] = (out[-1][0], i + 1, v)
+        else:
+            out.append((i, i + 1, v))
+    return out
+
+
+def plot_timeline(path: Path, tl: Timeline, title: str = "Workcell timeline") -> None:
+    """cell_timeline.png: four panels sharing the time axis."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t = tl.t
+    fig, axes = plt.subplots(4, 1, figsize=(11, 8), sharex=True, gridspec_kw={"height_ratios": [1.2, 1, 1.2, 1]})
+    ax = axes[0]
+    ax.plot(t, tl.clearance_m, color="tab:blue", linewidth=1.2, label="robot's clearance from the zone (m)")
+    ax.axhline(0.0, color="k", linewidth=0.8)
+    ax.fill_between(t, 0, 1, where=tl.clearance_m <= 0, transform=ax.get_xaxis_transform(), color="tab:red",
+                    alpha=0.15, label="robot in the zone")
+    for i, start in enumerate(tl.segment_starts_s):
+        ax.axvline(start, color="0.6", linestyle="--", linewidth=0.7)
+        ax.text(start, 1.0, f" {tl.segment_names[i]}", transform=ax.get_xaxis_transform(), fontsize=7,
+                va="bottom", rotation=30)
+    ax.set_ylabel("clearance (m)")
+    ax.legend(loc="upper right", fontsize=7)
+    ax = axes[1]
+    for offset, (name, values, color) in enumerate((("permit", tl.permit, "tab:green"),
+                                                    ("robot clear", tl.robot_clear, "tab:orange"),
+                                                    ("robot hold", tl.robot_hold, "tab:red"))):
+        ax.step(t, 2 * offset + np.asarray(values, dtype=float), where="post", color=color, label=name)
+    ax.set_yticks([0.5, 2.5, 4.5], ["permit", "robot clear", "robot hold"], fontsize=7)
+    ax.set_ylabel("supervisor")
+    ax = axes[2]
+    ax.plot(t, tl.position_m, color="tab:purple", linewidth=1.2)
+    for first, end, phase in spans(tl.phase):
+        ax.axvspan(t[first], t[min(end, len(t) - 1)], alpha=0.08, color="tab:purple")
+        ax.text(t[first], 1.0, f" {phase}", transform=ax.get_xaxis_transform(), fontsize=7, va="top")
+    ax.set_ylabel("platform (m)")
+    ax = axes[3]
+    for offset, (name, values) in enumerate((("Y1 up", tl.y1), ("YN1 down", tl.yn1), ("Y2 clamp", tl.y2))):
+        ax.step(t, 2 * offset + np.asarray(values, dtype=float), where="post", label=name)
+    ax.set_yticks([0.5, 2.5, 4.5], ["Y1 up", "YN1 down", "Y2 clamp"], fontsize=7)
+    ax.set_ylabel("valves")
+    ax.set_xlabel("time (s)")
+    axes[0].set_title(title, pad=30)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

@@ -1,0 +1,62 @@
+"""The controller's zone guard: without the permit, no command takes the robot into the lift zone or deeper in.
+
+The reference waits outside the zone until the permit is given (:mod:`youbot_cell.cell_plan`),
+but a tracking error, an overshoot or a late permit withdrawal could still carry the robot in.
+So the controller checks each command before it goes out: it predicts the next configuration
+with the plant's own NextState (:func:`youbot_core.servo.next_state`) and the measured state, and
+if that is inside the zone and closer to its axis than now while the permit is off, it sends
+zero speeds instead. Leaving the zone is always allowed; so is anything with the permit. A robot
+hold (a cell E-stop, or the lift lost with the robot inside) zeroes every command.
+
+>>> from youbot_core.cell_config import CellConfig
+>>> from youbot_core.robot_plant import PlantConfig
+>>> cfg, plant = CellConfig(lift_xy=[1.0, 0.0], zone_radius_m=0.3), PlantConfig()
+>>> step = PlantStep(0.01, plant.max_speed)
+>>> q = np.concatenate([[0.0, 0.0, 0.0], np.zeros(5), np.zeros(4)])  # base front 0.41 m from the wall
+>>> forward = np.concatenate([np.zeros(5), np.full(4, 20.0)])  # all wheels forward: +x at 0.95 m/s
+>>> guard_command(q, forward, cfg, step, permit=False, hold=False).reason
+''
+>>> near = q.copy(); near[1] = 0.41 - 0.005  # 5 mm short of the wall: the next tick crosses it
+>>> guard_command(near, forward, cfg, step, permit=False, hold=False).reason
+'zone guard: the command would enter the lift zone without the permit'
+>>> guard_command(near, forward, cfg, step, permit=True, hold=False).reason
+''
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from youbot_core.cell_config import CellConfig
+from youbot_core.servo import PlantStep, next_state
+from youbot_cell.cell_inputs import lift_zone, robot_outline
+from youbot_cell.zone import clearance
+
+ENTERS = "zone guard: the command would enter the lift zone without the permit"
+HELD = "robot hold: the cell holds the robot"
+
+
+@dataclass(frozen=True)
+class Guarded:
+    """The controls to send (NextState order, rad/s) and why they were zeroed ('' if they were not)."""
+
+    controls: NDArray[np.float64]
+    reason: str = ""
+
+
+def guard_command(config: NDArray[np.float64], controls: NDArray[np.float64], cfg: CellConfig, plant: PlantStep, *,
+                  permit: bool, hold: bool) -> Guarded:
+    """The guarded command for the measured ``config`` (φ, x, y, θ1..θ5, w1..w4)."""
+    if hold:
+        return Guarded(np.zeros_like(controls), HELD)
+    if permit:
+        return Guarded(controls)
+    zone, outline = lift_zone(cfg), robot_outline(cfg)
+    after, _ = next_state(config, controls, plant)
+    now_m, next_m = clearance(config, zone, outline).robot_m, clearance(after, zone, outline).robot_m
+    if next_m <= 0.0 and next_m < now_m:
+        return Guarded(np.zeros_like(controls), ENTERS)
+    return Guarded(controls)

@@ -1,0 +1,81 @@
+"""The ``cell`` parameters: where the lift stands in the robot's world, its keep-out zone, and the cell's timing.
+
+One group of the params YAML (``/**``: ``cell.*``) that the batch cell (``youbot-sim`` with
+``cell.enabled: true``) and every node of a cell graph read. It lives in ``youbot_core`` because
+the lift's node reads it too (``lift_hydraulics`` does not depend on ``youbot_cell``); the cell
+logic that uses it is in ``youbot_cell``.
+
+The lift's working height in a cell is ``cell.working_height_m``: the lift node's sequence raises
+to it, the supervisor calls the lift ready there, and the cube's goal sits on the platform's top
+at that height (:meth:`CellConfig.goal_height_m`).
+
+>>> c = CellConfig(platform_height_at_home_m=0.05, working_height_m=0.2)
+>>> round(c.platform_height_m(c.working_height_m), 3), round(c.goal_height_m(), 3)
+(0.25, 0.275)
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from youbot_core.declared_params import param
+from youbot_core.errors import InputError
+from youbot_core.task import CUBE_SIZE
+
+
+@dataclass(frozen=True)
+class CellConfig:
+    """The ``cell`` group: the lift's place and zone, its working height, and the readiness tolerances."""
+
+    enabled: bool = param(False, "run robot and lift as one cell (the supervisor, the permit and robot-clear "
+                          "interlocks, the cube placed on the platform)")
+    lift_xy: tuple = param([1.5, 0.0], "the lift's axis on the floor (x, y) in {s}, m", length=2)
+    zone_radius_m: float = param(0.45, "radius of the lift zone, the vertical cylinder the platform, clamps and "
+                                 "workpiece can sweep, m", gt=0.0, le=5.0)
+    platform_height_at_home_m: float = param(0.05, "height of the platform's top above the floor with the lift at "
+                                             "home, m", ge=0.0, le=2.0)
+    platform_half_size_m: float = param(0.2, "half the side of the platform's square top (centred on the lift's "
+                                        "axis): a cube released over it rests on it, m", gt=0.0, le=2.0)
+    working_height_m: float = param(0.2, "the lift's working height in the cell (stroke from home), m; the lift "
+                                    "node's sequence raises to it", gt=0.0, le=5.0)
+    link_margin_m: float = param(0.05, "margin around the arm's links (their width, the gripper, a held cube), m",
+                                 ge=0.0, le=0.5)
+    height_tolerance_m: float = param(0.005, "X1 within this of the working height counts as at working height, m",
+                                      gt=0.0, le=0.1)
+    still_speed_m_s: float = param(0.001, "|X1's rate| at or below this counts as stationary, m/s", gt=0.0, le=0.1)
+    delay_ticks: int = param(1, "ticks by which the robot's and the lift's nodes act on the supervisor's outputs "
+                             "late (at least their real delay)", ge=1, le=100)
+    wait_clearance_m: float = param(0.3, "the waiting pose: the end effector this far outside the zone's wall "
+                                    "(towards the pick), m", gt=0.0, le=5.0)
+    max_run_s: float = param(120.0, "a cell run ends at this sim time even if the lift has not finished, s",
+                             gt=0.0, le=3600.0)
+
+    def __post_init__(self) -> None:
+        if len(self.lift_xy) != 2 or not all(math.isfinite(float(v)) for v in self.lift_xy):
+            raise InputError(f"parameter 'cell.lift_xy' must be two finite coordinates (m), got {self.lift_xy!r}")
+        if self.platform_half_size_m >= self.zone_radius_m:
+            raise InputError(f"parameter 'cell.platform_half_size_m' = {self.platform_half_size_m} must be below "
+                             f"cell.zone_radius_m = {self.zone_radius_m}: the zone holds the whole platform")
+
+    def platform_height_m(self, x1_m: float) -> float:
+        """The platform top's height above the floor with the lift at stroke position ``x1_m``, m.
+
+        >>> CellConfig(platform_height_at_home_m=0.05).platform_height_m(0.2)
+        0.25
+        """
+        return self.platform_height_at_home_m + x1_m
+
+    def goal_height_m(self) -> float:
+        """The cube centre's height on the platform at working height, m: the cell task's goal."""
+        return self.platform_height_m(self.working_height_m) + CUBE_SIZE / 2
+
+    def on_platform(self, x_m: float, y_m: float) -> bool:
+        """Whether a point (m, in {s}) is over the platform's top.
+
+        >>> c = CellConfig(lift_xy=[1.5, 0.0], platform_half_size_m=0.2)
+        >>> c.on_platform(1.6, -0.19), c.on_platform(1.75, 0.0)
+        (True, False)
+        """
+        return (abs(x_m - float(self.lift_xy[0])) <= self.platform_half_size_m
+                and abs(y_m - float(self.lift_xy[1])) <= self.platform_half_size_m)
