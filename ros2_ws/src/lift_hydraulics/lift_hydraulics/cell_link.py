@@ -23,8 +23,11 @@ lift's own verification stays valid.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Sequence
 
-from lift_hydraulics.interlock import MOTION, Command, Mode
+from lift_hydraulics.emulator import ScanRecord
+from youbot_core.errors import InputError
+from lift_hydraulics.interlock import MOTION, STOPPED, Command, Mode
 
 #: The commands that move the platform or open the clamps.
 GUARDED = frozenset({Command.RAISE, Command.LOWER, Command.RELEASE})
@@ -32,10 +35,30 @@ GUARDED = frozenset({Command.RAISE, Command.LOWER, Command.RELEASE})
 
 @dataclass(frozen=True)
 class CellLink:
-    """What the lift reads from the cell supervisor (the previous tick's outputs)."""
+    """What the lift reads from the cell supervisor (the previous tick's outputs): robot clear, work
+    done, the cell's E-stop (pressed) and reset (this tick)."""
 
     robot_clear: bool = False
     work_done: bool = False
+    estop: bool = False
+    reset: bool = False
+
+    @classmethod
+    def from_status(cls, names: Sequence[str], values: Sequence[float]) -> "CellLink":
+        """From ``cell/status``'s named values (:data:`youbot_ros.topics.CELL_STATUS_FIELDS`)."""
+        named = dict(zip(names, values))
+        missing = [f for f in ("robot_clear", "work_done", "estop", "reset") if f not in named]
+        if missing:
+            raise InputError(f"cell/status lacks {', '.join(missing)}")
+        return cls(bool(named["robot_clear"]), bool(named["work_done"]), bool(named["estop"]), bool(named["reset"]))
+
+
+def cell_io_values(record: ScanRecord, wants_motion: bool, sequence_over: bool, platform_m: float) -> list[float]:
+    """``lift/cell_io``'s values (:data:`youbot_ros.topics.LIFT_CELL_IO_FIELDS`) for one scan: a
+    "fault" is any stop by a safety function (a latched fault, E-stop or power return: the lift is
+    not ready), "estop" its E-stop input pressed now."""
+    return [record.x1_m, float(record.b2), float(Mode(record.state) in STOPPED), float(record.estop),
+            float(wants_motion), float(sequence_over), platform_m]
 
 
 def guard(command: Command, mode: Mode, *, robot_clear: bool) -> tuple[Command, str | None]:

@@ -27,9 +27,9 @@ from typing import Callable
 import numpy as np
 from numpy.typing import NDArray
 
-from lift_hydraulics.cell_link import CellLink
+from lift_hydraulics.cell_link import CellLink, cell_io_values
 from lift_hydraulics.emulator import EmulatorState, ScanRecord, scan
-from lift_hydraulics.interlock import STOPPED, Command, InterlockConfig, Mode as LiftMode
+from lift_hydraulics.interlock import Command, InterlockConfig
 from lift_hydraulics.lift_faults import Fault
 from lift_hydraulics.lift_params import LiftParams
 from lift_hydraulics.sequence import Phase, SequenceState, command_in_cell, wants_motion
@@ -46,10 +46,10 @@ from youbot_core.sim_config import SimConfig
 from youbot_cell.cell_plan import CellPlan, cell_plan, cell_task, next_row
 from youbot_cell.cell_inputs import lift_zone, robot_outline
 from youbot_cell.cell_invariants import CellSignals, cell_violations
-from youbot_cell.cell_step import NOTHING_GIVEN, CellMemory, CellStatus, LiftSample, cell_tick
+from youbot_cell.cell_step import NOTHING_GIVEN, CellMemory, CellStatus, LiftIO, cell_tick
 from youbot_cell.timeline import Timeline
 from youbot_cell.zone import clearance
-from youbot_cell.zone_guard import guard_command
+from youbot_cell.zone_guard import cell_control
 
 #: The node section of the lift's parameters in a params file.
 LIFT_SECTION = "lift_node"
@@ -213,18 +213,20 @@ class CellRun:
         }
 
 
-def platform_support(cell: CellConfig, position_m: Callable[[], float]) -> Callable[[float, float], float]:
-    """The surface height under a floor point: the platform's top over the platform, else the floor."""
+def platform_support(cell: CellConfig, position_m: float) -> Callable[[float, float], float]:
+    """The surface height under a floor point with the platform at ``position_m`` (m of stroke): the
+    platform's top over the platform, else the floor."""
+    top = cell.platform_height_m(position_m)
+
     def support(x: float, y: float) -> float:
-        return cell.platform_height_m(position_m()) if cell.on_platform(x, y) else 0.0
+        return top if cell.on_platform(x, y) else 0.0
     return support
 
 
-def lift_sample(record: ScanRecord) -> LiftSample:
-    """What the lift publishes for the cell from one scan: X1, B2, a latched fault, its E-stop."""
-    mode = LiftMode(record.state)
-    return LiftSample(record.x1_m, record.b2, fault=mode in STOPPED and mode is not LiftMode.ESTOP,
-                      estop=record.estop or mode is LiftMode.ESTOP)
+def run_over(row: int, last_row: int, lift: LiftIO, given: CellStatus) -> bool:
+    """The cell run is over at a tick: the reference has finished, the lift's sequence is over, and
+    the robot was out of the zone at the previous tick (the plant node decides the same)."""
+    return row >= last_row and lift.sequence_over and not given.robot_inside
 
 
 def simulate_cell(setup: CellSetup, actions: tuple[Action, ...] = (), *, faults: frozenset[Fault] = frozenset()
@@ -238,11 +240,10 @@ def simulate_cell(setup: CellSetup, actions: tuple[Action, ...] = (), *, faults:
     session = PlantSession(sim.task, sim.plant, dt, gripper=float(rows[0, 12]))
     lift_config = InterlockConfig.from_params(lift_params)
     emu, seq, last = EmulatorState(), SequenceState(), None
-    session.support = platform_support(cell, lambda: emu.plant.position_m)
     by_tick: dict[int, list[Action]] = {}
     for a in actions:
         by_tick.setdefault(a.tick, []).append(a)
-    lift_faults, estop = set(faults), False
+    lift_faults, estop = set(faults), False  # estop: the cell's E-stop button
     mem, given = CellMemory(), NOTHING_GIVEN
     odom = np.asarray(sim.task.initial_config[:3], dtype=float)
     wheels_prev = session.encoders[3 + N_ARM:].copy()
@@ -252,35 +253,36 @@ def simulate_cell(setup: CellSetup, actions: tuple[Action, ...] = (), *, faults:
     ended = "max_run_s"
     for tick in range(max_ticks + 1):
         t = tick * dt
-        reset, operator = False, Command.NONE
+        reset, operator = False, Command.RESET if given.reset else Command.NONE  # the cell's reset resets the lift
         for a in by_tick.get(tick, ()):
-            if a.kind == "cell_estop":
-                estop = True
-            elif a.kind == "cell_estop_release":
-                estop = False
+            if a.kind in ("cell_estop", "cell_estop_release"):
+                estop = a.kind == "cell_estop"
             elif a.kind == "cell_reset":
-                reset, operator = True, Command.RESET
+                reset = True
             elif a.kind == "lift_fault":
                 lift_faults.add(Fault(a.fault))
             elif a.kind == "lift_fault_clear":
                 lift_faults.discard(Fault(a.fault))
             else:
                 operator = _OPERATOR_COMMAND[a.kind]
-        # 1. the lift: an operator request passes the cell guard first; refused, the sequence goes on
-        link = CellLink(robot_clear=given.robot_clear, work_done=given.work_done)
+        # 1. the lift (lift_node): an operator request passes the cell guard first; refused, the sequence goes on
+        link = CellLink(robot_clear=given.robot_clear, work_done=given.work_done, estop=given.estop)
         seq, command, refusal = command_in_cell(operator, seq, t, last, lift_params, link)
-        emu, record = scan(replace(emu, t=t), command, estop, frozenset(lift_faults), lift_params, lift_config, dt)
+        emu, record = scan(replace(emu, t=t), command, link.estop, frozenset(lift_faults), lift_params, lift_config,
+                           dt)
         if refusal is not None:
             record = replace(record, refused=refusal)
         last = record
-        # 2. the cell, on the robot's measured configuration
+        asked = operator in _OPERATOR_COMMAND.values()
+        lift = LiftIO.from_values(cell_io_values(record, wants_motion(seq) or asked,
+                                                 seq.phase in (Phase.DONE, Phase.ABORTED), emu.plant.position_m))
+        # 2. the cell (cell_node), on the robot's measured configuration (odometry and joint encoders)
         wheels = session.encoders[3 + N_ARM:]
         odom = odometry_step(odom, wheels - wheels_prev)
         wheels_prev = wheels.copy()
         measured = np.concatenate([odom, session.encoders[3:]])
-        asked = any(a.kind in _OPERATOR_COMMAND for a in by_tick.get(tick, ()))
-        mem, status = cell_tick(mem, cell, measured, lift_sample(record), dt, wants_motion=wants_motion(seq) or asked,
-                                estop=estop, reset=reset)
+        mem, status = cell_tick(mem, cell, measured, lift.sample, dt, wants_motion=lift.wants_motion, estop=estop,
+                                reset=reset)
         trace.configs.append(session.state.config.copy())
         trace.rows.append(row)
         trace.status.append(status)
@@ -288,25 +290,25 @@ def simulate_cell(setup: CellSetup, actions: tuple[Action, ...] = (), *, faults:
         trace.phases.append(seq.phase.value)
         trace.cube.append(session.state.cube.pose.copy())
         trace.gripper.append(session.state.gripper)
-        outside = not status.robot_inside
-        if row >= plan.last and seq.phase in (Phase.DONE, Phase.ABORTED) and outside:
+        if run_over(row, plan.last, lift, given):
             ended = "done"
             break
         if tick == max_ticks:
             break
-        # 3. the reference, 4. the controller, 5. the plant: on the previous tick's outputs
+        # 3. the reference (trajectory_node), 4. the controller, 5. the plant: on the previous tick's outputs
         following = next_row(row, gate=plan.gate, last=plan.last, permit=given.permit, hold=given.robot_hold)
-        fb = servo.control_step(law, measured, row_to_se3(rows[row]), row_to_se3(rows[following]), integral)
-        guarded = guard_command(measured, fb.controls, cell, plant_step, permit=given.permit, hold=given.robot_hold)
-        if not guarded.reason:
-            integral = fb.integral  # a guarded tick does not integrate: the loop is open
-        trace.guarded.append(guarded.reason)
+        step = cell_control(law, measured, row_to_se3(rows[row]), row_to_se3(rows[following]), integral, cell,
+                            plant_step, permit=given.permit, hold=given.robot_hold)
+        integral = step.integral
+        trace.guarded.append(step.reason)
         trace.held.append(given.robot_hold)
-        trace.xerr.append(fb.xerr)
-        if given.robot_hold:
+        trace.xerr.append(step.feedback.xerr)
+        platform = lift.platform_m
+        session.support = platform_support(cell, platform)
+        if given.robot_hold:  # the plant holds on the cell's robot hold, whatever it is commanded
             session.advance(np.zeros(CONTROLS_LEN), session.state.gripper)
         else:
-            session.advance(guarded.controls, float(rows[following, 12]))
+            session.advance(step.controls, float(rows[following, 12]))
         session.support_moved()
         row, given = following, status
     session.support_moved()

@@ -19,25 +19,54 @@ the plant (robot hold) and the lift (robot clear, work done).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
+from typing import Sequence
 
 import numpy as np
 from numpy.typing import NDArray
 
 from youbot_core.cell_config import CellConfig
+from youbot_core.errors import InputError
+from youbot_ros.topics import CELL_STATUS_FIELDS, LIFT_CELL_IO_FIELDS
 from youbot_cell.cell_inputs import LiftReading, lift_ready, lift_zone, robot_outline
-from youbot_cell.supervisor import CellInputs, CellState, Mode, step
+from youbot_cell.supervisor import OUTPUTS, CellInputs, CellState, Mode, step
 from youbot_cell.zone import clearance
 
 
 @dataclass(frozen=True)
 class LiftSample:
-    """The lift's signals at one scan, as it publishes them: X1 (m from home), B2, a latched fault, its E-stop."""
+    """The lift's signals at one scan, as it publishes them: X1 (m from home), B2, whether a safety
+    function has stopped it (a latched fault, E-stop or power return), and its E-stop input pressed."""
 
     x1_m: float
     b2: bool
     fault: bool = False
     estop: bool = False
+
+
+@dataclass(frozen=True)
+class LiftIO:
+    """One scan's ``lift/cell_io`` (:data:`youbot_ros.topics.LIFT_CELL_IO_FIELDS`): the sample, the
+    lift's motion request, whether its sequence is over, the platform's position after the scan (m)."""
+
+    sample: LiftSample
+    wants_motion: bool
+    sequence_over: bool
+    platform_m: float
+
+    @classmethod
+    def from_values(cls, values: Sequence[float]) -> "LiftIO":
+        """From the message's values; InputError on a wrong length or a non-finite position.
+
+        >>> LiftIO.from_values([0.2, 1, 0, 0, 1, 0, 0.2]).sample
+        LiftSample(x1_m=0.2, b2=True, fault=False, estop=False)
+        """
+        if len(values) != len(LIFT_CELL_IO_FIELDS) or not all(math.isfinite(v) for v in values):
+            raise InputError(f"lift/cell_io carries the {len(LIFT_CELL_IO_FIELDS)} finite values "
+                             f"{', '.join(LIFT_CELL_IO_FIELDS)}, got {list(values)!r}")
+        x1, b2, fault, estop, wants, over, platform = values
+        return cls(LiftSample(float(x1), bool(b2), bool(fault), bool(estop)), bool(wants), bool(over), float(platform))
 
 
 @dataclass(frozen=True)
@@ -53,7 +82,35 @@ class CellStatus:
     clearance_m: float = 0.0
     lift_ready: bool = False
     work_done: bool = False
+    estop: bool = False  #: the cell E-stop is pressed (the lift takes it as its own)
+    reset: bool = False  #: the operator's reset this tick (the lift resets on it too)
 
+    def values(self) -> list[float]:
+        """The fields of :data:`youbot_ros.topics.CELL_STATUS_FIELDS`, as ``cell/status`` carries them."""
+        return [float(MODES.index(self.mode)) if name == "mode" else float(getattr(self, name))
+                for name in CELL_STATUS_FIELDS]
+
+    @classmethod
+    def from_values(cls, values: Sequence[float]) -> "CellStatus":
+        """The inverse of :meth:`values`; InputError on a wrong length or an unknown mode.
+
+        >>> s = CellStatus(Mode.PERMIT, permit=True, clearance_m=0.25)
+        >>> CellStatus.from_values(s.values()) == s
+        True
+        """
+        if len(values) != len(CELL_STATUS_FIELDS):
+            raise InputError(f"a cell status has the {len(CELL_STATUS_FIELDS)} values {', '.join(CELL_STATUS_FIELDS)}, "
+                             f"got {len(values)}")
+        named = dict(zip(CELL_STATUS_FIELDS, values))
+        mode = named.pop("mode")
+        if mode not in range(len(MODES)):
+            raise InputError(f"a cell status's mode must be an index 0..{len(MODES) - 1}, got {mode!r}")
+        return cls(mode=MODES[int(mode)], fault=OUTPUTS[MODES[int(mode)]].fault,
+                   clearance_m=float(named.pop("clearance_m")), **{k: bool(v) for k, v in named.items()})
+
+
+#: The supervisor's modes in the order ``cell/status`` numbers them.
+MODES: tuple[Mode, ...] = tuple(Mode)
 
 #: What the consumers act on before the cell's first tick: nothing is given.
 NOTHING_GIVEN = CellStatus()
@@ -83,6 +140,6 @@ def cell_tick(mem: CellMemory, cfg: CellConfig, robot_config: NDArray[np.float64
     visited = (mem.visited or inside) and supervisor.mode is not Mode.LIFT_BUSY  # a new lift cycle: a new visit
     status = CellStatus(mode=supervisor.mode, permit=out.permit, robot_clear=out.robot_clear,
                         robot_hold=out.robot_hold, fault=out.fault, robot_inside=inside, clearance_m=c.robot_m,
-                        lift_ready=ready, work_done=visited and not inside)
+                        lift_ready=ready, work_done=visited and not inside, estop=estop, reset=reset)
     return CellMemory(supervisor, visited, lift.x1_m), status
 

@@ -31,7 +31,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from youbot_core.cell_config import CellConfig
-from youbot_core.servo import PlantStep, next_state
+from youbot_core.control import ControlLaw, FeedbackResult
+from youbot_core.se3 import SE3
+from youbot_core.servo import PlantStep, control_step, next_state
 from youbot_cell.cell_inputs import lift_zone, robot_outline
 from youbot_cell.zone import clearance
 
@@ -45,6 +47,27 @@ class Guarded:
 
     controls: NDArray[np.float64]
     reason: str = ""
+
+
+@dataclass(frozen=True)
+class CellControl:
+    """One controller tick in a cell: the controls to send, the integral to keep, why the command was
+    zeroed ('' if it was not) and the law's own result (its X_err)."""
+
+    controls: NDArray[np.float64]
+    integral: NDArray[np.float64]
+    reason: str
+    feedback: FeedbackResult
+
+
+def cell_control(law: ControlLaw, config: NDArray[np.float64], xd: SE3, xd_next: SE3,
+                 integral: NDArray[np.float64], cfg: CellConfig, plant: PlantStep, *, permit: bool,
+                 hold: bool) -> CellControl:
+    """The controller's step in a cell: :func:`youbot_core.servo.control_step`, then the guard. A
+    zeroed command does not integrate (the loop is open while it holds)."""
+    fb = control_step(law, config, xd, xd_next, integral)
+    guarded = guard_command(config, fb.controls, cfg, plant, permit=permit, hold=hold)
+    return CellControl(guarded.controls, integral if guarded.reason else fb.integral, guarded.reason, fb)
 
 
 def guard_command(config: NDArray[np.float64], controls: NDArray[np.float64], cfg: CellConfig, plant: PlantStep, *,

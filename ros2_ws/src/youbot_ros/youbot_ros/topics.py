@@ -2,7 +2,7 @@
 
 Nodes create their handles with the relative names below, so ``--ros-args -r old:=new`` or a
 namespace remaps them; the recorder, the analysis and the docs take the registry
-(:data:`ROBOT_TOPICS`, :data:`LIFT_TOPICS`, :data:`SERVICES`). The README's topic table is
+(:data:`ROBOT_TOPICS`, :data:`LIFT_TOPICS`, :data:`CELL_TOPICS`, :data:`SERVICES`). The README's topic table is
 generated from it (:func:`markdown_table`) and a test keeps the two equal.
 
 >>> JOINT_STATES, spec(JOINT_STATES).path, spec(JOINT_STATES).msgtype
@@ -43,6 +43,20 @@ LIFT_STATE = "lift/state"
 LIFT_JOINT_STATES = "lift/joint_states"
 LIFT_PRESSURES = "lift/pressures"
 
+# --- the workcell (cell.enabled) ----------------------------------------------------------------
+#: The supervisor's outputs each tick (cell_node): a stamped vector of named values, carried as a
+#: sensor_msgs/JointState whose ``name`` lists these fields and ``position`` holds their values
+#: (booleans 0/1; ``mode``: the index in youbot_cell.supervisor.Mode; ``clearance_m`` in m).
+CELL_STATUS = "cell/status"
+CELL_STATUS_FIELDS = ("permit", "robot_clear", "robot_hold", "robot_inside", "clearance_m", "lift_ready",
+                      "work_done", "estop", "reset", "mode")
+CELL_MODE = "cell/mode"
+#: The lift's signals for the cell, every scan (lift_node in a cell), the same way: X1 (m), B2, a
+#: latched fault, its E-stop, whether it asks to move, whether its sequence is over, and the
+#: platform's position after the scan (m of stroke: the plant rests the cube on it).
+LIFT_CELL_IO = "lift/cell_io"
+LIFT_CELL_IO_FIELDS = ("x1_m", "b2", "fault", "estop", "wants_motion", "sequence_over", "platform_m")
+
 # --- services ---------------------------------------------------------------------------------
 PLANT_START = "plant/start"
 LIFT_CLAMP = "lift/clamp"
@@ -52,6 +66,8 @@ LIFT_STOP = "lift/stop"
 LIFT_RESET = "lift/reset"
 LIFT_ESTOP = "lift/estop"
 LIFT_FAULT = "lift/fault"
+CELL_ESTOP = "cell/estop"
+CELL_RESET = "cell/reset"
 
 #: Frames (REP-105).
 ODOM_FRAME = "odom"
@@ -117,7 +133,15 @@ LIFT_TOPICS: tuple[Topic, ...] = (
     Topic(LIFT_PRESSURES, "std_msgs/msg/Float64MultiArray", STREAM, "lift", "recorder",
           "lift, clamp, line Pa; with joint_states"),
 )
-TOPICS: tuple[Topic, ...] = ROBOT_TOPICS + LIFT_TOPICS
+#: Only in a workcell (cell.enabled): per tick, the supervisor's outputs and the lift's inputs to it.
+CELL_TOPICS: tuple[Topic, ...] = (
+    Topic(CELL_STATUS, "sensor_msgs/msg/JointState", STREAM, "cell", "trajectory, controller, plant, lift",
+          "permit, robot clear, robot hold, …: named values"),
+    Topic(CELL_MODE, "std_msgs/msg/String", STREAM, "cell", "recorder", "supervisor mode; on change"),
+    Topic(LIFT_CELL_IO, "sensor_msgs/msg/JointState", STREAM, "lift", "cell, plant",
+          "X1, B2, fault, E-stop, motion request, …: named values"),
+)
+TOPICS: tuple[Topic, ...] = ROBOT_TOPICS + LIFT_TOPICS + CELL_TOPICS
 
 # --- the scene ----------------------------------------------------------------------------------
 #: Not subscribed by the recorder: it writes them into the bag when it closes, from the recorded
@@ -151,6 +175,8 @@ SERVICES: tuple[tuple[str, str], ...] = (
     (LIFT_RESET, "std_srvs/srv/Trigger"),
     (LIFT_ESTOP, "std_srvs/srv/SetBool"),
     (LIFT_FAULT, "std_srvs/srv/SetBool"),
+    (CELL_ESTOP, "std_srvs/srv/SetBool"),
+    (CELL_RESET, "std_srvs/srv/Trigger"),
 )
 
 
