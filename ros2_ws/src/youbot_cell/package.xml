@@ -3,12 +3,21 @@
 <package format="3">
   <name>youbot_cell</name>
   <version>0.1.0</version>
-  <description>The workcell: robot and lift as one cell, the lift zone and the cross-interlocks (pure logic).</description>
+  <description>The workcell: robot and lift as one cell; the lift zone, the supervisor and its cross-interlocks, the batch cell and cell_node.</description>
   <maintainer email="dev@example.com">youBot product team</maintainer>
   <license>Apache-2.0</license>
 
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>diagnostic_msgs</exec_depend>
+  <exec_depend>nav_msgs</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>std_srvs</exec_depend>
+  <exec_depend>lift_hydraulics</exec_depend>
   <exec_depend>youbot_core</exec_depend>
+  <exec_depend>youbot_ros</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

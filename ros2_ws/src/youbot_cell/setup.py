@@ -9,11 +9,18 @@ setup(
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
         ("share/" + package_name, ["package.xml"]),
+        ("share/" + package_name + "/hook", ["hook/executables_on_path.dsv"]),  # colcon.pkg
     ],
     install_requires=["setuptools"],
     zip_safe=False,
     maintainer="youBot product team",
     maintainer_email="dev@example.com",
-    description="The workcell: robot and lift as one cell, the lift zone and the cross-interlocks (pure logic).",
+    description="The workcell: robot and lift as one cell; the lift zone, the supervisor and its cross-interlocks, "
+                "the batch cell and cell_node.",
     license="Apache-2.0",
+    entry_points={
+        "console_scripts": [
+            "cell_node = youbot_cell.cell_node:main",
+        ],
+    },
 )

@@ -10,9 +10,11 @@
   <exec_depend>rclpy</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
   <exec_depend>trajectory_msgs</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>youbot_core</exec_depend>
   <exec_depend>youbot_ros</exec_depend>
+  <exec_depend>youbot_cell</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

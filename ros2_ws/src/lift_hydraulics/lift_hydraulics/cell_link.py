@@ -26,8 +26,10 @@ from dataclasses import dataclass
 from typing import Sequence
 
 from lift_hydraulics.emulator import ScanRecord
+from youbot_core.declared_params import from_mapping
 from youbot_core.errors import InputError
 from lift_hydraulics.interlock import MOTION, STOPPED, Command, Mode
+from lift_hydraulics.lift_params import LiftParams
 
 #: The commands that move the platform or open the clamps.
 GUARDED = frozenset({Command.RAISE, Command.LOWER, Command.RELEASE})
@@ -51,6 +53,12 @@ class CellLink:
         if missing:
             raise InputError(f"cell/status lacks {', '.join(missing)}")
         return cls(bool(named["robot_clear"]), bool(named["work_done"]), bool(named["estop"]), bool(named["reset"]))
+
+
+def in_cell(params: LiftParams, working_height_m: float) -> LiftParams:
+    """The lift's parameters in a cell: its sequence raises to the cell's working height (m)."""
+    values = {f: getattr(params, f) for f in params.__dataclass_fields__}
+    return from_mapping(LiftParams, {**values, "working_height_m": working_height_m})
 
 
 def cell_io_values(record: ScanRecord, wants_motion: bool, sequence_over: bool, platform_m: float) -> list[float]:

@@ -28,6 +28,14 @@ Publishing (all stamps integer ns from the scan's clock):
   fault, the last refusal or the automatic sequence's phase changes (as diagnostic_updater does
   with level and message). A refusal is a WARN message for one scan, so each refusal is published.
 
+In a workcell (``cell.enabled``; :mod:`lift_hydraulics.cell_link`) the node also reads
+``cell/status`` and publishes ``lift/cell_io`` every scan. Each scan at t_k acts on the status of
+t_{k−1}: in lockstep it waits for it (so the run equals the batch cell), in realtime it takes the
+newest. Without robot clear a raise, lower or release is refused (a service call gets the reason)
+and a motion under way stops; the automatic sequence waits for robot clear, holds at
+``cell.working_height_m`` until the robot's work is done, and the cell's E-stop and reset are the
+lift's too.
+
 Faults are injected through the ``inject_faults`` parameter (comma-separated names, settable
 at runtime) or the ``lift/fault`` SetBool service, which sets (true) or clears (false) the
 fault named by the ``fault_name`` parameter and updates ``inject_faults`` to match.
@@ -55,12 +63,18 @@ from youbot_ros.convert import ns_to_time, time_to_ns
 from youbot_ros.main import run_node
 from youbot_ros.node_params import declare_groups, install_validator
 
+from youbot_core.cell_config import CellConfig
+from youbot_core.errors import InputError
+from youbot_ros.convert import command_joint_state, parse_command
+from youbot_ros.previous_tick import PreviousTick
+
 from lift_hydraulics import design, hold_to_run, interlock
+from lift_hydraulics.cell_link import GUARDED, CellLink, cell_io_values, in_cell
 from lift_hydraulics.emulator import EmulatorState, ScanRecord, scan
 from lift_hydraulics.interlock import STOPPED, Command, InterlockConfig, Mode, seconds_to_ns
 from lift_hydraulics.lift_faults import Fault, fault_names, parse_fault_list
 from lift_hydraulics.lift_params import LiftParams
-from lift_hydraulics.sequence import Phase, SequenceState, next_command
+from lift_hydraulics.sequence import Phase, SequenceState, command_in_cell, next_command, wants_motion
 
 JOINT_NAME = "lift_cylinder"
 STATE_PERIOD_NS = 100_000_000  #: joint states and pressures at most every 0.1 s of scan time while changing
@@ -86,7 +100,9 @@ class LiftNode(Node):
 
     def __init__(self, **node_kwargs: Any) -> None:
         super().__init__("lift_node", **node_kwargs)
-        self._params: LiftParams = declare_groups(self, {"": LiftParams})[""]  # flat names, e.g. load_kg
+        groups = declare_groups(self, {"": LiftParams, "cell": CellConfig})  # flat names, e.g. load_kg; cell.*
+        self._cell: CellConfig = groups["cell"]
+        self._params: LiftParams = self._in_cell(groups[""])
         self._config = InterlockConfig.from_params(self._params)
         self._faults: frozenset[Fault] = parse_fault_list(self._params.inject_faults)
         self._emu = EmulatorState()
@@ -129,6 +145,14 @@ class LiftNode(Node):
         # scan_source picks a subscription or a timer in __init__, so it is fixed at start-up.
         install_validator(self, {"": LiftParams}, set(fields_of(LiftParams)) - {"scan_source"}, self._apply)
 
+        #: In a cell: the cell/status each scan acts on (the previous tick's), and the clocks waiting for it.
+        self._link = CellLink()
+        self._links: PreviousTick[CellLink] | None = None
+        self._clocks: deque[int] = deque()
+        if self._cell.enabled:
+            self._links = PreviousTick(wait=self._params.scan_source == "clock", first=CellLink())
+            self._cell_io_pub = pub(JointState, topics.LIFT_CELL_IO)
+            self.create_subscription(JointState, topics.CELL_STATUS, self._on_cell_status, qos.STREAM)
         if self._params.scan_source == "clock":
             keep_all = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE)
             self.create_subscription(ClockMsg, topics.CLOCK, self._on_clock, keep_all)
@@ -136,8 +160,13 @@ class LiftNode(Node):
             self.create_timer(self._params.scan_dt_s, self._on_timer, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     # --- parameters -----------------------------------------------------------------------------
+    def _in_cell(self, params: LiftParams) -> LiftParams:
+        """In a cell the working height is the cell's (cell.working_height_m)."""
+        return in_cell(params, self._cell.working_height_m) if self._cell.enabled else params
+
     def _apply(self, _group: str, params: LiftParams) -> None:
         """A validated runtime parameter change: takes effect from the next scan."""
+        params = self._in_cell(params)
         self._params = params
         self._config = InterlockConfig.from_params(params)
         self._faults = parse_fault_list(params.inject_faults)
@@ -150,6 +179,8 @@ class LiftNode(Node):
                                   p2_pa=last.p2_pa if last else 0.0, powered=Fault.POWER_LOSS not in self._faults)
         window = seconds_to_ns(self._params.hold_to_run_window_s)
         hold, issued, reason = hold_to_run.press(self._hold, command, now_ns=self._now_ns, window_ns=window)
+        if reason is None and self._cell.enabled and command in GUARDED and not self._link.robot_clear:
+            reason = f"{command.value} refused: the robot is not clear of the lift zone"
         if reason is None:
             reason = interlock.check_command(self._emu.logic, command, inputs, self._config)
         if reason is None or issued is Command.STOP:
@@ -193,15 +224,43 @@ class LiftNode(Node):
     # --- scans ----------------------------------------------------------------------------------
     def _on_clock(self, msg: ClockMsg) -> None:
         t_ns = time_to_ns(msg.clock)
-        dt_ns = seconds_to_ns(self._params.scan_dt_s) if self._prev_clock_ns is None else t_ns - self._prev_clock_ns
-        if dt_ns <= 0:
-            self.get_logger().warning(f"/clock went from {self._prev_clock_ns} ns to {t_ns} ns; scan skipped")
+        last = self._clocks[-1] if self._clocks else self._prev_clock_ns
+        if last is not None and t_ns <= last:
+            self.get_logger().warning(f"/clock went from {last} ns to {t_ns} ns; scan skipped")
             return
-        self._prev_clock_ns = t_ns
-        self._scan(t_ns, dt_ns)
+        self._clocks.append(t_ns)
+        self._scan_clocks()
+
+    def _on_cell_status(self, msg: JointState) -> None:
+        try:
+            link = CellLink.from_status(topics.CELL_STATUS_FIELDS,
+                                        parse_command(msg, topics.CELL_STATUS_FIELDS, "position").tolist())
+        except InputError as exc:
+            self.get_logger().warning(f"cell/status dropped: {exc}")
+            return
+        self._links.put(time_to_ns(msg.header.stamp), link)
+        self._scan_clocks()
+
+    def _scan_clocks(self) -> None:
+        """Scan every queued clock whose cell status (of the previous tick) is there, in order."""
+        while self._clocks:
+            t_ns = self._clocks[0]
+            if self._links is not None:
+                link = self._links.get(self._prev_clock_ns)
+                if link is None:
+                    return  # lockstep: wait for the cell's status of the previous tick
+                self._link = link
+            self._clocks.popleft()
+            prev = self._prev_clock_ns
+            dt_ns = seconds_to_ns(self._params.scan_dt_s) if prev is None else t_ns - prev
+            self._prev_clock_ns = t_ns
+            self._scan(t_ns, dt_ns)
 
     def _on_timer(self) -> None:
-        self._scan(self.get_clock().now().nanoseconds, seconds_to_ns(self._params.scan_dt_s))
+        if self._links is not None:
+            self._link = self._links.get(self._prev_clock_ns) or self._link
+        self._prev_clock_ns = self.get_clock().now().nanoseconds
+        self._scan(self._prev_clock_ns, seconds_to_ns(self._params.scan_dt_s))
 
     def _scan(self, t_ns: int, dt_ns: int) -> None:
         if not self.context.ok():
@@ -213,10 +272,18 @@ class LiftNode(Node):
             command, refusal = self._queued.popleft()
         else:
             command = hold_to_run.current(self._hold, t_ns)
-        if command is Command.NONE:
+        asked = command in GUARDED
+        if self._cell.enabled:
+            link = self._link
+            if link.reset:
+                command = Command.RESET  # the cell's reset resets the lift
+            self._seq, command, cell_refusal = command_in_cell(command, self._seq, t, self._last, self._params, link)
+            refusal = refusal or cell_refusal
+        elif command is Command.NONE:
             self._seq, command = next_command(self._seq, t, self._last, self._params)
+        estop = self._estop or (self._cell.enabled and self._link.estop)
         clamp_before = self._emu.plant.clamp_travel  # the record is the plant at t, before this scan's motion
-        self._emu, record = scan(replace(self._emu, t=t), command, self._estop, self._faults, self._params,
+        self._emu, record = scan(replace(self._emu, t=t), command, estop, self._faults, self._params,
                                  self._config, dt_ns * 1e-9)
         if refusal is not None:
             record = replace(record, refused=refusal)
@@ -228,6 +295,11 @@ class LiftNode(Node):
         clamp_speed = (self._emu.plant.clamp_travel - clamp_before) * travel_m / (dt_ns * 1e-9) if dt_ns > 0 else 0.0
         self._clamp = (clamp_before * travel_m, clamp_speed)  # lift_clamp: jaw travel from open (m, m/s)
         try:
+            if self._cell.enabled:
+                values = cell_io_values(record, wants_motion(self._seq) or asked,
+                                        self._seq.phase in (Phase.DONE, Phase.ABORTED), self._emu.plant.position_m)
+                self._send(self._cell_io_pub, command_joint_state(ns_to_time(t_ns), topics.LIFT_CELL_IO_FIELDS,
+                                                                  positions=values))
             self._publish(record, t_ns)
         except Exception:  # noqa: BLE001 - only the shutdown race is tolerated: publishing into a closed context
             if self.context.ok():

@@ -58,6 +58,9 @@ NODES: tuple[NodeSpec, ...] = (
              inputs=("/reference/plan", "/arm/command", "/gripper/command", "/cmd_vel"), heartbeat="/clock"),
 )
 RECORDER = NodeSpec("recorder", "youbot_bringup", "recorder", "youbot_bringup.recorder:Recorder")
+#: The workcell's supervisor: only in a cell config (cell.enabled); it starts before the plant.
+CELL_NODE = NodeSpec("cell_node", "youbot_cell", "cell_node", "youbot_cell.cell_node:CellNode",
+                     inputs=("/joint_states", "/odom", "/lift/cell_io"), heartbeat="/cell/status")
 
 
 
@@ -102,6 +105,8 @@ JOINT_STATE_SUBSCRIBERS = 3
 ROBOT_TOPICS: tuple[tuple[str, str], ...] = tuple((t.path, t.msgtype) for t in topics.ROBOT_TOPICS)
 LIFT_TOPICS: tuple[tuple[str, str], ...] = tuple((t.path, t.msgtype) for t in topics.LIFT_TOPICS)
 RECORDED_TOPICS = ROBOT_TOPICS + LIFT_TOPICS
+#: ... and in a workcell, these too (the recorder adds them when cell.enabled).
+CELL_TOPICS: tuple[tuple[str, str], ...] = tuple((t.path, t.msgtype) for t in topics.CELL_TOPICS)
 
 
 #: Nodes on the /joint_states link: they must agree on its QoS.
@@ -109,7 +114,7 @@ JOINT_STATE_NODES = ("plant_node", "odometry_node", "controller_node", "recorder
 
 
 def node_parameters(spec: NodeSpec, *, mode: str, result_file: str = "", recording: bool = True,
-                    lossy_states: bool = False) -> dict:
+                    lossy_states: bool = False, cell: bool = False) -> dict:
     """The parameters a launch adds for ``spec`` (beyond the params file)."""
     # Realtime runs on wall time throughout: the plant stamps t_0 + k·dt on its wall timer.
     params = {"use_sim_time": spec.use_sim_time and mode == LOCKSTEP, **spec.extra_parameters}
@@ -120,7 +125,7 @@ def node_parameters(spec: NodeSpec, *, mode: str, result_file: str = "", recordi
     if spec.name == "plant_node":
         params.update({
             "plant_node.realtime": mode == REALTIME,
-            "plant_node.min_subscribers": JOINT_STATE_SUBSCRIBERS - (0 if recording else 1),
+            "plant_node.min_subscribers": JOINT_STATE_SUBSCRIBERS - (0 if recording else 1) + (1 if cell else 0),
             "plant_node.result_file": result_file,
         })
     return params
@@ -132,9 +137,20 @@ class NodeSelectionError(YoubotError):
     """A node list names a node the graph does not have (or has left out)."""
 
 
-def graph_specs(*, lift: bool = True, record: bool = True) -> tuple[NodeSpec, ...]:
-    """Every process of the graph in start order, the recorder first: what a whole launch starts."""
-    return (*((RECORDER,) if record else ()), *(n for n in NODES if lift or n.name != "lift_node"))
+def graph_specs(*, lift: bool = True, record: bool = True, cell: bool = False) -> tuple[NodeSpec, ...]:
+    """Every process of the graph in start order, the recorder first: what a whole launch starts
+    (a workcell adds ``cell_node`` before the plant, and needs the lift)."""
+    if cell and not lift:
+        raise NodeSelectionError("a workcell (cell.enabled) needs the lift node: drop --no-lift, or the cell")
+    return (*((RECORDER,) if record else ()), *(n for n in with_cell(NODES, cell) if lift or n.name != "lift_node"))
+
+
+def with_cell(nodes: Sequence[NodeSpec], cell: bool) -> tuple[NodeSpec, ...]:
+    """``nodes`` with ``cell_node`` before the plant when ``cell``."""
+    if not cell:
+        return tuple(nodes)
+    out = [n for n in nodes if n.name != "plant_node"]
+    return (*out, CELL_NODE, *(n for n in nodes if n.name == "plant_node"))
 
 
 def select_nodes(names: str, graph: Sequence[NodeSpec]) -> list[NodeSpec]:

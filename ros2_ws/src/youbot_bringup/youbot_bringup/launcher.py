@@ -36,7 +36,8 @@ from typing import IO, Sequence
 import yaml
 
 from youbot_bringup.dds import use_profile
-from youbot_bringup.graph import NODES, RECORDER, LOCKSTEP, REALTIME, NodeSpec, graph_specs, node_parameters, select_nodes
+from youbot_bringup.graph import (CELL_NODE, NODES, RECORDER, LOCKSTEP, REALTIME, NodeSpec, graph_specs,
+                                  node_parameters, select_nodes, with_cell)
 from youbot_core.cli_args import ArgumentParser, raise_interrupt
 from youbot_core.declared_params import ALL_NODES, read_params_file
 from youbot_core.errors import YoubotError
@@ -110,8 +111,9 @@ def write_params(config: Path, out: Path, *, k: int | None, mode: str, result_fi
     lossy = mode == REALTIME and float(rate or 0.0) > 0.0
     for spec in (*nodes, RECORDER):
         section = doc.setdefault(spec.name, {"ros__parameters": {}})["ros__parameters"]
+        cell = any(n.name == CELL_NODE.name for n in nodes)
         for name, value in node_parameters(spec, mode=mode, result_file=str(result_file), recording=recording,
-                                           lossy_states=lossy).items():
+                                           lossy_states=lossy, cell=cell).items():
             node = section
             *groups, leaf = name.split(".")
             for g in groups:
@@ -219,13 +221,16 @@ def prepare(args: argparse.Namespace) -> tuple[Path, Path, list[NodeSpec]]:
     if not args.timeout > 0:
         raise LaunchError(f"--timeout must be > 0 s, got {args.timeout}")
     read_params_file(config)
-    if (warning := SimConfig.from_file(config).gain_warning()) is not None:
+    sim = SimConfig.from_file(config)
+    if (warning := sim.gain_warning()) is not None:
         print(f"youbot-launch: {warning}", file=sys.stderr)
+    if sim.cell.enabled and args.no_lift:
+        raise LaunchError("this config is a workcell (cell.enabled: true): it needs the lift; drop --no-lift")
     out = args.out if args.out is not None else default_out_dir()
     if (out / "bag").exists():
         raise LaunchError(f"{str(out / 'bag')!r} already exists; choose another --out")
     out.mkdir(parents=True, exist_ok=True)
-    nodes = [n for n in NODES if not (args.no_lift and n.name == "lift_node")]
+    nodes = [n for n in with_cell(NODES, sim.cell.enabled) if not (args.no_lift and n.name == "lift_node")]
     return config, out, nodes
 
 
@@ -275,8 +280,11 @@ class SimTimeProgress:
 
 
 def task_length_s(params: Path) -> float:
-    """The plan's length (s) of the effective params file."""
-    plan = SimConfig.from_file(params).plan()
+    """The plan's length (s) of the effective params file (a workcell: its cell.max_run_s, the longest it runs)."""
+    sim = SimConfig.from_file(params)
+    if sim.cell.enabled:
+        return sim.cell.max_run_s
+    plan = sim.plan()
     return (len(plan.rows) - 1) * plan.dt
 
 

@@ -35,7 +35,7 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
 from youbot_bringup.bag_qos import graph_profile
-from youbot_bringup.graph import RECORDED_TOPICS
+from youbot_bringup.graph import CELL_TOPICS, RECORDED_TOPICS
 from youbot_bringup.scene import SceneInputs, write_scene
 from youbot_core.cli_args import ArgumentParser
 from youbot_ros import qos, topics
@@ -87,6 +87,8 @@ class Recorder(Node):
         self.last_message = time.monotonic()
         self.log_receive_time = bool(self.declare_parameter("log_receive_time", False).value)
         lossy = bool(self.declare_parameter("link.joint_states_best_effort", False).value)
+        if bool(self.declare_parameter("cell.enabled", False).value) and recorded == RECORDED_TOPICS:
+            recorded = (*recorded, *CELL_TOPICS)  # a workcell: its supervisor's and the lift's cell topics too
         for topic, msgtype in recorded:
             profile = graph_profile(topic)
             if topic == _JOINT_STATES_PATH:

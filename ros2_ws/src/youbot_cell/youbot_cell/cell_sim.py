@@ -27,7 +27,7 @@ from typing import Callable
 import numpy as np
 from numpy.typing import NDArray
 
-from lift_hydraulics.cell_link import CellLink, cell_io_values
+from lift_hydraulics.cell_link import CellLink, cell_io_values, in_cell
 from lift_hydraulics.emulator import EmulatorState, ScanRecord, scan
 from lift_hydraulics.interlock import Command, InterlockConfig
 from lift_hydraulics.lift_faults import Fault
@@ -78,13 +78,7 @@ class CellSetup:
     @classmethod
     def of(cls, sim: SimConfig, lift: LiftParams) -> "CellSetup":
         """Put the parts together: the task's goal onto the platform, the lift's working height the cell's."""
-        return cls(replace(sim, task=cell_task(sim.task, sim.cell)), lift_in_cell(lift, sim.cell))
-
-
-def lift_in_cell(lift: LiftParams, cell: CellConfig) -> LiftParams:
-    """The lift's parameters in a cell: its sequence raises to ``cell.working_height_m``."""
-    values = {f: getattr(lift, f) for f in lift.__dataclass_fields__}
-    return from_mapping(LiftParams, {**values, "working_height_m": cell.working_height_m})
+        return cls(replace(sim, task=cell_task(sim.task, sim.cell)), in_cell(lift, sim.cell.working_height_m))
 
 
 @dataclass(frozen=True)

@@ -13,6 +13,11 @@ stamp the node runs one control step and publishes, stamped t_k:
 - ``gripper/command``: the gripper state 0/1 (JointState, position only);
 - ``ee_error``: X_err (TwistStamped: angular = ω, linear = v).
 
+In a workcell (``cell.enabled``) each step also acts on the ``cell/status`` of the previous tick
+(in lockstep it waits for it) through :func:`youbot_cell.zone_guard.cell_control`: on robot hold
+it commands zero, and without the permit it commands zero rather than let the robot enter the
+lift zone or go deeper in (a WARN ``zone_guard`` diagnostic when that starts).
+
 Safety: a malformed or non-finite input is dropped with a diagnostic, and the
 controller commands zero. If its newest state or reference is more than
 ``watchdog_ticks`` ticks older than the newest input it has, it commands zero (hold)
@@ -35,6 +40,7 @@ from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory
 
 from youbot_core import servo
+from youbot_core.cell_config import CellConfig
 from youbot_core.control import ControlConfig, ControlLaw
 from youbot_core.robot_plant import PlantConfig
 from youbot_core.errors import InputError
@@ -46,6 +52,7 @@ from youbot_ros import qos, topics
 from youbot_ros.convert import (
     command_joint_state,
     ns_to_time,
+    parse_command,
     parse_odometry,
     parse_robot_joint_state,
     planar_twist_msg,
@@ -56,6 +63,9 @@ from youbot_ros.convert import (
 from youbot_ros.diagnostics import DiagnosticCounter
 from youbot_ros.main import run_node
 from youbot_ros.node_params import declare_groups, install_validator
+from youbot_ros.previous_tick import PreviousTick
+from youbot_cell.cell_step import NOTHING_GIVEN, CellStatus
+from youbot_cell.zone_guard import cell_control
 
 
 def parse_reference(msg: JointTrajectory) -> tuple[np.ndarray, list[np.ndarray]]:
@@ -80,7 +90,8 @@ class ControllerNodeConfig:
 
 #: The value of a joint's key in a ``joint_limit`` diagnostic: that joint is held at its limit this tick.
 HELD = "held"
-GROUPS = {"control": ControlConfig, "controller": ControllerNodeConfig, "plant": PlantConfig, "link": qos.LinkConfig}
+GROUPS = {"control": ControlConfig, "controller": ControllerNodeConfig, "plant": PlantConfig, "link": qos.LinkConfig,
+          "cell": CellConfig}
 TUNABLE = {"control.kp", "control.ki"}
 
 
@@ -109,6 +120,13 @@ class ControllerNode(Node):
         self.create_subscription(JointState, topics.JOINT_STATES, self.on_joint_states, qos.joint_states_qos(cfg["link"]))
         self.create_subscription(Odometry, topics.ODOM, self.on_odom, qos.STREAM)
         self.create_subscription(JointTrajectory, topics.REFERENCE, self.on_reference, qos.STREAM)
+        self.cell: CellConfig = cfg["cell"]
+        self.statuses: PreviousTick[CellStatus] | None = None
+        self.guarding = ""
+        if self.cell.enabled:
+            self.statuses = PreviousTick(wait=bool(self.get_parameter("use_sim_time").value), first=NOTHING_GIVEN)
+            self.plant_step = servo.PlantStep(self.dt, self.plant_cfg.max_speed)
+            self.create_subscription(JointState, topics.CELL_STATUS, self.on_cell_status, qos.STREAM)
         install_validator(self, GROUPS, TUNABLE, self._apply)
 
     def _apply(self, group: str, cfg: object) -> None:
@@ -118,7 +136,18 @@ class ControllerNode(Node):
 
     # --- inputs: validate, store, try a step ---------------------------------------------
     def on_joint_states(self, msg: JointState) -> None:
-        self._take("state", msg.header.stamp, lambda: parse_robot_joint_state(msg)[0], "joint state dropped")
+        # θ1..θ5 (and in a cell the wheels too: the zone guard predicts the whole next configuration)
+        parts = 2 if self.cell.enabled else 1
+        self._take("state", msg.header.stamp, lambda: np.concatenate(parse_robot_joint_state(msg)[:parts]),
+                   "joint state dropped")
+
+    def on_cell_status(self, msg: JointState) -> None:
+        try:
+            status = CellStatus.from_values(parse_command(msg, topics.CELL_STATUS_FIELDS, "position").tolist())
+        except InputError as exc:
+            return self._drop(msg.header.stamp, f"cell status dropped: {exc}")
+        self.statuses.put(time_to_ns(msg.header.stamp), status)
+        self.step()
 
     def on_odom(self, msg: Odometry) -> None:
         self._take("odom", msg.header.stamp, lambda: parse_odometry(msg), "odometry dropped")
@@ -156,11 +185,22 @@ class ControllerNode(Node):
         _, (rows, (xd, xd_next)) = self.ref
         config = np.concatenate([self.odom[1], self.state[1]])
         # Every input was validated on arrival, and the law when it was built.
-        fb = servo.control_step(self.law, config, xd, xd_next, self.integral)
-        self.integral = fb.integral
+        if self.statuses is None:
+            fb = servo.control_step(self.law, config, xd, xd_next, self.integral)
+            controls, self.integral = fb.controls, fb.integral
+        else:
+            given = self.statuses.get(self.done_ns if self.done_ns >= 0 else None)
+            if given is None:
+                return  # lockstep: wait for the cell's status of the previous tick
+            step = cell_control(self.law, config, xd, xd_next, self.integral, self.cell, self.plant_step,
+                                permit=given.permit, hold=given.robot_hold)
+            fb, controls, self.integral = step.feedback, step.controls, step.integral
+            if step.reason and step.reason != self.guarding:
+                self.diag.reject(ns_to_time(stamp_ns), step.reason, kind="zone_guard")
+            self.guarding = step.reason
         self.done_ns = stamp_ns
         stamp = ns_to_time(stamp_ns)
-        self._publish(stamp, fb.controls[:N_ARM], body_twist(fb.controls[N_ARM:]), float(rows[1, 12]))
+        self._publish(stamp, controls[:N_ARM], body_twist(controls[N_ARM:]), float(rows[1, 12]))
         self.err_pub.publish(twist_stamped(stamp, fb.xerr))
         if fb.limited_joints:
             self.diag.publish(stamp, DiagnosticStatus.OK, "joint limit avoidance", kind="joint_limit",

@@ -34,6 +34,15 @@ holds (zero speeds, brakes on, no noise) for the rest of the run and says why in
 diagnostic (kind ``safe_stop``). A task that ends unsuccessful gets an ERROR diagnostic too
 (kind ``task_failed``).
 
+Workcell (``cell.enabled``): the plant also reads ``cell/status`` and ``lift/cell_io``. Tick k
+advances only once the command stamped t_k, the cell status of t_{k−1} and the lift's scan of t_k
+are there (lockstep; realtime takes the newest of each). On the cell's robot hold the plant holds
+(zero speeds, the gripper as it is) whatever it is commanded. A released cube rests on the
+lift's platform when it is over it (the platform's position from ``lift/cell_io``) and rides it
+down. The run ends when the gated reference has finished (the plant follows its row as the
+trajectory node does), the lift's sequence is over and the robot is out of the zone, or at
+``cell.max_run_s`` (:func:`youbot_cell.cell_sim.run_over`, as in ``youbot-sim``).
+
 Start: once the plan has arrived (it fixes the task length) and at least
 ``min_subscribers`` subscribers listen on joint_states — or on a ``plant/start`` call
 when ``autostart`` is false. At the end it publishes ``plant/result`` (JSON), writes it
@@ -73,6 +82,7 @@ from youbot_core.plant_faults import PlantFaults
 from youbot_core.plant_session import PlantSession
 from youbot_core.robot_plant import PlantConfig
 from youbot_core.sim_config import SimConfig
+from youbot_core.cell_config import CellConfig
 from youbot_core.task import Task
 from youbot_core.trajectory import TrajectoryOptions, servo_period
 from youbot_ros import qos, topics
@@ -87,6 +97,13 @@ from youbot_ros.convert import (
     time_to_ns,
 )
 from youbot_ros.diagnostics import DiagnosticCounter
+from youbot_ros.previous_tick import PreviousTick
+from youbot_cell.cell_plan import CellPlan, cell_plan, cell_task, next_row
+from youbot_cell.cell_sim import platform_support, run_over
+from youbot_cell.cell_step import NOTHING_GIVEN, CellStatus, LiftIO, LiftSample
+
+#: The lift's signals before its first scan reaches the plant (realtime): at home, its sequence not over.
+AT_HOME = LiftIO(LiftSample(0.0, False), wants_motion=False, sequence_over=False, platform_m=0.0)
 from youbot_ros.main import run_node
 from youbot_ros.node_params import declare_groups
 
@@ -108,7 +125,7 @@ class PlantNodeConfig:
 
 
 GROUPS = {"task": Task, "trajectory": TrajectoryOptions, "control": ControlConfig, "plant": PlantConfig,
-          "plant_node": PlantNodeConfig, "plant_faults": PlantFaults, "link": qos.LinkConfig}
+          "plant_node": PlantNodeConfig, "plant_faults": PlantFaults, "link": qos.LinkConfig, "cell": CellConfig}
 
 
 class PlantNode(Node):
@@ -127,6 +144,11 @@ class PlantNode(Node):
                 "plant_node.realtime: true (lockstep waits for every state; it must be 0 in lockstep)")
         self.k = cfg["control"].k
         self.dt = servo_period(self.k)
+        self.cell: CellConfig = cfg["cell"]
+        self.gated: CellPlan | None = None
+        if self.cell.enabled:
+            self.gated = cell_plan(self.task, self.cell, self.k, cfg["trajectory"])
+            self.task = cell_task(self.task, self.cell)  # the goal on the platform
         self.session = PlantSession(self.task, self.plant, self.dt, faults=self.faults,
                                     safe_stop_bad_commands=self.opts.safe_stop_bad_commands)
         servo.backend()  # load the compiled kernel now, not on the first tick
@@ -150,13 +172,22 @@ class PlantNode(Node):
         self.cube_pub = self.create_publisher(PoseStamped, topics.CUBE_POSE, qos.STREAM)
         self.result_pub = self.create_publisher(String, topics.PLANT_RESULT, qos.LATCHED)
         self.config_pub = self.create_publisher(String, topics.TASK_CONFIG, qos.LATCHED)
-        sim = SimConfig(task=self.task, trajectory=cfg["trajectory"], control=cfg["control"], plant=self.plant)
+        sim = SimConfig(task=self.task, trajectory=cfg["trajectory"], control=cfg["control"], plant=self.plant,
+                        cell=self.cell)
         self.config_pub.publish(String(data=json.dumps(sim.to_flat())))
         self.create_subscription(JointTrajectory, topics.PLAN, self.on_plan, qos.LATCHED)
         self.create_subscription(JointState, topics.ARM_COMMAND, self.on_arm, qos.STREAM)
         self.create_subscription(JointState, topics.GRIPPER_COMMAND, self.on_gripper, qos.STREAM)
         self.create_subscription(Twist, topics.CMD_VEL, self.on_twist, qos.STREAM)
         self.create_service(Trigger, topics.PLANT_START, self.on_start)
+        if self.gated is not None:
+            self.statuses: PreviousTick[CellStatus] = PreviousTick(wait=not self.opts.realtime, first=NOTHING_GIVEN)
+            # Looked up by the tick's own stamp (the lift's scan of t_k); before any, the platform at home.
+            self.lift_io: PreviousTick[LiftIO] = PreviousTick(wait=not self.opts.realtime, first=AT_HOME)
+            self.row = 0
+            self.pending: tuple[int, np.ndarray, float] | None = None  # lockstep: (stamp, controls, gripper)
+            self.create_subscription(JointState, topics.CELL_STATUS, self.on_cell_status, qos.STREAM)
+            self.create_subscription(JointState, topics.LIFT_CELL_IO, self.on_lift_io, qos.STREAM)
         self.wait_timer = self.create_timer(0.02, self.maybe_autostart, clock=RclClock(clock_type=ClockType.STEADY_TIME))
         self.rt_timer = None
 
@@ -239,7 +270,60 @@ class PlantNode(Node):
             if self.opts.realtime:
                 self.latest = (self.tick, controls, gripper)
             elif self.tick >= 0 and not self.finished and time_to_ns(arm.header.stamp) == self.stamp_ns():
-                self.advance(controls, gripper)
+                if self.gated is not None:
+                    self.pending = (self.stamp_ns(), controls, gripper)
+                    self.cell_step()
+                else:
+                    self.advance(controls, gripper)
+
+    # --- the workcell ----------------------------------------------------------------------
+    def on_cell_status(self, msg: JointState) -> None:
+        try:
+            status = CellStatus.from_values(parse_command(msg, topics.CELL_STATUS_FIELDS, "position").tolist())
+        except InputError as exc:
+            return self.diag.reject(msg.header.stamp, f"cell status dropped: {exc}", kind="bad_cell_status")
+        self.statuses.put(time_to_ns(msg.header.stamp), status)
+        self.cell_step()
+
+    def on_lift_io(self, msg: JointState) -> None:
+        try:
+            lift = LiftIO.from_values(parse_command(msg, topics.LIFT_CELL_IO_FIELDS, "position").tolist())
+        except InputError as exc:
+            return self.diag.reject(msg.header.stamp, f"lift/cell_io dropped: {exc}", kind="bad_lift_io")
+        self.lift_io.put(time_to_ns(msg.header.stamp), lift)
+        self.cell_step()
+
+    def cell_step(self) -> None:
+        """Lockstep: advance tick k once its command, the previous tick's cell status and its lift scan are in."""
+        if self.tick < 0 or self.finished or self.opts.realtime:
+            return
+        now = self.stamp_ns()
+        previous = self.t0_ns + tick_to_ns(self.tick - 1, self.k) if self.tick > 0 else None
+        given, lift = self.statuses.peek(previous), self.lift_io.peek(now)
+        if given is None or lift is None:
+            return
+        if run_over(self.row, self.gated.last, lift, given) or self.tick >= self.max_cell_ticks:
+            return self.finish()
+        if self.pending is None or self.pending[0] != now:
+            return
+        self.statuses.get(previous), self.lift_io.get(now)  # taken: drop them and anything older
+        _, controls, gripper = self.pending
+        self.pending = None
+        self.cell_advance(given, lift, controls, gripper)
+
+    def cell_advance(self, given: CellStatus, lift: LiftIO, controls: np.ndarray, gripper: float) -> None:
+        """One tick in a cell: the plant holds on robot hold; the cube rests on (and rides) the platform."""
+        self.row = next_row(self.row, gate=self.gated.gate, last=self.gated.last, permit=given.permit,
+                            hold=given.robot_hold)
+        self.session.support = platform_support(self.cell, lift.platform_m)
+        if given.robot_hold:
+            controls, gripper = np.zeros(CONTROLS_LEN), self.session.state.gripper
+        self.advance(controls, gripper)
+        self.session.support_moved()
+
+    @property
+    def max_cell_ticks(self) -> int:
+        return round(self.cell.max_run_s / self.dt)
 
     def on_realtime_tick(self) -> None:
         if self.finished:
@@ -253,6 +337,11 @@ class PlantNode(Node):
                 age = self.tick - self.latest[0]
                 self.diag.reject(self.stamp(), "command timeout: holding", kind="timeout", ticks_since_command=age)
                 self.check_command_loss(age)
+        if self.gated is not None:
+            given, lift = self.statuses.get(self.stamp_ns() - 1), self.lift_io.get(self.stamp_ns())
+            if run_over(self.row, self.gated.last, lift, given) or self.tick >= self.max_cell_ticks:
+                return self.finish()
+            return self.cell_advance(given, lift, controls, gripper)
         self.advance(controls, gripper)
 
     def check_command_loss(self, ticks: int) -> None:
@@ -275,7 +364,7 @@ class PlantNode(Node):
             self.diag.publish(self.stamp(), DiagnosticStatus.OK, "speed saturation",
                               kind="speed_saturation", count=self.session.saturations)
         self.publish_state()
-        if self.n_ticks is not None and self.tick >= self.n_ticks - 1:
+        if self.gated is None and self.n_ticks is not None and self.tick >= self.n_ticks - 1:
             self.finish()
 
     def stamp_ns(self) -> int:
@@ -300,6 +389,8 @@ class PlantNode(Node):
         self.clock_pub.publish(Clock(clock=stamp))
 
     def finish(self) -> None:
+        if self.gated is not None:
+            self.session.support_moved()
         self.result = self.session.result(rejected_inputs=self.diag.counts)
         if not self.result["success"]:
             self.diag.publish(self.stamp(), DiagnosticStatus.ERROR,

@@ -6,27 +6,42 @@ current reference ``reference/current`` with two points, rows k and k+1 (X_d and
 X_d,next), stamped t_k. Ticks count from the first clock value (0 in lockstep, the
 plant's start in realtime). It reacts only to the clock, so in lockstep mode it is as
 deterministic as the plant that drives the clock.
+
+In a workcell (``cell.enabled``) the plan is the cell's (:func:`youbot_cell.cell_plan.cell_plan`:
+through the waiting pose, with "approach" and "leave"), and the reference is gated: at tick k the
+node publishes rows r_k and r_{k+1}, where r_{k+1} = :func:`youbot_cell.cell_plan.next_row` of the
+``cell/status`` stamped t_{k−1} (on the gate without the permit, or on robot hold, the row stays).
+In lockstep it waits for that status; past the last row it keeps publishing the last one.
 """
 
 from __future__ import annotations
 
 import sys
 
+from collections import deque
+
+from nav_msgs.msg import Path
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory
-from nav_msgs.msg import Path
 
+from youbot_core.cell_config import CellConfig
+from youbot_core.errors import InputError
 from youbot_core.sim_config import SimConfig
 from youbot_core.control import ControlConfig
 from youbot_core.task import Task
 from youbot_core.trajectory import TrajectoryOptions
 from youbot_ros import qos, topics
-from youbot_ros.convert import ns_to_tick, ns_to_time, path_msg, rows_to_trajectory, tick_to_ns, time_to_ns
+from youbot_ros.convert import (ns_to_tick, ns_to_time, parse_command, path_msg, rows_to_trajectory, tick_to_ns,
+                                time_to_ns)
+from youbot_ros.previous_tick import PreviousTick
 from youbot_ros.main import run_node
 from youbot_ros.node_params import declare_groups
+from youbot_cell.cell_plan import CellPlan, cell_plan, next_row
+from youbot_cell.cell_step import NOTHING_GIVEN, CellStatus
 
-GROUPS = {"task": Task, "trajectory": TrajectoryOptions, "control": ControlConfig}
+GROUPS = {"task": Task, "trajectory": TrajectoryOptions, "control": ControlConfig, "cell": CellConfig}
 
 
 class TrajectoryNode(Node):
@@ -37,7 +52,19 @@ class TrajectoryNode(Node):
         cfg = declare_groups(self, GROUPS)
         task: Task = cfg["task"]
         self.k = cfg["control"].k
-        self.plan = SimConfig(task=task, trajectory=cfg["trajectory"], control=cfg["control"]).plan()
+        self.cell: CellConfig = cfg["cell"]
+        self.gated: CellPlan | None = None
+        if self.cell.enabled:
+            self.gated = cell_plan(task, self.cell, self.k, cfg["trajectory"])
+            self.plan = self.gated.plan
+            self.statuses: PreviousTick[CellStatus] = PreviousTick(
+                wait=bool(self.get_parameter("use_sim_time").value), first=NOTHING_GIVEN)  # lockstep waits
+            self.clocks: deque[int] = deque()
+            self.row = 0
+            self.prev_ns: int | None = None
+            self.create_subscription(JointState, topics.CELL_STATUS, self.on_cell_status, qos.STREAM)
+        else:
+            self.plan = SimConfig(task=task, trajectory=cfg["trajectory"], control=cfg["control"]).plan()
         self.last_tick = len(self.plan.rows) - 2  # the last tick that has a "next" row
         self.published_tick = -1
         self.t0_ns: int | None = None  # first clock value: 0 in lockstep, wall time in realtime
@@ -52,8 +79,36 @@ class TrajectoryNode(Node):
             f"plan: {len(self.plan.rows)} rows, {self.plan.duration_s:.2f} s at {100 * self.k} Hz"
         )
 
+    def on_cell_status(self, msg: JointState) -> None:
+        try:
+            status = CellStatus.from_values(parse_command(msg, topics.CELL_STATUS_FIELDS, "position").tolist())
+        except InputError as exc:
+            self.get_logger().warning(f"cell/status dropped: {exc}")
+            return
+        self.statuses.put(time_to_ns(msg.header.stamp), status)
+        self.publish_gated()
+
+    def publish_gated(self) -> None:
+        """Publish the reference of every clock tick whose previous tick's cell status is there."""
+        gated = self.gated
+        while self.clocks:
+            status = self.statuses.get(self.prev_ns)
+            if status is None:
+                return
+            now = self.clocks.popleft()
+            following = next_row(self.row, gate=gated.gate, last=gated.last, permit=status.permit,
+                                 hold=status.robot_hold)
+            rows = self.plan.rows[[self.row, following]]
+            self.ref_pub.publish(rows_to_trajectory(ns_to_time(now), rows, self.plan.dt))
+            self.row, self.prev_ns = following, now
+
     def on_clock(self, msg: Clock) -> None:
         now = time_to_ns(msg.clock)
+        if self.gated is not None:
+            if (self.clocks and now <= self.clocks[-1]) or (self.prev_ns is not None and now <= self.prev_ns):
+                return
+            self.clocks.append(now)
+            return self.publish_gated()
         if self.t0_ns is None:
             self.t0_ns = now  # the plant's tick 0 (transient-local history delivers it first)
         tick = ns_to_tick(now - self.t0_ns, self.k)
