@@ -60,6 +60,16 @@ def test_the_shipped_cell_places_the_cube_on_the_raised_platform_and_the_lift_lo
     assert s["cube_final_height_m"] < cube_z[released] - 0.1
 
 
+def test_the_cell_task_tracks_as_well_as_a_floor_task(nominal: CellRun) -> None:
+    """The platform's top is in the arm's comfortable reach: the error settles inside segment 1 and,
+    from the grasp on, stays below 1 mm (with the platform 5 cm higher the arm sits at its joint
+    limits over the platform with a 1 cm error)."""
+    s = nominal.summary()
+    assert s["settled_in_segment_1"]
+    grasp = round(s["segment_starts_s"][1] / nominal.dt)
+    assert np.max(np.linalg.norm(np.asarray(nominal.trace.xerr)[grasp:], axis=1)) < 1e-3
+
+
 def test_the_robot_enters_only_with_the_permit_and_the_lift_moves_only_with_robot_clear(nominal: CellRun) -> None:
     sig, st = nominal.signals(), nominal.trace.status
     permit = np.array([s.permit for s in st])
@@ -104,6 +114,7 @@ def test_a_lift_fault_while_the_robot_is_inside_holds_the_robot_and_reports_an_e
     modes = [st.mode for st in run.trace.status]
     assert Mode.HOLD in modes[at:] and run.trace.status[-1].robot_hold
     assert s["cell"]["faults"] and held_still_after(run, modes.index(Mode.HOLD))
+    assert run.result["ended"] == "max_run_s"
     assert not s["success"] and run.ended == "max_run_s"
     assert not any(r.y1 or r.yn1 for r in run.trace.lift[at:])  # the lift never moved under the arm
 
@@ -139,7 +150,7 @@ def test_a_permit_withdrawn_mid_approach_stops_the_robot_outside_the_zone(nomina
     s = run.summary()
     assert s["cell_violations"] == 0
     assert np.all(run.signals().clearance_m[at:] > 0), "the robot entered without the permit"
-    assert s["cell"]["guarded_ticks"] > 0 and not s["success"]
+    assert any(run.trace.guarded) and not s["success"]
 
 
 def test_cell_violations_catch_a_lift_that_moves_under_the_arm(nominal: CellRun) -> None:
@@ -160,4 +171,4 @@ def test_youbot_sim_runs_the_cell_from_the_shipped_yaml(tmp_path) -> None:
     assert result["cube_final_height_m"] == summary["cube_final_height_m"] > 0.05
     assert (tmp_path / "cell_timeline.png").stat().st_size > 10_000
     rows = np.loadtxt(tmp_path / "youbot_scene6.csv", delimiter=",")
-    assert rows.shape == (summary["ticks"], 13)
+    assert rows.shape == (result["ticks"], 13) == (summary["steps"] + 1, 13)

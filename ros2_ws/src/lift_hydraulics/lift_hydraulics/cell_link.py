@@ -79,3 +79,14 @@ def guard(command: Command, mode: Mode, *, robot_clear: bool) -> tuple[Command, 
     if mode in MOTION and command is Command.NONE:
         return Command.STOP, None  # robot clear lost mid-stroke: stop now
     return command, None
+
+
+def ground_truth_values(record: ScanRecord) -> list[float]:
+    """``lift/ground_truth``'s values (:data:`youbot_ros.topics.LIFT_GROUND_TRUTH_FIELDS`) for one scan:
+    the plant at the scan's time, the coils it decided and the interlock's mode."""
+    return [record.position_m, record.velocity_m_s, float(record.clamped), float(record.y1), float(record.yn1),
+            float(record.y2), float(record.yn2), float(LIFT_MODES.index(Mode(record.state)))]
+
+
+#: The interlock's modes in the order ``lift/ground_truth`` numbers them.
+LIFT_MODES: tuple[Mode, ...] = tuple(Mode)

@@ -69,7 +69,7 @@ from youbot_ros.convert import command_joint_state, parse_command
 from youbot_ros.previous_tick import PreviousTick
 
 from lift_hydraulics import design, hold_to_run, interlock
-from lift_hydraulics.cell_link import GUARDED, CellLink, cell_io_values, in_cell
+from lift_hydraulics.cell_link import GUARDED, CellLink, cell_io_values, ground_truth_values, in_cell
 from lift_hydraulics.emulator import EmulatorState, ScanRecord, scan
 from lift_hydraulics.interlock import STOPPED, Command, InterlockConfig, Mode, seconds_to_ns
 from lift_hydraulics.lift_faults import Fault, fault_names, parse_fault_list
@@ -152,6 +152,7 @@ class LiftNode(Node):
         if self._cell.enabled:
             self._links = PreviousTick(wait=self._params.scan_source == "clock", first=CellLink())
             self._cell_io_pub = pub(JointState, topics.LIFT_CELL_IO)
+            self._truth_pub = pub(JointState, topics.LIFT_GROUND_TRUTH)
             self.create_subscription(JointState, topics.CELL_STATUS, self._on_cell_status, qos.STREAM)
         if self._params.scan_source == "clock":
             keep_all = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE)
@@ -300,6 +301,8 @@ class LiftNode(Node):
                                         self._seq.phase in (Phase.DONE, Phase.ABORTED), self._emu.plant.position_m)
                 self._send(self._cell_io_pub, command_joint_state(ns_to_time(t_ns), topics.LIFT_CELL_IO_FIELDS,
                                                                   positions=values))
+                self._send(self._truth_pub, command_joint_state(ns_to_time(t_ns), topics.LIFT_GROUND_TRUTH_FIELDS,
+                                                                positions=ground_truth_values(record)))
             self._publish(record, t_ns)
         except Exception:  # noqa: BLE001 - only the shutdown race is tolerated: publishing into a closed context
             if self.context.ok():

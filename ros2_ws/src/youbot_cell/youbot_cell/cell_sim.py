@@ -27,7 +27,7 @@ from typing import Callable
 import numpy as np
 from numpy.typing import NDArray
 
-from lift_hydraulics.cell_link import CellLink, cell_io_values, in_cell
+from lift_hydraulics.cell_link import CellLink, cell_io_values, ground_truth_values, in_cell
 from lift_hydraulics.emulator import EmulatorState, ScanRecord, scan
 from lift_hydraulics.interlock import Command, InterlockConfig
 from lift_hydraulics.lift_faults import Fault
@@ -41,14 +41,15 @@ from youbot_core.errors import ConfigError
 from youbot_core.mecanum import odometry_step
 from youbot_core.model import CONTROLS_LEN, N_ARM
 from youbot_core.plant_session import PlantSession
+from youbot_core.robot_plant import PlantState
+from youbot_core.simulate import summarize
 from youbot_core.se3 import row_to_se3
 from youbot_core.sim_config import SimConfig
 from youbot_cell.cell_plan import CellPlan, cell_plan, cell_task, next_row
-from youbot_cell.cell_inputs import lift_zone, robot_outline
-from youbot_cell.cell_invariants import CellSignals, cell_violations
+from youbot_cell.cell_invariants import CellSignals
+from youbot_cell.cell_report import cell_report, cell_signals, segment_starts_s, timeline
 from youbot_cell.cell_step import NOTHING_GIVEN, CellMemory, CellStatus, LiftIO, cell_tick
 from youbot_cell.timeline import Timeline
-from youbot_cell.zone import clearance
 from youbot_cell.zone_guard import cell_control
 
 #: The node section of the lift's parameters in a params file.
@@ -119,6 +120,10 @@ class CellTrace:
     xerr: list[NDArray[np.float64]] = field(default_factory=list)
     held: list[bool] = field(default_factory=list)  #: the cell held the robot over the tick
     gripper: list[float] = field(default_factory=list)
+    limited: list[NDArray[np.bool_]] = field(default_factory=list)  #: (N−1, 5) joints held at a limit
+    saturated: list[bool] = field(default_factory=list)  #: (N−1) a speed was clipped
+    final: PlantState | None = None
+    support: Callable[[float, float], float] | None = None  #: the surface under a floor point at the end
 
 
 @dataclass(frozen=True)
@@ -135,27 +140,17 @@ class CellRun:
     def dt(self) -> float:
         return self.plan.plan.dt
 
+    def truth(self) -> NDArray[np.float64]:
+        """(N, 8): the lift's ground truth per tick, as ``lift/ground_truth`` carries it."""
+        return np.array([ground_truth_values(r) for r in self.trace.lift])
+
     def signals(self) -> CellSignals:
         """The run's physical truth, for :func:`youbot_cell.cell_invariants.cell_violations`."""
-        tr, cell = self.trace, self.setup.cell
-        zone, outline = lift_zone(cell), robot_outline(cell)
-        configs = np.asarray(tr.configs)
-        held = np.zeros(len(configs), dtype=bool)
-        held[: len(tr.held)] = tr.held
-        return CellSignals(
-            clearance_m=np.array([clearance(q, zone, outline).robot_m for q in configs]),
-            y1=np.array([r.y1 for r in tr.lift]), yn1=np.array([r.yn1 for r in tr.lift]),
-            y2=np.array([r.y2 for r in tr.lift]), yn2=np.array([r.yn2 for r in tr.lift]), clamped=np.array([r.clamped for r in tr.lift]),
-            position_m=np.array([r.position_m for r in tr.lift]),
-            velocity_m_s=np.array([r.velocity_m_s for r in tr.lift]),
-            hold=held, moved=np.any(configs[1:] != configs[:-1], axis=1))
+        return cell_signals(np.asarray(self.trace.configs), self.truth(), self.trace.status, self.setup.cell)
 
     def segment_starts_s(self) -> list[float]:
         """When each segment of the cell's reference began in this run (s; the gate's wait included)."""
-        rows = np.asarray(self.trace.rows)
-        plan = self.plan.plan
-        starts = [plan.segment_start_tick(name) for name in plan.segment_names]
-        return [round(int(np.searchsorted(rows, start, side="left")) * self.dt, 9) for start in starts]
+        return segment_starts_s(self.plan, np.asarray(self.trace.rows), self.dt)
 
     def scene6_rows(self) -> NDArray[np.float64]:
         """(N, 13): φ, x, y, J1..J5, W1..W4, gripper per tick — CoppeliaSim scene 6's format."""
@@ -167,44 +162,20 @@ class CellRun:
 
     def timeline(self) -> Timeline:
         """The per-tick arrays of the cell's timeline figure."""
-        tr, sig = self.trace, self.signals()
-        st = tr.status
-        return Timeline(t=np.arange(len(tr.rows)) * self.dt, clearance_m=sig.clearance_m,
-                        permit=np.array([s.permit for s in st]), robot_clear=np.array([s.robot_clear for s in st]),
-                        robot_hold=np.array([s.robot_hold for s in st]), position_m=sig.position_m,
-                        phase=tr.phases, y1=sig.y1, yn1=sig.yn1, y2=sig.y2,
-                        segment_names=self.plan.plan.segment_names, segment_starts_s=self.segment_starts_s())
+        return timeline(self.plan, self.trace.status, self.truth(), self.signals(), self.dt)
 
     def summary(self) -> dict:
-        """summary.json of a cell run: the plant's result, and the cell's timeline and verdict."""
-        tr, dt = self.trace, self.dt
-        status = tr.status
-        inside = [s.robot_inside for s in status]
-        gate_ticks = sum(1 for a, b in zip(tr.rows, tr.rows[1:]) if a == b == self.plan.gate)
-        entered = next((k for k, v in enumerate(inside) if v), None)
-        left = None if entered is None else next((k for k in range(entered, len(inside)) if not inside[k]), None)
-        violations = cell_violations(self.signals(), self.setup.cell)
-        last = tr.lift[-1]
-        return {
-            **self.result,
-            "cell": {
-                "ended": self.ended,
-                "duration_s": round((len(tr.rows) - 1) * dt, 9),
-                "segment_starts_s": self.segment_starts_s(),
-                "waited_at_gate_s": round(gate_ticks * dt, 9),
-                "entered_zone_s": None if entered is None else round(entered * dt, 9),
-                "left_zone_s": None if left is None else round(left * dt, 9),
-                "lift_sequence": tr.phases[-1],
-                "lift_state": last.state,
-                "lift_home": bool(last.a1),
-                "clamps_released": not last.clamped and not last.y2,
-                "modes": sorted({s.mode.value for s in status}),
-                "faults": sorted({s.fault for s in status if s.fault}),
-                "guarded_ticks": sum(1 for g in tr.guarded if g),
-                "refusals": sorted({r.refused for r in tr.lift if r.refused}),
-            },
-            "cell_violations": len(violations),
-        }
+        """summary.json of a cell run: a robot run's keys (the outcome on the platform), the ``cell``
+        section and ``cell_violations`` (youbot_cell.cell_report, as youbot-analyze writes them)."""
+        tr = self.trace
+        plan = replace(self.plan.plan, segment_starts_s=tuple(self.segment_starts_s()))
+        goal = self.setup.sim.task.cube_goal
+        out = summarize(self.setup.sim, plan, np.asarray(tr.xerr).reshape(-1, 6), np.asarray(tr.limited, dtype=bool),
+                        np.asarray(tr.saturated, dtype=bool), tr.final, self.result.get("safe_stop"),
+                        goal_surface_m=tr.support(float(goal[0]), float(goal[1])))
+        report, _ = cell_report(self.plan, np.asarray(tr.configs), tr.status, self.truth(), self.setup.cell, self.dt,
+                                self.ended)
+        return {**out, **report}
 
 
 def platform_support(cell: CellConfig, position_m: float) -> Callable[[float, float], float]:
@@ -297,14 +268,19 @@ def simulate_cell(setup: CellSetup, actions: tuple[Action, ...] = (), *, faults:
         trace.guarded.append(step.reason)
         trace.held.append(given.robot_hold)
         trace.xerr.append(step.feedback.xerr)
+        held_joints = np.zeros(N_ARM, dtype=bool)
+        held_joints[list(step.feedback.limited_joints)] = True
+        trace.limited.append(held_joints)
         platform = lift.platform_m
         session.support = platform_support(cell, platform)
         if given.robot_hold:  # the plant holds on the cell's robot hold, whatever it is commanded
-            session.advance(np.zeros(CONTROLS_LEN), session.state.gripper)
+            moved = session.advance(np.zeros(CONTROLS_LEN), session.state.gripper)
         else:
-            session.advance(step.controls, float(rows[following, 12]))
+            moved = session.advance(step.controls, float(rows[following, 12]))
+        trace.saturated.append(moved.saturated)
         session.support_moved()
         row, given = following, status
     session.support_moved()
-    return CellRun(setup, plan, trace, session.result(), ended)
+    trace.final, trace.support = session.state, session.support
+    return CellRun(setup, plan, trace, {**session.result(), "ended": ended}, ended)
 

@@ -37,7 +37,7 @@ class CellConfig:
                                              "home, m", ge=0.0, le=2.0)
     platform_half_size_m: float = param(0.2, "half the side of the platform's square top (centred on the lift's "
                                         "axis): a cube released over it rests on it, m", gt=0.0, le=2.0)
-    working_height_m: float = param(0.2, "the lift's working height in the cell (stroke from home), m; the lift "
+    working_height_m: float = param(0.15, "the lift's working height in the cell (stroke from home), m; the lift "
                                     "node's sequence raises to it", gt=0.0, le=5.0)
     link_margin_m: float = param(0.05, "margin around the arm's links (their width, the gripper, a held cube), m",
                                  ge=0.0, le=0.5)

@@ -53,11 +53,12 @@ class SimResult:
 
 
 def summarize(cfg: SimConfig, plan: TrajectoryPlan, xerr, limited, saturated, final: PlantState,
-              safe_stop: str | None = None) -> dict:
+              safe_stop: str | None = None, goal_surface_m: float | None = None) -> dict:
     """summary.json: see the README for each key's meaning. The outcome keys come from
-    :func:`youbot_core.plant_session.verdict`, the same function as the plant node's result."""
+    :func:`youbot_core.plant_session.verdict`, the same function as the plant node's result
+    (``goal_surface_m``: where the goal's surface is at the end, if it moved: a cell's platform)."""
     settle = settling_time(xerr, plan.dt)
-    outcome = verdict(cfg.task, final.cube)
+    outcome = verdict(cfg.task, final.cube, goal_surface_m)
     success = outcome.pop("success")
     out = {
         "steps": int(len(xerr)),

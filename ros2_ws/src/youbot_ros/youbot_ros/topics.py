@@ -56,6 +56,12 @@ CELL_MODE = "cell/mode"
 #: platform's position after the scan (m of stroke: the plant rests the cube on it).
 LIFT_CELL_IO = "lift/cell_io"
 LIFT_CELL_IO_FIELDS = ("x1_m", "b2", "fault", "estop", "wants_motion", "sequence_over", "platform_m")
+#: The lift's physical truth every scan in a cell, for the recorder only (as the robot's
+#: ground_truth/odom): the platform's position (m of stroke) and velocity (m/s), whether the clamps
+#: physically hold, the coils, and the interlock's mode (its index in lift_hydraulics.interlock.Mode);
+#: no node acts on it. The analysis checks the cross-interlocks on it.
+LIFT_GROUND_TRUTH = "lift/ground_truth"
+LIFT_GROUND_TRUTH_FIELDS = ("position_m", "velocity_m_s", "clamped", "y1", "yn1", "y2", "yn2", "mode")
 
 # --- services ---------------------------------------------------------------------------------
 PLANT_START = "plant/start"
@@ -140,6 +146,8 @@ CELL_TOPICS: tuple[Topic, ...] = (
     Topic(CELL_MODE, "std_msgs/msg/String", STREAM, "cell", "recorder", "supervisor mode; on change"),
     Topic(LIFT_CELL_IO, "sensor_msgs/msg/JointState", STREAM, "lift", "cell, plant",
           "X1, B2, fault, E-stop, motion request, …: named values"),
+    Topic(LIFT_GROUND_TRUTH, "sensor_msgs/msg/JointState", STREAM, "lift", "recorder",
+          "platform, clamps and coils, the physical truth: named values"),
 )
 TOPICS: tuple[Topic, ...] = ROBOT_TOPICS + LIFT_TOPICS + CELL_TOPICS
 

@@ -51,7 +51,7 @@
       zone_radius_m: 0.45                      # m: the lift zone, a vertical cylinder about the axis
       platform_height_at_home_m: 0.05          # m: the platform's top with the lift at home
       platform_half_size_m: 0.2                # m: half the side of the platform's square top
-      working_height_m: 0.2                    # m of stroke: the platform's top at 0.25 m, in the arm's reach
+      working_height_m: 0.15                   # m of stroke: the platform top at 0.2 m (0.2 holds the arm at its limits)
       link_margin_m: 0.05                      # m around the arm's links
       height_tolerance_m: 0.005                # m: X1 this close to working height is "at working height"
       still_speed_m_s: 0.001                   # m/s: |X1 rate| at or below is "stationary"
