@@ -278,7 +278,6 @@ def simulate_cell(setup: CellSetup, actions: tuple[Action, ...] = (), *, faults:
         else:
             moved = session.advance(step.controls, float(rows[following, 12]))
         trace.saturated.append(moved.saturated)
-        session.support_moved()
         row, given = following, status
     session.support_moved()
     trace.final, trace.support = session.state, session.support

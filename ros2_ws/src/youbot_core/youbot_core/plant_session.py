@@ -122,6 +122,7 @@ class PlantSession:
         config, saturated = servo.next_state(self.state.config, applied, self.step_settings)
         self.joint_speeds = np.clip(turning, -self.max_speed, self.max_speed)
         latched = self.moved(config, 1, int(saturated), saturated, gripper)
+        self.support_moved()
         return Tick(saturated, latched)
 
     def moved(self, config: NDArray[np.float64], steps: int, saturations: int, last_saturated: bool,
@@ -151,7 +152,8 @@ class PlantSession:
         return None
 
     def support_moved(self) -> None:
-        """The surface under a resting cube has moved (a lift platform): the cube rides on it."""
+        """The surface under a resting cube has moved (a lift platform): the cube rides on it. Each
+        :meth:`advance` ends with this, so set :attr:`support` to the surface after the tick first."""
         cube = self.state.cube
         if cube.released and not cube.attached and self.support is not None:
             pose = cube.pose

@@ -303,7 +303,7 @@ class PlantNode(Node):
         if given is None or lift is None:
             return
         if run_over(self.row, self.gated.last, lift, given) or self.tick >= self.max_cell_ticks:
-            return self.finish()
+            return self.finish("done" if self.tick < self.max_cell_ticks else "max_run_s")
         if self.pending is None or self.pending[0] != now:
             return
         self.statuses.get(previous), self.lift_io.get(now)  # taken: drop them and anything older
@@ -318,8 +318,7 @@ class PlantNode(Node):
         self.session.support = platform_support(self.cell, lift.platform_m)
         if given.robot_hold:
             controls, gripper = np.zeros(CONTROLS_LEN), self.session.state.gripper
-        self.advance(controls, gripper)
-        self.session.support_moved()
+        self.advance(controls, gripper)  # the cube rides the platform within the session's tick
 
     @property
     def max_cell_ticks(self) -> int:
@@ -340,7 +339,7 @@ class PlantNode(Node):
         if self.gated is not None:
             given, lift = self.statuses.get(self.stamp_ns() - 1), self.lift_io.get(self.stamp_ns())
             if run_over(self.row, self.gated.last, lift, given) or self.tick >= self.max_cell_ticks:
-                return self.finish()
+                return self.finish("done" if self.tick < self.max_cell_ticks else "max_run_s")
             return self.cell_advance(given, lift, controls, gripper)
         self.advance(controls, gripper)
 
@@ -388,10 +387,13 @@ class PlantNode(Node):
         self.cube_pub.publish(pose_stamped(stamp, world.cube.pose))
         self.clock_pub.publish(Clock(clock=stamp))
 
-    def finish(self) -> None:
+    def finish(self, ended: str | None = None) -> None:
+        """End the run; ``ended``: why a cell run ended ("done" or "max_run_s", in the result)."""
         if self.gated is not None:
             self.session.support_moved()
         self.result = self.session.result(rejected_inputs=self.diag.counts)
+        if ended is not None:
+            self.result["ended"] = ended
         if not self.result["success"]:
             self.diag.publish(self.stamp(), DiagnosticStatus.ERROR,
                               f"task failed: cube {self.result['cube_goal_position_error_m'] * 1000:.1f} mm / "

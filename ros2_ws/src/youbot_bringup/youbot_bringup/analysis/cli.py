@@ -63,8 +63,20 @@ def analyze(bag_path: Path, out: Path, *, animation: bool = True) -> tuple[dict,
             raise YoubotError(f"--out {str(out)!r} exists and is not a directory")
         bar.update(1)
         bar.set_description(f"{PROG}: writing the capstone files")
-        paths = write_deliverables(out, sig.scene6, sig.reference, sig.dt, sig.xerr, sig.plan.segment_starts_s,
-                                   summary)
+        if sig.cell is None:
+            paths = write_deliverables(out, sig.scene6, sig.reference, sig.dt, sig.xerr, sig.plan.segment_starts_s,
+                                       summary)
+        else:  # a workcell: the rows the gated reference followed, the segments as they ran
+            paths = write_deliverables(out, sig.scene6, sig.cell.plan.plan.rows[sig.cell.rows()], sig.dt, sig.xerr,
+                                       summary["segment_starts_s"], summary,
+                                       segment_names=sig.cell.plan.plan.segment_names)
+            from youbot_cell.cell_report import cell_signals, timeline
+            from youbot_cell.timeline import plot_timeline
+
+            truth = cell_signals(sig.scene6[:, :12], sig.cell.truth, sig.cell.statuses, sig.cfg.cell)
+            paths["cell_timeline.png"] = out / "cell_timeline.png"
+            plot_timeline(paths["cell_timeline.png"], timeline(sig.cell.plan, sig.cell.statuses, sig.cell.truth, truth,
+                                                               sig.dt))
         bar.update(1)
         bar.set_description(f"{PROG}: plotting")
         paths["joints.png"] = plot_joints(out / "joints.png", sig)
@@ -111,6 +123,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     print(f"{PROG}: {verdict}{trunc}: grasped={summary['grasped']} placed={summary['placed']} "
           f"cube error {summary['cube_goal_position_error_m'] * 1000:.2f} mm / "
           f"{summary['cube_goal_yaw_error_rad']:.4f} rad, settling time {summary['settling_time_s']} s")
+    if "cell" in summary:
+        c = summary["cell"]
+        print(f"{PROG}: cell: robot in the zone {c['entered_zone_s']} s to {c['left_zone_s']} s, waited "
+              f"{c['waited_at_gate_s']} s at the gate, lift {c['lift_state']}; {summary['cell_violations']} cell "
+              f"violations; cube height {summary['cube_final_height_m']:.4f} m")
     if "lift" in summary:
         cyc = ", ".join(f"{k} {'–' if v is None else f'{v:.2f}'} s" for k, v in summary["lift"]["cycle_s"].items())
         print(f"{PROG}: lift cycle: {cyc}")

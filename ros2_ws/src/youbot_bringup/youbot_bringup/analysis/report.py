@@ -26,14 +26,37 @@ LIFT_PHASE_COMMAND = {"clamp": "clamp", "raise": "raise", "hold": "stop", "lower
 
 
 def run_summary(sig: RunSignals) -> dict:
-    """youbot-sim's summary.json for the recorded run."""
+    """youbot-sim's summary.json for the recorded run (a workcell: the batch cell's, with its
+    ``cell`` section and ``cell_violations`` from youbot_cell.cell_report on the recorded arrays)."""
     cube = CubeState(sig.cube[-1], attached=sig.grasped and not sig.placed, grasped_ever=sig.grasped,
                      released=sig.placed)
     final = PlantState(sig.scene6[-1, :12], float(sig.scene6[-1, 12]), cube)
+    if sig.cell is not None:
+        return cell_run_summary(sig, final)
     summary = summarize(sig.cfg, sig.plan, sig.xerr, sig.limited, sig.saturated, final)
     if sig.lift is not None:
         summary["lift"] = lift_summary(sig.lift)
     return summary
+
+
+def cell_run_summary(sig: RunSignals, final: PlantState) -> dict:
+    """A recorded workcell run's summary: as :meth:`youbot_cell.cell_sim.CellRun.summary`."""
+    from dataclasses import replace
+
+    from youbot_cell.cell_report import cell_report, segment_starts_s
+
+    cell, cfg = sig.cell, sig.cfg
+    starts = segment_starts_s(cell.plan, cell.rows(), sig.dt)
+    goal = cfg.task.cube_goal
+    surface = (cfg.cell.platform_height_m(float(cell.truth[-1, 0])) if cfg.cell.on_platform(goal[0], goal[1])
+               else 0.0)
+    summary = summarize(cfg, replace(sig.plan, segment_starts_s=tuple(starts)), sig.xerr, sig.limited, sig.saturated,
+                        final, (sig.plant_result or {}).get("safe_stop"), goal_surface_m=surface)
+    ended = (sig.plant_result or {}).get("ended", "unknown")
+    report, _ = cell_report(cell.plan, sig.scene6[:, :12], cell.statuses, cell.truth, cfg.cell, sig.dt, ended)
+    if sig.lift is not None:
+        summary["lift"] = lift_summary(sig.lift)
+    return {**summary, **report}
 
 
 # --- lift ---------------------------------------------------------------------------------------

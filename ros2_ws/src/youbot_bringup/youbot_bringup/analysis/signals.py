@@ -104,6 +104,7 @@ class RunSignals:
     lift: LiftSignals | None
     latency_ns: dict[str, NDArray[np.int64]] = field(default_factory=dict)
     clock_log_ns: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    cell: Any = None  #: a workcell run's youbot_bringup.analysis.cell.CellBag, else None
 
     @property
     def dt(self) -> float:
@@ -123,7 +124,11 @@ def load_config(bag: Bag) -> tuple[SimConfig, str, bool]:
 
 
 def plan_of(cfg: SimConfig) -> TrajectoryPlan:
-    """The plan the trajectory node computes from a config."""
+    """The plan the trajectory node computes from a config (a workcell's: the gated cell plan)."""
+    if cfg.cell.enabled:
+        from youbot_bringup.analysis.cell import plan_of as cell_plan_of
+
+        return cell_plan_of(cfg).plan
     return cfg.plan()
 
 
@@ -249,9 +254,11 @@ def _events(bag: Bag, dt: float, n_steps: int, origin_ns: int = 0) -> tuple[NDAr
     return limited, saturated, rejected
 
 
-def grasp_and_place(cube: list[SE3], gripper: NDArray[np.float64]) -> tuple[bool, bool]:
+def grasp_and_place(cube: list[SE3], gripper: NDArray[np.float64], surface_m: float = 0.0) -> tuple[bool, bool]:
     """From the cube track: grasped = it moved while the gripper was closed; placed = after the
-    gripper last opened it lies still on the floor (centre CUBE_SIZE/2 up) to the end."""
+    gripper last opened it lies on the surface under it (centre CUBE_SIZE/2 above ``surface_m``,
+    the floor or a cell's platform) and does not move in the floor plane or turn to the end (it
+    may ride a platform up or down)."""
     if len(cube) < 2:
         return False, False
     poses = np.array(cube)
@@ -265,8 +272,10 @@ def grasp_and_place(cube: list[SE3], gripper: NDArray[np.float64]) -> tuple[bool
     if len(openings) == 0:
         return True, False
     j = int(openings[-1])
-    still_after = not np.any(moved[j:])
-    on_floor = abs(poses[-1, 2, 3] - CUBE_SIZE / 2) <= 1e-9 and abs(poses[-1, 2, 2] - 1.0) <= 1e-9
+    planar = np.max(np.abs(np.diff(poses[:, :3, :], axis=0)[:, [0, 1], 3]), axis=1) > STILL_TOL
+    turned = np.max(np.abs(np.diff(poses[:, :3, :3], axis=0)), axis=(1, 2)) > STILL_TOL
+    still_after = not np.any((planar | turned)[j:])
+    on_floor = abs(poses[-1, 2, 3] - (surface_m + CUBE_SIZE / 2)) <= 1e-9 and abs(poses[-1, 2, 2] - 1.0) <= 1e-9
     return True, bool(still_after and on_floor)
 
 
@@ -341,7 +350,16 @@ def extract(bag: Bag) -> RunSignals:
     if len(xerr) == 0:
         raise BagError(f"{EE_ERROR} has no message at the recorded state ticks")
     limited, saturated, rejected = _events(bag, dt, len(xerr), origin)
-    grasped, placed = grasp_and_place(cube, grip)
+    cell = None
+    surface = 0.0
+    if cfg.cell.enabled:
+        from youbot_bringup.analysis.cell import read_cell
+
+        cell = read_cell(bag, cfg, ticks, lambda msgs, dt_: by_tick(msgs, dt_, origin))
+        final = cube[-1]
+        if cfg.cell.on_platform(float(final[0, 3]), float(final[1, 3])):
+            surface = cfg.cell.platform_height_m(float(cell.truth[-1, 0]))
+    grasped, placed = grasp_and_place(cube, grip, surface)
     results = bag.messages(PLANT_RESULT)
     plant_result = None
     if results:
@@ -356,7 +374,7 @@ def extract(bag: Bag) -> RunSignals:
     clock_log = np.array([t for t, _ in bag.topics.get(CLOCK, [])], dtype=np.int64)
     return RunSignals(cfg, source, plan, plan_note, reference, np.array(ticks) * dt, scene6, vel, xerr, limited,
                       saturated, cube, grasped, placed, rejected, plant_result, _lift(bag, origin, ticks[-1] * dt), latency,
-                      clock_log)
+                      clock_log, cell)
 
 
 def segment_labels(starts: tuple[float, ...] | list[float]) -> list[str]:

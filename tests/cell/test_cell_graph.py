@@ -1,0 +1,85 @@
+"""The shipped cell.yaml through the whole graph (youbot-launch, real processes, a real bag): the cube
+goes onto the raised platform, the lift lowers and releases after the robot has left, and the
+recorded run equals the batch cell (youbot-sim) to 1e-9, analysed by youbot-analyze."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from youbot_core.sim_config import shipped_config
+from youbot_cell.cell_report import cell_signals
+from youbot_cell.cell_sim import CellSetup, simulate_cell
+
+from .cellgraph import run_cell_graph
+
+ANALYZE = Path(sys.executable).with_name("youbot-analyze")
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory) -> dict:
+    base = tmp_path_factory.mktemp("cell")
+    proc = run_cell_graph(shipped_config("cell"), base / "run")
+    analysis = subprocess.run([str(ANALYZE), str(base / "run" / "bag"), "--out", str(base / "an"), "--no-animation"],
+                              capture_output=True, text=True, timeout=300, check=False)
+    batch = simulate_cell(CellSetup.from_file(shipped_config("cell")))
+    return {"proc": proc, "analysis": analysis, "out": base / "run", "an": base / "an", "batch": batch}
+
+
+def test_the_cell_graph_places_the_cube_on_the_raised_platform(runs) -> None:
+    proc, analysis = runs["proc"], runs["analysis"]
+    assert proc.returncode == 0, proc.stderr
+    assert "cube PLACED" in proc.stdout
+    assert analysis.returncode == 0, analysis.stderr
+    summary = json.loads((runs["an"] / "summary.json").read_text())
+    assert summary["success"] and summary["placed"] and summary["cell_violations"] == 0
+    assert summary["cell"]["ended"] == "done" and summary["cell"]["lift_state"] == "UNCLAMPED"
+    assert summary["cell"]["clamps_released"]
+    result = json.loads((runs["out"] / "result.json").read_text())
+    assert result["success"] and result["cube_final_height_m"] == pytest.approx(summary["cube_final_height_m"])
+    assert (runs["an"] / "cell_timeline.png").is_file()
+
+
+def test_the_cell_graph_equals_the_batch_cell_to_1e_9(runs) -> None:
+    batch, an = runs["batch"], runs["an"]
+    for name, ours in (("youbot_scene6.csv", batch.scene6_rows()), ("reference_scene8.csv", batch.reference_rows())):
+        recorded = np.loadtxt(an / name, delimiter=",")
+        assert recorded.shape == ours.shape, name
+        assert np.max(np.abs(recorded - ours)) < 1e-9, name
+    xerr = np.loadtxt(an / "xerr.csv", delimiter=",", skiprows=1)[:, 1:]
+    assert xerr.shape == np.asarray(batch.trace.xerr).shape and np.max(np.abs(xerr - batch.trace.xerr)) < 1e-9
+    recorded, ours = json.loads((an / "summary.json").read_text()), batch.summary()
+    assert recorded["cell"] == ours["cell"]
+    for key in ("steps", "grasped", "placed", "success", "joint_limit_hits", "speed_saturations", "cell_violations"):
+        assert recorded[key] == ours[key], key
+    for key in ("cube_final_height_m", "cube_goal_position_error_m", "xerr_final_norm"):
+        assert recorded[key] == pytest.approx(ours[key], abs=1e-9), key
+
+
+def test_in_the_graph_the_lift_moves_only_with_the_robot_out_and_lowers_after_it_left(runs) -> None:
+    """On the recorded physical truth (lift/ground_truth, the robot's ground truth and joint states)."""
+    from .cellgraph import analyse
+
+    summary, sig = analyse(runs["out"] / "bag")
+    truth = cell_signals(sig.scene6[:, :12], sig.cell.truth, sig.cell.statuses, sig.cfg.cell)
+    inside = truth.clearance_m <= 0
+    ticks = np.arange(len(inside))
+    entered, left = int(np.argmax(inside)), int(np.argmax(~inside & (ticks > np.argmax(inside))))
+    assert not np.any((truth.y1 | truth.yn1) & inside)
+    assert int(np.argmax(truth.yn1)) > left > entered
+    assert np.all(truth.clamped[entered:left])
+
+
+def test_the_cell_bag_holds_the_cell_topics_one_message_per_tick(runs) -> None:
+    from youbot_bringup.analysis.bag import read_bag
+
+    bag = read_bag(runs["out"] / "bag")
+    ticks = runs["batch"].result["ticks"]
+    for topic in ("/cell/status", "/lift/cell_io", "/lift/ground_truth"):
+        assert len(bag.topics.get(topic, [])) == ticks, topic
+    assert [m.data for _, m in bag.topics["/cell/mode"]][:3] == ["retreat", "lift_busy", "locking"]
