@@ -83,3 +83,34 @@ def test_the_cell_bag_holds_the_cell_topics_one_message_per_tick(runs) -> None:
     for topic in ("/cell/status", "/lift/cell_io", "/lift/ground_truth"):
         assert len(bag.topics.get(topic, [])) == ticks, topic
     assert [m.data for _, m in bag.topics["/cell/mode"]][:3] == ["retreat", "lift_busy", "locking"]
+
+
+def test_a_slow_lift_makes_the_graphs_robot_wait_and_the_graph_still_equals_the_batch(tmp_path) -> None:
+    from dataclasses import replace
+
+    from .cellgraph import analyse, cell_params
+
+    slow = {"supply_flow_m3_s": 8.0e-05}  # a fifth of the shipped pump flow
+    proc = run_cell_graph(cell_params(tmp_path, lift=slow), tmp_path / "run")
+    assert proc.returncode == 0, proc.stderr
+    summary, _ = analyse(tmp_path / "run" / "bag")
+    base = CellSetup.from_file(shipped_config("cell"))
+    batch = simulate_cell(replace(base, lift=replace(base.lift, **slow)))
+    assert summary["cell"]["waited_at_gate_s"] > 1.0 and summary["cell"] == batch.summary()["cell"]
+    assert summary["success"] and summary["cell_violations"] == 0
+
+
+def test_an_operator_lower_request_with_the_arm_over_the_platform_is_refused_and_the_run_goes_on(
+        ros_context, tmp_path) -> None:
+    from std_srvs.srv import Trigger
+
+    from .cellgraph import Operator, analyse
+    from .test_cell_graph_faults import after_entering
+
+    op = Operator(after_entering(3.5), [("/lift/lower", Trigger, Trigger.Request())])
+    proc = run_cell_graph(shipped_config("cell"), tmp_path / "run", [op], ros_context)
+    assert op.responses, proc.stderr
+    assert not op.responses[0].success and "not clear of the lift zone" in op.responses[0].message
+    assert proc.returncode == 0 and "cube PLACED" in proc.stdout
+    summary, _ = analyse(tmp_path / "run" / "bag")
+    assert summary["cell_violations"] == 0 and summary["cell"]["ended"] == "done"

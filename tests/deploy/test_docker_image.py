@@ -37,7 +37,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from youbot_bringup.graph import NODES, RECORDED_TOPICS, RECORDER
+from youbot_bringup.graph import EVERY_NODE, RECORDED_TOPICS, RECORDER
 from youbot_ros import topics
 
 from ..graph.test_inprocess import short_task_config
@@ -276,7 +276,7 @@ def _run_in_a_shell(host: Host, command: ReadmeCommand, ros_context) -> None:
 
     nodes = [shlex.split(line) for line in command.typed if shlex.split(line)[:2] == ["ros2", "run"]]
     assert nodes, f"{command}: no `ros2 run` typed into the shell; teach this test what to check"
-    specs = {(s.package, s.executable): s.name for s in (*NODES, RECORDER)}
+    specs = {(s.package, s.executable): s.name for s in (*EVERY_NODE, RECORDER)}
     name = specs[tuple(nodes[0][2:4])]
     log = (host.session / f"shell-{name}.log").open("w+", encoding="utf-8")
     proc = subprocess.Popen(["bash", "-c", command.text], cwd=host.session, env=host.env, stdin=subprocess.PIPE,
@@ -366,7 +366,7 @@ def test_the_bag_lists_every_recorded_topic_with_its_type_and_count(demo) -> Non
 def test_every_console_script_runs_by_name_from_the_sourced_image(host, image) -> None:
     """In the container, each command resolves to the install tree's lib/<pkg>/<exe>, and each CLI starts."""
     scripts = {exe: pkg for pkg in workspace_packages() for exe in console_scripts(pkg)}
-    nodes = {s.executable for s in (*NODES, RECORDER)}
+    nodes = {s.executable for s in (*EVERY_NODE, RECORDER)}
     probe = " && ".join(f'echo "$(command -v {exe})"' for exe in sorted(scripts))
     clis = " && ".join(f"{exe} --help >/dev/null" for exe in sorted(set(scripts) - nodes))
     result = host.run(f"docker run --rm {IMAGE} bash -c {shlex.quote(probe + ' && ' + clis)}")

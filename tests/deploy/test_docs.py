@@ -12,10 +12,12 @@ ROOT = Path(__file__).resolve().parents[2]
 def test_the_readme_topic_table_is_the_registry() -> None:
     readme = (ROOT / "README.md").read_text(encoding="utf-8")
     assert topics.markdown_table() in readme, "regenerate the table with youbot_ros.topics.markdown_table()"
+    assert topics.markdown_table(topics.CELL_TOPICS) in readme, "regenerate: markdown_table(CELL_TOPICS)"
 
 
 def test_every_recorded_topic_is_in_the_registry() -> None:
-    from youbot_bringup.graph import RECORDED_TOPICS
+    from youbot_bringup.graph import CELL_TOPICS, RECORDED_TOPICS
 
     assert {t for t, _ in RECORDED_TOPICS} == {t.path for t in topics.TOPICS}
+    assert {t for t, _ in CELL_TOPICS} == {t.path for t in topics.CELL_TOPICS}
     assert len({t.path for t in topics.TOPICS}) == len(topics.TOPICS), "a topic registered twice"

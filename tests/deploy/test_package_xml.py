@@ -12,8 +12,8 @@ is neither the standard library nor one of our packages is either
 Anything else fails, naming the import. Declared keys must be used (nothing unused), and the
 Dockerfile pip-installs exactly the imported pip-only distributions. Two kinds of use are not
 ``import`` statements and are added explicitly: youbot_bringup starts the nodes of
-``graph.NODES`` and ``graph.DESCRIPTION_NODES`` (by executable) and the recorder imports the message packages of
-``graph.RECORDED_TOPICS`` by name. Everything is derived from the tree, so new packages, imports
+``graph.EVERY_NODE`` and ``graph.DESCRIPTION_NODES`` (by executable) and the recorder imports the message packages of
+``graph.RECORDED_TOPICS`` and ``graph.CELL_TOPICS`` by name. Everything is derived from the tree, so new packages, imports
 and requirements are covered as they land.
 """
 
@@ -112,8 +112,8 @@ def import_roots(path: Path) -> set[str]:
 def dynamic_uses(package: str) -> set[str]:
     if package != "youbot_bringup":
         return set()
-    launched = {spec.package for spec in (*graph.NODES, *graph.DESCRIPTION_NODES)}
-    recorded = {msgtype.partition("/")[0] for _, msgtype in graph.RECORDED_TOPICS}
+    launched = {spec.package for spec in (*graph.EVERY_NODE, *graph.DESCRIPTION_NODES)}
+    recorded = {msgtype.partition("/")[0] for _, msgtype in (*graph.RECORDED_TOPICS, *graph.CELL_TOPICS)}
     return launched | recorded
 
 

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import pytest
 
-from youbot_bringup.graph import NODES, RECORDER
+from youbot_bringup.graph import CELL_NODE, EVERY_NODE, RECORDER
 
 ROOT = Path(__file__).resolve().parents[2]
 SRC = ROOT / "ros2_ws" / "src"
@@ -97,7 +97,7 @@ def test_console_scripts_are_where_ros2_run_looks(install, package):
 
 
 def test_every_graph_node_has_an_installed_executable():
-    for spec in (*NODES, RECORDER):
+    for spec in (*EVERY_NODE, RECORDER):
         assert spec.executable in console_scripts(spec.package), spec
 
 
@@ -144,13 +144,14 @@ def test_sourcing_the_install_tree_in_a_clean_shell_puts_every_console_script_on
     assert result.stdout.split() == [str(base / pkg / "lib" / pkg / exe) for exe, pkg in scripts]
 
 
-@pytest.mark.parametrize("spec", [*NODES, RECORDER], ids=lambda s: s.name)
+@pytest.mark.parametrize("spec", [*EVERY_NODE, RECORDER], ids=lambda s: s.name)
 def test_node_starts_joins_the_graph_and_exits_0_on_sigint(install, install_env, ros_context, tmp_path, spec):
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
 
     exe = install / spec.package / "lib" / spec.package / spec.executable
-    params = install / "youbot_core" / "share" / "youbot_core" / "config" / "default.yaml"
+    config = "cell.yaml" if spec is CELL_NODE else "default.yaml"  # cell_node runs in a workcell only
+    params = install / "youbot_core" / "share" / "youbot_core" / "config" / config
     own_args = ["--out", str(tmp_path / "bag")] if spec is RECORDER else []
     log = (tmp_path / f"{spec.name}.log").open("w+", encoding="utf-8")
     proc = subprocess.Popen([str(exe), *own_args, "--ros-args", "--params-file", str(params)],
@@ -185,7 +186,7 @@ def test_node_starts_joins_the_graph_and_exits_0_on_sigint(install, install_env,
 
 @pytest.mark.parametrize("package, exe", [
     (pkg, exe) for pkg in PACKAGES for exe in console_scripts(pkg)
-    if exe not in {s.executable for s in (*NODES, RECORDER) if s.package == pkg}
+    if exe not in {s.executable for s in (*EVERY_NODE, RECORDER) if s.package == pkg}
 ])
 def test_cli_runs_from_the_install_tree(install, install_env, package, exe):
     result = subprocess.run([str(install / package / "lib" / package / exe), "--help"], env=install_env,

@@ -11,6 +11,7 @@
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>youbot_core</exec_depend>
   <exec_depend>youbot_ros</exec_depend>
+  <exec_depend>youbot_cell</exec_depend>
   <exec_depend>youbot_traj</exec_depend>
   <exec_depend>youbot_control</exec_depend>
   <exec_depend>youbot_odom</exec_depend>

@@ -22,5 +22,9 @@ setup(
         "console_scripts": [
             "cell_node = youbot_cell.cell_node:main",
         ],
+        # youbot-sim (youbot_core, which cannot depend on this package) runs a workcell config through this.
+        "youbot_core.sim_runners": [
+            "cell = youbot_cell.cli_cell:run",
+        ],
     },
 )

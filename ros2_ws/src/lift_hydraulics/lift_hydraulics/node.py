@@ -64,8 +64,7 @@ from youbot_ros.main import run_node
 from youbot_ros.node_params import declare_groups, install_validator
 
 from youbot_core.cell_config import CellConfig
-from youbot_core.errors import InputError
-from youbot_ros.convert import command_joint_state, parse_command
+from youbot_ros.convert import command_joint_state
 from youbot_ros.previous_tick import PreviousTick
 
 from lift_hydraulics import design, hold_to_run, interlock
@@ -233,13 +232,11 @@ class LiftNode(Node):
         self._scan_clocks()
 
     def _on_cell_status(self, msg: JointState) -> None:
-        try:
-            link = CellLink.from_status(topics.CELL_STATUS_FIELDS,
-                                        parse_command(msg, topics.CELL_STATUS_FIELDS, "position").tolist())
-        except InputError as exc:
-            self.get_logger().warning(f"cell/status dropped: {exc}")
+        why = self._links.take(msg, topics.CELL_STATUS_FIELDS,
+                               lambda values: CellLink.from_status(topics.CELL_STATUS_FIELDS, values))
+        if why is not None:
+            self.get_logger().warning(f"cell/status dropped: {why}")
             return
-        self._links.put(time_to_ns(msg.header.stamp), link)
         self._scan_clocks()
 
     def _scan_clocks(self) -> None:

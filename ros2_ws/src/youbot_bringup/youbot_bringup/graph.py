@@ -61,6 +61,8 @@ RECORDER = NodeSpec("recorder", "youbot_bringup", "recorder", "youbot_bringup.re
 #: The workcell's supervisor: only in a cell config (cell.enabled); it starts before the plant.
 CELL_NODE = NodeSpec("cell_node", "youbot_cell", "cell_node", "youbot_cell.cell_node:CellNode",
                      inputs=("/joint_states", "/odom", "/lift/cell_io"), heartbeat="/cell/status")
+#: Every node some graph starts (the robot's, the lift, and the cell's).
+EVERY_NODE: tuple[NodeSpec, ...] = (*NODES, CELL_NODE)
 
 
 

@@ -52,7 +52,6 @@ from youbot_ros import qos, topics
 from youbot_ros.convert import (
     command_joint_state,
     ns_to_time,
-    parse_command,
     parse_odometry,
     parse_robot_joint_state,
     planar_twist_msg,
@@ -142,11 +141,8 @@ class ControllerNode(Node):
                    "joint state dropped")
 
     def on_cell_status(self, msg: JointState) -> None:
-        try:
-            status = CellStatus.from_values(parse_command(msg, topics.CELL_STATUS_FIELDS, "position").tolist())
-        except InputError as exc:
-            return self._drop(msg.header.stamp, f"cell status dropped: {exc}")
-        self.statuses.put(time_to_ns(msg.header.stamp), status)
+        if (why := self.statuses.take(msg, topics.CELL_STATUS_FIELDS, CellStatus.from_values)) is not None:
+            return self._drop(msg.header.stamp, f"cell status dropped: {why}")
         self.step()
 
     def on_odom(self, msg: Odometry) -> None:

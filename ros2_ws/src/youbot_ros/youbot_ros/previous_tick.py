@@ -17,7 +17,10 @@ Pure Python, no rclpy.
 
 from __future__ import annotations
 
-from typing import Generic, TypeVar
+from collections.abc import Callable, Sequence
+from typing import Any, Generic, TypeVar
+
+from youbot_core.errors import InputError
 
 T = TypeVar("T")
 
@@ -33,6 +36,19 @@ class PreviousTick(Generic[T]):
 
     def put(self, stamp_ns: int, value: T) -> None:
         self.values[stamp_ns] = value
+
+    def take(self, msg: Any, fields: Sequence[str], parse: Callable[[list[float]], T]) -> str | None:
+        """Put ``parse(values)`` of a stamped named-values message (a sensor_msgs/JointState whose
+        ``name`` is ``fields`` and ``position`` the values) under its stamp; the reason if it is malformed."""
+        names = list(msg.name)
+        if names != list(fields) or len(msg.position) != len(names):
+            return f"expected the named values {', '.join(fields)}, got {names} with {len(msg.position)} values"
+        try:
+            value = parse([float(v) for v in msg.position])
+        except InputError as exc:
+            return str(exc)
+        self.put(int(msg.header.stamp.sec) * 1_000_000_000 + int(msg.header.stamp.nanosec), value)
+        return None
 
     def peek(self, previous_ns: int | None) -> T | None:
         """What :meth:`get` would return, without dropping anything."""

@@ -149,7 +149,8 @@ CELL_TOPICS: tuple[Topic, ...] = (
     Topic(LIFT_GROUND_TRUTH, "sensor_msgs/msg/JointState", STREAM, "lift", "recorder",
           "platform, clamps and coils, the physical truth: named values"),
 )
-TOPICS: tuple[Topic, ...] = ROBOT_TOPICS + LIFT_TOPICS + CELL_TOPICS
+#: The graph's topics in every run; a workcell adds :data:`CELL_TOPICS`.
+TOPICS: tuple[Topic, ...] = ROBOT_TOPICS + LIFT_TOPICS
 
 # --- the scene ----------------------------------------------------------------------------------
 #: Not subscribed by the recorder: it writes them into the bag when it closes, from the recorded
@@ -191,7 +192,7 @@ SERVICES: tuple[tuple[str, str], ...] = (
 def spec(name: str) -> Topic:
     """The registry entry of a topic, by relative or absolute name."""
     path = name if name.startswith("/") else "/" + name
-    for topic in TOPICS + SCENE_TOPICS:
+    for topic in TOPICS + CELL_TOPICS + SCENE_TOPICS:
         if topic.path == path:
             return topic
     raise KeyError(f"no topic {name!r} in the graph's registry")

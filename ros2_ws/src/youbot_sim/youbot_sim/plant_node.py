@@ -278,19 +278,13 @@ class PlantNode(Node):
 
     # --- the workcell ----------------------------------------------------------------------
     def on_cell_status(self, msg: JointState) -> None:
-        try:
-            status = CellStatus.from_values(parse_command(msg, topics.CELL_STATUS_FIELDS, "position").tolist())
-        except InputError as exc:
-            return self.diag.reject(msg.header.stamp, f"cell status dropped: {exc}", kind="bad_cell_status")
-        self.statuses.put(time_to_ns(msg.header.stamp), status)
+        if (why := self.statuses.take(msg, topics.CELL_STATUS_FIELDS, CellStatus.from_values)) is not None:
+            return self.diag.reject(msg.header.stamp, f"cell status dropped: {why}", kind="bad_cell_status")
         self.cell_step()
 
     def on_lift_io(self, msg: JointState) -> None:
-        try:
-            lift = LiftIO.from_values(parse_command(msg, topics.LIFT_CELL_IO_FIELDS, "position").tolist())
-        except InputError as exc:
-            return self.diag.reject(msg.header.stamp, f"lift/cell_io dropped: {exc}", kind="bad_lift_io")
-        self.lift_io.put(time_to_ns(msg.header.stamp), lift)
+        if (why := self.lift_io.take(msg, topics.LIFT_CELL_IO_FIELDS, LiftIO.from_values)) is not None:
+            return self.diag.reject(msg.header.stamp, f"lift/cell_io dropped: {why}", kind="bad_lift_io")
         self.cell_step()
 
     def cell_step(self) -> None:

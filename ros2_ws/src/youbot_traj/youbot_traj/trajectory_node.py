@@ -27,14 +27,12 @@ from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory
 
 from youbot_core.cell_config import CellConfig
-from youbot_core.errors import InputError
 from youbot_core.sim_config import SimConfig
 from youbot_core.control import ControlConfig
 from youbot_core.task import Task
 from youbot_core.trajectory import TrajectoryOptions
 from youbot_ros import qos, topics
-from youbot_ros.convert import (ns_to_tick, ns_to_time, parse_command, path_msg, rows_to_trajectory, tick_to_ns,
-                                time_to_ns)
+from youbot_ros.convert import ns_to_tick, ns_to_time, path_msg, rows_to_trajectory, tick_to_ns, time_to_ns
 from youbot_ros.previous_tick import PreviousTick
 from youbot_ros.main import run_node
 from youbot_ros.node_params import declare_groups
@@ -80,12 +78,9 @@ class TrajectoryNode(Node):
         )
 
     def on_cell_status(self, msg: JointState) -> None:
-        try:
-            status = CellStatus.from_values(parse_command(msg, topics.CELL_STATUS_FIELDS, "position").tolist())
-        except InputError as exc:
-            self.get_logger().warning(f"cell/status dropped: {exc}")
+        if (why := self.statuses.take(msg, topics.CELL_STATUS_FIELDS, CellStatus.from_values)) is not None:
+            self.get_logger().warning(f"cell/status dropped: {why}")
             return
-        self.statuses.put(time_to_ns(msg.header.stamp), status)
         self.publish_gated()
 
     def publish_gated(self) -> None:
