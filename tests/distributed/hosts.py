@@ -150,6 +150,29 @@ def _veth(ns_a: str, ns_b: str, if_a: str, if_b: str, addr_a: str, addr_b: str) 
     ip("-n", ns_b, "addr", "add", addr_b, "dev", if_b)
     ip("-n", ns_a, "link", "set", if_a, "up")
     ip("-n", ns_b, "link", "set", if_b, "up")
+    _wait_up(ns_a, if_a)
+    _wait_up(ns_b, if_b)
+
+
+#: How long a new veth end may take to come up (carrier on both ends), s: a guard, not a timing.
+LINK_UP_S = 10.0
+
+
+def _wait_up(ns: str, iface: str) -> None:
+    """Wait until ``iface`` in ``ns`` is operationally UP (both veth ends up) before anything starts.
+
+    Without this wait the realtime cable-pull set-up failed here about one time in two: the
+    workstation launcher's own participant never received the plant's /task/config, while a fresh
+    participant started beside it 20 s later got it at once. With it, 5 of 5 set-ups came up. The
+    wait is a few ms; the cause inside Fast DDS (which interfaces a participant takes at creation)
+    is a hypothesis, not shown."""
+    deadline = time.monotonic() + LINK_UP_S
+    while time.monotonic() < deadline:
+        state = ip("-n", ns, "-br", "link", "show", iface, check=False).stdout.split()
+        if len(state) > 1 and state[1] == "UP":
+            return
+        time.sleep(0.02)
+    raise RuntimeError(f"{iface} in {ns} did not come up within {LINK_UP_S:g} s")
 
 
 @contextmanager
