@@ -114,3 +114,25 @@ def test_an_operator_lower_request_with_the_arm_over_the_platform_is_refused_and
     assert proc.returncode == 0 and "cube PLACED" in proc.stdout
     summary, _ = analyse(tmp_path / "run" / "bag")
     assert summary["cell_violations"] == 0 and summary["cell"]["ended"] == "done"
+
+
+def test_the_animation_of_a_cell_run_draws_the_lift_zone_where_the_cell_puts_the_lift(runs, tmp_path) -> None:
+    """The same frames with and without the cell's drawing: the zone's dotted circle (tab:red) is the difference."""
+    from dataclasses import replace
+
+    from PIL import Image
+
+    from youbot_bringup.analysis.animation import render_animation
+
+    from .cellgraph import analyse
+
+    _, sig = analyse(runs["out"] / "bag")
+    without = replace(sig, cfg=sig.cfg.override("cell", enabled=False))
+
+    def red_pixels(path) -> int:
+        frame = np.asarray(Image.open(path).convert("RGB"), dtype=int)
+        return int(np.count_nonzero((abs(frame[..., 0] - 214) < 30) & (frame[..., 1] < 90) & (frame[..., 2] < 90)))
+
+    cell_gif = render_animation(tmp_path / "cell.gif", sig, fps=0.5)
+    plain_gif = render_animation(tmp_path / "plain.gif", without, fps=0.5)
+    assert red_pixels(cell_gif) > red_pixels(plain_gif) + 200

@@ -149,7 +149,8 @@ class LiftNode(Node):
         self._links: PreviousTick[CellLink] | None = None
         self._clocks: deque[int] = deque()
         if self._cell.enabled:
-            self._links = PreviousTick(wait=self._params.scan_source == "clock", first=CellLink())
+            # Lockstep (sim time) waits for the previous tick's status; realtime takes the newest.
+            self._links = PreviousTick(wait=bool(self.get_parameter("use_sim_time").value), first=CellLink())
             self._cell_io_pub = pub(JointState, topics.LIFT_CELL_IO)
             self._truth_pub = pub(JointState, topics.LIFT_GROUND_TRUTH)
             self.create_subscription(JointState, topics.CELL_STATUS, self._on_cell_status, qos.STREAM)

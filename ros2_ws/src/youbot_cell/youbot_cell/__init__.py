@@ -1,5 +1,8 @@
-"""The workcell: the youBot and the hydraulic lift as one cell (issue 15).
+"""The workcell: the youBot and the hydraulic lift as one cell, with verified cross-interlocks.
 
-``zone`` decides, from the robot's measured configuration, how far the robot is from the lift's
-keep-out zone. Pure: no rclpy.
+Pure modules (no rclpy): ``zone`` (the robot's clearance from the lift's keep-out cylinder),
+``supervisor`` (the declared table), ``cell_inputs`` and ``cell_step`` (one tick from
+measurements), ``cell_plan`` (the gated reference), ``zone_guard`` (the controller's guard),
+``cell_invariants`` and ``cell_report`` (checks on the physical truth, the summary), ``cell_sim``
+(the batch cell) and ``timeline``; the ROS shell is ``cell_node``. See the README's "Workcell".
 """

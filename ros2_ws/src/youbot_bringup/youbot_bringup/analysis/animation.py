@@ -3,8 +3,10 @@
 Every frame is drawn from the recorded states: the link poses are the URDF's forward kinematics
 (:mod:`youbot_description.urdf`, the same transforms as the bag's /tf) of the recorded joint
 angles, placed by the true chassis pose; the cube is ``/cube/pose``; the lift platform and its
-clamps come from ``/lift/joint_states``. One frame per ``1/fps`` s of sim time (default 10), and
-the GIF plays at that rate, so it runs in real time.
+clamps come from ``/lift/joint_states``. A workcell run draws its lift where the cell puts it
+(``cell.lift_xy``, its platform from the ``cell`` parameters) and the lift zone around it. One
+frame per ``1/fps`` s of sim time (default 10), and the GIF plays at that rate, so it runs in
+real time.
 
 Rendering is cheap on purpose: a small figure drawn once, then per frame only the moving
 artists are redrawn over the saved background (blitting), and the frames are mapped onto one
@@ -112,10 +114,17 @@ def render_animation(path: Path, sig: RunSignals, *, fps: float = FPS, dpi: int 
     home_z = lift_urdf.joint(generate.LIFT_JOINT).xyz[2]
     plat_l, plat_w, plat_t = generate.LIFT_PLATFORM_SIZE
     work_l, work_w, work_h = generate.WORKPIECE_SIZE
+    cell = sig.cfg.cell if sig.cfg.cell.enabled else None
+    if cell is not None:  # a workcell: its lift, where the cell says, with its platform and its zone; no workpiece
+        lx, ly, lyaw = float(cell.lift_xy[0]), float(cell.lift_xy[1]), 0.0
+        plat_l = plat_w = 2 * cell.platform_half_size_m
+        home_z = cell.platform_height_at_home_m
+        work_l = work_w = work_h = 0.0
 
     # Bounds: everything the robot, the cube and the lift ever cover, and the goal.
     xy = np.concatenate([poses["base_link"][:, :2, 3], cubes[:, :2, 3], sig.reference[:, 9:11],
-                         _rect(lx, ly, plat_l, plat_w, lyaw)])
+                         _rect(lx, ly, plat_l, plat_w, lyaw),
+                         *([_rect(lx, ly, 2 * cell.zone_radius_m, 2 * cell.zone_radius_m)] if cell else [])])
     pad = 0.45
     (x0, y0), (x1, y1) = xy.min(axis=0) - pad, xy.max(axis=0) + pad
     z_top = max(0.8, home_z + (lift[0].max() if lift is not None else 0.0) + work_h + 0.1)
@@ -161,7 +170,14 @@ def render_animation(path: Path, sig: RunSignals, *, fps: float = FPS, dpi: int 
              facecolor="none", edgecolor="tab:green", linestyle="--", linewidth=1.0)
     if lift is not None:
         top.fill(*_rect(lx, ly, plat_l, plat_w, lyaw).T, color="tab:blue", alpha=0.35)
-        top.fill(*_rect(lx, ly, work_l, work_w, lyaw).T, color="0.5", alpha=0.6)
+        if cell is None:
+            top.fill(*_rect(lx, ly, work_l, work_w, lyaw).T, color="0.5", alpha=0.6)
+    if cell is not None:  # the lift zone: the robot may be inside only with the permit
+        from matplotlib.patches import Circle
+
+        top.add_patch(Circle((lx, ly), cell.zone_radius_m, fill=False, edgecolor="tab:red", linestyle=":",
+                             linewidth=1.2))
+        top.text(lx, ly + cell.zone_radius_m, "lift zone", color="tab:red", fontsize=7, ha="center", va="bottom")
 
     def line(ax, color, width, **kw):
         return ax.plot([], [], color=color, linewidth=width, solid_capstyle="round", animated=True, **kw)[0]
@@ -217,7 +233,8 @@ def render_animation(path: Path, sig: RunSignals, *, fps: float = FPS, dpi: int 
             artists["work_side"].set_xy(_rect(lx, z + work_h / 2, work_l, work_h))
             artists["rod_side"].set_data([lx, lx], [0.0, z - plat_t])
             jaw_y = work_w / 2 + generate.LiftParams().clamp_travel_m - lift[1][f]
-            jaws = np.array([[sx * generate.CLAMP_X, sy * jaw_y] for sx, sy in generate.WHEEL_SIGNS])
+            clamp_x = generate.CLAMP_X if cell is None else cell.platform_half_size_m  # at the platform's edges
+            jaws = np.array([[sx * clamp_x, sy * jaw_y] for sx, sy in generate.WHEEL_SIGNS])
             c, s = np.cos(lyaw), np.sin(lyaw)
             jaws = jaws @ np.array([[c, s], [-s, c]]) + [lx, ly]
             artists["clamps_top"].set_data(jaws[:, 0], jaws[:, 1])
