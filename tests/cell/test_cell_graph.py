@@ -136,3 +136,13 @@ def test_the_animation_of_a_cell_run_draws_the_lift_zone_where_the_cell_puts_the
     cell_gif = render_animation(tmp_path / "cell.gif", sig, fps=0.5)
     plain_gif = render_animation(tmp_path / "plain.gif", without, fps=0.5)
     assert red_pixels(cell_gif) > red_pixels(plain_gif) + 200
+
+
+def test_youbot_launch_refuses_a_task_that_does_not_fit_the_cell_before_any_node_starts(tmp_path) -> None:
+    from .cellgraph import LAUNCH, cell_params
+
+    bad = cell_params(tmp_path, cell={"lift_xy": [1.0, 0.0]})  # the lift moved onto the pick; the goal left behind
+    proc = subprocess.run([str(LAUNCH), "--config", str(bad), "--out", str(tmp_path / "run")], capture_output=True,
+                          text=True, timeout=120, check=False)
+    assert proc.returncode == 2 and "task.cube_goal" in proc.stderr and "not on the lift's platform" in proc.stderr
+    assert not (tmp_path / "run" / "bag").exists()

@@ -172,3 +172,20 @@ def test_youbot_sim_runs_the_cell_from_the_shipped_yaml(tmp_path) -> None:
     assert (tmp_path / "cell_timeline.png").stat().st_size > 10_000
     rows = np.loadtxt(tmp_path / "youbot_scene6.csv", delimiter=",")
     assert rows.shape == (result["ticks"], 13) == (summary["steps"] + 1, 13)
+
+
+@pytest.mark.parametrize("task, message", [
+    ({"cube_goal": [0.6, -1.2, 0.0]}, "task.cube_goal"),  # 0.6 m beside the platform
+    ({"cube_initial": [0.1, -1.0, 0.0]}, "task.cube_initial"),  # the pick inside the zone
+    ({"initial_config": [0.0, 0.0, -0.9, 0.0, -0.2, -0.6, -1.4, 0.0]}, "task.initial_config"),  # the robot inside
+])
+def test_a_task_that_does_not_fit_the_cell_is_refused_by_name(tmp_path, task, message) -> None:
+    import yaml
+
+    doc = yaml.safe_load(CELL_YAML.read_text(encoding="utf-8"))
+    doc["/**"]["ros__parameters"]["task"].update(task)
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(yaml.safe_dump(doc), encoding="utf-8")
+    with pytest.raises(Exception, match=message.replace(".", r"\.")):
+        CellSetup.from_file(bad)
+    assert youbot_sim(["--config", str(bad), "--out", str(tmp_path / "out"), "--quiet"]) == 2

@@ -224,8 +224,12 @@ def prepare(args: argparse.Namespace) -> tuple[Path, Path, list[NodeSpec]]:
     sim = SimConfig.from_file(config)
     if (warning := sim.gain_warning()) is not None:
         print(f"youbot-launch: {warning}", file=sys.stderr)
-    if sim.cell.enabled and args.no_lift:
-        raise LaunchError("this config is a workcell (cell.enabled: true): it needs the lift; drop --no-lift")
+    if sim.cell.enabled:
+        if args.no_lift:
+            raise LaunchError("this config is a workcell (cell.enabled: true): it needs the lift; drop --no-lift")
+        from youbot_cell.cell_plan import cell_task
+
+        cell_task(sim.task, sim.cell)  # the task must fit the cell: refused here, before any node starts
     out = args.out if args.out is not None else default_out_dir()
     if (out / "bag").exists():
         raise LaunchError(f"{str(out / 'bag')!r} already exists; choose another --out")

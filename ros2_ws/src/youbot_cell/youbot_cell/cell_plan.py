@@ -30,6 +30,8 @@ from youbot_core.errors import ConfigError
 from youbot_core.se3 import SE3
 from youbot_core.task import Task
 from youbot_core.trajectory import TrajectoryOptions, TrajectoryPlan, check_reach, key_poses, plan_through
+from youbot_cell.cell_inputs import lift_zone, robot_outline
+from youbot_cell.zone import clearance
 
 CELL_SEGMENTS = ("standoff", "grasp", "close", "lift", "carry", "approach", "place", "open", "retreat", "leave")
 #: Gripper state (0 open, 1 closed) held during each cell segment.
@@ -39,7 +41,25 @@ GATE_SEGMENT = "approach"
 
 
 def cell_task(task: Task, cell: CellConfig) -> Task:
-    """The task with its goal on the platform at working height (the cell owns that height)."""
+    """The task with its goal on the platform at working height (the cell owns that height).
+
+    ConfigError when the task does not fit the cell: the goal must be on the platform, and the cube's
+    start and the robot's start outside the lift zone (the robot enters it only with the permit).
+    """
+    goal_x, goal_y = float(task.cube_goal[0]), float(task.cube_goal[1])
+    if not cell.on_platform(goal_x, goal_y):
+        raise ConfigError(f"parameter 'task.cube_goal' = ({goal_x:g}, {goal_y:g}) is not on the lift's platform: in a "
+                          f"cell it must be within cell.platform_half_size_m = {cell.platform_half_size_m:g} m of "
+                          f"cell.lift_xy = {tuple(cell.lift_xy)}")
+    zone = lift_zone(cell)
+    start_x, start_y = float(task.cube_initial[0]), float(task.cube_initial[1])
+    if math.hypot(start_x - zone.axis_xy[0], start_y - zone.axis_xy[1]) <= zone.radius_m:
+        raise ConfigError(f"parameter 'task.cube_initial' = ({start_x:g}, {start_y:g}) is inside the lift zone "
+                          f"(cell.zone_radius_m = {cell.zone_radius_m:g} m about cell.lift_xy): the pick must be "
+                          "outside it")
+    if not clearance(task.initial_robot_config(), zone, robot_outline(cell)).outside:
+        raise ConfigError("parameter 'task.initial_config' puts the robot inside the lift zone: a cell starts with "
+                          "the robot outside it")
     surface = cell.platform_height_m(cell.working_height_m)
     if task.goal_surface_height_m not in (0.0, surface):
         raise ConfigError(f"parameter 'task.goal_surface_height_m' = {task.goal_surface_height_m} contradicts the "
@@ -53,7 +73,7 @@ def waiting_pose(task: Task, cell: CellConfig) -> SE3:
     ``zone_radius_m + wait_clearance_m`` from the axis (m); same height and orientation.
 
     >>> c = CellConfig(lift_xy=[1.5, 0.0], zone_radius_m=0.45, wait_clearance_m=0.3)
-    >>> t = cell_task(Task(cube_initial=[0.0, 0.0, 0.0], cube_goal=[1.5, 0.0, 0.0]), c)
+    >>> t = cell_task(Task(cube_initial=[0.0, 0.0, 0.0], cube_goal=[1.5, 0.0, 0.0], initial_config=[0.0] * 8), c)
     >>> [round(float(v), 3) for v in waiting_pose(t, c)[:2, 3]]
     [0.75, 0.0]
     """
