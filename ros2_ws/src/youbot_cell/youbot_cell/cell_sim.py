@@ -118,7 +118,6 @@ class CellTrace:
     cube: list[NDArray[np.float64]] = field(default_factory=list)
     guarded: list[str] = field(default_factory=list)
     xerr: list[NDArray[np.float64]] = field(default_factory=list)
-    held: list[bool] = field(default_factory=list)  #: the cell held the robot over the tick
     gripper: list[float] = field(default_factory=list)
     limited: list[NDArray[np.bool_]] = field(default_factory=list)  #: (N−1, 5) joints held at a limit
     saturated: list[bool] = field(default_factory=list)  #: (N−1) a speed was clipped
@@ -266,13 +265,11 @@ def simulate_cell(setup: CellSetup, actions: tuple[Action, ...] = (), *, faults:
                             plant_step, permit=given.permit, hold=given.robot_hold)
         integral = step.integral
         trace.guarded.append(step.reason)
-        trace.held.append(given.robot_hold)
         trace.xerr.append(step.feedback.xerr)
         held_joints = np.zeros(N_ARM, dtype=bool)
         held_joints[list(step.feedback.limited_joints)] = True
         trace.limited.append(held_joints)
-        platform = lift.platform_m
-        session.support = platform_support(cell, platform)
+        session.support = platform_support(cell, lift.platform_m)  # the platform after this tick's scan
         if given.robot_hold:  # the plant holds on the cell's robot hold, whatever it is commanded
             moved = session.advance(np.zeros(CONTROLS_LEN), session.state.gripper)
         else:
