@@ -6,6 +6,7 @@ own functions."""
 from __future__ import annotations
 
 import os
+import signal
 import subprocess
 import sys
 import time
@@ -74,7 +75,10 @@ def run_cell_graph(params: Path, out: Path, operators: list[Operator] = (), cont
                     client = clients.get(name) or clients.setdefault(name, node.create_client(srv, name))
                     pending.append((op, client.call_async(request)))
 
-    node.create_subscription(JointState, topics.CELL_STATUS, on_status, qos.STREAM)
+    # Best effort: the operator only needs to see the moments it waits for. A reliable reader that
+    # falls 1000 statuses behind (a loaded test process) makes the cell node's reliable writer block
+    # on each publish, and the whole lockstep graph with it (a CI run crawled at 6 ticks/s so).
+    node.create_subscription(JointState, topics.CELL_STATUS, on_status, qos.BEST_EFFORT)
     deadline = time.monotonic() + RUN_GUARD_S
     try:
         while proc.poll() is None and time.monotonic() < deadline:
@@ -86,7 +90,13 @@ def run_cell_graph(params: Path, out: Path, operators: list[Operator] = (), cont
         executor.remove_node(node)
         node.destroy_node()
         executor.shutdown()
-    stdout, stderr = proc.communicate(timeout=60)
+        if proc.poll() is None:  # the guard expired: stop the graph, so it cannot talk into the next test's
+            proc.send_signal(signal.SIGINT)
+    try:
+        stdout, stderr = proc.communicate(timeout=60)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        stdout, stderr = proc.communicate()
     return subprocess.CompletedProcess(proc.args, proc.returncode, stdout, stderr)
 
 
