@@ -176,8 +176,15 @@ def test_the_recorded_qos_is_restored_a_late_subscriber_gets_the_latched_config_
     got, node = listener["got"], listener["node"]
     try:
         assert listener["spin_until"](lambda: len(got["/odom"]) >= 20, timeout_s=60)
+
+        def players(topic: str) -> list:
+            return [i for i in node.get_publishers_info_by_topic(topic) if i.node_name == "bag_player"]
+
+        # A writer's data can arrive before its node's name does (ROS sends the node-to-participant map on a
+        # topic of its own, ros_discovery_info); on a loaded machine the name lags, so wait for it.
+        assert listener["spin_until"](lambda: all(players(t) for t in ("/task/config", "/odom")), timeout_s=30)
         for topic in ("/task/config", "/odom"):
-            (player,) = [i for i in node.get_publishers_info_by_topic(topic) if i.node_name == "bag_player"]
+            (player,) = players(topic)
             assert player.qos_profile.reliability == ReliabilityPolicy.RELIABLE
             assert player.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL
         # Subscribed only now, after the config went out, as the graph's late joiners do: reliable and
