@@ -70,8 +70,8 @@ def test_in_the_graph_the_lift_moves_only_with_the_robot_out_and_lowers_after_it
     inside = truth.clearance_m <= 0
     ticks = np.arange(len(inside))
     entered, left = int(np.argmax(inside)), int(np.argmax(~inside & (ticks > np.argmax(inside))))
-    assert not np.any((truth.y1 | truth.yn1) & inside)
-    assert int(np.argmax(truth.yn1)) > left > entered
+    assert not np.any((truth.coils.y1 | truth.coils.yn1) & inside)
+    assert int(np.argmax(truth.coils.yn1)) > left > entered
     assert np.all(truth.clamped[entered:left])
 
 

@@ -54,9 +54,9 @@ def test_a_lift_fault_while_the_robot_is_inside_holds_the_robot_with_an_error(ro
     summary, sig, truth = truth_of(tmp_path / "run")
     assert summary["cell_violations"] == 0
     assert "hold" in summary["cell"]["modes"] and summary["cell"]["faults"]
-    hold = next(k for k, s in enumerate(sig.cell.statuses) if s.robot_hold)
+    hold = next(k for k, s in enumerate(sig.cell.statuses) if s.outputs.robot_hold)
     assert still_from(sig.scene6[:, :12], hold + 2)  # acted on one tick late, then still
-    assert not np.any(truth.y1[hold:] | truth.yn1[hold:])
+    assert not np.any(truth.coils.y1[hold:] | truth.coils.yn1[hold:])
     assert any("stopped being ready" in m for m in diagnostics(tmp_path / "run" / "bag", "cell_node", 2))
 
 
@@ -69,19 +69,19 @@ def test_a_cell_estop_during_the_place_stops_both_machines_and_nothing_resumes_w
     assert press.responses and press.responses[0].success and release.responses, (proc.stdout, proc.stderr)
     summary, sig, truth = truth_of(tmp_path / "run")
     assert summary["cell_violations"] == 0 and not summary["success"]
-    held = [k for k, s in enumerate(sig.cell.statuses) if s.robot_hold]
+    held = [k for k, s in enumerate(sig.cell.statuses) if s.outputs.robot_hold]
     first = held[0]
     assert held == list(range(first, len(sig.cell.statuses)))  # latched to the end: released, never reset
     assert still_from(sig.scene6[:, :12], first + 2)
     modes = lift_modes(sig.cell.truth)
-    assert set(modes[first + 2:]) == {"ESTOP"} and not np.any(truth.y1[first:] | truth.yn1[first:])
+    assert set(modes[first + 2:]) == {"ESTOP"} and not np.any(truth.coils.y1[first:] | truth.coils.yn1[first:])
     assert any("cell E-stop" in m for m in diagnostics(tmp_path / "run" / "bag", "cell_node", 2))
 
 
 def test_a_permit_withdrawn_mid_approach_stops_the_robot_outside_the_zone(ros_context, tmp_path) -> None:
     """The lift faults while the robot, its reference already past the gate, is 10 cm from the zone."""
     params = cell_params(tmp_path, cell={"max_run_s": 24.0}, lift={"fault_name": "b2_stuck_open"})
-    op = Operator(lambda s, t: s.permit and not s.robot_inside and s.clearance_m < 0.1,
+    op = Operator(lambda s, t: s.outputs.permit and not s.robot_inside and s.clearance_m < 0.1,
                   [("/lift/fault", SetBool, SetBool.Request(data=True))])
     run_cell_graph(params, tmp_path / "run", [op], ros_context)
     assert op.fired_at_s is not None

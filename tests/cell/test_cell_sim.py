@@ -47,11 +47,11 @@ def test_the_shipped_cell_places_the_cube_on_the_raised_platform_and_the_lift_lo
     # Placed on the platform at working height: its top (home height + working height) plus half the cube.
     assert cube_z[released] == pytest.approx(run.setup.cell.goal_height_m(), abs=run.setup.sim.task.place_tolerance_m)
     # The lift was clamped, still and at working height the whole time the robot was inside ...
-    assert np.all(sig.clamped[entered:left]) and not np.any(sig.y1[entered:left] | sig.yn1[entered:left])
+    assert np.all(sig.clamped[entered:left]) and not np.any(sig.coils.y1[entered:left] | sig.coils.yn1[entered:left])
     assert np.all(np.abs(sig.position_m[entered:left] - run.setup.cell.working_height_m) < 0.005)
     # ... lowered only after the robot had left, and released at home after that.
-    assert first(sig.yn1) > left
-    assert first(~sig.y2 & (np.arange(len(sig.y2)) > first(sig.yn1))) > first(sig.yn1)
+    assert first(sig.coils.yn1) > left
+    assert first(~sig.coils.y2 & (np.arange(len(sig.coils.y2)) > first(sig.coils.yn1))) > first(sig.coils.yn1)
     last = run.trace.lift[-1]
     assert last.state == LiftMode.UNCLAMPED.value and last.a1 and run.trace.phases[-1] == "done"
     # The cube rode the platform down: it rests on the platform's top at home.
@@ -72,12 +72,12 @@ def test_the_cell_task_tracks_as_well_as_a_floor_task(nominal: CellRun) -> None:
 
 def test_the_robot_enters_only_with_the_permit_and_the_lift_moves_only_with_robot_clear(nominal: CellRun) -> None:
     sig, st = nominal.signals(), nominal.trace.status
-    permit = np.array([s.permit for s in st])
-    clear = np.array([s.robot_clear for s in st])
+    permit = np.array([s.outputs.permit for s in st])
+    clear = np.array([s.outputs.robot_clear for s in st])
     inside = sig.clearance_m <= 0
     assert not np.any(permit & clear)
     assert np.all(permit[np.flatnonzero(inside) - 1])  # every inside tick acted on a permit given the tick before
-    moving = sig.y1 | sig.yn1
+    moving = sig.coils.y1 | sig.coils.yn1
     assert np.all(clear[np.flatnonzero(moving) - 1])
 
 
@@ -112,7 +112,7 @@ def test_a_lift_fault_while_the_robot_is_inside_holds_the_robot_and_reports_an_e
     s = run.summary()
     assert s["cell_violations"] == 0
     modes = [st.mode for st in run.trace.status]
-    assert Mode.HOLD in modes[at:] and run.trace.status[-1].robot_hold
+    assert Mode.HOLD in modes[at:] and run.trace.status[-1].outputs.robot_hold
     assert s["cell"]["faults"] and held_still_after(run, modes.index(Mode.HOLD))
     assert run.result["ended"] == "max_run_s"
     assert not s["success"] and run.ended == "max_run_s"
@@ -125,7 +125,7 @@ def test_a_cell_estop_during_the_place_stops_both_machines_until_a_reset(nominal
     run = simulate_cell(setup(max_run_s=30.0), actions)
     s = run.summary()
     assert s["cell_violations"] == 0
-    assert all(st.robot_hold for st in run.trace.status[at:])
+    assert all(st.outputs.robot_hold for st in run.trace.status[at:])
     assert held_still_after(run, at)
     lift = run.trace.lift[at + 1:]
     assert all(r.state == LiftMode.ESTOP.value for r in lift) and not any(r.y1 or r.yn1 or r.pump for r in lift)
@@ -157,9 +157,9 @@ def test_cell_violations_catch_a_lift_that_moves_under_the_arm(nominal: CellRun)
     """The checker is not blind: the nominal run's truth with Y1 forced on while the robot is inside."""
     sig = nominal.signals()
     inside = np.flatnonzero(sig.clearance_m <= 0)
-    y1 = sig.y1.copy()
+    y1 = sig.coils.y1.copy()
     y1[inside[len(inside) // 2]] = True
-    bad = cell_violations(replace(sig, y1=y1), nominal.setup.cell)
+    bad = cell_violations(replace(sig, coils=replace(sig.coils, y1=y1)), nominal.setup.cell)
     assert [v.rule for v in bad] == ["lift_moved_with_robot_inside"]
 
 

@@ -18,9 +18,10 @@ Per tick k:
 :func:`cell_violations` returns every violation; ``summary.json``'s ``cell_violations`` is their
 count (0 expected).
 
->>> sig = CellSignals(clearance_m=np.array([0.2, -0.1]), y1=np.array([False, True]), yn1=np.zeros(2, bool),
-...                   y2=np.ones(2, bool), yn2=np.zeros(2, bool), clamped=np.ones(2, bool), position_m=np.array([0.2, 0.2]),
-...                   velocity_m_s=np.zeros(2), hold=np.zeros(2, bool), moved=np.zeros(1, bool))
+>>> coils = ValveCoils(y1=np.array([False, True]), yn1=np.zeros(2, bool), y2=np.ones(2, bool), yn2=np.zeros(2, bool))
+>>> sig = CellSignals(clearance_m=np.array([0.2, -0.1]), coils=coils, clamped=np.ones(2, bool),
+...                   position_m=np.array([0.2, 0.2]), velocity_m_s=np.zeros(2), hold=np.zeros(2, bool),
+...                   moved=np.zeros(1, bool))
 >>> [(v.tick, v.rule) for v in cell_violations(sig, CellConfig(working_height_m=0.2))]
 [(1, 'lift_moved_with_robot_inside')]
 """
@@ -39,17 +40,33 @@ DRIFT_M_S = 1e-5
 
 
 @dataclass(frozen=True)
-class CellSignals:
-    """A run's physical truth per tick (N): the robot's clearance from the zone (m, < 0 inside), the
-    lift's coils Y1, YN1, Y2, YN2, whether the clamps hold, the platform's position (m of stroke) and
-    velocity (m/s), whether the cell holds the robot over the tick, and (N−1) whether the robot's
-    configuration changed over it."""
+class Violation:
+    """One broken invariant: the tick, the rule's name and a sentence for the report."""
 
-    clearance_m: NDArray[np.float64]
+    tick: int
+    rule: str
+    detail: str
+
+
+@dataclass(frozen=True)
+class ValveCoils:
+    """The lift's valve coils per tick (N): Y1 raise, YN1 lower, Y2 clamp, YN2 release."""
+
     y1: NDArray[np.bool_]
     yn1: NDArray[np.bool_]
     y2: NDArray[np.bool_]
     yn2: NDArray[np.bool_]
+
+
+@dataclass(frozen=True)
+class CellSignals:
+    """A run's physical truth per tick (N): the robot's clearance from the zone (m, < 0 inside), the
+    lift's valve coils, whether the clamps hold, the platform's position (m of stroke) and velocity
+    (m/s), whether the cell holds the robot over the tick, and (N−1) whether the robot's
+    configuration changed over it."""
+
+    clearance_m: NDArray[np.float64]
+    coils: ValveCoils
     clamped: NDArray[np.bool_]
     position_m: NDArray[np.float64]
     velocity_m_s: NDArray[np.float64]
@@ -57,18 +74,11 @@ class CellSignals:
     moved: NDArray[np.bool_]
 
 
-@dataclass(frozen=True)
-class Violation:
-    tick: int
-    rule: str
-    detail: str
-
-
 def cell_violations(sig: CellSignals, cfg: CellConfig) -> list[Violation]:
     """Every tick at which a cross-interlock invariant fails on the physical truth."""
     inside = sig.clearance_m <= 0.0
-    moving = sig.y1 | sig.yn1 | (np.abs(sig.velocity_m_s) > DRIFT_M_S)
-    open_ = sig.yn2 | ~sig.clamped
+    moving = sig.coils.y1 | sig.coils.yn1 | (np.abs(sig.velocity_m_s) > DRIFT_M_S)
+    open_ = sig.coils.yn2 | ~sig.clamped
     ready = (sig.clamped & (np.abs(sig.velocity_m_s) <= cfg.still_speed_m_s)
              & (np.abs(sig.position_m - cfg.working_height_m) <= cfg.height_tolerance_m))
     entered = np.zeros_like(inside)

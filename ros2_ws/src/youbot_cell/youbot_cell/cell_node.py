@@ -39,6 +39,7 @@ from youbot_ros.diagnostics import DiagnosticCounter
 from youbot_ros.main import run_node
 from youbot_ros.node_params import declare_groups
 from youbot_cell.cell_step import CellMemory, CellStatus, LiftIO, cell_tick
+from youbot_cell.supervisor import Mode
 
 GROUPS = {"cell": CellConfig, "control": ControlConfig, "link": qos.LinkConfig}
 #: Diagnostics at least this often (ns of the graph's time), and at once on a change.
@@ -62,7 +63,7 @@ class CellNode(Node):
         self.reset_pending = False
         self.ticks = 0
         self.last_mode: str | None = None
-        self.diag_key: tuple | None = None
+        self.diag_key: Mode | None = None
         self.diag_ns: int | None = None
         self.diag = DiagnosticCounter(self, "supervisor")
         self.status_pub = self.create_publisher(JointState, topics.CELL_STATUS, qos.STREAM)
@@ -140,13 +141,12 @@ class CellNode(Node):
         self._diagnose(ns, status)
 
     def _diagnose(self, ns: int, status: CellStatus) -> None:
-        key = (status.mode, status.fault)
+        key, out = status.mode, status.outputs  # a mode's fault is its table row's
         if key == self.diag_key and self.diag_ns is not None and ns - self.diag_ns < DIAGNOSTIC_PERIOD_NS:
             return
-        level = DiagnosticStatus.ERROR if status.robot_hold else DiagnosticStatus.OK
-        message = status.fault or status.mode.value
-        self.diag.publish(ns_to_time(ns), level, message, kind="cell", mode=status.mode.value,
-                          permit=status.permit, robot_clear=status.robot_clear, robot_inside=status.robot_inside,
+        level = DiagnosticStatus.ERROR if out.robot_hold else DiagnosticStatus.OK
+        self.diag.publish(ns_to_time(ns), level, out.fault or status.mode.value, kind="cell", mode=status.mode.value,
+                          permit=out.permit, robot_clear=out.robot_clear, robot_inside=status.robot_inside,
                           clearance_m=f"{status.clearance_m:.4f}", lift_ready=status.lift_ready)
         self.diag_key, self.diag_ns = key, ns
 

@@ -31,6 +31,7 @@ from youbot_core.se3 import SE3
 from youbot_core.task import Task
 from youbot_core.trajectory import TrajectoryOptions, TrajectoryPlan, check_reach, key_poses, plan_through
 from youbot_cell.cell_inputs import lift_zone, robot_outline
+from youbot_cell.supervisor import Outputs
 from youbot_cell.zone import clearance
 
 CELL_SEGMENTS = ("standoff", "grasp", "close", "lift", "carry", "approach", "place", "open", "retreat", "leave")
@@ -93,6 +94,10 @@ class CellPlan:
 
     plan: TrajectoryPlan
     gate: int
+
+    def following(self, row: int, given: Outputs) -> int:
+        """The row after ``row`` (:func:`next_row`) on the supervisor's outputs the consumers act on."""
+        return next_row(row, gate=self.gate, last=self.last, permit=given.permit, hold=given.robot_hold)
 
     @property
     def last(self) -> int:

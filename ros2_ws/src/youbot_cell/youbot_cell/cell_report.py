@@ -17,8 +17,8 @@ from lift_hydraulics.cell_link import LIFT_MODES
 from youbot_core.cell_config import CellConfig
 from youbot_ros.topics import LIFT_GROUND_TRUTH_FIELDS
 from youbot_cell.cell_inputs import lift_zone, robot_outline
-from youbot_cell.cell_invariants import CellSignals, cell_violations
-from youbot_cell.cell_plan import CellPlan, next_row
+from youbot_cell.cell_invariants import CellSignals, ValveCoils, cell_violations
+from youbot_cell.cell_plan import CellPlan
 from youbot_cell.cell_step import NOTHING_GIVEN, CellStatus
 from youbot_cell.timeline import Timeline
 from youbot_cell.zone import clearance
@@ -37,8 +37,7 @@ def followed_rows(plan: CellPlan, statuses: Sequence[CellStatus]) -> NDArray[np.
     rows = np.zeros(len(statuses), dtype=np.int64)
     given = acted_on(statuses)
     for k in range(1, len(statuses)):
-        rows[k] = next_row(int(rows[k - 1]), gate=plan.gate, last=plan.last, permit=given[k - 1].permit,
-                           hold=given[k - 1].robot_hold)
+        rows[k] = plan.following(int(rows[k - 1]), given[k - 1].outputs)
     return rows
 
 
@@ -56,9 +55,9 @@ def cell_signals(configs: NDArray[np.float64], truth: NDArray[np.float64], statu
     col = {name: truth[:, i] for name, i in _TRUTH.items()}
     return CellSignals(
         clearance_m=np.array([clearance(q, zone, outline).robot_m for q in configs]),
-        y1=col["y1"] > 0.5, yn1=col["yn1"] > 0.5, y2=col["y2"] > 0.5, yn2=col["yn2"] > 0.5,
+        coils=ValveCoils(**{name: col[name] > 0.5 for name in ("y1", "yn1", "y2", "yn2")}),
         clamped=col["clamped"] > 0.5, position_m=col["position_m"].copy(), velocity_m_s=col["velocity_m_s"].copy(),
-        hold=np.array([s.robot_hold for s in acted_on(statuses)], dtype=bool),
+        hold=np.array([s.outputs.robot_hold for s in acted_on(statuses)], dtype=bool),
         moved=np.any(configs[1:] != configs[:-1], axis=1))
 
 
@@ -85,7 +84,7 @@ def cell_section(plan: CellPlan, rows: NDArray[np.int64], statuses: Sequence[Cel
         "entered_zone_s": None if entered is None else round(entered * dt, 9),
         "left_zone_s": None if left is None else round(left * dt, 9),
         "modes": sorted({s.mode.value for s in statuses}),
-        "faults": sorted({s.fault for s in statuses if s.fault}),
+        "faults": sorted({s.outputs.fault for s in statuses if s.outputs.fault}),
         "lift_state": LIFT_MODES[int(last[_TRUTH["mode"]])].value,
         "clamps_released": bool(last[_TRUTH["clamped"]] < 0.5 and last[_TRUTH["y2"]] < 0.5),
     }
@@ -104,8 +103,7 @@ def timeline(plan: CellPlan, statuses: Sequence[CellStatus], truth: NDArray[np.f
              dt: float) -> Timeline:
     """The timeline figure's arrays."""
     rows = followed_rows(plan, statuses)
-    return Timeline(t=np.arange(len(statuses)) * dt, clearance_m=sig.clearance_m,
-                    permit=np.array([s.permit for s in statuses]), robot_clear=np.array([s.robot_clear for s in statuses]),
-                    robot_hold=np.array([s.robot_hold for s in statuses]), position_m=sig.position_m,
-                    phase=lift_modes(truth), y1=sig.y1, yn1=sig.yn1, y2=sig.y2,
+    return Timeline(t=np.arange(len(statuses)) * dt, truth=sig, permit=np.array([s.outputs.permit for s in statuses]),
+                    robot_clear=np.array([s.outputs.robot_clear for s in statuses]),
+                    robot_hold=np.array([s.outputs.robot_hold for s in statuses]), phase=lift_modes(truth),
                     segment_names=plan.plan.segment_names, segment_starts_s=segment_starts_s(plan, rows, dt))

@@ -45,7 +45,7 @@ from youbot_core.robot_plant import PlantState
 from youbot_core.simulate import summarize
 from youbot_core.se3 import row_to_se3
 from youbot_core.sim_config import SimConfig
-from youbot_cell.cell_plan import CellPlan, cell_plan, cell_task, next_row
+from youbot_cell.cell_plan import CellPlan, cell_plan, cell_task
 from youbot_cell.cell_invariants import CellSignals
 from youbot_cell.cell_report import cell_report, cell_signals, segment_starts_s, timeline
 from youbot_cell.cell_step import NOTHING_GIVEN, CellMemory, CellStatus, LiftIO, cell_tick
@@ -230,7 +230,7 @@ def simulate_cell(setup: CellSetup, actions: tuple[Action, ...] = (), *, faults:
             else:
                 operator = _OPERATOR_COMMAND[a.kind]
         # 1. the lift (lift_node): an operator request passes the cell guard first; refused, the sequence goes on
-        link = CellLink(robot_clear=given.robot_clear, work_done=given.work_done, estop=given.estop)
+        link = CellLink(robot_clear=given.outputs.robot_clear, work_done=given.work_done, estop=given.estop)
         seq, command, refusal = command_in_cell(operator, seq, t, last, lift_params, link)
         emu, record = scan(replace(emu, t=t), command, link.estop, frozenset(lift_faults), lift_params, lift_config,
                            dt)
@@ -260,9 +260,9 @@ def simulate_cell(setup: CellSetup, actions: tuple[Action, ...] = (), *, faults:
         if tick == max_ticks:
             break
         # 3. the reference (trajectory_node), 4. the controller, 5. the plant: on the previous tick's outputs
-        following = next_row(row, gate=plan.gate, last=plan.last, permit=given.permit, hold=given.robot_hold)
+        following = plan.following(row, given.outputs)
         step = cell_control(law, measured, row_to_se3(rows[row]), row_to_se3(rows[following]), integral, cell,
-                            plant_step, permit=given.permit, hold=given.robot_hold)
+                            plant_step, permit=given.outputs.permit, hold=given.outputs.robot_hold)
         integral = step.integral
         trace.guarded.append(step.reason)
         trace.xerr.append(step.feedback.xerr)
@@ -270,7 +270,7 @@ def simulate_cell(setup: CellSetup, actions: tuple[Action, ...] = (), *, faults:
         held_joints[list(step.feedback.limited_joints)] = True
         trace.limited.append(held_joints)
         session.support = platform_support(cell, lift.platform_m)  # the platform after this tick's scan
-        if given.robot_hold:  # the plant holds on the cell's robot hold, whatever it is commanded
+        if given.outputs.robot_hold:  # the plant holds on the cell's robot hold, whatever it is commanded
             moved = session.advance(np.zeros(CONTROLS_LEN), session.state.gripper)
         else:
             moved = session.advance(step.controls, float(rows[following, 12]))

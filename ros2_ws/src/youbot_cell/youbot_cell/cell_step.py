@@ -13,7 +13,7 @@ the plant (robot hold) and the lift (robot clear, work done).
 >>> mem, status = CellMemory(), None
 >>> for x1 in (0.0, 0.1, 0.2, 0.2, 0.2, 0.2):
 ...     mem, status = cell_tick(mem, cfg, np.zeros(12), LiftSample(x1, b2=True), 0.01)
->>> status.mode.value, status.permit, status.robot_clear
+>>> status.mode.value, status.outputs.permit, status.outputs.robot_clear
 ('permit', True, False)
 """
 
@@ -30,7 +30,7 @@ from youbot_core.cell_config import CellConfig
 from youbot_core.errors import InputError
 from youbot_ros.topics import CELL_STATUS_FIELDS, LIFT_CELL_IO_FIELDS
 from youbot_cell.cell_inputs import LiftReading, lift_ready, lift_zone, robot_outline
-from youbot_cell.supervisor import OUTPUTS, CellInputs, CellState, Mode, step
+from youbot_cell.supervisor import OUTPUTS, CellInputs, CellState, Mode, Outputs, step
 from youbot_cell.zone import clearance
 
 
@@ -71,32 +71,37 @@ class LiftIO:
 
 @dataclass(frozen=True)
 class CellStatus:
-    """The supervisor's outputs at one tick, and the measurements they came from."""
+    """The supervisor's mode at one tick, and the measurements it came from; what the mode gives (permit,
+    robot clear, robot hold, fault) is the table's :data:`~youbot_cell.supervisor.OUTPUTS` row, :attr:`outputs`."""
 
-    mode: Mode = Mode.RETREAT
-    permit: bool = False
-    robot_clear: bool = False
-    robot_hold: bool = False
-    fault: str = ""
-    robot_inside: bool = False
-    clearance_m: float = 0.0
-    lift_ready: bool = False
-    work_done: bool = False
-    estop: bool = False  #: the cell E-stop is pressed (the lift takes it as its own)
-    reset: bool = False  #: the operator's reset this tick (the lift resets on it too)
+    mode: Mode
+    robot_inside: bool
+    clearance_m: float
+    lift_ready: bool
+    work_done: bool
+    estop: bool  #: the cell E-stop is pressed (the lift takes it as its own)
+    reset: bool  #: the operator's reset this tick (the lift resets on it too)
+
+    @property
+    def outputs(self) -> Outputs:
+        """What the mode gives, from the declared table (one source: a status cannot disagree with its mode)."""
+        return OUTPUTS[self.mode]
 
     def values(self) -> list[float]:
-        """The fields of :data:`youbot_ros.topics.CELL_STATUS_FIELDS`, as ``cell/status`` carries them."""
-        return [float(MODES.index(self.mode)) if name == "mode" else float(getattr(self, name))
-                for name in CELL_STATUS_FIELDS]
+        """The fields of :data:`youbot_ros.topics.CELL_STATUS_FIELDS`, as ``cell/status`` carries them (the
+        mode's outputs too, for a reader without the table)."""
+        named = {**vars(self.outputs), **vars(self), "mode": MODES.index(self.mode)}
+        return [float(named[name]) for name in CELL_STATUS_FIELDS]
 
     @classmethod
     def from_values(cls, values: Sequence[float]) -> "CellStatus":
-        """The inverse of :meth:`values`; InputError on a wrong length or an unknown mode.
+        """The inverse of :meth:`values`; InputError on a wrong length, an unknown mode, or outputs that are
+        not the mode's.
 
-        >>> s = CellStatus(Mode.PERMIT, permit=True, clearance_m=0.25)
-        >>> CellStatus.from_values(s.values()) == s
-        True
+        >>> from dataclasses import replace
+        >>> s = replace(NOTHING_GIVEN, mode=Mode.PERMIT, clearance_m=0.25)
+        >>> CellStatus.from_values(s.values()) == s, s.outputs.permit
+        (True, True)
         """
         if len(values) != len(CELL_STATUS_FIELDS):
             raise InputError(f"a cell status has the {len(CELL_STATUS_FIELDS)} values {', '.join(CELL_STATUS_FIELDS)}, "
@@ -105,15 +110,20 @@ class CellStatus:
         mode = named.pop("mode")
         if mode not in range(len(MODES)):
             raise InputError(f"a cell status's mode must be an index 0..{len(MODES) - 1}, got {mode!r}")
-        return cls(mode=MODES[int(mode)], fault=OUTPUTS[MODES[int(mode)]].fault,
-                   clearance_m=float(named.pop("clearance_m")), **{k: bool(v) for k, v in named.items()})
+        status = cls(mode=MODES[int(mode)], clearance_m=float(named.pop("clearance_m")),
+                     **{k: bool(named.pop(k)) for k in ("robot_inside", "lift_ready", "work_done", "estop", "reset")})
+        given = {k: bool(v) for k, v in named.items()}
+        if given != {k: getattr(status.outputs, k) for k in given}:
+            raise InputError(f"a cell status in mode {status.mode.value!r} gives {vars(status.outputs)}, got {given}")
+        return status
 
 
 #: The supervisor's modes in the order ``cell/status`` numbers them.
 MODES: tuple[Mode, ...] = tuple(Mode)
 
 #: What the consumers act on before the cell's first tick: nothing is given.
-NOTHING_GIVEN = CellStatus()
+NOTHING_GIVEN = CellStatus(mode=Mode.RETREAT, robot_inside=False, clearance_m=0.0, lift_ready=False, work_done=False,
+                           estop=False, reset=False)
 
 
 @dataclass(frozen=True)
@@ -136,10 +146,9 @@ def cell_tick(mem: CellMemory, cfg: CellConfig, robot_config: NDArray[np.float64
     ready = lift_ready(cfg, reading)
     inputs = CellInputs(lift_ready=ready, robot_inside=inside, lift_wants_motion=wants_motion,
                         estop=estop or lift.estop, reset=reset)
-    supervisor, out = step(mem.supervisor, inputs, cfg.delay_ticks)
+    supervisor, _ = step(mem.supervisor, inputs, cfg.delay_ticks)
     visited = (mem.visited or inside) and supervisor.mode is not Mode.LIFT_BUSY  # a new lift cycle: a new visit
-    status = CellStatus(mode=supervisor.mode, permit=out.permit, robot_clear=out.robot_clear,
-                        robot_hold=out.robot_hold, fault=out.fault, robot_inside=inside, clearance_m=c.robot_m,
-                        lift_ready=ready, work_done=visited and not inside, estop=estop, reset=reset)
+    status = CellStatus(mode=supervisor.mode, robot_inside=inside, clearance_m=c.robot_m, lift_ready=ready,
+                        work_done=visited and not inside, estop=estop, reset=reset)
     return CellMemory(supervisor, visited, lift.x1_m), status
 

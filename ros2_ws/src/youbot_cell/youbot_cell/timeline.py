@@ -14,23 +14,21 @@ from typing import Sequence
 import numpy as np
 from numpy.typing import NDArray
 
+from youbot_cell.cell_invariants import CellSignals
+
 
 @dataclass(frozen=True)
 class Timeline:
-    """Per tick (N): time (s), the robot's clearance from the zone (m), the supervisor's permit,
-    robot clear and robot hold, the lift's platform position (m of stroke), its sequence phase,
-    and its coils Y1, YN1, Y2; the segments' names and start times (s)."""
+    """Per tick (N): time (s), the run's physical truth (:class:`~youbot_cell.cell_invariants.CellSignals`:
+    the robot's clearance from the zone, the lift's platform and coils), the supervisor's permit, robot
+    clear and robot hold, the lift's sequence phase; the segments' names and start times (s)."""
 
     t: NDArray[np.float64]
-    clearance_m: NDArray[np.float64]
+    truth: CellSignals
     permit: NDArray[np.bool_]
     robot_clear: NDArray[np.bool_]
     robot_hold: NDArray[np.bool_]
-    position_m: NDArray[np.float64]
     phase: Sequence[str]
-    y1: NDArray[np.bool_]
-    yn1: NDArray[np.bool_]
-    y2: NDArray[np.bool_]
     segment_names: Sequence[str]
     segment_starts_s: Sequence[float]
 
@@ -57,12 +55,12 @@ def plot_timeline(path: Path, tl: Timeline, title: str = "Workcell timeline") ->
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    t = tl.t
+    t, truth = tl.t, tl.truth
     fig, axes = plt.subplots(4, 1, figsize=(11, 8), sharex=True, gridspec_kw={"height_ratios": [1.2, 1, 1.2, 1]})
     ax = axes[0]
-    ax.plot(t, tl.clearance_m, color="tab:blue", linewidth=1.2, label="robot's clearance from the zone (m)")
+    ax.plot(t, truth.clearance_m, color="tab:blue", linewidth=1.2, label="robot's clearance from the zone (m)")
     ax.axhline(0.0, color="k", linewidth=0.8)
-    ax.fill_between(t, 0, 1, where=tl.clearance_m <= 0, transform=ax.get_xaxis_transform(), color="tab:red",
+    ax.fill_between(t, 0, 1, where=truth.clearance_m <= 0, transform=ax.get_xaxis_transform(), color="tab:red",
                     alpha=0.15, label="robot in the zone")
     for i, start in enumerate(tl.segment_starts_s):
         ax.axvline(start, color="0.6", linestyle="--", linewidth=0.7)
@@ -78,15 +76,17 @@ def plot_timeline(path: Path, tl: Timeline, title: str = "Workcell timeline") ->
     ax.set_yticks([0.5, 2.5, 4.5], ["permit", "robot clear", "robot hold"], fontsize=7)
     ax.set_ylabel("supervisor")
     ax = axes[2]
-    ax.plot(t, tl.position_m, color="tab:purple", linewidth=1.2)
+    ax.plot(t, truth.position_m, color="tab:purple", linewidth=1.2)
     for first, end, phase in spans(tl.phase):
         ax.axvspan(t[first], t[min(end, len(t) - 1)], alpha=0.08, color="tab:purple")
         ax.text(t[first], 1.0, f" {phase}", transform=ax.get_xaxis_transform(), fontsize=7, va="top")
     ax.set_ylabel("platform (m)")
     ax = axes[3]
-    for offset, (name, values) in enumerate((("Y1 up", tl.y1), ("YN1 down", tl.yn1), ("Y2 clamp", tl.y2))):
+    coils = (("Y1 up", truth.coils.y1), ("YN1 down", truth.coils.yn1), ("Y2 clamp", truth.coils.y2),
+             ("YN2 release", truth.coils.yn2))
+    for offset, (name, values) in enumerate(coils):
         ax.step(t, 2 * offset + np.asarray(values, dtype=float), where="post", label=name)
-    ax.set_yticks([0.5, 2.5, 4.5], ["Y1 up", "YN1 down", "Y2 clamp"], fontsize=7)
+    ax.set_yticks([0.5 + 2 * i for i in range(len(coils))], [name for name, _ in coils], fontsize=7)
     ax.set_ylabel("valves")
     ax.set_xlabel("time (s)")
     axes[0].set_title(title, pad=30)

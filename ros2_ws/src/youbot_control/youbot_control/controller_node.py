@@ -189,7 +189,7 @@ class ControllerNode(Node):
             if given is None:
                 return  # lockstep: wait for the cell's status of the previous tick
             step = cell_control(self.law, config, xd, xd_next, self.integral, self.cell, self.plant_step,
-                                permit=given.permit, hold=given.robot_hold)
+                                permit=given.outputs.permit, hold=given.outputs.robot_hold)
             fb, controls, self.integral = step.feedback, step.controls, step.integral
             if step.reason and step.reason != self.guarding:
                 self.diag.reject(ns_to_time(stamp_ns), step.reason, kind="zone_guard")

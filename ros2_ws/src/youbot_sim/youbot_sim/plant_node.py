@@ -98,7 +98,7 @@ from youbot_ros.convert import (
 )
 from youbot_ros.diagnostics import DiagnosticCounter
 from youbot_ros.previous_tick import PreviousTick
-from youbot_cell.cell_plan import CellPlan, cell_plan, cell_task, next_row
+from youbot_cell.cell_plan import CellPlan, cell_plan, cell_task
 from youbot_cell.cell_sim import platform_support, run_over
 from youbot_cell.cell_step import NOTHING_GIVEN, CellStatus, LiftIO, LiftSample
 
@@ -307,10 +307,9 @@ class PlantNode(Node):
 
     def cell_advance(self, given: CellStatus, lift: LiftIO, controls: np.ndarray, gripper: float) -> None:
         """One tick in a cell: the plant holds on robot hold; the cube rests on (and rides) the platform."""
-        self.row = next_row(self.row, gate=self.gated.gate, last=self.gated.last, permit=given.permit,
-                            hold=given.robot_hold)
+        self.row = self.gated.following(self.row, given.outputs)
         self.session.support = platform_support(self.cell, lift.platform_m)
-        if given.robot_hold:
+        if given.outputs.robot_hold:
             controls, gripper = np.zeros(CONTROLS_LEN), self.session.state.gripper
         self.advance(controls, gripper)  # the cube rides the platform within the session's tick
 

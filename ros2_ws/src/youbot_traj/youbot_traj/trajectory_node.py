@@ -36,7 +36,7 @@ from youbot_ros.convert import ns_to_tick, ns_to_time, path_msg, rows_to_traject
 from youbot_ros.previous_tick import PreviousTick
 from youbot_ros.main import run_node
 from youbot_ros.node_params import declare_groups
-from youbot_cell.cell_plan import CellPlan, cell_plan, next_row
+from youbot_cell.cell_plan import CellPlan, cell_plan
 from youbot_cell.cell_step import NOTHING_GIVEN, CellStatus
 
 GROUPS = {"task": Task, "trajectory": TrajectoryOptions, "control": ControlConfig, "cell": CellConfig}
@@ -91,8 +91,7 @@ class TrajectoryNode(Node):
             if status is None:
                 return
             now = self.clocks.popleft()
-            following = next_row(self.row, gate=gated.gate, last=gated.last, permit=status.permit,
-                                 hold=status.robot_hold)
+            following = gated.following(self.row, status.outputs)
             rows = self.plan.rows[[self.row, following]]
             self.ref_pub.publish(rows_to_trajectory(ns_to_time(now), rows, self.plan.dt))
             self.row, self.prev_ns = following, now
