@@ -107,7 +107,7 @@ def test_the_fingerprint_follows_the_code(monkeypatch: pytest.MonkeyPatch) -> No
 def test_abstraction_keeps_the_real_timing_ratios() -> None:
     # 3 units a scan up, 4 down: the 100/50 area ratio 4/3; 20/10 clamps alike; clamp stroke 1.571 s = 16 scans
     assert (AB.raise_units, AB.lower_units, AB.release_units) == (3, 4, 4)
-    assert AB.clamp_units == round(3 * PARAMS.clamp_stroke_s / 0.1) == 47
+    assert AB.clamp_units == round(3 * PARAMS.clamps.extend_s / 0.1) == 47
     assert AB.levels_pa == (0.0, 1.75e6, PARAMS.clamp_hold_pressure_pa, PARAMS.clamp_retract_pressure_pa, 2.8e6, 3.2e6)
     # from contact to the 3.2 MPa B2 set point: 0.246 s, i.e. the rounded sum of the level crossing times
     assert sum(AB.up_feed[:AB.level_set]) == pytest.approx(PARAMS.clamp_build_s / 0.1, abs=len(AB.levels_pa) / 2)

@@ -22,19 +22,19 @@ LONGEST_S: dict[str, float] = {
     "supply_pressure_loss": P.stall_time_s + 0.011,
     "power_loss": 0.0,
     "b2_chatter": 0.011,
-    "b2_stuck_open": P.clamp_stroke_s + P.clamp_build_s + P.clamp_discrepancy_s + 0.05,
+    "b2_stuck_open": P.clamps.extend_s + P.clamp_build_s + P.clamp_discrepancy_s + 0.05,
     "b2_stuck_closed": 0.0,
     "b2_stuck_closed_while_clamping": 0.0,
     "b2_stuck_closed_at_contact": P.release_s,
     "a1_stuck_closed": 0.05 + P.home_discrepancy_s,
     "a1_stuck_closed_x1_frozen": P.stall_time_s - 0.4 + 0.011,  # the first raise ran 0.4 s unmeasured
-    "a1_stuck_open": 0.102 / P.lower_speed_m_s + P.home_discrepancy_s + 0.05,
+    "a1_stuck_open": 0.102 / P.main.retract_speed_m_s + P.home_discrepancy_s + 0.05,
     "x1_frozen": P.stall_time_s + 0.011,
-    "p2_frozen": P.clamp_stroke_s + P.clamp_build_s + P.clamp_discrepancy_s + 0.05,
+    "p2_frozen": P.clamps.extend_s + P.clamp_build_s + P.clamp_discrepancy_s + 0.05,
     "overload": P.stall_time_s + 0.011,
     "stall_mid_stroke": P.stall_time_s + 0.011,
     "clamp_leak": P.clamp_leak_tau_s * __import__("math").log(1.75 / 1.05) + 0.02,  # sag from 3.5 to 2.8 MPa
-    "y2_coil_open": 2.0 * (P.clamp_stroke_s + P.clamp_build_s + P.b2_on_delay_s) + 0.011,
+    "y2_coil_open": 2.0 * (P.clamps.extend_s + P.clamp_build_s + P.b2_on_delay_s) + 0.011,
 }
 
 

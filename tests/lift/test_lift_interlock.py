@@ -237,7 +237,7 @@ def test_no_stall_while_the_transducer_shows_progress() -> None:
     state, _ = scan(CLAMPED_AT_HOME, command=Command.RAISE, **up())
     x = UP
     for _ in range(200):  # 2 s at 0.0509 m/s: 0.5 mm a scan
-        x += P.raise_speed_m_s * DT_NS * 1e-9
+        x += P.main.extend_speed_m_s * DT_NS * 1e-9
         state, _ = scan(state, command=Command.RAISE, **up(x1_m=x))
     assert state.mode is Mode.RAISING
 

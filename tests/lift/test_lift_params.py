@@ -95,3 +95,31 @@ def test_default_params_file_lists_every_lift_parameter_as_generated() -> None:
     assert {k for k in section if "." not in k} == set(fields_of(LiftParams))
     params = from_mapping(LiftParams, {k: v for k, v in section.items() if "." not in k})
     assert params_section(params) in (CONFIGS / "default.yaml").read_text()
+
+
+def test_the_explored_ends_move_to_the_nearest_valid_value_as_the_lift_readme_says() -> None:
+    """The exploration's short stroke (0.03 m) makes the lower watchdog short: at the high end of the timing
+    ranges it stops a lowering at home after T = 3.0 x 0.03 m / 0.0679 m/s = 1.325 s, so the 2.0 s top of
+    ``stall_time_s`` falls to (T - L) 4/3 = 1.73 s; at the low end the stall time rises to its floors."""
+    from lift_hydraulics.verification import configurations
+
+    configs = configurations()
+    high, low = configs["high"], configs["low"]
+    watchdog = 3.0 * 0.03 / high.main.retract_speed_m_s
+    assert high.stall_time_s == pytest.approx((watchdog - high.lower_lag_s) * 4.0 / 3.0 - 1e-3)
+    assert round(high.stall_time_s, 2) == 1.73  # the figure in the lift README
+    assert low.stall_time_s == pytest.approx(max(low.stall_detect_floor_s, low.stall_undo_floor_s) + 1e-3)
+    assert configs["default"].stall_time_s == LiftParams().stall_time_s
+
+
+def test_the_stall_time_window_at_the_defaults_as_the_docstrings_say() -> None:
+    """S >= L r / (r - 1) and S <= (T - L) r with L the empty-platform lowering lag, r = A1 / A2 = 4/3 and
+    T = 1.5 x 0.5 m / 0.0679 m/s: 0.107 s and 14.7 s around the default 0.5 s."""
+    p = LiftParams()
+    r = design.piston_area(0.1) / design.annulus_area(0.1, 0.05)
+    assert r == pytest.approx(4.0 / 3.0) and p.main.speed_ratio == pytest.approx(r)
+    lag = design.lag_time(0.0, 4.5e6, p.lower_pressure_pa(0.0), 0.05)
+    assert p.stall_undo_floor_s == pytest.approx(4.0 * lag) and round(p.stall_undo_floor_s, 3) == 0.107
+    assert p.stall_undo_ceiling_s == pytest.approx((1.5 * 0.5 / p.main.retract_speed_m_s - lag) * r)
+    assert round(p.stall_undo_ceiling_s, 1) == 14.7
+    assert p.stall_undo_floor_s < p.stall_time_s < p.stall_undo_ceiling_s

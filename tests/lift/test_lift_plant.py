@@ -38,9 +38,9 @@ def _time_to(state: PlantState, valves: Valves, done, limit_s: float = 30.0, par
 
 def test_extension_takes_about_9_8_s() -> None:
     # v = Q / A1 = 4e-4 / 7.854e-3 = 0.0509 m/s; 0.5 m / 0.0509 m/s = 9.82 s (plus < 10 ms of pressure build-up)
-    assert P.raise_speed_m_s == pytest.approx(0.0509, abs=1e-4)
+    assert P.main.extend_speed_m_s == pytest.approx(0.0509, abs=1e-4)
     t = _time_to(PlantState(), RAISE, lambda s: s.position_m >= P.stroke_m)
-    assert t == pytest.approx(P.nominal_raise_s, abs=0.02)
+    assert t == pytest.approx(P.main.extend_s, abs=0.02)
 
 
 def test_retraction_takes_about_7_4_s_at_any_load() -> None:
@@ -51,7 +51,7 @@ def test_retraction_takes_about_7_4_s_at_any_load() -> None:
         while s.position_m > 0.0:
             s = hydraulics.step(s, LOWER, faults, params, DT)
             t += DT
-        assert t == pytest.approx(P.nominal_lower_s, abs=0.05), (params.load_kg, faults)
+        assert t == pytest.approx(P.main.retract_s, abs=0.05), (params.load_kg, faults)
 
 
 def test_raising_pressure_follows_the_load() -> None:
@@ -61,7 +61,7 @@ def test_raising_pressure_follows_the_load() -> None:
     assert s.lift_pressure_pa == s.line_pressure_pa
     lighter = _run(PlantState(), RAISE, 1.0, params=replace(P, load_kg=100.0))
     assert lighter.lift_pressure_pa == pytest.approx(
-        (100 * design.GRAVITY_M_S2 / 0.93 + 0.4e6 * P.annulus_area_m2) / P.piston_area_m2)
+        (100 * design.GRAVITY_M_S2 / 0.93 + 0.4e6 * P.main.annulus_area_m2) / P.main.piston_area_m2)
 
 
 def test_line_pressure_is_a_first_order_lag_not_a_jump() -> None:
@@ -78,7 +78,7 @@ def test_line_pressure_is_a_first_order_lag_not_a_jump() -> None:
 def test_motion_starts_once_the_line_reaches_the_load_pressure() -> None:
     # 0.636 MPa of 4.5 MPa: t = -tau ln(1 - 0.636/4.5) = 7.6 ms < one 10 ms scan with tau = 50 ms; with
     # tau = 0.5 s it is 76 ms, so the first 7 scans do not move.
-    slow = replace(P, line_tau_s=0.5)
+    slow = replace(P, line_tau_s=0.5, stall_time_s=1.2)  # the slow line needs a longer stall time
     rise_s = design.lag_time(0.0, slow.relief_pressure_pa, slow.raise_pressure_pa, slow.line_tau_s)
     s = _run(PlantState(), RAISE, math.floor(rise_s / DT) * DT, params=slow)
     assert s.position_m == 0.0
@@ -122,9 +122,9 @@ def test_counterbalance_valve_holds_the_load_with_drift_only(valves: Valves, fau
 
 def test_clamps_stroke_with_no_pressure_then_build_as_a_first_order_lag() -> None:
     # travel 0.05 m at Q/(4 A) = 4e-5 / (4 * 3.1416e-4) = 0.0318 m/s -> 1.571 s; then p = ps (1 - exp(-t/tau))
-    assert P.clamp_stroke_s == pytest.approx(1.571, abs=0.001)
+    assert P.clamps.extend_s == pytest.approx(1.571, abs=0.001)
     s = PlantState()
-    steps = math.ceil(P.clamp_stroke_s / DT - 1e-9)
+    steps = math.ceil(P.clamps.extend_s / DT - 1e-9)
     for _ in range(steps):
         s = hydraulics.step(s, CLAMP, NONE, P, DT)
         assert s.clamp_pressure_pa == 0.0  # stroking freely

@@ -76,9 +76,9 @@ def test_scenario_normal_cycle() -> None:
     recs = records("normal_cycle")
     confirmed = first(recs, lambda r: r.state == "CLAMPED")
     # clamp at 0.5 s + 1.571 s stroke + 0.246 s to the 3.2 MPa set point + 0.1 s on-delay = 2.42 s
-    assert confirmed.t == pytest.approx(0.5 + P.clamp_stroke_s + P.clamp_build_s + P.b2_on_delay_s, abs=0.02)
+    assert confirmed.t == pytest.approx(0.5 + P.clamps.extend_s + P.clamp_build_s + P.b2_on_delay_s, abs=0.02)
     assert all(r.clamped for r in recs if r.t >= confirmed.t and r.state != "UNCLAMPED" and r.state != "RELEASING")
-    assert max(r.position_m for r in recs) == pytest.approx(7.0 * P.raise_speed_m_s, abs=0.002)
+    assert max(r.position_m for r in recs) == pytest.approx(7.0 * P.main.extend_speed_m_s, abs=0.002)
     home = first(recs, lambda r: r.t > 14.0 and r.state == "CLAMPED")
     assert home.a1 and home.x1_m <= P.a1_made_below_m + P.x1_tolerance_m
     assert recs[-1].state == "UNCLAMPED" and recs[-1].clamp_travel == 0.0 and not recs[-1].clamped
@@ -171,7 +171,7 @@ def test_scenario_estop_while_clamping() -> None:
     assert hit.state == "ESTOP" and drives_nothing(hit)
     travel = at(recs, 1.01).clamp_travel
     # 0.5 s of stroke at 0.0318 m/s over 50 mm: 32 % closed, and not one scan more
-    assert travel == pytest.approx(0.5 / P.clamp_stroke_s, abs=0.01)
+    assert travel == pytest.approx(0.5 / P.clamps.extend_s, abs=0.01)
     assert all(r.clamp_travel == travel and drives_nothing(r) for r in between(recs, 1.01, 5.0))
     assert at(recs, 3.0).state == "HELD"
     assert at(recs, 5.5).clamp_travel > travel  # the new clamp command, and only it, moves them
@@ -195,7 +195,7 @@ def test_scenario_power_loss() -> None:
 def test_scenario_power_return_while_clamping() -> None:
     recs = records("power_return_while_clamping")
     travel = at(recs, 1.01).clamp_travel
-    assert travel == pytest.approx(0.5 / P.clamp_stroke_s, abs=0.01)
+    assert travel == pytest.approx(0.5 / P.clamps.extend_s, abs=0.01)
     assert at(recs, 2.0).state == "POWER_RESTORED" and at(recs, 4.0).state == "HELD"
     assert all(r.clamp_travel == travel and drives_nothing(r) for r in between(recs, 1.01, 5.0))
     assert recs[-1].state == "CLAMPED" and recs[-1].clamped
@@ -217,7 +217,7 @@ def test_scenario_stall_mid_stroke() -> None:
     recs = records("stall_mid_stroke")
     fault = first(recs, lambda r: r.state == "FAULT")
     assert fault.t == pytest.approx(5.5, abs=0.011) and fault.fault.startswith("stall: less than 2 mm")
-    assert drives_nothing(fault) and fault.position_m == pytest.approx(2.0 * P.raise_speed_m_s, abs=0.002)
+    assert drives_nothing(fault) and fault.position_m == pytest.approx(2.0 * P.main.extend_speed_m_s, abs=0.002)
     at_relief = [r for r in recs if r.line_pressure_pa > 0.99 * P.relief_pressure_pa]
     assert at_relief and max(r.t for r in at_relief) < 5.5 + 0.011  # Y1 against the relief for under 0.5 s
     assert recs[-1].state == "UNCLAMPED" and recs[-1].a1
@@ -291,7 +291,7 @@ def test_scenario_a1_stuck_closed_x1_frozen() -> None:
     up = at(recs, 3.5)
     # the short raise (0.4 s, under stall_time_s) lifts the load clamped above the release height, and both home
     # channels still read home: no monitor can tell
-    assert P.release_safe_height_m < up.position_m <= 0.4 * P.raise_speed_m_s and up.clamped
+    assert P.release_safe_height_m < up.position_m <= 0.4 * P.main.extend_speed_m_s and up.clamped
     assert all(r.a1 and r.x1_m == 0.0 and r.home for r in between(recs, 3.4, 4.0))
     assert all(r.state != "FAULT" for r in between(recs, 0.0, 5.0))
     refused = "release refused: Y1 ran 0.40 s with no measured motion on X1 since the last lowering; lower first"
@@ -303,7 +303,7 @@ def test_scenario_a1_stuck_closed_x1_frozen() -> None:
     assert at(recs, 7.0).refused == "raise refused: Y1 ran 0.50 s with no measured motion on X1 (stall); lower first"
     # lowering undoes 0.5 s x (raise speed / lower speed) after the line lag, and ends at home
     done = first(recs, lambda r: r.t > 7.5 and r.state == "CLAMPED")
-    assert done.t == pytest.approx(7.5 + P.lower_lag_s + P.stall_time_s * P.raise_speed_m_s / P.lower_speed_m_s,
+    assert done.t == pytest.approx(7.5 + P.lower_lag_s + P.stall_time_s * P.main.extend_speed_m_s / P.main.retract_speed_m_s,
                                    abs=0.021)
     assert done.position_m <= P.release_safe_height_m
     assert at(recs, 9.0).state == "RELEASING" and recs[-1].state == "UNCLAMPED"
@@ -330,10 +330,40 @@ def test_scenario_overload() -> None:
     assert at(recs, 7.0).refused == ("release refused: Y1 ran 0.50 s with no measured motion on X1 since the last "
                                      "lowering; lower first")
     done = first(recs, lambda r: r.t > 7.5 and r.state == "CLAMPED")
-    assert done.t == pytest.approx(7.5 + P.lower_lag_s + P.stall_time_s * P.raise_speed_m_s / P.lower_speed_m_s,
-                                   abs=0.021)
+    ratio = P.main.extend_speed_m_s / P.main.retract_speed_m_s
+    assert done.t == pytest.approx(7.5 + P.lower_lag_s + P.stall_time_s * ratio, abs=0.021)
     assert all(r.position_m == 0.0 for r in recs)
     assert recs[-1].state == "UNCLAMPED" and recs[-1].clamp_travel == 0.0
+
+
+def test_a_slow_line_needs_a_longer_stall_time_and_at_its_floor_the_overloaded_lift_is_still_released() -> None:
+    """``line_tau_s`` at the top of its range: the lowering waits L = 0.268 s for its pilot pressure, so a
+    lowering at home (stopped by the stall monitor after S) undoes a stalled raise only with (S - L) 4/3 >= S.
+    Just above that floor the overload scenario still ends released at home; the default S is refused."""
+    slow = LiftParams(line_tau_s=0.5, stall_time_s=1.2)
+    lag = 0.5 * __import__("math").log(4.5e6 / (4.5e6 - slow.lower_pressure_pa(0.0)))  # first-order lag to the pilot
+    assert slow.lower_lag_s == pytest.approx(lag) and lag == pytest.approx(0.268, abs=1e-3)
+    assert slow.stall_undo_floor_s == pytest.approx(4.0 * lag)
+    with pytest.raises(ValueError, match=r"stall_time_s must be between 1\.072 and"):
+        LiftParams(line_tau_s=0.5)
+    base = LiftParams(line_tau_s=0.5, stall_time_s=round(slow.stall_undo_floor_s + 0.1, 2))
+    recs = tuple(run(load_scenario(SCENARIOS / "overload.yaml", base=base)))
+    assert first(recs, lambda r: r.state == "FAULT").fault.startswith("stall")
+    assert at(recs, 7.0).refused.startswith("release refused: Y1 ran")
+    assert all(r.position_m == 0.0 for r in recs)
+    assert recs[-1].state == "UNCLAMPED" and recs[-1].clamp_travel == 0.0
+
+
+def test_a_short_stroke_caps_the_stall_time_by_the_lower_watchdog() -> None:
+    """The lower watchdog stops a lowering at home after T = 1.5 full-stroke lowering times: with a 0.05 m
+    stroke T = 1.104 s, and a stall time above (T - L) 4/3 = 1.437 s could never be undone."""
+    short = LiftParams(stroke_m=0.05, working_height_m=0.04)
+    watchdog = 1.5 * 0.05 / short.main.retract_speed_m_s
+    assert short.stall_undo_ceiling_s == pytest.approx((watchdog - short.lower_lag_s) * 4.0 / 3.0)
+    assert short.stall_undo_ceiling_s == pytest.approx(1.437, abs=1e-3)
+    LiftParams(stroke_m=0.05, working_height_m=0.04, stall_time_s=1.43)
+    with pytest.raises(ValueError, match=r"lower_timeout_factor = 1\.5, stroke_m = 0\.05.*between 0\.107 and 1\.437"):
+        LiftParams(stroke_m=0.05, working_height_m=0.04, stall_time_s=1.5)
 
 
 def test_scenario_clamp_leak() -> None:

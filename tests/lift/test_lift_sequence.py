@@ -31,16 +31,16 @@ def test_default_timeline() -> None:
     # clamp at 1.0 s; 1.571 s clamp stroke + 0.246 s to the 3.2 MPa B2 set point + 0.1 s on-delay -> raise at 2.92 s;
     # 0.40 m at 0.0509 m/s = 7.85 s -> hold at 10.78 s; 10 s hold -> lower at 20.78 s;
     # 0.40 m at 0.0679 m/s = 5.89 s -> release at 26.72 s; vent 29 ms + 1.178 s release stroke -> done at 27.93 s
-    confirm = 1.0 + P.clamp_stroke_s + P.clamp_build_s + P.b2_on_delay_s
+    confirm = 1.0 + P.clamps.extend_s + P.clamp_build_s + P.b2_on_delay_s
     assert started[Phase.CLAMP] == pytest.approx(1.0)
     assert started[Phase.RAISE] == pytest.approx(confirm, abs=0.02)
-    hold = started[Phase.RAISE] + P.working_height_m / P.raise_speed_m_s
+    hold = started[Phase.RAISE] + P.working_height_m / P.main.extend_speed_m_s
     assert started[Phase.HOLD] == pytest.approx(hold, abs=0.02)
     assert started[Phase.LOWER] == pytest.approx(started[Phase.HOLD] + P.seq_hold_s, abs=1e-6)
     # lowering starts once the line reaches the 1.78 MPa counterbalance pilot pressure (25 ms), stops the scan
     # after A1 makes, and the sequence releases in the scan after that
     rise = design.lag_time(0.0, P.relief_pressure_pa, P.lower_pressure_pa(P.load_kg), P.line_tau_s)
-    release = started[Phase.LOWER] + rise + (P.working_height_m - P.a1_made_below_m) / P.lower_speed_m_s
+    release = started[Phase.LOWER] + rise + (P.working_height_m - P.a1_made_below_m) / P.main.retract_speed_m_s
     assert started[Phase.RELEASE] == pytest.approx(release + 2 * P.scan_dt_s, abs=0.015)
     assert started[Phase.DONE] == pytest.approx(started[Phase.RELEASE] + P.release_s, abs=0.02)
 

@@ -97,6 +97,63 @@ def piston_speed(flow_m3_s: float, area_m2: float) -> float:
     return flow_m3_s / area_m2
 
 
+@dataclass(frozen=True)
+class Cylinder:
+    """``count`` alike double-acting cylinders fed in parallel by one pump flow: areas, speeds and stroke times.
+
+    The lift's main cylinder (100/50 mm, 0.5 m, 4e-4 m^3/s) and its four 20/10 mm clamps (0.05 m travel,
+    0.4e-4 m^3/s) are two of these; the speeds are v = Q / (n A) (:func:`piston_speed`):
+
+    >>> main = Cylinder(bore_m=0.100, rod_m=0.050, travel_m=0.5, flow_m3_s=4e-4)
+    >>> round(main.extend_speed_m_s, 4), round(main.retract_speed_m_s, 4), round(main.retract_s, 2), round(main.speed_ratio, 4)
+    (0.0509, 0.0679, 7.36, 1.3333)
+    >>> clamps = Cylinder(bore_m=0.020, rod_m=0.010, travel_m=0.05, flow_m3_s=0.4e-4, count=4)
+    >>> round(clamps.extend_s, 3), round(clamps.retract_s, 3)
+    (1.571, 1.178)
+    """
+
+    bore_m: float
+    rod_m: float
+    travel_m: float  #: the stroke, or the travel that matters (the clamps': open to contact), m
+    flow_m3_s: float  #: pump flow into the group, m^3/s
+    count: int = 1
+
+    @property
+    def piston_area_m2(self) -> float:
+        """One cylinder's full piston area, m^2."""
+        return piston_area(self.bore_m)
+
+    @property
+    def annulus_area_m2(self) -> float:
+        """One cylinder's rod-side (annulus) area, m^2."""
+        return annulus_area(self.bore_m, self.rod_m)
+
+    @property
+    def extend_speed_m_s(self) -> float:
+        """Extension speed at the full pump flow, m/s (the main cylinder raises, the clamps clamp)."""
+        return piston_speed(self.flow_m3_s, self.count * self.piston_area_m2)
+
+    @property
+    def retract_speed_m_s(self) -> float:
+        """Retraction speed at the full pump flow into the annuli, m/s (lowering, releasing)."""
+        return piston_speed(self.flow_m3_s, self.count * self.annulus_area_m2)
+
+    @property
+    def speed_ratio(self) -> float:
+        """Retraction speed / extension speed, 1: the piston area over the annulus (4/3 for 100/50 mm)."""
+        return self.retract_speed_m_s / self.extend_speed_m_s
+
+    @property
+    def extend_s(self) -> float:
+        """``travel_m`` extending at full flow, s: the shortest physical extension (the pump gives no more)."""
+        return self.travel_m / self.extend_speed_m_s
+
+    @property
+    def retract_s(self) -> float:
+        """``travel_m`` retracting at full flow, s."""
+        return self.travel_m / self.retract_speed_m_s
+
+
 def pipe_bore(flow_m3_s: float, fluid_speed_m_s: float) -> float:
     """Pipe bore d = sqrt(4Q / (pi v)), m, for a fluid speed v in the pipe.
 

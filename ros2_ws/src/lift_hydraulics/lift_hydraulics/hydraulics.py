@@ -117,7 +117,7 @@ def _main_cylinder(state: PlantState, act: Valves, flow: bool, params: LiftParam
     """(position, line pressure, piston pressure) after one scan."""
     mass = load_mass_kg(params, faults)
     weight_n = mass * design.GRAVITY_M_S2
-    holding_pa = weight_n / params.piston_area_m2 if state.position_m > 0.0 else 0.0  # at home it rests on its stops
+    holding_pa = weight_n / params.main.piston_area_m2 if state.position_m > 0.0 else 0.0  # at home it rests on its stops
     line = state.line_pressure_pa
     if flow and act.y1 != act.yn1:
         rising = _lag(line, params.relief_pressure_pa, params.line_tau_s, dt)
@@ -125,13 +125,13 @@ def _main_cylinder(state: PlantState, act: Valves, flow: bool, params: LiftParam
             needed = design.load_pressure(weight_n, params.back_pressure_pa, params.bore_m, params.rod_m,
                                           params.efficiency)
             if needed < params.relief_pressure_pa and state.position_m < params.stroke_m and rising >= needed:
-                position = min(params.stroke_m, state.position_m + params.raise_speed_m_s * dt)
+                position = min(params.stroke_m, state.position_m + params.main.extend_speed_m_s * dt)
                 return position, needed, needed
             return state.position_m, rising, max(holding_pa, rising)  # building up, or stalled over the relief
         needed = params.lower_pressure_pa(mass)
         if state.position_m > 0.0 and rising >= needed:
-            position = max(0.0, state.position_m - params.lower_speed_m_s * dt)
-            return position, needed, (weight_n + needed * params.annulus_area_m2) / params.piston_area_m2
+            position = max(0.0, state.position_m - params.main.retract_speed_m_s * dt)
+            return position, needed, (weight_n + needed * params.main.annulus_area_m2) / params.main.piston_area_m2
         return state.position_m, rising, holding_pa
     # Valve centred or no flow: the counterbalance valve holds; only its leakage lets the load creep.
     position = max(0.0, state.position_m - params.check_valve_drift_m_s * dt)
@@ -146,7 +146,7 @@ def _clamp_circuit(state: PlantState, act: Valves, flow: bool, params: LiftParam
     travel, pressure = state.clamp_travel, state.clamp_pressure_pa
     if flow and act.y2 and not act.yn2:
         if travel < 1.0:
-            return min(1.0, travel + params.clamp_speed_m_s / params.clamp_travel_m * dt), 0.0
+            return min(1.0, travel + params.clamps.extend_speed_m_s / params.clamp_travel_m * dt), 0.0
         target = params.clamp_supply_pressure_pa * (params.clamp_leak_pressure_ratio if leak else 1.0)
         # The pump fills at the clamp time constant; a leaking seal lets the pressure sag at its own.
         return travel, _lag(pressure, target, params.clamp_leak_tau_s if pressure > target else params.clamp_tau_s, dt)
@@ -155,7 +155,7 @@ def _clamp_circuit(state: PlantState, act: Valves, flow: bool, params: LiftParam
         # once the release side out-pushes the clamp side.
         if travel >= 1.0 and pressure > params.clamp_retract_pressure_pa:
             return travel, _lag(pressure, 0.0, params.clamp_tau_s, dt)
-        return max(0.0, travel - params.release_speed_m_s / params.clamp_travel_m * dt), 0.0
+        return max(0.0, travel - params.clamps.retract_speed_m_s / params.clamp_travel_m * dt), 0.0
     # Locked by the pilot check valves: pressure is trapped unless a seal leaks.
     if leak:
         pressure = _lag(pressure, 0.0, params.clamp_leak_tau_s, dt)

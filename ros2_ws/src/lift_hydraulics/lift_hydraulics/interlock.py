@@ -407,12 +407,12 @@ class InterlockConfig:
             confirm_delay_ns=seconds_to_ns(p.b2_on_delay_s),
             clamp_discrepancy_ns=seconds_to_ns(p.clamp_discrepancy_s),
             home_discrepancy_ns=seconds_to_ns(p.home_discrepancy_s),
-            clamp_stroke_min_ns=seconds_to_ns(p.clamp_stroke_s),
-            clamp_timeout_ns=seconds_to_ns(p.clamp_timeout_factor * (p.clamp_stroke_s + p.clamp_build_s
+            clamp_stroke_min_ns=seconds_to_ns(p.clamps.extend_s),
+            clamp_timeout_ns=seconds_to_ns(p.clamp_timeout_factor * (p.clamps.extend_s + p.clamp_build_s
                                                                       + p.b2_on_delay_s)),
             release_time_ns=seconds_to_ns(p.release_s),
             release_timeout_ns=seconds_to_ns(p.clamp_timeout_factor * p.release_s),
-            lower_timeout_ns=seconds_to_ns(p.lower_timeout_factor * p.nominal_lower_s),
+            lower_timeout_ns=seconds_to_ns(p.lower_timeout_factor * p.main.retract_s),
             stall_time_ns=seconds_to_ns(p.stall_time_s),
             stall_min_travel_m=p.stall_min_travel_m,
             x1_home_m=p.a1_made_below_m + p.x1_tolerance_m,
@@ -422,7 +422,7 @@ class InterlockConfig:
             b2_reset_pa=p.b2_reset_pa,
             p2_tolerance_pa=p.p2_tolerance_pa,
             lower_lag_ns=seconds_to_ns(p.lower_lag_s),
-            lower_raise_ratio=p.lower_speed_m_s / p.raise_speed_m_s,
+            lower_raise_ratio=p.main.speed_ratio,
         )
 
     def mode_timer_cap_ns(self, mode: Mode) -> int:

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 from youbot_core.declared_params import param
 
@@ -170,7 +171,7 @@ class LiftParams:
                 "point plus the transducer's tolerance) must not be above the height at which a release is safe")
         # Passing A1's switch point, the channels may disagree while the lift crosses the transducer's tolerance
         # band on either side of it; at the slower speed that must fit in the discrepancy time.
-        speed = min(self.raise_speed_m_s, self.lower_speed_m_s)
+        speed = min(self.main.extend_speed_m_s, self.main.retract_speed_m_s)
         gap_s = 2.0 * self.x1_tolerance_m / speed
         least = gap_s + self.scan_dt_s
         if self.home_discrepancy_s <= least:
@@ -209,55 +210,33 @@ class LiftParams:
                 "and the cylinder to travel stall_min_travel_m at the slower speed (plus two scans); stall_time_s "
                 "must be longer"
             )
+        floor, ceiling = self.stall_undo_floor_s, self.stall_undo_ceiling_s
+        if not floor <= self.stall_time_s <= ceiling:
+            names = ("stall_time_s", "line_tau_s", "relief_pressure_pa", "counterbalance_setting_pa",
+                     "counterbalance_pilot_ratio", "lower_timeout_factor", "stroke_m", *self._SPEED)
+            span = f"between {floor:.3f} and {ceiling:.3f} s" if floor <= ceiling else "(no value fits)"
+            raise ValueError(
+                f"{self._named(*names)}: a raise that stalls at home (an overload) must be undone by a lowering "
+                f"there, whose YN1 time past the {self.lower_lag_s:.3f} s line lag, at the lower/raise speed ratio, "
+                "has to cover stall_time_s before the stall monitor or the lower watchdog stops it; else the "
+                f"load can never be released: stall_time_s must be {span}"
+            )
 
     # --- derived figures, each from the one formula in :mod:`design` --------------------------------------------
-    @property
-    def piston_area_m2(self) -> float:
-        return design.piston_area(self.bore_m)
+    @cached_property
+    def main(self) -> design.Cylinder:
+        """The main cylinder on its pump flow: it extends to raise, retracts to lower (the counterbalance
+        valve meters nothing out, so the lowering speed under any load it holds is the pump flow into the
+        annulus)."""
+        return design.Cylinder(bore_m=self.bore_m, rod_m=self.rod_m, travel_m=self.stroke_m,
+                               flow_m3_s=self.supply_flow_m3_s)
 
-    @property
-    def annulus_area_m2(self) -> float:
-        return design.annulus_area(self.bore_m, self.rod_m)
-
-    @property
-    def raise_speed_m_s(self) -> float:
-        return design.piston_speed(self.supply_flow_m3_s, self.piston_area_m2)
-
-    @property
-    def lower_speed_m_s(self) -> float:
-        """Lowering speed under any load the counterbalance valve holds: the pump flow into the annulus, m/s."""
-        return design.piston_speed(self.supply_flow_m3_s, self.annulus_area_m2)
-
-    @property
-    def nominal_raise_s(self) -> float:
-        """Full-stroke extension time, s."""
-        return self.stroke_m / self.raise_speed_m_s
-
-    @property
-    def nominal_lower_s(self) -> float:
-        """Full-stroke retraction time, s."""
-        return self.stroke_m / self.lower_speed_m_s
-
-    @property
-    def clamp_speed_m_s(self) -> float:
-        """Clamping (extension) speed of the clamp cylinders, m/s."""
-        return design.piston_speed(self.clamp_flow_m3_s, self.clamp_count * design.piston_area(self.clamp_bore_m))
-
-    @property
-    def release_speed_m_s(self) -> float:
-        """Release (retraction) speed of the clamp cylinders, m/s."""
-        return design.piston_speed(self.clamp_flow_m3_s,
-                                   self.clamp_count * design.annulus_area(self.clamp_bore_m, self.clamp_rod_m))
-
-    @property
-    def clamp_stroke_s(self) -> float:
-        """The shortest physical clamp stroke, s: open to contact at full clamp flow (the pump gives no more)."""
-        return self.clamp_travel_m / self.clamp_speed_m_s
-
-    @property
-    def release_stroke_s(self) -> float:
-        """Contact to fully open at full clamp flow, s."""
-        return self.clamp_travel_m / self.release_speed_m_s
+    @cached_property
+    def clamps(self) -> design.Cylinder:
+        """The clamp cylinders fed in parallel: they extend to clamp (``travel_m``: open to contact with the
+        workpiece) and retract to release."""
+        return design.Cylinder(bore_m=self.clamp_bore_m, rod_m=self.clamp_rod_m, travel_m=self.clamp_travel_m,
+                               flow_m3_s=self.clamp_flow_m3_s, count=self.clamp_count)
 
     @property
     def clamp_build_s(self) -> float:
@@ -280,7 +259,7 @@ class LiftParams:
     def release_s(self) -> float:
         """A full release, s: vent from full pressure to the retract point, then the release stroke."""
         vent = design.lag_time(self.clamp_supply_pressure_pa, 0.0, self.clamp_retract_pressure_pa, self.clamp_tau_s)
-        return vent + self.release_stroke_s
+        return vent + self.clamps.retract_s
 
     @property
     def clamp_hold_pressure_pa(self) -> float:
@@ -303,11 +282,31 @@ class LiftParams:
         """The least stall time a healthy start needs, s: line pressure up to the load, then stall_min_travel_m."""
         rises = [p for p in (self.raise_pressure_pa, self.lower_pressure_pa(self.load_kg)) if p < self.relief_pressure_pa]
         rise_s = max(design.lag_time(0.0, self.relief_pressure_pa, p, self.line_tau_s) for p in rises) if rises else 0.0
-        travel_s = self.stall_min_travel_m / min(self.raise_speed_m_s, self.lower_speed_m_s)
+        travel_s = self.stall_min_travel_m / min(self.main.extend_speed_m_s, self.main.retract_speed_m_s)
         # A raise may start with up to one progress step of unmeasured Y1 time left over from the last one (the
         # raise's stall timer runs across raises: interlock.InterlockState.unmeasured_ns).
-        carried_s = self.stall_min_travel_m / self.raise_speed_m_s
+        carried_s = self.stall_min_travel_m / self.main.extend_speed_m_s
         return rise_s + travel_s + carried_s + 2.0 * self.scan_dt_s
+
+    @property
+    def stall_undo_floor_s(self) -> float:
+        """The least ``stall_time_s`` with which an overloaded lift can still be released at home, s.
+
+        A raise that stalls at home leaves up to S = ``stall_time_s`` of unmeasured Y1 time, and only a lowering
+        undoes it: its YN1 time past the line lag L (:attr:`lower_lag_s`) counts at the lower/raise speed ratio
+        r (:mod:`interlock`). Nothing moves at home, so the stall monitor stops that lowering after S, and
+        (S − L) r ≥ S needs S ≥ L r / (r − 1). At the defaults (L = 0.027 s, r = 4/3) 0.107 s, below 0.5 s;
+        with ``line_tau_s`` at the top of its range (L = 0.268 s) 1.07 s (``tests/lift/test_lift_params.py``).
+        """
+        ratio = self.main.speed_ratio
+        return self.lower_lag_s * ratio / (ratio - 1.0)
+
+    @property
+    def stall_undo_ceiling_s(self) -> float:
+        """The greatest ``stall_time_s`` with which an overloaded lift can still be released at home, s: above
+        it the lower watchdog (``lower_timeout_factor`` full-stroke lowering times, T) stops the lowering first,
+        and (T − L) r ≥ S must hold. Only a short stroke brings it near the range (0.5 m: 14.7 s)."""
+        return (self.lower_timeout_factor * self.main.retract_s - self.lower_lag_s) * self.main.speed_ratio
 
     @property
     def lower_lag_s(self) -> float:

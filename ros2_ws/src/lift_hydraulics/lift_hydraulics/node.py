@@ -353,7 +353,7 @@ class LiftNode(Node):
     def _joints(self, r: ScanRecord) -> list[tuple[str, float, float, float]]:
         """``lift/joint_states``, one (name, position, velocity, effort) per joint: a new joint is one more entry."""
         clamp_m, clamp_m_s = self._clamp
-        return [(JOINT_NAME, r.position_m, r.velocity_m_s, r.lift_pressure_pa * self._params.piston_area_m2),
+        return [(JOINT_NAME, r.position_m, r.velocity_m_s, r.lift_pressure_pa * self._params.main.piston_area_m2),
                 (CLAMP_JOINT_NAME, clamp_m, clamp_m_s, r.clamp_pressure_pa * design.piston_area(self._params.clamp_bore_m))]
 
     def _diagnostics(self, r: ScanRecord) -> DiagnosticStatus:

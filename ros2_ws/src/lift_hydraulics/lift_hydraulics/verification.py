@@ -124,10 +124,10 @@ def _lattice(ratio: float, what: str) -> int:
 def abstraction(params: LiftParams, quantum_s: float) -> Abstraction:
     """The integer plant for ``params`` scanned every ``quantum_s``."""
     p = params
-    unit = p.raise_speed_m_s * quantum_s / 3.0
-    lower_units = _lattice(p.lower_speed_m_s / p.raise_speed_m_s, "main cylinder lower/raise")
-    release_units = _lattice(p.release_speed_m_s / p.clamp_speed_m_s, "clamp release/clamp")
-    clamp_scans = p.clamp_stroke_s / quantum_s
+    unit = p.main.extend_speed_m_s * quantum_s / 3.0
+    lower_units = _lattice(p.main.speed_ratio, "main cylinder lower/raise")
+    release_units = _lattice(p.clamps.speed_ratio, "clamp release/clamp")
+    clamp_scans = p.clamps.extend_s / quantum_s
     leak_pa = p.clamp_leak_pressure_ratio * p.clamp_supply_pressure_pa
     hold = p.clamp_hold_pressure_pa
     retract = p.clamp_retract_pressure_pa
@@ -501,19 +501,24 @@ def _range_end(name: str, upper: bool) -> float:
 
 def configurations(quantum_s: float = 0.1, stroke_m: float = 0.03) -> dict[str, LiftParams]:
     """The exploration's parameter sets: the defaults, every timing parameter at the low end of its range, and at
-    the high end. A low end that breaks a cross-check (a discrepancy time shorter than the travel between the
-    two home switch points) is raised to the least valid value, as a user would have to."""
+    the high end. An end that breaks a cross-check is moved to the nearest valid value, as a user would have to:
+    a low discrepancy time shorter than the travel between the two home switch points, a low stall time below
+    what a healthy start or undoing a stalled raise needs, and (the stroke is short here, so the lower watchdog
+    is too) a high stall time above what a lowering at home can undo before that watchdog stops it."""
     base = {**to_mapping(LiftParams()), "scan_dt_s": quantum_s, "stroke_m": stroke_m,
             "working_height_m": stroke_m / 2, "top_band_m": min(LiftParams().top_band_m, stroke_m / 4)}
     out = {"default": from_mapping(LiftParams, base)}
     for label, upper in (("low", False), ("high", True)):
         values = dict(base, **{n: _range_end(n, upper) for n in TIMING})
-        if not upper:
-            probe = from_mapping(LiftParams, {**values, "home_discrepancy_s": _range_end("home_discrepancy_s", True),
-                                              "stall_time_s": _range_end("stall_time_s", True)})
-            gap = 2.0 * probe.x1_tolerance_m / min(probe.raise_speed_m_s, probe.lower_speed_m_s)
+        probe = from_mapping(LiftParams, {**values, "home_discrepancy_s": _range_end("home_discrepancy_s", True),
+                                          "stall_time_s": LiftParams().stall_time_s})
+        if upper:
+            values["stall_time_s"] = min(values["stall_time_s"], probe.stall_undo_ceiling_s - 1e-3)
+        else:
+            gap = 2.0 * probe.x1_tolerance_m / min(probe.main.extend_speed_m_s, probe.main.retract_speed_m_s)
             values["home_discrepancy_s"] = max(values["home_discrepancy_s"], gap + quantum_s + 1e-3)
-            values["stall_time_s"] = max(values["stall_time_s"], probe.stall_detect_floor_s + 1e-3)
+            values["stall_time_s"] = max(values["stall_time_s"], probe.stall_detect_floor_s + 1e-3,
+                                         probe.stall_undo_floor_s + 1e-3)
         out[label] = from_mapping(LiftParams, values)
     return out
 
