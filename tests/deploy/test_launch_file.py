@@ -3,13 +3,15 @@
 launch and launch_ros are not installable here (they come with a ROS 2 installation, not
 from PyPI), so the launch file is compiled, then its ``generate_launch_description()`` runs
 against the minimal stand-ins below, put into ``sys.modules`` for the duration of one test
-only. ``ament_index_python`` is the real one, on a real (tiny) ament index in tmp_path.
+only. ``ament_index_python`` is the real one, on a real (tiny) ament index in tmp_path holding the shipped
+default.yaml (the launch reads the params file for the description nodes: a cell places the lift).
 """
 
 from __future__ import annotations
 
 import importlib.util
 import py_compile
+import shutil
 import sys
 import types
 from pathlib import Path
@@ -17,7 +19,7 @@ from pathlib import Path
 import pytest
 
 from youbot_bringup import launcher
-from youbot_bringup.graph import DESCRIPTION_NODES, LOCKSTEP, NODES, RECORDER, REALTIME, node_parameters
+from youbot_bringup.graph import LOCKSTEP, NODES, RECORDER, REALTIME, description_nodes, node_parameters
 
 ROOT = Path(__file__).resolve().parents[2]
 LAUNCH_FILE = ROOT / "ros2_ws" / "src" / "youbot_bringup" / "launch" / "pick_and_place.launch.py"
@@ -104,11 +106,14 @@ def load_launch_module():
 
 @pytest.fixture
 def ament_index(tmp_path, monkeypatch) -> Path:
-    """A real ament index holding youbot_core, as an install prefix would."""
+    """A real ament index holding youbot_core and its default.yaml, as an install prefix would."""
+    from youbot_core.sim_config import shipped_config
+
     prefix = tmp_path / "prefix"
     (prefix / "share" / "ament_index" / "resource_index" / "packages").mkdir(parents=True)
     (prefix / "share" / "ament_index" / "resource_index" / "packages" / "youbot_core").touch()
     (prefix / "share" / "youbot_core" / "config").mkdir(parents=True)
+    shutil.copy(shipped_config("default"), prefix / "share" / "youbot_core" / "config" / "default.yaml")
     monkeypatch.setenv("AMENT_PREFIX_PATH", str(prefix))
     return prefix
 
@@ -148,7 +153,25 @@ def test_node_list_equals_the_launchers(tmp_path, monkeypatch, ament_index):
     _, _, actions = launch(monkeypatch, {"out": str(tmp_path / "run")})
     expected = [(s.package, s.executable, s.name) for s in launcher_nodes(tmp_path)]
     assert [(a.package, a.executable, a.name) for a in graph_actions(actions)] == expected
-    assert len(actions) == len(NODES) + 1 + len(DESCRIPTION_NODES)
+    assert len(actions) == len(NODES) + 1 + len(description_nodes())
+
+
+def test_a_cell_params_file_starts_the_cell_graph_as_the_launcher_does(tmp_path, monkeypatch, ament_index):
+    from youbot_bringup.graph import graph_specs
+    from youbot_core.sim_config import CELL_CONFIG, shipped_config
+
+    cell_yaml = str(shipped_config(CELL_CONFIG))
+    out = tmp_path / "run"
+    _, _, actions = launch(monkeypatch, {"out": str(out), "params_file": cell_yaml})
+    expected = [(s.package, s.executable, s.name) for s in launcher_nodes(tmp_path, "--config", cell_yaml)]
+    graph = graph_specs(cell=True)
+    assert [(a.package, a.executable, a.name) for a in actions[:len(graph)]] == expected
+    assert "cell_node" in [name for *_, name in expected]
+    by_name = {a.name: a for a in actions}
+    assert by_name["plant_node"].parameters[1] == node_parameters(
+        graph[-1], mode=LOCKSTEP, result_file=str(out / "result.json"), cell=True)
+    assert by_name["plant_node"].parameters[1]["plant_node.min_subscribers"] == \
+        node_parameters(graph[-1], mode=LOCKSTEP)["plant_node.min_subscribers"] + 1  # cell_node reads joint_states
 
 
 def test_default_params_file_comes_from_the_ament_index(tmp_path, monkeypatch, ament_index):

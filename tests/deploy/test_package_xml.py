@@ -12,7 +12,7 @@ is neither the standard library nor one of our packages is either
 Anything else fails, naming the import. Declared keys must be used (nothing unused), and the
 Dockerfile pip-installs exactly the imported pip-only distributions. Two kinds of use are not
 ``import`` statements and are added explicitly: youbot_bringup starts the nodes of
-``graph.EVERY_NODE`` and ``graph.DESCRIPTION_NODES`` (by executable) and the recorder imports the message packages of
+``graph.EVERY_NODE`` and ``graph.description_nodes()`` (by executable) and the recorder imports the message packages of
 ``graph.RECORDED_TOPICS`` and ``graph.CELL_TOPICS`` by name. Everything is derived from the tree, so new packages, imports
 and requirements are covered as they land.
 """
@@ -112,7 +112,7 @@ def import_roots(path: Path) -> set[str]:
 def dynamic_uses(package: str) -> set[str]:
     if package != "youbot_bringup":
         return set()
-    launched = {spec.package for spec in (*graph.EVERY_NODE, *graph.DESCRIPTION_NODES)}
+    launched = {spec.package for spec in (*graph.EVERY_NODE, *graph.description_nodes())}
     recorded = {msgtype.partition("/")[0] for _, msgtype in (*graph.RECORDED_TOPICS, *graph.CELL_TOPICS)}
     return launched | recorded
 

@@ -16,7 +16,7 @@ import pytest
 import yaml
 
 from youbot_core.sim_config import shipped_config
-from youbot_bringup.graph import (DESCRIPTION_NODES, LOCKSTEP, REALTIME, RECORDED_TOPICS, RECORDER, crossing_endpoints,
+from youbot_bringup.graph import (LOCKSTEP, REALTIME, RECORDED_TOPICS, RECORDER, crossing_endpoints, description_nodes,
                                   graph_specs, select_nodes)
 from tests.deploy.test_launch_file import ament_index, launch  # noqa: F401 - ament_index is a fixture
 
@@ -107,7 +107,7 @@ def test_launch_file_nodes_argument_starts_the_same_subset(tmp_path, monkeypatch
     assert configs["nodes"] == names
     chosen = [s.name for s in select_nodes(names, graph_specs())]
     # robot_state_publisher and the lift station's transform run beside the plant, on the robot's side.
-    descriptions = [d.name for d in DESCRIPTION_NODES] if "plant_node" in chosen else []
+    descriptions = [d.name for d in description_nodes()] if "plant_node" in chosen else []
     assert [a.name for a in actions] == chosen + descriptions
     for action in actions[:len(chosen)]:
         assert action.arguments == (["--out", str(out / "bag")] if action.name == RECORDER.name else [])
@@ -116,7 +116,7 @@ def test_launch_file_nodes_argument_starts_the_same_subset(tmp_path, monkeypatch
 def test_launch_file_nodes_default_is_the_whole_graph(tmp_path, monkeypatch, ament_index) -> None:
     _, configs, actions = launch(monkeypatch, {"out": str(tmp_path / "run")})
     assert configs["nodes"] == ""
-    assert [a.name for a in actions] == [s.name for s in graph_specs()] + [d.name for d in DESCRIPTION_NODES]
+    assert [a.name for a in actions] == [s.name for s in graph_specs()] + [d.name for d in description_nodes()]
 
 
 def test_launch_file_refuses_an_unknown_node(tmp_path, monkeypatch, ament_index) -> None:

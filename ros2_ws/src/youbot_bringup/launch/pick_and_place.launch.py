@@ -13,13 +13,17 @@ repeated here. Launch arguments:
   ``youbot-launch --nodes`` does: ``nodes:=plant_node,lift_node`` on the robot, the rest on
   the workstation. An unknown name fails the launch naming the known ones.
 
+A workcell params file (``cell.enabled``, e.g. youbot_core's ``config/cell.yaml``) starts
+``cell_node`` before the plant, as ``youbot-launch --config`` does.
+
 When a required node exits (the plant, when the task is done) the whole launch shuts down,
 which closes the bag. DDS discovery follows ``ROS_AUTOMATIC_DISCOVERY_RANGE`` of the shell.
 
-Beside the graph it starts ``youbot_bringup.graph.DESCRIPTION_NODES``: robot_state_publisher
+Beside the graph it starts ``youbot_bringup.graph.description_nodes``: robot_state_publisher
 with the shipped youBot URDF (``/robot_description``, ``/tf_static``, ``/tf`` from
 ``/joint_states``), a second one in namespace ``lift`` with the lift URDF, and a static
-transform placing the lift in ``odom``, so RViz or Foxglove show the robot live.
+transform placing the lift in ``odom``, so RViz or Foxglove show the robot live. For a workcell
+params file (``cell.enabled``) the lift is the cell's: its platform, at ``cell.lift_xy``.
 
 The launch modules are imported inside the functions, so this file can be imported (and
 tested) where ``launch``/``launch_ros`` are not installed.
@@ -50,15 +54,17 @@ def _nodes(context) -> list:
     from launch.substitutions import LaunchConfiguration
     from launch_ros.actions import Node
 
-    from youbot_bringup.graph import DESCRIPTION_NODES, LOCKSTEP, RECORDER, graph_specs, node_parameters, select_nodes
-    from youbot_description.scene import urdf_text
+    from youbot_bringup.graph import LOCKSTEP, RECORDER, description_nodes, graph_specs, node_parameters, select_nodes
     from youbot_bringup.graph import REALTIME as REALTIME_MODE
+    from youbot_core.sim_config import SimConfig
 
     mode = REALTIME_MODE if _truthy(LaunchConfiguration(REALTIME).perform(context)) else LOCKSTEP
     out = os.path.abspath(LaunchConfiguration(OUT).perform(context))
     os.makedirs(out, exist_ok=True)  # the recorder needs the bag's parent directory
     params_file = LaunchConfiguration(PARAMS_FILE)
     result_file = os.path.join(out, "result.json")
+    # A workcell params file (cell.enabled) adds cell_node and places the cell's lift, as youbot-launch does.
+    cell = SimConfig.from_file(params_file.perform(context)).cell
 
     def node(spec, arguments=()):
         return Node(
@@ -66,7 +72,7 @@ def _nodes(context) -> list:
             executable=spec.executable,
             name=spec.name,
             arguments=list(arguments),
-            parameters=[params_file, node_parameters(spec, mode=mode, result_file=result_file)],
+            parameters=[params_file, node_parameters(spec, mode=mode, result_file=result_file, cell=cell.enabled)],
             remappings=[tuple(r) for r in spec.remappings],
             output="screen",
             # A required node ending (the plant reporting the task done, or a crash) ends the launch.
@@ -75,17 +81,19 @@ def _nodes(context) -> list:
 
     def description(spec):
         parameters = [{"use_sim_time": mode == LOCKSTEP}]
-        if spec.urdf:
-            parameters[0]["robot_description"] = urdf_text(spec.urdf)
+        if spec.robot_description:
+            parameters[0]["robot_description"] = spec.robot_description
         namespace = {"namespace": spec.namespace} if spec.namespace else {}
         return Node(package=spec.package, executable=spec.executable, name=spec.name, **namespace,
                     arguments=list(spec.arguments), parameters=parameters, output="screen")
 
     # Recorder first, as youbot-launch starts it: it must see the plant's first messages.
     names = LaunchConfiguration(NODES_ARG).perform(context)
-    chosen = select_nodes(names, graph_specs()) if names.strip() else list(graph_specs())
+    graph = graph_specs(cell=cell.enabled)
+    chosen = select_nodes(names, graph) if names.strip() else list(graph)
     # robot_state_publisher runs beside the plant: on a split launch, on the robot's side.
-    descriptions = [description(spec) for spec in DESCRIPTION_NODES] if any(s.name == "plant_node" for s in chosen) else []
+    descriptions = [description(spec) for spec in description_nodes(cell)] if any(
+        s.name == "plant_node" for s in chosen) else []
     return [node(spec, ["--out", os.path.join(out, "bag")] if spec == RECORDER else ()) for spec in chosen] + descriptions
 
 

@@ -9,6 +9,7 @@ import importlib
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
+from youbot_core.cell_config import CellConfig
 from youbot_core.errors import YoubotError
 from youbot_ros import topics
 
@@ -78,26 +79,31 @@ class DescriptionNode:
     package: str
     executable: str
     namespace: str = ""
-    urdf: str = ""  #: 'youbot' or 'lift': the robot_description parameter is that shipped URDF
+    robot_description: str = ""  #: its robot_description parameter (a URDF), '' for none
     arguments: tuple[str, ...] = ()
 
 
-def _station_arguments() -> tuple[str, ...]:
-    from youbot_description.scene import LIFT_ROOT, LIFT_STATION
+def _station_arguments(cell: CellConfig | None) -> tuple[str, ...]:
+    from youbot_description.scene import LIFT_ROOT, lift_station
 
-    x, y, yaw = LIFT_STATION
+    x, y, yaw = lift_station(cell)
     return ("--x", repr(x), "--y", repr(y), "--z", "0.0", "--yaw", repr(yaw),
             "--frame-id", topics.ODOM_FRAME, "--child-frame-id", LIFT_ROOT)
 
 
-#: robot_state_publisher for the youBot (joint_states) and for the lift (lift/joint_states, in
-#: namespace lift), and the lift station's place in odom.
-DESCRIPTION_NODES: tuple[DescriptionNode, ...] = (
-    DescriptionNode("robot_state_publisher", "robot_state_publisher", "robot_state_publisher", urdf="youbot"),
-    DescriptionNode("robot_state_publisher", "robot_state_publisher", "robot_state_publisher", namespace="lift",
-                    urdf="lift"),
-    DescriptionNode("lift_station", "tf2_ros", "static_transform_publisher", arguments=_station_arguments()),
-)
+def description_nodes(cell: CellConfig | None = None) -> tuple[DescriptionNode, ...]:
+    """robot_state_publisher for the youBot (joint_states) and for the lift (lift/joint_states, in
+    namespace lift), and the lift station's place in odom: the shipped lift at its station, or in a
+    workcell (``cell.enabled``) the cell's lift at ``cell.lift_xy`` (youbot_description.scene)."""
+    from youbot_description.scene import lift_urdf_text, urdf_text
+
+    rsp = ("robot_state_publisher",) * 3
+    return (
+        DescriptionNode(*rsp, robot_description=urdf_text("youbot")),
+        DescriptionNode(*rsp, namespace="lift", robot_description=lift_urdf_text(cell)),
+        DescriptionNode("lift_station", "tf2_ros", "static_transform_publisher", arguments=_station_arguments(cell)),
+    )
+
 
 #: Subscribers the plant waits for on joint_states before the first tick: odometry,
 #: controller and the recorder.

@@ -10,7 +10,13 @@ them and adds to the same bag, before its summary and ``metadata.yaml`` are writ
   every moving joint of the youBot (``/joint_states``, mimic fingers included) and
   ``odom -> cube`` (``/cube/pose``); per lift scan one with the lift's joints (``/lift/joint_states``);
 - ``/scene/markers`` (visualization_msgs/MarkerArray): the cube (locked to its frame), its start
-  and goal, the lift's workpiece.
+  and goal (the task's T_sc,final), the lift's workpiece.
+
+A run in a workcell (its ``/task/config`` has ``cell.enabled``) has its lift where the cell puts it:
+``odom -> lift_base`` at ``cell.lift_xy`` and ``/lift/robot_description`` the lift with the cell's
+platform (:func:`youbot_description.scene.lift_station`, :func:`~youbot_description.scene.lift_urdf_text`);
+its markers show the lift zone (a translucent disc of ``cell.zone_radius_m`` on the floor) and no
+workpiece, which a cell does not have.
 
 The latched topics are logged at the bag's start and offered transient-local (depth 1), as
 robot_state_publisher offers them; ``/tf`` is logged at the log time of the state it comes from,
@@ -33,9 +39,12 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from youbot_core.cell_config import CellConfig
+from youbot_core.se3 import rotation_to_quaternion
+from youbot_core.sim_config import SimConfig
 from youbot_core.task import CUBE_SIZE
 from youbot_description import scene as description
-from youbot_description.generate import WORKPIECE_SIZE
+from youbot_description.generate import lift_drawing
 from youbot_description.urdf import Robot, joint_transform
 from youbot_ros import topics
 
@@ -51,6 +60,8 @@ ROBOT_DESCRIPTION, LIFT_DESCRIPTION, TF, TF_STATIC, MARKERS = (
 SCENE_PATHS = (ROBOT_DESCRIPTION, LIFT_DESCRIPTION, TF, TF_STATIC, MARKERS)
 #: robot_state_publisher's /tf depth (tf2's dynamic broadcaster QoS: reliable, volatile).
 TF_DEPTH = 100
+#: The lift zone's marker: a disc this thick (m) lying on the floor (the zone itself has no top).
+ZONE_MARKER_THICKNESS = 0.01
 
 Raw = tuple[int, bytes]  #: (log time ns, CDR payload)
 
@@ -282,18 +293,19 @@ def _string_cdr(typestore, text: str) -> bytes:
 
 
 def _markers(typestore, stamp_ns: int, cube_start: list[float] | None, cube_goal: list[float] | None,
-             lift: bool) -> bytes:
-    """MarkerArray: the cube in its frame, translucent start and goal in odom, the workpiece on the platform."""
+             workpiece: Sequence[float] | None, zone: tuple[float, float, float] | None) -> bytes:
+    """MarkerArray: the cube in its frame, translucent start and goal in odom, the workpiece (its size, m)
+    on the platform, the lift zone (x, y, radius, m) on the floor."""
     t = typestore.types
     Marker = t["visualization_msgs/msg/Marker"]
     sec, nanosec = divmod(stamp_ns, 1_000_000_000)
 
     def marker(ns: str, frame: str, pose: Sequence[float], size: Sequence[float], rgba: Sequence[float],
-               locked: bool) -> object:
+               locked: bool, kind: int = Marker.CUBE) -> object:
         return Marker(
             header=t["std_msgs/msg/Header"](stamp=t["builtin_interfaces/msg/Time"](sec=sec, nanosec=nanosec),
                                             frame_id=frame),
-            ns=ns, id=0, type=Marker.CUBE, action=Marker.ADD,
+            ns=ns, id=0, type=kind, action=Marker.ADD,
             pose=t["geometry_msgs/msg/Pose"](position=t["geometry_msgs/msg/Point"](x=pose[0], y=pose[1], z=pose[2]),
                                              orientation=t["geometry_msgs/msg/Quaternion"](
                                                  x=pose[3], y=pose[4], z=pose[5], w=pose[6])),
@@ -314,23 +326,35 @@ def _markers(typestore, stamp_ns: int, cube_start: list[float] | None, cube_goal
         markers.append(marker("cube_start", topics.ODOM_FRAME, cube_start, cube, (0.95, 0.75, 0.1, 0.25), False))
     if cube_goal is not None:
         markers.append(marker("cube_goal", topics.ODOM_FRAME, cube_goal, cube, (0.1, 0.8, 0.2, 0.35), False))
-    if lift:
-        markers.append(marker("workpiece", "lift_platform", (0, 0, WORKPIECE_SIZE[2] / 2, 0, 0, 0, 1),
-                              WORKPIECE_SIZE, (0.35, 0.35, 0.38, 1.0), True))
+    if workpiece is not None:
+        markers.append(marker("workpiece", "lift_platform", (0, 0, workpiece[2] / 2, 0, 0, 0, 1),
+                              workpiece, (0.35, 0.35, 0.38, 1.0), True))
+    if zone is not None:
+        x, y, radius = zone
+        markers.append(marker("lift_zone", topics.ODOM_FRAME, (x, y, ZONE_MARKER_THICKNESS / 2, 0, 0, 0, 1),
+                              (2 * radius, 2 * radius, ZONE_MARKER_THICKNESS), (0.85, 0.15, 0.1, 0.2), False,
+                              Marker.CYLINDER))
     msg = t["visualization_msgs/msg/MarkerArray"](markers=markers)
     return bytes(typestore.serialize_cdr(msg, "visualization_msgs/msg/MarkerArray"))
 
 
-def _cube_goal(typestore, raws: list[Raw]) -> list[float] | None:
-    """The goal pose (x y z qx qy qz qw) from /task/config's ``task.cube_goal`` (x, y, yaw), if present."""
+def _run_config(typestore, raws: list[Raw]) -> SimConfig | None:
+    """The run's configuration from its last /task/config (the plant's flat parameters), or None if it
+    has none or it does not read as one."""
     if not raws:
         return None
     try:
-        flat = json.loads(typestore.deserialize_cdr(raws[-1][1], "std_msgs/msg/String").data)
-        x, y, yaw = (float(v) for v in flat["task.cube_goal"])
-    except (ValueError, KeyError, TypeError):
+        return SimConfig.from_flat(json.loads(typestore.deserialize_cdr(raws[-1][1], "std_msgs/msg/String").data))
+    except (ValueError, KeyError, TypeError, AttributeError):  # ConfigError is a ValueError
         return None
-    return [x, y, CUBE_SIZE / 2, 0.0, 0.0, float(np.sin(yaw / 2)), float(np.cos(yaw / 2))]
+
+
+def _cube_goal(cfg: SimConfig | None) -> list[float] | None:
+    """The goal pose (x y z qx qy qz qw), the task's T_sc,final (in a cell the plant's task has it on the platform)."""
+    if cfg is None:
+        return None
+    goal = cfg.task.tsc_final()
+    return [*goal[:3, 3].tolist(), *rotation_to_quaternion(goal[:3, :3]).tolist()]
 
 
 def scene_topics(inputs: SceneInputs, typestore) -> list[SceneTopic]:
@@ -338,7 +362,9 @@ def scene_topics(inputs: SceneInputs, typestore) -> list[SceneTopic]:
     msgs = inputs.messages
     if not msgs[JOINT_STATES]:
         return []
-    youbot, lift = description.robot("youbot"), description.robot("lift")
+    cfg = _run_config(typestore, msgs[TASK_CONFIG])
+    cell: CellConfig | None = cfg.cell if cfg is not None and cfg.cell.enabled else None
+    youbot, lift = description.robot("youbot"), description.lift_robot(cell)
     start = min(log for items in msgs.values() for log, _ in items[:1])
     cube = _pose_track(msgs[CUBE_POSE], odometry=False, child=description.CUBE_FRAME)
     robot_tracks = [*_pose_track(msgs[GROUND_TRUTH], odometry=True), *_joint_tracks(youbot, msgs[JOINT_STATES]), *cube]
@@ -347,9 +373,9 @@ def scene_topics(inputs: SceneInputs, typestore) -> list[SceneTopic]:
                 key=lambda m: m[0])
 
     static = [(j.parent, j.child, [*j.xyz, *j.origin_quaternion]) for j in youbot.fixed_joints]
+    x, y, _ = description.lift_station(cell)
     if has_lift:
-        x, y, _ = description.LIFT_STATION
-        static += [(topics.ODOM_FRAME, description.LIFT_ROOT, [x, y, 0.0, *description.lift_station_quaternion()])]
+        static += [(topics.ODOM_FRAME, description.LIFT_ROOT, [x, y, 0.0, *description.lift_station_quaternion(cell)])]
         static += [(j.parent, j.child, [*j.xyz, *j.origin_quaternion]) for j in lift.fixed_joints]
     static_raw = TFPacker([(p, c) for p, c, _ in static]).pack(start, np.array([pose for *_, pose in static]))
 
@@ -358,11 +384,13 @@ def scene_topics(inputs: SceneInputs, typestore) -> list[SceneTopic]:
         SceneTopic(ROBOT_DESCRIPTION, [(start, _string_cdr(typestore, description.urdf_text("youbot")))]),
         SceneTopic(TF_STATIC, [(start, static_raw)]),
         SceneTopic(TF, tf),
-        SceneTopic(MARKERS, [(start, _markers(typestore, start, cube_start, _cube_goal(typestore, msgs[TASK_CONFIG]),
-                                              has_lift))]),
+        SceneTopic(MARKERS, [(start, _markers(typestore, start, cube_start, _cube_goal(cfg),
+                                              lift_drawing(cell).workpiece_size if has_lift else None,
+                                              (x, y, cell.zone_radius_m) if cell is not None else None))]),
     ]
     if has_lift:
-        out.insert(1, SceneTopic(LIFT_DESCRIPTION, [(start, _string_cdr(typestore, description.urdf_text("lift")))]))
+        lift_urdf = _string_cdr(typestore, description.lift_urdf_text(cell))
+        out.insert(1, SceneTopic(LIFT_DESCRIPTION, [(start, lift_urdf)]))
     return out
 
 

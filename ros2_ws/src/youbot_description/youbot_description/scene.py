@@ -1,9 +1,10 @@
 """The scene around the two URDFs: where the lift stands, the frames the bag adds, where the files are.
 
 The robot's URDF is rooted at ``base_footprint`` (odometry gives ``odom -> base_footprint``), the
-lift's at ``lift_base``, placed in ``odom`` at :data:`LIFT_STATION` by a static transform. In
-the simulation ``odom`` is the capstone's floor frame {s}. The cube is the frame :data:`CUBE_FRAME`
-(its centre, from the plant's ``/cube/pose``).
+lift's at ``lift_base``, placed in ``odom`` at :func:`lift_station` by a static transform:
+:data:`LIFT_STATION` with the shipped lift URDF, or in a workcell at ``cell.lift_xy`` with the cell's
+platform (:func:`lift_urdf_text`). In the simulation ``odom`` is the capstone's floor frame {s}. The
+cube is the frame :data:`CUBE_FRAME` (its centre, from the plant's ``/cube/pose``).
 
 >>> [p.name for p in urdf_paths().values()]
 ['youbot.urdf', 'lift.urdf']
@@ -15,6 +16,8 @@ import math
 from functools import lru_cache
 from pathlib import Path
 
+from youbot_core.cell_config import CellConfig
+from youbot_description.generate import in_cell, lift_urdf
 from youbot_description.urdf import Robot, parse_urdf
 
 PACKAGE = "youbot_description"
@@ -62,7 +65,29 @@ def robot(which: str) -> Robot:
     return parse_urdf(urdf_text(which))
 
 
-def lift_station_quaternion() -> tuple[float, float, float, float]:
+def lift_station(cell: CellConfig | None = None) -> tuple[float, float, float]:
+    """Where ``lift_base`` stands in odom, x (m), y (m), yaw (rad): :data:`LIFT_STATION`, or in a cell
+    (``cell.enabled``) on the lift's axis ``cell.lift_xy``, unturned (the cell's platform is square).
+
+    >>> lift_station(), lift_station(CellConfig(enabled=True, lift_xy=[0.0, -1.2]))
+    ((-1.6, -1.4, 0.0), (0.0, -1.2, 0.0))
+    """
+    if not in_cell(cell):
+        return LIFT_STATION
+    return (float(cell.lift_xy[0]), float(cell.lift_xy[1]), 0.0)
+
+
+def lift_station_quaternion(cell: CellConfig | None = None) -> tuple[float, float, float, float]:
     """The station's yaw as a quaternion (x, y, z, w)."""
-    yaw = LIFT_STATION[2]
+    yaw = lift_station(cell)[2]
     return (0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2))
+
+
+def lift_urdf_text(cell: CellConfig | None = None) -> str:
+    """The lift's URDF: the shipped file, or in a cell (``cell.enabled``) the lift with the cell's platform."""
+    return lift_urdf(cell=cell) if in_cell(cell) else urdf_text("lift")
+
+
+def lift_robot(cell: CellConfig | None = None) -> Robot:
+    """The parsed :func:`lift_urdf_text`."""
+    return parse_urdf(lift_urdf_text(cell)) if in_cell(cell) else robot("lift")

@@ -165,13 +165,13 @@ SCENE_TOPICS: tuple[Topic, ...] = (
     Topic(ROBOT_DESCRIPTION, "std_msgs/msg/String", LATCHED, "recorder at close; robot_state_publisher",
           "Foxglove, RViz", "the youBot URDF"),
     Topic(LIFT_DESCRIPTION, "std_msgs/msg/String", LATCHED, "recorder at close; robot_state_publisher (lift)",
-          "Foxglove, RViz", "the lift URDF"),
+          "Foxglove, RViz", "the lift URDF; in a cell, the cell's lift"),
     Topic(TF_STATIC, "tf2_msgs/msg/TFMessage", LATCHED, "recorder at close; robot_state_publisher",
           "Foxglove, RViz", "fixed joints, odom -> lift_base; one message"),
     Topic(TF, "tf2_msgs/msg/TFMessage", VOLATILE, "recorder at close; robot_state_publisher",
           "Foxglove, RViz", "per tick: odom -> base_footprint, every moving joint, odom -> cube; the lift's joints"),
     Topic(SCENE_MARKERS, "visualization_msgs/msg/MarkerArray", LATCHED, "recorder at close",
-          "Foxglove, RViz", "the cube, its start and goal, the lift's workpiece"),
+          "Foxglove, RViz", "the cube, its start and goal, the lift's workpiece; in a cell, the lift zone"),
 )
 
 #: (name, type) of every service.

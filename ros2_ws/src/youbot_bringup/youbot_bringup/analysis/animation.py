@@ -4,7 +4,9 @@ Every frame is drawn from the recorded states: the link poses are the URDF's for
 (:mod:`youbot_description.urdf`, the same transforms as the bag's /tf) of the recorded joint
 angles, placed by the true chassis pose; the cube is ``/cube/pose``; the lift platform and its
 clamps come from ``/lift/joint_states``. A workcell run draws its lift where the cell puts it
-(``cell.lift_xy``, its platform from the ``cell`` parameters) and the lift zone around it. One
+(``cell.lift_xy``, its platform from the ``cell`` parameters) and the lift zone around it, from the
+same source as the bag's 3-D scene (``youbot_description``: ``scene.lift_station``,
+``generate.lift_drawing``). One
 frame per ``1/fps`` s of sim time (default 10), and the GIF plays at that rate, so it runs in
 real time.
 
@@ -109,17 +111,13 @@ def render_animation(path: Path, sig: RunSignals, *, fps: float = FPS, dpi: int 
     poses = robot_poses(sig, idx)
     cubes = np.array([sig.cube[i] for i in idx])
     lift = lift_series(sig, t)
-    lx, ly, lyaw = description.LIFT_STATION
-    lift_urdf = description.robot("lift")
-    home_z = lift_urdf.joint(generate.LIFT_JOINT).xyz[2]
-    plat_l, plat_w, plat_t = generate.LIFT_PLATFORM_SIZE
-    work_l, work_w, work_h = generate.WORKPIECE_SIZE
     cell = sig.cfg.cell if sig.cfg.cell.enabled else None
-    if cell is not None:  # a workcell: its lift, where the cell says, with its platform and its zone; no workpiece
-        lx, ly, lyaw = float(cell.lift_xy[0]), float(cell.lift_xy[1]), 0.0
-        plat_l = plat_w = 2 * cell.platform_half_size_m
-        home_z = cell.platform_height_at_home_m
-        work_l = work_w = work_h = 0.0
+    # The lift as the bag's scene has it: in a workcell where the cell says, its platform and zone, no workpiece.
+    lx, ly, lyaw = description.lift_station(cell)
+    drawing = generate.lift_drawing(cell)
+    home_z = drawing.home_height_m
+    plat_l, plat_w, plat_t = drawing.platform_size
+    work_l, work_w, work_h = drawing.workpiece_size or (0.0, 0.0, 0.0)
 
     # Bounds: everything the robot, the cube and the lift ever cover, and the goal.
     xy = np.concatenate([poses["base_link"][:, :2, 3], cubes[:, :2, 3], sig.reference[:, 9:11],
@@ -170,7 +168,7 @@ def render_animation(path: Path, sig: RunSignals, *, fps: float = FPS, dpi: int 
              facecolor="none", edgecolor="tab:green", linestyle="--", linewidth=1.0)
     if lift is not None:
         top.fill(*_rect(lx, ly, plat_l, plat_w, lyaw).T, color="tab:blue", alpha=0.35)
-        if cell is None:
+        if drawing.workpiece_size is not None:
             top.fill(*_rect(lx, ly, work_l, work_w, lyaw).T, color="0.5", alpha=0.6)
     if cell is not None:  # the lift zone: the robot may be inside only with the permit
         from matplotlib.patches import Circle
@@ -232,9 +230,8 @@ def render_animation(path: Path, sig: RunSignals, *, fps: float = FPS, dpi: int 
             artists["platform_side"].set_xy(_rect(lx, z - plat_t / 2, plat_l, plat_t))
             artists["work_side"].set_xy(_rect(lx, z + work_h / 2, work_l, work_h))
             artists["rod_side"].set_data([lx, lx], [0.0, z - plat_t])
-            jaw_y = work_w / 2 + generate.LiftParams().clamp_travel_m - lift[1][f]
-            clamp_x = generate.CLAMP_X if cell is None else cell.platform_half_size_m  # at the platform's edges
-            jaws = np.array([[sx * clamp_x, sy * jaw_y] for sx, sy in generate.WHEEL_SIGNS])
+            jaw_y = drawing.open_y - lift[1][f]
+            jaws = np.array([[sx * drawing.clamp_x, sy * jaw_y] for sx, sy in generate.WHEEL_SIGNS])
             c, s = np.cos(lyaw), np.sin(lyaw)
             jaws = jaws @ np.array([[c, s], [-s, c]]) + [lx, ly]
             artists["clamps_top"].set_data(jaws[:, 0], jaws[:, 1])
