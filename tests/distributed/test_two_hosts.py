@@ -315,12 +315,28 @@ def lockstep_pull(tmp_path_factory) -> dict:
         ws = start_side("workstation", net, net.workstation, "recorder,trajectory_node,odometry_node,controller_node",
                         base / "workstation", config, extra)
         all_up(robot, ws)
+        recording(ws.out / "bag")  # the pull comes into a running graph: ticks have crossed the link
         net.link(up=False)
         pulled = time.monotonic()
         codes = robot.finish(), ws.finish()
         ended = time.monotonic() - pulled
         left = {h.netns: h.pids() for h in (net.robot, net.workstation)}
     return {"robot": robot, "ws": ws, "codes": codes, "ended_s": ended, "left": left, "capture": seen}
+
+
+def recording(bag: Path, timeout_s: float = 60.0) -> None:
+    """Until the recorder's .mcap grows: it writes each tick as it comes (a SIGKILL loses at most one), so
+    growth means ticks arrive. "Up and running" is the launcher's own first message from each remote node:
+    a pull just after it may come before the first tick has reached the recorder (CI, 2026-12-22)."""
+    deadline = time.monotonic() + timeout_s
+    sizes = []
+    while time.monotonic() < deadline:
+        files = sorted(bag.glob("*.mcap"))
+        sizes.append(files[0].stat().st_size if files else 0)
+        if len(sizes) > 1 and sizes[-1] > sizes[0] > 0:
+            return
+        time.sleep(0.05)
+    raise AssertionError(f"the recorder's bag {bag} did not grow in {timeout_s:g} s (sizes {sizes[:3]}…{sizes[-3:]})")
 
 
 def test_lockstep_pull_each_side_names_the_silent_one_and_ends_after_the_stall_timeout(lockstep_pull) -> None:
