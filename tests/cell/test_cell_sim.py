@@ -174,6 +174,20 @@ def test_youbot_sim_runs_the_cell_from_the_shipped_yaml(tmp_path) -> None:
     assert rows.shape == (result["ticks"], 13) == (summary["steps"] + 1, 13)
 
 
+def test_a_cell_run_that_max_run_s_cuts_short_is_not_a_success_though_the_cube_is_placed(tmp_path, capsys) -> None:
+    """At 26 s the shipped cell has placed the cube and the robot has left (24.62 s), but the lift is still
+    lowering: the result is not a success, and youbot-sim says FAILED with the reason and exits 1."""
+    run = simulate_cell(setup(max_run_s=26.0))
+    assert run.ended == "max_run_s" and run.result["placed"] and not run.result["success"]
+    short = tmp_path / "short_cell.yaml"
+    short.write_text(CELL_YAML.read_text().replace("max_run_s: 60.0", "max_run_s: 26.0"))
+    assert "max_run_s: 26.0" in short.read_text()
+    assert youbot_sim(["--config", str(short), "--out", str(tmp_path / "out")]) == 1
+    out = capsys.readouterr().out
+    assert "FAILED (cell)" in out and "the cell did not finish by cell.max_run_s = 26.00 s" in out
+    assert json.loads((tmp_path / "out" / "result.json").read_text())["success"] is False
+
+
 @pytest.mark.parametrize("task, message", [
     ({"cube_goal": [0.6, -1.2, 0.0]}, "task.cube_goal"),  # 0.6 m beside the platform
     ({"cube_initial": [0.1, -1.0, 0.0]}, "task.cube_initial"),  # the pick inside the zone

@@ -579,7 +579,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     ticking = result.get("wall_time_s")
     loop = f"; the loop itself {ticking:.2f} s, {sim / ticking:.1f}x real time" if ticking else ""
     print(f"youbot-launch: wall time {wall:.2f} s with start-up, sim time {sim:.2f} s{loop}")
-    print(f"youbot-launch: cube {'PLACED' if result['success'] else 'NOT placed'}: grasped={result['grasped']}, "
+    unfinished = not result["success"] and result.get("placed") and result.get("ended") == "max_run_s"
+    outcome = ("placed, but the cell did not finish by cell.max_run_s (FAILED)" if unfinished
+               else "PLACED" if result["success"] else "NOT placed")
+    print(f"youbot-launch: cube {outcome}: grasped={result['grasped']}, "
           f"error {result['cube_goal_position_error_m'] * 1000:.2f} mm / {result['cube_goal_yaw_error_rad']:.4f} rad")
     return EXIT_OK if result["success"] else EXIT_FAILED
 

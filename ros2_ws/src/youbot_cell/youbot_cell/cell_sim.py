@@ -193,6 +193,17 @@ def run_over(row: int, last_row: int, lift: LiftIO, given: CellStatus) -> bool:
     return row >= last_row and lift.sequence_over and not given.robot_inside
 
 
+def cell_result(result: dict, ended: str) -> dict:
+    """The plant's result of a cell run (``/plant/result``, ``result.json``): the robot's, with why the run
+    ended. A run the cell did not finish (``cell.max_run_s`` came first: the lift's sequence not over, or
+    the robot still in the zone) is not a success, however well the cube was placed.
+
+    >>> cell_result({"success": True}, "max_run_s"), cell_result({"success": True}, "done")
+    ({'success': False, 'ended': 'max_run_s'}, {'success': True, 'ended': 'done'})
+    """
+    return {**result, "success": bool(result["success"]) and ended == "done", "ended": ended}
+
+
 def simulate_cell(setup: CellSetup, actions: tuple[Action, ...] = (), *, faults: frozenset[Fault] = frozenset()
                   ) -> CellRun:
     """Run the cell task; ``actions`` script the operator, ``faults`` are the lift's from the start."""
@@ -278,5 +289,5 @@ def simulate_cell(setup: CellSetup, actions: tuple[Action, ...] = (), *, faults:
         row, given = following, status
     session.support_moved()
     trace.final, trace.support = session.state, session.support
-    return CellRun(setup, plan, trace, {**session.result(), "ended": ended}, ended)
+    return CellRun(setup, plan, trace, cell_result(session.result(), ended), ended)
 

@@ -34,11 +34,15 @@ def run(config_path: Path, sim: SimConfig, out: Path) -> int:
         print(f"youbot-sim: error: cannot write results to {str(out)!r}: {exc.strerror}", file=sys.stderr)
         return 2
     cell = summary["cell"]
-    verdict = "SUCCESS" if summary["success"] else "FAILED"
+    ok = run_.result["success"] and summary["cell_violations"] == 0
+    verdict = "SUCCESS" if ok else "FAILED"
     print(f"youbot-sim: {verdict} (cell): placed={summary['placed']} on the platform, cube error "
           f"{summary['cube_goal_position_error_m'] * 1000:.2f} mm, height {summary['cube_final_height_m']:.4f} m "
           f"(goal {summary['cube_goal_height_m']:.4f} m); robot in the zone {cell['entered_zone_s']} s to "
           f"{cell['left_zone_s']} s, waited {cell['waited_at_gate_s']} s at the gate; lift {cell['lift_state']}, "
           f"clamps {'released' if cell['clamps_released'] else 'holding'}; {summary['cell_violations']} cell violations; {cell['duration_s']:.2f} s")
+    if cell["ended"] != "done":
+        print(f"youbot-sim: the cell did not finish by cell.max_run_s = {cell['duration_s']:.2f} s (lift "
+              f"{cell['lift_state']}, robot {'out of' if cell['left_zone_s'] is not None else 'still in'} the zone)")
     print(f"youbot-sim: results in {paths['summary.json'].parent}/")
-    return 0 if summary["success"] and summary["cell_violations"] == 0 and cell["ended"] == "done" else 1
+    return 0 if ok else 1

@@ -99,7 +99,7 @@ from youbot_ros.convert import (
 from youbot_ros.diagnostics import DiagnosticCounter
 from youbot_ros.previous_tick import PreviousTick
 from youbot_cell.cell_plan import CellPlan, cell_plan, cell_task
-from youbot_cell.cell_sim import platform_support, run_over
+from youbot_cell.cell_sim import cell_result, platform_support, run_over
 from youbot_cell.cell_step import NOTHING_GIVEN, CellStatus, LiftIO, LiftSample
 
 #: The lift's signals before its first scan reaches the plant (realtime): at home, its sequence not over.
@@ -386,12 +386,13 @@ class PlantNode(Node):
             self.session.support_moved()
         self.result = self.session.result(rejected_inputs=self.diag.counts)
         if ended is not None:
-            self.result["ended"] = ended
+            self.result = cell_result(self.result, ended)
         if not self.result["success"]:
+            unfinished = "; the cell did not finish by cell.max_run_s" if ended == "max_run_s" else ""
             self.diag.publish(self.stamp(), DiagnosticStatus.ERROR,
                               f"task failed: cube {self.result['cube_goal_position_error_m'] * 1000:.1f} mm / "
                               f"{self.result['cube_goal_yaw_error_rad']:.3f} rad from its goal, "
-                              f"grasped={self.result['grasped']}", kind="task_failed")
+                              f"grasped={self.result['grasped']}{unfinished}", kind="task_failed")
         text = json.dumps(self.result)
         self.result_pub.publish(String(data=text))
         if self.opts.result_file:
