@@ -5,7 +5,7 @@
 BAG is the recorder's bag directory (its ``.mcap`` without summary, footer or
 ``metadata.yaml``) or a bare ``.mcap`` file. The file is streamed record by record with
 the ``mcap`` package's StreamReader up to the first unreadable record (the recorder
-closes a chunk on every ``/clock`` tick, so that is at most the tick in flight). Every
+closes its chunks often enough that this is at most the tick in flight). Every
 message that survived is written, raw CDR bytes unchanged, with the rosbags Writer into
 DIR (default ``<BAG>_recovered``): a complete MCAP with its index and ``metadata.yaml``.
 ``metadata.yaml`` carries ``custom_data: {youbot.recovered: ...}`` saying what was

@@ -41,14 +41,32 @@ def default_out(bag: Path) -> Path:
     return base.with_name((base.stem if base.is_file() else base.name) + "_analysis")
 
 
+def _deliverables(out: Path, sig, summary: dict) -> dict[str, Path]:
+    """The capstone files (CSVs, xerr.png, summary.json), and a workcell's timeline."""
+    from youbot_core.outputs import write_deliverables
+
+    if sig.cell is None:
+        return write_deliverables(out, sig.scene6, sig.reference, sig.dt, sig.xerr, sig.plan.segment_starts_s, summary)
+    # A workcell: the rows the gated reference followed, the segments as they ran.
+    from youbot_cell.cell_report import cell_signals, timeline
+    from youbot_cell.timeline import plot_timeline
+
+    paths = write_deliverables(out, sig.scene6, sig.cell.plan.plan.rows[sig.cell.rows()], sig.dt, sig.xerr,
+                               summary["segment_starts_s"], summary, segment_names=sig.cell.plan.plan.segment_names)
+    truth = cell_signals(sig.scene6[:, :12], sig.cell.truth, sig.cell.statuses, sig.cfg.cell)
+    paths["cell_timeline.png"] = out / "cell_timeline.png"
+    plot_timeline(paths["cell_timeline.png"], timeline(sig.cell.plan, sig.cell.statuses, sig.cell.truth, truth, sig.dt))
+    return paths
+
+
 def analyze(bag_path: Path, out: Path, *, animation: bool = True) -> tuple[dict, dict[str, Path]]:
     """Read, extract, write everything; returns (summary, name -> path)."""
-    from youbot_core.outputs import write_deliverables
     from youbot_core.progress import progress_bar
 
     from youbot_bringup.analysis.animation import frame_indices, render_animation
+    from youbot_bringup.analysis.background import BackgroundJob
     from youbot_bringup.analysis.bag import read_bag
-    from youbot_bringup.analysis.plots import plot_joints, plot_lift
+    from youbot_bringup.analysis.plots import plot_joints, plot_lift, pyplot
     from youbot_bringup.analysis.report import render_report, run_summary
     from youbot_bringup.analysis.signals import extract
 
@@ -61,36 +79,34 @@ def analyze(bag_path: Path, out: Path, *, animation: bool = True) -> tuple[dict,
         summary = run_summary(sig)
         if out.exists() and not out.is_dir():
             raise YoubotError(f"--out {str(out)!r} exists and is not a directory")
+        out.mkdir(parents=True, exist_ok=True)
         bar.update(1)
-        bar.set_description(f"{PROG}: writing the capstone files")
-        if sig.cell is None:
-            paths = write_deliverables(out, sig.scene6, sig.reference, sig.dt, sig.xerr, sig.plan.segment_starts_s,
-                                       summary)
-        else:  # a workcell: the rows the gated reference followed, the segments as they ran
-            paths = write_deliverables(out, sig.scene6, sig.cell.plan.plan.rows[sig.cell.rows()], sig.dt, sig.xerr,
-                                       summary["segment_starts_s"], summary,
-                                       segment_names=sig.cell.plan.plan.segment_names)
-            from youbot_cell.cell_report import cell_signals, timeline
-            from youbot_cell.timeline import plot_timeline
-
-            truth = cell_signals(sig.scene6[:, :12], sig.cell.truth, sig.cell.statuses, sig.cfg.cell)
-            paths["cell_timeline.png"] = out / "cell_timeline.png"
-            plot_timeline(paths["cell_timeline.png"], timeline(sig.cell.plan, sig.cell.statuses, sig.cell.truth, truth,
-                                                               sig.dt))
-        bar.update(1)
-        bar.set_description(f"{PROG}: plotting")
-        paths["joints.png"] = plot_joints(out / "joints.png", sig)
-        if sig.lift is not None:
-            paths["lift.png"] = plot_lift(out / "lift.png", sig.lift, summary["lift"]["events"])
-        paths["report.md"] = out / "report.md"
-        paths["report.md"].write_text(render_report(bag, sig, summary), encoding="utf-8")
-        bar.update(1)
+        # The animation is drawn on the other core while this process writes everything else.
+        background = None
         if animation:
-            bar.set_description(f"{PROG}: drawing animation.gif")
+            pyplot()  # imported once, before the fork: the child starts drawing at once
             bar.total += len(frame_indices(sig.times)) - 1  # one step per frame
-            paths["animation.gif"] = render_animation(out / "animation.gif", sig, progress=bar.update)
-        else:
+            background = BackgroundJob(lambda step: render_animation(out / "animation.gif", sig, progress=step),
+                                       "animation.gif")
+        try:
+            bar.set_description(f"{PROG}: writing the capstone files")
+            paths = _deliverables(out, sig, summary)
             bar.update(1)
+            bar.set_description(f"{PROG}: plotting")
+            paths["joints.png"] = plot_joints(out / "joints.png", sig)
+            if sig.lift is not None:
+                paths["lift.png"] = plot_lift(out / "lift.png", sig.lift, summary["lift"]["events"])
+            paths["report.md"] = out / "report.md"
+            paths["report.md"].write_text(render_report(bag, sig, summary), encoding="utf-8")
+            bar.update(1)
+            if background is not None:
+                bar.set_description(f"{PROG}: drawing animation.gif")
+                background.join(bar.update)
+                paths["animation.gif"] = out / "animation.gif"
+            bar.update(1)
+        finally:
+            if background is not None:
+                background.cancel()
     return {**summary, "_truncated": bag.truncated, "_recovered": bag.recovered}, paths
 
 

@@ -16,7 +16,8 @@ JOINTS_AXES = N_ARM + 1
 LIFT_AXES = 3
 
 
-def _pyplot():
+def pyplot():
+    """matplotlib.pyplot on the Agg backend (imported on first use: it costs about 0.4 s)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -43,7 +44,7 @@ def plot_lift(path: Path, lift: LiftSignals, events: Sequence[dict]) -> Path:
 
 
 def _save(fig, path: Path) -> Path:
-    plt = _pyplot()
+    plt = pyplot()
     fig.savefig(path, dpi=100)
     plt.close(fig)
     return path
@@ -51,7 +52,7 @@ def _save(fig, path: Path) -> Path:
 
 def joints_figure(sig: RunSignals):
     """Arm joint angles against their limits (one axes per joint) and wheel speeds against the speed limit."""
-    plt = _pyplot()
+    plt = pyplot()
     fig, axes = plt.subplots(3, 2, figsize=(11, 8.5), sharex=True)
     axes = axes.ravel()
     t = sig.times
@@ -69,7 +70,7 @@ def joints_figure(sig: RunSignals):
         _segments(ax, starts, label=j < 2)
         ax.set_ylabel(f"θ{j + 1} (rad)")
         ax.grid(True, alpha=0.3)
-        ax.legend(loc="best", fontsize=7)
+        ax.legend(loc="upper right", fontsize=7, framealpha=0.7)
     ax = axes[N_ARM]
     for w, name in enumerate(WHEEL_JOINT_NAMES):
         ax.plot(t, sig.speeds[:, N_ARM + w], label=f"{name} (u{w + 1})", linewidth=1.0)
@@ -79,7 +80,7 @@ def joints_figure(sig: RunSignals):
     _segments(ax, starts, label=False)
     ax.set_ylabel("wheel speed (rad/s)")
     ax.grid(True, alpha=0.3)
-    ax.legend(loc="best", fontsize=7)
+    ax.legend(loc="upper right", fontsize=7, framealpha=0.7)
     for ax in axes[-2:]:
         ax.set_xlabel("time (s)")
     fig.suptitle("Arm joints against their limits, wheel speeds against the speed limit")
@@ -89,7 +90,7 @@ def joints_figure(sig: RunSignals):
 
 def lift_figure(lift: LiftSignals, events: Sequence[dict]):
     """Cylinder position, clamp and lift pressure, the coil/switch timeline; faults and E-stops marked."""
-    plt = _pyplot()
+    plt = pyplot()
     fig, axes = plt.subplots(LIFT_AXES, 1, figsize=(10, 8), sharex=True)
     if lift.position is not None:
         axes[0].plot(lift.position[0], lift.position[1], label="main cylinder")

@@ -368,10 +368,11 @@ def extract(bag: Bag) -> RunSignals:
         except ValueError:
             plant_result = {"unparsable": results[-1].data[:200]}
     latency = {}
-    for topic, items in bag.topics.items():
-        if items and hasattr(items[0][1], "header"):
-            latency[topic] = np.array([log - stamp_ns(m) for log, m in items], dtype=np.int64)
-    clock_log = np.array([t for t, _ in bag.topics.get(CLOCK, [])], dtype=np.int64)
+    for topic in bag.topics:
+        stamps = bag.stamps_ns(topic) if topic != CLOCK else None  # the Clock's time is no header
+        if stamps is not None:
+            latency[topic] = bag.log_times_ns(topic) - stamps
+    clock_log = bag.log_times_ns(CLOCK)
     return RunSignals(cfg, source, plan, plan_note, reference, np.array(ticks) * dt, scene6, vel, xerr, limited,
                       saturated, cube, grasped, placed, rejected, plant_result, _lift(bag, origin, ticks[-1] * dt), latency,
                       clock_log, cell)
