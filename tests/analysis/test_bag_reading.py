@@ -92,32 +92,111 @@ def test_a_truncated_mcap_keeps_the_messages_before_the_cut(tmp_path, default_ba
     assert np.array_equal(bag.log_times_ns("/joint_states"), whole.log_times_ns("/joint_states")[:n])
 
 
-def test_background_job_reports_its_steps():
+def test_background_job_gets_its_input_and_reports_its_steps():
     seen = []
-    job = BackgroundJob(lambda step: [step(1) for _ in range(7)], "seven steps")
+    job = BackgroundJob(lambda n, step: [step(1) for _ in range(n)], "steps", prepare=lambda: time.sleep(0.2))
+    job.send(7)
     job.join(seen.append)
     assert sum(seen) == 7
+
+
+def test_background_job_input_larger_than_a_pipe_does_not_block_the_sender():
+    """The child is still preparing (importing matplotlib in youbot-analyze) when the input is sent."""
+    big = np.arange(2_000_000, dtype=np.float64)  # 16 MB, far beyond a pipe's 64 KiB
+    out = []
+    job = BackgroundJob(lambda a, step: step(int(a.sum() == big.sum())), "sum", prepare=lambda: time.sleep(1.0))
+    start = time.monotonic()
+    job.send(big)
+    sent_after = time.monotonic() - start
+    job.join(out.append)
+    assert out == [1]
+    assert sent_after < 0.9  # the sender did not wait for the child's 1 s preparation
 
 
 @pytest.mark.parametrize("exc, words", [(YoubotError("the bag lacks /cube/pose"), "the bag lacks /cube/pose"),
                                          (ValueError("bad frame"), "ValueError: bad frame")])
 def test_background_job_failure_is_one_clear_error(exc, words):
-    def job(step):
+    def job(_payload, step):
         step(2)
         raise exc
 
     seen = []
     with pytest.raises(YoubotError, match="drawing the thing failed") as info:
-        BackgroundJob(job, "the thing").join(seen.append)
+        failing = BackgroundJob(job, "the thing")
+        failing.send(None)
+        failing.join(seen.append)
     assert words in str(info.value) and sum(seen) == 2
 
 
-def test_background_job_cancel_stops_the_child():
-    job = BackgroundJob(lambda step: time.sleep(60), "a long drawing")
+@pytest.mark.parametrize("sent", [False, True], ids=["waiting for input", "working"])
+def test_background_job_cancel_stops_the_child(sent):
+    job = BackgroundJob(lambda _payload, step: time.sleep(60), "a long drawing")
     pid = job._pid
     assert pid > 0
+    if sent:
+        job.send(None)
     start = time.monotonic()
     job.cancel()
     assert time.monotonic() - start < 10
     with pytest.raises(ChildProcessError):
         os.waitpid(pid, 0)  # reaped: no zombie left behind
+
+
+def test_bulk_and_message_by_message_extraction_agree(default_bag):
+    """extract() reads the per-tick topics in bulk; decoding every topic first forces the
+    message-by-message path, which must give the very same signals."""
+    from youbot_bringup.analysis.signals import JOINT_STATES, extract
+
+    bulk, per_message = read_bag(default_bag), read_bag(default_bag)
+    assert bulk.columns(JOINT_STATES) is not None
+    for topic in list(per_message.topics):
+        per_message.topics[topic]  # decoded: no bulk path left
+    assert per_message.columns(JOINT_STATES) is None
+    a, b = extract(bulk), extract(per_message)
+    for name in ("times", "scene6", "speeds", "xerr", "limited", "saturated"):
+        assert np.array_equal(getattr(a, name), getattr(b, name), equal_nan=name == "speeds"), name
+    assert all(np.array_equal(x, y) for x, y in zip(a.cube, b.cube)) and len(a.cube) == len(b.cube)
+    assert a.latency_ns.keys() == b.latency_ns.keys()
+    assert all(np.array_equal(a.latency_ns[t], b.latency_ns[t]) for t in a.latency_ns)
+
+
+def test_columns_of_random_messages_equal_rosbags_decoding():
+    from youbot_bringup.analysis.cdr_columns import columns
+
+    store = bagmod._typestore()
+    JointState = store.types["sensor_msgs/msg/JointState"]
+    rng = np.random.default_rng(3)
+
+    def header(i):
+        return store.types["std_msgs/msg/Header"](store.types["builtin_interfaces/msg/Time"](i, 7 * i), "odom")
+
+    payloads = [_odom_bytes(store, header(i), rng.normal(size=19)) for i in range(50)]
+    cols = columns(store, "nav_msgs/msg/Odometry", payloads)
+    assert cols is not None and cols.n == 50 and cols.strings["child_frame_id"] == "base_footprint"
+    for i, data in enumerate(payloads):
+        msg = store.deserialize_cdr(data, "nav_msgs/msg/Odometry")
+        assert cols.numbers["header.stamp.sec"][i] == msg.header.stamp.sec
+        assert cols.numbers["pose.pose.orientation.w"][i] == msg.pose.pose.orientation.w
+        assert np.array_equal(cols.numbers["pose.covariance"][i], msg.pose.covariance)
+        assert cols.numbers["twist.twist.angular.z"][i] == msg.twist.twist.angular.z
+    # Joint names that change between messages: no common layout, so no columns.
+    names = [["a", "b"], ["a", "bb"]]
+    states = [store.serialize_cdr(JointState(header(i), n, np.zeros(2), np.zeros(2), np.zeros(0)),
+                                  "sensor_msgs/msg/JointState") for i, n in enumerate(names)]
+    assert columns(store, "sensor_msgs/msg/JointState", states) is None
+    same = [store.serialize_cdr(JointState(header(i), ["a", "b"], np.full(2, i, float), np.zeros(2), np.zeros(0)),
+                                "sensor_msgs/msg/JointState") for i in range(3)]
+    cols = columns(store, "sensor_msgs/msg/JointState", same)
+    assert cols.strings["name"] == ["a", "b"] and cols.numbers["position"].tolist() == [[0, 0], [1, 1], [2, 2]]
+    assert cols.numbers["effort"].shape == (3, 0)
+
+
+def _odom_bytes(store, header, v):
+    t = store.types
+    pose = t["geometry_msgs/msg/PoseWithCovariance"](
+        t["geometry_msgs/msg/Pose"](t["geometry_msgs/msg/Point"](*v[:3]), t["geometry_msgs/msg/Quaternion"](*v[3:7])),
+        np.arange(36, dtype=float) * v[7])
+    twist = t["geometry_msgs/msg/TwistWithCovariance"](
+        t["geometry_msgs/msg/Twist"](t["geometry_msgs/msg/Vector3"](*v[8:11]), t["geometry_msgs/msg/Vector3"](*v[11:14])),
+        np.zeros(36))
+    return store.serialize_cdr(t["nav_msgs/msg/Odometry"](header, "base_footprint", pose, twist), "nav_msgs/msg/Odometry")

@@ -16,16 +16,20 @@ Every path gives the same messages.
 
 from __future__ import annotations
 
+import functools
 import struct
 from collections.abc import Iterator, MutableMapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from youbot_core.errors import InputError
+
+if TYPE_CHECKING:
+    from youbot_bringup.analysis.cdr_columns import Columns
 
 #: Raw payloads are deserialised with this store when the bag carries no definitions of its own.
 TYPESTORE = "ROS2_JAZZY"
@@ -37,6 +41,7 @@ class BagError(InputError):
     """The bag cannot be analysed: missing, empty, corrupt, or lacking a required topic."""
 
 
+@functools.cache
 def _typestore():
     from rosbags.typesys import Stores, get_typestore
 
@@ -175,6 +180,17 @@ class Bag:
             return None
         return np.array([int(m.header.stamp.sec) * 1_000_000_000 + int(m.header.stamp.nanosec) for _, m in items],
                         dtype=np.int64)
+
+    def columns(self, topic: str) -> Columns | None:
+        """Every message of ``topic`` as numpy columns, decoded in bulk from the payloads
+        (:mod:`~youbot_bringup.analysis.cdr_columns`); None when the topic is absent, already
+        decoded, or its messages do not share one layout (then use :attr:`topics`)."""
+        raw = self.topics.raw(topic) if isinstance(self.topics, TopicMessages) else None
+        if not raw:
+            return None
+        from youbot_bringup.analysis.cdr_columns import columns
+
+        return columns(_typestore(), self.msgtypes.get(topic, ""), [data for _, data in raw])
 
     def require(self, *topics: str) -> None:
         """BagError naming the first topic that has no messages."""

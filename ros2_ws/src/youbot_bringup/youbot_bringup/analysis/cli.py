@@ -70,25 +70,25 @@ def analyze(bag_path: Path, out: Path, *, animation: bool = True) -> tuple[dict,
     from youbot_bringup.analysis.report import render_report, run_summary
     from youbot_bringup.analysis.signals import extract
 
-    with progress_bar(5, PROG, "step") as bar:
-        bar.set_description(f"{PROG}: reading the bag")
-        bag = read_bag(bag_path)
-        bar.update(1)
-        bar.set_description(f"{PROG}: extracting the signals")
-        sig = extract(bag)
-        summary = run_summary(sig)
-        if out.exists() and not out.is_dir():
-            raise YoubotError(f"--out {str(out)!r} exists and is not a directory")
-        out.mkdir(parents=True, exist_ok=True)
-        bar.update(1)
-        # The animation is drawn on the other core while this process writes everything else.
-        background = None
-        if animation:
-            pyplot()  # imported once, before the fork: the child starts drawing at once
-            bar.total += len(frame_indices(sig.times)) - 1  # one step per frame
-            background = BackgroundJob(lambda step: render_animation(out / "animation.gif", sig, progress=step),
-                                       "animation.gif")
-        try:
+    # animation.gif is drawn by a child on the other core: forked now, it imports matplotlib while
+    # this process reads the bag, then draws while this one writes everything else.
+    background = BackgroundJob(lambda sig, step: render_animation(out / "animation.gif", sig, progress=step),
+                               "animation.gif", prepare=pyplot) if animation else None
+    try:
+        with progress_bar(5, PROG, "step") as bar:
+            bar.set_description(f"{PROG}: reading the bag")
+            bag = read_bag(bag_path)
+            bar.update(1)
+            bar.set_description(f"{PROG}: extracting the signals")
+            sig = extract(bag)
+            summary = run_summary(sig)
+            if out.exists() and not out.is_dir():
+                raise YoubotError(f"--out {str(out)!r} exists and is not a directory")
+            out.mkdir(parents=True, exist_ok=True)
+            if background is not None:
+                bar.total += len(frame_indices(sig.times)) - 1  # one step per frame
+                background.send(sig)
+            bar.update(1)
             bar.set_description(f"{PROG}: writing the capstone files")
             paths = _deliverables(out, sig, summary)
             bar.update(1)
@@ -104,9 +104,9 @@ def analyze(bag_path: Path, out: Path, *, animation: bool = True) -> tuple[dict,
                 background.join(bar.update)
                 paths["animation.gif"] = out / "animation.gif"
             bar.update(1)
-        finally:
-            if background is not None:
-                background.cancel()
+    finally:
+        if background is not None:
+            background.cancel()
     return {**summary, "_truncated": bag.truncated, "_recovered": bag.recovered}, paths
 
 

@@ -202,8 +202,55 @@ def reference_plan(bag: Bag, cfg: SimConfig, exact_cfg: bool) -> tuple[Trajector
     return plan, rows, f"{why}: segment starts estimated from the recorded reference (gripper column, rest points)"
 
 
+#: Field paths of a geometry_msgs/Pose (position, then the quaternion x y z w) and of a Twist (ω, then v).
+POSE_FIELDS = ("position.x", "position.y", "position.z", "orientation.x", "orientation.y", "orientation.z",
+               "orientation.w")
+TWIST_FIELDS = ("angular.x", "angular.y", "angular.z", "linear.x", "linear.y", "linear.z")
+
+
+def _attr(msg: Any, path: str) -> Any:
+    for name in path.split("."):
+        msg = getattr(msg, name)
+    return msg
+
+
+def scalar_table(bag: Bag, topic: str, paths: tuple[str, ...]) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
+    """(header stamps ns, (n, len(paths)) values) of every message of ``topic``.
+
+    In bulk from the payloads when the messages share one layout (the graph's per-tick topics),
+    else message by message; both give the same arrays.
+    """
+    cols = bag.columns(topic)
+    if cols is not None and all(p in cols.numbers for p in paths):
+        return bag.stamps_ns(topic), cols.stacked(*paths)
+    msgs = bag.messages(topic)
+    values = np.array([[_attr(m, p) for p in paths] for m in msgs], dtype=float).reshape(len(msgs), len(paths))
+    return np.array([stamp_ns(m) for m in msgs], dtype=np.int64), values
+
+
+def joint_table(bag: Bag) -> tuple[NDArray[np.int64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """(stamps ns, (n, 9) positions of arm+wheels, (n, 9) velocities, (n,) gripper) by joint name."""
+    names = (*ARM_JOINT_NAMES, *WHEEL_JOINT_NAMES)
+    cols = bag.columns(JOINT_STATES)
+    if cols is not None and {"name", "position", "velocity"} <= {*cols.strings, *cols.numbers}:
+        recorded = list(cols.strings["name"])
+        index = {n: i for i, n in enumerate(recorded)}
+        missing = [n for n in names if n not in index]
+        if missing:
+            raise BagError(f"{JOINT_STATES} is missing joints {missing}")
+        position, velocity = cols.numbers["position"], cols.numbers["velocity"]
+        if position.shape[1] == len(recorded):
+            columns = [index[n] for n in names]
+            vel = velocity[:, columns] if velocity.shape[1] == len(recorded) else np.full((cols.n, len(names)), np.nan)
+            grip = position[:, index[GRIPPER_JOINT_NAME]] if GRIPPER_JOINT_NAME in index else np.zeros(cols.n)
+            return bag.stamps_ns(JOINT_STATES), position[:, columns].astype(float), vel.astype(float), \
+                grip.astype(float)
+    msgs = bag.messages(JOINT_STATES)
+    return (np.array([stamp_ns(m) for m in msgs], dtype=np.int64), *_joint_arrays(msgs))
+
+
 def _joint_arrays(msgs: list[Any]) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-    """(M, 9) positions of arm+wheels, (M, 9) velocities, (M,) gripper, by joint name."""
+    """(M, 9) positions of arm+wheels, (M, 9) velocities, (M,) gripper, by joint name, message by message."""
     names = (*ARM_JOINT_NAMES, *WHEEL_JOINT_NAMES)
     pos, vel, grip = [], [], []
     for m in msgs:
@@ -214,7 +261,22 @@ def _joint_arrays(msgs: list[Any]) -> tuple[NDArray[np.float64], NDArray[np.floa
         pos.append([m.position[index[n]] for n in names])
         vel.append([m.velocity[index[n]] for n in names] if len(m.velocity) == len(m.name) else [np.nan] * 9)
         grip.append(m.position[index[GRIPPER_JOINT_NAME]] if GRIPPER_JOINT_NAME in index else 0.0)
-    return np.array(pos, dtype=float), np.array(vel, dtype=float), np.array(grip, dtype=float)
+    return (np.array(pos, dtype=float).reshape(-1, 9), np.array(vel, dtype=float).reshape(-1, 9),
+            np.array(grip, dtype=float))
+
+
+def tick_rows(stamps_ns: NDArray[np.int64], dt: float, origin_ns: int = 0) -> dict[int, int]:
+    """Row of each tick, by header stamp since ``origin_ns`` (a later duplicate wins), as :func:`by_tick`.
+
+    >>> tick_rows(np.array([0, 10_000_000, 20_000_000, 20_000_001]), 0.01)
+    {0: 0, 1: 1, 2: 3}
+    """
+    return {round((int(s) - origin_ns) * 1e-9 / dt): i for i, s in enumerate(stamps_ns)}
+
+
+def poses_se3(rows: NDArray[np.float64]) -> list[SE3]:
+    """T of each (x, y, z, qx, qy, qz, qw) row."""
+    return [rp_to_trans(quaternion_to_rotation(r[3:7]), r[:3]) for r in rows]
 
 
 def by_tick(msgs: list[Any], dt: float, origin_ns: int = 0) -> dict[int, Any]:
@@ -321,12 +383,16 @@ def extract(bag: Bag) -> RunSignals:
         cfg = cfg.override("control", k=plan.k)
     dt = plan.dt
     # Lockstep stamps start at 0; a realtime run stamps wall time, so ticks count from the first state.
-    origin = min((stamp_ns(m) for m in bag.messages(JOINT_STATES)), default=0)
-    js, gt, cubes = (by_tick(bag.messages(t), dt, origin) for t in (JOINT_STATES, GROUND_TRUTH, CUBE_POSE))
+    js_stamps, js_pos, js_vel, js_grip = joint_table(bag)
+    origin = int(js_stamps.min()) if len(js_stamps) else 0
+    gt_stamps, gt_rows = scalar_table(bag, GROUND_TRUTH, tuple(f"pose.pose.{f}" for f in POSE_FIELDS))
+    cube_stamps, cube_rows = scalar_table(bag, CUBE_POSE, tuple(f"pose.{f}" for f in POSE_FIELDS))
+    js, gt, cubes = (tick_rows(st, dt, origin) for st in (js_stamps, gt_stamps, cube_stamps))
     ticks = sorted(set(js) & set(gt) & set(cubes))
     if not ticks:
         raise BagError(f"{bag.path}: no tick has all of {JOINT_STATES}, {GROUND_TRUTH} and {CUBE_POSE}")
-    err = by_tick(bag.messages(EE_ERROR), dt, origin)
+    err_stamps, err_rows = scalar_table(bag, EE_ERROR, tuple(f"twist.{f}" for f in TWIST_FIELDS))
+    err = tick_rows(err_stamps, dt, origin)
     # A realtime controller can miss the first states (its odometry or reference came later): the
     # run starts at the first controlled tick. A truncated bag can leave holes: keep the leading
     # run of consecutive ticks from there.
@@ -335,18 +401,14 @@ def extract(bag: Bag) -> RunSignals:
         raise BagError(f"{EE_ERROR} has no message at the recorded state ticks")
     ticks = ticks[ticks.index(first):]
     ticks = [t for i, t in enumerate(ticks) if t == ticks[0] + i]
-    pos, vel, grip = _joint_arrays([js[t] for t in ticks])
-    chassis = []
-    for t in ticks:
-        T = pose_se3(gt[t].pose.pose)
-        chassis.append([yaw_of(T), T[0, 3], T[1, 3]])
+    rows = [js[t] for t in ticks]
+    pos, vel, grip = js_pos[rows], js_vel[rows], js_grip[rows]
+    chassis = [[yaw_of(T), T[0, 3], T[1, 3]] for T in poses_se3(gt_rows[[gt[t] for t in ticks]])]
     scene6 = np.column_stack([np.array(chassis), pos, grip])
-    cube = [pose_se3(cubes[t].pose) for t in ticks]
+    cube = poses_se3(cube_rows[[cubes[t] for t in ticks]])
     steps = [t for t in ticks[:-1] if t in err]
     steps = [t for i, t in enumerate(steps) if t == ticks[0] + i]
-    xerr = np.array([[m.twist.angular.x, m.twist.angular.y, m.twist.angular.z,
-                      m.twist.linear.x, m.twist.linear.y, m.twist.linear.z] for m in (err[t] for t in steps)],
-                    dtype=float).reshape(-1, 6)
+    xerr = err_rows[[err[t] for t in steps]].reshape(-1, 6)
     if len(xerr) == 0:
         raise BagError(f"{EE_ERROR} has no message at the recorded state ticks")
     limited, saturated, rejected = _events(bag, dt, len(xerr), origin)
