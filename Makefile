@@ -13,6 +13,7 @@ PKG_DIRS := $(patsubst %/package.xml,%,$(PACKAGES))
 SOURCES := $(shell find ros2_ws/src -type f \( -name '*.py' -o -name '*.xml' -o -name '*.cfg' -o -name '*.yaml' -o -name '*.launch.py' -o -name colcon.pkg -o -name '*.dsv' -o -name '*.urdf' -o -name '*.json' \) -not -path '*/__pycache__/*' 2>/dev/null)
 PYTEST_ARGS ?= -n 2 --dist loadfile
 OUT ?=
+CONFIG ?=
 
 .PHONY: setup demo test bench verify clean help
 
@@ -47,8 +48,9 @@ $(VENV)/.built: $(VENV)/.installed $(SOURCES)
 DEMO_OUT := $(if $(OUT),$(OUT),runs/$(shell date -u +%Y%m%d-%H%M%S))
 
 # The main job: the whole graph in separate processes, recorded to MCAP, then analysed from the bag.
+# CONFIG=params.yaml runs another task (default: the shipped default config).
 demo: setup
-	$(BIN)/youbot-launch --out $(DEMO_OUT)
+	$(BIN)/youbot-launch --out $(DEMO_OUT)$(if $(CONFIG), --config $(CONFIG))
 	$(BIN)/youbot-analyze $(DEMO_OUT)/bag --out $(DEMO_OUT)/analysis
 
 test: setup

@@ -1,13 +1,15 @@
 """B9 scene: what seeing the run costs: the scene the recorder writes at close, and youbot-analyze with animation.gif.
 
-The bags are written from a real ``simulate`` run of the default task (lift included) by the
-analysis tests' bag writer (``tests/analysis/bagfixture.py``), which records the graph's topics,
-types and stamps; the recorder's scene code and the analysis then run on them as they ship.
+The scene is timed on bags written from a real ``simulate`` run of the default task (lift
+included) by the analysis tests' bag writer (``tests/analysis/bagfixture.py``), at k = 1 and 10.
+The analysis is timed as it ships: the ``youbot-analyze`` command, a fresh process each time
+(interpreter, imports and all), on the bag a ``youbot-launch`` run of the default task recorded.
 """
 
 from __future__ import annotations
 
 import os
+import subprocess
 import sys
 import tempfile
 import time
@@ -55,8 +57,21 @@ def _median(fn, repeats: int) -> tuple[float, object]:
     return float(np.median(times)), out
 
 
+def _analyze(bag: Path, out: Path, *extra: str) -> Path:
+    """One ``youbot-analyze`` process, as a user runs it."""
+    from graph_runs import BIN
+
+    env = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
+    proc = subprocess.run([str(BIN / "youbot-analyze"), str(bag), "--out", str(out), *extra], capture_output=True,
+                          text=True, timeout=600, env=env, check=False)
+    if proc.returncode != 0:
+        raise RuntimeError(f"youbot-analyze failed ({proc.returncode}): {proc.stderr[-500:]}")
+    return out
+
+
 def run(quick: bool = False) -> dict:
-    from youbot_bringup.analysis.cli import analyze
+    from graph_runs import cleanup, launch, short_config
+
     from youbot_bringup.scene import TF, scene_topics
 
     tmp = Path(tempfile.mkdtemp())
@@ -68,26 +83,33 @@ def run(quick: bool = False) -> dict:
         scene_s[k], topics = _median(lambda: scene_topics(inputs, store), repeats)
         tf = next(t for t in topics if t.topic == TF)
         assert len(tf.messages) == 2 * ticks[k], "one /tf message per state tick and per lift scan"
-        if k == 1:
-            bag_k1 = bag
-    plain_s, _ = _median(lambda: analyze(bag_k1, tmp / "plain", animation=False), repeats)
-    full_s, (_, paths) = _median(lambda: analyze(bag_k1, tmp / "full", animation=True), repeats)
-    from PIL import Image
+    launched = launch(config=short_config(tmp, faster=3.0) if quick else None)
+    try:
+        recorded = launched["dir"] / "bag"
+        runs = iter(range(1000))
+        plain_s, _ = _median(lambda: _analyze(recorded, tmp / f"plain{next(runs)}", "--no-animation"), repeats)
+        full_s, analysed = _median(lambda: _analyze(recorded, tmp / f"full{next(runs)}"), repeats)
+        gif = analysed / "animation.gif"
+        from PIL import Image
 
-    with Image.open(paths["animation.gif"]) as im:
-        frames = im.n_frames
-    size_mb = paths["animation.gif"].stat().st_size / 1e6
+        with Image.open(gif) as im:
+            frames = im.n_frames
+        size_mb = gif.stat().st_size / 1e6
+        sim_s = launched["sim_time_s"]
+    finally:
+        cleanup(launched)
     load = os.getloadavg()[0]
     scene_text = "; ".join(f"k={k}: {scene_s[k]:.2f} s for {ticks[k]} ticks" for k in scene_s)
     return {
         "id": "B9",
-        "what": "seeing the run: scene at the recorder's close (tf, descriptions, markers), youbot-analyze of the "
-                "default bag with and without animation.gif",
+        "what": "seeing the run: scene at the recorder's close (tf, descriptions, markers); youbot-analyze (the "
+                "command, start-up included) of the default run's bag with and without animation.gif",
         "scene_s": scene_s,
         "analysis_s": {"without_animation": plain_s, "with_animation": full_s},
         "animation": {"frames": frames, "mb": size_mb},
-        "measured": (f"scene at close {scene_text}; analysis {plain_s:.2f} s without animation, {full_s:.2f} s with "
-                     f"({full_s - plain_s:.2f} s for {frames} frames, {size_mb:.2f} MB); load average {load:.1f} on "
+        "measured": (f"scene at close {scene_text}; youbot-analyze of a youbot-launch bag ({sim_s:.2f} s of sim "
+                     f"time), the whole command: {plain_s:.2f} s with --no-animation, {full_s:.2f} s with animation.gif "
+                     f"({frames} frames, {size_mb:.2f} MB, drawn on the second core); load average {load:.1f} on "
                      f"{os.cpu_count()} cores"),
         "load_average": load,
         "target": "analysis of the default bag <= 2 s (with the animation)",

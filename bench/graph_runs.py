@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
 import tempfile
+import time
 from collections import Counter
 from pathlib import Path
 
@@ -18,20 +20,57 @@ from youbot_core.sim_config import shipped_config
 BIN = Path(sys.executable).parent
 
 
+#: A graph process in a child's command line: the executable's name.
+_PROCESS = re.compile(r"/(\w+_node|recorder)\b")
+
+
+def _child_cpu_s(parent: int) -> dict[str, float]:
+    """CPU seconds (user + system) so far of each graph process ``parent`` started, by name (Linux /proc)."""
+    tick = os.sysconf("SC_CLK_TCK")
+    out = {}
+    for pid in filter(str.isdigit, os.listdir("/proc")):
+        try:
+            with open(f"/proc/{pid}/stat", encoding="utf-8") as fh:
+                fields = fh.read().rsplit(")", 1)[1].split()
+            if int(fields[1]) != parent:  # field 4 of stat: the parent's pid
+                continue
+            with open(f"/proc/{pid}/cmdline", "rb") as fh:
+                name = _PROCESS.search(fh.read().replace(b"\0", b" ").decode("utf-8", "replace"))
+        except (OSError, IndexError, ValueError):
+            continue
+        if name:
+            out[name.group(1)] = (int(fields[11]) + int(fields[12])) / tick
+    return out
+
+
 def launch(*args: str, config: Path | None = None, timeout_s: float = 900.0) -> dict:
-    """One ``youbot-launch`` run in a fresh directory; its result.json plus the run directory."""
+    """One ``youbot-launch`` run in a fresh directory; its result.json plus the run directory.
+
+    ``cpu_s``: each graph process's CPU seconds (start-up, loop and shutdown), sampled every 0.1 s
+    until it exits (so the last sample misses at most its final 0.1 s).
+    """
     out = Path(tempfile.mkdtemp(prefix="youbot-bench-"))
     argv = [str(BIN / "youbot-launch"), "--out", str(out / "run"), *args]
     if config is not None:
         argv += ["--config", str(config)]
     env = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
-    proc = subprocess.run(argv, capture_output=True, text=True, timeout=timeout_s, env=env, check=False)
+    cpu: dict[str, float] = {}
+    with subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env) as proc:
+        deadline = time.monotonic() + timeout_s
+        while proc.poll() is None and time.monotonic() < deadline:
+            if os.path.isdir("/proc"):
+                cpu.update(_child_cpu_s(proc.pid))
+            time.sleep(0.1)
+        if proc.poll() is None:
+            proc.kill()
+        _, stderr = proc.communicate()
     result_file = out / "run" / "result.json"
     # Exit 1 with a result is a run whose task failed (B5 at 1 kHz): still a measurement.
     if proc.returncode not in (0, 1) or not result_file.is_file():
-        raise RuntimeError(f"youbot-launch {' '.join(args)} failed ({proc.returncode}): {proc.stderr[-500:]}")
+        raise RuntimeError(f"youbot-launch {' '.join(args)} failed ({proc.returncode}): {stderr[-500:]}")
     result = json.loads(result_file.read_text(encoding="utf-8"))
     result["dir"] = out / "run"
+    result["cpu_s"] = cpu
     return result
 
 

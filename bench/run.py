@@ -37,6 +37,7 @@ BENCHMARKS = [
     "b8_windup_grid:run",
     "b9_scene:run",
     "b10_bag_qos:run",
+    "b11_demo:run",
 ]
 
 REQUIRED = ("id", "what", "measured", "target", "met")

@@ -84,3 +84,15 @@ def test_graph_benchmark_b4_at_tiny_size_counts_every_message() -> None:
     r = b4_recorder.run(quick=True)
     assert r["id"] == "B4" and r["lost"] == {}, r
     assert "overhead" in r
+
+
+def test_demo_benchmark_b11_at_tiny_size_runs_make_demo_and_splits_its_time() -> None:
+    """B11 runs ``make demo`` as a user does (a short task here) and reads youbot-launch's own line."""
+    import b11_demo
+
+    r = b11_demo.run(quick=True)
+    assert r["id"] == "B11" and r["met"] is False  # a quick run never claims the target
+    for run in (r["first"], *r["warm"]):
+        assert 0 < run["loop_s"] < run["launch_s"] < run["wall_s"], run
+        assert run["sim_s"] > 0 and run["rest_s"] > 0
+    assert "first" in r["measured"] and "warm" in r["measured"]

@@ -59,21 +59,32 @@ def _deliverables(out: Path, sig, summary: dict) -> dict[str, Path]:
     return paths
 
 
+def _draw_in_background(out: Path, sig, lift_events: list | None, step) -> None:
+    """The child's half of the outputs: lift.png (when the run has a lift), then animation.gif, a step per frame."""
+    from youbot_bringup.analysis.animation import render_animation
+    from youbot_bringup.analysis.plots import plot_lift
+
+    if lift_events is not None:
+        plot_lift(out / "lift.png", sig.lift, lift_events)
+    render_animation(out / "animation.gif", sig, progress=step)
+
+
 def analyze(bag_path: Path, out: Path, *, animation: bool = True) -> tuple[dict, dict[str, Path]]:
     """Read, extract, write everything; returns (summary, name -> path)."""
     from youbot_core.progress import progress_bar
 
-    from youbot_bringup.analysis.animation import frame_indices, render_animation
+    from youbot_bringup.analysis.animation import frame_indices
     from youbot_bringup.analysis.background import BackgroundJob
     from youbot_bringup.analysis.bag import read_bag
     from youbot_bringup.analysis.plots import plot_joints, plot_lift, pyplot
     from youbot_bringup.analysis.report import render_report, run_summary
     from youbot_bringup.analysis.signals import extract
 
-    # animation.gif is drawn by a child on the other core: forked now, it imports matplotlib while
-    # this process reads the bag, then draws while this one writes everything else.
-    background = BackgroundJob(lambda sig, step: render_animation(out / "animation.gif", sig, progress=step),
-                               "animation.gif", prepare=pyplot) if animation else None
+    # animation.gif and lift.png are drawn by a child on the other core: forked now, it imports
+    # matplotlib while this process reads the bag, then draws while this one writes everything else
+    # (the two halves take about as long: B9 in make bench).
+    background = BackgroundJob(lambda job, step: _draw_in_background(out, *job, step), "animation.gif and lift.png",
+                               prepare=pyplot) if animation else None
     try:
         with progress_bar(5, PROG, "step") as bar:
             bar.set_description(f"{PROG}: reading the bag")
@@ -87,14 +98,14 @@ def analyze(bag_path: Path, out: Path, *, animation: bool = True) -> tuple[dict,
             out.mkdir(parents=True, exist_ok=True)
             if background is not None:
                 bar.total += len(frame_indices(sig.times)) - 1  # one step per frame
-                background.send(sig)
+                background.send((sig, summary["lift"]["events"] if sig.lift is not None else None))
             bar.update(1)
             bar.set_description(f"{PROG}: writing the capstone files")
             paths = _deliverables(out, sig, summary)
             bar.update(1)
             bar.set_description(f"{PROG}: plotting")
             paths["joints.png"] = plot_joints(out / "joints.png", sig)
-            if sig.lift is not None:
+            if sig.lift is not None and background is None:
                 paths["lift.png"] = plot_lift(out / "lift.png", sig.lift, summary["lift"]["events"])
             paths["report.md"] = out / "report.md"
             paths["report.md"].write_text(render_report(bag, sig, summary), encoding="utf-8")
@@ -103,6 +114,8 @@ def analyze(bag_path: Path, out: Path, *, animation: bool = True) -> tuple[dict,
                 bar.set_description(f"{PROG}: drawing animation.gif")
                 background.join(bar.update)
                 paths["animation.gif"] = out / "animation.gif"
+                if sig.lift is not None:
+                    paths["lift.png"] = out / "lift.png"
             bar.update(1)
     finally:
         if background is not None:
