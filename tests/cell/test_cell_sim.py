@@ -203,3 +203,29 @@ def test_a_task_that_does_not_fit_the_cell_is_refused_by_name(tmp_path, task, me
     with pytest.raises(Exception, match=message.replace(".", r"\.")):
         CellSetup.from_file(bad)
     assert youbot_sim(["--config", str(bad), "--out", str(tmp_path / "out"), "--quiet"]) == 2
+
+
+@pytest.mark.parametrize("lift_xy, goal_yaw", [
+    ((0.0, 1.2), -np.pi / 2), ((1.2, 1.0), -np.pi / 2), ((-0.8, 1.0), -np.pi / 2),  # each failed before the fix
+    ((1.5, -0.5), -np.pi / 2), ((-1.06, 0.82), 1.09),
+], ids=["lift-north", "lift-northeast", "lift-northwest", "lift-east-near-the-pick", "lift-west-turned-goal"])
+def test_a_moved_lift_cell_finishes_the_whole_robot_waiting_outside(lift_xy, goal_yaw) -> None:
+    """The waiting pose keeps the whole robot out, not only {e}: with the lift elsewhere (and the cube's
+    goal on its platform) the robot still leaves the zone after the place, so the lift lowers and the
+    cell finishes. A waiting pose for {e} alone left the chassis, which trails {e}, inside the zone."""
+    from youbot_cell.cell_plan import heading, resting_clearance, waiting_pose
+
+    base = CellSetup.from_file(CELL_YAML)
+    sim = base.sim.override("cell", lift_xy=list(lift_xy)).override("task", cube_goal=[*lift_xy, goal_yaw])
+    s = CellSetup.of(sim, base.lift)
+    wait = waiting_pose(s.sim.task, s.cell, s.sim.trajectory)
+    reach = np.hypot(*(wait[:2, 3] - np.asarray(lift_xy)))
+    assert reach >= s.cell.zone_radius_m + s.cell.wait_clearance_m - 1e-9
+    assert resting_clearance(wait[:2, 3], heading(wait), s.cell) >= 0.0
+    run = simulate_cell(s)
+    summary = run.summary()
+    assert run.ended == "done" and summary["success"] and summary["cell_violations"] == 0, summary.get("cell")
+    inside = run.signals().clearance_m <= 0  # the physical truth: the robot's measured outline
+    entered = first(inside)
+    left = first(~inside & (np.arange(len(inside)) > entered))
+    assert not np.any(inside[left:]), "the robot went back into the zone after it left"

@@ -24,12 +24,15 @@ import math
 from dataclasses import dataclass, replace
 
 import numpy as np
+from numpy.typing import NDArray
 
 from youbot_core.cell_config import CellConfig
 from youbot_core.errors import ConfigError
 from youbot_core.se3 import SE3
 from youbot_core.task import Task
-from youbot_core.trajectory import TrajectoryOptions, TrajectoryPlan, check_reach, key_poses, plan_through
+from youbot_core.model import ARM_REACH, ARM_X_OFFSET, FOOTPRINT_LENGTH, FOOTPRINT_WIDTH, HAND, T_B0
+from youbot_core.trajectory import (TrajectoryOptions, TrajectoryPlan, check_reach, interpolate, key_poses, plan_through,
+                                    time_scaling)
 from youbot_cell.cell_inputs import lift_zone, robot_outline
 from youbot_cell.supervisor import Outputs
 from youbot_cell.zone import clearance
@@ -69,23 +72,116 @@ def cell_task(task: Task, cell: CellConfig) -> Task:
     return replace(task, goal_surface_height_m=surface)
 
 
-def waiting_pose(task: Task, cell: CellConfig) -> SE3:
-    """The place standoff moved horizontally, away from the lift's axis towards the cube's start, to
-    ``zone_radius_m + wait_clearance_m`` from the axis (m); same height and orientation.
+#: How far behind {e} the chassis centre {b} may rest, in the floor plane (m): at least the arm's
+#: first axis' offset from {b} (the arm base's, T_b0, and the shoulder's), at most that plus the arm
+#: at full reach (upper arm, forearm and hand).
+BASE_BEHIND_MIN_M = float(T_B0[0, 3]) + ARM_X_OFFSET
+REACH_BEHIND_M = BASE_BEHIND_MIN_M + ARM_REACH + HAND
+#: Radius of a circle about {b} that holds the chassis footprint (m).
+FOOTPRINT_RADIUS_M = math.hypot(FOOTPRINT_LENGTH, FOOTPRINT_WIDTH) / 2.0
+#: Directions tried for the waiting pose, from the one towards the cube's start (rad, either side).
+_TURNS = np.radians(np.arange(0.0, 181.0, 10.0))
+_STEP_M, _FURTHEST_M, _SAMPLES = 0.02, 2.0, 41
+
+
+def headings(poses: NDArray[np.float64]) -> NDArray[np.float64]:
+    """(n, 2) floor-plane directions the chassis faces when {e} is at each of ``poses`` (n, 4, 4) with
+    the arm straight ahead (θ1 = 0, where the controller's posture task holds it): z_e projected on
+    the floor, or −x_e where z_e is (near) vertical (then x_e is horizontal)."""
+    z, x = poses[:, :2, 2], -poses[:, :2, 0]
+    zn, xn = np.hypot(z[:, 0], z[:, 1]), np.hypot(x[:, 0], x[:, 1])
+    use_z = zn > 0.1
+    out = np.where(use_z[:, None], z / np.maximum(zn, 1e-12)[:, None], x / np.maximum(xn, 1e-12)[:, None])
+    return out
+
+
+def heading(pose: SE3) -> NDArray[np.float64]:
+    """:func:`headings` of one pose.
+
+    >>> [round(float(v), 3) for v in heading(np.array([[0, 0, 1, 0], [0, 1, 0, 0], [-1, 0, 0, 0], [0, 0, 0, 1.0]]))]
+    [1.0, 0.0]
+    """
+    return headings(pose[None])[0]
+
+
+def _distance_to_segments(point: NDArray[np.float64], a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray:
+    """Distance from ``point`` (2,) to each segment a[i]–b[i] (n, 2)."""
+    d = b - a
+    t = np.clip(np.einsum("ij,ij->i", point - a, d) / np.einsum("ij,ij->i", d, d), 0.0, 1.0)
+    nearest = a + t[:, None] * d - point
+    return np.hypot(nearest[:, 0], nearest[:, 1])
+
+
+def resting_clearances(ee_xy: NDArray[np.float64], facing: NDArray[np.float64], cell: CellConfig) -> NDArray:
+    """How far outside the zone (m) a robot is whose {e} is at ``ee_xy[i]`` and whose chassis faces
+    ``facing[i]`` (floor plane, (n, 2) each): the arm within the link margin of the line from {e}
+    back :data:`REACH_BEHIND_M`, the chassis centre on that line at least :data:`BASE_BEHIND_MIN_M`
+    behind {e}, its footprint within :data:`FOOTPRINT_RADIUS_M` of it.
+
+    >>> c = CellConfig(lift_xy=[0.0, 0.0], zone_radius_m=0.45)
+    >>> out = resting_clearances(np.array([[1.0, 0.0], [1.0, 0.0]]), np.array([[-1.0, 0.0], [1.0, 0.0]]), c)
+    >>> round(float(out[0]), 3), bool(out[1] < 0)  # facing the lift: out; its back to it: inside
+    (0.403, True)
+    """
+    axis = np.asarray(cell.lift_xy, dtype=float)
+    far = ee_xy - REACH_BEHIND_M * facing
+    arm = _distance_to_segments(axis, ee_xy, far) - cell.link_margin_m
+    chassis = _distance_to_segments(axis, ee_xy - BASE_BEHIND_MIN_M * facing, far) - FOOTPRINT_RADIUS_M
+    return np.minimum(arm, chassis) - cell.zone_radius_m
+
+
+def resting_clearance(ee_xy: NDArray[np.float64], facing: NDArray[np.float64], cell: CellConfig) -> float:
+    """:func:`resting_clearances` of one robot."""
+    return float(resting_clearances(ee_xy[None], facing[None], cell)[0])
+
+
+def waiting_pose(task: Task, cell: CellConfig, options: TrajectoryOptions = TrajectoryOptions()) -> SE3:
+    """The place standoff moved horizontally out of the lift zone: same height and orientation, {e}
+    at least ``wait_clearance_m`` outside the zone's wall and the whole robot behind it outside too
+    (:func:`resting_clearance`), and the carry to it from the pick standoff outside all along (a pick
+    close to the zone may start "inside" by this cautious outline: then the carry goes no deeper).
+
+    Among the directions from the lift's axis, the one towards the cube's start comes first, then
+    ever wider turns either side; each at the nearest distance that works; the shortest way round
+    (pick standoff to waiting pose to place standoff) wins. ConfigError when nothing within 2 m does.
 
     >>> c = CellConfig(lift_xy=[1.5, 0.0], zone_radius_m=0.45, wait_clearance_m=0.3)
     >>> t = cell_task(Task(cube_initial=[0.0, 0.0, 0.0], cube_goal=[1.5, 0.0, 0.0], initial_config=[0.0] * 8), c)
     >>> [round(float(v), 3) for v in waiting_pose(t, c)[:2, 3]]
     [0.75, 0.0]
     """
-    standoff = task.tsc_final() @ task.tce_standoff()
+    place = task.tsc_final() @ task.tce_standoff()
+    pick = task.tsc_initial() @ task.tce_standoff()
     axis = np.asarray(cell.lift_xy, dtype=float)
-    toward = np.asarray(task.cube_initial[:2], dtype=float) - axis
+    toward = pick[:2, 3] - axis
     norm = float(np.hypot(*toward))
-    direction = toward / norm if norm > 1e-9 else np.array([-1.0, 0.0])  # a pick on the axis: wait on -x
-    pose = standoff.copy()
-    pose[:2, 3] = axis + direction * (cell.zone_radius_m + cell.wait_clearance_m)
-    return pose
+    base = float(np.arctan2(toward[1], toward[0])) if norm > 1e-9 else math.pi  # a pick on the axis: wait on -x
+    facing = heading(place)
+    samples = np.linspace(0.0, 1.0, _SAMPLES)
+    best: tuple[float, SE3] | None = None
+    for turn in _TURNS:
+        for angle in sorted({base + turn, base - turn}):
+            direction = np.array([math.cos(angle), math.sin(angle)])
+            for d in np.arange(cell.zone_radius_m + cell.wait_clearance_m, cell.zone_radius_m + _FURTHEST_M, _STEP_M):
+                pose = place.copy()
+                pose[:2, 3] = axis + d * direction
+                if resting_clearance(pose[:2, 3], facing, cell) < 0.0:
+                    continue
+                carry = interpolate(pick, pose, time_scaling(samples, options.scaling), options.path)
+                along = resting_clearances(carry[:, :2, 3], headings(carry), cell)
+                if along.min() < min(0.0, along[0]):  # out of the zone all along (or no deeper than the pick)
+                    continue
+                way = float(np.hypot(*(pose[:2, 3] - pick[:2, 3])) + np.hypot(*(place[:2, 3] - pose[:2, 3])))
+                if best is None or way < best[0] - 1e-9:
+                    best = (way, pose)
+                break
+        if best is not None and turn >= math.radians(90.0):
+            break  # a quarter turn either way tried: wider turns only lengthen the way
+    if best is None:
+        raise ConfigError(f"no waiting pose within {_FURTHEST_M:g} m of the lift zone keeps the robot out of it "
+                          f"(cell.lift_xy = {tuple(cell.lift_xy)}, cell.zone_radius_m = {cell.zone_radius_m:g}): "
+                          "move the lift or the cube's start")
+    return best[1]
 
 
 @dataclass(frozen=True)
@@ -110,7 +206,7 @@ def cell_plan(task: Task, cell: CellConfig, k: int, options: TrajectoryOptions) 
     if not math.isclose(task.goal_surface_height_m, cell.platform_height_m(cell.working_height_m)):
         task = cell_task(task, cell)
     pick = key_poses(*task.poses())
-    wait = waiting_pose(task, cell)
+    wait = waiting_pose(task, cell, options)
     check_reach(pick)
     poses = (*pick[:5], wait, *pick[5:], wait)
     plan = plan_through(poses, CELL_SEGMENTS, CELL_GRIPPER, k, options)

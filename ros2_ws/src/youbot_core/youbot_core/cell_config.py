@@ -46,8 +46,8 @@ class CellConfig:
     still_speed_m_s: float = param(0.001, "|X1's rate| at or below this counts as stationary, m/s", gt=0.0, le=0.1)
     # The robot's side: when a run ends, where the robot waits, how late the nodes act
     max_run_s: float = param(120.0, "a cell run ends at this sim time, the lift finished or not, s", gt=0.0, le=3600.0)
-    wait_clearance_m: float = param(0.3, "the waiting pose: the end effector this far outside the zone's wall "
-                                    "(towards the pick), m", gt=0.0, le=5.0)
+    wait_clearance_m: float = param(0.3, "the waiting pose: the end effector at least this far outside the zone's "
+                                    "wall (and the whole robot outside), m", gt=0.0, le=5.0)
     delay_ticks: int = param(1, "ticks by which the robot's and the lift's nodes act on the supervisor's outputs "
                              "late (at least their real delay)", ge=1, le=100)
 
