@@ -69,6 +69,44 @@ def _analyze(bag: Path, out: Path, *extra: str) -> Path:
     return out
 
 
+def _stages(bag: Path, out: Path) -> dict[str, float]:
+    """The analysis' parts one after the other in this process (one core, imports already paid): the profile
+    of what the command spreads over two processes."""
+    from youbot_bringup.analysis.animation import render_animation
+    from youbot_bringup.analysis.bag import read_bag
+    from youbot_bringup.analysis.cli import _deliverables
+    from youbot_bringup.analysis.plots import plot_joints, plot_lift, pyplot
+    from youbot_bringup.analysis.report import run_summary
+    from youbot_bringup.analysis.signals import extract
+
+    out.mkdir(parents=True, exist_ok=True)
+    t = {}
+    t0 = time.perf_counter()
+    pyplot()
+    t["matplotlib import"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    bag = read_bag(bag)
+    t["read"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    sig = extract(bag)
+    summary = run_summary(sig)
+    t["extract"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    _deliverables(out, sig, summary)
+    t["capstone files and xerr.png"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    plot_joints(out / "joints.png", sig)
+    t["joints.png"] = time.perf_counter() - t0
+    if sig.lift is not None:
+        t0 = time.perf_counter()
+        plot_lift(out / "lift.png", sig.lift, summary["lift"]["events"])
+        t["lift.png"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    render_animation(out / "animation.gif", sig)
+    t["animation.gif"] = time.perf_counter() - t0
+    return t
+
+
 def run(quick: bool = False) -> dict:
     from graph_runs import cleanup, launch, short_config
 
@@ -89,6 +127,7 @@ def run(quick: bool = False) -> dict:
         runs = iter(range(1000))
         plain_s, _ = _median(lambda: _analyze(recorded, tmp / f"plain{next(runs)}", "--no-animation"), repeats)
         full_s, analysed = _median(lambda: _analyze(recorded, tmp / f"full{next(runs)}"), repeats)
+        stages = _stages(recorded, tmp / "stages")
         gif = analysed / "animation.gif"
         from PIL import Image
 
@@ -109,8 +148,10 @@ def run(quick: bool = False) -> dict:
         "animation": {"frames": frames, "mb": size_mb},
         "measured": (f"scene at close {scene_text}; youbot-analyze of a youbot-launch bag ({sim_s:.2f} s of sim "
                      f"time), the whole command: {plain_s:.2f} s with --no-animation, {full_s:.2f} s with animation.gif "
-                     f"({frames} frames, {size_mb:.2f} MB, drawn on the second core); load average {load:.1f} on "
-                     f"{os.cpu_count()} cores"),
+                     f"({frames} frames, {size_mb:.2f} MB, drawn on the second core); its parts one after the other "
+                     f"in one process: " + ", ".join(f"{k} {v:.2f} s" for k, v in stages.items())
+                     + f"; load average {load:.1f} on {os.cpu_count()} cores"),
+        "stages_s": stages,
         "load_average": load,
         "target": "analysis of the default bag <= 2 s (with the animation)",
         "met": (not quick) and full_s <= 2.0,
