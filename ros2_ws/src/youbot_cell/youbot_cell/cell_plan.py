@@ -2,10 +2,10 @@
 
 In a cell the cube goes onto the lift's platform (:meth:`youbot_core.cell_config.CellConfig.goal_height_m`),
 and the reference has ten segments, :data:`CELL_SEGMENTS`. The capstone's "carry" is split at the
-*waiting pose*: the place standoff moved horizontally away from the lift's axis, towards the
-cube's start, until the end effector is ``cell.wait_clearance_m`` outside the zone's wall, at the
-same height and orientation. "approach" runs from it into the zone, and after "retreat" the
-reference "leave"s back to it, out of the zone.
+*waiting pose*: the place standoff moved horizontally out of the zone, at the same height and
+orientation, far enough that the whole robot is out, not only the end effector
+(:func:`waiting_pose`). "approach" runs from it into the zone, and after "retreat" the reference
+"leave"s back to it, out of the zone.
 
 The **gate** is the first row of "approach". The reference advances one row per tick
 (:func:`next_row`), except that it stays on the gate until the permit is given, and stays where
@@ -176,7 +176,7 @@ def waiting_pose(task: Task, cell: CellConfig, options: TrajectoryOptions = Traj
                     best = (way, pose)
                 break
         if best is not None and turn >= math.radians(90.0):
-            break  # a quarter turn either way tried: wider turns only lengthen the way
+            break  # a quarter turn either way tried: the rest lies behind the lift, seen from the pick
     if best is None:
         raise ConfigError(f"no waiting pose within {_FURTHEST_M:g} m of the lift zone keeps the robot out of it "
                           f"(cell.lift_xy = {tuple(cell.lift_xy)}, cell.zone_radius_m = {cell.zone_radius_m:g}): "
