@@ -200,3 +200,24 @@ def _odom_bytes(store, header, v):
         t["geometry_msgs/msg/Twist"](t["geometry_msgs/msg/Vector3"](*v[8:11]), t["geometry_msgs/msg/Vector3"](*v[11:14])),
         np.zeros(36))
     return store.serialize_cdr(t["nav_msgs/msg/Odometry"](header, "base_footprint", pose, twist), "nav_msgs/msg/Odometry")
+
+
+def test_a_topic_on_two_channels_is_read_as_one(tmp_path):
+    """ros2 bag record gives a topic a channel per distinct publisher QoS: its messages are one topic."""
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    from rosbags.rosbag2 import StoragePlugin, Writer
+
+    from youbot_bringup.bag_qos import to_bag_qos
+
+    store = bagmod._typestore()
+    Float64 = store.types["std_msgs/msg/Float64"]
+    path = tmp_path / "two_channels"
+    reliable, best_effort = (to_bag_qos(QoSProfile(depth=10, reliability=r))
+                             for r in (ReliabilityPolicy.RELIABLE, ReliabilityPolicy.BEST_EFFORT))
+    with Writer(path, version=9, storage_plugin=StoragePlugin.MCAP) as w:
+        a = w.add_connection("/x", "std_msgs/msg/Float64", typestore=store, offered_qos_profiles=[reliable])
+        b = w.add_connection("/x", "std_msgs/msg/Float64", typestore=store, offered_qos_profiles=[best_effort])
+        for t, conn in enumerate((a, b, a, b)):
+            w.write(conn, t, store.serialize_cdr(Float64(float(t)), "std_msgs/msg/Float64"))
+    bag = read_bag(path)
+    assert bag.count("/x") == 4 and [m.data for m in bag.messages("/x")] == [0.0, 1.0, 2.0, 3.0]

@@ -217,10 +217,10 @@ def _add(bag: Bag, store: Any, connections: dict[int, tuple[str, str]], messages
     per_topic: dict[str, list[tuple[int, bytes]]] = {topic: [] for topic, _ in connections.values()}
     for cid, t_ns, raw in messages:
         per_topic[connections[cid][0]].append((t_ns, raw))
-    for cid, (topic, msgtype) in connections.items():
+    for topic, msgtype in dict(connections.values()).items():  # a topic may have several channels
         bag.msgtypes[topic] = msgtype
         if per_topic[topic] or topic not in bag.topics:
-            bag.topics.add_raw(topic, msgtype, per_topic.pop(topic, []))
+            bag.topics.add_raw(topic, msgtype, per_topic[topic])
 
 
 def _read_scanned(path: Path, bag: Bag, store: Any) -> bool:
