@@ -43,6 +43,21 @@ def plot_lift(path: Path, lift: LiftSignals, events: Sequence[dict]) -> Path:
     return _save(lift_figure(lift, events), path)
 
 
+def _free_corner(ax, t, y) -> str:
+    """"upper right" unless the curve ends in the upper half of the axes, then "lower right": a fixed
+    corner that keeps the legend off the data at the right (matplotlib's "best" searches every
+    candidate against every point, twice per figure with tight_layout: a quarter of joints.png's time).
+
+    >>> import matplotlib; matplotlib.use("Agg"); import matplotlib.pyplot as plt
+    >>> fig, ax = plt.subplots(); _ = ax.plot([0, 1, 2, 3], [0, 0, 1, 1])
+    >>> _free_corner(ax, np.array([0, 1, 2, 3]), np.array([0, 0, 1, 1])); plt.close(fig)
+    'lower right'
+    """
+    lo, hi = ax.get_ylim()
+    right = t >= t[0] + (t[-1] - t[0]) * 2.0 / 3.0
+    return "lower right" if len(y) and float(np.mean(y[right])) > (lo + hi) / 2.0 else "upper right"
+
+
 def _save(fig, path: Path) -> Path:
     plt = pyplot()
     fig.savefig(path, dpi=100)
@@ -70,7 +85,7 @@ def joints_figure(sig: RunSignals):
         _segments(ax, starts, label=j < 2)
         ax.set_ylabel(f"θ{j + 1} (rad)")
         ax.grid(True, alpha=0.3)
-        ax.legend(loc="upper right", fontsize=7, framealpha=0.7)
+        ax.legend(loc=_free_corner(ax, t, sig.scene6[:, 3 + j]), fontsize=7, framealpha=0.7)
     ax = axes[N_ARM]
     for w, name in enumerate(WHEEL_JOINT_NAMES):
         ax.plot(t, sig.speeds[:, N_ARM + w], label=f"{name} (u{w + 1})", linewidth=1.0)
