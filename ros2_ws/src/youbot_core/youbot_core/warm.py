@@ -1,9 +1,10 @@
 """``python -m youbot_core.warm``: load the compiled servo kernel into numba's cache before the first run.
 
-``make setup`` runs it, so the first demo and every test process load the kernel warm (about 0.5 s)
-instead of compiling it (about a minute on 2 cores). Where the cache lives: ``NUMBA_CACHE_DIR`` if
-set, else ``__pycache__`` beside ``youbot_core/kernel.py`` (numba falls back to ``~/.cache/numba``
-when that is not writable); run this as the user who runs the nodes.
+``make setup`` runs it, so the first demo and every test process load the kernel warm instead of
+compiling it (B1 in ``make bench`` measures both: 0.9 s warm and 21 s cold per process on 2
+cores). Where the cache lives: ``NUMBA_CACHE_DIR`` if set, else ``__pycache__`` beside
+``youbot_core/kernel.py`` (numba falls back to ``~/.cache/numba`` when that is not writable); run
+this as the user who runs the nodes.
 """
 
 from __future__ import annotations
