@@ -221,3 +221,14 @@ def test_a_topic_on_two_channels_is_read_as_one(tmp_path):
             w.write(conn, t, store.serialize_cdr(Float64(float(t)), "std_msgs/msg/Float64"))
     bag = read_bag(path)
     assert bag.count("/x") == 4 and [m.data for m in bag.messages("/x")] == [0.0, 1.0, 2.0, 3.0]
+
+
+def test_stamped_types_are_read_from_the_definitions():
+    """The recorder's stamped types (log time = header stamp) come from the message definitions; on the
+    graph's topics they are exactly the ones that begin with a Header or a Time."""
+    from youbot_bringup.recorder import STAMPED_TYPES
+
+    assert STAMPED_TYPES == {
+        "rosgraph_msgs/msg/Clock", "sensor_msgs/msg/JointState", "nav_msgs/msg/Odometry", "nav_msgs/msg/Path",
+        "geometry_msgs/msg/PoseStamped", "geometry_msgs/msg/TwistStamped", "trajectory_msgs/msg/JointTrajectory",
+        "diagnostic_msgs/msg/DiagnosticArray"}

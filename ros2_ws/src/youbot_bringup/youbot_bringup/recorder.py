@@ -21,7 +21,6 @@ from __future__ import annotations
 import gc
 import importlib
 import signal
-import struct
 import sys
 import time
 from collections.abc import Callable, Sequence
@@ -34,6 +33,7 @@ from rclpy.signals import SignalHandlerOptions
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
+from youbot_bringup.analysis.cdr_columns import header_stamp_ns, starts_with_stamp
 from youbot_bringup.bag_qos import graph_profile
 from youbot_bringup.graph import CELL_TOPICS, RECORDED_TOPICS
 from youbot_bringup.scene import SceneInputs, write_scene
@@ -41,17 +41,10 @@ from youbot_core.cli_args import ArgumentParser
 from youbot_ros import qos, topics
 from youbot_ros.main import make_executor
 
-#: Types whose CDR payload begins with a builtin_interfaces/Time (a Header or the Clock).
-STAMPED_TYPES = {
-    "rosgraph_msgs/msg/Clock",
-    "sensor_msgs/msg/JointState",
-    "nav_msgs/msg/Odometry",
-    "nav_msgs/msg/Path",
-    "geometry_msgs/msg/PoseStamped",
-    "geometry_msgs/msg/TwistStamped",
-    "trajectory_msgs/msg/JointTrajectory",
-    "diagnostic_msgs/msg/DiagnosticArray",
-}
+#: Types whose CDR payload begins with a builtin_interfaces/Time (a Header or the Clock): of every topic
+#: a recorder takes, read from the message definitions.
+STAMPED_TYPES = frozenset(t for _, t in (*RECORDED_TOPICS, *CELL_TOPICS)
+                          if starts_with_stamp(get_typestore(Stores.ROS2_JAZZY), t))
 BAG_VERSION = 9  # rosbag2 metadata version of Jazzy
 _JOINT_STATES_PATH = topics.spec(topics.JOINT_STATES).path
 
@@ -60,13 +53,6 @@ def message_class(msgtype: str) -> type:
     """'sensor_msgs/msg/JointState' -> the rclpy message class."""
     pkg, _, name = msgtype.split("/")
     return getattr(importlib.import_module(f"{pkg}.msg"), name)
-
-
-def header_stamp_ns(raw: bytes) -> int:
-    """The stamp at the start of a CDR payload: 4-byte encapsulation, int32 sec, uint32 nanosec."""
-    endian = "<" if raw[1] == 1 else ">"
-    sec, nanosec = struct.unpack_from(endian + "iI", raw, 4)
-    return sec * 1_000_000_000 + nanosec
 
 
 class Recorder(Node):

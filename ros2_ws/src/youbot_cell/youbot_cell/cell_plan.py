@@ -35,7 +35,7 @@ from youbot_core.trajectory import (TrajectoryOptions, TrajectoryPlan, check_rea
                                     time_scaling)
 from youbot_cell.cell_inputs import lift_zone, robot_outline
 from youbot_cell.supervisor import Outputs
-from youbot_cell.zone import clearance
+from youbot_cell.zone import clearance, distances_to_segments
 
 CELL_SEGMENTS = ("standoff", "grasp", "close", "lift", "carry", "approach", "place", "open", "retreat", "leave")
 #: Gripper state (0 open, 1 closed) held during each cell segment.
@@ -104,14 +104,6 @@ def heading(pose: SE3) -> NDArray[np.float64]:
     return headings(pose[None])[0]
 
 
-def _distance_to_segments(point: NDArray[np.float64], a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray:
-    """Distance from ``point`` (2,) to each segment a[i]–b[i] (n, 2)."""
-    d = b - a
-    t = np.clip(np.einsum("ij,ij->i", point - a, d) / np.einsum("ij,ij->i", d, d), 0.0, 1.0)
-    nearest = a + t[:, None] * d - point
-    return np.hypot(nearest[:, 0], nearest[:, 1])
-
-
 def resting_clearances(ee_xy: NDArray[np.float64], facing: NDArray[np.float64], cell: CellConfig) -> NDArray:
     """How far outside the zone (m) a robot is whose {e} is at ``ee_xy[i]`` and whose chassis faces
     ``facing[i]`` (floor plane, (n, 2) each): the arm within the link margin of the line from {e}
@@ -125,8 +117,8 @@ def resting_clearances(ee_xy: NDArray[np.float64], facing: NDArray[np.float64], 
     """
     axis = np.asarray(cell.lift_xy, dtype=float)
     far = ee_xy - REACH_BEHIND_M * facing
-    arm = _distance_to_segments(axis, ee_xy, far) - cell.link_margin_m
-    chassis = _distance_to_segments(axis, ee_xy - BASE_BEHIND_MIN_M * facing, far) - FOOTPRINT_RADIUS_M
+    arm = distances_to_segments(axis, ee_xy, far) - cell.link_margin_m
+    chassis = distances_to_segments(axis, ee_xy - BASE_BEHIND_MIN_M * facing, far) - FOOTPRINT_RADIUS_M
     return np.minimum(arm, chassis) - cell.zone_radius_m
 
 

@@ -95,19 +95,30 @@ def distance_to_rectangle(point: NDArray[np.float64], half_length: float, half_w
     return math.hypot(max(abs(point[0]) - half_length, 0.0), max(abs(point[1]) - half_width, 0.0))
 
 
+def distances_to_segments(point: NDArray[np.float64], a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray:
+    """Distances (m) from a point to each segment a[i]–b[i] in the plane ((n, 2) each). A zero-length
+    segment (a = b, the arm seen straight from above) is its one point.
+
+    >>> distances_to_segments(np.array([1.0, 1.0]), np.array([[0.0, 0.0], [3.0, 4.0]]), np.array([[2.0, 0.0], [3.0, 4.0]]))
+    array([1.        , 3.60555128])
+    """
+    ab, ap = b - a, point - a
+    length_sq = np.einsum("ij,ij->i", ab, ab)
+    along = np.einsum("ij,ij->i", ap, ab) / np.where(length_sq == 0.0, 1.0, length_sq)
+    t = np.where(length_sq == 0.0, 0.0, np.clip(along, 0.0, 1.0))
+    off = ap - t[:, None] * ab
+    return np.hypot(off[:, 0], off[:, 1])
+
+
 def distance_to_segment(point: NDArray[np.float64], a: NDArray[np.float64], b: NDArray[np.float64]) -> float:
-    """Distance (m) from a point to the segment a–b in the plane. A zero-length segment (a = b,
-    the arm seen straight from above) is its one point.
+    """:func:`distances_to_segments` of one segment.
 
     >>> distance_to_segment(np.array([1.0, 1.0]), np.array([0.0, 0.0]), np.array([2.0, 0.0]))
     1.0
     >>> distance_to_segment(np.array([3.0, 4.0]), np.zeros(2), np.zeros(2))
     5.0
     """
-    ab, ap = b - a, point - a
-    length_sq = float(ab @ ab)
-    t = 0.0 if length_sq == 0.0 else min(max(float(ap @ ab) / length_sq, 0.0), 1.0)
-    return float(np.hypot(*(ap - t * ab)))
+    return float(distances_to_segments(point, a[None], b[None])[0])
 
 
 def arm_skeleton_xy(config: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -134,5 +145,5 @@ def clearance(config: NDArray[np.float64], zone: LiftZone, outline: RobotOutline
     axis_b = np.array([c * dx + s * dy, -s * dx + c * dy])  # the axis in the base's frame
     base = distance_to_rectangle(axis_b, outline.half_length_m, outline.half_width_m)
     skeleton = arm_skeleton_xy(q)
-    arm = min(distance_to_segment(axis, skeleton[i], skeleton[i + 1]) for i in range(len(skeleton) - 1))
+    arm = float(distances_to_segments(axis, skeleton[:-1], skeleton[1:]).min())
     return Clearance(base - zone.radius_m, arm - outline.link_margin_m - zone.radius_m)

@@ -26,6 +26,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from youbot_bringup.analysis.cdr_columns import header_stamp_ns, starts_with_stamp
 from youbot_core.errors import InputError
 
 if TYPE_CHECKING:
@@ -33,8 +34,6 @@ if TYPE_CHECKING:
 
 #: Raw payloads are deserialised with this store when the bag carries no definitions of its own.
 TYPESTORE = "ROS2_JAZZY"
-_TIME_TYPE = "builtin_interfaces/msg/Time"
-_STAMP = {1: struct.Struct("<iI"), 0: struct.Struct(">iI")}  # CDR encapsulation byte 1: 1 little-, 0 big-endian
 
 
 class BagError(InputError):
@@ -46,21 +45,6 @@ def _typestore():
     from rosbags.typesys import Stores, get_typestore
 
     return get_typestore(getattr(Stores, TYPESTORE))
-
-
-def starts_with_stamp(store: Any, msgtype: str) -> bool:
-    """Whether a message's first field is, or begins with, a builtin_interfaces/Time (a Header, a Clock)."""
-    while msgtype in store.fielddefs:
-        fields = store.fielddefs[msgtype][1]
-        if not fields:
-            return False
-        kind, desc = fields[0][1]
-        if getattr(kind, "name", "") != "NAME":
-            return False
-        msgtype = desc
-        if msgtype == _TIME_TYPE:
-            return True
-    return False
 
 
 class TopicMessages(MutableMapping):
@@ -170,11 +154,9 @@ class Bag:
             if not raw or not starts_with_stamp(_typestore(), self.msgtypes.get(topic, "")):
                 return None
             try:
-                pairs = [_STAMP[data[1]].unpack_from(data, 4) for _, data in raw]
-            except (KeyError, IndexError, struct.error):
-                pass  # not plain CDR: decode instead
-            else:
-                return np.array([sec * 1_000_000_000 + nsec for sec, nsec in pairs], dtype=np.int64)
+                return np.array([header_stamp_ns(data) for _, data in raw], dtype=np.int64)
+            except (IndexError, struct.error):
+                pass  # too short for a stamp: decode instead
         items = self.topics.get(topic, ())
         if not items or not hasattr(items[0][1], "header"):
             return None
