@@ -1,10 +1,10 @@
 """One output drawn on the second core: a forked child renders it while the parent does the rest.
 
 ``youbot-analyze`` spends most of its time in matplotlib, single-threaded; ``animation.gif``
-alone is about as much work as every other output together (B9 in ``make bench``). The child is
-forked first thing, imports matplotlib (``prepare``, 0.4 s) while the parent reads the bag, then
-waits for its input: the extracted signals, pickled into a shared anonymous file (1.5 MB, about
-10 ms for the default run) so that the parent never blocks on a slow reader. The child reports
+alone is about as much work as every other output together (B9 in ``make bench`` prints each
+part). The child is forked first thing, imports matplotlib (``prepare``) while the parent reads the
+bag, then waits for its input: the extracted signals, pickled into a shared anonymous file so that
+the parent never blocks on a slow reader. The child reports
 each step (a frame) and, if it fails, its error over a pipe; the parent turns those into progress
 and into the same one-line error a sequential run gives. Without ``os.fork`` (not POSIX) the job
 runs in the parent when it is joined.

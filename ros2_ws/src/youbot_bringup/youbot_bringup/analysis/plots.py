@@ -17,7 +17,7 @@ LIFT_AXES = 3
 
 
 def pyplot():
-    """matplotlib.pyplot on the Agg backend (imported on first use: it costs about 0.4 s)."""
+    """matplotlib.pyplot on the Agg backend, imported on first use (B9 in ``make bench`` times the import)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -46,7 +46,7 @@ def plot_lift(path: Path, lift: LiftSignals, events: Sequence[dict]) -> Path:
 def _free_corner(ax, t, y) -> str:
     """"upper right" unless the curve ends in the upper half of the axes, then "lower right": a fixed
     corner that keeps the legend off the data at the right (matplotlib's "best" searches every
-    candidate against every point, twice per figure with tight_layout: a quarter of joints.png's time).
+    candidate against every point, and twice per figure with tight_layout).
 
     >>> import matplotlib; matplotlib.use("Agg"); import matplotlib.pyplot as plt
     >>> fig, ax = plt.subplots(); _ = ax.plot([0, 1, 2, 3], [0, 0, 1, 1])
