@@ -43,14 +43,82 @@ class Operator:
     responses: list[object] = field(default_factory=list)
 
 
-def run_cell_graph(params: Path, out: Path, operators: list[Operator] = (), context=None) -> subprocess.CompletedProcess:
-    """youbot-launch on ``params`` into ``out``; the operators act on /cell/status as it comes."""
+def operator_context(domain_id: int):
+    """An rclpy Context whose DDS participant talks UDP only (no shared memory).
+
+    The operator lives in the pytest worker, which a loaded machine may starve. Over shared memory
+    a reader that lags holds the writer's buffers in the cell node's segment; over UDP a late
+    best-effort datagram is the kernel's to drop, so nothing the test does can hold the graph back.
+    """
+    import rclpy
+
+    saved = os.environ.get("FASTDDS_BUILTIN_TRANSPORTS")
+    os.environ["FASTDDS_BUILTIN_TRANSPORTS"] = "UDPv4"  # read when the participant is created
+    try:
+        context = rclpy.context.Context()
+        rclpy.init(context=context, domain_id=domain_id)
+    finally:
+        if saved is None:
+            del os.environ["FASTDDS_BUILTIN_TRANSPORTS"]
+        else:
+            os.environ["FASTDDS_BUILTIN_TRANSPORTS"] = saved
+    return context
+
+
+def guard_report(out: Path, seen: dict) -> str:
+    """What a run that outlived :data:`RUN_GUARD_S` had done: the statuses the operator saw and the
+    end of each node's log (the launcher keeps them in ``out/logs``)."""
+    lines = [f"the run outlived its {RUN_GUARD_S:g} s guard: the operator saw {seen['n']} statuses, "
+             f"the last stamped t = {seen['t']} s, {seen['wall']} s after the start"]
+    for bag in sorted((out / "bag").glob("*.mcap")):
+        lines.append(f"{bag.name}: {bag.stat().st_size} bytes")
+    for log in sorted((out / "logs").glob("*.log")):
+        tail = log.read_text(encoding="utf-8", errors="replace").splitlines()[-5:]
+        lines.append(f"--- {log.name} ({log.stat().st_size} bytes), last lines:")
+        lines.extend(tail)
+    return "\n".join(lines)
+
+
+def run_cell_graph(params: Path, out: Path, operators: list[Operator] = ()) -> subprocess.CompletedProcess:
+    """youbot-launch on ``params`` into ``out``; the operators act on /cell/status as it comes (from a
+    UDP-only :func:`operator_context` of their own on the same domain).
+
+    The launcher writes into files beside ``out``, not into pipes this loop would have to drain, and
+    a run that outlives :data:`RUN_GUARD_S` is stopped (so it cannot talk into the next test's graph)
+    and reported by :func:`guard_report`.
+    """
     env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST", ROS_DOMAIN_ID=os.environ["ROS_DOMAIN_ID"])
-    proc = subprocess.Popen([str(LAUNCH), "--config", str(params), "--out", str(out)], env=env,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    if not operators:
-        stdout, stderr = proc.communicate(timeout=RUN_GUARD_S)
-        return subprocess.CompletedProcess(proc.args, proc.returncode, stdout, stderr)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    stdout_path, stderr_path = out.parent / f"{out.name}.stdout", out.parent / f"{out.name}.stderr"
+    with stdout_path.open("w") as stdout_file, stderr_path.open("w") as stderr_file:
+        proc = subprocess.Popen([str(LAUNCH), "--config", str(params), "--out", str(out)], env=env,
+                                stdout=stdout_file, stderr=stderr_file, text=True)
+    seen = {"n": 0, "t": None, "wall": None}
+    started = time.monotonic()
+    try:
+        if operators:
+            operate(operators, int(env["ROS_DOMAIN_ID"]), proc, started, seen)
+        else:
+            proc.wait(timeout=RUN_GUARD_S)
+    except subprocess.TimeoutExpired:
+        pass
+    finally:
+        outlived = proc.poll() is None
+        if outlived:
+            proc.send_signal(signal.SIGINT)
+        try:
+            proc.wait(timeout=60)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+    stdout, stderr = stdout_path.read_text(encoding="utf-8"), stderr_path.read_text(encoding="utf-8")
+    if outlived:
+        stderr = f"{stderr}\n{guard_report(out, seen)}"
+    return subprocess.CompletedProcess(proc.args, proc.returncode, stdout, stderr)
+
+
+def operate(operators: list[Operator], domain_id: int, proc: subprocess.Popen, started: float, seen: dict) -> None:
+    """Watch /cell/status until ``proc`` ends or the guard expires; fire each operator's calls once."""
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
     from sensor_msgs.msg import JointState
@@ -59,6 +127,7 @@ def run_cell_graph(params: Path, out: Path, operators: list[Operator] = (), cont
     from youbot_ros.convert import parse_command, time_to_ns
     from youbot_cell.cell_step import CellStatus
 
+    context = operator_context(domain_id)
     node = rclpy.create_node("test_operator", context=context)
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(node)
@@ -68,6 +137,7 @@ def run_cell_graph(params: Path, out: Path, operators: list[Operator] = (), cont
     def on_status(msg: JointState) -> None:
         status = CellStatus.from_values(parse_command(msg, topics.CELL_STATUS_FIELDS, "position").tolist())
         t = time_to_ns(msg.header.stamp) * 1e-9
+        seen.update(n=seen["n"] + 1, t=round(t, 3), wall=round(time.monotonic() - started, 1))
         for op in operators:
             if op.fired_at_s is None and op.when(status, t):
                 op.fired_at_s = t
@@ -79,7 +149,7 @@ def run_cell_graph(params: Path, out: Path, operators: list[Operator] = (), cont
     # falls 1000 statuses behind (a loaded test process) makes the cell node's reliable writer block
     # on each publish, and the whole lockstep graph with it (a CI run crawled at 6 ticks/s so).
     node.create_subscription(JointState, topics.CELL_STATUS, on_status, qos.BEST_EFFORT)
-    deadline = time.monotonic() + RUN_GUARD_S
+    deadline = started + RUN_GUARD_S
     try:
         while proc.poll() is None and time.monotonic() < deadline:
             executor.spin_once(timeout_sec=0.05)
@@ -90,14 +160,7 @@ def run_cell_graph(params: Path, out: Path, operators: list[Operator] = (), cont
         executor.remove_node(node)
         node.destroy_node()
         executor.shutdown()
-        if proc.poll() is None:  # the guard expired: stop the graph, so it cannot talk into the next test's
-            proc.send_signal(signal.SIGINT)
-    try:
-        stdout, stderr = proc.communicate(timeout=60)
-    except subprocess.TimeoutExpired:
-        proc.kill()
-        stdout, stderr = proc.communicate()
-    return subprocess.CompletedProcess(proc.args, proc.returncode, stdout, stderr)
+        rclpy.shutdown(context=context)
 
 
 def analyse(bag: Path):

@@ -101,14 +101,14 @@ def test_a_slow_lift_makes_the_graphs_robot_wait_and_the_graph_still_equals_the_
 
 
 def test_an_operator_lower_request_with_the_arm_over_the_platform_is_refused_and_the_run_goes_on(
-        ros_context, tmp_path) -> None:
+        tmp_path) -> None:
     from std_srvs.srv import Trigger
 
     from .cellgraph import Operator, analyse
     from .test_cell_graph_faults import after_entering
 
     op = Operator(after_entering(3.5), [("/lift/lower", Trigger, Trigger.Request())])
-    proc = run_cell_graph(shipped_config("cell"), tmp_path / "run", [op], ros_context)
+    proc = run_cell_graph(shipped_config("cell"), tmp_path / "run", [op])
     assert op.responses, proc.stderr
     assert not op.responses[0].success and "not clear of the lift zone" in op.responses[0].message
     assert proc.returncode == 0 and "cube PLACED" in proc.stdout

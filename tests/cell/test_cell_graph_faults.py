@@ -45,10 +45,10 @@ def diagnostics(sig_bag_dir, node: str, level: int) -> list[str]:
     return out
 
 
-def test_a_lift_fault_while_the_robot_is_inside_holds_the_robot_with_an_error(ros_context, tmp_path) -> None:
+def test_a_lift_fault_while_the_robot_is_inside_holds_the_robot_with_an_error(tmp_path) -> None:
     params = cell_params(tmp_path, cell={"max_run_s": 22.0}, lift={"fault_name": "b2_stuck_open"})
     op = Operator(after_entering(1.0), [("/lift/fault", SetBool, SetBool.Request(data=True))])
-    proc = run_cell_graph(params, tmp_path / "run", [op], ros_context)
+    proc = run_cell_graph(params, tmp_path / "run", [op])
     assert op.fired_at_s is not None and op.responses and op.responses[0].success, (proc.stdout, proc.stderr)
     assert proc.returncode == 1 and "NOT placed" in proc.stdout  # the task cannot finish: that is the safe outcome
     summary, sig, truth = truth_of(tmp_path / "run")
@@ -61,11 +61,11 @@ def test_a_lift_fault_while_the_robot_is_inside_holds_the_robot_with_an_error(ro
 
 
 def test_a_cell_estop_during_the_place_stops_both_machines_and_nothing_resumes_without_a_reset(
-        ros_context, tmp_path) -> None:
+        tmp_path) -> None:
     params = cell_params(tmp_path, cell={"max_run_s": 24.0})
     press = Operator(after_entering(3.0), [("/cell/estop", SetBool, SetBool.Request(data=True))])
     release = Operator(after_entering(4.0), [("/cell/estop", SetBool, SetBool.Request(data=False))])  # no reset
-    proc = run_cell_graph(params, tmp_path / "run", [press, release], ros_context)
+    proc = run_cell_graph(params, tmp_path / "run", [press, release])
     assert press.responses and press.responses[0].success and release.responses, (proc.stdout, proc.stderr)
     summary, sig, truth = truth_of(tmp_path / "run")
     assert summary["cell_violations"] == 0 and not summary["success"]
@@ -78,12 +78,12 @@ def test_a_cell_estop_during_the_place_stops_both_machines_and_nothing_resumes_w
     assert any("cell E-stop" in m for m in diagnostics(tmp_path / "run" / "bag", "cell_node", 2))
 
 
-def test_a_permit_withdrawn_mid_approach_stops_the_robot_outside_the_zone(ros_context, tmp_path) -> None:
+def test_a_permit_withdrawn_mid_approach_stops_the_robot_outside_the_zone(tmp_path) -> None:
     """The lift faults while the robot, its reference already past the gate, is 10 cm from the zone."""
     params = cell_params(tmp_path, cell={"max_run_s": 24.0}, lift={"fault_name": "b2_stuck_open"})
     op = Operator(lambda s, t: s.outputs.permit and not s.robot_inside and s.clearance_m < 0.1,
                   [("/lift/fault", SetBool, SetBool.Request(data=True))])
-    run_cell_graph(params, tmp_path / "run", [op], ros_context)
+    run_cell_graph(params, tmp_path / "run", [op])
     assert op.fired_at_s is not None
     summary, sig, truth = truth_of(tmp_path / "run")
     assert summary["cell_violations"] == 0 and not summary["success"]
