@@ -366,6 +366,21 @@ def test_plant_does_not_advance_without_the_command_stamped_t_k(probe, ros_conte
     assert len(rig.js) == 1 and rig.node.tick == 0
 
 
+def test_a_stalled_lockstep_tick_is_logged_once_naming_the_commands_it_lacks(probe, ros_context, executor,
+                                                                           spin_until, capfd, monkeypatch) -> None:
+    import youbot_sim.plant_node as plant_node
+
+    monkeypatch.setattr(plant_node, "LOCKSTEP_WAIT_REPORT_S", 1.0)  # instead of 5 s, to keep the test short
+    rig = PlantRig(probe, ros_context, executor)
+    probe.publish(topics.CMD_VEL, planar_twist_msg(np.zeros(3)))  # only the twist of tick 0 arrives
+    spin_until(lambda: False, timeout_s=3.5)
+    log = capfd.readouterr().err
+    lines = [line for line in log.splitlines() if "lockstep: tick 0" in line]
+    assert len(lines) == 1, log  # once per stalled tick, not every second
+    assert lines[0].endswith(f"for {topics.ARM_COMMAND} of t_k, {topics.GRIPPER_COMMAND} of t_k"), lines[0]
+    assert rig.node.tick == 0 and len(rig.js) == 1
+
+
 def test_plant_step_on_the_command_stamped_t_k_equals_next_state(probe, ros_context, executor) -> None:
     rig = PlantRig(probe, ros_context, executor)
     controls = first_controls()

@@ -43,6 +43,10 @@ down. The run ends when the gated reference has finished (the plant follows its 
 trajectory node does), the lift's sequence is over and the robot is out of the zone, or at
 ``cell.max_run_s`` (:func:`youbot_cell.cell_sim.run_over`, as in ``youbot-sim``).
 
+Lockstep waits: when tick k has waited ``LOCKSTEP_WAIT_REPORT_S`` of wall time, the plant logs
+what it still waits for (the commands stamped t_k, the cell status of t_{k−1}, the lift's scan of
+t_k), once per stalled tick, in its log only: a wall-clock event has no place in a deterministic bag.
+
 Start: once the plan has arrived (it fixes the task length) and at least
 ``min_subscribers`` subscribers listen on joint_states — or on a ``plant/start`` call
 when ``autostart`` is false. At the end it publishes ``plant/result`` (JSON), writes it
@@ -106,6 +110,10 @@ from youbot_cell.cell_step import NOTHING_GIVEN, CellStatus, LiftIO, LiftSample
 AT_HOME = LiftIO(LiftSample(0.0, False), wants_motion=False, sequence_over=False, platform_m=0.0)
 from youbot_ros.main import run_node
 from youbot_ros.node_params import declare_groups
+
+
+#: Wall time a lockstep tick may wait for its inputs before the plant logs what is missing, s.
+LOCKSTEP_WAIT_REPORT_S = 5.0
 
 
 @dataclass(frozen=True)
@@ -222,9 +230,40 @@ class PlantNode(Node):
         self.wall_start = time.monotonic()
         self.tick = 0
         self.publish_state()
+        steady = RclClock(clock_type=ClockType.STEADY_TIME)
         if self.opts.realtime:
-            self.rt_timer = self.create_timer(self.dt, self.on_realtime_tick,
-                                              clock=RclClock(clock_type=ClockType.STEADY_TIME))
+            self.rt_timer = self.create_timer(self.dt, self.on_realtime_tick, clock=steady)
+        else:
+            self.waited = (self.tick, time.monotonic(), False)  # (tick, since, reported)
+            self.stall_timer = self.create_timer(1.0, self.report_lockstep_wait, clock=steady)
+
+    def report_lockstep_wait(self) -> None:
+        """Lockstep: log once what a tick that has waited LOCKSTEP_WAIT_REPORT_S still lacks."""
+        if self.finished:
+            return self.stall_timer.cancel()
+        tick, since, reported = self.waited
+        now = time.monotonic()
+        if tick != self.tick:
+            self.waited = (self.tick, now, False)
+        elif not reported and now - since >= LOCKSTEP_WAIT_REPORT_S:
+            self.get_logger().warning(f"lockstep: tick {self.tick} (t = {self.stamp_ns() * 1e-9:.3f} s) has waited "
+                                      f"{now - since:.0f} s for {', '.join(self.missing_inputs())}")
+            self.waited = (tick, since, True)
+
+    def missing_inputs(self) -> list[str]:
+        """What tick k still lacks, by topic (a command queue that holds one is waiting for the others)."""
+        now = self.stamp_ns()
+        missing = []
+        if self.gated is None or self.pending is None or self.pending[0] != now:
+            missing += [f"{topic} of t_k" for topic, queue in ((topics.ARM_COMMAND, self.arm_q),
+                        (topics.GRIPPER_COMMAND, self.gripper_q), (topics.CMD_VEL, self.twist_q)) if not queue]
+        if self.gated is not None:
+            previous = self.t0_ns + tick_to_ns(self.tick - 1, self.k) if self.tick > 0 else None
+            if self.statuses.peek(previous) is None:
+                missing.append(f"{topics.CELL_STATUS} of t_(k-1)")
+            if self.lift_io.peek(now) is None:
+                missing.append(f"{topics.LIFT_CELL_IO} of t_k")
+        return missing or ["nothing (its inputs are in; it is not being scheduled)"]
 
     # --- commands ------------------------------------------------------------------------
     def on_arm(self, msg: JointState) -> None:
