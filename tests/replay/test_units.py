@@ -210,3 +210,40 @@ def test_drain_receives_what_is_queued_even_when_the_last_message_is_long_past(r
         for n in (recorder, node):
             executor.remove_node(n)
             n.destroy_node()
+
+
+def test_the_recorder_takes_joint_states_only_once_every_awaited_topic_has_a_publisher(
+        tmp_path, ros_context, executor, spin_until) -> None:
+    """With ``await_publishers`` the recorder's /joint_states subscription (which the plant's start waits
+    for) appears only after a publisher on each awaited topic has been matched; until then the plant
+    would see one subscriber fewer and not tick, so no awaited topic's first ticks go unrecorded."""
+    import rclpy
+    from rclpy.parameter import Parameter
+    from nav_msgs.msg import Odometry
+    from sensor_msgs.msg import JointState
+    from std_msgs.msg import String
+
+    from youbot_bringup.graph import awaited_publishers
+    from youbot_bringup.recorder import Recorder
+
+    assert "/odom" in awaited_publishers(["odometry_node"]) and "/joint_states" not in awaited_publishers(["plant_node"])
+    recorded = [("/joint_states", "sensor_msgs/msg/JointState"), ("/odom", "nav_msgs/msg/Odometry"),
+                ("/plant/result", "std_msgs/msg/String")]
+    recorder = Recorder(tmp_path / "bag", recorded, context=ros_context,
+                        parameter_overrides=[Parameter("await_publishers", value="/odom,/plant/result")])
+    plant = rclpy.create_node("plant_stand_in", context=ros_context)
+    states = plant.create_publisher(JointState, "/joint_states", qos.STREAM)
+    plant.create_publisher(String, "/plant/result", qos.LATCHED)
+    for n in (recorder, plant):
+        executor.add_node(n)
+    try:
+        spin_until(lambda: recorder.unmatched() == ["/odom"], timeout_s=30)
+        spin_until(lambda: False, timeout_s=0.5)
+        assert recorder.unmatched() == ["/odom"] and states.get_subscription_count() == 0
+        odometry = rclpy.create_node("odometry_stand_in", context=ros_context)
+        odometry.create_publisher(Odometry, "/odom", qos.STREAM)
+        executor.add_node(odometry)
+        assert spin_until(lambda: states.get_subscription_count() == 1, timeout_s=30)
+        assert recorder.unmatched() == []
+    finally:
+        recorder.close()

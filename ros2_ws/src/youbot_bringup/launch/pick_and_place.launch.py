@@ -72,7 +72,8 @@ def _nodes(context) -> list:
             executable=spec.executable,
             name=spec.name,
             arguments=list(arguments),
-            parameters=[params_file, node_parameters(spec, mode=mode, result_file=result_file, cell=cell.enabled)],
+            parameters=[params_file, node_parameters(spec, mode=mode, result_file=result_file, cell=cell.enabled,
+                                                     graph=[s.name for s in graph_specs(cell=cell.enabled)])],
             remappings=[tuple(r) for r in spec.remappings],
             output="screen",
             # A required node ending (the plant reporting the task done, or a crash) ends the launch.

@@ -121,13 +121,26 @@ CELL_TOPICS: tuple[tuple[str, str], ...] = tuple((t.path, t.msgtype) for t in to
 JOINT_STATE_NODES = ("plant_node", "odometry_node", "controller_node", "recorder")
 
 
+def awaited_publishers(graph: Sequence[str]) -> tuple[str, ...]:
+    """The recorded topics that some node of ``graph`` (node names, both sides of a split) publishes,
+    /joint_states aside: the recorder takes /joint_states, which the plant's start waits for, only once
+    it has matched a publisher on each of these, so no topic's first ticks go unrecorded while its
+    discovery lags (a bag cut short by a crash would otherwise lack them)."""
+    names = set(graph)
+    registry = (*topics.ROBOT_TOPICS, *topics.LIFT_TOPICS, *(topics.CELL_TOPICS if CELL_NODE.name in names else ()))
+    return tuple(t.path for t in registry if t.path != topics.spec(topics.JOINT_STATES).path
+                 and any(f"{p.strip()}_node" in names for p in t.publisher.split(",")))
+
+
 def node_parameters(spec: NodeSpec, *, mode: str, result_file: str = "", recording: bool = True,
-                    lossy_states: bool = False, cell: bool = False) -> dict:
-    """The parameters a launch adds for ``spec`` (beyond the params file)."""
+                    lossy_states: bool = False, cell: bool = False, graph: Sequence[str] = ()) -> dict:
+    """The parameters a launch adds for ``spec`` (beyond the params file); ``graph``: the names of
+    every node of the run (both sides of a split), for the recorder's :func:`awaited_publishers`."""
     # Realtime runs on wall time throughout: the plant stamps t_0 + k·dt on its wall timer.
     params = {"use_sim_time": spec.use_sim_time and mode == LOCKSTEP, **spec.extra_parameters}
     if spec.name == RECORDER.name:
         params["log_receive_time"] = mode == REALTIME
+        params["await_publishers"] = ",".join(awaited_publishers(graph))
     if lossy_states and spec.name in JOINT_STATE_NODES:
         params["link.joint_states_best_effort"] = True
     if spec.name == "plant_node":

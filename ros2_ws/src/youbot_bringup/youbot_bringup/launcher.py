@@ -97,8 +97,10 @@ def child_environment(network: bool) -> dict[str, str]:
 
 
 def write_params(config: Path, out: Path, *, k: int | None, mode: str, result_file: Path, nodes: Sequence[NodeSpec],
-                 recording: bool = True) -> Path:
-    """DIR/params.yaml: the user's config with --k applied and each node's (and the recorder's) launch parameters."""
+                 recording: bool = True, graph: Sequence[NodeSpec] | None = None) -> Path:
+    """DIR/params.yaml: the user's config with --k applied and each node's (and the recorder's) launch parameters.
+
+    ``nodes``: those started here; ``graph``: every node of the run (default ``nodes``; a split names both sides)."""
     doc = yaml.safe_load(config.read_text(encoding="utf-8"))
     if k is not None:
         doc.setdefault(ALL_NODES, {}).setdefault("ros__parameters", {}).setdefault("control", {})["k"] = k
@@ -113,7 +115,8 @@ def write_params(config: Path, out: Path, *, k: int | None, mode: str, result_fi
         section = doc.setdefault(spec.name, {"ros__parameters": {}})["ros__parameters"]
         cell = any(n.name == CELL_NODE.name for n in nodes)
         for name, value in node_parameters(spec, mode=mode, result_file=str(result_file), recording=recording,
-                                           lossy_states=lossy, cell=cell).items():
+                                           lossy_states=lossy, cell=cell,
+                                           graph=[n.name for n in (nodes if graph is None else graph)]).items():
             node = section
             *groups, leaf = name.split(".")
             for g in groups:
@@ -553,7 +556,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         result_file = (out / "result.json").resolve()
         mode = REALTIME if args.realtime else LOCKSTEP
         params = write_params(config, out, k=args.k, mode=mode, result_file=result_file,
-                              nodes=nodes if split is None else split.local, recording=not args.no_record)
+                              nodes=nodes if split is None else split.local, recording=not args.no_record,
+                              graph=nodes)
         t0 = time.monotonic()
         if split is not None:
             code = run_split(args, params, out, split, result_file)

@@ -7,6 +7,12 @@ Time, read from the first 8 bytes of the CDR payload; otherwise the recorder's o
 clock (sim time with ``use_sim_time``). With ``log_receive_time`` (realtime mode) every
 message is logged at its receive time, so stamp -> log time is the latency of each hop.
 
+Start-up: with ``await_publishers`` (the launcher's list of the topics the run's nodes publish,
+youbot_bringup.graph.awaited_publishers) the recorder subscribes to ``/joint_states`` only once it
+has matched a publisher on each of them (at most ``AWAIT_LIMIT_S``, then it names those that have
+none). The plant's first tick waits for its joint_states
+subscribers, the recorder among them, so no topic's first ticks are left to a discovery that lags.
+
 Crash safety: after every message the pending MCAP chunk is closed and the file
 flushed, so a SIGKILL loses only what was still in flight (measured: at most one tick); ``youbot-bag-recover`` rebuilds
 the index. SIGINT/SIGTERM close a complete bag (summary, footer, metadata.yaml).
@@ -27,6 +33,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import rclpy
+from rclpy.clock import Clock, ClockType
 from rclpy.executors import Executor, ExternalShutdownException
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
@@ -45,6 +52,8 @@ from youbot_ros.main import make_executor
 #: a recorder takes, read from the message definitions.
 STAMPED_TYPES = frozenset(t for _, t in (*RECORDED_TOPICS, *CELL_TOPICS)
                           if starts_with_stamp(get_typestore(Stores.ROS2_JAZZY), t))
+#: How long the recorder waits for a publisher on each awaited topic before it takes /joint_states anyway, s.
+AWAIT_LIMIT_S = 10.0
 BAG_VERSION = 9  # rosbag2 metadata version of Jazzy
 _JOINT_STATES_PATH = topics.spec(topics.JOINT_STATES).path
 
@@ -75,6 +84,10 @@ class Recorder(Node):
         lossy = bool(self.declare_parameter("link.joint_states_best_effort", False).value)
         if bool(self.declare_parameter("cell.enabled", False).value) and recorded == RECORDED_TOPICS:
             recorded = (*recorded, *CELL_TOPICS)  # a workcell: its supervisor's and the lift's cell topics too
+        self.started = time.monotonic()
+        awaited = str(self.declare_parameter("await_publishers", "").value)
+        self.awaited = [t for t in awaited.split(",") if t]
+        self.deferred: list[tuple] = []
         for topic, msgtype in recorded:
             profile = graph_profile(topic)
             if topic == _JOINT_STATES_PATH:
@@ -84,9 +97,35 @@ class Recorder(Node):
             # registry's QoS for our topics (youbot_bringup.bag_qos.graph_profile), the same profile.
             conn = self.writer.add_connection(topic, msgtype, typestore=typestore)
             self.counts[topic] = 0
-            self.create_subscription(message_class(msgtype), topic, self._callback(topic, msgtype, conn),
-                                     profile, raw=True)
+            args = (message_class(msgtype), topic, self._callback(topic, msgtype, conn), profile)
+            if topic == _JOINT_STATES_PATH and self.awaited:
+                self.deferred.append(args)
+            else:
+                self.create_subscription(*args, raw=True)
+        self.await_timer = None
+        if self.deferred:
+            self.await_timer = self.create_timer(0.01, self.take_deferred, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.closed = False
+
+    def unmatched(self) -> list[str]:
+        """The awaited topics on which no publisher has been discovered yet."""
+        return [t for t in self.awaited if self.count_publishers(t) == 0]
+
+    def take_deferred(self) -> None:
+        """Subscribe to /joint_states once every awaited topic has a publisher (or AWAIT_LIMIT_S has passed:
+        then say which had none, and record what comes)."""
+        if not self.deferred:
+            return
+        unmatched = self.unmatched()
+        if unmatched and time.monotonic() - self.started < AWAIT_LIMIT_S:
+            return
+        if unmatched:
+            print(f"recorder: no publisher on {', '.join(unmatched)} after {AWAIT_LIMIT_S:g} s; recording without "
+                  "waiting for them", file=sys.stderr, flush=True)
+        for args in self.deferred:
+            self.create_subscription(*args, raw=True)
+        self.deferred = []
+        self.await_timer.cancel()
 
     def _callback(self, topic: str, msgtype: str, conn: object):
         stamped = msgtype in STAMPED_TYPES and not self.log_receive_time
