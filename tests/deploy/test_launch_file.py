@@ -190,7 +190,8 @@ def test_parameters_and_remappings_come_from_the_graph(tmp_path, monkeypatch, am
     by_name = {a.name: a for a in actions}
     for spec in (RECORDER, *NODES):
         action = by_name[spec.name]
-        assert action.parameters[1] == node_parameters(spec, mode=mode, result_file=str(out / "result.json"))
+        assert action.parameters[1] == node_parameters(spec, mode=mode, result_file=str(out / "result.json"),
+                                                       graph=[s.name for s in (RECORDER, *NODES)])
         assert action.remappings == [tuple(r) for r in spec.remappings]
     assert by_name["plant_node"].parameters[1]["plant_node.realtime"] is (mode == REALTIME)
 
