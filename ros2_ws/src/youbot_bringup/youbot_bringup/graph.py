@@ -121,6 +121,10 @@ CELL_TOPICS: tuple[tuple[str, str], ...] = tuple((t.path, t.msgtype) for t in to
 JOINT_STATE_NODES = ("plant_node", "odometry_node", "controller_node", "recorder")
 
 
+#: The topic the plant's first tick waits for subscribers on, as recorded.
+JOINT_STATES_PATH = topics.spec(topics.JOINT_STATES).path
+
+
 def awaited_publishers(graph: Sequence[str]) -> tuple[str, ...]:
     """The recorded topics that some node of ``graph`` (node names, both sides of a split) publishes,
     /joint_states aside: the recorder takes /joint_states, which the plant's start waits for, only once
@@ -128,7 +132,7 @@ def awaited_publishers(graph: Sequence[str]) -> tuple[str, ...]:
     discovery lags (a bag cut short by a crash would otherwise lack them)."""
     names = set(graph)
     registry = (*topics.ROBOT_TOPICS, *topics.LIFT_TOPICS, *(topics.CELL_TOPICS if CELL_NODE.name in names else ()))
-    return tuple(t.path for t in registry if t.path != topics.spec(topics.JOINT_STATES).path
+    return tuple(t.path for t in registry if t.path != JOINT_STATES_PATH
                  and any(f"{p.strip()}_node" in names for p in t.publisher.split(",")))
 
 

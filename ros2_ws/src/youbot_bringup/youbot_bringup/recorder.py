@@ -42,10 +42,10 @@ from rosbags.typesys import Stores, get_typestore
 
 from youbot_bringup.analysis.cdr_columns import header_stamp_ns, starts_with_stamp
 from youbot_bringup.bag_qos import graph_profile
-from youbot_bringup.graph import CELL_TOPICS, RECORDED_TOPICS
+from youbot_bringup.graph import CELL_TOPICS, JOINT_STATES_PATH, RECORDED_TOPICS
 from youbot_bringup.scene import SceneInputs, write_scene
 from youbot_core.cli_args import ArgumentParser
-from youbot_ros import qos, topics
+from youbot_ros import qos
 from youbot_ros.main import make_executor
 
 #: Types whose CDR payload begins with a builtin_interfaces/Time (a Header or the Clock): of every topic
@@ -55,7 +55,6 @@ STAMPED_TYPES = frozenset(t for _, t in (*RECORDED_TOPICS, *CELL_TOPICS)
 #: How long the recorder waits for a publisher on each awaited topic before it takes /joint_states anyway, s.
 AWAIT_LIMIT_S = 10.0
 BAG_VERSION = 9  # rosbag2 metadata version of Jazzy
-_JOINT_STATES_PATH = topics.spec(topics.JOINT_STATES).path
 
 
 def message_class(msgtype: str) -> type:
@@ -90,7 +89,7 @@ class Recorder(Node):
         self.deferred: list[tuple] = []
         for topic, msgtype in recorded:
             profile = graph_profile(topic)
-            if topic == _JOINT_STATES_PATH:
+            if topic == JOINT_STATES_PATH:
                 profile = qos.joint_states_qos(qos.LinkConfig(joint_states_best_effort=lossy))
             # Not stored in the bag (offered_qos_profiles): rosbags' YAML dump of it adds 0.27 s to the close
             # (B10), in the launcher's 5 s shutdown budget the scene shares. Players take the
@@ -98,11 +97,10 @@ class Recorder(Node):
             conn = self.writer.add_connection(topic, msgtype, typestore=typestore)
             self.counts[topic] = 0
             args = (message_class(msgtype), topic, self._callback(topic, msgtype, conn), profile)
-            if topic == _JOINT_STATES_PATH and self.awaited:
+            if topic == JOINT_STATES_PATH and self.awaited:
                 self.deferred.append(args)
             else:
                 self.create_subscription(*args, raw=True)
-        self.await_timer = None
         if self.deferred:
             self.await_timer = self.create_timer(0.01, self.take_deferred, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.closed = False
@@ -114,8 +112,6 @@ class Recorder(Node):
     def take_deferred(self) -> None:
         """Subscribe to /joint_states once every awaited topic has a publisher (or AWAIT_LIMIT_S has passed:
         then say which had none, and record what comes)."""
-        if not self.deferred:
-            return
         unmatched = self.unmatched()
         if unmatched and time.monotonic() - self.started < AWAIT_LIMIT_S:
             return

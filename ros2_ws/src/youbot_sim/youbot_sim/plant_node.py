@@ -258,7 +258,7 @@ class PlantNode(Node):
             missing += [f"{topic} of t_k" for topic, queue in ((topics.ARM_COMMAND, self.arm_q),
                         (topics.GRIPPER_COMMAND, self.gripper_q), (topics.CMD_VEL, self.twist_q)) if not queue]
         if self.gated is not None:
-            previous = self.t0_ns + tick_to_ns(self.tick - 1, self.k) if self.tick > 0 else None
+            previous = self.previous_stamp_ns()
             if self.statuses.peek(previous) is None:
                 missing.append(f"{topics.CELL_STATUS} of t_(k-1)")
             if self.lift_io.peek(now) is None:
@@ -331,7 +331,7 @@ class PlantNode(Node):
         if self.tick < 0 or self.finished or self.opts.realtime:
             return
         now = self.stamp_ns()
-        previous = self.t0_ns + tick_to_ns(self.tick - 1, self.k) if self.tick > 0 else None
+        previous = self.previous_stamp_ns()
         given, lift = self.statuses.peek(previous), self.lift_io.peek(now)
         if given is None or lift is None:
             return
@@ -401,6 +401,10 @@ class PlantNode(Node):
     def stamp_ns(self) -> int:
         """The stamp of the current tick, ns."""
         return self.t0_ns + tick_to_ns(self.tick, self.k)
+
+    def previous_stamp_ns(self) -> int | None:
+        """The stamp of the tick before the current one, ns (None at tick 0)."""
+        return self.t0_ns + tick_to_ns(self.tick - 1, self.k) if self.tick > 0 else None
 
     def stamp(self) -> Time:
         """The stamp of the current tick."""
