@@ -229,3 +229,21 @@ def test_a_moved_lift_cell_finishes_the_whole_robot_waiting_outside(lift_xy, goa
     entered = first(inside)
     left = first(~inside & (np.arange(len(inside)) > entered))
     assert not np.any(inside[left:]), "the robot went back into the zone after it left"
+
+
+def test_timeline_labels_in_one_row_never_overlap_and_a_label_takes_the_lowest_free_row() -> None:
+    """Greedy packing of the lift's phase labels (cell_timeline.png): random starts and widths."""
+    from youbot_cell.timeline import label_rows
+
+    rng = np.random.default_rng(7)
+    starts = np.sort(rng.uniform(0.0, 30.0, 40))
+    widths = rng.uniform(0.5, 4.0, 40)
+    rows = label_rows(starts, widths, gap=0.1)
+    for row in set(rows):
+        members = [i for i, r in enumerate(rows) if r == row]
+        for a, b in zip(members, members[1:]):
+            assert starts[a] + widths[a] + 0.1 <= starts[b]
+    for i, row in enumerate(rows):  # every lower row was still busy when label i started
+        for lower in range(row):
+            last = max(j for j in range(i) if rows[j] == lower)
+            assert starts[last] + widths[last] + 0.1 > starts[i]

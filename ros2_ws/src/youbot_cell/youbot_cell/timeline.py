@@ -48,6 +48,31 @@ def spans(values: Sequence[str]) -> list[tuple[int, int, str]]:
     return out
 
 
+def label_rows(starts: Sequence[float], widths: Sequence[float], gap: float = 0.0) -> list[int]:
+    """A row for each label starting at ``starts[i]`` and ``widths[i]`` long (same units), so that no two
+    labels in a row overlap: each goes to the first row whose last label ends (plus ``gap``) before it.
+
+    >>> label_rows([0.0, 0.5, 1.0, 5.0], [2.0, 2.0, 2.0, 2.0])  # three short phases, then a long one
+    [0, 1, 2, 0]
+    """
+    ends: list[float] = []  # per row: where its last label ends
+    rows = []
+    for start, width in zip(starts, widths):
+        row = next((r for r, end in enumerate(ends) if end + gap <= start), len(ends))
+        if row == len(ends):
+            ends.append(start + width)
+        else:
+            ends[row] = start + width
+        rows.append(row)
+    return rows
+
+
+#: The width of one character of the 7 pt phase labels, pt (a generous 0.7 em, so that estimates err wide).
+_CHAR_PT = 5.0
+#: The axes' share of the figure's width.
+_AXES_WIDTH = 0.85
+
+
 def plot_timeline(path: Path, tl: Timeline, title: str = "Workcell timeline") -> None:
     """cell_timeline.png: four panels sharing the time axis."""
     import matplotlib
@@ -77,9 +102,14 @@ def plot_timeline(path: Path, tl: Timeline, title: str = "Workcell timeline") ->
     ax.set_ylabel("supervisor")
     ax = axes[2]
     ax.plot(t, truth.position_m, color="tab:purple", linewidth=1.2)
-    for first, end, phase in spans(tl.phase):
+    phases = spans(tl.phase)
+    # Short phases follow each other closely: their labels go on as many rows as it takes not to overlap.
+    seconds_per_pt = (t[-1] - t[0]) / max(fig.get_figwidth() * 72 * _AXES_WIDTH, 1.0) if len(t) > 1 else 0.0
+    rows = label_rows([t[first] for first, _, _ in phases],
+                      [(len(phase) + 2) * _CHAR_PT * seconds_per_pt for _, _, phase in phases])
+    for (first, end, phase), row in zip(phases, rows):
         ax.axvspan(t[first], t[min(end, len(t) - 1)], alpha=0.08, color="tab:purple")
-        ax.text(t[first], 1.0, f" {phase}", transform=ax.get_xaxis_transform(), fontsize=7, va="top")
+        ax.text(t[first], 1.0 - 0.11 * row, f" {phase}", transform=ax.get_xaxis_transform(), fontsize=7, va="top")
     ax.set_ylabel("platform (m)")
     ax = axes[3]
     coils = (("Y1 up", truth.coils.y1), ("YN1 down", truth.coils.yn1), ("Y2 clamp", truth.coils.y2),
