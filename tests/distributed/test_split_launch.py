@@ -166,3 +166,32 @@ def test_a_networked_launch_writes_its_fast_dds_profile_and_leaves_the_users_alo
     assert 'is_default_profile="true"' in text and f"<nanosec>{round(HEARTBEAT_PERIOD_S * 1e9)}</nanosec>" in text
     mine = {"FASTRTPS_DEFAULT_PROFILES_FILE": "/etc/my_profile.xml"}
     assert use_profile(tmp_path / "other", mine) is None and mine == {"FASTRTPS_DEFAULT_PROFILES_FILE": "/etc/my_profile.xml"}
+
+
+def test_a_split_workcell_launch_places_the_cube_and_its_cell_run_equals_the_batch(tmp_path) -> None:
+    """The cell's plant publishes its task with the goal on the platform; the workstation compares like
+    with like (cell_plan.as_run), so a split cell starts, and its run is the batch cell's."""
+    from youbot_cell.cell_sim import CellSetup, simulate_cell
+
+    from tests.cell.cellgraph import analyse
+
+    config = shipped_config("cell")
+    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+    robot = subprocess.Popen([str(LAUNCH), "--config", str(config), "--nodes", "plant_node,lift_node,cell_node",
+                              "--out", str(tmp_path / "robot")], cwd=tmp_path, env=env,
+                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        ws = run("--config", str(config), "--nodes", "recorder,trajectory_node,odometry_node,controller_node",
+                 "--out", str(tmp_path / "ws"), cwd=tmp_path, timeout=300)
+    finally:
+        if robot.poll() is None:
+            try:
+                robot.wait(60)
+            except subprocess.TimeoutExpired:
+                robot.send_signal(signal.SIGINT)
+        robot_out = robot.communicate(timeout=60)[0]
+    assert ws.returncode == 0 and robot.returncode == 0, (ws.stderr, robot_out)
+    assert "cube PLACED" in ws.stdout + ws.stderr and "cube PLACED" in robot_out
+    summary, _ = analyse(tmp_path / "ws" / "bag")
+    assert summary["cell"] == simulate_cell(CellSetup.from_file(config)).summary()["cell"]
+    assert summary["success"] and summary["cell_violations"] == 0

@@ -230,9 +230,9 @@ def prepare(args: argparse.Namespace) -> tuple[Path, Path, list[NodeSpec]]:
     if sim.cell.enabled:
         if args.no_lift:
             raise LaunchError("this config is a workcell (cell.enabled: true): it needs the lift; drop --no-lift")
-        from youbot_cell.cell_plan import cell_task
+        from youbot_cell.cell_plan import as_run
 
-        cell_task(sim.task, sim.cell)  # the task must fit the cell: refused here, before any node starts
+        as_run(sim)  # the task must fit the cell: refused here, before any node starts
     out = args.out if args.out is not None else default_out_dir()
     if (out / "bag").exists():
         raise LaunchError(f"{str(out / 'bag')!r} already exists; choose another --out")
@@ -437,7 +437,10 @@ def wait_for_task_config(watch, params: Path, deadline: float) -> str | None:
             print("youbot-launch: waiting for plant_node's /task/config", file=sys.stderr, flush=True)
             next_report = now + WAIT_REPORT_S
         watch.spin(0.05)
-    differences = config_differences(SimConfig.from_file(params).to_flat(), watch.task_config)
+    from youbot_cell.cell_plan import as_run
+
+    # The plant publishes the task as it runs it (in a cell, the goal on the platform): compare like with like.
+    differences = config_differences(as_run(SimConfig.from_file(params)).to_flat(), watch.task_config)
     if differences:
         raise LaunchError(f"the plant on the other side runs other parameters ({'; '.join(differences)}); "
                           "both sides must take the same params file")

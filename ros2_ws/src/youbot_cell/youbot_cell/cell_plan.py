@@ -29,6 +29,7 @@ from numpy.typing import NDArray
 from youbot_core.cell_config import CellConfig
 from youbot_core.errors import ConfigError
 from youbot_core.se3 import SE3
+from youbot_core.sim_config import SimConfig
 from youbot_core.task import Task
 from youbot_core.model import ARM_REACH, ARM_X_OFFSET, FOOTPRINT_LENGTH, FOOTPRINT_WIDTH, HAND, T_B0
 from youbot_core.trajectory import (TrajectoryOptions, TrajectoryPlan, check_reach, interpolate, key_poses, plan_through,
@@ -70,6 +71,13 @@ def cell_task(task: Task, cell: CellConfig) -> Task:
                           f"cell: its platform's top is at {surface:g} m (cell.platform_height_at_home_m + "
                           "cell.working_height_m); leave it at 0 in a cell")
     return replace(task, goal_surface_height_m=surface)
+
+
+def as_run(sim: SimConfig) -> SimConfig:
+    """The configuration as the nodes run it, and as the plant publishes it on /task/config: in a cell
+    (``cell.enabled``) the task's goal is on the platform (:func:`cell_task`, which also refuses a task
+    that does not fit the cell); otherwise ``sim`` itself."""
+    return replace(sim, task=cell_task(sim.task, sim.cell)) if sim.cell.enabled else sim
 
 
 #: How far behind {e} the chassis centre {b} may rest, in the floor plane (m): at least the arm's
