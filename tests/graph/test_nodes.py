@@ -456,3 +456,32 @@ def test_plant_ignores_nan_or_absurd_commands_holds_and_counts_a_diagnostic(prob
     # The tick still passes (lockstep goes on), but the robot holds still.
     np.testing.assert_array_equal(positions(rig.js[1]), positions(rig.js[0]))
     assert np.all(velocities(rig.js[1]) == 0.0)
+
+
+def test_the_plant_refuses_to_start_beside_another_graphs_joint_states(probe, ros_context, executor, spin_until,
+                                                                      capfd) -> None:
+    """A second publisher of /joint_states on the domain (another plant): the plant does not tick, logs
+    why, and ends with exit code 2 instead of running a graph whose inputs would mix with another's."""
+    from youbot_ros.main import EXIT_BAD_CONFIG
+
+    probe.publish(topics.JOINT_STATES, JointState())  # the other graph's plant (its publisher is what counts)
+    node = make_node(PlantNode, "plant_node", ros_context, executor)
+    js = probe.listen(JointState, topics.JOINT_STATES)
+    probe.publish(topics.PLAN, rows_to_trajectory(stamp(0), PLAN.rows, DT), qos.LATCHED)
+    assert spin_until(lambda: node.finished, timeout_s=30)
+    assert node.tick == -1 and node.exit_code == EXIT_BAD_CONFIG
+    assert not [m for m in js if m.name]  # the plant published no state (the probe's own empty one aside)
+    log = capfd.readouterr().err
+    assert "refusing to start: another publisher of /joint_states is on ROS_DOMAIN_ID" in log, log
+
+
+def test_a_graph_that_joins_while_the_plant_runs_gets_an_error_diagnostic_once(probe, ros_context, executor,
+                                                                              spin_until) -> None:
+    rig = PlantRig(probe, ros_context, executor)  # started: tick 0 published
+    probe.publish(topics.CLOCK, Clock())  # another graph's clock appears on the domain
+    assert spin_until(lambda: any(s.values and dict((kv.key, kv.value) for kv in s.values).get("kind") == "another_graph"
+                                  for d in rig.diag for s in d.status), timeout_s=10)
+    spin_until(lambda: False, timeout_s=1.5)
+    errors = [s for d in rig.diag for s in d.status if any(kv.value == "another_graph" for kv in s.values)]
+    assert len(errors) == 1 and errors[0].level == DiagnosticStatus.ERROR
+    assert "another publisher of /clock is on ROS_DOMAIN_ID" in errors[0].message

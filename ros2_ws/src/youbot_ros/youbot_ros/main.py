@@ -54,7 +54,7 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
     """Create the node with ``factory`` and spin it until shutdown or until it asks to stop.
 
     A node may set ``node.finished = True`` to end the spin (for example the plant when
-    the task is done). While the node is being made (imports, loading the compiled kernel: seconds
+    the task is done), and ``node.exit_code`` for the process' exit code (default 0). While the node is being made (imports, loading the compiled kernel: seconds
     on a loaded machine) SIGINT and SIGTERM abort at once. While it spins they only ask the spin
     loop to stop (it looks every 0.1 s): rclpy's own SIGINT handling raises KeyboardInterrupt
     wherever Python happens to be, and inside a callback (the servo kernel's, most of a tick) the
@@ -81,7 +81,7 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
             executor.spin_once(timeout_sec=0.1)
         if rclpy.ok() and not stop_requested:
             flush(node)
-        return EXIT_OK
+        return getattr(node, "exit_code", EXIT_OK)  # a node that ends by refusing sets its code
     except (KeyboardInterrupt, ExternalShutdownException):
         return EXIT_OK
     finally:

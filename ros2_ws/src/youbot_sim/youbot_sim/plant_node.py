@@ -49,7 +49,10 @@ t_k), once per stalled tick, in its log only: a wall-clock event has no place in
 
 Start: once the plan has arrived (it fixes the task length) and at least
 ``min_subscribers`` subscribers listen on joint_states — or on a ``plant/start`` call
-when ``autostart`` is false. At the end it publishes ``plant/result`` (JSON), writes it
+when ``autostart`` is false. It does not start when another publisher of its /joint_states or
+/clock is on the domain (a second graph, whose messages would mix with this run's): on autostart it
+logs why and exits with code 2; a ``plant/start`` call is answered with the reason. One that joins
+while it runs gets an ERROR diagnostic (kind ``another_graph``) and a line in the log. At the end it publishes ``plant/result`` (JSON), writes it
 to ``result_file`` if set, and stops.
 """
 
@@ -108,7 +111,7 @@ from youbot_cell.cell_step import NOTHING_GIVEN, CellStatus, LiftIO, LiftSample
 
 #: The lift's signals before its first scan reaches the plant (realtime): at home, its sequence not over.
 AT_HOME = LiftIO(LiftSample(0.0, False), wants_motion=False, sequence_over=False, platform_m=0.0)
-from youbot_ros.main import run_node
+from youbot_ros.main import EXIT_BAD_CONFIG, run_node
 from youbot_ros.node_params import declare_groups
 
 
@@ -211,12 +214,32 @@ class PlantNode(Node):
             return f"waiting for {self.opts.min_subscribers} joint_states subscribers"
         return None
 
+    def another_graph(self) -> str | None:
+        """Why this domain already carries another graph (a second publisher of the plant's own
+        /joint_states or /clock: another plant, or a bag played with its clock), or None."""
+        others = [topic for topic in (self.js_pub.topic_name, self.clock_pub.topic_name)
+                  if self.count_publishers(topic) > 1]
+        if not others:
+            return None
+        return (f"another publisher of {' and '.join(others)} is on ROS_DOMAIN_ID "
+                f"{self.context.get_domain_id()} (a second graph, or a bag played with its clock): its messages "
+                "would mix with this run's; stop it, or run this graph on another ROS_DOMAIN_ID")
+
     def maybe_autostart(self) -> None:
         if self.tick < 0 and self.opts.autostart and self.ready() is None:
+            if (why := self.another_graph()) is not None:
+                return self.refuse(why)
             self.begin()
 
+    def refuse(self, why: str) -> None:
+        """Do not start: say why, and end the node with exit code 2 (``youbot_ros.main.run_node``)."""
+        self.wait_timer.cancel()
+        self.get_logger().error(f"refusing to start: {why}")
+        self.exit_code = EXIT_BAD_CONFIG
+        self.finished = True
+
     def on_start(self, _req: Trigger.Request, resp: Trigger.Response) -> Trigger.Response:
-        reason = "already running" if self.tick >= 0 else self.ready()
+        reason = "already running" if self.tick >= 0 else (self.ready() or self.another_graph())
         resp.success = reason is None
         resp.message = reason or "started"
         if reason is None:
@@ -233,14 +256,24 @@ class PlantNode(Node):
         steady = RclClock(clock_type=ClockType.STEADY_TIME)
         if self.opts.realtime:
             self.rt_timer = self.create_timer(self.dt, self.on_realtime_tick, clock=steady)
-        else:
-            self.waited = (self.tick, time.monotonic(), False)  # (tick, since, reported)
-            self.stall_timer = self.create_timer(1.0, self.report_lockstep_wait, clock=steady)
+        self.waited = (self.tick, time.monotonic(), False)  # lockstep: (tick, since, reported)
+        self.mixed = False
+        self.watch_timer = self.create_timer(1.0, self.watch, clock=steady)
+
+    def watch(self) -> None:
+        """Once a second of wall time: say once if another graph joined the domain (its messages may
+        mix with this run's: an ERROR diagnostic and the log), and in lockstep report a stalled tick."""
+        if self.finished:
+            return self.watch_timer.cancel()
+        if not self.mixed and (why := self.another_graph()) is not None:
+            self.mixed = True
+            self.get_logger().error(f"while running: {why}")
+            self.diag.publish(self.stamp(), DiagnosticStatus.ERROR, why, kind="another_graph")
+        if not self.opts.realtime:
+            self.report_lockstep_wait()
 
     def report_lockstep_wait(self) -> None:
         """Lockstep: log once what a tick that has waited LOCKSTEP_WAIT_REPORT_S still lacks."""
-        if self.finished:
-            return self.stall_timer.cancel()
         tick, since, reported = self.waited
         now = time.monotonic()
         if tick != self.tick:
