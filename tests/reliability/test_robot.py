@@ -216,5 +216,16 @@ def test_a_lossy_state_link_is_best_effort_and_refused_in_lockstep(ros_context) 
         assert info.qos_profile.reliability == ReliabilityPolicy.BEST_EFFORT
     finally:
         node.destroy_node()
-    with pytest.raises(ConfigError, match="link.joint_states_best_effort"):
+    with pytest.raises(ConfigError, match="link.joint_states_best_effort") as refused:
         PlantNode(context=ros_context, parameter_overrides=overrides_for(SIM_CONFIG, "plant_node", lossy))
+    # The refusal came before any of the plant's publishers: while the half-made node lives on (here its
+    # frame in ``refused``'s traceback; in a worker, until a garbage collection) nothing of it is on the
+    # domain, where another plant would take a /clock for a second graph's and refuse to start.
+    assert refused.tb is not None
+    import rclpy
+
+    probe = rclpy.create_node("lingering_probe", context=ros_context)
+    try:
+        assert probe.count_publishers("/clock") == 0 and probe.count_publishers("/joint_states") == 0
+    finally:
+        probe.destroy_node()

@@ -153,6 +153,12 @@ class PlantNode(Node):
             raise ConfigError(
                 f"parameter 'plant_faults.state_drop_rate' = {self.faults.state_drop_rate!r} needs "
                 "plant_node.realtime: true (lockstep waits for every state; it must be 0 in lockstep)")
+        # Every refusal comes before the first publisher of the graph's topics: a node that raises here
+        # leaves nothing on the domain (another plant would take a lingering /clock for a second graph).
+        link: qos.LinkConfig = cfg["link"]
+        if link.joint_states_best_effort and not self.opts.realtime:
+            raise ConfigError("parameter 'link.joint_states_best_effort' = True needs plant_node.realtime: true "
+                              "(lockstep waits for every state; a lossy link would stall it)")
         self.k = cfg["control"].k
         self.dt = servo_period(self.k)
         self.cell: CellConfig = cfg["cell"]
@@ -174,10 +180,6 @@ class PlantNode(Node):
         self.latest: tuple[int, np.ndarray, float] | None = None  # realtime: (receipt tick, controls, gripper)
         self.diag = DiagnosticCounter(self, "plant")
         self.clock_pub = self.create_publisher(Clock, topics.CLOCK, qos.STREAM)
-        link: qos.LinkConfig = cfg["link"]
-        if link.joint_states_best_effort and not self.opts.realtime:
-            raise ConfigError("parameter 'link.joint_states_best_effort' = True needs plant_node.realtime: true "
-                              "(lockstep waits for every state; a lossy link would stall it)")
         self.js_pub = self.create_publisher(JointState, topics.JOINT_STATES, qos.joint_states_qos(link))
         self.truth_pub = self.create_publisher(Odometry, topics.GROUND_TRUTH, qos.STREAM)
         self.cube_pub = self.create_publisher(PoseStamped, topics.CUBE_POSE, qos.STREAM)
