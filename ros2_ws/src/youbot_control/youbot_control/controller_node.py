@@ -116,6 +116,10 @@ class ControllerNode(Node):
         self.gripper_pub = self.create_publisher(JointState, topics.GRIPPER_COMMAND, qos.STREAM)
         self.twist_pub = self.create_publisher(Twist, topics.CMD_VEL, qos.STREAM)
         self.err_pub = self.create_publisher(TwistStamped, topics.EE_ERROR, qos.STREAM)
+        # One message per topic, filled again every tick (rclpy serialises it on publish).
+        self.arm_msg = command_joint_state(Time(), ARM_JOINT_NAMES, velocities=np.zeros(N_ARM))
+        self.gripper_msg = command_joint_state(Time(), [GRIPPER_JOINT_NAME], positions=[0.0])
+        self.twist_msg, self.err_msg = planar_twist_msg(np.zeros(3)), twist_stamped(Time(), np.zeros(6))
         self.create_subscription(JointState, topics.JOINT_STATES, self.on_joint_states, qos.joint_states_qos(cfg["link"]))
         self.create_subscription(Odometry, topics.ODOM, self.on_odom, qos.STREAM)
         self.create_subscription(JointTrajectory, topics.REFERENCE, self.on_reference, qos.STREAM)
@@ -197,7 +201,7 @@ class ControllerNode(Node):
         self.done_ns = stamp_ns
         stamp = ns_to_time(stamp_ns)
         self._publish(stamp, controls[:N_ARM], body_twist(controls[N_ARM:]), float(rows[1, 12]))
-        self.err_pub.publish(twist_stamped(stamp, fb.xerr))
+        self.err_pub.publish(twist_stamped(stamp, fb.xerr, out=self.err_msg))
         if fb.limited_joints:
             self.diag.publish(stamp, DiagnosticStatus.OK, "joint limit avoidance", kind="joint_limit",
                               **{ARM_JOINT_NAMES[j]: HELD for j in fb.limited_joints})
@@ -215,9 +219,10 @@ class ControllerNode(Node):
 
     def _publish(self, stamp: Time, arm_speeds: np.ndarray, chassis_twist: np.ndarray, gripper: float) -> None:
         # The twist first: the plant pairs each arm command with the next twist in order.
-        self.twist_pub.publish(planar_twist_msg(chassis_twist))
-        self.gripper_pub.publish(command_joint_state(stamp, [GRIPPER_JOINT_NAME], positions=[gripper]))
-        self.arm_pub.publish(command_joint_state(stamp, ARM_JOINT_NAMES, velocities=arm_speeds))
+        self.twist_pub.publish(planar_twist_msg(chassis_twist, out=self.twist_msg))
+        self.gripper_pub.publish(command_joint_state(stamp, [GRIPPER_JOINT_NAME], positions=[gripper],
+                                                     out=self.gripper_msg))
+        self.arm_pub.publish(command_joint_state(stamp, ARM_JOINT_NAMES, velocities=arm_speeds, out=self.arm_msg))
 
 
 def main(args: list[str] | None = None) -> int:

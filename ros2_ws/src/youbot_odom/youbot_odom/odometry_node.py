@@ -10,16 +10,16 @@ from __future__ import annotations
 import sys
 
 import numpy as np
+from builtin_interfaces.msg import Time
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
 from youbot_core.errors import InputError
 from youbot_core.mecanum import body_twist, odometry_step
-from youbot_core.model import N_ARM, WHEEL_JOINT_NAMES
 from youbot_core.task import Task
 from youbot_ros import qos, topics
-from youbot_ros.convert import odometry_msg, parse_robot_joint_state
+from youbot_ros.convert import odometry_msg, parse_robot_joint_state, robot_wheel_speeds
 from youbot_ros.diagnostics import DiagnosticCounter
 from youbot_ros.main import run_node
 from youbot_ros.node_params import declare_groups
@@ -35,6 +35,7 @@ class OdometryNode(Node):
         self.q = np.asarray(task.initial_config[:3], dtype=float)
         self.wheels: np.ndarray | None = None
         self.pub = self.create_publisher(Odometry, topics.ODOM, qos.STREAM)
+        self.msg = odometry_msg(Time(), self.q, np.zeros(3))  # filled again for every state
         self.diag = DiagnosticCounter(self, "odometry")
         self.create_subscription(JointState, topics.JOINT_STATES, self.on_joint_states, qos.joint_states_qos(cfg["link"]))
 
@@ -47,11 +48,9 @@ class OdometryNode(Node):
         if self.wheels is not None:
             self.q = odometry_step(self.q, wheels - self.wheels)
         self.wheels = wheels
-        names = list(msg.name)
-        speeds = np.array([msg.velocity[names.index(n)] if len(msg.velocity) == len(names) else 0.0
-                           for n in WHEEL_JOINT_NAMES])
+        speeds = robot_wheel_speeds(msg)
         twist = body_twist(speeds) if np.all(np.isfinite(speeds)) else np.zeros(3)
-        self.pub.publish(odometry_msg(msg.header.stamp, self.q, twist))
+        self.pub.publish(odometry_msg(msg.header.stamp, self.q, twist, out=self.msg))
 
 
 def main(args: list[str] | None = None) -> int:

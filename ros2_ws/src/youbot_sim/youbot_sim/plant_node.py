@@ -183,6 +183,11 @@ class PlantNode(Node):
         self.js_pub = self.create_publisher(JointState, topics.JOINT_STATES, qos.joint_states_qos(link))
         self.truth_pub = self.create_publisher(Odometry, topics.GROUND_TRUTH, qos.STREAM)
         self.cube_pub = self.create_publisher(PoseStamped, topics.CUBE_POSE, qos.STREAM)
+        # One message per per-tick topic, filled again every tick (rclpy serialises it on publish).
+        start = self.session.state
+        self.js_msg = robot_joint_state(Time(), start.config, self.session.joint_speeds, start.gripper)
+        self.truth_msg = odometry_msg(Time(), start.config[:3], np.zeros(3))
+        self.cube_msg, self.clock_msg = pose_stamped(Time(), start.cube.pose), Clock()
         self.result_pub = self.create_publisher(String, topics.PLANT_RESULT, qos.LATCHED)
         self.config_pub = self.create_publisher(String, topics.TASK_CONFIG, qos.LATCHED)
         sim = SimConfig(task=self.task, trajectory=cfg["trajectory"], control=cfg["control"], plant=self.plant,
@@ -452,11 +457,12 @@ class PlantNode(Node):
             self.diag.reject(stamp, "fault injection: joint state dropped", kind="state_dropped")
         else:
             self.js_pub.publish(robot_joint_state(stamp, self.session.encoders, self.session.joint_speeds,
-                                                  world.gripper))
+                                                  world.gripper, out=self.js_msg))
         chassis_twist = np.zeros(3)  # ground truth carries the pose; odometry computes twists
-        self.truth_pub.publish(odometry_msg(stamp, world.config[:3], chassis_twist))
-        self.cube_pub.publish(pose_stamped(stamp, world.cube.pose))
-        self.clock_pub.publish(Clock(clock=stamp))
+        self.truth_pub.publish(odometry_msg(stamp, world.config[:3], chassis_twist, out=self.truth_msg))
+        self.cube_pub.publish(pose_stamped(stamp, world.cube.pose, out=self.cube_msg))
+        self.clock_msg.clock = stamp
+        self.clock_pub.publish(self.clock_msg)
 
     def finish(self, ended: str | None = None) -> None:
         """End the run; ``ended``: why a cell run ended ("done" or "max_run_s", in the result)."""

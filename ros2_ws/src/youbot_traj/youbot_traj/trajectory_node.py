@@ -17,9 +17,10 @@ In lockstep it waits for that status; past the last row it keeps publishing the 
 from __future__ import annotations
 
 import sys
-
 from collections import deque
 
+import numpy as np
+from builtin_interfaces.msg import Time
 from nav_msgs.msg import Path
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
@@ -69,6 +70,7 @@ class TrajectoryNode(Node):
         self.plan_pub = self.create_publisher(JointTrajectory, topics.PLAN, qos.LATCHED)
         self.path_pub = self.create_publisher(Path, topics.PATH, qos.LATCHED)
         self.ref_pub = self.create_publisher(JointTrajectory, topics.REFERENCE, qos.STREAM)
+        self.ref_msg: JointTrajectory | None = None  # made on the first tick, filled again on every later one
         self.create_subscription(Clock, topics.CLOCK, self.on_clock, qos.STREAM)
         now = self.get_clock().now().to_msg()  # 0 in lockstep (no clock yet), wall time in realtime
         self.plan_pub.publish(rows_to_trajectory(now, self.plan.rows, self.plan.dt))
@@ -93,7 +95,7 @@ class TrajectoryNode(Node):
             now = self.clocks.popleft()
             following = gated.following(self.row, status.outputs)
             rows = self.plan.rows[[self.row, following]]
-            self.ref_pub.publish(rows_to_trajectory(ns_to_time(now), rows, self.plan.dt))
+            self.publish_reference(ns_to_time(now), rows)
             self.row, self.prev_ns = following, now
 
     def on_clock(self, msg: Clock) -> None:
@@ -110,7 +112,12 @@ class TrajectoryNode(Node):
             return
         self.published_tick = tick
         stamp = ns_to_time(self.t0_ns + tick_to_ns(tick, self.k))
-        self.ref_pub.publish(rows_to_trajectory(stamp, self.plan.rows[tick : tick + 2], self.plan.dt))
+        self.publish_reference(stamp, self.plan.rows[tick : tick + 2])
+
+    def publish_reference(self, stamp: Time, rows: np.ndarray) -> None:
+        """/reference/current: rows k and k+1 (X_d, X_d,next and the gripper), stamped t_k."""
+        self.ref_msg = rows_to_trajectory(stamp, rows, self.plan.dt, out=self.ref_msg)
+        self.ref_pub.publish(self.ref_msg)
 
 
 def main(args: list[str] | None = None) -> int:
