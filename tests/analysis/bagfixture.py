@@ -125,8 +125,13 @@ def lift_records(n_ticks: int, dt: float, **overrides):
 
 def write_sim_bag(path: Path, cfg: SimConfig, result: SimResult, *, with_config: bool = True,
                   with_result: bool = True, lift: dict | None = None, skip_topics: tuple[str, ...] = (),
-                  realtime_jitter_ns: int = 0, late_controller_ticks: int = 0) -> Path:
+                  realtime_jitter_ns: int = 0, late_controller_ticks: int = 0,
+                  per_event_diagnostics: bool = False) -> Path:
     """A rosbag2 directory at ``path`` recording ``result`` as the graph would.
+
+    ``per_event_diagnostics``: joint-limit holds and speed saturations as bags before the diagnostics'
+    aggregation had them (one status per tick that has one); else as ``NodeDiagnostics`` publishes
+    them (a status per kind, at each change from the first on).
 
     ``late_controller_ticks``: the controller's first step comes at that tick (a realtime
     controller that missed the first states), so no /ee_error is recorded before it.
@@ -148,6 +153,8 @@ def write_sim_bag(path: Path, cfg: SimConfig, result: SimResult, *, with_config:
     add("/reference/plan", 0, trajectory(0, rows, dt))
     speeds = np.zeros((n, 9))
     speeds[1:] = np.diff(result.configs[:, 3:12], axis=0) / dt
+    held_before: tuple | None = None  # None: no joint_limit status yet
+    clipped_before: bool | None = None
     for i in range(n):
         ns = tick_ns(i, k)
         log = ns + (int(rng.integers(0, realtime_jitter_ns)) if realtime_jitter_ns else 0)
@@ -166,14 +173,28 @@ def write_sim_bag(path: Path, cfg: SimConfig, result: SimResult, *, with_config:
             add("/arm/command", log, joint_state(ns, ARM_JOINT_NAMES, (), speeds[i + 1, :5]))
             add("/gripper/command", log, joint_state(ns, [GRIPPER_JOINT_NAME], [rows[i + 1, 12]]))
             add("/cmd_vel", log, twist((0, 0, 0), (0, 0, 0)))
-            if result.limited[i].any():
-                held = {ARM_JOINT_NAMES[j]: HELD for j in np.nonzero(result.limited[i])[0]}
-                add("/diagnostics", log, diag(ns, "controller_node: controller", 0, "joint limit avoidance",
+            held = {ARM_JOINT_NAMES[j]: HELD for j in np.nonzero(result.limited[i])[0]}
+            ns1 = tick_ns(i + 1, k)
+            count = int(result.saturated[: i + 1].sum())
+            if per_event_diagnostics:
+                if held:
+                    add("/diagnostics", log, diag(ns, "controller_node: controller", 0, "joint limit avoidance",
+                                                  kind="joint_limit", **held))
+                if result.saturated[i]:
+                    add("/diagnostics", ns1, diag(ns1, "plant_node: plant", 0, "speed saturation",
+                                                  kind="speed_saturation", count=count))
+                continue
+            if (held or held_before is not None) and tuple(held) != held_before:
+                add("/diagnostics", log, diag(ns, "controller_node: joint_limit", 0,
+                                              "joint limit avoidance" if held else "no joint held",
                                               kind="joint_limit", **held))
-            if result.saturated[i]:
-                ns1 = tick_ns(i + 1, k)
-                add("/diagnostics", ns1, diag(ns1, "plant_node: plant", 0, "speed saturation",
-                                              kind="speed_saturation", count=int(result.saturated[: i + 1].sum())))
+                held_before = tuple(held)
+            clipped = bool(result.saturated[i])
+            if (clipped or clipped_before is not None) and clipped != clipped_before:
+                add("/diagnostics", ns1, diag(ns1, "plant_node: speed_saturation", 0,
+                                              "speed saturation" if clipped else "no speed saturated",
+                                              kind="speed_saturation", saturated=clipped, count=count))
+                clipped_before = clipped
     if lift is not None:
         recs, _ = lift_records(n, dt, **lift)
         last: dict[str, object] = {}

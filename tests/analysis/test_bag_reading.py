@@ -232,3 +232,31 @@ def test_stamped_types_are_read_from_the_definitions():
         "rosgraph_msgs/msg/Clock", "sensor_msgs/msg/JointState", "nav_msgs/msg/Odometry", "nav_msgs/msg/Path",
         "geometry_msgs/msg/PoseStamped", "geometry_msgs/msg/TwistStamped", "trajectory_msgs/msg/JointTrajectory",
         "diagnostic_msgs/msg/DiagnosticArray"}
+
+
+def test_holds_and_saturations_read_alike_from_aggregated_and_per_event_diagnostics(tmp_path, default_cfg,
+                                                                                   default_run):
+    """The nodes publish a state's start and end (youbot_ros.diagnostics); bags recorded before that
+    had one status per tick. Both give the run's per-step holds and saturations exactly."""
+    from bagfixture import write_sim_bag
+    from youbot_bringup.analysis.signals import DIAGNOSTICS, extract
+
+    from dataclasses import replace
+
+    # The default task holds joints but clips no speed: add spans of clipped ticks, short and long,
+    # to the run's own holds, with one at the first step and one to the end.
+    rng, n = np.random.default_rng(5), len(default_run.saturated)
+    edges = np.sort(rng.choice(np.arange(1, n - 1), size=40, replace=False))
+    saturated = (np.searchsorted(edges, np.arange(n), side="right") % 2 == 1)
+    saturated[0], saturated[-3:] = True, True
+    run = replace(default_run, saturated=saturated)
+    assert run.limited.any() and run.limited.any(axis=1).sum() > 50
+    bags = {legacy: read_bag(write_sim_bag(tmp_path / str(legacy), default_cfg, run,
+                                           per_event_diagnostics=legacy)) for legacy in (False, True)}
+    for bag in bags.values():
+        sig = extract(bag)
+        np.testing.assert_array_equal(sig.limited, run.limited[: len(sig.limited)])
+        np.testing.assert_array_equal(sig.saturated, run.saturated[: len(sig.saturated)])
+    per_event = int(run.limited.any(axis=1).sum() + run.saturated.sum())
+    assert len(bags[True].topics[DIAGNOSTICS]) == per_event
+    assert len(bags[False].topics[DIAGNOSTICS]) < per_event / 5

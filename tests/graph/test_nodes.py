@@ -215,7 +215,7 @@ def test_controller_drops_a_bad_joint_state_commands_zero_and_warns(probe, ros_c
     rig.feed(0, SIM.task.initial_robot_config(), joint_state=make_bad(stamp(0)))
     rig.assert_one_zero_command(0)
     (status,) = warnings(probe.wait_for(topics.DIAGNOSTICS))
-    assert status.name == "controller_node: controller"
+    assert status.name == "controller_node: rejected"
     assert status.message.startswith("joint state dropped:") and why in status.message
     assert {kv.key: kv.value for kv in status.values} == {"kind": "rejected", "count": "1"}
 

@@ -99,11 +99,11 @@ def test_controller_diagnostics_are_compared_per_node_the_lifts_are_left_out(def
     """The recorded /diagnostics also hold the lift's statuses (same stamps): only the controller's count."""
     _, replayed = controller
     names = {s.name for _, m in default_run["msgs"]["/diagnostics"] for s in m.status}
-    assert {"lift_node: interlock", "controller_node: controller"} <= names
+    assert {"lift_node: interlock", "controller_node: joint_limit"} <= names
     ours = replayed["msgs"]["/diagnostics"]
     own = [m for _, m in default_run["msgs"]["/diagnostics"] if m.status[0].name.startswith("controller_node:")]
-    assert len(ours) == len(own) > 0  # joint-limit avoidance events of the default run
-    assert {s.name for _, m in ours for s in m.status} == {"controller_node: controller"}
+    assert len(ours) == len(own) > 0  # the starts and ends of joint-limit avoidance on the default run
+    assert {s.name for _, m in ours for s in m.status} == {"controller_node: joint_limit"}
 
 
 README = Path(__file__).resolve().parents[2] / "README.md"

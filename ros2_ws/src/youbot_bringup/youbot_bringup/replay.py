@@ -148,7 +148,7 @@ def graph_inputs(name: str) -> set[str]:
 
 
 def own_status(msg: Any, name: str) -> bool:
-    """Whether a DiagnosticArray carries a status of node ``name`` ('controller_node: controller')."""
+    """Whether a DiagnosticArray carries a status of node ``name`` ('controller_node: joint_limit')."""
     return any(s.name.startswith(name + ":") for s in msg.status)
 
 

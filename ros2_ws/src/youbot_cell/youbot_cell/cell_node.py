@@ -7,7 +7,7 @@ configuration) with the lift's ``lift/cell_io`` (X1, B2, fault, E-stop, motion r
 - ``cell/status``: permit, robot clear, robot hold, … (:data:`youbot_ros.topics.CELL_STATUS_FIELDS`),
   which the trajectory, controller, plant and lift act on at tick k+1;
 - ``cell/mode``: the supervisor's mode, on change;
-- ``/diagnostics``: at 1 Hz of sim time and at once when the mode or the fault changes; ERROR
+- ``/diagnostics`` (status ``cell_node: cell``): at 1 Hz of sim time and at once when the mode changes; ERROR
   while the cell holds the robot (a cell E-stop, or the lift lost with the robot in the zone).
 
 Services: ``cell/estop`` (SetBool: true presses the cell E-stop, false releases it; the robot
@@ -35,15 +35,12 @@ from youbot_core.errors import ConfigError, InputError
 from youbot_ros import qos, topics
 from youbot_ros.convert import command_joint_state, ns_to_time, parse_command, parse_odometry, \
     parse_robot_joint_state, time_to_ns
-from youbot_ros.diagnostics import DiagnosticCounter
+from youbot_ros.diagnostics import NodeDiagnostics
 from youbot_ros.main import run_node
 from youbot_ros.node_params import declare_groups
 from youbot_cell.cell_step import CellMemory, CellStatus, LiftIO, cell_tick
-from youbot_cell.supervisor import Mode
 
 GROUPS = {"cell": CellConfig, "control": ControlConfig, "link": qos.LinkConfig}
-#: Diagnostics at least this often (ns of the graph's time), and at once on a change.
-DIAGNOSTIC_PERIOD_NS = 1_000_000_000
 
 
 class CellNode(Node):
@@ -63,9 +60,7 @@ class CellNode(Node):
         self.reset_pending = False
         self.ticks = 0
         self.last_mode: str | None = None
-        self.diag_key: Mode | None = None
-        self.diag_ns: int | None = None
-        self.diag = DiagnosticCounter(self, "supervisor")
+        self.diag = NodeDiagnostics(self)
         self.status_pub = self.create_publisher(JointState, topics.CELL_STATUS, qos.STREAM)
         self.mode_pub = self.create_publisher(String, topics.CELL_MODE, qos.STREAM)
         self.create_subscription(JointState, topics.JOINT_STATES, self.on_joint_states,
@@ -141,14 +136,14 @@ class CellNode(Node):
         self._diagnose(ns, status)
 
     def _diagnose(self, ns: int, status: CellStatus) -> None:
-        key, out = status.mode, status.outputs  # a mode's fault is its table row's
-        if key == self.diag_key and self.diag_ns is not None and ns - self.diag_ns < DIAGNOSTIC_PERIOD_NS:
-            return
+        """The cell's status: at once on a change of mode (its level and fault are the mode's table
+        row's), the rest with the next publication (at least once a second)."""
+        out = status.outputs
         level = DiagnosticStatus.ERROR if out.robot_hold else DiagnosticStatus.OK
-        self.diag.publish(ns_to_time(ns), level, out.fault or status.mode.value, kind="cell", mode=status.mode.value,
-                          permit=out.permit, robot_clear=out.robot_clear, robot_inside=status.robot_inside,
-                          clearance_m=f"{status.clearance_m:.4f}", lift_ready=status.lift_ready)
-        self.diag_key, self.diag_ns = key, ns
+        self.diag.set(ns, "cell", level, out.fault or status.mode.value, mode=status.mode.value,
+                      tally={"permit": out.permit, "robot_clear": out.robot_clear, "robot_inside": status.robot_inside,
+                             "clearance_m": f"{status.clearance_m:.4f}", "lift_ready": status.lift_ready})
+        self.diag.tick(ns)
 
 
 def main(args: list[str] | None = None) -> int:

@@ -59,7 +59,7 @@ from youbot_ros.convert import (
     trajectory_to_rows,
     twist_stamped,
 )
-from youbot_ros.diagnostics import DiagnosticCounter
+from youbot_ros.diagnostics import NodeDiagnostics
 from youbot_ros.main import run_node
 from youbot_ros.node_params import declare_groups, install_validator
 from youbot_ros.previous_tick import PreviousTick
@@ -111,7 +111,7 @@ class ControllerNode(Node):
         self.ref: tuple | None = None  # (stamp ns, (rows k and k+1, their poses X_d and X_d,next))
         self.done_ns = -1
         self.held_ns = -1
-        self.diag = DiagnosticCounter(self, "controller")
+        self.diag = NodeDiagnostics(self)
         self.arm_pub = self.create_publisher(JointState, topics.ARM_COMMAND, qos.STREAM)
         self.gripper_pub = self.create_publisher(JointState, topics.GRIPPER_COMMAND, qos.STREAM)
         self.twist_pub = self.create_publisher(Twist, topics.CMD_VEL, qos.STREAM)
@@ -202,9 +202,11 @@ class ControllerNode(Node):
         stamp = ns_to_time(stamp_ns)
         self._publish(stamp, controls[:N_ARM], body_twist(controls[N_ARM:]), float(rows[1, 12]))
         self.err_pub.publish(twist_stamped(stamp, fb.xerr, out=self.err_msg))
-        if fb.limited_joints:
-            self.diag.publish(stamp, DiagnosticStatus.OK, "joint limit avoidance", kind="joint_limit",
-                              **{ARM_JOINT_NAMES[j]: HELD for j in fb.limited_joints})
+        held = {ARM_JOINT_NAMES[j]: HELD for j in fb.limited_joints}
+        if held or "joint_limit" in self.diag:  # from the first hold on: its start and its end
+            self.diag.set(stamp, "joint_limit", DiagnosticStatus.OK,
+                          "joint limit avoidance" if held else "no joint held", **held)
+        self.diag.tick(stamp)
 
     def _hold(self, stamp_ns: int, reason: str | None = None) -> None:
         """Command zero velocities once per stamp (the robot holds still)."""

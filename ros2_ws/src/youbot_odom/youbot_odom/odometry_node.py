@@ -20,7 +20,7 @@ from youbot_core.mecanum import body_twist, odometry_step
 from youbot_core.task import Task
 from youbot_ros import qos, topics
 from youbot_ros.convert import odometry_msg, parse_robot_joint_state, robot_wheel_speeds
-from youbot_ros.diagnostics import DiagnosticCounter
+from youbot_ros.diagnostics import NodeDiagnostics
 from youbot_ros.main import run_node
 from youbot_ros.node_params import declare_groups
 
@@ -36,7 +36,7 @@ class OdometryNode(Node):
         self.wheels: np.ndarray | None = None
         self.pub = self.create_publisher(Odometry, topics.ODOM, qos.STREAM)
         self.msg = odometry_msg(Time(), self.q, np.zeros(3))  # filled again for every state
-        self.diag = DiagnosticCounter(self, "odometry")
+        self.diag = NodeDiagnostics(self)
         self.create_subscription(JointState, topics.JOINT_STATES, self.on_joint_states, qos.joint_states_qos(cfg["link"]))
 
     def on_joint_states(self, msg: JointState) -> None:
@@ -51,6 +51,7 @@ class OdometryNode(Node):
         speeds = robot_wheel_speeds(msg)
         twist = body_twist(speeds) if np.all(np.isfinite(speeds)) else np.zeros(3)
         self.pub.publish(odometry_msg(msg.header.stamp, self.q, twist, out=self.msg))
+        self.diag.tick(msg.header.stamp)
 
 
 def main(args: list[str] | None = None) -> int:

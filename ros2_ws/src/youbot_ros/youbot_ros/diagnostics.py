@@ -1,6 +1,23 @@
-"""Diagnostics on /diagnostics: every rejected input is counted and published with its reason."""
+"""A node's diagnostics on /diagnostics, aggregated: diagnostic_updater's 1 Hz plus on change.
+
+Each node keeps one status per kind of event, named ``"<node>: <kind>"`` (for example
+``"controller_node: joint_limit"``), and publishes all of them together in one DiagnosticArray:
+
+- at once when a status appears or its level, message or values change;
+- at least once a second of the node's own stamps (the ticks it works on: graph time, so a
+  lockstep bag stays deterministic), while it has any status;
+- and once more when the node ends (:meth:`NodeDiagnostics.flush`, from ``run_node``).
+
+Running figures (``count``, a rejection's ``tally``) are not changes: they go out with the next
+publication. So a state that holds for many ticks (a joint held at its limit, a speed clipped) costs
+two messages, its start and its end, and a storm of rejections with one reason costs one message a
+second; every start and end of a state is published at the stamp it happens, so a reader can
+rebuild the state tick by tick (``youbot_bringup.analysis.signals``).
+"""
 
 from __future__ import annotations
+
+from dataclasses import dataclass, field
 
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -8,29 +25,92 @@ from rclpy.node import Node
 
 from youbot_ros import qos, topics
 
+#: Diagnostics at least this often while a node has any (ns of the node's stamps).
+PERIOD_NS = 1_000_000_000
 
-class DiagnosticCounter:
-    """Publishes one DiagnosticStatus per event, with a running count per kind."""
 
-    def __init__(self, node: Node, name: str) -> None:
+def _ns(stamp: Time | int) -> int:
+    return stamp if isinstance(stamp, int) else int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
+
+
+def _time(stamp: Time | int) -> Time:
+    return stamp if isinstance(stamp, Time) else Time(sec=stamp // 1_000_000_000, nanosec=stamp % 1_000_000_000)
+
+
+@dataclass
+class _Status:
+    level: bytes
+    message: str
+    values: dict[str, str]  #: a change of these publishes at once
+    tally: dict[str, str] = field(default_factory=dict)  #: these go out with the next publication
+
+    def message_of(self, name: str) -> DiagnosticStatus:
+        pairs = {**self.values, **self.tally}
+        return DiagnosticStatus(level=self.level, name=name, message=self.message, hardware_id="youbot",
+                                values=[KeyValue(key=k, value=v) for k, v in pairs.items()])
+
+
+class NodeDiagnostics:
+    """One node's statuses, one per kind, published together (see the module)."""
+
+    def __init__(self, node: Node, period_ns: int = PERIOD_NS) -> None:
         self.node = node
-        self.name = f"{node.get_name()}: {name}"
-        self.counts: dict[str, int] = {}
+        self.period_ns = period_ns
+        self.counts: dict[str, int] = {}  #: rejections by kind since the start
+        self.statuses: dict[str, _Status] = {}
+        self.published = 0  #: DiagnosticArrays sent
+        self._period_start: int | None = None  #: the tick stamp (ns) the current period began at
+        self._now: Time | None = None  #: the latest tick stamp
+        self._pending = False  #: a tally changed since the last publication
         self.pub = node.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos.STREAM)
 
-    def publish(self, stamp: Time, level: bytes, message: str, **values: object) -> None:
-        """One DiagnosticArray with a single status."""
-        status = DiagnosticStatus(level=level, name=self.name, message=message, hardware_id="youbot")
-        status.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
-        arr = DiagnosticArray()
-        arr.header.stamp = stamp
-        arr.status = [status]
-        self.pub.publish(arr)
+    def __contains__(self, kind: str) -> bool:
+        return kind in self.statuses
 
-    def reject(self, stamp: Time, reason: str, kind: str = "rejected", **values: object) -> None:
-        """Count and publish a dropped input (WARN, with ``values`` as further key/value pairs), and log it
-        once per kind."""
+    def set(self, stamp: Time | int, kind: str, level: bytes, message: str, tally: dict[str, object] | None = None,
+            **values: object) -> None:
+        """The status of ``kind`` as of ``stamp``: published at once if it is new or its level, message or
+        ``values`` changed; ``tally`` (running figures) goes out with the next publication."""
+        new = _Status(level, message, {"kind": kind, **{k: str(v) for k, v in values.items()}},
+                      {k: str(v) for k, v in (tally or {}).items()})
+        old = self.statuses.get(kind)
+        self.statuses[kind] = new
+        if old is None or (old.level, old.message, old.values) != (new.level, new.message, new.values):
+            self._publish(stamp)
+        elif old.tally != new.tally:
+            self._pending = True
+
+    def reject(self, stamp: Time | int, reason: str, kind: str = "rejected", **tally: object) -> None:
+        """Count a dropped input (a WARN status of ``kind`` whose message is ``reason``; ``tally`` adds
+        running figures), and log it once per kind."""
         self.counts[kind] = self.counts.get(kind, 0) + 1
         if self.counts[kind] == 1:
             self.node.get_logger().warning(reason)
-        self.publish(stamp, DiagnosticStatus.WARN, reason, kind=kind, count=self.counts[kind], **values)
+        self.set(stamp, kind, DiagnosticStatus.WARN, reason, tally={"count": self.counts[kind], **tally})
+
+    def tick(self, stamp: Time | int) -> None:
+        """The node worked on tick ``stamp``: publish everything once a period of ticks has passed.
+
+        Only tick stamps count for the period, never a received message's (which may be anything).
+        """
+        ns = _ns(stamp)
+        self._now = _time(stamp)
+        if self._period_start is None or ns < self._period_start:
+            self._period_start = ns
+        elif ns - self._period_start >= self.period_ns:
+            self._period_start = ns
+            if self.statuses:
+                self._publish(stamp)
+
+    def flush(self) -> None:
+        """Publish what has not gone out yet (a tally), at the latest tick; the node is ending."""
+        if self._pending:
+            self._publish(self._now if self._now is not None else Time())
+
+    def _publish(self, stamp: Time | int) -> None:
+        name = self.node.get_name()
+        array = DiagnosticArray(status=[s.message_of(f"{name}: {kind}") for kind, s in self.statuses.items()])
+        array.header.stamp = _time(stamp)
+        self.pub.publish(array)
+        self.published += 1
+        self._pending = False

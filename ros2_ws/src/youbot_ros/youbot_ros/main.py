@@ -18,6 +18,7 @@ from rclpy.node import Node
 
 from youbot_core.cli_args import raise_interrupt
 from youbot_core.errors import YoubotError
+from youbot_ros.diagnostics import NodeDiagnostics
 
 EXIT_OK, EXIT_BAD_CONFIG = 0, 2
 
@@ -79,6 +80,8 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
         executor.add_node(node)
         while rclpy.ok() and not stop_requested and not getattr(node, "finished", False):
             executor.spin_once(timeout_sec=0.1)
+        if rclpy.ok() and isinstance(diagnostics := getattr(node, "diag", None), NodeDiagnostics):
+            diagnostics.flush()  # the running counts not yet published
         if rclpy.ok() and not stop_requested:
             flush(node)
         return getattr(node, "exit_code", EXIT_OK)  # a node that ends by refusing sets its code

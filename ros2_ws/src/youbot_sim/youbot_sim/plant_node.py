@@ -103,7 +103,7 @@ from youbot_ros.convert import (
     tick_to_ns,
     time_to_ns,
 )
-from youbot_ros.diagnostics import DiagnosticCounter
+from youbot_ros.diagnostics import NodeDiagnostics
 from youbot_ros.previous_tick import PreviousTick
 from youbot_cell.cell_plan import CellPlan, cell_plan, cell_task
 from youbot_cell.cell_sim import cell_result, platform_support, run_over
@@ -178,7 +178,7 @@ class PlantNode(Node):
         self.gripper_q: deque = deque()
         self.twist_q: deque = deque()
         self.latest: tuple[int, np.ndarray, float] | None = None  # realtime: (receipt tick, controls, gripper)
-        self.diag = DiagnosticCounter(self, "plant")
+        self.diag = NodeDiagnostics(self)
         self.clock_pub = self.create_publisher(Clock, topics.CLOCK, qos.STREAM)
         self.js_pub = self.create_publisher(JointState, topics.JOINT_STATES, qos.joint_states_qos(link))
         self.truth_pub = self.create_publisher(Odometry, topics.GROUND_TRUTH, qos.STREAM)
@@ -275,7 +275,7 @@ class PlantNode(Node):
         if not self.mixed and (why := self.another_graph()) is not None:
             self.mixed = True
             self.get_logger().error(f"while running: {why}")
-            self.diag.publish(self.stamp(), DiagnosticStatus.ERROR, why, kind="another_graph")
+            self.diag.set(self.stamp(), "another_graph", DiagnosticStatus.ERROR, why)
         if not self.opts.realtime:
             self.report_lockstep_wait()
 
@@ -339,7 +339,7 @@ class PlantNode(Node):
         """Say once, in the log and an ERROR diagnostic, that the session latched a safe stop (``why``)."""
         if why is not None:
             self.get_logger().error(f"safe stop: {why}; holding until the end of the run")
-            self.diag.publish(self.stamp(), DiagnosticStatus.ERROR, f"safe stop: {why}; holding", kind="safe_stop")
+            self.diag.set(self.stamp(), "safe_stop", DiagnosticStatus.ERROR, f"safe stop: {why}; holding")
 
     def consume(self) -> None:
         """Pair the queued commands in order; in lockstep, step on the one stamped t_k."""
@@ -431,9 +431,10 @@ class PlantNode(Node):
         tick = self.session.advance(controls, gripper)
         self.tick += 1
         self.report_safe_stop(tick.safe_stop)
-        if tick.saturated:
-            self.diag.publish(self.stamp(), DiagnosticStatus.OK, "speed saturation",
-                              kind="speed_saturation", count=self.session.saturations)
+        if tick.saturated or "speed_saturation" in self.diag:  # from the first clip on: its start and its end
+            self.diag.set(self.stamp(), "speed_saturation", DiagnosticStatus.OK,
+                          "speed saturation" if tick.saturated else "no speed saturated",
+                          tally={"count": self.session.saturations}, saturated=bool(tick.saturated))
         self.publish_state()
         if self.gated is None and self.n_ticks is not None and self.tick >= self.n_ticks - 1:
             self.finish()
@@ -463,6 +464,7 @@ class PlantNode(Node):
         self.cube_pub.publish(pose_stamped(stamp, world.cube.pose, out=self.cube_msg))
         self.clock_msg.clock = stamp
         self.clock_pub.publish(self.clock_msg)
+        self.diag.tick(stamp)
 
     def finish(self, ended: str | None = None) -> None:
         """End the run; ``ended``: why a cell run ended ("done" or "max_run_s", in the result)."""
@@ -473,10 +475,10 @@ class PlantNode(Node):
             self.result = cell_result(self.result, ended)
         if not self.result["success"]:
             unfinished = "; the cell did not finish by cell.max_run_s" if ended == "max_run_s" else ""
-            self.diag.publish(self.stamp(), DiagnosticStatus.ERROR,
-                              f"task failed: cube {self.result['cube_goal_position_error_m'] * 1000:.1f} mm / "
-                              f"{self.result['cube_goal_yaw_error_rad']:.3f} rad from its goal, "
-                              f"grasped={self.result['grasped']}{unfinished}", kind="task_failed")
+            self.diag.set(self.stamp(), "task_failed", DiagnosticStatus.ERROR,
+                          f"task failed: cube {self.result['cube_goal_position_error_m'] * 1000:.1f} mm / "
+                          f"{self.result['cube_goal_yaw_error_rad']:.3f} rad from its goal, "
+                          f"grasped={self.result['grasped']}{unfinished}")
         text = json.dumps(self.result)
         self.result_pub.publish(String(data=text))
         if self.opts.result_file:

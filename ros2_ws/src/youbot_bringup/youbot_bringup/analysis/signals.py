@@ -298,21 +298,45 @@ def held_joints(values: dict[str, str]) -> list[int]:
 
 
 def _events(bag: Bag, dt: float, n_steps: int, origin_ns: int = 0) -> tuple[NDArray[np.bool_], NDArray[np.bool_], dict[str, int]]:
-    """Per-step joint-limit holds (controller, stamped t_k) and speed saturations (plant, stamped t_{k+1})."""
+    """Per-step joint-limit holds (controller, stamped t_k), speed saturations (plant, stamped t_{k+1})
+    and the rejected inputs by kind.
+
+    A status named after its kind (``controller_node: joint_limit``) is a state: it holds from its
+    stamp until the next status of that name, since the node publishes every change
+    (``youbot_ros.diagnostics``). A rejection count is the highest ``count`` its status reached. A bag
+    recorded before the aggregation (one status per event, named ``controller_node: controller``)
+    marks the event's own tick only.
+    """
     limited = np.zeros((n_steps, N_ARM), dtype=bool)
     saturated = np.zeros(n_steps, dtype=bool)
-    rejected: dict[str, int] = {}
+    counts: dict[tuple[str, str], int] = {}
+    states: dict[tuple[str, str], list[tuple[int, list[int] | bool]]] = {}
     for msg in bag.messages(DIAGNOSTICS):
         tick = round((stamp_ns(msg) - origin_ns) * 1e-9 / dt)
         for st in msg.status:
             values = _diag_values(st)
             kind = values.get("kind", "")
-            if kind == "joint_limit" and 0 <= tick < n_steps:
-                limited[tick, held_joints(values)] = True
-            elif kind == "speed_saturation" and 0 <= tick - 1 < n_steps:
-                saturated[tick - 1] = True
+            if kind == "joint_limit":
+                states.setdefault((st.name, kind), []).append((tick, held_joints(values)))
+            elif kind == "speed_saturation":
+                states.setdefault((st.name, kind), []).append((tick - 1, values.get("saturated", "True") == "True"))
             elif kind in REJECT_KINDS:
-                rejected[kind] = rejected.get(kind, 0) + 1
+                counts[st.name, kind] = max(counts.get((st.name, kind), 0), int(values.get("count", "1")))
+    for (name, kind), entries in states.items():
+        entries.sort(key=lambda entry: entry[0])  # stable: of two at one stamp the later one wins
+        is_state = name.endswith(f": {kind}")
+        for i, (step, active) in enumerate(entries):
+            end = (entries[i + 1][0] if i + 1 < len(entries) else n_steps) if is_state else step + 1
+            lo, hi = max(step, 0), min(end, n_steps)
+            if lo >= hi or not active:
+                continue
+            if kind == "joint_limit":
+                limited[lo:hi, active] = True
+            else:
+                saturated[lo:hi] = True
+    rejected: dict[str, int] = {}
+    for (_, kind), count in counts.items():
+        rejected[kind] = rejected.get(kind, 0) + count
     return limited, saturated, rejected
 
 
