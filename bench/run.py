@@ -38,6 +38,7 @@ BENCHMARKS = [
     "b9_scene:run",
     "b10_bag_qos:run",
     "b11_demo:run",
+    "b12_profile:run",
 ]
 
 REQUIRED = ("id", "what", "measured", "target", "met")

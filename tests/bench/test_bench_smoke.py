@@ -96,3 +96,15 @@ def test_demo_benchmark_b11_at_tiny_size_runs_make_demo_and_splits_its_time() ->
         assert 0 < run["loop_s"] < run["launch_s"] < run["wall_s"], run
         assert run["sim_s"] > 0 and run["rest_s"] > 0
     assert "first" in r["measured"] and "warm" in r["measured"]
+
+
+def test_profile_benchmark_b12_at_tiny_size_samples_both_busy_processes_in_their_spin_loop() -> None:
+    """B12 attaches py-spy (requirements-dev.txt) to the controller and the plant of a real launch;
+    every sample in the loop lands in one category, and both processes spend some of it publishing."""
+    import b12_profile
+
+    r = b12_profile.run(quick=True)
+    assert r["id"] == "B12" and "profiles" in r, r["measured"]
+    for name, p in r["profiles"].items():
+        assert p["samples"] > 0 and abs(sum(p["shares"].values()) - 1.0) < 1e-9, (name, p)
+        assert p["shares"].get("publish", 0) > 0, (name, p)

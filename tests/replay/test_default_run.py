@@ -106,6 +106,27 @@ def test_controller_diagnostics_are_compared_per_node_the_lifts_are_left_out(def
     assert {s.name for _, m in ours for s in m.status} == {"controller_node: joint_limit"}
 
 
+def test_the_controllers_joint_limit_status_goes_out_at_each_change_and_once_a_second_between(default_run) -> None:
+    """Aggregated diagnostics on the default run, against the batch run's holds: one array at every
+    tick whose held joints differ from the tick before (from the first hold on), and one at every whole
+    second of ticks from then (NodeDiagnostics' period), and nothing else from the controller."""
+    from youbot_core.simulate import simulate
+    from youbot_ros.convert import ns_to_tick
+    from youbot_ros.diagnostics import PERIOD_NS
+
+    cfg = SimConfig.from_file(shipped_config("default"))
+    limited = simulate(cfg).limited  # (steps, 5): the joints held at each controlled tick
+    held = [tuple(np.nonzero(row)[0]) for row in limited]
+    first = next(t for t, h in enumerate(held) if h)
+    changes = [t for t in range(first, len(held)) if t == first or held[t] != held[t - 1]]
+    per_period = round(PERIOD_NS * cfg.control.k / 10_000_000)  # ticks of 0.01/k s in a period
+    periods = [t for t in range(per_period, len(held), per_period) if t >= first]
+    ours = [m for _, m in default_run["msgs"]["/diagnostics"] if m.status[0].name.startswith("controller_node:")]
+    ticks = sorted(ns_to_tick(m.header.stamp.sec * 10**9 + m.header.stamp.nanosec, cfg.control.k) for m in ours)
+    assert ticks == sorted(changes + periods)
+    assert len(ours) < int(limited.any(axis=1).sum()) / 3  # fewer than one array per held tick, by far
+
+
 README = Path(__file__).resolve().parents[2] / "README.md"
 KP_EXAMPLE = "With K_p = 5 instead of the recorded 2 on the default run:"
 

@@ -218,7 +218,7 @@ def publishers_of(topic: str) -> tuple[str, ...]:
     """The graph nodes that publish ``topic``, from the registry's publisher column.
 
     >>> publishers_of("/arm/command"), publishers_of("/diagnostics")
-    (('controller_node',), ('controller_node', 'plant_node', 'odometry_node', 'lift_node'))
+    (('controller_node',), ('controller_node', 'plant_node', 'odometry_node', 'lift_node', 'cell_node'))
     """
     return tuple(f"{name.strip()}_node" for name in topics.spec(topic).publisher.split(","))
 

@@ -88,6 +88,14 @@ class NodeDiagnostics:
             self.node.get_logger().warning(reason)
         self.set(stamp, kind, DiagnosticStatus.WARN, reason, tally={"count": self.counts[kind], **tally})
 
+    def recovered(self, stamp: Time | int, kind: str, message: str) -> None:
+        """The condition ``kind`` reported (a rejection that holds the robot: a command timeout) is over:
+        its status goes back to OK with ``message``, a change, so each episode's start and end go out
+        at their stamps. Nothing if ``kind`` is not reported or already OK."""
+        old = self.statuses.get(kind)
+        if old is not None and old.level != DiagnosticStatus.OK:
+            self.set(stamp, kind, DiagnosticStatus.OK, message, tally=old.tally)
+
     def tick(self, stamp: Time | int) -> None:
         """The node worked on tick ``stamp``: publish everything once a period of ticks has passed.
 

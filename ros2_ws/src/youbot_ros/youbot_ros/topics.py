@@ -124,8 +124,8 @@ ROBOT_TOPICS: tuple[Topic, ...] = (
     Topic(GRIPPER_COMMAND, "sensor_msgs/msg/JointState", STREAM, "controller", "plant", "position 0/1"),
     Topic(CMD_VEL, "geometry_msgs/msg/Twist", STREAM, "controller", "plant", "F·u, body frame"),
     Topic(EE_ERROR, "geometry_msgs/msg/TwistStamped", STREAM, "controller", "recorder", "X_err"),
-    Topic(DIAGNOSTICS, "diagnostic_msgs/msg/DiagnosticArray", STREAM, "controller, plant, odometry, lift",
-          "recorder"),
+    Topic(DIAGNOSTICS, "diagnostic_msgs/msg/DiagnosticArray", STREAM, "controller, plant, odometry, lift, cell",
+          "recorder", "a node's statuses together, one per kind; on change and at 1 Hz"),
 )
 #: The lift's signals and state are published on change. They use the stream kind, not latched: both are
 #: transient-local (a late subscriber gets the current value, the last of the history), but with depth 1 a

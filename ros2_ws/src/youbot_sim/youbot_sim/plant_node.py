@@ -402,6 +402,7 @@ class PlantNode(Node):
         fresh = self.latest is not None and (self.tick - self.latest[0]) * self.dt <= self.opts.command_timeout_s
         if fresh:
             controls, gripper = self.latest[1], self.latest[2]
+            self.diag.recovered(self.stamp(), "timeout", "commands fresh again")
         else:
             controls, gripper = np.zeros(CONTROLS_LEN), self.session.state.gripper
             if self.latest is not None:
