@@ -39,6 +39,7 @@ BENCHMARKS = [
     "b10_bag_qos:run",
     "b11_demo:run",
     "b12_profile:run",
+    "b13_recorder_writes:run",
 ]
 
 REQUIRED = ("id", "what", "measured", "target", "met")

@@ -108,3 +108,14 @@ def test_profile_benchmark_b12_at_tiny_size_samples_both_busy_processes_in_their
     for name, p in r["profiles"].items():
         assert p["samples"] > 0 and abs(sum(p["shares"].values()) - 1.0) < 1e-9, (name, p)
         assert p["shares"].get("publish", 0) > 0, (name, p)
+
+
+def test_recorder_writes_benchmark_b13_at_tiny_size_times_every_way_and_bounds_the_loss() -> None:
+    """B13 writes the same messages every way; the shipped way and the append log lose nothing taken."""
+    import b13_recorder_writes
+
+    r = b13_recorder_writes.run(quick=True)
+    assert r["id"] == "B13" and set(r["ways"]) == set(b13_recorder_writes.WAYS)
+    assert r["ways"]["chunk per message"]["at_risk"] <= 1 and r["ways"]["append log"]["at_risk"] == 0
+    assert r["ways"]["buffered"]["at_risk"] > r["ways"]["chunk per tick"]["at_risk"] > 1
+    assert all(w["writes_s"] > 0 and w["close_s"] > 0 for w in r["ways"].values())
