@@ -304,17 +304,51 @@ def test_trajectory_plan_is_latched_for_a_late_subscriber_and_equals_plan_trajec
     assert len(plans) == 1
 
 
-def test_trajectory_publishes_rows_k_and_k_plus_1_stamped_t_k_for_each_clock_tick(probe, ros_context, executor) -> None:
+def test_trajectory_publishes_rows_k_and_k_plus_1_stamped_t_k_and_on_clock_k_the_next_ticks_ahead(
+        probe, ros_context, executor) -> None:
+    """Clock t_k brings the reference of t_{k+1} (the first clock: t_0 and t_1), each tick's once;
+    a repeated clock brings nothing, and nothing goes past the last tick that has a next row."""
     make_node(TrajectoryNode, "trajectory_node", ros_context, executor)
     refs = probe.listen(JointTrajectory, topics.REFERENCE)
     last = len(PLAN.rows) - 2  # the last tick that has a next row
     for tick in (0, 7, 7, 8, last, last + 1):
         probe.publish(topics.CLOCK, Clock(clock=stamp(tick)))
-    probe.wait_for(topics.REFERENCE, 4)
+    want = (0, 1, 7, 8, 9, last)
+    probe.wait_for(topics.REFERENCE, len(want))
     probe.quiet()
-    assert [time_to_ns(r.header.stamp) for r in refs] == [tick_to_ns(t, 1) for t in (0, 7, 8, last)]
-    for tick, ref in zip((0, 7, 8, last), refs):
+    assert [time_to_ns(r.header.stamp) for r in refs] == [tick_to_ns(t, 1) for t in want]
+    for tick, ref in zip(want, refs):
         np.testing.assert_array_equal(trajectory_to_rows(ref), PLAN.rows[tick : tick + 2])
+
+
+def test_the_controller_keeps_a_reference_sent_ahead_and_steps_on_it_when_its_state_comes(probe, ros_context,
+                                                                                         executor) -> None:
+    """References of t_0..t_3 first, then the states and odometry of t_0..t_3: one step per tick, each
+    on its own tick's reference (X_err equals the law's on that reference)."""
+    rig = ControllerRig(probe, ros_context, executor)
+    q = SIM.task.initial_robot_config()
+    for tick in range(4):
+        probe.publish(topics.REFERENCE, rows_to_trajectory(stamp(tick), PLAN.rows[tick:tick + 2], DT))
+    probe.quiet()
+    assert not rig.err  # no state yet: no step
+    for tick in range(4):
+        probe.publish(topics.JOINT_STATES, robot_joint_state(stamp(tick), q, np.zeros(9), 0.0))
+        probe.publish(topics.ODOM, odometry_msg(stamp(tick), q[:3], np.zeros(3)))
+    probe.wait_for(topics.EE_ERROR, 4)
+    probe.quiet()
+    assert [time_to_ns(m.header.stamp) for m in rig.err] == [tick_to_ns(t, 1) for t in range(4)]
+    ctl, integral = SIM.control, np.zeros(6)
+    for tick, err in enumerate(rig.err):
+        fb = feedback_control(q, row_to_se3(PLAN.rows[tick]), row_to_se3(PLAN.rows[tick + 1]), ctl.kp, ctl.ki, DT,
+                              integral, joint_limits=ctl.joint_limits, pinv_tol=ctl.pinv_tol,
+                              wheel_weight=ctl.wheel_weight, posture_gain=ctl.posture_gain,
+                              max_speed=SIM.plant.max_speed, anti_windup=ctl.anti_windup,
+                              integral_window=ctl.integral_window, integral_limit=ctl.integral_limit)
+        integral = fb.integral
+        got = [err.twist.angular.x, err.twist.angular.y, err.twist.angular.z,
+               err.twist.linear.x, err.twist.linear.y, err.twist.linear.z]
+        np.testing.assert_allclose(got, fb.xerr, rtol=0, atol=TOL)
+    assert len(rig.node.refs) <= 1  # used references are let go
 
 
 # --- plant ----------------------------------------------------------------------------------

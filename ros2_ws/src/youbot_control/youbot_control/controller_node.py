@@ -5,8 +5,9 @@ plant)``: the compiled kernel (or its numpy reference), the same step ``youbot-s
 sweep run.
 
 Inputs (all stamped t_k): ``joint_states`` (arm angles), ``odom`` (chassis pose) and
-``reference/current`` (X_d, X_d,next and the gripper). When all three carry the same
-stamp the node runs one control step and publishes, stamped t_k:
+``reference/current`` (X_d, X_d,next and the gripper; kept by stamp, since the trajectory sends each
+tick's a tick ahead). When the state and the odometry of t_k are in and the reference of t_k is
+there, the node runs one control step and publishes, stamped t_k:
 
 - ``arm/command``: arm joint velocities (JointState, velocity only);
 - ``cmd_vel``: the chassis body twist F·u (Twist);
@@ -89,6 +90,8 @@ class ControllerNodeConfig:
 
 #: The value of a joint's key in a ``joint_limit`` diagnostic: that joint is held at its limit this tick.
 HELD = "held"
+#: References kept while no state comes to use them (the trajectory sends one a tick ahead).
+MAX_REFS = 100
 GROUPS = {"control": ControlConfig, "controller": ControllerNodeConfig, "plant": PlantConfig, "link": qos.LinkConfig,
           "cell": CellConfig}
 TUNABLE = {"control.kp", "control.ki"}
@@ -108,7 +111,8 @@ class ControllerNode(Node):
         self.integral = np.zeros(6)
         self.state: tuple[int, np.ndarray] | None = None  # (stamp ns, θ1..θ5)
         self.odom: tuple[int, np.ndarray] | None = None  # (stamp ns, φ, x, y)
-        self.ref: tuple | None = None  # (stamp ns, (rows k and k+1, their poses X_d and X_d,next))
+        self.refs: dict[int, tuple] = {}  # stamp ns -> (rows k and k+1, their poses X_d and X_d,next)
+        self.newest_ref: tuple | None = None  # (stamp ns, that reference): for the watchdog and a hold
         self.done_ns = -1
         self.held_ns = -1
         self.diag = NodeDiagnostics(self)
@@ -153,7 +157,17 @@ class ControllerNode(Node):
         self._take("odom", msg.header.stamp, lambda: parse_odometry(msg), "odometry dropped")
 
     def on_reference(self, msg: JointTrajectory) -> None:
-        self._take("ref", msg.header.stamp, lambda: parse_reference(msg), "reference refused")
+        try:
+            ref = parse_reference(msg)
+        except InputError as exc:
+            return self._drop(msg.header.stamp, f"reference refused: {exc}")
+        ns = time_to_ns(msg.header.stamp)
+        self.refs[ns] = ref
+        if self.newest_ref is None or ns >= self.newest_ref[0]:
+            self.newest_ref = (ns, ref)
+        if len(self.refs) > MAX_REFS:  # no state comes: keep the newest only
+            del self.refs[min(self.refs)]
+        self.step()
 
     def _take(self, slot: str, stamp: Time, parse: Callable[[], object], refusal: str) -> None:
         """Store ``parse()`` with its stamp in ``slot`` and try a step; on bad input, drop it and hold."""
@@ -170,19 +184,23 @@ class ControllerNode(Node):
 
     # --- the control step ------------------------------------------------------------------
     def step(self) -> None:
-        if self.state is None or self.odom is None or self.ref is None:
+        if self.state is None or self.odom is None or self.newest_ref is None:
             return
-        stamps = (self.state[0], self.odom[0], self.ref[0])
-        newest = max(stamps)
-        if stamps[0] == stamps[1] == stamps[2]:
-            if newest > self.done_ns:
-                self._control(newest)
-            return
-        if newest - min(stamps) > self.watchdog_ticks * self.dt * 1e9 + 1:
-            self._hold(newest, "watchdog: state or reference is stale")
+        state_ns, odom_ns = self.state[0], self.odom[0]
+        if state_ns == odom_ns and state_ns in self.refs:
+            if state_ns > self.done_ns:
+                self._control(state_ns)
+        else:
+            stamps = (state_ns, odom_ns, self.newest_ref[0])
+            newest = max(stamps)
+            if newest - min(stamps) > self.watchdog_ticks * self.dt * 1e9 + 1:
+                self._hold(newest, "watchdog: state or reference is stale")
+        # The state and the odometry arrive in order: a reference older than either is never used.
+        for old in [ns for ns in self.refs if ns < max(state_ns, odom_ns)]:
+            del self.refs[old]
 
     def _control(self, stamp_ns: int) -> None:
-        _, (rows, (xd, xd_next)) = self.ref
+        rows, (xd, xd_next) = self.refs[stamp_ns]
         config = np.concatenate([self.odom[1], self.state[1]])
         # Every input was validated on arrival, and the law when it was built.
         if self.statuses is None:
@@ -214,7 +232,7 @@ class ControllerNode(Node):
             return
         self.held_ns = stamp_ns
         stamp = ns_to_time(stamp_ns)
-        gripper = float(self.ref[1][0][0, 12]) if self.ref is not None else 0.0
+        gripper = float(self.newest_ref[1][0][0, 12]) if self.newest_ref is not None else 0.0
         self._publish(stamp, np.zeros(N_ARM), np.zeros(3), gripper)
         if reason:
             self.diag.reject(stamp, reason, kind="hold")

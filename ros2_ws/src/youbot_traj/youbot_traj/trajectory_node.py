@@ -1,17 +1,21 @@
 """trajectory_node: publishes the pick-and-place reference.
 
 The whole plan once on ``reference/plan`` (latched, so a late subscriber still gets it)
-and ``reference/path`` (for visualisation); then, for every ``/clock`` tick t_k, the
-current reference ``reference/current`` with two points, rows k and k+1 (X_d and
-X_d,next), stamped t_k. Ticks count from the first clock value (0 in lockstep, the
-plant's start in realtime). It reacts only to the clock, so in lockstep mode it is as
-deterministic as the plant that drives the clock.
+and ``reference/path`` (for visualisation); then the reference of each tick t_k,
+``reference/current`` with two points, rows k and k+1 (X_d and X_d,next), stamped t_k. The
+reference of t_{k+1} goes out with the ``/clock`` of t_k, one tick ahead (and at the first clock the
+references of t_0 and t_1): the plan is fixed, so the controller has each tick's reference before
+the state of that tick exists, and the tick's chain (plant, odometry, controller) never waits on
+this node. Ticks count from the first clock value (0 in lockstep, the plant's start in realtime).
+It reacts only to the clock, so in lockstep mode it is as deterministic as the plant that drives
+the clock.
 
 In a workcell (``cell.enabled``) the plan is the cell's (:func:`youbot_cell.cell_plan.cell_plan`:
 through the waiting pose, with "approach" and "leave"), and the reference is gated: at tick k the
 node publishes rows r_k and r_{k+1}, where r_{k+1} = :func:`youbot_cell.cell_plan.next_row` of the
 ``cell/status`` stamped t_{k−1} (on the gate without the permit, or on robot hold, the row stays).
-In lockstep it waits for that status; past the last row it keeps publishing the last one.
+In lockstep it waits for that status (so a cell's reference is not published ahead: its next row
+depends on the previous tick's status); past the last row it keeps publishing the last one.
 """
 
 from __future__ import annotations
@@ -108,11 +112,11 @@ class TrajectoryNode(Node):
         if self.t0_ns is None:
             self.t0_ns = now  # the plant's tick 0 (transient-local history delivers it first)
         tick = ns_to_tick(now - self.t0_ns, self.k)
-        if tick <= self.published_tick or tick > self.last_tick:
-            return
-        self.published_tick = tick
-        stamp = ns_to_time(self.t0_ns + tick_to_ns(tick, self.k))
-        self.publish_reference(stamp, self.plan.rows[tick : tick + 2])
+        for ahead in (tick, tick + 1):  # t_k if not yet out (the first clock), and t_{k+1} ahead
+            if self.published_tick < ahead <= self.last_tick:
+                self.published_tick = ahead
+                stamp = ns_to_time(self.t0_ns + tick_to_ns(ahead, self.k))
+                self.publish_reference(stamp, self.plan.rows[ahead : ahead + 2])
 
     def publish_reference(self, stamp: Time, rows: np.ndarray) -> None:
         """/reference/current: rows k and k+1 (X_d, X_d,next and the gripper), stamped t_k."""
