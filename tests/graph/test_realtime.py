@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import os
 
+import numpy as np
 import pytest
 
 import rclpy  # noqa: E402,F401 - tests.required checks it imports
@@ -45,4 +46,17 @@ def test_the_analysis_of_a_realtime_bag_reports_tick_period_and_latency(realtime
     assert "tick period (/clock receive times)" in report
     latency_rows = [line for line in report.splitlines() if line.startswith("| /joint_states | mean")]
     assert latency_rows, report
+    assert "the latency of /reference/current is about a tick period less" in report  # why it is the smallest
     assert summary["steps"] == len(realtime_run["cfg"].plan().rows) - 1
+
+
+def test_in_realtime_each_reference_arrives_before_its_tick_and_the_state_after(realtime_run) -> None:
+    """The trajectory sends t_{k+1}'s reference on the clock of t_k, which the plant publishes with the
+    state of t_k: at the recorder a reference's latency (log time - stamp) is a period less than the
+    state's, whatever the load adds to both; so on the median it is the smaller."""
+    from youbot_bringup.analysis.bag import read_bag
+    from youbot_bringup.analysis.signals import extract
+
+    sig = extract(read_bag(realtime_run["bag"]))
+    ahead, state = sig.latency_ns["/reference/current"], sig.latency_ns["/joint_states"]
+    assert len(ahead) > 100 and np.median(ahead) < np.median(state), (np.median(ahead), np.median(state))

@@ -231,6 +231,10 @@ def render_report(bag: Bag, sig: RunSignals, summary: dict) -> str:
                          f"(nominal {sig.dt * 1e3:g} ms)")
         lines += ["", "| topic | latency header stamp -> log time |", "|---|---|"]
         lines += [f"| {t} | {_stats(v * 1e-9)} |" for t, v in sorted(sig.latency_ns.items()) if len(v)]
+        if len(sig.latency_ns.get("/reference/current", ())) and not sig.cfg.cell.enabled:
+            lines += ["", "The trajectory sends each tick's reference on the clock of the tick before, so the "
+                      "latency of /reference/current is about a tick period less than that of the clock it answers "
+                      "(below zero when the graph keeps up)."]
     else:
         lines.append("Lockstep recording: every message is logged at its header stamp (sim time), so there is "
                      "no wall-clock tick period or latency to report.")
