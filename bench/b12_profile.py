@@ -33,7 +33,7 @@ import time
 from collections import Counter
 from pathlib import Path
 
-from graph_runs import BIN, _child_cpu_s, short_config
+from graph_runs import BIN, _child_cpu_s, graph_processes, short_config
 
 #: Category, and the stack substrings that put a sample in it (first match wins).
 CATEGORIES: tuple[tuple[str, tuple[str, ...]], ...] = (
@@ -90,23 +90,6 @@ def shares(raw: str, loop: str) -> tuple[Counter, int]:
     return counts, sum(counts.values())
 
 
-def _graph_pids(parent: int) -> dict[str, int]:
-    found = {}
-    for pid in filter(str.isdigit, os.listdir("/proc")):
-        try:
-            with open(f"/proc/{pid}/stat", encoding="utf-8") as fh:
-                if int(fh.read().rsplit(")", 1)[1].split()[1]) != parent:
-                    continue
-            with open(f"/proc/{pid}/cmdline", "rb") as fh:
-                cmd = fh.read().replace(b"\0", b" ").decode("utf-8", "replace")
-        except (OSError, IndexError, ValueError):
-            continue
-        for name in PROCESSES:
-            if f"/{name} " in cmd:
-                found[name] = int(pid)
-    return found
-
-
 def profile_run(pyspy: str, slower: float, faster: float, rate_hz: int) -> dict:
     tmp = Path(tempfile.mkdtemp(prefix="youbot-b12-"))
     config = short_config(tmp, slower=slower, faster=faster)
@@ -118,8 +101,8 @@ def profile_run(pyspy: str, slower: float, faster: float, rate_hz: int) -> dict:
         with subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, env=env) as proc:
             deadline = time.monotonic() + 600
             while proc.poll() is None and time.monotonic() < deadline:
-                for name, pid in _graph_pids(proc.pid).items():
-                    if name not in spies:
+                for name, (pid, _) in graph_processes(proc.pid).items():
+                    if name in PROCESSES and name not in spies:
                         spies[name] = subprocess.Popen(
                             [pyspy, "record", "--native", "--format", "raw", "--rate", str(rate_hz), "--pid", str(pid),
                              "--output", str(tmp / f"{name}.txt")],

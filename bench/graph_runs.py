@@ -24,9 +24,8 @@ BIN = Path(sys.executable).parent
 _PROCESS = re.compile(r"/(\w+_node|recorder)\b")
 
 
-def _child_cpu_s(parent: int) -> dict[str, float]:
-    """CPU seconds (user + system) so far of each graph process ``parent`` started, by name (Linux /proc)."""
-    tick = os.sysconf("SC_CLK_TCK")
+def graph_processes(parent: int) -> dict[str, tuple[int, list[str]]]:
+    """Each graph process ``parent`` started, by name: its pid and its /proc stat fields (Linux /proc)."""
     out = {}
     for pid in filter(str.isdigit, os.listdir("/proc")):
         try:
@@ -39,8 +38,14 @@ def _child_cpu_s(parent: int) -> dict[str, float]:
         except (OSError, IndexError, ValueError):
             continue
         if name:
-            out[name.group(1)] = (int(fields[11]) + int(fields[12])) / tick
+            out[name.group(1)] = (int(pid), fields)
     return out
+
+
+def _child_cpu_s(parent: int) -> dict[str, float]:
+    """CPU seconds (user + system) so far of each graph process ``parent`` started, by name (Linux /proc)."""
+    tick = os.sysconf("SC_CLK_TCK")
+    return {name: (int(fields[11]) + int(fields[12])) / tick for name, (_, fields) in graph_processes(parent).items()}
 
 
 def launch(*args: str, config: Path | None = None, timeout_s: float = 900.0) -> dict:

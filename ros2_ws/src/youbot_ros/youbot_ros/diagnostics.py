@@ -24,17 +24,18 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.node import Node
 
 from youbot_ros import qos, topics
+from youbot_ros.convert import ns_to_time, time_to_ns
 
 #: Diagnostics at least this often while a node has any (ns of the node's stamps).
 PERIOD_NS = 1_000_000_000
 
 
 def _ns(stamp: Time | int) -> int:
-    return stamp if isinstance(stamp, int) else int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
+    return stamp if isinstance(stamp, int) else time_to_ns(stamp)
 
 
 def _time(stamp: Time | int) -> Time:
-    return stamp if isinstance(stamp, Time) else Time(sec=stamp // 1_000_000_000, nanosec=stamp % 1_000_000_000)
+    return stamp if isinstance(stamp, Time) else ns_to_time(stamp)
 
 
 @dataclass
