@@ -351,6 +351,29 @@ def test_the_controller_keeps_a_reference_sent_ahead_and_steps_on_it_when_its_st
     assert len(rig.node.refs) <= 1  # used references are let go
 
 
+def test_a_reference_refused_a_tick_ahead_holds_at_its_own_tick_not_before(probe, ros_context, executor) -> None:
+    """The reference of t_1 is bad and comes before the state of t_0: t_0 is still controlled, and the
+    zero command goes out stamped t_1, when t_1's state is there (a lockstep plant at t_0 would drop a
+    command stamped t_1 and then wait for one forever)."""
+    rig = ControllerRig(probe, ros_context, executor)
+    q = SIM.task.initial_robot_config()
+    bad = PLAN.rows[1:3].copy()
+    bad[1, 0:3] *= 1.5  # not a rotation
+    probe.publish(topics.REFERENCE, rows_to_trajectory(stamp(0), PLAN.rows[0:2], DT))
+    probe.publish(topics.REFERENCE, rows_to_trajectory(stamp(1), bad, DT))
+    assert warnings(probe.wait_for(topics.DIAGNOSTICS))[0].message.startswith("reference refused")
+    probe.quiet()
+    assert not rig.arm  # no hold sent ahead of its tick
+    for tick in range(2):
+        probe.publish(topics.JOINT_STATES, robot_joint_state(stamp(tick), q, np.zeros(9), 0.0))
+        probe.publish(topics.ODOM, odometry_msg(stamp(tick), q[:3], np.zeros(3)))
+    probe.wait_for(topics.ARM_COMMAND, 2)
+    probe.quiet()
+    assert [time_to_ns(m.header.stamp) for m in rig.arm] == [tick_to_ns(0, 1), tick_to_ns(1, 1)]
+    assert any(rig.arm[0].velocity) and not any(rig.arm[1].velocity)  # t_0 controlled, t_1 held
+    assert [time_to_ns(m.header.stamp) for m in rig.err] == [tick_to_ns(0, 1)]
+
+
 # --- plant ----------------------------------------------------------------------------------
 
 class PlantRig:

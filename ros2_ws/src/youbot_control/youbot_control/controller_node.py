@@ -111,8 +111,10 @@ class ControllerNode(Node):
         self.integral = np.zeros(6)
         self.state: tuple[int, np.ndarray] | None = None  # (stamp ns, θ1..θ5)
         self.odom: tuple[int, np.ndarray] | None = None  # (stamp ns, φ, x, y)
-        self.refs: dict[int, tuple] = {}  # stamp ns -> (rows k and k+1, their poses X_d and X_d,next)
-        self.newest_ref: tuple | None = None  # (stamp ns, that reference): for the watchdog and a hold
+        # stamp ns -> (rows k and k+1, their poses X_d and X_d,next), or None: refused (hold at that tick)
+        self.refs: dict[int, tuple | None] = {}
+        self.ref_ns: int | None = None  # the newest reference's stamp (the watchdog's)
+        self.gripper = 0.0  # the newest valid reference's gripper: what a hold keeps
         self.done_ns = -1
         self.held_ns = -1
         self.diag = NodeDiagnostics(self)
@@ -157,14 +159,17 @@ class ControllerNode(Node):
         self._take("odom", msg.header.stamp, lambda: parse_odometry(msg), "odometry dropped")
 
     def on_reference(self, msg: JointTrajectory) -> None:
+        ns = time_to_ns(msg.header.stamp)
         try:
             ref = parse_reference(msg)
         except InputError as exc:
-            return self._drop(msg.header.stamp, f"reference refused: {exc}")
-        ns = time_to_ns(msg.header.stamp)
+            # It may come a tick ahead of its state: the hold goes out at its own tick, in step().
+            self.diag.reject(msg.header.stamp, f"reference refused: {exc}")
+            ref = None
         self.refs[ns] = ref
-        if self.newest_ref is None or ns >= self.newest_ref[0]:
-            self.newest_ref = (ns, ref)
+        if self.ref_ns is None or ns >= self.ref_ns:
+            self.ref_ns = ns
+            self.gripper = float(ref[0][0, 12]) if ref is not None else self.gripper
         if len(self.refs) > MAX_REFS:  # no state comes: keep the newest only
             del self.refs[min(self.refs)]
         self.step()
@@ -184,14 +189,16 @@ class ControllerNode(Node):
 
     # --- the control step ------------------------------------------------------------------
     def step(self) -> None:
-        if self.state is None or self.odom is None or self.newest_ref is None:
+        if self.state is None or self.odom is None or self.ref_ns is None:
             return
         state_ns, odom_ns = self.state[0], self.odom[0]
         if state_ns == odom_ns and state_ns in self.refs:
-            if state_ns > self.done_ns:
+            if self.refs[state_ns] is None:
+                self._hold(state_ns)  # its reference was refused (and said so when it came)
+            elif state_ns > self.done_ns:
                 self._control(state_ns)
         else:
-            stamps = (state_ns, odom_ns, self.newest_ref[0])
+            stamps = (state_ns, odom_ns, self.ref_ns)
             newest = max(stamps)
             if newest - min(stamps) > self.watchdog_ticks * self.dt * 1e9 + 1:
                 self._hold(newest, "watchdog: state or reference is stale")
@@ -232,8 +239,7 @@ class ControllerNode(Node):
             return
         self.held_ns = stamp_ns
         stamp = ns_to_time(stamp_ns)
-        gripper = float(self.newest_ref[1][0][0, 12]) if self.newest_ref is not None else 0.0
-        self._publish(stamp, np.zeros(N_ARM), np.zeros(3), gripper)
+        self._publish(stamp, np.zeros(N_ARM), np.zeros(3), self.gripper)
         if reason:
             self.diag.reject(stamp, reason, kind="hold")
 
