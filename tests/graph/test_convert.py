@@ -1,11 +1,11 @@
-"""youbot_ros.convert: reused per-tick messages serialise like fresh ones; joint states in any order."""
+"""youbot_ros.convert: reused per-tick messages arrive like fresh ones; joint states in any order."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 from builtin_interfaces.msg import Time
-from rclpy.serialization import serialize_message
+from rclpy.serialization import deserialize_message, serialize_message
 from sensor_msgs.msg import JointState
 
 from youbot_core.errors import InputError
@@ -42,15 +42,21 @@ def _builders():
     }
 
 
+def _as_received(msg):
+    """What a subscriber gets: ``msg`` serialised and deserialised (CDR's alignment padding is not
+    part of the value, and Fast CDR leaves it unset, so the bytes are not compared)."""
+    return deserialize_message(serialize_message(msg), type(msg))
+
+
 @pytest.mark.parametrize("name", sorted(_builders()))
-def test_a_reused_message_serialises_exactly_like_a_fresh_one_with_the_latest_values(name: str) -> None:
+def test_a_reused_message_is_received_exactly_like_a_fresh_one_with_the_latest_values(name: str) -> None:
     build = _builders()[name]
     first = (RNG.normal(size=26), RNG.normal(size=9))
     second = (RNG.normal(size=26), RNG.normal(size=9))
     reused = build(first, None)
     assert build(second, reused) is reused
-    assert serialize_message(reused) == serialize_message(build(second, None))
-    assert serialize_message(reused) != serialize_message(build(first, None))
+    assert _as_received(reused) == _as_received(build(second, None))
+    assert _as_received(reused) != _as_received(build(first, None))
 
 
 def test_a_joint_state_in_another_order_parses_like_ours_and_a_missing_gripper_reads_open() -> None:
