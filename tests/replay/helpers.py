@@ -8,6 +8,7 @@ import signal
 import subprocess
 import sys
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 from rosbags.rosbag2 import StoragePlugin, Writer
@@ -46,10 +47,41 @@ def wait_for_line(proc: subprocess.Popen, text: str) -> str:
     raise AssertionError(f"{proc.args[0]} ended without printing {text!r}: {proc.stderr.read()}")
 
 
-def interrupt(proc: subprocess.Popen, sig: int = signal.SIGINT) -> tuple[int, str, str]:
+#: How long a signalled CLI may take to end (a guard against a hang, not a performance figure).
+STOP_GUARD_S = 60
+
+
+def interrupt(proc: subprocess.Popen, sig: int = signal.SIGINT,
+              spin_until: Callable[..., bool] | None = None) -> tuple[int, str, str]:
+    """Send ``sig`` and wait for ``proc`` to end: its exit code, stdout and stderr.
+
+    ``spin_until`` (the test's executor) keeps this process's subscribers spinning meanwhile, as a live
+    graph's would: a reliable reader that nobody spins is not what the player meets in use. A process
+    still alive after :data:`STOP_GUARD_S` fails the test with its Python and native stacks (py-spy),
+    so that a hang says where it is, and is killed.
+    """
     proc.send_signal(sig)
-    out, err = proc.communicate(timeout=60)
+    if spin_until is not None:
+        spin_until(lambda: proc.poll() is not None, timeout_s=STOP_GUARD_S)
+    try:
+        out, err = proc.communicate(timeout=STOP_GUARD_S if spin_until is None else 5)
+    except subprocess.TimeoutExpired:
+        stacks = py_spy_dump(proc.pid)
+        proc.kill()
+        out, err = proc.communicate()
+        raise AssertionError(f"{Path(proc.args[0]).name} still running {STOP_GUARD_S} s after "
+                             f"{signal.Signals(sig).name}; its stacks:\n{stacks}\nstdout:\n{out}\nstderr:\n{err}") from None
     return proc.returncode, out, err
+
+
+def py_spy_dump(pid: int) -> str:
+    """The Python and native stacks of every thread of ``pid`` (py-spy, from requirements-dev), or why not."""
+    spy = BIN / "py-spy"
+    if not spy.exists():
+        return "(py-spy is not installed: no stacks)"
+    done = subprocess.run([str(spy), "dump", "--native", "--pid", str(pid)], capture_output=True, text=True,
+                          timeout=60, check=False)
+    return done.stdout or done.stderr
 
 
 def record_with_sim_time(out: Path) -> subprocess.Popen:

@@ -195,7 +195,7 @@ def test_the_recorded_qos_is_restored_a_late_subscriber_gets_the_latched_config_
         (want,) = [m.data for m in run["raw"].messages if m.topic == "/task/config"]
         assert {aligned(r) for r in got["/task/config"]} == {aligned(want)}  # each pass sends it again
     finally:
-        code, out, err = interrupt(proc, signal.SIGINT)
+        code, out, err = interrupt(proc, signal.SIGINT, listener["spin_until"])
     assert code == 130 and "Traceback" not in err, err
     assert "youbot-bag-play: stopped by SIGINT after" in out
 
@@ -209,7 +209,7 @@ def test_loop_plays_the_window_again_until_sigterm(run, listener) -> None:
     try:
         assert listener["spin_until"](lambda: len(got["/odom"]) >= 30, timeout_s=60)
     finally:
-        code, out, err = interrupt(proc, signal.SIGTERM)
+        code, out, err = interrupt(proc, signal.SIGTERM, listener["spin_until"])
     assert code == 130 and "Traceback" not in err, err
     assert "stopped by SIGTERM" in out
     assert got["/odom"][:30] == first * 3
