@@ -297,6 +297,22 @@ def test_a_saturated_speed_is_clipped_and_reported_as_the_reference_does() -> No
     assert not saturated  # at the limit is not past it
 
 
+@pytest.mark.parametrize(("excess", "counted"), [(4.0, False), (1e3, False), (1e6, True)], ids=["ulps", "1e3ulps", "1e6ulps"])
+@pytest.mark.parametrize("backend", ["numpy", "compiled"])
+def test_a_speed_past_its_limit_by_round_off_is_clipped_but_not_counted_saturated(excess, counted, backend) -> None:
+    """The law's posture scale lands a speed on its limit; the graph's Twist round trip moves it a few
+    ulps: that is not a saturation (next_state.SATURATION_RTOL = 1e-12, about 4500 ulps), either way."""
+    q = np.array([0.4, 1.0, -2.0, 0.1, -0.2, -0.6, -1.4, 0.2, 1.0, 2.0, 3.0, 4.0])
+    limits = servo.PlantStep(0.01, MAX_SPEED).max_speed * np.ones(9)
+    controls = np.zeros(9)
+    controls[5] = limits[5] + excess * np.spacing(limits[5])  # a wheel: 20 rad/s plus `excess` ulps
+    controls[1] = -limits[1] - excess * np.spacing(limits[1])  # an arm joint, negative side
+    impl = COMPILED if backend == "compiled" else servo.NumpyBackend()
+    got, saturated = impl.next_state(q, controls, servo.PlantStep(0.01, MAX_SPEED))
+    assert saturated is counted
+    assert gap(got, next_state(q, np.clip(controls, -limits, limits), 0.01, MAX_SPEED)) <= TOL  # the clip is exact
+
+
 @pytest.mark.parametrize("side", [-1, +1])
 def test_odometry_a_few_ulp_either_side_of_the_small_rotation_threshold(side: int) -> None:
     # Wheel increments c·(−1, 1, 1, −1) turn the chassis by ω = 4c·F[0, 1] in place; pick c so that the

@@ -133,3 +133,38 @@ def test_analysis_of_the_recorded_bag_equals_the_batch_run(graph_run, tmp_path) 
         want = np.loadtxt(sim_paths[name], delimiter=",", skiprows=skip)
         assert got.shape == want.shape, name
         np.testing.assert_allclose(got, want, rtol=0, atol=TOL, err_msg=name)
+
+
+def test_an_aggressive_law_far_off_saturates_in_the_graph_exactly_as_in_the_batch(tmp_path) -> None:
+    """Kp = 10 from a start far off the reference: the shipped law's first command asks for more than
+    10x the wheel limit. The plant clips it as youbot-sim's NextState does (before, it refused such a
+    command as absurd, latched a safe stop after ten, and the graph failed where the batch placed the
+    cube). The run, its saturated ticks and the analysis equal the batch's."""
+    from youbot_bringup.analysis.cli import analyze
+    from youbot_core.control import ControlLaw
+    from youbot_core.se3 import row_to_se3
+    from youbot_core.servo import control_step
+
+    config = short_task_config(tmp_path / "aggressive.yaml")
+    doc = yaml.safe_load(config.read_text(encoding="utf-8"))
+    p = doc["/**"]["ros__parameters"]
+    p["control"]["kp"] = 10.0
+    p["task"]["initial_config"] = [1.0, -0.8, 0.6, 0.0, -0.2, -0.6, -1.4, 0.0]
+    config.write_text(yaml.safe_dump(doc, sort_keys=False), encoding="utf-8")
+    cfg = SimConfig.from_file(config)
+    batch = simulate(cfg)
+    first = control_step(ControlLaw.from_config(cfg.control, cfg.plant), cfg.task.initial_robot_config(),
+                         row_to_se3(batch.plan.rows[0]), row_to_se3(batch.plan.rows[1]), np.zeros(6)).controls
+    assert np.max(np.abs(first) / cfg.plant.max_speed) > 10
+    assert batch.summary()["success"] and batch.saturated.sum() > 50
+
+    result_file = tmp_path / "result.json"
+    params = write_params(config, tmp_path, k=None, mode=LOCKSTEP, result_file=result_file, nodes=ROBOT_NODES)
+    code = run_graph(params, tmp_path / "bag", ROBOT_NODES, timeout_s=120.0, domain_id=int(os.environ["ROS_DOMAIN_ID"]))
+    assert code == EXIT_OK
+    result = json.loads(result_file.read_text(encoding="utf-8"))
+    assert result["placed"] and "safe_stop" not in result
+    msgs, _ = READERS["mcap"](tmp_path / "bag")
+    np.testing.assert_allclose(recorded_trajectory(msgs), batch.scene6_rows, rtol=0, atol=TOL)
+    summary, _ = analyze(tmp_path / "bag", tmp_path / "analysis")
+    assert summary["speed_saturations"] == batch.summary()["speed_saturations"] == int(batch.saturated.sum())

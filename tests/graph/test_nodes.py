@@ -488,20 +488,9 @@ def _twist_nan():
     return np.zeros(N_ARM), planar_twist_msg(np.array([0.0, math.nan, 0.0]))
 
 
-def _arm_absurd():
-    return np.array([0.0, 100.0, 0.0, 0.0, 0.0]), planar_twist_msg(np.zeros(3))  # > 10 x 4 rad/s
-
-
-def _twist_absurd():
-    return np.zeros(N_ARM), planar_twist_msg(np.array([0.0, 50.0, 0.0]))  # 50 m/s: wheels > 10 x 20 rad/s
-
-
-@pytest.mark.parametrize(("make_cmd", "why"), [
-    (_arm_nan, "NaN or inf"), (_twist_nan, "NaN or inf"),
-    (_arm_absurd, "beyond 10.0x the speed limits"), (_twist_absurd, "beyond 10.0x the speed limits"),
-], ids=["arm_nan", "twist_nan", "arm_absurd", "twist_absurd"])
-def test_plant_ignores_nan_or_absurd_commands_holds_and_counts_a_diagnostic(probe, ros_context, executor,
-                                                                            make_cmd, why) -> None:
+@pytest.mark.parametrize(("make_cmd", "why"), [(_arm_nan, "NaN or inf"), (_twist_nan, "NaN or inf")],
+                         ids=["arm_nan", "twist_nan"])
+def test_plant_ignores_nan_commands_holds_and_counts_a_diagnostic(probe, ros_context, executor, make_cmd, why) -> None:
     rig = PlantRig(probe, ros_context, executor)
     arm, twist = make_cmd()
     rig.command(0, arm, twist)
@@ -513,6 +502,28 @@ def test_plant_ignores_nan_or_absurd_commands_holds_and_counts_a_diagnostic(prob
     # The tick still passes (lockstep goes on), but the robot holds still.
     np.testing.assert_array_equal(positions(rig.js[1]), positions(rig.js[0]))
     assert np.all(velocities(rig.js[1]) == 0.0)
+
+
+@pytest.mark.parametrize(("arm", "twist"), [
+    (np.array([0.0, 100.0, 0.0, -60.0, 0.0]), np.zeros(3)),  # 25x and 15x the 4 rad/s arm limit
+    (np.zeros(N_ARM), np.array([0.4, 50.0, -3.0])),  # 50 m/s sideways: wheels far beyond 10x 20 rad/s
+], ids=["arm", "twist"])
+def test_plant_clips_a_finite_command_beyond_the_limits_as_next_state_does_and_refuses_nothing(
+        probe, ros_context, executor, arm, twist) -> None:
+    """However far beyond its limits (an aggressive law on a large error asks for that), a finite speed
+    is clipped, exactly as youbot-sim's NextState clips it: the graph must equal the batch."""
+    rig = PlantRig(probe, ros_context, executor)
+    rig.command(0, arm, planar_twist_msg(twist))
+    probe.wait_for(topics.JOINT_STATES, 2)
+    controls = np.concatenate([arm, wheel_speeds(twist)])
+    limit = SIM.plant.max_speed
+    assert np.max(np.abs(controls) / limit) > 10  # what the plant refused before
+    config1 = next_state(SIM.task.initial_robot_config(), controls, DT, limit)
+    np.testing.assert_allclose(positions(rig.js[1])[:-1], config1[3:], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(velocities(rig.js[1])[:-1], np.clip(controls, -limit, limit), rtol=0, atol=1e-12)
+    assert "bad_command" not in rig.node.diag.counts and not rig.node.session.holding
+    saturation = [s for d in probe.wait_for(topics.DIAGNOSTICS) for s in d.status if s.name.endswith("speed_saturation")]
+    assert saturation and {kv.key: kv.value for kv in saturation[-1].values}["saturated"] == "True"
 
 
 def test_the_plant_refuses_to_start_beside_another_graphs_joint_states(probe, ros_context, executor, spin_until,

@@ -40,6 +40,7 @@ from numba import njit, prange
 from numpy.typing import NDArray
 
 from youbot_core import mecanum, model, se3
+from youbot_core.next_state import SATURATION_RTOL  # a compile-time constant: edit it with this file (its cache)
 
 # --- argument layouts (the only place they are defined) -------------------------------------------
 
@@ -581,7 +582,7 @@ def _next_state(q, controls, plant, robot, out):
     for j in range(N_Q):
         lim = plant[P_MAX_SPEED + j]
         c = controls[j]
-        if abs(c) > lim:
+        if abs(c) > lim * (1.0 + SATURATION_RTOL):
             saturated = True
         u = min(max(c, -lim), lim)
         if j < N_ARM:

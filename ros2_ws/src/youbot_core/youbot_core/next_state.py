@@ -29,6 +29,24 @@ def speed_limits(max_speed: ArrayLike) -> NDArray[np.float64]:
     return limits
 
 
+#: A speed counts as saturated only beyond its limit by more than round-off, relative. The law's
+#: posture task is scaled to end exactly on a limit (``control.posture_scale``), and the graph's plant
+#: gets the wheel speeds back from the Twist as H(0)·F·u, a few ulps off u: without this margin one
+#: tick is "saturated" in the graph and not in youbot-sim (found on the aggressive-gains graph test,
+#: tests/graph/test_inprocess.py). The clip itself is exact, margin or not.
+SATURATION_RTOL = 1e-12
+
+
+def saturated(controls: ArrayLike, max_speed: ArrayLike) -> bool:
+    """Whether the clip to ±max_speed changes some speed by more than round-off (:data:`SATURATION_RTOL`).
+
+    >>> saturated([0, 0, 0, 0, 0, 20.0 + 1.8e-14, 0, 0, 0], 20.0), saturated([0, 0, 0, 0, 0, 20.001, 0, 0, 0], 20.0)
+    (False, True)
+    """
+    limits = speed_limits(max_speed)
+    return bool(np.any(np.abs(finite_vector(controls, CONTROLS_LEN, "controls")) > limits * (1.0 + SATURATION_RTOL)))
+
+
 def clip_controls(controls: ArrayLike, max_speed: ArrayLike) -> Controls:
     """Controls clipped to ±max_speed, component by component."""
     limits = speed_limits(max_speed)

@@ -31,6 +31,7 @@ from youbot_core.control import ControlLaw, FeedbackResult, feedback_step
 from youbot_core.errors import KernelError
 from youbot_core.model import CONFIG_LEN, N_ARM
 from youbot_core.next_state import next_state as next_state_reference
+from youbot_core.next_state import saturated
 from youbot_core.se3 import SE3, row_to_se3
 
 _log = logging.getLogger("youbot_core.servo")
@@ -108,8 +109,8 @@ class NumpyBackend:
 
     def next_state(self, config: NDArray[np.float64], controls: NDArray[np.float64],
                    plant: PlantStep) -> tuple[NDArray[np.float64], bool]:
-        saturated = bool(np.any(np.abs(controls) > plant.max_speed))
-        return next_state_reference(config, controls, plant.dt, plant.max_speed), saturated
+        return (next_state_reference(config, controls, plant.dt, plant.max_speed),
+                saturated(controls, plant.max_speed))
 
     def run(self, run: Run, s0: int, s1: int, hold: NDArray[np.bool_]) -> None:
         for b in range(len(run.kp)):
@@ -178,10 +179,10 @@ class CompiledBackend:
     def next_state(self, config: NDArray[np.float64], controls: NDArray[np.float64],
                    plant: PlantStep) -> tuple[NDArray[np.float64], bool]:
         out = np.empty(CONFIG_LEN)
-        saturated = self.kernel.next_state_step(np.ascontiguousarray(config, dtype=np.float64),
-                                                np.ascontiguousarray(controls, dtype=np.float64),
-                                                self._plant(plant), self.kernel.ROBOT, out)
-        return out, bool(saturated)
+        clipped = self.kernel.next_state_step(np.ascontiguousarray(config, dtype=np.float64),
+                                              np.ascontiguousarray(controls, dtype=np.float64),
+                                              self._plant(plant), self.kernel.ROBOT, out)
+        return out, bool(clipped)
 
     def run(self, run: Run, s0: int, s1: int, hold: NDArray[np.bool_]) -> None:
         k = self.kernel

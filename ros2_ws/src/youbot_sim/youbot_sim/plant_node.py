@@ -28,6 +28,12 @@ set by the launcher on every node of the link), and counted in
 ``/diagnostics`` (kind ``state_dropped``) and in the result. Every draw comes from one
 generator seeded by ``plant_faults.seed``, so a faulty lockstep run repeats exactly.
 
+Commands: one with NaN or inf, or with a joint missing, is ignored (the plant holds) and counted
+(kind ``bad_command``). A finite speed beyond its limit is not refused: the step clips it, exactly as
+``youbot-sim`` does (kind ``speed_saturation``, at its start and end). An aggressive law on a large error
+asks for many times the limits at first (Kp = 10 from a start far off: more than 10x, in
+tests/graph/test_inprocess.py), and refusing that would make the graph part from the batch it must equal.
+
 Safe stop (the session's latch): after ``safe_stop_bad_commands`` ignored commands, after
 ``command_loss_safe_stop_s`` without a command (realtime: a lost link), or when the gripper closes on nothing (a missed grasp: the cube is not where the robot thinks), the plant
 holds (zero speeds, brakes on, no noise) for the rest of the run and says why in an ERROR
@@ -130,7 +136,6 @@ class PlantNodeConfig:
     command_loss_safe_stop_s: float = param(
         1.0, "realtime: latch a safe stop when the newest command is older (a link lost, not a late command), s",
         gt=0.0)
-    absurd_factor: float = param(10.0, "a command beyond this multiple of its speed limit is ignored", gt=1.0)
     safe_stop_bad_commands: int = param(10, "latch a safe stop (hold for good) after this many ignored commands", ge=1)
     result_file: str = param("", "write the final result JSON here when the task ends (empty: don't)")
 
@@ -324,9 +329,7 @@ class PlantNode(Node):
             arm_speeds = parse_command(arm, ARM_JOINT_NAMES, "velocity")
             gripper = float(parse_command(grip, [GRIPPER_JOINT_NAME], "position")[0])
             wheels = wheel_speeds(parse_planar_twist(twist))
-            controls = np.concatenate([arm_speeds, wheels])
-            if np.any(np.abs(controls) > self.opts.absurd_factor * self.plant.max_speed):
-                raise InputError(f"command beyond {self.opts.absurd_factor}x the speed limits: {controls.round(3).tolist()}")
+            controls = np.concatenate([arm_speeds, wheels])  # beyond a limit: clipped in the step, as youbot-sim does
         except InputError as exc:
             self.diag.reject(arm.header.stamp, f"command ignored, holding: {exc}", kind="bad_command")
             self.report_safe_stop(self.session.bad_command())
