@@ -45,8 +45,14 @@ BIN = Path(sys.executable).parent
 #: Guards against a hung run, not performance assertions.
 GUARD_S = 120
 KILL_AT_TICKS = 150
-TICK_TOPICS = ("/clock", "/joint_states", "/ground_truth/odom", "/cube/pose", "/odom",
-               "/reference/current", "/arm/command", "/gripper/command", "/ee_error")
+#: Per-tick topic -> how many ticks it may trail the last /clock with nothing lost, from the graph's
+#: causal order. The plant publishes the states of t_K, then /clock t_K; it got there on the commands
+#: of t_{K-1} (lag 1), which the controller computed from /odom of t_{K-1} (lag 1: /odom of t_K may
+#: still be on its way) and the references of t_{K-1} and t_K (lag 0; the trajectory runs a tick
+#: ahead). /ee_error of t_{K-1} goes out after those commands, so only t_{K-2}'s is sure (lag 2).
+CAUSAL_LAG = {"/clock": 0, "/joint_states": 0, "/ground_truth/odom": 0, "/cube/pose": 0, "/odom": 1,
+              "/reference/current": 0, "/arm/command": 1, "/gripper/command": 1, "/ee_error": 2}
+TICK_TOPICS = tuple(CAUSAL_LAG)
 
 
 def ros_env(**extra: str) -> dict[str, str]:
@@ -184,9 +190,10 @@ def test_recovery_rebuilds_an_indexed_bag_and_loses_at_most_one_tick(recorder_ki
     for topic in TICK_TOPICS:
         ticks = [ns_to_tick(t, 1) for t, _ in msgs.get(topic, [])]
         assert ticks == list(range(len(ticks))), topic  # no gap: a prefix of what was published
-        lost[topic] = (k_clock - 1) - (ticks[-1] if ticks else -1)
+        # Ticks surely published (given the last /clock on disk, by the causal order) and not on disk.
+        lost[topic] = (k_clock - 1 - CAUSAL_LAG[topic]) - (ticks[-1] if ticks else -1)
     print(f"\nrecovered {k_clock} ticks (recorder killed after {recorder_killed['ticks_before_kill']} on disk); "
-          f"ticks missing behind the last /clock per topic: {lost}")
+          f"ticks surely published but not on disk, per topic: {lost}")
     assert max(lost.values()) <= 1, lost
     # The content is what the plant published: lockstep equals the batch simulation tick for tick.
     batch = simulate(SimConfig.from_file(recorder_killed["config"]))
