@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
+from youbot_core.model import continuous_heading
 from youbot_core.se3 import quaternion_to_rotation, yaw_of
 from youbot_ros.convert import ROBOT_JOINT_NAMES
 
@@ -72,6 +73,7 @@ def recorded_trajectory(msgs: Messages) -> NDArray[np.float64]:
         o, p = gt.pose.pose.orientation, gt.pose.pose.position
         rows[i, 0] = yaw_of(quaternion_to_rotation(np.array([o.x, o.y, o.z, o.w])))
         rows[i, 1:3] = p.x, p.y
+    rows[:, 0] = continuous_heading(rows[:, 0], start=rows[0, 0] if len(rows) else 0.0)  # φ runs past ±π, as NextState's
     return rows
 
 

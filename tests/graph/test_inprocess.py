@@ -113,14 +113,19 @@ def test_the_recorded_plan_is_the_batch_reference(graph_run, bag) -> None:
 
 def test_analysis_of_the_recorded_bag_equals_the_batch_run(graph_run, tmp_path) -> None:
     """youbot-analyze on the real recorded bag gives youbot-sim's summary.json and CSVs (1e-9)."""
+    assert_analysis_equals_batch(graph_run["bag"], graph_run["batch"], tmp_path)
+
+
+def assert_analysis_equals_batch(bag: Path, batch, tmp_path: Path) -> dict:
+    """youbot-analyze of ``bag``: its summary and CSVs equal youbot-sim's of ``batch`` (1e-9); the summary."""
     from youbot_bringup.analysis.cli import analyze
     from youbot_core.outputs import write_deliverables
 
-    batch = graph_run["batch"]
-    summary, paths = analyze(graph_run["bag"], tmp_path / "analysis")
+    summary, paths = analyze(bag, tmp_path / "analysis")
     expected = batch.summary()
     sim_paths = write_deliverables(tmp_path / "sim", batch.scene6_rows, batch.plan.rows, batch.plan.dt, batch.xerr,
                                    batch.plan.segment_starts_s, expected)
+    assert set(summary) >= set(expected)
     for key, value in expected.items():
         got = summary[key]
         if isinstance(value, float) or (isinstance(value, list) and value and isinstance(value[0], float)):
@@ -133,6 +138,45 @@ def test_analysis_of_the_recorded_bag_equals_the_batch_run(graph_run, tmp_path) 
         want = np.loadtxt(sim_paths[name], delimiter=",", skiprows=skip)
         assert got.shape == want.shape, name
         np.testing.assert_allclose(got, want, rtol=0, atol=TOL, err_msg=name)
+    return summary
+
+
+def run_variant(tmp_path: Path, **groups: dict) -> tuple[int, dict, object]:
+    """The short task with ``groups`` (params group -> values) changed, through the in-process graph and
+    youbot-sim: (the graph's exit code, its /plant/result, the batch run)."""
+    config = short_task_config(tmp_path / "variant.yaml")
+    doc = yaml.safe_load(config.read_text(encoding="utf-8"))
+    for group, values in groups.items():
+        doc["/**"]["ros__parameters"][group].update(values)
+    config.write_text(yaml.safe_dump(doc, sort_keys=False), encoding="utf-8")
+    result_file = tmp_path / "result.json"
+    params = write_params(config, tmp_path, k=None, mode=LOCKSTEP, result_file=result_file, nodes=ROBOT_NODES)
+    code = run_graph(params, tmp_path / "bag", ROBOT_NODES, timeout_s=120.0, domain_id=int(os.environ["ROS_DOMAIN_ID"]))
+    result = json.loads(result_file.read_text(encoding="utf-8")) if result_file.is_file() else {}
+    return code, result, simulate(SimConfig.from_file(config))
+
+
+def test_a_chassis_turning_past_pi_is_analysed_with_youbot_sims_phi(tmp_path) -> None:
+    """A task behind the robot: the chassis turns from 2.5 rad past π. The bag's quaternions give φ in
+    (−π, π]; the analysis makes it continuous again, so its scene-6 CSV equals youbot-sim's (it was off
+    by 2π from the crossing on)."""
+    code, result, batch = run_variant(tmp_path, task={
+        "cube_initial": [-0.7, 0.5, 2.0], "cube_goal": [-0.4, 0.9, -2.5],
+        "initial_config": [2.5, -0.3, 0.3, 0.0, -0.2, -0.6, -1.4, 0.0]})
+    assert code == EXIT_OK and result["ticks"] == len(batch.scene6_rows)
+    assert batch.scene6_rows[:, 0].max() > np.pi  # the crossing happens
+    assert_analysis_equals_batch(tmp_path / "bag", batch, tmp_path)
+
+
+def test_a_run_that_safe_stops_is_analysed_with_its_safe_stop(tmp_path) -> None:
+    """The textbook integral with Ki = 6 on the short task overshoots the grasp: the gripper closes on
+    nothing and the plant latches a safe stop. The analysis's summary says so, as youbot-sim's does
+    (it left ``safe_stop`` out)."""
+    code, result, batch = run_variant(tmp_path, control={"ki": 6.0, "anti_windup": "none"})
+    assert code == EXIT_OK
+    assert result["safe_stop"].startswith("grasp missed") and batch.summary()["safe_stop"] == result["safe_stop"]
+    summary = assert_analysis_equals_batch(tmp_path / "bag", batch, tmp_path)
+    assert summary["safe_stop"] == result["safe_stop"]
 
 
 def test_an_aggressive_law_far_off_saturates_in_the_graph_exactly_as_in_the_batch(tmp_path) -> None:
@@ -140,31 +184,20 @@ def test_an_aggressive_law_far_off_saturates_in_the_graph_exactly_as_in_the_batc
     10x the wheel limit. The plant clips it as youbot-sim's NextState does (before, it refused such a
     command as absurd, latched a safe stop after ten, and the graph failed where the batch placed the
     cube). The run, its saturated ticks and the analysis equal the batch's."""
-    from youbot_bringup.analysis.cli import analyze
     from youbot_core.control import ControlLaw
     from youbot_core.se3 import row_to_se3
     from youbot_core.servo import control_step
 
-    config = short_task_config(tmp_path / "aggressive.yaml")
-    doc = yaml.safe_load(config.read_text(encoding="utf-8"))
-    p = doc["/**"]["ros__parameters"]
-    p["control"]["kp"] = 10.0
-    p["task"]["initial_config"] = [1.0, -0.8, 0.6, 0.0, -0.2, -0.6, -1.4, 0.0]
-    config.write_text(yaml.safe_dump(doc, sort_keys=False), encoding="utf-8")
-    cfg = SimConfig.from_file(config)
-    batch = simulate(cfg)
+    code, result, batch = run_variant(tmp_path, control={"kp": 10.0},
+                                      task={"initial_config": [1.0, -0.8, 0.6, 0.0, -0.2, -0.6, -1.4, 0.0]})
+    cfg = batch.config
     first = control_step(ControlLaw.from_config(cfg.control, cfg.plant), cfg.task.initial_robot_config(),
                          row_to_se3(batch.plan.rows[0]), row_to_se3(batch.plan.rows[1]), np.zeros(6)).controls
     assert np.max(np.abs(first) / cfg.plant.max_speed) > 10
     assert batch.summary()["success"] and batch.saturated.sum() > 50
-
-    result_file = tmp_path / "result.json"
-    params = write_params(config, tmp_path, k=None, mode=LOCKSTEP, result_file=result_file, nodes=ROBOT_NODES)
-    code = run_graph(params, tmp_path / "bag", ROBOT_NODES, timeout_s=120.0, domain_id=int(os.environ["ROS_DOMAIN_ID"]))
     assert code == EXIT_OK
-    result = json.loads(result_file.read_text(encoding="utf-8"))
     assert result["placed"] and "safe_stop" not in result
     msgs, _ = READERS["mcap"](tmp_path / "bag")
     np.testing.assert_allclose(recorded_trajectory(msgs), batch.scene6_rows, rtol=0, atol=TOL)
-    summary, _ = analyze(tmp_path / "bag", tmp_path / "analysis")
-    assert summary["speed_saturations"] == batch.summary()["speed_saturations"] == int(batch.saturated.sum())
+    summary = assert_analysis_equals_batch(tmp_path / "bag", batch, tmp_path)
+    assert summary["speed_saturations"] == int(batch.saturated.sum())

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from youbot_core.se3 import SE3, adjoint, planar_pose, trans_inv
 
@@ -223,6 +223,25 @@ def base_jacobian(thetas: NDArray[np.float64], F6: NDArray[np.float64]) -> NDArr
 def wrap_angle(a: float) -> float:
     """An angle (rad) wrapped to (−π, π]."""
     return math.atan2(math.sin(a), math.cos(a))
+
+
+def continuous_heading(wrapped: ArrayLike, start: float) -> NDArray[np.float64]:
+    """Per-tick headings (rad) read back from poses, in (−π, π], made continuous again: the chassis
+    angle φ as NextState integrates it, which runs past ±π when the robot turns far. Each step is
+    taken as the shortest turn (a tick turns far less than π), and the first heading is the one,
+    among its 2π multiples, nearest ``start`` (the task's initial φ, which may itself lie outside).
+
+    >>> continuous_heading([3.1, -3.1, -3.0], start=3.0).round(4).tolist()  # across +π
+    [3.1, 3.1832, 3.2832]
+    >>> continuous_heading([0.1, 0.2], start=2 * math.pi).round(4).tolist()  # a start a turn up
+    [6.3832, 6.4832]
+    >>> continuous_heading([], start=0.0).tolist()  # nothing read: nothing to anchor
+    []
+    """
+    phi = np.unwrap(np.asarray(wrapped, dtype=float))
+    if phi.size == 0:
+        return phi
+    return phi + 2.0 * math.pi * round((start - phi[0]) / (2.0 * math.pi))
 
 
 #: Height of the joint-2 (shoulder) axis above the floor (m): chassis + T_b0 + shoulder in {0}.

@@ -33,7 +33,8 @@ def run_summary(sig: RunSignals) -> dict:
     final = PlantState(sig.scene6[-1, :12], float(sig.scene6[-1, 12]), cube)
     if sig.cell is not None:
         return cell_run_summary(sig, final)
-    summary = summarize(sig.cfg, sig.plan, sig.xerr, sig.limited, sig.saturated, final)
+    summary = summarize(sig.cfg, sig.plan, sig.xerr, sig.limited, sig.saturated, final,
+                        (sig.plant_result or {}).get("safe_stop"))
     if sig.lift is not None:
         summary["lift"] = lift_summary(sig.lift)
     return summary

@@ -16,7 +16,7 @@ from numpy.typing import NDArray
 
 from youbot_core.sim_config import SimConfig
 from youbot_core.errors import YoubotError
-from youbot_core.model import ARM_JOINT_NAMES, GRIPPER_JOINT_NAME, N_ARM, WHEEL_JOINT_NAMES
+from youbot_core.model import ARM_JOINT_NAMES, GRIPPER_JOINT_NAME, N_ARM, WHEEL_JOINT_NAMES, continuous_heading
 from youbot_core.se3 import SE3, quaternion_to_rotation, rp_to_trans, yaw_of
 from youbot_core.task import CUBE_SIZE
 from youbot_core.trajectory import FRAME_S, SEGMENT_NAMES, TrajectoryPlan
@@ -427,8 +427,10 @@ def extract(bag: Bag) -> RunSignals:
     ticks = [t for i, t in enumerate(ticks) if t == ticks[0] + i]
     rows = [js[t] for t in ticks]
     pos, vel, grip = js_pos[rows], js_vel[rows], js_grip[rows]
-    chassis = [[yaw_of(T), T[0, 3], T[1, 3]] for T in poses_se3(gt_rows[[gt[t] for t in ticks]])]
-    scene6 = np.column_stack([np.array(chassis), pos, grip])
+    chassis = np.array([[yaw_of(T), T[0, 3], T[1, 3]] for T in poses_se3(gt_rows[[gt[t] for t in ticks]])])
+    # A quaternion gives φ in (−π, π]; youbot-sim's φ runs on past ±π when the robot turns far.
+    chassis[:, 0] = continuous_heading(chassis[:, 0], start=float(cfg.task.initial_robot_config()[0]))
+    scene6 = np.column_stack([chassis, pos, grip])
     cube = poses_se3(cube_rows[[cubes[t] for t in ticks]])
     steps = [t for t in ticks[:-1] if t in err]
     steps = [t for i, t in enumerate(steps) if t == ticks[0] + i]
