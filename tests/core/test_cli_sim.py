@@ -226,3 +226,23 @@ def test_task_failure_exits_1(tmp_path: Path, fast_config: Path) -> None:
     assert "FAILED" in proc.stdout
     s = summary(tmp_path)
     assert s["success"] is False and s["grasped"] is False
+
+
+def test_a_plan_that_leaves_the_arms_reach_between_key_poses_runs_with_one_warning_line(tmp_path: Path) -> None:
+    """A far task: the screw path of the standoff segment rises above the reach (the key poses are
+    within it). youbot-sim says so in one line, runs the task, and places the cube."""
+    doc = yaml.safe_load(shipped_config("default").read_text(encoding="utf-8"))
+    doc["/**"]["ros__parameters"]["task"].update(cube_initial=[2.5, 1.5, 0.5], cube_goal=[-2.0, -1.0, 1.0])
+    doc["/**"]["ros__parameters"]["trajectory"].update(max_linear_speed=0.8, max_angular_speed=2.5)
+    path = tmp_path / "far.yaml"
+    path.write_text(yaml.safe_dump(doc), encoding="utf-8")
+    proc = run("--config", path, "--out", tmp_path / "o")
+    assert proc.returncode == 0, proc.stderr
+    lines = [line for line in proc.stderr.splitlines() if "reach" in line]
+    assert len(lines) == 1 and lines[0].startswith("youbot-sim: warning: the reference leaves the arm's reach on "), proc.stderr
+    assert "segment standoff; the wrist up to z = " in lines[0] and "trajectory.path: cartesian" in lines[0]
+    assert json.loads((tmp_path / "o" / "summary.json").read_text(encoding="utf-8"))["success"]
+    doc["/**"]["ros__parameters"]["trajectory"]["path"] = "cartesian"  # what the warning suggests
+    path.write_text(yaml.safe_dump(doc), encoding="utf-8")
+    again = run("--config", path, "--out", tmp_path / "c")
+    assert again.returncode == 0 and "reach" not in again.stderr, again.stderr

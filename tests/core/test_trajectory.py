@@ -213,3 +213,24 @@ def test_bad_path_choice_is_rejected() -> None:
 
     with pytest.raises(ConfigError, match=r"parameter 'path' = 'spline' is not allowed: must be one of"):
         trajectory_generator(*POSES, path="spline")
+
+
+def test_reach_warning_counts_the_rows_out_of_reach_and_names_their_segment() -> None:
+    """Every row's wrist height, derived here from the rows: the warning counts those outside the arm's
+    band. The shipped newtask's standoff screw rises 9 mm above it (the README cites this)."""
+    from youbot_core.model import WRIST_OFFSET, WRIST_Z_RANGE
+    from youbot_core.se3 import row_to_se3
+    from youbot_core.sim_config import SimConfig, shipped_config
+    from youbot_core.trajectory import reach_warning
+
+    cfg = SimConfig.from_file(shipped_config("newtask"))
+    plan = cfg.plan()
+    low, high = WRIST_Z_RANGE
+    z = np.array([T[2, 3] - WRIST_OFFSET * T[2, 2] for T in map(row_to_se3, plan.rows)])
+    out = (z < low) | (z > high)
+    assert {plan.segment_names[plan.segment_of_tick(i)] for i in np.flatnonzero(out)} == {"standoff"}
+    warning = cfg.reach_warning()
+    assert warning == reach_warning(plan)
+    assert f"on {out.sum()} of {len(plan.rows)} rows (segment standoff; the wrist up to z = {z.max():.3f} m" in warning
+    assert (out.sum(), len(plan.rows), round(1000 * (z.max() - high))) == (146, 2413, 9)
+    assert SimConfig.from_file(shipped_config("default")).reach_warning() is None  # the default stays within

@@ -201,3 +201,13 @@ def test_an_aggressive_law_far_off_saturates_in_the_graph_exactly_as_in_the_batc
     np.testing.assert_allclose(recorded_trajectory(msgs), batch.scene6_rows, rtol=0, atol=TOL)
     summary = assert_analysis_equals_batch(tmp_path / "bag", batch, tmp_path)
     assert summary["speed_saturations"] == int(batch.saturated.sum())
+
+
+def test_a_reference_out_of_the_arms_reach_is_tracked_in_the_graph_as_in_the_batch(tmp_path) -> None:
+    """A far task: the standoff segment's screw path rises above the arm's reach between its key poses.
+    youbot-sim tracks those rows and places the cube; the graph's controller refused them as
+    unreachable, held the robot, and the grasp missed. Now it tracks them too: the graph equals the batch."""
+    code, result, batch = run_variant(tmp_path, task={"cube_initial": [2.5, 1.5, 0.5], "cube_goal": [-2.0, -1.0, 1.0]})
+    assert batch.config.reach_warning() is not None  # the plan does leave the reach
+    assert code == EXIT_OK and result["success"] and batch.summary()["success"]
+    assert_analysis_equals_batch(tmp_path / "bag", batch, tmp_path)

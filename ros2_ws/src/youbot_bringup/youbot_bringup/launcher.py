@@ -225,8 +225,9 @@ def prepare(args: argparse.Namespace) -> tuple[Path, Path, list[NodeSpec]]:
         raise LaunchError(f"--timeout must be > 0 s, got {args.timeout}")
     read_params_file(config)
     sim = SimConfig.from_file(config)
-    if (warning := sim.gain_warning()) is not None:
-        print(f"youbot-launch: {warning}", file=sys.stderr)
+    for warning in (sim.gain_warning(), sim.reach_warning()):
+        if warning is not None:
+            print(f"youbot-launch: {warning}", file=sys.stderr)
     if sim.cell.enabled:
         if args.no_lift:
             raise LaunchError("this config is a workcell (cell.enabled: true): it needs the lift; drop --no-lift")

@@ -46,7 +46,7 @@ from youbot_core.control import ControlConfig, ControlLaw
 from youbot_core.robot_plant import PlantConfig
 from youbot_core.errors import InputError
 from youbot_core.mecanum import body_twist
-from youbot_core.model import ARM_JOINT_NAMES, GRIPPER_JOINT_NAME, N_ARM, reach_error
+from youbot_core.model import ARM_JOINT_NAMES, GRIPPER_JOINT_NAME, N_ARM
 from youbot_core.declared_params import param
 from youbot_core.se3 import as_se3, row_to_se3
 from youbot_ros import qos, topics
@@ -69,15 +69,16 @@ from youbot_cell.zone_guard import cell_control
 
 
 def parse_reference(msg: JointTrajectory) -> tuple[np.ndarray, list[np.ndarray]]:
-    """The current reference: rows k and k+1 and their poses X_d and X_d,next (InputError if bad or unreachable)."""
+    """The current reference: rows k and k+1 and their poses X_d and X_d,next (InputError if malformed).
+
+    A pose out of the arm's reach is tracked, not refused: a screw path can leave the reach between
+    its key poses (``youbot_core.trajectory.reach_warning`` says so at planning), and youbot-sim
+    tracks such rows as they are; refusing them here held the graph's robot where the batch went on.
+    """
     rows = trajectory_to_rows(msg)
     if len(rows) != 2:
         raise InputError(f"the current reference must have 2 points (X_d, X_d,next), got {len(rows)}")
     poses = [as_se3(row_to_se3(row), f"reference point {i}") for i, row in enumerate(rows)]
-    for i, T in enumerate(poses):
-        problem = reach_error(T)
-        if problem:
-            raise InputError(f"reference point {i} is unreachable: {problem}")
     return rows, poses
 
 

@@ -88,8 +88,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         cfg = config_from_args(args)
-        if (warning := cfg.gain_warning()) is not None:
-            print(f"youbot-sim: {warning}", file=sys.stderr)
+        for warning in (cfg.gain_warning(), cfg.reach_warning()):
+            if warning is not None:
+                print(f"youbot-sim: {warning}", file=sys.stderr)
         out = args.out if args.out is not None else default_out_dir()
         if out.exists() and not out.is_dir():
             raise YoubotError(f"--out {str(out)!r} exists and is not a directory")

@@ -250,6 +250,8 @@ SHOULDER_HEIGHT = CHASSIS_HEIGHT + T_B0[2, 3] + SHOULDER_Z_0
 WRIST_OFFSET = HAND
 #: Shoulder-to-wrist reach (m): upper arm plus forearm, from B2..B4.
 ARM_REACH = UPPER_ARM + FOREARM
+#: Heights (m) the wrist point can have: within ARM_REACH of the shoulder axis (:func:`reach_error`).
+WRIST_Z_RANGE = (SHOULDER_HEIGHT - ARM_REACH, SHOULDER_HEIGHT + ARM_REACH)
 
 
 def reach_error(T_se: SE3) -> str | None:
@@ -263,7 +265,7 @@ def reach_error(T_se: SE3) -> str | None:
     'the wrist would be at z = 1.282 m, the arm reaches z in [-0.044, 0.536] m'
     """
     wrist_z = float(T_se[2, 3] - WRIST_OFFSET * T_se[2, 2])
-    low, high = SHOULDER_HEIGHT - ARM_REACH, SHOULDER_HEIGHT + ARM_REACH
+    low, high = WRIST_Z_RANGE
     if low <= wrist_z <= high:
         return None
     return f"the wrist would be at z = {wrist_z:.3f} m, the arm reaches z in [{low:.3f}, {high:.3f}] m"

@@ -20,7 +20,8 @@ from youbot_core.declared_params import ALL_NODES, from_mapping, read_params_fil
 from youbot_core.robot_plant import PlantConfig
 from youbot_core.task import Task
 from youbot_core.gain_check import gain_warning
-from youbot_core.trajectory import TrajectoryOptions, TrajectoryPlan, plan_trajectory, segment_duration, servo_period
+from youbot_core.trajectory import (TrajectoryOptions, TrajectoryPlan, plan_trajectory, reach_warning,
+                                   segment_duration, servo_period)
 
 GROUPS = {"task": Task, "trajectory": TrajectoryOptions, "control": ControlConfig, "plant": PlantConfig,
           "cell": CellConfig}
@@ -69,6 +70,11 @@ class SimConfig:
             raise ConfigError("this config is a workcell (cell.enabled: true): its reference is "
                               "youbot_cell.cell_plan.cell_plan, not the eight-segment plan")
         return plan_trajectory(*self.task.poses(), k=self.control.k, options=self.trajectory)
+
+    def reach_warning(self) -> str | None:
+        """:func:`youbot_core.trajectory.reach_warning` for this task's plan: one line when rows of the
+        reference leave the arm's reach, else None (and None for a workcell, whose trajectory node says it)."""
+        return None if self.cell.enabled else reach_warning(self.plan())
 
     @property
     def segment_1_s(self) -> float:

@@ -24,7 +24,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from youbot_core.errors import InputError, UnreachableError
-from youbot_core.model import reach_error
+from youbot_core.model import WRIST_OFFSET, WRIST_Z_RANGE, reach_error
 from youbot_core.declared_params import from_mapping, param
 from youbot_core.se3 import SE3, as_se3, exp3_along, exp6_along, log3, log6, rotation_angle, se3_to_row, trans_inv
 
@@ -192,6 +192,36 @@ def check_reach(poses: Sequence[SE3]) -> None:
         problem = reach_error(pose)
         if problem:
             raise UnreachableError(f"{label} is unreachable: {problem}")
+
+
+def reach_warning(plan: TrajectoryPlan) -> str | None:
+    """One line when rows of the reference leave the arm's reach, or None when none does.
+
+    :func:`check_reach` holds the key poses to the reach; between them a screw path (the capstone's)
+    can rise or dip out of it on a long segment that also turns. Such a plan still runs: the robot
+    lags the reference there and catches up, in youbot-sim as in the graph, whose controller tracks
+    what it is given. A cartesian path keeps every row between its segment's ends.
+
+    >>> from youbot_core.task import Task
+    >>> plan = plan_trajectory(*Task(cube_initial=(2.5, 1.5, 0.5), cube_goal=(-2.0, -1.0, 1.0)).poses())
+    >>> print(reach_warning(plan))  # doctest: +ELLIPSIS
+    warning: the reference leaves the arm's reach on 902 of 5608 rows (segment standoff; the wrist up to z = 0.690 m, ...
+    >>> reach_warning(plan_trajectory(*Task().poses())) is None
+    True
+    """
+    rows = plan.rows
+    wrist_z = rows[:, 11] - WRIST_OFFSET * rows[:, 8]  # pz − offset·r33: the wrist point's height
+    low, high = WRIST_Z_RANGE
+    out = np.flatnonzero((wrist_z < low) | (wrist_z > high))
+    if out.size == 0:
+        return None
+    names = list(dict.fromkeys(plan.segment_names[plan.segment_of_tick(int(i))] for i in out))
+    z = wrist_z[out]
+    extreme = f"up to z = {z.max():.3f} m" if z.max() > high else f"down to z = {z.min():.3f} m"
+    return (f"warning: the reference leaves the arm's reach on {out.size} of {len(rows)} rows "
+            f"(segment{'s' if len(names) > 1 else ''} {', '.join(names)}; the wrist {extreme}, the arm reaches z in "
+            f"[{low:.3f}, {high:.3f}] m): the robot lags it there; trajectory.path: cartesian keeps each segment "
+            "between its ends")
 
 
 def plan_through(poses: Sequence[SE3], names: Sequence[str], gripper: Sequence[int], k: int,

@@ -35,7 +35,7 @@ from youbot_core.cell_config import CellConfig
 from youbot_core.sim_config import SimConfig
 from youbot_core.control import ControlConfig
 from youbot_core.task import Task
-from youbot_core.trajectory import TrajectoryOptions
+from youbot_core.trajectory import TrajectoryOptions, reach_warning
 from youbot_ros import qos, topics
 from youbot_ros.convert import ns_to_tick, ns_to_time, path_msg, rows_to_trajectory, tick_to_ns, time_to_ns
 from youbot_ros.previous_tick import PreviousTick
@@ -82,6 +82,8 @@ class TrajectoryNode(Node):
         self.get_logger().info(
             f"plan: {len(self.plan.rows)} rows, {self.plan.duration_s:.2f} s at {100 * self.k} Hz"
         )
+        if (warning := reach_warning(self.plan)) is not None:
+            self.get_logger().warning(warning.removeprefix("warning: "))
 
     def on_cell_status(self, msg: JointState) -> None:
         if (why := self.statuses.take(msg, topics.CELL_STATUS_FIELDS, CellStatus.from_values)) is not None:
