@@ -16,7 +16,7 @@ import pytest
 import yaml
 
 from youbot_core.sim_config import shipped_config
-from youbot_bringup.graph import (LOCKSTEP, REALTIME, RECORDED_TOPICS, RECORDER, crossing_endpoints, description_nodes,
+from youbot_bringup.graph import (CELL_TOPICS, LOCKSTEP, REALTIME, RECORDED_TOPICS, RECORDER, crossing_endpoints, description_nodes,
                                   graph_specs, select_nodes)
 from tests.deploy.test_launch_file import ament_index, launch  # noqa: F401 - ament_index is a fixture
 
@@ -75,10 +75,13 @@ def test_workstation_side_alone_times_out_waiting_for_the_plants_config(tmp_path
     assert not (tmp_path / "run" / "logs").exists()  # nothing was started
 
 
-def test_crossing_endpoints_of_the_two_sides_are_each_others_mirror() -> None:
-    """What the robot waits for from the workstation is what the workstation serves, and back."""
-    robot = select_nodes("plant_node,lift_node", graph_specs())
-    ws = [s for s in graph_specs() if s not in robot]
+@pytest.mark.parametrize("cell", [False, True], ids=["robot", "workcell"])
+def test_crossing_endpoints_of_the_two_sides_are_each_others_mirror(cell) -> None:
+    """What the robot waits for from the workstation is what the workstation serves, and back; in a
+    workcell (the cell node on the robot's side) the cell's status and the lift's scan cross too."""
+    graph = graph_specs(cell=cell)
+    robot = select_nodes("plant_node,lift_node" + (",cell_node" if cell else ""), graph)
+    ws = [s for s in graph if s not in robot]
     for mode in (LOCKSTEP, REALTIME):
         mine = crossing_endpoints(robot, ws, mode)
         theirs = crossing_endpoints(ws, robot, mode)
@@ -90,12 +93,18 @@ def test_crossing_endpoints_of_the_two_sides_are_each_others_mirror() -> None:
         # Mirror: a topic crosses in one direction iff the other side sees it cross the same way.
         assert {e.topic for e in mine if e.kind == "publisher"} == {e.topic for e in theirs if e.kind == "subscription"}
         assert {e.topic for e in mine if e.kind == "subscription"} == {e.topic for e in theirs if e.kind == "publisher"}
+        gated = {(e.node, e.topic) for e in mine if e.kind == "subscription" and e.topic == "/cell/status"}
+        assert gated == ({("trajectory_node", "/cell/status"), ("controller_node", "/cell/status"),
+                          ("recorder", "/cell/status")} if cell else set())
+        assert any(e.node == "cell_node" and e.topic == "/cell/status" for e in theirs) is cell
     # The trajectory follows the plant's /clock in both modes; the lift, on the robot with the plant,
     # sends the workstation only what the recorder takes.
+    recorded = {t for t, _ in (*RECORDED_TOPICS, *(CELL_TOPICS if cell else ()))}
     for mode in (LOCKSTEP, REALTIME):
         crossing = crossing_endpoints(ws, robot, mode)
         assert any(e.node == "plant_node" and e.topic == "/clock" for e in crossing)
-        assert {e.topic for e in crossing if e.node == "lift_node"} <= {t for t, _ in RECORDED_TOPICS}
+        assert {e.topic for e in crossing if e.node == "lift_node"} <= recorded
+        assert ("/lift/cell_io" in {e.topic for e in crossing if e.node == "lift_node"}) is cell  # for the recorder
 
 
 # --- the ros2 launch file ----------------------------------------------------------------------

@@ -32,6 +32,8 @@ class NodeSpec:
     extra_parameters: dict = field(default_factory=dict)
     #: Topics it takes from other nodes of the graph (besides the /clock of use_sim_time, see inputs()).
     inputs: tuple[str, ...] = ()
+    #: ... and those it takes only in a workcell (cell.enabled), from the cell and the lift.
+    cell_inputs: tuple[str, ...] = ()
     #: A topic it publishes every tick: when that goes quiet, the node is silent (None: not watched).
     heartbeat: str | None = None
 
@@ -44,19 +46,21 @@ class NodeSpec:
 #: Start order; they stop in reverse order, the recorder last of all.
 NODES: tuple[NodeSpec, ...] = (
     NodeSpec("trajectory_node", "youbot_traj", "trajectory_node", "youbot_traj.trajectory_node:TrajectoryNode",
-             inputs=("/clock",), heartbeat="/reference/current"),
+             inputs=("/clock",), cell_inputs=("/cell/status",), heartbeat="/reference/current"),
     NodeSpec("odometry_node", "youbot_odom", "odometry_node", "youbot_odom.odometry_node:OdometryNode",
              inputs=("/joint_states",), heartbeat="/odom"),
     NodeSpec("controller_node", "youbot_control", "controller_node", "youbot_control.controller_node:ControllerNode",
-             inputs=("/joint_states", "/odom", "/reference/current"), heartbeat="/arm/command"),
+             inputs=("/joint_states", "/odom", "/reference/current"), cell_inputs=("/cell/status",),
+             heartbeat="/arm/command"),
     # No heartbeat: the lift publishes on change (its state, signals; joint states at 1 Hz when idle), so a
     # quiet lift is no silence (as /lift/state it was reported silent every few seconds of a healthy
     # split run, and would have stopped one after --stall-timeout). Its side's plant /clock speaks for it.
     NodeSpec("lift_node", "lift_hydraulics", "lift_node", "lift_hydraulics.node:LiftNode", required=False,
-             inputs=("/clock",)),
+             inputs=("/clock",), cell_inputs=("/cell/status",)),
     # The plant owns time: it must not follow /clock itself.
     NodeSpec("plant_node", "youbot_sim", "plant_node", "youbot_sim.plant_node:PlantNode", use_sim_time=False,
-             inputs=("/reference/plan", "/arm/command", "/gripper/command", "/cmd_vel"), heartbeat="/clock"),
+             inputs=("/reference/plan", "/arm/command", "/gripper/command", "/cmd_vel"),
+             cell_inputs=("/cell/status", "/lift/cell_io"), heartbeat="/clock"),
 )
 RECORDER = NodeSpec("recorder", "youbot_bringup", "recorder", "youbot_bringup.recorder:Recorder")
 #: The workcell's supervisor: only in a cell config (cell.enabled); it starts before the plant.
@@ -200,18 +204,21 @@ def select_nodes(names: str, graph: Sequence[NodeSpec]) -> list[NodeSpec]:
     return [s for s in graph if s.name in wanted]
 
 
-def inputs(spec: NodeSpec, mode: str) -> tuple[str, ...]:
-    """The topics ``spec`` takes from other nodes in ``mode``: in lockstep a use_sim_time node follows /clock.
+def inputs(spec: NodeSpec, mode: str, cell: bool = False) -> tuple[str, ...]:
+    """The topics ``spec`` takes from other nodes in ``mode``: in lockstep a use_sim_time node follows /clock;
+    in a workcell (``cell``) the gated nodes also take the cell's status and the plant the lift's scan.
 
     The recorder takes every recorded topic.
 
     >>> inputs(NODES[1], LOCKSTEP), inputs(NODES[1], REALTIME)
     (('/clock', '/joint_states'), ('/joint_states',))
+    >>> inputs(NODES[-1], LOCKSTEP, cell=True)[-2:]
+    ('/cell/status', '/lift/cell_io')
     """
     if spec.name == RECORDER.name:
-        return tuple(t for t, _ in RECORDED_TOPICS)
+        return tuple(t for t, _ in (*RECORDED_TOPICS, *(CELL_TOPICS if cell else ())))
     sim_clock = ("/clock",) if spec.use_sim_time and mode == LOCKSTEP and "/clock" not in spec.inputs else ()
-    return (*sim_clock, *spec.inputs)
+    return (*sim_clock, *spec.inputs, *(spec.cell_inputs if cell else ()))
 
 
 def publishers_of(topic: str) -> tuple[str, ...]:
@@ -251,9 +258,10 @@ def crossing_endpoints(local: Sequence[NodeSpec], remote: Sequence[NodeSpec], mo
     """
     here = {s.name for s in local}
     there = {s.name for s in remote}
+    cell = CELL_NODE.name in here | there  # a workcell's graph: the cell's and the lift's topics cross too
     found: list[Endpoint] = []
     for spec in remote:
-        found += [Endpoint(spec.name, t, SUBSCRIPTION) for t in inputs(spec, mode) if here & set(publishers_of(t))]
+        found += [Endpoint(spec.name, t, SUBSCRIPTION) for t in inputs(spec, mode, cell) if here & set(publishers_of(t))]
     for spec in local:
-        found += [Endpoint(p, t, PUBLISHER) for t in inputs(spec, mode) for p in publishers_of(t) if p in there]
+        found += [Endpoint(p, t, PUBLISHER) for t in inputs(spec, mode, cell) for p in publishers_of(t) if p in there]
     return tuple(dict.fromkeys(found))
