@@ -246,3 +246,20 @@ def test_a_plan_that_leaves_the_arms_reach_between_key_poses_runs_with_one_warni
     path.write_text(yaml.safe_dump(doc), encoding="utf-8")
     again = run("--config", path, "--out", tmp_path / "c")
     assert again.returncode == 0 and "reach" not in again.stderr, again.stderr
+
+
+def test_a_run_that_latches_a_safe_stop_says_why_under_its_verdict(tmp_path: Path, fast_config: Path) -> None:
+    """The textbook integral at Ki = 6 on a short reference overshoots the grasp: the gripper closes on
+    nothing and the plant latches a safe stop; youbot-sim fails (exit 1) and prints the reason."""
+    doc = yaml.safe_load(fast_config.read_text(encoding="utf-8"))
+    doc["/**"]["ros__parameters"]["trajectory"].update(max_linear_speed=1.6, max_angular_speed=4.0,
+                                                        gripper_time=0.625, min_segment_time=0.4)
+    doc["/**"]["ros__parameters"]["control"].update(ki=6.0, anti_windup="none", kp=5.0)
+    path = tmp_path / "overshoot.yaml"
+    path.write_text(yaml.safe_dump(doc), encoding="utf-8")
+    proc = run("--config", path, "--out", tmp_path / "o")
+    summary = json.loads((tmp_path / "o" / "summary.json").read_text(encoding="utf-8"))
+    assert proc.returncode == 1 and summary["safe_stop"], proc.stdout
+    lines = proc.stdout.splitlines()
+    assert lines[0].startswith("youbot-sim: FAILED")
+    assert lines[1] == f"youbot-sim: the robot latched a safe stop: {summary['safe_stop']}"

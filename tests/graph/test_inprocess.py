@@ -168,15 +168,22 @@ def test_a_chassis_turning_past_pi_is_analysed_with_youbot_sims_phi(tmp_path) ->
     assert_analysis_equals_batch(tmp_path / "bag", batch, tmp_path)
 
 
-def test_a_run_that_safe_stops_is_analysed_with_its_safe_stop(tmp_path) -> None:
+def test_a_run_that_safe_stops_is_analysed_with_its_safe_stop(tmp_path, capfd) -> None:
     """The textbook integral with Ki = 6 on the short task overshoots the grasp: the gripper closes on
     nothing and the plant latches a safe stop. The analysis's summary says so, as youbot-sim's does
-    (it left ``safe_stop`` out)."""
+    (it left ``safe_stop`` out), and youbot-analyze prints it under its verdict."""
+    from youbot_bringup.analysis.cli import main as analyze_main
+
     code, result, batch = run_variant(tmp_path, control={"ki": 6.0, "anti_windup": "none"})
     assert code == EXIT_OK
     assert result["safe_stop"].startswith("grasp missed") and batch.summary()["safe_stop"] == result["safe_stop"]
     summary = assert_analysis_equals_batch(tmp_path / "bag", batch, tmp_path)
     assert summary["safe_stop"] == result["safe_stop"]
+    capfd.readouterr()
+    assert analyze_main([str(tmp_path / "bag"), "--out", str(tmp_path / "cli"), "--no-animation"]) == 0  # analysed
+    lines = capfd.readouterr().out.splitlines()
+    assert lines[0].startswith("youbot-analyze: FAILED")
+    assert lines[1] == f"youbot-analyze: the robot latched a safe stop: {result['safe_stop']}"
 
 
 def test_an_aggressive_law_far_off_saturates_in_the_graph_exactly_as_in_the_batch(tmp_path) -> None:

@@ -592,6 +592,10 @@ def main(argv: Sequence[str] | None = None) -> int:
                else "PLACED" if result["success"] else "NOT placed")
     print(f"youbot-launch: cube {outcome}: grasped={result['grasped']}, "
           f"error {result['cube_goal_position_error_m'] * 1000:.2f} mm / {result['cube_goal_yaw_error_rad']:.4f} rad")
+    from youbot_core.outputs import safe_stop_line
+
+    if (line := safe_stop_line("youbot-launch", result)) is not None:
+        print(line)
     return EXIT_OK if result["success"] else EXIT_FAILED
 
 

@@ -107,3 +107,22 @@ def timeline(plan: CellPlan, statuses: Sequence[CellStatus], truth: NDArray[np.f
                     robot_clear=np.array([s.outputs.robot_clear for s in statuses]),
                     robot_hold=np.array([s.outputs.robot_hold for s in statuses]), phase=lift_modes(truth),
                     segment_names=plan.plan.segment_names, segment_starts_s=segment_starts_s(plan, rows, dt))
+
+
+def zone_visit(cell: dict) -> str:
+    """How the robot used the lift zone, for a CLI line, from a summary's ``cell`` section.
+
+    >>> zone_visit({"entered_zone_s": 15.91, "left_zone_s": 25.63})
+    'robot in the zone 15.91 s to 25.63 s'
+    >>> zone_visit({"entered_zone_s": 15.91, "left_zone_s": None})
+    'robot in the zone from 15.91 s, still in it at the end'
+    >>> zone_visit({"entered_zone_s": None, "left_zone_s": None})
+    'robot never in the zone'
+    """
+    entered, left = cell["entered_zone_s"], cell["left_zone_s"]
+    if entered is None:
+        return "robot never in the zone"
+    if left is None:
+        return f"robot in the zone from {entered} s, still in it at the end"
+    return f"robot in the zone {entered} s to {left} s"
+

@@ -14,8 +14,9 @@ from pathlib import Path
 
 import numpy as np
 
-from youbot_core.outputs import write_deliverables
+from youbot_core.outputs import safe_stop_line, write_deliverables
 from youbot_core.sim_config import SimConfig
+from youbot_cell.cell_report import zone_visit
 from youbot_cell.cell_sim import CellSetup, simulate_cell
 from youbot_cell.timeline import plot_timeline
 
@@ -38,11 +39,13 @@ def run(config_path: Path, sim: SimConfig, out: Path) -> int:
     verdict = "SUCCESS" if ok else "FAILED"
     print(f"youbot-sim: {verdict} (cell): placed={summary['placed']} on the platform, cube error "
           f"{summary['cube_goal_position_error_m'] * 1000:.2f} mm, height {summary['cube_final_height_m']:.4f} m "
-          f"(goal {summary['cube_goal_height_m']:.4f} m); robot in the zone {cell['entered_zone_s']} s to "
-          f"{cell['left_zone_s']} s, waited {cell['waited_at_gate_s']} s at the gate; lift {cell['lift_state']}, "
-          f"clamps {'released' if cell['clamps_released'] else 'holding'}; {summary['cell_violations']} cell violations; {cell['duration_s']:.2f} s")
+          f"(goal {summary['cube_goal_height_m']:.4f} m); {zone_visit(cell)}, waited {cell['waited_at_gate_s']} s "
+          f"at the gate; lift {cell['lift_state']}, clamps {'released' if cell['clamps_released'] else 'holding'}; "
+          f"{summary['cell_violations']} cell violations; {cell['duration_s']:.2f} s")
+    if (line := safe_stop_line("youbot-sim", summary)) is not None:
+        print(line)
     if cell["ended"] != "done":
         print(f"youbot-sim: the cell did not finish by cell.max_run_s = {cell['duration_s']:.2f} s (lift "
-              f"{cell['lift_state']}, robot {'out of' if cell['left_zone_s'] is not None else 'still in'} the zone)")
+              f"{cell['lift_state']}; {zone_visit(cell)})")
     print(f"youbot-sim: results in {paths['summary.json'].parent}/")
     return 0 if ok else 1

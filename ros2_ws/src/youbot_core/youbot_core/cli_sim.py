@@ -82,7 +82,7 @@ def config_from_args(args: argparse.Namespace) -> SimConfig:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    from youbot_core.outputs import write_deliverables
+    from youbot_core.outputs import safe_stop_line, write_deliverables
     from youbot_core.simulate import simulate
 
     args = build_parser().parse_args(argv)
@@ -115,6 +115,8 @@ def main(argv: Sequence[str] | None = None) -> int:
           f"cube error {summary['cube_goal_position_error_m'] * 1000:.2f} mm / "
           f"{summary['cube_goal_yaw_error_rad']:.4f} rad, settling time {summary['settling_time_s']} s, "
           f"{summary['steps']} steps ({summary['duration_s']:.2f} s)")
+    if (line := safe_stop_line("youbot-sim", summary)) is not None:
+        print(line)
     print(f"youbot-sim: results in {paths['summary.json'].parent}/ "
           f"({', '.join(sorted(p.name for p in paths.values()))})")
     return EXIT_OK if summary["success"] else EXIT_TASK_FAILED

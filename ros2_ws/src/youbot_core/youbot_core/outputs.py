@@ -22,6 +22,18 @@ XERR_HEADER = "t,wx,wy,wz,vx,vy,vz"
 XERR_LABELS = ("ωx (rad)", "ωy (rad)", "ωz (rad)", "vx (m)", "vy (m)", "vz (m)")
 
 
+def safe_stop_line(prog: str, summary: dict) -> str | None:
+    """The line a CLI prints under its verdict when the run latched a safe stop (``summary["safe_stop"]``).
+
+    >>> safe_stop_line("youbot-sim", {"safe_stop": "grasp missed: the gripper closed on nothing"})
+    'youbot-sim: the robot latched a safe stop: grasp missed: the gripper closed on nothing'
+    >>> safe_stop_line("youbot-sim", {}) is None
+    True
+    """
+    why = summary.get("safe_stop")
+    return f"{prog}: the robot latched a safe stop: {why}" if why else None
+
+
 def write_csv_rows(path: Path, rows: NDArray[np.float64]) -> None:
     """No header, comma separated, full double precision (so runs compare to 1e-9)."""
     np.savetxt(path, rows, delimiter=",", fmt="%.17g")

@@ -152,9 +152,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     print(f"{PROG}: {verdict}{trunc}: grasped={summary['grasped']} placed={summary['placed']} "
           f"cube error {summary['cube_goal_position_error_m'] * 1000:.2f} mm / "
           f"{summary['cube_goal_yaw_error_rad']:.4f} rad, settling time {summary['settling_time_s']} s")
+    from youbot_core.outputs import safe_stop_line
+
+    if (line := safe_stop_line(PROG, summary)) is not None:
+        print(line)
     if "cell" in summary:
         c = summary["cell"]
-        print(f"{PROG}: cell: robot in the zone {c['entered_zone_s']} s to {c['left_zone_s']} s, waited "
+        from youbot_cell.cell_report import zone_visit
+
+        print(f"{PROG}: cell: {zone_visit(c)}, waited "
               f"{c['waited_at_gate_s']} s at the gate, lift {c['lift_state']}; {summary['cell_violations']} cell "
               f"violations; cube height {summary['cube_final_height_m']:.4f} m")
     if "lift" in summary:
