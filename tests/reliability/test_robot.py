@@ -69,6 +69,27 @@ def test_controller_watchdog_zeroes_within_n_plus_1_ticks_of_stale_odometry_and_
     assert time_to_ns(rig.err[-1].header.stamp) == tick_to_ns(resume, 1)
 
 
+def test_a_watchdog_hold_is_stamped_with_the_plants_tick_not_the_reference_sent_ahead(
+        probe, ros_context, executor) -> None:
+    """The trajectory node sends each reference a tick ahead. When the odometry goes stale, the holds
+    carry the tick of the newest joint state, the one a lockstep plant waits a command for (stamped
+    with the reference, one tick later, the plant dropped them)."""
+    rig = ControllerRig(probe, ros_context, executor)
+    q = SIM.task.initial_robot_config()
+    for tick in range(5):
+        rig.feed(tick, q)
+    probe.wait_for(topics.EE_ERROR, 5)
+    for tick in range(5, 10):  # odometry stops; states come, and each reference a tick ahead of them
+        stamp, ahead = ns_to_time(tick_to_ns(tick, 1)), ns_to_time(tick_to_ns(tick + 1, 1))
+        probe.publish(topics.REFERENCE, rows_to_trajectory(ahead, PLAN.rows[tick + 1:tick + 3], DT))
+        probe.publish(topics.JOINT_STATES, robot_joint_state(stamp, q, np.zeros(9), 0.0))
+    probe.wait_for(topics.ARM_COMMAND, 7)
+    probe.quiet()
+    holds = [round(time_to_ns(m.header.stamp) / 1e7) for m in rig.arm if time_to_ns(m.header.stamp) > tick_to_ns(4, 1)]
+    assert holds and all(not any(m.velocity) for m in rig.arm[5:])
+    assert set(holds) <= set(range(5, 10)), holds  # the states' ticks, never the reference's tick 10
+
+
 def test_realtime_plant_holds_after_command_timeout_counted_in_ticks(probe, ros_context, executor) -> None:
     from sensor_msgs.msg import JointState
 

@@ -200,9 +200,10 @@ class ControllerNode(Node):
                 self._control(state_ns)
         else:
             stamps = (state_ns, odom_ns, self.ref_ns)
-            newest = max(stamps)
-            if newest - min(stamps) > self.watchdog_ticks * self.dt * 1e9 + 1:
-                self._hold(newest, "watchdog: state or reference is stale")
+            if max(stamps) - min(stamps) > self.watchdog_ticks * self.dt * 1e9 + 1:
+                # Stamped with the plant's tick (its newest state or odometry), not with the reference,
+                # which runs a tick ahead: a lockstep plant steps only on a command of its own tick.
+                self._hold(max(state_ns, odom_ns), "watchdog: state or reference is stale")
         # The state and the odometry arrive in order: a reference older than either is never used.
         for old in [ns for ns in self.refs if ns < max(state_ns, odom_ns)]:
             del self.refs[old]
