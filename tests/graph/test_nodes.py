@@ -379,8 +379,8 @@ def test_a_reference_refused_a_tick_ahead_holds_at_its_own_tick_not_before(probe
 class PlantRig:
     """The plant, given the default plan, plus a probe that plays the controller."""
 
-    def __init__(self, probe: Probe, ros_context, executor) -> None:
-        self.node = make_node(PlantNode, "plant_node", ros_context, executor)
+    def __init__(self, probe: Probe, ros_context, executor, **overrides) -> None:
+        self.node = make_node(PlantNode, "plant_node", ros_context, executor, **overrides)
         self.probe = probe
         self.js = probe.listen(JointState, topics.JOINT_STATES)
         self.clock = probe.listen(Clock, topics.CLOCK)
@@ -524,6 +524,31 @@ def test_plant_clips_a_finite_command_beyond_the_limits_as_next_state_does_and_r
     assert "bad_command" not in rig.node.diag.counts and not rig.node.session.holding
     saturation = [s for d in probe.wait_for(topics.DIAGNOSTICS) for s in d.status if s.name.endswith("speed_saturation")]
     assert saturation and {kv.key: kv.value for kv in saturation[-1].values}["saturated"] == "True"
+
+
+@pytest.mark.parametrize(("arm", "twist"), [
+    (np.array([0.0, 100.0, 0.0, 0.0, 0.0]), np.zeros(3)),  # 25x the 4 rad/s arm limit
+    (np.zeros(N_ARM), np.array([0.0, 50.0, 0.0])),  # 50 m/s: wheels beyond 10x 20 rad/s
+], ids=["arm", "twist"])
+def test_an_opt_in_absurd_factor_ignores_a_command_beyond_it_holds_and_counts(probe, ros_context, executor,
+                                                                              arm, twist) -> None:
+    """``plant_node.absurd_factor: 10`` (off by default): a command beyond 10x the limits is taken for a
+    broken controller, ignored like a NaN one, and counted towards the safe stop."""
+    rig = PlantRig(probe, ros_context, executor, **{"plant_node.absurd_factor": 10.0})
+    rig.command(0, arm, planar_twist_msg(twist))
+    probe.wait_for(topics.JOINT_STATES, 2)
+    (status,) = warnings(probe.wait_for(topics.DIAGNOSTICS))
+    assert status.message.startswith("command ignored, holding: command beyond plant_node.absurd_factor = 10x")
+    assert rig.node.diag.counts == {"bad_command": 1}
+    np.testing.assert_array_equal(positions(rig.js[1]), positions(rig.js[0]))
+
+
+def test_an_absurd_factor_at_or_below_1_is_refused_naming_the_parameter(ros_context) -> None:
+    from youbot_core.errors import ConfigError
+
+    with pytest.raises(ConfigError, match=r"'plant_node.absurd_factor' = 0.5 must be 0 \(off\) or > 1"):
+        PlantNode(context=ros_context, parameter_overrides=overrides_for(CONFIG, "plant_node",
+                                                                         {"plant_node.absurd_factor": 0.5}))
 
 
 def test_the_plant_refuses_to_start_beside_another_graphs_joint_states(probe, ros_context, executor, spin_until,

@@ -29,7 +29,8 @@ set by the launcher on every node of the link), and counted in
 generator seeded by ``plant_faults.seed``, so a faulty lockstep run repeats exactly.
 
 Commands: one with NaN or inf, or with a joint missing, is ignored (the plant holds) and counted
-(kind ``bad_command``). A finite speed beyond its limit is not refused: the step clips it, exactly as
+(kind ``bad_command``), and so, only if ``absurd_factor`` is set (> 1), is one beyond that multiple of
+its speed limits. By default a finite speed beyond its limit is not refused: the step clips it, exactly as
 ``youbot-sim`` does (kind ``speed_saturation``, at its start and end). An aggressive law on a large error
 asks for many times the limits at first (Kp = 10 from a start far off: more than 10x, in
 tests/graph/test_inprocess.py), and refusing that would make the graph part from the batch it must equal.
@@ -136,8 +137,16 @@ class PlantNodeConfig:
     command_loss_safe_stop_s: float = param(
         1.0, "realtime: latch a safe stop when the newest command is older (a link lost, not a late command), s",
         gt=0.0)
+    absurd_factor: float = param(
+        0.0, "opt-in guard against a broken controller: ignore a command beyond this multiple of its speed limit "
+        "(> 1); 0 (default): never, the step clips it as youbot-sim does", ge=0.0)
     safe_stop_bad_commands: int = param(10, "latch a safe stop (hold for good) after this many ignored commands", ge=1)
     result_file: str = param("", "write the final result JSON here when the task ends (empty: don't)")
+
+    def __post_init__(self) -> None:
+        if 0.0 < self.absurd_factor <= 1.0:
+            raise ConfigError(f"parameter 'plant_node.absurd_factor' = {self.absurd_factor} must be 0 (off) or > 1: "
+                              "a command at its speed limit is no fault")
 
 
 GROUPS = {"task": Task, "trajectory": TrajectoryOptions, "control": ControlConfig, "plant": PlantConfig,
@@ -330,6 +339,10 @@ class PlantNode(Node):
             gripper = float(parse_command(grip, [GRIPPER_JOINT_NAME], "position")[0])
             wheels = wheel_speeds(parse_planar_twist(twist))
             controls = np.concatenate([arm_speeds, wheels])  # beyond a limit: clipped in the step, as youbot-sim does
+            factor = self.opts.absurd_factor
+            if factor and np.any(np.abs(controls) > factor * self.plant.max_speed):
+                raise InputError(f"command beyond plant_node.absurd_factor = {factor:g}x the speed limits: "
+                                 f"{controls.round(3).tolist()}")
         except InputError as exc:
             self.diag.reject(arm.header.stamp, f"command ignored, holding: {exc}", kind="bad_command")
             self.report_safe_stop(self.session.bad_command())
