@@ -218,3 +218,17 @@ def test_a_reference_out_of_the_arms_reach_is_tracked_in_the_graph_as_in_the_bat
     assert batch.config.reach_warning() is not None  # the plan does leave the reach
     assert code == EXIT_OK and result["success"] and batch.summary()["success"]
     assert_analysis_equals_batch(tmp_path / "bag", batch, tmp_path)
+
+
+def test_the_shipped_newtask_runs_in_the_graph_as_in_the_batch(tmp_path) -> None:
+    """newtask.yaml's standoff screw rises 9 mm above the arm's reach on 146 rows. The graph's
+    controller used to refuse those rows and hold: the cube was still placed, but the run parted from
+    youbot-sim's (the chassis by decimetres). Now the whole run equals the batch."""
+    config = shipped_config("newtask")
+    batch = simulate(SimConfig.from_file(config))
+    assert batch.config.reach_warning() is not None
+    result_file = tmp_path / "result.json"
+    params = write_params(config, tmp_path, k=None, mode=LOCKSTEP, result_file=result_file, nodes=ROBOT_NODES)
+    code = run_graph(params, tmp_path / "bag", ROBOT_NODES, timeout_s=300.0, domain_id=int(os.environ["ROS_DOMAIN_ID"]))
+    assert code == EXIT_OK and json.loads(result_file.read_text(encoding="utf-8"))["success"]
+    assert_analysis_equals_batch(tmp_path / "bag", batch, tmp_path)
