@@ -434,7 +434,7 @@ def play(channels: Sequence[Channel], messages: Sequence[RawMessage], *, rate: f
         received.append(signal.Signals(signum).name)
         stop.set()
 
-    # Our own handlers: a signal sets `stop`, and the player still flushes and shuts down in order.
+    # Our own handlers: a signal sets `stop`, and the player shuts down in order (without the end's flush).
     rclpy.init(args=[PROG, *ros_args], signal_handler_options=SignalHandlerOptions.NO)
     previous = {s: signal.signal(s, request_stop) for s in (signal.SIGINT, signal.SIGTERM)}
     node = None
@@ -455,7 +455,8 @@ def play(channels: Sequence[Channel], messages: Sequence[RawMessage], *, rate: f
             passes += finished
             if not finished or not loop:
                 break
-        player.flush(1.0 if stop.is_set() else FLUSH_S)
+        if not stop.is_set():  # a stop request stops now: no wait inside DDS for acknowledgements, whose
+            player.flush(FLUSH_S)  # call keeps the GIL, so no signal handler could run while it blocks
         wall = time.monotonic() - t0
         if received:
             print(f"{PROG}: stopped by {received[0]} after {player.published} messages ({wall:.2f} s)", flush=True)
