@@ -39,7 +39,7 @@ from youbot_bringup.dds import use_profile
 from youbot_bringup.graph import (CELL_NODE, NODES, RECORDER, LOCKSTEP, REALTIME, NodeSpec, graph_specs,
                                   node_parameters, select_nodes, with_cell)
 from youbot_core.cli_args import ArgumentParser, raise_interrupt
-from youbot_core.declared_params import ALL_NODES, read_params_file
+from youbot_core.declared_params import ALL_NODES, read_params_file, uniform_sequences
 from youbot_core.errors import YoubotError
 from youbot_core.progress import on_terminal, progress_bar
 from youbot_core.sim_config import SimConfig, shipped_config
@@ -123,7 +123,7 @@ def write_params(config: Path, out: Path, *, k: int | None, mode: str, result_fi
                 node = node.setdefault(g, {})
             node[leaf] = value
     path = out / "params.yaml"
-    path.write_text(yaml.safe_dump(doc, sort_keys=False), encoding="utf-8")
+    path.write_text(yaml.safe_dump(uniform_sequences(doc), sort_keys=False), encoding="utf-8")  # as rcl parses it
     SimConfig.from_file(path)  # the effective file must still be valid
     return path
 

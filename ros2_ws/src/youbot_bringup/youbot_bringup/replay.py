@@ -56,6 +56,7 @@ import yaml
 
 from youbot_bringup.bag_play import RawBag, RawMessage, read_raw, refuse
 from youbot_core.cli_args import raise_interrupt
+from youbot_core.declared_params import uniform_sequences
 from youbot_core.errors import InputError, YoubotError
 
 PROG = "youbot-replay"
@@ -269,10 +270,13 @@ def prepare(args: argparse.Namespace) -> Plan:
     out.mkdir(parents=True, exist_ok=True)
     params = out / "params.yaml"
     doc = {"/**": {"ros__parameters": nest({**recorded, "use_sim_time": True})}}  # every replayable node follows /clock
-    params.write_text(yaml.safe_dump(doc, sort_keys=False), encoding="utf-8")
+    params.write_text(yaml.safe_dump(uniform_sequences(doc), sort_keys=False), encoding="utf-8")
     argv = [*argv, *([] if "--ros-args" in argv else ["--ros-args"]), "--params-file", str(params)]
-    if args.params is not None:
-        argv += ["--params-file", str(args.params.resolve())]
+    if args.params is not None:  # a copy as rcl parses it (uniform_sequences), after the recorded ones
+        mine = out / "params_given.yaml"
+        mine.write_text(yaml.safe_dump(uniform_sequences(yaml.safe_load(args.params.read_text(encoding="utf-8"))),
+                                       sort_keys=False), encoding="utf-8")
+        argv += ["--params-file", str(mine)]
     return Plan(bag, name, argv, out, params, changed, args.params, args.tol, args.timeout)
 
 

@@ -173,6 +173,29 @@ def split_groups(flat: Mapping[str, Any], groups: Sequence[str]) -> dict[str, di
     return out
 
 
+def uniform_sequences(tree: Any) -> Any:
+    """``tree`` (a params YAML document) with every list that mixes integers and floats written as floats.
+
+    PyYAML, and so youbot-sim, reads ``[1.0, -0.8, 0, 0.6]`` as numbers; rcl's parser, which every
+    node reads its params file with, refuses it ("Sequence should be of same type"). The files the
+    launchers write go through this, so a config youbot-sim accepts runs in the graph too. Other
+    lists (all integers, booleans, strings) are left as they are.
+
+    >>> uniform_sequences({"/**": {"ros__parameters": {"task": {"initial_config": [1.0, 0, -2], "n": [1, 2]}}}})
+    {'/**': {'ros__parameters': {'task': {'initial_config': [1.0, 0.0, -2.0], 'n': [1, 2]}}}}
+    >>> uniform_sequences([True, 1.0])  # a boolean is no number here: left for the node to refuse
+    [True, 1.0]
+    """
+    if isinstance(tree, Mapping):
+        return {key: uniform_sequences(value) for key, value in tree.items()}
+    if isinstance(tree, list):
+        numbers = all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in tree)
+        if numbers and any(isinstance(v, float) for v in tree):
+            return [float(v) for v in tree]
+        return [uniform_sequences(v) for v in tree]
+    return tree
+
+
 def read_params_file(path: str | Path) -> dict[str, dict[str, Any]]:
     """Read a ROS 2 params YAML: ``{node_name: {flat_param: value}}``, validated for shape."""
     path = Path(path)

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import gc
 import os
+import re
 import signal
 import sys
 from collections.abc import Callable, Sequence
@@ -51,6 +52,22 @@ def flush(node: Node, timeout_s: float = 2.0) -> None:
             pass
 
 
+def rcl_init_error(exc: BaseException) -> str:
+    """rcl's refusal of a node's arguments, on one line without its C source locations, with a hint for
+    the usual cause: a list mixing integers and floats, which rcl's YAML parser refuses.
+
+    >>> print(rcl_init_error(RuntimeError("failed to initialize rcl: Couldn't parse params file: '--params-file a.yaml'. "
+    ...       "Error: Sequence should be of same type. Value type 'integer' do not belong at line_num 50, at "
+    ...       "/project/src/parse.c:350, at /project/src/rcl/arguments.c:415")))
+    rcl cannot read the arguments: Couldn't parse params file: '--params-file a.yaml'. Error: Sequence should be of same type. Value type 'integer' do not belong at line_num 50 (a list mixing integers and floats, such as [1.0, 0]: write 0.0; youbot-launch and youbot-replay convert such lists themselves)
+    """
+    text = re.sub(r", at /\S+:\d+", "", str(exc)).removeprefix("failed to initialize rcl: ")
+    hint = (" (a list mixing integers and floats, such as [1.0, 0]: write 0.0; youbot-launch and youbot-replay convert "
+            "such lists themselves)"
+            if "Sequence should be of same type" in text else "")
+    return f"rcl cannot read the arguments: {text}{hint}"
+
+
 def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> int:
     """Create the node with ``factory`` and spin it until shutdown or until it asks to stop.
 
@@ -66,7 +83,12 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
     stop_requested: list[int] = []
     for signum in (signal.SIGINT, signal.SIGTERM):
         signal.signal(signum, raise_interrupt)
-    rclpy.init(args=list(args) if args is not None else sys.argv, signal_handler_options=SignalHandlerOptions.NO)
+    try:
+        rclpy.init(args=list(args) if args is not None else sys.argv, signal_handler_options=SignalHandlerOptions.NO)
+    except RuntimeError as exc:  # rclpy's RCLError: rcl could not take the arguments (a params file it cannot parse)
+        print(f"[{getattr(factory, '__name__', 'node')}] refusing to start: {rcl_init_error(exc)}", file=sys.stderr,
+              flush=True)
+        return EXIT_BAD_CONFIG
     node = None
     try:
         try:
