@@ -254,6 +254,16 @@ ARM_REACH = UPPER_ARM + FOREARM
 WRIST_Z_RANGE = (SHOULDER_HEIGHT - ARM_REACH, SHOULDER_HEIGHT + ARM_REACH)
 
 
+def wrist_height(p_z: ArrayLike, r_33: ArrayLike) -> NDArray[np.float64]:
+    """Height (m) of the wrist point of end-effector poses with position z ``p_z`` and rotation entry
+    R[2, 2] ``r_33``: WRIST_OFFSET behind {e} along its approach axis z_e (scalars or arrays).
+
+    >>> float(wrist_height(0.5, 0.0)), round(float(wrist_height(0.3, -1.0)) - 0.3, 6) == round(WRIST_OFFSET, 6)
+    (0.5, True)
+    """
+    return np.asarray(p_z, dtype=float) - WRIST_OFFSET * np.asarray(r_33, dtype=float)
+
+
 def reach_error(T_se: SE3) -> str | None:
     """Why the arm cannot reach end-effector pose T_se, or None if it may.
 
@@ -264,7 +274,7 @@ def reach_error(T_se: SE3) -> str | None:
     >>> reach_error(np.array([[1, 0, 0, 1], [0, 1, 0, 0], [0, 0, 1, 1.5], [0, 0, 0, 1.0]]))
     'the wrist would be at z = 1.282 m, the arm reaches z in [-0.044, 0.536] m'
     """
-    wrist_z = float(T_se[2, 3] - WRIST_OFFSET * T_se[2, 2])
+    wrist_z = float(wrist_height(T_se[2, 3], T_se[2, 2]))
     low, high = WRIST_Z_RANGE
     if low <= wrist_z <= high:
         return None

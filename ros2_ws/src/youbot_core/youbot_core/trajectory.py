@@ -24,7 +24,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from youbot_core.errors import InputError, UnreachableError
-from youbot_core.model import WRIST_OFFSET, WRIST_Z_RANGE, reach_error
+from youbot_core.model import WRIST_Z_RANGE, reach_error, wrist_height
 from youbot_core.declared_params import from_mapping, param
 from youbot_core.se3 import SE3, as_se3, exp3_along, exp6_along, log3, log6, rotation_angle, se3_to_row, trans_inv
 
@@ -210,7 +210,7 @@ def reach_warning(plan: TrajectoryPlan) -> str | None:
     True
     """
     rows = plan.rows
-    wrist_z = rows[:, 11] - WRIST_OFFSET * rows[:, 8]  # pz − offset·r33: the wrist point's height
+    wrist_z = wrist_height(rows[:, 11], rows[:, 8])  # rows: r11..r33 (8 is r33), px, py, pz (11)
     low, high = WRIST_Z_RANGE
     out = np.flatnonzero((wrist_z < low) | (wrist_z > high))
     if out.size == 0:
