@@ -1,14 +1,14 @@
-"""The gain check at start-up (issue 19 item 2): one core function, one line from each tool.
+"""The gain check at start-up (issue 19 item 2, issue 32 item 7): consistent with the shipped anti-windup.
 
-The closed-loop poles of s² + Kp·s + Ki = 0 against segment 1: Kp = 2, Ki = 0.3 has a 6.1 s time
-constant (poles −0.163 and −1.837), which is more than a third of the default segment 1, so every
-tool warns; Kp = 2, Ki = 1 is critically damped (a double pole at −1, τ = 1 s) and none does.
-The CLIs run as real subprocesses.
+The check runs the sampled loop (youbot_core.gain_check): it warns exactly when the start error will
+not settle in segment 1. Kp = 2, Ki = 0.3 with the shipped clamp settles (faster than Ki = 0): no
+warning. Kp = 250 (Kp·dt = 2.5) and Ki = 1e6 (Ki·dt² = 100) make the sampled loop unstable, and
+Kp = 0.3 is too slow: a warning each. The model is checked against the real batch simulator, and the
+CLIs run as real subprocesses (youbot-sim's own cases are in tests/cli/test_cli_cases.py).
 """
 
 from __future__ import annotations
 
-import math
 import os
 import subprocess
 import sys
@@ -19,10 +19,12 @@ import pytest
 import yaml
 
 from youbot_core import SimConfig, shipped_config
-from youbot_core.gain_check import SLOW_FRACTION, gain_warning, slow_time_constant
+from youbot_core.gain_check import LoopModel, gain_warning, sampled_poles, sampled_stable, warned_pairs
+from youbot_core.metrics import settling_time
+from youbot_core.simulate import simulate
 
 BIN = Path(sys.executable).parent
-SLOW = "slow closed-loop pole"
+WARN = "warning: Kp ="
 
 
 def cli(name: str, *args, timeout: float = 300) -> subprocess.CompletedProcess:
@@ -39,69 +41,76 @@ def config_with(tmp_path: Path, kp: float, ki: float) -> Path:
     return path
 
 
-@pytest.mark.parametrize("kp, ki", [(2.0, 0.3), (1.0, 0.1), (4.0, 1.0), (3.0, 2.25), (2.0, 6.0)])
-def test_the_time_constant_is_that_of_the_slowest_root(kp: float, ki: float) -> None:
-    roots = np.roots([1.0, kp, ki])
-    assert math.isclose(slow_time_constant(kp, ki), 1.0 / np.min(-roots.real), rel_tol=1e-9)
+@pytest.mark.parametrize("kp, ki", [(2.0, 0.0), (2.0, 0.3), (150.0, 10.0), (199.0, 0.0), (201.0, 0.0),
+                                    (2.0, 39_000.0), (2.0, 40_000.0), (2.0, 1e6), (250.0, 0.0)])
+def test_jurys_test_agrees_with_the_poles_of_the_sampled_loop(kp: float, ki: float) -> None:
+    # e_{n+1} = e_n − dt (Kp e_n + Ki I_{n+1}), I_{n+1} = I_n + e_n dt: the companion matrix's eigenvalues.
+    dt = 0.01
+    a = np.array([[1.0 - kp * dt - ki * dt * dt, -ki * dt], [dt, 1.0]])
+    eig = np.sort(np.abs(np.linalg.eigvals(a)))[::-1]
+    np.testing.assert_allclose(sorted((abs(z) for z in sampled_poles(kp, ki, dt)), reverse=True), eig, atol=1e-9)
+    error_stable = (abs(1.0 - kp * dt) < 1.0) if ki == 0.0 else bool(eig[0] < 1.0)
+    assert sampled_stable(kp, ki, dt) == error_stable
 
 
-def test_ki_zero_and_kp_zero_have_their_own_branches() -> None:
-    # Ki = 0: the root s = 0 is an integral with no gain; the error is first order, τ = 1/Kp.
-    assert slow_time_constant(2.0, 0.0) == 0.5
-    assert slow_time_constant(0.0, 0.0) == math.inf and slow_time_constant(0.0, 2.0) == math.inf
-    assert "infinite" in gain_warning(0.0, 2.0, 4.0) and "Raise Kp" in gain_warning(0.0, 0.0, 4.0)
-
-
-def test_the_threshold_is_the_stated_fraction_of_segment_1() -> None:
-    tau = slow_time_constant(2.0, 0.3)
-    assert gain_warning(2.0, 0.3, tau / SLOW_FRACTION) is None  # exactly at the fraction: no warning
-    assert gain_warning(2.0, 0.3, tau / SLOW_FRACTION * 0.999) is not None
-
-
-def test_the_default_segment_1_puts_the_two_pairs_of_the_issue_either_side() -> None:
+def test_kp_zero_and_ki_zero_are_their_own_branches() -> None:
     cfg = SimConfig.from_file(shipped_config("default"))
-    assert cfg.segment_1_s == cfg.plan().segment_durations_s[0] == 6.85  # the README's figure
-    assert slow_time_constant(2.0, 1.0) <= SLOW_FRACTION * cfg.segment_1_s < slow_time_constant(2.0, 0.3)
-    warning = cfg.gain_warning(2.0, 0.3)
-    assert "Kp = 2, Ki = 0.3" in warning and "6.12 s" in warning and "Ki = Kp²/4 = 1" in warning
-    assert cfg.gain_warning() is None  # the shipped gains, Kp = 2, Ki = 0
+    m = LoopModel.of(cfg)
+    assert "no proportional gain" in gain_warning(0.0, 0.0, cfg.segment_1_s, m)
+    assert "no proportional gain" in gain_warning(0.0, 2.0, cfg.segment_1_s, m)
+    assert gain_warning(2.0, 0.0, cfg.segment_1_s, m) is None  # the shipped gains
 
 
 @pytest.fixture(scope="module")
-def sim_runs(tmp_path_factory) -> dict[float, subprocess.CompletedProcess]:
-    out = tmp_path_factory.mktemp("gains")
-    return {ki: cli("youbot-sim", "--quiet", "--kp", "2", "--ki", ki, "--out", out / str(ki)) for ki in (0.3, 1.0)}
+def default_cfg() -> SimConfig:
+    return SimConfig.from_file(shipped_config("default"))
 
 
-def test_youbot_sim_warns_for_ki_0_3_and_not_for_ki_1(sim_runs) -> None:
-    slow, fast = sim_runs[0.3], sim_runs[1.0]
-    lines = [line for line in slow.stderr.splitlines() if SLOW in line]
-    assert len(lines) == 1 and lines[0].startswith("youbot-sim: warning: Kp = 2, Ki = 0.3"), slow.stderr
-    assert SLOW not in fast.stderr, fast.stderr
-    # A warning, not a refusal: both run the task (and, with the default anti-windup, place the cube).
-    assert slow.returncode == 0 and fast.returncode == 0, (slow.stdout, fast.stdout)
+@pytest.mark.parametrize("kp, ki", [(2.0, 0.3), (2.0, 0.0), (0.3, 0.0), (250.0, 0.0), (2.0, 1e6)])
+def test_the_check_warns_exactly_when_the_real_loop_does_not_settle_in_segment_1(default_cfg, kp, ki) -> None:
+    # The oracle: the batch simulator's own settling time against the end of segment 1.
+    cfg = default_cfg.override("control", kp=kp, ki=ki)
+    settle = settling_time(simulate(cfg).xerr, cfg.dt)
+    settled = settle is not None and settle <= cfg.segment_1_s
+    assert (cfg.gain_warning() is None) == settled, (kp, ki, settle, cfg.gain_warning())
 
 
-def test_youbot_tune_warns_for_ki_0_3_and_not_for_ki_1(tmp_path) -> None:
-    slow = cli("youbot-tune", "--kp-range", "2:2:1", "--ki-range", "0.3:0.3:1", "--out", tmp_path / "a")
-    fast = cli("youbot-tune", "--kp-range", "2:2:1", "--ki-range", "1:1:1", "--out", tmp_path / "b")
-    assert slow.returncode == 0 and fast.returncode == 0, (slow.stderr, fast.stderr)
-    assert [line for line in slow.stderr.splitlines() if SLOW in line][0].startswith("youbot-tune: warning: Kp = 2")
-    assert SLOW not in fast.stderr
-    grid = cli("youbot-tune", "--kp-range", "2:2:1", "--ki-range", "0:1:11", "--out", tmp_path / "c")
-    # A grid gets one line counting its slow pairs: at Kp = 2, the Ki in (0, Ki*) with τ above the fraction.
-    limit = SLOW_FRACTION * SimConfig.from_file(shipped_config("default")).segment_1_s
-    n_slow = sum(slow_time_constant(2.0, ki) > limit for ki in np.linspace(0.0, 1.0, 11))
-    assert 1 < n_slow < 11
-    assert f"warning: {n_slow} of 11 pairs give a slow closed-loop pole" in grid.stderr, grid.stderr
+def test_the_clamped_integral_is_not_warned_for_and_the_textbook_one_is(default_cfg) -> None:
+    # The issue's case: Ki = 0.3 settles thanks to the clamp; without anti-windup it is the old slow pole.
+    assert default_cfg.gain_warning(2.0, 0.3) is None
+    none = default_cfg.override("control", anti_windup="none")
+    w = none.gain_warning(2.0, 0.3)
+    settle = settling_time(simulate(none.override("control", ki=0.3)).xerr, none.dt)
+    assert (w is None) == (settle is not None and settle <= none.segment_1_s), (w, settle)
 
 
-def test_youbot_launch_warns_for_ki_0_3_and_not_for_ki_1(tmp_path) -> None:
+def test_a_sweep_is_warned_for_pair_by_pair_as_one_check_would(default_cfg) -> None:
+    kps = np.array([0.3, 2.0, 2.0, 250.0, 2.0])
+    kis = np.array([0.0, 0.0, 0.3, 0.0, 1e6])
+    got = warned_pairs(kps, kis, default_cfg.segment_1_s, LoopModel.of(default_cfg))
+    want = [default_cfg.gain_warning(float(p), float(i)) is not None for p, i in zip(kps, kis)]
+    assert got.tolist() == want == [True, False, False, True, True]
+
+
+def test_youbot_tune_counts_the_pairs_it_warns_for(tmp_path) -> None:
+    one = cli("youbot-tune", "--kp-range", "0.3:0.3:1", "--ki-range", "0:0:1", "--out", tmp_path / "a")
+    fine = cli("youbot-tune", "--kp-range", "2:2:1", "--ki-range", "0.3:0.3:1", "--out", tmp_path / "b")
+    assert one.returncode == 0 and fine.returncode == 0, (one.stderr, fine.stderr)
+    assert [line for line in one.stderr.splitlines() if WARN in line][0].startswith("youbot-tune: warning: Kp = 0.3")
+    assert WARN not in fine.stderr, fine.stderr
+    grid = cli("youbot-tune", "--kp-range", "0.3:2:2", "--ki-range", "0:0.3:2", "--out", tmp_path / "c")
+    assert grid.returncode == 0, grid.stderr
+    assert "warning: 2 of 4 pairs will not settle the start error in segment 1" in grid.stderr, grid.stderr
+
+
+def test_youbot_launch_warns_for_kp_0_3_and_not_for_ki_0_3(tmp_path) -> None:
     # The check runs before the graph starts: an --out whose bag exists stops the launch right after it.
-    for ki in (0.3, 1.0):
-        (tmp_path / str(ki) / "bag").mkdir(parents=True)
-    slow = cli("youbot-launch", "--config", config_with(tmp_path, 2.0, 0.3), "--out", tmp_path / "0.3", timeout=120)
-    fast = cli("youbot-launch", "--config", config_with(tmp_path, 2.0, 1.0), "--out", tmp_path / "1.0", timeout=120)
+    for kp, ki in ((0.3, 0.0), (2.0, 0.3)):
+        (tmp_path / f"{kp}-{ki}" / "bag").mkdir(parents=True)
+    slow = cli("youbot-launch", "--config", config_with(tmp_path, 0.3, 0.0), "--out", tmp_path / "0.3-0.0",
+               timeout=120)
+    fine = cli("youbot-launch", "--config", config_with(tmp_path, 2.0, 0.3), "--out", tmp_path / "2.0-0.3",
+               timeout=120)
     assert slow.returncode == 2 and "already exists" in slow.stderr, slow.stderr
-    assert [line for line in slow.stderr.splitlines() if SLOW in line][0].startswith("youbot-launch: warning: Kp = 2")
-    assert fast.returncode == 2 and SLOW not in fast.stderr, fast.stderr
+    assert [line for line in slow.stderr.splitlines() if WARN in line][0].startswith("youbot-launch: warning: Kp = 0.3")
+    assert fine.returncode == 2 and WARN not in fine.stderr, fine.stderr

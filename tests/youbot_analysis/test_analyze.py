@@ -58,10 +58,10 @@ def test_summary_equals_youbot_sim(analysed, sim_out):
     assert "SUCCESS" in proc.stdout and "report.md" in proc.stdout
 
 
-@pytest.mark.parametrize("name", ["youbot_scene6.csv", "reference_scene8.csv", "xerr.csv"])
+@pytest.mark.parametrize("name", ["youbot_scene6.csv", "reference_scene8.csv", "xerr.csv", "xerr_ticks.csv"])
 def test_csvs_equal_youbot_sim(analysed, sim_out, name):
     _, out = analysed
-    skip = 1 if name == "xerr.csv" else 0
+    skip = 1 if name == "xerr_ticks.csv" else 0
     got = np.loadtxt(out / name, delimiter=",", skiprows=skip)
     want = np.loadtxt(sim_out / name, delimiter=",", skiprows=skip)
     assert got.shape == want.shape
@@ -182,11 +182,11 @@ def test_overshoot_of_an_underdamped_error():
 
 
 def test_the_report_carries_the_gain_check_for_slow_gains_only(tmp_path, analysed) -> None:
-    # Kp = 2, Ki = 0.3: a 6.1 s slow pole against the default segment 1 (6.85 s); the default gains have none.
-    cfg = SimConfig.from_file(shipped_config("default")).override("control", ki=0.3)
+    # Kp = 0.3 leaves the start error above the threshold at the end of segment 1; the default gains settle.
+    cfg = SimConfig.from_file(shipped_config("default")).override("control", kp=0.3)
     bag = write_sim_bag(tmp_path / "slow", cfg, simulate(cfg))
     out = tmp_path / "out"
     assert analyze_main([str(bag), "--out", str(out)]) == 0
     lines = [line for line in (out / "report.md").read_text().splitlines() if "Gain check" in line]
-    assert len(lines) == 1 and "warning: Kp = 2, Ki = 0.3 give a slow closed-loop pole" in lines[0]
+    assert len(lines) == 1 and "warning: Kp = 0.3, Ki = 0 (anti_windup clamp) leave the start error" in lines[0]
     assert "Gain check" not in (analysed[1] / "report.md").read_text()

@@ -83,6 +83,33 @@ class CellSetup:
             raise ConfigError(f"{path}: cell.enabled is not true: not a workcell config")
         return cls.of(sim, from_mapping(LiftParams, read_params_file(path).get(LIFT_SECTION, {})))
 
+    def least_run_s(self) -> tuple[float, float]:
+        """(at least how long the run takes, when the lift is ready at the earliest), s, from the plan and the
+        lift's own figures: the lift clamps at ``seq_start_s`` and raises to the working height at its
+        cylinder's speed before the robot may pass the gate; it lowers and releases only once the robot has
+        left the zone, which is not before the reference's "leave" segment starts. A lower bound: the
+        run also waits on the supervisor, and the robot leaves the zone during "leave", not at its start."""
+        lift, h = self.lift, self.cell.working_height_m
+        plan = cell_plan(self.sim.task, self.cell, self.sim.control.k, self.sim.trajectory)
+        rows = plan.plan
+        ready = (lift.seq_start_s + lift.clamps.extend_s + lift.clamp_build_s + lift.b2_on_delay_s
+                 + h / lift.main.extend_speed_m_s)
+        first_gate = plan.pick_gate if plan.pick_gate is not None else plan.gate
+        wait = max(0.0, ready - first_gate * rows.dt)
+        leave = rows.segment_starts_s[rows.segment_names.index("leave")] + wait
+        done = leave + h / lift.main.retract_speed_m_s + lift.lower_lag_s + lift.release_s
+        return max(rows.duration_s + wait, done), ready
+
+    def fit_warning(self) -> str | None:
+        """One line when the run cannot finish within ``cell.max_run_s`` (:meth:`least_run_s`), else None."""
+        least, ready = self.least_run_s()
+        if least <= self.cell.max_run_s:
+            return None
+        return (f"warning: the workcell cannot finish within cell.max_run_s = {self.cell.max_run_s:g} s: the robot's "
+                f"reference with the wait for the lift (ready at {ready:.2f} s at the earliest), and the lift's lowering "
+                f"and release after the robot has left the zone, take at least {least:.2f} s; the run will be cut off "
+                "and fail: raise cell.max_run_s")
+
     @classmethod
     def of(cls, sim: SimConfig, lift: LiftParams) -> "CellSetup":
         """Put the parts together: the task's goal onto the platform, the lift's working height the cell's."""

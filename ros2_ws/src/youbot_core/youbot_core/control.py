@@ -227,7 +227,8 @@ class ControlLaw:
 
         ``none``: ∫ + X_err·dt. ``conditional``: unchanged while ‖X_err‖ > ``integral_window``, so the
         large error of the start (or of a grasp) never charges the integral. ``clamp``: ∫ + X_err·dt,
-        each component clipped to ±``integral_limit``.
+        each component clipped to ±``integral_limit``. ``integral`` and ``xerr`` are (6,), or (B, 6) for B
+        loops at once (:mod:`youbot_core.gain_check`'s model of the loop).
 
         >>> law = ControlLaw(kp=1.0, ki=1.0, dt=0.01, anti_windup="conditional", integral_window=0.02)
         >>> law.integrate(np.zeros(6), np.full(6, 0.1)).tolist()  # ‖X_err‖ = 0.245 > 0.02: held
@@ -235,6 +236,9 @@ class ControlLaw:
         >>> law.integrate(np.zeros(6), np.full(6, 0.005)).round(6).tolist()  # 0.012 <= 0.02: integrates
         [5e-05, 5e-05, 5e-05, 5e-05, 5e-05, 5e-05]
         """
+        if self.anti_windup == "conditional" and xerr.ndim == 2:
+            keep = np.sqrt(np.sum(xerr * xerr, axis=1)) <= self.integral_window
+            return np.where(keep[:, None], integral + xerr * self.dt, integral)
         if self.anti_windup == "conditional":
             sq = 0.0
             for e in xerr.tolist():  # the kernel's summation order, so both take the same branch
@@ -462,6 +466,14 @@ def end_effector_twists(q: NDArray[np.float64], Xd: SE3, Xd_next: SE3, dt: float
     return log6(X_inv_Xd), log6(trans_inv(Xd) @ Xd_next) / dt, X_inv_Xd, T0e, j_arm
 
 
+def body_jacobian(T0e: SE3, j_arm: NDArray[np.float64], geom: ChassisGeometry) -> NDArray[np.float64]:
+    """J_e (6×9) in {e}: the base's columns [Ad_{T_0e⁻¹ T_b0⁻¹}] F6 (u1..u4), then the arm's J_arm (θ1..θ5)."""
+    je = np.empty((6, N_WHEELS + N_ARM))
+    je[:, :N_WHEELS] = adjoint(trans_inv(T0e) @ T_0B) @ f6_matrix(geom)
+    je[:, N_WHEELS:] = j_arm
+    return je
+
+
 def feedback_step(law: ControlLaw, q: NDArray[np.float64], Xd: SE3, Xd_next: SE3,
                   integral: NDArray[np.float64]) -> FeedbackResult:
     """One control step of ``law`` on inputs already validated: the reference the kernel is tested against.
@@ -473,9 +485,7 @@ def feedback_step(law: ControlLaw, q: NDArray[np.float64], Xd: SE3, Xd_next: SE3
     acc = law.integrate(integral, xerr)
     v = adjoint(X_inv_Xd) @ vd + law.kp @ xerr + law.ki @ acc
 
-    je = np.empty((6, N_WHEELS + N_ARM))
-    je[:, :N_WHEELS] = adjoint(trans_inv(T0e) @ T_0B) @ f6_matrix(law.geom)
-    je[:, N_WHEELS:] = j_arm
+    je = body_jacobian(T0e, j_arm, law.geom)
     preferred = posture_rates(thetas, law.joint_limits, law.posture_gain)
     speeds, dropped, alpha = redundancy_solve(je, v, law, preferred)
 

@@ -31,6 +31,15 @@ def settling_time(xerr: NDArray[np.float64], dt: float, threshold: float = SETTL
     return round(float(above[-1] + 1) * dt, 12)
 
 
+def settling_phrase(settle_s: float | None) -> str:
+    """How a CLI line states a settling time (:func:`settling_time`), never as "None".
+
+    >>> settling_phrase(2.18), settling_phrase(None)
+    ('settling time 2.18 s', 'never settled')
+    """
+    return "never settled" if settle_s is None else f"settling time {settle_s:g} s"
+
+
 def overshoot(xerr: NDArray[np.float64], window: int | None = None) -> NDArray[np.float64]:
     """Per component: the largest excursion past zero on the side opposite to the initial error, within
     the first ``window`` ticks (all if None); 0 if it never crosses. Same units as X_err (rad, m).

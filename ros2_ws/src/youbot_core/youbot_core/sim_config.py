@@ -19,7 +19,7 @@ from youbot_core.errors import ConfigError
 from youbot_core.declared_params import ALL_NODES, from_mapping, read_params_file, split_groups, to_mapping
 from youbot_core.robot_plant import PlantConfig
 from youbot_core.task import Task
-from youbot_core.gain_check import gain_warning
+from youbot_core.gain_check import LoopModel, gain_warning
 from youbot_core.trajectory import (TrajectoryOptions, TrajectoryPlan, plan_trajectory, reach_warning,
                                    segment_duration, servo_period)
 
@@ -28,6 +28,11 @@ GROUPS = {"task": Task, "trajectory": TrajectoryOptions, "control": ControlConfi
 #: The shipped robot-only configs; ``cell`` (:data:`CELL_CONFIG`) is the shipped workcell.
 SHIPPED_CONFIGS = ("default", "overshoot", "newtask")
 CELL_CONFIG = "cell"
+#: A reference longer than this, s of sim time, gets a word before the run: a capstone task runs 15 to
+#: 30 s, and a cube pose typed in centimetres instead of metres runs for half an hour of sim time.
+LONG_TASK_S = 120.0
+#: Capstone files larger than this together, bytes, get a word too (a long task at a high k).
+LARGE_FILES_BYTES = 100e6
 
 
 @dataclass(frozen=True)
@@ -76,6 +81,26 @@ class SimConfig:
         reference leave the arm's reach, else None (and None for a workcell, whose trajectory node says it)."""
         return None if self.cell.enabled else reach_warning(self.plan())
 
+    def length_warning(self) -> str | None:
+        """One line when the task is far-fetched (:data:`LONG_TASK_S`, :data:`LARGE_FILES_BYTES`): its sim time
+        and the size of its capstone files (:func:`youbot_core.outputs.estimated_bytes`), before the run; else
+        None (and None for a workcell, whose ``cell.max_run_s`` bounds its run)."""
+        from youbot_core.outputs import estimated_bytes
+
+        if self.cell.enabled:
+            return None
+        plan = self.plan()
+        ticks = len(plan.rows) - 1
+        sizes = estimated_bytes(ticks, plan.k)
+        total = sum(sizes.values())
+        duration = ticks * plan.dt
+        if duration <= LONG_TASK_S and total <= LARGE_FILES_BYTES:
+            return None
+        parts = ", ".join(f"{name} {size / 1e6:.0f} MB" for name, size in sizes.items())
+        return (f"warning: a far-fetched task: its reference runs {duration:.0f} s of sim time ({ticks} servo ticks; "
+                f"a capstone task runs 15 to 30 s) and its capstone files take about {total / 1e6:.0f} MB ({parts}): "
+                "check the cube poses and the robot's start (metres and radians)")
+
     @property
     def segment_1_s(self) -> float:
         """Duration (s) of segment 1 (the start to the first standoff), without planning the rows."""
@@ -84,9 +109,9 @@ class SimConfig:
 
     def gain_warning(self, kp: float | None = None, ki: float | None = None) -> str | None:
         """The start-up gain check (:func:`youbot_core.gain_check.gain_warning`) for this config's gains
-        (or ``kp``, ``ki``) against its segment 1: one line, or None when the gains are fast enough."""
+        (or ``kp``, ``ki``) on its task, anti-windup and plant: one line, or None when the loop settles in segment 1."""
         c = self.control
-        return gain_warning(c.kp if kp is None else kp, c.ki if ki is None else ki, self.segment_1_s)
+        return gain_warning(c.kp if kp is None else kp, c.ki if ki is None else ki, self.segment_1_s, LoopModel.of(self))
 
     @property
     def dt(self) -> float:
