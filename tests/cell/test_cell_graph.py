@@ -51,7 +51,7 @@ def test_the_cell_graph_equals_the_batch_cell_to_1e_9(runs) -> None:
         recorded = np.loadtxt(an / name, delimiter=",")
         assert recorded.shape == ours.shape, name
         assert np.max(np.abs(recorded - ours)) < 1e-9, name
-    xerr = np.loadtxt(an / "xerr.csv", delimiter=",", skiprows=1)[:, 1:]
+    xerr = np.loadtxt(an / "xerr_ticks.csv", delimiter=",", skiprows=1)[:, 1:]
     assert xerr.shape == np.asarray(batch.trace.xerr).shape and np.max(np.abs(xerr - batch.trace.xerr)) < 1e-9
     recorded, ours = json.loads((an / "summary.json").read_text()), batch.summary()
     assert recorded["cell"] == ours["cell"]

@@ -17,7 +17,7 @@ from youbot_core import shipped_config
 
 # tests.required has checked that make setup installed it next to this interpreter.
 EXE = str(Path(sys.executable).parent / "youbot-sim")
-OUTPUTS = ("youbot_scene6.csv", "reference_scene8.csv", "xerr.csv", "xerr.png", "summary.json")
+OUTPUTS = ("youbot_scene6.csv", "reference_scene8.csv", "xerr.csv", "xerr_ticks.csv", "xerr.png", "summary.json")
 SUMMARY_KEYS = {
     "steps", "duration_s", "xerr_final_norm", "grasped", "cube_final", "cube_goal_position_error_m",
     "cube_goal_yaw_error_rad", "joint_limit_hits", "speed_saturations", "settling_time_s",
@@ -89,13 +89,15 @@ def test_reference_scene8_csv_is_n_by_13(default_run) -> None:
     assert ref.shape == (summary(out)["steps"] + 1, 13)
 
 
-def test_xerr_csv_has_its_header_and_one_row_per_step(default_run) -> None:
+def test_xerr_ticks_csv_has_its_header_and_one_row_per_step(default_run) -> None:
     _, out = default_run
-    lines = (out / "xerr.csv").read_text(encoding="utf-8").splitlines()
+    lines = (out / "xerr_ticks.csv").read_text(encoding="utf-8").splitlines()
     assert lines[0] == "t,wx,wy,wz,vx,vy,vz"
-    data = np.loadtxt(out / "xerr.csv", delimiter=",", skiprows=1, ndmin=2)
+    data = np.loadtxt(out / "xerr_ticks.csv", delimiter=",", skiprows=1, ndmin=2)
     assert data.shape == (summary(out)["steps"], 7)
     np.testing.assert_allclose(np.diff(data[:, 0]), 0.01, atol=1e-12)
+    # xerr.csv is the same X_err, 6 numbers a row, no header (at k = 1 every tick is a frame).
+    np.testing.assert_array_equal(np.loadtxt(out / "xerr.csv", delimiter=","), data[:, 1:])
 
 
 def test_xerr_png_is_a_png(default_run) -> None:
@@ -122,7 +124,7 @@ def test_fast_config_succeeds(fast_run) -> None:
 
 
 def xerr_of(out: Path) -> np.ndarray:
-    return np.loadtxt(out / "xerr.csv", delimiter=",", skiprows=1, ndmin=2)[:, 1:]
+    return np.loadtxt(out / "xerr_ticks.csv", delimiter=",", skiprows=1, ndmin=2)[:, 1:]
 
 
 @pytest.mark.parametrize(("flag", "value"), [("--kp", "3.5"), ("--ki", "0.5")])

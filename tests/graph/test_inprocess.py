@@ -133,8 +133,8 @@ def assert_analysis_equals_batch(bag: Path, batch, tmp_path: Path) -> dict:
             np.testing.assert_allclose(got, value, rtol=0, atol=TOL, err_msg=key)
         else:
             assert got == value, key
-    for name in ("youbot_scene6.csv", "reference_scene8.csv", "xerr.csv"):
-        skip = 1 if name == "xerr.csv" else 0
+    for name in ("youbot_scene6.csv", "reference_scene8.csv", "xerr.csv", "xerr_ticks.csv"):
+        skip = 1 if name == "xerr_ticks.csv" else 0
         got = np.loadtxt(paths[name], delimiter=",", skiprows=skip)
         want = np.loadtxt(sim_paths[name], delimiter=",", skiprows=skip)
         assert got.shape == want.shape, name

@@ -101,10 +101,11 @@ def test_joints_figure_axes_and_labels(default_bag):
     fig = joints_figure(sig)
     assert len(fig.axes) == JOINTS_AXES == 6
     for ax in fig.axes:
-        assert "(rad" in ax.get_ylabel() and ax.get_legend() is not None
+        assert "(rad" in ax.get_ylabel()
         # the eight segment boundaries are marked
         assert sum(1 for line in ax.get_lines() if line.get_linestyle() == "--") == len(SEGMENT_NAMES)
     assert fig.axes[-1].get_xlabel() == "time (s)"
+    assert len(fig.legends) == 1  # one legend for all the panels, below them
 
 
 def test_lift_bag(lift_bag, tmp_path, sim_out):

@@ -83,7 +83,7 @@ def test_a_controller_that_missed_the_first_states(tmp_path, default_cfg, defaul
     assert analyze_main([str(bag), "--out", str(out)]) == 0
     summary = json.loads((out / "summary.json").read_text())
     assert summary["steps"] == len(default_run.xerr) - late
-    rows = (out / "xerr.csv").read_text().strip().splitlines()
+    rows = (out / "xerr_ticks.csv").read_text().strip().splitlines()
     assert rows[0].startswith("t,") and len(rows) == summary["steps"] + 1
     first = [float(v) for v in rows[1].split(",")[1:]]
     assert first == pytest.approx(list(default_run.xerr[late]), abs=1e-12)

@@ -19,6 +19,7 @@ store only what changed.
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import Any
 from pathlib import Path
 
 import numpy as np
@@ -40,6 +41,30 @@ ARM_LINKS = ("arm_link_0", "arm_link_2", "arm_link_3", "arm_link_4", "arm_link_5
 FINGER_SPAN = (generate.FINGER_TIP_PAST_E - generate.FINGER_SIZE[2], generate.FINGER_TIP_PAST_E)
 _CUBE_CORNERS = np.array([[sx, sy, sz, 1.0] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * \
     np.array([CUBE_SIZE / 2] * 3 + [1.0])
+
+
+#: Height of the legend's rows under the views, in.
+LEGEND_IN = 0.45
+
+
+def legend_key(fig, lift: bool, cell: bool):
+    """The legend below the views: what each colour and mark of the drawing is (the lift's only when drawn)."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    key = [(Patch(color="tab:orange", alpha=0.85), "chassis (wheels dark)"),
+           (Line2D([], [], color="0.15", linewidth=2.5, marker="o", markersize=2.5), "arm, fingers"),
+           (Patch(color="gold"), "cube"),
+           (Patch(facecolor="none", edgecolor="tab:green", linestyle="--"), "cube's goal"),
+           (Line2D([], [], color="tab:cyan", linewidth=0.8), "reference path of {e}")]
+    if lift:
+        key += [(Patch(color="tab:blue", alpha=0.6), "lift platform"),
+                (Line2D([], [], color="tab:red", linestyle="none", marker="s", markersize=3), "clamps")]
+    if cell:
+        key += [(Line2D([], [], color="tab:red", linestyle=":", linewidth=1.2), "lift zone")]
+    key += [(Line2D([], [], color="tab:red", linewidth=2.0), "now (timeline)")]
+    return fig.legend([h for h, _ in key], [label for _, label in key], loc="lower center", ncol=(len(key) + 1) // 2,
+                      fontsize=6.5, frameon=False, bbox_to_anchor=(0.5, 0.0), handlelength=1.6, columnspacing=1.0)
 
 
 def frame_indices(times: NDArray[np.float64], fps: float = FPS) -> NDArray[np.int64]:
@@ -98,8 +123,10 @@ def lift_series(sig: RunSignals, frame_times: NDArray[np.float64]) -> tuple[NDAr
 
 
 def render_animation(path: Path, sig: RunSignals, *, fps: float = FPS, dpi: int = DPI,
-                     progress: Callable[[int], None] | None = None) -> Path:
-    """Write ``path`` (GIF); ``progress(1)`` after each frame."""
+                     progress: Callable[[int], None] | None = None,
+                     on_figure: Callable[[Any], None] | None = None) -> Path:
+    """Write ``path`` (GIF); ``progress(1)`` after each frame; ``on_figure(fig)`` once the still parts (views,
+    timeline, legend) are drawn, before the frames (a test looks at the layout there)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -127,12 +154,14 @@ def render_animation(path: Path, sig: RunSignals, *, fps: float = FPS, dpi: int 
     (x0, y0), (x1, y1) = xy.min(axis=0) - pad, xy.max(axis=0) + pad
     z_top = max(0.8, home_z + (lift[0].max() if lift is not None else 0.0) + work_h + 0.1)
 
-    # Plan view above the elevation, sharing x (an engineering drawing), a timeline on top.
+    # Plan view above the elevation, sharing x (an engineering drawing), a timeline on top, the legend below.
     width_in = FIGURE_WIDTH_IN
     plot_h = width_in * 0.86 * ((y1 - y0) + (z_top + 0.05)) / (x1 - x0)
-    fig = plt.figure(figsize=(width_in, plot_h + 1.2), dpi=dpi)
+    height_in = plot_h + 1.2 + LEGEND_IN
+    fig = plt.figure(figsize=(width_in, height_in), dpi=dpi)
     grid = fig.add_gridspec(3, 1, height_ratios=[0.06 * (y1 - y0 + z_top), y1 - y0, z_top + 0.05], hspace=0.12,
-                            left=0.09, right=0.98, top=0.93, bottom=0.08)
+                            left=0.09, right=0.98, top=1.0 - 0.07 * (plot_h + 1.2) / height_in,
+                            bottom=(0.08 * (plot_h + 1.2) + LEGEND_IN) / height_in)
     timeline, top, side = (fig.add_subplot(grid[i]) for i in range(3))
     top.sharex(side)
     top.set(xlim=(x0, x1), ylim=(y0, y1), aspect="equal", ylabel="y (m)")
@@ -177,6 +206,8 @@ def render_animation(path: Path, sig: RunSignals, *, fps: float = FPS, dpi: int 
                              linewidth=1.2))
         top.text(lx, ly + cell.zone_radius_m, "lift zone", color="tab:red", fontsize=7, ha="center", va="bottom")
 
+    legend_key(fig, lift is not None, cell is not None)
+
     def line(ax, color, width, **kw):
         return ax.plot([], [], color=color, linewidth=width, solid_capstyle="round", animated=True, **kw)[0]
 
@@ -194,6 +225,8 @@ def render_animation(path: Path, sig: RunSignals, *, fps: float = FPS, dpi: int 
         "now": line(timeline, "tab:red", 2.0),
         **{f"wheel_{i}": patch(top, "0.2") for i in range(len(generate.WHEEL_SIGNS))},
     }
+    if on_figure is not None:
+        on_figure(fig)
     fig.canvas.draw()
     background = fig.canvas.copy_from_bbox(fig.bbox)
     plate_l, plate_w, _ = generate.PLATE_SIZE

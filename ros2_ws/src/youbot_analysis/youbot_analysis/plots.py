@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from youbot_core.model import N_ARM, WHEEL_JOINT_NAMES
+from youbot_core.plot_labels import legend_outside, time_labels
 
 from youbot_analysis.signals import LIFT_BOOLS, LiftSignals, RunSignals, segment_labels
 
@@ -26,11 +27,9 @@ def pyplot():
     return plt
 
 
-def _segments(ax, starts: Sequence[float], label: bool) -> None:
-    for start, text in zip(starts, segment_labels(starts)):
+def _segments(ax, starts: Sequence[float]) -> None:
+    for start in starts:
         ax.axvline(start, color="0.6", linestyle="--", linewidth=0.8)
-        if label:
-            ax.text(start, 1.0, f" {text}", transform=ax.get_xaxis_transform(), fontsize=7, va="bottom", rotation=30)
 
 
 def plot_joints(path: Path, sig: RunSignals) -> Path:
@@ -43,21 +42,6 @@ def plot_lift(path: Path, lift: LiftSignals, events: Sequence[dict]) -> Path:
     return _save(lift_figure(lift, events), path)
 
 
-def _free_corner(ax, t, y) -> str:
-    """"upper right" unless the curve ends in the upper half of the axes, then "lower right": a fixed
-    corner that keeps the legend off the data at the right (matplotlib's "best" searches every
-    candidate against every point, and twice per figure with tight_layout).
-
-    >>> import matplotlib; matplotlib.use("Agg"); import matplotlib.pyplot as plt
-    >>> fig, ax = plt.subplots(); _ = ax.plot([0, 1, 2, 3], [0, 0, 1, 1])
-    >>> _free_corner(ax, np.array([0, 1, 2, 3]), np.array([0, 0, 1, 1])); plt.close(fig)
-    'lower right'
-    """
-    lo, hi = ax.get_ylim()
-    right = t >= t[0] + (t[-1] - t[0]) * 2.0 / 3.0
-    return "lower right" if len(y) and float(np.mean(y[right])) > (lo + hi) / 2.0 else "upper right"
-
-
 def _save(fig, path: Path) -> Path:
     plt = pyplot()
     fig.savefig(path, dpi=100)
@@ -66,40 +50,47 @@ def _save(fig, path: Path) -> Path:
 
 
 def joints_figure(sig: RunSignals):
-    """Arm joint angles against their limits (one axes per joint) and wheel speeds against the speed limit."""
+    """Arm joint angles against their limits (one axes per joint) and wheel speeds against the speed limit;
+    one legend for all the panels below them, the segments named above the top row."""
     plt = pyplot()
     fig, axes = plt.subplots(3, 2, figsize=(11, 8.5), sharex=True)
     axes = axes.ravel()
     t = sig.times
     limits = sig.cfg.control.joint_limits
     starts = sig.plan.segment_starts_s
+    handles: dict = {}
     for j in range(N_ARM):
         ax = axes[j]
-        ax.plot(t, sig.scene6[:, 3 + j], color=f"C{j}", label=f"θ{j + 1}")
+        ax.plot(t, sig.scene6[:, 3 + j], color=f"C{j}")
         lo, hi = limits[j]
-        ax.axhline(lo, color="r", linestyle=":", linewidth=1.2, label="limits")
+        handles["joint limits"] = ax.axhline(lo, color="r", linestyle=":", linewidth=1.2)
         ax.axhline(hi, color="r", linestyle=":", linewidth=1.2)
         hits = np.nonzero(sig.limited[:, j])[0]
         if len(hits):
-            ax.plot(t[hits], sig.scene6[hits, 3 + j], "x", color="k", markersize=3, label="held at limit")
-        _segments(ax, starts, label=j < 2)
+            handles["held at a joint limit"] = ax.plot(t[hits], sig.scene6[hits, 3 + j], "x", color="k",
+                                                       markersize=3)[0]
+        _segments(ax, starts)
         ax.set_ylabel(f"θ{j + 1} (rad)")
         ax.grid(True, alpha=0.3)
-        ax.legend(loc=_free_corner(ax, t, sig.scene6[:, 3 + j]), fontsize=7, framealpha=0.7)
     ax = axes[N_ARM]
     for w, name in enumerate(WHEEL_JOINT_NAMES):
-        ax.plot(t, sig.speeds[:, N_ARM + w], label=f"{name} (u{w + 1})", linewidth=1.0)
+        handles[f"{name} (u{w + 1})"] = ax.plot(t, sig.speeds[:, N_ARM + w], linewidth=1.0, color=f"C{5 + w}")[0]
     vmax = sig.cfg.plant.max_wheel_speed
-    ax.axhline(vmax, color="r", linestyle=":", linewidth=1.2, label=f"±{vmax:g} rad/s limit")
-    ax.axhline(-vmax, color="r", linestyle=":", linewidth=1.2)
-    _segments(ax, starts, label=False)
+    handles[f"±{vmax:g} rad/s wheel limit"] = ax.axhline(vmax, color="m", linestyle=":", linewidth=1.2)
+    ax.axhline(-vmax, color="m", linestyle=":", linewidth=1.2)
+    _segments(ax, starts)
     ax.set_ylabel("wheel speed (rad/s)")
     ax.grid(True, alpha=0.3)
-    ax.legend(loc="upper right", fontsize=7, framealpha=0.7)
     for ax in axes[-2:]:
         ax.set_xlabel("time (s)")
     fig.suptitle("Arm joints against their limits, wheel speeds against the speed limit")
-    fig.tight_layout()
+    fig.legend(list(handles.values()), list(handles), loc="lower center", ncol=len(handles), fontsize=8,
+               frameon=False)
+    rect = (0, 0.04, 1, 1)  # the legend's row at the bottom
+    fig.tight_layout(rect=rect)
+    for ax in axes[:2]:
+        time_labels(ax, starts, segment_labels(starts))
+    fig.tight_layout(rect=rect)
     return fig
 
 
@@ -122,12 +113,11 @@ def lift_figure(lift: LiftSignals, events: Sequence[dict]):
     axes[2].set_ylabel("coil / switch (on = high)")
     axes[2].set_xlabel("time (s)")
     marked: set[str] = set()
+    commands = [e for e in events if e["kind"] == "command"]  # the cycle's phases, labelled along the top
     for e in events:
-        if e["kind"] == "command":  # the cycle's phases, labelled along the top
+        if e["kind"] == "command":
             for ax in axes:
                 ax.axvline(e["t"], color="0.6", linestyle="--", linewidth=0.8)
-            axes[0].text(e["t"], 1.0, f" {e['detail']}", transform=axes[0].get_xaxis_transform(), fontsize=7,
-                         va="bottom", rotation=30)
         if e["kind"] in ("fault", "estop"):
             style = {"fault": ("r", "fault"), "estop": ("m", "E-stop")}[e["kind"]]
             for ax in axes:
@@ -137,7 +127,9 @@ def lift_figure(lift: LiftSignals, events: Sequence[dict]):
     for ax in axes:
         ax.grid(True, alpha=0.3)
         if ax is not axes[2] and ax.get_legend_handles_labels()[0]:  # the timeline is labelled by its ticks
-            ax.legend(loc="upper right", fontsize=8)
-    axes[0].set_title("Hydraulic lift: cylinder, pressures and the Y1/YN1/Y2/B2/A1 timeline", pad=22)
+            legend_outside(ax, fontsize=8)
+    fig.suptitle("Hydraulic lift: cylinder, pressures and the Y1/YN1/Y2/B2/A1 timeline")
+    fig.tight_layout()
+    time_labels(axes[0], [e["t"] for e in commands], [e["detail"] for e in commands])
     fig.tight_layout()
     return fig

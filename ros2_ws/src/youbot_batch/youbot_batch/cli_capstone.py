@@ -3,15 +3,17 @@
   youbot-capstone --out DIR
 
 writes ``DIR/best/`` (``default.yaml``), ``DIR/overshoot/`` (``overshoot.yaml``) and
-``DIR/newTask/`` (``newtask.yaml``). Each folder is one ``youbot-sim`` run (the batch simulator,
-no ROS) and holds ``README.txt`` (controller, gains, task, what the run shows, from the run's own
-numbers), ``youbot_scene6.csv`` (13 columns for CoppeliaSim scene 6), ``xerr.csv`` (the X_err
-data) and ``xerr.png`` (its plot), ``reference_scene8.csv``, ``summary.json``, ``params.yaml``, and ``log.txt``:
-the exact ``youbot-sim`` command and everything it printed; ``physics/`` holds the run's physics check
-(youbot-physics), whose verdict the folder's README states.
-``DIR/README.txt`` says what is where.
+``DIR/newTask/`` (``newtask.yaml``), with a copy of each of those shipped configurations in
+``DIR/configs/``. Each folder is one ``youbot-sim`` run (the batch simulator, no ROS), run in ``DIR``
+on ``configs/<name>.yaml``, so every path the pack names is relative to it. A folder holds
+``README.txt`` (controller, gains, task, what the run shows, from the run's own numbers),
+``youbot_scene6.csv`` (13 columns for CoppeliaSim scene 6), ``xerr.csv`` (the capstone's X_err file:
+6 numbers a row) and ``xerr.png`` (its plot), ``xerr_ticks.csv`` (every servo tick's X_err with its
+time), ``reference_scene8.csv``, ``summary.json``, ``params.yaml``, and ``log.txt``: the exact
+``youbot-sim`` command and everything it printed; ``physics/`` holds the run's physics check
+(youbot-physics), whose verdict the folder's README states. ``DIR/README.txt`` says what is where.
 
-Exit codes: 0 all three tasks placed the cube; 1 one did not (the pack is still written); 2 bad input.
+Exit codes: :data:`EXIT_CODES` (``--help`` lists them).
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ import contextlib
 import io
 import json
 import shlex
+import shutil
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -27,13 +30,19 @@ from typing import Sequence
 
 import numpy as np
 
-from youbot_core.cli_args import USER_ERRORS, ArgumentParser, ExitCode, error_line
+from youbot_core.cli_args import USER_ERRORS, ArgumentParser, ExitCode, command, error_line, output_dir
 from youbot_core.errors import YoubotError
-from youbot_core.metrics import SETTLE_THRESHOLD, overshoot_fraction
+from youbot_core.metrics import SETTLE_THRESHOLD, overshoot_fraction, settling_phrase
+from youbot_core.outputs import XERR_TICKS, read_xerr_ticks
 from youbot_core.progress import progress_bar
 from youbot_core.sim_config import SimConfig, shipped_config
+from youbot_core.trajectory import ReachExcursion, reach_excursion
 
 PROG = "youbot-capstone"
+#: The pack's folder of the shipped configurations its runs take (relative to the pack).
+CONFIGS = "configs"
+EXIT_CODES = {ExitCode.OK: "all three tasks placed the cube",
+              ExitCode.FAILED: "one did not (the pack is still written)"}
 
 
 @dataclass(frozen=True)
@@ -58,15 +67,53 @@ def _fmt(values) -> str:
     return "(" + ", ".join(f"{float(v):.4g}" for v in values) + ")"
 
 
-def run_sim(config: Path, out: Path) -> tuple[int, str, list[str]]:
-    """youbot-sim on ``config`` into ``out``, in this process: (exit code, what it printed, its argv)."""
+def run_sim(pack: Path, sub: Submission) -> tuple[int, str, list[str]]:
+    """youbot-sim on the pack's copy of ``sub``'s config into ``pack/sub.folder``, in this process and in the
+    pack's folder, so that its command and everything it prints name paths relative to the pack:
+    (exit code, what it printed, its argv)."""
     from youbot_batch.cli_sim import main as youbot_sim
 
-    argv = ["--config", str(config), "--out", str(out), "--quiet"]
+    argv = ["--config", f"{CONFIGS}/{sub.config}.yaml", "--out", sub.folder, "--quiet"]
     printed = io.StringIO()
-    with contextlib.redirect_stdout(printed), contextlib.redirect_stderr(printed):
+    with contextlib.chdir(pack), contextlib.redirect_stdout(printed), contextlib.redirect_stderr(printed):
         code = youbot_sim(argv)
     return code, printed.getvalue(), ["youbot-sim", *argv]
+
+
+#: What the integral of each anti-windup method does, for a README.
+ANTI_WINDUP_SAYS = {
+    "none": "the textbook integral of the capstone's FeedbackControl: ∫X_err dt charges with the whole start "
+            "error, which is what makes a PI controller overshoot",
+    "clamp": "the product's default: each component of ∫X_err dt is clipped to ±{limit:g} (rad·s, m·s), so "
+             "the integral's share of the twist is at most Ki·{limit:g}",
+    "conditional": "the integral is held while |X_err| > {window:g} and integrates only below it",
+}
+
+
+def anti_windup_line(control) -> str:
+    """The README's line on the integral: which anti-windup the run uses, and what that does."""
+    says = ANTI_WINDUP_SAYS[control.anti_windup].format(limit=control.integral_limit, window=control.integral_window)
+    return f"- Integral: anti_windup: {control.anti_windup} ({says})."
+
+
+def reach_lines(excursion: ReachExcursion | None, xerr: np.ndarray, dt: float) -> list[str]:
+    """The README's lines on a reference that leaves the arm's reach (``trajectory.reach_excursion``), with the
+    bump it leaves in X_err: the largest |X_err| from where the reference leaves the reach until 1 s after
+    it is back."""
+    if excursion is None:
+        return []
+    first, last = excursion.first_row, excursion.last_row
+    window = xerr[first: min(len(xerr), last + round(1.0 / dt) + 1)]
+    norms = np.linalg.norm(window, axis=1) if len(window) else np.zeros(1)
+    peak = int(np.argmax(norms))
+    return [
+        f"- From t = {first * dt:.2f} s to {last * dt:.2f} s the reference leaves the arm's reach: "
+        f"{excursion.rows_out} of {excursion.rows} rows (segment {', '.join(excursion.segments)}; the wrist "
+        f"{excursion.extreme}, the arm reaches z in [{excursion.reach_m[0]:.3f}, {excursion.reach_m[1]:.3f}] m; "
+        "youbot-sim's warning in log.txt says the same). The robot cannot follow it there and lags it: that is "
+        f"the bump in xerr.png, |X_err| up to {norms[peak]:.3g} (about {norms[peak] * 100:.1f} cm) at "
+        f"t = {(first + peak) * dt:.2f} s, gone once the reference is back within reach.",
+    ]
 
 
 def shows(summary: dict, xerr: np.ndarray, window: int) -> list[str]:
@@ -89,6 +136,8 @@ def shows(summary: dict, xerr: np.ndarray, window: int) -> list[str]:
 
 
 def folder_readme(sub: Submission, cfg: SimConfig, summary: dict, xerr: np.ndarray, command: list[str]) -> str:
+    """A folder's README.txt: controller, task, what the run shows (from ``summary`` and the per-tick ``xerr``),
+    its files, and the command that made it (paths relative to the pack)."""
     c, t = cfg.control, cfg.task
     window = round(summary["segment_starts_s"][1] / summary["dt_s"]) if len(summary["segment_starts_s"]) > 1 else None
     return "\n".join([
@@ -98,6 +147,7 @@ def folder_readme(sub: Submission, cfg: SimConfig, summary: dict, xerr: np.ndarr
         "- Feedforward + PI task-space control (Modern Robotics capstone, FeedbackControl):",
         "  V = [Ad_(X^-1 Xd)] Vd + Kp X_err + Ki * integral(X_err), (u, theta_dot) = J_e^+ V.",
         f"- Gains: Kp = {c.kp:g} 1/s, Ki = {c.ki:g} 1/s^2 (the same on all six error components).",
+        anti_windup_line(c),
         f"- Servo rate {100 * c.k} Hz (k = {c.k}); joint-limit avoidance {'on' if c.joint_limit_avoidance else 'off'}; "
         f"wheel weight {c.wheel_weight:g}, posture gain {c.posture_gain:g}, pinv tolerance {c.pinv_tol:g} "
         "(the capstone's plain law is weight 1, posture 0).",
@@ -111,23 +161,28 @@ def folder_readme(sub: Submission, cfg: SimConfig, summary: dict, xerr: np.ndarr
         "",
         "What the run shows",
         *shows(summary, xerr, window),
+        *reach_lines(reach_excursion(cfg.plan()), xerr, summary["dt_s"]),
         "",
-        "Files",
+        "Files (one row per 0.01 s in the capstone's files, whatever k)",
         "- youbot_scene6.csv: the robot's trajectory for CoppeliaSim scene 6 (phi, x, y, J1..J5, W1..W4, gripper).",
-        "- xerr.csv: X_err per step (t, wx, wy, wz, vx, vy, vz); xerr.png: its plot.",
+        "- xerr.csv: the X_err file, 6 numbers a row (wx, wy, wz in rad; vx, vy, vz in m) at t = 0, 0.01, ... s, no "
+        "header: numpy.loadtxt(..., delimiter=',') or csvread reads it as it is; xerr.png: its plot.",
+        "- xerr_ticks.csv: X_err at every servo tick with its time (header t,wx,wy,wz,vx,vy,vz).",
         "- reference_scene8.csv: the end-effector reference (scene 8); summary.json: the numbers above.",
-        "- log.txt: the command below and everything it printed.",
+        "- params.yaml: the parameters the run ran with; log.txt: the command below and everything it printed.",
         "",
-        f"Made by: {shlex.join(command)}",
+        f"Made by: {shlex.join(command)}, in the pack's folder (the one holding {CONFIGS}/ and {sub.folder}/).",
         "",
     ])
 
 
-def physics_check(folder: Path) -> tuple[dict, str]:
-    """The physics check of a folder (youbot-physics, its files in ``folder/physics/``): (verdict, its line)."""
+def physics_check(pack: Path, folder: str) -> tuple[dict, str]:
+    """The physics check of a folder (youbot-physics, its files in ``folder/physics/``), run in the pack's folder
+    so that what it records names the folder relatively: (verdict, its line)."""
     from youbot_physics.hooks import check_run_dir
 
-    return check_run_dir(folder, folder / "physics")
+    with contextlib.chdir(pack):
+        return check_run_dir(Path(folder), Path(folder) / "physics")
 
 
 def physics_readme(verdict: dict, line: str) -> str:
@@ -146,6 +201,7 @@ def top_readme(rows: list[tuple[Submission, dict]]) -> str:
         "youbot_core (config/*.yaml): its README.txt explains the controller, the gains, the task and",
         "what the run shows; log.txt holds the exact command and its output. To play a run, load its",
         "youbot_scene6.csv in CoppeliaSim scene 6.",
+        f"{CONFIGS}/ holds the three configurations as shipped; every path in the pack is relative to this folder.",
         "",
     ]
     for sub, summary in rows:
@@ -155,38 +211,43 @@ def top_readme(rows: list[tuple[Submission, dict]]) -> str:
         shown = ("not run" if physics is None else "placed" if physics["success"] else "NOT placed")
         lines.append(f"{'':11s} This run: cube {'placed' if summary['placed'] else 'NOT placed'}, settling time "
                      f"{'never' if settle is None else f'{settle:.2f} s'}; in MuJoCo (physics/): {shown}.")
+    lines += ["", f"Made by: youbot-capstone, which ran each folder's youbot-sim command (its log.txt) here."]
     return "\n".join(lines) + "\n"
 
 
 def build_parser() -> ArgumentParser:
-    p = ArgumentParser(prog=PROG, description=__doc__.splitlines()[0])
+    p = ArgumentParser(prog=PROG, description=__doc__.splitlines()[0], exit_codes=EXIT_CODES)
     p.add_argument("--out", type=Path, required=True, help="directory for best/, overshoot/ and newTask/")
     return p
 
 
+@command(PROG)
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     out: Path = args.out
-    if out.exists() and not out.is_dir():
-        print(f"{PROG}: error: --out {str(out)!r} exists and is not a directory", file=sys.stderr)
+    try:
+        output_dir(out)
+    except USER_ERRORS as exc:
+        print(error_line(PROG, exc), file=sys.stderr)
         return ExitCode.BAD_INPUT
     rows = []
     code = ExitCode.OK
     try:
-        out.mkdir(parents=True, exist_ok=True)
+        (out / CONFIGS).mkdir(parents=True, exist_ok=True)
         with progress_bar(len(SUBMISSIONS), PROG, "run") as bar:
             for sub in SUBMISSIONS:
                 bar.set_description(f"{PROG}: {sub.folder}")
                 folder = out / sub.folder
-                config = shipped_config(sub.config)
-                sim_code, printed, command = run_sim(config, folder)
+                config = out / CONFIGS / f"{sub.config}.yaml"
+                shutil.copyfile(shipped_config(sub.config), config)
+                sim_code, printed, command = run_sim(out, sub)
                 (folder / "log.txt").write_text(f"$ {shlex.join(command)}\n{printed}(exit code {sim_code})\n",
                                                 encoding="utf-8")
                 if sim_code == ExitCode.BAD_INPUT:
-                    raise YoubotError(f"youbot-sim refused {config}: {printed.strip()}")
+                    raise YoubotError(f"youbot-sim refused {CONFIGS}/{config.name}: {printed.strip()}")
                 summary = json.loads((folder / "summary.json").read_text(encoding="utf-8"))
-                xerr = np.loadtxt(folder / "xerr.csv", delimiter=",", skiprows=1, ndmin=2)[:, 1:]
-                verdict, line = physics_check(folder)
+                _, xerr = read_xerr_ticks(folder / XERR_TICKS)
+                verdict, line = physics_check(out, sub.folder)
                 summary = {**summary, "_physics": verdict}
                 (folder / "README.txt").write_text(
                     folder_readme(sub, SimConfig.from_file(config), summary, xerr, command) + "\n"
@@ -201,7 +262,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     for sub, summary in rows:
         physics = summary.get("_physics")
         print(f"{PROG}: {out / sub.folder}/: {'placed' if summary['placed'] else 'NOT placed'}, "
-              f"settling time {summary['settling_time_s']} s; physics: "
+              f"{settling_phrase(summary['settling_time_s'])}; physics: "
               f"{'not run' if physics is None else 'placed' if physics['success'] else 'NOT placed'}")
     print(f"{PROG}: wrote {out}/README.txt")
     return code

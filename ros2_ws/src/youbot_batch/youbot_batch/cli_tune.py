@@ -1,6 +1,6 @@
 """youbot-tune: sweep (Kp, Ki) over the full default task in one compiled batch; write sweep.csv and heatmap.png.
 
-Exit codes: 0 written; 2 bad input.
+Exit codes: :data:`EXIT_CODES` (``--help`` lists them).
 """
 
 from __future__ import annotations
@@ -13,11 +13,13 @@ from typing import Sequence
 
 import numpy as np
 
-from youbot_core.cli_args import ArgumentParser, ExitCode
+from youbot_core.cli_args import ArgumentParser, ExitCode, command, output_dir
 from youbot_core.errors import YoubotError
 from youbot_core.progress import on_terminal, progress_bar
 from youbot_core.sim_config import SimConfig, shipped_config
 
+PROG = "youbot-tune"
+EXIT_CODES = {ExitCode.OK: "sweep.csv and heatmap.png written, whatever the pairs did (sweep.csv's failure column says)"}
 #: More grid points than this would need more memory than a laptop has ((B, N, 6) errors).
 MAX_PAIRS = 10_000
 
@@ -41,7 +43,7 @@ def grid(text: str, name: str) -> np.ndarray:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = ArgumentParser(prog="youbot-tune", description=__doc__.splitlines()[0])
+    p = ArgumentParser(prog=PROG, description=__doc__.splitlines()[0], exit_codes=EXIT_CODES)
     p.add_argument("--config", type=Path, default=None, help="ROS 2 params YAML (default: the shipped default.yaml)")
     p.add_argument("--kp-range", default="0.5:8:20", metavar="A:B:N", help="Kp grid, 1/s (default 0.5:8:20)")
     p.add_argument("--ki-range", default="0:10:10", metavar="A:B:N", help="Ki grid, 1/s^2 (default 0:10:10)")
@@ -56,9 +58,19 @@ def write_csv(path: Path, rows: list[dict]) -> None:
         w.writerows(rows)
 
 
-def write_heatmap(path: Path, kps: np.ndarray, kis: np.ndarray, rows: list[dict]) -> None:
+def write_heatmap(path: Path, kps: np.ndarray, kis: np.ndarray, rows: list[dict], title: str = "") -> None:
+    """heatmap.png (:func:`heatmap_figure`)."""
+    import matplotlib.pyplot as plt
+
+    fig = heatmap_figure(kps, kis, rows, title)
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def heatmap_figure(kps: np.ndarray, kis: np.ndarray, rows: list[dict], title: str = ""):
     """Settling time and largest overshoot over Kp × Ki, with the critical-damping curve Ki = Kp²/4 and a
-    red cross on every pair that did not place the cube (sweep.csv's ``failure`` says why)."""
+    red cross on every pair that did not place the cube (sweep.csv's ``failure`` says why); one legend for
+    both panels, below them, so it covers no cell."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -67,9 +79,9 @@ def write_heatmap(path: Path, kps: np.ndarray, kis: np.ndarray, rows: list[dict]
     shape = (len(kis), len(kps))
     settle = np.array([np.nan if r["settling_time_s"] is None else r["settling_time_s"] for r in rows]).reshape(shape)
     over = np.array([r["overshoot_max"] for r in rows]).reshape(shape) * 100.0
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4.8), constrained_layout=True)
+    fig, axes = plt.subplots(1, 2, figsize=(12, 5.2), layout="constrained")
     extent = _extent(kps, kis)
-    for ax, data, title, unit in ((axes[0], settle, "settling time (blank: never settles)", "s"),
+    for ax, data, panel, unit in ((axes[0], settle, "settling time (blank: never settles)", "s"),
                                   (axes[1], over, "largest overshoot of X_err, segment 1", "%")):
         im = ax.imshow(data, origin="lower", aspect="auto", extent=extent, cmap="viridis")
         fig.colorbar(im, ax=ax, label=unit)
@@ -83,19 +95,27 @@ def write_heatmap(path: Path, kps: np.ndarray, kis: np.ndarray, rows: list[dict]
         ax.set_ylim(extent[2], extent[3])
         ax.set_xlabel("Kp (1/s)")
         ax.set_ylabel("Ki (1/s²)")
-        ax.set_title(title)
-        ax.legend(loc="upper left", fontsize=8)
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+        ax.set_title(panel)
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncol=len(labels), fontsize=9, frameon=False)
+    if title:
+        fig.suptitle(title)
+    return fig
 
 
 def slow_pairs_warning(cfg: SimConfig, kps: np.ndarray, kis: np.ndarray) -> str | None:
-    """The start-up gain check over the grid: one pair's warning, or one line counting the slow pairs."""
-    warnings = [w for p, i in zip(kps.tolist(), kis.tolist()) if (w := cfg.gain_warning(p, i)) is not None]
-    if len(warnings) <= 1:
-        return warnings[0] if warnings else None
-    return (f"warning: {len(warnings)} of {len(kps)} pairs give a slow closed-loop pole; the first: "
-            f"{warnings[0].removeprefix('warning: ')}")
+    """The start-up gain check over the grid (:func:`youbot_core.gain_check.warned_pairs`): one pair's warning,
+    or one line counting the pairs it warns for, with the first one's warning."""
+    from youbot_core.gain_check import LoopModel, warned_pairs
+
+    warned = np.flatnonzero(warned_pairs(kps, kis, cfg.segment_1_s, LoopModel.of(cfg)))
+    if len(warned) == 0:
+        return None
+    first = cfg.gain_warning(float(kps[warned[0]]), float(kis[warned[0]]))
+    if len(warned) == 1:
+        return first
+    return (f"warning: {len(warned)} of {len(kps)} pairs will not settle the start error in segment 1; the first: "
+            f"{first.removeprefix('warning: ')}")
 
 
 def _extent(kps: np.ndarray, kis: np.ndarray) -> list[float]:
@@ -105,17 +125,17 @@ def _extent(kps: np.ndarray, kis: np.ndarray) -> list[float]:
     return [kps[0] - half(kps), kps[-1] + half(kps), kis[0] - half(kis), kis[-1] + half(kis)]
 
 
+@command(PROG)
 def main(argv: Sequence[str] | None = None) -> int:
     from youbot_core.batch import simulate_batch, sweep_rows
 
     args = build_parser().parse_args(argv)
     try:
+        output_dir(args.out)
         cfg = SimConfig.from_file(args.config if args.config is not None else shipped_config("default"))
         kps, kis = grid(args.kp_range, "--kp-range"), grid(args.ki_range, "--ki-range")
         if len(kps) * len(kis) > MAX_PAIRS:
             raise YoubotError(f"--kp-range x --ki-range gives {len(kps) * len(kis)} pairs, at most {MAX_PAIRS}")
-        if args.out.exists() and not args.out.is_dir():
-            raise YoubotError(f"--out {str(args.out)!r} exists and is not a directory")
         KP, KI = np.meshgrid(kps, kis)  # row-major: Ki rows, Kp columns
         if (warning := slow_pairs_warning(cfg, KP.ravel(), KI.ravel())) is not None:
             print(f"youbot-tune: {warning}", file=sys.stderr)
@@ -129,7 +149,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         args.out.mkdir(parents=True, exist_ok=True)
         write_csv(args.out / "sweep.csv", rows)
-        write_heatmap(args.out / "heatmap.png", kps, kis, rows)
+        write_heatmap(args.out / "heatmap.png", kps, kis, rows,
+                      title=f"{PROG} {args.config.name if args.config is not None else 'default.yaml'}: "
+                            f"anti-windup {cfg.control.anti_windup}, k = {cfg.control.k}")
     except OSError as exc:
         print(f"youbot-tune: error: cannot write results to {str(args.out)!r}: {exc.strerror}", file=sys.stderr)
         return ExitCode.BAD_INPUT

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from youbot_core.cli_args import ExitCode
-from youbot_core.outputs import safe_stop_line, write_deliverables
+from youbot_core.outputs import run_title, safe_stop_line, write_deliverables
 from youbot_core.sim_config import SimConfig
 from youbot_cell.cell_report import zone_visit
 from youbot_cell.cell_sim import CellSetup, simulate_cell
@@ -34,17 +34,19 @@ def write_lift_truth(path: Path, dt: float, truth: np.ndarray) -> None:
                header=",".join(("t", *LIFT_GROUND_TRUTH_FIELDS)), comments="")
 
 
-def run(config_path: Path, sim: SimConfig, out: Path) -> int:
-    """Run the batch cell for ``sim`` (read from ``config_path``, overrides applied); 0 success, 1 failure."""
+def run(config_path: Path, sim: SimConfig, out: Path, label: str = "youbot-sim") -> int:
+    """Run the batch cell for ``sim`` (read from ``config_path``, overrides applied); 0 success, 1 failure.
+    ``label`` names the run in the plots' titles."""
     run_ = simulate_cell(CellSetup.from_file(config_path, sim))
     summary = run_.summary()
     xerr = np.asarray(run_.trace.xerr)
     try:
         paths = write_deliverables(out, run_.scene6_rows(), run_.reference_rows(), run_.dt, xerr,
-                                   run_.segment_starts_s(), summary, segment_names=run_.plan.plan.segment_names)
+                                   run_.segment_starts_s(), summary, segment_names=run_.plan.plan.segment_names,
+                                   title=run_title(f"{label} (workcell)", sim.control, sim.task))
         (out / "result.json").write_text(json.dumps(run_.result) + "\n", encoding="utf-8")
         write_lift_truth(out / LIFT_TRUTH_FILE, run_.dt, run_.truth())
-        plot_timeline(out / "cell_timeline.png", run_.timeline())
+        plot_timeline(out / "cell_timeline.png", run_.timeline(), title=f"Workcell timeline: {label}")
     except OSError as exc:
         print(f"youbot-sim: error: cannot write results to {str(out)!r}: {exc.strerror}", file=sys.stderr)
         return ExitCode.BAD_INPUT

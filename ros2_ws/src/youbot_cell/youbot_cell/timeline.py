@@ -48,51 +48,36 @@ def spans(values: Sequence[str]) -> list[tuple[int, int, str]]:
     return out
 
 
-def label_rows(starts: Sequence[float], widths: Sequence[float], gap: float = 0.0) -> list[int]:
-    """A row for each label starting at ``starts[i]`` and ``widths[i]`` long (same units), so that no two
-    labels in a row overlap: each goes to the first row whose last label ends (plus ``gap``) before it.
-
-    >>> label_rows([0.0, 0.5, 1.0, 5.0], [2.0, 2.0, 2.0, 2.0])  # three short phases, then a long one
-    [0, 1, 2, 0]
-    """
-    ends: list[float] = []  # per row: where its last label ends
-    rows = []
-    for start, width in zip(starts, widths):
-        row = next((r for r, end in enumerate(ends) if end + gap <= start), len(ends))
-        if row == len(ends):
-            ends.append(start + width)
-        else:
-            ends[row] = start + width
-        rows.append(row)
-    return rows
-
-
-#: The width of one character of the 7 pt phase labels, pt (a generous 0.7 em, so that estimates err wide).
-_CHAR_PT = 5.0
-#: The axes' share of the figure's width.
-_AXES_WIDTH = 0.85
-
-
 def plot_timeline(path: Path, tl: Timeline, title: str = "Workcell timeline") -> None:
-    """cell_timeline.png: four panels sharing the time axis."""
+    """cell_timeline.png (:func:`timeline_figure`)."""
+    import matplotlib.pyplot as plt
+
+    fig, _ = timeline_figure(tl, title)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def timeline_figure(tl: Timeline, title: str = "Workcell timeline"):
+    """Four panels sharing the time axis; the segments named above the top one, the lift's phases inside the
+    platform's panel (lanes keep every label apart and inside its axes). Returns (figure, the phase labels)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from youbot_core.plot_labels import legend_outside, time_labels
+
     t, truth = tl.t, tl.truth
     fig, axes = plt.subplots(4, 1, figsize=(11, 8), sharex=True, gridspec_kw={"height_ratios": [1.2, 1, 1.2, 1]})
     ax = axes[0]
-    ax.plot(t, truth.clearance_m, color="tab:blue", linewidth=1.2, label="robot's clearance from the zone (m)")
+    ax.plot(t, truth.clearance_m, color="tab:blue", linewidth=1.2, label="clearance from the zone")
     ax.axhline(0.0, color="k", linewidth=0.8)
     ax.fill_between(t, 0, 1, where=truth.clearance_m <= 0, transform=ax.get_xaxis_transform(), color="tab:red",
                     alpha=0.15, label="robot in the zone")
-    for i, start in enumerate(tl.segment_starts_s):
+    for start in tl.segment_starts_s:
         ax.axvline(start, color="0.6", linestyle="--", linewidth=0.7)
-        ax.text(start, 1.0, f" {tl.segment_names[i]}", transform=ax.get_xaxis_transform(), fontsize=7,
-                va="bottom", rotation=30)
     ax.set_ylabel("clearance (m)")
-    ax.legend(loc="upper right", fontsize=7)
+    legend_outside(ax, fontsize=7)
     ax = axes[1]
     for offset, (name, values, color) in enumerate((("permit", tl.permit, "tab:green"),
                                                     ("robot clear", tl.robot_clear, "tab:orange"),
@@ -103,14 +88,12 @@ def plot_timeline(path: Path, tl: Timeline, title: str = "Workcell timeline") ->
     ax = axes[2]
     ax.plot(t, truth.position_m, color="tab:purple", linewidth=1.2)
     phases = spans(tl.phase)
-    # Short phases follow each other closely: their labels go on as many rows as it takes not to overlap.
-    seconds_per_pt = (t[-1] - t[0]) / max(fig.get_figwidth() * 72 * _AXES_WIDTH, 1.0) if len(t) > 1 else 0.0
-    rows = label_rows([t[first] for first, _, _ in phases],
-                      [(len(phase) + 2) * _CHAR_PT * seconds_per_pt for _, _, phase in phases])
-    for (first, end, phase), row in zip(phases, rows):
+    for first, end, _ in phases:
         ax.axvspan(t[first], t[min(end, len(t) - 1)], alpha=0.08, color="tab:purple")
-        ax.text(t[first], 1.0 - 0.11 * row, f" {phase}", transform=ax.get_xaxis_transform(), fontsize=7, va="top")
     ax.set_ylabel("platform (m)")
+    # Room above the platform's travel for the phase labels, which start at the top edge.
+    low, high = ax.get_ylim()
+    ax.set_ylim(low, high + 0.6 * (high - low))
     ax = axes[3]
     coils = (("Y1 up", truth.coils.y1), ("YN1 down", truth.coils.yn1), ("Y2 clamp", truth.coils.y2),
              ("YN2 release", truth.coils.yn2))
@@ -119,7 +102,10 @@ def plot_timeline(path: Path, tl: Timeline, title: str = "Workcell timeline") ->
     ax.set_yticks([0.5 + 2 * i for i in range(len(coils))], [name for name, _ in coils], fontsize=7)
     ax.set_ylabel("valves")
     ax.set_xlabel("time (s)")
-    axes[0].set_title(title, pad=30)
+    fig.suptitle(title)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    time_labels(axes[0], tl.segment_starts_s, tl.segment_names)
+    labels = time_labels(axes[2], [t[first] for first, _, _ in phases], [phase for _, _, phase in phases],
+                         inside=True)
+    fig.tight_layout()
+    return fig, labels

@@ -194,8 +194,21 @@ def check_reach(poses: Sequence[SE3]) -> None:
             raise UnreachableError(f"{label} is unreachable: {problem}")
 
 
-def reach_warning(plan: TrajectoryPlan) -> str | None:
-    """One line when rows of the reference leave the arm's reach, or None when none does.
+@dataclass(frozen=True)
+class ReachExcursion:
+    """Where a plan's reference leaves the arm's reach: which rows (ticks), in which segments, how far."""
+
+    rows_out: int  #: rows out of reach
+    rows: int  #: rows of the plan
+    first_row: int  #: the first row out of reach (its tick)
+    last_row: int  #: the last one
+    segments: tuple[str, ...]  #: the segments those rows belong to, in order
+    extreme: str  #: "up to z = 0.545 m" or "down to z = ... m": the wrist's furthest height out of reach
+    reach_m: tuple[float, float]  #: the wrist heights the arm reaches (m)
+
+
+def reach_excursion(plan: TrajectoryPlan) -> ReachExcursion | None:
+    """The rows of the reference out of the arm's reach (the wrist point outside ``WRIST_Z_RANGE``), or None.
 
     :func:`check_reach` holds the key poses to the reach; between them a screw path (the capstone's)
     can rise or dip out of it on a long segment that also turns. Such a plan still runs: the robot
@@ -203,10 +216,10 @@ def reach_warning(plan: TrajectoryPlan) -> str | None:
     what it is given. A cartesian path keeps every row between its segment's ends.
 
     >>> from youbot_core.task import Task
-    >>> plan = plan_trajectory(*Task(cube_initial=(2.5, 1.5, 0.5), cube_goal=(-2.0, -1.0, 1.0)).poses())
-    >>> print(reach_warning(plan))  # doctest: +ELLIPSIS
-    warning: the reference leaves the arm's reach on 902 of 5608 rows (segment standoff; the wrist up to z = 0.690 m, ...
-    >>> reach_warning(plan_trajectory(*Task().poses())) is None
+    >>> e = reach_excursion(plan_trajectory(*Task(cube_initial=(2.5, 1.5, 0.5), cube_goal=(-2.0, -1.0, 1.0)).poses()))
+    >>> e.rows_out, e.rows, e.segments, e.extreme
+    (902, 5608, ('standoff',), 'up to z = 0.690 m')
+    >>> reach_excursion(plan_trajectory(*Task().poses())) is None
     True
     """
     rows = plan.rows
@@ -215,13 +228,30 @@ def reach_warning(plan: TrajectoryPlan) -> str | None:
     out = np.flatnonzero((wrist_z < low) | (wrist_z > high))
     if out.size == 0:
         return None
-    names = list(dict.fromkeys(plan.segment_names[plan.segment_of_tick(int(i))] for i in out))
+    names = tuple(dict.fromkeys(plan.segment_names[plan.segment_of_tick(int(i))] for i in out))
     z = wrist_z[out]
     extreme = f"up to z = {z.max():.3f} m" if z.max() > high else f"down to z = {z.min():.3f} m"
-    return (f"warning: the reference leaves the arm's reach on {out.size} of {len(rows)} rows "
-            f"(segment{'s' if len(names) > 1 else ''} {', '.join(names)}; the wrist {extreme}, the arm reaches z in "
-            f"[{low:.3f}, {high:.3f}] m): the robot lags it there; trajectory.path: cartesian keeps each segment "
-            "between its ends")
+    return ReachExcursion(int(out.size), len(rows), int(out[0]), int(out[-1]), names, extreme, (low, high))
+
+
+def reach_warning(plan: TrajectoryPlan) -> str | None:
+    """One line when rows of the reference leave the arm's reach (:func:`reach_excursion`), or None when none does.
+
+    >>> from youbot_core.task import Task
+    >>> plan = plan_trajectory(*Task(cube_initial=(2.5, 1.5, 0.5), cube_goal=(-2.0, -1.0, 1.0)).poses())
+    >>> print(reach_warning(plan))  # doctest: +ELLIPSIS
+    warning: the reference leaves the arm's reach on 902 of 5608 rows (segment standoff; the wrist up to z = 0.690 m, ...
+    >>> reach_warning(plan_trajectory(*Task().poses())) is None
+    True
+    """
+    e = reach_excursion(plan)
+    if e is None:
+        return None
+    low, high = e.reach_m
+    return (f"warning: the reference leaves the arm's reach on {e.rows_out} of {e.rows} rows "
+            f"(segment{'s' if len(e.segments) > 1 else ''} {', '.join(e.segments)}; the wrist {e.extreme}, the arm "
+            f"reaches z in [{low:.3f}, {high:.3f}] m): the robot lags it there; trajectory.path: cartesian keeps "
+            "each segment between its ends")
 
 
 def plan_through(poses: Sequence[SE3], names: Sequence[str], gripper: Sequence[int], k: int,

@@ -1,8 +1,9 @@
 """A recorded run, read from what the product writes: a run directory or a bag. Bad input raises InputError, one line.
 
 - **A run directory of youbot-sim or a youbot-capstone folder**: ``youbot_scene6.csv`` (13 columns, one row
-  per servo tick) and ``params.yaml`` (the parameters it ran with); a workcell run also ``lift_ground_truth.csv``
-  (the lift's truth per tick: its platform's stroke).
+  per 0.01 s frame, as CoppeliaSim plays it: every k-th servo tick) and ``params.yaml`` (the parameters it ran
+  with); a workcell run also ``lift_ground_truth.csv`` (the lift's truth per servo tick: its platform's stroke,
+  of which the frames' rows are taken).
 - **A bag** (a rosbag2 directory, an ``.mcap`` file, or a youbot-launch run directory holding ``bag/``): read
   and turned into the same rows by youbot-analyze's own code (``youbot_analysis``: ``read_bag``,
   ``extract``), the task from the bag's ``/task/config``, a cell's lift from ``/lift/ground_truth``.
@@ -18,6 +19,7 @@ import numpy as np
 
 from youbot_core.errors import InputError, YoubotError
 from youbot_core.sim_config import SimConfig
+from youbot_core.trajectory import FRAME_S
 
 from youbot_physics.check import RunInput
 from youbot_physics.mjcf import lift_geometry
@@ -74,8 +76,10 @@ def check_rows(rows: np.ndarray, name: str) -> None:
                          "it must be 0 (open) or 1 (closed)")
 
 
-def run_input(rows: np.ndarray, cfg: SimConfig, source: str, lift_stroke_m: np.ndarray | None = None) -> RunInput:
-    """The check's input from the rows, the run's config and, in a cell, its lift's stroke per row (m)."""
+def run_input(rows: np.ndarray, cfg: SimConfig, source: str, lift_stroke_m: np.ndarray | None = None,
+              dt: float | None = None) -> RunInput:
+    """The check's input from the rows (every ``dt`` s; default the servo period), the run's config and, in a
+    cell, its lift's stroke per row (m)."""
     task = cfg.task
     lift, platform = None, None
     if cfg.cell.enabled:
@@ -87,7 +91,7 @@ def run_input(rows: np.ndarray, cfg: SimConfig, source: str, lift_stroke_m: np.n
                              f"{LIFT_TRUTH} (youbot-sim writes it) and no /lift/ground_truth")
         lift = lift_geometry(cfg.cell)
         platform = np.array([cfg.cell.platform_height_m(float(x)) for x in lift_stroke_m])
-    return RunInput(rows, cfg.dt, task, cfg.trajectory.gripper_time, lift, platform, source)
+    return RunInput(rows, cfg.dt if dt is None else dt, task, cfg.trajectory.gripper_time, lift, platform, source)
 
 
 def from_directory(path: Path) -> RunInput:
@@ -104,11 +108,12 @@ def from_directory(path: Path) -> RunInput:
     check_rows(rows, SCENE6)
     stroke = None
     if cfg.cell.enabled and (path / LIFT_TRUTH).is_file():
-        truth = read_csv_table(path / LIFT_TRUTH, None, header=True)
+        truth = read_csv_table(path / LIFT_TRUTH, None, header=True)[::cfg.control.k]  # the frames' ticks
         if len(truth) != len(rows):
-            raise InputError(f"{LIFT_TRUTH} has {len(truth)} rows and {SCENE6} {len(rows)}: one per tick in both")
+            raise InputError(f"{LIFT_TRUTH} has {len(truth)} rows at the frames and {SCENE6} {len(rows)}: one per "
+                             f"tick in {LIFT_TRUTH}, one per 0.01 s in {SCENE6}")
         stroke = truth[:, 1]
-    return run_input(rows, cfg, str(path), stroke)
+    return run_input(rows, cfg, str(path), stroke, dt=FRAME_S)
 
 
 def from_signals(sig: Any, source: str) -> RunInput:
