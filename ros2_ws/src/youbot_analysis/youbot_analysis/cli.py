@@ -4,9 +4,7 @@
                                                    report.md; --physics: the run replayed in MuJoCo (physics/)
   youbot-analyze --compare BAG_A BAG_B [--tol T]   per topic and signal: max |a-b|, first divergence, verdict
 
-Exit codes: analysis 0 (the report is written, whatever the task outcome); compare 0 when
-every signal is within --tol, 1 otherwise; 2 bad input (missing path, empty, corrupt,
-a required topic missing). On a terminal a progress bar names the stage; piped, only the result lines.
+On a terminal a progress bar names the stage; piped, only the result lines.
 """
 
 from __future__ import annotations
@@ -16,16 +14,22 @@ import sys
 from pathlib import Path
 from typing import Sequence
 
-from youbot_core.cli_args import USER_ERRORS, ArgumentParser, ExitCode, error_line
+from youbot_core.cli_args import USER_ERRORS, ArgumentParser, ExitCode, command, error_line, output_dir
 from youbot_core.errors import YoubotError
 
 PROG = "youbot-analyze"
+EXIT_CODES = {
+    ExitCode.OK: "analysis: the report is written, whatever the task outcome; --compare: every signal within --tol",
+    ExitCode.FAILED: "--compare: some signal differs beyond --tol",
+    ExitCode.BAD_INPUT: "bad input (missing path, empty, corrupt, a required topic missing, --out not a directory): "
+                        "one line",
+}
 
 
 def build_parser() -> argparse.ArgumentParser:
     p = ArgumentParser(prog=PROG, description=__doc__.splitlines()[0],
-                                formatter_class=argparse.RawDescriptionHelpFormatter,
-                                epilog="\n".join(__doc__.splitlines()[1:]))
+                       formatter_class=argparse.RawDescriptionHelpFormatter,
+                       epilog="\n".join(__doc__.splitlines()[1:]), exit_codes=EXIT_CODES)
     p.add_argument("bag", type=Path, nargs="?", help="rosbag2 directory or .mcap file")
     p.add_argument("--out", type=Path, default=None, help="output directory (default: <BAG>_analysis/)")
     p.add_argument("--compare", type=Path, nargs=2, metavar=("BAG_A", "BAG_B"), help="compare two runs")
@@ -43,21 +47,33 @@ def default_out(bag: Path) -> Path:
     return base.with_name((base.stem if base.is_file() else base.name) + "_analysis")
 
 
-def _deliverables(out: Path, sig, summary: dict) -> dict[str, Path]:
+def run_label(bag: Path) -> str:
+    """What the plots' titles call a recorded run: the bag's last two path parts, never the machine's whole path.
+
+    >>> run_label(Path("/home/me/runs/20261224-101500/bag")), run_label(Path("/tmp/x/run.mcap"))
+    ('youbot-analyze 20261224-101500/bag', 'youbot-analyze x/run.mcap')
+    """
+    return f"{PROG} {'/'.join(bag.resolve().parts[-2:])}"
+
+
+def _deliverables(out: Path, sig, summary: dict, label: str) -> dict[str, Path]:
     """The capstone files (CSVs, xerr.png, summary.json), and a workcell's timeline."""
-    from youbot_core.outputs import write_deliverables
+    from youbot_core.outputs import run_title, write_deliverables
 
     if sig.cell is None:
-        return write_deliverables(out, sig.scene6, sig.reference, sig.dt, sig.xerr, sig.plan.segment_starts_s, summary)
+        return write_deliverables(out, sig.scene6, sig.reference, sig.dt, sig.xerr, sig.plan.segment_starts_s, summary,
+                                  title=run_title(label, sig.cfg.control, sig.cfg.task))
     # A workcell: the rows the gated reference followed, the segments as they ran.
     from youbot_cell.cell_report import cell_signals, timeline
     from youbot_cell.timeline import plot_timeline
 
     paths = write_deliverables(out, sig.scene6, sig.cell.plan.plan.rows[sig.cell.rows()], sig.dt, sig.xerr,
-                               summary["segment_starts_s"], summary, segment_names=sig.cell.plan.plan.segment_names)
+                               summary["segment_starts_s"], summary, segment_names=sig.cell.plan.plan.segment_names,
+                               title=run_title(f"{label} (workcell)", sig.cfg.control, sig.cfg.task))
     truth = cell_signals(sig.scene6[:, :12], sig.cell.truth, sig.cell.statuses, sig.cfg.cell)
     paths["cell_timeline.png"] = out / "cell_timeline.png"
-    plot_timeline(paths["cell_timeline.png"], timeline(sig.cell.plan, sig.cell.statuses, sig.cell.truth, truth, sig.dt))
+    plot_timeline(paths["cell_timeline.png"], timeline(sig.cell.plan, sig.cell.statuses, sig.cell.truth, truth, sig.dt),
+                  title=f"Workcell timeline: {label}")
     return paths
 
 
@@ -99,6 +115,7 @@ def analyze(bag_path: Path, out: Path, *, animation: bool = True, physics: bool 
     # animation.gif and lift.png are drawn by a child on the other core: forked now, it imports
     # matplotlib while this process reads the bag, then draws while this one writes everything else
     # (the two halves take about as long: B9 in make bench).
+    output_dir(out)  # before the bag is read: a bad --out is refused at once
     background = BackgroundJob(lambda job, step: _draw_in_background(out, *job, step), "animation.gif and lift.png",
                                prepare=pyplot) if animation else None
     try:
@@ -109,15 +126,13 @@ def analyze(bag_path: Path, out: Path, *, animation: bool = True, physics: bool 
             bar.set_description(f"{PROG}: extracting the signals")
             sig = extract(bag)
             summary = run_summary(sig)
-            if out.exists() and not out.is_dir():
-                raise YoubotError(f"--out {str(out)!r} exists and is not a directory")
             out.mkdir(parents=True, exist_ok=True)
             if background is not None:
                 bar.total += len(frame_indices(sig.times)) - 1  # one step per frame
                 background.send((sig, summary["lift"]["events"] if sig.lift is not None else None))
             bar.update(1)
             bar.set_description(f"{PROG}: writing the capstone files")
-            paths = _deliverables(out, sig, summary)
+            paths = _deliverables(out, sig, summary, run_label(bag_path))
             bar.update(1)
             bar.set_description(f"{PROG}: plotting")
             paths["joints.png"] = plot_joints(out / "joints.png", sig)
@@ -144,6 +159,7 @@ def analyze(bag_path: Path, out: Path, *, animation: bool = True, physics: bool 
     return {**summary, "_truncated": bag.truncated, "_recovered": bag.recovered}, paths
 
 
+@command(PROG)
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
@@ -166,13 +182,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     except USER_ERRORS as exc:
         print(error_line(PROG, exc), file=sys.stderr)
         return ExitCode.BAD_INPUT
+    from youbot_core.metrics import settling_phrase
+
     verdict = "SUCCESS" if summary["success"] else "FAILED"
     trunc = " (bag TRUNCATED: analysed as far as readable)" if summary["_truncated"] else ""
     if summary["_recovered"]:
         trunc += " (RECOVERED data: rebuilt by youbot-bag-recover after a crash)"
     print(f"{PROG}: {verdict}{trunc}: grasped={summary['grasped']} placed={summary['placed']} "
           f"cube error {summary['cube_goal_position_error_m'] * 1000:.2f} mm / "
-          f"{summary['cube_goal_yaw_error_rad']:.4f} rad, settling time {summary['settling_time_s']} s")
+          f"{summary['cube_goal_yaw_error_rad']:.4f} rad, {settling_phrase(summary['settling_time_s'])}")
     from youbot_core.outputs import safe_stop_line
 
     if (line := safe_stop_line(PROG, summary)) is not None:

@@ -14,8 +14,7 @@ The scene the recorder writes at close (``/tf``, the descriptions, markers) is c
 from the recovered joint states (:mod:`youbot_bag.scene`); whatever part of it survived is
 dropped, so a crash during the close cannot leave half of it.
 
-The original is never modified. Exit codes: 0 recovered; 2 bad input (missing path,
-not an MCAP, DIR exists, nothing recoverable).
+The original is never modified. Exit codes: :data:`EXIT_CODES` (``--help`` lists them).
 """
 
 from __future__ import annotations
@@ -27,7 +26,7 @@ from pathlib import Path
 from youbot_bag.errors import RecoverError
 from youbot_bag.mcap_scan import Recovered, is_mcap, offered_qos, read_surviving
 from youbot_bag.reader import RECOVERED_KEY
-from youbot_core.cli_args import USER_ERRORS, ArgumentParser, ExitCode, error_line
+from youbot_core.cli_args import USER_ERRORS, ArgumentParser, ExitCode, command, error_line
 
 PROG = "youbot-bag-recover"
 
@@ -104,8 +103,13 @@ def default_out(bag: Path) -> Path:
     return base.with_name((base.stem if base.suffix == ".mcap" else base.name) + "_recovered")
 
 
+EXIT_CODES = {ExitCode.OK: "recovered",
+              ExitCode.BAD_INPUT: "bad input (missing path, not an MCAP, DIR exists, nothing recoverable): one line"}
+
+
+@command(PROG)
 def main(argv: Sequence[str] | None = None) -> int:
-    p = ArgumentParser(prog=PROG, description=__doc__.splitlines()[0])
+    p = ArgumentParser(prog=PROG, description=__doc__.splitlines()[0], exit_codes=EXIT_CODES)
     p.add_argument("bag", type=Path, help="truncated rosbag2 directory or .mcap file")
     p.add_argument("--out", type=Path, default=None, help="new bag directory to write (default: <BAG>_recovered)")
     args = p.parse_args(argv)

@@ -1,6 +1,6 @@
 """youbot-sim: run the pick-and-place task in closed loop without ROS and write the capstone files.
 
-Exit codes: 0 the cube was grasped and placed; 1 the task failed; 2 bad input.
+Exit codes: :data:`EXIT_CODES` (``--help`` lists them).
 """
 
 from __future__ import annotations
@@ -11,11 +11,17 @@ import sys
 from pathlib import Path
 from typing import Sequence
 
-from youbot_core.cli_args import ArgumentParser, ExitCode
+from youbot_core.cli_args import ArgumentParser, ExitCode, command, output_dir
 from youbot_core.errors import YoubotError
 from youbot_core.progress import on_terminal, progress_bar
 from youbot_core.sim_config import SimConfig, shipped_config
 
+
+PROG = "youbot-sim"
+EXIT_CODES = {
+    ExitCode.OK: "the cube was grasped and placed (a workcell: on the platform, the cell finished, no cell violation)",
+    ExitCode.FAILED: "the task failed (the files are still written)",
+}
 
 
 def floats(text: str, n: int, name: str) -> list[float]:
@@ -56,8 +62,22 @@ def write_params(out: Path, config: Path, cfg: SimConfig) -> Path:
     return path
 
 
+def config_path(args: argparse.Namespace) -> Path:
+    """The params file a run reads: ``--config``, or the shipped default.yaml."""
+    return args.config if args.config is not None else shipped_config("default")
+
+
+def run_label(config: Path | None) -> str:
+    """What a plot's title calls this run: the tool and its config file's name (never the machine's path).
+
+    >>> run_label(None), run_label(Path("/home/me/tasks/odd.yaml"))
+    ('youbot-sim default.yaml', 'youbot-sim odd.yaml')
+    """
+    return f"{PROG} {config.name if config is not None else 'default.yaml'}"
+
+
 def build_parser() -> argparse.ArgumentParser:
-    p = ArgumentParser(prog="youbot-sim", description=__doc__.splitlines()[0])
+    p = ArgumentParser(prog=PROG, description=__doc__.splitlines()[0], exit_codes=EXIT_CODES)
     p.add_argument("--config", type=Path, default=None, help="ROS 2 params YAML (default: the shipped default.yaml)")
     p.add_argument("--kp", type=float, help="proportional gain (1/s)")
     p.add_argument("--ki", type=float, help="integral gain (1/s^2)")
@@ -72,7 +92,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def config_from_args(args: argparse.Namespace) -> SimConfig:
     """The config file overlaid by the command-line flags, all validated."""
-    cfg = SimConfig.from_file(args.config if args.config is not None else shipped_config("default"))
+    cfg = SimConfig.from_file(config_path(args))
     control = {k: v for k, v in (("kp", args.kp), ("ki", args.ki), ("k", args.k)) if v is not None}
     if control:
         cfg = cfg.override("control", **control)
@@ -86,27 +106,31 @@ def config_from_args(args: argparse.Namespace) -> SimConfig:
     return cfg.override("task", **task) if task else cfg
 
 
+@command(PROG)
 def main(argv: Sequence[str] | None = None) -> int:
-    from youbot_core.outputs import safe_stop_line, write_deliverables
+    from youbot_core.metrics import settling_phrase
+    from youbot_core.outputs import run_title, safe_stop_line, write_deliverables
     from youbot_core.simulate import simulate
 
     args = build_parser().parse_args(argv)
     try:
+        out = output_dir(args.out if args.out is not None else default_out_dir())
         cfg = config_from_args(args)
-        for warning in (cfg.gain_warning(), cfg.reach_warning()):
+        for warning in (cfg.gain_warning(), cfg.reach_warning(), cfg.length_warning()):
             if warning is not None:
                 print(f"youbot-sim: {warning}", file=sys.stderr)
-        out = args.out if args.out is not None else default_out_dir()
-        if out.exists() and not out.is_dir():
-            raise YoubotError(f"--out {str(out)!r} exists and is not a directory")
         try:
-            write_params(out, args.config if args.config is not None else shipped_config("default"), cfg)
+            write_params(out, config_path(args), cfg)
         except OSError as exc:
             raise YoubotError(f"cannot write results to {str(out)!r}: {exc.strerror}") from None
         if cfg.cell.enabled:  # a workcell: robot, lift and supervisor
+            from youbot_cell.cell_sim import CellSetup
             from youbot_cell.cli_cell import run as run_cell
 
-            return run_cell(args.config, cfg, out)
+            if (warning := CellSetup.from_file(config_path(args), cfg).fit_warning()) is not None:
+                print(f"youbot-sim: {warning}", file=sys.stderr)
+
+            return run_cell(config_path(args), cfg, out, run_label(args.config))
         shown = not args.quiet and on_terminal()
         ticks = len(cfg.plan().rows) - 1 if shown else None  # the plan once more, only for a bar
         with progress_bar(ticks, "youbot-sim", "tick", enabled=shown) as bar:
@@ -117,14 +141,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     summary = result.summary()
     try:
         paths = write_deliverables(out, result.scene6_rows, result.plan.rows, result.plan.dt, result.xerr,
-                                   result.plan.segment_starts_s, summary)
+                                   result.plan.segment_starts_s, summary,
+                                   title=run_title(run_label(args.config), cfg.control, cfg.task))
     except OSError as exc:
         print(f"youbot-sim: error: cannot write results to {str(out)!r}: {exc.strerror}", file=sys.stderr)
         return ExitCode.BAD_INPUT
     verdict = "SUCCESS" if summary["success"] else "FAILED"
     print(f"youbot-sim: {verdict}: grasped={summary['grasped']} placed={summary['placed']} "
           f"cube error {summary['cube_goal_position_error_m'] * 1000:.2f} mm / "
-          f"{summary['cube_goal_yaw_error_rad']:.4f} rad, settling time {summary['settling_time_s']} s, "
+          f"{summary['cube_goal_yaw_error_rad']:.4f} rad, {settling_phrase(summary['settling_time_s'])}, "
           f"{summary['steps']} steps ({summary['duration_s']:.2f} s)")
     if (line := safe_stop_line("youbot-sim", summary)) is not None:
         print(line)

@@ -10,8 +10,7 @@ required node dies, the launch stops the rest, closes the bag and exits 1 naming
 other side is watched over DDS (youbot_bringup.peers): the start-up wait, its silence, its plant's
 verdict (README "Two machines").
 
-Exit codes: 0 the cube was placed; 1 the task failed or a node failed; 2 bad input.
-DDS stays on loopback (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST) unless ``--network``; with it,
+Exit codes: :data:`EXIT_CODES` (``--help`` lists them). DDS stays on loopback (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST) unless ``--network``; with it,
 every process takes the Fast DDS profile of youbot_bringup.dds (DIR/fastdds.xml) unless one is set.
 
 On a terminal a progress bar shows the graph's sim time (from ``/clock``) against the task's
@@ -38,12 +37,16 @@ import yaml
 from youbot_bringup.dds import use_profile
 from youbot_bringup.graph import (CELL_NODE, NODES, RECORDER, LOCKSTEP, REALTIME, NodeSpec, graph_specs,
                                   node_parameters, select_nodes, with_cell)
-from youbot_core.cli_args import ArgumentParser, ExitCode, raise_interrupt
+from youbot_core.cli_args import USER_ERRORS, ArgumentParser, ExitCode, command, error_line, output_dir, raise_interrupt
 from youbot_core.declared_params import ALL_NODES, read_params_file, uniform_sequences
 from youbot_core.errors import YoubotError
 from youbot_core.progress import on_terminal, progress_bar
 from youbot_core.sim_config import SimConfig, shipped_config
 
+PROG = "youbot-launch"
+EXIT_CODES = {ExitCode.OK: "the cube was placed",
+              ExitCode.FAILED: "the task failed, or a node failed (it is named, with the end of its log)",
+              ExitCode.INTERRUPTED: "stopped by Ctrl-C (SIGINT) or SIGTERM: the graph is stopped and the bag closed"}
 STOP_TIMEOUT_S = 5.0
 #: A node that exits within this long after start failed to start (bad parameter, ...).
 STARTUP_S = 10.0
@@ -199,7 +202,8 @@ def default_out_dir() -> Path:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = ArgumentParser(prog="youbot-launch", description="Run, record and stop the youBot pick-and-place graph.")
+    p = ArgumentParser(prog=PROG, description="Run, record and stop the youBot pick-and-place graph.",
+                       exit_codes=EXIT_CODES)
     p.add_argument("--config", type=Path, default=None, help="ROS 2 params YAML (default: the shipped default.yaml)")
     p.add_argument("--out", type=Path, default=None, help="output directory (default runs/<timestamp>/); the bag goes in DIR/bag/")
     p.add_argument("--realtime", action="store_true", help="plant ticks on a wall timer at 100*k Hz (zero-order hold)")
@@ -222,18 +226,20 @@ def prepare(args: argparse.Namespace) -> tuple[Path, Path, list[NodeSpec]]:
         raise LaunchError(f"--k must be an integer >= 1, got {args.k}")
     if not args.timeout > 0:
         raise LaunchError(f"--timeout must be > 0 s, got {args.timeout}")
+    out = output_dir(args.out if args.out is not None else default_out_dir())  # a file or unwritable: at once
     read_params_file(config)
     sim = SimConfig.from_file(config)
-    for warning in (sim.gain_warning(), sim.reach_warning()):
+    for warning in (sim.gain_warning(), sim.reach_warning(), sim.length_warning()):
         if warning is not None:
             print(f"youbot-launch: {warning}", file=sys.stderr)
     if sim.cell.enabled:
         if args.no_lift:
             raise LaunchError("this config is a workcell (cell.enabled: true): it needs the lift; drop --no-lift")
-        from youbot_cell.cell_plan import as_run
+        from youbot_cell.cell_sim import CellSetup
 
-        as_run(sim)  # the task must fit the cell: refused here, before any node starts
-    out = args.out if args.out is not None else default_out_dir()
+        # The task must fit the cell (CellSetup refuses it here, before any node starts), and its time too.
+        if (warning := CellSetup.from_file(config, sim).fit_warning()) is not None:
+            print(f"youbot-launch: {warning}", file=sys.stderr)
     if (out / "bag").exists():
         raise LaunchError(f"{str(out / 'bag')!r} already exists; choose another --out")
     out.mkdir(parents=True, exist_ok=True)
@@ -546,6 +552,7 @@ def run_split(args: argparse.Namespace, params: Path, out: Path, split: Split, r
         watch.close()
 
 
+@command(PROG)
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     signal.signal(signal.SIGTERM, raise_interrupt)
@@ -567,8 +574,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         else:
             runner = run_in_process if args.in_process else run_processes
             code = runner(args, params, out, nodes)
-    except YoubotError as exc:
-        print(f"youbot-launch: error: {exc}", file=sys.stderr)
+    except USER_ERRORS as exc:
+        print(error_line(PROG, exc), file=sys.stderr)
         return ExitCode.BAD_INPUT
     except KeyboardInterrupt:
         print("youbot-launch: interrupted; the graph was stopped and the bag closed", file=sys.stderr)

@@ -28,10 +28,8 @@ started as that node: ``-r __node:=NAME``; a ``.py`` file runs with this Python)
    signal with the ``youbot-analyze --compare`` machinery; of ``/diagnostics`` only the node's own
    statuses count (their names begin ``NAME:``). The table goes to stdout and DIR/compare.txt.
 
-Exit codes: 0 every output signal within --tol of the recording; 1 they differ (the first
-diverging signal and its time are named) or the node died; 2 bad input (bag, node, parameters,
---out), or the node refused to start (its message is shown); 130 on Ctrl-C (SIGINT) or SIGTERM:
-the node is stopped and DIR/bag closed first. DDS stays on loopback.
+A truncated bag (a crash cut it short) is replayed up to its last complete tick, and compared up
+to that tick. DDS stays on loopback.
 """
 
 from __future__ import annotations
@@ -54,12 +52,19 @@ from typing import Any
 import yaml
 
 from youbot_bag.bag_play import RawBag, RawMessage, read_raw, refuse
-from youbot_core.cli_args import ExitCode, raise_interrupt
+from youbot_core.cli_args import ArgumentParser, ExitCode, command, output_dir, raise_interrupt
 from youbot_core.declared_params import uniform_sequences
 from youbot_core.errors import InputError, YoubotError
 from youbot_ros import topics
 
 PROG = "youbot-replay"
+EXIT_CODES = {
+    ExitCode.OK: "every output signal within --tol of the recording",
+    ExitCode.FAILED: "they differ (the first diverging signal and its time are named), or the node died",
+    ExitCode.BAD_INPUT: "bad input (bag, node, parameters, --out), or the node refused to start (its message is "
+                        "shown): one line",
+    ExitCode.INTERRUPTED: "Ctrl-C (SIGINT) or SIGTERM: the node is stopped and DIR/bag closed first",
+}
 #: The node must appear in the ROS graph within this long of its start (s).
 DISCOVERY_S = 30.0
 #: With every topic the registry names for it, its list of topics unchanged this long means it has created them all (s).
@@ -111,6 +116,21 @@ def tick_stamp_ns(msg: RawMessage, msgtype: str) -> int:
     from youbot_bag.recorder import STAMPED_TYPES
 
     return header_stamp_ns(msg.data) if msgtype in STAMPED_TYPES else msg.time_ns
+
+
+def complete_ticks(ticks: Sequence[Tick], complete: bool) -> list[Tick]:
+    """The ticks a replay feeds: all of a complete bag's; a truncated bag's up to its last complete one.
+
+    A crash cuts the recording inside a tick: some of its messages are in the bag, others (the outputs the
+    recorded node was about to publish) are not. So a truncated bag's last tick is left out, fed to nobody
+    and compared nowhere; what precedes it was recorded whole (the lockstep graph starts a tick only
+    after every output of the one before).
+
+    >>> ticks = [Tick(t, ()) for t in (0, 10, 20)]
+    >>> [t.stamp_ns for t in complete_ticks(ticks, True)], [t.stamp_ns for t in complete_ticks(ticks, False)]
+    ([0, 10, 20], [0, 10])
+    """
+    return list(ticks) if complete else list(ticks[:-1])
 
 
 def group_ticks(bag: RawBag, topics: Sequence[str]) -> list[Tick]:
@@ -263,21 +283,19 @@ def prepare(args: argparse.Namespace) -> Plan:
     if args.params is not None and not args.params.is_file():
         raise ReplayError(f"--params {str(args.params)!r} does not exist or is not a file")
     resolve_node(args.node, args.as_name, cell=True)  # a bad --node or --as is refused before the bag is read
+    out: Path = output_dir(args.out)
+    if (out / "bag").exists():
+        raise ReplayError(f"{str(out / 'bag')!r} already exists; choose another --out")
     bag = read_raw(args.bag)
     if not bag.complete:
-        print(f"{PROG}: warning: the bag is truncated ({bag.reason}); replaying what precedes the break",
-              file=sys.stderr)
+        print(f"{PROG}: warning: the bag is truncated ({bag.reason}); replaying and comparing up to its last "
+              "complete tick", file=sys.stderr)
     recorded = recorded_parameters(bag)
     if not recorded and args.params is None:
         raise ReplayError(f"the bag has no {TASK_CONFIG} to take the node's parameters from: give --params FILE")
     cell = bool(recorded.get("cell.enabled", False))
     name, argv = resolve_node(args.node, args.as_name, cell)
     changed = overrides(recorded, args.params, name)  # also checks FILE's shape (ConfigError)
-    out: Path = args.out
-    if out.exists() and not out.is_dir():
-        raise ReplayError(f"--out {str(out)!r} exists and is not a directory")
-    if (out / "bag").exists():
-        raise ReplayError(f"{str(out / 'bag')!r} already exists; choose another --out")
     out.mkdir(parents=True, exist_ok=True)
     params = out / "params.yaml"
     doc = {"/**": {"ros__parameters": nest({**recorded, "use_sim_time": True})}}  # every replayable node follows /clock
@@ -302,6 +320,8 @@ class Fed:
     messages: int = 0
     wall_s: float = 0.0
     notes: list[str] = field(default_factory=list)
+    #: A truncated bag: the stamp (ns) of its last complete tick, up to which it was fed and is compared.
+    until_ns: int | None = None
 
 
 class Feeder:
@@ -429,7 +449,13 @@ class Feeder:
     def feed(self, fed: Fed, deadline: float) -> None:
         """Every tick of inputs, each after the node's outputs of the previous one."""
         bag = self.plan.bag
-        ticks = group_ticks(bag, fed.inputs)
+        every = group_ticks(bag, fed.inputs)
+        ticks = complete_ticks(every, bag.complete)
+        if not bag.complete and ticks:
+            fed.until_ns = ticks[-1].stamp_ns
+            fed.notes.append(f"the bag is truncated: replayed and compared up to its last complete tick, t = "
+                             f"{fed.until_ns * 1e-9:.4f} s (the cut-off tick at {every[-1].stamp_ns * 1e-9:.4f} s "
+                             "is left out)")
         due = self.expected()
         t0 = time.monotonic()
         for tick in ticks:
@@ -489,7 +515,8 @@ def compare(plan: Plan, fed: Fed) -> tuple[int, str]:
     """(exit code, the report) of DIR/bag against the recording (youbot_analysis.replay_diff)."""
     from youbot_analysis.replay_diff import compare_replay
 
-    identical, table, verdict = compare_replay(plan.out / "bag", plan.bag, fed.outputs, plan.name, plan.tol)
+    identical, table, verdict = compare_replay(plan.out / "bag", plan.bag, fed.outputs, plan.name, plan.tol,
+                                               until_ns=fed.until_ns)
     report = f"{table}\n{PROG}: {verdict}"
     (plan.out / "compare.txt").write_text(report + "\n", encoding="utf-8")
     return (ExitCode.OK if identical else ExitCode.FAILED), report
@@ -497,9 +524,8 @@ def compare(plan: Plan, fed: Fed) -> tuple[int, str]:
 
 # --- the command ------------------------------------------------------------------------------
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog=PROG, description=__doc__.splitlines()[0],
-                                formatter_class=argparse.RawDescriptionHelpFormatter,
-                                epilog="\n".join(__doc__.splitlines()[1:]))
+    p = ArgumentParser(prog=PROG, description=__doc__.splitlines()[0],
+                       formatter_class=argparse.RawDescriptionHelpFormatter, epilog="\n".join(__doc__.splitlines()[1:]), exit_codes=EXIT_CODES)
     p.add_argument("bag", type=Path, help="the recorded run: rosbag2 directory (one .mcap) or .mcap file")
     p.add_argument("--node", required=True, help="a node of the graph (controller_node, ...) or an executable path")
     p.add_argument("--as", dest="as_name", default=None, metavar="NAME",
@@ -512,6 +538,7 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+@command(PROG)
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"

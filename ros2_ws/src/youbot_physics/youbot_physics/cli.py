@@ -7,8 +7,7 @@ youbot-launch run directory (its bag/), or a bag (rosbag2 directory or .mcap). W
 physics.png and physics_model.xml (the MuJoCo model it ran) to DIR (default: RUN_DIR/physics/), and with
 --frames physics.gif. Prints one verdict line.
 
-Exit codes: 0 the cube is placed and nothing collided that must not; 1 it is not, or something did; 2 bad
-input (one line).
+Exit codes: :data:`EXIT_CODES` (``--help`` lists them).
 """
 
 from __future__ import annotations
@@ -17,14 +16,16 @@ import sys
 from pathlib import Path
 from typing import Sequence
 
-from youbot_core.cli_args import USER_ERRORS, ArgumentParser, ExitCode, error_line
+from youbot_core.cli_args import USER_ERRORS, ArgumentParser, ExitCode, command, error_line, output_dir
 from youbot_core.errors import YoubotError
 
 PROG = "youbot-physics"
+EXIT_CODES = {ExitCode.OK: "the cube is placed and nothing collided that must not",
+              ExitCode.FAILED: "it is not, or something did"}
 
 
 def build_parser() -> ArgumentParser:
-    p = ArgumentParser(prog=PROG, description=__doc__.splitlines()[0])
+    p = ArgumentParser(prog=PROG, description=__doc__.splitlines()[0], exit_codes=EXIT_CODES)
     p.add_argument("run", type=Path, help="run directory (youbot-sim, youbot-launch, youbot-capstone) or a bag")
     p.add_argument("--out", type=Path, default=None, help="output directory (default: RUN/physics/)")
     p.add_argument("--frames", action="store_true", help="also draw physics.gif with MuJoCo's renderer (EGL)")
@@ -39,8 +40,7 @@ def default_out(run: Path) -> Path:
 
 def writable_dir(out: Path) -> Path:
     """``out`` created and writable, else YoubotError naming it."""
-    if out.exists() and not out.is_dir():
-        raise YoubotError(f"--out {str(out)!r} exists and is not a directory")
+    output_dir(out)
     try:
         out.mkdir(parents=True, exist_ok=True)
         probe = out / ".youbot-physics-write-test"
@@ -97,6 +97,7 @@ def check_and_write(run, out: Path, *, frames: bool = False, progress: bool = Fa
     return verdict, line, notes
 
 
+@command(PROG)
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     if args.frames:
@@ -107,8 +108,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         from youbot_core.progress import on_terminal
         from youbot_physics.inputs import read_run
 
+        out = output_dir(args.out if args.out is not None else default_out(args.run))  # before the run is read
         run = read_run(args.run)
-        out = writable_dir(args.out if args.out is not None else default_out(args.run))
+        writable_dir(out)
         verdict, line, notes = check_and_write(run, out, frames=args.frames, progress=not args.quiet and on_terminal())
     except USER_ERRORS as exc:
         print(error_line(PROG, exc), file=sys.stderr)
