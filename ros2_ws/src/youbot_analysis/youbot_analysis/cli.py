@@ -166,24 +166,23 @@ def main(argv: Sequence[str] | None = None) -> int:
     except USER_ERRORS as exc:
         print(error_line(PROG, exc), file=sys.stderr)
         return ExitCode.BAD_INPUT
-    verdict = "SUCCESS" if summary["success"] else "FAILED"
     trunc = " (bag TRUNCATED: analysed as far as readable)" if summary["_truncated"] else ""
     if summary["_recovered"]:
         trunc += " (RECOVERED data: rebuilt by youbot-bag-recover after a crash)"
-    print(f"{PROG}: {verdict}{trunc}: grasped={summary['grasped']} placed={summary['placed']} "
-          f"cube error {summary['cube_goal_position_error_m'] * 1000:.2f} mm / "
-          f"{summary['cube_goal_yaw_error_rad']:.4f} rad, settling time {summary['settling_time_s']} s")
-    from youbot_core.outputs import safe_stop_line
+    from youbot_core.outputs import safe_stop_line, verdict_line
 
-    if (line := safe_stop_line(PROG, summary)) is not None:
-        print(line)
     if "cell" in summary:
-        c = summary["cell"]
-        from youbot_cell.cell_report import zone_visit
+        from youbot_cell.cell_report import cell_clause, unfinished_line
 
-        print(f"{PROG}: cell: {zone_visit(c)}, waited "
-              f"{c['waited_at_gate_s']} s at the gate, lift {c['lift_state']}; {summary['cell_violations']} cell "
-              f"violations; cube height {summary['cube_final_height_m']:.4f} m")
+        ok = summary["success"] and summary["cell_violations"] == 0
+        print(verdict_line(PROG, {**summary, "success": ok}, note=trunc, cell=cell_clause(summary)))
+        lines = [safe_stop_line(PROG, summary), unfinished_line(PROG, summary)]
+    else:
+        print(verdict_line(PROG, summary, note=trunc))
+        lines = [safe_stop_line(PROG, summary)]
+    for line in lines:
+        if line is not None:
+            print(line)
     if "lift" in summary:
         cyc = ", ".join(f"{k} {'–' if v is None else f'{v:.2f}'} s" for k, v in summary["lift"]["cycle_s"].items())
         print(f"{PROG}: lift cycle: {cyc}")

@@ -87,7 +87,7 @@ def config_from_args(args: argparse.Namespace) -> SimConfig:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    from youbot_core.outputs import safe_stop_line, write_deliverables
+    from youbot_core.outputs import safe_stop_line, verdict_line, write_deliverables
     from youbot_core.simulate import simulate
 
     args = build_parser().parse_args(argv)
@@ -121,11 +121,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except OSError as exc:
         print(f"youbot-sim: error: cannot write results to {str(out)!r}: {exc.strerror}", file=sys.stderr)
         return ExitCode.BAD_INPUT
-    verdict = "SUCCESS" if summary["success"] else "FAILED"
-    print(f"youbot-sim: {verdict}: grasped={summary['grasped']} placed={summary['placed']} "
-          f"cube error {summary['cube_goal_position_error_m'] * 1000:.2f} mm / "
-          f"{summary['cube_goal_yaw_error_rad']:.4f} rad, settling time {summary['settling_time_s']} s, "
-          f"{summary['steps']} steps ({summary['duration_s']:.2f} s)")
+    print(verdict_line("youbot-sim", summary))
     if (line := safe_stop_line("youbot-sim", summary)) is not None:
         print(line)
     print(f"youbot-sim: results in {paths['summary.json'].parent}/ "

@@ -546,6 +546,16 @@ def run_split(args: argparse.Namespace, params: Path, out: Path, split: Split, r
         watch.close()
 
 
+def cell_summary(bag: Path) -> dict:
+    """A workcell run's summary from its bag, as youbot-analyze writes it (``cell`` and ``cell_violations``:
+    the cross-interlocks checked on the recorded physical truth, as the batch cell checks them)."""
+    from youbot_analysis.bag import read_bag
+    from youbot_analysis.report import run_summary
+    from youbot_analysis.signals import extract
+
+    return run_summary(extract(read_bag(bag)))
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     signal.signal(signal.SIGTERM, raise_interrupt)
@@ -586,15 +596,25 @@ def main(argv: Sequence[str] | None = None) -> int:
     ticking = result.get("wall_time_s")
     loop = f"; the loop itself {ticking:.2f} s, {sim / ticking:.1f}x real time" if ticking else ""
     print(f"youbot-launch: wall time {wall:.2f} s with start-up, sim time {sim:.2f} s{loop}")
-    unfinished = not result["success"] and result.get("placed") and result.get("ended") == "max_run_s"
-    outcome = ("placed, but the cell did not finish by cell.max_run_s (FAILED)" if unfinished
-               else "PLACED" if result["success"] else "NOT placed")
-    print(f"youbot-launch: cube {outcome}: grasped={result['grasped']}, "
-          f"error {result['cube_goal_position_error_m'] * 1000:.2f} mm / {result['cube_goal_yaw_error_rad']:.4f} rad")
-    from youbot_core.outputs import safe_stop_line
+    from youbot_core.outputs import safe_stop_line, verdict_line
 
-    if (line := safe_stop_line("youbot-launch", result)) is not None:
-        print(line)
+    recorded = not args.no_record and (split is None or split.record_here)
+    lines = [safe_stop_line("youbot-launch", result)]
+    if "ended" in result:  # a workcell's result: its cross-interlocks are judged on the recorded physical truth
+        if recorded:
+            summary = cell_summary(out / "bag")
+            from youbot_cell.cell_report import cell_clause, unfinished_line
+
+            result = {**result, "success": result["success"] and summary["cell_violations"] == 0}
+            print(verdict_line("youbot-launch", result, cell=cell_clause(summary)))
+            lines.append(unfinished_line("youbot-launch", summary))
+        else:
+            print(verdict_line("youbot-launch", result, cell="cell violations not checked (no bag on this side)"))
+    else:
+        print(verdict_line("youbot-launch", result))
+    for line in lines:
+        if line is not None:
+            print(line)
     return ExitCode.OK if result["success"] else ExitCode.FAILED
 
 

@@ -109,6 +109,29 @@ def timeline(plan: CellPlan, statuses: Sequence[CellStatus], truth: NDArray[np.f
                     segment_names=plan.plan.segment_names, segment_starts_s=segment_starts_s(plan, rows, dt))
 
 
+def cell_clause(summary: dict) -> str:
+    """The workcell's part of the verdict line (youbot_core.outputs.verdict_line), from a cell run's summary.
+
+    >>> print(cell_clause({"cell": {"entered_zone_s": 15.91, "left_zone_s": 25.63, "waited_at_gate_s": 2.0,
+    ...     "lift_state": "UNCLAMPED", "clamps_released": True, "ended": "done", "duration_s": 40.0},
+    ...     "cell_violations": 0, "cube_final_height_m": 0.2251, "cube_goal_height_m": 0.225}))
+    robot in the zone 15.91 s to 25.63 s, waited 2.0 s at the gate; lift UNCLAMPED, clamps released; 0 cell violations; cube height 0.2251 m (goal 0.2250 m)
+    """
+    c = summary["cell"]
+    return (f"{zone_visit(c)}, waited {c['waited_at_gate_s']} s at the gate; lift {c['lift_state']}, clamps "
+            f"{'released' if c['clamps_released'] else 'holding'}; {summary['cell_violations']} cell violations; "
+            f"cube height {summary['cube_final_height_m']:.4f} m (goal {summary['cube_goal_height_m']:.4f} m)")
+
+
+def unfinished_line(prog: str, summary: dict) -> str | None:
+    """The line under the verdict when ``cell.max_run_s`` cut a cell run short (None when it finished)."""
+    c = summary["cell"]
+    if c["ended"] == "done":
+        return None
+    return (f"{prog}: the cell did not finish by cell.max_run_s = {c['duration_s']:.2f} s (lift {c['lift_state']}; "
+            f"{zone_visit(c)})")
+
+
 def zone_visit(cell: dict) -> str:
     """How the robot used the lift zone, for a CLI line, from a summary's ``cell`` section.
 

@@ -16,9 +16,9 @@ from pathlib import Path
 import numpy as np
 
 from youbot_core.cli_args import ExitCode
-from youbot_core.outputs import safe_stop_line, write_deliverables
+from youbot_core.outputs import safe_stop_line, verdict_line, write_deliverables
 from youbot_core.sim_config import SimConfig
-from youbot_cell.cell_report import zone_visit
+from youbot_cell.cell_report import cell_clause, unfinished_line
 from youbot_cell.cell_sim import CellSetup, simulate_cell
 from youbot_cell.timeline import plot_timeline
 from youbot_ros.topics import LIFT_GROUND_TRUTH_FIELDS
@@ -48,18 +48,10 @@ def run(config_path: Path, sim: SimConfig, out: Path) -> int:
     except OSError as exc:
         print(f"youbot-sim: error: cannot write results to {str(out)!r}: {exc.strerror}", file=sys.stderr)
         return ExitCode.BAD_INPUT
-    cell = summary["cell"]
     ok = run_.result["success"] and summary["cell_violations"] == 0
-    verdict = "SUCCESS" if ok else "FAILED"
-    print(f"youbot-sim: {verdict} (cell): placed={summary['placed']} on the platform, cube error "
-          f"{summary['cube_goal_position_error_m'] * 1000:.2f} mm, height {summary['cube_final_height_m']:.4f} m "
-          f"(goal {summary['cube_goal_height_m']:.4f} m); {zone_visit(cell)}, waited {cell['waited_at_gate_s']} s "
-          f"at the gate; lift {cell['lift_state']}, clamps {'released' if cell['clamps_released'] else 'holding'}; "
-          f"{summary['cell_violations']} cell violations; {cell['duration_s']:.2f} s")
-    if (line := safe_stop_line("youbot-sim", summary)) is not None:
-        print(line)
-    if cell["ended"] != "done":
-        print(f"youbot-sim: the cell did not finish by cell.max_run_s = {cell['duration_s']:.2f} s (lift "
-              f"{cell['lift_state']}; {zone_visit(cell)})")
+    print(verdict_line("youbot-sim", {**summary, "success": ok}, cell=cell_clause(summary)))
+    for line in (safe_stop_line("youbot-sim", summary), unfinished_line("youbot-sim", summary)):
+        if line is not None:
+            print(line)
     print(f"youbot-sim: results in {paths['summary.json'].parent}/")
     return ExitCode.OK if ok else ExitCode.FAILED

@@ -22,6 +22,44 @@ XERR_HEADER = "t,wx,wy,wz,vx,vy,vz"
 XERR_LABELS = ("ωx (rad)", "ωy (rad)", "ωz (rad)", "vx (m)", "vy (m)", "vz (m)")
 
 
+def verdict_line(prog: str, outcome: dict, *, note: str = "", cell: str = "") -> str:
+    """The one line every tool prints for a run's outcome: youbot-sim, youbot-launch and youbot-analyze, of a
+    robot run or a workcell's. ``outcome``: a ``summary.json`` or a ``/plant/result`` (the plant's
+    verdict, :func:`youbot_core.plant_session.verdict`, is in both); what it has of the settling time and
+    the run's length is said too. ``note``: said after the verdict (a truncated bag); ``cell``: the
+    workcell's clause (youbot_cell.cell_report.cell_clause).
+
+    >>> print(verdict_line("youbot-sim", {"success": True, "grasped": True, "placed": True, "steps": 2119,
+    ...     "duration_s": 21.19, "cube_goal_position_error_m": 2e-6, "cube_goal_yaw_error_rad": 1e-7,
+    ...     "settling_time_s": 2.18}))
+    youbot-sim: SUCCESS: cube PLACED, grasped=True, error 0.00 mm / 0.0000 rad, settling time 2.18 s, 2119 steps (21.19 s)
+    >>> print(verdict_line("youbot-launch", {"success": False, "grasped": False, "placed": False, "ticks": 512,
+    ...     "sim_time_s": 5.11, "cube_goal_position_error_m": 0.6, "cube_goal_yaw_error_rad": 0.0}))
+    youbot-launch: FAILED: cube NOT placed, grasped=False, error 600.00 mm / 0.0000 rad, 511 steps (5.11 s)
+    >>> verdict_line("x", {"success": False, "grasped": True, "placed": True, "cube_goal_position_error_m": 0.0,
+    ...     "cube_goal_yaw_error_rad": 0.0, "settling_time_s": None}, cell="lift UNCLAMPED").split(": ", 2)[1:]
+    ['FAILED (cell)', 'cube placed (not a success), grasped=True, error 0.00 mm / 0.0000 rad, never settled; lift UNCLAMPED']
+    """
+    ok = bool(outcome["success"])
+    if ok:
+        cube = "cube PLACED"
+    elif outcome.get("placed"):
+        cube = "cube placed (not a success)"
+    else:
+        cube = "cube NOT placed"
+    parts = [f"{cube}, grasped={outcome['grasped']}, error {outcome['cube_goal_position_error_m'] * 1000:.2f} mm / "
+             f"{outcome['cube_goal_yaw_error_rad']:.4f} rad"]
+    if "settling_time_s" in outcome:
+        settle = outcome["settling_time_s"]
+        parts.append("never settled" if settle is None else f"settling time {settle} s")
+    if "steps" in outcome:
+        parts.append(f"{outcome['steps']} steps ({outcome['duration_s']:.2f} s)")
+    elif "ticks" in outcome:
+        parts.append(f"{outcome['ticks'] - 1} steps ({outcome['sim_time_s']:.2f} s)")
+    line = f"{prog}: {'SUCCESS' if ok else 'FAILED'}{' (cell)' if cell else ''}{note}: {', '.join(parts)}"
+    return f"{line}; {cell}" if cell else line
+
+
 def safe_stop_line(prog: str, summary: dict) -> str | None:
     """The line a CLI prints under its verdict when the run latched a safe stop (``summary["safe_stop"]``).
 
