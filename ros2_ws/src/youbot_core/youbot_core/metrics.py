@@ -37,7 +37,7 @@ def settling_phrase(settle_s: float | None) -> str:
     >>> settling_phrase(2.18), settling_phrase(None)
     ('settling time 2.18 s', 'never settled')
     """
-    return "never settled" if settle_s is None else f"settling time {settle_s:g} s"
+    return "never settled" if settle_s is None else f"settling time {settle_s} s"
 
 
 def overshoot(xerr: NDArray[np.float64], window: int | None = None) -> NDArray[np.float64]:
