@@ -298,3 +298,24 @@ def test_ctrl_c_stops_a_replay_with_its_node_and_closes_the_bag(run, tmp_path) -
     assert "interrupted; the node was stopped" in err
     assert not [p for p in nodes if Path(f"/proc/{p}").exists()]
     assert (tmp_path / "r" / "bag" / "metadata.yaml").is_file()
+
+
+def test_a_truncated_bag_is_replayed_and_compared_up_to_its_last_complete_tick(run, tmp_path) -> None:
+    """A crash cuts the recording inside a tick: its inputs are there, some of its outputs are not. The replay
+    leaves that tick out on both sides and says so; the rest is identical (issue 32 item 7)."""
+    import shutil
+
+    cut = tmp_path / "cut"
+    shutil.copytree(run["bag"], cut)
+    mcap = next(cut.glob("*.mcap"))
+    data = mcap.read_bytes()
+    mcap.write_bytes(data[: int(len(data) * 0.6)])  # 60 %: mid-run, inside some tick
+    proc = cli("youbot-replay", cut, "--node", "controller_node", "--out", tmp_path / "out")
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "warning: the bag is truncated" in proc.stderr and "up to its last complete tick" in proc.stderr
+    notes = [line for line in proc.stdout.splitlines() if "note: the bag is truncated" in line]
+    assert len(notes) == 1 and "the cut-off tick at" in notes[0], proc.stdout
+    verdict = proc.stdout.strip().splitlines()[-1]
+    assert verdict.startswith("youbot-replay: IDENTICAL to the recording up to its last complete tick, t = "), verdict
+    last = float(verdict.split("t = ")[1].split(" s")[0])
+    assert 0.0 < last < run["raw"].messages[-1].time_ns * 1e-9
