@@ -148,7 +148,7 @@ def test_the_gain_check_is_silent_for_ki_0_3_which_settles_with_the_clamp(sims):
     ran, out = sims["ki0.3"]
     assert ran.code == 0 and GAIN_WARNING not in ran.stderr, ran.stderr
     s = summary_of(out)
-    assert s["settling_time_s"] is not None and s["settling_time_s"] <= s["segment_starts_s"][1]
+    assert s["settling_time_s"] == 2.06 <= s["segment_starts_s"][1]  # the README's figure (Ki = 0: 2.18 s)
 
 
 @pytest.mark.parametrize("name, says", [("ki1e6", "Ki·dt² = 100 ≥ 4 − 2·Kp·dt"), ("kp250", "Kp·dt = 2.5 ≥ 2")])
@@ -161,7 +161,7 @@ def test_the_gain_check_warns_for_gains_that_never_settle(sims, name, says):
 
 # --- far-fetched tasks ------------------------------------------------------------------------------
 def test_a_cube_in_centimetres_is_warned_about_before_the_run(tmp_path):
-    # 100 m away: about 1,900 s of sim time and some 200 MB of CSVs. The line comes before the first tick;
+    # 100 m away: 1,887 s of sim time and about 150 MB of CSVs (the README's figures). The line comes before the first tick;
     # the run is then stopped (Ctrl-C: one line, exit 130), not waited for.
     proc = subprocess.Popen([*tool("youbot-sim"), "--cube-initial", "100,100,0", "--out", "far", "--quiet"],
                             cwd=tmp_path, env=env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -178,9 +178,9 @@ def test_a_cube_in_centimetres_is_warned_about_before_the_run(tmp_path):
     line = before[-1]
     assert line.startswith("youbot-sim: warning: a far-fetched task: its reference runs "), before
     seconds = float(line.split("runs ")[1].split(" s of sim time")[0])
-    assert 1000 < seconds < 3000
+    assert seconds == 1887
     megabytes = float(line.split("take about ")[1].split(" MB")[0])
-    assert megabytes > 100 and "youbot_scene6.csv" in line and "metres and radians" in line
+    assert 140 <= megabytes <= 160 and "youbot_scene6.csv" in line and "metres and radians" in line
     assert proc.returncode == 130 and "Traceback" not in rest_err, rest_err
     assert not (tmp_path / "far" / "youbot_scene6.csv").exists()
 
