@@ -35,11 +35,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
 
 from youbot_core.metrics import SETTLE_THRESHOLD
+
+if TYPE_CHECKING:  # for the annotations only: sim_config imports this module
+    from youbot_core.control import ControlLaw
+    from youbot_core.sim_config import SimConfig
 
 #: How many segment-1 lengths the model runs, at most :data:`HORIZON_MAX_S`: enough to say when a slow start
 #: settles; a loop settled by then stays settled. The model stops early once every error and integral is
@@ -106,14 +111,14 @@ class LoopModel:
     end-effector Jacobian ``je`` (6×9, J_e's column order), its solve ``solve`` (9×6: S·pinv(J_e S)), the speed
     limits ``limits`` (9, rad/s) and the law (its dt, anti-windup and integrate)."""
 
-    law: object  #: youbot_core.control.ControlLaw: dt, integrate
+    law: ControlLaw  #: its dt, anti-windup and integrate
     xerr0: NDArray[np.float64]
     je: NDArray[np.float64]
     solve: NDArray[np.float64]
     limits: NDArray[np.float64]
 
     @classmethod
-    def of(cls, cfg) -> "LoopModel":
+    def of(cls, cfg: SimConfig) -> LoopModel:
         """The model of ``cfg`` (a :class:`youbot_core.sim_config.SimConfig`): its law, task start and plant."""
         from youbot_core.control import ControlLaw, body_jacobian, end_effector_twists, pseudoinverse
 
