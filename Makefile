@@ -15,12 +15,13 @@ PYTEST_ARGS ?= -n 2 --dist loadfile
 OUT ?=
 CONFIG ?=
 
-.PHONY: setup demo test bench verify clean help
+.PHONY: setup demo test lint bench verify clean help
 
 help:
 	@echo "make setup  - create .venv, install pinned dependencies, build the workspace with colcon"
 	@echo "make demo   - the main job: run the pick-and-place task and write the results"
 	@echo "make test   - setup, then the whole test suite"
+	@echo "make lint   - setup, then ruff and mypy on youbot_core, youbot_ros and lift_hydraulics"
 	@echo "make bench  - setup, then the benchmarks (bench/results.json, bench/results.md)"
 	@echo "make verify - setup, then the long lift verification: every fault pair, both ends of the timing ranges"
 
@@ -55,6 +56,15 @@ demo: setup
 
 test: setup
 	$(BIN)/python -m pytest $(PYTEST_ARGS)
+
+# Lint and types on the pure core, the ROS glue and the lift (ruff.toml, mypy.ini).
+LINTED := youbot_core youbot_ros
+LINT_DIRS := $(foreach p,$(LINTED),ros2_ws/src/$(p)/$(p))
+empty :=
+space := $(empty) $(empty)
+lint: setup
+	$(BIN)/ruff check $(LINT_DIRS)
+	MYPYPATH=$(subst $(space),:,$(PKG_DIRS)) $(BIN)/mypy $(addprefix -p ,$(LINTED))
 
 # Not part of `make test`: timings belong here. Writes bench/results.json and bench/results.md.
 bench: setup

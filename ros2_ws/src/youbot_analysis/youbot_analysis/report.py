@@ -15,6 +15,7 @@ from youbot_core.cube import CubeState
 from youbot_core.robot_plant import PlantState
 from youbot_core.metrics import SETTLE_THRESHOLD, overshoot, settling_time
 from youbot_core.simulate import summarize
+from youbot_ros import topics
 
 from youbot_analysis.bag import Bag
 from youbot_analysis.signals import LiftSignals, RunSignals
@@ -253,9 +254,10 @@ def render_report(bag: Bag, sig: RunSignals, summary: dict, physics: tuple[dict 
                          f"(nominal {sig.dt * 1e3:g} ms)")
         lines += ["", "| topic | latency header stamp -> log time |", "|---|---|"]
         lines += [f"| {t} | {_stats(v * 1e-9)} |" for t, v in sorted(sig.latency_ns.items()) if len(v)]
-        if len(sig.latency_ns.get("/reference/current", ())) and not sig.cfg.cell.enabled:
+        reference = topics.spec(topics.REFERENCE).path
+        if len(sig.latency_ns.get(reference, ())) and not sig.cfg.cell.enabled:
             lines += ["", "The trajectory sends each tick's reference on the clock of the tick before, so the "
-                      "latency of /reference/current is about a tick period less than that of the clock it answers "
+                      f"latency of {reference} is about a tick period less than that of the clock it answers "
                       "(below zero when the graph keeps up)."]
     else:
         lines.append("Lockstep recording: every message is logged at its header stamp (sim time), so there is "

@@ -82,6 +82,7 @@ def cube_step(
     closing = gripper_was < 0.5 <= gripper_now
     opening = gripper_was >= 0.5 > gripper_now
     if cube.attached:
+        assert cube.t_ec is not None  # an attached cube always has its grasp offset
         pose = t_se @ cube.t_ec
         if opening:
             surface = 0.0 if support is None else support(float(pose[0, 3]), float(pose[1, 3]))

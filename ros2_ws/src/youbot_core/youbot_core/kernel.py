@@ -949,8 +949,9 @@ ENTRY_POINTS = {"control_step": control_step, "next_state_step": next_state_step
 
 def cache_report() -> dict:
     """Where the compiled code is cached, and whether each entry point was loaded from it."""
-    entries = ENTRY_POINTS
-    cache_dir = control_step._cache._cache_path  # numba's locator: NUMBA_CACHE_DIR, __pycache__ or the user cache
+    entries: dict[str, Any] = ENTRY_POINTS  # numba dispatchers: their stats and cache are not in its stubs
+    # numba's locator: NUMBA_CACHE_DIR, __pycache__ or the user cache
+    cache_dir = control_step._cache._cache_path  # type: ignore[attr-defined]
     return {"numba": numba.__version__, "cache_dir": str(cache_dir),
             "cache_hits": {name: sum(fn.stats.cache_hits.values()) for name, fn in entries.items()},
             "cache_misses": {name: sum(fn.stats.cache_misses.values()) for name, fn in entries.items()}}

@@ -199,7 +199,7 @@ def exp3_along(omega_theta: Vec3, s: NDArray[np.float64]) -> NDArray[np.float64]
         return np.eye(3) + s[:, None, None] * W + (0.5 * s**2)[:, None, None] * (W @ W)
     W = skew(w / theta)
     angle = theta * s
-    return np.eye(3) + np.sin(angle)[:, None, None] * W + one_minus_cos(angle)[:, None, None] * (W @ W)
+    return np.eye(3) + np.sin(angle)[:, None, None] * W + np.asarray(one_minus_cos(angle))[:, None, None] * (W @ W)
 
 
 def exp6_along(twist_theta: Vec6, s: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -227,7 +227,7 @@ def exp6_along(twist_theta: Vec6, s: NDArray[np.float64]) -> NDArray[np.float64]
     W = skew(w / theta)
     u = v / theta
     angle = theta * s
-    out[:, :3, 3] = angle[:, None] * u + one_minus_cos(angle)[:, None] * (W @ u) + x_minus_sin(angle)[:, None] * (W @ W @ u)
+    out[:, :3, 3] = angle[:, None] * u + np.asarray(one_minus_cos(angle))[:, None] * (W @ u) + np.asarray(x_minus_sin(angle))[:, None] * (W @ W @ u)
     return out
 
 

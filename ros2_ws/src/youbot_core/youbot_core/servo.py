@@ -151,7 +151,7 @@ class CompiledBackend:
     def _warm_up(self) -> None:
         # The first call of each entry point pays a few ms of one-time set-up (LAPACK pointers, the
         # runtime): pay it here, at load, not on a node's first tick.
-        law = ControlLaw(kp=1.0, ki=0.0, dt=0.01, joint_limits=np.array([[-1.0, 1.0]] * N_ARM), posture_gain=1.0,
+        law = ControlLaw(kp=np.eye(6), ki=np.zeros((6, 6)), dt=0.01, joint_limits=np.array([[-1.0, 1.0]] * N_ARM), posture_gain=1.0,
                          speed_limits=np.ones(9))
         q = np.zeros(CONFIG_LEN)
         self.control_step(law, q, np.eye(4), np.eye(4), np.zeros(6))

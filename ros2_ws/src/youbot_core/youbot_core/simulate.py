@@ -134,11 +134,11 @@ def run_closed_loop(cfg: SimConfig, kp: Sequence[float], ki: Sequence[float], *,
     ``max_ticks`` stops after that many servo ticks (smoke runs). ``progress(n)`` is told every
     :data:`PROGRESS_EVERY` steps how many steps were done.
     """
-    kp = np.atleast_1d(np.asarray(kp, dtype=float))
-    ki = np.atleast_1d(np.asarray(ki, dtype=float))
-    if kp.ndim != 1 or kp.shape != ki.shape or len(kp) == 0:
-        raise InputError(f"kp and ki must be equal-length non-empty 1-D gain lists, got shapes {kp.shape} and {ki.shape}")
-    if not (np.all(np.isfinite(kp)) and np.all(np.isfinite(ki)) and np.all(kp >= 0) and np.all(ki >= 0)):
+    kps = np.atleast_1d(np.asarray(kp, dtype=float))
+    kis = np.atleast_1d(np.asarray(ki, dtype=float))
+    if kps.ndim != 1 or kps.shape != kis.shape or len(kps) == 0:
+        raise InputError(f"kp and ki must be equal-length non-empty 1-D gain lists, got shapes {kps.shape} and {kis.shape}")
+    if not (np.all(np.isfinite(kps)) and np.all(np.isfinite(kis)) and np.all(kps >= 0) and np.all(kis >= 0)):
         raise InputError("kp and ki must be finite and >= 0")
     plan = cfg.plan()
     rows = plan.rows
@@ -147,11 +147,11 @@ def run_closed_loop(cfg: SimConfig, kp: Sequence[float], ki: Sequence[float], *,
             raise InputError(f"max_ticks must be >= 1, got {max_ticks}")
         rows = rows[: max_ticks + 1]
     commands = rows[:, 12]
-    sessions = tuple(PlantSession(cfg.task, cfg.plant, plan.dt, gripper=float(commands[0])) for _ in kp)
+    sessions = tuple(PlantSession(cfg.task, cfg.plant, plan.dt, gripper=float(commands[0])) for _ in kps)
     law = ControlLaw.from_config(cfg.control, cfg.plant)
-    run = Run(rows, law, PlantStep(plan.dt, cfg.plant.max_speed), kp, ki, sessions[0].state.config,
+    run = Run(rows, law, PlantStep(plan.dt, cfg.plant.max_speed), kps, kis, sessions[0].state.config,
               keep_configs=keep_configs)
-    gripper = np.empty((len(kp), len(rows)))
+    gripper = np.empty((len(kps), len(rows)))
     gripper[:, 0] = commands[0]
     s0 = 0
     for s1 in segment_ends(commands, PROGRESS_EVERY if progress is not None else None):

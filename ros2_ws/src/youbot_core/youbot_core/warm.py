@@ -23,7 +23,7 @@ def main(argv: list[str] | None = None) -> int:
     t0 = time.perf_counter()
     chosen = servo.backend()
     took = time.perf_counter() - t0
-    if chosen.name != "compiled":
+    if not isinstance(chosen, servo.CompiledBackend):
         print(f"youbot_core.warm: numpy reference ({chosen.reason or f'{servo.KERNEL_ENV}=numpy'})", file=sys.stderr)
         return 0
     report = chosen.kernel.cache_report()

@@ -107,7 +107,7 @@ def install_validator(
             if p.name not in tunable:
                 return SetParametersResult(successful=False, reason=f"parameter '{p.name}' is read-only at runtime")
             pending.setdefault(group, {})[leaf] = p.value
-        built = {}
+        built: dict[str, object] = {}
         for group, changes in pending.items():
             current = {n: node.get_parameter(_prefix(group) + n).value for n in fields_of(groups[group])}
             try:
