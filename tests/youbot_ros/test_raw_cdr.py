@@ -1,0 +1,337 @@
+"""youbot_ros.raw_cdr: templates publish the exact CDR of the equivalent message on every per-tick type, and
+readers read every message by name, in place when its layout is the template's, the slow way otherwise.
+
+Oracles: ``serialize_message`` of the equivalent message object (every byte but padding, which Fast CDR
+leaves uninitialised, and its trailing estimate bytes), and rosbags' CDR serialiser, an independent
+implementation that zeroes padding and writes the exact length, so there the bytes are equal outright.
+"""
+
+from __future__ import annotations
+
+import copy
+import time
+
+import numpy as np
+import pytest
+from builtin_interfaces.msg import Time
+from geometry_msgs.msg import Twist, TwistStamped
+from rclpy.serialization import deserialize_message, serialize_message
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Bool, Float64MultiArray, Header, MultiArrayDimension, MultiArrayLayout
+
+from youbot_core.errors import InputError
+from youbot_core.model import ARM_JOINT_NAMES, GRIPPER_JOINT_NAME, N_ARM
+from youbot_core.se3 import planar_pose
+from youbot_ros import qos, topics
+from youbot_ros.cdr_layout import LayoutError, layout_of
+from youbot_ros.convert import (
+    ROBOT_JOINT_NAMES,
+    command_joint_state,
+    odometry_msg,
+    planar_twist_msg,
+    pose_stamped,
+    robot_joint_state,
+    rows_to_trajectory,
+    twist_stamped,
+)
+from youbot_ros.raw_cdr import CdrTemplate, RawPublisher, RawReader, field_at
+
+RNG = np.random.default_rng(29)
+EDGE = np.array([np.nan, np.inf, -np.inf, -0.0, 0.0, 5e-324, 1.7976931348623157e308, -1e-300])
+#: (sec, nanosec) stamps at the ends of their ranges: int32 sec, uint32 nanosec < 1e9.
+EDGE_STAMPS = ((0, 0), (2**31 - 1, 999_999_999), (-2**31, 0), (-1, 999_999_999), (1_700_000_000, 1))
+
+
+def _named(names, values=None) -> JointState:
+    """A stamped vector of named values as the cell's status and the lift's cell I/O carry it."""
+    return JointState(name=list(names), position=[0.0] * len(names) if values is None else list(values))
+
+
+#: One example of every message a tick sends (today's builders, and the type changes under way: a
+#: TwistStamped /cmd_vel, the gripper in the arm's command), plus /clock, the lift's pressures and Bool.
+EXAMPLES = {
+    "clock": Clock(),
+    "joint_states": robot_joint_state(Time(), np.zeros(12), np.zeros(9), 0.0),
+    "arm_command": command_joint_state(Time(), ARM_JOINT_NAMES, velocities=np.zeros(N_ARM)),
+    "arm_command_with_gripper": JointState(name=[*ARM_JOINT_NAMES, GRIPPER_JOINT_NAME], position=[0.0] * 6,
+                                           velocity=[0.0] * 6),
+    "gripper_command": command_joint_state(Time(), [GRIPPER_JOINT_NAME], positions=[0.0]),
+    "odom": odometry_msg(Time(), np.zeros(3), np.zeros(3)),
+    "cube_pose": pose_stamped(Time(), planar_pose(0.0, 0.0, 0.0)),
+    "cmd_vel": planar_twist_msg(np.zeros(3)),
+    "cmd_vel_stamped": TwistStamped(header=Header(frame_id=topics.BASE_FRAME)),
+    "ee_error": twist_stamped(Time(), np.zeros(6)),
+    "reference": rows_to_trajectory(Time(), np.zeros((2, 13)), 0.01),
+    "lift_pressures": Float64MultiArray(layout=MultiArrayLayout(dim=[MultiArrayDimension(label="p", size=3, stride=3)]),
+                                        data=[0.0] * 3),
+    "cell_status": _named(topics.CELL_STATUS_FIELDS),
+    "lift_cell_io": _named(topics.LIFT_CELL_IO_FIELDS),
+    "lift_ground_truth": _named(topics.LIFT_GROUND_TRUTH_FIELDS),
+    "lift_signal": Bool(),
+    "empty_joint_state": JointState(),
+}
+
+
+def _draw(dtype: np.dtype, n: int, edge: bool) -> np.ndarray:
+    """``n`` random values of ``dtype``; with ``edge``, floats from :data:`EDGE` and ints at their limits."""
+    dtype = np.dtype(dtype)
+    if dtype.kind == "f":
+        pool = EDGE if edge else RNG.normal(size=n) * 10.0 ** RNG.integers(-6, 7, size=n)
+        return RNG.choice(pool, size=n).astype(dtype) if edge else pool.astype(dtype)
+    if dtype.kind == "b":
+        return RNG.integers(0, 2, size=n).astype(bool)
+    info = np.iinfo(dtype)
+    if edge:
+        return RNG.choice(np.array([info.min, info.max, 0], dtype=dtype), size=n)
+    return RNG.integers(info.min, info.max, size=n, endpoint=True, dtype=dtype)
+
+
+def _set(msg, path: str, values: np.ndarray) -> None:
+    """Write ``values`` into the message object's field at ``path`` (a leaf: a number or a numeric array)."""
+    parent, _, name = path.rpartition(".")
+    target = field_at(msg, parent) if parent else msg
+    current = getattr(target, name)
+    if isinstance(current, (bool, int, float)):
+        setattr(target, name, type(current)(values[0].item()))
+    else:
+        setattr(target, name, values.tolist())
+
+
+def _fill(template: CdrTemplate, edge: bool):
+    """Random values (a stamp at the ends of its range with ``edge``) into the template and an equivalent
+    message object; returns the message."""
+    msg = copy.deepcopy(template.example)
+    for path in template.layout.leaves:
+        span = template.layout.values[path]
+        values = _draw(np.dtype(span.dtype), span.count, edge)
+        if template.stamp_path and path.startswith(template.stamp_path + "."):
+            continue
+        template.view(path)[:] = values
+        _set(msg, path, values)
+    if template.stamp_path:
+        sec, nanosec = EDGE_STAMPS[RNG.integers(len(EDGE_STAMPS))] if edge else \
+            (int(RNG.integers(-2**31, 2**31)), int(RNG.integers(0, 10**9)))
+        template.set_stamp_ns(sec * 10**9 + nanosec)
+        stamp = field_at(msg, template.stamp_path)
+        stamp.sec, stamp.nanosec = sec, nanosec
+    return msg
+
+
+def _equal_but_padding(template: CdrTemplate, ours: bytes, reference: bytes) -> bool:
+    mask = template.layout.meaningful
+    return len(reference) >= len(ours) and np.array_equal(
+        np.frombuffer(ours, np.uint8)[mask], np.frombuffer(reference, np.uint8, len(ours))[mask])
+
+
+@pytest.fixture(scope="module")
+def rosbags_store():
+    from youbot_bag.typestore import typestore
+
+    return typestore()
+
+
+@pytest.mark.parametrize("name", sorted(EXAMPLES))
+def test_template_bytes_equal_serialize_message_for_random_and_edge_values(name: str, rosbags_store) -> None:
+    template = CdrTemplate(EXAMPLES[name])
+    for draw in range(40):
+        msg = _fill(template, edge=draw % 3 == 0)
+        ours, reference = template.payload(), serialize_message(msg)
+        assert _equal_but_padding(template, ours, reference), (name, draw)
+        # an independent serialiser (zeroed padding, exact length) agrees on every byte
+        # (fed serialize_message's bytes cut to our length: rosbags refuses its trailing estimate bytes, and
+        # fails to parse if the cut were short)
+        clean = bytes(rosbags_store.serialize_cdr(
+            rosbags_store.deserialize_cdr(reference[:len(ours)], template.msgtype), template.msgtype))
+        assert ours == clean, (name, draw)
+        # and the template reads its own bytes back as they were written
+        sample = template.decode(ours)
+        assert sample.fast
+        for path in template.layout.leaves:
+            np.testing.assert_array_equal(sample.values(path), template.view(path))
+
+
+def test_a_template_is_laid_out_by_cdr_rules_not_by_hand() -> None:
+    # JointState, 1 joint "a": stamp at payload 0..8, frame_id "" (len 1 + NUL) 8..13, pad to 16, name count
+    # 16..20, "a" (len 2 + "a\0") 20..26, pad to 28, position count 28..32, float64 aligned to 8 -> 32: byte 36
+    lay = layout_of(JointState(name=["a"], position=[1.0]))
+    assert lay.values["position"].offset == 4 + 32
+    # 2 joints "a", "bb": counts end at 40, already 8-aligned; float64 at payload 40 -> byte 44
+    assert layout_of(JointState(name=["a", "bb"], position=[1.0, 2.0])).values["position"].offset == 4 + 40
+    # an empty float64 sequence adds no alignment: velocity's count at payload 40, effort's at 44
+    lay = layout_of(JointState(name=["a"], position=[1.0]))
+    assert lay.values["velocity"].offset == 4 + 44 and lay.values["effort"].offset == 4 + 48
+    assert len(lay.data) == 4 + 48
+    # Odometry's pose (7 float64) and twist (6) are one view each, its covariances 36
+    odom = CdrTemplate(EXAMPLES["odom"])
+    assert odom.view("pose.pose").shape == (7,) and odom.view("twist.twist").shape == (6,)
+    assert odom.view("pose.covariance").shape == (36,)
+    assert all((s.offset - 4) % 8 == 0 for s in odom.layout.values.values() if s.dtype == "<f8")
+
+
+def test_serialize_message_output_with_its_uninitialised_padding_is_still_read_in_place() -> None:
+    template = CdrTemplate(EXAMPLES["joint_states"])
+    msg = _fill(template, edge=False)
+    sample = template.decode(serialize_message(msg))
+    assert sample.fast
+    assert sample.stamp_ns == msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
+    np.testing.assert_array_equal(sample.values("position"), np.asarray(msg.position))
+
+
+def _by_name(msg: JointState, names, field: str) -> np.ndarray:
+    index = {n: i for i, n in enumerate(msg.name)}
+    return np.array([getattr(msg, field)[index[n]] for n in names])
+
+
+def test_foreign_joint_orders_extra_joints_and_frames_are_decoded_the_slow_way_and_read_by_name() -> None:
+    template = CdrTemplate(EXAMPLES["joint_states"])
+    ours = list(ROBOT_JOINT_NAMES)
+    reordered = JointState(name=ours[::-1], position=RNG.normal(size=10).tolist(), velocity=RNG.normal(size=10).tolist())
+    extra = JointState(name=[*ours[:4], "lift_cylinder", *ours[4:]], position=RNG.normal(size=11).tolist(),
+                       velocity=RNG.normal(size=11).tolist())
+    framed = JointState(name=ours, position=RNG.normal(size=10).tolist(), velocity=RNG.normal(size=10).tolist())
+    framed.header.frame_id = "base_link"
+    for msg in (reordered, extra, framed):
+        sample = template.decode(serialize_message(msg))
+        assert not sample.fast
+        for field in ("position", "velocity"):
+            np.testing.assert_array_equal(sample.values(field), _by_name(msg, ours, field))
+    # a joint of ours missing, or fewer values than names: a clear InputError, no values
+    missing = JointState(name=ours[1:], position=[0.0] * 9, velocity=[0.0] * 9)
+    with pytest.raises(InputError, match=r"missing \['arm_joint_1'\]"):
+        template.decode(serialize_message(missing)).values("position")
+    short = JointState(name=ours, position=[0.0] * 10)
+    with pytest.raises(InputError, match="0 values for 10 names"):
+        template.decode(serialize_message(short)).values("velocity")
+
+
+def test_big_endian_cdr_is_not_read_in_place(rosbags_store) -> None:
+    template = CdrTemplate(EXAMPLES["ee_error"])
+    msg = _fill(template, edge=False)
+    rb = rosbags_store.deserialize_cdr(serialize_message(msg), template.msgtype)
+    big = bytes(rosbags_store.serialize_cdr(rb, template.msgtype, little_endian=False))
+    sample = template.decode(big)
+    assert not sample.fast
+    np.testing.assert_array_equal(sample.values("twist"), template.view("twist"))
+
+
+def test_no_foreign_joint_state_is_ever_misread() -> None:
+    """Random JointStates over a pool of names of the same lengths as ours (orders, subsets, extra joints,
+    frames, lengths): every read equals the by-name oracle, in place or not; a message read in place has
+    the template's names."""
+    template = CdrTemplate(EXAMPLES["joint_states"])
+    ours = list(ROBOT_JOINT_NAMES)
+    pool = ours + ["arm_joint_6", "wheel_fx", "gripper_x", "lift_cylinder"]
+    fast = slow = refused = 0
+    for _ in range(400):
+        n = int(RNG.integers(len(ours) - 1, len(pool) + 1))
+        names = [str(s) for s in RNG.permutation(pool)[:n]] if RNG.random() < 0.7 else ours
+        lengths = [len(names) if RNG.random() < 0.9 else int(RNG.integers(0, len(names) + 1)) for _ in range(2)]
+        msg = JointState(name=names, position=RNG.normal(size=lengths[0]).tolist(),
+                         velocity=RNG.normal(size=lengths[1]).tolist())
+        msg.header.frame_id = "" if RNG.random() < 0.8 else "odom"
+        sample = template.decode(serialize_message(msg))
+        fast += sample.fast
+        slow += not sample.fast
+        if sample.fast:
+            assert names == ours and msg.header.frame_id == "" and lengths == [10, 10]
+        for field, length in zip(("position", "velocity"), lengths):
+            if set(ours) <= set(names) and length == len(names):
+                np.testing.assert_array_equal(sample.values(field), _by_name(msg, ours, field))
+            else:
+                refused += 1
+                with pytest.raises(InputError):
+                    sample.values(field)
+    assert fast and slow and refused  # the draw reached all three cases
+
+
+def test_a_template_refuses_what_it_does_not_carry() -> None:
+    template = CdrTemplate(EXAMPLES["cmd_vel"])
+    with pytest.raises(LayoutError, match="no stamp"):
+        template.set_stamp_ns(1)
+    with pytest.raises(LayoutError, match="no numeric field 'header.stamp'"):
+        template.view("header.stamp")
+
+
+# --- on a real graph -------------------------------------------------------------------------------
+
+@pytest.fixture
+def events_executor(ros_context):
+    from rclpy.experimental import EventsExecutor
+
+    exe = EventsExecutor(context=ros_context)
+    try:
+        yield exe
+    finally:
+        for node in list(exe.get_nodes()):
+            exe.remove_node(node)
+            node.destroy_node()
+        exe.shutdown()
+
+
+def _spin(exe, predicate, timeout_s: float = 5.0) -> bool:
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline and not predicate():
+        exe.spin_once(timeout_sec=0.01)
+    return predicate()
+
+
+def test_raw_publisher_and_reader_on_an_events_executor_with_standard_and_foreign_peers(
+        ros_context, events_executor) -> None:
+    from rclpy.node import Node
+
+    plant, controller, other = (Node(n, context=ros_context) for n in ("plant_node", "controller_node", "foreign"))
+    for node in (plant, controller, other):
+        events_executor.add_node(node)
+    example = EXAMPLES["joint_states"]
+    pub = RawPublisher(plant, topics.JOINT_STATES, example)
+    got = []
+    reader = RawReader(controller, topics.JOINT_STATES, example,
+                       lambda s: got.append((s.fast, s.stamp_ns, s.values("position").copy(), s.values("velocity").copy())))
+    standard = []  # a node of anyone's: message objects, as the recorder and Foxglove see the topic
+    other.create_subscription(JointState, topics.spec(topics.JOINT_STATES).name, standard.append, qos.STREAM)
+    foreign = other.create_publisher(JointState, topics.spec(topics.JOINT_STATES).name, qos.STREAM)
+    assert _spin(events_executor, lambda: pub.publisher.get_subscription_count() == 2
+                 and foreign.get_subscription_count() == 2)
+
+    sent = []
+    for tick in range(5):
+        q, w = RNG.normal(size=10), RNG.normal(size=10)
+        pub.publish(tick * 10_000_000, position=q, velocity=w)
+        sent.append((tick * 10_000_000, q, w))
+    names = [*ROBOT_JOINT_NAMES[5:], "lift_cylinder", *ROBOT_JOINT_NAMES[:5]]  # another order, an extra joint
+    theirs = JointState(name=names, position=RNG.normal(size=11).tolist(), velocity=RNG.normal(size=11).tolist())
+    theirs.header.stamp.sec = 7
+    foreign.publish(theirs)
+    assert _spin(events_executor, lambda: len(got) == 6 and len(standard) == 6)
+
+    ours = [g for g in got if g[0]]
+    assert [g[1] for g in ours] == [s[0] for s in sent]
+    for (_, _, q, w), (_, q_sent, w_sent) in zip(ours, sent):
+        np.testing.assert_array_equal(q, q_sent)
+        np.testing.assert_array_equal(w, w_sent)
+    (_, stamp, q, w), = [g for g in got if not g[0]]
+    assert stamp == 7 * 10**9
+    np.testing.assert_array_equal(q, _by_name(theirs, ROBOT_JOINT_NAMES, "position"))
+    np.testing.assert_array_equal(w, _by_name(theirs, ROBOT_JOINT_NAMES, "velocity"))
+    assert (reader.fast, reader.slow) == (5, 1)
+    # the standard subscriber got the message the raw bytes stand for
+    received = [m for m in standard if list(m.name) == list(ROBOT_JOINT_NAMES)]
+    for m, (ns, q_sent, w_sent) in zip(received, sent):
+        expected = robot_joint_state(Time(sec=ns // 10**9, nanosec=ns % 10**9), np.r_[np.zeros(3), q_sent[:9]],
+                                     w_sent[:9], float(q_sent[9]))
+        expected.velocity[9] = w_sent[9]
+        assert m == deserialize_message(serialize_message(expected), JointState)
+
+
+def test_a_raw_endpoint_refuses_a_template_of_another_type(ros_context) -> None:
+    from rclpy.node import Node
+
+    node = Node("typed", context=ros_context)
+    try:
+        with pytest.raises(LayoutError, match="/cmd_vel carries geometry_msgs/msg/Twist, the template is a "
+                                              "sensor_msgs/msg/JointState"):
+            RawPublisher(node, topics.CMD_VEL, EXAMPLES["arm_command"])
+        RawPublisher(node, topics.CMD_VEL, Twist())
+    finally:
+        node.destroy_node()
