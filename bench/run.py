@@ -40,6 +40,7 @@ BENCHMARKS = [
     "b11_demo:run",
     "b12_profile:run",
     "b13_recorder_writes:run",
+    "b14_raw_cdr:run",
 ]
 
 REQUIRED = ("id", "what", "measured", "target", "met")

@@ -178,6 +178,24 @@ def test_serialize_message_output_with_its_uninitialised_padding_is_still_read_i
     np.testing.assert_array_equal(sample.values("position"), np.asarray(msg.position))
 
 
+@pytest.mark.parametrize("name", ["joint_states", "reference", "odom", "lift_pressures", "cell_status"])
+def test_padding_is_ignored_and_any_change_of_a_layout_byte_leaves_the_fast_path(name: str) -> None:
+    template = CdrTemplate(EXAMPLES[name])
+    _fill(template, edge=False)
+    ours = bytearray(template.payload())
+    for start, end in template.layout.padding:  # padding is unspecified: whatever is there, read in place
+        ours[start:end] = b"\xaa" * (end - start)
+    assert template.decode(bytes(ours) + b"\x55" * 8).fast
+    assert not template.layout.same_layout(bytes(ours[:-1]))
+    with pytest.raises(InputError, match=f"are no {template.msgtype}"):
+        template.decode(bytes(ours[:-9]))
+    for offset, run in template.layout.signature:  # a name, a frame, a count, the header: one byte each
+        for i in range(offset, offset + len(run)):
+            changed = bytearray(ours)
+            changed[i] ^= 0x01
+            assert not template.layout.same_layout(bytes(changed)), (name, i)
+
+
 def _by_name(msg: JointState, names, field: str) -> np.ndarray:
     index = {n: i for i, n in enumerate(msg.name)}
     return np.array([getattr(msg, field)[index[n]] for n in names])
@@ -251,6 +269,8 @@ def test_a_template_refuses_what_it_does_not_carry() -> None:
         template.set_stamp_ns(1)
     with pytest.raises(LayoutError, match="no numeric field 'header.stamp'"):
         template.view("header.stamp")
+    with pytest.raises(LayoutError, match="geometry_msgs/msg/Twist has no stamp"):
+        template.decode(template.payload()).stamp_ns
 
 
 # --- on a real graph -------------------------------------------------------------------------------
@@ -335,3 +355,20 @@ def test_a_raw_endpoint_refuses_a_template_of_another_type(ros_context) -> None:
         RawPublisher(node, topics.CMD_VEL, Twist())
     finally:
         node.destroy_node()
+
+
+def test_bytes_that_are_no_message_are_dropped_and_counted_never_handed_on(ros_context, events_executor) -> None:
+    from rclpy.node import Node
+
+    node = Node("controller_node", context=ros_context)
+    events_executor.add_node(node)
+    got = []
+    example = EXAMPLES["arm_command"]
+    reader = RawReader(node, topics.ARM_COMMAND, example, got.append)
+    sender = node.create_publisher(JointState, topics.spec(topics.ARM_COMMAND).name, qos.STREAM)
+    good = CdrTemplate(example)
+    assert _spin(events_executor, lambda: sender.get_subscription_count() == 1)
+    sender.publish(good.payload()[:-12])  # cut short
+    sender.publish(good.payload())
+    assert _spin(events_executor, lambda: len(got) == 1)
+    assert (reader.fast, reader.slow, reader.bad) == (1, 0, 1)

@@ -90,6 +90,9 @@ class CdrLayout:
     stamp: int | None = None  #: offset of the first builtin_interfaces/Time (header.stamp, Clock.clock)
     padding: tuple[tuple[int, int], ...] = ()  #: [start, end) ranges of padding
     leaves: tuple[str, ...] = ()  #: the paths of single fields (not groups), in byte order
+    #: :attr:`signature` runs merged across the padding between them (zero here): fewer compares for bytes
+    #: whose padding is zeroed too (ours, a message-object publish's); a mismatch falls back to the runs
+    coarse: tuple[tuple[int, bytes], ...] = ()
 
     @property
     def meaningful(self) -> NDArray[np.bool_]:
@@ -104,6 +107,11 @@ class CdrLayout:
         this many bytes. True means every value of :attr:`values` is at its offset in ``data``."""
         if len(data) < len(self.data):
             return False
+        for offset, run in self.coarse:
+            if data[offset:offset + len(run)] != run:
+                break
+        else:
+            return True
         for offset, run in self.signature:
             if data[offset:offset + len(run)] != run:
                 return False
@@ -244,10 +252,16 @@ def layout_of(msg: Any) -> CdrLayout:
             runs[-1][1] = max(runs[-1][1], end)
         else:
             runs.append([start, end])
+    coarse: list[list[int]] = []
+    for start, end in sorted([*runs, *map(list, w.padding)]):
+        if coarse and start <= coarse[-1][1]:
+            coarse[-1][1] = max(coarse[-1][1], end)
+        else:
+            coarse.append([start, end])
     data = bytes(w.buf)
     return CdrLayout(msgtype=msgtype_of(msg), data=data, values=dict(w.values),
                      signature=tuple((s, data[s:e]) for s, e in runs), stamp=w.stamp, padding=tuple(w.padding),
-                     leaves=tuple(w.leaves))
+                     leaves=tuple(w.leaves), coarse=tuple((s, data[s:e]) for s, e in coarse))
 
 
 _INDEX = re.compile(r"\[\d+\]")

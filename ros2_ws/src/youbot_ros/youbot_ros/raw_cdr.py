@@ -18,6 +18,11 @@ changes: no message object is filled or serialised, none is deserialised or conv
   joints, another frame id, big-endian CDR) the message is decoded the slow way
   (``deserialize_message``), its keyed fields are reordered to the template's names, and the reader
   counts it in :attr:`RawReader.slow`. No message is ever read at offsets that are not its own.
+  (A check by publisher GID is not to be had: rclpy's MessageInfo carries none, and on the
+  EventsExecutor a callback that asks for MessageInfo fails in rclpy 7.1.6.)
+
+Fast-path arrays are read-only views into the received bytes: copy one to change it or keep it past the
+message (a kept view keeps the bytes alive, nothing worse).
 
 Paths name fields as in the message: ``position``, ``header.stamp.sec``, ``pose.pose`` (7 float64:
 position x y z, orientation x y z w), ``twist.twist.linear`` (3), ``points[1].positions``. A field
@@ -93,7 +98,9 @@ class Sample:
 
     @property
     def stamp_ns(self) -> int:
-        """The message's stamp (header.stamp, Clock.clock), integer ns."""
+        """The message's stamp (header.stamp, Clock.clock), integer ns; LayoutError for a type without one."""
+        if self._template.stamp_path is None:
+            raise LayoutError(f"{self._template.msgtype} has no stamp")
         if self.fast:
             return stamp_to_ns(*_STAMP.unpack_from(self._data, self._template.stamp_offset))
         t = field_at(self._msg, self._template.stamp_path)
@@ -173,10 +180,14 @@ class CdrTemplate:
 
     # --- reading ------------------------------------------------------------------------------------
     def decode(self, data: bytes) -> Sample:
-        """A received message: in place when it has the template's layout, else deserialised."""
+        """A received message: in place when it has the template's layout, else deserialised; InputError
+        for bytes that are no CDR of the template's type (cut short, say)."""
         if self.layout.same_layout(data):
             return Sample(self, data)
-        return Sample(self, None, deserialize_message(data, self.msg_class))
+        try:
+            return Sample(self, None, deserialize_message(data, self.msg_class))
+        except Exception as exc:  # noqa: BLE001 - rclpy raises its RMWError, or others, for bad bytes
+            raise InputError(f"{len(data)} bytes are no {self.msgtype} ({type(exc).__name__})") from None
 
     def slow_values(self, msg: Any, path: str) -> NDArray[Any]:
         """The field at ``path`` of a message object, keyed fields reordered to the template's names."""
@@ -242,7 +253,8 @@ class RawReader:
     """A ``raw=True`` subscription of one declared topic; ``callback`` gets a :class:`Sample`.
 
     :attr:`fast` and :attr:`slow` count the messages read in place and those decoded the slow way (a
-    publisher whose layout differs from the template); the first slow one is logged once.
+    publisher whose layout differs from the template); the first slow one is logged once. Bytes that do not
+    decode at all are dropped, counted in :attr:`bad` and logged (the first); the callback never sees them.
     """
 
     def __init__(self, node: Node, topic: "topics.Topic | str", template: "CdrTemplate | Any",
@@ -252,13 +264,20 @@ class RawReader:
         self.callback = callback
         self.fast = 0
         self.slow = 0
+        self.bad = 0
         self._logger = node.get_logger()
         self.subscription = node.create_subscription(
             self.template.msg_class, self.topic.name, self._on_bytes,
             qos_profile if qos_profile is not None else qos.profile(self.topic.qos), raw=True)
 
     def _on_bytes(self, data: bytes) -> None:
-        sample = self.template.decode(data)
+        try:
+            sample = self.template.decode(data)
+        except InputError as exc:
+            self.bad += 1
+            if self.bad == 1:
+                self._logger.warning(f"{self.topic.path}: dropped a message: {exc}")
+            return
         if sample.fast:
             self.fast += 1
         else:
