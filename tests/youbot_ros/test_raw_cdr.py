@@ -263,6 +263,21 @@ def test_no_foreign_joint_state_is_ever_misread() -> None:
     assert fast and slow and refused  # the draw reached all three cases
 
 
+def test_a_reference_reads_as_rows_in_place_and_from_a_foreign_joint_order() -> None:
+    rows = RNG.normal(size=(2, 13))
+    template = CdrTemplate(EXAMPLES["reference"])
+    template.patch(10_000_000, **{f"points[{i}].positions": row for i, row in enumerate(rows)})
+    sample = template.decode(template.payload())
+    assert sample.fast
+    np.testing.assert_array_equal(sample.stack("points[].positions"), rows)
+    # another publisher: the 13 names reversed, three points
+    theirs = rows_to_trajectory(Time(), np.vstack([rows, rows[:1]])[:, ::-1], 0.01)
+    theirs.joint_names = theirs.joint_names[::-1]
+    sample = template.decode(serialize_message(theirs))
+    assert not sample.fast
+    np.testing.assert_array_equal(sample.stack("points[].positions"), np.vstack([rows, rows[:1]]))
+
+
 def test_a_template_refuses_what_it_does_not_carry() -> None:
     template = CdrTemplate(EXAMPLES["cmd_vel"])
     with pytest.raises(LayoutError, match="no stamp"):
@@ -282,11 +297,11 @@ def events_executor(ros_context):
     exe = EventsExecutor(context=ros_context)
     try:
         yield exe
-    finally:
-        for node in list(exe.get_nodes()):
-            exe.remove_node(node)
-            node.destroy_node()
+    finally:  # its nodes go with it (the tests add theirs)
+        nodes = list(exe.get_nodes())
         exe.shutdown()
+        for node in nodes:
+            node.destroy_node()
 
 
 def _spin(exe, predicate, timeout_s: float = 5.0) -> bool:

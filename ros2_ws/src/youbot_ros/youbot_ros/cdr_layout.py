@@ -170,40 +170,45 @@ class _Writer:
         self.buf += arr.tobytes()
 
 
-def _walk(w: _Writer, msg: Any, prefix: str) -> None:
-    from rosidl_parser import definition as d  # the message packages' own dependency, not rclpy
+def _kinds(slot: Any) -> set[str]:
+    """The rosidl_parser.definition classes a slot type is (by name, through its bases: 'BasicType',
+    'AbstractString', 'AbstractWString', 'NamespacedType', 'AbstractSequence', 'Array'). By name, so this
+    module needs only what the message classes carry, not an import of rosidl_parser of its own."""
+    return {c.__name__ for c in type(slot).__mro__}
 
+
+def _walk(w: _Writer, msg: Any, prefix: str) -> None:
     for name, slot in zip(msg.get_fields_and_field_types(), msg.SLOT_TYPES):
         path = f"{prefix}{name}"
         value = getattr(msg, name)
-        if isinstance(slot, d.BasicType):
-            dtype = _dtype(slot)
-            w.numbers(path, dtype, [value if slot.typename not in ("char", "octet") else _byte(value)], 1)
-        elif isinstance(slot, d.AbstractString):
-            if isinstance(slot, d.AbstractWString):
+        kinds = _kinds(slot)
+        if "BasicType" in kinds:
+            w.numbers(path, _dtype(slot), [_byte(value) if slot.typename in ("char", "octet") else value], 1)
+        elif "AbstractString" in kinds:
+            if "AbstractWString" in kinds:
                 raise LayoutError(f"{path}: wide strings are not supported")
             w.string(value)
-        elif isinstance(slot, d.NamespacedType):
+        elif "NamespacedType" in kinds:
             start = len(w.buf)
             _walk(w, value, path + ".")
             if "/".join(slot.namespaced_name()) == TIME_TYPE and w.stamp is None:
                 w.stamp = w.values[path + ".sec"].offset
             _group(w, path, start)
-        elif isinstance(slot, (d.AbstractSequence, d.Array)):
-            items = list(value) if not isinstance(slot.value_type, d.BasicType) else value
+        elif kinds & {"AbstractSequence", "Array"}:
+            inner, inner_kinds = slot.value_type, _kinds(slot.value_type)
+            items = value if "BasicType" in inner_kinds else list(value)
             n = len(items)
-            if isinstance(slot, d.AbstractSequence):
+            if "AbstractSequence" in kinds:
                 w.count(n)
-            inner = slot.value_type
-            if isinstance(inner, d.BasicType):
+            if "BasicType" in inner_kinds:
                 vals = [_byte(v) for v in items] if inner.typename in ("char", "octet") else items
                 w.numbers(path, _dtype(inner), vals, n)
-            elif isinstance(inner, d.AbstractString):
-                if isinstance(inner, d.AbstractWString):
+            elif "AbstractString" in inner_kinds:
+                if "AbstractWString" in inner_kinds:
                     raise LayoutError(f"{path}: wide strings are not supported")
                 for text in items:
                     w.string(text)
-            elif isinstance(inner, d.NamespacedType):
+            elif "NamespacedType" in inner_kinds:
                 for i, item in enumerate(items):
                     start = len(w.buf)
                     _walk(w, item, f"{path}[{i}].")

@@ -43,6 +43,7 @@ keyed by names (a JointState's arrays by ``name``, a JointTrajectory's point arr
 from __future__ import annotations
 
 import copy
+import re
 import struct
 from collections.abc import Callable, Mapping
 from typing import Any
@@ -64,7 +65,8 @@ KEYS: dict[str, dict[str, str]] = {
     "trajectory_msgs/msg/JointTrajectory": {f"points[].{f}": "joint_names"
                                             for f in ("positions", "velocities", "accelerations", "effort")},
 }
-_STAMP = struct.Struct("<iI")  # builtin_interfaces/Time: int32 sec, uint32 nanosec
+_STAMP = struct.Struct("<iI")
+_ELEMENT = re.compile(r"\[(\d+)\]")  # builtin_interfaces/Time: int32 sec, uint32 nanosec
 
 
 def field_at(msg: Any, path: str) -> Any:
@@ -115,6 +117,17 @@ class Sample:
             return np.frombuffer(self._data, dtype=span.dtype, count=span.count, offset=span.offset)
         return self._template.slow_values(self._msg, path)
 
+    def stack(self, pattern: str) -> NDArray[Any]:
+        """The field ``pattern`` (with ``[]``: ``points[].positions``) of every element, one row each: a
+        reference's rows k and k+1 as a (2, 13) array. The message's own element count (the template's when
+        read in place); InputError if the rows differ in length."""
+        head, _, tail = pattern.partition("[]")
+        n = self._template.counts.get(head, 0) if self.fast else len(field_at(self._msg, head))
+        rows = [self.values(f"{head}[{i}]{tail}") for i in range(n)]
+        if len({len(r) for r in rows}) > 1:
+            raise InputError(f"{self._template.msgtype} {pattern}: rows of {sorted({len(r) for r in rows})} values")
+        return np.stack(rows) if rows else np.zeros((0, 0))
+
     def message(self) -> Any:
         """The message object (deserialised on demand in the fast case): for what the arrays do not carry."""
         if self._msg is None:
@@ -143,6 +156,12 @@ class CdrTemplate:
                                 if p.endswith(".sec") and s.offset == self.stamp_offset), None)
         self._views: dict[str, NDArray[Any]] = {}
         self._names = {k: list(field_at(example, k)) for k in set(self.keys.values())}
+        #: element counts of the example's sequences of messages, by path ('points': 2)
+        self._dtypes = {pattern_of(p): s.dtype for p, s in self.layout.values.items()}  # any element's fields
+        self.counts: dict[str, int] = {}
+        for p in self.layout.values:
+            for m in _ELEMENT.finditer(p):
+                self.counts[p[:m.start()]] = max(self.counts.get(p[:m.start()], 0), int(m.group(1)) + 1)
 
     # --- writing ------------------------------------------------------------------------------------
     def span(self, path: str) -> Span:
@@ -191,8 +210,10 @@ class CdrTemplate:
 
     def slow_values(self, msg: Any, path: str) -> NDArray[Any]:
         """The field at ``path`` of a message object, keyed fields reordered to the template's names."""
-        self.span(path)  # the same paths as the fast case, the same error
-        values = numbers_of(field_at(msg, path)).astype(self.layout.values[path].dtype, copy=False)
+        dtype = self._dtypes.get(pattern_of(path))
+        if dtype is None:
+            self.span(path)  # the fast case's error
+        values = numbers_of(field_at(msg, path)).astype(dtype, copy=False)
         key = self.keys.get(pattern_of(path))
         if key is None:
             return values
