@@ -19,5 +19,6 @@ def test_raw_cdr_benchmark_b14_times_both_ways_encode_decode_and_the_hop() -> No
     assert r["id"] == "B14" and all(k in r for k in bench_run.REQUIRED)
     for way in ("message objects", "raw CDR"):
         assert r["codec_us"][way]["encode"] > 0 and r["codec_us"][way]["decode"] > 0
-        assert r["hop_us"][way]["cpu"] > 0 and r["hop_us"][way]["wall"] > 0
+        for where in ("one process", "two processes"):
+            assert r["hop_us"][where][way]["cpu"] > 0 and r["hop_us"][where][way]["wall"] > 0
     assert "raw" in r["measured"] and isinstance(r["met"], bool)
