@@ -65,8 +65,8 @@ KEYS: dict[str, dict[str, str]] = {
     "trajectory_msgs/msg/JointTrajectory": {f"points[].{f}": "joint_names"
                                             for f in ("positions", "velocities", "accelerations", "effort")},
 }
-_STAMP = struct.Struct("<iI")
-_ELEMENT = re.compile(r"\[(\d+)\]")  # builtin_interfaces/Time: int32 sec, uint32 nanosec
+_STAMP = struct.Struct("<iI")  # builtin_interfaces/Time: int32 sec, uint32 nanosec
+_ELEMENT = re.compile(r"\[(\d+)\]")  # an element's index in a path
 
 
 def field_at(msg: Any, path: str) -> Any:
@@ -156,8 +156,8 @@ class CdrTemplate:
                                 if p.endswith(".sec") and s.offset == self.stamp_offset), None)
         self._views: dict[str, NDArray[Any]] = {}
         self._names = {k: list(field_at(example, k)) for k in set(self.keys.values())}
-        #: element counts of the example's sequences of messages, by path ('points': 2)
         self._dtypes = {pattern_of(p): s.dtype for p, s in self.layout.values.items()}  # any element's fields
+        #: element counts of the example's sequences of messages, by path ('points': 2)
         self.counts: dict[str, int] = {}
         for p in self.layout.values:
             for m in _ELEMENT.finditer(p):
