@@ -129,7 +129,8 @@ class LoopModel:
         je = body_jacobian(t0e, j_arm, law.geom)
         scale = law.column_scale
         pinv, _ = pseudoinverse(je * scale, law.pinv_tol)
-        return cls(law, xerr0, je, scale[:, None] * pinv, law.speed_limits)
+        limits = law.speed_limits if law.speed_limits is not None else np.full(je.shape[1], np.inf)  # no limits
+        return cls(law, xerr0, je, scale[:, None] * pinv, limits)
 
     def settling_ticks(self, kp, ki, ticks: int) -> NDArray[np.int64]:
         """For each pair (kp[b], ki[b]): the tick after which ‖X_err‖ stays below the settling threshold, or -1
@@ -170,7 +171,7 @@ def warned_pairs(kp, ki, segment_1_s: float, model: LoopModel) -> NDArray[np.boo
     """For each pair (kp[b], ki[b]), whether :func:`gain_warning` warns: the whole grid of a sweep at once."""
     kp, ki = np.atleast_1d(np.asarray(kp, dtype=float)), np.atleast_1d(np.asarray(ki, dtype=float))
     dt = model.law.dt
-    stable = np.array([sampled_stable(p, i, dt) for p, i in zip(kp.tolist(), ki.tolist())], dtype=bool)
+    stable = np.array([sampled_stable(p, i, dt) for p, i in zip(kp.tolist(), ki.tolist(), strict=True)], dtype=bool)
     out = ~stable
     if np.any(stable):
         ticks = model.settling_ticks(kp[stable], ki[stable], horizon_ticks(segment_1_s, dt))
@@ -188,9 +189,11 @@ def gain_warning(kp: float, ki: float, segment_1_s: float, model: LoopModel) -> 
     >>> gain_warning(2.0, 0.0, cfg.segment_1_s, m) is None, gain_warning(2.0, 0.3, cfg.segment_1_s, m) is None
     (True, True)
     >>> print(gain_warning(250.0, 0.0, cfg.segment_1_s, m))  # doctest: +ELLIPSIS
-    warning: Kp = 250, Ki = 0 make the sampled servo loop unstable at dt = 0.01 s (Kp·dt = 2.5 ≥ 2: stable only for Kp < 200 1/s ...
+    warning: Kp = 250, Ki = 0 make the sampled servo loop unstable at dt = 0.01 s (Kp·dt = 2.5 ≥ 2: ...
     >>> print(gain_warning(0.3, 0.0, cfg.segment_1_s, m))  # doctest: +ELLIPSIS
-    warning: Kp = 0.3, Ki = 0 (anti_windup clamp) leave the start error |X_err| = 0.813 above 0.01 at the end of segment 1 (6.85 s; it does not settle within 13.7 s): ... Raise Kp (Kp = 0.64 alone settles within segment 1)
+    warning: Kp = 0.3, Ki = 0 (anti_windup clamp) leave the start error |X_err| = 0.813 above 0.01 at the end ...
+    >>> gain_warning(0.3, 0.0, cfg.segment_1_s, m).split("end of segment 1 ")[1]  # doctest: +ELLIPSIS
+    '(6.85 s; it does not settle within 13.7 s): ... Raise Kp (Kp = 0.64 alone settles within segment 1)'
     """
     law = model.law
     dt = law.dt

@@ -55,7 +55,7 @@ def time_labels(ax: Any, times: Sequence[float], texts: Sequence[str], *, inside
     px_per_pt = fig.dpi / 72.0
     gap = GAP_PT * px_per_pt
     made, spans = [], []
-    for t, text in zip(times, texts):
+    for t, text in zip(times, texts, strict=True):
         artist = ax.text(t, 1.0, text, transform=ax.get_xaxis_transform(), fontsize=fontsize,
                          va="top" if inside else "bottom", ha="left", clip_on=False, **text_kw)
         extent = artist.get_window_extent(renderer)
@@ -66,7 +66,7 @@ def time_labels(ax: Any, times: Sequence[float], texts: Sequence[str], *, inside
         made.append(artist)
         spans.append((x0, x0 + extent.width))
     height = max((a.get_window_extent(renderer).height for a in made), default=0.0) + gap / 2
-    for artist, lane in zip(made, lanes(spans, gap)):
+    for artist, lane in zip(made, lanes(spans, gap), strict=True):
         shift = lane * height / box.height if box.height > 0 else 0.0
         y = (1.0 - shift - 0.01) if inside else (1.0 + 0.005 + shift)
         artist.set_y(y)
@@ -145,5 +145,6 @@ def layout_problems(fig: Any, *, inside: Sequence[Any] = ()) -> list[str]:
                 hidden = ((points[:, 0] > lb.x0) & (points[:, 0] < lb.x1) & (points[:, 1] > lb.y0)
                           & (points[:, 1] < lb.y1))
                 if np.any(hidden):
-                    problems.append(f"the legend covers {int(np.count_nonzero(hidden))} markers of {coll.get_label()!r}")
+                    covered = int(np.count_nonzero(hidden))
+                    problems.append(f"the legend covers {covered} markers of {coll.get_label()!r}")
     return problems

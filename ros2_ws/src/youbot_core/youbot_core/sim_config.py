@@ -111,7 +111,8 @@ class SimConfig:
         """The start-up gain check (:func:`youbot_core.gain_check.gain_warning`) for this config's gains
         (or ``kp``, ``ki``) on its task, anti-windup and plant: one line, or None when the loop settles in segment 1."""
         c = self.control
-        return gain_warning(c.kp if kp is None else kp, c.ki if ki is None else ki, self.segment_1_s, LoopModel.of(self))
+        kp, ki = c.kp if kp is None else kp, c.ki if ki is None else ki
+        return gain_warning(kp, ki, self.segment_1_s, LoopModel.of(self))
 
     @property
     def dt(self) -> float:
