@@ -14,7 +14,7 @@ from youbot_bag.recorded import LIFT_TOPICS
 #: changing), so their count is not a function of N: they must be in the bag (ON_CHANGE), not counted.
 PER_TICK = ("/clock", "/joint_states", "/ground_truth/odom", "/cube/pose", "/odom")
 ON_CHANGE = tuple(t for t, _ in LIFT_TOPICS)
-PER_STEP = ("/reference/current", "/arm/command", "/gripper/command", "/cmd_vel", "/ee_error")
+PER_STEP = ("/reference/current", "/arm/command", "/cmd_vel", "/ee_error")
 ONCE = ("/reference/plan", "/reference/path", "/plant/result", "/task/config")
 
 

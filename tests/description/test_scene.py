@@ -31,7 +31,7 @@ from .conftest import bag_messages
 TOL = 1e-9
 SCENE = [t.path for t in topics.SCENE_TOPICS]
 LATCHED = [t.path for t in topics.SCENE_TOPICS if t.qos == topics.LATCHED]
-ROBOT_CHILDREN = {"base_footprint", "cube", "gripper_state", "gripper_finger_l", "gripper_finger_r",
+ROBOT_CHILDREN = {"base_footprint", "cube", "gripper_finger_l", "gripper_finger_r",
                   *(f"arm_link_{i}" for i in range(1, 6)), *(f"{w}_link" for w in ("wheel_fl", "wheel_fr", "wheel_rr",
                                                                                   "wheel_rl"))}
 LIFT_CHILDREN = {"lift_platform", *(f"lift_clamp_{i}" for i in range(1, 5))}

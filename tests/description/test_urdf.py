@@ -59,10 +59,10 @@ def random_configs(rng: np.random.Generator, n: int) -> np.ndarray:
 
 
 def joint_positions(configs: np.ndarray, gripper: np.ndarray) -> dict[str, np.ndarray]:
-    """/joint_states of configurations, by joint name, as the plant publishes them."""
+    """/joint_states of configurations and gripper states, by joint name, as the plant publishes them."""
     names = (*model.ARM_JOINT_NAMES, *model.WHEEL_JOINT_NAMES)
     out = {name: configs[:, 3 + i] for i, name in enumerate(names)}
-    out[model.GRIPPER_JOINT_NAME] = gripper
+    out.update({name: model.finger_opening(gripper) for name in model.FINGER_JOINT_NAMES})
     return out
 
 
@@ -94,7 +94,10 @@ def test_joint_names_types_and_limits_are_the_products(youbot):
     for name in model.WHEEL_JOINT_NAMES:
         assert youbot.joint(name).type == "continuous"
     moving = {j.name for j in youbot.moving_joints if j.mimic is None}
-    assert moving == {*model.ARM_JOINT_NAMES, *model.WHEEL_JOINT_NAMES, model.GRIPPER_JOINT_NAME}
+    assert moving == {*model.ARM_JOINT_NAMES, *model.WHEEL_JOINT_NAMES, *model.FINGER_JOINT_NAMES}
+    for name in model.FINGER_JOINT_NAMES:  # the fingers: prismatic, in metres, as a real youBot's
+        j = youbot.joint(name)
+        assert (j.type, j.lower, j.upper) == ("prismatic", 0.0, model.FINGER_TRAVEL)
     text = scene.urdf_text("youbot")
     assert f'velocity="{generate._num(speeds.max_arm_speed)}"' in text
     assert f'velocity="{generate._num(speeds.max_wheel_speed)}"' in text

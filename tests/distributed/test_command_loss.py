@@ -12,9 +12,8 @@ import pytest
 
 import rclpy  # noqa: F401 - tests.required checks it imports
 
-from youbot_core.model import ARM_JOINT_NAMES, GRIPPER_JOINT_NAME
 from youbot_ros import qos, topics
-from youbot_ros.convert import command_joint_state, planar_twist_msg, rows_to_trajectory
+from youbot_ros.convert import arm_command, cmd_vel_msg, rows_to_trajectory
 from youbot_sim.plant_node import PlantNode
 
 from ..graph.test_nodes import DT, PLAN, Probe, make_node
@@ -34,9 +33,8 @@ def _zero():
 
 
 def _command(probe: Probe, speed: float) -> None:
-    probe.publish(topics.CMD_VEL, planar_twist_msg(np.zeros(3)))
-    probe.publish(topics.GRIPPER_COMMAND, command_joint_state(_zero(), [GRIPPER_JOINT_NAME], positions=[0.0]))
-    probe.publish(topics.ARM_COMMAND, command_joint_state(_zero(), ARM_JOINT_NAMES, velocities=[speed, 0, 0, 0, 0]))
+    probe.publish(topics.CMD_VEL, cmd_vel_msg(_zero(), np.zeros(3)))
+    probe.publish(topics.ARM_COMMAND, arm_command(_zero(), np.array([speed, 0, 0, 0, 0]), 0.0))
 
 
 def _plant(probe, ros_context, executor):

@@ -16,7 +16,7 @@ from numpy.typing import NDArray
 from youbot_core.model import continuous_heading
 from youbot_core.se3 import quaternion_to_rotation, yaw_of
 from youbot_core.stamps import stamp_to_ns
-from youbot_ros.convert import ROBOT_JOINT_NAMES
+from youbot_core.model import ARM_JOINT_NAMES, FINGER_JOINT_NAMES, WHEEL_JOINT_NAMES, gripper_state
 
 #: topic -> [(log time ns, decoded message)], in file order.
 Messages = dict[str, list[tuple[int, object]]]
@@ -62,7 +62,8 @@ def stamp_ns(msg: object) -> int:
 
 
 def recorded_trajectory(msgs: Messages) -> NDArray[np.float64]:
-    """(N, 13) rows φ, x, y, θ1..θ5, w1..w4, gripper (scene 6's format) from /ground_truth/odom + /joint_states."""
+    """(N, 13) rows φ, x, y, θ1..θ5, w1..w4, gripper (scene 6's format) from /ground_truth/odom + /joint_states
+    (the gripper state 0/1 of the fingers' openings, m)."""
     joints = [m for _, m in msgs["/joint_states"]]
     truth = [m for _, m in msgs["/ground_truth/odom"]]
     assert len(joints) == len(truth)
@@ -70,7 +71,8 @@ def recorded_trajectory(msgs: Messages) -> NDArray[np.float64]:
     for i, (js, gt) in enumerate(zip(joints, truth)):
         assert stamp_ns(js) == stamp_ns(gt)
         names = list(js.name)
-        rows[i, 3:] = [js.position[names.index(n)] for n in ROBOT_JOINT_NAMES]
+        rows[i, 3:12] = [js.position[names.index(n)] for n in (*ARM_JOINT_NAMES, *WHEEL_JOINT_NAMES)]
+        rows[i, 12] = gripper_state(np.mean([js.position[names.index(n)] for n in FINGER_JOINT_NAMES]))
         o, p = gt.pose.pose.orientation, gt.pose.pose.position
         rows[i, 0] = yaw_of(quaternion_to_rotation(np.array([o.x, o.y, o.z, o.w])))
         rows[i, 1:3] = p.x, p.y

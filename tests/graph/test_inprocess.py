@@ -31,7 +31,7 @@ from .bags import READERS, recorded_trajectory, recorded_xerr, stamp_ns  # noqa:
 
 ROBOT_NODES = [n for n in NODES if n.name != "lift_node"]
 STATE_TOPICS = ("/clock", "/joint_states", "/ground_truth/odom", "/cube/pose", "/odom")
-COMMAND_TOPICS = ("/reference/current", "/arm/command", "/gripper/command", "/cmd_vel", "/ee_error")
+COMMAND_TOPICS = ("/reference/current", "/arm/command", "/cmd_vel", "/ee_error")
 ONCE_TOPICS = ("/reference/plan", "/reference/path", "/plant/result", "/task/config")
 TOL = 1e-9
 
@@ -94,7 +94,7 @@ def test_state_messages_are_stamped_t_k_and_logged_at_their_stamp(graph_run, bag
     for topic in STATE_TOPICS:
         assert [stamp_ns(m) for _, m in msgs[topic]] == [tick_to_ns(i, k) for i in range(n)], topic
         assert [t for t, _ in msgs[topic]] == [stamp_ns(m) for _, m in msgs[topic]], topic
-    for topic in ("/reference/current", "/arm/command", "/ee_error"):
+    for topic in ("/reference/current", "/arm/command", "/cmd_vel", "/ee_error"):
         assert [stamp_ns(m) for _, m in msgs[topic]] == [tick_to_ns(i, k) for i in range(n - 1)], topic
 
 

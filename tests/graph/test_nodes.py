@@ -28,7 +28,7 @@ from youbot_control.controller_node import ControllerNode  # noqa: E402
 from youbot_core.sim_config import SimConfig, shipped_config  # noqa: E402
 from youbot_core.control import feedback_control  # noqa: E402
 from youbot_core.mecanum import body_twist, h0_matrix, wheel_speeds  # noqa: E402
-from youbot_core.model import ARM_JOINT_NAMES, GRIPPER_JOINT_NAME, N_ARM, WHEEL_RADIUS_R  # noqa: E402
+from youbot_core.model import FINGER_TRAVEL, N_ARM, WHEEL_RADIUS_R, finger_opening  # noqa: E402
 from youbot_core.next_state import next_state  # noqa: E402
 from youbot_core.se3 import row_to_se3  # noqa: E402
 from youbot_core.simulate import simulate  # noqa: E402
@@ -38,12 +38,13 @@ from youbot_ros import qos, topics  # noqa: E402
 from youbot_ros.convert import (  # noqa: E402
     ODOM_POSE_VARIANCE,
     ODOM_TWIST_VARIANCE,
+    ARM_COMMAND_NAMES,
     ROBOT_JOINT_NAMES,
-    command_joint_state,
+    arm_command,
+    cmd_vel_msg,
     ns_to_time,
     odometry_msg,
     parse_odometry,
-    planar_twist_msg,
     robot_joint_state,
     rows_to_trajectory,
     tick_to_ns,
@@ -124,8 +125,7 @@ class ControllerRig:
         self.node = make_node(ControllerNode, "controller_node", ros_context, executor, **extra)
         self.probe = probe
         self.arm = probe.listen(JointState, topics.ARM_COMMAND)
-        self.twist = probe.listen(Twist, topics.CMD_VEL)
-        self.gripper = probe.listen(JointState, topics.GRIPPER_COMMAND)
+        self.twist = probe.listen(TwistStamped if extra.get("link.cmd_vel_stamped", True) else Twist, topics.CMD_VEL)
         self.err = probe.listen(TwistStamped, topics.EE_ERROR)
         self.diag = probe.listen(DiagnosticArray, topics.DIAGNOSTICS)
 
@@ -143,8 +143,8 @@ class ControllerRig:
         self.probe.quiet()  # nothing but the hold may follow
         assert len(self.arm) == len(self.twist) == 1
         assert time_to_ns(self.arm[0].header.stamp) == tick_to_ns(tick, 1)
-        assert list(self.arm[0].velocity) == [0.0] * N_ARM
-        t = self.twist[0]
+        assert list(self.arm[0].velocity[:N_ARM]) == [0.0] * N_ARM
+        t = self.twist[0].twist
         assert [t.linear.x, t.linear.y, t.linear.z, t.angular.x, t.angular.y, t.angular.z] == [0.0] * 6
         assert self.err == []  # no control step ran
 
@@ -157,7 +157,7 @@ def test_controller_steps_equal_feedback_control_with_xerr_and_cmd_vel_f_u(probe
     integral = np.zeros(6)
     for tick, config in enumerate(configs):
         rig.feed(tick, config)
-        for topic in (topics.ARM_COMMAND, topics.CMD_VEL, topics.GRIPPER_COMMAND, topics.EE_ERROR):
+        for topic in (topics.ARM_COMMAND, topics.CMD_VEL, topics.EE_ERROR):
             probe.wait_for(topic, tick + 1)
         fb = feedback_control(config, row_to_se3(PLAN.rows[tick]), row_to_se3(PLAN.rows[tick + 1]), ctl.kp, 0.5, DT,
                               integral, joint_limits=ctl.joint_limits, pinv_tol=ctl.pinv_tol,
@@ -165,11 +165,13 @@ def test_controller_steps_equal_feedback_control_with_xerr_and_cmd_vel_f_u(probe
                               max_speed=SIM.plant.max_speed, anti_windup=ctl.anti_windup,
                               integral_window=ctl.integral_window, integral_limit=ctl.integral_limit)
         integral = fb.integral
-        arm, twist, grip, err = rig.arm[tick], rig.twist[tick], rig.gripper[tick], rig.err[tick]
-        for msg in (arm, grip, err):
+        arm, stamped, err = rig.arm[tick], rig.twist[tick], rig.err[tick]
+        for msg in (arm, stamped, err):
             assert time_to_ns(msg.header.stamp) == tick_to_ns(tick, 1)
-        assert list(arm.name) == list(ARM_JOINT_NAMES) and list(arm.position) == []
-        np.testing.assert_allclose(arm.velocity, fb.controls[:N_ARM], rtol=0, atol=TOL)
+        twist = stamped.twist
+        assert stamped.header.frame_id == "base_footprint"
+        assert list(arm.name) == list(ARM_COMMAND_NAMES)
+        np.testing.assert_allclose(arm.velocity[:N_ARM], fb.controls[:N_ARM], rtol=0, atol=TOL)
         np.testing.assert_allclose([twist.angular.z, twist.linear.x, twist.linear.y],
                                    body_twist(fb.controls[N_ARM:]), rtol=0, atol=TOL)
         assert [twist.linear.z, twist.angular.x, twist.angular.y] == [0.0, 0.0, 0.0]
@@ -177,7 +179,8 @@ def test_controller_steps_equal_feedback_control_with_xerr_and_cmd_vel_f_u(probe
         np.testing.assert_allclose([err.twist.angular.x, err.twist.angular.y, err.twist.angular.z,
                                     err.twist.linear.x, err.twist.linear.y, err.twist.linear.z],
                                    fb.xerr, rtol=0, atol=TOL)
-        assert list(grip.name) == [GRIPPER_JOINT_NAME] and list(grip.position) == [PLAN.rows[tick + 1, 12]]
+        # The gripper rides in the arm command: the fingers' targets (m) of the next row's gripper state.
+        assert list(arm.position[N_ARM:]) == [finger_opening(PLAN.rows[tick + 1, 12])] * 2
     assert np.linalg.norm(integral) > 0.0
 
 
@@ -370,7 +373,7 @@ def test_a_reference_refused_a_tick_ahead_holds_at_its_own_tick_not_before(probe
     probe.wait_for(topics.ARM_COMMAND, 2)
     probe.quiet()
     assert [time_to_ns(m.header.stamp) for m in rig.arm] == [tick_to_ns(0, 1), tick_to_ns(1, 1)]
-    assert any(rig.arm[0].velocity) and not any(rig.arm[1].velocity)  # t_0 controlled, t_1 held
+    assert any(rig.arm[0].velocity[:N_ARM]) and not any(rig.arm[1].velocity[:N_ARM])  # t_0 controlled, t_1 held
     assert [time_to_ns(m.header.stamp) for m in rig.err] == [tick_to_ns(0, 1)]
 
 
@@ -390,11 +393,11 @@ class PlantRig:
         probe.publish(topics.PLAN, rows_to_trajectory(stamp(0), PLAN.rows, DT), qos.LATCHED)
         probe.wait_for(topics.JOINT_STATES)  # tick 0: the plant started
 
-    def command(self, tick: int, arm: np.ndarray, twist: Twist, gripper: float = 0.0) -> None:
+    def command(self, tick: int, arm: np.ndarray, twist: np.ndarray, gripper: float = 0.0) -> None:
+        """The controller's command of ``tick``: the arm speeds and fingers, the planar twist (ω, vx, vy)."""
         t = stamp(tick)
-        self.probe.publish(topics.CMD_VEL, twist)
-        self.probe.publish(topics.GRIPPER_COMMAND, command_joint_state(t, [GRIPPER_JOINT_NAME], positions=[gripper]))
-        self.probe.publish(topics.ARM_COMMAND, command_joint_state(t, ARM_JOINT_NAMES, velocities=arm))
+        self.probe.publish(topics.CMD_VEL, cmd_vel_msg(t, twist))
+        self.probe.publish(topics.ARM_COMMAND, arm_command(t, arm, gripper))
 
 
 def positions(js: JointState) -> np.ndarray:
@@ -418,7 +421,7 @@ def test_plant_does_not_advance_without_the_command_stamped_t_k(probe, ros_conte
     assert time_to_ns(rig.clock[0].clock) == 0
     # A command for another tick is not the one the plant waits for.
     controls = first_controls()
-    rig.command(3, controls[:N_ARM], planar_twist_msg(body_twist(controls[N_ARM:])))
+    rig.command(3, controls[:N_ARM], body_twist(controls[N_ARM:]))
     probe.quiet()
     assert len(rig.js) == 1 and rig.node.tick == 0
 
@@ -429,19 +432,19 @@ def test_a_stalled_lockstep_tick_is_logged_once_naming_the_commands_it_lacks(pro
 
     monkeypatch.setattr(plant_node, "LOCKSTEP_WAIT_REPORT_S", 1.0)  # instead of 5 s, to keep the test short
     rig = PlantRig(probe, ros_context, executor)
-    probe.publish(topics.CMD_VEL, planar_twist_msg(np.zeros(3)))  # only the twist of tick 0 arrives
+    probe.publish(topics.CMD_VEL, cmd_vel_msg(stamp(0), np.zeros(3)))  # only the twist of tick 0 arrives
     spin_until(lambda: False, timeout_s=3.5)
     log = capfd.readouterr().err
     lines = [line for line in log.splitlines() if "lockstep: tick 0" in line]
     assert len(lines) == 1, log  # once per stalled tick, not every second
-    assert lines[0].endswith(f"for {topics.ARM_COMMAND} of t_k, {topics.GRIPPER_COMMAND} of t_k"), lines[0]
+    assert lines[0].endswith(f"for {topics.ARM_COMMAND} of t_k"), lines[0]
     assert rig.node.tick == 0 and len(rig.js) == 1
 
 
 def test_plant_step_on_the_command_stamped_t_k_equals_next_state(probe, ros_context, executor) -> None:
     rig = PlantRig(probe, ros_context, executor)
     controls = first_controls()
-    rig.command(0, controls[:N_ARM], planar_twist_msg(body_twist(controls[N_ARM:])), gripper=PLAN.rows[1, 12])
+    rig.command(0, controls[:N_ARM], body_twist(controls[N_ARM:]), gripper=PLAN.rows[1, 12])
     probe.wait_for(topics.JOINT_STATES, 2)
     probe.wait_for(topics.GROUND_TRUTH, 2)
     # The reference NextState (the plant runs the compiled kernel, held to it in tests/core).
@@ -449,12 +452,64 @@ def test_plant_step_on_the_command_stamped_t_k_equals_next_state(probe, ros_cont
     js1 = rig.js[1]
     assert time_to_ns(js1.header.stamp) == tick_to_ns(1, 1)
     assert time_to_ns(rig.clock[1].clock) == tick_to_ns(1, 1)
-    np.testing.assert_allclose(positions(js1)[:-1], config1[3:], rtol=0, atol=1e-12)
-    assert positions(js1)[-1] == PLAN.rows[1, 12]
+    np.testing.assert_allclose(positions(js1)[:-2], config1[3:], rtol=0, atol=1e-12)
+    assert list(positions(js1)[-2:]) == [finger_opening(PLAN.rows[1, 12])] * 2  # the fingers, m
     np.testing.assert_allclose(parse_odometry(rig.truth[1]), config1[:3], rtol=0, atol=1e-12)
     # The Twist round trip: the wheel speeds the plant applied (H(0)·F·u) are u itself.
     clipped = np.clip(controls, -SIM.plant.max_speed, SIM.plant.max_speed)
-    np.testing.assert_allclose(velocities(js1)[:-1], clipped, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(velocities(js1)[:-2], clipped, rtol=0, atol=1e-12)
+
+
+def test_the_plant_pairs_the_arm_command_and_the_twist_by_stamp_never_by_arrival_order(probe, ros_context,
+                                                                                      executor) -> None:
+    """Tick 0's arm command, then a twist stamped t_5 (another step's), then tick 0's own twist: the plant
+    steps on the pair stamped t_0. Paired in arrival order (before), it drove with t_5's twist."""
+    rig = PlantRig(probe, ros_context, executor)
+    controls = first_controls()
+    probe.publish(topics.ARM_COMMAND, arm_command(stamp(0), controls[:N_ARM], 0.0))
+    probe.publish(topics.CMD_VEL, cmd_vel_msg(stamp(5), np.array([1.0, 0.5, -0.5])))  # not tick 0's
+    probe.quiet()
+    assert rig.node.tick == 0  # half a command of t_0: no step
+    probe.publish(topics.CMD_VEL, cmd_vel_msg(stamp(0), body_twist(controls[N_ARM:])))
+    probe.wait_for(topics.GROUND_TRUTH, 2)
+    config1 = next_state(SIM.task.initial_robot_config(), controls, DT, SIM.plant.max_speed)
+    np.testing.assert_allclose(parse_odometry(rig.truth[1]), config1[:3], rtol=0, atol=1e-12)
+
+
+def test_an_arm_command_without_fingers_moves_the_arm_and_leaves_the_gripper_as_it_is(probe, ros_context,
+                                                                                     executor) -> None:
+    rig = PlantRig(probe, ros_context, executor)
+    arm = np.array([0.1, 0.0, 0.0, 0.0, 0.0])
+    probe.publish(topics.CMD_VEL, cmd_vel_msg(stamp(0), np.zeros(3)))
+    probe.publish(topics.ARM_COMMAND, JointState(header=arm_command(stamp(0), arm, 0.0).header,
+                                                 name=list(ARM_COMMAND_NAMES[:N_ARM]), velocity=list(arm)))
+    probe.wait_for(topics.JOINT_STATES, 2)
+    assert list(positions(rig.js[1])[-2:]) == [FINGER_TRAVEL, FINGER_TRAVEL]  # open, as it was
+    assert positions(rig.js[1])[0] == pytest.approx(positions(rig.js[0])[0] + 0.1 * DT, abs=1e-15)
+    assert not rig.node.diag.counts
+
+
+def test_with_plain_twist_cmd_vel_the_controller_publishes_a_twist(probe, ros_context, executor) -> None:
+    """``link.cmd_vel_stamped: false``, for old consumers: the controller's /cmd_vel is a plain Twist, the same F·u."""
+    rig = ControllerRig(probe, ros_context, executor, **{"link.cmd_vel_stamped": False})
+    rig.feed(0, SIM.task.initial_robot_config())
+    (twist,) = probe.wait_for(topics.CMD_VEL)
+    assert type(twist) is Twist
+    (arm,) = probe.wait_for(topics.ARM_COMMAND)
+    assert any(arm.velocity[:N_ARM]) and (twist.linear.x, twist.linear.y, twist.angular.z) != (0.0, 0.0, 0.0)
+
+
+def test_with_plain_twist_cmd_vel_the_plant_takes_a_twist_with_the_next_arm_command(probe, ros_context,
+                                                                                   executor) -> None:
+    rig = PlantRig(probe, ros_context, executor, **{"link.cmd_vel_stamped": False})
+    controls = first_controls()
+    probe.publish(topics.CMD_VEL, cmd_vel_msg(stamp(0), body_twist(controls[N_ARM:]), stamped=False))
+    probe.publish(topics.ARM_COMMAND, arm_command(stamp(0), controls[:N_ARM], 0.0))
+    probe.wait_for(topics.JOINT_STATES, 2)
+    probe.wait_for(topics.GROUND_TRUTH, 2)
+    config1 = next_state(SIM.task.initial_robot_config(), controls, DT, SIM.plant.max_speed)
+    np.testing.assert_allclose(positions(rig.js[1])[:-2], config1[3:], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(parse_odometry(rig.truth[1]), config1[:3], rtol=0, atol=1e-12)
 
 
 def test_pinv_je_wheel_speeds_lie_in_the_range_of_h0_so_the_twist_round_trip_is_lossless() -> None:
@@ -481,11 +536,11 @@ def test_pinv_je_wheel_speeds_lie_in_the_range_of_h0_so_the_twist_round_trip_is_
 def _arm_nan():
     arm = first_controls()[:N_ARM].copy()
     arm[2] = math.nan
-    return arm, planar_twist_msg(np.zeros(3))
+    return arm, np.zeros(3)
 
 
 def _twist_nan():
-    return np.zeros(N_ARM), planar_twist_msg(np.array([0.0, math.nan, 0.0]))
+    return np.zeros(N_ARM), np.array([0.0, math.nan, 0.0])
 
 
 @pytest.mark.parametrize(("make_cmd", "why"), [(_arm_nan, "NaN or inf"), (_twist_nan, "NaN or inf")],
@@ -513,14 +568,14 @@ def test_plant_clips_a_finite_command_beyond_the_limits_as_next_state_does_and_r
     """However far beyond its limits (an aggressive law on a large error asks for that), a finite speed
     is clipped, exactly as youbot-sim's NextState clips it: the graph must equal the batch."""
     rig = PlantRig(probe, ros_context, executor)
-    rig.command(0, arm, planar_twist_msg(twist))
+    rig.command(0, arm, twist)
     probe.wait_for(topics.JOINT_STATES, 2)
     controls = np.concatenate([arm, wheel_speeds(twist)])
     limit = SIM.plant.max_speed
     assert np.max(np.abs(controls) / limit) > 10  # what the plant refused before
     config1 = next_state(SIM.task.initial_robot_config(), controls, DT, limit)
-    np.testing.assert_allclose(positions(rig.js[1])[:-1], config1[3:], rtol=0, atol=1e-12)
-    np.testing.assert_allclose(velocities(rig.js[1])[:-1], np.clip(controls, -limit, limit), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(positions(rig.js[1])[:-2], config1[3:], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(velocities(rig.js[1])[:-2], np.clip(controls, -limit, limit), rtol=0, atol=1e-12)
     assert "bad_command" not in rig.node.diag.counts and not rig.node.session.holding
     saturation = [s for d in probe.wait_for(topics.DIAGNOSTICS) for s in d.status if s.name.endswith("speed_saturation")]
     assert saturation and {kv.key: kv.value for kv in saturation[-1].values}["saturated"] == "True"
@@ -535,7 +590,7 @@ def test_an_opt_in_absurd_factor_ignores_a_command_beyond_it_holds_and_counts(pr
     """``plant_node.absurd_factor: 10`` (off by default): a command beyond 10x the limits is taken for a
     broken controller, ignored like a NaN one, and counted towards the safe stop."""
     rig = PlantRig(probe, ros_context, executor, **{"plant_node.absurd_factor": 10.0})
-    rig.command(0, arm, planar_twist_msg(twist))
+    rig.command(0, arm, twist)
     probe.wait_for(topics.JOINT_STATES, 2)
     (status,) = warnings(probe.wait_for(topics.DIAGNOSTICS))
     assert status.message.startswith("command ignored, holding: command beyond plant_node.absurd_factor = 10x")

@@ -97,14 +97,12 @@ def test_realtime_plant_holds_after_command_timeout_counted_in_ticks(probe, ros_
     js = probe.listen(JointState, topics.JOINT_STATES)
     probe.publish(topics.PLAN, rows_to_trajectory(_zero(), PLAN.rows, DT), qos.LATCHED)
     probe.wait_for(topics.JOINT_STATES)
-    from youbot_ros.convert import command_joint_state, planar_twist_msg
-    from youbot_core.model import ARM_JOINT_NAMES, GRIPPER_JOINT_NAME
+    from youbot_ros.convert import arm_command, cmd_vel_msg
 
     # One command, then the controller goes silent. (With several, a later one could still be in
     # flight when its receipt tick is read below, and the hold would be counted from the wrong tick.)
-    probe.publish(topics.CMD_VEL, planar_twist_msg(np.zeros(3)))
-    probe.publish(topics.GRIPPER_COMMAND, command_joint_state(_zero(), [GRIPPER_JOINT_NAME], positions=[0.0]))
-    probe.publish(topics.ARM_COMMAND, command_joint_state(_zero(), ARM_JOINT_NAMES, velocities=[0.5, 0, 0, 0, 0]))
+    probe.publish(topics.CMD_VEL, cmd_vel_msg(_zero(), np.zeros(3)))
+    probe.publish(topics.ARM_COMMAND, arm_command(_zero(), np.array([0.5, 0, 0, 0, 0]), 0.0))
     assert probe.spin_until(lambda: node.latest is not None)
     received_at = node.latest[0]
     limit = int(np.ceil(node.opts.command_timeout_s / node.dt)) + 1

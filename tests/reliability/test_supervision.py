@@ -52,7 +52,7 @@ KILL_AT_TICKS = 150
 #: still be on its way) and the references of t_{K-1} and t_K (lag 0; the trajectory runs a tick
 #: ahead). /ee_error of t_{K-1} goes out after those commands, so only t_{K-2}'s is sure (lag 2).
 CAUSAL_LAG = {"/clock": 0, "/joint_states": 0, "/ground_truth/odom": 0, "/cube/pose": 0, "/odom": 1,
-              "/reference/current": 0, "/arm/command": 1, "/gripper/command": 1, "/ee_error": 2}
+              "/reference/current": 0, "/arm/command": 1, "/cmd_vel": 1, "/ee_error": 2}
 TICK_TOPICS = tuple(CAUSAL_LAG)
 
 

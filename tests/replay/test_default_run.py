@@ -84,11 +84,11 @@ def test_controller_replay_of_the_default_run_reproduces_the_recorded_commands_t
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert "inputs /clock, /joint_states, /odom, /reference/current;" in proc.stdout
     assert "IDENTICAL to the recording within --tol 1e-09 on /arm/command, /cmd_vel, /diagnostics, " \
-           "/ee_error, /gripper/command" in proc.stdout
+           "/ee_error" in proc.stdout
     rec, ours = default_run["msgs"], replayed["msgs"]
     n_commands = len(rec["/reference/current"])  # one command per reference tick: 2119
-    for topic, get in (("/arm/command", lambda m: m.velocity), ("/gripper/command", lambda m: m.position),
-                       ("/cmd_vel", lambda m: [m.linear.x, m.linear.y, m.angular.z]),
+    for topic, get in (("/arm/command", lambda m: m.velocity[:5]), ("/arm/command", lambda m: m.position[5:]),
+                       ("/cmd_vel", lambda m: [m.twist.linear.x, m.twist.linear.y, m.twist.angular.z]),
                        ("/ee_error", lambda m: [m.twist.angular.x, m.twist.angular.y, m.twist.angular.z,
                                                 m.twist.linear.x, m.twist.linear.y, m.twist.linear.z])):
         assert len(ours[topic]) == len(rec[topic]) == n_commands, topic

@@ -93,8 +93,8 @@ def test_a_node_without_the_graph_nodes_topics_is_replayed_with_what_it_has_and_
     proc = cli("youbot-replay", run["bag"], "--node", node, "--as", "controller_node", "--out", tmp_path / "silent")
     assert proc.returncode == 1, proc.stdout + proc.stderr
     assert "youbot-replay: note: controller_node never created /arm/command, /cmd_vel, /diagnostics, /ee_error, " \
-           "/gripper/command, /joint_states, /odom, /reference/current" in proc.stdout
-    assert "inputs /clock; outputs /arm/command, /cmd_vel, /diagnostics, /ee_error, /gripper/command" in proc.stdout
+           "/joint_states, /odom, /reference/current" in proc.stdout
+    assert "inputs /clock; outputs /arm/command, /cmd_vel, /diagnostics, /ee_error" in proc.stdout
     for topic in sorted(graph_outputs("controller_node")):
         assert re.search(rf"^{re.escape(topic)}\s+\(messages\).*different\s+\(message counts differ: 0 vs \d+\)$",
                          proc.stdout, re.M), (topic, proc.stdout)

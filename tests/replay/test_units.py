@@ -35,7 +35,6 @@ def test_ticks_group_inputs_by_stamp_in_recorded_order(tiny) -> None:
 
 
 def test_the_registry_names_each_nodes_outputs() -> None:
-    assert replay.graph_outputs("controller_node") == {"/arm/command", "/gripper/command", "/cmd_vel", "/ee_error",
-                                                       "/diagnostics"}
+    assert replay.graph_outputs("controller_node") == {"/arm/command", "/cmd_vel", "/ee_error", "/diagnostics"}
     assert replay.graph_outputs("odometry_node") == {"/odom", "/diagnostics"}
     assert replay.graph_outputs("my_node") == set()

@@ -3,8 +3,10 @@
 Uses the real rosbags Writer (rosbag2 v9, MCAP storage) and real Jazzy message types
 serialised with typestore.serialize_cdr. It gives the analysis tests bags in seconds, with
 holes, truncations and odd configs a real run would take minutes to produce; the topics, types,
-stamps and diagnostics follow the graph's interface (tests/graph checks the analysis of a real
-recorded run against youbot-sim).
+stamps and diagnostics follow the graph's interface as it was before issue 32 (the gripper a 0/1
+joint, /gripper/command, a Twist /cmd_vel, the reference a JointTrajectory of r11..pz), so these
+tests also hold the analysis to reading old bags (tests/graph checks the analysis of a real run
+recorded with today's interfaces against youbot-sim).
 """
 
 from __future__ import annotations
@@ -20,7 +22,8 @@ from rosbags.typesys import Stores, get_typestore
 
 from youbot_core.sim_config import SimConfig
 from youbot_core.cube import CubeState, cube_step
-from youbot_core.model import ARM_JOINT_NAMES, GRIPPER_JOINT_NAME, WHEEL_JOINT_NAMES, end_effector_pose, wrap_angle
+from youbot_bag.legacy import GRIPPER_JOINT
+from youbot_core.model import ARM_JOINT_NAMES, WHEEL_JOINT_NAMES, end_effector_pose, wrap_angle
 from youbot_core.se3 import rotation_to_quaternion, planar_pose, yaw_of
 from youbot_core.simulate import SimResult
 from youbot_core.stamps import ns_to_stamp, seconds_to_ns
@@ -29,7 +32,7 @@ from youbot_ros.convert import REFERENCE_NAMES
 
 TS = get_typestore(Stores.ROS2_JAZZY)
 T = TS.types
-JOINTS = (*ARM_JOINT_NAMES, *WHEEL_JOINT_NAMES, GRIPPER_JOINT_NAME)
+JOINTS = (*ARM_JOINT_NAMES, *WHEEL_JOINT_NAMES, GRIPPER_JOINT)
 
 
 def stamp(ns: int):
@@ -173,7 +176,7 @@ def write_sim_bag(path: Path, cfg: SimConfig, result: SimResult, *, with_config:
                 add("/ee_error", log, T["geometry_msgs/msg/TwistStamped"](header=header(ns, "end_effector"),
                                                                            twist=twist(w, v)))
             add("/arm/command", log, joint_state(ns, ARM_JOINT_NAMES, (), speeds[i + 1, :5]))
-            add("/gripper/command", log, joint_state(ns, [GRIPPER_JOINT_NAME], [rows[i + 1, 12]]))
+            add("/gripper/command", log, joint_state(ns, [GRIPPER_JOINT], [rows[i + 1, 12]]))
             add("/cmd_vel", log, twist((0, 0, 0), (0, 0, 0)))
             held = {ARM_JOINT_NAMES[j]: HELD for j in np.nonzero(result.limited[i])[0]}
             ns1 = tick_ns(i + 1, k)

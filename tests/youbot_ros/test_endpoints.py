@@ -3,14 +3,16 @@ cell's layer), both ways: what it publishes, subscribes and serves, with the dec
 
 Each node is started in-process on the test's own Context, with the shipped config it runs with (the
 workcell's nodes with cell.yaml) and the parameters a lockstep launch gives it; a probe node reads the
-ROS graph (rclpy's node-name queries) until the endpoints settle."""
+ROS graph (rclpy's node-name queries) until the endpoints settle. The nodes on the /cmd_vel link also run
+with ``link.cmd_vel_stamped: false`` (a plain Twist, for old consumers), which the declaration types too."""
 
 from __future__ import annotations
 
 import pytest
 import rclpy
 
-from youbot_bringup.graph import CELL_NODE, CELL_VARIANTS, LOCKSTEP, NODES, RECORDER, NodeSpec, node_parameters
+from youbot_bringup.graph import (CELL_NODE, CELL_VARIANTS, LOCKSTEP, NODES, RECORDER, NodeSpec, cmd_vel_nodes,
+                                  node_parameters)
 from youbot_core.sim_config import shipped_config
 from youbot_ros import qos, topics
 from youbot_ros.overrides import overrides_for
@@ -21,18 +23,20 @@ PLUMBING_SERVICE_SUFFIXES = ("/describe_parameters", "/get_parameter_types", "/g
                              "/set_parameters", "/set_parameters_atomically", "/get_type_description")
 
 CELL_SPECS = {CELL_NODE.name: CELL_NODE, **CELL_VARIANTS}
-CASES = [(spec, False) for spec in NODES] + [(CELL_SPECS.get(spec.name, spec), True) for spec in (*NODES, CELL_NODE)]
-CASES += [(RECORDER, False), (RECORDER, True)]
+CASES = [(spec, False, True) for spec in NODES]
+CASES += [(CELL_SPECS.get(spec.name, spec), True, True) for spec in (*NODES, CELL_NODE)]
+CASES += [(RECORDER, False, True), (RECORDER, True, True)]
+CASES += [(spec, False, False) for spec in (*NODES, RECORDER) if spec.name in cmd_vel_nodes()]
 
 
 def _type(msgtype: str) -> str:
     return msgtype  # the graph reports 'pkg/msg/Type', as declared
 
 
-def start(spec: NodeSpec, cell: bool, ros_context, tmp_path):
+def start(spec: NodeSpec, cell: bool, ros_context, tmp_path, stamped: bool = True):
     config = shipped_config("cell" if cell else "default")
     params = node_parameters(spec, mode=LOCKSTEP, cell=cell, graph=[s.name for s in (*NODES, CELL_NODE)] if cell
-                             else [s.name for s in NODES])
+                             else [s.name for s in NODES], stamped_cmd_vel=stamped)
     overrides = overrides_for(config, spec.name, params)
     cls = spec.load_class()
     if spec is RECORDER:
@@ -40,10 +44,10 @@ def start(spec: NodeSpec, cell: bool, ros_context, tmp_path):
     return cls(context=ros_context, parameter_overrides=overrides)
 
 
-def declared_sets(spec: NodeSpec, cell: bool) -> tuple[dict, dict, dict]:
+def declared_sets(spec: NodeSpec, cell: bool, stamped: bool = True) -> tuple[dict, dict, dict]:
     io = spec.io(cell)
-    pubs = {t.path: _type(t.msgtype) for t in io.publishes}
-    subs = {t.path: _type(t.msgtype) for t in io.inputs(sim_time=spec.use_sim_time)}
+    pubs = {t.path: _type(t.type_on(stamped)) for t in io.publishes}
+    subs = {t.path: _type(t.type_on(stamped)) for t in io.inputs(sim_time=spec.use_sim_time)}
     services = {s.path: s.srvtype for s in io.services}
     return pubs, subs, services
 
@@ -61,13 +65,15 @@ def real_sets(probe, name: str) -> tuple[dict, dict, dict]:
     return pubs, subs, services
 
 
-@pytest.mark.parametrize("spec, cell", CASES, ids=[f"{s.executable}{'-cell' if c else ''}" for s, c in CASES])
-def test_a_nodes_real_endpoints_are_its_declared_ones(spec, cell, ros_context, executor, spin_until, tmp_path) -> None:
-    node = start(spec, cell, ros_context, tmp_path)
+@pytest.mark.parametrize("spec, cell, stamped", CASES,
+                         ids=[f"{s.executable}{'-cell' if c else ''}{'' if st else '-twist'}" for s, c, st in CASES])
+def test_a_nodes_real_endpoints_are_its_declared_ones(spec, cell, stamped, ros_context, executor, spin_until,
+                                                      tmp_path) -> None:
+    node = start(spec, cell, ros_context, tmp_path, stamped)
     executor.add_node(node)
     probe = rclpy.create_node("endpoint_probe", context=ros_context)
     executor.add_node(probe)
-    want = declared_sets(spec, cell)
+    want = declared_sets(spec, cell, stamped)
     spin_until(lambda: real_sets(probe, spec.name) == want, timeout_s=10.0)
     got = real_sets(probe, spec.name)
     for kind, w, g in zip(("publishes", "subscribes", "serves"), want, got):

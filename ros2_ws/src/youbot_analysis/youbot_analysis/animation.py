@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from youbot_core.model import ARM_JOINT_NAMES, GRIPPER_JOINT_NAME, N_ARM, WHEEL_JOINT_NAMES
+from youbot_core.model import ARM_JOINT_NAMES, FINGER_JOINT_NAMES, N_ARM, WHEEL_JOINT_NAMES, finger_opening
 from youbot_core.se3 import planar_pose
 from youbot_core.task import CUBE_SIZE
 from youbot_description import generate
@@ -80,7 +80,7 @@ def robot_poses(sig: RunSignals, idx: NDArray[np.int64]) -> dict[str, NDArray[np
     """World (odom) poses (n, 4, 4) of the links the animation draws, at ticks ``idx``."""
     rows = sig.scene6[idx]
     positions = {name: rows[:, 3 + i] for i, name in enumerate((*ARM_JOINT_NAMES, *WHEEL_JOINT_NAMES))}
-    positions[GRIPPER_JOINT_NAME] = rows[:, 12]
+    positions.update({name: finger_opening(rows[:, 12]) for name in FINGER_JOINT_NAMES})
     local = description.robot("youbot").link_poses(positions)
     base = np.array([planar_pose(x, y, phi) for phi, x, y in rows[:, :3]])
     keep = ("base_link", *ARM_LINKS, "gripper_finger_l", "gripper_finger_r")

@@ -15,9 +15,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from youbot_bag.errors import BagError
+from youbot_bag.legacy import gripper_column
 from youbot_core.sim_config import SimConfig
 from youbot_core.errors import YoubotError
-from youbot_core.model import ARM_JOINT_NAMES, GRIPPER_JOINT_NAME, N_ARM, WHEEL_JOINT_NAMES, continuous_heading
+from youbot_core.model import ARM_JOINT_NAMES, N_ARM, WHEEL_JOINT_NAMES, continuous_heading
 from youbot_core.se3 import SE3, quaternion_to_rotation, rp_to_trans, yaw_of
 from youbot_core.stamps import stamp_to_ns
 from youbot_core.task import CUBE_SIZE
@@ -231,7 +232,8 @@ def scalar_table(bag: Bag, topic: str, paths: tuple[str, ...]) -> tuple[NDArray[
 
 
 def joint_table(bag: Bag) -> tuple[NDArray[np.int64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-    """(stamps ns, (n, 9) positions of arm+wheels, (n, 9) velocities, (n,) gripper) by joint name."""
+    """(stamps ns, (n, 9) positions of arm+wheels, (n, 9) velocities, (n,) gripper state 0/1) by joint name
+    (the gripper from the fingers, or from an old bag's ``gripper`` joint: :func:`youbot_bag.legacy.gripper_column`)."""
     names = (*ARM_JOINT_NAMES, *WHEEL_JOINT_NAMES)
     cols = bag.columns(JOINT_STATES)
     if cols is not None and {"name", "position", "velocity"} <= {*cols.strings, *cols.numbers}:
@@ -244,7 +246,7 @@ def joint_table(bag: Bag) -> tuple[NDArray[np.int64], NDArray[np.float64], NDArr
         if position.shape[1] == len(recorded):
             columns = [index[n] for n in names]
             vel = velocity[:, columns] if velocity.shape[1] == len(recorded) else np.full((cols.n, len(names)), np.nan)
-            grip = position[:, index[GRIPPER_JOINT_NAME]] if GRIPPER_JOINT_NAME in index else np.zeros(cols.n)
+            grip = gripper_column(index, position)
             return bag.stamps_ns(JOINT_STATES), position[:, columns].astype(float), vel.astype(float), \
                 grip.astype(float)
     msgs = bag.messages(JOINT_STATES)
@@ -252,7 +254,7 @@ def joint_table(bag: Bag) -> tuple[NDArray[np.int64], NDArray[np.float64], NDArr
 
 
 def _joint_arrays(msgs: list[Any]) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-    """(M, 9) positions of arm+wheels, (M, 9) velocities, (M,) gripper, by joint name, message by message."""
+    """(M, 9) positions of arm+wheels, (M, 9) velocities, (M,) gripper state, by joint name, message by message."""
     names = (*ARM_JOINT_NAMES, *WHEEL_JOINT_NAMES)
     pos, vel, grip = [], [], []
     for m in msgs:
@@ -262,7 +264,7 @@ def _joint_arrays(msgs: list[Any]) -> tuple[NDArray[np.float64], NDArray[np.floa
             raise BagError(f"{JOINT_STATES} is missing joints {missing}")
         pos.append([m.position[index[n]] for n in names])
         vel.append([m.velocity[index[n]] for n in names] if len(m.velocity) == len(m.name) else [np.nan] * 9)
-        grip.append(m.position[index[GRIPPER_JOINT_NAME]] if GRIPPER_JOINT_NAME in index else 0.0)
+        grip.append(float(gripper_column(index, np.array([m.position], dtype=float))[0]))
     return (np.array(pos, dtype=float).reshape(-1, 9), np.array(vel, dtype=float).reshape(-1, 9),
             np.array(grip, dtype=float))
 

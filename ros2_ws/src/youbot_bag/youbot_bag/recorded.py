@@ -27,3 +27,13 @@ CELL_TOPICS: tuple[tuple[str, str], ...] = tuple(t for t in _paths(declared(cell
 
 #: The topic the plant's first tick waits for subscribers on, as recorded.
 JOINT_STATES_PATH = topics.spec(topics.JOINT_STATES).path
+
+
+def on_link(recorded: Sequence[tuple[str, str]], *, cmd_vel_stamped: bool) -> tuple[tuple[str, str], ...]:
+    """``recorded`` with each graph topic's type on links that are stamped or not (``link.cmd_vel_stamped``:
+    /cmd_vel a TwistStamped or a plain Twist, :meth:`youbot_ros.topics.Topic.type_on`).
+
+    >>> dict(on_link(RECORDED_TOPICS, cmd_vel_stamped=False))["/cmd_vel"]
+    'geometry_msgs/msg/Twist'
+    """
+    return tuple((path, topics.spec(path).type_on(cmd_vel_stamped)) for path, _ in recorded)

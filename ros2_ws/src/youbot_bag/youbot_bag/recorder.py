@@ -41,7 +41,7 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 
 from youbot_bag.bag_qos import graph_profile
 from youbot_bag.cdr import header_stamp_ns, starts_with_stamp
-from youbot_bag.recorded import CELL_TOPICS, JOINT_STATES_PATH, RECORDED_TOPICS
+from youbot_bag.recorded import CELL_TOPICS, JOINT_STATES_PATH, RECORDED_TOPICS, on_link
 from youbot_bag.scene import SceneInputs, write_scene
 from youbot_bag.typestore import typestore as jazzy
 from youbot_core.cli_args import ArgumentParser
@@ -81,8 +81,12 @@ class Recorder(Node):
         self.last_message = time.monotonic()
         self.log_receive_time = bool(self.declare_parameter("log_receive_time", False).value)
         lossy = bool(self.declare_parameter("link.joint_states_best_effort", False).value)
-        if bool(self.declare_parameter("cell.enabled", False).value) and recorded == RECORDED_TOPICS:
-            recorded = (*recorded, *CELL_TOPICS)  # a workcell: its supervisor's and the lift's cell topics too
+        stamped = bool(self.declare_parameter("link.cmd_vel_stamped", True).value)
+        cell = bool(self.declare_parameter("cell.enabled", False).value)
+        if recorded == RECORDED_TOPICS:
+            if cell:
+                recorded = (*recorded, *CELL_TOPICS)  # a workcell: its supervisor's and the lift's cell topics too
+            recorded = on_link(recorded, cmd_vel_stamped=stamped)  # /cmd_vel as its publisher sends it
         self.started = time.monotonic()
         awaited = str(self.declare_parameter("await_publishers", "").value)
         self.awaited = [t for t in awaited.split(",") if t]

@@ -39,6 +39,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from youbot_bag import legacy
 from youbot_core.cell_config import CellConfig
 from youbot_core.se3 import rotation_to_quaternion
 from youbot_core.sim_config import SimConfig
@@ -216,7 +217,7 @@ def _joint_tracks(robot: Robot, raws: list[Raw]) -> list[_Track]:
     fields = [joint_state_fields(raw, previous) for _, raw in raws]
     logs = np.array([log for log, _ in raws], dtype=np.int64)
     stamps = np.array([stamp or log for (stamp, _, _), log in zip(fields, logs)], dtype=np.int64)  # 0: log time
-    known = {j.name for j in robot.moving_joints}
+    known = {j.name for j in robot.moving_joints} | {legacy.GRIPPER_JOINT}  # an old bag's gripper: its fingers
     positions: dict[str, np.ndarray] = {}
     for i, (_, names, values) in enumerate(fields):
         for name, value in zip(names, values):
@@ -225,7 +226,7 @@ def _joint_tracks(robot: Robot, raws: list[Raw]) -> list[_Track]:
                     positions[name] = np.full(len(fields), np.nan)
                 positions[name][i] = value
     tracks = []
-    for name, values in robot.with_mimics(positions).items():
+    for name, values in robot.with_mimics(legacy.with_fingers(positions)).items():
         joint = robot.joint(name)
         given = ~np.isnan(values)
         xyz, quat = joint_transform(joint, values[given])

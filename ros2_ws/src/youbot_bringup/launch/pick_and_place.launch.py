@@ -54,7 +54,9 @@ def _nodes(context) -> list:
     from launch.substitutions import LaunchConfiguration
     from launch_ros.actions import Node
 
-    from youbot_bringup.graph import LOCKSTEP, RECORDER, description_nodes, graph_specs, node_parameters, select_nodes
+    from youbot_bringup.graph import (LOCKSTEP, RECORDER, cmd_vel_stamped, description_nodes, graph_specs,
+                                      node_parameters, select_nodes)
+    from youbot_core.declared_params import read_params_file
     from youbot_bringup.graph import REALTIME as REALTIME_MODE
     from youbot_core.sim_config import SimConfig
 
@@ -65,6 +67,9 @@ def _nodes(context) -> list:
     result_file = os.path.join(out, "result.json")
     # A workcell params file (cell.enabled) adds cell_node and places the cell's lift, as youbot-launch does.
     cell = SimConfig.from_file(params_file.perform(context)).cell
+    # link.cmd_vel_stamped in any section holds for the whole /cmd_vel link, as youbot-launch applies it.
+    stamped = cmd_vel_stamped({name: {"ros__parameters": p} for name, p in
+                               read_params_file(params_file.perform(context)).items()})
 
     def node(spec, arguments=()):
         return Node(
@@ -73,7 +78,8 @@ def _nodes(context) -> list:
             name=spec.name,
             arguments=list(arguments),
             parameters=[params_file, node_parameters(spec, mode=mode, result_file=result_file, cell=cell.enabled,
-                                                     graph=[s.name for s in graph_specs(cell=cell.enabled)])],
+                                                     graph=[s.name for s in graph_specs(cell=cell.enabled)],
+                                                     stamped_cmd_vel=stamped)],
             remappings=[tuple(r) for r in spec.remappings],
             output="screen",
             # A required node ending (the plant reporting the task done, or a crash) ends the launch.

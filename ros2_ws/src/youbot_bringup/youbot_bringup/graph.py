@@ -18,7 +18,7 @@ from youbot_bag.recorded import (CELL_TOPICS, JOINT_STATES_PATH, LIFT_TOPICS, RE
                                  ROBOT_TOPICS)
 from youbot_cell.layer import CELL, declared
 from youbot_core.cell_config import CellConfig
-from youbot_core.errors import YoubotError
+from youbot_core.errors import ConfigError, YoubotError
 from youbot_ros import topics
 
 #: Node-specific parameters each launch mode adds on top of the params file.
@@ -142,10 +142,49 @@ def awaited_publishers(graph: Sequence[str]) -> tuple[str, ...]:
     return tuple(t.path for t in found if t.path != JOINT_STATES_PATH)
 
 
+def cmd_vel_nodes(cell: bool = False) -> tuple[str, ...]:
+    """The nodes on the /cmd_vel link (and the recorder): they must agree on its type (``link.cmd_vel_stamped``)."""
+    return (*declared(cell).on_link(topics.spec(topics.CMD_VEL)), RECORDER.name)
+
+
+#: The parameter that makes /cmd_vel a plain Twist on every node of its link.
+CMD_VEL_STAMPED = "link.cmd_vel_stamped"
+
+
+def cmd_vel_stamped(doc: dict) -> bool:
+    """Whether a params document (every section of it) leaves /cmd_vel stamped: ``link.cmd_vel_stamped`` set in
+    any node's section holds for the whole link, since its two ends and the recorder must agree.
+
+    >>> cmd_vel_stamped({"controller_node": {"ros__parameters": {"link": {"cmd_vel_stamped": False}}}})
+    False
+    >>> cmd_vel_stamped({"a": {"ros__parameters": {"link.cmd_vel_stamped": True}},
+    ...                  "b": {"ros__parameters": {"link": {"cmd_vel_stamped": False}}}})
+    Traceback (most recent call last):
+    ...
+    youbot_core.errors.ConfigError: parameter 'link.cmd_vel_stamped' is true in a's section and false in b's: the nodes on the /cmd_vel link must agree (set it once)
+    """
+    from youbot_core.declared_params import flatten
+
+    found: dict[str, bool] = {}
+    for section, body in (doc or {}).items():
+        params = flatten((body or {}).get("ros__parameters", {}) if isinstance(body, dict) else {})
+        if CMD_VEL_STAMPED in params:
+            found[section] = params[CMD_VEL_STAMPED]
+    if len(set(found.values())) > 1:
+        yes = next(k for k, v in found.items() if v)
+        no = next(k for k, v in found.items() if not v)
+        raise ConfigError(f"parameter '{CMD_VEL_STAMPED}' is true in {yes}'s section and false in {no}'s: "
+                          "the nodes on the /cmd_vel link must agree (set it once)")
+    return all(bool(v) for v in found.values())
+
+
 def node_parameters(spec: NodeSpec, *, mode: str, result_file: str = "", recording: bool = True,
-                    lossy_states: bool = False, cell: bool = False, graph: Sequence[str] = ()) -> dict:
+                    lossy_states: bool = False, cell: bool = False, graph: Sequence[str] = (),
+                    stamped_cmd_vel: bool = True) -> dict:
     """The parameters a launch adds for ``spec`` (beyond the params file); ``graph``: the names of
-    every node of the run (both sides of a split), for the recorder's :func:`awaited_publishers`."""
+    every node of the run (both sides of a split), for the recorder's :func:`awaited_publishers`;
+    ``stamped_cmd_vel`` false (:func:`cmd_vel_stamped` of the params file): a plain Twist /cmd_vel on every
+    node of its link."""
     # Realtime runs on wall time throughout: the plant stamps t_0 + k·dt on its wall timer.
     params = {"use_sim_time": spec.use_sim_time and mode == LOCKSTEP, **spec.extra_parameters}
     if spec.name == RECORDER.name:
@@ -153,6 +192,8 @@ def node_parameters(spec: NodeSpec, *, mode: str, result_file: str = "", recordi
         params["await_publishers"] = ",".join(awaited_publishers(graph))
     if lossy_states and spec.name in joint_state_nodes(cell):
         params["link.joint_states_best_effort"] = True
+    if not stamped_cmd_vel and spec.name in cmd_vel_nodes(cell):
+        params[CMD_VEL_STAMPED] = False
     if spec.name == "plant_node":
         states = topics.spec(topics.JOINT_STATES)
         params.update({
@@ -257,7 +298,7 @@ def crossing_endpoints(local: Sequence[NodeSpec], remote: Sequence[NodeSpec], mo
     >>> [str(e) for e in crossing_endpoints(robot, workstation, REALTIME)][:4]
     ["recorder's /clock subscription", "recorder's /joint_states subscription", "recorder's /ground_truth/odom subscription", "recorder's /cube/pose subscription"]
     >>> [str(e) for e in crossing_endpoints(robot, workstation, REALTIME) if e.kind == PUBLISHER]
-    ["trajectory_node's /reference/plan publisher", "controller_node's /arm/command publisher", "controller_node's /gripper/command publisher", "controller_node's /cmd_vel publisher"]
+    ["trajectory_node's /reference/plan publisher", "controller_node's /arm/command publisher", "controller_node's /cmd_vel publisher"]
     """
     here = {s.name for s in local}
     there = {s.name for s in remote}

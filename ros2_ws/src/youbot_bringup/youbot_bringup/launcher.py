@@ -36,8 +36,8 @@ from typing import IO, Sequence
 import yaml
 
 from youbot_bringup.dds import use_profile
-from youbot_bringup.graph import (CELL_NODE, NODES, RECORDER, LOCKSTEP, REALTIME, NodeSpec, graph_specs,
-                                  node_parameters, select_nodes, with_cell)
+from youbot_bringup.graph import (CELL_NODE, NODES, RECORDER, LOCKSTEP, REALTIME, NodeSpec, cmd_vel_stamped,
+                                  graph_specs, node_parameters, select_nodes, with_cell)
 from youbot_core.cli_args import ArgumentParser, ExitCode, raise_interrupt
 from youbot_core.declared_params import ALL_NODES, read_params_file, uniform_sequences
 from youbot_core.errors import YoubotError
@@ -110,11 +110,12 @@ def write_params(config: Path, out: Path, *, k: int | None, mode: str, result_fi
     if isinstance(faults, dict):
         rate = faults.get("state_drop_rate", rate)
     lossy = mode == REALTIME and float(rate or 0.0) > 0.0
+    stamped = cmd_vel_stamped(doc)  # link.cmd_vel_stamped in any section holds for the whole /cmd_vel link
     for spec in (*nodes, RECORDER):
         section = doc.setdefault(spec.name, {"ros__parameters": {}})["ros__parameters"]
         cell = any(n.name == CELL_NODE.name for n in nodes)
         for name, value in node_parameters(spec, mode=mode, result_file=str(result_file), recording=recording,
-                                           lossy_states=lossy, cell=cell,
+                                           lossy_states=lossy, cell=cell, stamped_cmd_vel=stamped,
                                            graph=[n.name for n in (nodes if graph is None else graph)]).items():
             node = section
             *groups, leaf = name.split(".")

@@ -9,9 +9,10 @@ Inputs (all stamped t_k): ``joint_states`` (arm angles), ``odom`` (chassis pose)
 tick's a tick ahead). When the state and the odometry of t_k are in and the reference of t_k is
 there, the node runs one control step and publishes, stamped t_k:
 
-- ``arm/command``: arm joint velocities (JointState, velocity only);
-- ``cmd_vel``: the chassis body twist F·u (Twist);
-- ``gripper/command``: the gripper state 0/1 (JointState, position only);
+- ``arm/command``: the arm joint velocities and the fingers' position targets (m) of the reference's
+  gripper state, in one JointState (:func:`youbot_ros.convert.arm_command`);
+- ``cmd_vel``: the chassis body twist F·u (TwistStamped in base_footprint; a plain Twist with
+  ``link.cmd_vel_stamped: false``, for consumers that take only that);
 - ``ee_error``: X_err (TwistStamped: angular = ω, linear = v).
 
 The node is a message shell around :class:`youbot_core.controller.Controller` (the law and its
@@ -46,16 +47,16 @@ from youbot_core.controller import Controller
 from youbot_core.robot_plant import PlantConfig
 from youbot_core.errors import InputError
 from youbot_core.mecanum import body_twist
-from youbot_core.model import ARM_JOINT_NAMES, GRIPPER_JOINT_NAME, N_ARM
+from youbot_core.model import ARM_JOINT_NAMES, N_ARM
 from youbot_core.declared_params import param
 from youbot_core.se3 import as_se3, row_to_se3
 from youbot_ros import qos, topics
 from youbot_ros.convert import (
-    command_joint_state,
+    arm_command,
+    cmd_vel_msg,
     ns_to_time,
     parse_odometry,
     parse_robot_joint_state,
-    planar_twist_msg,
     time_to_ns,
     trajectory_to_rows,
     twist_stamped,
@@ -119,14 +120,14 @@ class ControllerNode(Node):
         self.done_ns = -1
         self.held_ns = -1
         self.diag = NodeDiagnostics(self)
+        self.stamped = cfg["link"].cmd_vel_stamped
         self.arm_pub = self.create_publisher(JointState, topics.ARM_COMMAND, qos.STREAM)
-        self.gripper_pub = self.create_publisher(JointState, topics.GRIPPER_COMMAND, qos.STREAM)
-        self.twist_pub = self.create_publisher(Twist, topics.CMD_VEL, qos.STREAM)
+        self.twist_pub = self.create_publisher(TwistStamped if self.stamped else Twist, topics.CMD_VEL, qos.STREAM)
         self.err_pub = self.create_publisher(TwistStamped, topics.EE_ERROR, qos.STREAM)
         # One message per topic, filled again every tick (rclpy serialises it on publish).
-        self.arm_msg = command_joint_state(Time(), ARM_JOINT_NAMES, velocities=np.zeros(N_ARM))
-        self.gripper_msg = command_joint_state(Time(), [GRIPPER_JOINT_NAME], positions=[0.0])
-        self.twist_msg, self.err_msg = planar_twist_msg(np.zeros(3)), twist_stamped(Time(), np.zeros(6))
+        self.arm_msg = arm_command(Time(), np.zeros(N_ARM), 0.0)
+        self.twist_msg = cmd_vel_msg(Time(), np.zeros(3), stamped=self.stamped)
+        self.err_msg = twist_stamped(Time(), np.zeros(6))
         self.create_subscription(JointState, topics.JOINT_STATES, self.on_joint_states, qos.joint_states_qos(cfg["link"]))
         self.create_subscription(Odometry, topics.ODOM, self.on_odom, qos.STREAM)
         self.create_subscription(JointTrajectory, topics.REFERENCE, self.on_reference, qos.STREAM)
@@ -232,11 +233,9 @@ class ControllerNode(Node):
             self.diag.reject(stamp, reason, kind="hold")
 
     def _publish(self, stamp: Time, arm_speeds: np.ndarray, chassis_twist: np.ndarray, gripper: float) -> None:
-        # The twist first: the plant pairs each arm command with the next twist in order.
-        self.twist_pub.publish(planar_twist_msg(chassis_twist, out=self.twist_msg))
-        self.gripper_pub.publish(command_joint_state(stamp, [GRIPPER_JOINT_NAME], positions=[gripper],
-                                                     out=self.gripper_msg))
-        self.arm_pub.publish(command_joint_state(stamp, ARM_JOINT_NAMES, velocities=arm_speeds, out=self.arm_msg))
+        # The twist first: a plain Twist has no stamp, so the plant pairs it with the next arm command.
+        self.twist_pub.publish(cmd_vel_msg(stamp, chassis_twist, stamped=self.stamped, out=self.twist_msg))
+        self.arm_pub.publish(arm_command(stamp, arm_speeds, gripper, out=self.arm_msg))
 
 
 def main(args: list[str] | None = None) -> int:

@@ -63,7 +63,35 @@ CONTROLS_LEN = N_ARM + N_WHEELS
 ARM_JOINT_NAMES = tuple(f"arm_joint_{i}" for i in range(1, N_ARM + 1))
 #: ROS joint names of wheels 1..4 (front-left, front-right, rear-right, rear-left).
 WHEEL_JOINT_NAMES = ("wheel_fl", "wheel_fr", "wheel_rr", "wheel_rl")
-GRIPPER_JOINT_NAME = "gripper"
+#: The gripper's two finger joints (prismatic), as on a real youBot's /joint_states: each finger's opening
+#: from its closed position, m (0: on the cube's faces; FINGER_TRAVEL: open).
+FINGER_JOINT_NAMES = ("gripper_finger_joint_l", "gripper_finger_joint_r")
+#: Each finger moves this far from closed to open (the real youBot's finger travel), m.
+FINGER_TRAVEL = 0.0115
+
+
+def finger_opening(gripper: ArrayLike) -> NDArray[np.float64]:
+    """Each finger's opening (m) for the capstone's gripper state (0 open, 1 closed): FINGER_TRAVEL·(1 − gripper).
+
+    The kinematic plant, like the capstone's, closes and opens the fingers within the tick of the
+    command; the reference holds still for ``trajectory.gripper_time`` meanwhile.
+
+    >>> finger_opening(0.0).tolist(), finger_opening([1.0, 0.0]).tolist()
+    (0.0115, [0.0, 0.0115])
+    """
+    return FINGER_TRAVEL * (1.0 - np.asarray(gripper, dtype=float))
+
+
+def gripper_state(opening_m: ArrayLike) -> NDArray[np.float64]:
+    """The capstone's gripper state (1 closed, 0 open) of a finger opening (m): closed below half the travel.
+
+    The inverse of :func:`finger_opening` on its two values, and what the 13th column of a scene-6
+    CSV holds.
+
+    >>> gripper_state(finger_opening([0.0, 1.0])).tolist(), gripper_state(0.004).tolist()
+    ([0.0, 1.0], 1.0)
+    """
+    return np.where(np.asarray(opening_m, dtype=float) < FINGER_TRAVEL / 2, 1.0, 0.0)
 
 #: Arm joint limits (rad), (lower, upper) per joint. Why each is what it is:
 #: θ1, θ5: the youBot's mechanical stops are ±169° and ±165°; kept 0.05 rad inside.

@@ -11,13 +11,12 @@ The youBot tree (link names as on a real youBot, joint names as on ``/joint_stat
     base_footprint -> base_link -> wheel_{fl,fr,rr,rl}_link (continuous)
                                 -> arm_link_0 -> arm_link_1 .. arm_link_5 (arm_joint_1..5)
                                                  arm_link_5 -> end_effector ({e} of the capstone)
-                                                            -> gripper_finger_{l,r} (mimic gripper)
-                                                            -> gripper_state (joint ``gripper``)
+                                                            -> gripper_finger_{l,r} (gripper_finger_joint_{l,r})
 
-``gripper`` on ``/joint_states`` is the grasp state, 0 open and 1 closed, not a distance. It
-turns a massless, undrawn link (``gripper_state``) by 0..1 rad so that it is a joint the two
-finger joints can mimic, as robot_state_publisher does: each finger then sits
-``FINGER_TRAVEL * (1 - gripper)`` m outside the cube's faces.
+The fingers are two prismatic joints in metres, as on a real youBot (``youbot_core.model.FINGER_JOINT_NAMES``):
+each finger's opening from its closed position, 0 (on the cube's faces) to ``FINGER_TRAVEL`` (open), both
+on ``/joint_states``. The capstone's gripper state (0 open, 1 closed) is ``youbot_core.model.gripper_state``
+of an opening, and an opening is ``finger_opening`` of a state.
 
 The lift (root ``lift_base``, on the floor at the station pose of :mod:`youbot_description.scene`):
 the platform rides the main cylinder (``lift_cylinder``, prismatic, 0..stroke); the four clamp
@@ -53,8 +52,8 @@ PLATE_Z = -0.004
 WHEEL_WIDTH = 0.07
 #: Joint 5 turns about the approach axis z_e, so where along it the joint sits is a drawing choice.
 JOINT_5_AFTER_JOINT_4 = 0.10
-#: Each finger moves this far from its closed position (the real youBot's finger travel).
-FINGER_TRAVEL = 0.0115
+#: Each finger moves this far from its closed position (the real youBot's finger travel), m.
+FINGER_TRAVEL = model.FINGER_TRAVEL
 FINGER_SIZE = (0.02, 0.01, 0.055)  #: x, thickness (y), length (z)
 FINGER_TIP_PAST_E = 0.015  #: the finger tips reach this far past {e} along z_e
 PALM_BEHIND_E = 0.04  #: the palm's face is this far behind {e}
@@ -73,11 +72,10 @@ LINK_MASSES = {
     "arm_link_5": 0.687,
     "gripper_finger_l": 0.01, "gripper_finger_r": 0.01,
 }
-#: ``gripper_state`` is no body (it carries the grasp state for robot_state_publisher's mimics), but a
-#: physics engine refuses a moving link without mass (MuJoCo: "mass and inertia of moving bodies must be
-#: larger than mjMINVAL"): a token point inertial (kg, kg m^2) that moves nothing.
+#: A physics engine refuses a moving link without mass (MuJoCo: "mass and inertia of moving bodies must be
+#: larger than mjMINVAL"): a token point inertial (kg, kg m^2) that moves nothing, for a moving frame that
+#: carries no body (youbot_physics' chassis footprint).
 TOKEN_MASS, TOKEN_INERTIA = 1e-6, 1e-12
-
 LIFT_PLATFORM_SIZE = (1.6, 0.6, 0.06)
 LIFT_FRAME_SIZE = (1.7, 0.7, 0.01)  #: the floor frame around the pit
 #: The workpiece the clamps hold (drawn as a marker); the jaws meet its sides.
@@ -281,18 +279,13 @@ def youbot_urdf() -> str:
         parent = link
     u.link("end_effector")
     u.joint("end_effector_joint", "fixed", "arm_link_5", "end_effector", (0, 0, wrist_to_e))
-    u.link("gripper_state", inertial=Inertial(TOKEN_MASS, (0.0, 0.0, 0.0), (TOKEN_INERTIA,) * 3 + (0.0,) * 3))
-    u.joint(model.GRIPPER_JOINT_NAME, "revolute", "arm_link_5", "gripper_state", (0, 0, wrist_to_e - PALM_BEHIND_E),
-            axis=(0, 0, 1), limit=(0.0, 1.0, NOMINAL_EFFORT, 1.0))
     finger_z = (FINGER_TIP_PAST_E - FINGER_SIZE[2] / 2)
-    for side, sign in (("l", 1), ("r", -1)):
+    for joint, (side, sign) in zip(model.FINGER_JOINT_NAMES, (("l", 1), ("r", -1))):
         link = f"gripper_finger_{side}"
         finger = (box(FINGER_SIZE, (0, sign * FINGER_SIZE[1] / 2, finger_z), "grey"),)
         u.link(link, *finger, **_massive(link, *finger))
-        u.joint(f"gripper_finger_joint_{side}", "prismatic", "arm_link_5", link,
-                (0, sign * CUBE_SIZE / 2, wrist_to_e), axis=(0, sign, 0),
-                limit=(0.0, FINGER_TRAVEL, NOMINAL_EFFORT, 0.1),
-                mimic=(model.GRIPPER_JOINT_NAME, -FINGER_TRAVEL, FINGER_TRAVEL))
+        u.joint(joint, "prismatic", "arm_link_5", link, (0, sign * CUBE_SIZE / 2, wrist_to_e), axis=(0, sign, 0),
+                limit=(0.0, FINGER_TRAVEL, NOMINAL_EFFORT, 0.1))
     return u.text()
 
 

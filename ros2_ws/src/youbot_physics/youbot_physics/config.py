@@ -9,7 +9,7 @@ The youBot's own figures (cited in the README's "The run in a physics engine"):
   current (:func:`motor_current_a`), within what the arm's motors carry.
 - **Gripper**: each finger pushes with at most 1 N and moves at most 0.1 m/s (the description's
   ``urdf/youbot_gripper/gripper.urdf.xacro`` finger joints: effort 1, velocity 0.1), over the driver's
-  0.0115 m travel per finger (``youbot_description.generate.FINGER_TRAVEL``).
+  0.0115 m travel per finger (``youbot_core.model.FINGER_TRAVEL``).
 
 Ours, chosen and justified here:
 

@@ -48,15 +48,13 @@ COLLIDES = {
 }
 CHASSIS_LINKS = ("base_link", *(f"{w}_link" for w in model.WHEEL_JOINT_NAMES), "arm_link_0")
 FINGER_LINKS = ("gripper_finger_l", "gripper_finger_r")
-FINGER_JOINTS = ("gripper_finger_joint_l", "gripper_finger_joint_r")
+FINGER_JOINTS = model.FINGER_JOINT_NAMES
 #: The chassis' planar joints on ``base_footprint``, in the CSV's order φ, x, y.
 CHASSIS_JOINTS = ("chassis_phi", "chassis_x", "chassis_y")
 CUBE, PLATFORM, LIFT_JOINT, EE_SITE = "cube", "lift_platform", "lift_platform_z", "end_effector"
 #: Kinematically driven joints get this armature (kg, kg m^2), so the contact forces of a step cannot move
 #: them before the next step sets them again: they follow the run as if infinitely heavy.
 KINEMATIC_ARMATURE = 1e6
-#: Bodies a URDF has only for robot_state_publisher: the grasp state's link carries nothing.
-SKIPPED_LINKS = ("gripper_state",)
 
 
 @dataclass(frozen=True)
@@ -190,7 +188,7 @@ def _robot_body(parent: ET.Element, robot: Robot, link: str, shapes: dict[str, L
     if link == "end_effector":
         ET.SubElement(body, "site", name=EE_SITE, size="0.005", rgba="0 0.8 0 1")
     for j in robot.joints:
-        if j.parent != link or j.child in SKIPPED_LINKS:
+        if j.parent != link:
             continue
         child = ET.Element("placeholder")
         _robot_body(child, robot, j.child, shapes, gains, cfg, j.xyz, _wxyz(rpy_to_quaternion(*j.rpy)))

@@ -25,7 +25,8 @@ from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from youbot_core.errors import InputError
-from youbot_core.model import ARM_JOINT_NAMES, GRIPPER_JOINT_NAME, N_ARM, WHEEL_JOINT_NAMES
+from youbot_core.model import (ARM_JOINT_NAMES, FINGER_JOINT_NAMES, N_ARM, WHEEL_JOINT_NAMES, finger_opening,
+                               gripper_state)
 from youbot_core.se3 import SE3, planar_pose, quaternion_to_rotation, rotation_to_quaternion, rp_to_trans, yaw_of
 from youbot_core.stamps import NS_PER_S, ns_to_stamp, seconds_to_ns, stamp_to_ns
 from youbot_core.trajectory import FRAME_S
@@ -34,7 +35,9 @@ from youbot_ros.topics import BASE_FRAME, ODOM_FRAME
 NS_PER_FRAME = round(FRAME_S * NS_PER_S)  #: one animation frame (0.01 s), ns
 #: Names of the 13 reference coordinates carried as "joints" of a JointTrajectory.
 REFERENCE_NAMES = ("r11", "r12", "r13", "r21", "r22", "r23", "r31", "r32", "r33", "px", "py", "pz", "gripper")
-ROBOT_JOINT_NAMES = (*ARM_JOINT_NAMES, *WHEEL_JOINT_NAMES, GRIPPER_JOINT_NAME)
+#: /joint_states: the arm (rad), the wheels (rad) and the two fingers (m), in this order.
+ROBOT_JOINT_NAMES = (*ARM_JOINT_NAMES, *WHEEL_JOINT_NAMES, *FINGER_JOINT_NAMES)
+_N_BODY = N_ARM + len(WHEEL_JOINT_NAMES)  #: joints before the fingers
 _ROBOT_JOINT_LIST = list(ROBOT_JOINT_NAMES)
 #: Odometry covariance (diagonal, x y z roll pitch yaw): planar pose from wheel
 #: integration; z, roll and pitch are fixed by the floor, so they get a tiny variance.
@@ -96,46 +99,53 @@ def _finite(values: "NDArray[np.float64] | Sequence[float]", what: str) -> NDArr
 
 def robot_joint_state(stamp: Time, config: NDArray[np.float64], speeds: NDArray[np.float64], gripper: float,
                       out: JointState | None = None) -> JointState:
-    """/joint_states: arm joints, wheels (positions rad, velocities rad/s) and the gripper (0/1).
+    """/joint_states: arm joints, wheels (positions rad, velocities rad/s) and the fingers (m, m/s) of the
+    gripper state ``gripper`` (0 open, 1 closed; :func:`youbot_core.model.finger_opening`).
 
     ``out``: a message this function made before, filled again.
     """
     msg = out if out is not None else JointState(name=list(ROBOT_JOINT_NAMES))
     msg.header.stamp = stamp
-    msg.position = float64s(np.append(config[3:12], gripper))
-    msg.velocity = float64s(np.append(speeds, 0.0))
+    fingers = float(finger_opening(gripper))
+    msg.position = float64s(np.concatenate([config[3:12], (fingers, fingers)]))
+    msg.velocity = float64s(np.concatenate([speeds, (0.0, 0.0)]))  # the kinematic fingers move within a tick
     return msg
 
 
 def _robot_joint_order(msg: JointState) -> list[int] | None:
-    """Where θ1..θ5, w1..w4 and the gripper sit in ``msg`` (None: in our order); InputError if malformed."""
+    """Where θ1..θ5, w1..w4 and the two fingers sit in ``msg`` (None: in our order; a finger it lacks: -1);
+    InputError if malformed."""
     names = list(msg.name)
     if len(msg.position) != len(names):
         raise InputError(f"joint state has {len(names)} names but {len(msg.position)} positions")
     if names == _ROBOT_JOINT_LIST:  # the order every node of ours publishes
         return None
-    missing = [n for n in ROBOT_JOINT_NAMES[:-1] if n not in names]
+    missing = [n for n in ROBOT_JOINT_NAMES[:_N_BODY] if n not in names]
     if missing:
         raise InputError(f"joint state is missing joints {missing}")
     unknown = [n for n in names if n not in ROBOT_JOINT_NAMES]
     if unknown:
         raise InputError(f"joint state has unknown joints {unknown}")
     index = {n: i for i, n in enumerate(names)}
-    return [index[n] for n in ROBOT_JOINT_NAMES[:-1]] + [index.get(GRIPPER_JOINT_NAME, -1)]
+    return [index[n] for n in ROBOT_JOINT_NAMES[:_N_BODY]] + [index.get(n, -1) for n in FINGER_JOINT_NAMES]
 
 
 def parse_robot_joint_state(msg: JointState) -> tuple[NDArray[np.float64], NDArray[np.float64], float]:
-    """(θ1..θ5, w1..w4, gripper) from /joint_states, in any joint order; InputError if malformed.
+    """(θ1..θ5, w1..w4, gripper state) from /joint_states, in any joint order; InputError if malformed.
 
-    Without a gripper joint the gripper reads 0 (open).
+    The gripper state (1 closed, 0 open) is :func:`youbot_core.model.gripper_state` of the fingers' mean
+    opening; without finger joints the gripper reads 0 (open).
     """
     order = _robot_joint_order(msg)
     positions = floats_of(msg.position)
-    if order is not None:
-        gripper = positions[order[-1]] if order[-1] >= 0 else 0.0
-        positions = np.append(positions[order[:-1]], gripper)
-    pos = _finite(positions[:-1], "joint state position")
-    return pos[:N_ARM], pos[N_ARM:], float(positions[-1])
+    if order is None:
+        body, fingers = positions[:_N_BODY], positions[_N_BODY:]
+    else:
+        body = positions[order[:_N_BODY]]
+        fingers = positions[[i for i in order[_N_BODY:] if i >= 0]]
+    pos = _finite(body, "joint state position")
+    gripper = float(gripper_state(float(np.mean(_finite(fingers, "finger position"))))) if len(fingers) else 0.0
+    return pos[:N_ARM], pos[N_ARM:], gripper
 
 
 def robot_wheel_speeds(msg: JointState) -> NDArray[np.float64]:
@@ -145,7 +155,7 @@ def robot_wheel_speeds(msg: JointState) -> NDArray[np.float64]:
         return np.full(len(WHEEL_JOINT_NAMES), np.nan)
     order = _robot_joint_order(msg)
     velocities = floats_of(msg.velocity)
-    return velocities[N_ARM:N_ARM + len(WHEEL_JOINT_NAMES)] if order is None else velocities[order[N_ARM:-1]]
+    return velocities[N_ARM:_N_BODY] if order is None else velocities[order[N_ARM:_N_BODY]]
 
 
 def command_joint_state(stamp: Time, names: Sequence[str], velocities: Sequence[float] = (),
@@ -167,6 +177,61 @@ def parse_command(msg: JointState, names: Sequence[str], field: str) -> NDArray[
     if list(msg.name) != list(names) or len(values) != len(names):
         raise InputError(f"command must name {list(names)} with one {field} each, got {list(msg.name)} / {len(values)} values")
     return _finite(values, f"command {field}")
+
+
+#: /arm/command: the arm's joints (velocity commanded) and the fingers (position commanded), in this order.
+ARM_COMMAND_NAMES = (*ARM_JOINT_NAMES, *FINGER_JOINT_NAMES)
+_ARM_COMMAND_LIST = list(ARM_COMMAND_NAMES)
+_NOT_COMMANDED = np.full(len(FINGER_JOINT_NAMES), np.nan)  # a field's value on a joint it does not command
+
+
+def arm_command(stamp: Time, arm_speeds: NDArray[np.float64], gripper: float,
+                out: JointState | None = None) -> JointState:
+    """/arm/command: the arm joint velocities (rad/s) and, riding in the same JointState as on a real arm
+    with a gripper, the fingers' position targets (m) for the gripper state ``gripper`` (0 open, 1 closed).
+
+    Every array has one entry per name, as sensor_msgs/JointState asks; NaN marks a field a joint is not
+    commanded in (the arm's positions, the fingers' velocities). Fixed size: 7 names, 7 + 7 values.
+
+    >>> msg = arm_command(Time(sec=1), np.arange(5.0), 1.0)
+    >>> list(msg.velocity[:5]), list(msg.position[5:])
+    ([0.0, 1.0, 2.0, 3.0, 4.0], [0.0, 0.0])
+    """
+    msg = out if out is not None else JointState(name=list(ARM_COMMAND_NAMES))
+    msg.header.stamp = stamp
+    fingers = float(finger_opening(gripper))
+    msg.velocity = float64s(np.concatenate([arm_speeds, _NOT_COMMANDED]))
+    msg.position = float64s(np.concatenate([np.full(N_ARM, np.nan), (fingers, fingers)]))
+    return msg
+
+
+def parse_arm_command(msg: JointState) -> tuple[NDArray[np.float64], float | None]:
+    """(θ̇1..θ̇5 rad/s, gripper state or None) of an /arm/command, in any joint order; InputError if malformed.
+
+    The arm joints must all be there with finite velocities; the fingers' finite position targets (their
+    mean) give the gripper state (:func:`youbot_core.model.gripper_state`). A command without finger
+    joints commands the arm only (None: the gripper stays as it is).
+    """
+    names = list(msg.name)
+    velocity, position = floats_of(msg.velocity), floats_of(msg.position)
+    if names == _ARM_COMMAND_LIST and len(velocity) == len(names) and len(position) == len(names):
+        speeds, fingers = velocity[:N_ARM], position[N_ARM:]  # the layout every controller of ours publishes
+    else:
+        index = {n: i for i, n in enumerate(names)}
+        missing = [n for n in ARM_JOINT_NAMES if n not in index]
+        if missing or len(velocity) != len(names):
+            raise InputError(f"arm command must name {list(ARM_JOINT_NAMES)} with one velocity each (and may name "
+                             f"{list(FINGER_JOINT_NAMES)} with a position each), got {names} / {len(velocity)} "
+                             "velocities")
+        speeds = velocity[[index[n] for n in ARM_JOINT_NAMES]]
+        given = [index[n] for n in FINGER_JOINT_NAMES if n in index]
+        if given and len(position) != len(names):
+            raise InputError(f"arm command names the fingers but has {len(position)} positions for {len(names)} names")
+        fingers = position[given]
+    speeds = _finite(speeds, "arm command velocity")
+    if not len(fingers):
+        return speeds, None
+    return speeds, float(gripper_state(float(np.mean(_finite(fingers, "finger position target")))))
 
 
 # --- poses, odometry, twists ---------------------------------------------------------------
@@ -236,6 +301,30 @@ def parse_planar_twist(t: Twist) -> NDArray[np.float64]:
     if np.any(np.abs(values[3:]) > 1e-9):
         raise InputError(f"the chassis moves in the plane: twist linear.z, angular.x, angular.y must be 0, got {values[3:].tolist()}")
     return values[:3]
+
+
+def cmd_vel_msg(stamp: Time, planar: NDArray[np.float64], *, stamped: bool = True,
+                out: "TwistStamped | Twist | None" = None) -> "TwistStamped | Twist":
+    """/cmd_vel: the chassis body twist (ω_z rad/s, v_x, v_y m/s) as geometry_msgs/TwistStamped in
+    base_footprint, stamped t_k (Jazzy's default), or a plain Twist when not ``stamped`` (old consumers).
+
+    >>> cmd_vel_msg(Time(sec=2), np.array([0.5, 0.1, 0.0])).header.frame_id
+    'base_footprint'
+    """
+    if not stamped:
+        return planar_twist_msg(planar, out)
+    msg = out
+    if msg is None:
+        msg = TwistStamped()
+        msg.header.frame_id = BASE_FRAME
+    msg.header.stamp = stamp
+    planar_twist_msg(planar, msg.twist)
+    return msg
+
+
+def parse_cmd_vel(msg: "TwistStamped | Twist") -> NDArray[np.float64]:
+    """(ω_z, v_x, v_y) of a /cmd_vel, stamped or not (:func:`parse_planar_twist`)."""
+    return parse_planar_twist(msg.twist if isinstance(msg, TwistStamped) else msg)
 
 
 def twist_stamped(stamp: Time, twist6: NDArray[np.float64], out: TwistStamped | None = None) -> TwistStamped:

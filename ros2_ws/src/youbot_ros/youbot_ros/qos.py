@@ -57,13 +57,23 @@ def profile(kind: str, link: "LinkConfig | None" = None) -> QoSProfile:
 
 @dataclass(frozen=True)
 class LinkConfig:
-    """How /joint_states travels. Best effort models a lossy sensor link (dropped states are not
+    """How the graph's links travel, set on every node of a link together (and the recorder).
+
+    /joint_states: best effort models a lossy sensor link (dropped states are not
     retransmitted); it is realtime-only, because lockstep waits for the state of every tick.
     The launcher sets it on the plant, odometry, controller and recorder together when
     ``plant_faults.state_drop_rate`` > 0, since a reliable subscriber never matches a
-    best-effort publisher."""
+    best-effort publisher.
+
+    /cmd_vel: TwistStamped, or a plain Twist for consumers that take only that (``cmd_vel_stamped``:
+    false); the controller, the plant and the recorder must agree, since a subscription of one type
+    never matches a publisher of the other.
+    """
 
     joint_states_best_effort: bool = param(False, "publish/subscribe joint_states best effort (lossy link)")
+    cmd_vel_stamped: bool = param(
+        True, "cmd_vel as geometry_msgs/TwistStamped, stamped t_k (Jazzy's default); false: plain Twist for old "
+        "consumers (the plant then pairs each twist with the next arm command, in arrival order)")
 
 
 def joint_states_qos(link: LinkConfig) -> QoSProfile:

@@ -36,7 +36,6 @@ PLAN = "reference/plan"
 PATH = "reference/path"
 REFERENCE = "reference/current"
 ARM_COMMAND = "arm/command"
-GRIPPER_COMMAND = "gripper/command"
 CMD_VEL = "cmd_vel"
 EE_ERROR = "ee_error"
 DIAGNOSTICS = "/diagnostics"
@@ -105,6 +104,16 @@ class Topic:
     msgtype: str  #: 'pkg/msg/Type'
     qos: str  #: one of the kinds above
     what: str = ""
+    #: The plain type old consumers take instead, with ``link.cmd_vel_stamped: false`` ('' : none).
+    unstamped: str = ""
+
+    def type_on(self, stamped: bool = True) -> str:
+        """Its type on a graph whose links are stamped (``link.cmd_vel_stamped``, the default) or not.
+
+        >>> spec(CMD_VEL).type_on(True), spec(CMD_VEL).type_on(False), spec(ODOM).type_on(False)
+        ('geometry_msgs/msg/TwistStamped', 'geometry_msgs/msg/Twist', 'nav_msgs/msg/Odometry')
+        """
+        return self.unstamped if self.unstamped and not stamped else self.msgtype
 
     @property
     def path(self) -> str:
@@ -129,9 +138,10 @@ ROBOT_TOPICS: tuple[Topic, ...] = (
     Topic(PLAN, "trajectory_msgs/msg/JointTrajectory", LATCHED, "N rows r11..pz, gripper"),
     Topic(PATH, "nav_msgs/msg/Path", LATCHED),
     Topic(REFERENCE, "trajectory_msgs/msg/JointTrajectory", STREAM, "rows k, k+1"),
-    Topic(ARM_COMMAND, "sensor_msgs/msg/JointState", STREAM, "velocity only"),
-    Topic(GRIPPER_COMMAND, "sensor_msgs/msg/JointState", STREAM, "position 0/1"),
-    Topic(CMD_VEL, "geometry_msgs/msg/Twist", STREAM, "F·u, body frame"),
+    Topic(ARM_COMMAND, "sensor_msgs/msg/JointState", STREAM,
+          "arm_joint_1..5 velocity rad/s, gripper_finger_joint_l/r position m; NaN where not commanded"),
+    Topic(CMD_VEL, "geometry_msgs/msg/TwistStamped", STREAM, "F·u in base_footprint; link.cmd_vel_stamped false: Twist",
+          unstamped="geometry_msgs/msg/Twist"),
     Topic(EE_ERROR, "geometry_msgs/msg/TwistStamped", STREAM, "X_err"),
     Topic(DIAGNOSTICS, "diagnostic_msgs/msg/DiagnosticArray", STREAM,
           "a node's statuses together, one per kind; on change and at 1 Hz"),
@@ -276,7 +286,7 @@ ROBOT = Layer("robot", nodes=(
            heartbeat=spec(REFERENCE)),
     NodeIO("odometry_node", publishes=_topics(ODOM, DIAGNOSTICS), subscribes=_topics(JOINT_STATES),
            heartbeat=spec(ODOM)),
-    NodeIO("controller_node", publishes=_topics(ARM_COMMAND, GRIPPER_COMMAND, CMD_VEL, EE_ERROR, DIAGNOSTICS),
+    NodeIO("controller_node", publishes=_topics(ARM_COMMAND, CMD_VEL, EE_ERROR, DIAGNOSTICS),
            subscribes=_topics(JOINT_STATES, ODOM, REFERENCE), heartbeat=spec(ARM_COMMAND)),
     # No heartbeat: the lift publishes on change (its state, signals; joint states at 1 Hz when idle), so a
     # quiet lift is no silence. Its side's plant /clock speaks for it. It scans on /clock (scan_source: clock).
@@ -286,7 +296,7 @@ ROBOT = Layer("robot", nodes=(
     # The plant owns time: it does not follow /clock itself.
     NodeIO("plant_node", publishes=_topics(CLOCK, JOINT_STATES, GROUND_TRUTH, CUBE_POSE, PLANT_RESULT, TASK_CONFIG,
                                            DIAGNOSTICS),
-           subscribes=_topics(PLAN, ARM_COMMAND, GRIPPER_COMMAND, CMD_VEL),
+           subscribes=_topics(PLAN, ARM_COMMAND, CMD_VEL),
            services=(Service(PLANT_START, "std_srvs/srv/Trigger"),), sim_time=False, heartbeat=spec(CLOCK)),
 ))
 

@@ -1,10 +1,12 @@
 """plant_node: the kinematic plant (arm, wheels, gripper, cube). It owns simulated time.
 
 Each tick it publishes, stamped t_k: ``/clock``, ``joint_states``, ``ground_truth/odom``
-and ``cube/pose``. Commands arrive as ``arm/command`` (stamped), ``gripper/command``
-(stamped) and ``cmd_vel`` (a Twist, turned back into wheel speeds by the mecanum
-inverse kinematics u = H(0)·V_b); commands are paired in arrival order, one of each per
-controller step. The node is a message shell around a youbot_core.plant_session.PlantSession:
+and ``cube/pose``. Commands arrive as ``arm/command`` (the arm's joint velocities and the fingers'
+position targets in one JointState) and ``cmd_vel`` (a TwistStamped, turned back into wheel speeds
+by the mecanum inverse kinematics u = H(0)·V_b), both stamped t_k by the controller step they come
+from: the plant pairs them by stamp, never by arrival order. With ``link.cmd_vel_stamped: false``
+(a plain Twist, for old consumers) a twist has no stamp and pairs with the next arm command in
+arrival order, as the controller publishes them. The node is a message shell around a youbot_core.plant_session.PlantSession:
 the world advances by PlantSession.advance (NextState through youbot_core.servo, then the gripper
 and the cube), and /plant/result is PlantSession.result, the code ``youbot-sim`` and the batch
 sweep run too.
@@ -73,7 +75,7 @@ from pathlib import Path
 import numpy as np
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticStatus
-from geometry_msgs.msg import PoseStamped, Twist
+from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock as RclClock
 from rclpy.clock import ClockType
@@ -90,7 +92,7 @@ from youbot_core.control import ControlConfig
 from youbot_core.declared_params import param
 from youbot_core.errors import ConfigError, InputError
 from youbot_core.mecanum import wheel_speeds
-from youbot_core.model import ARM_JOINT_NAMES, CONTROLS_LEN, GRIPPER_JOINT_NAME
+from youbot_core.model import CONTROLS_LEN
 from youbot_core.plant_faults import PlantFaults
 from youbot_core.plant_session import PlantSession
 from youbot_core.robot_plant import PlantConfig
@@ -101,8 +103,8 @@ from youbot_ros import qos, topics
 from youbot_ros.convert import (
     ns_to_time,
     odometry_msg,
-    parse_command,
-    parse_planar_twist,
+    parse_arm_command,
+    parse_cmd_vel,
     pose_stamped,
     robot_joint_state,
     tick_to_ns,
@@ -115,6 +117,8 @@ from youbot_ros.node_params import declare_groups
 
 #: Wall time a lockstep tick may wait for its inputs before the plant logs what is missing, s.
 LOCKSTEP_WAIT_REPORT_S = 5.0
+#: Halves of a command (an arm command or a twist whose other half has not come) kept at most.
+MAX_UNPAIRED = 100
 
 
 @dataclass(frozen=True)
@@ -177,9 +181,12 @@ class PlantNode(Node):
         self.n_ticks: int | None = None
         self.finished = False
         self.result: dict | None = None
-        self.arm_q: deque = deque()
-        self.gripper_q: deque = deque()
-        self.twist_q: deque = deque()
+        # Commands of one controller step, by stamp (ns), until both halves are in; a plain Twist (no
+        # stamp, link.cmd_vel_stamped false) queues for the next arm command instead.
+        self.stamped = link.cmd_vel_stamped
+        self.arms: dict[int, JointState] = {}
+        self.twists: dict[int, TwistStamped] = {}
+        self.twist_q: deque[Twist] = deque()
         self.latest: tuple[int, np.ndarray, float] | None = None  # realtime: (receipt tick, controls, gripper)
         self.pending: tuple[int, np.ndarray, float] | None = None  # lockstep: (stamp, controls, gripper) of t_k
         self.diag = NodeDiagnostics(self)
@@ -197,8 +204,7 @@ class PlantNode(Node):
         self.config_pub.publish(String(data=json.dumps(self.run_config())))
         self.create_subscription(JointTrajectory, topics.PLAN, self.on_plan, qos.LATCHED)
         self.create_subscription(JointState, topics.ARM_COMMAND, self.on_arm, qos.STREAM)
-        self.create_subscription(JointState, topics.GRIPPER_COMMAND, self.on_gripper, qos.STREAM)
-        self.create_subscription(Twist, topics.CMD_VEL, self.on_twist, qos.STREAM)
+        self.create_subscription(TwistStamped if self.stamped else Twist, topics.CMD_VEL, self.on_twist, qos.STREAM)
         self.create_service(Trigger, topics.PLANT_START, self.on_start)
         self.wait_timer = self.create_timer(0.02, self.maybe_autostart, clock=RclClock(clock_type=ClockType.STEADY_TIME))
         self.rt_timer = None
@@ -323,33 +329,75 @@ class PlantNode(Node):
             self.waited = (tick, since, True)
 
     def missing_inputs(self) -> list[str]:
-        """What tick k still lacks, by topic (a command queue that holds one is waiting for the others)."""
+        """What tick k still lacks, by topic (the half of tick k's command that has not come)."""
         missing = []
         if self.pending is None or self.pending[0] != self.stamp_ns():
-            missing += [f"{topic} of t_k" for topic, queue in ((topics.ARM_COMMAND, self.arm_q),
-                        (topics.GRIPPER_COMMAND, self.gripper_q), (topics.CMD_VEL, self.twist_q)) if not queue]
+            now = self.stamp_ns()
+            have_twist = now in self.twists if self.stamped else bool(self.twist_q)
+            missing += [f"{topic} of t_k" for topic, there in ((topics.ARM_COMMAND, now in self.arms),
+                                                               (topics.CMD_VEL, have_twist)) if not there]
         missing += self.missing_tick_inputs()
         return missing or ["nothing (its inputs are in; it is not being scheduled)"]
 
     # --- commands ------------------------------------------------------------------------
     def on_arm(self, msg: JointState) -> None:
-        self.arm_q.append(msg)
-        self.consume()
+        ns = time_to_ns(msg.header.stamp)
+        if self.stamped:
+            self.arms[ns] = msg
+            self.pair(ns)
+        elif self.twist_q:  # the plain twist of this step came first, as the controller sends it
+            self.take_command(ns, msg, self.twist_q.popleft())
+        else:
+            self.arms[ns] = msg  # its twist is late: the next twist pairs with the oldest waiting arm command
+            self.prune(self.arms)
 
-    def on_gripper(self, msg: JointState) -> None:
-        self.gripper_q.append(msg)
-        self.consume()
+    def on_twist(self, msg: "TwistStamped | Twist") -> None:
+        if self.stamped:
+            ns = time_to_ns(msg.header.stamp)
+            self.twists[ns] = msg
+            self.pair(ns)
+        elif self.arms:
+            ns = min(self.arms)
+            self.take_command(ns, self.arms.pop(ns), msg)
+        else:
+            self.twist_q.append(msg)
+            while len(self.twist_q) > MAX_UNPAIRED:
+                self.twist_q.popleft()
 
-    def on_twist(self, msg: Twist) -> None:
-        self.twist_q.append(msg)
-        self.consume()
+    def pair(self, ns: int) -> None:
+        """Stamped commands: once both halves of stamp ``ns`` are in, take them; a half older than ``ns``
+        whose other half never came (realtime: a lost message) is dropped."""
+        if ns not in self.arms or ns not in self.twists:
+            self.prune(self.arms)
+            self.prune(self.twists)
+            return
+        arm, twist = self.arms.pop(ns), self.twists.pop(ns)
+        for halves in (self.arms, self.twists):
+            for old in [t for t in halves if t < ns]:
+                del halves[old]
+        self.take_command(ns, arm, twist)
 
-    def decode(self, arm: JointState, grip: JointState, twist: Twist) -> tuple[np.ndarray, float]:
-        """(controls in NextState order, gripper) from one command set; zeros if it is bad."""
+    @staticmethod
+    def prune(halves: dict) -> None:
+        while len(halves) > MAX_UNPAIRED:
+            del halves[min(halves)]
+
+    def take_command(self, ns: int, arm: JointState, twist: "TwistStamped | Twist") -> None:
+        """One controller step's command, stamped ``ns``: realtime holds it, lockstep steps on the one of t_k."""
+        controls, gripper = self.decode(arm, twist)
+        if self.opts.realtime:
+            self.latest = (self.tick, controls, gripper)
+        elif self.tick >= 0 and not self.finished and ns == self.stamp_ns():
+            self.pending = (ns, controls, gripper)
+            self.try_advance()
+
+    def decode(self, arm: JointState, twist: "TwistStamped | Twist") -> tuple[np.ndarray, float]:
+        """(controls in NextState order, gripper) from one command; zeros if it is bad. An arm command
+        without the fingers leaves the gripper as it is."""
         try:
-            arm_speeds = parse_command(arm, ARM_JOINT_NAMES, "velocity")
-            gripper = float(parse_command(grip, [GRIPPER_JOINT_NAME], "position")[0])
-            wheels = wheel_speeds(parse_planar_twist(twist))
+            arm_speeds, gripper = parse_arm_command(arm)
+            gripper = self.session.state.gripper if gripper is None else gripper
+            wheels = wheel_speeds(parse_cmd_vel(twist))
             controls = np.concatenate([arm_speeds, wheels])  # beyond a limit: clipped in the step, as youbot-sim does
             factor = self.opts.absurd_factor
             if factor and np.any(np.abs(controls) > factor * self.plant.max_speed):
@@ -368,17 +416,6 @@ class PlantNode(Node):
         if why is not None:
             self.get_logger().error(f"safe stop: {why}; holding until the end of the run")
             self.diag.set(self.stamp(), "safe_stop", DiagnosticStatus.ERROR, f"safe stop: {why}; holding")
-
-    def consume(self) -> None:
-        """Pair the queued commands in order; in lockstep, step on the one stamped t_k."""
-        while self.arm_q and self.gripper_q and self.twist_q:
-            arm, grip, twist = self.arm_q.popleft(), self.gripper_q.popleft(), self.twist_q.popleft()
-            controls, gripper = self.decode(arm, grip, twist)
-            if self.opts.realtime:
-                self.latest = (self.tick, controls, gripper)
-            elif self.tick >= 0 and not self.finished and time_to_ns(arm.header.stamp) == self.stamp_ns():
-                self.pending = (self.stamp_ns(), controls, gripper)
-                self.try_advance()
 
     def try_advance(self) -> None:
         """Lockstep: advance tick k once its command and its other inputs are in; end the run when it is over."""

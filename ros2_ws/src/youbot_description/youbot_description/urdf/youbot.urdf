@@ -295,20 +295,6 @@
     <child link="end_effector" />
     <origin xyz="0 0 0.1176" rpy="0 0 0" />
   </joint>
-  <link name="gripper_state">
-    <inertial>
-      <origin xyz="0 0 0" rpy="0 0 0" />
-      <mass value="1e-06" />
-      <inertia ixx="1e-12" ixy="0" ixz="0" iyy="1e-12" iyz="0" izz="1e-12" />
-    </inertial>
-  </link>
-  <joint name="gripper" type="revolute">
-    <parent link="arm_link_5" />
-    <child link="gripper_state" />
-    <origin xyz="0 0 0.0776" rpy="0 0 0" />
-    <axis xyz="0 0 1" />
-    <limit lower="0" upper="1" effort="10" velocity="1" />
-  </joint>
   <link name="gripper_finger_l">
     <inertial>
       <origin xyz="0 0.005 -0.0125" rpy="0 0 0" />
@@ -329,7 +315,6 @@
     <origin xyz="0 0.025 0.1176" rpy="0 0 0" />
     <axis xyz="0 1 0" />
     <limit lower="0" upper="0.0115" effort="10" velocity="0.1" />
-    <mimic joint="gripper" multiplier="-0.0115" offset="0.0115" />
   </joint>
   <link name="gripper_finger_r">
     <inertial>
@@ -351,6 +336,5 @@
     <origin xyz="0 -0.025 0.1176" rpy="0 0 0" />
     <axis xyz="0 -1 0" />
     <limit lower="0" upper="0.0115" effort="10" velocity="0.1" />
-    <mimic joint="gripper" multiplier="-0.0115" offset="0.0115" />
   </joint>
 </robot>
