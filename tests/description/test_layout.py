@@ -56,3 +56,13 @@ def resolve(msg, path: str):
         if index:
             value = value[int(index)]
     return value
+
+
+def test_the_3d_panel_shows_the_odometry_estimate_and_the_truth_apart(layout):
+    """REP-105: the robot is drawn at odom -> base_footprint (the estimate); the estimate (/odom, with its
+    covariance) and the truth (/ground_truth/odom, world -> base_footprint_truth) are both shown, in two colours."""
+    (panel,) = [c for pid, c in layout["configById"].items() if pid.startswith("3D!")]
+    shown = panel["topics"]
+    odom, truth = shown[topics.spec(topics.ODOM).path], shown[topics.spec(topics.GROUND_TRUTH).path]
+    assert odom["visible"] is True and truth["visible"] is True
+    assert odom["color"] != truth["color"] and odom["showCovariance"] is True

@@ -31,7 +31,7 @@ from .conftest import bag_messages
 TOL = 1e-9
 SCENE = [t.path for t in topics.SCENE_TOPICS]
 LATCHED = [t.path for t in topics.SCENE_TOPICS if t.qos == topics.LATCHED]
-ROBOT_CHILDREN = {"base_footprint", "cube", "gripper_finger_l", "gripper_finger_r",
+ROBOT_CHILDREN = {"base_footprint", "base_footprint_truth", "cube", "gripper_finger_l", "gripper_finger_r",
                   *(f"arm_link_{i}" for i in range(1, 6)), *(f"{w}_link" for w in ("wheel_fl", "wheel_fr", "wheel_rr",
                                                                                   "wheel_rl"))}
 LIFT_CHILDREN = {"lift_platform", *(f"lift_clamp_{i}" for i in range(1, 5))}
@@ -117,7 +117,9 @@ def test_tf_static_holds_every_fixed_joint_and_the_lift_station(bag):
     static, _ = tf_tables(msgs)
     youbot = description.robot("youbot")
     assert {c: p for c, (p, _) in static.items()} == {
-        **{j.child: j.parent for j in youbot.fixed_joints}, description.LIFT_ROOT: topics.ODOM_FRAME}
+        **{j.child: j.parent for j in youbot.fixed_joints}, description.LIFT_ROOT: topics.ODOM_FRAME,
+        topics.ODOM_FRAME: topics.WORLD_FRAME}  # world -> odom: the identity, the odometry starts at the truth
+    np.testing.assert_array_equal(static[topics.ODOM_FRAME][1], np.eye(4))
     x, y, yaw = description.LIFT_STATION
     np.testing.assert_allclose(static[description.LIFT_ROOT][1][:3, 3], [x, y, 0.0], atol=TOL)
     assert math.atan2(static[description.LIFT_ROOT][1][1, 0], static[description.LIFT_ROOT][1][0, 0]) == pytest.approx(yaw)

@@ -59,7 +59,10 @@ def test_a_held_state_goes_out_at_its_start_its_end_and_once_a_period_between(ri
         rig.diag.tick(tick * TICK_NS)
     got = rig.received()
     ticks = [stamp_ns(a) // TICK_NS for a in got]
-    assert ticks == [10, 100, 200, 300, 350, 400]
+    assert ticks == [0, 10, 100, 200, 300, 350, 400]  # tick 0: the node's health alone, OK
+    assert [s.name for s in got[0].status] == ["diag_test_node: health"]
+    assert Rig.of(got[0], "health")["level"] == DiagnosticStatus.OK
+    got = got[1:]
     assert [Rig.of(a, "joint_limit").get("arm_joint_3") for a in got] == ["held"] * 4 + [None, None]
     assert Rig.of(got[-1], "joint_limit")["message"] == "no joint held"
 
@@ -90,7 +93,8 @@ def test_each_episode_of_a_holding_condition_starts_and_ends_at_its_own_stamp(ri
             rig.diag.recovered(tick * TICK_NS, "timeout", "commands fresh again")
         rig.diag.tick(tick * TICK_NS)
     got = rig.received()
-    assert [stamp_ns(a) // TICK_NS for a in got] == [20, 25, 40, 42]
+    assert [stamp_ns(a) // TICK_NS for a in got] == [0, 20, 25, 40, 42]  # 0: the health alone
+    got = got[1:]
     assert [Rig.of(a, "timeout")["level"] for a in got] == [DiagnosticStatus.WARN, DiagnosticStatus.OK] * 2
     assert [Rig.of(a, "timeout")["count"] for a in got] == ["1", "5", "6", "7"]
 
@@ -105,14 +109,19 @@ def test_a_nodes_statuses_travel_together_and_a_received_stamp_never_moves_the_p
             rig.diag.set(tick * TICK_NS, "safe_stop", DiagnosticStatus.ERROR, "safe stop: commands lost")
         rig.diag.tick(tick * TICK_NS)
     got = rig.received()
-    assert [stamp_ns(a) for a in got] == [10**15, 100 * TICK_NS, 150 * TICK_NS, 200 * TICK_NS]
-    assert [len(a.status) for a in got] == [1, 1, 2, 2]
-    assert {s.name for s in got[-1].status} == {"diag_test_node: rejected", "diag_test_node: safe_stop"}
+    assert [stamp_ns(a) for a in got] == [0, 10**15, 100 * TICK_NS, 150 * TICK_NS, 200 * TICK_NS]
+    assert [len(a.status) for a in got] == [1, 2, 2, 3, 3]  # the health, OK, in every one
+    assert {s.name for s in got[-1].status} == {"diag_test_node: health", "diag_test_node: rejected",
+                                                "diag_test_node: safe_stop"}
     assert Rig.of(got[-1], "safe_stop")["level"] == DiagnosticStatus.ERROR
 
 
-def test_a_node_with_nothing_to_report_publishes_nothing(rig) -> None:
-    for tick in range(3 * PER_PERIOD):
+def test_a_healthy_node_publishes_its_ok_health_once_a_period_from_its_first_tick(rig) -> None:
+    """diagnostic_updater's rule: OK goes out too, so a healthy node is told from a dead one."""
+    for tick in range(3 * PER_PERIOD + 50):
         rig.diag.tick(tick * TICK_NS)
-    rig.diag.flush()
-    assert rig.diag.published == 0
+    rig.diag.flush()  # nothing pending: no extra message
+    got = rig.received()
+    assert [stamp_ns(a) // TICK_NS for a in got] == [0, 100, 200, 300]
+    assert all([(s.name, s.level, s.message) for s in a.status] == [("diag_test_node: health", DiagnosticStatus.OK,
+                                                                     "running")] for a in got)

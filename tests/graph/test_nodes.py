@@ -30,14 +30,13 @@ from youbot_core.control import feedback_control  # noqa: E402
 from youbot_core.mecanum import body_twist, h0_matrix, wheel_speeds  # noqa: E402
 from youbot_core.model import FINGER_TRAVEL, N_ARM, WHEEL_RADIUS_R, finger_opening  # noqa: E402
 from youbot_core.next_state import next_state  # noqa: E402
+from youbot_core.odometry import OdometryUncertainty  # noqa: E402
 from youbot_core.se3 import row_to_se3  # noqa: E402
 from youbot_core.simulate import simulate  # noqa: E402
 from youbot_core.trajectory import plan_trajectory  # noqa: E402
 from youbot_odom.odometry_node import OdometryNode  # noqa: E402
 from youbot_ros import qos, topics  # noqa: E402
 from youbot_ros.convert import (  # noqa: E402
-    ODOM_POSE_VARIANCE,
-    ODOM_TWIST_VARIANCE,
     ARM_COMMAND_NAMES,
     ROBOT_JOINT_NAMES,
     arm_command,
@@ -271,12 +270,21 @@ def test_odometry_straight_drive_gives_x_equal_r_delta_with_frames_and_covarianc
     tw = odom[1].twist.twist
     np.testing.assert_allclose([tw.angular.z, tw.linear.x, tw.linear.y], [0.0, WHEEL_RADIUS_R * speed, 0.0],
                                rtol=0, atol=1e-12)
-    for tick, msg in enumerate(odom):
+    # The covariance: Var(x) = σ0² + k·d + (s·d)² of the path d travelled (the defaults of odometry.*),
+    # the twist's σv² + (s·v)²; derived here from the parameters, not read back from the node.
+    u = OdometryUncertainty()
+    for tick, (msg, d, v) in enumerate(zip(odom, (0.0, WHEEL_RADIUS_R * delta), (0.0, WHEEL_RADIUS_R * speed))):
         assert time_to_ns(msg.header.stamp) == tick_to_ns(tick, 1)
         assert (msg.header.frame_id, msg.child_frame_id) == ("odom", "base_footprint")
-        np.testing.assert_array_equal(np.reshape(msg.pose.covariance, (6, 6)), np.diag(ODOM_POSE_VARIANCE))
-        np.testing.assert_array_equal(np.reshape(msg.twist.covariance, (6, 6)), np.diag(ODOM_TWIST_VARIANCE))
-        assert all(v > 0 for v in ODOM_POSE_VARIANCE + ODOM_TWIST_VARIANCE)
+        var_xy = u.initial_xy_variance + u.xy_variance_per_m * d + (u.slip * d) ** 2
+        pose_cov = np.reshape(msg.pose.covariance, (6, 6))
+        np.testing.assert_allclose(np.diag(pose_cov)[[0, 1, 5]], [var_xy, var_xy, u.initial_yaw_variance],
+                                   rtol=1e-12, atol=0)
+        assert np.count_nonzero(pose_cov - np.diag(np.diag(pose_cov))) == 0 and np.all(np.diag(pose_cov) > 0)
+        twist_cov = np.diag(np.reshape(msg.twist.covariance, (6, 6)))
+        np.testing.assert_allclose(twist_cov[[0, 1]], [u.twist_variance + (u.slip * v) ** 2, u.twist_variance],
+                                   rtol=1e-12, atol=0)
+    assert odom[1].pose.covariance[0] > odom[0].pose.covariance[0]  # grows with the distance
 
 
 def test_odometry_first_message_sets_the_pose_to_task_initial_config(probe, ros_context, executor) -> None:
@@ -455,6 +463,9 @@ def test_plant_step_on_the_command_stamped_t_k_equals_next_state(probe, ros_cont
     np.testing.assert_allclose(positions(js1)[:-2], config1[3:], rtol=0, atol=1e-12)
     assert list(positions(js1)[-2:]) == [finger_opening(PLAN.rows[1, 12])] * 2  # the fingers, m
     np.testing.assert_allclose(parse_odometry(rig.truth[1]), config1[:3], rtol=0, atol=1e-12)
+    # REP-105: the truth has its own frames (odom -> base_footprint is the odometry's), and no uncertainty.
+    assert (rig.truth[1].header.frame_id, rig.truth[1].child_frame_id) == ("world", "base_footprint_truth")
+    assert not any(rig.truth[1].pose.covariance)
     # The Twist round trip: the wheel speeds the plant applied (H(0)·F·u) are u itself.
     clipped = np.clip(controls, -SIM.plant.max_speed, SIM.plant.max_speed)
     np.testing.assert_allclose(velocities(js1)[:-2], clipped, rtol=0, atol=1e-12)

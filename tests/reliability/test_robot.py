@@ -132,6 +132,40 @@ def test_state_drops_are_refused_in_lockstep_naming_the_parameter(ros_context) -
             SIM_CONFIG, "plant_node", {"plant_faults.wheel_slip": 1.5}))
 
 
+def _tf_track(bag, parent: str, child: str) -> dict[int, np.ndarray]:
+    """stamp ns -> (φ, x, y) of the /tf transform parent -> child, over the whole bag."""
+    from youbot_core.se3 import quaternion_to_rotation, yaw_of
+    out = {}
+    for m in bag.messages("/tf"):
+        for tr in m.transforms:
+            if (tr.header.frame_id, tr.child_frame_id) == (parent, child):
+                q, p = tr.transform.rotation, tr.transform.translation
+                out[time_to_ns(tr.header.stamp)] = np.array(
+                    [yaw_of(quaternion_to_rotation(np.array([q.x, q.y, q.z, q.w]))), p.x, p.y])
+    return out
+
+
+def assert_tf_is_rep105(bag, drift: float) -> None:
+    """REP-105 with slip injected: /tf's odom -> base_footprint is /odom (the estimate) at every stamp, the
+    truth is world -> base_footprint_truth (/ground_truth/odom), and /odom's covariance grows with the motion."""
+    for topic, frames in (("/odom", (topics.ODOM_FRAME, topics.BASE_FRAME)),
+                          ("/ground_truth/odom", (topics.WORLD_FRAME, topics.TRUTH_FRAME))):
+        msgs = bag.messages(topic)
+        assert {(m.header.frame_id, m.child_frame_id) for m in msgs} == {frames}, topic
+        tf = _tf_track(bag, *frames)
+        assert sorted(tf) == [time_to_ns(m.header.stamp) for m in msgs], topic
+        worst = max(float(np.max(np.abs(tf[time_to_ns(m.header.stamp)] - parse_odometry(m)))) for m in msgs)
+        assert worst <= 1e-12, (topic, worst)
+    assert not _tf_track(bag, topics.ODOM_FRAME, topics.TRUTH_FRAME)  # one parent per frame
+    estimate, truth = _tf_track(bag, topics.ODOM_FRAME, topics.BASE_FRAME), _tf_track(
+        bag, topics.WORLD_FRAME, topics.TRUTH_FRAME)
+    last = max(estimate)
+    assert np.hypot(*(estimate[last] - truth[last])[1:]) > 0.0 and drift > 0.0  # /tf shows the drift
+    var_x = np.array([m.pose.covariance[0] for m in bag.messages("/odom")])
+    assert np.all(np.diff(var_x) >= 0.0) and var_x[-1] > 10 * var_x[0]  # dead reckoning's uncertainty grows
+    assert max(m.pose.covariance[0] for m in bag.messages("/ground_truth/odom")) == 0.0  # the truth is exact
+
+
 @pytest.mark.parametrize(("slip", "succeeds"), [(0.02, True), (0.05, False)])
 def test_wheel_slip_below_the_level_places_the_cube_beyond_it_stops_safely(tmp_path, slip, succeeds) -> None:
     run = short_run(tmp_path / "run", plant_faults={"wheel_slip": slip, "seed": 1})
@@ -144,6 +178,7 @@ def test_wheel_slip_below_the_level_places_the_cube_beyond_it_stops_safely(tmp_p
     print(f"\nslip {slip}: cube {res['cube_goal_position_error_m'] * 1000:.1f} mm, odometry drift {drift * 1000:.1f} mm, "
           f"safe stop: {res.get('safe_stop')}")
     assert drift > 0.0  # odometry drifts from the truth
+    assert_tf_is_rep105(bag, drift)
     errors = [s for d in bag.messages("/diagnostics") for s in d.status if s.level in (2, b"\x02")]  # ERROR (an int once read from the bag)
     if succeeds:
         assert res["success"] and res["cube_goal_position_error_m"] <= 0.01 and "safe_stop" not in res

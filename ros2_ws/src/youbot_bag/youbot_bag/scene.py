@@ -5,10 +5,13 @@ While recording, the recorder only keeps the raw CDR payloads of the topics in :
 them and adds to the same bag, before its summary and ``metadata.yaml`` are written:
 
 - ``/robot_description``, ``/lift/robot_description`` (std_msgs/String): the shipped URDFs;
-- ``/tf_static``: every fixed joint of both URDFs and ``odom -> lift_base``, one TFMessage;
-- ``/tf``: per state tick one TFMessage with ``odom -> base_footprint`` (``/ground_truth/odom``),
-  every moving joint of the youBot (``/joint_states``, mimic fingers included) and
-  ``odom -> cube`` (``/cube/pose``); per lift scan one with the lift's joints (``/lift/joint_states``);
+- ``/tf_static``: every fixed joint of both URDFs, ``world -> odom`` (the identity: the odometry starts at
+  the true initial pose) and ``odom -> lift_base``, one TFMessage;
+- ``/tf``: per state tick one TFMessage with ``odom -> base_footprint`` from the odometry's estimate
+  (``/odom``, as REP-105 has it), the truth under its own frame ``world -> base_footprint_truth``
+  (``/ground_truth/odom``), every moving joint of the youBot (``/joint_states``) and ``odom -> cube``
+  (``/cube/pose``); per lift scan one with the lift's joints (``/lift/joint_states``). A bag without
+  ``/odom`` (none recorded) has the truth on ``odom -> base_footprint``, as bags before issue 32 had;
 - ``/scene/markers`` (visualization_msgs/MarkerArray): the cube (locked to its frame), its start
   and goal (the task's T_sc,final), the lift's workpiece.
 
@@ -50,11 +53,11 @@ from youbot_description.generate import lift_drawing
 from youbot_description.urdf import Robot, joint_transform
 from youbot_ros import topics
 
-JOINT_STATES, GROUND_TRUTH, CUBE_POSE, LIFT_JOINT_STATES, TASK_CONFIG = (
-    topics.spec(name).path for name in (topics.JOINT_STATES, topics.GROUND_TRUTH, topics.CUBE_POSE,
+JOINT_STATES, GROUND_TRUTH, ODOM, CUBE_POSE, LIFT_JOINT_STATES, TASK_CONFIG = (
+    topics.spec(name).path for name in (topics.JOINT_STATES, topics.GROUND_TRUTH, topics.ODOM, topics.CUBE_POSE,
                                         topics.LIFT_JOINT_STATES, topics.TASK_CONFIG))
 #: What the recorder keeps (raw) for the scene.
-SCENE_INPUTS = (JOINT_STATES, GROUND_TRUTH, CUBE_POSE, LIFT_JOINT_STATES, TASK_CONFIG)
+SCENE_INPUTS = (JOINT_STATES, GROUND_TRUTH, ODOM, CUBE_POSE, LIFT_JOINT_STATES, TASK_CONFIG)
 ROBOT_DESCRIPTION, LIFT_DESCRIPTION, TF, TF_STATIC, MARKERS = (
     topics.spec(name).path for name in (topics.ROBOT_DESCRIPTION, topics.LIFT_DESCRIPTION, topics.TF,
                                         topics.TF_STATIC, topics.SCENE_MARKERS))
@@ -234,14 +237,26 @@ def _joint_tracks(robot: Robot, raws: list[Raw]) -> list[_Track]:
     return tracks
 
 
-def _pose_track(raws: list[Raw], *, odometry: bool, child: str | None = None) -> list[_Track]:
+def _pose_track(raws: list[Raw], *, odometry: bool, child: str | None = None,
+                frames: tuple[str, str] | None = None) -> list[_Track]:
+    """One track of poses; its frames are the first message's (``child`` replaces its child), or ``frames``."""
     if not raws:
         return []
     fields = [pose_fields(raw, odometry=odometry) for _, raw in raws]
     logs = [log for log, _ in raws]
     _, frame, own_child, _ = fields[0]
-    return [_Track((frame, child or own_child), [s or log for (s, *_), log in zip(fields, logs)],
+    return [_Track(frames or (frame, child or own_child), [s or log for (s, *_), log in zip(fields, logs)],
                    [pose for *_, pose in fields], logs)]
+
+
+def _chassis_tracks(msgs: dict[str, list[Raw]]) -> list[_Track]:
+    """REP-105: odom -> base_footprint from the odometry (/odom), the truth as world -> base_footprint_truth
+    whatever frames an older bag's /ground_truth/odom names; without /odom the truth takes odom -> base_footprint."""
+    estimate = (topics.ODOM_FRAME, topics.BASE_FRAME)
+    if not msgs[ODOM]:
+        return _pose_track(msgs[GROUND_TRUTH], odometry=True, frames=estimate)
+    return [*_pose_track(msgs[ODOM], odometry=True, frames=estimate),
+            *_pose_track(msgs[GROUND_TRUTH], odometry=True, frames=(topics.WORLD_FRAME, topics.TRUTH_FRAME))]
 
 
 def _tf_messages(tracks: list[_Track]) -> list[Raw]:
@@ -369,12 +384,13 @@ def scene_topics(inputs: SceneInputs, typestore) -> list[SceneTopic]:
     youbot, lift = description.robot("youbot"), description.lift_robot(cell)
     start = min(log for items in msgs.values() for log, _ in items[:1])
     cube = _pose_track(msgs[CUBE_POSE], odometry=False, child=description.CUBE_FRAME)
-    robot_tracks = [*_pose_track(msgs[GROUND_TRUTH], odometry=True), *_joint_tracks(youbot, msgs[JOINT_STATES]), *cube]
+    robot_tracks = [*_chassis_tracks(msgs), *_joint_tracks(youbot, msgs[JOINT_STATES]), *cube]
     has_lift = bool(msgs[LIFT_JOINT_STATES])
     tf = sorted(_tf_messages(robot_tracks) + _tf_messages(_joint_tracks(lift, msgs[LIFT_JOINT_STATES])),
                 key=lambda m: m[0])
 
     static = [(j.parent, j.child, [*j.xyz, *j.origin_quaternion]) for j in youbot.fixed_joints]
+    static += [(topics.WORLD_FRAME, topics.ODOM_FRAME, [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0])]
     x, y, _ = description.lift_station(cell)
     if has_lift:
         static += [(topics.ODOM_FRAME, description.LIFT_ROOT, [x, y, 0.0, *description.lift_station_quaternion(cell)])]

@@ -30,7 +30,7 @@ from youbot_core.model import (ARM_JOINT_NAMES, FINGER_JOINT_NAMES, N_ARM, WHEEL
 from youbot_core.se3 import SE3, planar_pose, quaternion_to_rotation, rotation_to_quaternion, rp_to_trans, yaw_of
 from youbot_core.stamps import NS_PER_S, ns_to_stamp, seconds_to_ns, stamp_to_ns
 from youbot_core.trajectory import FRAME_S
-from youbot_ros.topics import BASE_FRAME, ODOM_FRAME
+from youbot_ros.topics import BASE_FRAME, ODOM_FRAME, TRUTH_FRAME, WORLD_FRAME
 
 NS_PER_FRAME = round(FRAME_S * NS_PER_S)  #: one animation frame (0.01 s), ns
 #: Names of the 13 reference coordinates carried as "joints" of a JointTrajectory.
@@ -39,12 +39,6 @@ REFERENCE_NAMES = ("r11", "r12", "r13", "r21", "r22", "r23", "r31", "r32", "r33"
 ROBOT_JOINT_NAMES = (*ARM_JOINT_NAMES, *WHEEL_JOINT_NAMES, *FINGER_JOINT_NAMES)
 _N_BODY = N_ARM + len(WHEEL_JOINT_NAMES)  #: joints before the fingers
 _ROBOT_JOINT_LIST = list(ROBOT_JOINT_NAMES)
-#: Odometry covariance (diagonal, x y z roll pitch yaw): planar pose from wheel
-#: integration; z, roll and pitch are fixed by the floor, so they get a tiny variance.
-ODOM_POSE_VARIANCE = (1e-4, 1e-4, 1e-9, 1e-9, 1e-9, 1e-3)
-ODOM_TWIST_VARIANCE = (1e-4, 1e-4, 1e-9, 1e-9, 1e-9, 1e-3)
-_POSE_COVARIANCE = [float(v) for v in np.diag(ODOM_POSE_VARIANCE).reshape(36)]
-_TWIST_COVARIANCE = [float(v) for v in np.diag(ODOM_TWIST_VARIANCE).reshape(36)]
 
 
 def tick_to_ns(tick: int, k: int) -> int:
@@ -263,23 +257,57 @@ def pose_stamped(stamp: Time, T: SE3, frame: str = ODOM_FRAME, out: PoseStamped 
     return msg
 
 
-def odometry_msg(stamp: Time, q: NDArray[np.float64], planar_twist: NDArray[np.float64],
-                 out: Odometry | None = None) -> Odometry:
-    """nav_msgs/Odometry in odom -> base_footprint for chassis (φ, x, y) and body twist (ω, vx, vy).
+def _diagonal(variances: Sequence[float]) -> list[float]:
+    """A 6x6 covariance, row-major, of its diagonal."""
+    return [float(v) for v in np.diag(np.asarray(variances, dtype=float)).reshape(36)]
 
-    ``out``: a message this function made before, filled again.
+
+#: The ground truth is exact: its covariance is zero.
+_EXACT = _diagonal(np.zeros(6))
+
+
+def odometry_msg(stamp: Time, q: NDArray[np.float64], planar_twist: NDArray[np.float64],
+                 out: Odometry | None = None, *, pose_variance: Sequence[float] | None = None,
+                 twist_variance: Sequence[float] | None = None) -> Odometry:
+    """nav_msgs/Odometry in odom -> base_footprint (REP-105: the odometry's estimate) for chassis (φ, x, y)
+    and body twist (ω, vx, vy), with the diagonal covariances given (x y z roll pitch yaw; m^2, rad^2:
+    :class:`youbot_core.odometry.OdometryUncertainty`). ``out``: a message this function made before, filled
+    again (its covariances kept unless given).
+
+    >>> msg = odometry_msg(Time(), np.zeros(3), np.zeros(3), pose_variance=[4e-4] * 6, twist_variance=[1e-4] * 6)
+    >>> (msg.header.frame_id, msg.child_frame_id, float(msg.pose.covariance[0]), float(msg.pose.covariance[35]))
+    ('odom', 'base_footprint', 0.0004, 0.0004)
     """
     msg = out
     if msg is None:
         msg = Odometry()
         msg.header.frame_id = ODOM_FRAME
         msg.child_frame_id = BASE_FRAME
-        msg.pose.covariance = _POSE_COVARIANCE
-        msg.twist.covariance = _TWIST_COVARIANCE
     msg.header.stamp = stamp
+    if pose_variance is not None:
+        msg.pose.covariance = _diagonal(pose_variance)
+    if twist_variance is not None:
+        msg.twist.covariance = _diagonal(twist_variance)
     pose_msg(planar_pose(float(q[1]), float(q[2]), float(q[0])), msg.pose.pose)
     planar_twist_msg(planar_twist, msg.twist.twist)
     return msg
+
+
+def truth_msg(stamp: Time, q: NDArray[np.float64], planar_twist: NDArray[np.float64],
+              out: Odometry | None = None) -> Odometry:
+    """/ground_truth/odom: the plant's true chassis pose as nav_msgs/Odometry in world -> base_footprint_truth,
+    its own frames (REP-105 keeps odom -> base_footprint for the odometry's estimate), covariance zero.
+
+    >>> msg = truth_msg(Time(), np.zeros(3), np.zeros(3))
+    >>> (msg.header.frame_id, msg.child_frame_id, float(max(msg.pose.covariance)))
+    ('world', 'base_footprint_truth', 0.0)
+    """
+    msg = out
+    if msg is None:
+        msg = odometry_msg(stamp, q, planar_twist)
+        msg.header.frame_id, msg.child_frame_id = WORLD_FRAME, TRUTH_FRAME
+        msg.pose.covariance = msg.twist.covariance = _EXACT
+    return odometry_msg(stamp, q, planar_twist, out=msg)
 
 
 def parse_odometry(msg: Odometry) -> NDArray[np.float64]:

@@ -5,7 +5,9 @@ Each node keeps one status per kind of event, named ``"<node>: <kind>"`` (for ex
 
 - at once when a status appears or its level, message or values change;
 - at least once a second of the node's own stamps (the ticks it works on: graph time, so a
-  lockstep bag stays deterministic), while it has any status;
+  lockstep bag stays deterministic), OK included: every node has its ``health`` status from the
+  start (OK, "running"), so its first tick publishes and an aggregator can tell a healthy node from
+  a dead one, as diagnostic_updater's 1 Hz does;
 - and once more when the node ends (:meth:`NodeDiagnostics.flush`, from ``run_node``).
 
 Running figures (``count``, a rejection's ``tally``) are not changes: they go out with the next
@@ -27,8 +29,10 @@ from youbot_core.stamps import NS_PER_S
 from youbot_ros import qos, topics
 from youbot_ros.convert import ns_to_time, time_to_ns
 
-#: Diagnostics at least this often while a node has any (ns of the node's stamps).
+#: Diagnostics at least this often (ns of the node's stamps).
 PERIOD_NS = NS_PER_S
+#: The status every node has from its start: OK while it runs (a node may set it otherwise).
+HEALTH = "health"
 
 
 def _ns(stamp: Time | int) -> int:
@@ -59,7 +63,7 @@ class NodeDiagnostics:
         self.node = node
         self.period_ns = period_ns
         self.counts: dict[str, int] = {}  #: rejections by kind since the start
-        self.statuses: dict[str, _Status] = {}
+        self.statuses: dict[str, _Status] = {HEALTH: _Status(DiagnosticStatus.OK, "running", {"kind": HEALTH})}
         self.published = 0  #: DiagnosticArrays sent
         self._period_start: int | None = None  #: the tick stamp (ns) the current period began at
         self._now: Time | None = None  #: the latest tick stamp
@@ -107,6 +111,8 @@ class NodeDiagnostics:
         self._now = _time(stamp)
         if self._period_start is None or ns < self._period_start:
             self._period_start = ns
+            if not self.published:  # the first tick: the statuses it starts with (health OK) go out
+                self._publish(stamp)
         elif ns - self._period_start >= self.period_ns:
             self._period_start = ns
             if self.statuses:

@@ -83,9 +83,13 @@ LIFT_FAULT = "lift/fault"
 CELL_ESTOP = "cell/estop"
 CELL_RESET = "cell/reset"
 
-#: Frames (REP-105).
+#: Frames (REP-105): odom -> base_footprint is the odometry's estimate (/odom, and /tf from it); the plant's
+#: truth has its own frames, world -> base_footprint_truth (/ground_truth/odom). world -> odom is the identity
+#: (the odometry starts at the true initial pose), on /tf_static.
 ODOM_FRAME = "odom"
 BASE_FRAME = "base_footprint"
+WORLD_FRAME = "world"
+TRUTH_FRAME = "base_footprint_truth"
 
 #: QoS kinds, profiles in :mod:`youbot_ros.qos`: per-tick streams, and latched (published once
 #: or on change, kept for every later subscriber). VOLATILE is /tf's, as tf2 broadcasts it
@@ -130,11 +134,12 @@ class Topic:
 ROBOT_TOPICS: tuple[Topic, ...] = (
     Topic(CLOCK, "rosgraph_msgs/msg/Clock", STREAM),
     Topic(JOINT_STATES, "sensor_msgs/msg/JointState", LINK),
-    Topic(GROUND_TRUTH, "nav_msgs/msg/Odometry", STREAM, "the true chassis pose"),
+    Topic(GROUND_TRUTH, "nav_msgs/msg/Odometry", STREAM, "the true chassis pose, world -> base_footprint_truth"),
     Topic(CUBE_POSE, "geometry_msgs/msg/PoseStamped", STREAM),
     Topic(PLANT_RESULT, "std_msgs/msg/String", LATCHED, "JSON verdict"),
     Topic(TASK_CONFIG, "std_msgs/msg/String", LATCHED, "JSON of the parameters"),
-    Topic(ODOM, "nav_msgs/msg/Odometry", STREAM, "odom -> base_footprint, body twist, covariance"),
+    Topic(ODOM, "nav_msgs/msg/Odometry", STREAM,
+          "odom -> base_footprint, body twist; covariance grows with distance, turn and slip"),
     Topic(PLAN, "trajectory_msgs/msg/JointTrajectory", LATCHED, "N rows r11..pz, gripper"),
     Topic(PATH, "nav_msgs/msg/Path", LATCHED),
     Topic(REFERENCE, "trajectory_msgs/msg/JointTrajectory", STREAM, "rows k, k+1"),
@@ -144,7 +149,7 @@ ROBOT_TOPICS: tuple[Topic, ...] = (
           unstamped="geometry_msgs/msg/Twist"),
     Topic(EE_ERROR, "geometry_msgs/msg/TwistStamped", STREAM, "X_err"),
     Topic(DIAGNOSTICS, "diagnostic_msgs/msg/DiagnosticArray", STREAM,
-          "a node's statuses together, one per kind; on change and at 1 Hz"),
+          "a node's statuses together, one per kind, its health OK included; on change and at 1 Hz"),
 )
 #: The lift's signals and state are published on change. They use the stream kind, not latched: both are
 #: transient-local (a late subscriber gets the current value, the last of the history), but with depth 1 a
@@ -192,10 +197,10 @@ SCENE_TOPICS: tuple[SceneTopic, ...] = (
                writer="recorder at close; robot_state_publisher"),
     SceneTopic(LIFT_DESCRIPTION, "std_msgs/msg/String", LATCHED, "the lift URDF; in a cell, the cell's lift",
                writer="recorder at close; robot_state_publisher (lift)"),
-    SceneTopic(TF_STATIC, "tf2_msgs/msg/TFMessage", LATCHED, "fixed joints, odom -> lift_base; one message",
+    SceneTopic(TF_STATIC, "tf2_msgs/msg/TFMessage", LATCHED, "fixed joints, world -> odom, odom -> lift_base; one message",
                writer="recorder at close; robot_state_publisher"),
     SceneTopic(TF, "tf2_msgs/msg/TFMessage", VOLATILE,
-               "per tick: odom -> base_footprint, every moving joint, odom -> cube; the lift's joints",
+               "per tick: odom -> base_footprint (/odom), world -> base_footprint_truth, every moving joint, odom -> cube; the lift's joints",
                writer="recorder at close; robot_state_publisher"),
     SceneTopic(SCENE_MARKERS, "visualization_msgs/msg/MarkerArray", LATCHED,
                "the cube, its start and goal, the lift's workpiece; in a cell, the lift zone", writer="recorder at close"),
@@ -282,7 +287,7 @@ _LIFT_SERVICES = (Service(LIFT_CLAMP, "std_srvs/srv/SetBool"), Service(LIFT_RAIS
 
 #: The robot's graph: its nodes in start order (the plant, which owns /clock, last) and the lift.
 ROBOT = Layer("robot", nodes=(
-    NodeIO("trajectory_node", publishes=_topics(PLAN, PATH, REFERENCE), subscribes=_topics(CLOCK),
+    NodeIO("trajectory_node", publishes=_topics(PLAN, PATH, REFERENCE, DIAGNOSTICS), subscribes=_topics(CLOCK),
            heartbeat=spec(REFERENCE)),
     NodeIO("odometry_node", publishes=_topics(ODOM, DIAGNOSTICS), subscribes=_topics(JOINT_STATES),
            heartbeat=spec(ODOM)),

@@ -102,7 +102,7 @@ from youbot_core.trajectory import TrajectoryOptions, servo_period
 from youbot_ros import qos, topics
 from youbot_ros.convert import (
     ns_to_time,
-    odometry_msg,
+    truth_msg,
     parse_arm_command,
     parse_cmd_vel,
     pose_stamped,
@@ -197,7 +197,7 @@ class PlantNode(Node):
         # One message per per-tick topic, filled again every tick (rclpy serialises it on publish).
         start = self.session.state
         self.js_msg = robot_joint_state(Time(), start.config, self.session.joint_speeds, start.gripper)
-        self.truth_msg = odometry_msg(Time(), start.config[:3], np.zeros(3))
+        self.truth_msg = truth_msg(Time(), start.config[:3], np.zeros(3))
         self.cube_msg, self.clock_msg = pose_stamped(Time(), start.cube.pose), Clock()
         self.result_pub = self.create_publisher(String, topics.PLANT_RESULT, qos.LATCHED)
         self.config_pub = self.create_publisher(String, topics.TASK_CONFIG, qos.LATCHED)
@@ -492,7 +492,7 @@ class PlantNode(Node):
             self.js_pub.publish(robot_joint_state(stamp, self.session.encoders, self.session.joint_speeds,
                                                   world.gripper, out=self.js_msg))
         chassis_twist = np.zeros(3)  # ground truth carries the pose; odometry computes twists
-        self.truth_pub.publish(odometry_msg(stamp, world.config[:3], chassis_twist, out=self.truth_msg))
+        self.truth_pub.publish(truth_msg(stamp, world.config[:3], chassis_twist, out=self.truth_msg))
         self.cube_pub.publish(pose_stamped(stamp, world.cube.pose, out=self.cube_msg))
         self.clock_msg.clock = stamp
         self.clock_pub.publish(self.clock_msg)

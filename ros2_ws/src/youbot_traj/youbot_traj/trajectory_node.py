@@ -33,6 +33,7 @@ from youbot_core.task import Task
 from youbot_core.trajectory import TrajectoryOptions, TrajectoryPlan, reach_warning
 from youbot_ros import qos, topics
 from youbot_ros.convert import ns_to_tick, ns_to_time, path_msg, rows_to_trajectory, tick_to_ns, time_to_ns
+from youbot_ros.diagnostics import NodeDiagnostics
 from youbot_ros.main import run_node
 from youbot_ros.node_params import declare_groups
 
@@ -57,6 +58,7 @@ class TrajectoryNode(Node):
         self.path_pub = self.create_publisher(Path, topics.PATH, qos.LATCHED)
         self.ref_pub = self.create_publisher(JointTrajectory, topics.REFERENCE, qos.STREAM)
         self.ref_msg: JointTrajectory | None = None  # made on the first tick, filled again on every later one
+        self.diag = NodeDiagnostics(self)  # its health at 1 Hz of the clock, as every node's
         self.create_subscription(Clock, topics.CLOCK, self.on_clock, qos.STREAM)
         now = self.get_clock().now().to_msg()  # 0 in lockstep (no clock yet), wall time in realtime
         self.plan_pub.publish(rows_to_trajectory(now, self.plan.rows, self.plan.dt))
@@ -73,7 +75,9 @@ class TrajectoryNode(Node):
         return SimConfig(task=cfg["task"], trajectory=cfg["trajectory"], control=cfg["control"]).plan()
 
     def on_clock(self, msg: Clock) -> None:
-        self.on_tick(time_to_ns(msg.clock))
+        now_ns = time_to_ns(msg.clock)
+        self.on_tick(now_ns)
+        self.diag.tick(now_ns)
 
     def on_tick(self, now_ns: int) -> None:
         """The hook for what a clock tick publishes: here the reference of t_{k+1}, a tick ahead (and at
