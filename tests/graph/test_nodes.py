@@ -96,6 +96,13 @@ class Probe:
         assert self.spin_until(lambda: len(self.got[topic]) >= n), f"{topic}: {len(self.got[topic])} < {n} messages"
         return self.got[topic]
 
+    def reported(self) -> list:
+        """/diagnostics until a status other than the node's health (OK from its first tick) has come."""
+        got = self.got[topics.DIAGNOSTICS]
+        assert self.spin_until(lambda: any(not st.name.endswith(": health") for d in got for st in d.status)), \
+            f"{topics.DIAGNOSTICS}: only the health in {len(got)} messages"
+        return got
+
     def quiet(self) -> None:
         self.spin_until(lambda: False, timeout_s=QUIET_S)
 
@@ -216,7 +223,7 @@ def test_controller_drops_a_bad_joint_state_commands_zero_and_warns(probe, ros_c
     rig = ControllerRig(probe, ros_context, executor)
     rig.feed(0, SIM.task.initial_robot_config(), joint_state=make_bad(stamp(0)))
     rig.assert_one_zero_command(0)
-    (status,) = warnings(probe.wait_for(topics.DIAGNOSTICS))
+    (status,) = warnings(probe.reported())
     assert status.name == "controller_node: rejected"
     assert status.message.startswith("joint state dropped:") and why in status.message
     assert {kv.key: kv.value for kv in status.values} == {"kind": "rejected", "count": "1"}
@@ -228,7 +235,7 @@ def test_controller_refuses_a_reference_with_a_non_orthonormal_rotation(probe, r
     rows[1, 0:3] *= 1.5  # first row of R no longer a unit vector
     rig.feed(0, SIM.task.initial_robot_config(), rows=rows)
     rig.assert_one_zero_command(0)
-    (status,) = warnings(probe.wait_for(topics.DIAGNOSTICS))
+    (status,) = warnings(probe.reported())
     assert status.message.startswith("reference refused: reference point 1 is not in SE(3)")
     assert "not orthonormal" in status.message
 
@@ -372,7 +379,7 @@ def test_a_reference_refused_a_tick_ahead_holds_at_its_own_tick_not_before(probe
     bad[1, 0:3] *= 1.5  # not a rotation
     probe.publish(topics.REFERENCE, rows_to_trajectory(stamp(0), PLAN.rows[0:2], DT))
     probe.publish(topics.REFERENCE, rows_to_trajectory(stamp(1), bad, DT))
-    assert warnings(probe.wait_for(topics.DIAGNOSTICS))[0].message.startswith("reference refused")
+    assert warnings(probe.reported())[0].message.startswith("reference refused")
     probe.quiet()
     assert not rig.arm  # no hold sent ahead of its tick
     for tick in range(2):
@@ -561,7 +568,7 @@ def test_plant_ignores_nan_commands_holds_and_counts_a_diagnostic(probe, ros_con
     arm, twist = make_cmd()
     rig.command(0, arm, twist)
     probe.wait_for(topics.JOINT_STATES, 2)
-    (status,) = warnings(probe.wait_for(topics.DIAGNOSTICS))
+    (status,) = warnings(probe.reported())
     assert status.message.startswith("command ignored, holding:") and why in status.message
     assert {kv.key: kv.value for kv in status.values} == {"kind": "bad_command", "count": "1"}
     assert rig.node.diag.counts == {"bad_command": 1}
@@ -588,7 +595,7 @@ def test_plant_clips_a_finite_command_beyond_the_limits_as_next_state_does_and_r
     np.testing.assert_allclose(positions(rig.js[1])[:-2], config1[3:], rtol=0, atol=1e-12)
     np.testing.assert_allclose(velocities(rig.js[1])[:-2], np.clip(controls, -limit, limit), rtol=0, atol=1e-12)
     assert "bad_command" not in rig.node.diag.counts and not rig.node.session.holding
-    saturation = [s for d in probe.wait_for(topics.DIAGNOSTICS) for s in d.status if s.name.endswith("speed_saturation")]
+    saturation = [s for d in probe.reported() for s in d.status if s.name.endswith("speed_saturation")]
     assert saturation and {kv.key: kv.value for kv in saturation[-1].values}["saturated"] == "True"
 
 
@@ -603,7 +610,7 @@ def test_an_opt_in_absurd_factor_ignores_a_command_beyond_it_holds_and_counts(pr
     rig = PlantRig(probe, ros_context, executor, **{"plant_node.absurd_factor": 10.0})
     rig.command(0, arm, twist)
     probe.wait_for(topics.JOINT_STATES, 2)
-    (status,) = warnings(probe.wait_for(topics.DIAGNOSTICS))
+    (status,) = warnings(probe.reported())
     assert status.message.startswith("command ignored, holding: command beyond plant_node.absurd_factor = 10x")
     assert rig.node.diag.counts == {"bad_command": 1}
     np.testing.assert_array_equal(positions(rig.js[1]), positions(rig.js[0]))

@@ -256,7 +256,7 @@ def test_trajectory_node_replay_is_identical_plan_path_and_every_reference(run, 
     m = b6_replay.measure(run["bag"], run_wall_s=1.0, nodes=("trajectory_node",), rates=(20.0,), out=tmp_path)
     assert not m["problems"], m["problems"]
     replayed = m["replays"]["trajectory_node"]
-    assert "inputs /clock; outputs /reference/current, /reference/path, /reference/plan" in replayed["stdout"]
+    assert "inputs /clock; outputs /diagnostics, /reference/current, /reference/path, /reference/plan" in replayed["stdout"]
     assert "IDENTICAL to the recording" in replayed["stdout"]
     ours, _ = read_anyreader(tmp_path / "trajectory_node" / "bag")
     recorded, _ = read_anyreader(run["bag"])
