@@ -17,10 +17,10 @@ from rclpy.parameter import Parameter  # noqa: E402
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402
 from rosgraph_msgs.msg import Clock  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
-from std_msgs.msg import Bool, Float64MultiArray, String  # noqa: E402
 from std_srvs.srv import SetBool, Trigger  # noqa: E402
 from youbot_bringup.graph import LIFT_TOPICS  # noqa: E402
 from youbot_bringup.launcher import find_executable  # noqa: E402
+from youbot_bag.legacy import lift_pressures, lift_value  # noqa: E402
 from youbot_bag.recorder import Recorder  # noqa: E402
 from youbot_core.errors import ConfigError  # noqa: E402
 from youbot_ros import qos, topics  # noqa: E402
@@ -52,10 +52,10 @@ class Rig:
         self.clock = self.test.create_publisher(Clock, "/clock", keep_all)
         self.got: dict[str, list] = {}
         for name in SIGNALS:
-            self._listen(Bool, topics.LIFT_SIGNAL_TOPICS[name], name)
-        self._listen(String, topics.LIFT_STATE, "state")
+            self._listen(JointState, topics.LIFT_SIGNAL_TOPICS[name], name)
+        self._listen(JointState, topics.LIFT_STATE, "state")
         self._listen(JointState, topics.LIFT_JOINT_STATES, "joints")
-        self._listen(Float64MultiArray, topics.LIFT_PRESSURES, "pressures")
+        self._listen(JointState, topics.LIFT_PRESSURES, "pressures")
         self._listen(DiagnosticArray, "diagnostics", "diagnostics")
         self.t_ns = 0
         assert spin_until(lambda: self.clock.get_subscription_count() > 0 and
@@ -85,7 +85,7 @@ class Rig:
                 ("joints", topics.LIFT_JOINT_STATES), ("pressures", topics.LIFT_PRESSURES)]
 
     def values(self, key: str) -> list:
-        return [m.data for m in self.got[key]]
+        return [lift_value(m) for m in self.got[key]]
 
     def call(self, srv_type, name: str, request):
         client = self.test.create_client(srv_type, name)
@@ -102,7 +102,7 @@ class Rig:
         return self.call(SetBool, f"lift/{name}", SetBool.Request(data=value))
 
     def state(self) -> str:
-        return self.got["state"][-1].data
+        return lift_value(self.got["state"][-1])
 
     def status(self) -> DiagnosticStatus:
         self.settle()
@@ -189,12 +189,12 @@ def test_a_late_subscriber_gets_the_current_value_of_every_signal(rig: Rig) -> N
     for name in (*SIGNALS, "state"):
         topic = topics.LIFT_STATE if name == "state" else topics.LIFT_SIGNAL_TOPICS[name]
         late[name] = []
-        rig.test.create_subscription(String if name == "state" else Bool, topic, late[name].append,
+        rig.test.create_subscription(JointState, topic, late[name].append,
                                      qos.profile(topics.spec(topic).qos))
     assert rig.spin_until(lambda: all(
         len(msgs) == rig.lift.published[topics.spec("lift/state" if n == "state" else f"lift/{n}").path]
         for n, msgs in late.items()))  # the history replayed to a late joiner ends on the current value
-    current = {name: msgs[-1].data for name, msgs in late.items()}
+    current = {name: lift_value(msgs[-1]) for name, msgs in late.items()}
     assert current == {"y1": False, "yn1": False, "y2": True, "yn2": False, "pump": True, "b2": True, "a1": True,
                        "state": "CLAMPED"}
 
@@ -213,7 +213,8 @@ def test_joint_states_at_10_hz_while_moving_and_1_hz_idle_with_integer_ns_stamps
     assert moving[0].velocity[0] == 0.0 or moving[1].velocity[0] > 0.0  # the start is on the timeline
     assert all(m.name == ["lift_cylinder", "lift_clamp"] for m in moving)
     assert len(rig.got["pressures"]) == len(rig.got["joints"])
-    assert list(rig.got["pressures"][-1].data)[2] == pytest.approx(rig.lift._last.line_pressure_pa)
+    assert lift_pressures(rig.got["pressures"][-1])[2] == pytest.approx(rig.lift._last.line_pressure_pa)
+    assert list(rig.got["pressures"][-1].name) == ["lift_pa", "clamp_pa", "line_pa"]
 
 
 def test_diagnostics_at_1_hz_and_on_change(rig: Rig) -> None:
@@ -326,8 +327,8 @@ def test_lift_node_exits_0_on_sigterm(tmp_path: Path, ros_context, executor, spi
     proc = _lift_node(tmp_path, "-p", "scan_source:=timer")
     probe = rclpy.create_node("lift_probe", context=ros_context)
     executor.add_node(probe)
-    states: list[String] = []
-    probe.create_subscription(String, topics.LIFT_STATE, states.append, qos.profile(topics.spec(topics.LIFT_STATE).qos))
+    states: list[JointState] = []
+    probe.create_subscription(JointState, topics.LIFT_STATE, states.append, qos.profile(topics.spec(topics.LIFT_STATE).qos))
     try:
         # A scan has run, so the node is fully built and spinning (60 s guards a hung start; no timing claim).
         assert spin_until(lambda: bool(states), timeout_s=60.0) and proc.poll() is None
@@ -337,3 +338,14 @@ def test_lift_node_exits_0_on_sigterm(tmp_path: Path, ros_context, executor, spi
         if proc.poll() is None:
             proc.kill()
     assert proc.returncode == 0, err
+
+
+def test_every_lift_signal_and_the_state_are_stamped_with_their_scan(rig: Rig) -> None:
+    """Issue 32: the lift's signals carry their scan's t_k, so a reader never needs a receive time."""
+    rig.clamp()
+    scans = {rig.t_ns - k * DT_NS for k in range(rig.lift.scans + 1)}
+    for key in (*SIGNALS, "state", "pressures"):
+        assert rig.got[key], key
+        assert all(time_to_ns(m.header.stamp) in scans for m in rig.got[key]), key
+    changes = [time_to_ns(m.header.stamp) for m in rig.got["state"]]
+    assert changes == sorted(changes) and len(set(changes)) == len(changes)

@@ -103,14 +103,15 @@ def test_controller_diagnostics_are_compared_per_node_the_lifts_are_left_out(def
     assert {"lift_node: interlock", "controller_node: joint_limit"} <= names
     ours = replayed["msgs"]["/diagnostics"]
     own = [m for _, m in default_run["msgs"]["/diagnostics"] if m.status[0].name.startswith("controller_node:")]
-    assert len(ours) == len(own) > 0  # the starts and ends of joint-limit avoidance on the default run
-    assert {s.name for _, m in ours for s in m.status} == {"controller_node: joint_limit"}
+    assert len(ours) == len(own) > 0  # its health at 1 Hz, the starts and ends of joint-limit avoidance
+    assert {s.name for _, m in ours for s in m.status} == {"controller_node: health", "controller_node: joint_limit"}
 
 
 def test_the_controllers_joint_limit_status_goes_out_at_each_change_and_once_a_second_between(default_run) -> None:
     """Aggregated diagnostics on the default run, against the batch run's holds: one array at every
-    tick whose held joints differ from the tick before (from the first hold on), and one at every whole
-    second of ticks from then (NodeDiagnostics' period), and nothing else from the controller."""
+    tick whose held joints differ from the tick before (from the first hold on), and one at its first tick
+    and every whole second of ticks (NodeDiagnostics' period: its health, OK, goes out from the start, as
+    diagnostic_updater's does), and nothing else from the controller."""
     from youbot_core.simulate import simulate
     from youbot_ros.convert import ns_to_tick
     from youbot_ros.diagnostics import PERIOD_NS
@@ -121,7 +122,7 @@ def test_the_controllers_joint_limit_status_goes_out_at_each_change_and_once_a_s
     first = next(t for t, h in enumerate(held) if h)
     changes = [t for t in range(first, len(held)) if t == first or held[t] != held[t - 1]]
     per_period = round(PERIOD_NS * cfg.control.k / 10_000_000)  # ticks of 0.01/k s in a period
-    periods = [t for t in range(per_period, len(held), per_period) if t >= first]
+    periods = [0, *range(per_period, len(held), per_period)]
     ours = [m for _, m in default_run["msgs"]["/diagnostics"] if m.status[0].name.startswith("controller_node:")]
     ticks = sorted(ns_to_tick(stamp_to_ns(m.header.stamp.sec, m.header.stamp.nanosec), cfg.control.k) for m in ours)
     assert ticks == sorted(changes + periods)
@@ -174,4 +175,21 @@ def test_lift_node_replays_identically_with_the_runs_own_params_file(default_run
     assert "IDENTICAL to the recording" in proc.stdout
     rec, ours = default_run["msgs"], replayed["msgs"]
     assert len(ours["/lift/state"]) == len(rec["/lift/state"]) > 1  # published on change: each mode of the cycle
-    assert [m.data for _, m in ours["/lift/state"]] == [m.data for _, m in rec["/lift/state"]]
+    assert [list(m.name) for _, m in ours["/lift/state"]] == [list(m.name) for _, m in rec["/lift/state"]]
+
+
+def test_two_lockstep_default_runs_print_identical_lines_lift_cycle_included(default_run, tmp_path) -> None:
+    """Issue 32: the analysis reads the lift's stamps, never the recorder's receive times, so a second
+    lockstep run of the default task prints exactly the lines of the first (before, the lift cycle
+    differed by a tick: ``raise 5.90 s`` against ``5.91 s``)."""
+    again = cli("youbot-launch", "--out", tmp_path / "again", timeout=GUARD_S)
+    assert again.returncode == 0, again.stderr
+    printed = []
+    for bag in (default_run["bag"], tmp_path / "again" / "bag"):
+        out = tmp_path / f"analysis_{len(printed)}"
+        proc = cli("youbot-analyze", bag, "--out", out, "--no-animation")
+        assert proc.returncode == 0, proc.stdout + proc.stderr
+        # The lines that name the output files differ by their directory only.
+        printed.append([line.replace(str(out), "OUT") for line in proc.stdout.splitlines()])
+    assert any(line.startswith("youbot-analyze: lift cycle: clamp ") for line in printed[0]), printed[0]
+    assert printed[0] == printed[1]

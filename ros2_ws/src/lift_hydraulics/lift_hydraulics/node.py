@@ -55,7 +55,6 @@ from rclpy.parameter import Parameter
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Bool, Float64MultiArray, MultiArrayDimension, String
 from std_srvs.srv import SetBool, Trigger
 from youbot_core.declared_params import fields_of
 from youbot_ros import qos, topics
@@ -68,7 +67,7 @@ from youbot_ros.convert import command_joint_state
 from youbot_ros.previous_tick import PreviousTick
 
 from lift_hydraulics import design, hold_to_run, interlock
-from lift_hydraulics.cell_link import GUARDED, CellLink, cell_io_values, ground_truth_values, in_cell
+from lift_hydraulics.cell_link import GUARDED, LIFT_MODES, CellLink, cell_io_values, ground_truth_values, in_cell
 from lift_hydraulics.emulator import EmulatorState, ScanRecord, scan
 from lift_hydraulics.interlock import STOPPED, Command, InterlockConfig, Mode, seconds_to_ns
 from lift_hydraulics.lift_faults import Fault, fault_names, parse_fault_list
@@ -127,10 +126,11 @@ class LiftNode(Node):
             self.published[topics.spec(name).path] = 0
             return publisher
 
-        self._signal_pubs = {name: pub(Bool, topic) for name, topic in topics.LIFT_SIGNAL_TOPICS.items()}
-        self._state_pub = pub(String, topics.LIFT_STATE)
+        # Every signal stamped with its scan's t_k: a JointState of named values (topics.LIFT_TOPICS).
+        self._signal_pubs = {name: pub(JointState, topic) for name, topic in topics.LIFT_SIGNAL_TOPICS.items()}
+        self._state_pub = pub(JointState, topics.LIFT_STATE)
         self._joint_pub = pub(JointState, topics.LIFT_JOINT_STATES)
-        self._pressure_pub = pub(Float64MultiArray, topics.LIFT_PRESSURES)
+        self._pressure_pub = pub(JointState, topics.LIFT_PRESSURES)
         self._diag_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos.profile(
             topics.spec(topics.DIAGNOSTICS).qos))
 
@@ -319,11 +319,12 @@ class LiftNode(Node):
         for name, pub in self._signal_pubs.items():
             value = bool(getattr(r, name))
             if sent.signals.get(name) is not value:
-                self._send(pub, Bool(data=value))
+                self._send(pub, command_joint_state(stamp, (name,), positions=(float(value),)))
                 sent.signals[name] = value
         state_changed = sent.signals.get("state") != r.state
         if state_changed:
-            self._send(self._state_pub, String(data=r.state))
+            self._send(self._state_pub, command_joint_state(stamp, (r.state,),
+                                                            positions=(float(LIFT_MODES.index(Mode(r.state))),)))
             sent.signals["state"] = r.state
         joints = self._joints(r)
         pressures_pa = [r.lift_pressure_pa, r.clamp_pressure_pa, r.line_pressure_pa]
@@ -337,9 +338,7 @@ class LiftNode(Node):
                                effort=list(efforts))
             joint.header.stamp = stamp
             self._send(self._joint_pub, joint)
-            pressures = Float64MultiArray(data=pressures_pa)
-            pressures.layout.dim = [MultiArrayDimension(label="lift_pa,clamp_pa,line_pa", size=3, stride=3)]
-            self._send(self._pressure_pub, pressures)
+            self._send(self._pressure_pub, command_joint_state(stamp, topics.LIFT_PRESSURE_NAMES, positions=pressures_pa))
             sent.state_ns, sent.state_values, sent.moving = t_ns, values, moving
         status = self._diagnostics(r)
         key = (status.level, status.message, r.fault, self._seq.phase, self._last_refusal)

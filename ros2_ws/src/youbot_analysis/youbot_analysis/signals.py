@@ -15,6 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from youbot_bag.errors import BagError
+from youbot_bag import legacy
 from youbot_bag.legacy import gripper_column
 from youbot_core.sim_config import SimConfig
 from youbot_core.errors import YoubotError
@@ -374,16 +375,19 @@ def _lift(bag: Bag, origin_ns: int = 0, robot_end_s: float = 0.0) -> LiftSignals
         return None
 
     def series(topic: str) -> tuple[NDArray[np.float64], list[Any]]:
+        """(times s, messages): the messages' stamps, never their receive times (an old bag's unstamped
+        lift messages: their log times, :func:`youbot_bag.legacy.lift_time_ns`)."""
         items = bag.topics.get(topic, [])
-        return (np.array([t for t, _ in items], dtype=np.int64) - origin_ns) * 1e-9, [m for _, m in items]
+        times = [legacy.lift_time_ns(t, m) for t, m in items]
+        return (np.array(times, dtype=np.int64) - origin_ns) * 1e-9, [m for _, m in items]
 
     bools = {}
     for name in LIFT_BOOLS:
         t, ms = series(LIFT_PATHS[topics.LIFT_SIGNAL_TOPICS[name]])
         if ms:
-            bools[name] = (t, np.array([bool(m.data) for m in ms]))
+            bools[name] = (t, np.array([bool(legacy.lift_value(m)) for m in ms]))
     t, ms = series(LIFT_PATHS[topics.LIFT_STATE])
-    states = (t, [str(m.data) for m in ms])
+    states = (t, [str(legacy.lift_value(m)) for m in ms])
     t, ms = series(LIFT_PATHS[topics.LIFT_JOINT_STATES])
     position = ((np.array([stamp_ns(m) for m in ms], dtype=np.int64) - origin_ns) * 1e-9,
                 np.array([m.position[0] for m in ms])) if ms else None
@@ -391,14 +395,15 @@ def _lift(bag: Bag, origin_ns: int = 0, robot_end_s: float = 0.0) -> LiftSignals
     clamp = ((np.array([stamp_ns(m) for m in with_clamp], dtype=np.int64) - origin_ns) * 1e-9,
              np.array([m.position[list(m.name).index(LIFT_CLAMP_JOINT)] for m in with_clamp])) if with_clamp else None
     t, ms = series(LIFT_PATHS[topics.LIFT_PRESSURES])
-    pressures = (t, np.array([list(m.data)[:2] for m in ms], dtype=float)) if ms else None
+    pressures = (t, np.array([legacy.lift_pressures(m)[:2] for m in ms], dtype=float)) if ms else None
     diags = []
     for _, msg in bag.topics.get(DIAGNOSTICS, []):
         for st in msg.status:
             if st.name.startswith("lift_node"):
                 level = st.level if isinstance(st.level, int) else int.from_bytes(bytes(st.level), "little")
                 diags.append(((stamp_ns(msg) - origin_ns) * 1e-9, _diag_values(st), level))
-    last = [(bag.topics[path][-1][0] - origin_ns) * 1e-9 for path in LIFT_PATHS.values() if bag.topics.get(path)]
+    last = [(legacy.lift_time_ns(*bag.topics[path][-1]) - origin_ns) * 1e-9 for path in LIFT_PATHS.values()
+            if bag.topics.get(path)]
     return LiftSignals(bools, states, position, pressures, diags, max([robot_end_s, *last]), clamp)
 
 

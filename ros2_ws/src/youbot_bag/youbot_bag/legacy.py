@@ -4,6 +4,11 @@ What changed (old -> new; the README's "Interface changes" lists the same):
 
 - ``/joint_states``: the gripper state as a revolute joint ``gripper``, 0 open and 1 closed -> the two
   prismatic fingers ``gripper_finger_joint_l``/``_r`` in metres (``youbot_core.model.FINGER_JOINT_NAMES``).
+- ``/lift/<signal>``: std_msgs/Bool -> a stamped JointState of one named value (1.0 on, 0.0 off);
+  ``/lift/state``: std_msgs/String -> a stamped JointState naming the mode; ``/lift/pressures``:
+  std_msgs/Float64MultiArray -> a stamped JointState of ``lift_pa``, ``clamp_pa``, ``line_pa``. An old
+  bag's lift messages have no stamp: their time is the recorder's log (receive) time.
+- ``/gripper/command`` (0/1) -> the fingers in ``/arm/command``; ``/cmd_vel`` Twist -> TwistStamped.
 
 The analysis (``youbot_analysis.signals``) and the scene writer read both.
 """
@@ -11,11 +16,14 @@ The analysis (``youbot_analysis.signals``) and the scene writer read both.
 from __future__ import annotations
 
 from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from youbot_core.model import FINGER_JOINT_NAMES, finger_opening, gripper_state
+from youbot_core.stamps import stamp_to_ns
+from youbot_ros.topics import LIFT_PRESSURE_NAMES, LIFT_SIGNALS
 
 #: The old /joint_states' gripper joint: the grasp state 0/1, no distance.
 GRIPPER_JOINT = "gripper"
@@ -37,6 +45,41 @@ def gripper_column(index: Mapping[str, int], positions: NDArray[np.float64]) -> 
     if GRIPPER_JOINT in index:
         return positions[:, index[GRIPPER_JOINT]].astype(float)
     return np.zeros(len(positions))
+
+
+def lift_time_ns(log_ns: int, msg: Any) -> int:
+    """When a lift message happened: its header stamp, or an old bag's unstamped message's log time.
+
+    >>> from types import SimpleNamespace as N
+    >>> lift_time_ns(7, N(data=True)), lift_time_ns(7, N(header=N(stamp=N(sec=1, nanosec=5))))
+    (7, 1000000005)
+    """
+    header = getattr(msg, "header", None)
+    return log_ns if header is None else stamp_to_ns(header.stamp.sec, header.stamp.nanosec)
+
+
+def lift_value(msg: Any) -> Any:
+    """A lift signal's or state's value: a stamped message's one named value (a signal's 1/0 as a bool, the
+    state's mode name), or an old Bool's / String's ``data``.
+
+    >>> from types import SimpleNamespace as N
+    >>> lift_value(N(name=["y1"], position=[1.0])), lift_value(N(name=["RAISING"], position=[8.0]))
+    (True, 'RAISING')
+    >>> lift_value(N(data=False))
+    False
+    """
+    if not hasattr(msg, "name"):
+        return msg.data
+    (name,) = msg.name
+    return bool(msg.position[0]) if name in LIFT_SIGNALS else str(name)
+
+
+def lift_pressures(msg: Any) -> list[float]:
+    """(lift, clamp, line) pressures (Pa) of a /lift/pressures message, stamped named values or an old array."""
+    if not hasattr(msg, "name"):
+        return [float(v) for v in msg.data]
+    index = {n: i for i, n in enumerate(msg.name)}
+    return [float(msg.position[index[n]]) for n in LIFT_PRESSURE_NAMES if n in index]
 
 
 def with_fingers(positions: dict[str, NDArray[np.float64]]) -> dict[str, NDArray[np.float64]]:

@@ -41,7 +41,9 @@ EE_ERROR = "ee_error"
 DIAGNOSTICS = "/diagnostics"
 
 # --- lift ---------------------------------------------------------------------------------------
-#: The lift's coil, contactor and switch signals, each a std_msgs/Bool on ``lift/<name>``, published on change.
+#: The lift's coil, contactor and switch signals, each on ``lift/<name>``, published on change, stamped with the
+#: scan's t_k: a sensor_msgs/JointState of one named value (the signal's name, position 1.0 on, 0.0 off), so a
+#: reader takes the stamp, never a receive time (bags before issue 32: std_msgs/Bool, youbot_bag.legacy).
 LIFT_SIGNALS = ("y1", "yn1", "y2", "yn2", "pump", "b2", "a1")
 _LIFT_SIGNAL_MEANING = {"y1": "coil Y1: raise", "yn1": "coil YN1: lower", "y2": "coil Y2: clamp",
                         "yn2": "coil YN2: release", "pump": "pump contactor",
@@ -50,6 +52,8 @@ LIFT_SIGNAL_TOPICS = {name: f"lift/{name}" for name in LIFT_SIGNALS}
 LIFT_STATE = "lift/state"
 LIFT_JOINT_STATES = "lift/joint_states"
 LIFT_PRESSURES = "lift/pressures"
+#: lift/pressures' named values (Pa): the main cylinder's, the clamp circuit's and the pump line's.
+LIFT_PRESSURE_NAMES = ("lift_pa", "clamp_pa", "line_pa")
 
 # --- the workcell (cell.enabled) ----------------------------------------------------------------
 #: The supervisor's outputs each tick (cell_node): a stamped vector of named values, carried as a
@@ -155,12 +159,14 @@ ROBOT_TOPICS: tuple[Topic, ...] = (
 #: transient-local (a late subscriber gets the current value, the last of the history), but with depth 1 a
 #: reader that falls one message behind loses the older change, and the recorder must record every change.
 LIFT_TOPICS: tuple[Topic, ...] = (
-    *(Topic(t, "std_msgs/msg/Bool", STREAM, f"{_LIFT_SIGNAL_MEANING[n]}; on change")
+    *(Topic(t, "sensor_msgs/msg/JointState", STREAM, f"{_LIFT_SIGNAL_MEANING[n]}: name {n}, position 1/0; on change")
       for n, t in LIFT_SIGNAL_TOPICS.items()),
-    Topic(LIFT_STATE, "std_msgs/msg/String", STREAM, "interlock mode; on change"),
+    Topic(LIFT_STATE, "sensor_msgs/msg/JointState", STREAM,
+          "interlock mode: name the mode, position its index in lift/ground_truth's numbering; on change"),
     Topic(LIFT_JOINT_STATES, "sensor_msgs/msg/JointState", STREAM,
           "lift_cylinder, lift_clamp: m, m/s, N; 10 Hz while changing, 1 Hz idle"),
-    Topic(LIFT_PRESSURES, "std_msgs/msg/Float64MultiArray", STREAM, "lift, clamp, line Pa; with joint_states"),
+    Topic(LIFT_PRESSURES, "sensor_msgs/msg/JointState", STREAM,
+          "names lift_pa, clamp_pa, line_pa: position Pa; with joint_states"),
 )
 #: Only in a workcell: per tick, the supervisor's outputs and the lift's inputs to it.
 CELL_TOPICS: tuple[Topic, ...] = (
