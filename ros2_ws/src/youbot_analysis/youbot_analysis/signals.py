@@ -15,9 +15,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from youbot_bag.errors import BagError
+from youbot_bag import legacy
+from youbot_bag.legacy import gripper_column
 from youbot_core.sim_config import SimConfig
 from youbot_core.errors import YoubotError
-from youbot_core.model import ARM_JOINT_NAMES, GRIPPER_JOINT_NAME, N_ARM, WHEEL_JOINT_NAMES, continuous_heading
+from youbot_core.model import ARM_JOINT_NAMES, N_ARM, WHEEL_JOINT_NAMES, continuous_heading
 from youbot_core.se3 import SE3, quaternion_to_rotation, rp_to_trans, yaw_of
 from youbot_core.stamps import stamp_to_ns
 from youbot_core.task import CUBE_SIZE
@@ -231,7 +233,8 @@ def scalar_table(bag: Bag, topic: str, paths: tuple[str, ...]) -> tuple[NDArray[
 
 
 def joint_table(bag: Bag) -> tuple[NDArray[np.int64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-    """(stamps ns, (n, 9) positions of arm+wheels, (n, 9) velocities, (n,) gripper) by joint name."""
+    """(stamps ns, (n, 9) positions of arm+wheels, (n, 9) velocities, (n,) gripper state 0/1) by joint name
+    (the gripper from the fingers, or from an old bag's ``gripper`` joint: :func:`youbot_bag.legacy.gripper_column`)."""
     names = (*ARM_JOINT_NAMES, *WHEEL_JOINT_NAMES)
     cols = bag.columns(JOINT_STATES)
     if cols is not None and {"name", "position", "velocity"} <= {*cols.strings, *cols.numbers}:
@@ -244,7 +247,7 @@ def joint_table(bag: Bag) -> tuple[NDArray[np.int64], NDArray[np.float64], NDArr
         if position.shape[1] == len(recorded):
             columns = [index[n] for n in names]
             vel = velocity[:, columns] if velocity.shape[1] == len(recorded) else np.full((cols.n, len(names)), np.nan)
-            grip = position[:, index[GRIPPER_JOINT_NAME]] if GRIPPER_JOINT_NAME in index else np.zeros(cols.n)
+            grip = gripper_column(index, position)
             return bag.stamps_ns(JOINT_STATES), position[:, columns].astype(float), vel.astype(float), \
                 grip.astype(float)
     msgs = bag.messages(JOINT_STATES)
@@ -252,7 +255,7 @@ def joint_table(bag: Bag) -> tuple[NDArray[np.int64], NDArray[np.float64], NDArr
 
 
 def _joint_arrays(msgs: list[Any]) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-    """(M, 9) positions of arm+wheels, (M, 9) velocities, (M,) gripper, by joint name, message by message."""
+    """(M, 9) positions of arm+wheels, (M, 9) velocities, (M,) gripper state, by joint name, message by message."""
     names = (*ARM_JOINT_NAMES, *WHEEL_JOINT_NAMES)
     pos, vel, grip = [], [], []
     for m in msgs:
@@ -262,7 +265,7 @@ def _joint_arrays(msgs: list[Any]) -> tuple[NDArray[np.float64], NDArray[np.floa
             raise BagError(f"{JOINT_STATES} is missing joints {missing}")
         pos.append([m.position[index[n]] for n in names])
         vel.append([m.velocity[index[n]] for n in names] if len(m.velocity) == len(m.name) else [np.nan] * 9)
-        grip.append(m.position[index[GRIPPER_JOINT_NAME]] if GRIPPER_JOINT_NAME in index else 0.0)
+        grip.append(float(gripper_column(index, np.array([m.position], dtype=float))[0]))
     return (np.array(pos, dtype=float).reshape(-1, 9), np.array(vel, dtype=float).reshape(-1, 9),
             np.array(grip, dtype=float))
 
@@ -372,16 +375,19 @@ def _lift(bag: Bag, origin_ns: int = 0, robot_end_s: float = 0.0) -> LiftSignals
         return None
 
     def series(topic: str) -> tuple[NDArray[np.float64], list[Any]]:
+        """(times s, messages): the messages' stamps, never their receive times (an old bag's unstamped
+        lift messages: their log times, :func:`youbot_bag.legacy.lift_time_ns`)."""
         items = bag.topics.get(topic, [])
-        return (np.array([t for t, _ in items], dtype=np.int64) - origin_ns) * 1e-9, [m for _, m in items]
+        times = [legacy.lift_time_ns(t, m) for t, m in items]
+        return (np.array(times, dtype=np.int64) - origin_ns) * 1e-9, [m for _, m in items]
 
     bools = {}
     for name in LIFT_BOOLS:
         t, ms = series(LIFT_PATHS[topics.LIFT_SIGNAL_TOPICS[name]])
         if ms:
-            bools[name] = (t, np.array([bool(m.data) for m in ms]))
+            bools[name] = (t, np.array([bool(legacy.lift_value(m)) for m in ms]))
     t, ms = series(LIFT_PATHS[topics.LIFT_STATE])
-    states = (t, [str(m.data) for m in ms])
+    states = (t, [str(legacy.lift_value(m)) for m in ms])
     t, ms = series(LIFT_PATHS[topics.LIFT_JOINT_STATES])
     position = ((np.array([stamp_ns(m) for m in ms], dtype=np.int64) - origin_ns) * 1e-9,
                 np.array([m.position[0] for m in ms])) if ms else None
@@ -389,14 +395,15 @@ def _lift(bag: Bag, origin_ns: int = 0, robot_end_s: float = 0.0) -> LiftSignals
     clamp = ((np.array([stamp_ns(m) for m in with_clamp], dtype=np.int64) - origin_ns) * 1e-9,
              np.array([m.position[list(m.name).index(LIFT_CLAMP_JOINT)] for m in with_clamp])) if with_clamp else None
     t, ms = series(LIFT_PATHS[topics.LIFT_PRESSURES])
-    pressures = (t, np.array([list(m.data)[:2] for m in ms], dtype=float)) if ms else None
+    pressures = (t, np.array([legacy.lift_pressures(m)[:2] for m in ms], dtype=float)) if ms else None
     diags = []
     for _, msg in bag.topics.get(DIAGNOSTICS, []):
         for st in msg.status:
             if st.name.startswith("lift_node"):
                 level = st.level if isinstance(st.level, int) else int.from_bytes(bytes(st.level), "little")
                 diags.append(((stamp_ns(msg) - origin_ns) * 1e-9, _diag_values(st), level))
-    last = [(bag.topics[path][-1][0] - origin_ns) * 1e-9 for path in LIFT_PATHS.values() if bag.topics.get(path)]
+    last = [(legacy.lift_time_ns(*bag.topics[path][-1]) - origin_ns) * 1e-9 for path in LIFT_PATHS.values()
+            if bag.topics.get(path)]
     return LiftSignals(bools, states, position, pressures, diags, max([robot_end_s, *last]), clamp)
 
 

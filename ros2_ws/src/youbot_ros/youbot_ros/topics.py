@@ -36,13 +36,14 @@ PLAN = "reference/plan"
 PATH = "reference/path"
 REFERENCE = "reference/current"
 ARM_COMMAND = "arm/command"
-GRIPPER_COMMAND = "gripper/command"
 CMD_VEL = "cmd_vel"
 EE_ERROR = "ee_error"
 DIAGNOSTICS = "/diagnostics"
 
 # --- lift ---------------------------------------------------------------------------------------
-#: The lift's coil, contactor and switch signals, each a std_msgs/Bool on ``lift/<name>``, published on change.
+#: The lift's coil, contactor and switch signals, each on ``lift/<name>``, published on change, stamped with the
+#: scan's t_k: a sensor_msgs/JointState of one named value (the signal's name, position 1.0 on, 0.0 off), so a
+#: reader takes the stamp, never a receive time (bags before issue 32: std_msgs/Bool, youbot_bag.legacy).
 LIFT_SIGNALS = ("y1", "yn1", "y2", "yn2", "pump", "b2", "a1")
 _LIFT_SIGNAL_MEANING = {"y1": "coil Y1: raise", "yn1": "coil YN1: lower", "y2": "coil Y2: clamp",
                         "yn2": "coil YN2: release", "pump": "pump contactor",
@@ -51,6 +52,8 @@ LIFT_SIGNAL_TOPICS = {name: f"lift/{name}" for name in LIFT_SIGNALS}
 LIFT_STATE = "lift/state"
 LIFT_JOINT_STATES = "lift/joint_states"
 LIFT_PRESSURES = "lift/pressures"
+#: lift/pressures' named values (Pa): the main cylinder's, the clamp circuit's and the pump line's.
+LIFT_PRESSURE_NAMES = ("lift_pa", "clamp_pa", "line_pa")
 
 # --- the workcell (cell.enabled) ----------------------------------------------------------------
 #: The supervisor's outputs each tick (cell_node): a stamped vector of named values, carried as a
@@ -84,9 +87,13 @@ LIFT_FAULT = "lift/fault"
 CELL_ESTOP = "cell/estop"
 CELL_RESET = "cell/reset"
 
-#: Frames (REP-105).
+#: Frames (REP-105): odom -> base_footprint is the odometry's estimate (/odom, and /tf from it); the plant's
+#: truth has its own frames, world -> base_footprint_truth (/ground_truth/odom). world -> odom is the identity
+#: (the odometry starts at the true initial pose), on /tf_static.
 ODOM_FRAME = "odom"
 BASE_FRAME = "base_footprint"
+WORLD_FRAME = "world"
+TRUTH_FRAME = "base_footprint_truth"
 
 #: QoS kinds, profiles in :mod:`youbot_ros.qos`: per-tick streams, and latched (published once
 #: or on change, kept for every later subscriber). VOLATILE is /tf's, as tf2 broadcasts it
@@ -105,6 +112,16 @@ class Topic:
     msgtype: str  #: 'pkg/msg/Type'
     qos: str  #: one of the kinds above
     what: str = ""
+    #: The plain type old consumers take instead, with ``link.cmd_vel_stamped: false`` ('' : none).
+    unstamped: str = ""
+
+    def type_on(self, stamped: bool = True) -> str:
+        """Its type on a graph whose links are stamped (``link.cmd_vel_stamped``, the default) or not.
+
+        >>> spec(CMD_VEL).type_on(True), spec(CMD_VEL).type_on(False), spec(ODOM).type_on(False)
+        ('geometry_msgs/msg/TwistStamped', 'geometry_msgs/msg/Twist', 'nav_msgs/msg/Odometry')
+        """
+        return self.unstamped if self.unstamped and not stamped else self.msgtype
 
     @property
     def path(self) -> str:
@@ -121,31 +138,35 @@ class Topic:
 ROBOT_TOPICS: tuple[Topic, ...] = (
     Topic(CLOCK, "rosgraph_msgs/msg/Clock", STREAM),
     Topic(JOINT_STATES, "sensor_msgs/msg/JointState", LINK),
-    Topic(GROUND_TRUTH, "nav_msgs/msg/Odometry", STREAM, "the true chassis pose"),
+    Topic(GROUND_TRUTH, "nav_msgs/msg/Odometry", STREAM, "the true chassis pose, world -> base_footprint_truth"),
     Topic(CUBE_POSE, "geometry_msgs/msg/PoseStamped", STREAM),
     Topic(PLANT_RESULT, "std_msgs/msg/String", LATCHED, "JSON verdict"),
     Topic(TASK_CONFIG, "std_msgs/msg/String", LATCHED, "JSON of the parameters"),
-    Topic(ODOM, "nav_msgs/msg/Odometry", STREAM, "odom -> base_footprint, body twist, covariance"),
+    Topic(ODOM, "nav_msgs/msg/Odometry", STREAM,
+          "odom -> base_footprint, body twist; covariance grows with distance, turn and slip"),
     Topic(PLAN, "trajectory_msgs/msg/JointTrajectory", LATCHED, "N rows r11..pz, gripper"),
     Topic(PATH, "nav_msgs/msg/Path", LATCHED),
     Topic(REFERENCE, "trajectory_msgs/msg/JointTrajectory", STREAM, "rows k, k+1"),
-    Topic(ARM_COMMAND, "sensor_msgs/msg/JointState", STREAM, "velocity only"),
-    Topic(GRIPPER_COMMAND, "sensor_msgs/msg/JointState", STREAM, "position 0/1"),
-    Topic(CMD_VEL, "geometry_msgs/msg/Twist", STREAM, "F·u, body frame"),
+    Topic(ARM_COMMAND, "sensor_msgs/msg/JointState", STREAM,
+          "arm_joint_1..5 velocity rad/s, gripper_finger_joint_l/r position m; NaN where not commanded"),
+    Topic(CMD_VEL, "geometry_msgs/msg/TwistStamped", STREAM, "F·u in base_footprint; link.cmd_vel_stamped false: Twist",
+          unstamped="geometry_msgs/msg/Twist"),
     Topic(EE_ERROR, "geometry_msgs/msg/TwistStamped", STREAM, "X_err"),
     Topic(DIAGNOSTICS, "diagnostic_msgs/msg/DiagnosticArray", STREAM,
-          "a node's statuses together, one per kind; on change and at 1 Hz"),
+          "a node's statuses together, one per kind, its health OK included; on change and at 1 Hz"),
 )
 #: The lift's signals and state are published on change. They use the stream kind, not latched: both are
 #: transient-local (a late subscriber gets the current value, the last of the history), but with depth 1 a
 #: reader that falls one message behind loses the older change, and the recorder must record every change.
 LIFT_TOPICS: tuple[Topic, ...] = (
-    *(Topic(t, "std_msgs/msg/Bool", STREAM, f"{_LIFT_SIGNAL_MEANING[n]}; on change")
+    *(Topic(t, "sensor_msgs/msg/JointState", STREAM, f"{_LIFT_SIGNAL_MEANING[n]}: name {n}, position 1/0; on change")
       for n, t in LIFT_SIGNAL_TOPICS.items()),
-    Topic(LIFT_STATE, "std_msgs/msg/String", STREAM, "interlock mode; on change"),
+    Topic(LIFT_STATE, "sensor_msgs/msg/JointState", STREAM,
+          "interlock mode: name the mode, position its index in lift/ground_truth's numbering; on change"),
     Topic(LIFT_JOINT_STATES, "sensor_msgs/msg/JointState", STREAM,
           "lift_cylinder, lift_clamp: m, m/s, N; 10 Hz while changing, 1 Hz idle"),
-    Topic(LIFT_PRESSURES, "std_msgs/msg/Float64MultiArray", STREAM, "lift, clamp, line Pa; with joint_states"),
+    Topic(LIFT_PRESSURES, "sensor_msgs/msg/JointState", STREAM,
+          "names lift_pa, clamp_pa, line_pa: position Pa; with joint_states"),
 )
 #: Only in a workcell: per tick, the supervisor's outputs and the lift's inputs to it.
 CELL_TOPICS: tuple[Topic, ...] = (
@@ -182,10 +203,10 @@ SCENE_TOPICS: tuple[SceneTopic, ...] = (
                writer="recorder at close; robot_state_publisher"),
     SceneTopic(LIFT_DESCRIPTION, "std_msgs/msg/String", LATCHED, "the lift URDF; in a cell, the cell's lift",
                writer="recorder at close; robot_state_publisher (lift)"),
-    SceneTopic(TF_STATIC, "tf2_msgs/msg/TFMessage", LATCHED, "fixed joints, odom -> lift_base; one message",
+    SceneTopic(TF_STATIC, "tf2_msgs/msg/TFMessage", LATCHED, "fixed joints, world -> odom, odom -> lift_base; one message",
                writer="recorder at close; robot_state_publisher"),
     SceneTopic(TF, "tf2_msgs/msg/TFMessage", VOLATILE,
-               "per tick: odom -> base_footprint, every moving joint, odom -> cube; the lift's joints",
+               "per tick: odom -> base_footprint (/odom), world -> base_footprint_truth, every moving joint, odom -> cube; the lift's joints",
                writer="recorder at close; robot_state_publisher"),
     SceneTopic(SCENE_MARKERS, "visualization_msgs/msg/MarkerArray", LATCHED,
                "the cube, its start and goal, the lift's workpiece; in a cell, the lift zone", writer="recorder at close"),
@@ -272,11 +293,11 @@ _LIFT_SERVICES = (Service(LIFT_CLAMP, "std_srvs/srv/SetBool"), Service(LIFT_RAIS
 
 #: The robot's graph: its nodes in start order (the plant, which owns /clock, last) and the lift.
 ROBOT = Layer("robot", nodes=(
-    NodeIO("trajectory_node", publishes=_topics(PLAN, PATH, REFERENCE), subscribes=_topics(CLOCK),
+    NodeIO("trajectory_node", publishes=_topics(PLAN, PATH, REFERENCE, DIAGNOSTICS), subscribes=_topics(CLOCK),
            heartbeat=spec(REFERENCE)),
     NodeIO("odometry_node", publishes=_topics(ODOM, DIAGNOSTICS), subscribes=_topics(JOINT_STATES),
            heartbeat=spec(ODOM)),
-    NodeIO("controller_node", publishes=_topics(ARM_COMMAND, GRIPPER_COMMAND, CMD_VEL, EE_ERROR, DIAGNOSTICS),
+    NodeIO("controller_node", publishes=_topics(ARM_COMMAND, CMD_VEL, EE_ERROR, DIAGNOSTICS),
            subscribes=_topics(JOINT_STATES, ODOM, REFERENCE), heartbeat=spec(ARM_COMMAND)),
     # No heartbeat: the lift publishes on change (its state, signals; joint states at 1 Hz when idle), so a
     # quiet lift is no silence. Its side's plant /clock speaks for it. It scans on /clock (scan_source: clock).
@@ -286,7 +307,7 @@ ROBOT = Layer("robot", nodes=(
     # The plant owns time: it does not follow /clock itself.
     NodeIO("plant_node", publishes=_topics(CLOCK, JOINT_STATES, GROUND_TRUTH, CUBE_POSE, PLANT_RESULT, TASK_CONFIG,
                                            DIAGNOSTICS),
-           subscribes=_topics(PLAN, ARM_COMMAND, GRIPPER_COMMAND, CMD_VEL),
+           subscribes=_topics(PLAN, ARM_COMMAND, CMD_VEL),
            services=(Service(PLANT_START, "std_srvs/srv/Trigger"),), sim_time=False, heartbeat=spec(CLOCK)),
 ))
 
