@@ -26,10 +26,19 @@ from .hosts import TEST_NET
 FILTER = f"udp portrange 7400-7600 or net {TEST_NET}"
 
 
-def why_not() -> str | None:
-    """Why the leak check cannot run here, or None."""
+#: What makes the capture tool: .ci/run does it before the tests.
+INSTALL = "apt-get install -y tcpdump"
+
+
+def missing_tool() -> str | None:
+    """Why the leak check has no tool, with the line that installs it (a failure, never a skip), or None."""
     if shutil.which("tcpdump") is None:
-        return "needs tcpdump for the leak check (not installed: apt-get install -y tcpdump)"
+        return f"the DDS leak check needs tcpdump, which is not installed: {INSTALL} (.ci/run does)"
+    return None
+
+
+def why_not() -> str | None:
+    """Why the leak check cannot run on this machine (no real interface to watch), or None."""
     if not real_interfaces():
         return "the leak check needs a real network interface (none is up besides loopback)"
     return None

@@ -361,8 +361,13 @@ def test_lockstep_pull_closes_the_bag_and_leaves_no_process(lockstep_pull) -> No
 # --- no leaks ----------------------------------------------------------------------------------
 
 @pytest.mark.parametrize("scenario", ["lockstep", "realtime_pull", "lockstep_pull"])
-@pytest.mark.machine("needs tcpdump for the leak check, and root and iproute2 for network namespaces")
+@pytest.mark.machine("needs root and iproute2 for network namespaces, and a real interface to watch")
 def test_nothing_reaches_the_real_interface(request, scenario) -> None:
+    """A security property: checked in every run. Without tcpdump this fails with the line that installs it."""
+    needs_namespaces()
+    missing = leaks.missing_tool()
+    if missing is not None:
+        pytest.fail(missing)
     reason = leaks.why_not()
     if reason is not None:
         pytest.skip(reason)
