@@ -43,12 +43,31 @@ NEGATIVE_VALUE = re.compile(r"^-\.?\d")
 
 
 class ArgumentParser(argparse.ArgumentParser):
-    """argparse.ArgumentParser reading ``-<digit>...`` and ``-.<digit>...`` as values, on every Python."""
+    """argparse.ArgumentParser reading ``-<digit>...`` and ``-.<digit>...`` as values, on every Python, whose
+    errors are one line (``prog: error: ...``, then exit 2), as every other bad input of our tools.
+
+    >>> p = ArgumentParser(prog="demo")
+    >>> _ = p.add_argument("--rate", type=float)
+    >>> import contextlib, io
+    >>> err = io.StringIO()
+    >>> with contextlib.redirect_stderr(err):
+    ...     try:
+    ...         p.parse_args(["--rate", "fast"])
+    ...     except SystemExit as exc:
+    ...         print(exc.code)
+    2
+    >>> err.getvalue()
+    "demo: error: argument --rate: invalid float value: 'fast' (see demo --help)\\n"
+    """
 
     def __init__(self, *args, **kwargs) -> None:
         super().__init__(*args, **kwargs)
         # argparse consults this private matcher for exactly this decision (3.11 to 3.13); 3.13 ships this pattern.
         self._negative_number_matcher = NEGATIVE_VALUE
+
+    def error(self, message: str):
+        """One line instead of argparse's usage and message (the usage is in ``--help``)."""
+        self.exit(ExitCode.BAD_INPUT, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
 #: The errors a user causes at a command line: ours (a bad value, named with its range) and the
