@@ -37,7 +37,7 @@ def write_bag(path: Path, way: str) -> tuple[float, float]:
 
     from youbot_bag.bag_qos import graph_profile, to_bag_qos
     from youbot_bag.recorded import RECORDED_TOPICS
-    from youbot_bag.recorder import BAG_VERSION
+    from youbot_bag.writer import BAG_VERSION
     from youbot_bag.typestore import typestore
 
     store = typestore()

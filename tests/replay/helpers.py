@@ -15,7 +15,7 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
 from youbot_bag.bag_qos import graph_profile, to_bag_qos
-from youbot_bag.recorder import BAG_VERSION
+from youbot_bag.writer import BAG_VERSION
 from youbot_core.sim_config import SimConfig, shipped_config
 from youbot_core.stamps import ns_to_stamp, stamp_to_ns
 

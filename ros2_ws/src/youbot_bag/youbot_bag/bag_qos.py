@@ -2,11 +2,11 @@
 
 rosbag2 keeps the publishers' QoS per topic (``offered_qos_profiles``, in ``metadata.yaml``
 and in each MCAP channel's metadata), so ``ros2 bag play`` can publish a latched topic
-transient-local again. ``youbot-bag-play`` and ``youbot-replay`` read it back (a bag from
-``ros2 bag record``; the reader's :attr:`~youbot_bag.reader.Topic.offered_qos`), and take
-:func:`graph_profile` for a bag that has none: our recorder's
-(it does not store it: rosbags' YAML dump of the profiles adds 0.27 s to the close, benchmark
-B10), which subscribed with exactly that profile.
+transient-local again. ``youbot-bag-play`` and ``youbot-replay`` read it back (the reader's
+:attr:`~youbot_bag.reader.Topic.offered_qos`). Our recorder stores the profile it subscribed with,
+the graph's (:func:`graph_profile`), which its publishers offer (rosbags' YAML dump of the profiles
+costs the close about 60 ms, benchmark B10); a bag that has none (recorded before it did) is
+played with :func:`graph_profile` too.
 
 >>> from youbot_ros import qos
 >>> from_bag_qos(to_bag_qos(qos.LATCHED)) == qos.LATCHED
@@ -24,11 +24,16 @@ from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, Qo
 from youbot_core.stamps import ns_to_stamp, stamp_to_ns
 from youbot_ros import qos, topics
 
-_REGISTERED = {t.path for t in topics.TOPICS}
+_REGISTERED = {t.path for t in (*topics.GRAPH_TOPICS, *topics.SCENE_TOPICS)}
 
 
 def graph_profile(topic: str) -> QoSProfile:
-    """The profile of ``topic``'s QoS kind in the registry; STREAM for a topic the registry does not know."""
+    """The profile of ``topic``'s QoS kind in the registry (the graph's and the scene's topics); STREAM for a
+    topic the registry does not know.
+
+    >>> describe(graph_profile("/tf")), describe(graph_profile("/camera/image"))
+    ('reliable, volatile, keep_last 100', 'reliable, transient_local, keep_last 1000')
+    """
     return qos.profile(topics.spec(topic).qos) if topic in _REGISTERED else qos.STREAM
 
 

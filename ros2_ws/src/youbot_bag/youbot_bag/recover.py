@@ -48,19 +48,18 @@ def source_mcap(bag: Path) -> Path:
 
 def write_bag(rec: Recovered, out: Path) -> None:
     """A complete rosbag2 directory (MCAP with index, metadata.yaml) of the recovered messages, raw CDR kept."""
-    from rosbags.rosbag2 import StoragePlugin, Writer
-
-    from youbot_bag.recorder import BAG_VERSION
+    from youbot_bag import writer as bag_writer
+    from youbot_bag.bag_qos import graph_profile, to_bag_qos
     from youbot_bag.scene import SceneInputs, write_scene
     from youbot_bag.typestore import typestore as jazzy
 
     typestore = jazzy()
     rec = without_scene(rec)
-    writer = Writer(out, version=BAG_VERSION, storage_plugin=StoragePlugin.MCAP)
-    writer.open()
+    writer = bag_writer.open_writer(out)
     try:
         conns = {cid: writer.add_connection(topic, msgtype, typestore=typestore,
-                                            offered_qos_profiles=offered_qos(rec.channel_metadata.get(cid, {})))
+                                            offered_qos_profiles=offered_qos(rec.channel_metadata.get(cid, {}))
+                                            or [to_bag_qos(graph_profile(topic))])
                  for cid, (topic, msgtype) in sorted(rec.connections.items())}
         for cid, t_ns, raw in sorted(rec.messages, key=lambda m: m[1]):
             writer.write(conns[cid], t_ns, raw)
@@ -68,7 +67,7 @@ def write_bag(rec: Recovered, out: Path) -> None:
                     typestore)
         writer.set_custom_data(RECOVERED_KEY, f"{len(rec.messages)} messages recovered from {rec.source}: {rec.reason}")
     finally:
-        writer.close()
+        bag_writer.close(writer)
 
 
 def without_scene(rec: Recovered) -> Recovered:

@@ -46,13 +46,21 @@ BEST_EFFORT = QoSProfile(
 #: Reliable with every message kept (a subscriber that must take each one, however late: the lift's clock).
 KEEP_ALL = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE)
 
+#: /tf as tf2's dynamic broadcaster offers it (robot_state_publisher): reliable, volatile, depth 100.
+VOLATILE = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=100,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.VOLATILE,
+)
+
 
 def profile(kind: str, link: "LinkConfig | None" = None) -> QoSProfile:
     """The profile of a QoS kind of the declared graph (:mod:`youbot_ros.topics`); ``link``: the
     /joint_states link's configuration, for the LINK kind (default: a reliable stream)."""
     if kind == topics.LINK:
         return joint_states_qos(link if link is not None else LinkConfig())
-    return {topics.STREAM: STREAM, topics.LATCHED: LATCHED, topics.KEEP_ALL: KEEP_ALL}[kind]
+    return {topics.STREAM: STREAM, topics.LATCHED: LATCHED, topics.KEEP_ALL: KEEP_ALL, topics.VOLATILE: VOLATILE}[kind]
 
 
 @dataclass(frozen=True)
