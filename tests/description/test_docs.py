@@ -19,5 +19,6 @@ def test_the_readme_scene_table_is_the_registry() -> None:
 
 
 def test_the_scene_writes_exactly_the_registered_scene_topics() -> None:
-    assert set(SCENE_PATHS) == {t.path for t in topics.SCENE_TOPICS}
+    # /lift/config is the recorder's (at the start, from the run's params): what the scene draws the lift from.
+    assert set(SCENE_PATHS) == {t.path for t in topics.SCENE_TOPICS} - {topics.spec(topics.LIFT_CONFIG).path}
     assert not set(SCENE_PATHS) & {t.path for t in topics.TOPICS}  # none of them is subscribed by the recorder

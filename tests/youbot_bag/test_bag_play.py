@@ -38,7 +38,7 @@ def test_a_window_keeps_recorded_order_within_a_stamp_and_the_latched_head(tiny)
 
 def test_the_schedule_divides_recorded_spacing_by_the_rate_and_clock_steps_throttle() -> None:
     assert [bag_play.due_s(t, 0, 4.0) for t in (0, 10_000_000, 1_000_000_000)] == [0.0, 0.0025, 0.25]
-    assert bag_play.clock_step(None) is None and bag_play.clock_step(0.0) == 1
+    assert bag_play.clock_step(None) is None and bag_play.clock_step(bag_play.EVERY_LOG_TIME) == 1
     assert bag_play.clock_step(40.0) == 25_000_000
     sent, last = [], None
     for t in range(0, 100_000_000, 10_000_000):  # ticks every 10 ms, clock at 40 Hz of recorded time
@@ -62,6 +62,10 @@ def bags(tmp_path_factory) -> dict:
     (("{tiny}", "--rate", "-2"), "--rate must be a finite number > 0, got -2.0"),
     (("{tiny}", "--rate", "nan"), "--rate must be a finite number > 0, got nan"),
     (("{tiny}", "--clock", "-5"), "--clock HZ must be a finite number > 0"),
+    (("{tiny}", "--clock", "0"), "--clock HZ must be a finite number > 0 (or no HZ: every new log time), got 0.0"),
+    (("{tiny}", "--rate", "fast"), "argument --rate: invalid float value: 'fast' (see youbot-bag-play --help)"),
+    (("{tiny}", "--no-such-option"), "unrecognized arguments: --no-such-option"),
+    (("{tiny}", "--foxglove", "localhost:99999"), "--foxglove 'localhost:99999': the port must be an integer 0..65535"),
     (("{tiny}", "--start", "-1"), "--start must be a finite number of seconds >= 0"),
     (("{tiny}", "--duration", "0"), "--duration must be a finite number of seconds > 0"),
     (("{tiny}", "--start", "60"), "no message of the selected topics in the window [60, end) s (the bag spans 0 to 0.190 s)"),
@@ -72,7 +76,25 @@ def bags(tmp_path_factory) -> dict:
     (("{tiny}", "--topics", "/cube/pose", "--wait-for-subscribers", "/odom"),
      "--wait-for-subscribers /odom: that topic is not played (played: /cube/pose)"),
 ], ids=["missing", "not-mcap", "no-mcap-in-dir", "topic", "rate-0", "rate-negative", "rate-nan", "clock-hz",
+        "clock-0", "argparse-value", "argparse-unknown", "foxglove-port",
         "start-negative", "duration-0", "empty-window", "only-clock", "nothing-to-wait-for", "wait-for-unplayed"])
 def test_bag_play_refuses_bad_input_with_one_line_and_exit_2(bags, args, says) -> None:
     line = one_line_error(cli(PLAY, *(a.format(**bags) for a in args)), PLAY)
     assert says in line
+
+
+def test_bag_play_states_its_exit_codes_in_help_and_refuses_a_port_in_use(bags) -> None:
+    """--help says what each exit code means (one line per refusal is the rest of the contract); a --foxglove
+    port someone listens on already is refused before anything is played."""
+    import socket
+
+    out = cli(PLAY, "--help")
+    assert out.returncode == 0
+    text = " ".join(out.stdout.split())
+    assert "Exit codes: 0 played to the end; 130 stopped by Ctrl-C" in text and "2 bad input" in text
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        port = taken.getsockname()[1]
+        line = one_line_error(cli(PLAY, bags["tiny"], "--foxglove", f"127.0.0.1:{port}"), PLAY)
+    assert f"--foxglove '127.0.0.1:{port}': cannot listen on 127.0.0.1:{port}" in line

@@ -1,7 +1,7 @@
 """youbot-bag-play: publish a recorded bag again, with its QoS, its timing and /clock.
 
   youbot-bag-play BAG [--topics T ...] [--rate R] [--clock [HZ]] [--start S] [--duration D] [--loop]
-                      [--wait-for-subscribers] [--network] [--ros-args -r old:=new ...]
+                      [--wait-for-subscribers] [--foxglove [HOST:]PORT] [--network] [--ros-args -r old:=new ...]
 
 The job of ``ros2 bag play`` for the graph's bags (rosbag2 is not on pip). Each message is
 published as the raw CDR bytes the recorder stored, never deserialised, with the QoS the
@@ -18,6 +18,14 @@ tick stamps several topics alike) go out in the order they were recorded.
   A latched topic's newest message before the window is published first, as a late joiner
   to the live graph would have received it.
 - ``--loop`` starts again at the beginning of the window, until Ctrl-C.
+- ``--foxglove [HOST:]PORT`` (default 127.0.0.1:8765, this machine only) serves what is played to
+  Foxglove over WebSocket as well, at the same pace (:mod:`youbot_bag.live`): every topic, with the
+  bag's message definitions, and /clock as the viewer's time. A bag without /tf gets the scene computed
+  from its joint states, as the recorder serves it live.
+- A topic whose message type this Python does not have cannot be published over DDS (a publisher
+  needs the type's package even for raw bytes): pip's ROS has no tf2_msgs, so here ``/tf`` and
+  ``/tf_static`` are not played, and one line at the start says so. On a ROS 2 Jazzy install (the
+  docker image) they are. ``--foxglove`` serves them all the same (it needs no type package).
 - ``--wait-for-subscribers [TOPIC ...]`` holds playback until each of those topics has a
   subscriber matched (scripts and tests: nothing is played before the listener is there). A bag
   may hold topics nobody subscribes to, so the bare flag waits only for the played topics a node
@@ -34,7 +42,8 @@ oldest. At the end the player waits up to 5 s for every subscriber to acknowledg
 
 DDS stays on loopback (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST) unless ``--network``.
 Exit codes: 0 played to the end; 130 stopped by Ctrl-C (SIGINT) or SIGTERM; 2 bad input (an
-unreadable bag, a topic not in the bag, a rate <= 0, an empty window, nothing to wait for).
+unreadable bag, a topic not in the bag, a rate <= 0, --clock 0, an empty window, nothing to wait for, a
+--foxglove port in use), with one line saying which.
 """
 
 from __future__ import annotations
@@ -146,12 +155,12 @@ def type_installed(msgtype: str) -> bool:
         return False
 
 
-def select_topics(bag: RawBag, topics: Sequence[str] | None, *, clock: bool) -> list[str]:
-    """The topics to play: all by default (less those whose type is not installed here, which
-    :func:`unplayable` names); each asked-for one must be in the bag and installed. ``--clock``
-    replaces /clock."""
+def select_topics(bag: RawBag, topics: Sequence[str] | None, *, clock: bool, live: bool = False) -> list[str]:
+    """The topics to play: all by default (over DDS less those whose type is not installed here, which
+    :func:`unplayable` names; ``live``: the live view serves those too); each asked-for one must be in the
+    bag, and installed unless ``live``. ``--clock`` replaces /clock."""
     if topics is None:
-        chosen = [t for t in sorted(bag.channels) if type_installed(bag.channels[t].msgtype)]
+        chosen = [t for t in sorted(bag.channels) if live or type_installed(bag.channels[t].msgtype)]
     else:
         chosen = normalise_topics(topics)
         missing = [t for t in chosen if t not in bag.channels]
@@ -159,9 +168,9 @@ def select_topics(bag: RawBag, topics: Sequence[str] | None, *, clock: bool) -> 
             raise PlayError(f"topic {missing[0]} is not in the bag {str(bag.path)!r} "
                             f"(its topics: {', '.join(sorted(bag.channels))})")
         absent = [t for t in chosen if not type_installed(bag.channels[t].msgtype)]
-        if absent:
+        if absent and not live:
             raise PlayError(f"topic {absent[0]} has the type {bag.channels[absent[0]].msgtype}, which is not "
-                            "installed here (source a ROS install that has it)")
+                            "installed here (source a ROS install that has it, or serve it with --foxglove)")
     return [t for t in chosen if not (clock and t == CLOCK_TOPIC)]
 
 
@@ -267,13 +276,15 @@ class Player:
     """Publishers for the chosen topics (and /clock), and one pass over a list of messages."""
 
     def __init__(self, node, channels: Sequence[Channel], *, clock_step_ns: int | None, rate: float,
-                 stop: threading.Event) -> None:
+                 stop: threading.Event, live: Any = None) -> None:
+        """``channels``: the topics published over DDS; ``live``: a :class:`youbot_bag.live.LiveView` that
+        is fed every message played (those of topics not published over DDS too)."""
         from rosgraph_msgs.msg import Clock
 
         from youbot_bag.recorder import message_class
         from youbot_ros import qos
 
-        self.node, self.rate, self.stop = node, rate, stop
+        self.node, self.rate, self.stop, self.live = node, rate, stop, live
         self.pubs = {c.topic: node.create_publisher(message_class(c.msgtype), c.topic, c.profile) for c in channels}
         self.clock_step_ns = clock_step_ns
         self.clock_pub = node.create_publisher(Clock, CLOCK_TOPIC, qos.STREAM) if clock_step_ns else None
@@ -284,6 +295,10 @@ class Player:
         msg = self._clock_msg()
         msg.clock.sec, msg.clock.nanosec = ns_to_stamp(time_ns)
         self.clock_pub.publish(msg)
+        if self.live is not None:
+            from rclpy.serialization import serialize_message
+
+            self.live.feed(CLOCK_TOPIC, time_ns, serialize_message(msg))
 
     def wait_for_subscribers(self, topics: Sequence[str]) -> bool:
         """Block until the publisher of each of ``topics`` has a matched subscriber; False when stopped first."""
@@ -312,8 +327,12 @@ class Player:
             if self.clock_pub is not None and clock_due(m.time_ns, last_clock, self.clock_step_ns):
                 self._publish_clock(m.time_ns)
                 last_clock = m.time_ns
-            self.pubs[m.topic].publish(m.data)
-            self.published += 1
+            pub = self.pubs.get(m.topic)
+            if pub is not None:
+                pub.publish(m.data)
+                self.published += 1
+            if self.live is not None:
+                self.live.feed(m.topic, m.time_ns, m.data)
         return True
 
     def flush(self, budget_s: float) -> None:
@@ -328,21 +347,31 @@ class Player:
             pub.wait_for_all_acked(Duration(seconds=left))
 
 
+#: ``--clock`` without HZ: a /clock before every message with a new log time.
+EVERY_LOG_TIME = object()
+
+
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog=PROG, description=__doc__.splitlines()[0],
-                                formatter_class=argparse.RawDescriptionHelpFormatter,
-                                epilog="\n".join(__doc__.splitlines()[1:]))
+    from youbot_bag.live import DEFAULT_ADDRESS
+    from youbot_core.cli_args import ArgumentParser
+
+    p = ArgumentParser(prog=PROG, description=__doc__.splitlines()[0],
+                       formatter_class=argparse.RawDescriptionHelpFormatter,
+                       epilog="\n".join(__doc__.splitlines()[1:]))
     p.add_argument("bag", type=Path, help="rosbag2 directory (one .mcap) or .mcap file")
     p.add_argument("--topics", nargs="+", metavar="TOPIC", default=None, help="topics to play (default: all)")
     p.add_argument("--rate", type=float, default=1.0, help="playback speed factor, > 0 (default 1)")
-    p.add_argument("--clock", type=float, nargs="?", const=0.0, default=None, metavar="HZ",
-                   help="publish /clock from the recorded timeline (at most HZ per recorded second if given)")
+    p.add_argument("--clock", type=float, nargs="?", const=EVERY_LOG_TIME, default=None, metavar="HZ",
+                   help="publish /clock from the recorded timeline (at most HZ > 0 per recorded second if given)")
     p.add_argument("--start", type=float, default=0.0, metavar="S", help="start S seconds after the bag's first message")
     p.add_argument("--duration", type=float, default=None, metavar="D", help="play D seconds of the bag")
     p.add_argument("--loop", action="store_true", help="play the window again and again until Ctrl-C")
     p.add_argument("--wait-for-subscribers", nargs="*", default=None, metavar="TOPIC",
                    help="start playing once each TOPIC has a subscriber; bare: each played topic of the graph's "
                         "registry (not the scene topics, not topics the registry does not know)")
+    p.add_argument("--foxglove", nargs="?", const=DEFAULT_ADDRESS, default=None, metavar="[HOST:]PORT",
+                   help=f"also serve what is played to Foxglove over WebSocket (default {DEFAULT_ADDRESS}: this machine "
+                        "only; 0.0.0.0:PORT lets other hosts in, unauthenticated)")
     p.add_argument("--network", action="store_true",
                    help="allow DDS discovery beyond this machine (default: ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST)")
     return p
@@ -362,13 +391,23 @@ def check_rate(rate: float) -> None:
         raise PlayError(f"--rate must be a finite number > 0, got {rate}")
 
 
-def clock_step(hz: float | None) -> int | None:
-    """None without --clock; 1 ns (every new log time) for a bare --clock; 1/HZ s of recorded time."""
+def clock_step(hz: object) -> int | None:
+    """None without --clock; 1 ns (every new log time) for a bare --clock; 1/HZ s of recorded time.
+
+    >>> clock_step(None), clock_step(EVERY_LOG_TIME), clock_step(100.0)
+    (None, 1, 10000000)
+    >>> clock_step(0.0)
+    Traceback (most recent call last):
+    ...
+    youbot_bag.errors.PlayError: --clock HZ must be a finite number > 0 (or no HZ: every new log time), got 0.0
+    """
     if hz is None:
         return None
-    if not math.isfinite(hz) or hz < 0.0:
-        raise PlayError(f"--clock HZ must be a finite number > 0, got {hz}")
-    return 1 if hz == 0.0 else max(1, round(NS_PER_S / hz))
+    if hz is EVERY_LOG_TIME:
+        return 1
+    if not (math.isfinite(hz) and hz > 0.0):
+        raise PlayError(f"--clock HZ must be a finite number > 0 (or no HZ: every new log time), got {hz}")
+    return max(1, round(NS_PER_S / hz))
 
 
 def refuse(prog: str, exc: Exception) -> int:
@@ -383,36 +422,76 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(own)
     if not args.network:
         os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    live_address = args.foxglove
     try:
         check_rate(args.rate)
         step = clock_step(args.clock)
+        if live_address is not None:
+            from youbot_bag.live import check_address
+
+            check_address(live_address)
         bag = read_raw(args.bag)
-        topics = select_topics(bag, args.topics, clock=step is not None)
+        topics = select_topics(bag, args.topics, clock=step is not None, live=live_address is not None)
         if not topics:
             raise PlayError("nothing to play: --clock replaces the bag's /clock, and no other topic is selected")
-        channels = [bag.channels[t] for t in topics]
+        over_dds = [t for t in topics if type_installed(bag.channels[t].msgtype)]
+        channels = [bag.channels[t] for t in over_dds]
         from youbot_bag.bag_qos import is_latched
 
         messages = window(bag, topics, start_s=args.start, duration_s=args.duration,
                           latched=lambda t: is_latched(bag.channels[t].profile))
-        waited, unwaited = wait_topics(topics, args.wait_for_subscribers, clock=step is not None)
+        waited, unwaited = wait_topics(over_dds, args.wait_for_subscribers, clock=step is not None)
     except (YoubotError, OSError) as exc:
         return refuse(PROG, exc)
-    if args.topics is None and (skipped := unplayable(bag)):
-        print(f"{PROG}: not playing {', '.join(skipped)}: "
-              f"{', '.join(sorted({bag.channels[t].msgtype for t in skipped}))} not installed here", file=sys.stderr)
+    if skipped := [t for t in (sorted(bag.channels) if args.topics is None else topics)
+                   if not type_installed(bag.channels[t].msgtype)]:
+        served = "; --foxglove serves them" if live_address is not None else "; --foxglove would serve them"
+        print(f"{PROG}: not playing {', '.join(skipped)} over DDS: "
+              f"{', '.join(sorted({bag.channels[t].msgtype for t in skipped}))} not installed here (pip's ROS has no "
+              f"tf2_msgs; a ROS 2 Jazzy install has){served}", file=sys.stderr)
     if not bag.complete:
         print(f"{PROG}: warning: the bag is truncated ({bag.reason}); playing what precedes the break "
               "(youbot-bag-recover rebuilds it)", file=sys.stderr)
     if waited and unwaited:
         print(f"{PROG}: not waiting for subscribers on {', '.join(unwaited)}", flush=True)
-    return play(channels, messages, rate=args.rate, clock_step_ns=step, loop=args.loop,
-                wait_for=waited, ros_args=ros_args)
+    live = None
+    if live_address is not None:
+        try:
+            live = live_view(bag, topics, live_address, clock=step is not None)
+        except YoubotError as exc:
+            return refuse(PROG, exc)
+        print(f"{PROG}: live view on {live.url} (Foxglove: Open connection, Foxglove WebSocket)", flush=True)
+    try:
+        return play(channels, messages, rate=args.rate, clock_step_ns=step, loop=args.loop,
+                    wait_for=waited, ros_args=ros_args, live=live)
+    finally:
+        if live is not None:
+            live.close()
+
+
+def live_view(bag: RawBag, topics: Sequence[str], address: str, *, clock: bool) -> Any:
+    """A :class:`youbot_bag.live.LiveView` of ``topics`` of ``bag`` (and /clock with ``--clock``), with the
+    scene computed live when the bag has no /tf of its own."""
+    from rclpy.qos import DurabilityPolicy
+
+    from youbot_bag.bag_qos import graph_profile
+    from youbot_bag.live import TF, LiveView
+
+    served = [(t, bag.channels[t].msgtype) for t in topics]
+    if clock:
+        served.append((CLOCK_TOPIC, "rosgraph_msgs/msg/Clock"))
+
+    def transient(topic: str) -> bool:
+        profile = bag.channels[topic].profile if topic in bag.channels else graph_profile(topic)
+        return profile.durability == DurabilityPolicy.TRANSIENT_LOCAL
+
+    return LiveView(address, served, bag.typestore, prog=PROG, transient=transient, scene=TF not in bag.channels)
 
 
 def play(channels: Sequence[Channel], messages: Sequence[RawMessage], *, rate: float, clock_step_ns: int | None,
-         loop: bool, wait_for: Sequence[str] = (), ros_args: Sequence[str] = ()) -> int:
-    """Publish ``messages`` (once, or until stopped with ``loop``), once ``wait_for`` have subscribers; the exit code."""
+         loop: bool, wait_for: Sequence[str] = (), ros_args: Sequence[str] = (), live: Any = None) -> int:
+    """Publish ``messages`` (once, or until stopped with ``loop``), once ``wait_for`` have subscribers; the exit
+    code. ``channels``: the topics published over DDS; ``live`` is fed every message."""
     import rclpy
     from rclpy.signals import SignalHandlerOptions
 
@@ -429,10 +508,11 @@ def play(channels: Sequence[Channel], messages: Sequence[RawMessage], *, rate: f
     node = None
     try:
         node = rclpy.create_node("bag_player")
-        player = Player(node, channels, clock_step_ns=clock_step_ns, rate=rate, stop=stop)
+        player = Player(node, channels, clock_step_ns=clock_step_ns, rate=rate, stop=stop, live=live)
         sources = sorted({QOS_SOURCES[c.qos_source] for c in channels})
         span = (messages[-1].time_ns - messages[0].time_ns) * 1e-9
-        print(f"{PROG}: playing {len(messages)} messages on {len(channels)} topics, {span:.2f} s of the bag at rate "
+        print(f"{PROG}: playing {len(messages)} messages on {len({m.topic for m in messages})} topics, {span:.2f} s of "
+              f"the bag at rate "
               f"{rate:g}{', with /clock' if clock_step_ns else ''}{', looping' if loop else ''} "
               f"(QoS from {' and '.join(sources)})", flush=True)
         if wait_for:

@@ -31,6 +31,7 @@ A SIGKILLed recorder writes no scene; ``youbot-bag-recover`` adds it to the rebu
 
 from __future__ import annotations
 
+import functools
 import json
 import struct
 from collections.abc import Iterable, Sequence
@@ -39,7 +40,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from lift_hydraulics.lift_params import LiftParams
 from youbot_core.cell_config import CellConfig
+from youbot_core.declared_params import fields_of, from_mapping, to_mapping
 from youbot_core.se3 import rotation_to_quaternion
 from youbot_core.sim_config import SimConfig
 from youbot_core.stamps import ns_to_stamp, stamp_to_ns
@@ -49,15 +52,15 @@ from youbot_description.generate import lift_drawing
 from youbot_description.urdf import Robot, joint_transform
 from youbot_ros import topics
 
-JOINT_STATES, GROUND_TRUTH, CUBE_POSE, LIFT_JOINT_STATES, TASK_CONFIG = (
+JOINT_STATES, GROUND_TRUTH, CUBE_POSE, LIFT_JOINT_STATES, TASK_CONFIG, LIFT_CONFIG = (
     topics.spec(name).path for name in (topics.JOINT_STATES, topics.GROUND_TRUTH, topics.CUBE_POSE,
-                                        topics.LIFT_JOINT_STATES, topics.TASK_CONFIG))
-#: What the recorder keeps (raw) for the scene.
-SCENE_INPUTS = (JOINT_STATES, GROUND_TRUTH, CUBE_POSE, LIFT_JOINT_STATES, TASK_CONFIG)
+                                        topics.LIFT_JOINT_STATES, topics.TASK_CONFIG, topics.LIFT_CONFIG))
+#: What the recorder keeps (raw) for the scene (/lift/config: what it writes itself at the start).
+SCENE_INPUTS = (JOINT_STATES, GROUND_TRUTH, CUBE_POSE, LIFT_JOINT_STATES, TASK_CONFIG, LIFT_CONFIG)
 ROBOT_DESCRIPTION, LIFT_DESCRIPTION, TF, TF_STATIC, MARKERS = (
     topics.spec(name).path for name in (topics.ROBOT_DESCRIPTION, topics.LIFT_DESCRIPTION, topics.TF,
                                         topics.TF_STATIC, topics.SCENE_MARKERS))
-#: Every topic the scene writes.
+#: Every topic the scene writes at close (computed from the others: a recovery computes them afresh).
 SCENE_PATHS = (ROBOT_DESCRIPTION, LIFT_DESCRIPTION, TF, TF_STATIC, MARKERS)
 #: robot_state_publisher's /tf depth (tf2's dynamic broadcaster QoS: reliable, volatile).
 TF_DEPTH = 100
@@ -126,6 +129,12 @@ class TFPacker:
         for constants, pose in zip(self._constants, poses.tolist()):
             values += [sec, nanosec, *constants, *pose]
         return self._struct.pack(*values)
+
+
+@functools.lru_cache(maxsize=64)
+def _packer(frames: tuple[tuple[str, str], ...]) -> TFPacker:
+    """One packer per layout (building one compiles its struct): a run has a few, the live scene many calls."""
+    return TFPacker(frames)
 
 
 # --- reading the inputs ---------------------------------------------------------------------------
@@ -257,7 +266,7 @@ def _tf_messages(tracks: list[_Track]) -> list[Raw]:
         np.minimum.at(log_ns, index, track.log_ns)
     present = ~np.isnan(poses[:, :, 0])
     if present.all():  # the usual case: every transform at every stamp, one layout
-        packer = TFPacker([t.frames for t in tracks])
+        packer = _packer(tuple(t.frames for t in tracks))
         return [(int(log), packer.pack(int(stamp), rows)) for log, stamp, rows in zip(log_ns, stamps, poses)]
     packers: dict[bytes, tuple[TFPacker, np.ndarray]] = {}
     out = []
@@ -265,7 +274,7 @@ def _tf_messages(tracks: list[_Track]) -> list[Raw]:
         key = present[i].tobytes()
         if key not in packers:
             columns = np.nonzero(present[i])[0]
-            packers[key] = (TFPacker([tracks[j].frames for j in columns]), columns)
+            packers[key] = (_packer(tuple(tracks[j].frames for j in columns)), columns)
         packer, columns = packers[key]
         out.append((int(log_ns[i]), packer.pack(int(stamps[i]), poses[i, columns])))
     return out
@@ -283,10 +292,6 @@ class SceneTopic:
     @property
     def msgtype(self) -> str:
         return topics.spec(self.topic).msgtype
-
-    @property
-    def latched(self) -> bool:
-        return topics.spec(self.topic).qos == topics.LATCHED
 
 
 def _string_cdr(typestore, text: str) -> bytes:
@@ -339,14 +344,41 @@ def _markers(typestore, stamp_ns: int, cube_start: list[float] | None, cube_goal
     return bytes(typestore.serialize_cdr(msg, "visualization_msgs/msg/MarkerArray"))
 
 
-def _run_config(typestore, raws: list[Raw]) -> SimConfig | None:
-    """The run's configuration from its last /task/config (the plant's flat parameters), or None if it
-    has none or it does not read as one."""
+def _json_message(typestore, raws: list[Raw]) -> dict | None:
+    """The JSON object of the last std_msgs/String of ``raws`` (None: none, or not a JSON object)."""
     if not raws:
         return None
     try:
-        return SimConfig.from_flat(json.loads(typestore.deserialize_cdr(raws[-1][1], "std_msgs/msg/String").data))
+        doc = json.loads(typestore.deserialize_cdr(raws[-1][1], "std_msgs/msg/String").data)
+    except (ValueError, KeyError, TypeError, AttributeError):
+        return None
+    return doc if isinstance(doc, dict) else None
+
+
+def _run_config(typestore, raws: list[Raw]) -> SimConfig | None:
+    """The run's configuration from its last /task/config (the plant's flat parameters), or None if it
+    has none or it does not read as one."""
+    doc = _json_message(typestore, raws)
+    try:
+        return None if doc is None else SimConfig.from_flat(doc)
     except (ValueError, KeyError, TypeError, AttributeError):  # ConfigError is a ValueError
+        return None
+
+
+def lift_config_cdr(typestore, params: LiftParams) -> bytes:
+    """The /lift/config message of a run: the lift's parameters as JSON, by their names in the lift_node section."""
+    return _string_cdr(typestore, json.dumps(to_mapping(params), sort_keys=True))
+
+
+def _lift_params(typestore, raws: list[Raw]) -> LiftParams | None:
+    """The lift's parameters from the last /lift/config (names this LiftParams does not have are left out);
+    None without one, or when it does not read as LiftParams (then the lift is drawn from the defaults)."""
+    doc = _json_message(typestore, raws)
+    if doc is None:
+        return None
+    try:
+        return from_mapping(LiftParams, {k: v for k, v in doc.items() if k in fields_of(LiftParams)})
+    except (ValueError, TypeError):  # ConfigError is a ValueError
         return None
 
 
@@ -358,54 +390,167 @@ def _cube_goal(cfg: SimConfig | None) -> list[float] | None:
     return [*goal[:3, 3].tolist(), *rotation_to_quaternion(goal[:3, :3]).tolist()]
 
 
+@dataclass(frozen=True)
+class SceneSetup:
+    """What the scene is drawn from besides the states: the run's config (/task/config) and the lift's
+    parameters (/lift/config), as far as the bag has them, and the two robots drawn from them."""
+
+    cfg: SimConfig | None
+    lift_params: LiftParams | None
+
+    @classmethod
+    def of(cls, inputs: SceneInputs, typestore) -> SceneSetup:
+        msgs = inputs.messages
+        return cls(_run_config(typestore, msgs[TASK_CONFIG]), _lift_params(typestore, msgs[LIFT_CONFIG]))
+
+    @property
+    def cell(self) -> CellConfig | None:
+        return self.cfg.cell if self.cfg is not None and self.cfg.cell.enabled else None
+
+    @property
+    def youbot(self) -> Robot:
+        return description.robot("youbot")
+
+    @functools.cached_property
+    def lift(self) -> Robot:
+        return description.lift_robot(self.cell, self.lift_params)
+
+
+#: What /tf is made of: per input topic, its transforms. The robot's (the chassis from the true pose, the
+#: joints, the cube) go out together, one TFMessage per state tick; the lift's one per lift state.
+ROBOT_TF_SOURCES = (GROUND_TRUTH, JOINT_STATES, CUBE_POSE)
+LIFT_TF_SOURCES = (LIFT_JOINT_STATES,)
+
+
+def tf_tracks(setup: SceneSetup, topic: str, raws: list[Raw]) -> list[_Track]:
+    """The transforms of ``raws``, messages of one of the /tf sources above."""
+    if topic == GROUND_TRUTH:
+        return _pose_track(raws, odometry=True)
+    if topic == CUBE_POSE:
+        return _pose_track(raws, odometry=False, child=description.CUBE_FRAME)
+    if topic == JOINT_STATES:
+        return _joint_tracks(setup.youbot, raws)
+    if topic == LIFT_JOINT_STATES:
+        return _joint_tracks(setup.lift, raws)
+    raise KeyError(f"{topic} is not a source of /tf")
+
+
+def latched_topics(setup: SceneSetup, typestore, start_ns: int, cube_start: list[float] | None,
+                   has_lift: bool) -> list[SceneTopic]:
+    """The scene's latched topics, logged and stamped ``start_ns``: the descriptions, /tf_static (every fixed
+    joint, and the lift's station when the lift ran) and the markers (the cube's start pose ``cube_start``)."""
+    youbot, cell = setup.youbot, setup.cell
+    static = [(j.parent, j.child, [*j.xyz, *j.origin_quaternion]) for j in youbot.fixed_joints]
+    x, y, _ = description.lift_station(cell)
+    if has_lift:
+        static += [(topics.ODOM_FRAME, description.LIFT_ROOT, [x, y, 0.0, *description.lift_station_quaternion(cell)])]
+        static += [(j.parent, j.child, [*j.xyz, *j.origin_quaternion]) for j in setup.lift.fixed_joints]
+    static_raw = _packer(tuple((p, c) for p, c, _ in static)).pack(start_ns, np.array([pose for *_, pose in static]))
+    drawing = lift_drawing(cell, setup.lift_params)
+    out = [
+        SceneTopic(ROBOT_DESCRIPTION, [(start_ns, _string_cdr(typestore, description.urdf_text("youbot")))]),
+        SceneTopic(TF_STATIC, [(start_ns, static_raw)]),
+        SceneTopic(MARKERS, [(start_ns, _markers(typestore, start_ns, cube_start, _cube_goal(setup.cfg),
+                                                 drawing.workpiece_size if has_lift else None,
+                                                 (x, y, cell.zone_radius_m) if cell is not None else None))]),
+    ]
+    if has_lift:
+        lift_urdf = _string_cdr(typestore, description.lift_urdf_text(cell, setup.lift_params))
+        out.insert(1, SceneTopic(LIFT_DESCRIPTION, [(start_ns, lift_urdf)]))
+    return out
+
+
+def tf_messages(setup: SceneSetup, msgs: dict[str, list[Raw]]) -> list[Raw]:
+    """/tf of the source messages ``msgs`` (by topic), in log-time order: one TFMessage per stamp of the robot's
+    sources and one per lift state."""
+    robot = [track for topic in ROBOT_TF_SOURCES for track in tf_tracks(setup, topic, msgs.get(topic, []))]
+    lift = [track for topic in LIFT_TF_SOURCES for track in tf_tracks(setup, topic, msgs.get(topic, []))]
+    return sorted(_tf_messages(robot) + _tf_messages(lift), key=lambda m: m[0])
+
+
 def scene_topics(inputs: SceneInputs, typestore) -> list[SceneTopic]:
     """The scene of a run, or nothing if no joint state was recorded (then there is no robot to show)."""
     msgs = inputs.messages
     if not msgs[JOINT_STATES]:
         return []
-    cfg = _run_config(typestore, msgs[TASK_CONFIG])
-    cell: CellConfig | None = cfg.cell if cfg is not None and cfg.cell.enabled else None
-    youbot, lift = description.robot("youbot"), description.lift_robot(cell)
+    setup = SceneSetup.of(inputs, typestore)
     start = min(log for items in msgs.values() for log, _ in items[:1])
-    cube = _pose_track(msgs[CUBE_POSE], odometry=False, child=description.CUBE_FRAME)
-    robot_tracks = [*_pose_track(msgs[GROUND_TRUTH], odometry=True), *_joint_tracks(youbot, msgs[JOINT_STATES]), *cube]
-    has_lift = bool(msgs[LIFT_JOINT_STATES])
-    tf = sorted(_tf_messages(robot_tracks) + _tf_messages(_joint_tracks(lift, msgs[LIFT_JOINT_STATES])),
-                key=lambda m: m[0])
-
-    static = [(j.parent, j.child, [*j.xyz, *j.origin_quaternion]) for j in youbot.fixed_joints]
-    x, y, _ = description.lift_station(cell)
-    if has_lift:
-        static += [(topics.ODOM_FRAME, description.LIFT_ROOT, [x, y, 0.0, *description.lift_station_quaternion(cell)])]
-        static += [(j.parent, j.child, [*j.xyz, *j.origin_quaternion]) for j in lift.fixed_joints]
-    static_raw = TFPacker([(p, c) for p, c, _ in static]).pack(start, np.array([pose for *_, pose in static]))
-
-    cube_start = cube[0].poses[0].tolist() if cube else None
-    out = [
-        SceneTopic(ROBOT_DESCRIPTION, [(start, _string_cdr(typestore, description.urdf_text("youbot")))]),
-        SceneTopic(TF_STATIC, [(start, static_raw)]),
-        SceneTopic(TF, tf),
-        SceneTopic(MARKERS, [(start, _markers(typestore, start, cube_start, _cube_goal(cfg),
-                                              lift_drawing(cell).workpiece_size if has_lift else None,
-                                              (x, y, cell.zone_radius_m) if cell is not None else None))]),
-    ]
-    if has_lift:
-        lift_urdf = _string_cdr(typestore, description.lift_urdf_text(cell))
-        out.insert(1, SceneTopic(LIFT_DESCRIPTION, [(start, lift_urdf)]))
+    tf = tf_messages(setup, msgs)
+    cube = msgs[CUBE_POSE]
+    out = latched_topics(setup, typestore, start, list(pose_fields(cube[0][1], odometry=False)[3]) if cube else None,
+                         bool(msgs[LIFT_JOINT_STATES]))
+    out.insert(len(out) - 1, SceneTopic(TF, tf))
     return out
 
 
-def offered_qos(latched: bool) -> list:
-    """What robot_state_publisher offers: reliable, transient-local depth 1 (latched) or volatile depth 100 (/tf).
+class LiveScene:
+    """The scene as the run goes, from the same pieces as :func:`scene_topics`: :meth:`feed` it the run's
+    messages, a batch at a time, and it gives the scene's messages that follow from them.
 
-    ``latched``: the topic's registry kind is LATCHED (youbot_ros.topics), not VOLATILE.
+    The latched topics come once there is a joint state, and again whenever what they are drawn from
+    changes (the run's config, the lift's parameters, the cube's start, the lift's first state); /tf comes
+    per batch (``tf``: only when someone wants it, a viewer subscribed), as the bag has it: one TFMessage
+    per stamp of the robot's sources, one per lift state (a tick whose sources fall into two batches
+    comes in two). The transforms are computed for a whole batch at once: per message, the vectorised
+    kinematics cost milliseconds (numpy's per-call overhead), which the live view cannot spend per tick.
     """
-    from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
 
-    never = QosTime(sec=0, nsec=0)
-    return [Qos(QosHistory.KEEP_LAST, 1 if latched else TF_DEPTH, QosReliability.RELIABLE,
-                QosDurability.TRANSIENT_LOCAL if latched else QosDurability.VOLATILE, never, never,
-                QosLiveliness.AUTOMATIC, never, False)]
+    def __init__(self, typestore) -> None:
+        self.typestore = typestore
+        self.inputs = SceneInputs()  #: only the configs: the latest /task/config and /lift/config
+        self.setup = SceneSetup(None, None)
+        self.start_ns: int | None = None
+        self.cube_start: list[float] | None = None
+        self.has_lift = False
+        self.states = False
+        self.sent: dict[str, bytes] = {}
+
+    def feed(self, batch: Sequence[tuple[str, int, bytes]], *, tf: bool = True) -> list[tuple[str, int, bytes]]:
+        """The scene's (topic, log time, CDR) messages that ``batch`` ((topic, log time, CDR) of the run) brings."""
+        changed = False
+        sources: dict[str, list[Raw]] = {}
+        for topic, log_ns, raw in batch:
+            if topic not in _LIVE_INPUTS:
+                continue
+            self.start_ns = log_ns if self.start_ns is None else min(self.start_ns, log_ns)
+            if topic in (TASK_CONFIG, LIFT_CONFIG):
+                self.inputs.messages[topic][:] = [(log_ns, raw)]
+                self.setup = SceneSetup.of(self.inputs, self.typestore)
+                changed = True
+            elif topic == CUBE_POSE and self.cube_start is None:
+                self.cube_start, changed = list(pose_fields(raw, odometry=False)[3]), True
+            elif topic == LIFT_JOINT_STATES and not self.has_lift:
+                self.has_lift = changed = True
+            elif topic == JOINT_STATES and not self.states:
+                self.states = changed = True
+            if topic in _TF_SOURCES:
+                sources.setdefault(topic, []).append((log_ns, raw))
+        out = self._latched() if changed and self.states else []
+        if tf and self.states and sources:
+            out += [(TF, log, msg) for log, msg in tf_messages(self.setup, sources)]
+        return out
+
+    def _latched(self) -> list[tuple[str, int, bytes]]:
+        """The latched topics whose message differs from the one last given."""
+        out = []
+        for item in latched_topics(self.setup, self.typestore, self.start_ns, self.cube_start, self.has_lift):
+            ((log, raw),) = item.messages
+            if self.sent.get(item.topic) != raw:
+                self.sent[item.topic] = raw
+                out.append((item.topic, log, raw))
+        return out
+
+
+_TF_SOURCES = (*ROBOT_TF_SOURCES, *LIFT_TF_SOURCES)
+_LIVE_INPUTS = frozenset((*_TF_SOURCES, TASK_CONFIG, LIFT_CONFIG))
+
+
+def offered_qos(topic: str) -> list:
+    """What robot_state_publisher offers on a scene topic, the registry's profile: reliable, transient-local
+    depth 1 (latched) or volatile depth 100 (/tf)."""
+    from youbot_bag.bag_qos import graph_profile, to_bag_qos
+
+    return [to_bag_qos(graph_profile(topic))]
 
 
 def write_scene(writer, inputs: SceneInputs, typestore) -> dict[str, int]:
@@ -413,7 +558,7 @@ def write_scene(writer, inputs: SceneInputs, typestore) -> dict[str, int]:
     counts = {}
     for item in scene_topics(inputs, typestore):
         conn = writer.add_connection(item.topic, item.msgtype, typestore=typestore,
-                                     offered_qos_profiles=offered_qos(item.latched))
+                                     offered_qos_profiles=offered_qos(item.topic))
         for log_ns, raw in item.messages:
             writer.write(conn, log_ns, raw)
         counts[item.topic] = len(item.messages)

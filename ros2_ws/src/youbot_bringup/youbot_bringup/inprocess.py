@@ -13,7 +13,7 @@ from pathlib import Path
 
 import rclpy
 
-from youbot_bag.recorder import Recorder, drain
+from youbot_bag.recorder import Recorder, drain, lift_params_of
 from youbot_bringup.graph import NodeSpec
 from youbot_ros.main import make_executor
 from youbot_ros.overrides import overrides_for
@@ -30,17 +30,19 @@ def build_nodes(params: Path, nodes: Sequence[NodeSpec], context: rclpy.context.
 
 
 def run_graph(params: Path, bag_dir: Path | None, nodes: Sequence[NodeSpec], *, timeout_s: float = 600.0,
-              domain_id: int | None = None) -> int:
+              domain_id: int | None = None, foxglove: str | None = None) -> int:
     """Run until the plant finishes; record into ``bag_dir`` (None: no recording, and ``params`` must
-    have been written with ``recording=False`` so the plant does not wait for a recorder). Returns an exit code."""
+    have been written with ``recording=False`` so the plant does not wait for a recorder) and serve it live
+    at ``foxglove`` (``[HOST:]PORT``). Returns an exit code."""
     context = rclpy.context.Context()
     rclpy.init(context=context, domain_id=domain_id)
     executor = make_executor(context)
     built: list = []
     recorder = None
     try:
-        if bag_dir is not None:
-            recorder = Recorder(bag_dir, context=context, parameter_overrides=overrides_for(params, "recorder"))
+        if bag_dir is not None or foxglove is not None:
+            recorder = Recorder(bag_dir, context=context, parameter_overrides=overrides_for(params, "recorder"),
+                                lift_params=lift_params_of([params]), live=foxglove)
             executor.add_node(recorder)
         built = build_nodes(params, nodes, context)
         for node in built:

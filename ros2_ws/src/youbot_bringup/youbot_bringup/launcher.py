@@ -35,6 +35,7 @@ from typing import IO, Sequence
 
 import yaml
 
+from youbot_bag.live import DEFAULT_ADDRESS
 from youbot_bringup.dds import use_profile
 from youbot_bringup.graph import (CELL_NODE, NODES, RECORDER, LOCKSTEP, REALTIME, NodeSpec, graph_specs,
                                   node_parameters, select_nodes, with_cell)
@@ -207,11 +208,27 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--k", type=int, default=None, help="servo ticks per 0.01 s (overrides control.k)")
     p.add_argument("--no-lift", action="store_true", help="do not start the lift node")
     p.add_argument("--no-record", action="store_true", help="do not record a bag (for benchmarks)")
+    p.add_argument("--foxglove", nargs="?", const=DEFAULT_ADDRESS, default=None, metavar="[HOST:]PORT",
+                   help=f"serve the running graph to Foxglove over WebSocket (default {DEFAULT_ADDRESS}: this machine "
+                        "only; 0.0.0.0:PORT lets other hosts in, unauthenticated); the recorder serves it")
     p.add_argument("--network", action="store_true",
                    help="allow DDS discovery beyond this machine (default: ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST)")
     p.add_argument("--timeout", type=float, default=600.0, help="give up after this many seconds of wall time")
     add_split_arguments(p)
     return p
+
+
+def announce_live_view(address: str, out: Path) -> None:
+    """Check that the live view can listen there (LiveError: one line, exit 2) and say where it is."""
+    from youbot_bag.live import check_address, is_loopback
+
+    host, port = check_address(address)
+    where = f"ws://{f'[{host}]' if ':' in host else host}:{port}" if port else f"a free port (see {out / 'logs' / 'recorder.log'})"
+    print(f"youbot-launch: live view on {where} (Foxglove: Open connection, Foxglove WebSocket)", file=sys.stderr,
+          flush=True)
+    if not is_loopback(host):
+        print(f"youbot-launch: warning: the live view listens on {host}:{port}: whoever reaches this port sees every "
+              "topic of the run, unauthenticated and unencrypted", file=sys.stderr, flush=True)
 
 
 def prepare(args: argparse.Namespace) -> tuple[Path, Path, list[NodeSpec]]:
@@ -312,14 +329,15 @@ def supervise(plant: Running, recorder: Running | None, running: list[Running], 
 
 def start_graph(args: argparse.Namespace, params: Path, out: Path, nodes: list[NodeSpec], *,
                 record: bool) -> tuple[Running | None, list[Running]]:
-    """Start the recorder (when ``record``), then ``nodes``, each its own process logging to DIR/logs/."""
+    """Start the recorder (when ``record``, or to serve ``--foxglove``), then ``nodes``, each its own process
+    logging to DIR/logs/."""
     env = child_environment(args.network)
     logs = out / "logs"
     logs.mkdir(exist_ok=True)
     exes = {spec.name: find_executable(spec.package, spec.executable) for spec in (RECORDER, *nodes)}
     ros_args = ["--ros-args", "--params-file", str(params)]
-    recorder = None if not record else start(
-        RECORDER, [str(exes["recorder"]), "--out", str(out / "bag"), *ros_args], env, logs)
+    own = [*(["--out", str(out / "bag")] if record else []), *(["--foxglove", args.foxglove] if args.foxglove else [])]
+    recorder = None if not own else start(RECORDER, [str(exes["recorder"]), *own, *ros_args], env, logs)
     running = [start(spec, [str(exes[spec.name]), *ros_args], env, logs) for spec in nodes]
     return recorder, running
 
@@ -366,7 +384,8 @@ def run_processes(args: argparse.Namespace, params: Path, out: Path, nodes: list
 def run_in_process(args: argparse.Namespace, params: Path, out: Path, nodes: list[NodeSpec]) -> int:
     from youbot_bringup.inprocess import run_graph
 
-    return run_graph(params, None if args.no_record else out / "bag", nodes, timeout_s=args.timeout)
+    return run_graph(params, None if args.no_record else out / "bag", nodes, timeout_s=args.timeout,
+                     foxglove=args.foxglove)
 
 # --- a split launch: part of the graph here, the rest elsewhere (--nodes) ------------------------
 
@@ -416,6 +435,9 @@ def split_of(args: argparse.Namespace, nodes: list[NodeSpec]) -> Split | None:
     for name in ("startup_timeout", "stall_timeout"):
         if not getattr(args, name) > 0:
             raise LaunchError(f"--{name.replace('_', '-')} must be a number of seconds > 0, got {getattr(args, name)}")
+    if args.foxglove is not None and RECORDER not in chosen:
+        raise LaunchError("--foxglove: the recorder serves the live view, and this side does not run it; give "
+                          "--foxglove to the side that records")
     return Split(local=[s for s in chosen if s != RECORDER], record_here=RECORDER in chosen,
                  remote=[s for s in graph if s not in chosen])
 
@@ -554,6 +576,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         config, out, nodes = prepare(args)
         split = split_of(args, nodes)
+        if args.foxglove is not None:
+            announce_live_view(args.foxglove, out)
         if args.network:  # over UDP: a lost datagram repaired in 0.1 s, not 3 s (youbot_bringup.dds)
             use_profile(out)
         result_file = (out / "result.json").resolve()

@@ -16,6 +16,7 @@ import math
 from functools import lru_cache
 from pathlib import Path
 
+from lift_hydraulics.lift_params import LiftParams
 from youbot_core.cell_config import CellConfig
 from youbot_description.generate import in_cell, lift_urdf
 from youbot_description.urdf import Robot, parse_urdf
@@ -83,11 +84,19 @@ def lift_station_quaternion(cell: CellConfig | None = None) -> tuple[float, floa
     return (0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2))
 
 
-def lift_urdf_text(cell: CellConfig | None = None) -> str:
-    """The lift's URDF: the shipped file, or in a cell (``cell.enabled``) the lift with the cell's platform."""
-    return lift_urdf(cell=cell) if in_cell(cell) else urdf_text("lift")
+def lift_urdf_text(cell: CellConfig | None = None, params: LiftParams | None = None) -> str:
+    """The lift's URDF: the shipped file, or the lift as configured: in a cell (``cell.enabled``) with the
+    cell's platform, and with ``params`` (the run's lift_node parameters: stroke, bores, clamp travel) when
+    they are not the defaults.
+
+    >>> 'upper="0.42"' in lift_urdf_text(params=LiftParams(stroke_m=0.42)), lift_urdf_text() == urdf_text("lift")
+    (True, True)
+    """
+    shipped = params is None or params == LiftParams()
+    return urdf_text("lift") if shipped and not in_cell(cell) else lift_urdf(params, cell=cell)
 
 
-def lift_robot(cell: CellConfig | None = None) -> Robot:
+def lift_robot(cell: CellConfig | None = None, params: LiftParams | None = None) -> Robot:
     """The parsed :func:`lift_urdf_text`."""
-    return parse_urdf(lift_urdf_text(cell)) if in_cell(cell) else robot("lift")
+    shipped = params is None or params == LiftParams()
+    return robot("lift") if shipped and not in_cell(cell) else parse_urdf(lift_urdf_text(cell, params))

@@ -160,13 +160,16 @@ TOPICS: tuple[Topic, ...] = ROBOT_TOPICS + LIFT_TOPICS
 
 # --- the scene ----------------------------------------------------------------------------------
 #: Not subscribed by the recorder: it writes them into the bag when it closes, from the recorded
-#: joint states, odometry and cube pose (youbot_bag.scene). On a Jazzy install the launch
-#: file's robot_state_publisher nodes publish the descriptions and the joints' transforms live.
+#: joint states, odometry and cube pose (youbot_bag.scene), and serves them live with --foxglove
+#: (youbot_bag.live). On a Jazzy install the launch file's robot_state_publisher nodes publish the
+#: descriptions and the joints' transforms live. The lift's parameters (``lift/config``) the recorder
+#: writes at the start, from the run's params file.
 ROBOT_DESCRIPTION = "robot_description"
 LIFT_DESCRIPTION = "lift/robot_description"
 TF = "/tf"
 TF_STATIC = "/tf_static"
 SCENE_MARKERS = "scene/markers"
+LIFT_CONFIG = "lift/config"
 
 
 @dataclass(frozen=True)
@@ -178,9 +181,12 @@ class SceneTopic(Topic):
 
 
 SCENE_TOPICS: tuple[SceneTopic, ...] = (
+    SceneTopic(LIFT_CONFIG, "std_msgs/msg/String", LATCHED, "JSON of the lift's parameters as it ran",
+               writer="recorder at start, from the run's lift_node parameters"),
     SceneTopic(ROBOT_DESCRIPTION, "std_msgs/msg/String", LATCHED, "the youBot URDF",
                writer="recorder at close; robot_state_publisher"),
-    SceneTopic(LIFT_DESCRIPTION, "std_msgs/msg/String", LATCHED, "the lift URDF; in a cell, the cell's lift",
+    SceneTopic(LIFT_DESCRIPTION, "std_msgs/msg/String", LATCHED,
+               "the lift URDF as the run configured it; in a cell, the cell's lift",
                writer="recorder at close; robot_state_publisher (lift)"),
     SceneTopic(TF_STATIC, "tf2_msgs/msg/TFMessage", LATCHED, "fixed joints, odom -> lift_base; one message",
                writer="recorder at close; robot_state_publisher"),
