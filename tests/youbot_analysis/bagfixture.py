@@ -128,7 +128,7 @@ def lift_records(n_ticks: int, dt: float, **overrides):
 def write_sim_bag(path: Path, cfg: SimConfig, result: SimResult, *, with_config: bool = True,
                   with_result: bool = True, lift: dict | None = None, skip_topics: tuple[str, ...] = (),
                   realtime_jitter_ns: int = 0, late_controller_ticks: int = 0,
-                  per_event_diagnostics: bool = False) -> Path:
+                  per_event_diagnostics: bool = False, missing_error_ticks: frozenset[int] = frozenset()) -> Path:
     """A rosbag2 directory at ``path`` recording ``result`` as the graph would.
 
     ``per_event_diagnostics``: joint-limit holds and speed saturations as bags before the diagnostics'
@@ -137,6 +137,7 @@ def write_sim_bag(path: Path, cfg: SimConfig, result: SimResult, *, with_config:
 
     ``late_controller_ticks``: the controller's first step comes at that tick (a realtime
     controller that missed the first states), so no /ee_error is recorded before it.
+    ``missing_error_ticks``: ticks whose /ee_error is not recorded (a realtime controller that missed them).
     """
     k, dt = cfg.control.k, cfg.dt
     n = len(result.configs)
@@ -169,7 +170,7 @@ def write_sim_bag(path: Path, cfg: SimConfig, result: SimResult, *, with_config:
         if i < n - 1:
             add("/reference/current", log, trajectory(ns, rows[i:i + 2], dt))
             w, v = result.xerr[i, :3], result.xerr[i, 3:]
-            if i >= late_controller_ticks:
+            if i >= late_controller_ticks and i not in missing_error_ticks:
                 add("/ee_error", log, T["geometry_msgs/msg/TwistStamped"](header=header(ns, "end_effector"),
                                                                            twist=twist(w, v)))
             add("/arm/command", log, joint_state(ns, ARM_JOINT_NAMES, (), speeds[i + 1, :5]))

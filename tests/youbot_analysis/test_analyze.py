@@ -174,6 +174,30 @@ def test_realtime_bag_reports_latency(tmp_path, default_cfg, default_run):
     assert 0 <= lat.min() and lat.max() < 2_000_000 and lat.mean() > 0
 
 
+def test_a_realtime_bag_with_missed_controller_ticks_keeps_every_tick_and_marks_the_holes(tmp_path, default_cfg,
+                                                                                         default_run):
+    """Holes in /ee_error (a realtime controller that missed ticks: in the middle, in a row, the last step) are
+    NaN rows of xerr.csv at their ticks, counted in summary.json and said in the report; every other row is the
+    run's, and the capstone files span the whole run (no cut at the first hole)."""
+    n = len(default_run.configs)
+    holes = frozenset({425, 900, 901, 902, n - 2})
+    bag = write_sim_bag(tmp_path / "rt", default_cfg, default_run, realtime_jitter_ns=2_000_000,
+                        missing_error_ticks=holes)
+    out = tmp_path / "out"
+    assert analyze_main([str(bag), "--out", str(out), "--no-animation"]) == 0
+    table = np.genfromtxt(out / "xerr.csv", delimiter=",", skip_header=1)
+    assert table.shape == (n - 1, 7)
+    np.testing.assert_allclose(table[:, 0], np.arange(n - 1) * default_cfg.dt, rtol=0, atol=1e-12)
+    missing = np.isnan(table[:, 1:]).all(axis=1)
+    assert set(np.nonzero(missing)[0]) == holes and not np.isnan(table[~missing, 1:]).any()
+    np.testing.assert_allclose(table[~missing, 1:], default_run.xerr[~missing], rtol=0, atol=1e-12)
+    assert len(np.loadtxt(out / "youbot_scene6.csv", delimiter=",")) == n
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["xerr_missing_steps"] == len(holes) and summary["steps"] == n - 1
+    assert summary["xerr_final_norm"] == pytest.approx(float(np.linalg.norm(default_run.xerr[n - 3])), abs=1e-12)
+    assert f"X_err was not recorded at {len(holes)} of {n - 1} steps" in (out / "report.md").read_text()
+
+
 def test_overshoot_of_an_underdamped_error():
     t = np.arange(0, 10, 0.01)
     e = np.exp(-0.5 * t) * np.cos(2 * t)  # first minimum at tan(2t) = -1/4 -> t ≈ 1.4474 s

@@ -286,3 +286,13 @@ def test_bag_play_serves_the_bag_live_at_its_rate_tf_included_and_says_tf_is_not
     if not type_installed("tf2_msgs/msg/TFMessage"):  # pip's ROS: one line says so
         (line,) = [ln for ln in played_live["stderr"].splitlines() if "not playing" in ln]
         assert "/tf, /tf_static over DDS" in line and "--foxglove serves them" in line
+
+
+def test_the_analysis_and_its_animation_take_the_lift_as_it_ran_from_the_bag(live_run) -> None:
+    """youbot-analyze reads /lift/config: the animation draws the lift from the run's parameters, not the defaults."""
+    from lift_hydraulics.lift_params import LiftParams
+    from youbot_analysis.bag import read_bag
+    from youbot_analysis.signals import extract
+
+    sig = extract(read_bag(live_run["run"] / "bag"))
+    assert sig.lift_params is not None and sig.lift_params.stroke_m == STROKE_M != LiftParams().stroke_m

@@ -114,7 +114,7 @@ def render_animation(path: Path, sig: RunSignals, *, fps: float = FPS, dpi: int 
     cell = sig.cfg.cell if sig.cfg.cell.enabled else None
     # The lift as the bag's scene has it: in a workcell where the cell says, its platform and zone, no workpiece.
     lx, ly, lyaw = description.lift_station(cell)
-    drawing = generate.lift_drawing(cell)
+    drawing = generate.lift_drawing(cell, sig.lift_params)  # the run's clamp travel, from the bag's /lift/config
     home_z = drawing.home_height_m
     plat_l, plat_w, plat_t = drawing.platform_size
     work_l, work_w, work_h = drawing.workpiece_size or (0.0, 0.0, 0.0)

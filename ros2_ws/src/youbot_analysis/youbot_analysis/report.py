@@ -217,6 +217,9 @@ def render_report(bag: Bag, sig: RunSignals, summary: dict, physics: tuple[dict 
               f"‖X_err‖ settling time (threshold {SETTLE_THRESHOLD}): "
               f"{'never settles' if settle is None else f'{settle} s'}; settled in segment 1: "
               f"{s['settled_in_segment_1']}; max ‖X_err‖ {s['xerr_max_norm']:.4f}, final {s['xerr_final_norm']:.2e}.",
+              *(["", f"X_err was not recorded at {n} of {s['steps']} steps (a realtime controller missed them): "
+                     "NaN in xerr.csv, gaps in xerr.png; the figures above are of the recorded steps."]
+                if (n := s.get("xerr_missing_steps", 0)) else []),
               *(["", f"**Gain check** {w}."] if (w := sig.cfg.gain_warning()) else []),
               "", "| component | initial | settling time (s) | overshoot | overshoot (% of initial) |",
               "|---|---|---|---|---|"]

@@ -8,6 +8,7 @@ youbot_core.se3, the plan through youbot_core.trajectory.
 from __future__ import annotations
 
 import json
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -107,6 +108,7 @@ class RunSignals:
     latency_ns: dict[str, NDArray[np.int64]] = field(default_factory=dict)
     clock_log_ns: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     cell: Any = None  #: a workcell run's youbot_analysis.cell.CellBag, else None
+    lift_params: Any = None  #: the lift's parameters as it ran (the bag's /lift/config), else None: the defaults
 
     @property
     def dt(self) -> float:
@@ -420,8 +422,9 @@ def extract(bag: Bag) -> RunSignals:
     err_stamps, err_rows = scalar_table(bag, EE_ERROR, tuple(f"twist.{f}" for f in TWIST_FIELDS))
     err = tick_rows(err_stamps, dt, origin)
     # A realtime controller can miss the first states (its odometry or reference came later): the
-    # run starts at the first controlled tick. A truncated bag can leave holes: keep the leading
-    # run of consecutive ticks from there.
+    # run starts at the first controlled tick. A truncated bag can leave holes in the states: keep the
+    # leading run of consecutive state ticks from there. A controlled tick whose /ee_error is missing (a
+    # realtime controller that missed a tick) is a hole in X_err, marked NaN: X_err spans the run.
     first = next((t for t in ticks if t in err), None)
     if first is None:
         raise BagError(f"{EE_ERROR} has no message at the recorded state ticks")
@@ -434,9 +437,7 @@ def extract(bag: Bag) -> RunSignals:
     chassis[:, 0] = continuous_heading(chassis[:, 0], start=float(cfg.task.initial_robot_config()[0]))
     scene6 = np.column_stack([chassis, pos, grip])
     cube = poses_se3(cube_rows[[cubes[t] for t in ticks]])
-    steps = [t for t in ticks[:-1] if t in err]
-    steps = [t for i, t in enumerate(steps) if t == ticks[0] + i]
-    xerr = err_rows[[err[t] for t in steps]].reshape(-1, 6)
+    xerr = xerr_with_holes(err_rows.reshape(-1, 6), [err.get(t) for t in ticks[:-1]])
     if len(xerr) == 0:
         raise BagError(f"{EE_ERROR} has no message at the recorded state ticks")
     limited, saturated, rejected = _events(bag, dt, len(xerr), origin)
@@ -465,7 +466,33 @@ def extract(bag: Bag) -> RunSignals:
     clock_log = bag.log_times_ns(CLOCK)
     return RunSignals(cfg, source, plan, plan_note, reference, np.array(ticks) * dt, scene6, vel, xerr, limited,
                       saturated, cube, grasped, placed, rejected, plant_result, _lift(bag, origin, ticks[-1] * dt), latency,
-                      clock_log, cell)
+                      clock_log, cell, recorded_lift_params(bag))
+
+
+def recorded_lift_params(bag: Bag) -> Any:
+    """The lift's LiftParams from the bag's /lift/config (the recorder writes it from the run's lift_node
+    section), or None (an older bag, or no lift): then the lift is drawn from the defaults."""
+    from youbot_bag.scene import lift_params_from
+
+    msgs = bag.messages(topics.spec(topics.LIFT_CONFIG).path)
+    if not msgs:
+        return None
+    try:
+        return lift_params_from(json.loads(msgs[-1].data))
+    except ValueError:
+        return None
+
+
+def xerr_with_holes(rows: NDArray[np.float64], at: Sequence[int | None]) -> NDArray[np.float64]:
+    """X_err per controlled step: ``rows[at[i]]``, or NaN where ``at[i]`` is None (no /ee_error at that tick).
+
+    >>> xerr_with_holes(np.array([[1.0] * 6, [2.0] * 6]), [1, None, 0])[:, 0]
+    array([ 2., nan,  1.])
+    """
+    out = np.full((len(at), 6), np.nan)
+    known = [i for i, j in enumerate(at) if j is not None]
+    out[known] = rows[[at[i] for i in known]]
+    return out
 
 
 def segment_labels(starts: tuple[float, ...] | list[float]) -> list[str]:

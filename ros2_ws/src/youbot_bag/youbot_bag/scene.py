@@ -371,10 +371,18 @@ def lift_config_cdr(typestore, params: LiftParams) -> bytes:
 
 
 def _lift_params(typestore, raws: list[Raw]) -> LiftParams | None:
-    """The lift's parameters from the last /lift/config (names this LiftParams does not have are left out);
-    None without one, or when it does not read as LiftParams (then the lift is drawn from the defaults)."""
-    doc = _json_message(typestore, raws)
-    if doc is None:
+    """The lift's parameters from the last /lift/config; see :func:`lift_params_from`."""
+    return lift_params_from(_json_message(typestore, raws))
+
+
+def lift_params_from(doc: dict | None) -> LiftParams | None:
+    """The lift's parameters of a /lift/config JSON object (names this LiftParams does not have are left out);
+    None without one, or when it does not read as LiftParams (then the lift is drawn from the defaults).
+
+    >>> lift_params_from({"stroke_m": 0.42, "from_a_newer_lift": 1}).stroke_m, lift_params_from({"stroke_m": "x"})
+    (0.42, None)
+    """
+    if not isinstance(doc, dict):
         return None
     try:
         return from_mapping(LiftParams, {k: v for k, v in doc.items() if k in fields_of(LiftParams)})

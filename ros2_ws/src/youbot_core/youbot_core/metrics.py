@@ -19,14 +19,20 @@ OVERSHOOT_FLOOR = 1e-3
 def settling_time(xerr: NDArray[np.float64], dt: float, threshold: float = SETTLE_THRESHOLD) -> float | None:
     """The time (s) after which ‖X_err‖ stays below ``threshold``; None if it never settles.
 
+    A NaN row (a step whose X_err was not recorded: a hole in a realtime run) is no evidence either way:
+    the error must stay below from the step after the last one above, up to the last known step.
+
     >>> settling_time(np.array([[1.0] * 6, [0.001] * 6, [0.0] * 6]), 0.01)
     0.01
+    >>> settling_time(np.array([[1.0] * 6, [np.nan] * 6, [0.0] * 6]), 0.01), settling_time(np.array([[1.0] * 6, [np.nan] * 6]), 0.01)
+    (0.01, None)
     """
     norms = np.linalg.norm(xerr, axis=1)
     above = np.nonzero(norms >= threshold)[0]
+    known = np.nonzero(~np.isnan(norms))[0]
     if len(above) == 0:
         return 0.0
-    if above[-1] == len(norms) - 1:
+    if above[-1] == known[-1]:
         return None
     return round(float(above[-1] + 1) * dt, 12)
 
@@ -43,7 +49,7 @@ def overshoot(xerr: NDArray[np.float64], window: int | None = None) -> NDArray[n
     e = np.asarray(xerr, dtype=float)
     e = e[:window] if window is not None else e
     sign = np.sign(e[0])
-    return np.maximum(np.max(-sign * e, axis=0), 0.0)
+    return np.maximum(np.nanmax(-sign * e, axis=0), 0.0)  # NaN: a step not recorded (no excursion known)
 
 
 def overshoot_fraction(xerr: NDArray[np.float64], window: int | None = None,

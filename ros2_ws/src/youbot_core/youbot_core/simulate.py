@@ -58,6 +58,8 @@ def summarize(cfg: SimConfig, plan: TrajectoryPlan, xerr, limited, saturated, fi
     :func:`youbot_core.plant_session.verdict`, the same function as the plant node's result
     (``goal_surface_m``: where the goal's surface is at the end, if it moved: a cell's platform)."""
     settle = settling_time(xerr, plan.dt)
+    norms = np.linalg.norm(xerr, axis=1)
+    known = norms[~np.isnan(norms)]  # a NaN row: a step whose X_err a realtime run did not record
     outcome = verdict(cfg.task, final.cube, goal_surface_m)
     success = outcome.pop("success")
     out = {
@@ -65,8 +67,9 @@ def summarize(cfg: SimConfig, plan: TrajectoryPlan, xerr, limited, saturated, fi
         "duration_s": round(len(xerr) * plan.dt, 12),
         "k": plan.k,
         "dt_s": plan.dt,
-        "xerr_final_norm": float(np.linalg.norm(xerr[-1])),
-        "xerr_max_norm": float(np.max(np.linalg.norm(xerr, axis=1))),
+        "xerr_final_norm": float(known[-1]),
+        "xerr_max_norm": float(np.max(known)),
+        "xerr_missing_steps": int(len(norms) - len(known)),
         "settling_threshold": SETTLE_THRESHOLD,
         "settling_time_s": settle,
         "settled_in_segment_1": settle is not None and settle <= plan.segment_durations_s[0],
