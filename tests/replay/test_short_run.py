@@ -109,8 +109,8 @@ def test_bag_play_with_clock_into_the_recorder_gives_a_bag_compare_calls_identic
         code, out, err = interrupt(recorder)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert code == 0, err
-    # The recorder stores no QoS (the registry's is used); the scene it writes at close does (robot_state_publisher's).
-    assert "(QoS from the bag and the graph's topic registry)" in proc.stdout
+    # The recorder stores every topic's QoS (offered_qos_profiles), the scene's too: the registry fills in nothing.
+    assert "(QoS from the bag)" in proc.stdout
     raw = run["raw"]
     skipped = set(unplayable(raw))
     assert skipped == ({"/tf", "/tf_static"} if not type_installed("tf2_msgs/msg/TFMessage") else set())
@@ -124,7 +124,9 @@ def test_bag_play_with_clock_into_the_recorder_gives_a_bag_compare_calls_identic
     # Every message went out but those of the bag's own /clock (the player's replaces it) and of the types
     # not installed here (tf2_msgs: /tf, /tf_static, named on stderr).
     if skipped:  # pip's ROS; a Jazzy install has tf2_msgs and plays them
-        assert "not playing /tf, /tf_static: tf2_msgs/msg/TFMessage not installed here" in proc.stderr
+        (line,) = [ln for ln in proc.stderr.splitlines() if "not playing" in ln]  # one line, naming the way out
+        assert "not playing /tf, /tf_static over DDS: tf2_msgs/msg/TFMessage not installed here" in line
+        assert "--foxglove would serve them" in line
     played = [m for m in raw.messages if m.topic != "/clock" and m.topic not in skipped]
     assert f"played {len(played)} messages" in proc.stdout
 

@@ -42,6 +42,24 @@ WATCHED = ["/joint_states", "/tf", "/lift/state", "/lift/joint_states", "/tf_sta
 LATCHED = sorted(t.path for t in (*topics.GRAPH_TOPICS, *topics.SCENE_TOPICS) if t.qos == topics.LATCHED)
 
 
+def watched(command: list[str], port: int, topics_: list[str], *, timeout_s: float,
+            also=lambda reader: None) -> tuple[dict, FoxgloveClient]:
+    """Run ``command --foxglove 127.0.0.1:PORT`` to its end, watched by a reading client subscribed to
+    ``topics_`` (``also(client)`` once it has subscribed); its exit code, stdout and stderr, and the client."""
+    proc = subprocess.Popen([*command, "--foxglove", f"127.0.0.1:{port}"], env=ros_env(), stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    out: dict = {}
+    drained = threading.Thread(target=lambda: out.update(zip(("stdout", "stderr"),
+                                                             proc.communicate(timeout=timeout_s))))
+    drained.start()
+    client = FoxgloveClient(f"ws://127.0.0.1:{port}", timeout_s=120)
+    client.subscribe(topics_)
+    also(client)
+    drained.join()
+    client.close()
+    return {"code": proc.returncode, **out}, client
+
+
 @pytest.fixture(scope="module")
 def live_run(tmp_path_factory) -> dict:
     base = tmp_path_factory.mktemp("live")
@@ -50,25 +68,18 @@ def live_run(tmp_path_factory) -> dict:
     config = base / "stroke.yaml"
     config.write_text(yaml.safe_dump(doc, sort_keys=False), encoding="utf-8")
     port = free_port()
-    proc = subprocess.Popen([str(LAUNCH), "--config", str(config), "--out", str(base / "run"),
-                             "--foxglove", f"127.0.0.1:{port}"], env=ros_env(), stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
-    out: dict = {}
-    drained = threading.Thread(target=lambda: out.update(zip(("stdout", "stderr"), proc.communicate(timeout=600))))
-    drained.start()
-    reader = FoxgloveClient(f"ws://127.0.0.1:{port}", timeout_s=120)
-    reader.subscribe(WATCHED)
-    stalled = stalled_socket("127.0.0.1", port, [c["id"] for c in reader.channels.values()])
-    drained.join()
-    reader.close()
-    stalled.close()
+    stalled = []
+    out, reader = watched([str(LAUNCH), "--config", str(config), "--out", str(base / "run")], port, WATCHED,
+                          timeout_s=600, also=lambda reader: stalled.append(stalled_socket(
+                              "127.0.0.1", port, [c["id"] for c in reader.channels.values()])))
+    stalled[0].close()
     run = base / "run"
     msgs, counts = read_anyreader(run / "bag")
     with open_bag(run / "bag") as bag:
         raw = {}
         for topic, t_ns, payload in bag:
             raw.setdefault(topic, []).append((t_ns, payload))
-    return {"code": proc.returncode, **out, "reader": reader, "run": run, "msgs": msgs, "counts": counts, "raw": raw,
+    return {**out, "reader": reader, "run": run, "msgs": msgs, "counts": counts, "raw": raw,
             "cfg": SimConfig.from_file(config), "port": port}
 
 
@@ -249,19 +260,11 @@ def test_the_bag_and_the_live_view_draw_the_lift_with_the_runs_stroke(live_run) 
 @pytest.fixture(scope="module")
 def played_live(live_run) -> dict:
     """``youbot-bag-play --foxglove --rate 4 --clock`` of the run's bag, watched by a reading client."""
-    port = free_port()
     play = Path(sys.executable).with_name("youbot-bag-play")
-    proc = subprocess.Popen([str(play), str(live_run["run"] / "bag"), "--rate", "4", "--clock", "100",
-                             "--foxglove", f"127.0.0.1:{port}"], env=ros_env(), stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
-    out: dict = {}
-    drained = threading.Thread(target=lambda: out.update(zip(("stdout", "stderr"), proc.communicate(timeout=300))))
-    drained.start()
-    client = FoxgloveClient(f"ws://127.0.0.1:{port}", timeout_s=60)
-    client.subscribe(["/joint_states", "/tf", "/lift/state", "/tf_static", "/robot_description", "/clock"])
-    drained.join()
-    client.close()
-    return {"code": proc.returncode, **out, "client": client}
+    out, client = watched([str(play), str(live_run["run"] / "bag"), "--rate", "4", "--clock", "100"], free_port(),
+                          ["/joint_states", "/tf", "/lift/state", "/tf_static", "/robot_description", "/clock"],
+                          timeout_s=300)
+    return {**out, "client": client}
 
 
 def test_bag_play_serves_the_bag_live_at_its_rate_tf_included_and_says_tf_is_not_played_over_dds(
