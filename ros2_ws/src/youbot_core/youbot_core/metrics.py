@@ -24,7 +24,8 @@ def settling_time(xerr: NDArray[np.float64], dt: float, threshold: float = SETTL
 
     >>> settling_time(np.array([[1.0] * 6, [0.001] * 6, [0.0] * 6]), 0.01)
     0.01
-    >>> settling_time(np.array([[1.0] * 6, [np.nan] * 6, [0.0] * 6]), 0.01), settling_time(np.array([[1.0] * 6, [np.nan] * 6]), 0.01)
+    >>> hole = [np.nan] * 6
+    >>> settling_time(np.array([[1.0] * 6, hole, [0.0] * 6]), 0.01), settling_time(np.array([[1.0] * 6, hole]), 0.01)
     (0.01, None)
     """
     norms = np.linalg.norm(xerr, axis=1)
