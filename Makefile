@@ -6,8 +6,11 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 export PYTHONDONTWRITEBYTECODE := 1
 
 PYTHON ?= python3
-VENV := .venv
+# Another interpreter gets a venv and a colcon tree of its own, e.g. `make setup PYTHON=python3.12 VENV=.venv312`
+# (its colcon tree in .venv312/colcon): ros2_ws/install stays .venv's.
+VENV ?= .venv
 BIN := $(VENV)/bin
+COLCON_BASE ?= $(if $(filter .venv,$(VENV)),.,$(abspath $(VENV))/colcon)
 PACKAGES := $(sort $(wildcard ros2_ws/src/*/package.xml))
 PKG_DIRS := $(patsubst %/package.xml,%,$(PACKAGES))
 SOURCES := $(shell find ros2_ws/src -type f \( -name '*.py' -o -name '*.xml' -o -name '*.cfg' -o -name '*.yaml' -o -name '*.launch.py' -o -name colcon.pkg -o -name '*.dsv' -o -name '*.urdf' -o -name '*.json' \) -not -path '*/__pycache__/*' 2>/dev/null)
@@ -15,12 +18,13 @@ PYTEST_ARGS ?= -n 2 --dist loadfile
 OUT ?=
 CONFIG ?=
 
-.PHONY: setup demo test bench verify clean help
+.PHONY: setup demo test test-py bench verify clean help
 
 help:
 	@echo "make setup  - create .venv, install pinned dependencies, build the workspace with colcon"
 	@echo "make demo   - the main job: run the pick-and-place task and write the results"
 	@echo "make test   - setup, then the whole test suite"
+	@echo "make test-py PYTHON=python3.12 - the interpreter-sensitive tests in a venv of that Python (build/<python>)"
 	@echo "make bench  - setup, then the benchmarks (bench/results.json, bench/results.md)"
 	@echo "make verify - setup, then the long lift verification: every fault pair, both ends of the timing ranges"
 
@@ -40,7 +44,8 @@ $(VENV)/.installed: $(BIN)/python requirements.txt requirements-dev.txt $(PACKAG
 # Then the servo kernel is compiled once into numba's cache (about a minute), so that the demo and
 # every test process load it warm (youbot_core/warm.py).
 $(VENV)/.built: $(VENV)/.installed $(SOURCES)
-	cd ros2_ws && ../$(BIN)/colcon --log-base log build --symlink-install --base-paths src \
+	cd ros2_ws && $(abspath $(BIN))/colcon --log-base log build --symlink-install --base-paths src \
+		--build-base $(COLCON_BASE)/build --install-base $(COLCON_BASE)/install \
 		--event-handlers console_cohesion- summary- status- >/dev/null
 	$(BIN)/python -m youbot_core.warm
 	touch $@
@@ -56,6 +61,17 @@ demo: setup
 test: setup
 	$(BIN)/python -m pytest $(PYTEST_ARGS)
 
+# The tests whose outcome can depend on the interpreter (the core and its numba kernel, the lift and its
+# exploration's fingerprint, the CLIs, one graph run of separate node processes), on PYTHON, in a venv and colcon
+# tree of its own under build/ (ignored by git). .ci/run runs it with python3.12, a real Jazzy install's Python.
+PY_VENV = build/$(notdir $(PYTHON))
+PY_TESTS ?= tests/core tests/lift tests/cli ros2_ws/src/youbot_core/youbot_core ros2_ws/src/lift_hydraulics/lift_hydraulics \
+	tests/graph/test_launcher.py::test_default_run_exits_0_names_the_bag_and_reports_placed_wall_and_sim_time
+test-py:
+	$(MAKE) setup PYTHON=$(PYTHON) VENV=$(PY_VENV)
+	AMENT_PREFIX_PATH=$$(ls -d $(abspath $(PY_VENV))/colcon/install/*/ | sed 's:/$$::' | paste -sd:) \
+		$(PY_VENV)/bin/python -m pytest $(PYTEST_ARGS) $(PY_TESTS)
+
 # Not part of `make test`: timings belong here. Writes bench/results.json and bench/results.md.
 bench: setup
 	$(BIN)/python bench/run.py $(BENCH_ARGS)
@@ -70,4 +86,4 @@ verify: setup
 	LIFT_HYPOTHESIS_EXAMPLES=5000 $(BIN)/python -m pytest -q -s tests/lift/test_lift_hypothesis.py
 
 clean:
-	rm -rf ros2_ws/build ros2_ws/install ros2_ws/log $(VENV)
+	rm -rf ros2_ws/build ros2_ws/install ros2_ws/log $(VENV) build

@@ -93,15 +93,26 @@ def test_the_exploration_is_not_vacuous(singles) -> None:
 
 
 def test_the_fingerprint_follows_the_code(monkeypatch: pytest.MonkeyPatch) -> None:
-    """A change to the code an exploration runs changes the fingerprint; a docstring does not."""
-    import ast
-
+    """A change to the code an exploration runs changes the fingerprint; a docstring or a comment does not."""
     source = (Path(verification.__file__).parent / "interlock.py").read_text()
-    tree = ast.parse(source)
-    base = verification._code_of(tree)
-    assert verification._code_of(ast.parse(source.replace('"""One PLC scan', '"""One scan', 1))) == base
-    assert verification._code_of(ast.parse(source.replace("Guard.NOT_TOP, Guard.RAISE_MEASURED",
-                                                          "Guard.NOT_TOP", 1))) != base
+    base = verification._code_of(source)
+    assert verification._code_of(source.replace('"""One PLC scan', '"""One scan', 1)) == base
+    assert verification._code_of(source.replace("# the pump keeps", "# it keeps", 1)) == base
+    assert verification._code_of(source.replace("Guard.NOT_TOP, Guard.RAISE_MEASURED", "Guard.NOT_TOP", 1)) != base
+    assert verification._code_of(source.replace('f"{mode.value}: no coils declared"', 'f"{mode.value}: none"', 1)) \
+        != base
+
+
+def test_the_fingerprint_is_the_same_on_every_python(tmp_path: Path) -> None:
+    """Tokens, not ``ast.dump`` (whose fields 3.12 changed): 3.12 splits an f-string into parts, which are joined
+    back; the token stream of the shipped modules is what the 3.11 tokenizer gives (pinned here on a sample with
+    nested f-strings, a docstring, comments and continuation lines)."""
+    sample = ('def f(x):\n    """Doc."""\n    # a comment\n    y = f"{x!r:>{4}} {f\'{x}\'}"  # why\n'
+              '    return (y +\n            "z")\n')
+    assert verification._code_of(sample).splitlines() == [
+        "NAME def", "NAME f", "OP (", "NAME x", "OP )", "OP :", "NEWLINE", "INDENT", "NAME y", "OP =",
+        "STRING f\"{x!r:>{4}} {f'{x}'}\"", "NEWLINE", "NAME return", "OP (", "NAME y", "OP +", 'STRING "z"', "OP )",
+        "NEWLINE", "DEDENT"]
 
 
 def test_abstraction_keeps_the_real_timing_ratios() -> None:

@@ -40,9 +40,11 @@ from __future__ import annotations
 import ast
 import functools
 import hashlib
+import io
 import itertools
 import math
 import time
+import tokenize
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field, replace
 from enum import IntEnum
@@ -547,31 +549,99 @@ _EXPLORED_HERE = {"COMMANDS", "DETECTED_BY", "AbstractionError", "Abstraction", 
                   "configurations"}
 
 
-def _code_of(tree: ast.Module, names: set[str] | None = None) -> str:
-    """The module's code without docstrings (only the top-level definitions in ``names``, if given)."""
-    keep = []
+def _docstring_spans(tree: ast.Module) -> list[tuple[tuple[int, int], tuple[int, int]]]:
+    """The (start, end) source positions of every docstring in ``tree``."""
+    spans = []
+    for node in ast.walk(tree):
+        body = getattr(node, "body", None)
+        if isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)) and body \
+                and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant) \
+                and isinstance(body[0].value.value, str):
+            doc = body[0].value
+            spans.append(((doc.lineno, doc.col_offset), (doc.end_lineno, doc.end_col_offset)))
+    return spans
+
+
+def _definition_lines(tree: ast.Module, names: set[str]) -> list[tuple[int, int]]:
+    """The (first, last) lines of the top-level definitions and assignments of ``names``, decorators included."""
+    lines = []
     for node in tree.body:
         targets = ({node.name} if isinstance(node, (ast.FunctionDef, ast.ClassDef, ast.AsyncFunctionDef)) else
                    {t.id for t in getattr(node, "targets", [getattr(node, "target", None)]) if isinstance(t, ast.Name)})
-        if names is None or targets & names:
-            keep.append(node)
-    for node in ast.walk(ast.Module(body=keep, type_ignores=[])):
-        body = getattr(node, "body", None)
-        if isinstance(body, list) and body and isinstance(body[0], ast.Expr) \
-                and isinstance(body[0].value, ast.Constant) and isinstance(body[0].value.value, str):
-            node.body = body[1:] or [ast.Pass()]
-    return "\n".join(ast.dump(n) for n in keep)
+        if targets & names:
+            first = min([node.lineno, *(d.lineno for d in getattr(node, "decorator_list", []))])
+            lines.append((first, node.end_lineno))
+    return lines
+
+
+#: Token kinds that carry code; comments, blank lines and the encoding marker do not.
+_CODE_TOKENS = frozenset({tokenize.NAME, tokenize.NUMBER, tokenize.STRING, tokenize.OP, tokenize.NEWLINE,
+                          tokenize.INDENT, tokenize.DEDENT})
+
+
+def _code_of(source: str, names: set[str] | None = None) -> str:
+    r"""The module's code as tokens, one per line, without comments and docstrings (only the top-level definitions in
+    ``names``, if given). Tokens, not ``ast.dump``: the AST's fields change between Python versions (3.12 added some),
+    the tokens of a source do not; an f-string is one token here, as ``tokenize`` gives it before 3.12.
+
+    >>> _code_of('x = f"{a}"  # why\n') == _code_of('x = f"{a}"\n')
+    True
+    >>> _code_of("def f():\n    'Doc.'\n    return 1  # one\n").split()
+    ['NAME', 'def', 'NAME', 'f', 'OP', '(', 'OP', ')', 'OP', ':', 'NEWLINE', 'INDENT', 'NAME', 'return', 'NUMBER', '1', 'NEWLINE', 'DEDENT']
+    """
+    tree = ast.parse(source)
+    docs = _docstring_spans(tree)
+    keep = None if names is None else _definition_lines(tree, names)
+    offsets = list(itertools.accumulate((len(line) for line in source.splitlines(keepends=True)), initial=0))
+    out: list[str] = []
+    fstring_start: tuple[int, int] | None = None
+    depth, after_doc = 0, False
+    for tok in tokenize.generate_tokens(io.StringIO(source).readline):
+        kind, start, end = tok.type, tok.start, tok.end
+        name = tokenize.tok_name[kind]
+        if name == "FSTRING_START":  # 3.12+: an f-string comes in parts; join them into the one STRING of 3.11
+            depth += 1
+            if depth == 1:
+                fstring_start = start
+            continue
+        if depth:
+            if name == "FSTRING_END":
+                depth -= 1
+                if depth == 0:
+                    kind, start = tokenize.STRING, fstring_start
+                else:
+                    continue
+            else:
+                continue
+        if kind not in _CODE_TOKENS:
+            continue
+        if keep is not None and not any(first <= start[0] <= last for first, last in keep):
+            continue
+        if kind == tokenize.STRING and any(a <= start and end <= b for a, b in docs):
+            after_doc = True  # its statement's NEWLINE goes with it
+            continue
+        if after_doc and kind == tokenize.NEWLINE:
+            after_doc = False
+            continue
+        after_doc = False
+        if kind in (tokenize.NEWLINE, tokenize.INDENT, tokenize.DEDENT):  # structure only: their text is layout
+            out.append(tokenize.tok_name[kind])
+            continue
+        text = source[offsets[start[0] - 1] + start[1]:offsets[end[0] - 1] + end[1]] if kind == tokenize.STRING \
+            else tok.string
+        out.append(f"{tokenize.tok_name[kind]} {text}")
+    return "\n".join(out)
 
 
 @functools.lru_cache(maxsize=None)
 def fingerprint() -> str:
     """A hash of the code an exploration runs (docstrings and comments aside): a recorded result is current while
-    its row carries this value (``tests/lift/test_lift_exhaustive.py`` checks it)."""
+    its row carries this value (``tests/lift/test_lift_exhaustive.py`` checks it). The same on every Python version."""
     from pathlib import Path
 
     here = Path(__file__).parent
-    parts = [_code_of(ast.parse((here / f"{m}.py").read_text(encoding="utf-8"))) for m in _EXPLORED_MODULES]
-    parts.append(_code_of(ast.parse(Path(__file__).read_text(encoding="utf-8")), _EXPLORED_HERE))
+    parts = [_code_of((here / f"{m}.py").read_text(encoding="utf-8")) for m in _EXPLORED_MODULES]
+    parts.append(_code_of(Path(__file__).read_text(encoding="utf-8"), _EXPLORED_HERE))
     return hashlib.sha256("\n".join(parts).encode()).hexdigest()[:16]
 
 
