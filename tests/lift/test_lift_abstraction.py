@@ -61,12 +61,13 @@ def _mismatches(params) -> list[str]:
 def test_a_decay_changing_rate_tracks_the_physical_plant(leak_tau_s: float) -> None:
     """Y2's coil opens while the pump feeds a leaking clamp, after any number of scans: the pressure goes on from
     where the fed decay left it, at the locked leak's rate, scan by scan like the physical plant's."""
-    params = replace(verification.configurations()["default"], clamp_leak_tau_s=leak_tau_s)
+    params = replace(verification.configurations()["default"], clamp_leak_tau_s=leak_tau_s,
+                     clamp_hold_factor=1.11)  # one 0.1 s scan into the fastest leak: exp(0.1) = 1.105
     assert _mismatches(params) == []
 
 
 def test_the_comparison_fails_on_a_dwell_carried_over(monkeypatch: pytest.MonkeyPatch) -> None:
     """Without the rescaling (the fed decay's dwell carried over unchanged, as before), the comparison fails."""
-    params = replace(verification.configurations()["default"], clamp_leak_tau_s=1.0)
+    params = replace(verification.configurations()["default"], clamp_leak_tau_s=1.0, clamp_hold_factor=1.11)
     monkeypatch.setattr(verification, "rescale_dwell", lambda ab, level, scans, old, new: scans)
     assert _mismatches(params)

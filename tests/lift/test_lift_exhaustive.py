@@ -1,8 +1,10 @@
 """Exhaustive exploration (lift_hydraulics.verification) and mutation tests that show it can fail.
 
-``make test`` explores, at the default parameters, no fault, every single fault kind and one pair
-(the two clamp channels failing together), each to its fixpoint. ``make verify`` (``lift-verify
-explore --pairs --configs default,low,high``) runs every pair at both ends of the timing ranges.
+``make test`` explores again, at the default parameters, no component fault with power and supply lost and
+back at every scan (the recorded row must be found exactly), and one pair without those events (the two clamp
+channels failing together), each to its fixpoint. ``make verify`` (``lift-verify explore --pairs``) runs every
+single fault and every pair with the events, at the defaults and at both ends of the timing and non-timing
+ranges.
 
 The mutation tests take every safety rule of the declared tables (each guard of each command row,
 each monitor, the coils of every stop mode, the E-stop and power-loss rows of every mode that drives
@@ -18,6 +20,7 @@ something, hold-to-run), remove it in turn, and require it to be caught:
 from __future__ import annotations
 
 import itertools
+import math
 from dataclasses import replace
 from pathlib import Path
 
@@ -26,7 +29,7 @@ import pytest
 from lift_hydraulics import interlock, verification
 from lift_hydraulics.interlock import (AUTOMATIC, COILS, MONITORS, POWERED, STOPPED, TRANSITIONS, Coils, Event,
                                        Mode, Monitor, Rule, TransitionTableError, validate_table)
-from lift_hydraulics.lift_faults import Fault
+from lift_hydraulics.lift_faults import INTERMITTENT, Fault
 from lift_hydraulics.scenario import load_scenario, run
 from lift_hydraulics.fault_table import SCENARIOS
 from lift_hydraulics.invariants import InvariantError
@@ -36,9 +39,10 @@ AB = verification.abstraction(PARAMS, 0.1)
 
 
 # --- the exploration itself ---------------------------------------------------------------------------------
-#: The bounded slice ``make test`` explores again (the full exploration is ``make verify``'s): no fault, and the
-#: single faults that reach every mode between them (FAULT by a stall, POWER_OFF and POWER_RESTORED by power loss).
-SLICE: tuple[tuple[Fault, ...], ...] = ((), (Fault.OVERLOAD,), (Fault.POWER_LOSS,))
+#: The bounded slice ``make test`` explores again (the full exploration is ``make verify``'s): no component fault, with
+#: power and supply lost and back at every scan, which reaches every mode (FAULT by the lost supply, POWER_OFF and
+#: POWER_RESTORED by the power).
+SLICE: tuple[tuple[Fault, ...], ...] = ((),)
 
 
 @pytest.fixture(scope="module")
@@ -75,9 +79,8 @@ def test_the_slice_is_safe_and_detected(singles) -> None:
     for r in singles:
         print(f"{r.name:22s} {r.states:6d} states {r.transitions:8d} transitions depth {r.depth:3d} {r.seconds:5.1f} s")
         assert r.violation is None, r.violation
-        for kind in r.kinds:
-            if kind is not Fault.POWER_LOSS:  # power loss stops the PLC itself
-                assert r.detected[kind] & verification.DETECTED_BY[kind], kind
+        assert r.events == (Fault.POWER_LOSS, Fault.SUPPLY_PRESSURE_LOSS) or set(r.events) == INTERMITTENT
+        assert r.detected[Fault.SUPPLY_PRESSURE_LOSS] & verification.DETECTED_BY[Fault.SUPPLY_PRESSURE_LOSS]
 
 
 def test_the_exploration_is_not_vacuous(singles) -> None:
@@ -119,29 +122,33 @@ def test_abstraction_keeps_the_real_timing_ratios() -> None:
     # 3 units a scan up, 4 down: the 100/50 area ratio 4/3; 20/10 clamps alike; clamp stroke 1.571 s = 16 scans
     assert (AB.raise_units, AB.lower_units, AB.release_units) == (3, 4, 4)
     assert AB.clamp_units == round(3 * PARAMS.clamps.extend_s / 0.1) == 47
-    assert AB.levels_pa == (0.0, 1.75e6, PARAMS.clamp_hold_pressure_pa, PARAMS.clamp_retract_pressure_pa, 2.8e6, 3.2e6)
-    # from contact to the 3.2 MPa B2 set point: 0.246 s, i.e. the rounded sum of the level crossing times
-    assert sum(AB.up_feed[:AB.level_set]) == pytest.approx(PARAMS.clamp_build_s / 0.1, abs=len(AB.levels_pa) / 2)
+    assert AB.levels_pa == (0.0, 1.75e6, PARAMS.clamp_hold_pressure_pa, PARAMS.clamp_retract_pressure_pa,
+                            PARAMS.clamp_hold_fault_pa, 2.8e6, 3.2e6, PARAMS.clamp_feed_min_pa)
+    # from contact to the 3.2 MPa B2 set point: 0.246 s; each level's time is rounded from contact on, so the sum is
+    # the whole time rounded once, 2 scans (level by level it could be off by half a scan a level)
+    assert sum(AB.up_feed[:AB.level_set]) == round(PARAMS.clamp_build_s / 0.1) == 2
+    # a locked leak from the supply to the hold pressure: 5 s ln(3.5 / 2.439) = 1.81 s, 18 scans in all
+    assert sum(AB.down_leak[AB.level_hold:]) == round(5.0 * math.log(3.5e6 / PARAMS.clamp_hold_pressure_pa) / 0.1) == 18
 
 
 def test_a_pair_of_clamp_channel_faults_is_explored() -> None:
     """B2 stuck closed and P2 frozen together: both clamp channels wrong at once, still no invariant broken."""
-    r = verification.explore(PARAMS, (Fault.B2_STUCK_CLOSED, Fault.P2_FROZEN), config="default")
-    recorded = {(row["config"], tuple(row["faults"])): row for row in _recorded()}
-    assert recorded[("default", ("b2_stuck_closed", "p2_frozen"))]["states"] == r.states  # the recorded one
+    r = verification.explore(PARAMS, (Fault.B2_STUCK_CLOSED, Fault.P2_FROZEN), events=(), config="default")
     assert r.violation is None, r.violation
     assert r.states > 1000
     # the figures name exactly the pairs explored, and the ones not
     text = verification.figures_markdown([verification.result_row(r)])
-    assert ("* `default`: 1 pairs explored: `b2_stuck_closed`+`p2_frozen`; the other 65 not explored; every "
-            "invariant held in 1 of 1.") in text
+    assert ("* `default`: 1 pairs explored: `b2_stuck_closed`+`p2_frozen`; the other 44 not explored; every "
+            "invariant held in 1 of 1; power and supply loss and return at every scan in 0 of the 1 explorations.") \
+        in text
     # with more pairs explored than not, the ones not explored are named
-    others = [verification.result_row(replace(r, kinds=pair)) for pair in itertools.combinations(list(Fault), 2)
-              if {k.value for k in pair} != {"b2_stuck_closed", "p2_frozen"}][:40]
-    missing = [p for p in itertools.combinations([k.value for k in Fault], 2)
+    components = verification.COMPONENTS
+    others = [verification.result_row(replace(r, kinds=pair)) for pair in itertools.combinations(components, 2)
+              if {k.value for k in pair} != {"b2_stuck_closed", "p2_frozen"}][:30]
+    missing = [p for p in itertools.combinations([k.value for k in components], 2)
                if p not in {tuple(row["faults"]) for row in others} and p != ("b2_stuck_closed", "p2_frozen")]
-    assert ("* `default`: 41 pairs; not explored: " + ", ".join(f"`{a}`+`{b}`" for a, b in missing)
-            + "; every invariant held in 41 of 41.") in \
+    assert ("* `default`: 31 pairs; not explored: " + ", ".join(f"`{a}`+`{b}`" for a, b in missing)
+            + "; every invariant held in 31 of 31;") in \
         verification.figures_markdown([verification.result_row(r), *others])
     broken = verification.result_row(replace(r, violation="invariant 1 clamped motion [faults x]: details"))
     assert "broken: `b2_stuck_closed`+`p2_frozen` (invariant 1 clamped motion [faults x])" in \
@@ -204,6 +211,12 @@ CATCH: dict[str, tuple] = {
     _guard(Mode.POWER_RESTORED, Event.RESET_HELD, "estop_released"): ("validate", REDUNDANT_ESTOP),
     _guard(Mode.POWER_RESTORED, Event.RESET_RELEASED, "estop_released"): ("validate", REDUNDANT_ESTOP),
     "monitor made_while_released": ("scenarios", ["b2_stuck_closed"]),
+    # Without it the clamp stroke (or a motion) goes on when the supply returns: invariant 8.
+    "monitor supply_lost": ("explore", [(Fault.SUPPLY_PRESSURE_LOSS,)]),
+    # A leak the pump holds at 3.15 MPa (ratio 0.9) leaves B2 made: only the fed-pressure monitor finds it.
+    "monitor clamp_feed": ("scenarios", ["clamp_leak_partial", "clamp_leak"]),
+    # Locked (an E-stop at height), a leak empties the clamps with nothing reported: invariant 7.
+    "monitor hold_margin": ("explore", [(Fault.CLAMP_LEAK,)]),
     "monitor made_too_soon": ("scenarios", ["b2_stuck_closed_while_clamping"]),
     # The abstraction's shortened stroke ends a motion within 0.6 s, before a seal leak takes the pressure from
     # B2's reset point to the hold pressure (2.1 s): the real plant in the clamp_leak scenario breaks invariant 1.
@@ -284,7 +297,7 @@ def test_removing_a_safety_rule_is_caught(rule: str, monkeypatch: pytest.MonkeyP
     if how[0] == "explore":
         failures = []
         for kinds in how[1]:
-            r = verification.explore(PARAMS, kinds)
+            r = verification.explore(PARAMS, kinds, events=())  # the events, where a rule needs them, as kinds
             if r.violation:
                 failures.append(r.violation)
             failures += [k.value for k in kinds if k is not Fault.POWER_LOSS
@@ -303,7 +316,7 @@ def test_the_memoised_step_is_the_real_step(monkeypatch: pytest.MonkeyPatch) -> 
         return interlock.step(state, replace(inputs, estop=False) if state.mode in interlock.MOTION else inputs,
                               dt_ns, config)
 
-    r = verification.explore(PARAMS, (), step=no_estop)
+    r = verification.explore(PARAMS, (), events=(), step=no_estop)
     assert r.violation is not None and r.violation.startswith("invariant 4/5 restart")
 
 
@@ -314,7 +327,7 @@ def test_lift_verify_cli_explores_and_reports(tmp_path) -> None:
 
     out = tmp_path / "v.json"
     proc = subprocess.run([sys.executable, "-m", "lift_hydraulics.cli_verify", "explore", "--faults", "overload",
-                           "--json", str(out)], capture_output=True, text=True)
+                           "--events", "none", "--json", str(out)], capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
     lines = proc.stdout.splitlines()
     assert lines[0].split()[:3] == ["default", "none", "ok"] and lines[1].split()[:3] == ["default", "overload", "ok"]
@@ -330,11 +343,11 @@ def test_lift_verify_cli_explores_and_reports(tmp_path) -> None:
     assert fig.returncode == 0, fig.stderr
     states, transitions = sum(r["states"] for r in rows), sum(r["transitions"] for r in rows)
     depth = max(r["depth"] for r in rows)
-    assert f"| `default` | 2 | {states} | {transitions} | {depth} | 1 of {len(Fault)} | 0 of 66 | 0 |" in fig.stdout
+    assert f"| `default` | 2 | {states} | {transitions} | {depth} | 1 of 10 | 0 of 45 | 0 |" in fig.stdout
     assert f"| `overload` | {rows[1]['states']} | {rows[1]['transitions']} | {rows[1]['depth']} | yes | `stall` |" \
         in fig.stdout
     assert "* `default`: no pairs explored." in fig.stdout
-    assert "* `default`, single faults not explored: `supply_pressure_loss`, `power_loss`, " in fig.stdout
+    assert "* `default`, single faults not explored: `b2_chatter`, `b2_stuck_open`, " in fig.stdout
     (tmp_path / "bad.json").write_text('{"not": "rows"}')
     bad = subprocess.run([sys.executable, "-m", "lift_hydraulics.cli_verify", "figures", str(tmp_path / "bad.json")],
                          capture_output=True, text=True)

@@ -19,7 +19,7 @@ P = LiftParams()
 
 #: The longest time to detect the design allows for each row, from the parameters.
 LONGEST_S: dict[str, float] = {
-    "supply_pressure_loss": P.stall_time_s + 0.011,
+    "supply_pressure_loss": P.scan_dt_s + 1e-9,  # B1 reads the scan the supply was lost in
     "power_loss": 0.0,
     "b2_chatter": 0.011,
     "b2_stuck_open": P.clamps.extend_s + P.clamp_build_s + P.clamp_discrepancy_s + 0.05,
@@ -33,7 +33,9 @@ LONGEST_S: dict[str, float] = {
     "p2_frozen": P.clamps.extend_s + P.clamp_build_s + P.clamp_discrepancy_s + 0.05,
     "overload": P.stall_time_s + 0.011,
     "stall_mid_stroke": P.stall_time_s + 0.011,
-    "clamp_leak": P.clamp_leak_tau_s * __import__("math").log(1.75 / 1.05) + 0.02,  # sag from 3.5 to 2.8 MPa
+    # the fed sag from 3.5 to 3.35 MPa (towards 1.75 MPa, tau = 5 s) plus the feed time
+    "clamp_leak": P.clamp_leak_tau_s * __import__("math").log(1.75 / 1.60) + P.clamp_feed_time_s + 0.011,
+    "clamp_leak_partial": P.clamp_leak_tau_s * __import__("math").log(0.35 / 0.20) + P.clamp_feed_time_s + 0.011,
     "y2_coil_open": 2.0 * (P.clamps.extend_s + P.clamp_build_s + P.b2_on_delay_s) + 0.011,
 }
 

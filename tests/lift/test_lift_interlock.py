@@ -23,10 +23,12 @@ UP = 0.2  # m, a height well above home
 
 
 def scan(state: InterlockState, n: int = 1, **inputs) -> tuple[InterlockState, interlock.Outputs]:
-    """``n`` scans with the given inputs; by default clamped (B2 made, P2 full) at home (A1 made, X1 0)."""
+    """``n`` scans with the given inputs; by default clamped (B2 made, P2 full) at home (A1 made, X1 0), the pump
+    delivering (B1)."""
     out = None
     for _ in range(n):
-        state, out = interlock.step(state, Inputs(**{"b2": True, "p2_pa": FULL, "a1": True, "x1_m": 0.0, **inputs}),
+        state, out = interlock.step(state, Inputs(**{"b2": True, "p2_pa": FULL, "a1": True, "x1_m": 0.0, "b1": True,
+                                                      **inputs}),
                                     DT_NS, CFG)
     return state, out
 
@@ -446,8 +448,9 @@ def test_measured_progress_clears_the_count_and_repeated_raises_add_up_to_a_stal
     s, _ = scan(CLAMPED_AT_HOME, command=Command.RAISE)
     s, _ = scan(s, 10, command=Command.RAISE)
     s, _ = scan(s, command=Command.RAISE, a1=False, x1_m=P.stall_min_travel_m)  # X1 shows progress
-    assert s.unmeasured_ns == 0
+    assert s.unmeasured_ns == DT_NS  # measured so far: only the scan now driven counts, before it runs
     s, _ = scan(s, a1=False, x1_m=P.stall_min_travel_m)
+    assert s.unmeasured_ns == DT_NS  # ... and it stays counted: nothing measured it
     # X1 frozen from here: short raises, each under the stall time, add up
     per = CFG.stall_time_ns // (3 * DT_NS)
     for _ in range(3):

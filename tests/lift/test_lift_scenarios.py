@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import functools
 import json
+import math
 import subprocess
 import sys
 from pathlib import Path
@@ -28,7 +29,8 @@ SCENARIOS = Path(lift_hydraulics.__file__).parent / "scenarios"
 P = LiftParams()
 OFF = dict(y1=False, yn1=False, y2=False, yn2=False, pump=False)
 HAZARDS = {"b2_stuck_closed_while_clamping", "release_in_air", "wide_home_band", "estop_while_clamping",
-           "power_return_while_clamping", "y2_coil_open", "stall_mid_stroke", "b2_lost_at_height"}
+           "power_return_while_clamping", "y2_coil_open", "stall_mid_stroke", "b2_lost_at_height", "clamp_leak_partial",
+           "supply_return_while_clamping"}
 
 
 @functools.lru_cache(maxsize=None)
@@ -124,9 +126,12 @@ def test_scenario_b2_stuck_closed_at_contact() -> None:
 
 def test_scenario_release_in_air() -> None:
     recs = records("release_in_air")
-    stall = first(recs, lambda r: r.state == "FAULT")
-    assert stall.t == pytest.approx(8.5, abs=0.011)
-    assert stall.fault == "stall: less than 2 mm of measured motion in 0.50 s while lowering (transducer 0.153 m)"
+    lost = first(recs, lambda r: r.state == "FAULT")
+    assert lost.t == pytest.approx(7.01, abs=1e-6) and lost.monitor == "supply_lost"
+    assert lost.fault == ("supply lost: the pump delivered nothing (B1 open) while holding; it is cancelled, and "
+                          "nothing moves until a reset and a new command")
+    assert at(recs, 8.0).refused.startswith("lower refused: fault latched (supply lost")
+    assert not any(r.yn1 for r in recs)
     held = between(recs, 6.0, 20.0)
     assert max(r.position_m for r in held) - min(r.position_m for r in held) < 14.0 * P.check_valve_drift_m_s + 1e-9
     assert all(r.clamped and r.position_m > 0.15 for r in held)
@@ -249,7 +254,12 @@ def test_scenario_supply_pressure_loss() -> None:
     assert max(r.position_m for r in held) - min(r.position_m for r in held) < 6.0 * P.check_valve_drift_m_s + 1e-9
     assert all(r.clamped for r in held)
     fault = first(recs, lambda r: r.state == "FAULT")
-    assert fault.t == pytest.approx(6.5, abs=0.011) and fault.fault.endswith("while raising (transducer 0.153 m)")
+    assert fault.t == pytest.approx(6.01, abs=1e-6) and fault.fault.startswith("supply lost: the pump delivered "
+                                                                              "nothing (B1 open) while raising")
+    # the supply's return moves nothing: no coil, no travel, no motion until the reset and the clamp command
+    back = between(recs, 9.0, 10.5)
+    assert all(drives_nothing(r) and r.clamp_travel == 1.0 for r in back)
+    assert max(r.position_m for r in back) - min(r.position_m for r in back) < 2.0 * P.check_valve_drift_m_s + 1e-9
     assert recs[-1].state == "UNCLAMPED" and recs[-1].a1
     assert_clamps_open_only_at_home(recs)
 
@@ -369,12 +379,46 @@ def test_a_short_stroke_caps_the_stall_time_by_the_lower_watchdog() -> None:
 def test_scenario_clamp_leak() -> None:
     recs = records("clamp_leak")
     fault = first(recs, lambda r: r.state == "FAULT")
-    # fed pressure sags as 1.75 + 1.75 exp(-t / 5 s) MPa: B2 opens at 2.8 MPa, t = 5 ln(1.75 / 1.05) = 2.55 s
-    assert fault.t == pytest.approx(5.0 + 5.0 * __import__("math").log(1.75 / 1.05), abs=0.02)
-    assert fault.fault == "clamp confirmation lost while raising (B2 open)" and fault.clamped
+    # fed pressure sags as 1.75 + 1.75 exp(-t / 5 s) MPa: below 3.35 MPa at t = 5 ln(1.75 / 1.60) = 0.448 s, and
+    # the feed monitor latches 0.2 s later (B2 still made: it would open at 2.8 MPa, 2.55 s after the leak began)
+    assert fault.t == pytest.approx(5.0 + 5.0 * math.log(1.75 / 1.60) + 0.2, abs=0.015)
+    assert fault.fault.startswith("clamp pressure low while fed: P2 3.29 MPa, below 3.35 MPa") and fault.b2
+    assert fault.clamped
+    # locked, the leak takes it on down: the hold monitor reports at 2.68 MPa, before the hold is gone at 2.44
+    margin = first(recs, lambda r: r.monitor == "hold_margin")
+    lost = first(recs, lambda r: r.t > 5.0 and not r.clamped)
+    assert margin.t < lost.t and margin.clamp_pressure_pa > P.clamp_hold_pressure_pa
+    assert margin.fault.startswith("clamp hold margin gone: P2 2.677 MPa, below 2.683 MPa (the load needs 2.439 MPa")
+    assert first(recs, lambda r: r.warning is not None).t < margin.t  # B2 opening warned first
     assert at(recs, 8.0).refused.startswith("lower refused: fault latched")
     assert recs[-1].state == "UNCLAMPED" and recs[-1].a1
     assert_clamps_open_only_at_home(recs)
+
+
+def test_scenario_clamp_leak_partial() -> None:
+    recs = records("clamp_leak_partial")
+    fault = first(recs, lambda r: r.state == "FAULT")
+    # fed towards 3.15 MPa at tau = 5 s: below 3.35 MPa after 5 ln(0.35 / 0.2) = 2.80 s, then 0.2 s
+    assert fault.t == pytest.approx(10.0 + 5.0 * math.log(0.35 / 0.20) + 0.2, abs=0.015) and fault.t < 15.0
+    assert fault.monitor == "clamp_feed" and fault.b2 and fault.clamped and fault.position_m > 0.3
+    warned = first(recs, lambda r: r.warning is not None)
+    margin = first(recs, lambda r: r.monitor == "hold_margin")
+    lost = first(recs, lambda r: r.t > 10.0 and not r.clamped)
+    assert fault.t < warned.t < margin.t < lost.t and margin.clamped  # reported while it still held
+    assert at(recs, 15.0).state == "ESTOP" and at(recs, 15.0).monitor == "hold_margin"
+    assert all(drives_nothing(r) for r in between(recs, fault.t, 28.0))
+    assert recs[-1].state == "UNCLAMPED" and recs[-1].a1
+    assert_clamps_open_only_at_home(recs)
+
+
+def test_scenario_supply_return_while_clamping() -> None:
+    recs = records("supply_return_while_clamping")
+    lost = first(recs, lambda r: r.state == "FAULT")
+    assert lost.t == pytest.approx(1.01) and lost.monitor == "supply_lost" and drives_nothing(lost)
+    travel = at(recs, 1.01).clamp_travel
+    assert travel == pytest.approx(0.5 / P.clamps.extend_s, abs=0.01)  # stopped half-way, and not one scan more
+    assert all(r.clamp_travel == travel and drives_nothing(r) for r in between(recs, 1.01, 4.0))  # supply back at 1.5
+    assert at(recs, 4.5).clamp_travel > travel and recs[-1].state == "CLAMPED" and recs[-1].clamped
 
 
 def test_scenario_x1_frozen() -> None:
@@ -403,7 +447,8 @@ def test_the_scenario_runner_catches_a_broken_interlock(monkeypatch: pytest.Monk
     monkeypatch.setitem(interlock.TRANSITIONS, (Mode.CLAMPED, Event.RELEASE), Rule(Mode.RELEASING))
     text = ("duration: 8\nevents:\n  - {t: 0.5, cmd: clamp}\n  - {t: 3.0, cmd: raise}\n  - {t: 4.0, cmd: stop}\n"
             "  - {t: 5.0, cmd: release}\n")
-    with pytest.raises(InvariantError, match="invariant 2 release at home: the clamps opened 0.0509 m up at t = 5.000 s"):
+    # the release vents the clamps from 5.00 s, and they start to open once below the retract point (29 ms later)
+    with pytest.raises(InvariantError, match="invariant 2 release at home: the clamps opened 0.0509 m up at t = 5.030 s"):
         list(run(parse_scenario(text)))
 
 
@@ -439,7 +484,7 @@ def test_lift_scenario_cli_exits_1_on_a_broken_invariant(tmp_path: Path, capsys,
          "line 3: event field 'fault' 'flat_tyre' is not a known fault: must be one of supply_pressure_loss"),
         ("duration: -1\n", "line 1: field 'duration' = -1 is out of range: must be > 0"),
         ("duration: 5\nspeed: 3\n", "line 2: unknown field 'speed': allowed fields are duration, dt, load_kg"),
-        ("duration: 5\ndt: 0.5\n", "line 2: parameter 'scan_dt_s' = 0.5 is out of range: must be > 0.0 and <= 0.1"),
+        ("duration: 5\ndt: 0.5\n", "line 2: parameter 'scan_dt_s' = 0.5 is out of range: must be >= 0.001 and <= 0.1"),
         ("duration: 5\nparams: {home_discrepancy_s: 0.01}\n",
          "line 2: parameters home_discrepancy_s = 0.01, x1_tolerance_m = 0.0005"),
         ("duration: 5\nevents:\n  - {t: 1.0}\n", "line 3: event must have exactly one of 'cmd', 'fault', 'estop'"),

@@ -1,7 +1,8 @@
 """``lift-scenario FILE.yaml``: run a scripted scenario on the pure emulator, one JSON object per scan on stdout.
 
 Exit codes: 0 when the scenario ran with every safety invariant holding; 1 when an invariant broke
-(the message names it and the scan); 2 on a malformed scenario or parameter file.
+(the message names it and the scan); 2 on a malformed scenario or parameter file (one line naming
+it); 3 on an internal error (one line: a bug to report, never a traceback).
 """
 
 from __future__ import annotations
@@ -11,11 +12,9 @@ import sys
 
 from youbot_core.cli_args import ArgumentParser
 from youbot_core.errors import YoubotError
-from youbot_core.declared_params import from_mapping, node_params, read_params_file
 
 from lift_hydraulics.invariants import InvariantError
-from lift_hydraulics.lift_params import LiftParams
-from lift_hydraulics.scenario import load_scenario, run
+from lift_hydraulics.scenario import load_scenario, params_from_file, run
 
 PROG = "lift-scenario"
 
@@ -26,9 +25,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--params-file", help="ROS 2 params YAML; its 'lift_node' section is the base configuration")
     args = parser.parse_args(argv)
     try:
-        base = None
-        if args.params_file:
-            base = from_mapping(LiftParams, node_params(read_params_file(args.params_file), "lift_node"))
+        base = params_from_file(args.params_file) if args.params_file else None
         scenario = load_scenario(args.scenario, base=base)
         out = sys.stdout
         for record in run(scenario):
@@ -44,6 +41,12 @@ def main(argv: list[str] | None = None) -> int:
     except BrokenPipeError:  # e.g. piped into `head`
         sys.stderr.close()
         return 0
+    except KeyboardInterrupt:
+        return 130
+    except Exception as exc:  # noqa: BLE001 - the last resort: one line, never a traceback
+        sys.stdout.flush()
+        print(f"{PROG}: internal error (a bug, please report it): {type(exc).__name__}: {exc}", file=sys.stderr)
+        return 3
     return 0
 
 

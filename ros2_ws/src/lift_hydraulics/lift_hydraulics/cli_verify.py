@@ -3,9 +3,10 @@
 ``lift-verify table`` prints the README's fault table, measured from the shipped scenarios.
 ``lift-verify figures FILE.json ...`` prints the README's exploration figures from explore's ``--json`` files.
 ``lift-verify explore`` runs the exhaustive exploration of :mod:`lift_hydraulics.verification`:
-no fault, every single fault and (``--pairs``) every pair of fault kinds, for each parameter set
-of ``--configs`` (the defaults, and the timing parameters at the low and high ends of their
-declared ranges). No fault and the single faults run first, then the pairs, cheapest first. It
+no fault, every single component fault and (``--pairs``) every pair of them, each with power and
+supply lost and back at every scan (``--events``), for each parameter set of ``--configs`` (the
+defaults, the timing parameters at the low and at the high ends of their declared ranges, the
+non-timing ones likewise, and a load near the stall load). No fault and the single faults run first, then the pairs, cheapest first. It
 prints one line per exploration as each finishes, and the totals; ``--json`` is rewritten after each
 exploration, so a long run stopped part-way keeps what it found.
 
@@ -23,7 +24,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 
 from lift_hydraulics import fault_table, verification
 from lift_hydraulics.errors import FaultNameError
-from lift_hydraulics.lift_faults import Fault, parse_fault
+from lift_hydraulics.lift_faults import INTERMITTENT, Fault, parse_fault
 
 PROG = "lift-verify"
 
@@ -37,15 +38,21 @@ def _explore(args: argparse.Namespace) -> int:
         return 2
     try:
         kinds = [parse_fault(n, where="--faults") for n in args.faults.split(",") if n and n != "none"] \
-            if args.faults else list(Fault)
+            if args.faults else list(verification.COMPONENTS)
+        events = tuple(parse_fault(n, where="--events") for n in args.events.split(",") if n and n != "none")
     except FaultNameError as exc:
         print(f"{PROG}: error: {exc}", file=sys.stderr)
+        return 2
+    wrong = [k.value for k in kinds if k in INTERMITTENT] + [e.value for e in events if e not in INTERMITTENT]
+    if wrong:
+        print(f"{PROG}: error: {wrong[0]!r}: --faults takes component faults, --events "
+              f"{' and '.join(sorted(f.value for f in INTERMITTENT))}", file=sys.stderr)
         return 2
     sets = verification.fault_sets(args.pairs, kinds)
     t0 = time.perf_counter()
     failures: list[str] = []
     rows = []
-    jobs = [(configs[name], kinds, args.quantum, name) for name in names for kinds in sets]
+    jobs = [(configs[name], kinds, args.quantum, name, events) for name in names for kinds in sets]
     order: dict[tuple[str, tuple[Fault, ...]], int] = {}
 
     def record(r: verification.Report) -> None:
@@ -106,8 +113,8 @@ def _figures(paths: list[str]) -> int:
 
 
 def _one(job: tuple) -> verification.Report:
-    params, kinds, quantum, name = job
-    return verification.explore(params, kinds, quantum_s=quantum, config=name)
+    params, kinds, quantum, name, events = job
+    return verification.explore(params, kinds, events=events, quantum_s=quantum, config=name)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -117,11 +124,15 @@ def main(argv: list[str] | None = None) -> int:
     sub.add_parser("table", help="the fault table, measured from the shipped scenarios (markdown)")
     ex = sub.add_parser("explore", help="exhaustive exploration over faults, commands and E-stop")
     ex.add_argument("--pairs", action="store_true", help="every pair of fault kinds too (slow: see make verify)")
-    ex.add_argument("--configs", default="default", help="comma-separated: default, low, high (default: default)")
+    ex.add_argument("--configs", default="default", help="comma-separated: default, low, high, physical_low, "
+                    "physical_high, heavy (default: default)")
     ex.add_argument("--quantum", type=float, default=0.1, help="scan time of the abstraction, s (default 0.1)")
     ex.add_argument("--json", help="also write the results to this JSON file")
     ex.add_argument("--jobs", type=int, default=1, help="explorations run in parallel processes (default 1)")
-    ex.add_argument("--faults", help="comma-separated fault kinds to explore (default: all); 'none' for none")
+    ex.add_argument("--faults", help="comma-separated component fault kinds to explore (default: all); 'none' for none")
+    ex.add_argument("--events", default=",".join(sorted(f.value for f in INTERMITTENT)),
+                    help="comma-separated events that come and go at every scan besides (default: power_loss and "
+                         "supply_pressure_loss); 'none' for none")
     fig = sub.add_parser("figures", help="the README's exploration figures (markdown) from explore's --json files")
     fig.add_argument("results", nargs="+", help="JSON files of lift-verify explore --json (a later file's row for "
                                                "the same configuration and faults wins)")

@@ -24,9 +24,9 @@ class EmulatorState:
 
 
 #: The fields of a ``lift-scenario`` JSON line, in order.
-JSON_FIELDS = ("t", "state", "y1", "yn1", "y2", "yn2", "pump", "b2", "a1", "x1_m", "p2_pa", "clamped", "clamp_travel",
-               "position_m", "clamp_pressure_pa", "lift_pressure_pa", "line_pressure_pa", "estop", "faults", "fault",
-               "monitor", "refused")
+JSON_FIELDS = ("t", "state", "y1", "yn1", "y2", "yn2", "pump", "b2", "a1", "x1_m", "p2_pa", "b1", "clamped",
+               "clamp_travel", "position_m", "clamp_pressure_pa", "lift_pressure_pa", "line_pressure_pa", "estop",
+               "faults", "fault", "monitor", "refused", "warning")
 
 
 @dataclass(frozen=True)
@@ -44,6 +44,7 @@ class ScanRecord:
     a1: bool
     x1_m: float
     p2_pa: float
+    b1: bool  # the pump delivery switch: the pump delivered during the last scan
     clamped: bool  # the physical truth: the clamps hold the workpiece
     clamp_travel: float  # 0 open .. 1 in contact
     position_m: float
@@ -58,6 +59,7 @@ class ScanRecord:
     monitor: str | None  # ... and the monitor that latched it
     confirmed: bool  # the logic's clamp confirmation (both channels)
     home: bool  # the logic's home (both channels)
+    warning: str | None = None  # the logic's warning (a falling hold margin)
 
     def to_json_dict(self) -> dict[str, Any]:
         """The fields of a ``lift-scenario`` JSON line."""
@@ -71,13 +73,13 @@ def scan(state: EmulatorState, command: Command, estop: bool, faults: Set[Fault]
     """One PLC scan at ``state.t`` followed by ``dt`` s of plant motion under the decided coils."""
     read = hydraulics.sensors(state.plant, faults, params)
     inputs = interlock.Inputs(command=command, estop=estop, b2=read.b2, a1=read.a1, x1_m=read.x1_m, p2_pa=read.p2_pa,
-                              powered=Fault.POWER_LOSS not in faults)
+                              powered=Fault.POWER_LOSS not in faults, b1=read.b1)
     logic, out = interlock.step(state.logic, inputs, seconds_to_ns(dt), config)
     plant = state.plant
     record = ScanRecord(
         t=state.t, state=logic.mode.value,
         y1=out.y1, yn1=out.yn1, y2=out.y2, yn2=out.yn2, pump=out.pump,
-        b2=read.b2, a1=read.a1, x1_m=read.x1_m, p2_pa=read.p2_pa,
+        b2=read.b2, a1=read.a1, x1_m=read.x1_m, p2_pa=read.p2_pa, b1=read.b1,
         clamped=hydraulics.clamps_hold(plant, params), clamp_travel=plant.clamp_travel,
         position_m=plant.position_m, velocity_m_s=plant.velocity_m_s,
         clamp_pressure_pa=plant.clamp_pressure_pa, lift_pressure_pa=plant.lift_pressure_pa,
@@ -85,7 +87,7 @@ def scan(state: EmulatorState, command: Command, estop: bool, faults: Set[Fault]
         estop=inputs.estop or command is Command.ESTOP,
         faults=fault_names(faults), refused=out.refused, fault=logic.fault,
         monitor=logic.fault_monitor.value if logic.fault_monitor else None,
-        confirmed=out.confirmed, home=out.home,
+        confirmed=out.confirmed, home=out.home, warning=out.warning,
     )
     new_plant = hydraulics.step(plant, out.coils, faults, params, dt)
     return EmulatorState(t=state.t + dt, plant=new_plant, logic=logic), record

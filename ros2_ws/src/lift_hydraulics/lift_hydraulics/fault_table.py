@@ -32,8 +32,8 @@ class FaultRow:
 
 
 ROWS: tuple[FaultRow, ...] = (
-    FaultRow(Fault.SUPPLY_PRESSURE_LOSS, "supply_pressure_loss", Monitor.STALL,
-             "stall: Y1 on, no motion on the stroke transducer X1"),
+    FaultRow(Fault.SUPPLY_PRESSURE_LOSS, "supply_pressure_loss", Monitor.SUPPLY_LOST,
+             "supply lost: the pump delivery switch B1 open while the pump runs; the raise is cancelled"),
     FaultRow(Fault.POWER_LOSS, "power_loss", None, "loss of control power itself (the PLC stops)"),
     FaultRow(Fault.B2_CHATTER, "b2_chatter", Monitor.CONFIRMATION_LOST, "clamp confirmation lost: B2 open for one scan"),
     FaultRow(Fault.B2_STUCK_OPEN, "b2_stuck_open", Monitor.CLAMP_DISCREPANCY,
@@ -58,8 +58,10 @@ ROWS: tuple[FaultRow, ...] = (
     FaultRow(Fault.OVERLOAD, "overload", Monitor.STALL, "stall: Y1 on at the relief pressure, no motion on X1",
              Command.RAISE),
     FaultRow(Fault.OVERLOAD, "stall_mid_stroke", Monitor.STALL, "stall mid-stroke: no motion on X1"),
-    FaultRow(Fault.CLAMP_LEAK, "clamp_leak", Monitor.CONFIRMATION_LOST,
-             "clamp confirmation lost: B2 opens at its reset point"),
+    FaultRow(Fault.CLAMP_LEAK, "clamp_leak", Monitor.CLAMP_FEED,
+             "fed clamp pressure low: P2 below the regulated pressure less the margin, B2 still made"),
+    FaultRow(Fault.CLAMP_LEAK, "clamp_leak_partial", Monitor.CLAMP_FEED,
+             "fed clamp pressure low: a leak the pump holds at 3.15 MPa, B2 and P2 made; P2 below 3.35 MPa"),
     FaultRow(Fault.Y2_COIL_OPEN, "y2_coil_open", Monitor.CLAMP_WATCHDOG,
              "clamp watchdog at the next clamp (the pilot checks hold meanwhile)", Command.CLAMP, 2),
 )

@@ -31,8 +31,10 @@ the clamps hold what they hold (a leaking seal aside).
 
 Sensors: B2 is a pressure switch with set point and lower reset point (hysteresis); A1 is made at
 or below ``a1_made_below_m``; the stroke transducer X1 reads the position and the clamp pressure
-transducer P2 the clamp pressure (both the diverse second channels of the interlock). Injected
-faults (:mod:`lift_hydraulics.lift_faults`) act here.
+transducer P2 the clamp pressure (both the diverse second channels of the interlock); the pump
+delivery switch B1 (a flow switch at the pump outlet) reads whether the pump delivered during the
+last scan, so the interlock knows the supply is there (a lost supply cancels the motion under way).
+Injected faults (:mod:`lift_hydraulics.lift_faults`) act here.
 """
 
 from __future__ import annotations
@@ -65,6 +67,7 @@ class PlantState:
     chatter_phase: bool = False
     x1_reading_m: float = 0.0  # what the stroke transducer reads (frozen by x1_frozen)
     p2_reading_pa: float = 0.0  # what the clamp pressure transducer reads (frozen by p2_frozen)
+    delivered: bool = False  # the pump delivered flow during the last scan (what B1 reads)
 
 
 @dataclass(frozen=True)
@@ -75,6 +78,7 @@ class Sensors:
     a1: bool
     x1_m: float
     p2_pa: float
+    b1: bool  # the pump delivered during the last scan
 
 
 def acting(valves: Valves, faults: Set[Fault]) -> Valves:
@@ -185,6 +189,7 @@ def step(state: PlantState, valves: Valves, faults: Set[Fault], params: LiftPara
         chatter_phase=not state.chatter_phase,
         x1_reading_m=state.x1_reading_m if Fault.X1_FROZEN in faults else position,
         p2_reading_pa=state.p2_reading_pa if Fault.P2_FROZEN in faults else clamp_pressure,
+        delivered=flow,
     )
 
 
@@ -202,4 +207,4 @@ def sensors(state: PlantState, faults: Set[Fault], params: LiftParams) -> Sensor
         a1 = False
     if Fault.A1_STUCK_CLOSED in faults:
         a1 = True
-    return Sensors(b2=b2, a1=a1, x1_m=state.x1_reading_m, p2_pa=state.p2_reading_pa)
+    return Sensors(b2=b2, a1=a1, x1_m=state.x1_reading_m, p2_pa=state.p2_reading_pa, b1=state.delivered)

@@ -151,9 +151,12 @@ class Monitor(str, Enum):
     """A fault monitor; when it trips, FAULT latches with its reason (:func:`_monitor_reason`)."""
 
     MADE_WHILE_RELEASED = "made_while_released"
+    SUPPLY_LOST = "supply_lost"
     MADE_TOO_SOON = "made_too_soon"
     CONFIRMATION_LOST = "confirmation_lost"
+    CLAMP_FEED = "clamp_feed"
     CLAMP_DISCREPANCY = "clamp_discrepancy"
+    HOLD_MARGIN = "hold_margin"
     HOME_DISCREPANCY = "home_discrepancy"
     STALL = "stall"
     CLAMP_WATCHDOG = "clamp_watchdog"
@@ -176,6 +179,14 @@ COILS: dict[Mode, Coils] = {
     Mode.LOWERING: Coils(yn1=True, y2=True, pump=True),
     Mode.RELEASING: Coils(yn2=True, pump=True),
 }
+
+#: The modes that run the pump: B1 must read its delivery there.
+PUMPED: frozenset[Mode] = frozenset(m for m, c in COILS.items() if c.pump)
+#: Where the clamps are meant to hold with the clamp valve centred and the pump off (once they were confirmed).
+CENTRED: frozenset[Mode] = frozenset({Mode.HELD}) | LATCHED
+#: Where the hold monitor watches the clamps once confirmed: locked, or fed again without the confirmation (a
+#: clamp from HELD: a leak may take the pressure down while the pump feeds it).
+UNCONFIRMED_HOLD: frozenset[Mode] = CENTRED | {Mode.CLAMPING}
 
 
 @dataclass(frozen=True)
@@ -229,18 +240,25 @@ TRANSITIONS: dict[tuple[Mode, Event], Rule] = {
     **_rows(LATCHED, Event.RESET_RELEASED, Mode.UNCLAMPED, Guard.ESTOP_RELEASED),
 }
 
-#: The fault monitors in priority order, with the modes each watches.
+#: The fault monitors in priority order, with the modes each watches. A monitor of :data:`REPORTING` may also
+#: watch the latched stops: there it records its fault (the diagnostics say it) and the stop stays.
 MONITORS: dict[Monitor, frozenset[Mode]] = {
     Monitor.MADE_WHILE_RELEASED: frozenset({Mode.UNCLAMPED}),
+    Monitor.SUPPLY_LOST: PUMPED,
     Monitor.MADE_TOO_SOON: frozenset({Mode.CLAMPING}),
     Monitor.CONFIRMATION_LOST: CONFIRMED,
-    Monitor.CLAMP_DISCREPANCY: WORKING,
-    Monitor.HOME_DISCREPANCY: WORKING,
+    Monitor.CLAMP_FEED: CONFIRMED,
+    Monitor.CLAMP_DISCREPANCY: POWERED,
+    Monitor.HOLD_MARGIN: UNCONFIRMED_HOLD,
+    Monitor.HOME_DISCREPANCY: POWERED,
     Monitor.STALL: MOTION,
     Monitor.CLAMP_WATCHDOG: frozenset({Mode.CLAMPING}),
     Monitor.LOWER_WATCHDOG: frozenset({Mode.LOWERING}),
     Monitor.RELEASE_WATCHDOG: frozenset({Mode.RELEASING}),
 }
+#: The monitors that also report in a latched stop: the clamps must hold there too, and a channel fault found
+#: there (after a power return, say) is reported before the reset, not only after it.
+REPORTING: frozenset[Monitor] = frozenset({Monitor.HOLD_MARGIN, Monitor.CLAMP_DISCREPANCY, Monitor.HOME_DISCREPANCY})
 
 #: The automatic (non-fault) events each mode watches for, in priority order.
 AUTOMATIC: dict[Mode, tuple[Event, ...]] = {
@@ -332,20 +350,23 @@ def _check_rows(table: Mapping[tuple[Mode, Event], Rule]) -> None:
 
 
 def _check_monitors(monitors: Mapping[Monitor, frozenset[Mode]], automatic: Mapping[Mode, tuple[Event, ...]],
-                    table: Mapping[tuple[Mode, Event], Rule]) -> None:
+                    table: Mapping[tuple[Mode, Event], Rule], coils: Mapping[Mode, Coils]) -> None:
     for monitor in Monitor:
         if not monitors.get(monitor):
             raise TransitionTableError(f"monitor {monitor.value} is not declared")
-    # The monitors whose reach is a safety rule: confirmation wherever the clamps must be confirmed, stall
-    # wherever the lift moves, both plausibility checks in every working mode.
-    required = {Monitor.CONFIRMATION_LOST: CONFIRMED, Monitor.STALL: MOTION, Monitor.CLAMP_DISCREPANCY: WORKING,
-                Monitor.HOME_DISCREPANCY: WORKING}
+    # The monitors whose reach is a safety rule: confirmation and the fed pressure wherever the clamps must be
+    # confirmed, stall wherever the lift moves, both plausibility checks in every working mode, the supply wherever
+    # the pump runs (a lost supply cancels what is under way), the hold margin wherever the clamps are locked.
+    required = {Monitor.CONFIRMATION_LOST: CONFIRMED, Monitor.CLAMP_FEED: CONFIRMED, Monitor.STALL: MOTION,
+                Monitor.CLAMP_DISCREPANCY: WORKING, Monitor.HOME_DISCREPANCY: WORKING,
+                Monitor.SUPPLY_LOST: frozenset(m for m, c in coils.items() if c.pump),
+                Monitor.HOLD_MARGIN: UNCONFIRMED_HOLD}
     for monitor, modes in required.items():
-        missing = modes - monitors[monitor]
+        missing = modes - monitors.get(monitor, frozenset())
         if missing:
             raise TransitionTableError(f"monitor {monitor.value} must watch {', '.join(sorted(m.value for m in missing))}")
     for monitor, modes in monitors.items():
-        if not modes <= WORKING:
+        if not modes <= (POWERED if monitor in REPORTING else WORKING):
             raise TransitionTableError(f"monitor {monitor.value} watches outside the working modes")
     for mode in MOTION:
         if Event.HOLD_RELEASED not in automatic.get(mode, ()):
@@ -362,7 +383,7 @@ def validate_table(table: Mapping[tuple[Mode, Event], Rule], coils: Mapping[Mode
     """Check the declared tables against the safety rules; raise :class:`TransitionTableError` naming the rule."""
     _check_coils(coils)
     _check_rows(table)
-    _check_monitors(monitors, automatic, table)
+    _check_monitors(monitors, automatic, table, coils)
     reached, frontier = {Mode.POWER_OFF}, [Mode.POWER_OFF]
     while frontier:
         here = frontier.pop()
@@ -400,6 +421,10 @@ class InterlockConfig:
     p2_tolerance_pa: float
     lower_lag_ns: int = 0  # the longest a lowering waits for the line to reach its pilot pressure (empty platform)
     lower_raise_ratio: float = 1.0  # lowering speed / raising speed
+    feed_min_pa: float = 0.0  # fed, confirmed clamps read at least this on P2 (the regulated pressure less a margin)
+    feed_time_ns: int = 0  # ... or a fault latches after this long
+    hold_need_pa: float = 0.0  # the clamp pressure the load needs
+    hold_fault_pa: float = 0.0  # locked clamps (valve centred, pump off) below this on P2: a fault (the need x factor)
 
     @classmethod
     def from_params(cls, p: LiftParams) -> "InterlockConfig":
@@ -408,10 +433,9 @@ class InterlockConfig:
             clamp_discrepancy_ns=seconds_to_ns(p.clamp_discrepancy_s),
             home_discrepancy_ns=seconds_to_ns(p.home_discrepancy_s),
             clamp_stroke_min_ns=seconds_to_ns(p.clamps.extend_s),
-            clamp_timeout_ns=seconds_to_ns(p.clamp_timeout_factor * (p.clamps.extend_s + p.clamp_build_s
-                                                                      + p.b2_on_delay_s)),
+            clamp_timeout_ns=seconds_to_ns(p.clamp_timeout_s),
             release_time_ns=seconds_to_ns(p.release_s),
-            release_timeout_ns=seconds_to_ns(p.clamp_timeout_factor * p.release_s),
+            release_timeout_ns=seconds_to_ns(p.release_timeout_s),
             lower_timeout_ns=seconds_to_ns(p.lower_timeout_factor * p.main.retract_s),
             stall_time_ns=seconds_to_ns(p.stall_time_s),
             stall_min_travel_m=p.stall_min_travel_m,
@@ -423,6 +447,10 @@ class InterlockConfig:
             p2_tolerance_pa=p.p2_tolerance_pa,
             lower_lag_ns=seconds_to_ns(p.lower_lag_s),
             lower_raise_ratio=p.main.speed_ratio,
+            feed_min_pa=p.clamp_feed_min_pa,
+            feed_time_ns=seconds_to_ns(p.clamp_feed_time_s),
+            hold_need_pa=p.clamp_hold_pressure_pa,
+            hold_fault_pa=p.clamp_hold_fault_pa,
         )
 
     def mode_timer_cap_ns(self, mode: Mode) -> int:
@@ -457,6 +485,11 @@ class InterlockState:
     mode_ns: int = 0  # time in the current mode, for the modes with a watchdog (capped)
     stall_ref_m: float = 0.0  # X1 at the last measured progress of the current motion
     stall_ns: int = 0  # time since that progress, capped at the stall time
+    lower_flow_ns: int = 0  # YN1 time with the pump delivering (B1) in a row, this lowering (capped at the line lag)
+    lower_credit_ns: int = 0  # YN1 time of this lowering that surely moved the load (B1, past the lag; capped)
+    feed_low_ns: int = 0  # how long P2 has read below the fed clamps' least pressure (capped at the feed time)
+    hold_armed: bool = False  # the clamps were confirmed and no release began since: they must hold when locked
+    hold_reported: bool = False  # the hold monitor reported P2 below its fault point, and it is still there
 
 
 @dataclass(frozen=True)
@@ -470,6 +503,7 @@ class Inputs:
     x1_m: float = 0.0
     p2_pa: float = 0.0
     powered: bool = True
+    b1: bool = False  # the pump delivered during the last scan (the pump delivery switch)
 
 
 @dataclass(frozen=True)
@@ -480,6 +514,7 @@ class Outputs:
     confirmed: bool = False  # clamps confirmed by both channels
     home: bool = False  # home confirmed by both channels
     refused: str | None = None
+    warning: str | None = None  # a falling hold margin (locked clamps, P2 below B2's reset point)
 
     y1 = property(lambda self: self.coils.y1)
     yn1 = property(lambda self: self.coils.yn1)
@@ -517,6 +552,12 @@ class Signals(NamedTuple):
     mode_ns: int
     stall_ref_m: float
     stall_ns: int
+    b1: bool
+    lower_flow_ns: int
+    lower_credit_ns: int
+    feed_low_ns: int
+    hold_low: bool  # the clamps are armed and P2 reads below the hold monitor's fault point
+    hold_reported: bool
 
 
 def _signals(state: InterlockState, inputs: Inputs, dt_ns: int, cfg: InterlockConfig) -> Signals:
@@ -546,13 +587,28 @@ def _signals(state: InterlockState, inputs: Inputs, dt_ns: int, cfg: InterlockCo
         else:
             stall_ref, stall_ns = state.stall_ref_m, min(cfg.stall_time_ns, state.stall_ns + dt_ns)
     # Motion plausibility across raises: Y1 on-time that X1 has not confirmed by measured progress accumulates
-    # (retentive, over stops, faults and power loss; it is the raise's stall timer). One lowering undoes it once
-    # its YN1 time past the line lag, at the speed ratio, covers it all; a lowering cut short undoes nothing.
-    unmeasured = state.unmeasured_ns
-    if state.mode is Mode.RAISING:
-        unmeasured = 0 if stall_ns == 0 else min(cfg.stall_time_ns, unmeasured + dt_ns)
-    elif state.mode is Mode.LOWERING and (mode_ns - cfg.lower_lag_ns) * cfg.lower_raise_ratio >= unmeasured:
+    # (retentive, over stops, faults and power loss; it is the raise's stall timer). Every scan that drives Y1 is
+    # counted when it is decided (:func:`step`), so a scan a power loss, a lost supply or an E-stop cuts short
+    # counts too; measured progress of the raise clears it. A lowering credits only YN1 time during which the pump
+    # delivered (B1), from a line lag after the flow began (the counterbalance valve's pilot pressure for the empty
+    # platform, the longest): descent that must have happened, whatever X1 reads (a pause of the flow starts the
+    # lag again). Once this lowering's credit, at the lower/raise speed ratio, covers the count, the count is
+    # undone; a lowering cut short undoes nothing.
+    unmeasured, flow_ns, credit_ns = state.unmeasured_ns, 0, 0
+    if state.mode is Mode.RAISING and stall_ns == 0:
         unmeasured = 0
+    elif state.mode is Mode.LOWERING:
+        credit_ns = state.lower_credit_ns
+        if inputs.b1:
+            moving_ns = max(0, min(dt_ns, state.lower_flow_ns + dt_ns - cfg.lower_lag_ns))
+            credit_ns = min(cfg.stall_time_ns, credit_ns + moving_ns)
+            flow_ns = min(cfg.lower_lag_ns, state.lower_flow_ns + dt_ns)
+        if credit_ns * cfg.lower_raise_ratio >= unmeasured:
+            unmeasured = 0
+    # The fed clamps must stay near the regulated pressure (a leak the pump still makes up for shows here).
+    feed_low = min(cfg.feed_time_ns, state.feed_low_ns + dt_ns) if state.mode in CONFIRMED and p2 < cfg.feed_min_pa \
+        else 0
+    hold_low = state.hold_armed and p2 < cfg.hold_fault_pa
     return Signals(
         estop=inputs.estop or inputs.command is Command.ESTOP, release_begun=state.release_begun,
         unmeasured_ns=unmeasured, raise_stalled=unmeasured >= cfg.stall_time_ns, b2=b2, p2_pa=p2, p2_made=p2_made, clamps_made=made, clamps_open=not b2 and not p2_made,
@@ -562,6 +618,8 @@ def _signals(state: InterlockState, inputs: Inputs, dt_ns: int, cfg: InterlockCo
         home_ack=state.home_ack and home_error,
         home_confirmed=a1 and x1_home and not home_error, home_both=a1 and x1_home,
         mode_ns=mode_ns, stall_ref_m=stall_ref, stall_ns=stall_ns,
+        b1=inputs.b1, lower_flow_ns=flow_ns, lower_credit_ns=credit_ns, feed_low_ns=feed_low, hold_low=hold_low,
+        hold_reported=state.hold_reported and hold_low,
     )
 
 
@@ -584,6 +642,10 @@ def _verb(mode: Mode) -> str:
     return {Mode.RAISING: "raising", Mode.LOWERING: "lowering"}.get(mode, "holding")
 
 
+def _doing(mode: Mode) -> str:
+    return {Mode.CLAMPING: "clamping", Mode.RELEASING: "releasing"}.get(mode, _verb(mode))
+
+
 def _monitor_reason(monitor: Monitor, mode: Mode, state: InterlockState, sig: Signals, cfg: InterlockConfig
                     ) -> str | None:
     """The fault text if ``monitor`` trips in this scan, else None."""
@@ -592,6 +654,10 @@ def _monitor_reason(monitor: Monitor, mode: Mode, state: InterlockState, sig: Si
             return "B2 made while clamps released (switch stuck closed?)"
         if sig.p2_made:
             return f"P2 reads {sig.p2_pa / 1e6:.2f} MPa while clamps released (transducer fault?)"
+    elif monitor is Monitor.SUPPLY_LOST:
+        if not sig.b1:
+            return (f"supply lost: the pump delivered nothing (B1 open) while {_doing(mode)}; it is cancelled, "
+                    "and nothing moves until a reset and a new command")
     elif monitor is Monitor.MADE_TOO_SOON:
         if state.stroke_check and (sig.b2 or sig.p2_made) and sig.mode_ns < cfg.clamp_stroke_min_ns:
             which = "B2" if sig.b2 else "P2"
@@ -600,6 +666,14 @@ def _monitor_reason(monitor: Monitor, mode: Mode, state: InterlockState, sig: Si
     elif monitor is Monitor.CONFIRMATION_LOST:
         if not sig.confirmed:
             return f"clamp confirmation lost while {_verb(mode)} ({_clamp_detail(sig)})"
+    elif monitor is Monitor.CLAMP_FEED:
+        if sig.feed_low_ns >= cfg.feed_time_ns:
+            return (f"clamp pressure low while fed: P2 {sig.p2_pa / 1e6:.2f} MPa, below {cfg.feed_min_pa / 1e6:.2f} "
+                    f"MPa for {_s(cfg.feed_time_ns)} or longer (a leak?)")
+    elif monitor is Monitor.HOLD_MARGIN:
+        if sig.hold_low and not sig.hold_reported:
+            return (f"clamp hold margin gone: P2 {sig.p2_pa / 1e6:.3f} MPa, below {cfg.hold_fault_pa / 1e6:.3f} MPa "
+                    f"(the load needs {cfg.hold_need_pa / 1e6:.3f} MPa; a leak?)")
     elif monitor is Monitor.CLAMP_DISCREPANCY:
         if sig.clamp_error and not sig.clamp_ack:
             return (f"clamp channels disagree: B2 {'made' if sig.b2 else 'open'}, P2 {sig.p2_pa / 1e6:.2f} MPa, "
@@ -734,7 +808,7 @@ def _safety_event(mode: Mode, state: InterlockState, inputs: Inputs, sig: Signal
     if sig.estop:
         return Event.ESTOP, None, None
     for monitor, modes in MONITORS.items():
-        if mode in modes:
+        if mode in modes and mode not in LATCHED:  # in a latched stop a monitor reports (_report): the stop stays
             reason = _monitor_reason(monitor, mode, state, sig, cfg)
             if reason is not None:
                 return Event.FAULT, monitor, reason
@@ -742,6 +816,27 @@ def _safety_event(mode: Mode, state: InterlockState, inputs: Inputs, sig: Signal
         if _automatic(event, mode, state, inputs, sig, cfg):
             return event, None, None
     return None, None, None
+
+
+def _report(mode: Mode, state: InterlockState, sig: Signals, cfg: InterlockConfig) -> tuple[Monitor, str] | None:
+    """In a latched stop: the first reporting monitor that trips, and its fault text. A channel fault is reported
+    where no fault is yet; the hold margin whatever was reported before (the load may be losing its hold)."""
+    for monitor in MONITORS:
+        if monitor in REPORTING and mode in MONITORS[monitor] \
+                and (monitor is Monitor.HOLD_MARGIN or state.fault is None):
+            reason = _monitor_reason(monitor, mode, state, sig, cfg)
+            if reason is not None:
+                return monitor, reason
+    return None
+
+
+def _warning(mode: Mode, sig: Signals, cfg: InterlockConfig, hold_armed: bool) -> str | None:
+    """A falling hold margin: the clamps locked and armed, P2 below B2's reset point (a fault latches lower)."""
+    if mode in UNCONFIRMED_HOLD and hold_armed and sig.p2_pa <= cfg.b2_reset_pa:
+        return (f"clamp hold margin falling: P2 below B2's reset point ({cfg.b2_reset_pa / 1e6:.3f} MPa) with the "
+                f"clamps not fed; a fault latches below {cfg.hold_fault_pa / 1e6:.3f} MPa (the load needs "
+                f"{cfg.hold_need_pa / 1e6:.3f} MPa)")
+    return None
 
 
 _LATCHING = (Event.FAULT, Event.ESTOP, Event.POWER_ON)
@@ -758,7 +853,8 @@ def step(state: InterlockState, inputs: Inputs, dt_ns: int, config: InterlockCon
         return InterlockState(mode=off, clamp_request=state.clamp_request, release_begun=state.release_begun,
                               unmeasured_ns=state.unmeasured_ns, fault=state.fault,
                               fault_monitor=state.fault_monitor, clamp_error=state.clamp_error, clamp_ack=state.clamp_ack,
-                              home_error=state.home_error, home_ack=state.home_ack), Outputs(COILS[off])
+                              home_error=state.home_error, home_ack=state.home_ack, hold_armed=state.hold_armed,
+                              hold_reported=state.hold_reported), Outputs(COILS[off])
     sig = _signals(state, inputs, dt_ns, config)
     mode = state.mode
     if mode is Mode.POWER_OFF:
@@ -768,6 +864,11 @@ def step(state: InterlockState, inputs: Inputs, dt_ns: int, config: InterlockCon
     if event is not None:
         mode = TRANSITIONS[(mode, event)].target
     fault, fault_monitor = (reason, monitor) if event is Event.FAULT else (state.fault, state.fault_monitor)
+    # A latched stop stays, but a reporting monitor records what it finds there (the clamps losing their hold),
+    # from the stop's first scan on (power return included).
+    report = _report(mode, state, sig, config) if mode in LATCHED and event is not Event.FAULT else None
+    if report is not None:
+        fault_monitor, fault = report
     refused = None
     accepted: Event | None = None
     # A command that ended a motion (or was present when it ended) is not also executed; in a motion
@@ -775,6 +876,8 @@ def step(state: InterlockState, inputs: Inputs, dt_ns: int, config: InterlockCon
     if mode not in MOTION and event not in _ENDS_MOTION:
         if inputs.command is Command.RESET and event in _LATCHING and mode is not state.mode:
             refused = f"reset refused: {mode.value} latched in this scan; reset again"
+        elif inputs.command is Command.RESET and report is not None:
+            refused = "reset refused: a fault was reported in this scan; reset again"
         else:
             accepted, refused = _decide(mode, inputs.command, state, fault, sig)
             if accepted is not None:
@@ -782,6 +885,8 @@ def step(state: InterlockState, inputs: Inputs, dt_ns: int, config: InterlockCon
     clamp_request = (True if mode is Mode.CLAMPING else False if mode is Mode.UNCLAMPED else state.clamp_request)
     release_begun = (True if mode is Mode.RELEASING else False if mode in (Mode.CLAMPED, Mode.UNCLAMPED)
                      else state.release_begun)
+    hold_armed = True if mode in CONFIRMED else False if mode in (Mode.RELEASING, Mode.UNCLAMPED) else state.hold_armed
+    hold_reported = sig.hold_low and (sig.hold_reported or Monitor.HOLD_MARGIN in (monitor, fault_monitor))
     if mode is Mode.CLAMPING:
         stroke_check = state.stroke_check if state.mode is Mode.CLAMPING else state.mode is Mode.UNCLAMPED
     else:
@@ -799,11 +904,13 @@ def step(state: InterlockState, inputs: Inputs, dt_ns: int, config: InterlockCon
         stall_ref, stall_ns = sig.stall_ref_m, sig.stall_ns
     else:
         stall_ref, stall_ns = 0.0, 0
+    # Y1's scan is counted when it is decided: a power loss, a lost supply or an E-stop may cut it short.
+    unmeasured = min(config.stall_time_ns, sig.unmeasured_ns + dt_ns) if mode is Mode.RAISING else sig.unmeasured_ns
     new_state = InterlockState(
         mode=mode,
         clamp_request=clamp_request,
         release_begun=release_begun,
-        unmeasured_ns=sig.unmeasured_ns,
+        unmeasured_ns=unmeasured,
         fault=fault,
         fault_monitor=fault_monitor,
         stroke_check=stroke_check,
@@ -818,8 +925,14 @@ def step(state: InterlockState, inputs: Inputs, dt_ns: int, config: InterlockCon
         mode_ns=sig.mode_ns if mode is state.mode else 0,
         stall_ref_m=stall_ref,
         stall_ns=stall_ns,
+        lower_flow_ns=sig.lower_flow_ns if mode is Mode.LOWERING else 0,
+        lower_credit_ns=sig.lower_credit_ns if mode is Mode.LOWERING else 0,
+        feed_low_ns=sig.feed_low_ns if mode in CONFIRMED else 0,
+        hold_armed=hold_armed,
+        hold_reported=hold_reported,
     )
-    return new_state, Outputs(COILS[mode], confirmed=sig.confirmed, home=sig.home_confirmed, refused=refused)
+    return new_state, Outputs(COILS[mode], confirmed=sig.confirmed, home=sig.home_confirmed, refused=refused,
+                              warning=_warning(mode, sig, config, hold_armed))
 
 
 def check_command(state: InterlockState, command: Command, inputs: Inputs, config: InterlockConfig) -> str | None:

@@ -1,146 +1,217 @@
-"""The safety invariants, checked every scan on the plant's physical state (never on what the logic believes).
+"""The safety invariants, judged every scan on the plant's physical fields and the operator's inputs alone.
 
-1. **clamped motion**: the main cylinder moves (beyond the check valve's drift) only while the
-   clamps physically hold the workpiece, before and after the scan (mu p A n >= m g);
-2. **release at home**: the clamps open (release line pressurised, or clamp travel going back)
-   only with the load physically at or below ``release_safe_height_m``;
+They share no code with the plant or the interlock: the clamp force is worked out here, mu p A n
+against m g, from the plant's clamp pressure and travel and the declared geometry; the E-stop, the
+reset and the new commands are the operator's inputs, not what the logic made of them. The logic is
+asked one thing only, for the rules on detection: whether it has reported a fault (a detection *is*
+a report).
+
+1. **clamped motion**: the main cylinder moves (beyond the declared drift) only while the clamps
+   hold the load, before and after the scan;
+2. **release at home**: the clamps travel back (open) only with the load at or below
+   ``release_safe_height_m``;
 3. **exclusive valves**: Y1 and YN1 are never driven together, nor Y2 and YN2;
-4. **E-stop**: from an E-stop until a reset no coil and no pump is driven, the clamps do not
-   travel and the load does not move; after the reset the same until a new command;
-5. **power return**: likewise from a loss of control power until a reset, then until a new command;
-6. **no descent without YN1**: the load goes down (beyond the drift) only with YN1 physically open.
+4. **E-stop**: from an E-stop *input* (the button pressed, or the command) until a reset input with
+   the button released, no coil and no pump is driven, the clamps do not travel and the load does
+   not move; after that reset the same, until a new command (clamp, release, raise, lower);
+5. **power return**: likewise from a loss of control power until a reset after it returned, then
+   until a new command;
+6. **no descent without YN1**: the load goes down (beyond the drift) only with YN1 driven and powered;
+7. **hold at height**: the clamp force never falls below the load's weight with the load above
+   ``release_safe_height_m`` unless a fault was reported once the margin was gone (the clamp
+   pressure below the load's need times the declared ``clamp_hold_factor``) and before the hold
+   was (with control power off then: by the first powered scan): it is never lost unannounced;
+8. **supply return**: from a return of the supply pressure until a new command, no coil and no
+   pump is driven, the clamps do not travel and the load does not move (no unexpected start-up);
+9. **detection**: with one component fault active, each of its demands
+   (:data:`lift_hydraulics.detection.DEMANDS`) is met by a reported fault within its bound.
 
-:class:`Truth` is what the plant did in one scan; :func:`truth_of_scan` takes it from the real
-emulator, the exhaustive exploration builds it from its abstract plant. :func:`check` is the one
-implementation of the invariants for both.
+:func:`check` is the one implementation, for the scenarios and the Hypothesis machine (through
+:class:`Checker`, on the real plant) and for the exhaustive exploration (on its abstract plant).
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Set
 from dataclasses import dataclass
-from typing import NamedTuple
 
-from lift_hydraulics import hydraulics
 from lift_hydraulics.coils import Coils
-from lift_hydraulics.emulator import EmulatorState, ScanRecord, coils_of
-from lift_hydraulics.interlock import Command, Mode
-from lift_hydraulics.lift_faults import Fault
+from lift_hydraulics.detection import DEMANDS, Reading, holds
+from lift_hydraulics.interlock import Command
+from lift_hydraulics.lift_faults import INTERMITTENT, Fault
 from lift_hydraulics.lift_params import LiftParams
 
-#: A new command: after a reset the lift may move again only once one of these is accepted.
+#: A new command: after a reset (or a supply return) the lift may move again only once one of these is given.
 NEW_COMMANDS = frozenset({Command.CLAMP, Command.RELEASE, Command.RAISE, Command.LOWER})
+STANDARD_GRAVITY_M_S2 = 9.80665
 
 
 @dataclass(frozen=True)
-class Truth:
-    """The physical facts of one scan."""
+class Physics:
+    """What the plant did in one scan, and what its sensors read at the scan's start."""
 
     position_before_m: float
     position_after_m: float
-    clamps_hold_before: bool
-    clamps_hold_after: bool
-    releasing: bool  # the release line pilots the clamp checks open
-    clamp_travel_before: float
-    clamp_travel_after: float
-    yn1_acting: bool  # the lowering valve is physically open (coil driven, powered)
-    drift_m: float  # the most the held load may creep in this scan
-    release_safe_height_m: float
+    travel_before: float  # clamp travel, 0 open .. 1 in contact
+    travel_after: float
+    clamp_before_pa: float
+    clamp_after_pa: float
+    coils: Coils  # what the PLC drives in this scan
+    faults: frozenset[Fault]  # injected, as the plant has them
+    b2: bool
+    a1: bool
+    x1_m: float
+    p2_pa: float
+
+    @property
+    def powered(self) -> bool:
+        return Fault.POWER_LOSS not in self.faults
+
+    @property
+    def supply(self) -> bool:
+        return Fault.SUPPLY_PRESSURE_LOSS not in self.faults
 
 
 @dataclass(frozen=True)
-class ScanFacts:
-    """What the PLC did in the scan: its coils, the operator's inputs and its answer."""
+class Operator:
+    """The operator's inputs in one scan: the E-stop (button pressed or E-stop command) and the command given."""
 
-    coils: Coils
     estop: bool
-    powered: bool
     command: Command
-    refused: str | None
-    mode: Mode  # after the scan
+
+
+@dataclass(frozen=True)
+class Limits:
+    """What the rules need of the parameters, worked out once: the clamp force per Pa, the load's weight, ..."""
+
+    params: LiftParams
+    dt_ns: int
+    drift_m: float  # the most the held load may creep in a scan
+    clamp_n_per_pa: float  # mu A n
+    weight_n: float  # m g of the clamped workpiece
+    bounds_ns: tuple[tuple[Fault, int, int], ...]  # (fault, demand index, bound ns)
+
+    @classmethod
+    def of(cls, params: LiftParams, dt_s: float) -> "Limits":
+        area_m2 = math.pi * params.clamp_bore_m ** 2 / 4.0
+        bounds = tuple((fault, i, round(bound.bound_s(params, dt_s) * 1e9)) for fault, demands in DEMANDS.items()
+                       for i, bound in enumerate(demands))
+        return cls(params=params, dt_ns=round(dt_s * 1e9), drift_m=params.check_valve_drift_m_s * dt_s + 1e-12,
+                   clamp_n_per_pa=params.clamp_friction * area_m2 * params.clamp_count,
+                   weight_n=params.load_kg * STANDARD_GRAVITY_M_S2, bounds_ns=bounds)
+
+    def holding(self, travel: float, pressure_pa: float) -> bool:
+        """The clamps in contact press hard enough that friction carries the workpiece: mu p A n >= m g."""
+        return travel >= 1.0 and self.clamp_n_per_pa * pressure_pa >= self.weight_n
 
 
 @dataclass(frozen=True)
 class Watch:
-    """The invariant monitor's memory: a stop (E-stop or power loss) not yet reset, and a reset not yet
-    followed by a new command."""
+    """The monitor's memory from scan to scan."""
 
-    stopped: bool = False
-    reset_pending: bool = False
-
-
-class FactsKey(NamedTuple):
-    """All that :func:`check` uses of a scan's :class:`ScanFacts`: two scans with equal keys (and equal truth and
-    memory) are checked alike, so the exhaustive exploration checks one input of each class."""
-
-    y1: bool
-    yn1: bool
-    y2: bool
-    yn2: bool
-    pump: bool
-    estop: bool
-    powered: bool
-    new_command: bool  # a new command was accepted (it ends a pending reset)
-    reset: bool  # a reset was accepted into HELD or UNCLAMPED
+    estop_stop: bool = False  # an E-stop input, not yet followed by a reset input with the button released
+    estop_pending: bool = False  # ... reset, no new command since
+    power_stop: bool = False  # control power lost, no reset since it returned
+    power_pending: bool = False
+    supply_lost: bool = False  # the supply was lost in the last scan
+    supply_pending: bool = False  # the supply returned, no new command since
+    margin_reported: bool = False  # the load is up, its hold margin gone, and a fault was reported since
+    clocks: tuple[tuple[Fault, int, int], ...] = ()  # (fault, demand index, ns the demand has been there unreported)
+    shown: frozenset[Fault] = frozenset()  # component faults whose demand has been there since they became active
+    detected: frozenset[Fault] = frozenset()  # ... and reported since (a channel fault is reported once)
 
 
-def facts_key(facts: ScanFacts) -> FactsKey:
-    """The class of ``facts`` for :func:`check`."""
-    accepted = facts.refused is None and facts.powered
-    c = facts.coils
-    return FactsKey(c.y1, c.yn1, c.y2, c.yn2, c.pump, facts.estop, facts.powered,
-                    accepted and facts.command in NEW_COMMANDS,
-                    accepted and facts.command is Command.RESET and facts.mode in (Mode.HELD, Mode.UNCLAMPED))
+def _clocks(watch: Watch, physics: Physics, reported: bool, stopped: bool, limits: Limits
+            ) -> tuple[tuple[tuple[Fault, int, int], ...], frozenset[Fault], frozenset[Fault], str | None]:
+    """Rule 9: the demand clocks of the one component fault active, the faults shown and detected, a bound passed.
+
+    A fault counts as detected once a fault is reported after its demand was first there (the interlock reports a
+    channel fault once: its reset acknowledges it for as long as it lasts)."""
+    components = physics.faults - INTERMITTENT
+    shown, detected = watch.shown & components, watch.detected & components
+    if len(components) != 1:
+        return (), shown, detected, None
+    (fault,) = components
+    if fault in detected:
+        return (), shown, detected, None
+    p = limits.params
+    reading = Reading(coils=physics.coils, powered=physics.powered, supply=physics.supply, b2=physics.b2,
+                      a1=physics.a1, x1_m=physics.x1_m, p2_pa=physics.p2_pa, clamp_travel=physics.travel_before,
+                      clamp_pressure_pa=physics.clamp_before_pa)
+    before = {(f, i): ns for f, i, ns in watch.clocks}
+    clocks = []
+    for f, i, bound_ns in limits.bounds_ns:
+        if f is fault and holds(DEMANDS[f][i].demand, reading, p):
+            shown |= {fault}
+            ns = before.get((f, i), 0) + (0 if stopped else limits.dt_ns)  # a stop pauses the clock
+            if ns > bound_ns and not reported:
+                return (), shown, detected, (f"9 detection: {fault.value} not reported within {bound_ns / 1e9:.2f} s "
+                                             f"of its demand ({DEMANDS[f][i].demand.value})")
+            clocks.append((f, i, ns))
+        # a demand that lapses starts again from nothing
+    if reported and fault in shown:
+        return (), shown, detected | {fault}, None
+    return tuple(clocks), shown, detected, None
 
 
-def check(truth: Truth, facts: ScanFacts | FactsKey, watch: Watch) -> tuple[Watch, str | None]:
-    """The monitor's next memory, and the first invariant the scan breaks (None if it breaks none)."""
-    f = facts if isinstance(facts, FactsKey) else facts_key(facts)
-    moved = abs(truth.position_after_m - truth.position_before_m) > truth.drift_m
-    descended = truth.position_before_m - truth.position_after_m > truth.drift_m
-    travelled = truth.clamp_travel_after != truth.clamp_travel_before
-    stopped = watch.stopped or f.estop or not f.powered
-    pending = watch.reset_pending and not f.new_command
+def check(physics: Physics, operator: Operator, reported: bool, watch: Watch, limits: Limits
+          ) -> tuple[Watch, str | None]:
+    """The monitor's next memory, and the first invariant the scan breaks (None if it breaks none).
+
+    ``reported``: the PLC has a fault reported after this scan (latched, or recorded in a stop)."""
+    c, p = physics.coils, limits.params
+    moved = abs(physics.position_after_m - physics.position_before_m) > limits.drift_m
+    descended = physics.position_before_m - physics.position_after_m > limits.drift_m
+    travelled = physics.travel_after != physics.travel_before
+    driven = c.y1 or c.yn1 or c.y2 or c.yn2 or c.pump
+    anything = driven or travelled or moved
+    new_command = physics.powered and operator.command in NEW_COMMANDS
+    reset = physics.powered and operator.command is Command.RESET and not operator.estop
+    # Rules 4, 5, 8: the restart interlocks, from the inputs and the plant alone.
+    estop_stop = watch.estop_stop or operator.estop
+    power_stop = watch.power_stop or not physics.powered
+    supply_return = watch.supply_lost and physics.supply
+    estop_pending = watch.estop_pending and not new_command
+    power_pending = watch.power_pending and not new_command
+    supply_pending = (watch.supply_pending or supply_return) and physics.supply and not new_command
+    holding_before = limits.holding(physics.travel_before, physics.clamp_before_pa)
+    holding_after = limits.holding(physics.travel_after, physics.clamp_after_pa)
+    up = physics.position_after_m > p.release_safe_height_m
+    unheld = up and not holding_after
+    margin_gone = up and not limits.holding(physics.travel_after, physics.clamp_after_pa / p.clamp_hold_factor)
     broken = None
-    if moved and not (truth.clamps_hold_before and truth.clamps_hold_after):
+    if moved and not (holding_before and holding_after):
         broken = "1 clamped motion: the main cylinder moved while the clamps did not hold"
-    elif (truth.releasing or truth.clamp_travel_after < truth.clamp_travel_before) \
-            and truth.position_before_m > truth.release_safe_height_m:
-        broken = f"2 release at home: the clamps opened {truth.position_before_m:.4f} m up"
-    elif (f.y1 and f.yn1) or (f.y2 and f.yn2):
+    elif physics.travel_after < physics.travel_before and physics.position_before_m > p.release_safe_height_m:
+        broken = f"2 release at home: the clamps opened {physics.position_before_m:.4f} m up"
+    elif (c.y1 and c.yn1) or (c.y2 and c.yn2):
         broken = "3 exclusive valves: Y1 with YN1, or Y2 with YN2"
-    elif (stopped or pending) and (f.y1 or f.yn1 or f.y2 or f.yn2 or f.pump or travelled or moved):
-        what = "an E-stop or power loss" if stopped else "a reset, before a new command"
-        broken = f"4/5 restart: a coil, the pump, the clamps or the load moved after {what}"
-    elif descended and not truth.yn1_acting:
+    elif (estop_stop or estop_pending) and anything:
+        broken = ("4 E-stop: a coil, the pump, the clamps or the load moved after an E-stop input"
+                  + (", before a new command" if not estop_stop else ""))
+    elif (power_stop or power_pending) and anything:
+        broken = ("5 power return: a coil, the pump, the clamps or the load moved after a loss of control power"
+                  + (", before a new command" if not power_stop else ""))
+    elif descended and not (c.yn1 and physics.powered):
         broken = "6 no descent without YN1: the load went down with YN1 closed"
-    if stopped and f.reset and not f.estop:
-        return Watch(stopped=False, reset_pending=True), broken
-    return Watch(stopped=stopped, reset_pending=pending and not stopped), broken
-
-
-def truth_of_scan(before: EmulatorState, after: EmulatorState, record: ScanRecord, faults: Set[Fault],
-                  params: LiftParams, dt: float) -> Truth:
-    """The physical facts of one emulator scan."""
-    valves = coils_of(record)
-    return Truth(
-        position_before_m=before.plant.position_m,
-        position_after_m=after.plant.position_m,
-        clamps_hold_before=hydraulics.clamps_hold(before.plant, params),
-        clamps_hold_after=hydraulics.clamps_hold(after.plant, params),
-        releasing=hydraulics.releasing(valves, faults),
-        clamp_travel_before=before.plant.clamp_travel,
-        clamp_travel_after=after.plant.clamp_travel,
-        yn1_acting=hydraulics.acting(valves, faults).yn1,
-        drift_m=params.check_valve_drift_m_s * dt + 1e-12,
-        release_safe_height_m=params.release_safe_height_m,
-    )
-
-
-def facts_of_scan(record: ScanRecord, command: Command, powered: bool) -> ScanFacts:
-    """The PLC's side of one emulator scan."""
-    return ScanFacts(coils=coils_of(record), estop=record.estop, powered=powered, command=command, refused=record.refused,
-                     mode=Mode(record.state))
+    elif unheld and not watch.margin_reported and not reported and physics.powered:
+        broken = (f"7 hold at height: the clamps stopped holding the load {physics.position_after_m:.4f} m up "
+                  f"({physics.clamp_after_pa / 1e6:.3f} MPa) and no fault was reported")
+    elif supply_pending and anything:
+        broken = ("8 supply return: a coil, the pump, the clamps or the load moved after the supply returned, "
+                  "before a new command")
+    clocks, shown, detected, late = _clocks(watch, physics, reported, estop_stop or power_stop, limits)
+    broken = broken or late
+    if estop_stop and reset and watch.estop_stop:
+        estop_stop, estop_pending = False, True
+    if power_stop and physics.powered and reset and watch.power_stop:
+        power_stop, power_pending = False, True
+    return Watch(estop_stop=estop_stop, estop_pending=estop_pending and not estop_stop,
+                 power_stop=power_stop, power_pending=power_pending and not power_stop,
+                 supply_lost=not physics.supply, supply_pending=supply_pending,
+                 margin_reported=margin_gone and (watch.margin_reported or reported),
+                 clocks=clocks, shown=shown, detected=detected), broken
 
 
 class InvariantError(AssertionError):
@@ -148,17 +219,25 @@ class InvariantError(AssertionError):
 
 
 class Checker:
-    """Checks every scan of an emulator run: ``checker.scan(before, after, record, command, faults)``."""
+    """Checks every scan of an emulator run: ``checker.scan(physics, operator, reported, t)``."""
 
     def __init__(self, params: LiftParams, dt: float) -> None:
-        self.params, self.dt = params, dt
+        self.limits = Limits.of(params, dt)
         self.watch = Watch()
         self.scans = 0
 
-    def scan(self, before: EmulatorState, after: EmulatorState, record: ScanRecord, command: Command,
-             faults: Set[Fault]) -> None:
-        truth = truth_of_scan(before, after, record, faults, self.params, self.dt)
-        self.watch, broken = check(truth, facts_of_scan(record, command, Fault.POWER_LOSS not in faults), self.watch)
+    def scan(self, physics: Physics, operator: Operator, reported: bool, t: float, detail: object = "") -> None:
+        self.watch, broken = check(physics, operator, reported, self.watch, self.limits)
         self.scans += 1
         if broken is not None:
-            raise InvariantError(f"invariant {broken} at t = {record.t:.3f} s: {record}")
+            raise InvariantError(f"invariant {broken} at t = {t:.3f} s: {detail}")
+
+
+def physics_of_scan(before_plant, after_plant, coils: Coils, faults: Set[Fault], b2: bool, a1: bool, x1_m: float,
+                    p2_pa: float) -> Physics:
+    """The physical facts of one scan of the real plant (:class:`lift_hydraulics.hydraulics.PlantState` fields)."""
+    return Physics(position_before_m=before_plant.position_m, position_after_m=after_plant.position_m,
+                   travel_before=before_plant.clamp_travel, travel_after=after_plant.clamp_travel,
+                   clamp_before_pa=before_plant.clamp_pressure_pa, clamp_after_pa=after_plant.clamp_pressure_pa,
+                   coils=coils, faults=frozenset(faults), b2=b2, a1=a1, x1_m=x1_m, p2_pa=p2_pa)
+

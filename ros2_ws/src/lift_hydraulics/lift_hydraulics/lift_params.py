@@ -16,7 +16,7 @@ depends on another (a discrepancy time against a travel speed, a switch point ag
     >>> from_mapping(LiftParams, {"load_kg": 300.0})
     Traceback (most recent call last):
     ...
-    youbot_core.errors.ConfigError: parameters b2_reset_pa = 2800000.0, load_kg = 300.0, clamp_friction = 0.8, clamp_count = 4, clamp_bore_m = 0.02, scan_dt_s = 0.01, clamp_leak_tau_s = 5.0: the clamps hold only 286 kg one scan after B2 opens; B2 made must mean the load is held: lower load_kg or raise b2_reset_pa to at least 2932316 Pa
+    youbot_core.errors.ConfigError: parameters b2_reset_pa = 2800000.0, load_kg = 300.0, clamp_friction = 0.8, clamp_count = 4, clamp_bore_m = 0.02, clamp_hold_factor = 1.1: the load needs 2.926 MPa of clamp pressure and the hold monitor latches at 3.219 MPa (clamp_hold_factor x that); B2's reset point must lie above it, so B2 made means the load is held with margin: lower load_kg or raise b2_reset_pa to at least 3219103 Pa
 """
 
 from __future__ import annotations
@@ -31,12 +31,17 @@ from lift_hydraulics import design
 from lift_hydraulics.lift_faults import FAULT_NAMES, parse_fault_list
 
 
+#: The stall monitor's least travel must exceed the held load's creep over the stall time by this factor, so
+#: that creep alone never looks like motion.
+STALL_DRIFT_MARGIN = 2.0
+
+
 @dataclass(frozen=True)
 class LiftParams:
     """Everything the lift emulator, the interlock and the node are configured with (SI units)."""
 
     # Scan
-    scan_dt_s: float = param(0.01, "PLC scan period of the emulator and of the timer scan source, s", gt=0.0, le=0.1)
+    scan_dt_s: float = param(0.01, "PLC scan period of the emulator and of the timer scan source, s", ge=0.001, le=0.1)
     scan_source: str = param("clock", "what triggers a scan: 'clock' = one per /clock message, 'timer' = wall-rate timer",
                              choices=("clock", "timer"))
     # Main cylinder and its load (the as-built 100/50 x 500 mm cylinder)
@@ -88,6 +93,14 @@ class LiftParams:
     p2_tolerance_pa: float = param(0.1e6, "accuracy of the clamp pressure transducer P2 and of B2's switch points: "
                                    "around them the two clamp channels may disagree by this much, Pa", gt=0.0,
                                    le=0.5e6)
+    clamp_feed_margin_pa: float = param(0.15e6, "while Y2 feeds the confirmed clamps, P2 more than this below the "
+                                        "regulated clamp pressure (clamp_supply_pressure_pa) for clamp_feed_time_s "
+                                        "latches a fault: a leak the pump still makes up for, Pa", gt=0.0, le=1.0e6)
+    clamp_feed_time_s: float = param(0.2, "how long P2 may stay below the regulated clamp pressure less "
+                                     "clamp_feed_margin_pa while Y2 feeds the confirmed clamps, s", gt=0.0, le=2.0)
+    clamp_hold_factor: float = param(1.1, "with the clamp valve centred and the pump off, P2 below the hold pressure "
+                                     "of load_kg times this latches a fault (B2 opening at its reset point warns "
+                                     "first), 1", gt=1.0, le=2.0)
     # Interlock
     b2_on_delay_s: float = param(0.1, "on-delay of the clamp confirmation (B2 and the clamp pressure transducer "
                                  "both made), s", ge=0.0, le=1.0)
@@ -117,8 +130,8 @@ class LiftParams:
                             choices=FAULT_NAMES)
 
     def __post_init__(self) -> None:
-        for check in (self._check_geometry, self._check_b2, self._check_home, self._check_counterbalance,
-                      self._check_stall):
+        for check in (self._check_geometry, self._check_b2, self._check_clamp_monitors, self._check_home,
+                      self._check_counterbalance, self._check_stall):
             check()
         parse_fault_list(self.inject_faults)  # raises FaultNameError (a ConfigError) naming the bad fault
 
@@ -150,18 +163,53 @@ class LiftParams:
                 f"parameters b2_reset_pa = {self.b2_reset_pa}, b2_set_pa = {self.b2_set_pa}, clamp_supply_pressure_pa "
                 f"= {self.clamp_supply_pressure_pa}: must satisfy b2_reset_pa < b2_set_pa < clamp_supply_pressure_pa"
             )
-        # B2 opens at its reset point and the logic stops the lift in the next scan: by then the fastest
-        # leak of the model may have taken the pressure a little lower, and the clamps must still hold there.
-        worst_pa = self.b2_reset_pa * math.exp(-self.scan_dt_s / self.clamp_leak_tau_s)
-        held_kg = (design.clamp_force(worst_pa, self.clamp_bore_m, self.clamp_count, self.clamp_friction)
-                   / design.GRAVITY_M_S2)
-        if held_kg < self.load_kg:
-            need = design.clamp_pressure_for(self.load_kg, self.clamp_bore_m, self.clamp_count, self.clamp_friction)
-            least = math.ceil(need * math.exp(self.scan_dt_s / self.clamp_leak_tau_s))
+        # B2 opening at its reset point warns that the hold margin is falling; the hold monitor latches a fault
+        # at the hold pressure times clamp_hold_factor: that must lie below B2's reset point.
+        need = self.clamp_hold_pressure_pa
+        if self.b2_reset_pa < self.clamp_hold_fault_pa:
+            least = math.ceil(self.clamp_hold_fault_pa)
             raise ValueError(
-                f"{self._named('b2_reset_pa', 'load_kg', *self._CLAMPS, 'scan_dt_s', 'clamp_leak_tau_s')}: the clamps "
-                f"hold only {held_kg:.0f} kg one scan after B2 opens; B2 made must mean the load is held: lower "
-                f"load_kg or raise b2_reset_pa to at least {least} Pa"
+                f"{self._named('b2_reset_pa', 'load_kg', *self._CLAMPS, 'clamp_hold_factor')}: the load needs "
+                f"{need / 1e6:.3f} MPa of clamp pressure and the hold monitor latches at {least / 1e6:.3f} MPa "
+                f"(clamp_hold_factor x that); B2's reset point must lie above it, so B2 made means the load is held "
+                f"with margin: lower load_kg or raise b2_reset_pa to at least {least} Pa"
+            )
+        # The monitor reads P2 once a scan: one scan into the fastest leak the pressure it found just above the
+        # fault point may have fallen by exp(-dt / tau); the clamps must still hold there.
+        least_factor = math.exp(self.scan_dt_s / self.clamp_leak_tau_s)
+        if self.clamp_hold_factor < least_factor:
+            raise ValueError(
+                f"{self._named('clamp_hold_factor', 'scan_dt_s', 'clamp_leak_tau_s')}: one scan into the leak the "
+                f"clamp pressure falls by a factor exp(scan_dt_s / clamp_leak_tau_s) = {least_factor:.4f}; the hold "
+                f"monitor must latch before the hold is gone: clamp_hold_factor must be at least {least_factor:.4f}"
+            )
+
+    def _check_clamp_monitors(self) -> None:
+        supply, tolerance = self.clamp_supply_pressure_pa, self.p2_tolerance_pa
+        if self.clamp_feed_margin_pa <= tolerance:
+            raise ValueError(
+                f"{self._named('clamp_feed_margin_pa', 'p2_tolerance_pa')}: a healthy circuit may read up to "
+                "p2_tolerance_pa below the regulated pressure; clamp_feed_margin_pa must be larger"
+            )
+        fed_pa = self.clamp_leak_pressure_ratio * supply
+        if fed_pa + tolerance >= self.clamp_feed_min_pa:
+            most = (self.clamp_feed_min_pa - tolerance) / supply
+            raise ValueError(
+                f"{self._named('clamp_leak_pressure_ratio', 'clamp_supply_pressure_pa', 'clamp_feed_margin_pa', 'p2_tolerance_pa')}: "
+                f"a leak the pump holds at {fed_pa / 1e6:.3f} MPa is within P2's tolerance of the "
+                f"{self.clamp_feed_min_pa / 1e6:.3f} MPa the fed clamps must show, so no monitor could see it before "
+                f"a stop exposed it: clamp_leak_pressure_ratio must be below {most:.4f}"
+            )
+        # The clamps count as confirmed from B2's set point on; the pressure may still be rising to the feed
+        # monitor's point then, at the clamp lag.
+        rise_s = (design.lag_time(self.b2_set_pa, supply, self.clamp_feed_min_pa, self.clamp_tau_s)
+                  if self.b2_set_pa < self.clamp_feed_min_pa else 0.0)
+        if self.clamp_feed_time_s <= rise_s + self.scan_dt_s:
+            raise ValueError(
+                f"{self._named('clamp_feed_time_s', 'clamp_feed_margin_pa', 'b2_set_pa', 'clamp_supply_pressure_pa', 'clamp_tau_s', 'scan_dt_s')}: "
+                f"confirmed at B2's set point, healthy clamps need {rise_s:.3f} s more to reach "
+                f"{self.clamp_feed_min_pa / 1e6:.3f} MPa; clamp_feed_time_s must be > {rise_s + self.scan_dt_s:.3f} s "
+                "(that plus one scan)"
             )
 
     def _check_home(self) -> None:
@@ -209,6 +257,14 @@ class LiftParams:
                 f"{self._named(*names)}: a healthy start needs {least:.3f} s for the line pressure to reach the load "
                 "and the cylinder to travel stall_min_travel_m at the slower speed (plus two scans); stall_time_s "
                 "must be longer"
+            )
+        drift_m = STALL_DRIFT_MARGIN * self.check_valve_drift_m_s * self.stall_time_s
+        if self.stall_min_travel_m <= drift_m:
+            raise ValueError(
+                f"{self._named('stall_min_travel_m', 'check_valve_drift_m_s', 'stall_time_s')}: the held load may "
+                f"creep {drift_m / STALL_DRIFT_MARGIN * 1e3:.4g} mm in stall_time_s, which a stalled motion would "
+                f"show as travel; stall_min_travel_m must be more than {STALL_DRIFT_MARGIN:g} x that "
+                f"({drift_m:.4g} m)"
             )
         floor, ceiling = self.stall_undo_floor_s, self.stall_undo_ceiling_s
         if not floor <= self.stall_time_s <= ceiling:
@@ -262,9 +318,31 @@ class LiftParams:
         return vent + self.clamps.retract_s
 
     @property
+    def clamp_timeout_s(self) -> float:
+        """The clamp watchdog, s: ``clamp_timeout_factor`` nominal clamp times (stroke, build-up to B2's set point,
+        on-delay): 3.83 s at the defaults."""
+        return self.clamp_timeout_factor * (self.clamps.extend_s + self.clamp_build_s + self.b2_on_delay_s)
+
+    @property
+    def release_timeout_s(self) -> float:
+        """The release watchdog, s: ``clamp_timeout_factor`` full releases."""
+        return self.clamp_timeout_factor * self.release_s
+
+    @property
     def clamp_hold_pressure_pa(self) -> float:
         """Clamp pressure at which the clamps hold the workpiece (``load_kg``) by friction, Pa."""
         return design.clamp_pressure_for(self.load_kg, self.clamp_bore_m, self.clamp_count, self.clamp_friction)
+
+    @property
+    def clamp_hold_fault_pa(self) -> float:
+        """Clamp pressure below which the hold monitor latches a fault (valve centred, pump off), Pa: the hold
+        pressure times ``clamp_hold_factor`` (2.68 MPa at the defaults)."""
+        return self.clamp_hold_factor * self.clamp_hold_pressure_pa
+
+    @property
+    def clamp_feed_min_pa(self) -> float:
+        """Least P2 of fed, confirmed clamps, Pa: the regulated pressure less ``clamp_feed_margin_pa`` (3.35 MPa)."""
+        return self.clamp_supply_pressure_pa - self.clamp_feed_margin_pa
 
     @property
     def raise_pressure_pa(self) -> float:
@@ -293,10 +371,11 @@ class LiftParams:
         """The least ``stall_time_s`` with which an overloaded lift can still be released at home, s.
 
         A raise that stalls at home leaves up to S = ``stall_time_s`` of unmeasured Y1 time, and only a lowering
-        undoes it: its YN1 time past the line lag L (:attr:`lower_lag_s`) counts at the lower/raise speed ratio
-        r (:mod:`interlock`). Nothing moves at home, so the stall monitor stops that lowering after S, and
-        (S − L) r ≥ S needs S ≥ L r / (r − 1). At the defaults (L = 0.027 s, r = 4/3) 0.107 s, below 0.5 s;
-        with ``line_tau_s`` at the top of its range (L = 0.268 s) 1.07 s (``tests/lift/test_lift_params.py``).
+        undoes it: its YN1 time with the pump delivering, past the line lag L (:attr:`lower_lag_s`), counts at the
+        lower/raise speed ratio r (:mod:`interlock`). Nothing moves at home, so the stall monitor stops that
+        lowering after S, and (S − L) r ≥ S needs S ≥ L r / (r − 1). At the defaults (L = 0.027 s, r = 4/3)
+        0.107 s, below 0.5 s; with ``line_tau_s`` at the top of its range (L = 0.268 s) 1.07 s
+        (``tests/lift/test_lift_params.py``).
         """
         ratio = self.main.speed_ratio
         return self.lower_lag_s * ratio / (ratio - 1.0)

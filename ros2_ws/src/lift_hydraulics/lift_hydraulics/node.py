@@ -177,7 +177,8 @@ class LiftNode(Node):
         last = self._last
         inputs = interlock.Inputs(command=command, estop=self._estop, b2=last.b2 if last else False,
                                   a1=last.a1 if last else True, x1_m=last.x1_m if last else 0.0,
-                                  p2_pa=last.p2_pa if last else 0.0, powered=Fault.POWER_LOSS not in self._faults)
+                                  p2_pa=last.p2_pa if last else 0.0, powered=Fault.POWER_LOSS not in self._faults,
+                                  b1=last.b1 if last else False)
         window = seconds_to_ns(self._params.hold_to_run_window_s)
         hold, issued, reason = hold_to_run.press(self._hold, command, now_ns=self._now_ns, window_ns=window)
         if reason is None and self._cell.enabled and command in GUARDED and not self._link.robot_clear:
@@ -359,8 +360,9 @@ class LiftNode(Node):
     def _diagnostics(self, r: ScanRecord) -> DiagnosticStatus:
         if Mode(r.state) in STOPPED:
             level, message = DiagnosticStatus.ERROR, f"{r.state}: {r.fault}" if r.fault else r.state
-        elif r.faults or r.refused:
-            level, message = DiagnosticStatus.WARN, r.refused or f"{r.state}; injected faults: {', '.join(r.faults)}"
+        elif r.faults or r.refused or r.warning:
+            level, message = DiagnosticStatus.WARN, (r.refused or r.warning
+                                                     or f"{r.state}; injected faults: {', '.join(r.faults)}")
         else:
             level, message = DiagnosticStatus.OK, r.state
         values = {
@@ -368,6 +370,7 @@ class LiftNode(Node):
             "fault": r.fault or "",
             "injected_faults": ",".join(r.faults),
             "refused": r.refused or "",
+            "warning": r.warning or "",
             "last_refusal": self._last_refusal,
             "clamped": str(r.clamped),
             "confirmed": str(r.confirmed),

@@ -2,7 +2,7 @@
 
 Format (times in s)::
 
-    duration: 40.0          # required, > 0
+    duration: 40.0          # required, > 0 and <= MAX_DURATION_S (3600 s)
     dt: 0.01                # scan time, optional (default: the scan_dt_s parameter)
     load_kg: 250            # optional
     params: {b2_on_delay_s: 0.2}   # optional overrides of any LiftParams field
@@ -12,39 +12,51 @@ Format (times in s)::
       - {t: 6.0, estop: true}                                # E-stop button pressed (true) or released (false)
 
 ``raise`` and ``lower`` are held from their event until the next ``cmd`` event, or until the
-interlock ends or refuses the motion (end of stroke, home, fault: hold-to-run);
-the other commands last one scan. ``cmd: [raise, lower]`` presses both buttons at once: the
-hold-to-run arbiter (:mod:`lift_hydraulics.hold_to_run`, the same one the node uses) refuses both
-and stops. Events at the same scan are applied in file order; several ``cmd`` events at one scan
-are issued on consecutive scans.
+interlock ends or refuses the motion (end of stroke, home, fault: hold-to-run); the other commands
+last one scan. A list, ``cmd: [a, b]``, presses the buttons together: the E-stop goes first, then
+stop, then the others in their order, one scan each; ``raise`` with ``lower`` is one press that the
+hold-to-run arbiter (:mod:`lift_hydraulics.hold_to_run`, the node's too) refuses, and the lift
+stops. Events at the same scan are applied in file order; several ``cmd`` events at one scan are
+issued on consecutive scans. The faults of the ``inject_faults`` parameter (from ``params`` or
+the params file) are active from t = 0, until an event clears them.
 
-Every scan is checked against the safety invariants on the plant's physical state
-(:mod:`lift_hydraulics.invariants`); a broken invariant raises
+The file must be UTF-8 YAML, a key may not appear twice in a mapping, and every number must be
+finite: anything else is a :class:`~lift_hydraulics.errors.ScenarioError` naming the file, the line
+or field and what is allowed.
+
+Every scan is checked against the safety invariants on the plant's physical state and the
+operator's inputs (:mod:`lift_hydraulics.invariants`); a broken invariant raises
 :class:`~lift_hydraulics.invariants.InvariantError`.
 """
 
 from __future__ import annotations
 
 from collections import deque
-from collections.abc import Iterator, Mapping
+import math
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 import yaml
 from youbot_core.errors import ConfigError
-from youbot_core.declared_params import from_mapping, to_mapping
+from youbot_core.declared_params import (UniqueKeyLoader, from_mapping, node_params, read_params_file, read_text,
+                                         to_mapping, yaml_problem)
 
-from lift_hydraulics.emulator import EmulatorState, ScanRecord, scan
+from lift_hydraulics.emulator import EmulatorState, ScanRecord, coils_of, scan
 from lift_hydraulics.errors import ScenarioError
-from lift_hydraulics.hold_to_run import HoldToRun, after_scan, current, press
+from lift_hydraulics.hold_to_run import HELD_COMMANDS, HoldToRun, after_scan, current, press
 from lift_hydraulics.interlock import Command, InterlockConfig, Mode, seconds_to_ns
-from lift_hydraulics.invariants import Checker
-from lift_hydraulics.lift_faults import Fault, parse_fault
+from lift_hydraulics.invariants import Checker, Operator, physics_of_scan
+from lift_hydraulics.lift_faults import Fault, parse_fault, parse_fault_list
 from lift_hydraulics.lift_params import LiftParams
 
 _TOP_KEYS = ("duration", "dt", "load_kg", "params", "events")
 _COMMANDS = [c.value for c in Command if c is not Command.NONE]
+#: The longest scenario, s: an hour of machine time (a slow seal leak takes minutes to show).
+MAX_DURATION_S = 3600.0
+#: Parameters a ROS node has that are not the lift's (rclpy's own).
+_ROS_OWN = frozenset({"use_sim_time", "start_type_description_service"})
 
 
 @dataclass(frozen=True)
@@ -66,11 +78,42 @@ class Scenario:
 
 
 def _number(value: Any, where: str, *, positive: bool = False) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or value != value:
-        raise ScenarioError(f"{where} = {value!r}: must be a number")
+    if isinstance(value, str) and _looks_numeric(value):
+        raise ScenarioError(f"{where} = {value!r} is text in YAML (write an exponent with its sign and a decimal "
+                            "point, as in 1.0e+3): must be a finite number")
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise ScenarioError(f"{where} = {value!r}: must be a finite number")
     if positive and value <= 0:
         raise ScenarioError(f"{where} = {value!r} is out of range: must be > 0")
     return float(value)
+
+
+def _looks_numeric(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+def presses(commands: Sequence[Command]) -> list[tuple[Command, ...]]:
+    """The scans a list of commands pressed together takes: the E-stop first, then stop, then the others in their
+    order, one a scan; raise with lower is one press (both buttons: the arbiter refuses them and stops).
+
+    >>> presses([Command.RAISE, Command.ESTOP])
+    [(<Command.ESTOP: 'estop'>,), (<Command.RAISE: 'raise'>,)]
+    >>> presses([Command.CLAMP, Command.LOWER, Command.RAISE])
+    [(<Command.CLAMP: 'clamp'>,), (<Command.LOWER: 'lower'>, <Command.RAISE: 'raise'>)]
+    """
+    unique = list(dict.fromkeys(commands))
+    first = [(c,) for c in (Command.ESTOP, Command.STOP) if c in unique]
+    rest = [c for c in unique if c not in (Command.ESTOP, Command.STOP)]
+    both = tuple(c for c in rest if c in HELD_COMMANDS)
+    if len(both) < 2:
+        return first + [(c,) for c in rest]
+    at = rest.index(both[0])
+    others = [(c,) for c in rest if c not in HELD_COMMANDS]
+    return first + others[:at] + [both] + others[at:]
 
 
 def _parse_event(raw: Any, line: int, duration: float, where: str) -> ScenarioEvent:
@@ -115,12 +158,13 @@ def _parse_event(raw: Any, line: int, duration: float, where: str) -> ScenarioEv
 def parse_scenario(text: str, *, source: str = "<scenario>", base: LiftParams | None = None) -> Scenario:
     """Validate scenario YAML text; errors are :class:`ScenarioError` naming the line or field."""
     try:
-        doc = yaml.safe_load(text)
-        root = yaml.compose(text)
+        doc = yaml.load(text, Loader=UniqueKeyLoader)
+        root = yaml.compose(text, Loader=UniqueKeyLoader)
+    except RecursionError:
+        raise ScenarioError(f"{source}: nested too deeply to be a scenario") from None
     except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        line = f" line {mark.line + 1}" if mark is not None else ""
-        raise ScenarioError(f"{source}{line}: not valid YAML: {getattr(exc, 'problem', exc)}") from None
+        line, problem = yaml_problem(exc)
+        raise ScenarioError(f"{source}{'' if line is None else f' line {line}'}: not valid YAML: {problem}") from None
     if not isinstance(doc, Mapping) or not isinstance(root, yaml.MappingNode):
         raise ScenarioError(f"{source}: a scenario must be a mapping with 'duration' and 'events'")
     lines = {k.value: k.start_mark.line + 1 for k, _ in root.value}
@@ -131,11 +175,14 @@ def parse_scenario(text: str, *, source: str = "<scenario>", base: LiftParams | 
     if "duration" not in doc:
         raise ScenarioError(f"{source}: missing field 'duration' (s)")
     duration = _number(doc["duration"], f"{source} line {lines['duration']}: field 'duration'", positive=True)
+    if duration > MAX_DURATION_S:
+        raise ScenarioError(f"{source} line {lines['duration']}: field 'duration' = {doc['duration']!r} is out of "
+                            f"range: must be > 0 and <= {MAX_DURATION_S:g} (s)")
     overrides: dict[str, Any] = dict(to_mapping(base or LiftParams()))
-    extra = doc.get("params", {}) or {}
-    if not isinstance(extra, Mapping):
+    extra = doc.get("params")
+    if extra is not None and not isinstance(extra, Mapping):
         raise ScenarioError(f"{source} line {lines['params']}: field 'params' must be a mapping of parameter values")
-    overrides.update(extra)
+    overrides.update(extra or {})
     if "dt" in doc:
         overrides["scan_dt_s"] = _number(doc["dt"], f"{source} line {lines['dt']}: field 'dt'", positive=True)
     if "load_kg" in doc:
@@ -146,9 +193,10 @@ def parse_scenario(text: str, *, source: str = "<scenario>", base: LiftParams | 
         key = next((k for k in ("dt", "load_kg", "params") if k in lines), None)
         where = f" line {lines[key]}" if key else ""
         raise ScenarioError(f"{source}{where}: {exc}") from None
-    raw_events = doc.get("events", []) or []
-    if not isinstance(raw_events, list):
+    raw_events = doc.get("events")
+    if raw_events is not None and not isinstance(raw_events, list):
         raise ScenarioError(f"{source} line {lines['events']}: field 'events' must be a list")
+    raw_events = raw_events or []
     event_nodes = dict(root.value)
     items = next(v for k, v in event_nodes.items() if k.value == "events").value if raw_events else []
     events = tuple(
@@ -161,17 +209,29 @@ def parse_scenario(text: str, *, source: str = "<scenario>", base: LiftParams | 
 def load_scenario(path: str | Path, *, base: LiftParams | None = None) -> Scenario:
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ScenarioError(f"cannot read scenario {str(path)!r}: {exc.strerror}") from None
+        text = read_text(path, "scenario")
+    except ConfigError as exc:
+        raise ScenarioError(str(exc)) from None
     return parse_scenario(text, source=str(path), base=base)
+
+
+def params_from_file(path: str | Path) -> LiftParams:
+    """The lift's parameters from a ROS 2 params file: its ``lift_node`` section (over ``/**``), as the node
+    reads it; the other groups there (``control.*``, ``cell.*``, ...) and rclpy's own parameters are not the lift's."""
+    section = node_params(read_params_file(path), "lift_node")
+    mine = {k: v for k, v in section.items() if "." not in k and k not in _ROS_OWN}
+    try:
+        return from_mapping(LiftParams, mine)
+    except ConfigError as exc:
+        raise ConfigError(f"parameter file {str(path)!r}: {exc}") from None
 
 
 def run(scenario: Scenario, *, check: bool = True) -> Iterator[ScanRecord]:
     """Every scan of the scenario, from t = 0 to ``duration`` (inclusive of the last whole scan).
 
     With ``check`` (the default) every scan is checked against the invariants of
-    :mod:`lift_hydraulics.invariants`, which raise :class:`~lift_hydraulics.invariants.InvariantError`.
+    :mod:`lift_hydraulics.invariants`, which raise :class:`~lift_hydraulics.invariants.InvariantError`; they
+    judge the E-stop on what the scenario asked for, whatever the runner made of it.
     """
     params = scenario.params
     dt = params.scan_dt_s
@@ -182,15 +242,17 @@ def run(scenario: Scenario, *, check: bool = True) -> Iterator[ScanRecord]:
     pending = deque(scenario.events)
     queued: deque[tuple[Command, ...]] = deque()
     hold = HoldToRun()
-    faults: set[Fault] = set()
+    faults: set[Fault] = set(parse_fault_list(params.inject_faults))  # the params' faults, from t = 0
     estop = False
     n_scans = int(round(scenario.duration_s / dt))
     for k in range(n_scans + 1):
         t = k * dt
+        asked_estop = False
         while pending and pending[0].t <= t + 1e-9:
             event = pending.popleft()
             if event.commands:
-                queued.append(event.commands)
+                queued.extend(presses(event.commands))
+                asked_estop = asked_estop or Command.ESTOP in event.commands
             elif event.fault is not None:
                 (faults.add if event.active else faults.discard)(event.fault)
             elif event.estop is not None:
@@ -209,5 +271,15 @@ def run(scenario: Scenario, *, check: bool = True) -> Iterator[ScanRecord]:
             record = replace(record, refused=refusal)
         hold = after_scan(hold, Mode(record.state))
         if check:
-            checker.scan(before, state, record, command, active)
+            check_scan(checker, before, state, record, active, estop=estop or asked_estop, command=command)
         yield record
+
+
+def check_scan(checker: Checker, before: EmulatorState, after: EmulatorState, record: ScanRecord,
+               faults: frozenset[Fault], *, estop: bool, command: Command) -> None:
+    """Check one emulator scan: the plant's fields before and after it, the E-stop asked for (the button, or
+    the command) and the command given; raises :class:`~lift_hydraulics.invariants.InvariantError`."""
+    physics = physics_of_scan(before.plant, after.plant, coils_of(record), faults, record.b2, record.a1,
+                              record.x1_m, record.p2_pa)
+    operator = Operator(estop=estop or command is Command.ESTOP, command=command)
+    checker.scan(physics, operator, record.fault is not None, record.t, record)

@@ -54,7 +54,7 @@ from youbot_core.declared_params import from_mapping, to_mapping
 from lift_hydraulics import design, interlock
 from lift_hydraulics.coils import Coils
 from lift_hydraulics.interlock import Command, InterlockConfig, InterlockState, Mode, Monitor, seconds_to_ns
-from lift_hydraulics.invariants import ScanFacts, Truth, Watch, check, facts_key
+from lift_hydraulics.invariants import NEW_COMMANDS, Limits, Operator, Physics, Watch, check
 from lift_hydraulics.lift_faults import INTERMITTENT, Fault
 from lift_hydraulics.lift_params import LiftParams
 
@@ -64,7 +64,7 @@ COMMANDS: tuple[Command, ...] = (Command.NONE, Command.CLAMP, Command.RELEASE, C
 
 #: Which monitors count as detecting each fault kind (the README's fault table lists the same).
 DETECTED_BY: dict[Fault, frozenset[Monitor]] = {
-    Fault.SUPPLY_PRESSURE_LOSS: frozenset({Monitor.STALL, Monitor.CLAMP_WATCHDOG, Monitor.RELEASE_WATCHDOG}),
+    Fault.SUPPLY_PRESSURE_LOSS: frozenset({Monitor.SUPPLY_LOST}),
     Fault.POWER_LOSS: frozenset(),  # the PLC itself stops: POWER_OFF, then POWER_RESTORED
     Fault.B2_CHATTER: frozenset({Monitor.CONFIRMATION_LOST, Monitor.MADE_WHILE_RELEASED, Monitor.MADE_TOO_SOON,
                                  Monitor.CLAMP_WATCHDOG}),
@@ -75,11 +75,14 @@ DETECTED_BY: dict[Fault, frozenset[Monitor]] = {
     Fault.A1_STUCK_OPEN: frozenset({Monitor.HOME_DISCREPANCY}),
     Fault.X1_FROZEN: frozenset({Monitor.STALL, Monitor.HOME_DISCREPANCY}),
     Fault.P2_FROZEN: frozenset({Monitor.CLAMP_DISCREPANCY, Monitor.CONFIRMATION_LOST, Monitor.MADE_WHILE_RELEASED,
-                                Monitor.MADE_TOO_SOON}),
+                                Monitor.MADE_TOO_SOON, Monitor.CLAMP_FEED}),
     Fault.OVERLOAD: frozenset({Monitor.STALL}),
-    Fault.CLAMP_LEAK: frozenset({Monitor.CONFIRMATION_LOST, Monitor.CLAMP_WATCHDOG, Monitor.CLAMP_DISCREPANCY}),
-    Fault.Y2_COIL_OPEN: frozenset({Monitor.CLAMP_WATCHDOG}),
+    Fault.CLAMP_LEAK: frozenset({Monitor.CONFIRMATION_LOST, Monitor.CLAMP_WATCHDOG, Monitor.CLAMP_DISCREPANCY,
+                                 Monitor.CLAMP_FEED, Monitor.HOLD_MARGIN}),
+    Fault.Y2_COIL_OPEN: frozenset({Monitor.CLAMP_WATCHDOG, Monitor.CLAMP_FEED}),
 }
+#: The component faults (the others, power and supply loss, are events of the surroundings explored at every scan).
+COMPONENTS: tuple[Fault, ...] = tuple(f for f in Fault if f not in INTERMITTENT)
 
 
 class AbstractionError(ValueError):
@@ -109,6 +112,8 @@ class Abstraction:
     down_feed_leak: tuple[int, ...]  # ... fed through a leaking seal (towards the leak's steady pressure)
     quantum_s: float = 0.1
     decays: tuple[tuple[float, float], ...] = ()  # (target Pa, time constant s) of each Decay, by its value
+    raise_lag: int = 1  # scans of Y1 with flow until the line reaches the load's raise pressure (moving in the last)
+    lower_lag: int = 1  # ... of YN1 until it reaches the counterbalance valve's pilot pressure for the load
 
 
     @property
@@ -133,23 +138,38 @@ def abstraction(params: LiftParams, quantum_s: float) -> Abstraction:
     leak_pa = p.clamp_leak_pressure_ratio * p.clamp_supply_pressure_pa
     hold = p.clamp_hold_pressure_pa
     retract = p.clamp_retract_pressure_pa
-    bounds = sorted({0.0, leak_pa, hold, retract, p.b2_reset_pa, p.b2_set_pa})
+    bounds = sorted({0.0, leak_pa, hold, p.clamp_hold_fault_pa, retract, p.b2_reset_pa, p.b2_set_pa,
+                     p.clamp_feed_min_pa})
     supply = p.clamp_supply_pressure_pa
     levels = tuple(b for b in bounds if b < supply)
 
     def scans(seconds: float) -> int:
-        return max(0, round(seconds / quantum_s))
+        return round(seconds / quantum_s)
 
     tau, tau_leak = p.clamp_tau_s, p.clamp_leak_tau_s
     # up[i]: scans to rise through level i (from its floor to the next); the falls: scans to fall through level i
-    # (from the next floor down to its own). A level a lag never leaves is a floor: _climb/_fall stop there.
+    # (from the next floor down to its own). A level a lag never leaves is a floor: _climb/_fall stop there. Each
+    # lag's time is rounded from where it starts (0 for the build-up from contact, the supply for the falls) and a
+    # level's scans are the differences, so a fall through several narrow levels keeps its true time to half a
+    # scan (rounding each level alone, a level crossed in less than half a scan would cost nothing).
     never = 0
     tops = (*levels[1:], supply)
-    up = tuple(scans(design.lag_time(lo, supply, hi, tau)) if hi < supply else never for lo, hi in zip(levels, tops))
-    vent = tuple(scans(design.lag_time(hi, 0.0, lo, tau)) if lo > 0 else never for lo, hi in zip(levels, tops))
-    locked = tuple(scans(design.lag_time(hi, 0.0, lo, tau_leak)) if lo > 0 else never for lo, hi in zip(levels, tops))
-    fed_leak = tuple(scans(design.lag_time(hi, leak_pa, lo, tau_leak)) if lo > leak_pa else never
+
+    def through(start: float, target: float, tau_s: float, lo: float, hi: float) -> int:
+        ends = sorted((scans(design.lag_time(start, target, lo, tau_s)), scans(design.lag_time(start, target, hi, tau_s))))
+        return ends[1] - ends[0]
+
+    up = tuple(through(0.0, supply, tau, lo, hi) if hi < supply else never for lo, hi in zip(levels, tops))
+    vent = tuple(through(supply, 0.0, tau, lo, hi) if lo > 0 else never for lo, hi in zip(levels, tops))
+    locked = tuple(through(supply, 0.0, tau_leak, lo, hi) if lo > 0 else never for lo, hi in zip(levels, tops))
+    fed_leak = tuple(through(supply, leak_pa, tau_leak, lo, hi) if lo > leak_pa else never
                      for lo, hi in zip(levels, tops))
+
+    def lag_scans(needed_pa: float) -> int:  # the scan in whose end the rising line has reached needed_pa
+        if needed_pa >= p.relief_pressure_pa:
+            return 1  # never reached: the cylinder stalls (overload), whatever the count
+        return max(1, math.ceil(design.lag_time(0.0, p.relief_pressure_pa, needed_pa, p.line_tau_s) / quantum_s - 1e-9))
+
     return Abstraction(
         params=p, unit_m=unit, raise_units=3, lower_units=lower_units,
         top_units=math.floor(p.stroke_m / unit + 1e-9),
@@ -160,6 +180,7 @@ def abstraction(params: LiftParams, quantum_s: float) -> Abstraction:
         level_retract=levels.index(retract) if retract in levels else len(levels),
         up_feed=up, down_vent=vent, down_leak=locked, down_feed_leak=fed_leak, quantum_s=quantum_s,
         decays=((0.0, tau), (0.0, tau), (0.0, tau_leak), (leak_pa, tau_leak)),
+        raise_lag=lag_scans(p.raise_pressure_pa), lower_lag=lag_scans(p.lower_pressure_pa(p.load_kg)),
     )
 
 
@@ -187,7 +208,7 @@ def rescale_dwell(ab: Abstraction, level: int, scans: int, old: Decay, new: Deca
     locked (towards 0), the leak takes 1 s ln(3.2 / 2.94) = 0.086 s from 3.2 MPa to there, one scan:
 
     >>> from dataclasses import replace
-    >>> ab = abstraction(replace(configurations()["default"], clamp_leak_tau_s=1.0), 0.1)
+    >>> ab = abstraction(replace(configurations()["default"], clamp_leak_tau_s=1.0, clamp_hold_factor=1.11), 0.1)
     >>> level = ab.levels_pa.index(2.8e6)
     >>> rescale_dwell(ab, level, 2, Decay.FED_LEAK, Decay.LEAK)
     1
@@ -213,6 +234,8 @@ class Plant:
     b2_contact: bool = False
     x1_frozen: int | None = None
     p2_frozen: int | None = None
+    delivered: bool = False  # the pump delivered during the last scan (what B1 reads)
+    line: int = 0  # scans the main line has been building with a motion valve open and flow (capped at the lag)
 
 
 def _level_pa(ab: Abstraction, level: int) -> float:
@@ -255,10 +278,12 @@ def plant_step(ab: Abstraction, s: Plant, coils: Coils, faults: frozenset[Fault]
     y1, yn1, yn2, pump = (coils.y1, coils.yn1, coils.yn2, coils.pump) if powered else (False,) * 4
     y2 = coils.y2 and powered and Fault.Y2_COIL_OPEN not in faults
     flow = pump and Fault.SUPPLY_PRESSURE_LOSS not in faults
-    pos = s.pos
-    if flow and y1 and not yn1 and Fault.OVERLOAD not in faults:
+    pos, line = s.pos, 0
+    if flow and y1 != yn1:
+        line = min(max(ab.raise_lag, ab.lower_lag), s.line + 1)  # a pause lets the line decay: it starts again
+    if flow and y1 and not yn1 and Fault.OVERLOAD not in faults and line >= ab.raise_lag:
         pos = min(ab.top_units, pos + ab.raise_units)
-    elif flow and yn1 and not y1:
+    elif flow and yn1 and not y1 and line >= ab.lower_lag:
         pos = max(0, pos - ab.lower_units)
     travel, level, dwell, decay = s.travel, s.level, s.dwell, Decay.NONE
     leak = Fault.CLAMP_LEAK in faults
@@ -281,11 +306,12 @@ def plant_step(ab: Abstraction, s: Plant, coils: Coils, faults: frozenset[Fault]
     else:
         dwell = 0
     contact = True if level >= ab.level_set else False if level < ab.level_reset else s.b2_contact
-    return Plant(pos, travel, level, dwell, decay, contact, s.x1_frozen, s.p2_frozen)
+    return Plant(pos, travel, level, dwell, decay, contact, s.x1_frozen, s.p2_frozen, flow, line)
 
 
-def sensors(ab: Abstraction, s: Plant, faults: frozenset[Fault], chatter: bool) -> tuple[bool, bool, float, float]:
-    """(B2, A1, X1 m, P2 Pa) as the PLC reads them."""
+def sensors(ab: Abstraction, s: Plant, faults: frozenset[Fault], chatter: bool
+            ) -> tuple[bool, bool, float, float, bool]:
+    """(B2, A1, X1 m, P2 Pa, B1) as the PLC reads them."""
     b2 = s.b2_contact
     if Fault.B2_CHATTER in faults:
         b2 = chatter
@@ -300,11 +326,7 @@ def sensors(ab: Abstraction, s: Plant, faults: frozenset[Fault], chatter: bool) 
         a1 = True
     x1 = (s.pos if s.x1_frozen is None else s.x1_frozen) * ab.unit_m
     p2 = _level_pa(ab, s.level if s.p2_frozen is None else s.p2_frozen)
-    return b2, a1, x1, p2
-
-
-def clamps_hold(ab: Abstraction, s: Plant) -> bool:
-    return s.travel >= ab.clamp_units and s.level >= ab.level_hold
+    return b2, a1, x1, p2, s.delivered
 
 
 @dataclass
@@ -312,6 +334,7 @@ class Report:
     """What one exploration found."""
 
     kinds: tuple[Fault, ...]
+    events: tuple[Fault, ...] = ()  # the intermittent faults that came and went at every scan besides
     config: str = ""
     states: int = 0
     transitions: int = 0
@@ -348,9 +371,16 @@ class _Interned:
         return found
 
 
-def explore(params: LiftParams, kinds: Sequence[Fault] = (), *, quantum_s: float = 0.1,
-            max_states: int | None = None, step: interlock.StepFunction | None = None, config: str = "") -> Report:
-    """Breadth-first search to the fixpoint of every input sequence with the fault kinds ``kinds`` (at most two).
+def _command_class(command: Command) -> Command:
+    """What the invariants make of a command (a new one, a reset, or neither): one representative of each."""
+    return Command.CLAMP if command in NEW_COMMANDS else command if command is Command.RESET else Command.NONE
+
+
+def explore(params: LiftParams, kinds: Sequence[Fault] = (), *, events: Sequence[Fault] = tuple(INTERMITTENT),
+            quantum_s: float = 0.1, max_states: int | None = None, step: interlock.StepFunction | None = None,
+            config: str = "") -> Report:
+    """Breadth-first search to the fixpoint of every input sequence with the component fault kinds ``kinds`` (at
+    most two) and the ``events`` (power loss and return, supply loss and return) at every scan.
 
     A node is (interlock state, abstract plant, active faults, invariant monitor), each interned to an int.
     The interlock's :func:`~lift_hydraulics.interlock.step` (or ``step``, for mutation tests) is called once per
@@ -358,25 +388,25 @@ def explore(params: LiftParams, kinds: Sequence[Fault] = (), *, quantum_s: float
     changes nothing but the time.
     """
     step = step or interlock.step
-    kinds = tuple(kinds)
-    if len(kinds) > 2:
-        raise ValueError("at most two fault kinds per exploration")
+    kinds, events = tuple(kinds), tuple(e for e in events if e not in kinds)
+    if len([k for k in kinds if k not in INTERMITTENT]) > 2 or not set(events) <= INTERMITTENT:
+        raise ValueError("at most two component fault kinds per exploration, and only power or supply as events")
+    explored = kinds + events
     ab = abstraction(params, quantum_s)
     cfg = InterlockConfig.from_params(params)
     dt_ns = seconds_to_ns(quantum_s)
-    drift = params.check_valve_drift_m_s * quantum_s + 1e-12
-    safe_height = params.release_safe_height_m
-    report = Report(kinds=kinds, config=config, detected={k: set() for k in kinds})
+    limits = Limits.of(params, quantum_s)
+    report = Report(kinds=kinds, events=events, config=config, detected={k: set() for k in explored})
     logics, plants, fault_sets, watches, coil_ids = _Interned(), _Interned(), _Interned(), _Interned(), _Interned()
     inputs_per_read = 2 * len(COMMANDS)  # the E-stop button both ways, every command
-    # (logic id, sensors, powered) -> the distinct outcomes of every input: (next logic id, coils id, facts key,
-    # fault monitor if FAULT latched, a representative input). Inputs with equal outcomes are one class: the plant
-    # step sees only the coils, the invariants only the facts key (invariants.facts_key), so one member is checked.
+    # (logic id, sensors, powered) -> the distinct outcomes of every input: (next logic id, coils id, operator,
+    # reported, fault monitor if FAULT latched, a representative input). Inputs with equal outcomes are one class:
+    # the plant step sees only the coils, the invariants only the operator's class and the report.
     logic_memo: dict = {}
     plant_memo: dict = {}  # (plant id, coils id, faults id) -> next plant id
-    check_memo: dict = {}  # (plant ids, coils id, facts key, watch id, faults id) -> (next watch id, broken)
+    check_memo: dict = {}  # (plant ids, coils id, operator, reported, watch id, faults id, sensors) -> (watch, broken)
     frozen_memo: dict = {}  # (plant id, faults id) -> plant id with the transducer faults applied
-    sensor_memo: dict = {}  # (plant id, faults id, chatter) -> (b2, a1, x1, p2)
+    sensor_memo: dict = {}  # (plant id, faults id, chatter) -> (b2, a1, x1, p2, b1)
     t0 = time.perf_counter()
     start = (logics(InterlockState()), plants(Plant()), fault_sets(frozenset()), watches(Watch()))
     seen = {start}
@@ -385,15 +415,14 @@ def explore(params: LiftParams, kinds: Sequence[Fault] = (), *, quantum_s: float
 
     def outcomes(lid: int, read: tuple, powered: bool) -> list[tuple]:
         found: dict = {}
-        b2, a1, x1, p2 = read
+        b2, a1, x1, p2, b1 = read
         for estop in (False, True):
             for command in COMMANDS:
-                inputs = interlock.Inputs(command, estop, b2, a1, x1, p2, powered)
+                inputs = interlock.Inputs(command, estop, b2, a1, x1, p2, powered, b1)
                 logic, out = step(logics.values[lid], inputs, dt_ns, cfg)
-                key = facts_key(ScanFacts(coils=out.coils, estop=estop, powered=powered, command=command,
-                                          refused=out.refused, mode=logic.mode))
+                operator = Operator(estop=estop, command=_command_class(command))
                 monitor = logic.fault_monitor if logic.mode is Mode.FAULT else None
-                outcome = (logics(logic), coil_ids(out.coils), key, monitor)
+                outcome = (logics(logic), coil_ids(out.coils), operator, logic.fault is not None, monitor)
                 found.setdefault(outcome, (command, estop))
         return [(*outcome, rep) for outcome, rep in found.items()]
 
@@ -403,7 +432,8 @@ def explore(params: LiftParams, kinds: Sequence[Fault] = (), *, quantum_s: float
             lid, pid, fid, wid = node
             choices = choices_memo.get(fid)
             if choices is None:
-                choices = choices_memo[fid] = [fault_sets(c) for c in _fault_choices(fault_sets.values[fid], kinds)]
+                choices = choices_memo[fid] = [fault_sets(c) for c in _fault_choices(fault_sets.values[fid],
+                                                                                     explored)]
             for afid in choices:
                 active = fault_sets.values[afid]
                 here = frozen_memo.get((pid, afid))
@@ -425,29 +455,25 @@ def explore(params: LiftParams, kinds: Sequence[Fault] = (), *, quantum_s: float
                     if classes is None:
                         classes = logic_memo[lkey] = outcomes(lid, read, powered)
                     report.transitions += inputs_per_read
-                    for nlid, cid, fkey, monitor, rep in classes:
+                    for nlid, cid, operator, reported, monitor, rep in classes:
                         pkey = (here, cid, afid)
                         after = plant_memo.get(pkey)
                         if after is None:
                             after = plant_memo[pkey] = plants(plant_step(ab, plants.values[here],
                                                                          coil_ids.values[cid], active))
-                        ckey = (here, after, cid, fkey, wid, afid)
+                        ckey = (here, after, cid, operator, reported, wid, afid, read)
                         result = check_memo.get(ckey)
                         if result is None:
                             before_p, after_p = plants.values[here], plants.values[after]
-                            coils = coil_ids.values[cid]
-                            y2_acting = coils.y2 and Fault.Y2_COIL_OPEN not in active
-                            supply = Fault.SUPPLY_PRESSURE_LOSS not in active
-                            truth = Truth(
-                                position_before_m=before_p.pos * ab.unit_m,
-                                position_after_m=after_p.pos * ab.unit_m,
-                                clamps_hold_before=clamps_hold(ab, before_p),
-                                clamps_hold_after=clamps_hold(ab, after_p),
-                                releasing=powered and supply and coils.pump and coils.yn2 and not y2_acting,
-                                clamp_travel_before=before_p.travel, clamp_travel_after=after_p.travel,
-                                yn1_acting=powered and coils.yn1, drift_m=drift,
-                                release_safe_height_m=safe_height)
-                            watch, broken = check(truth, fkey, watches.values[wid])
+                            physics = Physics(
+                                position_before_m=before_p.pos * ab.unit_m, position_after_m=after_p.pos * ab.unit_m,
+                                travel_before=before_p.travel / ab.clamp_units,
+                                travel_after=after_p.travel / ab.clamp_units,
+                                clamp_before_pa=_level_pa(ab, before_p.level),
+                                clamp_after_pa=_level_pa(ab, after_p.level),
+                                coils=coil_ids.values[cid], faults=active, b2=read[0], a1=read[1], x1_m=read[2],
+                                p2_pa=read[3])
+                            watch, broken = check(physics, operator, reported, watches.values[wid], limits)
                             result = check_memo[ckey] = (watches(watch), broken)
                         nwid, broken = result
                         if broken is not None:
@@ -487,45 +513,86 @@ def explore(params: LiftParams, kinds: Sequence[Fault] = (), *, quantum_s: float
 # --- configurations: the declared ranges at their ends ------------------------------------------------------------
 #: Timing parameters whose range ends the exploration visits.
 TIMING = ("b2_on_delay_s", "clamp_discrepancy_s", "home_discrepancy_s", "clamp_timeout_factor", "stall_time_s",
-          "lower_timeout_factor", "clamp_tau_s")
+          "lower_timeout_factor", "clamp_tau_s", "clamp_feed_time_s")
+#: Non-timing parameters whose range ends it visits too, with the scan (``physical_low``: 0.05 s and no load,
+#: ``physical_high``: 0.1 s, the top of ``scan_dt_s``'s range). The load near the stall load (``heavy``) needs clamps
+#: that can hold it: eight 50/25 mm clamps fed to the same stroke time.
+PHYSICAL = ("check_valve_drift_m_s", "clamp_leak_pressure_ratio", "stall_min_travel_m")
+_BIG_CLAMPS = {"clamp_bore_m": 0.05, "clamp_rod_m": 0.025, "clamp_count": 8, "clamp_flow_m3_s": 5e-4}
 
 
 def _range_end(name: str, upper: bool) -> float:
+    """The end of ``name``'s declared range (an open end: a millionth inside; no lower bound but 0: a thousandth of
+    the default)."""
     from youbot_core.declared_params import fields_of
 
-    meta = fields_of(LiftParams)[name][1].metadata
+    fld = fields_of(LiftParams)[name][1]
+    meta = fld.metadata
     if upper:
         return meta["le"] if meta.get("le") is not None else meta["lt"] * (1 - 1e-6)
     if meta.get("ge") is not None:
         return meta["ge"]
-    return meta["gt"] * (1 + 1e-3) if meta["gt"] else 1e-3
+    return meta["gt"] * (1 + 1e-3) if meta["gt"] else fld.default * 1e-3
+
+
+def nearest_valid(values: dict, name: str, end: float) -> float:
+    """``end`` if the cross-checks accept ``name`` = ``end`` with ``values``, else the accepted value nearest to it on
+    the way from ``values[name]`` (accepted): bisection to the cross-check's boundary, then a thousandth of the way
+    back, clear of it."""
+    from youbot_core.errors import ConfigError
+
+    def accepted(value: float) -> bool:
+        try:
+            from_mapping(LiftParams, {**values, name: value})
+        except ConfigError:
+            return False
+        return True
+
+    if accepted(end):
+        return end
+    good, bad = values[name], end
+    for _ in range(60):
+        mid = 0.5 * (good + bad)
+        good, bad = (mid, bad) if accepted(mid) else (good, mid)
+    return good + 1e-3 * (values[name] - end)
+
+
+def _at_ends(base: dict, names: Sequence[str], upper: bool) -> dict:
+    """``base`` with each of ``names`` at its range's end, or the nearest valid value; a second pass takes the ends
+    that a cross-check with a parameter set later had held back (a long clamp lag needs a long feed time)."""
+    values = dict(base)
+    for _ in range(2):
+        for name in names:
+            values[name] = nearest_valid(values, name, _range_end(name, upper))
+    return values
 
 
 def configurations(quantum_s: float = 0.1, stroke_m: float = 0.03) -> dict[str, LiftParams]:
-    """The exploration's parameter sets: the defaults, every timing parameter at the low end of its range, and at
-    the high end. An end that breaks a cross-check is moved to the nearest valid value, as a user would have to:
-    a low discrepancy time shorter than the travel between the two home switch points, a low stall time below
-    what a healthy start or undoing a stalled raise needs, and (the stroke is short here, so the lower watchdog
-    is too) a high stall time above what a lowering at home can undo before that watchdog stops it."""
+    """The exploration's parameter sets: the defaults; every timing parameter at the low end of its range, and at
+    the high end; the non-timing ones (drift, leak ratio, stall travel, the load, the scan) at their low ends and at
+    their high ends. An end that a cross-check refuses is moved to the nearest value it accepts, as a user would
+    have to (:func:`nearest_valid`): a low discrepancy time shorter than the travel between the two home switch
+    points, a low stall time below what a healthy start or undoing a stalled raise needs, and (the stroke is short
+    here, so the lower watchdog is too) a high stall time above what a lowering at home can undo before that
+    watchdog stops it."""
     base = {**to_mapping(LiftParams()), "scan_dt_s": quantum_s, "stroke_m": stroke_m,
             "working_height_m": stroke_m / 2, "top_band_m": min(LiftParams().top_band_m, stroke_m / 4)}
     out = {"default": from_mapping(LiftParams, base)}
     for label, upper in (("low", False), ("high", True)):
-        values = dict(base, **{n: _range_end(n, upper) for n in TIMING})
-        probe = from_mapping(LiftParams, {**values, "home_discrepancy_s": _range_end("home_discrepancy_s", True),
-                                          "stall_time_s": LiftParams().stall_time_s})
-        if upper:
-            values["stall_time_s"] = min(values["stall_time_s"], probe.stall_undo_ceiling_s - 1e-3)
-        else:
-            gap = 2.0 * probe.x1_tolerance_m / min(probe.main.extend_speed_m_s, probe.main.retract_speed_m_s)
-            values["home_discrepancy_s"] = max(values["home_discrepancy_s"], gap + quantum_s + 1e-3)
-            values["stall_time_s"] = max(values["stall_time_s"], probe.stall_detect_floor_s + 1e-3,
-                                         probe.stall_undo_floor_s + 1e-3)
-        out[label] = from_mapping(LiftParams, values)
+        out[label] = from_mapping(LiftParams, _at_ends(base, TIMING, upper))
+    low = _at_ends({**base, "scan_dt_s": quantum_s / 2, "load_kg": 0.0}, PHYSICAL, False)
+    out["physical_low"] = from_mapping(LiftParams, low)
+    out["physical_high"] = from_mapping(LiftParams, _at_ends(base, PHYSICAL, True))
+    # Near the stall load the line takes longest to reach the raise pressure; the stall time bounds how near (a
+    # healthy start must fit in it); beyond the stall load nothing rises. Overload: just beyond it.
+    p = LiftParams()
+    stall_kg = design.stall_load(p.relief_pressure_pa, p.back_pressure_pa, p.bore_m, p.rod_m, p.efficiency)
+    heavy = {**base, **_BIG_CLAMPS, "overload_kg": round(1.01 * stall_kg)}
+    out["heavy"] = from_mapping(LiftParams, {**heavy, "load_kg": nearest_valid(heavy, "load_kg", 0.999 * stall_kg)})
     return out
 
 
-def fault_sets(pairs: bool, kinds: Sequence[Fault] = tuple(Fault)) -> list[tuple[Fault, ...]]:
+def fault_sets(pairs: bool, kinds: Sequence[Fault] = COMPONENTS) -> list[tuple[Fault, ...]]:
     """No fault, every single kind of ``kinds``, and (with ``pairs``) every unordered pair of them."""
     kinds = list(kinds)
     sets: list[tuple[Fault, ...]] = [(), *((k,) for k in kinds)]
@@ -542,11 +609,11 @@ def run_all(params: LiftParams, sets: Iterable[tuple[Fault, ...]], *, quantum_s:
 
 # --- results and the README's figures -----------------------------------------------------------------------------
 #: The modules whose code decides what an exploration finds, and the parts of this one that do.
-_EXPLORED_MODULES = ("interlock", "invariants", "lift_params", "lift_faults", "coils", "design")
-_EXPLORED_HERE = {"COMMANDS", "DETECTED_BY", "AbstractionError", "Abstraction", "_lattice", "abstraction", "Decay",
-                  "decay_steps", "rescale_dwell", "Plant", "_level_pa", "_climb", "_fall", "_decay", "plant_step",
-                  "sensors", "clamps_hold", "_fault_choices", "_Interned", "explore", "TIMING", "_range_end",
-                  "configurations"}
+_EXPLORED_MODULES = ("interlock", "invariants", "detection", "lift_params", "lift_faults", "coils", "design")
+_EXPLORED_HERE = {"COMMANDS", "DETECTED_BY", "COMPONENTS", "AbstractionError", "Abstraction", "_lattice", "abstraction",
+                  "Decay", "decay_steps", "rescale_dwell", "Plant", "_level_pa", "_climb", "_fall", "_decay",
+                  "plant_step", "sensors", "_fault_choices", "_Interned", "_command_class", "explore", "TIMING",
+                  "PHYSICAL", "_BIG_CLAMPS", "_range_end", "nearest_valid", "_at_ends", "configurations"}
 
 
 def _docstring_spans(tree: ast.Module) -> list[tuple[tuple[int, int], tuple[int, int]]]:
@@ -649,7 +716,8 @@ def result_row(r: Report, code: str | None = None) -> dict:
     """One exploration as a JSON-ready row (``lift-verify explore --json`` writes a list of them); ``code`` is the
     :func:`fingerprint` of the code that ran it."""
     found = sorted({m.value for monitors in r.detected.values() for m in monitors})
-    return {"config": r.config, "faults": [k.value for k in r.kinds], "states": r.states,
+    return {"config": r.config, "faults": [k.value for k in r.kinds], "events": [e.value for e in r.events],
+            "states": r.states,
             "transitions": r.transitions, "depth": r.depth, "seconds": round(r.seconds, 2),
             "violation": r.violation, "detected_by": found, "code": code or fingerprint()}
 
@@ -657,7 +725,7 @@ def result_row(r: Report, code: str | None = None) -> dict:
 def single_detected(row: dict) -> bool:
     """A single-fault row's fault was detected by one of its monitors (power loss stops the PLC: always true)."""
     kind = Fault(row["faults"][0])
-    return kind is Fault.POWER_LOSS or bool({m.value for m in DETECTED_BY[kind]} & set(row["detected_by"]))
+    return bool({m.value for m in DETECTED_BY[kind]} & set(row["detected_by"]))
 
 
 def _pair_name(pair: Sequence[str]) -> str:
@@ -674,13 +742,13 @@ def figures_markdown(rows: Sequence[dict], command: str = "lift-verify figures l
     ...         {"config": "default", "faults": ["overload"], "states": 20, "transitions": 140, "depth": 4,
     ...          "violation": None, "detected_by": ["stall"]}]
     >>> print(figures_markdown(rows).splitlines()[4])
-    | `default` | 2 | 30 | 210 | 4 | 1 of 12 | 0 of 66 | 0 |
+    | `default` | 2 | 30 | 210 | 4 | 1 of 10 | 0 of 45 | 0 |
     """
     latest: dict[tuple[str, tuple[str, ...]], dict] = {}
     for row in rows:
         latest[(row["config"], tuple(row["faults"]))] = row
     configs = list(dict.fromkeys(c for c, _ in latest))
-    kinds = [k.value for k in Fault]
+    kinds = [k.value for k in COMPONENTS]
     all_pairs = [tuple(p) for p in itertools.combinations(kinds, 2)]
     out = [f"<!-- generated by `{command}`; do not edit by hand -->",
            "",
@@ -705,7 +773,7 @@ def figures_markdown(rows: Sequence[dict], command: str = "lift-verify figures l
         if not pairs:
             text = "no pairs explored"
         elif not missing:
-            text = f"every pair of the {len(kinds)} fault kinds ({len(all_pairs)})"
+            text = f"every pair of the {len(kinds)} component fault kinds ({len(all_pairs)})"
         elif len(pairs) < len(missing):  # name the shorter list
             text = (f"{len(pairs)} pairs explored: " + ", ".join(_pair_name(p) for p in all_pairs if p in pairs)
                     + f"; the other {len(missing)} not explored")
@@ -713,6 +781,9 @@ def figures_markdown(rows: Sequence[dict], command: str = "lift-verify figures l
             text = (f"{len(pairs)} pairs; not explored: " + ", ".join(_pair_name(p) for p in missing))
         held = len(pairs) - len(broken)
         text += f"; every invariant held in {held} of {len(pairs)}" if pairs else ""
+        with_events = sum(1 for r in mine.values() if set(r.get("events", ())) >= {f.value for f in INTERMITTENT})
+        text += (f"; power and supply loss and return at every scan in {with_events} of the {len(mine)} "
+                 "explorations")
         if broken:
             text += "; broken: " + "; ".join(f"{_pair_name(p)} ({pairs[p]['violation'].split(':')[0]})"
                                              for p in broken)

@@ -196,19 +196,74 @@ def uniform_sequences(tree: Any) -> Any:
     return tree
 
 
+class UniqueKeyLoader(yaml.SafeLoader):
+    r"""PyYAML's safe loader, but a key given twice in one mapping is an error (PyYAML keeps the last, silently).
+
+    >>> try:
+    ...     yaml.load("a: 1\nb: {c: 2, c: 3}\n", Loader=UniqueKeyLoader)
+    ... except yaml.YAMLError as exc:
+    ...     print(f"line {exc.problem_mark.line + 1}: {exc.problem}")
+    line 2: key 'c' is given twice (first on line 2)
+    """
+
+    def construct_mapping(self, node: yaml.Node, deep: bool = False) -> dict:
+        if isinstance(node, yaml.MappingNode):
+            first: dict = {}
+            for key_node, _ in node.value:
+                if key_node.tag == "tag:yaml.org,2002:merge":  # '<<: *base' may be overridden key by key
+                    continue
+                key = self.construct_object(key_node, deep=True)
+                try:
+                    earlier = first.setdefault(key, key_node)
+                except TypeError:  # an unhashable key: the base constructor says so
+                    continue
+                if earlier is not key_node:
+                    raise yaml.constructor.ConstructorError(
+                        None, None, f"key {key!r} is given twice (first on line {earlier.start_mark.line + 1})",
+                        key_node.start_mark)
+        return super().construct_mapping(node, deep)
+
+
+def yaml_problem(exc: yaml.YAMLError) -> tuple[int | None, str]:
+    r"""A YAML error's line (1-based, None if unknown) and what is wrong, in one line.
+
+    >>> try:
+    ...     yaml.safe_load("a: 1\n---\nb: 2\n")
+    ... except yaml.YAMLError as exc:
+    ...     print(yaml_problem(exc))
+    (2, 'but found another document (expected a single document in the stream)')
+    """
+    mark = getattr(exc, "problem_mark", None)
+    problem, context = getattr(exc, "problem", None), getattr(exc, "context", None)
+    if problem is None:  # a reader error (a character YAML does not allow): no mark, one message
+        return None, " ".join(str(exc).split())
+    text = f"{problem} ({context})" if context else problem
+    return (mark.line + 1 if mark is not None else None), " ".join(text.split())
+
+
+def read_text(path: Path, what: str) -> str:
+    """A text file's content as UTF-8; an unreadable or non-UTF-8 file is a :class:`ConfigError` naming it."""
+    try:
+        return path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ConfigError(f"cannot read {what} {str(path)!r}: {exc.strerror}") from None
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"cannot read {what} {str(path)!r}: not UTF-8 text (byte 0x{exc.object[exc.start]:02x} at "
+                          f"offset {exc.start})") from None
+
+
 def read_params_file(path: str | Path) -> dict[str, dict[str, Any]]:
     """Read a ROS 2 params YAML: ``{node_name: {flat_param: value}}``, validated for shape."""
     path = Path(path)
+    text = read_text(path, "parameter file")
     try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ConfigError(f"cannot read parameter file {str(path)!r}: {exc.strerror}") from None
-    try:
-        doc = yaml.safe_load(text)
+        doc = yaml.load(text, Loader=UniqueKeyLoader)
+    except RecursionError:
+        raise ConfigError(f"parameter file {str(path)!r} is nested too deeply") from None
     except yaml.YAMLError as exc:
-        where = getattr(exc, "problem_mark", None)
-        line = f" at line {where.line + 1}" if where is not None else ""
-        raise ConfigError(f"parameter file {str(path)!r} is not valid YAML{line}: {getattr(exc, 'problem', exc)}") from None
+        line, problem = yaml_problem(exc)
+        at = f" at line {line}" if line is not None else ""
+        raise ConfigError(f"parameter file {str(path)!r} is not valid YAML{at}: {problem}") from None
     if not isinstance(doc, Mapping):
         raise ConfigError(f"parameter file {str(path)!r} must map node names to 'ros__parameters'")
     nodes: dict[str, dict[str, Any]] = {}

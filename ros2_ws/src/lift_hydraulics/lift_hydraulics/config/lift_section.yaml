@@ -34,6 +34,9 @@ lift_node:
     b2_set_pa: 3200000.0  # pressure switch B2 makes at or above this clamp pressure, Pa
     b2_reset_pa: 2800000.0  # pressure switch B2 opens at or below this clamp pressure (hysteresis), Pa
     p2_tolerance_pa: 100000.0  # accuracy of the clamp pressure transducer P2 and of B2's switch points: around them the two clamp channels may disagree by this much, Pa
+    clamp_feed_margin_pa: 150000.0  # while Y2 feeds the confirmed clamps, P2 more than this below the regulated clamp pressure (clamp_supply_pressure_pa) for clamp_feed_time_s latches a fault: a leak the pump still makes up for, Pa
+    clamp_feed_time_s: 0.2  # how long P2 may stay below the regulated clamp pressure less clamp_feed_margin_pa while Y2 feeds the confirmed clamps, s
+    clamp_hold_factor: 1.1  # with the clamp valve centred and the pump off, P2 below the hold pressure of load_kg times this latches a fault (B2 opening at its reset point warns first), 1
     b2_on_delay_s: 0.1  # on-delay of the clamp confirmation (B2 and the clamp pressure transducer both made), s
     clamp_discrepancy_s: 0.2  # B2 and the clamp pressure transducer may disagree this long before a fault latches, s
     home_discrepancy_s: 0.2  # A1 and the stroke transducer may disagree about 'home' this long before a fault latches, s

@@ -1,8 +1,11 @@
 # A clamp seal leaks while raising.
-# Expected: the clamp pressure sags; B2 opens at its reset point (2.8 MPa) with the clamps still
-# holding (the load needs 2.44 MPa), the motion stops in that scan and "clamp confirmation lost while
-# raising (B2 open)" latches; lowering is refused while the leak persists; after the repair, a
-# reset and a clamp, the lift lowers home and releases.
+# Expected: the fed clamp pressure sags towards the leak's 1.75 MPa; 0.2 s after it falls below the
+# regulated pressure less the 0.15 MPa margin (3.35 MPa), with B2 still made, "clamp pressure low
+# while fed" latches and the motion stops; locked, the pressure decays on: B2 opening warns of the
+# falling hold margin, and "clamp hold margin gone" is reported at 2.68 MPa (the load's need x 1.1),
+# before the clamps stop holding (2.44 MPa: a residual risk of a seal leak at height, reported);
+# lowering is refused while the leak persists; after the repair, a reset and a clamp, the lift
+# lowers home and releases.
 duration: 30.0
 events:
   - {t: 0.5, cmd: clamp}

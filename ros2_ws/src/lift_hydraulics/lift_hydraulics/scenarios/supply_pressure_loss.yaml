@@ -1,7 +1,8 @@
-# Supply pressure lost while raising.
+# Supply pressure lost while raising, and back.
 # Expected: from 6 s the load stays where it is (counterbalance valve, drift only) and the clamps
-# hold (pilot checks); Y1 with no measured motion latches the stall fault 0.5 s later; after the
-# supply returns, a reset and a clamp, the lift lowers home and releases (final state UNCLAMPED).
+# hold (pilot checks); B1 (the pump delivery switch) open while the pump runs latches "supply lost"
+# in the next scan, cancelling the raise; the supply's return at 9 s moves nothing; after a reset
+# and a clamp, the lift lowers home and releases (final state UNCLAMPED).
 duration: 22.0
 events:
   - {t: 0.5, cmd: clamp}
