@@ -26,7 +26,7 @@ help:
 	@echo "make test   - setup, then the whole test suite"
 	@echo "make test-py PYTHON=python3.12 - the interpreter-sensitive tests in a venv of that Python (build/<python>)"
 	@echo "make bench  - setup, then the benchmarks (bench/results.json, bench/results.md)"
-	@echo "make verify - setup, then the long lift verification: every fault pair, both ends of the timing ranges"
+	@echo "make verify - setup, then the long lift verification: every fault pair with power and supply events, both ends of the ranges"
 
 setup: $(VENV)/.built
 
@@ -76,13 +76,18 @@ test-py:
 bench: setup
 	$(BIN)/python bench/run.py $(BENCH_ARGS)
 
-# Not part of `make test` (which explores every single fault at the default timing and 500 Hypothesis
-# examples): every pair of lift fault kinds at the defaults and at both ends of the timing ranges, and
-# 5000 Hypothesis examples. It prints the figures the lift README gives (lift_hydraulics/README.md).
-VERIFY_CONFIGS ?= default,low,high
+# Not part of `make test` (which explores no component fault with power and supply lost and back at every scan,
+# and one pair, at the defaults, and runs 450 Hypothesis examples): every single component fault and every pair
+# of them, with power and supply lost and back at every scan, at the defaults and at both ends of the timing and
+# non-timing ranges (hours to days on 2 cores: the lift README says what results/ holds); the worst time to
+# detect each fault over the declared ranges; 5000 Hypothesis examples a machine. It prints the figures the lift
+# README gives (lift_hydraulics/README.md).
+VERIFY_CONFIGS ?= default,low,high,physical_low,physical_high,heavy
 verify: setup
 	$(BIN)/lift-verify explore --pairs --configs $(VERIFY_CONFIGS) --jobs 2 --json lift-verify.json
 	$(BIN)/lift-verify figures lift-verify.json
+	mkdir -p build && $(BIN)/lift-verify detection --jobs 2 --json build/lift-detection.json
+	$(BIN)/lift-verify table --detection build/lift-detection.json
 	LIFT_HYPOTHESIS_EXAMPLES=5000 $(BIN)/python -m pytest -q -s tests/lift/test_lift_hypothesis.py
 
 clean:

@@ -67,10 +67,10 @@ def test_the_recorded_results_are_current(singles) -> None:
     stale = sorted({row.get("code", "none") for row in rows} - {verification.fingerprint()})
     assert not stale, ("results/ were explored by other code; regenerate with the commands in the README "
                        f"(fingerprint {verification.fingerprint()}, recorded {stale})")
-    recorded = {(row["config"], tuple(row["faults"])): row for row in rows}
+    recorded = {(row["config"], tuple(row["faults"]), tuple(row["events"])): row for row in rows}
     for r in singles:
         row = verification.result_row(r)
-        mine = recorded[("default", tuple(row["faults"]))]
+        mine = recorded[("default", tuple(row["faults"]), tuple(row["events"]))]
         for key in ("states", "transitions", "depth", "violation", "detected_by"):
             assert row[key] == mine[key], (r.name, key)
 
@@ -138,18 +138,16 @@ def test_a_pair_of_clamp_channel_faults_is_explored() -> None:
     assert r.states > 1000
     # the figures name exactly the pairs explored, and the ones not
     text = verification.figures_markdown([verification.result_row(r)])
-    assert ("* `default`: 1 pairs explored: `b2_stuck_closed`+`p2_frozen`; the other 44 not explored; every "
-            "invariant held in 1 of 1; power and supply loss and return at every scan in 0 of the 1 explorations.") \
-        in text
+    assert ("* `default`, without them: 1 pairs: `b2_stuck_closed`+`p2_frozen`; the other 44 not; every invariant "
+            "held in 1 of 1.") in text
     # with more pairs explored than not, the ones not explored are named
     components = verification.COMPONENTS
     others = [verification.result_row(replace(r, kinds=pair)) for pair in itertools.combinations(components, 2)
               if {k.value for k in pair} != {"b2_stuck_closed", "p2_frozen"}][:30]
     missing = [p for p in itertools.combinations([k.value for k in components], 2)
                if p not in {tuple(row["faults"]) for row in others} and p != ("b2_stuck_closed", "p2_frozen")]
-    assert ("* `default`: 31 pairs; not explored: " + ", ".join(f"`{a}`+`{b}`" for a, b in missing)
-            + "; every invariant held in 31 of 31;") in \
-        verification.figures_markdown([verification.result_row(r), *others])
+    assert ("* `default`, without them: 31 pairs; not: " + ", ".join(f"`{a}`+`{b}`" for a, b in missing)
+            + "; every invariant held in 31 of 31.") in verification.figures_markdown([verification.result_row(r), *others])
     broken = verification.result_row(replace(r, violation="invariant 1 clamped motion [faults x]: details"))
     assert "broken: `b2_stuck_closed`+`p2_frozen` (invariant 1 clamped motion [faults x])" in \
         verification.figures_markdown([broken])
@@ -317,7 +315,7 @@ def test_the_memoised_step_is_the_real_step(monkeypatch: pytest.MonkeyPatch) -> 
                               dt_ns, config)
 
     r = verification.explore(PARAMS, (), events=(), step=no_estop)
-    assert r.violation is not None and r.violation.startswith("invariant 4/5 restart")
+    assert r.violation is not None and r.violation.startswith("invariant 4 E-stop")
 
 
 def test_lift_verify_cli_explores_and_reports(tmp_path) -> None:
@@ -343,11 +341,10 @@ def test_lift_verify_cli_explores_and_reports(tmp_path) -> None:
     assert fig.returncode == 0, fig.stderr
     states, transitions = sum(r["states"] for r in rows), sum(r["transitions"] for r in rows)
     depth = max(r["depth"] for r in rows)
-    assert f"| `default` | 2 | {states} | {transitions} | {depth} | 1 of 10 | 0 of 45 | 0 |" in fig.stdout
-    assert f"| `overload` | {rows[1]['states']} | {rows[1]['transitions']} | {rows[1]['depth']} | yes | `stall` |" \
-        in fig.stdout
+    assert f"| `default` | 2 | {states} | {transitions} | {depth} | 0 of 10 | 0 of 45 | 0 of 45 | 0 |" in fig.stdout
+    assert "| `overload` | not explored | | | | |" in fig.stdout  # at the first configuration, with the events
     assert "* `default`: no pairs explored." in fig.stdout
-    assert "* `default`, single faults not explored: `b2_chatter`, `b2_stuck_open`, " in fig.stdout
+    assert "* `default`, single faults not explored with the events: `b2_chatter`, `b2_stuck_open`, " in fig.stdout
     (tmp_path / "bad.json").write_text('{"not": "rows"}')
     bad = subprocess.run([sys.executable, "-m", "lift_hydraulics.cli_verify", "figures", str(tmp_path / "bad.json")],
                          capture_output=True, text=True)
@@ -355,31 +352,35 @@ def test_lift_verify_cli_explores_and_reports(tmp_path) -> None:
 
 
 def test_readme_figures_are_the_recorded_results() -> None:
-    """The README's exploration figures are ``lift-verify figures`` of the JSON results kept in the package."""
+    """The README's exploration figures are ``lift-verify figures`` of the JSON results kept in the package, and
+    they say what the README claims of them: no recorded exploration broke an invariant, every single fault
+    recorded was detected, every configuration recorded has no-fault with power and supply lost and back at every
+    scan, and every single component fault with those events at the defaults. What is not recorded the figures
+    name (the full set is ``make verify``'s)."""
     import json
     from pathlib import Path
 
     import lift_hydraulics
 
     package = Path(lift_hydraulics.__file__).parents[1]
-    paths = sorted(str(p.relative_to(package)) for p in (package / "results").glob("*.json"))
+    paths = sorted(str(p.relative_to(package)) for p in (package / "results").glob("explore_*.json"))
     rows = [row for path in paths for row in json.loads((package / path).read_text())]
     text = verification.figures_markdown(rows, command="lift-verify figures " + " ".join(paths))
     assert text in (package / "README.md").read_text(), "regenerate with: lift-verify figures " + " ".join(paths)
-    # what the README claims of them: no exploration broke an invariant; every single fault explored and detected
-    assert {row["config"] for row in rows} >= {"default", "low"}
-    assert all(row["violation"] is None for row in rows if len(row["faults"]) < 2)
-    # a pair that broke an invariant is named, with its analysis, in the README's residual risks
-    risks = (package / "README.md").read_text().split("## Residual risks and limits")[1].split("\n## ")[0]
-    for row in rows:
-        if row["violation"] is not None:
-            assert "+".join(f"`{k}`" for k in row["faults"]) in risks, row["faults"]
-    latest = {(row["config"], tuple(row["faults"])): row for row in rows}  # a later file's row wins, as in figures
-    for config in ("default", "low", "high"):
-        singles = [faults for (c, faults) in latest if c == config and len(faults) == 1]
-        assert sorted(f[0] for f in singles) == sorted(k.value for k in Fault), config
+    assert all(row["violation"] is None for row in rows)
     assert all(verification.single_detected(row) for row in rows if len(row["faults"]) == 1)
-    # the README says every pair is covered at the default timing, and held
-    pairs = {frozenset(faults) for (c, faults) in latest if c == "default" and len(faults) == 2}
-    assert pairs == {frozenset(p) for p in itertools.combinations([k.value for k in Fault], 2)}
-    assert "* `default`: every pair of the 12 fault kinds (66); every invariant held in 66 of 66." in text
+    events = {f.value for f in INTERMITTENT}
+    recorded = {row["config"] for row in rows}
+    assert recorded >= {"default", "low"} and recorded <= set(verification.configurations())
+    for config in recorded:
+        assert any(row["config"] == config and not row["faults"] and set(row["events"]) == events for row in rows)
+    singles = {row["faults"][0] for row in rows if row["config"] == "default" and len(row["faults"]) == 1
+               and set(row["events"]) == events}
+    assert singles == {k.value for k in verification.COMPONENTS}
+    for config in recorded:  # the figures name every single fault not recorded with the events
+        missing = sorted({k.value for k in verification.COMPONENTS} - {
+            row["faults"][0] for row in rows if row["config"] == config and len(row["faults"]) == 1
+            and set(row["events"]) == events}, key=[k.value for k in verification.COMPONENTS].index)
+        if missing:
+            assert (f"* `{config}`, single faults not explored with the events: "
+                    + ", ".join(f"`{k}`" for k in missing) + ".") in text

@@ -1,6 +1,9 @@
 """``lift-verify``: the lift's verification figures, from the shipped code.
 
-``lift-verify table`` prints the README's fault table, measured from the shipped scenarios.
+``lift-verify table [--detection FILE.json]`` prints the README's fault table, measured from the shipped
+scenarios, with the worst times to detect that ``lift-verify detection --json FILE.json`` measured.
+``lift-verify detection`` measures them: every fault in every phase of the automatic cycle, on the
+defaults and on each parameter at each end of its declared range (:mod:`lift_hydraulics.detection_sweep`).
 ``lift-verify figures FILE.json ...`` prints the README's exploration figures from explore's ``--json`` files.
 ``lift-verify explore`` runs the exhaustive exploration of :mod:`lift_hydraulics.verification`:
 no fault, every single component fault and (``--pairs``) every pair of them, each with power and
@@ -112,16 +115,52 @@ def _figures(paths: list[str]) -> int:
     return 0
 
 
+def _detection(args: argparse.Namespace) -> int:
+    from lift_hydraulics import detection_sweep
+
+    configs = detection_sweep.configurations()
+    t0 = time.perf_counter()
+    rows: list[dict] = []
+    broken: list[str] = []
+    with ProcessPoolExecutor(max_workers=args.jobs) as pool:
+        futures = {pool.submit(detection_sweep.runs_of, name, params): name for name, params in configs.items()}
+        for done in as_completed(futures):
+            results = done.result()
+            broken += [r for r in results if isinstance(r, str)]
+            runs = [r for r in results if not isinstance(r, str)]
+            rows += [detection_sweep.row_of(r) for r in runs]
+            worst = max(runs, key=lambda r: r.worst_s)
+            print(f"{futures[done]:40s} {len(runs)} runs, worst {worst.worst_s:7.3f} s ({worst.fault.value} while "
+                  f"{worst.phase.value}; bound {worst.bound_s:.3f} s)", flush=True)
+    rows.sort(key=lambda r: (list(configs).index(r["config"]), r["fault"], r["phase"]))
+    if args.json:
+        with open(args.json, "w", encoding="utf-8") as fh:
+            json.dump(rows, fh, indent=1)
+    for fault, row in sorted(fault_table.detection_sweep_worst(rows).items()):
+        print(f"worst {fault:22s} {row['worst_s']:8.3f} s  ({row['config']}, fault while {row['phase']}; bound "
+              f"{row['bound_s']:.3f} s)")
+    print(f"total: {len(rows)} runs on {len(configs)} configurations, {time.perf_counter() - t0:.0f} s; "
+          + (f"{len(broken)} broke an invariant" if broken else
+             "every invariant held and every demand was reported within its bound"))
+    for message in broken:
+        print(f"{PROG}: {message}", file=sys.stderr)
+    return 1 if broken else 0
+
+
 def _one(job: tuple) -> verification.Report:
-    params, kinds, quantum, name, events = job
-    return verification.explore(params, kinds, events=events, quantum_s=quantum, config=name)
+    params, kinds, _quantum, name, events = job
+    return verification.explore(params, kinds, events=events, config=name)  # at the configuration's scan
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog=PROG, description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = parser.add_subparsers(dest="what", required=True)
-    sub.add_parser("table", help="the fault table, measured from the shipped scenarios (markdown)")
+    table = sub.add_parser("table", help="the fault table, measured from the shipped scenarios (markdown)")
+    table.add_argument("--detection", help="the JSON of lift-verify detection --json, for the worst times to detect")
+    det = sub.add_parser("detection", help="the worst time to detect each fault over the declared ranges")
+    det.add_argument("--json", help="also write the runs to this JSON file")
+    det.add_argument("--jobs", type=int, default=1, help="configurations run in parallel processes (default 1)")
     ex = sub.add_parser("explore", help="exhaustive exploration over faults, commands and E-stop")
     ex.add_argument("--pairs", action="store_true", help="every pair of fault kinds too (slow: see make verify)")
     ex.add_argument("--configs", default="default", help="comma-separated: default, low, high, physical_low, "
@@ -138,8 +177,21 @@ def main(argv: list[str] | None = None) -> int:
                                                "the same configuration and faults wins)")
     args = parser.parse_args(argv)
     if args.what == "table":
-        print(fault_table.markdown())
+        detection = None
+        if args.detection:
+            try:
+                with open(args.detection, encoding="utf-8") as fh:
+                    detection = json.load(fh)
+            except (OSError, ValueError) as exc:
+                print(f"{PROG}: error: {args.detection}: {exc}", file=sys.stderr)
+                return 2
+        print(fault_table.markdown(detection=detection))
         return 0
+    if args.what == "detection":
+        if args.jobs < 1:
+            print(f"{PROG}: error: --jobs {args.jobs} is out of range: must be >= 1", file=sys.stderr)
+            return 2
+        return _detection(args)
     if args.what == "figures":
         return _figures(args.results)
     if args.what == "explore" and args.jobs < 1:

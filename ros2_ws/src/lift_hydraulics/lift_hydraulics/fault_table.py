@@ -10,9 +10,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
+from lift_hydraulics.detection import DEMANDS, Demand
 from lift_hydraulics.emulator import ScanRecord
 from lift_hydraulics.interlock import STOPPED, Command, Mode, Monitor
 from lift_hydraulics.lift_faults import Fault
+from lift_hydraulics.lift_params import LiftParams
 from lift_hydraulics.scenario import Scenario, load_scenario, run
 
 SCENARIOS = Path(__file__).parent / "scenarios"
@@ -103,13 +105,47 @@ def _safe_state(record: ScanRecord) -> str:
     return f"{record.state}, coils and pump off; load at {record.position_m:.3f} m, {clamps}"
 
 
-def markdown(measured: list[Measured] | None = None) -> str:
-    """The README's fault table."""
+def bound_text(fault: Fault, params: LiftParams | None = None) -> str:
+    """The detection bound(s) of ``fault`` at ``params`` (the defaults), from :data:`detection.DEMANDS`."""
+    p = params or LiftParams()
+    bounds = DEMANDS[fault]
+    if not bounds:
+        return "none: the PLC itself stops"
+    return "; ".join(f"{b.bound_s(p, p.scan_dt_s):.2f} s after {_DEMAND_SHORT[b.demand]}" for b in bounds)
+
+
+_DEMAND_SHORT = {Demand.PUMP_WITHOUT_SUPPLY: "the pump runs without supply",
+                 Demand.CLAMP_CHANNELS_CONTRADICT: "B2 and P2 disagree",
+                 Demand.HOME_CHANNELS_CONTRADICT: "A1 and X1 disagree", Demand.MOTION_DRIVEN: "Y1 or YN1 is driven",
+                 Demand.RAISE_DRIVEN: "Y1 is driven", Demand.CLAMPS_FED: "Y2 feeds the clamps in contact",
+                 Demand.CLAMPS_SHORT: "Y2 is driven, the clamps short of B2's set point"}
+
+
+def _worst_text(row: dict | None) -> str:
+    if row is None:
+        return "not measured"
+    return f"{row['worst_s']:.2f} s ({row['config']}, fault while {row['phase']}; bound there {row['bound_s']:.2f} s)"
+
+
+def markdown(measured: list[Measured] | None = None, detection: list[dict] | None = None) -> str:
+    """The README's fault table; ``detection``: the rows of ``lift-verify detection --json`` for the last column."""
     measured = measured if measured is not None else [measure(row) for row in ROWS]
-    lines = ["| fault | scenario | detected by | safe state reached | time to detect |", "|---|---|---|---|---|"]
+    worst = detection_sweep_worst(detection or [])
+    lines = ["| fault | scenario | detected by | safe state reached | time to detect | detected within (bound) "
+             "| worst time to detect over the declared ranges |", "|---|---|---|---|---|---|---|"]
     for m in measured:
         since = "the fault" if m.row.since is None else f"the {m.row.since.value} command"
         faults = " + ".join(f"`{f.value}`" for f in (m.row.fault, m.row.also) if f is not None)
         lines.append(f"| {faults} | `{m.row.scenario}` | {m.row.detected_by} | {_safe_state(m.record)} | "
-                     f"{m.time_to_detect_s:.2f} s after {since} |")
+                     f"{m.time_to_detect_s:.2f} s after {since} | {bound_text(m.row.fault)} | "
+                     f"{_worst_text(worst.get(m.row.fault.value)) if m.row.also is None else 'a double fault'} |")
     return "\n".join(lines)
+
+
+def detection_sweep_worst(rows: list[dict]) -> dict[str, dict]:
+    """Per fault, the row of ``lift-verify detection --json`` with the longest time to detect."""
+    out: dict[str, dict] = {}
+    for row in rows:
+        if row["fault"] not in out or row["worst_s"] > out[row["fault"]]["worst_s"]:
+            out[row["fault"]] = row
+    return out

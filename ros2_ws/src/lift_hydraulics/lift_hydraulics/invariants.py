@@ -23,8 +23,8 @@ a report).
    was (with control power off then: by the first powered scan): it is never lost unannounced;
 8. **supply return**: from a return of the supply pressure until a new command, no coil and no
    pump is driven, the clamps do not travel and the load does not move (no unexpected start-up);
-9. **detection**: with one component fault active, each of its demands
-   (:data:`lift_hydraulics.detection.DEMANDS`) is met by a reported fault within its bound.
+9. **detection**: with one component fault active (and a lost supply, whatever else), each of its
+   demands (:data:`lift_hydraulics.detection.DEMANDS`) is met by a reported fault within its bound.
 
 :func:`check` is the one implementation, for the scenarios and the Hypothesis machine (through
 :class:`Checker`, on the real plant) and for the exhaustive exploration (on its abstract plant).
@@ -124,16 +124,16 @@ class Watch:
 
 def _clocks(watch: Watch, physics: Physics, reported: bool, stopped: bool, limits: Limits
             ) -> tuple[tuple[tuple[Fault, int, int], ...], frozenset[Fault], frozenset[Fault], str | None]:
-    """Rule 9: the demand clocks of the one component fault active, the faults shown and detected, a bound passed.
+    """Rule 9: the demand clocks, the faults shown and detected, and a bound passed. Clocked: the one component
+    fault active (two at once are beyond what a two-channel design must find), and a lost supply whatever else.
 
     A fault counts as detected once a fault is reported after its demand was first there (the interlock reports a
     channel fault once: its reset acknowledges it for as long as it lasts)."""
     components = physics.faults - INTERMITTENT
-    shown, detected = watch.shown & components, watch.detected & components
-    if len(components) != 1:
-        return (), shown, detected, None
-    (fault,) = components
-    if fault in detected:
+    checked = (components if len(components) == 1 else frozenset()) | (physics.faults & {Fault.SUPPLY_PRESSURE_LOSS})
+    shown, detected = watch.shown & physics.faults, watch.detected & physics.faults
+    checked -= detected
+    if not checked:
         return (), shown, detected, None
     p = limits.params
     reading = Reading(coils=physics.coils, powered=physics.powered, supply=physics.supply, b2=physics.b2,
@@ -142,16 +142,16 @@ def _clocks(watch: Watch, physics: Physics, reported: bool, stopped: bool, limit
     before = {(f, i): ns for f, i, ns in watch.clocks}
     clocks = []
     for f, i, bound_ns in limits.bounds_ns:
-        if f is fault and holds(DEMANDS[f][i].demand, reading, p):
-            shown |= {fault}
+        if f in checked and holds(DEMANDS[f][i].demand, reading, p):  # a demand that lapses starts from nothing
+            shown |= {f}
             ns = before.get((f, i), 0) + (0 if stopped else limits.dt_ns)  # a stop pauses the clock
             if ns > bound_ns and not reported:
-                return (), shown, detected, (f"9 detection: {fault.value} not reported within {bound_ns / 1e9:.2f} s "
-                                             f"of its demand ({DEMANDS[f][i].demand.value})")
+                return (), shown, detected, (f"9 detection: {f.value} not reported within {bound_ns / 1e9:.2f} s of "
+                                             f"its demand ({DEMANDS[f][i].demand.value})")
             clocks.append((f, i, ns))
-        # a demand that lapses starts again from nothing
-    if reported and fault in shown:
-        return (), shown, detected | {fault}, None
+    if reported:
+        detected |= checked & shown
+        clocks = [c for c in clocks if c[0] not in detected]
     return tuple(clocks), shown, detected, None
 
 

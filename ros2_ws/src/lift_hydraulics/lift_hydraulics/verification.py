@@ -1,32 +1,36 @@
-"""Exhaustive verification: every sequence of operator commands, E-stop and up to two faults, on an abstract plant.
+"""Exhaustive verification: every sequence of operator commands, E-stop, power and supply loss and return, and up
+to two component faults, on an abstract plant.
 
 The interlock under test is :func:`lift_hydraulics.interlock.step`, unchanged. The plant is a
 finite abstraction of :mod:`lift_hydraulics.hydraulics` in integers, with the real timing relations:
 
-* one scan is ``quantum_s`` (the interlock runs with that scan time; every interlock time is its
-  real value in ns, from the same :class:`~lift_hydraulics.lift_params.LiftParams`);
+* one scan is the configuration's ``scan_dt_s`` (the interlock runs with that scan time; every interlock
+  time is its real value in ns, from the same :class:`~lift_hydraulics.lift_params.LiftParams`);
 * the main cylinder position is an integer on a lattice of one third of a raise step, so
   raising moves 3 units a scan and lowering round(3 v_lower / v_raise) = 4 (the 100/50 area
   ratio is exactly 4/3); A1 and the stroke transducer X1 read that position with their real
   switch point and band. The only thing scaled down is the main stroke (``stroke_m`` of the
   exploration, default 0.03 m): nothing safety-relevant happens in the middle of the stroke,
-  and the lower watchdog scales with it, so its ratio to the stroke time stays true;
+  and the lower watchdog scales with it, so its ratio to the stroke time stays true; the main line
+  reaches the load's raise or lowering pressure after the scans its lag needs (one, except near the
+  stall load), and starts again after a pause of the flow;
 * the clamps travel on the same kind of lattice (3 units a scan clamping, 4 releasing: the 20/10
   clamp area ratio is 4/3 too) over the real clamp stroke time, with no pressure while they
   stroke freely; a release vents the chamber down to the retract point before they move;
 * the clamp pressure is one of the levels between the thresholds that matter (the leak's steady
-  pressure, the hold pressure of the load, the retract point, the B2 reset and set points, the
-  supply), and it
-  moves between levels after the number of scans the first-order lag needs between those
-  thresholds (rounded to whole scans); B2 has its real hysteresis, P2 reads the level;
+  pressure, the hold pressure of the load, the hold monitor's point, the retract point, the B2 reset
+  and set points, the fed monitor's point, the supply), and it moves between levels after the number
+  of scans the first-order lag needs, each level's time rounded from where the lag starts (so that a
+  fall through narrow levels keeps its true total); B2 has its real hysteresis, P2 reads the level, B1
+  the last scan's flow;
 * with no flow (pump off, no power, supply lost) nothing moves: the counterbalance valve holds the
   load (the drift is below one unit) and the pilot checks the clamps, a leak aside.
 
-Faults: up to two kinds per exploration. A component fault can begin at any scan and then stays;
-``supply_pressure_loss`` and ``power_loss`` can begin and end at any scan, any number of times
-(power returns, supply returns). ``b2_chatter`` makes B2 a free input. Every scan explores every
-command (none, clamp, release, raise, lower, stop, reset), the E-stop button pressed and released,
-and every fault onset.
+Faults: up to two component kinds per exploration, each beginning at any scan and then staying; and,
+as events at every scan beside them, ``power_loss`` and ``supply_pressure_loss``, beginning and ending
+any number of times (power returns, supply returns). ``b2_chatter`` makes B2 a free input. Every scan
+explores every command (none, clamp, release, raise, lower, stop, reset), the E-stop button pressed
+and released, and every fault onset and event.
 
 Breadth-first search runs to the fixpoint: every timer of the interlock saturates and the plant
 is finite, so the reachable set is finite; once a layer adds no new state, every reachable state
@@ -377,7 +381,7 @@ def _command_class(command: Command) -> Command:
 
 
 def explore(params: LiftParams, kinds: Sequence[Fault] = (), *, events: Sequence[Fault] = tuple(INTERMITTENT),
-            quantum_s: float = 0.1, max_states: int | None = None, step: interlock.StepFunction | None = None,
+            quantum_s: float | None = None, max_states: int | None = None, step: interlock.StepFunction | None = None,
             config: str = "") -> Report:
     """Breadth-first search to the fixpoint of every input sequence with the component fault kinds ``kinds`` (at
     most two) and the ``events`` (power loss and return, supply loss and return) at every scan.
@@ -392,6 +396,7 @@ def explore(params: LiftParams, kinds: Sequence[Fault] = (), *, events: Sequence
     if len([k for k in kinds if k not in INTERMITTENT]) > 2 or not set(events) <= INTERMITTENT:
         raise ValueError("at most two component fault kinds per exploration, and only power or supply as events")
     explored = kinds + events
+    quantum_s = params.scan_dt_s if quantum_s is None else quantum_s  # one abstract scan is one PLC scan
     ab = abstraction(params, quantum_s)
     cfg = InterlockConfig.from_params(params)
     dt_ns = seconds_to_ns(quantum_s)
@@ -601,7 +606,7 @@ def fault_sets(pairs: bool, kinds: Sequence[Fault] = COMPONENTS) -> list[tuple[F
     return sets
 
 
-def run_all(params: LiftParams, sets: Iterable[tuple[Fault, ...]], *, quantum_s: float = 0.1,
+def run_all(params: LiftParams, sets: Iterable[tuple[Fault, ...]], *, quantum_s: float | None = None,
             max_states: int | None = None) -> list[Report]:
     """One exploration per fault set."""
     return [explore(params, kinds, quantum_s=quantum_s, max_states=max_states) for kinds in sets]
@@ -732,72 +737,80 @@ def _pair_name(pair: Sequence[str]) -> str:
     return "+".join(f"`{k}`" for k in pair)
 
 
+def _with_events(row: dict) -> bool:
+    return set(row.get("events", ())) >= {f.value for f in INTERMITTENT}
+
+
 def figures_markdown(rows: Sequence[dict], command: str = "lift-verify figures lift-verify.json") -> str:
     """The README's exploration figures from ``rows`` (the JSON of ``lift-verify explore``; a later row for the
-    same configuration and faults replaces an earlier one): a summary per configuration, exactly which fault
-    pairs were explored and held, and the single faults at the first configuration.
+    same configuration, faults and events replaces an earlier one): a summary per configuration, exactly which
+    fault pairs were explored (with power and supply lost and back at every scan, or without) and held, and the
+    single faults at the first configuration.
 
     >>> rows = [{"config": "default", "faults": [], "states": 10, "transitions": 70, "depth": 3,
-    ...          "violation": None, "detected_by": []},
+    ...          "violation": None, "detected_by": [], "events": ["power_loss", "supply_pressure_loss"]},
     ...         {"config": "default", "faults": ["overload"], "states": 20, "transitions": 140, "depth": 4,
-    ...          "violation": None, "detected_by": ["stall"]}]
+    ...          "violation": None, "detected_by": ["stall"], "events": ["power_loss", "supply_pressure_loss"]}]
     >>> print(figures_markdown(rows).splitlines()[4])
-    | `default` | 2 | 30 | 210 | 4 | 1 of 10 | 0 of 45 | 0 |
+    | `default` | 2 | 30 | 210 | 4 | 1 of 10 | 0 of 45 | 0 of 45 | 0 |
     """
-    latest: dict[tuple[str, tuple[str, ...]], dict] = {}
+    latest: dict[tuple[str, tuple[str, ...], bool], dict] = {}
     for row in rows:
-        latest[(row["config"], tuple(row["faults"]))] = row
-    configs = list(dict.fromkeys(c for c, _ in latest))
+        latest[(row["config"], tuple(row["faults"]), _with_events(row))] = row
+    configs = list(dict.fromkeys(c for c, _, _ in latest))
     kinds = [k.value for k in COMPONENTS]
     all_pairs = [tuple(p) for p in itertools.combinations(kinds, 2)]
     out = [f"<!-- generated by `{command}`; do not edit by hand -->",
            "",
-           "| configuration | explorations | states | transitions | deepest (scans) | single faults safe and detected "
-           "| fault pairs explored | pairs with a broken invariant |",
-           "|---|---|---|---|---|---|---|---|"]
+           "| configuration | explorations | states | transitions | deepest (scans) | single faults safe and detected, "
+           "with the events | fault pairs with the events | fault pairs without | pairs with a broken invariant |",
+           "|---|---|---|---|---|---|---|---|---|"]
     coverage: list[str] = []
     for config in configs:
-        mine = {faults: row for (c, faults), row in latest.items() if c == config}
-        singles = [row for faults, row in mine.items() if len(faults) == 1]
+        mine = {(faults, ev): row for (c, faults, ev), row in latest.items() if c == config}
+        singles = [row for (faults, ev), row in mine.items() if len(faults) == 1 and ev]
         good_singles = [row for row in singles if row["violation"] is None and single_detected(row)]
-        pairs = {tuple(sorted(f, key=kinds.index)): row for f, row in mine.items() if len(f) == 2}
+        pairs = {(tuple(sorted(f, key=kinds.index)), ev): row for (f, ev), row in mine.items() if len(f) == 2}
         broken = [p for p, row in pairs.items() if row["violation"] is not None]
+        with_ev = [p for p, ev in pairs if ev]
+        without = [p for p, ev in pairs if not ev]
         out.append(f"| `{config}` | {len(mine)} | {sum(r['states'] for r in mine.values())} "
                    f"| {sum(r['transitions'] for r in mine.values())} | {max(r['depth'] for r in mine.values())} "
-                   f"| {len(good_singles)} of {len(kinds)} | {len(pairs)} of {len(all_pairs)} | {len(broken)} |")
-        missing = [p for p in all_pairs if p not in pairs]
-        unexplored = [k for k in kinds if (k,) not in mine]
+                   f"| {len(good_singles)} of {len(kinds)} | {len(with_ev)} of {len(all_pairs)} "
+                   f"| {len(without)} of {len(all_pairs)} | {len(broken)} |")
+        unexplored = [k for k in kinds if ((k,), True) not in mine]
         if unexplored:
-            coverage.append(f"* `{config}`, single faults not explored: " + ", ".join(f"`{k}`" for k in unexplored)
-                            + ".")
+            coverage.append(f"* `{config}`, single faults not explored with the events: "
+                            + ", ".join(f"`{k}`" for k in unexplored) + ".")
+        for label, explored in (("with the events", with_ev), ("without them", without)):
+            missing = [p for p in all_pairs if p not in explored]
+            if not explored:
+                continue
+            if not missing:
+                text = f"every pair of the {len(kinds)} component fault kinds ({len(all_pairs)})"
+            elif len(explored) < len(missing):  # name the shorter list
+                text = (f"{len(explored)} pairs: " + ", ".join(_pair_name(p) for p in all_pairs if p in explored)
+                        + f"; the other {len(missing)} not")
+            else:
+                text = f"{len(explored)} pairs; not: " + ", ".join(_pair_name(p) for p in missing)
+            bad = [p for p in broken if p[0] in explored and p[1] == (label == "with the events")]
+            text += f"; every invariant held in {len(explored) - len(bad)} of {len(explored)}"
+            if bad:
+                text += "; broken: " + "; ".join(f"{_pair_name(p[0])} ({pairs[p]['violation'].split(':')[0]})"
+                                                 for p in bad)
+            coverage.append(f"* `{config}`, {label}: {text}.")
         if not pairs:
-            text = "no pairs explored"
-        elif not missing:
-            text = f"every pair of the {len(kinds)} component fault kinds ({len(all_pairs)})"
-        elif len(pairs) < len(missing):  # name the shorter list
-            text = (f"{len(pairs)} pairs explored: " + ", ".join(_pair_name(p) for p in all_pairs if p in pairs)
-                    + f"; the other {len(missing)} not explored")
-        else:
-            text = (f"{len(pairs)} pairs; not explored: " + ", ".join(_pair_name(p) for p in missing))
-        held = len(pairs) - len(broken)
-        text += f"; every invariant held in {held} of {len(pairs)}" if pairs else ""
-        with_events = sum(1 for r in mine.values() if set(r.get("events", ())) >= {f.value for f in INTERMITTENT})
-        text += (f"; power and supply loss and return at every scan in {with_events} of the {len(mine)} "
-                 "explorations")
-        if broken:
-            text += "; broken: " + "; ".join(f"{_pair_name(p)} ({pairs[p]['violation'].split(':')[0]})"
-                                             for p in broken)
-        coverage.append(f"* `{config}`: {text}.")
+            coverage.append(f"* `{config}`: no pairs explored.")
     total = list(latest.values())
     out.append(f"| all | {len(total)} | {sum(r['states'] for r in total)} | {sum(r['transitions'] for r in total)} "
-               f"| {max((r['depth'] for r in total), default=0)} | | | |")
-    out += ["", "Fault pairs covered:", "", *coverage]
+               f"| {max((r['depth'] for r in total), default=0)} | | | | |")
+    out += ["", "\"The events\": power and supply lost and back at every scan. Fault pairs covered:", "", *coverage]
     if configs:
         first = configs[0]
-        out += ["", f"Single faults at `{first}`:", "", "| fault | states | transitions | deepest (scans) | safe "
-                "| detected by |", "|---|---|---|---|---|---|"]
+        out += ["", f"Single faults at `{first}`, with the events:", "", "| fault | states | transitions | deepest (scans) "
+                "| safe | detected by |", "|---|---|---|---|---|---|"]
         for kind in kinds:
-            row = latest.get((first, (kind,)))
+            row = latest.get((first, (kind,), True))
             if row is None:
                 out.append(f"| `{kind}` | not explored | | | | |")
                 continue
