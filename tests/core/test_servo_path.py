@@ -99,7 +99,8 @@ def test_the_nodes_step_through_the_servo_and_the_session(counted, tmp_path) -> 
     import rclpy  # noqa: F401 - tests.required checks it imports
 
     from youbot_bringup.graph import LOCKSTEP, NODES
-    from youbot_bringup.inprocess import EXIT_OK, run_graph
+    from youbot_core.cli_args import ExitCode
+    from youbot_bringup.inprocess import run_graph
     from youbot_bringup.launcher import write_params
 
     config = short_config(tmp_path)
@@ -108,7 +109,7 @@ def test_the_nodes_step_through_the_servo_and_the_session(counted, tmp_path) -> 
     params = write_params(config, tmp_path, k=None, mode=LOCKSTEP, result_file=result_file, nodes=robot,
                           recording=False)
     code = run_graph(params, None, robot, timeout_s=180.0, domain_id=int(os.environ["ROS_DOMAIN_ID"]))
-    assert code == EXIT_OK
+    assert code == ExitCode.OK
     steps = len(SimConfig.from_file(config).plan().rows) - 1
     # The controller node: one control step per tick; the plant node: one NextState and one gripper
     # event per tick, through PlantSession.advance. No compiled loop, no reference step.
@@ -167,7 +168,7 @@ def broken_numba(tmp_path: Path, error: str) -> dict:
 ])
 def test_a_kernel_that_cannot_load_falls_back_to_numpy_with_one_line(tmp_path, error: str, shown: str) -> None:
     env = broken_numba(tmp_path, error)
-    proc = subprocess.run([sys.executable, "-m", "youbot_core.cli_sim", "--quiet", "--out", str(tmp_path / "o")],
+    proc = subprocess.run([sys.executable, "-m", "youbot_batch.cli_sim", "--quiet", "--out", str(tmp_path / "o")],
                           env=env, capture_output=True, text=True, timeout=900)
     assert proc.returncode == 0, proc.stderr
     warning = [line for line in proc.stderr.splitlines() if line.strip()]
@@ -180,7 +181,7 @@ def test_a_kernel_that_cannot_load_falls_back_to_numpy_with_one_line(tmp_path, e
 
 def test_kernel_compiled_required_and_unavailable_is_a_one_line_error(tmp_path) -> None:
     env = {**broken_numba(tmp_path, "ImportError('No module named numba (test)')"), "YOUBOT_KERNEL": "compiled"}
-    proc = subprocess.run([sys.executable, "-m", "youbot_core.cli_sim", "--quiet", "--out", str(tmp_path / "o")],
+    proc = subprocess.run([sys.executable, "-m", "youbot_batch.cli_sim", "--quiet", "--out", str(tmp_path / "o")],
                           env=env, capture_output=True, text=True, timeout=300)
     assert proc.returncode == 2
     assert proc.stderr.strip() == ("youbot-sim: error: YOUBOT_KERNEL=compiled, but the compiled kernel cannot load "

@@ -300,7 +300,7 @@ def test_trajectory_plan_is_latched_for_a_late_subscriber_and_equals_plan_trajec
     assert len(plan_msg.points) == n == len(expected.rows)
     np.testing.assert_array_equal(trajectory_to_rows(plan_msg), expected.rows)
     last = plan_msg.points[-1].time_from_start
-    assert last.sec * 1_000_000_000 + last.nanosec == round((n - 1) * expected.dt * 1e9)
+    assert time_to_ns(last) == round((n - 1) * expected.dt * 1e9)  # a Duration's fields, as a Time's
     assert len(plans) == 1
 
 
@@ -555,14 +555,14 @@ def test_the_plant_refuses_to_start_beside_another_graphs_joint_states(probe, ro
                                                                       capfd) -> None:
     """A second publisher of /joint_states on the domain (another plant): the plant does not tick, logs
     why, and ends with exit code 2 instead of running a graph whose inputs would mix with another's."""
-    from youbot_ros.main import EXIT_BAD_CONFIG
+    from youbot_core.cli_args import ExitCode
 
     probe.publish(topics.JOINT_STATES, JointState())  # the other graph's plant (its publisher is what counts)
     node = make_node(PlantNode, "plant_node", ros_context, executor)
     js = probe.listen(JointState, topics.JOINT_STATES)
     probe.publish(topics.PLAN, rows_to_trajectory(stamp(0), PLAN.rows, DT), qos.LATCHED)
     assert spin_until(lambda: node.finished, timeout_s=30)
-    assert node.tick == -1 and node.exit_code == EXIT_BAD_CONFIG
+    assert node.tick == -1 and node.exit_code == ExitCode.BAD_INPUT
     assert not [m for m in js if m.name]  # the plant published no state (the probe's own empty one aside)
     log = capfd.readouterr().err
     assert "refusing to start: another publisher of /joint_states is on ROS_DOMAIN_ID" in log, log
@@ -578,3 +578,16 @@ def test_a_graph_that_joins_while_the_plant_runs_gets_an_error_diagnostic_once(p
     errors = [s for d in rig.diag for s in d.status if any(kv.value == "another_graph" for kv in s.values)]
     assert len(errors) == 1 and errors[0].level == DiagnosticStatus.ERROR
     assert "another publisher of /clock is on ROS_DOMAIN_ID" in errors[0].message
+
+
+@pytest.mark.parametrize("node_class", [TrajectoryNode, ControllerNode, PlantNode], ids=lambda c: c.__name__)
+def test_a_robot_node_given_a_workcell_config_refuses_naming_the_layer_it_does_not_run(ros_context, node_class) -> None:
+    """The robot's nodes import nothing of the workcell: given ``cell.enabled: true`` they would run as if the
+    cell were off, so they refuse, and the launcher starts the cell's own nodes instead."""
+    from youbot_core.errors import ConfigError
+
+    cell = shipped_config("cell")
+    name = {TrajectoryNode: "trajectory_node", ControllerNode: "controller_node", PlantNode: "plant_node"}[node_class]
+    with pytest.raises(ConfigError, match=rf"^parameter 'cell.enabled' = true switches on the cell layer, which "
+                                          rf"{name} does not run: start the layer's own {name}"):
+        node_class(context=ros_context, parameter_overrides=overrides_for(cell, name))

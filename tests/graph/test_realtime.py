@@ -10,9 +10,10 @@ import pytest
 
 import rclpy  # noqa: E402,F401 - tests.required checks it imports
 
-from youbot_bringup.analysis.cli import analyze  # noqa: E402
+from youbot_analysis.cli import analyze  # noqa: E402
 from youbot_bringup.graph import REALTIME, NODES  # noqa: E402
-from youbot_bringup.inprocess import EXIT_OK, run_graph  # noqa: E402
+from youbot_core.cli_args import ExitCode
+from youbot_bringup.inprocess import run_graph  # noqa: E402
 from youbot_bringup.launcher import write_params  # noqa: E402
 from youbot_core.sim_config import SimConfig  # noqa: E402
 
@@ -32,7 +33,7 @@ def realtime_run(tmp_path_factory) -> dict:
 
 
 def test_a_realtime_run_finishes_and_stamps_wall_time_on_the_nominal_schedule(realtime_run) -> None:
-    assert realtime_run["code"] == EXIT_OK
+    assert realtime_run["code"] == ExitCode.OK
     msgs, _ = read_anyreader(realtime_run["bag"])
     stamps = [stamp_ns(m) for _, m in msgs["/joint_states"]]
     dt_ns = round(realtime_run["cfg"].dt * 1e9)
@@ -54,8 +55,8 @@ def test_in_realtime_each_reference_arrives_before_its_tick_and_the_state_after(
     """The trajectory sends t_{k+1}'s reference on the clock of t_k, which the plant publishes with the
     state of t_k: at the recorder a reference's latency (log time - stamp) is a period less than the
     state's, whatever the load adds to both; so on the median it is the smaller."""
-    from youbot_bringup.analysis.bag import read_bag
-    from youbot_bringup.analysis.signals import extract
+    from youbot_analysis.bag import read_bag
+    from youbot_analysis.signals import extract
 
     sig = extract(read_bag(realtime_run["bag"]))
     ahead, state = sig.latency_ns["/reference/current"], sig.latency_ns["/joint_states"]

@@ -2,8 +2,9 @@
 
 ``youbot-sim --config cell.yaml`` comes here (``cell.enabled: true``). Besides the capstone
 files of a robot-only run (``youbot_scene6.csv``, ``reference_scene8.csv``, ``xerr.csv``,
-``xerr.png``, ``summary.json`` with a ``cell`` section and ``cell_violations``) it writes
-``result.json`` (the plant's result, as ``/plant/result``) and ``cell_timeline.png``.
+``xerr.png``, ``summary.json`` with a ``cell`` section and ``cell_violations``, ``params.yaml``) it writes
+``result.json`` (the plant's result, as ``/plant/result``), ``lift_ground_truth.csv`` (the lift's truth per
+tick, as ``/lift/ground_truth``) and ``cell_timeline.png``.
 """
 
 from __future__ import annotations
@@ -14,11 +15,23 @@ from pathlib import Path
 
 import numpy as np
 
-from youbot_core.outputs import safe_stop_line, write_deliverables
+from youbot_core.cli_args import ExitCode
+from youbot_core.outputs import safe_stop_line, verdict_line, write_deliverables
 from youbot_core.sim_config import SimConfig
-from youbot_cell.cell_report import zone_visit
+from youbot_cell.cell_report import cell_clause, unfinished_line
 from youbot_cell.cell_sim import CellSetup, simulate_cell
 from youbot_cell.timeline import plot_timeline
+from youbot_ros.topics import LIFT_GROUND_TRUTH_FIELDS
+
+
+#: The lift's truth per tick (``lift/ground_truth``'s fields, after the time), what youbot-physics moves the platform by.
+LIFT_TRUTH_FILE = "lift_ground_truth.csv"
+
+
+def write_lift_truth(path: Path, dt: float, truth: np.ndarray) -> None:
+    """``t,position_m,velocity_m_s,...`` per tick, at full precision."""
+    np.savetxt(path, np.column_stack([np.arange(len(truth)) * dt, truth]), delimiter=",", fmt="%.17g",
+               header=",".join(("t", *LIFT_GROUND_TRUTH_FIELDS)), comments="")
 
 
 def run(config_path: Path, sim: SimConfig, out: Path) -> int:
@@ -30,22 +43,15 @@ def run(config_path: Path, sim: SimConfig, out: Path) -> int:
         paths = write_deliverables(out, run_.scene6_rows(), run_.reference_rows(), run_.dt, xerr,
                                    run_.segment_starts_s(), summary, segment_names=run_.plan.plan.segment_names)
         (out / "result.json").write_text(json.dumps(run_.result) + "\n", encoding="utf-8")
+        write_lift_truth(out / LIFT_TRUTH_FILE, run_.dt, run_.truth())
         plot_timeline(out / "cell_timeline.png", run_.timeline())
     except OSError as exc:
         print(f"youbot-sim: error: cannot write results to {str(out)!r}: {exc.strerror}", file=sys.stderr)
-        return 2
-    cell = summary["cell"]
+        return ExitCode.BAD_INPUT
     ok = run_.result["success"] and summary["cell_violations"] == 0
-    verdict = "SUCCESS" if ok else "FAILED"
-    print(f"youbot-sim: {verdict} (cell): placed={summary['placed']} on the platform, cube error "
-          f"{summary['cube_goal_position_error_m'] * 1000:.2f} mm, height {summary['cube_final_height_m']:.4f} m "
-          f"(goal {summary['cube_goal_height_m']:.4f} m); {zone_visit(cell)}, waited {cell['waited_at_gate_s']} s "
-          f"at the gate; lift {cell['lift_state']}, clamps {'released' if cell['clamps_released'] else 'holding'}; "
-          f"{summary['cell_violations']} cell violations; {cell['duration_s']:.2f} s")
-    if (line := safe_stop_line("youbot-sim", summary)) is not None:
-        print(line)
-    if cell["ended"] != "done":
-        print(f"youbot-sim: the cell did not finish by cell.max_run_s = {cell['duration_s']:.2f} s (lift "
-              f"{cell['lift_state']}; {zone_visit(cell)})")
+    print(verdict_line("youbot-sim", {**summary, "success": ok}, cell=cell_clause(summary)))
+    for line in (safe_stop_line("youbot-sim", summary), unfinished_line("youbot-sim", summary)):
+        if line is not None:
+            print(line)
     print(f"youbot-sim: results in {paths['summary.json'].parent}/")
-    return 0 if ok else 1
+    return ExitCode.OK if ok else ExitCode.FAILED

@@ -12,7 +12,7 @@ Running figures (``count``, a rejection's ``tally``) are not changes: they go ou
 publication. So a state that holds for many ticks (a joint held at its limit, a speed clipped) costs
 two messages, its start and its end, and a storm of rejections with one reason costs one message a
 second; every start and end of a state is published at the stamp it happens, so a reader can
-rebuild the state tick by tick (``youbot_bringup.analysis.signals``).
+rebuild the state tick by tick (``youbot_analysis.signals``).
 """
 
 from __future__ import annotations
@@ -23,11 +23,12 @@ from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.node import Node
 
+from youbot_core.stamps import NS_PER_S
 from youbot_ros import qos, topics
 from youbot_ros.convert import ns_to_time, time_to_ns
 
 #: Diagnostics at least this often while a node has any (ns of the node's stamps).
-PERIOD_NS = 1_000_000_000
+PERIOD_NS = NS_PER_S
 
 
 def _ns(stamp: Time | int) -> int:
