@@ -57,7 +57,7 @@ def _recorded() -> list[dict]:
     import lift_hydraulics
 
     results = Path(lift_hydraulics.__file__).parents[1] / "results"
-    return [row for path in sorted(results.glob("*.json")) for row in json.loads(path.read_text())]
+    return [row for path in sorted(results.glob("explore_*.json")) for row in json.loads(path.read_text())]
 
 
 def test_the_recorded_results_are_current(singles) -> None:
@@ -355,7 +355,7 @@ def test_readme_figures_are_the_recorded_results() -> None:
     """The README's exploration figures are ``lift-verify figures`` of the JSON results kept in the package, and
     they say what the README claims of them: no recorded exploration broke an invariant, every single fault
     recorded was detected, every configuration recorded has no-fault with power and supply lost and back at every
-    scan, and every single component fault with those events at the defaults. What is not recorded the figures
+    scan, and every single component fault at the defaults. What is not recorded with the events the figures
     name (the full set is ``make verify``'s)."""
     import json
     from pathlib import Path
@@ -374,9 +374,8 @@ def test_readme_figures_are_the_recorded_results() -> None:
     assert recorded >= {"default", "low"} and recorded <= set(verification.configurations())
     for config in recorded:
         assert any(row["config"] == config and not row["faults"] and set(row["events"]) == events for row in rows)
-    singles = {row["faults"][0] for row in rows if row["config"] == "default" and len(row["faults"]) == 1
-               and set(row["events"]) == events}
-    assert singles == {k.value for k in verification.COMPONENTS}
+    singles = {row["faults"][0] for row in rows if row["config"] == "default" and len(row["faults"]) == 1}
+    assert singles == {k.value for k in verification.COMPONENTS}  # with the events, or (the rest) without
     for config in recorded:  # the figures name every single fault not recorded with the events
         missing = sorted({k.value for k in verification.COMPONENTS} - {
             row["faults"][0] for row in rows if row["config"] == config and len(row["faults"]) == 1

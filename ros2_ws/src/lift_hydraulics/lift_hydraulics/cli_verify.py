@@ -14,16 +14,22 @@ prints one line per exploration as each finishes, and the totals; ``--json`` is 
 exploration, so a long run stopped part-way keeps what it found.
 
 Exit codes: 0 when every invariant held and every single fault was detected; 1 otherwise (the
-first violation or the undetected fault is printed); 2 on bad arguments.
+first violation or the undetected fault is printed); 2 on bad arguments or an unusable file (a
+``--json`` path that is a directory or lies in a missing or unwritable folder is refused before any
+exploration runs; one line names it); 130 when interrupted.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from pathlib import Path
+
+from youbot_core.cli_args import ArgumentParser, ExitCode
 
 from lift_hydraulics import fault_table, verification
 from lift_hydraulics.errors import FaultNameError
@@ -38,19 +44,19 @@ def _explore(args: argparse.Namespace) -> int:
     unknown = [n for n in names if n not in configs]
     if unknown:
         print(f"{PROG}: error: --configs {unknown[0]!r} is not one of {', '.join(configs)}", file=sys.stderr)
-        return 2
+        return ExitCode.BAD_INPUT
     try:
         kinds = [parse_fault(n, where="--faults") for n in args.faults.split(",") if n and n != "none"] \
             if args.faults else list(verification.COMPONENTS)
         events = tuple(parse_fault(n, where="--events") for n in args.events.split(",") if n and n != "none")
     except FaultNameError as exc:
         print(f"{PROG}: error: {exc}", file=sys.stderr)
-        return 2
+        return ExitCode.BAD_INPUT
     wrong = [k.value for k in kinds if k in INTERMITTENT] + [e.value for e in events if e not in INTERMITTENT]
     if wrong:
         print(f"{PROG}: error: {wrong[0]!r}: --faults takes component faults, --events "
               f"{' and '.join(sorted(f.value for f in INTERMITTENT))}", file=sys.stderr)
-        return 2
+        return ExitCode.BAD_INPUT
     sets = verification.fault_sets(args.pairs, kinds)
     t0 = time.perf_counter()
     failures: list[str] = []
@@ -94,7 +100,7 @@ def _explore(args: argparse.Namespace) -> int:
           f"fault pairs with every invariant holding: {len(safe_pairs)} of {len(pairs)}")
     for failure in failures:
         print(f"{PROG}: {failure}", file=sys.stderr)
-    return 1 if failures else 0
+    return ExitCode.FAILED if failures else ExitCode.OK
 
 
 def _figures(paths: list[str]) -> int:
@@ -105,20 +111,37 @@ def _figures(paths: list[str]) -> int:
                 loaded = json.load(fh)
         except (OSError, ValueError) as exc:
             print(f"{PROG}: error: {path}: {exc}", file=sys.stderr)
-            return 2
+            return ExitCode.BAD_INPUT
         if not isinstance(loaded, list) or not all(isinstance(r, dict) and {"config", "faults"} <= r.keys()
                                                    for r in loaded):
             print(f"{PROG}: error: {path}: not the JSON of lift-verify explore --json", file=sys.stderr)
-            return 2
+            return ExitCode.BAD_INPUT
         rows += loaded
     print(verification.figures_markdown(rows, command=f"{PROG} figures {' '.join(paths)}"))
-    return 0
+    return ExitCode.OK
 
 
-def _detection(args: argparse.Namespace) -> int:
+def parse_part(text: str) -> tuple[int, int]:
+    """``K/N`` of ``--part``: the K-th of N interleaved shares of the configurations (1 <= K <= N).
+
+    >>> parse_part("2/3")
+    (2, 3)
+    """
+    try:
+        k, n = (int(x) for x in text.split("/"))
+    except ValueError:
+        raise ValueError(f"--part {text!r} is not K/N (two whole numbers)") from None
+    if not 1 <= k <= n:
+        raise ValueError(f"--part {text!r} is out of range: must be 1 <= K <= N")
+    return k, n
+
+
+def _detection(args: argparse.Namespace, part: tuple[int, int]) -> int:
     from lift_hydraulics import detection_sweep
 
-    configs = detection_sweep.configurations()
+    every = detection_sweep.configurations()
+    k, n = part
+    configs = {name: p for i, (name, p) in enumerate(every.items()) if i % n == k - 1}
     t0 = time.perf_counter()
     rows: list[dict] = []
     broken: list[str] = []
@@ -129,22 +152,56 @@ def _detection(args: argparse.Namespace) -> int:
             broken += [r for r in results if isinstance(r, str)]
             runs = [r for r in results if not isinstance(r, str)]
             rows += [detection_sweep.row_of(r) for r in runs]
-            worst = max(runs, key=lambda r: r.worst_s)
-            print(f"{futures[done]:40s} {len(runs)} runs, worst {worst.worst_s:7.3f} s ({worst.fault.value} while "
-                  f"{worst.phase.value}; bound {worst.bound_s:.3f} s)", flush=True)
-    rows.sort(key=lambda r: (list(configs).index(r["config"]), r["fault"], r["phase"]))
-    if args.json:
-        with open(args.json, "w", encoding="utf-8") as fh:
-            json.dump(rows, fh, indent=1)
+            rows.sort(key=lambda r: (list(every).index(r["config"]), r["fault"], r["phase"]))
+            worst = max(runs, key=lambda r: r.worst_s, default=None)
+            print(f"{futures[done]:40s} {len(runs)} runs" + (
+                f", worst {worst.worst_s:7.3f} s ({worst.fault.value} while {worst.phase.value}; bound "
+                f"{worst.bound_s:.3f} s)" if worst else "") + (f", {len(results) - len(runs)} broke an invariant"
+                                                               if len(runs) < len(results) else ""), flush=True)
+            if args.json:  # after every configuration: a run stopped part-way keeps what it measured
+                with open(args.json, "w", encoding="utf-8") as fh:
+                    json.dump(rows, fh, indent=1)
     for fault, row in sorted(fault_table.detection_sweep_worst(rows).items()):
         print(f"worst {fault:22s} {row['worst_s']:8.3f} s  ({row['config']}, fault while {row['phase']}; bound "
               f"{row['bound_s']:.3f} s)")
-    print(f"total: {len(rows)} runs on {len(configs)} configurations, {time.perf_counter() - t0:.0f} s; "
-          + (f"{len(broken)} broke an invariant" if broken else
-             "every invariant held and every demand was reported within its bound"))
+    print(f"total: {len(rows)} runs on {len(configs)} of {len(every)} configurations, "
+          f"{time.perf_counter() - t0:.0f} s; " + (f"{len(broken)} broke an invariant" if broken else
+                                                   "every invariant held and every demand was reported within its bound"))
     for message in broken:
         print(f"{PROG}: {message}", file=sys.stderr)
-    return 1 if broken else 0
+    return ExitCode.FAILED if broken else ExitCode.OK
+
+
+def json_target_problem(path: str) -> str | None:
+    """Why ``path`` cannot take the ``--json`` output (None: it can), checked before any work is done.
+
+    >>> json_target_problem("/")
+    "'/' is a directory, not a file"
+    >>> json_target_problem("/no/such/folder/out.json")
+    "'/no/such/folder/out.json': the folder '/no/such/folder' does not exist"
+    """
+    target = Path(path)
+    if target.is_dir():
+        return f"{path!r} is a directory, not a file"
+    folder = target.parent
+    if not folder.is_dir():
+        return f"{path!r}: the folder {str(folder)!r} does not exist" if not folder.exists() else \
+            f"{path!r}: {str(folder)!r} is not a folder"
+    if target.exists() and not os.access(target, os.W_OK) or not target.exists() and not os.access(folder, os.W_OK):
+        return f"{path!r} cannot be written (permission denied)"
+    return None
+
+
+def _detection_rows(path: str) -> list[dict]:
+    """The rows of ``lift-verify detection --json``; ValueError (with the reason) on a file that is not that."""
+    with open(path, encoding="utf-8") as fh:
+        rows = json.load(fh)
+    keys = {"config", "fault", "phase", "worst_s", "bound_s"}
+    if not isinstance(rows, list) or not all(isinstance(r, dict) and keys <= r.keys()
+                                             and isinstance(r["worst_s"], (int, float))
+                                             and isinstance(r["bound_s"], (int, float)) for r in rows):
+        raise ValueError("not the JSON of lift-verify detection --json")
+    return rows
 
 
 def _one(job: tuple) -> verification.Report:
@@ -153,14 +210,16 @@ def _one(job: tuple) -> verification.Report:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog=PROG, description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = ArgumentParser(prog=PROG, description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = parser.add_subparsers(dest="what", required=True)
     table = sub.add_parser("table", help="the fault table, measured from the shipped scenarios (markdown)")
-    table.add_argument("--detection", help="the JSON of lift-verify detection --json, for the worst times to detect")
+    table.add_argument("--detection", nargs="+", help="the JSON file(s) of lift-verify detection --json (one per "
+                       "--part), for the worst times to detect")
     det = sub.add_parser("detection", help="the worst time to detect each fault over the declared ranges")
     det.add_argument("--json", help="also write the runs to this JSON file")
     det.add_argument("--jobs", type=int, default=1, help="configurations run in parallel processes (default 1)")
+    det.add_argument("--part", default="1/1", help="K/N: only the K-th of N interleaved shares of the "
+                     "configurations, for N machines or a run in stages (default 1/1: all)")
     ex = sub.add_parser("explore", help="exhaustive exploration over faults, commands and E-stop")
     ex.add_argument("--pairs", action="store_true", help="every pair of fault kinds too (slow: see make verify)")
     ex.add_argument("--configs", default="default", help="comma-separated: default, low, high, physical_low, "
@@ -175,32 +234,41 @@ def main(argv: list[str] | None = None) -> int:
     fig = sub.add_parser("figures", help="the README's exploration figures (markdown) from explore's --json files")
     fig.add_argument("results", nargs="+", help="JSON files of lift-verify explore --json (a later file's row for "
                                                "the same configuration and faults wins)")
-    args = parser.parse_args(argv)
-    if args.what == "table":
-        detection = None
-        if args.detection:
-            try:
-                with open(args.detection, encoding="utf-8") as fh:
-                    detection = json.load(fh)
-            except (OSError, ValueError) as exc:
-                print(f"{PROG}: error: {args.detection}: {exc}", file=sys.stderr)
-                return 2
-        print(fault_table.markdown(detection=detection))
-        return 0
-    if args.what == "detection":
+    args = parser.parse_args(argv)  # a usage error exits 2 (ExitCode.BAD_INPUT), as argparse does
+
+    def refuse(message: str) -> int:
+        print(f"{PROG}: error: {message}", file=sys.stderr)
+        return ExitCode.BAD_INPUT
+
+    try:
+        if args.what == "table":
+            detection = None
+            for path in args.detection or ():
+                try:
+                    detection = (detection or []) + _detection_rows(path)
+                except (OSError, ValueError) as exc:
+                    return refuse(f"{path}: {exc}")
+            print(fault_table.markdown(detection=detection))
+            return ExitCode.OK
+        if args.what == "figures":
+            return _figures(args.results)
         if args.jobs < 1:
-            print(f"{PROG}: error: --jobs {args.jobs} is out of range: must be >= 1", file=sys.stderr)
-            return 2
-        return _detection(args)
-    if args.what == "figures":
-        return _figures(args.results)
-    if args.what == "explore" and args.jobs < 1:
-        print(f"{PROG}: error: --jobs {args.jobs} is out of range: must be >= 1", file=sys.stderr)
-        return 2
-    if not 0.0 < args.quantum <= 0.1:
-        print(f"{PROG}: error: --quantum {args.quantum} is out of range: must be > 0 and <= 0.1", file=sys.stderr)
-        return 2
-    return _explore(args)
+            return refuse(f"--jobs {args.jobs} is out of range: must be >= 1")
+        if args.json and (problem := json_target_problem(args.json)):
+            return refuse(f"--json {problem}")
+        if args.what == "detection":
+            try:
+                part = parse_part(args.part)
+            except ValueError as exc:
+                return refuse(str(exc))
+            return _detection(args, part)
+        if not 0.0 < args.quantum <= 0.1:
+            return refuse(f"--quantum {args.quantum} is out of range: must be > 0 and <= 0.1")
+        return _explore(args)
+    except KeyboardInterrupt:
+        return ExitCode.INTERRUPTED
+    except OSError as exc:  # the --json file went away or filled the disk part-way
+        return refuse(f"{exc.filename or args.json}: {exc.strerror}")
 
 
 if __name__ == "__main__":

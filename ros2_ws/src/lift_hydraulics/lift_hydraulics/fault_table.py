@@ -139,7 +139,22 @@ def markdown(measured: list[Measured] | None = None, detection: list[dict] | Non
         lines.append(f"| {faults} | `{m.row.scenario}` | {m.row.detected_by} | {_safe_state(m.record)} | "
                      f"{m.time_to_detect_s:.2f} s after {since} | {bound_text(m.row.fault)} | "
                      f"{_worst_text(worst.get(m.row.fault.value)) if m.row.also is None else 'a double fault'} |")
+    if detection is not None:
+        lines += ["", coverage_text(detection)]
     return "\n".join(lines)
+
+
+def coverage_text(detection: list[dict]) -> str:
+    """What the last column was measured over: the configurations of the detection sweep that its rows cover."""
+    from lift_hydraulics import detection_sweep
+
+    every = list(detection_sweep.configurations())
+    measured = [c for c in every if any(row["config"] == c for row in detection)]
+    missing = [c for c in every if c not in measured]
+    text = (f"The last column is measured over {len(measured)} of the sweep's {len(every)} configurations "
+            f"({len(detection)} runs)")
+    return text + (": all of them." if not missing else "; not measured: " + ", ".join(f"`{c}`" for c in missing)
+                   + ".")
 
 
 def detection_sweep_worst(rows: list[dict]) -> dict[str, dict]:
