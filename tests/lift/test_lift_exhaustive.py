@@ -67,10 +67,10 @@ def test_the_recorded_results_are_current(singles) -> None:
     stale = sorted({row.get("code", "none") for row in rows} - {verification.fingerprint()})
     assert not stale, ("results/ were explored by other code; regenerate with the commands in the README "
                        f"(fingerprint {verification.fingerprint()}, recorded {stale})")
-    recorded = {(row["config"], tuple(row["faults"]), tuple(row["events"])): row for row in rows}
+    recorded = {(row["config"], tuple(row["faults"]), frozenset(row["events"])): row for row in rows}
     for r in singles:
         row = verification.result_row(r)
-        mine = recorded[("default", tuple(row["faults"]), tuple(row["events"]))]
+        mine = recorded[("default", tuple(row["faults"]), frozenset(row["events"]))]
         for key in ("states", "transitions", "depth", "violation", "detected_by"):
             assert row[key] == mine[key], (r.name, key)
 
