@@ -2,7 +2,11 @@
 
 youbot_bag (recorder, reader, recovery, playback) imports nothing of youbot_analysis or
 youbot_bringup, and youbot_analysis nothing of youbot_bringup, so recording and reading a bag need
-neither the analysis nor the launcher. Read with ``ast`` from every module, imports inside
+neither the analysis nor the launcher. youbot_mujoco (the MuJoCo model, world and plant) sits just above
+youbot_core and youbot_description: the plant node (youbot_sim), youbot-sim (youbot_batch) and the check
+(youbot_physics) import it, and it imports none of them nor anything above, so the plant on MuJoCo closes no
+cycle (youbot_sim -> youbot_physics -> youbot_analysis -> youbot_cell -> youbot_sim would be one); youbot_core
+imports none of ours. Read with ``ast`` from every module, imports inside
 functions included.
 """
 
@@ -10,9 +14,12 @@ from __future__ import annotations
 
 import pytest
 
-from tests.deploy.test_package_xml import SRC, import_roots, sources
+from tests.deploy.test_package_xml import OURS, SRC, import_roots, sources
 
-NOT_IMPORTED = {"youbot_bag": {"youbot_analysis", "youbot_bringup"}, "youbot_analysis": {"youbot_bringup"}}
+#: What youbot_mujoco may import of ours.
+MUJOCO_BELOW = {"youbot_core", "youbot_description", "youbot_mujoco"}
+NOT_IMPORTED = {"youbot_bag": {"youbot_analysis", "youbot_bringup"}, "youbot_analysis": {"youbot_bringup"},
+                "youbot_mujoco": OURS - MUJOCO_BELOW, "youbot_core": OURS - {"youbot_core"}}
 
 
 @pytest.mark.parametrize("package", sorted(NOT_IMPORTED))

@@ -8,9 +8,9 @@ import numpy as np
 from youbot_core import model
 from youbot_core.task import Task
 from youbot_description.scene import urdf_paths
-from youbot_physics import mjcf
-from youbot_physics.config import PhysicsConfig
-from youbot_physics.engine import PhysicsWorld, forward_pose
+from youbot_mujoco import mjcf
+from youbot_mujoco.config import PhysicsConfig
+from youbot_mujoco.engine import PhysicsWorld, forward_pose
 
 
 def test_the_mjcf_end_effector_equals_youbot_cores_fk_at_random_configurations():

@@ -8,6 +8,7 @@
   <license>Apache-2.0</license>
 
   <exec_depend>youbot_core</exec_depend>
+  <exec_depend>youbot_mujoco</exec_depend>
   <exec_depend>youbot_cell</exec_depend>
   <exec_depend>youbot_physics</exec_depend>
   <exec_depend>python3-numpy</exec_depend>

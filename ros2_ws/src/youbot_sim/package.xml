@@ -18,6 +18,7 @@
   <exec_depend>builtin_interfaces</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>youbot_core</exec_depend>
+  <exec_depend>youbot_mujoco</exec_depend>
   <exec_depend>youbot_ros</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
 

@@ -88,7 +88,7 @@ def config_from_args(args: argparse.Namespace) -> SimConfig:
 
 def main(argv: Sequence[str] | None = None) -> int:
     from youbot_core.outputs import safe_stop_line, verdict_line, write_deliverables
-    from youbot_core.simulate import simulate
+    from youbot_mujoco.plant import check_engine, simulate
 
     args = build_parser().parse_args(argv)
     try:
@@ -103,6 +103,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             write_params(out, args.config if args.config is not None else shipped_config("default"), cfg)
         except OSError as exc:
             raise YoubotError(f"cannot write results to {str(out)!r}: {exc.strerror}") from None
+        check_engine(cfg)
         if cfg.cell.enabled:  # a workcell: robot, lift and supervisor
             from youbot_cell.cli_cell import run as run_cell
 

@@ -1,6 +1,6 @@
 """The physics check of a recorded run: replay its scene-6 rows in MuJoCo and judge the grasp, the carry and the place.
 
-:func:`replay` drives a :class:`~youbot_physics.engine.PhysicsWorld` through the rows (φ, x, y, θ1..θ5,
+:func:`replay` drives a :class:`~youbot_mujoco.engine.PhysicsWorld` through the rows (φ, x, y, θ1..θ5,
 w1..w4, gripper) of a run, every ``dt`` s, each row cut into equal steps of at most
 ``PhysicsConfig.max_step_s``: positions are interpolated linearly between rows, rates are the rows'
 differences over ``dt``, the gripper is the row's. After the last row the robot holds for
@@ -38,9 +38,9 @@ from youbot_core.model import wrap_angle
 from youbot_core.se3 import SE3, rotation_angle, trans_inv, yaw_of
 from youbot_core.task import CUBE_SIZE, Task
 
-from youbot_physics.config import PhysicsConfig, steps_per_row
-from youbot_physics.engine import Drive, PhysicsWorld
-from youbot_physics.mjcf import WorldSpec
+from youbot_mujoco.config import PhysicsConfig, steps_per_row
+from youbot_mujoco.engine import Drive, PhysicsWorld
+from youbot_mujoco.mjcf import WorldSpec
 
 #: Number of sample rows (one per CSV row, plus the settling) between progress callbacks.
 PROGRESS_EVERY = 100
@@ -60,7 +60,7 @@ class RunInput:
     dt: float
     task: Task
     gripper_time_s: float
-    lift: object = None  #: youbot_physics.mjcf.LiftGeometry or None
+    lift: object = None  #: youbot_mujoco.mjcf.LiftGeometry or None
     platform_m: NDArray[np.float64] | None = None
     source: str = ""
 
@@ -115,7 +115,7 @@ def replay(run: RunInput, physics: PhysicsConfig | None = None, *,
            on_sample: Callable[[PhysicsWorld], None] | None = None,
            progress: Callable[[int], None] | None = None) -> Replay:
     """Drive MuJoCo through ``run``'s rows; ``on_sample(world)`` is called at every sample (the frames)."""
-    from youbot_physics.engine import FORBIDDEN
+    from youbot_mujoco.engine import FORBIDDEN
 
     physics = physics or PhysicsConfig()
     rows = np.asarray(run.rows, dtype=float)

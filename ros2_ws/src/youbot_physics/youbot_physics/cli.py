@@ -59,7 +59,7 @@ def check_and_write(run, out: Path, *, frames: bool = False, progress: bool = Fa
     from youbot_core.progress import progress_bar
     from youbot_physics import frames as frames_mod
     from youbot_physics.check import judge, replay, series
-    from youbot_physics.config import PhysicsConfig, steps_per_row
+    from youbot_mujoco.config import PhysicsConfig, steps_per_row
     from youbot_physics.report import FRAMES_GIF, MODEL_XML, PHYSICS_JSON, PHYSICS_PNG, plot, verdict_line, write_json
 
     physics = PhysicsConfig()
@@ -67,7 +67,7 @@ def check_and_write(run, out: Path, *, frames: bool = False, progress: bool = Fa
     recorder = None
     if frames:
         from youbot_physics.check import world_spec
-        from youbot_physics.engine import build_xml
+        from youbot_mujoco.engine import build_xml
 
         renderer, why = frames_mod.open_renderer(mujoco.MjModel.from_xml_string(build_xml(world_spec(run, physics))))
         if renderer is None:

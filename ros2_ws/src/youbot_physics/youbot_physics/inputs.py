@@ -20,7 +20,7 @@ from youbot_core.errors import InputError, YoubotError
 from youbot_core.sim_config import SimConfig
 
 from youbot_physics.check import RunInput
-from youbot_physics.mjcf import lift_geometry
+from youbot_mujoco.mjcf import lift_geometry
 
 SCENE6, PARAMS, LIFT_TRUTH = "youbot_scene6.csv", "params.yaml", "lift_ground_truth.csv"
 SCENE6_COLUMNS = 13

@@ -97,6 +97,7 @@ from youbot_core.robot_plant import PlantConfig
 from youbot_core.sim_config import SimConfig
 from youbot_core.task import Task
 from youbot_core.trajectory import TrajectoryOptions, servo_period
+from youbot_mujoco.plant import plant_session
 from youbot_ros import qos, topics
 from youbot_ros.convert import (
     ns_to_time,
@@ -169,8 +170,9 @@ class PlantNode(Node):
         self.k = cfg["control"].k
         self.dt = servo_period(self.k)
         self.task: Task = self.task_as_run()
-        self.session = PlantSession(self.task, self.plant, self.dt, faults=self.faults,
-                                    safe_stop_bad_commands=self.opts.safe_stop_bad_commands)
+        # plant.engine picks the session: the kinematic NextState or MuJoCo (youbot_mujoco.plant).
+        self.session: PlantSession = plant_session(self.task, self.plant, self.dt, faults=self.faults,
+                                                   safe_stop_bad_commands=self.opts.safe_stop_bad_commands)
         servo.backend()  # load the compiled kernel now, not on the first tick
         self.tick = -1  # not started
         self.t0_ns = 0  # stamp of tick 0: 0 in lockstep, the wall time of the start in realtime

@@ -45,6 +45,7 @@
       grasp_across_m: 0.015
       grasp_approach_m: 0.015
       grasp_angle_rad: 0.1745
+      engine: kinematic  # or mujoco: MuJoCo steps the robot and the cube (youbot_mujoco.plant)
     cell:
       enabled: true                            # robot and lift as one cell (youbot_cell)
       lift_xy: [0.0, -1.2]                     # m: the lift's axis on the floor

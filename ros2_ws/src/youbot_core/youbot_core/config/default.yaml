@@ -43,6 +43,7 @@
       grasp_across_m: 0.015
       grasp_approach_m: 0.015
       grasp_angle_rad: 0.1745
+      engine: kinematic  # or mujoco: MuJoCo steps the robot and the cube (youbot_mujoco.plant)
 
 # The hydraulic lift (lift_hydraulics/lift_node). Its automatic sequence is the operator in the
 # demo: clamp at 0.5 s, raise to 0.3 m, hold 4 s while the robot works, lower, release — about

@@ -1,6 +1,6 @@
 """The youBot in MuJoCo, one step at a time: build the world, drive it, read its contacts. No file I/O.
 
-:class:`PhysicsWorld` owns one ``MjModel``/``MjData`` pair built from a :class:`~youbot_physics.mjcf.WorldSpec`.
+:class:`PhysicsWorld` owns one ``MjModel``/``MjData`` pair built from a :class:`~youbot_mujoco.mjcf.WorldSpec`.
 A caller drives it each step with a :class:`Drive` and steps it:
 
 - the chassis (φ, x, y), the wheel angles and the lift's platform height are *kinematic*: set to the
@@ -13,8 +13,9 @@ A caller drives it each step with a :class:`Drive` and steps it:
 
 :meth:`PhysicsWorld.contacts` sorts the step's contacts into the fingers' grip on the cube and the
 forbidden pairs of groups (:data:`FORBIDDEN`). ``youbot_physics.check`` replays a recorded run with it;
-a plant would drive the same world from commanded speeds (integrated into ``arm_q``, the chassis' pose
-from the wheels) instead of recorded positions.
+:mod:`youbot_mujoco.plant` drives the same world from commanded speeds (``WorldSpec.driven_wheels``: the
+wheels' velocity servos take ``wheel_rates``, the arm's references are the commanded speeds integrated,
+the chassis' pose follows the simulated wheels) instead of recorded positions.
 """
 
 from __future__ import annotations
@@ -28,8 +29,8 @@ from numpy.typing import NDArray
 from youbot_core import model
 from youbot_core.se3 import SE3
 
-from youbot_physics import mjcf
-from youbot_physics.config import PhysicsConfig
+from youbot_mujoco import mjcf
+from youbot_mujoco.config import PhysicsConfig
 
 #: Pairs of collision groups that must never touch, with how physics.json names them.
 FORBIDDEN = {
@@ -130,6 +131,8 @@ class PhysicsWorld:
         self._arm_pos = [m.actuator(f"{n}/position").id for n in model.ARM_JOINT_NAMES]
         self._arm_vel = [m.actuator(f"{n}/velocity").id for n in model.ARM_JOINT_NAMES]
         self._finger_act = [m.actuator(n).id for n in mjcf.FINGER_JOINTS]
+        self._wheel_act = ([m.actuator(f"{n}/velocity").id for n in model.WHEEL_JOINT_NAMES]
+                           if spec.driven_wheels else None)
         self._lift = (m.joint(mjcf.LIFT_JOINT).qposadr[0], m.joint(mjcf.LIFT_JOINT).dofadr[0]) if spec.lift else None
         self._cube_body = m.body(mjcf.CUBE).id
         self._site = m.site(mjcf.EE_SITE).id
@@ -185,8 +188,11 @@ class PhysicsWorld:
         m, d = self.model, self.data
         d.qpos[self._chassis] = drive.chassis
         d.qvel[self._chassis_v] = drive.chassis_rate
-        d.qpos[self._wheels] = drive.wheels
-        d.qvel[self._wheels_v] = drive.wheel_rates
+        if self._wheel_act is None:  # turned to the drive's angles
+            d.qpos[self._wheels] = drive.wheels
+            d.qvel[self._wheels_v] = drive.wheel_rates
+        else:  # their velocity servos' set points; ``drive.wheels`` is not used
+            d.ctrl[self._wheel_act] = drive.wheel_rates
         if self._lift is not None:
             d.qpos[self._lift[0]] = drive.platform_m
             d.qvel[self._lift[1]] = drive.platform_rate
@@ -236,6 +242,15 @@ class PhysicsWorld:
     def arm_q(self) -> NDArray[np.float64]:
         """θ1..θ5 (rad) of the physical arm now."""
         return self.data.qpos[self._arm].copy()
+
+    def wheels(self) -> NDArray[np.float64]:
+        """w1..w4 (rad) of the simulated wheels now."""
+        return self.data.qpos[self._wheels].copy()
+
+    def joint_speeds(self) -> NDArray[np.float64]:
+        """θ̇1..θ̇5 and ẇ1..ẇ4 (rad/s) of the simulated joints now, NextState's control order."""
+        return np.concatenate([self.data.qvel[[self.model.joint(n).dofadr[0] for n in model.ARM_JOINT_NAMES]],
+                               self.data.qvel[self._wheels_v]])
 
     def arm_torque(self) -> NDArray[np.float64]:
         """The arm's actuator torques of the last step (N m), gravity compensation included."""

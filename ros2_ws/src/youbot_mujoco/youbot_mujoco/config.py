@@ -58,6 +58,10 @@ class PhysicsConfig:
     servo_bandwidth_rad_s: float = param(60.0, "natural frequency of the arm's position servos at the arm's "
                                          "home pose, rad/s", gt=0.0, le=300.0)
     servo_damping_ratio: float = param(1.0, "damping ratio of the arm's position servos", gt=0.0, le=5.0)
+    wheel_torque_nm: float = param(5.0, "plant (plant.engine: mujoco): torque limit of each wheel's velocity servo, "
+                                   "N m", gt=0.0)
+    wheel_servo_bandwidth_rad_s: float = param(60.0, "plant: bandwidth of the wheels' velocity servos (kv over "
+                                               "the wheel's load inertia), rad/s", gt=0.0, le=300.0)
     max_step_s: float = param(0.002, "largest physics step, s (each CSV row is cut into equal steps no longer)",
                               gt=0.0, le=0.01)
     settle_s: float = param(0.5, "the last row is held this long at the end so a released cube comes to rest, s",

@@ -16,7 +16,7 @@ Bodies, by the collision group they are in (:data:`GROUPS`):
 - ``lift``: in a cell, the platform (moved kinematically to its recorded height) and the floor frame under it.
 
 The chassis never touches the floor (it is carried at its height), so the floor and the chassis do
-not collide; every other pair of groups does, and :mod:`youbot_physics.engine` sorts the contacts.
+not collide; every other pair of groups does, and :mod:`youbot_mujoco.engine` sorts the contacts.
 """
 
 from __future__ import annotations
@@ -33,7 +33,7 @@ from youbot_core.task import CUBE_SIZE
 from youbot_description import generate
 from youbot_description.urdf import Robot, parse_urdf, rpy_to_quaternion
 
-from youbot_physics.config import PhysicsConfig, finger_kv, servo_gains
+from youbot_mujoco.config import PhysicsConfig, finger_kv, servo_gains
 
 #: Collision groups and their bit in MuJoCo's contype/conaffinity.
 GROUPS = {"floor": 1, "lift": 2, "chassis": 4, "arm": 8, "cube": 16}
@@ -77,6 +77,9 @@ class WorldSpec:
     lift: LiftGeometry | None = None
     physics: PhysicsConfig = field(default_factory=PhysicsConfig)
     timestep_s: float = 0.002
+    #: The wheels are driven by velocity servos (the plant, :mod:`youbot_mujoco.plant`) instead of being turned
+    #: kinematically to recorded angles (the check).
+    driven_wheels: bool = False
 
 
 @dataclass(frozen=True)
@@ -176,7 +179,8 @@ def _geom(parent: ET.Element, name: str, shape: str, size, xyz, quat, rgba, grou
 
 
 def _robot_body(parent: ET.Element, robot: Robot, link: str, shapes: dict[str, LinkShapes], gains: dict[str, tuple],
-                cfg: PhysicsConfig, xyz=(0.0, 0.0, 0.0), quat=(1.0, 0.0, 0.0, 0.0)) -> None:
+                cfg: PhysicsConfig, xyz=(0.0, 0.0, 0.0), quat=(1.0, 0.0, 0.0, 0.0),
+                wheel_armature: float = KINEMATIC_ARMATURE) -> None:
     body = ET.SubElement(parent, "body", name=link, pos=_ns(xyz), quat=_ns(quat))
     group = group_of(link)
     if group == "arm":
@@ -193,7 +197,7 @@ def _robot_body(parent: ET.Element, robot: Robot, link: str, shapes: dict[str, L
         if j.parent != link or j.child in SKIPPED_LINKS:
             continue
         child = ET.Element("placeholder")
-        _robot_body(child, robot, j.child, shapes, gains, cfg, j.xyz, _wxyz(rpy_to_quaternion(*j.rpy)))
+        _robot_body(child, robot, j.child, shapes, gains, cfg, j.xyz, _wxyz(rpy_to_quaternion(*j.rpy)), wheel_armature)
         child_body = child[0]
         if j.type != "fixed":
             attrs = {"name": j.name, "axis": _ns(j.axis)}
@@ -206,8 +210,8 @@ def _robot_body(parent: ET.Element, robot: Robot, link: str, shapes: dict[str, L
                 attrs.update(type="slide", range=_ns((-cfg.finger_press_m, j.upper)), actuatorgravcomp="true")
             elif j.type == "prismatic":
                 attrs.update(type="slide")
-            else:  # the wheels: turned kinematically to the run's wheel angles
-                attrs.update(type="hinge", armature=_n(KINEMATIC_ARMATURE))
+            else:  # the wheels: turned kinematically to the run's wheel angles, or driven with the chassis' load
+                attrs.update(type="hinge", armature=_n(wheel_armature))
             child_body.insert(0, ET.Element("joint", attrs))
         body.append(child_body)
 
@@ -219,7 +223,7 @@ def lift_geometry(cell) -> LiftGeometry:
 
 
 def scene_xml(spec: WorldSpec, urdf_text: str | None = None, gains: dict[str, tuple[float, float]] | None = None) -> str:
-    """The MJCF document of a run's world. ``gains``: (kp, kv) per arm joint (:func:`youbot_physics.engine.arm_gains`
+    """The MJCF document of a run's world. ``gains``: (kp, kv) per arm joint (:func:`youbot_mujoco.engine.arm_gains`
     computes them from this model without gains); ``urdf_text``: the youBot URDF (default: the generator's)."""
     cfg = spec.physics
     text = generate.youbot_urdf() if urdf_text is None else urdf_text
@@ -250,7 +254,8 @@ def scene_xml(spec: WorldSpec, urdf_text: str | None = None, gains: dict[str, tu
     ET.SubElement(footprint, "inertial", pos="0 0 0", mass=_n(generate.TOKEN_MASS),
                   diaginertia=_ns((generate.TOKEN_INERTIA,) * 3))
     base = robot.joint("base_footprint_joint")
-    _robot_body(footprint, robot, base.child, shapes, gains, cfg, base.xyz, _wxyz(rpy_to_quaternion(*base.rpy)))
+    load = wheel_load_inertia(shapes) if spec.driven_wheels else KINEMATIC_ARMATURE
+    _robot_body(footprint, robot, base.child, shapes, gains, cfg, base.xyz, _wxyz(rpy_to_quaternion(*base.rpy)), load)
     cube = ET.SubElement(world, "body", name=CUBE, pos=_ns(spec.cube_pose[:3, 3]),
                          quat=_ns(rotation_quaternion(spec.cube_pose[:3, :3])))
     ET.SubElement(cube, "freejoint", name=CUBE)
@@ -274,12 +279,25 @@ def scene_xml(spec: WorldSpec, urdf_text: str | None = None, gains: dict[str, tu
         kp, kv = gains[name]
         ET.SubElement(actuators, "position", name=f"{name}/position", joint=name, kp=_n(kp))
         ET.SubElement(actuators, "velocity", name=f"{name}/velocity", joint=name, kv=_n(kv))
+    if spec.driven_wheels:
+        kv = load * cfg.wheel_servo_bandwidth_rad_s
+        for name in model.WHEEL_JOINT_NAMES:
+            ET.SubElement(actuators, "velocity", name=f"{name}/velocity", joint=name, kv=_n(kv),
+                          forcerange=_ns((-cfg.wheel_torque_nm, cfg.wheel_torque_nm)))
     for name in FINGER_JOINTS:
         # Closing, the target is the stop past the cube: the force limit, not the position, decides the squeeze.
         ET.SubElement(actuators, "position", name=name, joint=name, kp=_n(2.0 * cfg.finger_force_n / cfg.finger_press_m),
                       kv=_n(finger_kv(cfg)), forcerange=_ns((-cfg.finger_force_n, cfg.finger_force_n)))
     ET.indent(root, space="  ")
     return ET.tostring(root, encoding="unicode") + "\n"
+
+
+def wheel_load_inertia(shapes: dict[str, LinkShapes]) -> float:
+    """What one driven wheel accelerates, kg m^2: a quarter of the robot's mass (the URDF's, every link) at the
+    wheel's radius, M r^2 / 4 (the chassis rolls on four wheels, so each carries a quarter of its inertia in
+    translation; the wheel's own spin inertia is the URDF's, besides this)."""
+    mass = sum(info.inertial[0] for info in shapes.values() if info.inertial is not None)
+    return mass * model.WHEEL_RADIUS_R ** 2 / 4.0
 
 
 def arm_gains_from(inertia: dict[str, float], cfg: PhysicsConfig) -> dict[str, tuple[float, float]]:
