@@ -45,7 +45,7 @@ from youbot_core.odometry import WheelOdometry
 from youbot_core.plant_faults import PlantFaults
 from youbot_core.plant_session import PlantSession, Tick
 from youbot_core.robot_plant import PlantConfig, PlantState
-from youbot_core.se3 import row_to_se3
+from youbot_core.se3 import planar_pose, quaternion_to_rotation, rotation_to_quaternion, row_to_se3, yaw_of
 from youbot_core.sim_config import SimConfig
 from youbot_core.simulate import PROGRESS_EVERY, SimResult
 from youbot_core.task import Task
@@ -133,12 +133,27 @@ def plant_session(task: Task, plant: PlantConfig, dt: float, **kwargs) -> PlantS
 def simulate(cfg: SimConfig, progress: Callable[[int], None] | None = None, *,
              max_ticks: int | None = None) -> SimResult:
     """``youbot-sim``'s closed loop on ``cfg.plant.engine``: the kinematic one is
-    :func:`youbot_core.simulate.simulate`; on MuJoCo, :func:`simulate_stepped`."""
+    :func:`youbot_core.simulate.simulate`'s (compiled); on MuJoCo, :func:`simulate_stepped`. ``max_ticks``: stop
+    after that many ticks."""
     if cfg.plant.engine != MUJOCO:
-        from youbot_core.simulate import simulate as kinematic
+        from youbot_core.simulate import run_closed_loop
 
-        return kinematic(cfg, progress=progress)
+        return run_closed_loop(cfg, [cfg.control.kp], [cfg.control.ki], progress=progress,
+                               max_ticks=max_ticks).member(0)
     return simulate_stepped(cfg, progress, max_ticks=max_ticks)
+
+
+def as_received(chassis: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The odometry's (φ, x, y) as the controller node reads it from ``/odom``: φ through the message's quaternion
+    (``youbot_ros.convert``'s ``odometry_msg`` and ``parse_odometry``). On MuJoCo the last bit of φ matters: the
+    grasp's contacts grow an ulp of difference into millimetres, so the batch takes the graph's path exactly.
+
+    >>> as_received(np.array([3.5, 1.0, 2.0])).round(12).tolist()  # φ comes back wrapped into (-π, π]
+    [-2.78318530718, 1.0, 2.0]
+    """
+    pose = planar_pose(float(chassis[1]), float(chassis[2]), float(chassis[0]))
+    phi = yaw_of(quaternion_to_rotation(rotation_to_quaternion(pose[:3, :3])))  # yaw_of reads the rotation only
+    return np.array([phi, pose[0, 3], pose[1, 3]])
 
 
 def check_engine(cfg: SimConfig) -> None:
@@ -173,7 +188,7 @@ def simulate_stepped(cfg: SimConfig, progress: Callable[[int], None] | None = No
         on_tick(session)
     for k in range(n - 1):
         encoders = session.encoders
-        measured = np.concatenate([odometry.update(encoders[3 + N_ARM :]), encoders[3:]])
+        measured = np.concatenate([as_received(odometry.update(encoders[3 + N_ARM :])), encoders[3:]])
         fb = controller.step(measured, row_to_se3(rows[k]), row_to_se3(rows[k + 1]))
         controls = np.concatenate([fb.controls[:N_ARM], wheel_speeds(body_twist(fb.controls[N_ARM:]))])
         tick = session.advance(controls, float(rows[k + 1, 12]))
