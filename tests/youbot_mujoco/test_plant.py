@@ -180,3 +180,12 @@ def test_the_shipped_default_places_the_cube_on_mujoco() -> None:
     cfg = SimConfig.from_flat({**SimConfig.from_file(shipped_config("default")).to_flat(), "plant.engine": "mujoco"})
     result = simulate(cfg).plant_result
     assert result["grasped"] and result["success"], result
+
+
+def test_the_workcell_plant_node_refuses_mujoco_before_it_publishes(ros_context) -> None:
+    from youbot_cell.cell_plant_node import CellPlantNode
+    from youbot_ros.overrides import overrides_for
+
+    with pytest.raises(ConfigError, match="^plant.engine: mujoco runs the robot's task only"):
+        CellPlantNode(context=ros_context, parameter_overrides=overrides_for(shipped_config("cell"), "plant_node",
+                                                                             {"plant.engine": "mujoco"}))

@@ -15,6 +15,7 @@
   <exec_depend>std_srvs</exec_depend>
   <exec_depend>lift_hydraulics</exec_depend>
   <exec_depend>youbot_core</exec_depend>
+  <exec_depend>youbot_mujoco</exec_depend>
   <exec_depend>youbot_ros</exec_depend>
   <exec_depend>youbot_traj</exec_depend>
   <exec_depend>youbot_control</exec_depend>

@@ -22,6 +22,7 @@ from sensor_msgs.msg import JointState
 from youbot_core.cell_config import CellConfig
 from youbot_core.sim_config import SimConfig
 from youbot_core.task import Task
+from youbot_mujoco.plant import refuse_workcell
 from youbot_ros import qos, topics
 from youbot_ros.main import run_node
 from youbot_ros.previous_tick import PreviousTick
@@ -52,6 +53,7 @@ class CellPlantNode(PlantNode):
 
     def task_as_run(self) -> Task:
         self.cell: CellConfig = self.cfg["cell"]
+        refuse_workcell(self.cfg["plant"].engine)  # before any publisher: a refusal leaves nothing on the domain
         return cell_task(self.cfg["task"], self.cell)  # the goal on the platform
 
     def run_config(self) -> dict:

@@ -156,11 +156,17 @@ def as_received(chassis: NDArray[np.float64]) -> NDArray[np.float64]:
     return np.array([phi, pose[0, 3], pose[1, 3]])
 
 
-def check_engine(cfg: SimConfig) -> None:
-    """ConfigError if ``cfg`` asks MuJoCo for what it does not run: a workcell."""
-    if cfg.cell.enabled and cfg.plant.engine == MUJOCO:
+def refuse_workcell(engine: str) -> None:
+    """ConfigError if a workcell is to run on ``engine`` (``plant.engine``): MuJoCo runs the robot's task only."""
+    if engine == MUJOCO:
         raise ConfigError("plant.engine: mujoco runs the robot's task only: a workcell (cell.enabled: true) needs "
                           "plant.engine: kinematic")
+
+
+def check_engine(cfg: SimConfig) -> None:
+    """ConfigError if ``cfg`` asks MuJoCo for what it does not run: a workcell."""
+    if cfg.cell.enabled:
+        refuse_workcell(cfg.plant.engine)
 
 
 def simulate_stepped(cfg: SimConfig, progress: Callable[[int], None] | None = None, *,
