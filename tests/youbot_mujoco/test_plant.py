@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+from youbot_mujoco.plant import MujocoSession, plant_session, simulate, simulate_stepped
 
 from youbot_core.errors import ConfigError
 from youbot_core.mecanum import odometry_step
@@ -22,7 +23,6 @@ from youbot_core.model import N_ARM
 from youbot_core.odometry import WheelOdometry
 from youbot_core.sim_config import SimConfig, shipped_config
 from youbot_core.task import CUBE_SIZE
-from youbot_mujoco.plant import MujocoSession, plant_session, simulate, simulate_stepped
 
 #: The reference of the default task, driven faster: about 5 s instead of about 17 s.
 SHORT = {"trajectory.max_linear_speed": 1.0, "trajectory.max_angular_speed": 2.5, "trajectory.gripper_time": 0.625,

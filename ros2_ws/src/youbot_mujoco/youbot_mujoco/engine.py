@@ -28,7 +28,6 @@ from numpy.typing import NDArray
 
 from youbot_core import model
 from youbot_core.se3 import SE3
-
 from youbot_mujoco import mjcf
 from youbot_mujoco.config import PhysicsConfig
 

@@ -32,7 +32,6 @@ from youbot_core.se3 import SE3
 from youbot_core.task import CUBE_SIZE
 from youbot_description import generate
 from youbot_description.urdf import Robot, parse_urdf, rpy_to_quaternion
-
 from youbot_mujoco.config import PhysicsConfig, finger_kv, servo_gains
 
 #: Collision groups and their bit in MuJoCo's contype/conaffinity.

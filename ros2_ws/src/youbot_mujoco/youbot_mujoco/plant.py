@@ -30,7 +30,7 @@ gripper closing on nothing just closes).
 
 from __future__ import annotations
 
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 from numpy.typing import NDArray
@@ -49,7 +49,6 @@ from youbot_core.se3 import planar_pose, quaternion_to_rotation, rotation_to_qua
 from youbot_core.sim_config import SimConfig
 from youbot_core.simulate import PROGRESS_EVERY, SimResult
 from youbot_core.task import Task
-
 from youbot_mujoco.config import PhysicsConfig, steps_per_row
 
 #: ``plant.engine``'s values.

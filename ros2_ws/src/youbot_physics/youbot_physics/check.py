@@ -28,19 +28,18 @@ Success (exit 0 of ``youbot-physics``): placed, and no forbidden collision.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable
 
 import numpy as np
 from numpy.typing import NDArray
+from youbot_mujoco.config import PhysicsConfig, steps_per_row
+from youbot_mujoco.engine import Drive, PhysicsWorld
+from youbot_mujoco.mjcf import WorldSpec
 
 from youbot_core.model import wrap_angle
 from youbot_core.se3 import SE3, rotation_angle, trans_inv, yaw_of
 from youbot_core.task import CUBE_SIZE, Task
-
-from youbot_mujoco.config import PhysicsConfig, steps_per_row
-from youbot_mujoco.engine import Drive, PhysicsWorld
-from youbot_mujoco.mjcf import WorldSpec
 
 #: Number of sample rows (one per CSV row, plus the settling) between progress callbacks.
 PROGRESS_EVERY = 100
