@@ -189,3 +189,11 @@ def test_the_workcell_plant_node_refuses_mujoco_before_it_publishes(ros_context)
     with pytest.raises(ConfigError, match="^plant.engine: mujoco runs the robot's task only"):
         CellPlantNode(context=ros_context, parameter_overrides=overrides_for(shipped_config("cell"), "plant_node",
                                                                              {"plant.engine": "mujoco"}))
+
+
+def test_the_kinematic_sweep_refuses_a_mujoco_config_instead_of_ignoring_it() -> None:
+    from youbot_core.batch import simulate_batch
+    from youbot_core.errors import InputError
+
+    with pytest.raises(InputError, match="^plant.engine: mujoco: this closed loop"):
+        simulate_batch(short_config(), [1.0], [0.0])

@@ -134,6 +134,9 @@ def run_closed_loop(cfg: SimConfig, kp: Sequence[float], ki: Sequence[float], *,
     ``max_ticks`` stops after that many servo ticks (smoke runs). ``progress(n)`` is told every
     :data:`PROGRESS_EVERY` steps how many steps were done.
     """
+    if cfg.plant.engine != "kinematic":  # the compiled loop steps NextState: never give it a MuJoCo config silently
+        raise InputError(f"plant.engine: {cfg.plant.engine}: this closed loop (youbot-tune, youbot-capstone) runs "
+                         "the kinematic plant only; youbot-sim and youbot-launch run MuJoCo")
     kps = np.atleast_1d(np.asarray(kp, dtype=float))
     kis = np.atleast_1d(np.asarray(ki, dtype=float))
     if kps.ndim != 1 or kps.shape != kis.shape or len(kps) == 0:
