@@ -9,7 +9,6 @@
 
   <!-- pip only (no rosdep key), pinned in requirements.txt and installed by docker/Dockerfile: mujoco -->
   <exec_depend>youbot_core</exec_depend>
-  <exec_depend>youbot_description</exec_depend>
   <exec_depend>youbot_mujoco</exec_depend>
   <exec_depend>youbot_cell</exec_depend>
   <exec_depend>youbot_analysis</exec_depend>
