@@ -109,12 +109,13 @@ def config_from_args(args: argparse.Namespace) -> SimConfig:
 @command(PROG)
 def main(argv: Sequence[str] | None = None) -> int:
     from youbot_core.outputs import run_title, safe_stop_line, verdict_line, write_deliverables
-    from youbot_core.simulate import simulate
+    from youbot_mujoco.plant import check_engine, simulate
 
     args = build_parser().parse_args(argv)
     try:
         out = output_dir(args.out if args.out is not None else default_out_dir())
         cfg = config_from_args(args)
+        check_engine(cfg)  # what the engine cannot run, refused before any file is written
         for warning in (cfg.gain_warning(), cfg.reach_warning(), cfg.length_warning()):
             if warning is not None:
                 print(f"youbot-sim: {warning}", file=sys.stderr)
