@@ -42,7 +42,7 @@ RUN --mount=type=bind,source=ros2_ws/src,target=/tmp/src \
 # The pip-only dependencies (imported, no rosdep key: tests/deploy/test_package_xml.py keeps this list
 # equal to the imports), at the versions pinned in requirements.txt (the single place they are pinned).
 COPY requirements.txt /tmp/requirements.txt
-RUN grep -E '^(rosbags|mcap|numba|llvmlite|mujoco|mujoco-core|mujoco-studio|glfw|PyOpenGL)==' /tmp/requirements.txt > /tmp/pip-only.txt \
+RUN grep -E '^(rosbags|mcap|numba|llvmlite|mujoco|mujoco-core|mujoco-studio|glfw|PyOpenGL|foxglove-sdk)==' /tmp/requirements.txt > /tmp/pip-only.txt \
     && python3 -m pip install --no-cache-dir -r /tmp/pip-only.txt \
     && rm /tmp/requirements.txt /tmp/pip-only.txt
 

@@ -175,9 +175,12 @@ def test_pip_only_dependencies_are_documented_and_pinned(pkg_dir):
     imports = pip_only_imports(pkg_dir)
     comments = " ".join(re.findall(r"<!--(.*?)-->", (pkg_dir / "package.xml").read_text(encoding="utf-8"), re.S))
     requirements = REQUIREMENTS.read_text(encoding="utf-8")
+    dists = packages_distributions()  # an import's distribution may have another name (foxglove: foxglove-sdk)
     for name in sorted(imports):
         assert re.search(rf"\b{name}\b", comments), f"{pkg_dir.name}/package.xml: document pip dependency {name!r}"
-        assert re.search(rf"^{name}==\S+", requirements, re.M), f"requirements.txt must pin {name}"
+        pins = dists.get(name, [name])
+        assert any(re.search(rf"^{re.escape(d)}==\S+", requirements, re.M | re.I) for d in pins), (
+            f"requirements.txt must pin {name} (distribution {', '.join(pins)})")
 
 
 def _requires(dist: str) -> set[str]:

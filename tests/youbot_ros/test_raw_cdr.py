@@ -21,7 +21,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool, Float64MultiArray, Header, MultiArrayDimension, MultiArrayLayout
 
 from youbot_core.errors import InputError
-from youbot_core.model import ARM_JOINT_NAMES, GRIPPER_JOINT_NAME, N_ARM
+from youbot_core.model import ARM_JOINT_NAMES, FINGER_JOINT_NAMES, N_ARM
 from youbot_core.se3 import planar_pose
 from youbot_ros import qos, topics
 from youbot_ros.cdr_layout import LayoutError, layout_of
@@ -54,9 +54,8 @@ EXAMPLES = {
     "clock": Clock(),
     "joint_states": robot_joint_state(Time(), np.zeros(12), np.zeros(9), 0.0),
     "arm_command": command_joint_state(Time(), ARM_JOINT_NAMES, velocities=np.zeros(N_ARM)),
-    "arm_command_with_gripper": JointState(name=[*ARM_JOINT_NAMES, GRIPPER_JOINT_NAME], position=[0.0] * 6,
-                                           velocity=[0.0] * 6),
-    "gripper_command": command_joint_state(Time(), [GRIPPER_JOINT_NAME], positions=[0.0]),
+    "arm_command_with_fingers": JointState(name=[*ARM_JOINT_NAMES, *FINGER_JOINT_NAMES], position=[0.0] * 7,
+                                           velocity=[0.0] * 7),
     "odom": odometry_msg(Time(), np.zeros(3), np.zeros(3)),
     "cube_pose": pose_stamped(Time(), planar_pose(0.0, 0.0, 0.0)),
     "cmd_vel": planar_twist_msg(np.zeros(3)),

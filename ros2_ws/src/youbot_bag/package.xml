@@ -12,6 +12,7 @@
   <exec_depend>youbot_ros</exec_depend>
   <exec_depend>youbot_description</exec_depend>
   <exec_depend>youbot_cell</exec_depend>
+  <exec_depend>lift_hydraulics</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
@@ -23,7 +24,8 @@
   <exec_depend>python3-yaml</exec_depend>
   <!-- No rosdep keys, installed with pip at the versions pinned in requirements.txt (the docker
        image does this): rosbags (the rosbag2/MCAP writer of the recorder and the reader's fallback for
-       compressed and non-MCAP bags) and mcap (the reference reader of a truncated MCAP). -->
+       compressed and non-MCAP bags) mcap (the reference reader of a truncated MCAP) and foxglove-sdk (import foxglove: the live view's
+       WebSocket server, youbot_bag.live). -->
 
   <test_depend>python3-pytest</test_depend>
 
