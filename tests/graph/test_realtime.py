@@ -15,6 +15,7 @@ from youbot_bringup.graph import REALTIME, NODES  # noqa: E402
 from youbot_core.cli_args import ExitCode
 from youbot_bringup.inprocess import run_graph  # noqa: E402
 from youbot_bringup.launcher import write_params  # noqa: E402
+from youbot_core.outputs import read_xerr_ticks
 from youbot_core.sim_config import SimConfig  # noqa: E402
 
 from .bags import read_anyreader, stamp_ns  # noqa: E402
@@ -49,6 +50,12 @@ def test_the_analysis_of_a_realtime_bag_reports_tick_period_and_latency(realtime
     assert latency_rows, report
     assert "the latency of /reference/current is about a tick period less" in report  # why it is the smallest
     assert summary["steps"] == len(realtime_run["cfg"].plan().rows) - 1
+    # X_err spans the whole run, one row per tick, a tick the controller missed a NaN row (issue 31): never cut.
+    times, xerr = read_xerr_ticks(paths["xerr_ticks.csv"])
+    assert xerr.shape == (summary["steps"], 6)
+    assert times[-1] == pytest.approx((summary["steps"] - 1) * realtime_run["cfg"].dt)
+    assert int(np.isnan(xerr).any(axis=1).sum()) == summary["xerr_missing_steps"]
+    assert np.isfinite(xerr).all(axis=1).sum() > 0.5 * summary["steps"]
 
 
 def test_in_realtime_each_reference_arrives_before_its_tick_and_the_state_after(realtime_run) -> None:
