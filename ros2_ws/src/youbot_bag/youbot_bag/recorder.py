@@ -57,6 +57,23 @@ STAMPED_TYPES = frozenset(t for _, t in (*RECORDED_TOPICS, *CELL_TOPICS)
                           if starts_with_stamp(jazzy(), t))
 #: The lift's node, whose parameters the recorder writes as /lift/config.
 LIFT_NODE = "lift_node"
+#: The recorder's console scripts (setup.py): ``recorder``, the graph node's executable (``ros2 run youbot_bag recorder``,
+#: the launcher), and ``youbot-record``, the user's command. Its messages name the one it was started as.
+CONSOLE_SCRIPTS = ("youbot-record", "recorder")
+
+
+def prog_name(argv0: str) -> str:
+    """The name the recorder's messages start with: the console script it was started as, else ``youbot-record``.
+
+    >>> prog_name("/ws/install/youbot_bag/lib/youbot_bag/recorder"), prog_name(".venv/bin/youbot-record")
+    ('recorder', 'youbot-record')
+    >>> prog_name("-c")
+    'youbot-record'
+    """
+    name = Path(argv0).name
+    return name if name in CONSOLE_SCRIPTS else CONSOLE_SCRIPTS[0]
+
+
 #: How long the recorder waits for a publisher on each awaited topic before it takes /joint_states anyway, s.
 AWAIT_LIMIT_S = 10.0
 
@@ -102,7 +119,7 @@ class Recorder(Node):
         self.lift_config = None if lift_params is None else lift_config_cdr(typestore, lift_params)
         self.lift_topics = {t for t, _ in LIFT_TOPICS}
         self.live = None if live is None else LiveView(
-            live, [*recorded, (LIFT_CONFIG, topics.spec(LIFT_CONFIG).msgtype)], typestore, prog="recorder",
+            live, [*recorded, (LIFT_CONFIG, topics.spec(LIFT_CONFIG).msgtype)], typestore, prog=prog_name(sys.argv[0]),
             transient=lambda t: graph_profile(t).durability == DurabilityPolicy.TRANSIENT_LOCAL)
         for topic, msgtype in recorded:
             profile = graph_profile(topic)
@@ -248,10 +265,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     from youbot_bag.live import DEFAULT_ADDRESS, check_address
     from youbot_core.cli_args import USER_ERRORS, ExitCode, error_line
 
+    prog = prog_name(sys.argv[0])
     argv = list(sys.argv[1:] if argv is None else argv)
     ros_args = argv[argv.index("--ros-args"):] if "--ros-args" in argv else []
     own = argv[: argv.index("--ros-args")] if "--ros-args" in argv else argv
-    parser = ArgumentParser(prog="recorder", description="Record the youBot graph to an MCAP rosbag2 directory "
+    parser = ArgumentParser(prog=prog, description="Record the youBot graph to an MCAP rosbag2 directory "
                             "(and serve it live to Foxglove with --foxglove). Exit codes: 0 closed the bag; 2 bad input.")
     parser.add_argument("--out", type=Path, default=None, help="bag directory to create (must not exist); "
                         "required unless --foxglove (then without it nothing is recorded)")
@@ -268,7 +286,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         if args.foxglove is not None:
             check_address(args.foxglove)
     except USER_ERRORS as exc:
-        print(error_line("recorder", exc), file=sys.stderr)
+        print(error_line(prog, exc), file=sys.stderr)
         return ExitCode.BAD_INPUT
     # Our own handlers: on SIGINT/SIGTERM the context must stay up so the recorder can drain.
     rclpy.init(args=["recorder", *ros_args], signal_handler_options=SignalHandlerOptions.NO)
@@ -282,14 +300,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         recorder = Recorder(args.out, lift_params=lift_params_of(params_files(ros_args)), live=args.foxglove)
     except USER_ERRORS as exc:
-        print(error_line("recorder", exc), file=sys.stderr)
+        print(error_line(prog, exc), file=sys.stderr)
         rclpy.try_shutdown()
         return ExitCode.BAD_INPUT
     executor = make_executor()
     executor.add_node(recorder)
     if recorder.live is not None:
-        print(f"recorder: live view on {recorder.live.url} (Foxglove: Open connection, Foxglove WebSocket)", flush=True)
-    print("recorder: ready", flush=True)
+        print(f"{prog}: live view on {recorder.live.url} (Foxglove: Open connection, Foxglove WebSocket)", flush=True)
+    print(f"{prog}: ready", flush=True)
     try:
         while not stop["now"] and rclpy.ok():
             executor.spin_once(timeout_sec=0.1)
@@ -299,7 +317,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     finally:
         recorder.close()
         counts = ", ".join(f"{t}={n}" for t, n in {**recorder.counts, **recorder.scene_counts}.items())
-        print(f"recorder: closed {args.out or 'the live view'} ({counts})", flush=True)
+        print(f"{prog}: closed {args.out or 'the live view'} ({counts})", flush=True)
         recorder.destroy_node()
         rclpy.try_shutdown()
         gc.freeze()  # skip the interpreter's last full collections: the process is ending (see youbot_ros.main)
