@@ -11,7 +11,10 @@ setup(
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
         ("share/" + package_name, ["package.xml"]),
+        # The JSON Schemas of the topics that carry JSON (youbot_ros.schemas), where tools outside Python find them.
+        ("share/" + package_name + "/schemas", glob("youbot_ros/schemas/*.schema.json")),
     ],
+    package_data={package_name: ["schemas/*.schema.json"]},
     install_requires=["setuptools"],
     zip_safe=False,
     maintainer="youBot product team",

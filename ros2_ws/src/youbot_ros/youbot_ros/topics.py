@@ -24,6 +24,8 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
+from youbot_ros import schemas
+
 # --- robot -------------------------------------------------------------------------------------
 CLOCK = "/clock"
 JOINT_STATES = "joint_states"
@@ -39,6 +41,9 @@ ARM_COMMAND = "arm/command"
 CMD_VEL = "cmd_vel"
 EE_ERROR = "ee_error"
 DIAGNOSTICS = "/diagnostics"
+#: Before issue 32 only (no node has it now): the gripper's 0/1 command, a JointState ``gripper``; bags that
+#: have it read through youbot_bag.legacy.
+OLD_GRIPPER_COMMAND = "/gripper/command"
 
 # --- lift ---------------------------------------------------------------------------------------
 #: The lift's coil, contactor and switch signals, each on ``lift/<name>``, published on change, stamped with the
@@ -103,6 +108,15 @@ TRUTH_FRAME = "base_footprint_truth"
 #: tick by tick).
 STREAM, LATCHED, VOLATILE, LINK, KEEP_ALL = "stream", "latched", "volatile", "link", "keep_all"
 
+#: The reference's rows (/reference/plan, /reference/current) are no joints: a JointTrajectory whose 13
+#: ``joint_names`` (youbot_ros.convert.REFERENCE_NAMES) name the capstone's row. No standard message carries
+#: them without a loss: nav_msgs/Path has no place for the gripper, a quaternion does not give the rows'
+#: rotation back bit for bit (the batch and the graph share them exactly), and moveit_msgs/RobotTrajectory (a
+#: MultiDOFJointTrajectory and the fingers' JointTrajectory) is MoveIt's, no dependency of ours.
+REFERENCE_LAYOUT = ("not joints: each point's positions are the capstone's row, T_se (the end effector in odom, "
+                    "frame_id) as r11 r12 r13 r21 r22 r23 r31 r32 r33 (rotation, row-major) and px py pz (m), "
+                    "then gripper (0 open, 1 closed)")
+
 
 @dataclass(frozen=True)
 class Topic:
@@ -114,6 +128,8 @@ class Topic:
     what: str = ""
     #: The plain type old consumers take instead, with ``link.cmd_vel_stamped: false`` ('' : none).
     unstamped: str = ""
+    #: A std_msgs/String carrying JSON: its JSON Schema's file in :mod:`youbot_ros.schemas` ('' : none).
+    schema: str = ""
 
     def type_on(self, stamped: bool = True) -> str:
         """Its type on a graph whose links are stamped (``link.cmd_vel_stamped``, the default) or not.
@@ -140,13 +156,14 @@ ROBOT_TOPICS: tuple[Topic, ...] = (
     Topic(JOINT_STATES, "sensor_msgs/msg/JointState", LINK),
     Topic(GROUND_TRUTH, "nav_msgs/msg/Odometry", STREAM, "the true chassis pose, world -> base_footprint_truth"),
     Topic(CUBE_POSE, "geometry_msgs/msg/PoseStamped", STREAM),
-    Topic(PLANT_RESULT, "std_msgs/msg/String", LATCHED, "JSON verdict"),
-    Topic(TASK_CONFIG, "std_msgs/msg/String", LATCHED, "JSON of the parameters"),
+    Topic(PLANT_RESULT, "std_msgs/msg/String", LATCHED, "JSON verdict", schema=schemas.PLANT_RESULT),
+    Topic(TASK_CONFIG, "std_msgs/msg/String", LATCHED, "JSON of the parameters", schema=schemas.TASK_CONFIG),
     Topic(ODOM, "nav_msgs/msg/Odometry", STREAM,
           "odom -> base_footprint, body twist; covariance grows with distance, turn and slip"),
-    Topic(PLAN, "trajectory_msgs/msg/JointTrajectory", LATCHED, "N rows r11..pz, gripper"),
+    Topic(PLAN, "trajectory_msgs/msg/JointTrajectory", LATCHED, f"every row, point i at i·Δt; {REFERENCE_LAYOUT}"),
     Topic(PATH, "nav_msgs/msg/Path", LATCHED),
-    Topic(REFERENCE, "trajectory_msgs/msg/JointTrajectory", STREAM, "rows k, k+1"),
+    Topic(REFERENCE, "trajectory_msgs/msg/JointTrajectory", STREAM,
+          f"rows k, k+1 at time_from_start 0, Δt, stamped t_k; {REFERENCE_LAYOUT}"),
     Topic(ARM_COMMAND, "sensor_msgs/msg/JointState", STREAM,
           "arm_joint_1..5 velocity rad/s, gripper_finger_joint_l/r position m; NaN where not commanded"),
     Topic(CMD_VEL, "geometry_msgs/msg/TwistStamped", STREAM, "F·u in base_footprint; link.cmd_vel_stamped false: Twist",
@@ -374,7 +391,9 @@ def markdown_table(graph: Graph, topics: tuple[Topic, ...] = TOPICS, *, recorded
     recorder, which records every topic a node publishes)."""
     lines = ["| topic | type | QoS | publisher | subscribers |", "|---|---|---|---|---|"]
     for t in topics:
-        what = f" ({t.what})" if t.what else ""
+        what = "; ".join([*([t.what] if t.what else []),
+                          *([f"schema [`{t.schema}`]({schemas.REPO_DIR}/{t.schema})"] if t.schema else [])])
+        what = f" ({what})" if what else ""
         if isinstance(t, SceneTopic):
             pub, subs = t.writer, t.readers
         else:
