@@ -10,20 +10,25 @@ What changed (old -> new; the README's "Interface changes" lists the same):
   bag's lift messages have no stamp: their time is the recorder's log (receive) time.
 - ``/gripper/command`` (0/1) -> the fingers in ``/arm/command``; ``/cmd_vel`` Twist -> TwistStamped.
 
-The analysis (``youbot_analysis.signals``) and the scene writer read both.
+The analysis (``youbot_analysis.signals``) and the scene writer read both; youbot-replay feeds a node of
+today an old bag's robot inputs through :func:`upgrade`, and compares its outputs with the recording's upgraded
+ones.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from youbot_core.model import FINGER_JOINT_NAMES, finger_opening, gripper_state
+from youbot_core.model import ARM_JOINT_NAMES, FINGER_JOINT_NAMES, finger_opening, gripper_state
 from youbot_core.stamps import stamp_to_ns
-from youbot_ros.topics import LIFT_PRESSURE_NAMES, LIFT_SIGNALS
+from youbot_ros import topics
+from youbot_ros.topics import LIFT_PRESSURE_NAMES, LIFT_SIGNALS, LIFT_TOPICS
+
+JOINT_STATES, ARM_COMMAND = topics.spec(topics.JOINT_STATES).path, topics.spec(topics.ARM_COMMAND).path
 
 #: The old /joint_states' gripper joint: the grasp state 0/1, no distance.
 GRIPPER_JOINT = "gripper"
@@ -95,3 +100,97 @@ def with_fingers(positions: dict[str, NDArray[np.float64]]) -> dict[str, NDArray
     for name in FINGER_JOINT_NAMES:
         out[name] = finger_opening(positions[GRIPPER_JOINT])
     return out
+
+
+# --- replaying an old bag (youbot-replay) --------------------------------------------------------
+#: The topic an old graph carried the gripper command on (JointState ``gripper``, position 0/1).
+GRIPPER_COMMAND = topics.OLD_GRIPPER_COMMAND
+
+
+def old_interfaces(msgtypes: Mapping[str, str], joint_names: Sequence[str] = ()) -> list[str]:
+    """What marks a bag as recorded before issue 32 (empty: none), from its topics' types and its first
+    /joint_states' names.
+
+    >>> old_interfaces({"/gripper/command": "sensor_msgs/msg/JointState", "/lift/y1": "std_msgs/msg/Bool"}, ["gripper"])
+    ['/joint_states has the 0/1 gripper joint', '/gripper/command', '/lift/y1 std_msgs/msg/Bool']
+    >>> old_interfaces({"/cmd_vel": "geometry_msgs/msg/TwistStamped", "/lift/y1": "sensor_msgs/msg/JointState"})
+    []
+    """
+    out = [f"{JOINT_STATES} has the 0/1 gripper joint"] if GRIPPER_JOINT in joint_names else []
+    out += [GRIPPER_COMMAND] if GRIPPER_COMMAND in msgtypes else []
+    current = {t.path: t.msgtype for t in LIFT_TOPICS}
+    out += [f"{t} {m}" for t, m in msgtypes.items() if t in current and m != current[t]]
+    return out
+
+
+def upgrade(bag: Any) -> Any:
+    """A :class:`youbot_bag.bag_play.RawBag` of a bag recorded before issue 32, its robot topics in today's
+    interfaces, so a node of today can be fed it and its outputs compared with it:
+
+    - /joint_states: the ``gripper`` joint (0/1) -> the fingers ``gripper_finger_joint_l``/``_r`` at
+      :func:`youbot_core.model.finger_opening` (m), velocity 0, as the plant publishes them;
+    - /arm/command (the arm's velocities) and /gripper/command (0/1) of one stamp -> one /arm/command of the
+      arm's velocities and the fingers' position targets (m), NaN where not commanded
+      (``youbot_ros.convert.arm_command``'s layout); /gripper/command is gone.
+
+    A plain Twist /cmd_vel stays: today's controller publishes one with ``link.cmd_vel_stamped: false``
+    (youbot-replay sets it). The lift's unstamped Bool/String/array topics are not converted (youbot-replay
+    refuses lift_node on such a bag). Every other message keeps its bytes.
+    """
+    from dataclasses import replace
+
+    from youbot_bag.bag_play import RawMessage
+
+    ts, channels = bag.typestore, dict(bag.channels)
+    js_type = "sensor_msgs/msg/JointState"
+
+    def decode(m: Any) -> Any:
+        return bag.deserialize(m.data, channels[m.topic].msgtype)
+
+    gripper_at: dict[int, float] = {}  # /gripper/command by stamp (ns)
+    if GRIPPER_COMMAND in channels:
+        for m in bag.messages:
+            if m.topic == GRIPPER_COMMAND:
+                g = decode(m)
+                gripper_at[stamp_to_ns(g.header.stamp.sec, g.header.stamp.nanosec)] = float(g.position[0])
+    out = []
+    last_gripper: float | None = None
+    for m in bag.messages:
+        if m.topic == GRIPPER_COMMAND:
+            continue
+        if m.topic == JOINT_STATES:
+            msg = decode(m)
+            names = list(msg.name)
+            if GRIPPER_JOINT in names:
+                i = names.index(GRIPPER_JOINT)
+                opening = float(finger_opening(float(msg.position[i])))
+                keep = [j for j in range(len(names)) if j != i]
+
+                def moved(values: Any, fill: float) -> NDArray[np.float64]:
+                    values = np.asarray(values, dtype=float)
+                    return values if len(values) != len(names) else np.append(values[keep], [fill, fill])
+
+                msg = ts.types[js_type](header=msg.header, name=[names[j] for j in keep] + list(FINGER_JOINT_NAMES),
+                                        position=moved(msg.position, opening), velocity=moved(msg.velocity, 0.0),
+                                        effort=moved(msg.effort, 0.0))
+                m = RawMessage(m.time_ns, m.topic, bytes(ts.serialize_cdr(msg, js_type)))
+        elif m.topic == ARM_COMMAND and GRIPPER_COMMAND in channels:
+            msg = decode(m)
+            if not any(n in msg.name for n in FINGER_JOINT_NAMES):
+                stamp_ns = stamp_to_ns(msg.header.stamp.sec, msg.header.stamp.nanosec)
+                last_gripper = gripper_at.get(stamp_ns, last_gripper)
+                index = {n: i for i, n in enumerate(msg.name)}
+                speeds = np.asarray(msg.velocity, dtype=float)[[index[n] for n in ARM_JOINT_NAMES]]
+                if last_gripper is None:  # no gripper command yet: the arm only, as today's parser takes it
+                    names, velocity, position = list(ARM_JOINT_NAMES), speeds, np.zeros(0)
+                else:
+                    fingers = float(finger_opening(last_gripper))
+                    names = [*ARM_JOINT_NAMES, *FINGER_JOINT_NAMES]
+                    velocity = np.concatenate([speeds, np.full(len(FINGER_JOINT_NAMES), np.nan)])
+                    position = np.concatenate([np.full(len(ARM_JOINT_NAMES), np.nan), [fingers, fingers]])
+                msg = ts.types[js_type](header=msg.header, name=names, position=position, velocity=velocity,
+                                        effort=np.zeros(0))
+                m = RawMessage(m.time_ns, m.topic, bytes(ts.serialize_cdr(msg, js_type)))
+        out.append(m)
+    channels.pop(GRIPPER_COMMAND, None)
+    return replace(bag, channels=channels, messages=out)

@@ -52,6 +52,7 @@ from typing import Any
 import yaml
 
 from youbot_bag.bag_play import RawBag, RawMessage, read_raw, refuse
+from youbot_bringup.graph import CMD_VEL_STAMPED
 from youbot_core.cli_args import ArgumentParser, ExitCode, command, output_dir, raise_interrupt
 from youbot_core.declared_params import uniform_sequences
 from youbot_core.errors import InputError, YoubotError
@@ -76,6 +77,9 @@ SILENT_TICK_S = 10.0
 #: How long the rest of a tick's outputs may lag behind its first one (s).
 GRACE_S = 0.5
 TASK_CONFIG = topics.spec(topics.TASK_CONFIG).path
+JOINT_STATES = topics.spec(topics.JOINT_STATES).path
+CMD_VEL = topics.spec(topics.CMD_VEL).path
+LIFT_PATHS = {t.path for t in topics.LIFT_TOPICS}
 DIAGNOSTICS = topics.spec(topics.DIAGNOSTICS).path
 NODE_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 #: Nodes the replay refuses, and why.
@@ -186,6 +190,7 @@ class Plan:
     user_params: Path | None
     tol: float
     timeout_s: float
+    notes: list[str] = field(default_factory=list)  #: what the replay changed about the bag or the node's parameters
 
 
 def graph_specs_of(cell: bool) -> tuple:
@@ -295,10 +300,15 @@ def prepare(args: argparse.Namespace) -> Plan:
         raise ReplayError(f"the bag has no {TASK_CONFIG} to take the node's parameters from: give --params FILE")
     cell = bool(recorded.get("cell.enabled", False))
     name, argv = resolve_node(args.node, args.as_name, cell)
+    bag, notes = in_current_interfaces(bag, name)
     changed = overrides(recorded, args.params, name)  # also checks FILE's shape (ConfigError)
     out.mkdir(parents=True, exist_ok=True)
     params = out / "params.yaml"
-    doc = {"/**": {"ros__parameters": nest({**recorded, "use_sim_time": True})}}  # every replayable node follows /clock
+    run_params = {**recorded, "use_sim_time": True}  # every replayable node follows /clock
+    if CMD_VEL in bag.channels and bag.channels[CMD_VEL].msgtype == topics.spec(CMD_VEL).type_on(False):
+        run_params[CMD_VEL_STAMPED] = False  # the recording's plain Twist /cmd_vel: the node publishes one too
+        notes.append(f"the bag's {CMD_VEL} is a plain Twist: the node runs with {CMD_VEL_STAMPED}: false")
+    doc = {"/**": {"ros__parameters": nest(run_params)}}
     params.write_text(yaml.safe_dump(uniform_sequences(doc), sort_keys=False), encoding="utf-8")
     argv = [*argv, *([] if "--ros-args" in argv else ["--ros-args"]), "--params-file", str(params)]
     if args.params is not None:  # a copy as rcl parses it (uniform_sequences), after the recorded ones
@@ -306,7 +316,27 @@ def prepare(args: argparse.Namespace) -> Plan:
         mine.write_text(yaml.safe_dump(uniform_sequences(yaml.safe_load(args.params.read_text(encoding="utf-8"))),
                                        sort_keys=False), encoding="utf-8")
         argv += ["--params-file", str(mine)]
-    return Plan(bag, name, cell, argv, out, params, changed, args.params, args.tol, args.timeout)
+    return Plan(bag, name, cell, argv, out, params, changed, args.params, args.tol, args.timeout, notes)
+
+
+def in_current_interfaces(bag: RawBag, name: str) -> tuple[RawBag, list[str]]:
+    """(the bag in today's interfaces, what was converted): a bag recorded before issue 32 through
+    :func:`youbot_bag.legacy.upgrade`; ReplayError for a node whose old outputs do not convert (lift_node)."""
+    from youbot_bag import legacy
+
+    joints = JOINT_STATES in bag.channels and next(
+        (list(bag.deserialize(m.data, bag.channels[JOINT_STATES].msgtype).name)
+         for m in bag.messages if m.topic == JOINT_STATES), [])
+    old = legacy.old_interfaces({t: c.msgtype for t, c in bag.channels.items()}, joints or [])
+    if not old:
+        return bag, []
+    if graph_outputs(name, cell=True) & {t for t in bag.channels if t in LIFT_PATHS
+                                         and topics.spec(t).msgtype != bag.channels[t].msgtype}:
+        raise ReplayError(f"{name} cannot be replayed on this bag: it was recorded before issue 32 "
+                          f"({'; '.join(old)}), and its unstamped lift signals have no stamp to compare by")
+    return legacy.upgrade(bag), [f"the bag was recorded before issue 32 ({'; '.join(old)}): its {JOINT_STATES} "
+                                 f"and {topics.spec(topics.ARM_COMMAND).path} are read in today's interfaces "
+                                 "(youbot_bag.legacy: the gripper as two fingers in m, in the arm command)"]
 
 
 # --- the run: the node under test, its inputs and its recorded outputs -------------------------
@@ -576,6 +606,8 @@ def run(plan: Plan, stop: threading.Event | None = None) -> int:
         source += f", then {plan.user_params} (it {'; '.join(what)})"
     exe = plan.argv[1] if plan.argv[0] == sys.executable else plan.argv[0]
     print(f"{PROG}: {plan.name}: {exe}; parameters from {source}", flush=True)
+    for note in plan.notes:
+        print(f"{PROG}: note: {note}", flush=True)
     logs = plan.out / "logs"
     logs.mkdir(exist_ok=True)
     running = start(NodeSpec(plan.name, "", plan.argv[0], ""), plan.argv, child_environment(False), logs)
