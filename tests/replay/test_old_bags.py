@@ -127,8 +127,8 @@ def test_lift_node_on_an_old_bag_is_refused_up_front_in_one_line(tmp_path) -> No
                  for t, mt in (("/clock", "rosgraph_msgs/msg/Clock"), ("/task/config", "std_msgs/msg/String"),
                                ("/lift/y1", "std_msgs/msg/Bool"))}
         writer.write(conns["/task/config"], 0, serialize("std_msgs/msg/String", data=json.dumps(SimConfig().to_flat())))
-        for k in range(5):
-            writer.write(conns["/clock"], k * 10_000_000, serialize("rosgraph_msgs/msg/Clock", clock=stamp(k * 10_000_000)))
+        for t in range(0, 50_000_000, 10_000_000):
+            writer.write(conns["/clock"], t, serialize("rosgraph_msgs/msg/Clock", clock=stamp(t)))
         writer.write(conns["/lift/y1"], 0, serialize("std_msgs/msg/Bool", data=False))
     proc = cli("youbot-replay", bag, "--node", "lift_node", "--out", tmp_path / "out")
     line = one_line_error(proc, "youbot-replay")

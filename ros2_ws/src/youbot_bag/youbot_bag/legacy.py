@@ -38,7 +38,8 @@ def gripper_column(index: Mapping[str, int], positions: NDArray[np.float64]) -> 
     """The capstone's gripper state (0/1) per row of /joint_states ``positions`` (rows, one column per name
     in ``index``): from the fingers' mean opening, or from an old bag's ``gripper`` joint; 0 (open) with neither.
 
-    >>> gripper_column({"gripper_finger_joint_l": 0, "gripper_finger_joint_r": 1}, np.array([[0.0, 0.0], [0.0115, 0.0115]]))
+    >>> fingers = {"gripper_finger_joint_l": 0, "gripper_finger_joint_r": 1}
+    >>> gripper_column(fingers, np.array([[0.0, 0.0], [0.0115, 0.0115]]))
     array([1., 0.])
     >>> gripper_column({"gripper": 1}, np.array([[0.3, 1.0]]))
     array([1.])
@@ -123,6 +124,19 @@ def old_interfaces(msgtypes: Mapping[str, str], joint_names: Sequence[str] = ())
     return out
 
 
+def _as_fingers(values: Any, names: int, gripper: int, finger: float) -> NDArray[np.float64]:
+    """A JointState field of ``names`` joints with the ``gripper`` joint's entry left out and ``finger`` appended
+    for each finger; a field without one entry per name (an empty effort) as it is.
+
+    >>> _as_fingers([1.0, 2.0, 0.0], 3, 2, 0.0115).tolist(), _as_fingers([], 3, 2, 0.0).tolist()
+    ([1.0, 2.0, 0.0115, 0.0115], [])
+    """
+    values = np.asarray(values, dtype=float)
+    if len(values) != names:
+        return values
+    return np.append(np.delete(values, gripper), [finger] * len(FINGER_JOINT_NAMES))
+
+
 def upgrade(bag: Any) -> Any:
     """A :class:`youbot_bag.bag_play.RawBag` of a bag recorded before issue 32, its robot topics in today's
     interfaces, so a node of today can be fed it and its outputs compared with it:
@@ -164,15 +178,10 @@ def upgrade(bag: Any) -> Any:
             if GRIPPER_JOINT in names:
                 i = names.index(GRIPPER_JOINT)
                 opening = float(finger_opening(float(msg.position[i])))
-                keep = [j for j in range(len(names)) if j != i]
-
-                def moved(values: Any, fill: float) -> NDArray[np.float64]:
-                    values = np.asarray(values, dtype=float)
-                    return values if len(values) != len(names) else np.append(values[keep], [fill, fill])
-
-                msg = ts.types[js_type](header=msg.header, name=[names[j] for j in keep] + list(FINGER_JOINT_NAMES),
-                                        position=moved(msg.position, opening), velocity=moved(msg.velocity, 0.0),
-                                        effort=moved(msg.effort, 0.0))
+                msg = ts.types[js_type](header=msg.header, name=[*names[:i], *names[i + 1:], *FINGER_JOINT_NAMES],
+                                        position=_as_fingers(msg.position, len(names), i, opening),
+                                        velocity=_as_fingers(msg.velocity, len(names), i, 0.0),
+                                        effort=_as_fingers(msg.effort, len(names), i, 0.0))
                 m = RawMessage(m.time_ns, m.topic, bytes(ts.serialize_cdr(msg, js_type)))
         elif m.topic == ARM_COMMAND and GRIPPER_COMMAND in channels:
             msg = decode(m)

@@ -57,8 +57,9 @@ STAMPED_TYPES = frozenset(t for _, t in (*RECORDED_TOPICS, *CELL_TOPICS)
                           if starts_with_stamp(jazzy(), t))
 #: The lift's node, whose parameters the recorder writes as /lift/config.
 LIFT_NODE = "lift_node"
-#: The recorder's console scripts (setup.py): ``recorder``, the graph node's executable (``ros2 run youbot_bag recorder``,
-#: the launcher), and ``youbot-record``, the user's command. Its messages name the one it was started as.
+#: The recorder's console scripts (setup.py): ``recorder``, the graph node's executable (the launcher's, and
+#: ``ros2 run youbot_bag recorder``), and ``youbot-record``, the user's command. Its messages name the one it was
+#: started as.
 CONSOLE_SCRIPTS = ("youbot-record", "recorder")
 
 
