@@ -14,30 +14,41 @@ import time
 import numpy as np
 import pytest
 from builtin_interfaces.msg import Time
-from geometry_msgs.msg import Twist, TwistStamped
+from diagnostic_msgs.msg import DiagnosticStatus
 from rclpy.serialization import deserialize_message, serialize_message
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Bool, Float64MultiArray, Header, MultiArrayDimension, MultiArrayLayout
+from std_msgs.msg import Bool, Float64MultiArray, MultiArrayDimension, MultiArrayLayout
 
 from youbot_core.errors import InputError
-from youbot_core.model import ARM_JOINT_NAMES, FINGER_JOINT_NAMES, N_ARM
+from youbot_core.model import ARM_JOINT_NAMES, N_ARM
 from youbot_core.se3 import planar_pose
 from youbot_ros import qos, topics
 from youbot_ros.cdr_layout import LayoutError, layout_of
 from youbot_ros.convert import (
     ROBOT_JOINT_NAMES,
+    arm_command,
+    arm_command_fields,
+    cmd_vel_fields,
+    cmd_vel_msg,
     command_joint_state,
+    odometry_fields,
     odometry_msg,
-    planar_twist_msg,
     pose_stamped,
+    pose_stamped_fields,
+    robot_joint_fields,
     robot_joint_state,
     rows_to_trajectory,
+    tick_example,
+    trajectory_fields,
+    truth_msg,
     twist_stamped,
+    twist_stamped_fields,
 )
 from youbot_ros.raw_cdr import CdrTemplate, RawPublisher, RawReader, field_at
 
 RNG = np.random.default_rng(29)
+N_JOINTS = len(ROBOT_JOINT_NAMES)  #: /joint_states: the arm, the wheels and the fingers
 EDGE = np.array([np.nan, np.inf, -np.inf, -0.0, 0.0, 5e-324, 1.7976931348623157e308, -1e-300])
 #: (sec, nanosec) stamps at the ends of their ranges: int32 sec, uint32 nanosec < 1e9.
 EDGE_STAMPS = ((0, 0), (2**31 - 1, 999_999_999), (-2**31, 0), (-1, 999_999_999), (1_700_000_000, 1))
@@ -48,18 +59,18 @@ def _named(names, values=None) -> JointState:
     return JointState(name=list(names), position=[0.0] * len(names) if values is None else list(values))
 
 
-#: One example of every message a tick sends (today's builders, and the type changes under way: a
-#: TwistStamped /cmd_vel, the gripper in the arm's command), plus /clock, the lift's pressures and Bool.
+#: One example of every message a tick sends (today's builders: a TwistStamped /cmd_vel, a plain Twist
+#: with ``link.cmd_vel_stamped: false``, the fingers in the arm's command), plus /clock, the lift's
+#: pressures and Bool.
 EXAMPLES = {
     "clock": Clock(),
     "joint_states": robot_joint_state(Time(), np.zeros(12), np.zeros(9), 0.0),
-    "arm_command": command_joint_state(Time(), ARM_JOINT_NAMES, velocities=np.zeros(N_ARM)),
-    "arm_command_with_fingers": JointState(name=[*ARM_JOINT_NAMES, *FINGER_JOINT_NAMES], position=[0.0] * 7,
-                                           velocity=[0.0] * 7),
+    "arm_command": arm_command(Time(), np.zeros(N_ARM), 0.0),
+    "arm_velocity_command": command_joint_state(Time(), ARM_JOINT_NAMES, velocities=np.zeros(N_ARM)),
     "odom": odometry_msg(Time(), np.zeros(3), np.zeros(3)),
     "cube_pose": pose_stamped(Time(), planar_pose(0.0, 0.0, 0.0)),
-    "cmd_vel": planar_twist_msg(np.zeros(3)),
-    "cmd_vel_stamped": TwistStamped(header=Header(frame_id=topics.BASE_FRAME)),
+    "cmd_vel": cmd_vel_msg(Time(), np.zeros(3)),
+    "cmd_vel_plain": cmd_vel_msg(Time(), np.zeros(3), stamped=False),
     "ee_error": twist_stamped(Time(), np.zeros(6)),
     "reference": rows_to_trajectory(Time(), np.zeros((2, 13)), 0.01),
     "lift_pressures": Float64MultiArray(layout=MultiArrayLayout(dim=[MultiArrayDimension(label="p", size=3, stride=3)]),
@@ -203,10 +214,10 @@ def _by_name(msg: JointState, names, field: str) -> np.ndarray:
 def test_foreign_joint_orders_extra_joints_and_frames_are_decoded_the_slow_way_and_read_by_name() -> None:
     template = CdrTemplate(EXAMPLES["joint_states"])
     ours = list(ROBOT_JOINT_NAMES)
-    reordered = JointState(name=ours[::-1], position=RNG.normal(size=10).tolist(), velocity=RNG.normal(size=10).tolist())
-    extra = JointState(name=[*ours[:4], "lift_cylinder", *ours[4:]], position=RNG.normal(size=11).tolist(),
-                       velocity=RNG.normal(size=11).tolist())
-    framed = JointState(name=ours, position=RNG.normal(size=10).tolist(), velocity=RNG.normal(size=10).tolist())
+    reordered = JointState(name=ours[::-1], position=RNG.normal(size=N_JOINTS).tolist(), velocity=RNG.normal(size=N_JOINTS).tolist())
+    extra = JointState(name=[*ours[:4], "lift_cylinder", *ours[4:]], position=RNG.normal(size=N_JOINTS + 1).tolist(),
+                       velocity=RNG.normal(size=N_JOINTS + 1).tolist())
+    framed = JointState(name=ours, position=RNG.normal(size=N_JOINTS).tolist(), velocity=RNG.normal(size=N_JOINTS).tolist())
     framed.header.frame_id = "base_link"
     for msg in (reordered, extra, framed):
         sample = template.decode(serialize_message(msg))
@@ -214,11 +225,11 @@ def test_foreign_joint_orders_extra_joints_and_frames_are_decoded_the_slow_way_a
         for field in ("position", "velocity"):
             np.testing.assert_array_equal(sample.values(field), _by_name(msg, ours, field))
     # a joint of ours missing, or fewer values than names: a clear InputError, no values
-    missing = JointState(name=ours[1:], position=[0.0] * 9, velocity=[0.0] * 9)
+    missing = JointState(name=ours[1:], position=[0.0] * (N_JOINTS - 1), velocity=[0.0] * (N_JOINTS - 1))
     with pytest.raises(InputError, match=r"missing \['arm_joint_1'\]"):
         template.decode(serialize_message(missing)).values("position")
-    short = JointState(name=ours, position=[0.0] * 10)
-    with pytest.raises(InputError, match="0 values for 10 names"):
+    short = JointState(name=ours, position=[0.0] * N_JOINTS)
+    with pytest.raises(InputError, match=f"0 values for {N_JOINTS} names"):
         template.decode(serialize_message(short)).values("velocity")
 
 
@@ -251,7 +262,7 @@ def test_no_foreign_joint_state_is_ever_misread() -> None:
         fast += sample.fast
         slow += not sample.fast
         if sample.fast:
-            assert names == ours and msg.header.frame_id == "" and lengths == [10, 10]
+            assert names == ours and msg.header.frame_id == "" and lengths == [N_JOINTS, N_JOINTS]
         for field, length in zip(("position", "velocity"), lengths):
             if set(ours) <= set(names) and length == len(names):
                 np.testing.assert_array_equal(sample.values(field), _by_name(msg, ours, field))
@@ -278,7 +289,7 @@ def test_a_reference_reads_as_rows_in_place_and_from_a_foreign_joint_order() -> 
 
 
 def test_a_template_refuses_what_it_does_not_carry() -> None:
-    template = CdrTemplate(EXAMPLES["cmd_vel"])
+    template = CdrTemplate(EXAMPLES["cmd_vel_plain"])
     with pytest.raises(LayoutError, match="no stamp"):
         template.set_stamp_ns(1)
     with pytest.raises(LayoutError, match="no numeric field 'header.stamp'"):
@@ -330,11 +341,11 @@ def test_raw_publisher_and_reader_on_an_events_executor_with_standard_and_foreig
 
     sent = []
     for tick in range(5):
-        q, w = RNG.normal(size=10), RNG.normal(size=10)
+        q, w = RNG.normal(size=N_JOINTS), RNG.normal(size=N_JOINTS)
         pub.publish(tick * 10_000_000, position=q, velocity=w)
         sent.append((tick * 10_000_000, q, w))
     names = [*ROBOT_JOINT_NAMES[5:], "lift_cylinder", *ROBOT_JOINT_NAMES[:5]]  # another order, an extra joint
-    theirs = JointState(name=names, position=RNG.normal(size=11).tolist(), velocity=RNG.normal(size=11).tolist())
+    theirs = JointState(name=names, position=RNG.normal(size=N_JOINTS + 1).tolist(), velocity=RNG.normal(size=N_JOINTS + 1).tolist())
     theirs.header.stamp.sec = 7
     foreign.publish(theirs)
     assert _spin(events_executor, lambda: len(got) == 6 and len(standard) == 6)
@@ -352,9 +363,8 @@ def test_raw_publisher_and_reader_on_an_events_executor_with_standard_and_foreig
     # the standard subscriber got the message the raw bytes stand for
     received = [m for m in standard if list(m.name) == list(ROBOT_JOINT_NAMES)]
     for m, (ns, q_sent, w_sent) in zip(received, sent):
-        expected = robot_joint_state(Time(sec=ns // 10**9, nanosec=ns % 10**9), np.r_[np.zeros(3), q_sent[:9]],
-                                     w_sent[:9], float(q_sent[9]))
-        expected.velocity[9] = w_sent[9]
+        expected = JointState(name=list(ROBOT_JOINT_NAMES), position=q_sent.tolist(), velocity=w_sent.tolist())
+        expected.header.stamp = Time(sec=ns // 10**9, nanosec=ns % 10**9)
         assert m == deserialize_message(serialize_message(expected), JointState)
 
 
@@ -363,10 +373,10 @@ def test_a_raw_endpoint_refuses_a_template_of_another_type(ros_context) -> None:
 
     node = Node("typed", context=ros_context)
     try:
-        with pytest.raises(LayoutError, match="/cmd_vel carries geometry_msgs/msg/Twist, the template is a "
-                                              "sensor_msgs/msg/JointState"):
+        with pytest.raises(LayoutError, match=f"/cmd_vel carries {topics.spec(topics.CMD_VEL).msgtype}, the "
+                                              "template is a sensor_msgs/msg/JointState"):
             RawPublisher(node, topics.CMD_VEL, EXAMPLES["arm_command"])
-        RawPublisher(node, topics.CMD_VEL, Twist())
+        RawPublisher(node, topics.CMD_VEL, EXAMPLES["cmd_vel"])
     finally:
         node.destroy_node()
 
@@ -386,3 +396,162 @@ def test_bytes_that_are_no_message_are_dropped_and_counted_never_handed_on(ros_c
     sender.publish(good.payload())
     assert _spin(events_executor, lambda: len(got) == 1)
     assert (reader.fast, reader.slow, reader.bad) == (1, 0, 1)
+
+
+# --- the tick's path: what the nodes publish and read -------------------------------------------------
+
+def _stamp(ns: int) -> Time:
+    return Time(sec=ns // 10**9, nanosec=ns % 10**9)
+
+
+def _tick_cases() -> dict:
+    """Per tick topic: (template example, fields of random inputs, the message the builder makes of the same
+    inputs), the nodes' two ways of writing one message."""
+    q, speeds, gripper = RNG.normal(size=12), RNG.normal(size=9), float(RNG.random())
+    twist3, twist6, T = RNG.normal(size=3), RNG.normal(size=6), planar_pose(*RNG.normal(size=3))
+    rows, pv, tv = RNG.normal(size=(2, 13)), RNG.random(6), RNG.random(6)
+    ns = int(RNG.integers(0, 2**40))
+    return {
+        "joint_states": (topics.JOINT_STATES, {}, robot_joint_fields(q, speeds, gripper),
+                         robot_joint_state(_stamp(ns), q, speeds, gripper), ns),
+        "ground_truth": (topics.GROUND_TRUTH, {}, odometry_fields(q[:3], twist3), truth_msg(_stamp(ns), q[:3], twist3), ns),
+        "cube_pose": (topics.CUBE_POSE, {}, pose_stamped_fields(T), pose_stamped(_stamp(ns), T), ns),
+        "clock": (topics.CLOCK, {}, {}, Clock(clock=_stamp(ns)), ns),
+        "odom": (topics.ODOM, {}, odometry_fields(q[:3], twist3, pose_variance=pv, twist_variance=tv),
+                 odometry_msg(_stamp(ns), q[:3], twist3, pose_variance=pv, twist_variance=tv), ns),
+        "reference": (topics.REFERENCE, {"dt": 0.001}, trajectory_fields(rows),
+                      rows_to_trajectory(_stamp(ns), rows, 0.001), ns),
+        "arm_command": (topics.ARM_COMMAND, {}, arm_command_fields(speeds[:5], gripper),
+                        arm_command(_stamp(ns), speeds[:5], gripper), ns),
+        "cmd_vel": (topics.CMD_VEL, {}, cmd_vel_fields(twist3), cmd_vel_msg(_stamp(ns), twist3), ns),
+        "cmd_vel_plain": (topics.CMD_VEL, {"stamped": False}, cmd_vel_fields(twist3, stamped=False),
+                          cmd_vel_msg(_stamp(ns), twist3, stamped=False), None),
+        "ee_error": (topics.EE_ERROR, {}, twist_stamped_fields(twist6), twist_stamped(_stamp(ns), twist6), ns),
+    }
+
+
+@pytest.mark.parametrize("case", sorted(_tick_cases()))
+def test_the_bytes_a_node_patches_equal_serialize_message_of_the_message_its_builder_makes(case: str) -> None:
+    """Each node publishes ``RawPublisher.publish(stamp, **X_fields(...))`` of the template
+    ``tick_example(topic)``; the message-object path built ``X_msg(stamp, ...)``. Same inputs, same bytes."""
+    for _ in range(20):
+        topic, options, fields, msg, ns = _tick_cases()[case]
+        template = CdrTemplate(tick_example(topic, **options))
+        template.patch(ns, **fields)
+        assert _equal_but_padding(template, template.payload(), serialize_message(msg)), case
+        sample = template.decode(serialize_message(msg))  # and a message-object publisher's bytes read in place
+        assert sample.fast
+
+
+def test_every_tick_topic_of_a_recorded_graph_run_is_the_template_layout_and_canonical_cdr(tmp_path) -> None:
+    """The whole graph in one process (the short task of tests/graph), recorded: every message on every tick
+    topic, as the recorder took the nodes' bytes, has its template's layout (read in place), is the CDR of
+    the message it decodes to (serialize_message of it, padding aside), and decodes alike in rosbags."""
+    import os
+
+    from youbot_bag.reader import open_bag
+    from youbot_bag.typestore import typestore
+    from youbot_bringup.graph import LOCKSTEP, NODES
+    from youbot_bringup.inprocess import run_graph
+    from youbot_bringup.launcher import write_params
+    from youbot_core.cli_args import ExitCode
+    from youbot_core.sim_config import SimConfig
+    from youbot_core.trajectory import servo_period
+
+    from ..graph.test_inprocess import short_task_config
+
+    nodes = [n for n in NODES if n.name != "lift_node"]
+    config = short_task_config(tmp_path / "short.yaml")
+    params = write_params(config, tmp_path, k=None, mode=LOCKSTEP, result_file=tmp_path / "result.json", nodes=nodes)
+    assert run_graph(params, tmp_path / "bag", nodes, timeout_s=120.0,
+                     domain_id=int(os.environ["ROS_DOMAIN_ID"])) == ExitCode.OK
+    dt = servo_period(SimConfig.from_file(config).control.k)  # the reference's point spacing
+    templates = {topics.spec(t).path: CdrTemplate(tick_example(t, dt=dt)) for t in (
+        topics.CLOCK, topics.JOINT_STATES, topics.GROUND_TRUTH, topics.CUBE_POSE, topics.ODOM, topics.REFERENCE,
+        topics.ARM_COMMAND, topics.CMD_VEL, topics.EE_ERROR)}
+    store, seen = typestore(), dict.fromkeys(templates, 0)
+    with open_bag(tmp_path / "bag") as bag:
+        for topic, _, raw in bag:
+            template = templates.get(topic)
+            if template is None:
+                continue
+            seen[topic] += 1
+            raw = bytes(raw)
+            assert template.layout.same_layout(raw), topic
+            msg = deserialize_message(raw, template.msg_class)
+            assert _equal_but_padding(template, raw, serialize_message(msg)), topic
+            assert len(raw) == len(template.layout.data), topic  # the exact length, no trailing bytes
+            theirs = store.deserialize_cdr(raw, template.msgtype)
+            assert bytes(store.serialize_cdr(theirs, template.msgtype)) == raw, topic
+    assert all(n > 100 for n in seen.values()), seen
+
+
+def _odometry_node(ros_context):
+    from youbot_core.sim_config import shipped_config
+    from youbot_odom.odometry_node import OdometryNode
+    from youbot_ros.overrides import overrides_for
+
+    return OdometryNode(context=ros_context, parameter_overrides=overrides_for(
+        shipped_config("default"), "odometry_node", {"use_sim_time": False}))
+
+
+def test_a_foreign_joint_state_publisher_into_the_running_odometry_node_is_read_by_name_and_counted(
+        ros_context, events_executor) -> None:
+    """Our layout, then another publisher's (the joints reversed): the node's /odom follows WheelOdometry of
+    the wheel angles by name both times; the foreign message went the slow way, counted on the reader and
+    shown on /diagnostics as the OK status ``odometry_node: slow_path /joint_states`` with its count. One with
+    an extra joint is read by name too, and then refused by the node's own rule (unknown joints: a WARN)."""
+    from diagnostic_msgs.msg import DiagnosticArray
+    from nav_msgs.msg import Odometry
+    from rclpy.node import Node
+
+    from youbot_core.mecanum import body_twist
+    from youbot_core.odometry import WheelOdometry
+
+    node = _odometry_node(ros_context)
+    other = Node("foreign", context=ros_context)
+    for n in (node, other):
+        events_executor.add_node(n)
+    odom, diags = [], []
+    other.create_subscription(Odometry, topics.spec(topics.ODOM).name, odom.append, qos.STREAM)
+    other.create_subscription(DiagnosticArray, topics.spec(topics.DIAGNOSTICS).name, diags.append, qos.STREAM)
+    pub = other.create_publisher(JointState, topics.spec(topics.JOINT_STATES).name, qos.STREAM)
+    assert _spin(events_executor, lambda: pub.get_subscription_count() >= 1
+                 and node.pub.publisher.get_subscription_count() >= 1)
+    q1, q2, w2 = RNG.normal(size=12), RNG.normal(size=12), RNG.normal(size=9)
+    pub.publish(robot_joint_state(_stamp(10_000_000), q1, np.zeros(9), 0.0))
+    assert _spin(events_executor, lambda: len(odom) == 1)
+    ours = robot_joint_state(_stamp(20_000_000), q2, w2, 0.0)
+    foreign = JointState(name=list(ours.name)[::-1], position=list(ours.position)[::-1],
+                         velocity=list(ours.velocity)[::-1])
+    foreign.header.stamp = _stamp(20_000_000)
+    pub.publish(foreign)
+    assert _spin(events_executor, lambda: len(odom) == 2)
+    assert (node.js_in.fast, node.js_in.slow) == (1, 1)
+    oracle = WheelOdometry(_initial_pose(), node.odometry.geom)
+    oracle.update(q1[8:12])
+    pose = oracle.update(q2[8:12])
+    expected = odometry_fields(pose, body_twist(w2[5:9]))
+    got = odom[1]
+    np.testing.assert_allclose([got.pose.pose.position.x, got.pose.pose.position.y, got.pose.pose.position.z,
+                                got.pose.pose.orientation.x, got.pose.pose.orientation.y,
+                                got.pose.pose.orientation.z, got.pose.pose.orientation.w],
+                               expected["pose.pose"], rtol=0, atol=1e-12)
+    np.testing.assert_allclose([got.twist.twist.linear.x, got.twist.twist.linear.y, got.twist.twist.angular.z],
+                               expected["twist.twist"][[0, 1, 5]], rtol=0, atol=1e-12)
+    assert _spin(events_executor, lambda: any(s.name == "odometry_node: slow_path /joint_states"
+                                              for d in diags for s in d.status))
+    status = next(s for d in diags for s in d.status if s.name == "odometry_node: slow_path /joint_states")
+    assert status.level == DiagnosticStatus.OK and {kv.key: kv.value for kv in status.values}["count"] == "1"
+    extra = JointState(name=[*foreign.name, "lift_cylinder"], position=[*foreign.position, 0.3],
+                       velocity=[*foreign.velocity, -0.2])
+    extra.header.stamp = _stamp(30_000_000)
+    pub.publish(extra)
+    assert _spin(events_executor, lambda: node.js_in.slow == 2 and node.diag.counts.get("rejected") == 1)
+    assert "unknown joints ['lift_cylinder']" in node.diag.statuses["rejected"].message and len(odom) == 2
+
+
+def _initial_pose() -> list[float]:
+    from youbot_core.sim_config import SimConfig, shipped_config
+
+    return list(SimConfig.from_file(shipped_config("default")).task.initial_config[:3])

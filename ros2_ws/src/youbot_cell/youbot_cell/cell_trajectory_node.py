@@ -20,7 +20,6 @@ from sensor_msgs.msg import JointState
 from youbot_core.cell_config import CellConfig
 from youbot_core.trajectory import TrajectoryPlan
 from youbot_ros import qos, topics
-from youbot_ros.convert import ns_to_time
 from youbot_ros.main import run_node
 from youbot_ros.previous_tick import PreviousTick
 from youbot_traj.trajectory_node import TrajectoryNode
@@ -66,7 +65,7 @@ class CellTrajectoryNode(TrajectoryNode):
                 return
             now = self.clocks.popleft()
             rows = self.plan.rows[list(self.gate.step(status.outputs))]
-            self.publish_reference(ns_to_time(now), rows)
+            self.publish_reference(now, rows)
             self.prev_ns = now
 
 

@@ -35,10 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticStatus
-from geometry_msgs.msg import Twist, TwistStamped
-from nav_msgs.msg import Odometry
 from rclpy.node import Node
-from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory
 
 from youbot_core import servo
@@ -52,21 +49,22 @@ from youbot_core.declared_params import param
 from youbot_core.se3 import as_se3, row_to_se3
 from youbot_ros import qos, topics
 from youbot_ros.convert import (
-    arm_command,
-    cmd_vel_msg,
-    ns_to_time,
+    arm_command_fields,
+    cmd_vel_fields,
     parse_odometry,
     parse_robot_joint_state,
+    tick_example,
     time_to_ns,
     trajectory_to_rows,
-    twist_stamped,
+    twist_stamped_fields,
 )
 from youbot_ros.diagnostics import NodeDiagnostics
 from youbot_ros.main import run_node
 from youbot_ros.node_params import declare_groups, install_validator
+from youbot_ros.raw_cdr import RawPublisher, RawReader, Sample
 
 
-def parse_reference(msg: JointTrajectory) -> tuple[np.ndarray, list[np.ndarray]]:
+def parse_reference(msg: "JointTrajectory | Sample") -> tuple[np.ndarray, list[np.ndarray]]:
     """The current reference: rows k and k+1 and their poses X_d and X_d,next (InputError if malformed).
 
     A pose out of the arm's reach is tracked, not refused: a screw path can leave the reach between
@@ -121,16 +119,15 @@ class ControllerNode(Node):
         self.held_ns = -1
         self.diag = NodeDiagnostics(self)
         self.stamped = cfg["link"].cmd_vel_stamped
-        self.arm_pub = self.create_publisher(JointState, topics.ARM_COMMAND, qos.STREAM)
-        self.twist_pub = self.create_publisher(TwistStamped if self.stamped else Twist, topics.CMD_VEL, qos.STREAM)
-        self.err_pub = self.create_publisher(TwistStamped, topics.EE_ERROR, qos.STREAM)
-        # One message per topic, filled again every tick (rclpy serialises it on publish).
-        self.arm_msg = arm_command(Time(), np.zeros(N_ARM), 0.0)
-        self.twist_msg = cmd_vel_msg(Time(), np.zeros(3), stamped=self.stamped)
-        self.err_msg = twist_stamped(Time(), np.zeros(6))
-        self.create_subscription(JointState, topics.JOINT_STATES, self.on_joint_states, qos.joint_states_qos(cfg["link"]))
-        self.create_subscription(Odometry, topics.ODOM, self.on_odom, qos.STREAM)
-        self.create_subscription(JointTrajectory, topics.REFERENCE, self.on_reference, qos.STREAM)
+        # Raw CDR on the tick's path (youbot_ros.raw_cdr): templates of the messages as the builders make them.
+        self.arm_pub = RawPublisher(self, topics.ARM_COMMAND, tick_example(topics.ARM_COMMAND))
+        self.twist_pub = RawPublisher(self, topics.CMD_VEL, tick_example(topics.CMD_VEL, stamped=self.stamped))
+        self.err_pub = RawPublisher(self, topics.EE_ERROR, tick_example(topics.EE_ERROR))
+        self.js_in = RawReader(self, topics.JOINT_STATES, tick_example(topics.JOINT_STATES), self.on_joint_states,
+                               qos.joint_states_qos(cfg["link"]), self.diag)
+        self.odom_in = RawReader(self, topics.ODOM, tick_example(topics.ODOM), self.on_odom, diagnostics=self.diag)
+        self.ref_in = RawReader(self, topics.REFERENCE, tick_example(topics.REFERENCE, dt=self.dt), self.on_reference,
+                                diagnostics=self.diag)
         install_validator(self, self.GROUPS, TUNABLE, self._apply)
 
     def _apply(self, group: str, cfg: object) -> None:
@@ -139,21 +136,21 @@ class ControllerNode(Node):
             self.law = self.controller.law = ControlLaw.from_config(cfg, self.plant_cfg)
 
     # --- inputs: validate, store, try a step ---------------------------------------------
-    def on_joint_states(self, msg: JointState) -> None:
+    def on_joint_states(self, msg: Sample) -> None:
         # θ1..θ5 and the wheels: the configuration (φ, x, y, θ, w) a layer's guard predicts from
-        self._take("state", msg.header.stamp, lambda: np.concatenate(parse_robot_joint_state(msg)[:2]),
+        self._take("state", msg.stamp_ns, lambda: np.concatenate(parse_robot_joint_state(msg)[:2]),
                    "joint state dropped")
 
-    def on_odom(self, msg: Odometry) -> None:
-        self._take("odom", msg.header.stamp, lambda: parse_odometry(msg), "odometry dropped")
+    def on_odom(self, msg: Sample) -> None:
+        self._take("odom", msg.stamp_ns, lambda: parse_odometry(msg), "odometry dropped")
 
-    def on_reference(self, msg: JointTrajectory) -> None:
-        ns = time_to_ns(msg.header.stamp)
+    def on_reference(self, msg: Sample) -> None:
+        ns = msg.stamp_ns
         try:
             ref = parse_reference(msg)
         except InputError as exc:
             # It may come a tick ahead of its state: the hold goes out at its own tick, in step().
-            self.diag.reject(msg.header.stamp, f"reference refused: {exc}")
+            self.diag.reject(ns, f"reference refused: {exc}")
             ref = None
         self.refs[ns] = ref
         if self.ref_ns is None or ns >= self.ref_ns:
@@ -163,18 +160,18 @@ class ControllerNode(Node):
             del self.refs[min(self.refs)]
         self.step()
 
-    def _take(self, slot: str, stamp: Time, parse: Callable[[], object], refusal: str) -> None:
-        """Store ``parse()`` with its stamp in ``slot`` and try a step; on bad input, drop it and hold."""
+    def _take(self, slot: str, stamp_ns: int, parse: Callable[[], object], refusal: str) -> None:
+        """Store ``parse()`` with its stamp (ns) in ``slot`` and try a step; on bad input, drop it and hold."""
         try:
             value = parse()
         except InputError as exc:
-            return self._drop(stamp, f"{refusal}: {exc}")
-        setattr(self, slot, (time_to_ns(stamp), value))
+            return self._drop(stamp_ns, f"{refusal}: {exc}")
+        setattr(self, slot, (stamp_ns, value))
         self.step()
 
-    def _drop(self, stamp: Time, reason: str) -> None:
+    def _drop(self, stamp: "Time | int", reason: str) -> None:
         self.diag.reject(stamp, reason)
-        self._hold(time_to_ns(stamp))
+        self._hold(stamp if isinstance(stamp, int) else time_to_ns(stamp))
 
     # --- the control step ------------------------------------------------------------------
     def step(self) -> None:
@@ -212,10 +209,9 @@ class ControllerNode(Node):
         if outcome is None:
             return
         fb, controls = outcome
-        self.done_ns = stamp_ns
-        stamp = ns_to_time(stamp_ns)
+        self.done_ns = stamp = stamp_ns
         self._publish(stamp, controls[:N_ARM], body_twist(controls[N_ARM:]), float(rows[1, 12]))
-        self.err_pub.publish(twist_stamped(stamp, fb.xerr, out=self.err_msg))
+        self.err_pub.publish(stamp, **twist_stamped_fields(fb.xerr))
         held = {ARM_JOINT_NAMES[j]: HELD for j in fb.limited_joints}
         if held or "joint_limit" in self.diag:  # from the first hold on: its start and its end
             self.diag.set(stamp, "joint_limit", DiagnosticStatus.OK,
@@ -226,16 +222,15 @@ class ControllerNode(Node):
         """Command zero velocities once per stamp (the robot holds still)."""
         if stamp_ns <= self.held_ns:
             return
-        self.held_ns = stamp_ns
-        stamp = ns_to_time(stamp_ns)
+        self.held_ns = stamp = stamp_ns
         self._publish(stamp, np.zeros(N_ARM), np.zeros(3), self.gripper)
         if reason:
             self.diag.reject(stamp, reason, kind="hold")
 
-    def _publish(self, stamp: Time, arm_speeds: np.ndarray, chassis_twist: np.ndarray, gripper: float) -> None:
+    def _publish(self, stamp_ns: int, arm_speeds: np.ndarray, chassis_twist: np.ndarray, gripper: float) -> None:
         # The twist first: a plain Twist has no stamp, so the plant pairs it with the next arm command.
-        self.twist_pub.publish(cmd_vel_msg(stamp, chassis_twist, stamped=self.stamped, out=self.twist_msg))
-        self.arm_pub.publish(arm_command(stamp, arm_speeds, gripper, out=self.arm_msg))
+        self.twist_pub.publish(stamp_ns if self.stamped else None, **cmd_vel_fields(chassis_twist, stamped=self.stamped))
+        self.arm_pub.publish(stamp_ns, **arm_command_fields(arm_speeds, gripper))
 
 
 def main(args: list[str] | None = None) -> int:

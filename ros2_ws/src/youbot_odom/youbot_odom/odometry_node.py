@@ -13,20 +13,18 @@ from __future__ import annotations
 import sys
 
 import numpy as np
-from builtin_interfaces.msg import Time
-from nav_msgs.msg import Odometry
 from rclpy.node import Node
-from sensor_msgs.msg import JointState
 
 from youbot_core.errors import InputError
 from youbot_core.mecanum import body_twist
 from youbot_core.odometry import OdometryUncertainty, WheelOdometry
 from youbot_core.task import Task
 from youbot_ros import qos, topics
-from youbot_ros.convert import odometry_msg, parse_robot_joint_state, robot_wheel_speeds
+from youbot_ros.convert import odometry_fields, parse_robot_joint_state, robot_wheel_speeds, tick_example
 from youbot_ros.diagnostics import NodeDiagnostics
 from youbot_ros.main import run_node
 from youbot_ros.node_params import declare_groups
+from youbot_ros.raw_cdr import RawPublisher, RawReader, Sample
 
 
 class OdometryNode(Node):
@@ -39,26 +37,28 @@ class OdometryNode(Node):
                              layer_neutral=True)
         task: Task = cfg["task"]
         self.odometry = WheelOdometry(task.initial_config[:3])
-        self.pub = self.create_publisher(Odometry, topics.ODOM, qos.STREAM)
         self.uncertainty: OdometryUncertainty = cfg["odometry"]
-        self.msg = odometry_msg(Time(), self.odometry.pose, np.zeros(3))  # filled again for every state
         self.diag = NodeDiagnostics(self)
-        self.create_subscription(JointState, topics.JOINT_STATES, self.on_joint_states, qos.joint_states_qos(cfg["link"]))
+        # Raw CDR on the tick's path (youbot_ros.raw_cdr): templates of the messages as the builders make them.
+        self.pub = RawPublisher(self, topics.ODOM, tick_example(topics.ODOM))
+        self.js_in = RawReader(self, topics.JOINT_STATES, tick_example(topics.JOINT_STATES), self.on_joint_states,
+                               qos.joint_states_qos(cfg["link"]), self.diag)
 
-    def on_joint_states(self, msg: JointState) -> None:
+    def on_joint_states(self, msg: Sample) -> None:
+        stamp = msg.stamp_ns
         try:
             _, wheels, _ = parse_robot_joint_state(msg)
         except InputError as exc:
-            self.diag.reject(msg.header.stamp, f"joint state dropped: {exc}")
+            self.diag.reject(stamp, f"joint state dropped: {exc}")
             return
         pose = self.odometry.update(wheels)
         speeds = robot_wheel_speeds(msg)
         twist = body_twist(speeds) if np.all(np.isfinite(speeds)) else np.zeros(3)
         u, odom = self.uncertainty, self.odometry
-        self.pub.publish(odometry_msg(msg.header.stamp, pose, twist, out=self.msg,
-                                      pose_variance=u.pose_variance(odom.travelled_m, odom.turned_rad),
-                                      twist_variance=u.twist_variance_of(twist)))
-        self.diag.tick(msg.header.stamp)
+        self.pub.publish(stamp, **odometry_fields(pose, twist,
+                                                  pose_variance=u.pose_variance(odom.travelled_m, odom.turned_rad),
+                                                  twist_variance=u.twist_variance_of(twist)))
+        self.diag.tick(stamp)
 
 
 def main(args: list[str] | None = None) -> int:

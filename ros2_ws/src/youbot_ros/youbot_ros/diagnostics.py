@@ -70,6 +70,11 @@ class NodeDiagnostics:
         self._pending = False  #: a tally changed since the last publication
         self.pub = node.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos.STREAM)
 
+    @property
+    def now(self) -> Time:
+        """The latest tick stamp (zero before the first tick): where a status of no stamp of its own goes."""
+        return self._now if self._now is not None else Time()
+
     def __contains__(self, kind: str) -> bool:
         return kind in self.statuses
 

@@ -50,6 +50,7 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from diagnostic_msgs.msg import DiagnosticStatus
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from rclpy.serialization import deserialize_message, serialize_message
@@ -97,6 +98,11 @@ class Sample:
     def __init__(self, template: "CdrTemplate", data: bytes | None, msg: Any = None) -> None:
         self._template, self._data, self._msg = template, data, msg
         self.fast = msg is None  #: True: read in place from the bytes; False: deserialised
+
+    @property
+    def template(self) -> "CdrTemplate":
+        """The template it was read against (its type, names and paths)."""
+        return self._template
 
     @property
     def stamp_ns(self) -> int:
@@ -241,7 +247,7 @@ def check_against_rmw(layout: CdrLayout, example: Any) -> None:
 
 def _topic(topic: "topics.Topic | str", template: CdrTemplate) -> topics.Topic:
     spec = topic if isinstance(topic, topics.Topic) else topics.spec(topic)
-    if spec.msgtype != template.msgtype:
+    if template.msgtype not in (spec.type_on(True), spec.type_on(False)):  # a plain Twist /cmd_vel too
         raise LayoutError(f"{spec.path} carries {spec.msgtype}, the template is a {template.msgtype}")
     return spec
 
@@ -260,6 +266,14 @@ class RawPublisher:
         self.publisher = node.create_publisher(self.template.msg_class, self.topic.name,
                                                qos_profile if qos_profile is not None else qos.profile(self.topic.qos))
 
+    @property
+    def topic_name(self) -> str:
+        """The resolved topic name, as rclpy's Publisher has it."""
+        return self.publisher.topic_name
+
+    def get_subscription_count(self) -> int:
+        return self.publisher.get_subscription_count()
+
     def __getitem__(self, path: str) -> NDArray[Any]:
         return self.template.view(path)
 
@@ -276,16 +290,22 @@ class RawReader:
     :attr:`fast` and :attr:`slow` count the messages read in place and those decoded the slow way (a
     publisher whose layout differs from the template); the first slow one is logged once. Bytes that do not
     decode at all are dropped, counted in :attr:`bad` and logged (the first); the callback never sees them.
+
+    ``diagnostics``: the node's :class:`youbot_ros.diagnostics.NodeDiagnostics`; the slow count then shows
+    on /diagnostics too, as the OK status ``slow_path <topic>`` with its ``count`` (an OK status: another
+    layout is read correctly, only slower), and a drop as the WARN status ``bad_message <topic>``.
     """
 
     def __init__(self, node: Node, topic: "topics.Topic | str", template: "CdrTemplate | Any",
-                 callback: Callable[[Sample], None], qos_profile: QoSProfile | None = None) -> None:
+                 callback: Callable[[Sample], None], qos_profile: QoSProfile | None = None,
+                 diagnostics: Any = None) -> None:
         self.template = template if isinstance(template, CdrTemplate) else CdrTemplate(template)
         self.topic = _topic(topic, self.template)
         self.callback = callback
         self.fast = 0
         self.slow = 0
         self.bad = 0
+        self.diagnostics = diagnostics
         self._logger = node.get_logger()
         self.subscription = node.create_subscription(
             self.template.msg_class, self.topic.name, self._on_bytes,
@@ -296,7 +316,10 @@ class RawReader:
             sample = self.template.decode(data)
         except InputError as exc:
             self.bad += 1
-            if self.bad == 1:
+            if self.diagnostics is not None:
+                self.diagnostics.reject(self.diagnostics.now, f"{self.topic.path}: dropped a message: {exc}",
+                                        kind=f"bad_message {self.topic.path}")
+            elif self.bad == 1:
                 self._logger.warning(f"{self.topic.path}: dropped a message: {exc}")
             return
         if sample.fast:
@@ -306,4 +329,8 @@ class RawReader:
             if self.slow == 1:
                 self._logger.info(f"{self.topic.path}: a publisher's names, frames or lengths differ from this "
                                   "node's; its messages are deserialised (slower, still read by name)")
+            if self.diagnostics is not None:
+                self.diagnostics.set(self.diagnostics.now, f"slow_path {self.topic.path}", DiagnosticStatus.OK,
+                                     "messages of another layout (names, frames, lengths) read the slow way",
+                                     tally={"count": self.slow})
         self.callback(sample)

@@ -75,13 +75,9 @@ from pathlib import Path
 import numpy as np
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticStatus
-from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
-from nav_msgs.msg import Odometry
 from rclpy.clock import Clock as RclClock
 from rclpy.clock import ClockType
 from rclpy.node import Node
-from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
@@ -103,16 +99,17 @@ from youbot_mujoco.plant import plant_session
 from youbot_ros import qos, topics
 from youbot_ros.convert import (
     ns_to_time,
-    truth_msg,
+    odometry_fields,
     parse_arm_command,
     parse_cmd_vel,
-    pose_stamped,
-    robot_joint_state,
+    pose_stamped_fields,
+    robot_joint_fields,
+    tick_example,
     tick_to_ns,
-    time_to_ns,
 )
 from youbot_ros.diagnostics import NodeDiagnostics
 from youbot_ros.main import run_node
+from youbot_ros.raw_cdr import RawPublisher, RawReader, Sample
 from youbot_ros.node_params import declare_groups
 
 
@@ -186,27 +183,25 @@ class PlantNode(Node):
         # Commands of one controller step, by stamp (ns), until both halves are in; a plain Twist (no
         # stamp, link.cmd_vel_stamped false) queues for the next arm command instead.
         self.stamped = link.cmd_vel_stamped
-        self.arms: dict[int, JointState] = {}
-        self.twists: dict[int, TwistStamped] = {}
-        self.twist_q: deque[Twist] = deque()
+        self.arms: dict[int, Sample] = {}
+        self.twists: dict[int, Sample] = {}
+        self.twist_q: deque[Sample] = deque()
         self.latest: tuple[int, np.ndarray, float] | None = None  # realtime: (receipt tick, controls, gripper)
         self.pending: tuple[int, np.ndarray, float] | None = None  # lockstep: (stamp, controls, gripper) of t_k
         self.diag = NodeDiagnostics(self)
-        self.clock_pub = self.create_publisher(Clock, topics.CLOCK, qos.STREAM)
-        self.js_pub = self.create_publisher(JointState, topics.JOINT_STATES, qos.joint_states_qos(link))
-        self.truth_pub = self.create_publisher(Odometry, topics.GROUND_TRUTH, qos.STREAM)
-        self.cube_pub = self.create_publisher(PoseStamped, topics.CUBE_POSE, qos.STREAM)
-        # One message per per-tick topic, filled again every tick (rclpy serialises it on publish).
-        start = self.session.state
-        self.js_msg = robot_joint_state(Time(), start.config, self.session.joint_speeds, start.gripper)
-        self.truth_msg = truth_msg(Time(), start.config[:3], np.zeros(3))
-        self.cube_msg, self.clock_msg = pose_stamped(Time(), start.cube.pose), Clock()
+        # Raw CDR on the tick's path (youbot_ros.raw_cdr): templates of the messages as the builders make them.
+        self.clock_pub = RawPublisher(self, topics.CLOCK, tick_example(topics.CLOCK))
+        self.js_pub = RawPublisher(self, topics.JOINT_STATES, tick_example(topics.JOINT_STATES), qos.joint_states_qos(link))
+        self.truth_pub = RawPublisher(self, topics.GROUND_TRUTH, tick_example(topics.GROUND_TRUTH))
+        self.cube_pub = RawPublisher(self, topics.CUBE_POSE, tick_example(topics.CUBE_POSE))
         self.result_pub = self.create_publisher(String, topics.PLANT_RESULT, qos.LATCHED)
         self.config_pub = self.create_publisher(String, topics.TASK_CONFIG, qos.LATCHED)
         self.config_pub.publish(String(data=json.dumps(self.run_config())))
         self.create_subscription(JointTrajectory, topics.PLAN, self.on_plan, qos.LATCHED)
-        self.create_subscription(JointState, topics.ARM_COMMAND, self.on_arm, qos.STREAM)
-        self.create_subscription(TwistStamped if self.stamped else Twist, topics.CMD_VEL, self.on_twist, qos.STREAM)
+        self.arm_in = RawReader(self, topics.ARM_COMMAND, tick_example(topics.ARM_COMMAND), self.on_arm,
+                                diagnostics=self.diag)
+        self.twist_in = RawReader(self, topics.CMD_VEL, tick_example(topics.CMD_VEL, stamped=self.stamped),
+                                  self.on_twist, diagnostics=self.diag)
         self.create_service(Trigger, topics.PLANT_START, self.on_start)
         self.wait_timer = self.create_timer(0.02, self.maybe_autostart, clock=RclClock(clock_type=ClockType.STEADY_TIME))
         self.rt_timer = None
@@ -342,8 +337,8 @@ class PlantNode(Node):
         return missing or ["nothing (its inputs are in; it is not being scheduled)"]
 
     # --- commands ------------------------------------------------------------------------
-    def on_arm(self, msg: JointState) -> None:
-        ns = time_to_ns(msg.header.stamp)
+    def on_arm(self, msg: Sample) -> None:
+        ns = msg.stamp_ns
         if self.stamped:
             self.arms[ns] = msg
             self.pair(ns)
@@ -353,9 +348,9 @@ class PlantNode(Node):
             self.arms[ns] = msg  # its twist is late: the next twist pairs with the oldest waiting arm command
             self.prune(self.arms)
 
-    def on_twist(self, msg: "TwistStamped | Twist") -> None:
+    def on_twist(self, msg: Sample) -> None:
         if self.stamped:
-            ns = time_to_ns(msg.header.stamp)
+            ns = msg.stamp_ns
             self.twists[ns] = msg
             self.pair(ns)
         elif self.arms:
@@ -384,7 +379,7 @@ class PlantNode(Node):
         while len(halves) > MAX_UNPAIRED:
             del halves[min(halves)]
 
-    def take_command(self, ns: int, arm: JointState, twist: "TwistStamped | Twist") -> None:
+    def take_command(self, ns: int, arm: Sample, twist: Sample) -> None:
         """One controller step's command, stamped ``ns``: realtime holds it, lockstep steps on the one of t_k."""
         controls, gripper = self.decode(arm, twist)
         if self.opts.realtime:
@@ -393,7 +388,7 @@ class PlantNode(Node):
             self.pending = (ns, controls, gripper)
             self.try_advance()
 
-    def decode(self, arm: JointState, twist: "TwistStamped | Twist") -> tuple[np.ndarray, float]:
+    def decode(self, arm: Sample, twist: Sample) -> tuple[np.ndarray, float]:
         """(controls in NextState order, gripper) from one command; zeros if it is bad. An arm command
         without the fingers leaves the gripper as it is."""
         try:
@@ -406,7 +401,7 @@ class PlantNode(Node):
                 raise InputError(f"command beyond plant_node.absurd_factor = {factor:g}x the speed limits: "
                                  f"{controls.round(3).tolist()}")
         except InputError as exc:
-            self.diag.reject(arm.header.stamp, f"command ignored, holding: {exc}", kind="bad_command")
+            self.diag.reject(arm.stamp_ns, f"command ignored, holding: {exc}", kind="bad_command")
             self.report_safe_stop(self.session.bad_command())
             return np.zeros(CONTROLS_LEN), self.session.state.gripper
         if self.session.holding:
@@ -486,18 +481,17 @@ class PlantNode(Node):
         return ns_to_time(self.stamp_ns())
 
     def publish_state(self) -> None:
-        stamp = self.stamp()
+        stamp = self.stamp_ns()
         world = self.session.state
         if self.tick > 0 and self.session.state_dropped():
             self.diag.reject(stamp, "fault injection: joint state dropped", kind="state_dropped")
         else:
-            self.js_pub.publish(robot_joint_state(stamp, self.session.encoders, self.session.joint_speeds,
-                                                  world.gripper, out=self.js_msg))
+            self.js_pub.publish(stamp, **robot_joint_fields(self.session.encoders, self.session.joint_speeds,
+                                                            world.gripper))
         chassis_twist = np.zeros(3)  # ground truth carries the pose; odometry computes twists
-        self.truth_pub.publish(truth_msg(stamp, world.config[:3], chassis_twist, out=self.truth_msg))
-        self.cube_pub.publish(pose_stamped(stamp, world.cube.pose, out=self.cube_msg))
-        self.clock_msg.clock = stamp
-        self.clock_pub.publish(self.clock_msg)
+        self.truth_pub.publish(stamp, **odometry_fields(world.config[:3], chassis_twist))
+        self.cube_pub.publish(stamp, **pose_stamped_fields(world.cube.pose))
+        self.clock_pub.publish(stamp)
         self.diag.tick(stamp)
 
     def finish(self, ended: str) -> None:

@@ -21,10 +21,8 @@ from __future__ import annotations
 import sys
 
 import numpy as np
-from builtin_interfaces.msg import Time
 from nav_msgs.msg import Path
 from rclpy.node import Node
-from rosgraph_msgs.msg import Clock
 from trajectory_msgs.msg import JointTrajectory
 
 from youbot_core.sim_config import SimConfig
@@ -32,10 +30,11 @@ from youbot_core.control import ControlConfig
 from youbot_core.task import Task
 from youbot_core.trajectory import TrajectoryOptions, TrajectoryPlan, reach_warning
 from youbot_ros import qos, topics
-from youbot_ros.convert import ns_to_tick, ns_to_time, path_msg, rows_to_trajectory, tick_to_ns, time_to_ns
+from youbot_ros.convert import (ns_to_tick, path_msg, rows_to_trajectory, tick_example, tick_to_ns, trajectory_fields)
 from youbot_ros.diagnostics import NodeDiagnostics
 from youbot_ros.main import run_node
 from youbot_ros.node_params import declare_groups
+from youbot_ros.raw_cdr import RawPublisher, RawReader, Sample
 
 GROUPS = {"task": Task, "trajectory": TrajectoryOptions, "control": ControlConfig}
 
@@ -56,10 +55,10 @@ class TrajectoryNode(Node):
         self.t0_ns: int | None = None  # first clock value: 0 in lockstep, wall time in realtime
         self.plan_pub = self.create_publisher(JointTrajectory, topics.PLAN, qos.LATCHED)
         self.path_pub = self.create_publisher(Path, topics.PATH, qos.LATCHED)
-        self.ref_pub = self.create_publisher(JointTrajectory, topics.REFERENCE, qos.STREAM)
-        self.ref_msg: JointTrajectory | None = None  # made on the first tick, filled again on every later one
         self.diag = NodeDiagnostics(self)  # its health at 1 Hz of the clock, as every node's
-        self.create_subscription(Clock, topics.CLOCK, self.on_clock, qos.STREAM)
+        # Raw CDR on the tick's path (youbot_ros.raw_cdr); the node's time source keeps its own /clock subscription.
+        self.ref_pub = RawPublisher(self, topics.REFERENCE, tick_example(topics.REFERENCE, dt=self.plan.dt))
+        self.clock_in = RawReader(self, topics.CLOCK, tick_example(topics.CLOCK), self.on_clock, diagnostics=self.diag)
         now = self.get_clock().now().to_msg()  # 0 in lockstep (no clock yet), wall time in realtime
         self.plan_pub.publish(rows_to_trajectory(now, self.plan.rows, self.plan.dt))
         self.path_pub.publish(path_msg(now, self.plan.rows, self.plan.dt, every=max(1, 10 * self.k)))
@@ -74,8 +73,8 @@ class TrajectoryNode(Node):
         cfg = self.cfg
         return SimConfig(task=cfg["task"], trajectory=cfg["trajectory"], control=cfg["control"]).plan()
 
-    def on_clock(self, msg: Clock) -> None:
-        now_ns = time_to_ns(msg.clock)
+    def on_clock(self, msg: Sample) -> None:
+        now_ns = msg.stamp_ns
         self.on_tick(now_ns)
         self.diag.tick(now_ns)
 
@@ -88,13 +87,11 @@ class TrajectoryNode(Node):
         for ahead in (tick, tick + 1):  # t_k if not yet out (the first clock), and t_{k+1} ahead
             if self.published_tick < ahead <= self.last_tick:
                 self.published_tick = ahead
-                stamp = ns_to_time(self.t0_ns + tick_to_ns(ahead, self.k))
-                self.publish_reference(stamp, self.plan.rows[ahead : ahead + 2])
+                self.publish_reference(self.t0_ns + tick_to_ns(ahead, self.k), self.plan.rows[ahead : ahead + 2])
 
-    def publish_reference(self, stamp: Time, rows: np.ndarray) -> None:
-        """/reference/current: rows k and k+1 (X_d, X_d,next and the gripper), stamped t_k."""
-        self.ref_msg = rows_to_trajectory(stamp, rows, self.plan.dt, out=self.ref_msg)
-        self.ref_pub.publish(self.ref_msg)
+    def publish_reference(self, stamp_ns: int, rows: np.ndarray) -> None:
+        """/reference/current: rows k and k+1 (X_d, X_d,next and the gripper), stamped t_k (ns)."""
+        self.ref_pub.publish(stamp_ns, **trajectory_fields(rows))
 
 
 def main(args: list[str] | None = None) -> int:
