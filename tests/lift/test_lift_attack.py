@@ -115,6 +115,20 @@ def test_lift_scenario_exits_0_on_an_estop_listed_after_a_command(tmp_path: Path
     assert code == 0, err
 
 
+@pytest.mark.parametrize(("dt", "pressed", "released"), [(0.1, 5.02, 5.07), (0.01, 5.001, 5.004)])
+def test_an_estop_press_between_two_scans_is_not_lost(dt: float, pressed: float, released: float) -> None:
+    """An E-stop button latches (ISO 13850): once pressed, the stop must act. With ``dt: 0.1``, raising, the button
+    pressed at 5.02 s and released at 5.07 s: both events are read in the scan at 5.1 s, the last one wins, and the
+    press is lost: RAISING on, the load raised to 0.204 m by 7 s, exit 0 (the invariants do not see the press
+    either: they are given the runner's E-stop state)."""
+    _, recs = records(f"duration: 7\ndt: {dt}\nevents:\n  - {{t: 0.5, cmd: clamp}}\n  - {{t: 3.0, cmd: raise}}\n"
+                      f"  - {{t: {pressed}, estop: true}}\n  - {{t: {released}, estop: false}}\n")
+    after = [r for r in recs if r.t >= pressed - 1e-9]
+    assert after[0].state == "RAISING" or after[1].state == "ESTOP", "the scenario starts raising later"
+    assert any(r.state == "ESTOP" for r in after), \
+        f"E-stop pressed {pressed}-{released} s never acted: {after[-1].state}, load {after[-1].position_m:.3f} m"
+
+
 # --- 4. a leak the pump makes up for: its detection is the stop that loses the hold at height -------------------
 
 @pytest.mark.parametrize("ratio", [0.72, 0.8, 0.9, 0.928])
@@ -132,6 +146,23 @@ def test_a_leak_found_while_fed_does_not_lose_the_hold_at_height(ratio: float) -
     bad = unheld_up(recs, p)
     first_fault = next((round(r.t, 2), r.monitor) for r in recs if r.fault)
     assert bad == [], f"fault {first_fault}, then the hold lost at height from {bad[0]} ({len(bad)} scans)"
+
+
+# --- 4b. a reset clears the report of a hold that is still lost at height -----------------------------------------
+
+def test_a_reset_does_not_clear_a_hold_lost_at_height() -> None:
+    """E-stop at 0.306 m, a seal leak at 10.0 s: the hold margin is reported at 11.33 s (2.683 MPa) and the hold is
+    gone at 11.81 s (2.437 MPa, below the 2.439 MPa the load needs). The reset at 13.0 s is accepted: HELD, no
+    fault, only the WARN-level warning, with the load 0.306 m up on 1.92 MPa. A fault whose cause is present (the
+    load up, unheld) must not be cleared by a reset (the channel errors already work that way)."""
+    p, recs = records("duration: 16\nevents:\n  - {t: 0.5, cmd: clamp}\n  - {t: 3.0, cmd: raise}\n"
+                      "  - {t: 9.0, cmd: stop}\n  - {t: 9.5, estop: true}\n  - {t: 10.0, fault: clamp_leak, active: true}\n"
+                      "  - {t: 10.5, estop: false}\n  - {t: 13.0, cmd: reset}\n")
+    need = p.load_kg * G
+    unheld = [r for r in recs if r.position_m > p.release_safe_height_m and force_n(r, p) < need]
+    silent = [(round(r.t, 2), r.state, round(r.clamp_pressure_pa / 1e6, 3)) for r in unheld if r.fault is None]
+    assert unheld, "the scenario no longer loses the hold"
+    assert silent == [], f"the hold lost {recs[-1].position_m:.3f} m up with no fault reported: {silent[0]} ..."
 
 
 # --- 5. hostile input: exit 3 (an internal error), or accepted silently ------------------------------------------
@@ -189,3 +220,25 @@ def test_a_params_file_entry_the_lift_cannot_use_is_refused(tmp_path: Path, sect
     params.write_text("lift_node:\n  ros__parameters:\n" + section)
     code, _, err = cli(tmp_path, "duration: 1\n", "--params-file", str(params))
     assert code == 2 and err.startswith("lift-scenario: error: "), (code, err)
+
+
+# --- 6. lift-verify on hostile JSON: a traceback ------------------------------------------------------------------
+
+@pytest.mark.parametrize("rows", [
+    '[{"config": "default", "faults": []}]',  # KeyError: 'states' from verification.figures_markdown
+    '[{"config": 1, "faults": 5}]',  # TypeError: 'int' object is not iterable
+])
+def test_lift_verify_figures_refuses_malformed_rows_in_one_line(tmp_path: Path, rows: str) -> None:
+    """``lift-verify figures FILE.json`` checks only that each row has 'config' and 'faults': any other malformed
+    row escapes as a traceback (exit 1 from the interpreter, which the CLI documents as an invariant broken)."""
+    from lift_hydraulics import cli_verify
+
+    path = tmp_path / "rows.json"
+    path.write_text(rows)
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        try:
+            code = cli_verify.main(["figures", str(path)])
+        except Exception as exc:  # noqa: BLE001 - what a user sees as a traceback
+            pytest.fail(f"lift-verify figures raised {type(exc).__name__}: {exc}")
+    assert code == 2 and err.getvalue().startswith("lift-verify: error: "), (code, err.getvalue())
