@@ -133,15 +133,16 @@ def test_an_estop_press_between_two_scans_is_not_lost(dt: float, pressed: float,
 
 @pytest.mark.parametrize("ratio", [0.72, 0.8, 0.9, 0.928])
 def test_a_leak_found_while_fed_does_not_lose_the_hold_at_height(ratio: float) -> None:
-    """clamp_leak at 0.306 m, ratio 0.9 (inside its declared range): the pump holds the clamps at 3.15 MPa, above
-    the 2.44 MPa the load needs. The fed-pressure monitor latches FAULT at 12.99 s; FAULT switches the pump off, the
-    locked leak empties the chambers, and from 14.57 s the clamp force is below the load's weight with the load at
-    0.306 m (0.82 MPa at 20 s). The monitor's own reaction exposes the hazard it found: the stop the issue said
+    """clamp_leak at 0.102 m, ratio 0.9 (inside its declared range): the pump holds the clamps at 3.15 MPa, above
+    the 2.44 MPa the load needs. The fed-pressure monitor latches FAULT 2.99 s later; FAULT switches the pump off,
+    the locked leak empties the chambers, and 1.58 s after the fault the clamp force is below the load's weight
+    with the load up (at the parking height of 0.306 m the same: FAULT at 12.99 s, hold lost from 14.57 s, 0.82 MPa
+    at 20 s). The monitor's own reaction exposes the hazard it found: the stop the issue said
     must not expose the leak. Fed, the clamps would have held; a safe reaction keeps Y2 feeding (or lowers) until
     the load is home."""
-    p, recs = records(f"duration: 20\nparams: {{clamp_leak_pressure_ratio: {ratio}}}\nevents:\n"
-                      "  - {t: 0.5, cmd: clamp}\n  - {t: 3.0, cmd: raise}\n  - {t: 9.0, cmd: stop}\n"
-                      "  - {t: 10.0, fault: clamp_leak, active: true}\n")
+    p, recs = records(f"duration: 12\nparams: {{clamp_leak_pressure_ratio: {ratio}}}\nevents:\n"
+                      "  - {t: 0.5, cmd: clamp}\n  - {t: 3.0, cmd: raise}\n  - {t: 5.0, cmd: stop}\n"
+                      "  - {t: 5.0, fault: clamp_leak, active: true}\n")
     assert ratio * p.clamp_supply_pressure_pa > p.clamp_hold_pressure_pa  # fed, this leak still holds the load
     bad = unheld_up(recs, p)
     first_fault = next((round(r.t, 2), r.monitor) for r in recs if r.fault)
@@ -151,13 +152,14 @@ def test_a_leak_found_while_fed_does_not_lose_the_hold_at_height(ratio: float) -
 # --- 4b. a reset clears the report of a hold that is still lost at height -----------------------------------------
 
 def test_a_reset_does_not_clear_a_hold_lost_at_height() -> None:
-    """E-stop at 0.306 m, a seal leak at 10.0 s: the hold margin is reported at 11.33 s (2.683 MPa) and the hold is
-    gone at 11.81 s (2.437 MPa, below the 2.439 MPa the load needs). The reset at 13.0 s is accepted: HELD, no
-    fault, only the WARN-level warning, with the load 0.306 m up on 1.92 MPa. A fault whose cause is present (the
+    """E-stop at 0.102 m, a seal leak 0.5 s later: the hold margin is reported 1.33 s after the leak (2.683 MPa) and
+    the hold is gone 0.48 s later (2.437 MPa, below the 2.439 MPa the load needs). The reset at 9.0 s is accepted:
+    HELD, no fault, only the WARN-level warning, with the load 0.102 m up on 1.92 MPa (parked at 0.306 m: leak at
+    10.0 s, reset at 13.0 s, the same). A fault whose cause is present (the
     load up, unheld) must not be cleared by a reset (the channel errors already work that way)."""
-    p, recs = records("duration: 16\nevents:\n  - {t: 0.5, cmd: clamp}\n  - {t: 3.0, cmd: raise}\n"
-                      "  - {t: 9.0, cmd: stop}\n  - {t: 9.5, estop: true}\n  - {t: 10.0, fault: clamp_leak, active: true}\n"
-                      "  - {t: 10.5, estop: false}\n  - {t: 13.0, cmd: reset}\n")
+    p, recs = records("duration: 9.5\nevents:\n  - {t: 0.5, cmd: clamp}\n  - {t: 3.0, cmd: raise}\n"
+                      "  - {t: 5.0, cmd: stop}\n  - {t: 5.5, estop: true}\n  - {t: 6.0, fault: clamp_leak, active: true}\n"
+                      "  - {t: 6.5, estop: false}\n  - {t: 9.0, cmd: reset}\n")
     need = p.load_kg * G
     unheld = [r for r in recs if r.position_m > p.release_safe_height_m and force_n(r, p) < need]
     silent = [(round(r.t, 2), r.state, round(r.clamp_pressure_pa / 1e6, 3)) for r in unheld if r.fault is None]
