@@ -93,6 +93,7 @@ def test_a_reset_pressed_together_with_the_estop_is_no_reset() -> None:
     (0.01, "  - {t: 5.0, cmd: [clamp, release, stop]}\n", 5.0),  # same time, listed after three commands
     (0.01, "  - {t: 5.0, cmd: raise}\n", 5.0),  # same time, listed after the raise being held
     (0.1, "  - {t: 4.95, cmd: lower}\n", 5.0),  # the coarsest scan: 50 ms apart, one scan
+    (0.01, "  - {t: 7.0, cmd: stop}\n", 7.0),  # at the scenario's last scan: the E-stop is never issued
 ])
 def test_an_estop_command_acts_in_the_first_scan_at_or_after_it(dt: float, first: str, estop_at: float) -> None:
     """The E-stop overrides everything (ISO 13850). An ``estop`` command event that falls in the same scan as an
@@ -100,7 +101,8 @@ def test_an_estop_command_acts_in_the_first_scan_at_or_after_it(dt: float, first
     ``{t: 5.0, cmd: estop}``: Y2 and the pump stay driven at 5.00, 5.01 and 5.02 s, ESTOP only at 5.03 s; with
     ``dt: 0.1``, a lower at 4.95 s and an E-stop at 5.0 s, both read in the scan at 5.0 s: Y2 and the pump driven
     at 5.0 s (the lower, refused against the held raise, stopped the raise), ESTOP only at 5.1 s. The product's
-    own invariant 4 then breaks and lift-scenario exits 1."""
+    own invariant 4 then breaks and lift-scenario exits 1. At the last scan (``{t: 7.0, cmd: stop}`` then
+    ``{t: 7.0, cmd: estop}`` with ``duration: 7``) the queued E-stop is dropped without a word."""
     _, recs = records(f"duration: 7\ndt: {dt}\nevents:\n  - {{t: 0.5, cmd: clamp}}\n  - {{t: 3.0, cmd: raise}}\n"
                       + first + f"  - {{t: {estop_at}, cmd: estop}}\n")
     scan = next(r for r in recs if r.t >= estop_at - 1e-9)
