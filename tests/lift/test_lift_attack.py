@@ -246,3 +246,31 @@ def test_lift_verify_figures_refuses_malformed_rows_in_one_line(tmp_path: Path, 
         except Exception as exc:  # noqa: BLE001 - what a user sees as a traceback
             pytest.fail(f"lift-verify figures raised {type(exc).__name__}: {exc}")
     assert code == 2 and err.getvalue().startswith("lift-verify: error: "), (code, err.getvalue())
+
+
+# --- 7. the fault table's "worst time to detect over the declared ranges" for clamp_leak -------------------------
+
+README = Path(__file__).resolve().parents[2] / "ros2_ws" / "src" / "lift_hydraulics" / "README.md"
+
+
+def _table_worst_s(fault: str, scenario: str) -> float:
+    row = next(line for line in README.read_text(encoding="utf-8").splitlines()
+               if line.startswith(f"| `{fault}` | `{scenario}` |"))
+    return float(row.rstrip(" |").split("|")[-1].strip().split(" s")[0])
+
+
+@pytest.mark.parametrize(("duration", "dt", "params"), [
+    (100, 0.1, "{clamp_leak_tau_s: 1000.0}"),  # the slowest leak of the range: found 89.8 s after it began
+    (12, 0.01, "{clamp_leak_pressure_ratio: 0.928}"),  # the largest visible ratio: found 4.72 s after
+])
+def test_a_leak_at_an_end_of_its_range_is_found_within_the_tables_worst_time(duration: float, dt: float,
+                                                                              params: str) -> None:
+    """The README's fault table gives 4.17 s as clamp_leak's worst time to detect over the declared ranges. Clamped
+    and fed, a leak with clamp_leak_tau_s = 1000 (inside its range, one parameter at an end, as the sweep moves
+    them) is found by the fed-pressure monitor 89.8 s after it began; with clamp_leak_pressure_ratio = 0.928, 4.72 s
+    (both ends together: 904.6 s). The sweep that wrote the figure did not run the leak's own parameters."""
+    worst = _table_worst_s("clamp_leak", "clamp_leak")
+    _, recs = records(f"duration: {duration}\ndt: {dt}\nparams: {params}\nevents:\n  - {{t: 0.5, cmd: clamp}}\n"
+                      "  - {t: 5.0, fault: clamp_leak, active: true}\n")
+    found = next((round(r.t - 5.0, 2) for r in recs if r.fault), None)
+    assert found is not None and found <= worst, f"found {found} s after the leak; the table says {worst} s at worst"
