@@ -18,12 +18,13 @@ PYTEST_ARGS ?= -n 2 --dist loadfile
 OUT ?=
 CONFIG ?=
 
-.PHONY: setup demo test test-py bench verify clean help
+.PHONY: setup demo test test-py lint bench verify clean help
 
 help:
 	@echo "make setup  - create .venv, install pinned dependencies, build the workspace with colcon"
 	@echo "make demo   - the main job: run the pick-and-place task and write the results"
 	@echo "make test   - setup, then the whole test suite"
+	@echo "make lint   - setup, then ruff and mypy on youbot_core, youbot_ros and lift_hydraulics"
 	@echo "make test-py PYTHON=python3.12 - the interpreter-sensitive tests in a venv of that Python (build/<python>)"
 	@echo "make bench  - setup, then the benchmarks (bench/results.json, bench/results.md)"
 	@echo "make verify - setup, then the long lift verification: every fault pair with power and supply events, both ends of the ranges"
@@ -60,6 +61,15 @@ demo: setup
 
 test: setup
 	$(BIN)/python -m pytest $(PYTEST_ARGS)
+
+# Lint and types on the pure core, the ROS glue and the lift (ruff.toml, mypy.ini).
+LINTED := youbot_core youbot_ros lift_hydraulics
+LINT_DIRS := $(foreach p,$(LINTED),ros2_ws/src/$(p)/$(p))
+empty :=
+space := $(empty) $(empty)
+lint: setup
+	$(BIN)/ruff check $(LINT_DIRS)
+	MYPYPATH=$(subst $(space),:,$(PKG_DIRS)) $(BIN)/mypy $(addprefix -p ,$(LINTED))
 
 # The tests whose outcome can depend on the interpreter (the core and its numba kernel, the lift and its
 # exploration's fingerprint, the CLIs, one graph run of separate node processes), on PYTHON, in a venv and colcon

@@ -31,7 +31,7 @@ from .bags import READERS, recorded_trajectory, recorded_xerr, stamp_ns  # noqa:
 
 ROBOT_NODES = [n for n in NODES if n.name != "lift_node"]
 STATE_TOPICS = ("/clock", "/joint_states", "/ground_truth/odom", "/cube/pose", "/odom")
-COMMAND_TOPICS = ("/reference/current", "/arm/command", "/gripper/command", "/cmd_vel", "/ee_error")
+COMMAND_TOPICS = ("/reference/current", "/arm/command", "/cmd_vel", "/ee_error")
 ONCE_TOPICS = ("/reference/plan", "/reference/path", "/plant/result", "/task/config")
 TOL = 1e-9
 
@@ -94,7 +94,7 @@ def test_state_messages_are_stamped_t_k_and_logged_at_their_stamp(graph_run, bag
     for topic in STATE_TOPICS:
         assert [stamp_ns(m) for _, m in msgs[topic]] == [tick_to_ns(i, k) for i in range(n)], topic
         assert [t for t, _ in msgs[topic]] == [stamp_ns(m) for _, m in msgs[topic]], topic
-    for topic in ("/reference/current", "/arm/command", "/ee_error"):
+    for topic in ("/reference/current", "/arm/command", "/cmd_vel", "/ee_error"):
         assert [stamp_ns(m) for _, m in msgs[topic]] == [tick_to_ns(i, k) for i in range(n - 1)], topic
 
 
@@ -133,8 +133,8 @@ def assert_analysis_equals_batch(bag: Path, batch, tmp_path: Path) -> dict:
             np.testing.assert_allclose(got, value, rtol=0, atol=TOL, err_msg=key)
         else:
             assert got == value, key
-    for name in ("youbot_scene6.csv", "reference_scene8.csv", "xerr.csv"):
-        skip = 1 if name == "xerr.csv" else 0
+    for name in ("youbot_scene6.csv", "reference_scene8.csv", "xerr.csv", "xerr_ticks.csv"):
+        skip = 1 if name == "xerr_ticks.csv" else 0
         got = np.loadtxt(paths[name], delimiter=",", skiprows=skip)
         want = np.loadtxt(sim_paths[name], delimiter=",", skiprows=skip)
         assert got.shape == want.shape, name

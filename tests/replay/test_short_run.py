@@ -93,8 +93,8 @@ def test_a_node_without_the_graph_nodes_topics_is_replayed_with_what_it_has_and_
     proc = cli("youbot-replay", run["bag"], "--node", node, "--as", "controller_node", "--out", tmp_path / "silent")
     assert proc.returncode == 1, proc.stdout + proc.stderr
     assert "youbot-replay: note: controller_node never created /arm/command, /cmd_vel, /diagnostics, /ee_error, " \
-           "/gripper/command, /joint_states, /odom, /reference/current" in proc.stdout
-    assert "inputs /clock; outputs /arm/command, /cmd_vel, /diagnostics, /ee_error, /gripper/command" in proc.stdout
+           "/joint_states, /odom, /reference/current" in proc.stdout
+    assert "inputs /clock; outputs /arm/command, /cmd_vel, /diagnostics, /ee_error" in proc.stdout
     for topic in sorted(graph_outputs("controller_node")):
         assert re.search(rf"^{re.escape(topic)}\s+\(messages\).*different\s+\(message counts differ: 0 vs \d+\)$",
                          proc.stdout, re.M), (topic, proc.stdout)
@@ -109,8 +109,8 @@ def test_bag_play_with_clock_into_the_recorder_gives_a_bag_compare_calls_identic
         code, out, err = interrupt(recorder)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert code == 0, err
-    # The recorder stores no QoS (the registry's is used); the scene it writes at close does (robot_state_publisher's).
-    assert "(QoS from the bag and the graph's topic registry)" in proc.stdout
+    # The recorder stores every topic's QoS (offered_qos_profiles), the scene's too: the registry fills in nothing.
+    assert "(QoS from the bag)" in proc.stdout
     raw = run["raw"]
     skipped = set(unplayable(raw))
     assert skipped == ({"/tf", "/tf_static"} if not type_installed("tf2_msgs/msg/TFMessage") else set())
@@ -124,7 +124,9 @@ def test_bag_play_with_clock_into_the_recorder_gives_a_bag_compare_calls_identic
     # Every message went out but those of the bag's own /clock (the player's replaces it) and of the types
     # not installed here (tf2_msgs: /tf, /tf_static, named on stderr).
     if skipped:  # pip's ROS; a Jazzy install has tf2_msgs and plays them
-        assert "not playing /tf, /tf_static: tf2_msgs/msg/TFMessage not installed here" in proc.stderr
+        (line,) = [ln for ln in proc.stderr.splitlines() if "not playing" in ln]  # one line, naming the way out
+        assert "not playing /tf, /tf_static over DDS: tf2_msgs/msg/TFMessage not installed here" in line
+        assert "--foxglove would serve them" in line
     played = [m for m in raw.messages if m.topic != "/clock" and m.topic not in skipped]
     assert f"played {len(played)} messages" in proc.stdout
 
@@ -256,7 +258,7 @@ def test_trajectory_node_replay_is_identical_plan_path_and_every_reference(run, 
     m = b6_replay.measure(run["bag"], run_wall_s=1.0, nodes=("trajectory_node",), rates=(20.0,), out=tmp_path)
     assert not m["problems"], m["problems"]
     replayed = m["replays"]["trajectory_node"]
-    assert "inputs /clock; outputs /reference/current, /reference/path, /reference/plan" in replayed["stdout"]
+    assert "inputs /clock; outputs /diagnostics, /reference/current, /reference/path, /reference/plan" in replayed["stdout"]
     assert "IDENTICAL to the recording" in replayed["stdout"]
     ours, _ = read_anyreader(tmp_path / "trajectory_node" / "bag")
     recorded, _ = read_anyreader(run["bag"])
@@ -298,3 +300,24 @@ def test_ctrl_c_stops_a_replay_with_its_node_and_closes_the_bag(run, tmp_path) -
     assert "interrupted; the node was stopped" in err
     assert not [p for p in nodes if Path(f"/proc/{p}").exists()]
     assert (tmp_path / "r" / "bag" / "metadata.yaml").is_file()
+
+
+def test_a_truncated_bag_is_replayed_and_compared_up_to_its_last_complete_tick(run, tmp_path) -> None:
+    """A crash cuts the recording inside a tick: its inputs are there, some of its outputs are not. The replay
+    leaves that tick out on both sides and says so; the rest is identical (issue 32 item 7)."""
+    import shutil
+
+    cut = tmp_path / "cut"
+    shutil.copytree(run["bag"], cut)
+    mcap = next(cut.glob("*.mcap"))
+    data = mcap.read_bytes()
+    mcap.write_bytes(data[: int(len(data) * 0.6)])  # 60 %: mid-run, inside some tick
+    proc = cli("youbot-replay", cut, "--node", "controller_node", "--out", tmp_path / "out")
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "warning: the bag is truncated" in proc.stderr and "up to its last complete tick" in proc.stderr
+    notes = [line for line in proc.stdout.splitlines() if "note: the bag is truncated" in line]
+    assert len(notes) == 1 and "the cut-off tick at" in notes[0], proc.stdout
+    verdict = proc.stdout.strip().splitlines()[-1]
+    assert verdict.startswith("youbot-replay: IDENTICAL to the recording up to its last complete tick, t = "), verdict
+    last = float(verdict.split("t = ")[1].split(" s")[0])
+    assert 0.0 < last < run["raw"].messages[-1].time_ns * 1e-9

@@ -3,8 +3,10 @@
 Uses the real rosbags Writer (rosbag2 v9, MCAP storage) and real Jazzy message types
 serialised with typestore.serialize_cdr. It gives the analysis tests bags in seconds, with
 holes, truncations and odd configs a real run would take minutes to produce; the topics, types,
-stamps and diagnostics follow the graph's interface (tests/graph checks the analysis of a real
-recorded run against youbot-sim).
+stamps and diagnostics follow the graph's interface as it was before issue 32 (the gripper a 0/1
+joint, /gripper/command, a Twist /cmd_vel, the reference a JointTrajectory of r11..pz), so these
+tests also hold the analysis to reading old bags (tests/graph checks the analysis of a real run
+recorded with today's interfaces against youbot-sim).
 """
 
 from __future__ import annotations
@@ -20,7 +22,8 @@ from rosbags.typesys import Stores, get_typestore
 
 from youbot_core.sim_config import SimConfig
 from youbot_core.cube import CubeState, cube_step
-from youbot_core.model import ARM_JOINT_NAMES, GRIPPER_JOINT_NAME, WHEEL_JOINT_NAMES, end_effector_pose, wrap_angle
+from youbot_bag.legacy import GRIPPER_JOINT
+from youbot_core.model import ARM_JOINT_NAMES, WHEEL_JOINT_NAMES, end_effector_pose, wrap_angle
 from youbot_core.se3 import rotation_to_quaternion, planar_pose, yaw_of
 from youbot_core.simulate import SimResult
 from youbot_core.stamps import ns_to_stamp, seconds_to_ns
@@ -29,7 +32,7 @@ from youbot_ros.convert import REFERENCE_NAMES
 
 TS = get_typestore(Stores.ROS2_JAZZY)
 T = TS.types
-JOINTS = (*ARM_JOINT_NAMES, *WHEEL_JOINT_NAMES, GRIPPER_JOINT_NAME)
+JOINTS = (*ARM_JOINT_NAMES, *WHEEL_JOINT_NAMES, GRIPPER_JOINT)
 
 
 def stamp(ns: int):
@@ -128,7 +131,7 @@ def lift_records(n_ticks: int, dt: float, **overrides):
 def write_sim_bag(path: Path, cfg: SimConfig, result: SimResult, *, with_config: bool = True,
                   with_result: bool = True, lift: dict | None = None, skip_topics: tuple[str, ...] = (),
                   realtime_jitter_ns: int = 0, late_controller_ticks: int = 0,
-                  per_event_diagnostics: bool = False) -> Path:
+                  per_event_diagnostics: bool = False, missing_error_ticks: frozenset[int] = frozenset()) -> Path:
     """A rosbag2 directory at ``path`` recording ``result`` as the graph would.
 
     ``per_event_diagnostics``: joint-limit holds and speed saturations as bags before the diagnostics'
@@ -137,6 +140,7 @@ def write_sim_bag(path: Path, cfg: SimConfig, result: SimResult, *, with_config:
 
     ``late_controller_ticks``: the controller's first step comes at that tick (a realtime
     controller that missed the first states), so no /ee_error is recorded before it.
+    ``missing_error_ticks``: ticks whose /ee_error is not recorded (a realtime controller that missed them).
     """
     k, dt = cfg.control.k, cfg.dt
     n = len(result.configs)
@@ -169,11 +173,11 @@ def write_sim_bag(path: Path, cfg: SimConfig, result: SimResult, *, with_config:
         if i < n - 1:
             add("/reference/current", log, trajectory(ns, rows[i:i + 2], dt))
             w, v = result.xerr[i, :3], result.xerr[i, 3:]
-            if i >= late_controller_ticks:
+            if i >= late_controller_ticks and i not in missing_error_ticks:
                 add("/ee_error", log, T["geometry_msgs/msg/TwistStamped"](header=header(ns, "end_effector"),
                                                                            twist=twist(w, v)))
             add("/arm/command", log, joint_state(ns, ARM_JOINT_NAMES, (), speeds[i + 1, :5]))
-            add("/gripper/command", log, joint_state(ns, [GRIPPER_JOINT_NAME], [rows[i + 1, 12]]))
+            add("/gripper/command", log, joint_state(ns, [GRIPPER_JOINT], [rows[i + 1, 12]]))
             add("/cmd_vel", log, twist((0, 0, 0), (0, 0, 0)))
             held = {ARM_JOINT_NAMES[j]: HELD for j in np.nonzero(result.limited[i])[0]}
             ns1 = tick_ns(i + 1, k)

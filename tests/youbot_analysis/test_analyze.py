@@ -58,10 +58,10 @@ def test_summary_equals_youbot_sim(analysed, sim_out):
     assert "SUCCESS" in proc.stdout and "report.md" in proc.stdout
 
 
-@pytest.mark.parametrize("name", ["youbot_scene6.csv", "reference_scene8.csv", "xerr.csv"])
+@pytest.mark.parametrize("name", ["youbot_scene6.csv", "reference_scene8.csv", "xerr.csv", "xerr_ticks.csv"])
 def test_csvs_equal_youbot_sim(analysed, sim_out, name):
     _, out = analysed
-    skip = 1 if name == "xerr.csv" else 0
+    skip = 1 if name == "xerr_ticks.csv" else 0
     got = np.loadtxt(out / name, delimiter=",", skiprows=skip)
     want = np.loadtxt(sim_out / name, delimiter=",", skiprows=skip)
     assert got.shape == want.shape
@@ -101,10 +101,11 @@ def test_joints_figure_axes_and_labels(default_bag):
     fig = joints_figure(sig)
     assert len(fig.axes) == JOINTS_AXES == 6
     for ax in fig.axes:
-        assert "(rad" in ax.get_ylabel() and ax.get_legend() is not None
+        assert "(rad" in ax.get_ylabel()
         # the eight segment boundaries are marked
         assert sum(1 for line in ax.get_lines() if line.get_linestyle() == "--") == len(SEGMENT_NAMES)
     assert fig.axes[-1].get_xlabel() == "time (s)"
+    assert len(fig.legends) == 1  # one legend for all the panels, below them
 
 
 def test_lift_bag(lift_bag, tmp_path, sim_out):
@@ -174,6 +175,30 @@ def test_realtime_bag_reports_latency(tmp_path, default_cfg, default_run):
     assert 0 <= lat.min() and lat.max() < 2_000_000 and lat.mean() > 0
 
 
+def test_a_realtime_bag_with_missed_controller_ticks_keeps_every_tick_and_marks_the_holes(tmp_path, default_cfg,
+                                                                                         default_run):
+    """Holes in /ee_error (a realtime controller that missed ticks: in the middle, in a row, the last step) are
+    NaN rows of xerr.csv at their ticks, counted in summary.json and said in the report; every other row is the
+    run's, and the capstone files span the whole run (no cut at the first hole)."""
+    n = len(default_run.configs)
+    holes = frozenset({425, 900, 901, 902, n - 2})
+    bag = write_sim_bag(tmp_path / "rt", default_cfg, default_run, realtime_jitter_ns=2_000_000,
+                        missing_error_ticks=holes)
+    out = tmp_path / "out"
+    assert analyze_main([str(bag), "--out", str(out), "--no-animation"]) == 0
+    table = np.genfromtxt(out / "xerr.csv", delimiter=",", skip_header=1)
+    assert table.shape == (n - 1, 7)
+    np.testing.assert_allclose(table[:, 0], np.arange(n - 1) * default_cfg.dt, rtol=0, atol=1e-12)
+    missing = np.isnan(table[:, 1:]).all(axis=1)
+    assert set(np.nonzero(missing)[0]) == holes and not np.isnan(table[~missing, 1:]).any()
+    np.testing.assert_allclose(table[~missing, 1:], default_run.xerr[~missing], rtol=0, atol=1e-12)
+    assert len(np.loadtxt(out / "youbot_scene6.csv", delimiter=",")) == n
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["xerr_missing_steps"] == len(holes) and summary["steps"] == n - 1
+    assert summary["xerr_final_norm"] == pytest.approx(float(np.linalg.norm(default_run.xerr[n - 3])), abs=1e-12)
+    assert f"X_err was not recorded at {len(holes)} of {n - 1} steps" in (out / "report.md").read_text()
+
+
 def test_overshoot_of_an_underdamped_error():
     t = np.arange(0, 10, 0.01)
     e = np.exp(-0.5 * t) * np.cos(2 * t)  # first minimum at tan(2t) = -1/4 -> t ≈ 1.4474 s
@@ -182,11 +207,11 @@ def test_overshoot_of_an_underdamped_error():
 
 
 def test_the_report_carries_the_gain_check_for_slow_gains_only(tmp_path, analysed) -> None:
-    # Kp = 2, Ki = 0.3: a 6.1 s slow pole against the default segment 1 (6.85 s); the default gains have none.
-    cfg = SimConfig.from_file(shipped_config("default")).override("control", ki=0.3)
+    # Kp = 0.3 leaves the start error above the threshold at the end of segment 1; the default gains settle.
+    cfg = SimConfig.from_file(shipped_config("default")).override("control", kp=0.3)
     bag = write_sim_bag(tmp_path / "slow", cfg, simulate(cfg))
     out = tmp_path / "out"
     assert analyze_main([str(bag), "--out", str(out)]) == 0
     lines = [line for line in (out / "report.md").read_text().splitlines() if "Gain check" in line]
-    assert len(lines) == 1 and "warning: Kp = 2, Ki = 0.3 give a slow closed-loop pole" in lines[0]
+    assert len(lines) == 1 and "warning: Kp = 0.3, Ki = 0 (anti_windup clamp) leave the start error" in lines[0]
     assert "Gain check" not in (analysed[1] / "report.md").read_text()

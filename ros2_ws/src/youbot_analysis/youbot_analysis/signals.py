@@ -8,6 +8,7 @@ youbot_core.se3, the plan through youbot_core.trajectory.
 from __future__ import annotations
 
 import json
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -15,9 +16,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from youbot_bag.errors import BagError
+from youbot_bag import legacy
+from youbot_bag.legacy import gripper_column
 from youbot_core.sim_config import SimConfig
 from youbot_core.errors import YoubotError
-from youbot_core.model import ARM_JOINT_NAMES, GRIPPER_JOINT_NAME, N_ARM, WHEEL_JOINT_NAMES, continuous_heading
+from youbot_core.model import ARM_JOINT_NAMES, N_ARM, WHEEL_JOINT_NAMES, continuous_heading
 from youbot_core.se3 import SE3, quaternion_to_rotation, rp_to_trans, yaw_of
 from youbot_core.stamps import stamp_to_ns
 from youbot_core.task import CUBE_SIZE
@@ -107,6 +110,7 @@ class RunSignals:
     latency_ns: dict[str, NDArray[np.int64]] = field(default_factory=dict)
     clock_log_ns: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     cell: Any = None  #: a workcell run's youbot_analysis.cell.CellBag, else None
+    lift_params: Any = None  #: the lift's parameters as it ran (the bag's /lift/config), else None: the defaults
 
     @property
     def dt(self) -> float:
@@ -231,7 +235,8 @@ def scalar_table(bag: Bag, topic: str, paths: tuple[str, ...]) -> tuple[NDArray[
 
 
 def joint_table(bag: Bag) -> tuple[NDArray[np.int64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-    """(stamps ns, (n, 9) positions of arm+wheels, (n, 9) velocities, (n,) gripper) by joint name."""
+    """(stamps ns, (n, 9) positions of arm+wheels, (n, 9) velocities, (n,) gripper state 0/1) by joint name
+    (the gripper from the fingers, or from an old bag's ``gripper`` joint: :func:`youbot_bag.legacy.gripper_column`)."""
     names = (*ARM_JOINT_NAMES, *WHEEL_JOINT_NAMES)
     cols = bag.columns(JOINT_STATES)
     if cols is not None and {"name", "position", "velocity"} <= {*cols.strings, *cols.numbers}:
@@ -244,7 +249,7 @@ def joint_table(bag: Bag) -> tuple[NDArray[np.int64], NDArray[np.float64], NDArr
         if position.shape[1] == len(recorded):
             columns = [index[n] for n in names]
             vel = velocity[:, columns] if velocity.shape[1] == len(recorded) else np.full((cols.n, len(names)), np.nan)
-            grip = position[:, index[GRIPPER_JOINT_NAME]] if GRIPPER_JOINT_NAME in index else np.zeros(cols.n)
+            grip = gripper_column(index, position)
             return bag.stamps_ns(JOINT_STATES), position[:, columns].astype(float), vel.astype(float), \
                 grip.astype(float)
     msgs = bag.messages(JOINT_STATES)
@@ -252,7 +257,7 @@ def joint_table(bag: Bag) -> tuple[NDArray[np.int64], NDArray[np.float64], NDArr
 
 
 def _joint_arrays(msgs: list[Any]) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-    """(M, 9) positions of arm+wheels, (M, 9) velocities, (M,) gripper, by joint name, message by message."""
+    """(M, 9) positions of arm+wheels, (M, 9) velocities, (M,) gripper state, by joint name, message by message."""
     names = (*ARM_JOINT_NAMES, *WHEEL_JOINT_NAMES)
     pos, vel, grip = [], [], []
     for m in msgs:
@@ -262,7 +267,7 @@ def _joint_arrays(msgs: list[Any]) -> tuple[NDArray[np.float64], NDArray[np.floa
             raise BagError(f"{JOINT_STATES} is missing joints {missing}")
         pos.append([m.position[index[n]] for n in names])
         vel.append([m.velocity[index[n]] for n in names] if len(m.velocity) == len(m.name) else [np.nan] * 9)
-        grip.append(m.position[index[GRIPPER_JOINT_NAME]] if GRIPPER_JOINT_NAME in index else 0.0)
+        grip.append(float(gripper_column(index, np.array([m.position], dtype=float))[0]))
     return (np.array(pos, dtype=float).reshape(-1, 9), np.array(vel, dtype=float).reshape(-1, 9),
             np.array(grip, dtype=float))
 
@@ -372,16 +377,19 @@ def _lift(bag: Bag, origin_ns: int = 0, robot_end_s: float = 0.0) -> LiftSignals
         return None
 
     def series(topic: str) -> tuple[NDArray[np.float64], list[Any]]:
+        """(times s, messages): the messages' stamps, never their receive times (an old bag's unstamped
+        lift messages: their log times, :func:`youbot_bag.legacy.lift_time_ns`)."""
         items = bag.topics.get(topic, [])
-        return (np.array([t for t, _ in items], dtype=np.int64) - origin_ns) * 1e-9, [m for _, m in items]
+        times = [legacy.lift_time_ns(t, m) for t, m in items]
+        return (np.array(times, dtype=np.int64) - origin_ns) * 1e-9, [m for _, m in items]
 
     bools = {}
     for name in LIFT_BOOLS:
         t, ms = series(LIFT_PATHS[topics.LIFT_SIGNAL_TOPICS[name]])
         if ms:
-            bools[name] = (t, np.array([bool(m.data) for m in ms]))
+            bools[name] = (t, np.array([bool(legacy.lift_value(m)) for m in ms]))
     t, ms = series(LIFT_PATHS[topics.LIFT_STATE])
-    states = (t, [str(m.data) for m in ms])
+    states = (t, [str(legacy.lift_value(m)) for m in ms])
     t, ms = series(LIFT_PATHS[topics.LIFT_JOINT_STATES])
     position = ((np.array([stamp_ns(m) for m in ms], dtype=np.int64) - origin_ns) * 1e-9,
                 np.array([m.position[0] for m in ms])) if ms else None
@@ -389,14 +397,15 @@ def _lift(bag: Bag, origin_ns: int = 0, robot_end_s: float = 0.0) -> LiftSignals
     clamp = ((np.array([stamp_ns(m) for m in with_clamp], dtype=np.int64) - origin_ns) * 1e-9,
              np.array([m.position[list(m.name).index(LIFT_CLAMP_JOINT)] for m in with_clamp])) if with_clamp else None
     t, ms = series(LIFT_PATHS[topics.LIFT_PRESSURES])
-    pressures = (t, np.array([list(m.data)[:2] for m in ms], dtype=float)) if ms else None
+    pressures = (t, np.array([legacy.lift_pressures(m)[:2] for m in ms], dtype=float)) if ms else None
     diags = []
     for _, msg in bag.topics.get(DIAGNOSTICS, []):
         for st in msg.status:
             if st.name.startswith("lift_node"):
                 level = st.level if isinstance(st.level, int) else int.from_bytes(bytes(st.level), "little")
                 diags.append(((stamp_ns(msg) - origin_ns) * 1e-9, _diag_values(st), level))
-    last = [(bag.topics[path][-1][0] - origin_ns) * 1e-9 for path in LIFT_PATHS.values() if bag.topics.get(path)]
+    last = [(legacy.lift_time_ns(*bag.topics[path][-1]) - origin_ns) * 1e-9 for path in LIFT_PATHS.values()
+            if bag.topics.get(path)]
     return LiftSignals(bools, states, position, pressures, diags, max([robot_end_s, *last]), clamp)
 
 
@@ -420,8 +429,9 @@ def extract(bag: Bag) -> RunSignals:
     err_stamps, err_rows = scalar_table(bag, EE_ERROR, tuple(f"twist.{f}" for f in TWIST_FIELDS))
     err = tick_rows(err_stamps, dt, origin)
     # A realtime controller can miss the first states (its odometry or reference came later): the
-    # run starts at the first controlled tick. A truncated bag can leave holes: keep the leading
-    # run of consecutive ticks from there.
+    # run starts at the first controlled tick. A truncated bag can leave holes in the states: keep the
+    # leading run of consecutive state ticks from there. A controlled tick whose /ee_error is missing (a
+    # realtime controller that missed a tick) is a hole in X_err, marked NaN: X_err spans the run.
     first = next((t for t in ticks if t in err), None)
     if first is None:
         raise BagError(f"{EE_ERROR} has no message at the recorded state ticks")
@@ -434,9 +444,7 @@ def extract(bag: Bag) -> RunSignals:
     chassis[:, 0] = continuous_heading(chassis[:, 0], start=float(cfg.task.initial_robot_config()[0]))
     scene6 = np.column_stack([chassis, pos, grip])
     cube = poses_se3(cube_rows[[cubes[t] for t in ticks]])
-    steps = [t for t in ticks[:-1] if t in err]
-    steps = [t for i, t in enumerate(steps) if t == ticks[0] + i]
-    xerr = err_rows[[err[t] for t in steps]].reshape(-1, 6)
+    xerr = xerr_with_holes(err_rows.reshape(-1, 6), [err.get(t) for t in ticks[:-1]])
     if len(xerr) == 0:
         raise BagError(f"{EE_ERROR} has no message at the recorded state ticks")
     limited, saturated, rejected = _events(bag, dt, len(xerr), origin)
@@ -465,7 +473,33 @@ def extract(bag: Bag) -> RunSignals:
     clock_log = bag.log_times_ns(CLOCK)
     return RunSignals(cfg, source, plan, plan_note, reference, np.array(ticks) * dt, scene6, vel, xerr, limited,
                       saturated, cube, grasped, placed, rejected, plant_result, _lift(bag, origin, ticks[-1] * dt), latency,
-                      clock_log, cell)
+                      clock_log, cell, recorded_lift_params(bag))
+
+
+def recorded_lift_params(bag: Bag) -> Any:
+    """The lift's LiftParams from the bag's /lift/config (the recorder writes it from the run's lift_node
+    section), or None (an older bag, or no lift): then the lift is drawn from the defaults."""
+    from youbot_bag.scene import lift_params_from
+
+    msgs = bag.messages(topics.spec(topics.LIFT_CONFIG).path)
+    if not msgs:
+        return None
+    try:
+        return lift_params_from(json.loads(msgs[-1].data))
+    except ValueError:
+        return None
+
+
+def xerr_with_holes(rows: NDArray[np.float64], at: Sequence[int | None]) -> NDArray[np.float64]:
+    """X_err per controlled step: ``rows[at[i]]``, or NaN where ``at[i]`` is None (no /ee_error at that tick).
+
+    >>> xerr_with_holes(np.array([[1.0] * 6, [2.0] * 6]), [1, None, 0])[:, 0]
+    array([ 2., nan,  1.])
+    """
+    out = np.full((len(at), 6), np.nan)
+    known = [i for i, j in enumerate(at) if j is not None]
+    out[known] = rows[[at[i] for i in known]]
+    return out
 
 
 def segment_labels(starts: tuple[float, ...] | list[float]) -> list[str]:

@@ -14,8 +14,7 @@ The scene the recorder writes at close (``/tf``, the descriptions, markers) is c
 from the recovered joint states (:mod:`youbot_bag.scene`); whatever part of it survived is
 dropped, so a crash during the close cannot leave half of it.
 
-The original is never modified. Exit codes: 0 recovered; 2 bad input (missing path,
-not an MCAP, DIR exists, nothing recoverable).
+The original is never modified. Exit codes: :data:`EXIT_CODES` (``--help`` lists them).
 """
 
 from __future__ import annotations
@@ -27,7 +26,7 @@ from pathlib import Path
 from youbot_bag.errors import RecoverError
 from youbot_bag.mcap_scan import Recovered, is_mcap, offered_qos, read_surviving
 from youbot_bag.reader import RECOVERED_KEY
-from youbot_core.cli_args import USER_ERRORS, ArgumentParser, ExitCode, error_line
+from youbot_core.cli_args import USER_ERRORS, ArgumentParser, ExitCode, command, error_line
 
 PROG = "youbot-bag-recover"
 
@@ -48,19 +47,18 @@ def source_mcap(bag: Path) -> Path:
 
 def write_bag(rec: Recovered, out: Path) -> None:
     """A complete rosbag2 directory (MCAP with index, metadata.yaml) of the recovered messages, raw CDR kept."""
-    from rosbags.rosbag2 import StoragePlugin, Writer
-
-    from youbot_bag.recorder import BAG_VERSION
+    from youbot_bag import writer as bag_writer
+    from youbot_bag.bag_qos import graph_profile, to_bag_qos
     from youbot_bag.scene import SceneInputs, write_scene
     from youbot_bag.typestore import typestore as jazzy
 
     typestore = jazzy()
     rec = without_scene(rec)
-    writer = Writer(out, version=BAG_VERSION, storage_plugin=StoragePlugin.MCAP)
-    writer.open()
+    writer = bag_writer.open_writer(out)
     try:
         conns = {cid: writer.add_connection(topic, msgtype, typestore=typestore,
-                                            offered_qos_profiles=offered_qos(rec.channel_metadata.get(cid, {})))
+                                            offered_qos_profiles=offered_qos(rec.channel_metadata.get(cid, {}))
+                                            or [to_bag_qos(graph_profile(topic))])
                  for cid, (topic, msgtype) in sorted(rec.connections.items())}
         for cid, t_ns, raw in sorted(rec.messages, key=lambda m: m[1]):
             writer.write(conns[cid], t_ns, raw)
@@ -68,7 +66,7 @@ def write_bag(rec: Recovered, out: Path) -> None:
                     typestore)
         writer.set_custom_data(RECOVERED_KEY, f"{len(rec.messages)} messages recovered from {rec.source}: {rec.reason}")
     finally:
-        writer.close()
+        bag_writer.close(writer)
 
 
 def without_scene(rec: Recovered) -> Recovered:
@@ -104,8 +102,13 @@ def default_out(bag: Path) -> Path:
     return base.with_name((base.stem if base.suffix == ".mcap" else base.name) + "_recovered")
 
 
+EXIT_CODES = {ExitCode.OK: "recovered",
+              ExitCode.BAD_INPUT: "bad input (missing path, not an MCAP, DIR exists, nothing recoverable): one line"}
+
+
+@command(PROG)
 def main(argv: Sequence[str] | None = None) -> int:
-    p = ArgumentParser(prog=PROG, description=__doc__.splitlines()[0])
+    p = ArgumentParser(prog=PROG, description=__doc__.splitlines()[0], exit_codes=EXIT_CODES)
     p.add_argument("bag", type=Path, help="truncated rosbag2 directory or .mcap file")
     p.add_argument("--out", type=Path, default=None, help="new bag directory to write (default: <BAG>_recovered)")
     args = p.parse_args(argv)

@@ -10,8 +10,7 @@ required node dies, the launch stops the rest, closes the bag and exits 1 naming
 other side is watched over DDS (youbot_bringup.peers): the start-up wait, its silence, its plant's
 verdict (README "Two machines").
 
-Exit codes: 0 the cube was placed; 1 the task failed or a node failed; 2 bad input.
-DDS stays on loopback (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST) unless ``--network``; with it,
+Exit codes: :data:`EXIT_CODES` (``--help`` lists them). DDS stays on loopback (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST) unless ``--network``; with it,
 every process takes the Fast DDS profile of youbot_bringup.dds (DIR/fastdds.xml) unless one is set.
 
 On a terminal a progress bar shows the graph's sim time (from ``/clock``) against the task's
@@ -35,15 +34,20 @@ from typing import IO, Sequence
 
 import yaml
 
+from youbot_bag.live import DEFAULT_ADDRESS
 from youbot_bringup.dds import use_profile
-from youbot_bringup.graph import (CELL_NODE, NODES, RECORDER, LOCKSTEP, REALTIME, NodeSpec, graph_specs,
-                                  node_parameters, select_nodes, with_cell)
-from youbot_core.cli_args import ArgumentParser, ExitCode, raise_interrupt
+from youbot_bringup.graph import (CELL_NODE, NODES, RECORDER, LOCKSTEP, REALTIME, NodeSpec, cmd_vel_stamped,
+                                  graph_specs, node_parameters, select_nodes, with_cell)
+from youbot_core.cli_args import USER_ERRORS, ArgumentParser, ExitCode, command, error_line, output_dir, raise_interrupt
 from youbot_core.declared_params import ALL_NODES, read_params_file, uniform_sequences
 from youbot_core.errors import YoubotError
 from youbot_core.progress import on_terminal, progress_bar
 from youbot_core.sim_config import SimConfig, shipped_config
 
+PROG = "youbot-launch"
+EXIT_CODES = {ExitCode.OK: "the cube was placed",
+              ExitCode.FAILED: "the task failed, or a node failed (it is named, with the end of its log)",
+              ExitCode.INTERRUPTED: "stopped by Ctrl-C (SIGINT) or SIGTERM: the graph is stopped and the bag closed"}
 STOP_TIMEOUT_S = 5.0
 #: A node that exits within this long after start failed to start (bad parameter, ...).
 STARTUP_S = 10.0
@@ -110,11 +114,12 @@ def write_params(config: Path, out: Path, *, k: int | None, mode: str, result_fi
     if isinstance(faults, dict):
         rate = faults.get("state_drop_rate", rate)
     lossy = mode == REALTIME and float(rate or 0.0) > 0.0
+    stamped = cmd_vel_stamped(doc)  # link.cmd_vel_stamped in any section holds for the whole /cmd_vel link
     for spec in (*nodes, RECORDER):
         section = doc.setdefault(spec.name, {"ros__parameters": {}})["ros__parameters"]
         cell = any(n.name == CELL_NODE.name for n in nodes)
         for name, value in node_parameters(spec, mode=mode, result_file=str(result_file), recording=recording,
-                                           lossy_states=lossy, cell=cell,
+                                           lossy_states=lossy, cell=cell, stamped_cmd_vel=stamped,
                                            graph=[n.name for n in (nodes if graph is None else graph)]).items():
             node = section
             *groups, leaf = name.split(".")
@@ -199,7 +204,8 @@ def default_out_dir() -> Path:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = ArgumentParser(prog="youbot-launch", description="Run, record and stop the youBot pick-and-place graph.")
+    p = ArgumentParser(prog=PROG, description="Run, record and stop the youBot pick-and-place graph.",
+                       exit_codes=EXIT_CODES)
     p.add_argument("--config", type=Path, default=None, help="ROS 2 params YAML (default: the shipped default.yaml)")
     p.add_argument("--out", type=Path, default=None, help="output directory (default runs/<timestamp>/); the bag goes in DIR/bag/")
     p.add_argument("--realtime", action="store_true", help="plant ticks on a wall timer at 100*k Hz (zero-order hold)")
@@ -207,11 +213,27 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--k", type=int, default=None, help="servo ticks per 0.01 s (overrides control.k)")
     p.add_argument("--no-lift", action="store_true", help="do not start the lift node")
     p.add_argument("--no-record", action="store_true", help="do not record a bag (for benchmarks)")
+    p.add_argument("--foxglove", nargs="?", const=DEFAULT_ADDRESS, default=None, metavar="[HOST:]PORT",
+                   help=f"serve the running graph to Foxglove over WebSocket (default {DEFAULT_ADDRESS}: this machine "
+                        "only; 0.0.0.0:PORT lets other hosts in, unauthenticated); the recorder serves it")
     p.add_argument("--network", action="store_true",
                    help="allow DDS discovery beyond this machine (default: ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST)")
     p.add_argument("--timeout", type=float, default=600.0, help="give up after this many seconds of wall time")
     add_split_arguments(p)
     return p
+
+
+def announce_live_view(address: str, out: Path) -> None:
+    """Check that the live view can listen there (LiveError: one line, exit 2) and say where it is."""
+    from youbot_bag.live import check_address, is_loopback
+
+    host, port = check_address(address)
+    where = f"ws://{f'[{host}]' if ':' in host else host}:{port}" if port else f"a free port (see {out / 'logs' / 'recorder.log'})"
+    print(f"youbot-launch: live view on {where} (Foxglove: Open connection, Foxglove WebSocket)", file=sys.stderr,
+          flush=True)
+    if not is_loopback(host):
+        print(f"youbot-launch: warning: the live view listens on {host}:{port}: whoever reaches this port sees every "
+              "topic of the run, unauthenticated and unencrypted", file=sys.stderr, flush=True)
 
 
 def prepare(args: argparse.Namespace) -> tuple[Path, Path, list[NodeSpec]]:
@@ -222,18 +244,20 @@ def prepare(args: argparse.Namespace) -> tuple[Path, Path, list[NodeSpec]]:
         raise LaunchError(f"--k must be an integer >= 1, got {args.k}")
     if not args.timeout > 0:
         raise LaunchError(f"--timeout must be > 0 s, got {args.timeout}")
+    out = output_dir(args.out if args.out is not None else default_out_dir())  # a file or unwritable: at once
     read_params_file(config)
     sim = SimConfig.from_file(config)
-    for warning in (sim.gain_warning(), sim.reach_warning()):
+    for warning in (sim.gain_warning(), sim.reach_warning(), sim.length_warning()):
         if warning is not None:
             print(f"youbot-launch: {warning}", file=sys.stderr)
     if sim.cell.enabled:
         if args.no_lift:
             raise LaunchError("this config is a workcell (cell.enabled: true): it needs the lift; drop --no-lift")
-        from youbot_cell.cell_plan import as_run
+        from youbot_cell.cell_sim import CellSetup
 
-        as_run(sim)  # the task must fit the cell: refused here, before any node starts
-    out = args.out if args.out is not None else default_out_dir()
+        # The task must fit the cell (CellSetup refuses it here, before any node starts), and its time too.
+        if (warning := CellSetup.from_file(config, sim).fit_warning()) is not None:
+            print(f"youbot-launch: {warning}", file=sys.stderr)
     if (out / "bag").exists():
         raise LaunchError(f"{str(out / 'bag')!r} already exists; choose another --out")
     out.mkdir(parents=True, exist_ok=True)
@@ -312,14 +336,15 @@ def supervise(plant: Running, recorder: Running | None, running: list[Running], 
 
 def start_graph(args: argparse.Namespace, params: Path, out: Path, nodes: list[NodeSpec], *,
                 record: bool) -> tuple[Running | None, list[Running]]:
-    """Start the recorder (when ``record``), then ``nodes``, each its own process logging to DIR/logs/."""
+    """Start the recorder (when ``record``, or to serve ``--foxglove``), then ``nodes``, each its own process
+    logging to DIR/logs/."""
     env = child_environment(args.network)
     logs = out / "logs"
     logs.mkdir(exist_ok=True)
     exes = {spec.name: find_executable(spec.package, spec.executable) for spec in (RECORDER, *nodes)}
     ros_args = ["--ros-args", "--params-file", str(params)]
-    recorder = None if not record else start(
-        RECORDER, [str(exes["recorder"]), "--out", str(out / "bag"), *ros_args], env, logs)
+    own = [*(["--out", str(out / "bag")] if record else []), *(["--foxglove", args.foxglove] if args.foxglove else [])]
+    recorder = None if not own else start(RECORDER, [str(exes["recorder"]), *own, *ros_args], env, logs)
     running = [start(spec, [str(exes[spec.name]), *ros_args], env, logs) for spec in nodes]
     return recorder, running
 
@@ -366,7 +391,8 @@ def run_processes(args: argparse.Namespace, params: Path, out: Path, nodes: list
 def run_in_process(args: argparse.Namespace, params: Path, out: Path, nodes: list[NodeSpec]) -> int:
     from youbot_bringup.inprocess import run_graph
 
-    return run_graph(params, None if args.no_record else out / "bag", nodes, timeout_s=args.timeout)
+    return run_graph(params, None if args.no_record else out / "bag", nodes, timeout_s=args.timeout,
+                     foxglove=args.foxglove)
 
 # --- a split launch: part of the graph here, the rest elsewhere (--nodes) ------------------------
 
@@ -416,6 +442,9 @@ def split_of(args: argparse.Namespace, nodes: list[NodeSpec]) -> Split | None:
     for name in ("startup_timeout", "stall_timeout"):
         if not getattr(args, name) > 0:
             raise LaunchError(f"--{name.replace('_', '-')} must be a number of seconds > 0, got {getattr(args, name)}")
+    if args.foxglove is not None and RECORDER not in chosen:
+        raise LaunchError("--foxglove: the recorder serves the live view, and this side does not run it; give "
+                          "--foxglove to the side that records")
     return Split(local=[s for s in chosen if s != RECORDER], record_here=RECORDER in chosen,
                  remote=[s for s in graph if s not in chosen])
 
@@ -556,6 +585,7 @@ def cell_summary(bag: Path) -> dict:
     return run_summary(extract(read_bag(bag)))
 
 
+@command(PROG)
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     signal.signal(signal.SIGTERM, raise_interrupt)
@@ -564,6 +594,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         config, out, nodes = prepare(args)
         split = split_of(args, nodes)
+        if args.foxglove is not None:
+            announce_live_view(args.foxglove, out)
         if args.network:  # over UDP: a lost datagram repaired in 0.1 s, not 3 s (youbot_bringup.dds)
             use_profile(out)
         result_file = (out / "result.json").resolve()
@@ -577,8 +609,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         else:
             runner = run_in_process if args.in_process else run_processes
             code = runner(args, params, out, nodes)
-    except YoubotError as exc:
-        print(f"youbot-launch: error: {exc}", file=sys.stderr)
+    except USER_ERRORS as exc:
+        print(error_line(PROG, exc), file=sys.stderr)
         return ExitCode.BAD_INPUT
     except KeyboardInterrupt:
         print("youbot-launch: interrupted; the graph was stopped and the bag closed", file=sys.stderr)

@@ -9,7 +9,7 @@ The youBot's own figures (cited in the README's "The run in a physics engine"):
   current (:func:`motor_current_a`), within what the arm's motors carry.
 - **Gripper**: each finger pushes with at most 1 N and moves at most 0.1 m/s (the description's
   ``urdf/youbot_gripper/gripper.urdf.xacro`` finger joints: effort 1, velocity 0.1), over the driver's
-  0.0115 m travel per finger (``youbot_description.generate.FINGER_TRAVEL``).
+  0.0115 m travel per finger (``youbot_core.model.FINGER_TRAVEL``).
 
 Ours, chosen and justified here:
 
@@ -58,6 +58,10 @@ class PhysicsConfig:
     servo_bandwidth_rad_s: float = param(60.0, "natural frequency of the arm's position servos at the arm's "
                                          "home pose, rad/s", gt=0.0, le=300.0)
     servo_damping_ratio: float = param(1.0, "damping ratio of the arm's position servos", gt=0.0, le=5.0)
+    wheel_torque_nm: float = param(5.0, "plant (plant.engine: mujoco): torque limit of each wheel's velocity servo, "
+                                   "N m", gt=0.0)
+    wheel_servo_bandwidth_rad_s: float = param(60.0, "plant: bandwidth of the wheels' velocity servos (kv over "
+                                               "the wheel's load inertia), rad/s", gt=0.0, le=300.0)
     max_step_s: float = param(0.002, "largest physics step, s (each CSV row is cut into equal steps no longer)",
                               gt=0.0, le=0.01)
     settle_s: float = param(0.5, "the last row is held this long at the end so a released cube comes to rest, s",
