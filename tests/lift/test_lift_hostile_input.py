@@ -134,7 +134,8 @@ def test_inject_faults_in_a_scenarios_params_are_active_from_t_0(tmp_path: Path)
 
 def test_a_command_list_obeys_the_estop_first(tmp_path: Path) -> None:
     """The audit's ``cmd: [estop, raise]`` dropped the E-stop and the raise went on. Pressed together: the
-    E-stop goes first, then the others (refused: the E-stop latched)."""
+    E-stop overrides everything pressed with it (attack-27: a reset pressed with it was taken): the raise is
+    dropped, never issued."""
     path = tmp_path / "list.yaml"
     path.write_text("duration: 6\nevents:\n  - {t: 0.5, cmd: clamp}\n  - {t: 3.0, cmd: raise}\n"
                     "  - {t: 4.0, cmd: [raise, estop]}\n")
@@ -142,13 +143,13 @@ def test_a_command_list_obeys_the_estop_first(tmp_path: Path) -> None:
     hit = next(r for r in recs if r.t >= 4.0 - 1e-9)
     assert hit.state == "ESTOP" and not (hit.y1 or hit.pump)
     after = [r for r in recs if r.t > 4.0]
-    assert after[0].refused == "raise refused: E-stop active; reset required"
+    assert all(r.refused is None for r in after)  # the raise is not issued after the E-stop at all
     assert all(r.state == "ESTOP" and not r.y1 for r in after)
     assert max(r.position_m for r in after) - hit.position_m <= 0.0
     from lift_hydraulics.scenario import presses
 
-    assert presses([Command.RAISE, Command.ESTOP]) == [(Command.ESTOP,), (Command.RAISE,)]
-    assert presses([Command.LOWER, Command.STOP, Command.RAISE]) == [(Command.STOP,), (Command.LOWER, Command.RAISE)]
+    assert presses([Command.RAISE, Command.ESTOP]) == [(Command.ESTOP,)]
+    assert presses([Command.LOWER, Command.STOP, Command.RAISE]) == [(Command.STOP,)]  # the stop overrides the starts
     assert presses([Command.CLAMP, Command.CLAMP]) == [(Command.CLAMP,)]
 
 

@@ -103,6 +103,40 @@ def _explore(args: argparse.Namespace) -> int:
     return ExitCode.FAILED if failures else ExitCode.OK
 
 
+def _is_count(value: object) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool) and value >= 0
+
+
+def _row_problem(row: object) -> str | None:
+    """What makes ``row`` no row of ``lift-verify explore --json`` (None if it is one), naming the field.
+
+    >>> _row_problem({"config": "default", "faults": []})
+    "no field 'states'"
+    """
+    if not isinstance(row, dict):
+        return "not a JSON object"
+    for key in ("config", "faults", "states", "transitions", "depth", "violation", "detected_by"):
+        if key not in row:
+            return f"no field {key!r}"
+    names = {f.value for f in Fault}
+    if not isinstance(row["config"], str):
+        return "'config' must be a string"
+    for key in ("faults", "events"):  # 'events' is optional (rows explored without the events may lack it)
+        value = row.get(key, [])
+        if not isinstance(value, list) or not all(isinstance(k, str) and k in names for k in value):
+            return f"{key!r} must be a list of fault names"
+    if len(row["faults"]) > 2:
+        return "'faults' lists more than two faults"
+    for key in ("states", "transitions", "depth"):
+        if not _is_count(row[key]):
+            return f"{key!r} must be a count (an integer >= 0)"
+    if row["violation"] is not None and not isinstance(row["violation"], str):
+        return "'violation' must be null or a string"
+    if not isinstance(row["detected_by"], list) or not all(isinstance(m, str) for m in row["detected_by"]):
+        return "'detected_by' must be a list of monitor names"
+    return None
+
+
 def _figures(paths: list[str]) -> int:
     rows: list[dict] = []
     for path in paths:
@@ -112,9 +146,10 @@ def _figures(paths: list[str]) -> int:
         except (OSError, ValueError) as exc:
             print(f"{PROG}: error: {path}: {exc}", file=sys.stderr)
             return ExitCode.BAD_INPUT
-        if not isinstance(loaded, list) or not all(isinstance(r, dict) and {"config", "faults"} <= r.keys()
-                                                   for r in loaded):
-            print(f"{PROG}: error: {path}: not the JSON of lift-verify explore --json", file=sys.stderr)
+        problem = "a list of rows" if not isinstance(loaded, list) else \
+            next((f"row {i}: {p}" for i, r in enumerate(loaded) if (p := _row_problem(r))), None)
+        if problem is not None:
+            print(f"{PROG}: error: {path}: not the JSON of lift-verify explore --json ({problem})", file=sys.stderr)
             return ExitCode.BAD_INPUT
         rows += loaded
     print(verification.figures_markdown(rows, command=f"{PROG} figures {' '.join(paths)}"))

@@ -13,16 +13,24 @@ Format (times in s)::
 
 ``raise`` and ``lower`` are held from their event until the next ``cmd`` event, or until the
 interlock ends or refuses the motion (end of stroke, home, fault: hold-to-run); the other commands
-last one scan. A list, ``cmd: [a, b]``, presses the buttons together: the E-stop goes first, then
-stop, then the others in their order, one scan each; ``raise`` with ``lower`` is one press that the
-hold-to-run arbiter (:mod:`lift_hydraulics.hold_to_run`, the node's too) refuses, and the lift
-stops. Events at the same scan are applied in file order; several ``cmd`` events at one scan are
-issued on consecutive scans. The faults of the ``inject_faults`` parameter (from ``params`` or
-the params file) are active from t = 0, until an event clears them.
+last one scan. A list, ``cmd: [a, b]``, presses the buttons together. The E-stop overrides
+everything pressed with it (ISO 13850; a reset pressed with it is no reset): it alone is issued. A
+stop overrides the starts pressed with it (IEC 60204-1 9.2.5.3: clamp, release, raise, lower are
+dropped); a reset with it follows a scan later. Otherwise the buttons are issued in their order, one
+scan each; ``raise`` with ``lower`` is one press that the hold-to-run arbiter
+(:mod:`lift_hydraulics.hold_to_run`, the node's too) refuses, and the lift stops. Events at the
+same scan are applied in file order; several ``cmd`` events at one scan are issued on consecutive
+scans, except the E-stop: an ``estop`` command acts in the first scan at or after its time, and the
+commands still waiting are dropped. The E-stop button latches: pressed (``estop: true``) and
+released again between two scans, it still acts in the next scan. The faults of the
+``inject_faults`` parameter (from ``params`` or the params file) are active from t = 0, until an
+event clears them.
 
-The file must be UTF-8 YAML, a key may not appear twice in a mapping, and every number must be
-finite: anything else is a :class:`~lift_hydraulics.errors.ScenarioError` naming the file, the line
-or field and what is allowed.
+The file must be UTF-8 YAML of at most :data:`MAX_SCENARIO_BYTES` with at most :data:`MAX_EVENTS`
+events, a key may not appear twice in a mapping, merge keys (``<<``) are not taken, a parameter is
+given once (``dt`` or ``params.scan_dt_s``, ``load_kg`` or ``params.load_kg``), and every number
+must be finite: anything else is a :class:`~lift_hydraulics.errors.ScenarioError` naming the file,
+the line or field and what is allowed.
 
 Every scan is checked against the safety invariants on the plant's physical state and the
 operator's inputs (:mod:`lift_hydraulics.invariants`); a broken invariant raises
@@ -40,8 +48,9 @@ from typing import Any
 
 import yaml
 from youbot_core.errors import ConfigError
-from youbot_core.declared_params import (UniqueKeyLoader, from_mapping, node_params, read_params_file, read_text,
-                                         to_mapping, yaml_problem)
+from youbot_core.cell_config import CellConfig
+from youbot_core.declared_params import (UniqueKeyLoader, fields_of, from_mapping, node_params, read_params_file,
+                                         read_text, to_mapping, yaml_problem)
 
 from lift_hydraulics.emulator import EmulatorState, ScanRecord, coils_of, scan
 from lift_hydraulics.errors import ScenarioError
@@ -55,8 +64,16 @@ _TOP_KEYS = ("duration", "dt", "load_kg", "params", "events")
 _COMMANDS = [c.value for c in Command if c is not Command.NONE]
 #: The longest scenario, s: an hour of machine time (a slow seal leak takes minutes to show).
 MAX_DURATION_S = 3600.0
+#: The largest scenario file, bytes (the shipped ones are a few hundred).
+MAX_SCENARIO_BYTES = 1024 * 1024
+#: The most events a scenario may list.
+MAX_EVENTS = 10_000
 #: Parameters a ROS node has that are not the lift's (rclpy's own).
 _ROS_OWN = frozenset({"use_sim_time", "start_type_description_service"})
+#: The top-level fields that are a parameter too: given once, here or in ``params``.
+_TOP_PARAMS = {"dt": "scan_dt_s", "load_kg": "load_kg"}
+#: The starts a stop pressed with them overrides.
+_STARTS = frozenset({Command.CLAMP, Command.RELEASE, Command.RAISE, Command.LOWER})
 
 
 @dataclass(frozen=True)
@@ -81,11 +98,17 @@ def _number(value: Any, where: str, *, positive: bool = False) -> float:
     if isinstance(value, str) and _looks_numeric(value):
         raise ScenarioError(f"{where} = {value!r} is text in YAML (write an exponent with its sign and a decimal "
                             "point, as in 1.0e+3): must be a finite number")
+    if isinstance(value, int) and not isinstance(value, bool) and abs(value) > _LARGEST_INT:
+        raise ScenarioError(f"{where} = an integer of {len(str(abs(value)))} digits: must be a finite number "
+                            f"(at most {_LARGEST_INT:.0e})")
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
         raise ScenarioError(f"{where} = {value!r}: must be a finite number")
     if positive and value <= 0:
         raise ScenarioError(f"{where} = {value!r} is out of range: must be > 0")
     return float(value)
+
+
+_LARGEST_INT = 10 ** 15  # far past any time or load of a scenario, and exact as a float
 
 
 def _looks_numeric(text: str) -> bool:
@@ -97,17 +120,25 @@ def _looks_numeric(text: str) -> bool:
 
 
 def presses(commands: Sequence[Command]) -> list[tuple[Command, ...]]:
-    """The scans a list of commands pressed together takes: the E-stop first, then stop, then the others in their
-    order, one a scan; raise with lower is one press (both buttons: the arbiter refuses them and stops).
+    """The scans a list of commands pressed together takes. The E-stop overrides everything pressed with it (a
+    reset with it is no reset): it alone. A stop overrides the starts pressed with it (IEC 60204-1 9.2.5.3): the
+    stop, then a reset if one was pressed. Otherwise the others in their order, one a scan; raise with lower is one
+    press (both buttons: the arbiter refuses them and stops).
 
-    >>> presses([Command.RAISE, Command.ESTOP])
-    [(<Command.ESTOP: 'estop'>,), (<Command.RAISE: 'raise'>,)]
+    >>> presses([Command.RAISE, Command.ESTOP, Command.RESET])
+    [(<Command.ESTOP: 'estop'>,)]
+    >>> presses([Command.RAISE, Command.STOP])
+    [(<Command.STOP: 'stop'>,)]
     >>> presses([Command.CLAMP, Command.LOWER, Command.RAISE])
     [(<Command.CLAMP: 'clamp'>,), (<Command.LOWER: 'lower'>, <Command.RAISE: 'raise'>)]
     """
     unique = list(dict.fromkeys(commands))
-    first = [(c,) for c in (Command.ESTOP, Command.STOP) if c in unique]
-    rest = [c for c in unique if c not in (Command.ESTOP, Command.STOP)]
+    if Command.ESTOP in unique:
+        return [(Command.ESTOP,)]
+    if Command.STOP in unique:
+        return [(Command.STOP,)] + [(c,) for c in unique if c is not Command.STOP and c not in _STARTS]
+    first: list[tuple[Command, ...]] = []
+    rest = unique
     both = tuple(c for c in rest if c in HELD_COMMANDS)
     if len(both) < 2:
         return first + [(c,) for c in rest]
@@ -158,13 +189,19 @@ def _parse_event(raw: Any, line: int, duration: float, where: str) -> ScenarioEv
 def parse_scenario(text: str, *, source: str = "<scenario>", base: LiftParams | None = None) -> Scenario:
     """Validate scenario YAML text; errors are :class:`ScenarioError` naming the line or field."""
     try:
-        doc = yaml.load(text, Loader=UniqueKeyLoader)
         root = yaml.compose(text, Loader=UniqueKeyLoader)
+        merge = _merge_key(root)
+        if merge is not None:
+            raise ScenarioError(f"{source} line {merge}: a merge key '<<' is not taken in a scenario (it lets a key "
+                                "be given twice): write each field once")
+        doc = yaml.load(text, Loader=UniqueKeyLoader)
     except RecursionError:
         raise ScenarioError(f"{source}: nested too deeply to be a scenario") from None
     except yaml.YAMLError as exc:
         line, problem = yaml_problem(exc)
         raise ScenarioError(f"{source}{'' if line is None else f' line {line}'}: not valid YAML: {problem}") from None
+    except ValueError as exc:  # an integer past Python's digit limit (int() in the YAML constructor)
+        raise ScenarioError(f"{source}: not valid YAML: {exc}") from None
     if not isinstance(doc, Mapping) or not isinstance(root, yaml.MappingNode):
         raise ScenarioError(f"{source}: a scenario must be a mapping with 'duration' and 'events'")
     lines = {k.value: k.start_mark.line + 1 for k, _ in root.value}
@@ -182,6 +219,10 @@ def parse_scenario(text: str, *, source: str = "<scenario>", base: LiftParams | 
     extra = doc.get("params")
     if extra is not None and not isinstance(extra, Mapping):
         raise ScenarioError(f"{source} line {lines['params']}: field 'params' must be a mapping of parameter values")
+    for top, name in _TOP_PARAMS.items():
+        if top in doc and name in (extra or {}):
+            raise ScenarioError(f"{source} line {lines[top]}: field '{top}' and 'params.{name}' give the same "
+                                "parameter twice: give it once")
     overrides.update(extra or {})
     if "dt" in doc:
         overrides["scan_dt_s"] = _number(doc["dt"], f"{source} line {lines['dt']}: field 'dt'", positive=True)
@@ -197,6 +238,9 @@ def parse_scenario(text: str, *, source: str = "<scenario>", base: LiftParams | 
     if raw_events is not None and not isinstance(raw_events, list):
         raise ScenarioError(f"{source} line {lines['events']}: field 'events' must be a list")
     raw_events = raw_events or []
+    if len(raw_events) > MAX_EVENTS:
+        raise ScenarioError(f"{source} line {lines['events']}: field 'events' lists {len(raw_events)} events: "
+                            f"at most {MAX_EVENTS}")
     event_nodes = dict(root.value)
     items = next(v for k, v in event_nodes.items() if k.value == "events").value if raw_events else []
     events = tuple(
@@ -206,10 +250,29 @@ def parse_scenario(text: str, *, source: str = "<scenario>", base: LiftParams | 
                     source=source)
 
 
+def _merge_key(root: yaml.Node | None) -> int | None:
+    """The line of the first merge key (``<<``) in a composed YAML tree, or None (aliases are visited once)."""
+    seen: set[int] = set()
+    stack = [root] if root is not None else []
+    while stack:
+        node = stack.pop()
+        if id(node) in seen:
+            continue
+        seen.add(id(node))
+        if isinstance(node, yaml.MappingNode):
+            for key, value in node.value:
+                if key.tag == "tag:yaml.org,2002:merge":
+                    return key.start_mark.line + 1
+                stack += [key, value]
+        elif isinstance(node, yaml.SequenceNode):
+            stack += node.value
+    return None
+
+
 def load_scenario(path: str | Path, *, base: LiftParams | None = None) -> Scenario:
     path = Path(path)
     try:
-        text = read_text(path, "scenario")
+        text = read_text(path, "scenario", max_bytes=MAX_SCENARIO_BYTES)
     except ConfigError as exc:
         raise ScenarioError(str(exc)) from None
     return parse_scenario(text, source=str(path), base=base)
@@ -217,11 +280,25 @@ def load_scenario(path: str | Path, *, base: LiftParams | None = None) -> Scenar
 
 def params_from_file(path: str | Path) -> LiftParams:
     """The lift's parameters from a ROS 2 params file: its ``lift_node`` section (over ``/**``), as the node
-    reads it; the other groups there (``control.*``, ``cell.*``, ...) and rclpy's own parameters are not the lift's."""
-    section = node_params(read_params_file(path), "lift_node")
-    mine = {k: v for k, v in section.items() if "." not in k and k not in _ROS_OWN}
+    reads it. In ``/**`` the other nodes' groups (``task.*``, ``control.*``, ...) and names are not the lift's; in
+    the ``lift_node`` section every entry must be one the node declares (a :class:`LiftParams` field, a
+    ``cell.*`` parameter of :class:`~youbot_core.cell_config.CellConfig`, or rclpy's own): a misspelt, nested or
+    dotted name there is an error, not dropped."""
+    nodes = read_params_file(path)
+    lift_names = set(fields_of(LiftParams))
+    cell_names = {f"cell.{n}" for n in fields_of(CellConfig)}
+    own = {k: v for key in ("lift_node", "/lift_node") for k, v in nodes.get(key, {}).items()}
     try:
-        return from_mapping(LiftParams, mine)
+        for name in own:
+            if name not in lift_names and name not in cell_names and name not in _ROS_OWN:
+                nested = next((f"'{n}'" for n in (name.partition(".")[0],) if n in lift_names), None)
+                why = f" ({nested} is a value, not a group)" if nested else ""
+                raise ConfigError(f"unknown parameter '{name}' in section lift_node{why}: the lift's parameters "
+                                  "are " + ", ".join(sorted(lift_names)) + " and cell.*")
+        from_mapping(CellConfig, {k[len("cell."):]: v for k, v in node_params(nodes, "lift_node").items()
+                                  if k in cell_names})
+        section = node_params(nodes, "lift_node")
+        return from_mapping(LiftParams, {k: v for k, v in section.items() if k in lift_names})
     except ConfigError as exc:
         raise ConfigError(f"parameter file {str(path)!r}: {exc}") from None
 
@@ -247,7 +324,7 @@ def run(scenario: Scenario, *, check: bool = True) -> Iterator[ScanRecord]:
     n_scans = int(round(scenario.duration_s / dt))
     for k in range(n_scans + 1):
         t = k * dt
-        asked_estop = False
+        asked_estop = button_pressed = False
         while pending and pending[0].t <= t + 1e-9:
             event = pending.popleft()
             if event.commands:
@@ -257,6 +334,10 @@ def run(scenario: Scenario, *, check: bool = True) -> Iterator[ScanRecord]:
                 (faults.add if event.active else faults.discard)(event.fault)
             elif event.estop is not None:
                 estop = event.estop
+                button_pressed = button_pressed or event.estop
+        if asked_estop:
+            # The E-stop overrides everything: it acts in this scan, and what waited behind it is dropped.
+            queued = deque([(Command.ESTOP,)])
         refusal = None
         if queued:
             for pressed in queued.popleft():
@@ -266,12 +347,14 @@ def run(scenario: Scenario, *, check: bool = True) -> Iterator[ScanRecord]:
             command = current(hold, k * dt_ns)
         before = replace(state, t=t)
         active = frozenset(faults)
-        state, record = scan(before, command, estop, active, params, config, dt)
+        # The button latches: a press released again before this scan still acts in it.
+        button = estop or button_pressed
+        state, record = scan(before, command, button, active, params, config, dt)
         if refusal is not None:
             record = replace(record, refused=refusal)
         hold = after_scan(hold, Mode(record.state))
         if check:
-            check_scan(checker, before, state, record, active, estop=estop or asked_estop, command=command)
+            check_scan(checker, before, state, record, active, estop=button or asked_estop, command=command)
         yield record
 
 

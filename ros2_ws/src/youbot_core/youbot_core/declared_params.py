@@ -62,12 +62,28 @@ def _range_text(meta: Mapping[str, Any]) -> str:
     return " and ".join(parts)
 
 
+_INT64_MIN, _INT64_MAX = -(2 ** 63), 2 ** 63 - 1
+
+
+def _short(value: Any) -> str:
+    """``repr`` of a value for an error message, cut to one readable line (a 400-digit integer is not)."""
+    try:
+        text = repr(value)
+    except ValueError:  # an integer past Python's digit limit
+        return "an integer of more than 4300 digits"
+    return text if len(text) <= 40 else f"{text[:20]}...({len(text)} characters)"
+
+
 def _check_number(name: str, value: Any, want_int: bool, meta: Mapping[str, Any]) -> float | int:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         kind = "an integer" if want_int else "a number"
         raise ConfigError(f"parameter '{name}' = {value!r} has the wrong type: must be {kind}")
     if want_int and not isinstance(value, int):
         raise ConfigError(f"parameter '{name}' = {value!r} has the wrong type: must be an integer")
+    if isinstance(value, int) and not _INT64_MIN <= value <= _INT64_MAX:
+        # A ROS integer parameter is 64-bit, and a larger integer has no float either (OverflowError).
+        raise ConfigError(f"parameter '{name}' = {_short(value)} is too large: an integer must fit in 64 "
+                          "bits (a ROS integer parameter)")
     if not math.isfinite(value):
         raise ConfigError(f"parameter '{name}' = {value!r} must be finite")
     bounds = (
@@ -241,10 +257,20 @@ def yaml_problem(exc: yaml.YAMLError) -> tuple[int | None, str]:
     return (mark.line + 1 if mark is not None else None), " ".join(text.split())
 
 
-def read_text(path: Path, what: str) -> str:
-    """A text file's content as UTF-8; an unreadable or non-UTF-8 file is a :class:`ConfigError` naming it."""
+#: The largest configuration or scenario file read, bytes: far above any real one, and a bound on what
+#: ``/dev/zero`` or a runaway generator can make us read.
+MAX_TEXT_BYTES = 4 * 1024 * 1024
+
+
+def read_text(path: Path, what: str, *, max_bytes: int = MAX_TEXT_BYTES) -> str:
+    """A text file's content as UTF-8; an unreadable, non-UTF-8 or larger than ``max_bytes`` file is a
+    :class:`ConfigError` naming it."""
     try:
-        return path.read_text(encoding="utf-8")
+        with open(path, "rb") as fh:
+            data = fh.read(max_bytes + 1)
+        if len(data) > max_bytes:
+            raise ConfigError(f"cannot read {what} {str(path)!r}: larger than {max_bytes} bytes")
+        return data.decode("utf-8")
     except OSError as exc:
         raise ConfigError(f"cannot read {what} {str(path)!r}: {exc.strerror}") from None
     except UnicodeDecodeError as exc:
@@ -260,6 +286,8 @@ def read_params_file(path: str | Path) -> dict[str, dict[str, Any]]:
         doc = yaml.load(text, Loader=UniqueKeyLoader)
     except RecursionError:
         raise ConfigError(f"parameter file {str(path)!r} is nested too deeply") from None
+    except ValueError as exc:  # an integer past Python's digit limit (int() in the YAML constructor)
+        raise ConfigError(f"parameter file {str(path)!r} is not valid YAML: {exc}") from None
     except yaml.YAMLError as exc:
         line, problem = yaml_problem(exc)
         at = f" at line {line}" if line is not None else ""
