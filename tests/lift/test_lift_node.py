@@ -268,6 +268,16 @@ def test_estop_service_stops_everything_and_requires_reset(rig: Rig) -> None:
     assert rig.state() == "HELD" and rig.values("pump")[-1] is False  # nothing moves until a new command
 
 
+def test_an_estop_pressed_and_released_between_two_scans_still_stops(rig: Rig) -> None:
+    """The button latches (ISO 13850, attack-27): lift/estop true then false before the next scan is a press."""
+    rig.clamp()
+    assert rig.trigger("raise").success
+    rig.run(0.2)
+    assert rig.set_bool("estop", True).success and rig.set_bool("estop", False).success
+    rig.run(0.01)
+    assert rig.state() == "ESTOP" and not any(rig.values(n)[-1] for n in ("y1", "yn1", "y2", "yn2", "pump"))
+
+
 def test_out_of_range_runtime_change_is_rejected_with_the_reason(rig: Rig) -> None:
     result = rig.lift.set_parameters([Parameter("hold_to_run_window_s", value=-1.0)])[0]
     assert not result.successful

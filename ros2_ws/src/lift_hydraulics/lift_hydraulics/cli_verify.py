@@ -146,10 +146,10 @@ def _figures(paths: list[str]) -> int:
         except (OSError, ValueError) as exc:
             print(f"{PROG}: error: {path}: {exc}", file=sys.stderr)
             return ExitCode.BAD_INPUT
-        problem = "a list of rows" if not isinstance(loaded, list) else \
+        problem = "not a list of rows" if not isinstance(loaded, list) else \
             next((f"row {i}: {p}" for i, r in enumerate(loaded) if (p := _row_problem(r))), None)
         if problem is not None:
-            print(f"{PROG}: error: {path}: not the JSON of lift-verify explore --json ({problem})", file=sys.stderr)
+            print(f"{PROG}: error: {path}: {problem}: not the JSON of lift-verify explore --json", file=sys.stderr)
             return ExitCode.BAD_INPUT
         rows += loaded
     print(verification.figures_markdown(rows, command=f"{PROG} figures {' '.join(paths)}"))

@@ -10,7 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from lift_hydraulics.detection import DEMANDS, Demand
+from lift_hydraulics.detection import DEMANDS, Demand, _zero as _ZERO
 from lift_hydraulics.emulator import ScanRecord
 from lift_hydraulics.interlock import STOPPED, Command, Mode, Monitor
 from lift_hydraulics.lift_faults import Fault
@@ -121,10 +121,23 @@ _DEMAND_SHORT = {Demand.PUMP_WITHOUT_SUPPLY: "the pump runs without supply",
                  Demand.CLAMPS_SHORT: "Y2 is driven, the clamps short of B2's set point"}
 
 
-def _worst_text(row: dict | None) -> str:
+def _worst_text(row: dict | None, fault: Fault) -> str:
     if row is None:
         return "not measured"
-    return f"{row['worst_s']:.2f} s ({row['config']}, fault while {row['phase']}; bound there {row['bound_s']:.2f} s)"
+    return (f"{row['worst_s']:.2f} s ({row['config']}, fault while {row['phase']}; bound there {row['bound_s']:.2f} s)"
+            f"; bound anywhere in the ranges: {formula_text(fault)}")
+
+
+def formula_text(fault: Fault) -> str:
+    """The bound of ``fault`` as a formula of the parameters (:data:`detection.DEMANDS`), which invariant 9 holds
+    every run to, whatever the parameters: it holds over the whole declared ranges, the ends combined included.
+
+    >>> formula_text(Fault.OVERLOAD)
+    'stall_time_s in whole scans plus 2 scans'
+    >>> formula_text(Fault.SUPPLY_PRESSURE_LOSS)
+    'the next scan'
+    """
+    return "; ".join(b.text if b.monitor_s is _ZERO else f"{b.text} in whole scans plus 2 scans" for b in DEMANDS[fault])
 
 
 def markdown(measured: list[Measured] | None = None, detection: list[dict] | None = None) -> str:
@@ -138,7 +151,7 @@ def markdown(measured: list[Measured] | None = None, detection: list[dict] | Non
         faults = " + ".join(f"`{f.value}`" for f in (m.row.fault, m.row.also) if f is not None)
         lines.append(f"| {faults} | `{m.row.scenario}` | {m.row.detected_by} | {_safe_state(m.record)} | "
                      f"{m.time_to_detect_s:.2f} s after {since} | {bound_text(m.row.fault)} | "
-                     f"{_worst_text(worst.get(m.row.fault.value)) if m.row.also is None else 'a double fault'} |")
+                     f"{_worst_text(worst.get(m.row.fault.value), m.row.fault) if m.row.also is None else 'a double fault'} |")
     if detection is not None:
         lines += ["", coverage_text(detection)]
     return "\n".join(lines)

@@ -110,6 +110,7 @@ class LiftNode(Node):
         self._queued: deque[tuple[Command, str | None]] = deque()
         self._hold = hold_to_run.HoldToRun()
         self._estop = False
+        self._estop_pressed = False  # a press since the last scan: the button latches, a release before it is no undo
         self._prev_clock_ns: int | None = None
         self._now_ns = 0
         self._last_refusal = ""
@@ -208,6 +209,9 @@ class LiftNode(Node):
 
     def _on_estop(self, request: SetBool.Request, response: SetBool.Response) -> SetBool.Response:
         self._estop = request.data
+        if request.data:  # the E-stop overrides everything: what waited for the next scan is dropped
+            self._estop_pressed = True
+            self._queued.clear()
         self._hold = hold_to_run.HoldToRun()
         response.success = True
         response.message = "E-stop pressed" if request.data else "E-stop released; reset required"
@@ -281,7 +285,8 @@ class LiftNode(Node):
             refusal = refusal or cell_refusal
         elif command is Command.NONE:
             self._seq, command = next_command(self._seq, t, self._last, self._params)
-        estop = self._estop or (self._cell.enabled and self._link.estop)
+        estop = self._estop or self._estop_pressed or (self._cell.enabled and self._link.estop)
+        self._estop_pressed = False
         clamp_before = self._emu.plant.clamp_travel  # the record is the plant at t, before this scan's motion
         self._emu, record = scan(replace(self._emu, t=t), command, estop, self._faults, self._params,
                                  self._config, dt_ns * 1e-9)
