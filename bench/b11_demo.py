@@ -52,25 +52,32 @@ def run(quick: bool = False) -> dict:
                    check=True)
     try:
         first = _demo(tmp / "first", make_args)
-        warm = [_demo(tmp / f"warm{i}", make_args) for i in range(1 if quick else 3)]
+        # A quick run (the smoke test) checks the harness: one make demo, no warm runs to take a median of.
+        warm = [_demo(tmp / f"warm{i}", make_args) for i in range(0 if quick else 3)]
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
-    median = {k: float(np.median([w[k] for w in warm])) for k in warm[0]}
+    return summary(first, warm, quick)
+
+
+def summary(first: dict, warm: list[dict], quick: bool) -> dict:
+    """B11's row from the first run and the warm runs (none in a quick run)."""
+    median = {k: float(np.median([w[k] for w in warm or [first]])) for k in first}
     load = os.getloadavg()[0]
 
     def text(r: dict) -> str:
         return (f"{r['wall_s']:.1f} s (youbot-launch {r['launch_s']:.1f} s of which the loop {r['loop_s']:.1f} s for "
                 f"{r['sim_s']:.2f} s of sim time; make and youbot-analyze {r['rest_s']:.1f} s)")
 
+    warm_text = (f"warm median of {len(warm)} {text(median)} (min {min(w['wall_s'] for w in warm):.1f}, "
+                 f"max {max(w['wall_s'] for w in warm):.1f})" if warm else "no warm runs (quick)")
     return {
         "id": "B11",
         "what": "make demo after make setup (launch, record, analyse the default task): the first run, and warm",
-        "measured": f"first {text(first)}; warm median of {len(warm)} {text(median)} (min {min(w['wall_s'] for w in warm):.1f}, "
-                    f"max {max(w['wall_s'] for w in warm):.1f}); load average {load:.1f} on {os.cpu_count()} cores",
+        "measured": f"first {text(first)}; {warm_text}; load average {load:.1f} on {os.cpu_count()} cores",
         "target": f"warm <= {TARGET_WARM_S:g} s",
         "first": first,
         "warm": warm,
         "warm_median": median,
         "load_average": load,
-        "met": (not quick) and median["wall_s"] <= TARGET_WARM_S,
+        "met": (not quick) and bool(warm) and median["wall_s"] <= TARGET_WARM_S,
     }

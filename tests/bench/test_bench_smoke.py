@@ -92,10 +92,16 @@ def test_demo_benchmark_b11_at_tiny_size_runs_make_demo_and_splits_its_time() ->
 
     r = b11_demo.run(quick=True)
     assert r["id"] == "B11" and r["met"] is False  # a quick run never claims the target
-    for run in (r["first"], *r["warm"]):
-        assert 0 < run["loop_s"] < run["launch_s"] < run["wall_s"], run
-        assert run["sim_s"] > 0 and run["rest_s"] > 0
-    assert "first" in r["measured"] and "warm" in r["measured"]
+    assert r["warm"] == []  # one make demo: the warm runs are the same _demo call
+    run = r["first"]
+    assert 0 < run["loop_s"] < run["launch_s"] < run["wall_s"], run
+    assert run["sim_s"] > 0 and run["rest_s"] > 0
+    assert "first" in r["measured"] and "no warm runs" in r["measured"]
+    # The row a full run writes, from that run taken as its warm runs too: the median and its text.
+    full = b11_demo.summary(run, [run, run, run], quick=False)
+    assert full["warm_median"] == {k: float(v) for k, v in run.items()}
+    assert "warm median of 3" in full["measured"] and f"min {run['wall_s']:.1f}" in full["measured"]
+    assert full["met"] is (run["wall_s"] <= b11_demo.TARGET_WARM_S)
 
 
 def test_profile_benchmark_b12_at_tiny_size_samples_both_busy_processes_in_their_spin_loop() -> None:
