@@ -25,8 +25,11 @@ OFF_TASKS = {
 
 
 @pytest.mark.parametrize("config", ["default", "overshoot", "newtask", "cell"])
-def test_the_shipped_runs_pass_in_mujoco(tmp_path, config):
-    run_dir = sim(tmp_path / config, "--config", str(shipped_config(config)))
+def test_the_shipped_runs_pass_in_mujoco(tmp_path, request, config):
+    if config == "default":  # the session's youbot-sim run of the shipped default (the same command), copied
+        run_dir = copy_run(request.getfixturevalue("default_dir"), tmp_path / config)
+    else:
+        run_dir = sim(tmp_path / config, "--config", str(shipped_config(config)))
     ran, doc = physics(run_dir)
     assert ran.code == 0, ran.stdout + ran.stderr
     v = doc["verdict"]
