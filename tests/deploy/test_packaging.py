@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import ast
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -61,6 +62,22 @@ def install(tmp_path_factory) -> Path:
     return base / "install"
 
 
+def seed_kernel_cache(install: Path) -> int:
+    """Copy ``make setup``'s compiled kernel (numba's cache beside the source kernel.py) beside the installed copy.
+
+    colcon copies kernel.py with its mtime, and numba keys its cache on the file's name, mtime and size, so
+    ``youbot_core.warm`` then loads it instead of compiling it again (a minute or more on a loaded machine);
+    had the source changed since ``make setup``, numba sees a different stamp and compiles as before.
+    """
+    source = SRC / "youbot_core" / "youbot_core" / "__pycache__"
+    target = install / "youbot_core" / "lib" / PY / "site-packages" / "youbot_core" / "__pycache__"
+    target.mkdir(parents=True, exist_ok=True)
+    files = [f for f in source.glob("kernel.*") if f.suffix in (".nbi", ".nbc")]
+    for f in files:
+        shutil.copy2(f, target / f.name)
+    return len(files)
+
+
 @pytest.fixture(scope="module")
 def install_env(install) -> dict[str, str]:
     """The environment of a shell that sourced install/setup.bash (loopback DDS, our test domain)."""
@@ -76,9 +93,13 @@ def install_env(install) -> dict[str, str]:
     # The servo kernel compiles once per install into numba's cache beside the installed kernel.py, as
     # `make setup` does for the development tree: the documented step after a build, so the nodes below
     # start warm (a cold compile takes a minute or two, and a Ctrl-C waits for it).
+    # make setup's compiled kernel is seeded into that cache first: the warm step loads it when the source
+    # is the one make setup compiled (seed_kernel_cache), and compiles otherwise.
+    seed_kernel_cache(install)
     warm = subprocess.run([sys.executable, "-m", "youbot_core.warm"], env=env, capture_output=True, text=True,
                           timeout=900, check=False)
     assert warm.returncode == 0, warm.stdout[-2000:] + warm.stderr[-2000:]
+    assert str(install) in warm.stdout, warm.stdout  # the install tree's cache, not the source tree's
     return env
 
 
