@@ -65,9 +65,10 @@ def install(tmp_path_factory) -> Path:
 def seed_kernel_cache(install: Path) -> int:
     """Copy ``make setup``'s compiled kernel (numba's cache beside the source kernel.py) beside the installed copy.
 
-    colcon copies kernel.py with its mtime, and numba keys its cache on the file's name, mtime and size, so
-    ``youbot_core.warm`` then loads it instead of compiling it again (a minute or more on a loaded machine);
-    had the source changed since ``make setup``, numba sees a different stamp and compiles as before.
+    colcon copies kernel.py unchanged, and numba keys its cache on the function's name and line and a SHA-256
+    of the file's contents (numba 0.68), so ``youbot_core.warm`` then loads it instead of compiling it again
+    (a minute or more on a loaded machine); had the source changed since ``make setup``, the hash differs
+    and numba compiles as before.
     """
     source = SRC / "youbot_core" / "youbot_core" / "__pycache__"
     target = install / "youbot_core" / "lib" / PY / "site-packages" / "youbot_core" / "__pycache__"
