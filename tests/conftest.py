@@ -63,3 +63,12 @@ def spin_until(executor) -> Callable[..., bool]:
         return predicate()
 
     return _spin
+
+
+@pytest.fixture(scope="session")
+def shared_default_graph_run(tmp_path_factory) -> dict:
+    """``tests.reliability.runs.default_graph_run`` once per session (per xdist worker), for every module that
+    reads that run (tests/description, tests/reliability); read it only, copy what a test changes."""
+    from tests.reliability.runs import default_graph_run
+
+    return default_graph_run(tmp_path_factory.mktemp("default_graph_run"))

@@ -12,6 +12,7 @@ import yaml
 from youbot_bringup.graph import LOCKSTEP, NODES
 from youbot_bringup.inprocess import run_graph
 from youbot_bringup.launcher import write_params
+from youbot_core.sim_config import SimConfig, shipped_config
 
 from ..graph.test_inprocess import short_task_config
 
@@ -44,3 +45,16 @@ def short_run(out: Path, *, plant_faults: dict | None = None, nodes=ROBOT_NODES,
                      domain_id=int(os.environ["ROS_DOMAIN_ID"]))
     result = json.loads(result_file.read_text(encoding="utf-8")) if result_file.is_file() else None
     return {"code": code, "bag": out / "bag", "result": result, "config": config, "params": params}
+
+
+def default_graph_run(out: Path) -> dict:
+    """One in-process lockstep run of the shipped default task, the whole graph (lift included), recorded in
+    ``out/bag``: its exit code, bag, result and config."""
+    out.mkdir(parents=True, exist_ok=True)
+    config = shipped_config("default")
+    params = write_params(config, out, k=None, mode=LOCKSTEP, result_file=out / "result.json", nodes=list(NODES))
+    code = run_graph(params, out / "bag", list(NODES), timeout_s=300.0, domain_id=int(os.environ["ROS_DOMAIN_ID"]))
+    result = out / "result.json"
+    return {"code": code, "out": out, "bag": out / "bag", "cfg": SimConfig.from_file(config),
+            "result": json.loads(result.read_text(encoding="utf-8")) if result.is_file() else None}
+

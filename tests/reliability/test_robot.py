@@ -18,16 +18,14 @@ import rclpy  # noqa: E402,F401 - tests.required checks it imports
 
 from youbot_analysis.bag import read_bag  # noqa: E402
 from youbot_analysis.cli import main as analyze_main  # noqa: E402
-from youbot_bringup.graph import NODES  # noqa: E402
 from youbot_core.errors import ConfigError  # noqa: E402
-from youbot_core.sim_config import shipped_config  # noqa: E402
 from youbot_ros import qos, topics  # noqa: E402
 from youbot_ros.overrides import overrides_for  # noqa: E402
 from youbot_ros.convert import ns_to_time, parse_odometry, robot_joint_state, rows_to_trajectory, tick_to_ns, time_to_ns  # noqa: E402
 from youbot_sim.plant_node import PlantNode  # noqa: E402
 from ..graph.test_nodes import CONFIG as SIM_CONFIG  # noqa: E402
 from ..graph.test_nodes import DT, PLAN, SIM, ControllerRig, Probe, make_node  # noqa: E402
-from .runs import short_run  # noqa: E402
+from .runs import default_graph_run, short_run  # noqa: E402
 
 SRC = Path(__file__).resolve().parents[2] / "ros2_ws" / "src"
 
@@ -224,11 +222,12 @@ def test_dropped_states_in_realtime_below_the_level_place_the_cube_beyond_it_sto
         assert after and np.ptp(truth[after], axis=0).max() == 0.0  # never drives off after the stop
 
 
-def test_two_default_lockstep_runs_with_the_lift_are_identical(tmp_path) -> None:
+def test_two_default_lockstep_runs_with_the_lift_are_identical(tmp_path, shared_default_graph_run) -> None:
     """The default task (2,120 ticks, the lift's whole cycle inside it), twice: every topic and signal
-    identical, /diagnostics included, whose plant and controller messages share stamps."""
-    a = short_run(tmp_path / "a", nodes=list(NODES), config=shipped_config("default"), timeout_s=300.0)
-    b = short_run(tmp_path / "b", nodes=list(NODES), config=shipped_config("default"), timeout_s=300.0)
+    identical, /diagnostics included, whose plant and controller messages share stamps. The first run is
+    the session's (tests/conftest.py, which tests/description reads too), the second this test's own."""
+    a = shared_default_graph_run
+    b = default_graph_run(tmp_path / "b")
     assert a["code"] == b["code"] == 0 and a["result"]["success"]
     bag = read_bag(a["bag"])
     assert bag.count("/lift/state") > 0 and bag.count("/diagnostics") > 0
