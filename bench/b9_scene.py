@@ -71,7 +71,7 @@ def _stages(bag: Path, out: Path) -> dict[str, float]:
     of what the command spreads over two processes."""
     from youbot_analysis.animation import render_animation
     from youbot_analysis.bag import read_bag
-    from youbot_analysis.cli import _deliverables
+    from youbot_analysis.cli import _deliverables, run_label
     from youbot_analysis.plots import plot_joints, plot_lift, pyplot
     from youbot_analysis.report import run_summary
     from youbot_analysis.signals import extract
@@ -82,6 +82,7 @@ def _stages(bag: Path, out: Path) -> dict[str, float]:
     pyplot()
     t["matplotlib import"] = time.perf_counter() - t0
     t0 = time.perf_counter()
+    bag_path = bag
     bag = read_bag(bag)
     t["read"] = time.perf_counter() - t0
     t0 = time.perf_counter()
@@ -89,7 +90,7 @@ def _stages(bag: Path, out: Path) -> dict[str, float]:
     summary = run_summary(sig)
     t["extract"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    _deliverables(out, sig, summary)
+    _deliverables(out, sig, summary, run_label(bag_path))
     t["capstone files and xerr.png"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     plot_joints(out / "joints.png", sig)

@@ -232,13 +232,14 @@ def test_a_moved_lift_cell_finishes_the_whole_robot_waiting_outside(lift_xy, goa
 
 
 def test_timeline_labels_in_one_row_never_overlap_and_a_label_takes_the_lowest_free_row() -> None:
-    """Greedy packing of the lift's phase labels (cell_timeline.png): random starts and widths."""
-    from youbot_cell.timeline import label_rows
+    """Greedy packing of the lift's phase labels into lanes (cell_timeline.png, youbot_core.plot_labels.lanes):
+    random starts and widths."""
+    from youbot_core.plot_labels import lanes
 
     rng = np.random.default_rng(7)
     starts = np.sort(rng.uniform(0.0, 30.0, 40))
     widths = rng.uniform(0.5, 4.0, 40)
-    rows = label_rows(starts, widths, gap=0.1)
+    rows = lanes([(s, s + w) for s, w in zip(starts, widths)], gap=0.1)
     for row in set(rows):
         members = [i for i, r in enumerate(rows) if r == row]
         for a, b in zip(members, members[1:]):

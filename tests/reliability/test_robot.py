@@ -19,6 +19,7 @@ import rclpy  # noqa: E402,F401 - tests.required checks it imports
 from youbot_analysis.bag import read_bag  # noqa: E402
 from youbot_analysis.cli import main as analyze_main  # noqa: E402
 from youbot_core.errors import ConfigError  # noqa: E402
+from youbot_core.model import ARM_JOINT_NAMES, N_ARM  # noqa: E402
 from youbot_ros import qos, topics  # noqa: E402
 from youbot_ros.overrides import overrides_for  # noqa: E402
 from youbot_ros.convert import ns_to_time, parse_odometry, robot_joint_state, rows_to_trajectory, tick_to_ns, time_to_ns  # noqa: E402
@@ -37,6 +38,12 @@ def probe(ros_context, executor, spin_until) -> Probe:
 
 # --- watchdog -------------------------------------------------------------------------------
 
+
+def _arm_still(command) -> bool:
+    """An /arm/command that holds the arm: every joint's speed zero (the fingers ride in it with NaN speeds,
+    their positions commanded instead: issue 32)."""
+    return [v for name, v in zip(command.name, command.velocity) if name in ARM_JOINT_NAMES] == [0.0] * N_ARM
+
 @pytest.mark.parametrize("watchdog_ticks", [2, 4])
 def test_controller_watchdog_zeroes_within_n_plus_1_ticks_of_stale_odometry_and_resumes(
         probe, ros_context, executor, watchdog_ticks) -> None:
@@ -54,11 +61,11 @@ def test_controller_watchdog_zeroes_within_n_plus_1_ticks_of_stale_odometry_and_
     probe.wait_for(topics.ARM_COMMAND, 6)
     probe.quiet()
     after = [m for m in rig.arm if time_to_ns(m.header.stamp) > tick_to_ns(last_fresh, 1)]
-    first_zero = min(round(time_to_ns(m.header.stamp) / 1e7) for m in after if not any(m.velocity))
+    first_zero = min(round(time_to_ns(m.header.stamp) / 1e7) for m in after if _arm_still(m))
     ticks_to_zero = first_zero - last_fresh
     print(f"\nwatchdog_ticks={watchdog_ticks}: zero command {ticks_to_zero} ticks after the last fresh odometry")
     assert ticks_to_zero <= watchdog_ticks + 1
-    assert all(not any(m.velocity) for m in after)  # nothing but holds while stale
+    assert all(_arm_still(m) for m in after)  # nothing but holds while stale
     assert len(rig.err) == 5  # no control step on stale data
     # Fresh, consistent data returns: control resumes on the next tick.
     resume = 5 + watchdog_ticks + 3
@@ -84,7 +91,7 @@ def test_a_watchdog_hold_is_stamped_with_the_plants_tick_not_the_reference_sent_
     probe.wait_for(topics.ARM_COMMAND, 7)
     probe.quiet()
     holds = [round(time_to_ns(m.header.stamp) / 1e7) for m in rig.arm if time_to_ns(m.header.stamp) > tick_to_ns(4, 1)]
-    assert holds and all(not any(m.velocity) for m in rig.arm[5:])
+    assert holds and all(_arm_still(m) for m in rig.arm[5:])
     assert set(holds) <= set(range(5, 10)), holds  # the states' ticks, never the reference's tick 10
 
 

@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from youbot_core.outputs import ticks_per_frame
 from youbot_core.sim_config import SimConfig, shipped_config
 from youbot_core.simulate import simulate
 from youbot_core.trajectory import SEGMENT_NAMES
@@ -186,8 +187,11 @@ def test_a_realtime_bag_with_missed_controller_ticks_keeps_every_tick_and_marks_
                         missing_error_ticks=holes)
     out = tmp_path / "out"
     assert analyze_main([str(bag), "--out", str(out), "--no-animation"]) == 0
-    table = np.genfromtxt(out / "xerr.csv", delimiter=",", skip_header=1)
+    table = np.genfromtxt(out / "xerr_ticks.csv", delimiter=",", skip_header=1)  # every tick, with its time
     assert table.shape == (n - 1, 7)
+    # The capstone's file: 6 numbers a row, one row per 0.01 s frame (every k-th tick), a hole a NaN row there too.
+    graded = np.loadtxt(out / "xerr.csv", delimiter=",", ndmin=2)
+    np.testing.assert_array_equal(graded, table[::ticks_per_frame(default_cfg.dt), 1:])
     np.testing.assert_allclose(table[:, 0], np.arange(n - 1) * default_cfg.dt, rtol=0, atol=1e-12)
     missing = np.isnan(table[:, 1:]).all(axis=1)
     assert set(np.nonzero(missing)[0]) == holes and not np.isnan(table[~missing, 1:]).any()

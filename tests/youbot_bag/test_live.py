@@ -115,8 +115,10 @@ def test_the_decoded_joint_states_and_lift_states_equal_the_bags_at_the_same_sta
         for stamp, m in live.items():
             assert list(m.name) == list(bag[stamp].name)
             assert np.array_equal(m.position, bag[stamp].position) and np.array_equal(m.velocity, bag[stamp].velocity)
-    states = [reader.decode("/lift/state", p).data for _, p in reader.received.messages["/lift/state"]]
-    assert states == [m.data for _, m in msgs["/lift/state"]] and len(states) >= 5
+    # /lift/state: a stamped JointState whose one name is the mode (issue 32).
+    states = [(stamp_to_ns(m.header.stamp.sec, m.header.stamp.nanosec), tuple(m.name)) for m in (reader.decode("/lift/state", p)
+                                                     for _, p in reader.received.messages["/lift/state"])]
+    assert states == [(stamp_to_ns(m.header.stamp.sec, m.header.stamp.nanosec), tuple(m.name)) for _, m in msgs["/lift/state"]] and len(states) >= 5
 
 
 def transforms(items) -> dict[tuple[int, str], tuple]:
