@@ -52,7 +52,7 @@ def _ways():
     config, speeds = rng.normal(size=12), rng.normal(size=9)
     msg = robot_joint_state(Time(), config, speeds, 1.0)
     template = CdrTemplate(msg)
-    q, w = np.append(config[3:12], 1.0), np.append(speeds, 0.0)
+    q, w = np.array(msg.position), np.array(msg.velocity)  # the layout the builder makes
 
     def encode_msg(ns: int) -> bytes:
         return serialize_message(robot_joint_state(ns_to_time(ns), config, speeds, 1.0, out=msg))
@@ -113,8 +113,8 @@ def _endpoint(node, tag: str, send_topic: str | None, take_topic: str | None,
 
     rng = np.random.default_rng(14)
     config, speeds = rng.normal(size=12), rng.normal(size=9)
-    q, w = np.append(config[3:12], 1.0), np.append(speeds, 0.0)
     msg = robot_joint_state(Time(), config, speeds, 1.0)
+    q, w = np.array(msg.position), np.array(msg.velocity)  # the layout the builder makes
     spec = lambda name: topics.Topic(name, topics.spec(topics.JOINT_STATES).msgtype, topics.STREAM)  # noqa: E731
     send = None
     if tag == "msg":

@@ -8,9 +8,6 @@
   <license>Apache-2.0</license>
 
   <exec_depend>rclpy</exec_depend>
-  <exec_depend>sensor_msgs</exec_depend>
-  <exec_depend>nav_msgs</exec_depend>
-  <exec_depend>builtin_interfaces</exec_depend>
   <exec_depend>youbot_core</exec_depend>
   <exec_depend>youbot_ros</exec_depend>
   <exec_depend>python3-numpy</exec_depend>

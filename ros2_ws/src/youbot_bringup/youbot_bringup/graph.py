@@ -269,7 +269,7 @@ def publishers_of(topic: str, cell: bool = False) -> tuple[str, ...]:
     """The graph nodes that publish ``topic`` (a path), from the declared graph.
 
     >>> publishers_of("/arm/command"), publishers_of("/diagnostics", cell=True)
-    (('controller_node',), ('odometry_node', 'controller_node', 'lift_node', 'plant_node', 'cell_node'))
+    (('controller_node',), ('trajectory_node', 'odometry_node', 'controller_node', 'lift_node', 'plant_node', 'cell_node'))
     """
     return declared(cell).publishers_of(topics.spec(topic))
 
