@@ -22,8 +22,6 @@ setup(
     description="ROS glue shared by the youBot nodes: QoS profiles, topic names, message <-> array conversions, declared parameters and the node entry-point wrapper.",
     license="Apache-2.0",
     entry_points={
-        "console_scripts": [
-
-        ],
+        "console_scripts": [],
     },
 )

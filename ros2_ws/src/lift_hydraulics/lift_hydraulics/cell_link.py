@@ -22,14 +22,14 @@ lift's own verification stays valid.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 from lift_hydraulics.emulator import ScanRecord
-from youbot_core.declared_params import from_mapping
-from youbot_core.errors import InputError
 from lift_hydraulics.interlock import MOTION, STOPPED, Command, Mode
 from lift_hydraulics.lift_params import LiftParams
+from youbot_core.declared_params import from_mapping
+from youbot_core.errors import InputError
 
 #: The commands that move the platform or open the clamps.
 GUARDED = frozenset({Command.RAISE, Command.LOWER, Command.RELEASE})
@@ -46,7 +46,7 @@ class CellLink:
     reset: bool = False
 
     @classmethod
-    def from_status(cls, names: Sequence[str], values: Sequence[float]) -> "CellLink":
+    def from_status(cls, names: Sequence[str], values: Sequence[float]) -> CellLink:
         """From ``cell/status``'s named values (:data:`youbot_ros.topics.CELL_STATUS_FIELDS`)."""
         named = dict(zip(names, values))
         missing = [f for f in ("robot_clear", "work_done", "estop", "reset") if f not in named]
@@ -65,8 +65,15 @@ def cell_io_values(record: ScanRecord, wants_motion: bool, sequence_over: bool, 
     """``lift/cell_io``'s values (:data:`youbot_ros.topics.LIFT_CELL_IO_FIELDS`) for one scan: a
     "fault" is any stop by a safety function (a latched fault, E-stop or power return: the lift is
     not ready), "estop" its E-stop input pressed now."""
-    return [record.x1_m, float(record.b2), float(Mode(record.state) in STOPPED), float(record.estop),
-            float(wants_motion), float(sequence_over), platform_m]
+    return [
+        record.x1_m,
+        float(record.b2),
+        float(Mode(record.state) in STOPPED),
+        float(record.estop),
+        float(wants_motion),
+        float(sequence_over),
+        platform_m,
+    ]
 
 
 def guard(command: Command, mode: Mode, *, robot_clear: bool) -> tuple[Command, str | None]:
@@ -84,8 +91,16 @@ def guard(command: Command, mode: Mode, *, robot_clear: bool) -> tuple[Command, 
 def ground_truth_values(record: ScanRecord) -> list[float]:
     """``lift/ground_truth``'s values (:data:`youbot_ros.topics.LIFT_GROUND_TRUTH_FIELDS`) for one scan:
     the plant at the scan's time, the coils it decided and the interlock's mode."""
-    return [record.position_m, record.velocity_m_s, float(record.clamped), float(record.y1), float(record.yn1),
-            float(record.y2), float(record.yn2), float(LIFT_MODES.index(Mode(record.state)))]
+    return [
+        record.position_m,
+        record.velocity_m_s,
+        float(record.clamped),
+        float(record.y1),
+        float(record.yn1),
+        float(record.y2),
+        float(record.yn2),
+        float(LIFT_MODES.index(Mode(record.state))),
+    ]
 
 
 #: The interlock's modes in the order ``lift/ground_truth`` numbers them.

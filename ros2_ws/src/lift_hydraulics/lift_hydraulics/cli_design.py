@@ -4,9 +4,8 @@ from __future__ import annotations
 
 import sys
 
-from youbot_core.cli_args import ArgumentParser
-
 from lift_hydraulics.design import design_rows, format_report
+from youbot_core.cli_args import ArgumentParser
 
 
 def main(argv: list[str] | None = None) -> int:

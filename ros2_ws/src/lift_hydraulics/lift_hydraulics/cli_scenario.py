@@ -10,11 +10,10 @@ from __future__ import annotations
 import json
 import sys
 
-from youbot_core.cli_args import ArgumentParser
-from youbot_core.errors import YoubotError
-
 from lift_hydraulics.invariants import InvariantError
 from lift_hydraulics.scenario import load_scenario, params_from_file, run
+from youbot_core.cli_args import ArgumentParser
+from youbot_core.errors import YoubotError
 
 PROG = "lift-scenario"
 
@@ -43,7 +42,7 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     except KeyboardInterrupt:
         return 130
-    except Exception as exc:  # noqa: BLE001 - the last resort: one line, never a traceback
+    except Exception as exc:
         sys.stdout.flush()
         print(f"{PROG}: internal error (a bug, please report it): {type(exc).__name__}: {exc}", file=sys.stderr)
         return 3

@@ -29,11 +29,10 @@ import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
-from youbot_core.cli_args import ArgumentParser, ExitCode
-
 from lift_hydraulics import fault_table, verification
 from lift_hydraulics.errors import FaultNameError
 from lift_hydraulics.lift_faults import INTERMITTENT, Fault, parse_fault
+from youbot_core.cli_args import ArgumentParser, ExitCode
 
 PROG = "lift-verify"
 
@@ -46,16 +45,22 @@ def _explore(args: argparse.Namespace) -> int:
         print(f"{PROG}: error: --configs {unknown[0]!r} is not one of {', '.join(configs)}", file=sys.stderr)
         return ExitCode.BAD_INPUT
     try:
-        kinds = [parse_fault(n, where="--faults") for n in args.faults.split(",") if n and n != "none"] \
-            if args.faults else list(verification.COMPONENTS)
+        kinds = (
+            [parse_fault(n, where="--faults") for n in args.faults.split(",") if n and n != "none"]
+            if args.faults
+            else list(verification.COMPONENTS)
+        )
         events = tuple(parse_fault(n, where="--events") for n in args.events.split(",") if n and n != "none")
     except FaultNameError as exc:
         print(f"{PROG}: error: {exc}", file=sys.stderr)
         return ExitCode.BAD_INPUT
     wrong = [k.value for k in kinds if k in INTERMITTENT] + [e.value for e in events if e not in INTERMITTENT]
     if wrong:
-        print(f"{PROG}: error: {wrong[0]!r}: --faults takes component faults, --events "
-              f"{' and '.join(sorted(f.value for f in INTERMITTENT))}", file=sys.stderr)
+        print(
+            f"{PROG}: error: {wrong[0]!r}: --faults takes component faults, --events "
+            f"{' and '.join(sorted(f.value for f in INTERMITTENT))}",
+            file=sys.stderr,
+        )
         return ExitCode.BAD_INPUT
     sets = verification.fault_sets(args.pairs, kinds)
     t0 = time.perf_counter()
@@ -67,14 +72,18 @@ def _explore(args: argparse.Namespace) -> int:
     def record(r: verification.Report) -> None:
         row = verification.result_row(r)
         verdict = "BROKEN" if r.violation else "ok"
-        print(f"{r.config:8s} {r.name:40s} {verdict:6s} {r.states:8d} states {r.transitions:10d} transitions "
-              f"depth {r.depth:4d} {r.seconds:7.1f} s  detected by: {', '.join(row['detected_by']) or '-'}",
-              flush=True)
+        print(
+            f"{r.config:8s} {r.name:40s} {verdict:6s} {r.states:8d} states {r.transitions:10d} transitions "
+            f"depth {r.depth:4d} {r.seconds:7.1f} s  detected by: {', '.join(row['detected_by']) or '-'}",
+            flush=True,
+        )
         if r.violation:
             failures.append(f"{r.config}: {r.violation}")
         if len(r.kinds) == 1 and not verification.single_detected(row):
-            failures.append(f"{r.config}: single fault {r.kinds[0].value} was never detected by "
-                            + ", ".join(sorted(m.value for m in verification.DETECTED_BY[r.kinds[0]])))
+            failures.append(
+                f"{r.config}: single fault {r.kinds[0].value} was never detected by "
+                + ", ".join(sorted(m.value for m in verification.DETECTED_BY[r.kinds[0]]))
+            )
         rows.append(row)
         rows.sort(key=lambda x: order[(x["config"], tuple(Fault(k) for k in x["faults"]))])
         if args.json:  # after every exploration: a long run stopped part-way keeps what it found
@@ -91,13 +100,19 @@ def _explore(args: argparse.Namespace) -> int:
     # faults' transition counts), so that a run stopped part-way has explored the most pairs.
     run([job for job in jobs if len(job[1]) < 2])
     cost = {(row["config"], row["faults"][0]): row["transitions"] for row in rows if len(row["faults"]) == 1}
-    run(sorted((job for job in jobs if len(job[1]) == 2),
-               key=lambda job: cost[(job[3], job[1][0].value)] * cost[(job[3], job[1][1].value)]))
+    run(
+        sorted(
+            (job for job in jobs if len(job[1]) == 2),
+            key=lambda job: cost[(job[3], job[1][0].value)] * cost[(job[3], job[1][1].value)],
+        )
+    )
     pairs = [r for r in rows if len(r["faults"]) == 2]
     safe_pairs = [r for r in pairs if r["violation"] is None]
-    print(f"total: {len(rows)} explorations ({', '.join(names)}), {sum(r['states'] for r in rows)} states, "
-          f"{sum(r['transitions'] for r in rows)} transitions, {time.perf_counter() - t0:.0f} s; "
-          f"fault pairs with every invariant holding: {len(safe_pairs)} of {len(pairs)}")
+    print(
+        f"total: {len(rows)} explorations ({', '.join(names)}), {sum(r['states'] for r in rows)} states, "
+        f"{sum(r['transitions'] for r in rows)} transitions, {time.perf_counter() - t0:.0f} s; "
+        f"fault pairs with every invariant holding: {len(safe_pairs)} of {len(pairs)}"
+    )
     for failure in failures:
         print(f"{PROG}: {failure}", file=sys.stderr)
     return ExitCode.FAILED if failures else ExitCode.OK
@@ -146,8 +161,11 @@ def _figures(paths: list[str]) -> int:
         except (OSError, ValueError) as exc:
             print(f"{PROG}: error: {path}: {exc}", file=sys.stderr)
             return ExitCode.BAD_INPUT
-        problem = "not a list of rows" if not isinstance(loaded, list) else \
-            next((f"row {i}: {p}" for i, r in enumerate(loaded) if (p := _row_problem(r))), None)
+        problem = (
+            "not a list of rows"
+            if not isinstance(loaded, list)
+            else next((f"row {i}: {p}" for i, r in enumerate(loaded) if (p := _row_problem(r))), None)
+        )
         if problem is not None:
             print(f"{PROG}: error: {path}: {problem}: not the JSON of lift-verify explore --json", file=sys.stderr)
             return ExitCode.BAD_INPUT
@@ -189,19 +207,34 @@ def _detection(args: argparse.Namespace, part: tuple[int, int]) -> int:
             rows += [detection_sweep.row_of(r) for r in runs]
             rows.sort(key=lambda r: (list(every).index(r["config"]), r["fault"], r["phase"]))
             worst = max(runs, key=lambda r: r.worst_s, default=None)
-            print(f"{futures[done]:40s} {len(runs)} runs" + (
-                f", worst {worst.worst_s:7.3f} s ({worst.fault.value} while {worst.phase.value}; bound "
-                f"{worst.bound_s:.3f} s)" if worst else "") + (f", {len(results) - len(runs)} broke an invariant"
-                                                               if len(runs) < len(results) else ""), flush=True)
+            print(
+                f"{futures[done]:40s} {len(runs)} runs"
+                + (
+                    f", worst {worst.worst_s:7.3f} s ({worst.fault.value} while {worst.phase.value}; bound "
+                    f"{worst.bound_s:.3f} s)"
+                    if worst
+                    else ""
+                )
+                + (f", {len(results) - len(runs)} broke an invariant" if len(runs) < len(results) else ""),
+                flush=True,
+            )
             if args.json:  # after every configuration: a run stopped part-way keeps what it measured
                 with open(args.json, "w", encoding="utf-8") as fh:
                     json.dump(rows, fh, indent=1)
     for fault, row in sorted(fault_table.detection_sweep_worst(rows).items()):
-        print(f"worst {fault:22s} {row['worst_s']:8.3f} s  ({row['config']}, fault while {row['phase']}; bound "
-              f"{row['bound_s']:.3f} s)")
-    print(f"total: {len(rows)} runs on {len(configs)} of {len(every)} configurations, "
-          f"{time.perf_counter() - t0:.0f} s; " + (f"{len(broken)} broke an invariant" if broken else
-                                                   "every invariant held and every demand was reported within its bound"))
+        print(
+            f"worst {fault:22s} {row['worst_s']:8.3f} s  ({row['config']}, fault while {row['phase']}; bound "
+            f"{row['bound_s']:.3f} s)"
+        )
+    print(
+        f"total: {len(rows)} runs on {len(configs)} of {len(every)} configurations, "
+        f"{time.perf_counter() - t0:.0f} s; "
+        + (
+            f"{len(broken)} broke an invariant"
+            if broken
+            else "every invariant held and every demand was reported within its bound"
+        )
+    )
     for message in broken:
         print(f"{PROG}: {message}", file=sys.stderr)
     return ExitCode.FAILED if broken else ExitCode.OK
@@ -220,8 +253,11 @@ def json_target_problem(path: str) -> str | None:
         return f"{path!r} is a directory, not a file"
     folder = target.parent
     if not folder.is_dir():
-        return f"{path!r}: the folder {str(folder)!r} does not exist" if not folder.exists() else \
-            f"{path!r}: {str(folder)!r} is not a folder"
+        return (
+            f"{path!r}: the folder {str(folder)!r} does not exist"
+            if not folder.exists()
+            else f"{path!r}: {str(folder)!r} is not a folder"
+        )
     if target.exists() and not os.access(target, os.W_OK) or not target.exists() and not os.access(folder, os.W_OK):
         return f"{path!r} cannot be written (permission denied)"
     return None
@@ -232,9 +268,13 @@ def _detection_rows(path: str) -> list[dict]:
     with open(path, encoding="utf-8") as fh:
         rows = json.load(fh)
     keys = {"config", "fault", "phase", "worst_s", "bound_s"}
-    if not isinstance(rows, list) or not all(isinstance(r, dict) and keys <= r.keys()
-                                             and isinstance(r["worst_s"], (int, float))
-                                             and isinstance(r["bound_s"], (int, float)) for r in rows):
+    if not isinstance(rows, list) or not all(
+        isinstance(r, dict)
+        and keys <= r.keys()
+        and isinstance(r["worst_s"], (int, float))
+        and isinstance(r["bound_s"], (int, float))
+        for r in rows
+    ):
         raise ValueError("not the JSON of lift-verify detection --json")
     return rows
 
@@ -248,27 +288,43 @@ def main(argv: list[str] | None = None) -> int:
     parser = ArgumentParser(prog=PROG, description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = parser.add_subparsers(dest="what", required=True)
     table = sub.add_parser("table", help="the fault table, measured from the shipped scenarios (markdown)")
-    table.add_argument("--detection", nargs="+", help="the JSON file(s) of lift-verify detection --json (one per "
-                       "--part), for the worst times to detect")
+    table.add_argument(
+        "--detection",
+        nargs="+",
+        help="the JSON file(s) of lift-verify detection --json (one per --part), for the worst times to detect",
+    )
     det = sub.add_parser("detection", help="the worst time to detect each fault over the declared ranges")
     det.add_argument("--json", help="also write the runs to this JSON file")
     det.add_argument("--jobs", type=int, default=1, help="configurations run in parallel processes (default 1)")
-    det.add_argument("--part", default="1/1", help="K/N: only the K-th of N interleaved shares of the "
-                     "configurations, for N machines or a run in stages (default 1/1: all)")
+    det.add_argument(
+        "--part",
+        default="1/1",
+        help="K/N: only the K-th of N interleaved shares of the "
+        "configurations, for N machines or a run in stages (default 1/1: all)",
+    )
     ex = sub.add_parser("explore", help="exhaustive exploration over faults, commands and E-stop")
     ex.add_argument("--pairs", action="store_true", help="every pair of fault kinds too (slow: see make verify)")
-    ex.add_argument("--configs", default="default", help="comma-separated: default, low, high, physical_low, "
-                    "physical_high, heavy (default: default)")
+    ex.add_argument(
+        "--configs",
+        default="default",
+        help="comma-separated: default, low, high, physical_low, physical_high, heavy (default: default)",
+    )
     ex.add_argument("--quantum", type=float, default=0.1, help="scan time of the abstraction, s (default 0.1)")
     ex.add_argument("--json", help="also write the results to this JSON file")
     ex.add_argument("--jobs", type=int, default=1, help="explorations run in parallel processes (default 1)")
     ex.add_argument("--faults", help="comma-separated component fault kinds to explore (default: all); 'none' for none")
-    ex.add_argument("--events", default=",".join(sorted(f.value for f in INTERMITTENT)),
-                    help="comma-separated events that come and go at every scan besides (default: power_loss and "
-                         "supply_pressure_loss); 'none' for none")
+    ex.add_argument(
+        "--events",
+        default=",".join(sorted(f.value for f in INTERMITTENT)),
+        help="comma-separated events that come and go at every scan besides (default: power_loss and "
+        "supply_pressure_loss); 'none' for none",
+    )
     fig = sub.add_parser("figures", help="the README's exploration figures (markdown) from explore's --json files")
-    fig.add_argument("results", nargs="+", help="JSON files of lift-verify explore --json (a later file's row for "
-                                               "the same configuration and faults wins)")
+    fig.add_argument(
+        "results",
+        nargs="+",
+        help="JSON files of lift-verify explore --json (a later file's row for the same configuration and faults wins)",
+    )
     args = parser.parse_args(argv)  # a usage error exits 2 (ExitCode.BAD_INPUT), as argparse does
 
     def refuse(message: str) -> int:

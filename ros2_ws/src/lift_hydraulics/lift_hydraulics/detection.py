@@ -71,7 +71,9 @@ def holds(demand: Demand, r: Reading, p: LiftParams) -> bool:
     if demand is Demand.CLAMP_CHANNELS_CONTRADICT:
         return (r.p2_pa < p.b2_reset_pa - p.p2_tolerance_pa) if r.b2 else (r.p2_pa > p.b2_set_pa + p.p2_tolerance_pa)
     if demand is Demand.HOME_CHANNELS_CONTRADICT:
-        return (r.x1_m > p.a1_made_below_m + p.x1_tolerance_m) if r.a1 else (r.x1_m < p.a1_made_below_m - p.x1_tolerance_m)
+        return (
+            (r.x1_m > p.a1_made_below_m + p.x1_tolerance_m) if r.a1 else (r.x1_m < p.a1_made_below_m - p.x1_tolerance_m)
+        )
     if demand is Demand.MOTION_DRIVEN:
         return c.y1 or c.yn1
     if demand is Demand.RAISE_DRIVEN:
@@ -136,8 +138,12 @@ DEMANDS: dict[Fault, tuple[Bound, ...]] = {
     Fault.X1_FROZEN: (_HOME, Bound(Demand.MOTION_DRIVEN, _stall, "stall_time_s")),
     Fault.P2_FROZEN: (_CHANNELS,),
     Fault.OVERLOAD: (Bound(Demand.RAISE_DRIVEN, _stall, "stall_time_s"),),
-    Fault.CLAMP_LEAK: (Bound(Demand.CLAMPS_FED, lambda p: max(leak_fed_s(p), p.clamp_timeout_s) + p.clamp_feed_time_s,
-                             "the leak's fed decay to the feed monitor's point (or the clamp watchdog), plus "
-                             "clamp_feed_time_s"),),
+    Fault.CLAMP_LEAK: (
+        Bound(
+            Demand.CLAMPS_FED,
+            lambda p: max(leak_fed_s(p), p.clamp_timeout_s) + p.clamp_feed_time_s,
+            "the leak's fed decay to the feed monitor's point (or the clamp watchdog), plus clamp_feed_time_s",
+        ),
+    ),
     Fault.Y2_COIL_OPEN: (Bound(Demand.CLAMPS_SHORT, lambda p: p.clamp_timeout_s, "the clamp watchdog"),),
 }

@@ -17,8 +17,6 @@ import hashlib
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from youbot_core.declared_params import from_mapping, to_mapping
-
 from lift_hydraulics.detection import DEMANDS
 from lift_hydraulics.emulator import EmulatorState, scan
 from lift_hydraulics.interlock import InterlockConfig
@@ -28,19 +26,45 @@ from lift_hydraulics.lift_params import LiftParams
 from lift_hydraulics.scenario import check_scan
 from lift_hydraulics.sequence import Phase, SequenceState, next_command
 from lift_hydraulics.verification import _code_of, _range_end, nearest_valid
+from youbot_core.declared_params import from_mapping, to_mapping
 
 #: The parameters whose declared ranges are swept, one end at a time: the scan, every timing, the clamp and home
 #: channels' points and tolerances, the leak, the line, the drift, the stall travel, the load and the flows.
 SWEPT: tuple[str, ...] = (
-    "scan_dt_s", "b2_on_delay_s", "clamp_discrepancy_s", "home_discrepancy_s", "clamp_timeout_factor",
-    "stall_time_s", "lower_timeout_factor", "clamp_tau_s", "clamp_feed_time_s", "clamp_feed_margin_pa",
-    "clamp_hold_factor", "clamp_leak_pressure_ratio", "clamp_leak_tau_s", "p2_tolerance_pa", "b2_set_pa",
-    "b2_reset_pa", "x1_tolerance_m", "line_tau_s", "stall_min_travel_m", "check_valve_drift_m_s", "load_kg",
-    "clamp_travel_m", "clamp_flow_m3_s", "supply_flow_m3_s",
+    "scan_dt_s",
+    "b2_on_delay_s",
+    "clamp_discrepancy_s",
+    "home_discrepancy_s",
+    "clamp_timeout_factor",
+    "stall_time_s",
+    "lower_timeout_factor",
+    "clamp_tau_s",
+    "clamp_feed_time_s",
+    "clamp_feed_margin_pa",
+    "clamp_hold_factor",
+    "clamp_leak_pressure_ratio",
+    "clamp_leak_tau_s",
+    "p2_tolerance_pa",
+    "b2_set_pa",
+    "b2_reset_pa",
+    "x1_tolerance_m",
+    "line_tau_s",
+    "stall_min_travel_m",
+    "check_valve_drift_m_s",
+    "load_kg",
+    "clamp_travel_m",
+    "clamp_flow_m3_s",
+    "supply_flow_m3_s",
 )
 #: Where in the cycle the fault begins: (phase, delay into it as a fraction of the phase's nominal time).
-PHASES: tuple[tuple[Phase, float], ...] = ((Phase.WAIT, 0.0), (Phase.CLAMP, 0.5), (Phase.RAISE, 0.5),
-                                           (Phase.HOLD, 0.0), (Phase.LOWER, 0.5), (Phase.RELEASE, 0.5))
+PHASES: tuple[tuple[Phase, float], ...] = (
+    (Phase.WAIT, 0.0),
+    (Phase.CLAMP, 0.5),
+    (Phase.RAISE, 0.5),
+    (Phase.HOLD, 0.0),
+    (Phase.LOWER, 0.5),
+    (Phase.RELEASE, 0.5),
+)
 #: The fault kinds measured (power loss stops the PLC itself: nothing to detect).
 MEASURED: tuple[Fault, ...] = tuple(f for f in Fault if DEMANDS[f])
 
@@ -59,9 +83,14 @@ def configurations() -> dict[str, LiftParams]:
 
 def _phase_s(params: LiftParams, phase: Phase) -> float:
     """A phase's nominal time, s."""
-    return {Phase.WAIT: params.seq_start_s, Phase.CLAMP: params.clamps.extend_s,
-            Phase.RAISE: params.working_height_m / params.main.extend_speed_m_s, Phase.HOLD: params.seq_hold_s,
-            Phase.LOWER: params.working_height_m / params.main.retract_speed_m_s, Phase.RELEASE: params.release_s}[phase]
+    return {
+        Phase.WAIT: params.seq_start_s,
+        Phase.CLAMP: params.clamps.extend_s,
+        Phase.RAISE: params.working_height_m / params.main.extend_speed_m_s,
+        Phase.HOLD: params.seq_hold_s,
+        Phase.LOWER: params.working_height_m / params.main.retract_speed_m_s,
+        Phase.RELEASE: params.release_s,
+    }[phase]
 
 
 @dataclass(frozen=True)
@@ -117,18 +146,36 @@ def runs_of(config: str, params: LiftParams) -> list[Run | str]:
     return out
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def fingerprint() -> str:
     """A hash of the code the measurement runs (docstrings and comments aside), as for the exploration."""
     here = Path(__file__).parent
-    modules = ("interlock", "invariants", "detection", "lift_params", "lift_faults", "coils", "design", "hydraulics",
-               "emulator", "sequence", "scenario", "detection_sweep")
-    return hashlib.sha256("\n".join(_code_of((here / f"{m}.py").read_text(encoding="utf-8"))
-                                    for m in modules).encode()).hexdigest()[:16]
+    modules = (
+        "interlock",
+        "invariants",
+        "detection",
+        "lift_params",
+        "lift_faults",
+        "coils",
+        "design",
+        "hydraulics",
+        "emulator",
+        "sequence",
+        "scenario",
+        "detection_sweep",
+    )
+    return hashlib.sha256(
+        "\n".join(_code_of((here / f"{m}.py").read_text(encoding="utf-8")) for m in modules).encode()
+    ).hexdigest()[:16]
 
 
 def row_of(r: Run) -> dict:
-    return {"config": r.config, "fault": r.fault.value, "phase": r.phase.value, "worst_s": round(r.worst_s, 6),
-            "bound_s": round(r.bound_s, 6), "scans": r.scans, "code": fingerprint()}
-
-
+    return {
+        "config": r.config,
+        "fault": r.fault.value,
+        "phase": r.phase.value,
+        "worst_s": round(r.worst_s, 6),
+        "bound_s": round(r.bound_s, 6),
+        "scans": r.scans,
+        "code": fingerprint(),
+    }

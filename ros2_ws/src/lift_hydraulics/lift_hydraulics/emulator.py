@@ -24,9 +24,32 @@ class EmulatorState:
 
 
 #: The fields of a ``lift-scenario`` JSON line, in order.
-JSON_FIELDS = ("t", "state", "y1", "yn1", "y2", "yn2", "pump", "b2", "a1", "x1_m", "p2_pa", "b1", "clamped",
-               "clamp_travel", "position_m", "clamp_pressure_pa", "lift_pressure_pa", "line_pressure_pa", "estop",
-               "faults", "fault", "monitor", "refused", "warning")
+JSON_FIELDS = (
+    "t",
+    "state",
+    "y1",
+    "yn1",
+    "y2",
+    "yn2",
+    "pump",
+    "b2",
+    "a1",
+    "x1_m",
+    "p2_pa",
+    "b1",
+    "clamped",
+    "clamp_travel",
+    "position_m",
+    "clamp_pressure_pa",
+    "lift_pressure_pa",
+    "line_pressure_pa",
+    "estop",
+    "faults",
+    "fault",
+    "monitor",
+    "refused",
+    "warning",
+)
 
 
 @dataclass(frozen=True)
@@ -68,26 +91,57 @@ class ScanRecord:
         return out
 
 
-def scan(state: EmulatorState, command: Command, estop: bool, faults: Set[Fault], params: LiftParams,
-         config: InterlockConfig, dt: float) -> tuple[EmulatorState, ScanRecord]:
+def scan(
+    state: EmulatorState,
+    command: Command,
+    estop: bool,
+    faults: Set[Fault],
+    params: LiftParams,
+    config: InterlockConfig,
+    dt: float,
+) -> tuple[EmulatorState, ScanRecord]:
     """One PLC scan at ``state.t`` followed by ``dt`` s of plant motion under the decided coils."""
     read = hydraulics.sensors(state.plant, faults, params)
-    inputs = interlock.Inputs(command=command, estop=estop, b2=read.b2, a1=read.a1, x1_m=read.x1_m, p2_pa=read.p2_pa,
-                              powered=Fault.POWER_LOSS not in faults, b1=read.b1)
+    inputs = interlock.Inputs(
+        command=command,
+        estop=estop,
+        b2=read.b2,
+        a1=read.a1,
+        x1_m=read.x1_m,
+        p2_pa=read.p2_pa,
+        powered=Fault.POWER_LOSS not in faults,
+        b1=read.b1,
+    )
     logic, out = interlock.step(state.logic, inputs, seconds_to_ns(dt), config)
     plant = state.plant
     record = ScanRecord(
-        t=state.t, state=logic.mode.value,
-        y1=out.y1, yn1=out.yn1, y2=out.y2, yn2=out.yn2, pump=out.pump,
-        b2=read.b2, a1=read.a1, x1_m=read.x1_m, p2_pa=read.p2_pa, b1=read.b1,
-        clamped=hydraulics.clamps_hold(plant, params), clamp_travel=plant.clamp_travel,
-        position_m=plant.position_m, velocity_m_s=plant.velocity_m_s,
-        clamp_pressure_pa=plant.clamp_pressure_pa, lift_pressure_pa=plant.lift_pressure_pa,
+        t=state.t,
+        state=logic.mode.value,
+        y1=out.y1,
+        yn1=out.yn1,
+        y2=out.y2,
+        yn2=out.yn2,
+        pump=out.pump,
+        b2=read.b2,
+        a1=read.a1,
+        x1_m=read.x1_m,
+        p2_pa=read.p2_pa,
+        b1=read.b1,
+        clamped=hydraulics.clamps_hold(plant, params),
+        clamp_travel=plant.clamp_travel,
+        position_m=plant.position_m,
+        velocity_m_s=plant.velocity_m_s,
+        clamp_pressure_pa=plant.clamp_pressure_pa,
+        lift_pressure_pa=plant.lift_pressure_pa,
         line_pressure_pa=plant.line_pressure_pa,
         estop=inputs.estop or command is Command.ESTOP,
-        faults=fault_names(faults), refused=out.refused, fault=logic.fault,
+        faults=fault_names(faults),
+        refused=out.refused,
+        fault=logic.fault,
         monitor=logic.fault_monitor.value if logic.fault_monitor else None,
-        confirmed=out.confirmed, home=out.home, warning=out.warning,
+        confirmed=out.confirmed,
+        home=out.home,
+        warning=out.warning,
     )
     new_plant = hydraulics.step(plant, out.coils, faults, params, dt)
     return EmulatorState(t=state.t + dt, plant=new_plant, logic=logic), record

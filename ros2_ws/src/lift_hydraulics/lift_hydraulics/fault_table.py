@@ -10,7 +10,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from lift_hydraulics.detection import DEMANDS, Demand, _zero as _ZERO
+from lift_hydraulics.detection import DEMANDS, Demand
+from lift_hydraulics.detection import _zero as _ZERO
 from lift_hydraulics.emulator import ScanRecord
 from lift_hydraulics.interlock import STOPPED, Command, Mode, Monitor
 from lift_hydraulics.lift_faults import Fault
@@ -34,38 +35,98 @@ class FaultRow:
 
 
 ROWS: tuple[FaultRow, ...] = (
-    FaultRow(Fault.SUPPLY_PRESSURE_LOSS, "supply_pressure_loss", Monitor.SUPPLY_LOST,
-             "supply lost: the pump delivery switch B1 open while the pump runs; the raise is cancelled"),
+    FaultRow(
+        Fault.SUPPLY_PRESSURE_LOSS,
+        "supply_pressure_loss",
+        Monitor.SUPPLY_LOST,
+        "supply lost: the pump delivery switch B1 open while the pump runs; the raise is cancelled",
+    ),
     FaultRow(Fault.POWER_LOSS, "power_loss", None, "loss of control power itself (the PLC stops)"),
-    FaultRow(Fault.B2_CHATTER, "b2_chatter", Monitor.CONFIRMATION_LOST, "clamp confirmation lost: B2 open for one scan"),
-    FaultRow(Fault.B2_STUCK_OPEN, "b2_stuck_open", Monitor.CLAMP_DISCREPANCY,
-             "clamp channels disagree: B2 open, P2 at full pressure", Command.CLAMP),
-    FaultRow(Fault.B2_STUCK_CLOSED, "b2_stuck_closed", Monitor.MADE_WHILE_RELEASED,
-             "proof of open: B2 made while the clamps are released"),
-    FaultRow(Fault.B2_STUCK_CLOSED, "b2_stuck_closed_while_clamping", Monitor.MADE_TOO_SOON,
-             "B2 made sooner than the shortest clamp stroke"),
-    FaultRow(Fault.B2_STUCK_CLOSED, "b2_stuck_closed_at_contact", Monitor.CLAMP_DISCREPANCY,
-             "clamp channels disagree at the next release: B2 made, P2 vented", Command.RELEASE),
-    FaultRow(Fault.A1_STUCK_CLOSED, "a1_stuck_closed", Monitor.HOME_DISCREPANCY,
-             "home channels disagree: A1 made, X1 above A1's switch point", Command.RAISE),
-    FaultRow(Fault.A1_STUCK_CLOSED, "a1_stuck_closed_x1_frozen", Monitor.STALL,
-             "unmeasured raise: after a raise shorter than the stall time both home channels still read home, "
-             "and the release is refused (Y1 ran with no motion on X1); the next raise adds to it: stall",
-             Command.RAISE, 2, Fault.X1_FROZEN),
-    FaultRow(Fault.A1_STUCK_OPEN, "a1_stuck_open", Monitor.HOME_DISCREPANCY,
-             "home channels disagree: A1 open, X1 below A1's switch point", Command.LOWER),
+    FaultRow(
+        Fault.B2_CHATTER, "b2_chatter", Monitor.CONFIRMATION_LOST, "clamp confirmation lost: B2 open for one scan"
+    ),
+    FaultRow(
+        Fault.B2_STUCK_OPEN,
+        "b2_stuck_open",
+        Monitor.CLAMP_DISCREPANCY,
+        "clamp channels disagree: B2 open, P2 at full pressure",
+        Command.CLAMP,
+    ),
+    FaultRow(
+        Fault.B2_STUCK_CLOSED,
+        "b2_stuck_closed",
+        Monitor.MADE_WHILE_RELEASED,
+        "proof of open: B2 made while the clamps are released",
+    ),
+    FaultRow(
+        Fault.B2_STUCK_CLOSED,
+        "b2_stuck_closed_while_clamping",
+        Monitor.MADE_TOO_SOON,
+        "B2 made sooner than the shortest clamp stroke",
+    ),
+    FaultRow(
+        Fault.B2_STUCK_CLOSED,
+        "b2_stuck_closed_at_contact",
+        Monitor.CLAMP_DISCREPANCY,
+        "clamp channels disagree at the next release: B2 made, P2 vented",
+        Command.RELEASE,
+    ),
+    FaultRow(
+        Fault.A1_STUCK_CLOSED,
+        "a1_stuck_closed",
+        Monitor.HOME_DISCREPANCY,
+        "home channels disagree: A1 made, X1 above A1's switch point",
+        Command.RAISE,
+    ),
+    FaultRow(
+        Fault.A1_STUCK_CLOSED,
+        "a1_stuck_closed_x1_frozen",
+        Monitor.STALL,
+        "unmeasured raise: after a raise shorter than the stall time both home channels still read home, "
+        "and the release is refused (Y1 ran with no motion on X1); the next raise adds to it: stall",
+        Command.RAISE,
+        2,
+        Fault.X1_FROZEN,
+    ),
+    FaultRow(
+        Fault.A1_STUCK_OPEN,
+        "a1_stuck_open",
+        Monitor.HOME_DISCREPANCY,
+        "home channels disagree: A1 open, X1 below A1's switch point",
+        Command.LOWER,
+    ),
     FaultRow(Fault.X1_FROZEN, "x1_frozen", Monitor.STALL, "stall: Y1 on, no motion on X1"),
-    FaultRow(Fault.P2_FROZEN, "p2_frozen", Monitor.CLAMP_DISCREPANCY, "clamp channels disagree: B2 made, P2 at 0",
-             Command.CLAMP),
-    FaultRow(Fault.OVERLOAD, "overload", Monitor.STALL, "stall: Y1 on at the relief pressure, no motion on X1",
-             Command.RAISE),
+    FaultRow(
+        Fault.P2_FROZEN,
+        "p2_frozen",
+        Monitor.CLAMP_DISCREPANCY,
+        "clamp channels disagree: B2 made, P2 at 0",
+        Command.CLAMP,
+    ),
+    FaultRow(
+        Fault.OVERLOAD, "overload", Monitor.STALL, "stall: Y1 on at the relief pressure, no motion on X1", Command.RAISE
+    ),
     FaultRow(Fault.OVERLOAD, "stall_mid_stroke", Monitor.STALL, "stall mid-stroke: no motion on X1"),
-    FaultRow(Fault.CLAMP_LEAK, "clamp_leak", Monitor.CLAMP_FEED,
-             "fed clamp pressure low: P2 below the regulated pressure less the margin, B2 still made"),
-    FaultRow(Fault.CLAMP_LEAK, "clamp_leak_partial", Monitor.CLAMP_FEED,
-             "fed clamp pressure low: a leak the pump holds at 3.15 MPa, B2 and P2 made; P2 below 3.35 MPa"),
-    FaultRow(Fault.Y2_COIL_OPEN, "y2_coil_open", Monitor.CLAMP_WATCHDOG,
-             "clamp watchdog at the next clamp (the pilot checks hold meanwhile)", Command.CLAMP, 2),
+    FaultRow(
+        Fault.CLAMP_LEAK,
+        "clamp_leak",
+        Monitor.CLAMP_FEED,
+        "fed clamp pressure low: P2 below the regulated pressure less the margin, B2 still made",
+    ),
+    FaultRow(
+        Fault.CLAMP_LEAK,
+        "clamp_leak_partial",
+        Monitor.CLAMP_FEED,
+        "fed clamp pressure low: a leak the pump holds at 3.15 MPa, B2 and P2 made; P2 below 3.35 MPa",
+    ),
+    FaultRow(
+        Fault.Y2_COIL_OPEN,
+        "y2_coil_open",
+        Monitor.CLAMP_WATCHDOG,
+        "clamp watchdog at the next clamp (the pilot checks hold meanwhile)",
+        Command.CLAMP,
+        2,
+    ),
 )
 
 
@@ -114,18 +175,24 @@ def bound_text(fault: Fault, params: LiftParams | None = None) -> str:
     return "; ".join(f"{b.bound_s(p, p.scan_dt_s):.2f} s after {_DEMAND_SHORT[b.demand]}" for b in bounds)
 
 
-_DEMAND_SHORT = {Demand.PUMP_WITHOUT_SUPPLY: "the pump runs without supply",
-                 Demand.CLAMP_CHANNELS_CONTRADICT: "B2 and P2 disagree",
-                 Demand.HOME_CHANNELS_CONTRADICT: "A1 and X1 disagree", Demand.MOTION_DRIVEN: "Y1 or YN1 is driven",
-                 Demand.RAISE_DRIVEN: "Y1 is driven", Demand.CLAMPS_FED: "Y2 feeds the clamps in contact",
-                 Demand.CLAMPS_SHORT: "Y2 is driven, the clamps short of B2's set point"}
+_DEMAND_SHORT = {
+    Demand.PUMP_WITHOUT_SUPPLY: "the pump runs without supply",
+    Demand.CLAMP_CHANNELS_CONTRADICT: "B2 and P2 disagree",
+    Demand.HOME_CHANNELS_CONTRADICT: "A1 and X1 disagree",
+    Demand.MOTION_DRIVEN: "Y1 or YN1 is driven",
+    Demand.RAISE_DRIVEN: "Y1 is driven",
+    Demand.CLAMPS_FED: "Y2 feeds the clamps in contact",
+    Demand.CLAMPS_SHORT: "Y2 is driven, the clamps short of B2's set point",
+}
 
 
 def _worst_text(row: dict | None, fault: Fault) -> str:
     if row is None:
         return "not measured"
-    return (f"{row['worst_s']:.2f} s ({row['config']}, fault while {row['phase']}; bound there {row['bound_s']:.2f} s)"
-            f"; bound anywhere in the ranges: {formula_text(fault)}")
+    return (
+        f"{row['worst_s']:.2f} s ({row['config']}, fault while {row['phase']}; bound there {row['bound_s']:.2f} s)"
+        f"; bound anywhere in the ranges: {formula_text(fault)}"
+    )
 
 
 def formula_text(fault: Fault) -> str:
@@ -137,21 +204,28 @@ def formula_text(fault: Fault) -> str:
     >>> formula_text(Fault.SUPPLY_PRESSURE_LOSS)
     'the next scan'
     """
-    return "; ".join(b.text if b.monitor_s is _ZERO else f"{b.text} in whole scans plus 2 scans" for b in DEMANDS[fault])
+    return "; ".join(
+        b.text if b.monitor_s is _ZERO else f"{b.text} in whole scans plus 2 scans" for b in DEMANDS[fault]
+    )
 
 
 def markdown(measured: list[Measured] | None = None, detection: list[dict] | None = None) -> str:
     """The README's fault table; ``detection``: the rows of ``lift-verify detection --json`` for the last column."""
     measured = measured if measured is not None else [measure(row) for row in ROWS]
     worst = detection_sweep_worst(detection or [])
-    lines = ["| fault | scenario | detected by | safe state reached | time to detect | detected within (bound) "
-             "| worst time to detect over the declared ranges |", "|---|---|---|---|---|---|---|"]
+    lines = [
+        "| fault | scenario | detected by | safe state reached | time to detect | detected within (bound) "
+        "| worst time to detect over the declared ranges |",
+        "|---|---|---|---|---|---|---|",
+    ]
     for m in measured:
         since = "the fault" if m.row.since is None else f"the {m.row.since.value} command"
         faults = " + ".join(f"`{f.value}`" for f in (m.row.fault, m.row.also) if f is not None)
-        lines.append(f"| {faults} | `{m.row.scenario}` | {m.row.detected_by} | {_safe_state(m.record)} | "
-                     f"{m.time_to_detect_s:.2f} s after {since} | {bound_text(m.row.fault)} | "
-                     f"{_worst_text(worst.get(m.row.fault.value), m.row.fault) if m.row.also is None else 'a double fault'} |")
+        lines.append(
+            f"| {faults} | `{m.row.scenario}` | {m.row.detected_by} | {_safe_state(m.record)} | "
+            f"{m.time_to_detect_s:.2f} s after {since} | {bound_text(m.row.fault)} | "
+            f"{_worst_text(worst.get(m.row.fault.value), m.row.fault) if m.row.also is None else 'a double fault'} |"
+        )
     if detection is not None:
         lines += ["", coverage_text(detection)]
     return "\n".join(lines)
@@ -164,10 +238,11 @@ def coverage_text(detection: list[dict]) -> str:
     every = list(detection_sweep.configurations())
     measured = [c for c in every if any(row["config"] == c for row in detection)]
     missing = [c for c in every if c not in measured]
-    text = (f"The last column is measured over {len(measured)} of the sweep's {len(every)} configurations "
-            f"({len(detection)} runs)")
-    return text + (": all of them." if not missing else "; not measured: " + ", ".join(f"`{c}`" for c in missing)
-                   + ".")
+    text = (
+        f"The last column is measured over {len(measured)} of the sweep's {len(every)} configurations "
+        f"({len(detection)} runs)"
+    )
+    return text + (": all of them." if not missing else "; not measured: " + ", ".join(f"`{c}`" for c in missing) + ".")
 
 
 def detection_sweep_worst(rows: list[dict]) -> dict[str, dict]:

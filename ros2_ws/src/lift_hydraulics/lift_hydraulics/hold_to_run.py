@@ -39,8 +39,9 @@ def current(hold: HoldToRun, now_ns: int) -> Command:
     return hold.held
 
 
-def press(hold: HoldToRun, command: Command, *, now_ns: int, window_ns: int | None
-          ) -> tuple[HoldToRun, Command, str | None]:
+def press(
+    hold: HoldToRun, command: Command, *, now_ns: int, window_ns: int | None
+) -> tuple[HoldToRun, Command, str | None]:
     """A request at ``now_ns``: the new hold state, the command to issue in the next scan, and a refusal.
 
     Raise or lower holds its button for ``window_ns`` (None: until the next request). Any other

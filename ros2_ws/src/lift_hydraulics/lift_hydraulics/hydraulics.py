@@ -48,7 +48,6 @@ from lift_hydraulics.coils import Coils
 from lift_hydraulics.lift_faults import Fault
 from lift_hydraulics.lift_params import LiftParams
 
-
 #: What the plant receives is what the PLC drives (:class:`~lift_hydraulics.coils.Coils`).
 Valves = Coils
 
@@ -116,18 +115,22 @@ def _lag(value: float, target: float, tau_s: float, dt: float) -> float:
     return target + (value - target) * math.exp(-dt / tau_s)
 
 
-def _main_cylinder(state: PlantState, act: Valves, flow: bool, params: LiftParams, faults: Set[Fault], dt: float
-                   ) -> tuple[float, float, float]:
+def _main_cylinder(
+    state: PlantState, act: Valves, flow: bool, params: LiftParams, faults: Set[Fault], dt: float
+) -> tuple[float, float, float]:
     """(position, line pressure, piston pressure) after one scan."""
     mass = load_mass_kg(params, faults)
     weight_n = mass * design.GRAVITY_M_S2
-    holding_pa = weight_n / params.main.piston_area_m2 if state.position_m > 0.0 else 0.0  # at home it rests on its stops
+    holding_pa = (
+        weight_n / params.main.piston_area_m2 if state.position_m > 0.0 else 0.0
+    )  # at home it rests on its stops
     line = state.line_pressure_pa
     if flow and act.y1 != act.yn1:
         rising = _lag(line, params.relief_pressure_pa, params.line_tau_s, dt)
         if act.y1:
-            needed = design.load_pressure(weight_n, params.back_pressure_pa, params.bore_m, params.rod_m,
-                                          params.efficiency)
+            needed = design.load_pressure(
+                weight_n, params.back_pressure_pa, params.bore_m, params.rod_m, params.efficiency
+            )
             if needed < params.relief_pressure_pa and state.position_m < params.stroke_m and rising >= needed:
                 position = min(params.stroke_m, state.position_m + params.main.extend_speed_m_s * dt)
                 return position, needed, needed
@@ -142,8 +145,9 @@ def _main_cylinder(state: PlantState, act: Valves, flow: bool, params: LiftParam
     return position, _lag(line, 0.0, params.line_tau_s, dt), holding_pa
 
 
-def _clamp_circuit(state: PlantState, act: Valves, flow: bool, params: LiftParams, faults: Set[Fault], dt: float
-                   ) -> tuple[float, float]:
+def _clamp_circuit(
+    state: PlantState, act: Valves, flow: bool, params: LiftParams, faults: Set[Fault], dt: float
+) -> tuple[float, float]:
     """(clamp travel, clamp pressure) after one scan. A piston stroking freely has no pressure; pressure builds
     only in contact, and on release the chamber vents before the piston can retract."""
     leak = Fault.CLAMP_LEAK in faults

@@ -164,7 +164,6 @@ class Monitor(str, Enum):
     RELEASE_WATCHDOG = "release_watchdog"
 
 
-
 #: What each mode drives. Declared, validated, and applied as is.
 COILS: dict[Mode, Coils] = {
     Mode.POWER_OFF: OFF,
@@ -306,7 +305,9 @@ def _check_coils(coils: Mapping[Mode, Coils]) -> None:
 def _check_rows(table: Mapping[tuple[Mode, Event], Rule]) -> None:
     for (mode, event), rule in table.items():
         if not (isinstance(mode, Mode) and isinstance(event, Event) and isinstance(rule, Rule)):
-            raise TransitionTableError(f"entry {(mode, event)!r} -> {rule!r}: mode, event and rule must be declared types")
+            raise TransitionTableError(
+                f"entry {(mode, event)!r} -> {rule!r}: mode, event and rule must be declared types"
+            )
     for mode in POWERED:
         if getattr(table.get((mode, Event.POWER_LOST)), "target", None) is not Mode.POWER_OFF:
             raise TransitionTableError(f"{mode.value}: power loss must lead to POWER_OFF")
@@ -315,8 +316,10 @@ def _check_rows(table: Mapping[tuple[Mode, Event], Rule]) -> None:
     for mode in WORKING:
         if getattr(table.get((mode, Event.FAULT)), "target", None) is not Mode.FAULT:
             raise TransitionTableError(f"{mode.value}: a fault must lead to FAULT")
-    need = {Mode.RAISING: (Event.RAISE, {Guard.CLAMPS_CONFIRMED, Guard.NOT_TOP, Guard.RAISE_MEASURED}),
-            Mode.LOWERING: (Event.LOWER, {Guard.CLAMPS_CONFIRMED, Guard.NOT_HOME})}
+    need = {
+        Mode.RAISING: (Event.RAISE, {Guard.CLAMPS_CONFIRMED, Guard.NOT_TOP, Guard.RAISE_MEASURED}),
+        Mode.LOWERING: (Event.LOWER, {Guard.CLAMPS_CONFIRMED, Guard.NOT_HOME}),
+    }
     for (mode, event), rule in table.items():
         arrow = f"{mode.value} --{event.value}--> {rule.target.value}"
         if rule.target is mode:
@@ -330,8 +333,9 @@ def _check_rows(table: Mapping[tuple[Mode, Event], Rule]) -> None:
                 raise TransitionTableError(f"{arrow}: motion needs the guards {missing}")
         if mode in LATCHED and event not in (*_RESETS, Event.POWER_LOST, Event.ESTOP):
             raise TransitionTableError(f"{arrow}: a latched mode is left only by reset")
-        if event in _RESETS and (rule.target not in (Mode.HELD, Mode.UNCLAMPED)
-                                 or Guard.ESTOP_RELEASED not in rule.guards):
+        if event in _RESETS and (
+            rule.target not in (Mode.HELD, Mode.UNCLAMPED) or Guard.ESTOP_RELEASED not in rule.guards
+        ):
             raise TransitionTableError(f"{arrow}: a reset leads only to HELD or UNCLAMPED, with the E-stop released")
         if rule.target is Mode.RELEASING:
             if event is not Event.RELEASE:
@@ -339,32 +343,49 @@ def _check_rows(table: Mapping[tuple[Mode, Event], Rule]) -> None:
             missing = [g.value for g in RELEASE_GUARDS if g not in rule.guards]
             if missing:
                 raise TransitionTableError(f"{arrow}: a release needs the guards {', '.join(missing)}")
-        if rule.target is Mode.UNCLAMPED and not (mode is Mode.RELEASING and event is Event.RELEASE_DONE) \
-                and event is not Event.RESET_RELEASED:
+        if (
+            rule.target is Mode.UNCLAMPED
+            and not (mode is Mode.RELEASING and event is Event.RELEASE_DONE)
+            and event is not Event.RESET_RELEASED
+        ):
             raise TransitionTableError(f"{arrow}: clamps count as released only after a completed release")
         if rule.target is Mode.CLAMPING and mode is Mode.UNCLAMPED and Guard.CLAMPS_OPEN not in rule.guards:
             raise TransitionTableError(f"{arrow}: clamping from open clamps needs the guard clamps_open")
-        if rule.target is Mode.CLAMPING and mode in (Mode.HELD, Mode.RELEASING) \
-                and Guard.OPEN_SINCE_RELEASE not in rule.guards:
+        if (
+            rule.target is Mode.CLAMPING
+            and mode in (Mode.HELD, Mode.RELEASING)
+            and Guard.OPEN_SINCE_RELEASE not in rule.guards
+        ):
             raise TransitionTableError(f"{arrow}: clamping after a release began needs the guard open_since_release")
 
 
-def _check_monitors(monitors: Mapping[Monitor, frozenset[Mode]], automatic: Mapping[Mode, tuple[Event, ...]],
-                    table: Mapping[tuple[Mode, Event], Rule], coils: Mapping[Mode, Coils]) -> None:
+def _check_monitors(
+    monitors: Mapping[Monitor, frozenset[Mode]],
+    automatic: Mapping[Mode, tuple[Event, ...]],
+    table: Mapping[tuple[Mode, Event], Rule],
+    coils: Mapping[Mode, Coils],
+) -> None:
     for monitor in Monitor:
         if not monitors.get(monitor):
             raise TransitionTableError(f"monitor {monitor.value} is not declared")
     # The monitors whose reach is a safety rule: confirmation and the fed pressure wherever the clamps must be
     # confirmed, stall wherever the lift moves, both plausibility checks in every working mode, the supply wherever
     # the pump runs (a lost supply cancels what is under way), the hold margin wherever the clamps are locked.
-    required = {Monitor.CONFIRMATION_LOST: CONFIRMED, Monitor.CLAMP_FEED: CONFIRMED, Monitor.STALL: MOTION,
-                Monitor.CLAMP_DISCREPANCY: WORKING, Monitor.HOME_DISCREPANCY: WORKING,
-                Monitor.SUPPLY_LOST: frozenset(m for m, c in coils.items() if c.pump),
-                Monitor.HOLD_MARGIN: UNCONFIRMED_HOLD}
+    required = {
+        Monitor.CONFIRMATION_LOST: CONFIRMED,
+        Monitor.CLAMP_FEED: CONFIRMED,
+        Monitor.STALL: MOTION,
+        Monitor.CLAMP_DISCREPANCY: WORKING,
+        Monitor.HOME_DISCREPANCY: WORKING,
+        Monitor.SUPPLY_LOST: frozenset(m for m, c in coils.items() if c.pump),
+        Monitor.HOLD_MARGIN: UNCONFIRMED_HOLD,
+    }
     for monitor, modes in required.items():
         missing = modes - monitors.get(monitor, frozenset())
         if missing:
-            raise TransitionTableError(f"monitor {monitor.value} must watch {', '.join(sorted(m.value for m in missing))}")
+            raise TransitionTableError(
+                f"monitor {monitor.value} must watch {', '.join(sorted(m.value for m in missing))}"
+            )
     for monitor, modes in monitors.items():
         if not modes <= (POWERED if monitor in REPORTING else WORKING):
             raise TransitionTableError(f"monitor {monitor.value} watches outside the working modes")
@@ -377,9 +398,12 @@ def _check_monitors(monitors: Mapping[Monitor, frozenset[Mode]], automatic: Mapp
                 raise TransitionTableError(f"{mode.value}: automatic event {event.value} has no row")
 
 
-def validate_table(table: Mapping[tuple[Mode, Event], Rule], coils: Mapping[Mode, Coils] = COILS,
-                   monitors: Mapping[Monitor, frozenset[Mode]] = MONITORS,
-                   automatic: Mapping[Mode, tuple[Event, ...]] = AUTOMATIC) -> None:
+def validate_table(
+    table: Mapping[tuple[Mode, Event], Rule],
+    coils: Mapping[Mode, Coils] = COILS,
+    monitors: Mapping[Monitor, frozenset[Mode]] = MONITORS,
+    automatic: Mapping[Mode, tuple[Event, ...]] = AUTOMATIC,
+) -> None:
     """Check the declared tables against the safety rules; raise :class:`TransitionTableError` naming the rule."""
     _check_coils(coils)
     _check_rows(table)
@@ -427,7 +451,7 @@ class InterlockConfig:
     hold_fault_pa: float = 0.0  # locked clamps (valve centred, pump off) below this on P2: a fault (the need x factor)
 
     @classmethod
-    def from_params(cls, p: LiftParams) -> "InterlockConfig":
+    def from_params(cls, p: LiftParams) -> InterlockConfig:
         return cls(
             confirm_delay_ns=seconds_to_ns(p.b2_on_delay_s),
             clamp_discrepancy_ns=seconds_to_ns(p.clamp_discrepancy_s),
@@ -606,19 +630,42 @@ def _signals(state: InterlockState, inputs: Inputs, dt_ns: int, cfg: InterlockCo
         if credit_ns * cfg.lower_raise_ratio >= unmeasured:
             unmeasured = 0
     # The fed clamps must stay near the regulated pressure (a leak the pump still makes up for shows here).
-    feed_low = min(cfg.feed_time_ns, state.feed_low_ns + dt_ns) if state.mode in CONFIRMED and p2 < cfg.feed_min_pa \
-        else 0
+    feed_low = (
+        min(cfg.feed_time_ns, state.feed_low_ns + dt_ns) if state.mode in CONFIRMED and p2 < cfg.feed_min_pa else 0
+    )
     hold_low = state.hold_armed and p2 < cfg.hold_fault_pa
     return Signals(
-        estop=inputs.estop or inputs.command is Command.ESTOP, release_begun=state.release_begun,
-        unmeasured_ns=unmeasured, raise_stalled=unmeasured >= cfg.stall_time_ns, b2=b2, p2_pa=p2, p2_made=p2_made, clamps_made=made, clamps_open=not b2 and not p2_made,
-        confirm_ns=confirm_ns, confirmed=made and confirm_ns >= cfg.confirm_delay_ns and not clamp_error,
-        clamp_disc_ns=clamp_disc, clamp_error=clamp_error, clamp_ack=state.clamp_ack and clamp_error,
-        a1=a1, x1_m=x1, x1_home=x1_home, x1_top=x1 >= cfg.top_m, home_disc_ns=home_disc, home_error=home_error,
+        estop=inputs.estop or inputs.command is Command.ESTOP,
+        release_begun=state.release_begun,
+        unmeasured_ns=unmeasured,
+        raise_stalled=unmeasured >= cfg.stall_time_ns,
+        b2=b2,
+        p2_pa=p2,
+        p2_made=p2_made,
+        clamps_made=made,
+        clamps_open=not b2 and not p2_made,
+        confirm_ns=confirm_ns,
+        confirmed=made and confirm_ns >= cfg.confirm_delay_ns and not clamp_error,
+        clamp_disc_ns=clamp_disc,
+        clamp_error=clamp_error,
+        clamp_ack=state.clamp_ack and clamp_error,
+        a1=a1,
+        x1_m=x1,
+        x1_home=x1_home,
+        x1_top=x1 >= cfg.top_m,
+        home_disc_ns=home_disc,
+        home_error=home_error,
         home_ack=state.home_ack and home_error,
-        home_confirmed=a1 and x1_home and not home_error, home_both=a1 and x1_home,
-        mode_ns=mode_ns, stall_ref_m=stall_ref, stall_ns=stall_ns,
-        b1=inputs.b1, lower_flow_ns=flow_ns, lower_credit_ns=credit_ns, feed_low_ns=feed_low, hold_low=hold_low,
+        home_confirmed=a1 and x1_home and not home_error,
+        home_both=a1 and x1_home,
+        mode_ns=mode_ns,
+        stall_ref_m=stall_ref,
+        stall_ns=stall_ns,
+        b1=inputs.b1,
+        lower_flow_ns=flow_ns,
+        lower_credit_ns=credit_ns,
+        feed_low_ns=feed_low,
+        hold_low=hold_low,
         hold_reported=state.hold_reported and hold_low,
     )
 
@@ -646,8 +693,9 @@ def _doing(mode: Mode) -> str:
     return {Mode.CLAMPING: "clamping", Mode.RELEASING: "releasing"}.get(mode, _verb(mode))
 
 
-def _monitor_reason(monitor: Monitor, mode: Mode, state: InterlockState, sig: Signals, cfg: InterlockConfig
-                    ) -> str | None:
+def _monitor_reason(
+    monitor: Monitor, mode: Mode, state: InterlockState, sig: Signals, cfg: InterlockConfig
+) -> str | None:
     """The fault text if ``monitor`` trips in this scan, else None."""
     if monitor is Monitor.MADE_WHILE_RELEASED:
         if sig.b2:
@@ -656,37 +704,51 @@ def _monitor_reason(monitor: Monitor, mode: Mode, state: InterlockState, sig: Si
             return f"P2 reads {sig.p2_pa / 1e6:.2f} MPa while clamps released (transducer fault?)"
     elif monitor is Monitor.SUPPLY_LOST:
         if not sig.b1:
-            return (f"supply lost: the pump delivered nothing (B1 open) while {_doing(mode)}; it is cancelled, "
-                    "and nothing moves until a reset and a new command")
+            return (
+                f"supply lost: the pump delivered nothing (B1 open) while {_doing(mode)}; it is cancelled, "
+                "and nothing moves until a reset and a new command"
+            )
     elif monitor is Monitor.MADE_TOO_SOON:
         if state.stroke_check and (sig.b2 or sig.p2_made) and sig.mode_ns < cfg.clamp_stroke_min_ns:
             which = "B2" if sig.b2 else "P2"
-            return (f"{which} made {_s(sig.mode_ns)} after clamping began, sooner than the shortest clamp stroke "
-                    f"{_s(cfg.clamp_stroke_min_ns)}")
+            return (
+                f"{which} made {_s(sig.mode_ns)} after clamping began, sooner than the shortest clamp stroke "
+                f"{_s(cfg.clamp_stroke_min_ns)}"
+            )
     elif monitor is Monitor.CONFIRMATION_LOST:
         if not sig.confirmed:
             return f"clamp confirmation lost while {_verb(mode)} ({_clamp_detail(sig)})"
     elif monitor is Monitor.CLAMP_FEED:
         if sig.feed_low_ns >= cfg.feed_time_ns:
-            return (f"clamp pressure low while fed: P2 {sig.p2_pa / 1e6:.2f} MPa, below {cfg.feed_min_pa / 1e6:.2f} "
-                    f"MPa for {_s(cfg.feed_time_ns)} or longer (a leak?)")
+            return (
+                f"clamp pressure low while fed: P2 {sig.p2_pa / 1e6:.2f} MPa, below {cfg.feed_min_pa / 1e6:.2f} "
+                f"MPa for {_s(cfg.feed_time_ns)} or longer (a leak?)"
+            )
     elif monitor is Monitor.HOLD_MARGIN:
         if sig.hold_low and not sig.hold_reported:
-            return (f"clamp hold margin gone: P2 {sig.p2_pa / 1e6:.3f} MPa, below {cfg.hold_fault_pa / 1e6:.3f} MPa "
-                    f"(the load needs {cfg.hold_need_pa / 1e6:.3f} MPa; a leak?)")
+            return (
+                f"clamp hold margin gone: P2 {sig.p2_pa / 1e6:.3f} MPa, below {cfg.hold_fault_pa / 1e6:.3f} MPa "
+                f"(the load needs {cfg.hold_need_pa / 1e6:.3f} MPa; a leak?)"
+            )
     elif monitor is Monitor.CLAMP_DISCREPANCY:
         if sig.clamp_error and not sig.clamp_ack:
-            return (f"clamp channels disagree: B2 {'made' if sig.b2 else 'open'}, P2 {sig.p2_pa / 1e6:.2f} MPa, "
-                    f"for {_s(cfg.clamp_discrepancy_ns)} or longer")
+            return (
+                f"clamp channels disagree: B2 {'made' if sig.b2 else 'open'}, P2 {sig.p2_pa / 1e6:.2f} MPa, "
+                f"for {_s(cfg.clamp_discrepancy_ns)} or longer"
+            )
     elif monitor is Monitor.HOME_DISCREPANCY:
         if sig.home_error and not sig.home_ack:
-            return (f"home channels disagree: A1 {'made' if sig.a1 else 'open'}, transducer {sig.x1_m:.3f} m, "
-                    f"for {_s(cfg.home_discrepancy_ns)} or longer")
+            return (
+                f"home channels disagree: A1 {'made' if sig.a1 else 'open'}, transducer {sig.x1_m:.3f} m, "
+                f"for {_s(cfg.home_discrepancy_ns)} or longer"
+            )
     elif monitor is Monitor.STALL:
         stalled_ns = sig.unmeasured_ns if mode is Mode.RAISING else sig.stall_ns
         if stalled_ns >= cfg.stall_time_ns:
-            return (f"stall: less than {cfg.stall_min_travel_m * 1e3:g} mm of measured motion in "
-                    f"{_s(stalled_ns)} while {_verb(mode)} (transducer {sig.x1_m:.3f} m)")
+            return (
+                f"stall: less than {cfg.stall_min_travel_m * 1e3:g} mm of measured motion in "
+                f"{_s(stalled_ns)} while {_verb(mode)} (transducer {sig.x1_m:.3f} m)"
+            )
     elif monitor is Monitor.CLAMP_WATCHDOG:
         if sig.mode_ns >= cfg.clamp_timeout_ns:
             return f"clamp watchdog: clamps not confirmed within {_s(cfg.clamp_timeout_ns)} ({_clamp_detail(sig)})"
@@ -695,13 +757,16 @@ def _monitor_reason(monitor: Monitor, mode: Mode, state: InterlockState, sig: Si
             return f"lower watchdog: home not reached within {_s(cfg.lower_timeout_ns)}"
     elif monitor is Monitor.RELEASE_WATCHDOG:
         if sig.mode_ns >= cfg.release_timeout_ns and not sig.clamps_open:
-            return (f"release watchdog: {'B2' if sig.b2 else 'P2'} still made {_s(cfg.release_timeout_ns)} after "
-                    "the release began")
+            return (
+                f"release watchdog: {'B2' if sig.b2 else 'P2'} still made {_s(cfg.release_timeout_ns)} after "
+                "the release began"
+            )
     return None
 
 
-def _automatic(event: Event, mode: Mode, state: InterlockState, inputs: Inputs, sig: Signals,
-               cfg: InterlockConfig) -> bool:
+def _automatic(
+    event: Event, mode: Mode, state: InterlockState, inputs: Inputs, sig: Signals, cfg: InterlockConfig
+) -> bool:
     if event is Event.CONFIRMED:
         return sig.confirmed and (not state.stroke_check or sig.mode_ns >= cfg.clamp_stroke_min_ns)
     if event is Event.AT_TOP:
@@ -753,8 +818,7 @@ def _guard_reason(guard: Guard, sig: Signals) -> str:
             return f"lift not at home (transducer reads {sig.x1_m:.3f} m)"
         return "lift not at home (home channels disagreed; both must read not-home before home counts again)"
     if guard is Guard.RAISE_ACCOUNTED:
-        return (f"Y1 ran {_s(sig.unmeasured_ns)} with no measured motion on X1 since the last lowering; "
-                "lower first")
+        return f"Y1 ran {_s(sig.unmeasured_ns)} with no measured motion on X1 since the last lowering; lower first"
     if guard is Guard.RAISE_MEASURED:
         return f"Y1 ran {_s(sig.unmeasured_ns)} with no measured motion on X1 (stall); lower first"
     if guard is Guard.NOT_HOME:
@@ -787,8 +851,9 @@ def _command_event(command: Command, state: InterlockState) -> Event | None:
     return _COMMAND_EVENTS.get(command)
 
 
-def _decide(mode: Mode, command: Command, state: InterlockState, fault: str | None, sig: Signals
-            ) -> tuple[Event | None, str | None]:
+def _decide(
+    mode: Mode, command: Command, state: InterlockState, fault: str | None, sig: Signals
+) -> tuple[Event | None, str | None]:
     """The event a command raises in ``mode`` if its row exists and its guards hold, else its refusal."""
     event = _command_event(command, state)
     if event is None:
@@ -802,8 +867,9 @@ def _decide(mode: Mode, command: Command, state: InterlockState, fault: str | No
     return event, None
 
 
-def _safety_event(mode: Mode, state: InterlockState, inputs: Inputs, sig: Signals, cfg: InterlockConfig
-                  ) -> tuple[Event | None, Monitor | None, str | None]:
+def _safety_event(
+    mode: Mode, state: InterlockState, inputs: Inputs, sig: Signals, cfg: InterlockConfig
+) -> tuple[Event | None, Monitor | None, str | None]:
     """The highest-priority automatic event of this scan and, for a fault, its monitor and reason."""
     if sig.estop:
         return Event.ESTOP, None, None
@@ -822,8 +888,11 @@ def _report(mode: Mode, state: InterlockState, sig: Signals, cfg: InterlockConfi
     """In a latched stop: the first reporting monitor that trips, and its fault text. A channel fault is reported
     where no fault is yet; the hold margin whatever was reported before (the load may be losing its hold)."""
     for monitor in MONITORS:
-        if monitor in REPORTING and mode in MONITORS[monitor] \
-                and (monitor is Monitor.HOLD_MARGIN or state.fault is None):
+        if (
+            monitor in REPORTING
+            and mode in MONITORS[monitor]
+            and (monitor is Monitor.HOLD_MARGIN or state.fault is None)
+        ):
             reason = _monitor_reason(monitor, mode, state, sig, cfg)
             if reason is not None:
                 return monitor, reason
@@ -833,9 +902,11 @@ def _report(mode: Mode, state: InterlockState, sig: Signals, cfg: InterlockConfi
 def _warning(mode: Mode, sig: Signals, cfg: InterlockConfig, hold_armed: bool) -> str | None:
     """A falling hold margin: the clamps locked and armed, P2 below B2's reset point (a fault latches lower)."""
     if mode in UNCONFIRMED_HOLD and hold_armed and sig.p2_pa <= cfg.b2_reset_pa:
-        return (f"clamp hold margin falling: P2 below B2's reset point ({cfg.b2_reset_pa / 1e6:.3f} MPa) with the "
-                f"clamps not fed; a fault latches below {cfg.hold_fault_pa / 1e6:.3f} MPa (the load needs "
-                f"{cfg.hold_need_pa / 1e6:.3f} MPa)")
+        return (
+            f"clamp hold margin falling: P2 below B2's reset point ({cfg.b2_reset_pa / 1e6:.3f} MPa) with the "
+            f"clamps not fed; a fault latches below {cfg.hold_fault_pa / 1e6:.3f} MPa (the load needs "
+            f"{cfg.hold_need_pa / 1e6:.3f} MPa)"
+        )
     return None
 
 
@@ -843,18 +914,26 @@ _LATCHING = (Event.FAULT, Event.ESTOP, Event.POWER_ON)
 _ENDS_MOTION = (Event.HOLD_RELEASED, Event.AT_TOP, Event.AT_HOME)
 
 
-def step(state: InterlockState, inputs: Inputs, dt_ns: int, config: InterlockConfig
-         ) -> tuple[InterlockState, Outputs]:
+def step(state: InterlockState, inputs: Inputs, dt_ns: int, config: InterlockConfig) -> tuple[InterlockState, Outputs]:
     """One PLC scan of ``dt_ns`` ns: read the inputs, take at most one automatic event and one command, set the coils."""
     if not inputs.powered:
         # The PLC is off: only the retentive memory survives, and every coil is dead.
         rule = TRANSITIONS.get((state.mode, Event.POWER_LOST))
         off = rule.target if rule is not None else state.mode
-        return InterlockState(mode=off, clamp_request=state.clamp_request, release_begun=state.release_begun,
-                              unmeasured_ns=state.unmeasured_ns, fault=state.fault,
-                              fault_monitor=state.fault_monitor, clamp_error=state.clamp_error, clamp_ack=state.clamp_ack,
-                              home_error=state.home_error, home_ack=state.home_ack, hold_armed=state.hold_armed,
-                              hold_reported=state.hold_reported), Outputs(COILS[off])
+        return InterlockState(
+            mode=off,
+            clamp_request=state.clamp_request,
+            release_begun=state.release_begun,
+            unmeasured_ns=state.unmeasured_ns,
+            fault=state.fault,
+            fault_monitor=state.fault_monitor,
+            clamp_error=state.clamp_error,
+            clamp_ack=state.clamp_ack,
+            home_error=state.home_error,
+            home_ack=state.home_ack,
+            hold_armed=state.hold_armed,
+            hold_reported=state.hold_reported,
+        ), Outputs(COILS[off])
     sig = _signals(state, inputs, dt_ns, config)
     mode = state.mode
     if mode is Mode.POWER_OFF:
@@ -882,9 +961,10 @@ def step(state: InterlockState, inputs: Inputs, dt_ns: int, config: InterlockCon
             accepted, refused = _decide(mode, inputs.command, state, fault, sig)
             if accepted is not None:
                 mode = TRANSITIONS[(mode, accepted)].target
-    clamp_request = (True if mode is Mode.CLAMPING else False if mode is Mode.UNCLAMPED else state.clamp_request)
-    release_begun = (True if mode is Mode.RELEASING else False if mode in (Mode.CLAMPED, Mode.UNCLAMPED)
-                     else state.release_begun)
+    clamp_request = True if mode is Mode.CLAMPING else False if mode is Mode.UNCLAMPED else state.clamp_request
+    release_begun = (
+        True if mode is Mode.RELEASING else False if mode in (Mode.CLAMPED, Mode.UNCLAMPED) else state.release_begun
+    )
     hold_armed = True if mode in CONFIRMED else False if mode in (Mode.RELEASING, Mode.UNCLAMPED) else state.hold_armed
     hold_reported = sig.hold_low and (sig.hold_reported or Monitor.HOLD_MARGIN in (monitor, fault_monitor))
     if mode is Mode.CLAMPING:
@@ -931,8 +1011,13 @@ def step(state: InterlockState, inputs: Inputs, dt_ns: int, config: InterlockCon
         hold_armed=hold_armed,
         hold_reported=hold_reported,
     )
-    return new_state, Outputs(COILS[mode], confirmed=sig.confirmed, home=sig.home_confirmed, refused=refused,
-                              warning=_warning(mode, sig, config, hold_armed))
+    return new_state, Outputs(
+        COILS[mode],
+        confirmed=sig.confirmed,
+        home=sig.home_confirmed,
+        refused=refused,
+        warning=_warning(mode, sig, config, hold_armed),
+    )
 
 
 def check_command(state: InterlockState, command: Command, inputs: Inputs, config: InterlockConfig) -> str | None:

@@ -93,13 +93,21 @@ class Limits:
     bounds_ns: tuple[tuple[Fault, int, int], ...]  # (fault, demand index, bound ns)
 
     @classmethod
-    def of(cls, params: LiftParams, dt_s: float) -> "Limits":
-        area_m2 = math.pi * params.clamp_bore_m ** 2 / 4.0
-        bounds = tuple((fault, i, round(bound.bound_s(params, dt_s) * 1e9)) for fault, demands in DEMANDS.items()
-                       for i, bound in enumerate(demands))
-        return cls(params=params, dt_ns=round(dt_s * 1e9), drift_m=params.check_valve_drift_m_s * dt_s + 1e-12,
-                   clamp_n_per_pa=params.clamp_friction * area_m2 * params.clamp_count,
-                   weight_n=params.load_kg * STANDARD_GRAVITY_M_S2, bounds_ns=bounds)
+    def of(cls, params: LiftParams, dt_s: float) -> Limits:
+        area_m2 = math.pi * params.clamp_bore_m**2 / 4.0
+        bounds = tuple(
+            (fault, i, round(bound.bound_s(params, dt_s) * 1e9))
+            for fault, demands in DEMANDS.items()
+            for i, bound in enumerate(demands)
+        )
+        return cls(
+            params=params,
+            dt_ns=round(dt_s * 1e9),
+            drift_m=params.check_valve_drift_m_s * dt_s + 1e-12,
+            clamp_n_per_pa=params.clamp_friction * area_m2 * params.clamp_count,
+            weight_n=params.load_kg * STANDARD_GRAVITY_M_S2,
+            bounds_ns=bounds,
+        )
 
     def holding(self, travel: float, pressure_pa: float) -> bool:
         """The clamps in contact press hard enough that friction carries the workpiece: mu p A n >= m g."""
@@ -122,8 +130,9 @@ class Watch:
     detected: frozenset[Fault] = frozenset()  # ... and reported since (a channel fault is reported once)
 
 
-def _clocks(watch: Watch, physics: Physics, reported: bool, stopped: bool, limits: Limits
-            ) -> tuple[tuple[tuple[Fault, int, int], ...], frozenset[Fault], frozenset[Fault], str | None]:
+def _clocks(
+    watch: Watch, physics: Physics, reported: bool, stopped: bool, limits: Limits
+) -> tuple[tuple[tuple[Fault, int, int], ...], frozenset[Fault], frozenset[Fault], str | None]:
     """Rule 9: the demand clocks, the faults shown and detected, and a bound passed. Clocked: the one component
     fault active (two at once are beyond what a two-channel design must find), and a lost supply whatever else.
 
@@ -136,9 +145,17 @@ def _clocks(watch: Watch, physics: Physics, reported: bool, stopped: bool, limit
     if not checked:
         return (), shown, detected, None
     p = limits.params
-    reading = Reading(coils=physics.coils, powered=physics.powered, supply=physics.supply, b2=physics.b2,
-                      a1=physics.a1, x1_m=physics.x1_m, p2_pa=physics.p2_pa, clamp_travel=physics.travel_before,
-                      clamp_pressure_pa=physics.clamp_before_pa)
+    reading = Reading(
+        coils=physics.coils,
+        powered=physics.powered,
+        supply=physics.supply,
+        b2=physics.b2,
+        a1=physics.a1,
+        x1_m=physics.x1_m,
+        p2_pa=physics.p2_pa,
+        clamp_travel=physics.travel_before,
+        clamp_pressure_pa=physics.clamp_before_pa,
+    )
     before = {(f, i): ns for f, i, ns in watch.clocks}
     clocks = []
     for f, i, bound_ns in limits.bounds_ns:
@@ -146,8 +163,15 @@ def _clocks(watch: Watch, physics: Physics, reported: bool, stopped: bool, limit
             shown |= {f}
             ns = before.get((f, i), 0) + (0 if stopped else limits.dt_ns)  # a stop pauses the clock
             if ns > bound_ns and not reported:
-                return (), shown, detected, (f"9 detection: {f.value} not reported within {bound_ns / 1e9:.2f} s of "
-                                             f"its demand ({DEMANDS[f][i].demand.value})")
+                return (
+                    (),
+                    shown,
+                    detected,
+                    (
+                        f"9 detection: {f.value} not reported within {bound_ns / 1e9:.2f} s of "
+                        f"its demand ({DEMANDS[f][i].demand.value})"
+                    ),
+                )
             clocks.append((f, i, ns))
     if reported:
         detected |= checked & shown
@@ -155,8 +179,9 @@ def _clocks(watch: Watch, physics: Physics, reported: bool, stopped: bool, limit
     return tuple(clocks), shown, detected, None
 
 
-def check(physics: Physics, operator: Operator, reported: bool, watch: Watch, limits: Limits
-          ) -> tuple[Watch, str | None]:
+def check(
+    physics: Physics, operator: Operator, reported: bool, watch: Watch, limits: Limits
+) -> tuple[Watch, str | None]:
     """The monitor's next memory, and the first invariant the scan breaks (None if it breaks none).
 
     ``reported``: the PLC has a fault reported after this scan (latched, or recorded in a stop)."""
@@ -188,30 +213,43 @@ def check(physics: Physics, operator: Operator, reported: bool, watch: Watch, li
     elif (c.y1 and c.yn1) or (c.y2 and c.yn2):
         broken = "3 exclusive valves: Y1 with YN1, or Y2 with YN2"
     elif (estop_stop or estop_pending) and anything:
-        broken = ("4 E-stop: a coil, the pump, the clamps or the load moved after an E-stop input"
-                  + (", before a new command" if not estop_stop else ""))
+        broken = "4 E-stop: a coil, the pump, the clamps or the load moved after an E-stop input" + (
+            ", before a new command" if not estop_stop else ""
+        )
     elif (power_stop or power_pending) and anything:
-        broken = ("5 power return: a coil, the pump, the clamps or the load moved after a loss of control power"
-                  + (", before a new command" if not power_stop else ""))
+        broken = "5 power return: a coil, the pump, the clamps or the load moved after a loss of control power" + (
+            ", before a new command" if not power_stop else ""
+        )
     elif descended and not (c.yn1 and physics.powered):
         broken = "6 no descent without YN1: the load went down with YN1 closed"
     elif unheld and not watch.margin_reported and not reported and physics.powered:
-        broken = (f"7 hold at height: the clamps stopped holding the load {physics.position_after_m:.4f} m up "
-                  f"({physics.clamp_after_pa / 1e6:.3f} MPa) and no fault was reported")
+        broken = (
+            f"7 hold at height: the clamps stopped holding the load {physics.position_after_m:.4f} m up "
+            f"({physics.clamp_after_pa / 1e6:.3f} MPa) and no fault was reported"
+        )
     elif supply_pending and anything:
-        broken = ("8 supply return: a coil, the pump, the clamps or the load moved after the supply returned, "
-                  "before a new command")
+        broken = (
+            "8 supply return: a coil, the pump, the clamps or the load moved after the supply returned, "
+            "before a new command"
+        )
     clocks, shown, detected, late = _clocks(watch, physics, reported, estop_stop or power_stop, limits)
     broken = broken or late
     if estop_stop and reset and watch.estop_stop:
         estop_stop, estop_pending = False, True
     if power_stop and physics.powered and reset and watch.power_stop:
         power_stop, power_pending = False, True
-    return Watch(estop_stop=estop_stop, estop_pending=estop_pending and not estop_stop,
-                 power_stop=power_stop, power_pending=power_pending and not power_stop,
-                 supply_lost=not physics.supply, supply_pending=supply_pending,
-                 margin_reported=margin_gone and (watch.margin_reported or reported),
-                 clocks=clocks, shown=shown, detected=detected), broken
+    return Watch(
+        estop_stop=estop_stop,
+        estop_pending=estop_pending and not estop_stop,
+        power_stop=power_stop,
+        power_pending=power_pending and not power_stop,
+        supply_lost=not physics.supply,
+        supply_pending=supply_pending,
+        margin_reported=margin_gone and (watch.margin_reported or reported),
+        clocks=clocks,
+        shown=shown,
+        detected=detected,
+    ), broken
 
 
 class InvariantError(AssertionError):
@@ -233,11 +271,21 @@ class Checker:
             raise InvariantError(f"invariant {broken} at t = {t:.3f} s: {detail}")
 
 
-def physics_of_scan(before_plant, after_plant, coils: Coils, faults: Set[Fault], b2: bool, a1: bool, x1_m: float,
-                    p2_pa: float) -> Physics:
+def physics_of_scan(
+    before_plant, after_plant, coils: Coils, faults: Set[Fault], b2: bool, a1: bool, x1_m: float, p2_pa: float
+) -> Physics:
     """The physical facts of one scan of the real plant (:class:`lift_hydraulics.hydraulics.PlantState` fields)."""
-    return Physics(position_before_m=before_plant.position_m, position_after_m=after_plant.position_m,
-                   travel_before=before_plant.clamp_travel, travel_after=after_plant.clamp_travel,
-                   clamp_before_pa=before_plant.clamp_pressure_pa, clamp_after_pa=after_plant.clamp_pressure_pa,
-                   coils=coils, faults=frozenset(faults), b2=b2, a1=a1, x1_m=x1_m, p2_pa=p2_pa)
-
+    return Physics(
+        position_before_m=before_plant.position_m,
+        position_after_m=after_plant.position_m,
+        travel_before=before_plant.clamp_travel,
+        travel_after=after_plant.clamp_travel,
+        clamp_before_pa=before_plant.clamp_pressure_pa,
+        clamp_after_pa=after_plant.clamp_pressure_pa,
+        coils=coils,
+        faults=frozenset(faults),
+        b2=b2,
+        a1=a1,
+        x1_m=x1_m,
+        p2_pa=p2_pa,
+    )

@@ -65,7 +65,9 @@ def parse_fault(name: object, *, where: str = "fault") -> Fault:
     try:
         return Fault(name)
     except ValueError:
-        raise FaultNameError(f"{where} {name!r} is not a known fault: must be one of {', '.join(FAULT_NAMES)}") from None
+        raise FaultNameError(
+            f"{where} {name!r} is not a known fault: must be one of {', '.join(FAULT_NAMES)}"
+        ) from None
 
 
 def parse_fault_list(text: str, *, where: str = "inject_faults") -> frozenset[Fault]:

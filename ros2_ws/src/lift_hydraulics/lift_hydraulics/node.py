@@ -56,15 +56,6 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 from std_srvs.srv import SetBool, Trigger
-from youbot_core.declared_params import fields_of
-from youbot_ros import qos, topics
-from youbot_ros.convert import ns_to_time, time_to_ns
-from youbot_ros.main import run_node
-from youbot_ros.node_params import declare_groups, install_validator
-
-from youbot_core.cell_config import CellConfig
-from youbot_ros.convert import command_joint_state
-from youbot_ros.previous_tick import PreviousTick
 
 from lift_hydraulics import design, hold_to_run, interlock
 from lift_hydraulics.cell_link import GUARDED, LIFT_MODES, CellLink, cell_io_values, ground_truth_values, in_cell
@@ -73,6 +64,13 @@ from lift_hydraulics.interlock import STOPPED, Command, InterlockConfig, Mode, s
 from lift_hydraulics.lift_faults import Fault, fault_names, parse_fault_list
 from lift_hydraulics.lift_params import LiftParams
 from lift_hydraulics.sequence import Phase, SequenceState, command_in_cell, next_command, wants_motion
+from youbot_core.cell_config import CellConfig
+from youbot_core.declared_params import fields_of
+from youbot_ros import qos, topics
+from youbot_ros.convert import command_joint_state, ns_to_time, time_to_ns
+from youbot_ros.main import run_node
+from youbot_ros.node_params import declare_groups, install_validator
+from youbot_ros.previous_tick import PreviousTick
 
 JOINT_NAME = "lift_cylinder"
 STATE_PERIOD_NS = 100_000_000  #: joint states and pressures at most every 0.1 s of scan time while changing
@@ -132,8 +130,9 @@ class LiftNode(Node):
         self._state_pub = pub(JointState, topics.LIFT_STATE)
         self._joint_pub = pub(JointState, topics.LIFT_JOINT_STATES)
         self._pressure_pub = pub(JointState, topics.LIFT_PRESSURES)
-        self._diag_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos.profile(
-            topics.spec(topics.DIAGNOSTICS).qos))
+        self._diag_pub = self.create_publisher(
+            DiagnosticArray, topics.DIAGNOSTICS, qos.profile(topics.spec(topics.DIAGNOSTICS).qos)
+        )
 
         self.create_service(SetBool, topics.LIFT_CLAMP, self._on_clamp)
         self.create_service(Trigger, topics.LIFT_RAISE, lambda req, res: self._respond(Command.RAISE, res))
@@ -176,10 +175,16 @@ class LiftNode(Node):
     # --- operator services ----------------------------------------------------------------------
     def _respond(self, command: Command, response: Any) -> Any:
         last = self._last
-        inputs = interlock.Inputs(command=command, estop=self._estop, b2=last.b2 if last else False,
-                                  a1=last.a1 if last else True, x1_m=last.x1_m if last else 0.0,
-                                  p2_pa=last.p2_pa if last else 0.0, powered=Fault.POWER_LOSS not in self._faults,
-                                  b1=last.b1 if last else False)
+        inputs = interlock.Inputs(
+            command=command,
+            estop=self._estop,
+            b2=last.b2 if last else False,
+            a1=last.a1 if last else True,
+            x1_m=last.x1_m if last else 0.0,
+            p2_pa=last.p2_pa if last else 0.0,
+            powered=Fault.POWER_LOSS not in self._faults,
+            b1=last.b1 if last else False,
+        )
         window = seconds_to_ns(self._params.hold_to_run_window_s)
         hold, issued, reason = hold_to_run.press(self._hold, command, now_ns=self._now_ns, window_ns=window)
         if reason is None and self._cell.enabled and command in GUARDED and not self._link.robot_clear:
@@ -198,8 +203,9 @@ class LiftNode(Node):
         if reason is not None:
             response.message = reason
         elif command in hold_to_run.HELD_COMMANDS:
-            response.message = (f"{command.value} accepted: held for {self._params.hold_to_run_window_s:g} s; "
-                                "call again to continue")
+            response.message = (
+                f"{command.value} accepted: held for {self._params.hold_to_run_window_s:g} s; call again to continue"
+            )
         else:
             response.message = f"{command.value} accepted"
         return response
@@ -238,8 +244,9 @@ class LiftNode(Node):
         self._scan_clocks()
 
     def _on_cell_status(self, msg: JointState) -> None:
-        why = self._links.take(msg, topics.CELL_STATUS_FIELDS,
-                               lambda values: CellLink.from_status(topics.CELL_STATUS_FIELDS, values))
+        why = self._links.take(
+            msg, topics.CELL_STATUS_FIELDS, lambda values: CellLink.from_status(topics.CELL_STATUS_FIELDS, values)
+        )
         if why is not None:
             self.get_logger().warning(f"cell/status dropped: {why}")
             return
@@ -288,8 +295,9 @@ class LiftNode(Node):
         estop = self._estop or self._estop_pressed or (self._cell.enabled and self._link.estop)
         self._estop_pressed = False
         clamp_before = self._emu.plant.clamp_travel  # the record is the plant at t, before this scan's motion
-        self._emu, record = scan(replace(self._emu, t=t), command, estop, self._faults, self._params,
-                                 self._config, dt_ns * 1e-9)
+        self._emu, record = scan(
+            replace(self._emu, t=t), command, estop, self._faults, self._params, self._config, dt_ns * 1e-9
+        )
         if refusal is not None:
             record = replace(record, refused=refusal)
         self._hold = hold_to_run.after_scan(self._hold, Mode(record.state))
@@ -301,14 +309,24 @@ class LiftNode(Node):
         self._clamp = (clamp_before * travel_m, clamp_speed)  # lift_clamp: jaw travel from open (m, m/s)
         try:
             if self._cell.enabled:
-                values = cell_io_values(record, wants_motion(self._seq) or asked,
-                                        self._seq.phase in (Phase.DONE, Phase.ABORTED), self._emu.plant.position_m)
-                self._send(self._cell_io_pub, command_joint_state(ns_to_time(t_ns), topics.LIFT_CELL_IO_FIELDS,
-                                                                  positions=values))
-                self._send(self._truth_pub, command_joint_state(ns_to_time(t_ns), topics.LIFT_GROUND_TRUTH_FIELDS,
-                                                                positions=ground_truth_values(record)))
+                values = cell_io_values(
+                    record,
+                    wants_motion(self._seq) or asked,
+                    self._seq.phase in (Phase.DONE, Phase.ABORTED),
+                    self._emu.plant.position_m,
+                )
+                self._send(
+                    self._cell_io_pub,
+                    command_joint_state(ns_to_time(t_ns), topics.LIFT_CELL_IO_FIELDS, positions=values),
+                )
+                self._send(
+                    self._truth_pub,
+                    command_joint_state(
+                        ns_to_time(t_ns), topics.LIFT_GROUND_TRUTH_FIELDS, positions=ground_truth_values(record)
+                    ),
+                )
             self._publish(record, t_ns)
-        except Exception:  # noqa: BLE001 - only the shutdown race is tolerated: publishing into a closed context
+        except Exception:
             if self.context.ok():
                 raise
             return
@@ -329,22 +347,32 @@ class LiftNode(Node):
                 sent.signals[name] = value
         state_changed = sent.signals.get("state") != r.state
         if state_changed:
-            self._send(self._state_pub, command_joint_state(stamp, (r.state,),
-                                                            positions=(float(LIFT_MODES.index(Mode(r.state))),)))
+            self._send(
+                self._state_pub,
+                command_joint_state(stamp, (r.state,), positions=(float(LIFT_MODES.index(Mode(r.state))),)),
+            )
             sent.signals["state"] = r.state
         joints = self._joints(r)
         pressures_pa = [r.lift_pressure_pa, r.clamp_pressure_pa, r.line_pressure_pa]
         values = (*(v for joint in joints for v in joint[1:]), *pressures_pa)
         moving = any(joint[2] != 0.0 for joint in joints)
         since = None if sent.state_ns is None else t_ns - sent.state_ns
-        if (since is None or moving != sent.moving or state_changed or since >= IDLE_PERIOD_NS
-                or (since >= STATE_PERIOD_NS and values != sent.state_values)):
+        if (
+            since is None
+            or moving != sent.moving
+            or state_changed
+            or since >= IDLE_PERIOD_NS
+            or (since >= STATE_PERIOD_NS and values != sent.state_values)
+        ):
             names, positions, velocities, efforts = zip(*joints)
-            joint = JointState(name=list(names), position=list(positions), velocity=list(velocities),
-                               effort=list(efforts))
+            joint = JointState(
+                name=list(names), position=list(positions), velocity=list(velocities), effort=list(efforts)
+            )
             joint.header.stamp = stamp
             self._send(self._joint_pub, joint)
-            self._send(self._pressure_pub, command_joint_state(stamp, topics.LIFT_PRESSURE_NAMES, positions=pressures_pa))
+            self._send(
+                self._pressure_pub, command_joint_state(stamp, topics.LIFT_PRESSURE_NAMES, positions=pressures_pa)
+            )
             sent.state_ns, sent.state_values, sent.moving = t_ns, values, moving
         status = self._diagnostics(r)
         key = (status.level, status.message, r.fault, self._seq.phase, self._last_refusal)
@@ -358,15 +386,19 @@ class LiftNode(Node):
     def _joints(self, r: ScanRecord) -> list[tuple[str, float, float, float]]:
         """``lift/joint_states``, one (name, position, velocity, effort) per joint: a new joint is one more entry."""
         clamp_m, clamp_m_s = self._clamp
-        return [(JOINT_NAME, r.position_m, r.velocity_m_s, r.lift_pressure_pa * self._params.main.piston_area_m2),
-                (CLAMP_JOINT_NAME, clamp_m, clamp_m_s, r.clamp_pressure_pa * design.piston_area(self._params.clamp_bore_m))]
+        return [
+            (JOINT_NAME, r.position_m, r.velocity_m_s, r.lift_pressure_pa * self._params.main.piston_area_m2),
+            (CLAMP_JOINT_NAME, clamp_m, clamp_m_s, r.clamp_pressure_pa * design.piston_area(self._params.clamp_bore_m)),
+        ]
 
     def _diagnostics(self, r: ScanRecord) -> DiagnosticStatus:
         if Mode(r.state) in STOPPED:
             level, message = DiagnosticStatus.ERROR, f"{r.state}: {r.fault}" if r.fault else r.state
         elif r.faults or r.refused or r.warning:
-            level, message = DiagnosticStatus.WARN, (r.refused or r.warning
-                                                     or f"{r.state}; injected faults: {', '.join(r.faults)}")
+            level, message = (
+                DiagnosticStatus.WARN,
+                (r.refused or r.warning or f"{r.state}; injected faults: {', '.join(r.faults)}"),
+            )
         else:
             level, message = DiagnosticStatus.OK, r.state
         values = {
@@ -383,8 +415,13 @@ class LiftNode(Node):
             "p2_pa": f"{r.p2_pa:.0f}",
             "sequence": self._seq.phase.value,
         }
-        return DiagnosticStatus(level=level, name="lift_node: interlock", message=message, hardware_id="lift",
-                                values=[KeyValue(key=k, value=v) for k, v in values.items()])
+        return DiagnosticStatus(
+            level=level,
+            name="lift_node: interlock",
+            message=message,
+            hardware_id="lift",
+            values=[KeyValue(key=k, value=v) for k, v in values.items()],
+        )
 
 
 def main(args: list[str] | None = None) -> int:

@@ -39,18 +39,14 @@ operator's inputs (:mod:`lift_hydraulics.invariants`); a broken invariant raises
 
 from __future__ import annotations
 
-from collections import deque
 import math
+from collections import deque
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 import yaml
-from youbot_core.errors import ConfigError
-from youbot_core.cell_config import CellConfig
-from youbot_core.declared_params import (UniqueKeyLoader, fields_of, from_mapping, node_params, read_params_file,
-                                         read_text, to_mapping, yaml_problem)
 
 from lift_hydraulics.emulator import EmulatorState, ScanRecord, coils_of, scan
 from lift_hydraulics.errors import ScenarioError
@@ -59,6 +55,18 @@ from lift_hydraulics.interlock import Command, InterlockConfig, Mode, seconds_to
 from lift_hydraulics.invariants import Checker, Operator, physics_of_scan
 from lift_hydraulics.lift_faults import Fault, parse_fault, parse_fault_list
 from lift_hydraulics.lift_params import LiftParams
+from youbot_core.cell_config import CellConfig
+from youbot_core.declared_params import (
+    UniqueKeyLoader,
+    fields_of,
+    from_mapping,
+    node_params,
+    read_params_file,
+    read_text,
+    to_mapping,
+    yaml_problem,
+)
+from youbot_core.errors import ConfigError
 
 _TOP_KEYS = ("duration", "dt", "load_kg", "params", "events")
 _COMMANDS = [c.value for c in Command if c is not Command.NONE]
@@ -96,11 +104,15 @@ class Scenario:
 
 def _number(value: Any, where: str, *, positive: bool = False) -> float:
     if isinstance(value, str) and _looks_numeric(value):
-        raise ScenarioError(f"{where} = {value!r} is text in YAML (write an exponent with its sign and a decimal "
-                            "point, as in 1.0e+3): must be a finite number")
+        raise ScenarioError(
+            f"{where} = {value!r} is text in YAML (write an exponent with its sign and a decimal "
+            "point, as in 1.0e+3): must be a finite number"
+        )
     if isinstance(value, int) and not isinstance(value, bool) and abs(value) > _LARGEST_INT:
-        raise ScenarioError(f"{where} = an integer of {len(str(abs(value)))} digits: must be a finite number "
-                            f"(at most {_LARGEST_INT:.0e})")
+        raise ScenarioError(
+            f"{where} = an integer of {len(str(abs(value)))} digits: must be a finite number "
+            f"(at most {_LARGEST_INT:.0e})"
+        )
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
         raise ScenarioError(f"{where} = {value!r}: must be a finite number")
     if positive and value <= 0:
@@ -108,7 +120,7 @@ def _number(value: Any, where: str, *, positive: bool = False) -> float:
     return float(value)
 
 
-_LARGEST_INT = 10 ** 15  # far past any time or load of a scenario, and exact as a float
+_LARGEST_INT = 10**15  # far past any time or load of a scenario, and exact as a float
 
 
 def _looks_numeric(text: str) -> bool:
@@ -167,8 +179,11 @@ def _parse_event(raw: Any, line: int, duration: float, where: str) -> ScenarioEv
         names = raw["cmd"] if isinstance(raw["cmd"], list) else [raw["cmd"]]
         for name in names:
             if not isinstance(name, str) or name not in _COMMANDS:
-                raise ScenarioError(f"{here} field 'cmd' = {raw['cmd']!r} is not a command: must be one of "
-                                    + ", ".join(_COMMANDS) + " (or a list of them, pressed together)")
+                raise ScenarioError(
+                    f"{here} field 'cmd' = {raw['cmd']!r} is not a command: must be one of "
+                    + ", ".join(_COMMANDS)
+                    + " (or a list of them, pressed together)"
+                )
         if not names:
             raise ScenarioError(f"{here} field 'cmd' is an empty list: name at least one command")
         return ScenarioEvent(t=t, line=line, commands=tuple(Command(n) for n in names))
@@ -192,8 +207,10 @@ def parse_scenario(text: str, *, source: str = "<scenario>", base: LiftParams | 
         root = yaml.compose(text, Loader=UniqueKeyLoader)
         merge = _merge_key(root)
         if merge is not None:
-            raise ScenarioError(f"{source} line {merge}: a merge key '<<' is not taken in a scenario (it lets a key "
-                                "be given twice): write each field once")
+            raise ScenarioError(
+                f"{source} line {merge}: a merge key '<<' is not taken in a scenario (it lets a key "
+                "be given twice): write each field once"
+            )
         doc = yaml.load(text, Loader=UniqueKeyLoader)
     except RecursionError:
         raise ScenarioError(f"{source}: nested too deeply to be a scenario") from None
@@ -207,22 +224,28 @@ def parse_scenario(text: str, *, source: str = "<scenario>", base: LiftParams | 
     lines = {k.value: k.start_mark.line + 1 for k, _ in root.value}
     unknown = sorted(set(map(str, doc)) - set(_TOP_KEYS))
     if unknown:
-        raise ScenarioError(f"{source} line {lines.get(unknown[0], '?')}: unknown field '{unknown[0]}': "
-                            f"allowed fields are {', '.join(_TOP_KEYS)}")
+        raise ScenarioError(
+            f"{source} line {lines.get(unknown[0], '?')}: unknown field '{unknown[0]}': "
+            f"allowed fields are {', '.join(_TOP_KEYS)}"
+        )
     if "duration" not in doc:
         raise ScenarioError(f"{source}: missing field 'duration' (s)")
     duration = _number(doc["duration"], f"{source} line {lines['duration']}: field 'duration'", positive=True)
     if duration > MAX_DURATION_S:
-        raise ScenarioError(f"{source} line {lines['duration']}: field 'duration' = {doc['duration']!r} is out of "
-                            f"range: must be > 0 and <= {MAX_DURATION_S:g} (s)")
+        raise ScenarioError(
+            f"{source} line {lines['duration']}: field 'duration' = {doc['duration']!r} is out of "
+            f"range: must be > 0 and <= {MAX_DURATION_S:g} (s)"
+        )
     overrides: dict[str, Any] = dict(to_mapping(base or LiftParams()))
     extra = doc.get("params")
     if extra is not None and not isinstance(extra, Mapping):
         raise ScenarioError(f"{source} line {lines['params']}: field 'params' must be a mapping of parameter values")
     for top, name in _TOP_PARAMS.items():
         if top in doc and name in (extra or {}):
-            raise ScenarioError(f"{source} line {lines[top]}: field '{top}' and 'params.{name}' give the same "
-                                "parameter twice: give it once")
+            raise ScenarioError(
+                f"{source} line {lines[top]}: field '{top}' and 'params.{name}' give the same "
+                "parameter twice: give it once"
+            )
     overrides.update(extra or {})
     if "dt" in doc:
         overrides["scan_dt_s"] = _number(doc["dt"], f"{source} line {lines['dt']}: field 'dt'", positive=True)
@@ -239,15 +262,15 @@ def parse_scenario(text: str, *, source: str = "<scenario>", base: LiftParams | 
         raise ScenarioError(f"{source} line {lines['events']}: field 'events' must be a list")
     raw_events = raw_events or []
     if len(raw_events) > MAX_EVENTS:
-        raise ScenarioError(f"{source} line {lines['events']}: field 'events' lists {len(raw_events)} events: "
-                            f"at most {MAX_EVENTS}")
+        raise ScenarioError(
+            f"{source} line {lines['events']}: field 'events' lists {len(raw_events)} events: at most {MAX_EVENTS}"
+        )
     event_nodes = dict(root.value)
     items = next(v for k, v in event_nodes.items() if k.value == "events").value if raw_events else []
     events = tuple(
         _parse_event(raw, node.start_mark.line + 1, duration, source) for raw, node in zip(raw_events, items)
     )
-    return Scenario(duration_s=duration, params=params, events=tuple(sorted(events, key=lambda e: e.t)),
-                    source=source)
+    return Scenario(duration_s=duration, params=params, events=tuple(sorted(events, key=lambda e: e.t)), source=source)
 
 
 def _merge_key(root: yaml.Node | None) -> int | None:
@@ -293,10 +316,13 @@ def params_from_file(path: str | Path) -> LiftParams:
             if name not in lift_names and name not in cell_names and name not in _ROS_OWN:
                 nested = next((f"'{n}'" for n in (name.partition(".")[0],) if n in lift_names), None)
                 why = f" ({nested} is a value, not a group)" if nested else ""
-                raise ConfigError(f"unknown parameter '{name}' in section lift_node{why}: the lift's parameters "
-                                  "are " + ", ".join(sorted(lift_names)) + " and cell.*")
-        from_mapping(CellConfig, {k[len("cell."):]: v for k, v in node_params(nodes, "lift_node").items()
-                                  if k in cell_names})
+                raise ConfigError(
+                    f"unknown parameter '{name}' in section lift_node{why}: the lift's parameters "
+                    "are " + ", ".join(sorted(lift_names)) + " and cell.*"
+                )
+        from_mapping(
+            CellConfig, {k[len("cell.") :]: v for k, v in node_params(nodes, "lift_node").items() if k in cell_names}
+        )
         section = node_params(nodes, "lift_node")
         return from_mapping(LiftParams, {k: v for k, v in section.items() if k in lift_names})
     except ConfigError as exc:
@@ -358,11 +384,20 @@ def run(scenario: Scenario, *, check: bool = True) -> Iterator[ScanRecord]:
         yield record
 
 
-def check_scan(checker: Checker, before: EmulatorState, after: EmulatorState, record: ScanRecord,
-               faults: frozenset[Fault], *, estop: bool, command: Command) -> None:
+def check_scan(
+    checker: Checker,
+    before: EmulatorState,
+    after: EmulatorState,
+    record: ScanRecord,
+    faults: frozenset[Fault],
+    *,
+    estop: bool,
+    command: Command,
+) -> None:
     """Check one emulator scan: the plant's fields before and after it, the E-stop asked for (the button, or
     the command) and the command given; raises :class:`~lift_hydraulics.invariants.InvariantError`."""
-    physics = physics_of_scan(before.plant, after.plant, coils_of(record), faults, record.b2, record.a1,
-                              record.x1_m, record.p2_pa)
+    physics = physics_of_scan(
+        before.plant, after.plant, coils_of(record), faults, record.b2, record.a1, record.x1_m, record.p2_pa
+    )
     operator = Operator(estop=estop or command is Command.ESTOP, command=command)
     checker.scan(physics, operator, record.fault is not None, record.t, record)

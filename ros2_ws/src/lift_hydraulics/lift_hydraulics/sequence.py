@@ -49,10 +49,12 @@ def wants_motion(seq: SequenceState) -> bool:
     return seq.phase in MOTION_PHASES
 
 
-def next_command(seq: SequenceState, t: float, last: ScanRecord | None, params: LiftParams,
-                 cell: CellLink | None = None) -> tuple[SequenceState, Command]:
+def next_command(
+    seq: SequenceState, t: float, last: ScanRecord | None, params: LiftParams, cell: CellLink | None = None
+) -> tuple[SequenceState, Command]:
     """The command for the scan at sim time ``t`` s, given the record of the previous scan (and, in a
     cell, the supervisor's last outputs)."""
+
     def enter(phase: Phase, command: Command) -> tuple[SequenceState, Command]:
         if cell is not None and not cell.robot_clear and phase in MOTION_PHASES:
             return SequenceState(phase, t, waiting=True), Command.NONE
@@ -82,7 +84,7 @@ def next_command(seq: SequenceState, t: float, last: ScanRecord | None, params: 
             return SequenceState(Phase.ABORTED, t), Command.NONE
         return seq, Command.RAISE
     if seq.phase is Phase.HOLD:
-        if (cell.work_done if cell is not None else t >= seq.since_s + params.seq_hold_s):
+        if cell.work_done if cell is not None else t >= seq.since_s + params.seq_hold_s:
             return enter(Phase.LOWER, Command.LOWER)
         return seq, Command.NONE
     if seq.phase is Phase.LOWER:
@@ -99,8 +101,9 @@ def next_command(seq: SequenceState, t: float, last: ScanRecord | None, params: 
     return seq, Command.NONE
 
 
-def command_in_cell(operator: Command, seq: SequenceState, t: float, last: ScanRecord | None, params: LiftParams,
-                    cell: CellLink) -> tuple[SequenceState, Command, str | None]:
+def command_in_cell(
+    operator: Command, seq: SequenceState, t: float, last: ScanRecord | None, params: LiftParams, cell: CellLink
+) -> tuple[SequenceState, Command, str | None]:
     """A cell scan's command: the operator's request if the cell guard lets it through (the operator
     then takes over: the sequence stops for good), else the sequence's, guarded too; and a refusal.
 

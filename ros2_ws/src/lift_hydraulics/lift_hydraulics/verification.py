@@ -53,36 +53,58 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field, replace
 from enum import IntEnum
 
-from youbot_core.declared_params import from_mapping, to_mapping
-
 from lift_hydraulics import design, interlock
 from lift_hydraulics.coils import Coils
 from lift_hydraulics.interlock import Command, InterlockConfig, InterlockState, Mode, Monitor, seconds_to_ns
 from lift_hydraulics.invariants import NEW_COMMANDS, Limits, Operator, Physics, Watch, check
 from lift_hydraulics.lift_faults import INTERMITTENT, Fault
 from lift_hydraulics.lift_params import LiftParams
+from youbot_core.declared_params import from_mapping, to_mapping
 
 #: The operator's commands explored every scan (the ESTOP command is the E-stop button pressed for one scan).
-COMMANDS: tuple[Command, ...] = (Command.NONE, Command.CLAMP, Command.RELEASE, Command.RAISE, Command.LOWER,
-                                 Command.STOP, Command.RESET)
+COMMANDS: tuple[Command, ...] = (
+    Command.NONE,
+    Command.CLAMP,
+    Command.RELEASE,
+    Command.RAISE,
+    Command.LOWER,
+    Command.STOP,
+    Command.RESET,
+)
 
 #: Which monitors count as detecting each fault kind (the README's fault table lists the same).
 DETECTED_BY: dict[Fault, frozenset[Monitor]] = {
     Fault.SUPPLY_PRESSURE_LOSS: frozenset({Monitor.SUPPLY_LOST}),
     Fault.POWER_LOSS: frozenset(),  # the PLC itself stops: POWER_OFF, then POWER_RESTORED
-    Fault.B2_CHATTER: frozenset({Monitor.CONFIRMATION_LOST, Monitor.MADE_WHILE_RELEASED, Monitor.MADE_TOO_SOON,
-                                 Monitor.CLAMP_WATCHDOG}),
+    Fault.B2_CHATTER: frozenset(
+        {Monitor.CONFIRMATION_LOST, Monitor.MADE_WHILE_RELEASED, Monitor.MADE_TOO_SOON, Monitor.CLAMP_WATCHDOG}
+    ),
     Fault.B2_STUCK_OPEN: frozenset({Monitor.CONFIRMATION_LOST, Monitor.CLAMP_DISCREPANCY}),
-    Fault.B2_STUCK_CLOSED: frozenset({Monitor.MADE_WHILE_RELEASED, Monitor.MADE_TOO_SOON, Monitor.CLAMP_DISCREPANCY,
-                                      Monitor.RELEASE_WATCHDOG}),
+    Fault.B2_STUCK_CLOSED: frozenset(
+        {Monitor.MADE_WHILE_RELEASED, Monitor.MADE_TOO_SOON, Monitor.CLAMP_DISCREPANCY, Monitor.RELEASE_WATCHDOG}
+    ),
     Fault.A1_STUCK_CLOSED: frozenset({Monitor.HOME_DISCREPANCY}),
     Fault.A1_STUCK_OPEN: frozenset({Monitor.HOME_DISCREPANCY}),
     Fault.X1_FROZEN: frozenset({Monitor.STALL, Monitor.HOME_DISCREPANCY}),
-    Fault.P2_FROZEN: frozenset({Monitor.CLAMP_DISCREPANCY, Monitor.CONFIRMATION_LOST, Monitor.MADE_WHILE_RELEASED,
-                                Monitor.MADE_TOO_SOON, Monitor.CLAMP_FEED}),
+    Fault.P2_FROZEN: frozenset(
+        {
+            Monitor.CLAMP_DISCREPANCY,
+            Monitor.CONFIRMATION_LOST,
+            Monitor.MADE_WHILE_RELEASED,
+            Monitor.MADE_TOO_SOON,
+            Monitor.CLAMP_FEED,
+        }
+    ),
     Fault.OVERLOAD: frozenset({Monitor.STALL}),
-    Fault.CLAMP_LEAK: frozenset({Monitor.CONFIRMATION_LOST, Monitor.CLAMP_WATCHDOG, Monitor.CLAMP_DISCREPANCY,
-                                 Monitor.CLAMP_FEED, Monitor.HOLD_MARGIN}),
+    Fault.CLAMP_LEAK: frozenset(
+        {
+            Monitor.CONFIRMATION_LOST,
+            Monitor.CLAMP_WATCHDOG,
+            Monitor.CLAMP_DISCREPANCY,
+            Monitor.CLAMP_FEED,
+            Monitor.HOLD_MARGIN,
+        }
+    ),
     Fault.Y2_COIL_OPEN: frozenset({Monitor.CLAMP_WATCHDOG, Monitor.CLAMP_FEED}),
 }
 #: The component faults (the others, power and supply loss, are events of the surroundings explored at every scan).
@@ -119,7 +141,6 @@ class Abstraction:
     raise_lag: int = 1  # scans of Y1 with flow until the line reaches the load's raise pressure (moving in the last)
     lower_lag: int = 1  # ... of YN1 until it reaches the counterbalance valve's pilot pressure for the load
 
-
     @property
     def top_level(self) -> int:
         return len(self.levels_pa) - 1
@@ -142,8 +163,9 @@ def abstraction(params: LiftParams, quantum_s: float) -> Abstraction:
     leak_pa = p.clamp_leak_pressure_ratio * p.clamp_supply_pressure_pa
     hold = p.clamp_hold_pressure_pa
     retract = p.clamp_retract_pressure_pa
-    bounds = sorted({0.0, leak_pa, hold, p.clamp_hold_fault_pa, retract, p.b2_reset_pa, p.b2_set_pa,
-                     p.clamp_feed_min_pa})
+    bounds = sorted(
+        {0.0, leak_pa, hold, p.clamp_hold_fault_pa, retract, p.b2_reset_pa, p.b2_set_pa, p.clamp_feed_min_pa}
+    )
     supply = p.clamp_supply_pressure_pa
     levels = tuple(b for b in bounds if b < supply)
 
@@ -160,14 +182,17 @@ def abstraction(params: LiftParams, quantum_s: float) -> Abstraction:
     tops = (*levels[1:], supply)
 
     def through(start: float, target: float, tau_s: float, lo: float, hi: float) -> int:
-        ends = sorted((scans(design.lag_time(start, target, lo, tau_s)), scans(design.lag_time(start, target, hi, tau_s))))
+        ends = sorted(
+            (scans(design.lag_time(start, target, lo, tau_s)), scans(design.lag_time(start, target, hi, tau_s)))
+        )
         return ends[1] - ends[0]
 
     up = tuple(through(0.0, supply, tau, lo, hi) if hi < supply else never for lo, hi in zip(levels, tops))
     vent = tuple(through(supply, 0.0, tau, lo, hi) if lo > 0 else never for lo, hi in zip(levels, tops))
     locked = tuple(through(supply, 0.0, tau_leak, lo, hi) if lo > 0 else never for lo, hi in zip(levels, tops))
-    fed_leak = tuple(through(supply, leak_pa, tau_leak, lo, hi) if lo > leak_pa else never
-                     for lo, hi in zip(levels, tops))
+    fed_leak = tuple(
+        through(supply, leak_pa, tau_leak, lo, hi) if lo > leak_pa else never for lo, hi in zip(levels, tops)
+    )
 
     def lag_scans(needed_pa: float) -> int:  # the scan in whose end the rising line has reached needed_pa
         if needed_pa >= p.relief_pressure_pa:
@@ -175,16 +200,27 @@ def abstraction(params: LiftParams, quantum_s: float) -> Abstraction:
         return max(1, math.ceil(design.lag_time(0.0, p.relief_pressure_pa, needed_pa, p.line_tau_s) / quantum_s - 1e-9))
 
     return Abstraction(
-        params=p, unit_m=unit, raise_units=3, lower_units=lower_units,
+        params=p,
+        unit_m=unit,
+        raise_units=3,
+        lower_units=lower_units,
         top_units=math.floor(p.stroke_m / unit + 1e-9),
-        clamp_units=max(3, round(3.0 * clamp_scans)), release_units=release_units,
-        levels_pa=levels, level_hold=levels.index(hold) if hold in levels else len(levels),
-        level_set=levels.index(p.b2_set_pa), level_reset=levels.index(p.b2_reset_pa),
+        clamp_units=max(3, round(3.0 * clamp_scans)),
+        release_units=release_units,
+        levels_pa=levels,
+        level_hold=levels.index(hold) if hold in levels else len(levels),
+        level_set=levels.index(p.b2_set_pa),
+        level_reset=levels.index(p.b2_reset_pa),
         level_leak=max(i for i, b in enumerate(levels) if b <= leak_pa),
         level_retract=levels.index(retract) if retract in levels else len(levels),
-        up_feed=up, down_vent=vent, down_leak=locked, down_feed_leak=fed_leak, quantum_s=quantum_s,
+        up_feed=up,
+        down_vent=vent,
+        down_leak=locked,
+        down_feed_leak=fed_leak,
+        quantum_s=quantum_s,
         decays=((0.0, tau), (0.0, tau), (0.0, tau_leak), (leak_pa, tau_leak)),
-        raise_lag=lag_scans(p.raise_pressure_pa), lower_lag=lag_scans(p.lower_pressure_pa(p.load_kg)),
+        raise_lag=lag_scans(p.raise_pressure_pa),
+        lower_lag=lag_scans(p.lower_pressure_pa(p.load_kg)),
     )
 
 
@@ -313,8 +349,9 @@ def plant_step(ab: Abstraction, s: Plant, coils: Coils, faults: frozenset[Fault]
     return Plant(pos, travel, level, dwell, decay, contact, s.x1_frozen, s.p2_frozen, flow, line)
 
 
-def sensors(ab: Abstraction, s: Plant, faults: frozenset[Fault], chatter: bool
-            ) -> tuple[bool, bool, float, float, bool]:
+def sensors(
+    ab: Abstraction, s: Plant, faults: frozenset[Fault], chatter: bool
+) -> tuple[bool, bool, float, float, bool]:
     """(B2, A1, X1 m, P2 Pa, B1) as the PLC reads them."""
     b2 = s.b2_contact
     if Fault.B2_CHATTER in faults:
@@ -380,9 +417,16 @@ def _command_class(command: Command) -> Command:
     return Command.CLAMP if command in NEW_COMMANDS else command if command is Command.RESET else Command.NONE
 
 
-def explore(params: LiftParams, kinds: Sequence[Fault] = (), *, events: Sequence[Fault] = tuple(INTERMITTENT),
-            quantum_s: float | None = None, max_states: int | None = None, step: interlock.StepFunction | None = None,
-            config: str = "") -> Report:
+def explore(
+    params: LiftParams,
+    kinds: Sequence[Fault] = (),
+    *,
+    events: Sequence[Fault] = tuple(INTERMITTENT),
+    quantum_s: float | None = None,
+    max_states: int | None = None,
+    step: interlock.StepFunction | None = None,
+    config: str = "",
+) -> Report:
     """Breadth-first search to the fixpoint of every input sequence with the component fault kinds ``kinds`` (at
     most two) and the ``events`` (power loss and return, supply loss and return) at every scan.
 
@@ -437,8 +481,7 @@ def explore(params: LiftParams, kinds: Sequence[Fault] = (), *, events: Sequence
             lid, pid, fid, wid = node
             choices = choices_memo.get(fid)
             if choices is None:
-                choices = choices_memo[fid] = [fault_sets(c) for c in _fault_choices(fault_sets.values[fid],
-                                                                                     explored)]
+                choices = choices_memo[fid] = [fault_sets(c) for c in _fault_choices(fault_sets.values[fid], explored)]
             for afid in choices:
                 active = fault_sets.values[afid]
                 here = frozen_memo.get((pid, afid))
@@ -450,7 +493,7 @@ def explore(params: LiftParams, kinds: Sequence[Fault] = (), *, events: Sequence
                         plant = replace(plant, p2_frozen=plant.level)
                     here = frozen_memo[(pid, afid)] = plants(plant)
                 powered = Fault.POWER_LOSS not in active
-                for chatter in ((False, True) if Fault.B2_CHATTER in active else (False,)):
+                for chatter in (False, True) if Fault.B2_CHATTER in active else (False,):
                     skey = (here, afid, chatter)
                     read = sensor_memo.get(skey)
                     if read is None:
@@ -464,20 +507,27 @@ def explore(params: LiftParams, kinds: Sequence[Fault] = (), *, events: Sequence
                         pkey = (here, cid, afid)
                         after = plant_memo.get(pkey)
                         if after is None:
-                            after = plant_memo[pkey] = plants(plant_step(ab, plants.values[here],
-                                                                         coil_ids.values[cid], active))
+                            after = plant_memo[pkey] = plants(
+                                plant_step(ab, plants.values[here], coil_ids.values[cid], active)
+                            )
                         ckey = (here, after, cid, operator, reported, wid, afid, read)
                         result = check_memo.get(ckey)
                         if result is None:
                             before_p, after_p = plants.values[here], plants.values[after]
                             physics = Physics(
-                                position_before_m=before_p.pos * ab.unit_m, position_after_m=after_p.pos * ab.unit_m,
+                                position_before_m=before_p.pos * ab.unit_m,
+                                position_after_m=after_p.pos * ab.unit_m,
                                 travel_before=before_p.travel / ab.clamp_units,
                                 travel_after=after_p.travel / ab.clamp_units,
                                 clamp_before_pa=_level_pa(ab, before_p.level),
                                 clamp_after_pa=_level_pa(ab, after_p.level),
-                                coils=coil_ids.values[cid], faults=active, b2=read[0], a1=read[1], x1_m=read[2],
-                                p2_pa=read[3])
+                                coils=coil_ids.values[cid],
+                                faults=active,
+                                b2=read[0],
+                                a1=read[1],
+                                x1_m=read[2],
+                                p2_pa=read[3],
+                            )
                             watch, broken = check(physics, operator, reported, watches.values[wid], limits)
                             result = check_memo[ckey] = (watches(watch), broken)
                         nwid, broken = result
@@ -487,7 +537,8 @@ def explore(params: LiftParams, kinds: Sequence[Fault] = (), *, events: Sequence
                                 f"invariant {broken} [faults {report.name}]: {logics.values[lid]}, "
                                 f"{plants.values[here]}, active {sorted(f.value for f in active)}, "
                                 f"{watches.values[wid]} --{command.value}, estop={estop}, sensors {read}--> "
-                                f"{logics.values[nlid]}, {coil_ids.values[cid]}, {plants.values[after]}")
+                                f"{logics.values[nlid]}, {coil_ids.values[cid]}, {plants.values[after]}"
+                            )
                             break
                         if monitor is not None:
                             for k in active:
@@ -517,8 +568,16 @@ def explore(params: LiftParams, kinds: Sequence[Fault] = (), *, events: Sequence
 
 # --- configurations: the declared ranges at their ends ------------------------------------------------------------
 #: Timing parameters whose range ends the exploration visits.
-TIMING = ("b2_on_delay_s", "clamp_discrepancy_s", "home_discrepancy_s", "clamp_timeout_factor", "stall_time_s",
-          "lower_timeout_factor", "clamp_tau_s", "clamp_feed_time_s")
+TIMING = (
+    "b2_on_delay_s",
+    "clamp_discrepancy_s",
+    "home_discrepancy_s",
+    "clamp_timeout_factor",
+    "stall_time_s",
+    "lower_timeout_factor",
+    "clamp_tau_s",
+    "clamp_feed_time_s",
+)
 #: Non-timing parameters whose range ends it visits too, with the scan (``physical_low``: 0.05 s and no load,
 #: ``physical_high``: 0.1 s, the top of ``scan_dt_s``'s range). The load near the stall load (``heavy``) needs clamps
 #: that can hold it: eight 50/25 mm clamps fed to the same stroke time.
@@ -580,8 +639,13 @@ def configurations(quantum_s: float = 0.1, stroke_m: float = 0.03) -> dict[str, 
     points, a low stall time below what a healthy start or undoing a stalled raise needs, and (the stroke is short
     here, so the lower watchdog is too) a high stall time above what a lowering at home can undo before that
     watchdog stops it."""
-    base = {**to_mapping(LiftParams()), "scan_dt_s": quantum_s, "stroke_m": stroke_m,
-            "working_height_m": stroke_m / 2, "top_band_m": min(LiftParams().top_band_m, stroke_m / 4)}
+    base = {
+        **to_mapping(LiftParams()),
+        "scan_dt_s": quantum_s,
+        "stroke_m": stroke_m,
+        "working_height_m": stroke_m / 2,
+        "top_band_m": min(LiftParams().top_band_m, stroke_m / 4),
+    }
     out = {"default": from_mapping(LiftParams, base)}
     for label, upper in (("low", False), ("high", True)):
         out[label] = from_mapping(LiftParams, _at_ends(base, TIMING, upper))
@@ -606,8 +670,13 @@ def fault_sets(pairs: bool, kinds: Sequence[Fault] = COMPONENTS) -> list[tuple[F
     return sets
 
 
-def run_all(params: LiftParams, sets: Iterable[tuple[Fault, ...]], *, quantum_s: float | None = None,
-            max_states: int | None = None) -> list[Report]:
+def run_all(
+    params: LiftParams,
+    sets: Iterable[tuple[Fault, ...]],
+    *,
+    quantum_s: float | None = None,
+    max_states: int | None = None,
+) -> list[Report]:
     """One exploration per fault set."""
     return [explore(params, kinds, quantum_s=quantum_s, max_states=max_states) for kinds in sets]
 
@@ -615,10 +684,36 @@ def run_all(params: LiftParams, sets: Iterable[tuple[Fault, ...]], *, quantum_s:
 # --- results and the README's figures -----------------------------------------------------------------------------
 #: The modules whose code decides what an exploration finds, and the parts of this one that do.
 _EXPLORED_MODULES = ("interlock", "invariants", "detection", "lift_params", "lift_faults", "coils", "design")
-_EXPLORED_HERE = {"COMMANDS", "DETECTED_BY", "COMPONENTS", "AbstractionError", "Abstraction", "_lattice", "abstraction",
-                  "Decay", "decay_steps", "rescale_dwell", "Plant", "_level_pa", "_climb", "_fall", "_decay",
-                  "plant_step", "sensors", "_fault_choices", "_Interned", "_command_class", "explore", "TIMING",
-                  "PHYSICAL", "_BIG_CLAMPS", "_range_end", "nearest_valid", "_at_ends", "configurations"}
+_EXPLORED_HERE = {
+    "COMMANDS",
+    "DETECTED_BY",
+    "COMPONENTS",
+    "AbstractionError",
+    "Abstraction",
+    "_lattice",
+    "abstraction",
+    "Decay",
+    "decay_steps",
+    "rescale_dwell",
+    "Plant",
+    "_level_pa",
+    "_climb",
+    "_fall",
+    "_decay",
+    "plant_step",
+    "sensors",
+    "_fault_choices",
+    "_Interned",
+    "_command_class",
+    "explore",
+    "TIMING",
+    "PHYSICAL",
+    "_BIG_CLAMPS",
+    "_range_end",
+    "nearest_valid",
+    "_at_ends",
+    "configurations",
+}
 
 
 def _docstring_spans(tree: ast.Module) -> list[tuple[tuple[int, int], tuple[int, int]]]:
@@ -626,9 +721,13 @@ def _docstring_spans(tree: ast.Module) -> list[tuple[tuple[int, int], tuple[int,
     spans = []
     for node in ast.walk(tree):
         body = getattr(node, "body", None)
-        if isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)) and body \
-                and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant) \
-                and isinstance(body[0].value.value, str):
+        if (
+            isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef))
+            and body
+            and isinstance(body[0], ast.Expr)
+            and isinstance(body[0].value, ast.Constant)
+            and isinstance(body[0].value.value, str)
+        ):
             doc = body[0].value
             spans.append(((doc.lineno, doc.col_offset), (doc.end_lineno, doc.end_col_offset)))
     return spans
@@ -638,8 +737,11 @@ def _definition_lines(tree: ast.Module, names: set[str]) -> list[tuple[int, int]
     """The (first, last) lines of the top-level definitions and assignments of ``names``, decorators included."""
     lines = []
     for node in tree.body:
-        targets = ({node.name} if isinstance(node, (ast.FunctionDef, ast.ClassDef, ast.AsyncFunctionDef)) else
-                   {t.id for t in getattr(node, "targets", [getattr(node, "target", None)]) if isinstance(t, ast.Name)})
+        targets = (
+            {node.name}
+            if isinstance(node, (ast.FunctionDef, ast.ClassDef, ast.AsyncFunctionDef))
+            else {t.id for t in getattr(node, "targets", [getattr(node, "target", None)]) if isinstance(t, ast.Name)}
+        )
         if targets & names:
             first = min([node.lineno, *(d.lineno for d in getattr(node, "decorator_list", []))])
             lines.append((first, node.end_lineno))
@@ -647,8 +749,9 @@ def _definition_lines(tree: ast.Module, names: set[str]) -> list[tuple[int, int]
 
 
 #: Token kinds that carry code; comments, blank lines and the encoding marker do not.
-_CODE_TOKENS = frozenset({tokenize.NAME, tokenize.NUMBER, tokenize.STRING, tokenize.OP, tokenize.NEWLINE,
-                          tokenize.INDENT, tokenize.DEDENT})
+_CODE_TOKENS = frozenset(
+    {tokenize.NAME, tokenize.NUMBER, tokenize.STRING, tokenize.OP, tokenize.NEWLINE, tokenize.INDENT, tokenize.DEDENT}
+)
 
 
 def _code_of(source: str, names: set[str] | None = None) -> str:
@@ -699,13 +802,16 @@ def _code_of(source: str, names: set[str] | None = None) -> str:
         if kind in (tokenize.NEWLINE, tokenize.INDENT, tokenize.DEDENT):  # structure only: their text is layout
             out.append(tokenize.tok_name[kind])
             continue
-        text = source[offsets[start[0] - 1] + start[1]:offsets[end[0] - 1] + end[1]] if kind == tokenize.STRING \
+        text = (
+            source[offsets[start[0] - 1] + start[1] : offsets[end[0] - 1] + end[1]]
+            if kind == tokenize.STRING
             else tok.string
+        )
         out.append(f"{tokenize.tok_name[kind]} {text}")
     return "\n".join(out)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def fingerprint() -> str:
     """A hash of the code an exploration runs (docstrings and comments aside): a recorded result is current while
     its row carries this value (``tests/lift/test_lift_exhaustive.py`` checks it). The same on every Python version."""
@@ -721,10 +827,18 @@ def result_row(r: Report, code: str | None = None) -> dict:
     """One exploration as a JSON-ready row (``lift-verify explore --json`` writes a list of them); ``code`` is the
     :func:`fingerprint` of the code that ran it."""
     found = sorted({m.value for monitors in r.detected.values() for m in monitors})
-    return {"config": r.config, "faults": [k.value for k in r.kinds], "events": [e.value for e in r.events],
-            "states": r.states,
-            "transitions": r.transitions, "depth": r.depth, "seconds": round(r.seconds, 2),
-            "violation": r.violation, "detected_by": found, "code": code or fingerprint()}
+    return {
+        "config": r.config,
+        "faults": [k.value for k in r.kinds],
+        "events": [e.value for e in r.events],
+        "states": r.states,
+        "transitions": r.transitions,
+        "depth": r.depth,
+        "seconds": round(r.seconds, 2),
+        "violation": r.violation,
+        "detected_by": found,
+        "code": code or fingerprint(),
+    }
 
 
 def single_detected(row: dict) -> bool:
@@ -760,11 +874,13 @@ def figures_markdown(rows: Sequence[dict], command: str = "lift-verify figures l
     configs = list(dict.fromkeys(c for c, _, _ in latest))
     kinds = [k.value for k in COMPONENTS]
     all_pairs = [tuple(p) for p in itertools.combinations(kinds, 2)]
-    out = [f"<!-- generated by `{command}`; do not edit by hand -->",
-           "",
-           "| configuration | explorations | states | transitions | deepest (scans) | single faults safe and detected, "
-           "with the events | fault pairs with the events | fault pairs without | pairs with a broken invariant |",
-           "|---|---|---|---|---|---|---|---|---|"]
+    out = [
+        f"<!-- generated by `{command}`; do not edit by hand -->",
+        "",
+        "| configuration | explorations | states | transitions | deepest (scans) | single faults safe and detected, "
+        "with the events | fault pairs with the events | fault pairs without | pairs with a broken invariant |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
     coverage: list[str] = []
     for config in configs:
         mine = {(faults, ev): row for (c, faults, ev), row in latest.items() if c == config}
@@ -774,14 +890,19 @@ def figures_markdown(rows: Sequence[dict], command: str = "lift-verify figures l
         broken = [p for p, row in pairs.items() if row["violation"] is not None]
         with_ev = [p for p, ev in pairs if ev]
         without = [p for p, ev in pairs if not ev]
-        out.append(f"| `{config}` | {len(mine)} | {sum(r['states'] for r in mine.values())} "
-                   f"| {sum(r['transitions'] for r in mine.values())} | {max(r['depth'] for r in mine.values())} "
-                   f"| {len(good_singles)} of {len(kinds)} | {len(with_ev)} of {len(all_pairs)} "
-                   f"| {len(without)} of {len(all_pairs)} | {len(broken)} |")
+        out.append(
+            f"| `{config}` | {len(mine)} | {sum(r['states'] for r in mine.values())} "
+            f"| {sum(r['transitions'] for r in mine.values())} | {max(r['depth'] for r in mine.values())} "
+            f"| {len(good_singles)} of {len(kinds)} | {len(with_ev)} of {len(all_pairs)} "
+            f"| {len(without)} of {len(all_pairs)} | {len(broken)} |"
+        )
         unexplored = [k for k in kinds if ((k,), True) not in mine]
         if unexplored:
-            coverage.append(f"* `{config}`, single faults not explored with the events: "
-                            + ", ".join(f"`{k}`" for k in unexplored) + ".")
+            coverage.append(
+                f"* `{config}`, single faults not explored with the events: "
+                + ", ".join(f"`{k}`" for k in unexplored)
+                + "."
+            )
         for label, explored in (("with the events", with_ev), ("without them", without)):
             missing = [p for p in all_pairs if p not in explored]
             if not explored:
@@ -789,26 +910,37 @@ def figures_markdown(rows: Sequence[dict], command: str = "lift-verify figures l
             if not missing:
                 text = f"every pair of the {len(kinds)} component fault kinds ({len(all_pairs)})"
             elif len(explored) < len(missing):  # name the shorter list
-                text = (f"{len(explored)} pairs: " + ", ".join(_pair_name(p) for p in all_pairs if p in explored)
-                        + f"; the other {len(missing)} not")
+                text = (
+                    f"{len(explored)} pairs: "
+                    + ", ".join(_pair_name(p) for p in all_pairs if p in explored)
+                    + f"; the other {len(missing)} not"
+                )
             else:
                 text = f"{len(explored)} pairs; not: " + ", ".join(_pair_name(p) for p in missing)
             bad = [p for p in broken if p[0] in explored and p[1] == (label == "with the events")]
             text += f"; every invariant held in {len(explored) - len(bad)} of {len(explored)}"
             if bad:
-                text += "; broken: " + "; ".join(f"{_pair_name(p[0])} ({pairs[p]['violation'].split(':')[0]})"
-                                                 for p in bad)
+                text += "; broken: " + "; ".join(
+                    f"{_pair_name(p[0])} ({pairs[p]['violation'].split(':')[0]})" for p in bad
+                )
             coverage.append(f"* `{config}`, {label}: {text}.")
         if not pairs:
             coverage.append(f"* `{config}`: no pairs explored.")
     total = list(latest.values())
-    out.append(f"| all | {len(total)} | {sum(r['states'] for r in total)} | {sum(r['transitions'] for r in total)} "
-               f"| {max((r['depth'] for r in total), default=0)} | | | | |")
-    out += ["", "\"The events\": power and supply lost and back at every scan. Fault pairs covered:", "", *coverage]
+    out.append(
+        f"| all | {len(total)} | {sum(r['states'] for r in total)} | {sum(r['transitions'] for r in total)} "
+        f"| {max((r['depth'] for r in total), default=0)} | | | | |"
+    )
+    out += ["", '"The events": power and supply lost and back at every scan. Fault pairs covered:', "", *coverage]
     if configs:
         first = configs[0]
-        out += ["", f"Single faults at `{first}`, with the events:", "", "| fault | states | transitions | deepest (scans) "
-                "| safe | detected by |", "|---|---|---|---|---|---|"]
+        out += [
+            "",
+            f"Single faults at `{first}`, with the events:",
+            "",
+            "| fault | states | transitions | deepest (scans) | safe | detected by |",
+            "|---|---|---|---|---|---|",
+        ]
         for kind in kinds:
             row = latest.get((first, (kind,), True))
             if row is None:

@@ -12,14 +12,20 @@ from collections.abc import Callable
 from youbot_core.sim_config import SimConfig
 from youbot_core.simulate import ClosedLoop, run_closed_loop
 
-
 #: What :func:`simulate_batch` returns: member b's arrays are ``result.run.xerr[b]`` and so on, and
 #: ``result.member(b)`` is that member as the :class:`youbot_core.simulate.SimResult` of a single run.
 BatchResult = ClosedLoop
 
 
-def simulate_batch(cfg: SimConfig, kp, ki, *, keep_configs: bool = False, max_ticks: int | None = None,
-                   progress: Callable[[int], None] | None = None) -> BatchResult:
+def simulate_batch(
+    cfg: SimConfig,
+    kp,
+    ki,
+    *,
+    keep_configs: bool = False,
+    max_ticks: int | None = None,
+    progress: Callable[[int], None] | None = None,
+) -> BatchResult:
     """Run ``cfg``'s task for every (kp[b], ki[b]) (scalars, 1/s and 1/s²) at once.
 
     ``keep_configs`` keeps every tick's configuration (``run.configs`` (B, N, 12); else only the start).
@@ -46,8 +52,10 @@ def failure_reason(summary: dict, task) -> str:
     elif not summary["placed"]:
         reasons.append("not released")
     else:
-        reasons.append(f"placement error {summary['cube_goal_position_error_m'] * 1000:.1f} mm / "
-                       f"{summary['cube_goal_yaw_error_rad']:.4f} rad")
+        reasons.append(
+            f"placement error {summary['cube_goal_position_error_m'] * 1000:.1f} mm / "
+            f"{summary['cube_goal_yaw_error_rad']:.4f} rad"
+        )
     if summary["settling_time_s"] is None:
         reasons.append("never settled")
     return "; ".join(reasons)
@@ -61,9 +69,16 @@ def sweep_rows(result: BatchResult) -> list[dict]:
         s = result.summary(b)
         row = {"kp": float(result.run.kp[b]), "ki": float(result.run.ki[b]), "settling_time_s": s["settling_time_s"]}
         row.update({f"overshoot_{c}": o for c, o in zip(("wx", "wy", "wz", "vx", "vy", "vz"), s["overshoot"])})
-        row.update({"overshoot_max": max(s["overshoot"]), "xerr_final_norm": s["xerr_final_norm"],
-                    "cube_goal_position_error_m": s["cube_goal_position_error_m"],
-                    "joint_limit_hits": s["joint_limit_hits"], "speed_saturations": s["speed_saturations"],
-                    "success": s["success"], "failure": failure_reason(s, result.config.task)})
+        row.update(
+            {
+                "overshoot_max": max(s["overshoot"]),
+                "xerr_final_norm": s["xerr_final_norm"],
+                "cube_goal_position_error_m": s["cube_goal_position_error_m"],
+                "joint_limit_hits": s["joint_limit_hits"],
+                "speed_saturations": s["speed_saturations"],
+                "success": s["success"],
+                "failure": failure_reason(s, result.config.task),
+            }
+        )
         out.append(row)
     return out

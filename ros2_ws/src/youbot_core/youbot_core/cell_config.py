@@ -28,35 +28,63 @@ from youbot_core.task import CUBE_SIZE
 class CellConfig:
     """The ``cell`` group: the lift's place and zone, its working height, and the readiness tolerances."""
 
-    enabled: bool = param(False, "run robot and lift as one cell (the supervisor, the permit and robot-clear "
-                          "interlocks, the cube placed on the platform)")
+    enabled: bool = param(
+        False,
+        "run robot and lift as one cell (the supervisor, the permit and robot-clear "
+        "interlocks, the cube placed on the platform)",
+    )
     # Where the lift stands and what the robot must keep out of
     lift_xy: tuple = param([1.5, 0.0], "the lift's axis on the floor (x, y) in {s}, m", length=2)
-    zone_radius_m: float = param(0.45, "radius of the lift zone, the vertical cylinder the platform, clamps and "
-                                 "workpiece can sweep, m", gt=0.0, le=5.0)
-    platform_half_size_m: float = param(0.2, "half the side of the platform's square top (centred on the lift's "
-                                        "axis): a cube released over it rests on it, m", gt=0.0, le=2.0)
+    zone_radius_m: float = param(
+        0.45,
+        "radius of the lift zone, the vertical cylinder the platform, clamps and workpiece can sweep, m",
+        gt=0.0,
+        le=5.0,
+    )
+    platform_half_size_m: float = param(
+        0.2,
+        "half the side of the platform's square top (centred on the lift's "
+        "axis): a cube released over it rests on it, m",
+        gt=0.0,
+        le=2.0,
+    )
     link_margin_m: float = param(0.05, "margin around the arm's links (width, gripper, a held cube), m", ge=0.0, le=0.5)
     # The platform's heights, and when the lift counts as ready for the robot
-    platform_height_at_home_m: float = param(0.05, "height of the platform's top above the floor with the lift at "
-                                             "home, m", ge=0.0, le=2.0)
-    working_height_m: float = param(0.15, "the lift's working height in the cell (stroke from home), m; the lift "
-                                    "node's sequence raises to it", gt=0.0, le=5.0)
+    platform_height_at_home_m: float = param(
+        0.05, "height of the platform's top above the floor with the lift at home, m", ge=0.0, le=2.0
+    )
+    working_height_m: float = param(
+        0.15,
+        "the lift's working height in the cell (stroke from home), m; the lift node's sequence raises to it",
+        gt=0.0,
+        le=5.0,
+    )
     height_tolerance_m: float = param(0.005, "X1 this close to the working height counts as there, m", gt=0.0, le=0.1)
     still_speed_m_s: float = param(0.001, "|X1's rate| at or below this counts as stationary, m/s", gt=0.0, le=0.1)
     # The robot's side: when a run ends, where the robot waits, how late the nodes act
     max_run_s: float = param(120.0, "a cell run ends at this sim time, the lift finished or not, s", gt=0.0, le=3600.0)
-    wait_clearance_m: float = param(0.3, "the waiting pose: the end effector at least this far outside the zone's "
-                                    "wall (and the whole robot outside), m", gt=0.0, le=5.0)
-    delay_ticks: int = param(1, "ticks by which the robot's and the lift's nodes act on the supervisor's outputs "
-                             "late (at least their real delay)", ge=1, le=100)
+    wait_clearance_m: float = param(
+        0.3,
+        "the waiting pose: the end effector at least this far outside the zone's wall (and the whole robot outside), m",
+        gt=0.0,
+        le=5.0,
+    )
+    delay_ticks: int = param(
+        1,
+        "ticks by which the robot's and the lift's nodes act on the supervisor's outputs "
+        "late (at least their real delay)",
+        ge=1,
+        le=100,
+    )
 
     def __post_init__(self) -> None:
         if len(self.lift_xy) != 2 or not all(math.isfinite(float(v)) for v in self.lift_xy):
             raise InputError(f"parameter 'cell.lift_xy' must be two finite coordinates (m), got {self.lift_xy!r}")
         if self.platform_half_size_m >= self.zone_radius_m:
-            raise InputError(f"parameter 'cell.platform_half_size_m' = {self.platform_half_size_m} must be below "
-                             f"cell.zone_radius_m = {self.zone_radius_m}: the zone holds the whole platform")
+            raise InputError(
+                f"parameter 'cell.platform_half_size_m' = {self.platform_half_size_m} must be below "
+                f"cell.zone_radius_m = {self.zone_radius_m}: the zone holds the whole platform"
+            )
 
     def platform_height_m(self, x1_m: float) -> float:
         """The platform top's height above the floor with the lift at stroke position ``x1_m``, m.
@@ -77,5 +105,7 @@ class CellConfig:
         >>> c.on_platform(1.6, -0.19), c.on_platform(1.75, 0.0)
         (True, False)
         """
-        return (abs(x_m - float(self.lift_xy[0])) <= self.platform_half_size_m
-                and abs(y_m - float(self.lift_xy[1])) <= self.platform_half_size_m)
+        return (
+            abs(x_m - float(self.lift_xy[0])) <= self.platform_half_size_m
+            and abs(y_m - float(self.lift_xy[1])) <= self.platform_half_size_m
+        )

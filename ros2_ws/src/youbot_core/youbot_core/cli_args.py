@@ -49,6 +49,7 @@ class ExitCode(IntEnum):
     #: Stopped by SIGINT or SIGTERM (128 + SIGINT, the shell's convention).
     INTERRUPTED = 130
 
+
 #: What a value looks like (Python 3.13's rule): a minus, an optional point, a digit.
 NEGATIVE_VALUE = re.compile(r"^-\.?\d")
 

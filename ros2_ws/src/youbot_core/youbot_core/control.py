@@ -82,13 +82,16 @@ TEXTBOOK_SPEED_LIMITING = "clip"
 PRODUCT_SPEED_LIMITING = "clip"
 
 
-
 def textbook_overrides() -> dict:
     """``control.*`` values that turn the product's controller into the capstone's textbook law
     (plain pinv, rcond 1e-3, no posture task, the textbook integral): ``cfg.override("control", **...)``."""
-    return {"pinv_tol": TEXTBOOK_PINV_TOL, "wheel_weight": TEXTBOOK_WHEEL_WEIGHT,
-            "posture_gain": TEXTBOOK_POSTURE_GAIN, "anti_windup": TEXTBOOK_ANTI_WINDUP,
-            "speed_limiting": TEXTBOOK_SPEED_LIMITING}
+    return {
+        "pinv_tol": TEXTBOOK_PINV_TOL,
+        "wheel_weight": TEXTBOOK_WHEEL_WEIGHT,
+        "posture_gain": TEXTBOOK_POSTURE_GAIN,
+        "anti_windup": TEXTBOOK_ANTI_WINDUP,
+        "speed_limiting": TEXTBOOK_SPEED_LIMITING,
+    }
 
 
 #: T_b0⁻¹, constant.
@@ -106,25 +109,37 @@ class ControlConfig:
     kp: float = param(2.0, "proportional gain on X_err, 1/s", ge=0.0)
     ki: float = param(0.0, "integral gain on ∫X_err, 1/s²", ge=0.0)
     k: int = param(1, "servo ticks (and reference rows) per 0.01 s: the loop runs at 100·k Hz", ge=1, le=100)
-    pinv_tol: float = param(PRODUCT_PINV_TOL, "singular values of J_e below this times the largest are dropped",
-                            gt=0.0, lt=1.0)
+    pinv_tol: float = param(
+        PRODUCT_PINV_TOL, "singular values of J_e below this times the largest are dropped", gt=0.0, lt=1.0
+    )
     wheel_weight: float = param(
         PRODUCT_WHEEL_WEIGHT,
-        "weighted pseudoinverse: wheel columns of J_e scaled by this (1 = the capstone's plain pinv)", gt=0.0)
+        "weighted pseudoinverse: wheel columns of J_e scaled by this (1 = the capstone's plain pinv)",
+        gt=0.0,
+    )
     posture_gain: float = param(
-        PRODUCT_POSTURE_GAIN, "null-space pull of the arm joints toward the middle of their limits, 1/s (0 = off)",
-        ge=0.0)
+        PRODUCT_POSTURE_GAIN,
+        "null-space pull of the arm joints toward the middle of their limits, 1/s (0 = off)",
+        ge=0.0,
+    )
     anti_windup: str = param(
-        PRODUCT_ANTI_WINDUP, "integral anti-windup: none (the textbook law), conditional (integrate only while "
-        "‖X_err‖ <= integral_window) or clamp (|∫X_err| <= integral_limit per component)", choices=ANTI_WINDUP)
-    integral_window: float = param(PRODUCT_INTEGRAL_WINDOW,
-                                   "conditional: ‖X_err‖ (rad and m mixed) at or below which ∫X_err integrates", gt=0.0)
-    integral_limit: float = param(PRODUCT_INTEGRAL_LIMIT, "clamp: bound on each component of ∫X_err dt, rad·s or m·s",
-                                  gt=0.0)
+        PRODUCT_ANTI_WINDUP,
+        "integral anti-windup: none (the textbook law), conditional (integrate only while "
+        "‖X_err‖ <= integral_window) or clamp (|∫X_err| <= integral_limit per component)",
+        choices=ANTI_WINDUP,
+    )
+    integral_window: float = param(
+        PRODUCT_INTEGRAL_WINDOW, "conditional: ‖X_err‖ (rad and m mixed) at or below which ∫X_err integrates", gt=0.0
+    )
+    integral_limit: float = param(
+        PRODUCT_INTEGRAL_LIMIT, "clamp: bound on each component of ∫X_err dt, rad·s or m·s", gt=0.0
+    )
     speed_limiting: str = param(
-        PRODUCT_SPEED_LIMITING, "a command above the plant's speed limits: clip (each speed, in the plant, as "
+        PRODUCT_SPEED_LIMITING,
+        "a command above the plant's speed limits: clip (each speed, in the plant, as "
         "NextState does) or scale (every speed by one factor, keeping the end-effector twist's direction)",
-        choices=SPEED_LIMITING)
+        choices=SPEED_LIMITING,
+    )
     joint_limit_avoidance: bool = param(True, "zero a joint's J_e column when its next step would pass a limit")
     joint_lower: tuple = param(DEFAULT_JOINT_LIMITS[:, 0].tolist(), "arm joint lower limits θ1..θ5, rad", length=N_ARM)
     joint_upper: tuple = param(DEFAULT_JOINT_LIMITS[:, 1].tolist(), "arm joint upper limits θ1..θ5, rad", length=N_ARM)
@@ -199,21 +214,27 @@ class ControlLaw:
             raise InputError(f"speed_limiting must be one of {', '.join(SPEED_LIMITING)}, got {self.speed_limiting!r}")
 
     @classmethod
-    def from_config(cls, control: ControlConfig, plant: "PlantConfig") -> "ControlLaw":
+    def from_config(cls, control: ControlConfig, plant: PlantConfig) -> ControlLaw:
         """The product's law: gains, limits and settings from ``control.*``, speed limits from ``plant.*``.
 
         The one way every entry point (``youbot-sim``, the batch, the controller node) builds it.
         """
         return cls(
-            kp=control.kp, ki=control.ki, dt=servo_period(control.k),
+            kp=control.kp,
+            ki=control.ki,
+            dt=servo_period(control.k),
             joint_limits=control.joint_limits if control.joint_limit_avoidance else None,
-            pinv_tol=control.pinv_tol, wheel_weight=control.wheel_weight, posture_gain=control.posture_gain,
-            speed_limits=to_column_order(plant.max_speed), anti_windup=control.anti_windup,
-            integral_window=control.integral_window, integral_limit=control.integral_limit,
+            pinv_tol=control.pinv_tol,
+            wheel_weight=control.wheel_weight,
+            posture_gain=control.posture_gain,
+            speed_limits=to_column_order(plant.max_speed),
+            anti_windup=control.anti_windup,
+            integral_window=control.integral_window,
+            integral_limit=control.integral_limit,
             speed_limiting=control.speed_limiting,
         )
 
-    def with_gains(self, kp: ArrayLike, ki: ArrayLike) -> "ControlLaw":
+    def with_gains(self, kp: ArrayLike, ki: ArrayLike) -> ControlLaw:
         """The same law with other gains (a member of a gain sweep)."""
         return replace(self, kp=kp, ki=ki)
 
@@ -282,7 +303,9 @@ def _limits_array(joint_limits: ArrayLike | None) -> NDArray[np.float64] | None:
         return None
     lim = np.asarray(joint_limits, dtype=float)
     if lim.shape != (N_ARM, 2) or not np.all(np.isfinite(lim)) or np.any(lim[:, 0] >= lim[:, 1]):
-        raise InputError(f"joint_limits must be a finite 5x2 array of (lower, upper) with lower < upper, got {lim.tolist()}")
+        raise InputError(
+            f"joint_limits must be a finite 5x2 array of (lower, upper) with lower < upper, got {lim.tolist()}"
+        )
     return lim
 
 
@@ -338,11 +361,26 @@ def feedback_control(
     Xd = as_se3(xd, "xd")
     Xd_next = as_se3(xd_next, "xd_next")
     acc = np.zeros(6) if integral is None else finite_vector(integral, 6, "integral")
-    speed_limits = None if max_speed is None else to_column_order(np.broadcast_to(
-        np.asarray(max_speed, dtype=float), (N_ARM + N_WHEELS,)))
-    law = ControlLaw(kp=kp, ki=ki, dt=dt, joint_limits=joint_limits, pinv_tol=pinv_tol, wheel_weight=wheel_weight,
-                     posture_gain=posture_gain, speed_limits=speed_limits, geom=geom, anti_windup=anti_windup,
-                     integral_window=integral_window, integral_limit=integral_limit, speed_limiting=speed_limiting)
+    speed_limits = (
+        None
+        if max_speed is None
+        else to_column_order(np.broadcast_to(np.asarray(max_speed, dtype=float), (N_ARM + N_WHEELS,)))
+    )
+    law = ControlLaw(
+        kp=kp,
+        ki=ki,
+        dt=dt,
+        joint_limits=joint_limits,
+        pinv_tol=pinv_tol,
+        wheel_weight=wheel_weight,
+        posture_gain=posture_gain,
+        speed_limits=speed_limits,
+        geom=geom,
+        anti_windup=anti_windup,
+        integral_window=integral_window,
+        integral_limit=integral_limit,
+        speed_limiting=speed_limiting,
+    )
     return feedback_step(law, q, Xd, Xd_next, acc)
 
 
@@ -353,8 +391,7 @@ def column_scale(wheel_weight: float) -> NDArray[np.float64]:
     return scale
 
 
-def posture_rates(thetas: NDArray[np.float64], limits: NDArray[np.float64] | None,
-                  gain: float) -> NDArray[np.float64]:
+def posture_rates(thetas: NDArray[np.float64], limits: NDArray[np.float64] | None, gain: float) -> NDArray[np.float64]:
     """The preferred speeds (9) for the null space: 0 for the wheels, k (θ_mid − θ) for the arm.
 
     >>> posture_rates(np.array([0.0, 0.0, -0.2, -0.2, 0.0]), DEFAULT_JOINT_LIMITS, 1.0)[4:].round(3)
@@ -382,8 +419,7 @@ def pseudoinverse(js: NDArray[np.float64], tol: float) -> tuple[NDArray[np.float
     return vt.T @ (s_inv[:, None] * u.T), int(len(s) - np.count_nonzero(keep))
 
 
-def posture_scale(speeds: NDArray[np.float64], delta: NDArray[np.float64],
-                  limits: NDArray[np.float64] | None) -> float:
+def posture_scale(speeds: NDArray[np.float64], delta: NDArray[np.float64], limits: NDArray[np.float64] | None) -> float:
     """The largest α ∈ [0, 1] that keeps |speeds + α·delta| ≤ limits for every speed within its limit.
 
     A speed inside its limit that the full motion would carry past it binds at the α where it
@@ -405,8 +441,9 @@ def posture_scale(speeds: NDArray[np.float64], delta: NDArray[np.float64],
     return float(alpha)
 
 
-def redundancy_solve(je: NDArray[np.float64], v: NDArray[np.float64], law: ControlLaw,
-                     preferred: NDArray[np.float64]) -> tuple[NDArray[np.float64], int, float]:
+def redundancy_solve(
+    je: NDArray[np.float64], v: NDArray[np.float64], law: ControlLaw, preferred: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], int, float]:
     """(speeds in J_e's column order, singular values dropped, posture scale α).
 
     speeds = S·pinv(J S)·V plus α times the preferred speeds θ̇_0 projected on the null space in the
@@ -474,8 +511,9 @@ def body_jacobian(T0e: SE3, j_arm: NDArray[np.float64], geom: ChassisGeometry) -
     return je
 
 
-def feedback_step(law: ControlLaw, q: NDArray[np.float64], Xd: SE3, Xd_next: SE3,
-                  integral: NDArray[np.float64]) -> FeedbackResult:
+def feedback_step(
+    law: ControlLaw, q: NDArray[np.float64], Xd: SE3, Xd_next: SE3, integral: NDArray[np.float64]
+) -> FeedbackResult:
     """One control step of ``law`` on inputs already validated: the reference the kernel is tested against.
 
     ``q`` starts (φ, x, y, θ1..θ5); ``integral`` is ∫X_err dt before this step.

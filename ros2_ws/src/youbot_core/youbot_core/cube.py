@@ -10,8 +10,8 @@ than 10Â° relative to the fingers is pushed, not gripped, so orientation error â
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, replace
-from typing import Callable
 
 import numpy as np
 
@@ -71,7 +71,12 @@ def settle_on_floor(t_sc: SE3, surface_m: float = 0.0) -> SE3:
 
 
 def cube_step(
-    cube: CubeState, t_se: SE3, gripper_was: float, gripper_now: float, tce_grasp: SE3, tol: GraspTolerance,
+    cube: CubeState,
+    t_se: SE3,
+    gripper_was: float,
+    gripper_now: float,
+    tce_grasp: SE3,
+    tol: GraspTolerance,
     support: Callable[[float, float], float] | None = None,
 ) -> CubeState:
     """Advance the cube by one tick given the end-effector pose and the gripper command edge.

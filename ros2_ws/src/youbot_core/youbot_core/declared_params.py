@@ -62,7 +62,7 @@ def _range_text(meta: Mapping[str, Any]) -> str:
     return " and ".join(parts)
 
 
-_INT64_MIN, _INT64_MAX = -(2 ** 63), 2 ** 63 - 1
+_INT64_MIN, _INT64_MAX = -(2**63), 2**63 - 1
 
 
 def _short(value: Any) -> str:
@@ -82,8 +82,10 @@ def _check_number(name: str, value: Any, want_int: bool, meta: Mapping[str, Any]
         raise ConfigError(f"parameter '{name}' = {value!r} has the wrong type: must be an integer")
     if isinstance(value, int) and not _INT64_MIN <= value <= _INT64_MAX:
         # A ROS integer parameter is 64-bit, and a larger integer has no float either (OverflowError).
-        raise ConfigError(f"parameter '{name}' = {_short(value)} is too large: an integer must fit in 64 "
-                          "bits (a ROS integer parameter)")
+        raise ConfigError(
+            f"parameter '{name}' = {_short(value)} is too large: an integer must fit in 64 "
+            "bits (a ROS integer parameter)"
+        )
     if not math.isfinite(value):
         raise ConfigError(f"parameter '{name}' = {value!r} must be finite")
     bounds = (
@@ -121,9 +123,7 @@ def coerce(name: str, value: Any, annotation: Any, meta: Mapping[str, Any]) -> A
             raise ConfigError(f"parameter '{name}' = {value!r} has the wrong type: must be a list of numbers")
         length = meta.get("length")
         if length is not None and len(value) != length:
-            raise ConfigError(
-                f"parameter '{name}' has {len(value)} values: must have exactly {length}"
-            )
+            raise ConfigError(f"parameter '{name}' has {len(value)} values: must have exactly {length}")
         return tuple(_check_number(f"{name}[{i}]", v, False, meta) for i, v in enumerate(value))
     raise TypeError(f"parameter '{name}': unsupported declared type {annotation!r}")  # programming error
 
@@ -235,8 +235,11 @@ class UniqueKeyLoader(yaml.SafeLoader):
                     continue
                 if earlier is not key_node:
                     raise yaml.constructor.ConstructorError(
-                        None, None, f"key {key!r} is given twice (first on line {earlier.start_mark.line + 1})",
-                        key_node.start_mark)
+                        None,
+                        None,
+                        f"key {key!r} is given twice (first on line {earlier.start_mark.line + 1})",
+                        key_node.start_mark,
+                    )
         return super().construct_mapping(node, deep)
 
 
@@ -274,8 +277,10 @@ def read_text(path: Path, what: str, *, max_bytes: int = MAX_TEXT_BYTES) -> str:
     except OSError as exc:
         raise ConfigError(f"cannot read {what} {str(path)!r}: {exc.strerror}") from None
     except UnicodeDecodeError as exc:
-        raise ConfigError(f"cannot read {what} {str(path)!r}: not UTF-8 text (byte 0x{exc.object[exc.start]:02x} at "
-                          f"offset {exc.start})") from None
+        raise ConfigError(
+            f"cannot read {what} {str(path)!r}: not UTF-8 text (byte 0x{exc.object[exc.start]:02x} at "
+            f"offset {exc.start})"
+        ) from None
 
 
 def read_params_file(path: str | Path) -> dict[str, dict[str, Any]]:

@@ -201,26 +201,40 @@ def gain_warning(kp: float, ki: float, segment_1_s: float, model: LoopModel) -> 
     kp_min = p_gain_for(segment_1_s, start, dt)
     head = f"warning: Kp = {kp:g}, Ki = {ki:g}"
     if kp <= 0.0:  # a = 0: the pole 1 − a sits on the unit circle, nothing decays
-        return (f"{head}: no proportional gain, so nothing damps the error (without Ki nothing corrects it at all): "
-                f"the start error |X_err| = {start:.3g} never settles. Raise Kp (Kp = {kp_min:.3g} alone settles "
-                "within segment 1)")
+        return (
+            f"{head}: no proportional gain, so nothing damps the error (without Ki nothing corrects it at all): "
+            f"the start error |X_err| = {start:.3g} never settles. Raise Kp (Kp = {kp_min:.3g} alone settles "
+            "within segment 1)"
+        )
     if not sampled_stable(kp, ki, dt):
         kp_max, ki_max = stability_bounds(kp, dt)
-        bound = (f"Kp·dt = {kp * dt:.3g} ≥ 2: stable only for Kp < {kp_max:g} 1/s at this servo rate"
-                 if kp * dt >= 2.0 else
-                 f"Ki·dt² = {ki * dt * dt:.3g} ≥ 4 − 2·Kp·dt = {4.0 - 2.0 * kp * dt:.3g}: stable only for "
-                 f"Ki < {ki_max:.4g} 1/s² at Kp = {kp:g}")
-        return (f"{head} make the sampled servo loop unstable at dt = {dt:g} s ({bound}): the error grows until the "
-                "speed limits hold it, and never settles")
+        bound = (
+            f"Kp·dt = {kp * dt:.3g} ≥ 2: stable only for Kp < {kp_max:g} 1/s at this servo rate"
+            if kp * dt >= 2.0
+            else f"Ki·dt² = {ki * dt * dt:.3g} ≥ 4 − 2·Kp·dt = {4.0 - 2.0 * kp * dt:.3g}: stable only for "
+            f"Ki < {ki_max:.4g} 1/s² at Kp = {kp:g}"
+        )
+        return (
+            f"{head} make the sampled servo loop unstable at dt = {dt:g} s ({bound}): the error grows until the "
+            "speed limits hold it, and never settles"
+        )
     ticks = int(model.settling_ticks([kp], [ki], horizon_ticks(segment_1_s, dt))[0])
     if settles_in_segment_1(np.array([ticks]), dt, segment_1_s)[0]:
         return None
-    when = (f"it settles at {ticks * dt:.3g} s" if ticks >= 0 else
-            f"it does not settle within {horizon_ticks(segment_1_s, dt) * dt:.3g} s")
-    hint = (f"Raise Kp (Kp = {kp_min:.3g} alone settles within segment 1)" if kp < kp_min else
-            f"Lower Ki (at Kp = {kp:g}, Ki = 0 settles within segment 1)"
-            if 0 <= int(model.settling_ticks([kp], [0.0], round(segment_1_s / dt))[0]) else
-            "Raise Kp or lower Ki")
-    return (f"warning: Kp = {kp:g}, Ki = {ki:g} (anti_windup {law.anti_windup}) leave the start error |X_err| = "
-            f"{start:.3g} above {SETTLE_THRESHOLD:g} at the end of segment 1 ({segment_1_s:g} s; {when}): it can "
-            f"linger into the grasp. {hint}")
+    when = (
+        f"it settles at {ticks * dt:.3g} s"
+        if ticks >= 0
+        else f"it does not settle within {horizon_ticks(segment_1_s, dt) * dt:.3g} s"
+    )
+    hint = (
+        f"Raise Kp (Kp = {kp_min:.3g} alone settles within segment 1)"
+        if kp < kp_min
+        else f"Lower Ki (at Kp = {kp:g}, Ki = 0 settles within segment 1)"
+        if 0 <= int(model.settling_ticks([kp], [0.0], round(segment_1_s / dt))[0])
+        else "Raise Kp or lower Ki"
+    )
+    return (
+        f"warning: Kp = {kp:g}, Ki = {ki:g} (anti_windup {law.anti_windup}) leave the start error |X_err| = "
+        f"{start:.3g} above {SETTLE_THRESHOLD:g} at the end of segment 1 ({segment_1_s:g} s; {when}): it can "
+        f"linger into the grasp. {hint}"
+    )

@@ -126,8 +126,15 @@ class Layout:
         #: Fields of the packed dataclass that reach the kernel another way (seal's ``separate``).
         self.separate: tuple[str, ...] = ()
 
-    def field(self, name: str, size: int = 1, *, attr: str | None = None,
-              convert: Callable[[Any], Any] | None = None, value: ArrayLike | None = None) -> int:
+    def field(
+        self,
+        name: str,
+        size: int = 1,
+        *,
+        attr: str | None = None,
+        convert: Callable[[Any], Any] | None = None,
+        value: ArrayLike | None = None,
+    ) -> int:
         """Append a field and return its offset. Its source: ``value`` (a constant), else attribute
         ``attr`` (default: ``name``) of the packed object, through ``convert`` if given."""
         if self.length is not None:
@@ -168,7 +175,8 @@ class Layout:
                 raise LayoutError(
                     f"kernel: {cls.__name__}.{name} is neither packed in the {self.name} layout nor declared to travel "
                     f"separately: add a field for it to {self.name}'s declaration in youbot_core/kernel.py (and read "
-                    f"it in the compiled code), or name it in seal(separate=...)")
+                    f"it in the compiled code), or name it in seal(separate=...)"
+                )
         for name in sorted((self.reads | set(self.separate)) - set(names)):
             raise LayoutError(f"kernel: the {self.name} layout reads {cls.__name__}.{name}, which does not exist")
 
@@ -190,8 +198,10 @@ class Layout:
         declared = {self.prefix + f.name.upper(): f.offset for f in self.fields}
         for name, offset in declared.items():
             if namespace.get(name) != offset:
-                raise LayoutError(f"kernel: {name} must be the {self.name} layout's field() offset {offset}, "
-                                  f"got {namespace.get(name)!r}")
+                raise LayoutError(
+                    f"kernel: {name} must be the {self.name} layout's field() offset {offset}, "
+                    f"got {namespace.get(name)!r}"
+                )
         for name, value in namespace.items():
             if name.startswith(self.prefix) and isinstance(value, int) and name not in declared:
                 raise LayoutError(f"kernel: {name} = {value} is not a field of the {self.name} layout: declare it")
@@ -271,10 +281,14 @@ PLANT_LEN = PLANT_LAYOUT.seal()  # PlantStep is checked by servo, which defines 
 def _check_declarations() -> None:
     """What the compiled code takes for granted, checked at import (LayoutError names what to fix)."""
     if (N_ARM, N_WHEELS, N_Q) != (model.N_ARM, model.N_WHEELS, model.CONTROLS_LEN):
-        raise LayoutError(f"kernel: written for {N_ARM} arm joints and {N_WHEELS} wheels, model has "
-                          f"{model.N_ARM} and {model.N_WHEELS}")
-    for codes, choices, what in ((ANTI_WINDUP_CODES, control.ANTI_WINDUP, "control.ANTI_WINDUP"),
-                                 (SPEED_LIMITING_CODES, control.SPEED_LIMITING, "control.SPEED_LIMITING")):
+        raise LayoutError(
+            f"kernel: written for {N_ARM} arm joints and {N_WHEELS} wheels, model has "
+            f"{model.N_ARM} and {model.N_WHEELS}"
+        )
+    for codes, choices, what in (
+        (ANTI_WINDUP_CODES, control.ANTI_WINDUP, "control.ANTI_WINDUP"),
+        (SPEED_LIMITING_CODES, control.SPEED_LIMITING, "control.SPEED_LIMITING"),
+    ):
         if set(codes) != set(choices):
             raise LayoutError(f"kernel: the law's codes {sorted(codes)} do not match {what} {sorted(choices)}")
     for layout, length_name in ((ROBOT_LAYOUT, "ROBOT_LEN"), (LAW_LAYOUT, "LAW_LEN"), (PLANT_LAYOUT, "PLANT_LEN")):
@@ -456,7 +470,15 @@ def _chassis_pose(phi, x, y, height, out):
 
 @njit(cache=True)
 def _new_solve_work():
-    return np.empty((6, N_Q)), np.empty(6), np.empty(6), np.empty((6, 6)), np.empty((6, N_Q)), np.empty(N_Q), np.empty(6)
+    return (
+        np.empty((6, N_Q)),
+        np.empty(6),
+        np.empty(6),
+        np.empty((6, 6)),
+        np.empty((6, N_Q)),
+        np.empty(N_Q),
+        np.empty(6),
+    )
 
 
 @njit(cache=True)
@@ -615,11 +637,29 @@ def _redundancy_solve(je, v, law, preferred, speeds, js, z0, x, proj, work):
 
 @njit(cache=True)
 def _new_control_work():
-    return ((np.empty((4, 4)), np.empty((6, 5)), np.empty((4, 4)), np.empty((4, 4)), np.empty((4, 4)),
-             np.empty((4, 4)), np.empty((6, 6)), np.empty(6)),
-            (np.empty((6, N_Q)), np.empty(N_Q), np.empty(N_Q), np.empty(N_Q), np.empty(N_Q), np.empty(N_Q),
-             np.empty(N_ARM), np.empty(N_ARM, dtype=np.bool_)),
-            _new_solve_work())
+    return (
+        (
+            np.empty((4, 4)),
+            np.empty((6, 5)),
+            np.empty((4, 4)),
+            np.empty((4, 4)),
+            np.empty((4, 4)),
+            np.empty((4, 4)),
+            np.empty((6, 6)),
+            np.empty(6),
+        ),
+        (
+            np.empty((6, N_Q)),
+            np.empty(N_Q),
+            np.empty(N_Q),
+            np.empty(N_Q),
+            np.empty(N_Q),
+            np.empty(N_Q),
+            np.empty(N_ARM),
+            np.empty(N_ARM, dtype=np.bool_),
+        ),
+        _new_solve_work(),
+    )
 
 
 @njit(cache=True)
@@ -942,9 +982,16 @@ def run_parallel(plan, members, vectors, record, s0, s1):
 
 
 #: Every entry point, for the cache report.
-ENTRY_POINTS = {"control_step": control_step, "next_state_step": next_state_step, "log6_into": log6_into,
-                "integrate_into": integrate_into, "least_norm_into": least_norm_into,
-                "feedforward_twists": feedforward_twists, "run_serial": run_serial, "run_parallel": run_parallel}
+ENTRY_POINTS = {
+    "control_step": control_step,
+    "next_state_step": next_state_step,
+    "log6_into": log6_into,
+    "integrate_into": integrate_into,
+    "least_norm_into": least_norm_into,
+    "feedforward_twists": feedforward_twists,
+    "run_serial": run_serial,
+    "run_parallel": run_parallel,
+}
 
 
 def cache_report() -> dict:
@@ -952,6 +999,9 @@ def cache_report() -> dict:
     entries: dict[str, Any] = ENTRY_POINTS  # numba dispatchers: their stats and cache are not in its stubs
     # numba's locator: NUMBA_CACHE_DIR, __pycache__ or the user cache
     cache_dir = control_step._cache._cache_path  # type: ignore[attr-defined]
-    return {"numba": numba.__version__, "cache_dir": str(cache_dir),
-            "cache_hits": {name: sum(fn.stats.cache_hits.values()) for name, fn in entries.items()},
-            "cache_misses": {name: sum(fn.stats.cache_misses.values()) for name, fn in entries.items()}}
+    return {
+        "numba": numba.__version__,
+        "cache_dir": str(cache_dir),
+        "cache_hits": {name: sum(fn.stats.cache_hits.values()) for name, fn in entries.items()},
+        "cache_misses": {name: sum(fn.stats.cache_misses.values()) for name, fn in entries.items()},
+    }

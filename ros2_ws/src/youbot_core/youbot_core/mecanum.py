@@ -33,9 +33,7 @@ def f_matrix(geom: ChassisGeometry = ChassisGeometry()) -> NDArray[np.float64]:
 def h0_matrix(geom: ChassisGeometry = ChassisGeometry()) -> NDArray[np.float64]:
     """H(0) (4×3) with u = H(0) V_b (MR eq. 13.33); F is its pseudoinverse."""
     lw = geom.l + geom.w
-    return (1.0 / geom.r) * np.array(
-        [[-lw, 1.0, -1.0], [lw, 1.0, 1.0], [lw, 1.0, -1.0], [-lw, 1.0, 1.0]]
-    )
+    return (1.0 / geom.r) * np.array([[-lw, 1.0, -1.0], [lw, 1.0, 1.0], [lw, 1.0, -1.0], [-lw, 1.0, 1.0]])
 
 
 def f6_matrix(geom: ChassisGeometry = ChassisGeometry()) -> NDArray[np.float64]:

@@ -62,8 +62,9 @@ def overshoot(xerr: NDArray[np.float64], window: int | None = None) -> NDArray[n
     return np.maximum(np.nanmax(-sign * e, axis=0), 0.0)  # NaN: a step not recorded (no excursion known)
 
 
-def overshoot_fraction(xerr: NDArray[np.float64], window: int | None = None,
-                       floor: float = OVERSHOOT_FLOOR) -> NDArray[np.float64]:
+def overshoot_fraction(
+    xerr: NDArray[np.float64], window: int | None = None, floor: float = OVERSHOOT_FLOOR
+) -> NDArray[np.float64]:
     """:func:`overshoot` relative to |initial error| per component; 0 where |initial error| < ``floor``.
 
     >>> overshoot_fraction(np.array([[1.0, -2.0, 1e-6], [-0.3, 0.5, -1e-6]]))

@@ -13,8 +13,8 @@ array([0.1992, 0.    , 0.7535])
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -35,13 +35,9 @@ FOOTPRINT_LENGTH = 0.58
 FOOTPRINT_WIDTH = 0.38
 
 #: {0}, the arm base, in the chassis frame {b}. (The thesis text swaps this with M0e.)
-T_B0: SE3 = np.array(
-    [[1.0, 0.0, 0.0, 0.1662], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0026], [0.0, 0.0, 0.0, 1.0]]
-)
+T_B0: SE3 = np.array([[1.0, 0.0, 0.0, 0.1662], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0026], [0.0, 0.0, 0.0, 1.0]])
 #: {e} in {0} at the arm's home configuration θ = 0.
-M_0E: SE3 = np.array(
-    [[1.0, 0.0, 0.0, 0.033], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.6546], [0.0, 0.0, 0.0, 1.0]]
-)
+M_0E: SE3 = np.array([[1.0, 0.0, 0.0, 0.033], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.6546], [0.0, 0.0, 0.0, 1.0]])
 #: Body-frame screw axes B1..B5 as columns (6×5), expressed in {e} at home.
 B_LIST = np.array(
     [
@@ -92,6 +88,7 @@ def gripper_state(opening_m: ArrayLike) -> NDArray[np.float64]:
     ([0.0, 1.0], 1.0)
     """
     return np.where(np.asarray(opening_m, dtype=float) < FINGER_TRAVEL / 2, 1.0, 0.0)
+
 
 #: Arm joint limits (rad), (lower, upper) per joint. Why each is what it is:
 #: θ1, θ5: the youBot's mechanical stops are ±169° and ±165°; kept 0.05 rad inside.

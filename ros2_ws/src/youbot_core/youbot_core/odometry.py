@@ -54,8 +54,9 @@ class OdometryUncertainty:
     initial_yaw_variance: float = param(1e-6, "variance of the heading at the start, rad^2", ge=0.0)
     xy_variance_per_m: float = param(1e-4, "random-walk growth of Var(x), Var(y) per metre travelled, m^2/m", ge=0.0)
     yaw_variance_per_rad: float = param(1e-4, "random-walk growth of Var(phi) per radian turned, rad^2/rad", ge=0.0)
-    slip: float = param(0.02, "the wheels' slip model: fraction of the wheel travel that may be lost to slip, 0..1",
-                        ge=0.0, lt=1.0)
+    slip: float = param(
+        0.02, "the wheels' slip model: fraction of the wheel travel that may be lost to slip, 0..1", ge=0.0, lt=1.0
+    )
     twist_variance: float = param(1e-4, "variance of each body-twist axis without slip, (m/s)^2 or (rad/s)^2", ge=0.0)
 
     def pose_variance(self, travelled_m: float, turned_rad: float) -> tuple[float, ...]:
@@ -78,9 +79,15 @@ class OdometryUncertainty:
         (0.010000000000000002, 0.0)
         """
         w, vx, vy = (float(v) for v in planar_twist)
-        base, s2 = self.twist_variance, self.slip ** 2
-        return (base + s2 * vx * vx, base + s2 * vy * vy, FLOOR_VARIANCE, FLOOR_VARIANCE, FLOOR_VARIANCE,
-                base + s2 * w * w)
+        base, s2 = self.twist_variance, self.slip**2
+        return (
+            base + s2 * vx * vx,
+            base + s2 * vy * vy,
+            FLOOR_VARIANCE,
+            FLOOR_VARIANCE,
+            FLOOR_VARIANCE,
+            base + s2 * w * w,
+        )
 
 
 class WheelOdometry:

@@ -30,8 +30,14 @@ from youbot_core.trajectory import FRAME_S, SEGMENT_NAMES
 XERR_HEADER = "t,wx,wy,wz,vx,vy,vz"
 XERR_LABELS = ("ωx (rad)", "ωy (rad)", "ωz (rad)", "vx (m)", "vy (m)", "vz (m)")
 #: The files :func:`write_deliverables` writes, in order.
-SCENE6, SCENE8, XERR, XERR_TICKS, XERR_PNG, SUMMARY = ("youbot_scene6.csv", "reference_scene8.csv", "xerr.csv",
-                                                       "xerr_ticks.csv", "xerr.png", "summary.json")
+SCENE6, SCENE8, XERR, XERR_TICKS, XERR_PNG, SUMMARY = (
+    "youbot_scene6.csv",
+    "reference_scene8.csv",
+    "xerr.csv",
+    "xerr_ticks.csv",
+    "xerr.png",
+    "summary.json",
+)
 DELIVERABLES = (SCENE6, SCENE8, XERR, XERR_TICKS, XERR_PNG, SUMMARY)
 #: Characters a number takes in the CSVs, its comma included: ``%.17g`` of a value between 0.01 and 10
 #: in magnitude is 18 to 21 characters, and most of the numbers in these files are such values.
@@ -63,8 +69,10 @@ def verdict_line(prog: str, outcome: dict, *, note: str = "", cell: str = "") ->
         cube = "cube placed (not a success)"
     else:
         cube = "cube NOT placed"
-    parts = [f"{cube}, grasped={outcome['grasped']}, error {outcome['cube_goal_position_error_m'] * 1000:.2f} mm / "
-             f"{outcome['cube_goal_yaw_error_rad']:.4f} rad"]
+    parts = [
+        f"{cube}, grasped={outcome['grasped']}, error {outcome['cube_goal_position_error_m'] * 1000:.2f} mm / "
+        f"{outcome['cube_goal_yaw_error_rad']:.4f} rad"
+    ]
     if "settling_time_s" in outcome:
         parts.append(settling_phrase(outcome["settling_time_s"]))
     if "steps" in outcome:
@@ -131,8 +139,12 @@ def estimated_bytes(ticks: int, k: int) -> dict[str, int]:
     {'youbot_scene6.csv': 49.1, 'reference_scene8.csv': 49.1, 'xerr.csv': 22.6, 'xerr_ticks.csv': 26.4}
     """
     frames = ticks // k + 1
-    return {SCENE6: frames * 13 * CSV_CHARS_PER_NUMBER, SCENE8: frames * 13 * CSV_CHARS_PER_NUMBER,
-            XERR: (frames - 1) * 6 * CSV_CHARS_PER_NUMBER, XERR_TICKS: ticks * 7 * CSV_CHARS_PER_NUMBER}
+    return {
+        SCENE6: frames * 13 * CSV_CHARS_PER_NUMBER,
+        SCENE8: frames * 13 * CSV_CHARS_PER_NUMBER,
+        XERR: (frames - 1) * 6 * CSV_CHARS_PER_NUMBER,
+        XERR_TICKS: ticks * 7 * CSV_CHARS_PER_NUMBER,
+    }
 
 
 def gains_text(control) -> str:
@@ -142,8 +154,10 @@ def gains_text(control) -> str:
     >>> gains_text(ControlConfig(kp=2.0, ki=6.0, anti_windup="none", k=2))
     'Kp = 2 1/s, Ki = 6 1/s², anti-windup none, k = 2 (200 Hz servo)'
     """
-    return (f"Kp = {control.kp:g} 1/s, Ki = {control.ki:g} 1/s², anti-windup {control.anti_windup}, "
-            f"k = {control.k} ({100 * control.k} Hz servo)")
+    return (
+        f"Kp = {control.kp:g} 1/s, Ki = {control.ki:g} 1/s², anti-windup {control.anti_windup}, "
+        f"k = {control.k} ({100 * control.k} Hz servo)"
+    )
 
 
 def run_title(label: str, control, task=None) -> str:
@@ -162,8 +176,13 @@ def run_title(label: str, control, task=None) -> str:
     return f"End-effector error X_err: {label}{cube}\n{gains_text(control)}"
 
 
-def xerr_figure(times: NDArray[np.float64], xerr: NDArray[np.float64], segment_starts: Sequence[float],
-                title: str = "End-effector error X_err", segment_names: Sequence[str] = SEGMENT_NAMES):
+def xerr_figure(
+    times: NDArray[np.float64],
+    xerr: NDArray[np.float64],
+    segment_starts: Sequence[float],
+    title: str = "End-effector error X_err",
+    segment_names: Sequence[str] = SEGMENT_NAMES,
+):
     """xerr.png's figure: ω components (rad) on top, v components (m) below, the segments named above,
     legends beside the axes (never over a trace)."""
     import matplotlib
@@ -190,8 +209,14 @@ def xerr_figure(times: NDArray[np.float64], xerr: NDArray[np.float64], segment_s
     return fig
 
 
-def plot_xerr(path: Path, times: NDArray[np.float64], xerr: NDArray[np.float64], segment_starts: Sequence[float],
-              title: str = "End-effector error X_err", segment_names: Sequence[str] = SEGMENT_NAMES) -> None:
+def plot_xerr(
+    path: Path,
+    times: NDArray[np.float64],
+    xerr: NDArray[np.float64],
+    segment_starts: Sequence[float],
+    title: str = "End-effector error X_err",
+    segment_names: Sequence[str] = SEGMENT_NAMES,
+) -> None:
     """xerr.png (:func:`xerr_figure`)."""
     import matplotlib.pyplot as plt
 

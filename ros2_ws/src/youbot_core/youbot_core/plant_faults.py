@@ -23,8 +23,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from youbot_core.model import N_ARM
 from youbot_core.declared_params import param
+from youbot_core.model import N_ARM
 
 
 @dataclass(frozen=True)
@@ -57,8 +57,12 @@ def fault_generator(faults: PlantFaults) -> np.random.Generator:
     return np.random.default_rng(faults.seed)
 
 
-def apply_faults(controls: NDArray[np.float64], faults: PlantFaults, rng: np.random.Generator,
-                 max_speed: NDArray[np.float64] | None = None) -> FaultyControls:
+def apply_faults(
+    controls: NDArray[np.float64],
+    faults: PlantFaults,
+    rng: np.random.Generator,
+    max_speed: NDArray[np.float64] | None = None,
+) -> FaultyControls:
     """The controls the world applies and the extra wheel turning the encoders report.
 
     ``max_speed`` (rad/s, NextState order): the wheels cannot turn faster than their limit,
@@ -90,4 +94,3 @@ def apply_faults(controls: NDArray[np.float64], faults: PlantFaults, rng: np.ran
 def drop_state(faults: PlantFaults, rng: np.random.Generator) -> bool:
     """Whether this tick's joint state is lost (one draw per tick, only when a drop rate is set)."""
     return faults.state_drop_rate > 0.0 and bool(rng.random() < faults.state_drop_rate)
-

@@ -19,8 +19,8 @@ generator, in the node's order: the tick's noise when it advances, then the drop
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, replace
-from typing import Callable
 
 import numpy as np
 from numpy.typing import NDArray
@@ -65,8 +65,13 @@ def verdict(task: Task, cube: CubeState, goal_surface_m: float | None = None) ->
         "cube_goal_height_m": float(goal[2, 3]),
         "cube_goal_position_error_m": pos_err,
         "cube_goal_yaw_error_rad": yaw_err,
-        "success": bool(grasped and placed and pos_err <= task.place_tolerance_m
-                        and height_err <= task.place_tolerance_m and yaw_err <= task.place_tolerance_rad),
+        "success": bool(
+            grasped
+            and placed
+            and pos_err <= task.place_tolerance_m
+            and height_err <= task.place_tolerance_m
+            and yaw_err <= task.place_tolerance_rad
+        ),
     }
 
 
@@ -84,8 +89,16 @@ class PlantSession:
     ``dt``: servo period (s). ``gripper``: the gripper at tick 0 (0 open, 1 closed).
     """
 
-    def __init__(self, task: Task, plant: PlantConfig, dt: float, *, gripper: float = 0.0,
-                 faults: PlantFaults = PlantFaults(), safe_stop_bad_commands: int = 10) -> None:
+    def __init__(
+        self,
+        task: Task,
+        plant: PlantConfig,
+        dt: float,
+        *,
+        gripper: float = 0.0,
+        faults: PlantFaults = PlantFaults(),
+        safe_stop_bad_commands: int = 10,
+    ) -> None:
         self.task, self.plant, self.dt, self.faults = task, plant, float(dt), faults
         self.safe_stop_bad_commands = safe_stop_bad_commands
         self.state: PlantState = initial_plant_state(task.initial_robot_config(), gripper, task.tsc_initial())
@@ -125,8 +138,9 @@ class PlantSession:
         self.support_moved()
         return Tick(saturated, latched)
 
-    def moved(self, config: NDArray[np.float64], steps: int, saturations: int, last_saturated: bool,
-              gripper: float) -> str | None:
+    def moved(
+        self, config: NDArray[np.float64], steps: int, saturations: int, last_saturated: bool, gripper: float
+    ) -> str | None:
         """The robot is at ``config`` after ``steps`` more steps with the gripper steady (``saturations`` of
         them clipped a speed, the last one if ``last_saturated``), and ``gripper`` is the last step's
         command. Returns the safe stop this latched, if any."""
@@ -144,8 +158,15 @@ class PlantSession:
         was = self.state.gripper
         now = was if self.safe_stop is not None else float(gripper)
         closing = was < 0.5 <= now
-        cube = cube_step(self.state.cube, end_effector_pose(self.state.config), was, now, self.tce_grasp,
-                         self.plant.grasp_tolerance, self.support)
+        cube = cube_step(
+            self.state.cube,
+            end_effector_pose(self.state.config),
+            was,
+            now,
+            self.tce_grasp,
+            self.plant.grasp_tolerance,
+            self.support,
+        )
         self.state = PlantState(self.state.config, now, cube, self.state.speed_saturated)
         if closing and not cube.attached:
             return self.latch_safe_stop(GRASP_MISSED)
@@ -158,8 +179,9 @@ class PlantSession:
         if cube.released and not cube.attached and self.support is not None:
             pose = cube.pose
             settled = settle_on_floor(pose, self.support(float(pose[0, 3]), float(pose[1, 3])))
-            self.state = PlantState(self.state.config, self.state.gripper, replace(cube, pose=settled),
-                                    self.state.speed_saturated)
+            self.state = PlantState(
+                self.state.config, self.state.gripper, replace(cube, pose=settled), self.state.speed_saturated
+            )
 
     # --- safety --------------------------------------------------------------------------------
     def latch_safe_stop(self, why: str) -> str | None:
@@ -198,9 +220,13 @@ class PlantSession:
         injected faults (if any) and the safe stop (if one latched)."""
         goal = self.task.cube_goal
         surface = None if self.support is None else self.support(float(goal[0]), float(goal[1]))
-        out = {"ticks": self.steps + 1, "sim_time_s": round(self.steps * self.dt, 9),
-               **verdict(self.task, self.state.cube, surface),
-               "speed_saturations": self.saturations, "rejected_inputs": dict(rejected_inputs or {})}
+        out = {
+            "ticks": self.steps + 1,
+            "sim_time_s": round(self.steps * self.dt, 9),
+            **verdict(self.task, self.state.cube, surface),
+            "speed_saturations": self.saturations,
+            "rejected_inputs": dict(rejected_inputs or {}),
+        }
         if self.faults.active:
             out["injected_faults"] = to_mapping(self.faults)
         if self.safe_stop is not None:

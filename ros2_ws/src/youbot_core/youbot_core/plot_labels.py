@@ -40,8 +40,15 @@ def lanes(spans: Sequence[tuple[float, float]], gap: float = 0.0) -> list[int]:
     return out
 
 
-def time_labels(ax: Any, times: Sequence[float], texts: Sequence[str], *, inside: bool = False,
-                fontsize: float = 7.0, **text_kw: Any) -> list[Any]:
+def time_labels(
+    ax: Any,
+    times: Sequence[float],
+    texts: Sequence[str],
+    *,
+    inside: bool = False,
+    fontsize: float = 7.0,
+    **text_kw: Any,
+) -> list[Any]:
     """Label each time on ``ax``: above the axes (``inside`` False) or from its top edge down (True).
 
     Each label starts at its time; one that would pass the axes' right edge ends there instead. Lanes
@@ -56,8 +63,17 @@ def time_labels(ax: Any, times: Sequence[float], texts: Sequence[str], *, inside
     gap = GAP_PT * px_per_pt
     made, spans = [], []
     for t, text in zip(times, texts, strict=True):
-        artist = ax.text(t, 1.0, text, transform=ax.get_xaxis_transform(), fontsize=fontsize,
-                         va="top" if inside else "bottom", ha="left", clip_on=False, **text_kw)
+        artist = ax.text(
+            t,
+            1.0,
+            text,
+            transform=ax.get_xaxis_transform(),
+            fontsize=fontsize,
+            va="top" if inside else "bottom",
+            ha="left",
+            clip_on=False,
+            **text_kw,
+        )
         extent = artist.get_window_extent(renderer)
         x0 = ax.transData.transform((t, 0.0))[0] + gap / 2  # a little right of the line it names
         x0 = min(x0, box.x1 - extent.width)  # end at the right edge rather than pass it
@@ -79,7 +95,7 @@ def legend_outside(ax: Any, **kw: Any) -> Any:
 
 
 def _overlap(a: Any, b: Any, slack: float = 0.5) -> bool:
-    return (a.x0 + slack < b.x1 and b.x0 + slack < a.x1 and a.y0 + slack < b.y1 and b.y0 + slack < a.y1)
+    return a.x0 + slack < b.x1 and b.x0 + slack < a.x1 and a.y0 + slack < b.y1 and b.y0 + slack < a.y1
 
 
 def drawn_texts(fig: Any) -> list[Any]:
@@ -95,8 +111,11 @@ def drawn_texts(fig: Any) -> list[Any]:
         for axis in (ax.xaxis, ax.yaxis):
             lo, hi = sorted(axis.get_view_interval())
             span = hi - lo
-            out += [tick.label1 for tick in axis.get_major_ticks()
-                    if tick.label1.get_visible() and lo - 1e-9 * span <= tick.get_loc() <= hi + 1e-9 * span]
+            out += [
+                tick.label1
+                for tick in axis.get_major_ticks()
+                if tick.label1.get_visible() and lo - 1e-9 * span <= tick.get_loc() <= hi + 1e-9 * span
+            ]
     return [t for t in out if t.get_visible() and t.get_text().strip()]
 
 
@@ -121,7 +140,7 @@ def layout_problems(fig: Any, *, inside: Sequence[Any] = ()) -> list[str]:
             problems.append(f"label {t.get_text()!r} runs past its axes")
     legend_texts = {id(t) for leg in fig.findobj(lambda a: a.__class__.__name__ == "Legend") for t in leg.get_texts()}
     for i, (a, ba) in enumerate(boxes):
-        for b, bb in boxes[i + 1:]:
+        for b, bb in boxes[i + 1 :]:
             if id(a) in legend_texts and id(b) in legend_texts:
                 continue  # a legend lays out its own entries
             if _overlap(ba, bb):
@@ -134,16 +153,18 @@ def layout_problems(fig: Any, *, inside: Sequence[Any] = ()) -> list[str]:
                 if line.get_transform() is not ax.transData or not len(xy):
                     continue  # axhline/axvline and the like span the axes: they are the frame, not data
                 points = ax.transData.transform(xy)
-                hidden = ((points[:, 0] > lb.x0) & (points[:, 0] < lb.x1) & (points[:, 1] > lb.y0)
-                          & (points[:, 1] < lb.y1))
+                hidden = (
+                    (points[:, 0] > lb.x0) & (points[:, 0] < lb.x1) & (points[:, 1] > lb.y0) & (points[:, 1] < lb.y1)
+                )
                 if np.any(hidden):
                     problems.append(f"the legend covers {int(np.count_nonzero(hidden))} points of {line.get_label()!r}")
             for coll in ax.collections:
                 if coll.__class__.__name__ != "PathCollection":
                     continue
                 points = coll.get_offset_transform().transform(coll.get_offsets())
-                hidden = ((points[:, 0] > lb.x0) & (points[:, 0] < lb.x1) & (points[:, 1] > lb.y0)
-                          & (points[:, 1] < lb.y1))
+                hidden = (
+                    (points[:, 0] > lb.x0) & (points[:, 0] < lb.x1) & (points[:, 1] > lb.y0) & (points[:, 1] < lb.y1)
+                )
                 if np.any(hidden):
                     covered = int(np.count_nonzero(hidden))
                     problems.append(f"the legend covers {covered} markers of {coll.get_label()!r}")

@@ -19,10 +19,19 @@ def on_terminal(stream: IO[str] | None = None) -> bool:
         return False
 
 
-def progress_bar(total: float | None, desc: str, unit: str = "it", *, stream: IO[str] | None = None,
-                 enabled: bool = True, **kwargs):
+def progress_bar(
+    total: float | None, desc: str, unit: str = "it", *, stream: IO[str] | None = None, enabled: bool = True, **kwargs
+):
     """A tqdm bar on ``stream`` (default stderr), drawn only on a terminal and when ``enabled``."""
     from tqdm import tqdm
 
-    return tqdm(total=total, desc=desc, unit=unit, file=stream if stream is not None else sys.stderr, leave=False,
-                dynamic_ncols=True, disable=None if enabled else True, **kwargs)
+    return tqdm(
+        total=total,
+        desc=desc,
+        unit=unit,
+        file=stream if stream is not None else sys.stderr,
+        leave=False,
+        dynamic_ncols=True,
+        disable=None if enabled else True,
+        **kwargs,
+    )

@@ -28,9 +28,13 @@ class PlantConfig:
     grasp_across_m: float = param(0.015, "grasp tolerance across the finger pads, x_e, m", gt=0.0)
     grasp_approach_m: float = param(0.015, "grasp tolerance along the approach axis z_e, m", gt=0.0)
     grasp_angle_rad: float = param(0.1745, "grasp tolerance on orientation, rad (10 degrees)", gt=0.0)
-    engine: str = param("kinematic", "what moves the robot and the cube: 'kinematic' (NextState, the cube "
-                        "attached within the grasp tolerances) or 'mujoco' (MuJoCo velocity servos, the cube held "
-                        "by contact; youbot_mujoco.plant)", choices=["kinematic", "mujoco"])
+    engine: str = param(
+        "kinematic",
+        "what moves the robot and the cube: 'kinematic' (NextState, the cube "
+        "attached within the grasp tolerances) or 'mujoco' (MuJoCo velocity servos, the cube held "
+        "by contact; youbot_mujoco.plant)",
+        choices=["kinematic", "mujoco"],
+    )
 
     @property
     def max_speed(self) -> NDArray[np.float64]:
@@ -40,7 +44,9 @@ class PlantConfig:
     @property
     def grasp_tolerance(self) -> GraspTolerance:
         """The cube model's tolerances."""
-        return GraspTolerance(self.grasp_closing_axis_m, self.grasp_across_m, self.grasp_approach_m, self.grasp_angle_rad)
+        return GraspTolerance(
+            self.grasp_closing_axis_m, self.grasp_across_m, self.grasp_approach_m, self.grasp_angle_rad
+        )
 
 
 @dataclass(frozen=True)

@@ -227,7 +227,11 @@ def exp6_along(twist_theta: Vec6, s: NDArray[np.float64]) -> NDArray[np.float64]
     W = skew(w / theta)
     u = v / theta
     angle = theta * s
-    out[:, :3, 3] = angle[:, None] * u + np.asarray(one_minus_cos(angle))[:, None] * (W @ u) + np.asarray(x_minus_sin(angle))[:, None] * (W @ W @ u)
+    out[:, :3, 3] = (
+        angle[:, None] * u
+        + np.asarray(one_minus_cos(angle))[:, None] * (W @ u)
+        + np.asarray(x_minus_sin(angle))[:, None] * (W @ W @ u)
+    )
     return out
 
 

@@ -103,14 +103,15 @@ class NumpyBackend:
         #: Why the compiled kernel is not used (None when numpy was asked for).
         self.reason = reason
 
-    def control_step(self, law: ControlLaw, q: NDArray[np.float64], xd: SE3, xd_next: SE3,
-                     integral: NDArray[np.float64]) -> FeedbackResult:
+    def control_step(
+        self, law: ControlLaw, q: NDArray[np.float64], xd: SE3, xd_next: SE3, integral: NDArray[np.float64]
+    ) -> FeedbackResult:
         return feedback_step(law, np.asarray(q, dtype=float), xd, xd_next, np.asarray(integral, dtype=float))
 
-    def next_state(self, config: NDArray[np.float64], controls: NDArray[np.float64],
-                   plant: PlantStep) -> tuple[NDArray[np.float64], bool]:
-        return (next_state_reference(config, controls, plant.dt, plant.max_speed),
-                saturated(controls, plant.max_speed))
+    def next_state(
+        self, config: NDArray[np.float64], controls: NDArray[np.float64], plant: PlantStep
+    ) -> tuple[NDArray[np.float64], bool]:
+        return (next_state_reference(config, controls, plant.dt, plant.max_speed), saturated(controls, plant.max_speed))
 
     def run(self, run: Run, s0: int, s1: int, hold: NDArray[np.bool_]) -> None:
         for b in range(len(run.kp)):
@@ -151,8 +152,14 @@ class CompiledBackend:
     def _warm_up(self) -> None:
         # The first call of each entry point pays a few ms of one-time set-up (LAPACK pointers, the
         # runtime): pay it here, at load, not on a node's first tick.
-        law = ControlLaw(kp=np.eye(6), ki=np.zeros((6, 6)), dt=0.01, joint_limits=np.array([[-1.0, 1.0]] * N_ARM), posture_gain=1.0,
-                         speed_limits=np.ones(9))
+        law = ControlLaw(
+            kp=np.eye(6),
+            ki=np.zeros((6, 6)),
+            dt=0.01,
+            joint_limits=np.array([[-1.0, 1.0]] * N_ARM),
+            posture_gain=1.0,
+            speed_limits=np.ones(9),
+        )
         q = np.zeros(CONFIG_LEN)
         self.control_step(law, q, np.eye(4), np.eye(4), np.zeros(6))
         self.next_state(q, np.zeros(9), PlantStep(0.01, np.ones(9)))
@@ -161,8 +168,12 @@ class CompiledBackend:
         setup = self._laws.get(law)
         if setup is None:
             f8 = np.float64
-            setup = self._laws[law] = (np.ascontiguousarray(law.kp, dtype=f8), np.ascontiguousarray(law.ki, dtype=f8),
-                                       self.kernel.pack_law(law), self.kernel.ROBOT)
+            setup = self._laws[law] = (
+                np.ascontiguousarray(law.kp, dtype=f8),
+                np.ascontiguousarray(law.ki, dtype=f8),
+                self.kernel.pack_law(law),
+                self.kernel.ROBOT,
+            )
         return setup
 
     def _plant(self, plant: PlantStep) -> NDArray[np.float64]:
@@ -171,21 +182,31 @@ class CompiledBackend:
             hit = self._plants[id(plant)] = (plant, self.kernel.pack_plant(plant))
         return hit[1]
 
-    def control_step(self, law: ControlLaw, q: NDArray[np.float64], xd: SE3, xd_next: SE3,
-                     integral: NDArray[np.float64]) -> FeedbackResult:
+    def control_step(
+        self, law: ControlLaw, q: NDArray[np.float64], xd: SE3, xd_next: SE3, integral: NDArray[np.float64]
+    ) -> FeedbackResult:
         f8 = np.float64
         out = controls, xerr, vd, v, je = np.empty(9), np.empty(6), np.empty(6), np.empty(6), np.empty((6, 9))
         acc = np.array(integral, dtype=f8)  # a copy: the kernel updates it in place
         dropped, alpha, _, speed_scale, held = self.kernel.control_step(
-            np.ascontiguousarray(q, dtype=f8), acc,
-            (np.ascontiguousarray(xd, dtype=f8), np.ascontiguousarray(xd_next, dtype=f8)), self._setup(law), out)
+            np.ascontiguousarray(q, dtype=f8),
+            acc,
+            (np.ascontiguousarray(xd, dtype=f8), np.ascontiguousarray(xd_next, dtype=f8)),
+            self._setup(law),
+            out,
+        )
         return FeedbackResult(controls, xerr, vd, v, je, acc, _HELD_JOINTS[held], dropped, alpha, speed_scale)
 
-    def next_state(self, config: NDArray[np.float64], controls: NDArray[np.float64],
-                   plant: PlantStep) -> tuple[NDArray[np.float64], bool]:
+    def next_state(
+        self, config: NDArray[np.float64], controls: NDArray[np.float64], plant: PlantStep
+    ) -> tuple[NDArray[np.float64], bool]:
         out = np.empty(CONFIG_LEN)
-        clipped = self.kernel.next_state_step(np.ascontiguousarray(config, dtype=np.float64),
-                                              np.ascontiguousarray(controls, dtype=np.float64), self._plant(plant), out)
+        clipped = self.kernel.next_state_step(
+            np.ascontiguousarray(config, dtype=np.float64),
+            np.ascontiguousarray(controls, dtype=np.float64),
+            self._plant(plant),
+            out,
+        )
         return out, bool(clipped)
 
     def run(self, run: Run, s0: int, s1: int, hold: NDArray[np.bool_]) -> None:
@@ -199,9 +220,14 @@ class CompiledBackend:
         loop = k.run_parallel if len(run.kp) > 1 else k.run_serial
         # The kernel's tuples (_PLAN, _MEMBERS, _VECTORS, _RECORD); configs keeps every tick when it has a
         # row per plan row (keep_configs).
-        loop((run.rows, run.vd), (run.q, run.integral, KP, KI, hold),
-             (self._setup(run.law)[2], k.ROBOT, self._plant(run.plant)),
-             (run.configs, run.xerr, run.held, run.saturated, run.dropped, run.posture_scaled), s0, s1)
+        loop(
+            (run.rows, run.vd),
+            (run.q, run.integral, KP, KI, hold),
+            (self._setup(run.law)[2], k.ROBOT, self._plant(run.plant)),
+            (run.configs, run.xerr, run.held, run.saturated, run.dropped, run.posture_scaled),
+            s0,
+            s1,
+        )
 
 
 _BACKEND: NumpyBackend | CompiledBackend | None = None
@@ -233,14 +259,15 @@ def _load() -> NumpyBackend | CompiledBackend:
     return CompiledBackend(kernel)
 
 
-def control_step(law: ControlLaw, q: NDArray[np.float64], xd: SE3, xd_next: SE3,
-                 integral: NDArray[np.float64]) -> FeedbackResult:
+def control_step(
+    law: ControlLaw, q: NDArray[np.float64], xd: SE3, xd_next: SE3, integral: NDArray[np.float64]
+) -> FeedbackResult:
     """One step of ``law`` at configuration ``q`` (φ, x, y, θ1..θ5, …) for the reference pair; inputs validated."""
     return backend().control_step(law, q, xd, xd_next, integral)
 
 
-def next_state(config: NDArray[np.float64], controls: NDArray[np.float64],
-               plant: PlantStep) -> tuple[NDArray[np.float64], bool]:
+def next_state(
+    config: NDArray[np.float64], controls: NDArray[np.float64], plant: PlantStep
+) -> tuple[NDArray[np.float64], bool]:
     """(the configuration after one tick of ``controls`` clipped to the limits, whether any was clipped)."""
     return backend().next_state(config, controls, plant)
-

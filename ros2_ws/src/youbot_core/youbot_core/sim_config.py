@@ -8,23 +8,35 @@ The ``/**`` section (parameters every node receives) holds the groups ``task.*``
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from importlib import resources
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 from youbot_core.cell_config import CellConfig
 from youbot_core.control import ControlConfig
-from youbot_core.errors import ConfigError
 from youbot_core.declared_params import ALL_NODES, from_mapping, read_params_file, split_groups, to_mapping
+from youbot_core.errors import ConfigError
+from youbot_core.gain_check import LoopModel, gain_warning
 from youbot_core.robot_plant import PlantConfig
 from youbot_core.task import Task
-from youbot_core.gain_check import LoopModel, gain_warning
-from youbot_core.trajectory import (TrajectoryOptions, TrajectoryPlan, plan_trajectory, reach_warning,
-                                   segment_duration, servo_period)
+from youbot_core.trajectory import (
+    TrajectoryOptions,
+    TrajectoryPlan,
+    plan_trajectory,
+    reach_warning,
+    segment_duration,
+    servo_period,
+)
 
-GROUPS = {"task": Task, "trajectory": TrajectoryOptions, "control": ControlConfig, "plant": PlantConfig,
-          "cell": CellConfig}
+GROUPS = {
+    "task": Task,
+    "trajectory": TrajectoryOptions,
+    "control": ControlConfig,
+    "plant": PlantConfig,
+    "cell": CellConfig,
+}
 #: The shipped robot-only configs; ``cell`` (:data:`CELL_CONFIG`) is the shipped workcell.
 SHIPPED_CONFIGS = ("default", "overshoot", "newtask")
 CELL_CONFIG = "cell"
@@ -46,13 +58,13 @@ class SimConfig:
     cell: CellConfig = field(default_factory=CellConfig)
 
     @classmethod
-    def from_flat(cls, flat: Mapping[str, Any]) -> "SimConfig":
+    def from_flat(cls, flat: Mapping[str, Any]) -> SimConfig:
         """From ``{"control.kp": 2.0, ...}``: unknown names, wrong types and bad ranges raise ConfigError."""
         grouped = split_groups(flat, tuple(GROUPS))
         return cls(**{g: from_mapping(GROUPS[g], grouped[g], prefix=g + ".") for g in GROUPS})
 
     @classmethod
-    def from_file(cls, path: str | Path) -> "SimConfig":
+    def from_file(cls, path: str | Path) -> SimConfig:
         """From the ``/**`` section of a ROS 2 params file."""
         return cls.from_flat(read_params_file(path).get(ALL_NODES, {}))
 
@@ -60,7 +72,7 @@ class SimConfig:
         """The inverse of :meth:`from_flat`."""
         return {f"{g}.{k}": v for g in GROUPS for k, v in to_mapping(getattr(self, g)).items()}
 
-    def override(self, group: str, **values: Any) -> "SimConfig":
+    def override(self, group: str, **values: Any) -> SimConfig:
         """A copy with some values of one group replaced, validated like a file."""
         merged = {**to_mapping(getattr(self, group)), **values}
         return replace(self, **{group: from_mapping(GROUPS[group], merged, prefix=group + ".")})
@@ -72,8 +84,10 @@ class SimConfig:
         for the robot-only plan is an error rather than a plan the run does not follow.
         """
         if self.cell.enabled:
-            raise ConfigError("this config is a workcell (cell.enabled: true): its reference is "
-                              "youbot_cell.cell_plan.cell_plan, not the eight-segment plan")
+            raise ConfigError(
+                "this config is a workcell (cell.enabled: true): its reference is "
+                "youbot_cell.cell_plan.cell_plan, not the eight-segment plan"
+            )
         return plan_trajectory(*self.task.poses(), k=self.control.k, options=self.trajectory)
 
     def reach_warning(self) -> str | None:
@@ -97,9 +111,11 @@ class SimConfig:
         if duration <= LONG_TASK_S and total <= LARGE_FILES_BYTES:
             return None
         parts = ", ".join(f"{name} {size / 1e6:.0f} MB" for name, size in sizes.items())
-        return (f"warning: a far-fetched task: its reference runs {duration:.0f} s of sim time ({ticks} servo ticks; "
-                f"a capstone task runs 15 to 30 s) and its capstone files take about {total / 1e6:.0f} MB ({parts}): "
-                "check the cube poses and the robot's start (metres and radians)")
+        return (
+            f"warning: a far-fetched task: its reference runs {duration:.0f} s of sim time ({ticks} servo ticks; "
+            f"a capstone task runs 15 to 30 s) and its capstone files take about {total / 1e6:.0f} MB ({parts}): "
+            "check the cube poses and the robot's start (metres and radians)"
+        )
 
     @property
     def segment_1_s(self) -> float:

@@ -8,8 +8,8 @@ compiled stretches. :func:`simulate` is B = 1; :func:`youbot_core.batch.simulate
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Callable, Sequence
 
 import numpy as np
 from numpy.typing import NDArray
@@ -48,12 +48,27 @@ class SimResult:
 
     def summary(self) -> dict:
         """The run's headline numbers (written as summary.json)."""
-        return summarize(self.config, self.plan, self.xerr, self.limited, self.saturated, self.final,
-                         self.plant_result.get("safe_stop"))
+        return summarize(
+            self.config,
+            self.plan,
+            self.xerr,
+            self.limited,
+            self.saturated,
+            self.final,
+            self.plant_result.get("safe_stop"),
+        )
 
 
-def summarize(cfg: SimConfig, plan: TrajectoryPlan, xerr, limited, saturated, final: PlantState,
-              safe_stop: str | None = None, goal_surface_m: float | None = None) -> dict:
+def summarize(
+    cfg: SimConfig,
+    plan: TrajectoryPlan,
+    xerr,
+    limited,
+    saturated,
+    final: PlantState,
+    safe_stop: str | None = None,
+    goal_surface_m: float | None = None,
+) -> dict:
     """summary.json: see the README for each key's meaning. The outcome keys come from
     :func:`youbot_core.plant_session.verdict`, the same function as the plant node's result
     (``goal_surface_m``: where the goal's surface is at the end, if it moved: a cell's platform)."""
@@ -102,8 +117,17 @@ class ClosedLoop:
     def member(self, b: int) -> SimResult:
         """Member b as a single run (its ``configs`` are only the start unless the loop kept every tick)."""
         run, session = self.run, self.sessions[b]
-        return SimResult(self.config, self.plan, run.configs[b], self.gripper[b], run.xerr[b], run.held[b],
-                         run.saturated[b], session.state, session.result())
+        return SimResult(
+            self.config,
+            self.plan,
+            run.configs[b],
+            self.gripper[b],
+            run.xerr[b],
+            run.held[b],
+            run.saturated[b],
+            session.state,
+            session.result(),
+        )
 
     def summary(self, b: int) -> dict:
         """Member b's summary, exactly :meth:`SimResult.summary` of the single run, plus ``overshoot``
@@ -130,20 +154,31 @@ def segment_ends(gripper: NDArray[np.float64], chunk: int | None = None) -> list
     return sorted(ends)
 
 
-def run_closed_loop(cfg: SimConfig, kp: Sequence[float], ki: Sequence[float], *, keep_configs: bool = True,
-                    max_ticks: int | None = None, progress: Callable[[int], None] | None = None) -> ClosedLoop:
+def run_closed_loop(
+    cfg: SimConfig,
+    kp: Sequence[float],
+    ki: Sequence[float],
+    *,
+    keep_configs: bool = True,
+    max_ticks: int | None = None,
+    progress: Callable[[int], None] | None = None,
+) -> ClosedLoop:
     """``cfg``'s task for every (kp[b], ki[b]) (1/s, 1/s²); everything else comes from ``cfg``.
 
     ``max_ticks`` stops after that many servo ticks (smoke runs). ``progress(n)`` is told every
     :data:`PROGRESS_EVERY` steps how many steps were done.
     """
     if cfg.plant.engine != "kinematic":  # the compiled loop steps NextState: never give it a MuJoCo config silently
-        raise InputError(f"plant.engine: {cfg.plant.engine}: this closed loop (youbot-tune, youbot-capstone) runs "
-                         "the kinematic plant only; youbot-sim and youbot-launch run MuJoCo")
+        raise InputError(
+            f"plant.engine: {cfg.plant.engine}: this closed loop (youbot-tune, youbot-capstone) runs "
+            "the kinematic plant only; youbot-sim and youbot-launch run MuJoCo"
+        )
     kps = np.atleast_1d(np.asarray(kp, dtype=float))
     kis = np.atleast_1d(np.asarray(ki, dtype=float))
     if kps.ndim != 1 or kps.shape != kis.shape or len(kps) == 0:
-        raise InputError(f"kp and ki must be equal-length non-empty 1-D gain lists, got shapes {kps.shape} and {kis.shape}")
+        raise InputError(
+            f"kp and ki must be equal-length non-empty 1-D gain lists, got shapes {kps.shape} and {kis.shape}"
+        )
     if not (np.all(np.isfinite(kps)) and np.all(np.isfinite(kis)) and np.all(kps >= 0) and np.all(kis >= 0)):
         raise InputError("kp and ki must be finite and >= 0")
     plan = cfg.plan()
@@ -155,8 +190,15 @@ def run_closed_loop(cfg: SimConfig, kp: Sequence[float], ki: Sequence[float], *,
     commands = rows[:, 12]
     sessions = tuple(PlantSession(cfg.task, cfg.plant, plan.dt, gripper=float(commands[0])) for _ in kps)
     law = ControlLaw.from_config(cfg.control, cfg.plant)
-    run = Run(rows, law, PlantStep(plan.dt, cfg.plant.max_speed), kps, kis, sessions[0].state.config,
-              keep_configs=keep_configs)
+    run = Run(
+        rows,
+        law,
+        PlantStep(plan.dt, cfg.plant.max_speed),
+        kps,
+        kis,
+        sessions[0].state.config,
+        keep_configs=keep_configs,
+    )
     gripper = np.empty((len(kps), len(rows)))
     gripper[:, 0] = commands[0]
     s0 = 0
@@ -164,8 +206,13 @@ def run_closed_loop(cfg: SimConfig, kp: Sequence[float], ki: Sequence[float], *,
         run.steps(s0, s1, np.array([s.holding for s in sessions]))
         for b, session in enumerate(sessions):
             gripper[b, s0 + 1 : s1] = session.state.gripper
-            session.moved(run.q[b].copy(), s1 - s0, int(np.count_nonzero(run.saturated[b, s0:s1])),
-                          bool(run.saturated[b, s1 - 1]), float(commands[s1]))
+            session.moved(
+                run.q[b].copy(),
+                s1 - s0,
+                int(np.count_nonzero(run.saturated[b, s0:s1])),
+                bool(run.saturated[b, s1 - 1]),
+                float(commands[s1]),
+            )
             gripper[b, s1] = session.state.gripper
         if progress is not None:
             progress(s1 - s0)

@@ -7,9 +7,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from youbot_core.errors import InputError
 from youbot_core.declared_params import param
-from youbot_core.se3 import SE3, as_se3, planar_pose, rot_y, rp_to_trans, row_to_se3
+from youbot_core.errors import InputError
+from youbot_core.se3 import SE3, as_se3, planar_pose, rot_y, row_to_se3, rp_to_trans
 
 #: Edge of the cube (m); its frame {c} is at its centre.
 CUBE_SIZE = 0.05
@@ -37,9 +37,15 @@ class Task:
         length=12,
     )
     goal_surface_height_m: float = param(
-        0.0, "height of the surface the cube is placed on at its goal, m (0: the floor; a cell task's is the "
-        "lift platform's top at working height, youbot_core.cell_config)", ge=0.0, le=2.0)
-    grasp_pitch: float = param(3 * math.pi / 4, "end-effector pitch about the cube's y axis at grasp, rad", ge=0.0, le=math.pi)
+        0.0,
+        "height of the surface the cube is placed on at its goal, m (0: the floor; a cell task's is the "
+        "lift platform's top at working height, youbot_core.cell_config)",
+        ge=0.0,
+        le=2.0,
+    )
+    grasp_pitch: float = param(
+        3 * math.pi / 4, "end-effector pitch about the cube's y axis at grasp, rad", ge=0.0, le=math.pi
+    )
     grasp_depth: float = param(0.0, "grasp point below the cube centre along z_c, m", ge=-0.025, le=0.025)
     standoff_height: float = param(0.1, "standoff above the grasp point, m", gt=0.0, le=0.5)
     place_tolerance_m: float = param(0.01, "success: cube within this distance of its goal, m", gt=0.0)
@@ -103,6 +109,14 @@ def random_task(rng: np.random.Generator) -> dict:
     h, r = RANDOM_SQUARE_HALF_M, ROBOT_START_M
     cube_initial = [float(rng.uniform(-h, h)), float(rng.uniform(-h, h)), float(rng.uniform(-math.pi, math.pi))]
     cube_goal = [float(rng.uniform(-h, h)), float(rng.uniform(-h, h)), float(rng.uniform(-math.pi, math.pi))]
-    start = [float(rng.uniform(-math.pi, math.pi)), float(rng.uniform(-r, r)), float(rng.uniform(-r, r)), 0.0,
-             float(rng.uniform(-0.5, 0.3)), float(rng.uniform(-1.2, -0.3)), float(rng.uniform(-1.5, -0.5)), 0.0]
+    start = [
+        float(rng.uniform(-math.pi, math.pi)),
+        float(rng.uniform(-r, r)),
+        float(rng.uniform(-r, r)),
+        0.0,
+        float(rng.uniform(-0.5, 0.3)),
+        float(rng.uniform(-1.2, -0.3)),
+        float(rng.uniform(-1.5, -0.5)),
+        0.0,
+    ]
     return {"cube_initial": cube_initial, "cube_goal": cube_goal, "initial_config": start}

@@ -17,15 +17,15 @@ not 0.01/k, and it truncates N with int(); this module does neither).
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import numpy as np
 from numpy.typing import NDArray
 
+from youbot_core.declared_params import from_mapping, param
 from youbot_core.errors import InputError, UnreachableError
 from youbot_core.model import WRIST_Z_RANGE, reach_error, wrist_height
-from youbot_core.declared_params import from_mapping, param
 from youbot_core.se3 import SE3, as_se3, exp3_along, exp6_along, log3, log6, rotation_angle, se3_to_row, trans_inv
 
 #: The animation frame (s): CoppeliaSim plays one CSV row per 0.01 s.
@@ -39,6 +39,7 @@ def servo_period(k: int) -> float:
     0.001
     """
     return FRAME_S / k
+
 
 #: Peak of ds/dt·T for each time scaling: 3/2 (cubic), 15/8 (quintic).
 PEAK_RATE = {"cubic": 1.5, "quintic": 1.875}
@@ -158,9 +159,7 @@ class TrajectoryPlan:
         return round(self.segment_starts_s[self.segment_names.index(name)] / self.dt)
 
 
-def key_poses(
-    tse_initial: SE3, tsc_initial: SE3, tsc_final: SE3, tce_grasp: SE3, tce_standoff: SE3
-) -> tuple[SE3, ...]:
+def key_poses(tse_initial: SE3, tsc_initial: SE3, tsc_final: SE3, tce_grasp: SE3, tce_standoff: SE3) -> tuple[SE3, ...]:
     """The nine poses the segments run between: initial, standoff, grasp, grasp, standoff, ..."""
     standoff_a = tsc_initial @ tce_standoff
     grasp_a = tsc_initial @ tce_grasp
@@ -187,8 +186,12 @@ def plan_trajectory(*poses_in: SE3, k: int = 1, options: TrajectoryOptions = Tra
 
 def check_reach(poses: Sequence[SE3]) -> None:
     """Raise UnreachableError if the arm cannot reach the grasps or standoffs of :func:`key_poses`."""
-    for label, pose in (("grasp at the cube's start", poses[2]), ("standoff at the cube's start", poses[1]),
-                        ("grasp at the cube's goal", poses[6]), ("standoff at the cube's goal", poses[5])):
+    for label, pose in (
+        ("grasp at the cube's start", poses[2]),
+        ("standoff at the cube's start", poses[1]),
+        ("grasp at the cube's goal", poses[6]),
+        ("standoff at the cube's goal", poses[5]),
+    ):
         problem = reach_error(pose)
         if problem:
             raise UnreachableError(f"{label} is unreachable: {problem}")
@@ -248,21 +251,26 @@ def reach_warning(plan: TrajectoryPlan) -> str | None:
     if e is None:
         return None
     low, high = e.reach_m
-    return (f"warning: the reference leaves the arm's reach on {e.rows_out} of {e.rows} rows "
-            f"(segment{'s' if len(e.segments) > 1 else ''} {', '.join(e.segments)}; the wrist {e.extreme}, the arm "
-            f"reaches z in [{low:.3f}, {high:.3f}] m): the robot lags it there; trajectory.path: cartesian keeps "
-            "each segment between its ends")
+    return (
+        f"warning: the reference leaves the arm's reach on {e.rows_out} of {e.rows} rows "
+        f"(segment{'s' if len(e.segments) > 1 else ''} {', '.join(e.segments)}; the wrist {e.extreme}, the arm "
+        f"reaches z in [{low:.3f}, {high:.3f}] m): the robot lags it there; trajectory.path: cartesian keeps "
+        "each segment between its ends"
+    )
 
 
-def plan_through(poses: Sequence[SE3], names: Sequence[str], gripper: Sequence[int], k: int,
-                 options: TrajectoryOptions) -> TrajectoryPlan:
+def plan_through(
+    poses: Sequence[SE3], names: Sequence[str], gripper: Sequence[int], k: int, options: TrajectoryOptions
+) -> TrajectoryPlan:
     """The reference through ``poses`` (one more than segments): segment i runs from pose i to
     pose i+1 holding ``gripper[i]``; a segment named "close" or "open" lasts ``gripper_time``, every
     other one :func:`segment_duration`. The eight-segment task and a cell's longer reference
     (``youbot_cell.cell_plan``) are both planned here."""
     if not (len(names) == len(gripper) == len(poses) - 1):
-        raise InputError(f"a plan through {len(poses)} poses has {len(poses) - 1} segments; got {len(names)} names "
-                         f"and {len(gripper)} gripper states")
+        raise InputError(
+            f"a plan through {len(poses)} poses has {len(poses) - 1} segments; got {len(names)} names "
+            f"and {len(gripper)} gripper states"
+        )
     durations = []
     for seg, name in enumerate(names):
         if name in ("close", "open"):

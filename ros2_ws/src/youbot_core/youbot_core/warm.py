@@ -29,8 +29,10 @@ def main(argv: list[str] | None = None) -> int:
     report = chosen.kernel.cache_report()
     compiled = sum(report["cache_misses"].values())
     how = f"compiled {compiled} entry points" if compiled else "loaded from the cache"
-    print(f"youbot_core.warm: compiled kernel ready in {took:.1f} s ({how}; numba {report['numba']}, "
-          f"cache {report['cache_dir']})")
+    print(
+        f"youbot_core.warm: compiled kernel ready in {took:.1f} s ({how}; numba {report['numba']}, "
+        f"cache {report['cache_dir']})"
+    )
     return 0
 
 

@@ -54,9 +54,19 @@ PAYLOAD_START = len(ENCAPSULATION)
 
 #: rosidl basic type -> little-endian numpy dtype (its size is its CDR alignment).
 BASIC_DTYPES: dict[str, str] = {
-    "boolean": "|b1", "octet": "|u1", "char": "|u1", "uint8": "|u1", "int8": "|i1",
-    "int16": "<i2", "uint16": "<u2", "int32": "<i4", "uint32": "<u4", "int64": "<i8", "uint64": "<u8",
-    "float": "<f4", "double": "<f8",
+    "boolean": "|b1",
+    "octet": "|u1",
+    "char": "|u1",
+    "uint8": "|u1",
+    "int8": "|i1",
+    "int16": "<i2",
+    "uint16": "<u2",
+    "int32": "<i4",
+    "uint32": "<u4",
+    "int64": "<i8",
+    "uint64": "<u8",
+    "float": "<f4",
+    "double": "<f8",
 }
 #: The message type of a stamp (int32 sec, uint32 nanosec).
 TIME_TYPE = "builtin_interfaces/msg/Time"
@@ -108,12 +118,12 @@ class CdrLayout:
         if len(data) < len(self.data):
             return False
         for offset, run in self.coarse:
-            if data[offset:offset + len(run)] != run:
+            if data[offset : offset + len(run)] != run:
                 break
         else:
             return True
         for offset, run in self.signature:
-            if data[offset:offset + len(run)] != run:
+            if data[offset : offset + len(run)] != run:
                 return False
         return True
 
@@ -244,7 +254,9 @@ def _group(w: _Writer, path: str, start: int) -> None:
         if s.offset != pos:
             return
         pos = s.end
-    w.values[path] = Span(inside[0].offset, inside[0].dtype, (pos - inside[0].offset) // np.dtype(inside[0].dtype).itemsize)
+    w.values[path] = Span(
+        inside[0].offset, inside[0].dtype, (pos - inside[0].offset) // np.dtype(inside[0].dtype).itemsize
+    )
 
 
 def layout_of(msg: Any) -> CdrLayout:
@@ -264,9 +276,16 @@ def layout_of(msg: Any) -> CdrLayout:
         else:
             coarse.append([start, end])
     data = bytes(w.buf)
-    return CdrLayout(msgtype=msgtype_of(msg), data=data, values=dict(w.values),
-                     signature=tuple((s, data[s:e]) for s, e in runs), stamp=w.stamp, padding=tuple(w.padding),
-                     leaves=tuple(w.leaves), coarse=tuple((s, data[s:e]) for s, e in coarse))
+    return CdrLayout(
+        msgtype=msgtype_of(msg),
+        data=data,
+        values=dict(w.values),
+        signature=tuple((s, data[s:e]) for s, e in runs),
+        stamp=w.stamp,
+        padding=tuple(w.padding),
+        leaves=tuple(w.leaves),
+        coarse=tuple((s, data[s:e]) for s, e in coarse),
+    )
 
 
 _INDEX = re.compile(r"\[\d+\]")

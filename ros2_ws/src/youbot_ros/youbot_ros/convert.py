@@ -32,13 +32,19 @@ from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from youbot_core.errors import InputError
-from youbot_core.model import (ARM_JOINT_NAMES, FINGER_JOINT_NAMES, N_ARM, WHEEL_JOINT_NAMES, finger_opening,
-                               gripper_state)
+from youbot_core.model import (
+    ARM_JOINT_NAMES,
+    FINGER_JOINT_NAMES,
+    N_ARM,
+    WHEEL_JOINT_NAMES,
+    finger_opening,
+    gripper_state,
+)
 from youbot_core.se3 import SE3, planar_pose, quaternion_to_rotation, rotation_to_quaternion, rp_to_trans, yaw_of
 from youbot_core.stamps import NS_PER_S, ns_to_stamp, seconds_to_ns, stamp_to_ns
 from youbot_core.trajectory import FRAME_S
-from youbot_ros.raw_cdr import Sample
 from youbot_ros import topics
+from youbot_ros.raw_cdr import Sample
 from youbot_ros.topics import BASE_FRAME, ODOM_FRAME, TRUTH_FRAME, WORLD_FRAME
 
 #: Numbers of one message by field path (:mod:`youbot_ros.cdr_layout`'s paths): what a tick changes.
@@ -74,7 +80,7 @@ def time_to_ns(t: Time) -> int:
     return stamp_to_ns(t.sec, t.nanosec)
 
 
-def float64s(values: "NDArray[np.float64] | Sequence[float]") -> array:
+def float64s(values: NDArray[np.float64] | Sequence[float]) -> array:
     """The ``array('d')`` rclpy stores a float64[] field as, built from the values' bytes.
 
     >>> float64s(np.array([0.5, -2.0]))
@@ -83,7 +89,7 @@ def float64s(values: "NDArray[np.float64] | Sequence[float]") -> array:
     return array("d", np.ascontiguousarray(values, dtype=np.float64).tobytes())
 
 
-def floats_of(field: "array | Sequence[float]") -> NDArray[np.float64]:
+def floats_of(field: array | Sequence[float]) -> NDArray[np.float64]:
     """A received float64[] field as a float array (a copy; the message may be reused).
 
     >>> floats_of(array("d", [1.0, 2.5]))
@@ -94,7 +100,7 @@ def floats_of(field: "array | Sequence[float]") -> NDArray[np.float64]:
     return np.array(field, dtype=np.float64)
 
 
-def _finite(values: "NDArray[np.float64] | Sequence[float]", what: str) -> NDArray[np.float64]:
+def _finite(values: NDArray[np.float64] | Sequence[float], what: str) -> NDArray[np.float64]:
     arr = np.asarray(values, dtype=float)
     if not np.all(np.isfinite(arr)):
         raise InputError(f"{what} contains NaN or inf")
@@ -103,8 +109,10 @@ def _finite(values: "NDArray[np.float64] | Sequence[float]", what: str) -> NDArr
 
 # --- joint states -----------------------------------------------------------------------
 
-def robot_joint_state(stamp: Time, config: NDArray[np.float64], speeds: NDArray[np.float64], gripper: float,
-                      out: JointState | None = None) -> JointState:
+
+def robot_joint_state(
+    stamp: Time, config: NDArray[np.float64], speeds: NDArray[np.float64], gripper: float, out: JointState | None = None
+) -> JointState:
     """/joint_states: arm joints, wheels (positions rad, velocities rad/s) and the fingers (m, m/s) of the
     gripper state ``gripper`` (0 open, 1 closed; :func:`youbot_core.model.finger_opening`).
 
@@ -125,8 +133,10 @@ def robot_joint_fields(config: NDArray[np.float64], speeds: NDArray[np.float64],
     (True, 11, [0.0, 0.0])
     """
     fingers = float(finger_opening(gripper))
-    return {"position": np.concatenate([config[3:12], (fingers, fingers)]),
-            "velocity": np.concatenate([speeds, (0.0, 0.0)])}  # the kinematic fingers move within a tick
+    return {
+        "position": np.concatenate([config[3:12], (fingers, fingers)]),
+        "velocity": np.concatenate([speeds, (0.0, 0.0)]),
+    }  # the kinematic fingers move within a tick
 
 
 def _robot_joint_order(msg: JointState) -> list[int] | None:
@@ -147,7 +157,7 @@ def _robot_joint_order(msg: JointState) -> list[int] | None:
     return [index[n] for n in ROBOT_JOINT_NAMES[:_N_BODY]] + [index.get(n, -1) for n in FINGER_JOINT_NAMES]
 
 
-def parse_robot_joint_state(msg: "JointState | Sample") -> tuple[NDArray[np.float64], NDArray[np.float64], float]:
+def parse_robot_joint_state(msg: JointState | Sample) -> tuple[NDArray[np.float64], NDArray[np.float64], float]:
     """(θ1..θ5, w1..w4, gripper state) from /joint_states, in any joint order; InputError if malformed.
 
     The gripper state (1 closed, 0 open) is :func:`youbot_core.model.gripper_state` of the fingers' mean
@@ -160,8 +170,9 @@ def parse_robot_joint_state(msg: "JointState | Sample") -> tuple[NDArray[np.floa
     return _robot_positions(floats_of(msg.position), _robot_joint_order(msg))
 
 
-def _robot_positions(positions: NDArray[np.float64], order: list[int] | None) -> tuple[NDArray[np.float64],
-                                                                                     NDArray[np.float64], float]:
+def _robot_positions(
+    positions: NDArray[np.float64], order: list[int] | None
+) -> tuple[NDArray[np.float64], NDArray[np.float64], float]:
     if order is None:
         body, fingers = positions[:_N_BODY], positions[_N_BODY:]
     else:
@@ -172,7 +183,7 @@ def _robot_positions(positions: NDArray[np.float64], order: list[int] | None) ->
     return pos[:N_ARM], pos[N_ARM:], gripper
 
 
-def robot_wheel_speeds(msg: "JointState | Sample") -> NDArray[np.float64]:
+def robot_wheel_speeds(msg: JointState | Sample) -> NDArray[np.float64]:
     """w1..w4 velocities (rad/s) of a joint state :func:`parse_robot_joint_state` accepted; NaN when it
     carries no velocities (one per name)."""
     if isinstance(msg, Sample):
@@ -186,8 +197,13 @@ def robot_wheel_speeds(msg: "JointState | Sample") -> NDArray[np.float64]:
     return velocities[N_ARM:_N_BODY] if order is None else velocities[order[N_ARM:_N_BODY]]
 
 
-def command_joint_state(stamp: Time, names: Sequence[str], velocities: Sequence[float] = (),
-                        positions: Sequence[float] = (), out: JointState | None = None) -> JointState:
+def command_joint_state(
+    stamp: Time,
+    names: Sequence[str],
+    velocities: Sequence[float] = (),
+    positions: Sequence[float] = (),
+    out: JointState | None = None,
+) -> JointState:
     """A JointState command: velocity field only (arm) or position only (gripper).
 
     ``out``: a command this function made before for the same ``names``, filled again.
@@ -203,7 +219,9 @@ def parse_command(msg: JointState, names: Sequence[str], field: str) -> NDArray[
     """The ``field`` ('velocity' or 'position') values of ``names`` from a command; InputError if malformed."""
     values = floats_of(getattr(msg, field))
     if list(msg.name) != list(names) or len(values) != len(names):
-        raise InputError(f"command must name {list(names)} with one {field} each, got {list(msg.name)} / {len(values)} values")
+        raise InputError(
+            f"command must name {list(names)} with one {field} each, got {list(msg.name)} / {len(values)} values"
+        )
     return _finite(values, f"command {field}")
 
 
@@ -213,8 +231,9 @@ _ARM_COMMAND_LIST = list(ARM_COMMAND_NAMES)
 _NOT_COMMANDED = np.full(len(FINGER_JOINT_NAMES), np.nan)  # a field's value on a joint it does not command
 
 
-def arm_command(stamp: Time, arm_speeds: NDArray[np.float64], gripper: float,
-                out: JointState | None = None) -> JointState:
+def arm_command(
+    stamp: Time, arm_speeds: NDArray[np.float64], gripper: float, out: JointState | None = None
+) -> JointState:
     """/arm/command: the arm joint velocities (rad/s) and, riding in the same JointState as on a real arm
     with a gripper, the fingers' position targets (m) for the gripper state ``gripper`` (0 open, 1 closed).
 
@@ -236,11 +255,13 @@ def arm_command_fields(arm_speeds: NDArray[np.float64], gripper: float) -> Field
     """The numbers of :func:`arm_command`: velocities (rad/s; NaN for the fingers) and positions (NaN for
     the arm; the fingers' targets, m)."""
     fingers = float(finger_opening(gripper))
-    return {"velocity": np.concatenate([arm_speeds, _NOT_COMMANDED]),
-            "position": np.concatenate([np.full(N_ARM, np.nan), (fingers, fingers)])}
+    return {
+        "velocity": np.concatenate([arm_speeds, _NOT_COMMANDED]),
+        "position": np.concatenate([np.full(N_ARM, np.nan), (fingers, fingers)]),
+    }
 
 
-def parse_arm_command(msg: "JointState | Sample") -> tuple[NDArray[np.float64], float | None]:
+def parse_arm_command(msg: JointState | Sample) -> tuple[NDArray[np.float64], float | None]:
     """(θ̇1..θ̇5 rad/s, gripper state or None) of an /arm/command, in any joint order; InputError if malformed.
 
     The arm joints must all be there with finite velocities; the fingers' finite position targets (their
@@ -259,9 +280,11 @@ def parse_arm_command(msg: "JointState | Sample") -> tuple[NDArray[np.float64], 
         index = {n: i for i, n in enumerate(names)}
         missing = [n for n in ARM_JOINT_NAMES if n not in index]
         if missing or len(velocity) != len(names):
-            raise InputError(f"arm command must name {list(ARM_JOINT_NAMES)} with one velocity each (and may name "
-                             f"{list(FINGER_JOINT_NAMES)} with a position each), got {names} / {len(velocity)} "
-                             "velocities")
+            raise InputError(
+                f"arm command must name {list(ARM_JOINT_NAMES)} with one velocity each (and may name "
+                f"{list(FINGER_JOINT_NAMES)} with a position each), got {names} / {len(velocity)} "
+                "velocities"
+            )
         speeds = velocity[[index[n] for n in ARM_JOINT_NAMES]]
         given = [index[n] for n in FINGER_JOINT_NAMES if n in index]
         if given and len(position) != len(names):
@@ -270,8 +293,9 @@ def parse_arm_command(msg: "JointState | Sample") -> tuple[NDArray[np.float64], 
     return _arm_command_of(speeds, fingers)
 
 
-def _arm_command_of(speeds: NDArray[np.float64], fingers: NDArray[np.float64]) -> tuple[NDArray[np.float64],
-                                                                                     float | None]:
+def _arm_command_of(
+    speeds: NDArray[np.float64], fingers: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], float | None]:
     speeds = _finite(speeds, "arm command velocity")
     if not len(fingers):
         return speeds, None
@@ -279,6 +303,7 @@ def _arm_command_of(speeds: NDArray[np.float64], fingers: NDArray[np.float64]) -
 
 
 # --- poses, odometry, twists ---------------------------------------------------------------
+
 
 def se3_to_pose7(T: SE3) -> NDArray[np.float64]:
     """A transform as the 7 numbers of a geometry_msgs/Pose: position x y z (m), then the unit
@@ -294,7 +319,7 @@ def se3_to_pose7(T: SE3) -> NDArray[np.float64]:
 ZERO_QUATERNION = 1e-9
 
 
-def pose7_to_se3(pose7: "NDArray[np.float64] | Sequence[float]") -> SE3:
+def pose7_to_se3(pose7: NDArray[np.float64] | Sequence[float]) -> SE3:
     """The transform of a Pose's 7 numbers (x y z, quaternion x y z w; normalised here); InputError if
     non-finite or the quaternion's norm is below :data:`ZERO_QUATERNION`.
 
@@ -314,15 +339,17 @@ def pose7_to_se3(pose7: "NDArray[np.float64] | Sequence[float]") -> SE3:
 def pose_msg(T: SE3, out: Pose | None = None) -> Pose:
     """geometry_msgs/Pose of a transform (``out``: a Pose to fill)."""
     p = out if out is not None else Pose()
-    (p.position.x, p.position.y, p.position.z,
-     p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w) = se3_to_pose7(T).tolist()
+    (p.position.x, p.position.y, p.position.z, p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w) = (
+        se3_to_pose7(T).tolist()
+    )
     return p
 
 
 def pose_to_se3(p: Pose) -> SE3:
     """The transform of a geometry_msgs/Pose; InputError if non-finite or a zero quaternion."""
-    return pose7_to_se3([p.position.x, p.position.y, p.position.z,
-                         p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w])
+    return pose7_to_se3(
+        [p.position.x, p.position.y, p.position.z, p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w]
+    )
 
 
 def pose_stamped(stamp: Time, T: SE3, frame: str = ODOM_FRAME, out: PoseStamped | None = None) -> PoseStamped:
@@ -349,9 +376,15 @@ def _diagonal(variances: Sequence[float]) -> list[float]:
 _EXACT = _diagonal(np.zeros(6))
 
 
-def odometry_msg(stamp: Time, q: NDArray[np.float64], planar_twist: NDArray[np.float64],
-                 out: Odometry | None = None, *, pose_variance: Sequence[float] | None = None,
-                 twist_variance: Sequence[float] | None = None) -> Odometry:
+def odometry_msg(
+    stamp: Time,
+    q: NDArray[np.float64],
+    planar_twist: NDArray[np.float64],
+    out: Odometry | None = None,
+    *,
+    pose_variance: Sequence[float] | None = None,
+    twist_variance: Sequence[float] | None = None,
+) -> Odometry:
     """nav_msgs/Odometry in odom -> base_footprint (REP-105: the odometry's estimate) for chassis (φ, x, y)
     and body twist (ω, vx, vy), with the diagonal covariances given (x y z roll pitch yaw; m^2, rad^2:
     :class:`youbot_core.odometry.OdometryUncertainty`). ``out``: a message this function made before, filled
@@ -376,13 +409,19 @@ def odometry_msg(stamp: Time, q: NDArray[np.float64], planar_twist: NDArray[np.f
     return msg
 
 
-def odometry_fields(q: NDArray[np.float64], planar_twist: NDArray[np.float64], *,
-                    pose_variance: Sequence[float] | None = None,
-                    twist_variance: Sequence[float] | None = None) -> Fields:
+def odometry_fields(
+    q: NDArray[np.float64],
+    planar_twist: NDArray[np.float64],
+    *,
+    pose_variance: Sequence[float] | None = None,
+    twist_variance: Sequence[float] | None = None,
+) -> Fields:
     """The numbers of :func:`odometry_msg` (and :func:`truth_msg`, its covariances left out): the pose's 7,
     the twist's 6 (linear, angular) and the 6x6 covariances given, row-major."""
-    fields = {"pose.pose": se3_to_pose7(planar_pose(float(q[1]), float(q[2]), float(q[0]))),
-              "twist.twist": planar_twist6(planar_twist)}
+    fields = {
+        "pose.pose": se3_to_pose7(planar_pose(float(q[1]), float(q[2]), float(q[0]))),
+        "twist.twist": planar_twist6(planar_twist),
+    }
     if pose_variance is not None:
         fields["pose.covariance"] = np.diag(np.asarray(pose_variance, dtype=float)).reshape(36)
     if twist_variance is not None:
@@ -390,8 +429,9 @@ def odometry_fields(q: NDArray[np.float64], planar_twist: NDArray[np.float64], *
     return fields
 
 
-def truth_msg(stamp: Time, q: NDArray[np.float64], planar_twist: NDArray[np.float64],
-              out: Odometry | None = None) -> Odometry:
+def truth_msg(
+    stamp: Time, q: NDArray[np.float64], planar_twist: NDArray[np.float64], out: Odometry | None = None
+) -> Odometry:
     """/ground_truth/odom: the plant's true chassis pose as nav_msgs/Odometry in world -> base_footprint_truth,
     its own frames (REP-105 keeps odom -> base_footprint for the odometry's estimate), covariance zero.
 
@@ -407,7 +447,7 @@ def truth_msg(stamp: Time, q: NDArray[np.float64], planar_twist: NDArray[np.floa
     return odometry_msg(stamp, q, planar_twist, out=msg)
 
 
-def parse_odometry(msg: "Odometry | Sample") -> NDArray[np.float64]:
+def parse_odometry(msg: Odometry | Sample) -> NDArray[np.float64]:
     """Chassis (φ, x, y) from nav_msgs/Odometry."""
     if isinstance(msg, Sample):
         T = pose7_to_se3(msg.values("pose.pose")) if msg.fast else pose_to_se3(msg.message().pose.pose)
@@ -433,17 +473,22 @@ def planar_twist6(planar: NDArray[np.float64]) -> NDArray[np.float64]:
     return np.array([vx, vy, 0.0, 0.0, 0.0, w])
 
 
-def parse_planar_twist(t: "Twist | NDArray[np.float64]") -> NDArray[np.float64]:
+def parse_planar_twist(t: Twist | NDArray[np.float64]) -> NDArray[np.float64]:
     """(ω_z, v_x, v_y) of a Twist or its 6 numbers (linear, angular); InputError if non-finite or not planar."""
-    six = t if isinstance(t, np.ndarray) else [t.linear.x, t.linear.y, t.linear.z, t.angular.x, t.angular.y, t.angular.z]
+    six = (
+        t if isinstance(t, np.ndarray) else [t.linear.x, t.linear.y, t.linear.z, t.angular.x, t.angular.y, t.angular.z]
+    )
     values = _finite([six[5], six[0], six[1], six[2], six[3], six[4]], "twist")
     if np.any(np.abs(values[3:]) > 1e-9):
-        raise InputError(f"the chassis moves in the plane: twist linear.z, angular.x, angular.y must be 0, got {values[3:].tolist()}")
+        raise InputError(
+            f"the chassis moves in the plane: twist linear.z, angular.x, angular.y must be 0, got {values[3:].tolist()}"
+        )
     return values[:3]
 
 
-def cmd_vel_msg(stamp: Time, planar: NDArray[np.float64], *, stamped: bool = True,
-                out: "TwistStamped | Twist | None" = None) -> "TwistStamped | Twist":
+def cmd_vel_msg(
+    stamp: Time, planar: NDArray[np.float64], *, stamped: bool = True, out: TwistStamped | Twist | None = None
+) -> TwistStamped | Twist:
     """/cmd_vel: the chassis body twist (ω_z rad/s, v_x, v_y m/s) as geometry_msgs/TwistStamped in
     base_footprint, stamped t_k (Jazzy's default), or a plain Twist when not ``stamped`` (old consumers).
 
@@ -467,13 +512,14 @@ def cmd_vel_fields(planar: NDArray[np.float64], *, stamped: bool = True) -> Fiel
     return {"twist": six} if stamped else {"linear": six[:3], "angular": six[3:]}
 
 
-def parse_cmd_vel(msg: "TwistStamped | Twist | Sample") -> NDArray[np.float64]:
+def parse_cmd_vel(msg: TwistStamped | Twist | Sample) -> NDArray[np.float64]:
     """(ω_z, v_x, v_y) of a /cmd_vel, stamped or not (:func:`parse_planar_twist`)."""
     if isinstance(msg, Sample):
         if msg.fast:
             stamped = msg.template.stamp_path is not None
-            return parse_planar_twist(msg.values("twist") if stamped
-                                      else np.concatenate([msg.values("linear"), msg.values("angular")]))
+            return parse_planar_twist(
+                msg.values("twist") if stamped else np.concatenate([msg.values("linear"), msg.values("angular")])
+            )
         msg = msg.message()
     return parse_planar_twist(msg.twist if isinstance(msg, TwistStamped) else msg)
 
@@ -503,8 +549,10 @@ def twist_stamped_fields(twist6: NDArray[np.float64]) -> Fields:
 
 # --- reference trajectories ------------------------------------------------------------------
 
-def rows_to_trajectory(stamp: Time, rows: NDArray[np.float64], dt: float,
-                       out: JointTrajectory | None = None) -> JointTrajectory:
+
+def rows_to_trajectory(
+    stamp: Time, rows: NDArray[np.float64], dt: float, out: JointTrajectory | None = None
+) -> JointTrajectory:
     """JointTrajectory of reference rows (r11..pz, gripper): point i at time_from_start i·dt.
 
     ``out``: a trajectory this function made before with as many rows and the same ``dt``, filled again.
@@ -517,8 +565,7 @@ def rows_to_trajectory(stamp: Time, rows: NDArray[np.float64], dt: float,
         points = []
         for i in range(len(rows)):
             sec, nanosec = ns_to_stamp(seconds_to_ns(i * dt))
-            points.append(JointTrajectoryPoint(
-                time_from_start=Duration(sec=sec, nanosec=nanosec)))
+            points.append(JointTrajectoryPoint(time_from_start=Duration(sec=sec, nanosec=nanosec)))
         msg.points = points
     msg.header.stamp = stamp
     for pt, row in zip(msg.points, rows):
@@ -531,7 +578,7 @@ def trajectory_fields(rows: NDArray[np.float64]) -> Fields:
     return {f"points[{i}].positions": np.asarray(row, dtype=float) for i, row in enumerate(rows)}
 
 
-def trajectory_to_rows(msg: "JointTrajectory | Sample") -> NDArray[np.float64]:
+def trajectory_to_rows(msg: JointTrajectory | Sample) -> NDArray[np.float64]:
     """(n, 13) reference rows from a JointTrajectory; InputError if malformed."""
     if isinstance(msg, Sample):
         if msg.fast:  # our 13 names, the template's points of 13 positions each
@@ -551,11 +598,14 @@ def path_msg(stamp: Time, rows: NDArray[np.float64], dt: float, every: int = 1) 
     msg = Path()
     msg.header.stamp = stamp
     msg.header.frame_id = ODOM_FRAME
-    msg.poses = [pose_stamped(ns_to_time(seconds_to_ns(i * dt)), row_to_se3(rows[i])) for i in range(0, len(rows), every)]
+    msg.poses = [
+        pose_stamped(ns_to_time(seconds_to_ns(i * dt)), row_to_se3(rows[i])) for i in range(0, len(rows), every)
+    ]
     return msg
 
 
 # --- the tick's messages as raw CDR templates ----------------------------------------------------
+
 
 def tick_example(topic: str, *, stamped: bool = True, dt: float = FRAME_S):
     """The message of a per-tick topic (:mod:`youbot_ros.topics` constant) as our nodes publish it, its
@@ -566,7 +616,7 @@ def tick_example(topic: str, *, stamped: bool = True, dt: float = FRAME_S):
     >>> list(tick_example(topics.ARM_COMMAND).name) == list(ARM_COMMAND_NAMES)
     True
     """
-    from rosgraph_msgs.msg import Clock  # noqa: PLC0415 - only the plant's /clock template needs it
+    from rosgraph_msgs.msg import Clock
 
     zero = Time()
     builders = {

@@ -52,8 +52,13 @@ class _Status:
 
     def message_of(self, name: str) -> DiagnosticStatus:
         pairs = {**self.values, **self.tally}
-        return DiagnosticStatus(level=self.level, name=name, message=self.message, hardware_id="youbot",
-                                values=[KeyValue(key=k, value=v) for k, v in pairs.items()])
+        return DiagnosticStatus(
+            level=self.level,
+            name=name,
+            message=self.message,
+            hardware_id="youbot",
+            values=[KeyValue(key=k, value=v) for k, v in pairs.items()],
+        )
 
 
 class NodeDiagnostics:
@@ -78,12 +83,23 @@ class NodeDiagnostics:
     def __contains__(self, kind: str) -> bool:
         return kind in self.statuses
 
-    def set(self, stamp: Time | int, kind: str, level: bytes, message: str, tally: dict[str, object] | None = None,
-            **values: object) -> None:
+    def set(
+        self,
+        stamp: Time | int,
+        kind: str,
+        level: bytes,
+        message: str,
+        tally: dict[str, object] | None = None,
+        **values: object,
+    ) -> None:
         """The status of ``kind`` as of ``stamp``: published at once if it is new or its level, message or
         ``values`` changed; ``tally`` (running figures) goes out with the next publication."""
-        new = _Status(level, message, {"kind": kind, **{k: str(v) for k, v in values.items()}},
-                      {k: str(v) for k, v in (tally or {}).items()})
+        new = _Status(
+            level,
+            message,
+            {"kind": kind, **{k: str(v) for k, v in values.items()}},
+            {k: str(v) for k, v in (tally or {}).items()},
+        )
         old = self.statuses.get(kind)
         self.statuses[kind] = new
         if old is None or (old.level, old.message, old.values) != (new.level, new.message, new.values):

@@ -22,8 +22,7 @@ from youbot_core.errors import YoubotError
 from youbot_ros.diagnostics import NodeDiagnostics
 
 
-
-def make_executor(context: "rclpy.context.Context | None" = None):
+def make_executor(context: rclpy.context.Context | None = None):
     """The executor every node spins on: ``YOUBOT_EXECUTOR`` = ``events`` (default) or ``single``.
 
     rclpy's EventsExecutor cuts the per-message cost several-fold (see the README's benchmark
@@ -47,7 +46,7 @@ def flush(node: Node, timeout_s: float = 2.0) -> None:
     for pub in list(node.publishers):
         try:
             pub.wait_for_all_acked(Duration(seconds=timeout_s))
-        except Exception:  # noqa: BLE001 - best effort on the way out; never mask the exit code
+        except Exception:
             pass
 
 
@@ -61,9 +60,12 @@ def rcl_init_error(exc: BaseException) -> str:
     rcl cannot read the arguments: Couldn't parse params file: '--params-file a.yaml'. Error: Sequence should be of same type. Value type 'integer' do not belong at line_num 50 (a list mixing integers and floats, such as [1.0, 0]: write 0.0; youbot-launch and youbot-replay convert such lists themselves)
     """
     text = re.sub(r", at /\S+:\d+", "", str(exc)).removeprefix("failed to initialize rcl: ")
-    hint = (" (a list mixing integers and floats, such as [1.0, 0]: write 0.0; youbot-launch and youbot-replay convert "
-            "such lists themselves)"
-            if "Sequence should be of same type" in text else "")
+    hint = (
+        " (a list mixing integers and floats, such as [1.0, 0]: write 0.0; youbot-launch and youbot-replay convert "
+        "such lists themselves)"
+        if "Sequence should be of same type" in text
+        else ""
+    )
     return f"rcl cannot read the arguments: {text}{hint}"
 
 
@@ -85,8 +87,11 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
     try:
         rclpy.init(args=list(args) if args is not None else sys.argv, signal_handler_options=SignalHandlerOptions.NO)
     except RuntimeError as exc:  # rclpy's RCLError: rcl could not take the arguments (a params file it cannot parse)
-        print(f"[{getattr(factory, '__name__', 'node')}] refusing to start: {rcl_init_error(exc)}", file=sys.stderr,
-              flush=True)
+        print(
+            f"[{getattr(factory, '__name__', 'node')}] refusing to start: {rcl_init_error(exc)}",
+            file=sys.stderr,
+            flush=True,
+        )
         return ExitCode.BAD_INPUT
     node = None
     try:

@@ -16,8 +16,8 @@ from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from youbot_core.errors import ConfigError
 from youbot_core.declared_params import fields_of, from_mapping, to_mapping
+from youbot_core.errors import ConfigError
 
 
 def _ros_value(value: Any) -> Any:
@@ -55,8 +55,10 @@ def refuse_undeclared_layers(node_name: str, groups: Mapping[str, type], overrid
     for name, value in overrides.items():
         group, leaf = _split(name)
         if leaf == LAYER_SWITCH and group and group not in groups and getattr(value, "value", value) is True:
-            raise ConfigError(f"parameter '{name}' = true switches on the {group} layer, which {node_name} does not "
-                              f"run: start the layer's own {node_name} (youbot-launch picks the layer's nodes)")
+            raise ConfigError(
+                f"parameter '{name}' = true switches on the {group} layer, which {node_name} does not "
+                f"run: start the layer's own {node_name} (youbot-launch picks the layer's nodes)"
+            )
 
 
 def declare_groups(node: Node, groups: Mapping[str, type], *, layer_neutral: bool = False) -> dict[str, Any]:
@@ -73,8 +75,11 @@ def declare_groups(node: Node, groups: Mapping[str, type], *, layer_neutral: boo
     for group, cls in groups.items():
         names = fields_of(cls)
         prefix = _prefix(group)
-        unknown = sorted(k for k in overrides if _split(k)[0] == group and _split(k)[1] not in names
-                         and k not in ROS_BUILTIN_PARAMETERS)
+        unknown = sorted(
+            k
+            for k in overrides
+            if _split(k)[0] == group and _split(k)[1] not in names and k not in ROS_BUILTIN_PARAMETERS
+        )
         if unknown:
             raise ConfigError(
                 f"unknown parameter '{unknown[0]}': known parameters are "

@@ -55,7 +55,7 @@ VOLATILE = QoSProfile(
 )
 
 
-def profile(kind: str, link: "LinkConfig | None" = None) -> QoSProfile:
+def profile(kind: str, link: LinkConfig | None = None) -> QoSProfile:
     """The profile of a QoS kind of the declared graph (:mod:`youbot_ros.topics`); ``link``: the
     /joint_states link's configuration, for the LINK kind (default: a reliable stream)."""
     if kind == topics.LINK:
@@ -80,8 +80,10 @@ class LinkConfig:
 
     joint_states_best_effort: bool = param(False, "publish/subscribe joint_states best effort (lossy link)")
     cmd_vel_stamped: bool = param(
-        True, "cmd_vel as geometry_msgs/TwistStamped, stamped t_k (Jazzy's default); false: plain Twist for old "
-        "consumers (the plant then pairs each twist with the next arm command, in arrival order)")
+        True,
+        "cmd_vel as geometry_msgs/TwistStamped, stamped t_k (Jazzy's default); false: plain Twist for old "
+        "consumers (the plant then pairs each twist with the next arm command, in arrival order)",
+    )
 
 
 def joint_states_qos(link: LinkConfig) -> QoSProfile:

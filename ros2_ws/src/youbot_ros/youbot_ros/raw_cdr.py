@@ -49,8 +49,8 @@ from collections.abc import Callable, Mapping
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
 from diagnostic_msgs.msg import DiagnosticStatus
+from numpy.typing import ArrayLike, NDArray
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from rclpy.serialization import deserialize_message, serialize_message
@@ -63,8 +63,9 @@ from youbot_ros.cdr_layout import CdrLayout, LayoutError, Span, layout_of, patte
 #: Fields read by name, per message type: path pattern -> the path of the names they follow.
 KEYS: dict[str, dict[str, str]] = {
     "sensor_msgs/msg/JointState": {"position": "name", "velocity": "name", "effort": "name"},
-    "trajectory_msgs/msg/JointTrajectory": {f"points[].{f}": "joint_names"
-                                            for f in ("positions", "velocities", "accelerations", "effort")},
+    "trajectory_msgs/msg/JointTrajectory": {
+        f"points[].{f}": "joint_names" for f in ("positions", "velocities", "accelerations", "effort")
+    },
 }
 _STAMP = struct.Struct("<iI")  # builtin_interfaces/Time: int32 sec, uint32 nanosec
 _ELEMENT = re.compile(r"\[(\d+)\]")  # an element's index in a path
@@ -85,8 +86,11 @@ def numbers_of(value: Any) -> NDArray[np.float64] | NDArray[Any]:
     """A field of a message object as a numpy array: a number, a numeric array or sequence, or a nested
     message's numeric fields in order (a Pose: x y z, then the quaternion x y z w)."""
     if hasattr(value, "get_fields_and_field_types"):
-        return np.concatenate([numbers_of(getattr(value, f)) for f in value.get_fields_and_field_types()]) \
-            if value.get_fields_and_field_types() else np.zeros(0)
+        return (
+            np.concatenate([numbers_of(getattr(value, f)) for f in value.get_fields_and_field_types()])
+            if value.get_fields_and_field_types()
+            else np.zeros(0)
+        )
     return np.atleast_1d(np.asarray(value))
 
 
@@ -95,12 +99,12 @@ class Sample:
 
     __slots__ = ("fast", "_data", "_template", "_msg")
 
-    def __init__(self, template: "CdrTemplate", data: bytes | None, msg: Any = None) -> None:
+    def __init__(self, template: CdrTemplate, data: bytes | None, msg: Any = None) -> None:
         self._template, self._data, self._msg = template, data, msg
         self.fast = msg is None  #: True: read in place from the bytes; False: deserialised
 
     @property
-    def template(self) -> "CdrTemplate":
+    def template(self) -> CdrTemplate:
         """The template it was read against (its type, names and paths)."""
         return self._template
 
@@ -158,8 +162,10 @@ class CdrTemplate:
         check_against_rmw(self.layout, example)
         self.buffer = bytearray(self.layout.data)
         self.stamp_offset = self.layout.stamp
-        self.stamp_path = next((p[:-4] for p, s in self.layout.values.items()
-                                if p.endswith(".sec") and s.offset == self.stamp_offset), None)
+        self.stamp_path = next(
+            (p[:-4] for p, s in self.layout.values.items() if p.endswith(".sec") and s.offset == self.stamp_offset),
+            None,
+        )
         self._views: dict[str, NDArray[Any]] = {}
         self._names = {k: list(field_at(example, k)) for k in set(self.keys.values())}
         self._dtypes = {pattern_of(p): s.dtype for p, s in self.layout.values.items()}  # any element's fields
@@ -167,23 +173,23 @@ class CdrTemplate:
         self.counts: dict[str, int] = {}
         for p in self.layout.values:
             for m in _ELEMENT.finditer(p):
-                self.counts[p[:m.start()]] = max(self.counts.get(p[:m.start()], 0), int(m.group(1)) + 1)
+                self.counts[p[: m.start()]] = max(self.counts.get(p[: m.start()], 0), int(m.group(1)) + 1)
 
     # --- writing ------------------------------------------------------------------------------------
     def span(self, path: str) -> Span:
         try:
             return self.layout.values[path]
         except KeyError:
-            raise LayoutError(f"{self.msgtype} template has no numeric field {path!r}; it has "
-                              f"{', '.join(self.layout.values)}") from None
+            raise LayoutError(
+                f"{self.msgtype} template has no numeric field {path!r}; it has {', '.join(self.layout.values)}"
+            ) from None
 
     def view(self, path: str) -> NDArray[Any]:
         """A writable numpy view of the field at ``path`` in :attr:`buffer` (e.g. ``view('velocity')[:] = v``)."""
         v = self._views.get(path)
         if v is None:
             span = self.span(path)
-            v = self._views[path] = np.frombuffer(self.buffer, dtype=span.dtype, count=span.count,
-                                                  offset=span.offset)
+            v = self._views[path] = np.frombuffer(self.buffer, dtype=span.dtype, count=span.count, offset=span.offset)
         return v
 
     def set_stamp_ns(self, ns: int) -> None:
@@ -211,7 +217,7 @@ class CdrTemplate:
             return Sample(self, data)
         try:
             return Sample(self, None, deserialize_message(data, self.msg_class))
-        except Exception as exc:  # noqa: BLE001 - rclpy raises its RMWError, or others, for bad bytes
+        except Exception as exc:
             raise InputError(f"{len(data)} bytes are no {self.msgtype} ({type(exc).__name__})") from None
 
     def slow_values(self, msg: Any, path: str) -> NDArray[Any]:
@@ -245,7 +251,7 @@ def check_against_rmw(layout: CdrLayout, example: Any) -> None:
         raise LayoutError(f"{layout.msgtype}: the computed CDR layout differs from serialize_message's")
 
 
-def _topic(topic: "topics.Topic | str", template: CdrTemplate) -> topics.Topic:
+def _topic(topic: topics.Topic | str, template: CdrTemplate) -> topics.Topic:
     spec = topic if isinstance(topic, topics.Topic) else topics.spec(topic)
     if template.msgtype not in (spec.type_on(True), spec.type_on(False)):  # a plain Twist /cmd_vel too
         raise LayoutError(f"{spec.path} carries {spec.msgtype}, the template is a {template.msgtype}")
@@ -259,12 +265,20 @@ class RawPublisher:
     (:func:`youbot_ros.qos.profile`); pass the node's own where its endpoint differs (the LINK kind).
     """
 
-    def __init__(self, node: Node, topic: "topics.Topic | str", template: "CdrTemplate | Any",
-                 qos_profile: QoSProfile | None = None) -> None:
+    def __init__(
+        self,
+        node: Node,
+        topic: topics.Topic | str,
+        template: CdrTemplate | Any,
+        qos_profile: QoSProfile | None = None,
+    ) -> None:
         self.template = template if isinstance(template, CdrTemplate) else CdrTemplate(template)
         self.topic = _topic(topic, self.template)
-        self.publisher = node.create_publisher(self.template.msg_class, self.topic.name,
-                                               qos_profile if qos_profile is not None else qos.profile(self.topic.qos))
+        self.publisher = node.create_publisher(
+            self.template.msg_class,
+            self.topic.name,
+            qos_profile if qos_profile is not None else qos.profile(self.topic.qos),
+        )
 
     @property
     def topic_name(self) -> str:
@@ -296,9 +310,15 @@ class RawReader:
     layout is read correctly, only slower), and a drop as the WARN status ``bad_message <topic>``.
     """
 
-    def __init__(self, node: Node, topic: "topics.Topic | str", template: "CdrTemplate | Any",
-                 callback: Callable[[Sample], None], qos_profile: QoSProfile | None = None,
-                 diagnostics: Any = None) -> None:
+    def __init__(
+        self,
+        node: Node,
+        topic: topics.Topic | str,
+        template: CdrTemplate | Any,
+        callback: Callable[[Sample], None],
+        qos_profile: QoSProfile | None = None,
+        diagnostics: Any = None,
+    ) -> None:
         self.template = template if isinstance(template, CdrTemplate) else CdrTemplate(template)
         self.topic = _topic(topic, self.template)
         self.callback = callback
@@ -308,8 +328,12 @@ class RawReader:
         self.diagnostics = diagnostics
         self._logger = node.get_logger()
         self.subscription = node.create_subscription(
-            self.template.msg_class, self.topic.name, self._on_bytes,
-            qos_profile if qos_profile is not None else qos.profile(self.topic.qos), raw=True)
+            self.template.msg_class,
+            self.topic.name,
+            self._on_bytes,
+            qos_profile if qos_profile is not None else qos.profile(self.topic.qos),
+            raw=True,
+        )
 
     def _on_bytes(self, data: bytes) -> None:
         try:
@@ -317,8 +341,11 @@ class RawReader:
         except InputError as exc:
             self.bad += 1
             if self.diagnostics is not None:
-                self.diagnostics.reject(self.diagnostics.now, f"{self.topic.path}: dropped a message: {exc}",
-                                        kind=f"bad_message {self.topic.path}")
+                self.diagnostics.reject(
+                    self.diagnostics.now,
+                    f"{self.topic.path}: dropped a message: {exc}",
+                    kind=f"bad_message {self.topic.path}",
+                )
             elif self.bad == 1:
                 self._logger.warning(f"{self.topic.path}: dropped a message: {exc}")
             return
@@ -327,10 +354,16 @@ class RawReader:
         else:
             self.slow += 1
             if self.slow == 1:
-                self._logger.info(f"{self.topic.path}: a publisher's names, frames or lengths differ from this "
-                                  "node's; its messages are deserialised (slower, still read by name)")
+                self._logger.info(
+                    f"{self.topic.path}: a publisher's names, frames or lengths differ from this "
+                    "node's; its messages are deserialised (slower, still read by name)"
+                )
             if self.diagnostics is not None:
-                self.diagnostics.set(self.diagnostics.now, f"slow_path {self.topic.path}", DiagnosticStatus.OK,
-                                     "messages of another layout (names, frames, lengths) read the slow way",
-                                     tally={"count": self.slow})
+                self.diagnostics.set(
+                    self.diagnostics.now,
+                    f"slow_path {self.topic.path}",
+                    DiagnosticStatus.OK,
+                    "messages of another layout (names, frames, lengths) read the slow way",
+                    tally={"count": self.slow},
+                )
         self.callback(sample)

@@ -50,9 +50,15 @@ OLD_GRIPPER_COMMAND = "/gripper/command"
 #: scan's t_k: a sensor_msgs/JointState of one named value (the signal's name, position 1.0 on, 0.0 off), so a
 #: reader takes the stamp, never a receive time (bags before issue 32: std_msgs/Bool, youbot_bag.legacy).
 LIFT_SIGNALS = ("y1", "yn1", "y2", "yn2", "pump", "b2", "a1")
-_LIFT_SIGNAL_MEANING = {"y1": "coil Y1: raise", "yn1": "coil YN1: lower", "y2": "coil Y2: clamp",
-                        "yn2": "coil YN2: release", "pump": "pump contactor",
-                        "b2": "pressure switch B2: clamp pressure made", "a1": "limit switch A1: at home"}
+_LIFT_SIGNAL_MEANING = {
+    "y1": "coil Y1: raise",
+    "yn1": "coil YN1: lower",
+    "y2": "coil Y2: clamp",
+    "yn2": "coil YN2: release",
+    "pump": "pump contactor",
+    "b2": "pressure switch B2: clamp pressure made",
+    "a1": "limit switch A1: at home",
+}
 LIFT_SIGNAL_TOPICS = {name: f"lift/{name}" for name in LIFT_SIGNALS}
 LIFT_STATE = "lift/state"
 LIFT_JOINT_STATES = "lift/joint_states"
@@ -65,8 +71,18 @@ LIFT_PRESSURE_NAMES = ("lift_pa", "clamp_pa", "line_pa")
 #: sensor_msgs/JointState whose ``name`` lists these fields and ``position`` holds their values
 #: (booleans 0/1; ``mode``: the index in youbot_cell.supervisor.Mode; ``clearance_m`` in m).
 CELL_STATUS = "cell/status"
-CELL_STATUS_FIELDS = ("permit", "robot_clear", "robot_hold", "robot_inside", "clearance_m", "lift_ready",
-                      "work_done", "estop", "reset", "mode")
+CELL_STATUS_FIELDS = (
+    "permit",
+    "robot_clear",
+    "robot_hold",
+    "robot_inside",
+    "clearance_m",
+    "lift_ready",
+    "work_done",
+    "estop",
+    "reset",
+    "mode",
+)
 CELL_MODE = "cell/mode"
 #: The lift's signals for the cell, every scan (lift_node in a cell), the same way: X1 (m), B2, a
 #: latched fault, its E-stop, whether it asks to move, whether its sequence is over, and the
@@ -113,9 +129,11 @@ STREAM, LATCHED, VOLATILE, LINK, KEEP_ALL = "stream", "latched", "volatile", "li
 #: them without a loss: nav_msgs/Path has no place for the gripper, a quaternion does not give the rows'
 #: rotation back bit for bit (the batch and the graph share them exactly), and moveit_msgs/RobotTrajectory (a
 #: MultiDOFJointTrajectory and the fingers' JointTrajectory) is MoveIt's, no dependency of ours.
-REFERENCE_LAYOUT = ("not joints: each point's positions are the capstone's row, T_se (the end effector in odom, "
-                    "frame_id) as r11 r12 r13 r21 r22 r23 r31 r32 r33 (rotation, row-major) and px py pz (m), "
-                    "then gripper (0 open, 1 closed)")
+REFERENCE_LAYOUT = (
+    "not joints: each point's positions are the capstone's row, T_se (the end effector in odom, "
+    "frame_id) as r11 r12 r13 r21 r22 r23 r31 r32 r33 (rotation, row-major) and px py pz (m), "
+    "then gripper (0 open, 1 closed)"
+)
 
 
 @dataclass(frozen=True)
@@ -158,40 +176,79 @@ ROBOT_TOPICS: tuple[Topic, ...] = (
     Topic(CUBE_POSE, "geometry_msgs/msg/PoseStamped", STREAM),
     Topic(PLANT_RESULT, "std_msgs/msg/String", LATCHED, "JSON verdict", schema=schemas.PLANT_RESULT),
     Topic(TASK_CONFIG, "std_msgs/msg/String", LATCHED, "JSON of the parameters", schema=schemas.TASK_CONFIG),
-    Topic(ODOM, "nav_msgs/msg/Odometry", STREAM,
-          "odom -> base_footprint, body twist; covariance grows with distance, turn and slip"),
+    Topic(
+        ODOM,
+        "nav_msgs/msg/Odometry",
+        STREAM,
+        "odom -> base_footprint, body twist; covariance grows with distance, turn and slip",
+    ),
     Topic(PLAN, "trajectory_msgs/msg/JointTrajectory", LATCHED, f"every row, point i at i·Δt; {REFERENCE_LAYOUT}"),
     Topic(PATH, "nav_msgs/msg/Path", LATCHED),
-    Topic(REFERENCE, "trajectory_msgs/msg/JointTrajectory", STREAM,
-          f"rows k, k+1 at time_from_start 0, Δt, stamped t_k; {REFERENCE_LAYOUT}"),
-    Topic(ARM_COMMAND, "sensor_msgs/msg/JointState", STREAM,
-          "arm_joint_1..5 velocity rad/s, gripper_finger_joint_l/r position m; NaN where not commanded"),
-    Topic(CMD_VEL, "geometry_msgs/msg/TwistStamped", STREAM, "F·u in base_footprint; link.cmd_vel_stamped false: Twist",
-          unstamped="geometry_msgs/msg/Twist"),
+    Topic(
+        REFERENCE,
+        "trajectory_msgs/msg/JointTrajectory",
+        STREAM,
+        f"rows k, k+1 at time_from_start 0, Δt, stamped t_k; {REFERENCE_LAYOUT}",
+    ),
+    Topic(
+        ARM_COMMAND,
+        "sensor_msgs/msg/JointState",
+        STREAM,
+        "arm_joint_1..5 velocity rad/s, gripper_finger_joint_l/r position m; NaN where not commanded",
+    ),
+    Topic(
+        CMD_VEL,
+        "geometry_msgs/msg/TwistStamped",
+        STREAM,
+        "F·u in base_footprint; link.cmd_vel_stamped false: Twist",
+        unstamped="geometry_msgs/msg/Twist",
+    ),
     Topic(EE_ERROR, "geometry_msgs/msg/TwistStamped", STREAM, "X_err"),
-    Topic(DIAGNOSTICS, "diagnostic_msgs/msg/DiagnosticArray", STREAM,
-          "a node's statuses together, one per kind, its health OK included; on change and at 1 Hz"),
+    Topic(
+        DIAGNOSTICS,
+        "diagnostic_msgs/msg/DiagnosticArray",
+        STREAM,
+        "a node's statuses together, one per kind, its health OK included; on change and at 1 Hz",
+    ),
 )
 #: The lift's signals and state are published on change. They use the stream kind, not latched: both are
 #: transient-local (a late subscriber gets the current value, the last of the history), but with depth 1 a
 #: reader that falls one message behind loses the older change, and the recorder must record every change.
 LIFT_TOPICS: tuple[Topic, ...] = (
-    *(Topic(t, "sensor_msgs/msg/JointState", STREAM, f"{_LIFT_SIGNAL_MEANING[n]}: name {n}, position 1/0; on change")
-      for n, t in LIFT_SIGNAL_TOPICS.items()),
-    Topic(LIFT_STATE, "sensor_msgs/msg/JointState", STREAM,
-          "interlock mode: name the mode, position its index in lift/ground_truth's numbering; on change"),
-    Topic(LIFT_JOINT_STATES, "sensor_msgs/msg/JointState", STREAM,
-          "lift_cylinder, lift_clamp: m, m/s, N; 10 Hz while changing, 1 Hz idle"),
-    Topic(LIFT_PRESSURES, "sensor_msgs/msg/JointState", STREAM,
-          "names lift_pa, clamp_pa, line_pa: position Pa; with joint_states"),
+    *(
+        Topic(t, "sensor_msgs/msg/JointState", STREAM, f"{_LIFT_SIGNAL_MEANING[n]}: name {n}, position 1/0; on change")
+        for n, t in LIFT_SIGNAL_TOPICS.items()
+    ),
+    Topic(
+        LIFT_STATE,
+        "sensor_msgs/msg/JointState",
+        STREAM,
+        "interlock mode: name the mode, position its index in lift/ground_truth's numbering; on change",
+    ),
+    Topic(
+        LIFT_JOINT_STATES,
+        "sensor_msgs/msg/JointState",
+        STREAM,
+        "lift_cylinder, lift_clamp: m, m/s, N; 10 Hz while changing, 1 Hz idle",
+    ),
+    Topic(
+        LIFT_PRESSURES,
+        "sensor_msgs/msg/JointState",
+        STREAM,
+        "names lift_pa, clamp_pa, line_pa: position Pa; with joint_states",
+    ),
 )
 #: Only in a workcell: per tick, the supervisor's outputs and the lift's inputs to it.
 CELL_TOPICS: tuple[Topic, ...] = (
     Topic(CELL_STATUS, "sensor_msgs/msg/JointState", STREAM, "permit, robot clear, robot hold, …: named values"),
     Topic(CELL_MODE, "std_msgs/msg/String", STREAM, "supervisor mode; on change"),
     Topic(LIFT_CELL_IO, "sensor_msgs/msg/JointState", STREAM, "X1, B2, fault, E-stop, motion request, …: named values"),
-    Topic(LIFT_GROUND_TRUTH, "sensor_msgs/msg/JointState", STREAM,
-          "platform, clamps and coils, the physical truth: named values"),
+    Topic(
+        LIFT_GROUND_TRUTH,
+        "sensor_msgs/msg/JointState",
+        STREAM,
+        "platform, clamps and coils, the physical truth: named values",
+    ),
 )
 #: The graph's topics in every run; a workcell adds :data:`CELL_TOPICS`.
 TOPICS: tuple[Topic, ...] = ROBOT_TOPICS + LIFT_TOPICS
@@ -219,20 +276,48 @@ class SceneTopic(Topic):
 
 
 SCENE_TOPICS: tuple[SceneTopic, ...] = (
-    SceneTopic(LIFT_CONFIG, "std_msgs/msg/String", LATCHED, "JSON of the lift's parameters as it ran",
-               writer="recorder at start, from the run's lift_node parameters"),
-    SceneTopic(ROBOT_DESCRIPTION, "std_msgs/msg/String", LATCHED, "the youBot URDF",
-               writer="recorder at close; robot_state_publisher"),
-    SceneTopic(LIFT_DESCRIPTION, "std_msgs/msg/String", LATCHED,
-               "the lift URDF as the run configured it; in a cell, the cell's lift",
-               writer="recorder at close; robot_state_publisher (lift)"),
-    SceneTopic(TF_STATIC, "tf2_msgs/msg/TFMessage", LATCHED, "fixed joints, world -> odom, odom -> lift_base; one message",
-               writer="recorder at close; robot_state_publisher"),
-    SceneTopic(TF, "tf2_msgs/msg/TFMessage", VOLATILE,
-               "per tick: odom -> base_footprint (/odom), world -> base_footprint_truth, every moving joint, odom -> cube; the lift's joints",
-               writer="recorder at close; robot_state_publisher"),
-    SceneTopic(SCENE_MARKERS, "visualization_msgs/msg/MarkerArray", LATCHED,
-               "the cube, its start and goal, the lift's workpiece; in a cell, the lift zone", writer="recorder at close"),
+    SceneTopic(
+        LIFT_CONFIG,
+        "std_msgs/msg/String",
+        LATCHED,
+        "JSON of the lift's parameters as it ran",
+        writer="recorder at start, from the run's lift_node parameters",
+    ),
+    SceneTopic(
+        ROBOT_DESCRIPTION,
+        "std_msgs/msg/String",
+        LATCHED,
+        "the youBot URDF",
+        writer="recorder at close; robot_state_publisher",
+    ),
+    SceneTopic(
+        LIFT_DESCRIPTION,
+        "std_msgs/msg/String",
+        LATCHED,
+        "the lift URDF as the run configured it; in a cell, the cell's lift",
+        writer="recorder at close; robot_state_publisher (lift)",
+    ),
+    SceneTopic(
+        TF_STATIC,
+        "tf2_msgs/msg/TFMessage",
+        LATCHED,
+        "fixed joints, world -> odom, odom -> lift_base; one message",
+        writer="recorder at close; robot_state_publisher",
+    ),
+    SceneTopic(
+        TF,
+        "tf2_msgs/msg/TFMessage",
+        VOLATILE,
+        "per tick: odom -> base_footprint (/odom), world -> base_footprint_truth, every moving joint, odom -> cube; the lift's joints",
+        writer="recorder at close; robot_state_publisher",
+    ),
+    SceneTopic(
+        SCENE_MARKERS,
+        "visualization_msgs/msg/MarkerArray",
+        LATCHED,
+        "the cube, its start and goal, the lift's workpiece; in a cell, the lift zone",
+        writer="recorder at close",
+    ),
 )
 
 
@@ -263,6 +348,7 @@ def _topics(*names: str) -> tuple[Topic, ...]:
 
 # --- who publishes, subscribes and serves what ----------------------------------------------------------
 
+
 @dataclass(frozen=True)
 class NodeIO:
     """One node's endpoints: the topics it publishes and subscribes, its services.
@@ -286,18 +372,26 @@ class NodeIO:
         """The QoS kind of this node's endpoint on ``topic``."""
         return dict(self.qos).get(topic.path, topic.qos)
 
-    def plus(self, more: "NodeIO") -> "NodeIO":
+    def plus(self, more: NodeIO) -> NodeIO:
         """This node with a layer's additions ``more`` (same name)."""
         if more.name != self.name:
             raise ValueError(f"{more.name}'s additions cannot extend {self.name}")
-        return replace(self, publishes=self.publishes + more.publishes, subscribes=self.subscribes + more.subscribes,
-                       services=self.services + more.services, qos=self.qos + more.qos)
+        return replace(
+            self,
+            publishes=self.publishes + more.publishes,
+            subscribes=self.subscribes + more.subscribes,
+            services=self.services + more.services,
+            qos=self.qos + more.qos,
+        )
 
     def inputs(self, *, sim_time: bool) -> tuple[Topic, ...]:
         """What it takes from other nodes: its subscriptions, and /clock when it runs on sim time."""
         clock = spec(CLOCK)
-        return (clock, *self.subscribes) if sim_time and self.sim_time and clock not in self.subscribes \
+        return (
+            (clock, *self.subscribes)
+            if sim_time and self.sim_time and clock not in self.subscribes
             else self.subscribes
+        )
 
 
 @dataclass(frozen=True)
@@ -309,30 +403,61 @@ class Layer:
     adds: tuple[NodeIO, ...] = ()
 
 
-_LIFT_SERVICES = (Service(LIFT_CLAMP, "std_srvs/srv/SetBool"), Service(LIFT_RAISE, "std_srvs/srv/Trigger"),
-                  Service(LIFT_LOWER, "std_srvs/srv/Trigger"), Service(LIFT_STOP, "std_srvs/srv/Trigger"),
-                  Service(LIFT_RESET, "std_srvs/srv/Trigger"), Service(LIFT_ESTOP, "std_srvs/srv/SetBool"),
-                  Service(LIFT_FAULT, "std_srvs/srv/SetBool"))
+_LIFT_SERVICES = (
+    Service(LIFT_CLAMP, "std_srvs/srv/SetBool"),
+    Service(LIFT_RAISE, "std_srvs/srv/Trigger"),
+    Service(LIFT_LOWER, "std_srvs/srv/Trigger"),
+    Service(LIFT_STOP, "std_srvs/srv/Trigger"),
+    Service(LIFT_RESET, "std_srvs/srv/Trigger"),
+    Service(LIFT_ESTOP, "std_srvs/srv/SetBool"),
+    Service(LIFT_FAULT, "std_srvs/srv/SetBool"),
+)
 
 #: The robot's graph: its nodes in start order (the plant, which owns /clock, last) and the lift.
-ROBOT = Layer("robot", nodes=(
-    NodeIO("trajectory_node", publishes=_topics(PLAN, PATH, REFERENCE, DIAGNOSTICS), subscribes=_topics(CLOCK),
-           heartbeat=spec(REFERENCE)),
-    NodeIO("odometry_node", publishes=_topics(ODOM, DIAGNOSTICS), subscribes=_topics(JOINT_STATES),
-           heartbeat=spec(ODOM)),
-    NodeIO("controller_node", publishes=_topics(ARM_COMMAND, CMD_VEL, EE_ERROR, DIAGNOSTICS),
-           subscribes=_topics(JOINT_STATES, ODOM, REFERENCE), heartbeat=spec(ARM_COMMAND)),
-    # No heartbeat: the lift publishes on change (its state, signals; joint states at 1 Hz when idle), so a
-    # quiet lift is no silence. Its side's plant /clock speaks for it. It scans on /clock (scan_source: clock).
-    NodeIO("lift_node", publishes=(*_topics(*LIFT_SIGNAL_TOPICS.values()), *_topics(LIFT_STATE, LIFT_JOINT_STATES,
-                                                                               LIFT_PRESSURES, DIAGNOSTICS)),
-           subscribes=_topics(CLOCK), services=_LIFT_SERVICES, qos=((spec(CLOCK).path, KEEP_ALL),)),
-    # The plant owns time: it does not follow /clock itself.
-    NodeIO("plant_node", publishes=_topics(CLOCK, JOINT_STATES, GROUND_TRUTH, CUBE_POSE, PLANT_RESULT, TASK_CONFIG,
-                                           DIAGNOSTICS),
-           subscribes=_topics(PLAN, ARM_COMMAND, CMD_VEL),
-           services=(Service(PLANT_START, "std_srvs/srv/Trigger"),), sim_time=False, heartbeat=spec(CLOCK)),
-))
+ROBOT = Layer(
+    "robot",
+    nodes=(
+        NodeIO(
+            "trajectory_node",
+            publishes=_topics(PLAN, PATH, REFERENCE, DIAGNOSTICS),
+            subscribes=_topics(CLOCK),
+            heartbeat=spec(REFERENCE),
+        ),
+        NodeIO(
+            "odometry_node",
+            publishes=_topics(ODOM, DIAGNOSTICS),
+            subscribes=_topics(JOINT_STATES),
+            heartbeat=spec(ODOM),
+        ),
+        NodeIO(
+            "controller_node",
+            publishes=_topics(ARM_COMMAND, CMD_VEL, EE_ERROR, DIAGNOSTICS),
+            subscribes=_topics(JOINT_STATES, ODOM, REFERENCE),
+            heartbeat=spec(ARM_COMMAND),
+        ),
+        # No heartbeat: the lift publishes on change (its state, signals; joint states at 1 Hz when idle), so a
+        # quiet lift is no silence. Its side's plant /clock speaks for it. It scans on /clock (scan_source: clock).
+        NodeIO(
+            "lift_node",
+            publishes=(
+                *_topics(*LIFT_SIGNAL_TOPICS.values()),
+                *_topics(LIFT_STATE, LIFT_JOINT_STATES, LIFT_PRESSURES, DIAGNOSTICS),
+            ),
+            subscribes=_topics(CLOCK),
+            services=_LIFT_SERVICES,
+            qos=((spec(CLOCK).path, KEEP_ALL),),
+        ),
+        # The plant owns time: it does not follow /clock itself.
+        NodeIO(
+            "plant_node",
+            publishes=_topics(CLOCK, JOINT_STATES, GROUND_TRUTH, CUBE_POSE, PLANT_RESULT, TASK_CONFIG, DIAGNOSTICS),
+            subscribes=_topics(PLAN, ARM_COMMAND, CMD_VEL),
+            services=(Service(PLANT_START, "std_srvs/srv/Trigger"),),
+            sim_time=False,
+            heartbeat=spec(CLOCK),
+        ),
+    ),
+)
 
 #: Every topic a graph node may publish, in the order the recorder records them.
 GRAPH_TOPICS: tuple[Topic, ...] = TOPICS + CELL_TOPICS
@@ -371,7 +496,7 @@ class Graph:
         """The nodes that subscribe to ``topic`` explicitly (not through use_sim_time's /clock)."""
         return tuple(n.name for n in self.nodes if topic in n.subscribes)
 
-    def published(self, names: "Sequence[str] | None" = None) -> tuple[Topic, ...]:
+    def published(self, names: Sequence[str] | None = None) -> tuple[Topic, ...]:
         """Every topic some node (of ``names``, default all) publishes, in :data:`GRAPH_TOPICS` order: what the
         recorder records."""
         nodes = [n for n in self.nodes if names is None or n.name in names]
@@ -391,8 +516,12 @@ def markdown_table(graph: Graph, topics: tuple[Topic, ...] = TOPICS, *, recorded
     recorder, which records every topic a node publishes)."""
     lines = ["| topic | type | QoS | publisher | subscribers |", "|---|---|---|---|---|"]
     for t in topics:
-        what = "; ".join([*([t.what] if t.what else []),
-                          *([f"schema [`{t.schema}`]({schemas.REPO_DIR}/{t.schema})"] if t.schema else [])])
+        what = "; ".join(
+            [
+                *([t.what] if t.what else []),
+                *([f"schema [`{t.schema}`]({schemas.REPO_DIR}/{t.schema})"] if t.schema else []),
+            ]
+        )
         what = f" ({what})" if what else ""
         if isinstance(t, SceneTopic):
             pub, subs = t.writer, t.readers

@@ -72,16 +72,19 @@ def task_config_schema() -> dict[str, Any]:
     from youbot_core.declared_params import fields_of
     from youbot_core.sim_config import GROUPS
 
-    props = {f"{group}.{name}": _parameter(annotation, dict(fld.metadata))
-             for group, cls in GROUPS.items() for name, (annotation, fld) in fields_of(cls).items()}
+    props = {
+        f"{group}.{name}": _parameter(annotation, dict(fld.metadata))
+        for group, cls in GROUPS.items()
+        for name, (annotation, fld) in fields_of(cls).items()
+    }
     return {
         "$schema": DIALECT,
         "$id": TASK_CONFIG,
         "title": "/task/config",
         "description": "std_msgs/String data on /task/config (latched, published once by plant_node): the run's "
-                       "parameters as the plant runs them (youbot_core.sim_config.SimConfig.to_flat), every group "
-                       f"({', '.join(GROUPS)}) by flat name; SI units as each description says. "
-                       "youbot-replay and youbot-analyze read it back (SimConfig.from_flat).",
+        "parameters as the plant runs them (youbot_core.sim_config.SimConfig.to_flat), every group "
+        f"({', '.join(GROUPS)}) by flat name; SI units as each description says. "
+        "youbot-replay and youbot-analyze read it back (SimConfig.from_flat).",
         "type": "object",
         "properties": props,
         "required": sorted(props),
