@@ -23,7 +23,7 @@ CONFIG ?=
 help:
 	@echo "make setup  - create .venv, install pinned dependencies, build the workspace with colcon"
 	@echo "make demo   - the main job: run the pick-and-place task and write the results"
-	@echo "make test   - setup, then the whole test suite"
+	@echo "make test   - setup, lint and types (make lint), then the whole test suite"
 	@echo "make lint   - setup, then ruff and mypy on youbot_core, youbot_ros and lift_hydraulics"
 	@echo "make test-py PYTHON=python3.12 - the interpreter-sensitive tests in a venv of that Python (build/<python>)"
 	@echo "make bench  - setup, then the benchmarks (bench/results.json, bench/results.md)"
@@ -59,7 +59,7 @@ demo: setup
 	$(BIN)/youbot-launch --out $(DEMO_OUT)$(if $(CONFIG), --config $(CONFIG))
 	$(BIN)/youbot-analyze $(DEMO_OUT)/bag --out $(DEMO_OUT)/analysis --physics
 
-test: setup
+test: setup lint
 	$(BIN)/python -m pytest $(PYTEST_ARGS)
 
 # Lint and types on the pure core, the ROS glue and the lift (ruff.toml, mypy.ini).
@@ -69,6 +69,7 @@ empty :=
 space := $(empty) $(empty)
 lint: setup
 	$(BIN)/ruff check $(LINT_DIRS)
+	$(BIN)/ruff format --check $(LINT_DIRS)
 	MYPYPATH=$(subst $(space),:,$(PKG_DIRS)) $(BIN)/mypy $(addprefix -p ,$(LINTED))
 
 # The tests whose outcome can depend on the interpreter (the core and its numba kernel, the lift and its

@@ -19,7 +19,10 @@ setup(
     zip_safe=False,
     maintainer="youBot product team",
     maintainer_email="dev@example.com",
-    description="ROS glue shared by the youBot nodes: QoS profiles, topic names, message <-> array conversions, declared parameters and the node entry-point wrapper.",
+    description=(
+        "ROS glue shared by the youBot nodes: QoS profiles, topic names, message <-> array conversions, "
+        "declared parameters and the node entry-point wrapper."
+    ),
     license="Apache-2.0",
     entry_points={
         "console_scripts": [],

@@ -48,7 +48,7 @@ class CellLink:
     @classmethod
     def from_status(cls, names: Sequence[str], values: Sequence[float]) -> CellLink:
         """From ``cell/status``'s named values (:data:`youbot_ros.topics.CELL_STATUS_FIELDS`)."""
-        named = dict(zip(names, values))
+        named = dict(zip(names, values, strict=False))  # a short message: the missing names read as absent
         missing = [f for f in ("robot_clear", "work_done", "estop", "reset") if f not in named]
         if missing:
             raise InputError(f"cell/status lacks {', '.join(missing)}")

@@ -9,7 +9,8 @@ defaults and on each parameter at each end of its declared range (:mod:`lift_hyd
 no fault, every single component fault and (``--pairs``) every pair of them, each with power and
 supply lost and back at every scan (``--events``), for each parameter set of ``--configs`` (the
 defaults, the timing parameters at the low and at the high ends of their declared ranges, the
-non-timing ones likewise, and a load near the stall load). No fault and the single faults run first, then the pairs, cheapest first. It
+non-timing ones likewise, and a load near the stall load). No fault and the single faults run first, then the pairs,
+cheapest first. It
 prints one line per exploration as each finishes, and the totals; ``--json`` is rewritten after each
 exploration, so a long run stopped part-way keeps what it found.
 

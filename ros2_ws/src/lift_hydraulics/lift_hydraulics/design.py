@@ -120,7 +120,8 @@ class Cylinder:
     0.4e-4 m^3/s) are two of these; the speeds are v = Q / (n A) (:func:`piston_speed`):
 
     >>> main = Cylinder(bore_m=0.100, rod_m=0.050, travel_m=0.5, flow_m3_s=4e-4)
-    >>> round(main.extend_speed_m_s, 4), round(main.retract_speed_m_s, 4), round(main.retract_s, 2), round(main.speed_ratio, 4)
+    >>> (round(main.extend_speed_m_s, 4), round(main.retract_speed_m_s, 4), round(main.retract_s, 2),
+    ...  round(main.speed_ratio, 4))
     (0.0509, 0.0679, 7.36, 1.3333)
     >>> clamps = Cylinder(bore_m=0.020, rod_m=0.010, travel_m=0.05, flow_m3_s=0.4e-4, count=4)
     >>> round(clamps.extend_s, 3), round(clamps.retract_s, 3)
@@ -729,6 +730,6 @@ def format_report(rows: Sequence[DesignRow]) -> str:
         design = "" if row.design_value is None else f"{row.design_value:.4g}"
         lines.append((row.quantity, row.inputs, row.formula, f"{row.value:.4g}", row.unit, design, row.note))
     widths = [max(len(line[i]) for line in lines) for i in range(len(header))]
-    out = ["  ".join(cell.ljust(w) for cell, w in zip(line, widths)).rstrip() for line in lines]
+    out = ["  ".join(cell.ljust(w) for cell, w in zip(line, widths, strict=True)).rstrip() for line in lines]
     out.insert(1, "  ".join("-" * w for w in widths))
     return "\n".join(out)

@@ -34,7 +34,8 @@ Signals and their plausibility (PLCopen SF_Equivalent style, two diverse channel
   ``stall_time_s`` while raising or lowering) latches a fault.
 * **unmeasured raise** (motion plausibility): Y1's on-time since X1 last measured progress
   accumulates across raises (retentive); one lowering undoes it once its YN1 time past the line
-  lag, at the speed ratio, covers it all (a lowering cut short undoes nothing). It is a bound, not a height: a release needs it at 0 (both home channels failed reading
+  lag, at the speed ratio, covers it all (a lowering cut short undoes nothing). It is a bound, not a height: a release
+  needs it at 0 (both home channels failed reading
   home cannot tell a short raise from none), a raise needs it below the stall time (it is the
   raise's stall timer), and a lowering at home is possible while it is above 0.
 
@@ -340,9 +341,9 @@ def _check_rows(table: Mapping[tuple[Mode, Event], Rule]) -> None:
         if rule.target is Mode.RELEASING:
             if event is not Event.RELEASE:
                 raise TransitionTableError(f"{arrow}: a release starts only on its command")
-            missing = [g.value for g in RELEASE_GUARDS if g not in rule.guards]
-            if missing:
-                raise TransitionTableError(f"{arrow}: a release needs the guards {', '.join(missing)}")
+            lacking = [g.value for g in RELEASE_GUARDS if g not in rule.guards]
+            if lacking:
+                raise TransitionTableError(f"{arrow}: a release needs the guards {', '.join(lacking)}")
         if (
             rule.target is Mode.UNCLAMPED
             and not (mode is Mode.RELEASING and event is Event.RELEASE_DONE)
@@ -478,7 +479,8 @@ class InterlockConfig:
         )
 
     def mode_timer_cap_ns(self, mode: Mode) -> int:
-        """The longest time in ``mode`` that matters (timers saturate there, so the state stays finite); 0: not timed."""
+        """The longest time in ``mode`` that matters (timers saturate there, so the state stays finite); 0: not
+        timed."""
         if mode is Mode.CLAMPING:
             return self.clamp_timeout_ns
         if mode is Mode.RELEASING:
@@ -915,7 +917,8 @@ _ENDS_MOTION = (Event.HOLD_RELEASED, Event.AT_TOP, Event.AT_HOME)
 
 
 def step(state: InterlockState, inputs: Inputs, dt_ns: int, config: InterlockConfig) -> tuple[InterlockState, Outputs]:
-    """One PLC scan of ``dt_ns`` ns: read the inputs, take at most one automatic event and one command, set the coils."""
+    """One PLC scan of ``dt_ns`` ns: read the inputs, take at most one automatic event and one command, set the
+    coils."""
     if not inputs.powered:
         # The PLC is off: only the retentive memory survives, and every coil is dead.
         rule = TRANSITIONS.get((state.mode, Event.POWER_LOST))
@@ -936,6 +939,9 @@ def step(state: InterlockState, inputs: Inputs, dt_ns: int, config: InterlockCon
         ), Outputs(COILS[off])
     sig = _signals(state, inputs, dt_ns, config)
     mode = state.mode
+    event: Event | None
+    monitor: Monitor | None
+    reason: str | None
     if mode is Mode.POWER_OFF:
         event, monitor, reason = Event.POWER_ON, None, None
     else:

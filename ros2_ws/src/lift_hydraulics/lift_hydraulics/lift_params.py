@@ -16,7 +16,10 @@ depends on another (a discrepancy time against a travel speed, a switch point ag
     >>> from_mapping(LiftParams, {"load_kg": 300.0})
     Traceback (most recent call last):
     ...
-    youbot_core.errors.ConfigError: parameters b2_reset_pa = 2800000.0, load_kg = 300.0, clamp_friction = 0.8, clamp_count = 4, clamp_bore_m = 0.02, clamp_hold_factor = 1.1: the load needs 2.926 MPa of clamp pressure and the hold monitor latches at 3.219 MPa (clamp_hold_factor x that); B2's reset point must lie above it, so B2 made means the load is held with margin: lower load_kg or raise b2_reset_pa to at least 3219103 Pa
+    youbot_core.errors.ConfigError: parameters b2_reset_pa = 2800000.0, load_kg = 300.0, clamp_friction = 0.8,
+    clamp_count = 4, clamp_bore_m = 0.02, clamp_hold_factor = 1.1: the load needs 2.926 MPa of clamp pressure and the
+    hold monitor latches at 3.219 MPa (clamp_hold_factor x that); B2's reset point must lie above it, so B2 made means
+    the load is held with margin: lower load_kg or raise b2_reset_pa to at least 3219103 Pa
 """
 
 from __future__ import annotations
@@ -272,7 +275,10 @@ class LiftParams:
         if fed_pa + tolerance >= self.clamp_feed_min_pa:
             most = (self.clamp_feed_min_pa - tolerance) / supply
             raise ValueError(
-                f"{self._named('clamp_leak_pressure_ratio', 'clamp_supply_pressure_pa', 'clamp_feed_margin_pa', 'p2_tolerance_pa')}: "
+                self._named(
+                    "clamp_leak_pressure_ratio", "clamp_supply_pressure_pa", "clamp_feed_margin_pa", "p2_tolerance_pa"
+                )
+                + ": "
                 f"a leak the pump holds at {fed_pa / 1e6:.3f} MPa is within P2's tolerance of the "
                 f"{self.clamp_feed_min_pa / 1e6:.3f} MPa the fed clamps must show, so no monitor could see it before "
                 f"a stop exposed it: clamp_leak_pressure_ratio must be below {most:.4f}"
@@ -286,7 +292,15 @@ class LiftParams:
         )
         if self.clamp_feed_time_s <= rise_s + self.scan_dt_s:
             raise ValueError(
-                f"{self._named('clamp_feed_time_s', 'clamp_feed_margin_pa', 'b2_set_pa', 'clamp_supply_pressure_pa', 'clamp_tau_s', 'scan_dt_s')}: "
+                self._named(
+                    "clamp_feed_time_s",
+                    "clamp_feed_margin_pa",
+                    "b2_set_pa",
+                    "clamp_supply_pressure_pa",
+                    "clamp_tau_s",
+                    "scan_dt_s",
+                )
+                + ": "
                 f"confirmed at B2's set point, healthy clamps need {rise_s:.3f} s more to reach "
                 f"{self.clamp_feed_min_pa / 1e6:.3f} MPa; clamp_feed_time_s must be > {rise_s + self.scan_dt_s:.3f} s "
                 "(that plus one scan)"
@@ -323,7 +337,13 @@ class LiftParams:
             self.counterbalance_setting_pa, self.counterbalance_pilot_ratio, 0.0, self.bore_m, self.rod_m
         )
         if empty >= self.relief_pressure_pa:
-            names = ("counterbalance_setting_pa", "counterbalance_pilot_ratio", "relief_pressure_pa", "bore_m", "rod_m")
+            names: tuple[str, ...] = (
+                "counterbalance_setting_pa",
+                "counterbalance_pilot_ratio",
+                "relief_pressure_pa",
+                "bore_m",
+                "rod_m",
+            )
             raise ValueError(
                 f"{self._named(*names)}: the empty platform needs {empty:.0f} Pa of pilot pressure to lower, at or "
                 "above the relief: it could never be lowered"
@@ -332,7 +352,7 @@ class LiftParams:
     def _check_stall(self) -> None:
         least = self.stall_detect_floor_s
         if self.stall_time_s <= least:
-            names = (
+            names: tuple[str, ...] = (
                 "stall_time_s",
                 "stall_min_travel_m",
                 "line_tau_s",

@@ -244,6 +244,8 @@ class LiftNode(Node):
         self._scan_clocks()
 
     def _on_cell_status(self, msg: JointState) -> None:
+        if self._links is None:  # subscribed only in a cell
+            return
         why = self._links.take(
             msg, topics.CELL_STATUS_FIELDS, lambda values: CellLink.from_status(topics.CELL_STATUS_FIELDS, values)
         )
@@ -364,7 +366,7 @@ class LiftNode(Node):
             or since >= IDLE_PERIOD_NS
             or (since >= STATE_PERIOD_NS and values != sent.state_values)
         ):
-            names, positions, velocities, efforts = zip(*joints)
+            names, positions, velocities, efforts = zip(*joints, strict=True)
             joint = JointState(
                 name=list(names), position=list(positions), velocity=list(velocities), effort=list(efforts)
             )

@@ -148,7 +148,8 @@ def presses(commands: Sequence[Command]) -> list[tuple[Command, ...]]:
     if Command.ESTOP in unique:
         return [(Command.ESTOP,)]
     if Command.STOP in unique:
-        return [(Command.STOP,)] + [(c,) for c in unique if c is not Command.STOP and c not in _STARTS]
+        stop: list[tuple[Command, ...]] = [(Command.STOP,)]
+        return stop + [(c,) for c in unique if c is not Command.STOP and c not in _STARTS]
     first: list[tuple[Command, ...]] = []
     rest = unique
     both = tuple(c for c in rest if c in HELD_COMMANDS)
@@ -268,7 +269,8 @@ def parse_scenario(text: str, *, source: str = "<scenario>", base: LiftParams | 
     event_nodes = dict(root.value)
     items = next(v for k, v in event_nodes.items() if k.value == "events").value if raw_events else []
     events = tuple(
-        _parse_event(raw, node.start_mark.line + 1, duration, source) for raw, node in zip(raw_events, items)
+        _parse_event(raw, node.start_mark.line + 1, duration, source)
+        for raw, node in zip(raw_events, items, strict=True)
     )
     return Scenario(duration_s=duration, params=params, events=tuple(sorted(events, key=lambda e: e.t)), source=source)
 

@@ -187,11 +187,14 @@ def abstraction(params: LiftParams, quantum_s: float) -> Abstraction:
         )
         return ends[1] - ends[0]
 
-    up = tuple(through(0.0, supply, tau, lo, hi) if hi < supply else never for lo, hi in zip(levels, tops))
-    vent = tuple(through(supply, 0.0, tau, lo, hi) if lo > 0 else never for lo, hi in zip(levels, tops))
-    locked = tuple(through(supply, 0.0, tau_leak, lo, hi) if lo > 0 else never for lo, hi in zip(levels, tops))
+    up = tuple(through(0.0, supply, tau, lo, hi) if hi < supply else never for lo, hi in zip(levels, tops, strict=True))
+    vent = tuple(through(supply, 0.0, tau, lo, hi) if lo > 0 else never for lo, hi in zip(levels, tops, strict=True))
+    locked = tuple(
+        through(supply, 0.0, tau_leak, lo, hi) if lo > 0 else never for lo, hi in zip(levels, tops, strict=True)
+    )
     fed_leak = tuple(
-        through(supply, leak_pa, tau_leak, lo, hi) if lo > leak_pa else never for lo, hi in zip(levels, tops)
+        through(supply, leak_pa, tau_leak, lo, hi) if lo > leak_pa else never
+        for lo, hi in zip(levels, tops, strict=True)
     )
 
     def lag_scans(needed_pa: float) -> int:  # the scan in whose end the rising line has reached needed_pa
@@ -392,9 +395,10 @@ class Report:
 
 
 def _fault_choices(active: frozenset[Fault], kinds: tuple[Fault, ...]) -> list[frozenset[Fault]]:
-    """Every fault set the next scan may have: a component fault that began stays, an intermittent one comes and goes."""
+    """Every fault set the next scan may have: a component fault that began stays, an intermittent one comes and
+    goes."""
     options = [(True,) if kind in active and kind not in INTERMITTENT else (False, True) for kind in kinds]
-    return [frozenset(k for k, on in zip(kinds, combo) if on) for combo in itertools.product(*options)]
+    return [frozenset(k for k, on in zip(kinds, combo, strict=True) if on) for combo in itertools.product(*options)]
 
 
 class _Interned:
@@ -596,7 +600,10 @@ def _range_end(name: str, upper: bool) -> float:
         return meta["le"] if meta.get("le") is not None else meta["lt"] * (1 - 1e-6)
     if meta.get("ge") is not None:
         return meta["ge"]
-    return meta["gt"] * (1 + 1e-3) if meta["gt"] else fld.default * 1e-3
+    default = fld.default
+    if not isinstance(default, (int, float)):
+        raise TypeError(f"{name} has no numeric default")
+    return meta["gt"] * (1 + 1e-3) if meta["gt"] else default * 1e-3
 
 
 def nearest_valid(values: dict, name: str, end: float) -> float:
@@ -729,7 +736,8 @@ def _docstring_spans(tree: ast.Module) -> list[tuple[tuple[int, int], tuple[int,
             and isinstance(body[0].value.value, str)
         ):
             doc = body[0].value
-            spans.append(((doc.lineno, doc.col_offset), (doc.end_lineno, doc.end_col_offset)))
+            end = (doc.end_lineno or doc.lineno, doc.col_offset if doc.end_col_offset is None else doc.end_col_offset)
+            spans.append(((doc.lineno, doc.col_offset), end))
     return spans
 
 
@@ -744,7 +752,7 @@ def _definition_lines(tree: ast.Module, names: set[str]) -> list[tuple[int, int]
         )
         if targets & names:
             first = min([node.lineno, *(d.lineno for d in getattr(node, "decorator_list", []))])
-            lines.append((first, node.end_lineno))
+            lines.append((first, node.end_lineno or node.lineno))
     return lines
 
 
@@ -762,7 +770,8 @@ def _code_of(source: str, names: set[str] | None = None) -> str:
     >>> _code_of('x = f"{a}"  # why\n') == _code_of('x = f"{a}"\n')
     True
     >>> _code_of("def f():\n    'Doc.'\n    return 1  # one\n").split()
-    ['NAME', 'def', 'NAME', 'f', 'OP', '(', 'OP', ')', 'OP', ':', 'NEWLINE', 'INDENT', 'NAME', 'return', 'NUMBER', '1', 'NEWLINE', 'DEDENT']
+    ['NAME', 'def', 'NAME', 'f', 'OP', '(', 'OP', ')', 'OP', ':', 'NEWLINE', 'INDENT', 'NAME', 'return', 'NUMBER', '1',
+    'NEWLINE', 'DEDENT']
     """
     tree = ast.parse(source)
     docs = _docstring_spans(tree)
@@ -782,7 +791,7 @@ def _code_of(source: str, names: set[str] | None = None) -> str:
         if depth:
             if name == "FSTRING_END":
                 depth -= 1
-                if depth == 0:
+                if depth == 0 and fstring_start is not None:
                     kind, start = tokenize.STRING, fstring_start
                 else:
                     continue
@@ -942,11 +951,13 @@ def figures_markdown(rows: Sequence[dict], command: str = "lift-verify figures l
             "|---|---|---|---|---|---|",
         ]
         for kind in kinds:
-            row = latest.get((first, (kind,), True))
-            if row is None:
+            single = latest.get((first, (kind,), True))
+            if single is None:
                 out.append(f"| `{kind}` | not explored | | | | |")
                 continue
-            found = ", ".join(f"`{m}`" for m in row["detected_by"]) or "the PLC stops (no monitor)"
-            safe = "yes" if row["violation"] is None else f"no: {row['violation'].split(':')[0]}"
-            out.append(f"| `{kind}` | {row['states']} | {row['transitions']} | {row['depth']} | {safe} | {found} |")
+            found = ", ".join(f"`{m}`" for m in single["detected_by"]) or "the PLC stops (no monitor)"
+            safe = "yes" if single["violation"] is None else f"no: {single['violation'].split(':')[0]}"
+            out.append(
+                f"| `{kind}` | {single['states']} | {single['transitions']} | {single['depth']} | {safe} | {found} |"
+            )
     return "\n".join(out)

@@ -68,7 +68,9 @@ def sweep_rows(result: BatchResult) -> list[dict]:
     for b in range(len(result.run.kp)):
         s = result.summary(b)
         row = {"kp": float(result.run.kp[b]), "ki": float(result.run.ki[b]), "settling_time_s": s["settling_time_s"]}
-        row.update({f"overshoot_{c}": o for c, o in zip(("wx", "wy", "wz", "vx", "vy", "vz"), s["overshoot"])})
+        row.update(
+            {f"overshoot_{c}": o for c, o in zip(("wx", "wy", "wz", "vx", "vy", "vz"), s["overshoot"], strict=True)}
+        )
         row.update(
             {
                 "overshoot_max": max(s["overshoot"]),

@@ -145,7 +145,7 @@ class ControlConfig:
     joint_upper: tuple = param(DEFAULT_JOINT_LIMITS[:, 1].tolist(), "arm joint upper limits θ1..θ5, rad", length=N_ARM)
 
     def __post_init__(self) -> None:
-        for i, (lo, hi) in enumerate(zip(self.joint_lower, self.joint_upper)):
+        for i, (lo, hi) in enumerate(zip(self.joint_lower, self.joint_upper, strict=True)):
             if not lo < hi:
                 raise InputError(
                     f"parameter 'control.joint_lower[{i}]' = {lo} must be below 'control.joint_upper[{i}]' = {hi}"
@@ -220,8 +220,8 @@ class ControlLaw:
         The one way every entry point (``youbot-sim``, the batch, the controller node) builds it.
         """
         return cls(
-            kp=control.kp,
-            ki=control.ki,
+            kp=gain_matrix(control.kp, "kp"),
+            ki=gain_matrix(control.ki, "ki"),
             dt=servo_period(control.k),
             joint_limits=control.joint_limits if control.joint_limit_avoidance else None,
             pinv_tol=control.pinv_tol,
@@ -236,7 +236,7 @@ class ControlLaw:
 
     def with_gains(self, kp: ArrayLike, ki: ArrayLike) -> ControlLaw:
         """The same law with other gains (a member of a gain sweep)."""
-        return replace(self, kp=kp, ki=ki)
+        return replace(self, kp=gain_matrix(kp, "kp"), ki=gain_matrix(ki, "ki"))
 
     @property
     def column_scale(self) -> NDArray[np.float64]:
@@ -367,10 +367,10 @@ def feedback_control(
         else to_column_order(np.broadcast_to(np.asarray(max_speed, dtype=float), (N_ARM + N_WHEELS,)))
     )
     law = ControlLaw(
-        kp=kp,
-        ki=ki,
+        kp=gain_matrix(kp, "kp"),
+        ki=gain_matrix(ki, "ki"),
         dt=dt,
-        joint_limits=joint_limits,
+        joint_limits=_limits_array(joint_limits),
         pinv_tol=pinv_tol,
         wheel_weight=wheel_weight,
         posture_gain=posture_gain,
@@ -435,7 +435,7 @@ def posture_scale(speeds: NDArray[np.float64], delta: NDArray[np.float64], limit
     if limits is None:
         return 1.0
     alpha = 1.0
-    for s, d, lim in zip(speeds, delta, limits):
+    for s, d, lim in zip(speeds, delta, limits, strict=True):
         if abs(s) <= lim < abs(s + d):
             alpha = min(alpha, ((lim if d > 0.0 else -lim) - s) / d)
     return float(alpha)

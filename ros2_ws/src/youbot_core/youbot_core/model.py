@@ -209,7 +209,7 @@ def arm_joint_points(thetas: NDArray[np.float64]) -> NDArray[np.float64]:
     for length, sin_pitch, cos_pitch in ((UPPER_ARM, s[1], c[1]), (FOREARM, s23, c23), (HAND, s234, c234)):
         reach.append(reach[-1] - length * sin_pitch)
         height.append(height[-1] + length * cos_pitch)
-    return np.array([[c[0] * r, s[0] * r, z] for r, z in zip(reach, height)])
+    return np.array([[c[0] * r, s[0] * r, z] for r, z in zip(reach, height, strict=True)])
 
 
 def _trig(thetas: NDArray[np.float64]) -> tuple[list[float], list[float]]:

@@ -54,13 +54,15 @@ def verdict_line(prog: str, outcome: dict, *, note: str = "", cell: str = "") ->
     >>> print(verdict_line("youbot-sim", {"success": True, "grasped": True, "placed": True, "steps": 2119,
     ...     "duration_s": 21.19, "cube_goal_position_error_m": 2e-6, "cube_goal_yaw_error_rad": 1e-7,
     ...     "settling_time_s": 2.18}))
-    youbot-sim: SUCCESS: cube PLACED, grasped=True, error 0.00 mm / 0.0000 rad, settling time 2.18 s, 2119 steps (21.19 s)
+    youbot-sim: SUCCESS: cube PLACED, grasped=True, error 0.00 mm / 0.0000 rad, settling time 2.18 s, 2119 steps (21.19
+    s)
     >>> print(verdict_line("youbot-launch", {"success": False, "grasped": False, "placed": False, "ticks": 512,
     ...     "sim_time_s": 5.11, "cube_goal_position_error_m": 0.6, "cube_goal_yaw_error_rad": 0.0}))
     youbot-launch: FAILED: cube NOT placed, grasped=False, error 600.00 mm / 0.0000 rad, 511 steps (5.11 s)
     >>> verdict_line("x", {"success": False, "grasped": True, "placed": True, "cube_goal_position_error_m": 0.0,
     ...     "cube_goal_yaw_error_rad": 0.0, "settling_time_s": None}, cell="lift UNCLAMPED").split(": ", 2)[1:]
-    ['FAILED (cell)', 'cube placed (not a success), grasped=True, error 0.00 mm / 0.0000 rad, never settled; lift UNCLAMPED']
+    ['FAILED (cell)', 'cube placed (not a success), grasped=True, error 0.00 mm / 0.0000 rad, never settled; lift
+    UNCLAMPED']
     """
     ok = bool(outcome["success"])
     if ok:
@@ -244,7 +246,7 @@ def write_deliverables(
     k = ticks_per_frame(dt)
     out.mkdir(parents=True, exist_ok=True)
     paths = {name: out / name for name in DELIVERABLES}
-    times = np.arange(len(xerr)) * dt
+    times = np.arange(len(xerr), dtype=np.float64) * dt
     write_csv_rows(paths[SCENE6], frame_rows(scene6, k))
     write_csv_rows(paths[SCENE8], frame_rows(reference, k))
     write_csv_rows(paths[XERR], frame_rows(xerr, k))

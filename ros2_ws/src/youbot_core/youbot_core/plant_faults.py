@@ -77,7 +77,8 @@ def apply_faults(
 
     Slip 0.25 moves the chassis by three quarters of the wheel motion; the encoders still see all of it:
 
-    >>> out = apply_faults(np.array([0, 0, 0, 0, 0, 4.0, 4.0, 4.0, 4.0]), PlantFaults(wheel_slip=0.25), np.random.default_rng(0))
+    >>> speeds = np.array([0, 0, 0, 0, 0, 4.0, 4.0, 4.0, 4.0])
+    >>> out = apply_faults(speeds, PlantFaults(wheel_slip=0.25), np.random.default_rng(0))
     >>> out.applied[N_ARM:].tolist(), out.encoder_extra.tolist()
     ([3.0, 3.0, 3.0, 3.0], [1.0, 1.0, 1.0, 1.0])
     """

@@ -179,7 +179,7 @@ def plan_trajectory(*poses_in: SE3, k: int = 1, options: TrajectoryOptions = Tra
     if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 1:
         raise InputError(f"k must be an integer >= 1 (reference rows per 0.01 s), got {k!r}")
     k = int(k)
-    poses = key_poses(*(as_se3(T, name) for T, name in zip(poses_in, POSE_NAMES)))
+    poses = key_poses(*(as_se3(T, name) for T, name in zip(poses_in, POSE_NAMES, strict=True)))
     check_reach(poses)
     return plan_through(poses, SEGMENT_NAMES, SEGMENT_GRIPPER, k, options)
 
@@ -243,7 +243,8 @@ def reach_warning(plan: TrajectoryPlan) -> str | None:
     >>> from youbot_core.task import Task
     >>> plan = plan_trajectory(*Task(cube_initial=(2.5, 1.5, 0.5), cube_goal=(-2.0, -1.0, 1.0)).poses())
     >>> print(reach_warning(plan))  # doctest: +ELLIPSIS
-    warning: the reference leaves the arm's reach on 902 of 5608 rows (segment standoff; the wrist up to z = 0.690 m, ...
+    warning: the reference leaves the arm's reach on 902 of 5608 rows (segment standoff; the wrist up to z = 0.690 m,
+    ...
     >>> reach_warning(plan_trajectory(*Task().poses())) is None
     True
     """
@@ -308,7 +309,8 @@ def trajectory_generator(
 
     >>> from youbot_core.task import Task
     >>> t = Task()
-    >>> rows = trajectory_generator(t.tse_initial(), t.tsc_initial(), t.tsc_final(), t.tce_grasp(), t.tce_standoff(), k=1)
+    >>> rows = trajectory_generator(t.tse_initial(), t.tsc_initial(), t.tsc_final(), t.tce_grasp(), t.tce_standoff(),
+    ...                             k=1)
     >>> rows.shape[1], float(rows[0, 12]), float(rows[-1, 12])
     (13, 0.0, 0.0)
     """

@@ -1,1 +1,2 @@
-"""ROS glue shared by the youBot nodes: QoS profiles, topic names, message <-> array conversions, declared parameters and the node entry-point wrapper."""
+"""ROS glue shared by the youBot nodes: QoS profiles, topic names, message <-> array conversions, declared
+parameters and the node entry-point wrapper."""

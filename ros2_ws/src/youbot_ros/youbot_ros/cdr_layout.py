@@ -188,7 +188,7 @@ def _kinds(slot: Any) -> set[str]:
 
 
 def _walk(w: _Writer, msg: Any, prefix: str) -> None:
-    for name, slot in zip(msg.get_fields_and_field_types(), msg.SLOT_TYPES):
+    for name, slot in zip(msg.get_fields_and_field_types(), msg.SLOT_TYPES, strict=True):
         path = f"{prefix}{name}"
         value = getattr(msg, name)
         kinds = _kinds(slot)

@@ -27,7 +27,7 @@ import numpy as np
 from builtin_interfaces.msg import Duration, Time
 from geometry_msgs.msg import Pose, PoseStamped, Twist, TwistStamped
 from nav_msgs.msg import Odometry, Path
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
@@ -367,7 +367,7 @@ def pose_stamped_fields(T: SE3) -> Fields:
     return {"pose": se3_to_pose7(T)}
 
 
-def _diagonal(variances: Sequence[float]) -> list[float]:
+def _diagonal(variances: ArrayLike) -> list[float]:
     """A 6x6 covariance, row-major, of its diagonal."""
     return [float(v) for v in np.diag(np.asarray(variances, dtype=float)).reshape(36)]
 
@@ -568,7 +568,7 @@ def rows_to_trajectory(
             points.append(JointTrajectoryPoint(time_from_start=Duration(sec=sec, nanosec=nanosec)))
         msg.points = points
     msg.header.stamp = stamp
-    for pt, row in zip(msg.points, rows):
+    for pt, row in zip(msg.points, rows, strict=True):
         pt.positions = float64s(row)
     return msg
 

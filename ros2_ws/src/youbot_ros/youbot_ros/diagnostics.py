@@ -19,6 +19,7 @@ rebuild the state tick by tick (``youbot_analysis.signals``).
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 from builtin_interfaces.msg import Time
@@ -89,7 +90,7 @@ class NodeDiagnostics:
         kind: str,
         level: bytes,
         message: str,
-        tally: dict[str, object] | None = None,
+        tally: Mapping[str, object] | None = None,
         **values: object,
     ) -> None:
         """The status of ``kind`` as of ``stamp``: published at once if it is new or its level, message or

@@ -54,10 +54,13 @@ def rcl_init_error(exc: BaseException) -> str:
     """rcl's refusal of a node's arguments, on one line without its C source locations, with a hint for
     the usual cause: a list mixing integers and floats, which rcl's YAML parser refuses.
 
-    >>> print(rcl_init_error(RuntimeError("failed to initialize rcl: Couldn't parse params file: '--params-file a.yaml'. "
+    >>> print(rcl_init_error(RuntimeError(
+    ...       "failed to initialize rcl: Couldn't parse params file: '--params-file a.yaml'. "
     ...       "Error: Sequence should be of same type. Value type 'integer' do not belong at line_num 50, at "
     ...       "/project/src/parse.c:350, at /project/src/rcl/arguments.c:415")))
-    rcl cannot read the arguments: Couldn't parse params file: '--params-file a.yaml'. Error: Sequence should be of same type. Value type 'integer' do not belong at line_num 50 (a list mixing integers and floats, such as [1.0, 0]: write 0.0; youbot-launch and youbot-replay convert such lists themselves)
+    rcl cannot read the arguments: Couldn't parse params file: '--params-file a.yaml'. Error: Sequence should be of same
+    type. Value type 'integer' do not belong at line_num 50 (a list mixing integers and floats, such as [1.0, 0]: write
+    0.0; youbot-launch and youbot-replay convert such lists themselves)
     """
     text = re.sub(r", at /\S+:\d+", "", str(exc)).removeprefix("failed to initialize rcl: ")
     hint = (
@@ -73,7 +76,8 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
     """Create the node with ``factory`` and spin it until shutdown or until it asks to stop.
 
     A node may set ``node.finished = True`` to end the spin (for example the plant when
-    the task is done), and ``node.exit_code`` for the process' exit code (default 0). While the node is being made (imports, loading the compiled kernel: seconds
+    the task is done), and ``node.exit_code`` for the process' exit code (default 0). While the node is being made
+    (imports, loading the compiled kernel: seconds
     on a loaded machine) SIGINT and SIGTERM abort at once. While it spins they only ask the spin
     loop to stop (it looks every 0.1 s): rclpy's own SIGINT handling raises KeyboardInterrupt
     wherever Python happens to be, and inside a callback (the servo kernel's, most of a tick) the

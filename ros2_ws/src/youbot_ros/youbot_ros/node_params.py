@@ -47,10 +47,12 @@ def refuse_undeclared_layers(node_name: str, groups: Mapping[str, type], overrid
     """A params file that switches a layer on (``<group>.enabled: true``) for a node that does not declare that
     group is refused: the node would run as if the layer were off, the run would not be what the file says.
 
-    >>> refuse_undeclared_layers("trajectory_node", {"task": object}, {"cell.enabled": Parameter("cell.enabled", value=True)})
+    >>> on = {"cell.enabled": Parameter("cell.enabled", value=True)}
+    >>> refuse_undeclared_layers("trajectory_node", {"task": object}, on)
     Traceback (most recent call last):
     ...
-    youbot_core.errors.ConfigError: parameter 'cell.enabled' = true switches on the cell layer, which trajectory_node does not run: start the layer's own trajectory_node (youbot-launch picks the layer's nodes)
+    youbot_core.errors.ConfigError: parameter 'cell.enabled' = true switches on the cell layer, which trajectory_node
+    does not run: start the layer's own trajectory_node (youbot-launch picks the layer's nodes)
     """
     for name, value in overrides.items():
         group, leaf = _split(name)

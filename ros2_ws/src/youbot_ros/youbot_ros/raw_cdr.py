@@ -100,7 +100,8 @@ class Sample:
     __slots__ = ("fast", "_data", "_template", "_msg")
 
     def __init__(self, template: CdrTemplate, data: bytes | None, msg: Any = None) -> None:
-        self._template, self._data, self._msg = template, data, msg
+        # The bytes are read only in the fast case, which has them; a deserialised sample keeps none.
+        self._template, self._data, self._msg = template, b"" if data is None else data, msg
         self.fast = msg is None  #: True: read in place from the bytes; False: deserialised
 
     @property
@@ -111,10 +112,11 @@ class Sample:
     @property
     def stamp_ns(self) -> int:
         """The message's stamp (header.stamp, Clock.clock), integer ns; LayoutError for a type without one."""
-        if self._template.stamp_path is None:
+        offset = self._template.stamp_offset
+        if self._template.stamp_path is None or offset is None:
             raise LayoutError(f"{self._template.msgtype} has no stamp")
         if self.fast:
-            return stamp_to_ns(*_STAMP.unpack_from(self._data, self._template.stamp_offset))
+            return stamp_to_ns(*_STAMP.unpack_from(self._data, offset))
         t = field_at(self._msg, self._template.stamp_path)
         return stamp_to_ns(t.sec, t.nanosec)
 

@@ -308,7 +308,8 @@ SCENE_TOPICS: tuple[SceneTopic, ...] = (
         TF,
         "tf2_msgs/msg/TFMessage",
         VOLATILE,
-        "per tick: odom -> base_footprint (/odom), world -> base_footprint_truth, every moving joint, odom -> cube; the lift's joints",
+        "per tick: odom -> base_footprint (/odom), world -> base_footprint_truth, every moving joint, odom -> cube; "
+        "the lift's joints",
         writer="recorder at close; robot_state_publisher",
     ),
     SceneTopic(
