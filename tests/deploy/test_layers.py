@@ -44,3 +44,38 @@ def test_reading_and_analysing_a_bag_imports_no_rclpy(tmp_path) -> None:
              f"read_bag({str(bag)!r}).messages('/cube/pose')\nprint(n, 'rclpy' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=120, check=True)
     assert out.stdout.split() == ["41", "False"], out.stderr
+
+
+def _string_literals(path):
+    """Every string constant of a module but its docstrings, with its line."""
+    import ast
+
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    docs = {
+        id(node.body[0].value)
+        for node in ast.walk(tree)
+        if isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef))
+        and node.body
+        and isinstance(node.body[0], ast.Expr)
+        and isinstance(node.body[0].value, ast.Constant)
+    }
+    return [(n.lineno, n.value) for n in ast.walk(tree)
+            if isinstance(n, ast.Constant) and isinstance(n.value, str) and id(n) not in docs]
+
+
+def test_a_topic_path_is_written_only_in_the_declared_graph() -> None:
+    """Issue 28: the graph's wiring is written once. A topic's path (``/joint_states``, or a relative name with a
+    namespace such as ``arm/command``) appears as a string literal only in ``youbot_ros/topics.py``; every other
+    module names it by its constant. A node written with its own literal would drift from the table (the endpoint
+    test compares the running nodes with it)."""
+    from youbot_ros import topics
+
+    declared = [*topics.GRAPH_TOPICS, *topics.SCENE_TOPICS]
+    paths = {t.path for t in declared} | {t.name for t in declared if "/" in t.name.strip("/")}
+    table = SRC / "youbot_ros" / "youbot_ros" / "topics.py"
+    modules = [f for pkg in sorted(SRC.iterdir()) if (pkg / "package.xml").exists() for f in sources(pkg)]
+    found = [f"{f.relative_to(SRC)}:{line}: {text!r}" for f in modules if f != table
+             for line, text in _string_literals(f) if text in paths]
+    assert len(modules) > 100
+    assert found == []
+    assert "/joint_states" in paths and "arm/command" in paths  # the check is not vacuous

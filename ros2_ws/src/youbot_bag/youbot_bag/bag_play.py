@@ -65,12 +65,12 @@ from youbot_bag.errors import PlayError
 from youbot_core.cli_args import ExitCode
 from youbot_core.errors import YoubotError
 from youbot_core.stamps import NS_PER_S, ns_to_stamp, seconds_to_ns
+from youbot_ros.topics import CLOCK as CLOCK_TOPIC
 
 if TYPE_CHECKING:
     from rclpy.qos import QoSProfile
 
 PROG = "youbot-bag-play"
-CLOCK_TOPIC = "/clock"
 #: After the last message, how long the player waits for subscribers to acknowledge everything (s).
 FLUSH_S = 5.0
 QOS_SOURCES = {"bag": "the bag", "graph": "the graph's topic registry"}

@@ -71,7 +71,9 @@ def task_config_schema() -> dict[str, Any]:
     """
     from youbot_core.declared_params import fields_of
     from youbot_core.sim_config import GROUPS
+    from youbot_ros import topics
 
+    task_topic = topics.spec(topics.TASK_CONFIG).path
     props = {
         f"{group}.{name}": _parameter(annotation, dict(fld.metadata))
         for group, cls in GROUPS.items()
@@ -80,8 +82,8 @@ def task_config_schema() -> dict[str, Any]:
     return {
         "$schema": DIALECT,
         "$id": TASK_CONFIG,
-        "title": "/task/config",
-        "description": "std_msgs/String data on /task/config (latched, published once by plant_node): the run's "
+        "title": task_topic,
+        "description": f"std_msgs/String data on {task_topic} (latched, published once by plant_node): the run's "
         "parameters as the plant runs them (youbot_core.sim_config.SimConfig.to_flat), every group "
         f"({', '.join(GROUPS)}) by flat name; SI units as each description says. "
         "youbot-replay and youbot-analyze read it back (SimConfig.from_flat).",
