@@ -66,7 +66,7 @@ def test_every_member_equals_its_single_run_to_1e_9(batch, singles) -> None:
 def test_joint_limits_bind_in_the_compared_runs(batch, singles) -> None:
     # Otherwise the equality above would not exercise the column-zeroing rounds.
     assert all(r.limited.any() for r in singles)
-    assert batch.run.held.any(axis=(1, 2)).all()
+    assert batch.run.limited.any(axis=(1, 2)).all()
 
 
 def test_the_rare_branches_are_taken_in_the_rare_batch(rare) -> None:
@@ -74,7 +74,7 @@ def test_the_rare_branches_are_taken_in_the_rare_batch(rare) -> None:
     assert np.any(math.pi - theta < NEAR_PI)  # log6's θ ≈ π branch
     assert np.any(rare.run.dropped > 0)  # a singular value of J_e S dropped
     assert np.any(rare.run.posture_scaled)  # the null-space motion scaled under the speed limits
-    assert np.any(rare.run.held) and np.any(rare.run.saturated)
+    assert np.any(rare.run.limited) and np.any(rare.run.saturated)
 
 
 def test_every_rare_member_equals_its_single_run_to_1e_9(rare) -> None:

@@ -55,7 +55,7 @@ def test_the_cell_graph_equals_the_batch_cell_to_1e_9(runs) -> None:
     assert xerr.shape == np.asarray(batch.trace.xerr).shape and np.max(np.abs(xerr - batch.trace.xerr)) < 1e-9
     recorded, ours = json.loads((an / "summary.json").read_text()), batch.summary()
     assert recorded["cell"] == ours["cell"]
-    for key in ("steps", "grasped", "placed", "success", "joint_limit_hits", "speed_saturations", "cell_violations"):
+    for key in ("steps", "grasped", "placed", "success", "limited_joint_ticks", "speed_saturations", "cell_violations"):
         assert recorded[key] == ours[key], key
     for key in ("cube_final_height_m", "cube_goal_position_error_m", "xerr_final_norm"):
         assert recorded[key] == pytest.approx(ours[key], abs=1e-9), key

@@ -20,7 +20,7 @@ EXE = str(Path(sys.executable).parent / "youbot-sim")
 OUTPUTS = ("youbot_scene6.csv", "reference_scene8.csv", "xerr.csv", "xerr_ticks.csv", "xerr.png", "summary.json")
 SUMMARY_KEYS = {
     "steps", "duration_s", "xerr_final_norm", "grasped", "cube_final", "cube_goal_position_error_m",
-    "cube_goal_yaw_error_rad", "joint_limit_hits", "speed_saturations", "settling_time_s",
+    "cube_goal_yaw_error_rad", "limited_joint_ticks", "speed_saturations", "settling_time_s",
 }
 
 

@@ -207,7 +207,7 @@ def test_a_joint_that_would_cross_its_limit_is_held() -> None:
     assert np.all((limits[:, 0] <= nxt) & (nxt <= limits[:, 1]))
 
 
-def test_the_other_joints_take_over_the_held_joints_share() -> None:
+def test_the_other_joints_take_over_the_limited_joints_share() -> None:
     # With one column zeroed the remaining 8 still span the 6 twist directions, so Je·speeds = V.
     limits = WIDE.copy()
     limits[1] = [-1.0, 1.0]

@@ -496,8 +496,8 @@ def test_a_default_task_run_equals_the_numpy_backend_to_1e_10() -> None:
         backend.run(run, 0, len(plan.rows) - 1, np.zeros(1, dtype=bool))
         runs.append(run)
     a, b = runs
-    assert b.held.any() and not b.saturated.any()
-    np.testing.assert_array_equal(a.held, b.held)
+    assert b.limited.any() and not b.saturated.any()
+    np.testing.assert_array_equal(a.limited, b.limited)
     np.testing.assert_array_equal(a.dropped, b.dropped)
     assert np.max(np.abs(a.configs - b.configs)) <= 1e-10
     assert np.max(np.abs(a.xerr - b.xerr)) <= 1e-10

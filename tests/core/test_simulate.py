@@ -81,7 +81,7 @@ def test_summary_counts_are_consistent_with_the_arrays(runs) -> None:
     r = runs["default"]
     s = r.summary()
     assert s["steps"] == len(r.xerr) == len(r.configs) - 1 == len(r.plan.rows) - 1
-    assert s["joint_limit_hits"] == int(np.count_nonzero(r.limited.any(axis=1)))
+    assert s["limited_joint_ticks"] == int(np.count_nonzero(r.limited.any(axis=1)))
     assert s["speed_saturations"] == int(np.count_nonzero(r.saturated))
     assert r.scene6_rows.shape == (len(r.plan.rows), 13)
     np.testing.assert_array_equal(r.scene6_rows[:, 12], r.gripper)

@@ -48,14 +48,15 @@ def stamp_ns(array: DiagnosticArray) -> int:
     return time_to_ns(array.header.stamp)
 
 
-def test_a_held_state_goes_out_at_its_start_its_end_and_once_a_period_between(rig) -> None:
-    """A joint held from tick 10 to tick 349 (340 ticks), then free to tick 499: its start and end at
+def test_a_limited_joint_state_goes_out_at_its_start_its_end_and_once_a_period_between(rig) -> None:
+    """A joint limited from tick 10 to tick 349 (340 ticks), then free to tick 499: its start and end at
     their stamps, and whole periods of ticks between them (at ticks 100 + n·100 since tick 0)."""
     for tick in range(500):
-        held = 10 <= tick < 350
-        if held or "joint_limit" in rig.diag:
+        limited = 10 <= tick < 350
+        if limited or "joint_limit" in rig.diag:
             rig.diag.set(tick * TICK_NS, "joint_limit", DiagnosticStatus.OK,
-                         "joint limit avoidance" if held else "no joint held", **({"arm_joint_3": "held"} if held else {}))
+                         "joint limit avoidance" if limited else "no joint limited",
+                         **({"arm_joint_3": "limited"} if limited else {}))
         rig.diag.tick(tick * TICK_NS)
     got = rig.received()
     ticks = [stamp_ns(a) // TICK_NS for a in got]
@@ -63,8 +64,8 @@ def test_a_held_state_goes_out_at_its_start_its_end_and_once_a_period_between(ri
     assert [s.name for s in got[0].status] == ["diag_test_node: health"]
     assert Rig.of(got[0], "health")["level"] == DiagnosticStatus.OK
     got = got[1:]
-    assert [Rig.of(a, "joint_limit").get("arm_joint_3") for a in got] == ["held"] * 4 + [None, None]
-    assert Rig.of(got[-1], "joint_limit")["message"] == "no joint held"
+    assert [Rig.of(a, "joint_limit").get("arm_joint_3") for a in got] == ["limited"] * 4 + [None, None]
+    assert Rig.of(got[-1], "joint_limit")["message"] == "no joint limited"
 
 
 def test_a_storm_of_one_rejection_is_one_message_a_period_and_the_last_count_goes_out_at_the_end(rig) -> None:

@@ -27,7 +27,7 @@ from youbot_core.model import ARM_JOINT_NAMES, WHEEL_JOINT_NAMES, end_effector_p
 from youbot_core.se3 import rotation_to_quaternion, planar_pose, yaw_of
 from youbot_core.simulate import SimResult
 from youbot_core.stamps import ns_to_stamp, seconds_to_ns
-from youbot_control.controller_node import HELD
+from youbot_control.controller_node import LIMITED
 from youbot_ros.convert import REFERENCE_NAMES
 
 TS = get_typestore(Stores.ROS2_JAZZY)
@@ -159,7 +159,7 @@ def write_sim_bag(path: Path, cfg: SimConfig, result: SimResult, *, with_config:
     add("/reference/plan", 0, trajectory(0, rows, dt))
     speeds = np.zeros((n, 9))
     speeds[1:] = np.diff(result.configs[:, 3:12], axis=0) / dt
-    held_before: tuple | None = None  # None: no joint_limit status yet
+    limited_before: tuple | None = None  # None: no joint_limit status yet
     clipped_before: bool | None = None
     for i in range(n):
         ns = tick_ns(i, k)
@@ -179,22 +179,22 @@ def write_sim_bag(path: Path, cfg: SimConfig, result: SimResult, *, with_config:
             add("/arm/command", log, joint_state(ns, ARM_JOINT_NAMES, (), speeds[i + 1, :5]))
             add("/gripper/command", log, joint_state(ns, [GRIPPER_JOINT], [rows[i + 1, 12]]))
             add("/cmd_vel", log, twist((0, 0, 0), (0, 0, 0)))
-            held = {ARM_JOINT_NAMES[j]: HELD for j in np.nonzero(result.limited[i])[0]}
+            limited = {ARM_JOINT_NAMES[j]: LIMITED for j in np.nonzero(result.limited[i])[0]}
             ns1 = tick_ns(i + 1, k)
             count = int(result.saturated[: i + 1].sum())
             if per_event_diagnostics:
-                if held:
+                if limited:
                     add("/diagnostics", log, diag(ns, "controller_node: controller", 0, "joint limit avoidance",
-                                                  kind="joint_limit", **held))
+                                                  kind="joint_limit", **limited))
                 if result.saturated[i]:
                     add("/diagnostics", ns1, diag(ns1, "plant_node: plant", 0, "speed saturation",
                                                   kind="speed_saturation", count=count))
                 continue
-            if (held or held_before is not None) and tuple(held) != held_before:
+            if (limited or limited_before is not None) and tuple(limited) != limited_before:
                 add("/diagnostics", log, diag(ns, "controller_node: joint_limit", 0,
-                                              "joint limit avoidance" if held else "no joint held",
-                                              kind="joint_limit", **held))
-                held_before = tuple(held)
+                                              "joint limit avoidance" if limited else "no joint limited",
+                                              kind="joint_limit", **limited))
+                limited_before = tuple(limited)
             clipped = bool(result.saturated[i])
             if (clipped or clipped_before is not None) and clipped != clipped_before:
                 add("/diagnostics", ns1, diag(ns1, "plant_node: speed_saturation", 0,

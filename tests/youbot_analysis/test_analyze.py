@@ -74,11 +74,11 @@ def test_csvs_equal_youbot_sim(analysed, sim_out, name):
 def test_report_contents(analysed, sim_out):
     _, out = analysed
     want = json.loads((sim_out / "summary.json").read_text())
-    hits, ticks = want["joint_limit_hits"], want["steps"] + 1
+    hits, ticks = want["limited_joint_ticks"], want["steps"] + 1
     text = (out / "report.md").read_text()
     assert "**SUCCESS**" in text and "placement error" in text
     assert "settling time" in text and "| vz |" in text and "overshoot" in text
-    assert f"joint-limit hits (ticks with a joint held at its limit): {hits}" in text
+    assert f"limited joints (ticks with an arm joint at its limit): {hits}" in text
     assert "No lift topics in this bag." in text
     assert f"| /joint_states | sensor_msgs/msg/JointState | {ticks} |" in text
     assert "Lockstep recording" in text

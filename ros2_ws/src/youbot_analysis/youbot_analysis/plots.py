@@ -67,7 +67,7 @@ def joints_figure(sig: RunSignals):
         ax.axhline(hi, color="r", linestyle=":", linewidth=1.2)
         hits = np.nonzero(sig.limited[:, j])[0]
         if len(hits):
-            handles["held at a joint limit"] = ax.plot(t[hits], sig.scene6[hits, 3 + j], "x", color="k",
+            handles["limited (at a joint limit)"] = ax.plot(t[hits], sig.scene6[hits, 3 + j], "x", color="k",
                                                        markersize=3)[0]
         _segments(ax, starts)
         ax.set_ylabel(f"θ{j + 1} (rad)")

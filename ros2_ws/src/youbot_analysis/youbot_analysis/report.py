@@ -232,7 +232,7 @@ def render_report(bag: Bag, sig: RunSignals, summary: dict, physics: tuple[dict 
         lines.append(f"| {name} | {e[0]:+.4f} {unit} | {'never' if ts is None else ts} | {ov:.3g} {unit} | {pct} |")
     rejected = ", ".join(f"{k} {v}" for k, v in sorted(sig.rejected.items())) or "none"
     lines += ["", "## Limits", "",
-              f"- joint-limit hits (ticks with a joint held at its limit): {s['joint_limit_hits']}",
+              f"- limited joints (ticks with an arm joint at its limit): {s['limited_joint_ticks']}",
               f"- speed saturations (ticks with a clipped speed): {s['speed_saturations']}",
               f"- rejected inputs: {rejected}"]
     lines += ["", "## Lift", ""]

@@ -295,13 +295,20 @@ def _diag_values(status: Any) -> dict[str, str]:
     return {kv.key: kv.value for kv in status.values}
 
 
-def held_joints(values: dict[str, str]) -> list[int]:
-    """Indices of the arm joints a ``joint_limit`` diagnostic marks as held (one key per joint).
+#: A joint's value in a ``joint_limit`` diagnostic that marks it limited: today's word, and the older bags' one.
+LIMITED_VALUES = frozenset({"limited", "held"})
 
-    >>> held_joints({"kind": "joint_limit", "arm_joint_3": "held", "arm_joint_4": "held"})
+
+def limited_joints(values: dict[str, str]) -> list[int]:
+    """Indices of the arm joints a ``joint_limit`` diagnostic marks as limited (one key per joint; bags recorded
+    before the word was settled say "held").
+
+    >>> limited_joints({"kind": "joint_limit", "arm_joint_3": "limited", "arm_joint_4": "limited"})
     [2, 3]
+    >>> limited_joints({"kind": "joint_limit", "arm_joint_1": "held"})
+    [0]
     """
-    return [i for i, name in enumerate(ARM_JOINT_NAMES) if values.get(name) == "held"]
+    return [i for i, name in enumerate(ARM_JOINT_NAMES) if values.get(name) in LIMITED_VALUES]
 
 
 def _events(bag: Bag, dt: float, n_steps: int, origin_ns: int = 0) -> tuple[NDArray[np.bool_], NDArray[np.bool_], dict[str, int]]:
@@ -324,7 +331,7 @@ def _events(bag: Bag, dt: float, n_steps: int, origin_ns: int = 0) -> tuple[NDAr
             values = _diag_values(st)
             kind = values.get("kind", "")
             if kind == "joint_limit":
-                states.setdefault((st.name, kind), []).append((tick, held_joints(values)))
+                states.setdefault((st.name, kind), []).append((tick, limited_joints(values)))
             elif kind == "speed_saturation":
                 states.setdefault((st.name, kind), []).append((tick - 1, values.get("saturated", "True") == "True"))
             elif kind in REJECT_KINDS:

@@ -130,7 +130,7 @@ def shows(summary: dict, xerr: np.ndarray, window: int) -> list[str]:
         f"- Cube {'grasped' if summary['grasped'] else 'NOT grasped'}, "
         f"{'placed' if summary['placed'] else 'NOT placed'}: {summary['cube_goal_position_error_m'] * 1000:.2f} mm "
         f"and {np.degrees(summary['cube_goal_yaw_error_rad']):.3f} deg from the goal.",
-        f"- Joint-limit holds: {summary['joint_limit_hits']} ticks; speed saturations: {summary['speed_saturations']} ticks.",
+        f"- Limited joints (an arm joint at its limit): {summary['limited_joint_ticks']} ticks; speed saturations: {summary['speed_saturations']} ticks.",
     ]
     return lines
 

@@ -153,7 +153,7 @@ class CellTrace:
     guarded: list[str] = field(default_factory=list)
     xerr: list[NDArray[np.float64]] = field(default_factory=list)
     gripper: list[float] = field(default_factory=list)
-    limited: list[NDArray[np.bool_]] = field(default_factory=list)  #: (N−1, 5) joints held at a limit
+    limited: list[NDArray[np.bool_]] = field(default_factory=list)  #: (N−1, 5) the limited joints
     saturated: list[bool] = field(default_factory=list)  #: (N−1) a speed was clipped
     final: PlantState | None = None
     support: Callable[[float, float], float] | None = None  #: the surface under a floor point at the end
@@ -282,9 +282,9 @@ def simulate_cell(setup: CellSetup, actions: tuple[Action, ...] = (), *, faults:
                                permit=given.outputs.permit, hold=given.outputs.robot_hold)
         trace.guarded.append(step.reason)
         trace.xerr.append(step.feedback.xerr)
-        held_joints = np.zeros(N_ARM, dtype=bool)
-        held_joints[list(step.feedback.limited_joints)] = True
-        trace.limited.append(held_joints)
+        limited = np.zeros(N_ARM, dtype=bool)
+        limited[list(step.feedback.limited_joints)] = True
+        trace.limited.append(limited)
         # the platform after this tick's scan; the plant holds on the cell's robot hold, whatever it is commanded
         moved = session.advance(*plant.hold(given, lift, step.controls, float(rows[following, 12])))
         trace.saturated.append(moved.saturated)

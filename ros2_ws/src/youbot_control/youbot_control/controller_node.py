@@ -85,8 +85,9 @@ class ControllerNodeConfig:
     watchdog_ticks: int = param(2, "command zero when the newest state or reference is this many ticks old", ge=1)
 
 
-#: The value of a joint's key in a ``joint_limit`` diagnostic: that joint is held at its limit this tick.
-HELD = "held"
+#: The value of a joint's key in a ``joint_limit`` diagnostic: that joint is limited this tick (at its limit, out
+#: of the solve). Bags before 2026-12-25 say "held" (``youbot_analysis.signals.limited_joints`` reads both).
+LIMITED = "limited"
 #: References kept while no state comes to use them (the trajectory sends one a tick ahead).
 MAX_REFS = 100
 GROUPS = {"control": ControlConfig, "controller": ControllerNodeConfig, "plant": PlantConfig, "link": qos.LinkConfig}
@@ -212,10 +213,10 @@ class ControllerNode(Node):
         self.done_ns = stamp = stamp_ns
         self._publish(stamp, controls[:N_ARM], body_twist(controls[N_ARM:]), float(rows[1, 12]))
         self.err_pub.publish(stamp, **twist_stamped_fields(fb.xerr))
-        held = {ARM_JOINT_NAMES[j]: HELD for j in fb.limited_joints}
-        if held or "joint_limit" in self.diag:  # from the first hold on: its start and its end
+        limited = {ARM_JOINT_NAMES[j]: LIMITED for j in fb.limited_joints}
+        if limited or "joint_limit" in self.diag:  # from the first limited joint on: its start and its end
             self.diag.set(stamp, "joint_limit", DiagnosticStatus.OK,
-                          "joint limit avoidance" if held else "no joint held", **held)
+                          "joint limit avoidance" if limited else "no joint limited", **limited)
         self.diag.tick(stamp)
 
     def _hold(self, stamp_ns: int, reason: str | None = None) -> None:

@@ -76,7 +76,7 @@ def sweep_rows(result: BatchResult) -> list[dict]:
                 "overshoot_max": max(s["overshoot"]),
                 "xerr_final_norm": s["xerr_final_norm"],
                 "cube_goal_position_error_m": s["cube_goal_position_error_m"],
-                "joint_limit_hits": s["joint_limit_hits"],
+                "limited_joint_ticks": s["limited_joint_ticks"],
                 "speed_saturations": s["speed_saturations"],
                 "success": s["success"],
                 "failure": failure_reason(s, result.config.task),

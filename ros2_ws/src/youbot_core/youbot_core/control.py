@@ -56,7 +56,7 @@ TEXTBOOK_PINV_TOL = 1e-3
 TEXTBOOK_WHEEL_WEIGHT = 1.0
 TEXTBOOK_POSTURE_GAIN = 0.0
 #: The product's law (ControlConfig's defaults). pinv_tol 5e-3, not 1e-3: with the wheel columns
-#: weighted, a held elbow near its stretched limit leaves a singular value of ~0.003·σ_max, which
+#: weighted, a limited elbow near its stretched limit leaves a singular value of ~0.003·σ_max, which
 #: 1e-3 keeps and turns into ±10 rad/s chatter; 5e-3 drops it.
 PRODUCT_PINV_TOL = 5e-3
 PRODUCT_WHEEL_WEIGHT = 30.0
@@ -279,8 +279,9 @@ class FeedbackResult:
     ``controls`` (9): θ̇1..θ̇5, u1..u4 (rad/s), NextState's order. ``xerr``, ``vd``, ``v``
     (6): twists (ω, v) in {e}. ``je`` (6×9): columns u1..u4 then θ1..θ5, as in the
     capstone (zeroed columns included). ``integral`` (6): ∫X_err dt after this step.
-    ``limited_joints``: indices of arm joints held at their limits this step. ``dropped``: singular
-    values of J_e S the last solve dropped (below ``pinv_tol`` times the largest). ``posture_scale``:
+    ``limited_joints``: indices of the limited joints this step (arm joints at their limits, out of the
+    solve). ``dropped``: singular values of J_e S the last solve dropped (below ``pinv_tol`` times the largest).
+    ``posture_scale``:
     the factor α ∈ [0, 1] the null-space motion was scaled by to respect the speed limits (1 when
     it fits, or when there is none). ``speed_scale``: the factor ∈ (0, 1] the whole command was
     scaled by (``speed_limiting`` ``scale``; 1 when it fits, or with ``clip``).
@@ -527,7 +528,7 @@ def feedback_step(
     preferred = posture_rates(thetas, law.joint_limits, law.posture_gain)
     speeds, dropped, alpha = redundancy_solve(je, v, law, preferred)
 
-    held: list[int] = []
+    limited: list[int] = []
     limits = law.joint_limits
     if limits is not None:
         # A zeroed column can only free others, but a changed solution may push another
@@ -535,20 +536,20 @@ def feedback_step(
         excess_now = range_excess(thetas, limits)
         for _ in range(N_ARM):
             leaving = range_excess(thetas + speeds[N_WHEELS:] * law.dt, limits) > excess_now
-            out = [j for j in np.flatnonzero(leaving).tolist() if j not in held]
+            out = [j for j in np.flatnonzero(leaving).tolist() if j not in limited]
             if not out:
                 break
-            held.extend(out)
+            limited.extend(out)
             columns = [N_WHEELS + j for j in out]
             je[:, columns] = 0.0
-            preferred[columns] = 0.0  # a held joint stays put
+            preferred[columns] = 0.0  # a limited joint stays put
             speeds, dropped, alpha = redundancy_solve(je, v, law, preferred)
         # A zero column gets a zero speed from pinv up to rounding; make "stays put" exact.
-        speeds[[N_WHEELS + j for j in held]] = 0.0
+        speeds[[N_WHEELS + j for j in limited]] = 0.0
     speed_scale = 1.0
     if law.speed_limiting == "scale" and law.speed_limits is not None:
         speed_scale = uniform_speed_scale(speeds, law.speed_limits)
         if speed_scale < 1.0:  # the clip only absorbs the last bit of rounding at the worst speed
             speeds = np.clip(speeds * speed_scale, -law.speed_limits, law.speed_limits)
     controls = np.concatenate([speeds[N_WHEELS:], speeds[:N_WHEELS]])
-    return FeedbackResult(controls, xerr, vd, v, je, acc, tuple(sorted(held)), dropped, alpha, speed_scale)
+    return FeedbackResult(controls, xerr, vd, v, je, acc, tuple(sorted(limited)), dropped, alpha, speed_scale)

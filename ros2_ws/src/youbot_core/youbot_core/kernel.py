@@ -692,10 +692,11 @@ def _integrate(integral, xerr, law):
 @njit(cache=True)
 def _control(q, xd, vd, integral, setup, out, work):
     """control.feedback_step with V_d given. ``setup`` is (K_p, K_i, law, robot); writes ``out`` =
-    (controls, X_err, V, J_e with the holds zeroed, the held joints) and updates ``integral`` in place.
+    (controls, X_err, V, J_e with the limited joints' columns zeroed, the limited joints) and updates ``integral`` in
+    place.
     Returns (dropped, α, log branch of X_err, speed scale)."""
     kp, ki, law, robot = setup
-    controls, xerr, v, je, held = out
+    controls, xerr, v, je, limited = out
     (T0e, jarm, T1, T2, X, XiXd, Ad, t6), (js, speeds, preferred, z0, x, proj, excess_now, leaving), solve = work
     dt = law[L_DT]
     _arm_kinematics(q, robot, T0e, jarm)
@@ -744,7 +745,7 @@ def _control(q, xd, vd, integral, setup, out, work):
     for j in range(N_ARM):
         lo, hi = law[L_LIMITS + 2 * j], law[L_LIMITS + 2 * j + 1]
         preferred[N_WHEELS + j] = gain * (0.5 * (lo + hi) - q[3 + j]) if (has_limits and gain > 0.0) else 0.0
-        held[j] = False
+        limited[j] = False
     dropped, alpha = _redundancy_solve(je, v, law, preferred, speeds, js, z0, x, proj, solve)
     if has_limits:
         # The joint-limit holds (control.range_excess), at most N_ARM rounds.
@@ -756,7 +757,7 @@ def _control(q, xd, vd, integral, setup, out, work):
             new = False
             for j in range(N_ARM):
                 leaving[j] = False
-                if held[j]:
+                if limited[j]:
                     continue
                 lo, hi = law[L_LIMITS + 2 * j], law[L_LIMITS + 2 * j + 1]
                 nxt = q[3 + j] + speeds[N_WHEELS + j] * dt
@@ -765,14 +766,14 @@ def _control(q, xd, vd, integral, setup, out, work):
             if not new:
                 break
             for j in range(N_ARM):
-                if leaving[j] and not held[j]:
-                    held[j] = True
+                if leaving[j] and not limited[j]:
+                    limited[j] = True
                     for i in range(6):
                         je[i, N_WHEELS + j] = 0.0
                     preferred[N_WHEELS + j] = 0.0
             dropped, alpha = _redundancy_solve(je, v, law, preferred, speeds, js, z0, x, proj, solve)
         for j in range(N_ARM):
-            if held[j]:
+            if limited[j]:
                 speeds[N_WHEELS + j] = 0.0
     # control.uniform_speed_scale, then the clip that absorbs the rounding at the worst speed.
     speed_scale = 1.0
@@ -855,7 +856,7 @@ _PLAN = f"UniTuple({_MAT}, 2)"
 _MEMBERS = f"Tuple(({_MAT}, {_MAT}, {_STACK}, {_STACK}, b1[::1]))"
 #: the vectors of a run: (law, robot, plant).
 _VECTORS = f"UniTuple({_VEC}, 3)"
-#: a run's per-step records: (configs (B, N or 1, 12), X_err (B, N−1, 6), held (B, N−1, 5),
+#: a run's per-step records: (configs (B, N or 1, 12), X_err (B, N−1, 6), limited (B, N−1, 5),
 #: saturated (B, N−1), dropped (B, N−1), posture scaled (B, N−1)).
 _RECORD = f"Tuple(({_STACK}, {_STACK}, b1[:, :, ::1], b1[:, ::1], i1[:, ::1], b1[:, ::1]))"
 
@@ -865,7 +866,7 @@ def control_step(q, integral, reference, setup, out):
     """One control step (control.feedback_step) at ``q`` for ``reference`` = (X_d, X_d,next) with
     ``setup`` = (K_p, K_i, law, robot). ``integral`` is updated in place; ``out`` = (controls, X_err,
     V_d, V, J_e) is written. Returns (singular values dropped, posture scale α, X_err's log6 branch,
-    speed scale, the held joints as a bit mask: bit j for θ_j+1)."""
+    speed scale, the limited joints as a bit mask: bit j for θ_j+1)."""
     xd, xd_next = reference
     law, robot = setup[2], setup[3]
     controls, xerr, vd, v, je = out
@@ -877,11 +878,11 @@ def control_step(q, integral, reference, setup, out):
     dt = law[L_DT]
     for i in range(6):
         vd[i] = vd[i] / dt
-    held = np.empty(N_ARM, dtype=np.bool_)
-    dropped, alpha, branch, speed_scale = _control(q, xd, vd, integral, setup, (controls, xerr, v, je, held), work)
+    limited = np.empty(N_ARM, dtype=np.bool_)
+    dropped, alpha, branch, speed_scale = _control(q, xd, vd, integral, setup, (controls, xerr, v, je, limited), work)
     mask = 0
     for j in range(N_ARM):
-        if held[j]:
+        if limited[j]:
             mask |= 1 << j
     return dropped, alpha, branch, speed_scale, mask
 
@@ -939,7 +940,7 @@ def _run_member(plan, members, vectors, record, b, s0, s1):
     rows, vd = plan
     Q, INTEGRAL, KP, KI, hold = members
     law, robot, plant = vectors
-    configs, xerr, held, saturated, dropped, scaled = record
+    configs, xerr, limited, saturated, dropped, scaled = record
     q, integral, stop = Q[b], INTEGRAL[b], hold[b]
     keep = configs.shape[1] == rows.shape[0]
     setup = (KP[b], KI[b], law, robot)
@@ -949,7 +950,7 @@ def _run_member(plan, members, vectors, record, b, s0, s1):
     v, je = np.empty(6), np.empty((6, N_Q))
     for i in range(s0, s1):
         _row_to_se3(rows[i], xd)
-        d, alpha, _, _ = _control(q, xd, vd[i], integral, setup, (controls, xerr[b, i], v, je, held[b, i]), work)
+        d, alpha, _, _ = _control(q, xd, vd[i], integral, setup, (controls, xerr[b, i], v, je, limited[b, i]), work)
         dropped[b, i] = d
         scaled[b, i] = alpha < 1.0
         if stop:

@@ -54,7 +54,8 @@ class Run:
 
     Arrays lead with the member axis: ``q`` (B, 12) and ``integral`` (B, 6) are the current state;
     ``configs`` (B, N, 12) (only with ``keep_configs``, else (B, 1, 12)), ``xerr`` (B, N−1, 6),
-    ``held`` (B, N−1, 5), ``saturated`` (B, N−1), ``dropped`` (B, N−1: singular values the last solve
+    ``limited`` (B, N−1, 5: the limited joints), ``saturated`` (B, N−1), ``dropped`` (B, N−1: singular values the last
+    solve
     dropped) and ``posture_scaled`` (B, N−1: the null-space motion was scaled down) are per step.
     """
 
@@ -69,7 +70,7 @@ class Run:
     integral: NDArray[np.float64] = field(init=False)
     configs: NDArray[np.float64] = field(init=False)
     xerr: NDArray[np.float64] = field(init=False)
-    held: NDArray[np.bool_] = field(init=False)
+    limited: NDArray[np.bool_] = field(init=False)
     saturated: NDArray[np.bool_] = field(init=False)
     dropped: NDArray[np.int8] = field(init=False)
     posture_scaled: NDArray[np.bool_] = field(init=False)
@@ -84,7 +85,7 @@ class Run:
         self.configs = np.empty((B, n if self.keep_configs else 1, CONFIG_LEN))
         self.configs[:, 0] = self.q
         self.xerr = np.empty((B, n - 1, 6))
-        self.held = np.zeros((B, n - 1, N_ARM), dtype=np.bool_)
+        self.limited = np.zeros((B, n - 1, N_ARM), dtype=np.bool_)
         self.saturated = np.zeros((B, n - 1), dtype=np.bool_)
         self.dropped = np.zeros((B, n - 1), dtype=np.int8)
         self.posture_scaled = np.zeros((B, n - 1), dtype=np.bool_)
@@ -121,7 +122,7 @@ class NumpyBackend:
                 fb = feedback_step(law, q, row_to_se3(run.rows[i]), row_to_se3(run.rows[i + 1]), integral)
                 integral = fb.integral
                 run.xerr[b, i] = fb.xerr
-                run.held[b, i, list(fb.limited_joints)] = True
+                run.limited[b, i, list(fb.limited_joints)] = True
                 run.dropped[b, i] = fb.dropped
                 run.posture_scaled[b, i] = fb.posture_scale < 1.0
                 controls = np.zeros_like(fb.controls) if hold[b] else fb.controls
@@ -131,8 +132,8 @@ class NumpyBackend:
             run.q[b], run.integral[b] = q, integral
 
 
-#: The kernel's bit mask of held joints (bit j: θ_j+1) as FeedbackResult.limited_joints.
-_HELD_JOINTS = tuple(tuple(j for j in range(N_ARM) if mask >> j & 1) for mask in range(1 << N_ARM))
+#: The kernel's bit mask of limited joints (bit j: θ_j+1) as FeedbackResult.limited_joints.
+_LIMITED_JOINTS = tuple(tuple(j for j in range(N_ARM) if mask >> j & 1) for mask in range(1 << N_ARM))
 
 
 class CompiledBackend:
@@ -188,14 +189,14 @@ class CompiledBackend:
         f8 = np.float64
         out = controls, xerr, vd, v, je = np.empty(9), np.empty(6), np.empty(6), np.empty(6), np.empty((6, 9))
         acc = np.array(integral, dtype=f8)  # a copy: the kernel updates it in place
-        dropped, alpha, _, speed_scale, held = self.kernel.control_step(
+        dropped, alpha, _, speed_scale, limited = self.kernel.control_step(
             np.ascontiguousarray(q, dtype=f8),
             acc,
             (np.ascontiguousarray(xd, dtype=f8), np.ascontiguousarray(xd_next, dtype=f8)),
             self._setup(law),
             out,
         )
-        return FeedbackResult(controls, xerr, vd, v, je, acc, _HELD_JOINTS[held], dropped, alpha, speed_scale)
+        return FeedbackResult(controls, xerr, vd, v, je, acc, _LIMITED_JOINTS[limited], dropped, alpha, speed_scale)
 
     def next_state(
         self, config: NDArray[np.float64], controls: NDArray[np.float64], plant: PlantStep
@@ -224,7 +225,7 @@ class CompiledBackend:
             (run.rows, run.vd),
             (run.q, run.integral, KP, KI, hold),
             (self._setup(run.law)[2], k.ROBOT, self._plant(run.plant)),
-            (run.configs, run.xerr, run.held, run.saturated, run.dropped, run.posture_scaled),
+            (run.configs, run.xerr, run.limited, run.saturated, run.dropped, run.posture_scaled),
             s0,
             s1,
         )

@@ -36,7 +36,7 @@ class SimResult:
     configs: NDArray[np.float64]
     gripper: NDArray[np.float64]
     xerr: NDArray[np.float64]
-    limited: NDArray[np.bool_]  #: (N−1, 5): joint held at its limit at that tick
+    limited: NDArray[np.bool_]  #: (N−1, 5): the limited joints at that tick
     saturated: NDArray[np.bool_]  #: (N−1,): some speed was clipped at that tick
     final: PlantState
     plant_result: dict  #: the plant's result, as plant_node publishes it on /plant/result
@@ -90,7 +90,7 @@ def summarize(
         "settled_in_segment_1": settle is not None and settle <= plan.segment_durations_s[0],
         "segment_starts_s": list(plan.segment_starts_s),
         **outcome,
-        "joint_limit_hits": int(np.count_nonzero(np.any(limited, axis=1))),
+        "limited_joint_ticks": int(np.count_nonzero(np.any(limited, axis=1))),
         "speed_saturations": int(np.count_nonzero(saturated)),
         "success": success,
     }
@@ -104,7 +104,7 @@ class ClosedLoop:
     """B closed-loop runs of one task (gains per member), what ``simulate`` and ``simulate_batch`` run.
 
     ``run`` holds the servo arrays, leading with the member axis (``run.xerr`` (B, N−1, 6),
-    ``run.held``, ``run.saturated``, ``run.dropped``, ``run.posture_scaled``, ``run.configs``;
+    ``run.limited``, ``run.saturated``, ``run.dropped``, ``run.posture_scaled``, ``run.configs``;
     see :class:`youbot_core.servo.Run`); ``gripper`` is (B, N); ``sessions`` each member's plant.
     """
 
@@ -123,7 +123,7 @@ class ClosedLoop:
             run.configs[b],
             self.gripper[b],
             run.xerr[b],
-            run.held[b],
+            run.limited[b],
             run.saturated[b],
             session.state,
             session.result(),

@@ -11,7 +11,7 @@ Each node keeps one status per kind of event, named ``"<node>: <kind>"`` (for ex
 - and once more when the node ends (:meth:`NodeDiagnostics.flush`, from ``run_node``).
 
 Running figures (``count``, a rejection's ``tally``) are not changes: they go out with the next
-publication. So a state that holds for many ticks (a joint held at its limit, a speed clipped) costs
+publication. So a state that holds for many ticks (a limited joint, a speed clipped) costs
 two messages, its start and its end, and a storm of rejections with one reason costs one message a
 second; every start and end of a state is published at the stamp it happens, so a reader can
 rebuild the state tick by tick (``youbot_analysis.signals``).
