@@ -133,14 +133,11 @@ def test_an_estop_press_between_two_scans_is_not_lost(dt: float, pressed: float,
 
 # --- 4. a leak the pump makes up for: its detection is the stop that loses the hold at height -------------------
 
-#: Findings 5 and 6 of the attack on issue 27, still open: the fault reaction drives nothing, so a leak the pump made
-#: up for empties the clamps with the load up; the fix is a latched fault mode that keeps Y2 and the pump feeding and
-#: allows only lowering home (README, residual risks). Strict: the day the fix lands these pass and must be unmarked.
-OPEN_HOLD_AT_HEIGHT = pytest.mark.xfail(strict=True, reason="open hazard (issue 27, attack findings 5-6): the fault "
-                                        "reaction stops the pump, so a fed leak loses the hold at height")
+#: Findings 5 and 6 of the attack on issue 27, fixed on lift-27c: a clamp-pressure fault found with the load up while
+#: Y2 feeds latches FAULT_HOLD (Y2 and the pump kept, only lowering home), and a reset is refused while the hold is
+#: lost with the load off home (tests/lift/test_lift_hold_fault.py has the rest).
 
 
-@OPEN_HOLD_AT_HEIGHT
 @pytest.mark.parametrize("ratio", [0.72, 0.8, 0.9, 0.928])
 def test_a_leak_found_while_fed_does_not_lose_the_hold_at_height(ratio: float) -> None:
     """clamp_leak at 0.102 m, ratio 0.9 (inside its declared range): the pump holds the clamps at 3.15 MPa, above
@@ -161,7 +158,6 @@ def test_a_leak_found_while_fed_does_not_lose_the_hold_at_height(ratio: float) -
 
 # --- 4b. a reset clears the report of a hold that is still lost at height -----------------------------------------
 
-@OPEN_HOLD_AT_HEIGHT
 def test_a_reset_does_not_clear_a_hold_lost_at_height() -> None:
     """E-stop at 0.102 m, a seal leak 0.5 s later: the hold margin is reported 1.33 s after the leak (2.683 MPa) and
     the hold is gone 0.48 s later (2.437 MPa, below the 2.439 MPa the load needs). The reset at 9.0 s is accepted:

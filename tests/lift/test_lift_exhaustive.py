@@ -85,7 +85,9 @@ def test_the_slice_is_safe_and_detected(singles) -> None:
 
 def test_the_exploration_is_not_vacuous(singles) -> None:
     modes = set().union(*(r.modes for r in singles))
-    assert modes == set(Mode)  # every mode, faults, E-stop and power return included, is reached
+    # every mode, faults, E-stop and power return included, is reached; the holding faults need a clamp-pressure
+    # fault (a leak, explored in make verify and on the real plant in tests/lift/test_lift_hold_fault.py)
+    assert modes == set(Mode) - interlock.HOLDING
     none = singles[0]
     assert 0 in none.positions  # the lift travels from home to the top band of the abstract stroke
     assert max(none.positions) * AB.unit_m >= PARAMS.stroke_m - PARAMS.top_band_m
@@ -226,6 +228,40 @@ CATCH: dict[str, tuple] = {
     "monitor lower_watchdog":
         ("validate", "defence in depth: a lowering that does not arrive stalls first; kept as the travel timer"),
     "monitor release_watchdog": ("scenarios", ["b2_stuck_closed_while_clamping"]),
+    # The holding faults (issue 27, attack findings 5 and 6).
+    _guard(Mode.FAULT_HOLD, Event.LOWER, "fed_hold"): ("explore", [(Fault.CLAMP_LEAK,)]),  # invariant 1: moved unheld
+    _guard(Mode.FAULT_HOLD, Event.LOWER, "not_home"):
+        ("validate", "usability: at home the lowering ends at once (AT_HOME, to FAULT); the refusal is pinned in the "
+                     "unit tests"),
+    # The E-stop acknowledged, the hold fault not: the reset accepted with the hold lost up breaks invariant 7.
+    _guard(Mode.FAULT, Event.RESET_HELD, "hold_kept"): ("scenarios", ["clamp_leak_estop_at_height"]),
+    _guard(Mode.ESTOP, Event.RESET_HELD, "hold_kept"):
+        ("validate", "defence in depth: with the hold lost up a reset in ESTOP is reset_hold_lost (to FAULT), so "
+                     "reset_held is never decided then"),
+    _guard(Mode.POWER_RESTORED, Event.RESET_HELD, "hold_kept"):
+        ("validate", "defence in depth: with the hold lost up a reset in POWER_RESTORED is reset_hold_lost (to "
+                     "FAULT), so reset_held is never decided then"),
+    **{_guard(m, Event.RESET_RELEASED, "hold_kept"):
+       ("validate", "unreachable: a reset to UNCLAMPED follows a completed release, which disarms the hold; kept so "
+                    "that every reset row has the guard") for m in (Mode.ESTOP, Mode.FAULT, Mode.POWER_RESTORED)},
+    _guard(Mode.ESTOP, Event.RESET_HOLD_LOST, "estop_released"): ("validate", REDUNDANT_ESTOP),
+    _guard(Mode.POWER_RESTORED, Event.RESET_HOLD_LOST, "estop_released"): ("validate", REDUNDANT_ESTOP),
+    _guard(Mode.FAULT, Event.CLAMP, "estop_released"): ("validate", REDUNDANT_ESTOP),
+    _guard(Mode.FAULT, Event.CLAMP, "hold_lost"):
+        ("validate", "without it a clamp command leaves FAULT without a reset for FAULT_HOLD, from which only a "
+                     "lowering is possible (at home it ends in FAULT at once): no load moves unheld and nothing is "
+                     "released; the table's check requires it"),
+    "coils FAULT_HOLD":
+        ("validate", "driving nothing is the old FAULT: the leak the pump made up for empties the clamps with the "
+                     "load up, reported, which invariant 7 allows; tests/lift/test_lift_hold_fault.py and the attack "
+                     "tests judge that hold on the plant"),
+    "coils FAULT_LOWERING":
+        ("validate", "driving nothing, the lowering home does not move and the hold goes as in FAULT_HOLD driving "
+                     "nothing (above); tests/lift/test_lift_hold_fault.py brings the load home on the plant"),
+    "estop FAULT_HOLD": ("scenarios", ["clamp_leak_partial"]),  # invariant 4: fed after the E-stop
+    "estop FAULT_LOWERING": ("scenarios", ["clamp_leak_estop_at_height"]),
+    "power_lost FAULT_HOLD": ("scenarios", ["clamp_leak_estop_at_height"]),  # invariant 5: fed on power return
+    "power_lost FAULT_LOWERING": ("scenarios", ["clamp_leak_estop_at_height"]),
     "coils ESTOP": ("explore", [()]),
     "coils POWER_RESTORED": ("explore", [(Fault.POWER_LOSS,)]),
     "coils HELD": ("explore", [()]),
@@ -234,10 +270,11 @@ CATCH: dict[str, tuple] = {
     "coils POWER_OFF": ("validate", "without control power no coil can act, whatever the PLC drives"),
     "hold_to_run RAISING": ("validate", "hold-to-run is pinned by the unit tests; no invariant of item 1 covers it"),
     "hold_to_run LOWERING": ("validate", "hold-to-run is pinned by the unit tests; no invariant of item 1 covers it"),
-    **{f"estop {m.value}": ("explore", [()]) for m in POWERED if COILS[m].pump},
+    **{f"estop {m.value}": ("explore", [()]) for m in POWERED - interlock.HOLDING if COILS[m].pump},
     **{f"estop {m.value}": ("validate", "the mode drives nothing already") for m in POWERED - {Mode.ESTOP}
        if not COILS[m].pump},
-    **{f"power_lost {m.value}": ("explore", [(Fault.POWER_LOSS,)]) for m in POWERED if COILS[m].pump},
+    **{f"power_lost {m.value}": ("explore", [(Fault.POWER_LOSS,)]) for m in POWERED - interlock.HOLDING
+       if COILS[m].pump},
 }
 
 
@@ -255,8 +292,8 @@ def _mutate(rule: str, monkeypatch: pytest.MonkeyPatch) -> dict:
         table[key] = Rule(table[key].target, tuple(g for g in table[key].guards if g.value != guard))
     elif kind == "monitor":
         del monitors[Monitor(what)]
-    elif kind == "coils":
-        coils[Mode(what)] = Coils(y2=True, pump=True)
+    elif kind == "coils":  # a stop that drives what it should not; a holding fault that drives nothing
+        coils[Mode(what)] = Coils() if COILS[Mode(what)].any else Coils(y2=True, pump=True)
     elif kind == "estop":
         table[(Mode(what), Event.ESTOP)] = Rule(Mode(what))
     elif kind == "power_lost":

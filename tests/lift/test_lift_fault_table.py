@@ -55,13 +55,17 @@ def test_fault_table_row(row: FaultRow) -> None:
     m = measured(row)
     monitor, longest_s = row.monitor, LONGEST_S[row.scenario]
     r = m.record
-    assert not (r.y1 or r.yn1 or r.y2 or r.yn2 or r.pump), "the safe stop drives nothing"
+    if r.state == "FAULT_HOLD":  # a clamp-pressure fault found with the load up while fed: the feed is kept
+        assert r.y2 and r.pump and not (r.y1 or r.yn1 or r.yn2), "the holding fault feeds the clamps, nothing else"
+        assert r.position_m > P.a1_made_below_m and row.fault is Fault.CLAMP_LEAK
+    else:
+        assert not (r.y1 or r.yn1 or r.y2 or r.yn2 or r.pump), "the safe stop drives nothing"
     assert r.position_m <= P.release_safe_height_m or r.clamped, "above home the clamps hold"
     assert 0.0 <= m.time_to_detect_s <= longest_s
     if monitor is None:
         assert r.state == "POWER_OFF"
     else:
-        assert r.state == "FAULT"
+        assert r.state in ("FAULT", "FAULT_HOLD")
         scenario_monitor = r.monitor
         assert scenario_monitor == monitor.value
 

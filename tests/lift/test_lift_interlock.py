@@ -68,9 +68,11 @@ def test_declared_tables_are_valid() -> None:
         ({(Mode.UNCLAMPED, Event.CLAMP): Rule(Mode.CLAMPING)},
          "UNCLAMPED --clamp--> CLAMPING: clamping from open clamps needs the guard clamps_open"),
         ({(Mode.ESTOP, Event.RESET_HELD): Rule(Mode.HELD)},
-         "ESTOP --reset_held--> HELD: a reset leads only to HELD or UNCLAMPED, with the E-stop released"),
+         "ESTOP --reset_held--> HELD: a reset leads only to HELD or UNCLAMPED, with the E-stop released and the hold "
+         "kept"),
         ({(Mode.FAULT, Event.RESET_HELD): Rule(Mode.CLAMPED, (Guard.ESTOP_RELEASED,))},
-         "FAULT --reset_held--> CLAMPED: a reset leads only to HELD or UNCLAMPED, with the E-stop released"),
+         "FAULT --reset_held--> CLAMPED: a reset leads only to HELD or UNCLAMPED, with the E-stop released and the "
+         "hold kept"),
     ],
 )
 def test_table_validation_rejects_unsafe_rows(edit, message) -> None:
@@ -82,7 +84,7 @@ def test_table_validation_rejects_unsafe_rows(edit, message) -> None:
 @pytest.mark.parametrize(
     ("mode", "bad", "message"),
     [
-        (Mode.CLAMPED, Coils(y1=True, y2=True, pump=True), "CLAMPED: a motion valve outside RAISING/LOWERING"),
+        (Mode.CLAMPED, Coils(y1=True, y2=True, pump=True), "CLAMPED: a motion valve outside RAISING/LOWERING/FAULT_LOWERING"),
         (Mode.RAISING, Coils(y1=True, yn1=True, y2=True, pump=True), "RAISING: Y1 and YN1 together"),
         (Mode.RELEASING, Coils(y2=True, yn2=True, pump=True), "RELEASING: Y2 and YN2 together"),
         (Mode.RAISING, Coils(y1=True, pump=True), "RAISING: motion without Y2 holding the clamps"),
@@ -103,7 +105,7 @@ def test_monitor_validation_requires_coverage() -> None:
     without_stall = {m: modes for m, modes in MONITORS.items() if m is not Monitor.STALL}
     with pytest.raises(TransitionTableError, match="monitor stall is not declared"):
         validate_table(TRANSITIONS, COILS, without_stall)
-    with pytest.raises(TransitionTableError, match="monitor stall must watch LOWERING"):
+    with pytest.raises(TransitionTableError, match="monitor stall must watch FAULT_LOWERING, LOWERING"):
         validate_table(TRANSITIONS, COILS, {**MONITORS, Monitor.STALL: frozenset({Mode.RAISING})})
     narrow = {**MONITORS, Monitor.CONFIRMATION_LOST: frozenset({Mode.RAISING, Mode.LOWERING})}
     with pytest.raises(TransitionTableError, match="monitor confirmation_lost must watch CLAMPED"):
@@ -402,8 +404,12 @@ def test_check_command_answers_like_step() -> None:
 
 
 def test_mode_groups() -> None:
-    assert STOPPED == {Mode.ESTOP, Mode.FAULT, Mode.POWER_RESTORED, Mode.POWER_OFF}
-    assert all(COILS[m] == OFF for m in STOPPED)
+    assert STOPPED == {Mode.ESTOP, Mode.FAULT, Mode.POWER_RESTORED, Mode.POWER_OFF, Mode.FAULT_HOLD,
+                       Mode.FAULT_LOWERING}
+    # every stop drives nothing but the holding faults, which keep the clamp feed (and YN1 to lower home)
+    assert all(COILS[m] == OFF for m in STOPPED - interlock.HOLDING)
+    assert COILS[Mode.FAULT_HOLD] == Coils(y2=True, pump=True)
+    assert COILS[Mode.FAULT_LOWERING] == Coils(yn1=True, y2=True, pump=True)
 
 
 # --- the unmeasured raise (motion plausibility across raises) -------------------------------------------------------

@@ -137,7 +137,8 @@ def test_rule_7_hold_at_height_fires_unless_reported_in_time() -> None:
     lost = first(leak, lambda p, o, r: p.position_after_m > P.release_safe_height_m
                  and not LIMITS.holding(p.travel_after, p.clamp_after_pa))
     unreported = [(p, o, False) for p, o, _ in leak]
-    assert judge(unreported)[1].startswith("7 hold at height")  # (or 9 first: the leak's detection)
+    # 7, or 9 first: the leak's detection (FAULT_HOLD keeps Y2 feeding, so the fed leak's demand stands on)
+    assert judge(unreported)[1].startswith(("7 hold at height", "9 detection: clamp_leak not reported"))
     assert judge(leak) is None and lost > 0
 
 

@@ -30,7 +30,7 @@ P = LiftParams()
 OFF = dict(y1=False, yn1=False, y2=False, yn2=False, pump=False)
 HAZARDS = {"b2_stuck_closed_while_clamping", "release_in_air", "wide_home_band", "estop_while_clamping",
            "power_return_while_clamping", "y2_coil_open", "stall_mid_stroke", "b2_lost_at_height", "clamp_leak_partial",
-           "supply_return_while_clamping"}
+           "supply_return_while_clamping", "clamp_leak_estop_at_height"}
 
 
 @functools.lru_cache(maxsize=None)
@@ -376,37 +376,83 @@ def test_a_short_stroke_caps_the_stall_time_by_the_lower_watchdog() -> None:
         LiftParams(stroke_m=0.05, working_height_m=0.04, stall_time_s=1.5)
 
 
+def _fed_holding(r: ScanRecord) -> bool:
+    return r.y2 and r.pump and not (r.y1 or r.yn2)
+
+
 def test_scenario_clamp_leak() -> None:
     recs = records("clamp_leak")
-    fault = first(recs, lambda r: r.state == "FAULT")
+    fault = first(recs, lambda r: r.fault is not None)
     # fed pressure sags as 1.75 + 1.75 exp(-t / 5 s) MPa: below 3.35 MPa at t = 5 ln(1.75 / 1.60) = 0.448 s, and
     # the feed monitor latches 0.2 s later (B2 still made: it would open at 2.8 MPa, 2.55 s after the leak began)
     assert fault.t == pytest.approx(5.0 + 5.0 * math.log(1.75 / 1.60) + 0.2, abs=0.015)
     assert fault.fault.startswith("clamp pressure low while fed: P2 3.29 MPa, below 3.35 MPa") and fault.b2
-    assert fault.clamped
-    # locked, the leak takes it on down: the hold monitor reports at 2.68 MPa, before the hold is gone at 2.44
+    assert fault.clamped and fault.state == "FAULT_HOLD" and _fed_holding(fault)  # the load up: the feed is kept
+    # the lowering home is accepted while P2 shows the fed clamps hold (the need plus P2's tolerance) and stops at it
+    assert at(recs, 8.0).state == "FAULT_LOWERING"
+    stopped = first(recs, lambda r: r.t > 8.0 and r.state == "FAULT_HOLD")
+    assert stopped.p2_pa < P.clamp_hold_pressure_pa + P.p2_tolerance_pa and stopped.clamped
+    assert 0.05 < stopped.position_m < fault.position_m
+    # fed at 1.75 MPa the leak is more than the pump makes up for: the hold margin is reported before the hold goes,
+    # and nothing moves unheld
     margin = first(recs, lambda r: r.monitor == "hold_margin")
     lost = first(recs, lambda r: r.t > 5.0 and not r.clamped)
     assert margin.t < lost.t and margin.clamp_pressure_pa > P.clamp_hold_pressure_pa
-    assert margin.fault.startswith("clamp hold margin gone: P2 2.677 MPa, below 2.683 MPa (the load needs 2.439 MPa")
+    assert margin.fault.startswith("clamp hold margin gone: P2 2.53")
     assert first(recs, lambda r: r.warning is not None).t < margin.t  # B2 opening warned first
-    assert at(recs, 8.0).refused.startswith("lower refused: fault latched")
+    assert all(not r.yn1 for r in recs if 5.0 < r.t and not r.clamped)
+    # repaired, the feed brings the pressure back: the lowering goes home and the lift settles with the pump off
+    assert at(recs, 11.0).refused.startswith("reset refused: fault latched")
+    home = first(recs, lambda r: r.t > 13.0 and r.state == "FAULT")
+    assert home.a1 and drives_nothing(home) and home.position_m <= P.release_safe_height_m
+    assert all(_fed_holding(r) for r in between(recs, fault.t, 13.0))
     assert recs[-1].state == "UNCLAMPED" and recs[-1].a1
     assert_clamps_open_only_at_home(recs)
 
 
 def test_scenario_clamp_leak_partial() -> None:
     recs = records("clamp_leak_partial")
-    fault = first(recs, lambda r: r.state == "FAULT")
+    fault = first(recs, lambda r: r.fault is not None)
     # fed towards 3.15 MPa at tau = 5 s: below 3.35 MPa after 5 ln(0.35 / 0.2) = 2.80 s, then 0.2 s
     assert fault.t == pytest.approx(10.0 + 5.0 * math.log(0.35 / 0.20) + 0.2, abs=0.015) and fault.t < 15.0
     assert fault.monitor == "clamp_feed" and fault.b2 and fault.clamped and fault.position_m > 0.3
+    assert fault.state == "FAULT_HOLD" and all(_fed_holding(r) and r.clamped for r in between(recs, fault.t, 15.0))
+    # the E-stop de-energises everything: locked, the leak empties the clamps, reported before the hold goes
     warned = first(recs, lambda r: r.warning is not None)
     margin = first(recs, lambda r: r.monitor == "hold_margin")
     lost = first(recs, lambda r: r.t > 10.0 and not r.clamped)
-    assert fault.t < warned.t < margin.t < lost.t and margin.clamped  # reported while it still held
-    assert at(recs, 15.0).state == "ESTOP" and at(recs, 15.0).monitor == "hold_margin"
-    assert all(drives_nothing(r) for r in between(recs, fault.t, 28.0))
+    assert 15.0 < warned.t < margin.t < lost.t and margin.clamped  # reported while it still held
+    assert at(recs, 15.0).state == "ESTOP" and all(drives_nothing(r) for r in between(recs, 15.0, 28.0))
+    # after the repair the reset acknowledges the E-stop, not the hold fault; a clamp feeds the clamps again
+    assert at(recs, 27.0).state == "FAULT" and "the clamp hold is lost with the load off home" in at(recs, 27.0).refused
+    assert at(recs, 28.0).state == "FAULT_HOLD" and at(recs, 30.0).state == "FAULT_LOWERING"
+    assert all(r.clamped for r in between(recs, 30.0, 36.0))
+    home = first(recs, lambda r: r.t > 30.0 and r.state == "FAULT")
+    assert home.a1 and drives_nothing(home)
+    assert recs[-1].state == "UNCLAMPED" and recs[-1].a1
+    assert_clamps_open_only_at_home(recs)
+
+
+def test_scenario_clamp_leak_estop_at_height() -> None:
+    recs = records("clamp_leak_estop_at_height")
+    fault = first(recs, lambda r: r.fault is not None)
+    assert fault.state == "FAULT_HOLD" and fault.monitor == "clamp_feed" and fault.position_m > 0.3
+    assert all(_fed_holding(r) and r.clamped for r in between(recs, fault.t, 14.0))
+    # every power loss and the E-stop de-energise everything; a reset with the hold lost up acknowledges only the
+    # stop (FAULT), a second is refused, and nothing is driven until a clamp command feeds the clamps again
+    for stop, back, reset, clamp in ((14.0, 14.5, 16.5, 17.5), (20.0, 20.3, 22.0, 22.5), (24.0, 24.5, 26.0, 26.5)):
+        assert all(drives_nothing(r) for r in between(recs, stop, clamp))
+        assert at(recs, reset).state == "FAULT" and "the clamp hold is lost with the load off home" in \
+            at(recs, reset).refused
+        assert not at(recs, reset).clamped and at(recs, reset).position_m > 0.2  # the hold is lost up: a stop's risk
+        assert at(recs, clamp).state == "FAULT_HOLD" and _fed_holding(at(recs, clamp))
+    assert at(recs, 17.0).state == "FAULT" and "the fault's cause is present" in at(recs, 17.0).refused
+    assert at(recs, 20.0).state == "POWER_OFF" and at(recs, 24.0).state == "ESTOP"
+    assert all(r.fault is not None for r in recs if r.position_m > P.release_safe_height_m and not r.clamped)
+    # the main cylinder moves only while the clamps hold; home, the lift settles with the pump off
+    assert all(r.clamped for r in recs if r.yn1)
+    home = first(recs, lambda r: r.t > 27.5 and r.state == "FAULT")
+    assert home.a1 and drives_nothing(home)
     assert recs[-1].state == "UNCLAMPED" and recs[-1].a1
     assert_clamps_open_only_at_home(recs)
 

@@ -163,7 +163,11 @@ def measure(row: FaultRow) -> Measured:
 
 def _safe_state(record: ScanRecord) -> str:
     clamps = "clamps holding" if record.clamped else f"clamps not holding ({record.clamp_travel:.0%} closed)"
-    return f"{record.state}, coils and pump off; load at {record.position_m:.3f} m, {clamps}"
+    if record.y2 and record.pump and not (record.y1 or record.yn1 or record.yn2):
+        driven = "Y2 and the pump keep feeding the clamps, only lowering home"
+    else:
+        driven = "coils and pump off"
+    return f"{record.state}, {driven}; load at {record.position_m:.3f} m, {clamps}"
 
 
 def bound_text(fault: Fault, params: LiftParams | None = None) -> str:

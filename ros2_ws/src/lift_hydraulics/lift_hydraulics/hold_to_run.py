@@ -18,10 +18,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from lift_hydraulics.interlock import Command, Mode
+from lift_hydraulics.interlock import LOWERINGS, Command, Mode
 
 HELD_COMMANDS = (Command.RAISE, Command.LOWER)
-_MOTION_OF = {Command.RAISE: Mode.RAISING, Command.LOWER: Mode.LOWERING}
+_MOTION_OF = {Command.RAISE: frozenset({Mode.RAISING}), Command.LOWER: LOWERINGS}
 
 
 @dataclass(frozen=True)
@@ -59,6 +59,6 @@ def press(
 
 def after_scan(hold: HoldToRun, mode: Mode) -> HoldToRun:
     """Release the button once the interlock has ended or refused its motion (end of stroke, home, fault)."""
-    if hold.held is not Command.NONE and mode is not _MOTION_OF[hold.held]:
+    if hold.held is not Command.NONE and mode not in _MOTION_OF[hold.held]:
         return HoldToRun()
     return hold

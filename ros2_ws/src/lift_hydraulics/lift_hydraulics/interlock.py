@@ -3,9 +3,11 @@
 Every safety rule is a row of a declared table, checked by :func:`validate_table` at import:
 
 * :data:`COILS` - what each mode drives (Y1 raise, YN1 lower, Y2 clamp, YN2 release, pump). Only
-  RAISING drives Y1, only LOWERING YN1, only RELEASING YN2; every stop, latched or waiting mode
-  drives nothing at all (pump off, every valve in its spring position). There is no override
-  after the table: the coils of a scan are ``COILS[mode]``.
+  RAISING drives Y1, only LOWERING (and FAULT_LOWERING) YN1, only RELEASING YN2; every stop, latched
+  or waiting mode drives nothing at all (pump off, every valve in its spring position), except the
+  holding faults (:data:`HOLDING`): FAULT_HOLD keeps Y2 and the pump feeding the clamps, and its lowering
+  home FAULT_LOWERING adds YN1. There is no override after the table: the coils of a scan are
+  ``COILS[mode]``.
 * :data:`TRANSITIONS` - ``(mode, event) -> Rule(target, guards)``. A command is accepted only if
   its row exists and every guard holds; the first failing guard gives the refusal reason.
 * :data:`MONITORS` - the fault monitors and the modes in which each watches; any of them
@@ -38,8 +40,16 @@ Signals and their plausibility (PLCopen SF_Equivalent style, two diverse channel
   home cannot tell a short raise from none), a raise needs it below the stall time (it is the
   raise's stall timer), and a lowering at home is possible while it is above 0.
 
+Holding fault (issue 27, attack findings 5 and 6): a clamp-pressure fault found with the load off home
+while Y2 feeds (:data:`HOLD_KEEPING`) latches FAULT_HOLD instead of FAULT, since a stop would let a leak
+the pump makes up for empty the locked clamps with the load up; only a lowering home (FAULT_LOWERING,
+guarded by ``fed_hold``: P2 at least the need plus its tolerance) leaves it, and home it settles in FAULT.
+A reset is refused while the hold is lost with the load off home (``hold_kept``); in ESTOP and
+POWER_RESTORED it then acknowledges the stop only (``reset_hold_lost``, to FAULT), and a clamp command
+in FAULT feeds the clamps again (``hold_lost``, to FAULT_HOLD).
+
 Safe stops (ISO 13850 stop category 0, restart interlock): E-stop, a fault and power return all
-lead to modes that drive nothing; the pilot-operated checks hold the clamps and the
+lead to modes that drive nothing (the holding fault aside); the pilot-operated checks hold the clamps and the
 counterbalance valve holds the load. Only a reset leaves them (refused while the button is
 pressed, and in the scan the stop latched), and a reset leads to HELD or UNCLAMPED, which also
 drive nothing: after a reset nothing moves until a new command.
@@ -86,17 +96,24 @@ class Mode(str, Enum):
     RAISING = "RAISING"
     LOWERING = "LOWERING"
     RELEASING = "RELEASING"
+    FAULT_HOLD = "FAULT_HOLD"
+    FAULT_LOWERING = "FAULT_LOWERING"
 
 
 # --- mode groups, defined once (the node, the sequence and the verification use these) ---------------
-#: Left only by a reset.
-LATCHED: frozenset[Mode] = frozenset({Mode.ESTOP, Mode.FAULT, Mode.POWER_RESTORED})
+#: A clamp-pressure fault found with the load off home while Y2 fed the clamps: the feed is kept (Y2 and the pump)
+#: and only a lowering home is possible (FAULT_LOWERING), which ends in FAULT; never a raise, a release or a reset.
+HOLDING: frozenset[Mode] = frozenset({Mode.FAULT_HOLD, Mode.FAULT_LOWERING})
+#: Left only by a reset (FAULT_HOLD: only by its lowering home, or a lost supply, to FAULT).
+LATCHED: frozenset[Mode] = frozenset({Mode.ESTOP, Mode.FAULT, Mode.POWER_RESTORED, Mode.FAULT_HOLD})
 #: Stopped by a safety function: ERROR on the diagnostics, the automatic sequence aborts.
-STOPPED: frozenset[Mode] = LATCHED | {Mode.POWER_OFF}
+STOPPED: frozenset[Mode] = LATCHED | {Mode.POWER_OFF, Mode.FAULT_LOWERING}
 POWERED: frozenset[Mode] = frozenset(Mode) - {Mode.POWER_OFF}
 #: Normal operation: the fault monitors watch here.
-WORKING: frozenset[Mode] = POWERED - LATCHED
-MOTION: frozenset[Mode] = frozenset({Mode.RAISING, Mode.LOWERING})
+WORKING: frozenset[Mode] = POWERED - LATCHED - HOLDING
+MOTION: frozenset[Mode] = frozenset({Mode.RAISING, Mode.LOWERING, Mode.FAULT_LOWERING})
+#: The lowering modes (YN1): the lowering's credit against the unmeasured raise, the lower watchdog.
+LOWERINGS: frozenset[Mode] = frozenset({Mode.LOWERING, Mode.FAULT_LOWERING})
 #: Modes that need the clamps confirmed by both channels in every scan.
 CONFIRMED: frozenset[Mode] = frozenset({Mode.CLAMPED, Mode.RAISING, Mode.LOWERING})
 
@@ -116,6 +133,7 @@ class Command(str, Enum):
 
 class Event(str, Enum):
     POWER_LOST = "power_lost"
+    HOLD_FAULT = "hold_fault"  # a fault that keeps the clamps fed (HOLD_KEEPING)
     POWER_ON = "power_on"
     ESTOP = "estop"
     FAULT = "fault"
@@ -131,6 +149,7 @@ class Event(str, Enum):
     STOP = "stop"
     RESET_HELD = "reset_held"
     RESET_RELEASED = "reset_released"
+    RESET_HOLD_LOST = "reset_hold_lost"  # a reset with the hold lost, the load off home: the stop is acknowledged
 
 
 class Guard(str, Enum):
@@ -145,6 +164,9 @@ class Guard(str, Enum):
     NOT_HOME = "not_home"  # not both A1 and X1 at home
     NOT_TOP = "not_top"
     ESTOP_RELEASED = "estop_released"
+    HOLD_KEPT = "hold_kept"  # not (clamps armed, the load off home by A1 or X1, P2 below the hold fault point)
+    FED_HOLD = "fed_hold"  # P2 at least the load's need plus P2's tolerance: the fed clamps hold the load
+    HOLD_LOST = "hold_lost"  # the clamps armed, the load off home by A1 or X1, P2 below the hold fault point
 
 
 class Monitor(str, Enum):
@@ -177,11 +199,19 @@ COILS: dict[Mode, Coils] = {
     Mode.RAISING: Coils(y1=True, y2=True, pump=True),
     Mode.LOWERING: Coils(yn1=True, y2=True, pump=True),
     Mode.RELEASING: Coils(yn2=True, pump=True),
+    Mode.FAULT_HOLD: Coils(y2=True, pump=True),  # the feed kept: fed, a leak the pump makes up for still holds
+    Mode.FAULT_LOWERING: Coils(yn1=True, y2=True, pump=True),
+}
+#: Exactly what the holding fault modes drive: the clamp feed, and YN1 only in the lowering home.
+HOLDING_COILS: dict[Mode, Coils] = {
+    Mode.FAULT_HOLD: Coils(y2=True, pump=True),
+    Mode.FAULT_LOWERING: Coils(yn1=True, y2=True, pump=True),
 }
 
 #: The modes that run the pump: B1 must read its delivery there.
 PUMPED: frozenset[Mode] = frozenset(m for m, c in COILS.items() if c.pump)
-#: Where the clamps are meant to hold with the clamp valve centred and the pump off (once they were confirmed).
+#: Where the clamps are meant to hold with the clamp valve centred and the pump off (once they were confirmed), and
+#: FAULT_HOLD (fed, but a latched stop: the hold margin reports there).
 CENTRED: frozenset[Mode] = frozenset({Mode.HELD}) | LATCHED
 #: Where the hold monitor watches the clamps once confirmed: locked, or fed again without the confirmation (a
 #: clamp from HELD: a leak may take the pressure down while the pump feeds it).
@@ -212,6 +242,18 @@ TRANSITIONS: dict[tuple[Mode, Event], Rule] = {
     (Mode.POWER_OFF, Event.POWER_ON): Rule(Mode.POWER_RESTORED),
     **_rows(POWERED, Event.ESTOP, Mode.ESTOP),
     **_rows(WORKING, Event.FAULT, Mode.FAULT),
+    # A clamp-pressure fault found with the load off home while Y2 feeds: the feed is kept, only lowering home.
+    **_rows(
+        (Mode.CLAMPING, Mode.CLAMPED, Mode.RAISING, Mode.LOWERING, Mode.FAULT_LOWERING),
+        Event.HOLD_FAULT,
+        Mode.FAULT_HOLD,
+    ),
+    (Mode.FAULT_HOLD, Event.FAULT): Rule(Mode.FAULT),  # the supply lost: nothing feeds; the pump stops
+    (Mode.FAULT_LOWERING, Event.FAULT): Rule(Mode.FAULT),
+    # The clamps are not confirmed (the leak); the fed pressure on P2, its tolerance aside, must hold the load.
+    (Mode.FAULT_HOLD, Event.LOWER): Rule(Mode.FAULT_LOWERING, (Guard.FED_HOLD, Guard.NOT_HOME)),
+    (Mode.FAULT_LOWERING, Event.AT_HOME): Rule(Mode.FAULT),
+    (Mode.FAULT_LOWERING, Event.HOLD_RELEASED): Rule(Mode.FAULT_HOLD),
     (Mode.CLAMPING, Event.CONFIRMED): Rule(Mode.CLAMPED),
     (Mode.RAISING, Event.AT_TOP): Rule(Mode.CLAMPED),
     (Mode.RAISING, Event.HOLD_RELEASED): Rule(Mode.CLAMPED),
@@ -235,8 +277,13 @@ TRANSITIONS: dict[tuple[Mode, Event], Rule] = {
     (Mode.CLAMPING, Event.STOP): Rule(Mode.HELD),  # stop halts the clamp travel too
     (Mode.RELEASING, Event.STOP): Rule(Mode.HELD),
     **_rows((Mode.UNCLAMPED, Mode.CLAMPED, Mode.HELD, *LATCHED), Event.STOP),
-    **_rows(LATCHED, Event.RESET_HELD, Mode.HELD, Guard.ESTOP_RELEASED),
-    **_rows(LATCHED, Event.RESET_RELEASED, Mode.UNCLAMPED, Guard.ESTOP_RELEASED),
+    # A reset never clears a stop while the hold it lost is still lost with the load up (FAULT_HOLD: no reset).
+    **_rows(LATCHED - {Mode.FAULT_HOLD}, Event.RESET_HELD, Mode.HELD, Guard.ESTOP_RELEASED, Guard.HOLD_KEPT),
+    **_rows(LATCHED - {Mode.FAULT_HOLD}, Event.RESET_RELEASED, Mode.UNCLAMPED, Guard.ESTOP_RELEASED, Guard.HOLD_KEPT),
+    # ... the E-stop or the power return is acknowledged, and the hold fault stays latched (FAULT, nothing driven);
+    # from there a new clamp command feeds the clamps again (FAULT_HOLD), from which only lowering home is possible.
+    **_rows((Mode.ESTOP, Mode.POWER_RESTORED), Event.RESET_HOLD_LOST, Mode.FAULT, Guard.ESTOP_RELEASED),
+    (Mode.FAULT, Event.CLAMP): Rule(Mode.FAULT_HOLD, (Guard.ESTOP_RELEASED, Guard.HOLD_LOST)),
 }
 
 #: The fault monitors in priority order, with the modes each watches. A monitor of :data:`REPORTING` may also
@@ -252,18 +299,30 @@ MONITORS: dict[Monitor, frozenset[Mode]] = {
     Monitor.HOME_DISCREPANCY: POWERED,
     Monitor.STALL: MOTION,
     Monitor.CLAMP_WATCHDOG: frozenset({Mode.CLAMPING}),
-    Monitor.LOWER_WATCHDOG: frozenset({Mode.LOWERING}),
+    Monitor.LOWER_WATCHDOG: LOWERINGS,
     Monitor.RELEASE_WATCHDOG: frozenset({Mode.RELEASING}),
 }
 #: The monitors that also report in a latched stop: the clamps must hold there too, and a channel fault found
 #: there (after a power return, say) is reported before the reset, not only after it.
 REPORTING: frozenset[Monitor] = frozenset({Monitor.HOLD_MARGIN, Monitor.CLAMP_DISCREPANCY, Monitor.HOME_DISCREPANCY})
+#: The faults that keep the clamps fed (Event.HOLD_FAULT, to FAULT_HOLD) when found in these modes with the load off
+#: home (by A1 or X1): a clamp-pressure fault while Y2 feeds, and whatever stops the lowering home from FAULT_HOLD.
+#: Elsewhere (at home, the supply lost, another monitor) a fault leads to FAULT.
+HOLD_KEEPING: dict[Monitor, frozenset[Mode]] = {
+    Monitor.CLAMP_FEED: CONFIRMED,
+    Monitor.HOLD_MARGIN: frozenset({Mode.CLAMPING}),
+    Monitor.CLAMP_DISCREPANCY: frozenset({Mode.FAULT_LOWERING}),
+    Monitor.HOME_DISCREPANCY: frozenset({Mode.FAULT_LOWERING}),
+    Monitor.STALL: frozenset({Mode.FAULT_LOWERING}),
+    Monitor.LOWER_WATCHDOG: frozenset({Mode.FAULT_LOWERING}),
+}
 
 #: The automatic (non-fault) events each mode watches for, in priority order.
 AUTOMATIC: dict[Mode, tuple[Event, ...]] = {
     Mode.CLAMPING: (Event.CONFIRMED,),
     Mode.RAISING: (Event.AT_TOP, Event.HOLD_RELEASED),
     Mode.LOWERING: (Event.AT_HOME, Event.HOLD_RELEASED),
+    Mode.FAULT_LOWERING: (Event.AT_HOME, Event.HOLD_RELEASED),
     Mode.RELEASING: (Event.RELEASE_DONE,),
 }
 
@@ -275,6 +334,7 @@ _COMMAND_EVENTS = {
     Command.STOP: Event.STOP,
 }
 _RESETS = (Event.RESET_HELD, Event.RESET_RELEASED)
+_ALL_RESETS = (*_RESETS, Event.RESET_HOLD_LOST)
 
 
 class TransitionTableError(Exception):
@@ -290,15 +350,20 @@ def _check_coils(coils: Mapping[Mode, Coils]) -> None:
             raise TransitionTableError(f"{mode.value}: Y1 and YN1 together")
         if c.y2 and c.yn2:
             raise TransitionTableError(f"{mode.value}: Y2 and YN2 together")
-        if c.y1 and mode is not Mode.RAISING or c.yn1 and mode is not Mode.LOWERING:
-            raise TransitionTableError(f"{mode.value}: a motion valve outside RAISING/LOWERING")
+        if c.y1 and mode is not Mode.RAISING or c.yn1 and mode not in LOWERINGS:
+            raise TransitionTableError(f"{mode.value}: a motion valve outside RAISING/LOWERING/FAULT_LOWERING")
         if c.yn2 and mode is not Mode.RELEASING:
             raise TransitionTableError(f"{mode.value}: the release valve YN2 outside RELEASING")
         if (c.y1 or c.yn1) and not c.y2:
             raise TransitionTableError(f"{mode.value}: motion without Y2 holding the clamps")
         if c.pump != (c.y1 or c.yn1 or c.y2 or c.yn2):
             raise TransitionTableError(f"{mode.value}: the pump runs exactly when a valve needs it")
-        if mode in STOPPED | {Mode.HELD, Mode.UNCLAMPED} and c.any:
+        if mode in HOLDING and c != HOLDING_COILS[mode]:
+            raise TransitionTableError(
+                f"{mode.value}: a holding fault keeps Y2 and the pump feeding the clamps, YN1 only to lower home, "
+                "and drives nothing else (never a raise, never a release)"
+            )
+        if mode in (STOPPED - HOLDING) | {Mode.HELD, Mode.UNCLAMPED} and c.any:
             raise TransitionTableError(f"{mode.value}: a stopped or waiting mode drives nothing")
 
 
@@ -316,27 +381,61 @@ def _check_rows(table: Mapping[tuple[Mode, Event], Rule]) -> None:
     for mode in WORKING:
         if getattr(table.get((mode, Event.FAULT)), "target", None) is not Mode.FAULT:
             raise TransitionTableError(f"{mode.value}: a fault must lead to FAULT")
+    # The lowering out of a holding fault: the clamps are not confirmed (the leak), so FED_HOLD (P2, its tolerance
+    # aside, at least what the load needs while Y2 feeds) stands in for CLAMPS_CONFIRMED.
     need = {
-        Mode.RAISING: (Event.RAISE, {Guard.CLAMPS_CONFIRMED, Guard.NOT_TOP, Guard.RAISE_MEASURED}),
-        Mode.LOWERING: (Event.LOWER, {Guard.CLAMPS_CONFIRMED, Guard.NOT_HOME}),
+        Mode.RAISING: (Mode.CLAMPED, Event.RAISE, {Guard.CLAMPS_CONFIRMED, Guard.NOT_TOP, Guard.RAISE_MEASURED}),
+        Mode.LOWERING: (Mode.CLAMPED, Event.LOWER, {Guard.CLAMPS_CONFIRMED, Guard.NOT_HOME}),
+        Mode.FAULT_LOWERING: (Mode.FAULT_HOLD, Event.LOWER, {Guard.FED_HOLD, Guard.NOT_HOME}),
     }
+    # The ways out of FAULT_HOLD: its lowering home, a lost supply (to FAULT), an E-stop, a power loss.
+    holding_exits = {Event.LOWER: Mode.FAULT_LOWERING, Event.FAULT: Mode.FAULT}
     for (mode, event), rule in table.items():
         arrow = f"{mode.value} --{event.value}--> {rule.target.value}"
+        if event is Event.HOLD_FAULT and (rule.target is not Mode.FAULT_HOLD or mode in (LATCHED | {Mode.HELD})):
+            raise TransitionTableError(f"{arrow}: a holding fault leads only to FAULT_HOLD, from a mode that feeds")
         if rule.target is mode:
             continue
         if rule.target in MOTION:
-            command, guards = need[rule.target]
-            if mode is not Mode.CLAMPED or event is not command:
-                raise TransitionTableError(f"{arrow}: motion may start only from CLAMPED on its command")
+            source, command, guards = need[rule.target]
+            if mode is not source or event is not command:
+                raise TransitionTableError(f"{arrow}: motion may start only from {source.value} on its command")
             if not guards <= set(rule.guards):
                 missing = ", ".join(sorted(g.value for g in guards - set(rule.guards)))
                 raise TransitionTableError(f"{arrow}: motion needs the guards {missing}")
-        if mode in LATCHED and event not in (*_RESETS, Event.POWER_LOST, Event.ESTOP):
+        if mode is Mode.FAULT_HOLD and event not in (Event.POWER_LOST, Event.ESTOP):
+            if holding_exits.get(event) is not rule.target:
+                raise TransitionTableError(
+                    f"{arrow}: FAULT_HOLD is left only by its lowering home, a lost supply, an E-stop or power loss "
+                    "(never a raise, a release or a reset while the load is up)"
+                )
+        elif (mode, event, rule.target) == (Mode.FAULT, Event.CLAMP, Mode.FAULT_HOLD):
+            if not {Guard.ESTOP_RELEASED, Guard.HOLD_LOST} <= set(rule.guards):
+                raise TransitionTableError(
+                    f"{arrow}: clamping again out of FAULT only with the hold lost up and the E-stop released"
+                )
+        elif mode in LATCHED and event not in (*_ALL_RESETS, Event.POWER_LOST, Event.ESTOP):
             raise TransitionTableError(f"{arrow}: a latched mode is left only by reset")
-        if event in _RESETS and (
-            rule.target not in (Mode.HELD, Mode.UNCLAMPED) or Guard.ESTOP_RELEASED not in rule.guards
+        if event is Event.RESET_HOLD_LOST and (
+            rule.target is not Mode.FAULT or Guard.ESTOP_RELEASED not in rule.guards
         ):
-            raise TransitionTableError(f"{arrow}: a reset leads only to HELD or UNCLAMPED, with the E-stop released")
+            raise TransitionTableError(
+                f"{arrow}: a reset with the hold lost up only acknowledges the stop: FAULT, with the E-stop released"
+            )
+        if rule.target is Mode.FAULT_HOLD and event not in (Event.HOLD_FAULT, Event.CLAMP, Event.HOLD_RELEASED):
+            raise TransitionTableError(f"{arrow}: FAULT_HOLD is entered only by a holding fault or clamping again")
+        if mode is Mode.FAULT_LOWERING and rule.target not in (Mode.FAULT_HOLD, Mode.FAULT, Mode.ESTOP, Mode.POWER_OFF):
+            raise TransitionTableError(f"{arrow}: a lowering out of a holding fault ends only in a fault or a stop")
+        if mode is Mode.FAULT_LOWERING and event is Event.AT_HOME and rule.target is not Mode.FAULT:
+            raise TransitionTableError(f"{arrow}: a lowering out of a holding fault settles home in FAULT")
+        if event in _RESETS and (
+            rule.target not in (Mode.HELD, Mode.UNCLAMPED)
+            or Guard.ESTOP_RELEASED not in rule.guards
+            or Guard.HOLD_KEPT not in rule.guards
+        ):
+            raise TransitionTableError(
+                f"{arrow}: a reset leads only to HELD or UNCLAMPED, with the E-stop released and the hold kept"
+            )
         if rule.target is Mode.RELEASING:
             if event is not Event.RELEASE:
                 raise TransitionTableError(f"{arrow}: a release starts only on its command")
@@ -359,11 +458,54 @@ def _check_rows(table: Mapping[tuple[Mode, Event], Rule]) -> None:
             raise TransitionTableError(f"{arrow}: clamping after a release began needs the guard open_since_release")
 
 
+def _check_holding(
+    holding: Mapping[Monitor, frozenset[Mode]],
+    monitors: Mapping[Monitor, frozenset[Mode]],
+    table: Mapping[tuple[Mode, Event], Rule],
+    coils: Mapping[Mode, Coils],
+) -> None:
+    """The fault reaction that keeps the hold: a clamp-pressure fault found with the load up while Y2 feeds keeps
+    the feed (finding 5 of the attack on issue 27: a stop empties a leaking clamp with the load up), and a fault in
+    the lowering home out of it goes back to feeding, never to a stop that drops the feed (the lost supply aside:
+    then nothing feeds)."""
+    for monitor, modes in holding.items():
+        for mode in modes:
+            if mode not in monitors.get(monitor, frozenset()):
+                raise TransitionTableError(
+                    f"monitor {monitor.value} keeps the hold in {mode.value} but does not watch it"
+                )
+            if (
+                not coils[mode].y2
+                or getattr(table.get((mode, Event.HOLD_FAULT)), "target", None) is not Mode.FAULT_HOLD
+            ):
+                raise TransitionTableError(
+                    f"{mode.value}: a fault that keeps the hold needs Y2 feeding and a hold_fault row to FAULT_HOLD"
+                )
+    feeding = frozenset(m for m, c in coils.items() if c.y2)
+    for monitor, modes in {Monitor.CLAMP_FEED: CONFIRMED, Monitor.HOLD_MARGIN: frozenset({Mode.CLAMPING})}.items():
+        missing = (modes & feeding & monitors.get(monitor, frozenset())) - holding.get(monitor, frozenset())
+        if missing:
+            raise TransitionTableError(
+                f"monitor {monitor.value}: a clamp-pressure fault found with the load up while fed must keep the feed "
+                f"(FAULT_HOLD) in {', '.join(sorted(m.value for m in missing))}"
+            )
+    for monitor, modes in monitors.items():
+        if (
+            Mode.FAULT_LOWERING in modes
+            and monitor is not Monitor.SUPPLY_LOST
+            and Mode.FAULT_LOWERING not in holding.get(monitor, frozenset())
+        ):
+            raise TransitionTableError(
+                f"monitor {monitor.value}: a fault in FAULT_LOWERING must go back to FAULT_HOLD (the feed kept)"
+            )
+
+
 def _check_monitors(
     monitors: Mapping[Monitor, frozenset[Mode]],
     automatic: Mapping[Mode, tuple[Event, ...]],
     table: Mapping[tuple[Mode, Event], Rule],
     coils: Mapping[Mode, Coils],
+    holding: Mapping[Monitor, frozenset[Mode]] = HOLD_KEEPING,
 ) -> None:
     for monitor in Monitor:
         if not monitors.get(monitor):
@@ -379,6 +521,7 @@ def _check_monitors(
         Monitor.HOME_DISCREPANCY: WORKING,
         Monitor.SUPPLY_LOST: frozenset(m for m, c in coils.items() if c.pump),
         Monitor.HOLD_MARGIN: UNCONFIRMED_HOLD,
+        Monitor.LOWER_WATCHDOG: LOWERINGS,
     }
     for monitor, modes in required.items():
         missing = modes - monitors.get(monitor, frozenset())
@@ -386,9 +529,17 @@ def _check_monitors(
             raise TransitionTableError(
                 f"monitor {monitor.value} must watch {', '.join(sorted(m.value for m in missing))}"
             )
+    pumped = frozenset(m for m, c in coils.items() if c.pump)
     for monitor, modes in monitors.items():
-        if not modes <= (POWERED if monitor in REPORTING else WORKING):
+        if monitor in REPORTING:
+            allowed = POWERED
+        elif monitor is Monitor.SUPPLY_LOST:
+            allowed = WORKING | pumped  # FAULT_HOLD runs the pump: a lost supply there leads to FAULT
+        else:
+            allowed = WORKING | {Mode.FAULT_LOWERING}
+        if not modes <= allowed:
             raise TransitionTableError(f"monitor {monitor.value} watches outside the working modes")
+    _check_holding(holding, monitors, table, coils)
     for mode in MOTION:
         if Event.HOLD_RELEASED not in automatic.get(mode, ()):
             raise TransitionTableError(f"{mode.value}: motion is hold-to-run (HOLD_RELEASED must end it)")
@@ -403,11 +554,12 @@ def validate_table(
     coils: Mapping[Mode, Coils] = COILS,
     monitors: Mapping[Monitor, frozenset[Mode]] = MONITORS,
     automatic: Mapping[Mode, tuple[Event, ...]] = AUTOMATIC,
+    holding: Mapping[Monitor, frozenset[Mode]] = HOLD_KEEPING,
 ) -> None:
     """Check the declared tables against the safety rules; raise :class:`TransitionTableError` naming the rule."""
     _check_coils(coils)
     _check_rows(table)
-    _check_monitors(monitors, automatic, table, coils)
+    _check_monitors(monitors, automatic, table, coils, holding)
     reached, frontier = {Mode.POWER_OFF}, [Mode.POWER_OFF]
     while frontier:
         here = frontier.pop()
@@ -483,7 +635,7 @@ class InterlockConfig:
             return self.clamp_timeout_ns
         if mode is Mode.RELEASING:
             return self.release_timeout_ns
-        return self.lower_timeout_ns if mode is Mode.LOWERING else 0
+        return self.lower_timeout_ns if mode in LOWERINGS else 0
 
 
 @dataclass(frozen=True)
@@ -582,6 +734,8 @@ class Signals(NamedTuple):
     feed_low_ns: int
     hold_low: bool  # the clamps are armed and P2 reads below the hold monitor's fault point
     hold_reported: bool
+    hold_lost_up: bool  # the clamps armed, the load off home (A1 or X1), P2 below the hold fault point
+    fed_hold: bool  # P2 at least the load's need plus P2's tolerance
 
 
 def _signals(state: InterlockState, inputs: Inputs, dt_ns: int, cfg: InterlockConfig) -> Signals:
@@ -621,7 +775,7 @@ def _signals(state: InterlockState, inputs: Inputs, dt_ns: int, cfg: InterlockCo
     unmeasured, flow_ns, credit_ns = state.unmeasured_ns, 0, 0
     if state.mode is Mode.RAISING and stall_ns == 0:
         unmeasured = 0
-    elif state.mode is Mode.LOWERING:
+    elif state.mode in LOWERINGS:
         credit_ns = state.lower_credit_ns
         if inputs.b1:
             moving_ns = max(0, min(dt_ns, state.lower_flow_ns + dt_ns - cfg.lower_lag_ns))
@@ -634,6 +788,9 @@ def _signals(state: InterlockState, inputs: Inputs, dt_ns: int, cfg: InterlockCo
         min(cfg.feed_time_ns, state.feed_low_ns + dt_ns) if state.mode in CONFIRMED and p2 < cfg.feed_min_pa else 0
     )
     hold_low = state.hold_armed and p2 < cfg.hold_fault_pa
+    # The cause of a hold fault, present: the clamps armed, the load off home by either channel, P2 below the
+    # hold fault point (the need x clamp_hold_factor). A reset is refused then.
+    hold_lost_up = hold_low and not (a1 and x1_home)
     return Signals(
         estop=inputs.estop or inputs.command is Command.ESTOP,
         release_begun=state.release_begun,
@@ -667,6 +824,8 @@ def _signals(state: InterlockState, inputs: Inputs, dt_ns: int, cfg: InterlockCo
         feed_low_ns=feed_low,
         hold_low=hold_low,
         hold_reported=state.hold_reported and hold_low,
+        hold_lost_up=hold_lost_up,
+        fed_hold=p2 >= cfg.hold_need_pa + cfg.p2_tolerance_pa,
     )
 
 
@@ -686,7 +845,7 @@ def _clamp_detail(sig: Signals) -> str:
 
 
 def _verb(mode: Mode) -> str:
-    return {Mode.RAISING: "raising", Mode.LOWERING: "lowering"}.get(mode, "holding")
+    return {Mode.RAISING: "raising", Mode.LOWERING: "lowering", Mode.FAULT_LOWERING: "lowering"}.get(mode, "holding")
 
 
 def _doing(mode: Mode) -> str:
@@ -774,7 +933,9 @@ def _automatic(
     if event is Event.AT_HOME:
         return sig.home_both and not sig.unmeasured_ns
     if event is Event.HOLD_RELEASED:
-        return inputs.command is not (Command.RAISE if mode is Mode.RAISING else Command.LOWER)
+        # Out of a holding fault the lowering also ends once P2 no longer says the fed clamps hold the load.
+        held = inputs.command is (Command.RAISE if mode is Mode.RAISING else Command.LOWER)
+        return not held or mode is Mode.FAULT_LOWERING and not sig.fed_hold
     if event is Event.RELEASE_DONE:
         return sig.mode_ns >= cfg.release_time_ns and sig.clamps_open
     raise AssertionError(f"{event} is not an automatic event")  # programming error
@@ -785,6 +946,8 @@ def _hold_reason(mode: Mode, fault: str | None) -> str:
         return "E-stop active; reset required"
     if mode is Mode.FAULT:
         return f"fault latched ({fault}); reset required"
+    if mode is Mode.FAULT_HOLD:
+        return f"fault latched ({fault}); the clamps are kept fed with the load up: only lowering home, then reset"
     return "power returned; reset required"
 
 
@@ -799,6 +962,9 @@ def _guard_holds(guard: Guard, sig: Signals) -> bool:
         Guard.NOT_HOME: not sig.home_both or sig.unmeasured_ns > 0,
         Guard.NOT_TOP: not sig.x1_top,
         Guard.ESTOP_RELEASED: not sig.estop,
+        Guard.HOLD_KEPT: not sig.hold_lost_up,
+        Guard.FED_HOLD: sig.fed_hold,
+        Guard.HOLD_LOST: sig.hold_lost_up,
     }[guard]
 
 
@@ -825,6 +991,15 @@ def _guard_reason(guard: Guard, sig: Signals) -> str:
         return f"already at home (A1 made, transducer reads {sig.x1_m:.3f} m)"
     if guard is Guard.NOT_TOP:
         return f"at end of stroke (transducer reads {sig.x1_m:.3f} m)"
+    if guard is Guard.HOLD_KEPT:
+        return (
+            f"the clamp hold is lost with the load off home (P2 {sig.p2_pa / 1e6:.3f} MPa, below the hold fault "
+            f"point; A1 {'made' if sig.a1 else 'open'}, transducer {sig.x1_m:.3f} m): the fault's cause is present"
+        )
+    if guard is Guard.HOLD_LOST:
+        return "the clamps are not losing their hold with the load up (a fault latched; reset required)"
+    if guard is Guard.FED_HOLD:
+        return f"P2 reads {sig.p2_pa / 1e6:.3f} MPa: the fed clamps do not surely hold the load"
     return "E-stop still pressed"
 
 
@@ -845,8 +1020,10 @@ def _absent_reason(mode: Mode, command: Command, fault: str | None, sig: Signals
     return f"{name} refused: not possible in {mode.value}"
 
 
-def _command_event(command: Command, state: InterlockState) -> Event | None:
+def _command_event(command: Command, state: InterlockState, sig: Signals) -> Event | None:
     if command is Command.RESET:
+        if sig.hold_lost_up and (state.mode, Event.RESET_HOLD_LOST) in TRANSITIONS:
+            return Event.RESET_HOLD_LOST
         return Event.RESET_HELD if state.clamp_request else Event.RESET_RELEASED
     return _COMMAND_EVENTS.get(command)
 
@@ -855,7 +1032,7 @@ def _decide(
     mode: Mode, command: Command, state: InterlockState, fault: str | None, sig: Signals
 ) -> tuple[Event | None, str | None]:
     """The event a command raises in ``mode`` if its row exists and its guards hold, else its refusal."""
-    event = _command_event(command, state)
+    event = _command_event(command, state, sig)
     if event is None:
         return None, None
     rule = TRANSITIONS.get((mode, event))
@@ -874,10 +1051,13 @@ def _safety_event(
     if sig.estop:
         return Event.ESTOP, None, None
     for monitor, modes in MONITORS.items():
-        if mode in modes and mode not in LATCHED:  # in a latched stop a monitor reports (_report): the stop stays
+        # In a latched stop a reporting monitor only reports (_report): the stop stays; FAULT_HOLD runs the pump,
+        # so its lost supply acts.
+        if mode in modes and (mode not in LATCHED or monitor not in REPORTING):
             reason = _monitor_reason(monitor, mode, state, sig, cfg)
             if reason is not None:
-                return Event.FAULT, monitor, reason
+                keep = mode in HOLD_KEEPING.get(monitor, ()) and not sig.home_both
+                return (Event.HOLD_FAULT if keep else Event.FAULT), monitor, reason
     for event in AUTOMATIC.get(mode, ()):
         if _automatic(event, mode, state, inputs, sig, cfg):
             return event, None, None
@@ -910,7 +1090,7 @@ def _warning(mode: Mode, sig: Signals, cfg: InterlockConfig, hold_armed: bool) -
     return None
 
 
-_LATCHING = (Event.FAULT, Event.ESTOP, Event.POWER_ON)
+_LATCHING = (Event.FAULT, Event.HOLD_FAULT, Event.ESTOP, Event.POWER_ON)
 _ENDS_MOTION = (Event.HOLD_RELEASED, Event.AT_TOP, Event.AT_HOME)
 
 
@@ -942,10 +1122,11 @@ def step(state: InterlockState, inputs: Inputs, dt_ns: int, config: InterlockCon
         event, monitor, reason = _safety_event(mode, state, inputs, sig, config)
     if event is not None:
         mode = TRANSITIONS[(mode, event)].target
-    fault, fault_monitor = (reason, monitor) if event is Event.FAULT else (state.fault, state.fault_monitor)
+    faulted = event in (Event.FAULT, Event.HOLD_FAULT)
+    fault, fault_monitor = (reason, monitor) if faulted else (state.fault, state.fault_monitor)
     # A latched stop stays, but a reporting monitor records what it finds there (the clamps losing their hold),
     # from the stop's first scan on (power return included).
-    report = _report(mode, state, sig, config) if mode in LATCHED and event is not Event.FAULT else None
+    report = _report(mode, state, sig, config) if mode in LATCHED and not faulted else None
     if report is not None:
         fault_monitor, fault = report
     refused = None
@@ -955,6 +1136,13 @@ def step(state: InterlockState, inputs: Inputs, dt_ns: int, config: InterlockCon
     if mode not in MOTION and event not in _ENDS_MOTION:
         if inputs.command is Command.RESET and event in _LATCHING and mode is not state.mode:
             refused = f"reset refused: {mode.value} latched in this scan; reset again"
+        elif (
+            mode is Mode.FAULT_HOLD
+            and event in _LATCHING
+            and state.mode is not mode
+            and inputs.command is not Command.NONE
+        ):
+            refused = f"{inputs.command.value} refused: FAULT_HOLD latched in this scan; command again"
         elif inputs.command is Command.RESET and report is not None:
             refused = "reset refused: a fault was reported in this scan; reset again"
         else:
@@ -978,6 +1166,14 @@ def step(state: InterlockState, inputs: Inputs, dt_ns: int, config: InterlockCon
         clamp_ack = clamp_ack or (sig.clamp_error and fault_monitor is Monitor.CLAMP_DISCREPANCY)
         home_ack = home_ack or (sig.home_error and fault_monitor is Monitor.HOME_DISCREPANCY)
         fault, fault_monitor = None, None
+    elif accepted is Event.RESET_HOLD_LOST:
+        # The stop is acknowledged, its cause (the hold lost with the load up) is not: the fault stays latched.
+        refused = (
+            f"reset refused: {_guard_reason(Guard.HOLD_KEPT, sig)}; the {state.mode.value} is acknowledged and the "
+            "fault stays: clamp to feed the clamps again, then lower home"
+        )
+        if fault is None:
+            fault, fault_monitor = _monitor_reason(Monitor.HOLD_MARGIN, mode, state, sig, config), Monitor.HOLD_MARGIN
     if mode in MOTION and state.mode is not mode:
         stall_ref, stall_ns = sig.x1_m, 0
     elif mode in MOTION:
@@ -1005,8 +1201,8 @@ def step(state: InterlockState, inputs: Inputs, dt_ns: int, config: InterlockCon
         mode_ns=sig.mode_ns if mode is state.mode else 0,
         stall_ref_m=stall_ref,
         stall_ns=stall_ns,
-        lower_flow_ns=sig.lower_flow_ns if mode is Mode.LOWERING else 0,
-        lower_credit_ns=sig.lower_credit_ns if mode is Mode.LOWERING else 0,
+        lower_flow_ns=sig.lower_flow_ns if mode in LOWERINGS else 0,
+        lower_credit_ns=sig.lower_credit_ns if mode in LOWERINGS else 0,
         feed_low_ns=sig.feed_low_ns if mode in CONFIRMED else 0,
         hold_armed=hold_armed,
         hold_reported=hold_reported,

@@ -20,7 +20,8 @@ a report).
 7. **hold at height**: the clamp force never falls below the load's weight with the load above
    ``release_safe_height_m`` unless a fault was reported once the margin was gone (the clamp
    pressure below the load's need times the declared ``clamp_hold_factor``) and before the hold
-   was (with control power off then: by the first powered scan): it is never lost unannounced;
+   was (with control power off then: by the first powered scan), and the report stands while the
+   hold stays lost with the load up (a reset does not clear it): it is never lost unannounced;
 8. **supply return**: from a return of the supply pressure until a new command, no coil and no
    pump is driven, the clamps do not travel and the load does not move (no unexpected start-up);
 9. **detection**: with one component fault active (and a lost supply, whatever else), each of its
@@ -222,7 +223,7 @@ def check(
         )
     elif descended and not (c.yn1 and physics.powered):
         broken = "6 no descent without YN1: the load went down with YN1 closed"
-    elif unheld and not watch.margin_reported and not reported and physics.powered:
+    elif unheld and not reported and physics.powered:  # reported before the hold went, and the report stands
         broken = (
             f"7 hold at height: the clamps stopped holding the load {physics.position_after_m:.4f} m up "
             f"({physics.clamp_after_pa / 1e6:.3f} MPa) and no fault was reported"

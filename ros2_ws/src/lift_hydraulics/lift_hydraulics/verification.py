@@ -470,7 +470,7 @@ def explore(
                 inputs = interlock.Inputs(command, estop, b2, a1, x1, p2, powered, b1)
                 logic, out = step(logics.values[lid], inputs, dt_ns, cfg)
                 operator = Operator(estop=estop, command=_command_class(command))
-                monitor = logic.fault_monitor if logic.mode is Mode.FAULT else None
+                monitor = logic.fault_monitor if logic.mode in (Mode.FAULT, Mode.FAULT_HOLD) else None
                 outcome = (logics(logic), coil_ids(out.coils), operator, logic.fault is not None, monitor)
                 found.setdefault(outcome, (command, estop))
         return [(*outcome, rep) for outcome, rep in found.items()]

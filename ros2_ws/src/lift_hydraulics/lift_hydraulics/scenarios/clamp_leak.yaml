@@ -1,11 +1,12 @@
-# A clamp seal leaks while raising.
+# A clamp seal leaks while raising (ratio 0.5 at the defaults: fed, the pump holds only 1.75 MPa).
 # Expected: the fed clamp pressure sags towards the leak's 1.75 MPa; 0.2 s after it falls below the
 # regulated pressure less the 0.15 MPa margin (3.35 MPa), with B2 still made, "clamp pressure low
-# while fed" latches and the motion stops; locked, the pressure decays on: B2 opening warns of the
-# falling hold margin, and "clamp hold margin gone" is reported at 2.68 MPa (the load's need x 1.1),
-# before the clamps stop holding (2.44 MPa: a residual risk of a seal leak at height, reported);
-# lowering is refused while the leak persists; after the repair, a reset and a clamp, the lift
-# lowers home and releases.
+# while fed" latches with the load up: FAULT_HOLD, the motion stops and Y2 and the pump keep feeding.
+# A lowering home is accepted while P2 shows the fed clamps hold the load (the need plus P2's
+# tolerance, 2.54 MPa) and stops when it no longer does; the hold margin is reported at 2.68 MPa,
+# before the clamps stop holding (2.44 MPa: this leak is more than the pump makes up for, reported,
+# and nothing moves unheld). After the repair the feed brings the pressure back, the lowering goes
+# home, the lift settles in FAULT (pump off); a reset, a clamp and the release follow.
 duration: 30.0
 events:
   - {t: 0.5, cmd: clamp}
@@ -14,6 +15,7 @@ events:
   - {t: 8.0, cmd: lower}
   - {t: 10.0, fault: clamp_leak, active: false}
   - {t: 11.0, cmd: reset}
-  - {t: 11.5, cmd: clamp}
   - {t: 13.0, cmd: lower}
+  - {t: 16.0, cmd: reset}
+  - {t: 16.5, cmd: clamp}
   - {t: 25.0, cmd: release}

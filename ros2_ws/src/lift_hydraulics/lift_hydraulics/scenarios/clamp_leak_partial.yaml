@@ -3,10 +3,12 @@
 # load clamped at 0.3 m; the next demand is an E-stop there, which stops the pump.
 # Expected: B2 and P2 stay made, but 0.2 s after P2 falls below the regulated 3.5 MPa less the
 # 0.15 MPa margin (3.35 MPa, 2.8 s into the leak) "clamp pressure low while fed" latches, long before
-# the E-stop; locked, the leak empties the clamps: B2 opening warns of the falling hold margin and
-# "clamp hold margin gone" is reported at 2.68 MPa, before the hold is lost at 2.44 MPa (reported:
-# what holds the workpiece then is outside the model). After the repair, a reset and a clamp, the
-# lift lowers home and releases.
+# the E-stop, with the load up: FAULT_HOLD keeps Y2 and the pump feeding (fed, the clamps hold).
+# The E-stop de-energises everything (its category): locked, the leak empties the clamps: B2 opening
+# warns of the falling hold margin and "clamp hold margin gone" is reported at 2.68 MPa, before the
+# hold is lost at 2.44 MPa (a residual risk of the E-stop, reported). After the repair the reset
+# acknowledges the E-stop but not the hold fault (the load is up, unheld): FAULT; a clamp feeds the
+# clamps again (FAULT_HOLD), the lift lowers home and settles in FAULT; a reset, a clamp, the release.
 duration: 45.0
 params: {clamp_leak_pressure_ratio: 0.9}
 events:
@@ -20,4 +22,6 @@ events:
   - {t: 27.0, cmd: reset}
   - {t: 28.0, cmd: clamp}
   - {t: 30.0, cmd: lower}
+  - {t: 36.0, cmd: reset}
+  - {t: 37.0, cmd: clamp}
   - {t: 42.0, cmd: release}
