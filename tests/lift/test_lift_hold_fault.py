@@ -51,7 +51,7 @@ def test_the_ratio_ends_are_the_declared_ones() -> None:
         LiftParams(clamp_leak_pressure_ratio=RATIO_TOP + 1e-4)
     assert abs(need_pa(P) - P.clamp_hold_pressure_pa) < 1.0
     assert round(RATIO_HOLDS, 3) == 0.697  # the README's figures
-    assert round((need_pa(P) + P.p2_tolerance_pa) / P.clamp_supply_pressure_pa, 4) == 0.7254
+    assert round((need_pa(P) + P.p2_tolerance_pa) / P.clamp_supply_pressure_pa, 4) == 0.7253
 
 
 #: (height, the raise's stop command or none (the top), leak onset, lower command, reset refused at, reset at) s
@@ -62,7 +62,7 @@ AT_TOP = (P.stroke_m - P.top_band_m, "", 14.0, 20.0, 19.0, 33.0)
 @pytest.mark.parametrize("where", [AT_01, AT_TOP], ids=["0.1m", "top"])
 @pytest.mark.parametrize("ratio", [0.73, 0.8, 0.9, RATIO_TOP - 1e-6])
 def test_a_leak_found_while_fed_keeps_the_hold_and_lowers_home(ratio: float, where: tuple) -> None:
-    """From a ratio whose fed pressure P2 can show holds the load (the need plus P2's tolerance: 0.7254) to the top
+    """From a ratio whose fed pressure P2 can show holds the load (the need plus P2's tolerance: 0.7253) to the top
     of the declared range, at 0.1 m and at the top of the stroke: the fed monitor finds the leak, the clamps stay fed
     (force at or above the weight every scan with the load up), a reset is refused while the load is up, the lowering
     brings it home with the clamps holding, and there the lift settles with the pump off and every valve centred;

@@ -91,7 +91,10 @@ def test_scenario_normal_cycle() -> None:
 def test_scenario_b2_stuck_closed() -> None:
     recs = records("b2_stuck_closed")
     assert recs[0].state == "FAULT" and recs[0].fault == "B2 made while clamps released (switch stuck closed?)"
-    assert at(recs, 0.5).refused.startswith("clamp refused: fault latched (B2 made while clamps released")
+    # a clamp leaves FAULT only to feed a hold lost with the load up (FAULT_HOLD); here its guard refuses it
+    assert at(recs, 0.5).refused == ("clamp refused: the clamps are not losing their hold with the load up (a fault "
+                                     "latched; reset required)")
+    assert at(recs, 0.5).state == "FAULT" and at(recs, 0.5).fault.startswith("B2 made while clamps released")
     assert at(recs, 3.0).refused.startswith("raise refused: fault latched")
     assert all(drives_nothing(r) and r.position_m == 0.0 for r in recs)
 
