@@ -68,3 +68,56 @@ def test_in_realtime_each_reference_arrives_before_its_tick_and_the_state_after(
     sig = extract(read_bag(realtime_run["bag"]))
     ahead, state = sig.latency_ns["/reference/current"], sig.latency_ns["/joint_states"]
     assert len(ahead) > 100 and np.median(ahead) < np.median(state), (np.median(ahead), np.median(state))
+
+
+def deadline_statuses(bag) -> dict[str, dict[str, str]]:
+    """The last published values of each node's deadline statuses in a bag's /diagnostics, by status name."""
+    msgs, _ = read_anyreader(bag)
+    last: dict[str, dict[str, str]] = {}
+    for _, array in msgs["/diagnostics"]:
+        for status in array.status:
+            values = {kv.key: kv.value for kv in status.values}
+            if values.get("kind") in ("tick_start", "command", "handling"):
+                last[status.name] = values
+    return last
+
+
+def test_a_realtime_run_counts_its_deadlines_per_node_and_writes_them_at_the_end(realtime_run) -> None:
+    """Every tick's start, every tick's command and every controller step are counted, once each: the
+    plant's counts equal its ticks, the controller's its steps (one per tick, a few ticks of a loaded
+    machine's lost commands aside); misses never exceed the count; the bag's last /diagnostics say what
+    the result file says."""
+    import json
+
+    result = json.loads((realtime_run["out"] / "result.json").read_text(encoding="utf-8"))
+    ticks = result["ticks"]
+    found = deadline_statuses(realtime_run["bag"])
+    assert set(found) == {"plant_node: tick_start", "plant_node: command", "controller_node: handling"}, found
+    for name, values in found.items():
+        count, misses = int(values["count"]), int(values["misses"])
+        assert 0 <= misses <= count, (name, values)
+        assert float(values["threshold_ms"]) > 0 and values["p50_ms"] != "nan", (name, values)
+        assert float(values["p50_ms"]) <= float(values["p99_ms"]) <= float(values["max_ms"]) * 1.0001 + 1e-3
+    for kind in ("tick_start", "command"):
+        written = result["deadlines"][kind]
+        assert int(written["count"]) == ticks, (kind, written, ticks)
+        assert {k: found[f"plant_node: {kind}"][k] for k in written} == written
+    handled = int(found["controller_node: handling"]["count"])
+    assert ticks - 10 <= handled <= ticks, (handled, ticks)
+
+
+def test_a_starved_realtime_run_shows_deadline_misses_in_every_node(tmp_path) -> None:
+    """A tick period far too short for any machine (k = 100: 0.1 ms, all nodes on one core's executor):
+    the ticks start late and lose their commands, and the controller's handling overruns half a period.
+    The run is stopped after a few seconds (the task would take minutes at that pace); the counts are
+    published at the end all the same."""
+    config = short_task_config(tmp_path / "short.yaml")
+    params = write_params(config, tmp_path, k=100, mode=REALTIME, result_file=tmp_path / "result.json",
+                          nodes=ROBOT_NODES)
+    code = run_graph(params, tmp_path / "bag", ROBOT_NODES, timeout_s=4.0, domain_id=int(os.environ["ROS_DOMAIN_ID"]))
+    assert code == ExitCode.FAILED  # stopped by the timeout: the plan is far from done
+    found = deadline_statuses(tmp_path / "bag")
+    for name in ("plant_node: tick_start", "plant_node: command", "controller_node: handling"):
+        values = found[name]
+        assert 0 < int(values["misses"]) <= int(values["count"]), (name, values)
+    assert int(found["plant_node: tick_start"]["skipped_periods"]) > 0

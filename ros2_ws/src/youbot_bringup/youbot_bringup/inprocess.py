@@ -15,6 +15,7 @@ import rclpy
 
 from youbot_bag.recorder import Recorder, drain, lift_params_of
 from youbot_bringup.graph import NodeSpec
+from youbot_ros.diagnostics import NodeDiagnostics
 from youbot_ros.main import make_executor
 from youbot_ros.overrides import overrides_for
 
@@ -51,6 +52,9 @@ def run_graph(params: Path, bag_dir: Path | None, nodes: Sequence[NodeSpec], *, 
         deadline = time.monotonic() + timeout_s
         while not plant.finished and time.monotonic() < deadline:
             executor.spin_once(timeout_sec=0.1)
+        for node in built:  # the running counts not yet published, as each node's run_node does at its end
+            if isinstance(diagnostics := getattr(node, "diag", None), NodeDiagnostics):
+                diagnostics.flush()
         if recorder is not None:
             drain(executor, recorder)
         return ExitCode.OK if plant.finished else ExitCode.FAILED

@@ -20,6 +20,12 @@ integral). Its one hook, :meth:`ControllerNode.command`, turns the step's inputs
 here the law's. A layer on top fills it: the workcell's controller (``youbot_cell``) guards the
 command with the lift zone and waits for the cell's status; this module knows nothing of it.
 
+Deadlines: on a wall-clock loop (realtime: the node not on sim time) the node counts its handling
+latency, from the start of the input callback that completes a tick's inputs to its command
+published, in a :class:`youbot_core.deadlines.DeadlineCounter` (a miss: longer than
+``controller.handling_threshold_periods`` periods), summarised on its /diagnostics as ``handling``.
+On sim time (lockstep) it does not: wall-clock figures have no place in a deterministic bag.
+
 Safety: a malformed or non-finite input is dropped with a diagnostic, and the
 controller commands zero. If its newest state or reference is more than
 ``watchdog_ticks`` ticks older than the newest input it has, it commands zero (hold)
@@ -29,6 +35,7 @@ until fresh, consistent data returns.
 from __future__ import annotations
 
 import sys
+import time
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -41,6 +48,7 @@ from trajectory_msgs.msg import JointTrajectory
 from youbot_core import servo
 from youbot_core.control import ControlConfig, ControlLaw, FeedbackResult
 from youbot_core.controller import Controller
+from youbot_core.deadlines import DeadlineCounter
 from youbot_core.robot_plant import PlantConfig
 from youbot_core.errors import InputError
 from youbot_core.mecanum import body_twist
@@ -83,6 +91,9 @@ class ControllerNodeConfig:
     """Parameters only the controller node has."""
 
     watchdog_ticks: int = param(2, "command zero when the newest state or reference is this many ticks old", ge=1)
+    handling_threshold_periods: float = param(
+        0.5, "realtime: handling a tick (its last input in to its command out) longer than this many periods "
+        "is a deadline miss", gt=0.0)
 
 
 #: The value of a joint's key in a ``joint_limit`` diagnostic: that joint is held at its limit this tick.
@@ -129,6 +140,12 @@ class ControllerNode(Node):
         self.ref_in = RawReader(self, topics.REFERENCE, tick_example(topics.REFERENCE, dt=self.dt), self.on_reference,
                                 diagnostics=self.diag)
         install_validator(self, self.GROUPS, TUNABLE, self._apply)
+        # Realtime (wall clock): the handling latency of each tick (see the module); on sim time, nothing.
+        self.input_ns = 0  # the steady-clock start of the newest input callback
+        self.handling: DeadlineCounter | None = None
+        if not self.get_parameter("use_sim_time").value:
+            self.handling = DeadlineCounter(cfg["controller"].handling_threshold_periods * self.dt * 1e9)
+            self.diag.track("handling", self.handling, "a tick's last input in to its command out")
 
     def _apply(self, group: str, cfg: object) -> None:
         if group == "control":  # gains take effect from the next tick
@@ -137,14 +154,17 @@ class ControllerNode(Node):
 
     # --- inputs: validate, store, try a step ---------------------------------------------
     def on_joint_states(self, msg: Sample) -> None:
+        self.input_ns = time.monotonic_ns()
         # θ1..θ5 and the wheels: the configuration (φ, x, y, θ, w) a layer's guard predicts from
         self._take("state", msg.stamp_ns, lambda: np.concatenate(parse_robot_joint_state(msg)[:2]),
                    "joint state dropped")
 
     def on_odom(self, msg: Sample) -> None:
+        self.input_ns = time.monotonic_ns()
         self._take("odom", msg.stamp_ns, lambda: parse_odometry(msg), "odometry dropped")
 
     def on_reference(self, msg: Sample) -> None:
+        self.input_ns = time.monotonic_ns()
         ns = msg.stamp_ns
         try:
             ref = parse_reference(msg)
@@ -211,6 +231,8 @@ class ControllerNode(Node):
         fb, controls = outcome
         self.done_ns = stamp = stamp_ns
         self._publish(stamp, controls[:N_ARM], body_twist(controls[N_ARM:]), float(rows[1, 12]))
+        if self.handling is not None:  # the command is out: the tick's deadline is met or missed
+            self.handling.add(time.monotonic_ns() - self.input_ns)
         self.err_pub.publish(stamp, **twist_stamped_fields(fb.xerr))
         held = {ARM_JOINT_NAMES[j]: HELD for j in fb.limited_joints}
         if held or "joint_limit" in self.diag:  # from the first hold on: its start and its end

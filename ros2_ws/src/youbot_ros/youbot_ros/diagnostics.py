@@ -15,16 +15,24 @@ publication. So a state that holds for many ticks (a joint held at its limit, a 
 two messages, its start and its end, and a storm of rejections with one reason costs one message a
 second; every start and end of a state is published at the stamp it happens, so a reader can
 rebuild the state tick by tick (``youbot_analysis.signals``).
+
+Deadlines (realtime, a wall-clock loop): a node counts a per-tick latency in a
+:class:`youbot_core.deadlines.DeadlineCounter` and hands it to :meth:`NodeDiagnostics.track`; its
+summary (count, misses over the threshold, p50/p99/max in ms) is read only when the node publishes
+(at least once a second, and at the end), never per tick: OK while at most 1 % of the events missed,
+WARN beyond.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.node import Node
 
+from youbot_core.deadlines import DeadlineCounter
 from youbot_core.stamps import NS_PER_S
 from youbot_ros import qos, topics
 from youbot_ros.convert import ns_to_time, time_to_ns
@@ -33,6 +41,8 @@ from youbot_ros.convert import ns_to_time, time_to_ns
 PERIOD_NS = NS_PER_S
 #: The status every node has from its start: OK while it runs (a node may set it otherwise).
 HEALTH = "health"
+#: A tracked deadline's status is WARN once more than this share of its events missed.
+DEADLINE_WARN_SHARE = 0.01
 
 
 def _ns(stamp: Time | int) -> int:
@@ -73,6 +83,9 @@ class NodeDiagnostics:
         self._period_start: int | None = None  #: the tick stamp (ns) the current period began at
         self._now: Time | None = None  #: the latest tick stamp
         self._pending = False  #: a tally changed since the last publication
+        #: kind -> (counter, message, extra values): deadlines read at each publication (:meth:`track`)
+        self.tracked: dict[str, tuple[DeadlineCounter, str, Callable[[], dict[str, object]] | None]] = {}
+        self._tracked_counts: tuple[int, ...] = ()  #: the tracked counts at the last publication
         self.pub = node.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos.STREAM)
 
     @property
@@ -123,6 +136,22 @@ class NodeDiagnostics:
         if old is not None and old.level != DiagnosticStatus.OK:
             self.set(stamp, kind, DiagnosticStatus.OK, message, tally=old.tally)
 
+    def track(
+        self, kind: str, counter: DeadlineCounter, message: str, extra: Callable[[], dict[str, object]] | None = None
+    ) -> None:
+        """Report ``counter`` as the status ``kind`` (``message``; ``extra()``: more values) with every
+        publication from now on: its summary is read then, not per tick (see the module)."""
+        self.tracked[kind] = (counter, message, extra)
+        self._refresh_tracked()
+
+    def _refresh_tracked(self) -> None:
+        for kind, (counter, message, extra) in self.tracked.items():
+            missed = counter.misses > DEADLINE_WARN_SHARE * counter.count
+            tally = {**counter.summary(), **{k: str(v) for k, v in (extra() if extra else {}).items()}}
+            self.statuses[kind] = _Status(
+                DiagnosticStatus.WARN if missed else DiagnosticStatus.OK, message, {"kind": kind}, tally
+            )
+
     def tick(self, stamp: Time | int) -> None:
         """The node worked on tick ``stamp``: publish everything once a period of ticks has passed.
 
@@ -140,11 +169,15 @@ class NodeDiagnostics:
                 self._publish(stamp)
 
     def flush(self) -> None:
-        """Publish what has not gone out yet (a tally), at the latest tick; the node is ending."""
-        if self._pending:
+        """Publish what has not gone out yet (a tally, a tracked deadline's counts), at the latest tick; the
+        node is ending."""
+        if self._pending or self._tracked_counts != tuple(c.count for c, _, _ in self.tracked.values()):
             self._publish(self._now if self._now is not None else Time())
 
     def _publish(self, stamp: Time | int) -> None:
+        if self.tracked:
+            self._refresh_tracked()
+            self._tracked_counts = tuple(c.count for c, _, _ in self.tracked.values())
         name = self.node.get_name()
         array = DiagnosticArray(status=[s.message_of(f"{name}: {kind}") for kind, s in self.statuses.items()])
         array.header.stamp = _time(stamp)

@@ -20,6 +20,17 @@ Modes:
   Stamps are then wall time on the nominal schedule, t_k = t_0 + k·dt, so the
   recorder's receive times show each hop's latency and every deadline miss.
 
+Deadlines (realtime; youbot_core.deadlines, counted in the node, summarised on its /diagnostics at
+least once a second and at the end, and in ``result_file`` under ``deadlines``):
+- ``tick_start``: each tick's start against its slot on the timer's schedule (steady clock, slots
+  dt apart from the start): a miss when later than ``late_threshold_periods`` periods (0.5: the
+  period before it then exceeds 1.5 periods, B5's miss). A tick later than a whole period lets the
+  timer skip the slots it overran, as rcl's timers do (no tick is run twice): those are counted as
+  ``skipped_periods``, and the graph's sim time falls behind wall time by as many periods.
+- ``command``: whether the controller's command for tick k (stamped t_k) arrived before tick k+1
+  started (a miss when not), and for those that did, its arrival after tick k's start (the round
+  trip plant -> odometry -> controller -> plant; threshold one period).
+
 Fault injection (``plant_faults.*``, all off by default; see youbot_core.plant_faults): wheel
 slip (the encoders report the commanded wheel turning, the chassis moves less, so
 odometry drifts from ``ground_truth/odom``), Gaussian joint-velocity noise, and dropped
@@ -84,6 +95,7 @@ from trajectory_msgs.msg import JointTrajectory
 
 from youbot_core import servo
 from youbot_core.cli_args import ExitCode
+from youbot_core.deadlines import DeadlineCounter
 from youbot_core.control import ControlConfig
 from youbot_core.declared_params import param
 from youbot_core.errors import ConfigError, InputError
@@ -135,6 +147,8 @@ class PlantNodeConfig:
         "(> 1); 0 (default): never, the step clips it as youbot-sim does", ge=0.0)
     safe_stop_bad_commands: int = param(10, "latch a safe stop (hold for good) after this many ignored commands", ge=1)
     result_file: str = param("", "write the final result JSON here when the task ends (empty: don't)")
+    late_threshold_periods: float = param(
+        0.5, "realtime: a tick starting more than this many periods after its slot is a deadline miss", gt=0.0)
 
     def __post_init__(self) -> None:
         if 0.0 < self.absurd_factor <= 1.0:
@@ -205,6 +219,14 @@ class PlantNode(Node):
         self.create_service(Trigger, topics.PLANT_START, self.on_start)
         self.wait_timer = self.create_timer(0.02, self.maybe_autostart, clock=RclClock(clock_type=ClockType.STEADY_TIME))
         self.rt_timer = None
+        # Realtime deadlines (see the module): counted per tick, summarised on /diagnostics and in result_file.
+        self.dt_ns = tick_to_ns(1, self.k)
+        self.late = DeadlineCounter(self.opts.late_threshold_periods * self.dt_ns)
+        self.command_deadline = DeadlineCounter(self.dt_ns)
+        self.skipped = 0  # timer slots overrun without a tick
+        self.due_ns = 0  # the steady-clock slot the next realtime tick serves
+        self.tick_start_ns = 0  # the steady-clock start of the current tick
+        self.commanded_tick = -1  # the newest tick whose command arrived while it was the current one
 
     # --- the hooks a layer on top fills ------------------------------------------------------
     def task_as_run(self) -> Task:
@@ -290,14 +312,19 @@ class PlantNode(Node):
 
     def begin(self) -> None:
         self.wait_timer.cancel()
+        steady = RclClock(clock_type=ClockType.STEADY_TIME)
         if self.opts.realtime:
+            # The timer's slots and the stamps t_0 + k·dt start together: the timer first, then tick 0.
             self.t0_ns = self.get_clock().now().nanoseconds
+            self.tick_start_ns = time.monotonic_ns()
+            self.due_ns = self.tick_start_ns + self.dt_ns
+            self.rt_timer = self.create_timer(self.dt, self.on_realtime_tick, clock=steady)
+            self.diag.track("tick_start", self.late, "tick start against its slot on the schedule",
+                            extra=lambda: {"skipped_periods": self.skipped})
+            self.diag.track("command", self.command_deadline, "command of tick k in before tick k+1")
         self.wall_start = time.monotonic()
         self.tick = 0
         self.publish_state()
-        steady = RclClock(clock_type=ClockType.STEADY_TIME)
-        if self.opts.realtime:
-            self.rt_timer = self.create_timer(self.dt, self.on_realtime_tick, clock=steady)
         self.waited = (self.tick, time.monotonic(), False)  # lockstep: (tick, since, reported)
         self.mixed = False
         self.watch_timer = self.create_timer(1.0, self.watch, clock=steady)
@@ -384,6 +411,9 @@ class PlantNode(Node):
         controls, gripper = self.decode(arm, twist)
         if self.opts.realtime:
             self.latest = (self.tick, controls, gripper)
+            if ns == self.stamp_ns() and self.commanded_tick != self.tick and not self.finished:  # in time
+                self.commanded_tick = self.tick
+                self.command_deadline.add(time.monotonic_ns() - self.tick_start_ns)
         elif self.tick >= 0 and not self.finished and ns == self.stamp_ns():
             self.pending = (ns, controls, gripper)
             self.try_advance()
@@ -430,6 +460,7 @@ class PlantNode(Node):
     def on_realtime_tick(self) -> None:
         if self.finished:
             return
+        self.count_deadlines(time.monotonic_ns())
         fresh = self.latest is not None and (self.tick - self.latest[0]) * self.dt <= self.opts.command_timeout_s
         if fresh:
             controls, gripper = self.latest[1], self.latest[2]
@@ -444,6 +475,23 @@ class PlantNode(Node):
         if (ended := self.run_end()) is not None:
             return self.finish(ended)
         self.advance(*self.hold(controls, gripper))
+
+    def count_deadlines(self, now_ns: int) -> None:
+        """Realtime, at a tick's start (steady clock, ns): its lateness against its slot, the slots the timer
+        skipped, and whether the previous tick's command came in time."""
+        late = now_ns - self.due_ns
+        skipped = late // self.dt_ns if late >= self.dt_ns else 0
+        self.late.add(late)
+        self.skipped += skipped
+        self.due_ns += (1 + skipped) * self.dt_ns
+        self.tick_start_ns = now_ns
+        if self.commanded_tick != self.tick:
+            self.command_deadline.add_missing()
+
+    def deadlines(self) -> dict:
+        """The realtime deadline summaries (each a dict of the /diagnostics values), for ``result_file``."""
+        return {"tick_start": {**self.late.summary(), "skipped_periods": str(self.skipped)},
+                "command": self.command_deadline.summary()}
 
     def check_command_loss(self, ticks: int) -> None:
         """Latch a safe stop once no command came for more than ``command_loss_safe_stop_s``.
@@ -506,7 +554,8 @@ class PlantNode(Node):
         self.result_pub.publish(String(data=text))
         if self.opts.result_file:
             # Wall time stays out of the published result, which must be identical run to run.
-            timed = {**self.result, "wall_time_s": round(time.monotonic() - self.wall_start, 6)}
+            timed = {**self.result, "wall_time_s": round(time.monotonic() - self.wall_start, 6),
+                     **({"deadlines": self.deadlines()} if self.opts.realtime else {})}
             Path(self.opts.result_file).write_text(json.dumps(timed) + "\n", encoding="utf-8")
         if self.rt_timer is not None:
             self.rt_timer.cancel()
