@@ -48,8 +48,10 @@ def _child_cpu_s(parent: int) -> dict[str, float]:
     return {name: (int(fields[11]) + int(fields[12])) / tick for name, (_, fields) in graph_processes(parent).items()}
 
 
-def launch(*args: str, config: Path | None = None, timeout_s: float = 900.0) -> dict:
+def launch(*args: str, config: Path | None = None, timeout_s: float = 900.0, env: dict[str, str] | None = None) -> dict:
     """One ``youbot-launch`` run in a fresh directory; its result.json plus the run directory.
+
+    ``env``: variables set for the run on top of this process's (``YOUBOT_EXECUTOR``).
 
     ``cpu_s``: each graph process's CPU seconds (start-up, loop and shutdown), sampled every 0.1 s
     until it exits (so the last sample misses at most its final 0.1 s).
@@ -58,7 +60,7 @@ def launch(*args: str, config: Path | None = None, timeout_s: float = 900.0) -> 
     argv = [str(BIN / "youbot-launch"), "--out", str(out / "run"), *args]
     if config is not None:
         argv += ["--config", str(config)]
-    env = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
+    env = {**os.environ, **(env or {}), "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
     cpu: dict[str, float] = {}
     with subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env) as proc:
         deadline = time.monotonic() + timeout_s

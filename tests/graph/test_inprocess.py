@@ -233,3 +233,22 @@ def test_the_shipped_newtask_runs_in_the_graph_as_in_the_batch(tmp_path) -> None
     code = run_graph(params, tmp_path / "bag", ROBOT_NODES, timeout_s=300.0, domain_id=int(os.environ["ROS_DOMAIN_ID"]))
     assert code == ExitCode.OK and json.loads(result_file.read_text(encoding="utf-8"))["success"]
     assert_analysis_equals_batch(tmp_path / "bag", batch, tmp_path)
+
+
+@pytest.mark.parametrize("executor", ["per-node", "multi"])
+def test_on_an_executor_thread_per_node_or_a_multi_threaded_executor_the_graph_still_equals_the_batch(
+        tmp_path, monkeypatch, executor: str) -> None:
+    """YOUBOT_EXECUTOR's in-process options (B3 measures them): threads change who runs a callback when,
+    never what a lockstep tick computes; every state topic has its n ticks, and the run is the batch's."""
+    monkeypatch.setenv("YOUBOT_EXECUTOR", executor)
+    config = short_task_config(tmp_path / "short.yaml")
+    params = write_params(config, tmp_path, k=None, mode=LOCKSTEP, result_file=tmp_path / "result.json",
+                          nodes=ROBOT_NODES)
+    code = run_graph(params, tmp_path / "bag", ROBOT_NODES, timeout_s=180.0, domain_id=int(os.environ["ROS_DOMAIN_ID"]))
+    assert code == ExitCode.OK
+    batch = simulate(SimConfig.from_file(config))
+    msgs, _ = READERS["anyreader"](tmp_path / "bag")
+    n = len(batch.plan.rows)
+    assert {t: len(msgs[t]) for t in STATE_TOPICS} == dict.fromkeys(STATE_TOPICS, n)
+    np.testing.assert_allclose(recorded_trajectory(msgs), batch.scene6_rows, rtol=0, atol=TOL)
+    np.testing.assert_allclose(recorded_xerr(msgs), batch.xerr, rtol=0, atol=TOL)

@@ -37,3 +37,44 @@ def on_link(recorded: Sequence[tuple[str, str]], *, cmd_vel_stamped: bool) -> tu
     'geometry_msgs/msg/Twist'
     """
     return tuple((path, topics.spec(path).type_on(cmd_vel_stamped)) for path, _ in recorded)
+
+
+#: The per-tick topics that a ``state`` selection leaves out: what the nodes derive from the plant's state
+#: every tick (the odometry, the reference, the commands, X_err). The plant's own per-tick state (/clock,
+#: /joint_states, the ground truth, the cube) and every topic that is not per-tick stay.
+DERIVED_PER_TICK = tuple(topics.spec(name).path for name in (topics.ODOM, topics.REFERENCE, topics.ARM_COMMAND,
+                                                              topics.CMD_VEL, topics.EE_ERROR))
+#: The named selection of :func:`selected`.
+STATE = "state"
+
+
+def selected(recorded: Sequence[tuple[str, str]], selection: str) -> tuple[tuple[str, str], ...]:
+    """The part of ``recorded`` a selection keeps (``record_topics``, ``youbot-launch --record-topics``): ''
+    everything; ``state`` all but :data:`DERIVED_PER_TICK`; else a comma-separated list of topic paths,
+    each one that ``recorded`` has. /joint_states is always kept: the plant's start waits for the recorder
+    among its subscribers, so the state's first tick is never left unrecorded.
+
+    >>> [p for p, _ in selected(RECORDED_TOPICS, "state")][:6]
+    ['/clock', '/joint_states', '/ground_truth/odom', '/cube/pose', '/plant/result', '/task/config']
+    >>> len(RECORDED_TOPICS) - len(selected(RECORDED_TOPICS, "state"))
+    5
+    >>> [p for p, _ in selected(RECORDED_TOPICS, "/clock, /ee_error")]
+    ['/clock', '/joint_states', '/ee_error']
+    >>> selected(RECORDED_TOPICS, "/clock,/odometry")
+    Traceback (most recent call last):
+    ...
+    youbot_core.errors.InputError: record_topics: '/odometry' is not a recorded topic (give 'state', or paths of: /clock, /joint_states, /ground_truth/odom, /cube/pose, /plant/result, /task/config, /odom, /reference/plan, /reference/path, /reference/current, /arm/command, /cmd_vel, /ee_error, /diagnostics, /lift/y1, /lift/yn1, /lift/y2, /lift/yn2, /lift/pump, /lift/b2, /lift/a1, /lift/state, /lift/joint_states, /lift/pressures)
+    """
+    from youbot_core.errors import InputError
+
+    text = selection.strip()
+    if not text:
+        return tuple(recorded)
+    if text == STATE:
+        return tuple(t for t in recorded if t[0] not in DERIVED_PER_TICK)
+    wanted = {p.strip() for p in text.split(",") if p.strip()}
+    paths = [p for p, _ in recorded]
+    for path in sorted(wanted - set(paths)):
+        raise InputError(f"record_topics: {path!r} is not a recorded topic (give {STATE!r}, or paths of: "
+                         f"{', '.join(paths)})")
+    return tuple(t for t in recorded if t[0] in wanted or t[0] == JOINT_STATES_PATH)

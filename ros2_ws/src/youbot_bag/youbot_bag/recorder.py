@@ -17,6 +17,12 @@ Crash safety: after every message the pending MCAP chunk is closed and the file
 flushed, so a SIGKILL loses only what was still in flight (measured: at most one tick); ``youbot-bag-recover`` rebuilds
 the index. SIGINT/SIGTERM close a complete bag (summary, footer, metadata.yaml).
 
+Selection: ``record_topics`` ('' everything; ``state``: all but the per-tick topics derived from
+the plant's state, the odometry, reference, commands and X_err; or a list of paths, /joint_states
+always among them; youbot_bag.recorded.selected) records part of the graph with fewer subscriptions,
+each one a reader the publishers wake every tick. Such a bag is for timing and state logs:
+``youbot-analyze`` needs the topics left out.
+
 The scene (``/robot_description``, ``/tf_static``, ``/tf``, ``/scene/markers``): the payloads of
 the few topics it is computed from are kept as they arrive; :mod:`youbot_bag.scene` computes
 and writes it when the bag closes, before the summary, so ``metadata.yaml`` lists it.
@@ -42,7 +48,7 @@ from youbot_bag import writer as bag_writer
 from youbot_bag.bag_qos import graph_profile, to_bag_qos
 from youbot_bag.cdr import header_stamp_ns, starts_with_stamp
 from youbot_bag.live import LiveView
-from youbot_bag.recorded import CELL_TOPICS, JOINT_STATES_PATH, LIFT_TOPICS, RECORDED_TOPICS, on_link
+from youbot_bag.recorded import CELL_TOPICS, JOINT_STATES_PATH, LIFT_TOPICS, RECORDED_TOPICS, on_link, selected
 from youbot_bag.scene import LIFT_CONFIG, SceneInputs, lift_config_cdr, write_scene
 from youbot_bag.typestore import typestore as jazzy
 from lift_hydraulics.lift_params import LiftParams
@@ -112,6 +118,8 @@ class Recorder(Node):
             if cell:
                 recorded = (*recorded, *CELL_TOPICS)  # a workcell: its supervisor's and the lift's cell topics too
             recorded = on_link(recorded, cmd_vel_stamped=stamped)  # /cmd_vel as its publisher sends it
+            # A selection (youbot_bag.recorded.selected): fewer subscriptions, for a 1 kHz realtime run.
+            recorded = selected(recorded, str(self.declare_parameter("record_topics", "").value))
         self.started = time.monotonic()
         awaited = str(self.declare_parameter("await_publishers", "").value)
         self.awaited = [t for t in awaited.split(",") if t]

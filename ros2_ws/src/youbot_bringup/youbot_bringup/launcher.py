@@ -100,10 +100,11 @@ def child_environment(network: bool) -> dict[str, str]:
 
 
 def write_params(config: Path, out: Path, *, k: int | None, mode: str, result_file: Path, nodes: Sequence[NodeSpec],
-                 recording: bool = True, graph: Sequence[NodeSpec] | None = None) -> Path:
+                 recording: bool = True, graph: Sequence[NodeSpec] | None = None, record_topics: str = "") -> Path:
     """DIR/params.yaml: the user's config with --k applied and each node's (and the recorder's) launch parameters.
 
-    ``nodes``: those started here; ``graph``: every node of the run (default ``nodes``; a split names both sides)."""
+    ``nodes``: those started here; ``graph``: every node of the run (default ``nodes``; a split names both sides);
+    ``record_topics``: the recorder's selection (youbot_bag.recorded.selected; '' everything)."""
     doc = yaml.safe_load(config.read_text(encoding="utf-8"))
     if k is not None:
         doc.setdefault(ALL_NODES, {}).setdefault("ros__parameters", {}).setdefault("control", {})["k"] = k
@@ -126,6 +127,8 @@ def write_params(config: Path, out: Path, *, k: int | None, mode: str, result_fi
             for g in groups:
                 node = node.setdefault(g, {})
             node[leaf] = value
+    if record_topics:
+        doc[RECORDER.name]["ros__parameters"]["record_topics"] = record_topics
     path = out / "params.yaml"
     path.write_text(yaml.safe_dump(uniform_sequences(doc), sort_keys=False), encoding="utf-8")  # as rcl parses it
     SimConfig.from_file(path)  # the effective file must still be valid
@@ -213,6 +216,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--k", type=int, default=None, help="servo ticks per 0.01 s (overrides control.k)")
     p.add_argument("--no-lift", action="store_true", help="do not start the lift node")
     p.add_argument("--no-record", action="store_true", help="do not record a bag (for benchmarks)")
+    p.add_argument("--record-topics", default="", metavar="SELECTION",
+                   help="record only these topics: 'state' (the plant's per-tick state and every topic that is not "
+                        "per-tick: fewer subscriptions, for 1 kHz realtime) or comma-separated paths; /joint_states "
+                        "is always recorded; youbot-analyze needs the whole bag (default: every topic)")
     p.add_argument("--foxglove", nargs="?", const=DEFAULT_ADDRESS, default=None, metavar="[HOST:]PORT",
                    help=f"serve the running graph to Foxglove over WebSocket (default {DEFAULT_ADDRESS}: this machine "
                         "only; 0.0.0.0:PORT lets other hosts in, unauthenticated); the recorder serves it")
@@ -244,6 +251,12 @@ def prepare(args: argparse.Namespace) -> tuple[Path, Path, list[NodeSpec]]:
         raise LaunchError(f"--k must be an integer >= 1, got {args.k}")
     if not args.timeout > 0:
         raise LaunchError(f"--timeout must be > 0 s, got {args.timeout}")
+    if args.record_topics:
+        from youbot_bag.recorded import CELL_TOPICS, RECORDED_TOPICS, selected
+
+        if args.no_record:
+            raise LaunchError("--record-topics selects what is recorded: it cannot be combined with --no-record")
+        selected((*RECORDED_TOPICS, *CELL_TOPICS), args.record_topics)  # a topic not recorded: one line, exit 2, before any node
     out = output_dir(args.out if args.out is not None else default_out_dir())  # a file or unwritable: at once
     read_params_file(config)
     sim = SimConfig.from_file(config)
@@ -602,7 +615,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         mode = REALTIME if args.realtime else LOCKSTEP
         params = write_params(config, out, k=args.k, mode=mode, result_file=result_file,
                               nodes=nodes if split is None else split.local, recording=not args.no_record,
-                              graph=nodes)
+                              graph=nodes, record_topics=args.record_topics)
         t0 = time.monotonic()
         if split is not None:
             code = run_split(args, params, out, split, result_file)

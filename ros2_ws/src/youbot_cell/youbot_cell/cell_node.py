@@ -10,6 +10,10 @@ configuration) with the lift's ``lift/cell_io`` (X1, B2, fault, E-stop, motion r
 - ``/diagnostics`` (status ``cell_node: cell``): at 1 Hz of sim time and at once when the mode changes; ERROR
   while the cell holds the robot (a cell E-stop, or the lift lost with the robot in the zone).
 
+Raw CDR on the tick's path (youbot_ros.raw_cdr), as the robot's nodes: ``cell/status`` goes out as a
+template's bytes patched in place, and the three inputs are read ``raw=True`` at precomputed offsets
+(another publisher's layout is decoded the slow way and counted as ``slow_path <topic>``).
+
 Services: ``cell/estop`` (SetBool: true presses the cell E-stop, false releases it; the robot
 holds and the lift goes to its E-stop), ``cell/reset`` (Trigger: the operator's reset; it resets
 the lift too). Both take effect at the next tick the node computes. Nothing resumes after an
@@ -21,10 +25,9 @@ from __future__ import annotations
 import sys
 
 import numpy as np
+from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticStatus
-from nav_msgs.msg import Odometry
 from rclpy.node import Node
-from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from std_srvs.srv import SetBool, Trigger
 
@@ -33,11 +36,12 @@ from youbot_core.control import ControlConfig
 from youbot_core.trajectory import servo_period
 from youbot_core.errors import ConfigError, InputError
 from youbot_ros import qos, topics
-from youbot_ros.convert import command_joint_state, ns_to_time, parse_command, parse_odometry, \
-    parse_robot_joint_state, time_to_ns
+from youbot_ros.convert import command_joint_state, parse_command, parse_odometry, parse_robot_joint_state, \
+    tick_example
 from youbot_ros.diagnostics import NodeDiagnostics
 from youbot_ros.main import run_node
 from youbot_ros.node_params import declare_groups
+from youbot_ros.raw_cdr import RawPublisher, RawReader, Sample
 from youbot_cell.cell_step import CellMemory, CellStatus, LiftIO, cell_tick
 
 GROUPS = {"cell": CellConfig, "control": ControlConfig, "link": qos.LinkConfig}
@@ -61,33 +65,32 @@ class CellNode(Node):
         self.ticks = 0
         self.last_mode: str | None = None
         self.diag = NodeDiagnostics(self)
-        self.status_pub = self.create_publisher(JointState, topics.CELL_STATUS, qos.STREAM)
+        self.status_pub = RawPublisher(self, topics.CELL_STATUS, status_example())
         self.mode_pub = self.create_publisher(String, topics.CELL_MODE, qos.STREAM)
-        self.create_subscription(JointState, topics.JOINT_STATES, self.on_joint_states,
-                                 qos.joint_states_qos(cfg["link"]))
-        self.create_subscription(Odometry, topics.ODOM, self.on_odom, qos.STREAM)
-        self.create_subscription(JointState, topics.LIFT_CELL_IO, self.on_lift, qos.STREAM)
+        self.js_in = RawReader(self, topics.JOINT_STATES, tick_example(topics.JOINT_STATES), self.on_joint_states,
+                               qos.joint_states_qos(cfg["link"]), self.diag)
+        self.odom_in = RawReader(self, topics.ODOM, tick_example(topics.ODOM), self.on_odom, diagnostics=self.diag)
+        self.lift_in = RawReader(self, topics.LIFT_CELL_IO, lift_io_example(), self.on_lift, diagnostics=self.diag)
         self.create_service(SetBool, topics.CELL_ESTOP, self.on_estop)
         self.create_service(Trigger, topics.CELL_RESET, self.on_reset)
 
     # --- inputs ----------------------------------------------------------------------------------
-    def on_joint_states(self, msg: JointState) -> None:
-        self._take(msg.header.stamp, "state", lambda: parse_robot_joint_state(msg))
+    def on_joint_states(self, msg: Sample) -> None:
+        self._take(msg.stamp_ns, "state", lambda: parse_robot_joint_state(msg))
 
-    def on_odom(self, msg: Odometry) -> None:
-        self._take(msg.header.stamp, "odom", lambda: parse_odometry(msg))
+    def on_odom(self, msg: Sample) -> None:
+        self._take(msg.stamp_ns, "odom", lambda: parse_odometry(msg))
 
-    def on_lift(self, msg: JointState) -> None:
-        self._take(msg.header.stamp, "lift",
+    def on_lift(self, msg: Sample) -> None:
+        self._take(msg.stamp_ns, "lift",
                    lambda: LiftIO.from_values(parse_command(msg, topics.LIFT_CELL_IO_FIELDS, "position").tolist()))
 
-    def _take(self, stamp, slot: str, parse) -> None:
+    def _take(self, ns: int, slot: str, parse) -> None:
         try:
             value = parse()
         except InputError as exc:
-            self.diag.reject(stamp, f"{slot} dropped: {exc}")
+            self.diag.reject(ns, f"{slot} dropped: {exc}")
             return
-        ns = time_to_ns(stamp)
         if ns <= self.done_ns:
             return
         self.inputs.setdefault(ns, {})[slot] = value
@@ -129,8 +132,7 @@ class CellNode(Node):
                                      wants_motion=lift.wants_motion, estop=self.estop, reset=reset)
         self.done_ns = ns
         self.ticks += 1
-        stamp = ns_to_time(ns)
-        self.status_pub.publish(command_joint_state(stamp, topics.CELL_STATUS_FIELDS, positions=status.values()))
+        self.status_pub.publish(ns, position=status.values())
         if status.mode.value != self.last_mode:
             self.mode_pub.publish(String(data=status.mode.value))
             self.last_mode = status.mode.value
@@ -145,6 +147,16 @@ class CellNode(Node):
                       tally={"permit": out.permit, "robot_clear": out.robot_clear, "robot_inside": status.robot_inside,
                              "clearance_m": f"{status.clearance_m:.4f}", "lift_ready": status.lift_ready})
         self.diag.tick(ns)
+
+
+def status_example():
+    """``cell/status`` as the node publishes it, its values zero: the raw publisher's template."""
+    return command_joint_state(Time(), topics.CELL_STATUS_FIELDS, positions=np.zeros(len(topics.CELL_STATUS_FIELDS)))
+
+
+def lift_io_example():
+    """``lift/cell_io`` as the lift publishes it, its values zero: the raw reader's template."""
+    return command_joint_state(Time(), topics.LIFT_CELL_IO_FIELDS, positions=np.zeros(len(topics.LIFT_CELL_IO_FIELDS)))
 
 
 def main(args: list[str] | None = None) -> int:

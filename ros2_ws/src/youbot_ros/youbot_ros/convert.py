@@ -215,8 +215,17 @@ def command_joint_state(
     return msg
 
 
-def parse_command(msg: JointState, names: Sequence[str], field: str) -> NDArray[np.float64]:
-    """The ``field`` ('velocity' or 'position') values of ``names`` from a command; InputError if malformed."""
+def parse_command(msg: JointState | Sample, names: Sequence[str], field: str) -> NDArray[np.float64]:
+    """The ``field`` ('velocity' or 'position') values of ``names`` from a command; InputError if malformed.
+
+    A :class:`~youbot_ros.raw_cdr.Sample` of a template that names ``names`` (its layout: those names, one
+    ``field`` value each) is read from its bytes; any other is decoded and checked as a message.
+    """
+    if isinstance(msg, Sample):
+        example = msg.template.example
+        if msg.fast and list(example.name) == list(names) and len(getattr(example, field)) == len(names):
+            return _finite(np.array(msg.values(field), dtype=np.float64), f"command {field}")
+        msg = msg.message()
     values = floats_of(getattr(msg, field))
     if list(msg.name) != list(names) or len(values) != len(names):
         raise InputError(

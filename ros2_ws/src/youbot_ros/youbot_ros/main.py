@@ -14,29 +14,43 @@ import sys
 from collections.abc import Callable, Sequence
 
 import rclpy
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor, SingleThreadedExecutor
 from rclpy.node import Node
 
 from youbot_core.cli_args import ExitCode, raise_interrupt
 from youbot_core.errors import YoubotError
 from youbot_ros.diagnostics import NodeDiagnostics
 
+#: The executors ``YOUBOT_EXECUTOR`` may name (see :func:`make_executor`).
+EXECUTORS = ("events", "single", "multi", "per-node")
+
+
+def executor_kind() -> str:
+    """``YOUBOT_EXECUTOR`` (default ``events``), checked: one of :data:`EXECUTORS`."""
+    kind = os.environ.get("YOUBOT_EXECUTOR", "events")
+    if kind not in EXECUTORS:
+        raise YoubotError(f"YOUBOT_EXECUTOR must be one of {', '.join(EXECUTORS)}, got {kind!r}")
+    return kind
+
 
 def make_executor(context: rclpy.context.Context | None = None):
-    """The executor every node spins on: ``YOUBOT_EXECUTOR`` = ``events`` (default) or ``single``.
+    """The executor every node spins on: ``YOUBOT_EXECUTOR`` = ``events`` (default), ``single``
+    (rclpy's SingleThreadedExecutor), ``multi`` (its MultiThreadedExecutor, a thread per core) or
+    ``per-node`` (an events executor per node: in one process, youbot_bringup.inprocess spins each in
+    a thread of its own; a process of one node has one anyway). B3 measures them in one process.
 
     rclpy's EventsExecutor cuts the per-message cost several-fold (see the README's benchmark
     table). Its ``spin()`` was seen busy-looping and ignoring SIGINT, so we never call it:
     callers loop on ``spin_once(timeout)`` and check ``rclpy.ok()``, which SIGINT clears.
     """
-    kind = os.environ.get("YOUBOT_EXECUTOR", "events")
+    kind = executor_kind()
     if kind == "single":
         return SingleThreadedExecutor(context=context)
-    if kind == "events":
-        from rclpy.experimental import EventsExecutor
+    if kind == "multi":
+        return MultiThreadedExecutor(context=context)
+    from rclpy.experimental import EventsExecutor
 
-        return EventsExecutor(context=context)
-    raise YoubotError(f"YOUBOT_EXECUTOR must be 'events' or 'single', got {kind!r}")
+    return EventsExecutor(context=context)
 
 
 def flush(node: Node, timeout_s: float = 2.0) -> None:
