@@ -14,8 +14,9 @@ The configurations at 1 kHz (``CONFIGS``, each a youbot-launch as a user runs it
 processes, every topic recorded); the recorder taking only the state (``--record-topics state``: five
 per-tick subscriptions fewer); the lift scanning on its own 100 Hz timer instead of every /clock
 (``lift_node.scan_source: timer``: one /clock reader and 900 scans a second fewer); both; and the
-whole graph in one process (``--in-process``), with and without both. Their share of periods over
-1.5 ms is also given as a ratio to the default's, measured in the same run.
+whole graph in one process (``--in-process``), with and without both; and no recorder (``--no-record``:
+only the plant's counts, from its result file). Their share of periods over 1.5 ms is also given as a
+ratio to the default's, measured in the same run.
 """
 
 from __future__ import annotations

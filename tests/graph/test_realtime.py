@@ -84,9 +84,8 @@ def deadline_statuses(bag) -> dict[str, dict[str, str]]:
 
 def test_a_realtime_run_counts_its_deadlines_per_node_and_writes_them_at_the_end(realtime_run) -> None:
     """Every tick's start, every tick's command and every controller step are counted, once each: the
-    plant's counts equal its ticks, the controller's its steps (one per tick, a few ticks of a loaded
-    machine's lost commands aside); misses never exceed the count; the bag's last /diagnostics say what
-    the result file says."""
+    plant's counts equal its ticks, the controller's its control steps; misses never exceed the count;
+    the bag's last /diagnostics say what the result file says."""
     import json
 
     result = json.loads((realtime_run["out"] / "result.json").read_text(encoding="utf-8"))
@@ -102,8 +101,11 @@ def test_a_realtime_run_counts_its_deadlines_per_node_and_writes_them_at_the_end
         written = result["deadlines"][kind]
         assert int(written["count"]) == ticks, (kind, written, ticks)
         assert {k: found[f"plant_node: {kind}"][k] for k in written} == written
+    # One handling a control step, and each step publishes one X_err: a tick the controller missed (its
+    # state overtaken before its odometry came, on a loaded machine) is in neither.
     handled = int(found["controller_node: handling"]["count"])
-    assert ticks - 10 <= handled <= ticks, (handled, ticks)
+    msgs, _ = read_anyreader(realtime_run["bag"])
+    assert 0 < handled == len(msgs["/ee_error"]) <= ticks, (handled, len(msgs["/ee_error"]), ticks)
 
 
 def test_a_starved_realtime_run_shows_deadline_misses_in_every_node(tmp_path) -> None:

@@ -68,12 +68,15 @@ def run_graph(params: Path, bag_dir: Path | None, nodes: Sequence[NodeSpec], *, 
                 executor.add_node(node)
             while not plant.finished and time.monotonic() < deadline:
                 executor.spin_once(timeout_sec=0.1)
-        for node in built:  # the running counts not yet published, as each node's run_node does at its end
+        if per_node:
+            for node in [*([recorder] if recorder else []), *built]:
+                executor.add_node(node)
+        if recorder is not None:
+            drain(executor, recorder)  # what the nodes still do with the last tick's messages, recorded
+        for node in built:  # then the running counts not yet published, as each node's run_node does at its end
             if isinstance(diagnostics := getattr(node, "diag", None), NodeDiagnostics):
                 diagnostics.flush()
         if recorder is not None:
-            if per_node:
-                executor.add_node(recorder)
             drain(executor, recorder)
         return ExitCode.OK if plant.finished else ExitCode.FAILED
     finally:
