@@ -125,3 +125,30 @@ def test_a_healthy_node_publishes_its_ok_health_once_a_period_from_its_first_tic
     assert [stamp_ns(a) // TICK_NS for a in got] == [0, 100, 200, 300]
     assert all([(s.name, s.level, s.message) for s in a.status] == [("diag_test_node: health", DiagnosticStatus.OK,
                                                                      "running")] for a in got)
+
+
+def test_a_tracked_deadline_counter_is_read_at_each_publication_not_each_tick_and_warns_over_one_percent(
+        rig) -> None:
+    """``track``: the counter's summary goes out with the 1 Hz publications (never one of its own a tick),
+    OK while at most 1 % of its events missed and WARN beyond; ``flush`` sends counts added since."""
+    from youbot_core.deadlines import DeadlineCounter
+
+    counter = DeadlineCounter(threshold_ns=500_000)
+    rig.diag.track("handling", counter, "a tick's last input in to its command out")
+    for tick in range(3 * PER_PERIOD):
+        counter.add(800_000 if tick == 150 else 100_000)  # one miss in 300: 0.33 %
+        rig.diag.tick(tick * TICK_NS)
+    assert rig.diag.published == 3  # the first tick's and two whole periods': the counts changed no level
+    got = rig.received()
+    first, last = rig.of(got[0], "handling"), rig.of(got[-1], "handling")
+    assert (first["count"], first["misses"]) == ("1", "0")
+    assert (last["count"], last["misses"], last["level"]) == ("201", "1", DiagnosticStatus.OK)
+    for _ in range(10):  # 11 misses in 310: 3.5 %
+        counter.add(900_000)
+    rig.diag.flush()
+    final = rig.of(rig.received()[-1], "handling")
+    assert (final["count"], final["misses"], final["level"]) == ("310", "11", DiagnosticStatus.WARN)
+    assert final["threshold_ms"] == "0.500" and final["max_ms"] == "0.900"
+    published = rig.diag.published
+    rig.diag.flush()  # nothing new: nothing sent
+    assert rig.diag.published == published
