@@ -14,7 +14,7 @@ COLCON_BASE ?= $(if $(filter .venv,$(VENV)),.,$(abspath $(VENV))/colcon)
 PACKAGES := $(sort $(wildcard ros2_ws/src/*/package.xml))
 PKG_DIRS := $(patsubst %/package.xml,%,$(PACKAGES))
 SOURCES := $(shell find ros2_ws/src -type f \( -name '*.py' -o -name '*.xml' -o -name '*.cfg' -o -name '*.yaml' -o -name '*.launch.py' -o -name colcon.pkg -o -name '*.dsv' -o -name '*.urdf' -o -name '*.json' \) -not -path '*/__pycache__/*' 2>/dev/null)
-PYTEST_ARGS ?= -n 2 --dist loadfile
+PYTEST_ARGS ?= -n 2 --dist loadgroup --no-loadscope-reorder
 OUT ?=
 CONFIG ?=
 

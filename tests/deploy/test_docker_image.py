@@ -56,8 +56,9 @@ JOIN_DEADLINE_S = 90.0
 ANALYSIS_FILES = ("youbot_scene6.csv", "reference_scene8.csv", "xerr.csv", "summary.json", "report.md", "xerr.png")
 #: The short task, written into the volume so a container sees it as /out/short.yaml.
 SHORT_TASK = "--config /out/short.yaml"
-# One colcon build per module on one worker (as test_packaging.py's), under --dist loadgroup too.
-pytestmark = pytest.mark.xdist_group("docker_image")
+# The image's build is a session fixture (tests/deploy/conftest.py) that test_packaging.py reads too: its colcon
+# tree is the one both modules check. Under --dist loadgroup this group keeps them on one worker, one build.
+pytestmark = pytest.mark.xdist_group("deploy_colcon_tree")
 
 
 # --- the README's commands --------------------------------------------------------------------
@@ -158,9 +159,10 @@ class Host:
         return Config.load(self.store / IMAGE)
 
 
-@pytest.fixture(scope="module")
-def host(tmp_path_factory) -> Host:
-    base = tmp_path_factory.mktemp("docker")
+def new_host(base: Path) -> Host:
+    """A user's shell in ``base/session`` with the docker stand-in (its image store ``base/images``) on PATH.
+
+    tests/deploy/conftest.py makes the session's one (fixture ``host``) and builds the image in it (``image``)."""
     bindir = base / "bin"
     bindir.mkdir()
     docker = bindir / "docker"
@@ -177,9 +179,8 @@ def host(tmp_path_factory) -> Host:
 BUILD = next(c for c in COMMANDS if c.argv[:2] == ["docker", "build"])
 
 
-@pytest.fixture(scope="module")
-def image(host) -> subprocess.CompletedProcess:
-    """The README's ``docker build``, run from the repository root."""
+def build_image(host: Host) -> subprocess.CompletedProcess:
+    """The README's ``docker build``, run from the repository root (tests/deploy/conftest.py: fixture ``image``)."""
     result = host.run(BUILD.text, cwd=ROOT, timeout=BUILD_TIMEOUT_S)
     assert result.returncode == 0, f"{BUILD.text} failed:\n{result.stdout[-3000:]}\n{result.stderr[-3000:]}"
     return result

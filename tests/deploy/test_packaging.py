@@ -1,7 +1,9 @@
 """colcon builds the workspace into the layout ROS tools expect, and every node runs from it.
 
-One ``colcon build`` (not --symlink-install, as a user or the docker image builds) into a
-temporary directory per session. Then: every console script is at
+One ``colcon build`` (not --symlink-install, as a user or the docker image builds) per session: the one
+the docker image's build runs (``colcon build --base-paths src`` as docker/Dockerfile has it, from the
+build context's copy of ros2_ws/src; tests/deploy/conftest.py), so that the suite builds the workspace
+once for this module and test_docker_image.py. Then: every console script is at
 ``install/<pkg>/lib/<pkg>/<exe>`` (what ``ros2 run`` executes) and, once ``setup.bash`` is
 sourced in a clean shell, on PATH by name; config and launch files are in
 ``install/<pkg>/share/<pkg>/``, and each node executable of the graph, started from the
@@ -27,12 +29,12 @@ from youbot_bringup.graph import EVERY_NODE, RECORDER
 ROOT = Path(__file__).resolve().parents[2]
 SRC = ROOT / "ros2_ws" / "src"
 PACKAGES = sorted(p.parent.name for p in SRC.glob("*/package.xml"))
-COLCON = Path(sys.executable).parent / "colcon"
 PY = f"python{sys.version_info.major}.{sys.version_info.minor}"
 #: Generous bounds so a broken node fails the test instead of hanging it (not timing asserts).
 JOIN_DEADLINE_S = 60.0
-# Under pytest-xdist --dist loadgroup these stay on one worker: one colcon build, not one per worker.
-pytestmark = pytest.mark.xdist_group("colcon_install")
+# With test_docker_image.py, whose image build makes the tree checked here: under --dist loadgroup one worker runs
+# both, one build (tests/deploy/conftest.py).
+pytestmark = pytest.mark.xdist_group("deploy_colcon_tree")
 EXIT_DEADLINE_S = 30.0
 
 
@@ -49,17 +51,11 @@ def console_scripts(package: str) -> list[str]:
 
 
 @pytest.fixture(scope="module")
-def install(tmp_path_factory) -> Path:
-    """The install base of one colcon build of the whole workspace."""
-    base = tmp_path_factory.mktemp("colcon")
-    result = subprocess.run(
-        [str(COLCON), "--log-base", str(base / "log"), "build", "--base-paths", str(SRC),
-         "--build-base", str(base / "build"), "--install-base", str(base / "install"),
-         "--event-handlers", "console_direct-", "console_cohesion-", "status-", "summary-"],
-        cwd=ROOT, capture_output=True, text=True, timeout=600, check=False,
-    )
-    assert result.returncode == 0, f"colcon build failed:\n{result.stdout[-4000:]}\n{result.stderr[-4000:]}"
-    return base / "install"
+def install(image_install) -> Path:
+    """The install base of one colcon build of the whole workspace (the docker image's; tests/deploy/conftest.py)."""
+    assert not any(p.is_symlink() for p in (image_install / "youbot_core").rglob("*.py")), \
+        "a --symlink-install tree: the image must build a copy, as a user does"
+    return image_install
 
 
 def seed_kernel_cache(install: Path) -> int:
@@ -68,12 +64,12 @@ def seed_kernel_cache(install: Path) -> int:
     colcon copies kernel.py unchanged, and numba keys its cache on the function's name and line and a SHA-256
     of the file's contents (numba 0.68), so ``youbot_core.warm`` then loads it instead of compiling it again
     (a minute or more on a loaded machine); had the source changed since ``make setup``, the hash differs
-    and numba compiles as before.
+    and numba compiles as before. A cache the tree already has (the docker image's build warms its own) is kept.
     """
     source = SRC / "youbot_core" / "youbot_core" / "__pycache__"
     target = install / "youbot_core" / "lib" / PY / "site-packages" / "youbot_core" / "__pycache__"
     target.mkdir(parents=True, exist_ok=True)
-    files = [f for f in source.glob("kernel.*") if f.suffix in (".nbi", ".nbc")]
+    files = [f for f in source.glob("kernel.*") if f.suffix in (".nbi", ".nbc") and not (target / f.name).exists()]
     for f in files:
         shutil.copy2(f, target / f.name)
     return len(files)

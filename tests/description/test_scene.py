@@ -29,6 +29,9 @@ from tests.graph.bags import recorded_trajectory
 from .conftest import bag_messages
 
 TOL = 1e-9
+# The bag is the session's default graph run (tests/conftest.py), which tests/reliability/test_robot.py compares
+# with a second run: one worker runs both (xdist group), one run.
+pytestmark = pytest.mark.xdist_group("default_graph_run")
 SCENE = [t.path for t in topics.SCENE_TOPICS]
 LATCHED = [t.path for t in topics.SCENE_TOPICS if t.qos == topics.LATCHED]
 ROBOT_CHILDREN = {"base_footprint", "base_footprint_truth", "cube", "gripper_finger_l", "gripper_finger_r",

@@ -27,6 +27,8 @@ from .bags import READERS, read_anyreader, recorded_trajectory  # noqa: E402
 LAUNCH = Path(sys.executable).with_name("youbot-launch")
 #: A guard against a hung run, not a performance assertion.
 RUN_GUARD_S = 300
+# The default run is the session's (tests/conftest.py: shared_default_launch), shared with tests/replay/test_default_run.py.
+pytestmark = pytest.mark.xdist_group("default_launch")
 
 
 def launch(*args: str, cwd: Path) -> subprocess.CompletedProcess:
@@ -46,10 +48,10 @@ def params_with(tmp_path: Path, name: str, edit) -> Path:
 # --- the one real run --------------------------------------------------------------------
 
 @pytest.fixture(scope="module")
-def default_run(tmp_path_factory) -> dict:
-    base = tmp_path_factory.mktemp("launch")
-    proc = launch("--out", str(base / "run"), cwd=base)
-    return {"proc": proc, "out": base / "run", "batch": simulate(SimConfig.from_file(shipped_config("default")))}
+def default_run(shared_default_launch) -> dict:
+    """``youbot-launch --out DIR`` of the default config: the session's run (tests/conftest.py), which
+    tests/replay/test_default_run.py replays."""
+    return {**shared_default_launch, "batch": simulate(SimConfig.from_file(shipped_config("default")))}
 
 
 def test_default_run_exits_0_names_the_bag_and_reports_placed_wall_and_sim_time(default_run) -> None:

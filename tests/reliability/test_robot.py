@@ -29,6 +29,9 @@ from ..graph.test_nodes import DT, PLAN, SIM, ControllerRig, Probe, make_node  #
 from .runs import default_graph_run, short_run  # noqa: E402
 
 SRC = Path(__file__).resolve().parents[2] / "ros2_ws" / "src"
+# The first default run is the session's (tests/conftest.py: shared_default_graph_run), which
+# tests/description/test_scene.py reads too: one worker runs both (xdist group), one run.
+pytestmark = pytest.mark.xdist_group("default_graph_run")
 
 
 @pytest.fixture

@@ -25,14 +25,18 @@ from ..graph.bags import read_anyreader
 from .helpers import GUARD_S, cli, column, stamps_ns
 
 TOL = 1e-9
+# The default run is the session's (tests/conftest.py: shared_default_launch), shared with tests/graph/test_launcher.py.
+pytestmark = pytest.mark.xdist_group("default_launch")
 
 
 @pytest.fixture(scope="module")
-def default_run(tmp_path_factory) -> dict:
+def default_run(tmp_path_factory, shared_default_launch) -> dict:
+    """``youbot-launch --out DIR`` of the default config: the session's run (tests/conftest.py), which
+    tests/graph/test_launcher.py checks; the replays write beside it, into this module's ``base``."""
     base = tmp_path_factory.mktemp("default")
-    proc = cli("youbot-launch", "--out", base / "run", timeout=GUARD_S)
+    proc = shared_default_launch["proc"]
     assert proc.returncode == 0, proc.stderr
-    bag = base / "run" / "bag"
+    bag = shared_default_launch["out"] / "bag"
     msgs, _ = read_anyreader(bag)
     return {"bag": bag, "base": base, "msgs": msgs}
 
