@@ -110,7 +110,7 @@ UNIT_COST_S = {
     "tests/bench/test_bench_smoke.py": 158,
     "default_graph_run": 115,
     "tests/cell/test_cell_layouts.py": 110,
-    "tests/physics/test_runs.py": 95,
+    "tests/physics/test_runs.py": 109,
     "tests/core/test_cli_sim.py": 90,
     "tests/graph/test_inprocess.py": 85,
     "tests/youbot_analysis/test_bad_input_and_compare.py": 84,

@@ -102,15 +102,9 @@ def test_without_a_renderer_it_says_so_in_one_line_and_still_judges(tmp_path, de
 
 
 def test_a_bag_is_checked_like_its_run_directory(tmp_path):
-    """youbot-launch's run directory (a real graph run, its bag/) is read through youbot-analyze's bag reader.
-
-    The graph's short task (tests/graph/test_inprocess.py): reading the bag does not depend on the run's length,
-    and the shipped default task passes in MuJoCo above (test_the_shipped_runs_pass_in_mujoco[default])."""
-    from tests.graph.test_inprocess import short_task_config
-
+    """youbot-launch's run directory (a real graph run, its bag/) is read through youbot-analyze's bag reader."""
     out = tmp_path / "launch"
-    config = short_task_config(tmp_path / "short.yaml")
-    ran = run("youbot-launch", "--in-process", "--no-lift", "--config", str(config), "--out", str(out))
+    ran = run("youbot-launch", "--in-process", "--no-lift", "--out", str(out))
     assert ran.code == 0, ran.stdout + ran.stderr
     checked, doc = physics(out)
     assert checked.code == 0, checked.stdout + checked.stderr
