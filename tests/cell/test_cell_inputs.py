@@ -7,7 +7,7 @@ import pytest
 
 from youbot_core.declared_params import ConfigError, from_mapping
 from youbot_core.errors import InputError
-from youbot_core.cell_config import CellConfig
+from youbot_cell.config import CellConfig
 from youbot_cell.cell_inputs import LiftReading, cell_inputs, lift_ready, lift_zone, robot_outline
 from youbot_cell.supervisor import CellState, Mode, step
 from youbot_cell.zone import clearance

@@ -110,7 +110,7 @@ def test_a_pick_that_needs_the_zone_waits_for_the_permit_before_it_starts(runs) 
 def test_a_visit_without_a_place_is_no_work_done() -> None:
     """The supervisor's work_done is the place (the gripper opening in the zone) followed by leaving, not any
     visit: a robot that enters and leaves with its gripper closed has done nothing the lift can lower for."""
-    from youbot_core.cell_config import CellConfig
+    from youbot_cell.config import CellConfig
 
     cfg = CellConfig(lift_xy=[1.0, 0.0], zone_radius_m=0.3, working_height_m=0.2)
     at_work = LiftSample(0.2, b2=True)

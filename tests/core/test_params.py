@@ -8,7 +8,8 @@ from pathlib import Path
 import pytest
 
 from youbot_core import ConfigError, SimConfig, shipped_config
-from youbot_core.sim_config import CELL_CONFIG, SHIPPED_CONFIGS
+from youbot_cell.config import CELL_CONFIG, CellSimConfig
+from youbot_core.sim_config import SHIPPED_CONFIGS
 from youbot_core.control import ControlConfig
 from youbot_core.declared_params import from_mapping, node_params, read_params_file, to_mapping
 from youbot_core.trajectory import TrajectoryOptions
@@ -146,15 +147,37 @@ def test_node_section_overlays_the_all_nodes_section() -> None:
 def test_each_shipped_config_loads(name: str) -> None:
     path = shipped_config(name)
     assert path.is_file()
-    cfg = SimConfig.from_file(path)
+    cfg = CellSimConfig.from_file(path)  # the layer-aware reader: youbot-sim's and youbot-launch's
     assert isinstance(cfg, SimConfig)
     assert cfg.cell.enabled is (name == CELL_CONFIG)
     # Every parameter is spelled out in the shipped files: the file and the declared defaults
     # agree on which names exist (a robot-only config leaves the cell group out: the cell is off).
-    names = set(SimConfig().to_flat())
+    names = set(CellSimConfig().to_flat())
     if name != CELL_CONFIG:
-        names = {n for n in names if not n.startswith("cell.")}
+        names = set(SimConfig().to_flat())
+        assert SimConfig.from_file(path).to_flat() == {n: v for n, v in cfg.to_flat().items() if n in names}
     assert set(read_params_file(path)["/**"]) == names
+
+
+def test_the_robot_only_config_refuses_a_layer_switched_on_and_leaves_one_switched_off(tmp_path: Path) -> None:
+    """youbot_core's SimConfig knows no cell: a file that switches the cell on is refused in one line naming the
+    switch (the run would not be what the file says), one that switches it off is the robot's task, and a
+    group it does not know without a switch is an unknown parameter, as a typo is."""
+    with pytest.raises(ConfigError, match=r"^parameter 'cell.enabled' = true switches on the cell layer, which a "
+                                          r"robot-only config does not run: read the file with the layer's tools "
+                                          r"\(youbot-sim, youbot-launch\)$"):
+        SimConfig.from_file(shipped_config(CELL_CONFIG))
+    off = CellSimConfig.from_file(shipped_config(CELL_CONFIG)).override("cell", enabled=False)
+    robot = SimConfig.from_flat(off.to_flat())
+    assert robot.to_flat() == {n: v for n, v in off.to_flat().items() if not n.startswith("cell.")}
+    assert off.layer_on() is None and robot.layer_on() is None
+    with pytest.raises(ConfigError, match=r"^unknown parameter 'cell.zone_radius_m': parameters are grouped as "
+                                          r"task.\*, trajectory.\*, control.\*, plant.\*$"):
+        SimConfig.from_flat({"cell.zone_radius_m": 0.5})
+    with pytest.raises(ConfigError, match=r"^unknown parameter 'contrl.kp'"):  # a misspelt group is no layer
+        SimConfig.from_flat({"contrl.kp": 1.0})
+    with pytest.raises(ConfigError, match=r"^unknown parameter 'contrl.kp'"):  # nor to the cell's reader
+        CellSimConfig.from_flat({"cell.enabled": False, "contrl.kp": 1.0})
 
 
 def test_shipped_configs_differ_where_their_comments_say() -> None:

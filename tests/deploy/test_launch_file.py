@@ -158,7 +158,8 @@ def test_node_list_equals_the_launchers(tmp_path, monkeypatch, ament_index):
 
 def test_a_cell_params_file_starts_the_cell_graph_as_the_launcher_does(tmp_path, monkeypatch, ament_index):
     from youbot_bringup.graph import graph_specs
-    from youbot_core.sim_config import CELL_CONFIG, shipped_config
+    from youbot_cell.config import CELL_CONFIG
+    from youbot_core.sim_config import shipped_config
 
     cell_yaml = str(shipped_config(CELL_CONFIG))
     out = tmp_path / "run"

@@ -6,11 +6,17 @@ neither the analysis nor the launcher. youbot_mujoco (the MuJoCo model, world an
 youbot_core and youbot_description: the plant node (youbot_sim), youbot-sim (youbot_batch) and the check
 (youbot_physics) import it, and it imports none of them nor anything above, so the plant on MuJoCo closes no
 cycle (youbot_sim -> youbot_physics -> youbot_analysis -> youbot_cell -> youbot_sim would be one); youbot_core
-imports none of ours. Read with ``ast`` from every module, imports inside
+imports none of ours. The workcell is a layer on top (issue 28): the robot's nodes (youbot_traj,
+youbot_control, youbot_sim, youbot_odom), the lift (lift_hydraulics), the declared graph (youbot_ros) and
+the drawings (youbot_description) import nothing of youbot_cell, and youbot_core has no cell at all: no
+module, class, group or attribute of it. Read with ``ast`` from every module, imports inside
 functions included.
 """
 
 from __future__ import annotations
+
+import ast
+import dataclasses
 
 import pytest
 
@@ -18,8 +24,12 @@ from tests.deploy.test_package_xml import OURS, SRC, import_roots, sources
 
 #: What youbot_mujoco may import of ours.
 MUJOCO_BELOW = {"youbot_core", "youbot_description", "youbot_mujoco"}
+#: The packages below the workcell's layer: they expose hooks that youbot_cell fills, and know nothing of it.
+BELOW_THE_CELL = ("youbot_traj", "youbot_control", "youbot_sim", "youbot_odom", "lift_hydraulics", "youbot_ros",
+                  "youbot_description")
 NOT_IMPORTED = {"youbot_bag": {"youbot_analysis", "youbot_bringup"}, "youbot_analysis": {"youbot_bringup"},
-                "youbot_mujoco": OURS - MUJOCO_BELOW, "youbot_core": OURS - {"youbot_core"}}
+                "youbot_mujoco": OURS - MUJOCO_BELOW, "youbot_core": OURS - {"youbot_core"},
+                **{p: {"youbot_cell"} for p in BELOW_THE_CELL}}
 
 
 @pytest.mark.parametrize("package", sorted(NOT_IMPORTED))
@@ -44,3 +54,24 @@ def test_reading_and_analysing_a_bag_imports_no_rclpy(tmp_path) -> None:
              f"read_bag({str(bag)!r}).messages('/cube/pose')\nprint(n, 'rclpy' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=120, check=True)
     assert out.stdout.split() == ["41", "False"], out.stderr
+
+
+def test_youbot_core_has_no_cell() -> None:
+    """No module, class or function of the core is the cell's, no code reads a ``.cell`` attribute, and the
+    robot's config has no ``cell`` group: the cell's config is youbot_cell.config's (CellSimConfig adds it)."""
+    from youbot_cell.config import CellSimConfig
+    from youbot_core.sim_config import GROUPS, SimConfig
+
+    found = []
+    for path in sources(SRC / "youbot_core"):
+        name = path.relative_to(SRC).as_posix()
+        if "cell" in path.stem.lower():
+            found.append(f"{name}: the module")
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"), filename=str(path))):
+            if isinstance(node, (ast.ClassDef, ast.FunctionDef)) and "cell" in node.name.lower():
+                found.append(f"{name}:{node.lineno}: {node.name}")
+            elif isinstance(node, ast.Attribute) and node.attr == "cell":
+                found.append(f"{name}:{node.lineno}: .cell")
+    assert found == []
+    assert "cell" not in GROUPS and "cell" not in {f.name for f in dataclasses.fields(SimConfig)}
+    assert set(CellSimConfig.GROUPS) == {*GROUPS, "cell"}  # the layer's config is the robot's and its group

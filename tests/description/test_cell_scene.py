@@ -25,8 +25,9 @@ from lift_hydraulics.lift_params import LiftParams
 from lift_hydraulics.node import CLAMP_JOINT_NAME, JOINT_NAME
 from youbot_bag import scene
 from youbot_cell.cell_plan import cell_task
-from youbot_core.cell_config import CellConfig
-from youbot_core.sim_config import SimConfig, shipped_config
+from youbot_cell.config import CellConfig
+from youbot_cell.config import CellSimConfig
+from youbot_core.sim_config import shipped_config
 from youbot_core.task import CUBE_SIZE
 from youbot_description import generate
 from youbot_description import scene as description
@@ -39,7 +40,7 @@ from .conftest import bag_messages
 from .test_scene import chain, tf_tables
 
 TOL = 1e-9
-SHIPPED_CELL = SimConfig.from_file(shipped_config("cell"))
+SHIPPED_CELL = CellSimConfig.from_file(shipped_config("cell"))
 #: The lift moved (and its platform, zone and heights changed), the goal moved onto the new platform.
 MOVED_CELL = SHIPPED_CELL.override("cell", lift_xy=[0.8, -1.4], platform_half_size_m=0.25, zone_radius_m=0.5,
                                    platform_height_at_home_m=0.08, working_height_m=0.12).override(
@@ -122,7 +123,7 @@ def test_the_cells_lift_moves_like_the_shipped_one():
 # --- the scene of a cell bag ------------------------------------------------------------------------
 
 #: The lift's (x1 m, clamp travel m) at the ticks of the bag: home and open, half way and clamped, at working height.
-def lift_samples(cfg: SimConfig) -> list[tuple[float, float]]:
+def lift_samples(cfg: CellSimConfig) -> list[tuple[float, float]]:
     travel = LiftParams().clamp_travel_m
     return [(0.0, 0.0), (cfg.cell.working_height_m / 2, travel), (cfg.cell.working_height_m, travel)]
 
@@ -131,13 +132,13 @@ START_NS = 1_000_000_000
 TICK_NS = 10_000_000
 
 
-def published_config(cfg: SimConfig) -> SimConfig:
+def published_config(cfg: CellSimConfig) -> CellSimConfig:
     """What the plant publishes on /task/config: in a cell, the task with its goal on the platform."""
-    return SimConfig(task=cell_task(cfg.task, cfg.cell), trajectory=cfg.trajectory, control=cfg.control,
+    return CellSimConfig(task=cell_task(cfg.task, cfg.cell), trajectory=cfg.trajectory, control=cfg.control,
                      plant=cfg.plant, cell=cfg.cell) if cfg.cell.enabled else cfg
 
 
-def write_scene_bag(path: Path, cfg: SimConfig) -> Path:
+def write_scene_bag(path: Path, cfg: CellSimConfig) -> Path:
     """A bag of three ticks of the scene's inputs, closed as the recorder closes it: with the scene added."""
     from rosbags.rosbag2 import StoragePlugin, Writer
 
@@ -164,7 +165,7 @@ def write_scene_bag(path: Path, cfg: SimConfig) -> Path:
                                         for reader in ("anyreader", "mcap")], ids=lambda p: "-".join(p))
 def run(request, tmp_path_factory):
     name, reader = request.param
-    cfg = CELLS.get(name) or SimConfig.from_file(shipped_config("default"))
+    cfg = CELLS.get(name) or CellSimConfig.from_file(shipped_config("default"))
     bag = write_scene_bag(tmp_path_factory.mktemp("scene") / "bag", cfg)
     msgs, _ = bag_messages(bag, reader)
     return cfg, msgs
@@ -237,7 +238,7 @@ def test_the_goal_marker_sits_on_the_platform_at_working_height(run):
 
 
 def test_a_task_config_that_does_not_read_leaves_the_lift_at_its_station():
-    """A bag whose /task/config is no SimConfig (here: an unknown parameter) gets the shipped scene, no goal."""
+    """A bag whose /task/config is no CellSimConfig (here: an unknown parameter) gets the shipped scene, no goal."""
     store = TS
     flat = {**SHIPPED_CELL.to_flat(), "cell.no_such_parameter": 1}
     q = SHIPPED_CELL.task.initial_robot_config()

@@ -10,7 +10,7 @@ from __future__ import annotations
 import pytest
 
 from youbot_bringup.graph import NODES, description_nodes
-from youbot_core.sim_config import SimConfig
+from youbot_cell.config import CellSimConfig
 from youbot_description import scene
 from youbot_description.urdf import parse_urdf
 
@@ -63,7 +63,7 @@ def test_the_static_transform_places_the_lift_at_its_station(tmp_path, monkeypat
 def test_a_cell_params_file_gives_the_lift_publisher_the_cells_lift_at_the_cells_place(  # noqa: F811
         tmp_path, monkeypatch, ament_index, cell):
     params = cell_params(tmp_path, cell=cell)
-    expected = SimConfig.from_file(params).cell
+    expected = CellSimConfig.from_file(params).cell
     actions = description_actions(tmp_path, monkeypatch, params_file=str(params))
     youbot, lift = (a for a in actions if a.package == "robot_state_publisher")
     urdf = lift.parameters[0]["robot_description"]

@@ -20,6 +20,7 @@ from youbot_cell.cell_sim import CellSetup, simulate_cell
 from youbot_cell.timeline import timeline_figure
 from youbot_core.outputs import run_title, xerr_figure
 from youbot_core.plot_labels import layout_problems, time_labels
+from youbot_cell.config import CellSimConfig
 from youbot_core.sim_config import SimConfig, shipped_config
 from youbot_core.trajectory import SEGMENT_NAMES
 
@@ -91,7 +92,7 @@ def test_the_heatmap_legend_covers_no_failure_cross(corner):
 @pytest.fixture(scope="module")
 def cell_run():
     config = shipped_config("cell")
-    return simulate_cell(CellSetup.from_file(config, SimConfig.from_file(config)))
+    return simulate_cell(CellSetup.from_file(config, CellSimConfig.from_file(config)))
 
 
 def test_the_cell_timelines_mode_labels_stay_inside_their_axes(cell_run):

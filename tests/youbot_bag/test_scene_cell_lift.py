@@ -11,7 +11,8 @@ from lift_hydraulics.lift_params import LiftParams
 from youbot_bag.scene import LIFT_CONFIG, LIFT_DESCRIPTION, TF_STATIC, SceneInputs, SceneSetup, latched_topics, \
     lift_config_cdr
 from youbot_bag.typestore import typestore
-from youbot_core.sim_config import SimConfig, shipped_config
+from youbot_cell.config import CellSimConfig
+from youbot_core.sim_config import shipped_config
 from youbot_description import scene as description
 from youbot_description.urdf import parse_urdf
 
@@ -19,7 +20,7 @@ from youbot_description.urdf import parse_urdf
 @pytest.mark.parametrize("stroke_m", [0.45, 0.6])
 def test_a_cell_with_a_non_default_stroke_draws_that_stroke(stroke_m: float) -> None:
     ts = typestore()
-    cfg = SimConfig.from_file(shipped_config("cell"))
+    cfg = CellSimConfig.from_file(shipped_config("cell"))
     assert cfg.cell.enabled and stroke_m != LiftParams().stroke_m
     inputs = SceneInputs()
     inputs.add(LIFT_CONFIG, 0, lift_config_cdr(ts, replace(LiftParams(), stroke_m=stroke_m)))

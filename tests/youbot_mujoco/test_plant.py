@@ -141,7 +141,10 @@ def test_faults_and_a_workcell_are_refused_on_mujoco() -> None:
     cfg = short_config()
     with pytest.raises(ConfigError, match="plant_faults"):
         MujocoSession(cfg.task, cfg.plant, 0.01, faults=PlantFaults(wheel_slip=0.1))
-    cell = SimConfig.from_flat({**SimConfig.from_file(shipped_config("cell")).to_flat(), "plant.engine": "mujoco"})
+    from youbot_cell.config import CellSimConfig
+
+    cell = CellSimConfig.from_flat({**CellSimConfig.from_file(shipped_config("cell")).to_flat(),
+                                    "plant.engine": "mujoco"})
     with pytest.raises(ConfigError, match="workcell"):
         simulate(cell)
 

@@ -13,14 +13,16 @@ from pathlib import Path
 import jsonschema
 import pytest
 
-from youbot_core.sim_config import CELL_CONFIG, SHIPPED_CONFIGS, SimConfig, shipped_config
+from youbot_cell import schema as cell_schema
+from youbot_cell.config import CELL_CONFIG, CellSimConfig
+from youbot_core.sim_config import SHIPPED_CONFIGS, SimConfig, shipped_config
 from youbot_ros import schemas, topics
 
 ROOT = Path(__file__).resolve().parents[2]
 
 
 def validator(name: str) -> jsonschema.Draft202012Validator:
-    schema = schemas.load(name)
+    schema = cell_schema.load() if name == cell_schema.CELL_TASK_CONFIG else schemas.load(name)
     jsonschema.Draft202012Validator.check_schema(schema)  # the file is a valid draft 2020-12 schema
     return jsonschema.Draft202012Validator(schema)
 
@@ -34,10 +36,27 @@ def test_the_shipped_task_config_schema_is_the_declared_parameters() -> None:
         "regenerate: python -m youbot_ros.schemas"
 
 
+def test_the_cells_task_config_schema_is_the_robots_with_the_cells_parameters() -> None:
+    cell = cell_schema.load()
+    assert cell == cell_schema.cell_task_config_schema(), "regenerate: python -m youbot_cell.schema"
+    robot = schemas.load(schemas.TASK_CONFIG)
+    assert {k: v for k, v in cell["properties"].items() if not k.startswith("cell.")} == robot["properties"]
+    assert {k for k in cell["properties"] if k.startswith("cell.")} == {k for k in CellSimConfig().to_flat()
+                                                                         if k.startswith("cell.")}
+
+
 @pytest.mark.parametrize("config", [*SHIPPED_CONFIGS, CELL_CONFIG])
 def test_every_shipped_config_as_the_plant_publishes_it_is_valid(config) -> None:
-    flat = SimConfig.from_file(shipped_config(config)).to_flat()  # what run_config() publishes, as JSON
-    assert errors(schemas.TASK_CONFIG, json.loads(json.dumps(flat))) == []
+    """The robot's plant publishes SimConfig.to_flat (a cell's would not pass the robot's schema), the cell's
+    plant CellSimConfig.to_flat."""
+    if config == CELL_CONFIG:
+        flat = CellSimConfig.from_file(shipped_config(config)).to_flat()
+        assert errors(cell_schema.CELL_TASK_CONFIG, json.loads(json.dumps(flat))) == []
+        assert any("cell.enabled" in e for e in errors(schemas.TASK_CONFIG, json.loads(json.dumps(flat))))
+    else:
+        flat = SimConfig.from_file(shipped_config(config)).to_flat()  # what run_config() publishes, as JSON
+        assert errors(schemas.TASK_CONFIG, json.loads(json.dumps(flat))) == []
+        assert errors(cell_schema.CELL_TASK_CONFIG, json.loads(json.dumps(flat))) != []  # no cell.* in it
 
 
 def test_a_doctored_task_config_fails_naming_what_is_wrong() -> None:

@@ -1,3 +1,5 @@
+from glob import glob
+
 from setuptools import find_packages, setup
 
 package_name = "youbot_cell"
@@ -10,7 +12,10 @@ setup(
         ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
         ("share/" + package_name, ["package.xml"]),
         ("share/" + package_name + "/hook", ["hook/executables_on_path.dsv"]),  # colcon.pkg
+        # The JSON Schema of a workcell's /task/config (youbot_cell.schema), where tools outside Python find it.
+        ("share/" + package_name + "/schemas", glob("youbot_cell/*.schema.json")),
     ],
+    package_data={package_name: ["*.schema.json"]},
     install_requires=["setuptools"],
     zip_safe=False,
     maintainer="youBot product team",
@@ -24,6 +29,7 @@ setup(
             "cell_trajectory_node = youbot_cell.cell_trajectory_node:main",
             "cell_controller_node = youbot_cell.cell_controller_node:main",
             "cell_plant_node = youbot_cell.cell_plant_node:main",
+            "cell_lift_node = youbot_cell.cell_lift_node:main",
         ],
     },
 )

@@ -28,7 +28,8 @@ Publishing (all stamps integer ns from the scan's clock):
   fault, the last refusal or the automatic sequence's phase changes (as diagnostic_updater does
   with level and message). A refusal is a WARN message for one scan, so each refusal is published.
 
-In a workcell (``cell.enabled``; :mod:`lift_hydraulics.cell_link`) the node also reads
+In a workcell (:meth:`LiftNode.cell_link`, the hook of the lift's motion permission, which the cell's variant
+``youbot_cell.cell_lift_node`` fills from ``cell.*``; :mod:`lift_hydraulics.cell_link`) the node also reads
 ``cell/status`` and publishes ``lift/cell_io`` every scan. Each scan at t_k acts on the status of
 t_{k−1}: in lockstep it waits for it (so the run equals the batch cell), in realtime it takes the
 newest. Without robot clear a raise, lower or release is refused (a service call gets the reason)
@@ -64,7 +65,6 @@ from lift_hydraulics.interlock import STOPPED, Command, InterlockConfig, Mode, s
 from lift_hydraulics.lift_faults import Fault, fault_names, parse_fault_list
 from lift_hydraulics.lift_params import LiftParams
 from lift_hydraulics.sequence import Phase, SequenceState, command_in_cell, next_command, wants_motion
-from youbot_core.cell_config import CellConfig
 from youbot_core.declared_params import fields_of
 from youbot_ros import qos, topics
 from youbot_ros.convert import command_joint_state, ns_to_time, time_to_ns
@@ -94,10 +94,15 @@ class _Published:
 class LiftNode(Node):
     """The lift emulator as a ROS node: services and ``/clock`` in, coils, switches and diagnostics out."""
 
+    #: The parameter groups it declares: flat names (load_kg, ...); the cell's variant adds ``cell.*``.
+    GROUPS: dict[str, type] = {"": LiftParams}
+
     def __init__(self, **node_kwargs: Any) -> None:
         super().__init__("lift_node", **node_kwargs)
-        groups = declare_groups(self, {"": LiftParams, "cell": CellConfig})  # flat names, e.g. load_kg; cell.*
-        self._cell: CellConfig = groups["cell"]
+        groups = declare_groups(self, self.GROUPS)
+        #: In a cell, the working height the cell holds the lift at (m); None: the lift alone.
+        self._linked_height_m: float | None = self.cell_link(groups)
+        self._linked = self._linked_height_m is not None
         self._params: LiftParams = self._in_cell(groups[""])
         self._config = InterlockConfig.from_params(self._params)
         self._faults: frozenset[Fault] = parse_fault_list(self._params.inject_faults)
@@ -148,7 +153,7 @@ class LiftNode(Node):
         self._link = CellLink()
         self._links: PreviousTick[CellLink] | None = None
         self._clocks: deque[int] = deque()
-        if self._cell.enabled:
+        if self._linked:
             # Lockstep (sim time) waits for the previous tick's status; realtime takes the newest.
             self._links = PreviousTick(wait=bool(self.get_parameter("use_sim_time").value), first=CellLink())
             self._cell_io_pub = pub(JointState, topics.LIFT_CELL_IO)
@@ -161,9 +166,15 @@ class LiftNode(Node):
             self.create_timer(self._params.scan_dt_s, self._on_timer, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     # --- parameters -----------------------------------------------------------------------------
+    def cell_link(self, groups: dict[str, Any]) -> float | None:
+        """The hook of the lift's motion permission: the working height (m) when a workcell links this lift
+        (it then raises to it, moves and releases only with the cell's robot clear, and takes the cell's E-stop
+        and reset), or None for the lift alone. ``groups``: the declared groups (:attr:`GROUPS`)."""
+        return None
+
     def _in_cell(self, params: LiftParams) -> LiftParams:
-        """In a cell the working height is the cell's (cell.working_height_m)."""
-        return in_cell(params, self._cell.working_height_m) if self._cell.enabled else params
+        """In a cell the working height is the cell's (:meth:`cell_link`)."""
+        return in_cell(params, self._linked_height_m) if self._linked_height_m is not None else params
 
     def _apply(self, _group: str, params: LiftParams) -> None:
         """A validated runtime parameter change: takes effect from the next scan."""
@@ -187,7 +198,7 @@ class LiftNode(Node):
         )
         window = seconds_to_ns(self._params.hold_to_run_window_s)
         hold, issued, reason = hold_to_run.press(self._hold, command, now_ns=self._now_ns, window_ns=window)
-        if reason is None and self._cell.enabled and command in GUARDED and not self._link.robot_clear:
+        if reason is None and self._linked and command in GUARDED and not self._link.robot_clear:
             reason = f"{command.value} refused: the robot is not clear of the lift zone"
         if reason is None:
             reason = interlock.check_command(self._emu.logic, command, inputs, self._config)
@@ -284,7 +295,7 @@ class LiftNode(Node):
         else:
             command = hold_to_run.current(self._hold, t_ns)
         asked = command in GUARDED
-        if self._cell.enabled:
+        if self._linked:
             link = self._link
             if link.reset:
                 command = Command.RESET  # the cell's reset resets the lift
@@ -292,7 +303,7 @@ class LiftNode(Node):
             refusal = refusal or cell_refusal
         elif command is Command.NONE:
             self._seq, command = next_command(self._seq, t, self._last, self._params)
-        estop = self._estop or self._estop_pressed or (self._cell.enabled and self._link.estop)
+        estop = self._estop or self._estop_pressed or (self._linked and self._link.estop)
         self._estop_pressed = False
         clamp_before = self._emu.plant.clamp_travel  # the record is the plant at t, before this scan's motion
         self._emu, record = scan(
@@ -308,7 +319,7 @@ class LiftNode(Node):
         clamp_speed = (self._emu.plant.clamp_travel - clamp_before) * travel_m / (dt_ns * 1e-9) if dt_ns > 0 else 0.0
         self._clamp = (clamp_before * travel_m, clamp_speed)  # lift_clamp: jaw travel from open (m, m/s)
         try:
-            if self._cell.enabled:
+            if self._linked:
                 values = cell_io_values(
                     record,
                     wants_motion(self._seq) or asked,

@@ -55,7 +55,6 @@ from lift_hydraulics.interlock import Command, InterlockConfig, Mode, seconds_to
 from lift_hydraulics.invariants import Checker, Operator, physics_of_scan
 from lift_hydraulics.lift_faults import Fault, parse_fault, parse_fault_list
 from lift_hydraulics.lift_params import LiftParams
-from youbot_core.cell_config import CellConfig
 from youbot_core.declared_params import (
     UniqueKeyLoader,
     fields_of,
@@ -301,28 +300,28 @@ def load_scenario(path: str | Path, *, base: LiftParams | None = None) -> Scenar
     return parse_scenario(text, source=str(path), base=base)
 
 
+#: The names of the cell's parameters (``cell.*``), which the cell's variant of the lift node declares.
+_CELL_PREFIX = "cell."
+
+
 def params_from_file(path: str | Path) -> LiftParams:
     """The lift's parameters from a ROS 2 params file: its ``lift_node`` section (over ``/**``), as the node
     reads it. In ``/**`` the other nodes' groups (``task.*``, ``control.*``, ...) and names are not the lift's; in
-    the ``lift_node`` section every entry must be one the node declares (a :class:`LiftParams` field, a
-    ``cell.*`` parameter of :class:`~youbot_core.cell_config.CellConfig`, or rclpy's own): a misspelt, nested or
-    dotted name there is an error, not dropped."""
+    the ``lift_node`` section every entry must be one the node declares (a :class:`LiftParams` field, rclpy's
+    own, or a ``cell.*`` parameter, which the cell's variant of the node declares and checks: the scenario runs
+    the lift alone): a misspelt, nested or dotted name there is an error, not dropped."""
     nodes = read_params_file(path)
     lift_names = set(fields_of(LiftParams))
-    cell_names = {f"cell.{n}" for n in fields_of(CellConfig)}
     own = {k: v for key in ("lift_node", "/lift_node") for k, v in nodes.get(key, {}).items()}
     try:
         for name in own:
-            if name not in lift_names and name not in cell_names and name not in _ROS_OWN:
+            if name not in lift_names and not name.startswith(_CELL_PREFIX) and name not in _ROS_OWN:
                 nested = next((f"'{n}'" for n in (name.partition(".")[0],) if n in lift_names), None)
                 why = f" ({nested} is a value, not a group)" if nested else ""
                 raise ConfigError(
                     f"unknown parameter '{name}' in section lift_node{why}: the lift's parameters "
                     "are " + ", ".join(sorted(lift_names)) + " and cell.*"
                 )
-        from_mapping(
-            CellConfig, {k[len("cell.") :]: v for k, v in node_params(nodes, "lift_node").items() if k in cell_names}
-        )
         section = node_params(nodes, "lift_node")
         return from_mapping(LiftParams, {k: v for k, v in section.items() if k in lift_names})
     except ConfigError as exc:

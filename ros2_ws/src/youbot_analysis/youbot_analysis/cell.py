@@ -14,7 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from youbot_bag.errors import BagError
-from youbot_core.sim_config import SimConfig
+from youbot_cell.config import CellSimConfig
 from youbot_ros import topics
 from youbot_cell.cell_plan import CellPlan, cell_plan
 from youbot_cell.cell_step import CellStatus
@@ -38,11 +38,11 @@ class CellBag:
         return followed_rows(self.plan, self.statuses)
 
 
-def plan_of(cfg: SimConfig) -> CellPlan:
+def plan_of(cfg: CellSimConfig) -> CellPlan:
     return cell_plan(cfg.task, cfg.cell, cfg.control.k, cfg.trajectory)
 
 
-def read_cell(bag: Bag, cfg: SimConfig, ticks: list[int], by_tick) -> CellBag:
+def read_cell(bag: Bag, cfg: CellSimConfig, ticks: list[int], by_tick) -> CellBag:
     """The cell's per-tick signals at the run's ``ticks``; BagError if a tick lacks one."""
     bag.require(CELL_STATUS, LIFT_GROUND_TRUTH)
     dt = cfg.dt

@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 from youbot_bag.errors import BagError
 from youbot_bag import legacy
 from youbot_bag.legacy import gripper_column
-from youbot_core.sim_config import SimConfig
+from youbot_cell.config import CellSimConfig
 from youbot_core.errors import YoubotError
 from youbot_core.model import ARM_JOINT_NAMES, N_ARM, WHEEL_JOINT_NAMES, continuous_heading
 from youbot_core.se3 import SE3, quaternion_to_rotation, rp_to_trans, yaw_of
@@ -90,7 +90,7 @@ class LiftSignals:
 class RunSignals:
     """Everything the analysis needs, as arrays. Tick arrays are indexed by tick from 0."""
 
-    cfg: SimConfig
+    cfg: CellSimConfig
     config_source: str  # "/task/config" or a sentence saying what was assumed instead
     plan: TrajectoryPlan
     plan_note: str
@@ -118,18 +118,18 @@ class RunSignals:
         return self.plan.dt
 
 
-def load_config(bag: Bag) -> tuple[SimConfig, str, bool]:
+def load_config(bag: Bag) -> tuple[CellSimConfig, str, bool]:
     """(config, where it came from, exact?) from /task/config, else youbot_core's defaults."""
     msgs = bag.messages(TASK_CONFIG)
     if msgs:
         try:
-            return SimConfig.from_flat(json.loads(msgs[0].data)), TASK_CONFIG, True
+            return CellSimConfig.from_flat(json.loads(msgs[0].data)), TASK_CONFIG, True
         except (ValueError, YoubotError) as exc:
-            return SimConfig(), f"{TASK_CONFIG} is unusable ({exc}); youbot_core SimConfig defaults assumed", False
-    return SimConfig(), f"no {TASK_CONFIG} in the bag: youbot_core SimConfig defaults assumed", False
+            return CellSimConfig(), f"{TASK_CONFIG} is unusable ({exc}); youbot_core SimConfig defaults assumed", False
+    return CellSimConfig(), f"no {TASK_CONFIG} in the bag: youbot_core SimConfig defaults assumed", False
 
 
-def plan_of(cfg: SimConfig) -> TrajectoryPlan:
+def plan_of(cfg: CellSimConfig) -> TrajectoryPlan:
     """The plan the trajectory node computes from a config (a workcell's: the gated cell plan)."""
     if cfg.cell.enabled:
         from youbot_analysis.cell import plan_of as cell_plan_of
@@ -179,7 +179,7 @@ def segment_starts_from_rows(rows: NDArray[np.float64], dt: float) -> list[float
     return [round(t * dt, 12) for t in ticks]
 
 
-def reference_plan(bag: Bag, cfg: SimConfig, exact_cfg: bool) -> tuple[TrajectoryPlan, NDArray[np.float64], str]:
+def reference_plan(bag: Bag, cfg: CellSimConfig, exact_cfg: bool) -> tuple[TrajectoryPlan, NDArray[np.float64], str]:
     """(plan, recorded rows, note): the config's plan if it reproduces the recorded rows, else one from the rows."""
     msg = bag.messages(PLAN)[0]
     rows = np.array([list(p.positions) for p in msg.points], dtype=float)

@@ -45,10 +45,9 @@ from numpy.typing import NDArray
 
 from lift_hydraulics.lift_params import LiftParams
 from youbot_bag import legacy
-from youbot_core.cell_config import CellConfig
+from youbot_cell.config import CellConfig, CellSimConfig
 from youbot_core.declared_params import fields_of, from_mapping, to_mapping
 from youbot_core.se3 import rotation_to_quaternion
-from youbot_core.sim_config import SimConfig
 from youbot_core.stamps import ns_to_stamp, stamp_to_ns
 from youbot_core.task import CUBE_SIZE
 from youbot_description import scene as description
@@ -361,12 +360,12 @@ def _json_message(typestore, raws: list[Raw]) -> dict | None:
     return doc if isinstance(doc, dict) else None
 
 
-def _run_config(typestore, raws: list[Raw]) -> SimConfig | None:
+def _run_config(typestore, raws: list[Raw]) -> CellSimConfig | None:
     """The run's configuration from its last /task/config (the plant's flat parameters), or None if it
     has none or it does not read as one."""
     doc = _json_message(typestore, raws)
     try:
-        return None if doc is None else SimConfig.from_flat(doc)
+        return None if doc is None else CellSimConfig.from_flat(doc)
     except (ValueError, KeyError, TypeError, AttributeError):  # ConfigError is a ValueError
         return None
 
@@ -396,7 +395,7 @@ def lift_params_from(doc: dict | None) -> LiftParams | None:
         return None
 
 
-def _cube_goal(cfg: SimConfig | None) -> list[float] | None:
+def _cube_goal(cfg: CellSimConfig | None) -> list[float] | None:
     """The goal pose (x y z qx qy qz qw), the task's T_sc,final (in a cell the plant's task has it on the platform)."""
     if cfg is None:
         return None
@@ -409,7 +408,7 @@ class SceneSetup:
     """What the scene is drawn from besides the states: the run's config (/task/config) and the lift's
     parameters (/lift/config), as far as the bag has them, and the two robots drawn from them."""
 
-    cfg: SimConfig | None
+    cfg: CellSimConfig | None
     lift_params: LiftParams | None
 
     @classmethod

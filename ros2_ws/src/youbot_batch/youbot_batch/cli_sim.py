@@ -11,10 +11,11 @@ import sys
 from pathlib import Path
 from typing import Sequence
 
+from youbot_cell.config import CellSimConfig
 from youbot_core.cli_args import ArgumentParser, ExitCode, command, output_dir
 from youbot_core.errors import YoubotError
 from youbot_core.progress import on_terminal, progress_bar
-from youbot_core.sim_config import SimConfig, shipped_config
+from youbot_core.sim_config import shipped_config
 
 
 PROG = "youbot-sim"
@@ -44,7 +45,7 @@ def default_out_dir() -> Path:
 PARAMS_FILE = "params.yaml"
 
 
-def write_params(out: Path, config: Path, cfg: SimConfig) -> Path:
+def write_params(out: Path, config: Path, cfg: CellSimConfig) -> Path:
     """``out/params.yaml``: the config file with its ``/**`` groups as this run had them (flags applied)."""
     import yaml
 
@@ -90,9 +91,9 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
-def config_from_args(args: argparse.Namespace) -> SimConfig:
+def config_from_args(args: argparse.Namespace) -> CellSimConfig:
     """The config file overlaid by the command-line flags, all validated."""
-    cfg = SimConfig.from_file(config_path(args))
+    cfg = CellSimConfig.from_file(config_path(args))
     control = {k: v for k, v in (("kp", args.kp), ("ki", args.ki), ("k", args.k)) if v is not None}
     if control:
         cfg = cfg.override("control", **control)

@@ -13,6 +13,7 @@ from typing import Sequence
 
 import numpy as np
 
+from youbot_cell.config import CellSimConfig
 from youbot_core.cli_args import ArgumentParser, ExitCode, command, output_dir
 from youbot_core.errors import YoubotError
 from youbot_core.progress import on_terminal, progress_bar
@@ -132,7 +133,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         output_dir(args.out)
-        cfg = SimConfig.from_file(args.config if args.config is not None else shipped_config("default"))
+        cfg = CellSimConfig.from_file(args.config if args.config is not None else shipped_config("default"))
         kps, kis = grid(args.kp_range, "--kp-range"), grid(args.ki_range, "--ki-range")
         if len(kps) * len(kis) > MAX_PAIRS:
             raise YoubotError(f"--kp-range x --ki-range gives {len(kps) * len(kis)} pairs, at most {MAX_PAIRS}")

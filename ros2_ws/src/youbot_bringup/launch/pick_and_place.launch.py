@@ -58,7 +58,7 @@ def _nodes(context) -> list:
                                       node_parameters, select_nodes)
     from youbot_core.declared_params import read_params_file
     from youbot_bringup.graph import REALTIME as REALTIME_MODE
-    from youbot_core.sim_config import SimConfig
+    from youbot_cell.config import CellSimConfig
 
     mode = REALTIME_MODE if _truthy(LaunchConfiguration(REALTIME).perform(context)) else LOCKSTEP
     out = os.path.abspath(LaunchConfiguration(OUT).perform(context))
@@ -66,7 +66,7 @@ def _nodes(context) -> list:
     params_file = LaunchConfiguration(PARAMS_FILE)
     result_file = os.path.join(out, "result.json")
     # A workcell params file (cell.enabled) adds cell_node and places the cell's lift, as youbot-launch does.
-    cell = SimConfig.from_file(params_file.perform(context)).cell
+    cell = CellSimConfig.from_file(params_file.perform(context)).cell
     # link.cmd_vel_stamped in any section holds for the whole /cmd_vel link, as youbot-launch applies it.
     stamped = cmd_vel_stamped({name: {"ros__parameters": p} for name, p in
                                read_params_file(params_file.perform(context)).items()})

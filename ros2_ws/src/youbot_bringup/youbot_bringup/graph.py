@@ -16,8 +16,8 @@ from dataclasses import dataclass, field, replace
 # The recorded topics are the recorder's (derived from the declared graph); the graph's users take them from here too.
 from youbot_bag.recorded import (CELL_TOPICS, JOINT_STATES_PATH, LIFT_TOPICS, RECORDED_TOPICS,  # noqa: F401
                                  ROBOT_TOPICS)
+from youbot_cell.config import CellConfig
 from youbot_cell.layer import CELL, declared
-from youbot_core.cell_config import CellConfig
 from youbot_core.errors import ConfigError, YoubotError
 from youbot_ros import topics
 
@@ -80,6 +80,7 @@ CELL_VARIANTS: dict[str, NodeSpec] = {
     spec.name: _cell_variant(spec, module, cls) for spec, module, cls in (
         (NODES[0], "cell_trajectory_node", "CellTrajectoryNode"),
         (NODES[2], "cell_controller_node", "CellControllerNode"),
+        (NODES[3], "cell_lift_node", "CellLiftNode"),
         (NODES[4], "cell_plant_node", "CellPlantNode"),
     )}
 #: Every node some graph starts (the robot's, the lift, and the cell's).

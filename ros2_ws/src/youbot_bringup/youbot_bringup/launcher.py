@@ -35,6 +35,7 @@ from typing import IO, Sequence
 import yaml
 
 from youbot_bag.live import DEFAULT_ADDRESS
+from youbot_cell.config import CellSimConfig
 from youbot_bringup.dds import use_profile
 from youbot_bringup.graph import (CELL_NODE, NODES, RECORDER, LOCKSTEP, REALTIME, NodeSpec, cmd_vel_stamped,
                                   graph_specs, node_parameters, select_nodes, with_cell)
@@ -42,7 +43,7 @@ from youbot_core.cli_args import USER_ERRORS, ArgumentParser, ExitCode, command,
 from youbot_core.declared_params import ALL_NODES, read_params_file, uniform_sequences
 from youbot_core.errors import YoubotError
 from youbot_core.progress import on_terminal, progress_bar
-from youbot_core.sim_config import SimConfig, shipped_config
+from youbot_core.sim_config import shipped_config
 
 PROG = "youbot-launch"
 EXIT_CODES = {ExitCode.OK: "the cube was placed",
@@ -128,7 +129,7 @@ def write_params(config: Path, out: Path, *, k: int | None, mode: str, result_fi
             node[leaf] = value
     path = out / "params.yaml"
     path.write_text(yaml.safe_dump(uniform_sequences(doc), sort_keys=False), encoding="utf-8")  # as rcl parses it
-    SimConfig.from_file(path)  # the effective file must still be valid
+    CellSimConfig.from_file(path)  # the effective file must still be valid
     return path
 
 
@@ -246,7 +247,7 @@ def prepare(args: argparse.Namespace) -> tuple[Path, Path, list[NodeSpec]]:
         raise LaunchError(f"--timeout must be > 0 s, got {args.timeout}")
     out = output_dir(args.out if args.out is not None else default_out_dir())  # a file or unwritable: at once
     read_params_file(config)
-    sim = SimConfig.from_file(config)
+    sim = CellSimConfig.from_file(config)
     for warning in (sim.gain_warning(), sim.reach_warning(), sim.length_warning()):
         if warning is not None:
             print(f"youbot-launch: {warning}", file=sys.stderr)
@@ -312,7 +313,7 @@ class SimTimeProgress:
 
 def task_length_s(params: Path) -> float:
     """The plan's length (s) of the effective params file (a workcell: its cell.max_run_s, the longest it runs)."""
-    sim = SimConfig.from_file(params)
+    sim = CellSimConfig.from_file(params)
     if sim.cell.enabled:
         return sim.cell.max_run_s
     plan = sim.plan()
@@ -469,7 +470,7 @@ def wait_for_task_config(watch, params: Path, deadline: float) -> str | None:
     from youbot_cell.cell_plan import as_run
 
     # The plant publishes the task as it runs it (in a cell, the goal on the platform): compare like with like.
-    differences = config_differences(as_run(SimConfig.from_file(params)).to_flat(), watch.task_config)
+    differences = config_differences(as_run(CellSimConfig.from_file(params)).to_flat(), watch.task_config)
     if differences:
         raise LaunchError(f"the plant on the other side runs other parameters ({'; '.join(differences)}); "
                           "both sides must take the same params file")

@@ -239,7 +239,7 @@ def resolve_node(node: str, as_name: str | None, cell: bool = False) -> tuple[st
 
 def recorded_parameters(bag: RawBag) -> dict[str, Any]:
     """The flat parameters the recorded run published on /task/config ({} if the bag has none)."""
-    from youbot_core.sim_config import SimConfig
+    from youbot_cell.config import CellSimConfig
 
     msgs = [m for m in bag.messages if m.topic == TASK_CONFIG]
     if not msgs:
@@ -249,7 +249,7 @@ def recorded_parameters(bag: RawBag) -> dict[str, Any]:
         flat = json.loads(text)
     except json.JSONDecodeError as exc:
         raise ReplayError(f"the bag's {TASK_CONFIG} is not JSON ({exc.msg} at {exc.pos})") from None
-    SimConfig.from_flat(flat)  # ConfigError naming the parameter if the recording is not a valid config
+    CellSimConfig.from_flat(flat)  # ConfigError naming the parameter if the recording is not a valid config
     return flat
 
 

@@ -17,7 +17,7 @@ from sensor_msgs.msg import JointState
 
 from youbot_control.controller_node import ControllerNode
 from youbot_core import servo
-from youbot_core.cell_config import CellConfig
+from youbot_cell.config import CellConfig
 from youbot_core.control import FeedbackResult
 from youbot_ros import qos, topics
 from youbot_ros.convert import ns_to_time

@@ -9,7 +9,7 @@ The supervisor (:mod:`youbot_cell.supervisor`) decides on two measured facts, co
   and the lift reports no latched fault and no E-stop.
 
 Never the lift logic's beliefs (its state name, its sequence phase): only its sensors and its
-fault and E-stop outputs. The parameters are :class:`youbot_core.cell_config.CellConfig` (the
+fault and E-stop outputs. The parameters are :class:`youbot_cell.config.CellConfig` (the
 ``cell`` group); the working height is ``cell.working_height_m``.
 
 >>> cfg = CellConfig(lift_xy=(1.5, 0.0), working_height_m=0.40)
@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from youbot_core.cell_config import CellConfig
+from youbot_cell.config import CellConfig
 from youbot_core.errors import InputError
 from youbot_cell.supervisor import CellInputs
 from youbot_cell.zone import LiftZone, RobotOutline, clearance

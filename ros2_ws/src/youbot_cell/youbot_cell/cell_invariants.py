@@ -33,7 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from youbot_core.cell_config import CellConfig
+from youbot_cell.config import CellConfig
 
 #: The platform may creep this fast while held (the check valve's drift is 1e-6 m/s), m/s.
 DRIFT_M_S = 1e-5

@@ -28,7 +28,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from std_srvs.srv import SetBool, Trigger
 
-from youbot_core.cell_config import CellConfig
+from youbot_cell.config import CellConfig
 from youbot_core.control import ControlConfig
 from youbot_core.trajectory import servo_period
 from youbot_core.errors import ConfigError, InputError

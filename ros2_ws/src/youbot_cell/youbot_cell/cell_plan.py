@@ -1,6 +1,6 @@
 """The cell's reference: the pick-and-place through a waiting pose outside the lift zone, gated by the permit.
 
-In a cell the cube goes onto the lift's platform (:meth:`youbot_core.cell_config.CellConfig.goal_height_m`),
+In a cell the cube goes onto the lift's platform (:meth:`youbot_cell.config.CellConfig.goal_height_m`),
 and the reference has ten segments, :data:`CELL_SEGMENTS`. The capstone's "carry" is split at the
 *waiting pose*: the place standoff moved horizontally out of the zone, at the same height and
 orientation, far enough that the whole robot is out, not only the end effector
@@ -34,10 +34,9 @@ from dataclasses import dataclass, replace
 import numpy as np
 from numpy.typing import NDArray
 
-from youbot_core.cell_config import CellConfig
+from youbot_cell.config import CellConfig, CellSimConfig
 from youbot_core.errors import ConfigError
 from youbot_core.se3 import SE3, row_to_se3
-from youbot_core.sim_config import SimConfig
 from youbot_core.task import Task
 from youbot_core.model import ARM_REACH, ARM_X_OFFSET, FOOTPRINT_LENGTH, FOOTPRINT_WIDTH, HAND, T_B0
 from youbot_core.trajectory import (TrajectoryOptions, TrajectoryPlan, check_reach, interpolate, key_poses, plan_through,
@@ -86,7 +85,7 @@ def cell_task(task: Task, cell: CellConfig) -> Task:
     return replace(task, goal_surface_height_m=surface)
 
 
-def as_run(sim: SimConfig) -> SimConfig:
+def as_run(sim: CellSimConfig) -> CellSimConfig:
     """The configuration as the nodes run it, and as the plant publishes it on /task/config: in a cell
     (``cell.enabled``) the task's goal is on the platform (:func:`cell_task`, which also refuses a task
     that does not fit the cell); otherwise ``sim`` itself."""

@@ -15,7 +15,7 @@ from typing import Callable
 import numpy as np
 from numpy.typing import NDArray
 
-from youbot_core.cell_config import CellConfig
+from youbot_cell.config import CellConfig
 from youbot_core.model import CONTROLS_LEN
 from youbot_core.plant_session import PlantSession
 from youbot_cell.cell_step import CellStatus, LiftIO, LiftSample

@@ -19,8 +19,7 @@ import sys
 import numpy as np
 from sensor_msgs.msg import JointState
 
-from youbot_core.cell_config import CellConfig
-from youbot_core.sim_config import SimConfig
+from youbot_cell.config import CellConfig, CellSimConfig
 from youbot_core.task import Task
 from youbot_mujoco.plant import refuse_workcell
 from youbot_ros import qos, topics
@@ -58,7 +57,7 @@ class CellPlantNode(PlantNode):
 
     def run_config(self) -> dict:
         cfg = self.cfg
-        return SimConfig(task=self.task, trajectory=cfg["trajectory"], control=cfg["control"], plant=self.plant,
+        return CellSimConfig(task=self.task, trajectory=cfg["trajectory"], control=cfg["control"], plant=self.plant,
                          cell=self.cell).to_flat()
 
     # --- inputs ---------------------------------------------------------------------------------

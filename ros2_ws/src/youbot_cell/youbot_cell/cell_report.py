@@ -14,7 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from lift_hydraulics.cell_link import LIFT_MODES
-from youbot_core.cell_config import CellConfig
+from youbot_cell.config import CellConfig
 from youbot_ros.topics import LIFT_GROUND_TRUTH_FIELDS
 from youbot_cell.cell_inputs import lift_zone, robot_outline
 from youbot_cell.cell_invariants import CellSignals, ValveCoils, cell_violations

@@ -39,7 +39,7 @@ from lift_hydraulics.lift_faults import Fault
 from lift_hydraulics.lift_params import LiftParams
 from lift_hydraulics.sequence import Phase, SequenceState, command_in_cell, wants_motion
 from youbot_core import servo
-from youbot_core.cell_config import CellConfig
+from youbot_cell.config import CellConfig, CellSimConfig
 from youbot_core.control import ControlLaw
 from youbot_core.controller import Controller
 from youbot_core.declared_params import from_mapping, read_params_file
@@ -50,7 +50,6 @@ from youbot_core.plant_session import PlantSession
 from youbot_core.robot_plant import PlantState
 from youbot_core.simulate import summarize
 from youbot_core.se3 import row_to_se3
-from youbot_core.sim_config import SimConfig
 from youbot_cell.cell_plan import CellPlan, ReferenceGate, cell_plan, cell_task
 from youbot_cell.cell_invariants import CellSignals
 from youbot_cell.cell_plant import CellPlant, cell_result, run_over
@@ -68,7 +67,7 @@ class CellSetup:
     """Everything a cell run needs, from one params file: the robot's config with its ``cell`` group
     (the task's goal on the platform) and the lift's parameters (its working height the cell's)."""
 
-    sim: SimConfig
+    sim: CellSimConfig
     lift: LiftParams
 
     @property
@@ -76,9 +75,9 @@ class CellSetup:
         return self.sim.cell
 
     @classmethod
-    def from_file(cls, path: str | Path, sim: SimConfig | None = None) -> "CellSetup":
+    def from_file(cls, path: str | Path, sim: CellSimConfig | None = None) -> "CellSetup":
         """From a params file (``sim``: its ``/**`` part already read, with command-line overrides)."""
-        sim = SimConfig.from_file(path) if sim is None else sim
+        sim = CellSimConfig.from_file(path) if sim is None else sim
         if not sim.cell.enabled:
             raise ConfigError(f"{path}: cell.enabled is not true: not a workcell config")
         return cls.of(sim, from_mapping(LiftParams, read_params_file(path).get(LIFT_SECTION, {})))
@@ -111,7 +110,7 @@ class CellSetup:
                 "and fail: raise cell.max_run_s")
 
     @classmethod
-    def of(cls, sim: SimConfig, lift: LiftParams) -> "CellSetup":
+    def of(cls, sim: CellSimConfig, lift: LiftParams) -> "CellSetup":
         """Put the parts together: the task's goal onto the platform, the lift's working height the cell's."""
         return cls(replace(sim, task=cell_task(sim.task, sim.cell)), in_cell(lift, sim.cell.working_height_m))
 

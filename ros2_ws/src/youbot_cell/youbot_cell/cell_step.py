@@ -10,7 +10,7 @@ before it carries the cube there. The result, :class:`CellStatus`, is what every
 consumer reads one tick late: the trajectory (permit: the gate), the controller (the zone guard),
 the plant (robot hold) and the lift (robot clear, work done).
 
->>> from youbot_core.cell_config import CellConfig
+>>> from youbot_cell.config import CellConfig
 >>> cfg = CellConfig(lift_xy=[1.5, 0.0], working_height_m=0.2)
 >>> mem, status = CellMemory(), None
 >>> for x1 in (0.0, 0.1, 0.2, 0.2, 0.2, 0.2):
@@ -28,7 +28,7 @@ from typing import Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from youbot_core.cell_config import CellConfig
+from youbot_cell.config import CellConfig
 from youbot_core.errors import InputError
 from youbot_ros.topics import CELL_STATUS_FIELDS, LIFT_CELL_IO_FIELDS
 from youbot_cell.cell_inputs import LiftReading, lift_ready, lift_zone, robot_outline

@@ -17,7 +17,7 @@ from collections import deque
 
 from sensor_msgs.msg import JointState
 
-from youbot_core.cell_config import CellConfig
+from youbot_cell.config import CellConfig
 from youbot_core.trajectory import TrajectoryPlan
 from youbot_ros import qos, topics
 from youbot_ros.main import run_node

@@ -17,7 +17,7 @@ import numpy as np
 
 from youbot_core.cli_args import ExitCode
 from youbot_core.outputs import run_title, safe_stop_line, verdict_line, write_deliverables
-from youbot_core.sim_config import SimConfig
+from youbot_cell.config import CellSimConfig
 from youbot_cell.cell_report import cell_clause, unfinished_line
 from youbot_cell.cell_sim import CellSetup, simulate_cell
 from youbot_cell.timeline import plot_timeline
@@ -34,7 +34,7 @@ def write_lift_truth(path: Path, dt: float, truth: np.ndarray) -> None:
                header=",".join(("t", *LIFT_GROUND_TRUTH_FIELDS)), comments="")
 
 
-def run(config_path: Path, sim: SimConfig, out: Path, label: str = "youbot-sim") -> int:
+def run(config_path: Path, sim: CellSimConfig, out: Path, label: str = "youbot-sim") -> int:
     """Run the batch cell for ``sim`` (read from ``config_path``, overrides applied); 0 success, 1 failure.
     ``label`` names the run in the plots' titles."""
     run_ = simulate_cell(CellSetup.from_file(config_path, sim))

@@ -8,7 +8,7 @@ if that is inside the zone and closer to its axis than now while the permit is o
 zero speeds instead. Leaving the zone is always allowed; so is anything with the permit. A robot
 hold (a cell E-stop, or the lift lost with the robot inside) zeroes every command.
 
->>> from youbot_core.cell_config import CellConfig
+>>> from youbot_cell.config import CellConfig
 >>> from youbot_core.robot_plant import PlantConfig
 >>> cfg, plant = CellConfig(lift_xy=[1.0, 0.0], zone_radius_m=0.3), PlantConfig()
 >>> step = PlantStep(0.01, plant.max_speed)
@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from youbot_core.cell_config import CellConfig
+from youbot_cell.config import CellConfig
 from youbot_core.control import FeedbackResult
 from youbot_core.controller import Controller
 from youbot_core.se3 import SE3

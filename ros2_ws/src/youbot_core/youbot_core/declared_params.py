@@ -34,6 +34,9 @@ T = TypeVar("T")
 
 #: The section of a ROS 2 params file that applies to every node.
 ALL_NODES = "/**"
+#: A group with ``<group>.enabled: true`` switches on a layer built on top of the robot (a group that only a
+#: layer's nodes and configs declare); a reader that does not run that layer refuses it.
+LAYER_SWITCH = "enabled"
 
 
 def param(

@@ -1,9 +1,18 @@
 """The product configuration: one ROS 2 params YAML feeds the batch simulator and every node.
 
-The ``/**`` section (parameters every node receives) holds the groups ``task.*``,
-``trajectory.*``, ``control.*``, ``plant.*`` and, in a workcell config, ``cell.*``
-(:mod:`youbot_core.cell_config`; left out, the cell is off); node-specific sections (for example
-``lift_node``) hold what only that node uses.
+The ``/**`` section (parameters every node receives) holds the robot's groups ``task.*``,
+``trajectory.*``, ``control.*`` and ``plant.*`` (:data:`GROUPS`); node-specific sections (for example
+``lift_node``) hold what only that node uses. A layer built on top of the robot adds a group of its own
+and reads the file through a subclass of :class:`SimConfig` that declares it (the workcell's ``cell.*``:
+``youbot_cell.config.CellSimConfig``). This robot-only reader refuses a layer it does not run when the
+file switches it on (``<group>.enabled: true``) and leaves a switched-off layer's group to that layer:
+
+>>> SimConfig.from_flat({"control.kp": 3.0, "cell.enabled": False, "cell.zone_radius_m": 0.5}).control.kp
+3.0
+>>> SimConfig.from_flat({"cell.enabled": True})  # doctest: +ELLIPSIS
+Traceback (most recent call last):
+...
+youbot_core.errors.ConfigError: parameter 'cell.enabled' = true switches on the cell layer, which a robot-only ...
 """
 
 from __future__ import annotations
@@ -12,11 +21,17 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from importlib import resources
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar, Self
 
-from youbot_core.cell_config import CellConfig
 from youbot_core.control import ControlConfig
-from youbot_core.declared_params import ALL_NODES, from_mapping, read_params_file, split_groups, to_mapping
+from youbot_core.declared_params import (
+    ALL_NODES,
+    LAYER_SWITCH,
+    from_mapping,
+    read_params_file,
+    split_groups,
+    to_mapping,
+)
 from youbot_core.errors import ConfigError
 from youbot_core.gain_check import LoopModel, gain_warning
 from youbot_core.robot_plant import PlantConfig
@@ -30,16 +45,15 @@ from youbot_core.trajectory import (
     servo_period,
 )
 
-GROUPS = {
+#: The robot's groups, by name: what every robot node and the robot-only tools read.
+GROUPS: dict[str, type] = {
     "task": Task,
     "trajectory": TrajectoryOptions,
     "control": ControlConfig,
     "plant": PlantConfig,
-    "cell": CellConfig,
 }
-#: The shipped robot-only configs; ``cell`` (:data:`CELL_CONFIG`) is the shipped workcell.
+#: The shipped robot-only configs (a layer ships its own beside them: the workcell's ``cell``).
 SHIPPED_CONFIGS = ("default", "overshoot", "newtask")
-CELL_CONFIG = "cell"
 #: A reference longer than this, s of sim time, gets a word before the run: a capstone task runs 15 to
 #: 30 s, and a cube pose typed in centimetres instead of metres runs for half an hour of sim time.
 LONG_TASK_S = 120.0
@@ -49,60 +63,77 @@ LARGE_FILES_BYTES = 100e6
 
 @dataclass(frozen=True)
 class SimConfig:
-    """Everything the closed loop needs: task, reference, controller and plant."""
+    """Everything the closed loop needs: task, reference, controller and plant.
+
+    A layer's subclass adds its group as a field and to :attr:`GROUPS`, and says when it is on
+    (:meth:`layer_on`).
+    """
 
     task: Task = field(default_factory=Task)
     trajectory: TrajectoryOptions = field(default_factory=TrajectoryOptions)
     control: ControlConfig = field(default_factory=ControlConfig)
     plant: PlantConfig = field(default_factory=PlantConfig)
-    cell: CellConfig = field(default_factory=CellConfig)
+
+    #: The groups this config reads, by name (each a field of that name).
+    GROUPS: ClassVar[Mapping[str, type]] = GROUPS
 
     @classmethod
-    def from_flat(cls, flat: Mapping[str, Any]) -> SimConfig:
-        """From ``{"control.kp": 2.0, ...}``: unknown names, wrong types and bad ranges raise ConfigError."""
-        grouped = split_groups(flat, tuple(GROUPS))
-        return cls(**{g: from_mapping(GROUPS[g], grouped[g], prefix=g + ".") for g in GROUPS})
+    def from_flat(cls, flat: Mapping[str, Any]) -> Self:
+        """From ``{"control.kp": 2.0, ...}``: unknown names, wrong types and bad ranges raise ConfigError; a
+        layer this class does not declare is refused when switched on, and left to the layer when off."""
+        ours = {name: value for name, value in flat.items() if not cls._layer_off(name, flat)}
+        grouped = split_groups(ours, tuple(cls.GROUPS))
+        return cls(**{g: from_mapping(c, grouped[g], prefix=g + ".") for g, c in cls.GROUPS.items()})
 
     @classmethod
-    def from_file(cls, path: str | Path) -> SimConfig:
+    def _layer_off(cls, name: str, flat: Mapping[str, Any]) -> bool:
+        """Whether ``name`` belongs to a layer this class does not declare and the file switches off; a
+        layer switched on is a :class:`ConfigError`."""
+        group = name.partition(".")[0]
+        if group in cls.GROUPS:
+            return False
+        switch = flat.get(f"{group}.{LAYER_SWITCH}")
+        if switch is True:
+            raise ConfigError(
+                f"parameter '{group}.{LAYER_SWITCH}' = true switches on the {group} layer, which a robot-only "
+                "config does not run: read the file with the layer's tools (youbot-sim, youbot-launch)"
+            )
+        return switch is False
+
+    @classmethod
+    def from_file(cls, path: str | Path) -> Self:
         """From the ``/**`` section of a ROS 2 params file."""
         return cls.from_flat(read_params_file(path).get(ALL_NODES, {}))
 
     def to_flat(self) -> dict[str, Any]:
         """The inverse of :meth:`from_flat`."""
-        return {f"{g}.{k}": v for g in GROUPS for k, v in to_mapping(getattr(self, g)).items()}
+        return {f"{g}.{k}": v for g in self.GROUPS for k, v in to_mapping(getattr(self, g)).items()}
 
-    def override(self, group: str, **values: Any) -> SimConfig:
+    def override(self, group: str, **values: Any) -> Self:
         """A copy with some values of one group replaced, validated like a file."""
         merged = {**to_mapping(getattr(self, group)), **values}
-        return replace(self, **{group: from_mapping(GROUPS[group], merged, prefix=group + ".")})
+        return replace(self, **{group: from_mapping(self.GROUPS[group], merged, prefix=group + ".")})
+
+    def layer_on(self) -> str | None:
+        """The layer on top of the robot this config switches on (its group's name), or None: the robot's
+        task alone. The robot-only config runs no layer."""
+        return None
 
     def plan(self) -> TrajectoryPlan:
-        """The reference for this task: the one plan the batch run, the trajectory node and the analysis share.
-
-        A workcell's reference is longer and gated (``youbot_cell.cell_plan``); asking a cell config
-        for the robot-only plan is an error rather than a plan the run does not follow.
-        """
-        if self.cell.enabled:
-            raise ConfigError(
-                "this config is a workcell (cell.enabled: true): its reference is "
-                "youbot_cell.cell_plan.cell_plan, not the eight-segment plan"
-            )
+        """The reference for this task: the one plan the batch run, the trajectory node and the analysis share."""
         return plan_trajectory(*self.task.poses(), k=self.control.k, options=self.trajectory)
 
     def reach_warning(self) -> str | None:
         """:func:`youbot_core.trajectory.reach_warning` for this task's plan: one line when rows of the
-        reference leave the arm's reach, else None (and None for a workcell, whose trajectory node says it)."""
-        return None if self.cell.enabled else reach_warning(self.plan())
+        reference leave the arm's reach, else None."""
+        return reach_warning(self.plan())
 
     def length_warning(self) -> str | None:
         """One line when the task is far-fetched (:data:`LONG_TASK_S`, :data:`LARGE_FILES_BYTES`): its sim time
         and the size of its capstone files (:func:`youbot_core.outputs.estimated_bytes`), before the run; else
-        None (and None for a workcell, whose ``cell.max_run_s`` bounds its run)."""
+        None."""
         from youbot_core.outputs import estimated_bytes
 
-        if self.cell.enabled:
-            return None
         plan = self.plan()
         ticks = len(plan.rows) - 1
         sizes = estimated_bytes(ticks, plan.k)
@@ -137,6 +168,7 @@ class SimConfig:
 
 
 def shipped_config(name: str = "default") -> Path:
-    """Path of a config shipped with the package: 'default', 'overshoot', 'newtask' or 'cell'."""
+    """Path of a config shipped with the package: 'default', 'overshoot' or 'newtask' (:data:`SHIPPED_CONFIGS`),
+    or a layer's that ships here: 'cell', the workcell's (``youbot_cell.config.CellSimConfig`` reads it)."""
     path = Path(str(resources.files("youbot_core") / "config" / f"{name}.yaml"))
     return path

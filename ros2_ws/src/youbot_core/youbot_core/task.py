@@ -39,7 +39,7 @@ class Task:
     goal_surface_height_m: float = param(
         0.0,
         "height of the surface the cube is placed on at its goal, m (0: the floor; a cell task's is the "
-        "lift platform's top at working height, youbot_core.cell_config)",
+        "lift platform's top at working height, youbot_cell.config)",
         ge=0.0,
         le=2.0,
     )

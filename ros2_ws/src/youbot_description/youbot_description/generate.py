@@ -32,13 +32,13 @@ import sys
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Protocol
 
 import numpy as np
 
 from lift_hydraulics import design
 from lift_hydraulics.lift_params import LiftParams
 from youbot_core import model
-from youbot_core.cell_config import CellConfig
 from youbot_core.robot_plant import PlantConfig
 from youbot_core.task import CUBE_SIZE
 
@@ -289,7 +289,17 @@ def youbot_urdf() -> str:
     return u.text()
 
 
-def in_cell(cell: CellConfig | None) -> bool:
+class CellLayout(Protocol):
+    """What the drawing reads of a workcell's ``cell.*`` group (``youbot_cell.config.CellConfig`` is one): this
+    package sits below the cell layer and draws whatever has these attributes."""
+
+    enabled: bool
+    lift_xy: tuple  #: the lift's axis on the floor (x, y), m
+    platform_half_size_m: float
+    platform_height_at_home_m: float
+
+
+def in_cell(cell: CellLayout | None) -> bool:
     """Whether ``cell`` is a workcell's (given and ``cell.enabled``): then the lift is drawn as the cell's."""
     return cell is not None and cell.enabled
 
@@ -314,7 +324,7 @@ class LiftDrawing:
         return self.frame_size[2] + self.platform_size[2]
 
 
-def lift_drawing(cell: CellConfig | None = None, params: LiftParams | None = None) -> LiftDrawing:
+def lift_drawing(cell: CellLayout | None = None, params: LiftParams | None = None) -> LiftDrawing:
     """The shipped lift, or in a cell (``cell.enabled``) the cell's.
 
     The cell's platform is a square of side ``2 * cell.platform_half_size_m`` whose top is
@@ -322,7 +332,8 @@ def lift_drawing(cell: CellConfig | None = None, params: LiftParams | None = Non
     goes below the floor: the frame is ``LIFT_FRAME_SIZE[2]`` thick, or half the home height if
     that is less, and the platform is the rest. The jaws are on its x edges and hold nothing.
 
-    >>> d = lift_drawing(CellConfig(enabled=True, platform_half_size_m=0.2, platform_height_at_home_m=0.05))
+    >>> from types import SimpleNamespace as Cell
+    >>> d = lift_drawing(Cell(enabled=True, platform_half_size_m=0.2, platform_height_at_home_m=0.05))
     >>> [round(v, 6) for v in (*d.platform_size, d.frame_size[2], d.home_height_m, d.clamp_x)], d.workpiece_size
     ([0.4, 0.4, 0.04, 0.01, 0.05, 0.2], None)
     >>> round(lift_drawing().home_height_m, 6), lift_drawing().workpiece_size
@@ -339,7 +350,7 @@ def lift_drawing(cell: CellConfig | None = None, params: LiftParams | None = Non
                        travel, None)
 
 
-def lift_urdf(params: LiftParams | None = None, *, cell: CellConfig | None = None) -> str:
+def lift_urdf(params: LiftParams | None = None, *, cell: CellLayout | None = None) -> str:
     """The lift URDF, sized from LiftParams (stroke, bores, clamp travel), drawn as ``lift_drawing(cell)``."""
     p = params or LiftParams()
     d = lift_drawing(cell, p)

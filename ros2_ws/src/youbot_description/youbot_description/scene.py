@@ -17,8 +17,7 @@ from functools import lru_cache
 from pathlib import Path
 
 from lift_hydraulics.lift_params import LiftParams
-from youbot_core.cell_config import CellConfig
-from youbot_description.generate import in_cell, lift_urdf
+from youbot_description.generate import CellLayout, in_cell, lift_urdf
 from youbot_description.urdf import Robot, parse_urdf
 
 PACKAGE = "youbot_description"
@@ -66,11 +65,12 @@ def robot(which: str) -> Robot:
     return parse_urdf(urdf_text(which))
 
 
-def lift_station(cell: CellConfig | None = None) -> tuple[float, float, float]:
+def lift_station(cell: CellLayout | None = None) -> tuple[float, float, float]:
     """Where ``lift_base`` stands in odom, x (m), y (m), yaw (rad): :data:`LIFT_STATION`, or in a cell
     (``cell.enabled``) on the lift's axis ``cell.lift_xy``, unturned (the cell's platform is square).
 
-    >>> lift_station(), lift_station(CellConfig(enabled=True, lift_xy=[0.0, -1.2]))
+    >>> from types import SimpleNamespace as Cell
+    >>> lift_station(), lift_station(Cell(enabled=True, lift_xy=[0.0, -1.2]))
     ((-1.6, -1.4, 0.0), (0.0, -1.2, 0.0))
     """
     if not in_cell(cell):
@@ -78,13 +78,13 @@ def lift_station(cell: CellConfig | None = None) -> tuple[float, float, float]:
     return (float(cell.lift_xy[0]), float(cell.lift_xy[1]), 0.0)
 
 
-def lift_station_quaternion(cell: CellConfig | None = None) -> tuple[float, float, float, float]:
+def lift_station_quaternion(cell: CellLayout | None = None) -> tuple[float, float, float, float]:
     """The station's yaw as a quaternion (x, y, z, w)."""
     yaw = lift_station(cell)[2]
     return (0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2))
 
 
-def lift_urdf_text(cell: CellConfig | None = None, params: LiftParams | None = None) -> str:
+def lift_urdf_text(cell: CellLayout | None = None, params: LiftParams | None = None) -> str:
     """The lift's URDF: the shipped file, or the lift as configured: in a cell (``cell.enabled``) with the
     cell's platform, and with ``params`` (the run's lift_node parameters: stroke, bores, clamp travel) when
     they are not the defaults.
@@ -96,7 +96,7 @@ def lift_urdf_text(cell: CellConfig | None = None, params: LiftParams | None = N
     return urdf_text("lift") if shipped and not in_cell(cell) else lift_urdf(params, cell=cell)
 
 
-def lift_robot(cell: CellConfig | None = None, params: LiftParams | None = None) -> Robot:
+def lift_robot(cell: CellLayout | None = None, params: LiftParams | None = None) -> Robot:
     """The parsed :func:`lift_urdf_text`."""
     shipped = params is None or params == LiftParams()
     return robot("lift") if shipped and not in_cell(cell) else parse_urdf(lift_urdf_text(cell, params))

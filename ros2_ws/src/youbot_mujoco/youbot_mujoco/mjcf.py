@@ -214,7 +214,7 @@ def _robot_body(parent: ET.Element, robot: Robot, link: str, shapes: dict[str, L
 
 
 def lift_geometry(cell) -> LiftGeometry:
-    """The lift of a cell (a ``youbot_core.cell_config.CellConfig`` with ``enabled``), as it is drawn."""
+    """The lift of a cell (a ``youbot_cell.config.CellConfig`` with ``enabled``), as it is drawn."""
     d = generate.lift_drawing(cell)
     return LiftGeometry((float(cell.lift_xy[0]), float(cell.lift_xy[1])), tuple(d.platform_size), tuple(d.frame_size))
 

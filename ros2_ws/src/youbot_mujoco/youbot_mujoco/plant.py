@@ -163,8 +163,8 @@ def refuse_workcell(engine: str) -> None:
 
 
 def check_engine(cfg: SimConfig) -> None:
-    """ConfigError if ``cfg`` asks MuJoCo for what it does not run: a workcell."""
-    if cfg.cell.enabled:
+    """ConfigError if ``cfg`` asks MuJoCo for what it does not run: a layer on top of the robot (a workcell)."""
+    if cfg.layer_on() is not None:
         refuse_workcell(cfg.plant.engine)
 
 

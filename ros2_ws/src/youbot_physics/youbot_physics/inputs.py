@@ -17,8 +17,8 @@ from typing import Any
 
 import numpy as np
 
+from youbot_cell.config import CellSimConfig
 from youbot_core.errors import InputError, YoubotError
-from youbot_core.sim_config import SimConfig
 from youbot_core.trajectory import FRAME_S
 
 from youbot_physics.check import RunInput
@@ -76,7 +76,7 @@ def check_rows(rows: np.ndarray, name: str) -> None:
                          "it must be 0 (open) or 1 (closed)")
 
 
-def run_input(rows: np.ndarray, cfg: SimConfig, source: str, lift_stroke_m: np.ndarray | None = None,
+def run_input(rows: np.ndarray, cfg: CellSimConfig, source: str, lift_stroke_m: np.ndarray | None = None,
               dt: float | None = None) -> RunInput:
     """The check's input from the rows (every ``dt`` s; default the servo period), the run's config and, in a
     cell, its lift's stroke per row (m)."""
@@ -103,7 +103,7 @@ def from_directory(path: Path) -> RunInput:
     if not params.is_file():
         raise InputError(f"{path}: no {PARAMS} beside {SCENE6}: the parameters the run ran with are needed (its "
                          "task: where the cube starts and goes)")
-    cfg = SimConfig.from_file(params)
+    cfg = CellSimConfig.from_file(params)
     rows = read_csv_table(csv, SCENE6_COLUMNS)
     check_rows(rows, SCENE6)
     stroke = None

@@ -16,7 +16,7 @@ from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from youbot_core.declared_params import fields_of, from_mapping, to_mapping
+from youbot_core.declared_params import LAYER_SWITCH, fields_of, from_mapping, to_mapping
 from youbot_core.errors import ConfigError
 
 
@@ -37,10 +37,6 @@ def _split(name: str) -> tuple[str, str]:
     """'control.kp' -> ('control', 'kp'); a flat 'load_kg' -> ('', 'load_kg')."""
     group, dot, leaf = name.partition(".")
     return (group, leaf) if dot else ("", name)
-
-
-#: A group with ``<group>.enabled: true`` turns on a layer built on top of the robot (the workcell's ``cell``).
-LAYER_SWITCH = "enabled"
 
 
 def refuse_undeclared_layers(node_name: str, groups: Mapping[str, type], overrides: Mapping[str, Any]) -> None:

@@ -4,14 +4,16 @@ message fits: ``/task/config`` (:data:`TASK_CONFIG`) and ``/plant/result`` (:dat
 The files ship in this package (``share/youbot_ros/schemas/`` in the colcon install tree, and beside this
 module), and the topics' declarations in :mod:`youbot_ros.topics` name them, so the README's topic table links
 them. ``task_config.schema.json`` is generated from the declared parameters (:func:`task_config_schema`: every
-group's every parameter, its type, range, choices and description); ``python -m youbot_ros.schemas`` writes it
-again after a parameter changes, and a test keeps the file equal to the declarations.
+robot group's every parameter, its type, range, choices and description); ``python -m youbot_ros.schemas``
+writes it again after a parameter changes, and a test keeps the file equal to the declarations. A layer on top
+generates its own from the same function with its groups added: a workcell's plant publishes ``cell.*`` too,
+and ``youbot_cell.schema`` ships that schema (``cell_task_config.schema.json``).
 ``plant_result.schema.json`` is written by hand: ``youbot_core.plant_session.PlantSession.result`` and the
 layers' additions (``ended`` in a workcell, ``engine`` on MuJoCo). Both forbid keys they do not list, so a
 new key fails the test that validates a real run's messages until the schema names it.
 
 >>> sorted(load(TASK_CONFIG)["properties"])[:2]
-['cell.delay_ticks', 'cell.enabled']
+['control.anti_windup', 'control.integral_limit']
 >>> load(PLANT_RESULT)["required"][:3]
 ['ticks', 'sim_time_s', 'grasped']
 """
@@ -19,6 +21,7 @@ new key fails the test that validates a real run's messages until the schema nam
 from __future__ import annotations
 
 import json
+from collections.abc import Mapping
 from importlib import resources
 from typing import Any
 
@@ -29,9 +32,9 @@ REPO_DIR = "ros2_ws/src/youbot_ros/youbot_ros/schemas"
 DIALECT = "https://json-schema.org/draft/2020-12/schema"
 
 
-def load(name: str) -> dict[str, Any]:
-    """A shipped schema by file name (:data:`TASK_CONFIG`, :data:`PLANT_RESULT`)."""
-    return json.loads(resources.files(__package__).joinpath(name).read_text(encoding="utf-8"))
+def load(name: str, package: str = __name__) -> dict[str, Any]:
+    """A shipped schema by file name (:data:`TASK_CONFIG`, :data:`PLANT_RESULT`) in ``package``."""
+    return json.loads(resources.files(package).joinpath(name).read_text(encoding="utf-8"))
 
 
 def _parameter(annotation: Any, meta: dict[str, Any]) -> dict[str, Any]:
@@ -61,9 +64,12 @@ def _parameter(annotation: Any, meta: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
-def task_config_schema() -> dict[str, Any]:
-    """The schema of ``/task/config``: one JSON object of every declared parameter of the groups
-    (``youbot_core.sim_config.GROUPS``) by its flat name, ``"control.kp": 2.0``; all of them, nothing else.
+def task_config_schema(
+    groups: Mapping[str, type] | None = None, *, schema_id: str = TASK_CONFIG, config: str = "SimConfig"
+) -> dict[str, Any]:
+    """The schema of ``/task/config``: one JSON object of every declared parameter of the groups (default the
+    robot's, ``youbot_core.sim_config.GROUPS``; a layer passes its config's) by its flat name,
+    ``"control.kp": 2.0``; all of them, nothing else. ``config``: the class that writes and reads it.
 
     >>> s = task_config_schema()
     >>> s["properties"]["control.kp"]["type"], s["properties"]["task.initial_config"]["minItems"]
@@ -72,19 +78,20 @@ def task_config_schema() -> dict[str, Any]:
     from youbot_core.declared_params import fields_of
     from youbot_core.sim_config import GROUPS
 
+    groups = GROUPS if groups is None else groups
     props = {
         f"{group}.{name}": _parameter(annotation, dict(fld.metadata))
-        for group, cls in GROUPS.items()
+        for group, cls in groups.items()
         for name, (annotation, fld) in fields_of(cls).items()
     }
     return {
         "$schema": DIALECT,
-        "$id": TASK_CONFIG,
+        "$id": schema_id,
         "title": "/task/config",
         "description": "std_msgs/String data on /task/config (latched, published once by plant_node): the run's "
-        "parameters as the plant runs them (youbot_core.sim_config.SimConfig.to_flat), every group "
-        f"({', '.join(GROUPS)}) by flat name; SI units as each description says. "
-        "youbot-replay and youbot-analyze read it back (SimConfig.from_flat).",
+        f"parameters as the plant runs them ({config}.to_flat), every group "
+        f"({', '.join(groups)}) by flat name; SI units as each description says. "
+        f"youbot-replay and youbot-analyze read it back ({config}.from_flat).",
         "type": "object",
         "properties": props,
         "required": sorted(props),
@@ -92,10 +99,15 @@ def task_config_schema() -> dict[str, Any]:
     }
 
 
-def write_task_config_schema() -> str:
-    """Write ``task_config.schema.json`` beside this module from the declarations; returns its path."""
-    path = resources.files(__package__).joinpath(TASK_CONFIG)
-    text = json.dumps(task_config_schema(), indent=2, sort_keys=False) + "\n"
+def write_schema(schema: dict[str, Any], package: str = __name__) -> str:
+    """Write ``schema`` as its ``$id`` (a file name) in ``package``'s directory; returns its path."""
+    path = resources.files(package).joinpath(schema["$id"])
+    text = json.dumps(schema, indent=2, sort_keys=False) + "\n"
     with resources.as_file(path) as p:
         p.write_text(text, encoding="utf-8")
         return str(p)
+
+
+def write_task_config_schema() -> str:
+    """Write ``task_config.schema.json`` beside this module from the declarations; returns its path."""
+    return write_schema(task_config_schema())

@@ -1,9 +1,12 @@
 """The ``cell`` parameters: where the lift stands in the robot's world, its keep-out zone, and the cell's timing.
 
 One group of the params YAML (``/**``: ``cell.*``) that the batch cell (``youbot-sim`` with
-``cell.enabled: true``) and every node of a cell graph read. It lives in ``youbot_core`` because
-the lift's node reads it too (``lift_hydraulics`` does not depend on ``youbot_cell``); the cell
-logic that uses it is in ``youbot_cell``.
+``cell.enabled: true``) and every node of a cell graph read: :class:`CellConfig`. The robot's
+configuration (:class:`youbot_core.sim_config.SimConfig`) does not know it; :class:`CellSimConfig`
+is the robot's with the cell's group on top, the config every tool above both layers reads a file
+through (youbot-sim, youbot-launch, the analysis, the bag's scene, the physics check). The robot's
+nodes and the lift's keep their own groups; the cell's variants of them (this package's
+``cell_*_node`` modules, started under the same node names) declare ``cell.*`` too.
 
 The lift's working height in a cell is ``cell.working_height_m``: the lift node's sequence raises
 to it, the supervisor calls the lift ready there, and the cube's goal sits on the platform's top
@@ -17,11 +20,21 @@ at that height (:meth:`CellConfig.goal_height_m`).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import ClassVar
 
 from youbot_core.declared_params import param
-from youbot_core.errors import InputError
+from youbot_core.errors import ConfigError, InputError
+from youbot_core.sim_config import GROUPS as ROBOT_GROUPS
+from youbot_core.sim_config import SimConfig
 from youbot_core.task import CUBE_SIZE
+from youbot_core.trajectory import TrajectoryPlan
+
+#: The cell's group in the params YAML (``cell.*``), and the name of the shipped workcell config
+#: (``youbot_core.sim_config.shipped_config(CELL_CONFIG)``).
+CELL = "cell"
+CELL_CONFIG = "cell"
 
 
 @dataclass(frozen=True)
@@ -109,3 +122,50 @@ class CellConfig:
             abs(x_m - float(self.lift_xy[0])) <= self.platform_half_size_m
             and abs(y_m - float(self.lift_xy[1])) <= self.platform_half_size_m
         )
+
+
+#: The groups of a config with the cell on top of the robot.
+GROUPS: dict[str, type] = {**ROBOT_GROUPS, CELL: CellConfig}
+
+
+@dataclass(frozen=True)
+class CellSimConfig(SimConfig):
+    """The robot's configuration with the cell's group (``cell.*``; left out, the cell is off).
+
+    >>> cfg = CellSimConfig.from_flat({"cell.enabled": True, "cell.lift_xy": [0.0, -1.2]})
+    >>> cfg.layer_on(), cfg.cell.lift_xy, CellSimConfig().layer_on()
+    ('cell', (0.0, -1.2), None)
+    """
+
+    cell: CellConfig = field(default_factory=CellConfig)
+
+    GROUPS: ClassVar[Mapping[str, type]] = GROUPS
+
+    @classmethod
+    def of(cls, sim: SimConfig, cell: CellConfig | None = None) -> CellSimConfig:
+        """``sim``'s robot groups with ``cell`` (default: ``sim``'s own, or the cell off)."""
+        robot = {g: getattr(sim, g) for g in ROBOT_GROUPS}
+        return cls(**robot, cell=cell if cell is not None else getattr(sim, CELL, CellConfig()))
+
+    def layer_on(self) -> str | None:
+        """``"cell"`` when ``cell.enabled``, else None (the robot's task alone)."""
+        return CELL if self.cell.enabled else None
+
+    def plan(self) -> TrajectoryPlan:
+        """The robot-only plan (:meth:`SimConfig.plan`). A workcell's reference is longer and gated
+        (:func:`youbot_cell.cell_plan.cell_plan`); asking a cell config for the robot-only plan is an error
+        rather than a plan the run does not follow."""
+        if self.cell.enabled:
+            raise ConfigError(
+                "this config is a workcell (cell.enabled: true): its reference is "
+                "youbot_cell.cell_plan.cell_plan, not the eight-segment plan"
+            )
+        return super().plan()
+
+    def reach_warning(self) -> str | None:
+        """:meth:`SimConfig.reach_warning`, and None for a workcell, whose trajectory node says it."""
+        return None if self.cell.enabled else super().reach_warning()
+
+    def length_warning(self) -> str | None:
+        """:meth:`SimConfig.length_warning`, and None for a workcell, whose ``cell.max_run_s`` bounds its run."""
+        return None if self.cell.enabled else super().length_warning()
