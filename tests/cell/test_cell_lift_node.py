@@ -68,7 +68,7 @@ def test_the_cells_lift_with_the_cell_switched_off_is_the_lift_alone(ros_context
 
 
 def test_every_cell_graph_starts_the_cells_lift_under_the_lifts_name() -> None:
-    from youbot_bringup.replay import graph_specs_of
+    from youbot_bringup.replay import graph_specs_of, resolve_node
 
     lift = CELL_VARIANTS["lift_node"]
     assert (lift.name, lift.package, lift.executable, lift.node_class) == (
@@ -78,3 +78,6 @@ def test_every_cell_graph_starts_the_cells_lift_under_the_lifts_name() -> None:
         assert [s for s in specs if s.name == "lift_node"] == [lift]
     for specs in (with_cell(NODES, False), graph_specs(), graph_specs_of(False)):
         assert [s.node_class for s in specs if s.name == "lift_node"] == ["lift_hydraulics.node:LiftNode"]
+    # youbot-replay of a workcell's bag re-runs the cell's lift, of a robot's the lift's own (installed executables)
+    assert resolve_node("lift_node", None, cell=True)[1][0].endswith("/lib/youbot_cell/cell_lift_node")
+    assert resolve_node("lift_node", None, cell=False)[1][0].endswith("/lib/lift_hydraulics/lift_node")
