@@ -18,7 +18,8 @@ from numpy.typing import NDArray
 from youbot_bag.errors import BagError
 from youbot_bag import legacy
 from youbot_bag.legacy import gripper_column
-from youbot_cell.config import CellSimConfig
+from youbot_cell.config import CELL, CellSimConfig
+from youbot_core.sim_config import SimConfig
 from youbot_core.errors import YoubotError
 from youbot_core.model import ARM_JOINT_NAMES, N_ARM, WHEEL_JOINT_NAMES, continuous_heading
 from youbot_core.se3 import SE3, quaternion_to_rotation, rp_to_trans, yaw_of
@@ -129,9 +130,9 @@ def load_config(bag: Bag) -> tuple[CellSimConfig, str, bool]:
     return CellSimConfig(), f"no {TASK_CONFIG} in the bag: youbot_core SimConfig defaults assumed", False
 
 
-def plan_of(cfg: CellSimConfig) -> TrajectoryPlan:
-    """The plan the trajectory node computes from a config (a workcell's: the gated cell plan)."""
-    if cfg.cell.enabled:
+def plan_of(cfg: SimConfig) -> TrajectoryPlan:
+    """The plan the trajectory node computes from a config, the robot's or a workcell's (the gated cell plan)."""
+    if cfg.layer_on() == CELL:
         from youbot_analysis.cell import plan_of as cell_plan_of
 
         return cell_plan_of(cfg).plan
