@@ -76,8 +76,8 @@ lint: setup
 # exploration's fingerprint, the CLIs, one graph run of separate node processes), on PYTHON, in a venv and colcon
 # tree of its own under build/ (ignored by git). .ci/run runs it with python3.12, a real Jazzy install's Python.
 PY_VENV = build/$(notdir $(PYTHON))
-PY_TESTS ?= tests/core tests/lift tests/cli ros2_ws/src/youbot_core/youbot_core ros2_ws/src/lift_hydraulics/lift_hydraulics \
-	tests/graph/test_launcher.py::test_default_run_exits_0_names_the_bag_and_reports_placed_wall_and_sim_time
+PY_TESTS ?= tests/youbot_core tests/lift_hydraulics tests/cli ros2_ws/src/youbot_core/youbot_core ros2_ws/src/lift_hydraulics/lift_hydraulics \
+	tests/youbot_bringup/test_launcher.py::test_default_run_exits_0_names_the_bag_and_reports_placed_wall_and_sim_time
 test-py:
 	$(MAKE) setup PYTHON=$(PYTHON) VENV=$(PY_VENV)
 	AMENT_PREFIX_PATH=$$(ls -d $(abspath $(PY_VENV))/colcon/install/*/ | sed 's:/$$::' | paste -sd:) \
@@ -99,7 +99,7 @@ verify: setup
 	$(BIN)/lift-verify figures lift-verify.json
 	mkdir -p build && $(BIN)/lift-verify detection --jobs 2 --json build/lift-detection.json
 	$(BIN)/lift-verify table --detection build/lift-detection.json
-	LIFT_HYPOTHESIS_EXAMPLES=5000 $(BIN)/python -m pytest -q -s tests/lift/test_lift_hypothesis.py
+	LIFT_HYPOTHESIS_EXAMPLES=5000 $(BIN)/python -m pytest -q -s tests/lift_hydraulics/test_lift_hypothesis.py
 
 clean:
 	rm -rf ros2_ws/build ros2_ws/install ros2_ws/log $(VENV) build

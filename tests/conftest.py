@@ -68,7 +68,7 @@ def spin_until(executor) -> Callable[..., bool]:
 @pytest.fixture(scope="session")
 def shared_default_graph_run(tmp_path_factory) -> dict:
     """``tests.reliability.runs.default_graph_run`` once per session (per xdist worker), for every module that
-    reads that run (tests/description/test_scene.py, tests/reliability/test_robot.py: the xdist group
+    reads that run (tests/youbot_description/test_scene.py, tests/reliability/test_robot.py: the xdist group
     ``default_graph_run`` keeps them on one worker); read it only, copy what a test changes."""
     from tests.reliability.runs import default_graph_run
 
@@ -79,8 +79,8 @@ def shared_default_graph_run(tmp_path_factory) -> dict:
 @pytest.fixture(scope="session")
 def shared_default_launch(tmp_path_factory) -> dict:
     """One multi-process ``youbot-launch --out DIR`` of the shipped default task (the lift running), as ``make demo``
-    runs it, once per session (per xdist worker) for the modules that read that run (tests/graph/test_launcher.py,
-    tests/replay/test_default_run.py; the xdist group ``default_launch`` keeps them on one worker): the finished
+    runs it, once per session (per xdist worker) for the modules that read that run (tests/youbot_bringup/test_launcher.py,
+    tests/youbot_bringup/test_replay_default_run.py; the xdist group ``default_launch`` keeps them on one worker): the finished
     process and its run directory. Read it only; a test that needs its own run starts one."""
     import subprocess
     import sys
@@ -109,34 +109,34 @@ UNIT_COST_S = {
     "deploy_colcon_tree": 230,
     "tests/bench/test_bench_smoke.py": 158,
     "default_graph_run": 115,
-    "tests/cell/test_cell_layouts.py": 110,
-    "tests/physics/test_runs.py": 109,
-    "tests/core/test_cli_sim.py": 90,
-    "tests/graph/test_inprocess.py": 85,
+    "tests/youbot_cell/test_cell_layouts.py": 110,
+    "tests/youbot_physics/test_runs.py": 109,
+    "tests/youbot_batch/test_cli_sim.py": 90,
+    "tests/youbot_bringup/test_inprocess.py": 85,
     "tests/youbot_analysis/test_bad_input_and_compare.py": 84,
-    "tests/cell/test_cell_graph.py": 69,
+    "tests/youbot_cell/test_cell_graph.py": 69,
     "tests/distributed/test_two_hosts.py": 59,
-    "tests/cell/test_cell_sim.py": 53,
+    "tests/youbot_cell/test_cell_sim.py": 53,
     "tests/youbot_analysis/test_analyze.py": 47,
     "default_launch": 45,
-    "tests/replay/test_short_run.py": 42,
-    "tests/physics/test_faults.py": 39,
+    "tests/youbot_bringup/test_replay_short_run.py": 42,
+    "tests/youbot_physics/test_faults.py": 39,
     "tests/distributed/test_split_launch.py": 34,
-    "tests/core/test_gain_check.py": 31,
-    "tests/cell/test_cell_graph_faults.py": 26,
+    "tests/youbot_core/test_gain_check.py": 31,
+    "tests/youbot_cell/test_cell_graph_faults.py": 26,
     "tests/reliability/test_supervision.py": 22,
     "tests/cli/test_progress.py": 22,
-    "tests/lift/test_lift_exhaustive.py": 20,
+    "tests/lift_hydraulics/test_lift_exhaustive.py": 20,
     "tests/bench/test_batch.py": 18,
-    "tests/cli/test_capstone.py": 17,
-    "tests/lift/test_lift_node.py": 17,
+    "tests/youbot_batch/test_capstone.py": 17,
+    "tests/lift_hydraulics/test_lift_node.py": 17,
     "tests/youbot_analysis/test_bag_reading.py": 16,
     "tests/youbot_bag/test_bag_play.py": 16,
     "tests/cli/test_negative_numbers.py": 15,
-    "tests/replay/test_bad_input.py": 14,
-    "tests/lift/test_lift_scenarios.py": 13,
-    "tests/core/test_servo_path.py": 13,
-    "tests/core/test_kernel.py": 10,
+    "tests/youbot_bringup/test_replay_bad_input.py": 14,
+    "tests/lift_hydraulics/test_lift_scenarios.py": 13,
+    "tests/youbot_core/test_servo_path.py": 13,
+    "tests/youbot_core/test_kernel.py": 10,
 }
 
 

@@ -76,7 +76,7 @@ def test_hidden_rclpy_stops_the_run_with_the_setup_message(tmp_path: Path):
     env.pop("YOUBOT_SKIP_SETUP_CHECK", None)
     env.pop("PYTEST_XDIST_WORKER", None)
     # The real suite's modules: without the check, tests/reliability/runs.py would error at collection.
-    result = subprocess.run([sys.executable, "-m", "pytest", "-p", "no:cacheprovider", "-q", "tests/graph"],
+    result = subprocess.run([sys.executable, "-m", "pytest", "-p", "no:cacheprovider", "-q", "tests/youbot_bringup"],
                             cwd=ROOT, env=env, capture_output=True, text=True, timeout=120)
     out = result.stdout + result.stderr
     assert result.returncode == 4, out

@@ -24,7 +24,7 @@ PAIRS = [(2.0, 0.0), (2.0, 6.0), (8.0, 1.0)]
 #: The robot turned by π − 5e-4 from the reference with its elbow straight (θ3 = 0, outside its range):
 #: X_err starts 5e-4 rad short of a half turn, the wheels saturate, the stretched arm is singular.
 #: The textbook integral (anti_windup: none): the wound-up integral of Kp = 5, Ki = 6 is what drives
-#: the arm into the dropped singular value (the clamp's branch is tested in tests/core/test_anti_windup.py).
+#: the arm into the dropped singular value (the clamp's branch is tested in tests/youbot_core/test_anti_windup.py).
 RARE = CFG.override("control", anti_windup="none").override(
     "task", initial_config=[math.pi - 5e-4, 0.0, 0.0, 0.0, 0.2, 0.0, -math.pi / 2 - 0.2, 0.0])
 RARE_PAIRS = [(2.0, 0.0), (8.0, 1.0), (5.0, 6.0)]

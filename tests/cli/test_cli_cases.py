@@ -11,7 +11,7 @@
   workcell whose ``cell.max_run_s`` is shorter than its plan and lift need.
 
 The youbot-sim runs are one module fixture, shared by the assertions. A truncated bag's replay is in
-tests/replay/test_short_run.py (it needs a recorded run).
+tests/youbot_bringup/test_replay_short_run.py (it needs a recorded run).
 """
 
 from __future__ import annotations

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import pytest
 
-from tests.graph.test_inprocess import short_task_config
+from tests.youbot_bringup.test_inprocess import short_task_config
 
 from .conftest import has_bar, run
 

@@ -40,7 +40,7 @@ import yaml
 from youbot_bringup.graph import EVERY_NODE, RECORDED_TOPICS, RECORDER
 from youbot_ros import topics
 
-from ..graph.test_inprocess import short_task_config
+from ..youbot_bringup.test_inprocess import short_task_config
 from .emulated_image import Config, PathMap, netns_available, parse_run, workspace_packages
 from .test_packaging import console_scripts
 
@@ -207,7 +207,7 @@ def check_demo(result: subprocess.CompletedProcess, out: Path, *, must_place: bo
 
     The exit status is the launcher's verdict (0 placed, 1 not). A lockstep run is deterministic
     and must place the cube; whether a realtime run on this loaded machine keeps up is the realtime
-    tests' subject (tests/graph/test_realtime.py), not the docker path's.
+    tests' subject (tests/youbot_bringup/test_realtime.py), not the docker path's.
     """
     assert (out / "bag" / "metadata.yaml").is_file() and list((out / "bag").glob("*.mcap")), output(result)
     verdict = json.loads((out / "result.json").read_text(encoding="utf-8"))

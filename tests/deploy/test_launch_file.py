@@ -145,7 +145,7 @@ def test_launch_file_imports_without_launch_installed(monkeypatch):
 
 
 def graph_actions(actions: list) -> list:
-    """The launch's own nodes, without the standard description nodes (tests/description checks those)."""
+    """The launch's own nodes, without the standard description nodes (tests/youbot_description checks those)."""
     return actions[: len(NODES) + 1]
 
 

@@ -45,7 +45,7 @@ def test_reading_and_analysing_a_bag_imports_no_rclpy(tmp_path) -> None:
     import subprocess
     import sys
 
-    from tests.replay.helpers import write_tiny_bag
+    from tests.youbot_bringup.replay_helpers import write_tiny_bag
 
     bag = write_tiny_bag(tmp_path / "tiny")
     probe = ("import sys\nfrom youbot_bag.reader import open_bag\nfrom youbot_analysis.bag import read_bag\n"

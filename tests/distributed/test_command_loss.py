@@ -16,7 +16,7 @@ from youbot_ros import qos, topics
 from youbot_ros.convert import arm_command, cmd_vel_msg, rows_to_trajectory
 from youbot_sim.plant_node import PlantNode
 
-from ..graph.test_nodes import DT, PLAN, Probe, make_node
+from tests.node_rig import DT, PLAN, Probe, make_node
 
 LOSS_S = 0.2
 

@@ -182,7 +182,7 @@ def test_a_split_workcell_launch_places_the_cube_and_its_cell_run_equals_the_bat
     with like (cell_plan.as_run), so a split cell starts, and its run is the batch cell's."""
     from youbot_cell.cell_sim import CellSetup, simulate_cell
 
-    from tests.cell.cellgraph import analyse
+    from tests.youbot_cell.cellgraph import analyse
 
     config = shipped_config("cell")
     env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")

@@ -43,8 +43,8 @@ from youbot_core.simulate import simulate
 from youbot_core.trajectory import servo_period
 from youbot_sim.plant_node import PlantNodeConfig
 
-from tests.graph.bags import read_anyreader, recorded_trajectory, stamp_ns
-from tests.graph.test_inprocess import short_task_config
+from tests.youbot_bringup.bags import read_anyreader, recorded_trajectory, stamp_ns
+from tests.youbot_bringup.test_inprocess import short_task_config
 
 from . import hosts, leaks
 from .sides import Side, run_pair, start_side

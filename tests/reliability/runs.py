@@ -14,7 +14,7 @@ from youbot_bringup.inprocess import run_graph
 from youbot_bringup.launcher import write_params
 from youbot_core.sim_config import SimConfig, shipped_config
 
-from ..graph.test_inprocess import short_task_config
+from ..youbot_bringup.test_inprocess import short_task_config
 
 ROBOT_NODES = [n for n in NODES if n.name != "lift_node"]
 

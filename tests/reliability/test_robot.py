@@ -24,13 +24,13 @@ from youbot_ros import qos, topics  # noqa: E402
 from youbot_ros.overrides import overrides_for  # noqa: E402
 from youbot_ros.convert import ns_to_time, parse_odometry, robot_joint_state, rows_to_trajectory, tick_to_ns, time_to_ns  # noqa: E402
 from youbot_sim.plant_node import PlantNode  # noqa: E402
-from ..graph.test_nodes import CONFIG as SIM_CONFIG  # noqa: E402
-from ..graph.test_nodes import DT, PLAN, SIM, ControllerRig, Probe, make_node  # noqa: E402
+from tests.node_rig import CONFIG as SIM_CONFIG  # noqa: E402
+from tests.node_rig import DT, PLAN, SIM, ControllerRig, Probe, make_node  # noqa: E402
 from .runs import default_graph_run, short_run  # noqa: E402
 
 SRC = Path(__file__).resolve().parents[2] / "ros2_ws" / "src"
 # The first default run is the session's (tests/conftest.py: shared_default_graph_run), which
-# tests/description/test_scene.py reads too: one worker runs both (xdist group), one run.
+# tests/youbot_description/test_scene.py reads too: one worker runs both (xdist group), one run.
 pytestmark = pytest.mark.xdist_group("default_graph_run")
 
 
@@ -235,7 +235,7 @@ def test_dropped_states_in_realtime_below_the_level_place_the_cube_beyond_it_sto
 def test_two_default_lockstep_runs_with_the_lift_are_identical(tmp_path, shared_default_graph_run) -> None:
     """The default task (2,120 ticks, the lift's whole cycle inside it), twice: every topic and signal
     identical, /diagnostics included, whose plant and controller messages share stamps. The first run is
-    the session's (tests/conftest.py, which tests/description reads too), the second this test's own."""
+    the session's (tests/conftest.py, which tests/youbot_description reads too), the second this test's own."""
     a = shared_default_graph_run
     b = default_graph_run(tmp_path / "b")
     assert a["code"] == b["code"] == 0 and a["result"]["success"]

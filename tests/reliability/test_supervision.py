@@ -40,7 +40,7 @@ from youbot_bringup.graph import RECORDER  # noqa: E402
 from youbot_bringup.launcher import child_environment, find_executable  # noqa: E402
 from youbot_ros.convert import ns_to_tick  # noqa: E402
 
-from ..graph.test_inprocess import short_task_config  # noqa: E402
+from ..youbot_bringup.test_inprocess import short_task_config  # noqa: E402
 
 BIN = Path(sys.executable).parent
 #: Guards against a hung run, not performance assertions.
@@ -179,7 +179,7 @@ def test_recovery_rebuilds_an_indexed_bag_and_loses_at_most_one_tick(recorder_ki
     from youbot_core.sim_config import SimConfig
     from youbot_core.simulate import simulate
 
-    from ..graph.bags import read_anyreader, recorded_trajectory
+    from ..youbot_bringup.bags import read_anyreader, recorded_trajectory
 
     assert recovered["proc"].returncode == 0, recovered["proc"].stderr
     assert (recovered["bag"] / "metadata.yaml").is_file()

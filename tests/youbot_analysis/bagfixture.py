@@ -5,7 +5,7 @@ serialised with typestore.serialize_cdr. It gives the analysis tests bags in sec
 holes, truncations and odd configs a real run would take minutes to produce; the topics, types,
 stamps and diagnostics follow the graph's interface as it was before issue 32 (the gripper a 0/1
 joint, /gripper/command, a Twist /cmd_vel, the reference a JointTrajectory of r11..pz), so these
-tests also hold the analysis to reading old bags (tests/graph checks the analysis of a real run
+tests also hold the analysis to reading old bags (tests/youbot_bringup checks the analysis of a real run
 recorded with today's interfaces against youbot-sim).
 """
 

@@ -1,6 +1,6 @@
 """youbot-replay's verdict (youbot_analysis.replay_diff) on small bags written with rosbags' Writer.
 
-The whole replay, a node started and fed, is tests/replay/.
+The whole replay, a node started and fed, is tests/youbot_bringup/.
 """
 
 from __future__ import annotations

@@ -1,10 +1,10 @@
-"""Fixtures of the bag tests: the tiny bags of tests/replay/helpers.py, written once per session."""
+"""Fixtures of the bag tests: the tiny bags of tests/youbot_bringup/replay_helpers.py, written once per session."""
 
 from __future__ import annotations
 
 import pytest
 
-from tests.replay.helpers import tiny_bags
+from tests.youbot_bringup.replay_helpers import tiny_bags
 
 
 @pytest.fixture(scope="session")

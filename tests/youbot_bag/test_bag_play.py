@@ -1,6 +1,6 @@
 """youbot-bag-play's pure parts (the QoS it publishes with, windows, the schedule) and its bad input:
 exit 2 with one line naming what is wrong, before a node starts, on small bags written in tmp_path.
-Playing into live subscribers is tests/replay/test_short_run.py."""
+Playing into live subscribers is tests/youbot_bringup/test_replay_short_run.py."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ from youbot_bag import bag_play, bag_qos
 from youbot_bag.bag_play import PlayError, read_raw, window
 from youbot_ros import qos
 
-from tests.replay.helpers import bad_input_bags, cli, one_line_error
+from tests.youbot_bringup.replay_helpers import bad_input_bags, cli, one_line_error
 
 PLAY = "youbot-bag-play"
 

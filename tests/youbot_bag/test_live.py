@@ -29,8 +29,8 @@ from youbot_core.stamps import stamp_to_ns
 from youbot_description import scene as description
 from youbot_ros import topics
 
-from tests.graph.bags import read_anyreader, recorded_trajectory
-from tests.replay.helpers import ros_env
+from tests.youbot_bringup.bags import read_anyreader, recorded_trajectory
+from tests.youbot_bringup.replay_helpers import ros_env
 
 from .foxglove_client import FoxgloveClient, free_port, stalled_socket
 
@@ -160,7 +160,7 @@ def test_clock_is_the_servers_time_and_follows_sim_time(live_run) -> None:
 
 
 def test_every_topic_the_shipped_layout_uses_is_served_and_its_paths_resolve(live_run) -> None:
-    from tests.description.test_layout import message_paths, resolve
+    from tests.youbot_description.test_layout import message_paths, resolve
 
     reader = live_run["reader"]
     layout = json.loads(description.layout_path().read_text(encoding="utf-8"))

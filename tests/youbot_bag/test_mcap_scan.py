@@ -38,7 +38,7 @@ def test_the_fast_scan_gives_what_the_mcap_stream_reader_gives_whole_and_cut_any
 def test_compressed_chunks_are_left_to_the_reference_reader(tmp_path) -> None:
     from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer
 
-    from tests.replay.helpers import TS, serialize, stamp
+    from tests.youbot_bringup.replay_helpers import TS, serialize, stamp
 
     writer = Writer(tmp_path / "z", version=9, storage_plugin=StoragePlugin.MCAP)
     writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)

@@ -11,8 +11,8 @@ from pathlib import Path
 
 import rclpy  # noqa: F401 - tests.required checks it imports
 
-from tests.graph.bags import read_anyreader
-from tests.graph.test_inprocess import short_task_config
+from tests.youbot_bringup.bags import read_anyreader
+from tests.youbot_bringup.test_inprocess import short_task_config
 from youbot_bag.recorded import DERIVED_PER_TICK, RECORDED_TOPICS, selected
 from youbot_bringup.graph import LOCKSTEP, NODES
 from youbot_bringup.inprocess import run_graph

@@ -11,7 +11,7 @@ import pytest
 
 from youbot_bag.recorder import CONSOLE_SCRIPTS
 
-from ..replay.helpers import ros_env
+from ..youbot_bringup.replay_helpers import ros_env
 
 BIN = Path(sys.executable).parent
 

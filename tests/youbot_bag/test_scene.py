@@ -1,6 +1,6 @@
 """The scene writer's parts against rosbags' (de)serializer: the TFMessage packer and the field reader.
 
-What the scene holds in the bag of a real run, read back by two readers, is tests/description/test_scene.py.
+What the scene holds in the bag of a real run, read back by two readers, is tests/youbot_description/test_scene.py.
 """
 
 from __future__ import annotations

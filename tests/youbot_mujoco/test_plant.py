@@ -169,7 +169,7 @@ def graph_run(tmp_path_factory, short_runs):
 
 
 def test_the_graph_on_mujoco_equals_the_batch_to_1e_9(graph_run, short_runs) -> None:
-    from tests.graph.bags import read_anyreader, recorded_trajectory
+    from tests.youbot_bringup.bags import read_anyreader, recorded_trajectory
 
     proc, out = graph_run
     assert proc.returncode == 0, proc.stdout + proc.stderr

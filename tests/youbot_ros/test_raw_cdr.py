@@ -444,7 +444,7 @@ def test_the_bytes_a_node_patches_equal_serialize_message_of_the_message_its_bui
 
 
 def test_every_tick_topic_of_a_recorded_graph_run_is_the_template_layout_and_canonical_cdr(tmp_path) -> None:
-    """The whole graph in one process (the short task of tests/graph), recorded: every message on every tick
+    """The whole graph in one process (the short task of tests/youbot_bringup), recorded: every message on every tick
     topic, as the recorder took the nodes' bytes, has its template's layout (read in place), is the CDR of
     the message it decodes to (serialize_message of it, padding aside), and decodes alike in rosbags."""
     import os
@@ -458,7 +458,7 @@ def test_every_tick_topic_of_a_recorded_graph_run_is_the_template_layout_and_can
     from youbot_core.sim_config import SimConfig
     from youbot_core.trajectory import servo_period
 
-    from ..graph.test_inprocess import short_task_config
+    from ..youbot_bringup.test_inprocess import short_task_config
 
     nodes = [n for n in NODES if n.name != "lift_node"]
     config = short_task_config(tmp_path / "short.yaml")

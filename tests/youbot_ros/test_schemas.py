@@ -1,7 +1,7 @@
 """The JSON Schemas of /task/config and /plant/result (youbot_ros.schemas): shipped, installed, linked from the
 README's topic table, equal to the declarations, and strict enough that a doctored message fails.
 
-A real run's messages are validated in tests/replay/test_old_bags.py (it shares the short run it replays).
+A real run's messages are validated in tests/youbot_bringup/test_replay_old_bags.py (it shares the short run it replays).
 """
 
 from __future__ import annotations

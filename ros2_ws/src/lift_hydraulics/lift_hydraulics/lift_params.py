@@ -508,7 +508,7 @@ class LiftParams:
         lower/raise speed ratio r (:mod:`interlock`). Nothing moves at home, so the stall monitor stops that
         lowering after S, and (S − L) r ≥ S needs S ≥ L r / (r − 1). At the defaults (L = 0.027 s, r = 4/3)
         0.107 s, below 0.5 s; with ``line_tau_s`` at the top of its range (L = 0.268 s) 1.07 s
-        (``tests/lift/test_lift_params.py``).
+        (``tests/lift_hydraulics/test_lift_params.py``).
         """
         ratio = self.main.speed_ratio
         return self.lower_lag_s * ratio / (ratio - 1.0)

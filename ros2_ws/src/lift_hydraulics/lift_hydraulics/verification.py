@@ -823,7 +823,8 @@ def _code_of(source: str, names: set[str] | None = None) -> str:
 @functools.cache
 def fingerprint() -> str:
     """A hash of the code an exploration runs (docstrings and comments aside): a recorded result is current while
-    its row carries this value (``tests/lift/test_lift_exhaustive.py`` checks it). The same on every Python version."""
+    its row carries this value (``tests/lift_hydraulics/test_lift_exhaustive.py`` checks it). The same on every
+    Python version."""
     from pathlib import Path
 
     here = Path(__file__).parent

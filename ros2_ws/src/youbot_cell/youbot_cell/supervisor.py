@@ -21,7 +21,7 @@ again, and the lift stays locked until the robot is out.
 The table is :data:`TRANSITIONS` (mode, event) -> mode, and :data:`OUTPUTS` says what each mode
 gives. :func:`step` derives one event per tick from the inputs, in :data:`PRIORITY` order, and
 looks it up; an event a mode has no row for leaves it where it is. :func:`validate_table` checks
-the safety rules on the table itself, and ``tests/cell/test_supervisor.py`` explores every input
+the safety rules on the table itself, and ``tests/youbot_cell/test_supervisor.py`` explores every input
 sequence on an abstract robot and lift with the real one-tick delays.
 
 At start-up the robot is seen outside (one tick's delay), the lift is cleared, reports ready, is

@@ -3,7 +3,7 @@ speed scaling), the joint-limit holds and NextState in machine code.
 
 This is the fast path of :mod:`youbot_core.servo`; :mod:`youbot_core.control`,
 :mod:`youbot_core.se3`, :mod:`youbot_core.mecanum` and :mod:`youbot_core.next_state` are its
-specification, and ``tests/core/test_kernel.py`` holds it to them to 1e-12 on every branch. Every
+specification, and ``tests/youbot_core/test_kernel.py`` holds it to them to 1e-12 on every branch. Every
 formula below names the reference function it mirrors.
 
 Rules this file follows (measured in the design note on the kernel):

@@ -33,7 +33,7 @@ def speed_limits(max_speed: ArrayLike) -> NDArray[np.float64]:
 #: posture task is scaled to end exactly on a limit (``control.posture_scale``), and the graph's plant
 #: gets the wheel speeds back from the Twist as H(0)·F·u, a few ulps off u: without this margin one
 #: tick is "saturated" in the graph and not in youbot-sim (found on the aggressive-gains graph test,
-#: tests/graph/test_inprocess.py). The clip itself is exact, margin or not. The compiled kernel
+#: tests/youbot_bringup/test_inprocess.py). The clip itself is exact, margin or not. The compiled kernel
 #: gets it in its plant vector (``kernel.P_SATURATION_RTOL``), packed from here.
 SATURATION_RTOL = 1e-12
 

@@ -97,7 +97,7 @@ ROBOT_START_M = 0.5
 
 def random_task(rng: np.random.Generator) -> dict:
     """``task.*`` overrides for one task nobody tuned for, drawn from ``rng`` (the one generator of
-    random tasks: ``tests/core/test_redundancy.py`` and benchmarks B7 and B8 use it).
+    random tasks: ``tests/youbot_core/test_redundancy.py`` and benchmarks B7 and B8 use it).
 
     Cube start and goal uniform in the 4 m square, yaw uniform in [−π, π); the robot's heading
     uniform over the circle, its position within ±0.5 m, θ1 = θ5 = 0 and θ2..θ4 in a folded range.

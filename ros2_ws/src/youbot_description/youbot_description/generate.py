@@ -4,7 +4,7 @@ Kinematics (joint origins, axes, limits) come from ``youbot_core.model`` for the
 ``lift_hydraulics.lift_params.LiftParams`` defaults for the lift; only the primitive shapes drawn
 around them are chosen here (sizes after the real youBot: a 0.58 x 0.38 m base, 0.0475 m
 wheels). ``python -m youbot_description.generate`` rewrites ``urdf/youbot.urdf`` and
-``urdf/lift.urdf``; ``tests/description`` checks that the shipped files equal this output.
+``urdf/lift.urdf``; ``tests/youbot_description`` checks that the shipped files equal this output.
 
 The youBot tree (link names as on a real youBot, joint names as on ``/joint_states``)::
 

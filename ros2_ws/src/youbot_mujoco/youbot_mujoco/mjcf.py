@@ -4,7 +4,7 @@ The robot is not described a second time: :func:`scene_xml` reads the URDF that
 ``youbot_description.generate.youbot_urdf`` writes (the shipped ``youbot.urdf``) — its joints through
 ``youbot_description.urdf.parse_urdf``, its links' boxes and cylinders and their inertials (the
 youBot's published masses) from the same text — so the kinematics are the URDF's, which are
-``youbot_core.model``'s (``tests/physics`` holds the two to 1e-9). Only what a URDF does not say is
+``youbot_core.model``'s (``tests/youbot_physics`` holds the two to 1e-9). Only what a URDF does not say is
 chosen here: the chassis' planar joints, the servos, the contacts and the world around the robot.
 
 Bodies, by the collision group they are in (:data:`GROUPS`):

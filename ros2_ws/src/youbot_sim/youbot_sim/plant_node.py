@@ -46,7 +46,7 @@ Commands: one with NaN or inf, or with a joint missing, is ignored (the plant ho
 its speed limits. By default a finite speed beyond its limit is not refused: the step clips it, exactly as
 ``youbot-sim`` does (kind ``speed_saturation``, at its start and end). An aggressive law on a large error
 asks for many times the limits at first (Kp = 10 from a start far off: more than 10x, in
-tests/graph/test_inprocess.py), and refusing that would make the graph part from the batch it must equal.
+tests/youbot_bringup/test_inprocess.py), and refusing that would make the graph part from the batch it must equal.
 
 Safe stop (the session's latch): after ``safe_stop_bad_commands`` ignored commands, after
 ``command_loss_safe_stop_s`` without a command (realtime: a lost link), or when the gripper closes on nothing (a missed grasp: the cube is not where the robot thinks), the plant

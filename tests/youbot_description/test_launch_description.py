@@ -14,7 +14,7 @@ from youbot_cell.config import CellSimConfig
 from youbot_description import scene
 from youbot_description.urdf import parse_urdf
 
-from tests.cell.cellgraph import cell_params
+from tests.youbot_cell.cellgraph import cell_params
 from tests.deploy.test_launch_file import ament_index, launch  # noqa: F401 - ament_index is a fixture
 
 from .test_cell_scene import boxes

@@ -19,6 +19,6 @@ def default_bag(shared_default_graph_run) -> dict:
 
 def bag_messages(bag: Path, reader: str):
     """(messages per topic, counts from the index) by 'anyreader' or 'mcap'."""
-    from tests.graph.bags import READERS
+    from tests.youbot_bringup.bags import READERS
 
     return READERS[reader](bag)

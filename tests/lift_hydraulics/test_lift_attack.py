@@ -135,7 +135,7 @@ def test_an_estop_press_between_two_scans_is_not_lost(dt: float, pressed: float,
 
 #: Findings 5 and 6 of the attack on issue 27, fixed on lift-27c: a clamp-pressure fault found with the load up while
 #: Y2 feeds latches FAULT_HOLD (Y2 and the pump kept, only lowering home), and a reset is refused while the hold is
-#: lost with the load off home (tests/lift/test_lift_hold_fault.py has the rest).
+#: lost with the load off home (tests/lift_hydraulics/test_lift_hold_fault.py has the rest).
 
 
 @pytest.mark.parametrize("ratio", [0.72, 0.8, 0.9, 0.928])

@@ -21,18 +21,18 @@ import rclpy  # noqa: F401 - tests.required checks it imports
 from youbot_core.sim_config import SimConfig, shipped_config
 from youbot_core.stamps import stamp_to_ns
 
-from ..graph.bags import read_anyreader
-from .helpers import GUARD_S, cli, column, stamps_ns
+from ..youbot_bringup.bags import read_anyreader
+from .replay_helpers import GUARD_S, cli, column, stamps_ns
 
 TOL = 1e-9
-# The default run is the session's (tests/conftest.py: shared_default_launch), shared with tests/graph/test_launcher.py.
+# The default run is the session's (tests/conftest.py: shared_default_launch), shared with tests/youbot_bringup/test_launcher.py.
 pytestmark = pytest.mark.xdist_group("default_launch")
 
 
 @pytest.fixture(scope="module")
 def default_run(tmp_path_factory, shared_default_launch) -> dict:
     """``youbot-launch --out DIR`` of the default config: the session's run (tests/conftest.py), which
-    tests/graph/test_launcher.py checks; the replays write beside it, into this module's ``base``."""
+    tests/youbot_bringup/test_launcher.py checks; the replays write beside it, into this module's ``base``."""
     base = tmp_path_factory.mktemp("default")
     proc = shared_default_launch["proc"]
     assert proc.returncode == 0, proc.stderr

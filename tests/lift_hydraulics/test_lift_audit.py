@@ -6,7 +6,7 @@ the test's own reading of them (not the product's invariants): each fails on the
 * the unmeasured-raise count missing the scan a power loss cuts short, and crediting a lowering without supply;
 * the stall monitor blinded by drift;
 * the clamps stroking on by themselves when the supply returns (unexpected start-up);
-* (the hostile input is tests/lift/test_lift_hostile_input.py's.)
+* (the hostile input is tests/lift_hydraulics/test_lift_hostile_input.py's.)
 """
 
 from __future__ import annotations
@@ -152,7 +152,7 @@ def test_the_lowering_credit_counts_only_scans_with_the_pump_delivering() -> Non
 
 # --- 3. the stall monitor cannot be blinded by drift ------------------------------------------------------
 def test_drift_cannot_look_like_motion_to_the_stall_monitor() -> None:
-    """The audit's 1e-5 m of stall travel against 1e-4 m/s of drift is refused (tests/lift/test_lift_params.py);
+    """The audit's 1e-5 m of stall travel against 1e-4 m/s of drift is refused (tests/lift_hydraulics/test_lift_params.py);
     at the least travel the cross-check accepts, a lowering whose only motion is the creep stalls in time."""
     from youbot_core.declared_params import from_mapping
     from youbot_core.errors import ConfigError

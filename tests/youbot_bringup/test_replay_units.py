@@ -13,7 +13,7 @@ from youbot_bag import bag_play, bag_qos, mcap_scan
 from youbot_bag.bag_play import read_raw
 from youbot_bringup import replay
 
-from .helpers import tiny_bags
+from .replay_helpers import tiny_bags
 
 
 @pytest.mark.parametrize("module", [bag_play, bag_qos, mcap_scan, replay], ids=lambda m: m.__name__)

@@ -27,7 +27,7 @@ from .bags import READERS, read_anyreader, recorded_trajectory  # noqa: E402
 LAUNCH = Path(sys.executable).with_name("youbot-launch")
 #: A guard against a hung run, not a performance assertion.
 RUN_GUARD_S = 300
-# The default run is the session's (tests/conftest.py: shared_default_launch), shared with tests/replay/test_default_run.py.
+# The default run is the session's (tests/conftest.py: shared_default_launch), shared with tests/youbot_bringup/test_replay_default_run.py.
 pytestmark = pytest.mark.xdist_group("default_launch")
 
 
@@ -50,7 +50,7 @@ def params_with(tmp_path: Path, name: str, edit) -> Path:
 @pytest.fixture(scope="module")
 def default_run(shared_default_launch) -> dict:
     """``youbot-launch --out DIR`` of the default config: the session's run (tests/conftest.py), which
-    tests/replay/test_default_run.py replays."""
+    tests/youbot_bringup/test_replay_default_run.py replays."""
     return {**shared_default_launch, "batch": simulate(SimConfig.from_file(shipped_config("default")))}
 
 

@@ -73,7 +73,7 @@ def counted(monkeypatch) -> Counter:
 
 
 def short_config(tmp_path: Path) -> Path:
-    from tests.graph.test_inprocess import short_task_config
+    from tests.youbot_bringup.test_inprocess import short_task_config
 
     return short_task_config(tmp_path / "short.yaml")
 

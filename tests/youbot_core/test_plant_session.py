@@ -21,7 +21,7 @@ DEFAULT = SimConfig.from_file(shipped_config("default"))
 
 @pytest.fixture(scope="module")
 def short(tmp_path_factory) -> SimConfig:
-    from tests.graph.test_inprocess import short_task_config
+    from tests.youbot_bringup.test_inprocess import short_task_config
 
     return SimConfig.from_file(short_task_config(Path(tmp_path_factory.mktemp("short")) / "short.yaml"))
 

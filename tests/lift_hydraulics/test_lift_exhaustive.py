@@ -86,7 +86,7 @@ def test_the_slice_is_safe_and_detected(singles) -> None:
 def test_the_exploration_is_not_vacuous(singles) -> None:
     modes = set().union(*(r.modes for r in singles))
     # every mode, faults, E-stop and power return included, is reached; the holding faults need a clamp-pressure
-    # fault (a leak, explored in make verify and on the real plant in tests/lift/test_lift_hold_fault.py)
+    # fault (a leak, explored in make verify and on the real plant in tests/lift_hydraulics/test_lift_hold_fault.py)
     assert modes == set(Mode) - interlock.HOLDING
     none = singles[0]
     assert 0 in none.positions  # the lift travels from home to the top band of the abstract stroke
@@ -253,11 +253,11 @@ CATCH: dict[str, tuple] = {
                      "released; the table's check requires it"),
     "coils FAULT_HOLD":
         ("validate", "driving nothing is the old FAULT: the leak the pump made up for empties the clamps with the "
-                     "load up, reported, which invariant 7 allows; tests/lift/test_lift_hold_fault.py and the attack "
+                     "load up, reported, which invariant 7 allows; tests/lift_hydraulics/test_lift_hold_fault.py and the attack "
                      "tests judge that hold on the plant"),
     "coils FAULT_LOWERING":
         ("validate", "driving nothing, the lowering home does not move and the hold goes as in FAULT_HOLD driving "
-                     "nothing (above); tests/lift/test_lift_hold_fault.py brings the load home on the plant"),
+                     "nothing (above); tests/lift_hydraulics/test_lift_hold_fault.py brings the load home on the plant"),
     "estop FAULT_HOLD": ("scenarios", ["clamp_leak_partial"]),  # invariant 4: fed after the E-stop
     "estop FAULT_LOWERING": ("scenarios", ["clamp_leak_estop_at_height"]),
     "power_lost FAULT_HOLD": ("scenarios", ["clamp_leak_estop_at_height"]),  # invariant 5: fed on power return

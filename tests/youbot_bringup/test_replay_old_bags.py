@@ -25,9 +25,9 @@ from youbot_bag.writer import BAG_VERSION
 from youbot_core.model import ARM_JOINT_NAMES, FINGER_JOINT_NAMES, FINGER_TRAVEL, gripper_state
 from youbot_ros import schemas
 
-from ..graph.bags import read_anyreader
+from ..youbot_bringup.bags import read_anyreader
 from ..reliability.runs import short_run
-from .helpers import TS, cli, one_line_error, serialize, stamp
+from .replay_helpers import TS, cli, one_line_error, serialize, stamp
 
 JS = "sensor_msgs/msg/JointState"
 

@@ -22,9 +22,9 @@ from youbot_bag.bag_play import read_raw, type_installed, unplayable
 from youbot_bag.cdr import header_stamp_ns
 from youbot_ros import qos, topics
 
-from ..graph.bags import read_anyreader
+from ..youbot_bringup.bags import read_anyreader
 from ..reliability.runs import short_run
-from .helpers import (GUARD_S, USER_TOPIC, aligned, cli, interrupt, one_line_error, record_with_sim_time, start,
+from .replay_helpers import (GUARD_S, USER_TOPIC, aligned, cli, interrupt, one_line_error, record_with_sim_time, start,
                       wait_for_line, write_tiny_bag)
 
 TOL = 1e-9

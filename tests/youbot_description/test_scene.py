@@ -24,7 +24,7 @@ from youbot_description import generate
 from youbot_description import scene as description
 from youbot_ros import topics
 
-from tests.graph.bags import recorded_trajectory
+from tests.youbot_bringup.bags import recorded_trajectory
 
 from .conftest import bag_messages
 
@@ -242,7 +242,7 @@ def scene_stamp(msg) -> int:
 
 
 def test_every_path_the_foxglove_layout_plots_resolves_on_a_recorded_message(default_bag):
-    from tests.description.test_layout import message_paths, resolve
+    from tests.youbot_description.test_layout import message_paths, resolve
 
     layout = json.loads(description.layout_path().read_text(encoding="utf-8"))
     msgs, _ = bag_messages(default_bag["bag"], "anyreader")

@@ -83,7 +83,7 @@ def test_message_counts_are_n_per_state_topic_n_minus_1_per_command_topic_and_1_
     got = {t: len(msgs.get(t, [])) for t in expected}
     assert got == expected
     assert {t: counts.get(t, 0) for t in expected} == expected  # the index agrees with the data
-    # Beyond the recorded topics, only the scene the recorder adds at close (tests/description checks it).
+    # Beyond the recorded topics, only the scene the recorder adds at close (tests/youbot_description checks it).
     assert set(msgs) <= {t for t, _ in ROBOT_TOPICS} | {t.path for t in topics.SCENE_TOPICS}
 
 

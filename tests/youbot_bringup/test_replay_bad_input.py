@@ -9,7 +9,7 @@ import pytest
 
 import rclpy  # noqa: F401 - tests.required checks it imports
 
-from .helpers import bad_input_bags, cli, one_line_error
+from .replay_helpers import bad_input_bags, cli, one_line_error
 
 REPLAY = "youbot-replay"
 

@@ -16,7 +16,7 @@ import pytest
 from youbot_batch.cli_capstone import SUBMISSIONS
 from youbot_core.sim_config import SimConfig, shipped_config
 
-from .conftest import ROOT, run
+from tests.cli.conftest import ROOT, run
 
 
 @pytest.fixture(scope="module")
