@@ -113,10 +113,30 @@ def run_cell_graph(params: Path, out: Path, operators: list[Operator] = ()) -> s
         except subprocess.TimeoutExpired:
             proc.kill()
             proc.wait()
+        if outlived:
+            kill_leftovers(out.parent)
     stdout, stderr = stdout_path.read_text(encoding="utf-8"), stderr_path.read_text(encoding="utf-8")
     if outlived:
         stderr = f"{stderr}\n{guard_report(out, seen)}"
     return subprocess.CompletedProcess(proc.args, proc.returncode, stdout, stderr)
+
+
+def kill_leftovers(run_dir: Path) -> list[int]:
+    """SIGKILL every process whose command line names ``run_dir`` (the nodes of a launcher that had to be killed:
+    each node runs in a session of its own, so they outlive it) and return their pids. Left running, they would
+    publish into the next test's graph on this worker's domain."""
+    mark = str(run_dir).encode()
+    killed = []
+    for proc_dir in Path("/proc").iterdir():
+        if not proc_dir.name.isdigit() or int(proc_dir.name) == os.getpid():
+            continue
+        try:
+            if mark in (proc_dir / "cmdline").read_bytes():
+                os.kill(int(proc_dir.name), signal.SIGKILL)
+                killed.append(int(proc_dir.name))
+        except (OSError, ProcessLookupError):
+            continue  # gone already, or not ours to read
+    return killed
 
 
 def operate(operators: list[Operator], domain_id: int, proc: subprocess.Popen, started: float, seen: dict) -> None:
