@@ -25,21 +25,15 @@ from lift_hydraulics.lift_faults import Fault
 from lift_hydraulics.lift_params import LiftParams
 from lift_hydraulics.scenario import check_scan
 from lift_hydraulics.sequence import Phase, SequenceState, next_command
-from lift_hydraulics.verification import _code_of, _range_end, nearest_valid
+from lift_hydraulics.verification import TIMING, _code_of, _range_end, nearest_valid
 from youbot_core.declared_params import from_mapping, to_mapping
 
 #: The parameters whose declared ranges are swept, one end at a time: the scan, every timing, the clamp and home
-#: channels' points and tolerances, the leak, the line, the drift, the stall travel, the load and the flows.
+#: channels' points and tolerances, the leak, the line, the drift, the stall travel, the load and the flows. The
+#: timings are the exploration's (:data:`~lift_hydraulics.verification.TIMING`).
 SWEPT: tuple[str, ...] = (
     "scan_dt_s",
-    "b2_on_delay_s",
-    "clamp_discrepancy_s",
-    "home_discrepancy_s",
-    "clamp_timeout_factor",
-    "stall_time_s",
-    "lower_timeout_factor",
-    "clamp_tau_s",
-    "clamp_feed_time_s",
+    *TIMING,
     "clamp_feed_margin_pa",
     "clamp_hold_factor",
     "clamp_leak_pressure_ratio",
