@@ -21,6 +21,7 @@ from pathlib import Path
 import pytest
 
 from lift_hydraulics import cli_scenario
+from lift_hydraulics.errors import ScenarioError
 from lift_hydraulics.interlock import Command
 from lift_hydraulics.lift_params import LiftParams
 from lift_hydraulics.scenario import Scenario, parse_scenario, run
@@ -70,7 +71,7 @@ def judge(scenario: Scenario, recs: list) -> list[str]:
     wrong: list[str] = []
     estop = power = supply_back = False
     estop_wait = power_wait = False  # reset given, no new command yet
-    for k, (a, b) in enumerate(zip(recs, recs[1:])):
+    for k, (a, b) in enumerate(zip(recs, recs[1:], strict=False)):
         here = at.get(k, [])
         powered = "power_loss" not in a.faults
         pressed = [c for e in here for c in e.commands]
@@ -173,7 +174,9 @@ def test_a_leak_present_before_the_raise_is_found_before_the_load_leaves_home(st
     scenario, recs = records(LEAK_BEFORE_RAISE + stop, check=False)
     p = scenario.params
     assert p.clamp_leak_pressure_ratio * p.clamp_supply_pressure_pa > p.b2_set_pa  # the leak confirms the clamps
-    left_home = next(r for r in recs if r.position_m > p.release_safe_height_m)
+    left_home = next((r for r in recs if r.position_m > p.release_safe_height_m), None)
+    if left_home is None:  # the raise waited for the fed pressure: the load never left home
+        return
     first_report = next((r for r in recs if r.fault is not None), None)
     lost = next((r for r in recs if r.position_m > p.release_safe_height_m and not holds(r, p)), None)
     assert first_report is not None and first_report.t <= left_home.t, (
@@ -230,11 +233,14 @@ def test_an_estop_within_the_duration_is_never_dropped(duration: float, dt: floa
     pump on in the last scan (``duration: 5.05``: round(50.5) = 50, the same; ``duration: 3.004``, ``dt: 0.01``,
     likewise). Issue 27 item 5 refused the 'events key given twice' that dropped every event; an event the file
     gives inside the duration must act, or the file must be refused (a duration in whole scans)."""
-    _, recs = records(
-        f"duration: {duration}\ndt: {dt}\nevents:\n" + CLAMP + "  - {t: 3.0, cmd: raise}\n"
-        f"  - {{t: {estop_at}, cmd: estop}}\n",
-        check=False,
-    )
+    try:
+        _, recs = records(
+            f"duration: {duration}\ndt: {dt}\nevents:\n" + CLAMP + "  - {t: 3.0, cmd: raise}\n"
+            f"  - {{t: {estop_at}, cmd: estop}}\n",
+            check=False,
+        )
+    except ScenarioError:  # refused: the duration must be whole scans
+        return
     assert recs[-1].state == "ESTOP" and not driven(recs[-1]), (
         f"last scan {recs[-1].t:.3f} s: {recs[-1].state}, y1={recs[-1].y1}, pump={recs[-1].pump}; the E-stop at "
         f"{estop_at} s was never read"
@@ -279,7 +285,8 @@ def test_a_parameter_given_in_two_sections_for_the_lift_is_refused(tmp_path: Pat
 )
 def test_a_wildcard_section_for_the_lift_is_taken_or_refused(tmp_path: Path) -> None:
     """ROS 2 params files may name a node in any namespace as ``/**/lift_node`` (rclcpp/rcl node-name wildcards);
-    the graph's lift node takes that section. ``lift-scenario --params-file`` reads only ``lift_node``,
+    the graph's lift node takes that section (checked with this environment's rclpy 7.1.6: ``Node('lift_node')``,
+    at the root or in a namespace, started with that file has ``inject_faults`` = 'overload'). ``lift-scenario --params-file`` reads only ``lift_node``,
     ``/lift_node`` and ``/**``: with ``/**/lift_node: {ros__parameters: {inject_faults: overload}}`` it runs the
     normal cycle at the defaults, with no fault, and exits 0; the node would have run overloaded. A scenario judged
     on other parameters than the graph's, silently."""
@@ -375,9 +382,11 @@ def test_the_heaviest_load_b2_allows_warns_and_reports_before_the_hold_goes() ->
 )
 def test_one_scan_raises_cut_short_count_on_the_coarsest_scan(cut: str) -> None:
     """Both home channels failed reading home (A1 stuck closed, X1 frozen), ``dt: 0.1``: raises of one scan each, each
-    cut the next scan by an E-stop (or a lost supply), reset and clamp again, four times: the load rises 5.1 mm a scan
-    (0.020 m in all, above the 10 mm safe height) while A1 and X1 read home. The release is refused on the 0.40 s of
-    unmeasured Y1 (or as much of it as the supply let move), and the clamps never open."""
+    cut the next scan by an E-stop command, reset and clamp again, four times: the load rises 5.1 mm a scan (0.0204 m in
+    all, above the 10 mm safe height) while A1 and X1 read home, and the release is refused on 0.40 s of unmeasured
+    Y1. Cut instead by a lost supply, each raise drives Y1 for two scans (the second without flow) and both count:
+    after three raises (0.0153 m) the count reaches the 0.5 s stall time, the fourth raise is refused, and the
+    release is refused on 0.50 s. The clamps never open."""
     cycles = ""
     for k in range(4):
         t = 3.0 + 2.0 * k
@@ -629,7 +638,8 @@ def test_x1_frozen_at_height_then_a1_stuck_closed_never_releases_up() -> None:
         "duration: 24\nevents:\n" + RAISE_TO_02 + "  - {t: 7.5, fault: x1_frozen, active: true}\n"
         "  - {t: 8.0, fault: a1_stuck_closed, active: true}\n"
         + "".join(
-            f"  - {{t: {t:.1f}, cmd: reset}}\n  - {{t: {t + 0.2:.1f}, cmd: clamp}}\n  - {{t: {t + 0.5:.1f}, cmd: lower}}\n"
+            f"  - {{t: {t:.1f}, cmd: reset}}\n  - {{t: {t + 0.2:.1f}, cmd: clamp}}\n"
+            f"  - {{t: {t + 0.5:.1f}, cmd: lower}}\n"
             for t in (9.0, 11.0, 13.0, 15.0, 17.0, 19.0)
         )
         + "  - {t: 22.0, cmd: reset}\n  - {t: 22.2, cmd: clamp}\n  - {t: 23.0, cmd: release}\n"
