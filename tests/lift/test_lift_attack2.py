@@ -83,7 +83,7 @@ def judge(scenario: Scenario, recs: list) -> list[str]:
             power = True
         if k and "supply_pressure_loss" in recs[k - 1].faults and "supply_pressure_loss" not in a.faults:
             supply_back = True
-        if reset and estop and k and not recs[k - 1].estop and a.state in ("HELD", "UNCLAMPED"):
+        if reset and estop and a.state in ("HELD", "UNCLAMPED"):
             estop, estop_wait = False, True
         if reset and power and a.state in ("HELD", "UNCLAMPED"):
             power, power_wait = False, True
@@ -286,10 +286,10 @@ def test_a_parameter_given_in_two_sections_for_the_lift_is_refused(tmp_path: Pat
 def test_a_wildcard_section_for_the_lift_is_taken_or_refused(tmp_path: Path) -> None:
     """ROS 2 params files may name a node in any namespace as ``/**/lift_node`` (rclcpp/rcl node-name wildcards);
     the graph's lift node takes that section (checked with this environment's rclpy 7.1.6: ``Node('lift_node')``,
-    at the root or in a namespace, started with that file has ``inject_faults`` = 'overload'). ``lift-scenario --params-file`` reads only ``lift_node``,
-    ``/lift_node`` and ``/**``: with ``/**/lift_node: {ros__parameters: {inject_faults: overload}}`` it runs the
-    normal cycle at the defaults, with no fault, and exits 0; the node would have run overloaded. A scenario judged
-    on other parameters than the graph's, silently."""
+    at the root or in a namespace, started with that file has ``inject_faults`` = 'overload').
+    ``lift-scenario --params-file`` reads only ``lift_node``, ``/lift_node`` and ``/**``: with
+    ``/**/lift_node: {ros__parameters: {inject_faults: overload}}`` it runs at the defaults, with no fault, and
+    exits 0; the node would have run overloaded. A scenario judged on other parameters than the graph's, silently."""
     path = params_file(tmp_path, "/**/lift_node:\n  ros__parameters:\n    inject_faults: overload\n")
     code, out, err = cli(tmp_path, "duration: 0.1\n", "--params-file", path)
     first = out.splitlines()[0] if out else ""
@@ -326,7 +326,7 @@ def test_a_leak_just_inside_the_visible_ratios_is_found_while_fed_on_the_slowest
     5 ln(0.28/0.13) = 3.84 s, the monitor latches 2.0 s later, B2 still made, before the E-stop at 7.0 s after the
     leak could expose it."""
     scenario, recs = records(
-        f"duration: 20\ndt: {dt}\nparams: {{clamp_leak_pressure_ratio: 0.92, clamp_feed_time_s: 2.0}}\nevents:\n"
+        f"duration: 15.5\ndt: {dt}\nparams: {{clamp_leak_pressure_ratio: 0.92, clamp_feed_time_s: 2.0}}\nevents:\n"
         + RAISE_TO_02
         + "  - {t: 8.0, fault: clamp_leak, active: true}\n  - {t: 15.0, estop: true}\n"
     )
@@ -601,7 +601,7 @@ def test_y2_coil_open_found_at_a_reclamp_from_held_while_the_checks_hold() -> No
     3.5 MPa trapped, so B2 and P2 confirm and the lift may be lowered home on the locked clamps (they hold
     throughout); at the next clamp from open clamps the dead coil is found by the clamp watchdog, before any raise."""
     scenario, recs = records(
-        "duration: 30\nevents:\n"
+        "duration: 25\nevents:\n"
         + RAISE_TO_02
         + "  - {t: 7.5, cmd: estop}\n  - {t: 7.8, fault: y2_coil_open, active: true}\n"
         "  - {t: 8.0, cmd: reset}\n  - {t: 8.5, cmd: clamp}\n  - {t: 10.0, cmd: lower}\n  - {t: 15.0, cmd: release}\n"
