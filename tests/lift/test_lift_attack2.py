@@ -186,6 +186,35 @@ def test_a_leak_present_before_the_raise_is_found_before_the_load_leaves_home(st
     )
 
 
+@pytest.mark.xfail(
+    strict=True,
+    reason="issue 27 item 1: with the main pump's flow at the top of its range, the default 0.2 s fed-pressure "
+    "timer lets a raise lift the load 0.127 m before a leak present since the clamp is found (attack-27c F1)",
+)
+def test_a_leak_present_before_a_fast_raise_is_found_before_the_load_leaves_home() -> None:
+    """The same leak (ratio 0.928, present from t = 0) at the default ``clamp_feed_time_s`` (0.2 s), with
+    ``supply_flow_m3_s`` at the top of its declared range (0.01 m^3/s: the raise runs at 1.27 m/s). CLAMPED at
+    2.60 s, the raise at 2.7 s is accepted; the fed monitor would latch at 2.80 s with the load 0.127 m up. An E-stop
+    at 2.75 s, 0.064 m up, comes first: the leak is still unreported, the hold margin is reported 0.96 s later and
+    the hold is lost at 4.18 s, 0.064 m up."""
+    scenario, recs = records(
+        "duration: 5\nparams: {inject_faults: clamp_leak, clamp_leak_pressure_ratio: 0.928, supply_flow_m3_s: 0.01}\n"
+        "events:\n" + CLAMP + "  - {t: 2.7, cmd: raise}\n  - {t: 2.75, estop: true}\n",
+        check=False,
+    )
+    p = scenario.params
+    left_home = next((r for r in recs if r.position_m > p.release_safe_height_m), None)
+    if left_home is None:  # the raise waited for the fed pressure
+        return
+    first_report = next((r for r in recs if r.fault is not None), None)
+    lost = next((r for r in recs if r.position_m > p.release_safe_height_m and not holds(r, p)), None)
+    assert first_report is not None and first_report.t <= left_home.t, (
+        f"left the safe height at {left_home.t:.2f} s, leak first reported "
+        f"{first_report and (round(first_report.t, 2), first_report.state)}, hold lost "
+        f"{lost and (round(lost.t, 2), round(lost.position_m, 4))}"
+    )
+
+
 # --- F2. item 5: a parameter inside its declared range crashes the parameter checks (exit 3) --------------------
 @pytest.mark.xfail(
     strict=True,
