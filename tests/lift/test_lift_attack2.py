@@ -155,11 +155,6 @@ LEAK_BEFORE_RAISE = (
 )
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="issue 27 item 1: a raise is accepted before the fed-pressure monitor could have seen a leak present "
-    "since the clamp; an E-stop or power loss at height then exposes it (attack-27c F1)",
-)
 @pytest.mark.parametrize("stop", ["  - {t: 4.0, estop: true}\n", "  - {t: 4.0, fault: power_loss, active: true}\n"])
 def test_a_leak_present_before_the_raise_is_found_before_the_load_leaves_home(stop: str) -> None:
     """A seal leaks from t = 0 (``inject_faults``) with ``clamp_leak_pressure_ratio`` 0.928 and ``clamp_feed_time_s``
@@ -186,11 +181,6 @@ def test_a_leak_present_before_the_raise_is_found_before_the_load_leaves_home(st
     )
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="issue 27 item 1: with the main pump's flow at the top of its range, the default 0.2 s fed-pressure "
-    "timer lets a raise lift the load 0.127 m before a leak present since the clamp is found (attack-27c F1)",
-)
 def test_a_leak_present_before_a_fast_raise_is_found_before_the_load_leaves_home() -> None:
     """The same leak (ratio 0.928, present from t = 0) at the default ``clamp_feed_time_s`` (0.2 s), with
     ``supply_flow_m3_s`` at the top of its declared range (0.01 m^3/s: the raise runs at 1.27 m/s). CLAMPED at
@@ -216,11 +206,6 @@ def test_a_leak_present_before_a_fast_raise_is_found_before_the_load_leaves_home
 
 
 # --- F2. item 5: a parameter inside its declared range crashes the parameter checks (exit 3) --------------------
-@pytest.mark.xfail(
-    strict=True,
-    reason="issue 27 item 5: rod_m = 1e-200 (declared range > 0) raises ZeroDivisionError in "
-    "LiftParams.stall_undo_floor_s: exit 3, an internal error (attack-27c F2)",
-)
 @pytest.mark.parametrize("where", ["scenario", "params_file"])
 def test_a_vanishing_rod_diameter_is_refused_in_one_line(tmp_path: Path, where: str) -> None:
     """``rod_m: 1.0e-200`` is inside its declared range (> 0, <= 1). The rod's area underflows, the annulus equals the
@@ -237,10 +222,6 @@ def test_a_vanishing_rod_diameter_is_refused_in_one_line(tmp_path: Path, where: 
 
 
 # --- F3. item 5: unknown parameter names of two YAML types crash the refusal (exit 3) ----------------------------
-@pytest.mark.xfail(
-    strict=True,
-    reason="issue 27 item 5: params with an int and a str unknown key: TypeError sorting them, exit 3 (attack-27c F3)",
-)
 def test_unknown_parameter_names_of_mixed_types_are_refused_in_one_line(tmp_path: Path) -> None:
     """``params: {1: 2, a: 3}``: from_mapping sorts the unknown names to name the first, and 1 < 'a' raises
     'TypeError: '<' not supported between instances of 'int' and 'str'': exit 3, an internal error. One unknown name
@@ -250,11 +231,6 @@ def test_unknown_parameter_names_of_mixed_types_are_refused_in_one_line(tmp_path
 
 
 # --- F4. item 5: an E-stop event inside the duration is dropped when the duration is not whole scans -------------
-@pytest.mark.xfail(
-    strict=True,
-    reason="issue 27 item 5: events after the last whole scan (t <= duration) are dropped without a word, an "
-    "E-stop included (attack-27c F4)",
-)
 @pytest.mark.parametrize(("duration", "dt", "estop_at"), [(5.04, 0.1, 5.04), (5.05, 0.1, 5.05), (3.004, 0.01, 3.004)])
 def test_an_estop_within_the_duration_is_never_dropped(duration: float, dt: float, estop_at: float) -> None:
     """``duration: 5.04`` with ``dt: 0.1``: the runner scans round(50.4) = 50 times, the last at 5.0 s, and the
@@ -277,11 +253,6 @@ def test_an_estop_within_the_duration_is_never_dropped(duration: float, dt: floa
 
 
 # --- F5-F7. item 5: a params file gives a lift parameter twice, or a section the graph's node takes, silently -----
-@pytest.mark.xfail(
-    strict=True,
-    reason="issue 27 item 5 (duplicate keys anywhere): a merge key in a params file gives a parameter twice, "
-    "silently (attack-27c F5)",
-)
 def test_a_merge_key_in_a_params_file_is_refused(tmp_path: Path) -> None:
     """``lift_node: {ros__parameters: {<<: {load_kg: 100.0}, load_kg: 200.0}}``: the scenario file refuses a merge
     key (it lets a key be given twice), the params file takes it: load_kg = 200, exit 0."""
@@ -290,11 +261,6 @@ def test_a_merge_key_in_a_params_file_is_refused(tmp_path: Path) -> None:
     assert refused_in_one_line(code, err), (code, err)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="issue 27 item 5: 'lift_node' and '/lift_node' sections give one parameter two values, silently "
-    "(attack-27c F6)",
-)
 def test_a_parameter_given_in_two_sections_for_the_lift_is_refused(tmp_path: Path) -> None:
     """A params file with both ``lift_node:`` and ``/lift_node:`` (the same node) giving load_kg 100 and 200: the
     second wins (200 kg), exit 0. The scenario refuses ``load_kg`` with ``params.load_kg`` (a parameter given
@@ -307,11 +273,6 @@ def test_a_parameter_given_in_two_sections_for_the_lift_is_refused(tmp_path: Pat
     assert refused_in_one_line(code, err), (code, err)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="issue 27 item 5 / one config for batch and graph: a '/**/lift_node' section (which rcl applies to the "
-    "node) is ignored by lift-scenario without a word (attack-27c F7)",
-)
 def test_a_wildcard_section_for_the_lift_is_taken_or_refused(tmp_path: Path) -> None:
     """ROS 2 params files may name a node in any namespace as ``/**/lift_node`` (rclcpp/rcl node-name wildcards);
     the graph's lift node takes that section (checked with this environment's rclpy 7.1.6: ``Node('lift_node')``,
@@ -709,7 +670,9 @@ HEALTHY = (
             "slow_lags_coarse_scan",
             "{clamp_tau_s: 1.0, clamp_feed_time_s: 0.9, line_tau_s: 0.5, stall_time_s: 1.2, "
             "b2_on_delay_s: 1.0, clamp_timeout_factor: 1.2, lower_timeout_factor: 1.2}",
-            (6.0, 9.0, 10.0, 17.0),
+            # CLAMPED at 5.5 s; at the slowest clamp lag the feed is proven at 6.1 s (P2 at 3.35 MPa, then 0.9 s):
+            # a raise needs it (F1), so the user raises at 6.5 s.
+            (6.5, 9.0, 10.0, 17.0),
         ),
         (
             "wide_bands_at_the_top",

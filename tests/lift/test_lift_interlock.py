@@ -17,8 +17,9 @@ P = LiftParams()
 CFG = InterlockConfig.from_params(P)
 DT_NS = 10_000_000
 FULL = P.clamp_supply_pressure_pa
-#: Clamped at home, both clamp channels made and debounced.
-CLAMPED_AT_HOME = InterlockState(mode=Mode.CLAMPED, clamp_request=True, p2_made=True, confirm_ns=CFG.confirm_delay_ns)
+#: Clamped at home, both clamp channels made and debounced, the clamp feed proven.
+CLAMPED_AT_HOME = InterlockState(mode=Mode.CLAMPED, clamp_request=True, p2_made=True, confirm_ns=CFG.confirm_delay_ns,
+                                 feed_ok_ns=CFG.feed_time_ns)
 UP = 0.2  # m, a height well above home
 
 
@@ -55,7 +56,11 @@ def test_declared_tables_are_valid() -> None:
         ({(Mode.CLAMPING, Event.RAISE): Rule(Mode.RAISING, (Guard.CLAMPS_CONFIRMED, Guard.NOT_TOP))},
          "CLAMPING --raise--> RAISING: motion may start only from CLAMPED on its command"),
         ({(Mode.CLAMPED, Event.RAISE): Rule(Mode.RAISING, (Guard.NOT_TOP,))},
-         "CLAMPED --raise--> RAISING: motion needs the guards clamps_confirmed, raise_measured"),
+         "CLAMPED --raise--> RAISING: motion needs the guards clamp_feed_proven, clamps_confirmed, raise_measured"),
+        # A raise on confirmed clamps whose feed is not proven (a leak B2 and P2 still confirm): refused at import.
+        ({(Mode.CLAMPED, Event.RAISE): Rule(Mode.RAISING, (Guard.CLAMPS_CONFIRMED, Guard.NOT_TOP,
+                                                            Guard.RAISE_MEASURED))},
+         "CLAMPED --raise--> RAISING: motion needs the guards clamp_feed_proven"),
         ({(Mode.CLAMPED, Event.LOWER): Rule(Mode.LOWERING, (Guard.CLAMPS_CONFIRMED,))},
          "CLAMPED --lower--> LOWERING: motion needs the guards not_home"),
         ({(Mode.FAULT, Event.CLAMP): Rule(Mode.CLAMPED)}, "FAULT --clamp--> CLAMPED: a latched mode is left only by reset"),
@@ -126,6 +131,40 @@ def test_the_coils_of_a_scan_are_the_declared_coils_of_its_mode() -> None:
         for command in Command:
             nxt, out = interlock.step(state, Inputs(command=command, b2=True, p2_pa=FULL), DT_NS, CFG)
             assert coils(out) == COILS[nxt.mode]
+
+
+# --- the clamp feed proven before a raise (attack-27c F1) ------------------------------------------------------
+def test_a_raise_needs_the_clamp_feed_proven_for_the_feed_time_in_a_row() -> None:
+    """Confirmed clamps whose P2 reads 3.30 MPa (above B2's set point, below the fed monitor's 3.35 MPa: a leak the
+    pump makes up for) refuse a raise; once P2 has read at least 3.35 MPa for clamp_feed_time_s (0.2 s, 20 scans)
+    with Y2 feeding, it is accepted; a scan below the point starts the proof again."""
+    leaking = replace(CLAMPED_AT_HOME, feed_ok_ns=0)
+    state, out = scan(leaking, p2_pa=3.30e6, command=Command.RAISE)
+    assert state.mode is Mode.CLAMPED and out.confirmed and not out.feed_proven
+    assert out.refused == (
+        "raise refused: clamp feed not proven: P2 reads 3.300 MPa; it must read at least 3.350 MPa (the regulated "
+        "pressure less the feed margin) for 0.20 s while Y2 feeds, 0.00 s so far (a leak?)"
+    )
+    state, out = scan(state, n=18, p2_pa=CFG.feed_min_pa)
+    assert state.feed_ok_ns == 18 * DT_NS and not out.feed_proven
+    state, out = scan(state, p2_pa=CFG.feed_min_pa, command=Command.RAISE)  # 0.19 s: refused
+    assert state.mode is Mode.CLAMPED and (out.refused or "").endswith("0.19 s so far (a leak?)")
+    state, out = scan(state, p2_pa=CFG.feed_min_pa, command=Command.RAISE)  # 0.20 s: proven, accepted
+    assert out.feed_proven and state.mode is Mode.RAISING
+    state, _ = scan(CLAMPED_AT_HOME)
+    state, _ = scan(state, p2_pa=CFG.feed_min_pa - 1.0)
+    assert state.feed_ok_ns == 0 and scan(state, command=Command.RAISE)[0].mode is Mode.CLAMPED
+
+
+def test_the_clamp_feed_is_proven_only_while_y2_feeds() -> None:
+    """Held (valve centred, pump off) the trapped pressure proves nothing: a clamp from HELD starts the proof again."""
+    held = replace(CLAMPED_AT_HOME, mode=Mode.HELD)
+    state, _ = scan(held, n=30)
+    assert state.feed_ok_ns == 0
+    state, _ = scan(state, command=Command.CLAMP)
+    assert state.mode is Mode.CLAMPING and state.feed_ok_ns == 0
+    state, out = scan(state, n=20)
+    assert state.mode is Mode.CLAMPED and out.feed_proven
 
 
 # --- clamping: two channels, proof of open, shortest stroke, watchdog ---------------------------------------
@@ -468,7 +507,7 @@ def test_measured_progress_clears_the_count_and_repeated_raises_add_up_to_a_stal
     assert s.mode is Mode.FAULT and s.fault_monitor is Monitor.STALL
     s, _ = scan(s, command=Command.RESET, a1=False, x1_m=P.stall_min_travel_m)
     s, _ = scan(s, command=Command.CLAMP, a1=False, x1_m=P.stall_min_travel_m)
-    s, _ = scan(s, a1=False, x1_m=P.stall_min_travel_m)
+    s, _ = scan(s, CFG.feed_time_ns // DT_NS, a1=False, x1_m=P.stall_min_travel_m)  # confirmed, the feed proven
     assert s.mode is Mode.CLAMPED
     s, out = scan(s, command=Command.RAISE, a1=False, x1_m=P.stall_min_travel_m)
     assert out.refused == "raise refused: Y1 ran 0.50 s with no measured motion on X1 (stall); lower first"

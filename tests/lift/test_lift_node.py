@@ -291,6 +291,14 @@ def test_bad_startup_parameter_refuses_to_start(ros_context) -> None:
         LiftNode(context=ros_context, parameter_overrides=[Parameter("load_kg", value=-5.0)])
 
 
+def test_a_vanishing_rod_refuses_to_start_naming_it(ros_context) -> None:
+    """``rod_m`` = 1e-200 is inside its declared range, but its area vanishes beside the bore (the lower/raise speed
+    ratio is 1 in floating point): the start-up refuses it as lift-scenario does (attack-27c F2), not with a
+    ZeroDivisionError."""
+    with pytest.raises(ConfigError, match="rod_m = 1e-200, bore_m = 0.1: the rod's area vanishes"):
+        LiftNode(context=ros_context, parameter_overrides=[Parameter("rod_m", value=1e-200)])
+
+
 def test_auto_sequence_runs_the_emulators_timeline(ros_context, executor, spin_until) -> None:
     rig = Rig(ros_context, executor, spin_until, auto_sequence=True)
     rig.run(3.5)

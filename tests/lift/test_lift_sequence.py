@@ -28,12 +28,14 @@ def run_sequence(seconds: float, faults: frozenset[Fault] = frozenset()) -> dict
 
 def test_default_timeline() -> None:
     started = run_sequence(30.0)
-    # clamp at 1.0 s; 1.571 s clamp stroke + 0.246 s to the 3.2 MPa B2 set point + 0.1 s on-delay -> raise at 2.92 s;
-    # 0.40 m at 0.0509 m/s = 7.85 s -> hold at 10.78 s; 10 s hold -> lower at 20.78 s;
-    # 0.40 m at 0.0679 m/s = 5.89 s -> release at 26.72 s; vent 29 ms + 1.178 s release stroke -> done at 27.93 s
+    # clamp at 1.0 s; 1.571 s clamp stroke + 0.246 s to the 3.2 MPa B2 set point + 0.1 s on-delay -> confirmed at
+    # 2.92 s; the raise waits for the clamp feed proven: 0.315 s from contact to the fed monitor's 3.35 MPa, then
+    # 0.2 s (clamp_feed_time_s) -> raise at 3.09 s; 0.40 m at 0.0509 m/s = 7.85 s -> hold at 10.94 s; 10 s hold ->
+    # lower at 20.94 s; 0.40 m at 0.0679 m/s = 5.89 s -> release at 26.9 s; vent 29 ms + 1.178 s release stroke
     confirm = 1.0 + P.clamps.extend_s + P.clamp_build_s + P.b2_on_delay_s
+    fed = 1.0 + P.clamps.extend_s + design.lag_time(0.0, P.clamp_supply_pressure_pa, P.clamp_feed_min_pa, P.clamp_tau_s)
     assert started[Phase.CLAMP] == pytest.approx(1.0)
-    assert started[Phase.RAISE] == pytest.approx(confirm, abs=0.02)
+    assert started[Phase.RAISE] == pytest.approx(max(confirm, fed + P.clamp_feed_time_s), abs=0.02)
     hold = started[Phase.RAISE] + P.working_height_m / P.main.extend_speed_m_s
     assert started[Phase.HOLD] == pytest.approx(hold, abs=0.02)
     assert started[Phase.LOWER] == pytest.approx(started[Phase.HOLD] + P.seq_hold_s, abs=1e-6)

@@ -83,6 +83,7 @@ class ScanRecord:
     confirmed: bool  # the logic's clamp confirmation (both channels)
     home: bool  # the logic's home (both channels)
     warning: str | None = None  # the logic's warning (a falling hold margin)
+    feed_proven: bool = False  # the logic's clamp confirmation with the clamp feed proven: a raise may start
 
     def to_json_dict(self) -> dict[str, Any]:
         """The fields of a ``lift-scenario`` JSON line."""
@@ -142,6 +143,7 @@ def scan(
         confirmed=out.confirmed,
         home=out.home,
         warning=out.warning,
+        feed_proven=out.feed_proven,
     )
     new_plant = hydraulics.step(plant, out.coils, faults, params, dt)
     return EmulatorState(t=state.t + dt, plant=new_plant, logic=logic), record

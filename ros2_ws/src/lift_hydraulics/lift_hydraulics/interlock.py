@@ -161,6 +161,9 @@ class Guard(str, Enum):
     HOME_CONFIRMED = "home_confirmed"  # A1 and X1 both at home, no home discrepancy latched
     RAISE_ACCOUNTED = "raise_accounted"  # no Y1 on-time left that measured motion did not confirm nor a lowering undo
     RAISE_MEASURED = "raise_measured"  # the unmeasured Y1 on-time is below the stall time
+    # P2 at or above the fed monitor's point (the regulated pressure less the feed margin) for the feed time, Y2
+    # feeding: a leak present since the clamp (which B2 and P2 may still confirm) is found before the load leaves home
+    CLAMP_FEED_PROVEN = "clamp_feed_proven"
     NOT_HOME = "not_home"  # not both A1 and X1 at home
     NOT_TOP = "not_top"
     ESTOP_RELEASED = "estop_released"
@@ -210,6 +213,8 @@ HOLDING_COILS: dict[Mode, Coils] = {
 
 #: The modes that run the pump: B1 must read its delivery there.
 PUMPED: frozenset[Mode] = frozenset(m for m, c in COILS.items() if c.pump)
+#: The modes in which Y2 feeds the clamps (the pump running): the clamp feed is proven there.
+FEEDING: frozenset[Mode] = frozenset(m for m, c in COILS.items() if c.y2 and c.pump)
 #: Where the clamps are meant to hold with the clamp valve centred and the pump off (once they were confirmed), and
 #: FAULT_HOLD (fed, but a latched stop: the hold margin reports there).
 CENTRED: frozenset[Mode] = frozenset({Mode.HELD}) | LATCHED
@@ -267,7 +272,11 @@ TRANSITIONS: dict[tuple[Mode, Event], Rule] = {
     (Mode.RELEASING, Event.CLAMP): Rule(Mode.CLAMPING, (Guard.OPEN_SINCE_RELEASE,)),
     (Mode.CLAMPING, Event.CLAMP): Rule(Mode.CLAMPING),
     (Mode.CLAMPED, Event.CLAMP): Rule(Mode.CLAMPED),
-    (Mode.CLAMPED, Event.RAISE): Rule(Mode.RAISING, (Guard.CLAMPS_CONFIRMED, Guard.NOT_TOP, Guard.RAISE_MEASURED)),
+    # A raise needs the clamp feed proven, not only confirmed: a leak the pump still makes up for above B2's set
+    # point confirms the clamps, and at height a stop (E-stop, power loss) would let it empty them.
+    (Mode.CLAMPED, Event.RAISE): Rule(
+        Mode.RAISING, (Guard.CLAMPS_CONFIRMED, Guard.CLAMP_FEED_PROVEN, Guard.NOT_TOP, Guard.RAISE_MEASURED)
+    ),
     (Mode.CLAMPED, Event.LOWER): Rule(Mode.LOWERING, (Guard.CLAMPS_CONFIRMED, Guard.NOT_HOME)),
     # A release needs both home channels, and no raise left unaccounted: a raise shorter than the stall time with
     # both channels failed reading home (A1 stuck made, X1 frozen) lifts the load and leaves them reading home.
@@ -384,7 +393,11 @@ def _check_rows(table: Mapping[tuple[Mode, Event], Rule]) -> None:
     # The lowering out of a holding fault: the clamps are not confirmed (the leak), so FED_HOLD (P2, its tolerance
     # aside, at least what the load needs while Y2 feeds) stands in for CLAMPS_CONFIRMED.
     need = {
-        Mode.RAISING: (Mode.CLAMPED, Event.RAISE, {Guard.CLAMPS_CONFIRMED, Guard.NOT_TOP, Guard.RAISE_MEASURED}),
+        Mode.RAISING: (
+            Mode.CLAMPED,
+            Event.RAISE,
+            {Guard.CLAMPS_CONFIRMED, Guard.CLAMP_FEED_PROVEN, Guard.NOT_TOP, Guard.RAISE_MEASURED},
+        ),
         Mode.LOWERING: (Mode.CLAMPED, Event.LOWER, {Guard.CLAMPS_CONFIRMED, Guard.NOT_HOME}),
         Mode.FAULT_LOWERING: (Mode.FAULT_HOLD, Event.LOWER, {Guard.FED_HOLD, Guard.NOT_HOME}),
     }
@@ -664,6 +677,7 @@ class InterlockState:
     lower_flow_ns: int = 0  # YN1 time with the pump delivering (B1) in a row, this lowering (capped at the line lag)
     lower_credit_ns: int = 0  # YN1 time of this lowering that surely moved the load (B1, past the lag; capped)
     feed_low_ns: int = 0  # how long P2 has read below the fed clamps' least pressure (capped at the feed time)
+    feed_ok_ns: int = 0  # how long P2 has read at least that while Y2 feeds, in a row (capped at the feed time)
     hold_armed: bool = False  # the clamps were confirmed and no release began since: they must hold when locked
     hold_reported: bool = False  # the hold monitor reported P2 below its fault point, and it is still there
 
@@ -688,6 +702,7 @@ class Outputs:
 
     coils: Coils = OFF
     confirmed: bool = False  # clamps confirmed by both channels
+    feed_proven: bool = False  # ... and the clamp feed proven (P2 at the regulated pressure for the feed time)
     home: bool = False  # home confirmed by both channels
     refused: str | None = None
     warning: str | None = None  # a falling hold margin (locked clamps, P2 below B2's reset point)
@@ -732,6 +747,8 @@ class Signals(NamedTuple):
     lower_flow_ns: int
     lower_credit_ns: int
     feed_low_ns: int
+    feed_ok_ns: int
+    feed_proven: bool  # feed_ok_ns has reached the feed time: a raise may start
     hold_low: bool  # the clamps are armed and P2 reads below the hold monitor's fault point
     hold_reported: bool
     hold_lost_up: bool  # the clamps armed, the load off home (A1 or X1), P2 below the hold fault point
@@ -787,6 +804,8 @@ def _signals(state: InterlockState, inputs: Inputs, dt_ns: int, cfg: InterlockCo
     feed_low = (
         min(cfg.feed_time_ns, state.feed_low_ns + dt_ns) if state.mode in CONFIRMED and p2 < cfg.feed_min_pa else 0
     )
+    # ... and a raise needs them proven there: P2 at or above that point, Y2 feeding, for the feed time in a row.
+    feed_ok = min(cfg.feed_time_ns, state.feed_ok_ns + dt_ns) if state.mode in FEEDING and p2 >= cfg.feed_min_pa else 0
     hold_low = state.hold_armed and p2 < cfg.hold_fault_pa
     # The cause of a hold fault, present: the clamps armed, the load off home by either channel, P2 below the
     # hold fault point (the need x clamp_hold_factor). A reset is refused then.
@@ -822,6 +841,8 @@ def _signals(state: InterlockState, inputs: Inputs, dt_ns: int, cfg: InterlockCo
         lower_flow_ns=flow_ns,
         lower_credit_ns=credit_ns,
         feed_low_ns=feed_low,
+        feed_ok_ns=feed_ok,
+        feed_proven=feed_ok >= cfg.feed_time_ns,
         hold_low=hold_low,
         hold_reported=state.hold_reported and hold_low,
         hold_lost_up=hold_lost_up,
@@ -959,6 +980,7 @@ def _guard_holds(guard: Guard, sig: Signals) -> bool:
         Guard.HOME_CONFIRMED: sig.home_confirmed,
         Guard.RAISE_ACCOUNTED: not sig.unmeasured_ns,
         Guard.RAISE_MEASURED: not sig.raise_stalled,
+        Guard.CLAMP_FEED_PROVEN: sig.feed_proven,
         Guard.NOT_HOME: not sig.home_both or sig.unmeasured_ns > 0,
         Guard.NOT_TOP: not sig.x1_top,
         Guard.ESTOP_RELEASED: not sig.estop,
@@ -968,7 +990,7 @@ def _guard_holds(guard: Guard, sig: Signals) -> bool:
     }[guard]
 
 
-def _guard_reason(guard: Guard, sig: Signals) -> str:
+def _guard_reason(guard: Guard, sig: Signals, cfg: InterlockConfig) -> str:
     if guard is Guard.OPEN_SINCE_RELEASE:
         return f"a release has begun: the clamp channels must read open first ({'B2' if sig.b2 else 'P2'} made)"
     if guard is Guard.CLAMPS_OPEN:
@@ -987,6 +1009,12 @@ def _guard_reason(guard: Guard, sig: Signals) -> str:
         return f"Y1 ran {_s(sig.unmeasured_ns)} with no measured motion on X1 since the last lowering; lower first"
     if guard is Guard.RAISE_MEASURED:
         return f"Y1 ran {_s(sig.unmeasured_ns)} with no measured motion on X1 (stall); lower first"
+    if guard is Guard.CLAMP_FEED_PROVEN:
+        return (
+            f"clamp feed not proven: P2 reads {sig.p2_pa / 1e6:.3f} MPa; it must read at least "
+            f"{cfg.feed_min_pa / 1e6:.3f} MPa (the regulated pressure less the feed margin) for "
+            f"{_s(cfg.feed_time_ns)} while Y2 feeds, {_s(sig.feed_ok_ns)} so far (a leak?)"
+        )
     if guard is Guard.NOT_HOME:
         return f"already at home (A1 made, transducer reads {sig.x1_m:.3f} m)"
     if guard is Guard.NOT_TOP:
@@ -1029,7 +1057,7 @@ def _command_event(command: Command, state: InterlockState, sig: Signals) -> Eve
 
 
 def _decide(
-    mode: Mode, command: Command, state: InterlockState, fault: str | None, sig: Signals
+    mode: Mode, command: Command, state: InterlockState, fault: str | None, sig: Signals, cfg: InterlockConfig
 ) -> tuple[Event | None, str | None]:
     """The event a command raises in ``mode`` if its row exists and its guards hold, else its refusal."""
     event = _command_event(command, state, sig)
@@ -1040,7 +1068,7 @@ def _decide(
         return None, _absent_reason(mode, command, fault, sig)
     for guard in rule.guards:
         if not _guard_holds(guard, sig):
-            return None, f"{command.value} refused: {_guard_reason(guard, sig)}"
+            return None, f"{command.value} refused: {_guard_reason(guard, sig, cfg)}"
     return event, None
 
 
@@ -1146,7 +1174,7 @@ def step(state: InterlockState, inputs: Inputs, dt_ns: int, config: InterlockCon
         elif inputs.command is Command.RESET and report is not None:
             refused = "reset refused: a fault was reported in this scan; reset again"
         else:
-            accepted, refused = _decide(mode, inputs.command, state, fault, sig)
+            accepted, refused = _decide(mode, inputs.command, state, fault, sig, config)
             if accepted is not None:
                 mode = TRANSITIONS[(mode, accepted)].target
     clamp_request = True if mode is Mode.CLAMPING else False if mode is Mode.UNCLAMPED else state.clamp_request
@@ -1169,8 +1197,8 @@ def step(state: InterlockState, inputs: Inputs, dt_ns: int, config: InterlockCon
     elif accepted is Event.RESET_HOLD_LOST:
         # The stop is acknowledged, its cause (the hold lost with the load up) is not: the fault stays latched.
         refused = (
-            f"reset refused: {_guard_reason(Guard.HOLD_KEPT, sig)}; the {state.mode.value} is acknowledged and the "
-            "fault stays: clamp to feed the clamps again, then lower home"
+            f"reset refused: {_guard_reason(Guard.HOLD_KEPT, sig, config)}; the {state.mode.value} is acknowledged "
+            "and the fault stays: clamp to feed the clamps again, then lower home"
         )
         if fault is None:
             fault, fault_monitor = _monitor_reason(Monitor.HOLD_MARGIN, mode, state, sig, config), Monitor.HOLD_MARGIN
@@ -1204,12 +1232,14 @@ def step(state: InterlockState, inputs: Inputs, dt_ns: int, config: InterlockCon
         lower_flow_ns=sig.lower_flow_ns if mode in LOWERINGS else 0,
         lower_credit_ns=sig.lower_credit_ns if mode in LOWERINGS else 0,
         feed_low_ns=sig.feed_low_ns if mode in CONFIRMED else 0,
+        feed_ok_ns=sig.feed_ok_ns if mode in FEEDING else 0,
         hold_armed=hold_armed,
         hold_reported=hold_reported,
     )
     return new_state, Outputs(
         COILS[mode],
         confirmed=sig.confirmed,
+        feed_proven=sig.confirmed and sig.feed_proven,
         home=sig.home_confirmed,
         refused=refused,
         warning=_warning(mode, sig, config, hold_armed),
@@ -1226,7 +1256,7 @@ def check_command(state: InterlockState, command: Command, inputs: Inputs, confi
         return None
     if state.mode in MOTION and command is (Command.RAISE if state.mode is Mode.RAISING else Command.LOWER):
         return None  # a hold-to-run refresh
-    return _decide(state.mode, command, state, state.fault, sig)[1]
+    return _decide(state.mode, command, state, state.fault, sig, config)[1]
 
 
 #: Callable type of :func:`step`, for the verification that runs it unchanged.

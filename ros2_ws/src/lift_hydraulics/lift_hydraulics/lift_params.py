@@ -219,6 +219,14 @@ class LiftParams:
     def _check_geometry(self) -> None:
         if self.rod_m >= self.bore_m:
             raise ValueError(f"parameter rod_m = {self.rod_m} must be smaller than bore_m = {self.bore_m}")
+        # The lowering runs faster than the raise by the piston over the annulus; the count of unmeasured raise
+        # time (interlock) is undone at that ratio, so a rod whose area vanishes beside the bore (ratio 1 in floating
+        # point) leaves nothing to undo it with.
+        if self.main.speed_ratio <= 1.0:
+            raise ValueError(
+                f"{self._named('rod_m', 'bore_m')}: the rod's area vanishes beside the bore's (the lowering would "
+                "run no faster than the raise, and nothing could undo an unmeasured raise): rod_m must be a real rod"
+            )
         if self.clamp_rod_m >= self.clamp_bore_m:
             raise ValueError(
                 f"parameter clamp_rod_m = {self.clamp_rod_m} must be smaller than clamp_bore_m = {self.clamp_bore_m}"
@@ -491,6 +499,8 @@ class LiftParams:
         (``tests/lift/test_lift_params.py``).
         """
         ratio = self.main.speed_ratio
+        if ratio <= 1.0:  # no rod to speak of: the lowering never gains on the raise (refused by _check_geometry)
+            return math.inf
         return self.lower_lag_s * ratio / (ratio - 1.0)
 
     @property

@@ -2,7 +2,7 @@
 
 Format (times in s)::
 
-    duration: 40.0          # required, > 0 and <= MAX_DURATION_S (3600 s)
+    duration: 40.0          # required, > 0 and <= MAX_DURATION_S (3600 s); runs to the first scan at or after it
     dt: 0.01                # scan time, optional (default: the scan_dt_s parameter)
     load_kg: 250            # optional
     params: {b2_on_delay_s: 0.2}   # optional overrides of any LiftParams field
@@ -60,7 +60,9 @@ from youbot_core.declared_params import (
     UniqueKeyLoader,
     fields_of,
     from_mapping,
+    merge_key_line,
     node_params,
+    node_sections,
     read_params_file,
     read_text,
     to_mapping,
@@ -205,7 +207,7 @@ def parse_scenario(text: str, *, source: str = "<scenario>", base: LiftParams | 
     """Validate scenario YAML text; errors are :class:`ScenarioError` naming the line or field."""
     try:
         root = yaml.compose(text, Loader=UniqueKeyLoader)
-        merge = _merge_key(root)
+        merge = merge_key_line(root)
         if merge is not None:
             raise ScenarioError(
                 f"{source} line {merge}: a merge key '<<' is not taken in a scenario (it lets a key "
@@ -273,25 +275,6 @@ def parse_scenario(text: str, *, source: str = "<scenario>", base: LiftParams | 
     return Scenario(duration_s=duration, params=params, events=tuple(sorted(events, key=lambda e: e.t)), source=source)
 
 
-def _merge_key(root: yaml.Node | None) -> int | None:
-    """The line of the first merge key (``<<``) in a composed YAML tree, or None (aliases are visited once)."""
-    seen: set[int] = set()
-    stack = [root] if root is not None else []
-    while stack:
-        node = stack.pop()
-        if id(node) in seen:
-            continue
-        seen.add(id(node))
-        if isinstance(node, yaml.MappingNode):
-            for key, value in node.value:
-                if key.tag == "tag:yaml.org,2002:merge":
-                    return key.start_mark.line + 1
-                stack += [key, value]
-        elif isinstance(node, yaml.SequenceNode):
-            stack += node.value
-    return None
-
-
 def load_scenario(path: str | Path, *, base: LiftParams | None = None) -> Scenario:
     path = Path(path)
     try:
@@ -302,15 +285,17 @@ def load_scenario(path: str | Path, *, base: LiftParams | None = None) -> Scenar
 
 
 def params_from_file(path: str | Path) -> LiftParams:
-    """The lift's parameters from a ROS 2 params file: its ``lift_node`` section (over ``/**``), as the node
-    reads it. In ``/**`` the other nodes' groups (``task.*``, ``control.*``, ...) and names are not the lift's; in
+    """The lift's parameters from a ROS 2 params file: the sections rclpy gives the node ``lift_node`` (``/**``,
+    ``lift_node``, ``/lift_node``, ``/**/lift_node``, a later one over an earlier one; a parameter given different
+    values in two of them is refused: :func:`~youbot_core.declared_params.node_params`), as the node reads them.
+    In ``/**`` the other nodes' groups (``task.*``, ``control.*``, ...) and names are not the lift's; in
     the ``lift_node`` section every entry must be one the node declares (a :class:`LiftParams` field, a
     ``cell.*`` parameter of :class:`~youbot_core.cell_config.CellConfig`, or rclpy's own): a misspelt, nested or
     dotted name there is an error, not dropped."""
     nodes = read_params_file(path)
     lift_names = set(fields_of(LiftParams))
     cell_names = {f"cell.{n}" for n in fields_of(CellConfig)}
-    own = {k: v for key in ("lift_node", "/lift_node") for k, v in nodes.get(key, {}).items()}
+    own = {k: v for key in node_sections("lift_node")[1:] for k, v in nodes.get(key, {}).items()}
     try:
         for name in own:
             if name not in lift_names and name not in cell_names and name not in _ROS_OWN:
@@ -330,7 +315,8 @@ def params_from_file(path: str | Path) -> LiftParams:
 
 
 def run(scenario: Scenario, *, check: bool = True) -> Iterator[ScanRecord]:
-    """Every scan of the scenario, from t = 0 to ``duration`` (inclusive of the last whole scan).
+    """Every scan of the scenario, from t = 0 to the first scan at or after ``duration`` (a duration that is not a
+    whole number of scans runs to the scan that covers it, so every event it lists acts).
 
     With ``check`` (the default) every scan is checked against the invariants of
     :mod:`lift_hydraulics.invariants`, which raise :class:`~lift_hydraulics.invariants.InvariantError`; they
@@ -347,7 +333,9 @@ def run(scenario: Scenario, *, check: bool = True) -> Iterator[ScanRecord]:
     hold = HoldToRun()
     faults: set[Fault] = set(parse_fault_list(params.inject_faults))  # the params' faults, from t = 0
     estop = False
-    n_scans = int(round(scenario.duration_s / dt))
+    # The last scan is the first at or after the duration, so an event at any t <= duration is read (a duration
+    # that is not a whole number of scans runs to the scan that covers it).
+    n_scans = math.ceil(scenario.duration_s / dt - 1e-9)
     for k in range(n_scans + 1):
         t = k * dt
         asked_estop = button_pressed = False

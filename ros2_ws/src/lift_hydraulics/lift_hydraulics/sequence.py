@@ -74,7 +74,8 @@ def next_command(
     if (seq.waiting or lost) and not released:  # in a cell: (re)start the phase once robot clear is there
         return enter(seq.phase, _PHASE_COMMAND[seq.phase])
     if seq.phase is Phase.CLAMP:
-        if last.state == Mode.CLAMPED.value:
+        # Confirmed is not enough to raise: the clamp feed must be proven too (P2 at the regulated pressure).
+        if last.state == Mode.CLAMPED.value and last.feed_proven:
             return enter(Phase.RAISE, Command.RAISE)
         return seq, Command.NONE
     if seq.phase is Phase.RAISE:

@@ -137,6 +137,12 @@ def fields_of(cls: type) -> dict[str, tuple[Any, dataclasses.Field]]:
 def from_mapping(cls: type[T], values: Mapping[str, Any], *, prefix: str = "") -> T:
     """Build and validate a parameter dataclass from ``{name: value}``; unknown names are an error."""
     declared = fields_of(cls)
+    for key in values:
+        if not isinstance(key, str):  # YAML gives 1: 2 an integer key (sorting it among names would fail too)
+            raise ConfigError(
+                f"parameter name {prefix}{_short(key)} is a {type(key).__name__}, not a name: known parameters are "
+                + ", ".join(prefix + n for n in sorted(declared))
+            )
     unknown = sorted(set(values) - set(declared))
     if unknown:
         raise ConfigError(
@@ -283,11 +289,41 @@ def read_text(path: Path, what: str, *, max_bytes: int = MAX_TEXT_BYTES) -> str:
         ) from None
 
 
+def merge_key_line(root: yaml.Node | None) -> int | None:
+    r"""The line of the first merge key (``<<``) in a composed YAML tree, or None (aliases are visited once).
+
+    >>> merge_key_line(yaml.compose("a: &b {x: 1}\nc:\n  <<: *b\n  x: 2\n"))
+    3
+    """
+    seen: set[int] = set()
+    stack = [root] if root is not None else []
+    while stack:
+        node = stack.pop()
+        if id(node) in seen:
+            continue
+        seen.add(id(node))
+        if isinstance(node, yaml.MappingNode):
+            for key, value in node.value:
+                if key.tag == "tag:yaml.org,2002:merge":
+                    return key.start_mark.line + 1
+                stack += [key, value]
+        elif isinstance(node, yaml.SequenceNode):
+            stack += node.value
+    return None
+
+
 def read_params_file(path: str | Path) -> dict[str, dict[str, Any]]:
-    """Read a ROS 2 params YAML: ``{node_name: {flat_param: value}}``, validated for shape."""
+    """Read a ROS 2 params YAML: ``{node_name: {flat_param: value}}`` in the file's order, validated for shape. A
+    merge key (``<<``) is refused: it gives a parameter twice, and rcl's parser does not take it."""
     path = Path(path)
     text = read_text(path, "parameter file")
     try:
+        merge = merge_key_line(yaml.compose(text, Loader=UniqueKeyLoader))
+        if merge is not None:
+            raise ConfigError(
+                f"parameter file {str(path)!r} line {merge}: a merge key '<<' is not taken in a parameter file (it "
+                "lets a parameter be given twice): write each parameter once"
+            )
         doc = yaml.load(text, Loader=UniqueKeyLoader)
     except RecursionError:
         raise ConfigError(f"parameter file {str(path)!r} is nested too deeply") from None
@@ -312,9 +348,44 @@ def read_params_file(path: str | Path) -> dict[str, dict[str, Any]]:
     return nodes
 
 
+def node_sections(node_name: str) -> tuple[str, ...]:
+    """The sections of a params file that rclpy gives a node named ``node_name`` at the root namespace.
+
+    >>> node_sections("lift_node")
+    ('/**', 'lift_node', '/lift_node', '/**/lift_node')
+    """
+    return (ALL_NODES, node_name, "/" + node_name, f"{ALL_NODES}/{node_name}")
+
+
 def node_params(nodes: Mapping[str, Mapping[str, Any]], node_name: str) -> dict[str, Any]:
-    """The parameters one node receives: the ``/**`` section overlaid by its own section."""
-    merged = dict(nodes.get(ALL_NODES, {}))
-    for key in (node_name, "/" + node_name):
-        merged.update(nodes.get(key, {}))
+    """The parameters one node receives, as rclpy gives them: every section that names it (:func:`node_sections`)
+    in the file's order, a later one over an earlier one (``nodes`` as :func:`read_params_file` returns it).
+
+    A parameter given different values in two of the node's own sections (``lift_node`` and ``/lift_node``, say),
+    or in ``/**`` after one of them (where rclpy's file order would let the section for every node override the
+    node's own), is a :class:`ConfigError`: which one the node takes is not what a reader of the file would expect.
+    ``/**`` first, then the node's own section, is the usual overlay.
+
+    >>> node_params({"/**": {"a": 1, "b": 2}, "/**/lift_node": {"b": 3}}, "lift_node")
+    {'a': 1, 'b': 3}
+    >>> node_params({"n": {"b": 3}, "/n": {"b": 4}}, "n")
+    Traceback (most recent call last):
+    ...
+    youbot_core.errors.ConfigError: parameter 'b' is given twice for node n: 3 in section n, 4 in section /n: give it once
+    """
+    names = node_sections(node_name)
+    merged: dict[str, Any] = {}
+    given: dict[str, str] = {}  # parameter -> the section its value came from
+    for section, values in nodes.items():
+        if section not in names:
+            continue
+        for name, value in values.items():
+            earlier = given.get(name)
+            same = earlier is not None and type(merged[name]) is type(value) and merged[name] == value
+            if earlier is not None and earlier != ALL_NODES and not same:
+                raise ConfigError(
+                    f"parameter '{name}' is given twice for node {node_name}: {_short(merged[name])} in section "
+                    f"{earlier}, {_short(value)} in section {section}: give it once"
+                )
+            merged[name], given[name] = value, section
     return merged
