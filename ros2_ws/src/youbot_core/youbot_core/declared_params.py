@@ -371,7 +371,7 @@ def node_params(nodes: Mapping[str, Mapping[str, Any]], node_name: str) -> dict[
     >>> node_params({"n": {"b": 3}, "/n": {"b": 4}}, "n")
     Traceback (most recent call last):
     ...
-    youbot_core.errors.ConfigError: parameter 'b' is given twice for node n: 3 in section n, 4 in section /n: give it once
+    youbot_core.errors.ConfigError: parameter 'b' is given twice for node n: 3 in section n, 4 in /n: give it once
     """
     names = node_sections(node_name)
     merged: dict[str, Any] = {}
@@ -385,7 +385,7 @@ def node_params(nodes: Mapping[str, Mapping[str, Any]], node_name: str) -> dict[
             if earlier is not None and earlier != ALL_NODES and not same:
                 raise ConfigError(
                     f"parameter '{name}' is given twice for node {node_name}: {_short(merged[name])} in section "
-                    f"{earlier}, {_short(value)} in section {section}: give it once"
+                    f"{earlier}, {_short(value)} in {section}: give it once"
                 )
             merged[name], given[name] = value, section
     return merged
