@@ -205,6 +205,39 @@ def test_a_leak_present_before_a_fast_raise_is_found_before_the_load_leaves_home
     )
 
 
+@pytest.mark.parametrize(("dt", "tau", "feed_s"), [(0.01, 0.1, 0.2), (0.01, 1.0, 2.0), (0.1, 1.0, 2.0)])
+def test_a_healthy_raise_waits_for_the_clamp_feed_proof_and_then_starts(dt: float, tau: float, feed_s: float) -> None:
+    """The cost of F1's fix on a healthy clamp, at the defaults and at the slowest clamp lag (``clamp_tau_s`` 1.0) with
+    the longest feed time (2.0 s), on the finest and the coarsest scan: a raise pressed in the scan after CLAMPED is
+    refused ("clamp feed not proven"); the feed is proven once P2 has reached the fed monitor's point
+    (contact + tau ln(supply / margin): 3.15 s at tau 1.0) and stayed there the feed time, within two scans of that;
+    a raise pressed then starts, and the cycle completes (the clamp pressure of healthy clamps tends to the regulated
+    pressure, so the proof always comes)."""
+    scenario, recs = records(
+        f"duration: 30\ndt: {dt}\nparams: {{clamp_tau_s: {tau}, clamp_feed_time_s: {feed_s}}}\nevents:\n" + CLAMP
+    )
+    p = scenario.params
+    clamped = next(r for r in recs if r.state == "CLAMPED").t
+    proven = next(r for r in recs if r.feed_proven).t
+    contact = 0.5 + p.clamps.extend_s
+    fed = contact + p.clamp_tau_s * math.log(p.clamp_supply_pressure_pa / p.clamp_feed_margin_pa)
+    assert proven == pytest.approx(fed + feed_s, abs=2 * dt) and proven > clamped
+    raise_t = proven + 2 * dt
+    events = (
+        CLAMP + f"  - {{t: {clamped + dt:.2f}, cmd: raise}}\n  - {{t: {raise_t:.2f}, cmd: raise}}\n"
+        f"  - {{t: {raise_t + 3:.2f}, cmd: stop}}\n  - {{t: {raise_t + 4:.2f}, cmd: lower}}\n"
+        f"  - {{t: {raise_t + 10:.2f}, cmd: release}}\n"
+    )
+    scenario, recs = records(
+        f"duration: {raise_t + 14:.2f}\ndt: {dt}\nparams: {{clamp_tau_s: {tau}, clamp_feed_time_s: {feed_s}}}\n"
+        "events:\n" + events
+    )
+    assert (at(recs, clamped + dt).refused or "").startswith("raise refused: clamp feed not proven")
+    assert at(recs, raise_t + 0.5).state == "RAISING" and max(r.position_m for r in recs) > 0.1
+    assert [r.fault for r in recs if r.fault] == [] and recs[-1].state == "UNCLAMPED"
+    assert judge(scenario, recs) == []
+
+
 # --- F2. item 5: a parameter inside its declared range crashes the parameter checks (exit 3) --------------------
 @pytest.mark.parametrize("where", ["scenario", "params_file"])
 def test_a_vanishing_rod_diameter_is_refused_in_one_line(tmp_path: Path, where: str) -> None:
@@ -330,7 +363,8 @@ def test_a_leak_just_inside_the_visible_ratios_is_found_while_fed_on_the_slowest
 def test_a_leak_at_a_reclamp_from_held_at_height_is_found_while_fed() -> None:
     """E-stop at 0.204 m, reset, then a seal leaks (ratio 0.9) as the operator clamps again from HELD: CLAMPING
     from HELD has the hold monitor, and once B2 and P2 confirm (3.5 MPa trapped) the fed monitor: the sag to 3.15 MPa
-    is reported while the pump feeds, with B2 still made, and nothing is driven after it."""
+    is reported while the pump feeds, with B2 still made; after it nothing moves the lift or the clamps, and with the
+    load up the clamp feed is kept (FAULT_HOLD, lift-27c: Y2 and the pump, fed the leaking clamps still hold)."""
     scenario, recs = records(
         "duration: 16\nparams: {clamp_leak_pressure_ratio: 0.9}\nevents:\n"
         + RAISE_TO_02
@@ -340,7 +374,9 @@ def test_a_leak_at_a_reclamp_from_held_at_height_is_found_while_fed() -> None:
     )
     report = next(r for r in recs if r.fault is not None)
     assert report.monitor == "clamp_feed" and report.b2 and holds(report, scenario.params)
-    assert all(not driven(r) for r in recs if r.t > report.t)
+    after = [r for r in recs if r.t > report.t]
+    assert all(r.state == "FAULT_HOLD" and r.y2 and r.pump and not (r.y1 or r.yn1 or r.yn2) for r in after)
+    assert all(holds(r, scenario.params) for r in after)
     assert judge(scenario, recs) == []
 
 

@@ -24,7 +24,10 @@ Signals and their plausibility (PLCopen SF_Equivalent style, two diverse channel
   which clears only once both read open; until then nothing counts as confirmed. Proof of open:
   both must read open before Y2 is energised from open clamps, and before clamping again once a
   release has begun; either made sooner than the shortest physical clamp stroke is a fault; not
-  confirmed within the clamp watchdog is a fault (SF_EDM).
+  confirmed within the clamp watchdog is a fault (SF_EDM). Confirmed is not enough to raise: the clamp feed must
+  be proven too (``clamp_feed_proven``: P2 at or above the fed monitor's point, the regulated pressure less
+  ``clamp_feed_margin_pa``, for ``clamp_feed_time_s`` in a row while Y2 feeds), since a leak the pump makes up for
+  above B2's set point confirms the clamps, and a stop with the load up would let it empty them.
 * **home**: limit switch A1 and the stroke transducer X1, compared at A1's switch point with the
   transducer's tolerance as a dead band (X1 home = ``x1 <= a1_made_below_m + x1_tolerance_m``).
   Home for a release = both, with no discrepancy latched. Disagreement longer than
