@@ -201,6 +201,11 @@ CATCH: dict[str, tuple] = {
         ("validate", "without it each reset, clamp and raise after a stall adds a scan of unmeasured Y1 that the "
                      "saturated count no longer holds, so a lowering undoes less than was raised; the exploration's "
                      "0.03 m stroke ends at the stop before that passes release_safe_height_m"),
+    _guard(Mode.CLAMPED, Event.RAISE, "clamp_feed_proven"):
+        ("validate", "without it a leak the pump makes up for above B2's set point (present since the clamp) lets the "
+                     "load leave home before the fed monitor finds it, and a stop at height then loses the hold; the "
+                     "invariants allow that (the hold monitor reports it before the hold goes), so "
+                     "tests/lift/test_lift_attack2.py judges on the plant that the load never leaves home on it (F1)"),
     _guard(Mode.HELD, Event.CLAMP, "open_since_release"): ("explore", [(Fault.B2_STUCK_CLOSED, Fault.P2_FROZEN)]),
     _guard(Mode.RELEASING, Event.CLAMP, "open_since_release"):
         ("explore", [(Fault.B2_STUCK_CLOSED, Fault.P2_FROZEN)]),
