@@ -139,6 +139,36 @@ def test_node_section_overlays_the_all_nodes_section() -> None:
     assert node_params(nodes, "other") == {"a": 9, "b": 2}
 
 
+def test_node_params_reads_every_section_rclpy_gives_the_node_in_file_order() -> None:
+    """rclpy (7.1.6, checked with Node('lift_node') and --params-file) applies every section that names the node,
+    ``/**``, ``name``, ``/name`` and ``/**/name``, in the file's order, a later one over an earlier one."""
+    assert node_params({"/**": {"a": 1, "b": 2}, "/**/lift_node": {"b": 3}}, "lift_node") == {"a": 1, "b": 3}
+    assert node_params({"lift_node": {"a": 1}, "/lift_node": {"a": 1, "b": 2}}, "lift_node") == {"a": 1, "b": 2}
+    assert node_params({"/**/other": {"a": 1}, "/**/lift_node/x": {"a": 2}}, "lift_node") == {}
+
+
+@pytest.mark.parametrize(
+    ("nodes", "message"),
+    [
+        ({"lift_node": {"b": 1}, "/lift_node": {"b": 2}}, "'b' is given twice for node lift_node: 1 in section "
+                                                          "lift_node, 2 in /lift_node"),
+        ({"/**/lift_node": {"b": 1.0}, "lift_node": {"b": 1}}, "1.0 in section /\\*\\*/lift_node, 1 in lift_node"),
+        # /** after the node's own section would override it in rclpy: refused, not taken either way
+        ({"lift_node": {"b": 1}, "/**": {"b": 2}}, "1 in section lift_node, 2 in /\\*\\*"),
+    ],
+)
+def test_node_params_refuses_a_parameter_given_two_values(nodes, message: str) -> None:
+    with pytest.raises(ConfigError, match=message):
+        node_params(nodes, "lift_node")
+
+
+def test_a_merge_key_in_a_params_file_is_refused(tmp_path: Path) -> None:
+    path = write(tmp_path, "/**:\n  ros__parameters: &base\n    a: 1\nlift_node:\n  ros__parameters:\n"
+                           "    <<: *base\n    a: 2\n")
+    with pytest.raises(ConfigError, match="line 6: a merge key '<<' is not taken in a parameter file"):
+        read_params_file(path)
+
+
 # --- SimConfig ----------------------------------------------------------------------------------------
 
 
@@ -193,3 +223,9 @@ def test_bad_task_reference_is_rejected_as_a_config_error(tmp_path: Path) -> Non
                            "      reference_initial: [2, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0.5]\n")
     with pytest.raises(ConfigError, match=r"task.reference_initial is not in SE\(3\)"):
         SimConfig.from_file(path)
+
+
+def test_a_parameter_name_that_is_not_a_string_is_refused() -> None:
+    """YAML gives ``{1: 2, a: 3}`` an integer key; it is refused by name, not a TypeError from sorting the names."""
+    with pytest.raises(ConfigError, match=r"^parameter name 1 is a int, not a name: known parameters are "):
+        from_mapping(ControlConfig, {1: 2, "a": 3})
