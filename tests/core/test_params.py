@@ -227,5 +227,5 @@ def test_bad_task_reference_is_rejected_as_a_config_error(tmp_path: Path) -> Non
 
 def test_a_parameter_name_that_is_not_a_string_is_refused() -> None:
     """YAML gives ``{1: 2, a: 3}`` an integer key; it is refused by name, not a TypeError from sorting the names."""
-    with pytest.raises(ConfigError, match=r"^parameter name 1 is a int, not a name: known parameters are "):
+    with pytest.raises(ConfigError, match=r"^parameter name 1 \(int\) is not a string: known parameters are "):
         from_mapping(ControlConfig, {1: 2, "a": 3})

@@ -140,7 +140,7 @@ def from_mapping(cls: type[T], values: Mapping[str, Any], *, prefix: str = "") -
     for key in values:
         if not isinstance(key, str):  # YAML gives 1: 2 an integer key (sorting it among names would fail too)
             raise ConfigError(
-                f"parameter name {prefix}{_short(key)} is a {type(key).__name__}, not a name: known parameters are "
+                f"parameter name {prefix}{_short(key)} ({type(key).__name__}) is not a string: known parameters are "
                 + ", ".join(prefix + n for n in sorted(declared))
             )
     unknown = sorted(set(values) - set(declared))
