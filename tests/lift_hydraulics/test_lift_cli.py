@@ -22,6 +22,7 @@ import lift_hydraulics
 
 SCENARIOS = Path(lift_hydraulics.__file__).parent / "scenarios"
 NORMAL = SCENARIOS / "normal_cycle.yaml"
+PACKAGE = Path(lift_hydraulics.__file__).parent.parent  # the package directory (results/, in a source checkout)
 
 
 def _tool(name: str) -> str:
@@ -125,3 +126,30 @@ def test_lift_scenario_reads_the_lift_section_of_a_runs_params_file(tmp_path: Pa
 def test_a_bad_detection_part_is_refused_in_one_line(part: str) -> None:
     r = _run("lift-verify", "detection", "--part", part)
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and "--part" in r.stderr and r.stdout == "", r.stderr
+
+
+def test_resume_needs_a_detection_file_and_refuses_one_that_is_not(tmp_path: Path) -> None:
+    r = _run("lift-verify", "detection", "--resume")
+    assert r.returncode == 2 and r.stderr.strip() == "lift-verify: error: --resume needs --json (the file to go on with)"
+    path = tmp_path / "d.json"
+    path.write_text('{"not": "rows"}')
+    r = _run("lift-verify", "detection", "--resume", "--json", str(path))
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and "Traceback" not in r.stderr, r.stderr
+    assert r.stdout == "" and path.read_text() == '{"not": "rows"}'  # nothing run, the file untouched
+
+
+def test_a_resumed_detection_runs_only_what_the_shipped_code_has_not_measured(tmp_path: Path) -> None:
+    """A recorded half with one row made stale (another code's fingerprint) and one removed: --resume keeps the
+    rest, measures those two again, and the file ends equal to the recording (the measurement is deterministic)."""
+    recorded = json.loads((PACKAGE / "results" / "detection_1of2.json").read_text())
+    defaults = [i for i, row in enumerate(recorded) if row["config"] == "defaults"]  # the cheapest runs
+    doctored = [dict(row) for row in recorded]
+    doctored[defaults[0]]["code"] = "0000000000000000"
+    doctored[defaults[0]]["worst_s"] = 99.0
+    del doctored[defaults[1]]
+    path = tmp_path / "d.json"
+    path.write_text(json.dumps(doctored))
+    r = _run("lift-verify", "detection", "--part", "1/2", "--resume", "--json", str(path), timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.startswith(f"resumed: {len(recorded) - 2} runs kept from {path}, 2 left to run\n"), r.stdout
+    assert json.loads(path.read_text()) == recorded

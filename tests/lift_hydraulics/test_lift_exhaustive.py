@@ -205,7 +205,7 @@ CATCH: dict[str, tuple] = {
         ("validate", "without it a leak the pump makes up for above B2's set point (present since the clamp) lets the "
                      "load leave home before the fed monitor finds it, and a stop at height then loses the hold; the "
                      "invariants allow that (the hold monitor reports it before the hold goes), so "
-                     "tests/lift/test_lift_attack2.py judges on the plant that the load never leaves home on it (F1)"),
+                     "tests/lift_hydraulics/test_lift_attack2.py judges on the plant that the load never leaves home on it (F1)"),
     _guard(Mode.HELD, Event.CLAMP, "open_since_release"): ("explore", [(Fault.B2_STUCK_CLOSED, Fault.P2_FROZEN)]),
     _guard(Mode.RELEASING, Event.CLAMP, "open_since_release"):
         ("explore", [(Fault.B2_STUCK_CLOSED, Fault.P2_FROZEN)]),

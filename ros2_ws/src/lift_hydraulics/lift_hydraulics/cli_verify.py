@@ -3,7 +3,8 @@
 ``lift-verify table [--detection FILE.json]`` prints the README's fault table, measured from the shipped
 scenarios, with the worst times to detect that ``lift-verify detection --json FILE.json`` measured.
 ``lift-verify detection`` measures them: every fault in every phase of the automatic cycle, on the
-defaults and on each parameter at each end of its declared range (:mod:`lift_hydraulics.detection_sweep`).
+defaults and on each parameter at each end of its declared range (:mod:`lift_hydraulics.detection_sweep`);
+``--resume`` keeps the runs of its ``--json`` file that the shipped code measured and runs only the rest.
 ``lift-verify figures FILE.json ...`` prints the README's exploration figures from explore's ``--json`` files.
 ``lift-verify explore`` runs the exhaustive exploration of :mod:`lift_hydraulics.verification`:
 no fault, every single component fault and (``--pairs``) every pair of them, each with power and
@@ -29,11 +30,17 @@ import sys
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from lift_hydraulics import fault_table, verification
 from lift_hydraulics.errors import FaultNameError
 from lift_hydraulics.lift_faults import INTERMITTENT, Fault, parse_fault
 from youbot_core.cli_args import ArgumentParser, ExitCode
+
+if TYPE_CHECKING:
+    from lift_hydraulics.detection_sweep import Run
+    from lift_hydraulics.lift_params import LiftParams
+    from lift_hydraulics.sequence import Phase
 
 PROG = "lift-verify"
 
@@ -190,33 +197,65 @@ def parse_part(text: str) -> tuple[int, int]:
     return k, n
 
 
+def _detection_run(config: str, params: LiftParams, fault: Fault, phase: Phase, delay: float) -> Run | str:
+    """One fault in one phase of ``detection_sweep.runs_of``, as one job; a broken invariant is its message."""
+    from lift_hydraulics import detection_sweep
+
+    try:
+        return detection_sweep.drive(params, fault, phase, delay, config)
+    except detection_sweep.InvariantError as exc:
+        return f"{config}, {fault.value} while {phase.value}: {str(exc)[:600]}"
+
+
 def _detection(args: argparse.Namespace, part: tuple[int, int]) -> int:
     from lift_hydraulics import detection_sweep
 
     every = detection_sweep.configurations()
     k, n = part
     configs = {name: p for i, (name, p) in enumerate(every.items()) if i % n == k - 1}
-    t0 = time.perf_counter()
     rows: list[dict] = []
+    if args.resume and args.json and os.path.exists(args.json):
+        code = detection_sweep.fingerprint()  # a row the shipped code did not measure is measured again
+        rows = [r for r in _detection_rows(args.json) if r.get("code") == code and r["config"] in configs]
+    measured = {(r["config"], r["fault"], r["phase"]) for r in rows}
+    jobs = [
+        (name, params, fault, phase, delay)
+        for name, params in configs.items()
+        for fault in detection_sweep.MEASURED
+        for phase, delay in detection_sweep.PHASES
+        if (name, fault.value, phase.value) not in measured
+    ]
+    if measured:
+        print(f"resumed: {len(rows)} runs kept from {args.json}, {len(jobs)} left to run", flush=True)
+    left = {name: sum(job[0] == name for job in jobs) for name in configs}
+    finished: dict[str, list] = {name: [] for name in configs}
+    t0 = time.perf_counter()
     broken: list[str] = []
-    with ProcessPoolExecutor(max_workers=args.jobs) as pool:
-        futures = {pool.submit(detection_sweep.runs_of, name, params): name for name, params in configs.items()}
+    with ProcessPoolExecutor(max_workers=args.jobs) as pool:  # one run per job: no configuration is a long tail
+        futures = {pool.submit(_detection_run, *job): job[0] for job in jobs}
         for done in as_completed(futures):
-            results = done.result()
-            broken += [r for r in results if isinstance(r, str)]
-            runs = [r for r in results if not isinstance(r, str)]
-            rows += [detection_sweep.row_of(r) for r in runs]
-            rows.sort(key=lambda r: (list(every).index(r["config"]), r["fault"], r["phase"]))
+            name, result = futures[done], done.result()
+            if isinstance(result, str):
+                broken.append(result)
+            else:
+                finished[name].append(result)
+                rows.append(detection_sweep.row_of(result))
+                rows.sort(key=lambda r: (list(every).index(r["config"]), r["fault"], r["phase"]))
+            left[name] -= 1
+            if left[name]:
+                continue
+            runs = finished[name]
             worst = max(runs, key=lambda r: r.worst_s, default=None)
+            failed = sum(msg.startswith(f"{name}, ") for msg in broken)
             print(
-                f"{futures[done]:40s} {len(runs)} runs"
+                f"{name:40s} {len(runs)} runs"
                 + (
                     f", worst {worst.worst_s:7.3f} s ({worst.fault.value} while {worst.phase.value}; bound "
                     f"{worst.bound_s:.3f} s)"
                     if worst
                     else ""
                 )
-                + (f", {len(results) - len(runs)} broke an invariant" if len(runs) < len(results) else ""),
+                + (f", {failed} broke an invariant" if failed else ""),
                 flush=True,
             )
             if args.json:  # after every configuration: a run stopped part-way keeps what it measured
@@ -303,6 +342,12 @@ def main(argv: list[str] | None = None) -> int:
         help="K/N: only the K-th of N interleaved shares of the "
         "configurations, for N machines or a run in stages (default 1/1: all)",
     )
+    det.add_argument(
+        "--resume",
+        action="store_true",
+        help="keep the runs of --json that the shipped code measured and run only the others "
+        "(a run stopped part-way goes on where it stopped)",
+    )
     ex = sub.add_parser("explore", help="exhaustive exploration over faults, commands and E-stop")
     ex.add_argument("--pairs", action="store_true", help="every pair of fault kinds too (slow: see make verify)")
     ex.add_argument(
@@ -353,6 +398,13 @@ def main(argv: list[str] | None = None) -> int:
                 part = parse_part(args.part)
             except ValueError as exc:
                 return refuse(str(exc))
+            if args.resume and not args.json:
+                return refuse("--resume needs --json (the file to go on with)")
+            if args.resume and os.path.exists(args.json):
+                try:
+                    _detection_rows(args.json)
+                except (OSError, ValueError) as exc:
+                    return refuse(f"--resume {args.json}: {exc}")
             return _detection(args, part)
         if not 0.0 < args.quantum <= 0.1:
             return refuse(f"--quantum {args.quantum} is out of range: must be > 0 and <= 0.1")
