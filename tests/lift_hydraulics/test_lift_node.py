@@ -152,9 +152,9 @@ def test_hold_to_run_stops_motion_when_the_refresh_is_missing(rig: Rig) -> None:
     assert rig.state() == "RAISING"
     rig.run(0.2)  # 0.6 s since the last refresh
     assert rig.state() == "CLAMPED" and rig.values("y1")[-1] is False
-    height = rig.lift._emu.plant.position_m
+    height = rig.lift._lift.emu.plant.position_m
     rig.run(0.5)
-    assert rig.lift._emu.plant.position_m == pytest.approx(height, abs=1e-5)  # held by the counterbalance valve
+    assert rig.lift._lift.emu.plant.position_m == pytest.approx(height, abs=1e-5)  # held by the counterbalance valve
     assert rig.got["joints"][-1].name == ["lift_cylinder", "lift_clamp"]
 
 
@@ -213,7 +213,7 @@ def test_joint_states_at_10_hz_while_moving_and_1_hz_idle_with_integer_ns_stamps
     assert moving[0].velocity[0] == 0.0 or moving[1].velocity[0] > 0.0  # the start is on the timeline
     assert all(m.name == ["lift_cylinder", "lift_clamp"] for m in moving)
     assert len(rig.got["pressures"]) == len(rig.got["joints"])
-    assert lift_pressures(rig.got["pressures"][-1])[2] == pytest.approx(rig.lift._last.line_pressure_pa)
+    assert lift_pressures(rig.got["pressures"][-1])[2] == pytest.approx(rig.lift._lift.last.line_pressure_pa)
     assert list(rig.got["pressures"][-1].name) == ["lift_pa", "clamp_pa", "line_pa"]
 
 

@@ -46,7 +46,7 @@ from __future__ import annotations
 
 import sys
 from collections import deque
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -59,12 +59,13 @@ from sensor_msgs.msg import JointState
 from std_srvs.srv import SetBool, Trigger
 
 from lift_hydraulics import design, hold_to_run, interlock
-from lift_hydraulics.cell_link import GUARDED, LIFT_MODES, CellLink, cell_io_values, ground_truth_values, in_cell
-from lift_hydraulics.emulator import EmulatorState, ScanRecord, scan
+from lift_hydraulics.cell_link import GUARDED, LIFT_MODES, CellLink, ground_truth_values, in_cell
+from lift_hydraulics.emulator import ScanRecord
 from lift_hydraulics.interlock import STOPPED, Command, InterlockConfig, Mode, seconds_to_ns
 from lift_hydraulics.lift_faults import Fault, fault_names, parse_fault_list
 from lift_hydraulics.lift_params import LiftParams
-from lift_hydraulics.sequence import Phase, SequenceState, command_in_cell, next_command, wants_motion
+from lift_hydraulics.lift_scan import SEQUENCE_OVER, LiftScan
+from lift_hydraulics.sequence import Phase, SequenceState
 from youbot_core.declared_params import fields_of
 from youbot_ros import qos, topics
 from youbot_ros.convert import command_joint_state, ns_to_time, time_to_ns
@@ -104,11 +105,8 @@ class LiftNode(Node):
         self._linked_height_m: float | None = self.cell_link(groups)
         self._linked = self._linked_height_m is not None
         self._params: LiftParams = self._in_cell(groups[""])
-        self._config = InterlockConfig.from_params(self._params)
         self._faults: frozenset[Fault] = parse_fault_list(self._params.inject_faults)
-        self._emu = EmulatorState()
-        self._seq = SequenceState() if self._params.auto_sequence else SequenceState(Phase.DONE)
-        self._last: ScanRecord | None = None
+        self._lift = LiftScan.at_rest(self._params)  # the machine, the sequence and the last scan's record
         self._clamp = (0.0, 0.0)  #: lift_clamp position (m) and speed (m/s) of the last scan
         self._queued: deque[tuple[Command, str | None]] = deque()
         self._hold = hold_to_run.HoldToRun()
@@ -180,12 +178,12 @@ class LiftNode(Node):
         """A validated runtime parameter change: takes effect from the next scan."""
         params = self._in_cell(params)
         self._params = params
-        self._config = InterlockConfig.from_params(params)
+        self._lift.params, self._lift.config = params, InterlockConfig.from_params(params)
         self._faults = parse_fault_list(params.inject_faults)
 
     # --- operator services ----------------------------------------------------------------------
     def _respond(self, command: Command, response: Any) -> Any:
-        last = self._last
+        last = self._lift.last
         inputs = interlock.Inputs(
             command=command,
             estop=self._estop,
@@ -201,10 +199,10 @@ class LiftNode(Node):
         if reason is None and self._linked and command in GUARDED and not self._link.robot_clear:
             reason = f"{command.value} refused: the robot is not clear of the lift zone"
         if reason is None:
-            reason = interlock.check_command(self._emu.logic, command, inputs, self._config)
+            reason = interlock.check_command(self._lift.emu.logic, command, inputs, self._lift.config)
         if reason is None or issued is Command.STOP:
-            if self._seq.phase not in (Phase.DONE, Phase.ABORTED):
-                self._seq = SequenceState(Phase.ABORTED, self._emu.t)  # the operator has taken over
+            if self._lift.seq.phase not in SEQUENCE_OVER:
+                self._lift.seq = SequenceState(Phase.ABORTED, self._lift.emu.t)  # the operator has taken over
             self._hold = hold
             if issued not in hold_to_run.HELD_COMMANDS:
                 self._queued.append((issued, reason))  # a raise/lower conflict queues STOP with its refusal
@@ -297,37 +295,29 @@ class LiftNode(Node):
         else:
             command = hold_to_run.current(self._hold, t_ns)
         asked = command in GUARDED
-        if self._linked:
-            link = self._link
-            if link.reset:
-                command = Command.RESET  # the cell's reset resets the lift
-            self._seq, command, cell_refusal = command_in_cell(command, self._seq, t, self._last, self._params, link)
-            refusal = refusal or cell_refusal
-        elif command is Command.NONE:
-            self._seq, command = next_command(self._seq, t, self._last, self._params)
-        estop = self._estop or self._estop_pressed or (self._linked and self._link.estop)
+        estop = self._estop or self._estop_pressed
         self._estop_pressed = False
-        clamp_before = self._emu.plant.clamp_travel  # the record is the plant at t, before this scan's motion
-        self._emu, record = scan(
-            replace(self._emu, t=t), command, estop, self._faults, self._params, self._config, dt_ns * 1e-9
+        clamp_before = self._lift.emu.plant.clamp_travel  # the record is the plant at t, before this scan's motion
+        record = self._lift.step(
+            t,
+            dt_ns * 1e-9,
+            command,
+            estop=estop,
+            faults=self._faults,
+            link=self._link if self._linked else None,
+            refusal=refusal,
         )
-        if refusal is not None:
-            record = replace(record, refused=refusal)
         self._hold = hold_to_run.after_scan(self._hold, Mode(record.state))
         if record.refused:
             self._last_refusal = record.refused
-        self._last = record
         travel_m = self._params.clamp_travel_m
-        clamp_speed = (self._emu.plant.clamp_travel - clamp_before) * travel_m / (dt_ns * 1e-9) if dt_ns > 0 else 0.0
+        clamp_speed = (
+            (self._lift.emu.plant.clamp_travel - clamp_before) * travel_m / (dt_ns * 1e-9) if dt_ns > 0 else 0.0
+        )
         self._clamp = (clamp_before * travel_m, clamp_speed)  # lift_clamp: jaw travel from open (m, m/s)
         try:
             if self._linked:
-                values = cell_io_values(
-                    record,
-                    wants_motion(self._seq) or asked,
-                    self._seq.phase in (Phase.DONE, Phase.ABORTED),
-                    self._emu.plant.position_m,
-                )
+                values = self._lift.cell_io(asked)
                 self._send(
                     self._cell_io_pub,
                     command_joint_state(ns_to_time(t_ns), topics.LIFT_CELL_IO_FIELDS, positions=values),
@@ -388,7 +378,7 @@ class LiftNode(Node):
             )
             sent.state_ns, sent.state_values, sent.moving = t_ns, values, moving
         status = self._diagnostics(r)
-        key = (status.level, status.message, r.fault, self._seq.phase, self._last_refusal)
+        key = (status.level, status.message, r.fault, self._lift.seq.phase, self._last_refusal)
         if sent.diag_ns is None or key != sent.diag_key or t_ns - sent.diag_ns >= IDLE_PERIOD_NS:
             array = DiagnosticArray(status=[status])
             array.header.stamp = stamp
@@ -426,7 +416,7 @@ class LiftNode(Node):
             "home": str(r.home),
             "x1_m": f"{r.x1_m:.4f}",
             "p2_pa": f"{r.p2_pa:.0f}",
-            "sequence": self._seq.phase.value,
+            "sequence": self._lift.seq.phase.value,
         }
         return DiagnosticStatus(
             level=level,

@@ -32,12 +32,12 @@ from typing import Callable
 import numpy as np
 from numpy.typing import NDArray
 
-from lift_hydraulics.cell_link import CellLink, cell_io_values, ground_truth_values, in_cell
-from lift_hydraulics.emulator import EmulatorState, ScanRecord, scan
-from lift_hydraulics.interlock import Command, InterlockConfig
+from lift_hydraulics.cell_link import GUARDED, CellLink, ground_truth_values, in_cell
+from lift_hydraulics.emulator import ScanRecord
+from lift_hydraulics.interlock import Command
 from lift_hydraulics.lift_faults import Fault
 from lift_hydraulics.lift_params import LiftParams
-from lift_hydraulics.sequence import Phase, SequenceState, command_in_cell, wants_motion
+from lift_hydraulics.lift_scan import LiftScan
 from youbot_core import servo
 from youbot_cell.config import CellConfig, CellSimConfig
 from youbot_core.control import ControlLaw
@@ -221,8 +221,7 @@ def simulate_cell(setup: CellSetup, actions: tuple[Action, ...] = (), *, faults:
     gate = ReferenceGate(plan)
     controller = GuardedController(Controller(ControlLaw.from_config(sim.control, sim.plant)), cell,
                                    servo.PlantStep(dt, sim.plant.max_speed))
-    lift_config = InterlockConfig.from_params(lift_params)
-    emu, seq, last = EmulatorState(), SequenceState(), None
+    lift_scan = LiftScan.at_rest(lift_params)
     by_tick: dict[int, list[Action]] = {}
     for a in actions:
         by_tick.setdefault(a.tick, []).append(a)
@@ -234,7 +233,7 @@ def simulate_cell(setup: CellSetup, actions: tuple[Action, ...] = (), *, faults:
     ended = "max_run_s"
     for tick in range(max_ticks + 1):
         t = tick * dt
-        reset, operator = False, Command.RESET if given.reset else Command.NONE  # the cell's reset resets the lift
+        reset, operator = False, Command.NONE
         for a in by_tick.get(tick, ()):
             if a.kind in ("cell_estop", "cell_estop_release"):
                 estop = a.kind == "cell_estop"
@@ -247,16 +246,10 @@ def simulate_cell(setup: CellSetup, actions: tuple[Action, ...] = (), *, faults:
             else:
                 operator = _OPERATOR_COMMAND[a.kind]
         # 1. the lift (lift_node): an operator request passes the cell guard first; refused, the sequence goes on
-        link = CellLink(robot_clear=given.outputs.robot_clear, work_done=given.work_done, estop=given.estop)
-        seq, command, refusal = command_in_cell(operator, seq, t, last, lift_params, link)
-        emu, record = scan(replace(emu, t=t), command, link.estop, frozenset(lift_faults), lift_params, lift_config,
-                           dt)
-        if refusal is not None:
-            record = replace(record, refused=refusal)
-        last = record
-        asked = operator in _OPERATOR_COMMAND.values()
-        lift = LiftIO.from_values(cell_io_values(record, wants_motion(seq) or asked,
-                                                 seq.phase in (Phase.DONE, Phase.ABORTED), emu.plant.position_m))
+        link = CellLink(robot_clear=given.outputs.robot_clear, work_done=given.work_done, estop=given.estop,
+                        reset=given.reset)
+        record = lift_scan.step(t, dt, operator, estop=False, faults=frozenset(lift_faults), link=link)
+        lift = LiftIO.from_values(lift_scan.cell_io(asked=operator in GUARDED))
         # 2. the cell (cell_node), on the robot's measured configuration (odometry and joint encoders)
         encoders = session.encoders
         measured = np.concatenate([odometry.update(encoders[3 + N_ARM:]), encoders[3:]])
@@ -267,7 +260,7 @@ def simulate_cell(setup: CellSetup, actions: tuple[Action, ...] = (), *, faults:
         trace.rows.append(gate.row)
         trace.status.append(status)
         trace.lift.append(record)
-        trace.phases.append(seq.phase.value)
+        trace.phases.append(lift_scan.seq.phase.value)
         trace.cube.append(session.state.cube.pose.copy())
         trace.gripper.append(session.state.gripper)
         if run_over(gate.row, plan.last, lift, given):
