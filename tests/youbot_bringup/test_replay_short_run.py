@@ -285,7 +285,7 @@ def _children(pid: int) -> list[int]:
 
 def test_ctrl_c_stops_a_replay_with_its_node_and_closes_the_bag(run, tmp_path) -> None:
     """Started without the loopback setting: the replay puts it in the node's environment."""
-    from .helpers import ros_env
+    from .replay_helpers import ros_env
 
     env = ros_env()
     env.pop("ROS_AUTOMATIC_DISCOVERY_RANGE")

@@ -480,10 +480,10 @@ def wait_for_task_config(watch, params: Path, deadline: float) -> str | None:
             print("youbot-launch: waiting for plant_node's /task/config", file=sys.stderr, flush=True)
             next_report = now + WAIT_REPORT_S
         watch.spin(0.05)
-    from youbot_cell.cell_plan import as_run
+    from youbot_cell.cell_plan import published_config
 
     # The plant publishes the task as it runs it (in a cell, the goal on the platform): compare like with like.
-    differences = config_differences(as_run(CellSimConfig.from_file(params)).to_flat(), watch.task_config)
+    differences = config_differences(published_config(CellSimConfig.from_file(params)), watch.task_config)
     if differences:
         raise LaunchError(f"the plant on the other side runs other parameters ({'; '.join(differences)}); "
                           "both sides must take the same params file")

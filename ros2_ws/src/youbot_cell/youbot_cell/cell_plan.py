@@ -30,12 +30,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from youbot_cell.config import CellConfig, CellSimConfig
 from youbot_core.errors import ConfigError
+from youbot_core.sim_config import GROUPS as ROBOT_GROUPS
 from youbot_core.se3 import SE3, row_to_se3
 from youbot_core.task import Task
 from youbot_core.model import ARM_REACH, ARM_X_OFFSET, FOOTPRINT_LENGTH, FOOTPRINT_WIDTH, HAND, T_B0
@@ -86,10 +88,22 @@ def cell_task(task: Task, cell: CellConfig) -> Task:
 
 
 def as_run(sim: CellSimConfig) -> CellSimConfig:
-    """The configuration as the nodes run it, and as the plant publishes it on /task/config: in a cell
-    (``cell.enabled``) the task's goal is on the platform (:func:`cell_task`, which also refuses a task
-    that does not fit the cell); otherwise ``sim`` itself."""
+    """The configuration as the nodes run it: in a cell (``cell.enabled``) the task's goal is on the platform
+    (:func:`cell_task`, which also refuses a task that does not fit the cell); otherwise ``sim`` itself."""
     return replace(sim, task=cell_task(sim.task, sim.cell)) if sim.cell.enabled else sim
+
+
+def published_config(sim: CellSimConfig) -> dict[str, Any]:
+    """The flat parameters the plant publishes on /task/config when it runs ``sim``: in a cell, the cell's plant
+    publishes every group of :func:`as_run` (the cell's included); alone, the robot's plant publishes the
+    robot's groups only (it knows nothing of the cell).
+
+    >>> sorted({name.split(".")[0] for name in published_config(CellSimConfig())})
+    ['control', 'plant', 'task', 'trajectory']
+    """
+    run = as_run(sim)
+    flat = run.to_flat()
+    return flat if run.layer_on() else {n: v for n, v in flat.items() if n.split(".", 1)[0] in ROBOT_GROUPS}
 
 
 #: How far behind {e} the chassis centre {b} may rest, in the floor plane (m): at least the arm's
