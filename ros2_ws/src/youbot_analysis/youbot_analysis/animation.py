@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from youbot_core.model import ARM_JOINT_NAMES, FINGER_JOINT_NAMES, N_ARM, WHEEL_JOINT_NAMES, finger_opening
+from youbot_core.model import ARM_JOINT_NAMES, FINGER_JOINT_NAMES, WHEEL_JOINT_NAMES, finger_opening
 from youbot_core.se3 import planar_pose
 from youbot_core.task import CUBE_SIZE
 from youbot_description import generate

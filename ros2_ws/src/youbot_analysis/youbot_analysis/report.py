@@ -208,7 +208,7 @@ def render_report(bag: Bag, sig: RunSignals, summary: dict, physics: tuple[dict 
     pr = sig.plant_result
     if pr is not None:
         diffs = [key for key in ("grasped", "placed", "success") if key in pr and pr[key] != s[key]]
-        lines.append(f"- /plant/result agrees on grasped/placed/success" if not diffs else
+        lines.append("- /plant/result agrees on grasped/placed/success" if not diffs else
                      f"- **/plant/result disagrees** on {', '.join(diffs)}: plant says "
                      f"{ {k: pr[k] for k in diffs} }, the cube track says { {k: s[k] for k in diffs} }")
     else:

@@ -211,7 +211,7 @@ def top_readme(rows: list[tuple[Submission, dict]]) -> str:
         shown = ("not run" if physics is None else "placed" if physics["success"] else "NOT placed")
         lines.append(f"{'':11s} This run: cube {'placed' if summary['placed'] else 'NOT placed'}, settling time "
                      f"{'never' if settle is None else f'{settle:.2f} s'}; in MuJoCo (physics/): {shown}.")
-    lines += ["", f"Made by: youbot-capstone, which ran each folder's youbot-sim command (its log.txt) here."]
+    lines += ["", "Made by: youbot-capstone, which ran each folder's youbot-sim command (its log.txt) here."]
     return "\n".join(lines) + "\n"
 
 

@@ -52,7 +52,7 @@ from youbot_core.simulate import summarize
 from youbot_core.se3 import row_to_se3
 from youbot_cell.cell_plan import CellPlan, ReferenceGate, cell_plan, cell_task
 from youbot_cell.cell_invariants import CellSignals
-from youbot_cell.cell_plant import CellPlant, cell_result, run_over
+from youbot_cell.cell_plant import CellPlant, run_over
 from youbot_cell.cell_report import cell_report, cell_signals, segment_starts_s, timeline
 from youbot_cell.cell_step import NOTHING_GIVEN, CellMemory, CellStatus, LiftIO, cell_tick
 from youbot_cell.timeline import Timeline
