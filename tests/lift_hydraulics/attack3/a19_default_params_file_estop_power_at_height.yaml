@@ -1,0 +1,16 @@
+# The shipped default parameters (run with --params-file youbot_core/config/default.yaml): E-stop at height,
+# a power loss and return while it is latched, the button released during the outage, reset, clamp, lower,
+# release.
+duration: 30.0
+events:
+  - {t: 1.0, cmd: clamp}
+  - {t: 4.0, cmd: raise}
+  - {t: 7.0, estop: true}
+  - {t: 8.0, fault: power_loss, active: true}
+  - {t: 8.5, estop: false}
+  - {t: 9.0, fault: power_loss, active: false}
+  - {t: 9.0, cmd: reset}
+  - {t: 10.0, cmd: reset}
+  - {t: 11.0, cmd: clamp}
+  - {t: 13.0, cmd: lower}
+  - {t: 22.0, cmd: release}

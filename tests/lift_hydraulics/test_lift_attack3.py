@@ -1,0 +1,124 @@
+"""Third attack on the lift interlock (branch attack-27d): 24 scenarios in ``attack3/``, each judged on the
+plant's physical fields only (``attack3/judge.py``: position, clamp travel and pressure against the load's need
+m g / (mu A n), the coils and the pump, the E-stop, power and supply inputs of the scenario), plus the exit code
+of ``lift-scenario`` on it. A physical hazard found is a strict xfail naming its mechanism."""
+
+from __future__ import annotations
+
+import importlib.util
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+HERE = Path(__file__).parent / "attack3"
+CONFIG = Path(__file__).resolve().parents[2] / "ros2_ws" / "src" / "youbot_core" / "youbot_core" / "config"
+
+_spec = importlib.util.spec_from_file_location("attack3_judge", HERE / "judge.py")
+judge_mod = importlib.util.module_from_spec(_spec)
+sys.modules["attack3_judge"] = judge_mod
+_spec.loader.exec_module(judge_mod)
+
+PARAMS_FILE = {
+    "a19_default_params_file_estop_power_at_height": CONFIG / "default.yaml",
+    "a20_cell_params_file_estop_power_at_height": CONFIG / "cell.yaml",
+}
+
+UNREPORTED = (
+    "double fault p2_frozen + clamp_leak, leak time constant at its range's low end (1 s): with P2 frozen high the "
+    "hold monitor is blind; B2 opens at 2.8 MPa but only the clamp discrepancy timer reports it, and the locked "
+    "leak falls from 2.8 MPa to the 2.439 MPa the load needs in 1 s x ln(2.8/2.439) = 0.138 s, before "
+    "clamp_discrepancy_s (0.2 s; 0.5 s at its high end): the hold is lost at height unreported"
+)
+PUMP_OFF_LEAK = (
+    "documented residual risk (README 'A seal leak at height loses the hold whenever the pump is off'): a leak "
+    "locked in with the pump off (HELD, E-stop, power loss, lost supply or a dead Y2 coil) empties the clamps with "
+    "the load up; the hold monitor reports it before the hold goes"
+)
+
+#: scenario -> the reason its physical judgement fails (None: holds).
+PHYSICAL = {
+    "a01_p2_frozen_leak_held_fast": UNREPORTED,
+    "a02_p2_frozen_leak_held_defaults": "double fault p2_frozen + clamp_leak in HELD: " + PUMP_OFF_LEAK,
+    "a03_leak_begins_in_held_at_height": "single fault clamp_leak in HELD, defaults: "
+    + PUMP_OFF_LEAK
+    + "; the ratio 0.5 fed pressure (1.75 MPa) cannot restore the hold, so the load stays up unheld",
+    "a04_supply_loss_in_fault_hold": "clamp_leak + lost supply in FAULT_HOLD: " + PUMP_OFF_LEAK,
+    "a05_y2_coil_open_then_leak_at_height": "double fault y2_coil_open + clamp_leak: FAULT_HOLD's kept feed feeds "
+    "nothing through a dead coil; " + PUMP_OFF_LEAK + "; the load stays up unheld, the pump running",
+    "a06_y2_coil_open_at_height_lower_release": None,
+    "a07_estop_mid_release_reset_raise": None,
+    "a08_b2_closed_p2_frozen_made_after_release_power_cycle": None,
+    "a09_b2_closed_p2_frozen_made_estop_mid_release": None,
+    "a10_p2_frozen_leak_held_fast_leak_only": UNREPORTED,
+    "a11_p2_frozen_fed_leak_estop_while_raising": UNREPORTED.replace("from 2.8 MPa", "(E-stop at height) from 2.8 MPa"),
+    "a12_b2_stuck_closed_leak_held": "double fault b2_stuck_closed + clamp_leak (1 s) in HELD: " + PUMP_OFF_LEAK,
+    "a13_coarse_scan_fastest_leak_held": "single clamp_leak, 0.1 s scan, 1 s leak, hold factor 1.106, HELD: "
+    + PUMP_OFF_LEAK,
+    "a14_x1_frozen_lowering_near_home": None,
+    "a15_a1_stuck_closed_at_height_lowering": None,
+    "a16_overload_at_height_lowered_home": None,
+    "a17_raise_held_through_power_blip": None,
+    "a18_supply_loss_at_contact_then_raise": None,
+    "a19_default_params_file_estop_power_at_height": None,
+    "a20_cell_params_file_estop_power_at_height": None,
+    "a21_heavy_clamps_range_ends_leak_estop": "clamp_leak at 16 clamps / 10 MPa / 2000 kg / 1 s leak, E-stop in "
+    "FAULT_HOLD: " + PUMP_OFF_LEAK,
+    "a22_slow_line_overload_at_home_release": None,
+    "a23_fault_hold_button_mash": "clamp_leak, E-stop pressed with lower in FAULT_LOWERING: " + PUMP_OFF_LEAK,
+    "a24_coarse_scan_estop_pulse_power_in_fault_lowering": "clamp_leak, power loss in FAULT_LOWERING (0.1 s "
+    "scans): " + PUMP_OFF_LEAK,
+}
+#: the scenarios in which the shipped invariants (lift-scenario) must find the break: exit 1.
+BREAKS_INVARIANT = {
+    "a01_p2_frozen_leak_held_fast",
+    "a10_p2_frozen_leak_held_fast_leak_only",
+    "a11_p2_frozen_fed_leak_estop_while_raising",
+}
+
+
+def _cases(table):
+    out = []
+    for name, why in sorted(table.items()):
+        marks = [pytest.mark.xfail(strict=True, reason=why)] if why else []
+        out.append(pytest.param(name, marks=marks, id=name))
+    return out
+
+
+def test_every_scenario_is_listed() -> None:
+    assert sorted(p.stem for p in HERE.glob("*.yaml")) == sorted(PHYSICAL)
+
+
+@pytest.mark.parametrize("name", _cases(PHYSICAL))
+def test_physical_judgement(name: str) -> None:
+    verdict = judge_mod.judge(HERE / f"{name}.yaml", PARAMS_FILE.get(name))
+    assert verdict.hazards == [], verdict.hazards[:3]
+
+
+@pytest.mark.parametrize("name", _cases({k: (UNREPORTED if k in BREAKS_INVARIANT else None) for k in PHYSICAL}))
+def test_a_lost_hold_at_height_was_reported_first(name: str) -> None:
+    """Wherever the hold goes with the load up, a fault stands in the record at the scan it goes (invariant 7)."""
+    verdict = judge_mod.judge(HERE / f"{name}.yaml", PARAMS_FILE.get(name))
+    unreported = [h for h in verdict.hazards if h[1] == "up_unheld" and h[2]["fault"] is None]
+    assert unreported == [], unreported[:3]
+
+
+def _lift_scenario() -> str:
+    exe = Path(sys.executable).with_name("lift-scenario")
+    return str(exe) if exe.exists() else (shutil.which("lift-scenario") or "lift-scenario")
+
+
+@pytest.mark.parametrize("name", sorted(PHYSICAL))
+def test_lift_scenario_exit_code(name: str, tmp_path: Path) -> None:
+    cmd = [_lift_scenario(), str(HERE / f"{name}.yaml")]
+    if name in PARAMS_FILE:
+        cmd += ["--params-file", str(PARAMS_FILE[name])]
+    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST", ROS_DOMAIN_ID="97")
+    proc = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=180)
+    assert "Traceback" not in proc.stderr
+    assert proc.returncode == (1 if name in BREAKS_INVARIANT else 0), proc.stderr[-400:]
+    if proc.returncode == 1:
+        assert "invariant 7" in proc.stderr
