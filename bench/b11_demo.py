@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-TARGET_WARM_S = 10.0
+TARGET_WARM_S = 6.0  # issue 29: a warm `make demo` of <= 6 s, start-up and the analysis included
 _LAUNCH = re.compile(r"wall time ([0-9.]+) s with start-up, sim time ([0-9.]+) s; the loop itself ([0-9.]+) s")
 
 
