@@ -114,3 +114,33 @@ def test_a_node_that_refuses_to_start_fails_the_launch_with_its_name_and_exit_co
     assert "node 'controller_node' failed to start (exit code 2)" in proc.stderr
     assert "controller.watchdog_ticks" in proc.stderr  # the node's own reason, from its log
     assert "cube PLACED" not in proc.stdout
+
+
+def test_on_an_interrupt_nodes_that_ignore_sigint_are_killed_against_one_deadline_and_named(tmp_path, capsys):
+    """Ctrl-C may take 5 s: the nodes get INTERRUPT_STOP_S together (one deadline, not one each), then SIGKILL,
+    and each one killed is named. Real processes: two that ignore SIGINT, one that exits on it."""
+    import signal
+    import time
+    from types import SimpleNamespace
+
+    from youbot_bringup.launcher import INTERRUPT_STOP_S, Running, stop_graph
+
+    stubborn = "import signal, sys, time; signal.signal(signal.SIGINT, signal.SIG_IGN); print('up', flush=True); time.sleep(60)"
+    polite = "import sys, time; print('up', flush=True); time.sleep(60)"
+    running = []
+    for name, code in (("stubborn_a", stubborn), ("polite", polite), ("stubborn_b", stubborn)):
+        log = (tmp_path / f"{name}.log").open("w", encoding="utf-8")
+        proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=log, text=True,
+                                start_new_session=True)
+        assert proc.stdout.readline() == "up\n"  # its SIGINT handling is in place
+        running.append(Running(SimpleNamespace(name=name), proc, log, time.monotonic()))
+    t0 = time.monotonic()
+    codes = stop_graph(running, None, interrupted=True)
+    elapsed = time.monotonic() - t0
+    assert codes["stubborn_a"] == codes["stubborn_b"] == -signal.SIGKILL
+    assert codes["polite"] == -signal.SIGINT  # Python exits by the signal on an unhandled KeyboardInterrupt
+    assert elapsed < 2 * INTERRUPT_STOP_S  # one deadline: one each would take two of them at least
+    err = capsys.readouterr().err
+    for name in ("stubborn_a", "stubborn_b"):
+        assert f"youbot-launch: {name} did not stop within {INTERRUPT_STOP_S:g} s of the interrupt and was killed" in err
+    assert "polite" not in err

@@ -50,6 +50,9 @@ EXIT_CODES = {ExitCode.OK: "the cube was placed",
               ExitCode.FAILED: "the task failed, or a node failed (it is named, with the end of its log)",
               ExitCode.INTERRUPTED: "stopped by Ctrl-C (SIGINT) or SIGTERM: the graph is stopped and the bag closed"}
 STOP_TIMEOUT_S = 5.0
+#: On Ctrl-C, how long the nodes together may take to exit before SIGKILL, s: well inside the 5 s a Ctrl-C may
+#: take, so that one node slow to shut down (rclpy's shutdown on a loaded machine) cannot hold the launch past it.
+INTERRUPT_STOP_S = 3.0
 #: A node that exits within this long after start failed to start (bad parameter, ...).
 STARTUP_S = 10.0
 
@@ -151,15 +154,17 @@ def start(spec: NodeSpec, argv: list[str], env: dict[str, str], logs: Path) -> R
 
 
 def stop_all(runs: Sequence[Running], timeout_s: float = STOP_TIMEOUT_S) -> dict[str, int]:
-    """SIGINT to each of ``runs`` in order, then wait for each (SIGKILL after ``timeout_s``); exit codes by name.
+    """SIGINT to each of ``runs`` in order, then wait for them all until ``timeout_s`` from now (SIGKILL for any
+    still running then); exit codes by name (-9 for one killed).
 
-    The signals go out in order back to back and the processes exit concurrently: stopping them
-    one after the other took longer than the 5 s a Ctrl-C may take on a loaded machine.
+    The signals go out in order back to back and the processes exit concurrently, against one deadline:
+    stopping them one after the other took longer than the 5 s a Ctrl-C may take on a loaded machine.
     """
     for run in runs:
         if run.proc.poll() is None:
             run.proc.send_signal(signal.SIGINT)
-    return {run.spec.name: stop(run, timeout_s, signalled=True) for run in runs}
+    deadline = time.monotonic() + timeout_s
+    return {run.spec.name: stop(run, max(0.0, deadline - time.monotonic()), signalled=True) for run in runs}
 
 
 def stop(run: Running, timeout_s: float = STOP_TIMEOUT_S, *, signalled: bool = False) -> int:
@@ -186,10 +191,15 @@ def stop_graph(running: Sequence[Running], recorder: Running | None, *, interrup
     At the end of a run the recorder is signalled last, so it records what the nodes publish on
     their way out. On Ctrl-C (``interrupted``) it is signalled with the nodes, so everything is down
     within the 5 s a Ctrl-C may take on a loaded machine; it still drains what arrives before it closes.
+    The nodes then have :data:`INTERRUPT_STOP_S` together before SIGKILL, and each one killed is named.
     """
     if interrupted and recorder is not None and recorder.proc.poll() is None:
         recorder.proc.send_signal(signal.SIGINT)
-    codes = stop_all(list(reversed(running)))
+    codes = stop_all(list(reversed(running)), INTERRUPT_STOP_S if interrupted else STOP_TIMEOUT_S)
+    for name, code in codes.items():
+        if interrupted and code == -signal.SIGKILL:  # the run's outcome is the interrupt; say who had to be killed
+            print(f"youbot-launch: {name} did not stop within {INTERRUPT_STOP_S:g} s of the interrupt and was killed",
+                  file=sys.stderr)
     codes["recorder"] = stop(recorder, RECORDER_STOP_S, signalled=interrupted) if recorder else 0
     return codes
 
