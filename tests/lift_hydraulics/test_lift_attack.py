@@ -14,7 +14,6 @@ from pathlib import Path
 
 import pytest
 
-from lift_hydraulics import cli_scenario
 from lift_hydraulics.lift_params import LiftParams
 from lift_hydraulics.scenario import parse_scenario, run
 
@@ -45,17 +44,7 @@ def records(text: str, *, check: bool = False) -> tuple[LiftParams, list]:
     return scenario.params, list(run(scenario, check=check))
 
 
-def cli(tmp_path: Path, content: str | bytes, *extra: str, name: str = "attack.yaml") -> tuple[int, str, str]:
-    """lift-scenario in this process, as its console script calls it: exit code, stdout, stderr."""
-    path = tmp_path / name
-    (path.write_bytes if isinstance(content, bytes) else path.write_text)(content)
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        try:
-            code = cli_scenario.main([str(path), *extra])
-        except SystemExit as exc:  # argparse
-            code = exc.code
-    return code, out.getvalue(), err.getvalue()
+from .scenario_cli import cli  # noqa: E402 - lift-scenario in this process
 
 
 # --- 1. stop and start pressed together: the start wins ---------------------------------------------------------

@@ -13,14 +13,13 @@ that a fed leak loses the hold at height, and a reset clears that report: ``OPEN
 
 from __future__ import annotations
 
-import contextlib
-import io
 import math
 from pathlib import Path
 
 import pytest
 
-from lift_hydraulics import cli_scenario
+from . import scenario_cli
+
 from lift_hydraulics.errors import ScenarioError
 from lift_hydraulics.interlock import Command
 from lift_hydraulics.lift_params import LiftParams
@@ -123,15 +122,7 @@ def at(recs, t: float):
 
 def cli(tmp_path: Path, content: str | bytes, *extra: str) -> tuple[int, str, str]:
     """lift-scenario in this process, as its console script calls it: exit code, stdout, stderr."""
-    path = tmp_path / "attack2.yaml"
-    (path.write_bytes if isinstance(content, bytes) else path.write_text)(content)
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        try:
-            code = cli_scenario.main([str(path), *extra])
-        except SystemExit as exc:  # argparse
-            code = exc.code
-    return code, out.getvalue(), err.getvalue()
+    return scenario_cli.cli(tmp_path, content, *extra, name="attack2.yaml")
 
 
 def params_file(tmp_path: Path, text: str) -> str:

@@ -14,11 +14,12 @@ import sys
 from pathlib import Path
 
 import pytest
+
+from .scenario_cli import run_cli
 import yaml
 from hypothesis import HealthCheck, given, settings, strategies as st
 
 import lift_hydraulics
-from lift_hydraulics import cli_scenario
 from lift_hydraulics.interlock import Command
 from lift_hydraulics.scenario import load_scenario, run
 
@@ -27,16 +28,7 @@ SCENARIOS = Path(lift_hydraulics.__file__).parent / "scenarios"
 
 def _cli(path: Path, *extra: str) -> tuple[int, str, str]:
     """lift-scenario in this process (as its console script calls it): exit code, stdout, stderr."""
-    import contextlib
-    import io
-
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        try:
-            code = cli_scenario.main([str(path), *extra])
-        except SystemExit as exc:  # argparse
-            code = exc.code
-    return code, out.getvalue(), err.getvalue()
+    return run_cli(path, *extra)
 
 
 def _refused(tmp_path: Path, content: str | bytes, expect: str, *extra: str) -> str:
