@@ -181,12 +181,14 @@ CASES: dict[str, tuple[str, object]] = {
         "  - {t: 3.0, fault: supply_pressure_loss, active: true}\n"
         "  - {t: 3.1, fault: supply_pressure_loss, active: false}\n",
         lambda recs: next(r for r in recs if r.t > 3.05).monitor == "supply_lost"),
-    # 19. a chattering B2 while held at height after a stop, then an E-stop and a reset
+    # 19. a chattering B2 while held at height after a stop, then an E-stop and a reset; locked, B2 bouncing open is
+    # the hold monitor's second channel (the reset is refused with the load up), so YN1 runs only in the lowering
+    # home from FAULT_HOLD, with the clamps fed
     "b2_chatter_held_at_height": (
         "duration: 14\nevents:\n" + RAISE_TO_02 + "  - {t: 8.0, fault: b2_chatter, active: true}\n"
         "  - {t: 9.0, estop: true}\n  - {t: 9.5, estop: false}\n  - {t: 10.0, cmd: reset}\n"
         "  - {t: 10.5, cmd: clamp}\n  - {t: 11.5, cmd: lower}\n",
-        lambda recs: not any(r.yn1 for r in recs if r.t > 8.0)),
+        lambda recs: all(r.state == "FAULT_LOWERING" and r.y2 and r.pump for r in recs if r.t > 8.0 and r.yn1)),
     # 20. the clamp time constant at the top of its range (a slow build-up) with the feed time it then needs
     "slow_clamp_build_up": (
         "duration: 25\nparams: {clamp_tau_s: 1.0, clamp_feed_time_s: 0.8}\nevents:\n  - {t: 0.5, cmd: clamp}\n"

@@ -27,21 +27,21 @@ PARAMS_FILE = {
     "a20_cell_params_file_estop_power_at_height": CONFIG / "cell.yaml",
 }
 
-UNREPORTED = (
-    "double fault p2_frozen + clamp_leak, leak time constant at its range's low end (1 s): with P2 frozen high the "
-    "hold monitor is blind; B2 opens at 2.8 MPa but only the clamp discrepancy timer reports it, and the locked "
-    "leak falls from 2.8 MPa to the 2.439 MPa the load needs in 1 s x ln(2.8/2.439) = 0.138 s, before "
-    "clamp_discrepancy_s (0.2 s; 0.5 s at its high end): the hold is lost at height unreported"
-)
 PUMP_OFF_LEAK = (
     "documented residual risk (README 'A seal leak at height loses the hold whenever the pump is off'): a leak "
     "locked in with the pump off (HELD, E-stop, power loss, lost supply or a dead Y2 coil) empties the clamps with "
     "the load up; the hold monitor reports it before the hold goes"
 )
 
+#: issue 27, found by this attack: with P2 frozen high the hold monitor read only P2, and B2's opening (2.8 MPa) was
+#: reported only by the clamp discrepancy timer, after the locked leak (time constant 1 s) had taken the clamps below
+#: the 2.439 MPa the load needs (1 s x ln(2.8/2.439) = 0.138 s). B2 opening with the clamps locked is now the hold
+#: monitor's second channel: the fault stands at that scan, before the hold goes.
+P2_BLIND = "double fault p2_frozen + clamp_leak, leak time constant 1 s: B2 opens and reports; " + PUMP_OFF_LEAK
+
 #: scenario -> the reason its physical judgement fails (None: holds).
 PHYSICAL = {
-    "a01_p2_frozen_leak_held_fast": UNREPORTED,
+    "a01_p2_frozen_leak_held_fast": P2_BLIND,
     "a02_p2_frozen_leak_held_defaults": "double fault p2_frozen + clamp_leak in HELD: " + PUMP_OFF_LEAK,
     "a03_leak_begins_in_held_at_height": "single fault clamp_leak in HELD, defaults: "
     + PUMP_OFF_LEAK
@@ -53,8 +53,8 @@ PHYSICAL = {
     "a07_estop_mid_release_reset_raise": None,
     "a08_b2_closed_p2_frozen_made_after_release_power_cycle": None,
     "a09_b2_closed_p2_frozen_made_estop_mid_release": None,
-    "a10_p2_frozen_leak_held_fast_leak_only": UNREPORTED,
-    "a11_p2_frozen_fed_leak_estop_while_raising": UNREPORTED.replace("from 2.8 MPa", "(E-stop at height) from 2.8 MPa"),
+    "a10_p2_frozen_leak_held_fast_leak_only": P2_BLIND,
+    "a11_p2_frozen_fed_leak_estop_while_raising": "E-stop at height, " + P2_BLIND,
     "a12_b2_stuck_closed_leak_held": "double fault b2_stuck_closed + clamp_leak (1 s) in HELD: " + PUMP_OFF_LEAK,
     "a13_coarse_scan_fastest_leak_held": "single clamp_leak, 0.1 s scan, 1 s leak, hold factor 1.106, HELD: "
     + PUMP_OFF_LEAK,
@@ -72,12 +72,9 @@ PHYSICAL = {
     "a24_coarse_scan_estop_pulse_power_in_fault_lowering": "clamp_leak, power loss in FAULT_LOWERING (0.1 s "
     "scans): " + PUMP_OFF_LEAK,
 }
-#: the scenarios in which the shipped invariants (lift-scenario) must find the break: exit 1.
-BREAKS_INVARIANT = {
-    "a01_p2_frozen_leak_held_fast",
-    "a10_p2_frozen_leak_held_fast_leak_only",
-    "a11_p2_frozen_fed_leak_estop_while_raising",
-}
+#: the scenarios in which the shipped invariants (lift-scenario) must find the break: exit 1. None since the B2
+#: channel of the hold monitor (it held a01, a10 and a11).
+BREAKS_INVARIANT: set[str] = set()
 
 
 def _cases(table):
@@ -98,7 +95,7 @@ def test_physical_judgement(name: str) -> None:
     assert verdict.hazards == [], verdict.hazards[:3]
 
 
-@pytest.mark.parametrize("name", _cases({k: (UNREPORTED if k in BREAKS_INVARIANT else None) for k in PHYSICAL}))
+@pytest.mark.parametrize("name", _cases(dict.fromkeys(PHYSICAL)))
 def test_a_lost_hold_at_height_was_reported_first(name: str) -> None:
     """Wherever the hold goes with the load up, a fault stands in the record at the scan it goes (invariant 7)."""
     verdict = judge_mod.judge(HERE / f"{name}.yaml", PARAMS_FILE.get(name))

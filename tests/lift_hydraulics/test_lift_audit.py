@@ -73,19 +73,19 @@ def test_a_partial_leak_at_height_is_found_before_the_estop_exposes_it(ratio: fl
 
 def test_a_leak_beginning_just_before_the_estop_is_reported_before_the_hold_is_gone() -> None:
     """The fed monitor has no time (the leak begins one scan before the E-stop): locked, the hold monitor reports
-    the margin gone (P2 below the need x clamp_hold_factor = 2.68 MPa) with the clamps still holding, after B2
-    opening warned; the report comes before the hold is lost (2.44 MPa)."""
+    the margin gone when B2 opens at its reset point (2.8 MPa, above the need x clamp_hold_factor = 2.68 MPa), with
+    the clamps still holding; the report comes before the hold is lost (2.44 MPa)."""
     recs = records(f"duration: 16\nparams: {{clamp_leak_pressure_ratio: 0.9}}\nevents:\n{RAISE_TO_03}"
                    "  - {t: 9.99, fault: clamp_leak, active: true}\n  - {t: 10.0, estop: true}\n")
     assert unannounced_hold_losses(recs) == []
     report = next(r for r in recs if r.fault is not None)
-    assert report.state == "ESTOP" and report.monitor == "hold_margin"
-    assert force_n(report) >= P.load_kg * G and report.clamp_pressure_pa < 1.1 * P.clamp_hold_pressure_pa
+    assert report.state == "ESTOP" and report.monitor == "hold_margin" and not report.b2
+    assert force_n(report) >= P.load_kg * G and report.clamp_pressure_pa <= P.b2_reset_pa
     lost = next(r for r in recs if r.t > 10.0 and force_n(r) < P.load_kg * G)
-    # locked at tau = 5 s from 3.5 MPa: the report at 5 ln(3.5 / 2.683) = 1.33 s, the hold gone at 1.80 s
-    assert report.t == pytest.approx(10.0 + 5.0 * math.log(3.5e6 / P.clamp_hold_fault_pa), abs=0.015)
+    # locked at tau = 5 s from 3.5 MPa: B2 opens at 5 ln(3.5 / 2.8) = 1.12 s, the hold gone at 1.80 s
+    assert report.t == pytest.approx(10.0 + 5.0 * math.log(3.5e6 / P.b2_reset_pa), abs=0.015)
     assert lost.t == pytest.approx(10.0 + 5.0 * math.log(3.5e6 / P.clamp_hold_pressure_pa), abs=0.015)
-    assert next(r for r in recs if r.warning).t < report.t
+    assert next(r for r in recs if r.warning).t <= report.t
 
 
 # --- 2. every scan of Y1 counts; a lowering credits only supplied YN1 time ----------------------------------

@@ -238,7 +238,10 @@ def test_b2_lost_at_height_is_an_error_diagnostic(rig: Rig) -> None:
     rig.run(0.02)
     status = rig.status()
     assert status.level == DiagnosticStatus.ERROR
-    assert status.message == "FAULT: clamp confirmation lost while holding (B2 open)"
+    # the scan B2 drops: confirmation lost; from the next (the clamps locked) the hold monitor's B2 channel
+    assert status.message == "FAULT: clamp confirmation lost while holding (B2 open)" or status.message.startswith(
+        "FAULT: clamp hold margin gone: B2 opened with the clamps locked"
+    ), status.message
     assert _values(status)["injected_faults"] == "b2_stuck_open" and _values(status)["clamped"] == "True"
 
 

@@ -236,9 +236,15 @@ def test_scenario_b2_lost_at_height() -> None:
     hit = at(recs, 8.0)
     assert hit.state == "FAULT" and hit.fault == "clamp confirmation lost while holding (B2 open)"
     assert drives_nothing(hit)
-    assert at(recs, 9.0).refused.startswith("lower refused: fault latched (clamp confirmation lost")
-    assert at(recs, 10.01).fault.startswith("clamp channels disagree: B2 open, P2 3.50 MPa")
-    assert at(recs, 12.0).refused.startswith("lower refused: fault latched (clamp channels disagree")
+    # locked, B2 open is the hold monitor's second channel: the hold margin is reported from the next scan
+    assert at(recs, 8.01).fault.startswith("clamp hold margin gone: B2 opened with the clamps locked (P2 reads 3.500")
+    assert at(recs, 9.0).refused.startswith("lower refused: fault latched (clamp hold margin gone")
+    assert at(recs, 10.0).refused.startswith("reset refused: the clamp hold is lost with the load off home")
+    assert at(recs, 10.5).state == "FAULT_HOLD" and _fed_holding(at(recs, 10.5))
+    # the lowering home is accepted on P2, and the channel discrepancy (B2 open, P2 full) stops it in its first scan
+    assert at(recs, 12.0).state == "FAULT_LOWERING"
+    stopped = at(recs, 12.01)
+    assert stopped.state == "FAULT_HOLD" and stopped.fault.startswith("clamp channels disagree: B2 open, P2 3.50 MPa")
     assert all(r.clamped and r.position_m > 0.15 for r in recs if r.t >= 6.0)
 
 
@@ -272,8 +278,15 @@ def test_scenario_b2_chatter() -> None:
     fault = first(recs, lambda r: r.state == "FAULT")
     assert fault.t == pytest.approx(4.0) and fault.fault == "clamp confirmation lost while raising (B2 open)"
     assert drives_nothing(fault)
-    assert at(recs, 6.5).refused == "lower refused: clamps not confirmed (B2 open)"
-    assert not any(r.y1 or r.yn1 for r in between(recs, 4.0, 7.0))
+    # the next open bounce, locked, reports the hold margin gone, once: bouncing made again does not re-arm it
+    reports = [r for r in between(recs, 4.0, 7.0) if r.monitor == "hold_margin" and r.fault != at(recs, r.t - 0.01).fault]
+    assert [round(r.t, 2) for r in reports] == [4.02]
+    assert at(recs, 5.0).refused.startswith("reset refused: the clamp hold is lost with the load off home")
+    assert at(recs, 5.5).state == "FAULT_HOLD" and at(recs, 6.5).state == "FAULT_LOWERING"
+    home = first(recs, lambda r: r.t > 6.5 and r.state == "FAULT")
+    assert home.a1 and drives_nothing(home) and home.position_m <= P.release_safe_height_m
+    assert not any(r.y1 for r in between(recs, 4.0, 20.0))
+    assert at(recs, 8.0).state == "HELD" and at(recs, 8.51).state == "CLAMPED"
     assert recs[-1].state == "UNCLAMPED" and recs[-1].a1
     assert_clamps_open_only_at_home(recs)
 
@@ -424,7 +437,7 @@ def test_scenario_clamp_leak_partial() -> None:
     warned = first(recs, lambda r: r.warning is not None)
     margin = first(recs, lambda r: r.monitor == "hold_margin")
     lost = first(recs, lambda r: r.t > 10.0 and not r.clamped)
-    assert 15.0 < warned.t < margin.t < lost.t and margin.clamped  # reported while it still held
+    assert 15.0 < warned.t <= margin.t < lost.t and margin.clamped  # reported while it still held (B2 opening)
     assert at(recs, 15.0).state == "ESTOP" and all(drives_nothing(r) for r in between(recs, 15.0, 28.0))
     # after the repair the reset acknowledges the E-stop, not the hold fault; a clamp feeds the clamps again
     assert at(recs, 27.0).state == "FAULT" and "the clamp hold is lost with the load off home" in at(recs, 27.0).refused

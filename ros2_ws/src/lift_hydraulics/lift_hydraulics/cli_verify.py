@@ -198,12 +198,14 @@ def parse_part(text: str) -> tuple[int, int]:
 
 
 def _detection_run(config: str, params: LiftParams, fault: Fault, phase: Phase, delay: float) -> Run | str:
-    """One fault in one phase of ``detection_sweep.runs_of``, as one job; a broken invariant is its message."""
+    """One fault (of ``MEASURED``) in one phase (of ``PHASES``) on one configuration, as one job; a broken invariant
+    is its message."""
     from lift_hydraulics import detection_sweep
+    from lift_hydraulics.invariants import InvariantError
 
     try:
         return detection_sweep.drive(params, fault, phase, delay, config)
-    except detection_sweep.InvariantError as exc:
+    except InvariantError as exc:
         return f"{config}, {fault.value} while {phase.value}: {str(exc)[:600]}"
 
 

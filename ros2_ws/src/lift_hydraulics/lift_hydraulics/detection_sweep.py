@@ -12,7 +12,6 @@ of them is the fault table's column (``lift-verify detection --json results/dete
 
 from __future__ import annotations
 
-import functools
 import hashlib
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -20,7 +19,7 @@ from pathlib import Path
 from lift_hydraulics.detection import DEMANDS
 from lift_hydraulics.emulator import EmulatorState, scan
 from lift_hydraulics.interlock import InterlockConfig
-from lift_hydraulics.invariants import Checker, InvariantError
+from lift_hydraulics.invariants import Checker
 from lift_hydraulics.lift_faults import Fault
 from lift_hydraulics.lift_params import LiftParams
 from lift_hydraulics.scenario import check_scan
@@ -128,19 +127,6 @@ def drive(params: LiftParams, fault: Fault, phase: Phase, delay: float, config: 
     return Run(config, fault, phase, worst_ns / 1e9, max(bounds), k)
 
 
-def runs_of(config: str, params: LiftParams) -> list[Run | str]:
-    """Every fault in every phase, on one configuration; a broken invariant is its message instead of a run."""
-    out: list[Run | str] = []
-    for fault in MEASURED:
-        for phase, delay in PHASES:
-            try:
-                out.append(drive(params, fault, phase, delay, config))
-            except InvariantError as exc:
-                out.append(f"{config}, {fault.value} while {phase.value}: {str(exc)[:600]}")
-    return out
-
-
-@functools.cache
 def fingerprint() -> str:
     """A hash of the code the measurement runs (docstrings and comments aside), as for the exploration."""
     here = Path(__file__).parent

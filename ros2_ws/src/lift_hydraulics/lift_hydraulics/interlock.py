@@ -44,6 +44,12 @@ Signals and their plausibility (PLCopen SF_Equivalent style, two diverse channel
   home cannot tell a short raise from none), a raise needs it below the stall time (it is the
   raise's stall timer), and a lowering at home is possible while it is above 0.
 
+Hold monitor (HOLD_MARGIN): with the clamps armed, P2 below the hold fault point (the load's need x
+``clamp_hold_factor``), or B2 open while they are locked (:data:`LOCKED`: HELD and the latched stops but
+FAULT_HOLD), latches a fault at once. B2's reset point lies above the hold fault point, so B2 is the diverse channel
+that a P2 frozen high cannot blind, and it does not wait for the clamp discrepancy time (a fast leak would empty the
+clamps before that). Reported once per locked period: a chattering B2 bouncing made again does not re-arm it.
+
 Holding fault (issue 27, attack findings 5 and 6): a clamp-pressure fault found with the load off home
 while Y2 feeds (:data:`HOLD_KEEPING`) latches FAULT_HOLD instead of FAULT, since a stop would let a leak
 the pump makes up for empty the locked clamps with the load up; only a lowering home (FAULT_LOWERING,
@@ -171,9 +177,9 @@ class Guard(str, Enum):
     NOT_HOME = "not_home"  # not both A1 and X1 at home
     NOT_TOP = "not_top"
     ESTOP_RELEASED = "estop_released"
-    HOLD_KEPT = "hold_kept"  # not (clamps armed, the load off home by A1 or X1, P2 below the hold fault point)
+    HOLD_KEPT = "hold_kept"  # not (clamps armed, the load off home by A1 or X1, the hold low by P2 or B2)
     FED_HOLD = "fed_hold"  # P2 at least the load's need plus P2's tolerance: the fed clamps hold the load
-    HOLD_LOST = "hold_lost"  # the clamps armed, the load off home by A1 or X1, P2 below the hold fault point
+    HOLD_LOST = "hold_lost"  # the clamps armed, the load off home by A1 or X1, the hold low by P2 or B2
 
 
 class Monitor(str, Enum):
@@ -222,6 +228,9 @@ FEEDING: frozenset[Mode] = frozenset(m for m, c in COILS.items() if c.y2 and c.p
 #: Where the clamps are meant to hold with the clamp valve centred and the pump off (once they were confirmed), and
 #: FAULT_HOLD (fed, but a latched stop: the hold margin reports there).
 CENTRED: frozenset[Mode] = frozenset({Mode.HELD}) | LATCHED
+#: Where the clamps are locked: the valve centred and the pump off, so their pressure can only fall (B2 opening there
+#: is the hold going; FAULT_HOLD feeds them).
+LOCKED: frozenset[Mode] = CENTRED - {Mode.FAULT_HOLD}
 #: Where the hold monitor watches the clamps once confirmed: locked, or fed again without the confirmation (a
 #: clamp from HELD: a leak may take the pressure down while the pump feeds it).
 UNCONFIRMED_HOLD: frozenset[Mode] = CENTRED | {Mode.CLAMPING}
@@ -684,7 +693,7 @@ class InterlockState:
     feed_low_ns: int = 0  # how long P2 has read below the fed clamps' least pressure (capped at the feed time)
     feed_ok_ns: int = 0  # how long P2 has read at least that while Y2 feeds, in a row (capped at the feed time)
     hold_armed: bool = False  # the clamps were confirmed and no release began since: they must hold when locked
-    hold_reported: bool = False  # the hold monitor reported P2 below its fault point, and it is still there
+    hold_reported: bool = False  # the hold monitor reported the hold low, and it still is (or the clamps stay locked)
 
 
 @dataclass(frozen=True)
@@ -754,9 +763,9 @@ class Signals(NamedTuple):
     feed_low_ns: int
     feed_ok_ns: int
     feed_proven: bool  # feed_ok_ns has reached the feed time: a raise may start
-    hold_low: bool  # the clamps are armed and P2 reads below the hold monitor's fault point
+    hold_low: bool  # the clamps armed, and P2 below the hold monitor's fault point or B2 open with them locked
     hold_reported: bool
-    hold_lost_up: bool  # the clamps armed, the load off home (A1 or X1), P2 below the hold fault point
+    hold_lost_up: bool  # hold_low with the load off home (A1 or X1)
     fed_hold: bool  # P2 at least the load's need plus P2's tolerance
 
 
@@ -811,9 +820,14 @@ def _signals(state: InterlockState, inputs: Inputs, dt_ns: int, cfg: InterlockCo
     )
     # ... and a raise needs them proven there: P2 at or above that point, Y2 feeding, for the feed time in a row.
     feed_ok = min(cfg.feed_time_ns, state.feed_ok_ns + dt_ns) if state.mode in FEEDING and p2 >= cfg.feed_min_pa else 0
-    hold_low = state.hold_armed and p2 < cfg.hold_fault_pa
-    # The cause of a hold fault, present: the clamps armed, the load off home by either channel, P2 below the
-    # hold fault point (the need x clamp_hold_factor). A reset is refused then.
+    # The hold is watched on both clamp channels. P2 below the hold fault point says it is going; so does B2 opening
+    # while the clamps are locked (valve centred, pump off: their pressure can only fall), since B2's reset point lies
+    # above the hold fault point (a cross-check of the parameters). B2 is then the diverse channel that a P2 frozen
+    # high cannot blind, and it reports at once, not after the clamp discrepancy time.
+    hold_low = state.hold_armed and (p2 < cfg.hold_fault_pa or (state.mode in LOCKED and not b2))
+    # The cause of a hold fault, present: the clamps armed, the load off home by either channel, the hold low (P2
+    # below the hold fault point, the need x clamp_hold_factor, or B2 open with the clamps locked). A reset is
+    # refused then.
     hold_lost_up = hold_low and not (a1 and x1_home)
     return Signals(
         estop=inputs.estop or inputs.command is Command.ESTOP,
@@ -849,7 +863,9 @@ def _signals(state: InterlockState, inputs: Inputs, dt_ns: int, cfg: InterlockCo
         feed_ok_ns=feed_ok,
         feed_proven=feed_ok >= cfg.feed_time_ns,
         hold_low=hold_low,
-        hold_reported=state.hold_reported and hold_low,
+        # Once reported, a locked hold stays reported: their pressure does not come back, and a chattering B2 that
+        # bounces made again does not re-arm the report (nor refuse every other reset as "reported in this scan").
+        hold_reported=state.hold_reported and (hold_low or state.mode in LOCKED),
         hold_lost_up=hold_lost_up,
         fed_hold=p2 >= cfg.hold_need_pa + cfg.p2_tolerance_pa,
     )
@@ -911,6 +927,12 @@ def _monitor_reason(
             )
     elif monitor is Monitor.HOLD_MARGIN:
         if sig.hold_low and not sig.hold_reported:
+            if sig.p2_pa >= cfg.hold_fault_pa:
+                return (
+                    f"clamp hold margin gone: B2 opened with the clamps locked (P2 reads {sig.p2_pa / 1e6:.3f} MPa); "
+                    f"the pressure is below B2's reset point {cfg.b2_reset_pa / 1e6:.3f} MPa and falling (the load "
+                    f"needs {cfg.hold_need_pa / 1e6:.3f} MPa; a leak, or P2 or B2 failed?)"
+                )
             return (
                 f"clamp hold margin gone: P2 {sig.p2_pa / 1e6:.3f} MPa, below {cfg.hold_fault_pa / 1e6:.3f} MPa "
                 f"(the load needs {cfg.hold_need_pa / 1e6:.3f} MPa; a leak?)"
@@ -1026,8 +1048,9 @@ def _guard_reason(guard: Guard, sig: Signals, cfg: InterlockConfig) -> str:
         return f"at end of stroke (transducer reads {sig.x1_m:.3f} m)"
     if guard is Guard.HOLD_KEPT:
         return (
-            f"the clamp hold is lost with the load off home (P2 {sig.p2_pa / 1e6:.3f} MPa, below the hold fault "
-            f"point; A1 {'made' if sig.a1 else 'open'}, transducer {sig.x1_m:.3f} m): the fault's cause is present"
+            f"the clamp hold is lost with the load off home (P2 {sig.p2_pa / 1e6:.3f} MPa, B2 "
+            f"{'made' if sig.b2 else 'open'}: below the hold fault point; A1 {'made' if sig.a1 else 'open'}, "
+            f"transducer {sig.x1_m:.3f} m): the fault's cause is present"
         )
     if guard is Guard.HOLD_LOST:
         return "the clamps are not losing their hold with the load up (a fault latched; reset required)"
@@ -1191,7 +1214,10 @@ def step(state: InterlockState, inputs: Inputs, dt_ns: int, config: InterlockCon
         True if mode is Mode.RELEASING else False if mode in (Mode.CLAMPED, Mode.UNCLAMPED) else state.release_begun
     )
     hold_armed = True if mode in CONFIRMED else False if mode in (Mode.RELEASING, Mode.UNCLAMPED) else state.hold_armed
-    hold_reported = sig.hold_low and (sig.hold_reported or Monitor.HOLD_MARGIN in (monitor, fault_monitor))
+    reported = sig.hold_reported or Monitor.HOLD_MARGIN in (monitor, fault_monitor)
+    # ... until the clamps leave the locked modes, or a reset acknowledges it (a new hold loss is reported again).
+    still_locked = mode in LOCKED and state.mode in LOCKED and accepted not in _RESETS
+    hold_reported = reported and (sig.hold_low or (still_locked and sig.hold_reported))
     if mode is Mode.CLAMPING:
         stroke_check = state.stroke_check if state.mode is Mode.CLAMPING else state.mode is Mode.UNCLAMPED
     else:

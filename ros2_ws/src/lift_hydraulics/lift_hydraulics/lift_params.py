@@ -104,7 +104,9 @@ class LiftParams:
     clamp_travel_m: float = param(
         design.CLAMP_TRAVEL_M, "clamp travel from open to contact with the workpiece, m", gt=0.0, le=1.0
     )
-    clamp_flow_m3_s: float = param(design.CLAMP_FLOW_M3_S, "pump flow to the clamp circuit, m^3/s", gt=0.0, le=0.01)
+    # at least a tenth of the design's flow (a clamp stroke of 16 s): slower is another machine, whose clamp
+    # watchdog would be counted in hours
+    clamp_flow_m3_s: float = param(design.CLAMP_FLOW_M3_S, "pump flow to the clamp circuit, m^3/s", ge=4e-6, le=0.01)
     clamp_supply_pressure_pa: float = param(
         design.P_CLAMP_PA, "clamp circuit pressure (reducing valve), Pa", gt=0.0, le=40e6
     )

@@ -1,9 +1,12 @@
 # Hazard "B2 dropping while idling at height returns silently to CLAMPING": B2 sticks open while
 # the lift holds at height.
 # Expected: the fault "clamp confirmation lost while holding (B2 open)" latches in the scan B2
-# drops (state FAULT, reported as ERROR by lift_node); the load and the clamps hold; lowering is
-# refused; after the reset the open switch against P2's full pressure is a clamp channel
-# discrepancy, a fault of its own, so clamp and lower are refused and the lift stays held at height.
+# drops (state FAULT, reported as ERROR by lift_node); the load and the clamps hold. Locked, B2
+# open is the hold monitor's second channel: from the next scan the fault reads "clamp hold margin
+# gone" (B2 cannot tell a failed switch from a leak), lowering is refused, and with the load off
+# home so is the reset. A clamp feeds the clamps again (FAULT_HOLD); the lowering home is accepted
+# on P2's fed pressure, but the open switch against P2's full pressure is a clamp channel
+# discrepancy that stops it in its first scan: the lift stays at height with the clamps fed.
 duration: 14.0
 events:
   - {t: 0.5, cmd: clamp}
