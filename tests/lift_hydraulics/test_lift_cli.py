@@ -12,6 +12,7 @@ from __future__ import annotations
 import json
 import os
 import shutil
+import signal
 import subprocess
 from pathlib import Path
 
@@ -19,6 +20,7 @@ import pytest
 import yaml
 
 import lift_hydraulics
+from lift_hydraulics import detection_sweep
 
 SCENARIOS = Path(lift_hydraulics.__file__).parent / "scenarios"
 NORMAL = SCENARIOS / "normal_cycle.yaml"
@@ -32,7 +34,17 @@ def _tool(name: str) -> str:
 
 
 def _run(*args: str, timeout: float = 120.0) -> subprocess.CompletedProcess:
-    return subprocess.run([_tool(args[0]), *args[1:]], capture_output=True, text=True, timeout=timeout)
+    """The console script in a session of its own: on a timeout its whole group (the sweep's pool workers, forked)
+    is killed, not only the script."""
+    proc = subprocess.Popen([_tool(args[0]), *args[1:]], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
+    try:
+        out, err = proc.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.communicate()
+        raise
+    return subprocess.CompletedProcess(proc.args, proc.returncode, out, err)
 
 
 @pytest.mark.parametrize("what", ["explore", "detection"])
@@ -142,6 +154,8 @@ def test_a_resumed_detection_runs_only_what_the_shipped_code_has_not_measured(tm
     """A recorded half with one row made stale (another code's fingerprint) and one removed: --resume keeps the
     rest, measures those two again, and the file ends equal to the recording (the measurement is deterministic)."""
     recorded = json.loads((PACKAGE / "results" / "detection_1of2.json").read_text())
+    code = detection_sweep.fingerprint()  # stale, the resume would measure the whole half again (an hour's work)
+    assert {row["code"] for row in recorded} == {code}, "results/detection_1of2.json is stale: record it again"
     defaults = [i for i, row in enumerate(recorded) if row["config"] == "defaults"]  # the cheapest runs
     doctored = [dict(row) for row in recorded]
     doctored[defaults[0]]["code"] = "0000000000000000"
