@@ -60,10 +60,11 @@ AT_TOP = (P.stroke_m - P.top_band_m, "", 14.0, 20.0, 19.0, 33.0)
 
 
 @pytest.mark.parametrize("where", [AT_01, AT_TOP], ids=["0.1m", "top"])
-@pytest.mark.parametrize("ratio", [0.73, 0.8, 0.9, RATIO_TOP - 1e-6])
+@pytest.mark.parametrize("ratio", [0.8, 0.9, RATIO_TOP - 1e-6])
 def test_a_leak_found_while_fed_keeps_the_hold_and_lowers_home(ratio: float, where: tuple) -> None:
-    """From a ratio whose fed pressure P2 can show holds the load (the need plus P2's tolerance: 0.7253) to the top
-    of the declared range, at 0.1 m and at the top of the stroke: the fed monitor finds the leak, the clamps stay fed
+    """From a ratio whose fed pressure both clamp channels show holds the load (B2 made: at least its reset point,
+    0.8 of the supply) to the top of the declared range, at 0.1 m and at the top of the stroke: the fed monitor finds
+    the leak, the clamps stay fed
     (force at or above the weight every scan with the load up), a reset is refused while the load is up, the lowering
     brings it home with the clamps holding, and there the lift settles with the pump off and every valve centred;
     the reset is then accepted."""
@@ -93,6 +94,31 @@ def test_a_leak_found_while_fed_keeps_the_hold_and_lowers_home(ratio: float, whe
     assert all(r.position_m <= p.release_safe_height_m for r in settled)
     end = recs[-1]
     assert end.state == "HELD" and end.fault is None  # at home the reset is accepted
+
+
+def test_a_leak_that_only_p2_shows_holding_stays_up_fed() -> None:
+    """Between the need plus P2's tolerance (0.7253 of the supply) and B2's reset point (0.8): fed, the clamps hold
+    the load, but B2 opens, so only P2 says so. The lowering out of FAULT_HOLD needs both channels (a P2 frozen in
+    that band would lower a load the clamps no longer hold): a lowering under way stops in the scan B2 opens
+    (2.555 + 0.945 exp(-t / 5 s) MPa reaches 2.8 MPa 6.75 s into the leak), a later one is refused with that reason,
+    and the load stays up, the clamps fed and holding, the pump running, until the leak is repaired."""
+    ratio = 0.73
+    p, recs = records(f"duration: 20\nparams: {{clamp_leak_pressure_ratio: {ratio}}}\nevents:\n"
+                      "  - {t: 0.5, cmd: clamp}\n  - {t: 3.0, cmd: raise}\n  - {t: 6.0, cmd: stop}\n"
+                      "  - {t: 6.0, fault: clamp_leak, active: true}\n  - {t: 12.0, cmd: lower}\n"
+                      "  - {t: 13.5, cmd: stop}\n  - {t: 15.0, cmd: lower}\n")
+    assert need_pa(p) + p.p2_tolerance_pa <= ratio * p.clamp_supply_pressure_pa < p.b2_reset_pa
+    after = [r for r in recs if r.t >= 6.0 - 1e-9]
+    assert all(held(r, p) for r in after) and not any(r.y1 or r.yn2 for r in after)
+    opened = next(r for r in after if not r.b2)
+    assert opened.t == pytest.approx(6.0 + 5.0 * math.log(0.945 / 0.245), abs=0.015)
+    assert min(recs, key=lambda r: abs(r.t - 12.5)).state == "FAULT_LOWERING"  # B2 still made: both channels show the hold
+    assert opened.state == "FAULT_HOLD" and not opened.yn1 and opened.position_m > p.release_safe_height_m
+    lower = min(recs, key=lambda r: abs(r.t - 15.0))
+    assert lower.state == "FAULT_HOLD" and lower.refused.startswith("lower refused: P2 reads 2.7")
+    assert "B2 open" in lower.refused, lower.refused
+    assert not any(r.yn1 for r in recs if r.t >= opened.t - 1e-9)
+    assert recs[-1].state == "FAULT_HOLD" and recs[-1].y2 and recs[-1].pump and held(recs[-1], p)
 
 
 def test_at_a_ratio_whose_fed_pressure_does_not_hold_nothing_moves_unheld() -> None:

@@ -241,10 +241,10 @@ def test_scenario_b2_lost_at_height() -> None:
     assert at(recs, 9.0).refused.startswith("lower refused: fault latched (clamp hold margin gone")
     assert at(recs, 10.0).refused.startswith("reset refused: the clamp hold is lost with the load off home")
     assert at(recs, 10.5).state == "FAULT_HOLD" and _fed_holding(at(recs, 10.5))
-    # the lowering home is accepted on P2, and the channel discrepancy (B2 open, P2 full) stops it in its first scan
-    assert at(recs, 12.0).state == "FAULT_LOWERING"
-    stopped = at(recs, 12.01)
-    assert stopped.state == "FAULT_HOLD" and stopped.fault.startswith("clamp channels disagree: B2 open, P2 3.50 MPa")
+    # the lowering home needs both channels to show the hold: B2 open, it is refused
+    refused = at(recs, 12.0)
+    assert refused.state == "FAULT_HOLD" and refused.refused.startswith("lower refused: P2 reads 3.500 MPa, B2 open")
+    assert not any(r.yn1 for r in recs) and recs[-1].state == "FAULT_HOLD" and _fed_holding(recs[-1])
     assert all(r.clamped and r.position_m > 0.15 for r in recs if r.t >= 6.0)
 
 
@@ -281,12 +281,15 @@ def test_scenario_b2_chatter() -> None:
     # the next open bounce, locked, reports the hold margin gone, once: bouncing made again does not re-arm it
     reports = [r for r in between(recs, 4.0, 7.0) if r.monitor == "hold_margin" and r.fault != at(recs, r.t - 0.01).fault]
     assert [round(r.t, 2) for r in reports] == [4.02]
+    # ... nor clear it: a reset with the load up is refused in every scan, made or open
     assert at(recs, 5.0).refused.startswith("reset refused: the clamp hold is lost with the load off home")
-    assert at(recs, 5.5).state == "FAULT_HOLD" and at(recs, 6.5).state == "FAULT_LOWERING"
-    home = first(recs, lambda r: r.t > 6.5 and r.state == "FAULT")
+    assert at(recs, 5.5).state == "FAULT_HOLD" and not any(r.yn1 for r in between(recs, 4.0, 8.0))
+    # the chatter stopped, both channels show the fed hold: the lowering home, then reset, clamp and release
+    assert at(recs, 8.0).state == "FAULT_LOWERING"
+    home = first(recs, lambda r: r.t > 8.0 and r.state == "FAULT")
     assert home.a1 and drives_nothing(home) and home.position_m <= P.release_safe_height_m
     assert not any(r.y1 for r in between(recs, 4.0, 20.0))
-    assert at(recs, 8.0).state == "HELD" and at(recs, 8.51).state == "CLAMPED"
+    assert at(recs, 10.0).state == "HELD" and at(recs, 10.51).state == "CLAMPED"
     assert recs[-1].state == "UNCLAMPED" and recs[-1].a1
     assert_clamps_open_only_at_home(recs)
 
@@ -404,17 +407,19 @@ def test_scenario_clamp_leak() -> None:
     assert fault.t == pytest.approx(5.0 + 5.0 * math.log(1.75 / 1.60) + 0.2, abs=0.015)
     assert fault.fault.startswith("clamp pressure low while fed: P2 3.29 MPa, below 3.35 MPa") and fault.b2
     assert fault.clamped and fault.state == "FAULT_HOLD" and _fed_holding(fault)  # the load up: the feed is kept
-    # the lowering home is accepted while P2 shows the fed clamps hold (the need plus P2's tolerance) and stops at it
-    assert at(recs, 8.0).state == "FAULT_LOWERING"
-    stopped = first(recs, lambda r: r.t > 8.0 and r.state == "FAULT_HOLD")
-    assert stopped.p2_pa < P.clamp_hold_pressure_pa + P.p2_tolerance_pa and stopped.clamped
-    assert 0.05 < stopped.position_m < fault.position_m
+    # the lowering home is accepted while both channels show the fed clamps hold (B2 made, P2 at least the need plus
+    # its tolerance) and stops in the scan B2 opens (2.8 MPa, 5 ln(1.75 / 1.05) = 2.55 s into the leak)
+    assert at(recs, 7.0).state == "FAULT_LOWERING"
+    stopped = first(recs, lambda r: r.t > 7.0 and r.state == "FAULT_HOLD")
+    assert stopped.t == pytest.approx(5.0 + 5.0 * math.log(1.75 / 1.05), abs=0.015) and not stopped.b2
+    assert stopped.clamped and 0.05 < stopped.position_m < fault.position_m
+    assert at(recs, 8.0).refused.startswith("lower refused: P2 reads 2.71") and "B2 open" in at(recs, 8.0).refused
     # fed at 1.75 MPa the leak is more than the pump makes up for: the hold margin is reported before the hold goes,
     # and nothing moves unheld
     margin = first(recs, lambda r: r.monitor == "hold_margin")
     lost = first(recs, lambda r: r.t > 5.0 and not r.clamped)
     assert margin.t < lost.t and margin.clamp_pressure_pa > P.clamp_hold_pressure_pa
-    assert margin.fault.startswith("clamp hold margin gone: P2 2.53")
+    assert margin.fault.startswith("clamp hold margin gone: P2 2.68")  # at the fault point, the need x 1.1
     assert first(recs, lambda r: r.warning is not None).t < margin.t  # B2 opening warned first
     assert all(not r.yn1 for r in recs if 5.0 < r.t and not r.clamped)
     # repaired, the feed brings the pressure back: the lowering goes home and the lift settles with the pump off

@@ -45,15 +45,19 @@ Signals and their plausibility (PLCopen SF_Equivalent style, two diverse channel
   raise's stall timer), and a lowering at home is possible while it is above 0.
 
 Hold monitor (HOLD_MARGIN): with the clamps armed, P2 below the hold fault point (the load's need x
-``clamp_hold_factor``), or B2 open while they are locked (:data:`LOCKED`: HELD and the latched stops but
-FAULT_HOLD), latches a fault at once. B2's reset point lies above the hold fault point, so B2 is the diverse channel
-that a P2 frozen high cannot blind, and it does not wait for the clamp discrepancy time (a fast leak would empty the
-clamps before that). Reported once per locked period: a chattering B2 bouncing made again does not re-arm it.
+``clamp_hold_factor``), or B2 open while they are locked or confirmed (:data:`B2_WATCHED`), latches a fault at once.
+B2's reset point lies above the hold fault point, so B2 is the diverse channel that a P2 frozen high cannot blind,
+and it does not wait for the clamp discrepancy time (a fast leak would empty the clamps before that). Reported once
+per locked period, and the report stands while they stay locked (a chattering B2 bouncing made again neither re-arms
+it nor clears it): with the load off home a reset is refused until the clamps are fed again. The lowering home out of
+FAULT_HOLD needs both channels to show the hold (``fed_hold``: P2 at the need plus its tolerance, and B2 made, or
+B2 open in its switching band with P2 refilling there from below its reset point).
 
 Holding fault (issue 27, attack findings 5 and 6): a clamp-pressure fault found with the load off home
 while Y2 feeds (:data:`HOLD_KEEPING`) latches FAULT_HOLD instead of FAULT, since a stop would let a leak
 the pump makes up for empty the locked clamps with the load up; only a lowering home (FAULT_LOWERING,
-guarded by ``fed_hold``: P2 at least the need plus its tolerance) leaves it, and home it settles in FAULT.
+guarded by ``fed_hold``: P2 at least the need plus its tolerance, B2 agreeing) leaves it, and home it settles in
+FAULT.
 A reset is refused while the hold is lost with the load off home (``hold_kept``); in ESTOP and
 POWER_RESTORED it then acknowledges the stop only (``reset_hold_lost``, to FAULT), and a clamp command
 in FAULT feeds the clamps again (``hold_lost``, to FAULT_HOLD).
@@ -178,7 +182,7 @@ class Guard(str, Enum):
     NOT_TOP = "not_top"
     ESTOP_RELEASED = "estop_released"
     HOLD_KEPT = "hold_kept"  # not (clamps armed, the load off home by A1 or X1, the hold low by P2 or B2)
-    FED_HOLD = "fed_hold"  # P2 at least the load's need plus P2's tolerance: the fed clamps hold the load
+    FED_HOLD = "fed_hold"  # P2 at least the need plus its tolerance, B2 made (or refilling): the fed clamps hold
     HOLD_LOST = "hold_lost"  # the clamps armed, the load off home by A1 or X1, the hold low by P2 or B2
 
 
@@ -231,6 +235,10 @@ CENTRED: frozenset[Mode] = frozenset({Mode.HELD}) | LATCHED
 #: Where the clamps are locked: the valve centred and the pump off, so their pressure can only fall (B2 opening there
 #: is the hold going; FAULT_HOLD feeds them).
 LOCKED: frozenset[Mode] = CENTRED - {Mode.FAULT_HOLD}
+#: Where, with the clamps armed, B2 open says their pressure fell below B2's reset point: locked, or fed and confirmed
+#: (there it is a lost confirmation too), and the scan of a power return (the clamps were locked while it was off).
+#: Not in CLAMPING, FAULT_HOLD and FAULT_LOWERING, where the feed may be building the pressure up again.
+B2_WATCHED: frozenset[Mode] = LOCKED | CONFIRMED | {Mode.POWER_OFF}
 #: Where the hold monitor watches the clamps once confirmed: locked, or fed again without the confirmation (a
 #: clamp from HELD: a leak may take the pressure down while the pump feeds it).
 UNCONFIRMED_HOLD: frozenset[Mode] = CENTRED | {Mode.CLAMPING}
@@ -404,7 +412,7 @@ def _check_rows(table: Mapping[tuple[Mode, Event], Rule]) -> None:
         if getattr(table.get((mode, Event.FAULT)), "target", None) is not Mode.FAULT:
             raise TransitionTableError(f"{mode.value}: a fault must lead to FAULT")
     # The lowering out of a holding fault: the clamps are not confirmed (the leak), so FED_HOLD (P2, its tolerance
-    # aside, at least what the load needs while Y2 feeds) stands in for CLAMPS_CONFIRMED.
+    # aside, at least what the load needs while Y2 feeds, B2 agreeing) stands in for CLAMPS_CONFIRMED.
     need = {
         Mode.RAISING: (
             Mode.CLAMPED,
@@ -765,8 +773,8 @@ class Signals(NamedTuple):
     feed_proven: bool  # feed_ok_ns has reached the feed time: a raise may start
     hold_low: bool  # the clamps armed, and P2 below the hold monitor's fault point or B2 open with them locked
     hold_reported: bool
-    hold_lost_up: bool  # hold_low with the load off home (A1 or X1)
-    fed_hold: bool  # P2 at least the load's need plus P2's tolerance
+    hold_lost_up: bool  # hold_low (or reported, the clamps locked) with the load off home (A1 or X1)
+    fed_hold: bool  # P2 at least the load's need plus its tolerance, and B2 made (or P2 refilling in B2's band)
 
 
 def _signals(state: InterlockState, inputs: Inputs, dt_ns: int, cfg: InterlockConfig) -> Signals:
@@ -824,11 +832,20 @@ def _signals(state: InterlockState, inputs: Inputs, dt_ns: int, cfg: InterlockCo
     # while the clamps are locked (valve centred, pump off: their pressure can only fall), since B2's reset point lies
     # above the hold fault point (a cross-check of the parameters). B2 is then the diverse channel that a P2 frozen
     # high cannot blind, and it reports at once, not after the clamp discrepancy time.
-    hold_low = state.hold_armed and (p2 < cfg.hold_fault_pa or (state.mode in LOCKED and not b2))
+    hold_low = state.hold_armed and (p2 < cfg.hold_fault_pa or (state.mode in B2_WATCHED and not b2))
+    # Once reported, a locked hold stays reported: their pressure does not come back, and a chattering B2 that
+    # bounces made again does not re-arm the report, nor make a reset's fate depend on the scan it falls in.
+    hold_reported = state.hold_reported and (hold_low or state.mode in LOCKED)
     # The cause of a hold fault, present: the clamps armed, the load off home by either channel, the hold low (P2
     # below the hold fault point, the need x clamp_hold_factor, or B2 open with the clamps locked). A reset is
     # refused then.
-    hold_lost_up = hold_low and not (a1 and x1_home)
+    hold_lost_up = (hold_low or hold_reported) and not (a1 and x1_home)
+    # For a motion with the hold in doubt (the lowering out of FAULT_HOLD) both channels must show the hold, P2
+    # alone frozen high would lower a load the leaking clamps no longer hold: B2 made (the pressure above its reset
+    # point, which lies above the hold fault point), or B2 open in its switching band with P2 there too and P2's
+    # comparator open as well (the pressure rising from below the reset point, as after a clamp fed the clamps again
+    # with a leak the pump makes up for below B2's set point); a P2 frozen while made disagrees with an open B2.
+    refilled = p2 >= cfg.b2_reset_pa and not p2_made and not clamp_error
     return Signals(
         estop=inputs.estop or inputs.command is Command.ESTOP,
         release_begun=state.release_begun,
@@ -863,11 +880,9 @@ def _signals(state: InterlockState, inputs: Inputs, dt_ns: int, cfg: InterlockCo
         feed_ok_ns=feed_ok,
         feed_proven=feed_ok >= cfg.feed_time_ns,
         hold_low=hold_low,
-        # Once reported, a locked hold stays reported: their pressure does not come back, and a chattering B2 that
-        # bounces made again does not re-arm the report (nor refuse every other reset as "reported in this scan").
-        hold_reported=state.hold_reported and (hold_low or state.mode in LOCKED),
+        hold_reported=hold_reported,
         hold_lost_up=hold_lost_up,
-        fed_hold=p2 >= cfg.hold_need_pa + cfg.p2_tolerance_pa,
+        fed_hold=p2 >= cfg.hold_need_pa + cfg.p2_tolerance_pa and (b2 or refilled),
     )
 
 
@@ -1055,7 +1070,10 @@ def _guard_reason(guard: Guard, sig: Signals, cfg: InterlockConfig) -> str:
     if guard is Guard.HOLD_LOST:
         return "the clamps are not losing their hold with the load up (a fault latched; reset required)"
     if guard is Guard.FED_HOLD:
-        return f"P2 reads {sig.p2_pa / 1e6:.3f} MPa: the fed clamps do not surely hold the load"
+        return (
+            f"P2 reads {sig.p2_pa / 1e6:.3f} MPa, B2 {'made' if sig.b2 else 'open'}: the fed clamps do not surely "
+            "hold the load (both channels must show it)"
+        )
     return "E-stop still pressed"
 
 
@@ -1215,9 +1233,9 @@ def step(state: InterlockState, inputs: Inputs, dt_ns: int, config: InterlockCon
     )
     hold_armed = True if mode in CONFIRMED else False if mode in (Mode.RELEASING, Mode.UNCLAMPED) else state.hold_armed
     reported = sig.hold_reported or Monitor.HOLD_MARGIN in (monitor, fault_monitor)
-    # ... until the clamps leave the locked modes, or a reset acknowledges it (a new hold loss is reported again).
-    still_locked = mode in LOCKED and state.mode in LOCKED and accepted not in _RESETS
-    hold_reported = reported and (sig.hold_low or (still_locked and sig.hold_reported))
+    # ... until the clamps leave the locked modes (a reset to HELD keeps it: at home, where a reset is accepted, a
+    # chattering B2 would otherwise latch the fault again at its next open bounce).
+    hold_reported = reported and (sig.hold_low or (mode in LOCKED and sig.hold_reported))
     if mode is Mode.CLAMPING:
         stroke_check = state.stroke_check if state.mode is Mode.CLAMPING else state.mode is Mode.UNCLAMPED
     else:

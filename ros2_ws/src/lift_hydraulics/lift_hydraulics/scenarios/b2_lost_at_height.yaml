@@ -4,9 +4,9 @@
 # drops (state FAULT, reported as ERROR by lift_node); the load and the clamps hold. Locked, B2
 # open is the hold monitor's second channel: from the next scan the fault reads "clamp hold margin
 # gone" (B2 cannot tell a failed switch from a leak), lowering is refused, and with the load off
-# home so is the reset. A clamp feeds the clamps again (FAULT_HOLD); the lowering home is accepted
-# on P2's fed pressure, but the open switch against P2's full pressure is a clamp channel
-# discrepancy that stops it in its first scan: the lift stays at height with the clamps fed.
+# home so is the reset. A clamp feeds the clamps again (FAULT_HOLD), but the lowering home needs
+# both channels to show the hold and B2 reads open: it is refused too, and the lift stays at height
+# with the clamps fed until B2 is repaired.
 duration: 14.0
 events:
   - {t: 0.5, cmd: clamp}
