@@ -157,11 +157,11 @@ def test_the_estop_still_wins_and_a_fed_leak_then_loses_the_hold() -> None:
 
 
 def test_a_reset_is_refused_while_the_hold_is_lost_up_and_accepted_once_it_is_not() -> None:
-    """E-stop at 0.102 m, a seal leak (ratio 0.9) after it: the reset acknowledges the E-stop but not the fault, with
-    the cause named, while the load is up and P2 below the hold fault point; a second reset is refused likewise;
-    nothing is driven until a new clamp command feeds the clamps again (the hold comes back), from which only a
-    lowering home is possible; at home the reset is accepted."""
-    p, recs = records("duration: 22\nparams: {clamp_leak_pressure_ratio: 0.9}\nevents:\n"
+    """E-stop at 0.102 m, a seal leak (ratio 0.92: fed above B2's set point) after it: the reset acknowledges the
+    E-stop but not the fault, with the cause named, while the load is up and P2 below the hold fault point; a second
+    reset is refused likewise; nothing is driven until a new clamp command feeds the clamps again (the hold comes
+    back, B2 makes again), from which only a lowering home is possible; at home the reset is accepted."""
+    p, recs = records("duration: 22\nparams: {clamp_leak_pressure_ratio: 0.92}\nevents:\n"
                       "  - {t: 0.5, cmd: clamp}\n  - {t: 3.0, cmd: raise}\n"
                       "  - {t: 5.0, cmd: stop}\n  - {t: 5.5, estop: true}\n  - {t: 6.0, fault: clamp_leak, active: true}\n"
                       "  - {t: 6.5, estop: false}\n  - {t: 9.0, cmd: reset}\n  - {t: 11.0, cmd: reset}\n"

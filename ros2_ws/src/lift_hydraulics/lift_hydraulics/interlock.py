@@ -50,13 +50,12 @@ B2's reset point lies above the hold fault point, so B2 is the diverse channel t
 and it does not wait for the clamp discrepancy time (a fast leak would empty the clamps before that). Reported once
 per locked period, and the report stands while they stay locked (a chattering B2 bouncing made again neither re-arms
 it nor clears it): with the load off home a reset is refused until the clamps are fed again. The lowering home out of
-FAULT_HOLD needs both channels to show the hold (``fed_hold``: P2 at the need plus its tolerance, and B2 made, or
-B2 open in its switching band with P2 refilling there from below its reset point).
+FAULT_HOLD needs both channels to show the hold (``fed_hold``: B2 made and P2 at the need plus its tolerance).
 
 Holding fault (issue 27, attack findings 5 and 6): a clamp-pressure fault found with the load off home
 while Y2 feeds (:data:`HOLD_KEEPING`) latches FAULT_HOLD instead of FAULT, since a stop would let a leak
 the pump makes up for empty the locked clamps with the load up; only a lowering home (FAULT_LOWERING,
-guarded by ``fed_hold``: P2 at least the need plus its tolerance, B2 agreeing) leaves it, and home it settles in
+guarded by ``fed_hold``: B2 made and P2 at least the need plus its tolerance) leaves it, and home it settles in
 FAULT.
 A reset is refused while the hold is lost with the load off home (``hold_kept``); in ESTOP and
 POWER_RESTORED it then acknowledges the stop only (``reset_hold_lost``, to FAULT), and a clamp command
@@ -182,7 +181,7 @@ class Guard(str, Enum):
     NOT_TOP = "not_top"
     ESTOP_RELEASED = "estop_released"
     HOLD_KEPT = "hold_kept"  # not (clamps armed, the load off home by A1 or X1, the hold low by P2 or B2)
-    FED_HOLD = "fed_hold"  # P2 at least the need plus its tolerance, B2 made (or refilling): the fed clamps hold
+    FED_HOLD = "fed_hold"  # B2 made and P2 at least the need plus its tolerance: the fed clamps hold the load
     HOLD_LOST = "hold_lost"  # the clamps armed, the load off home by A1 or X1, the hold low by P2 or B2
 
 
@@ -411,8 +410,8 @@ def _check_rows(table: Mapping[tuple[Mode, Event], Rule]) -> None:
     for mode in WORKING:
         if getattr(table.get((mode, Event.FAULT)), "target", None) is not Mode.FAULT:
             raise TransitionTableError(f"{mode.value}: a fault must lead to FAULT")
-    # The lowering out of a holding fault: the clamps are not confirmed (the leak), so FED_HOLD (P2, its tolerance
-    # aside, at least what the load needs while Y2 feeds, B2 agreeing) stands in for CLAMPS_CONFIRMED.
+    # The lowering out of a holding fault: the clamps are not confirmed (the leak), so FED_HOLD (B2 made, and P2, its
+    # tolerance aside, at least what the load needs while Y2 feeds) stands in for CLAMPS_CONFIRMED.
     need = {
         Mode.RAISING: (
             Mode.CLAMPED,
@@ -774,7 +773,7 @@ class Signals(NamedTuple):
     hold_low: bool  # the clamps armed, and P2 below the hold monitor's fault point or B2 open with them locked
     hold_reported: bool
     hold_lost_up: bool  # hold_low (or reported, the clamps locked) with the load off home (A1 or X1)
-    fed_hold: bool  # P2 at least the load's need plus its tolerance, and B2 made (or P2 refilling in B2's band)
+    fed_hold: bool  # B2 made and P2 at least the load's need plus its tolerance
 
 
 def _signals(state: InterlockState, inputs: Inputs, dt_ns: int, cfg: InterlockConfig) -> Signals:
@@ -840,12 +839,12 @@ def _signals(state: InterlockState, inputs: Inputs, dt_ns: int, cfg: InterlockCo
     # below the hold fault point, the need x clamp_hold_factor, or B2 open with the clamps locked). A reset is
     # refused then.
     hold_lost_up = (hold_low or hold_reported) and not (a1 and x1_home)
-    # For a motion with the hold in doubt (the lowering out of FAULT_HOLD) both channels must show the hold, P2
-    # alone frozen high would lower a load the leaking clamps no longer hold: B2 made (the pressure above its reset
-    # point, which lies above the hold fault point), or B2 open in its switching band with P2 there too and P2's
-    # comparator open as well (the pressure rising from below the reset point, as after a clamp fed the clamps again
-    # with a leak the pump makes up for below B2's set point); a P2 frozen while made disagrees with an open B2.
-    refilled = p2 >= cfg.b2_reset_pa and not p2_made and not clamp_error
+    # For a motion with the hold in doubt (the lowering out of FAULT_HOLD) both channels must show the hold: B2 made
+    # (the pressure above its reset point, which lies above the hold fault point) and P2 at least the need plus its
+    # tolerance. P2 alone, frozen anywhere above the need, would lower a load the leaking clamps no longer hold; and
+    # B2 open in its switching band cannot tell a refill from a frozen P2 (a P2 comparator reset by a power loss, or
+    # frozen during the refill), so it is no permit either.
+    fed_hold = b2 and p2 >= cfg.hold_need_pa + cfg.p2_tolerance_pa
     return Signals(
         estop=inputs.estop or inputs.command is Command.ESTOP,
         release_begun=state.release_begun,
@@ -882,7 +881,7 @@ def _signals(state: InterlockState, inputs: Inputs, dt_ns: int, cfg: InterlockCo
         hold_low=hold_low,
         hold_reported=hold_reported,
         hold_lost_up=hold_lost_up,
-        fed_hold=p2 >= cfg.hold_need_pa + cfg.p2_tolerance_pa and (b2 or refilled),
+        fed_hold=fed_hold,
     )
 
 
@@ -945,8 +944,8 @@ def _monitor_reason(
             if sig.p2_pa >= cfg.hold_fault_pa:
                 return (
                     f"clamp hold margin gone: B2 opened with the clamps locked (P2 reads {sig.p2_pa / 1e6:.3f} MPa); "
-                    f"the pressure is below B2's reset point {cfg.b2_reset_pa / 1e6:.3f} MPa and falling (the load "
-                    f"needs {cfg.hold_need_pa / 1e6:.3f} MPa; a leak, or P2 or B2 failed?)"
+                    f"by B2 the pressure is below its reset point {cfg.b2_reset_pa / 1e6:.3f} MPa and falling (the "
+                    f"load needs {cfg.hold_need_pa / 1e6:.3f} MPa; a leak, or P2 or B2 failed?)"
                 )
             return (
                 f"clamp hold margin gone: P2 {sig.p2_pa / 1e6:.3f} MPa, below {cfg.hold_fault_pa / 1e6:.3f} MPa "

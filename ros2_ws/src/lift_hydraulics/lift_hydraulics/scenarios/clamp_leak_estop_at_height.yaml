@@ -1,5 +1,6 @@
 # Hazard "a stop or a reset loses the hold of a leaking clamp at height" (issue 27, attack findings 5
-# and 6): a seal leak the pump makes up for (clamp_leak_pressure_ratio 0.9, fed 3.15 MPa) begins with
+# and 6): a seal leak the pump makes up for (clamp_leak_pressure_ratio 0.92, fed 3.22 MPa, above B2's
+# set point, so that B2 makes again on a re-clamp) begins with
 # the load clamped at 0.3 m; power is lost in FAULT_HOLD and again while lowering out of it, and an
 # E-stop comes in the next lowering.
 # Expected: the fed monitor latches FAULT_HOLD (Y2 and the pump keep feeding; only a lowering home is
@@ -9,12 +10,12 @@
 # a clamp command feeds the clamps again (FAULT_HOLD, held again) and the lowering goes on. Home, the
 # lift settles in FAULT with the pump off; after the repair a reset, a clamp and the release.
 duration: 40.0
-params: {clamp_leak_pressure_ratio: 0.9}
+params: {clamp_leak_pressure_ratio: 0.92}
 events:
   - {t: 0.5, cmd: clamp}
   - {t: 3.0, cmd: raise}
   - {t: 9.0, cmd: stop}
-  - {t: 10.0, fault: clamp_leak, active: true}
+  - {t: 9.5, fault: clamp_leak, active: true}
   - {t: 14.0, fault: power_loss, active: true}
   - {t: 14.5, fault: power_loss, active: false}
   - {t: 16.5, cmd: reset}
