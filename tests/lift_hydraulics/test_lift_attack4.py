@@ -12,6 +12,10 @@ What the attacks found, and what each scenario now shows:
   power blip that reset P2's comparator, or a freeze during a refill (s02, s05, s07, s22, n02, n04, n05, n19).
 * A hold report stands while the clamps stay locked: with a chattering B2 a reset's fate no longer depends on the
   scan it falls in (s10, s12), and the chatter during a lowering stops it while the clamps hold (n12).
+* P2's threshold for that lowering is the hold fault point plus its tolerance, not the need plus it: the hold
+  factor covers one scan of the fastest leak's decay, so a lowering scan decided with B2 failed made (stuck closed
+  or in a chatter's made bounce) ends with the clamps still holding (a01, a03: at a 0.1 s scan and a 1 s leak the
+  last scan ended 1 % below the need).
 * The price of both channels: a single partial leak whose fed pressure lies below B2's set point, once a stop let
   the locked clamps decay below B2's reset point, stays up fed and held until the repair (n06); above the set point
   B2 makes again on the refill and the load comes home (n10).

@@ -50,13 +50,14 @@ B2's reset point lies above the hold fault point, so B2 is the diverse channel t
 and it does not wait for the clamp discrepancy time (a fast leak would empty the clamps before that). Reported once
 per locked period, and the report stands while they stay locked (a chattering B2 bouncing made again neither re-arms
 it nor clears it): with the load off home a reset is refused until the clamps are fed again. The lowering home out of
-FAULT_HOLD needs both channels to show the hold (``fed_hold``: B2 made and P2 at the need plus its tolerance).
+FAULT_HOLD needs both channels to show the hold (``fed_hold``: B2 made and P2 at the hold fault point plus its
+tolerance).
 
 Holding fault (issue 27, attack findings 5 and 6): a clamp-pressure fault found with the load off home
 while Y2 feeds (:data:`HOLD_KEEPING`) latches FAULT_HOLD instead of FAULT, since a stop would let a leak
 the pump makes up for empty the locked clamps with the load up; only a lowering home (FAULT_LOWERING,
-guarded by ``fed_hold``: B2 made and P2 at least the need plus its tolerance) leaves it, and home it settles in
-FAULT.
+guarded by ``fed_hold``: B2 made and P2 at least the hold fault point plus its tolerance) leaves it, and home it
+settles in FAULT.
 A reset is refused while the hold is lost with the load off home (``hold_kept``); in ESTOP and
 POWER_RESTORED it then acknowledges the stop only (``reset_hold_lost``, to FAULT), and a clamp command
 in FAULT feeds the clamps again (``hold_lost``, to FAULT_HOLD).
@@ -181,7 +182,7 @@ class Guard(str, Enum):
     NOT_TOP = "not_top"
     ESTOP_RELEASED = "estop_released"
     HOLD_KEPT = "hold_kept"  # not (clamps armed, the load off home by A1 or X1, the hold low by P2 or B2)
-    FED_HOLD = "fed_hold"  # B2 made and P2 at least the need plus its tolerance: the fed clamps hold the load
+    FED_HOLD = "fed_hold"  # B2 made, P2 at least the hold fault point plus its tolerance: the fed clamps hold
     HOLD_LOST = "hold_lost"  # the clamps armed, the load off home by A1 or X1, the hold low by P2 or B2
 
 
@@ -411,7 +412,7 @@ def _check_rows(table: Mapping[tuple[Mode, Event], Rule]) -> None:
         if getattr(table.get((mode, Event.FAULT)), "target", None) is not Mode.FAULT:
             raise TransitionTableError(f"{mode.value}: a fault must lead to FAULT")
     # The lowering out of a holding fault: the clamps are not confirmed (the leak), so FED_HOLD (B2 made, and P2, its
-    # tolerance aside, at least what the load needs while Y2 feeds) stands in for CLAMPS_CONFIRMED.
+    # tolerance aside, at least the hold fault point while Y2 feeds) stands in for CLAMPS_CONFIRMED.
     need = {
         Mode.RAISING: (
             Mode.CLAMPED,
@@ -773,7 +774,7 @@ class Signals(NamedTuple):
     hold_low: bool  # the clamps armed, and P2 below the hold monitor's fault point or B2 open with them locked
     hold_reported: bool
     hold_lost_up: bool  # hold_low (or reported, the clamps locked) with the load off home (A1 or X1)
-    fed_hold: bool  # B2 made and P2 at least the load's need plus its tolerance
+    fed_hold: bool  # B2 made and P2 at least the hold fault point plus its tolerance
 
 
 def _signals(state: InterlockState, inputs: Inputs, dt_ns: int, cfg: InterlockConfig) -> Signals:
@@ -840,11 +841,13 @@ def _signals(state: InterlockState, inputs: Inputs, dt_ns: int, cfg: InterlockCo
     # refused then.
     hold_lost_up = (hold_low or hold_reported) and not (a1 and x1_home)
     # For a motion with the hold in doubt (the lowering out of FAULT_HOLD) both channels must show the hold: B2 made
-    # (the pressure above its reset point, which lies above the hold fault point) and P2 at least the need plus its
-    # tolerance. P2 alone, frozen anywhere above the need, would lower a load the leaking clamps no longer hold; and
-    # B2 open in its switching band cannot tell a refill from a frozen P2 (a P2 comparator reset by a power loss, or
-    # frozen during the refill), so it is no permit either.
-    fed_hold = b2 and p2 >= cfg.hold_need_pa + cfg.p2_tolerance_pa
+    # (the pressure above its reset point, which lies above the hold fault point) and P2 at least the hold fault
+    # point plus its tolerance (the need x clamp_hold_factor, which covers one scan of the fastest leak's decay: a
+    # scan's motion decided on this reading ends with the clamps still holding, a B2 failed made included). P2
+    # alone, frozen anywhere above the need, would lower a load the leaking clamps no longer hold; and B2 open in its
+    # switching band cannot tell a refill from a frozen P2 (a P2 comparator reset by a power loss, or frozen during
+    # the refill), so it is no permit either.
+    fed_hold = b2 and p2 >= cfg.hold_fault_pa + cfg.p2_tolerance_pa
     return Signals(
         estop=inputs.estop or inputs.command is Command.ESTOP,
         release_begun=state.release_begun,
@@ -1071,7 +1074,8 @@ def _guard_reason(guard: Guard, sig: Signals, cfg: InterlockConfig) -> str:
     if guard is Guard.FED_HOLD:
         return (
             f"P2 reads {sig.p2_pa / 1e6:.3f} MPa, B2 {'made' if sig.b2 else 'open'}: the fed clamps do not surely "
-            "hold the load (both channels must show it)"
+            f"hold the load (both channels must show it: B2 made, P2 at least "
+            f"{(cfg.hold_fault_pa + cfg.p2_tolerance_pa) / 1e6:.3f} MPa)"
         )
     return "E-stop still pressed"
 
