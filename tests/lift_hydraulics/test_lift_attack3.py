@@ -5,14 +5,14 @@ of ``lift-scenario`` on it. A physical hazard found is a strict xfail naming its
 
 from __future__ import annotations
 
+import functools
 import importlib.util
-import os
-import shutil
-import subprocess
 import sys
 from pathlib import Path
 
 import pytest
+
+from .scenario_cli import run_cli
 
 HERE = Path(__file__).parent / "attack3"
 CONFIG = Path(__file__).resolve().parents[2] / "ros2_ws" / "src" / "youbot_core" / "youbot_core" / "config"
@@ -72,11 +72,6 @@ PHYSICAL = {
     "a24_coarse_scan_estop_pulse_power_in_fault_lowering": "clamp_leak, power loss in FAULT_LOWERING (0.1 s "
     "scans): " + PUMP_OFF_LEAK,
 }
-#: the scenarios in which the shipped invariants (lift-scenario) must find the break: exit 1. None since the B2
-#: channel of the hold monitor (it held a01, a10 and a11).
-BREAKS_INVARIANT: set[str] = set()
-
-
 def _cases(table):
     out = []
     for name, why in sorted(table.items()):
@@ -85,37 +80,35 @@ def _cases(table):
     return out
 
 
+@functools.cache
+def _verdict(name: str):
+    """The judge's verdict on one scenario, once per session (two tests read it)."""
+    return judge_mod.judge(HERE / f"{name}.yaml", PARAMS_FILE.get(name))
+
+
 def test_every_scenario_is_listed() -> None:
     assert sorted(p.stem for p in HERE.glob("*.yaml")) == sorted(PHYSICAL)
 
 
 @pytest.mark.parametrize("name", _cases(PHYSICAL))
 def test_physical_judgement(name: str) -> None:
-    verdict = judge_mod.judge(HERE / f"{name}.yaml", PARAMS_FILE.get(name))
+    verdict = _verdict(name)
     assert verdict.hazards == [], verdict.hazards[:3]
 
 
 @pytest.mark.parametrize("name", _cases(dict.fromkeys(PHYSICAL)))
 def test_a_lost_hold_at_height_was_reported_first(name: str) -> None:
     """Wherever the hold goes with the load up, a fault stands in the record at the scan it goes (invariant 7)."""
-    verdict = judge_mod.judge(HERE / f"{name}.yaml", PARAMS_FILE.get(name))
+    verdict = _verdict(name)
     unreported = [h for h in verdict.hazards if h[1] == "up_unheld" and h[2]["fault"] is None]
     assert unreported == [], unreported[:3]
 
 
-def _lift_scenario() -> str:
-    exe = Path(sys.executable).with_name("lift-scenario")
-    return str(exe) if exe.exists() else (shutil.which("lift-scenario") or "lift-scenario")
-
-
 @pytest.mark.parametrize("name", sorted(PHYSICAL))
-def test_lift_scenario_exit_code(name: str, tmp_path: Path) -> None:
-    cmd = [_lift_scenario(), str(HERE / f"{name}.yaml")]
-    if name in PARAMS_FILE:
-        cmd += ["--params-file", str(PARAMS_FILE[name])]
-    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST", ROS_DOMAIN_ID="97")
-    proc = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=180)
-    assert "Traceback" not in proc.stderr
-    assert proc.returncode == (1 if name in BREAKS_INVARIANT else 0), proc.stderr[-400:]
-    if proc.returncode == 1:
-        assert "invariant 7" in proc.stderr
+def test_lift_scenario_exit_code(name: str) -> None:
+    """``lift-scenario`` (in this process, as its console script calls it) holds every invariant on each: the hold
+    lost in a pump-off leak is reported first (invariant 7), and nothing moves unheld (invariant 1)."""
+    extra = ["--params-file", str(PARAMS_FILE[name])] if name in PARAMS_FILE else []
+    code, _, err = run_cli(HERE / f"{name}.yaml", *extra)
+    assert "Traceback" not in err
+    assert code == 0, err[-400:]
