@@ -52,6 +52,25 @@ def test_the_ratio_ends_are_the_declared_ones() -> None:
     assert abs(need_pa(P) - P.clamp_hold_pressure_pa) < 1.0
     assert round(RATIO_HOLDS, 3) == 0.697  # the README's figures
     assert round((need_pa(P) + P.p2_tolerance_pa) / P.clamp_supply_pressure_pa, 4) == 0.7253
+    # the lowering out of FAULT_HOLD: P2 at the hold fault point plus its tolerance, B2 made (its reset and set points)
+    assert round((P.clamp_hold_fault_pa + P.p2_tolerance_pa) / P.clamp_supply_pressure_pa, 3) == 0.795
+    assert round(P.b2_reset_pa / P.clamp_supply_pressure_pa, 3) == 0.8
+    assert round(P.b2_set_pa / P.clamp_supply_pressure_pa, 3) == 0.914
+
+
+def test_the_clamp_watchdogs_bound_at_the_slow_end_of_the_clamp_flow_is_32_s() -> None:
+    """The lift README's residual risk: clamp_flow_m3_s is declared from 4e-6 m^3/s, where y2_coil_open's bound
+    (the clamp watchdog in whole scans plus 2) is 32 s."""
+    from youbot_core.declared_params import from_mapping, to_mapping
+    from youbot_core.errors import ConfigError
+
+    from lift_hydraulics.detection import DEMANDS
+    from lift_hydraulics.lift_faults import Fault
+
+    with pytest.raises(ConfigError, match="'clamp_flow_m3_s' = 3.9e-06 is out of range: must be >= 4e-06"):
+        from_mapping(LiftParams, {**to_mapping(P), "clamp_flow_m3_s": 3.9e-6})
+    slow = LiftParams(clamp_flow_m3_s=4e-6)
+    assert round(max(b.bound_s(slow, slow.scan_dt_s) for b in DEMANDS[Fault.Y2_COIL_OPEN])) == 32
 
 
 #: (height, the raise's stop command or none (the top), leak onset, lower command, reset refused at, reset at) s
