@@ -3,11 +3,15 @@
 Three runs of the short task (about 500 ticks each), each shared by the tests of its module
 fixture:
 
-- **recorder killed**: when the launcher's recorder has written about 150 ``/clock`` ticks
-  it gets SIGKILL. The launcher must stop the graph and name the recorder;
-  ``youbot-bag-recover`` must rebuild its bag with every tick topic gap-free up to at most
-  one tick behind the last ``/clock`` on disk, and with the content the plant published
-  (lockstep equals the batch simulation tick for tick). A second recorder process with
+- **recorder killed**: when the launcher's recorder has written about 150 ``/clock`` ticks,
+  and has every tick topic on disk up to at most one tick behind the last ``/clock``, it gets
+  SIGKILL. The launcher must stop the graph and name the recorder; ``youbot-bag-recover``
+  must rebuild its bag with everything that was on disk, every tick topic gap-free up to at
+  most one tick behind the last ``/clock``, and with the content the plant published
+  (lockstep equals the batch simulation tick for tick). (The recorder is killed when it has
+  caught up: under load, a reliable writer's samples may reach it up to a heartbeat period
+  late, after a repair; a crash then loses that backlog too, since it was never taken. CI saw
+  113 ticks of five topics held back so once.) A second recorder process with
   its own empty graph checks that SIGINT and SIGTERM close a complete bag. (A parallel
   recorder on the same graph is no reference: with LOCALHOST discovery, Fast DDS does not
   always match every pair of seven participants.)
@@ -46,6 +50,8 @@ BIN = Path(sys.executable).parent
 #: Guards against a hung run, not performance assertions.
 GUARD_S = 120
 KILL_AT_TICKS = 150
+#: The recorder must have caught up (every tick topic within a tick of /clock) before this many ticks (the run has ~500).
+CAUGHT_UP_BY = 450
 #: Per-tick topic -> how many ticks it may trail the last /clock with nothing lost, from the graph's
 #: causal order. The plant publishes the states of t_K, then /clock t_K; it got there on the commands
 #: of t_{K-1} (lag 1), which the controller computed from /odom of t_{K-1} (lag 1: /odom of t_K may
@@ -98,21 +104,43 @@ def child_by_exe(launcher: subprocess.Popen, name: str) -> int:
     raise AssertionError(f"no child process {name!r} of the launcher")
 
 
-def clock_ticks_on_disk(bag_dir: Path) -> int:
-    """/clock messages in the (live, unfinished) MCAP of ``bag_dir``."""
+def ticks_on_disk(bag_dir: Path) -> dict[str, list[int]]:
+    """Tick topic -> the ticks of its messages in the (live, unfinished) MCAP of ``bag_dir``, in order."""
     files = list(bag_dir.glob("*.mcap"))
     if not files:
-        return 0
+        return {}
     rec = read_surviving(files[0])
-    clock = [cid for cid, (topic, _) in rec.connections.items() if topic == "/clock"]
-    return sum(1 for cid, _, _ in rec.messages if cid in clock)
+    topic_of = {cid: topic for cid, (topic, _) in rec.connections.items() if topic in CAUSAL_LAG}
+    ticks: dict[str, list[int]] = {t: [] for t in TICK_TOPICS}
+    for cid, t_ns, _ in sorted(rec.messages, key=lambda m: m[1]):
+        if cid in topic_of:
+            ticks[topic_of[cid]].append(ns_to_tick(t_ns, 1))
+    return ticks
 
 
-def wait_for_ticks(launcher: subprocess.Popen, bag_dir: Path, ticks: int) -> int:
-    while (n := clock_ticks_on_disk(bag_dir)) < ticks:
+def behind(ticks: dict[str, list[int]]) -> dict[str, int]:
+    """Per tick topic: the ticks surely published (given the last /clock, by the causal order) and not in ``ticks``."""
+    k_clock = len(ticks.get("/clock", []))
+    return {t: (k_clock - 1 - CAUSAL_LAG[t]) - (ticks[t][-1] if ticks.get(t) else -1) for t in TICK_TOPICS}
+
+
+def wait_for_ticks(launcher: subprocess.Popen, bag_dir: Path, ticks: int) -> None:
+    """Wait until the bag has ``ticks`` /clock ticks on disk."""
+    while len(ticks_on_disk(bag_dir).get("/clock", [])) < ticks:
         assert launcher.poll() is None, launcher.communicate()
         time.sleep(0.1)
-    return n
+
+
+def wait_until_caught_up(launcher: subprocess.Popen, bag_dir: Path, ticks: int) -> dict[str, list[int]]:
+    """What is on disk once it has ``ticks`` /clock ticks and every tick topic at most one tick behind."""
+    while True:
+        on_disk = ticks_on_disk(bag_dir)
+        k_clock = len(on_disk.get("/clock", []))
+        if k_clock >= ticks and max(behind(on_disk).values()) <= 1:
+            return on_disk
+        assert k_clock < CAUGHT_UP_BY, f"the recorder never caught up with the graph: {behind(on_disk)}"
+        assert launcher.poll() is None, launcher.communicate()
+        time.sleep(0.05)
 
 
 def start_launch(base: Path, env: dict[str, str] | None = None) -> subprocess.Popen:
@@ -134,13 +162,13 @@ def recorder_killed(tmp_path_factory) -> dict:
     launcher = start_launch(base)
     try:
         recorder_pid = child_by_exe(launcher, "recorder")
-        ticks_before_kill = wait_for_ticks(launcher, base / "run" / "bag", KILL_AT_TICKS)
+        on_disk = wait_until_caught_up(launcher, base / "run" / "bag", KILL_AT_TICKS)
         os.kill(recorder_pid, signal.SIGKILL)
         code, out, err = finish(launcher)
     finally:
         if launcher.poll() is None:
             launcher.kill()
-    return {"base": base, "code": code, "stdout": out, "stderr": err, "ticks_before_kill": ticks_before_kill,
+    return {"base": base, "code": code, "stdout": out, "stderr": err, "on_disk": on_disk,
             "killed_bag": base / "run" / "bag", "config": base / "short.yaml"}
 
 
@@ -185,15 +213,13 @@ def test_recovery_rebuilds_an_indexed_bag_and_loses_at_most_one_tick(recorder_ki
     assert (recovered["bag"] / "metadata.yaml").is_file()
     msgs, counts = read_anyreader(recovered["bag"])  # AnyReader needs the summary and index: a complete bag
     assert counts == {t: len(msgs.get(t, [])) for t in counts}
-    k_clock = len(msgs["/clock"])
-    assert k_clock >= recorder_killed["ticks_before_kill"]
-    lost = {}
+    ticks = {topic: [ns_to_tick(t, 1) for t, _ in msgs.get(topic, [])] for topic in TICK_TOPICS}
+    before = recorder_killed["on_disk"]
     for topic in TICK_TOPICS:
-        ticks = [ns_to_tick(t, 1) for t, _ in msgs.get(topic, [])]
-        assert ticks == list(range(len(ticks))), topic  # no gap: a prefix of what was published
-        # Ticks surely published (given the last /clock on disk, by the causal order) and not on disk.
-        lost[topic] = (k_clock - 1 - CAUSAL_LAG[topic]) - (ticks[-1] if ticks else -1)
-    print(f"\nrecovered {k_clock} ticks (recorder killed after {recorder_killed['ticks_before_kill']} on disk); "
+        assert ticks[topic] == list(range(len(ticks[topic]))), topic  # no gap: a prefix of what was published
+        assert len(ticks[topic]) >= len(before[topic]), topic  # nothing that was on disk before the kill is lost
+    lost = behind(ticks)  # ticks surely published (given the last /clock on disk) and not on disk
+    print(f"\nrecovered {len(ticks['/clock'])} ticks (recorder killed after {len(before['/clock'])} on disk); "
           f"ticks surely published but not on disk, per topic: {lost}")
     assert max(lost.values()) <= 1, lost
     # The content is what the plant published: lockstep equals the batch simulation tick for tick.

@@ -14,8 +14,9 @@ none). The plant's first tick waits for its joint_states
 subscribers, the recorder among them, so no topic's first ticks are left to a discovery that lags.
 
 Crash safety: after every message the pending MCAP chunk is closed and the file
-flushed, so a SIGKILL loses only what was still in flight (measured: at most one tick); ``youbot-bag-recover`` rebuilds
-the index. SIGINT/SIGTERM close a complete bag (summary, footer, metadata.yaml).
+flushed, so a SIGKILL loses nothing it took, only what was still in flight (measured on a recorder that had kept up:
+at most one tick; one that lags, as when a reliable writer's samples wait for a repair under load, loses its backlog
+with any crash); ``youbot-bag-recover`` rebuilds the index. SIGINT/SIGTERM close a complete bag (summary, footer, metadata.yaml).
 
 Selection: ``record_topics`` ('' everything; ``state``: all but the per-tick topics derived from
 the plant's state, the odometry, reference, commands and X_err; or a list of paths, /joint_states
