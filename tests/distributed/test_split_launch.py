@@ -165,7 +165,7 @@ def test_the_worked_examples_in_the_split_launch_docstrings_hold(module) -> None
     assert result.failed == 0 and (result.attempted > 0 or module == "launcher")
 
 
-def test_a_networked_launch_writes_its_fast_dds_profile_and_leaves_the_users_alone(tmp_path) -> None:
+def test_a_launch_writes_its_fast_dds_profile_and_leaves_the_users_alone(tmp_path) -> None:
     from youbot_bringup.dds import HEARTBEAT_PERIOD_S, PROFILE_VARIABLES, use_profile
 
     env: dict[str, str] = {}

@@ -65,6 +65,38 @@ def test_default_run_exits_0_names_the_bag_and_reports_placed_wall_and_sim_time(
     assert (out / "bag" / "metadata.yaml").is_file() and list((out / "bag").glob("*.mcap"))
 
 
+def test_default_run_gives_every_process_the_fast_dds_profile_and_fast_dds_takes_it(default_run) -> None:
+    """A local launch writes DIR/fastdds.xml too (youbot_bringup.dds); Fast DDS parses it in every node (an
+    element it does not know makes it print XMLPARSER errors and fall back to its defaults, silently but for that)."""
+    from youbot_bringup.dds import profile_xml
+
+    out = default_run["out"]
+    assert (out / "fastdds.xml").read_text(encoding="utf-8") == profile_xml()
+    logs = sorted((out / "logs").glob("*.log"))
+    assert len(logs) >= 6
+    assert [log.name for log in logs if "XMLPARSER" in log.read_text(encoding="utf-8", errors="replace")] == []
+
+
+def test_fast_dds_refuses_a_profile_it_does_not_know_loudly(tmp_path) -> None:
+    """The check above can fail: a profile with an element Fast DDS does not know makes a real rclpy process
+    print XMLPARSER errors."""
+    from youbot_bringup.dds import profile_xml
+
+    bad = tmp_path / "bad.xml"
+    bad.write_text(profile_xml().replace("<leaseAnnouncement>", "<leaseAnnouncements>")
+                   .replace("</leaseAnnouncement>", "</leaseAnnouncements>"), encoding="utf-8")
+    good = tmp_path / "good.xml"
+    good.write_text(profile_xml(), encoding="utf-8")
+    code = "import rclpy; rclpy.init(); rclpy.create_node('profile_check').destroy_node(); rclpy.shutdown()"
+    seen = {}
+    for name, path in (("bad", bad), ("good", good)):
+        env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST", FASTRTPS_DEFAULT_PROFILES_FILE=str(path))
+        proc = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=60)
+        assert proc.returncode == 0, proc.stderr
+        seen[name] = "XMLPARSER" in proc.stdout + proc.stderr
+    assert seen == {"bad": True, "good": False}
+
+
 @pytest.mark.parametrize("reader", sorted(READERS))
 def test_default_run_bag_has_every_recorded_topic_including_the_lift(default_run, reader) -> None:
     msgs, counts = READERS[reader](default_run["out"] / "bag")

@@ -10,8 +10,9 @@ required node dies, the launch stops the rest, closes the bag and exits 1 naming
 other side is watched over DDS (youbot_bringup.peers): the start-up wait, its silence, its plant's
 verdict (README "Two machines").
 
-Exit codes: :data:`EXIT_CODES` (``--help`` lists them). DDS stays on loopback (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST) unless ``--network``; with it,
-every process takes the Fast DDS profile of youbot_bringup.dds (DIR/fastdds.xml) unless one is set.
+Exit codes: :data:`EXIT_CODES` (``--help`` lists them). DDS stays on loopback (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST) unless
+``--network``. Every process takes the Fast DDS profile of youbot_bringup.dds (DIR/fastdds.xml: peers found and lost
+messages repaired in a tenth of a second, not in Fast DDS' 3 s) unless one is set.
 
 On a terminal a progress bar shows the graph's sim time (from ``/clock``) against the task's
 length; piped or redirected, nothing but the result lines is printed (and no /clock subscriber
@@ -620,8 +621,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         split = split_of(args, nodes)
         if args.foxglove is not None:
             announce_live_view(args.foxglove, out)
-        if args.network:  # over UDP: a lost datagram repaired in 0.1 s, not 3 s (youbot_bringup.dds)
-            use_profile(out)
+        use_profile(out)  # peers found, a lost sample repaired, in 0.1 s, not 3 s (youbot_bringup.dds)
         result_file = (out / "result.json").resolve()
         mode = REALTIME if args.realtime else LOCKSTEP
         params = write_params(config, out, k=args.k, mode=mode, result_file=result_file,
