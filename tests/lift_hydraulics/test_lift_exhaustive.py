@@ -418,6 +418,9 @@ def test_readme_figures_are_the_recorded_results() -> None:
         assert any(row["config"] == config and not row["faults"] and set(row["events"]) == events for row in rows)
     singles = {row["faults"][0] for row in rows if row["config"] == "default" and len(row["faults"]) == 1}
     assert singles == {k.value for k in verification.COMPONENTS}  # with the events, or (the rest) without
+    with_events = {row["faults"][0] for row in rows if row["config"] == "default" and len(row["faults"]) == 1
+                   and set(row["events"]) == events}
+    assert with_events == {k.value for k in verification.COMPONENTS}  # each of them with the events too (27, item 7)
     for config in recorded:  # the figures name every single fault not recorded with the events
         missing = sorted({k.value for k in verification.COMPONENTS} - {
             row["faults"][0] for row in rows if row["config"] == config and len(row["faults"]) == 1
