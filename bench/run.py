@@ -41,6 +41,7 @@ BENCHMARKS = [
     "b12_profile:run",
     "b13_recorder_writes:run",
     "b14_raw_cdr:run",
+    "b15_launch_phases:run",
 ]
 
 REQUIRED = ("id", "what", "measured", "target", "met")

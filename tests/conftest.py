@@ -21,6 +21,18 @@ def _worker_domain_id() -> int:
 os.environ["ROS_DOMAIN_ID"] = str(_worker_domain_id())
 
 
+def _our_fast_dds_profile() -> None:
+    """The tests' own participants (probes, operators, in-process graphs) take the Fast DDS profile every process of
+    the product takes (youbot_ros.dds), unless the caller set one: they discover and are discovered as the graph's
+    processes are. The processes the tests start inherit it; a launcher still writes its run's copy."""
+    from youbot_ros.dds import ensure_profile
+
+    ensure_profile()
+
+
+_our_fast_dds_profile()
+
+
 @pytest.fixture
 def ros_context() -> Iterator["object"]:
     """An isolated, initialised rclpy Context, shut down after the test."""

@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "bench"))
@@ -125,3 +126,19 @@ def test_recorder_writes_benchmark_b13_at_tiny_size_times_every_way_and_bounds_t
     assert r["ways"]["chunk per message"]["at_risk"] <= 1 and r["ways"]["append log"]["at_risk"] == 0
     assert r["ways"]["buffered"]["at_risk"] > r["ways"]["chunk per tick"]["at_risk"] > 1
     assert all(w["writes_s"] > 0 and w["close_s"] > 0 for w in r["ways"].values())
+
+
+def test_launch_phases_benchmark_b15_splits_one_real_launch_into_phases_that_add_up(tmp_path) -> None:
+    """B15's split of a launch (here one run with the shipped profile, not the full pair of ways): every phase is
+    positive and they add up to the whole; the profile that sets no default is one Fast DDS accepts."""
+    import b15_launch_phases
+    from graph_runs import short_config
+
+    p = b15_launch_phases.phases(short_config(tmp_path, faster=3.0), None)
+    assert set(p) == set(b15_launch_phases.PHASES) and all(v > 0 for v in p.values()), p
+    parts = p["start_to_plan_s"] + p["plan_to_first_tick_s"] + p["loop_s"] + p["last_tick_to_exit_s"]
+    assert abs(parts - p["total_s"]) < 1e-6, p
+    log = tmp_path / "other.log"
+    log.write_text("[INFO] [1.5] [trajectory_node]: something else\n", encoding="utf-8")
+    with pytest.raises(RuntimeError, match="no line with 'plan:'"):
+        b15_launch_phases._stamp(log, "plan:")

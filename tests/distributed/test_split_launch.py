@@ -155,7 +155,7 @@ def test_workstation_refuses_a_plant_with_other_parameters(tmp_path) -> None:
     assert not (tmp_path / "ws" / "logs").exists()  # nothing was started
 
 
-@pytest.mark.parametrize("module", ["graph", "peers", "dds", "launcher"])
+@pytest.mark.parametrize("module", ["graph", "peers", "launcher"])
 def test_the_worked_examples_in_the_split_launch_docstrings_hold(module) -> None:
     """The doctests of the split-launch modules (outside pytest's testpaths)."""
     import doctest
@@ -166,7 +166,7 @@ def test_the_worked_examples_in_the_split_launch_docstrings_hold(module) -> None
 
 
 def test_a_launch_writes_its_fast_dds_profile_and_leaves_the_users_alone(tmp_path) -> None:
-    from youbot_bringup.dds import HEARTBEAT_PERIOD_S, PROFILE_VARIABLES, use_profile
+    from youbot_ros.dds import HEARTBEAT_PERIOD_S, PROFILE_VARIABLES, default_profile_path, use_profile
 
     env: dict[str, str] = {}
     path = use_profile(tmp_path, env)
@@ -175,6 +175,28 @@ def test_a_launch_writes_its_fast_dds_profile_and_leaves_the_users_alone(tmp_pat
     assert 'is_default_profile="true"' in text and f"<nanosec>{round(HEARTBEAT_PERIOD_S * 1e9)}</nanosec>" in text
     mine = {"FASTRTPS_DEFAULT_PROFILES_FILE": "/etc/my_profile.xml"}
     assert use_profile(tmp_path / "other", mine) is None and mine == {"FASTRTPS_DEFAULT_PROFILES_FILE": "/etc/my_profile.xml"}
+    # Our own default (every process of ours points at it, the tests' too) is replaced by the run's copy.
+    ours = {v: str(default_profile_path()) for v in PROFILE_VARIABLES}
+    assert use_profile(tmp_path, ours) == path and all(ours[v] == str(path) for v in PROFILE_VARIABLES)
+
+
+def test_every_process_of_ours_takes_the_default_profile_unless_the_user_has_one(tmp_path) -> None:
+    """youbot_ros.dds.ensure_profile: what every node's main, the recorder, bag play and youbot-replay call before
+    rclpy.init."""
+    from youbot_ros.dds import PROFILE_VARIABLES, default_profile_path, ensure_profile, profile_xml
+
+    env: dict[str, str] = {}
+    path = ensure_profile(env)
+    assert path == default_profile_path() and path.read_text(encoding="utf-8") == profile_xml()
+    assert env == {v: str(path) for v in PROFILE_VARIABLES}
+    assert ensure_profile(env) == path  # again: the same file, left as it is
+    run_copy = {v: str(tmp_path / "fastdds.xml") for v in PROFILE_VARIABLES}  # a launcher's run (or the user's own)
+    assert ensure_profile(run_copy) is None and run_copy == {v: str(tmp_path / "fastdds.xml") for v in PROFILE_VARIABLES}
+    mine = {"FASTDDS_DEFAULT_PROFILES_FILE": "/etc/my_profile.xml"}
+    assert ensure_profile(mine) is None and mine == {"FASTDDS_DEFAULT_PROFILES_FILE": "/etc/my_profile.xml"}
+    import youbot_ros.main
+
+    assert "ensure_profile()" in __import__("inspect").getsource(youbot_ros.main.run_node)
 
 
 def test_a_split_workcell_launch_places_the_cube_and_its_cell_run_equals_the_batch(tmp_path) -> None:

@@ -129,7 +129,7 @@ def test_both_sides_exit_0_and_the_cube_is_placed(lockstep) -> None:
         assert robot.proc.returncode == 0 and ws.proc.returncode == 0, both_stderr(robot, ws)
         for side in (robot, ws):
             assert "cube PLACED" in side.stdout, side.stdout
-            assert (side.out / "fastdds.xml").is_file()  # --network: the launch's Fast DDS profile (youbot_bringup.dds)
+            assert (side.out / "fastdds.xml").is_file()  # --network: the launch's Fast DDS profile (youbot_ros.dds)
         assert robot.result == {**ws.result, "wall_time_s": robot.result["wall_time_s"]}  # the verdict crossed
         assert run["left"] == {n: [] for n in run["left"]}  # no process left in either host
 
@@ -169,7 +169,7 @@ def realtime_pull(tmp_path_factory) -> dict:
     base = tmp_path_factory.mktemp("pull_realtime")
     # The default task (21 s): after the link returns, the run goes on long enough for the controller to be
     # heard again (a reliable link repairs its gap on the writer's next heartbeat: 0.1 s with the
-    # launcher's Fast DDS profile, youbot_bringup.dds; 3 s by default, longer than the short task's rest).
+    # launcher's Fast DDS profile, youbot_ros.dds; 3 s by default, longer than the short task's rest).
     config = shipped_config("default")
     extra = ["--realtime", "--stall-timeout", "60", "--no-lift"]  # the lift takes CPU the loop needs
     with leaks.capture(base) if leaks.why_not() is None else _no_capture() as seen, hosts.network() as net:

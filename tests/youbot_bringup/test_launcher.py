@@ -66,9 +66,9 @@ def test_default_run_exits_0_names_the_bag_and_reports_placed_wall_and_sim_time(
 
 
 def test_default_run_gives_every_process_the_fast_dds_profile_and_fast_dds_takes_it(default_run) -> None:
-    """A local launch writes DIR/fastdds.xml too (youbot_bringup.dds); Fast DDS parses it in every node (an
+    """A local launch writes DIR/fastdds.xml too (youbot_ros.dds); Fast DDS parses it in every node (an
     element it does not know makes it print XMLPARSER errors and fall back to its defaults, silently but for that)."""
-    from youbot_bringup.dds import profile_xml
+    from youbot_ros.dds import profile_xml
 
     out = default_run["out"]
     assert (out / "fastdds.xml").read_text(encoding="utf-8") == profile_xml()
@@ -80,7 +80,7 @@ def test_default_run_gives_every_process_the_fast_dds_profile_and_fast_dds_takes
 def test_fast_dds_refuses_a_profile_it_does_not_know_loudly(tmp_path) -> None:
     """The check above can fail: a profile with an element Fast DDS does not know makes a real rclpy process
     print XMLPARSER errors."""
-    from youbot_bringup.dds import profile_xml
+    from youbot_ros.dds import profile_xml
 
     bad = tmp_path / "bad.xml"
     bad.write_text(profile_xml().replace("<leaseAnnouncement>", "<leaseAnnouncements>")

@@ -65,6 +65,7 @@ from youbot_bag.errors import PlayError
 from youbot_core.cli_args import ExitCode
 from youbot_core.errors import YoubotError
 from youbot_core.stamps import NS_PER_S, ns_to_stamp, seconds_to_ns
+from youbot_ros.dds import ensure_profile
 from youbot_ros.topics import CLOCK as CLOCK_TOPIC
 
 if TYPE_CHECKING:
@@ -503,6 +504,7 @@ def play(channels: Sequence[Channel], messages: Sequence[RawMessage], *, rate: f
         stop.set()
 
     # Our own handlers: a signal sets `stop`, and the player shuts down in order (without the end's flush).
+    ensure_profile()  # Fast DDS: peers found and lost samples repaired in 0.1 s (youbot_ros.dds)
     rclpy.init(args=[PROG, *ros_args], signal_handler_options=SignalHandlerOptions.NO)
     previous = {s: signal.signal(s, request_stop) for s in (signal.SIGINT, signal.SIGTERM)}
     node = None

@@ -56,6 +56,7 @@ from lift_hydraulics.lift_params import LiftParams
 from youbot_core.cli_args import ArgumentParser
 from youbot_core.errors import InputError
 from youbot_ros import qos, topics
+from youbot_ros.dds import ensure_profile
 from youbot_ros.main import make_executor
 
 #: Types whose CDR payload begins with a builtin_interfaces/Time (a Header or the Clock): of every topic
@@ -299,6 +300,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(error_line(prog, exc), file=sys.stderr)
         return ExitCode.BAD_INPUT
     # Our own handlers: on SIGINT/SIGTERM the context must stay up so the recorder can drain.
+    ensure_profile()  # Fast DDS: peers found and lost samples repaired in 0.1 s (youbot_ros.dds)
     rclpy.init(args=["recorder", *ros_args], signal_handler_options=SignalHandlerOptions.NO)
     stop = {"now": False}
 

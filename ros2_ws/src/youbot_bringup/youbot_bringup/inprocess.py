@@ -21,6 +21,7 @@ from youbot_bag.recorder import Recorder, drain, lift_params_of
 from youbot_bringup.graph import NodeSpec
 from youbot_core.cli_args import ExitCode
 from youbot_ros.diagnostics import NodeDiagnostics
+from youbot_ros.dds import ensure_profile
 from youbot_ros.main import executor_kind, make_executor
 from youbot_ros.overrides import overrides_for
 
@@ -41,6 +42,7 @@ def run_graph(params: Path, bag_dir: Path | None, nodes: Sequence[NodeSpec], *, 
     at ``foxglove`` (``[HOST:]PORT``). Returns an exit code."""
     per_node = executor_kind() == "per-node"
     context = rclpy.context.Context()
+    ensure_profile()  # Fast DDS: peers found and lost samples repaired in 0.1 s (youbot_ros.dds)
     rclpy.init(context=context, domain_id=domain_id)
     executor = make_executor(context)
     built: list = []

@@ -11,7 +11,7 @@ other side is watched over DDS (youbot_bringup.peers): the start-up wait, its si
 verdict (README "Two machines").
 
 Exit codes: :data:`EXIT_CODES` (``--help`` lists them). DDS stays on loopback (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST) unless
-``--network``. Every process takes the Fast DDS profile of youbot_bringup.dds (DIR/fastdds.xml: peers found and lost
+``--network``. Every process takes the Fast DDS profile of youbot_ros.dds (DIR/fastdds.xml: peers found and lost
 messages repaired in a tenth of a second, not in Fast DDS' 3 s) unless one is set.
 
 On a terminal a progress bar shows the graph's sim time (from ``/clock``) against the task's
@@ -37,7 +37,7 @@ import yaml
 
 from youbot_bag.live import DEFAULT_ADDRESS
 from youbot_cell.config import CellSimConfig
-from youbot_bringup.dds import use_profile
+from youbot_ros.dds import use_profile
 from youbot_bringup.graph import (CELL_NODE, NODES, RECORDER, LOCKSTEP, REALTIME, NodeSpec, cmd_vel_stamped,
                                   graph_specs, node_parameters, select_nodes, with_cell)
 from youbot_core.cli_args import USER_ERRORS, ArgumentParser, ExitCode, command, error_line, output_dir, raise_interrupt
@@ -621,7 +621,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         split = split_of(args, nodes)
         if args.foxglove is not None:
             announce_live_view(args.foxglove, out)
-        use_profile(out)  # peers found, a lost sample repaired, in 0.1 s, not 3 s (youbot_bringup.dds)
+        use_profile(out)  # peers found, a lost sample repaired, in 0.1 s, not 3 s (youbot_ros.dds)
         result_file = (out / "result.json").resolve()
         mode = REALTIME if args.realtime else LOCKSTEP
         params = write_params(config, out, k=args.k, mode=mode, result_file=result_file,

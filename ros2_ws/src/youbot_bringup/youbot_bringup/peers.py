@@ -33,6 +33,7 @@ from typing import Any
 
 from youbot_bringup.graph import CELL_NODE, PUBLISHER, Endpoint, NodeSpec, crossing_endpoints
 from youbot_ros import topics
+from youbot_ros.dds import ensure_profile
 
 #: A remote node quiet for this long is reported (and again when it speaks), s.
 SILENCE_REPORT_S = 1.0
@@ -99,6 +100,7 @@ class PeerWatch:
         cell = any(s.name == CELL_NODE.name for s in (*local, *remote))
         self.context = rclpy.context.Context()
         # The launcher keeps its own SIGINT/SIGTERM handling (Ctrl-C stops the graph, closes the bag).
+        ensure_profile()  # the launcher has set its run's (youbot_ros.dds); used on its own, ours
         rclpy.init(context=self.context, signal_handler_options=SignalHandlerOptions.NO)
         self.node = Node(f"youbot_launch_{os.getpid()}", context=self.context, enable_rosout=False,
                          start_parameter_services=False)

@@ -57,6 +57,7 @@ from youbot_core.cli_args import ArgumentParser, ExitCode, command, output_dir, 
 from youbot_core.declared_params import uniform_sequences
 from youbot_core.errors import InputError, YoubotError
 from youbot_ros import topics
+from youbot_ros.dds import ensure_profile
 
 PROG = "youbot-replay"
 EXIT_CODES = {
@@ -610,6 +611,7 @@ def run(plan: Plan, stop: threading.Event | None = None) -> int:
         print(f"{PROG}: note: {note}", flush=True)
     logs = plan.out / "logs"
     logs.mkdir(exist_ok=True)
+    ensure_profile()  # Fast DDS: peers found and lost samples repaired in 0.1 s, here and in the node (youbot_ros.dds)
     running = start(NodeSpec(plan.name, "", plan.argv[0], ""), plan.argv, child_environment(False), logs)
     context = rclpy.context.Context()
     rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)

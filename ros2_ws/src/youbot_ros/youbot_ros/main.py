@@ -19,6 +19,7 @@ from rclpy.node import Node
 
 from youbot_core.cli_args import ExitCode, raise_interrupt
 from youbot_core.errors import YoubotError
+from youbot_ros.dds import ensure_profile
 from youbot_ros.diagnostics import NodeDiagnostics
 
 #: The executors ``YOUBOT_EXECUTOR`` may name (see :func:`make_executor`).
@@ -103,6 +104,7 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
     for signum in (signal.SIGINT, signal.SIGTERM):
         signal.signal(signum, raise_interrupt)
     try:
+        ensure_profile()  # Fast DDS: peers found and lost samples repaired in 0.1 s (youbot_ros.dds)
         rclpy.init(args=list(args) if args is not None else sys.argv, signal_handler_options=SignalHandlerOptions.NO)
     except RuntimeError as exc:  # rclpy's RCLError: rcl could not take the arguments (a params file it cannot parse)
         print(
