@@ -1,6 +1,7 @@
 """The shipped cell.yaml through the whole graph (youbot-launch, real processes, a real bag): the cube
 goes onto the raised platform, the lift lowers and releases after the robot has left, and the
-recorded run equals the batch cell (youbot-sim) to 1e-9, analysed by youbot-analyze."""
+recorded run equals the batch cell (youbot-sim) to 1e-9, analysed by youbot-analyze. In that run an operator
+asks the lift to lower with the arm over the platform: refused, it changes nothing of the run."""
 
 from __future__ import annotations
 
@@ -23,12 +24,20 @@ ANALYZE = Path(sys.executable).with_name("youbot-analyze")
 
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory) -> dict:
+    """The shipped cell in the graph, with an operator who asks the lift to lower 3.5 s after the robot entered
+    its zone (the arm over the platform): refused, so the run is the batch cell's, which has no operator."""
+    from std_srvs.srv import Trigger
+
+    from .cellgraph import Operator
+    from .test_cell_graph_faults import after_entering
+
     base = tmp_path_factory.mktemp("cell")
-    proc = run_cell_graph(shipped_config("cell"), base / "run")
+    op = Operator(after_entering(3.5), [("/lift/lower", Trigger, Trigger.Request())])
+    proc = run_cell_graph(shipped_config("cell"), base / "run", [op])
     analysis = subprocess.run([str(ANALYZE), str(base / "run" / "bag"), "--out", str(base / "an"), "--no-animation"],
                               capture_output=True, text=True, timeout=300, check=False)
     batch = simulate_cell(CellSetup.from_file(shipped_config("cell")))
-    return {"proc": proc, "analysis": analysis, "out": base / "run", "an": base / "an", "batch": batch}
+    return {"proc": proc, "analysis": analysis, "out": base / "run", "an": base / "an", "batch": batch, "op": op}
 
 
 def test_the_cell_graph_places_the_cube_on_the_raised_platform(runs) -> None:
@@ -100,19 +109,15 @@ def test_a_slow_lift_makes_the_graphs_robot_wait_and_the_graph_still_equals_the_
     assert summary["success"] and summary["cell_violations"] == 0
 
 
-def test_an_operator_lower_request_with_the_arm_over_the_platform_is_refused_and_the_run_goes_on(
-        tmp_path) -> None:
-    from std_srvs.srv import Trigger
+def test_an_operator_lower_request_with_the_arm_over_the_platform_is_refused_and_the_run_goes_on(runs) -> None:
+    """The module's run: the request is refused, and the run goes on to the batch's end (the tests above)."""
+    from .cellgraph import analyse
 
-    from .cellgraph import Operator, analyse
-    from .test_cell_graph_faults import after_entering
-
-    op = Operator(after_entering(3.5), [("/lift/lower", Trigger, Trigger.Request())])
-    proc = run_cell_graph(shipped_config("cell"), tmp_path / "run", [op])
+    op, proc = runs["op"], runs["proc"]
     assert op.responses, proc.stderr
     assert not op.responses[0].success and "not clear of the lift zone" in op.responses[0].message
     assert proc.returncode == 0 and "cube PLACED" in proc.stdout
-    summary, _ = analyse(tmp_path / "run" / "bag")
+    summary, _ = analyse(runs["out"] / "bag")
     assert summary["cell_violations"] == 0 and summary["cell"]["ended"] == "done"
 
 

@@ -40,6 +40,9 @@ def start(spec: NodeSpec, cell: bool, ros_context, tmp_path, stamped: bool = Tru
     overrides = overrides_for(config, spec.name, params)
     cls = spec.load_class()
     if spec is RECORDER:
+        # Alone, the launch's recorder would defer /joint_states until the awaited publishers come, at most
+        # AWAIT_LIMIT_S (10 s): none come here. That wait is tests/youbot_bag/test_recorder.py's.
+        overrides = [o for o in overrides if o.name != "await_publishers"]
         return cls(tmp_path / "bag", context=ros_context, parameter_overrides=overrides)
     return cls(context=ros_context, parameter_overrides=overrides)
 
