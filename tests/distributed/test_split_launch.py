@@ -194,6 +194,12 @@ def test_every_process_of_ours_takes_the_default_profile_unless_the_user_has_one
     assert ensure_profile(run_copy) is None and run_copy == {v: str(tmp_path / "fastdds.xml") for v in PROFILE_VARIABLES}
     mine = {"FASTDDS_DEFAULT_PROFILES_FILE": "/etc/my_profile.xml"}
     assert ensure_profile(mine) is None and mine == {"FASTDDS_DEFAULT_PROFILES_FILE": "/etc/my_profile.xml"}
+    # ROS's home (ROS_HOME, else ~/.ros) holds it; one that cannot be written leaves Fast DDS' defaults.
+    home = {"ROS_HOME": str(tmp_path / "ros")}
+    assert ensure_profile(home) == tmp_path / "ros" / default_profile_path(home).name
+    (tmp_path / "file").write_text("not a directory", encoding="utf-8")
+    unwritable = {"ROS_HOME": str(tmp_path / "file" / "ros")}
+    assert ensure_profile(unwritable) is None and unwritable == {"ROS_HOME": str(tmp_path / "file" / "ros")}
     import youbot_ros.main
 
     assert "ensure_profile()" in __import__("inspect").getsource(youbot_ros.main.run_node)

@@ -24,11 +24,11 @@ benchmark table).
 Every process of ours takes it unless the user has set a profile of one's own (``FASTRTPS_DEFAULT_PROFILES_FILE``,
 Fast DDS 2.x as in Jazzy, or ``FASTDDS_DEFAULT_PROFILES_FILE``, 3.x): :func:`ensure_profile`, called before
 ``rclpy.init`` by every node's main (:func:`youbot_ros.main.run_node`, so ``ros2 run`` and ``ros2 launch`` too), the
-recorder, bag play and youbot-replay, writes it once to :func:`default_profile_path` and points this process (and
-what it starts) at it. ``youbot-launch`` writes a copy into its run directory (:func:`use_profile`,
-``DIR/fastdds.xml``), a record of the settings the run had, and points the graph at that. A default profile only
-fills what ROS leaves to the middleware: QoS set by ROS (reliability, history, durability) and the discovery range
-(``ROS_AUTOMATIC_DISCOVERY_RANGE``, the peers) are not touched.
+recorder, bag play and youbot-replay, writes it once to :func:`default_profile_path` (in ROS's home, ``~/.ros``)
+and points this process (and what it starts) at it. ``youbot-launch`` writes a copy into its run directory
+(:func:`use_profile`, ``DIR/fastdds.xml``), a record of the settings the run had, and points the graph at that.
+A default profile only fills what ROS leaves to the middleware: QoS set by ROS (reliability, history, durability)
+and the discovery range (``ROS_AUTOMATIC_DISCOVERY_RANGE``, the peers) are not touched.
 """
 
 from __future__ import annotations
@@ -103,23 +103,38 @@ def profile_xml(
 """
 
 
-def default_profile_path() -> Path:
-    """Where :func:`ensure_profile` keeps the profile: the temporary directory, named by its content's hash (a changed
-    profile never reuses an old file)."""
+def default_profile_path(env: Mapping[str, str] | None = None) -> Path:
+    """Where :func:`ensure_profile` keeps the profile: ROS's home (``ROS_HOME``, default ``~/.ros``, where ROS keeps
+    its logs: the user's own, never a directory others can write), named by the content's hash (a changed profile
+    never reuses an old file).
+
+    >>> path = default_profile_path({"ROS_HOME": "/tmp/ros"})
+    >>> path.parent, path.name.startswith("youbot-fastdds-")
+    (PosixPath('/tmp/ros'), True)
+    """
+    env = os.environ if env is None else env
     digest = hashlib.sha256(profile_xml().encode("utf-8")).hexdigest()[:12]
-    return Path(tempfile.gettempdir()) / f"youbot-fastdds-{digest}.xml"
+    home = Path(env["ROS_HOME"]) if env.get("ROS_HOME") else Path.home() / ".ros"
+    return home / f"youbot-fastdds-{digest}.xml"
 
 
 def users_own(env: Mapping[str, str]) -> bool:
     """Whether ``env`` names a Fast DDS profile other than ours (:func:`default_profile_path`): the user's, which wins.
 
-    >>> users_own({}), users_own({"FASTRTPS_DEFAULT_PROFILES_FILE": str(default_profile_path())})
+    >>> ours = str(default_profile_path({"ROS_HOME": "/tmp/ros"}))
+    >>> users_own({}), users_own({"ROS_HOME": "/tmp/ros", "FASTRTPS_DEFAULT_PROFILES_FILE": ours})
     (False, False)
     >>> users_own({"FASTDDS_DEFAULT_PROFILES_FILE": "/etc/my_profile.xml"})
     True
     """
-    ours = str(default_profile_path())
-    return any(env.get(name) and env[name] != ours for name in PROFILE_VARIABLES)
+    named = [env[name] for name in PROFILE_VARIABLES if env.get(name)]
+    if not named:
+        return False
+    try:
+        ours = str(default_profile_path(env))
+    except (KeyError, RuntimeError):  # no home directory: nothing of ours can be named
+        return True
+    return any(path != ours for path in named)
 
 
 def _point_at(path: Path, env: MutableMapping[str, str]) -> None:
@@ -135,6 +150,7 @@ def _write(path: Path) -> None:
             return
     except OSError:
         pass
+    path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
     with os.fdopen(fd, "w", encoding="utf-8") as out:
         out.write(text)
@@ -143,14 +159,15 @@ def _write(path: Path) -> None:
 
 def ensure_profile(env: MutableMapping[str, str] | None = None) -> Path | None:
     """Point ``env`` (default: this process's environment, before ``rclpy.init``) at our profile, written to
-    :func:`default_profile_path`; None, and nothing changed, when it names a profile of the user's own."""
+    :func:`default_profile_path`; None, and nothing changed, when it names a profile of the user's own (or there is
+    no home to write ours to: then Fast DDS' defaults, rather than not running)."""
     env = os.environ if env is None else env
     if users_own(env):
         return None
-    path = default_profile_path()
     try:
+        path = default_profile_path(env)
         _write(path)
-    except OSError:  # a read-only temporary directory: run on Fast DDS' defaults rather than not at all
+    except (OSError, KeyError, RuntimeError):  # a read-only or missing home directory
         return None
     _point_at(path, env)
     return path
