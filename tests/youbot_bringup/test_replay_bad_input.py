@@ -29,10 +29,12 @@ def bags(tmp_path_factory) -> dict:
     (("{tiny}", "--node", "odometry_node", "--params", "{base}/none.yaml"), "does not exist"),
     (("{tiny}", "--node", "odometry_node", "--params", "{text}"), "must map node names to 'ros__parameters'"),
     (("{tiny}", "--node", "odometry_node", "--tol", "-1"), "--tol must be a finite number >= 0"),
+    (("{tiny}", "--node", "odometry_node", "--settle", "0"), "--settle must be a finite number of seconds > 0, got 0.0"),
+    (("{tiny}", "--node", "odometry_node", "--settle", "inf"), "--settle must be a finite number of seconds > 0, got inf"),
     (("{no_config}", "--node", "odometry_node"), "the bag has no /task/config"),
     (("{text}", "--node", "odometry_node"), "is not an MCAP file"),
 ], ids=["unknown-node", "plant", "path-without-as", "not-executable", "bad-name", "as-with-graph-node",
-        "params-missing", "params-malformed", "tol", "no-config", "bad-bag"])
+        "params-missing", "params-malformed", "tol", "settle-zero", "settle-inf", "no-config", "bad-bag"])
 def test_replay_refuses_bad_input_with_one_line_and_exit_2(bags, tmp_path, args, says) -> None:
     proc = cli(REPLAY, *(a.format(**bags) for a in args), "--out", tmp_path / "out")
     assert says in one_line_error(proc, REPLAY)

@@ -84,13 +84,14 @@ except (KeyboardInterrupt, ExternalShutdownException):
 def test_a_node_without_the_graph_nodes_topics_is_replayed_with_what_it_has_and_reported_different(
         run, tmp_path) -> None:
     """A stand-in that never creates the controller's inputs and outputs: the replay waits
-    (replay.INCOMPLETE_S of no change), says which topics are missing, feeds /clock, and calls
-    every output different (recorded messages, none replayed)."""
+    (``--settle`` of no change: 3 s here, replay.INCOMPLETE_S = 20 s by default), says which topics are
+    missing, feeds /clock, and calls every output different (recorded messages, none replayed)."""
     from youbot_bringup.replay import graph_outputs
 
     node = tmp_path / "silent.py"
     node.write_text(SILENT_NODE, encoding="utf-8")
-    proc = cli("youbot-replay", run["bag"], "--node", node, "--as", "controller_node", "--out", tmp_path / "silent")
+    proc = cli("youbot-replay", run["bag"], "--node", node, "--as", "controller_node", "--out", tmp_path / "silent",
+               "--settle", 3)
     assert proc.returncode == 1, proc.stdout + proc.stderr
     assert "youbot-replay: note: controller_node never created /arm/command, /cmd_vel, /diagnostics, /ee_error, " \
            "/joint_states, /odom, /reference/current" in proc.stdout

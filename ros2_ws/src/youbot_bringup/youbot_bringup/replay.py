@@ -1,6 +1,6 @@
 """youbot-replay: re-run one node on the inputs it saw in a recorded run, and diff its outputs.
 
-  youbot-replay BAG --node NODE [--as NAME] [--params FILE] [--tol T] --out DIR
+  youbot-replay BAG --node NODE [--as NAME] [--params FILE] [--tol T] [--settle S] --out DIR
 
 Regression by replay. NODE is a node of the graph (``odometry_node``, ``controller_node``,
 ``trajectory_node``, ...), started from the colcon install tree as ``ros2 run`` finds it, or
@@ -14,7 +14,8 @@ started as that node: ``-r __node:=NAME``; a ``.py`` file runs with this Python)
    recorded values, and a node's own parameters outside those groups take its defaults.
 2. The node starts (its output in DIR/logs/NAME.log) and the ROS graph tells which topics it
    subscribes to and publishes, once it has created every topic the registry names for NAME
-   (or, if it never creates one, once its topics have not changed for 20 s). Its inputs are the
+   (or, if it never creates one, once its topics have not changed for ``--settle`` seconds, 20 by
+   default). Its inputs are the
    bag's topics it subscribes to (``/clock`` too, through ``use_sim_time``); its outputs, the
    bag's topics it publishes or the topic registry names it the publisher of.
 3. The recorded inputs are published, raw CDR unchanged with the recorded QoS, tick by tick: a
@@ -192,6 +193,7 @@ class Plan:
     tol: float
     timeout_s: float
     notes: list[str] = field(default_factory=list)  #: what the replay changed about the bag or the node's parameters
+    incomplete_s: float = INCOMPLETE_S  #: --settle: how long a node short of the graph's topics may keep them unchanged
 
 
 def graph_specs_of(cell: bool) -> tuple:
@@ -286,6 +288,8 @@ def prepare(args: argparse.Namespace) -> Plan:
         raise ReplayError(f"--tol must be a finite number >= 0, got {args.tol}")
     if not (math.isfinite(args.timeout) and args.timeout > 0.0):
         raise ReplayError(f"--timeout must be a finite number of seconds > 0, got {args.timeout}")
+    if not (math.isfinite(args.settle) and args.settle > 0.0):
+        raise ReplayError(f"--settle must be a finite number of seconds > 0, got {args.settle}")
     if args.params is not None and not args.params.is_file():
         raise ReplayError(f"--params {str(args.params)!r} does not exist or is not a file")
     resolve_node(args.node, args.as_name, cell=True)  # a bad --node or --as is refused before the bag is read
@@ -317,7 +321,8 @@ def prepare(args: argparse.Namespace) -> Plan:
         mine.write_text(yaml.safe_dump(uniform_sequences(yaml.safe_load(args.params.read_text(encoding="utf-8"))),
                                        sort_keys=False), encoding="utf-8")
         argv += ["--params-file", str(mine)]
-    return Plan(bag, name, cell, argv, out, params, changed, args.params, args.tol, args.timeout, notes)
+    return Plan(bag, name, cell, argv, out, params, changed, args.params, args.tol, args.timeout, notes,
+                incomplete_s=args.settle)
 
 
 def in_current_interfaces(bag: RawBag, name: str) -> tuple[RawBag, list[str]]:
@@ -378,7 +383,7 @@ class Feeder:
         A node can appear in the graph long before its last topic (the controller loads the servo
         kernel between its /clock and its inputs), so "all" means: every bag topic the registry
         names for this node, its topics then unchanged for SETTLE_S; or, for a node that never
-        creates one of those (your own executable may not), its topics unchanged for INCOMPLETE_S.
+        creates one of those (your own executable may not), its topics unchanged for ``--settle`` (INCOMPLETE_S).
         """
         bag, name = self.plan.bag, self.plan.name
         want_subs = graph_inputs(name, self.plan.cell) & set(bag.channels)
@@ -399,7 +404,7 @@ class Feeder:
                     seen, since = snapshot, time.monotonic()
                 elif snapshot is not None:
                     complete = want_subs <= set(subs) and want_pubs <= set(pubs)
-                    if time.monotonic() - since >= (SETTLE_S if complete else INCOMPLETE_S):
+                    if time.monotonic() - since >= (SETTLE_S if complete else self.plan.incomplete_s):
                         if not complete:
                             missing = sorted((want_subs - set(subs)) | (want_pubs - set(pubs)))
                             self.notes.append(f"{name} never created {', '.join(missing)} (the graph's "
@@ -566,6 +571,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--tol", type=float, default=1e-9, help="absolute tolerance per signal (default 1e-9)")
     p.add_argument("--out", type=Path, required=True, help="output directory: DIR/bag, DIR/params.yaml, DIR/logs/")
     p.add_argument("--timeout", type=float, default=600.0, help="give up after this many seconds of wall time")
+    p.add_argument("--settle", type=float, default=INCOMPLETE_S, metavar="S",
+                   help="a node that never creates every topic the graph's node has is replayed with what it has once "
+                        f"its topics have not changed for S seconds (default {INCOMPLETE_S:g})")
     return p
 
 
