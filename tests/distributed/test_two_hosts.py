@@ -11,7 +11,7 @@ which the namespaces would share and real hosts cannot). Each side is a real ``y
   (``hosts.network(routed=True)``: no multicast crosses the router, discovery goes by
   ``ROS_STATIC_PEERS``). Each recorded run equals ``youbot-sim`` to 1e-9 and the two compare
   identical (``youbot-analyze --compare``).
-- **a cable pull, realtime** (the default task): the recorder on the robot (it records the plant's
+- **a cable pull, realtime** (the short task carried 1 m sideways, 6.9 s): the recorder on the robot (it records the plant's
   own truth, which the pull cannot cut), the robot's interface down for :data:`PULL_S` mid-task,
   once both sides are up. The plant holds
   within its command timeout, counted; no command for ``command_loss_safe_stop_s`` latches a safe
@@ -37,8 +37,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 
-from youbot_core.sim_config import SimConfig, shipped_config
+from youbot_core.sim_config import SimConfig
 from youbot_core.simulate import simulate
 from youbot_core.trajectory import servo_period
 from youbot_sim.plant_node import PlantNodeConfig
@@ -167,10 +168,10 @@ def test_wall_time_across_the_link_against_one_host(lockstep) -> None:
 def realtime_pull(tmp_path_factory) -> dict:
     needs_namespaces()
     base = tmp_path_factory.mktemp("pull_realtime")
-    # The default task (21 s): after the link returns, the run goes on long enough for the controller to be
-    # heard again (a reliable link repairs its gap on the writer's next heartbeat: 0.1 s with the
-    # launcher's Fast DDS profile, youbot_ros.dds; 3 s by default, longer than the short task's rest).
-    config = shipped_config("default")
+    # The short task carried 1 m sideways (6.9 s): after the link returns, the run goes on long enough for the
+    # controller to be heard again (a reliable link repairs its gap on the writer's next heartbeat: 0.1 s with
+    # the launcher's Fast DDS profile, youbot_ros.dds; 3 s by Fast DDS' default).
+    config = pull_task_config(base / "pull.yaml")
     extra = ["--realtime", "--stall-timeout", "60", "--no-lift"]  # the lift takes CPU the loop needs
     with leaks.capture(base) if leaks.why_not() is None else _no_capture() as seen, hosts.network() as net:
         robot = start_side("robot", net, net.robot, "recorder,plant_node", base / "robot", config, extra)
@@ -190,6 +191,16 @@ def realtime_pull(tmp_path_factory) -> dict:
     return {"robot": robot, "ws": ws, "down_ns": int(down * 1e9), "back_ns": int(back * 1e9), "msgs": msgs,
             "back_monotonic": back_monotonic,
             "config": config, "capture": seen, "left": left}
+
+
+def pull_task_config(path: Path) -> Path:
+    """The short task with the cube carried 1 m sideways (6.9 s): the realtime pull at 1 s lasts
+    :data:`PULL_S`, and the rest of the run must outlast the silence the sides report."""
+    short_task_config(path)
+    doc = yaml.safe_load(path.read_text(encoding="utf-8"))
+    doc["/**"]["ros__parameters"]["task"]["cube_goal"] = [0.6, -1.0, 0.0]
+    path.write_text(yaml.safe_dump(doc, sort_keys=False), encoding="utf-8")
+    return path
 
 
 def _states(msgs) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
