@@ -56,16 +56,15 @@ from lift_hydraulics.invariants import Checker, Operator, physics_of_scan
 from lift_hydraulics.lift_faults import Fault, parse_fault, parse_fault_list
 from lift_hydraulics.lift_params import LiftParams
 from youbot_core.declared_params import (
-    UniqueKeyLoader,
+    YamlRefused,
     fields_of,
     from_mapping,
-    merge_key_line,
+    load_strict_yaml,
     node_params,
     node_sections,
     read_params_file,
     read_text,
     to_mapping,
-    yaml_problem,
 )
 from youbot_core.errors import ConfigError
 
@@ -206,21 +205,12 @@ def _parse_event(raw: Any, line: int, duration: float, where: str) -> ScenarioEv
 def parse_scenario(text: str, *, source: str = "<scenario>", base: LiftParams | None = None) -> Scenario:
     """Validate scenario YAML text; errors are :class:`ScenarioError` naming the line or field."""
     try:
-        root = yaml.compose(text, Loader=UniqueKeyLoader)
-        merge = merge_key_line(root)
-        if merge is not None:
-            raise ScenarioError(
-                f"{source} line {merge}: a merge key '<<' is not taken in a scenario (it lets a key "
-                "be given twice): write each field once"
-            )
-        doc = yaml.load(text, Loader=UniqueKeyLoader)
-    except RecursionError:
-        raise ScenarioError(f"{source}: nested too deeply to be a scenario") from None
-    except yaml.YAMLError as exc:
-        line, problem = yaml_problem(exc)
-        raise ScenarioError(f"{source}{'' if line is None else f' line {line}'}: not valid YAML: {problem}") from None
-    except ValueError as exc:  # an integer past Python's digit limit (int() in the YAML constructor)
-        raise ScenarioError(f"{source}: not valid YAML: {exc}") from None
+        doc, root = load_strict_yaml(text)
+    except YamlRefused as exc:
+        merge = "a merge key '<<' is not taken in a scenario (it lets a key be given twice): write each field once"
+        invalid = "{where}{at}: not valid YAML: {problem}"
+        deep = ": nested too deeply to be a scenario"
+        raise ScenarioError(exc.worded(source, merge=merge, deep=deep, invalid=invalid, at=" line {line}")) from None
     if not isinstance(doc, Mapping) or not isinstance(root, yaml.MappingNode):
         raise ScenarioError(f"{source}: a scenario must be a mapping with 'duration' and 'events'")
     lines = {k.value: k.start_mark.line + 1 for k, _ in root.value}

@@ -51,7 +51,6 @@ from __future__ import annotations
 import argparse
 import importlib
 import math
-import os
 import signal
 import sys
 import threading
@@ -65,7 +64,7 @@ from youbot_bag.errors import PlayError
 from youbot_core.cli_args import ExitCode
 from youbot_core.errors import YoubotError
 from youbot_core.stamps import NS_PER_S, ns_to_stamp, seconds_to_ns
-from youbot_ros.dds import ensure_profile
+from youbot_ros.dds import add_network_argument, ensure_profile, keep_on_loopback
 from youbot_ros.topics import CLOCK as CLOCK_TOPIC
 
 if TYPE_CHECKING:
@@ -353,7 +352,7 @@ EVERY_LOG_TIME = object()
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from youbot_bag.live import DEFAULT_ADDRESS
+    from youbot_bag.live import add_foxglove_argument
     from youbot_core.cli_args import ArgumentParser
 
     p = ArgumentParser(prog=PROG, description=__doc__.splitlines()[0],
@@ -370,11 +369,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--wait-for-subscribers", nargs="*", default=None, metavar="TOPIC",
                    help="start playing once each TOPIC has a subscriber; bare: each played topic of the graph's "
                         "registry (not the scene topics, not topics the registry does not know)")
-    p.add_argument("--foxglove", nargs="?", const=DEFAULT_ADDRESS, default=None, metavar="[HOST:]PORT",
-                   help=f"also serve what is played to Foxglove over WebSocket (default {DEFAULT_ADDRESS}: this machine "
-                        "only; 0.0.0.0:PORT lets other hosts in, unauthenticated)")
-    p.add_argument("--network", action="store_true",
-                   help="allow DDS discovery beyond this machine (default: ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST)")
+    add_foxglove_argument(p, "also serve what is played")
+    add_network_argument(p)
     return p
 
 
@@ -421,8 +417,7 @@ def refuse(prog: str, exc: Exception) -> int:
 def main(argv: Sequence[str] | None = None) -> int:
     own, ros_args = split_ros_args(sys.argv[1:] if argv is None else argv)
     args = build_parser().parse_args(own)
-    if not args.network:
-        os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    keep_on_loopback(args.network)
     live_address = args.foxglove
     try:
         check_rate(args.rate)

@@ -96,6 +96,14 @@ def is_loopback(host: str) -> bool:
         return False
 
 
+def add_foxglove_argument(parser: Any, what: str) -> None:
+    """``--foxglove [[HOST:]PORT]``: serve ``what`` to Foxglove over WebSocket (one wording in every command)."""
+    parser.add_argument(
+        "--foxglove", nargs="?", const=DEFAULT_ADDRESS, default=None, metavar="[HOST:]PORT",
+        help=f"{what} to Foxglove over WebSocket (default {DEFAULT_ADDRESS}: this machine only; 0.0.0.0:PORT lets "
+             "other hosts in, unauthenticated)")
+
+
 def check_address(text: str) -> tuple[str, int]:
     """:func:`parse_address`, and the port must be free there now (LiveError names what is wrong)."""
     host, port = parse_address(text)

@@ -273,7 +273,7 @@ def params_files(ros_args: Sequence[str]) -> list[Path]:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    from youbot_bag.live import DEFAULT_ADDRESS, check_address
+    from youbot_bag.live import add_foxglove_argument, check_address
     from youbot_core.cli_args import USER_ERRORS, ExitCode, error_line
 
     prog = prog_name(sys.argv[0])
@@ -284,8 +284,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                             "(and serve it live to Foxglove with --foxglove). Exit codes: 0 closed the bag; 2 bad input.")
     parser.add_argument("--out", type=Path, default=None, help="bag directory to create (must not exist); "
                         "required unless --foxglove (then without it nothing is recorded)")
-    parser.add_argument("--foxglove", nargs="?", const=DEFAULT_ADDRESS, default=None, metavar="[HOST:]PORT",
-                        help=f"serve the graph to Foxglove over WebSocket (default {DEFAULT_ADDRESS}: this machine only)")
+    add_foxglove_argument(parser, "serve the graph")
     args = parser.parse_args(own)
     try:
         if args.out is None and args.foxglove is None:

@@ -35,9 +35,9 @@ from typing import IO, Sequence
 
 import yaml
 
-from youbot_bag.live import DEFAULT_ADDRESS
+from youbot_bag.live import add_foxglove_argument
 from youbot_cell.config import CellSimConfig
-from youbot_ros.dds import use_profile
+from youbot_ros.dds import add_network_argument, keep_on_loopback, use_profile
 from youbot_bringup.graph import (CELL_NODE, NODES, RECORDER, LOCKSTEP, REALTIME, NodeSpec, cmd_vel_stamped,
                                   graph_specs, node_parameters, select_nodes, with_cell)
 from youbot_core.cli_args import USER_ERRORS, ArgumentParser, ExitCode, command, error_line, output_dir, raise_interrupt
@@ -94,8 +94,7 @@ def find_executable(package: str, executable: str) -> Path:
 def child_environment(network: bool) -> dict[str, str]:
     """The environment for every process: loopback DDS unless asked otherwise, unbuffered output."""
     env = dict(os.environ)
-    if not network:
-        env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    keep_on_loopback(network, env)
     env["PYTHONUNBUFFERED"] = "1"
     install = workspace_install_dir()
     if install is not None and not env.get("AMENT_PREFIX_PATH"):
@@ -232,11 +231,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="record only these topics: 'state' (the plant's per-tick state and every topic that is not "
                         "per-tick: fewer subscriptions, for 1 kHz realtime) or comma-separated paths; /joint_states "
                         "is always recorded; youbot-analyze needs the whole bag (default: every topic)")
-    p.add_argument("--foxglove", nargs="?", const=DEFAULT_ADDRESS, default=None, metavar="[HOST:]PORT",
-                   help=f"serve the running graph to Foxglove over WebSocket (default {DEFAULT_ADDRESS}: this machine "
-                        "only; 0.0.0.0:PORT lets other hosts in, unauthenticated); the recorder serves it")
-    p.add_argument("--network", action="store_true",
-                   help="allow DDS discovery beyond this machine (default: ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST)")
+    add_foxglove_argument(p, "serve the running graph (the recorder serves it)")
+    add_network_argument(p)
     p.add_argument("--timeout", type=float, default=600.0, help="give up after this many seconds of wall time")
     add_split_arguments(p)
     return p
@@ -614,8 +610,7 @@ def cell_summary(bag: Path) -> dict:
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     signal.signal(signal.SIGTERM, raise_interrupt)
-    if not args.network:
-        os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    keep_on_loopback(args.network)
     try:
         config, out, nodes = prepare(args)
         split = split_of(args, nodes)

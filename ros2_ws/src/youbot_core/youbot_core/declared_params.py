@@ -315,27 +315,72 @@ def merge_key_line(root: yaml.Node | None) -> int | None:
     return None
 
 
+class YamlRefused(Exception):
+    """Why :func:`load_strict_yaml` refused a text: ``kind`` is 'merge' (a merge key), 'deep' (nested past the
+    recursion limit), 'syntax' (PyYAML's error, a key given twice included) or 'value' (an integer past Python's
+    digit limit); ``line`` 1-based or None; ``problem`` in one line. Each reader words it for its own file."""
+
+    def __init__(self, kind: str, line: int | None, problem: str) -> None:
+        super().__init__(problem)
+        self.kind, self.line, self.problem = kind, line, problem
+
+    def worded(self, where: str, *, merge: str, deep: str, invalid: str, at: str) -> str:
+        """The refusal in one line for ``where`` (the file): ``merge`` follows "WHERE line N: ", ``deep`` follows
+        WHERE, ``invalid`` is a format of ``where``, ``at`` (``at`` formatted with ``line``, or '') and ``problem``.
+
+        >>> refused = YamlRefused("syntax", 3, "oops")
+        >>> refused.worded("f", merge="", deep="", invalid="{where}{at}: {problem}", at=" line {line}")
+        'f line 3: oops'
+        """
+        if self.kind == "merge":
+            return f"{where} line {self.line}: {merge}"
+        if self.kind == "deep":
+            return f"{where}{deep}"
+        line = "" if self.line is None else at.format(line=self.line)
+        return invalid.format(where=where, at=line, problem=self.problem)
+
+
+def load_strict_yaml(text: str) -> tuple[Any, yaml.Node | None]:
+    r"""The document and its composed tree, parsed with :class:`UniqueKeyLoader`: no key given twice in a mapping
+    and no merge key (``<<``, which lets a key be given twice); anything else is :class:`YamlRefused`.
+
+    >>> load_strict_yaml("a: 1\n")[0]
+    {'a': 1}
+    >>> try:
+    ...     load_strict_yaml("a: &b {x: 1}\nc:\n  <<: *b\n")
+    ... except YamlRefused as exc:
+    ...     print(exc.kind, exc.line)
+    merge 3
+    """
+    try:
+        root = yaml.compose(text, Loader=UniqueKeyLoader)
+        merge = merge_key_line(root)
+        if merge is not None:
+            raise YamlRefused("merge", merge, "a merge key '<<' is not taken")
+        return yaml.load(text, Loader=UniqueKeyLoader), root
+    except RecursionError:
+        raise YamlRefused("deep", None, "nested too deeply") from None
+    except yaml.YAMLError as exc:
+        line, problem = yaml_problem(exc)
+        raise YamlRefused("syntax", line, problem) from None
+    except ValueError as exc:  # an integer past Python's digit limit (int() in the YAML constructor)
+        raise YamlRefused("value", None, str(exc)) from None
+
+
 def read_params_file(path: str | Path) -> dict[str, dict[str, Any]]:
     """Read a ROS 2 params YAML: ``{node_name: {flat_param: value}}`` in the file's order, validated for shape. A
     merge key (``<<``) is refused: it gives a parameter twice, and rcl's parser does not take it."""
     path = Path(path)
     text = read_text(path, "parameter file")
     try:
-        merge = merge_key_line(yaml.compose(text, Loader=UniqueKeyLoader))
-        if merge is not None:
-            raise ConfigError(
-                f"parameter file {str(path)!r} line {merge}: a merge key '<<' is not taken in a parameter file (it "
-                "lets a parameter be given twice): write each parameter once"
-            )
-        doc = yaml.load(text, Loader=UniqueKeyLoader)
-    except RecursionError:
-        raise ConfigError(f"parameter file {str(path)!r} is nested too deeply") from None
-    except ValueError as exc:  # an integer past Python's digit limit (int() in the YAML constructor)
-        raise ConfigError(f"parameter file {str(path)!r} is not valid YAML: {exc}") from None
-    except yaml.YAMLError as exc:
-        line, problem = yaml_problem(exc)
-        at = f" at line {line}" if line is not None else ""
-        raise ConfigError(f"parameter file {str(path)!r} is not valid YAML{at}: {problem}") from None
+        doc, _ = load_strict_yaml(text)
+    except YamlRefused as exc:
+        merge = "a merge key '<<' is not taken in a parameter file (it lets a parameter be given twice): write each "
+        wording = dict(merge=merge + "parameter once", deep=" is nested too deeply", at=" at line {line}")
+        message = exc.worded(
+            f"parameter file {str(path)!r}", invalid="{where} is not valid YAML{at}: {problem}", **wording
+        )
+        raise ConfigError(message) from None
     if not isinstance(doc, Mapping):
         raise ConfigError(f"parameter file {str(path)!r} must map node names to 'ros__parameters'")
     nodes: dict[str, dict[str, Any]] = {}

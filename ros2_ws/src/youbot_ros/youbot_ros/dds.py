@@ -33,6 +33,7 @@ and the discovery range (``ROS_AUTOMATIC_DISCOVERY_RANGE``, the peers) are not t
 
 from __future__ import annotations
 
+import argparse
 import hashlib
 import os
 import tempfile
@@ -185,3 +186,27 @@ def use_profile(out: Path, env: MutableMapping[str, str] | None = None) -> Path 
     path.write_text(profile_xml(), encoding="utf-8")
     _point_at(path, env)
     return path
+
+
+def add_network_argument(parser: argparse.ArgumentParser) -> None:
+    """``--network``: every command that starts a DDS participant keeps it on loopback unless given this."""
+    parser.add_argument(
+        "--network",
+        action="store_true",
+        help="allow DDS discovery beyond this machine (default: ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST)",
+    )
+
+
+def keep_on_loopback(network: bool, env: MutableMapping[str, str] | None = None) -> None:
+    """Unless ``network``, set ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` in ``env`` (default: this process's
+    environment, which its children inherit): Fast DDS multicasts onto the network otherwise.
+
+    >>> env = {}
+    >>> keep_on_loopback(False, env); env
+    {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
+    >>> env = {}
+    >>> keep_on_loopback(True, env); env
+    {}
+    """
+    if not network:
+        (os.environ if env is None else env)["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
