@@ -134,3 +134,24 @@ def test_compare_within_tolerance(tmp_path, default_bag, default_cfg, default_ru
 
 def test_compare_needs_readable_bags(tmp_path, default_bag):
     assert_one_line_error(run_cli("--compare", str(default_bag), str(tmp_path / "missing")), "no such file")
+
+
+def test_equal_infinities_are_the_same_signal_and_an_inf_against_a_number_differs():
+    """A controller that commanded ±inf (the plant held) recorded a bag that compared "different" with itself
+    (attack 8, F3: inf - inf is NaN)."""
+    from dataclasses import dataclass
+
+    from youbot_analysis.compare import DIFFERENT, IDENTICAL, compare_topic
+
+    @dataclass
+    class Velocities:  # a message as the bag readers give it (a dataclass), without a header
+        velocity: list
+
+    def msgs(values):
+        return [(k, Velocities(list(v))) for k, v in enumerate(values)]
+
+    inf, nan = float("inf"), float("nan")
+    same = compare_topic("/x", msgs([(inf, nan), (-inf, 1.0)]), msgs([(inf, nan), (-inf, 1.0)]), 0.0)
+    assert {d.verdict for d in same} == {IDENTICAL}, same
+    other = compare_topic("/x", msgs([(inf, 1.0)]), msgs([(1e308, 1.0)]), 1e-9)
+    assert {d.signal: d.verdict for d in other}["velocity[0]"] == DIFFERENT

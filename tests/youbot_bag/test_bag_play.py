@@ -58,9 +58,10 @@ def bags(tmp_path_factory) -> dict:
     (("{text}",), "is not an MCAP file"),
     (("{empty_dir}",), "not a bag: no .mcap file and no metadata.yaml in the directory"),
     (("{tiny}", "--topics", "/odom"), "topic /odom is not in the bag"),
-    (("{tiny}", "--rate", "0"), "--rate must be a finite number > 0, got 0.0"),
-    (("{tiny}", "--rate", "-2"), "--rate must be a finite number > 0, got -2.0"),
-    (("{tiny}", "--rate", "nan"), "--rate must be a finite number > 0, got nan"),
+    (("{tiny}", "--rate", "0"), "--rate must be a finite number >= 0.001 (a thousandth of the recorded pace), got 0.0"),
+    (("{tiny}", "--rate", "-2"), "--rate must be a finite number >= 0.001 (a thousandth of the recorded pace), got -2.0"),
+    (("{tiny}", "--rate", "nan"), "--rate must be a finite number >= 0.001 (a thousandth of the recorded pace), got nan"),
+    (("{tiny}", "--rate", "1e-15"), "--rate must be a finite number >= 0.001 (a thousandth of the recorded pace), got 1e-15"),
     (("{tiny}", "--clock", "-5"), "--clock HZ must be a finite number > 0"),
     (("{tiny}", "--clock", "0"), "--clock HZ must be a finite number > 0 (or no HZ: every new log time), got 0.0"),
     (("{tiny}", "--rate", "fast"), "argument --rate: invalid float value: 'fast' (see youbot-bag-play --help)"),
@@ -75,7 +76,7 @@ def bags(tmp_path_factory) -> dict:
      "name the topics to wait for: --wait-for-subscribers TOPIC ..."),
     (("{tiny}", "--topics", "/cube/pose", "--wait-for-subscribers", "/odom"),
      "--wait-for-subscribers /odom: that topic is not played (played: /cube/pose)"),
-], ids=["missing", "not-mcap", "no-mcap-in-dir", "topic", "rate-0", "rate-negative", "rate-nan", "clock-hz",
+], ids=["missing", "not-mcap", "no-mcap-in-dir", "topic", "rate-0", "rate-negative", "rate-nan", "rate-tiny", "clock-hz",
         "clock-0", "argparse-value", "argparse-unknown", "foxglove-port",
         "start-negative", "duration-0", "empty-window", "only-clock", "nothing-to-wait-for", "wait-for-unplayed"])
 def test_bag_play_refuses_bad_input_with_one_line_and_exit_2(bags, args, says) -> None:

@@ -196,6 +196,43 @@ def test_k_zero_exits_2(tmp_path: Path) -> None:
     assert_bad_input(run("--k", "0", "--out", tmp_path), "'control.k' = 0", "must be >= 1")
 
 
+def test_a_gain_past_its_declared_range_exits_2_before_it_overflows_the_twist(tmp_path: Path) -> None:
+    """1e307 made the twist inf and numba's pinv raise (attack 8, F4): the declared ranges end at 1e9 and 1e12."""
+    assert_bad_input(run("--kp", "1e307", "--out", tmp_path / "a"), "'control.kp' = 1e+307 is out of range",
+                     "<= 1000000000.0")
+    assert_bad_input(run("--ki", "1e13", "--out", tmp_path / "b"), "'control.ki' = 10000000000000.0 is out of range")
+    tune = subprocess.run([str(Path(sys.executable).with_name("youbot-tune")), "--kp-range", "0:1e308:2",
+                           "--ki-range", "0:0:1", "--out", str(tmp_path / "t")],
+                          capture_output=True, text=True, timeout=60, check=False)
+    assert_bad_input(tune, "--kp-range must have 0 <= a <= b <= 1e+09 (control.kp's range)")
+
+
+@pytest.mark.parametrize("flag", ["--cube-initial", "--cube-goal", "--initial-config"])
+@pytest.mark.parametrize("value", ["", " "])
+def test_an_empty_pose_flag_is_refused_not_taken_for_the_shipped_task(tmp_path: Path, flag: str, value: str) -> None:
+    """An unset shell variable (``--cube-goal "$GOAL"``) ran the default task and reported SUCCESS (attack 8, F6)."""
+    assert_bad_input(run(f"{flag}={value}", "--out", tmp_path / "o"), f"{flag} must be", "comma-separated numbers")
+    assert not (tmp_path / "o").exists()
+
+
+def test_a_number_yaml_reads_as_text_is_refused_with_how_to_write_it(tmp_path: Path) -> None:
+    bad = tmp_path / "slow.yaml"
+    bad.write_text("/**:\n  ros__parameters:\n    trajectory:\n      max_linear_speed: 1e-1\n", encoding="utf-8")
+    assert_bad_input(run("--config", bad, "--out", tmp_path / "o"), "'trajectory.max_linear_speed' = '1e-1'",
+                     "(YAML 1.1 reads 1e-1 as text: write 1.0e-1)")
+
+
+@pytest.mark.parametrize("section", ["controller_node", "/controller_node", "/**/controller_node"])
+def test_a_node_section_that_sets_a_robot_group_is_refused(tmp_path: Path, section: str) -> None:
+    """The graph's controller took it and youbot-sim, /task/config and replay did not (attack 8, F2)."""
+    doc = yaml.safe_load(shipped_config("default").read_text(encoding="utf-8"))
+    doc[section] = {"ros__parameters": {"control": {"kp": 6.0}}}
+    path = tmp_path / "node_section.yaml"
+    path.write_text(yaml.safe_dump(doc), encoding="utf-8")
+    assert_bad_input(run("--config", path, "--out", tmp_path / "o"),
+                     f"section '{section}' sets control.kp = 6.0, but the 'control' group is read from '/**'")
+
+
 def test_nan_gain_exits_2(tmp_path: Path) -> None:
     assert_bad_input(run("--kp", "nan", "--out", tmp_path), "'control.kp' = nan", "finite")
 

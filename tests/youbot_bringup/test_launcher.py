@@ -120,6 +120,13 @@ def _malformed(tmp_path: Path) -> Path:
     return path
 
 
+def _node_section(tmp_path: Path) -> Path:
+    """The controller's own section setting a robot group's value (attack 8, F2: the graph took it, the batch and
+    /task/config did not)."""
+    return params_with(tmp_path, "node_section.yaml",
+                       lambda d: d.update(controller_node={"ros__parameters": {"control": {"kp": 6.0}}}))
+
+
 def _unknown_key(tmp_path: Path) -> Path:
     return params_with(tmp_path, "unknown.yaml", lambda d: d["/**"]["ros__parameters"]["control"].update(kq=2.0))
 
@@ -129,7 +136,9 @@ def _unknown_key(tmp_path: Path) -> Path:
     (lambda p: ["--k", "0"], "--k must be an integer >= 1, got 0"),
     (lambda p: ["--config", str(_malformed(p))], "is not valid YAML at line"),
     (lambda p: ["--config", str(_unknown_key(p))], "unknown parameter 'control.kq'"),
-], ids=["missing_config", "k_zero", "malformed_yaml", "unknown_key"])
+    (lambda p: ["--record-topics", ""], "--record-topics needs a selection"),
+    (lambda p: ["--config", str(_node_section(p))], "section 'controller_node' sets control.kp = 6.0"),
+], ids=["missing_config", "k_zero", "malformed_yaml", "unknown_key", "empty_record_topics", "node_section"])
 def test_bad_input_exits_2_with_a_one_line_message(tmp_path, make_args, message) -> None:
     proc = launch(*make_args(tmp_path), "--out", str(tmp_path / "run"), cwd=tmp_path)
     assert proc.returncode == 2

@@ -248,3 +248,22 @@ def test_timeline_labels_in_one_row_never_overlap_and_a_label_takes_the_lowest_f
         for lower in range(row):
             last = max(j for j in range(i) if rows[j] == lower)
             assert starts[last] + widths[last] + 0.1 > starts[i]
+
+
+@pytest.mark.parametrize("fault", ["supply_pressure_loss", "x1_frozen"])
+def test_the_params_files_lift_faults_are_the_batch_cells_faults_as_the_lift_node_takes_them(tmp_path, fault) -> None:
+    """youbot-sim ran a cell whose lift_node section injected a fault as if the lift were sound, SUCCESS where the
+    graph's lift faulted (attack 8, F1): the file's ``inject_faults`` are the lift's from t = 0 in the batch too."""
+    import yaml
+
+    from lift_hydraulics.lift_faults import Fault
+
+    doc = yaml.safe_load(CELL_YAML.read_text(encoding="utf-8"))
+    doc["lift_node"]["ros__parameters"]["inject_faults"] = fault
+    path = tmp_path / "faulty_cell.yaml"
+    path.write_text(yaml.safe_dump(doc, sort_keys=False), encoding="utf-8")
+    from_file = simulate_cell(CellSetup.from_file(path))
+    explicit = simulate_cell(CellSetup.from_file(CELL_YAML), faults=frozenset({Fault(fault)}))
+    assert from_file.summary() == explicit.summary()
+    assert not from_file.result["success"] and from_file.summary()["cell"]["ended"] != "done"
+    assert youbot_sim(["--config", str(path), "--out", str(tmp_path / "out"), "--quiet"]) == 1

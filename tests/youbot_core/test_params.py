@@ -52,7 +52,7 @@ def test_wrong_type_names_the_parameter(values: dict, message: str) -> None:
 @pytest.mark.parametrize(
     ("values", "message"),
     [
-        ({"kp": -1.0}, "parameter 'control.kp' = -1.0 is out of range: must be >= 0.0"),
+        ({"kp": -1.0}, "parameter 'control.kp' = -1.0 is out of range: must be >= 0.0 and <= 1000000000.0"),
         ({"k": 0}, "parameter 'control.k' = 0 is out of range: must be >= 1 and <= 100"),
         ({"k": 101}, "parameter 'control.k' = 101 is out of range: must be >= 1 and <= 100"),
         ({"pinv_tol": 1.0}, "parameter 'control.pinv_tol' = 1.0 is out of range: must be > 0.0 and < 1.0"),
@@ -229,7 +229,7 @@ def test_unknown_group_is_rejected() -> None:
 
 def test_bad_value_in_a_file_names_the_dotted_parameter(tmp_path: Path) -> None:
     path = write(tmp_path, "/**:\n  ros__parameters:\n    control:\n      kp: -2.0\n")
-    with pytest.raises(ConfigError, match=r"^parameter 'control.kp' = -2.0 is out of range: must be >= 0.0$"):
+    with pytest.raises(ConfigError, match=r"^parameter 'control.kp' = -2.0 is out of range: must be >= 0.0 and <= 1000000000.0$"):
         SimConfig.from_file(path)
 
 
@@ -252,3 +252,22 @@ def test_a_parameter_name_that_is_not_a_string_is_refused() -> None:
     """YAML gives ``{1: 2, a: 3}`` an integer key; it is refused by name, not a TypeError from sorting the names."""
     with pytest.raises(ConfigError, match=r"^parameter name 1 \(int\) is not a string: known parameters are "):
         from_mapping(ControlConfig, {1: 2, "a": 3})
+
+
+def test_a_node_section_may_repeat_a_robot_group_value_or_set_its_own_parameters(tmp_path: Path) -> None:
+    """The robot's groups are read from '/**' (attack 8, F2): a node's own section that gives the same value, or
+    parameters of the node's own (plant_node's command timeout), is fine; another value is refused."""
+    import yaml
+
+    doc = yaml.safe_load(shipped_config("default").read_text(encoding="utf-8"))
+    kp = doc["/**"]["ros__parameters"]["control"]["kp"]
+    doc["controller_node"] = {"ros__parameters": {"control": {"kp": kp}}}
+    doc["plant_node"] = {"ros__parameters": {"plant_node": {"command_timeout_s": 0.2}}}
+    path = tmp_path / "same.yaml"
+    path.write_text(yaml.safe_dump(doc), encoding="utf-8")
+    assert SimConfig.from_file(path) == SimConfig.from_file(shipped_config("default"))
+    doc["/**/plant_node"] = {"ros__parameters": {"plant": {"max_wheel_speed": 5.0}}}
+    path.write_text(yaml.safe_dump(doc), encoding="utf-8")
+    with pytest.raises(ConfigError, match=r"section '/\*\*/plant_node' sets plant.max_wheel_speed = 5.0, but the "
+                                          r"'plant' group is read from '/\*\*'"):
+        SimConfig.from_file(path)

@@ -14,6 +14,7 @@ they arrived, which several of one publisher's messages can share (at start-up, 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -101,6 +102,21 @@ def canonical_order(items: list[tuple[int, Any]]) -> list[tuple[int, Any]]:
     return out
 
 
+def signal_distance(a: float, b: float) -> float:
+    """|a - b|, where two NaNs and two equal infinities are the same signal (0) and one of them against a number
+    is a difference (inf).
+
+    >>> signal_distance(1.0, 1.5), signal_distance(float("inf"), float("inf")), signal_distance(float("nan"), 1.0)
+    (0.5, 0.0, inf)
+    >>> signal_distance(float("nan"), float("nan")), signal_distance(float("inf"), float("-inf"))
+    (0.0, inf)
+    """
+    if a == b or (math.isnan(a) and math.isnan(b)):
+        return 0.0
+    d = abs(a - b)
+    return math.inf if math.isnan(d) else d
+
+
 def compare_topic(topic: str, a: list[tuple[int, Any]], b: list[tuple[int, Any]], tol: float) -> list[SignalDiff]:
     """Diffs of every signal of one topic, messages paired in :func:`canonical_order`."""
     a, b = canonical_order(a), canonical_order(b)
@@ -117,9 +133,7 @@ def compare_topic(topic: str, a: list[tuple[int, Any]], b: list[tuple[int, Any]]
             va, vb = ra.get(key), rb.get(key)
             if isinstance(va, (bool, np.bool_, int, float, np.integer, np.floating)) and \
                     isinstance(vb, (bool, np.bool_, int, float, np.integer, np.floating)):
-                d = abs(float(va) - float(vb))
-                if np.isnan(d):
-                    d = 0.0 if (np.isnan(float(va)) and np.isnan(float(vb))) else np.inf
+                d = signal_distance(float(va), float(vb))
             else:
                 d = 0.0 if va == vb else np.inf  # strings, or missing in one run
             if d > worst:

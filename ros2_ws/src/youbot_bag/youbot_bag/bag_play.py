@@ -360,7 +360,7 @@ def build_parser() -> argparse.ArgumentParser:
                        epilog="\n".join(__doc__.splitlines()[1:]))
     p.add_argument("bag", type=Path, help="rosbag2 directory (one .mcap) or .mcap file")
     p.add_argument("--topics", nargs="+", metavar="TOPIC", default=None, help="topics to play (default: all)")
-    p.add_argument("--rate", type=float, default=1.0, help="playback speed factor, > 0 (default 1)")
+    p.add_argument("--rate", type=float, default=1.0, help=f"playback speed factor, >= {MIN_RATE:g} (default 1)")
     p.add_argument("--clock", type=float, nargs="?", const=EVERY_LOG_TIME, default=None, metavar="HZ",
                    help="publish /clock from the recorded timeline (at most HZ > 0 per recorded second if given)")
     p.add_argument("--start", type=float, default=0.0, metavar="S", help="start S seconds after the bag's first message")
@@ -383,9 +383,20 @@ def split_ros_args(argv: Sequence[str]) -> tuple[list[str], list[str]]:
     return argv[:i], argv[i:]
 
 
+#: The slowest --rate: a thousandth of the recorded pace (a slower one would wait past what a thread's wait takes).
+MIN_RATE = 1e-3
+
+
 def check_rate(rate: float) -> None:
-    if not (math.isfinite(rate) and rate > 0.0):
-        raise PlayError(f"--rate must be a finite number > 0, got {rate}")
+    """``--rate`` is finite and at least :data:`MIN_RATE`.
+
+    >>> check_rate(1e-15)
+    Traceback (most recent call last):
+    ...
+    youbot_bag.errors.PlayError: --rate must be a finite number >= 0.001 (a thousandth of the recorded pace), got 1e-15
+    """
+    if not (math.isfinite(rate) and rate >= MIN_RATE):
+        raise PlayError(f"--rate must be a finite number >= {MIN_RATE:g} (a thousandth of the recorded pace), got {rate}")
 
 
 def clock_step(hz: object) -> int | None:

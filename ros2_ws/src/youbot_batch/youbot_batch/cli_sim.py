@@ -98,11 +98,11 @@ def config_from_args(args: argparse.Namespace) -> CellSimConfig:
     if control:
         cfg = cfg.override("control", **control)
     task = {}
-    if args.cube_initial:
+    if args.cube_initial is not None:
         task["cube_initial"] = floats(args.cube_initial, 3, "--cube-initial")
-    if args.cube_goal:
+    if args.cube_goal is not None:
         task["cube_goal"] = floats(args.cube_goal, 3, "--cube-goal")
-    if args.initial_config:
+    if args.initial_config is not None:
         task["initial_config"] = floats(args.initial_config, 8, "--initial-config")
     return cfg.override("task", **task) if task else cfg
 

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import dataclasses
 import sys
 from pathlib import Path
 from typing import Sequence
@@ -15,6 +16,7 @@ import numpy as np
 
 from youbot_cell.config import CellSimConfig
 from youbot_core.cli_args import ArgumentParser, ExitCode, command, output_dir
+from youbot_core.control import ControlConfig
 from youbot_core.errors import YoubotError
 from youbot_core.progress import on_terminal, progress_bar
 from youbot_core.sim_config import SimConfig, shipped_config
@@ -25,8 +27,13 @@ EXIT_CODES = {ExitCode.OK: "sweep.csv and heatmap.png written, whatever the pair
 MAX_PAIRS = 10_000
 
 
+def gain_bound(gain: str) -> float:
+    """The declared upper bound of ``control.<gain>`` (``kp`` or ``ki``)."""
+    return next(f.metadata["le"] for f in dataclasses.fields(ControlConfig) if f.name == gain)
+
+
 def grid(text: str, name: str) -> np.ndarray:
-    """'a:b:n' -> n evenly spaced gains from a to b inclusive, all >= 0.
+    """'a:b:n' -> n evenly spaced gains from a to b inclusive, all >= 0 and within the gain's declared range.
 
     >>> grid("0:2:3", "--kp-range").tolist()
     [0.0, 1.0, 2.0]
@@ -38,8 +45,10 @@ def grid(text: str, name: str) -> np.ndarray:
         a, b, n = float(parts[0]), float(parts[1]), int(parts[2])
     except ValueError:
         raise YoubotError(f"{name} must be a:b:n (two numbers and a count), got {text!r}") from None
-    if not (np.isfinite(a) and np.isfinite(b)) or a < 0 or b < a or n < 1:
-        raise YoubotError(f"{name} must have 0 <= a <= b and n >= 1, got {text!r}")
+    gain = name.removeprefix("--").removesuffix("-range")
+    upper = gain_bound(gain)
+    if not (np.isfinite(a) and np.isfinite(b)) or a < 0 or b < a or b > upper or n < 1:
+        raise YoubotError(f"{name} must have 0 <= a <= b <= {upper:g} (control.{gain}'s range) and n >= 1, got {text!r}")
     return np.linspace(a, b, n)
 
 

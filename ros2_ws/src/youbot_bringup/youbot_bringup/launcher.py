@@ -227,7 +227,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--k", type=int, default=None, help="servo ticks per 0.01 s (overrides control.k)")
     p.add_argument("--no-lift", action="store_true", help="do not start the lift node")
     p.add_argument("--no-record", action="store_true", help="do not record a bag (for benchmarks)")
-    p.add_argument("--record-topics", default="", metavar="SELECTION",
+    p.add_argument("--record-topics", default=None, metavar="SELECTION",
                    help="record only these topics: 'state' (the plant's per-tick state and every topic that is not "
                         "per-tick: fewer subscriptions, for 1 kHz realtime) or comma-separated paths; /joint_states "
                         "is always recorded; youbot-analyze needs the whole bag (default: every topic)")
@@ -259,8 +259,12 @@ def prepare(args: argparse.Namespace) -> tuple[Path, Path, list[NodeSpec]]:
         raise LaunchError(f"--k must be an integer >= 1, got {args.k}")
     if not args.timeout > 0:
         raise LaunchError(f"--timeout must be > 0 s, got {args.timeout}")
-    if args.record_topics:
+    if args.record_topics is not None:
         from youbot_bag.recorded import CELL_TOPICS, RECORDED_TOPICS, selected
+
+        if not args.record_topics.strip():
+            raise LaunchError("--record-topics needs a selection: 'state' or comma-separated topic paths (leave it "
+                              "out to record every topic)")
 
         if args.no_record:
             raise LaunchError("--record-topics selects what is recorded: it cannot be combined with --no-record")
@@ -621,7 +625,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         mode = REALTIME if args.realtime else LOCKSTEP
         params = write_params(config, out, k=args.k, mode=mode, result_file=result_file,
                               nodes=nodes if split is None else split.local, recording=not args.no_record,
-                              graph=nodes, record_topics=args.record_topics)
+                              graph=nodes, record_topics=args.record_topics or "")
         t0 = time.monotonic()
         if split is not None:
             code = run_split(args, params, out, split, result_file)

@@ -35,7 +35,7 @@ from numpy.typing import NDArray
 from lift_hydraulics.cell_link import GUARDED, CellLink, ground_truth_values, in_cell
 from lift_hydraulics.emulator import ScanRecord
 from lift_hydraulics.interlock import Command
-from lift_hydraulics.lift_faults import Fault
+from lift_hydraulics.lift_faults import Fault, parse_fault_list
 from lift_hydraulics.lift_params import LiftParams
 from lift_hydraulics.lift_scan import LiftScan
 from youbot_core import servo
@@ -212,7 +212,8 @@ class CellRun:
 
 def simulate_cell(setup: CellSetup, actions: tuple[Action, ...] = (), *, faults: frozenset[Fault] = frozenset()
                   ) -> CellRun:
-    """Run the cell task; ``actions`` script the operator, ``faults`` are the lift's from the start."""
+    """Run the cell task; ``actions`` script the operator. The lift's faults from the start are its params'
+    ``inject_faults`` (as the lift node takes them) and ``faults``."""
     sim, cell, lift_params = setup.sim, setup.sim.cell, setup.lift
     plan = cell_plan(sim.task, cell, sim.control.k, sim.trajectory)
     rows, dt = plan.plan.rows, plan.plan.dt
@@ -225,7 +226,7 @@ def simulate_cell(setup: CellSetup, actions: tuple[Action, ...] = (), *, faults:
     by_tick: dict[int, list[Action]] = {}
     for a in actions:
         by_tick.setdefault(a.tick, []).append(a)
-    lift_faults, estop = set(faults), False  # estop: the cell's E-stop button
+    lift_faults, estop = set(faults) | parse_fault_list(lift_params.inject_faults), False  # estop: the cell's button
     mem, given = CellMemory(), NOTHING_GIVEN
     odometry = WheelOdometry(sim.task.initial_config[:3])
     trace = CellTrace()

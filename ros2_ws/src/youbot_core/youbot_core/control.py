@@ -106,8 +106,9 @@ class ControlConfig:
     places on the shipped and random tasks; ``none`` is the textbook integral (the overshoot config's).
     """
 
-    kp: float = param(2.0, "proportional gain on X_err, 1/s", ge=0.0)
-    ki: float = param(0.0, "integral gain on ∫X_err, 1/s²", ge=0.0)
+    # The upper bounds keep the twist finite (a gain of 1e307 overflows it); any gain past 1/dt is unstable anyway.
+    kp: float = param(2.0, "proportional gain on X_err, 1/s", ge=0.0, le=1e9)
+    ki: float = param(0.0, "integral gain on ∫X_err, 1/s²", ge=0.0, le=1e12)
     k: int = param(1, "servo ticks (and reference rows) per 0.01 s: the loop runs at 100·k Hz", ge=1, le=100)
     pinv_tol: float = param(
         PRODUCT_PINV_TOL, "singular values of J_e below this times the largest are dropped", gt=0.0, lt=1.0

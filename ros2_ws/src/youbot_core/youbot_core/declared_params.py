@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any, TypeVar, get_type_hints
@@ -68,7 +69,7 @@ def _range_text(meta: Mapping[str, Any]) -> str:
 _INT64_MIN, _INT64_MAX = -(2**63), 2**63 - 1
 
 
-def _short(value: Any) -> str:
+def short_repr(value: Any) -> str:
     """``repr`` of a value for an error message, cut to one readable line (a 400-digit integer is not)."""
     try:
         text = repr(value)
@@ -77,16 +78,33 @@ def _short(value: Any) -> str:
     return text if len(text) <= 40 else f"{text[:20]}...({len(text)} characters)"
 
 
+def _text_number_hint(value: Any) -> str:
+    """Why a number came as text: PyYAML (YAML 1.1) reads an exponent without a decimal point, ``1e-9``, as a
+    string, where rcl's parser reads a double.
+
+    >>> print(_text_number_hint("1e-9"))
+     (YAML 1.1 reads 1e-9 as text: write 1.0e-9)
+    >>> _text_number_hint("fast"), _text_number_hint("nan"), _text_number_hint(3)
+    ('', '', '')
+    """
+    match = re.fullmatch(r"([-+]?[0-9]+)[eE]([-+]?)([0-9]+)", value) if isinstance(value, str) else None
+    if match is None:
+        return ""
+    mantissa, sign, digits = match.groups()
+    return f" (YAML 1.1 reads {value} as text: write {mantissa}.0e{sign or '+'}{digits})"
+
+
 def _check_number(name: str, value: Any, want_int: bool, meta: Mapping[str, Any]) -> float | int:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         kind = "an integer" if want_int else "a number"
-        raise ConfigError(f"parameter '{name}' = {value!r} has the wrong type: must be {kind}")
+        hint = _text_number_hint(value)
+        raise ConfigError(f"parameter '{name}' = {value!r} has the wrong type: must be {kind}{hint}")
     if want_int and not isinstance(value, int):
         raise ConfigError(f"parameter '{name}' = {value!r} has the wrong type: must be an integer")
     if isinstance(value, int) and not _INT64_MIN <= value <= _INT64_MAX:
         # A ROS integer parameter is 64-bit, and a larger integer has no float either (OverflowError).
         raise ConfigError(
-            f"parameter '{name}' = {_short(value)} is too large: an integer must fit in 64 "
+            f"parameter '{name}' = {short_repr(value)} is too large: an integer must fit in 64 "
             "bits (a ROS integer parameter)"
         )
     if not math.isfinite(value):
@@ -143,8 +161,8 @@ def from_mapping(cls: type[T], values: Mapping[str, Any], *, prefix: str = "") -
     for key in values:
         if not isinstance(key, str):  # YAML gives 1: 2 an integer key (sorting it among names would fail too)
             raise ConfigError(
-                f"parameter name {prefix}{_short(key)} ({type(key).__name__}) is not a string: known parameters are "
-                + ", ".join(prefix + n for n in sorted(declared))
+                f"parameter name {prefix}{short_repr(key)} ({type(key).__name__}) is not a string: known parameters "
+                "are " + ", ".join(prefix + n for n in sorted(declared))
             )
     unknown = sorted(set(values) - set(declared))
     if unknown:
@@ -432,8 +450,8 @@ def node_params(nodes: Mapping[str, Mapping[str, Any]], node_name: str) -> dict[
             same = earlier is not None and type(merged[name]) is type(value) and merged[name] == value
             if earlier is not None and earlier != ALL_NODES and not same:
                 raise ConfigError(
-                    f"parameter '{name}' is given twice for node {node_name}: {_short(merged[name])} in section "
-                    f"{earlier}, {_short(value)} in {section}: give it once"
+                    f"parameter '{name}' is given twice for node {node_name}: {short_repr(merged[name])} in section "
+                    f"{earlier}, {short_repr(value)} in {section}: give it once"
                 )
             merged[name], given[name] = value, section
     return merged

@@ -29,6 +29,7 @@ from youbot_core.declared_params import (
     LAYER_SWITCH,
     from_mapping,
     read_params_file,
+    short_repr,
     split_groups,
     to_mapping,
 )
@@ -102,8 +103,27 @@ class SimConfig:
 
     @classmethod
     def from_file(cls, path: str | Path) -> Self:
-        """From the ``/**`` section of a ROS 2 params file."""
-        return cls.from_flat(read_params_file(path).get(ALL_NODES, {}))
+        """From the ``/**`` section of a ROS 2 params file. A node's own section may not set a parameter of these
+        groups to another value: the batch simulator, every node and the recorded ``/task/config`` read the groups
+        from ``/**``, so a ``controller_node: {control: {kp: ...}}`` would change one node alone, unrecorded."""
+        nodes = read_params_file(path)
+        shared = nodes.get(ALL_NODES, {})
+        for section, values in nodes.items():
+            for name, value in values.items():
+                group = name.split(".", 1)[0]
+                if section == ALL_NODES or group not in cls.GROUPS:
+                    continue
+                if (
+                    name not in shared
+                    or shared[name] != value
+                    or isinstance(value, bool) != isinstance(shared[name], bool)
+                ):
+                    raise ConfigError(
+                        f"parameter file {str(path)!r}: section {section!r} sets {name} = {short_repr(value)}, but "
+                        f"the '{group}' group is read from '/**' by youbot-sim, every node and the recorded "
+                        f"/task/config: give it under '/**'"
+                    )
+        return cls.from_flat(shared)
 
     def to_flat(self) -> dict[str, Any]:
         """The inverse of :meth:`from_flat`."""
