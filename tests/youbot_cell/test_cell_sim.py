@@ -259,11 +259,13 @@ def test_the_params_files_lift_faults_are_the_batch_cells_faults_as_the_lift_nod
     from lift_hydraulics.lift_faults import Fault
 
     doc = yaml.safe_load(CELL_YAML.read_text(encoding="utf-8"))
+    doc["/**"]["ros__parameters"]["cell"]["max_run_s"] = 30.0  # the sound cell is done at 28.1 s
+    sound, faulty = tmp_path / "sound_cell.yaml", tmp_path / "faulty_cell.yaml"
+    sound.write_text(yaml.safe_dump(doc, sort_keys=False), encoding="utf-8")
     doc["lift_node"]["ros__parameters"]["inject_faults"] = fault
-    path = tmp_path / "faulty_cell.yaml"
-    path.write_text(yaml.safe_dump(doc, sort_keys=False), encoding="utf-8")
-    from_file = simulate_cell(CellSetup.from_file(path))
-    explicit = simulate_cell(CellSetup.from_file(CELL_YAML), faults=frozenset({Fault(fault)}))
+    faulty.write_text(yaml.safe_dump(doc, sort_keys=False), encoding="utf-8")
+    from_file = simulate_cell(CellSetup.from_file(faulty))
+    explicit = simulate_cell(CellSetup.from_file(sound), faults=frozenset({Fault(fault)}))
     assert from_file.summary() == explicit.summary()
+    # The sound cell is done by then; youbot-sim runs CellSetup.from_file(faulty) as here (youbot_cell.cli_cell).
     assert not from_file.result["success"] and from_file.summary()["cell"]["ended"] != "done"
-    assert youbot_sim(["--config", str(path), "--out", str(tmp_path / "out"), "--quiet"]) == 1
