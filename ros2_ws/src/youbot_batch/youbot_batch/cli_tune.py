@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import argparse
 import csv
-import dataclasses
 import sys
 from pathlib import Path
 from typing import Sequence
@@ -17,6 +16,7 @@ import numpy as np
 from youbot_cell.config import CellSimConfig
 from youbot_core.cli_args import ArgumentParser, ExitCode, command, output_dir
 from youbot_core.control import ControlConfig
+from youbot_core.declared_params import fields_of
 from youbot_core.errors import YoubotError
 from youbot_core.progress import on_terminal, progress_bar
 from youbot_core.sim_config import SimConfig, shipped_config
@@ -29,7 +29,7 @@ MAX_PAIRS = 10_000
 
 def gain_bound(gain: str) -> float:
     """The declared upper bound of ``control.<gain>`` (``kp`` or ``ki``)."""
-    return next(f.metadata["le"] for f in dataclasses.fields(ControlConfig) if f.name == gain)
+    return fields_of(ControlConfig)[gain][1].metadata["le"]
 
 
 def grid(text: str, name: str) -> np.ndarray:
